@@ -1,0 +1,441 @@
+"""One graph-Laplacian solver for any scalar spring (= resistor, Kirchhoff) network.
+
+A scalar spring network is a resistor network: spring constant k = conductance, vertical
+displacement y = potential, spring force f = k·(y_i − y_j) = current from i to j. With
+the weighted Laplacian L = Bᵀ diag(k) B (B the E×N signed incidence matrix, +1 at i and
+−1 at j) force balance at every free node is L y = 0 there (Kirchhoff's current law);
+the displacements of the fixed nodes (Dirichlet values, e.g. the top and bottom rows of
+a lattice, or the walls of a packing) are imposed. Splitting the nodes into free (F)
+and fixed (D) ones, gnet solves the reduced symmetric positive-definite system
+
+    L_FF y_F = −L_FD y_D.
+
+Backends (``method=``), chosen by measurement on this project's lattices
+(``benchmarks/README.md``):
+
+* ``"cholmod"``: sparse Cholesky of CHOLMOD (SuiteSparse) through ``cvxopt.cholmod``,
+  from pip wheels. The symbolic analysis (fill-reducing ordering, elimination tree) is
+  done once per sparsity pattern; a new set of spring constants costs only a numeric
+  factorization. The default whenever cvxopt imports.
+* ``"splu"``: SciPy's SuperLU with the ``MMD_AT_PLUS_A`` ordering: always there, the
+  fallback. scipy offers no separate symbolic phase, so every solve refactors.
+* ``"amg"``: smoothed-aggregation AMG (pyamg, optional) as a preconditioner for conjugate
+  gradients, warm-started from the previous solution; for networks too large to factor.
+  Converges to ``rtol=1e-12`` in the relative residual.
+
+Nodes with no path through the network to a fixed node (rattlers, floating clusters)
+make L_FF singular. They are found with a connected-components pass first and either
+reported in a ``ValueError`` (``on_floating="raise"``, the default) or excluded
+(``on_floating="exclude"``: their displacement is NaN, the forces on their edges are 0,
+and their indices are recorded in ``net.meta["floating"]``).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Mapping
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+import scipy.sparse.linalg as spla
+
+from gnet._validate import as_array
+from gnet.network import ForceNetwork
+
+log = logging.getLogger(__name__)
+
+try:  # CHOLMOD from cvxopt's wheels
+    import cvxopt
+    from cvxopt import cholmod as _cholmod
+
+    _cholmod.options["print"] = 0
+    HAVE_CHOLMOD = True
+except ImportError:  # pragma: no cover - exercised only where cvxopt is missing
+    HAVE_CHOLMOD = False
+
+METHODS = ("auto", "cholmod", "splu", "amg")
+_FLOATING = ("raise", "exclude")
+
+
+class FloatingNodesError(ValueError):
+    """Some nodes have no path to a fixed node: the Laplacian is singular.
+
+    ``.nodes`` holds their indices."""
+
+    def __init__(self, nodes: np.ndarray, n_components: int):
+        self.nodes = np.asarray(nodes)
+        shown = ", ".join(str(int(v)) for v in self.nodes[:20])
+        more = f" and {self.nodes.size - 20} more" if self.nodes.size > 20 else ""
+        super().__init__(
+            f"{self.nodes.size} node(s) in {n_components} cluster(s) have no path to a fixed "
+            f"node (rattlers or floating clusters), so the Laplacian is singular: nodes "
+            f"{shown}{more}. Remove them, connect them, or pass on_floating='exclude' to "
+            f"solve without them."
+        )
+
+
+def incidence_matrix(net: ForceNetwork) -> sp.csr_matrix:
+    """Signed incidence matrix B, shape (E, N): +1 at column i, −1 at column j of every
+    edge, so that (B y)_e = y_i − y_j."""
+    e = net.n_edges
+    rows = np.repeat(np.arange(e), 2)
+    cols = np.column_stack([net.i, net.j]).ravel()
+    vals = np.tile([1.0, -1.0], e)
+    return sp.csr_matrix((vals, (rows, cols)), shape=(e, net.n_nodes))
+
+
+def laplacian_matrix(net: ForceNetwork, stiffness=None) -> sp.csr_matrix:
+    """Weighted graph Laplacian L = Bᵀ diag(k) B, shape (N, N), of the network."""
+    k = net.stiffness if stiffness is None else as_array(
+        "stiffness", stiffness, shape=(net.n_edges,), positive=True)
+    b = incidence_matrix(net)
+    return (b.T @ sp.diags(k) @ b).tocsr()
+
+
+def _parse_fixed(fixed, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``fixed`` as (indices, values): a mapping {node: y} or a pair (indices, values)."""
+    if isinstance(fixed, Mapping):
+        idx = np.fromiter((int(k) for k in fixed.keys()), dtype=np.int64, count=len(fixed))
+        vals = np.fromiter((float(v) for v in fixed.values()), dtype=float, count=len(fixed))
+    elif isinstance(fixed, tuple) and len(fixed) == 2:
+        idx = as_array("fixed indices", fixed[0], shape=(None,), dtype=np.int64)
+        vals = np.broadcast_to(np.asarray(fixed[1], dtype=float), idx.shape)
+    else:
+        raise ValueError(
+            "fixed: expected a mapping {node: displacement} or a pair (indices, values), "
+            f"got {type(fixed).__name__}"
+        )
+    vals = as_array("fixed values", vals, shape=idx.shape)
+    if idx.size == 0:
+        raise ValueError("fixed: no node is fixed; at least one displacement must be imposed")
+    if idx.min() < 0 or idx.max() >= n:
+        raise ValueError(f"fixed: node indices must lie in 0..{n - 1}, got {idx.min()}..{idx.max()}")
+    if np.unique(idx).size != idx.size:
+        raise ValueError("fixed: a node is listed twice")
+    return idx, vals
+
+
+class LaplacianSolver:
+    """Solve L y = 0 with Dirichlet nodes, for one sparsity pattern and many stiffnesses.
+
+    The constructor analyses the pattern once: the free/fixed split, the floating-node
+    check, the reduced matrix's CSC pattern with a scatter map from edges to its entries,
+    and (CHOLMOD) the symbolic factorization. :meth:`solve` then takes new spring
+    constants and fixed values and only assembles values and refactors numerically.
+
+    Parameters
+    ----------
+    n_nodes : int
+    i, j : (E,) int
+        Edge end nodes.
+    fixed_nodes : (D,) int
+        Nodes whose displacement is imposed.
+    method : {"auto", "cholmod", "splu", "amg"}
+        See the module docstring; ``"auto"`` is CHOLMOD when available, else SuperLU.
+    on_floating : {"raise", "exclude"}
+        What to do with nodes that have no path to a fixed node.
+
+    Attributes
+    ----------
+    floating : (M,) int
+        Excluded floating nodes (empty unless ``on_floating="exclude"``).
+    residual : float
+        Relative residual ‖L_FF y_F − b‖ / ‖b‖ of the last solve.
+    n_solves : int
+    """
+
+    def __init__(self, n_nodes, i, j, fixed_nodes, *, method="auto", on_floating="raise"):
+        if method not in METHODS:
+            raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
+        if on_floating not in _FLOATING:
+            raise ValueError(f"on_floating: expected one of {_FLOATING}, got {on_floating!r}")
+        if method == "auto":
+            method = "cholmod" if HAVE_CHOLMOD else "splu"
+        if method == "cholmod" and not HAVE_CHOLMOD:
+            raise ValueError("method='cholmod' needs cvxopt (pip install cvxopt); use 'splu'")
+        if method == "amg":
+            try:
+                import pyamg  # noqa: F401
+            except ImportError:
+                raise ValueError("method='amg' needs pyamg (pip install pyamg)") from None
+        self.method = method
+        n = int(n_nodes)
+        self.n_nodes = n
+        self.i = as_array("i", i, shape=(None,), dtype=np.int64)
+        self.j = as_array("j", j, shape=self.i.shape, dtype=np.int64)
+        fixed_nodes = as_array("fixed_nodes", fixed_nodes, shape=(None,), dtype=np.int64)
+        self.fixed_nodes = fixed_nodes
+        is_fixed = np.zeros(n, bool)
+        is_fixed[fixed_nodes] = True
+        self.floating = self._find_floating(is_fixed, on_floating)
+        free = ~is_fixed
+        free[self.floating] = False
+        self.free_nodes = np.flatnonzero(free)
+        nf = self.free_nodes.size
+        self.n_free = nf
+        red = np.full(n, -1, np.int64)
+        red[self.free_nodes] = np.arange(nf)
+        fixed_pos = np.full(n, -1, np.int64)
+        fixed_pos[fixed_nodes] = np.arange(fixed_nodes.size)
+        a, b = red[self.i], red[self.j]
+        # edges between two free nodes, and edges from a free node to a fixed one
+        ff = (a >= 0) & (b >= 0)
+        fa = (a >= 0) & (fixed_pos[self.j] >= 0)
+        fb = (b >= 0) & (fixed_pos[self.i] >= 0)
+        e_ff = np.flatnonzero(ff)
+        lo, hi = np.minimum(a[ff], b[ff]), np.maximum(a[ff], b[ff])
+        # lower-triangle entries (row >= col) in CSC order, with the edge and sign of each
+        rows = np.concatenate([a[ff], b[ff], hi, a[fa], b[fb]])
+        cols = np.concatenate([a[ff], b[ff], lo, a[fa], b[fb]])
+        edges = np.concatenate([e_ff, e_ff, e_ff, np.flatnonzero(fa), np.flatnonzero(fb)])
+        signs = np.concatenate([np.ones(2 * e_ff.size), -np.ones(e_ff.size),
+                                np.ones(fa.sum() + fb.sum())])
+        keys, self._entry = np.unique(cols * max(nf, 1) + rows, return_inverse=True)
+        self._edge_of_entry, self._sign = edges, signs
+        self._rows = (keys % max(nf, 1)).astype(np.int64)
+        self._cols = (keys // max(nf, 1)).astype(np.int64)
+        self._nnz = keys.size
+        self._diag = self._rows == self._cols
+        # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
+        self._rhs_free = np.concatenate([a[fa], b[fb]])
+        self._rhs_edge = np.concatenate([np.flatnonzero(fa), np.flatnonzero(fb)])
+        self._rhs_fixed = np.concatenate([fixed_pos[self.j[fa]], fixed_pos[self.i[fb]]])
+        self._symbolic = None
+        self._pattern = None
+        self._last = None
+        self.residual = np.nan
+        self.n_solves = 0
+
+    def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
+        n = self.n_nodes
+        adj = sp.coo_matrix((np.ones(self.i.size), (self.i, self.j)), shape=(n, n))
+        ncomp, labels = csgraph.connected_components(adj, directed=False)
+        anchored = np.zeros(ncomp, bool)
+        anchored[labels[is_fixed]] = True
+        floating = np.flatnonzero(~anchored[labels])
+        if floating.size and on_floating == "raise":
+            raise FloatingNodesError(floating, int((~anchored).sum()))
+        if floating.size:
+            log.info("excluding %d floating node(s) from the solve", floating.size)
+        return floating
+
+    def __repr__(self) -> str:
+        return (
+            f"LaplacianSolver(method={self.method!r}, nodes={self.n_nodes}, free={self.n_free}, "
+            f"fixed={self.fixed_nodes.size}, floating={self.floating.size}, nnz={self._nnz}, "
+            f"solves={self.n_solves}, residual={self.residual:.2e})"
+        )
+
+    def matrix(self, stiffness) -> sp.csc_matrix:
+        """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
+        return self._full(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
+
+    def _full(self, low) -> sp.csc_matrix:
+        off = ~self._diag
+        return sp.csc_matrix(
+            (np.concatenate([low, low[off]]),
+             (np.concatenate([self._rows, self._cols[off]]),
+              np.concatenate([self._cols, self._rows[off]]))),
+            shape=(self.n_free, self.n_free),
+        )
+
+    def _lower(self, k) -> np.ndarray:
+        return np.bincount(self._entry, weights=k[self._edge_of_entry] * self._sign,
+                           minlength=self._nnz)
+
+    def solve(self, stiffness, fixed_values) -> np.ndarray:
+        """Displacements of all nodes, shape (N,), for spring constants ``stiffness`` (E,)
+        and the displacements ``fixed_values`` (D,) of ``fixed_nodes`` (in that order).
+        Floating nodes (if excluded) get NaN."""
+        k = as_array("stiffness", stiffness, shape=self.i.shape, positive=True)
+        yd = as_array("fixed_values", fixed_values, shape=self.fixed_nodes.shape)
+        rhs = np.bincount(self._rhs_free, weights=k[self._rhs_edge] * yd[self._rhs_fixed],
+                          minlength=self.n_free)
+        y = np.full(self.n_nodes, np.nan)
+        y[self.fixed_nodes] = yd
+        if self.n_free:
+            low = self._lower(k)
+            a = self._full(low)
+            y_free = getattr(self, f"_solve_{self.method}")(low, a, rhs)
+            norm = np.linalg.norm(rhs)
+            res = np.linalg.norm(a @ y_free - rhs)
+            self.residual = float(res / norm) if norm > 0 else float(res)
+            y[self.free_nodes] = y_free
+        else:
+            self.residual = 0.0
+        self.n_solves += 1
+        return y
+
+    def _solve_cholmod(self, low, a, rhs):
+        if self._pattern is None:
+            self._pattern = cvxopt.spmatrix(
+                cvxopt.matrix(low), cvxopt.matrix(self._rows), cvxopt.matrix(self._cols),
+                (self.n_free, self.n_free))
+            self._symbolic = _cholmod.symbolic(self._pattern)
+        else:
+            self._pattern.V = cvxopt.matrix(low)
+        try:
+            _cholmod.numeric(self._pattern, self._symbolic)
+        except ArithmeticError:
+            raise ValueError("the reduced Laplacian is not positive definite; check that "
+                             "every stiffness is > 0 and finite") from None
+        b = cvxopt.matrix(rhs)
+        _cholmod.solve(self._symbolic, b)
+        return np.array(b).ravel()
+
+    def _solve_splu(self, low, a, rhs):
+        lu = spla.splu(a, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+        return lu.solve(rhs)
+
+    def _solve_amg(self, low, a, rhs):
+        import pyamg
+
+        ml = pyamg.smoothed_aggregation_solver(a.tocsr(), symmetry="symmetric")
+        x = ml.solve(rhs, x0=self._last, tol=1e-12, accel="cg", maxiter=500)
+        self._last = x
+        return x
+
+
+def edge_forces(net: ForceNetwork, displacement, stiffness=None) -> np.ndarray:
+    """Spring forces k·(y_i − y_j), shape (E,); 0 on edges touching a NaN displacement."""
+    k = net.stiffness if stiffness is None else stiffness
+    y = np.asarray(displacement, dtype=float)
+    f = k * (y[net.i] - y[net.j])
+    return np.where(np.isfinite(f), f, 0.0)
+
+
+def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise",
+          solver: LaplacianSolver | None = None) -> ForceNetwork:
+    """Solve the scalar spring network ``net`` with the displacements ``fixed`` imposed.
+
+    Parameters
+    ----------
+    net : ForceNetwork
+        Its ``stiffness`` are the spring constants (> 0).
+    fixed : mapping {node: y} or pair (indices, values)
+        Imposed displacements (y points down; the lattice fixes the top row at
+        (Ly−1)ΔY and the bottom row at 0). A scalar value broadcasts to all indices.
+    method, on_floating
+        See :class:`LaplacianSolver`.
+    solver : LaplacianSolver, optional
+        A solver already set up for this pattern and these fixed nodes (re-solves reuse
+        its symbolic analysis).
+
+    Returns
+    -------
+    ForceNetwork
+        A new network with ``displacement`` (N,), ``force`` = k·(y_i − y_j) (E,), which is
+        compressive-positive when edges are stored upper end first
+        (:meth:`ForceNetwork.oriented_down`), ``fixed`` (N,) and ``meta`` entries
+        ``solver`` (method) and ``residual`` and, if any were excluded, ``floating``.
+    """
+    if not isinstance(net, ForceNetwork):
+        raise TypeError(f"solve: expected a ForceNetwork, got {type(net).__name__}")
+    idx, vals = _parse_fixed(fixed, net.n_nodes)
+    if solver is None:
+        solver = LaplacianSolver(net.n_nodes, net.i, net.j, idx, method=method,
+                                 on_floating=on_floating)
+    elif not np.array_equal(solver.fixed_nodes, idx) or solver.i.shape != net.i.shape:
+        raise ValueError("solver: it was set up for other fixed nodes or another edge set")
+    y = solver.solve(net.stiffness, vals)
+    mask = np.zeros(net.n_nodes, bool)
+    mask[idx] = True
+    meta = dict(net.meta, solver=solver.method, residual=solver.residual)
+    if solver.floating.size:
+        meta["floating"] = solver.floating.tolist()
+    return net.replace(displacement=y, force=edge_forces(net, y), fixed=mask, meta=meta)
+
+
+# ---------------------------------------------------------------------- Kirchhoff view
+def _require_solved(net: ForceNetwork, what: str) -> None:
+    if net.displacement is None:
+        raise ValueError(f"{what}: the network has no displacements; solve it first "
+                         "(gnet.laplacian.solve)")
+
+
+def kcl_residual(net: ForceNetwork, fixed=None) -> np.ndarray:
+    """Kirchhoff's current law: the net force on every free node, shape (N_free,).
+
+    Σ_e ±f_e over the edges at the node (+ for edges leaving it as i). Zero to round-off
+    for a solved network; compare with the typical force scale (e.g. ``abs(f).max()``).
+    ``fixed`` (bool mask or indices) defaults to the ``fixed`` nodes of the last solve;
+    floating nodes (NaN displacement) are skipped.
+    """
+    _require_solved(net, "kcl_residual")
+    n = net.n_nodes
+    if fixed is None:
+        if net.fixed is None:
+            raise ValueError("kcl_residual: the network records no fixed nodes; pass fixed=")
+        mask = np.asarray(net.fixed, bool)
+    else:
+        f = np.asarray(fixed)
+        mask = f.astype(bool) if f.dtype == bool else np.isin(np.arange(n), f)
+    net_force = np.bincount(net.i, weights=net.force, minlength=n) - np.bincount(
+        net.j, weights=net.force, minlength=n)
+    free = ~mask & np.isfinite(net.displacement)
+    return net_force[free]
+
+
+def kvl_residual(net: ForceNetwork) -> np.ndarray:
+    """Kirchhoff's voltage law / Hooke's law: f_e − k_e (y_i − y_j), shape (E,).
+
+    Zero when every edge force derives from one single-valued displacement field (the
+    paper's "each y_{i,j} well-defined"), which is path independence of the potential:
+    around any closed loop the strains f/k sum to zero. Edges at excluded floating nodes
+    give 0."""
+    _require_solved(net, "kvl_residual")
+    return net.force - edge_forces(net, net.displacement)
+
+
+def loop_residual(net: ForceNetwork) -> np.ndarray:
+    """Σ of strains f/k around every fundamental cycle of the network, shape (cycles,).
+
+    An independent check of KVL that never uses the displacements: it takes a spanning
+    tree (networkx) and closes one loop per non-tree edge."""
+    import networkx as nx
+
+    g = nx.Graph()
+    g.add_nodes_from(range(net.n_nodes))
+    strain = net.force / net.stiffness
+    for e, (a, b) in enumerate(zip(net.i.tolist(), net.j.tolist())):
+        g.add_edge(a, b, e=e)
+    # potentials along a BFS tree, then every non-tree edge closes one loop
+    pot = np.full(net.n_nodes, np.nan)
+    tree = set()
+    for root in range(net.n_nodes):
+        if np.isfinite(pot[root]):
+            continue
+        pot[root] = 0.0
+        for u, v in nx.bfs_edges(g, root):
+            e = g.edges[u, v]["e"]
+            sgn = 1.0 if net.i[e] == u else -1.0  # y_u − y_v = ±strain
+            pot[v] = pot[u] - sgn * strain[e]
+            tree.add(e)
+    loops = [e for e in range(net.n_edges) if e not in tree]
+    loops = np.array(loops, dtype=np.int64)
+    return strain[loops] - (pot[net.i[loops]] - pot[net.j[loops]])
+
+
+def to_spice(net: ForceNetwork, fixed, path) -> str:
+    """Write a SPICE netlist of the network and return its text.
+
+    One resistor R = 1/k per edge between nodes ``n<i>`` and ``n<j>``, one DC voltage
+    source per fixed node from ground to it with the imposed displacement, and an
+    ``.op`` analysis. Node voltages then equal gnet's displacements and the current
+    through resistor ``R<e>`` from ``n<i>`` to ``n<j>`` equals the edge force. The file is
+    written atomically.
+    """
+    from gnet._files import write_text
+
+    idx, vals = _parse_fixed(fixed, net.n_nodes)
+    lines = [f"* gnet scalar spring network: {net.n_nodes} nodes, {net.n_edges} springs",
+             "* resistor = 1/stiffness, node voltage = displacement, current = force"]
+    for e, (a, b, k) in enumerate(zip(net.i.tolist(), net.j.tolist(), net.stiffness.tolist())):
+        lines.append(f"R{e} n{a} n{b} {1.0 / k:.17g}")
+    for s, (node, v) in enumerate(zip(idx.tolist(), vals.tolist())):
+        lines.append(f"V{s} n{node} 0 DC {v:.17g}")
+    lines += [".op", ".end", ""]
+    text = "\n".join(lines)
+    write_text(path, text)
+    return text

@@ -1,0 +1,175 @@
+"""The paper's diamond lattice of vertical springs (Sec. II, Fig. 1) and its elastic solve.
+
+Conventions (0-based; the paper counts rows and columns from 1)
+---------------------------------------------------------------
+* Rows i = 0..Ly−1 from top to bottom, columns j = 0..Lx−1, periodic in x (width Lx).
+  Node (i, j) has index ``i*Lx + j``.
+* Even rows (the paper's odd rows) sit at x = j, odd rows at x = j + ½; y = i.
+* Node (i, j) has a *left* and a *right* spring down to row i+1:
+  even i → (i+1, j−1) and (i+1, j); odd i → (i+1, j) and (i+1, j+1) (columns mod Lx).
+  Edge ``2*(i*Lx + j)`` is the left spring, ``2*(i*Lx + j) + 1`` the right one; both are
+  stored upper end first, so the force k·(y_i − y_j) is compressive-positive.
+* Spring-constant arrays ``k_left``, ``k_right`` have shape (Ly−1, Lx): entry [i, j] is
+  the spring going down-left / down-right from node (i, j) (the paper's k^l_{i,j},
+  k^r_{i,j}).
+* Boundary conditions: top row displaced by (Ly−1)ΔY, bottom row by 0. The solution is
+  then scaled (ΔY chosen) so that the mean node force F̄ = 1, i.e. every row carries a
+  total force Lx (force balance makes all rows carry the same total).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gnet import laplacian
+from gnet._validate import as_array, as_int, as_rng
+from gnet.network import ForceNetwork, NodeKind
+
+#: The paper's four spring-constant distributions (Sec. III.A).
+DISTRIBUTIONS = ("uniform-k", "uniform-kinv", "gaussian-k", "gaussian-kinv")
+
+
+def geometry(lx: int, ly: int) -> ForceNetwork:
+    """The unsolved lattice: positions, kinds, rows/cols, edges; unit stiffness.
+
+    Returns a ``scalar`` ForceNetwork with ``box_x = lx``; see the module docstring for
+    the numbering.
+    """
+    lx = as_int("lx", lx, minimum=2)
+    ly = as_int("ly", ly, minimum=2)
+    rows, cols = np.divmod(np.arange(lx * ly), lx)
+    x = cols + 0.5 * (rows % 2)
+    kind = np.full(lx * ly, int(NodeKind.BULK), np.int8)
+    kind[rows == 0] = NodeKind.TOP
+    kind[rows == ly - 1] = NodeKind.BOTTOM
+    up = np.arange(lx * (ly - 1))
+    ui, uj = np.divmod(up, lx)
+    odd = ui % 2
+    left = (ui + 1) * lx + (uj - 1 + odd) % lx
+    right = (ui + 1) * lx + (uj + odd) % lx
+    i = np.repeat(up, 2)
+    j = np.column_stack([left, right]).ravel()
+    return ForceNetwork(
+        pos=np.column_stack([x, rows.astype(float)]), i=i, j=j, kind=kind, row=rows, col=cols,
+        box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
+    )
+
+
+def draw_springs(lx: int, ly: int, dist: str, seed=None) -> tuple[np.ndarray, np.ndarray, int]:
+    """Draw ``(k_left, k_right, redrawn)`` of shape (ly−1, lx) from a named distribution.
+
+    ``uniform-k``: k uniform in (0, 1). ``uniform-kinv``: 1/k uniform in (0, 1), so k ≥ 1
+    with a heavy tail. ``gaussian-k``: k normal with mean 1, sd 0.5. ``gaussian-kinv``:
+    1/k normal with mean 1, sd 0.5.
+
+    Policy for non-positive draws: a gaussian draw of k (or of 1/k) that is ≤ 0 is
+    **redrawn** until positive, i.e. the gaussian is truncated to (0, ∞). This happens
+    with probability Φ(−2) ≈ 2.28 % per spring; ``redrawn`` counts the springs it acted
+    on (also stored in ``meta["redrawn"]`` by :func:`elastic`). Uniform draws use
+    1 − U[0, 1) ∈ (0, 1] so that k (or 1/k) is never 0.
+    """
+    lx = as_int("lx", lx, minimum=2)
+    ly = as_int("ly", ly, minimum=2)
+    if dist not in DISTRIBUTIONS:
+        raise ValueError(f"dist: unknown distribution {dist!r}; choose one of {DISTRIBUTIONS}")
+    rng = as_rng(seed)
+    shape = (2, ly - 1, lx)
+    redrawn = 0
+    if dist.startswith("uniform"):
+        v = 1.0 - rng.random(shape)
+    else:
+        v = rng.normal(1.0, 0.5, shape)
+        bad = v <= 0
+        redrawn = int(bad.sum())
+        while bad.any():
+            v[bad] = rng.normal(1.0, 0.5, int(bad.sum()))
+            bad = v <= 0
+    k = 1.0 / v if dist.endswith("kinv") else v
+    return k[0], k[1], redrawn
+
+
+def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=None, seed=None,
+            method: str = "auto", solver: laplacian.LaplacianSolver | None = None) -> ForceNetwork:
+    """Solve the elastic diamond-lattice spring network, normalized to F̄ = 1.
+
+    Parameters
+    ----------
+    lx, ly : int
+        Columns (periodic width, ≥ 2) and rows (≥ 2).
+    dist : str, optional
+        One of :data:`DISTRIBUTIONS`; spring constants are drawn with ``seed``.
+    k_left, k_right : array (ly−1, lx), optional
+        Explicit spring constants (> 0) instead of ``dist``; [i, j] is the spring going
+        down-left / down-right from node (i, j).
+    seed : int, SeedSequence or Generator, optional
+    method : str
+        Linear solver backend (:class:`gnet.laplacian.LaplacianSolver`).
+    solver : LaplacianSolver, optional
+        A solver set up for :func:`fixed_nodes` of this size, to reuse its analysis.
+
+    Returns
+    -------
+    ForceNetwork
+        ``scalar=True``; edge forces in units where F̄ = 1 (every row's total force is
+        lx), ``displacement`` the node displacements y in the same units (top row at
+        (ly−1)ΔY, bottom at 0). ``meta`` holds ``dist``, ``dY`` (the ΔY giving F̄ = 1),
+        ``redrawn`` (see :func:`draw_springs`) and the solver's ``residual``.
+    """
+    net = geometry(lx, ly)
+    lx, ly = net.meta["lx"], net.meta["ly"]
+    redrawn = 0
+    if dist is not None:
+        if k_left is not None or k_right is not None:
+            raise ValueError("give either dist= or k_left=/k_right=, not both")
+        k_left, k_right, redrawn = draw_springs(lx, ly, dist, seed)
+    elif k_left is None or k_right is None:
+        raise ValueError("give dist= (one of %s) or both k_left= and k_right=" % (DISTRIBUTIONS,))
+    kl = as_array("k_left", k_left, shape=(ly - 1, lx), positive=True)
+    kr = as_array("k_right", k_right, shape=(ly - 1, lx), positive=True)
+    k = np.column_stack([kl.ravel(), kr.ravel()]).ravel()
+    return solve_lattice(net.replace(stiffness=k, meta=dict(net.meta, dist=dist, redrawn=redrawn)),
+                         method=method, solver=solver)
+
+
+def fixed_nodes(lx: int, ly: int) -> np.ndarray:
+    """Indices of the fixed nodes of an lx × ly lattice: the top row, then the bottom row."""
+    return np.concatenate([np.arange(lx), np.arange((ly - 1) * lx, ly * lx)])
+
+
+def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetwork:
+    """Solve a lattice network (from :func:`geometry`, any stiffness) with the top row at
+    (ly−1)ΔY and the bottom row at 0, ΔY chosen so that F̄ = 1."""
+    lx, ly = net.meta["lx"], net.meta["ly"]
+    fixed = fixed_nodes(lx, ly)
+    values = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])  # ΔY = 1 first
+    solved = laplacian.solve(net, (fixed, values), method=method, solver=solver)
+    total = solved.force[: 2 * lx].sum()  # the force the top row sends down
+    if not np.isfinite(total) or total <= 0:
+        raise ValueError(f"the lattice carries no compressive load (total force {total!r})")
+    scale = lx / total
+    return solved.with_forces(solved.force * scale, solved.displacement * scale,
+                              meta=dict(solved.meta, dY=scale))
+
+
+def springs(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
+    """``(k_left, k_right)`` of a lattice network, shape (ly−1, lx) each."""
+    lx, ly = net.meta["lx"], net.meta["ly"]
+    k = net.stiffness.reshape(ly - 1, lx, 2)
+    return k[..., 0], k[..., 1]
+
+
+def link_forces(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
+    """``(f_left, f_right)`` of a lattice network, shape (ly−1, lx) each: the forces down
+    the left and right springs of node (i, j)."""
+    lx, ly = net.meta["lx"], net.meta["ly"]
+    f = net.force.reshape(ly - 1, lx, 2)
+    return f[..., 0], f[..., 1]
+
+
+def strain_deviation(net: ForceNetwork) -> float:
+    """δS_N of the paper's Eq. "deviation": the variance of the link strains
+    δY = Y_i − Y_j about their mean ΔY, divided by ΔY². Zero for the q-model network
+    (all strains equal), about 0.2 in the elastic limit per the paper."""
+    dy = net.displacement[net.i] - net.displacement[net.j]
+    mean = dy.mean()
+    return float(np.mean((dy - mean) ** 2) / mean**2)

@@ -374,3 +374,67 @@ def _json_default(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")
+
+
+#: Wall ids in contact tables of packings (``contacts.csv`` column ``j``).
+BOTTOM_WALL_ID = -1
+TOP_WALL_ID = -2
+
+
+def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=None,
+                    stiffness=None, meta=None) -> ForceNetwork:
+    """A :class:`ForceNetwork` of a disc packing from contact arrays.
+
+    Parameters
+    ----------
+    pos : (N, 2) float
+        Disc centres, y pointing down (units of the mean radius a_D for gnet packings).
+    radius : (N,) float
+        Disc radii (> 0).
+    i, j : (C,) int
+        Contacts. Discs are 0..N−1; ``j`` may be :data:`BOTTOM_WALL_ID` (−1) or
+        :data:`TOP_WALL_ID` (−2) for a wall contact (a wall must appear in ``j``).
+    fn : (C,) float
+        Normal force magnitude, compressive positive.
+    box_x : float, optional
+        Periodic width in x.
+    wall_y : (float, float), optional
+        y of the (top, bottom) wall surfaces; required when any contact names a wall.
+    overlap, stiffness : (C,) float, optional
+        Contact overlap |δr| and contact stiffness (default 1).
+
+    Returns
+    -------
+    ForceNetwork
+        Nodes 0..N−1 are the discs, node N the bottom wall (kind ``BOTTOM_WALL``) and
+        node N+1 the top wall (``TOP_WALL``), both at x = box_x/2 (or the mean x) and
+        at their surface's y; radius ``inf``. ``scalar=False`` (vector contact forces).
+    """
+    pos = as_array("pos", pos, shape=(None, 2))
+    n = pos.shape[0]
+    radius = as_array("radius", radius, shape=(n,), positive=True)
+    i = as_array("i", i, shape=(None,), dtype=np.int64)
+    j = as_array("j", j, shape=i.shape, dtype=np.int64)
+    fn = as_array("fn", fn, shape=i.shape)
+    if i.size and (i.min() < 0 or i.max() >= n):
+        raise ValueError(f"i: contacts must name discs 0..{n - 1} in column i (walls go in j)")
+    ok = ((j >= 0) & (j < n)) | (j == BOTTOM_WALL_ID) | (j == TOP_WALL_ID)
+    if not ok.all():
+        bad = int(np.flatnonzero(~ok)[0])
+        raise ValueError(f"j: contact {bad} names {int(j[bad])}, which is neither a disc "
+                         f"0..{n - 1} nor a wall ({BOTTOM_WALL_ID} bottom, {TOP_WALL_ID} top)")
+    walls_used = (j < 0).any()
+    if walls_used and wall_y is None:
+        raise ValueError("wall_y: contacts name a wall, so give wall_y=(y_top, y_bottom)")
+    y_top, y_bottom = (0.0, 0.0) if wall_y is None else (float(wall_y[0]), float(wall_y[1]))
+    xw = box_x / 2 if box_x is not None else float(pos[:, 0].mean()) if n else 0.0
+    allpos = np.vstack([pos, [[xw, y_bottom], [xw, y_top]]])
+    kind = np.zeros(n + 2, np.int8)
+    kind[n] = NodeKind.BOTTOM_WALL
+    kind[n + 1] = NodeKind.TOP_WALL
+    jj = np.where(j == BOTTOM_WALL_ID, n, np.where(j == TOP_WALL_ID, n + 1, j))
+    return ForceNetwork(
+        pos=allpos, i=i, j=jj, stiffness=stiffness, force=fn, kind=kind,
+        radius=np.concatenate([radius, [np.inf, np.inf]]), overlap=overlap, box_x=box_x,
+        scalar=False, meta=dict(meta or {}),
+    )

@@ -1,0 +1,124 @@
+"""ForceNetwork: validation, round trips, geometry, and node_forces on vector contacts."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import gnet
+from gnet import lattice
+from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind, packing_network
+
+
+def _assert_same(a: ForceNetwork, b: ForceNetwork):
+    for name in ("pos", "i", "j", "stiffness", "force", "kind", "row", "col", "displacement",
+                 "fixed", "radius", "overlap"):
+        va, vb = getattr(a, name), getattr(b, name)
+        assert (va is None) == (vb is None), name
+        if va is not None:
+            np.testing.assert_array_equal(va, vb, err_msg=name)
+    assert a.box_x == b.box_x and a.scalar == b.scalar and a.meta == b.meta
+
+
+@pytest.fixture
+def solved():
+    return lattice.elastic(6, 5, dist="uniform-kinv", seed=2)
+
+
+def test_networkx_round_trip_is_lossless(solved):
+    g = solved.to_networkx()
+    assert g.number_of_nodes() == 30 and g.number_of_edges() == 48
+    assert g.nodes[7]["pos"] == (1.5, 1.0) and g.nodes[7]["row"] == 1
+    _assert_same(ForceNetwork.from_networkx(g), solved)
+
+
+def test_networkx_round_trip_with_parallel_edges_and_packing():
+    net = packing_network([[0, 1], [1, 2]], [0.5, 0.6], [0, 0, 1, 0], [1, 1, -1, -2],
+                          [1.0, 0.5, 2.0, 3.0], box_x=5.0, wall_y=(0.5, 2.6),
+                          overlap=[0.1, 0.0, 0.2, 0.3])
+    _assert_same(ForceNetwork.from_networkx(net.to_networkx()), net)
+
+
+def test_csv_round_trip_is_bit_exact(solved, tmp_path):
+    solved.write_csv(tmp_path / "net")
+    assert sorted(p.name for p in (tmp_path / "net").iterdir()) == [
+        "edges.csv", "network.json", "nodes.csv"]
+    _assert_same(ForceNetwork.read_csv(tmp_path / "net"), solved)
+
+
+def test_frames(solved):
+    nodes, edges = solved.nodes_frame(), solved.edges_frame()
+    assert list(nodes.columns) == ["node", "x", "y", "kind", "row", "col", "displacement", "fixed"]
+    assert list(edges.columns) == ["edge", "i", "j", "stiffness", "force"]
+    assert len(nodes) == 30 and len(edges) == 48
+    assert isinstance(gnet.node_forces(solved), pd.DataFrame)
+
+
+def test_branch_minimum_image_and_orientation():
+    net = ForceNetwork(pos=[[0.2, 0.0], [9.9, 1.0], [5.0, 3.0]], i=[0, 2], j=[1, 1], box_x=10.0)
+    np.testing.assert_allclose(net.branch(), [[-0.3, 1.0], [4.9, -2.0]])
+    down = net.oriented_down()
+    assert down.i.tolist() == [0, 1] and down.j.tolist() == [1, 2]
+    assert (down.branch()[:, 1] > 0).all()
+
+
+def test_node_forces_on_vector_contacts_and_walls():
+    #        top wall (y = 0)
+    #   disc 0 at (1, 1) ----- disc 1 at (3, 1)  (horizontal contact: no vertical force)
+    #         \ 45°          /
+    #          disc 2 at (2, 2)
+    #        bottom wall (y = 3)
+    r = np.sqrt(2) / 2
+    net = packing_network(
+        [[1, 1], [3, 1], [2, 2]], [r, r, r],
+        i=[0, 1, 0, 0, 1, 2], j=[2, 2, 1, TOP_WALL_ID, TOP_WALL_ID, BOTTOM_WALL_ID],
+        fn=[np.sqrt(2), np.sqrt(2), 5.0, 1.0, 1.0, 2.0], box_x=10.0, wall_y=(0.0, 3.0))
+    assert net.kind[3] == NodeKind.BOTTOM_WALL and net.kind[4] == NodeKind.TOP_WALL
+    df = gnet.node_forces(net)
+    # discs 0 and 1 receive 1 from the top wall; disc 2 receives sqrt2 * |n_y| = 1 from each
+    np.testing.assert_allclose(df.F[:3], [1.0, 1.0, 2.0])
+    # disc 0 sends its load down-right (q = 0), disc 1 down-left (q = 1)
+    np.testing.assert_allclose(df.q[:3], [0.0, 1.0, 0.5])  # wall contact: half and half
+    assert df.F[3] == 2.0 and np.isnan(df.q[3])  # bottom wall receives the load
+    assert df.F[4] == 2.0 and df.q[4] == 0.5  # top wall: F is what it sends down
+
+
+def test_validation_errors():
+    with pytest.raises(ValueError, match=r"pos: expected shape \(N, 2\), got \(3,\)"):
+        ForceNetwork(pos=[1, 2, 3], i=[], j=[])
+    with pytest.raises(ValueError, match="j: edge 0 names node 5, but the network has 2 nodes"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[0], j=[5])
+    with pytest.raises(ValueError, match="edge 0 joins node 1 to itself"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[1], j=[1])
+    with pytest.raises(ValueError, match="stiffness: 1 value\\(s\\) are not positive"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[0], j=[1], stiffness=[0.0])
+    with pytest.raises(ValueError, match="force: 1 NaN"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[0], j=[1], force=[np.nan])
+    with pytest.raises(ValueError, match="radius: 1 disc\\(s\\) with a radius that is not"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[0], j=[1], radius=[1.0, -0.5])
+    with pytest.raises(ValueError, match="i: contains non-integer values"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[0.5], j=[1])
+    with pytest.raises(ValueError, match="box_x: expected a finite width"):
+        ForceNetwork(pos=np.zeros((2, 2)), i=[0], j=[1], box_x=-1)
+    with pytest.raises(ValueError, match="wall_y: contacts name a wall"):
+        packing_network([[0, 0]], [1.0], [0], [BOTTOM_WALL_ID], [1.0])
+    with pytest.raises(ValueError, match="j: contact 0 names -3"):
+        packing_network([[0, 0]], [1.0], [0], [-3], [1.0], wall_y=(0, 1))
+    with pytest.raises(TypeError, match="node_forces: expected a ForceNetwork"):
+        gnet.node_forces({"pos": []})
+
+
+def test_read_csv_errors(tmp_path, solved):
+    with pytest.raises(ValueError, match="nodes.csv' is missing"):
+        ForceNetwork.read_csv(tmp_path)
+    solved.write_csv(tmp_path)
+    (tmp_path / "edges.csv").write_text("edge,i,j\n0,0,1\n")
+    with pytest.raises(ValueError, match=r"edges.csv lacks column\(s\) \['stiffness', 'force'\]"):
+        ForceNetwork.read_csv(tmp_path)
+    (tmp_path / "network.json").write_text("{")
+    with pytest.raises(ValueError, match="network.json is not valid JSON"):
+        ForceNetwork.read_csv(tmp_path)
+
+
+def test_arrays_are_read_only(solved):
+    with pytest.raises(ValueError, match="read-only"):
+        solved.force[0] = 1.0

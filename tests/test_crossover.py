@@ -1,0 +1,126 @@
+"""The iterated crossover from the elastic network to the q-model."""
+
+import numpy as np
+import pytest
+
+import gnet
+from gnet import crossover, laplacian, lattice, qmodel
+
+
+@pytest.fixture(scope="module")
+def run16():
+    q = qmodel.draw_q(16, 60, seed=7)
+    return q, list(crossover.iterate(16, 60, n_iter=40, q=q))
+
+
+def test_network_zero_is_the_elastic_network(run16):
+    q, its = run16
+    assert its[0].n == 0
+    el = lattice.elastic(16, 60, k_left=q, k_right=1 - q)
+    np.testing.assert_allclose(its[0].net.force, el.force, rtol=0, atol=1e-12)
+    assert its[0].dS_N == pytest.approx(lattice.strain_deviation(el), rel=1e-10)
+
+
+def test_network_n_uses_the_forces_of_network_n_minus_1(run16):
+    q, its = run16
+    for n in (1, 7, 40):
+        kl, kr = lattice.springs(its[n].net)
+        F = its[n - 1].F
+        ratio = kl / (q * F[:-1])  # k(n) ∝ F(n-1) q, up to the common 1/ΔY
+        np.testing.assert_allclose(ratio, ratio.flat[0], rtol=1e-12)
+        np.testing.assert_allclose(kr / ((1 - q) * F[:-1]), ratio.flat[0], rtol=1e-12)
+
+
+def test_every_network_balances_forces(run16):
+    _, its = run16
+    for it in its[::10]:
+        np.testing.assert_allclose(it.F.sum(axis=1), 16.0, atol=1e-10)
+        kcl = laplacian.kcl_residual(it.net)
+        assert np.abs(kcl).max() < 1e-10
+        assert it.net.meta["residual"] < 1e-12
+
+
+def test_strain_deviation_and_force_mismatch_decrease(run16):
+    _, its = run16
+    ds = np.array([it.dS_N for it in its])
+    rms = np.array([it.df_rms for it in its])
+    assert ds[0] > 0.1  # the elastic limit, ~0.2 in the paper
+    assert np.all(np.diff(ds) < 0)
+    assert np.all(np.diff(rms) < 0)
+    assert ds[-1] < ds[0] / 100
+    # the realized q approach the targets
+    q = run16[0]
+    assert np.abs(its[-1].q - q).max() < np.abs(its[0].q - q).max() / 5
+
+
+def test_qmodel_is_the_fixed_point():
+    # Feed the q-model's own forces in: the next network has zero strain deviation and
+    # reproduces the q-model (the comparison of _compare is then 0).
+    q = qmodel.draw_q(8, 30, seed=1)
+    qm = qmodel.propagate(8, 30, q=q)
+    F = gnet.node_forces(qm).F.to_numpy().reshape(30, 8)
+    kl, kr = qmodel.spring_constants(q, F)
+    solved = lattice.elastic(8, 30, k_left=kl, k_right=kr)
+    it = crossover._compare(1, solved, F, q, q)
+    assert it.dS_N < 1e-24 and it.df_max < 1e-12
+
+
+def test_record_subset_and_solver_reuse(run16, monkeypatch):
+    q, its = run16
+    solves = []
+    real = laplacian.LaplacianSolver.__init__
+
+    def counting(self, *a, **k):
+        solves.append(1)
+        real(self, *a, **k)
+
+    monkeypatch.setattr(laplacian.LaplacianSolver, "__init__", counting)
+    sub = list(crossover.iterate(16, 60, n_iter=40, q=q, record=[3, 0, 20]))
+    assert len(solves) == 1  # one analysis for all networks
+    assert [it.n for it in sub] == [0, 3, 20]
+    for it in sub:
+        np.testing.assert_array_equal(it.net.force, its[it.n].net.force)
+        assert it.df_max == its[it.n].df_max
+
+
+def test_elastic_n_one_relabels_the_same_networks(run16):
+    q, its = run16
+    alt = list(crossover.iterate(16, 60, n_iter=10, q=q, elastic_n=1))
+    assert [it.n for it in alt] == list(range(1, 11))
+    np.testing.assert_array_equal(alt[-1].net.force, its[9].net.force)
+
+
+def test_top_unit_keeps_the_top_springs():
+    q = qmodel.draw_q(8, 20, seed=4)
+    its = list(crossover.iterate(8, 20, n_iter=5, q=q, top="unit"))
+    for it in its:
+        kl, kr = lattice.springs(it.net)
+        np.testing.assert_allclose(kl[0], q[0], rtol=1e-14)
+        np.testing.assert_allclose(kr[0], 1 - q[0], rtol=1e-14)
+    sent = list(crossover.iterate(8, 20, n_iter=5, q=q))
+    assert not np.allclose(lattice.springs(sent[-1].net)[0][0], q[0])
+    assert its[-1].dS_N < its[0].dS_N / 5
+
+
+def test_seed_draws_the_documented_q():
+    a = next(crossover.iterate(8, 10, n_iter=0, seed=9))
+    b = next(crossover.iterate(8, 10, n_iter=0, q=qmodel.draw_q(8, 10, "uniform", seed=9)))
+    np.testing.assert_array_equal(a.net.force, b.net.force)
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"n_iter": -1}, "n_iter: expected an integer >= 0"),
+    ({"n_iter": 0, "elastic_n": 1}, "n_iter: expected an integer >= 1"),
+    ({"n_iter": 2.5}, "n_iter: expected an integer"),
+    ({"elastic_n": 2}, "elastic_n: the elastic network's label must be 0 or 1"),
+    ({"top": "fixed"}, "top: unknown reading 'fixed'"),
+    ({"record": [0, 11]}, r"record: label\(s\) \[11\] outside the iterations 0..10"),
+    ({"record": 5}, "record: expected an iterable"),
+    ({"q": np.zeros((4, 5))}, r"q: 20 value\(s\) outside the open interval \(0, 1\)"),
+    ({"q": np.full((3, 5), 0.5)}, r"q: expected shape \(4, 5\)"),
+    ({"method": "lu"}, "method: unknown solver 'lu'"),
+])
+def test_bad_input(kwargs, match):
+    kwargs.setdefault("n_iter", 10)
+    with pytest.raises(ValueError, match=match):
+        list(crossover.iterate(5, 5, **kwargs))

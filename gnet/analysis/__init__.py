@@ -4,5 +4,6 @@ Nothing here knows where a network came from: it reads positions, contacts and f
 """
 
 from gnet.analysis.forces import node_F_q, node_forces
+from gnet.analysis.tables import *  # noqa: F403 (STATS: histogram, lattice_correlation, fit_*, lattice_tables, ...; see tables.__all__)
 
 __all__ = ["node_F_q", "node_forces"]

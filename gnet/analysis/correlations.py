@@ -1,0 +1,150 @@
+"""Spatial correlations of force fluctuations on a lattice: the paper's C_k(j), C̃_k(j).
+
+The paper's Eq. "correlation" (Sec. III.A):
+
+    C_k(j) = 1/(L_y − k) Σ_l [ Σ_m δF_{l,m} δF_{l+k,m+j} / Σ_m δF_{l,m}² ],
+
+with δF = F − F̄, l and m the row (layer) and column, k and j the vertical and horizontal
+separations; C̃_k(j) is the same with q. C_0(0) = 1 by construction. Because every row
+of a lattice carries the same total force L_x F̄, Σ_m δF_{l,m} = 0 on every row and hence
+Σ_j C_k(j) = 0 for every k (the "sum rule"). The sum over m is a periodic
+cross-correlation along the row, computed here by FFT (``numpy.fft.rfft``) for all j at
+once.
+
+Choices where the paper is silent
+---------------------------------
+* F̄ and q̄ are the means over all nodes of each realization that have the quantity
+  (F̄ = 1 exactly on normalized lattices; q̄ over every row but the bottom one).
+* Within a layer group [a, b) both rows of a pair lie in the group: l = a .. b−1−k, so
+  the average runs over b − a − k rows (the paper's L_y − k for the whole lattice).
+* j is the offset of the column *index*, j = 0 .. L_x − 1 (periodic; C_k(L_x − j) is
+  the mirror of C_k(j)). For odd k the rows are staggered by half a column, so the
+  horizontal distance is j ± ½ there, as in the paper's indexing.
+* Rows where the quantity is undefined (NaN: q of the bottom row) or constant
+  (Σ_m δ² = 0, e.g. a uniformly loaded top row) are left out of the average; their
+  number is in ``attrs["skipped_pairs"]``.
+* C is the mean over all (realization, row) pairs, C_err the standard error of the
+  per-realization means over realizations (NaN for a single realization, which gives
+  no such estimate; ``attrs["C_err_method"]`` says so).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from gnet._validate import as_array, as_int
+from gnet.analysis.histograms import lattice_fields, layer_groups
+
+#: Default largest vertical separation k of :func:`lattice_correlation`.
+DEFAULT_K_MAX = 20
+
+
+def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
+    """C_k(j) of fluctuation fields, for k = 0..k_max and j = 0..L_x−1, by FFT.
+
+    Parameters
+    ----------
+    delta : array (R, n_rows, L_x)
+        Fluctuations δ = value − mean of R realizations on n_rows consecutive rows of
+        L_x periodic columns. NaN marks an undefined value; a row holding one is left out.
+    k_max : int
+        Largest vertical separation, 0 <= k_max < n_rows.
+    group : str
+        Label of the ``group`` column.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``group``, ``k``, ``j``, ``C``, ``C_err``, ``pairs`` (the number of
+        (realization, row) pairs averaged). See the module docstring for the choices.
+    """
+    d = as_array("delta", delta, shape=(None, None, None), finite=False)
+    R, n_rows, lx = d.shape
+    if R == 0 or n_rows == 0 or lx == 0:
+        raise ValueError(f"delta: expected a non-empty (R, n_rows, L_x) array, got {d.shape}")
+    if np.isinf(d).any():
+        raise ValueError("delta: contains infinite values")
+    k_max = as_int("k_max", k_max, minimum=0)
+    if k_max >= n_rows:
+        raise ValueError(f"k_max: {k_max} needs at least {k_max + 1} rows, group {group!r} "
+                         f"has {n_rows}; lower k_max or use larger groups")
+    row_ok = ~np.isnan(d).any(axis=2)
+    clean = np.where(row_ok[..., None], d, 0.0)
+    norm = np.einsum("rlm,rlm->rl", clean, clean)
+    row_ok &= norm > 0
+    spectrum = np.fft.rfft(clean, axis=2)
+    frames, skipped = [], 0
+    for k in range(k_max + 1):
+        n = n_rows - k
+        x = np.fft.irfft(np.conj(spectrum[:, :n]) * spectrum[:, k:], n=lx, axis=2)
+        ok = row_ok[:, :n] & row_ok[:, k:]
+        skipped += int(ok.size - ok.sum())
+        ratio = np.where(ok[..., None], x / np.where(ok, norm[:, :n], 1.0)[..., None], 0.0)
+        pairs_r = ok.sum(axis=1)  # (R,)
+        pairs = int(pairs_r.sum())
+        if pairs == 0:
+            raise ValueError(f"delta: group {group!r} has no row pair at k = {k} with a "
+                             "defined, non-constant quantity")
+        C = ratio.sum(axis=(0, 1)) / pairs
+        used = pairs_r > 0
+        if used.sum() > 1:
+            per = ratio[used].sum(axis=1) / pairs_r[used, None]
+            C_err = per.std(axis=0, ddof=1) / np.sqrt(used.sum())
+        else:
+            C_err = np.full(lx, np.nan)
+        frames.append(pd.DataFrame({"group": group, "k": k, "j": np.arange(lx), "C": C,
+                                    "C_err": C_err, "pairs": pairs}))
+    out = pd.concat(frames, ignore_index=True)
+    out.attrs.update(realizations=R, k_max=k_max, skipped_pairs=skipped,
+                     C_err_method="sem over realizations" if R > 1 else
+                     "none (single realization)")
+    return out
+
+
+def fluctuations(fields: np.ndarray) -> np.ndarray:
+    """δ = value − mean of each realization of a (R, ly, lx) stack (mean over its finite
+    entries, NaN kept as NaN)."""
+    mean = np.nanmean(fields.reshape(fields.shape[0], -1), axis=1)
+    return fields - mean[:, None, None]
+
+
+def lattice_correlation(nets, quantity: str = "F", k_max: int | None = None,
+                        groups=None) -> pd.DataFrame:
+    """C_k(j) (``quantity="F"``) or C̃_k(j) (``"q"``) of a lattice ensemble, per layer group.
+
+    Parameters
+    ----------
+    nets : sequence of realizations
+        Lattice ForceNetworks or their records (see :mod:`gnet.analysis.histograms`).
+    quantity : {"F", "q"}
+    k_max : int, optional
+        Largest vertical separation; default min(20, smallest group's rows − 2), which
+        leaves a pair at every k for q too (undefined on the bottom row).
+    groups : see :func:`gnet.analysis.histograms.layer_groups`.
+
+    Returns
+    -------
+    DataFrame
+        Columns ``quantity``, ``group``, ``k``, ``j``, ``C``, ``C_err``, ``pairs``.
+        ``attrs``: ``quantity``, ``realizations``, ``lx``, ``ly``, ``groups``, ``k_max``,
+        ``skipped_pairs`` (per group), ``C_err_method``.
+    """
+    stack = lattice_fields(nets, quantity)
+    R, ly, lx = stack.shape
+    rows = layer_groups(ly, groups)
+    smallest = min(b - a for a, b in rows.values())
+    if k_max is None:  # one row spare: q is undefined on the bottom row
+        k_max = max(min(DEFAULT_K_MAX, smallest - 2), 0)
+    delta = fluctuations(stack)
+    frames, skipped = [], {}
+    for name, (a, b) in rows.items():
+        df = correlation(delta[:, a:b], k_max, group=name)
+        skipped[name] = df.attrs["skipped_pairs"]
+        frames.append(df)
+    out = pd.concat(frames, ignore_index=True)
+    out.insert(0, "quantity", quantity)
+    out.attrs.update(quantity=quantity, realizations=R, lx=lx, ly=ly, groups=rows,
+                     k_max=int(k_max), skipped_pairs=skipped,
+                     C_err_method=frames[0].attrs["C_err_method"])
+    return out

@@ -1,0 +1,226 @@
+"""Fits of the paper's functional forms to histograms and curves, as tidy tables.
+
+The paper (Fig. "scalar_pF_128c") fits P(F) ∝ F^A e^{−BF} to the networks with random
+k^{-1} and P(F) ∝ e^{−(F−1)²/S²} to those with random k (its caption prints
+e^{+(F−1)²/S²}, a typo: the curves are peaked), and gaussians peaked at q = ½ of width
+σ_q to P̃(q). The crossover section fits power laws. It does not say how the fits were
+made; gnet's method is stated in each docstring, because the numbers depend on it.
+
+Every fit returns a DataFrame with one row per parameter: ``model``, ``group`` (and
+``quantity`` when the histogram has one), ``parameter``, ``value``, ``error`` (one
+standard deviation from the covariance of the fit), ``xmin``, ``xmax`` (the range
+actually fitted), ``n_points`` (bins or points used), ``chi2_dof`` (χ² per degree of
+freedom) and ``method``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy import optimize, special
+
+from gnet._validate import as_array, as_int
+
+_HIST_COLUMNS = ("group", "bin_left", "bin_right", "center", "P", "P_err", "count")
+#: Default minimum count of a bin to enter a histogram fit.
+MIN_COUNT = 5
+
+
+def _check_hist(hist_df) -> None:
+    if not isinstance(hist_df, pd.DataFrame):
+        raise ValueError(f"hist_df: expected a DataFrame from gnet.analysis.histogram, got "
+                         f"{type(hist_df).__name__}")
+    missing = [c for c in _HIST_COLUMNS if c not in hist_df.columns]
+    if missing:
+        raise ValueError(f"hist_df: missing column(s) {missing}; expected the output of "
+                         "gnet.analysis.histogram / lattice_histogram")
+    if hist_df.empty:
+        raise ValueError("hist_df: the histogram has no rows")
+
+
+def _select(h: pd.DataFrame, xmin, xmax, min_count, positive_x: bool):
+    keep = (h["count"].to_numpy() >= min_count) & (h["P"].to_numpy() > 0)
+    x = h["center"].to_numpy(float)
+    if xmin is not None:
+        keep &= x >= xmin
+    if xmax is not None:
+        keep &= x <= xmax
+    if positive_x:
+        keep &= x > 0
+    s = h[keep]
+    P = s["P"].to_numpy(float)
+    err = s["P_err"].to_numpy(float)
+    poisson = P / np.sqrt(s["count"].to_numpy(float))  # √count / (n·width)
+    sigma = np.where(np.isfinite(err) & (err > 0), err, poisson)
+    return s, s["center"].to_numpy(float), P, sigma
+
+
+def _moments(x, P, width):
+    w = P * width
+    m = float(np.sum(w * x) / np.sum(w))
+    v = float(np.sum(w * (x - m) ** 2) / np.sum(w))
+    return m, max(v, 1e-12)
+
+
+def _curve_fit(model, x, P, sigma, p0, what, group):
+    try:
+        popt, pcov = optimize.curve_fit(model, x, P, p0=p0, sigma=sigma, absolute_sigma=True,
+                                        maxfev=20000)
+    except (RuntimeError, optimize.OptimizeWarning, ValueError) as exc:
+        raise ValueError(f"{what}: the fit did not converge for group {group!r} ({exc}); "
+                         "try another range (xmin/xmax) or more realizations") from None
+    perr = np.sqrt(np.clip(np.diag(pcov), 0, None))
+    chi2 = float(np.sum(((model(x, *popt) - P) / sigma) ** 2))
+    return popt, perr, chi2
+
+
+def _table(model, group, quantity, params, span, chi2, n_free, method):
+    xmin, xmax, n = span
+    dof = n - n_free
+    df = pd.DataFrame({
+        "model": model, "group": group,
+        "parameter": [p for p, _, _ in params],
+        "value": [float(v) for _, v, _ in params],
+        "error": [float(e) for _, _, e in params],
+        "xmin": float(xmin), "xmax": float(xmax), "n_points": n, "chi2_dof": chi2 / dof if dof > 0 else np.nan, "method": method,
+    })
+    if quantity is not None:
+        df.insert(0, "quantity", quantity)
+    return df
+
+
+def _span(s: pd.DataFrame):
+    return s["bin_left"].min(), s["bin_right"].max(), len(s)
+
+
+def _per_group(hist_df, fit_one, what):
+    _check_hist(hist_df)
+    frames = []
+    for group, h in hist_df.groupby("group", sort=False):
+        quantity = h["quantity"].iloc[0] if "quantity" in h.columns else None
+        frames.append(fit_one(h, group, quantity))
+    out = pd.concat(frames, ignore_index=True)
+    out.attrs.update(hist_df.attrs)
+    return out
+
+
+def fit_gamma(hist_df: pd.DataFrame, *, xmin=None, xmax=None,
+              min_count: int = MIN_COUNT) -> pd.DataFrame:
+    """Fit P(F) = c F^A e^{−BF} to each group of a histogram.
+
+    Method: nonlinear least squares (``scipy.optimize.curve_fit``) of the model to the
+    bin densities P at the bin centres, weighted by 1/P_err (``absolute_sigma``; a bin
+    whose P_err is 0 or NaN gets the Poisson error P/√count), over the bins with
+    ``count >= min_count``, P > 0, centre > 0 and centre in [xmin, xmax]. A, B and ln c
+    are free; the start is the gamma law with the histogram's mean and variance
+    (A + 1 = mean²/var, B = mean/var). Rows: ``A``, ``B``, ``norm`` (c).
+    """
+    min_count = as_int("min_count", min_count, minimum=1)
+
+    def model(x, lnc, A, B):
+        return np.exp(lnc + A * np.log(x) - B * x)
+
+    def one(h, group, quantity):
+        s, x, P, sigma = _select(h, xmin, xmax, min_count, positive_x=True)
+        if len(s) < 4:
+            raise ValueError(f"fit_gamma: group {group!r} has {len(s)} usable bins (count >= "
+                             f"{min_count}, centre > 0, in range); need at least 4")
+        m, v = _moments(x, P, (s["bin_right"] - s["bin_left"]).to_numpy(float))
+        A0, B0 = m * m / v - 1.0, m / v
+        lnc0 = (A0 + 1) * np.log(B0) - special.gammaln(A0 + 1)
+        (lnc, A, B), (elnc, eA, eB), chi2 = _curve_fit(model, x, P, sigma, (lnc0, A0, B0),
+                                                       "fit_gamma", group)
+        params = [("A", A, eA), ("B", B, eB), ("norm", np.exp(lnc), np.exp(lnc) * elnc)]
+        return _table("gamma", group, quantity, params, _span(s), chi2, 3,
+                      "curve_fit of c F^A exp(-B F) to P, weights 1/P_err, bins with "
+                      f"count >= {min_count}")
+
+    return _per_group(hist_df, one, "fit_gamma")
+
+
+def fit_gaussian(hist_df: pd.DataFrame, *, center: float | None = 1.0, xmin=None, xmax=None,
+                 min_count: int = MIN_COUNT) -> pd.DataFrame:
+    """Fit P(x) = c e^{−(x−x0)²/S²} to each group of a histogram.
+
+    ``center`` fixes x0 (1 for the paper's P(F) of random-k networks, 0.5 for P̃(q));
+    ``center=None`` fits it too. Method: as :func:`fit_gamma` (``curve_fit`` of the model
+    to P at the bin centres, weights 1/P_err, bins with ``count >= min_count`` and
+    centre in [xmin, xmax]); the start is the histogram's variance. Rows: ``S`` (the
+    paper's width in e^{−(F−1)²/S²}), ``sigma`` = S/√2 (the standard deviation of the
+    gaussian, the paper's σ_q for P̃(q)), ``norm`` (c) and ``center`` (x0; error 0 when
+    fixed).
+    """
+    min_count = as_int("min_count", min_count, minimum=1)
+    if center is not None and not np.isfinite(center):
+        raise ValueError(f"center: expected a finite number or None, got {center!r}")
+
+    def one(h, group, quantity):
+        s, x, P, sigma = _select(h, xmin, xmax, min_count, positive_x=False)
+        n_free = 2 if center is not None else 3
+        if len(s) < n_free + 1:
+            raise ValueError(f"fit_gaussian: group {group!r} has {len(s)} usable bins (count "
+                             f">= {min_count}, in range); need at least {n_free + 1}")
+        m, v = _moments(x, P, (s["bin_right"] - s["bin_left"]).to_numpy(float))
+        S0 = np.sqrt(2 * v)
+        lnc0 = -0.5 * np.log(np.pi * S0 * S0)
+        if center is None:
+            def model(x, lnc, S, x0):
+                return np.exp(lnc - ((x - x0) / S) ** 2)
+            popt, perr, chi2 = _curve_fit(model, x, P, sigma, (lnc0, S0, m), "fit_gaussian",
+                                          group)
+            x0, ex0 = popt[2], perr[2]
+        else:
+            def model(x, lnc, S):
+                return np.exp(lnc - ((x - center) / S) ** 2)
+            popt, perr, chi2 = _curve_fit(model, x, P, sigma, (lnc0, S0), "fit_gaussian", group)
+            x0, ex0 = float(center), 0.0
+        lnc, S = popt[0], abs(popt[1])
+        elnc, eS = perr[0], perr[1]
+        params = [("S", S, eS), ("sigma", S / np.sqrt(2), eS / np.sqrt(2)),
+                  ("norm", np.exp(lnc), np.exp(lnc) * elnc), ("center", x0, ex0)]
+        fixed = "free centre" if center is None else f"centre fixed at {center:g}"
+        return _table("gaussian", group, quantity, params, _span(s), chi2, n_free,
+                      f"curve_fit of c exp(-(x-x0)^2/S^2) to P, {fixed}, weights 1/P_err, "
+                      f"bins with count >= {min_count}")
+
+    return _per_group(hist_df, one, "fit_gaussian")
+
+
+def fit_power_law(x, y, yerr=None, *, xmin=None, xmax=None) -> pd.DataFrame:
+    """Fit y = a x^b by weighted linear least squares of ln y on ln x.
+
+    Points with x > 0, y > 0 and xmin <= x <= xmax are used (at least 3). With ``yerr``
+    the weights are y/yerr (the error of ln y) and the parameter errors come from the
+    covariance as it is; without, the fit is unweighted and the errors are scaled by the
+    residual variance. Rows: ``a`` (prefactor), ``b`` (exponent); ``group`` is ``"all"``.
+    """
+    x = as_array("x", x, shape=(None,))
+    y = as_array("y", y, shape=(x.size,))
+    if yerr is not None:
+        yerr = as_array("yerr", yerr, shape=(x.size,), nonnegative=True)
+    keep = (x > 0) & (y > 0)
+    if xmin is not None:
+        keep &= x >= xmin
+    if xmax is not None:
+        keep &= x <= xmax
+    if yerr is not None:
+        keep &= yerr > 0
+    n = int(keep.sum())
+    if n < 3:
+        raise ValueError(f"fit_power_law: {n} usable points (x > 0, y > 0, in range"
+                         f"{', yerr > 0' if yerr is not None else ''}); need at least 3")
+    lx, ly = np.log(x[keep]), np.log(y[keep])
+    w = np.ones(n) if yerr is None else y[keep] / yerr[keep]
+    X = np.column_stack([np.ones(n), lx])
+    Xw, yw = X * w[:, None], ly * w
+    coef, *_ = np.linalg.lstsq(Xw, yw, rcond=None)
+    cov = np.linalg.inv(Xw.T @ Xw)
+    chi2 = float(np.sum((yw - Xw @ coef) ** 2))
+    if yerr is None:
+        cov = cov * chi2 / (n - 2)
+    lna, b = coef
+    ea, eb = np.sqrt(np.diag(cov))
+    params = [("a", np.exp(lna), np.exp(lna) * ea), ("b", b, eb)]
+    weights = "weights y/yerr" if yerr is not None else "unweighted, errors from residuals"
+    return _table("power_law", "all", None, params, (x[keep].min(), x[keep].max(), n), chi2, 2,
+                  f"linear least squares of ln y on ln x, {weights}")

@@ -1,0 +1,204 @@
+"""Ensembles of realizations: independent reproducible seeds, parallel executors, resume.
+
+:func:`run` calls ``task(seed_sequence, index)`` for index = 0..n−1, where the seed
+sequences are ``numpy.random.SeedSequence(seed).spawn(n)``. Child ``index`` of a
+SeedSequence does not depend on n, on the order in which tasks finish or on where they
+run, so the results, returned in index order, are the same bit for bit whatever the
+number of workers, and a run extended to more realizations keeps its first ones.
+
+Executors: in this process (``workers=1``), in ``workers`` local processes
+(``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start method, which is
+safe with the threads that numba, BLAS and tqdm start), or on a Dask distributed cluster
+(``scheduler="tcp://host:port"`` or a ``distributed.Client``; needs the ``distributed``
+package, ``pip install gnet[dask]``). ``task`` must be a picklable top-level function and
+its result picklable.
+
+Resume: with ``out``, every finished result is pickled atomically to
+``out/realizations/<id>/<index>.pkl`` as soon as it finishes, where ``<id>`` is a hash of
+``key`` (a JSON-serializable dict of the run's parameters) and of the seed, and
+``key.json`` beside the results records both. A later run with the same ``key`` and
+``seed`` loads the finished results and computes only the missing ones. A file that
+cannot be read (it should not happen: writes are atomic) is computed again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import multiprocessing
+import numbers
+import pickle
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from pathlib import Path
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from gnet._files import atomic_path, ensure_out_dir, write_text
+from gnet._validate import as_int
+
+log = logging.getLogger(__name__)
+
+
+def seed_sequence(seed) -> np.random.SeedSequence:
+    """``seed`` (a non-negative int, a sequence of them, or a SeedSequence) as a
+    ``numpy.random.SeedSequence``."""
+    if isinstance(seed, np.random.SeedSequence):
+        return seed
+    values = list(seed) if isinstance(seed, list | tuple) else [seed]
+    for v in values:
+        if isinstance(v, bool) or not isinstance(v, numbers.Integral) or v < 0:
+            raise ValueError(f"seed: expected a non-negative integer (or a SeedSequence), "
+                             f"got {seed!r}")
+    return np.random.SeedSequence([int(v) for v in values] if len(values) > 1 else int(values[0]))
+
+
+def cache_dir(out, key: dict, seed) -> Path:
+    """The folder under ``out`` where the results of the run (``key``, ``seed``) live."""
+    ss = seed_sequence(seed)
+    ident = _identity(key, ss)
+    digest = hashlib.sha256(json.dumps(ident, sort_keys=True).encode()).hexdigest()[:16]
+    return Path(out) / "realizations" / digest
+
+
+def _identity(key, ss: np.random.SeedSequence) -> dict:
+    if key is None:
+        raise ValueError("key: a run saved under out= needs key=, a dict of its parameters")
+    if not isinstance(key, dict):
+        raise ValueError(f"key: expected a dict of the run's parameters, got {type(key).__name__}")
+    try:
+        json.dumps(key, sort_keys=True)
+    except TypeError as exc:
+        raise ValueError(f"key: must be JSON-serializable ({exc})") from None
+    entropy = ss.entropy if isinstance(ss.entropy, int) else [int(e) for e in ss.entropy]
+    return {"key": key, "seed_entropy": entropy, "spawn_key": [int(s) for s in ss.spawn_key]}
+
+
+def _load(path: Path):
+    try:
+        with open(path, "rb") as fh:
+            return True, pickle.load(fh)
+    except FileNotFoundError:
+        return False, None
+    except Exception as exc:  # a damaged cache file is recomputed, not trusted
+        log.warning("ensemble: cannot read %s (%s); computing it again", path, exc)
+        return False, None
+
+
+def _save(path: Path, result) -> None:
+    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        pickle.dump(result, fh, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key=None,
+        progress: bool = True, desc: str | None = None) -> list:
+    """Run ``task(seed_sequence, index)`` for n realizations; results in index order.
+
+    Parameters
+    ----------
+    task : callable
+        A picklable top-level function ``task(ss, index)`` returning a picklable result;
+        it must draw its randomness from ``ss`` only (e.g. ``np.random.default_rng(ss)``).
+    n : int
+        Number of realizations (>= 1).
+    seed : int, sequence of int or SeedSequence
+        Root of the seeds: realization i gets ``SeedSequence(seed).spawn(n)[i]``.
+    workers : int
+        Local processes (1 = in this process). Ignored with ``scheduler``.
+    scheduler : str or distributed.Client, optional
+        A Dask scheduler address (``"tcp://host:port"``) or client to run on.
+    out : path, optional
+        Folder for the per-realization results (see the module docstring); needs ``key``.
+    key : dict, optional
+        The run's parameters, identifying its saved results.
+    progress : bool
+        Show a tqdm bar of realizations done and the time left.
+    desc : str, optional
+        The bar's label.
+
+    Returns
+    -------
+    list
+        The n results, result i from seed child i. The logger ``gnet.ensemble`` reports
+        how many were loaded from ``out`` and how many computed.
+    """
+    if not callable(task):
+        raise ValueError(f"task: expected a callable task(seed_sequence, index), got {task!r}")
+    n = as_int("n", n, minimum=1)
+    workers = as_int("workers", workers, minimum=1)
+    ss = seed_sequence(seed)
+    children = ss.spawn(n)
+    results: list = [None] * n
+    done = [False] * n
+    folder = None
+    if out is not None:
+        ensure_out_dir(out)
+        folder = cache_dir(out, key, ss)
+        folder.mkdir(parents=True, exist_ok=True)
+        write_text(folder / "key.json", json.dumps(_identity(key, ss), indent=1, sort_keys=True))
+        for i in range(n):
+            done[i], results[i] = _load(folder / f"{i:06d}.pkl")
+    elif key is not None:
+        raise ValueError("key: only meaningful together with out=")
+    todo = [i for i in range(n) if not done[i]]
+    log.info("ensemble: %d of %d realizations loaded from %s, %d to compute",
+             n - len(todo), n, folder, len(todo))
+    bar = tqdm(total=n, initial=n - len(todo), desc=desc, disable=not progress, unit="real",
+               leave=False)
+
+    def finish(i, result):
+        results[i] = result
+        if folder is not None:
+            _save(folder / f"{i:06d}.pkl", result)
+        bar.update(1)
+
+    try:
+        if todo and scheduler is not None:
+            _run_dask(task, children, todo, scheduler, finish)
+        elif todo and workers > 1 and len(todo) > 1:
+            _run_processes(task, children, todo, workers, finish)
+        else:
+            for i in todo:
+                finish(i, task(children[i], i))
+    finally:
+        bar.close()
+    return results
+
+
+def _run_processes(task, children, todo, workers, finish) -> None:
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx) as pool:
+        pending = {pool.submit(task, children[i], i): i for i in todo}
+        try:
+            while pending:
+                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    finish(pending.pop(fut), fut.result())
+        except BaseException:
+            for fut in pending:
+                fut.cancel()
+            raise
+
+
+def _run_dask(task, children, todo, scheduler, finish) -> None:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:  # pragma: no cover - distributed is a test dependency
+        raise ValueError("scheduler: running on a Dask cluster needs the 'distributed' "
+                         "package (pip install gnet[dask])") from None
+    own = not isinstance(scheduler, Client)
+    if own and not isinstance(scheduler, str):
+        raise ValueError(f"scheduler: expected an address such as 'tcp://127.0.0.1:8786' or a "
+                         f"distributed.Client, got {scheduler!r}")
+    try:
+        client = Client(scheduler, timeout=10) if own else scheduler
+    except OSError as exc:
+        raise ValueError(f"scheduler: cannot connect to {scheduler!r} ({exc})") from None
+    try:
+        futures = {client.submit(task, children[i], i, pure=False): i for i in todo}
+        for fut in as_completed(futures):
+            finish(futures[fut], fut.result())
+    finally:
+        if own:
+            client.close()

@@ -1,0 +1,81 @@
+"""Fits recover known parameters from synthetic samples; tables are complete; bad input."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet.analysis import fit_gamma, fit_gaussian, fit_power_law, histogram
+
+
+def _hist(draw, edges, realizations=20, n=5000, seed=0):
+    rng = np.random.default_rng(seed)
+    return histogram([draw(rng, n) for _ in range(realizations)], edges)
+
+
+def test_gamma_fit_recovers_A_and_B():
+    A, B = 6.67, 7.95  # the paper's uniform-k^-1 values
+    h = _hist(lambda r, n: r.gamma(A + 1, 1 / B, n), np.linspace(0, 3, 61))
+    df = fit_gamma(h).set_index("parameter")
+    for name, true in (("A", A), ("B", B)):
+        assert abs(df.loc[name, "value"] - true) < 4 * df.loc[name, "error"]
+        assert df.loc[name, "value"] == pytest.approx(true, rel=0.03)
+    assert df.loc["A", "chi2_dof"] < 2.0
+    assert set(df.columns) >= {"model", "group", "value", "error", "xmin", "xmax", "method"}
+    assert (df.model == "gamma").all()
+
+
+def test_gaussian_fit_recovers_the_width_with_fixed_and_free_centre():
+    S = 0.47
+    h = _hist(lambda r, n: r.normal(1.0, S / np.sqrt(2), n), np.linspace(-1, 3, 81), seed=1)
+    fixed = fit_gaussian(h, center=1.0).set_index("parameter")
+    assert fixed.loc["S", "value"] == pytest.approx(S, rel=0.02)
+    assert fixed.loc["sigma", "value"] == pytest.approx(S / np.sqrt(2), rel=0.02)
+    assert fixed.loc["center", "error"] == 0.0
+    free = fit_gaussian(h, center=None).set_index("parameter")
+    assert free.loc["center", "value"] == pytest.approx(1.0, abs=0.01)
+    assert abs(free.loc["S", "value"] - S) < 4 * free.loc["S", "error"]
+    # a normalized gaussian: c = 1/(sqrt(pi) S)
+    assert free.loc["norm", "value"] == pytest.approx(1 / (np.sqrt(np.pi) * S), rel=0.03)
+
+
+def test_fit_range_is_respected_and_reported():
+    h = _hist(lambda r, n: r.normal(0.5, 0.2, n), np.linspace(-0.5, 1.5, 101), seed=2)
+    df = fit_gaussian(h, center=0.5, xmin=0.2, xmax=0.8)
+    assert df.xmin.iloc[0] >= 0.18 and df.xmax.iloc[0] <= 0.82
+    assert df.set_index("parameter").loc["sigma", "value"] == pytest.approx(0.2, rel=0.05)
+
+
+def test_one_fit_per_group():
+    rng = np.random.default_rng(3)
+    edges = np.linspace(0, 4, 41)
+    h = pd.concat([histogram([rng.gamma(5, 0.2, 4000)], edges, group=g) for g in ("a", "b")])
+    df = fit_gamma(h)
+    assert list(df.group.unique()) == ["a", "b"] and len(df) == 6
+
+
+def test_power_law_recovers_exponent_exactly_and_with_noise():
+    x = np.arange(1.0, 101.0)
+    df = fit_power_law(x, 3.0 * x ** -0.7).set_index("parameter")
+    assert df.loc["b", "value"] == pytest.approx(-0.7, abs=1e-12)
+    assert df.loc["a", "value"] == pytest.approx(3.0, rel=1e-12)
+    rng = np.random.default_rng(4)
+    y = 2.0 * x ** 1.5 * np.exp(rng.normal(0, 0.05, x.size))
+    noisy = fit_power_law(x, y, yerr=0.05 * y, xmin=10).set_index("parameter")
+    assert abs(noisy.loc["b", "value"] - 1.5) < 4 * noisy.loc["b", "error"]
+    assert noisy.loc["b", "n_points"] == 91 and noisy.loc["b", "xmin"] == 10
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="missing column"):
+        fit_gamma(pd.DataFrame({"center": [1.0]}))
+    with pytest.raises(ValueError, match="expected a DataFrame"):
+        fit_gaussian([1, 2, 3])
+    h = histogram([np.array([1.0, 1.1, 1.2])], 3)
+    with pytest.raises(ValueError, match="usable bins"):
+        fit_gamma(h)
+    with pytest.raises(ValueError, match="need at least 3"):
+        fit_power_law([1.0, 2.0], [1.0, 2.0])
+    with pytest.raises(ValueError, match="y: expected shape"):
+        fit_power_law([1.0, 2.0, 3.0], [1.0, 2.0])
+    with pytest.raises(ValueError, match="NaN"):
+        fit_power_law([1.0, 2.0, np.nan], [1.0, 2.0, 3.0])

@@ -1,0 +1,55 @@
+"""Per-network summaries: exact values on hand-made networks, the paper's elastic claims."""
+
+import numpy as np
+import pytest
+
+import gnet
+from gnet.analysis import lattice_record, network_summary, summarize
+
+
+def test_uniform_springs_give_trivial_summaries():
+    ones = np.ones((4, 6))
+    net = gnet.lattice.elastic(6, 5, k_left=ones, k_right=ones)
+    s = network_summary(net)
+    assert s["mean_F"] == pytest.approx(1.0) and s["var_F"] == pytest.approx(0.0, abs=1e-24)
+    assert s["sigma_q"] == pytest.approx(0.0, abs=1e-12) and s["mean_q"] == pytest.approx(0.5)
+    assert s["tensile_fraction"] == 0.0 and s["negative_F_nodes"] == 0
+    assert s["delta_S_N"] == pytest.approx(0.0, abs=1e-20)
+    assert s["row_total_spread"] == pytest.approx(0.0, abs=1e-14)
+    assert s["n_nodes"] == 30 and s["n_edges"] == 48
+
+
+def test_elastic_network_summary_matches_direct_computation():
+    net = gnet.lattice.elastic(16, 80, dist="uniform-k", seed=7)
+    s = network_summary(net)
+    df = gnet.node_forces(net)
+    assert s["var_F"] == pytest.approx(df.F.var(ddof=0))
+    assert s["sigma_q"] == pytest.approx(df.q.std(ddof=0))
+    assert s["tensile_fraction"] == pytest.approx(np.mean(net.force < 0))
+    assert s["delta_S_N"] == pytest.approx(gnet.lattice.strain_deviation(net))
+    assert s["row_total_spread"] < 1e-12
+    assert 0 < s["tensile_fraction"] < 0.05  # the paper: "less than 1% of the branches"
+
+
+def test_summarize_accepts_networks_and_records():
+    nets = [gnet.lattice.elastic(8, 20, dist="gaussian-kinv", seed=s) for s in range(3)]
+    a = summarize(nets)
+    b = summarize([lattice_record(n) for n in nets])
+    assert a.equals(b)
+    assert list(a.realization) == [0, 1, 2] and a.attrs["realizations"] == 3
+
+
+def test_non_scalar_network_has_no_strain_deviation():
+    net = gnet.ForceNetwork(pos=[[0, 0], [0, 1], [1, 2]], i=[0, 1], j=[1, 2], force=[1.0, -1.0])
+    s = network_summary(net)
+    assert np.isnan(s["delta_S_N"]) and np.isnan(s["row_total_spread"])
+    assert s["tensile_fraction"] == 0.5
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="expected a ForceNetwork"):
+        network_summary({"F": 1})
+    with pytest.raises(ValueError, match="'summary' dict"):
+        summarize([{"F": np.ones((2, 2))}])
+    with pytest.raises(ValueError, match="non-empty"):
+        summarize([])

@@ -35,6 +35,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Mapping
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
@@ -55,6 +56,9 @@ except ImportError:  # pragma: no cover - exercised only where cvxopt is missing
     HAVE_CHOLMOD = False
 
 METHODS = ("auto", "cholmod", "splu", "amg")
+ORDERINGS = ("auto", "amd", "nd")
+#: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
+ND_MIN_NODES = 100_000
 _FLOATING = ("raise", "exclude")
 
 
@@ -116,6 +120,88 @@ def _parse_fixed(fixed, n: int) -> tuple[np.ndarray, np.ndarray]:
     return idx, vals
 
 
+@numba.njit(cache=True)
+def _entry_positions(rows, cols, indptr, indices):
+    """Position in the CSC data array of every COO entry (rows[e], cols[e])."""
+    out = np.empty(rows.size, np.int64)
+    for e in range(rows.size):
+        c = cols[e]
+        r = rows[e]
+        for p in range(indptr[c], indptr[c + 1]):
+            if indices[p] == r:
+                out[e] = p
+                break
+    return out
+
+
+@numba.njit(cache=True)
+def _nested_dissection(x, y, indptr, indices, leaf):
+    """A fill-reducing elimination order by geometric nested dissection.
+
+    Recursively splits a node set at the median of its longer coordinate extent; the
+    nodes of the first half that have a neighbour in the second half form the separator,
+    which is eliminated after both halves. For planar-like networks (lattices, contact
+    graphs) this gives the O(n log n) fill of nested dissection, about half the
+    factorization time of CHOLMOD's default AMD on a 512 x 2000 lattice.
+    ``indptr, indices``: the symmetric adjacency in CSR form (self-loops ignored).
+    Returns a permutation of 0..n-1.
+    """
+    n = x.size
+    work = np.arange(n)
+    out = np.empty(n, np.int64)
+    stamp = np.full(n, -1, np.int64)
+    in_sep = np.zeros(n, np.bool_)
+    st_lo = np.empty(130, np.int64)  # depth-first: at most depth + 1 <= 64 pending tasks
+    st_hi = np.empty_like(st_lo)
+    st_end = np.empty_like(st_lo)
+    st_lo[0], st_hi[0], st_end[0] = 0, n, n
+    top = 1
+    task = 0
+    while top > 0:
+        top -= 1
+        lo, hi, end = st_lo[top], st_hi[top], st_end[top]
+        m = hi - lo
+        if m <= leaf:
+            out[end - m:end] = work[lo:hi]
+            continue
+        seg = work[lo:hi].copy()
+        xs = x[seg]
+        ys = y[seg]
+        coord = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
+        seg = seg[np.argsort(coord, kind="mergesort")]
+        half = m // 2
+        task += 1
+        for t in range(half, m):
+            stamp[seg[t]] = task
+        n_sep = 0
+        for t in range(half):
+            v = seg[t]
+            for p in range(indptr[v], indptr[v + 1]):
+                if stamp[indices[p]] == task:
+                    in_sep[v] = True
+                    n_sep += 1
+                    break
+        n_b = m - half
+        n_a = half - n_sep
+        ia = lo
+        isep = end - n_sep
+        for t in range(half):
+            v = seg[t]
+            if in_sep[v]:
+                out[isep] = v
+                isep += 1
+                in_sep[v] = False
+            else:
+                work[ia] = v
+                ia += 1
+        work[lo + n_a:lo + n_a + n_b] = seg[half:]
+        st_lo[top], st_hi[top], st_end[top] = lo, lo + n_a, end - n_sep - n_b
+        top += 1
+        st_lo[top], st_hi[top], st_end[top] = lo + n_a, lo + n_a + n_b, end - n_sep
+        top += 1
+    return out
+
+
 class LaplacianSolver:
     """Solve L y = 0 with Dirichlet nodes, for one sparsity pattern and many stiffnesses.
 
@@ -135,6 +221,12 @@ class LaplacianSolver:
         See the module docstring; ``"auto"`` is CHOLMOD when available, else SuperLU.
     on_floating : {"raise", "exclude"}
         What to do with nodes that have no path to a fixed node.
+    pos : (N, 2) float, optional
+        Node positions, used only for the fill-reducing ordering.
+    ordering : {"auto", "amd", "nd"}
+        CHOLMOD elimination order: its own AMD, or gnet's geometric nested dissection
+        (needs ``pos``). ``"auto"``: nested dissection from :data:`ND_MIN_NODES` free
+        nodes when ``pos`` is given, else AMD. Ignored by the other methods.
 
     Attributes
     ----------
@@ -145,7 +237,8 @@ class LaplacianSolver:
     n_solves : int
     """
 
-    def __init__(self, n_nodes, i, j, fixed_nodes, *, method="auto", on_floating="raise"):
+    def __init__(self, n_nodes, i, j, fixed_nodes, *, method="auto", on_floating="raise",
+                 pos=None, ordering="auto"):
         if method not in METHODS:
             raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
         if on_floating not in _FLOATING:
@@ -159,6 +252,10 @@ class LaplacianSolver:
                 import pyamg  # noqa: F401
             except ImportError:
                 raise ValueError("method='amg' needs pyamg (pip install pyamg)") from None
+        if ordering not in ORDERINGS:
+            raise ValueError(f"ordering: expected one of {ORDERINGS}, got {ordering!r}")
+        if ordering == "nd" and pos is None:
+            raise ValueError("ordering='nd' needs the node positions: pass pos=")
         self.method = method
         n = int(n_nodes)
         self.n_nodes = n
@@ -191,16 +288,25 @@ class LaplacianSolver:
         edges = np.concatenate([e_ff, e_ff, e_ff, np.flatnonzero(fa), np.flatnonzero(fb)])
         signs = np.concatenate([np.ones(2 * e_ff.size), -np.ones(e_ff.size),
                                 np.ones(fa.sum() + fb.sum())])
-        keys, self._entry = np.unique(cols * max(nf, 1) + rows, return_inverse=True)
+        # the CSC pattern (sorted, duplicates merged) and the data slot of every entry
+        pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(nf, nf)).tocsc()
+        pattern.sum_duplicates()
+        pattern.sort_indices()
+        self._indptr, self._indices = pattern.indptr, pattern.indices
+        self._entry = _entry_positions(rows, cols, pattern.indptr, pattern.indices)
         self._edge_of_entry, self._sign = edges, signs
-        self._rows = (keys % max(nf, 1)).astype(np.int64)
-        self._cols = (keys // max(nf, 1)).astype(np.int64)
-        self._nnz = keys.size
+        self._rows = pattern.indices.astype(np.int64)
+        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(pattern.indptr))
+        self._nnz = pattern.nnz
         self._diag = self._rows == self._cols
         # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
         self._rhs_free = np.concatenate([a[fa], b[fb]])
         self._rhs_edge = np.concatenate([np.flatnonzero(fa), np.flatnonzero(fb)])
         self._rhs_fixed = np.concatenate([fixed_pos[self.j[fa]], fixed_pos[self.i[fb]]])
+        if ordering == "auto":
+            ordering = "nd" if pos is not None and nf >= ND_MIN_NODES else "amd"
+        self.ordering = ordering
+        self._pos = None if pos is None else as_array("pos", pos, shape=(n, 2))
         self._symbolic = None
         self._pattern = None
         self._last = None
@@ -222,10 +328,21 @@ class LaplacianSolver:
 
     def __repr__(self) -> str:
         return (
-            f"LaplacianSolver(method={self.method!r}, nodes={self.n_nodes}, free={self.n_free}, "
+            f"LaplacianSolver(method={self.method!r}, ordering={self.ordering!r}, nodes={self.n_nodes}, free={self.n_free}, "
             f"fixed={self.fixed_nodes.size}, floating={self.floating.size}, nnz={self._nnz}, "
             f"solves={self.n_solves}, residual={self.residual:.2e})"
         )
+
+    def elimination_order(self) -> np.ndarray:
+        """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
+        if self._pos is None:
+            raise ValueError("elimination_order: the solver was built without pos=")
+        off = ~self._diag
+        adj = sp.csr_matrix((np.ones(off.sum()), (self._rows[off], self._cols[off])),
+                            shape=(self.n_free, self.n_free))
+        adj = (adj + adj.T).tocsr()
+        p = self._pos[self.free_nodes]
+        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), adj.indptr, adj.indices, 64)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
@@ -272,7 +389,11 @@ class LaplacianSolver:
             self._pattern = cvxopt.spmatrix(
                 cvxopt.matrix(low), cvxopt.matrix(self._rows), cvxopt.matrix(self._cols),
                 (self.n_free, self.n_free))
-            self._symbolic = _cholmod.symbolic(self._pattern)
+            if self.ordering == "amd":
+                self._symbolic = _cholmod.symbolic(self._pattern)
+            else:
+                perm = cvxopt.matrix(self.elimination_order())
+                self._symbolic = _cholmod.symbolic(self._pattern, p=perm)
         else:
             self._pattern.V = cvxopt.matrix(low)
         try:
@@ -305,7 +426,7 @@ def edge_forces(net: ForceNetwork, displacement, stiffness=None) -> np.ndarray:
     return np.where(np.isfinite(f), f, 0.0)
 
 
-def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise",
+def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", ordering="auto",
           solver: LaplacianSolver | None = None) -> ForceNetwork:
     """Solve the scalar spring network ``net`` with the displacements ``fixed`` imposed.
 
@@ -316,8 +437,8 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise",
     fixed : mapping {node: y} or pair (indices, values)
         Imposed displacements (y points down; the lattice fixes the top row at
         (Ly−1)ΔY and the bottom row at 0). A scalar value broadcasts to all indices.
-    method, on_floating
-        See :class:`LaplacianSolver`.
+    method, on_floating, ordering
+        See :class:`LaplacianSolver` (the network's positions feed the ordering).
     solver : LaplacianSolver, optional
         A solver already set up for this pattern and these fixed nodes (re-solves reuse
         its symbolic analysis).
@@ -335,7 +456,7 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise",
     idx, vals = _parse_fixed(fixed, net.n_nodes)
     if solver is None:
         solver = LaplacianSolver(net.n_nodes, net.i, net.j, idx, method=method,
-                                 on_floating=on_floating)
+                                 on_floating=on_floating, pos=net.pos, ordering=ordering)
     elif not np.array_equal(solver.fixed_nodes, idx) or solver.i.shape != net.i.shape:
         raise ValueError("solver: it was set up for other fixed nodes or another edge set")
     y = solver.solve(net.stiffness, vals)

@@ -79,7 +79,7 @@ def test_solver_reuse_matches_cold_solves():
         cold = laplacian.solve(base.replace(stiffness=k), (fixed, yd), method="splu").displacement
         np.testing.assert_allclose(warm, cold, rtol=1e-11)
     assert solver.n_solves == 5
-    assert re.search(r"LaplacianSolver\(method='cholmod', nodes=320, free=288", repr(solver))
+    assert re.search(r"LaplacianSolver\(method='cholmod', ordering='amd', nodes=320, free=288", repr(solver))
     # the same solver through lattice.elastic
     a = lattice.elastic(lx, ly, dist="uniform-k", seed=1, solver=solver)
     b = lattice.elastic(lx, ly, dist="uniform-k", seed=1)
@@ -150,3 +150,19 @@ def test_bad_input():
         laplacian.kcl_residual(net)
     with pytest.raises(TypeError, match="solve: expected a ForceNetwork"):
         laplacian.solve("net", {0: 1.0})
+
+
+def test_nested_dissection_is_a_permutation_and_gives_the_same_solution():
+    lx, ly = 32, 40
+    net = lattice.geometry(lx, ly).replace(stiffness=np.random.default_rng(3).uniform(0.1, 1, 2 * lx * (ly - 1)))
+    fixed = lattice.fixed_nodes(lx, ly)
+    yd = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
+    nd = LaplacianSolver(net.n_nodes, net.i, net.j, fixed, pos=net.pos, ordering="nd")
+    order = nd.elimination_order()
+    assert np.array_equal(np.sort(order), np.arange(nd.n_free))
+    amd = LaplacianSolver(net.n_nodes, net.i, net.j, fixed, ordering="amd")
+    np.testing.assert_allclose(nd.solve(net.stiffness, yd), amd.solve(net.stiffness, yd), rtol=1e-12)
+    with pytest.raises(ValueError, match="ordering='nd' needs the node positions"):
+        LaplacianSolver(net.n_nodes, net.i, net.j, fixed, ordering="nd")
+    with pytest.raises(ValueError, match="ordering: expected one of"):
+        LaplacianSolver(net.n_nodes, net.i, net.j, fixed, ordering="metis")

@@ -42,6 +42,7 @@ import dataclasses
 from collections.abc import Iterable, Iterator
 
 import numpy as np
+import pandas as pd
 
 from gnet import laplacian, lattice, qmodel
 from gnet._validate import as_int
@@ -180,3 +181,210 @@ def _compare(n, solved, F, q_real, q) -> Iteration:
     d = solved.force - qmodel.link_forces(q, ref)
     return Iteration(n=n, net=solved, F=F, q=q_real, dS_N=lattice.strain_deviation(solved),
                      df_max=float(np.abs(d).max()), df_rms=float(np.sqrt(np.mean(d**2))))
+
+
+# ---------------------------------------------------------------------- ensembles
+#: Iterations whose full F and q fields are kept for histograms and profiles (paper Fig.
+#: "iter_pFq_16c" shows n = 0, 1, 10, 20, 100).
+DEFAULT_HIST_N = (0, 1, 10, 20, 100)
+#: Nearest-neighbour correlation values of the paper's Fig. "iter_cFq_16c": (name, k, j).
+CORRELATION_VALUES = (("C0_1", 0, 1), ("C2_0", 2, 0))
+
+
+def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top: str = "sent",
+                elastic_n: int = 0, hist_n=DEFAULT_HIST_N, groups=None,
+                method: str = "auto", progress: bool = False) -> dict:
+    """One realization of the iteration, reduced to what the ensemble tables need.
+
+    A top-level function of ``(seed_sequence, index)`` and keywords (wrap it with
+    :func:`functools.partial` for :func:`gnet.ensemble.run`). The target q are drawn
+    uniform on (0, 1) from ``ss``.
+
+    Returns
+    -------
+    dict
+        ``"scalars"``: DataFrame, one row per iteration label n, with ``n``, ``dS_N``,
+        ``df_max``, ``df_rms``, ``q_dev_max`` (max |realized q − target q|) and, for
+        every layer group g of :func:`gnet.analysis.histograms.layer_groups` (``groups``)
+        plus ``"all"``, the columns ``C0_1``, ``C2_0``, ``Cq0_1``, ``Cq2_0`` of this
+        realization (C_k(j) of the paper's Eq. "correlation", via
+        :func:`gnet.analysis.correlations.correlation`) with a ``group`` column (long
+        format); ``"fields"``: {n: {"F": (ly, lx), "q": (ly, lx)}} for n in ``hist_n``
+        (labels outside the run are ignored).
+    """
+    from gnet.analysis.correlations import correlation, fluctuations
+    from gnet.analysis.histograms import layer_groups
+
+    rows = {"all": (0, ly), **layer_groups(ly, groups)}
+    k_need = max(k for _, k, _ in CORRELATION_VALUES)
+    q = qmodel.draw_q(lx, ly, "uniform", seed=ss)
+    keep = {int(n) for n in hist_n}
+    records, fields = [], {}
+    its = iterate(lx, ly, n_iter=n_iter, q=q, top=top, elastic_n=elastic_n, method=method)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_iter - elastic_n + 1, desc=f"realization {index}", unit="it",
+                   leave=False)
+    for it in its:
+        F = it.F
+        qf = np.vstack([it.q, np.full((1, lx), np.nan)])
+        dF, dq = fluctuations(F[None]), fluctuations(qf[None])
+        for name, (a, b) in rows.items():
+            row = {"n": it.n, "group": name, "dS_N": it.dS_N, "df_max": it.df_max,
+                   "df_rms": it.df_rms, "q_dev_max": float(np.abs(it.q - q).max())}
+            for prefix, d in (("C", dF), ("Cq", dq)):
+                c = correlation(d[:, a:b], min(k_need, b - a - 1)).set_index(["k", "j"])["C"]
+                for label, k, j in CORRELATION_VALUES:
+                    row[prefix + label[1:]] = float(c.get((k, j), np.nan))
+            records.append(row)
+        if it.n in keep:
+            fields[it.n] = {"F": F.copy(), "q": qf}
+        if bar is not None:
+            bar.update(1)
+    if bar is not None:
+        bar.close()
+    return {"scalars": pd.DataFrame(records), "fields": fields}
+
+
+#: Default fit ranges [n_min, n_max] of δS_N ∝ n^α (None = the last label).
+DEFAULT_FIT_RANGES = ((1, None), (10, None))
+
+
+def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGES,
+                    band: int = 20) -> dict[str, pd.DataFrame]:
+    """The tables of ``gnet crossover`` from :func:`realization` results.
+
+    Parameters
+    ----------
+    results : sequence of dict
+        :func:`realization` outputs, one per realization (all of one size and run).
+    group : str
+        The layer group whose correlations go into ``crossover`` (``"all"`` = every row).
+    fit_ranges : sequence of (n_min, n_max)
+        Ranges of the fits δS_N ∝ n^α (``n_max=None``: the last label).
+    band : int
+        Rows per band of the ``profile`` table.
+
+    Returns
+    -------
+    dict of DataFrame
+        ``crossover``: one row per iteration n: ``n``, ``dS_N``, ``dS_N_err`` (mean and
+        standard error over realizations), ``C0_1``, ``C2_0``, ``Cq0_1``, ``Cq2_0`` with
+        ``*_err`` likewise (for ``group``), ``df_max`` (largest over realizations),
+        ``df_rms`` (rms over all links of all realizations), ``q_dev_max`` (largest);
+        ``crossover_groups``: the same for every group, with a ``group`` column;
+        ``histogram_F``, ``histogram_q``: :func:`gnet.analysis.histograms.lattice_histogram`
+        per kept iteration (shared bins), with an ``n`` column; ``profile``: C_0(1) and
+        C̃_0(1) per band of ``band`` rows per kept iteration, with ``expected`` =
+        −1/(Lx − 1), the q-model's finite-size value for F (Appendix);
+        ``fits``: :func:`gnet.analysis.fits.fit_power_law` of the mean δS_N(n) (weights
+        from ``dS_N_err``) per fit range, with ``n_min``, ``n_max`` columns, and (R > 1)
+        a row ``b`` whose value and error are the mean and standard error of the
+        exponents fitted to each realization separately: successive iterations of one
+        realization are strongly correlated, so the weighted fit's own error (which
+        treats the points as independent) understates the uncertainty.
+    """
+    from gnet.analysis.correlations import lattice_correlation
+    from gnet.analysis.fits import fit_power_law
+    from gnet.analysis.histograms import lattice_bins, lattice_histogram
+
+    if not results:
+        raise ValueError("results: no realization to tabulate")
+    R = len(results)
+    scal = pd.concat([r["scalars"].assign(realization=i) for i, r in enumerate(results)],
+                     ignore_index=True)
+    if group not in set(scal["group"]):
+        raise ValueError(f"group: {group!r} is not among the layer groups "
+                         f"{sorted(set(scal['group']))}")
+    cols = ["dS_N", "C0_1", "C2_0", "Cq0_1", "Cq2_0"]
+    g = scal.groupby(["group", "n"], sort=False)
+    agg = g[cols].mean()
+    err = g[cols].std(ddof=1) / np.sqrt(R) if R > 1 else agg * np.nan
+    table = pd.DataFrame(index=agg.index)
+    for c in cols:
+        table[c] = agg[c]
+        table[c + "_err"] = err[c]
+    table["df_max"] = g["df_max"].max()
+    table["df_rms"] = np.sqrt(g["df_rms"].apply(lambda s: np.mean(s**2)))
+    table["q_dev_max"] = g["q_dev_max"].max()
+    groups_table = table.reset_index()
+    main = groups_table[groups_table["group"] == group].drop(columns="group")
+    main = main.sort_values("n").reset_index(drop=True)
+
+    kept = sorted(set.intersection(*(set(r["fields"]) for r in results)))
+    hists = {"F": [], "q": []}
+    profile = []
+    if kept:
+        ly, lx = results[0]["fields"][kept[0]]["F"].shape
+        bands = {f"rows {a}-{min(a + band, ly)}": (a, min(a + band, ly))
+                 for a in range(0, ly, band) if min(a + band, ly) - a >= 1}
+        for quantity in ("F", "q"):
+            pooled = np.concatenate([r["fields"][n][quantity].ravel()
+                                     for r in results for n in kept])
+            bins = lattice_bins(pooled, quantity)
+            for n in kept:
+                recs = [r["fields"][n] for r in results]
+                h = lattice_histogram(recs, quantity, bins=bins)
+                h.insert(0, "n", n)
+                hists[quantity].append(h)
+        for n in kept:
+            recs = [r["fields"][n] for r in results]
+            for quantity, name in (("F", "C0_1"), ("q", "Cq0_1")):
+                c = lattice_correlation(recs, quantity, k_max=0, groups=bands)
+                c = c[c["j"] == 1]
+                for _, row in c.iterrows():
+                    a, b = bands[row["group"]]
+                    profile.append({"n": n, "quantity": quantity, "row_start": a,
+                                    "row_stop": b, name: row["C"], "C": row["C"],
+                                    "C_err": row["C_err"]})
+    prof = pd.DataFrame(profile)
+    if not prof.empty:
+        prof = prof[["n", "quantity", "row_start", "row_stop", "C", "C_err"]]
+        prof["expected"] = np.where(prof["quantity"] == "F", -1.0 / (lx - 1), 0.0)
+    fits = []
+    n_last = int(main["n"].max())
+    for lo, hi in fit_ranges:
+        hi = n_last if hi is None else int(hi)
+        sel = main[(main["n"] >= lo) & (main["n"] <= hi)]
+        yerr = sel["dS_N_err"].to_numpy() if R > 1 else None
+        try:
+            f = fit_power_law(sel["n"].to_numpy(float), sel["dS_N"].to_numpy(), yerr)
+        except ValueError as exc:
+            f = pd.DataFrame({"model": ["power_law"], "parameter": ["failed"],
+                              "value": [np.nan], "error": [np.nan], "method": [str(exc)]})
+        fits.append(_label_fit(f, lo, hi))
+        if R > 1:  # the points of one realization are correlated: spread of per-run fits
+            per = scal[(scal["group"] == group) & (scal["n"] >= lo) & (scal["n"] <= hi)]
+            b = [_exponent(d["n"].to_numpy(float), d["dS_N"].to_numpy())
+                 for _, d in per.groupby("realization")]
+            fits.append(_label_fit(pd.DataFrame({
+                "model": ["power_law"], "group": ["all"], "parameter": ["b"],
+                "value": [np.mean(b)], "error": [np.std(b, ddof=1) / np.sqrt(len(b))],
+                "method": [f"mean and standard error of {len(b)} per-realization "
+                           "unweighted fits of ln dS_N on ln n"]}), lo, hi))
+    out = {
+        "crossover": main, "crossover_groups": groups_table,
+        "histogram_F": pd.concat(hists["F"], ignore_index=True) if hists["F"] else pd.DataFrame(),
+        "histogram_q": pd.concat(hists["q"], ignore_index=True) if hists["q"] else pd.DataFrame(),
+        "profile": prof, "fits": pd.concat(fits, ignore_index=True),
+    }
+    for df in out.values():
+        df.attrs["realizations"] = R
+    return out
+
+
+def _exponent(n, ds) -> float:
+    from gnet.analysis.fits import fit_power_law
+
+    f = fit_power_law(n, ds)
+    return float(f.loc[f["parameter"] == "b", "value"].iloc[0])
+
+
+def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
+    f = f.copy()
+    f.insert(0, "n_max", hi)
+    f.insert(0, "n_min", lo)
+    f.insert(0, "quantity", "dS_N")
+    return f

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numba
 import numpy as np
+import pandas as pd
 
 from gnet._validate import as_array, as_int, as_positive, as_rng
 from gnet.lattice import geometry
@@ -233,3 +234,42 @@ def as_network(q: np.ndarray, F: np.ndarray, *, net: ForceNetwork | None = None,
     y = (ly - 1.0 - net.row).astype(float)
     m = dict(net.meta, model="qmodel", dY=1.0, zero_links=int(zero.sum()), **(meta or {}))
     return net.replace(stiffness=k, force=f, displacement=y, meta=m)
+
+
+def density(F) -> np.ndarray:
+    """P(F) = 4F e^{−2F} of the 2-D q-model with q uniform on (0, 1) at F̄ = 1 (paper
+    Sec. IV.A.1, Coppersmith et al. 1996), zero for F < 0."""
+    F = np.asarray(F, dtype=float)
+    return np.where(F > 0, 4.0 * F * np.exp(-2.0 * F), 0.0)
+
+
+def _cdf(F):
+    F = np.maximum(np.asarray(F, dtype=float), 0.0)
+    return 1.0 - (1.0 + 2.0 * F) * np.exp(-2.0 * F)
+
+
+def compare_density(hist_F) -> pd.DataFrame:
+    """Compare a P(F) histogram (``gnet.analysis.histograms.histogram`` rows, any groups)
+    with 4F e^{−2F}.
+
+    Returns a copy of ``hist_F`` with ``P_qmodel`` (the exact bin average of 4F e^{−2F},
+    ∫ over the bin / width) and ``z`` = (P − P_qmodel)/P_err (NaN where P_err = 0);
+    ``attrs["chi2"]`` holds, per group, Σ z² over bins with P_err > 0, the number of such
+    bins and the largest |P − P_qmodel|. P_err is the scatter over realizations, which
+    accounts for the correlations between nodes of one realization.
+    """
+    need = {"group", "bin_left", "bin_right", "P", "P_err"}
+    if not isinstance(hist_F, pd.DataFrame) or not need <= set(hist_F.columns):
+        raise ValueError(f"hist_F: expected a histogram DataFrame with columns {sorted(need)}")
+    out = hist_F.copy()
+    width = out["bin_right"] - out["bin_left"]
+    out["P_qmodel"] = (_cdf(out["bin_right"]) - _cdf(out["bin_left"])) / width
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out["z"] = np.where(out["P_err"] > 0, (out["P"] - out["P_qmodel"]) / out["P_err"], np.nan)
+    chi2 = {}
+    for g, d in out.groupby("group", sort=False):
+        z = d["z"].dropna()
+        chi2[g] = {"chi2": float((z**2).sum()), "bins": int(z.size),
+                   "max_abs_diff": float((d["P"] - d["P_qmodel"]).abs().max())}
+    out.attrs["chi2"] = chi2
+    return out

@@ -1,0 +1,80 @@
+"""``gnet qmodel``: an ensemble of q-model lattices and its statistics.
+
+Writes the tables of ``gnet elastic`` (:func:`gnet.analysis.tables.lattice_tables`:
+histogram_F, histogram_q, correlation_F, correlation_q, fits, summary) and
+``compare_qmodel.csv`` (P(F) against 4F e^{−2F}, :func:`gnet.qmodel.compare_density`),
+plus a figure of P(F) and P̃(q). Realizations run through :func:`gnet.ensemble.run`
+(reproducible seeds, resumable under ``--out``).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+
+import pandas as pd
+
+from gnet import ensemble, qmodel
+from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._validate import as_int, as_positive
+from gnet.cli.crossover import save_figure
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "qmodel", help="q-model lattices: P(F), P(q), correlations (paper Sec. IV.A.1)",
+        description="Propagate the q-model on lx x ly diamond lattices and write the "
+                    "statistics tables and figures into --out.")
+    p.add_argument("--lx", type=int, default=16, help="columns (periodic), default 16")
+    p.add_argument("--ly", type=int, default=500, help="rows, default 500")
+    p.add_argument("--realizations", type=int, default=50, help="default 50")
+    p.add_argument("--seed", type=int, default=0, help="root seed, default 0")
+    p.add_argument("--out", required=True, help="output folder (also the resume cache)")
+    p.add_argument("--q-dist", choices=qmodel.Q_DISTRIBUTIONS, default="uniform",
+                   help="distribution of q (default uniform on (0, 1))")
+    p.add_argument("--q-width", type=float, default=0.25,
+                   help="sigma of the gaussian q before truncation to (0, 1), default 0.25")
+    p.add_argument("--workers", type=int, default=1, help="local processes, default 1")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address")
+    p.add_argument("--no-figures", action="store_true", help="write tables only")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.set_defaults(func=main)
+
+
+def realization(ss, index: int = 0, *, lx: int, ly: int, q_dist: str, q_width: float) -> dict:
+    """One q-model lattice as a :func:`gnet.analysis.tables.lattice_record`."""
+    from gnet.analysis.tables import lattice_record
+
+    return lattice_record(qmodel.propagate(lx, ly, q_dist=q_dist, q_width=q_width, seed=ss))
+
+
+def main(args) -> int:
+    from gnet.analysis.tables import lattice_tables
+
+    lx = as_int("--lx", args.lx, minimum=2)
+    ly = as_int("--ly", args.ly, minimum=2)
+    n_real = as_int("--realizations", args.realizations, minimum=1)
+    q_width = as_positive("--q-width", args.q_width)
+    out = ensure_out_dir(args.out)
+    params = {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": args.q_dist,
+              "q_width": q_width}
+    task = functools.partial(realization, lx=lx, ly=ly, q_dist=args.q_dist, q_width=q_width)
+    records = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
+                           scheduler=args.scheduler, out=out, key=params,
+                           progress=not args.no_progress, desc="q-model realizations")
+    tables = lattice_tables(records)
+    for name, df in tables.items():
+        write_frame(df, out / f"{name}.csv")
+    comp = qmodel.compare_density(tables["histogram_F"])
+    write_frame(comp, out / "compare_qmodel.csv")
+    chi2 = pd.DataFrame([{"group": g, **v} for g, v in comp.attrs["chi2"].items()])
+    write_frame(chi2, out / "compare_qmodel_summary.csv")
+    write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
+                                             "seed": args.seed}, indent=2))
+    if not args.no_figures:
+        from gnet.plots import crossover as plots
+
+        for g in sorted(set(tables["histogram_F"]["group"])):
+            save_figure(plots.distributions(tables["histogram_F"], tables["histogram_q"],
+                                            group=g), out / f"distributions_{g}.png")
+    return 0

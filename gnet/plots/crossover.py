@@ -1,0 +1,107 @@
+"""Figures of the q-model and of the elastic → q-model iteration (paper Figs.
+"iter_pFq_16c", "iter_cFq_16c", "iter_dS_16c").
+
+Every function takes the tables of :func:`gnet.crossover.ensemble_tables` (or of
+:func:`gnet.analysis.tables.lattice_tables`) and returns a matplotlib ``Figure``; saving
+is the caller's business. matplotlib is imported lazily (this module is import-light).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from gnet.qmodel import density
+
+
+def _figure(ncols=1, width=5.0):
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, ncols, figsize=(width * ncols, 4.0), squeeze=False)
+    return fig, axes[0]
+
+
+def _select(h: pd.DataFrame, group: str) -> pd.DataFrame:
+    sel = h[h["group"] == group]
+    if sel.empty:
+        raise ValueError(f"group: {group!r} not in the histogram (has {sorted(set(h['group']))})")
+    return sel
+
+
+def distributions(hist_F: pd.DataFrame, hist_q: pd.DataFrame, *, group: str = "bottom",
+                  ns=None):
+    """P(F) (left) and P̃(q) (right) of ``group`` for the iterations ``ns`` (default: all
+    in the table, which needs an ``n`` column; a table without one is drawn as a single
+    curve), against the q-model's 4F e^{−2F} and uniform P̃(q) = 1 (black dashed) and
+    the elastic network n = 0 (grey dashed) when present."""
+    fig, (axF, axq) = _figure(2)
+    for ax, h, name in ((axF, hist_F, "F"), (axq, hist_q, "q")):
+        h = _select(h, group)
+        if "n" not in h:
+            h = h.assign(n=-1)
+        chosen = sorted(set(h["n"])) if ns is None else [n for n in ns if n in set(h["n"])]
+        for n in chosen:
+            d = h[h["n"] == n]
+            style = {"color": "0.5", "ls": "--"} if n == 0 else {}
+            label = "gnet" if n < 0 else (f"n = {n} (elastic)" if n == 0 else f"n = {n}")
+            ax.plot(d["center"], d["P"], label=label, **style)
+        x = np.linspace(0, max(float(h["bin_right"].max()), 1.0), 400)
+        if name == "F":
+            ax.plot(x, density(x), "k--", label=r"q-model $4Fe^{-2F}$")
+            ax.set_xlabel("F")
+            ax.set_ylabel("P(F)")
+            ax.set_xlim(0, min(float(h["bin_right"].max()), 5.0))
+        else:
+            ax.plot([0, 0, 1, 1], [0, 1, 1, 0], "k--", label="uniform target")
+            ax.set_xlabel("q")
+            ax.set_ylabel(r"$\tilde P(q)$")
+            ax.set_xlim(-0.25, 1.25)
+        ax.legend(fontsize=8)
+        ax.set_title(f"layers: {group}")
+    fig.tight_layout()
+    return fig
+
+
+def correlations(table: pd.DataFrame):
+    """C_0(1), C_2(0) (left) and C̃_0(1), C̃_2(0) (right) against n, with error bars
+    (``crossover`` table of :func:`gnet.crossover.ensemble_tables`)."""
+    fig, (a, b) = _figure(2)
+    n = table["n"].to_numpy()
+    for ax, cols, title in ((a, ("C0_1", "C2_0"), "force-force"),
+                            (b, ("Cq0_1", "Cq2_0"), "q-q")):
+        for c in cols:
+            label = {"C0_1": "$C_0(1)$", "C2_0": "$C_2(0)$", "Cq0_1": r"$\tilde C_0(1)$",
+                     "Cq2_0": r"$\tilde C_2(0)$"}[c]
+            ax.errorbar(n, table[c], yerr=table[c + "_err"], marker="o", ms=3, label=label)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xlabel("iteration n")
+        ax.set_title(title)
+        ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+def strain_deviation(table: pd.DataFrame, fits: pd.DataFrame | None = None):
+    """δS_N against n on log-log axes (n > 0), with the power-law fits of ``fits``."""
+    fig, (ax,) = _figure(1)
+    t = table[table["n"] > 0]
+    ax.errorbar(t["n"], t["dS_N"], yerr=t["dS_N_err"], fmt="o", ms=3, label=r"$\delta S_N$")
+    if fits is not None and not fits.empty:
+        weighted = fits[fits["method"].str.startswith("linear")]
+        for (lo, hi), f in weighted.groupby(["n_min", "n_max"]):
+            p = f.set_index("parameter")
+            if not {"a", "b"} <= set(p.index):
+                continue
+            x = np.linspace(lo, hi, 50)
+            ax.plot(x, p.loc["a", "value"] * x ** p.loc["b", "value"],
+                    label=fr"fit {lo}..{hi}: $\alpha$ = {p.loc['b', 'value']:.2f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("iteration n")
+    ax.set_ylabel(r"$\delta S_N$")
+    ax.legend()
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,82 @@
+"""The ``gnet qmodel`` and ``gnet crossover`` commands: tables, figures, resume, bad options."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet.cli import main
+
+
+def _pkls(out):
+    return sorted(p.name for p in out.glob("realizations/*/*.pkl"))
+
+
+def test_qmodel_command_writes_tables_and_resumes(tmp_path):
+    out = tmp_path / "qm"
+    argv = ["qmodel", "--lx", "8", "--ly", "50", "--realizations", "3", "--seed", "1",
+            "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    for name in ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits",
+                 "summary", "compare_qmodel", "compare_qmodel_summary"):
+        assert (out / f"{name}.csv").is_file(), name
+    assert (out / "distributions_bottom.png").stat().st_size > 0
+    comp = pd.read_csv(out / "compare_qmodel.csv")
+    assert {"P_qmodel", "z"} <= set(comp.columns)
+    # the exact bin average of 4F e^{-2F} integrates to ~1 over the bins
+    g = comp[comp.group == "bulk"]
+    assert (g.P_qmodel * (g.bin_right - g.bin_left)).sum() == pytest.approx(1.0, abs=0.02)
+    summary = pd.read_csv(out / "summary.csv")
+    np.testing.assert_allclose(summary.mean_F, 1.0)
+    np.testing.assert_allclose(summary.delta_S_N, 0.0, atol=1e-28)
+    first = pd.read_csv(out / "histogram_F.csv")
+    assert len(_pkls(out)) == 3
+    # a rerun with one more realization computes only the new one and keeps the rest
+    assert main(argv[:6] + ["4"] + argv[7:]) == 0
+    assert len(_pkls(out)) == 4
+    assert main(argv) == 0
+    pd.testing.assert_frame_equal(pd.read_csv(out / "histogram_F.csv"), first)
+
+
+def test_crossover_command(tmp_path):
+    out = tmp_path / "cx"
+    argv = ["crossover", "--lx", "8", "--ly", "40", "--iterations", "12", "--realizations", "3",
+            "--hist-iterations", "0,1,10", "--out", str(out), "--no-progress"]
+    assert main(argv) == 0
+    cx = pd.read_csv(out / "crossover.csv")
+    assert list(cx.n) == list(range(13))
+    for c in ("dS_N", "dS_N_err", "C0_1", "C0_1_err", "C2_0", "C2_0_err", "Cq0_1",
+              "Cq0_1_err", "Cq2_0", "Cq2_0_err", "df_max", "df_rms"):
+        assert c in cx.columns, c
+    assert cx.dS_N.iloc[-1] < cx.dS_N.iloc[0] / 10
+    h = pd.read_csv(out / "histogram_F.csv")
+    assert sorted(set(h.n)) == [0, 1, 10]
+    fits = pd.read_csv(out / "fits.csv")
+    assert {"n_min", "n_max", "parameter", "value", "error"} <= set(fits.columns)
+    assert (fits.parameter == "b").sum() >= 2
+    for fig in ("distributions.png", "correlations.png", "strain_deviation.png"):
+        assert (out / fig).stat().st_size > 0
+    # another reading is another run: it does not reuse the cached realizations
+    assert main(argv + ["--top", "unit"]) == 0
+    assert len(_pkls(out)) == 6
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["crossover", "--iterations", "-1"], "--iterations: expected an integer >= 0"),
+    (["crossover", "--iterations", "0", "--elastic-n", "1"], "--iterations: expected an integer >= 1"),
+    (["crossover", "--hist-iterations", "0,a"], "--hist-iterations: expected comma-separated"),
+    (["crossover", "--group", "middle"], "--group: expected all, top, bulk or bottom"),
+    (["crossover", "--lx", "1"], "--lx: expected an integer >= 2"),
+    (["crossover", "--realizations", "0"], "--realizations: expected an integer >= 1"),
+    (["qmodel", "--q-width", "-1"], "--q-width: expected a finite number > 0"),
+    (["qmodel", "--ly", "1"], "--ly: expected an integer >= 2"),
+])
+def test_bad_options(tmp_path, capsys, argv, match):
+    assert main(argv + ["--out", str(tmp_path / "o"), "--no-progress"]) == 2
+    assert match in capsys.readouterr().err
+
+
+def test_out_is_a_file(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["qmodel", "--out", str(f), "--no-progress"]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err

@@ -1,0 +1,335 @@
+"""gnet.analysis.compare: histogram distances, the n <-> Pi matching and its fits."""
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy import stats
+
+from gnet.analysis import compare
+from gnet.analysis.histograms import histogram
+
+
+def hist(P, P_err=None, edges=None):
+    P = np.asarray(P, float)
+    edges = np.arange(P.size + 1, dtype=float) if edges is None else np.asarray(edges, float)
+    return pd.DataFrame({"group": "all", "bin_left": edges[:-1], "bin_right": edges[1:],
+                         "P": P, "P_err": np.zeros_like(P) if P_err is None else P_err})
+
+
+def dist(h1, h2, metric):
+    d = compare.histogram_distance(h1, h2).set_index("metric")
+    return d.loc[metric, "distance"], d.loc[metric, "error"]
+
+
+# --- distance ---------------------------------------------------------------------------
+
+def test_distance_of_identical_histograms_is_zero_with_propagated_error():
+    h = hist([0.2, 0.5, 0.3], [0.01, 0.02, 0.03])
+    for metric in compare.METRICS:
+        d, e = dist(h, h, metric)
+        assert d == 0
+    assert dist(h, h, "L1")[1] == pytest.approx(np.sqrt(2 * (0.01**2 + 0.02**2 + 0.03**2)))
+
+
+def test_distance_hand_made_pair_unequal_widths():
+    # bins [0, .5) and [.5, 2): P1 = (1, 1/3), P2 = (.4, 8/15); both normalized
+    edges = [0.0, 0.5, 2.0]
+    h1 = hist([1.0, 1 / 3], [0.2, 0.1], edges)
+    h2 = hist([0.4, 8 / 15], [0.4, 0.0], edges)
+    d, e = dist(h1, h2, "L1")
+    assert d == pytest.approx(0.6 * 0.5 + 0.2 * 1.5)
+    assert e == pytest.approx(np.sqrt(0.25 * (0.04 + 0.16) + 2.25 * 0.01))
+    d, e = dist(h1, h2, "KS")   # CDFs (0.5, 1) and (0.2, 1): max at the first bin
+    assert d == pytest.approx(0.3)
+    assert e == pytest.approx(np.sqrt(0.25 * (0.04 + 0.16)))
+
+
+def test_ks_equals_scipy_two_sample_statistic_on_integer_samples():
+    rng = np.random.default_rng(3)
+    a, b = rng.poisson(4.0, 700), rng.poisson(4.6, 500)
+    edges = np.arange(-0.5, max(a.max(), b.max()) + 1.0)
+    d, _ = dist(histogram([a], edges), histogram([b], edges), "KS")
+    assert d == pytest.approx(stats.ks_2samp(a, b).statistic, abs=1e-12)
+
+
+def test_l1_error_matches_monte_carlo_spread():
+    rng = np.random.default_rng(4)
+    h1 = hist([0.1, 0.4, 0.3, 0.2], [0.01, 0.02, 0.015, 0.01])
+    h2 = hist([0.3, 0.2, 0.1, 0.4], [0.02, 0.01, 0.01, 0.02])
+    _, e = dist(h1, h2, "L1")
+    p1 = h1["P"].to_numpy() + h1["P_err"].to_numpy() * rng.standard_normal((4000, 4))
+    p2 = h2["P"].to_numpy() + h2["P_err"].to_numpy() * rng.standard_normal((4000, 4))
+    draws = np.abs(p1 - p2).sum(axis=1)
+    assert np.std(draws) == pytest.approx(e, rel=0.06)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.lists(st.floats(0.01, 10.0), min_size=5, max_size=5), min_size=3,
+                max_size=3))
+def test_distances_are_symmetric_and_obey_the_triangle_inequality(raw):
+    h = [hist(np.array(r) / np.sum(r), np.full(5, 0.01)) for r in raw]
+    for metric in compare.METRICS:
+        ab, ba = dist(h[0], h[1], metric)[0], dist(h[1], h[0], metric)[0]
+        assert ab == pytest.approx(ba)
+        assert dist(h[0], h[2], metric)[0] <= ab + dist(h[1], h[2], metric)[0] + 1e-12
+        assert 0 <= ab <= (2 if metric == "L1" else 1) + 1e-12
+
+
+def test_distance_bad_input():
+    h = hist([0.5, 0.5])
+    with pytest.raises(ValueError, match="bins differ: hist1 has 2 bins, hist2 has 4"):
+        compare.histogram_distance(h, hist([0.25] * 4))
+    with pytest.raises(ValueError, match=r"bins differ: bin 0 is \[0, 1\)"):
+        compare.histogram_distance(h, hist([1.0, 0.5], edges=[0.5, 1.0, 2.0]))
+    with pytest.raises(ValueError, match=r"hist2: missing column\(s\) \['P_err'\]"):
+        compare.histogram_distance(h, h.drop(columns="P_err"))
+    with pytest.raises(ValueError, match="hist1\\['P'\\]: 1 NaN"):
+        compare.histogram_distance(h.assign(P=[0.5, np.nan]), h)
+    with pytest.raises(ValueError, match="not normalized"):
+        compare.histogram_distance(h.assign(P=[1.0, 1.0]), h)
+    with pytest.raises(ValueError, match="negative"):
+        compare.histogram_distance(h.assign(P_err=[-1.0, 0.0]), h)
+    with pytest.raises(ValueError, match="several groups"):
+        compare.histogram_distance(pd.concat([h, h.assign(group="top")]), h)
+    with pytest.raises(ValueError, match="expected a pandas DataFrame"):
+        compare.histogram_distance([0.5, 0.5], h)
+
+
+# --- matching ---------------------------------------------------------------------------
+
+N_GRID = [0, 1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100]
+BINS = np.arange(0.0, 4.0001, 0.1)
+ELASTIC_SHAPE = 60.0
+
+
+def shape(Pi):
+    """Gamma shape parameter of P(F) at (equivalent) pressure Pi: 2 (q-model) at Pi -> 0,
+    narrower (elastic) as Pi grows."""
+    return 2.0 + np.sqrt(Pi)
+
+
+def gamma_hist(a, rng, R=8, m=8000):
+    return histogram([rng.gamma(a, 1 / a, m) for _ in range(R)], BINS)
+
+
+def synthetic(c, Pis, seed=0):
+    """Networks with shape(c/n) (n = 0: ELASTIC_SHAPE) and MD with shape(Pi)."""
+    rng = np.random.default_rng(seed)
+    nets = pd.concat([gamma_hist(shape(c / n) if n else ELASTIC_SHAPE, rng).assign(n=n)
+                      for n in N_GRID], ignore_index=True)
+    md = pd.concat([gamma_hist(shape(p), rng).assign(Pi=p) for p in Pis], ignore_index=True)
+    return nets, md
+
+
+@pytest.mark.parametrize("metric", compare.METRICS)
+def test_matching_recovers_a_known_mapping(metric):
+    c = 40.0   # not the paper's 100: nothing is tuned to it
+    true_n = [1, 2, 5, 10, 20, 50]
+    nets, md = synthetic(c, [c / n for n in true_n])
+    md = pd.concat([md, gamma_hist(ELASTIC_SHAPE, np.random.default_rng(9)).assign(Pi=400.0)])
+    match = compare.match_iterations(nets, md, metric=metric)
+    best = match.best
+    assert list(best["Pi"]) == sorted([c / n for n in true_n] + [400.0])
+    assert dict(zip(best["Pi"], best["n"])) == {**{c / n: n for n in true_n}, 400.0: 0}
+    assert (best["n_low"] <= best["n"]).all() and (best["n"] <= best["n_high"]).all()
+    assert len(match.distances) == len(best) * len(N_GRID)
+    assert match.distances.groupby("Pi")["best"].sum().eq(1).all()
+
+    fit = compare.fit_pressure_mapping(best).set_index(["model", "parameter"])
+    assert fit.attrs["excluded_Pi"] == [400.0]
+    value, error = fit.loc[("c/n", "c"), ["value", "error"]]
+    assert abs(value - c) < 2 * error
+    assert error < 0.2 * c
+    b, b_err = fit.loc[("c*n^b", "b"), ["value", "error"]]
+    assert abs(b + 1) < 3 * b_err
+
+
+def test_matching_range_widens_when_histograms_are_noisy():
+    rng = np.random.default_rng(1)
+    noisy = pd.concat([histogram([rng.gamma(shape(40 / n), 1 / shape(40 / n), 60)
+                                  for _ in range(4)], BINS).assign(n=n)
+                       for n in (1, 2, 3, 5, 7, 10)])
+    md = histogram([rng.gamma(shape(8), 1 / shape(8), 60) for _ in range(4)],
+                   BINS).assign(Pi=8.0)
+    best = compare.match_iterations(noisy, md).best.iloc[0]
+    assert best["n_within"] > 1 and best["n_low"] < best["n_high"]
+    assert best["n_lower"] < best["n_low"] and best["n_upper"] > best["n_high"]
+
+
+def test_grid_cells_are_geometric_midpoints():
+    h = hist([0.5, 0.5])
+    nets = pd.concat([h.assign(n=n) for n in (0, 1, 4, 16)])
+    best = compare.match_iterations(nets, h.assign(Pi=1.0)).best
+    # identical histograms: every n is at distance 0, so the range is the whole grid
+    assert best.loc[0, "n"] == 0 and best.loc[0, "n_within"] == 4
+    assert best.loc[0, "n_lower"] == 0 and best.loc[0, "n_upper"] == pytest.approx(32.0)
+    lo, hi = compare._cell_edges(np.array([0, 1, 4, 16]))
+    np.testing.assert_allclose(lo, [0, 0.5, 2, 8])
+    np.testing.assert_allclose(hi, [0.5, 2, 8, 32])
+
+
+def test_matching_bad_input():
+    nets, md = synthetic(40.0, [4.0])
+    with pytest.raises(ValueError, match=r"bins differ: .*network_hists \(n=0\).*md_hists"):
+        compare.match_iterations(nets, md.assign(bin_left=md.bin_left + 0.01,
+                                                 bin_right=md.bin_right + 0.01))
+    with pytest.raises(ValueError, match=r"md_hists: missing column\(s\) \['Pi'\]"):
+        compare.match_iterations(nets, md.drop(columns="Pi"))
+    with pytest.raises(ValueError, match="network_hists\\['n'\\]: 1 NaN"):
+        compare.match_iterations(nets.assign(n=nets.n.where(nets.index != 3)), md)
+    with pytest.raises(ValueError, match="must hold integers"):
+        compare.match_iterations(nets.assign(n=nets.n + 0.5), md)
+    with pytest.raises(ValueError, match="overlapping or repeated bins"):
+        compare.match_iterations(pd.concat([nets, nets[nets.n == 5]]), md)
+    with pytest.raises(ValueError, match="fewer than two n >= 1"):
+        compare.match_iterations(nets[nets.n <= 1], md)
+    with pytest.raises(ValueError, match="metric: expected one of"):
+        compare.match_iterations(nets, md, metric="L2")
+    with pytest.raises(ValueError, match="z: expected a finite number > 0"):
+        compare.match_iterations(nets, md, z=0)
+
+
+# --- the mapping ------------------------------------------------------------------------
+
+def test_fit_pressure_mapping_on_the_papers_pairs():
+    best = pd.DataFrame({"Pi": [100.0, 10.0, 1.0], "n": [0, 10, 100],
+                         "n_lower": [0.0, 7.0, 70.0], "n_upper": [1.0, 15.0, 140.0]})
+    fit = compare.fit_pressure_mapping(best)
+    assert list(fit["model"]) == ["c/n"]   # two usable pairs: no free exponent
+    assert fit.loc[0, "value"] == pytest.approx(100.0)
+    assert fit.loc[0, "pairs"] == 2 and fit.attrs["excluded_Pi"] == [100.0]
+    # consistent pairs: the weighted-mean error, not inflated
+    s1, s2 = 0.5 * np.log(15 / 7), 0.5 * np.log(2)
+    assert fit.loc[0, "error"] == pytest.approx(100 / np.sqrt(1 / s1**2 + 1 / s2**2))
+
+
+def test_fit_pressure_mapping_inflates_error_for_scattered_pairs():
+    tight = pd.DataFrame({"Pi": [10.0, 1.0], "n": [10, 100], "n_lower": [9.0, 90.0],
+                          "n_upper": [11.0, 110.0]})
+    scattered = tight.assign(Pi=[10.0, 3.0])
+    e_tight = compare.fit_pressure_mapping(tight).loc[0, "error"] / 100
+    fit = compare.fit_pressure_mapping(scattered).loc[0]
+    assert fit["chi2_dof"] > 1 and fit["error"] / fit["value"] > 5 * e_tight
+
+
+def test_fit_pressure_mapping_bad_input():
+    ok = pd.DataFrame({"Pi": [1.0], "n": [10], "n_lower": [7.0], "n_upper": [15.0]})
+    with pytest.raises(ValueError, match="no matched pair has n >= 1"):
+        compare.fit_pressure_mapping(ok.assign(n=0, n_lower=0.0, n_upper=0.5))
+    with pytest.raises(ValueError, match="n_lower <= n <= n_upper"):
+        compare.fit_pressure_mapping(ok.assign(n_lower=12.0))
+    with pytest.raises(ValueError, match=r"missing column\(s\) \['n_upper'\]"):
+        compare.fit_pressure_mapping(ok.drop(columns="n_upper"))
+    with pytest.raises(ValueError, match="not positive"):
+        compare.fit_pressure_mapping(ok.assign(Pi=-1.0))
+
+
+def test_equivalent_pressure():
+    Pi, err = compare.equivalent_pressure([0, 10, 100])
+    assert Pi[0] == np.inf and list(Pi[1:]) == [10.0, 1.0] and list(err) == [0, 0, 0]
+    table = pd.DataFrame({"model": ["c/n"], "parameter": ["c"], "value": [50.0],
+                          "error": [5.0]})
+    Pi, err = compare.equivalent_pressure([0, 10], table, n0_pressure=100)
+    assert list(Pi) == [100.0, 5.0] and list(err) == [0.0, 0.5]
+    with pytest.raises(ValueError, match="mapping: expected a finite number > 0"):
+        compare.equivalent_pressure([1], -3)
+    with pytest.raises(ValueError, match="one row model='c/n'"):
+        compare.equivalent_pressure([1], table.assign(model="other"))
+
+
+# --- delta S ----------------------------------------------------------------------------
+
+def test_scale_deviation_at_the_papers_pair_and_over_pairs():
+    dS_N = pd.DataFrame({"n": [10, 100], "dS_N": [0.004, 0.0001],
+                         "dS_N_err": [0.0004, 0.00001]})
+    dS_MD = pd.DataFrame({"Pi": [10.0, 1.0], "dS_MD": [1.2e-4, 3e-6],
+                          "dS_MD_err": [1.2e-5, 3e-7]})
+    out = compare.scale_deviation(dS_N, dS_MD, pd.DataFrame({"Pi": [10.0, 1.0],
+                                                             "n": [10, 100]}))
+    pair = out[out.scope == "pair"].set_index("Pi")
+    assert pair.loc[10.0, "s"] == pytest.approx(0.030)
+    assert pair.loc[10.0, "s_err"] == pytest.approx(0.030 * np.sqrt(2) * 0.1)
+    total = out[out.scope == "all pairs"].iloc[0]
+    assert total["s"] == pytest.approx(0.030) and total["pairs"] == 2
+    assert total["s_err"] == pytest.approx(0.030 * 0.1)   # two equal pairs: sigma/sqrt(2)
+    assert pd.isna(total["n"])
+
+
+def test_scale_deviation_averages_realizations():
+    dS_N = pd.DataFrame({"n": [10, 10, 10], "dS_N": [0.003, 0.004, 0.005]})
+    dS_MD = pd.DataFrame({"Pi": [10.0, 10.0], "dS_MD": [1e-4, 1.4e-4]})
+    out = compare.scale_deviation(dS_N, dS_MD, pd.DataFrame({"Pi": [10.0], "n": [10]}))
+    row = out.iloc[0]
+    assert row["dS_N"] == pytest.approx(0.004) and row["dS_N_err"] == pytest.approx(0.001 / np.sqrt(3))
+    assert row["dS_MD"] == pytest.approx(1.2e-4) and row["dS_MD_err"] == pytest.approx(2e-5)
+    assert row["s"] == pytest.approx(0.03)
+
+
+def test_scale_deviation_bad_input():
+    dS_N = pd.DataFrame({"n": [10], "dS_N": [0.004], "dS_N_err": [0.0004]})
+    dS_MD = pd.DataFrame({"Pi": [10.0], "dS_MD": [1.2e-4], "dS_MD_err": [1e-5]})
+    pairs = pd.DataFrame({"Pi": [10.0], "n": [10]})
+    with pytest.raises(ValueError, match=r"not in the tables: n=\[20\]"):
+        compare.scale_deviation(dS_N, dS_MD, pairs.assign(n=20))
+    with pytest.raises(ValueError, match="single row and no 'dS_MD_err'"):
+        compare.scale_deviation(dS_N, dS_MD.drop(columns="dS_MD_err"), pairs)
+    with pytest.raises(ValueError, match="must be > 0"):
+        compare.scale_deviation(dS_N.assign(dS_N=0.0), dS_MD, pairs)
+    with pytest.raises(ValueError, match="several rows share a n"):
+        compare.scale_deviation(pd.concat([dS_N, dS_N]), dS_MD, pairs)
+    with pytest.raises(ValueError, match="dS_N_table\\['dS_N'\\]: 1 NaN"):
+        compare.scale_deviation(dS_N.assign(dS_N=np.nan), dS_MD, pairs)
+
+
+def test_deviation_comparison_places_networks_at_equivalent_pressure():
+    dS_N = pd.DataFrame({"n": [0, 10, 100], "dS_N": [0.2, 0.004, 0.0001],
+                         "dS_N_err": [0.01, 0.0004, 0.00001]})
+    dS_MD = pd.DataFrame({"Pi": [10.0], "dS_MD": [1.2e-4], "dS_MD_err": [1e-5]})
+    out = compare.deviation_comparison(dS_N, dS_MD, 100.0, 0.03, n0_pressure=100.0)
+    net = out[out.system == "network"].set_index("n")
+    assert net.loc[10, "Pi"] == 10.0 and net.loc[0, "Pi"] == 100.0
+    assert net.loc[10, "dS"] == pytest.approx(1.2e-4)
+    assert list(out.system) == ["MD", "network", "network", "network"]
+
+
+# --- correlations -----------------------------------------------------------------------
+
+def corr_table(key, values):
+    rows = []
+    for v in values:
+        for (q, k, j), _ in compare.CORRELATION_VALUES.items():
+            rows.append({key: v, "quantity": q, "k": k, "j": j, "C": -0.1 * (k + 1) - j,
+                         "C_err": 0.01})
+        rows.append({key: v, "quantity": "F", "k": 0, "j": 0, "C": 1.0, "C_err": 0.0})
+    return pd.DataFrame(rows)
+
+
+def test_correlation_comparison_table():
+    out = compare.correlation_comparison(corr_table("n", [0, 10, 100]),
+                                         corr_table("Pi", [1.0, 10.0]), 100.0)
+    assert len(out) == 4 * 5
+    assert set(out["name"]) == {"C_0(1)", "C_2(0)", "C~_0(1)", "C~_2(0)"}
+    net = out[out.system == "network"]
+    assert sorted(set(net["Pi"])) == [1.0, 10.0, np.inf]
+    assert (net["pressure"] == "equivalent").all()
+    md = out[out.system == "MD"]
+    assert md["n"].isna().all() and (md["pressure"] == "actual").all()
+    c01 = out[(out.name == "C_0(1)")]
+    assert np.allclose(c01["C"], -1.1)
+
+
+def test_correlation_comparison_bad_input():
+    net = corr_table("n", [10])
+    md = corr_table("Pi", [1.0])
+    with pytest.raises(ValueError, match=r"no row for C~_2\(0\).*at Pi=1"):
+        compare.correlation_comparison(net, md[~((md.quantity == "q") & (md.k == 2))], 100)
+    with pytest.raises(ValueError, match=r"missing column\(s\) \['C_err'\]"):
+        compare.correlation_comparison(net.drop(columns="C_err"), md, 100)
+    with pytest.raises(ValueError, match="several groups"):
+        compare.correlation_comparison(
+            pd.concat([net.assign(group="top"), net.assign(group="bulk")]), md, 100)
+    with pytest.raises(ValueError, match="network_corr\\['C'\\]: 1 NaN"):
+        compare.correlation_comparison(net.assign(C=np.nan).head(1).pipe(
+            lambda h: pd.concat([h, net.iloc[1:]])), md, 100)

@@ -1,0 +1,737 @@
+"""Contact-network statistics of disc packings (paper Secs. III.B, IV.B and V).
+
+Everything here takes a packing :class:`~gnet.ForceNetwork` as built by
+:func:`gnet.network.packing_network` (discs 0..N−1, bottom wall N, top wall N+1;
+``scalar=False``), whether it came from ``gnet.md`` or from a file (:mod:`gnet.io`).
+Lengths are reported in units of the packing's mean disc radius a_D (its own mean
+radius, whatever the file's units), so that packings from different sources compare.
+
+Definitions and the choices where the paper is silent
+-----------------------------------------------------
+* **F and q** are :func:`gnet.analysis.forces.node_F_q`: F = Σ f·|n_y| over contacts
+  with neighbours above, wall contacts included; q = share of the downward vertical
+  force going to neighbours below-left (minimum-image x), a wall contact (vertical)
+  counting half left, half right. A disc that sends nothing down has q = NaN and is
+  left out of P̃(q). A disc with neighbours below only on its right has q = 0 (the
+  paper's "discs with no bottom left neighbours" in its leftmost P̃(q) bin).
+* **Force-bearing contact**: fn > ``force_tol`` × the mean positive fn (default
+  force_tol = 0, i.e. fn > 0).
+* **Rattlers** (:func:`find_rattlers`): found iteratively. A disc with fewer than
+  ``min_contacts`` = 3 force-bearing contacts cannot be in stable equilibrium in 2D; it
+  is a rattler, its contacts no longer count for its neighbours, and the search repeats
+  until nothing changes. Walls are never rattlers. F and q are computed on the network
+  *as given* (the file's forces), rattlers are only excluded from the statistics and
+  from the normalization (``keep_rattlers=True`` keeps them in the samples).
+* **Normalization**: F̄ = 1 per packing, the mean over the load-bearing (non-rattler)
+  discs.
+* **Contacts**: N_C counts force-bearing contacts, disc–disc plus disc–wall (columns
+  ``N_C_discs`` and ``N_C_walls`` split it). Z = (2 N_C_discs + N_C_walls)/N over all
+  discs; ``Z_nr`` the same over the non-rattlers with the contacts among them.
+* **δR and δS_MD** (paper Eqs. "md_deviation" and δS_MD): means of |δr|/(a_i+a_j) and
+  of its square over the force-bearing **disc–disc** contacts (the paper's sums run over
+  "pairs of discs"; a wall, a disc of infinite radius, would contribute 0). |δr| is the
+  file's overlap, or a_i + a_j − |r_ij| from the geometry when the file has none.
+* **Pair-binned correlations** (:func:`pair_correlation`): the paper's C_k(j) without
+  layers or columns. In plane (k = 0): pairs of discs whose heights differ by at most
+  ``tol`` = 0.10 a_D, binned by j = round(|Δx| / 2a_D) (minimum image). Vertical
+  (j = 0): pairs whose x differ by at most 0.10 a_D, binned by k = round(|Δy| / h) with
+  h the **mean layer spacing** h = A/(N · 2a_D), A the area between the walls (box
+  width × wall gap; the discs' bounding box without walls) — the spacing the layers
+  would have if N discs formed rows of pitch 2a_D (√3 a_D for a triangular packing).
+  C = ⟨δX_a δX_b⟩_pairs / ⟨δX²⟩, δX = X − mean over the packing's included discs, so
+  that C(0, 0) = 1 (self pairs), exactly like the lattice formula whose row sums are
+  pair means. The pairs come from a k-d tree (scipy ``cKDTree``) in a stretched
+  metric, O(N log N), never O(N²).
+* **Ensembles**: a statistic of several packings is the mean of the per-packing values,
+  its error the standard error over packings (NaN for one packing).
+* **K1(r)** (Mueth et al.; paper Eq. for K_1): over the N_B discs touching the bottom
+  wall, f_i the force disc i exerts on the wall divided by the mean over the N_B discs;
+  K1(r) = Σ_{i<j, r_ij in bin} f_i f_j / #pairs in the bin, r_ij the minimum-image
+  distance in units of a_D, bins of width ``dr`` = 0.5 a_D.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+from scipy.spatial import cKDTree
+
+from gnet import laplacian
+from gnet._validate import as_array, as_int, as_positive
+from gnet.analysis.forces import node_F_q
+from gnet.network import ForceNetwork, NodeKind, packing_network
+
+log = logging.getLogger(__name__)
+
+__all__ = ["bottom_K1", "combine", "contact_overlap", "contact_summary", "find_rattlers",
+           "fit_contacts", "force_bearing", "layer_spacing", "mean_radius", "packing_particles",
+           "packing_tables", "pair_correlation", "scalar_model", "triangular_packing"]
+
+WALLS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
+#: In-plane / vertical tolerance of the pair-binned correlations, in units of a_D.
+TOLERANCE = 0.10
+
+
+# ---------------------------------------------------------------------- basics
+def _check_packing(net) -> np.ndarray:
+    """Validate a packing network; return the bool mask of disc nodes."""
+    if not isinstance(net, ForceNetwork):
+        raise ValueError(f"net: expected a packing ForceNetwork, got {type(net).__name__}")
+    if net.radius is None:
+        raise ValueError("net: the network has no radii; build packings with "
+                         "gnet.network.packing_network or read them with gnet.io.read_packing")
+    if net.scalar:
+        raise ValueError("net: this is a scalar network; packing statistics need the vector "
+                         "contact network (scalar=False)")
+    disc = ~np.isin(net.kind, WALLS)
+    if not disc.any():
+        raise ValueError("net: the packing has no discs")
+    return disc
+
+
+def mean_radius(net: ForceNetwork) -> float:
+    """a_D: the mean radius of the discs of a packing (the length unit of the statistics)."""
+    disc = _check_packing(net)
+    return float(net.radius[disc].mean())
+
+
+def contact_overlap(net: ForceNetwork) -> np.ndarray:
+    """|δr| of every contact, shape (E,): ``net.overlap`` when the network has it, else
+    a_i + a_j − |r_ij| (minimum image; for a wall contact, a_i − distance to the wall),
+    clipped at 0."""
+    if net.overlap is not None:
+        return np.abs(np.asarray(net.overlap, dtype=float))
+    d = net.branch()
+    r = net.radius
+    ri = np.where(np.isfinite(r[net.i]), r[net.i], 0.0)
+    rj = np.where(np.isfinite(r[net.j]), r[net.j], 0.0)
+    return np.maximum(ri + rj - np.hypot(d[:, 0], d[:, 1]), 0.0)
+
+
+def force_bearing(net: ForceNetwork, force_tol: float = 0.0) -> np.ndarray:
+    """Bool (E,): contacts with fn > force_tol × mean positive fn."""
+    if not (np.isfinite(force_tol) and force_tol >= 0):
+        raise ValueError(f"force_tol: expected a finite number >= 0, got {force_tol!r}")
+    f = net.force
+    pos = f[f > 0]
+    thr = force_tol * float(pos.mean()) if pos.size else 0.0
+    return f > thr
+
+
+def find_rattlers(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float = 0.0):
+    """Rattlers of a packing, found iteratively.
+
+    Returns
+    -------
+    rattler : (N_nodes,) bool
+        True for discs with fewer than ``min_contacts`` force-bearing contacts with
+        non-rattlers (walls count, and are never rattlers).
+    sweeps : int
+        Number of passes until nothing changed.
+    """
+    disc = _check_packing(net)
+    min_contacts = as_int("min_contacts", min_contacts, minimum=1)
+    fb = force_bearing(net, force_tol)
+    i, j = net.i[fb], net.j[fb]
+    n = net.n_nodes
+    rattler = np.zeros(n, bool)
+    sweeps = 0
+    while True:
+        sweeps += 1
+        live = ~rattler[i] & ~rattler[j]
+        deg = np.bincount(i[live], minlength=n) + np.bincount(j[live], minlength=n)
+        new = disc & ~rattler & (deg < min_contacts)
+        if not new.any():
+            return rattler, sweeps
+        rattler |= new
+
+
+def layer_spacing(net: ForceNetwork) -> float:
+    """Mean layer spacing h = A / (N · 2a_D) (module docstring), in the network's units."""
+    disc = _check_packing(net)
+    a = float(net.radius[disc].mean())
+    y = net.pos[disc, 1]
+    top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
+    bot = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
+    wall_used = np.zeros(net.n_nodes, bool)
+    wall_used[net.i] = True
+    wall_used[net.j] = True
+    if top.size and bot.size and wall_used[top[0]] and wall_used[bot[0]]:
+        height = float(net.pos[bot[0], 1] - net.pos[top[0], 1])
+    else:
+        r = net.radius[disc]
+        height = float((y + r).max() - (y - r).min())
+    if net.box_x is not None:
+        width = net.box_x
+    else:
+        x, r = net.pos[disc, 0], net.radius[disc]
+        width = float((x + r).max() - (x - r).min())
+    h = abs(height) * width / (disc.sum() * 2 * a)
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError("net: cannot estimate the layer spacing (degenerate packing)")
+    return h
+
+
+# ---------------------------------------------------------------------- per disc
+def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
+                      force_tol: float = 0.0) -> pd.DataFrame:
+    """Per-disc table of a packing: the paper's F and q and the contact state.
+
+    Columns: ``node``, ``x``, ``y``, ``radius`` (file units), ``F`` (vertical force from
+    above, normalized so that F̄ = 1 over the non-rattler discs), ``q``, ``Z`` (number
+    of force-bearing contacts), ``rattler`` (bool), ``F_wall`` (force the disc exerts
+    on the bottom wall, un-normalized; 0 if it does not touch it).
+    ``attrs``: ``a_D``, ``F_scale`` (the mean raw F used to normalize), ``sweeps``.
+    """
+    disc = _check_packing(net)
+    rattler, sweeps = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
+    F, q, _ = node_F_q(net)
+    load = disc & ~rattler
+    if not load.any():
+        raise ValueError("net: every disc is a rattler (no disc has "
+                         f"{min_contacts} force-bearing contacts); nothing carries load")
+    scale = float(F[load].mean())
+    if not (np.isfinite(scale) and scale > 0):
+        raise ValueError(f"net: the mean vertical force of the load-bearing discs is {scale!r}; "
+                         "cannot normalize to F̄ = 1 (are the forces all zero?)")
+    fb = force_bearing(net, force_tol)
+    n = net.n_nodes
+    Z = np.bincount(net.i[fb], minlength=n) + np.bincount(net.j[fb], minlength=n)
+    bottom = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
+    F_wall = np.zeros(n)
+    if bottom.size:
+        b = int(bottom[0])
+        at_i, at_j = net.j == b, net.i == b
+        F_wall += np.bincount(net.i[at_i], weights=net.force[at_i], minlength=n)
+        F_wall += np.bincount(net.j[at_j], weights=net.force[at_j], minlength=n)
+    idx = np.flatnonzero(disc)
+    df = pd.DataFrame({
+        "node": idx, "x": net.pos[idx, 0], "y": net.pos[idx, 1], "radius": net.radius[idx],
+        "F": F[idx] / scale, "q": q[idx], "Z": Z[idx], "rattler": rattler[idx],
+        "F_wall": F_wall[idx],
+    })
+    df.attrs.update(a_D=float(net.radius[idx].mean()), F_scale=scale, sweeps=sweeps)
+    return df
+
+
+# ---------------------------------------------------------------------- per packing
+def contact_summary(net: ForceNetwork, *, min_contacts: int = 3,
+                    force_tol: float = 0.0) -> dict:
+    """Contact numbers and deformations of one packing (module docstring).
+
+    Keys: ``N`` (discs), ``N_C``, ``N_C_discs``, ``N_C_walls``, ``Z``, ``Z_nr``,
+    ``rattlers``, ``rattler_fraction``, ``dR``, ``dS_MD``, ``a_D``, ``layer_spacing``
+    (in a_D), ``overlap_source`` ("file" or "geometry").
+    """
+    disc = _check_packing(net)
+    rattler, _ = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
+    fb = force_bearing(net, force_tol)
+    wall_e = ~disc[net.i] | ~disc[net.j]
+    dd = fb & ~wall_e
+    dw = fb & wall_e
+    n = int(disc.sum())
+    live = ~rattler[net.i] & ~rattler[net.j]
+    n_nr = n - int(rattler.sum())
+    ov = contact_overlap(net)
+    rel = ov[dd] / (net.radius[net.i[dd]] + net.radius[net.j[dd]])
+    a = float(net.radius[disc].mean())
+    return {
+        "N": n, "N_C": int(fb.sum()), "N_C_discs": int(dd.sum()), "N_C_walls": int(dw.sum()),
+        "Z": (2 * int(dd.sum()) + int(dw.sum())) / n,
+        "Z_nr": ((2 * int((dd & live).sum()) + int((dw & live).sum())) / n_nr) if n_nr else np.nan,
+        "rattlers": int(rattler.sum()), "rattler_fraction": float(rattler.sum()) / n,
+        "dR": float(rel.mean()) if rel.size else np.nan,
+        "dS_MD": float((rel ** 2).mean()) if rel.size else np.nan,
+        "a_D": a, "layer_spacing": layer_spacing(net) / a,
+        "overlap_source": "file" if net.overlap is not None else "geometry",
+    }
+
+
+# ---------------------------------------------------------------------- correlations
+def _pairs(x, y, box_x, wx, wy):
+    """Unique pairs (a < b) with |Δx|min-image <= wx and |Δy| <= wy, and their offsets."""
+    n = x.size
+    if n < 2:
+        return np.zeros((0, 2), np.int64), np.zeros(0), np.zeros(0)
+    u = x / wx
+    v = (y - y.min()) / wy
+    data = np.column_stack([u, v])
+    if box_x is not None:
+        bu = box_x / wx
+        data[:, 0] = np.mod(data[:, 0], bu)
+        data[:, 0] = np.where(data[:, 0] >= bu, 0.0, data[:, 0])
+        tree = cKDTree(data, boxsize=[bu, float(v.max()) + 3.0])
+    else:
+        tree = cKDTree(data)
+    pairs = tree.query_pairs(1.0, p=np.inf, output_type="ndarray")
+    dx = x[pairs[:, 1]] - x[pairs[:, 0]]
+    if box_x is not None:
+        dx -= box_x * np.round(dx / box_x)
+    dy = y[pairs[:, 1]] - y[pairs[:, 0]]
+    keep = (np.abs(dx) <= wx) & (np.abs(dy) <= wy)
+    return pairs[keep], dx[keep], dy[keep]
+
+
+def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int = 10,
+                     k_max: int = 10, tol: float = TOLERANCE) -> pd.DataFrame:
+    """Pair-binned C_0(j) and C_k(0) of one packing (module docstring).
+
+    Parameters
+    ----------
+    x, y : (n,) float
+        Positions of the included discs.
+    values : (n,) float
+        The quantity (F or q) at those discs, finite.
+    box_x : float, optional
+        Periodic width.
+    a_D, layer_spacing : float
+        Mean radius and mean layer spacing h (same length units as x, y).
+    j_max, k_max : int
+        Largest in-plane lag (units 2a_D) and vertical lag (units h). j_max is capped so
+        that the window stays within half the periodic width.
+    tol : float
+        Tolerance in units of a_D (0.10).
+
+    Returns
+    -------
+    DataFrame
+        Rows (k=0, j=0..j_max) then (k=1..k_max, j=0): ``k``, ``j``, ``C``, ``pairs``
+        (the (0, 0) row counts the self pairs).
+    """
+    x = as_array("x", x, shape=(None,))
+    y = as_array("y", y, shape=x.shape)
+    v = as_array("values", values, shape=x.shape)
+    a_D = as_positive("a_D", a_D)
+    h = as_positive("layer_spacing", layer_spacing)
+    tol = as_positive("tol", tol)
+    j_max = as_int("j_max", j_max, minimum=0)
+    k_max = as_int("k_max", k_max, minimum=0)
+    if box_x is not None:
+        j_cap = int(np.floor((box_x / 2) / (2 * a_D) - 0.5))
+        if j_cap < j_max:
+            log.info("j_max capped from %d to %d by the periodic width", j_max, max(j_cap, 0))
+            j_max = max(j_cap, 0)
+    d = v - v.mean()
+    var = float(np.mean(d * d)) if d.size else np.nan
+    rows = []
+    for direction in ("in_plane", "vertical"):
+        if direction == "in_plane":
+            wx, wy, unit, lmax = (j_max + 0.5) * 2 * a_D, tol * a_D, 2 * a_D, j_max
+        else:
+            wx, wy, unit, lmax = tol * a_D, (k_max + 0.5) * h, h, k_max
+        pairs, dx, dy = _pairs(x, y, box_x, wx, wy)
+        off = np.abs(dx) if direction == "in_plane" else np.abs(dy)
+        lag = np.rint(off / unit).astype(np.int64)
+        ok = lag <= lmax
+        pairs, lag = pairs[ok], lag[ok]
+        prod = d[pairs[:, 0]] * d[pairs[:, 1]]
+        s = np.bincount(lag, weights=prod, minlength=lmax + 1)[: lmax + 1]
+        c = np.bincount(lag, minlength=lmax + 1)[: lmax + 1].astype(float)
+        s[0] += float(np.sum(d * d))
+        c[0] += d.size
+        with np.errstate(invalid="ignore", divide="ignore"):
+            C = np.where(c > 0, s / np.where(c > 0, c, 1) / var, np.nan)
+        for L in range(lmax + 1):
+            if direction == "vertical" and L == 0:
+                continue  # the (0, 0) entry is the in-plane one (same self pairs)
+            k, j = (0, L) if direction == "in_plane" else (L, 0)
+            rows.append((k, j, C[L], int(c[L])))
+    return pd.DataFrame(rows, columns=["k", "j", "C", "pairs"])
+
+
+def bottom_K1(x, f, *, box_x=None, a_D, dr: float = 0.5, r_max: float = 20.0) -> pd.DataFrame:
+    """Mueth's K1(r) of the discs on the bottom wall (module docstring).
+
+    Parameters
+    ----------
+    x : (n,) float
+        x of the discs touching the bottom wall (their heights are all about the same;
+        the distance used is the minimum-image |Δx|).
+    f : (n,) float
+        Force each exerts on the wall (any units; divided by its mean here).
+    a_D : float
+        Length unit; ``dr`` and ``r_max`` are in units of a_D.
+
+    Returns
+    -------
+    DataFrame
+        ``r_left``, ``r_right``, ``r`` (bin centre, a_D), ``K1``, ``pairs``.
+    """
+    x = as_array("x", x, shape=(None,))
+    f = as_array("f", f, shape=x.shape)
+    a_D = as_positive("a_D", a_D)
+    dr = as_positive("dr", dr)
+    r_max = as_positive("r_max", r_max)
+    if box_x is not None:
+        r_max = min(r_max, box_x / 2 / a_D)
+    edges = np.arange(0.0, r_max + 1e-12, dr)
+    if edges.size < 2:
+        edges = np.array([0.0, r_max])
+    nb = edges.size - 1
+    s = np.zeros(nb)
+    c = np.zeros(nb)
+    if x.size >= 2 and f.mean() > 0:
+        fn = f / f.mean()
+        pairs, dx, _ = _pairs(x, np.zeros_like(x), box_x, edges[-1] * a_D, 1.0)
+        r = np.abs(dx) / a_D
+        b = np.searchsorted(edges, r, side="right") - 1
+        ok = (b >= 0) & (b < nb)
+        s = np.bincount(b[ok], weights=fn[pairs[ok, 0]] * fn[pairs[ok, 1]], minlength=nb)
+        c = np.bincount(b[ok], minlength=nb).astype(float)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        K1 = np.where(c > 0, s / np.where(c > 0, c, 1), np.nan)
+    return pd.DataFrame({"r_left": edges[:-1], "r_right": edges[1:],
+                         "r": 0.5 * (edges[:-1] + edges[1:]), "K1": K1, "pairs": c.astype(int)})
+
+
+# ---------------------------------------------------------------------- scalar model
+def scalar_model(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float = 0.0,
+                 method: str = "auto") -> ForceNetwork:
+    """The paper's scalar model solved on a packing's contact graph.
+
+    Every force-bearing contact between non-rattlers (walls included) becomes a scalar
+    spring of stiffness k·n_y², its contact stiffness (``net.stiffness``, 1 when the file
+    has none) projected on the vertical: a vertical displacement difference Δy stretches
+    the contact by Δy·|n_y| and its force has the vertical component k·Δy·n_y². Exactly
+    horizontal contacts (n_y² < 1e-12) carry nothing and are dropped. The top wall is
+    fixed at displacement 1 and the bottom wall at 0 (edges stored upper end first,
+    :meth:`ForceNetwork.oriented_down`), then :func:`gnet.laplacian.solve` with
+    ``on_floating="exclude"``: discs left without a path to a wall get NaN displacement
+    and no force (listed in ``meta["floating"]``).
+
+    Returns
+    -------
+    ForceNetwork
+        ``scalar=True``, same nodes as ``net``, the kept edges with the scalar forces;
+        ``meta["scalar_model"]`` records the edge counts.
+    """
+    _check_packing(net)
+    rattler, _ = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
+    top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
+    bot = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
+    fb = force_bearing(net, force_tol)
+    keep = fb & ~rattler[net.i] & ~rattler[net.j]
+    if not top.size or not bot.size:
+        raise ValueError("net: the scalar model needs a top and a bottom wall to fix")
+    touches = np.zeros(net.n_nodes, bool)
+    touches[net.i[keep]] = True
+    touches[net.j[keep]] = True
+    if not (touches[top[0]] and touches[bot[0]]):
+        raise ValueError("net: the scalar model needs force-bearing contacts with both walls "
+                         "(this packing has none with the top or the bottom wall)")
+    d = net.branch()
+    length = np.hypot(d[:, 0], d[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ny2 = np.where(length > 0, (d[:, 1] / length) ** 2, 0.0)
+    keep &= ny2 >= 1e-12
+    sub = ForceNetwork(pos=net.pos, i=net.i[keep], j=net.j[keep],
+                       stiffness=net.stiffness[keep] * ny2[keep], kind=net.kind,
+                       radius=net.radius, box_x=net.box_x, scalar=True,
+                       meta=dict(net.meta, scalar_model={"edges": int(keep.sum()),
+                                                         "dropped": int((~keep).sum())}))
+    sub = sub.oriented_down()
+    solved = laplacian.solve(sub, {int(top[0]): 1.0, int(bot[0]): 0.0}, method=method,
+                             on_floating="exclude")
+    return solved
+
+
+# ---------------------------------------------------------------------- ensemble tables
+def _mean_err(values: np.ndarray) -> tuple[float, float]:
+    v = values[np.isfinite(values)]
+    if v.size == 0:
+        return np.nan, np.nan
+    if v.size == 1:
+        return float(v[0]), np.nan
+    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size))
+
+
+def combine(frames: list[pd.DataFrame], keys: list[str], value: str) -> pd.DataFrame:
+    """Mean and standard error over packings of per-packing tables with identical ``keys``
+    rows: columns ``keys``, ``value``, ``value_err``, ``pairs`` (summed), ``realizations``."""
+    stacked = pd.concat([f.assign(_p=p) for p, f in enumerate(frames)], ignore_index=True)
+    rows = []
+    for key, g in stacked.groupby(keys, sort=False):
+        m, e = _mean_err(g[value].to_numpy(float))
+        rows.append((*(key if isinstance(key, tuple) else (key,)), m, e, int(g["pairs"].sum()),
+                     int(np.isfinite(g[value].to_numpy(float)).sum())))
+    return pd.DataFrame(rows, columns=[*keys, value, f"{value}_err", "pairs", "realizations"])
+
+
+def fit_contacts(pressure_ratio, n_contacts, n_contacts_err=None) -> pd.DataFrame:
+    """Fit N_C = N0 + a (Π/Π0)^b across a pressure series (paper Fig. "md_contacts").
+
+    ``scipy.optimize.curve_fit`` of the three parameters (weights 1/σ when errors are
+    given and positive, else unweighted with errors scaled by the residuals), started
+    at N0 = min N_C, b = 0.5 and a from the largest pressure. Needs at least 4 distinct
+    pressures. Rows ``N0``, ``a``, ``b``: columns ``model``, ``group``, ``quantity``,
+    ``parameter``, ``value``, ``error``, ``xmin``, ``xmax``, ``method``.
+    """
+    from scipy.optimize import curve_fit
+
+    x = as_array("pressure_ratio", pressure_ratio, shape=(None,), positive=True)
+    y = as_array("n_contacts", n_contacts, shape=x.shape)
+    sigma = None
+    if n_contacts_err is not None:
+        e = as_array("n_contacts_err", n_contacts_err, shape=x.shape, finite=False)
+        if np.all(np.isfinite(e) & (e > 0)):
+            sigma = e
+    if np.unique(x).size < 4:
+        raise ValueError(f"pressure_ratio: the fit N_C = N0 + a (Pi/Pi0)^b needs at least 4 "
+                         f"distinct pressures, got {np.unique(x).size}")
+
+    def model(p, n0, a, b):
+        return n0 + a * p ** b
+
+    b0 = 0.5
+    a0 = (y.max() - y.min()) / max(x.max() ** b0, 1e-12)
+    try:
+        popt, pcov = curve_fit(model, x, y, p0=(y.min(), a0 if a0 > 0 else 1.0, b0),
+                               sigma=sigma, absolute_sigma=sigma is not None, maxfev=20000)
+    except (RuntimeError, ValueError) as exc:
+        raise ValueError(f"fit_contacts: the fit did not converge ({exc})") from None
+    err = np.sqrt(np.diag(pcov)) if np.all(np.isfinite(pcov)) else np.full(3, np.nan)
+    method = "curve_fit" + (", weights 1/N_C_err" if sigma is not None else ", unweighted")
+    return pd.DataFrame({
+        "model": "N_C = N0 + a (Pi/Pi0)^b", "group": "all", "quantity": "N_C",
+        "parameter": ["N0", "a", "b"], "value": popt, "error": err,
+        "xmin": float(x.min()), "xmax": float(x.max()), "method": method,
+    })
+
+
+def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max, tol, dr,
+                    r_max, scalar):
+    """Everything the tables need from one packing."""
+    part = packing_particles(net, min_contacts=min_contacts, force_tol=force_tol)
+    summ = contact_summary(net, min_contacts=min_contacts, force_tol=force_tol)
+    a = part.attrs["a_D"]
+    h = summ["layer_spacing"] * a
+    use = part if keep_rattlers else part[~part["rattler"]]
+    rec = {"particles": part, "summary": summ}
+    for qty in ("F", "q"):
+        s = use[np.isfinite(use[qty])]
+        rec[f"corr_{qty}"] = pair_correlation(s["x"], s["y"], s[qty], box_x=net.box_x, a_D=a,
+                                              layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
+        rec[qty] = s[qty].to_numpy()
+    wall = part[part["F_wall"] > 0]
+    rec["K1"] = bottom_K1(wall["x"], wall["F_wall"], box_x=net.box_x, a_D=a, dr=dr, r_max=r_max)
+    if scalar:
+        sm = scalar_model(net, min_contacts=min_contacts, force_tol=force_tol)
+        F, q, _ = node_F_q(sm)
+        idx = use["node"].to_numpy()
+        Fs, qs = F[idx], q[idx]
+        ok = np.isfinite(sm.displacement[idx])
+        scale = float(Fs[ok].mean())
+        Fs = Fs / scale
+        rec["scalar"] = {}
+        for qty, vals in (("F", Fs), ("q", qs)):
+            m = ok & np.isfinite(vals)
+            rec["scalar"][qty] = vals[m]
+            rec["scalar"][f"corr_{qty}"] = pair_correlation(
+                use["x"].to_numpy()[m], use["y"].to_numpy()[m], vals[m], box_x=net.box_x, a_D=a,
+                layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
+        rec["scalar"]["tensile"] = int((sm.force < 0).sum())
+    return rec
+
+
+DEFAULT_BIN_WIDTH = {"F": 0.1, "q": 0.05}
+
+
+def _bins(samples, width, lo=None):
+    pooled = np.concatenate([s for s in samples if s.size]) if samples else np.zeros(0)
+    if pooled.size == 0:
+        raise ValueError("no samples to histogram (every disc excluded?)")
+    a = np.floor(pooled.min() / width) * width if lo is None else min(lo, np.floor(pooled.min() / width) * width)
+    b = np.ceil(pooled.max() / width) * width
+    if b <= a:
+        b = a + width
+    return np.arange(a, b + width / 2, width)
+
+
+def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
+                   force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
+                   bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
+                   scalar=False, labels=None) -> dict[str, pd.DataFrame]:
+    """Every table of ``gnet analyze`` for a list of packings.
+
+    Parameters
+    ----------
+    nets : ForceNetwork or sequence of them
+        Packings (an ensemble, or a pressure series).
+    pressures : sequence of float, optional
+        Π/Π0 of every packing (or None entries). Packings with the same value form one
+        ensemble; the tables then have a ``Pi`` column, and with at least 4 distinct
+        pressures ``fits`` gets the N_C = N0 + a(Π/Π0)^b fit. Without pressures all
+        packings form one ensemble.
+    keep_rattlers : bool
+        Keep rattlers in the samples (they are always excluded from F̄).
+    min_contacts, force_tol : see :func:`find_rattlers`.
+    j_max, k_max, tol : see :func:`pair_correlation`.
+    dr, r_max : see :func:`bottom_K1`.
+    bin_width_F, bin_width_q : histogram bin widths (bins start at multiples of them).
+    scalar : bool
+        Also solve :func:`scalar_model` on each packing and add the tables
+        ``histogram_F_scalar``, ``histogram_q_scalar``, ``correlation_F_scalar``,
+        ``correlation_q_scalar``.
+    labels : sequence of str, optional
+        Name of every packing (the ``packing`` column); default 0, 1, ...
+
+    Returns
+    -------
+    dict of DataFrame
+        ``particles`` (per disc, with ``packing``), ``packings`` (one row per packing:
+        contact numbers, δR, δS_MD, pressure), ``histogram_F``, ``histogram_q``
+        (:func:`gnet.analysis.histograms.histogram`), ``correlation_F``,
+        ``correlation_q`` (``quantity``, ``group``, ``k``, ``j``, ``C``, ``C_err``,
+        ``pairs``, ``realizations``), ``K1``, ``fits`` (P(F) gamma and gaussian, P̃(q)
+        gaussian per ensemble via :func:`gnet.analysis.tables.lattice_fits`, and the
+        N_C fit), and the scalar-model tables when asked.
+    """
+    from gnet.analysis.histograms import histogram
+    from gnet.analysis.tables import lattice_fits
+
+    if isinstance(nets, ForceNetwork):
+        nets = [nets]
+    nets = list(nets)
+    if not nets:
+        raise ValueError("nets: no packing given")
+    npk = len(nets)
+    if labels is None:
+        labels = [str(k) for k in range(npk)]
+    if len(labels) != npk:
+        raise ValueError(f"labels: expected {npk} labels, got {len(labels)}")
+    if pressures is None:
+        pressures = [None] * npk
+    pressures = list(pressures)
+    if len(pressures) != npk:
+        raise ValueError(f"pressures: expected {npk} values, got {len(pressures)}")
+    known = [p for p in pressures if p is not None]
+    if known and len(known) != npk:
+        raise ValueError("pressures: known for some packings only; give every packing a "
+                         "pressure or none")
+    for p in known:
+        as_positive("pressures", p)
+    recs = [_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=min_contacts,
+                            force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol, dr=dr,
+                            r_max=r_max, scalar=scalar) for n in nets]
+    by_p = bool(known)
+    keys = sorted(set(known)) if by_p else [None]
+    parts = []
+    for lab, p, r in zip(labels, pressures, recs):
+        df = r["particles"].copy()
+        df.insert(0, "packing", lab)
+        if by_p:
+            df.insert(1, "Pi", p)
+        parts.append(df)
+    rows = []
+    for lab, p, r, n in zip(labels, pressures, recs, nets):
+        row = {"packing": lab}
+        if by_p:
+            row["Pi"] = p
+        row["pressure"] = n.meta.get("pressure", np.nan)
+        row.update(r["summary"])
+        if scalar:
+            row["scalar_tensile_edges"] = r["scalar"]["tensile"]
+        rows.append(row)
+    out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
+    sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
+    for suffix, get in sources:
+        for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
+            bins = _bins([get(r)[qty] for r in recs], width, lo=0.0)
+            hs, cs = [], []
+            for key in keys:
+                sel = [get(r) for r, p in zip(recs, pressures) if p == key]
+                h = histogram([s[qty] for s in sel], bins, group="all")
+                h.insert(0, "quantity", qty)
+                c = combine([s[f"corr_{qty}"] for s in sel], ["k", "j"], "C")
+                c.insert(0, "group", "all")
+                c.insert(0, "quantity", qty)
+                if by_p:
+                    h.insert(0, "Pi", key)
+                    c.insert(0, "Pi", key)
+                hs.append(h)
+                cs.append(c)
+            out[f"histogram_{qty}{suffix}"] = pd.concat(hs, ignore_index=True)
+            out[f"correlation_{qty}{suffix}"] = pd.concat(cs, ignore_index=True)
+    k1 = []
+    fits = []
+    for key in keys:
+        sel = [r for r, p in zip(recs, pressures) if p == key]
+        k = combine([r["K1"] for r in sel], ["r_left", "r_right", "r"], "K1")
+        hF = out["histogram_F"]
+        hq = out["histogram_q"]
+        if by_p:
+            k.insert(0, "Pi", key)
+            hF, hq = hF[hF["Pi"] == key], hq[hq["Pi"] == key]
+        k1.append(k)
+        f = lattice_fits(hF.reset_index(drop=True), hq.reset_index(drop=True))
+        if by_p:
+            f.insert(0, "Pi", key)
+        fits.append(f)
+    out["K1"] = pd.concat(k1, ignore_index=True)
+    if by_p and len(keys) >= 4:
+        pk = out["packings"]
+        agg = pk.groupby("Pi")["N_C"].agg(["mean", "std", "count"])
+        err = (agg["std"] / np.sqrt(agg["count"])).to_numpy()
+        try:
+            fits.append(fit_contacts(agg.index.to_numpy(float), agg["mean"].to_numpy(float),
+                                     err if np.all(np.isfinite(err) & (err > 0)) else None))
+        except ValueError as exc:
+            log.warning("N_C fit: %s", exc)
+    out["fits"] = pd.concat(fits, ignore_index=True)
+    for df in out.values():
+        df.attrs.update(realizations=npk, keep_rattlers=bool(keep_rattlers))
+    return out
+
+
+# ---------------------------------------------------------------------- reference packing
+def triangular_packing(nx: int, ny: int, *, load: float = 1.0, radius: float = 1.0,
+                       overlap: float = 1e-3, horizontal: float = 0.5) -> ForceNetwork:
+    """A perfect triangular packing between two walls under a uniform vertical load:
+    the exact reference case of the packing statistics.
+
+    ``ny`` rows of ``nx`` equal discs (radius ``radius``), periodic in x with pitch
+    d = 2·radius − ``overlap``, rows ``d·√3/2`` apart (even rows at x = c·d, odd rows at
+    c·d + d/2; row 0 on top). Every disc carries the vertical load ``load``: the
+    diagonal contacts carry load/√3 (vertical component load/2 each), the horizontal
+    ones ``horizontal`` × load/√3, and each top-row (bottom-row) disc presses on the top
+    (bottom) wall with ``load``. Every disc is in force balance, F = load everywhere, q =
+    ½ everywhere, Z = 6 in the bulk and 5 on the boundary rows, no rattlers.
+    """
+    nx = as_int("nx", nx, minimum=3)
+    ny = as_int("ny", ny, minimum=2)
+    load = as_positive("load", load)
+    radius = as_positive("radius", radius)
+    d = 2 * radius - as_positive("overlap", overlap)
+    if d <= 0:
+        raise ValueError("overlap: must be smaller than the diameter")
+    if not (np.isfinite(horizontal) and horizontal > 0):
+        raise ValueError(f"horizontal: expected a number > 0, got {horizontal!r}")
+    rows, cols = np.divmod(np.arange(nx * ny), nx)
+    x = cols * d + 0.5 * d * (rows % 2)
+    y = rows * d * np.sqrt(3) / 2
+    idx = rows * nx + cols
+    fd = load / np.sqrt(3)
+    ii, jj, ff = [], [], []
+    up = idx[rows < ny - 1]
+    ur, uc = np.divmod(up, nx)
+    odd = ur % 2
+    for shift in (0, 1):  # down-left, down-right
+        ii.append(up)
+        jj.append((ur + 1) * nx + (uc - 1 + odd + shift) % nx)
+        ff.append(np.full(up.size, fd))
+    ii.append(idx)
+    jj.append(rows * nx + (cols + 1) % nx)
+    ff.append(np.full(idx.size, horizontal * fd))
+    top_row, bottom_row = idx[rows == 0], idx[rows == ny - 1]
+    ii += [top_row, bottom_row]
+    jj += [np.full(nx, -2), np.full(nx, -1)]
+    ff += [np.full(nx, load), np.full(nx, load)]
+    gap = radius - overlap / 2
+    return packing_network(
+        np.column_stack([x, y]), np.full(nx * ny, radius), np.concatenate(ii),
+        np.concatenate(jj), np.concatenate(ff), box_x=nx * d,
+        wall_y=(float(y.min() - gap), float(y.max() + gap)),
+        meta={"generator": "triangular_packing", "load": load},
+    )

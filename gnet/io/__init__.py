@@ -1,0 +1,21 @@
+"""Reading packings from files and writing tables and networks.
+
+``read_packing(path, format="auto", ...)`` reads gnet's own packing folders, LAMMPS
+``dump custom`` + ``dump local`` files, MercuryDPM ``.data`` + ``.fstat`` and PeGS-style
+centres + adjacency lists into a packing :class:`~gnet.ForceNetwork` (discs, then the
+bottom and the top wall node; y pointing down). Malformed input raises
+:class:`FileFormatError` (a ``ValueError``) naming the file and the line.
+"""
+
+from gnet.io._text import FileFormatError
+from gnet.io.gnet_csv import read_gnet, write_packing
+from gnet.io.lammps import read_lammps
+from gnet.io.mercury import read_mercury
+from gnet.io.pegs import read_pegs
+from gnet.io.reader import FORMATS, detect_format, read_packing
+from gnet.io.tables import write_graphml, write_table
+
+__all__ = [
+    "FORMATS", "FileFormatError", "detect_format", "read_gnet", "read_lammps", "read_mercury",
+    "read_packing", "read_pegs", "write_graphml", "write_packing", "write_table",
+]

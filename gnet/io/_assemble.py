@@ -1,0 +1,281 @@
+"""From the raw tables of any packing format to a checked :class:`~gnet.ForceNetwork`.
+
+Every reader parses its format into particle arrays (ids, positions, radii, the line
+each came from) and contact arrays (the two ids or a wall code, normal force, optional
+overlap / branch vector, the line each came from) and hands them to :func:`assemble`,
+which does the checks every format needs once: duplicate ids, contacts naming unknown
+particles or themselves, duplicate contacts, particles far apart, the direction of
+"down", periodic wrapping, and finally :func:`gnet.network.packing_network`.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from gnet.io._text import FileFormatError
+from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, packing_network
+
+log = logging.getLogger(__name__)
+
+#: Accepted values of every reader's ``down`` option.
+DOWNS = ("+y", "-y")
+#: Default relative gap tolerance: a contact whose surfaces are further apart than this
+#: fraction of a_i + a_j is reported as an error.
+GAP_TOLERANCE = 0.25
+
+
+def check_down(down: str) -> str:
+    if down not in DOWNS:
+        raise ValueError(f"down: expected '+y' (y points down, gnet's convention) or '-y' "
+                         f"(y points up, gravity along -y), got {down!r}")
+    return down
+
+
+def lookup(path, ids, query, query_lines, *, particles_path=None) -> np.ndarray:
+    """Indices into ``ids`` of the file ids ``query``; an unknown id is an error naming
+    its line (``query_lines``, 1-based) in ``path``."""
+    ids = np.asarray(ids, dtype=np.int64)
+    query = np.asarray(query, dtype=np.int64)
+    order = np.argsort(ids, kind="stable")
+    sid = ids[order]
+    if sid.size == 0:
+        if query.size:
+            raise FileFormatError(path, "contact names a particle, but there are none",
+                                  int(query_lines[0]))
+        return np.zeros(0, np.int64)
+    k = np.clip(np.searchsorted(sid, query), 0, sid.size - 1)
+    ok = sid[k] == query
+    if not ok.all():
+        m = int(np.flatnonzero(~ok)[0])
+        src = f" in {particles_path}" if particles_path is not None else ""
+        raise FileFormatError(path, f"contact names particle {int(query[m])}, which is not "
+                              f"among the particles{src}", int(query_lines[m]))
+    return order[k]
+
+
+def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_lines,
+             box_x=None, box_y=None, wall_y=None, overlap=None, branch=None,
+             duplicates="error", gap_tolerance=GAP_TOLERANCE, down="+y", meta=None,
+             contacts_path=None):
+    """Check raw packing tables and build the packing's ForceNetwork.
+
+    Parameters
+    ----------
+    path, contacts_path : path-like
+        Files the particles / contacts came from (for messages).
+    ids : (N,) int
+        Particle ids as the file names them (any integers, unique).
+    pos : (N, 2) float
+        Centres in the file's coordinates.
+    radius : (N,) float
+        Radii (> 0).
+    particle_lines, contact_lines : (N,), (C,) int
+        1-based line numbers of every particle and contact row.
+    ci, cj : (C,) int
+        Contact ends as file ids; ``cj`` may hold :data:`~gnet.network.BOTTOM_WALL_ID`
+        or :data:`~gnet.network.TOP_WALL_ID` (walls in gnet's y-down sense, i.e. the
+        caller has already decided which wall is the bottom one after ``down``).
+    fn : (C,) float
+        Normal force, compressive positive.
+    box_x : (float, float) or None
+        (xlo, xhi) when x is periodic.
+    box_y : (float, float) or None
+        (ylo, yhi) when y is periodic (contacts must not cross that boundary: gnet
+        networks are periodic in x only).
+    wall_y : (float, float) or None
+        y of the (top, bottom) wall surfaces in the file's coordinates (before ``down``).
+    overlap : (C,) float or None
+        |δr| of every contact.
+    branch : (C, 2) float or None
+        Branch vectors from the file; checked (up to sign) against the minimum image of
+        the positions.
+    duplicates : {"error", "merge", "average"}
+        A disc pair listed twice: an error (formats that list each contact once),
+        kept once after checking both copies agree ("merge", MercuryDPM), or averaged
+        ("average", experimental data measured from both sides).
+    gap_tolerance : float or None
+        Largest allowed surface gap of a contact, relative to a_i + a_j; None skips it.
+    down : {"+y", "-y"}
+        Which way the compression axis points in the file: "+y" keeps y, "-y" negates it.
+    meta : dict
+        Extra ``meta`` entries.
+    """
+    cpath = path if contacts_path is None else contacts_path
+    ids = np.asarray(ids, dtype=np.int64)
+    pos = np.array(pos, dtype=float).reshape(-1, 2)
+    radius = np.asarray(radius, dtype=float)
+    particle_lines = np.asarray(particle_lines, dtype=np.int64)
+    contact_lines = np.asarray(contact_lines, dtype=np.int64)
+    n = ids.size
+    if n == 0:
+        raise FileFormatError(path, "the packing has no particles")
+    bad = np.flatnonzero(~(radius > 0) | ~np.isfinite(radius))
+    if bad.size:
+        k = int(bad[0])
+        raise FileFormatError(path, f"particle {int(ids[k])} has radius {radius[k]!r}; radii "
+                              "must be finite numbers > 0", int(particle_lines[k]))
+    bad = np.flatnonzero(~np.isfinite(pos).all(axis=1))
+    if bad.size:
+        k = int(bad[0])
+        raise FileFormatError(path, f"particle {int(ids[k])} has a NaN or infinite position",
+                              int(particle_lines[k]))
+    order = np.argsort(ids, kind="stable")
+    sid = ids[order]
+    dup = np.flatnonzero(sid[1:] == sid[:-1])
+    if dup.size:
+        a, b = order[dup[0]], order[dup[0] + 1]
+        raise FileFormatError(path, f"particle id {int(ids[b])} appears twice (first on line "
+                              f"{int(particle_lines[a])})", int(particle_lines[b]))
+    ci = np.asarray(ci, dtype=np.int64)
+    cj = np.asarray(cj, dtype=np.int64)
+    fn = np.asarray(fn, dtype=float)
+    bad = np.flatnonzero(~np.isfinite(fn))
+    if bad.size:
+        raise FileFormatError(cpath, "normal force is NaN or infinite", int(contact_lines[bad[0]]))
+    wall = (cj == BOTTOM_WALL_ID) | (cj == TOP_WALL_ID)
+
+    def index_of(v):
+        k = np.searchsorted(sid, v)
+        k = np.clip(k, 0, n - 1)
+        ok = sid[k] == v
+        return order[k], ok
+
+    ii, ok_i = index_of(ci)
+    jj, ok_j = index_of(cj)
+    ok_j |= wall
+    for ok, col in ((ok_i, ci), (ok_j, cj)):
+        if not ok.all():
+            k = int(np.flatnonzero(~ok)[0])
+            raise FileFormatError(cpath, f"contact names particle {int(col[k])}, which is not "
+                                  f"in {path}", int(contact_lines[k]))
+    jj = np.where(wall, cj, jj)
+    selfc = np.flatnonzero(~wall & (ii == jj))
+    if selfc.size:
+        k = int(selfc[0])
+        raise FileFormatError(cpath, f"contact joins particle {int(ci[k])} to itself",
+                              int(contact_lines[k]))
+    if overlap is not None:
+        overlap = np.asarray(overlap, dtype=float)
+        bad = np.flatnonzero(~np.isfinite(overlap))
+        if bad.size:
+            raise FileFormatError(cpath, "overlap is NaN or infinite", int(contact_lines[bad[0]]))
+        overlap = np.abs(overlap)
+    if branch is not None:
+        branch = np.array(branch, dtype=float).reshape(-1, 2)
+    # ------------------------------------------------------------- duplicate contacts
+    # disc pairs only: a disc may touch a wall (made of several wall particles) twice
+    lo = np.where(wall, -1 - np.arange(ci.size), np.minimum(ii, jj))
+    hi = np.where(wall, 0, np.maximum(ii, jj))
+    key_order = np.lexsort((hi, lo))
+    same = (lo[key_order][1:] == lo[key_order][:-1]) & (hi[key_order][1:] == hi[key_order][:-1])
+    if same.any():
+        if duplicates == "error":
+            k = int(np.flatnonzero(same)[0])
+            a, b = sorted((key_order[k], key_order[k + 1]))
+            raise FileFormatError(cpath, f"contact {int(ci[b])}-{int(cj[b])} is listed twice "
+                                  f"(also on line {int(contact_lines[a])}); each contact must "
+                                  "appear once", int(contact_lines[b]))
+        start = np.concatenate([[True], ~same])
+        gid = np.cumsum(start) - 1
+        rep = key_order[start]
+        members = key_order
+        if duplicates == "merge":
+            ref = fn[rep[gid]]
+            scale = np.maximum(np.abs(ref), np.abs(fn[members]))
+            differ = np.abs(fn[members] - ref) > 1e-6 * scale
+            if differ.any():
+                k = int(members[np.flatnonzero(differ)[0]])
+                r = int(rep[gid[np.flatnonzero(differ)[0]]])
+                raise FileFormatError(cpath, f"contact {int(ci[k])}-{int(cj[k])} is written "
+                                      f"twice with different normal forces {fn[r]!r} and "
+                                      f"{fn[k]!r} (other copy on line {int(contact_lines[r])})",
+                                      int(contact_lines[k]))
+        else:  # "average": experimental forces measured from both discs
+            count = np.bincount(gid)
+            fn = fn.copy()
+            fn[rep] = np.bincount(gid, weights=fn[members]) / count
+            if overlap is not None:
+                overlap = overlap.copy()
+                overlap[rep] = np.bincount(gid, weights=overlap[members]) / count
+        keep = np.zeros(ci.size, bool)
+        keep[rep] = True
+        log.info("%s: %d duplicate contact row(s) merged", cpath, int((~keep).sum()))
+        ii, jj, fn, wall, contact_lines, ci, cj = (v[keep] for v in
+                                                  (ii, jj, fn, wall, contact_lines, ci, cj))
+        if overlap is not None:
+            overlap = overlap[keep]
+        if branch is not None:
+            branch = branch[keep]
+    # ------------------------------------------------------------- geometry
+    x, y = pos[:, 0].copy(), pos[:, 1].copy()
+    width = None
+    if box_x is not None:
+        xlo, xhi = float(box_x[0]), float(box_x[1])
+        width = xhi - xlo
+        if not (np.isfinite(width) and width > 0):
+            raise FileFormatError(path, f"periodic x box ({xlo}, {xhi}) has no positive width")
+        x = xlo + np.mod(x - xlo, width)
+    height = None
+    if box_y is not None:
+        ylo, yhi = float(box_y[0]), float(box_y[1])
+        height = yhi - ylo
+        if not (np.isfinite(height) and height > 0):
+            raise FileFormatError(path, f"periodic y box ({ylo}, {yhi}) has no positive height")
+        y = ylo + np.mod(y - ylo, height)
+    dd = ~wall
+    a, b = ii[dd], jj[dd]
+    d = np.column_stack([x[b] - x[a], y[b] - y[a]])
+    if width is not None:
+        d[:, 0] -= width * np.round(d[:, 0] / width)
+    if height is not None:
+        wrap = np.abs(d[:, 1]) > height / 2
+        if wrap.any():
+            k = int(np.flatnonzero(dd)[np.flatnonzero(wrap)[0]])
+            raise FileFormatError(cpath, "contact crosses the periodic boundary in y; gnet "
+                                  "networks are periodic in x only (give the packing walls, "
+                                  "or a box that is not periodic in y)", int(contact_lines[k]))
+    if branch is not None:
+        bd = branch[dd]
+        tol = 1e-6 * (radius[a] + radius[b]) + 1e-9
+        err = np.minimum(np.abs(bd - d).max(axis=1), np.abs(bd + d).max(axis=1))
+        bad = np.flatnonzero(err > np.maximum(tol, 1e-3 * np.hypot(d[:, 0], d[:, 1])))
+        if bad.size:
+            k = int(np.flatnonzero(dd)[bad[0]])
+            raise FileFormatError(cpath, f"branch vector ({bd[bad[0], 0]:g}, {bd[bad[0], 1]:g}) "
+                                  f"disagrees with the minimum image of the positions "
+                                  f"({d[bad[0], 0]:g}, {d[bad[0], 1]:g})", int(contact_lines[k]))
+    dist = np.hypot(d[:, 0], d[:, 1])
+    sum_r = radius[a] + radius[b]
+    if gap_tolerance is not None:
+        bad = np.flatnonzero(dist - sum_r > gap_tolerance * sum_r)
+        if bad.size:
+            k = int(np.flatnonzero(dd)[bad[0]])
+            raise FileFormatError(
+                cpath, f"particles {int(ci[k])} and {int(cj[k])} are listed in contact but "
+                f"their surfaces are {dist[bad[0]] - sum_r[bad[0]]:.4g} apart (centre distance "
+                f"{dist[bad[0]]:.4g}, radii sum {sum_r[bad[0]]:.4g}); check the units and "
+                "the length scale, or relax gap_tolerance", int(contact_lines[k]))
+    if wall.any() and wall_y is None:
+        k = int(np.flatnonzero(wall)[0])
+        raise FileFormatError(cpath, "contact names a wall but the packing has no wall "
+                              "positions", int(contact_lines[k]))
+    # ------------------------------------------------------------- down
+    check_down(down)
+    if down == "-y":
+        y = -y
+        if wall_y is not None:
+            wall_y = (-float(wall_y[0]), -float(wall_y[1]))
+    p = np.column_stack([x, y])
+    info = dict(meta or {})
+    info.setdefault("source", str(path))
+    info["down"] = down
+    info["box_x"] = width
+    if height is not None:
+        info["box_y"] = height
+    if wall_y is not None:
+        info["walls"] = {"top": float(wall_y[0]), "bottom": float(wall_y[1])}
+    info["contacts_in_file"] = int(contact_lines.size)
+    return packing_network(p, radius, ii, jj, fn, box_x=width, wall_y=wall_y, overlap=overlap,
+                           meta=info)

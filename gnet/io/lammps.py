@@ -1,0 +1,361 @@
+"""LAMMPS text dumps: particles from ``dump custom``, contacts from ``dump local``.
+
+Particles: a ``dump custom`` file (optionally gzipped, possibly many snapshots)::
+
+    ITEM: TIMESTEP
+    1000
+    ITEM: NUMBER OF ATOMS
+    2
+    ITEM: BOX BOUNDS pp ff pp
+    0.0 20.0
+    -1.0 30.0
+    -0.5 0.5
+    ITEM: ATOMS id type x y z radius
+    1 1 2.5 3.0 0.0 1.0
+    ...
+
+Columns are found by name: ``id``; ``type`` (needed with ``wall_types``); x from ``x``,
+``xu``, ``xs`` or ``xsu`` (scaled ones are multiplied out with the box); y likewise;
+``radius`` or ``diameter``. z is ignored (2D). ``BOX BOUNDS`` flags give periodicity:
+``pp`` in x makes the network periodic in x. Triclinic boxes are accepted only with zero
+tilt.
+
+Contacts: a ``dump local`` file of ``compute property/local patom1 patom2`` and
+``compute pair/local force [dx dy] [dist]``, e.g.::
+
+    compute pl all property/local patom1 patom2
+    compute pf all pair/local force dx dy dist
+    dump 2 all local 1000 contacts.dump c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]
+
+whose ``ITEM: ENTRIES`` header then reads ``c_pl[1] c_pl[2] c_pf[1] ...``. LAMMPS
+names these columns after the computes, not after their meaning, so gnet needs to be
+told which is which, with ``columns=``: either a mapping ``{"i": "c_pl[1]", "j":
+"c_pl[2]", "fn": "c_pf[1]", "dx": "c_pf[2]", "dy": "c_pf[3]", "dist": "c_pf[4]"}`` or a
+list naming every ENTRIES column in order (``["i", "j", "fn", "dx", "dy", "dist"]``,
+``"-"`` for a column to ignore). Columns already named meaningfully (``dump_modify
+colname``) are recognized by themselves: ``patom1``/``id1``/``i``, ``patom2``/``id2``/``j``,
+``force``/``fn``, ``fx``/``fy`` (then fn = |f·n̂|), ``dx``/``dy``, ``dist``.
+
+Choices
+-------
+* ``down`` defaults to ``"-y"``: LAMMPS packings usually have gravity along −y, so y is
+  negated to get gnet's y-down convention.
+* Wall particles (``wall_types``) are removed from the discs; every wall particle above
+  the median height of the other particles belongs to the top wall, the others to the
+  bottom wall; the wall node sits at the mean height of its particles. A contact with a
+  wall particle becomes a contact with that wall carrying the *vertical component*
+  fn·|n_y| of its force (gnet's wall contacts are vertical); its overlap is computed
+  from the real wall particle. Contacts between two wall particles are dropped.
+* dx/dy, when present, are checked (up to sign: LAMMPS writes x_i − x_j) against the
+  minimum image of the positions; overlaps come from ``dist`` when present, otherwise
+  from the positions.
+* Without ``timestep`` the last snapshot of the particle dump is used; the contact
+  dump must have a snapshot at the same timestep.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, lookup
+from gnet.io._text import FileFormatError, integral, parse_block, read_lines
+from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
+
+ROLES = ("i", "j", "fn", "fx", "fy", "dx", "dy", "dist")
+_KNOWN = {
+    "patom1": "i", "id1": "i", "atom1": "i", "i": "i",
+    "patom2": "j", "id2": "j", "atom2": "j", "j": "j",
+    "force": "fn", "fn": "fn", "fnorm": "fn",
+    "fx": "fx", "fy": "fy", "dx": "dx", "dy": "dy", "delx": "dx", "dely": "dy", "dist": "dist",
+}
+
+
+def snapshots(path, lines: list[str], what: str) -> list[dict]:
+    """The snapshots of a LAMMPS dump: a list of dicts with ``timestep``, ``n``,
+    ``bounds`` (3×2 array), ``flags`` (3 str), ``columns`` (list of str), ``first`` (index
+    of the first data line). ``what`` is ``"ATOMS"`` or ``"ENTRIES"``."""
+    count_item = "NUMBER OF ATOMS" if what == "ATOMS" else "NUMBER OF ENTRIES"
+    out = []
+    k = 0
+    nl = len(lines)
+    cur: dict = {}
+
+    def need(k, label):
+        if k >= nl:
+            raise FileFormatError(path, f"file ends after 'ITEM: {label}' (truncated file?)", nl)
+
+    while k < nl:
+        s = lines[k].strip()
+        if not s:
+            k += 1
+            continue
+        if not s.startswith("ITEM:"):
+            raise FileFormatError(path, f"expected an 'ITEM: ...' line, got {s[:40]!r}", k + 1)
+        item = s[5:].strip()
+        if item == "TIMESTEP":
+            need(k + 1, item)
+            ts = lines[k + 1].split()
+            if len(ts) != 1 or not ts[0].lstrip("-").isdigit():
+                raise FileFormatError(path, f"timestep {lines[k + 1].strip()[:40]!r} is not an "
+                                      "integer", k + 2)
+            cur = {"timestep": int(ts[0]), "line": k + 1}
+            k += 2
+        elif item == count_item or item.startswith("NUMBER OF"):
+            if item != count_item:
+                raise FileFormatError(path, f"found 'ITEM: {item}' where a {what.lower()} dump "
+                                      f"has 'ITEM: {count_item}' (is this the other dump file?)",
+                                      k + 1)
+            need(k + 1, item)
+            nv = lines[k + 1].split()
+            if len(nv) != 1 or not nv[0].isdigit():
+                raise FileFormatError(path, f"count {lines[k + 1].strip()[:40]!r} is not a "
+                                      "non-negative integer", k + 2)
+            cur["n"] = int(nv[0])
+            k += 2
+        elif item.startswith("BOX BOUNDS"):
+            flags = item.split()[2:]
+            tilt = len(flags) >= 3 and flags[:3] == ["xy", "xz", "yz"]
+            if tilt:
+                flags = flags[3:]
+            if len(flags) != 3:
+                flags = (flags + ["ff"] * 3)[:3]
+            rows = []
+            for m in range(3):
+                need(k + 1 + m, item)
+                try:
+                    vals = [float(v) for v in lines[k + 1 + m].split()]
+                except ValueError:
+                    vals = []
+                if len(vals) != (3 if tilt else 2) or not all(np.isfinite(vals)):
+                    raise FileFormatError(path, "box bounds line must hold "
+                                          f"{3 if tilt else 2} finite numbers", k + 2 + m)
+                if tilt and vals[2] != 0:
+                    raise FileFormatError(path, "triclinic box with a non-zero tilt: gnet "
+                                          "handles orthogonal boxes only", k + 2 + m)
+                rows.append(vals[:2])
+            cur["bounds"] = np.array(rows)
+            cur["flags"] = flags
+            k += 4
+        elif item.startswith(what):
+            cols = item.split()[1:]
+            if "n" not in cur or "timestep" not in cur:
+                raise FileFormatError(path, f"'ITEM: {what}' before the snapshot's TIMESTEP and "
+                                      f"{count_item}", k + 1)
+            if not cols:
+                raise FileFormatError(path, f"'ITEM: {what}' names no columns", k + 1)
+            first = k + 1
+            last = first + cur["n"]
+            if last > nl:
+                raise FileFormatError(path, f"snapshot at timestep {cur['timestep']} announces "
+                                      f"{cur['n']} rows but the file ends after "
+                                      f"{nl - first} (truncated file?)", nl)
+            inner = next((m for m in range(first, last) if lines[m].startswith("ITEM:")), None)
+            if inner is not None:
+                raise FileFormatError(path, f"snapshot at timestep {cur['timestep']} announces "
+                                      f"{cur['n']} rows but has {inner - first}", inner + 1)
+            cur.update(columns=cols, first=first, header_line=k + 1)
+            cur.setdefault("bounds", None)
+            cur.setdefault("flags", ["ff", "ff", "ff"])
+            out.append(cur)
+            cur = {}
+            k = last
+        elif item.startswith("ATOMS") or item.startswith("ENTRIES"):
+            other = "dump custom of atoms" if item.startswith("ATOMS") else "dump local"
+            raise FileFormatError(path, f"'ITEM: {item.split()[0]}': this is a {other} file, "
+                                  f"expected 'ITEM: {what}'", k + 1)
+        else:  # ITEM: TIME, ITEM: UNITS, ... carry one value line
+            k += 2
+    if not out:
+        raise FileFormatError(path, f"no 'ITEM: {what}' snapshot found; not a LAMMPS "
+                              f"{'dump custom' if what == 'ATOMS' else 'dump local'} file")
+    return out
+
+
+def _pick(path, snaps, timestep):
+    if timestep is None:
+        return snaps[-1]
+    for s in snaps:
+        if s["timestep"] == timestep:
+            return s
+    have = ", ".join(str(s["timestep"]) for s in snaps[:20])
+    raise FileFormatError(path, f"no snapshot at timestep {timestep}; the file has {have}")
+
+
+def _block(path, lines, snap, what):
+    first = snap["first"]
+    rows = lines[first:first + snap["n"]]
+    return parse_block(path, rows, first + 1, len(snap["columns"]), what)
+
+
+def _local_roles(path, columns, mapping, header_line) -> dict:
+    """{role: column index} for the ENTRIES columns."""
+    roles = {}
+    if mapping is None:
+        for c, name in enumerate(columns):
+            r = _KNOWN.get(name.lower())
+            if r is not None and r not in roles:
+                roles[r] = c
+    elif isinstance(mapping, dict):
+        for r, name in mapping.items():
+            if r not in ROLES:
+                raise ValueError(f"columns: unknown role {r!r}; roles are {ROLES}")
+            if name not in columns:
+                raise FileFormatError(path, f"columns: {r}={name!r} is not an ENTRIES column "
+                                      f"(they are {columns})", header_line)
+            roles[r] = columns.index(name)
+    else:
+        names = list(mapping)
+        if len(names) != len(columns):
+            raise FileFormatError(path, f"columns: {len(names)} role(s) given for "
+                                  f"{len(columns)} ENTRIES column(s) {columns}", header_line)
+        for c, r in enumerate(names):
+            if r in ("-", "", None):
+                continue
+            if r not in ROLES:
+                raise ValueError(f"columns: unknown role {r!r}; roles are {ROLES} or '-'")
+            roles[r] = c
+    if "i" not in roles or "j" not in roles or not ("fn" in roles or {"fx", "fy"} <= set(roles)):
+        raise FileFormatError(
+            path, f"cannot tell which ENTRIES columns {columns} are the two particle ids and "
+            "the normal force; pass columns= (e.g. columns=['i', 'j', 'fn', 'dx', 'dy'] in "
+            "file order, or --local-columns i,j,fn,dx,dy) or name them with dump_modify "
+            "colname (patom1 patom2 force dx dy dist)", header_line)
+    return roles
+
+
+def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y", columns=None,
+                gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
+    """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
+
+    Parameters
+    ----------
+    path : path-like
+        The particle dump (``.gz`` read transparently).
+    contacts : path-like
+        The contact dump (``compute property/local patom1 patom2`` + ``compute
+        pair/local``). Required.
+    timestep : int, optional
+        Snapshot to read (default: the last one in the particle dump).
+    wall_types : iterable of int
+        Atom types of wall particles (see the module docstring).
+    down : {"-y", "+y"}
+        "-y" (default): the file's y points up, gravity along −y; y is negated.
+    columns : dict or list, optional
+        Meaning of the ENTRIES columns (module docstring).
+    gap_tolerance : float or None
+        See :func:`gnet.io.read_packing`.
+    """
+    check_down(down)
+    if contacts is None:
+        raise ValueError("contacts: the LAMMPS reader needs the dump local file of contacts "
+                         "(compute property/local patom1 patom2 + compute pair/local force); "
+                         "pass contacts= or --contacts")
+    lines = read_lines(path)
+    snap = _pick(path, snapshots(path, lines, "ATOMS"), timestep)
+    cols = snap["columns"]
+    head = snap["header_line"]
+
+    def col(*names, required=True):
+        for nm in names:
+            if nm in cols:
+                return nm
+        if required:
+            raise FileFormatError(path, f"'ITEM: ATOMS' has none of the columns {list(names)}; "
+                                  f"it has {cols}", head)
+        return None
+
+    data = _block(path, lines, snap, "atom")
+    plines = np.arange(snap["first"] + 1, snap["first"] + 1 + snap["n"])
+    ids = integral(path, data[:, cols.index(col("id"))], "atom id", plines)
+    bounds = snap["bounds"]
+    if bounds is None:
+        raise FileFormatError(path, "snapshot has no 'ITEM: BOX BOUNDS'", head)
+    xy = []
+    for axis, c in enumerate("xy"):
+        name = col(c, c + "u", c + "s", c + "su")
+        v = data[:, cols.index(name)]
+        if name.startswith(c + "s"):
+            v = bounds[axis, 0] + v * (bounds[axis, 1] - bounds[axis, 0])
+        xy.append(v)
+    pos = np.column_stack(xy)
+    rname = col("radius", "diameter")
+    radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
+    wall_types = tuple(int(t) for t in (wall_types or ()))
+    is_wall = np.zeros(ids.size, bool)
+    if wall_types:
+        types = integral(path, data[:, cols.index(col("type"))], "atom type", plines)
+        is_wall = np.isin(types, wall_types)
+        if is_wall.all():
+            raise FileFormatError(path, f"every atom has a wall type {list(wall_types)}", head)
+    bad = np.flatnonzero(~(radius > 0))
+    if bad.size:
+        raise FileFormatError(path, f"atom {int(ids[bad[0]])} has radius {radius[bad[0]]!r}; "
+                              "radii must be > 0", int(plines[bad[0]]))
+    periodic = [f == "pp" for f in snap["flags"][:2]]
+    width = bounds[0, 1] - bounds[0, 0]
+    height = bounds[1, 1] - bounds[1, 0]
+    # ------------------------------------------------------------- contacts
+    clines_all = read_lines(contacts)
+    csnap = _pick(contacts, snapshots(contacts, clines_all, "ENTRIES"), snap["timestep"])
+    roles = _local_roles(contacts, csnap["columns"], columns, csnap["header_line"])
+    cdata = _block(contacts, clines_all, csnap, "contact")
+    clines = np.arange(csnap["first"] + 1, csnap["first"] + 1 + csnap["n"])
+    a = lookup(contacts, ids, integral(contacts, cdata[:, roles["i"]], "particle id", clines),
+               clines, particles_path=path)
+    b = lookup(contacts, ids, integral(contacts, cdata[:, roles["j"]], "particle id", clines),
+               clines, particles_path=path)
+    d = pos[b] - pos[a]
+    if periodic[0] and width > 0:
+        d[:, 0] -= width * np.round(d[:, 0] / width)
+    if periodic[1] and height > 0:
+        d[:, 1] -= height * np.round(d[:, 1] / height)
+    branch = None
+    if "dx" in roles and "dy" in roles:
+        branch = cdata[:, [roles["dx"], roles["dy"]]]
+    dist = cdata[:, roles["dist"]] if "dist" in roles else np.hypot(d[:, 0], d[:, 1])
+    if "fn" in roles:
+        fn = cdata[:, roles["fn"]].copy()
+    else:
+        f = cdata[:, [roles["fx"], roles["fy"]]]
+        length = np.hypot(d[:, 0], d[:, 1])
+        fn = np.abs((f * d).sum(axis=1)) / np.where(length > 0, length, 1.0)
+    overlap = np.maximum(radius[a] + radius[b] - dist, 0.0)
+    # ------------------------------------------------------------- walls
+    wa, wb = is_wall[a], is_wall[b]
+    keep = ~(wa & wb)
+    meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
+            "wall_types": list(wall_types)}
+    wall_y = None
+    ci = ids[a].copy()
+    cj = ids[b].copy()
+    if is_wall.any():
+        yg = pos[:, 1] if down == "+y" else -pos[:, 1]
+        split = np.median(yg[~is_wall])
+        top = is_wall & (yg < split)
+        bottom = is_wall & ~top
+        # surfaces in the file's own coordinates (assemble applies `down`)
+        y_top = float(pos[top, 1].mean()) if top.any() else None
+        y_bot = float(pos[bottom, 1].mean()) if bottom.any() else None
+        wall_y = (y_top if y_top is not None else float(pos[~is_wall, 1].min()),
+                  y_bot if y_bot is not None else float(pos[~is_wall, 1].max()))
+        swap = wa & ~wb  # the wall end goes into j
+        ci = np.where(swap, ids[b], ci)
+        other = np.where(swap, a, b)
+        cj = np.where(wa | wb, np.where(top[other], TOP_WALL_ID, BOTTOM_WALL_ID), cj)
+        vec = branch if branch is not None else d
+        length = np.hypot(vec[:, 0], vec[:, 1])
+        ny = np.abs(vec[:, 1]) / np.where(length > 0, length, 1.0)
+        fn = np.where(wa | wb, fn * ny, fn)
+        meta.update(wall_particles={"top": int(top.sum()), "bottom": int(bottom.sum())},
+                    wall_wall_contacts_dropped=int((~keep).sum()))
+    disc = ~is_wall
+    bvec = None if branch is None else np.where((wa | wb)[:, None], np.nan, branch)[keep]
+    net = assemble(
+        path=path, contacts_path=contacts, ids=ids[disc], pos=pos[disc], radius=radius[disc],
+        particle_lines=plines[disc], ci=ci[keep], cj=cj[keep], fn=fn[keep],
+        contact_lines=clines[keep],
+        box_x=tuple(bounds[0]) if periodic[0] else None,
+        box_y=tuple(bounds[1]) if periodic[1] else None,
+        wall_y=wall_y, overlap=overlap[keep], branch=bvec, duplicates="error",
+        gap_tolerance=gap_tolerance, down=down, meta=meta)
+    return net

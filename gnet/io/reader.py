@@ -1,0 +1,152 @@
+"""One entry point for every packing format: :func:`read_packing`.
+
+Format detection (``format="auto"``)
+------------------------------------
+* a folder with ``particles.csv``: gnet's format;
+* a folder with one ``*.data`` and one ``*.fstat`` (or a ``.data`` file): MercuryDPM;
+* a folder with a LAMMPS ``dump custom`` (``ITEM: ATOMS``) and a ``dump local``
+  (``ITEM: ENTRIES``), or a dump file given with ``contacts=``: LAMMPS;
+* a folder with one file whose name contains ``cent`` and one containing ``adj``, or a
+  centres file given with ``contacts=`` (the adjacency list): PeGS.
+"""
+
+from __future__ import annotations
+
+import gzip
+from pathlib import Path
+
+from gnet.io._assemble import GAP_TOLERANCE
+from gnet.io._text import FileFormatError
+from gnet.io.gnet_csv import read_gnet
+from gnet.io.lammps import read_lammps
+from gnet.io.mercury import read_mercury
+from gnet.io.pegs import read_pegs
+from gnet.network import ForceNetwork
+
+FORMATS = ("auto", "gnet", "lammps", "mercury", "pegs")
+
+
+def _head(path: Path, n: int = 4096) -> str:
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read(n)
+        if raw[:2] == b"\x1f\x8b":
+            with gzip.open(path, "rb") as fh:
+                raw = fh.read(n)
+        return raw.decode("utf-8", errors="replace")
+    except (OSError, EOFError):
+        return ""
+
+
+def _lammps_kind(path: Path) -> str | None:
+    head = _head(path)
+    if not head.lstrip().startswith("ITEM:"):
+        return None
+    if "ITEM: ENTRIES" in head or "NUMBER OF ENTRIES" in head:
+        return "local"
+    return "atoms"
+
+
+def _only(path: Path, files, what: str) -> Path:
+    if len(files) != 1:
+        found = ", ".join(f.name for f in files) or "none"
+        raise FileFormatError(path, f"expected exactly one {what} in the folder, found {found}")
+    return files[0]
+
+
+def detect_format(path, contacts=None) -> str:
+    """The format :func:`read_packing` would use for ``path`` (see the module docstring)."""
+    p = Path(path)
+    if p.is_dir():
+        files = sorted(f for f in p.iterdir() if f.is_file())
+        if (p / "particles.csv").is_file():
+            return "gnet"
+        if any(f.suffix == ".fstat" for f in files) and any(f.suffix == ".data" for f in files):
+            return "mercury"
+        kinds = {_lammps_kind(f) for f in files}
+        if "atoms" in kinds:
+            return "lammps"
+        if any("cent" in f.name.lower() for f in files) and any("adj" in f.name.lower() for f in files):
+            return "pegs"
+        raise FileFormatError(p, "cannot tell the packing format of this folder (no "
+                              "particles.csv, .data + .fstat, LAMMPS dumps or PeGS centres + "
+                              "adjacency files); pass format=")
+    if not p.exists():
+        raise FileFormatError(p, "no such file or folder")
+    if p.suffix == ".data":
+        return "mercury"
+    if _lammps_kind(p) == "atoms":
+        return "lammps"
+    if contacts is not None:
+        return "pegs"
+    raise FileFormatError(p, "cannot tell the packing format of this file; pass format= "
+                          "(and contacts= for formats with a separate contact file)")
+
+
+def read_packing(path, format="auto", *, contacts=None, down=None,
+                 gap_tolerance=GAP_TOLERANCE, **options) -> ForceNetwork:
+    """Read a packing from a file or folder in any supported format.
+
+    Parameters
+    ----------
+    path : path-like
+        A gnet packing folder, a LAMMPS particle dump, a MercuryDPM ``.data`` file, a
+        PeGS centres file, or a folder holding one packing of any of these formats.
+    format : {"auto", "gnet", "lammps", "mercury", "pegs"}
+    contacts : path-like, optional
+        The separate contact file: LAMMPS ``dump local``, MercuryDPM ``.fstat``, PeGS
+        adjacency list. Found in the folder when ``path`` is a folder.
+    down : {"+y", "-y"}, optional
+        Direction of the compression axis in the file. Default: the format's usual
+        convention ("+y" for gnet and PeGS images, "-y" for LAMMPS and MercuryDPM).
+    gap_tolerance : float or None
+        A contact whose particles' surfaces are further apart than this fraction of the
+        radii sum is reported as an error (default 0.25); None skips the check.
+    **options
+        Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
+        ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``.
+
+    Returns
+    -------
+    ForceNetwork
+        Discs 0..N−1, bottom wall N, top wall N+1 (:func:`gnet.network.packing_network`);
+        y points down; ``meta["format"]`` and ``meta["source"]`` say where it came from.
+    """
+    if format not in FORMATS:
+        raise ValueError(f"format: unknown packing format {format!r}; choose one of {FORMATS}")
+    p = Path(path)
+    fmt = detect_format(p, contacts) if format == "auto" else format
+    kw = dict(options, gap_tolerance=gap_tolerance)
+    if down is not None:
+        kw["down"] = down
+    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "columns"},
+               "mercury": {"time", "periodic_x"}, "pegs": {"frame", "scale", "id_base"}}[fmt]
+    unknown = set(options) - allowed
+    if unknown:
+        raise ValueError(f"{sorted(unknown)}: not an option of the {fmt} reader (it takes "
+                         f"{sorted(allowed) or 'none'})")
+    if fmt == "gnet":
+        return read_gnet(p, **kw)
+    files = sorted(f for f in p.iterdir() if f.is_file()) if p.is_dir() else []
+    if fmt == "lammps":
+        if p.is_dir():
+            kinds = {f: _lammps_kind(f) for f in files}
+            particles = _only(p, [f for f, k in kinds.items() if k == "atoms"], "LAMMPS dump custom")
+            if contacts is None:
+                contacts = _only(p, [f for f, k in kinds.items() if k == "local"], "LAMMPS dump local")
+            p = particles
+        return read_lammps(p, contacts, **kw)
+    if fmt == "mercury":
+        if p.is_dir():
+            p = _only(p, [f for f in files if f.suffix == ".data"], ".data file")
+            if contacts is None:
+                contacts = _only(p.parent, [f for f in files if f.suffix == ".fstat"], ".fstat file")
+        return read_mercury(p, contacts, **kw)
+    if p.is_dir():
+        cent = _only(p, [f for f in files if "cent" in f.name.lower()], "centres file")
+        if contacts is None:
+            contacts = _only(p, [f for f in files if "adj" in f.name.lower()], "adjacency file")
+        p = cent
+    if contacts is None:
+        raise ValueError("contacts: the PeGS reader needs the adjacency list; pass contacts=")
+    return read_pegs(p, contacts, **kw)

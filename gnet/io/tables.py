@@ -1,0 +1,88 @@
+"""Writers for result tables (CSV, Parquet) and for contact networks (GraphML).
+
+All writes are atomic (:mod:`gnet._files`): a file appears whole or not at all.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet._files import atomic_path
+from gnet.network import ForceNetwork
+
+TABLE_FORMATS = (".csv", ".parquet")
+
+
+def write_table(frame: pd.DataFrame, path) -> Path:
+    """Write a DataFrame as CSV or Parquet, chosen by the suffix of ``path``.
+
+    CSV floats keep 17 significant digits (exact round trip); Parquet needs pyarrow
+    (``pip install gnet[parquet]``). ``frame.attrs`` are not written.
+    """
+    if not isinstance(frame, pd.DataFrame):
+        raise TypeError(f"write_table: expected a pandas DataFrame, got {type(frame).__name__}")
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in TABLE_FORMATS:
+        raise ValueError(f"path: unknown table format {suffix!r}; use one of {TABLE_FORMATS}")
+    if suffix == ".parquet":
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:
+            raise ValueError("Parquet output needs pyarrow (pip install 'gnet[parquet]'); "
+                             "or write .csv") from None
+        with atomic_path(path) as tmp:
+            frame.to_parquet(tmp, index=False)
+    else:
+        with atomic_path(path) as tmp:
+            frame.to_csv(tmp, index=False, float_format="%.17g")
+    return path
+
+
+def write_graphml(net: ForceNetwork, path, node_data: pd.DataFrame | None = None) -> Path:
+    """Write the contact network as GraphML for networkx, Gephi, igraph, ...
+
+    Nodes carry ``x``, ``y``, ``kind`` and ``radius`` (walls: no radius) and, when
+    ``node_data`` (one row per node, e.g. F, q, Z, rattler) is given, its columns;
+    edges carry ``force``, ``stiffness`` and ``overlap``. Parallel edges (a disc
+    touching a wall twice) are kept (multigraph). Read it back with
+    ``networkx.read_graphml(path)``.
+    """
+    import networkx as nx
+
+    if not isinstance(net, ForceNetwork):
+        raise TypeError(f"write_graphml: expected a ForceNetwork, got {type(net).__name__}")
+    n = net.n_nodes
+    cols = {"x": net.pos[:, 0], "y": net.pos[:, 1], "kind": net.kind.astype(int)}
+    if net.radius is not None:
+        cols["radius"] = net.radius
+    if node_data is not None:
+        if len(node_data) != n:
+            raise ValueError(f"node_data: expected {n} rows (one per node), got {len(node_data)}")
+        for c in node_data.columns:
+            if c not in cols and c != "node":
+                cols[c] = node_data[c].to_numpy()
+    g = nx.MultiGraph()
+    names = list(cols)
+    values = [np.asarray(cols[c]) for c in names]
+    for k in range(n):
+        attrs = {}
+        for c, v in zip(names, values):
+            item = v[k].item() if hasattr(v[k], "item") else v[k]
+            if isinstance(item, float) and not np.isfinite(item):
+                continue  # GraphML has no NaN/inf: absent attribute
+            attrs[c] = bool(item) if isinstance(item, (bool, np.bool_)) else item
+        g.add_node(k, **attrs)
+    ov = net.overlap
+    for e in range(net.n_edges):
+        attrs = {"force": float(net.force[e]), "stiffness": float(net.stiffness[e])}
+        if ov is not None:
+            attrs["overlap"] = float(ov[e])
+        g.add_edge(int(net.i[e]), int(net.j[e]), key=e, **attrs)
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        nx.write_graphml(g, tmp)
+    return path

@@ -119,8 +119,8 @@ def synthetic(c, Pis, seed=0):
     rng = np.random.default_rng(seed)
     nets = pd.concat([gamma_hist(shape(c / n) if n else ELASTIC_SHAPE, rng).assign(n=n)
                       for n in N_GRID], ignore_index=True)
-    md = pd.concat([gamma_hist(shape(p), rng).assign(Pi=p) for p in Pis], ignore_index=True)
-    return nets, md
+    md = [gamma_hist(shape(p), rng).assign(Pi=p) for p in Pis]
+    return nets, pd.concat(md, ignore_index=True) if md else None
 
 
 @pytest.mark.parametrize("metric", compare.METRICS)
@@ -333,3 +333,51 @@ def test_correlation_comparison_bad_input():
     with pytest.raises(ValueError, match="network_corr\\['C'\\]: 1 NaN"):
         compare.correlation_comparison(net.assign(C=np.nan).head(1).pipe(
             lambda h: pd.concat([h, net.iloc[1:]])), md, 100)
+
+
+# --- extend: one grid of edges, different ranges ----------------------------------------
+
+def test_extend_pads_histograms_on_one_grid_with_zeros():
+    w = 0.05
+    h1 = hist([4.0, 8.0, 8.0], [0.1, 0.2, 0.3], 0.1 + w * np.arange(4))      # [0.10, 0.25)
+    h2 = hist([2.0, 6.0, 6.0, 6.0], [0.1, 0.1, 0.1, 0.1], 0.0 + w * np.arange(5))
+    with pytest.raises(ValueError, match="bins differ"):
+        compare.histogram_distance(h1, h2)
+    got = compare.histogram_distance(h1, h2, extend=True).set_index("metric")
+    edges = w * np.arange(6)   # union [0, 0.25): h1 padded with two zero bins in front
+    ref = compare.histogram_distance(hist([0, 0, 4.0, 8.0, 8.0], [0, 0, 0.1, 0.2, 0.3], edges),
+                                     hist([2.0, 6.0, 6.0, 6.0, 0], [0.1] * 4 + [0], edges))
+    np.testing.assert_allclose(got[["distance", "error"]].to_numpy(),
+                               ref.set_index("metric")[["distance", "error"]].to_numpy())
+
+
+def test_extend_in_matching_and_its_limits():
+    nets, _ = synthetic(40.0, [])                     # networks on [0, 4)
+    rng = np.random.default_rng(5)
+    a = shape(4.0)
+    wide_edges = 0.1 * np.arange(61)                  # MD on [0, 6): same grid, wider
+    md = histogram([rng.gamma(a, 1 / a, 8000) for _ in range(8)], wide_edges).assign(Pi=4.0)
+    with pytest.raises(ValueError, match="bins differ: network_hists"):
+        compare.match_iterations(nets, md)
+    match = compare.match_iterations(nets, md, extend=True)
+    assert match.best.loc[0, "n"] == 10
+    assert match.distances.attrs["bins"] == 60
+    shifted = md.assign(bin_left=md.bin_left + 0.03, bin_right=md.bin_right + 0.03)
+    with pytest.raises(ValueError, match="not a run of the common grid"):
+        compare.match_iterations(nets, shifted, extend=True)
+
+
+def test_correlation_comparison_accepts_the_wide_crossover_table():
+    long = corr_table("n", [10, 100])
+    wide = pd.DataFrame({"n": [10, 100]})
+    for col, (q, k, j) in compare.WIDE_CORRELATION_COLUMNS.items():
+        sel = long[(long.quantity == q) & (long.k == k) & (long.j == j)]
+        wide[col], wide[col + "_err"] = sel["C"].to_numpy(), sel["C_err"].to_numpy()
+    md = corr_table("Pi", [1.0])
+    a = compare.correlation_comparison(long, md, 100.0)
+    b = compare.correlation_comparison(wide, md, 100.0)
+    pd.testing.assert_frame_equal(a, b)
+    with pytest.raises(ValueError, match=r"missing column\(s\) \['Cq2_0_err'\]"):
+        compare.correlation_comparison(wide.drop(columns="Cq2_0_err"), md, 100.0)
+    with pytest.raises(ValueError, match="expected long columns"):
+        compare.correlation_comparison(wide[["n"]], md, 100.0)

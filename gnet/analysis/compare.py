@@ -16,7 +16,13 @@ Conventions of the tables
   ``bin_left``, ``bin_right``, ``P``, ``P_err``; ``group`` optional) stacked with a key
   column: ``n`` (iteration, integer >= 0) for networks, ``Pi`` (Π/Π₀ > 0) for MD.
   Every key holds one histogram, normalized (Σ P·width = 1), on the same bins as all
-  the others: a histogram distance is only defined bin by bin.
+  the others: a histogram distance is only defined bin by bin. With ``extend=True``,
+  histograms whose edges lie on one common grid but cover different ranges (as the
+  automatic bins of :func:`gnet.analysis.histograms.lattice_bins`, aligned on multiples
+  of the width, do) are first extended to the union of the ranges with P = P_err = 0 in
+  the added bins. That is exact when no sample fell outside a histogram's own bins
+  (true of the automatic bins, which cover every value); it is wrong for a histogram
+  deliberately cut short, which is why it is not the default.
 * ``Pi`` is always the pressure in units of the reference pressure Π₀ (the paper's
   Π/Π₀), for MD the applied one and for networks the equivalent one, c/n.
 * Missing integers (``n`` of an MD row) are pandas ``<NA>`` (dtype ``Int64``).
@@ -178,6 +184,31 @@ def _check_same_bins(a: _Hist, a_label: str, b: _Hist, b_label: str) -> None:
                          "gnet.analysis.histogram)")
 
 
+def _extend(hists: dict, labels: dict) -> dict:
+    """The histograms of ``hists`` (label -> _Hist) on the union of their bins, zero-padded.
+
+    Every histogram's bins must be a run of consecutive bins of the union of all edges
+    (edges equal to within _EDGE_TOL of the narrowest bin)."""
+    edges = np.sort(np.concatenate([np.concatenate([h.left, h.right[-1:]])
+                                    for h in hists.values()]))
+    tol = _EDGE_TOL * min(float(np.min(h.right - h.left)) for h in hists.values())
+    grid = edges[np.concatenate([[True], np.diff(edges) > tol])]
+    out = {}
+    for key, h in hists.items():
+        i = np.searchsorted(grid, h.left[0] - tol)
+        run = grid[i:i + h.left.size + 1]
+        if (run.size != h.left.size + 1 or np.any(np.abs(run[:-1] - h.left) > tol)
+                or np.any(np.abs(run[1:] - h.right) > tol)):
+            raise ValueError(f"bins differ: the edges of {labels[key]} are not a run of the "
+                             "common grid of all edges, so extend=True cannot align them; "
+                             "histogram every system on the same edges (the bins= argument "
+                             "of gnet.analysis.histogram)")
+        P, E = np.zeros(grid.size - 1), np.zeros(grid.size - 1)
+        P[i:i + h.P.size], E[i:i + h.P.size] = h.P, h.P_err
+        out[key] = _Hist(grid[:-1], grid[1:], P, E)
+    return out
+
+
 def _split(name: str, df, key: str) -> dict:
     """{key value: _Hist} of a stacked histogram table, all on the same bins."""
     _frame(name, df, (key, *HIST_COLUMNS))
@@ -212,7 +243,8 @@ def _distance(P1, e1, P2, e2, width, metric: str):
             np.sqrt(np.take_along_axis(cvar, k, axis=-1)[..., 0]))
 
 
-def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame) -> pd.DataFrame:
+def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame, *,
+                       extend: bool = False) -> pd.DataFrame:
     """Distances between two P(F) histograms on the same bins, with their errors.
 
     Parameters
@@ -221,6 +253,9 @@ def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame) -> pd.DataFrame
         One histogram each, as from :func:`gnet.analysis.histogram`: columns
         ``bin_left``, ``bin_right``, ``P`` (density, Σ P·width = 1), ``P_err`` (its
         standard error); ``group`` optional but single-valued. Both on the same bins.
+    extend : bool
+        Zero-pad histograms on one grid of edges but over different ranges to the union
+        of their ranges first (see the module docstring). Off by default.
 
     Returns
     -------
@@ -254,6 +289,8 @@ def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame) -> pd.DataFrame
     """
     a = _one_hist("hist1", _frame("hist1", hist1, HIST_COLUMNS), "the histogram")
     b = _one_hist("hist2", _frame("hist2", hist2, HIST_COLUMNS), "the histogram")
+    if extend:
+        a, b = _extend({1: a, 2: b}, {1: "hist1", 2: "hist2"}).values()
     _check_same_bins(a, "hist1", b, "hist2")
     width = a.right - a.left
     rows = []
@@ -291,7 +328,7 @@ def _cell_edges(n_grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def match_iterations(network_hists: pd.DataFrame, md_hists: pd.DataFrame, *,
-                     metric: str = "L1", z: float = 1.0) -> Match:
+                     metric: str = "L1", z: float = 1.0, extend: bool = False) -> Match:
     """Match the P(F) of every MD pressure to the iteration n of the scalar network.
 
     Parameters
@@ -307,6 +344,9 @@ def match_iterations(network_hists: pd.DataFrame, md_hists: pd.DataFrame, *,
         The distance (see :func:`histogram_distance`); L1 by default.
     z : float
         Width of the range of n, in standard errors of the distance difference.
+    extend : bool
+        Zero-pad all histograms to the union of their ranges when their edges lie on one
+        grid (see the module docstring). Off by default: different bins are an error.
 
     Returns
     -------
@@ -335,6 +375,13 @@ def match_iterations(network_hists: pd.DataFrame, md_hists: pd.DataFrame, *,
     z = as_positive("z", z)
     nets = _split("network_hists", network_hists, "n")
     mds = _split("md_hists", md_hists, "Pi")
+    if extend:
+        both = _extend({**{("n", n): h for n, h in nets.items()},
+                        **{("Pi", p): h for p, h in mds.items()}},
+                       {**{("n", n): f"network_hists (n={n})" for n in nets},
+                        **{("Pi", p): f"md_hists (Pi={p:g})" for p in mds}})
+        nets = {n: both[("n", n)] for n in nets}
+        mds = {p: both[("Pi", p)] for p in mds}
     n_grid = np.array(sorted(nets), dtype=np.int64)
     ref_n = n_grid[0]
     for n, h in nets.items():
@@ -655,9 +702,34 @@ def deviation_comparison(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame, ma
 # correlations
 
 
+#: Wide column names of the same values (the ``crossover`` table of
+#: :func:`gnet.crossover.ensemble_tables`), each with a ``<name>_err`` column.
+WIDE_CORRELATION_COLUMNS = {"C0_1": ("F", 0, 1), "C2_0": ("F", 2, 0),
+                            "Cq0_1": ("q", 0, 1), "Cq2_0": ("q", 2, 0)}
+
+
+def _long_correlations(name: str, df, key: str) -> pd.DataFrame:
+    """``df`` in long form (key, quantity, k, j, C, C_err, [group]); a wide table with the
+    columns of :data:`WIDE_CORRELATION_COLUMNS` is melted into it."""
+    long_cols = (key, "quantity", "k", "j", "C", "C_err")
+    wide = list(WIDE_CORRELATION_COLUMNS) + [c + "_err" for c in WIDE_CORRELATION_COLUMNS]
+    if isinstance(df, pd.DataFrame) and "quantity" not in df.columns and any(
+            c in df.columns for c in WIDE_CORRELATION_COLUMNS):
+        _frame(name, df, (key, *wide))
+        extra = ["group"] if "group" in df.columns else []
+        parts = [df[[key, *extra]].assign(quantity=q, k=k, j=j, C=df[col],
+                                          C_err=df[col + "_err"])
+                 for col, (q, k, j) in WIDE_CORRELATION_COLUMNS.items()]
+        return pd.concat(parts, ignore_index=True)
+    if isinstance(df, pd.DataFrame) and "quantity" not in df.columns:
+        raise ValueError(f"{name}: expected long columns {list(long_cols)} or wide columns "
+                         f"{[key, *wide]}; it has {list(df.columns)}")
+    return _frame(name, df, long_cols)
+
+
 def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
     """The four values of :data:`CORRELATION_VALUES` per key, validated."""
-    _frame(name, df, (key, "quantity", "k", "j", "C", "C_err"))
+    df = _long_correlations(name, df, key)
     keys = _keys(name, df, key)
     k = _column(name, df, "k")
     j = _column(name, df, "j")
@@ -692,9 +764,12 @@ def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, ma
         ``k`` (row separation), ``j`` (column offset), ``C``, ``C_err`` (as
         :func:`gnet.analysis.correlations.lattice_correlation`, stacked over n and
         quantity; ``group`` optional, one value per n). Other (k, j) rows are ignored.
+        The wide form of the ``crossover`` table of
+        :func:`gnet.crossover.ensemble_tables` (``n``, ``C0_1``, ``C2_0``, ``Cq0_1``,
+        ``Cq2_0`` and their ``*_err``) is accepted as it is.
     md_corr : DataFrame
         The same for the MD packings, with ``Pi`` (Π/Π₀) instead of ``n`` (k and j in the
-        packing analysis's lag units: j in mean diameters 2 a_D).
+        packing analysis's lag units: j in mean diameters 2 a_D); long or wide form.
     mapping : float or DataFrame
         c of Eq. "scale" or the table of :func:`fit_pressure_mapping`: networks are
         placed at Π_eq = c/n (error c_err/n).

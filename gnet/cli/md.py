@@ -1,0 +1,142 @@
+"""``gnet md``: molecular-dynamics packings of polydisperse discs under staged pressures.
+
+Writes into ``--out`` one packing folder per stage (``stageKK_xR``: particles.csv,
+contacts.csv, meta.json, and network.png, the contact network with line width ∝ force),
+``stages.csv`` (pressure, steps, time, δR, contacts, Z, residuals), ``run.json`` and,
+when Π₀ is searched, ``reference.json``. A killed run restarted with the same
+arguments resumes after the last finished stage. ``--ensemble M`` runs M independent
+packings (seeds spawned from ``--seed``) through :func:`gnet.ensemble.run`, each in
+``realizationKKK/``, and writes ``ensemble_stages.csv``.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import pandas as pd
+
+from gnet._files import atomic_path, ensure_out_dir, write_frame
+from gnet._validate import as_int, as_positive
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "md", help="MD packings of discs under staged pressures (paper Sec. III.B)",
+        description="Compress N polydisperse discs between two walls at Π0 (found from "
+                    "δR = 6.25e-4 unless --pi0 is given), then in stages up and down; one "
+                    "packing folder per stage in --out.")
+    p.add_argument("--n", type=int, default=1024, help="number of discs, a perfect square (1024)")
+    p.add_argument("--law", choices=("linear", "hertz"), default="linear", help="contact law")
+    p.add_argument("--seed", type=int, default=0, help="seed of the radii (0)")
+    p.add_argument("--stages", default="default",
+                   help="'default' (0.01 ... 100) or comma-separated ratios Π/Π0, e.g. 1,10")
+    p.add_argument("--pi0", default="auto", help="Π0 in units of K, or 'auto' to find it")
+    p.add_argument("--direct", action="store_true",
+                   help="compress every pressure directly from the initial configuration")
+    p.add_argument("--out", required=True, help="output folder (also the checkpoint)")
+    p.add_argument("--force-tol", type=float, default=1e-3,
+                   help="force-balance tolerance (relative to the mean contact force and F_wall)")
+    p.add_argument("--kinetic-only", action="store_true",
+                   help="the paper's kinetic rest criterion only (walls still balanced)")
+    p.add_argument("--max-steps", type=int, default=2_000_000, help="per stage (2e6)")
+    p.add_argument("--dt", type=float, default=None, help="time step (default from contact time)")
+    p.add_argument("--mu", type=float, default=0.2, help="kinetic friction coefficient (0.2)")
+    p.add_argument("--ensemble", type=int, default=1, help="number of independent packings")
+    p.add_argument("--workers", type=int, default=1, help="processes for --ensemble")
+    p.add_argument("--no-figures", action="store_true", help="skip the network figures")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    p.set_defaults(func=main)
+
+
+def parse_stages(text: str) -> tuple:
+    """'default' or a comma-separated list of positive ratios."""
+    from gnet.md import DEFAULT_STAGES
+
+    if text.strip() == "default":
+        return DEFAULT_STAGES
+    try:
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise ValueError(f"--stages: expected 'default' or numbers like 1,10,100, got {text!r}") from None
+    if not values:
+        raise ValueError("--stages: no pressure ratio given")
+    return values
+
+
+def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, force_tol,
+                kinetic_only, max_steps, figures, progress) -> list:
+    """One packing run (also the :func:`gnet.ensemble.run` task): stages into ``out``,
+    figures, and the stages table as records."""
+    from gnet.md import MDParams, RestCriterion, compress, stages_frame
+
+    params = MDParams(law=law, mu=mu, dt=dt)
+    crit = RestCriterion(force=not kinetic_only, force_tol=force_tol, max_steps=max_steps)
+    folder = Path(out) if index is None else Path(out) / f"realization{index:03d}"
+    packings = compress(n, law=law, seed=seed, stages=stages, pi0=pi0, direct=direct,
+                        params=params, criterion=crit, out=folder, progress=progress)
+    if figures:
+        from gnet.md.protocol import stage_name
+
+        for pk in packings:
+            png = folder / stage_name(pk.meta["stage"], pk.meta["pressure_ratio"]) / "network.png"
+            if not png.is_file():
+                save_network_figure(pk, png)
+    frame = stages_frame(packings)
+    frame.insert(0, "realization", 0 if index is None else index)
+    return frame.to_dict(orient="records")
+
+
+def save_network_figure(packing, path) -> None:
+    """The contact network of ``packing`` as a PNG (atomic write)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gnet.plots.network import draw_network
+
+    fig, ax = plt.subplots(figsize=(7, 7))
+    ratio = packing.meta.get("pressure_ratio")
+    draw_network(packing.to_network(), ax,
+                 title=f"Π = {ratio:g} Π0 ({packing.meta.get('law')}), N = {packing.n}, "
+                       f"Z = {packing.Z:.2f}")
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def main(args) -> int:
+    from gnet import ensemble
+
+    n = as_int("--n", args.n, minimum=4)
+    stages = parse_stages(args.stages)
+    pi0 = None if str(args.pi0).strip() == "auto" else as_positive("--pi0", _float("--pi0", args.pi0))
+    m = as_int("--ensemble", args.ensemble, minimum=1)
+    workers = as_int("--workers", args.workers, minimum=1)
+    out = ensure_out_dir(args.out)
+    kw = {"out": out, "n": n, "law": args.law, "stages": stages, "pi0": pi0,
+          "direct": args.direct, "mu": args.mu, "dt": args.dt, "force_tol": args.force_tol,
+          "kinetic_only": args.kinetic_only, "max_steps": args.max_steps,
+          "figures": not args.no_figures}
+    if m == 1:
+        rows = run_packing(args.seed, None, progress=not args.no_progress, **kw)
+        print(pd.DataFrame(rows).drop(columns="realization").to_string(index=False))
+        return 0
+    task = functools.partial(run_packing, progress=False, **kw)
+    key = {"command": "md", **{k: (list(v) if isinstance(v, tuple) else v)
+                               for k, v in kw.items() if k not in ("out", "figures")}}
+    results = ensemble.run(task, m, seed=args.seed, workers=workers, out=out, key=key,
+                           progress=not args.no_progress, desc="MD packings")
+    frame = pd.DataFrame([row for rows in results for row in rows])
+    write_frame(frame, out / "ensemble_stages.csv")
+    summary = frame.groupby("pressure_ratio")[["delta_R", "contacts", "Z"]].agg(["mean", "std"])
+    print(summary.to_string())
+    return 0
+
+
+def _float(name, text) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise ValueError(f"{name}: expected a number or 'auto', got {text!r}") from None

@@ -1,0 +1,247 @@
+"""A disc packing at rest: :class:`Packing`, its ForceNetwork and its folder format.
+
+The folder format is gnet's packing format (shared with :mod:`gnet.io`):
+
+* ``particles.csv``: ``id`` (0..N−1 in order), ``x``, ``y``, ``radius`` (y down, units
+  a_D), and ``theta``, ``vx``, ``vy``, ``omega``.
+* ``contacts.csv``: ``i``, ``j``, ``fn`` (normal force, compressive positive),
+  ``overlap`` (|δr| >= 0), ``dx``, ``dy`` (branch vector from i to j, minimum image; for
+  a wall, from the disc centre vertically to the wall surface), ``stiffness``
+  (d𝓕/d|δr|). Walls appear only in ``j``: −1 bottom wall, −2 top wall. Each contact once.
+* ``meta.json``: ``format`` "gnet-packing", ``version`` 1, ``box_x``, ``box_y`` (wall
+  separation), ``walls`` {``top``, ``bottom``} (surface y), ``wall_velocity``,
+  ``pressure`` Π, ``pressure_ratio`` Π/Π₀, ``reference_pressure`` Π₀, ``law``,
+  ``units``, ``criterion`` (what the stage required and which part was met),
+  ``residuals``, ``params``, ``seed``, ``stage``, ``time``, ``steps``.
+
+Floats are written with 17 significant digits, so a packing read back restores the
+simulation state bit for bit (this is how stages are checkpointed). ``meta.json`` is
+written last: a folder without it is an unfinished write.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet._files import atomic_path, ensure_out_dir, write_text
+from gnet._validate import as_array
+from gnet.md.system import State
+from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, packing_network
+
+FORMAT = "gnet-packing"
+VERSION = 1
+UNITS = {"length": "a_D (mean disc radius)", "mass": "m_D (disc mass)",
+         "stiffness": "K (disc spring constant)", "time": "sqrt(m_D/K)",
+         "force": "K a_D", "pressure": "K (force per length)"}
+_PARTICLES = ("id", "x", "y", "radius")
+_CONTACTS = ("i", "j", "fn", "overlap")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Packing:
+    """A packing of N discs between two walls, periodic in x.
+
+    Attributes
+    ----------
+    pos, vel : (N, 2) float;  theta, omega, radius : (N,) float
+        Disc state (y down, reduced units).
+    wall_y, wall_v : (2,) float
+        (top, bottom) wall surface positions and velocities.
+    box_x : float
+        Periodic width L.
+    contacts : DataFrame
+        Columns i, j (walls −2 top, −1 bottom), fn, overlap, dx, dy, stiffness.
+    pressure : float
+        Π = F_wall / L.
+    meta : dict
+        Everything else of ``meta.json`` (law, criterion, residuals, params, ...).
+    """
+
+    pos: np.ndarray
+    vel: np.ndarray
+    theta: np.ndarray
+    omega: np.ndarray
+    radius: np.ndarray
+    wall_y: np.ndarray
+    wall_v: np.ndarray
+    box_x: float
+    contacts: pd.DataFrame
+    pressure: float
+    meta: dict = dataclasses.field(default_factory=dict)
+
+    def __post_init__(self):
+        st = self.state  # validates the arrays
+        s = object.__setattr__
+        for name in ("pos", "vel", "theta", "omega", "radius", "wall_y", "wall_v", "box_x"):
+            s(self, name, getattr(st, name))
+        c = self.contacts
+        missing = [k for k in _CONTACTS if k not in c.columns]
+        if missing:
+            raise ValueError(f"contacts: missing column(s) {missing}; has {list(c.columns)}")
+        n = st.n
+        i = as_array("contacts.i", c["i"].to_numpy(), shape=(None,), dtype=np.int64)
+        j = as_array("contacts.j", c["j"].to_numpy(), shape=(None,), dtype=np.int64)
+        if i.size and (i.min() < 0 or i.max() >= n):
+            raise ValueError(f"contacts.i: must name discs 0..{n - 1}")
+        ok = ((j >= 0) & (j < n)) | (j == BOTTOM_WALL_ID) | (j == TOP_WALL_ID)
+        if not ok.all():
+            raise ValueError(f"contacts.j: must name discs 0..{n - 1} or walls "
+                             f"{BOTTOM_WALL_ID} (bottom) / {TOP_WALL_ID} (top)")
+        as_array("contacts.fn", c["fn"].to_numpy(), shape=(None,))
+        as_array("contacts.overlap", c["overlap"].to_numpy(), shape=(None,), nonnegative=True)
+        p = float(self.pressure)
+        if not np.isfinite(p) or p < 0:
+            raise ValueError(f"pressure: expected a finite number >= 0, got {self.pressure!r}")
+        s(self, "pressure", p)
+        s(self, "contacts", c.reset_index(drop=True))
+        s(self, "meta", dict(self.meta))
+
+    # ---------------------------------------------------------------- views
+    @property
+    def state(self) -> State:
+        """The dynamical :class:`~gnet.md.system.State` (time and steps from meta)."""
+        return State(pos=self.pos, vel=self.vel, theta=self.theta, omega=self.omega,
+                     radius=self.radius, wall_y=self.wall_y, wall_v=self.wall_v,
+                     box_x=self.box_x, time=self.meta.get("time", 0.0),
+                     steps=self.meta.get("steps", 0))
+
+    @property
+    def n(self) -> int:
+        return int(self.pos.shape[0])
+
+    @property
+    def n_contacts(self) -> int:
+        """N_C: disc–disc contacts."""
+        return int((self.contacts["j"] >= 0).sum())
+
+    @property
+    def n_wall_contacts(self) -> int:
+        return int((self.contacts["j"] < 0).sum())
+
+    @property
+    def Z(self) -> float:
+        """Mean number of contacts per disc, (2 N_C + wall contacts) / N (rattlers
+        included)."""
+        return (2 * self.n_contacts + self.n_wall_contacts) / self.n
+
+    @property
+    def delta_R(self) -> float:
+        """δR of the paper's Eq. "md_deviation": the mean of |δr|/(a_i + a_j) over the
+        disc–disc contacts (a wall has infinite radius). NaN without contacts."""
+        c = self.contacts[self.contacts["j"] >= 0]
+        if len(c) == 0:
+            return float("nan")
+        i, j = c["i"].to_numpy(), c["j"].to_numpy()
+        return float(np.mean(c["overlap"].to_numpy() / (self.radius[i] + self.radius[j])))
+
+    def summary(self) -> dict:
+        """One row of ``stages.csv``: pressure, ratio, steps, time, δR, N_C, Z, residuals."""
+        res = self.meta.get("residuals", {})
+        return {"stage": self.meta.get("stage"), "pressure": self.pressure,
+                "pressure_ratio": self.meta.get("pressure_ratio"),
+                "steps": self.meta.get("stage_steps"), "time": self.meta.get("stage_time"),
+                "delta_R": self.delta_R, "contacts": self.n_contacts,
+                "wall_contacts": self.n_wall_contacts, "Z": self.Z,
+                "met": self.meta.get("criterion", {}).get("met"),
+                **{k: res.get(k) for k in ("v_equiv", "force_residual", "wall_residual")}}
+
+    def to_network(self) -> ForceNetwork:
+        """The contact network, built with :func:`gnet.network.packing_network`: nodes
+        0..N−1 the discs, N the bottom wall, N+1 the top wall; edges the contacts with
+        normal force, overlap and stiffness."""
+        c = self.contacts
+        stiffness = c["stiffness"].to_numpy() if "stiffness" in c else None
+        return packing_network(self.pos, self.radius, c["i"].to_numpy(), c["j"].to_numpy(),
+                               c["fn"].to_numpy(), box_x=self.box_x,
+                               wall_y=(float(self.wall_y[0]), float(self.wall_y[1])),
+                               overlap=c["overlap"].to_numpy(), stiffness=stiffness,
+                               meta={"source": "gnet.md", "pressure": self.pressure,
+                                     "law": self.meta.get("law"),
+                                     "pressure_ratio": self.meta.get("pressure_ratio")})
+
+    # ---------------------------------------------------------------- files
+    def write(self, directory) -> Path:
+        """Write the packing folder (see the module docstring), each file atomically,
+        ``meta.json`` last."""
+        out = ensure_out_dir(directory)
+        parts = pd.DataFrame({"id": np.arange(self.n), "x": self.pos[:, 0], "y": self.pos[:, 1],
+                              "radius": self.radius, "theta": self.theta, "vx": self.vel[:, 0],
+                              "vy": self.vel[:, 1], "omega": self.omega})
+        for name, frame in (("particles.csv", parts), ("contacts.csv", self.contacts)):
+            with atomic_path(out / name) as tmp:
+                frame.to_csv(tmp, index=False, float_format="%.17g")
+        meta = {"format": FORMAT, "version": VERSION, "box_x": self.box_x,
+                "box_y": float(self.wall_y[1] - self.wall_y[0]),
+                "walls": {"top": float(self.wall_y[0]), "bottom": float(self.wall_y[1])},
+                "wall_velocity": {"top": float(self.wall_v[0]), "bottom": float(self.wall_v[1])},
+                "pressure": self.pressure, "units": UNITS, **self.meta}
+        write_text(out / "meta.json", json.dumps(meta, indent=2, default=_json_default))
+        return out
+
+    @classmethod
+    def read(cls, directory) -> "Packing":
+        """Read a packing folder written by :meth:`write` (velocities default to 0)."""
+        d = Path(directory)
+        if not d.is_dir():
+            raise ValueError(f"read: {str(d)!r} is not a folder holding a gnet packing")
+        for name in ("particles.csv", "contacts.csv", "meta.json"):
+            if not (d / name).is_file():
+                raise ValueError(f"read: {str(d / name)!r} is missing; a gnet packing folder "
+                                 "holds particles.csv, contacts.csv and meta.json")
+        try:
+            meta = json.loads((d / "meta.json").read_text())
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"read: {str(d / 'meta.json')!r} is not valid JSON ({exc})") from None
+        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+            raise ValueError(f"read: meta.json format is {meta.get('format') if isinstance(meta, dict) else meta!r}, "
+                             f"expected {FORMAT!r}")
+        if meta.get("version") != VERSION:
+            raise ValueError(f"read: meta.json version {meta.get('version')!r} is not supported "
+                             f"(expected {VERSION})")
+        for key in ("box_x", "walls", "pressure"):
+            if key not in meta:
+                raise ValueError(f"read: meta.json lacks {key!r}")
+        parts = _read_csv(d / "particles.csv", _PARTICLES)
+        contacts = _read_csv(d / "contacts.csv", _CONTACTS)
+        n = len(parts)
+        if not np.array_equal(parts["id"].to_numpy(), np.arange(n)):
+            raise ValueError("read: particles.csv column 'id' must be 0..N-1 in order")
+
+        def col(name):
+            return parts[name].to_numpy(float) if name in parts else np.zeros(n)
+
+        walls = meta["walls"]
+        wv = meta.get("wall_velocity", {"top": 0.0, "bottom": 0.0})
+        extra = {k: v for k, v in meta.items() if k not in (
+            "format", "version", "box_x", "box_y", "walls", "wall_velocity", "pressure", "units")}
+        return cls(pos=parts[["x", "y"]].to_numpy(float), vel=np.column_stack([col("vx"), col("vy")]),
+                   theta=col("theta"), omega=col("omega"), radius=parts["radius"].to_numpy(float),
+                   wall_y=np.array([walls["top"], walls["bottom"]], float),
+                   wall_v=np.array([wv["top"], wv["bottom"]], float), box_x=meta["box_x"],
+                   contacts=contacts, pressure=meta["pressure"], meta=extra)
+
+
+def _read_csv(path: Path, required: tuple) -> pd.DataFrame:
+    try:
+        df = pd.read_csv(path)
+    except Exception as exc:
+        raise ValueError(f"read: could not parse {str(path)!r} ({exc})") from None
+    missing = [c for c in required if c not in df.columns]
+    if missing:
+        raise ValueError(f"read: {path.name} lacks column(s) {missing}; has {list(df.columns)}")
+    if df[list(required)].isna().any().any():
+        raise ValueError(f"read: {path.name} has empty or non-numeric cells (truncated file?)")
+    return df
+
+
+def _json_default(obj):
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")

@@ -1,0 +1,329 @@
+"""The compression protocol of the paper (Sec. III.B): Π₀, staged pressures, rest.
+
+* **Π₀** (:func:`reference_pressure`): the pressure at which δR (Eq. "md_deviation") is
+  6.25e-4. First guess Π = δR₀ K (the paper's estimate δR ≈ Π/K); the packing is
+  brought to rest, δR measured, and Π rescaled by (δR₀/δR)^(1/p) (p = 1 linear, 2/3
+  Hertz) from the previous rest state, until δR is within ``tol`` (3 %) of δR₀.
+* **Stages** (:func:`stage_plan`, :func:`compress`): compress the initial configuration
+  at Π₀, then raise the pressure stage by stage (each from the previous rest state) up
+  to the largest ratio, and lower it from the Π₀ packing down to the smallest one. With
+  ``direct=True`` each pressure is instead compressed directly from the initial
+  configuration.
+* **Rest** (:class:`RestCriterion`): the paper's kinetic criterion, the kinetic energy
+  per disc (translation and rotation) at most that of a motion of ``v_rest`` = 0.01 a_D
+  per unit time (``v_rest_high`` = 0.05 from ``high_ratio`` = 20 Π₀ up), together with
+  the walls in balance, |Σ contact forces on a wall − F_wall| <= ``force_tol`` F_wall
+  (without it a stage would end before it began: the discs are at rest when a new
+  pressure is applied); and, by default, force balance of every disc,
+  max_i |F_net,i| <= ``force_tol`` 𝓕̄ with 𝓕̄ the mean normal contact force, because the
+  kinetic criterion alone is weak (at Π₀ a speed of 0.01 a_D per unit time moves a disc
+  by ten mean overlaps per unit time). ``force_tol`` = 1e-3. Both must hold at ``hold``
+  = 3 consecutive checks, ``check_every`` = 1000 steps apart (a single check can fall
+  between two collisions of a rattler). A stage that reaches ``max_steps`` is saved
+  with ``met = "max_steps"`` and a warning.
+
+Checkpoints: with ``out``, every finished stage is written as a packing folder
+(``stageKK_xR``) and ``stages.csv`` is rewritten; ``run.json`` records the arguments and
+``reference.json`` the Π₀ calibration. Rerunning with the same arguments skips the
+finished stages and resumes from the last one; the simulation restarts from the saved
+state bit for bit, so the result equals that of an uninterrupted run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from tqdm.auto import tqdm
+
+from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._validate import as_int
+from gnet.md.contact import DELTA_R0, HERTZ
+from gnet.md.integrate import Simulation
+from gnet.md.packing import Packing
+from gnet.md.system import MDParams, State, initial_state
+
+log = logging.getLogger(__name__)
+
+#: The paper's pressures, in units of Π₀.
+DEFAULT_STAGES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 35, 50, 100)
+
+
+@dataclasses.dataclass(frozen=True)
+class RestCriterion:
+    """When a stage is at mechanical rest (see the module docstring)."""
+
+    v_rest: float = 0.01
+    v_rest_high: float = 0.05
+    high_ratio: float = 20.0
+    force: bool = True
+    force_tol: float = 1e-3
+    check_every: int = 1000
+    hold: int = 3
+    max_steps: int = 2_000_000
+
+    def __post_init__(self):
+        for name in ("v_rest", "v_rest_high", "high_ratio", "force_tol"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
+                    math.isfinite(v) and v > 0):
+                raise ValueError(f"{name}: expected a finite number > 0, got {v!r}")
+        for name in ("check_every", "hold", "max_steps"):
+            object.__setattr__(self, name, as_int(name, getattr(self, name), minimum=1))
+
+    def v_limit(self, ratio) -> float:
+        return self.v_rest_high if ratio is not None and ratio >= self.high_ratio else self.v_rest
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def residuals(sim: Simulation) -> dict:
+    """Rest residuals of a running simulation: ``v_equiv`` = √(2 KE/N) (the speed whose
+    kinetic energy per disc equals the residual one), ``force_residual`` = max_i
+    |F_net,i| / 𝓕̄, ``wall_residual`` = max over walls of |Σ contact − F_wall| / F_wall,
+    ``mean_fn`` = 𝓕̄, ``max_overlap`` (relative to the smaller radius)."""
+    n = sim.radius.size
+    mean_fn = sim.total_fn / sim.n_contacts if sim.n_contacts else 0.0
+    fmax = float(np.sqrt(np.max(np.sum(sim.force**2, axis=1)))) if n else 0.0
+    if sim.f_wall > 0:
+        wall = max(abs(sim.wall_force[0] + sim.f_wall), abs(sim.wall_force[1] - sim.f_wall))
+        wall /= sim.f_wall
+    else:
+        wall = float(np.max(np.abs(sim.wall_force)))
+    return {"v_equiv": math.sqrt(2 * sim.kinetic / n), "force_residual":
+            fmax / mean_fn if mean_fn > 0 else (0.0 if fmax == 0 else math.inf),
+            "wall_residual": float(wall), "mean_fn": mean_fn, "max_overlap": float(sim.worst)}
+
+
+def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ratio=None,
+          progress=True, desc=None) -> tuple[Simulation, dict]:
+    """Run at ``pressure`` from ``state`` until rest. Returns the simulation and the
+    criterion record ``{..., "met": "kinetic+force" | "kinetic" | "max_steps"}``."""
+    criterion = RestCriterion() if criterion is None else criterion
+    if not isinstance(criterion, RestCriterion):
+        raise ValueError(f"criterion: expected a RestCriterion, got {type(criterion).__name__}")
+    if isinstance(pressure, bool) or not isinstance(pressure, (int, float)) or not (
+            math.isfinite(pressure) and pressure > 0):
+        raise ValueError(f"pressure: expected a finite number > 0, got {pressure!r}")
+    sim = Simulation(state, params, pressure)
+    v_lim = criterion.v_limit(ratio)
+    start = sim.steps
+    held = 0
+    met = "max_steps"
+    bar = tqdm(total=criterion.max_steps, desc=desc or f"Π={pressure:.3g}", unit="step",
+               disable=not progress, leave=False, dynamic_ncols=True)
+    try:
+        while sim.steps - start < criterion.max_steps:
+            chunk = min(criterion.check_every, criterion.max_steps - (sim.steps - start))
+            sim.run(chunk)
+            bar.update(chunk)
+            r = residuals(sim)
+            bar.set_postfix(v=f"{r['v_equiv']:.2e}", F=f"{r['force_residual']:.2e}",
+                            W=f"{r['wall_residual']:.2e}", refresh=False)
+            ok = r["v_equiv"] <= v_lim and r["wall_residual"] <= criterion.force_tol
+            if criterion.force:
+                ok = ok and r["force_residual"] <= criterion.force_tol
+            held = held + 1 if ok else 0
+            if held >= criterion.hold:
+                met = "kinetic+force" if criterion.force else "kinetic"
+                break
+    finally:
+        bar.close()
+    if met == "max_steps":
+        log.warning("stage at Π=%.4g stopped at max_steps=%d before rest", pressure,
+                    criterion.max_steps)
+    record = {**criterion.to_dict(), "v_limit": v_lim, "met": met}
+    return sim, record
+
+
+def packing_from(sim: Simulation, params: MDParams, criterion_record: dict, *, start_steps=0,
+                 start_time=0.0, **meta) -> Packing:
+    """The :class:`Packing` of a simulation's current state."""
+    c = pd.DataFrame(sim.contacts())[["i", "j", "fn", "overlap", "dx", "dy", "stiffness"]]
+    st = sim.state
+    return Packing(pos=st.pos, vel=st.vel, theta=st.theta, omega=st.omega, radius=st.radius,
+                   wall_y=st.wall_y, wall_v=st.wall_v, box_x=st.box_x, contacts=c,
+                   pressure=sim.pressure,
+                   meta={"law": params.law, "params": params.to_dict(), "dt": sim.dt,
+                         "criterion": criterion_record, "residuals": residuals(sim),
+                         "time": st.time, "steps": st.steps,
+                         "stage_steps": st.steps - start_steps, "stage_time": st.time - start_time,
+                         **meta})
+
+
+def _delta_R(sim: Simulation) -> float:
+    c = sim.contacts()
+    disc = c["j"] >= 0
+    if not disc.any():
+        return float("nan")
+    return float(np.mean(c["overlap"][disc] / (sim.radius[c["i"][disc]]
+                                               + sim.radius[c["j"][disc]])))
+
+
+def reference_pressure(state: State, params: MDParams, *, criterion=None, target=DELTA_R0,
+                       tol=0.03, max_iter=8, progress=True) -> tuple[float, pd.DataFrame]:
+    """Π₀ such that δR = ``target`` within ``tol`` (relative); see the module docstring.
+
+    Returns Π₀ and a table of the iterations (pressure, δR, steps, met).
+    """
+    p = 1.0 if params.law_code != HERTZ else 2.0 / 3.0
+    pressure = target * params.K
+    rows = []
+    for it in range(max_iter):
+        sim, rec = relax(state, params, pressure, criterion=criterion, ratio=1.0,
+                         progress=progress, desc=f"Π₀ search {it}: Π={pressure:.4g}")
+        dR = _delta_R(sim)
+        rows.append({"iteration": it, "pressure": pressure, "delta_R": dR,
+                     "steps": sim.steps - state.steps, "met": rec["met"]})
+        state = sim.state
+        if not np.isfinite(dR):
+            raise ValueError(f"reference_pressure: no contacts at Π={pressure:g}; the packing "
+                             "did not jam (raise criterion.max_steps)")
+        if abs(dR / target - 1) <= tol:
+            return pressure, pd.DataFrame(rows)
+        pressure *= (target / dR) ** (1.0 / p)
+    raise ValueError(f"reference_pressure: δR did not reach {target:g} within {tol:.0%} in "
+                     f"{max_iter} iterations (last δR={dR:.4g} at Π={pressure:.4g})")
+
+
+def stage_plan(stages=DEFAULT_STAGES, *, direct=False) -> list[tuple[float, int | None]]:
+    """The order of the stages: ``(ratio, parent index or None)``.
+
+    Staged (default): Π₀ first, then the ratios above 1 ascending, each from the previous
+    one, then those below 1 descending, the first from the Π₀ packing. ``direct``: the
+    given order, each from the initial configuration (parent None).
+    """
+    try:
+        ratios = [float(r) for r in stages]
+    except (TypeError, ValueError):
+        raise ValueError(f"stages: expected a list of pressure ratios Π/Π₀, got {stages!r}") from None
+    if not ratios:
+        raise ValueError("stages: the list of pressure ratios is empty")
+    bad = [r for r in ratios if not (math.isfinite(r) and r > 0)]
+    if bad:
+        raise ValueError(f"stages: pressure ratios must be finite and > 0, got {bad[0]!r}")
+    if len(set(ratios)) != len(ratios):
+        raise ValueError(f"stages: duplicate pressure ratios in {ratios}")
+    if direct:
+        return [(r, None) for r in ratios]
+    plan = [(1.0, None)]
+    for r in sorted(x for x in ratios if x > 1):
+        plan.append((r, len(plan) - 1))
+    parent = 0
+    for r in sorted((x for x in ratios if x < 1), reverse=True):
+        plan.append((r, parent))
+        parent = len(plan) - 1
+    return plan
+
+
+def stage_name(index: int, ratio: float) -> str:
+    return f"stage{index:02d}_x{ratio:g}"
+
+
+def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGES, pi0=None,
+             direct=False, params=None, criterion=None, sigma_a=0.1, out=None,
+             progress=True) -> list[Packing]:
+    """Generate the paper's packings of ``n`` discs at the pressures ``stages`` × Π₀.
+
+    Parameters
+    ----------
+    n : int
+        Number of discs (a perfect square).
+    law : {"linear", "hertz"}
+        Contact law (ignored when ``params`` is given).
+    seed : int, SeedSequence or None
+        Seed of the radii (the dynamics is deterministic).
+    stages : sequence of float
+        Pressure ratios Π/Π₀ (default :data:`DEFAULT_STAGES`).
+    pi0 : float or None
+        Π₀; None finds it with :func:`reference_pressure`.
+    direct : bool
+        Compress each pressure directly from the initial configuration.
+    params : MDParams, criterion : RestCriterion
+    out : path or None
+        Checkpoint folder (see the module docstring); resumes a run found there.
+    progress : bool
+        tqdm bars per stage.
+
+    Returns
+    -------
+    list of Packing
+        In the order of :func:`stage_plan`.
+    """
+    params = MDParams(law=law) if params is None else params
+    if not isinstance(params, MDParams):
+        raise ValueError(f"params: expected an MDParams, got {type(params).__name__}")
+    criterion = RestCriterion() if criterion is None else criterion
+    plan = stage_plan(stages, direct=direct)
+    if pi0 is not None and (isinstance(pi0, bool) or not isinstance(pi0, (int, float))
+                            or not (math.isfinite(pi0) and pi0 > 0)):
+        raise ValueError(f"pi0: expected a finite number > 0 or None (find it), got {pi0!r}")
+    seed_repr = seed if isinstance(seed, (int, type(None))) else repr(seed)
+    state0 = initial_state(n, seed=seed, sigma_a=sigma_a)
+    run_args = {"n": n, "law": params.law, "seed": seed_repr, "stages": [r for r, _ in plan],
+                "direct": bool(direct), "pi0": pi0, "sigma_a": sigma_a,
+                "params": params.to_dict(), "criterion": criterion.to_dict()}
+    outdir = None
+    if out is not None:
+        outdir = ensure_out_dir(out)
+        _check_run(outdir / "run.json", run_args)
+    pi0, calib = _find_pi0(state0, params, criterion, pi0, outdir, progress)
+    packings: list[Packing] = []
+    rows = []
+    bar = tqdm(total=len(plan), desc="stages", unit="stage", disable=not progress)
+    for k, (ratio, parent) in enumerate(plan):
+        folder = outdir / stage_name(k, ratio) if outdir is not None else None
+        if folder is not None and (folder / "meta.json").is_file():
+            pk = Packing.read(folder)
+        else:
+            start = state0 if parent is None else packings[parent].state
+            sim, rec = relax(start, params, ratio * pi0, criterion=criterion, ratio=ratio,
+                             progress=progress, desc=f"stage {k}: Π={ratio:g}Π₀")
+            pk = packing_from(sim, params, rec, start_steps=start.steps, start_time=start.time,
+                              pressure_ratio=ratio, reference_pressure=pi0, seed=seed_repr,
+                              stage=k, parent_stage=parent, reference_search=calib)
+            if folder is not None:
+                pk.write(folder)
+        packings.append(pk)
+        rows.append(pk.summary())
+        if outdir is not None:
+            write_frame(pd.DataFrame(rows), outdir / "stages.csv")
+        bar.update(1)
+    bar.close()
+    return packings
+
+
+def stages_frame(packings) -> pd.DataFrame:
+    """The ``stages.csv`` table of a list of packings."""
+    return pd.DataFrame([p.summary() for p in packings])
+
+
+def _check_run(path: Path, run_args: dict) -> None:
+    text = json.dumps(run_args, indent=2, sort_keys=True, default=str)
+    if path.is_file():
+        if json.loads(path.read_text()) != json.loads(text):
+            raise ValueError(f"out: {str(path.parent)!r} holds a run with other arguments "
+                             f"(see {path.name}); use another --out folder or delete it")
+    else:
+        write_text(path, text)
+
+
+def _find_pi0(state0, params, criterion, pi0, outdir, progress):
+    if pi0 is not None:
+        return float(pi0), None
+    ref = outdir / "reference.json" if outdir is not None else None
+    if ref is not None and ref.is_file():
+        info = json.loads(ref.read_text())
+        return float(info["pi0"]), info["iterations"]
+    pi0, table = reference_pressure(state0, params, criterion=criterion, progress=progress)
+    calib = table.to_dict(orient="records")
+    if ref is not None:
+        write_text(ref, json.dumps({"pi0": pi0, "target_delta_R": DELTA_R0,
+                                    "iterations": calib}, indent=2))
+    return pi0, calib

@@ -1,0 +1,92 @@
+"""Contact networks drawn with line width ∝ force (the paper's Fig. 2)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from gnet.network import WALL_KINDS, ForceNetwork
+
+
+def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float = 4.0,
+                 color="k", disc_color="0.88", rattler_color="tab:red", show_discs=True,
+                 show_walls=True, title=None):
+    """Draw a packing's contact network: one segment per contact between the disc
+    centres (a wall contact goes vertically to the wall), width ∝ |force|.
+
+    Parameters
+    ----------
+    net : ForceNetwork
+        A packing network (:func:`gnet.network.packing_network`, e.g.
+        ``Packing.to_network()``); any network with ``pos`` works.
+    ax : matplotlib Axes, optional
+        Drawn into a new figure's axes if None.
+    rattlers : array of int or bool, optional
+        Disc indices (or a boolean mask over the nodes) drawn in ``rattler_color``.
+    max_width : float
+        Line width (points) of the largest force; widths are rescaled per network, so
+        two drawings are not comparable (as in the paper's figure).
+    show_discs, show_walls : bool
+        Draw the discs (if ``net.radius`` is known) and the wall lines.
+
+    Returns
+    -------
+    matplotlib Axes (y axis inverted: y points down, as in gnet).
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import EllipseCollection, LineCollection
+
+    if not isinstance(net, ForceNetwork):
+        raise ValueError(f"net: expected a ForceNetwork, got {type(net).__name__}")
+    if not (np.isfinite(max_width) and max_width > 0):
+        raise ValueError(f"max_width: expected a number > 0, got {max_width!r}")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 6))
+    walls = np.isin(net.kind, WALL_KINDS)
+    discs = np.flatnonzero(~walls)
+    mask = np.zeros(net.n_nodes, bool)
+    if rattlers is not None:
+        r = np.asarray(rattlers)
+        if r.dtype == bool:
+            if r.shape not in ((net.n_nodes,), (discs.size,)):
+                raise ValueError(f"rattlers: a boolean mask must have {discs.size} or "
+                                 f"{net.n_nodes} entries, got {r.shape}")
+            mask[discs[r] if r.size == discs.size else np.flatnonzero(r)] = True
+        else:
+            if r.size and (r.min() < 0 or r.max() >= net.n_nodes):
+                raise ValueError(f"rattlers: indices must be nodes 0..{net.n_nodes - 1}")
+            mask[r.astype(int)] = True
+    if show_discs and net.radius is not None and discs.size:
+        colors = np.where(mask[discs], rattler_color, disc_color)
+        d = 2 * net.radius[discs]
+        ax.add_collection(EllipseCollection(d, d, np.zeros(discs.size), units="xy",
+                                            offsets=net.pos[discs], offset_transform=ax.transData,
+                                            facecolors=colors, edgecolors="none", zorder=1))
+    start = net.pos[net.i]
+    d = net.branch()
+    force = np.abs(net.force)
+    fmax = force.max() if force.size else 0.0
+    width = max_width * force / fmax if fmax > 0 else np.zeros_like(force)
+    segs = [np.stack([start, start + d], axis=1)]
+    widths = [width]
+    if net.box_x is not None and force.size:
+        end = net.pos[net.j]
+        wrapped = np.abs((start + d)[:, 0] - end[:, 0]) > 1e-9
+        wrapped &= ~(walls[net.i] | walls[net.j])
+        segs.append(np.stack([end[wrapped] - d[wrapped], end[wrapped]], axis=1))
+        widths.append(width[wrapped])
+    ax.add_collection(LineCollection(np.concatenate(segs), linewidths=np.concatenate(widths),
+                                     colors=color, capstyle="round", zorder=2))
+    x0, x1 = (0.0, net.box_x) if net.box_x is not None else (net.pos[:, 0].min(), net.pos[:, 0].max())
+    if show_walls:
+        for k in np.flatnonzero(walls):
+            ax.plot([x0, x1], [net.pos[k, 1]] * 2, color="0.3", lw=2, zorder=3)
+    ys = net.pos[:, 1]
+    pad = 1.0
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(ys.max() + pad, ys.min() - pad)  # y down
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / a_D")
+    ax.set_ylabel("y / a_D (down)")
+    if title is not None:
+        ax.set_title(title)
+    return ax

@@ -1,0 +1,74 @@
+"""The numba force and neighbour kernels against their numpy references."""
+
+import numpy as np
+import pytest
+
+from gnet.md import MDParams, Simulation, State
+from gnet.md.forces import compute_forces, forces_reference
+from gnet.md.neighbors import build_pairs, pairs_reference
+
+
+def random_state(n, box, rng, height=None):
+    height = box if height is None else height
+    pos = np.column_stack([rng.uniform(0, box, n), rng.uniform(0.5, height - 0.5, n)])
+    return State(pos=pos, vel=rng.normal(0, 0.05, (n, 2)), theta=np.zeros(n),
+                 omega=rng.normal(0, 0.05, n), radius=rng.normal(1, 0.1, n),
+                 wall_y=[0.3, height - 0.3], wall_v=rng.normal(0, 0.02, 2), box_x=box)
+
+
+@pytest.mark.parametrize("n, box", [(40, 11.0), (12, 4.5), (60, 30.0)])
+def test_cell_list_finds_exactly_the_brute_force_pairs(n, box):
+    st = random_state(n, box, np.random.default_rng(n))
+    for skin in (0.0, 0.4):
+        pi, pj = build_pairs(st.pos, st.radius, st.box_x, skin)
+        ri, rj = pairs_reference(st.pos, st.radius, st.box_x, skin)
+        assert sorted(zip(pi, pj)) == sorted(zip(ri, rj))
+        assert np.all(pi < pj)
+
+
+@pytest.mark.parametrize("law", ["linear", "hertz"])
+@pytest.mark.parametrize("box", [10.0, 4.2])
+def test_numba_forces_equal_the_numpy_reference(law, box):
+    st = random_state(45 if box > 5 else 12, box, np.random.default_rng(7), height=10.0)
+    p = MDParams(law=law, mu=0.3, friction_rate=50.0)  # both friction regimes occur
+    sim = Simulation(st, p, pressure=1e-3)
+    assert sim.n_contacts > 5
+    kw = dict(law=law, k_dd=0.5, k_dw=0.5, mu=p.mu, g_t=p.damping_trans, g_a=p.damping_ang,
+              g_f=p.friction_rate, D=p.hertz_D, wall_mass=p.wall_mass)
+    f, t, w = forces_reference(st.pos, st.vel, st.omega, st.radius, st.wall_y, st.wall_v,
+                               st.box_x, **kw)
+    np.testing.assert_allclose(sim.force, f, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(sim.torque, t, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(sim.wall_force, w, rtol=1e-12, atol=1e-15)
+    assert np.any(w != 0)  # walls touched
+    # Newton's third law in y (walls included); x is taken by the walls' guides
+    scale = np.abs(sim.force).sum()
+    assert sim.force[:, 1].sum() + sim.wall_force.sum() == pytest.approx(0.0, abs=1e-13 * scale)
+
+
+def test_recorded_contacts_match_the_forces():
+    st = random_state(30, 9.0, np.random.default_rng(3))
+    sim = Simulation(st, MDParams(), pressure=1e-3)
+    c = sim.contacts()
+    assert len(c["i"]) == sim.n_contacts
+    assert c["fn"].sum() == pytest.approx(sim.total_fn)
+    np.testing.assert_allclose(c["fn"], 0.5 * c["overlap"])  # linear K_ij = K/2
+    assert set(np.unique(c["j"][c["j"] < 0])) <= {-1, -2}
+    # branch vectors: discs at distance a_i + a_j − overlap; walls vertical
+    disc = c["j"] >= 0
+    dist = np.hypot(c["dx"][disc], c["dy"][disc])
+    np.testing.assert_allclose(dist, st.radius[c["i"][disc]] + st.radius[c["j"][disc]]
+                               - c["overlap"][disc])
+    assert np.all(c["dx"][~disc] == 0)
+
+
+def test_numba_forces_reject_nothing_silently_with_record_sizes():
+    st = random_state(10, 6.0, np.random.default_rng(1))
+    pi, pj = build_pairs(st.pos, st.radius, st.box_x, 0.4)
+    f, t, w = np.zeros((10, 2)), np.zeros(10), np.zeros(2)
+    e = np.zeros(0, np.int64)
+    nc, worst, total = compute_forces(st.pos, st.vel, st.omega, st.radius, st.wall_y,
+                                      st.wall_v, st.box_x, pi, pj, 0, 0.5, 0.5, 0.2, 1.0, 4.1,
+                                      1.0, 0.05, 1.0, f, t, w, False, e, e, np.zeros(0),
+                                      np.zeros(0), np.zeros(0))
+    assert nc >= 0 and np.isfinite(total) and worst >= 0

@@ -335,15 +335,15 @@ def test_correlation_comparison_bad_input():
             lambda h: pd.concat([h, net.iloc[1:]])), md, 100)
 
 
-# --- extend: one grid of edges, different ranges ----------------------------------------
+# --- align: compatible bins, different ranges or widths ----------------------------------------
 
-def test_extend_pads_histograms_on_one_grid_with_zeros():
+def test_align_pads_histograms_on_one_grid_with_zeros():
     w = 0.05
     h1 = hist([4.0, 8.0, 8.0], [0.1, 0.2, 0.3], 0.1 + w * np.arange(4))      # [0.10, 0.25)
     h2 = hist([2.0, 6.0, 6.0, 6.0], [0.1, 0.1, 0.1, 0.1], 0.0 + w * np.arange(5))
     with pytest.raises(ValueError, match="bins differ"):
         compare.histogram_distance(h1, h2)
-    got = compare.histogram_distance(h1, h2, extend=True).set_index("metric")
+    got = compare.histogram_distance(h1, h2, align=True).set_index("metric")
     edges = w * np.arange(6)   # union [0, 0.25): h1 padded with two zero bins in front
     ref = compare.histogram_distance(hist([0, 0, 4.0, 8.0, 8.0], [0, 0, 0.1, 0.2, 0.3], edges),
                                      hist([2.0, 6.0, 6.0, 6.0, 0], [0.1] * 4 + [0], edges))
@@ -351,7 +351,7 @@ def test_extend_pads_histograms_on_one_grid_with_zeros():
                                ref.set_index("metric")[["distance", "error"]].to_numpy())
 
 
-def test_extend_in_matching_and_its_limits():
+def test_align_in_matching_and_its_limits():
     nets, _ = synthetic(40.0, [])                     # networks on [0, 4)
     rng = np.random.default_rng(5)
     a = shape(4.0)
@@ -359,12 +359,12 @@ def test_extend_in_matching_and_its_limits():
     md = histogram([rng.gamma(a, 1 / a, 8000) for _ in range(8)], wide_edges).assign(Pi=4.0)
     with pytest.raises(ValueError, match="bins differ: network_hists"):
         compare.match_iterations(nets, md)
-    match = compare.match_iterations(nets, md, extend=True)
+    match = compare.match_iterations(nets, md, align=True)
     assert match.best.loc[0, "n"] == 10
     assert match.distances.attrs["bins"] == 60
     shifted = md.assign(bin_left=md.bin_left + 0.03, bin_right=md.bin_right + 0.03)
-    with pytest.raises(ValueError, match="not a run of the common grid"):
-        compare.match_iterations(nets, shifted, extend=True)
+    with pytest.raises(ValueError, match="does not start and end on edges common"):
+        compare.match_iterations(nets, shifted, align=True)
 
 
 def test_correlation_comparison_accepts_the_wide_crossover_table():
@@ -381,3 +381,20 @@ def test_correlation_comparison_accepts_the_wide_crossover_table():
         compare.correlation_comparison(wide.drop(columns="Cq2_0_err"), md, 100.0)
     with pytest.raises(ValueError, match="expected long columns"):
         compare.correlation_comparison(wide[["n"]], md, 100.0)
+
+
+
+def test_align_merges_finer_bins_exactly():
+    rng = np.random.default_rng(6)
+    samples = [rng.gamma(3.0, 1 / 3, 2000) for _ in range(5)]
+    fine = histogram(samples, 0.05 * np.arange(121))
+    coarse = histogram(samples, 0.1 * np.arange(61))
+    merged = compare._align({0: compare._one_hist("h", fine, "fine"),
+                             1: compare._one_hist("h", coarse, "coarse")}, {0: "f", 1: "c"})
+    np.testing.assert_allclose(merged[0].left, coarse["bin_left"], atol=1e-12)
+    np.testing.assert_allclose(merged[0].P, coarse["P"], rtol=1e-12)
+    got = compare.histogram_distance(fine, coarse, align=True).set_index("metric")
+    assert got.loc["L1", "distance"] == pytest.approx(0, abs=1e-12)
+    assert got.loc["KS", "distance"] == pytest.approx(0, abs=1e-12)
+    with pytest.raises(ValueError, match="bins differ"):
+        compare.histogram_distance(fine, coarse)

@@ -16,13 +16,17 @@ Conventions of the tables
   ``bin_left``, ``bin_right``, ``P``, ``P_err``; ``group`` optional) stacked with a key
   column: ``n`` (iteration, integer >= 0) for networks, ``Pi`` (Π/Π₀ > 0) for MD.
   Every key holds one histogram, normalized (Σ P·width = 1), on the same bins as all
-  the others: a histogram distance is only defined bin by bin. With ``extend=True``,
-  histograms whose edges lie on one common grid but cover different ranges (as the
-  automatic bins of :func:`gnet.analysis.histograms.lattice_bins`, aligned on multiples
-  of the width, do) are first extended to the union of the ranges with P = P_err = 0 in
-  the added bins. That is exact when no sample fell outside a histogram's own bins
-  (true of the automatic bins, which cover every value); it is wrong for a histogram
-  deliberately cut short, which is why it is not the default.
+  the others: a histogram distance is only defined bin by bin. With ``align=True``
+  (off by default), histograms on different but compatible bins are first put on one
+  common grid: the union of all edges, without the edges that lie strictly inside some
+  histogram's range without being one of its edges. Each histogram's bins are merged
+  into the grid's (P averaged with the widths as weights, which is exact; errors added
+  in quadrature, as for independent bins) and extended with P = P_err = 0 outside its
+  own range. This aligns, e.g., the crossover's F bins (width 0.05) with the packing
+  analysis's (width 0.1, both on multiples of the width) over different ranges. The
+  zero padding is exact only when no sample fell outside a histogram's bins (true of
+  the automatic bins of both, which cover every value); it is wrong for a histogram
+  deliberately cut short, which is why the option is not the default.
 * ``Pi`` is always the pressure in units of the reference pressure Π₀ (the paper's
   Π/Π₀), for MD the applied one and for networks the equivalent one, c/n.
 * Missing integers (``n`` of an MD row) are pandas ``<NA>`` (dtype ``Int64``).
@@ -184,28 +188,45 @@ def _check_same_bins(a: _Hist, a_label: str, b: _Hist, b_label: str) -> None:
                          "gnet.analysis.histogram)")
 
 
-def _extend(hists: dict, labels: dict) -> dict:
-    """The histograms of ``hists`` (label -> _Hist) on the union of their bins, zero-padded.
+def _edge_index(edges: np.ndarray, t: np.ndarray, tol: float) -> np.ndarray:
+    """Indices of the values ``t`` in ``edges`` (to within ``tol``), -1 where absent."""
+    j = np.clip(np.searchsorted(edges, t - tol), 0, edges.size - 1)
+    return np.where(np.abs(edges[j] - t) <= tol, j, -1)
 
-    Every histogram's bins must be a run of consecutive bins of the union of all edges
-    (edges equal to within _EDGE_TOL of the narrowest bin)."""
-    edges = np.sort(np.concatenate([np.concatenate([h.left, h.right[-1:]])
-                                    for h in hists.values()]))
+
+def _align(hists: dict, labels: dict) -> dict:
+    """The histograms of ``hists`` (key -> _Hist) on one common grid (module docstring).
+
+    The common grid is the union of all edges without those that fall strictly inside
+    some histogram's range without being one of its edges; each histogram's bins are
+    merged into the grid's bins (P weighted by width, errors in quadrature) and padded
+    with zeros outside its range."""
     tol = _EDGE_TOL * min(float(np.min(h.right - h.left)) for h in hists.values())
-    grid = edges[np.concatenate([[True], np.diff(edges) > tol])]
+    edges = {k: np.concatenate([h.left, h.right[-1:]]) for k, h in hists.items()}
+    union = np.sort(np.concatenate(list(edges.values())))
+    grid = union[np.concatenate([[True], np.diff(union) > tol])]
+    keep = np.ones(grid.size, bool)
+    for e in edges.values():
+        inside = (grid > e[0] + tol) & (grid < e[-1] - tol)
+        keep &= ~inside | (_edge_index(e, grid, tol) >= 0)
+    grid = grid[keep]
     out = {}
-    for key, h in hists.items():
-        i = np.searchsorted(grid, h.left[0] - tol)
-        run = grid[i:i + h.left.size + 1]
-        if (run.size != h.left.size + 1 or np.any(np.abs(run[:-1] - h.left) > tol)
-                or np.any(np.abs(run[1:] - h.right) > tol)):
-            raise ValueError(f"bins differ: the edges of {labels[key]} are not a run of the "
-                             "common grid of all edges, so extend=True cannot align them; "
-                             "histogram every system on the same edges (the bins= argument "
-                             "of gnet.analysis.histogram)")
+    for k, h in hists.items():
+        e = edges[k]
+        lo, hi = _edge_index(grid, e[[0, -1]], tol)
+        if lo < 0 or hi < 0:
+            raise ValueError(f"bins differ: the range [{e[0]:g}, {e[-1]:g}) of {labels[k]} "
+                             "does not start and end on edges common to all histograms, so "
+                             "align=True cannot put them on one grid; histogram every system "
+                             "on the same edges (the bins= argument of gnet.analysis.histogram)")
+        idx = _edge_index(e, grid[lo:hi + 1], tol)
+        w = h.right - h.left
+        mass = np.concatenate([[0.0], np.cumsum(h.P * w)])[idx]
+        var = np.concatenate([[0.0], np.cumsum((h.P_err * w) ** 2)])[idx]
+        width = np.diff(grid[lo:hi + 1])
         P, E = np.zeros(grid.size - 1), np.zeros(grid.size - 1)
-        P[i:i + h.P.size], E[i:i + h.P.size] = h.P, h.P_err
-        out[key] = _Hist(grid[:-1], grid[1:], P, E)
+        P[lo:hi], E[lo:hi] = np.diff(mass) / width, np.sqrt(np.diff(var)) / width
+        out[k] = _Hist(grid[:-1], grid[1:], P, E)
     return out
 
 
@@ -244,7 +265,7 @@ def _distance(P1, e1, P2, e2, width, metric: str):
 
 
 def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame, *,
-                       extend: bool = False) -> pd.DataFrame:
+                       align: bool = False) -> pd.DataFrame:
     """Distances between two P(F) histograms on the same bins, with their errors.
 
     Parameters
@@ -253,9 +274,10 @@ def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame, *,
         One histogram each, as from :func:`gnet.analysis.histogram`: columns
         ``bin_left``, ``bin_right``, ``P`` (density, Σ P·width = 1), ``P_err`` (its
         standard error); ``group`` optional but single-valued. Both on the same bins.
-    extend : bool
-        Zero-pad histograms on one grid of edges but over different ranges to the union
-        of their ranges first (see the module docstring). Off by default.
+    align : bool
+        Put histograms on different but compatible bins on one common grid first
+        (merge finer bins, zero-pad outside a range; see the module docstring). Off by
+        default: different bins are an error.
 
     Returns
     -------
@@ -289,8 +311,8 @@ def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame, *,
     """
     a = _one_hist("hist1", _frame("hist1", hist1, HIST_COLUMNS), "the histogram")
     b = _one_hist("hist2", _frame("hist2", hist2, HIST_COLUMNS), "the histogram")
-    if extend:
-        a, b = _extend({1: a, 2: b}, {1: "hist1", 2: "hist2"}).values()
+    if align:
+        a, b = _align({1: a, 2: b}, {1: "hist1", 2: "hist2"}).values()
     _check_same_bins(a, "hist1", b, "hist2")
     width = a.right - a.left
     rows = []
@@ -328,7 +350,7 @@ def _cell_edges(n_grid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def match_iterations(network_hists: pd.DataFrame, md_hists: pd.DataFrame, *,
-                     metric: str = "L1", z: float = 1.0, extend: bool = False) -> Match:
+                     metric: str = "L1", z: float = 1.0, align: bool = False) -> Match:
     """Match the P(F) of every MD pressure to the iteration n of the scalar network.
 
     Parameters
@@ -344,9 +366,9 @@ def match_iterations(network_hists: pd.DataFrame, md_hists: pd.DataFrame, *,
         The distance (see :func:`histogram_distance`); L1 by default.
     z : float
         Width of the range of n, in standard errors of the distance difference.
-    extend : bool
-        Zero-pad all histograms to the union of their ranges when their edges lie on one
-        grid (see the module docstring). Off by default: different bins are an error.
+    align : bool
+        Put all histograms on one common grid first (merge finer bins, zero-pad outside
+        a range; see the module docstring). Off by default: different bins are an error.
 
     Returns
     -------
@@ -375,8 +397,8 @@ def match_iterations(network_hists: pd.DataFrame, md_hists: pd.DataFrame, *,
     z = as_positive("z", z)
     nets = _split("network_hists", network_hists, "n")
     mds = _split("md_hists", md_hists, "Pi")
-    if extend:
-        both = _extend({**{("n", n): h for n, h in nets.items()},
+    if align:
+        both = _align({**{("n", n): h for n, h in nets.items()},
                         **{("Pi", p): h for p, h in mds.items()}},
                        {**{("n", n): f"network_hists (n={n})" for n in nets},
                         **{("Pi", p): f"md_hists (Pi={p:g})" for p in mds}})

@@ -62,6 +62,13 @@ def cache_dir(out, key: dict, seed) -> Path:
     return Path(out) / "realizations" / digest
 
 
+def saved(out, key: dict, seed, n: int) -> list[int]:
+    """Indices among 0..n−1 whose results of the run (``key``, ``seed``) are saved under
+    ``out`` (files present; their content is checked when :func:`run` loads them)."""
+    folder = cache_dir(out, key, seed)
+    return [i for i in range(n) if (folder / f"{i:06d}.pkl").is_file()]
+
+
 def _identity(key, ss: np.random.SeedSequence) -> dict:
     if key is None:
         raise ValueError("key: a run saved under out= needs key=, a dict of its parameters")

@@ -53,10 +53,7 @@ def _assert_same_tables(a, b):
         assert a[name].equals(b[name]), name
 
 
-def test_one_and_two_worker_processes_give_identical_tables():
-    serial = ensemble.run(lattice_task, 4, seed=3, workers=1, progress=False)
-    parallel = ensemble.run(lattice_task, 4, seed=3, workers=2, progress=False)
-    _assert_same_tables(lattice_tables(serial), lattice_tables(parallel))
+# One and two local worker processes: see tests/test_cli_elastic.py (byte-identical CSVs).
 
 
 def test_dask_local_cluster_gives_identical_tables():
@@ -109,11 +106,11 @@ SCRIPT = textwrap.dedent("""
     from gnet import ensemble
 
     def slow(ss, index):
-        time.sleep(0.15)
+        time.sleep(0.1)
         return float(np.random.default_rng(ss).random())
 
     if __name__ == "__main__":
-        out = ensemble.run(slow, 20, seed=9, out=sys.argv[1], key={"t": "slow"}, progress=False)
+        out = ensemble.run(slow, 12, seed=9, out=sys.argv[1], key={"t": "slow"}, progress=False)
         print(repr(out))
 """)
 
@@ -130,19 +127,16 @@ def test_killed_process_resumes(tmp_path):
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     saved = len(list(folder.glob("*.pkl")))
-    assert 3 <= saved < 20
-    assert not list(folder.glob(".*.tmp")) or True  # a temp file may remain; never a .pkl
-    for p in folder.glob("*.pkl"):  # every saved result is whole
-        assert p.stat().st_size > 0
-    t0 = time.monotonic()
+    assert 3 <= saved < 12
+    before = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.pkl")}
     rerun = subprocess.run([sys.executable, str(script), str(tmp_path / "out")],
                            capture_output=True, text=True, check=True)
     values = eval(rerun.stdout)
-    assert len(values) == 20
-    ref = [float(np.random.default_rng(c).random()) for c in np.random.SeedSequence(9).spawn(20)]
-    assert values == ref
-    # the rerun slept only for the missing realizations
-    assert time.monotonic() - t0 < 0.15 * (20 - saved) + 5
+    ref = [float(np.random.default_rng(c).random()) for c in np.random.SeedSequence(9).spawn(12)]
+    assert values == ref  # the saved results were whole and are the right ones
+    after = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.pkl")}
+    assert len(after) == 12
+    assert all(after[name] == t for name, t in before.items())  # not computed again
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -73,29 +73,34 @@ def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
     clean = np.where(row_ok[..., None], d, 0.0)
     norm = np.einsum("rlm,rlm->rl", clean, clean)
     row_ok &= norm > 0
+    weight = np.where(row_ok, 1.0 / np.where(row_ok, norm, 1.0), 0.0)  # 1/Σ_m δ_l², 0 if out
     spectrum = np.fft.rfft(clean, axis=2)
-    frames, skipped = [], 0
+    # Σ_l w_l ok_{l+k} Σ_m δ_l[m] δ_{l+k}[m+j] = irfft(Σ_l w_l ok_{l+k} conj(S_l) S_{l+k}):
+    # the sum over rows is done on the spectra, one inverse FFT per realization and k.
+    C = np.empty((k_max + 1, lx))
+    C_err = np.full((k_max + 1, lx), np.nan)
+    pairs = np.empty(k_max + 1, dtype=np.int64)
+    skipped = 0
     for k in range(k_max + 1):
         n = n_rows - k
-        x = np.fft.irfft(np.conj(spectrum[:, :n]) * spectrum[:, k:], n=lx, axis=2)
         ok = row_ok[:, :n] & row_ok[:, k:]
-        skipped += int(ok.size - ok.sum())
-        ratio = np.where(ok[..., None], x / np.where(ok, norm[:, :n], 1.0)[..., None], 0.0)
         pairs_r = ok.sum(axis=1)  # (R,)
-        pairs = int(pairs_r.sum())
-        if pairs == 0:
+        pairs[k] = pairs_r.sum()
+        skipped += int(ok.size - pairs[k])
+        if pairs[k] == 0:
             raise ValueError(f"delta: group {group!r} has no row pair at k = {k} with a "
-                             "defined, non-constant quantity")
-        C = ratio.sum(axis=(0, 1)) / pairs
+                             "defined, non-constant quantity (NaN rows are left out)")
+        w = weight[:, :n] * ok
+        per_sum = np.fft.irfft(np.einsum("rl,rlf,rlf->rf", w, np.conj(spectrum[:, :n]),
+                                         spectrum[:, k:]), n=lx, axis=1)  # (R, lx)
+        C[k] = per_sum.sum(axis=0) / pairs[k]
         used = pairs_r > 0
         if used.sum() > 1:
-            per = ratio[used].sum(axis=1) / pairs_r[used, None]
-            C_err = per.std(axis=0, ddof=1) / np.sqrt(used.sum())
-        else:
-            C_err = np.full(lx, np.nan)
-        frames.append(pd.DataFrame({"group": group, "k": k, "j": np.arange(lx), "C": C,
-                                    "C_err": C_err, "pairs": pairs}))
-    out = pd.concat(frames, ignore_index=True)
+            per = per_sum[used] / pairs_r[used, None]
+            C_err[k] = per.std(axis=0, ddof=1) / np.sqrt(used.sum())
+    ks = np.repeat(np.arange(k_max + 1), lx)
+    out = pd.DataFrame({"group": group, "k": ks, "j": np.tile(np.arange(lx), k_max + 1),
+                        "C": C.ravel(), "C_err": C_err.ravel(), "pairs": pairs[ks]})
     out.attrs.update(realizations=R, k_max=k_max, skipped_pairs=skipped,
                      C_err_method="sem over realizations" if R > 1 else
                      "none (single realization)")

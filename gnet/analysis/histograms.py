@@ -187,17 +187,8 @@ def lattice_field(item, quantity: str) -> np.ndarray:
     if quantity not in QUANTITIES:
         raise ValueError(f"quantity: expected one of {QUANTITIES}, got {quantity!r}")
     if isinstance(item, ForceNetwork):
-        if item.row is None or item.col is None:
-            raise ValueError("nets: a lattice statistic needs networks with row and col "
-                             "(lattice, q-model or crossover networks)")
-        ly, lx = int(item.row.max()) + 1, int(item.col.max()) + 1
-        if item.n_nodes != lx * ly:
-            raise ValueError(f"nets: rows and columns do not tile an {ly} x {lx} grid "
-                             f"({item.n_nodes} nodes)")
         F, q, _ = node_F_q(item)
-        out = np.full((ly, lx), np.nan)
-        out[item.row, item.col] = F if quantity == "F" else q
-        return out
+        return to_grid(item, F if quantity == "F" else q)
     if isinstance(item, Mapping):
         if quantity not in item:
             raise ValueError(f"nets: a realization record has no {quantity!r} array "
@@ -205,6 +196,21 @@ def lattice_field(item, quantity: str) -> np.ndarray:
         return np.asarray(as_array(quantity, item[quantity], shape=(None, None), finite=False))
     raise ValueError(f"nets: expected ForceNetworks or records with 'F' and 'q' arrays, "
                      f"got {type(item).__name__}")
+
+
+def to_grid(net: ForceNetwork, values) -> np.ndarray:
+    """Per-node ``values`` (N,) of a lattice network as an (ly, lx) array, entry [i, j]
+    at the node of row i, column j (needs ``net.row`` and ``net.col`` tiling the grid)."""
+    if net.row is None or net.col is None:
+        raise ValueError("nets: a lattice statistic needs networks with row and col "
+                         "(lattice, q-model or crossover networks)")
+    ly, lx = int(net.row.max()) + 1, int(net.col.max()) + 1
+    if net.n_nodes != lx * ly:
+        raise ValueError(f"nets: rows and columns do not tile an {ly} x {lx} grid "
+                         f"({net.n_nodes} nodes)")
+    out = np.full((ly, lx), np.nan)
+    out[net.row, net.col] = values
+    return out
 
 
 def lattice_fields(nets, quantity: str) -> np.ndarray:

@@ -23,8 +23,11 @@ SUMMARY_COLUMNS = ("n_nodes", "n_edges", "mean_F", "var_F", "min_F", "mean_q", "
                    "tensile_fraction", "negative_F_nodes", "row_total_spread", "delta_S_N")
 
 
-def network_summary(net: ForceNetwork) -> dict:
+def network_summary(net: ForceNetwork, F=None, q=None) -> dict:
     """Scalar summaries of one network.
+
+    ``F`` and ``q`` may be given when already computed (the per-node arrays of
+    :func:`gnet.analysis.forces.node_F_q`), to save recomputing them.
 
     Returns
     -------
@@ -46,7 +49,8 @@ def network_summary(net: ForceNetwork) -> dict:
     """
     if not isinstance(net, ForceNetwork):
         raise ValueError(f"net: expected a ForceNetwork, got {type(net).__name__}")
-    F, q, _ = node_F_q(net)
+    if F is None or q is None:
+        F, q, _ = node_F_q(net)
     qv = q[np.isfinite(q)]
     if net.row is not None:
         totals = np.bincount(net.row, weights=F)

@@ -1,0 +1,159 @@
+"""Figures of the elastic-regime lattice statistics (paper Figs. "scalar_pF_128c",
+"scalar_cF_128c", "scalar_pq_128c", "scalar_cq_128c").
+
+Every function takes tables of :func:`gnet.analysis.tables.lattice_tables` (optionally
+with a ``dist`` column: one curve or panel per spring-constant distribution, as ``gnet
+elastic --dist all`` writes) and returns a ``matplotlib.figure.Figure`` built without
+pyplot; :func:`save_figure` writes it atomically.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet._files import atomic_path
+
+_COLORS = ("C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7")
+
+
+def qmodel_density(F):
+    """The q-model's P(F) = 4F e^{−2F} for q uniform on (0, 1) (paper Eq. in Sec. IV.A.1)."""
+    F = np.asarray(F, dtype=float)
+    return 4.0 * F * np.exp(-2.0 * F)
+
+
+def _figure(nrows: int, ncols: int, width: float = 4.2, height: float = 3.2):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
+    axes = fig.subplots(nrows, ncols, squeeze=False)
+    return fig, axes
+
+
+def _by_dist(df: pd.DataFrame):
+    if "dist" in df.columns:
+        return [(d, df[df["dist"] == d]) for d in pd.unique(df["dist"])]
+    return [(None, df)]
+
+
+def _check(df, columns, what):
+    if not isinstance(df, pd.DataFrame):
+        raise ValueError(f"{what}: expected a DataFrame, got {type(df).__name__}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise ValueError(f"{what}: missing column(s) {missing}")
+    if df.empty:
+        raise ValueError(f"{what}: the table is empty")
+
+
+def _pick_group(df, group):
+    groups = list(pd.unique(df["group"]))
+    if group is None:
+        return "bulk" if "bulk" in groups else groups[0]
+    if group not in groups:
+        raise ValueError(f"group: {group!r} is not in the table (groups: {groups})")
+    return group
+
+
+def plot_P_F(hist_F: pd.DataFrame):
+    """P(F) of every layer group against the q-model's 4F e^{−2F}, linear (left) and
+    logarithmic (right) scale, one row of panels per distribution. Shaded bands are
+    ± P_err."""
+    _check(hist_F, ("group", "center", "P", "P_err"), "hist_F")
+    parts = _by_dist(hist_F)
+    fig, axes = _figure(len(parts), 2)
+    fmax = float(hist_F.loc[hist_F["P"] > 0, "bin_right"].max())
+    x = np.linspace(1e-3, max(fmax, 4.0), 400)
+    for row, (dist, h) in enumerate(parts):
+        for col, ax in enumerate(axes[row]):
+            for c, (g, d) in zip(_COLORS, h.groupby("group", sort=False)):
+                d = d[d["P"] > 0] if col == 1 else d
+                ax.plot(d["center"], d["P"], color=c, label=g)
+                ax.fill_between(d["center"], d["P"] - d["P_err"], d["P"] + d["P_err"],
+                                color=c, alpha=0.25, lw=0)
+            ax.plot(x, qmodel_density(x), color="0.5", lw=2, ls="-", zorder=0,
+                    label=r"q-model $4Fe^{-2F}$")
+            ax.set_xlabel("F")
+            ax.set_ylabel("P(F)")
+            ax.set_xlim(0, max(fmax, 4.0))
+            if col == 1:
+                ax.set_yscale("log")
+                ax.set_ylim(1e-4, None)
+            ax.set_title(dist or "P(F)", fontsize=10)
+        axes[row][0].legend(fontsize=8)
+    return fig
+
+
+def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: int | None = None):
+    """C_0(j) (or C̃_0(j) for q) of one layer group (default ``bulk``) for j = 0..L_x/2,
+    one curve per distribution, with C_k(0) against k in an inset, as in the paper's
+    figure. Error bars are ± C_err."""
+    _check(corr, ("group", "k", "j", "C", "C_err"), "corr")
+    group = _pick_group(corr, group)
+    quantity = corr["quantity"].iloc[0] if "quantity" in corr.columns else "F"
+    sym = "C" if quantity == "F" else r"\tilde C"
+    fig, axes = _figure(1, 1, width=5.5, height=4.0)
+    ax = axes[0][0]
+    inset = ax.inset_axes([0.5, 0.45, 0.45, 0.45])
+    for c, (dist, d) in zip(_COLORS, _by_dist(corr[corr["group"] == group])):
+        lx = int(d["j"].max()) + 1
+        c0 = d[(d["k"] == 0) & (d["j"] <= lx // 2)]
+        ax.errorbar(c0["j"], c0["C"], yerr=c0["C_err"], marker="o", ms=3, color=c,
+                    label=dist or group, capsize=2)
+        ck = d[d["j"] == 0]
+        if k_inset is not None:
+            ck = ck[ck["k"] <= k_inset]
+        inset.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker=".", color=c, capsize=1)
+    ax.axhline(0, color="0.6", lw=0.8)
+    inset.axhline(0, color="0.6", lw=0.8)
+    ax.set_xlabel("j (columns)")
+    ax.set_ylabel(f"${sym}_0(j)$")
+    ax.set_title(f"layers {group}", fontsize=10)
+    inset.set_xlabel("k (rows)", fontsize=8)
+    inset.set_ylabel(f"${sym}_k(0)$", fontsize=8)
+    inset.tick_params(labelsize=7)
+    ax.legend(fontsize=8, loc="lower left")
+    return fig
+
+
+def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
+             group: str | None = None):
+    """P̃(q) of one layer group (default ``bulk``), one curve per distribution, with the
+    fitted gaussians of ``fits`` (rows ``quantity == "q"``, ``model == "gaussian"``)
+    dashed, labelled by their σ."""
+    _check(hist_q, ("group", "center", "P", "P_err"), "hist_q")
+    group = _pick_group(hist_q, group)
+    fig, axes = _figure(1, 1, width=5.5, height=4.0)
+    ax = axes[0][0]
+    x = np.linspace(-0.25, 1.25, 400)
+    for c, (dist, d) in zip(_COLORS, _by_dist(hist_q[hist_q["group"] == group])):
+        ax.plot(d["center"], d["P"], color=c, label=dist or group)
+        ax.fill_between(d["center"], d["P"] - d["P_err"], d["P"] + d["P_err"], color=c,
+                        alpha=0.25, lw=0)
+        if fits is not None:
+            f = fits[(fits["quantity"] == "q") & (fits["model"] == "gaussian")
+                     & (fits["group"] == group)]
+            if dist is not None and "dist" in f.columns:
+                f = f[f["dist"] == dist]
+            p = f.set_index("parameter")["value"]
+            if {"S", "norm", "center"} <= set(p.index):
+                ax.plot(x, p["norm"] * np.exp(-((x - p["center"]) / p["S"]) ** 2), color=c,
+                        ls="--", lw=1, label=rf"gaussian $\sigma$ = {p['sigma']:.3f}")
+    ax.set_xlim(-0.25, 1.25)
+    ax.set_xlabel("q")
+    ax.set_ylabel(r"$\tilde P(q)$")
+    ax.set_title(f"layers {group}", fontsize=10)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def save_figure(fig, path, *, dpi: int = 120) -> Path:
+    """Write ``fig`` to ``path`` atomically; the format follows the suffix (png, pdf, svg)."""
+    path = Path(path)
+    fmt = path.suffix.lstrip(".") or "png"
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=dpi)
+    return path

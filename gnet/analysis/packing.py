@@ -538,15 +538,23 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
 DEFAULT_BIN_WIDTH = {"F": 0.1, "q": 0.05}
 
 
-def _bins(samples, width, lo=None):
+#: Histogram range limits of q: q outside [0, 1] needs tensile forces (scalar model) and
+#: can be arbitrarily large where the downward force nearly cancels; such samples are
+#: counted in ``attrs["outside"]`` of the histogram.
+Q_RANGE = (-1.0, 2.0)
+
+
+def _bins(samples, width, qty):
+    """Bin edges at multiples of ``width`` covering the pooled samples (q: within Q_RANGE)."""
     pooled = np.concatenate([s for s in samples if s.size]) if samples else np.zeros(0)
     if pooled.size == 0:
-        raise ValueError("no samples to histogram (every disc excluded?)")
-    a = np.floor(pooled.min() / width) * width if lo is None else min(lo, np.floor(pooled.min() / width) * width)
-    b = np.ceil(pooled.max() / width) * width
-    if b <= a:
-        b = a + width
-    return np.arange(a, b + width / 2, width)
+        raise ValueError(f"no {qty} samples to histogram (every disc excluded?)")
+    lo, hi = min(0.0, float(pooled.min())), max(1.0, float(pooled.max()))
+    if qty == "q":
+        lo, hi = max(lo, Q_RANGE[0]), min(hi, Q_RANGE[1])
+    a = np.floor(lo / width) * width
+    b = np.ceil(hi / width) * width
+    return np.arange(round((b - a) / width) + 1) * width + a
 
 
 def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
@@ -638,7 +646,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
     for suffix, get in sources:
         for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
-            bins = _bins([get(r)[qty] for r in recs], width, lo=0.0)
+            bins = _bins([get(r)[qty] for r in recs], width, qty)
             hs, cs = [], []
             for key in keys:
                 sel = [get(r) for r, p in zip(recs, pressures) if p == key]

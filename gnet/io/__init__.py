@@ -9,13 +9,14 @@ bottom and the top wall node; y pointing down). Malformed input raises
 
 from gnet.io._text import FileFormatError
 from gnet.io.gnet_csv import read_gnet, write_packing
-from gnet.io.lammps import read_lammps
-from gnet.io.mercury import read_mercury
-from gnet.io.pegs import read_pegs
+from gnet.io.lammps import read_lammps, write_lammps
+from gnet.io.mercury import read_mercury, write_mercury
+from gnet.io.pegs import read_pegs, write_pegs
 from gnet.io.reader import FORMATS, detect_format, read_packing
 from gnet.io.tables import write_graphml, write_table
 
 __all__ = [
     "FORMATS", "FileFormatError", "detect_format", "read_gnet", "read_lammps", "read_mercury",
-    "read_packing", "read_pegs", "write_graphml", "write_packing", "write_table",
+    "read_packing", "read_pegs", "write_graphml", "write_lammps", "write_mercury", "write_packing",
+    "write_pegs", "write_table",
 ]

@@ -120,7 +120,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
     ci = integral(fstat, c[:, 1], "particle index", lnum)
     cj = integral(fstat, c[:, 2], "particle index", lnum)
     cy = c[:, 4]
-    col = 7 if three_d else 6  # delta
+    col = 6 if three_d else 5  # delta; fn two columns later
     delta, fn = c[:, col], c[:, col + 2]
     swap = (ci < 0) & (cj >= 0)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
@@ -154,3 +154,50 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         ci=ci[keep], cj=cj[keep], fn=fn[keep], contact_lines=lnum[keep],
         box_x=(xmin, xmax) if periodic_x else None, wall_y=wall_y, overlap=delta[keep],
         duplicates="merge", gap_tolerance=gap_tolerance, down=down, meta=meta)
+
+
+def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> tuple:
+    """Write a packing as MercuryDPM 2D ``.data`` + ``.fstat`` (y up), atomically.
+
+    Every disc–disc contact is written twice (i-j and j-i), as MercuryDPM does; the
+    bottom wall is wall 0 (index −1), the top wall wall 1 (index −2). The frame's box is
+    the periodic width in x and the wall gap in y; read back with
+    ``read_mercury(data, periodic_x=True)``.
+    """
+    from gnet.analysis.packing import contact_overlap
+    from gnet.io.lammps import _write
+
+    data = Path(data)
+    fstat = data.with_suffix(".fstat") if fstat is None else Path(fstat)
+    disc = ~np.isin(net.kind, (3, 4))
+    nd = int(disc.sum())
+    x, y, r = net.pos[:nd, 0], -net.pos[:nd, 1], net.radius[:nd]
+    walls = net.pos[~disc, 1]
+    ymin, ymax = float(-walls.max()) if walls.size else float((y - r).min()), \
+        float(-walls.min()) if walls.size else float((y + r).max())
+    xmin, xmax = (0.0, net.box_x) if net.box_x is not None else (float((x - r).min()), float((x + r).max()))
+    head = f"{nd} {time:.17g} {xmin:.17g} {ymin:.17g} {xmax:.17g} {ymax:.17g}\n"
+    body = [f"{a:.17g} {b:.17g} 0 0 {c:.17g} 0 0 0\n" for a, b, c in zip(x, y, r)]
+    ov = contact_overlap(net)
+    d = net.branch()
+    d[:, 1] *= -1  # y up
+    rows = []
+    for e in range(net.n_edges):
+        i, j = int(net.i[e]), int(net.j[e])
+        f, dl = float(net.force[e]), float(ov[e])
+        if not disc[i]:
+            i, j = j, i
+            d[e] *= -1
+        length = float(np.hypot(d[e, 0], d[e, 1])) or 1.0
+        n = d[e] / length  # from i towards j
+        cx, cy = x[i] + n[0] * (r[i] - dl / 2), y[i] + n[1] * (r[i] - dl / 2)
+        if disc[j]:
+            for p, q, s in ((i, j, 1.0), (j, i, -1.0)):
+                rows.append(f"{time:.17g} {p} {q} {cx:.17g} {cy:.17g} {dl:.17g} 0 {f:.17g} 0 "
+                            f"{s * n[0]:.17g} {s * n[1]:.17g} 0 0\n")
+        else:
+            wid = -1 if net.kind[j] == 4 else -2
+            rows.append(f"{time:.17g} {i} {wid} {cx:.17g} {cy:.17g} {dl:.17g} 0 {f:.17g} 0 "
+                        f"{n[0]:.17g} {n[1]:.17g} 0 0\n")
+    fhead = f"# {time:.17g} 0\n# {xmin:.17g} {ymin:.17g} {xmax:.17g} {ymax:.17g}\n#\n"
+    return _write(data, head + "".join(body)), _write(fstat, fhead + "".join(rows))

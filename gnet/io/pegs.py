@@ -50,7 +50,7 @@ def _numeric_rows(path, ncols, what):
 
 
 def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1,
-              gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
+              box_x=None, gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
     """Read a PeGS-style centres file and adjacency list (see the module docstring).
 
     Parameters
@@ -64,6 +64,9 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         "+y" (default): image coordinates, y points down.
     id_base : int
         Id of the first particle of the centres file (1 for MATLAB output).
+    box_x : float, optional
+        Periodic width in x, in pixels (experiments are usually not periodic; images
+        of periodic simulations are).
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     """
@@ -119,5 +122,34 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
     return assemble(
         path=centres, contacts_path=adjacency, ids=ids, pos=pos, radius=radius,
         particle_lines=plines, ci=ci, cj=cj, fn=c[:, 4], contact_lines=clines, wall_y=wall_y,
+        box_x=None if box_x is None else (0.0, as_positive("box_x", box_x) * scale),
         duplicates="average", gap_tolerance=gap_tolerance, down=down,
         meta={"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency)})
+
+
+def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: float = 1.0) -> tuple:
+    """Write a packing as a PeGS-style centres file and adjacency list, atomically.
+
+    Positions and radii are divided by ``scale`` (units per pixel); ids start at 1;
+    every disc–disc contact is listed from both discs (same normal force, tangential 0),
+    wall contacts once with id −1. Header lines ``x y r`` and ``frame id1 id2 ft fn``.
+    Read back with ``read_pegs(centres, adjacency, scale=scale, box_x=net.box_x/scale)``.
+    """
+    from gnet.io.lammps import _write
+
+    scale = as_positive("scale", scale)
+    disc = ~np.isin(net.kind, (3, 4))
+    nd = int(disc.sum())
+    cen = ["x y r\n"] + [f"{a:.17g} {b:.17g} {c:.17g}\n" for a, b, c in
+                         zip(net.pos[:nd, 0] / scale, net.pos[:nd, 1] / scale, net.radius[:nd] / scale)]
+    adj = ["frame id1 id2 ft fn\n"]
+    for i, j, f in zip(net.i, net.j, net.force):
+        i, j = int(i), int(j)
+        if not disc[i]:
+            i, j = j, i
+        if disc[j]:
+            adj.append(f"{frame} {i + 1} {j + 1} 0 {f:.17g}\n")
+            adj.append(f"{frame} {j + 1} {i + 1} 0 {f:.17g}\n")
+        else:
+            adj.append(f"{frame} {i + 1} -1 0 {f:.17g}\n")
+    return _write(centres, "".join(cen)), _write(adjacency, "".join(adj))

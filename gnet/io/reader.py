@@ -104,7 +104,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         radii sum is reported as an error (default 0.25); None skips the check.
     **options
         Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
-        ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``.
+        ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``, ``box_x``.
 
     Returns
     -------
@@ -120,7 +120,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     if down is not None:
         kw["down"] = down
     allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "columns"},
-               "mercury": {"time", "periodic_x"}, "pegs": {"frame", "scale", "id_base"}}[fmt]
+               "mercury": {"time", "periodic_x"}, "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed
     if unknown:
         raise ValueError(f"{sorted(unknown)}: not an option of the {fmt} reader (it takes "

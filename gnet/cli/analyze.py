@@ -1,0 +1,222 @@
+"""``gnet analyze PATH... --out DIR``: the paper's statistics of packings read from files.
+
+One or many packings (an ensemble, or a pressure series with ``--pressure-from``) in any
+format :func:`gnet.io.read_packing` reads. Writes (CSV by default, ``--table-format
+parquet`` for Parquet) ``particles``, ``packings``, ``histogram_F``, ``histogram_q``,
+``correlation_F``, ``correlation_q``, ``K1``, ``fits`` (and ``*_scalar`` tables with
+``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (unless
+``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing.
+Everything is computed by :func:`gnet.analysis.packing.packing_tables`.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+#: Above this many discs the contact-network figure is skipped (drawing millions of
+#: segments takes minutes and shows nothing).
+NETWORK_FIGURE_MAX = 20000
+_NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "analyze", help="statistics of packings read from files (gnet, LAMMPS, MercuryDPM, PeGS)",
+        description=__doc__.split("\n\n")[1] if __doc__ else None)
+    p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
+    p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"))
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--contacts", help="contact file (LAMMPS dump local, .fstat, PeGS adjacency) "
+                   "when PATH is a single file")
+    p.add_argument("--down", choices=("+y", "-y"), default=None,
+                   help="direction of 'down' in the files (write --down=-y); default: the "
+                   "format's convention (+y gnet/PeGS, -y LAMMPS/MercuryDPM)")
+    p.add_argument("--pressure-from", choices=("meta", "name"), default=None,
+                   help="group packings by Π/Π0: from meta.json (pressure_ratio) or the last "
+                   "number in each PATH's name")
+    p.add_argument("--keep-rattlers", action="store_true",
+                   help="keep rattlers in the statistics (always excluded from F̄)")
+    p.add_argument("--min-contacts", type=int, default=3,
+                   help="fewer force-bearing contacts make a rattler (default 3)")
+    p.add_argument("--j-max", type=int, default=10, help="largest in-plane lag (units 2a_D)")
+    p.add_argument("--k-max", type=int, default=10, help="largest vertical lag (layer spacings)")
+    p.add_argument("--scalar-model", action="store_true",
+                   help="also solve the scalar model on each contact graph (*_scalar tables)")
+    p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
+    p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--table-format", choices=("csv", "parquet"), default="csv")
+    p.add_argument("--gap-tolerance", type=float, default=0.25,
+                   help="largest surface gap of a listed contact, relative to a_i+a_j "
+                   "(negative: no check)")
+    g = p.add_argument_group("format options")
+    g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3")
+    g.add_argument("--timestep", type=int, help="LAMMPS: snapshot to read (default: last)")
+    g.add_argument("--local-columns",
+                   help="LAMMPS: meaning of the ENTRIES columns, in order (i,j,fn,dx,dy,dist; "
+                   "- to skip) or as role=column pairs (i=c_pl[1],j=c_pl[2],fn=c_pf[1])")
+    g.add_argument("--time", type=float, help="MercuryDPM: output time (default: last frame)")
+    g.add_argument("--periodic-x", action="store_true", help="MercuryDPM: x is periodic")
+    g.add_argument("--frame", type=int, help="PeGS: frame of the adjacency list")
+    g.add_argument("--scale", type=float, help="PeGS: length units per pixel")
+    g.add_argument("--box-x", type=float, help="PeGS: periodic width in pixels")
+    p.set_defaults(func=run)
+
+
+def _columns(spec: str):
+    parts = [s.strip() for s in spec.split(",")]
+    if all("=" in s for s in parts):
+        return dict(s.split("=", 1) for s in parts)
+    if any("=" in s for s in parts):
+        raise ValueError("--local-columns: give either roles in column order (i,j,fn,...) or "
+                         "role=column pairs, not a mix")
+    return parts
+
+
+def _reader_options(args) -> dict:
+    opts = {}
+    if args.wall_types:
+        try:
+            opts["wall_types"] = [int(t) for t in args.wall_types.split(",") if t.strip()]
+        except ValueError:
+            raise ValueError(f"--wall-types: expected integers separated by commas, got "
+                             f"{args.wall_types!r}") from None
+    if args.timestep is not None:
+        opts["timestep"] = args.timestep
+    if args.local_columns:
+        opts["columns"] = _columns(args.local_columns)
+    if args.time is not None:
+        opts["time"] = args.time
+    if args.periodic_x:
+        opts["periodic_x"] = True
+    if args.frame is not None:
+        opts["frame"] = args.frame
+    if args.scale is not None:
+        opts["scale"] = args.scale
+    if args.box_x is not None:
+        opts["box_x"] = args.box_x
+    return opts
+
+
+def _pressure(net, path: Path, how: str | None):
+    if how is None:
+        return None
+    if how == "meta":
+        for key in ("pressure_ratio", "pressure"):
+            v = net.meta.get(key)
+            if v is not None:
+                try:
+                    v = float(v)
+                except (TypeError, ValueError):
+                    continue
+                if np.isfinite(v) and v > 0:
+                    return v
+        raise ValueError(f"--pressure-from meta: {path} has no positive pressure_ratio or "
+                         "pressure in its metadata; use --pressure-from name")
+    name = path.stem if path.is_file() else path.name
+    found = _NUMBER.findall(name)
+    if not found or not float(found[-1]) > 0:
+        raise ValueError(f"--pressure-from name: no positive number in the name {name!r}")
+    return float(found[-1])
+
+
+def _labels(paths: list[Path]) -> list[str]:
+    names = [p.stem if p.is_file() else p.name for p in paths]
+    if len(set(names)) == len(names):
+        return names
+    return [str(p) for p in paths]
+
+
+def _figures(tables, nets, labels, out: Path) -> None:
+    from matplotlib.figure import Figure
+
+    from gnet.plots.lattice import plot_P_F, save_figure
+
+    hist = tables["histogram_F"].copy()
+    if "Pi" in hist.columns:
+        hist["group"] = [f"Π/Π0 = {v:g}" for v in hist["Pi"]]
+    save_figure(plot_P_F(hist), out / "P_F.png")
+    corr = tables["correlation_F"]
+    fig = Figure(figsize=(5.5, 4.0), layout="constrained")
+    ax = fig.subplots()
+    inset = ax.inset_axes([0.55, 0.5, 0.4, 0.4])
+    groups = [(None, corr)] if "Pi" not in corr.columns else list(corr.groupby("Pi"))
+    for key, d in groups:
+        label = "packings" if key is None else f"Π/Π0 = {key:g}"
+        c0, ck = d[d["k"] == 0], d[d["j"] == 0]
+        ax.errorbar(c0["j"], c0["C"], yerr=c0["C_err"], marker="o", ms=3, capsize=2, label=label)
+        inset.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker=".", capsize=1)
+    for a in (ax, inset):
+        a.axhline(0, color="0.6", lw=0.8)
+    ax.set_xlabel(r"j (units of $2a_D$)")
+    ax.set_ylabel(r"$C_0(j)$")
+    inset.set_xlabel("k (layer spacings)", fontsize=8)
+    inset.set_ylabel(r"$C_k(0)$", fontsize=8)
+    inset.tick_params(labelsize=7)
+    ax.legend(fontsize=8, loc="lower left")
+    save_figure(fig, out / "C_F.png")
+    net = nets[0]
+    if net.n_nodes - 2 > NETWORK_FIGURE_MAX:
+        log.info("network figure skipped: %d discs > %d", net.n_nodes - 2, NETWORK_FIGURE_MAX)
+        return
+    from gnet.plots.network import draw_network
+
+    parts = tables["particles"]
+    first = parts[parts["packing"] == labels[0]]
+    fig = Figure(figsize=(6, 6), layout="constrained")
+    ax = fig.subplots()
+    draw_network(net, ax, rattlers=first.loc[first["rattler"], "node"].to_numpy(),
+                 title=f"{labels[0]}: contacts (width ∝ force), rattlers in red")
+    save_figure(fig, out / "network.png")
+
+
+def run(args) -> int:
+    from gnet._files import ensure_out_dir
+    from gnet.analysis.packing import packing_tables
+    from gnet.io import read_packing, write_graphml, write_table
+
+    if args.min_contacts < 1:
+        raise ValueError(f"--min-contacts: expected an integer >= 1, got {args.min_contacts}")
+    if args.j_max < 0 or args.k_max < 0:
+        raise ValueError("--j-max, --k-max: expected integers >= 0")
+    paths = [Path(p) for p in args.paths]
+    if args.contacts and len(paths) > 1:
+        raise ValueError("--contacts: only with a single PATH (give folders holding both files "
+                         "to analyse many packings)")
+    opts = _reader_options(args)
+    gap = None if args.gap_tolerance < 0 else args.gap_tolerance
+    nets, pressures = [], []
+    from tqdm import tqdm
+
+    for path in tqdm(paths, desc="reading", unit="packing", disable=len(paths) < 2):
+        net = read_packing(path, args.format, contacts=args.contacts, down=args.down,
+                           gap_tolerance=gap, **opts)
+        nets.append(net)
+        pressures.append(_pressure(net, path, args.pressure_from))
+    labels = _labels(paths)
+    tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
+                            keep_rattlers=args.keep_rattlers, min_contacts=args.min_contacts,
+                            j_max=args.j_max, k_max=args.k_max, scalar=args.scalar_model,
+                            labels=labels)
+    out = ensure_out_dir(args.out)
+    suffix = "." + args.table_format
+    for name, df in tables.items():
+        write_table(df, out / f"{name}{suffix}")
+    if args.graphml:
+        parts = tables["particles"]
+        for lab, net in zip(labels, nets):
+            p = parts[parts["packing"] == lab].set_index("node")
+            node = p.reindex(np.arange(net.n_nodes))[["F", "q", "Z", "rattler"]]
+            node["rattler"] = node["rattler"].fillna(False).astype(bool)
+            write_graphml(net, out / f"network_{lab}.graphml", node.reset_index(drop=True))
+    if not args.no_figures:
+        _figures(tables, nets, labels, out)
+    pk = tables["packings"]
+    log.info("analysed %d packing(s), %d discs: Z = %.3f, rattlers %d", len(nets),
+             int(pk["N"].sum()), float(pk["Z"].mean()), int(pk["rattlers"].sum()))
+    return 0

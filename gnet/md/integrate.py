@@ -199,6 +199,7 @@ class Simulation:
             self.pi, self.pj, *self._kw, self.force, self.torque, self.wall_force, False,
             self._dummy_i, self._dummy_i, self._dummy_f, self._dummy_f, self._dummy_f)
         self.kinetic = kinetic_energy(self.vel, self.omega, self.radius)
+        self._check(0 if self.worst <= params.blowup_overlap else 1, self.worst)
 
     def run(self, n_steps: int) -> None:
         """Advance ``n_steps`` steps; raise :class:`BlowUpError` on a blow-up."""
@@ -213,6 +214,10 @@ class Simulation:
         self.steps += done
         self.time += done * self.dt
         self.n_contacts, self.worst, self.total_fn, self.kinetic = nc, worst, total, ke
+        self._check(status, worst)
+
+    def _check(self, status, worst):
+        p = self.params
         if status == 1:
             raise BlowUpError(
                 f"blow-up at step {self.steps} (t = {self.time:.6g}): an overlap of {worst:.3g} "

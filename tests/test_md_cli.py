@@ -1,0 +1,42 @@
+"""``gnet md`` end to end on a tiny system."""
+
+import pandas as pd
+
+from gnet.cli import main
+
+
+def test_gnet_md_writes_stages_packings_and_figures(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["md", "--n", "16", "--stages", "1,2", "--pi0", "6e-4", "--out", str(out),
+            "--no-progress"]
+    assert main(args) == 0
+    table = pd.read_csv(out / "stages.csv")
+    assert list(table["pressure_ratio"]) == [1.0, 2.0]
+    for col in ("pressure", "steps", "time", "delta_R", "contacts", "Z", "force_residual",
+                "wall_residual", "met"):
+        assert col in table
+    for stage in ("stage00_x1", "stage01_x2"):
+        assert (out / stage / "network.png").stat().st_size > 1000
+        assert (out / stage / "meta.json").is_file()
+    assert "delta_R" in capsys.readouterr().out
+    assert main(args) == 0  # resumes: everything already there
+
+
+def test_gnet_md_ensemble_runs_independent_packings(tmp_path):
+    out = tmp_path / "ens"
+    assert main(["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--out", str(out),
+                 "--ensemble", "2", "--no-progress", "--no-figures"]) == 0
+    table = pd.read_csv(out / "ensemble_stages.csv")
+    assert sorted(table["realization"]) == [0, 1]
+    assert (out / "realization001" / "stage00_x1" / "particles.csv").is_file()
+
+
+def test_gnet_md_bad_options_give_clean_errors(tmp_path, capsys):
+    assert main(["md", "--n", "15", "--out", str(tmp_path)]) == 2
+    assert "perfect square" in capsys.readouterr().err
+    assert main(["md", "--n", "16", "--stages", "1,x", "--out", str(tmp_path)]) == 2
+    assert "--stages: expected 'default' or numbers" in capsys.readouterr().err
+    assert main(["md", "--n", "16", "--pi0", "-3", "--out", str(tmp_path)]) == 2
+    assert "--pi0" in capsys.readouterr().err
+    assert main(["md", "--n", "16", "--mu", "-1", "--pi0", "1e-3", "--out", str(tmp_path)]) == 2
+    assert "mu: expected a finite number >= 0" in capsys.readouterr().err

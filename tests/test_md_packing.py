@@ -1,0 +1,95 @@
+"""Packing: the folder format round trip, the ForceNetwork, bad files; the figure."""
+
+import json
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet.md import Packing, compress
+from gnet.network import NodeKind
+
+
+@pytest.fixture(scope="module")
+def packing():
+    return compress(16, seed=1, stages=[1], pi0=6e-4, progress=False)[0]
+
+
+def test_write_read_round_trip_is_exact(packing, tmp_path):
+    packing.write(tmp_path / "p")
+    back = Packing.read(tmp_path / "p")
+    for name in ("pos", "vel", "theta", "omega", "radius", "wall_y", "wall_v"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(packing, name))
+    pd.testing.assert_frame_equal(back.contacts, packing.contacts)
+    assert back.pressure == packing.pressure and back.box_x == packing.box_x
+    assert back.meta["criterion"]["met"] == "kinetic+force"
+    meta = json.loads((tmp_path / "p" / "meta.json").read_text())
+    assert meta["format"] == "gnet-packing" and meta["version"] == 1
+    assert meta["walls"]["top"] < meta["walls"]["bottom"]
+    assert meta["box_y"] == pytest.approx(meta["walls"]["bottom"] - meta["walls"]["top"])
+    for key in ("pressure", "pressure_ratio", "law", "units", "criterion", "residuals", "seed",
+                "stage"):
+        assert key in meta
+    parts = pd.read_csv(tmp_path / "p" / "particles.csv")
+    assert list(parts.columns[:4]) == ["id", "x", "y", "radius"]
+    contacts = pd.read_csv(tmp_path / "p" / "contacts.csv")
+    assert set(contacts["j"][contacts["j"] < 0]) <= {-1, -2}
+
+
+def test_to_network_has_discs_walls_and_contact_forces(packing):
+    net = packing.to_network()
+    n = packing.n
+    assert net.n_nodes == n + 2
+    assert net.kind[n] == NodeKind.BOTTOM_WALL and net.kind[n + 1] == NodeKind.TOP_WALL
+    assert net.n_edges == len(packing.contacts) and not net.scalar
+    np.testing.assert_array_equal(net.force, packing.contacts["fn"])
+    np.testing.assert_array_equal(net.overlap, packing.contacts["overlap"])
+    # the bottom wall carries F_wall = Π L (rest criterion tolerance 1e-3)
+    bottom = net.j == n
+    assert net.force[bottom].sum() == pytest.approx(packing.pressure * packing.box_x, rel=1e-3)
+    assert packing.Z == pytest.approx((2 * packing.n_contacts + packing.n_wall_contacts) / n)
+    assert 0 < packing.delta_R < 1e-2
+
+
+def test_reading_bad_folders_gives_clear_errors(packing, tmp_path):
+    d = tmp_path / "p"
+    packing.write(d)
+    with pytest.raises(ValueError, match="is not a folder"):
+        Packing.read(tmp_path / "nothing")
+    meta = json.loads((d / "meta.json").read_text())
+    (d / "meta.json").write_text(json.dumps({**meta, "format": "other"}))
+    with pytest.raises(ValueError, match="format is 'other', expected 'gnet-packing'"):
+        Packing.read(d)
+    (d / "meta.json").write_text("{not json")
+    with pytest.raises(ValueError, match="not valid JSON"):
+        Packing.read(d)
+    packing.write(d)
+    text = (d / "contacts.csv").read_text().splitlines()
+    (d / "contacts.csv").write_text("\n".join(text[:3] + [text[3].split(",")[0] + ","]))
+    with pytest.raises(ValueError, match="empty or non-numeric cells"):
+        Packing.read(d)
+    pd.read_csv(d / "particles.csv").drop(columns="radius").to_csv(d / "particles.csv", index=False)
+    with pytest.raises(ValueError, match=r"particles.csv lacks column\(s\) \['radius'\]"):
+        Packing.read(d)
+    (d / "meta.json").unlink()
+    with pytest.raises(ValueError, match="meta.json' is missing"):
+        Packing.read(d)
+
+
+def test_draw_network_widths_are_proportional_to_force(packing):
+    from matplotlib.collections import LineCollection
+
+    from gnet.plots.network import draw_network
+
+    net = packing.to_network()
+    ax = draw_network(net, rattlers=[0])
+    lines = [c for c in ax.collections if isinstance(c, LineCollection)][0]
+    widths = np.asarray(lines.get_linewidths())[: net.n_edges]
+    np.testing.assert_allclose(widths, 4.0 * net.force / net.force.max())
+    assert ax.yaxis_inverted()
+    with pytest.raises(ValueError, match="rattlers: indices must be nodes"):
+        draw_network(net, rattlers=[net.n_nodes + 5])

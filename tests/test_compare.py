@@ -267,14 +267,22 @@ def test_scale_deviation_averages_realizations():
     assert row["s"] == pytest.approx(0.03)
 
 
+def test_scale_deviation_single_packing_is_taken_as_exact():
+    dS_N = pd.DataFrame({"n": [10], "dS_N": [0.004], "dS_N_err": [0.0004]})
+    dS_MD = pd.DataFrame({"Pi": [10.0], "dS_MD": [1.2e-4]})
+    row = compare.scale_deviation(dS_N, dS_MD, pd.DataFrame({"Pi": [10.0], "n": [10]})).iloc[0]
+    assert row["dS_MD_err"] == 0 and row["s_err"] == pytest.approx(0.1 * 0.03)
+
+
 def test_scale_deviation_bad_input():
     dS_N = pd.DataFrame({"n": [10], "dS_N": [0.004], "dS_N_err": [0.0004]})
     dS_MD = pd.DataFrame({"Pi": [10.0], "dS_MD": [1.2e-4], "dS_MD_err": [1e-5]})
     pairs = pd.DataFrame({"Pi": [10.0], "n": [10]})
     with pytest.raises(ValueError, match=r"not in the tables: n=\[20\]"):
         compare.scale_deviation(dS_N, dS_MD, pairs.assign(n=20))
-    with pytest.raises(ValueError, match="single row and no 'dS_MD_err'"):
-        compare.scale_deviation(dS_N, dS_MD.drop(columns="dS_MD_err"), pairs)
+    with pytest.raises(ValueError, match="zero error on δS_N and δS_MD"):
+        compare.scale_deviation(dS_N.drop(columns="dS_N_err"),
+                                dS_MD.drop(columns="dS_MD_err"), pairs)
     with pytest.raises(ValueError, match="must be > 0"):
         compare.scale_deviation(dS_N.assign(dS_N=0.0), dS_MD, pairs)
     with pytest.raises(ValueError, match="several rows share a n"):
@@ -330,9 +338,16 @@ def test_correlation_comparison_bad_input():
     with pytest.raises(ValueError, match="several groups"):
         compare.correlation_comparison(
             pd.concat([net.assign(group="top"), net.assign(group="bulk")]), md, 100)
-    with pytest.raises(ValueError, match="network_corr\\['C'\\]: 1 NaN"):
-        compare.correlation_comparison(net.assign(C=np.nan).head(1).pipe(
-            lambda h: pd.concat([h, net.iloc[1:]])), md, 100)
+    nan_first = pd.concat([net.head(1).assign(C=np.nan), net.iloc[1:]])
+    with pytest.raises(ValueError, match=r"network_corr \(the values .*\['C'\]: 1 NaN"):
+        compare.correlation_comparison(nan_first, md, 100)
+    # NaN outside the four values, and NaN errors (one packing), are fine
+    md_nan = md.assign(C=np.where((md.k == 0) & (md.j == 0), np.nan, md.C), C_err=np.nan)
+    out = compare.correlation_comparison(net, md_nan, 100)
+    assert out.loc[out.system == "MD", "C_err"].isna().all()
+    assert np.isfinite(out["C"]).all()
+    with pytest.raises(ValueError, match="negative"):
+        compare.correlation_comparison(net.assign(C_err=-0.01), md, 100)
 
 
 # --- align: compatible bins, different ranges or widths ----------------------------------------

@@ -607,10 +607,11 @@ def _per_key(name: str, df, key: str, value: str) -> pd.DataFrame:
         g = pd.DataFrame({key: keys, value: v}).groupby(key)[value]
         out = pd.DataFrame({value: g.mean(), err_col: g.std(ddof=1) / np.sqrt(g.count())})
         out = out.reset_index()
-        lone = out.loc[out[err_col].isna(), key].tolist()
-        if lone:
-            raise ValueError(f"{name}: {key}={lone} has a single row and no {err_col!r} "
-                             "column: give the error or at least two realizations")
+        lone = out[err_col].isna()
+        if lone.any():
+            log.info("%s: %s=%s have a single row and no %r column: taken as exact "
+                     "(error 0)", name, key, out.loc[lone, key].tolist(), err_col)
+            out.loc[lone, err_col] = 0.0
     return out.set_index(key)
 
 
@@ -623,7 +624,10 @@ def scale_deviation(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame,
     dS_N_table : DataFrame
         Columns ``n`` and ``dS_N`` (Eq. "deviation"), optionally ``dS_N_err``. Without
         the error column the rows of one n are realizations: their mean and standard
-        error (ddof=1, at least two rows) are used; with it, one row per n.
+        error (ddof=1) are used, and a key with a single row (e.g. one MD packing per
+        pressure) is taken as exact, error 0: the error of s then reflects only the
+        other system's scatter (the mean over pairs still sees the scatter between
+        pairs through its Birge ratio). With the error column, one row per n.
     dS_MD_table : DataFrame
         Columns ``Pi`` (Π/Π₀) and ``dS_MD`` = (1/N_C) Σ |δr_ij|²/(a_i+a_j)², optionally
         ``dS_MD_err``, same rules.
@@ -646,7 +650,8 @@ def scale_deviation(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame,
     ------
     ValueError
         Missing columns, NaN, negative values, δS_N or δS_MD equal to 0 at a pair, a pair
-        whose n or Pi is not in the tables, or a pair with zero error (cannot be weighted).
+        whose n or Pi is not in the tables, or a pair with zero error on both sides (the
+        mean over pairs cannot weight it).
     """
     N = _per_key("dS_N_table", dS_N_table, "n", "dS_N")
     M = _per_key("dS_MD_table", dS_MD_table, "Pi", "dS_MD")
@@ -755,8 +760,6 @@ def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
     keys = _keys(name, df, key)
     k = _column(name, df, "k")
     j = _column(name, df, "j")
-    C = _column(name, df, "C")
-    C_err = _column(name, df, "C_err", nonnegative=True)
     quantity = df["quantity"].astype(str).to_numpy()
     rows = []
     for value in np.unique(keys):
@@ -768,10 +771,21 @@ def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
                 what = "no row" if hit.size == 0 else f"{hit.size} rows"
                 raise ValueError(f"{name}: {what} for {label} (quantity={q!r}, k={kk}, "
                                  f"j={jj}) at {key}={value:g}; expected exactly one")
-            i = hit[0]
-            rows.append({key: value, "quantity": q, "k": kk, "j": jj, "name": label,
-                         "C": C[i], "C_err": C_err[i]})
-    return pd.DataFrame(rows)
+            rows.append(hit[0])
+    sel = df.iloc[rows]
+    at = f"{name} (the values {sorted(set(CORRELATION_VALUES.values()))})"
+    C_err = _column(at, sel, "C_err", finite=False)
+    if np.any(np.isinf(C_err) | (C_err < 0)):
+        raise ValueError(f"{at}['C_err']: negative or infinite values; expected errors >= 0 "
+                         "(NaN: unknown)")
+    return pd.DataFrame({
+        key: keys[rows], "quantity": quantity[rows], "k": k[rows].astype(np.int64),
+        "j": j[rows].astype(np.int64),
+        "name": [CORRELATION_VALUES[(q, int(kk), int(jj))]
+                 for q, kk, jj in zip(quantity[rows], k[rows], j[rows])],
+        "C": _column(at, sel, "C"),
+        "C_err": C_err,
+    })
 
 
 def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, mapping, *,
@@ -805,14 +819,16 @@ def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, ma
         (<NA> for MD), ``Pi`` (actual, or equivalent), ``Pi_err`` (0 for MD),
         ``pressure`` ("actual" | "equivalent"), ``quantity``, ``k``, ``j``, ``name``
         (``C_0(1)``, ``C_2(0)``, ``C~_0(1)``, ``C~_2(0)``; ~ marks the q-q
-        correlations C̃), ``C``, ``C_err``. MD rows first; within a system by ascending
-        Pi, then name.
+        correlations C̃), ``C``, ``C_err`` (passed through: NaN where the input has no
+        error estimate, as for a single packing). MD rows first; within a system by
+        ascending Pi, then name.
 
     Raises
     ------
     ValueError
-        Missing columns, NaN, several groups per key, or a key lacking one of the four
-        values.
+        Missing columns, NaN in a key, k, j or one of the four C values (other rows may
+        hold NaN), infinite or negative C_err, several groups per key, or a key lacking
+        one of the four values.
     """
     net = _correlation_values("network_corr", network_corr, "n")
     md = _correlation_values("md_corr", md_corr, "Pi")

@@ -30,6 +30,13 @@ Choices the paper leaves open (both readings are options)
   top row's F at its starting value 1 in every network (only rows 1..Ly−2 are updated);
   the fixed point is then the q-model with a uniform top load.
 
+* **Nodes with a tensile net force** (``tensile``). The paper reports none in its
+  elastic networks; gnet finds them, rarely (one node with F = −0.003 in 50 realizations
+  of 16 × 500 with q uniform, i.e. uniform k), and F(n−1) ≤ 0 would make the next
+  spring constants ≤ 0. ``tensile="floor"`` (default) raises such F(n−1) to
+  :data:`F_FLOOR` (10⁻⁶ F̄) before building network n and counts them
+  (``Iteration.clipped``); ``tensile="raise"`` stops with a ValueError instead.
+
 What is compared with the q-model: the link forces of network n against those of the
 q-model with the same target q and the same top-row forces as network n (the forces its
 top row sends down), both at F̄ = 1: ``df_max`` = max |Δf|, ``df_rms`` = rms Δf over all
@@ -51,6 +58,10 @@ from gnet.network import ForceNetwork
 
 #: Readings of how the top row's F enters the next network (see the module docstring).
 TOP_READINGS = ("sent", "unit")
+#: Policies for a node force F(n−1) <= 0 (see the module docstring).
+TENSILE_POLICIES = ("floor", "raise")
+#: The floor of F(n−1) under ``tensile="floor"``, in units of F̄.
+F_FLOOR = 1e-6
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -72,6 +83,8 @@ class Iteration:
     df_max, df_rms : float
         Largest and rms difference of the link forces from the q-model's with the same
         target q and the same top-row forces.
+    clipped : int
+        Nodes whose F(n−1) <= 0 was raised to :data:`F_FLOOR` to build this network.
     """
 
     n: int
@@ -81,10 +94,12 @@ class Iteration:
     dS_N: float
     df_max: float
     df_rms: float
+    clipped: int = 0
 
 
 def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=None,
-            top: str = "sent", elastic_n: int = 0, method: str = "auto") -> Iterator[Iteration]:
+            top: str = "sent", elastic_n: int = 0, tensile: str = "floor",
+            method: str = "auto") -> Iterator[Iteration]:
     """Run the paper's iteration from the elastic network towards the q-model.
 
     Parameters
@@ -104,6 +119,8 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
         How the top row's F enters the next network (module docstring).
     elastic_n : {0, 1}
         Label of the elastic network (module docstring).
+    tensile : {"floor", "raise"}
+        What to do with a node force F(n−1) <= 0 (module docstring).
     method : str
         Linear solver backend of :class:`gnet.laplacian.LaplacianSolver`.
 
@@ -129,6 +146,8 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
                          f"label), got {n_iter}")
     if top not in TOP_READINGS:
         raise ValueError(f"top: unknown reading {top!r}; choose one of {TOP_READINGS}")
+    if tensile not in TENSILE_POLICIES:
+        raise ValueError(f"tensile: unknown policy {tensile!r}; choose one of {TENSILE_POLICIES}")
     if q is None:
         q = qmodel.draw_q(lx, ly, "uniform", seed=seed)
     q = qmodel.check_q(q, lx, ly, open_interval=True)
@@ -137,7 +156,7 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
     net = lattice.geometry(lx, ly)
     solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
                                        method=method)
-    return _run(net, solver, q, labels, wanted, top)
+    return _run(net, solver, q, labels, wanted, top, tensile)
 
 
 def _record_set(record, labels: range) -> set[int]:
@@ -153,9 +172,10 @@ def _record_set(record, labels: range) -> set[int]:
     return wanted
 
 
-def _run(net, solver, q, labels, wanted, top) -> Iterator[Iteration]:
+def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
     ly, lx = q.shape[0] + 1, q.shape[1]
     F_prev = np.ones((ly, lx))
+    clipped = 0
     for n in labels:
         if n > max(wanted):
             return
@@ -166,21 +186,26 @@ def _run(net, solver, q, labels, wanted, top) -> Iterator[Iteration]:
         F, q_real, _ = node_F_q(solved)
         F = F.reshape(ly, lx)
         if n in wanted:
-            yield _compare(n, solved, F, q_real.reshape(ly, lx)[:-1], q)
+            yield _compare(n, solved, F, q_real.reshape(ly, lx)[:-1], q, clipped)
         F_prev = F.copy()
         if top == "unit":
             F_prev[0] = 1.0
-        if not np.all(F_prev[:-1] > 0):
-            bad = np.argwhere(F_prev[:-1] <= 0)[0]
-            raise ValueError(f"iteration {n}: node (row {bad[0]}, column {bad[1]}) carries a "
-                             "net tensile force, so the next spring constant would be <= 0")
+        bad = F_prev[:-1] <= 0
+        clipped = int(bad.sum())
+        if clipped and tensile == "raise":
+            r, c = np.argwhere(bad)[0]
+            raise ValueError(f"iteration {n}: node (row {r}, column {c}) carries a net tensile "
+                             f"force F = {F_prev[r, c]:.3g}, so the next spring constants would "
+                             "be <= 0; pass tensile='floor' to raise it to F_FLOOR")
+        F_prev[:-1][bad] = F_FLOOR
 
 
-def _compare(n, solved, F, q_real, q) -> Iteration:
+def _compare(n, solved, F, q_real, q, clipped=0) -> Iteration:
     ref = qmodel.propagate_forces(q, F[0])
     d = solved.force - qmodel.link_forces(q, ref)
     return Iteration(n=n, net=solved, F=F, q=q_real, dS_N=lattice.strain_deviation(solved),
-                     df_max=float(np.abs(d).max()), df_rms=float(np.sqrt(np.mean(d**2))))
+                     df_max=float(np.abs(d).max()), df_rms=float(np.sqrt(np.mean(d**2))),
+                     clipped=clipped)
 
 
 # ---------------------------------------------------------------------- ensembles
@@ -192,8 +217,8 @@ CORRELATION_VALUES = (("C0_1", 0, 1), ("C2_0", 2, 0))
 
 
 def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top: str = "sent",
-                elastic_n: int = 0, hist_n=DEFAULT_HIST_N, groups=None,
-                method: str = "auto", progress: bool = False) -> dict:
+                elastic_n: int = 0, tensile: str = "floor", hist_n=DEFAULT_HIST_N,
+                groups=None, method: str = "auto", progress: bool = False) -> dict:
     """One realization of the iteration, reduced to what the ensemble tables need.
 
     A top-level function of ``(seed_sequence, index)`` and keywords (wrap it with
@@ -204,7 +229,8 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
     -------
     dict
         ``"scalars"``: DataFrame, one row per iteration label n, with ``n``, ``dS_N``,
-        ``df_max``, ``df_rms``, ``q_dev_max`` (max |realized q − target q|) and, for
+        ``df_max``, ``df_rms``, ``q_dev_max`` (max |realized q − target q|), ``clipped``
+        (see :func:`iterate`) and, for
         every layer group g of :func:`gnet.analysis.histograms.layer_groups` (``groups``)
         plus ``"all"``, the columns ``C0_1``, ``C2_0``, ``Cq0_1``, ``Cq2_0`` of this
         realization (C_k(j) of the paper's Eq. "correlation", via
@@ -220,7 +246,8 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
     q = qmodel.draw_q(lx, ly, "uniform", seed=ss)
     keep = {int(n) for n in hist_n}
     records, fields = [], {}
-    its = iterate(lx, ly, n_iter=n_iter, q=q, top=top, elastic_n=elastic_n, method=method)
+    its = iterate(lx, ly, n_iter=n_iter, q=q, top=top, elastic_n=elastic_n, tensile=tensile,
+                  method=method)
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -233,7 +260,8 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
         dF, dq = fluctuations(F[None]), fluctuations(qf[None])
         for name, (a, b) in rows.items():
             row = {"n": it.n, "group": name, "dS_N": it.dS_N, "df_max": it.df_max,
-                   "df_rms": it.df_rms, "q_dev_max": float(np.abs(it.q - q).max())}
+                   "df_rms": it.df_rms, "q_dev_max": float(np.abs(it.q - q).max()),
+                   "clipped": it.clipped}
             for prefix, d in (("C", dF), ("Cq", dq)):
                 c = correlation(d[:, a:b], min(k_need, b - a - 1)).set_index(["k", "j"])["C"]
                 for label, k, j in CORRELATION_VALUES:
@@ -273,7 +301,8 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
         ``crossover``: one row per iteration n: ``n``, ``dS_N``, ``dS_N_err`` (mean and
         standard error over realizations), ``C0_1``, ``C2_0``, ``Cq0_1``, ``Cq2_0`` with
         ``*_err`` likewise (for ``group``), ``df_max`` (largest over realizations),
-        ``df_rms`` (rms over all links of all realizations), ``q_dev_max`` (largest);
+        ``df_rms`` (rms over all links of all realizations), ``q_dev_max`` (largest),
+        ``clipped`` (nodes floored to build network n, summed over realizations);
         ``crossover_groups``: the same for every group, with a ``group`` column;
         ``histogram_F``, ``histogram_q``: :func:`gnet.analysis.histograms.lattice_histogram`
         per kept iteration (shared bins), with an ``n`` column; ``profile``: C_0(1) and
@@ -309,6 +338,7 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     table["df_max"] = g["df_max"].max()
     table["df_rms"] = np.sqrt(g["df_rms"].apply(lambda s: np.mean(s**2)))
     table["q_dev_max"] = g["q_dev_max"].max()
+    table["clipped"] = g["clipped"].sum()
     groups_table = table.reset_index()
     main = groups_table[groups_table["group"] == group].drop(columns="group")
     main = main.sort_values("n").reset_index(drop=True)

@@ -124,3 +124,14 @@ def test_bad_input(kwargs, match):
     kwargs.setdefault("n_iter", 10)
     with pytest.raises(ValueError, match=match):
         list(crossover.iterate(5, 5, **kwargs))
+
+
+def test_tensile_nodes_are_floored_or_reported():
+    # realization 49 of seed 0 (16 x 500, the paper's size) has one elastic node with
+    # F = -0.0027 (row 190): the only one in 50 realizations
+    q = qmodel.draw_q(16, 500, seed=np.random.SeedSequence(0).spawn(50)[49])
+    its = list(crossover.iterate(16, 500, n_iter=2, q=q))
+    assert its[1].clipped == 1 and its[0].clipped == 0
+    assert its[2].clipped == 0 and its[2].dS_N < its[0].dS_N
+    with pytest.raises(ValueError, match=r"iteration 0: node \(row 190, column 10\) carries a net tensile"):
+        list(crossover.iterate(16, 500, n_iter=2, q=q, tensile="raise"))

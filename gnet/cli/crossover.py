@@ -35,6 +35,8 @@ def register(subparsers) -> None:
                    help="how the top row's F enters the next network (default sent)")
     p.add_argument("--elastic-n", type=int, choices=(0, 1), default=0,
                    help="label of the elastic network (default 0)")
+    p.add_argument("--tensile", choices=crossover.TENSILE_POLICIES, default="floor",
+                   help="a node force F(n-1) <= 0: floor it at 1e-6 (default) or stop")
     p.add_argument("--hist-iterations", default=",".join(map(str, crossover.DEFAULT_HIST_N)),
                    help="comma-separated iterations kept for histograms and profiles")
     p.add_argument("--group", default="all",
@@ -71,11 +73,12 @@ def main(args) -> int:
         raise ValueError(f"--group: expected all, top, bulk or bottom, got {args.group!r}")
     out = ensure_out_dir(args.out)
     params = {"command": "crossover", "lx": lx, "ly": ly, "n_iter": args.iterations,
-              "top": args.top, "elastic_n": args.elastic_n, "hist_n": list(hist_n),
+              "top": args.top, "elastic_n": args.elastic_n, "tensile": args.tensile,
+              "hist_n": list(hist_n),
               "method": args.method}
     task = functools.partial(
         crossover.realization, lx=lx, ly=ly, n_iter=args.iterations, top=args.top,
-        elastic_n=args.elastic_n, hist_n=hist_n, method=args.method,
+        elastic_n=args.elastic_n, tensile=args.tensile, hist_n=hist_n, method=args.method,
         progress=not args.no_progress and args.workers == 1 and args.scheduler is None)
     results = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,

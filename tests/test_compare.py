@@ -214,11 +214,20 @@ def test_fit_pressure_mapping_inflates_error_for_scattered_pairs():
     assert fit["chi2_dof"] > 1 and fit["error"] / fit["value"] > 5 * e_tight
 
 
+def test_fit_pressure_mapping_bracket_reaching_n0_uses_its_mirrored_upper_half():
+    best = pd.DataFrame({"Pi": [10.0, 1.0], "n": [10, 100], "n_lower": [0.0, 70.0],
+                         "n_upper": [20.0, 140.0]})
+    fit = compare.fit_pressure_mapping(best).iloc[0]
+    w = np.array([1 / np.log(2) ** 2, 1 / (0.5 * np.log(2)) ** 2])
+    assert fit["value"] == pytest.approx(100.0)
+    assert fit["error"] == pytest.approx(100 / np.sqrt(w.sum()))
+
+
 def test_fit_pressure_mapping_bad_input():
     ok = pd.DataFrame({"Pi": [1.0], "n": [10], "n_lower": [7.0], "n_upper": [15.0]})
     with pytest.raises(ValueError, match="no matched pair has n >= 1"):
         compare.fit_pressure_mapping(ok.assign(n=0, n_lower=0.0, n_upper=0.5))
-    with pytest.raises(ValueError, match="n_lower <= n <= n_upper"):
+    with pytest.raises(ValueError, match="n_lower <= n < n_upper"):
         compare.fit_pressure_mapping(ok.assign(n_lower=12.0))
     with pytest.raises(ValueError, match=r"missing column\(s\) \['n_upper'\]"):
         compare.fit_pressure_mapping(ok.drop(columns="n_upper"))

@@ -44,7 +44,8 @@ Choices where the paper is silent
   σ_D² = Σ_i w_i² (σ1_i² + σ2_i²) (the derivative of |x| is ±1); for KS,
   σ_D² = Σ_{i<=k*} w_i² (σ1_i² + σ2_i²) at the bin k* where the largest difference
   occurs. Independence ignores the normalization, which correlates the bins; for the
-  cumulative sum this overstates the error (by up to 1/(1 − C) for multinomial counts).
+  cumulative sum this overstates the error (the variance by a factor 1/(1 − C) for
+  multinomial counts).
   Note that D of two noisy histograms of the same distribution is positive, of the order
   of σ_D: that is why the matching reports a range of n rather than a single n only.
 * **Range of n.** For each pressure the best n has the smallest distance D_best
@@ -61,10 +62,11 @@ Choices where the paper is silent
   best-match table are the lower edge of n_low's cell and the upper edge of n_high's
   cell. This needs at least two positive n.
 * **Fit of Eq. "scale".** ln c_k = ln Π_k + ln n_k for every matched pair with n >= 1,
-  averaged with weights 1/σ_k², σ_k = ½ ln(n_upper/n_lower) (a bracket reaching down to
-  n = 0 is cut at the lower edge of the smallest positive n's cell). The pairs matched
-  to n = 0 — the elastic network, Π_eq = ∞ by Eq. "scale", which the paper pairs with
-  100 Π₀ — cannot constrain c/n and are left out; their pressures are in
+  averaged with weights 1/σ_k², σ_k = ½ ln(n_upper/n_lower); a bracket reaching down to
+  n = 0 (n_lower = 0, infinite in log n) uses its upper half mirrored,
+  σ_k = ln(n_upper/n_k). The pairs matched to n = 0 — the elastic network, Π_eq = ∞
+  by Eq. "scale", which the paper pairs with 100 Π₀ — cannot constrain c/n and are
+  left out; their pressures are in
   ``attrs["excluded_Pi"]``. The error is the weighted-mean error times the Birge ratio
   max(1, √(χ²/dof)), so that pairs scattering more than their brackets allow widen it.
 """
@@ -481,9 +483,9 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
         ``pairs``, ``chi2_dof``, ``method``. Rows:
 
         * ``model="c/n"``, ``parameter="c"``: ln c = weighted mean of ln Π_k + ln n_k over
-          the pairs with n_k >= 1, weights 1/σ_k², σ_k = ½ ln(n_upper/n_lower) (n_lower = 0
-          replaced by the smallest positive n_lower of the table, i.e. the bracket is cut
-          at the cell of the smallest positive n). ``error`` = c·σ_lnc, ``low``/``high``
+          the pairs with n_k >= 1, weights 1/σ_k², σ_k = ½ ln(n_upper/n_lower), or
+          σ_k = ln(n_upper/n_k) when n_lower = 0 (the bracket reaches the elastic
+          network: its upper half, mirrored). ``error`` = c·σ_lnc, ``low``/``high``
           = c·exp(∓σ_lnc); σ_lnc is the weighted-mean error times the Birge ratio
           max(1, √(χ²/dof)).
         * With three or more pairs, ``model="c*n^b"``: the free power law Π = c·n^b
@@ -505,9 +507,9 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
     n = _keys("best", best, "n").astype(float)
     n_lower = _column("best", best, "n_lower", nonnegative=True)
     n_upper = _column("best", best, "n_upper", nonnegative=True)
-    if np.any((n_lower > n) | (n_upper < n) | (n_upper <= n_lower)):
-        raise ValueError("best: every pair needs n_lower <= n <= n_upper with "
-                         "n_lower < n_upper (the output of match_iterations)")
+    if np.any((n_lower > n) | (n_upper <= n)):
+        raise ValueError("best: every pair needs n_lower <= n < n_upper "
+                         "(the output of match_iterations)")
     use = n >= 1
     excluded = Pi[~use].tolist()
     if excluded:
@@ -516,9 +518,9 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
         raise ValueError("best: no matched pair has n >= 1; Eq. 'scale' (c/n) cannot be "
                          "fitted to pairs with n = 0 only")
     Pi, n, n_lower, n_upper = Pi[use], n[use], n_lower[use], n_upper[use]
-    positive = n_lower[n_lower > 0]
-    floor = positive.min() if positive.size else n.min() / 2
-    sigma = 0.5 * np.log(n_upper / np.maximum(n_lower, floor))
+    reaches_0 = n_lower == 0
+    sigma = np.where(reaches_0, np.log(n_upper / n),
+                     0.5 * np.log(n_upper / np.where(reaches_0, 1.0, n_lower)))
     ln_c, err, chi2_dof = _weighted_log_mean(np.log(Pi) + np.log(n), sigma)
     c = float(np.exp(ln_c))
     rows = [{"model": "c/n", "parameter": "c", "value": c, "error": c * err,

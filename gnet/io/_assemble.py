@@ -33,6 +33,19 @@ def check_down(down: str) -> str:
     return down
 
 
+def unique_ids(path, ids, lines):
+    """``(order, sorted ids)`` of particle ids; a repeated id is an error naming its line."""
+    ids = np.asarray(ids, dtype=np.int64)
+    order = np.argsort(ids, kind="stable")
+    sid = ids[order]
+    dup = np.flatnonzero(sid[1:] == sid[:-1])
+    if dup.size:
+        a, b = order[dup[0]], order[dup[0] + 1]
+        raise FileFormatError(path, f"particle id {int(ids[b])} appears twice (first on line "
+                              f"{int(lines[a])})", int(lines[b]))
+    return order, sid
+
+
 def lookup(path, ids, query, query_lines, *, particles_path=None) -> np.ndarray:
     """Indices into ``ids`` of the file ids ``query``; an unknown id is an error naming
     its line (``query_lines``, 1-based) in ``path``."""
@@ -114,20 +127,14 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     bad = np.flatnonzero(~(radius > 0) | ~np.isfinite(radius))
     if bad.size:
         k = int(bad[0])
-        raise FileFormatError(path, f"particle {int(ids[k])} has radius {radius[k]!r}; radii "
+        raise FileFormatError(path, f"particle {int(ids[k])} has radius {float(radius[k])!r}; radii "
                               "must be finite numbers > 0", int(particle_lines[k]))
     bad = np.flatnonzero(~np.isfinite(pos).all(axis=1))
     if bad.size:
         k = int(bad[0])
         raise FileFormatError(path, f"particle {int(ids[k])} has a NaN or infinite position",
                               int(particle_lines[k]))
-    order = np.argsort(ids, kind="stable")
-    sid = ids[order]
-    dup = np.flatnonzero(sid[1:] == sid[:-1])
-    if dup.size:
-        a, b = order[dup[0]], order[dup[0] + 1]
-        raise FileFormatError(path, f"particle id {int(ids[b])} appears twice (first on line "
-                              f"{int(particle_lines[a])})", int(particle_lines[b]))
+    order, sid = unique_ids(path, ids, particle_lines)
     ci = np.asarray(ci, dtype=np.int64)
     cj = np.asarray(cj, dtype=np.int64)
     fn = np.asarray(fn, dtype=float)
@@ -189,8 +196,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
                 k = int(members[np.flatnonzero(differ)[0]])
                 r = int(rep[gid[np.flatnonzero(differ)[0]]])
                 raise FileFormatError(cpath, f"contact {int(ci[k])}-{int(cj[k])} is written "
-                                      f"twice with different normal forces {fn[r]!r} and "
-                                      f"{fn[k]!r} (other copy on line {int(contact_lines[r])})",
+                                      f"twice with different normal forces {float(fn[r]):.6g} and "
+                                      f"{float(fn[k]):.6g} (other copy on line {int(contact_lines[r])})",
                                       int(contact_lines[k]))
         else:  # "average": experimental forces measured from both discs
             count = np.bincount(gid)

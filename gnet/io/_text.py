@@ -141,7 +141,7 @@ def integral(path, values: np.ndarray, what: str, line_numbers: np.ndarray) -> n
     ok = np.isfinite(v) & (v == np.round(v)) & (np.abs(v) < 2**53)
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
-        raise FileFormatError(path, f"{what} {v[k]!r} is not an exact integer (ids printed as "
+        raise FileFormatError(path, f"{what} {float(v[k])!r} is not an exact integer (ids printed as "
                               "floats must round to integers exactly)", int(line_numbers[k]))
     return v.astype(np.int64)
 

@@ -57,7 +57,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, lookup
+from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, lookup, unique_ids
 from gnet.io._text import FileFormatError, integral, parse_block, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
@@ -267,6 +267,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
     data = _block(path, lines, snap, "atom")
     plines = np.arange(snap["first"] + 1, snap["first"] + 1 + snap["n"])
     ids = integral(path, data[:, cols.index(col("id"))], "atom id", plines)
+    unique_ids(path, ids, plines)
     bounds = snap["bounds"]
     if bounds is None:
         raise FileFormatError(path, "snapshot has no 'ITEM: BOX BOUNDS'", head)
@@ -289,7 +290,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
             raise FileFormatError(path, f"every atom has a wall type {list(wall_types)}", head)
     bad = np.flatnonzero(~(radius > 0))
     if bad.size:
-        raise FileFormatError(path, f"atom {int(ids[bad[0]])} has radius {radius[bad[0]]!r}; "
+        raise FileFormatError(path, f"atom {int(ids[bad[0]])} has radius {float(radius[bad[0]])!r}; "
                               "radii must be > 0", int(plines[bad[0]]))
     periodic = [f == "pp" for f in snap["flags"][:2]]
     width = bounds[0, 1] - bounds[0, 0]

@@ -1,0 +1,274 @@
+"""Readers and writers of packings: round trips, the LAMMPS, MercuryDPM and PeGS specifics,
+bad files with line numbers."""
+
+import gzip
+import json
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet.analysis.packing import packing_particles, triangular_packing
+from gnet.io import (
+    FileFormatError,
+    detect_format,
+    read_gnet,
+    read_lammps,
+    read_mercury,
+    read_packing,
+    read_pegs,
+    write_graphml,
+    write_lammps,
+    write_mercury,
+    write_packing,
+    write_pegs,
+    write_table,
+)
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+COLS = ["i", "j", "fn", "dx", "dy", "dist"]
+
+
+@pytest.fixture(scope="module")
+def md():
+    return read_packing(DATA / "gnet" / "P1")
+
+
+def same_packing(a, b, atol=1e-12):
+    pa, pb = packing_particles(a), packing_particles(b)
+    assert len(pa) == len(pb)
+    np.testing.assert_allclose(pa[["x", "y", "radius"]], pb[["x", "y", "radius"]], atol=atol)
+    np.testing.assert_allclose(pa["F"], pb["F"], atol=1e-10)
+    np.testing.assert_allclose(pa["q"], pb["q"], atol=1e-10)
+    assert (pa["rattler"] == pb["rattler"]).all()
+
+
+# ---------------------------------------------------------------------- round trips
+def test_gnet_round_trip_bit_for_bit(md, tmp_path):
+    write_packing(md, tmp_path / "p")
+    back = read_gnet(tmp_path / "p")
+    np.testing.assert_array_equal(back.pos, md.pos)
+    np.testing.assert_array_equal(back.force, md.force)
+    np.testing.assert_array_equal(back.overlap, md.overlap)
+    assert back.box_x == md.box_x
+    assert back.meta["pressure_ratio"] == 1.0
+
+
+def test_lammps_round_trip_with_wall_particles(md, tmp_path):
+    write_lammps(md, tmp_path / "a.dump", tmp_path / "c.local.gz")
+    back = read_lammps(tmp_path / "a.dump", tmp_path / "c.local.gz", wall_types=[2], columns=COLS)
+    same_packing(md, back)
+    assert back.meta["wall_particles"]["bottom"] == int((md.kind[md.j] == 4).sum())
+
+
+def test_mercury_round_trip_and_duplicates_merged(md, tmp_path):
+    write_mercury(md, tmp_path / "m.data")
+    rows = [s for s in (tmp_path / "m.fstat").read_text().splitlines() if not s.startswith("#")]
+    disc_rows = sum(1 for s in rows if int(s.split()[2]) >= 0)
+    assert disc_rows == 2 * int((md.kind[md.j] == 0).sum())  # written twice
+    back = read_mercury(tmp_path / "m.data", periodic_x=True)
+    assert back.n_edges == md.n_edges
+    same_packing(md, back)
+
+
+def test_mercury_inconsistent_duplicate_is_an_error(md, tmp_path):
+    write_mercury(md, tmp_path / "m.data")
+    lines = (tmp_path / "m.fstat").read_text().splitlines()
+    k = next(n for n, s in enumerate(lines) if not s.startswith("#") and int(s.split()[2]) >= 0)
+    f = lines[k].split()
+    f[7] = repr(float(f[7]) * 2)
+    lines[k] = " ".join(f)
+    (tmp_path / "m.fstat").write_text("\n".join(lines) + "\n")
+    with pytest.raises(FileFormatError, match=rf"line {k + 2}: .*written twice with different "
+                       rf"normal forces .* \(other copy on line {k + 1}\)"):
+        read_mercury(tmp_path / "m.data", periodic_x=True)
+
+
+def test_pegs_round_trip_with_scale(md, tmp_path):
+    write_pegs(md, tmp_path / "centres.txt", tmp_path / "adj.txt", scale=0.05)
+    back = read_pegs(tmp_path / "centres.txt", tmp_path / "adj.txt", scale=0.05,
+                     box_x=md.box_x / 0.05)
+    same_packing(md, back, atol=1e-9)
+    assert back.overlap is None
+
+
+def test_pegs_duplicates_are_averaged(tmp_path):
+    (tmp_path / "c.txt").write_text("10 10 5\n20 10 5\n")
+    (tmp_path / "a.txt").write_text("1 1 2 0 1.0\n1 2 1 0 3.0\n")
+    net = read_pegs(tmp_path / "c.txt", tmp_path / "a.txt")
+    assert net.n_edges == 1 and net.force[0] == 2.0
+
+
+def test_sample_data_agree_across_formats(md):
+    for path, kw in [(DATA / "lammps", {"wall_types": [2], "columns": COLS}),
+                     (DATA / "mercury", {"periodic_x": True}),
+                     (DATA / "pegs", {"scale": 0.05, "box_x": md.box_x / 0.05})]:
+        same_packing(md, read_packing(path, **kw), atol=1e-9)
+
+
+def test_detect_format():
+    assert detect_format(DATA / "gnet" / "P1") == "gnet"
+    assert detect_format(DATA / "lammps") == "lammps"
+    assert detect_format(DATA / "mercury") == "mercury"
+    assert detect_format(DATA / "pegs") == "pegs"
+    assert detect_format(DATA / "mercury" / "packing.data") == "mercury"
+
+
+def test_table_and_graphml_writers(md, tmp_path):
+    df = pd.DataFrame({"a": [0.1, 1 / 3], "b": [1, 2]})
+    write_table(df, tmp_path / "t.csv")
+    pd.testing.assert_frame_equal(pd.read_csv(tmp_path / "t.csv"), df)
+    with pytest.raises(ValueError, match="unknown table format"):
+        write_table(df, tmp_path / "t.xlsx")
+    parts = packing_particles(md).set_index("node").reindex(np.arange(md.n_nodes))
+    write_graphml(md, tmp_path / "n.graphml", parts[["F", "q"]].reset_index(drop=True))
+    g = nx.read_graphml(tmp_path / "n.graphml")
+    assert g.number_of_nodes() == md.n_nodes and g.number_of_edges() == md.n_edges
+    forces = sorted(d["force"] for _, _, d in g.edges(data=True))
+    np.testing.assert_allclose(forces, np.sort(md.force))
+    assert g.nodes["0"]["F"] == pytest.approx(parts.loc[0, "F"])
+
+
+# ---------------------------------------------------------------------- LAMMPS specifics
+def _dump(tmp_path, atoms_header="id type x y z radius", rows=None, box="pp ff pp",
+          timesteps=(0,), name="p.dump", bounds="0 10\n0 10\n-1 1"):
+    rows = rows or ["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 1 3.0 6.7 0 1.0"]
+    text = "".join(f"ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ATOMS\n{len(rows)}\nITEM: BOX BOUNDS "
+                   f"{box}\n{bounds}\nITEM: ATOMS {atoms_header}\n" + "\n".join(rows) + "\n"
+                   for t in timesteps)
+    (tmp_path / name).write_text(text)
+    return tmp_path / name
+
+
+def _local(tmp_path, rows=None, header="c_pl[1] c_pl[2] c_pf[1]", timesteps=(0,), name="c.local"):
+    rows = rows or ["1 2 0.5", "1 3 0.25", "2 3 0.25"]
+    text = "".join(f"ITEM: TIMESTEP\n{t}\nITEM: NUMBER OF ENTRIES\n{len(rows)}\nITEM: BOX BOUNDS "
+                   f"pp ff pp\n0 10\n0 10\n-1 1\nITEM: ENTRIES {header}\n" + "\n".join(rows) + "\n"
+                   for t in timesteps)
+    (tmp_path / name).write_text(text)
+    return tmp_path / name
+
+
+def test_lammps_float_ids_scaled_coordinates_and_y_up(tmp_path):
+    p = _dump(tmp_path, "id type xs ys z diameter",
+              ["1.0 1 0.2 0.5 0 2.0", "2e0 1 0.4 0.5 0 2.0", "3 1 0.3 0.67 0 2.0"])
+    c = _local(tmp_path, ["1.0 2.0 0.5", "1 3 0.25", "2 3 0.25"])
+    net = read_lammps(p, c, columns=["i", "j", "fn"])
+    np.testing.assert_allclose(net.pos[:3], [[2, -5], [4, -5], [3, -6.7]])
+    np.testing.assert_allclose(net.radius[:3], 1.0)
+    assert net.box_x == 10.0
+
+
+def test_lammps_non_integral_id_is_reported(tmp_path):
+    p = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2.5 1 4.0 5.0 0 1.0", "3 1 3.0 6.7 0 1.0"])
+    with pytest.raises(FileFormatError, match=r"p.dump: line 11: atom id 2.5 is not an exact integer"):
+        read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"])
+
+
+def test_lammps_multi_snapshot_selects_timestep(tmp_path):
+    p = _dump(tmp_path, timesteps=(0, 100))
+    c = _local(tmp_path, timesteps=(0, 100))
+    assert read_lammps(p, c, columns=["i", "j", "fn"]).meta["timestep"] == 100
+    assert read_lammps(p, c, timestep=0, columns=["i", "j", "fn"]).meta["timestep"] == 0
+    with pytest.raises(FileFormatError, match="no snapshot at timestep 7; the file has 0, 100"):
+        read_lammps(p, c, timestep=7, columns=["i", "j", "fn"])
+
+
+def test_lammps_truncated_file(tmp_path):
+    p = _dump(tmp_path)
+    text = p.read_text().splitlines()
+    p.write_text("\n".join(text[:-1]) + "\n")
+    with pytest.raises(FileFormatError, match="announces 3 rows but the file ends after 2"):
+        read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"])
+    p.write_text("\n".join(text[:-1]) + "\n3 1 3.0\n")
+    with pytest.raises(FileFormatError, match=r"line 12: atom row has 3 field\(s\), expected 6"):
+        read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"])
+
+
+def test_lammps_gzip_and_named_columns(tmp_path):
+    p = _dump(tmp_path)
+    c = _local(tmp_path, header="patom1 patom2 force")
+    gz = tmp_path / "c.local.gz"
+    gz.write_bytes(gzip.compress(c.read_bytes()))
+    assert read_lammps(p, gz).n_edges == 3  # recognized names, gzip content
+
+
+def test_lammps_unnamed_columns_need_a_mapping(tmp_path):
+    with pytest.raises(FileFormatError, match="pass columns="):
+        read_lammps(_dump(tmp_path), _local(tmp_path))
+    net = read_lammps(_dump(tmp_path), _local(tmp_path),
+                      columns={"i": "c_pl[1]", "j": "c_pl[2]", "fn": "c_pf[1]"})
+    np.testing.assert_allclose(np.sort(net.force), [0.25, 0.25, 0.5])
+
+
+def test_lammps_bad_contacts(tmp_path):
+    p = _dump(tmp_path)
+    cols = ["i", "j", "fn"]
+    with pytest.raises(FileFormatError, match=r"c.local: line 10: contact names particle 9"):
+        read_lammps(p, _local(tmp_path, ["1 9 0.5", "1 3 0.25", "2 3 0.25"]), columns=cols)
+    with pytest.raises(FileFormatError, match=r"line 11: .*listed twice \(also on line 10\)"):
+        read_lammps(p, _local(tmp_path, ["1 2 0.5", "2 1 0.5", "2 3 0.25"]), columns=cols)
+    with pytest.raises(FileFormatError, match=r"line 10: contact joins particle 1 to itself"):
+        read_lammps(p, _local(tmp_path, ["1 1 0.5", "1 3 0.25", "2 3 0.25"]), columns=cols)
+    with pytest.raises(FileFormatError, match=r"line 11: contact field 'nan' is not a finite"):
+        read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 nan", "2 3 0.25"]), columns=cols)
+    far = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 1 8.0 5.0 0 1.0"])
+    with pytest.raises(FileFormatError, match=r"line 11: particles 1 and 3 are listed in contact but their "
+                       r"surfaces are 2 apart"):
+        read_lammps(far, _local(tmp_path), columns=cols)
+    dup = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "1 1 4.0 5.0 0 1.0", "3 1 3.0 6.7 0 1.0"])
+    with pytest.raises(FileFormatError, match=r"line 11: particle id 1 appears twice"):
+        read_lammps(dup, _local(tmp_path), columns=cols)
+    neg = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 -1.0", "3 1 3.0 6.7 0 1.0"])
+    with pytest.raises(FileFormatError, match=r"line 11: atom 2 has radius -1.0"):
+        read_lammps(neg, _local(tmp_path), columns=cols)
+
+
+def test_lammps_y_periodic_crossing_contact_is_refused(tmp_path):
+    p = _dump(tmp_path, rows=["1 1 2.0 0.5 0 1.0", "2 1 2.0 9.6 0 1.0", "3 1 5.0 5.0 0 1.0"],
+              box="pp pp pp")
+    with pytest.raises(FileFormatError, match="crosses the periodic boundary in y"):
+        read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 0.25", "2 3 0.25"]),
+                    columns=["i", "j", "fn"], gap_tolerance=None)
+
+
+# ---------------------------------------------------------------------- gnet format errors
+def test_gnet_bad_files(md, tmp_path):
+    d = write_packing(md, tmp_path / "p")
+    lines = (d / "contacts.csv").read_text().splitlines()
+    bad = "3,x" + ",0" * (lines[0].count(",") - 1)
+    (d / "contacts.csv").write_text("\n".join(lines[:5] + [bad] + lines[6:]) + "\n")
+    with pytest.raises(FileFormatError, match=r"contacts.csv: line 6: column 'j': field 'x'"):
+        read_gnet(d)
+    (d / "contacts.csv").write_text("\n".join(lines[:-1] + [lines[-1][:5]]) + "\n")
+    with pytest.raises(FileFormatError, match=rf"line {len(lines)}: row has .* \(truncated file\?\)"):
+        read_gnet(d)
+    (d / "contacts.csv").write_text("i,j,fn\n0,1,1\n")
+    with pytest.raises(FileFormatError, match=r"line 1: missing column\(s\) \['overlap'\]"):
+        read_gnet(d)
+    (d / "meta.json").write_text("{bad")
+    with pytest.raises(FileFormatError, match="not valid JSON"):
+        read_gnet(d)
+    (d / "meta.json").write_text(json.dumps({"format": "other"}))
+    with pytest.raises(FileFormatError, match='"format": "gnet-packing"'):
+        read_gnet(d)
+
+
+def test_read_packing_options_are_checked(md, tmp_path):
+    with pytest.raises(ValueError, match="unknown packing format"):
+        read_packing(DATA / "gnet" / "P1", format="xyz")
+    with pytest.raises(ValueError, match=r"\['timestep'\]: not an option of the gnet reader"):
+        read_packing(DATA / "gnet" / "P1", timestep=3)
+    with pytest.raises(ValueError, match="down: expected"):
+        read_packing(DATA / "gnet" / "P1", down="up")
+    with pytest.raises(FileFormatError, match="no such file or folder"):
+        read_packing(tmp_path / "missing")
+
+
+def test_gnet_triangular_round_trip_keeps_walls(tmp_path):
+    net = triangular_packing(6, 4)
+    back = read_gnet(write_packing(net, tmp_path / "t"))
+    same_packing(net, back)
+    np.testing.assert_allclose(back.pos[-2:], net.pos[-2:])

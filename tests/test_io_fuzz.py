@@ -1,0 +1,88 @@
+"""Fuzzed packing files: every reader either reads them or raises gnet's own ValueError."""
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from gnet.analysis.packing import triangular_packing
+from gnet.io import read_packing, write_lammps, write_mercury, write_packing, write_pegs
+from gnet.network import ForceNetwork
+
+SETTINGS = settings(max_examples=30, deadline=None,
+                    suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@pytest.fixture(scope="module")
+def samples(tmp_path_factory):
+    root = tmp_path_factory.mktemp("fuzz")
+    net = triangular_packing(4, 3)
+    write_packing(net, root / "gnet")
+    (root / "lammps").mkdir()
+    write_lammps(net, root / "lammps" / "p.dump", root / "lammps" / "c.local")
+    (root / "mercury").mkdir()
+    write_mercury(net, root / "mercury" / "m.data")
+    (root / "pegs").mkdir()
+    write_pegs(net, root / "pegs" / "centres.txt", root / "pegs" / "adj.txt")
+    return root
+
+
+OPTIONS = {"gnet": {}, "lammps": {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]},
+           "mercury": {"periodic_x": True}, "pegs": {}}
+TARGETS = [("gnet", "particles.csv"), ("gnet", "contacts.csv"), ("gnet", "meta.json"),
+           ("lammps", "p.dump"), ("lammps", "c.local"), ("mercury", "m.data"),
+           ("mercury", "m.fstat"), ("pegs", "centres.txt"), ("pegs", "adj.txt")]
+
+mutation = st.one_of(
+    st.tuples(st.just("truncate"), st.floats(0, 1)),
+    st.tuples(st.just("replace"), st.floats(0, 1), st.text(max_size=8)),
+    st.tuples(st.just("bytes"), st.floats(0, 1), st.binary(min_size=1, max_size=4)),
+    st.tuples(st.just("dropline"), st.floats(0, 1)),
+    st.tuples(st.just("dupline"), st.floats(0, 1)),
+)
+
+
+def _mutate(raw: bytes, ops) -> bytes:
+    for op in ops:
+        at = int(op[1] * len(raw))
+        if op[0] == "truncate":
+            raw = raw[:at]
+        elif op[0] == "replace":
+            raw = raw[:at] + op[2].encode() + raw[at + len(op[2]):]
+        elif op[0] == "bytes":
+            raw = raw[:at] + op[2] + raw[at + 1:]
+        else:
+            lines = raw.split(b"\n")
+            k = min(int(op[1] * len(lines)), len(lines) - 1)
+            lines = lines[:k] + lines[k + 1:] if op[0] == "dropline" else lines[:k + 1] + lines[k:]
+            raw = b"\n".join(lines)
+    return raw
+
+
+@pytest.mark.parametrize("fmt, name", TARGETS)
+@SETTINGS
+@given(ops=st.lists(mutation, min_size=1, max_size=3))
+def test_mutated_files_give_gnet_errors_only(samples, tmp_path, fmt, name, ops):
+    src = samples / fmt
+    dst = tmp_path / fmt
+    dst.mkdir(exist_ok=True)
+    for f in src.iterdir():
+        data = f.read_bytes()
+        (dst / f.name).write_bytes(_mutate(data, ops) if f.name == name else data)
+    try:
+        net = read_packing(dst, fmt, **OPTIONS[fmt])
+    except ValueError:
+        return  # gnet's FileFormatError or a validation ValueError: fine
+    assert isinstance(net, ForceNetwork)
+
+
+@SETTINGS
+@given(text=st.text(max_size=300))
+def test_random_text_as_lammps_dump(tmp_path, text):
+    p = Path(tmp_path) / "p.dump"
+    p.write_text(text)
+    c = Path(tmp_path) / "c.local"
+    c.write_text(text)
+    with pytest.raises(ValueError):
+        read_packing(p, "lammps", contacts=c)

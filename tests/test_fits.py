@@ -38,6 +38,39 @@ def test_gaussian_fit_recovers_the_width_with_fixed_and_free_centre():
     assert free.loc["norm", "value"] == pytest.approx(1 / (np.sqrt(np.pi) * S), rel=0.03)
 
 
+@pytest.mark.parametrize("space", ["linear", "log"])
+def test_both_spaces_recover_exact_models(space):
+    """On an exact model histogram (P_err a small constant fraction) both methods agree."""
+    edges = np.linspace(0.05, 3.0, 60)
+    x = 0.5 * (edges[1:] + edges[:-1])
+    A, B = 5.0, 6.0
+    P = np.exp(A * np.log(x) - B * x)
+    h = pd.DataFrame({"group": "g", "bin_left": edges[:-1], "bin_right": edges[1:],
+                      "center": x, "P": P, "P_err": 0.01 * P, "count": 1000})
+    g = fit_gamma(h, space=space).set_index("parameter")
+    assert g.loc["A", "value"] == pytest.approx(A, rel=1e-6)
+    assert g.loc["B", "value"] == pytest.approx(B, rel=1e-6)
+    assert (g.space == space).all()
+    G = 2.0 * np.exp(-((x - 1.2) / 0.4) ** 2)
+    hg = h.assign(P=G, P_err=0.01 * G)
+    for center in (1.2, None):
+        f = fit_gaussian(hg, center=center, space=space).set_index("parameter")
+        assert f.loc["S", "value"] == pytest.approx(0.4, rel=1e-6)
+        assert f.loc["center", "value"] == pytest.approx(1.2, rel=1e-6)
+        assert f.loc["norm", "value"] == pytest.approx(2.0, rel=1e-6)
+
+
+def test_log_space_errors_cover_the_truth():
+    A, B = 6.67, 7.95
+    h = _hist(lambda r, n: r.gamma(A + 1, 1 / B, n), np.linspace(0, 3, 61), seed=5)
+    g = fit_gamma(h, space="log").set_index("parameter")
+    assert abs(g.loc["A", "value"] - A) < 4 * g.loc["A", "error"]
+    free = fit_gaussian(_hist(lambda r, n: r.normal(0.5, 0.15, n), np.linspace(-0.5, 1.5, 101),
+                              seed=6), center=None, space="log").set_index("parameter")
+    assert abs(free.loc["center", "value"] - 0.5) < 4 * free.loc["center", "error"]
+    assert free.loc["sigma", "value"] == pytest.approx(0.15, rel=0.05)
+
+
 def test_fit_range_is_respected_and_reported():
     h = _hist(lambda r, n: r.normal(0.5, 0.2, n), np.linspace(-0.5, 1.5, 101), seed=2)
     df = fit_gaussian(h, center=0.5, xmin=0.2, xmax=0.8)
@@ -73,6 +106,8 @@ def test_bad_input():
     h = histogram([np.array([1.0, 1.1, 1.2])], 3)
     with pytest.raises(ValueError, match="usable bins"):
         fit_gamma(h)
+    with pytest.raises(ValueError, match="space: expected one of"):
+        fit_gamma(h, space="semilog")
     with pytest.raises(ValueError, match="need at least 3"):
         fit_power_law([1.0, 2.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="y: expected shape"):

@@ -68,19 +68,24 @@ def _safe_fit(fit, hist, label, **kwargs) -> pd.DataFrame:
         log.warning("%s: %s", label, exc)
         return pd.DataFrame({"quantity": [hist["quantity"].iloc[0]], "model": [label],
                              "group": ["all"], "parameter": ["failed"], "value": [np.nan],
-                             "error": [np.nan], "method": [f"failed: {exc}"]})
+                             "error": [np.nan], "space": [kwargs.get("space", "linear")],
+                             "method": [f"failed: {exc}"]})
 
 
 def lattice_fits(hist_F: pd.DataFrame, hist_q: pd.DataFrame) -> pd.DataFrame:
     """The paper's fits, for every group: P(F) ∝ F^A e^{−BF} (:func:`fit_gamma`) and
     P(F) ∝ e^{−(F−1)²/S²} (:func:`fit_gaussian`, centre 1) to every distribution (the
     paper shows the first for random k^{-1}, the second for random k), and a gaussian
-    centred at q = ½ to P̃(q), whose ``sigma`` row is the fitted σ_q."""
-    frames = [
-        _safe_fit(fit_gamma, hist_F, "gamma"),
-        _safe_fit(fit_gaussian, hist_F, "gaussian", center=1.0),
-        _safe_fit(fit_gaussian, hist_q, "gaussian", center=0.5),
-    ]
+    centred at q = ½ to P̃(q), whose ``sigma`` row is the fitted σ_q. Each is made both
+    ways (column ``space``: ``linear``, weighted by the errors, and ``log``, unweighted
+    on ln P; see :func:`fit_gamma`), because the paper does not say how it fitted."""
+    frames = []
+    for space in ("linear", "log"):
+        frames += [
+            _safe_fit(fit_gamma, hist_F, "gamma", space=space),
+            _safe_fit(fit_gaussian, hist_F, "gaussian", center=1.0, space=space),
+            _safe_fit(fit_gaussian, hist_q, "gaussian", center=0.5, space=space),
+        ]
     return pd.concat(frames, ignore_index=True)
 
 

@@ -125,12 +125,14 @@ def _figures(tables, out) -> list[str]:
 
 
 def _report(tables, out) -> str:
-    """A few lines per distribution: the numbers the paper quotes, bulk layers."""
+    """A few lines per distribution: the numbers the paper quotes, bulk layers, fits
+    weighted in linear space."""
     s = tables["summary"].groupby("dist", sort=False)
     c = tables["correlation_F"]
     c01 = c[(c.group == "bulk") & (c.k == 0) & (c.j == 1)].set_index("dist")
     f = tables["fits"]
-    bulk = f[(f.group == "bulk")].set_index(["dist", "quantity", "model", "parameter"])
+    bulk = f[(f.group == "bulk") & (f.space == "linear")].set_index(
+        ["dist", "quantity", "model", "parameter"])
     lines = [f"gnet elastic: tables and figures in {out}",
              f"{'dist':>14} {'C_0(1)':>8} {'sigma_q':>8} {'S (gauss)':>10} {'A (gamma)':>10} "
              f"{'B (gamma)':>10} {'tensile':>8}"]

@@ -115,15 +115,15 @@ def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: i
     inset.set_xlabel("k (rows)", fontsize=8)
     inset.set_ylabel(f"${sym}_k(0)$", fontsize=8)
     inset.tick_params(labelsize=7)
-    ax.legend(fontsize=8, loc="lower left")
+    ax.legend(fontsize=8, loc="lower right")
     return fig
 
 
 def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
              group: str | None = None):
     """P̃(q) of one layer group (default ``bulk``), one curve per distribution, with the
-    fitted gaussians of ``fits`` (rows ``quantity == "q"``, ``model == "gaussian"``)
-    dashed, labelled by their σ."""
+    fitted gaussians of ``fits`` (rows ``quantity == "q"``, ``model == "gaussian"``,
+    ``space == "linear"``) dashed, labelled by their σ."""
     _check(hist_q, ("group", "center", "P", "P_err"), "hist_q")
     group = _pick_group(hist_q, group)
     fig, axes = _figure(1, 1, width=5.5, height=4.0)
@@ -136,6 +136,8 @@ def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
         if fits is not None:
             f = fits[(fits["quantity"] == "q") & (fits["model"] == "gaussian")
                      & (fits["group"] == group)]
+            if "space" in f.columns:
+                f = f[f["space"] == "linear"]
             if dist is not None and "dist" in f.columns:
                 f = f[f["dist"] == dist]
             p = f.set_index("parameter")["value"]

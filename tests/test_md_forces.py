@@ -8,12 +8,17 @@ from gnet.md.forces import compute_forces, forces_reference
 from gnet.md.neighbors import build_pairs, pairs_reference
 
 
-def random_state(n, box, rng, height=None):
-    height = box if height is None else height
-    pos = np.column_stack([rng.uniform(0, box, n), rng.uniform(0.5, height - 0.5, n)])
+def random_state(n, box, rng):
+    """n discs on a jittered grid of spacing ~1.9 (overlaps up to ~0.3 a_D), touching
+    both walls, with random velocities and spins."""
+    cols = max(2, int(box / 1.9))
+    rows = -(-n // cols)
+    k = np.arange(n)
+    pos = np.column_stack([(k % cols + 0.5 * (k // cols % 2)) * box / cols,
+                           0.95 + 1.9 * (k // cols)]) + rng.uniform(-0.1, 0.1, (n, 2))
     return State(pos=pos, vel=rng.normal(0, 0.05, (n, 2)), theta=np.zeros(n),
                  omega=rng.normal(0, 0.05, n), radius=rng.normal(1, 0.1, n),
-                 wall_y=[0.3, height - 0.3], wall_v=rng.normal(0, 0.02, 2), box_x=box)
+                 wall_y=[0.1, 1.9 * (rows - 1) + 1.8], wall_v=rng.normal(0, 0.02, 2), box_x=box)
 
 
 @pytest.mark.parametrize("n, box", [(40, 11.0), (12, 4.5), (60, 30.0)])
@@ -27,9 +32,9 @@ def test_cell_list_finds_exactly_the_brute_force_pairs(n, box):
 
 
 @pytest.mark.parametrize("law", ["linear", "hertz"])
-@pytest.mark.parametrize("box", [10.0, 4.2])
+@pytest.mark.parametrize("box", [10.0, 3.9])
 def test_numba_forces_equal_the_numpy_reference(law, box):
-    st = random_state(45 if box > 5 else 12, box, np.random.default_rng(7), height=10.0)
+    st = random_state(45 if box > 5 else 12, box, np.random.default_rng(7))
     p = MDParams(law=law, mu=0.3, friction_rate=50.0)  # both friction regimes occur
     sim = Simulation(st, p, pressure=1e-3)
     assert sim.n_contacts > 5

@@ -114,8 +114,8 @@ def two_overlapping(gap):
 
 
 def test_blow_up_stops_with_a_clear_message():
-    with pytest.raises(BlowUpError, match="an overlap of 0.5 times the smaller radius exceeds "
-                                          "blowup_overlap = 0.25"):
+    with pytest.raises(BlowUpError, match="the starting state has an overlap of 0.5 times the "
+                                          "smaller radius, above blowup_overlap = 0.25"):
         Simulation(two_overlapping(1.5), MDParams(blowup_overlap=0.25), 0.0)
     sim = Simulation(two_overlapping(2.1).replace(vel=[[3.0, 0.0], [-3.0, 0.0]]), MDParams(), 0.0)
     with pytest.raises(BlowUpError, match=r"blow-up at step [2-5] \(t = .*\): an overlap of "):

@@ -199,7 +199,11 @@ class Simulation:
             self.pi, self.pj, *self._kw, self.force, self.torque, self.wall_force, False,
             self._dummy_i, self._dummy_i, self._dummy_f, self._dummy_f, self._dummy_f)
         self.kinetic = kinetic_energy(self.vel, self.omega, self.radius)
-        self._check(0 if self.worst <= params.blowup_overlap else 1, self.worst)
+        if self.worst > params.blowup_overlap:
+            raise BlowUpError(
+                f"the starting state has an overlap of {self.worst:.3g} times the smaller radius, "
+                f"above blowup_overlap = {params.blowup_overlap:g}; separate the discs or raise "
+                f"blowup_overlap")
 
     def run(self, n_steps: int) -> None:
         """Advance ``n_steps`` steps; raise :class:`BlowUpError` on a blow-up."""

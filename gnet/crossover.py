@@ -308,9 +308,9 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
         per kept iteration (shared bins), with an ``n`` column; ``profile``: C_0(1) and
         C̃_0(1) per band of ``band`` rows per kept iteration, with ``expected`` =
         −1/(Lx − 1), the q-model's finite-size value for F (Appendix);
-        ``fits``: :func:`gnet.analysis.fits.fit_power_law` of the mean δS_N(n) (weights
-        from ``dS_N_err``) per fit range, with ``n_min``, ``n_max`` columns, and (R > 1)
-        a row ``b`` whose value and error are the mean and standard error of the
+        ``fits``: :func:`gnet.analysis.fits.fit_power_law` of the mean δS_N(n) per fit
+        range (``n_min``, ``n_max`` columns), weighted by ``dS_N_err`` and (R > 1)
+        unweighted, and (R > 1) a row ``b`` whose value and error are the mean and standard error of the
         exponents fitted to each realization separately: successive iterations of one
         realization are strongly correlated, so the weighted fit's own error (which
         treats the points as independent) understates the uncertainty.
@@ -385,6 +385,9 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
             f = pd.DataFrame({"model": ["power_law"], "parameter": ["failed"],
                               "value": [np.nan], "error": [np.nan], "method": [str(exc)]})
         fits.append(_label_fit(f, lo, hi))
+        if R > 1 and len(sel) >= 3:  # the plain fit of the mean, without weights
+            fits.append(_label_fit(fit_power_law(sel["n"].to_numpy(float),
+                                                 sel["dS_N"].to_numpy()), lo, hi))
         if R > 1:  # the points of one realization are correlated: spread of per-run fits
             per = scal[(scal["group"] == group) & (scal["n"] >= lo) & (scal["n"] <= hi)]
             b = [_exponent(d["n"].to_numpy(float), d["dS_N"].to_numpy())

@@ -85,13 +85,16 @@ def correlations(table: pd.DataFrame):
 
 
 def strain_deviation(table: pd.DataFrame, fits: pd.DataFrame | None = None):
-    """δS_N against n on log-log axes (n > 0), with the power-law fits of ``fits``."""
+    """δS_N against n on log-log axes (n > 0), with the unweighted power-law fits of the
+    mean in ``fits`` (one line per fit range)."""
     fig, (ax,) = _figure(1)
     t = table[table["n"] > 0]
     ax.errorbar(t["n"], t["dS_N"], yerr=t["dS_N_err"], fmt="o", ms=3, label=r"$\delta S_N$")
     if fits is not None and not fits.empty:
-        weighted = fits[fits["method"].str.startswith("linear")]
-        for (lo, hi), f in weighted.groupby(["n_min", "n_max"]):
+        plain = fits[fits["method"].str.contains("unweighted, errors from residuals")]
+        if plain.empty:  # a single realization: only the one fit
+            plain = fits[fits["method"].str.startswith("linear")]
+        for (lo, hi), f in plain.groupby(["n_min", "n_max"]):
             p = f.set_index("parameter")
             if not {"a", "b"} <= set(p.index):
                 continue

@@ -275,15 +275,17 @@ def _pairs(x, y, box_x, wx, wy):
 
 
 def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int = 10,
-                     k_max: int = 10, tol: float = TOLERANCE) -> pd.DataFrame:
+                     k_max: int = 10, tol: float = TOLERANCE):
     """Pair-binned C_0(j) and C_k(0) of one packing (module docstring).
 
     Parameters
     ----------
     x, y : (n,) float
         Positions of the included discs.
-    values : (n,) float
-        The quantity (F or q) at those discs, finite.
+    values : (n,) float, or dict of them
+        The quantity (F or q) at those discs; NaN entries are left out (a disc with no
+        q). A dict {name: values} computes several quantities from one pair search and
+        returns a dict of tables.
     box_x : float, optional
         Periodic width.
     a_D, layer_spacing : float
@@ -296,13 +298,19 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
 
     Returns
     -------
-    DataFrame
+    DataFrame (or dict of them)
         Rows (k=0, j=0..j_max) then (k=1..k_max, j=0): ``k``, ``j``, ``C``, ``pairs``
         (the (0, 0) row counts the self pairs).
     """
     x = as_array("x", x, shape=(None,))
     y = as_array("y", y, shape=x.shape)
-    v = as_array("values", values, shape=x.shape)
+    single = not isinstance(values, dict)
+    fields = {"value": values} if single else values
+    fields = {k: as_array(f"values[{k!r}]", v, shape=x.shape, finite=False)
+              for k, v in fields.items()}
+    for k, v in fields.items():
+        if np.isinf(v).any():
+            raise ValueError(f"values[{k!r}]: infinite values")
     a_D = as_positive("a_D", a_D)
     h = as_positive("layer_spacing", layer_spacing)
     tol = as_positive("tol", tol)
@@ -313,9 +321,7 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
         if j_cap < j_max:
             log.info("j_max capped from %d to %d by the periodic width", j_max, max(j_cap, 0))
             j_max = max(j_cap, 0)
-    d = v - v.mean()
-    var = float(np.mean(d * d)) if d.size else np.nan
-    rows = []
+    searches = []
     for direction in ("in_plane", "vertical"):
         if direction == "in_plane":
             wx, wy, unit, lmax = (j_max + 0.5) * 2 * a_D, tol * a_D, 2 * a_D, j_max
@@ -325,20 +331,29 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
         off = np.abs(dx) if direction == "in_plane" else np.abs(dy)
         lag = np.rint(off / unit).astype(np.int64)
         ok = lag <= lmax
-        pairs, lag = pairs[ok], lag[ok]
-        prod = d[pairs[:, 0]] * d[pairs[:, 1]]
-        s = np.bincount(lag, weights=prod, minlength=lmax + 1)[: lmax + 1]
-        c = np.bincount(lag, minlength=lmax + 1)[: lmax + 1].astype(float)
-        s[0] += float(np.sum(d * d))
-        c[0] += d.size
-        with np.errstate(invalid="ignore", divide="ignore"):
-            C = np.where(c > 0, s / np.where(c > 0, c, 1) / var, np.nan)
-        for L in range(lmax + 1):
-            if direction == "vertical" and L == 0:
-                continue  # the (0, 0) entry is the in-plane one (same self pairs)
-            k, j = (0, L) if direction == "in_plane" else (L, 0)
-            rows.append((k, j, C[L], int(c[L])))
-    return pd.DataFrame(rows, columns=["k", "j", "C", "pairs"])
+        searches.append((direction, pairs[ok], lag[ok], lmax))
+    out = {}
+    for name, v in fields.items():
+        good = np.isfinite(v)
+        d = np.where(good, v - (v[good].mean() if good.any() else 0.0), 0.0)
+        var = float(np.mean(d[good] ** 2)) if good.any() else np.nan
+        rows = []
+        for direction, pairs, lag, lmax in searches:
+            both = good[pairs[:, 0]] & good[pairs[:, 1]]
+            p, lg = pairs[both], lag[both]
+            s = np.bincount(lg, weights=d[p[:, 0]] * d[p[:, 1]], minlength=lmax + 1)[: lmax + 1]
+            c = np.bincount(lg, minlength=lmax + 1)[: lmax + 1].astype(float)
+            s[0] += float(np.sum(d * d))
+            c[0] += int(good.sum())
+            with np.errstate(invalid="ignore", divide="ignore"):
+                C = np.where(c > 0, s / np.where(c > 0, c, 1) / var, np.nan)
+            for L in range(lmax + 1):
+                if direction == "vertical" and L == 0:
+                    continue  # the (0, 0) entry is the in-plane one (same self pairs)
+                k, j = (0, L) if direction == "in_plane" else (L, 0)
+                rows.append((k, j, C[L], int(c[L])))
+        out[name] = pd.DataFrame(rows, columns=["k", "j", "C", "pairs"])
+    return out["value"] if single else out
 
 
 def bottom_K1(x, f, *, box_x=None, a_D, dr: float = 0.5, r_max: float = 20.0) -> pd.DataFrame:
@@ -509,11 +524,13 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
     h = summ["layer_spacing"] * a
     use = part if keep_rattlers else part[~part["rattler"]]
     rec = {"particles": part, "summary": summ}
+    corr = pair_correlation(use["x"], use["y"], {"F": use["F"], "q": use["q"]},
+                            box_x=net.box_x, a_D=a, layer_spacing=h, j_max=j_max, k_max=k_max,
+                            tol=tol)
     for qty in ("F", "q"):
-        s = use[np.isfinite(use[qty])]
-        rec[f"corr_{qty}"] = pair_correlation(s["x"], s["y"], s[qty], box_x=net.box_x, a_D=a,
-                                              layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
-        rec[qty] = s[qty].to_numpy()
+        rec[f"corr_{qty}"] = corr[qty]
+        v = use[qty].to_numpy()
+        rec[qty] = v[np.isfinite(v)]
     wall = part[part["F_wall"] > 0]
     rec["K1"] = bottom_K1(wall["x"], wall["F_wall"], box_x=net.box_x, a_D=a, dr=dr, r_max=r_max)
     if scalar:
@@ -524,13 +541,11 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
         ok = np.isfinite(sm.displacement[idx])
         scale = float(Fs[ok].mean())
         Fs = Fs / scale
-        rec["scalar"] = {}
-        for qty, vals in (("F", Fs), ("q", qs)):
-            m = ok & np.isfinite(vals)
-            rec["scalar"][qty] = vals[m]
-            rec["scalar"][f"corr_{qty}"] = pair_correlation(
-                use["x"].to_numpy()[m], use["y"].to_numpy()[m], vals[m], box_x=net.box_x, a_D=a,
-                layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
+        Fs, qs = np.where(ok, Fs, np.nan), np.where(ok, qs, np.nan)
+        corr = pair_correlation(use["x"], use["y"], {"F": Fs, "q": qs}, box_x=net.box_x, a_D=a,
+                                layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
+        rec["scalar"] = {"F": Fs[np.isfinite(Fs)], "q": qs[np.isfinite(qs)],
+                         "corr_F": corr["F"], "corr_q": corr["q"]}
         rec["scalar"]["tensile"] = int((sm.force < 0).sum())
     return rec
 

@@ -146,6 +146,32 @@ def integral(path, values: np.ndarray, what: str, line_numbers: np.ndarray) -> n
     return v.astype(np.int64)
 
 
+def _fast_csv(path, required, optional):
+    """pandas' C parser straight on the file; None whenever anything is off, so that the
+    line-by-line path below can say exactly what and where."""
+    import pandas as pd
+
+    p = Path(path)
+    try:
+        with open(p, "rb") as fh:
+            magic = fh.read(2)
+        if magic == b"\x1f\x8b":
+            return None
+        header = pd.read_csv(p, nrows=0, encoding="utf-8").columns
+        names = [str(c).strip() for c in header]
+        if any(c not in names for c in required) or len(set(names)) != len(names):
+            return None
+        keep = [c for c in names if c in required or c in optional]
+        df = pd.read_csv(p, usecols=keep, dtype=float, skip_blank_lines=False, engine="c",
+                         encoding="utf-8", quoting=3)
+    except Exception:  # any complaint: the slow path locates it
+        return None
+    values = df.to_numpy()
+    if not np.isfinite(values).all():
+        return None
+    return {c: df[c].to_numpy() for c in keep}, np.arange(2, len(df) + 2)
+
+
 def read_csv_table(path, required: tuple, optional: tuple = ()) -> tuple[dict, np.ndarray]:
     """Read a comma-separated table with a header line into ``{column: float array}``.
 
@@ -154,6 +180,9 @@ def read_csv_table(path, required: tuple, optional: tuple = ()) -> tuple[dict, n
     :class:`FileFormatError` with its line number. Returns the columns and the 1-based
     line number of every row.
     """
+    fast = _fast_csv(path, required, optional)
+    if fast is not None:
+        return fast
     lines = read_lines(path)
     if not lines or not lines[0].strip():
         raise FileFormatError(path, "empty file: expected a header line naming the columns "

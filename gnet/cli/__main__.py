@@ -1,0 +1,7 @@
+"""``python -m gnet.cli ...`` runs the ``gnet`` command."""
+
+import sys
+
+from gnet.cli import main
+
+sys.exit(main())

@@ -7,8 +7,10 @@ run, so the results, returned in index order, are the same bit for bit whatever 
 number of workers, and a run extended to more realizations keeps its first ones.
 
 Executors: in this process (``workers=1``), in ``workers`` local processes
-(``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start method, which is
-safe with the threads that numba, BLAS and tqdm start), or on a Dask distributed cluster
+(``concurrent.futures.ProcessPoolExecutor`` with the ``forkserver`` start method: a
+server process that imports gnet once and forks the workers from it, which is safe with
+the threads that numba, BLAS and tqdm start in this process and spares every worker the
+import; ``spawn`` where forkserver is not available), or on a Dask distributed cluster
 (``scheduler="tcp://host:port"`` or a ``distributed.Client``; needs the ``distributed``
 package, ``pip install gnet[dask]``). ``task`` must be a picklable top-level function and
 its result picklable.
@@ -173,8 +175,22 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
     return results
 
 
+def _context(task):
+    """The forkserver context, its server preloading gnet and the task's module (only
+    the first call in a process sets the preload: the server is started once)."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    ctx = multiprocessing.get_context("forkserver")
+    module = getattr(getattr(task, "func", task), "__module__", None)
+    preload = ["gnet.analysis.tables"]
+    if module and module != "__main__" and module not in preload:
+        preload.append(module)
+    ctx.set_forkserver_preload(preload)
+    return ctx
+
+
 def _run_processes(task, children, todo, workers, finish) -> None:
-    ctx = multiprocessing.get_context("spawn")
+    ctx = _context(task)
     with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx) as pool:
         pending = {pool.submit(task, children[i], i): i for i in todo}
         try:

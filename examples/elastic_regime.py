@@ -127,6 +127,9 @@ def comparison(tables: dict[int, dict[str, pd.DataFrame]]) -> pd.DataFrame:
         sq = s["sigma_q"]
         rows.append(_row(f"sigma_q, {d}: std of q (Lx=128)", paper, sq.mean()[d],
                          sq.agg(_sem)[d]))
+        sqi = s["sigma_q_iqr"]
+        rows.append(_row(f"sigma_q, {d}: IQR/1.349 of q (Lx=128)", paper, sqi.mean()[d],
+                         sqi.agg(_sem)[d], note="robust to the rare q far outside [0, 1]"))
         r = fits.loc[(d, "q", "gaussian", "bulk", "sigma")]
         rows.append(_row(f"sigma_q, {d}: gaussian fit to P(q) (Lx=128, bulk)", paper, r.value,
                          r.error, note=f"linear fit, chi2/dof {r.chi2_dof:.1f}"))
@@ -197,12 +200,12 @@ def to_markdown(df: pd.DataFrame) -> str:
     def fmt(v):
         if isinstance(v, float):
             return "" if np.isnan(v) else f"{v:.4g}"
-        return str(v)
+        return str(v).replace("|", "\\|")  # a literal | would split the Markdown cell
 
     lines = ["| statement | paper | gnet | ± | agree | note |", "|---|---|---|---|---|---|"]
     for r in df.itertuples():
-        lines.append(f"| {r.statement} | {fmt(r.paper)} | {fmt(r.gnet)} | {fmt(r.gnet_err)} "
-                     f"| {r.agree} | {r.note} |")
+        lines.append(f"| {fmt(r.statement)} | {fmt(r.paper)} | {fmt(r.gnet)} | {fmt(r.gnet_err)} "
+                     f"| {r.agree} | {fmt(r.note)} |")
     return "\n".join(lines) + "\n"
 
 

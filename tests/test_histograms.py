@@ -5,8 +5,10 @@ import pandas as pd
 import pytest
 
 import gnet
+import gnet.qmodel
 from gnet.analysis import histogram, lattice_histogram, layer_groups
-from gnet.analysis.histograms import lattice_field
+from gnet.analysis.forces import node_F_q
+from gnet.analysis.histograms import lattice_F_q, lattice_field
 
 
 def test_density_integrates_to_one_and_counts_add_up():
@@ -79,6 +81,29 @@ def test_lattice_histogram_of_networks_and_records_agree():
     assert a.attrs["samples"] == {"top": 192, "bulk": 192, "bottom": 192}
     q = lattice_histogram(nets, "q")
     assert q.attrs["samples"]["bottom"] == 7 * 8 * 3  # q is undefined on the bottom row
+
+
+@pytest.mark.parametrize("make", [
+    lambda: gnet.lattice.elastic(16, 40, dist="uniform-k", seed=3),
+    lambda: gnet.lattice.elastic(8, 12, dist="gaussian-kinv", seed=4),
+    lambda: gnet.qmodel.propagate(8, 30, seed=5),
+])
+def test_lattice_fast_path_is_node_F_q_bit_for_bit(make):
+    net = make()
+    F, q = lattice_F_q(net)
+    F_ref, q_ref, _ = node_F_q(net)
+    np.testing.assert_array_equal(F, F_ref)
+    np.testing.assert_array_equal(q, q_ref)  # NaN on the bottom row in both
+
+
+def test_lattice_fast_path_falls_back_for_other_networks():
+    net = gnet.lattice.elastic(6, 8, dist="uniform-k", seed=1)
+    shuffled = net.replace(i=net.i[::-1], j=net.j[::-1], stiffness=net.stiffness[::-1],
+                           force=net.force[::-1])
+    F, q = lattice_F_q(shuffled)
+    F_ref, q_ref, _ = node_F_q(net)
+    np.testing.assert_allclose(F, F_ref, atol=1e-12)
+    np.testing.assert_allclose(q, q_ref, atol=1e-12)
 
 
 def test_lattice_field_is_row_major_from_the_top():

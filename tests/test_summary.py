@@ -25,6 +25,8 @@ def test_elastic_network_summary_matches_direct_computation():
     df = gnet.node_forces(net)
     assert s["var_F"] == pytest.approx(df.F.var(ddof=0))
     assert s["sigma_q"] == pytest.approx(df.q.std(ddof=0))
+    iqr = df.q.quantile(0.75) - df.q.quantile(0.25)
+    assert s["sigma_q_iqr"] == pytest.approx(iqr / 1.3489795, rel=1e-6)
     assert s["tensile_fraction"] == pytest.approx(np.mean(net.force < 0))
     assert s["delta_S_N"] == pytest.approx(gnet.lattice.strain_deviation(net))
     assert s["row_total_spread"] < 1e-12
@@ -37,6 +39,28 @@ def test_summarize_accepts_networks_and_records():
     b = summarize([lattice_record(n) for n in nets])
     assert a.equals(b)
     assert list(a.realization) == [0, 1, 2] and a.attrs["realizations"] == 3
+
+
+def _fork_network(q):
+    """Scalar network of len(q) separate forks: a node at (3m, 0) sending q[m] down-left
+    and 1 - q[m] down-right, so that its q is exactly q[m]."""
+    m = len(q)
+    top = np.column_stack([3.0 * np.arange(m), np.zeros(m)])
+    left = top + [-0.5, 1.0]
+    right = top + [0.5, 1.0]
+    pos = np.vstack([top, left, right])
+    idx = np.arange(m)
+    return gnet.ForceNetwork(pos=pos, i=np.r_[idx, idx], j=np.r_[idx + m, idx + 2 * m],
+                             force=np.r_[q, 1.0 - q], scalar=True)
+
+
+def test_iqr_width_is_the_gaussian_sigma_and_ignores_outliers():
+    q = np.random.default_rng(0).normal(0.5, 0.2, 20000)
+    q[:40] = 60.0  # rare wild values, as next to tensile links
+    s = network_summary(_fork_network(q))
+    assert s["mean_q"] == pytest.approx(q.mean())
+    assert s["sigma_q"] > 1.0  # the plain std is ruined by 0.2 % outliers
+    assert s["sigma_q_iqr"] == pytest.approx(0.2, rel=0.03)
 
 
 def test_non_scalar_network_has_no_strain_deviation():

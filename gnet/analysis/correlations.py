@@ -7,9 +7,11 @@ The paper's Eq. "correlation" (Sec. III.A):
 with δF = F − F̄, l and m the row (layer) and column, k and j the vertical and horizontal
 separations; C̃_k(j) is the same with q. C_0(0) = 1 by construction. Because every row
 of a lattice carries the same total force L_x F̄, Σ_m δF_{l,m} = 0 on every row and hence
-Σ_j C_k(j) = 0 for every k (the "sum rule"). The sum over m is a periodic
-cross-correlation along the row, computed here by FFT (``numpy.fft.rfft``) for all j at
-once.
+Σ_j C_k(j) = 0 for every k (the "sum rule"). The double sum over l and m, weighted by
+1/Σ_m δF_{l,m}², is a cross-correlation periodic along the rows and open across them,
+computed here for all k and j at once by one 2-D FFT per realization (the rows padded
+to n + k_max so that no lag wraps around); the tests check it against the direct double
+sum.
 
 Choices where the paper is silent
 ---------------------------------
@@ -32,6 +34,7 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from scipy.fft import next_fast_len
 
 from gnet._validate import as_array, as_int
 from gnet.analysis.histograms import lattice_fields, layer_groups
@@ -74,29 +77,27 @@ def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
     norm = np.einsum("rlm,rlm->rl", clean, clean)
     row_ok &= norm > 0
     weight = np.where(row_ok, 1.0 / np.where(row_ok, norm, 1.0), 0.0)  # 1/Σ_m δ_l², 0 if out
-    spectrum = np.fft.rfft(clean, axis=2)
-    # Σ_l w_l ok_{l+k} Σ_m δ_l[m] δ_{l+k}[m+j] = irfft(Σ_l w_l ok_{l+k} conj(S_l) S_{l+k}):
-    # the sum over rows is done on the spectra, one inverse FFT per realization and k.
-    C = np.empty((k_max + 1, lx))
+    # X_r(k, j) = Σ_l w_l Σ_m δ_l[m] δ_{l+k}[m+j]: a cross-correlation periodic in m and
+    # open in l, done by one 2-D FFT per realization; padding the rows to n_rows + k_max
+    # keeps lags up to k_max free of wrap-around. Left-out rows are zero in both factors.
+    size = (next_fast_len(n_rows + k_max), lx)
+    left = np.fft.rfftn(clean * weight[..., None], s=size, axes=(1, 2))
+    right = np.fft.rfftn(clean, s=size, axes=(1, 2))
+    per_sum = np.fft.irfftn(np.conj(left) * right, s=size, axes=(1, 2))[:, : k_max + 1]
+    pairs_r = np.stack([(row_ok[:, : n_rows - k] & row_ok[:, k:]).sum(axis=1)
+                        for k in range(k_max + 1)], axis=1)  # (R, k_max + 1)
+    pairs = pairs_r.sum(axis=0)
+    skipped = int(sum(R * (n_rows - k) for k in range(k_max + 1)) - pairs.sum())
+    if np.any(pairs == 0):
+        k = int(np.flatnonzero(pairs == 0)[0])
+        raise ValueError(f"delta: group {group!r} has no row pair at k = {k} with a "
+                         "defined, non-constant quantity (NaN rows are left out)")
+    C = per_sum.sum(axis=0) / pairs[:, None]
     C_err = np.full((k_max + 1, lx), np.nan)
-    pairs = np.empty(k_max + 1, dtype=np.int64)
-    skipped = 0
     for k in range(k_max + 1):
-        n = n_rows - k
-        ok = row_ok[:, :n] & row_ok[:, k:]
-        pairs_r = ok.sum(axis=1)  # (R,)
-        pairs[k] = pairs_r.sum()
-        skipped += int(ok.size - pairs[k])
-        if pairs[k] == 0:
-            raise ValueError(f"delta: group {group!r} has no row pair at k = {k} with a "
-                             "defined, non-constant quantity (NaN rows are left out)")
-        w = weight[:, :n] * ok
-        per_sum = np.fft.irfft(np.einsum("rl,rlf,rlf->rf", w, np.conj(spectrum[:, :n]),
-                                         spectrum[:, k:]), n=lx, axis=1)  # (R, lx)
-        C[k] = per_sum.sum(axis=0) / pairs[k]
-        used = pairs_r > 0
+        used = pairs_r[:, k] > 0
         if used.sum() > 1:
-            per = per_sum[used] / pairs_r[used, None]
+            per = per_sum[used, k] / pairs_r[used, k, None]
             C_err[k] = per.std(axis=0, ddof=1) / np.sqrt(used.sum())
     ks = np.repeat(np.arange(k_max + 1), lx)
     out = pd.DataFrame({"group": group, "k": ks, "j": np.tile(np.arange(lx), k_max + 1),

@@ -18,9 +18,11 @@ from gnet.analysis.forces import node_F_q
 from gnet.lattice import strain_deviation
 from gnet.network import ForceNetwork
 
+#: Interquartile range of a unit gaussian, 2·Φ⁻¹(3/4).
+IQR_PER_SIGMA = 1.3489795003921634
 #: The columns of :func:`network_summary`, in order.
 SUMMARY_COLUMNS = ("n_nodes", "n_edges", "mean_F", "var_F", "min_F", "mean_q", "sigma_q",
-                   "tensile_fraction", "negative_F_nodes", "row_total_spread", "delta_S_N")
+                   "sigma_q_iqr", "tensile_fraction", "negative_F_nodes", "row_total_spread", "delta_S_N")
 
 
 def network_summary(net: ForceNetwork, F=None, q=None) -> dict:
@@ -37,7 +39,9 @@ def network_summary(net: ForceNetwork, F=None, q=None) -> dict:
         from above F (:func:`gnet.node_forces`; all nodes, the top row's F being the
         force it sends down);
         ``mean_q``, ``sigma_q`` (population standard deviation): of q over the nodes that
-        send force down;
+        send force down; ``sigma_q_iqr``: the interquartile range of q / 1.349 (the
+        standard deviation of a gaussian of that IQR), which the rare q far outside
+        [0, 1] next to tensile links do not move, unlike ``sigma_q``;
         ``tensile_fraction``: the fraction of edges with a negative (tensile) force;
         ``negative_F_nodes``: the number of nodes with F < 0 (a tensile net force);
         ``row_total_spread``: on a lattice (``row`` set), max |row total − mean row
@@ -63,6 +67,8 @@ def network_summary(net: ForceNetwork, F=None, q=None) -> dict:
         "mean_F": float(F.mean()), "var_F": float(F.var()), "min_F": float(F.min()),
         "mean_q": float(qv.mean()) if qv.size else np.nan,
         "sigma_q": float(qv.std()) if qv.size else np.nan,
+        "sigma_q_iqr": float(np.subtract(*np.percentile(qv, [75, 25])) / IQR_PER_SIGMA)
+        if qv.size else np.nan,
         "tensile_fraction": float(np.mean(net.force < 0)) if net.n_edges else np.nan,
         "negative_F_nodes": int(np.sum(F < 0)),
         "row_total_spread": spread,

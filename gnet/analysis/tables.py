@@ -21,9 +21,9 @@ import pandas as pd
 from gnet import ensemble, lattice
 from gnet.analysis.correlations import correlation, lattice_correlation
 from gnet.analysis.fits import fit_gamma, fit_gaussian, fit_power_law
-from gnet.analysis.forces import node_F_q
 from gnet.analysis.histograms import (
     histogram,
+    lattice_F_q,
     lattice_field,
     lattice_histogram,
     layer_groups,
@@ -45,6 +45,11 @@ log = logging.getLogger(__name__)
 TABLES = ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits", "summary")
 
 
+#: Version of the :func:`lattice_record` layout (bumped when its content changes, so that
+#: realizations saved by an older gnet are computed again rather than mixed in).
+RECORD_VERSION = 2
+
+
 def lattice_record(net: ForceNetwork) -> dict:
     """The compact record of one lattice realization.
 
@@ -56,7 +61,7 @@ def lattice_record(net: ForceNetwork) -> dict:
     """
     if not isinstance(net, ForceNetwork):
         raise ValueError(f"net: expected a lattice ForceNetwork, got {type(net).__name__}")
-    F, q, _ = node_F_q(net)
+    F, q = lattice_F_q(net)
     return {"F": to_grid(net, F), "q": to_grid(net, q), "summary": network_summary(net, F, q)}
 
 
@@ -142,7 +147,8 @@ def elastic_record(ss, index: int = 0, *, lx: int, ly: int, dist: str) -> dict:
 
 def elastic_key(lx: int, ly: int, dist: str) -> dict:
     """The parameters that identify a saved elastic ensemble (see :func:`gnet.ensemble.run`)."""
-    return {"model": "gnet.lattice.elastic", "lx": lx, "ly": ly, "dist": dist, "record": 1}
+    return {"model": "gnet.lattice.elastic", "lx": lx, "ly": ly, "dist": dist,
+            "record": RECORD_VERSION}
 
 
 def elastic_seed(seed: int, dist: str) -> np.random.SeedSequence:

@@ -194,6 +194,15 @@ def propagate(lx: int, ly: int, *, q=None, q_dist: str = "uniform", q_width: flo
         ``meta["zero_links"]`` counts such links. ``meta`` also holds ``model="qmodel"``,
         ``q_dist`` (None when q was given) and ``top_mean`` (the factor removed from
         ``top``).
+
+    Examples
+    --------
+    >>> import gnet
+    >>> net = propagate(4, 3, q=[[0.5] * 4, [0.25] * 4], top=[2, 2, 2, 2])
+    >>> gnet.node_forces(net).F.tolist()
+    [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+    >>> net.force[:4].tolist(), net.force[-2:].tolist()
+    ([0.5, 0.5, 0.5, 0.5], [0.25, 0.75])
     """
     net = geometry(lx, ly)
     lx, ly = net.meta["lx"], net.meta["ly"]

@@ -135,3 +135,10 @@ def test_tensile_nodes_are_floored_or_reported():
     assert its[2].clipped == 0 and its[2].dS_N < its[0].dS_N
     with pytest.raises(ValueError, match=r"iteration 0: node \(row 190, column 10\) carries a net tensile"):
         list(crossover.iterate(16, 500, n_iter=2, q=q, tensile="raise"))
+
+
+@pytest.mark.parametrize("module", [crossover, qmodel])
+def test_docstring_examples(module):
+    import doctest
+
+    assert doctest.testmod(module, optionflags=doctest.ELLIPSIS).failed == 0

@@ -155,7 +155,7 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
     wanted = _record_set(record, labels)
     net = lattice.geometry(lx, ly)
     solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
-                                       method=method)
+                                       method=method, pos=net.pos)  # as laplacian.solve does
     return _run(net, solver, q, labels, wanted, top, tensile)
 
 

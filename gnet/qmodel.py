@@ -43,7 +43,7 @@ def draw_q(lx: int, ly: int, q_dist: str = "uniform", *, q_width: float = 0.25,
     standard deviation ``q_width`` (the σ of the *untruncated* gaussian), truncated to
     (0, 1) by redrawing values outside, as for the paper's figure on uncorrelated q
     ("qm_no_correlation", σ_q = 0.25); the realized standard deviation is smaller than
-    ``q_width`` (≈ 0.21 for 0.25).
+    ``q_width`` (0.220 for 0.25).
     """
     lx = as_int("lx", lx, minimum=2)
     ly = as_int("ly", ly, minimum=2)

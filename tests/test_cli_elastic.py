@@ -119,3 +119,19 @@ def test_help_explains_every_option(capsys):
                 "--scheduler", "--k-max", "--no-figures", "--no-progress", "--out"):
         assert opt in text
     assert "uniform-kinv" in text and "default 16" in text
+
+
+def test_figure_functions_validate_their_tables():
+    from gnet.plots import lattice as plots
+
+    with pytest.raises(ValueError, match="missing column"):
+        plots.plot_P_F(pd.DataFrame({"group": ["bulk"], "center": [1.0]}))
+    corr = pd.DataFrame({"group": "top", "k": [0, 0], "j": [0, 1], "C": [1.0, -1.0],
+                         "C_err": [0.0, 0.1]})
+    with pytest.raises(ValueError, match="group: 'bulk' is not in the table"):
+        plots.plot_correlation(corr, group="bulk")
+    fig = plots.plot_correlation(corr)  # the only group is used
+    assert fig.axes[0].get_title() == "layers top"
+    with pytest.raises(ValueError, match="expected a DataFrame"):
+        plots.plot_P_q([1, 2])
+    np.testing.assert_allclose(plots.qmodel_density([0.0, 0.5]), [0.0, 2 * np.exp(-1.0)])

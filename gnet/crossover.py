@@ -263,7 +263,7 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
                    "df_rms": it.df_rms, "q_dev_max": float(np.abs(it.q - q).max()),
                    "clipped": it.clipped}
             for prefix, d in (("C", dF), ("Cq", dq)):
-                c = correlation(d[:, a:b], min(k_need, b - a - 1)).set_index(["k", "j"])["C"]
+                c = _correlation_values(correlation, d[:, a:b], k_need)
                 for label, k, j in CORRELATION_VALUES:
                     row[prefix + label[1:]] = float(c.get((k, j), np.nan))
             records.append(row)
@@ -377,19 +377,23 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     n_last = int(main["n"].max())
     for lo, hi in fit_ranges:
         hi = n_last if hi is None else int(hi)
-        sel = main[(main["n"] >= lo) & (main["n"] <= hi)]
+        sel = main[(main["n"] >= lo) & (main["n"] <= hi) & (main["n"] > 0)]
+        if len(sel) < 3:
+            fits.append(_label_fit(pd.DataFrame({
+                "model": ["power_law"], "group": ["all"], "parameter": ["failed"],
+                "value": [np.nan], "error": [np.nan],
+                "method": [f"failed: {len(sel)} iteration(s) n > 0 in {lo}..{hi}, need 3"]}),
+                lo, hi))
+            continue
         yerr = sel["dS_N_err"].to_numpy() if R > 1 else None
-        try:
-            f = fit_power_law(sel["n"].to_numpy(float), sel["dS_N"].to_numpy(), yerr)
-        except ValueError as exc:
-            f = pd.DataFrame({"model": ["power_law"], "parameter": ["failed"],
-                              "value": [np.nan], "error": [np.nan], "method": [str(exc)]})
+        f = fit_power_law(sel["n"].to_numpy(float), sel["dS_N"].to_numpy(), yerr)
         fits.append(_label_fit(f, lo, hi))
-        if R > 1 and len(sel) >= 3:  # the plain fit of the mean, without weights
+        if R > 1:  # the plain fit of the mean, without weights
             fits.append(_label_fit(fit_power_law(sel["n"].to_numpy(float),
                                                  sel["dS_N"].to_numpy()), lo, hi))
         if R > 1:  # the points of one realization are correlated: spread of per-run fits
-            per = scal[(scal["group"] == group) & (scal["n"] >= lo) & (scal["n"] <= hi)]
+            per = scal[(scal["group"] == group) & (scal["n"] >= lo) & (scal["n"] <= hi)
+                       & (scal["n"] > 0)]
             b = [_exponent(d["n"].to_numpy(float), d["dS_N"].to_numpy())
                  for _, d in per.groupby("realization")]
             fits.append(_label_fit(pd.DataFrame({
@@ -406,6 +410,17 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     for df in out.values():
         df.attrs["realizations"] = R
     return out
+
+
+def _correlation_values(correlation, delta, k_need: int) -> pd.Series:
+    """C by (k, j) of one group's rows, for k up to ``k_need``; separations the group
+    is too small for (or has no usable row pair at: NaN q rows) are left out."""
+    for k_max in range(min(k_need, delta.shape[1] - 1), -1, -1):
+        try:
+            return correlation(delta, k_max).set_index(["k", "j"])["C"]
+        except ValueError:  # no usable row pair at some k <= k_max
+            continue
+    return pd.Series(dtype=float)
 
 
 def _exponent(n, ds) -> float:

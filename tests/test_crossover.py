@@ -142,3 +142,20 @@ def test_docstring_examples(module):
     import doctest
 
     assert doctest.testmod(module, optionflags=doctest.ELLIPSIS).failed == 0
+
+
+def test_fit_ranges_too_short_give_a_failed_row():
+    rs = [crossover.realization(s, i, lx=6, ly=12, n_iter=4, hist_n=(0, 4))
+          for i, s in enumerate(np.random.SeedSequence(3).spawn(2))]
+    t = crossover.ensemble_tables(rs)  # default ranges 1..4 and 10..4
+    fits = t["fits"]
+    bad = fits[fits.n_min == 10]
+    assert list(bad.parameter) == ["failed"] and "need 3" in bad.method.iloc[0]
+    good = fits[(fits.n_min == 1) & (fits.parameter == "b")]
+    assert len(good) == 3 and np.all(good.value < 0)
+    assert list(t["crossover"].n) == [0, 1, 2, 3, 4]
+    assert set(t["histogram_F"].n) == {0, 4}
+    with pytest.raises(ValueError, match="group: 'middle' is not among"):
+        crossover.ensemble_tables(rs, group="middle")
+    with pytest.raises(ValueError, match="results: no realization"):
+        crossover.ensemble_tables([])

@@ -174,3 +174,19 @@ def test_bad_sizes_and_springs():
         qmodel.spring_constants(np.array([[0.2, 0.5]]), np.array([[1.0, 0.0], [1, 1]]))
     with pytest.raises(ValueError, match="do not fit"):
         qmodel.spring_constants(np.full((2, 3), 0.5), np.ones((5, 3)))
+
+
+def test_compare_density_uses_the_exact_bin_average():
+    import pandas as pd
+
+    edges = np.linspace(0, 6, 61)
+    cdf = stats.gamma(2, scale=0.5).cdf
+    P = np.diff(cdf(edges)) / np.diff(edges)
+    h = pd.DataFrame({"group": "all", "bin_left": edges[:-1], "bin_right": edges[1:],
+                      "P": P, "P_err": 0.01})
+    out = qmodel.compare_density(h)
+    np.testing.assert_allclose(out.P_qmodel, P, rtol=1e-12, atol=1e-15)
+    assert out.attrs["chi2"]["all"]["chi2"] < 1e-18
+    np.testing.assert_allclose(qmodel.density([0.5, -1.0]), [2 * np.exp(-1), 0.0])
+    with pytest.raises(ValueError, match="hist_F: expected a histogram DataFrame"):
+        qmodel.compare_density(h.drop(columns="P_err"))

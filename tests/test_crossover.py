@@ -159,3 +159,53 @@ def test_fit_ranges_too_short_give_a_failed_row():
         crossover.ensemble_tables(rs, group="middle")
     with pytest.raises(ValueError, match="results: no realization"):
         crossover.ensemble_tables([])
+
+
+def _dense_iteration(q, n_iter, top):
+    """An independent dense re-implementation of the iteration (own neighbour table,
+    own Laplacian, numpy.linalg.solve)."""
+    ly1, lx = q.shape
+    ly = ly1 + 1
+    idx = lambda i, j: i * lx + (j % lx)  # noqa: E731
+    F = np.ones((ly, lx))
+    out = []
+    for _ in range(n_iter + 1):
+        L = np.zeros((lx * ly, lx * ly))
+        links = []
+        for i in range(ly1):
+            for j in range(lx):
+                down_left = idx(i + 1, j - 1) if i % 2 == 0 else idx(i + 1, j)
+                down_right = idx(i + 1, j) if i % 2 == 0 else idx(i + 1, j + 1)
+                for b, k in ((down_left, q[i, j] * F[i, j]), (down_right, (1 - q[i, j]) * F[i, j])):
+                    a = idx(i, j)
+                    L[a, a] += k
+                    L[b, b] += k
+                    L[a, b] -= k
+                    L[b, a] -= k
+                    links.append((a, b, k))
+        y = np.zeros(lx * ly)
+        y[:lx] = ly - 1.0
+        free = np.arange(lx, lx * (ly - 1))
+        fixed = np.r_[np.arange(lx), np.arange(lx * (ly - 1), lx * ly)]
+        y[free] = np.linalg.solve(L[np.ix_(free, free)], -L[np.ix_(free, fixed)] @ y[fixed])
+        f = np.array([k * (y[a] - y[b]) for a, b, k in links])
+        f *= lx / f[: 2 * lx].sum()
+        Fn = np.zeros(lx * ly)
+        for (_, b, _), fe in zip(links, f):
+            Fn[b] += fe
+        Fn[:lx] = f[: 2 * lx].reshape(lx, 2).sum(axis=1)
+        F = Fn.reshape(ly, lx)
+        out.append(f)
+        if top == "unit":
+            F = F.copy()
+            F[0] = 1.0
+    return out
+
+
+@pytest.mark.parametrize("top", ["sent", "unit"])
+def test_iteration_matches_an_independent_dense_implementation(top):
+    q = qmodel.draw_q(5, 7, seed=8)
+    ref = _dense_iteration(q, 4, top)
+    its = list(crossover.iterate(5, 7, n_iter=4, q=q, top=top))
+    for it, f in zip(its, ref):
+        np.testing.assert_allclose(it.net.force, f, rtol=1e-9, atol=1e-12)

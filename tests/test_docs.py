@@ -18,6 +18,7 @@ def readme_python_blocks():
 
 @pytest.mark.parametrize("index", range(len(readme_python_blocks())))
 def test_readme_python_block_runs(index, tmp_path, monkeypatch):
+    (tmp_path / "data").symlink_to(ROOT / "data")  # blocks read the sample packings
     monkeypatch.chdir(tmp_path)
     exec(compile(readme_python_blocks()[index], f"README block {index}", "exec"), {})
 
@@ -26,3 +27,12 @@ def test_readme_python_block_runs(index, tmp_path, monkeypatch):
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.failed == 0
+
+
+def test_readme_is_built_from_the_sections():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, str(ROOT / "docs" / "build_readme.py"), "--check"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr

@@ -54,3 +54,14 @@ def ensure_out_dir(out) -> Path:
         raise ValueError(f"out: {str(out)!r} exists and is not a folder; give a folder path")
     out.mkdir(parents=True, exist_ok=True)
     return out
+
+
+def json_default(obj):
+    """``json.dumps(default=...)`` for numpy scalars and arrays in metadata."""
+    import numpy as np
+
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, ensure_out_dir, write_text
+from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet._validate import as_array
 
 
@@ -327,7 +327,7 @@ class ForceNetwork:
                 frame.to_csv(tmp, index=False, float_format="%.17g")
         info = {"format": "gnet-network", "version": 1, "box_x": self.box_x,
                 "scalar": self.scalar, "meta": self.meta}
-        write_text(out / "network.json", json.dumps(info, indent=2, default=_json_default))
+        write_text(out / "network.json", json.dumps(info, indent=2, default=json_default))
         return out
 
     @classmethod
@@ -366,16 +366,6 @@ def _read_table(path: Path, required: tuple) -> pd.DataFrame:
     if missing:
         raise ValueError(f"read_csv: {path.name} lacks column(s) {missing}; has {list(df.columns)}")
     return df
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")
-
-
 #: Wall ids in contact tables of packings (``contacts.csv`` column ``j``).
 BOTTOM_WALL_ID = -1
 TOP_WALL_ID = -2

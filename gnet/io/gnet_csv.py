@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, ensure_out_dir, write_text
+from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet.analysis.packing import contact_overlap
 from gnet.io._assemble import GAP_TOLERANCE, assemble
 from gnet.io._text import FileFormatError, integral, read_csv_table, read_text
@@ -174,13 +174,5 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
             walls[name] = float(net.pos[w[0], 1])
     info["walls"] = walls
     info.update(meta or {})
-    write_text(out / "meta.json", json.dumps(info, indent=2, default=_json_default))
+    write_text(out / "meta.json", json.dumps(info, indent=2, default=json_default))
     return out
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")

@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, ensure_out_dir, write_text
+from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet._validate import as_array
 from gnet.md.system import State
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, packing_network
@@ -180,7 +180,7 @@ class Packing:
                 "walls": {"top": float(self.wall_y[0]), "bottom": float(self.wall_y[1])},
                 "wall_velocity": {"top": float(self.wall_v[0]), "bottom": float(self.wall_v[1])},
                 "pressure": self.pressure, "units": UNITS, **self.meta}
-        write_text(out / "meta.json", json.dumps(meta, indent=2, default=_json_default))
+        write_text(out / "meta.json", json.dumps(meta, indent=2, default=json_default))
         return out
 
     @classmethod
@@ -237,11 +237,3 @@ def _read_csv(path: Path, required: tuple) -> pd.DataFrame:
     if df[list(required)].isna().any().any():
         raise ValueError(f"read: {path.name} has empty or non-numeric cells (truncated file?)")
     return df
-
-
-def _json_default(obj):
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")

@@ -7,8 +7,8 @@ import pytest
 import gnet
 import gnet.qmodel
 from gnet.analysis import histogram, lattice_histogram, layer_groups
-from gnet.analysis.forces import node_F_q
-from gnet.analysis.histograms import lattice_F_q, lattice_field
+from gnet.analysis.forces import _is_lattice_layout, _node_F_q_contacts, node_F_q
+from gnet.analysis.histograms import lattice_field
 
 
 def test_density_integrates_to_one_and_counts_add_up():
@@ -90,8 +90,10 @@ def test_lattice_histogram_of_networks_and_records_agree():
 ])
 def test_lattice_fast_path_is_node_F_q_bit_for_bit(make):
     net = make()
-    F, q = lattice_F_q(net)
-    F_ref, q_ref, _ = node_F_q(net)
+    assert _is_lattice_layout(net)
+    F, q, down = node_F_q(net)
+    F_ref, q_ref, down_ref = _node_F_q_contacts(net)
+    np.testing.assert_array_equal(down, down_ref)
     np.testing.assert_array_equal(F, F_ref)
     np.testing.assert_array_equal(q, q_ref)  # NaN on the bottom row in both
 
@@ -100,7 +102,8 @@ def test_lattice_fast_path_falls_back_for_other_networks():
     net = gnet.lattice.elastic(6, 8, dist="uniform-k", seed=1)
     shuffled = net.replace(i=net.i[::-1], j=net.j[::-1], stiffness=net.stiffness[::-1],
                            force=net.force[::-1])
-    F, q = lattice_F_q(shuffled)
+    assert not _is_lattice_layout(shuffled)
+    F, q, _ = node_F_q(shuffled)
     F_ref, q_ref, _ = node_F_q(net)
     np.testing.assert_allclose(F, F_ref, atol=1e-12)
     np.testing.assert_allclose(q, q_ref, atol=1e-12)

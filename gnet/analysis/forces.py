@@ -20,6 +20,8 @@ force and are ignored.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pandas as pd
 
@@ -28,9 +30,49 @@ from gnet.network import ForceNetwork, NodeKind
 
 def node_F_q(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Arrays ``(F, q, down)`` of shape (N,): force from above, left fraction, and the
-    total vertical force each node sends down. See the module docstring."""
+    total vertical force each node sends down. See the module docstring.
+
+    Networks with the edge layout of :func:`gnet.lattice.geometry` (elastic, q-model
+    and crossover networks) take a fast path that needs no branch vectors: edge 2n is
+    node n's left spring and 2n+1 its right one, upper end first. It performs the same
+    sums in the same order, so both paths agree bit for bit (tested)."""
     if not isinstance(net, ForceNetwork):
         raise TypeError(f"node_forces: expected a ForceNetwork, got {type(net).__name__}")
+    if _is_lattice_layout(net):
+        return _node_F_q_lattice(net)
+    return _node_F_q_contacts(net)
+
+
+@functools.lru_cache(maxsize=8)
+def _lattice_edges(lx: int, ly: int) -> tuple[np.ndarray, np.ndarray]:
+    from gnet import lattice
+
+    g = lattice.geometry(lx, ly)
+    return g.i, g.j
+
+
+def _is_lattice_layout(net: ForceNetwork) -> bool:
+    lx, ly = net.meta.get("lx"), net.meta.get("ly")
+    if not (net.scalar and isinstance(lx, int) and isinstance(ly, int)
+            and net.n_nodes == lx * ly and net.n_edges == 2 * lx * (ly - 1)):
+        return False
+    gi, gj = _lattice_edges(lx, ly)
+    return bool(np.array_equal(net.i, gi) and np.array_equal(net.j, gj))
+
+
+def _node_F_q_lattice(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    n, lx = net.n_nodes, net.meta["lx"]
+    F = np.bincount(net.j, weights=net.force, minlength=n)
+    down = np.bincount(net.i, weights=net.force, minlength=n)
+    F[:lx] = down[:lx]  # the top row's F is the force it sends down
+    q = np.full(n, np.nan)
+    upper = np.arange(n - lx)
+    sends = down[upper] != 0
+    q[upper[sends]] = net.force[0::2][sends] / down[upper][sends]
+    return F, q, down
+
+
+def _node_F_q_contacts(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = net.n_nodes
     d = net.branch()
     dy = d[:, 1]

@@ -15,13 +15,11 @@ can be stored and shipped between processes without their full networks.
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from gnet import lattice
 from gnet._validate import as_array, as_int
 from gnet.analysis.forces import node_F_q
 from gnet.network import ForceNetwork
@@ -189,7 +187,7 @@ def lattice_field(item, quantity: str) -> np.ndarray:
     if quantity not in QUANTITIES:
         raise ValueError(f"quantity: expected one of {QUANTITIES}, got {quantity!r}")
     if isinstance(item, ForceNetwork):
-        F, q = lattice_F_q(item)
+        F, q, _ = node_F_q(item)
         return to_grid(item, F if quantity == "F" else q)
     if isinstance(item, Mapping):
         if quantity not in item:
@@ -199,43 +197,6 @@ def lattice_field(item, quantity: str) -> np.ndarray:
     raise ValueError(f"nets: expected ForceNetworks or records with 'F' and 'q' arrays, "
                      f"got {type(item).__name__}")
 
-
-@functools.lru_cache(maxsize=8)
-def _geometry_edges(lx: int, ly: int) -> tuple[np.ndarray, np.ndarray]:
-    g = lattice.geometry(lx, ly)
-    return g.i, g.j
-
-
-def lattice_F_q(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
-    """Per-node ``(F, q)`` of a network, shape (N,) each, as
-    :func:`gnet.analysis.forces.node_F_q` gives them, fast on lattices.
-
-    A scalar network with the edges of :func:`gnet.lattice.geometry` (elastic, q-model
-    and crossover networks) stores edge 2n as node n's left spring and 2n+1 as its right
-    one, upper end first, so that F and q follow from sums of edge forces without the
-    geometry (branch vectors, minimum image) that node_F_q needs for any network; the
-    sums are the same, in the same order, so the results are identical bit for bit
-    (checked in the tests). Any other network goes through node_F_q.
-    """
-    lx, ly = net.meta.get("lx"), net.meta.get("ly")
-    layout = (net.scalar and isinstance(lx, int) and isinstance(ly, int)
-              and net.n_nodes == lx * ly and net.n_edges == 2 * lx * (ly - 1))
-    if layout:
-        gi, gj = _geometry_edges(lx, ly)
-        layout = np.array_equal(net.i, gi) and np.array_equal(net.j, gj)
-    if not layout:
-        F, q, _ = node_F_q(net)
-        return F, q
-    n = net.n_nodes
-    F = np.bincount(net.j, weights=net.force, minlength=n)
-    down = np.bincount(net.i, weights=net.force, minlength=n)
-    F[:lx] = down[:lx]  # the top row's F is the force it sends down
-    q = np.full(n, np.nan)
-    upper = np.arange(lx * (ly - 1))
-    f_left = net.force[0::2]
-    sends = down[upper] != 0
-    q[upper[sends]] = f_left[sends] / down[upper][sends]
-    return F, q
 
 
 def to_grid(net: ForceNetwork, values) -> np.ndarray:

@@ -21,9 +21,9 @@ import pandas as pd
 from gnet import ensemble, lattice
 from gnet.analysis.correlations import correlation, lattice_correlation
 from gnet.analysis.fits import fit_gamma, fit_gaussian, fit_power_law
+from gnet.analysis.forces import node_F_q
 from gnet.analysis.histograms import (
     histogram,
-    lattice_F_q,
     lattice_field,
     lattice_histogram,
     layer_groups,
@@ -61,7 +61,7 @@ def lattice_record(net: ForceNetwork) -> dict:
     """
     if not isinstance(net, ForceNetwork):
         raise ValueError(f"net: expected a lattice ForceNetwork, got {type(net).__name__}")
-    F, q = lattice_F_q(net)
+    F, q, _ = node_F_q(net)
     return {"F": to_grid(net, F), "q": to_grid(net, q), "summary": network_summary(net, F, q)}
 
 

@@ -58,7 +58,7 @@ except ImportError:  # pragma: no cover - exercised only where cvxopt is missing
 METHODS = ("auto", "cholmod", "splu", "amg")
 ORDERINGS = ("auto", "amd", "nd")
 #: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
-ND_MIN_NODES = 100_000
+ND_MIN_NODES = 20_000
 _FLOATING = ("raise", "exclude")
 
 
@@ -131,6 +131,19 @@ def _entry_positions(rows, cols, indptr, indices):
             if indices[p] == r:
                 out[e] = p
                 break
+    return out
+
+
+@numba.njit(cache=True)
+def _symmetric_matvec(indptr, indices, lower, x):
+    """A @ x for a symmetric A stored as its lower triangle in CSC form."""
+    out = np.zeros(x.size)
+    for c in range(x.size):
+        for p in range(indptr[c], indptr[c + 1]):
+            r = indices[p]
+            out[r] += lower[p] * x[c]
+            if r != c:
+                out[c] += lower[p] * x[r]
     return out
 
 
@@ -373,10 +386,10 @@ class LaplacianSolver:
         y[self.fixed_nodes] = yd
         if self.n_free:
             low = self._lower(k)
-            a = self._full(low)
-            y_free = getattr(self, f"_solve_{self.method}")(low, a, rhs)
+            y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
             norm = np.linalg.norm(rhs)
-            res = np.linalg.norm(a @ y_free - rhs)
+            res = np.linalg.norm(
+                _symmetric_matvec(self._indptr, self._indices, low, y_free) - rhs)
             self.residual = float(res / norm) if norm > 0 else float(res)
             y[self.free_nodes] = y_free
         else:
@@ -384,7 +397,7 @@ class LaplacianSolver:
         self.n_solves += 1
         return y
 
-    def _solve_cholmod(self, low, a, rhs):
+    def _solve_cholmod(self, low, rhs):
         if self._pattern is None:
             self._pattern = cvxopt.spmatrix(
                 cvxopt.matrix(low), cvxopt.matrix(self._rows), cvxopt.matrix(self._cols),
@@ -405,14 +418,14 @@ class LaplacianSolver:
         _cholmod.solve(self._symbolic, b)
         return np.array(b).ravel()
 
-    def _solve_splu(self, low, a, rhs):
-        lu = spla.splu(a, permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
+    def _solve_splu(self, low, rhs):
+        lu = spla.splu(self._full(low), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})
         return lu.solve(rhs)
 
-    def _solve_amg(self, low, a, rhs):
+    def _solve_amg(self, low, rhs):
         import pyamg
 
-        ml = pyamg.smoothed_aggregation_solver(a.tocsr(), symmetry="symmetric")
+        ml = pyamg.smoothed_aggregation_solver(self._full(low).tocsr(), symmetry="symmetric")
         x = ml.solve(rhs, x0=self._last, tol=1e-12, accel="cg", maxiter=500)
         self._last = x
         return x

@@ -1,0 +1,56 @@
+"""``gnet paper --out DIR [--quick | --full] [--workers W]``: the whole paper in one folder.
+
+Runs every computation of Nguyen & Coppersmith (2000) through :func:`gnet.paper.run`
+(elastic lattices, q-model, crossover, MD packings and their analysis, the n ↔ Π
+comparison), draws every figure that has data (PNG and PDF) and writes ``report.md``:
+one row per quantitative statement of the paper with gnet's value and a verdict.
+``--quick`` (default) takes minutes; ``--full`` uses the paper's sizes. Rerunning
+resumes: finished parts are loaded, not recomputed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from gnet import paper
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "paper", help="run the whole paper and write report.md with every figure",
+        description=__doc__.split("\n\n")[1])
+    size = p.add_mutually_exclusive_group()
+    size.add_argument("--quick", dest="preset", action="store_const", const="quick",
+                      help="reduced sizes, a few minutes (default)")
+    size.add_argument("--full", dest="preset", action="store_const", const="full",
+                      help="the paper's sizes and counts (tens of minutes)")
+    size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
+    p.add_argument("--workers", type=int, default=1,
+                   help="local worker processes for ensembles and MD runs (default 1)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (created; rerunning resumes from it)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    p.set_defaults(func=main, preset="quick")
+
+
+def main(args) -> int:
+    from pathlib import Path
+
+    if args.preset not in paper.PRESETS:
+        raise ValueError(f"--preset: unknown preset {args.preset!r}; choose one of "
+                         f"{sorted(paper.PRESETS)}")
+    if args.workers < 1:
+        raise ValueError(f"--workers: expected an integer >= 1, got {args.workers}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out: {str(out)!r} exists and is not a folder; give a folder path")
+    t0 = time.perf_counter()
+    res = paper.run(out, args.preset, workers=args.workers, progress=not args.no_progress)
+    counts = res["claims"]["verdict"].value_counts()
+    resumed = f" (resumed: {', '.join(res['resumed'])})" if res["resumed"] else ""
+    print(f"gnet paper --{args.preset}: {time.perf_counter() - t0:.0f} s{resumed}; "
+          f"{int(counts.get('agrees', 0))} claims agree, {int(counts.get('disagrees', 0))} "
+          f"disagree, {int(counts.get('not comparable', 0))} not comparable; report: "
+          f"{res['report']}")
+    return 0

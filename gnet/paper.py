@@ -1,0 +1,553 @@
+"""The whole paper, end to end: every computation of Nguyen & Coppersmith (2000) into one
+folder, the figures, and a report of every quantitative statement against gnet.
+
+:func:`run` computes, for a :class:`Preset` (``tiny``, ``quick``, ``full``), the parts
+
+* ``elastic``: elastic lattices for the four spring-constant distributions
+  (:func:`gnet.analysis.tables.elastic_tables`; Sec. IV.A.2, Figs. "scalar_*");
+* ``qmodel``: the q-model with q uniform on (0, 1) and with gaussian q of σ = 0.25
+  (uncorrelated, Fig. "qm_no_correlation"), :func:`gnet.analysis.tables.lattice_tables`
+  of :func:`gnet.qmodel.propagate` realizations;
+* ``crossover``: the iteration elastic → q-model (:func:`gnet.crossover.realization`,
+  :func:`gnet.crossover.ensemble_tables`: P(F), P̃(q), correlations, δS_N and its fit
+  δS_N ∝ n^α; Sec. IV.A.3-4);
+* ``md_linear`` (and ``md_hertz`` when the preset asks): MD packings at staged
+  pressures (:func:`gnet.md.compress`) and their analysis
+  (:func:`gnet.analysis.packing.packing_tables`: P(F), C_0(j), P̃(q), N_C, Z, the N_C
+  fit; Sec. IV.B);
+* ``compare``: the n ↔ Π matching, the c/n fit, the δS scale factor and the correlation
+  comparison (:mod:`gnet.analysis.compare`; Sec. V);
+* ``figures``: every figure of the paper that has data, PNG and PDF
+  (:mod:`gnet.plots.lattice`, :mod:`gnet.plots.crossover`, :mod:`gnet.plots.paper`);
+
+then evaluates every claim of :mod:`gnet.claims` and writes ``report.md``.
+
+Layout of the output folder::
+
+    DIR/run.json            the preset and the timings of every part
+    DIR/tables/*.csv        every table (also *.parquet when pyarrow is importable)
+    DIR/figures/*.png|pdf   the figures, named after the paper's labels
+    DIR/claims.csv          one row per quantitative statement, with the verdict
+    DIR/report.md           the claims table followed by the figures
+    DIR/parts/<part>.pkl    the tables of a finished part; <part>.done its marker
+    DIR/cache/              saved realizations and MD stages (resume inside a part)
+
+Resume: a part whose ``parts/<part>.done`` marker exists is loaded, not recomputed. The
+marker is written atomically after the part's tables, so an interrupted part is redone;
+inside a part, the ensemble and MD layers resume from their saved realizations and
+stages. A folder holding a run of another preset is refused (``run.json``).
+
+Choices where the paper or the brief leaves room
+------------------------------------------------
+* The ``quick`` preset keeps the paper's lattice height (Ly = 500, so that the layer
+  groups 1-100, 201-300, 401-500 are the paper's) and width 16, with fewer
+  realizations; MD uses 256 discs and a shortened stage list. ``full`` uses the
+  paper's sizes and counts (Lx = 16 and 128, 50 and 25 elastic realizations, 50 and 10
+  iterated ones, 100 iterations, N = 1024). The paper does not say how many MD packings
+  it averaged; ``full`` uses 4 linear and 2 Hertz packings.
+* Correlations along the iteration are those of all rows (the paper's Eq.
+  "correlation" sums over every layer); the P(F) matching uses the bottom layers
+  401-500, as the paper's Fig. "iter_pFq_16c".
+* The matching (L1 distance) and the fits are those of :mod:`gnet.analysis.compare`;
+  the n = 0 network is placed at 100 Π₀ (the paper's pairing) in the comparison
+  tables.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+import logging
+import pickle
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet import __version__
+from gnet._files import atomic_path, ensure_out_dir, write_frame, write_text
+from gnet._validate import as_int
+
+log = logging.getLogger(__name__)
+
+__all__ = ["PARTS", "PRESETS", "Preset", "build_report", "load_tables", "md_realization",
+           "qmodel_record", "run"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Preset:
+    """Sizes and counts of a run of the whole paper.
+
+    Attributes
+    ----------
+    name : str
+    ly : int
+        Lattice rows (the paper: 500).
+    elastic : tuple of (lx, realizations)
+        Elastic ensembles per distribution (the paper: (16, 50), (128, 25)).
+    qmodel : tuple of (lx, realizations)
+        q-model ensembles (uniform and gaussian q).
+    crossover : tuple of (lx, realizations)
+        Iterated ensembles (the paper: (16, 50), (128, 10)); the first is the main one
+        (figures, matching), the others keep only n = 0 and the last n.
+    n_iter : int
+        Last iteration (the paper: 100).
+    hist_n : tuple of int
+        Iterations whose P(F), P̃(q) are kept: the grid of the n ↔ Π matching.
+    md_n : int
+        Discs per packing (the paper: 1024; a perfect square).
+    md_stages : tuple of float
+        Pressures Π/Π₀.
+    md_realizations : int
+        Independent linear-law packings per pressure.
+    hertz_realizations : int
+        Hertz-law packings (0: not run).
+    """
+
+    name: str
+    ly: int
+    elastic: tuple
+    qmodel: tuple
+    crossover: tuple
+    n_iter: int
+    hist_n: tuple
+    md_n: int
+    md_stages: tuple
+    md_realizations: int
+    hertz_realizations: int
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+
+_GRID = (0, 1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100)
+_PAPER_STAGES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 35, 50, 100)
+
+#: The presets of ``gnet paper``: ``quick`` (default, minutes), ``full`` (the paper's
+#: sizes and counts) and ``tiny`` (seconds; for tests, hidden from the CLI help).
+PRESETS = {
+    "tiny": Preset("tiny", ly=30, elastic=((8, 3),), qmodel=((8, 3),), crossover=((8, 3),),
+                   n_iter=10, hist_n=(0, 1, 2, 5, 10), md_n=64, md_stages=(1, 10),
+                   md_realizations=1, hertz_realizations=0),
+    "quick": Preset("quick", ly=500, elastic=((16, 30),), qmodel=((16, 30),),
+                    crossover=((16, 10),), n_iter=100, hist_n=_GRID, md_n=256,
+                    md_stages=(0.01, 0.1, 1, 2, 5, 10, 20, 50, 100), md_realizations=3,
+                    hertz_realizations=0),
+    "full": Preset("full", ly=500, elastic=((16, 50), (128, 25)), qmodel=((16, 50), (128, 25)),
+                   crossover=((16, 50), (128, 10)), n_iter=100, hist_n=_GRID, md_n=1024,
+                   md_stages=_PAPER_STAGES, md_realizations=4, hertz_realizations=2),
+}
+
+#: The computation parts, in order.
+PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "figures")
+
+
+# ---------------------------------------------------------------------- tasks
+def qmodel_record(ss, index: int = 0, *, lx: int, ly: int, q_dist: str,
+                  q_width: float = 0.25) -> dict:
+    """One q-model lattice (:func:`gnet.qmodel.propagate`, q drawn from ``ss``) as a
+    :func:`gnet.analysis.tables.lattice_record` (the :func:`gnet.ensemble.run` task)."""
+    from gnet import qmodel
+    from gnet.analysis.tables import lattice_record
+
+    return lattice_record(qmodel.propagate(lx, ly, q_dist=q_dist, q_width=q_width, seed=ss))
+
+
+def md_realization(ss, index: int = 0, *, out: str, n: int, law: str, stages) -> list[str]:
+    """One staged MD run (:func:`gnet.md.compress`, radii from ``ss``) saved under
+    ``out/realizationKKK``; returns the stage folders relative to ``out``."""
+    from gnet.md import compress
+    from gnet.md.protocol import stage_name
+
+    rel = f"realization{index:03d}"
+    packs = compress(n, law=law, seed=ss, stages=tuple(stages), out=Path(out) / rel,
+                     progress=False)
+    return [f"{rel}/{stage_name(p.meta['stage'], p.meta['pressure_ratio'])}" for p in packs]
+
+
+# ---------------------------------------------------------------------- parts
+@dataclasses.dataclass
+class _Context:
+    out: Path
+    preset: Preset
+    workers: int
+    progress: bool
+    tables: dict
+
+    @property
+    def cache(self) -> Path:
+        return self.out / "cache"
+
+
+def _with(df: pd.DataFrame, **cols) -> pd.DataFrame:
+    df = df.copy()
+    for i, (k, v) in enumerate(cols.items()):
+        df.insert(i, k, v)
+    return df
+
+
+def _stack(per_key: list[tuple[dict, dict]]) -> dict:
+    """{name: concat of the tables of every (columns, tables) pair, with the columns}."""
+    out: dict = {}
+    for cols, tables in per_key:
+        for name, df in tables.items():
+            out.setdefault(name, []).append(_with(df, **cols))
+    return {name: pd.concat(frames, ignore_index=True) for name, frames in out.items()}
+
+
+def _part_elastic(ctx: _Context) -> dict:
+    from gnet import lattice
+    from gnet.analysis.tables import elastic_tables
+
+    p = ctx.preset
+    per = [({"lx": lx}, elastic_tables(lx, p.ly, list(lattice.DISTRIBUTIONS), r, seed=0,
+                                       workers=ctx.workers, out=ctx.cache,
+                                       progress=ctx.progress))
+           for lx, r in p.elastic]
+    return {f"elastic_{k}": v for k, v in _stack(per).items()}
+
+
+def _part_qmodel(ctx: _Context) -> dict:
+    from gnet import ensemble, qmodel
+    from gnet.analysis.tables import RECORD_VERSION, lattice_tables
+
+    p = ctx.preset
+    per = []
+    for lx, r in p.qmodel:
+        for q_dist in ("uniform", "gaussian"):
+            task = functools.partial(qmodel_record, lx=lx, ly=p.ly, q_dist=q_dist, q_width=0.25)
+            key = {"model": "gnet.qmodel.propagate", "lx": lx, "ly": p.ly, "q_dist": q_dist,
+                   "q_width": 0.25, "record": RECORD_VERSION}
+            recs = ensemble.run(task, r, seed=[1, qmodel.Q_DISTRIBUTIONS.index(q_dist)],
+                                workers=ctx.workers, out=ctx.cache, key=key,
+                                progress=ctx.progress, desc=f"q-model {q_dist} {lx}x{p.ly}")
+            t = lattice_tables(recs)
+            t["compare"] = qmodel.compare_density(t["histogram_F"]) if q_dist == "uniform" \
+                else pd.DataFrame()
+            per.append(({"lx": lx, "q_dist": q_dist}, {k: v for k, v in t.items() if not v.empty}))
+    return {f"qmodel_{k}": v for k, v in _stack(per).items()}
+
+
+def _part_crossover(ctx: _Context) -> dict:
+    from gnet import crossover, ensemble
+
+    p = ctx.preset
+    per = []
+    for index, (lx, r) in enumerate(p.crossover):
+        hist_n = p.hist_n if index == 0 else (0, p.n_iter)
+        params = {"command": "crossover", "lx": lx, "ly": p.ly, "n_iter": p.n_iter,
+                  "top": "sent", "elastic_n": 0, "tensile": "floor", "hist_n": list(hist_n),
+                  "method": "auto"}  # the key of `gnet crossover`: the two share caches
+        task = functools.partial(crossover.realization, lx=lx, ly=p.ly, n_iter=p.n_iter,
+                                 top="sent", elastic_n=0, tensile="floor", hist_n=hist_n,
+                                 method="auto", progress=False)
+        res = ensemble.run(task, r, seed=0, workers=ctx.workers, out=ctx.cache, key=params,
+                           progress=ctx.progress, desc=f"crossover {lx}x{p.ly}")
+        tabs = crossover.ensemble_tables(res, group="all")
+        per.append(({"lx": lx}, {k: v for k, v in tabs.items() if not v.empty}))
+        del res
+    return {f"crossover_{k}": v for k, v in _stack(per).items()}
+
+
+def _md_part(ctx: _Context, law: str, m: int) -> dict:
+    from gnet import ensemble
+    from gnet.analysis.packing import packing_tables
+    from gnet.md import Packing
+
+    p = ctx.preset
+    if m == 0:
+        return {}
+    folder = ctx.cache / f"md_{law}"
+    task = functools.partial(md_realization, out=str(folder), n=p.md_n, law=law,
+                             stages=p.md_stages)
+    key = {"model": "gnet.md.compress", "n": p.md_n, "law": law, "stages": list(p.md_stages)}
+    runs = ensemble.run(task, m, seed=[2, ("linear", "hertz").index(law)], workers=ctx.workers,
+                        out=folder, key=key, progress=ctx.progress, desc=f"MD {law} N={p.md_n}")
+    nets, ratios, labels, summaries = [], [], [], []
+    for stages in runs:
+        for rel in stages:
+            pk = Packing.read(folder / rel)
+            nets.append(pk.to_network())
+            ratios.append(float(pk.meta["pressure_ratio"]))
+            labels.append(rel)
+            summaries.append({"packing": rel, "Pi": ratios[-1], **pk.summary()})
+    tabs = packing_tables(nets, pressures=ratios, labels=labels)
+    tabs["stages"] = pd.DataFrame(summaries)
+    return {f"md_{law}_{k}": _with(v, law=law) for k, v in tabs.items()}
+
+
+def _part_md_linear(ctx: _Context) -> dict:
+    return _md_part(ctx, "linear", ctx.preset.md_realizations)
+
+
+def _part_md_hertz(ctx: _Context) -> dict:
+    return _md_part(ctx, "hertz", ctx.preset.hertz_realizations)
+
+
+def _failed(step: str, exc: Exception) -> pd.DataFrame:
+    log.warning("compare: %s failed: %s", step, exc)
+    return pd.DataFrame({"step": [step], "error": [str(exc)]})
+
+
+def _pad_histograms(h: pd.DataFrame, key: str, unit: float = 0.1) -> pd.DataFrame:
+    """Extend every histogram of ``h`` (one per ``key`` value) with empty bins of its own
+    width down and up to multiples of ``unit``, so that histograms on the lattice's bins
+    (width 0.05, starting anywhere on its grid) share edges with the packings' (width 0.1
+    from 0). Exact: the automatic bins of both hold every sample, so P = 0 outside."""
+    frames = []
+    for value, d in h.groupby(key, sort=True):
+        d = d.sort_values("bin_left")
+        w = float((d["bin_right"] - d["bin_left"]).iloc[0])
+        lo, hi = float(d["bin_left"].iloc[0]), float(d["bin_right"].iloc[-1])
+        new_lo = np.floor(lo / unit + 1e-9) * unit
+        new_hi = np.ceil(hi / unit - 1e-9) * unit
+        below = np.arange(round((lo - new_lo) / w)) * w + new_lo
+        above = np.arange(round((new_hi - hi) / w)) * w + hi
+        left = np.concatenate([below, above])
+        pad = pd.DataFrame({key: value, "bin_left": left, "bin_right": left + w, "P": 0.0,
+                            "P_err": 0.0})
+        frames.append(pd.concat([d[[key, "bin_left", "bin_right", "P", "P_err"]], pad],
+                                ignore_index=True).sort_values("bin_left"))
+    return pd.concat(frames, ignore_index=True)
+
+
+def _part_compare(ctx: _Context) -> dict:
+    """The comparison of Sec. V; a step that cannot be made (e.g. too few pressures in a
+    tiny run) becomes a one-row table ``compare_<step>_failed`` saying why."""
+    from gnet.analysis import compare
+
+    t = ctx.tables
+    lx0 = ctx.preset.crossover[0][0]
+    hN = t["crossover_histogram_F"]
+    hN = _pad_histograms(hN[(hN["lx"] == lx0) & (hN["group"] == "bottom")], "n")
+    hM = _pad_histograms(t["md_linear_histogram_F"], "Pi")
+    cx = t["crossover_crossover"]
+    cx = cx[cx["lx"] == lx0].drop(columns=["lx"])
+    pk = t["md_linear_packings"].drop(columns=["law"])
+    mc = pd.concat([t["md_linear_correlation_F"], t["md_linear_correlation_q"]],
+                   ignore_index=True).drop(columns=["law"])
+    out: dict = {}
+
+    def attempt(step, fn):
+        try:
+            return fn()
+        except ValueError as exc:
+            out[f"compare_{step}_failed"] = _failed(step, exc)
+            return None
+
+    match = attempt("match", lambda: compare.match_iterations(hN, hM, align=True))
+    mapping = None
+    if match is not None:
+        out["compare_distances"] = match.distances
+        out["compare_best"] = match.best
+        mapping = attempt("mapping", lambda: compare.fit_pressure_mapping(match.best))
+        if mapping is not None:
+            out["compare_mapping"] = mapping
+        s = attempt("scale", lambda: compare.scale_deviation(cx, pk, match.best))
+        if s is not None:
+            out["compare_scale"] = s
+    paper_pair = pd.DataFrame({"Pi": [10.0], "n": [10]})
+    s_paper = attempt("scale_paper", lambda: compare.scale_deviation(cx, pk, paper_pair))
+    if s_paper is not None:
+        out["compare_scale_paper"] = s_paper
+    c_used = mapping if mapping is not None else 100.0
+    corr = attempt("correlations", lambda: compare.correlation_comparison(
+        cx, mc, c_used, n0_pressure=100.0))
+    if corr is not None:
+        out["compare_correlations"] = corr
+    s_val = None
+    if s_paper is not None:
+        s_val = float(s_paper.loc[s_paper["scope"] == "all pairs", "s"].iloc[0])
+    if s_val is not None:
+        dev = attempt("deviation", lambda: compare.deviation_comparison(
+            cx, pk, c_used, s_val, n0_pressure=100.0))
+        if dev is not None:
+            out["compare_deviation"] = dev
+    return out
+
+
+def _part_figures(ctx: _Context) -> dict:
+    from gnet.plots import paper as plots
+
+    files = plots.paper_figures(ctx.tables, ctx.preset, ctx.out / "figures", ctx.cache,
+                                progress=ctx.progress)
+    return {"figures": pd.DataFrame(files)}
+
+
+_PART_FUNCTIONS = {"elastic": _part_elastic, "qmodel": _part_qmodel,
+                   "crossover": _part_crossover, "md_linear": _part_md_linear,
+                   "md_hertz": _part_md_hertz, "compare": _part_compare,
+                   "figures": _part_figures}
+
+
+# ---------------------------------------------------------------------- driver
+def _pyarrow() -> bool:
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _write_tables(tables: dict, folder: Path) -> list[str]:
+    parquet = _pyarrow()
+    written = []
+    for name, df in tables.items():
+        flat = df.copy()
+        flat.attrs = {}
+        write_frame(flat, folder / f"{name}.csv")
+        written.append(f"{name}.csv")
+        if parquet:
+            with atomic_path(folder / f"{name}.parquet") as tmp:
+                flat.to_parquet(tmp, index=False)
+            written.append(f"{name}.parquet")
+    return written
+
+
+def _check_run(out: Path, preset: Preset) -> dict:
+    path = out / "run.json"
+    if path.is_file():
+        try:
+            info = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            raise ValueError(f"out: {str(path)!r} is not valid JSON; delete it or use another "
+                             "--out folder") from None
+        if info.get("preset") != preset.to_dict():
+            raise ValueError(f"out: {str(out)!r} holds a run of the preset "
+                             f"{info.get('preset', {}).get('name')!r} with other settings; "
+                             f"use another --out folder for --{preset.name}")
+        return info
+    return {"preset": preset.to_dict(), "gnet": __version__, "parts": {}}
+
+
+def load_tables(out) -> dict[str, pd.DataFrame]:
+    """The tables of every finished part of the run in ``out`` (from ``parts/*.pkl``)."""
+    tables = {}
+    for part in PARTS:
+        done = Path(out) / "parts" / f"{part}.done"
+        if done.is_file():
+            with open(Path(out) / "parts" / f"{part}.pkl", "rb") as fh:
+                tables.update(pickle.load(fh))
+    return tables
+
+
+def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
+        parts=None) -> dict:
+    """Run every computation of the paper for ``preset`` into ``out`` and write the report.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created; a rerun resumes, see the module docstring).
+    preset : {"quick", "full", "tiny"} or Preset
+    workers : int
+        Local worker processes for the ensembles and MD realizations (>= 1).
+    progress : bool
+        tqdm bars (parts, realizations, MD stages).
+    parts : sequence of str, optional
+        Only these parts (default :data:`PARTS`; parts they need must be done already).
+
+    Returns
+    -------
+    dict
+        ``tables`` (name -> DataFrame), ``claims`` (the claims table), ``seconds`` (per
+        part, 0 for parts loaded from an earlier run), ``report`` (path of report.md),
+        ``resumed`` (the parts loaded rather than computed).
+    """
+    from tqdm.auto import tqdm
+
+    if isinstance(preset, str):
+        if preset not in PRESETS:
+            raise ValueError(f"preset: unknown preset {preset!r}; choose one of "
+                             f"{sorted(PRESETS)}")
+        preset = PRESETS[preset]
+    if not isinstance(preset, Preset):
+        raise ValueError(f"preset: expected a preset name or a Preset, got {preset!r}")
+    workers = as_int("workers", workers, minimum=1)
+    chosen = list(PARTS) if parts is None else list(parts)
+    unknown = [p for p in chosen if p not in PARTS]
+    if unknown:
+        raise ValueError(f"parts: unknown part(s) {unknown}; choose from {list(PARTS)}")
+    out = ensure_out_dir(out)
+    info = _check_run(out, preset)
+    write_text(out / "run.json", json.dumps(info, indent=2))
+    ctx = _Context(out=out, preset=preset, workers=workers, progress=progress,
+                   tables=load_tables(out))
+    seconds, resumed = {}, []
+    bar = tqdm(chosen, desc="gnet paper", unit="part", disable=not progress)
+    for part in bar:
+        bar.set_postfix_str(part)
+        done = out / "parts" / f"{part}.done"
+        if done.is_file():
+            resumed.append(part)
+            seconds[part] = 0.0
+            continue
+        t0 = time.perf_counter()
+        tables = _PART_FUNCTIONS[part](ctx)
+        seconds[part] = round(time.perf_counter() - t0, 2)
+        with atomic_path(out / "parts" / f"{part}.pkl") as tmp, open(tmp, "wb") as fh:
+            pickle.dump(tables, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        if part != "figures":
+            _write_tables(tables, out / "tables")
+        ctx.tables.update(tables)
+        info["parts"][part] = {"seconds": seconds[part], "tables": sorted(tables)}
+        write_text(out / "run.json", json.dumps(info, indent=2))
+        write_text(done, json.dumps({"part": part, "seconds": seconds[part]}))
+    bar.close()
+    info["total_seconds"] = round(sum(v["seconds"] for v in info["parts"].values()), 2)
+    write_text(out / "run.json", json.dumps(info, indent=2))
+    claims, report = build_report(out, ctx.tables, preset, info)
+    return {"tables": ctx.tables, "claims": claims, "seconds": seconds, "report": report,
+            "resumed": resumed}
+
+
+# ---------------------------------------------------------------------- report
+def _md_cell(text) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.DataFrame, Path]:
+    """Evaluate every claim of :mod:`gnet.claims`, write ``claims.csv`` and ``report.md``
+    into ``out``; returns the claims table and the report's path."""
+    from gnet import claims as claims_mod
+
+    out = Path(out)
+    table = claims_mod.evaluate(tables, preset)
+    write_frame(table, out / "claims.csv")
+    counts = table["verdict"].value_counts()
+    lines = [
+        f"# gnet paper report: Nguyen & Coppersmith (2000), preset `{preset.name}`",
+        "",
+        f"gnet {info.get('gnet', __version__)}; computation time "
+        f"{info.get('total_seconds', float('nan')):.0f} s "
+        "(sum of the parts, as first computed; see run.json).",
+        "",
+        "Preset: " + ", ".join(f"{k} = {v}" for k, v in preset.to_dict().items()
+                               if k != "name"),
+        "",
+        f"Verdicts: {int(counts.get('agrees', 0))} agree, "
+        f"{int(counts.get('disagrees', 0))} disagree, "
+        f"{int(counts.get('not comparable', 0))} not comparable.",
+        "",
+        claims_mod.RULE,
+        "",
+        "| id | where | statement | paper | gnet | verdict | how gnet measures it / notes |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for _, r in table.iterrows():
+        lines.append("| " + " | ".join(_md_cell(r[c]) for c in
+                                        ("id", "where", "statement", "paper", "gnet",
+                                         "verdict", "notes")) + " |")
+    figs = tables.get("figures")
+    lines += ["", "## Figures", ""]
+    if figs is not None and not figs.empty:
+        for _, f in figs.iterrows():
+            lines += [f"### {f['label']}: {f['title']}", "",
+                      f"![{f['label']}](figures/{f['name']}.png) "
+                      f"([PDF](figures/{f['name']}.pdf))", ""]
+    lines += ["Fig. \"lattice\" (the diamond network) is a schematic without data; "
+              "it is not drawn.", ""]
+    path = write_text(out / "report.md", "\n".join(lines))
+    return table, path

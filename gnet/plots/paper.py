@@ -1,0 +1,369 @@
+"""The figures of ``gnet paper`` that no other family draws, and the driver that draws
+every figure of the paper from the tables of :func:`gnet.paper.run`.
+
+Own figures (each returns a ``matplotlib.figure.Figure`` built without pyplot):
+:func:`no_correlation` (Fig. "qm_no_correlation"), :func:`md_distributions`
+(Fig. "md_pcF"), :func:`md_q` (Fig. "md_pq"), :func:`md_contacts`
+(Fig. "md_contacts"), :func:`md_networks` (Fig. "md_sample"), :func:`hist_match`
+(Fig. "hist_match"), :func:`correlation_comparison` (Fig. "correlation_comp"),
+:func:`iteration_profile` (the boundary correlations of Sec. IV.A.3, no figure in the
+paper). :func:`paper_figures` draws these and those of :mod:`gnet.plots.lattice` and
+:mod:`gnet.plots.crossover`, titles each with what it shows and the paper's label, and
+saves PNG and PDF.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet.plots.lattice import qmodel_density, save_figure
+
+
+def _figure(ncols: int = 1, width: float = 5.0, height: float = 4.0, nrows: int = 1):
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
+    return fig, fig.subplots(nrows, ncols, squeeze=False)
+
+
+def _need(df, columns, what):
+    if not isinstance(df, pd.DataFrame) or df.empty:
+        raise ValueError(f"{what}: expected a non-empty DataFrame")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise ValueError(f"{what}: missing column(s) {missing}")
+
+
+def _colors(n):
+    import matplotlib
+
+    cmap = matplotlib.colormaps["viridis"]
+    return [cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
+
+
+def no_correlation(elastic_F, elastic_q, qmodel_F, qmodel_q, *, group: str = "bulk"):
+    """P(F) of the uniform-k elastic network against the q-model with uncorrelated
+    gaussian q (σ = 0.25 before truncation), P̃(q) of both in an inset."""
+    for df, what in ((elastic_F, "elastic_F"), (qmodel_F, "qmodel_F"), (elastic_q, "elastic_q"),
+                     (qmodel_q, "qmodel_q")):
+        _need(df, ("group", "center", "P"), what)
+    fig, axes = _figure()
+    ax = axes[0][0]
+    inset = ax.inset_axes([0.58, 0.5, 0.38, 0.42])
+    for hF, hq, label, style in ((elastic_F, elastic_q, "elastic, uniform k", "-"),
+                                 (qmodel_F, qmodel_q, "q-model, gaussian q", "--")):
+        dF, dq = hF[hF["group"] == group], hq[hq["group"] == group]
+        ax.plot(dF["center"], dF["P"], style, label=label)
+        inset.plot(dq["center"], dq["P"], style)
+    x = np.linspace(1e-3, 4, 300)
+    ax.plot(x, qmodel_density(x), color="0.6", lw=2, zorder=0, label=r"$4Fe^{-2F}$ (uniform q)")
+    ax.set_xlim(0, 4)
+    ax.set_xlabel("F")
+    ax.set_ylabel("P(F)")
+    ax.legend(fontsize=8, loc="upper left")
+    inset.set_xlim(-0.1, 1.1)
+    inset.set_xlabel("q", fontsize=8)
+    inset.set_ylabel(r"$\tilde P(q)$", fontsize=8)
+    inset.tick_params(labelsize=7)
+    return fig
+
+
+def md_distributions(hist_F, corr_F, *, fits=None):
+    """MD P(F) per pressure (left, with 4F e^{−2F} and the gaussian fit of the highest
+    pressure) and C_0(j) per pressure (right)."""
+    _need(hist_F, ("Pi", "center", "P"), "hist_F")
+    _need(corr_F, ("Pi", "k", "j", "C", "C_err"), "corr_F")
+    fig, (axes,) = _figure(2)
+    a, b = axes
+    pis = sorted(set(hist_F["Pi"]))
+    for c, p in zip(_colors(len(pis)), pis):
+        d = hist_F[hist_F["Pi"] == p]
+        a.plot(d["center"], d["P"], color=c, label=f"Π/Π0 = {p:g}")
+        e = corr_F[(corr_F["Pi"] == p) & (corr_F["k"] == 0)]
+        b.errorbar(e["j"], e["C"], yerr=e["C_err"], color=c, marker="o", ms=3, capsize=2,
+                   label=f"Π/Π0 = {p:g}")
+    x = np.linspace(1e-3, 4, 300)
+    a.plot(x, qmodel_density(x), "k--", label="q-model")
+    if fits is not None and not fits.empty:
+        f = fits[(fits["Pi"] == pis[-1]) & (fits["quantity"] == "F")
+                 & (fits["model"] == "gaussian") & (fits["space"] == "linear")]
+        p = f.set_index("parameter")["value"]
+        if {"S", "norm"} <= set(p.index):
+            a.plot(x, p["norm"] * np.exp(-((x - 1) / p["S"]) ** 2), color="0.5", ls="--",
+                   label=f"gaussian S = {p['S']:.2f} (Π/Π0 = {pis[-1]:g})")
+    a.set_xlim(0, 4)
+    a.set_xlabel("F")
+    a.set_ylabel("P(F)")
+    a.legend(fontsize=7)
+    b.axhline(0, color="0.6", lw=0.8)
+    b.set_xlabel(r"j (units of $2a_D$)")
+    b.set_ylabel(r"$C_0(j)$")
+    b.legend(fontsize=7)
+    return fig
+
+
+def md_q(hist_q):
+    """MD P̃(q) per pressure."""
+    _need(hist_q, ("Pi", "center", "P"), "hist_q")
+    fig, axes = _figure()
+    ax = axes[0][0]
+    pis = sorted(set(hist_q["Pi"]))
+    for c, p in zip(_colors(len(pis)), pis):
+        d = hist_q[(hist_q["Pi"] == p) & (hist_q["center"] >= -0.1) & (hist_q["center"] <= 1.1)]
+        ax.plot(d["center"], d["P"], color=c, label=f"Π/Π0 = {p:g}", drawstyle="steps-mid")
+    ax.set_xlabel("q")
+    ax.set_ylabel(r"$\tilde P(q)$")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def md_contacts(packings, fits=None):
+    """N_C and Z against Π/Π0 (log x), mean ± standard error over packings, with the fit
+    N_C = N0 + a (Π/Π0)^b."""
+    _need(packings, ("Pi", "N_C", "Z"), "packings")
+    g = packings.groupby("Pi")[["N_C", "Z"]]
+    m, s, n = g.mean(), g.std(ddof=1), g.count()
+    err = (s / np.sqrt(n)).fillna(0.0)
+    fig, axes = _figure()
+    ax = axes[0][0]
+    ax.errorbar(m.index, m["N_C"], yerr=err["N_C"], fmt="o", color="C0", label="$N_C$")
+    if fits is not None and not fits.empty:
+        f = fits[fits["quantity"] == "N_C"].set_index("parameter")["value"] \
+            if "quantity" in fits.columns else pd.Series(dtype=float)
+        if {"N0", "a", "b"} <= set(f.index):
+            x = np.geomspace(m.index.min(), m.index.max(), 100)
+            ax.plot(x, f["N0"] + f["a"] * x ** f["b"], color="C0",
+                    label=f"$N_0 + a(Π/Π_0)^b$: N0 = {f['N0']:.0f}, b = {f['b']:.2f}")
+    ax.set_xscale("log")
+    ax.set_xlabel(r"$\Pi/\Pi_0$")
+    ax.set_ylabel("$N_C$", color="C0")
+    tw = ax.twinx()
+    tw.errorbar(m.index, m["Z"], yerr=err["Z"], fmt="s", color="C1", label="Z")
+    tw.axhline(4, color="C1", ls=":", lw=1)
+    tw.set_ylabel("Z (dotted: 2d = 4)", color="C1")
+    ax.legend(fontsize=7, loc="upper left")
+    return fig
+
+
+def md_networks(packings: dict):
+    """Contact networks (width ∝ force, rescaled per panel) of {Π/Π0: Packing}."""
+    from gnet.plots.network import draw_network
+
+    if not packings:
+        raise ValueError("packings: no packing to draw")
+    k = len(packings)
+    ncols = 2 if k > 1 else 1
+    nrows = int(np.ceil(k / ncols))
+    fig, axes = _figure(ncols, 5.0, 5.0, nrows)
+    flat = axes.ravel()
+    for ax, (ratio, pk) in zip(flat, sorted(packings.items())):
+        draw_network(pk.to_network(), ax, title=f"Π = {ratio:g} Π0: N_C = {pk.n_contacts}, "
+                                                f"Z = {pk.Z:.2f}")
+    for ax in flat[k:]:
+        ax.set_visible(False)
+    return fig
+
+
+def hist_match(net_hist, md_hist, best, deviation=None, *, extra_pairs=((100, 0), (10, 10),
+                                                                          (1, 100))):
+    """(a) MD P(F) at each pressure beside the network P(F) of its best match n (and the
+    paper's pairs); (b) δS_MD and s·δS_N against the actual or equivalent pressure."""
+    _need(net_hist, ("n", "center", "P"), "net_hist")
+    _need(md_hist, ("Pi", "center", "P"), "md_hist")
+    fig, (axes,) = _figure(2)
+    a, b = axes
+    pairs = [(float(r.Pi), int(r.n)) for r in best.itertuples()] if best is not None else []
+    have_n, have_pi = set(net_hist["n"]), set(md_hist["Pi"])
+    shown = [(p, n) for p, n in extra_pairs if p in have_pi and n in have_n] or pairs[:3]
+    for c, (p, n) in zip(("C0", "C1", "C2", "C3", "C4"), shown):
+        m = md_hist[md_hist["Pi"] == p]
+        d = net_hist[net_hist["n"] == n]
+        a.plot(m["center"], m["P"], color=c, label=f"MD Π/Π0 = {p:g}")
+        a.plot(d["center"], d["P"], color=c, ls="--", label=f"network n = {n}")
+    a.set_xlim(0, 4)
+    a.set_xlabel("F")
+    a.set_ylabel("P(F)")
+    a.legend(fontsize=7)
+    if best is not None:
+        txt = ", ".join(f"{p:g}→{n}" for p, n in pairs)
+        a.set_title(f"best L1 matches Π/Π0→n: {txt}", fontsize=7)
+    if deviation is not None and not deviation.empty:
+        for system, marker in (("MD", "o"), ("network", "s")):
+            d = deviation[(deviation["system"] == system) & np.isfinite(deviation["Pi"])]
+            b.errorbar(d["Pi"], d["dS"], yerr=d["dS_err"], fmt=marker, ms=4,
+                       label=r"$\delta S_{MD}$" if system == "MD" else r"$s\,\delta S_N$ at c/n")
+        b.set_xscale("log")
+        b.set_yscale("log")
+        b.legend(fontsize=8)
+    b.set_xlabel(r"$\Pi/\Pi_0$ (actual or equivalent)")
+    b.set_ylabel(r"$\delta S$")
+    return fig
+
+
+def correlation_comparison(table):
+    """C_0(1), C_2(0) (left) and C̃_0(1), C̃_2(0) (right) of MD (filled) and networks
+    (open, at Π_eq = c/n) against pressure (the table of
+    :func:`gnet.analysis.compare.correlation_comparison`)."""
+    _need(table, ("system", "Pi", "name", "C", "C_err"), "table")
+    fig, (axes,) = _figure(2)
+    for ax, names in zip(axes, (("C_0(1)", "C_2(0)"), ("C~_0(1)", "C~_2(0)"))):
+        for c, name in zip(("C0", "C3"), names):
+            for system, fill in (("MD", True), ("network", False)):
+                d = table[(table["system"] == system) & (table["name"] == name)]
+                d = d[np.isfinite(d["Pi"])]
+                ax.errorbar(d["Pi"], d["C"], yerr=d["C_err"].fillna(0.0), marker="o", ms=4,
+                            color=c, mfc=c if fill else "none", ls="-" if fill else "--",
+                            capsize=2, label=f"{name.replace('~', '̃')} {system}")
+        ax.axhline(0, color="0.6", lw=0.8)
+        ax.set_xscale("log")
+        ax.set_xlabel(r"$\Pi/\Pi_0$ (MD) or $c/n$ (networks; n = 0 at 100)")
+        ax.legend(fontsize=7)
+    return fig
+
+
+def iteration_profile(profile):
+    """C_0(1) per band of rows at the first and last kept iteration, per lattice width,
+    with the q-model's finite-size value −1/(Lx − 1)."""
+    _need(profile, ("n", "quantity", "row_start", "row_stop", "C", "C_err", "expected"),
+          "profile")
+    fig, axes = _figure()
+    ax = axes[0][0]
+    p = profile[profile["quantity"] == "F"]
+    keys = ["lx"] if "lx" in p.columns else []
+    groups = list(p.groupby(keys)) if keys else [((None,), p)]
+    for lx_key, d in groups:
+        lx = lx_key[0] if isinstance(lx_key, tuple) else lx_key
+        for n, ls in ((d["n"].min(), ":"), (d["n"].max(), "-")):
+            e = d[d["n"] == n]
+            mid = 0.5 * (e["row_start"] + e["row_stop"])
+            ax.errorbar(mid, e["C"], yerr=e["C_err"], ls=ls, marker=".",
+                        label=f"Lx = {lx}, n = {n}")
+        ax.axhline(float(d["expected"].iloc[0]), color="0.6", lw=0.8, ls="--")
+    ax.set_xlabel("row")
+    ax.set_ylabel("$C_0(1)$ per band of rows")
+    ax.legend(fontsize=7)
+    return fig
+
+
+# ---------------------------------------------------------------------- driver
+def _save(fig, folder: Path, name: str, label: str, title: str) -> dict:
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(f"{title}  [paper Fig. \"{label}\"]", fontsize=9)
+    for ext in ("png", "pdf"):
+        save_figure(fig, folder / f"{name}.{ext}")
+    plt.close(fig)
+    return {"name": name, "label": label, "title": title}
+
+
+def _md_packings_at(cache: Path, law: str, ratios) -> dict:
+    from gnet.md import Packing
+
+    folder = cache / f"md_{law}" / "realization000"
+    found = {}
+    for r in ratios:
+        hits = sorted(folder.glob(f"stage*_x{r:g}"))
+        if hits and (hits[0] / "meta.json").is_file():
+            found[r] = Packing.read(hits[0])
+    return found
+
+
+def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False) -> list[dict]:
+    """Draw and save every figure of the paper that has data; returns one record per
+    figure (``name``, ``label``, ``title``). Figures whose tables are missing (a part
+    that failed or a preset without it) are skipped."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    from tqdm.auto import tqdm
+
+    from gnet.plots import crossover as cplots
+    from gnet.plots import lattice as lplots
+
+    folder, cache = Path(folder), Path(cache)
+    t = tables
+    lx_el = max(lx for lx, _ in preset.elastic)
+    lx_cx = preset.crossover[0][0]
+    lx_q = min(lx for lx, _ in preset.qmodel)
+
+    def el(name):
+        d = t[f"elastic_{name}"]
+        return d[d["lx"] == lx_el].drop(columns="lx")
+
+    def cx(name):
+        d = t[f"crossover_{name}"]
+        return d[d["lx"] == lx_cx].drop(columns="lx")
+
+    def qm(name, q_dist):
+        d = t[f"qmodel_{name}"]
+        return d[(d["lx"] == lx_q) & (d["q_dist"] == q_dist)].drop(columns=["lx", "q_dist"])
+
+    def md(name, law="linear"):
+        return t[f"md_{law}_{name}"].drop(columns="law")
+
+    def elastic_uniform_k(name):
+        d = t[f"elastic_{name}"]
+        return d[(d["lx"] == lx_q) & (d["dist"] == "uniform-k")].drop(columns=["lx", "dist"])
+
+    ns = [n for n in (0, 1, 10, 20, 100) if n in set(cx("histogram_F")["n"])]
+    jobs = [
+        ("md_sample", "md_sample", "MD contact networks at 0.1, 1, 10, 50 Π0 (linear law)",
+         lambda: md_networks(_md_packings_at(cache, "linear", (0.1, 1, 10, 50)))),
+        ("scalar_pF", "scalar_pF_128c.dists",
+         f"P(F) of elastic networks, four spring distributions, Lx = {lx_el}, vs q-model",
+         lambda: lplots.plot_P_F(el("histogram_F"))),
+        ("scalar_cF", "scalar_cF_128c", f"C_0(j), inset C_k(0), elastic networks, Lx = {lx_el}",
+         lambda: lplots.plot_correlation(el("correlation_F"))),
+        ("scalar_pq", "scalar_pq_128c", f"P(q) of elastic networks with gaussian fits, "
+         f"Lx = {lx_el}", lambda: lplots.plot_P_q(el("histogram_q"), el("fits"))),
+        ("scalar_cq", "scalar_cq_128c", f"C~_0(j), inset C~_k(0), elastic networks, "
+         f"Lx = {lx_el}", lambda: lplots.plot_correlation(el("correlation_q"))),
+        ("qm_no_correlation", "qm_no_correlation",
+         f"correlated (elastic, uniform k) vs uncorrelated (gaussian-q q-model) q, Lx = {lx_q}",
+         lambda: no_correlation(elastic_uniform_k("histogram_F"),
+                                elastic_uniform_k("histogram_q"),
+                                qm("histogram_F", "gaussian"), qm("histogram_q", "gaussian"))),
+        ("iter_pFq", "iter_pFq_16c", f"P(F) and P(q) along the iteration, bottom layers, "
+         f"Lx = {lx_cx}",
+         lambda: cplots.distributions(cx("histogram_F"), cx("histogram_q"), group="bottom",
+                                      ns=ns)),
+        ("iter_cFq", "iter_cFq_16c", f"C_0(1), C_2(0), C~_0(1), C~_2(0) along the iteration, "
+         f"Lx = {lx_cx}", lambda: cplots.correlations(cx("crossover"))),
+        ("iter_dS", "iter_dS_16c", f"strain deviation dS_N against n with power-law fits, "
+         f"Lx = {lx_cx}", lambda: cplots.strain_deviation(cx("crossover"), cx("fits"))),
+        ("iter_profile", "Sec. IV.A.3 (no figure)",
+         "C_0(1) per band of rows, elastic (n = 0) and fully iterated networks",
+         lambda: iteration_profile(t["crossover_profile"])),
+        ("md_pcF", "md_pcF", f"MD P(F) and C_0(j) against pressure, linear law, "
+         f"N = {preset.md_n}",
+         lambda: md_distributions(md("histogram_F"), md("correlation_F"), fits=md("fits"))),
+        ("md_pq", "md_pq", f"MD P(q) against pressure, linear law, N = {preset.md_n}",
+         lambda: md_q(md("histogram_q"))),
+        ("md_contacts", "md_contacts", f"N_C and Z against pressure with the N_C fit, "
+         f"N = {preset.md_n}", lambda: md_contacts(md("packings"), md("fits"))),
+        ("md_hertz_pcF", "md_pcF (Hertz, Sec. IV.B text)",
+         f"MD P(F) and C_0(j) against pressure, Hertz law, N = {preset.md_n}",
+         lambda: md_distributions(md("histogram_F", "hertz"), md("correlation_F", "hertz"),
+                                  fits=md("fits", "hertz"))),
+        ("hist_match", "hist_match", "P(F) matches of networks and MD; dS scaling",
+         lambda: hist_match(cx("histogram_F").query("group == 'bottom'"), md("histogram_F"),
+                            t.get("compare_best"), t.get("compare_deviation"))),
+        ("correlation_comp", "correlation_comp",
+         "nearest-neighbour correlations of MD and networks against pressure",
+         lambda: correlation_comparison(t["compare_correlations"])),
+    ]
+    records = []
+    for name, label, title, make in tqdm(jobs, desc="figures", unit="fig", disable=not progress,
+                                         leave=False):
+        try:
+            fig = make()
+        except (KeyError, ValueError) as exc:  # the part's tables are missing or too small
+            import logging
+
+            logging.getLogger(__name__).info("figure %s skipped: %s", name, exc)
+            continue
+        records.append(_save(fig, folder, name, label, title))
+    return records

@@ -44,6 +44,11 @@ def as_array(
     """
     if value is None:
         raise ValueError(f"{name}: got None, expected an array of shape {_describe(shape or ())}")
+    dt = np.dtype(dtype)
+    if (isinstance(value, np.ndarray) and not value.flags.writeable and value.dtype == dt
+            and (shape is None or (value.ndim == len(shape) and all(
+                s is None or s == r for s, r in zip(shape, value.shape))))):
+        copy = False  # a read-only array of the right kind (e.g. a network's) is shared
     try:
         raw = np.asarray(value)
     except Exception as exc:  # ragged lists and the like
@@ -54,7 +59,6 @@ def as_array(
         ok = raw.ndim == len(shape) and all(s is None or s == r for s, r in zip(shape, raw.shape))
         if not ok:
             raise ValueError(f"{name}: expected shape {_describe(shape)}, got {raw.shape}")
-    dt = np.dtype(dtype)
     if dt.kind in "iu":
         if raw.dtype.kind == "f":
             if not np.all(np.isfinite(raw)):

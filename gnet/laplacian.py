@@ -406,7 +406,12 @@ class LaplacianSolver:
                 self._symbolic = _cholmod.symbolic(self._pattern)
             else:
                 perm = cvxopt.matrix(self.elimination_order())
-                self._symbolic = _cholmod.symbolic(self._pattern, p=perm)
+                # nmethods=1: use the given order only (CHOLMOD would also try AMD)
+                _cholmod.options["nmethods"] = 1
+                try:
+                    self._symbolic = _cholmod.symbolic(self._pattern, p=perm)
+                finally:
+                    del _cholmod.options["nmethods"]
         else:
             self._pattern.V = cvxopt.matrix(low)
         try:

@@ -7,9 +7,10 @@ M. L. Nguyen and S. N. Coppersmith, "A scalar model of inhomogeneous elastic and
 granular media" (2000).
 """
 
-from gnet import laplacian, lattice
+from gnet import analysis, crossover, ensemble, io, laplacian, lattice, md, qmodel
 from gnet.analysis.forces import node_forces
 from gnet.network import ForceNetwork, NodeKind
 
-__all__ = ["ForceNetwork", "NodeKind", "laplacian", "lattice", "node_forces"]
+__all__ = ["ForceNetwork", "NodeKind", "analysis", "crossover", "ensemble", "io", "laplacian",
+           "lattice", "md", "node_forces", "qmodel"]
 __version__ = "0.1.0"

@@ -105,3 +105,13 @@ def test_bad_input():
         correlation(np.zeros((1, 3, 3)), 1)
     with pytest.raises(ValueError, match="k_max: expected an integer >= 0"):
         correlation(np.ones((1, 5, 4)), -1)
+
+
+def test_qmodel_top_row_at_round_off_is_left_out_and_the_sum_rule_holds():
+    # a uniformly loaded q-model top row has F = 1 exactly, δ = ±1e-16 after the mean
+    nets = [gnet.qmodel.propagate(16, 60, seed=s) for s in range(4)]
+    C = lattice_correlation(nets, "F", k_max=2)
+    top = C[(C.group == "top") & (C.k == 0)]
+    assert top.C.sum() == pytest.approx(0.0, abs=1e-10)
+    assert top[top.j == 0].C.iloc[0] == pytest.approx(1.0)
+    assert C.attrs["skipped_pairs"]["top"] >= 4  # the top row of every realization

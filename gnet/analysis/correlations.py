@@ -50,7 +50,9 @@ def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
     ----------
     delta : array (R, n_rows, L_x)
         Fluctuations δ = value − mean of R realizations on n_rows consecutive rows of
-        L_x periodic columns. NaN marks an undefined value; a row holding one is left out.
+        L_x periodic columns. NaN marks an undefined value; a row holding one is left out,
+        and so is a constant row (fluctuations at round-off level, rms < 1e-12 of the
+        realization's largest |δ|), for which C is undefined.
     k_max : int
         Largest vertical separation, 0 <= k_max < n_rows.
     group : str
@@ -75,7 +77,10 @@ def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
     row_ok = ~np.isnan(d).any(axis=2)
     clean = np.where(row_ok[..., None], d, 0.0)
     norm = np.einsum("rlm,rlm->rl", clean, clean)
-    row_ok &= norm > 0
+    # a row whose fluctuations are round-off (rms below 1e-12 of the realization's largest
+    # |δ|, e.g. the q-model's uniformly loaded top row) is constant: left out like NaN rows
+    scale = np.abs(clean).reshape(R, -1).max(axis=1)
+    row_ok &= norm > lx * (1e-12 * scale[:, None]) ** 2
     weight = np.where(row_ok, 1.0 / np.where(row_ok, norm, 1.0), 0.0)  # 1/Σ_m δ_l², 0 if out
     # X_r(k, j) = Σ_l w_l Σ_m δ_l[m] δ_{l+k}[m+j]: a cross-correlation periodic in m and
     # open in l, done by one 2-D FFT per realization; padding the rows to n_rows + k_max

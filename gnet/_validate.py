@@ -84,13 +84,13 @@ def as_array(
     if positive and arr.size and not np.all(arr > 0):
         bad = np.flatnonzero(~(arr.ravel() > 0))
         raise ValueError(
-            f"{name}: {bad.size} value(s) are not positive (first {arr.ravel()[bad[0]]!r} at "
+            f"{name}: {bad.size} value(s) are not positive (first {arr.ravel()[bad[0]].item()!r} at "
             f"flat index {bad[0]}); expected values > 0"
         )
     if nonnegative and arr.size and not np.all(arr >= 0):
         bad = np.flatnonzero(~(arr.ravel() >= 0))
         raise ValueError(
-            f"{name}: {bad.size} negative value(s) (first {arr.ravel()[bad[0]]!r} at flat "
+            f"{name}: {bad.size} negative value(s) (first {arr.ravel()[bad[0]].item()!r} at flat "
             f"index {bad[0]}); expected values >= 0"
         )
     arr.flags.writeable = False

@@ -591,7 +591,10 @@ for _dist, _val in (("gaussian-k", 0.16), ("gaussian-kinv", 0.15), ("uniform-k",
     claim(f"IV.13{_dist}", "Sec. IV.A.2, Fig. scalar_pq_128c", f"width of P~(q), {_dist}",
           f"sigma_q ≈ {_val:.2f}", "value",
           "standard deviation of q per realization, mean ± se (summary sigma_q); the text's "
-          "assignment (the caption swaps the gaussian values)", value=_val, tol=0.005)(_make_q())
+          "assignment (the caption swaps the gaussian values)", value=_val, tol=0.005,
+          checked="sigma_q is the plain standard deviation of the realized q (tensile links "
+                  "make rare outliers; the IQR-based width is in the notes); with the "
+                  "caption's assignment the gaussian values swap")(_make_q())
 
 
 @claim("IV.14", "Sec. IV.A.2, Fig. scalar_cq_128c", "significant q-q correlations in all "
@@ -688,7 +691,10 @@ def _(d):
 # ---------------------------------------------------------------------- Sec. IV.A.3-4
 @claim("IV.22", "Sec. IV.A.3", "after 100 iterations link forces equal the q-model's",
        "within 1e-4", "check", "largest |f - f_qmodel| at the last iteration (same target q "
-       "and top forces) <= 1e-4")
+       "and top forces) <= 1e-4",
+       checked="df_max is the largest difference over every link of every realization, "
+               "against the q-model driven by the network's own top-row forces "
+               "(gnet.crossover, top='sent'); the rms difference is in the notes")
 def _(d):
     r = d.cx_at()
     return Measure(float(r["df_max"]), holds=bool(r["df_max"] <= 1e-4),
@@ -1020,7 +1026,10 @@ def _(d):
 @claim("V.4", "Sec. V, Fig. hist_match(b)", "scaled dS_N agrees with dS_MD over the crossover",
        "reasonable agreement", "check",
        "at every MD pressure inside the networks' range of c/n, s dS_N (log-log interpolated) "
-       "and dS_MD within a factor 3")
+       "and dS_MD within a factor 3",
+       checked="dS_MD grows as (Pi/K)^2 for the linear law, s dS_N(c/n) as n^alpha = "
+               "(Pi/c)^(-alpha); the two slopes differ unless alpha = -2, so the agreement "
+               "holds near the matched pair only")
 def _(d):
     dev = d.table("compare_deviation")
     md = dev[dev["system"] == "MD"]
@@ -1132,7 +1141,7 @@ def evaluate(tables: dict, preset) -> pd.DataFrame:
         try:
             m = c.measure(d)
         except NotComparable as exc:
-            m = Measure(holds=None, note=str(exc))
+            m = Measure(holds=None, shown="not computed", note=str(exc))
         except (KeyError, IndexError, ValueError, ZeroDivisionError) as exc:
             m = Measure(holds=None, note=f"not computed: {type(exc).__name__}: {exc}")
         pv = _paper_value(c, d, m)

@@ -40,14 +40,22 @@ stages. A folder holding a run of another preset is refused (``run.json``).
 Choices where the paper or the brief leaves room
 ------------------------------------------------
 * The ``quick`` preset keeps the paper's lattice height (Ly = 500, so that the layer
-  groups 1-100, 201-300, 401-500 are the paper's) and width 16, with fewer
-  realizations; MD uses 256 discs and a shortened stage list. ``full`` uses the
+  groups 1-100, 201-300, 401-500 are the paper's), its small width 16 with the paper's
+  50 elastic realizations but 20 iterated ones (the paper: 50), no Lx = 128, and MD
+  packings of 256 discs (the paper: 1024) at the paper's 14 pressures, 6 with the
+  linear law and 2 with the Hertz law. ``full`` uses the
   paper's sizes and counts (Lx = 16 and 128, 50 and 25 elastic realizations, 50 and 10
   iterated ones, 100 iterations, N = 1024). The paper does not say how many MD packings
   it averaged; ``full`` uses 4 linear and 2 Hertz packings.
 * Correlations along the iteration are those of all rows (the paper's Eq.
   "correlation" sums over every layer); the P(F) matching uses the bottom layers
   401-500, as the paper's Fig. "iter_pFq_16c".
+* Rattlers: a disc with fewer than **2** force-bearing contacts (``min_contacts=2`` of
+  :func:`gnet.analysis.packing.packing_tables`, whose default is 3). With 3, the
+  iterative culling also removes load-bearing discs held by two nearly collinear
+  contacts (a straight force chain, in balance to the rest tolerance) and their
+  neighbours in turn; in 256-disc packings below Π₀ the cascade removes every disc
+  and the analysis has nothing left. 2 keeps every disc that transmits load.
 * The matching (L1 distance) and the fits are those of :mod:`gnet.analysis.compare`;
   the n = 0 network is placed at 100 Π₀ (the paper's pairing) in the comparison
   tables.
@@ -131,14 +139,17 @@ PRESETS = {
     "tiny": Preset("tiny", ly=30, elastic=((8, 3),), qmodel=((8, 3),), crossover=((8, 3),),
                    n_iter=10, hist_n=(0, 1, 2, 5, 10), md_n=64, md_stages=(1, 10),
                    md_realizations=1, hertz_realizations=0),
-    "quick": Preset("quick", ly=500, elastic=((16, 30),), qmodel=((16, 30),),
-                    crossover=((16, 10),), n_iter=100, hist_n=_GRID, md_n=256,
-                    md_stages=(0.01, 0.1, 1, 2, 5, 10, 20, 50, 100), md_realizations=3,
-                    hertz_realizations=0),
+    "quick": Preset("quick", ly=500, elastic=((16, 50),), qmodel=((16, 50),),
+                    crossover=((16, 20),), n_iter=100, hist_n=_GRID, md_n=256,
+                    md_stages=_PAPER_STAGES, md_realizations=6, hertz_realizations=2),
     "full": Preset("full", ly=500, elastic=((16, 50), (128, 25)), qmodel=((16, 50), (128, 25)),
                    crossover=((16, 50), (128, 10)), n_iter=100, hist_n=_GRID, md_n=1024,
                    md_stages=_PAPER_STAGES, md_realizations=4, hertz_realizations=2),
 }
+
+#: Fewest force-bearing contacts of a load-bearing disc in the packing analysis (see the
+#: module docstring: 2, not the packing analysis's default 3).
+MIN_CONTACTS = 2
 
 #: The computation parts, in order.
 PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "figures")
@@ -273,7 +284,7 @@ def _md_part(ctx: _Context, law: str, m: int) -> dict:
             ratios.append(float(pk.meta["pressure_ratio"]))
             labels.append(rel)
             summaries.append({"packing": rel, "Pi": ratios[-1], **pk.summary()})
-    tabs = packing_tables(nets, pressures=ratios, labels=labels)
+    tabs = packing_tables(nets, pressures=ratios, labels=labels, min_contacts=MIN_CONTACTS)
     tabs["stages"] = pd.DataFrame(summaries)
     return {f"md_{law}_{k}": _with(v, law=law) for k, v in tabs.items()}
 

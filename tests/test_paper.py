@@ -1,0 +1,176 @@
+"""``gnet paper`` end to end on the hidden ``tiny`` preset (seconds): every promised file,
+a complete claims table, resume without recomputing, the verdict rule, the histogram
+padding of the comparison, and validation of the options."""
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet import claims, paper
+from gnet.analysis import compare
+from gnet.cli import main
+
+FIGURES = ("md_sample", "scalar_pF", "scalar_cF", "scalar_pq", "scalar_cq",
+           "qm_no_correlation", "iter_pFq", "iter_cFq", "iter_dS", "iter_profile", "md_pcF",
+           "md_pq", "md_contacts", "hist_match", "correlation_comp")
+TABLES = ("elastic_histogram_F", "elastic_correlation_F", "elastic_fits", "elastic_summary",
+          "qmodel_histogram_F", "qmodel_compare", "qmodel_summary", "crossover_crossover",
+          "crossover_histogram_F", "crossover_histogram_q", "crossover_profile",
+          "crossover_fits", "md_linear_packings", "md_linear_histogram_F",
+          "md_linear_correlation_F", "md_linear_correlation_q", "md_linear_K1",
+          "md_linear_stages", "compare_distances", "compare_best", "compare_mapping",
+          "compare_scale_paper", "compare_correlations", "compare_deviation")
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper") / "tiny"
+    assert main(["paper", "--preset", "tiny", "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
+def test_every_promised_file(tiny):
+    for name in ("report.md", "claims.csv", "run.json"):
+        assert (tiny / name).stat().st_size > 100, name
+    for name in TABLES:
+        df = pd.read_csv(tiny / "tables" / f"{name}.csv")
+        assert not df.empty, name
+    for name in FIGURES:
+        for ext in ("png", "pdf"):
+            assert (tiny / "figures" / f"{name}.{ext}").stat().st_size > 1000, (name, ext)
+    report = (tiny / "report.md").read_text()
+    for name in FIGURES:
+        assert f"figures/{name}.png" in report
+    info = json.loads((tiny / "run.json").read_text())
+    assert set(info["parts"]) == set(paper.PARTS)
+    assert info["preset"]["name"] == "tiny"
+
+
+def test_claims_table_complete(tiny):
+    c = pd.read_csv(tiny / "claims.csv")
+    assert list(c["id"]) == [x.id for x in claims.CLAIMS]
+    assert c["id"].is_unique
+    assert set(c["verdict"]) <= {"agrees", "disagrees", "not comparable"}
+    assert c["verdict"].notna().all() and c["paper"].notna().all() and c["notes"].notna().all()
+    report = (tiny / "report.md").read_text()
+    rows = [line for line in report.splitlines() if line.startswith("| ") and "---" not in line]
+    assert len(rows) == len(c) + 1  # header + one row per claim
+    # the tiny run computes the matching, the c/n fit and the paper's scale pair
+    v = c.set_index("id")
+    assert v.loc["V.2", "verdict"] != "not comparable"
+    assert np.isfinite(v.loc["V.3", "gnet_value"])
+    # the q-model is an exact fixed point: delta S_N = 0, normalization C_0(0) = 1
+    assert v.loc["II.2", "verdict"] == "agrees" and v.loc["III.6", "verdict"] == "agrees"
+
+
+def test_rerun_resumes_without_recomputing(tiny):
+    pkl = {p: (tiny / "parts" / f"{p}.pkl").stat().st_mtime_ns for p in paper.PARTS}
+    before = pd.read_csv(tiny / "claims.csv")
+    res = paper.run(tiny, "tiny", progress=False)
+    assert res["resumed"] == list(paper.PARTS)
+    assert all(s == 0 for s in res["seconds"].values())
+    assert {p: (tiny / "parts" / f"{p}.pkl").stat().st_mtime_ns for p in paper.PARTS} == pkl
+    cols = ["id", "verdict", "gnet"]
+    assert res["claims"][cols].astype(str).values.tolist() == before[cols].astype(str).values.tolist()
+
+
+def test_interrupted_part_is_redone(tiny, tmp_path):
+    """A part without its done marker is computed again (from the ensemble caches)."""
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(tiny, out)
+    (out / "parts" / "compare.done").unlink()
+    res = paper.run(out, "tiny", progress=False, parts=["compare"])
+    assert res["resumed"] == [] and res["seconds"]["compare"] > 0
+    assert (out / "parts" / "compare.done").is_file()
+
+
+def test_other_preset_in_same_folder_refused(tiny):
+    with pytest.raises(ValueError, match="holds a run of the preset 'tiny'"):
+        paper.run(tiny, "quick", progress=False)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--preset", "huge"], "unknown preset 'huge'"),
+    (["--workers", "0"], "--workers: expected an integer >= 1"),
+])
+def test_cli_validation(tmp_path, capsys, argv, message):
+    assert main(["paper", "--out", str(tmp_path / "x"), *argv]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()
+
+
+def test_cli_out_is_a_file(tmp_path, capsys):
+    f = tmp_path / "file.txt"
+    f.write_text("x")
+    assert main(["paper", "--out", str(f)]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err
+
+
+def test_quick_and_full_are_exclusive(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        main(["paper", "--quick", "--full", "--out", str(tmp_path / "x")])
+    assert "not allowed with" in capsys.readouterr().err
+
+
+def test_library_validation(tmp_path):
+    with pytest.raises(ValueError, match="preset: unknown preset"):
+        paper.run(tmp_path / "a", "medium")
+    with pytest.raises(ValueError, match="workers"):
+        paper.run(tmp_path / "a", "tiny", workers=0)
+    with pytest.raises(ValueError, match="parts: unknown part"):
+        paper.run(tmp_path / "a", "tiny", parts=["plots"])
+
+
+def test_presets_full_uses_the_papers_sizes():
+    full = paper.PRESETS["full"]
+    assert full.ly == 500 and full.n_iter == 100 and full.md_n == 1024
+    assert tuple(full.elastic) == ((16, 50), (128, 25))
+    assert tuple(full.crossover) == ((16, 50), (128, 10))
+    quick = paper.PRESETS["quick"]
+    assert {0.1, 1, 10, 50} <= set(quick.md_stages) | {1}
+    assert {0, 10, 100} <= set(quick.hist_n)
+
+
+def test_verdict_rule():
+    c = claims.Claim("x", "w", "s", "1.0", "value", "h", lambda d: None, value=1.0, tol=0.05)
+    assert claims._verdict(c, claims.Measure(1.04, 0.0), 1.0)[0] == "agrees"
+    assert claims._verdict(c, claims.Measure(1.14, 0.05), 1.0)[0] == "agrees"  # 2 sigma + tol
+    assert claims._verdict(c, claims.Measure(1.2, 0.08), 1.0)[0] == "agrees"
+    assert claims._verdict(c, claims.Measure(1.2, 0.07), 1.0)[0] == "disagrees"
+    assert claims._verdict(c, claims.Measure(0.8, np.nan), 1.0)[0] == "disagrees"
+    assert claims._verdict(c, claims.Measure(np.nan), 1.0)[0] == "not comparable"
+    chk = claims.Claim("y", "w", "s", "p", "check", "h", lambda d: None)
+    assert claims._verdict(chk, claims.Measure(holds=True), None)[0] == "agrees"
+    assert claims._verdict(chk, claims.Measure(holds=False), None)[0] == "disagrees"
+    assert claims._verdict(chk, claims.Measure(holds=None), None)[0] == "not comparable"
+
+
+def test_missing_tables_give_not_comparable():
+    table = claims.evaluate({}, paper.PRESETS["tiny"])
+    data_rows = table[~table["kind"].isin(["input", "setup"])]
+    assert (data_rows["verdict"] == "not comparable").all()
+
+
+def test_padded_histograms_match_the_packing_grid():
+    """Lattice bins (0.05 from 0.35) padded with empty bins to multiples of 0.1 keep
+    their normalization and align with a packing histogram on 0.1 bins from 0."""
+    rng = np.random.default_rng(0)
+    edges = np.round(np.arange(0.35, 2.0001, 0.05), 10)
+    x = rng.uniform(0.36, 1.99, 4000)
+    P, _ = np.histogram(x, edges, density=True)
+    net = pd.DataFrame({"n": 3, "bin_left": edges[:-1], "bin_right": edges[1:], "P": P,
+                        "P_err": 0.01})
+    padded = paper._pad_histograms(net, "n")
+    w = padded["bin_right"] - padded["bin_left"]
+    assert np.isclose((padded["P"] * w).sum(), 1.0)
+    assert np.isclose(padded["bin_left"].min(), 0.3) and np.isclose(padded["bin_right"].max(), 2.0)
+    md_edges = np.round(np.arange(0.0, 2.2001, 0.1), 10)
+    Q, _ = np.histogram(x, md_edges, density=True)
+    md = pd.DataFrame({"Pi": 1.0, "bin_left": md_edges[:-1], "bin_right": md_edges[1:], "P": Q,
+                       "P_err": 0.01})
+    d = compare.histogram_distance(padded.drop(columns="n"), md.drop(columns="Pi"), align=True)
+    assert d.loc[d.metric == "L1", "distance"].iloc[0] < 1e-12  # the same samples

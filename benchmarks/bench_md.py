@@ -4,6 +4,15 @@ to rest at Π₀ for N = 1024.
 
     python benchmarks/bench_md.py [--steps 2000] [--rest] [--pi0 3.45e-4]
     python benchmarks/bench_md.py --lammps /path/to/venv/bin/python --packing DIR
+    python benchmarks/bench_md.py --protocol OUT [--n 1024] [--law linear]
+
+``--protocol`` runs the default stage list twice in one process, without and with the
+final normal-force quench (``RestCriterion(quench=False)`` / the default), into
+``OUT/noquench`` and ``OUT/quench``, and prints per stage the steps, δR, N_C, Z, the
+normal-force balance (the largest and 95th-percentile residual |Σ𝓕n̂| of a disc
+relative to 𝓕̄, and relative to the disc's own Σ𝓕 for the non-rattlers), contact-point
+slip speeds, friction forces, and the spread of F/F̄ (:func:`balance_row`). Rerunning
+with the same OUT reads the finished runs back (timing then refers to reading).
 
 ``--lammps`` compares against single-core LAMMPS (GRANULAR ``pair gran/hooke``, the same
 discs, radii, positions, walls (fixed ``wall/gran``) and time step, started from the gnet
@@ -30,7 +39,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from gnet.md import MDParams, Simulation, initial_state, relax
+import numpy as np
+import pandas as pd
+
+from gnet.md import MDParams, RestCriterion, Simulation, compress, initial_state, relax
 from gnet.md.forces import forces_reference
 
 
@@ -104,6 +116,84 @@ def lammps_steps_per_second(python: str, packing_dir: str, steps: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def slip_and_friction(pk) -> tuple[np.ndarray, np.ndarray]:
+    """Contact-point slip speed |s| (gnet.md.forces) and friction magnitude
+    min(μ𝓕, γ_f m_ij |s|) of every contact, from the saved velocities."""
+    p = MDParams(**{k: v for k, v in pk.meta["params"].items() if k != "law"},
+                 law=pk.meta["law"])
+    c = pk.contacts
+    i, j, fn = c["i"].to_numpy(), c["j"].to_numpy(), c["fn"].to_numpy()
+    d = c[["dx", "dy"]].to_numpy()
+    n_hat = -d / np.hypot(d[:, 0], d[:, 1])[:, None]
+    t = np.column_stack([-n_hat[:, 1], n_hat[:, 0]])
+    disc = j >= 0
+    jj = np.where(disc, j, 0)
+    vj = np.where(disc[:, None], pk.vel[jj], 0.0)
+    vj[~disc, 1] = np.where(j[~disc] == -2, pk.wall_v[0], pk.wall_v[1])
+    w = pk.radius[i] * pk.omega[i] + np.where(disc, pk.radius[jj] * pk.omega[jj], 0.0)
+    s = np.abs(np.einsum("ij,ij->i", pk.vel[i] - vj, t) - w)
+    m = np.where(disc, 0.5, p.wall_mass / (1 + p.wall_mass))
+    return s, np.minimum(p.mu * fn, p.friction_rate * m * s)
+
+
+def balance_row(pk) -> dict:
+    """Normal-force balance, slip, friction and F statistics of one packing."""
+    from gnet import node_forces
+    from gnet.analysis.packing import find_rattlers
+
+    b = pk.normal_balance()
+    net = pk.to_network()
+    ratt = find_rattlers(net)[0][: pk.n]
+    mean_fn = pk.contacts["fn"].mean()
+    r = b["residual"].to_numpy() / mean_fn
+    live = ~ratt & (b["sum_fn"].to_numpy() > 0)
+    own = b["residual"].to_numpy()[live] / b["sum_fn"].to_numpy()[live]
+    mu = pk.meta["params"]["mu"]
+    s, f = slip_and_friction(pk)
+    if not live.any():  # the 3-core of a sub-isostatic contact network can be empty
+        own = np.full(1, np.nan)
+    F = node_forces(net)["F"].to_numpy()[: pk.n][live]
+    F = F / F.mean() if F.size else np.full(1, np.nan)
+    return {"ratio": pk.meta["pressure_ratio"], "steps": pk.meta["stage_steps"],
+            "fire": pk.meta["criterion"].get("quench_steps", 0), "delta_R": pk.delta_R,
+            "N_C": pk.n_contacts, "Z": pk.Z, "rattlers": int(ratt.sum()),
+            "res_max": r.max(), "res_p95": np.percentile(r, 95),
+            "own_max": np.max(own), "own_p95": np.percentile(own, 95),
+            "over_mu": int((b["residual"].to_numpy()[live] > mu * b["sum_fn"].to_numpy()[live]).sum()),
+            "wall": max(b.attrs["walls"].values()), "slip_max": s.max(),
+            "slip_p95": np.percentile(s, 95), "fric_max": f.max() / mean_fn,
+            "fric_p95": np.percentile(f, 95) / mean_fn, "F_std": F.std(),
+            "F_lt_0.1": float(np.mean(F < 0.1)), "F_gt_2": float(np.mean(F > 2))}
+
+
+def markdown(table: pd.DataFrame) -> str:
+    rows = [list(map(str, table.columns)), ["---"] * table.shape[1]]
+    rows += [[str(v) for v in r] for r in table.itertuples(index=False)]
+    return "\n".join("| " + " | ".join(r) + " |" for r in rows)
+
+
+def protocol(out: Path, n: int, law: str) -> None:
+    """The default stage list without and with the quench (module docstring)."""
+    fmt = {"delta_R": "{:.3g}", "Z": "{:.3f}", "res_max": "{:.2g}", "res_p95": "{:.2g}",
+           "own_max": "{:.2g}", "own_p95": "{:.2g}", "wall": "{:.1g}", "slip_max": "{:.1g}",
+           "slip_p95": "{:.1g}", "fric_max": "{:.2g}", "fric_p95": "{:.2g}",
+           "F_std": "{:.3f}", "F_lt_0.1": "{:.3f}", "F_gt_2": "{:.3f}"}
+    for name, crit in (("noquench", RestCriterion(quench=False)), ("quench", RestCriterion())):
+        t = time.perf_counter()
+        packs = compress(n, law=law, seed=0, criterion=crit, out=out / name, progress=False)
+        el = time.perf_counter() - t
+        table = pd.DataFrame([balance_row(p) for p in packs]).sort_values("ratio")
+        ref = json.loads((out / name / "reference.json").read_text())
+        search = sum(r["steps"] for r in ref["iterations"])
+        print(f"\n### {name}: N={n} {law}, Π₀ = {ref['pi0']:.4g} ({len(ref['iterations'])} "
+              f"search iterations, {search} MD steps), stages: {table['steps'].sum()} MD + "
+              f"{table['fire'].sum()} FIRE steps, wall time {el:.0f} s (load "
+              f"{os.getloadavg()[0]:.1f})\n")
+        for col, f in fmt.items():
+            table[col] = table[col].map(f.format)
+        print(markdown(table), flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=2000)
@@ -112,7 +202,12 @@ def main() -> None:
     ap.add_argument("--law", default="linear")
     ap.add_argument("--lammps", help="python of a venv with the PyPI lammps package")
     ap.add_argument("--packing", help="gnet packing folder for the LAMMPS comparison")
+    ap.add_argument("--protocol", help="output folder: default stages without/with quench")
+    ap.add_argument("--n", type=int, default=1024, help="discs for --protocol")
     args = ap.parse_args()
+    if args.protocol:
+        protocol(Path(args.protocol), args.n, args.law)
+        sys.exit(0)
     params = MDParams(law=args.law)
     if args.lammps:
         from gnet.md import Packing

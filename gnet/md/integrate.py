@@ -33,6 +33,7 @@ import numpy as np
 from gnet.md.contact import HERTZ
 from gnet.md.forces import compute_forces
 from gnet.md.neighbors import build_pairs, max_displacement
+from gnet.md.quench import _normal, _residual, fire
 from gnet.md.system import MDParams, State
 
 #: Steps per contact half-period in the default time step.
@@ -232,6 +233,47 @@ class Simulation:
             raise BlowUpError(
                 f"blow-up at step {self.steps} (t = {self.time:.6g}): a velocity became NaN or "
                 f"infinite; reduce dt (now {self.dt:.4g})")
+
+    def normal_residuals(self) -> tuple[np.ndarray, float, float]:
+        """The force balance of the normal contact forces alone (friction and damping
+        left out): returns the per-disc resultant |Σ_c 𝓕_c n̂_c| (N,), its maximum
+        relative to the mean normal contact force 𝓕̄ (rattlers included), and the walls'
+        max |Σ𝓕 − F_wall| / F_wall. At mechanical rest both vanish (see
+        :mod:`gnet.md.quench`)."""
+        f = np.zeros_like(self.force)
+        w = np.zeros(2)
+        nc, _, total = _normal(self.pos, self.radius, self.wall_y, self.box_x, self.pi,
+                               self.pj, self._kw[0], self._kw[1], self._kw[2], self._kw[7],
+                               self._kw[8], self.vel, self.omega, self.wall_v, f,
+                               np.zeros_like(self.torque), w, self._dummy_i, self._dummy_f)
+        disc, wall = _residual(f, w, self.f_wall, nc, total)
+        return np.hypot(f[:, 0], f[:, 1]), float(disc), float(wall)
+
+    def quench(self, tol: float, max_steps: int) -> dict:
+        """Move the discs and walls to the nearest mechanical equilibrium of the normal
+        forces by FIRE (:mod:`gnet.md.quench`), in place: afterwards velocities and spins
+        are zero, and every disc and wall balances to ``tol`` (relative to 𝓕̄ and
+        F_wall) unless ``max_steps`` FIRE steps did not suffice. ``steps`` and ``time``
+        (the MD clock) are not advanced.
+
+        Returns ``{"steps", "converged", "normal_residual", "wall_residual"}``.
+        """
+        p = self.params
+        k = self._kw
+        out = fire(self.pos, self.vel, self.omega, self.radius, self.wall_y, self.wall_v,
+                   self.box_x, int(max_steps), self.dt, self.f_wall, float(tol), k[0], k[1],
+                   k[2], k[7], k[8], p.skin, p.blowup_overlap, self.pi, self.pj, self.ref,
+                   self.force, self.torque, self.wall_force, self._dummy_i, self._dummy_f)
+        status, done, self.pi, self.pj, _, worst, _, res, wres = out
+        self._check(status, worst)
+        # the MD forces of the quenched state (zero velocities: the normal forces)
+        self.n_contacts, self.worst, self.total_fn = compute_forces(
+            self.pos, self.vel, self.omega, self.radius, self.wall_y, self.wall_v, self.box_x,
+            self.pi, self.pj, *self._kw, self.force, self.torque, self.wall_force, False,
+            self._dummy_i, self._dummy_i, self._dummy_f, self._dummy_f, self._dummy_f)
+        self.kinetic = 0.0
+        return {"steps": int(done), "converged": status == 0, "normal_residual": float(res),
+                "wall_residual": float(wres)}
 
     def contacts(self) -> dict:
         """The current contacts: arrays i, j (walls −2 top, −1 bottom), fn, overlap,

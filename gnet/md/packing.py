@@ -140,15 +140,50 @@ class Packing:
         return float(np.mean(c["overlap"].to_numpy() / (self.radius[i] + self.radius[j])))
 
     def summary(self) -> dict:
-        """One row of ``stages.csv``: pressure, ratio, steps, time, δR, N_C, Z, residuals."""
+        """One row of ``stages.csv``: pressure, ratio, MD steps, time, FIRE steps of the
+        quench, δR, N_C, Z, criterion met, residuals (``normal_residual``: the largest
+        normal-force imbalance of a disc relative to 𝓕̄)."""
         res = self.meta.get("residuals", {})
+        crit = self.meta.get("criterion", {})
         return {"stage": self.meta.get("stage"), "pressure": self.pressure,
                 "pressure_ratio": self.meta.get("pressure_ratio"),
                 "steps": self.meta.get("stage_steps"), "time": self.meta.get("stage_time"),
+                "quench_steps": crit.get("quench_steps"),
                 "delta_R": self.delta_R, "contacts": self.n_contacts,
                 "wall_contacts": self.n_wall_contacts, "Z": self.Z,
-                "met": self.meta.get("criterion", {}).get("met"),
-                **{k: res.get(k) for k in ("v_equiv", "force_residual", "wall_residual")}}
+                "met": crit.get("met"), "quench": crit.get("quench"),
+                **{k: res.get(k) for k in ("v_equiv", "force_residual", "wall_residual",
+                                           "normal_residual")}}
+
+    def normal_balance(self) -> pd.DataFrame:
+        """Force balance of each disc under its normal contact forces alone, from
+        ``contacts`` (𝓕 along the branch vector, pushing i away from j).
+
+        Returns one row per disc: ``id``, ``contacts`` (with 𝓕 > 0, walls included),
+        ``sum_fn`` (Σ𝓕), ``fx``, ``fy`` (Σ𝓕 n̂, units K a_D, y down) and ``residual``
+        = |(fx, fy)|. ``attrs["walls"]`` holds {"top", "bottom"}: |Σ𝓕 on the wall −
+        F_wall| / F_wall (F_wall = Π L). At mechanical rest (no friction, paper Sec.
+        III.B) every residual vanishes.
+        """
+        c = self.contacts
+        i, j = c["i"].to_numpy(), c["j"].to_numpy()
+        fn = c["fn"].to_numpy(float)
+        d = c[["dx", "dy"]].to_numpy(float)
+        n_hat = -d / np.hypot(d[:, 0], d[:, 1])[:, None]  # from j to i
+        disc = j >= 0
+        n = self.n
+        fx = np.bincount(i, fn * n_hat[:, 0], n) - np.bincount(j[disc], (fn * n_hat[:, 0])[disc], n)
+        fy = np.bincount(i, fn * n_hat[:, 1], n) - np.bincount(j[disc], (fn * n_hat[:, 1])[disc], n)
+        loaded = fn > 0
+        count = np.bincount(i[loaded], minlength=n) + np.bincount(j[disc & loaded], minlength=n)
+        total = np.bincount(i, fn, n) + np.bincount(j[disc], fn[disc], n)
+        out = pd.DataFrame({"id": np.arange(n), "contacts": count, "sum_fn": total, "fx": fx,
+                            "fy": fy, "residual": np.hypot(fx, fy)})
+        f_wall = self.pressure * self.box_x
+        out.attrs["walls"] = {
+            name: (float(abs(fn[j == wid].sum() - f_wall) / f_wall) if f_wall > 0 else float("nan"))
+            for name, wid in (("top", TOP_WALL_ID), ("bottom", BOTTOM_WALL_ID))}
+        return out
 
     def to_network(self) -> ForceNetwork:
         """The contact network, built with :func:`gnet.network.packing_network`: nodes

@@ -9,18 +9,33 @@
   to the largest ratio, and lower it from the Π₀ packing down to the smallest one. With
   ``direct=True`` each pressure is instead compressed directly from the initial
   configuration.
-* **Rest** (:class:`RestCriterion`): the paper's kinetic criterion, the kinetic energy
-  per disc (translation and rotation) at most that of a motion of ``v_rest`` = 0.01 a_D
-  per unit time (``v_rest_high`` = 0.05 from ``high_ratio`` = 20 Π₀ up), together with
-  the walls in balance, |Σ contact forces on a wall − F_wall| <= ``force_tol`` F_wall
-  (without it a stage would end before it began: the discs are at rest when a new
-  pressure is applied); and, by default, force balance of every disc,
-  max_i |F_net,i| <= ``force_tol`` 𝓕̄ with 𝓕̄ the mean normal contact force, because the
-  kinetic criterion alone is weak (at Π₀ a speed of 0.01 a_D per unit time moves a disc
-  by ten mean overlaps per unit time). ``force_tol`` = 1e-3. Both must hold at ``hold``
-  = 3 consecutive checks, ``check_every`` = 1000 steps apart (a single check can fall
-  between two collisions of a rattler). A stage that reaches ``max_steps`` is saved
-  with ``met = "max_steps"`` and a warning.
+* **Rest** (:class:`RestCriterion`), in two parts.
+
+  1. The paper's dynamics until its kinetic criterion: the kinetic energy per disc
+     (translation and rotation) at most that of a motion of ``v_rest`` = 0.01 a_D per
+     unit time (``v_rest_high`` = 0.05 from ``high_ratio`` = 20 Π₀ up), together with
+     the walls in balance, |Σ contact forces on a wall − F_wall| <= ``force_tol``
+     F_wall (without it a stage would end before it began: the discs are at rest when
+     a new pressure is applied); and, by default (``force``), a small net force on
+     every disc, max_i |F_net,i| <= ``force_tol`` 𝓕̄ with 𝓕̄ the mean normal contact
+     force and F_net including friction and damping. ``force_tol`` = 1e-3. These must
+     hold at ``hold`` = 3 consecutive checks, ``check_every`` = 1000 steps apart (a
+     single check can fall between two collisions of a rattler).
+  2. **Normal-force equilibrium** (``quench``, default on): a packing that passes (1)
+     still creeps, its normal-force imbalance carried by kinetic friction and contact
+     damping (up to 0.25 𝓕̄ on a disc at Π₀, 0.6 𝓕̄ at 0.1 Π₀; the paper's damped
+     dynamics takes millions of steps more to remove it, see :mod:`gnet.md.quench`).
+     Since friction vanishes at rest, the rest state has the normal forces balanced on
+     their own; the packing is brought to the nearest such state by FIRE
+     (:meth:`~gnet.md.integrate.Simulation.quench`) until every disc has
+     |Σ_c 𝓕_c n̂_c| <= ``normal_tol`` 𝓕̄ and each wall |Σ𝓕 − F_wall| <=
+     ``normal_tol`` F_wall, ``normal_tol`` = 1e-6, in at most ``quench_max_steps``
+     FIRE steps. The saved packing then has zero velocities: its contact forces are
+     the normal forces of an equilibrium (what the F and q analyses assume).
+
+  A stage that reaches ``max_steps`` (MD) or ``quench_max_steps`` (FIRE) is saved
+  with ``met`` = "max_steps" or ``quench`` = "max_steps" in its record, and a warning.
+  ``quench=False`` gives part (1) alone (gnet before the quench).
 
 Checkpoints: with ``out``, every finished stage is written as a packing folder
 (``stageKK_xR``) and ``stages.csv`` is rewritten; ``run.json`` records the arguments and
@@ -66,15 +81,22 @@ class RestCriterion:
     check_every: int = 1000
     hold: int = 3
     max_steps: int = 2_000_000
+    quench: bool = True
+    normal_tol: float = 1e-6
+    quench_max_steps: int = 2_000_000
 
     def __post_init__(self):
-        for name in ("v_rest", "v_rest_high", "high_ratio", "force_tol"):
+        for name in ("v_rest", "v_rest_high", "high_ratio", "force_tol", "normal_tol"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not (
                     math.isfinite(v) and v > 0):
                 raise ValueError(f"{name}: expected a finite number > 0, got {v!r}")
-        for name in ("check_every", "hold", "max_steps"):
+        for name in ("check_every", "hold", "max_steps", "quench_max_steps"):
             object.__setattr__(self, name, as_int(name, getattr(self, name), minimum=1))
+        for name in ("force", "quench"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ValueError(f"{name}: expected True or False, got {getattr(self, name)!r}")
+            object.__setattr__(self, name, bool(getattr(self, name)))
 
     def v_limit(self, ratio) -> float:
         return self.v_rest_high if ratio is not None and ratio >= self.high_ratio else self.v_rest
@@ -86,8 +108,11 @@ class RestCriterion:
 def residuals(sim: Simulation) -> dict:
     """Rest residuals of a running simulation: ``v_equiv`` = √(2 KE/N) (the speed whose
     kinetic energy per disc equals the residual one), ``force_residual`` = max_i
-    |F_net,i| / 𝓕̄, ``wall_residual`` = max over walls of |Σ contact − F_wall| / F_wall,
-    ``mean_fn`` = 𝓕̄, ``max_overlap`` (relative to the smaller radius)."""
+    |F_net,i| / 𝓕̄ (net force: normal, friction and damping), ``wall_residual`` = max
+    over walls of |Σ contact − F_wall| / F_wall, ``normal_residual`` and
+    ``normal_wall_residual``: the same two with the normal contact forces alone
+    (:meth:`~gnet.md.integrate.Simulation.normal_residuals`), ``mean_fn`` = 𝓕̄,
+    ``max_overlap`` (relative to the smaller radius)."""
     n = sim.radius.size
     mean_fn = sim.total_fn / sim.n_contacts if sim.n_contacts else 0.0
     fmax = float(np.sqrt(np.max(np.sum(sim.force**2, axis=1)))) if n else 0.0
@@ -96,15 +121,21 @@ def residuals(sim: Simulation) -> dict:
         wall /= sim.f_wall
     else:
         wall = float(np.max(np.abs(sim.wall_force)))
+    _, normal, normal_wall = sim.normal_residuals()
     return {"v_equiv": math.sqrt(2 * sim.kinetic / n), "force_residual":
             fmax / mean_fn if mean_fn > 0 else (0.0 if fmax == 0 else math.inf),
-            "wall_residual": float(wall), "mean_fn": mean_fn, "max_overlap": float(sim.worst)}
+            "wall_residual": float(wall), "normal_residual": normal,
+            "normal_wall_residual": normal_wall, "mean_fn": mean_fn,
+            "max_overlap": float(sim.worst)}
 
 
 def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ratio=None,
           progress=True, desc=None) -> tuple[Simulation, dict]:
-    """Run at ``pressure`` from ``state`` until rest. Returns the simulation and the
-    criterion record ``{..., "met": "kinetic+force" | "kinetic" | "max_steps"}``."""
+    """Run at ``pressure`` from ``state`` until rest (both parts of the module
+    docstring). Returns the simulation and the criterion record: the criterion's
+    fields, ``v_limit``, ``met`` ("kinetic+force" | "kinetic" | "max_steps": part 1),
+    ``quench`` ("converged" | "max_steps" | "off") and ``quench_steps`` (FIRE steps,
+    not counted in the simulation's ``steps`` and ``time``)."""
     criterion = RestCriterion() if criterion is None else criterion
     if not isinstance(criterion, RestCriterion):
         raise ValueError(f"criterion: expected a RestCriterion, got {type(criterion).__name__}")
@@ -125,7 +156,8 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
             bar.update(chunk)
             r = residuals(sim)
             bar.set_postfix(v=f"{r['v_equiv']:.2e}", F=f"{r['force_residual']:.2e}",
-                            W=f"{r['wall_residual']:.2e}", refresh=False)
+                            W=f"{r['wall_residual']:.2e}", N=f"{r['normal_residual']:.2e}",
+                            refresh=False)
             ok = r["v_equiv"] <= v_lim and r["wall_residual"] <= criterion.force_tol
             if criterion.force:
                 ok = ok and r["force_residual"] <= criterion.force_tol
@@ -138,7 +170,16 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
     if met == "max_steps":
         log.warning("stage at Π=%.4g stopped at max_steps=%d before rest", pressure,
                     criterion.max_steps)
-    record = {**criterion.to_dict(), "v_limit": v_lim, "met": met}
+    quench, quench_steps = "off", 0
+    if criterion.quench:
+        q = sim.quench(criterion.normal_tol, criterion.quench_max_steps)
+        quench, quench_steps = ("converged" if q["converged"] else "max_steps"), q["steps"]
+        if not q["converged"]:
+            log.warning("stage at Π=%.4g: the normal forces balance only to %.3g (discs) / "
+                        "%.3g (walls) after quench_max_steps=%d FIRE steps", pressure,
+                        q["normal_residual"], q["wall_residual"], criterion.quench_max_steps)
+    record = {**criterion.to_dict(), "v_limit": v_lim, "met": met, "quench": quench,
+              "quench_steps": quench_steps}
     return sim, record
 
 

@@ -11,7 +11,8 @@ would (same seeds, same saved realizations, so either resumes the other), then w
 the paper's Sec. IV.A.2 with the paper's value, gnet's value ± its standard error and
 whether they agree. Nothing is tuned: the fits are the ones ``gnet elastic`` writes.
 
-Usage: python examples/elastic_regime.py [OUT] [--workers N]   (OUT: results/elastic_regime)
+Usage: python examples/elastic_regime.py [OUT] [--workers N] [--quick]
+(OUT: results/elastic_regime; --quick: 4 and 2 realizations, a smoke run in seconds)
 
 Agreement rule, stated once: a number agrees when |gnet − paper| <= 2 σ_gnet plus half
 a unit of the paper's last printed digit (the paper gives no errors); a qualitative
@@ -33,6 +34,7 @@ from gnet.lattice import DISTRIBUTIONS
 from gnet.plots import lattice as plots
 
 SIZES = {16: 50, 128: 25}  # Lx: realizations (paper Sec. III.A)
+QUICK_SIZES = {16: 4, 128: 2}  # --quick: a smoke run of the same pipeline
 LY = 500
 PAPER_FITS = {  # Fig. "scalar_pF_128c": Lx = 128
     ("uniform-kinv", "gamma", "A"): 6.67, ("uniform-kinv", "gamma", "B"): 7.95,
@@ -213,10 +215,13 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("out", nargs="?", default="results/elastic_regime")
     parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--quick", action="store_true",
+                        help="a few realizations only (a smoke run, seconds; not the paper's)")
     args = parser.parse_args(argv)
     out = Path(args.out)
+    sizes = QUICK_SIZES if args.quick else SIZES
     tables, seconds = {}, {}
-    for lx, n in SIZES.items():
+    for lx, n in sizes.items():
         t0 = time.perf_counter()
         tables[lx] = elastic_tables(lx, LY, DISTRIBUTIONS, n, seed=0, workers=args.workers,
                                     out=out / f"lx{lx}")

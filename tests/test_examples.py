@@ -18,7 +18,7 @@ TIMEOUT = 120  # the brief: < 60 s each on an idle machine; margin for a shared,
 ARGS = {
     "analyze_external.py": ["{data}/lammps", "{out}"],
     "compare_md_networks.py": ["--realizations", "3"],
-    "elastic_regime.py": ["{out}"],
+    "elastic_regime.py": ["{out}", "--quick"],
     "md_packing.py": ["{out}"],
 }
 #: Text the output must contain (a sign that the script did its work).

@@ -114,3 +114,15 @@ def test_bad_input():
         fit_power_law([1.0, 2.0, 3.0], [1.0, 2.0])
     with pytest.raises(ValueError, match="NaN"):
         fit_power_law([1.0, 2.0, np.nan], [1.0, 2.0, 3.0])
+
+
+def test_a_fit_without_a_covariance_estimate_is_an_error_not_a_result():
+    # found by search: 2 small realizations whose gaussian fit leaves the covariance
+    # undetermined (scipy only warns and returns inf errors)
+    rng = np.random.default_rng(0)
+    for _ in range(31):
+        [rng.gamma(5, 0.2, size=rng.integers(20, 60)) for _ in range(2)]
+    s = [rng.gamma(5, 0.2, size=rng.integers(20, 60)) for _ in range(2)]
+    h = histogram(s, np.linspace(0, 3, 61), group="g")
+    with pytest.raises(ValueError, match="Covariance of the parameters could not be estimated"):
+        fit_gaussian(h)

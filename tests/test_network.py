@@ -1,7 +1,6 @@
 """ForceNetwork: validation, round trips, geometry, and node_forces on vector contacts."""
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import gnet
@@ -50,7 +49,9 @@ def test_frames(solved):
     assert list(nodes.columns) == ["node", "x", "y", "kind", "row", "col", "displacement", "fixed"]
     assert list(edges.columns) == ["edge", "i", "j", "stiffness", "force"]
     assert len(nodes) == 30 and len(edges) == 48
-    assert isinstance(gnet.node_forces(solved), pd.DataFrame)
+    df = gnet.node_forces(solved)
+    assert list(df.columns) == ["node", "row", "col", "x", "y", "kind", "F", "q"]
+    np.testing.assert_array_equal(df.row, solved.row)
 
 
 def test_branch_minimum_image_and_orientation():

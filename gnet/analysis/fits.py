@@ -15,6 +15,8 @@ freedom) and ``method``.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 from scipy import optimize, special
@@ -63,12 +65,19 @@ def _moments(x, P, width):
 
 
 def _curve_fit(model, x, P, sigma, p0, what, group):
+    """curve_fit whose failures (no convergence, no covariance estimate: scipy only warns
+    then and returns an infinite covariance) are a ValueError, never a result."""
     try:
-        popt, pcov = optimize.curve_fit(model, x, P, p0=p0, sigma=sigma, absolute_sigma=True,
-                                        maxfev=20000)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", optimize.OptimizeWarning)
+            popt, pcov = optimize.curve_fit(model, x, P, p0=p0, sigma=sigma,
+                                            absolute_sigma=True, maxfev=20000)
     except (RuntimeError, optimize.OptimizeWarning, ValueError) as exc:
         raise ValueError(f"{what}: the fit did not converge for group {group!r} ({exc}); "
                          "try another range (xmin/xmax) or more realizations") from None
+    if not (np.all(np.isfinite(popt)) and np.all(np.isfinite(np.diag(pcov)))):
+        raise ValueError(f"{what}: the fit for group {group!r} has no finite parameter errors "
+                         "(too few informative bins); try another range or more realizations")
     perr = np.sqrt(np.clip(np.diag(pcov), 0, None))
     chi2 = float(np.sum(((model(x, *popt) - P) / sigma) ** 2))
     return popt, perr, chi2

@@ -38,7 +38,7 @@ def main(argv=None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, OSError) as exc:  # gnet's own errors; files that cannot be read/written
         print(f"gnet {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -1,0 +1,46 @@
+"""Atomic writes: whole files or none, the usual file mode, clear errors for bad paths."""
+
+import os
+import stat
+
+import pandas as pd
+import pytest
+
+from gnet import _files
+from gnet.cli import main
+
+
+def test_atomic_write_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "table.csv"
+    target.write_text("old")
+    with pytest.raises(RuntimeError), _files.atomic_path(target) as tmp:
+        tmp.write_text("half")
+        raise RuntimeError("interrupted")
+    assert target.read_text() == "old"
+    assert [p.name for p in tmp_path.iterdir()] == ["table.csv"]
+
+
+def test_files_get_the_mode_of_a_plain_open(tmp_path):
+    _files.write_frame(pd.DataFrame({"a": [1]}), tmp_path / "a.csv")
+    plain = tmp_path / "plain"
+    plain.write_text("")
+    mode = stat.S_IMODE(os.stat(tmp_path / "a.csv").st_mode)
+    assert mode == stat.S_IMODE(os.stat(plain).st_mode)
+
+
+def test_bad_paths_are_clear_errors(tmp_path):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    with pytest.raises(ValueError, match="cannot create the folder .*afile/sub"):
+        _files.ensure_out_dir(afile / "sub")
+    with pytest.raises(ValueError, match="is a folder; give a file path"):
+        _files.write_text(tmp_path, "x")
+
+
+def test_cli_reports_an_out_under_a_file(tmp_path, capsys):
+    afile = tmp_path / "afile"
+    afile.write_text("x")
+    code = main(["elastic", "--lx", "4", "--ly", "20", "--realizations", "1", "--no-progress",
+                 "--out", str(afile / "sub")])
+    assert code == 2
+    assert "gnet elastic: error: out: cannot create the folder" in capsys.readouterr().err

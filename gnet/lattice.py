@@ -102,6 +102,8 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
         Explicit spring constants (> 0) instead of ``dist``; [i, j] is the spring going
         down-left / down-right from node (i, j).
     seed : int, SeedSequence or Generator, optional
+        Source of the spring constants. ``None`` draws fresh entropy from the OS, so the
+        result is not reproducible: pass an int to reproduce a run.
     method : str
         Linear solver backend (:class:`gnet.laplacian.LaplacianSolver`).
     solver : LaplacianSolver, optional

@@ -390,6 +390,8 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
         Periodic width in x.
     wall_y : (float, float), optional
         y of the (top, bottom) wall surfaces; required when any contact names a wall.
+        y points down, so ``y_top < y_bottom``, and every disc centre must lie strictly
+        between the two walls (ValueError otherwise: swapped walls silently change F).
     overlap, stiffness : (C,) float, optional
         Contact overlap |δr| and contact stiffness (default 1).
 
@@ -416,7 +418,19 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
     walls_used = (j < 0).any()
     if walls_used and wall_y is None:
         raise ValueError("wall_y: contacts name a wall, so give wall_y=(y_top, y_bottom)")
-    y_top, y_bottom = (0.0, 0.0) if wall_y is None else (float(wall_y[0]), float(wall_y[1]))
+    y_top, y_bottom = (0.0, 0.0)
+    if wall_y is not None:
+        y_top, y_bottom = as_array("wall_y", wall_y, shape=(2,)).tolist()
+        if not y_top < y_bottom:
+            raise ValueError(f"wall_y: the top wall (y = {y_top:g}) must be above the bottom "
+                             f"wall (y = {y_bottom:g}), i.e. y_top < y_bottom since y points "
+                             "down; are the two walls swapped?")
+        out = np.flatnonzero(~((pos[:, 1] > y_top) & (pos[:, 1] < y_bottom)))
+        if out.size:
+            k = int(out[0])
+            raise ValueError(f"pos: disc {k} has its centre at y = {pos[k, 1]:g}, not between "
+                             f"the top wall (y = {y_top:g}) and the bottom wall (y = "
+                             f"{y_bottom:g}); {out.size} disc(s) lie outside the walls")
     xw = box_x / 2 if box_x is not None else float(pos[:, 0].mean()) if n else 0.0
     allpos = np.vstack([pos, [[xw, y_bottom], [xw, y_top]]])
     kind = np.zeros(n + 2, np.int8)

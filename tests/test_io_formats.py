@@ -256,6 +256,43 @@ def test_gnet_bad_files(md, tmp_path):
         read_gnet(d)
 
 
+def test_gnet_swapped_walls_are_refused(md, tmp_path):
+    d = write_packing(md, tmp_path / "p")
+    meta = json.loads((d / "meta.json").read_text())
+    top, bottom = meta["walls"]["top"], meta["walls"]["bottom"]
+    meta["walls"] = {"top": bottom, "bottom": top}
+    (d / "meta.json").write_text(json.dumps(meta))
+    with pytest.raises(FileFormatError, match=r"meta.json: the top wall \(y = [\d.]+\) is not "
+                       r"above the bottom wall .*swapped"):
+        read_gnet(d)
+    ys = md.pos[:-2, 1]
+    low = np.sort(ys)[-2:]
+    meta["walls"] = {"top": top, "bottom": float(low.mean())}  # the lowest disc outside
+    (d / "meta.json").write_text(json.dumps(meta))
+    k = int(np.argmax(ys))
+    with pytest.raises(FileFormatError, match=rf"particles.csv: line {k + 2}: particle {k} has its "
+                       r"centre at y = .* not between the top wall.*; 1 particle"):
+        read_gnet(d)
+
+
+def test_lammps_missing_wall_is_placed_beyond_the_discs(md, tmp_path):
+    write_lammps(md, tmp_path / "a.dump", tmp_path / "c.local")
+    lines = (tmp_path / "a.dump").read_text().splitlines()
+    head = lines.index("ITEM: ATOMS id type x y z radius")
+    y_up = {k: float(r.split()[3]) for k, r in enumerate(lines[head + 1:], head + 1)}
+    disc = [k for k in y_up if lines[k].split()[1] == "1"]
+    mid = np.median([y_up[k] for k in disc])
+    for k in y_up:  # the top wall's particles become discs: no top wall particle left
+        if lines[k].split()[1] == "2" and y_up[k] > mid:
+            lines[k] = " ".join(lines[k].split()[:1] + ["1"] + lines[k].split()[2:])
+    (tmp_path / "a.dump").write_text("\n".join(lines) + "\n")
+    net = read_lammps(tmp_path / "a.dump", tmp_path / "c.local", wall_types=[2], columns=COLS,
+                      gap_tolerance=None)
+    ys = net.pos[:-2, 1]
+    assert net.pos[-1, 1] == pytest.approx(ys.min() - net.radius[:-2].max())  # top wall node
+    assert net.pos[-1, 1] < net.pos[-2, 1]
+
+
 def test_read_packing_options_are_checked(md, tmp_path):
     with pytest.raises(ValueError, match="unknown packing format"):
         read_packing(DATA / "gnet" / "P1", format="xyz")

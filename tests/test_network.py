@@ -123,3 +123,20 @@ def test_read_csv_errors(tmp_path, solved):
 def test_arrays_are_read_only(solved):
     with pytest.raises(ValueError, match="read-only"):
         solved.force[0] = 1.0
+
+
+def test_packing_network_walls_must_be_ordered_and_enclose_the_discs():
+    pos, r = [[0.0, 1.0], [2.0, 1.5]], [1.0, 1.0]
+    args = ([0, 1], [BOTTOM_WALL_ID, TOP_WALL_ID], [1.0, 1.0])
+    net = packing_network(pos, r, *args, wall_y=(0.0, 2.5))
+    assert net.pos[2, 1] == 2.5 and net.pos[3, 1] == 0.0  # bottom node N, top node N+1
+    with pytest.raises(ValueError, match=r"wall_y: the top wall \(y = 2.5\) must be above the "
+                       r"bottom wall \(y = 0\).*swapped"):
+        packing_network(pos, r, *args, wall_y=(2.5, 0.0))
+    with pytest.raises(ValueError, match="must be above"):
+        packing_network(pos, r, *args, wall_y=(1.0, 1.0))
+    with pytest.raises(ValueError, match=r"pos: disc 1 has its centre at y = 1.5, not between "
+                       r"the top wall \(y = 0\) and the bottom wall \(y = 1.2\)"):
+        packing_network(pos, r, *args, wall_y=(0.0, 1.2))
+    with pytest.raises(ValueError, match="wall_y: 1 NaN"):
+        packing_network(pos, r, *args, wall_y=(np.nan, 1.0))

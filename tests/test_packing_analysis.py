@@ -69,21 +69,22 @@ def test_md_packing_force_balance_of_load_bearing_discs(md):
 
 
 def test_rattlers_found_iteratively():
-    # A square of 4 discs between walls: 0,1 on the bottom wall, 2,3 on top of them; disc
-    # 4 leans on 3 only with 2 contacts (a rattler), disc 5 has 3 contacts, one of which
-    # is to 4: once 4 is gone it has 2 and is a rattler too.
-    pos = [[0, 1], [2, 1], [0, 3], [2, 3], [4, 3], [4, 1]]
+    # A square of 4 discs between walls (y down: top wall y = 0, bottom wall y = 4): 0,1
+    # on the bottom wall, 2,3 on top of them; disc 4 leans on 3 only with 2 contacts (a
+    # rattler), disc 5 has 3 contacts, one of which is to 4: once 4 is gone it has 2 and
+    # is a rattler too.
+    pos = [[0, 3], [2, 3], [0, 1], [2, 1], [4, 1], [4, 3]]
     i = [0, 1, 0, 2, 0, 1, 2, 3, 4, 4, 5, 5]
     j = [-1, -1, 1, 3, 2, 3, -2, -2, 3, 5, -1, 1]
     fn = np.ones(len(i))
-    net = packing_network(pos, np.ones(6), i, j, fn, wall_y=(4.0, 0.0))
+    net = packing_network(pos, np.ones(6), i, j, fn, wall_y=(0.0, 4.0))
     rattler, sweeps = pk.find_rattlers(net)
     assert rattler[:6].tolist() == [False, False, False, False, True, True] and sweeps == 3
     s = pk.contact_summary(net)
     assert s["rattlers"] == 2 and s["N_C"] == 12
     assert s["Z_nr"] == pytest.approx((2 * 4 + 4) / 4)  # contacts among discs 0-3 and walls
     zero = packing_network(pos, np.ones(6), i, j, np.where(np.arange(12) == 2, 0.0, 1.0),
-                           wall_y=(4.0, 0.0))
+                           wall_y=(0.0, 4.0))
     assert pk.find_rattlers(zero)[0][0]  # a zero-force contact does not bear load
 
 

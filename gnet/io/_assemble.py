@@ -68,16 +68,37 @@ def lookup(path, ids, query, query_lines, *, particles_path=None) -> np.ndarray:
     return order[k]
 
 
+def check_walls(path, walls_path, ids, y, wall_y, lines, down):
+    """The top wall above the bottom one and every disc centre between them (y down:
+    ``wall_y[0] < y < wall_y[1]``, in gnet's frame, after ``down``), or an error naming
+    the file and, for a disc outside, its line. Messages quote the file's coordinates."""
+    s = 1.0 if down == "+y" else -1.0
+    top, bottom = float(wall_y[0]), float(wall_y[1])
+    if not top < bottom:
+        raise FileFormatError(walls_path, f"the top wall (y = {s * top:g}) is not above the "
+                              f"bottom wall (y = {s * bottom:g}) with down={down!r} (gnet's y "
+                              "points down: the top wall has the smaller y); are the two walls "
+                              "swapped, or is down wrong?")
+    out = np.flatnonzero(~((y > top) & (y < bottom)))
+    if out.size:
+        k = int(out[0])
+        raise FileFormatError(path, f"particle {int(ids[k])} has its centre at y = {s * y[k]:g}, "
+                              f"not between the top wall (y = {s * top:g}) and the bottom wall "
+                              f"(y = {s * bottom:g}); {out.size} particle(s) lie outside the walls",
+                              int(lines[k]))
+
+
 def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_lines,
              box_x=None, box_y=None, wall_y=None, overlap=None, branch=None,
              duplicates="error", gap_tolerance=GAP_TOLERANCE, down="+y", meta=None,
-             contacts_path=None):
+             contacts_path=None, walls_path=None):
     """Check raw packing tables and build the packing's ForceNetwork.
 
     Parameters
     ----------
-    path, contacts_path : path-like
-        Files the particles / contacts came from (for messages).
+    path, contacts_path, walls_path : path-like
+        Files the particles / contacts / wall positions came from (for messages;
+        ``contacts_path`` and ``walls_path`` default to ``path``).
     ids : (N,) int
         Particle ids as the file names them (any integers, unique).
     pos : (N, 2) float
@@ -274,6 +295,9 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         y = -y
         if wall_y is not None:
             wall_y = (-float(wall_y[0]), -float(wall_y[1]))
+    if wall_y is not None:
+        check_walls(path, path if walls_path is None else walls_path, ids, y, wall_y,
+                    particle_lines, down)
     p = np.column_stack([x, y])
     info = dict(meta or {})
     info.setdefault("source", str(path))

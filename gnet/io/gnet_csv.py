@@ -106,7 +106,8 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
                    pos=np.column_stack([p["x"], p["y"]]), radius=p["radius"],
                    particle_lines=plines, ci=ci, cj=cj, fn=c["fn"], contact_lines=clines,
                    box_x=box_x, wall_y=wall_y, overlap=c["overlap"], branch=branch,
-                   duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info)
+                   duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
+                   walls_path=d / "meta.json")
     if "stiffness" in c:
         k = c["stiffness"]
         bad = np.flatnonzero(~(k > 0))

@@ -334,11 +334,12 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         split = np.median(yg[~is_wall])
         top = is_wall & (yg < split)
         bottom = is_wall & ~top
-        # surfaces in the file's own coordinates (assemble applies `down`)
-        y_top = float(pos[top, 1].mean()) if top.any() else None
-        y_bot = float(pos[bottom, 1].mean()) if bottom.any() else None
-        wall_y = (y_top if y_top is not None else float(pos[~is_wall, 1].min()),
-                  y_bot if y_bot is not None else float(pos[~is_wall, 1].max()))
+        # in the file's own coordinates (assemble applies `down`); a missing wall sits one
+        # radius beyond the outermost disc centre on its side
+        sign = 1.0 if down == "+y" else -1.0
+        free, reach = yg[~is_wall], float(radius[~is_wall].max())
+        wall_y = (float(pos[top, 1].mean()) if top.any() else sign * (free.min() - reach),
+                  float(pos[bottom, 1].mean()) if bottom.any() else sign * (free.max() + reach))
         swap = wa & ~wb  # the wall end goes into j
         ci = np.where(swap, ids[b], ci)
         other = np.where(swap, a, b)

@@ -41,9 +41,15 @@ def draw_q(lx: int, ly: int, q_dist: str = "uniform", *, q_width: float = 0.25,
     ``uniform``: q uniform on the open interval (0, 1) (an exact 0 from the generator is
     redrawn, so no link carries zero force). ``gaussian``: normal with mean ½ and
     standard deviation ``q_width`` (the σ of the *untruncated* gaussian), truncated to
-    (0, 1) by redrawing values outside, as for the paper's figure on uncorrelated q
-    ("qm_no_correlation", σ_q = 0.25); the realized standard deviation is smaller than
-    ``q_width`` (0.220 for 0.25).
+    (0, 1), as for the paper's figure on uncorrelated q ("qm_no_correlation",
+    σ_q = 0.25); the realized standard deviation is smaller than ``q_width`` (0.220 for
+    0.25) and tends to that of the uniform distribution, 1/√12, as ``q_width`` → ∞.
+
+    The truncated gaussian is sampled exactly by rejection from the better of two
+    proposals, so that every value of ``q_width`` (finite, > 0) finishes quickly (the
+    acceptance rate is at least 0.79): for ``q_width`` < 1/√(2π) ≈ 0.40 a normal
+    N(½, q_width²), values outside (0, 1) redrawn; above it a uniform q on (0, 1)
+    kept with probability exp(−(q − ½)²/(2 q_width²)).
     """
     lx = as_int("lx", lx, minimum=2)
     ly = as_int("ly", ly, minimum=2)
@@ -59,11 +65,20 @@ def draw_q(lx: int, ly: int, q_dist: str = "uniform", *, q_width: float = 0.25,
             q[bad] = rng.random(int(bad.sum()))
             bad = q <= 0
         return q
-    q = rng.normal(0.5, q_width, shape)
-    bad = (q <= 0) | (q >= 1)
+    normal_proposal = q_width * np.sqrt(2 * np.pi) < 1
+    q = np.full(shape, np.nan)
+    bad = np.ones(shape, dtype=bool)
     while bad.any():
-        q[bad] = rng.normal(0.5, q_width, int(bad.sum()))
-        bad = (q <= 0) | (q >= 1)
+        m = int(bad.sum())
+        if normal_proposal:
+            x = rng.normal(0.5, q_width, m)
+            x[(x <= 0) | (x >= 1)] = np.nan
+        else:
+            x = rng.random(m)
+            keep = rng.random(m) < np.exp(-0.5 * ((x - 0.5) / q_width) ** 2)
+            x[~keep | (x <= 0)] = np.nan
+        q[bad] = x
+        bad = np.isnan(q)
     return q
 
 

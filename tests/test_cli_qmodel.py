@@ -37,6 +37,17 @@ def test_qmodel_command_writes_tables_and_resumes(tmp_path):
     pd.testing.assert_frame_equal(pd.read_csv(out / "histogram_F.csv"), first)
 
 
+def test_qmodel_huge_gaussian_width_finishes(tmp_path):
+    # the old sampler hung here (acceptance ~4e-7), leaving an empty realizations/ folder
+    out = tmp_path / "wide"
+    argv = ["qmodel", "--lx", "8", "--ly", "20", "--realizations", "2", "--q-dist",
+            "gaussian", "--q-width", "1e6", "--out", str(out), "--no-progress", "--no-figures"]
+    assert main(argv) == 0
+    assert len(_pkls(out)) == 2
+    h = pd.read_csv(out / "histogram_q.csv")
+    assert h.bin_left.min() >= 0 and h.bin_right.max() <= 1
+
+
 def test_crossover_command(tmp_path):
     out = tmp_path / "cx"
     argv = ["crossover", "--lx", "8", "--ly", "40", "--iterations", "12", "--realizations", "3",
@@ -68,6 +79,8 @@ def test_crossover_command(tmp_path):
     (["crossover", "--lx", "1"], "--lx: expected an integer >= 2"),
     (["crossover", "--realizations", "0"], "--realizations: expected an integer >= 1"),
     (["qmodel", "--q-width", "-1"], "--q-width: expected a finite number > 0"),
+    (["qmodel", "--q-dist", "gaussian", "--q-width", "inf"], "--q-width: expected a finite"),
+    (["qmodel", "--q-dist", "gaussian", "--q-width", "nan"], "--q-width: expected a finite"),
     (["qmodel", "--ly", "1"], "--ly: expected an integer >= 2"),
 ])
 def test_bad_options(tmp_path, capsys, argv, match):
@@ -80,3 +93,4 @@ def test_out_is_a_file(tmp_path, capsys):
     f.write_text("x")
     assert main(["qmodel", "--out", str(f), "--no-progress"]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err
+

@@ -99,6 +99,36 @@ def test_gaussian_q_is_truncated_inside_the_unit_interval():
     assert q.std() == pytest.approx(expected, rel=0.02)
 
 
+@pytest.mark.parametrize("q_width", [0.1, 0.25, 0.5, 3.0, 1e6])
+def test_gaussian_q_follows_the_truncated_normal(q_width):
+    # both proposals of the sampler (normal below 1/sqrt(2 pi), uniform above) against
+    # the exact CDF of the truncated normal
+    q = qmodel.draw_q(50, 201, "gaussian", q_width=q_width, seed=5)
+    exact = stats.truncnorm(-0.5 / q_width, 0.5 / q_width, loc=0.5, scale=q_width)
+    assert stats.kstest(q.ravel(), exact.cdf).pvalue > 1e-3
+
+
+@pytest.mark.parametrize("q_width", [1e6, 1e300])
+def test_huge_gaussian_width_finishes_and_tends_to_uniform(q_width):
+    # the old redraw-outside sampler accepted ~4e-7 of the draws at 1e6 and hung
+    q = qmodel.draw_q(100, 501, "gaussian", q_width=q_width, seed=1)
+    assert q.min() > 0 and q.max() < 1
+    assert q.std() == pytest.approx(np.sqrt(1 / 12), rel=0.01)
+    assert stats.kstest(q.ravel(), "uniform").pvalue > 1e-3
+
+
+def test_gaussian_q_at_the_paper_width_is_unchanged():
+    # q_width = 0.25 keeps the normal proposal: the numbers of a seed are those of the
+    # plain redraw-outside sampler
+    rng = np.random.default_rng(4)
+    ref = rng.normal(0.5, 0.25, (9, 6))
+    bad = (ref <= 0) | (ref >= 1)
+    while bad.any():
+        ref[bad] = rng.normal(0.5, 0.25, int(bad.sum()))
+        bad = (ref <= 0) | (ref >= 1)
+    np.testing.assert_array_equal(qmodel.draw_q(6, 10, "gaussian", q_width=0.25, seed=4), ref)
+
+
 def test_deep_force_distribution_is_4F_exp_minus_2F():
     # One deep row of several independent wide lattices: within a row the forces are
     # uncorrelated up to O(1/lx), so the pooled sample is (nearly) independent draws and
@@ -158,6 +188,8 @@ def _q_with(value, at=(0, 0), shape=(4, 3)):
     ({"top": np.zeros(3)}, "all top-row forces are 0"),
     ({"q_dist": "beta"}, "q_dist: unknown distribution 'beta'"),
     ({"q_dist": "gaussian", "q_width": 0}, "q_width: expected a finite number > 0"),
+    ({"q_dist": "gaussian", "q_width": np.inf}, "q_width: expected a finite number > 0"),
+    ({"q_dist": "gaussian", "q_width": np.nan}, "q_width: expected a finite number > 0"),
     ({"seed": -1}, "seed: expected None"),
 ])
 def test_bad_input(kwargs, match):

@@ -94,3 +94,24 @@ def test_out_is_a_file(tmp_path, capsys):
     assert main(["qmodel", "--out", str(f), "--no-progress"]) == 2
     assert "exists and is not a folder" in capsys.readouterr().err
 
+
+def test_save_figure_is_atomic_and_closes(tmp_path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
+
+    from gnet.plots import save_figure
+
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [1, 0])
+    assert save_figure(fig, tmp_path / "a.png", close=False) == tmp_path / "a.png"
+    assert plt.fignum_exists(fig.number)
+    save_figure(fig, tmp_path / "a.pdf")
+    assert not plt.fignum_exists(fig.number)
+    assert (tmp_path / "a.pdf").read_bytes().startswith(b"%PDF")
+    # a failing write leaves neither the file nor a temporary behind
+    with pytest.raises(ValueError, match="Format 'nope' is not supported"):
+        save_figure(Figure(), tmp_path / "b.nope")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.pdf", "a.png"]

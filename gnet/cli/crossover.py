@@ -13,7 +13,7 @@ import json
 import logging
 
 from gnet import crossover, ensemble
-from gnet._files import atomic_path, ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, write_frame, write_text
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -95,17 +95,9 @@ def main(args) -> int:
     return 0
 
 
-def save_figure(fig, path) -> None:
-    """Save a matplotlib figure atomically (format from the suffix) and close it."""
-    import matplotlib.pyplot as plt
-
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix.lstrip("."), dpi=120)
-    plt.close(fig)
-
-
 def write_figures(tables, out, *, group: str, hist_n) -> None:
     from gnet.plots import crossover as plots
+    from gnet.plots import save_figure
 
     if not tables["histogram_F"].empty:
         save_figure(plots.distributions(tables["histogram_F"], tables["histogram_q"],

@@ -112,6 +112,7 @@ def main(args) -> int:
 
 def _figures(tables, out) -> list[str]:
     from gnet.plots import lattice as plots
+    from gnet.plots import save_figure
 
     figs = {
         "P_F.png": plots.plot_P_F(tables["histogram_F"]),
@@ -120,7 +121,7 @@ def _figures(tables, out) -> list[str]:
         "C_q.png": plots.plot_correlation(tables["correlation_q"]),
     }
     for name, fig in figs.items():
-        plots.save_figure(fig, out / name)
+        save_figure(fig, out / name)
     return list(figs)
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from gnet._files import atomic_path, ensure_out_dir, write_frame
+from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_int, as_positive
 
 
@@ -94,6 +94,7 @@ def save_network_figure(packing, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from gnet.plots import save_figure
     from gnet.plots.network import draw_network
 
     fig, ax = plt.subplots(figsize=(7, 7))
@@ -101,9 +102,7 @@ def save_network_figure(packing, path) -> None:
     draw_network(packing.to_network(), ax,
                  title=f"Π = {ratio:g} Π0 ({packing.meta.get('law')}), N = {packing.n}, "
                        f"Z = {packing.Z:.2f}")
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    save_figure(fig, path, dpi=110, bbox_inches="tight")
 
 
 def main(args) -> int:

@@ -17,7 +17,6 @@ import pandas as pd
 from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame, write_text
 from gnet._validate import as_int, as_positive
-from gnet.cli.crossover import save_figure
 
 
 def register(subparsers) -> None:
@@ -73,6 +72,7 @@ def main(args) -> int:
                                              "seed": args.seed}, indent=2))
     if not args.no_figures:
         from gnet.plots import crossover as plots
+        from gnet.plots import save_figure
 
         for g in sorted(set(tables["histogram_F"]["group"])):
             save_figure(plots.distributions(tables["histogram_F"], tables["histogram_q"],

@@ -9,5 +9,30 @@ This package stays import-light: it imports none of its submodules, so that impo
 one family of figures never pulls in the others; ``import gnet.plots.lattice`` etc.
 Every function builds on a ``matplotlib.figure.Figure`` (or an ``Axes`` it is given),
 never on pyplot's global state, so that it works in scripts, tests and worker
-processes without a display.
+processes without a display. :func:`save_figure` writes any of them, atomically.
 """
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from gnet._files import atomic_path
+
+
+def save_figure(fig, path, *, dpi: int = 120, close: bool = True, **savefig_kwargs) -> Path:
+    """Write ``fig`` to ``path`` atomically (:func:`gnet._files.atomic_path`) and close it.
+
+    The format follows the suffix (png, pdf, svg; png without one). ``close=False`` keeps
+    the figure open, to save it again in another format. A figure made by pyplot is
+    released from pyplot's registry; one built on ``matplotlib.figure.Figure`` needs no
+    pyplot at all. Further keywords go to ``Figure.savefig`` (e.g. ``bbox_inches``).
+    """
+    path = Path(path)
+    fmt = path.suffix.lstrip(".") or "png"
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=dpi, **savefig_kwargs)
+    if close and getattr(fig.canvas, "manager", None) is not None:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    return path

@@ -4,17 +4,15 @@
 Every function takes tables of :func:`gnet.analysis.tables.lattice_tables` (optionally
 with a ``dist`` column: one curve or panel per spring-constant distribution, as ``gnet
 elastic --dist all`` writes) and returns a ``matplotlib.figure.Figure`` built without
-pyplot; :func:`save_figure` writes it atomically.
+pyplot; :func:`gnet.plots.save_figure` writes it atomically.
 """
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path
+from gnet.plots import save_figure  # noqa: F401  (re-exported: gnet.plots.lattice.save_figure)
 
 _COLORS = ("C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7")
 
@@ -150,12 +148,3 @@ def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
     ax.set_title(f"layers {group}", fontsize=10)
     ax.legend(fontsize=7)
     return fig
-
-
-def save_figure(fig, path, *, dpi: int = 120) -> Path:
-    """Write ``fig`` to ``path`` atomically; the format follows the suffix (png, pdf, svg)."""
-    path = Path(path)
-    fmt = path.suffix.lstrip(".") or "png"
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=fmt, dpi=dpi)
-    return path

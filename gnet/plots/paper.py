@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet.plots.lattice import qmodel_density, save_figure
+from gnet.plots import save_figure
+from gnet.plots.lattice import qmodel_density
 
 
 def _figure(ncols: int = 1, width: float = 5.0, height: float = 4.0, nrows: int = 1):
@@ -250,12 +251,9 @@ def iteration_profile(profile):
 
 # ---------------------------------------------------------------------- driver
 def _save(fig, folder: Path, name: str, label: str, title: str) -> dict:
-    import matplotlib.pyplot as plt
-
     fig.suptitle(f"{title}  [paper Fig. \"{label}\"]", fontsize=9)
-    for ext in ("png", "pdf"):
-        save_figure(fig, folder / f"{name}.{ext}")
-    plt.close(fig)
+    save_figure(fig, folder / f"{name}.png", close=False)
+    save_figure(fig, folder / f"{name}.pdf")
     return {"name": name, "label": label, "title": title}
 
 

@@ -91,6 +91,8 @@ def test_rerun_resumes_from_saved_realizations(tmp_path):
     (["--seed", "-1"], "argument --seed: expected an integer >= 0, got -1"),
     (["--workers", "0"], "argument --workers: expected an integer >= 1"),
     (["--bogus"], "unrecognized arguments: --bogus"),
+    (["--scheduler", " "], "argument --scheduler: empty address"),
+    (["--lx", "2.5e0"], "argument --lx: expected an integer, got '2.5e0'"),
 ])
 def test_bad_options_exit_with_a_clear_message(tmp_path, capsys, argv, message):
     with pytest.raises(SystemExit) as exc:
@@ -107,8 +109,7 @@ def test_errors_found_after_parsing_are_clean(tmp_path, capsys):
     assert "exists and is not a folder" in capsys.readouterr().err
     assert main(["elastic", *SMALL, "--k-max", "7", "--out", str(tmp_path / "k")]) == 2
     assert "--k-max: 7 is too large for --ly 30" in capsys.readouterr().err
-    assert main(["elastic", *SMALL, "--scheduler", " ", "--out", str(tmp_path / "k")]) == 2
-    assert "--scheduler: empty address" in capsys.readouterr().err
+    assert not (tmp_path / "k").exists()  # refused before anything was computed
 
 
 def test_help_explains_every_option(capsys):

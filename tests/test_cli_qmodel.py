@@ -72,20 +72,62 @@ def test_crossover_command(tmp_path):
 
 
 @pytest.mark.parametrize(("argv", "match"), [
-    (["crossover", "--iterations", "-1"], "--iterations: expected an integer >= 0"),
-    (["crossover", "--iterations", "0", "--elastic-n", "1"], "--iterations: expected an integer >= 1"),
-    (["crossover", "--hist-iterations", "0,a"], "--hist-iterations: expected comma-separated"),
-    (["crossover", "--group", "middle"], "--group: expected all, top, bulk or bottom"),
-    (["crossover", "--lx", "1"], "--lx: expected an integer >= 2"),
-    (["crossover", "--realizations", "0"], "--realizations: expected an integer >= 1"),
-    (["qmodel", "--q-width", "-1"], "--q-width: expected a finite number > 0"),
-    (["qmodel", "--q-dist", "gaussian", "--q-width", "inf"], "--q-width: expected a finite"),
-    (["qmodel", "--q-dist", "gaussian", "--q-width", "nan"], "--q-width: expected a finite"),
-    (["qmodel", "--ly", "1"], "--ly: expected an integer >= 2"),
+    (["crossover", "--iterations", "-1"], "argument --iterations: expected an integer >= 0"),
+    (["crossover", "--hist-iterations", "0,a"],
+     "argument --hist-iterations: expected comma-separated integers, got '0,a'"),
+    (["crossover", "--hist-iterations", "0,-2"], "argument --hist-iterations: expected integers >= 0"),
+    (["crossover", "--group", "middle"], "argument --group: invalid choice: 'middle'"),
+    (["crossover", "--figure-group", "middle"], "argument --figure-group: invalid choice: 'middle'"),
+    (["crossover", "--method", "lu"], "argument --method: invalid choice: 'lu'"),
+    (["crossover", "--lx", "1"], "argument --lx: expected an integer >= 2, got 1"),
+    (["crossover", "--ly", "4"], "argument --ly: expected an integer >= 10, got 4"),
+    (["crossover", "--realizations", "0"], "argument --realizations: expected an integer >= 1"),
+    (["crossover", "--scheduler", ""], "argument --scheduler: empty address"),
+    (["qmodel", "--q-width", "-1"], "argument --q-width: expected a finite number > 0"),
+    (["qmodel", "--q-dist", "gaussian", "--q-width", "inf"], "argument --q-width: expected a finite"),
+    (["qmodel", "--q-dist", "gaussian", "--q-width", "nan"], "argument --q-width: expected a finite"),
+    (["qmodel", "--ly", "1"], "argument --ly: expected an integer >= 10, got 1"),
+    (["qmodel", "--ly", "6"], "argument --ly: expected an integer >= 10, got 6"),
+    (["qmodel", "--realizations", "2.5e0"], "argument --realizations: expected an integer, got '2.5e0'"),
 ])
-def test_bad_options(tmp_path, capsys, argv, match):
+def test_bad_options_exit_before_computing(tmp_path, capsys, argv, match):
+    with pytest.raises(SystemExit) as exc:
+        main(argv + ["--out", str(tmp_path / "o"), "--no-progress"])
+    assert exc.value.code == 2
+    assert match in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["crossover", "--iterations", "0", "--elastic-n", "1"],
+     "--iterations: expected an integer >= 1 (the --elastic-n label), got 0"),
+    (["crossover", "--iterations", "3", "--hist-iterations", "0,50"],
+     "--hist-iterations: [50] outside the iterations 0..3"),
+    (["crossover", "--iterations", "3", "--elastic-n", "1", "--hist-iterations", "0,1"],
+     "--hist-iterations: [0] outside the iterations 1..3"),
+    (["qmodel", "--q-width", "0.2"], "--q-width: only meaningful with --q-dist gaussian"),
+])
+def test_inconsistent_options_fail_before_computing(tmp_path, capsys, argv, match):
     assert main(argv + ["--out", str(tmp_path / "o"), "--no-progress"]) == 2
     assert match in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_integral_floats_are_integers(tmp_path):
+    from gnet.cli import build_parser
+
+    args = build_parser().parse_args(["qmodel", "--realizations", "2e0", "--ly", "1e1",
+                                      "--out", str(tmp_path)])
+    assert (args.realizations, args.ly) == (2, 10)
+    assert isinstance(args.realizations, int)
+
+
+def test_crossover_default_hist_iterations_follow_iterations(tmp_path):
+    out = tmp_path / "cx"
+    assert main(["crossover", "--lx", "4", "--ly", "10", "--iterations", "10",
+                 "--realizations", "1", "--out", str(out), "--no-progress",
+                 "--no-figures"]) == 0
+    assert sorted(set(pd.read_csv(out / "histogram_F.csv").n)) == [0, 1, 10]
 
 
 def test_out_is_a_file(tmp_path, capsys):

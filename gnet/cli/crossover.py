@@ -14,7 +14,8 @@ import logging
 
 from gnet import crossover, ensemble
 from gnet._files import ensure_out_dir, write_frame, write_text
-from gnet._validate import as_int
+from gnet.cli._options import LAYER_GROUPS, add_lattice_arguments, int_at_least, int_list
+from gnet.laplacian import METHODS
 
 log = logging.getLogger(__name__)
 
@@ -25,52 +26,40 @@ def register(subparsers) -> None:
         description="Iterate k(n) = F(n-1) q / dY from the elastic network (n = 0) towards "
                     "the q-model and write crossover.csv, histogram_F.csv, histogram_q.csv, "
                     "profile.csv, fits.csv and figures into --out.")
-    p.add_argument("--lx", type=int, default=16, help="columns (periodic), default 16")
-    p.add_argument("--ly", type=int, default=500, help="rows, default 500")
-    p.add_argument("--iterations", type=int, default=100, help="last iteration label, default 100")
-    p.add_argument("--realizations", type=int, default=50, help="default 50")
-    p.add_argument("--seed", type=int, default=0, help="root seed, default 0")
-    p.add_argument("--out", required=True, help="output folder (also the resume cache)")
+    add_lattice_arguments(p, realizations_help="default 50")
+    p.add_argument("--iterations", type=int_at_least(0), default=100,
+                   help="last iteration label, default 100")
     p.add_argument("--top", choices=crossover.TOP_READINGS, default="sent",
                    help="how the top row's F enters the next network (default sent)")
     p.add_argument("--elastic-n", type=int, choices=(0, 1), default=0,
                    help="label of the elastic network (default 0)")
     p.add_argument("--tensile", choices=crossover.TENSILE_POLICIES, default="floor",
                    help="a node force F(n-1) <= 0: floor it at 1e-6 (default) or stop")
-    p.add_argument("--hist-iterations", default=",".join(map(str, crossover.DEFAULT_HIST_N)),
-                   help="comma-separated iterations kept for histograms and profiles")
-    p.add_argument("--group", default="all",
-                   help="layer group of the correlations in crossover.csv: all, top, bulk, bottom")
-    p.add_argument("--figure-group", default="bottom",
+    p.add_argument("--hist-iterations", type=int_list, default=None,
+                   help="comma-separated iterations kept for histograms and profiles, "
+                        "each between --elastic-n and --iterations (default those of "
+                        f"{','.join(map(str, crossover.DEFAULT_HIST_N))} in that range)")
+    p.add_argument("--group", choices=("all", *LAYER_GROUPS), default="all",
+                   help="layer group of the correlations in crossover.csv (default all)")
+    p.add_argument("--figure-group", choices=LAYER_GROUPS, default="bottom",
                    help="layer group of the P(F), P(q) figure (paper: bottom)")
-    p.add_argument("--method", default="auto", help="linear solver (auto, cholmod, splu, amg)")
-    p.add_argument("--workers", type=int, default=1, help="local processes, default 1")
-    p.add_argument("--scheduler", default=None, help="Dask scheduler address")
-    p.add_argument("--no-figures", action="store_true", help="write tables only")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    p.add_argument("--method", choices=METHODS, default="auto",
+                   help="linear solver (default auto)")
     p.set_defaults(func=main)
 
 
-def parse_int_list(name: str, text: str) -> tuple[int, ...]:
-    try:
-        values = tuple(int(v) for v in text.split(",") if v.strip())
-    except ValueError:
-        raise ValueError(f"{name}: expected comma-separated integers, got {text!r}") from None
-    if any(v < 0 for v in values):
-        raise ValueError(f"{name}: iteration labels are >= 0, got {text!r}")
-    return values
-
-
 def main(args) -> int:
-    lx = as_int("--lx", args.lx, minimum=2)
-    ly = as_int("--ly", args.ly, minimum=3)
+    lx, ly, n_real, hist_n = args.lx, args.ly, args.realizations, args.hist_iterations
     if args.iterations < args.elastic_n:
-        raise ValueError(f"--iterations: expected an integer >= {args.elastic_n}, got "
-                         f"{args.iterations}")
-    n_real = as_int("--realizations", args.realizations, minimum=1)
-    hist_n = parse_int_list("--hist-iterations", args.hist_iterations)
-    if args.group not in ("all", "top", "bulk", "bottom"):
-        raise ValueError(f"--group: expected all, top, bulk or bottom, got {args.group!r}")
+        raise ValueError(f"--iterations: expected an integer >= {args.elastic_n} (the "
+                         f"--elastic-n label), got {args.iterations}")
+    if hist_n is None:
+        hist_n = tuple(n for n in crossover.DEFAULT_HIST_N
+                       if args.elastic_n <= n <= args.iterations)
+    outside = [n for n in hist_n if not args.elastic_n <= n <= args.iterations]
+    if outside:
+        raise ValueError(f"--hist-iterations: {outside} outside the iterations "
+                         f"{args.elastic_n}..{args.iterations}; drop them or raise --iterations")
     out = ensure_out_dir(args.out)
     params = {"command": "crossover", "lx": lx, "ly": ly, "n_iter": args.iterations,
               "top": args.top, "elastic_n": args.elastic_n, "tensile": args.tensile,

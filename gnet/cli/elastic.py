@@ -16,28 +16,14 @@ missing ones.
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 
 from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet.cli._options import add_lattice_arguments, int_at_least
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
-
-
-def _int_at_least(minimum: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {value}")
-        return value
-
-    parse.__name__ = f"integer >= {minimum}"
-    return parse
 
 
 def register(subparsers) -> None:
@@ -47,28 +33,13 @@ def register(subparsers) -> None:
                     "the paper's statistics (histograms, correlations, fits, summaries) and "
                     "figures into --out. The default is quick: lx=16, ly=500, 50 "
                     "realizations of each of the four spring-constant distributions.")
-    p.add_argument("--lx", type=_int_at_least(2), default=16,
-                   help="columns, periodic (default 16; the paper uses 16 and 128)")
-    p.add_argument("--ly", type=_int_at_least(10), default=500,
-                   help="rows, >= 10 so that each layer group has two rows (default 500)")
+    add_lattice_arguments(p, realizations_help="realizations per distribution (default 50; "
+                                               "the paper: 50 at lx=16, 25 at lx=128)")
     p.add_argument("--dist", choices=DIST_CHOICES, default="all",
                    help="spring-constant distribution, or 'all' for the four overlaid "
                         "(default all)")
-    p.add_argument("--realizations", type=_int_at_least(1), default=50,
-                   help="realizations per distribution (default 50; the paper: 50 at "
-                        "lx=16, 25 at lx=128)")
-    p.add_argument("--seed", type=_int_at_least(0), default=0,
-                   help="root seed, a non-negative integer (default 0)")
-    p.add_argument("--workers", type=_int_at_least(1), default=1,
-                   help="local worker processes (default 1: in this process)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run on a Dask cluster at this address, e.g. tcp://127.0.0.1:8786")
-    p.add_argument("--k-max", type=_int_at_least(0), default=None,
+    p.add_argument("--k-max", type=int_at_least(0), default=None,
                    help="largest vertical separation k of C_k(j) (default 20)")
-    p.add_argument("--no-figures", action="store_true", help="write the tables only")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="output folder (created; also holds the saved realizations)")
     p.set_defaults(func=main)
 
 
@@ -76,14 +47,12 @@ def main(args) -> int:
     from gnet.analysis.histograms import layer_groups
     from gnet.analysis.tables import elastic_key, elastic_seed, elastic_tables
 
-    out = ensure_out_dir(args.out)
     dists = list(lattice.DISTRIBUTIONS) if args.dist == "all" else [args.dist]
     smallest = min(b - a for a, b in layer_groups(args.ly).values())
     if args.k_max is not None and args.k_max > smallest - 2:
         raise ValueError(f"--k-max: {args.k_max} is too large for --ly {args.ly} (layer groups "
                          f"of {smallest} rows); use at most {smallest - 2} or raise --ly")
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise ValueError("--scheduler: empty address; give e.g. tcp://127.0.0.1:8786")
+    out = ensure_out_dir(args.out)
     reused = {d: len(ensemble.saved(out, elastic_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))
               for d in dists}

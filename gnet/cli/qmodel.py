@@ -16,7 +16,10 @@ import pandas as pd
 
 from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame, write_text
-from gnet._validate import as_int, as_positive
+from gnet.cli._options import add_lattice_arguments, positive_float
+
+#: --q-width of --q-dist gaussian when not given (the paper's sigma_q = 0.25).
+GAUSSIAN_WIDTH = 0.25
 
 
 def register(subparsers) -> None:
@@ -24,19 +27,12 @@ def register(subparsers) -> None:
         "qmodel", help="q-model lattices: P(F), P(q), correlations (paper Sec. IV.A.1)",
         description="Propagate the q-model on lx x ly diamond lattices and write the "
                     "statistics tables and figures into --out.")
-    p.add_argument("--lx", type=int, default=16, help="columns (periodic), default 16")
-    p.add_argument("--ly", type=int, default=500, help="rows, default 500")
-    p.add_argument("--realizations", type=int, default=50, help="default 50")
-    p.add_argument("--seed", type=int, default=0, help="root seed, default 0")
-    p.add_argument("--out", required=True, help="output folder (also the resume cache)")
+    add_lattice_arguments(p, realizations_help="default 50")
     p.add_argument("--q-dist", choices=qmodel.Q_DISTRIBUTIONS, default="uniform",
                    help="distribution of q (default uniform on (0, 1))")
-    p.add_argument("--q-width", type=float, default=0.25,
-                   help="sigma of the gaussian q before truncation to (0, 1), default 0.25")
-    p.add_argument("--workers", type=int, default=1, help="local processes, default 1")
-    p.add_argument("--scheduler", default=None, help="Dask scheduler address")
-    p.add_argument("--no-figures", action="store_true", help="write tables only")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    p.add_argument("--q-width", type=positive_float, default=None,
+                   help="with --q-dist gaussian: sigma of the gaussian q before truncation "
+                        f"to (0, 1), default {GAUSSIAN_WIDTH}")
     p.set_defaults(func=main)
 
 
@@ -50,10 +46,11 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, q_dist: str, q_width: f
 def main(args) -> int:
     from gnet.analysis.tables import lattice_tables
 
-    lx = as_int("--lx", args.lx, minimum=2)
-    ly = as_int("--ly", args.ly, minimum=2)
-    n_real = as_int("--realizations", args.realizations, minimum=1)
-    q_width = as_positive("--q-width", args.q_width)
+    lx, ly, n_real = args.lx, args.ly, args.realizations
+    if args.q_width is not None and args.q_dist != "gaussian":
+        raise ValueError(f"--q-width: only meaningful with --q-dist gaussian (got --q-dist "
+                         f"{args.q_dist}); drop --q-width or add --q-dist gaussian")
+    q_width = GAUSSIAN_WIDTH if args.q_width is None else args.q_width
     out = ensure_out_dir(args.out)
     params = {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": args.q_dist,
               "q_width": q_width}

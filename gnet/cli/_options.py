@@ -1,0 +1,102 @@
+"""Option parsing shared by the commands (a ``_`` module: not a command itself).
+
+Every option is checked by its argparse ``type`` while the command line is parsed, so a
+bad value stops the command before anything is computed or written (argparse prints
+``gnet <cmd>: error: argument --ly: expected an integer >= 10, got 4`` and exits
+with status 2). :func:`add_lattice_arguments` gives the lattice commands (``gnet
+elastic``, ``gnet qmodel``, ``gnet crossover``) one set of common options.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+#: Fewest lattice rows of the lattice commands: the paper's layer groups (rows 1-100,
+#: 201-300, 401-500 of 500, scaled by ly/500) then keep at least two rows each.
+LY_MIN = 10
+
+#: Layer groups of the lattice statistics (:func:`gnet.analysis.histograms.layer_groups`).
+LAYER_GROUPS = ("top", "bulk", "bottom")
+
+
+def _integer(text: str) -> int:
+    """An integer from ``text``; integral floats such as ``2e6`` are accepted."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not math.isfinite(value) or not value.is_integer():
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    return int(value)
+
+
+def int_at_least(minimum: int):
+    """argparse ``type``: an integer >= ``minimum`` (``2e6`` reads as 2000000)."""
+    def parse(text: str) -> int:
+        value = _integer(text)
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {value}")
+        return value
+
+    parse.__name__ = f"integer >= {minimum}"
+    return parse
+
+
+def positive_float(text: str) -> float:
+    """argparse ``type``: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number > 0, got {text!r}")
+    return value
+
+
+def int_list(text: str) -> tuple[int, ...]:
+    """argparse ``type``: comma-separated integers >= 0 (e.g. iteration labels 0,1,10)."""
+    try:
+        values = tuple(_integer(v.strip()) for v in text.split(",") if v.strip())
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated integers, got {text!r}") from None
+    if not values:
+        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+    if any(v < 0 for v in values):
+        raise argparse.ArgumentTypeError(f"expected integers >= 0, got {text!r}")
+    return values
+
+
+def address(text: str) -> str:
+    """argparse ``type``: a non-empty Dask scheduler address."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("empty address; give e.g. tcp://127.0.0.1:8786")
+    return text
+
+
+def add_lattice_arguments(p: argparse.ArgumentParser, *, realizations_help: str = "default 50",
+                          progress_help: str = "hide the progress bars") -> None:
+    """The options every lattice command has: ``--lx --ly --realizations --seed --workers
+    --scheduler --out --no-figures --no-progress``."""
+    p.add_argument("--lx", type=int_at_least(2), default=16,
+                   help="columns, periodic (default 16; the paper uses 16 and 128)")
+    p.add_argument("--ly", type=int_at_least(LY_MIN), default=500,
+                   help=f"rows, >= {LY_MIN} so that each layer group has two rows "
+                        "(default 500)")
+    p.add_argument("--realizations", type=int_at_least(1), default=50,
+                   help=realizations_help)
+    p.add_argument("--seed", type=int_at_least(0), default=0,
+                   help="root seed, a non-negative integer (default 0)")
+    p.add_argument("--workers", type=int_at_least(1), default=1,
+                   help="local worker processes (default 1: in this process)")
+    p.add_argument("--scheduler", type=address, default=None, metavar="ADDRESS",
+                   help="run on a Dask cluster at this address, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (created; also holds the saved realizations)")
+    p.add_argument("--no-figures", action="store_true", help="write the tables only")
+    p.add_argument("--no-progress", action="store_true", help=progress_help)

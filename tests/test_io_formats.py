@@ -256,6 +256,69 @@ def test_gnet_bad_files(md, tmp_path):
         read_gnet(d)
 
 
+def _copy(src: Path, dst: Path) -> Path:
+    dst.mkdir()
+    for f in src.iterdir():
+        (dst / f.name).write_bytes(f.read_bytes())
+    return dst
+
+
+def test_truncated_gnet_files_are_refused(md, tmp_path):
+    d = _copy(DATA / "gnet" / "P1", tmp_path / "p")
+    raw = (d / "particles.csv").read_bytes()
+    n = raw.count(b"\n")
+    # last row cut inside a column the reader does not use (theta, vx, ...), newline kept
+    (d / "particles.csv").write_bytes(raw[:raw.rfind(b",")] + b"\n")
+    with pytest.raises(FileFormatError, match=rf"particles.csv: line {n}: row has 7 field\(s\), "
+                       r"expected 8 \(the header's\) \(truncated file\?\)"):
+        read_gnet(d)
+    # a number cut short and no final newline: the mark of a truncated write
+    (d / "particles.csv").write_bytes(raw[:-3])
+    with pytest.raises(FileFormatError, match=rf"particles.csv: line {n}: the file does not end "
+                       r"with a newline.*truncated write"):
+        read_gnet(d)
+    (d / "particles.csv").write_bytes(raw)
+    craw = (d / "contacts.csv").read_bytes()
+    (d / "contacts.csv").write_bytes(craw[:-2])
+    with pytest.raises(FileFormatError, match="contacts.csv: line .*does not end with a newline"):
+        read_gnet(d)
+    # a dropped last row is a valid CSV: only the counts in meta.json tell
+    dropped = craw[:craw[:-1].rfind(b"\n") + 1]
+    (d / "contacts.csv").write_bytes(dropped)
+    assert read_gnet(d).n_edges == md.n_edges - 1  # older folder: no counts, still read
+    w = write_packing(md, tmp_path / "w")
+    meta = json.loads((w / "meta.json").read_text())
+    assert meta["n_particles"] == 256 and meta["n_contacts"] == md.n_edges
+    wraw = (w / "contacts.csv").read_bytes()
+    (w / "contacts.csv").write_bytes(wraw[:wraw[:-1].rfind(b"\n") + 1])
+    with pytest.raises(FileFormatError, match=rf"contacts.csv: line {md.n_edges}: has "
+                       rf"{md.n_edges - 1} row\(s\) but meta.json says n_contacts = "
+                       rf"{md.n_edges} \(truncated file\?\)"):
+        read_gnet(w)
+    (w / "contacts.csv").write_bytes(wraw)
+    meta["n_particles"] = 255.5
+    (w / "meta.json").write_text(json.dumps(meta))
+    with pytest.raises(FileFormatError, match="n_particles must be a non-negative integer"):
+        read_gnet(w)
+    assert "n_contacts" not in read_gnet(write_packing(md, tmp_path / "x")).meta
+
+
+def test_truncated_mercury_and_lammps_files_are_refused(md, tmp_path):
+    write_mercury(md, tmp_path / "m.data")
+    lines = (tmp_path / "m.fstat").read_text().splitlines()
+    first = next(k for k, t in enumerate(lines) if not t.startswith("#") and " -" not in
+                 " ".join(t.split()[1:3]))  # the first disc-disc row
+    (tmp_path / "m.fstat").write_text("\n".join(lines[:first] + lines[first + 1:]) + "\n")
+    with pytest.raises(FileFormatError, match=rf"m.fstat: line {first + 1}: contact .* is listed "
+                       r"once; MercuryDPM writes every particle-particle contact exactly twice"):
+        read_mercury(tmp_path / "m.data", periodic_x=True)
+    write_lammps(md, tmp_path / "a.dump", tmp_path / "c.local")
+    raw = (tmp_path / "c.local").read_bytes()
+    (tmp_path / "c.local").write_bytes(raw[:-3])  # the last dist cut short
+    with pytest.raises(FileFormatError, match="c.local: line .*does not end with a newline"):
+        read_lammps(tmp_path / "a.dump", tmp_path / "c.local", wall_types=[2], columns=COLS)
+
+
 def test_gnet_swapped_walls_are_refused(md, tmp_path):
     d = write_packing(md, tmp_path / "p")
     meta = json.loads((d / "meta.json").read_text())

@@ -127,7 +127,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         the positions.
     duplicates : {"error", "merge", "average"}
         A disc pair listed twice: an error (formats that list each contact once),
-        kept once after checking both copies agree ("merge", MercuryDPM), or averaged
+        kept once after checking both copies agree ("merge", MercuryDPM, where every disc
+        pair must be listed exactly twice: a lone copy is a truncated file), or averaged
         ("average", experimental data measured from both sides).
     gap_tolerance : float or None
         Largest allowed surface gap of a contact, relative to a_i + a_j; None skips it.
@@ -198,6 +199,18 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     hi = np.where(wall, 0, np.maximum(ii, jj))
     key_order = np.lexsort((hi, lo))
     same = (lo[key_order][1:] == lo[key_order][:-1]) & (hi[key_order][1:] == hi[key_order][:-1])
+    if duplicates == "merge" and ci.size:  # MercuryDPM: every disc pair exactly twice
+        first = np.flatnonzero(np.concatenate([[True], ~same]))
+        size = np.diff(np.append(first, ci.size))
+        odd = np.flatnonzero((size != 2) & ~wall[key_order[first]])
+        if odd.size:
+            g = int(odd[0])
+            k = int(key_order[first[g]:first[g] + size[g]].min())
+            times = "once" if size[g] == 1 else f"{int(size[g])} times"
+            raise FileFormatError(cpath, f"contact {int(ci[k])}-{int(cj[k])} is listed {times}; "
+                                  "MercuryDPM writes every particle-particle contact exactly "
+                                  "twice (once from each side): a missing copy means a truncated "
+                                  "or edited file", int(contact_lines[k]))
     if same.any():
         if duplicates == "error":
             k = int(np.flatnonzero(same)[0])

@@ -29,9 +29,28 @@ class FileFormatError(ValueError):
 def read_lines(path) -> list[str]:
     """All lines of a text file (``.gz`` or gzip magic: decompressed), without newlines.
 
-    Raises :class:`FileFormatError` for a missing file, unreadable gzip data or text
-    that is not UTF-8.
+    Raises :class:`FileFormatError` for a missing file, unreadable gzip data, text that
+    is not UTF-8, or a non-empty file whose last line does not end with a newline: every
+    writer of the supported formats ends its lines with one, so a missing final newline
+    is the mark of a truncated write (a last number cut short would otherwise read as
+    valid).
     """
+    text = _decode(path)
+    lines = text.splitlines()
+    if text and not text.endswith(("\n", "\r")):
+        raise FileFormatError(path, "the file does not end with a newline, so its last line "
+                              "may be cut short (truncated write?); if the file is complete, "
+                              "add a newline at its end", len(lines))
+    return lines
+
+
+def read_text(path) -> str:
+    """The whole decoded text of ``path`` (gzip transparent; no final-newline check, for
+    JSON whose parser detects truncation itself)."""
+    return _decode(path)
+
+
+def _decode(path) -> str:
     p = Path(path)
     if not p.is_file():
         raise FileFormatError(p, "no such file")
@@ -47,12 +66,7 @@ def read_lines(path) -> list[str]:
         raise FileFormatError(p, f"not UTF-8 text (byte {exc.start})") from None
     if "\x00" in text:
         raise FileFormatError(p, "contains NUL bytes: not a text file")
-    return text.splitlines()
-
-
-def read_text(path) -> str:
-    """The whole decoded text of ``path`` (see :func:`read_lines`)."""
-    return "\n".join(read_lines(path))
+    return text
 
 
 _FLOAT_OK = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
@@ -147,24 +161,32 @@ def integral(path, values: np.ndarray, what: str, line_numbers: np.ndarray) -> n
 
 
 def _fast_csv(path, required, optional):
-    """pandas' C parser straight on the file; None whenever anything is off, so that the
-    line-by-line path below can say exactly what and where."""
+    """pandas' C parser straight on the file; None whenever anything is off (gzip, no
+    final newline, a row whose number of fields differs from the header's, a blank line,
+    a non-number), so that the line-by-line path below can say exactly what and where."""
     import pandas as pd
 
     p = Path(path)
     try:
-        with open(p, "rb") as fh:
-            magic = fh.read(2)
-        if magic == b"\x1f\x8b":
+        raw = p.read_bytes()
+        if raw[:2] == b"\x1f\x8b" or not raw.endswith(b"\n"):
             return None
-        header = pd.read_csv(p, nrows=0, encoding="utf-8").columns
+        b = np.frombuffer(raw, np.uint8)
+        ends = np.flatnonzero(b == 10)
+        commas = np.searchsorted(np.flatnonzero(b == 44), ends)
+        per_line = np.diff(commas, prepend=0)  # commas of every line, header first
+        if (per_line != per_line[0]).any():  # includes the unused columns pandas skips
+            return None
+        header = pd.read_csv(io.BytesIO(raw), nrows=0, encoding="utf-8").columns
         names = [str(c).strip() for c in header]
         if any(c not in names for c in required) or len(set(names)) != len(names):
             return None
         keep = [c for c in names if c in required or c in optional]
-        df = pd.read_csv(p, usecols=keep, dtype=float, skip_blank_lines=False, engine="c",
-                         encoding="utf-8", quoting=3)
+        df = pd.read_csv(io.BytesIO(raw), usecols=keep, dtype=float, skip_blank_lines=False,
+                         engine="c", encoding="utf-8", quoting=3)
     except Exception:  # any complaint: the slow path locates it
+        return None
+    if len(df) != ends.size - 1:
         return None
     values = df.to_numpy()
     if not np.isfinite(values).all():
@@ -176,7 +198,8 @@ def read_csv_table(path, required: tuple, optional: tuple = ()) -> tuple[dict, n
     """Read a comma-separated table with a header line into ``{column: float array}``.
 
     Only ``required`` and ``optional`` columns are kept; a missing required column,
-    a non-numeric or empty field, NaN/inf, or a row with the wrong number of fields is a
+    a non-numeric or empty field, NaN/inf, a row with the wrong number of fields (in any
+    column, used or not) or a missing final newline (a truncated write) is a
     :class:`FileFormatError` with its line number. Returns the columns and the 1-based
     line number of every row.
     """

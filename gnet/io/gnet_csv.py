@@ -10,7 +10,13 @@ The format (fixed in the project's API contract, written by :func:`write_packing
   image), optional ``stiffness``. Walls only in ``j``: −1 bottom, −2 top. Each contact
   once;
 * ``meta.json``: ``{"format": "gnet-packing", "version": 1, "box_x": L, "box_y": L,
-  "walls": {"top": y, "bottom": y}, "pressure": Π, "pressure_ratio": Π/Π0, ...}``.
+  "walls": {"top": y, "bottom": y}, "n_particles": N, "n_contacts": C, "pressure": Π,
+  "pressure_ratio": Π/Π0, ...}``.
+
+Truncation: every CSV line ends with a newline (a file that does not is refused), and
+``n_particles`` / ``n_contacts``, when present, must equal the numbers of rows of
+``particles.csv`` / ``contacts.csv`` (a dropped last row is otherwise a valid file).
+:func:`write_packing` always records them; folders written without them still read.
 """
 
 from __future__ import annotations
@@ -70,6 +76,9 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
                               f"0..N-1 in order (expected {k})", int(plines[k]))
     c, clines = read_csv_table(d / "contacts.csv", ("i", "j", "fn", "overlap"),
                                ("dx", "dy", "stiffness"))
+    for key, name, rows in (("n_particles", "particles.csv", plines),
+                            ("n_contacts", "contacts.csv", clines)):
+        _check_count(d, meta, key, name, rows)
     ci = integral(d / "contacts.csv", c["i"], "contact end i", clines)
     cj = integral(d / "contacts.csv", c["j"], "contact end j", clines)
     bad = np.flatnonzero(ci < 0)
@@ -100,7 +109,8 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
     branch = None
     if "dx" in c and "dy" in c:
         branch = np.column_stack([c["dx"], c["dy"]])
-    info = {k: v for k, v in meta.items() if k not in ("format", "version", "walls", "box_x")}
+    info = {k: v for k, v in meta.items() if k not in ("format", "version", "walls", "box_x",
+                                                       "n_particles", "n_contacts")}
     info["format"] = "gnet"
     net = assemble(path=d / "particles.csv", contacts_path=d / "contacts.csv", ids=ids,
                    pos=np.column_stack([p["x"], p["y"]]), radius=p["radius"],
@@ -117,6 +127,19 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
     return net
 
 
+def _check_count(d: Path, meta: dict, key: str, name: str, rows: np.ndarray) -> None:
+    """meta.json's row count ``key`` (if present) against the rows read from ``name``."""
+    want = meta.get(key)
+    if want is None:
+        return
+    if isinstance(want, bool) or not isinstance(want, int) or want < 0:
+        raise FileFormatError(d / "meta.json", f"{key} must be a non-negative integer, got {want!r}")
+    if rows.size != want:
+        last = int(rows[-1]) if rows.size else 1
+        raise FileFormatError(d / name, f"has {rows.size} row(s) but meta.json says {key} = "
+                              f"{want}" + (" (truncated file?)" if rows.size < want else ""), last)
+
+
 def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     """Write a packing network in gnet's format (each file atomically).
 
@@ -128,7 +151,8 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     directory : path-like
         Output folder (created).
     meta : dict, optional
-        Extra meta.json entries (override ``net.meta``).
+        Extra meta.json entries (override ``net.meta``; ``n_particles`` and
+        ``n_contacts`` are always the numbers of rows written).
 
     Floats are written with 17 significant digits so that :func:`read_gnet` restores
     positions and forces bit for bit.
@@ -175,5 +199,6 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
             walls[name] = float(net.pos[w[0], 1])
     info["walls"] = walls
     info.update(meta or {})
+    info.update(n_particles=nd, n_contacts=int(net.n_edges))
     write_text(out / "meta.json", json.dumps(info, indent=2, default=json_default))
     return out

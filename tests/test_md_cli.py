@@ -1,6 +1,7 @@
 """``gnet md`` end to end on a tiny system."""
 
 import pandas as pd
+import pytest
 
 from gnet.cli import main
 
@@ -40,3 +41,22 @@ def test_gnet_md_bad_options_give_clean_errors(tmp_path, capsys):
     assert "--pi0" in capsys.readouterr().err
     assert main(["md", "--n", "16", "--mu", "-1", "--pi0", "1e-3", "--out", str(tmp_path)]) == 2
     assert "mu: expected a finite number >= 0" in capsys.readouterr().err
+
+
+def test_integer_options_accept_integral_floats(tmp_path, capsys):
+    # the help writes 2e6; the parser takes it (and rejects a fraction)
+    from gnet.cli import build_parser
+
+    parser = build_parser()
+    args = parser.parse_args(["md", "--max-steps", "2e6", "--n", "1.024e3", "--out", str(tmp_path)])
+    assert (args.max_steps, args.n) == (2_000_000, 1024)
+    assert isinstance(args.max_steps, int)
+    for opt in ("--max-steps", "--n", "--seed", "--ensemble", "--workers"):
+        with pytest.raises(SystemExit) as exc:
+            parser.parse_args(["md", opt, "2.5e0", "--out", str(tmp_path)])
+        assert exc.value.code == 2
+        assert f"argument {opt}: expected an integer, got '2.5e0'" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        parser.parse_args(["md", "--max-steps", "0", "--out", str(tmp_path)])
+    assert "argument --max-steps: expected an integer >= 1, got 0" in capsys.readouterr().err
+

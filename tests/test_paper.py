@@ -93,13 +93,13 @@ def test_other_preset_in_same_folder_refused(tiny):
         paper.run(tiny, "quick", progress=False)
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["--preset", "huge"], "unknown preset 'huge'"),
-    (["--workers", "0"], "--workers: expected an integer >= 1"),
-])
-def test_cli_validation(tmp_path, capsys, argv, message):
-    assert main(["paper", "--out", str(tmp_path / "x"), *argv]) == 2
-    assert message in capsys.readouterr().err
+def test_cli_validation(tmp_path, capsys):
+    assert main(["paper", "--out", str(tmp_path / "x"), "--preset", "huge"]) == 2
+    assert "unknown preset 'huge'" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["paper", "--out", str(tmp_path / "x"), "--workers", "0"])
+    assert exc.value.code == 2
+    assert "argument --workers: expected an integer >= 1, got 0" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
 
 

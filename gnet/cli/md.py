@@ -17,7 +17,8 @@ from pathlib import Path
 import pandas as pd
 
 from gnet._files import ensure_out_dir, write_frame
-from gnet._validate import as_int, as_positive
+from gnet._validate import as_positive
+from gnet.cli._options import int_at_least
 
 
 def register(subparsers) -> None:
@@ -26,9 +27,9 @@ def register(subparsers) -> None:
         description="Compress N polydisperse discs between two walls at Π0 (found from "
                     "δR = 6.25e-4 unless --pi0 is given), then in stages up and down; one "
                     "packing folder per stage in --out.")
-    p.add_argument("--n", type=int, default=1024, help="number of discs, a perfect square (1024)")
+    p.add_argument("--n", type=int_at_least(4), default=1024, help="number of discs, a perfect square (1024)")
     p.add_argument("--law", choices=("linear", "hertz"), default="linear", help="contact law")
-    p.add_argument("--seed", type=int, default=0, help="seed of the radii (0)")
+    p.add_argument("--seed", type=int_at_least(0), default=0, help="seed of the radii (0)")
     p.add_argument("--stages", default="default",
                    help="'default' (0.01 ... 100) or comma-separated ratios Π/Π0, e.g. 1,10")
     p.add_argument("--pi0", default="auto", help="Π0 in units of K, or 'auto' to find it")
@@ -39,11 +40,12 @@ def register(subparsers) -> None:
                    help="force-balance tolerance (relative to the mean contact force and F_wall)")
     p.add_argument("--kinetic-only", action="store_true",
                    help="the paper's kinetic rest criterion only (walls still balanced)")
-    p.add_argument("--max-steps", type=int, default=2_000_000, help="per stage (2e6)")
+    p.add_argument("--max-steps", type=int_at_least(1), default=2_000_000,
+                   help="MD steps per stage (default 2e6 = 2000000)")
     p.add_argument("--dt", type=float, default=None, help="time step (default from contact time)")
     p.add_argument("--mu", type=float, default=0.2, help="kinetic friction coefficient (0.2)")
-    p.add_argument("--ensemble", type=int, default=1, help="number of independent packings")
-    p.add_argument("--workers", type=int, default=1, help="processes for --ensemble")
+    p.add_argument("--ensemble", type=int_at_least(1), default=1, help="number of independent packings")
+    p.add_argument("--workers", type=int_at_least(1), default=1, help="processes for --ensemble")
     p.add_argument("--no-figures", action="store_true", help="skip the network figures")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     p.set_defaults(func=main)
@@ -108,11 +110,10 @@ def save_network_figure(packing, path) -> None:
 def main(args) -> int:
     from gnet import ensemble
 
-    n = as_int("--n", args.n, minimum=4)
+    n = args.n
     stages = parse_stages(args.stages)
     pi0 = None if str(args.pi0).strip() == "auto" else as_positive("--pi0", _float("--pi0", args.pi0))
-    m = as_int("--ensemble", args.ensemble, minimum=1)
-    workers = as_int("--workers", args.workers, minimum=1)
+    m, workers = args.ensemble, args.workers
     out = ensure_out_dir(args.out)
     kw = {"out": out, "n": n, "law": args.law, "stages": stages, "pi0": pi0,
           "direct": args.direct, "mu": args.mu, "dt": args.dt, "force_tol": args.force_tol,

@@ -14,6 +14,7 @@ import argparse
 import time
 
 from gnet import paper
+from gnet.cli._options import int_at_least
 
 
 def register(subparsers) -> None:
@@ -26,7 +27,7 @@ def register(subparsers) -> None:
     size.add_argument("--full", dest="preset", action="store_const", const="full",
                       help="the paper's sizes and counts (tens of minutes)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
-    p.add_argument("--workers", type=int, default=1,
+    p.add_argument("--workers", type=int_at_least(1), default=1,
                    help="local worker processes for ensembles and MD runs (default 1)")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (created; rerunning resumes from it)")
@@ -40,8 +41,6 @@ def main(args) -> int:
     if args.preset not in paper.PRESETS:
         raise ValueError(f"--preset: unknown preset {args.preset!r}; choose one of "
                          f"{sorted(paper.PRESETS)}")
-    if args.workers < 1:
-        raise ValueError(f"--workers: expected an integer >= 1, got {args.workers}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out: {str(out)!r} exists and is not a folder; give a folder path")

@@ -83,7 +83,7 @@ class RestCriterion:
     max_steps: int = 2_000_000
     quench: bool = True
     normal_tol: float = 1e-6
-    quench_max_steps: int = 2_000_000
+    quench_max_steps: int = 5_000_000
 
     def __post_init__(self):
         for name in ("v_rest", "v_rest_high", "high_ratio", "force_tol", "normal_tol"):

@@ -8,8 +8,9 @@ overdamped: a packing that meets the paper's kinetic criterion (and a vanishing 
 force) still creeps at |v| ~ 1e-5 a_D per unit time, its normal-force imbalance held
 by friction and contact damping. Measured at Π₀ (N = 256, seed 3): the largest normal
 imbalance is 0.25 𝓕̄ (0.21 of the disc's own Σ𝓕) when the paper's criterion is met
-after 196 000 steps, and the paper's dynamics needs 1.5 million more steps to bring it
-below 1e-3 𝓕̄ (see ``benchmarks/md.md``).
+after 196 000 steps, and the paper's dynamics needs 1.7 million more steps to bring it
+below 1e-3 𝓕̄; at N = 1024 it is still 0.026 𝓕̄ after 4 million more (see
+``benchmarks/md.md``).
 
 What. :meth:`gnet.md.Simulation.quench` takes the discs and walls from the state the
 paper's criterion accepted to the nearest equilibrium of the frictionless, undamped
@@ -19,8 +20,14 @@ H = Σ_contacts U(|δr|) + F_wall (y_bottom − y_top), with FIRE (Bitzek et al.
 170201 (2006); the FIRE 2.0 variant of Guénolé et al., Comput. Mater. Sci. 175, 109584
 (2020): semi-implicit Euler, half-step back-off on uphill moves). Degrees of freedom:
 disc positions (mass 1) and the two wall heights (mass m_W); rotations carry no force
-without friction and are set to zero. Parameters: N_min = 5, f_inc = 1.1, f_dec = 0.5,
-α₀ = 0.1, f_α = 0.99, Δt from the MD step, Δt_max = 10 Δt, Δt_min = Δt/50.
+without friction and are set to zero. Parameters: N_min = 5, f_inc = 1.1,
+f_dec = 0.5, α₀ = 0.1, f_α = 0.99, Δt from the MD step, Δt_min = Δt/50 and
+Δt_max = 5 Δt: the usual 10 Δt is close to the stability limit of the undamped
+contacts, and on the N = 1024 Π₀ packing it needed 870 000 steps against 46 000.
+
+The cost is that of the rearrangements the creeping packing still had to make (the
+tolerance hardly matters: from 1e-2 to 1e-6 takes a few thousand steps); it grows at
+low pressure, where the forces that drive them are weak.
 
 Converged when every disc and both walls balance: max_i |Σ_c 𝓕_c n̂_c| <= tol 𝓕̄
 (𝓕̄ the mean normal contact force, rattlers included) and |Σ 𝓕 on a wall − F_wall|
@@ -41,7 +48,7 @@ F_INC = 1.1
 F_DEC = 0.5
 ALPHA0 = 0.1
 F_ALPHA = 0.99
-DT_MAX = 10.0
+DT_MAX = 5.0
 DT_MIN = 0.02
 
 

@@ -70,3 +70,13 @@ def test_errors_are_clean(tmp_path, capsys):
     assert main(["analyze", str(DATA / "lammps"), "--out", str(tmp_path / "o")]) == 2
     assert "pass columns=" in capsys.readouterr().err
     assert not (tmp_path / "o" / "packings.csv").exists()
+
+
+def test_gap_tolerance_option(tmp_path, capsys):
+    base = ["analyze", str(DATA / "gnet" / "P1"), "--out", str(tmp_path / "o"), "--no-figures"]
+    assert main(base + ["--gap-tolerance", "off"]) == 0
+    assert main(base + ["--gap-tolerance", "0.5"]) == 0
+    for bad in ("-1", "nan", "inf", "x"):
+        assert main(base + [f"--gap-tolerance={bad}"]) == 2
+        err = capsys.readouterr().err
+        assert "gnet analyze: error: --gap-tolerance: expected a finite number >= 0 or 'off'" in err

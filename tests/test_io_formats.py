@@ -356,6 +356,24 @@ def test_lammps_missing_wall_is_placed_beyond_the_discs(md, tmp_path):
     assert net.pos[-1, 1] < net.pos[-2, 1]
 
 
+def test_gap_tolerance_is_none_or_finite_nonnegative(tmp_path):
+    p = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.1 5.0 0 1.0", "3 1 3.0 6.7 0 1.0"])
+    c = _local(tmp_path)
+    cols = ["i", "j", "fn"]
+    assert read_lammps(p, c, columns=cols).n_edges == 3  # gap 0.1 / 2 = 5 % < 25 %
+    assert read_lammps(p, c, columns=cols, gap_tolerance=None).n_edges == 3
+    assert read_lammps(p, c, columns=cols, gap_tolerance=0.06).n_edges == 3
+    with pytest.raises(FileFormatError, match="particles 1 and 2 are listed in contact"):
+        read_lammps(p, c, columns=cols, gap_tolerance=0)  # 0: no gap at all
+    for bad in (np.nan, np.inf, -1, -0.5, "0.25", True):
+        for read in (lambda g: read_lammps(p, c, columns=cols, gap_tolerance=g),
+                     lambda g: read_packing(p, contacts=c, columns=cols, gap_tolerance=g),
+                     lambda g: read_gnet(DATA / "gnet" / "P1", gap_tolerance=g)):
+            with pytest.raises(ValueError, match=r"gap_tolerance: expected None \(no gap check\) "
+                               "or a finite number >= 0"):
+                read(bad)
+
+
 def test_read_packing_options_are_checked(md, tmp_path):
     with pytest.raises(ValueError, match="unknown packing format"):
         read_packing(DATA / "gnet" / "P1", format="xyz")

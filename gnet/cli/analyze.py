@@ -51,9 +51,9 @@ def register(subparsers) -> None:
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true")
     p.add_argument("--table-format", choices=("csv", "parquet"), default="csv")
-    p.add_argument("--gap-tolerance", type=float, default=0.25,
-                   help="largest surface gap of a listed contact, relative to a_i+a_j "
-                   "(negative: no check)")
+    p.add_argument("--gap-tolerance", default="0.25", metavar="X|off",
+                   help="largest surface gap of a listed contact, relative to a_i+a_j: a "
+                   "number >= 0 (default 0.25), or 'off' for no check")
     g = p.add_argument_group("format options")
     g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3")
     g.add_argument("--timestep", type=int, help="LAMMPS: snapshot to read (default: last)")
@@ -101,6 +101,20 @@ def _reader_options(args) -> dict:
     if args.box_x is not None:
         opts["box_x"] = args.box_x
     return opts
+
+
+def _gap_tolerance(text: str):
+    """--gap-tolerance: 'off' (or 'none') is None, otherwise the library's rule applies
+    (a finite number >= 0; :func:`gnet.io._assemble.check_gap_tolerance`)."""
+    from gnet.io._assemble import check_gap_tolerance
+
+    if str(text).strip().lower() in ("off", "none"):
+        return None
+    try:
+        return check_gap_tolerance(float(text))
+    except ValueError:
+        raise ValueError(f"--gap-tolerance: expected a finite number >= 0 or 'off', got "
+                         f"{text!r}") from None
 
 
 def _pressure(net, path: Path, how: str | None):
@@ -189,7 +203,7 @@ def run(args) -> int:
         raise ValueError("--contacts: only with a single PATH (give folders holding both files "
                          "to analyse many packings)")
     opts = _reader_options(args)
-    gap = None if args.gap_tolerance < 0 else args.gap_tolerance
+    gap = _gap_tolerance(args.gap_tolerance)
     nets, pressures = [], []
     from tqdm import tqdm
 

@@ -26,6 +26,20 @@ DOWNS = ("+y", "-y")
 GAP_TOLERANCE = 0.25
 
 
+def check_gap_tolerance(gap_tolerance):
+    """``gap_tolerance`` as a float, or None (no gap check); anything else but a finite
+    number >= 0 is a ValueError. 0 refuses any gap between listed contacts."""
+    if gap_tolerance is None:
+        return None
+    ok = isinstance(gap_tolerance, (int, float, np.integer, np.floating)) and not isinstance(
+        gap_tolerance, (bool, np.bool_))
+    if not ok or not (np.isfinite(gap_tolerance) and gap_tolerance >= 0):
+        raise ValueError(f"gap_tolerance: expected None (no gap check) or a finite number >= 0 "
+                         f"(the largest surface gap of a listed contact, as a fraction of "
+                         f"a_i + a_j), got {gap_tolerance!r}")
+    return float(gap_tolerance)
+
+
 def check_down(down: str) -> str:
     if down not in DOWNS:
         raise ValueError(f"down: expected '+y' (y points down, gnet's convention) or '-y' "
@@ -131,13 +145,15 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         pair must be listed exactly twice: a lone copy is a truncated file), or averaged
         ("average", experimental data measured from both sides).
     gap_tolerance : float or None
-        Largest allowed surface gap of a contact, relative to a_i + a_j; None skips it.
+        Largest allowed surface gap of a contact, relative to a_i + a_j (finite, >= 0);
+        None skips it.
     down : {"+y", "-y"}
         Which way the compression axis points in the file: "+y" keeps y, "-y" negates it.
     meta : dict
         Extra ``meta`` entries.
     """
     cpath = path if contacts_path is None else contacts_path
+    gap_tolerance = check_gap_tolerance(gap_tolerance)
     ids = np.asarray(ids, dtype=np.int64)
     pos = np.array(pos, dtype=float).reshape(-1, 2)
     radius = np.asarray(radius, dtype=float)

@@ -29,7 +29,7 @@ import pandas as pd
 
 from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet.analysis.packing import contact_overlap
-from gnet.io._assemble import GAP_TOLERANCE, assemble
+from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
 from gnet.io._text import FileFormatError, integral, read_csv_table, read_text
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
@@ -55,6 +55,8 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
         Built by :func:`gnet.network.packing_network`; ``meta`` holds the meta.json
         entries plus ``format="gnet"`` and ``source``.
     """
+    check_down(down)
+    gap_tolerance = check_gap_tolerance(gap_tolerance)
     d = Path(path)
     if not d.is_dir():
         raise FileFormatError(d, "not a folder; a gnet packing is a folder with "

@@ -57,7 +57,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, lookup, unique_ids
+from gnet.io._assemble import (
+    GAP_TOLERANCE,
+    assemble,
+    check_down,
+    check_gap_tolerance,
+    lookup,
+    unique_ids,
+)
 from gnet.io._text import FileFormatError, integral, parse_block, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
@@ -246,6 +253,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         See :func:`gnet.io.read_packing`.
     """
     check_down(down)
+    gap_tolerance = check_gap_tolerance(gap_tolerance)
     if contacts is None:
         raise ValueError("contacts: the LAMMPS reader needs the dump local file of contacts "
                          "(compute property/local patom1 patom2 + compute pair/local force); "

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down
+from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
 from gnet.io._text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
@@ -86,6 +86,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         See :func:`gnet.io.read_packing`.
     """
     check_down(down)
+    gap_tolerance = check_gap_tolerance(gap_tolerance)
     path = Path(path)
     fstat = path.with_suffix(".fstat") if fstat is None else Path(fstat)
     lines = read_lines(path)

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from gnet._validate import as_positive
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down
+from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
 from gnet.io._text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
@@ -71,6 +71,7 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         See :func:`gnet.io.read_packing`.
     """
     check_down(down)
+    gap_tolerance = check_gap_tolerance(gap_tolerance)
     scale = as_positive("scale", scale)
     p, plines = _numeric_rows(centres, 3, "particle")
     pos, radius = p[:, :2] * scale, p[:, 2] * scale

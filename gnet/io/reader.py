@@ -15,7 +15,7 @@ from __future__ import annotations
 import gzip
 from pathlib import Path
 
-from gnet.io._assemble import GAP_TOLERANCE
+from gnet.io._assemble import GAP_TOLERANCE, check_gap_tolerance
 from gnet.io._text import FileFormatError
 from gnet.io.gnet_csv import read_gnet
 from gnet.io.lammps import read_lammps
@@ -101,7 +101,8 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         convention ("+y" for gnet and PeGS images, "-y" for LAMMPS and MercuryDPM).
     gap_tolerance : float or None
         A contact whose particles' surfaces are further apart than this fraction of the
-        radii sum is reported as an error (default 0.25); None skips the check.
+        radii sum is reported as an error (default 0.25; 0 refuses any gap); None skips
+        the check. NaN, inf and negative values are a ValueError.
     **options
         Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
         ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``, ``box_x``.
@@ -114,6 +115,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     """
     if format not in FORMATS:
         raise ValueError(f"format: unknown packing format {format!r}; choose one of {FORMATS}")
+    gap_tolerance = check_gap_tolerance(gap_tolerance)
     p = Path(path)
     fmt = detect_format(p, contacts) if format == "auto" else format
     kw = dict(options, gap_tolerance=gap_tolerance)

@@ -385,7 +385,8 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
         Contacts. Discs are 0..N−1; ``j`` may be :data:`BOTTOM_WALL_ID` (−1) or
         :data:`TOP_WALL_ID` (−2) for a wall contact (a wall must appear in ``j``).
     fn : (C,) float
-        Normal force magnitude, compressive positive.
+        Normal force magnitude, compressive positive; >= 0 (the paper's discs only
+        repel: a negative force is a ValueError).
     box_x : float, optional
         Periodic width in x.
     wall_y : (float, float), optional
@@ -408,6 +409,13 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
     i = as_array("i", i, shape=(None,), dtype=np.int64)
     j = as_array("j", j, shape=i.shape, dtype=np.int64)
     fn = as_array("fn", fn, shape=i.shape)
+    neg = np.flatnonzero(fn < 0)
+    if neg.size:
+        k = int(neg[0])
+        raise ValueError(f"fn: contact {k} has normal force {float(fn[k])!r} < 0 ({neg.size} negative "
+                         "in all); contact forces between repulsive discs are compressive, "
+                         "fn >= 0 (a tensile force means a cohesive contact law or a sign "
+                         "convention that is not gnet's)")
     if i.size and (i.min() < 0 or i.max() >= n):
         raise ValueError(f"i: contacts must name discs 0..{n - 1} in column i (walls go in j)")
     ok = ((j >= 0) & (j < n)) | (j == BOTTOM_WALL_ID) | (j == TOP_WALL_ID)

@@ -214,6 +214,9 @@ def test_lammps_bad_contacts(tmp_path):
         read_lammps(p, _local(tmp_path, ["1 1 0.5", "1 3 0.25", "2 3 0.25"]), columns=cols)
     with pytest.raises(FileFormatError, match=r"line 11: contact field 'nan' is not a finite"):
         read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 nan", "2 3 0.25"]), columns=cols)
+    with pytest.raises(FileFormatError, match=r"c.local: line 12: normal force -0.25 < 0 \(1 "
+                       r"negative in all\): gnet reads packings of repulsive discs"):
+        read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 0.25", "2 3 -0.25"]), columns=cols)
     far = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 1 8.0 5.0 0 1.0"])
     with pytest.raises(FileFormatError, match=r"line 11: particles 1 and 3 are listed in contact but their "
                        r"surfaces are 2 apart"):
@@ -244,6 +247,11 @@ def test_gnet_bad_files(md, tmp_path):
         read_gnet(d)
     (d / "contacts.csv").write_text("\n".join(lines[:-1] + [lines[-1][:5]]) + "\n")
     with pytest.raises(FileFormatError, match=rf"line {len(lines)}: row has .* \(truncated file\?\)"):
+        read_gnet(d)
+    fields = lines[3].split(",")
+    fields[2] = "-" + fields[2]
+    (d / "contacts.csv").write_text("\n".join(lines[:3] + [",".join(fields)] + lines[4:]) + "\n")
+    with pytest.raises(FileFormatError, match=r"contacts.csv: line 4: normal force -[\d.e-]+ < 0"):
         read_gnet(d)
     (d / "contacts.csv").write_text("i,j,fn\n0,1,1\n")
     with pytest.raises(FileFormatError, match=r"line 1: missing column\(s\) \['overlap'\]"):

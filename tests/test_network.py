@@ -140,3 +140,11 @@ def test_packing_network_walls_must_be_ordered_and_enclose_the_discs():
         packing_network(pos, r, *args, wall_y=(0.0, 1.2))
     with pytest.raises(ValueError, match="wall_y: 1 NaN"):
         packing_network(pos, r, *args, wall_y=(np.nan, 1.0))
+
+
+def test_packing_network_refuses_tensile_contact_forces():
+    pos, r = [[0.0, 1.0], [2.0, 1.0]], [1.0, 1.0]
+    assert packing_network(pos, r, [0], [1], [0.0]).force[0] == 0.0  # zero is allowed
+    with pytest.raises(ValueError, match=r"fn: contact 1 has normal force -0.5 < 0 \(1 negative "
+                       r"in all\); contact forces between repulsive discs are compressive"):
+        packing_network(pos, r, [0, 0], [1, BOTTOM_WALL_ID], [1.0, -0.5], wall_y=(0.0, 2.0))

@@ -126,7 +126,7 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         or :data:`~gnet.network.TOP_WALL_ID` (walls in gnet's y-down sense, i.e. the
         caller has already decided which wall is the bottom one after ``down``).
     fn : (C,) float
-        Normal force, compressive positive.
+        Normal force, compressive positive (a negative one is an error naming its line).
     box_x : (float, float) or None
         (xlo, xhi) when x is periodic.
     box_y : (float, float) or None
@@ -179,6 +179,13 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     bad = np.flatnonzero(~np.isfinite(fn))
     if bad.size:
         raise FileFormatError(cpath, "normal force is NaN or infinite", int(contact_lines[bad[0]]))
+    bad = np.flatnonzero(fn < 0)
+    if bad.size:
+        raise FileFormatError(cpath, f"normal force {float(fn[bad[0]])!r} < 0 ({bad.size} "
+                              "negative in all): gnet reads packings of repulsive discs, whose "
+                              "contact forces are compressive (>= 0); a tensile force means a "
+                              "cohesive contact law or a sign convention the reader does not "
+                              "know", int(contact_lines[bad[0]]))
     wall = (cj == BOTTOM_WALL_ID) | (cj == TOP_WALL_ID)
 
     def index_of(v):

@@ -30,9 +30,11 @@ Layout of the output folder::
     DIR/claims.csv          one row per quantitative statement, with the verdict
     DIR/report.md           the claims table followed by the figures
     DIR/parts/<part>.pkl    the tables of a finished part; <part>.done its marker
-    DIR/cache/              saved realizations and MD stages (resume inside a part)
+    DIR/cache/              saved realizations and MD stages (resume inside a part;
+                            keys and MD folders carry code versions)
 
-Resume: a part whose ``parts/<part>.done`` marker exists is loaded, not recomputed. The
+Resume: a part whose ``parts/<part>.done`` marker exists (with the code versions of
+:func:`part_versions`) is loaded, not recomputed. The
 marker is written atomically after the part's tables, so an interrupted part is redone;
 inside a part, the ensemble and MD layers resume from their saved realizations and
 stages. A folder holding a run of another preset is refused (``run.json``).
@@ -80,7 +82,8 @@ from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
 
-__all__ = ["PARTS", "PRESETS", "Preset", "build_report", "load_tables", "md_realization",
+__all__ = ["MD_PROTOCOL_VERSION", "PARTS", "PRESETS", "Preset", "build_report", "load_tables",
+           "md_folder", "md_realization", "part_versions",
            "qmodel_record", "run"]
 
 
@@ -153,6 +156,40 @@ MIN_CONTACTS = 2
 
 #: The computation parts, in order.
 PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "figures")
+
+#: Version of the MD protocol of :func:`gnet.md.compress` whose stages the ``md_*`` parts
+#: keep (gnet.md has no such constant of its own): part of their cache folder and key, so
+#: that stages of an older protocol are never reused. 2: every stage ends with a FIRE
+#: quench to the equilibrium of the normal forces (commit 389a305).
+MD_PROTOCOL_VERSION = 2
+
+
+def md_folder(cache, law: str) -> Path:
+    """The folder under ``cache`` holding the MD stages of ``law`` (realizationKKK/)."""
+    return Path(cache) / f"md_{law}_v{MD_PROTOCOL_VERSION}"
+
+
+def part_versions() -> dict:
+    """The code versions a finished part depends on, written into its ``.done`` marker; a
+    marker with other versions is not a finished part (it is recomputed, from the caches
+    that are still valid)."""
+    from gnet import qmodel
+    from gnet.analysis.tables import RECORD_VERSION
+    from gnet.cli.crossover import RECORD_VERSION as CROSSOVER_VERSION
+
+    return {"record": RECORD_VERSION, "qmodel": qmodel.VERSION,
+            "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION}
+
+
+def _is_done(out, part: str) -> bool:
+    done = Path(out) / "parts" / f"{part}.done"
+    if not done.is_file():
+        return False
+    try:
+        marker = json.loads(done.read_text())
+    except json.JSONDecodeError:
+        return False
+    return marker.get("versions") == part_versions()
 
 
 # ---------------------------------------------------------------------- tasks
@@ -230,7 +267,7 @@ def _part_qmodel(ctx: _Context) -> dict:
         for q_dist in ("uniform", "gaussian"):
             task = functools.partial(qmodel_record, lx=lx, ly=p.ly, q_dist=q_dist, q_width=0.25)
             key = {"model": "gnet.qmodel.propagate", "lx": lx, "ly": p.ly, "q_dist": q_dist,
-                   "q_width": 0.25, "record": RECORD_VERSION}
+                   "q_width": 0.25, "qmodel": qmodel.VERSION, "record": RECORD_VERSION}
             recs = ensemble.run(task, r, seed=[1, qmodel.Q_DISTRIBUTIONS.index(q_dist)],
                                 workers=ctx.workers, out=ctx.cache, key=key,
                                 progress=ctx.progress, desc=f"q-model {q_dist} {lx}x{p.ly}")
@@ -243,14 +280,15 @@ def _part_qmodel(ctx: _Context) -> dict:
 
 def _part_crossover(ctx: _Context) -> dict:
     from gnet import crossover, ensemble
+    from gnet.cli.crossover import cache_key
 
     p = ctx.preset
     per = []
     for index, (lx, r) in enumerate(p.crossover):
         hist_n = p.hist_n if index == 0 else (0, p.n_iter)
-        params = {"command": "crossover", "lx": lx, "ly": p.ly, "n_iter": p.n_iter,
-                  "top": "sent", "elastic_n": 0, "tensile": "floor", "hist_n": list(hist_n),
-                  "method": "auto"}  # the key of `gnet crossover`: the two share caches
+        # the key of `gnet crossover`: the two share caches
+        params = cache_key(lx, p.ly, p.n_iter, top="sent", elastic_n=0, tensile="floor",
+                           hist_n=hist_n, method="auto")
         task = functools.partial(crossover.realization, lx=lx, ly=p.ly, n_iter=p.n_iter,
                                  top="sent", elastic_n=0, tensile="floor", hist_n=hist_n,
                                  method="auto", progress=False)
@@ -270,10 +308,14 @@ def _md_part(ctx: _Context, law: str, m: int) -> dict:
     p = ctx.preset
     if m == 0:
         return {}
-    folder = ctx.cache / f"md_{law}"
+    from gnet.md import MDParams, RestCriterion
+
+    folder = md_folder(ctx.cache, law)
     task = functools.partial(md_realization, out=str(folder), n=p.md_n, law=law,
                              stages=p.md_stages)
-    key = {"model": "gnet.md.compress", "n": p.md_n, "law": law, "stages": list(p.md_stages)}
+    key = {"model": "gnet.md.compress", "n": p.md_n, "law": law, "stages": list(p.md_stages),
+           "protocol": MD_PROTOCOL_VERSION, "params": MDParams(law=law).to_dict(),
+           "criterion": RestCriterion().to_dict()}
     runs = ensemble.run(task, m, seed=[2, ("linear", "hertz").index(law)], workers=ctx.workers,
                         out=folder, key=key, progress=ctx.progress, desc=f"MD {law} N={p.md_n}")
     nets, ratios, labels, summaries = [], [], [], []
@@ -437,8 +479,7 @@ def load_tables(out) -> dict[str, pd.DataFrame]:
     """The tables of every finished part of the run in ``out`` (from ``parts/*.pkl``)."""
     tables = {}
     for part in PARTS:
-        done = Path(out) / "parts" / f"{part}.done"
-        if done.is_file():
+        if _is_done(out, part):
             with open(Path(out) / "parts" / f"{part}.pkl", "rb") as fh:
                 tables.update(pickle.load(fh))
     return tables
@@ -491,7 +532,7 @@ def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
     for part in bar:
         bar.set_postfix_str(part)
         done = out / "parts" / f"{part}.done"
-        if done.is_file():
+        if _is_done(out, part):
             resumed.append(part)
             seconds[part] = 0.0
             continue
@@ -505,7 +546,8 @@ def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
         ctx.tables.update(tables)
         info["parts"][part] = {"seconds": seconds[part], "tables": sorted(tables)}
         write_text(out / "run.json", json.dumps(info, indent=2))
-        write_text(done, json.dumps({"part": part, "seconds": seconds[part]}))
+        write_text(done, json.dumps({"part": part, "seconds": seconds[part],
+                                     "versions": part_versions()}))
     bar.close()
     info["total_seconds"] = round(sum(v["seconds"] for v in info["parts"].values()), 2)
     write_text(out / "run.json", json.dumps(info, indent=2))

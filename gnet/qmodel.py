@@ -33,6 +33,12 @@ from gnet.network import ForceNetwork
 #: Distributions of q that :func:`draw_q` knows.
 Q_DISTRIBUTIONS = ("uniform", "gaussian")
 
+#: Version of the lattices :func:`propagate` returns for a seed, part of the keys of the
+#: saved q-model realizations (``gnet qmodel``, ``gnet paper``): bump it when they
+#: change. 2: the exact truncated-gaussian sampler of :func:`draw_q` (other numbers for
+#: q_width > 1/√(2π)).
+VERSION = 2
+
 
 def draw_q(lx: int, ly: int, q_dist: str = "uniform", *, q_width: float = 0.25,
            seed=None) -> np.ndarray:

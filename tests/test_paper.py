@@ -88,6 +88,44 @@ def test_interrupted_part_is_redone(tiny, tmp_path):
     assert (out / "parts" / "compare.done").is_file()
 
 
+def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
+    """A part finished by older code (other versions in its marker) is recomputed, and
+    MD stages of another protocol live in another folder, so they are never reused."""
+    import shutil
+
+    out = tmp_path / "stale"
+    shutil.copytree(tiny, out)
+    marker = out / "parts" / "md_linear.done"
+    assert json.loads(marker.read_text())["versions"] == paper.part_versions()
+    assert (paper.md_folder(out / "cache", "linear") / "realization000").is_dir()
+    assert paper.md_folder(out / "cache", "linear").name == \
+        f"md_linear_v{paper.MD_PROTOCOL_VERSION}"
+    # a marker of gnet before the versions (no "versions" entry) is not a finished part
+    marker.write_text(json.dumps({"part": "md_linear", "seconds": 1.0}))
+    assert "md_linear_stages" not in paper.load_tables(out)
+    # a new MD protocol: the part recomputes its stages in a folder of its own
+    monkeypatch.setattr(paper, "MD_PROTOCOL_VERSION", paper.MD_PROTOCOL_VERSION + 1)
+    res = paper.run(out, "tiny", progress=False, parts=["md_linear"])
+    assert res["resumed"] == [] and res["seconds"]["md_linear"] > 0
+    new = paper.md_folder(out / "cache", "linear")
+    assert new.name.endswith(f"_v{paper.MD_PROTOCOL_VERSION}")
+    assert (new / "realization000" / "stages.csv").is_file()
+    assert json.loads(marker.read_text())["versions"]["md_protocol"] == paper.MD_PROTOCOL_VERSION
+
+
+def test_cache_keys_carry_code_versions():
+    from gnet import qmodel
+    from gnet.analysis.tables import RECORD_VERSION
+    from gnet.cli import crossover as cx_cli
+    from gnet.cli import qmodel as qm_cli
+
+    q = qm_cli.cache_key(8, 30, "uniform", 0.25)
+    assert q["qmodel"] == qmodel.VERSION and q["record"] == RECORD_VERSION
+    c = cx_cli.cache_key(8, 30, 10, top="sent", elastic_n=0, tensile="floor", hist_n=(0, 1),
+                         method="auto")
+    assert c["record"] == cx_cli.RECORD_VERSION and c["hist_n"] == [0, 1]
+
+
 def test_other_preset_in_same_folder_refused(tiny):
     with pytest.raises(ValueError, match="holds a run of the preset 'tiny'"):
         paper.run(tiny, "quick", progress=False)

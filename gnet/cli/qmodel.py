@@ -36,6 +36,15 @@ def register(subparsers) -> None:
     p.set_defaults(func=main)
 
 
+def cache_key(lx: int, ly: int, q_dist: str, q_width: float) -> dict:
+    """The key of the saved realizations (:func:`gnet.ensemble.run`): the parameters and
+    the versions of the q-model's numbers and of the record format."""
+    from gnet.analysis.tables import RECORD_VERSION
+
+    return {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": q_dist, "q_width": q_width,
+            "qmodel": qmodel.VERSION, "record": RECORD_VERSION}
+
+
 def realization(ss, index: int = 0, *, lx: int, ly: int, q_dist: str, q_width: float) -> dict:
     """One q-model lattice as a :func:`gnet.analysis.tables.lattice_record`."""
     from gnet.analysis.tables import lattice_record
@@ -52,8 +61,7 @@ def main(args) -> int:
                          f"{args.q_dist}); drop --q-width or add --q-dist gaussian")
     q_width = GAUSSIAN_WIDTH if args.q_width is None else args.q_width
     out = ensure_out_dir(args.out)
-    params = {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": args.q_dist,
-              "q_width": q_width}
+    params = cache_key(lx, ly, args.q_dist, q_width)
     task = functools.partial(realization, lx=lx, ly=ly, q_dist=args.q_dist, q_width=q_width)
     records = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,

@@ -259,8 +259,9 @@ def _save(fig, folder: Path, name: str, label: str, title: str) -> dict:
 
 def _md_packings_at(cache: Path, law: str, ratios) -> dict:
     from gnet.md import Packing
+    from gnet.paper import md_folder
 
-    folder = cache / f"md_{law}" / "realization000"
+    folder = md_folder(cache, law) / "realization000"
     found = {}
     for r in ratios:
         hits = sorted(folder.glob(f"stage*_x{r:g}"))

@@ -201,6 +201,13 @@ def test_lammps_unnamed_columns_need_a_mapping(tmp_path):
     net = read_lammps(_dump(tmp_path), _local(tmp_path),
                       columns={"i": "c_pl[1]", "j": "c_pl[2]", "fn": "c_pf[1]"})
     np.testing.assert_allclose(np.sort(net.force), [0.25, 0.25, 0.5])
+    for spec in ("i,j,fn", " i , j ,fn", "i=c_pl[1], j=c_pl[2],fn=c_pf[1]"):  # as on the CLI
+        same = read_packing(_dump(tmp_path), contacts=_local(tmp_path), columns=spec)
+        np.testing.assert_array_equal(same.force, net.force)
+    with pytest.raises(ValueError, match="columns: give either roles in column order"):
+        read_lammps(_dump(tmp_path), _local(tmp_path), columns="i,j=c_pl[2],fn")
+    with pytest.raises(FileFormatError, match=r"columns: 2 role\(s\) given for 3 ENTRIES"):
+        read_lammps(_dump(tmp_path), _local(tmp_path), columns="i,j")
 
 
 def test_lammps_bad_contacts(tmp_path):

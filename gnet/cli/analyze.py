@@ -68,16 +68,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def _columns(spec: str):
-    parts = [s.strip() for s in spec.split(",")]
-    if all("=" in s for s in parts):
-        return dict(s.split("=", 1) for s in parts)
-    if any("=" in s for s in parts):
-        raise ValueError("--local-columns: give either roles in column order (i,j,fn,...) or "
-                         "role=column pairs, not a mix")
-    return parts
-
-
 def _reader_options(args) -> dict:
     opts = {}
     if args.wall_types:
@@ -89,7 +79,9 @@ def _reader_options(args) -> dict:
     if args.timestep is not None:
         opts["timestep"] = args.timestep
     if args.local_columns:
-        opts["columns"] = _columns(args.local_columns)
+        from gnet.io.lammps import parse_columns
+
+        opts["columns"] = parse_columns(args.local_columns, "--local-columns")
     if args.time is not None:
         opts["time"] = args.time
     if args.periodic_x:

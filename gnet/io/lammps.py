@@ -32,7 +32,8 @@ names these columns after the computes, not after their meaning, so gnet needs t
 told which is which, with ``columns=``: either a mapping ``{"i": "c_pl[1]", "j":
 "c_pl[2]", "fn": "c_pf[1]", "dx": "c_pf[2]", "dy": "c_pf[3]", "dist": "c_pf[4]"}`` or a
 list naming every ENTRIES column in order (``["i", "j", "fn", "dx", "dy", "dist"]``,
-``"-"`` for a column to ignore). Columns already named meaningfully (``dump_modify
+``"-"`` for a column to ignore), or either as one comma-separated string
+(``"i,j,fn,dx,dy,dist"``, ``"i=c_pl[1],j=c_pl[2],fn=c_pf[1]"``). Columns already named meaningfully (``dump_modify
 colname``) are recognized by themselves: ``patom1``/``id1``/``i``, ``patom2``/``id2``/``j``,
 ``force``/``fn``, ``fx``/``fy`` (then fn = |f·n̂|), ``dx``/``dy``, ``dist``.
 
@@ -194,9 +195,25 @@ def _block(path, lines, snap, what):
     return parse_block(path, rows, first + 1, len(snap["columns"]), what)
 
 
+def parse_columns(spec: str, name: str = "columns"):
+    """A comma-separated ``columns=`` string as the reader takes it: ``"i,j,fn,dx,dy"``
+    (roles in ENTRIES order, ``-`` skips one) gives a list, ``"i=c_pl[1],j=c_pl[2],..."``
+    a dict. ``name`` is the option named in errors."""
+    parts = [t.strip() for t in spec.split(",")]
+    if all("=" in t for t in parts):
+        pairs = [t.split("=", 1) for t in parts]
+        return {r.strip(): c.strip() for r, c in pairs}
+    if any("=" in t for t in parts):
+        raise ValueError(f"{name}: give either roles in column order (i,j,fn,...) or "
+                         f"role=column pairs, not a mix (got {spec!r})")
+    return parts
+
+
 def _local_roles(path, columns, mapping, header_line) -> dict:
     """{role: column index} for the ENTRIES columns."""
     roles = {}
+    if isinstance(mapping, str):
+        mapping = parse_columns(mapping)
     if mapping is None:
         for c, name in enumerate(columns):
             r = _KNOWN.get(name.lower())
@@ -247,8 +264,9 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         Atom types of wall particles (see the module docstring).
     down : {"-y", "+y"}
         "-y" (default): the file's y points up, gravity along −y; y is negated.
-    columns : dict or list, optional
-        Meaning of the ENTRIES columns (module docstring).
+    columns : dict, list or str, optional
+        Meaning of the ENTRIES columns (module docstring); a str is split on commas as
+        on the command line: ``"i,j,fn,dx,dy,dist"`` or ``"i=c_pl[1],j=c_pl[2],fn=c_pf[1]"``.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     """

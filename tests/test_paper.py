@@ -148,6 +148,14 @@ def test_cli_out_is_a_file(tmp_path, capsys):
     assert "exists and is not a folder" in capsys.readouterr().err
 
 
+def test_help_is_plain_text(capsys):
+    with pytest.raises(SystemExit):
+        main(["paper", "--help"])
+    text = capsys.readouterr().out
+    assert "report.md" in text and "--quick" in text
+    assert "``" not in text and ":func:" not in text and "`" not in text
+
+
 def test_quick_and_full_are_exclusive(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main(["paper", "--quick", "--full", "--out", str(tmp_path / "x")])

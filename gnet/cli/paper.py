@@ -16,11 +16,20 @@ import time
 from gnet import paper
 from gnet.cli._options import int_at_least
 
+#: The ``--help`` text (plain: argparse shows no reST).
+DESCRIPTION = (
+    "Run every computation of Nguyen & Coppersmith (2000) (elastic lattices, q-model, "
+    "crossover, MD packings and their analysis, the n <-> Pi comparison), draw every "
+    "figure that has data (PNG and PDF) and write report.md: one row per quantitative "
+    "statement of the paper with gnet's value and a verdict. --quick (default) takes "
+    "minutes; --full uses the paper's sizes. Rerunning resumes: finished parts are "
+    "loaded, not recomputed.")
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "paper", help="run the whole paper and write report.md with every figure",
-        description=__doc__.split("\n\n")[1])
+        description=DESCRIPTION)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--quick", dest="preset", action="store_const", const="quick",
                       help="reduced sizes, a few minutes (default)")

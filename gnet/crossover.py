@@ -436,3 +436,17 @@ def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
     f.insert(0, "n_min", lo)
     f.insert(0, "quantity", "dS_N")
     return f
+
+
+#: Version of the results of :func:`gnet.crossover.realization`, part of the key of the
+#: saved realizations (``gnet crossover`` and ``gnet paper`` share them): bump it when
+#: the iteration or its record changes.
+RECORD_VERSION = 1
+
+
+def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,
+              hist_n, method: str) -> dict:
+    """The key of saved crossover realizations (:func:`gnet.ensemble.run`)."""
+    return {"command": "crossover", "lx": lx, "ly": ly, "n_iter": n_iter, "top": top,
+            "elastic_n": elastic_n, "tensile": tensile, "hist_n": [int(n) for n in hist_n],
+            "method": method, "record": RECORD_VERSION}

@@ -175,7 +175,7 @@ def part_versions() -> dict:
     that are still valid)."""
     from gnet import qmodel
     from gnet.analysis.tables import RECORD_VERSION
-    from gnet.cli.crossover import RECORD_VERSION as CROSSOVER_VERSION
+    from gnet.crossover import RECORD_VERSION as CROSSOVER_VERSION
 
     return {"record": RECORD_VERSION, "qmodel": qmodel.VERSION,
             "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION}
@@ -280,7 +280,7 @@ def _part_qmodel(ctx: _Context) -> dict:
 
 def _part_crossover(ctx: _Context) -> dict:
     from gnet import crossover, ensemble
-    from gnet.cli.crossover import cache_key
+    from gnet.crossover import cache_key
 
     p = ctx.preset
     per = []

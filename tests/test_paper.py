@@ -114,16 +114,15 @@ def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
 
 
 def test_cache_keys_carry_code_versions():
-    from gnet import qmodel
+    from gnet import crossover, qmodel
     from gnet.analysis.tables import RECORD_VERSION
-    from gnet.cli import crossover as cx_cli
     from gnet.cli import qmodel as qm_cli
 
     q = qm_cli.cache_key(8, 30, "uniform", 0.25)
     assert q["qmodel"] == qmodel.VERSION and q["record"] == RECORD_VERSION
-    c = cx_cli.cache_key(8, 30, 10, top="sent", elastic_n=0, tensile="floor", hist_n=(0, 1),
-                         method="auto")
-    assert c["record"] == cx_cli.RECORD_VERSION and c["hist_n"] == [0, 1]
+    c = crossover.cache_key(8, 30, 10, top="sent", elastic_n=0, tensile="floor", hist_n=(0, 1),
+                            method="auto")
+    assert c["record"] == crossover.RECORD_VERSION and c["hist_n"] == [0, 1]
 
 
 def test_other_preset_in_same_folder_refused(tiny):

@@ -48,20 +48,6 @@ def register(subparsers) -> None:
     p.set_defaults(func=main)
 
 
-#: Version of the results of :func:`gnet.crossover.realization`, part of the key of the
-#: saved realizations (``gnet crossover`` and ``gnet paper`` share them): bump it when
-#: the iteration or its record changes.
-RECORD_VERSION = 1
-
-
-def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,
-              hist_n, method: str) -> dict:
-    """The key of saved crossover realizations (:func:`gnet.ensemble.run`)."""
-    return {"command": "crossover", "lx": lx, "ly": ly, "n_iter": n_iter, "top": top,
-            "elastic_n": elastic_n, "tensile": tensile, "hist_n": [int(n) for n in hist_n],
-            "method": method, "record": RECORD_VERSION}
-
-
 def main(args) -> int:
     lx, ly, n_real, hist_n = args.lx, args.ly, args.realizations, args.hist_iterations
     if args.iterations < args.elastic_n:
@@ -75,7 +61,7 @@ def main(args) -> int:
         raise ValueError(f"--hist-iterations: {outside} outside the iterations "
                          f"{args.elastic_n}..{args.iterations}; drop them or raise --iterations")
     out = ensure_out_dir(args.out)
-    params = cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
+    params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)
     task = functools.partial(
         crossover.realization, lx=lx, ly=ly, n_iter=args.iterations, top=args.top,

@@ -80,3 +80,23 @@ def test_gap_tolerance_option(tmp_path, capsys):
         assert main(base + [f"--gap-tolerance={bad}"]) == 2
         err = capsys.readouterr().err
         assert "gnet analyze: error: --gap-tolerance: expected a finite number >= 0 or 'off'" in err
+
+
+def test_graphml_names_are_flat_and_unique(tmp_path):
+    from gnet.cli.analyze import _file_names
+
+    assert _file_names(["g/x/P1", "g/y/P1", "g_x_P1", "../a b", "..", "P1", "p1"]) == [
+        "g_x_P1", "g_y_P1", "g_x_P1_2", "a_b", "packing", "P1", "p1_2"]
+    for sub in ("x", "y"):
+        d = tmp_path / "g" / sub / "P1"
+        d.mkdir(parents=True)
+        for f in ("particles.csv", "contacts.csv", "meta.json"):
+            (d / f).write_bytes((DATA / "gnet" / "P1" / f).read_bytes())
+    out = tmp_path / "o"
+    assert main(["analyze", str(tmp_path / "g/x/P1"), str(tmp_path / "g/y/P1"), "--graphml",
+                 "--no-figures", "--out", str(out)]) == 0
+    made = sorted(f.name for f in out.glob("network_*.graphml"))
+    assert len(made) == 2 and all(f.is_file() for f in out.iterdir() if f.suffix == ".graphml")
+    assert not [f for f in out.iterdir() if f.is_dir()]  # nothing nested
+    assert made[0].endswith("_x_P1.graphml") and made[1].endswith("_y_P1.graphml")
+    assert nx.read_graphml(out / made[0]).number_of_nodes() == 258

@@ -5,7 +5,8 @@ format :func:`gnet.io.read_packing` reads. Writes (CSV by default, ``--table-for
 parquet`` for Parquet) ``particles``, ``packings``, ``histogram_F``, ``histogram_q``,
 ``correlation_F``, ``correlation_q``, ``K1``, ``fits`` (and ``*_scalar`` tables with
 ``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (unless
-``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing.
+``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing
+(the packing's label made a flat, unique file name: ``g/x/P1`` gives ``network_g_x_P1``).
 Everything is computed by :func:`gnet.analysis.packing.packing_tables`.
 """
 
@@ -138,6 +139,23 @@ def _labels(paths: list[Path]) -> list[str]:
     return [str(p) for p in paths]
 
 
+def _file_names(labels: list[str]) -> list[str]:
+    """Flat, unique file-name stems for packing labels (which may be paths such as
+    ``g/x/P1``): runs of characters other than letters, digits, ``.``, ``_``, ``-``
+    become ``_``, the stem keeps its last 150 characters (file-name limits); a stem
+    already taken (ignoring case) gets ``_2``, ``_3``, ..."""
+    out, seen = [], set()
+    for lab in labels:
+        stem = re.sub(r"[^A-Za-z0-9._-]+", "_", str(lab)).strip("._")[-150:] or "packing"
+        name, k = stem, 1
+        while name.lower() in seen:
+            k += 1
+            name = f"{stem}_{k}"
+        seen.add(name.lower())
+        out.append(name)
+    return out
+
+
 def _figures(tables, nets, labels, out: Path) -> None:
     from matplotlib.figure import Figure
 
@@ -215,11 +233,11 @@ def run(args) -> int:
         write_table(df, out / f"{name}{suffix}")
     if args.graphml:
         parts = tables["particles"]
-        for lab, net in zip(labels, nets):
+        for lab, stem, net in zip(labels, _file_names(labels), nets):
             p = parts[parts["packing"] == lab].set_index("node")
             node = p.reindex(np.arange(net.n_nodes))[["F", "q", "Z", "rattler"]]
             node["rattler"] = node["rattler"].fillna(False).astype(bool)
-            write_graphml(net, out / f"network_{lab}.graphml", node.reset_index(drop=True))
+            write_graphml(net, out / f"network_{stem}.graphml", node.reset_index(drop=True))
     if not args.no_figures:
         _figures(tables, nets, labels, out)
     pk = tables["packings"]

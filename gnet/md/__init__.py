@@ -7,7 +7,8 @@
 Modules: :mod:`~gnet.md.system` (parameters, state, initial configuration),
 :mod:`~gnet.md.contact` (force laws), :mod:`~gnet.md.forces` (pair and wall loops),
 :mod:`~gnet.md.neighbors` (cell / Verlet list), :mod:`~gnet.md.integrate` (velocity
-Verlet, time step), :mod:`~gnet.md.protocol` (Π₀, stages, rest, checkpoints),
+Verlet, time step), :mod:`~gnet.md.quench` (FIRE to the equilibrium of the normal
+forces, the end of every stage), :mod:`~gnet.md.protocol` (Π₀, stages, rest, checkpoints),
 :mod:`~gnet.md.packing` (:class:`Packing` and its folder format).
 """
 

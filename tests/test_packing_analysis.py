@@ -4,7 +4,6 @@ correlations and K1 against direct pair sums, the N_C fit, the scalar model."""
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 
 from gnet import laplacian
@@ -209,4 +208,10 @@ def test_bad_input(tri):
     flat = packing_network([[0, 0], [2, 0]], [1, 1], [0], [1], [1.0])
     with pytest.raises(ValueError, match="needs a top and a bottom wall|both walls"):
         pk.scalar_model(flat)
-    assert isinstance(pk.packing_particles(tri), pd.DataFrame)
+    df = pk.packing_particles(tri)  # the checks above leave a valid network's table whole
+    assert df.columns.tolist() == ["node", "x", "y", "radius", "F", "q", "Z", "rattler", "F_wall"]
+    np.testing.assert_array_equal(df["node"], np.arange(48))
+    np.testing.assert_array_equal(df[["x", "y"]], tri.pos[:48])
+    np.testing.assert_array_equal(df["radius"], tri.radius[:48])
+    bottom = np.arange(48) >= 40  # the last row of 8 rests on the bottom wall with load 1
+    np.testing.assert_array_equal(df["F_wall"], np.where(bottom, tri.meta["load"], 0.0))

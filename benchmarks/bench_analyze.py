@@ -57,7 +57,7 @@ def main() -> int:
     pd.read_csv(root / "packing" / "contacts.csv")
     t_read = time.perf_counter() - t0
     cmd = [sys.executable, "-c", "import sys; from gnet.cli import main; sys.exit(main())",
-           "analyze", str(root / "packing"), "--out", str(root / "out"), "--gap-tolerance=-1"]
+           "analyze", str(root / "packing"), "--out", str(root / "out"), "--gap-tolerance=off"]
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True)
     t_an = time.perf_counter() - t0

@@ -1,6 +1,7 @@
 """Packing: the folder format round trip, the ForceNetwork, bad files; the figure."""
 
 import json
+from pathlib import Path
 
 import matplotlib
 
@@ -93,3 +94,19 @@ def test_draw_network_widths_are_proportional_to_force(packing):
     assert ax.yaxis_inverted()
     with pytest.raises(ValueError, match="rattlers: indices must be nodes"):
         draw_network(net, rattlers=[net.n_nodes + 5])
+
+
+def test_written_packing_records_row_counts_and_a_truncated_copy_is_refused(tmp_path):
+    from gnet.io import read_packing
+
+    src = Path(__file__).resolve().parents[1] / "data" / "gnet" / "P1"
+    p = Packing.read(src)
+    p.write(tmp_path / "p")
+    meta = json.loads((tmp_path / "p" / "meta.json").read_text())
+    assert meta["n_particles"] == p.n and meta["n_contacts"] == len(p.contacts)
+    lines = (tmp_path / "p" / "contacts.csv").read_text().splitlines(keepends=True)
+    (tmp_path / "p" / "contacts.csv").write_text("".join(lines[:-1]))  # drop the last row
+    with pytest.raises(ValueError, match="n_contacts"):
+        Packing.read(tmp_path / "p")
+    with pytest.raises(ValueError, match="n_contacts"):
+        read_packing(tmp_path / "p")

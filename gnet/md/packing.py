@@ -214,7 +214,9 @@ class Packing:
                 "box_y": float(self.wall_y[1] - self.wall_y[0]),
                 "walls": {"top": float(self.wall_y[0]), "bottom": float(self.wall_y[1])},
                 "wall_velocity": {"top": float(self.wall_v[0]), "bottom": float(self.wall_v[1])},
-                "pressure": self.pressure, "units": UNITS, **self.meta}
+                "pressure": self.pressure, "units": UNITS, **self.meta,
+                # row counts last, so that a truncated CSV is detected by gnet.io readers
+                "n_particles": int(len(parts)), "n_contacts": int(len(self.contacts))}
         write_text(out / "meta.json", json.dumps(meta, indent=2, default=json_default))
         return out
 
@@ -252,8 +254,13 @@ class Packing:
 
         walls = meta["walls"]
         wv = meta.get("wall_velocity", {"top": 0.0, "bottom": 0.0})
+        for key, rows in (("n_particles", n), ("n_contacts", len(contacts))):
+            if key in meta and meta[key] != rows:
+                raise ValueError(f"read: meta.json says {key} = {meta[key]}, the CSV file has "
+                                 f"{rows} rows: the folder is truncated or mixed")
         extra = {k: v for k, v in meta.items() if k not in (
-            "format", "version", "box_x", "box_y", "walls", "wall_velocity", "pressure", "units")}
+            "format", "version", "box_x", "box_y", "walls", "wall_velocity", "pressure", "units",
+            "n_particles", "n_contacts")}
         return cls(pos=parts[["x", "y"]].to_numpy(float), vel=np.column_stack([col("vx"), col("vy")]),
                    theta=col("theta"), omega=col("omega"), radius=parts["radius"].to_numpy(float),
                    wall_y=np.array([walls["top"], walls["bottom"]], float),

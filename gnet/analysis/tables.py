@@ -70,7 +70,7 @@ def _safe_fit(fit, hist, label, **kwargs) -> pd.DataFrame:
     try:
         return fit(hist, **kwargs)
     except ValueError as exc:
-        log.warning("%s: %s", label, exc)
+        log.info("%s: %s (recorded as a failed row in the fits table)", label, exc)
         return pd.DataFrame({"quantity": [hist["quantity"].iloc[0]], "model": [label],
                              "group": ["all"], "parameter": ["failed"], "value": [np.nan],
                              "error": [np.nan], "space": [kwargs.get("space", "linear")],

@@ -52,12 +52,11 @@ Choices where the paper or the brief leaves room
 * Correlations along the iteration are those of all rows (the paper's Eq.
   "correlation" sums over every layer); the P(F) matching uses the bottom layers
   401-500, as the paper's Fig. "iter_pFq_16c".
-* Rattlers: a disc with fewer than **2** force-bearing contacts (``min_contacts=2`` of
-  :func:`gnet.analysis.packing.packing_tables`, whose default is 3). With 3, the
-  iterative culling also removes load-bearing discs held by two nearly collinear
-  contacts (a straight force chain, in balance to the rest tolerance) and their
-  neighbours in turn; in 256-disc packings below Π₀ the cascade removes every disc
-  and the analysis has nothing left. 2 keeps every disc that transmits load.
+* Rattlers: the packing analysis's default, a disc with fewer than 3 force-bearing
+  contacts, found iteratively. (Before the MD stages ended with a quench to the
+  equilibrium of the normal forces, creeping packings held by kinetic friction lost
+  every disc to that cascade below Π₀; quenched packings give the same rattlers with 2
+  or 3.)
 * The matching (L1 distance) and the fits are those of :mod:`gnet.analysis.compare`;
   the n = 0 network is placed at 100 Π₀ (the paper's pairing) in the comparison
   tables.
@@ -149,10 +148,6 @@ PRESETS = {
                    crossover=((16, 50), (128, 10)), n_iter=100, hist_n=_GRID, md_n=1024,
                    md_stages=_PAPER_STAGES, md_realizations=4, hertz_realizations=2),
 }
-
-#: Fewest force-bearing contacts of a load-bearing disc in the packing analysis (see the
-#: module docstring: 2, not the packing analysis's default 3).
-MIN_CONTACTS = 2
 
 #: The computation parts, in order.
 PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "figures")
@@ -326,7 +321,7 @@ def _md_part(ctx: _Context, law: str, m: int) -> dict:
             ratios.append(float(pk.meta["pressure_ratio"]))
             labels.append(rel)
             summaries.append({"packing": rel, "Pi": ratios[-1], **pk.summary()})
-    tabs = packing_tables(nets, pressures=ratios, labels=labels, min_contacts=MIN_CONTACTS)
+    tabs = packing_tables(nets, pressures=ratios, labels=labels)
     tabs["stages"] = pd.DataFrame(summaries)
     return {f"md_{law}_{k}": _with(v, law=law) for k, v in tabs.items()}
 

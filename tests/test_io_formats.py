@@ -294,13 +294,18 @@ def test_truncated_gnet_files_are_refused(md, tmp_path):
         read_gnet(d)
     (d / "particles.csv").write_bytes(raw)
     craw = (d / "contacts.csv").read_bytes()
-    (d / "contacts.csv").write_bytes(craw[:-2])
-    with pytest.raises(FileFormatError, match="contacts.csv: line .*does not end with a newline"):
-        read_gnet(d)
     # a dropped last row is a valid CSV: only the counts in meta.json tell
     dropped = craw[:craw[:-1].rfind(b"\n") + 1]
     (d / "contacts.csv").write_bytes(dropped)
-    assert read_gnet(d).n_edges == md.n_edges - 1  # older folder: no counts, still read
+    with pytest.raises(FileFormatError, match="but meta.json says n_contacts"):
+        read_gnet(d)
+    meta = json.loads((d / "meta.json").read_text())
+    del meta["n_particles"], meta["n_contacts"]  # an older folder: no counts
+    (d / "meta.json").write_text(json.dumps(meta))
+    assert read_gnet(d).n_edges == md.n_edges - 1  # still read
+    (d / "contacts.csv").write_bytes(craw[:-2])
+    with pytest.raises(FileFormatError, match="contacts.csv: line .*does not end with a newline"):
+        read_gnet(d)
     w = write_packing(md, tmp_path / "w")
     meta = json.loads((w / "meta.json").read_text())
     assert meta["n_particles"] == 256 and meta["n_contacts"] == md.n_edges

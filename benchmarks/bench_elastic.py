@@ -25,20 +25,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _timing import best  # benchmarks/_timing.py (scripts run from this folder)
 
 from gnet import lattice
 from gnet.analysis.correlations import correlation
 from gnet.analysis.tables import lattice_record, lattice_tables
 from gnet.cli import main as gnet_main
-
-
-def best(f, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def bench_stats_vs_solve(lx=128, ly=500, n=25):

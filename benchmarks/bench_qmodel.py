@@ -14,21 +14,11 @@ Best of a few repeats; the machine is shared, so absolute times vary.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import scipy.sparse.linalg as spla
+from _timing import best  # benchmarks/_timing.py (scripts run from this folder)
 
 from gnet import crossover, laplacian, lattice, qmodel
-
-
-def best(f, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        f()
-        times.append(time.perf_counter() - t)
-    return min(times)
 
 
 def bench_qmodel(lx=1024, ly=10000):

@@ -100,3 +100,14 @@ def add_lattice_arguments(p: argparse.ArgumentParser, *, realizations_help: str 
                    help="output folder (created; also holds the saved realizations)")
     p.add_argument("--no-figures", action="store_true", help="write the tables only")
     p.add_argument("--no-progress", action="store_true", help=progress_help)
+
+
+def plain(text: str | None) -> str | None:
+    """Docstring text for ``--help``: reST roles and literals made plain
+    (``:func:`gnet.io.read_packing``` → gnet.io.read_packing, ````x```` → x)."""
+    import re
+
+    if text is None:
+        return None
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"\1", text)
+    return text.replace("``", "")

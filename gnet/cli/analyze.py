@@ -18,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
+from gnet.cli._options import plain
+
 log = logging.getLogger(__name__)
 
 #: Above this many discs the contact-network figure is skipped (drawing millions of
@@ -29,7 +31,7 @@ _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "analyze", help="statistics of packings read from files (gnet, LAMMPS, MercuryDPM, PeGS)",
-        description=__doc__.split("\n\n")[1] if __doc__ else None)
+        description=plain(__doc__.split("\n\n")[1]) if __doc__ else None)
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
     p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"))
     p.add_argument("--out", required=True, help="output folder")

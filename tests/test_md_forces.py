@@ -76,4 +76,18 @@ def test_numba_forces_reject_nothing_silently_with_record_sizes():
                                       st.wall_v, st.box_x, pi, pj, 0, 0.5, 0.5, 0.2, 1.0, 4.1,
                                       1.0, 0.05, 1.0, f, t, w, False, e, e, np.zeros(0),
                                       np.zeros(0), np.zeros(0))
-    assert nc >= 0 and np.isfinite(total) and worst >= 0
+    # brute force: every overlapping disc pair (minimum image) and disc-wall overlap
+    i, j = np.triu_indices(10, k=1)
+    d = st.pos[i] - st.pos[j]
+    d[:, 0] -= st.box_x * np.round(d[:, 0] / st.box_x)
+    ov = st.radius[i] + st.radius[j] - np.hypot(d[:, 0], d[:, 1])
+    ov_top = st.radius - (st.pos[:, 1] - st.wall_y[0])
+    ov_bottom = st.radius - (st.wall_y[1] - st.pos[:, 1])
+    assert nc == (ov > 0).sum() + (ov_top > 0).sum() + (ov_bottom > 0).sum()
+    # linear law: Σ𝓕 = K_dd Σ δ (discs) + K_dw Σ δ (walls), K = 0.5 for both here
+    expected = 0.5 * (ov[ov > 0].sum() + ov_top[ov_top > 0].sum() + ov_bottom[ov_bottom > 0].sum())
+    assert total == pytest.approx(expected, rel=1e-12)
+    rel = np.r_[ov[ov > 0] / np.minimum(st.radius[i], st.radius[j])[ov > 0],
+                ov_top[ov_top > 0] / st.radius[ov_top > 0],
+                ov_bottom[ov_bottom > 0] / st.radius[ov_bottom > 0]]
+    assert worst == pytest.approx(rel.max(), rel=1e-12)

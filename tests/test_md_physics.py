@@ -131,3 +131,17 @@ def test_linear_and_hertz_give_the_paper_force_at_a_known_overlap():
     assert hz2.force[1, 0] == pytest.approx(0.01**1.5 / (0.1 * math.sqrt(1 / 1.2 + 1 / 0.9)))
     wall = Simulation(disc_on_bottom_wall(overlap=0.01), MDParams(law="hertz", hertz_D=0.1), 0.0)
     assert wall.force[0, 1] == pytest.approx(-(0.01**1.5) / (0.1 * math.sqrt(1.0)))
+
+
+@pytest.mark.parametrize("law", ["linear", "hertz"])
+def test_contact_force_is_minus_the_derivative_of_the_contact_energy(law):
+    from gnet.md.contact import elastic_energy, law_code, normal_force
+
+    code, D = law_code(law), hertz_D()
+    a_i, a_j, k = 0.9, 1.2, 0.5
+    for delta in (1e-4, 3e-3, 0.05):
+        h = delta * 1e-5
+        dE = (elastic_energy(code, delta + h, k, a_i, a_j, D)
+              - elastic_energy(code, delta - h, k, a_i, a_j, D)) / (2 * h)
+        force, _stiffness = normal_force(code, delta, k, a_i, a_j, D)
+        assert force == pytest.approx(dE, rel=1e-6)

@@ -10,7 +10,6 @@ import pytest
 from gnet.md import (
     BlowUpError,
     MDParams,
-    Packing,
     RestCriterion,
     Simulation,
     State,
@@ -48,14 +47,21 @@ def test_delta_R_scales_like_pressure_over_K():
     st = initial_state(16, seed=1)
     pk = compress(16, seed=1, stages=[0.5, 1, 2], pi0=PI, progress=False)
     by = {p.meta["pressure_ratio"]: p.delta_R for p in pk}
-    assert by[2.0] / by[1.0] == pytest.approx(2.0, rel=0.3)
-    assert by[0.5] / by[1.0] == pytest.approx(0.5, rel=0.3)
+    assert by[2.0] / by[1.0] == pytest.approx(2.0, rel=0.1)
+    assert by[0.5] / by[1.0] == pytest.approx(0.5, rel=0.1)
     # same Π/K at a doubled K: the same δR
     stiff, _ = relax(st, MDParams(K=2.0), 2 * PI, progress=False)
     c = stiff.contacts()
     d = c["j"] >= 0
     dR = np.mean(c["overlap"][d] / (stiff.radius[c["i"][d]] + stiff.radius[c["j"][d]]))
-    assert dR == pytest.approx(by[1.0], rel=0.3)
+    assert dR == pytest.approx(by[1.0], rel=0.1)
+
+
+def test_delta_R_of_hertz_contacts_scales_like_pressure_to_two_thirds():
+    pk = compress(16, law="hertz", seed=1, stages=[0.5, 1, 2], pi0=PI, progress=False)
+    by = {p.meta["pressure_ratio"]: p.delta_R for p in pk}
+    assert by[2.0] / by[1.0] == pytest.approx(2 ** (2 / 3), rel=0.1)  # not 2: not linear
+    assert by[0.5] / by[1.0] == pytest.approx(0.5 ** (2 / 3), rel=0.1)
 
 
 def test_same_seed_same_packing_and_other_seed_differs():
@@ -159,4 +165,3 @@ def test_time_step_follows_the_contact_time():
     assert lin == pytest.approx(min(np.pi / 50, 0.25 / 4.1))
     hz_low, hz_high = time_step(MDParams(law="hertz"), PI), time_step(MDParams(law="hertz"), 100 * PI)
     assert hz_high < hz_low  # Hertz contacts stiffen with the load
-    assert isinstance(Packing, type)

@@ -30,7 +30,7 @@ import math
 import numba
 import numpy as np
 
-from gnet.md.contact import HERTZ
+from gnet.md.contact import HERTZ, pair_stiffness
 from gnet.md.forces import compute_forces
 from gnet.md.neighbors import build_pairs, max_displacement
 from gnet.md.quench import _normal, _residual, fire
@@ -45,7 +45,7 @@ class BlowUpError(RuntimeError):
 
 
 def _k_star(params: MDParams, pressure: float) -> float:
-    k_lin = max(1 / (2 / params.K), 1 / (1 / params.K + 1 / params.K_wall))
+    k_lin = float(max(pair_stiffness(params.K, params.K), pair_stiffness(params.K, params.K_wall)))
     if params.law_code != HERTZ:
         return k_lin
     f_star = 10.0 * 2.0 * pressure
@@ -193,7 +193,8 @@ class Simulation:
         self._dummy_i = np.zeros(0, np.int64)
         self._dummy_f = np.zeros(0)
         p = params
-        self._kw = (p.law_code, 1 / (2 / p.K), 1 / (1 / p.K + 1 / p.K_wall), p.mu,
+        self._kw = (p.law_code, float(pair_stiffness(p.K, p.K)),
+                    float(pair_stiffness(p.K, p.K_wall)), p.mu,
                     p.damping_trans, p.damping_ang, p.friction_rate, p.hertz_D, p.wall_mass)
         self.n_contacts, self.worst, self.total_fn = compute_forces(
             self.pos, self.vel, self.omega, self.radius, self.wall_y, self.wall_v, self.box_x,

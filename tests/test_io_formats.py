@@ -410,3 +410,42 @@ def test_gnet_triangular_round_trip_keeps_walls(tmp_path):
     back = read_gnet(write_packing(net, tmp_path / "t"))
     same_packing(net, back)
     np.testing.assert_allclose(back.pos[-2:], net.pos[-2:])
+
+
+def test_tables_round_trip_extra_columns_and_refuse_bad_tables(tmp_path):
+    from gnet.io.gnet_csv import read_tables, write_tables
+
+    md = read_packing(DATA / "gnet" / "P1")
+    t = read_tables(DATA / "gnet" / "P1", particle_columns=("theta", "vx", "vy", "omega"))
+    assert list(t.particles.columns) == ["id", "x", "y", "radius", "theta", "vx", "vy", "omega"]
+    assert t.particles["id"].dtype == np.int64 and t.contacts["j"].dtype == np.int64
+    np.testing.assert_array_equal(t.network.force, md.force)
+    assert list(read_tables(DATA / "gnet" / "P1").particles.columns) == ["id", "x", "y", "radius"]
+    parts = t.particles.assign(vx=np.linspace(-1, 1, len(t.particles)) / 3)
+    d = write_tables(tmp_path / "t", parts, t.contacts, {**t.meta, "format": "x", "n_contacts": 1})
+    back = read_tables(d, particle_columns=("vx", "omega"))
+    pd.testing.assert_frame_equal(back.particles, parts[["id", "x", "y", "radius", "vx", "omega"]])
+    pd.testing.assert_frame_equal(back.contacts, t.contacts)
+    assert back.meta["format"] == "gnet-packing" and back.meta["n_contacts"] == len(t.contacts)
+    with pytest.raises(ValueError, match=r"particles must start with the columns \['id', 'x'"):
+        write_tables(tmp_path / "u", parts[["x", "id", "y", "radius"]], t.contacts)
+    with pytest.raises(ValueError, match=r"contacts columns after .* must be among"):
+        write_tables(tmp_path / "u", parts, t.contacts.assign(colour=1.0))
+    with pytest.raises(ValueError, match="particle_columns: .*'x'"):
+        read_tables(d, particle_columns=("x",))
+
+
+def test_an_interrupted_rewrite_leaves_no_meta_json(tmp_path, monkeypatch):
+    from gnet.io.gnet_csv import read_tables, write_tables
+
+    t = read_tables(DATA / "gnet" / "P1")
+    d = write_tables(tmp_path / "p", t.particles, t.contacts, t.meta)
+
+    def fail(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(pd.DataFrame, "to_csv", fail)
+    with pytest.raises(OSError, match="disk full"):
+        write_tables(d, t.particles, t.contacts, t.meta)
+    assert not (d / "meta.json").exists()  # an unfinished write, not a stale folder
+    assert sorted(p.name for p in d.iterdir()) == ["contacts.csv", "particles.csv"]

@@ -110,3 +110,61 @@ def test_written_packing_records_row_counts_and_a_truncated_copy_is_refused(tmp_
         Packing.read(tmp_path / "p")
     with pytest.raises(ValueError, match="n_contacts"):
         read_packing(tmp_path / "p")
+
+
+def test_round_trip_is_bit_exact_with_velocities_and_writes_the_same_files(packing, tmp_path):
+    import dataclasses
+
+    rng = np.random.default_rng(3)
+    n = packing.n
+    moving = dataclasses.replace(
+        packing, vel=rng.normal(size=(n, 2)) / 3, theta=rng.normal(size=n) * np.pi,
+        omega=rng.normal(size=n) * 1e-7, wall_v=np.array([1 / 3, -2e-9]),
+        wall_y=packing.wall_y + np.array([1e-13, -np.pi * 1e-14]),
+        meta={**packing.meta, "note": "résumé", "nested": {"a": [1, 2.5]}})
+    back = Packing.read(moving.write(tmp_path / "a"))
+    for name in ("pos", "vel", "theta", "omega", "radius", "wall_y", "wall_v"):
+        np.testing.assert_array_equal(getattr(back, name), getattr(moving, name))
+    pd.testing.assert_frame_equal(back.contacts, moving.contacts)
+    assert back.meta == moving.meta and back.pressure == moving.pressure
+    back.write(tmp_path / "b")
+    for name in ("particles.csv", "contacts.csv", "meta.json"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+
+
+def test_packing_read_and_read_gnet_are_one_reader(packing, tmp_path):
+    from gnet.io import FileFormatError, read_gnet
+
+    d = packing.write(tmp_path / "p")
+    net, ref = read_gnet(d), packing.to_network()
+    np.testing.assert_array_equal(net.pos, ref.pos)
+    np.testing.assert_array_equal(net.force, ref.force)
+    np.testing.assert_array_equal(net.stiffness, ref.stiffness)
+    good = (d / "contacts.csv").read_text()
+    rows = good.splitlines(keepends=True)
+    bad_rows = {  # corruptions the old Packing reader let through
+        "stiffness must be > 0": rows[1].rsplit(",", 1)[0] + ",-1\n",
+        "is neither a particle id nor a wall": "0,-3," + rows[1].split(",", 2)[2],
+        r"normal force -[\d.e-]+ < 0": ",".join(rows[1].split(",")[:2] + ["-0.5"]
+                                                 + rows[1].split(",")[3:]),
+    }
+    for message, row in bad_rows.items():
+        (d / "contacts.csv").write_text(rows[0] + row + "".join(rows[2:]))
+        for read in (Packing.read, read_gnet):
+            with pytest.raises(FileFormatError, match=rf"contacts.csv: line 2: .*{message}"):
+                read(d)
+    (d / "contacts.csv").write_text(good)
+    parts = (d / "particles.csv").read_text().splitlines(keepends=True)
+    (d / "particles.csv").write_text(parts[0] + parts[2] + parts[1] + "".join(parts[3:]))
+    for read in (Packing.read, read_gnet):
+        with pytest.raises(FileFormatError, match=r"particles.csv: line 2: id 1 out of order"):
+            read(d)
+    packing.write(d)
+    meta = json.loads((d / "meta.json").read_text())
+    (d / "meta.json").write_text(json.dumps({**meta, "version": 2}))
+    for read in (Packing.read, read_gnet):
+        with pytest.raises(FileFormatError, match="version 2 is not supported"):
+            read(d)
+    (d / "meta.json").write_text(json.dumps({k: v for k, v in meta.items() if k != "pressure"}))
+    with pytest.raises(FileFormatError, match="meta.json: lacks 'pressure'"):
+        Packing.read(d)

@@ -1,7 +1,10 @@
 """The gnet packing format: a folder with ``particles.csv``, ``contacts.csv``, ``meta.json``.
 
-The format (fixed in the project's API contract, written by :func:`write_packing` and by
-``gnet.md``'s ``Packing.write``):
+This module owns the format: :func:`read_tables` / :func:`write_tables` read and write
+its three files with every check, and both :func:`read_gnet` / :func:`write_packing`
+(a :class:`~gnet.ForceNetwork`) and ``gnet.md``'s ``Packing.read`` / ``Packing.write``
+(a simulation state, with velocities) are thin layers on them. The format (fixed in
+the project's API contract):
 
 * ``particles.csv``: ``id`` (0..N−1 in order), ``x``, ``y``, ``radius`` (y points down,
   units a_D), optional ``theta``, ``vx``, ``vy``, ``omega``;
@@ -13,16 +16,22 @@ The format (fixed in the project's API contract, written by :func:`write_packing
   "walls": {"top": y, "bottom": y}, "n_particles": N, "n_contacts": C, "pressure": Π,
   "pressure_ratio": Π/Π0, ...}``.
 
+Writing: each file atomically, floats with 17 significant digits (a folder read back
+restores every number bit for bit), ``meta.json`` last; an existing ``meta.json`` is
+removed first, so that a folder whose write was interrupted has none (an unfinished
+write, as ``gnet.md``'s resume treats it).
+
 Truncation: every CSV line ends with a newline (a file that does not is refused), and
 ``n_particles`` / ``n_contacts``, when present, must equal the numbers of rows of
 ``particles.csv`` / ``contacts.csv`` (a dropped last row is otherwise a valid file).
-:func:`write_packing` always records them; folders written without them still read.
+:func:`write_tables` always records them; folders written without them still read.
 """
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -34,6 +43,38 @@ from gnet.io._text import FileFormatError, integral, read_csv_table, read_text
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
 FILES = ("particles.csv", "contacts.csv", "meta.json")
+FORMAT = "gnet-packing"
+VERSION = 1
+PARTICLE_COLUMNS = ("id", "x", "y", "radius")
+#: Optional particle columns of the format (a reader keeps those it asks for).
+PARTICLE_EXTRAS = ("theta", "vx", "vy", "omega")
+CONTACT_COLUMNS = ("i", "j", "fn", "overlap")
+CONTACT_EXTRAS = ("dx", "dy", "stiffness")
+#: meta.json entries that describe the files themselves, not the packing.
+FILE_KEYS = ("format", "version", "n_particles", "n_contacts")
+
+
+class GnetTables(NamedTuple):
+    """A gnet packing folder as read and checked by :func:`read_tables`.
+
+    Attributes
+    ----------
+    particles : DataFrame
+        ``id`` (int64, 0..N−1), ``x``, ``y``, ``radius`` and the requested optional
+        columns the file has, in the file's column order, values exactly as written.
+    contacts : DataFrame
+        ``i``, ``j`` (int64; walls −1 bottom, −2 top in ``j``), ``fn``, ``overlap`` and
+        whichever of ``dx``, ``dy``, ``stiffness`` the file has, in the file's order.
+    meta : dict
+        ``meta.json`` as written (file keys included).
+    network : ForceNetwork
+        The checked network (:func:`read_gnet`'s result).
+    """
+
+    particles: pd.DataFrame
+    contacts: pd.DataFrame
+    meta: dict
+    network: ForceNetwork
 
 
 def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
@@ -55,29 +96,59 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
         Built by :func:`gnet.network.packing_network`; ``meta`` holds the meta.json
         entries plus ``format="gnet"`` and ``source``.
     """
+    return read_tables(path, down=down, gap_tolerance=gap_tolerance).network
+
+
+def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLERANCE
+                ) -> GnetTables:
+    """Read and check a gnet packing folder: its tables, its meta.json and its network.
+
+    Every check of the format is made here (and only here): the three files exist,
+    meta.json is a JSON object of format "gnet-packing", version 1; the CSV tables
+    are complete (final newline, row counts against ``n_particles`` / ``n_contacts``),
+    numeric and finite, ids 0..N−1 in order, contact ends exact integers with walls in
+    ``j`` only, positive stiffness; and the network checks of :mod:`gnet.io`
+    (radii > 0, forces >= 0, no duplicate or self contacts, branch vectors and gaps
+    consistent with the positions). Errors are :class:`FileFormatError` naming the
+    file and, where one is to blame, the line.
+
+    Parameters
+    ----------
+    path : path-like
+        The packing folder.
+    particle_columns : sequence of str
+        Optional particle columns to return besides ``id``, ``x``, ``y``, ``radius``
+        (kept if the file has them; e.g. :data:`PARTICLE_EXTRAS`).
+    down, gap_tolerance
+        As for :func:`read_gnet`.
+
+    Returns
+    -------
+    GnetTables
+    """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
+    extras = tuple(particle_columns)
+    bad = [c for c in extras if not isinstance(c, str) or c in PARTICLE_COLUMNS]
+    if bad:
+        raise ValueError(f"particle_columns: {bad} are not optional particle columns; give "
+                         f"names other than {list(PARTICLE_COLUMNS)}")
     d = Path(path)
     if not d.is_dir():
-        raise FileFormatError(d, "not a folder; a gnet packing is a folder with "
+        raise FileFormatError(d, "is not a folder; a gnet packing is a folder with "
                               + ", ".join(FILES))
     for name in FILES:
         if not (d / name).is_file():
-            raise FileFormatError(d / name, "missing; a gnet packing folder holds " + ", ".join(FILES))
-    try:
-        meta = json.loads(read_text(d / "meta.json"))
-    except json.JSONDecodeError as exc:
-        raise FileFormatError(d / "meta.json", f"not valid JSON ({exc.msg})", exc.lineno) from None
-    if not isinstance(meta, dict) or meta.get("format") != "gnet-packing":
-        raise FileFormatError(d / "meta.json", 'expected a JSON object with "format": "gnet-packing"')
-    p, plines = read_csv_table(d / "particles.csv", ("id", "x", "y", "radius"))
+            raise FileFormatError(d, f"{str(d / name)!r} is missing; a gnet packing folder "
+                                  "holds " + ", ".join(FILES))
+    meta = _read_meta(d / "meta.json")
+    p, plines = _read_table(d / "particles.csv", PARTICLE_COLUMNS, extras)
     ids = integral(d / "particles.csv", p["id"], "id", plines)
     if not np.array_equal(ids, np.arange(ids.size)):
         k = int(np.flatnonzero(ids != np.arange(ids.size))[0])
         raise FileFormatError(d / "particles.csv", f"id {int(ids[k])} out of order: ids must be "
                               f"0..N-1 in order (expected {k})", int(plines[k]))
-    c, clines = read_csv_table(d / "contacts.csv", ("i", "j", "fn", "overlap"),
-                               ("dx", "dy", "stiffness"))
+    c, clines = _read_table(d / "contacts.csv", CONTACT_COLUMNS, CONTACT_EXTRAS)
     for key, name, rows in (("n_particles", "particles.csv", plines),
                             ("n_contacts", "contacts.csv", clines)):
         _check_count(d, meta, key, name, rows)
@@ -91,6 +162,10 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
     if bad.size:
         raise FileFormatError(d / "contacts.csv", f"j = {int(cj[bad[0]])} is neither a particle "
                               "id nor a wall (-1 bottom, -2 top)", int(clines[bad[0]]))
+    if "stiffness" in c:
+        bad = np.flatnonzero(~(c["stiffness"] > 0))
+        if bad.size:
+            raise FileFormatError(d / "contacts.csv", "stiffness must be > 0", int(clines[bad[0]]))
     walls = meta.get("walls")
     wall_y = None
     if isinstance(walls, dict) and walls.get("top") is not None and walls.get("bottom") is not None:
@@ -111,8 +186,7 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
     branch = None
     if "dx" in c and "dy" in c:
         branch = np.column_stack([c["dx"], c["dy"]])
-    info = {k: v for k, v in meta.items() if k not in ("format", "version", "walls", "box_x",
-                                                       "n_particles", "n_contacts")}
+    info = {k: v for k, v in meta.items() if k not in FILE_KEYS + ("walls", "box_x")}
     info["format"] = "gnet"
     net = assemble(path=d / "particles.csv", contacts_path=d / "contacts.csv", ids=ids,
                    pos=np.column_stack([p["x"], p["y"]]), radius=p["radius"],
@@ -121,12 +195,50 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
                    duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
                    walls_path=d / "meta.json")
     if "stiffness" in c:
-        k = c["stiffness"]
-        bad = np.flatnonzero(~(k > 0))
-        if bad.size:
-            raise FileFormatError(d / "contacts.csv", "stiffness must be > 0", int(clines[bad[0]]))
-        net = net.replace(stiffness=k)
-    return net
+        net = net.replace(stiffness=c["stiffness"])
+    particles = pd.DataFrame({**p, "id": ids})
+    contacts = pd.DataFrame({**c, "i": ci, "j": cj})
+    return GnetTables(particles=particles, contacts=contacts, meta=meta, network=net)
+
+
+def _read_meta(path: Path) -> dict:
+    """meta.json as a dict: valid JSON, ``"format": "gnet-packing"``, version 1 if given."""
+    try:
+        meta = json.loads(read_text(path))
+    except json.JSONDecodeError as exc:
+        raise FileFormatError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        got = meta.get("format") if isinstance(meta, dict) else f"a JSON {type(meta).__name__}"
+        raise FileFormatError(path, f"format is {got!r}, expected {FORMAT!r} (a JSON object "
+                              f'with "format": "{FORMAT}")')
+    if meta.get("version", VERSION) != VERSION:
+        raise FileFormatError(path, f"version {meta['version']!r} is not supported (expected "
+                              f"{VERSION})")
+    return meta
+
+
+def _read_table(path: Path, required: tuple, optional: tuple) -> tuple[dict, np.ndarray]:
+    """:func:`~gnet.io._text.read_csv_table` for a table of the format, whose messages
+    also say what the format requires (a missing column; empty or non-numeric cells or
+    a cut row, the marks of a truncated write)."""
+    try:
+        return read_csv_table(path, required, optional)
+    except FileFormatError as exc:
+        if exc.line == 1:
+            try:
+                header = [str(h).strip() for h in pd.read_csv(path, nrows=0).columns]
+            except Exception:  # an empty or unreadable header: the message says it
+                header = []
+            missing = [c for c in required if c not in header]
+            note = f"{path.name} lacks column(s) {missing}" if missing and header else None
+        else:
+            note = (f"{path.name} has empty or non-numeric cells or a cut row (truncated "
+                    "file?)")
+        if note is None:
+            raise
+        where = exc.path if exc.line is None else f"{exc.path}: line {exc.line}"
+        message = str(exc)[len(where) + 2:]
+        raise FileFormatError(exc.path, f"{message}; {note}", exc.line) from None
 
 
 def _check_count(d: Path, meta: dict, key: str, name: str, rows: np.ndarray) -> None:
@@ -140,6 +252,52 @@ def _check_count(d: Path, meta: dict, key: str, name: str, rows: np.ndarray) -> 
         last = int(rows[-1]) if rows.size else 1
         raise FileFormatError(d / name, f"has {rows.size} row(s) but meta.json says {key} = "
                               f"{want}" + (" (truncated file?)" if rows.size < want else ""), last)
+
+
+def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, meta=None) -> Path:
+    """Write a gnet packing folder from its tables (each file atomically, meta.json last).
+
+    Parameters
+    ----------
+    directory : path-like
+        Output folder (created). An existing ``meta.json`` is removed before the
+        tables are written, so an interrupted write leaves a folder without one.
+    particles : DataFrame
+        ``id`` (0..N−1), ``x``, ``y``, ``radius`` first, then any optional columns
+        (``theta``, ``vx``, ``vy``, ``omega``), written in this order.
+    contacts : DataFrame
+        ``i``, ``j``, ``fn``, ``overlap`` first, then any of ``dx``, ``dy``,
+        ``stiffness``.
+    meta : dict, optional
+        meta.json entries; ``format``, ``version`` (first) and ``n_particles``,
+        ``n_contacts`` (last, the numbers of rows written) are set here.
+
+    Floats are written with 17 significant digits, so :func:`read_tables` restores
+    every value bit for bit.
+    """
+    for what, frame, first, allowed in (("particles", particles, PARTICLE_COLUMNS, None),
+                                        ("contacts", contacts, CONTACT_COLUMNS, CONTACT_EXTRAS)):
+        if not isinstance(frame, pd.DataFrame):
+            raise TypeError(f"write_tables: {what} must be a DataFrame, got {type(frame).__name__}")
+        cols = list(frame.columns)
+        if tuple(cols[:len(first)]) != first:
+            raise ValueError(f"write_tables: {what} must start with the columns {list(first)}, "
+                             f"has {cols}")
+        if allowed is not None and any(c not in allowed for c in cols[len(first):]):
+            raise ValueError(f"write_tables: {what} columns after {list(first)} must be among "
+                             f"{list(allowed)}, has {cols}")
+    if not np.array_equal(particles["id"].to_numpy(), np.arange(len(particles))):
+        raise ValueError("write_tables: particles.id must be 0..N-1 in order")
+    out = ensure_out_dir(directory)
+    (out / "meta.json").unlink(missing_ok=True)
+    for name, frame in (("particles.csv", particles), ("contacts.csv", contacts)):
+        with atomic_path(out / name) as tmp:
+            frame.to_csv(tmp, index=False, float_format="%.17g")
+    info = {"format": FORMAT, "version": VERSION}
+    info.update({k: v for k, v in (meta or {}).items() if k not in FILE_KEYS})
+    info.update(n_particles=int(len(particles)), n_contacts=int(len(contacts)))
+    write_text(out / "meta.json", json.dumps(info, indent=2, default=json_default))
+    return out
 
 
 def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
@@ -157,7 +315,7 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
         ``n_contacts`` are always the numbers of rows written).
 
     Floats are written with 17 significant digits so that :func:`read_gnet` restores
-    positions and forces bit for bit.
+    positions and forces bit for bit (see :func:`write_tables`).
     """
     if not isinstance(net, ForceNetwork):
         raise TypeError(f"write_packing: expected a ForceNetwork, got {type(net).__name__}")
@@ -180,19 +338,13 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     if (i < 0).any():
         raise ValueError("write_packing: a contact joins the two walls")
     overlap = contact_overlap(net)
-    out = ensure_out_dir(directory)
     parts = pd.DataFrame({"id": np.arange(nd), "x": net.pos[:nd, 0], "y": net.pos[:nd, 1],
                           "radius": net.radius[:nd]})
     cont = pd.DataFrame({"i": i, "j": j, "fn": net.force, "overlap": overlap,
                          "dx": d[:, 0], "dy": d[:, 1]})
     if not np.all(net.stiffness == 1.0):
         cont["stiffness"] = net.stiffness
-    for name, frame in (("particles.csv", parts), ("contacts.csv", cont)):
-        with atomic_path(out / name) as tmp:
-            frame.to_csv(tmp, index=False, float_format="%.17g")
-    info = {"format": "gnet-packing", "version": 1}
-    info.update({k: v for k, v in net.meta.items() if k not in ("format", "version", "source",
-                                                               "down", "contacts_in_file")})
+    info = {k: v for k, v in net.meta.items() if k not in ("source", "down", "contacts_in_file")}
     info["box_x"] = net.box_x
     walls = {}
     for name, k in (("top", NodeKind.TOP_WALL), ("bottom", NodeKind.BOTTOM_WALL)):
@@ -201,6 +353,4 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
             walls[name] = float(net.pos[w[0], 1])
     info["walls"] = walls
     info.update(meta or {})
-    info.update(n_particles=nd, n_contacts=int(net.n_edges))
-    write_text(out / "meta.json", json.dumps(info, indent=2, default=json_default))
-    return out
+    return write_tables(directory, parts, cont, info)

@@ -22,23 +22,22 @@ written last: a folder without it is an unfinished write.
 from __future__ import annotations
 
 import dataclasses
-import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet._validate import as_array
+from gnet.io import FileFormatError
+from gnet.io.gnet_csv import FILE_KEYS, PARTICLE_EXTRAS, read_tables, write_tables
+from gnet.io.gnet_csv import FORMAT as FORMAT
+from gnet.io.gnet_csv import VERSION as VERSION
 from gnet.md.system import State
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, packing_network
 
-FORMAT = "gnet-packing"
-VERSION = 1
 UNITS = {"length": "a_D (mean disc radius)", "mass": "m_D (disc mass)",
          "stiffness": "K (disc spring constant)", "time": "sqrt(m_D/K)",
          "force": "K a_D", "pressure": "K (force per length)"}
-_PARTICLES = ("id", "x", "y", "radius")
 _CONTACTS = ("i", "j", "fn", "overlap")
 
 
@@ -201,81 +200,41 @@ class Packing:
 
     # ---------------------------------------------------------------- files
     def write(self, directory) -> Path:
-        """Write the packing folder (see the module docstring), each file atomically,
-        ``meta.json`` last."""
-        out = ensure_out_dir(directory)
+        """Write the packing folder (see the module docstring) with
+        :func:`gnet.io.gnet_csv.write_tables`: each file atomically, ``meta.json`` last."""
         parts = pd.DataFrame({"id": np.arange(self.n), "x": self.pos[:, 0], "y": self.pos[:, 1],
                               "radius": self.radius, "theta": self.theta, "vx": self.vel[:, 0],
                               "vy": self.vel[:, 1], "omega": self.omega})
-        for name, frame in (("particles.csv", parts), ("contacts.csv", self.contacts)):
-            with atomic_path(out / name) as tmp:
-                frame.to_csv(tmp, index=False, float_format="%.17g")
-        meta = {"format": FORMAT, "version": VERSION, "box_x": self.box_x,
-                "box_y": float(self.wall_y[1] - self.wall_y[0]),
+        meta = {"box_x": self.box_x, "box_y": float(self.wall_y[1] - self.wall_y[0]),
                 "walls": {"top": float(self.wall_y[0]), "bottom": float(self.wall_y[1])},
                 "wall_velocity": {"top": float(self.wall_v[0]), "bottom": float(self.wall_v[1])},
-                "pressure": self.pressure, "units": UNITS, **self.meta,
-                # row counts last, so that a truncated CSV is detected by gnet.io readers
-                "n_particles": int(len(parts)), "n_contacts": int(len(self.contacts))}
-        write_text(out / "meta.json", json.dumps(meta, indent=2, default=json_default))
-        return out
+                "pressure": self.pressure, "units": UNITS, **self.meta}
+        return write_tables(directory, parts, self.contacts, meta)
 
     @classmethod
     def read(cls, directory) -> "Packing":
-        """Read a packing folder written by :meth:`write` (velocities default to 0)."""
-        d = Path(directory)
-        if not d.is_dir():
-            raise ValueError(f"read: {str(d)!r} is not a folder holding a gnet packing")
-        for name in ("particles.csv", "contacts.csv", "meta.json"):
-            if not (d / name).is_file():
-                raise ValueError(f"read: {str(d / name)!r} is missing; a gnet packing folder "
-                                 "holds particles.csv, contacts.csv and meta.json")
-        try:
-            meta = json.loads((d / "meta.json").read_text())
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"read: {str(d / 'meta.json')!r} is not valid JSON ({exc})") from None
-        if not isinstance(meta, dict) or meta.get("format") != FORMAT:
-            raise ValueError(f"read: meta.json format is {meta.get('format') if isinstance(meta, dict) else meta!r}, "
-                             f"expected {FORMAT!r}")
-        if meta.get("version") != VERSION:
-            raise ValueError(f"read: meta.json version {meta.get('version')!r} is not supported "
-                             f"(expected {VERSION})")
-        for key in ("box_x", "walls", "pressure"):
+        """Read a packing folder with :func:`gnet.io.gnet_csv.read_tables` (every check of
+        the format; errors are :class:`gnet.io.FileFormatError`). Velocities, θ and ω
+        default to 0 when the folder lacks them; ``box_x``, ``walls`` and ``pressure``
+        must be in ``meta.json``."""
+        tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS)
+        meta = tables.meta
+        for key in ("version", "box_x", "walls", "pressure"):
             if key not in meta:
-                raise ValueError(f"read: meta.json lacks {key!r}")
-        parts = _read_csv(d / "particles.csv", _PARTICLES)
-        contacts = _read_csv(d / "contacts.csv", _CONTACTS)
+                raise FileFormatError(Path(directory) / "meta.json", f"lacks {key!r}; a packing "
+                                      "of gnet.md needs version, box_x, walls and pressure")
+        parts = tables.particles
         n = len(parts)
-        if not np.array_equal(parts["id"].to_numpy(), np.arange(n)):
-            raise ValueError("read: particles.csv column 'id' must be 0..N-1 in order")
 
         def col(name):
             return parts[name].to_numpy(float) if name in parts else np.zeros(n)
 
         walls = meta["walls"]
         wv = meta.get("wall_velocity", {"top": 0.0, "bottom": 0.0})
-        for key, rows in (("n_particles", n), ("n_contacts", len(contacts))):
-            if key in meta and meta[key] != rows:
-                raise ValueError(f"read: meta.json says {key} = {meta[key]}, the CSV file has "
-                                 f"{rows} rows: the folder is truncated or mixed")
-        extra = {k: v for k, v in meta.items() if k not in (
-            "format", "version", "box_x", "box_y", "walls", "wall_velocity", "pressure", "units",
-            "n_particles", "n_contacts")}
+        extra = {k: v for k, v in meta.items() if k not in FILE_KEYS + (
+            "box_x", "box_y", "walls", "wall_velocity", "pressure", "units")}
         return cls(pos=parts[["x", "y"]].to_numpy(float), vel=np.column_stack([col("vx"), col("vy")]),
                    theta=col("theta"), omega=col("omega"), radius=parts["radius"].to_numpy(float),
                    wall_y=np.array([walls["top"], walls["bottom"]], float),
                    wall_v=np.array([wv["top"], wv["bottom"]], float), box_x=meta["box_x"],
-                   contacts=contacts, pressure=meta["pressure"], meta=extra)
-
-
-def _read_csv(path: Path, required: tuple) -> pd.DataFrame:
-    try:
-        df = pd.read_csv(path)
-    except Exception as exc:
-        raise ValueError(f"read: could not parse {str(path)!r} ({exc})") from None
-    missing = [c for c in required if c not in df.columns]
-    if missing:
-        raise ValueError(f"read: {path.name} lacks column(s) {missing}; has {list(df.columns)}")
-    if df[list(required)].isna().any().any():
-        raise ValueError(f"read: {path.name} has empty or non-numeric cells (truncated file?)")
-    return df
+                   contacts=tables.contacts, pressure=meta["pressure"], meta=extra)

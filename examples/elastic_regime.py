@@ -32,6 +32,7 @@ from gnet._files import write_frame, write_text
 from gnet.analysis.tables import elastic_tables
 from gnet.lattice import DISTRIBUTIONS
 from gnet.plots import lattice as plots
+from gnet.plots import save_figure
 
 SIZES = {16: 50, 128: 25}  # Lx: realizations (paper Sec. III.A)
 QUICK_SIZES = {16: 4, 128: 2}  # --quick: a smoke run of the same pipeline
@@ -228,12 +229,12 @@ def main(argv=None) -> int:
         seconds[lx] = time.perf_counter() - t0
         for name, df in tables[lx].items():
             write_frame(df, out / f"lx{lx}" / f"{name}.csv")
-        plots.save_figure(plots.plot_P_F(tables[lx]["histogram_F"]), out / f"lx{lx}" / "P_F.png")
-        plots.save_figure(plots.plot_correlation(tables[lx]["correlation_F"]),
+        save_figure(plots.plot_P_F(tables[lx]["histogram_F"]), out / f"lx{lx}" / "P_F.png")
+        save_figure(plots.plot_correlation(tables[lx]["correlation_F"]),
                           out / f"lx{lx}" / "C_F.png")
-        plots.save_figure(plots.plot_P_q(tables[lx]["histogram_q"], tables[lx]["fits"]),
+        save_figure(plots.plot_P_q(tables[lx]["histogram_q"], tables[lx]["fits"]),
                           out / f"lx{lx}" / "P_q.png")
-        plots.save_figure(plots.plot_correlation(tables[lx]["correlation_q"]),
+        save_figure(plots.plot_correlation(tables[lx]["correlation_q"]),
                           out / f"lx{lx}" / "C_q.png")
     comp = comparison(tables)
     write_frame(comp, out / "comparison.csv")

@@ -135,3 +135,18 @@ def as_rng(seed) -> np.random.Generator:
             f"seed: expected None, a non-negative integer, a SeedSequence or a Generator, got {seed!r}"
         )
     return np.random.default_rng(int(seed))
+
+
+def as_frame(name: str, df, columns=(), *, hint: str = ""):
+    """Return ``df`` if it is a non-empty pandas DataFrame holding ``columns``; else a
+    ``ValueError`` naming the argument (``hint`` says where such a table comes from)."""
+    import pandas as pd
+
+    if not isinstance(df, pd.DataFrame):
+        raise ValueError(f"{name}: expected a DataFrame{hint}, got {type(df).__name__}")
+    missing = [c for c in columns if c not in df.columns]
+    if missing:
+        raise ValueError(f"{name}: missing column(s) {missing}; it has {list(df.columns)}{hint}")
+    if df.empty:
+        raise ValueError(f"{name}: the table has no rows{hint}")
+    return df

@@ -93,7 +93,7 @@ def test_distance_bad_input():
         compare.histogram_distance(h.assign(P_err=[-1.0, 0.0]), h)
     with pytest.raises(ValueError, match="several groups"):
         compare.histogram_distance(pd.concat([h, h.assign(group="top")]), h)
-    with pytest.raises(ValueError, match="expected a pandas DataFrame"):
+    with pytest.raises(ValueError, match="expected a DataFrame"):
         compare.histogram_distance([0.5, 0.5], h)
 
 

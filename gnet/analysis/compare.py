@@ -79,7 +79,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from gnet._validate import as_array, as_positive
+from gnet._validate import as_array, as_frame, as_positive
 from gnet.analysis.fits import fit_power_law
 
 log = logging.getLogger(__name__)
@@ -106,18 +106,6 @@ CORRELATION_VALUES = {
 
 # ----------------------------------------------------------------------------------------
 # validation helpers
-
-
-def _frame(name: str, df, columns) -> pd.DataFrame:
-    """Check that ``df`` is a non-empty DataFrame with ``columns``."""
-    if not isinstance(df, pd.DataFrame):
-        raise ValueError(f"{name}: expected a pandas DataFrame, got {type(df).__name__}")
-    missing = [c for c in columns if c not in df.columns]
-    if missing:
-        raise ValueError(f"{name}: missing column(s) {missing}; it has {list(df.columns)}")
-    if df.empty:
-        raise ValueError(f"{name}: the table has no rows")
-    return df
 
 
 def _column(name: str, df: pd.DataFrame, col: str, **checks) -> np.ndarray:
@@ -234,7 +222,7 @@ def _align(hists: dict, labels: dict) -> dict:
 
 def _split(name: str, df, key: str) -> dict:
     """{key value: _Hist} of a stacked histogram table, all on the same bins."""
-    _frame(name, df, (key, *HIST_COLUMNS))
+    as_frame(name, df, (key, *HIST_COLUMNS))
     keys = _keys(name, df, key)
     out = {}
     for value in np.unique(keys):
@@ -311,8 +299,8 @@ def histogram_distance(hist1: pd.DataFrame, hist2: pd.DataFrame, *,
     >>> histogram_distance(h1, h2)[["metric", "distance"]].round(3).values.tolist()
     [['L1', 0.6], ['KS', 0.3]]
     """
-    a = _one_hist("hist1", _frame("hist1", hist1, HIST_COLUMNS), "the histogram")
-    b = _one_hist("hist2", _frame("hist2", hist2, HIST_COLUMNS), "the histogram")
+    a = _one_hist("hist1", as_frame("hist1", hist1, HIST_COLUMNS), "the histogram")
+    b = _one_hist("hist2", as_frame("hist2", hist2, HIST_COLUMNS), "the histogram")
     if align:
         a, b = _align({1: a, 2: b}, {1: "hist1", 2: "hist2"}).values()
     _check_same_bins(a, "hist1", b, "hist2")
@@ -502,7 +490,7 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
     ValueError
         Missing columns, NaN, brackets not containing n, or no pair with n >= 1.
     """
-    _frame("best", best, ("Pi", "n", "n_lower", "n_upper"))
+    as_frame("best", best, ("Pi", "n", "n_lower", "n_upper"))
     Pi = _keys("best", best, "Pi")
     n = _keys("best", best, "n").astype(float)
     n_lower = _column("best", best, "n_lower", nonnegative=True)
@@ -547,7 +535,7 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
 def _mapping_c(mapping) -> tuple[float, float]:
     """(c, c_err) from a number c or a :func:`fit_pressure_mapping` table."""
     if isinstance(mapping, pd.DataFrame):
-        _frame("mapping", mapping, ("model", "parameter", "value", "error"))
+        as_frame("mapping", mapping, ("model", "parameter", "value", "error"))
         row = mapping[(mapping["model"] == "c/n") & (mapping["parameter"] == "c")]
         if len(row) != 1:
             raise ValueError("mapping: expected the table of fit_pressure_mapping with one "
@@ -596,7 +584,7 @@ def _per_key(name: str, df, key: str, value: str) -> pd.DataFrame:
     """Mean and error of ``value`` per ``key``: the given ``<value>_err`` when there is
     one row per key, else the mean and standard error over the rows (realizations)."""
     err_col = f"{value}_err"
-    _frame(name, df, (key, value))
+    as_frame(name, df, (key, value))
     keys = _keys(name, df, key)
     v = _column(name, df, value, nonnegative=True)
     if err_col in df.columns:
@@ -657,7 +645,7 @@ def scale_deviation(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame,
     """
     N = _per_key("dS_N_table", dS_N_table, "n", "dS_N")
     M = _per_key("dS_MD_table", dS_MD_table, "Pi", "dS_MD")
-    _frame("pairs", pairs, ("Pi", "n"))
+    as_frame("pairs", pairs, ("Pi", "n"))
     Pi, n = _keys("pairs", pairs, "Pi"), _keys("pairs", pairs, "n")
     missing_n = sorted(set(n.tolist()) - set(N.index))
     missing_Pi = sorted(set(Pi.tolist()) - set(M.index))
@@ -744,7 +732,7 @@ def _long_correlations(name: str, df, key: str) -> pd.DataFrame:
     wide = list(WIDE_CORRELATION_COLUMNS) + [c + "_err" for c in WIDE_CORRELATION_COLUMNS]
     if isinstance(df, pd.DataFrame) and "quantity" not in df.columns and any(
             c in df.columns for c in WIDE_CORRELATION_COLUMNS):
-        _frame(name, df, (key, *wide))
+        as_frame(name, df, (key, *wide))
         extra = ["group"] if "group" in df.columns else []
         parts = [df[[key, *extra]].assign(quantity=q, k=k, j=j, C=df[col],
                                           C_err=df[col + "_err"])
@@ -753,7 +741,7 @@ def _long_correlations(name: str, df, key: str) -> pd.DataFrame:
     if isinstance(df, pd.DataFrame) and "quantity" not in df.columns:
         raise ValueError(f"{name}: expected long columns {list(long_cols)} or wide columns "
                          f"{[key, *wide]}; it has {list(df.columns)}")
-    return _frame(name, df, long_cols)
+    return as_frame(name, df, long_cols)
 
 
 def _correlation_values(name: str, df, key: str) -> pd.DataFrame:

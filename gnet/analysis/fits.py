@@ -21,23 +21,11 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, special
 
-from gnet._validate import as_array, as_int
+from gnet._validate import as_array, as_frame, as_int
 
 _HIST_COLUMNS = ("group", "bin_left", "bin_right", "center", "P", "P_err", "count")
 #: Default minimum count of a bin to enter a histogram fit.
 MIN_COUNT = 5
-
-
-def _check_hist(hist_df) -> None:
-    if not isinstance(hist_df, pd.DataFrame):
-        raise ValueError(f"hist_df: expected a DataFrame from gnet.analysis.histogram, got "
-                         f"{type(hist_df).__name__}")
-    missing = [c for c in _HIST_COLUMNS if c not in hist_df.columns]
-    if missing:
-        raise ValueError(f"hist_df: missing column(s) {missing}; expected the output of "
-                         "gnet.analysis.histogram / lattice_histogram")
-    if hist_df.empty:
-        raise ValueError("hist_df: the histogram has no rows")
 
 
 def _select(h: pd.DataFrame, xmin, xmax, min_count, positive_x: bool):
@@ -130,7 +118,8 @@ def _span(s: pd.DataFrame):
 
 
 def _per_group(hist_df, fit_one, what):
-    _check_hist(hist_df)
+    as_frame("hist_df", hist_df, _HIST_COLUMNS,
+             hint=" (the output of gnet.analysis.histogram / lattice_histogram)")
     frames = []
     for group, h in hist_df.groupby("group", sort=False):
         quantity = h["quantity"].iloc[0] if "quantity" in h.columns else None

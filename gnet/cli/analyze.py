@@ -161,7 +161,8 @@ def _file_names(labels: list[str]) -> list[str]:
 def _figures(tables, nets, labels, out: Path) -> None:
     from matplotlib.figure import Figure
 
-    from gnet.plots.lattice import plot_P_F, save_figure
+    from gnet.plots import save_figure
+    from gnet.plots.lattice import plot_P_F
 
     hist = tables["histogram_F"].copy()
     if "Pi" in hist.columns:

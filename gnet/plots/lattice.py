@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from gnet.plots import save_figure  # noqa: F401  (re-exported: gnet.plots.lattice.save_figure)
+from gnet._validate import as_frame
 
 _COLORS = ("C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7")
 
@@ -37,16 +37,6 @@ def _by_dist(df: pd.DataFrame):
     return [(None, df)]
 
 
-def _check(df, columns, what):
-    if not isinstance(df, pd.DataFrame):
-        raise ValueError(f"{what}: expected a DataFrame, got {type(df).__name__}")
-    missing = [c for c in columns if c not in df.columns]
-    if missing:
-        raise ValueError(f"{what}: missing column(s) {missing}")
-    if df.empty:
-        raise ValueError(f"{what}: the table is empty")
-
-
 def _pick_group(df, group):
     groups = list(pd.unique(df["group"]))
     if group is None:
@@ -60,7 +50,7 @@ def plot_P_F(hist_F: pd.DataFrame):
     """P(F) of every layer group against the q-model's 4F e^{−2F}, linear (left) and
     logarithmic (right) scale, one row of panels per distribution. Shaded bands are
     ± P_err."""
-    _check(hist_F, ("group", "center", "P", "P_err"), "hist_F")
+    as_frame("hist_F", hist_F, ("group", "center", "P", "P_err"))
     parts = _by_dist(hist_F)
     fig, axes = _figure(len(parts), 2)
     fmax = float(hist_F.loc[hist_F["P"] > 0, "bin_right"].max())
@@ -89,7 +79,7 @@ def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: i
     """C_0(j) (or C̃_0(j) for q) of one layer group (default ``bulk``) for j = 0..L_x/2,
     one curve per distribution, with C_k(0) against k in an inset, as in the paper's
     figure. Error bars are ± C_err."""
-    _check(corr, ("group", "k", "j", "C", "C_err"), "corr")
+    as_frame("corr", corr, ("group", "k", "j", "C", "C_err"))
     group = _pick_group(corr, group)
     quantity = corr["quantity"].iloc[0] if "quantity" in corr.columns else "F"
     sym = "C" if quantity == "F" else r"\tilde C"
@@ -122,7 +112,7 @@ def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
     """P̃(q) of one layer group (default ``bulk``), one curve per distribution, with the
     fitted gaussians of ``fits`` (rows ``quantity == "q"``, ``model == "gaussian"``,
     ``space == "linear"``) dashed, labelled by their σ."""
-    _check(hist_q, ("group", "center", "P", "P_err"), "hist_q")
+    as_frame("hist_q", hist_q, ("group", "center", "P", "P_err"))
     group = _pick_group(hist_q, group)
     fig, axes = _figure(1, 1, width=5.5, height=4.0)
     ax = axes[0][0]

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from gnet._validate import as_frame
 from gnet.plots import save_figure
 from gnet.plots.lattice import qmodel_density
 
@@ -28,14 +29,6 @@ def _figure(ncols: int = 1, width: float = 5.0, height: float = 4.0, nrows: int 
 
     fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
     return fig, fig.subplots(nrows, ncols, squeeze=False)
-
-
-def _need(df, columns, what):
-    if not isinstance(df, pd.DataFrame) or df.empty:
-        raise ValueError(f"{what}: expected a non-empty DataFrame")
-    missing = [c for c in columns if c not in df.columns]
-    if missing:
-        raise ValueError(f"{what}: missing column(s) {missing}")
 
 
 def _colors(n):
@@ -50,7 +43,7 @@ def no_correlation(elastic_F, elastic_q, qmodel_F, qmodel_q, *, group: str = "bu
     gaussian q (σ = 0.25 before truncation), P̃(q) of both in an inset."""
     for df, what in ((elastic_F, "elastic_F"), (qmodel_F, "qmodel_F"), (elastic_q, "elastic_q"),
                      (qmodel_q, "qmodel_q")):
-        _need(df, ("group", "center", "P"), what)
+        as_frame(what, df, ("group", "center", "P"))
     fig, axes = _figure()
     ax = axes[0][0]
     inset = ax.inset_axes([0.58, 0.5, 0.38, 0.42])
@@ -75,8 +68,8 @@ def no_correlation(elastic_F, elastic_q, qmodel_F, qmodel_q, *, group: str = "bu
 def md_distributions(hist_F, corr_F, *, fits=None):
     """MD P(F) per pressure (left, with 4F e^{−2F} and the gaussian fit of the highest
     pressure) and C_0(j) per pressure (right)."""
-    _need(hist_F, ("Pi", "center", "P"), "hist_F")
-    _need(corr_F, ("Pi", "k", "j", "C", "C_err"), "corr_F")
+    as_frame("hist_F", hist_F, ("Pi", "center", "P"))
+    as_frame("corr_F", corr_F, ("Pi", "k", "j", "C", "C_err"))
     fig, (axes,) = _figure(2)
     a, b = axes
     pis = sorted(set(hist_F["Pi"]))
@@ -108,7 +101,7 @@ def md_distributions(hist_F, corr_F, *, fits=None):
 
 def md_q(hist_q):
     """MD P̃(q) per pressure."""
-    _need(hist_q, ("Pi", "center", "P"), "hist_q")
+    as_frame("hist_q", hist_q, ("Pi", "center", "P"))
     fig, axes = _figure()
     ax = axes[0][0]
     pis = sorted(set(hist_q["Pi"]))
@@ -124,7 +117,7 @@ def md_q(hist_q):
 def md_contacts(packings, fits=None):
     """N_C and Z against Π/Π0 (log x), mean ± standard error over packings, with the fit
     N_C = N0 + a (Π/Π0)^b."""
-    _need(packings, ("Pi", "N_C", "Z"), "packings")
+    as_frame("packings", packings, ("Pi", "N_C", "Z"))
     g = packings.groupby("Pi")[["N_C", "Z"]]
     m, s, n = g.mean(), g.std(ddof=1), g.count()
     err = (s / np.sqrt(n)).fillna(0.0)
@@ -172,8 +165,8 @@ def hist_match(net_hist, md_hist, best, deviation=None, *, extra_pairs=((100, 0)
                                                                           (1, 100))):
     """(a) MD P(F) at each pressure beside the network P(F) of its best match n (and the
     paper's pairs); (b) δS_MD and s·δS_N against the actual or equivalent pressure."""
-    _need(net_hist, ("n", "center", "P"), "net_hist")
-    _need(md_hist, ("Pi", "center", "P"), "md_hist")
+    as_frame("net_hist", net_hist, ("n", "center", "P"))
+    as_frame("md_hist", md_hist, ("Pi", "center", "P"))
     fig, (axes,) = _figure(2)
     a, b = axes
     pairs = [(float(r.Pi), int(r.n)) for r in best.itertuples()] if best is not None else []
@@ -208,7 +201,7 @@ def correlation_comparison(table):
     """C_0(1), C_2(0) (left) and C̃_0(1), C̃_2(0) (right) of MD (filled) and networks
     (open, at Π_eq = c/n) against pressure (the table of
     :func:`gnet.analysis.compare.correlation_comparison`)."""
-    _need(table, ("system", "Pi", "name", "C", "C_err"), "table")
+    as_frame("table", table, ("system", "Pi", "name", "C", "C_err"))
     fig, (axes,) = _figure(2)
     for ax, names in zip(axes, (("C_0(1)", "C_2(0)"), ("C~_0(1)", "C~_2(0)"))):
         for c, name in zip(("C0", "C3"), names):
@@ -228,8 +221,7 @@ def correlation_comparison(table):
 def iteration_profile(profile):
     """C_0(1) per band of rows at the first and last kept iteration, per lattice width,
     with the q-model's finite-size value −1/(Lx − 1)."""
-    _need(profile, ("n", "quantity", "row_start", "row_stop", "C", "C_err", "expected"),
-          "profile")
+    as_frame("profile", profile, ("n", "quantity", "row_start", "row_stop", "C", "C_err", "expected"))
     fig, axes = _figure()
     ax = axes[0][0]
     p = profile[profile["quantity"] == "F"]

@@ -223,7 +223,8 @@ def test_lammps_bad_contacts(tmp_path):
         read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 nan", "2 3 0.25"]), columns=cols)
     with pytest.raises(FileFormatError, match=r"c.local: line 12: normal force -0.25 < 0 \(1 "
                        r"negative in all\): gnet reads packings of repulsive discs"):
-        read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 0.25", "2 3 -0.25"]), columns=cols)
+        read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 0.25", "2 3 -0.25"]), columns=cols,
+                    negative_forces="error")
     far = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 1 8.0 5.0 0 1.0"])
     with pytest.raises(FileFormatError, match=r"line 11: particles 1 and 3 are listed in contact but their "
                        r"surfaces are 2 apart"):
@@ -259,7 +260,7 @@ def test_gnet_bad_files(md, tmp_path):
     fields[2] = "-" + fields[2]
     (d / "contacts.csv").write_text("\n".join(lines[:3] + [",".join(fields)] + lines[4:]) + "\n")
     with pytest.raises(FileFormatError, match=r"contacts.csv: line 4: normal force -[\d.e-]+ < 0"):
-        read_gnet(d)
+        read_gnet(d, negative_forces="error")
     (d / "contacts.csv").write_text("i,j,fn\n0,1,1\n")
     with pytest.raises(FileFormatError, match=r"line 1: missing column\(s\) \['overlap'\]"):
         read_gnet(d)
@@ -449,3 +450,35 @@ def test_an_interrupted_rewrite_leaves_no_meta_json(tmp_path, monkeypatch):
         write_tables(d, t.particles, t.contacts, t.meta)
     assert not (d / "meta.json").exists()  # an unfinished write, not a stale folder
     assert sorted(p.name for p in d.iterdir()) == ["contacts.csv", "particles.csv"]
+
+
+def test_negative_force_policies(tmp_path):
+    """Tensile rows: 'zero' keeps the contact with force 0, 'drop' removes it, both count
+    them (and their share of the total |fn|) in meta; no negative force reaches F or q."""
+    from gnet import node_forces
+    p = _dump(tmp_path)
+    rows = ["1 2 0.5", "1 3 0.25", "2 3 -0.25"]
+    cols = ["i", "j", "fn"]
+    z = read_lammps(p, _local(tmp_path, rows), columns=cols)
+    assert z.meta["negative_forces"] == {"policy": "zero", "count": 1, "share": 0.25,
+                                         "min": -0.25}
+    assert z.n_edges == 3 and (z.force >= 0).all() and sorted(z.force) == [0.0, 0.25, 0.5]
+    d = read_lammps(p, _local(tmp_path, rows), columns=cols, negative_forces="drop")
+    assert d.n_edges == 2 and d.meta["negative_forces"]["count"] == 1
+    assert (node_forces(z)["F"].dropna() >= 0).all()
+    with pytest.raises(ValueError, match="negative_forces: expected one of"):
+        read_lammps(p, _local(tmp_path, rows), columns=cols, negative_forces="keep")
+
+
+def test_zero_force_open_pairs_are_dropped(tmp_path):
+    """LAMMPS pair/local with 'cutoff type' lists pairs whose surfaces are apart with force
+    0: they are not contacts, they are dropped and counted, whatever the gap tolerance."""
+    far = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 1 8.0 5.0 0 1.0"])
+    cols = ["i", "j", "fn"]
+    net = read_lammps(far, _local(tmp_path, ["1 2 0.5", "1 3 0.0", "2 3 0.0"]), columns=cols,
+                      gap_tolerance=0.0)
+    assert net.n_edges == 1 and net.meta["open_pairs_dropped"] == 2
+    assert net.meta["contacts_in_file"] == 3
+    # a zero-force pair that touches is a contact (kept); a loaded far pair is still an error
+    with pytest.raises(FileFormatError, match="surfaces are 2 apart"):
+        read_lammps(far, _local(tmp_path, ["1 2 0.5", "1 3 0.1", "2 3 0.0"]), columns=cols)

@@ -21,6 +21,8 @@ log = logging.getLogger(__name__)
 
 #: Accepted values of every reader's ``down`` option.
 DOWNS = ("+y", "-y")
+#: Accepted values of every reader's ``negative_forces`` option (see :func:`assemble`).
+NEGATIVE_FORCES = ("zero", "drop", "error")
 #: Default relative gap tolerance: a contact whose surfaces are further apart than this
 #: fraction of a_i + a_j is reported as an error.
 GAP_TOLERANCE = 0.25
@@ -38,6 +40,16 @@ def check_gap_tolerance(gap_tolerance):
                          f"(the largest surface gap of a listed contact, as a fraction of "
                          f"a_i + a_j), got {gap_tolerance!r}")
     return float(gap_tolerance)
+
+
+def check_negative_forces(policy):
+    """``policy`` if it is one of :data:`NEGATIVE_FORCES`, else a ValueError."""
+    if policy not in NEGATIVE_FORCES:
+        raise ValueError(f"negative_forces: expected one of {NEGATIVE_FORCES} ('zero': a "
+                         f"tensile normal force becomes 0, the contact is kept as touching but "
+                         f"not force-bearing; 'drop': the contact is removed; 'error': the "
+                         f"file is refused), got {policy!r}")
+    return policy
 
 
 def check_down(down: str) -> str:
@@ -105,7 +117,7 @@ def check_walls(path, walls_path, ids, y, wall_y, lines, down):
 def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_lines,
              box_x=None, box_y=None, wall_y=None, overlap=None, branch=None,
              duplicates="error", gap_tolerance=GAP_TOLERANCE, down="+y", meta=None,
-             contacts_path=None, walls_path=None):
+             contacts_path=None, walls_path=None, negative_forces="zero"):
     """Check raw packing tables and build the packing's ForceNetwork.
 
     Parameters
@@ -126,7 +138,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         or :data:`~gnet.network.TOP_WALL_ID` (walls in gnet's y-down sense, i.e. the
         caller has already decided which wall is the bottom one after ``down``).
     fn : (C,) float
-        Normal force, compressive positive (a negative one is an error naming its line).
+        Normal force, compressive positive. Negative (tensile) values are handled by
+        ``negative_forces``.
     box_x : (float, float) or None
         (xlo, xhi) when x is periodic.
     box_y : (float, float) or None
@@ -151,9 +164,28 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         Which way the compression axis points in the file: "+y" keeps y, "-y" negates it.
     meta : dict
         Extra ``meta`` entries.
+    negative_forces : {"zero", "drop", "error"}
+        Policy for tensile normal forces (fn < 0), which real tools write in ordinary
+        output: LAMMPS ``pair/local force`` and MercuryDPM ``.fstat`` include the viscous
+        damping force of separating contacts, PeGS2 writes f·cos α. "zero" (default):
+        the force becomes 0 and the contact stays, touching but not force-bearing (so it
+        counts in N_C but not for the rattler rule, and no negative force reaches F or
+        q). "drop": the contact row is removed. "error": the file is refused, naming the
+        first such line. Whatever the policy, ``meta["negative_forces"]`` records
+        ``policy``, ``count`` (rows with fn < 0, after merging duplicate rows), ``share``
+        (Σ|fn| over them / Σ|fn| over all rows) and ``min`` (the most negative fn), and a
+        warning is logged when count > 0.
+
+    Notes
+    -----
+    Contacts between two particles whose surfaces are apart (centre distance > a_i + a_j)
+    and whose normal force is exactly 0 (after ``negative_forces``) are not contacts: they
+    are what LAMMPS ``compute pair/local`` lists with its default ``cutoff type``. They
+    are dropped before the gap check and counted in ``meta["open_pairs_dropped"]``.
     """
     cpath = path if contacts_path is None else contacts_path
     gap_tolerance = check_gap_tolerance(gap_tolerance)
+    check_negative_forces(negative_forces)
     ids = np.asarray(ids, dtype=np.int64)
     pos = np.array(pos, dtype=float).reshape(-1, 2)
     radius = np.asarray(radius, dtype=float)
@@ -180,12 +212,13 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     if bad.size:
         raise FileFormatError(cpath, "normal force is NaN or infinite", int(contact_lines[bad[0]]))
     bad = np.flatnonzero(fn < 0)
-    if bad.size:
+    if bad.size and negative_forces == "error":
         raise FileFormatError(cpath, f"normal force {float(fn[bad[0]])!r} < 0 ({bad.size} "
                               "negative in all): gnet reads packings of repulsive discs, whose "
-                              "contact forces are compressive (>= 0); a tensile force means a "
-                              "cohesive contact law or a sign convention the reader does not "
-                              "know", int(contact_lines[bad[0]]))
+                              "contact forces are compressive (>= 0); pass negative_forces="
+                              "'zero' (CLI --negative-forces zero, the default) to treat tensile "
+                              "rows as touching but not force-bearing, or 'drop' to remove them",
+                              int(contact_lines[bad[0]]))
     wall = (cj == BOTTOM_WALL_ID) | (cj == TOP_WALL_ID)
 
     def index_of(v):
@@ -272,6 +305,29 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
             overlap = overlap[keep]
         if branch is not None:
             branch = branch[keep]
+    # ------------------------------------------------------------- tensile forces
+    rows = int(contact_lines.size)
+    neg = fn < 0
+    total = float(np.abs(fn).sum())
+    negative = {"policy": negative_forces, "count": int(neg.sum()),
+                "share": float(np.abs(fn[neg]).sum() / total) if total > 0 else 0.0,
+                "min": float(fn[neg].min()) if neg.any() else 0.0}
+    if neg.any():
+        log.warning("%s: %d contact(s) with a tensile normal force (min %.3g, %.2g %% of the "
+                    "total |fn|): %s", cpath, negative["count"], negative["min"],
+                    100 * negative["share"],
+                    "set to 0 (touching, not force-bearing)" if negative_forces == "zero"
+                    else "dropped")
+        if negative_forces == "zero":
+            fn = np.where(neg, 0.0, fn)
+        else:
+            keep = ~neg
+            ii, jj, fn, wall, contact_lines, ci, cj = (v[keep] for v in
+                                                      (ii, jj, fn, wall, contact_lines, ci, cj))
+            if overlap is not None:
+                overlap = overlap[keep]
+            if branch is not None:
+                branch = branch[keep]
     # ------------------------------------------------------------- geometry
     x, y = pos[:, 0].copy(), pos[:, 1].copy()
     width = None
@@ -312,6 +368,20 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
                                   f"({d[bad[0], 0]:g}, {d[bad[0], 1]:g})", int(contact_lines[k]))
     dist = np.hypot(d[:, 0], d[:, 1])
     sum_r = radius[a] + radius[b]
+    # pairs listed with zero force whose surfaces are apart: not contacts (LAMMPS cutoff type)
+    open_pair = np.zeros(ci.size, bool)
+    open_pair[np.flatnonzero(dd)] = (dist > sum_r) & (fn[dd] == 0)
+    if open_pair.any():
+        keep = ~open_pair
+        log.info("%s: %d listed pair(s) with zero force and a positive gap dropped (not in "
+                 "contact)", cpath, int(open_pair.sum()))
+        ii, jj, fn, wall, contact_lines, ci, cj = (v[keep] for v in
+                                                  (ii, jj, fn, wall, contact_lines, ci, cj))
+        if overlap is not None:
+            overlap = overlap[keep]
+        kd = keep[dd]
+        a, b, d, dist, sum_r = a[kd], b[kd], d[kd], dist[kd], sum_r[kd]
+        dd = ~wall
     if gap_tolerance is not None:
         bad = np.flatnonzero(dist - sum_r > gap_tolerance * sum_r)
         if bad.size:
@@ -343,6 +413,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         info["box_y"] = height
     if wall_y is not None:
         info["walls"] = {"top": float(wall_y[0]), "bottom": float(wall_y[1])}
-    info["contacts_in_file"] = int(contact_lines.size)
+    info["contacts_in_file"] = rows
+    info["negative_forces"] = negative
+    info["open_pairs_dropped"] = int(open_pair.sum())
     return packing_network(p, radius, ii, jj, fn, box_x=width, wall_y=wall_y, overlap=overlap,
                            meta=info)

@@ -77,7 +77,8 @@ class GnetTables(NamedTuple):
     network: ForceNetwork
 
 
-def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
+def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE,
+              negative_forces="zero") -> ForceNetwork:
     """Read a packing folder in gnet's format.
 
     Parameters
@@ -89,6 +90,8 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
         tools that keep y up.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
+    negative_forces : {"zero", "drop", "error"}
+        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
 
     Returns
     -------
@@ -96,11 +99,12 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
         Built by :func:`gnet.network.packing_network`; ``meta`` holds the meta.json
         entries plus ``format="gnet"`` and ``source``.
     """
-    return read_tables(path, down=down, gap_tolerance=gap_tolerance).network
+    return read_tables(path, down=down, gap_tolerance=gap_tolerance,
+                       negative_forces=negative_forces).network
 
 
-def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLERANCE
-                ) -> GnetTables:
+def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLERANCE,
+                negative_forces="zero") -> GnetTables:
     """Read and check a gnet packing folder: its tables, its meta.json and its network.
 
     Every check of the format is made here (and only here): the three files exist,
@@ -119,7 +123,7 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
     particle_columns : sequence of str
         Optional particle columns to return besides ``id``, ``x``, ``y``, ``radius``
         (kept if the file has them; e.g. :data:`PARTICLE_EXTRAS`).
-    down, gap_tolerance
+    down, gap_tolerance, negative_forces
         As for :func:`read_gnet`.
 
     Returns
@@ -193,7 +197,7 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
                    particle_lines=plines, ci=ci, cj=cj, fn=c["fn"], contact_lines=clines,
                    box_x=box_x, wall_y=wall_y, overlap=c["overlap"], branch=branch,
                    duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
-                   walls_path=d / "meta.json")
+                   walls_path=d / "meta.json", negative_forces=negative_forces)
     if "stiffness" in c:
         net = net.replace(stiffness=c["stiffness"])
     particles = pd.DataFrame({**p, "id": ids})
@@ -344,7 +348,8 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
                          "dx": d[:, 0], "dy": d[:, 1]})
     if not np.all(net.stiffness == 1.0):
         cont["stiffness"] = net.stiffness
-    info = {k: v for k, v in net.meta.items() if k not in ("source", "down", "contacts_in_file")}
+    info = {k: v for k, v in net.meta.items() if k not in ("source", "down", "contacts_in_file",
+                                                           "negative_forces", "open_pairs_dropped")}
     info["box_x"] = net.box_x
     walls = {}
     for name, k in (("top", NodeKind.TOP_WALL), ("bottom", NodeKind.BOTTOM_WALL)):

@@ -248,7 +248,7 @@ def _local_roles(path, columns, mapping, header_line) -> dict:
 
 
 def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y", columns=None,
-                gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
+                gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
     """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
 
     Parameters
@@ -269,6 +269,8 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         on the command line: ``"i,j,fn,dx,dy,dist"`` or ``"i=c_pl[1],j=c_pl[2],fn=c_pf[1]"``.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
+    negative_forces : {"zero", "drop", "error"}
+        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
     """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
@@ -385,7 +387,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         box_x=tuple(bounds[0]) if periodic[0] else None,
         box_y=tuple(bounds[1]) if periodic[1] else None,
         wall_y=wall_y, overlap=overlap[keep], branch=bvec, duplicates="error",
-        gap_tolerance=gap_tolerance, down=down, meta=meta)
+        gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
     return net
 
 

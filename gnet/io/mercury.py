@@ -68,7 +68,7 @@ def _frames(path, lines):
 
 
 def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
-                 gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
+                 gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
     """Read a MercuryDPM 2D ``.data`` file and its ``.fstat`` contacts.
 
     Parameters
@@ -84,6 +84,8 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         Treat x as periodic with period xmax − xmin.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
+    negative_forces : {"zero", "drop", "error"}
+        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
     """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
@@ -154,7 +156,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         path=path, contacts_path=fstat, ids=ids, pos=pos, radius=radius, particle_lines=plines,
         ci=ci[keep], cj=cj[keep], fn=fn[keep], contact_lines=lnum[keep],
         box_x=(xmin, xmax) if periodic_x else None, wall_y=wall_y, overlap=delta[keep],
-        duplicates="merge", gap_tolerance=gap_tolerance, down=down, meta=meta)
+        duplicates="merge", gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
 
 
 def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> tuple:

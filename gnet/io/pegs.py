@@ -50,7 +50,7 @@ def _numeric_rows(path, ncols, what):
 
 
 def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1,
-              box_x=None, gap_tolerance=GAP_TOLERANCE) -> ForceNetwork:
+              box_x=None, gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
     """Read a PeGS-style centres file and adjacency list (see the module docstring).
 
     Parameters
@@ -69,6 +69,8 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         of periodic simulations are).
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
+    negative_forces : {"zero", "drop", "error"}
+        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
     """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
@@ -124,7 +126,7 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         path=centres, contacts_path=adjacency, ids=ids, pos=pos, radius=radius,
         particle_lines=plines, ci=ci, cj=cj, fn=c[:, 4], contact_lines=clines, wall_y=wall_y,
         box_x=None if box_x is None else (0.0, as_positive("box_x", box_x) * scale),
-        duplicates="average", gap_tolerance=gap_tolerance, down=down,
+        duplicates="average", gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down,
         meta={"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency)})
 
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import gzip
 from pathlib import Path
 
-from gnet.io._assemble import GAP_TOLERANCE, check_gap_tolerance
+from gnet.io._assemble import GAP_TOLERANCE, check_gap_tolerance, check_negative_forces
 from gnet.io._text import FileFormatError
 from gnet.io.gnet_csv import read_gnet
 from gnet.io.lammps import read_lammps
@@ -84,7 +84,8 @@ def detect_format(path, contacts=None) -> str:
 
 
 def read_packing(path, format="auto", *, contacts=None, down=None,
-                 gap_tolerance=GAP_TOLERANCE, **options) -> ForceNetwork:
+                 gap_tolerance=GAP_TOLERANCE, negative_forces="zero",
+                 **options) -> ForceNetwork:
     """Read a packing from a file or folder in any supported format.
 
     Parameters
@@ -103,6 +104,11 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         A contact whose particles' surfaces are further apart than this fraction of the
         radii sum is reported as an error (default 0.25; 0 refuses any gap); None skips
         the check. NaN, inf and negative values are a ValueError.
+    negative_forces : {"zero", "drop", "error"}
+        Tensile normal forces, which LAMMPS and MercuryDPM write for separating damped
+        contacts and PeGS2 for |α| > π/2: "zero" (default) keeps the contact as
+        touching but not force-bearing, "drop" removes it, "error" refuses the file.
+        Counted in ``meta["negative_forces"]`` (:func:`gnet.io._assemble.assemble`).
     **options
         Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
         ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``, ``box_x``.
@@ -116,9 +122,10 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     if format not in FORMATS:
         raise ValueError(f"format: unknown packing format {format!r}; choose one of {FORMATS}")
     gap_tolerance = check_gap_tolerance(gap_tolerance)
+    check_negative_forces(negative_forces)
     p = Path(path)
     fmt = detect_format(p, contacts) if format == "auto" else format
-    kw = dict(options, gap_tolerance=gap_tolerance)
+    kw = dict(options, gap_tolerance=gap_tolerance, negative_forces=negative_forces)
     if down is not None:
         kw["down"] = down
     allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "columns"},

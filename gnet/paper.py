@@ -416,10 +416,25 @@ def _part_compare(ctx: _Context) -> dict:
     return out
 
 
+def _md_packings_at(cache: Path, law: str, ratios) -> dict:
+    """{Π/Π0: Packing} of the first MD realization of ``law`` at the stages ``ratios``
+    that exist in ``cache`` (for Fig. "md_sample")."""
+    from gnet.md import Packing
+
+    folder = md_folder(cache, law) / "realization000"
+    found = {}
+    for r in ratios:
+        hits = sorted(folder.glob(f"stage*_x{r:g}"))
+        if hits and (hits[0] / "meta.json").is_file():
+            found[r] = Packing.read(hits[0])
+    return found
+
+
 def _part_figures(ctx: _Context) -> dict:
     from gnet.plots import paper as plots
 
-    files = plots.paper_figures(ctx.tables, ctx.preset, ctx.out / "figures", ctx.cache,
+    files = plots.paper_figures(ctx.tables, ctx.preset, ctx.out / "figures",
+                                _md_packings_at(ctx.cache, "linear", (0.1, 1, 10, 50)),
                                 progress=ctx.progress)
     return {"figures": pd.DataFrame(files)}
 

@@ -162,6 +162,7 @@ def _figures(tables, nets, labels, out: Path) -> None:
     from matplotlib.figure import Figure
 
     from gnet.plots import save_figure
+    from gnet.plots._style import legend
     from gnet.plots.lattice import plot_P_F
 
     hist = tables["histogram_F"].copy()
@@ -171,7 +172,7 @@ def _figures(tables, nets, labels, out: Path) -> None:
     corr = tables["correlation_F"]
     fig = Figure(figsize=(5.5, 4.0), layout="constrained")
     ax = fig.subplots()
-    inset = ax.inset_axes([0.55, 0.5, 0.4, 0.4])
+    inset = ax.inset_axes([0.5, 0.5, 0.4, 0.4])
     groups = [(None, corr)] if "Pi" not in corr.columns else list(corr.groupby("Pi"))
     for key, d in groups:
         label = "packings" if key is None else f"Π/Π0 = {key:g}"
@@ -185,7 +186,7 @@ def _figures(tables, nets, labels, out: Path) -> None:
     inset.set_xlabel("k (layer spacings)", fontsize=8)
     inset.set_ylabel(r"$C_k(0)$", fontsize=8)
     inset.tick_params(labelsize=7)
-    ax.legend(fontsize=8, loc="lower left")
+    legend(ax)
     save_figure(fig, out / "C_F.png")
     net = nets[0]
     if net.n_nodes - 2 > NETWORK_FIGURE_MAX:

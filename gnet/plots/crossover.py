@@ -11,16 +11,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from gnet.plots._style import PALETTE, family_colors, figure, legend
 from gnet.qmodel import density
 
 
 def _figure(ncols=1, width=5.0):
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(1, ncols, figsize=(width * ncols, 4.0), squeeze=False)
+    fig, axes = figure(1, ncols, width=width, height=4.0)
     return fig, axes[0]
 
 
@@ -43,15 +39,23 @@ def distributions(hist_F: pd.DataFrame, hist_q: pd.DataFrame, *, group: str = "b
         if "n" not in h:
             h = h.assign(n=-1)
         chosen = sorted(set(h["n"])) if ns is None else [n for n in ns if n in set(h["n"])]
+        iterated = [n for n in chosen if n > 0]
+        colors, bar = family_colors(iterated, fig, ax if name == "q" else None,
+                                    label="iteration n")
+        color_of = dict(zip(iterated, colors))
         for n in chosen:
             d = h[h["n"] == n]
-            style = {"color": "0.5", "ls": "--"} if n == 0 else {}
-            label = "gnet" if n < 0 else (f"n = {n} (elastic)" if n == 0 else f"n = {n}")
+            if n == 0:
+                style, label = {"color": "0.5", "ls": "--"}, "n = 0 (elastic)"
+            elif n < 0:
+                style, label = {"color": PALETTE[0]}, "gnet"
+            else:
+                style, label = {"color": color_of[n]}, (None if bar else f"n = {n}")
             ax.plot(d["center"], d["P"], label=label, **style)
         x = np.linspace(0, max(float(h["bin_right"].max()), 1.0), 400)
         if name == "F":
             ax.plot(x, density(x), "k--", label=r"q-model $4Fe^{-2F}$")
-            ax.set_xlabel("F")
+            ax.set_xlabel("F (units of the mean force)")
             ax.set_ylabel("P(F)")
             ax.set_xlim(0, min(float(h["bin_right"].max()), 5.0))
         else:
@@ -59,9 +63,9 @@ def distributions(hist_F: pd.DataFrame, hist_q: pd.DataFrame, *, group: str = "b
             ax.set_xlabel("q")
             ax.set_ylabel(r"$\tilde P(q)$")
             ax.set_xlim(-0.25, 1.25)
-        ax.legend(fontsize=8)
-        ax.set_title(f"layers: {group}")
-    fig.tight_layout()
+        ax.set_title(f"{'P(F)' if name == 'F' else 'P(q)'}, layers {group}", fontsize=9)
+    legend(axF)
+    legend(axq)
     return fig
 
 
@@ -70,17 +74,18 @@ def correlations(table: pd.DataFrame):
     (``crossover`` table of :func:`gnet.crossover.ensemble_tables`)."""
     fig, (a, b) = _figure(2)
     n = table["n"].to_numpy()
-    for ax, cols, title in ((a, ("C0_1", "C2_0"), "force-force"),
-                            (b, ("Cq0_1", "Cq2_0"), "q-q")):
-        for c in cols:
+    for ax, cols, title, ylabel in ((a, ("C0_1", "C2_0"), "force-force", "$C_k(j)$"),
+                                    (b, ("Cq0_1", "Cq2_0"), "q-q", r"$\tilde C_k(j)$")):
+        for color, c in zip(PALETTE, cols):
             label = {"C0_1": "$C_0(1)$", "C2_0": "$C_2(0)$", "Cq0_1": r"$\tilde C_0(1)$",
                      "Cq2_0": r"$\tilde C_2(0)$"}[c]
-            ax.errorbar(n, table[c], yerr=table[c + "_err"], marker="o", ms=3, label=label)
+            ax.errorbar(n, table[c], yerr=table[c + "_err"], marker="o", ms=3, color=color,
+                        capsize=2, label=label)
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xlabel("iteration n")
-        ax.set_title(title)
-        ax.legend()
-    fig.tight_layout()
+        ax.set_ylabel(ylabel)
+        ax.set_title(title, fontsize=9)
+        legend(ax)
     return fig
 
 
@@ -89,22 +94,22 @@ def strain_deviation(table: pd.DataFrame, fits: pd.DataFrame | None = None):
     mean in ``fits`` (one line per fit range)."""
     fig, (ax,) = _figure(1)
     t = table[table["n"] > 0]
-    ax.errorbar(t["n"], t["dS_N"], yerr=t["dS_N_err"], fmt="o", ms=3, label=r"$\delta S_N$")
+    ax.errorbar(t["n"], t["dS_N"], yerr=t["dS_N_err"], fmt="o", ms=3, color=PALETTE[0],
+                label=r"$\delta S_N$")
     if fits is not None and not fits.empty:
         plain = fits[fits["method"].str.contains("unweighted, errors from residuals")]
         if plain.empty:  # a single realization: only the one fit
             plain = fits[fits["method"].str.startswith("linear")]
-        for (lo, hi), f in plain.groupby(["n_min", "n_max"]):
+        for color, ((lo, hi), f) in zip(PALETTE[1:], plain.groupby(["n_min", "n_max"])):
             p = f.set_index("parameter")
             if not {"a", "b"} <= set(p.index):
                 continue
             x = np.linspace(lo, hi, 50)
-            ax.plot(x, p.loc["a", "value"] * x ** p.loc["b", "value"],
+            ax.plot(x, p.loc["a", "value"] * x ** p.loc["b", "value"], color=color,
                     label=fr"fit {lo}..{hi}: $\alpha$ = {p.loc['b', 'value']:.2f}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("iteration n")
     ax.set_ylabel(r"$\delta S_N$")
-    ax.legend()
-    fig.tight_layout()
+    legend(ax)
     return fig

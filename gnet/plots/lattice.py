@@ -13,22 +13,13 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_frame
-
-_COLORS = ("C0", "C1", "C2", "C3", "C4", "C5", "C6", "C7")
+from gnet.plots._style import PALETTE, figure, hist_line, legend
 
 
 def qmodel_density(F):
     """The q-model's P(F) = 4F e^{−2F} for q uniform on (0, 1) (paper Eq. in Sec. IV.A.1)."""
     F = np.asarray(F, dtype=float)
     return 4.0 * F * np.exp(-2.0 * F)
-
-
-def _figure(nrows: int, ncols: int, width: float = 4.2, height: float = 3.2):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
-    axes = fig.subplots(nrows, ncols, squeeze=False)
-    return fig, axes
 
 
 def _by_dist(df: pd.DataFrame):
@@ -52,26 +43,24 @@ def plot_P_F(hist_F: pd.DataFrame):
     ± P_err."""
     as_frame("hist_F", hist_F, ("group", "center", "P", "P_err"))
     parts = _by_dist(hist_F)
-    fig, axes = _figure(len(parts), 2)
+    fig, axes = figure(len(parts), 2, width=4.2, height=3.2)
     fmax = float(hist_F.loc[hist_F["P"] > 0, "bin_right"].max())
     x = np.linspace(1e-3, max(fmax, 4.0), 400)
     for row, (dist, h) in enumerate(parts):
         for col, ax in enumerate(axes[row]):
-            for c, (g, d) in zip(_COLORS, h.groupby("group", sort=False)):
-                d = d[d["P"] > 0] if col == 1 else d
-                ax.plot(d["center"], d["P"], color=c, label=g)
-                ax.fill_between(d["center"], d["P"] - d["P_err"], d["P"] + d["P_err"],
-                                color=c, alpha=0.25, lw=0)
+            for c, (g, d) in zip(PALETTE, h.groupby("group", sort=False)):
+                hist_line(ax, d["center"], d["P"], d["P_err"], log=col == 1, color=c,
+                          label=f"layers {g}")
             ax.plot(x, qmodel_density(x), color="0.5", lw=2, ls="-", zorder=0,
                     label=r"q-model $4Fe^{-2F}$")
-            ax.set_xlabel("F")
+            ax.set_xlabel("F (units of the mean force)")
             ax.set_ylabel("P(F)")
             ax.set_xlim(0, max(fmax, 4.0))
             if col == 1:
                 ax.set_yscale("log")
                 ax.set_ylim(1e-4, None)
-            ax.set_title(dist or "P(F)", fontsize=10)
-        axes[row][0].legend(fontsize=8)
+            ax.set_title(f"{dist or 'P(F)'}, {'log' if col else 'linear'} scale", fontsize=9)
+    legend(axes[0][1])
     return fig
 
 
@@ -83,10 +72,10 @@ def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: i
     group = _pick_group(corr, group)
     quantity = corr["quantity"].iloc[0] if "quantity" in corr.columns else "F"
     sym = "C" if quantity == "F" else r"\tilde C"
-    fig, axes = _figure(1, 1, width=5.5, height=4.0)
+    fig, axes = figure(1, 1, width=5.5, height=4.0)
     ax = axes[0][0]
     inset = ax.inset_axes([0.5, 0.45, 0.45, 0.45])
-    for c, (dist, d) in zip(_COLORS, _by_dist(corr[corr["group"] == group])):
+    for c, (dist, d) in zip(PALETTE, _by_dist(corr[corr["group"] == group])):
         lx = int(d["j"].max()) + 1
         c0 = d[(d["k"] == 0) & (d["j"] <= lx // 2)]
         ax.errorbar(c0["j"], c0["C"], yerr=c0["C_err"], marker="o", ms=3, color=c,
@@ -103,7 +92,7 @@ def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: i
     inset.set_xlabel("k (rows)", fontsize=8)
     inset.set_ylabel(f"${sym}_k(0)$", fontsize=8)
     inset.tick_params(labelsize=7)
-    ax.legend(fontsize=8, loc="lower right")
+    legend(ax)
     return fig
 
 
@@ -114,13 +103,11 @@ def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
     ``space == "linear"``) dashed, labelled by their σ."""
     as_frame("hist_q", hist_q, ("group", "center", "P", "P_err"))
     group = _pick_group(hist_q, group)
-    fig, axes = _figure(1, 1, width=5.5, height=4.0)
+    fig, axes = figure(1, 1, width=5.5, height=4.0)
     ax = axes[0][0]
     x = np.linspace(-0.25, 1.25, 400)
-    for c, (dist, d) in zip(_COLORS, _by_dist(hist_q[hist_q["group"] == group])):
-        ax.plot(d["center"], d["P"], color=c, label=dist or group)
-        ax.fill_between(d["center"], d["P"] - d["P_err"], d["P"] + d["P_err"], color=c,
-                        alpha=0.25, lw=0)
+    for c, (dist, d) in zip(PALETTE, _by_dist(hist_q[hist_q["group"] == group])):
+        hist_line(ax, d["center"], d["P"], d["P_err"], color=c, label=dist or group)
         if fits is not None:
             f = fits[(fits["quantity"] == "q") & (fits["model"] == "gaussian")
                      & (fits["group"] == group)]
@@ -136,5 +123,5 @@ def plot_P_q(hist_q: pd.DataFrame, fits: pd.DataFrame | None = None, *,
     ax.set_xlabel("q")
     ax.set_ylabel(r"$\tilde P(q)$")
     ax.set_title(f"layers {group}", fontsize=10)
-    ax.legend(fontsize=7)
+    legend(ax)
     return fig

@@ -21,21 +21,13 @@ import pandas as pd
 
 from gnet._validate import as_frame
 from gnet.plots import save_figure
+from gnet.plots._style import PALETTE, family_colors, legend, title
+from gnet.plots._style import figure as _style_figure
 from gnet.plots.lattice import qmodel_density
 
 
 def _figure(ncols: int = 1, width: float = 5.0, height: float = 4.0, nrows: int = 1):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(width * ncols, height * nrows), layout="constrained")
-    return fig, fig.subplots(nrows, ncols, squeeze=False)
-
-
-def _colors(n):
-    import matplotlib
-
-    cmap = matplotlib.colormaps["viridis"]
-    return [cmap(x) for x in np.linspace(0.0, 0.9, max(n, 1))]
+    return _style_figure(nrows, ncols, width=width, height=height)
 
 
 def no_correlation(elastic_F, elastic_q, qmodel_F, qmodel_q, *, group: str = "bulk"):
@@ -47,17 +39,18 @@ def no_correlation(elastic_F, elastic_q, qmodel_F, qmodel_q, *, group: str = "bu
     fig, axes = _figure()
     ax = axes[0][0]
     inset = ax.inset_axes([0.58, 0.5, 0.38, 0.42])
-    for hF, hq, label, style in ((elastic_F, elastic_q, "elastic, uniform k", "-"),
-                                 (qmodel_F, qmodel_q, "q-model, gaussian q", "--")):
+    for hF, hq, label, style, c in ((elastic_F, elastic_q, "elastic, uniform k", "-", PALETTE[0]),
+                                    (qmodel_F, qmodel_q, "q-model, gaussian q", "--",
+                                     PALETTE[3])):
         dF, dq = hF[hF["group"] == group], hq[hq["group"] == group]
-        ax.plot(dF["center"], dF["P"], style, label=label)
-        inset.plot(dq["center"], dq["P"], style)
+        ax.plot(dF["center"], dF["P"], style, color=c, label=label)
+        inset.plot(dq["center"], dq["P"], style, color=c)
     x = np.linspace(1e-3, 4, 300)
     ax.plot(x, qmodel_density(x), color="0.6", lw=2, zorder=0, label=r"$4Fe^{-2F}$ (uniform q)")
     ax.set_xlim(0, 4)
-    ax.set_xlabel("F")
+    ax.set_xlabel("F (units of the mean force)")
     ax.set_ylabel("P(F)")
-    ax.legend(fontsize=8, loc="upper left")
+    legend(ax)
     inset.set_xlim(-0.1, 1.1)
     inset.set_xlabel("q", fontsize=8)
     inset.set_ylabel(r"$\tilde P(q)$", fontsize=8)
@@ -70,32 +63,35 @@ def md_distributions(hist_F, corr_F, *, fits=None):
     pressure) and C_0(j) per pressure (right)."""
     as_frame("hist_F", hist_F, ("Pi", "center", "P"))
     as_frame("corr_F", corr_F, ("Pi", "k", "j", "C", "C_err"))
-    fig, (axes,) = _figure(2)
+    fig, (axes,) = _figure(2, height=3.8)
     a, b = axes
     pis = sorted(set(hist_F["Pi"]))
-    for c, p in zip(_colors(len(pis)), pis):
+    colors, bar = family_colors(pis, fig, b, label=r"$\Pi/\Pi_0$")
+    for c, p in zip(colors, pis):
         d = hist_F[hist_F["Pi"] == p]
-        a.plot(d["center"], d["P"], color=c, label=f"Π/Π0 = {p:g}")
+        label = None if bar else f"Π/Π0 = {p:g}"
+        a.plot(d["center"], d["P"], color=c, label=label)
         e = corr_F[(corr_F["Pi"] == p) & (corr_F["k"] == 0)]
         b.errorbar(e["j"], e["C"], yerr=e["C_err"], color=c, marker="o", ms=3, capsize=2,
-                   label=f"Π/Π0 = {p:g}")
+                   label=label)
     x = np.linspace(1e-3, 4, 300)
-    a.plot(x, qmodel_density(x), "k--", label="q-model")
+    a.plot(x, qmodel_density(x), "k--", label="q-model $4Fe^{-2F}$")
     if fits is not None and not fits.empty:
         f = fits[(fits["Pi"] == pis[-1]) & (fits["quantity"] == "F")
                  & (fits["model"] == "gaussian") & (fits["space"] == "linear")]
         p = f.set_index("parameter")["value"]
         if {"S", "norm"} <= set(p.index):
-            a.plot(x, p["norm"] * np.exp(-((x - 1) / p["S"]) ** 2), color="0.5", ls="--",
+            a.plot(x, p["norm"] * np.exp(-((x - 1) / p["S"]) ** 2), color="0.5", ls=":",
                    label=f"gaussian S = {p['S']:.2f} (Π/Π0 = {pis[-1]:g})")
     a.set_xlim(0, 4)
-    a.set_xlabel("F")
+    a.set_xlabel("F (units of the mean force)")
     a.set_ylabel("P(F)")
-    a.legend(fontsize=7)
+    legend(a)
     b.axhline(0, color="0.6", lw=0.8)
     b.set_xlabel(r"j (units of $2a_D$)")
     b.set_ylabel(r"$C_0(j)$")
-    b.legend(fontsize=7)
+    if not bar:
+        legend(b)
     return fig
 
 
@@ -105,12 +101,15 @@ def md_q(hist_q):
     fig, axes = _figure()
     ax = axes[0][0]
     pis = sorted(set(hist_q["Pi"]))
-    for c, p in zip(_colors(len(pis)), pis):
+    colors, bar = family_colors(pis, fig, ax, label=r"$\Pi/\Pi_0$")
+    for c, p in zip(colors, pis):
         d = hist_q[(hist_q["Pi"] == p) & (hist_q["center"] >= -0.1) & (hist_q["center"] <= 1.1)]
-        ax.plot(d["center"], d["P"], color=c, label=f"Π/Π0 = {p:g}", drawstyle="steps-mid")
+        ax.plot(d["center"], d["P"], color=c, label=None if bar else f"Π/Π0 = {p:g}",
+                drawstyle="steps-mid")
     ax.set_xlabel("q")
     ax.set_ylabel(r"$\tilde P(q)$")
-    ax.legend(fontsize=7)
+    if not bar:
+        legend(ax)
     return fig
 
 
@@ -121,24 +120,25 @@ def md_contacts(packings, fits=None):
     g = packings.groupby("Pi")[["N_C", "Z"]]
     m, s, n = g.mean(), g.std(ddof=1), g.count()
     err = (s / np.sqrt(n)).fillna(0.0)
-    fig, axes = _figure()
-    ax = axes[0][0]
-    ax.errorbar(m.index, m["N_C"], yerr=err["N_C"], fmt="o", color="C0", label="$N_C$")
+    fig, axes = _figure(1, 5.0, 2.6, nrows=2)
+    ax, zx = axes[0][0], axes[1][0]
+    ax.errorbar(m.index, m["N_C"], yerr=err["N_C"], fmt="o", color=PALETTE[0], label="$N_C$")
     if fits is not None and not fits.empty:
         f = fits[fits["quantity"] == "N_C"].set_index("parameter")["value"] \
             if "quantity" in fits.columns else pd.Series(dtype=float)
         if {"N0", "a", "b"} <= set(f.index):
             x = np.geomspace(m.index.min(), m.index.max(), 100)
-            ax.plot(x, f["N0"] + f["a"] * x ** f["b"], color="C0",
-                    label=f"$N_0 + a(Π/Π_0)^b$: N0 = {f['N0']:.0f}, b = {f['b']:.2f}")
-    ax.set_xscale("log")
-    ax.set_xlabel(r"$\Pi/\Pi_0$")
-    ax.set_ylabel("$N_C$", color="C0")
-    tw = ax.twinx()
-    tw.errorbar(m.index, m["Z"], yerr=err["Z"], fmt="s", color="C1", label="Z")
-    tw.axhline(4, color="C1", ls=":", lw=1)
-    tw.set_ylabel("Z (dotted: 2d = 4)", color="C1")
-    ax.legend(fontsize=7, loc="upper left")
+            ax.plot(x, f["N0"] + f["a"] * x ** f["b"], color=PALETTE[0],
+                    label=f"$N_0 + a(\\Pi/\\Pi_0)^b$\nN0 = {f['N0']:.0f}, b = {f['b']:.2f}")
+    ax.set_ylabel("contacts $N_C$")
+    legend(ax)
+    zx.errorbar(m.index, m["Z"], yerr=err["Z"], fmt="s", color=PALETTE[3], label="Z")
+    zx.axhline(4, color=PALETTE[3], ls=":", lw=1, label="2d = 4 (isostatic)")
+    zx.set_ylabel("coordination Z")
+    legend(zx)
+    for a in (ax, zx):
+        a.set_xscale("log")
+        a.set_xlabel(r"$\Pi/\Pi_0$")
     return fig
 
 
@@ -172,26 +172,28 @@ def hist_match(net_hist, md_hist, best, deviation=None, *, extra_pairs=((100, 0)
     pairs = [(float(r.Pi), int(r.n)) for r in best.itertuples()] if best is not None else []
     have_n, have_pi = set(net_hist["n"]), set(md_hist["Pi"])
     shown = [(p, n) for p, n in extra_pairs if p in have_pi and n in have_n] or pairs[:3]
-    for c, (p, n) in zip(("C0", "C1", "C2", "C3", "C4"), shown):
+    for c, (p, n) in zip(PALETTE, shown):
         m = md_hist[md_hist["Pi"] == p]
         d = net_hist[net_hist["n"] == n]
         a.plot(m["center"], m["P"], color=c, label=f"MD Π/Π0 = {p:g}")
         a.plot(d["center"], d["P"], color=c, ls="--", label=f"network n = {n}")
     a.set_xlim(0, 4)
-    a.set_xlabel("F")
+    a.set_xlabel("F (units of the mean force)")
     a.set_ylabel("P(F)")
-    a.legend(fontsize=7)
+    legend(a)
     if best is not None:
+        import textwrap
+
         txt = ", ".join(f"{p:g}→{n}" for p, n in pairs)
-        a.set_title(f"best L1 matches Π/Π0→n: {txt}", fontsize=7)
+        a.set_title("\n".join(textwrap.wrap(f"best L1 matches Π/Π0→n: {txt}", 48)), fontsize=7)
     if deviation is not None and not deviation.empty:
-        for system, marker in (("MD", "o"), ("network", "s")):
+        for c, (system, marker) in zip(PALETTE, (("MD", "o"), ("network", "s"))):
             d = deviation[(deviation["system"] == system) & np.isfinite(deviation["Pi"])]
-            b.errorbar(d["Pi"], d["dS"], yerr=d["dS_err"], fmt=marker, ms=4,
+            b.errorbar(d["Pi"], d["dS"], yerr=d["dS_err"], fmt=marker, ms=4, color=c,
                        label=r"$\delta S_{MD}$" if system == "MD" else r"$s\,\delta S_N$ at c/n")
         b.set_xscale("log")
         b.set_yscale("log")
-        b.legend(fontsize=8)
+        legend(b)
     b.set_xlabel(r"$\Pi/\Pi_0$ (actual or equivalent)")
     b.set_ylabel(r"$\delta S$")
     return fig
@@ -203,8 +205,10 @@ def correlation_comparison(table):
     :func:`gnet.analysis.compare.correlation_comparison`)."""
     as_frame("table", table, ("system", "Pi", "name", "C", "C_err"))
     fig, (axes,) = _figure(2)
-    for ax, names in zip(axes, (("C_0(1)", "C_2(0)"), ("C~_0(1)", "C~_2(0)"))):
-        for c, name in zip(("C0", "C3"), names):
+    for ax, names, ylabel in zip(axes, (("C_0(1)", "C_2(0)"), ("C~_0(1)", "C~_2(0)")),
+                                 ("force-force correlation $C_k(j)$",
+                                  r"q-q correlation $\tilde C_k(j)$")):
+        for c, name in zip((PALETTE[0], PALETTE[3]), names):
             for system, fill in (("MD", True), ("network", False)):
                 d = table[(table["system"] == system) & (table["name"] == name)]
                 d = d[np.isfinite(d["Pi"])]
@@ -214,7 +218,8 @@ def correlation_comparison(table):
         ax.axhline(0, color="0.6", lw=0.8)
         ax.set_xscale("log")
         ax.set_xlabel(r"$\Pi/\Pi_0$ (MD) or $c/n$ (networks; n = 0 at 100)")
-        ax.legend(fontsize=7)
+        ax.set_ylabel(ylabel)
+        legend(ax)
     return fig
 
 
@@ -235,37 +240,26 @@ def iteration_profile(profile):
             ax.errorbar(mid, e["C"], yerr=e["C_err"], ls=ls, marker=".",
                         label=f"Lx = {lx}, n = {n}")
         ax.axhline(float(d["expected"].iloc[0]), color="0.6", lw=0.8, ls="--")
-    ax.set_xlabel("row")
+    ax.set_xlabel("row (0 = top)")
     ax.set_ylabel("$C_0(1)$ per band of rows")
-    ax.legend(fontsize=7)
+    legend(ax)
     return fig
 
 
 # ---------------------------------------------------------------------- driver
-def _save(fig, folder: Path, name: str, label: str, title: str) -> dict:
-    fig.suptitle(f"{title}  [paper Fig. \"{label}\"]", fontsize=9)
+def _save(fig, folder: Path, name: str, label: str, text: str) -> dict:
+    title(fig, f"{text}  [paper Fig. \"{label}\"]")
     save_figure(fig, folder / f"{name}.png", close=False)
     save_figure(fig, folder / f"{name}.pdf")
-    return {"name": name, "label": label, "title": title}
+    return {"name": name, "label": label, "title": text}
 
 
-def _md_packings_at(cache: Path, law: str, ratios) -> dict:
-    from gnet.md import Packing
-    from gnet.paper import md_folder
-
-    folder = md_folder(cache, law) / "realization000"
-    found = {}
-    for r in ratios:
-        hits = sorted(folder.glob(f"stage*_x{r:g}"))
-        if hits and (hits[0] / "meta.json").is_file():
-            found[r] = Packing.read(hits[0])
-    return found
-
-
-def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False) -> list[dict]:
+def paper_figures(tables: dict, preset, folder, md_packings: dict | None = None, *,
+                  progress: bool = False) -> list[dict]:
     """Draw and save every figure of the paper that has data; returns one record per
     figure (``name``, ``label``, ``title``). Figures whose tables are missing (a part
-    that failed or a preset without it) are skipped."""
+    that failed or a preset without it) are skipped. ``md_packings`` maps Π/Π0 to the
+    :class:`~gnet.md.Packing` drawn in Fig. "md_sample" (skipped when empty)."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -274,7 +268,7 @@ def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False
     from gnet.plots import crossover as cplots
     from gnet.plots import lattice as lplots
 
-    folder, cache = Path(folder), Path(cache)
+    folder = Path(folder)
     t = tables
     lx_el = max(lx for lx, _ in preset.elastic)
     lx_cx = preset.crossover[0][0]
@@ -302,7 +296,7 @@ def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False
     ns = [n for n in (0, 1, 10, 20, 100) if n in set(cx("histogram_F")["n"])]
     jobs = [
         ("md_sample", "md_sample", "MD contact networks at 0.1, 1, 10, 50 Π0 (linear law)",
-         lambda: md_networks(_md_packings_at(cache, "linear", (0.1, 1, 10, 50)))),
+         lambda: md_networks(md_packings or {})),
         ("scalar_pF", "scalar_pF_128c.dists",
          f"P(F) of elastic networks, four spring distributions, Lx = {lx_el}, vs q-model",
          lambda: lplots.plot_P_F(el("histogram_F"))),
@@ -347,7 +341,7 @@ def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False
          lambda: correlation_comparison(t["compare_correlations"])),
     ]
     records = []
-    for name, label, title, make in tqdm(jobs, desc="figures", unit="fig", disable=not progress,
+    for name, label, text, make in tqdm(jobs, desc="figures", unit="fig", disable=not progress,
                                          leave=False):
         try:
             fig = make()
@@ -356,5 +350,5 @@ def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False
 
             logging.getLogger(__name__).info("figure %s skipped: %s", name, exc)
             continue
-        records.append(_save(fig, folder, name, label, title))
+        records.append(_save(fig, folder, name, label, text))
     return records

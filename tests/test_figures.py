@@ -1,0 +1,156 @@
+"""Every figure gnet saves passes a layout check: all text inside the canvas, every axes
+labelled on both axes, figure and panel titles that do not overlap, legends outside the
+data area, and no line drawn across an empty bin of a log-scale histogram.
+
+The figures are caught as they are saved (``Figure.savefig`` is wrapped) while the real
+commands run at tiny sizes, so a figure added to any command is checked without a new
+test."""
+
+import matplotlib
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.text import Text
+
+from gnet.cli import main
+from gnet.plots import _style
+from gnet.plots.lattice import plot_P_F
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="module")
+def saved(tmp_path_factory):
+    """(path, figure) of every figure the commands save, at tiny sizes."""
+    out = tmp_path_factory.mktemp("figs")
+    caught = []
+    original = Figure.savefig
+
+    def record(fig, fname, *args, **kwargs):
+        caught.append((str(fname), fig))
+        return original(fig, fname, *args, **kwargs)
+
+    mp = pytest.MonkeyPatch()
+    mp.setattr(Figure, "savefig", record)
+    try:
+        for argv in (["paper", "--preset", "tiny", "--out", str(out / "paper"), "--no-progress"],
+                     ["elastic", "--lx", "8", "--ly", "40", "--realizations", "2", "--dist",
+                      "all", "--out", str(out / "el"), "--no-progress"],
+                     ["crossover", "--lx", "8", "--ly", "30", "--realizations", "2",
+                      "--iterations", "8", "--out", str(out / "cx"), "--no-progress"],
+                     ["analyze", "data/gnet/P1", "--out", str(out / "an")]):
+            assert main(argv) == 0, argv
+    finally:
+        mp.undo()
+    # one record per figure (PNG and PDF of the same figure are one figure)
+    seen, unique = set(), []
+    for path, fig in caught:
+        if id(fig) not in seen:
+            seen.add(id(fig))
+            unique.append((path, fig))
+    return unique
+
+
+def _problems(fig) -> list[str]:
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    r = canvas.get_renderer()
+    W, H = canvas.get_width_height()
+    out = []
+
+    def outside(b):
+        return b.x0 < -1 or b.y0 < -1 or b.x1 > W + 1 or b.y1 > H + 1
+
+    # tick labels exist for ticks outside the view limits too (not drawn): an axes' tight
+    # box holds exactly the drawn ones, every other text is checked on its own
+    ticks = set()
+    for a in fig.axes:
+        for axis in (a.xaxis, a.yaxis):
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                ticks.update((id(tick.label1), id(tick.label2)))
+        if a.get_visible() and outside(a.get_tightbbox(r)):
+            b = a.get_tightbbox(r)
+            out.append(f"axes {a.get_title()!r} (labels, ticks) outside the canvas "
+                       f"({b.x0:.0f}..{b.x1:.0f} x {b.y0:.0f}..{b.y1:.0f} of {W} x {H})")
+    for t in fig.findobj(Text):
+        if id(t) in ticks or not t.get_visible() or not t.get_text().strip():
+            continue
+        b = t.get_window_extent(r)
+        if outside(b):
+            out.append(f"text {t.get_text()[:40]!r} outside the canvas ({b.x0:.0f}..{b.x1:.0f} "
+                       f"x {b.y0:.0f}..{b.y1:.0f} of {W} x {H})")
+    axes = [a for a in fig.axes if a.get_visible() and a.axison]
+    titles = [fig._suptitle] if fig._suptitle is not None else []
+    for a in axes:
+        if hasattr(a, "_colorbar"):
+            continue
+        if not a.get_xlabel().strip():
+            out.append(f"axes {a.get_title()!r} has no x label")
+        if not a.get_ylabel().strip():
+            out.append(f"axes {a.get_title()!r} has no y label")
+        titles += [t for t in (a.title, a._left_title, a._right_title) if t.get_text().strip()]
+    boxes = [(t.get_text()[:30], t.get_window_extent(r)) for t in titles]
+    for i in range(len(boxes)):
+        for j in range(i + 1, len(boxes)):
+            if boxes[i][1].overlaps(boxes[j][1]):
+                out.append(f"titles {boxes[i][0]!r} and {boxes[j][0]!r} overlap")
+    for a in axes:
+        leg = a.get_legend()
+        if leg is None:
+            continue
+        lb = leg.get_window_extent(r)
+        for other in axes:
+            if hasattr(other, "_colorbar"):
+                continue
+            if lb.overlaps(other.bbox):
+                out.append(f"legend of {a.get_title()!r} lies over the data of "
+                           f"{other.get_title()!r}")
+    return out
+
+
+def test_every_saved_figure_passes_the_layout_check(saved):
+    assert len(saved) >= 15 + 4 + 3 + 3  # paper (tiny: no Hertz), elastic, crossover, analyze
+    report = {path: p for path, fig in saved if (p := _problems(fig))}
+    assert not report, "\n".join(f"{k}:\n  " + "\n  ".join(v) for k, v in report.items())
+
+
+def test_the_check_catches_what_it_claims():
+    """A figure with a title off the canvas, an unlabelled axes and a legend over the
+    data fails (the checker can fail)."""
+    fig = Figure(figsize=(3, 2))
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1], label="line")
+    ax.legend(loc="center")
+    fig.suptitle("a title much too long for a figure of three inches, running off both edges")
+    found = " ".join(_problems(fig))
+    assert "outside the canvas" in found
+    assert "no x label" in found and "no y label" in found
+    assert "lies over the data" in found
+
+
+def test_log_histograms_break_at_empty_bins():
+    """An empty bin inside a log-scale P(F) is a gap (NaN), not a line to its neighbours."""
+    centers = np.arange(0.05, 3.0, 0.1)
+    P = np.exp(-centers)
+    P[10] = 0.0
+    h = pd.DataFrame({"group": "bulk", "bin_left": centers - 0.05, "bin_right": centers + 0.05,
+                      "center": centers, "P": P, "P_err": 0.01 * P})
+    fig = plot_P_F(h)
+    log_ax = fig.axes[1]
+    assert log_ax.get_yscale() == "log"
+    y = log_ax.get_lines()[0].get_ydata()
+    assert np.isnan(y[10]) and np.isfinite(np.delete(y, 10)).all()
+    lin = fig.axes[0].get_lines()[0].get_ydata()
+    assert lin[10] == 0.0  # the linear panel shows the empty bin as P = 0
+
+
+def test_long_families_get_a_colour_bar():
+    fig = Figure()
+    ax = fig.subplots()
+    colors, bar = _style.family_colors([0.01, 0.1, 1, 2, 5, 10, 20, 50, 100], fig, ax,
+                                       label="Π/Π0")
+    assert bar and len(colors) == 9 and len(fig.axes) == 2
+    colors, bar = _style.family_colors([1, 10], fig, ax)
+    assert not bar and colors[0] != colors[1]

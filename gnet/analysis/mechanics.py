@@ -1,0 +1,300 @@
+"""Mechanics of a contact network: Love–Weber stress, the fabric tensor, force chains.
+
+Beyond the paper's F/q statistics, the quantities a granular physicist reaches for next,
+on the same :class:`~gnet.ForceNetwork` and for any dimension d of ``net.pos`` (the code
+has no 2D/3D branches).
+
+Conventions
+-----------
+* **Compressive stress is positive** (the soil-mechanics sign, matching gnet's
+  compressive-positive contact forces). The Love–Weber stress of particle i is
+
+      σ_i = (1/V_i) Σ_c f_c ℓ_c n_c ⊗ n_c,
+
+  summed over i's contacts c, with f_c the normal force (≥ 0), n_c the unit normal
+  along the branch vector and ℓ_c the distance from i's centre to the contact point:
+  (|d|² + a_i² − a_j²)/(2|d|) between two discs (the radical line, = a_i when they just
+  touch), |d| to a wall (the wall node sits on the wall surface). Only normal forces
+  enter: gnet's networks do not carry tangential forces. Units: force per length^(d−1)
+  (2D: force/length, i.e. K in reduced units for gnet's packings; file units for files).
+* **Volumes V_i** (``volume=``): "packing" (default when the packing volume is known):
+  the packing volume (periodic width × wall gap in 2D) shared out in proportion to
+  a_i^d, so that Σ V_i σ_i / V is exactly the volume average; "particle": the particle's
+  own volume (π a² in 2D, 4π a³/3 in 3D), which overstates the stress by 1/φ (φ the
+  packing fraction). Voronoi cells are not implemented.
+* The **packing average** σ̄ = (1/V) Σ_i V_i σ_i = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c does not
+  depend on the V_i. For a packing in static equilibrium between two walls it equals
+  the wall force per wall length along the compression axis: σ̄_yy = F_wall / L
+  (:func:`packing_stress` reports both).
+* **Fabric** R = (1/N_c) Σ_c n_c ⊗ n_c (trace 1) over disc–disc contacts. Its
+  anisotropy is a = d (λ_max − λ_min): 0 for isotropic normals, d for all normals
+  parallel; in 2D it is Rothenburg & Bathurst's a of E(θ) = [1 + a cos 2(θ − θ_a)]/2π.
+* **Force chains** (Peters, Muthuswamy, Wibowo & Tordesillas, Phys. Rev. E 72, 041307,
+  2005): a particle is a chain candidate when its major principal stress σ_1 exceeds the
+  mean σ_1 over all particles; two touching candidates are linked when the branch vector
+  between them lies within ``angle`` (default 45°) of the major principal direction of
+  both; chains are the connected groups of at least ``min_length`` (3) linked particles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from gnet.network import WALL_KINDS, ForceNetwork
+
+__all__ = ["fabric", "force_chains", "packing_stress", "stress"]
+
+_AXES = "xyz"
+
+
+def _axis(dim: int) -> int:
+    """Index of the compression axis: y in 2D (pointing down, as in the paper), z in 3D."""
+    return 1 if dim == 2 else 2
+
+
+def _geometry(net: ForceNetwork):
+    """Branch vectors, unit normals, lengths and the contact-point distance from end i
+    of every edge, with the disc and wall masks."""
+    if net.radius is None:
+        raise ValueError("net: the network has no radii; the stress needs particle sizes "
+                         "(a packing network, e.g. from gnet.io.read_packing)")
+    if net.force is None:
+        raise ValueError("net: the network has no forces")
+    d = net.branch()
+    length = np.linalg.norm(d, axis=1)
+    if (length <= 0).any():
+        e = int(np.flatnonzero(length <= 0)[0])
+        raise ValueError(f"net: contact {e} joins two particles at the same position; its "
+                         "normal is undefined")
+    n = d / length[:, None]
+    wall = np.isin(net.kind, WALL_KINDS) if net.kind is not None else np.zeros(net.n_nodes, bool)
+    a = np.where(np.isfinite(net.radius), net.radius, 0.0)
+    ai, aj = a[net.i], a[net.j]
+    wi, wj = wall[net.i], wall[net.j]
+    s_i = np.where(wj, length, np.where(wi, 0.0, (length ** 2 + ai ** 2 - aj ** 2) / (2 * length)))
+    return d, n, length, s_i, wall
+
+
+def _packing_volume(net: ForceNetwork) -> float | None:
+    """Periodic width × wall gap of a wall packing (2D), else None."""
+    if net.kind is None or net.box_x is None or net.pos.shape[1] != 2:
+        return None
+    from gnet.network import NodeKind
+
+    top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
+    bottom = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
+    if top.size != 1 or bottom.size != 1:
+        return None
+    return float(net.box_x * (net.pos[bottom[0], 1] - net.pos[top[0], 1]))
+
+
+def _moments(net: ForceNetwork):
+    """Σ_c f ℓ n⊗n per node, shape (N, d, d), and the geometry."""
+    d, n, length, s_i, wall = _geometry(net)
+    nn = n[:, :, None] * n[:, None, :]
+    W = np.zeros((net.n_nodes, n.shape[1], n.shape[1]))
+    np.add.at(W, net.i, (net.force * s_i)[:, None, None] * nn)
+    np.add.at(W, net.j, (net.force * (length - s_i))[:, None, None] * nn)
+    return W, wall
+
+
+def _volumes(net: ForceNetwork, volume, packing_volume, wall) -> np.ndarray:
+    dim = net.pos.shape[1]
+    a = np.where(wall, 0.0, net.radius)
+    if volume == "auto":
+        volume = "packing" if (packing_volume or _packing_volume(net)) else "particle"
+    if volume == "particle":
+        unit = np.pi if dim == 2 else 4 * np.pi / 3
+        return unit * a ** dim
+    if volume == "packing":
+        total = packing_volume if packing_volume is not None else _packing_volume(net)
+        if total is None:
+            raise ValueError("volume: 'packing' needs the packing volume; this network has "
+                             "no periodic width and walls to take it from: pass "
+                             "packing_volume=, or volume='particle'")
+        if not (np.isfinite(total) and total > 0):
+            raise ValueError(f"packing_volume: expected a finite number > 0, got {total!r}")
+        w = a ** dim
+        return total * w / w.sum()
+    raise ValueError(f"volume: expected 'auto', 'packing' or 'particle', got {volume!r}")
+
+
+def _principal(sig: np.ndarray):
+    """Eigenvalues (descending) and the major principal direction of (M, d, d) tensors."""
+    w, v = np.linalg.eigh(sig)
+    return w[:, ::-1], v[:, :, -1]
+
+
+def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | None = None
+           ) -> pd.DataFrame:
+    """Love–Weber stress tensor of every particle (walls excluded).
+
+    Parameters
+    ----------
+    net : ForceNetwork
+        A packing network with radii and normal forces (compressive positive).
+    volume : {"auto", "packing", "particle"}
+        Particle volume V_i (module docstring); "auto" takes "packing" when the network
+        has a periodic width and two walls (or ``packing_volume`` is given), else
+        "particle".
+    packing_volume : float, optional
+        Total volume (area in 2D) of the packing, in the file's length units^d.
+
+    Returns
+    -------
+    DataFrame
+        One row per particle: ``node``, ``volume``, the tensor components ``s_xx``,
+        ``s_xy``, ``s_yy`` (and ``s_xz``, ``s_yz``, ``s_zz`` in 3D), ``pressure``
+        (tr σ / d), ``shear`` ((σ_1 − σ_d)/2), ``s_1`` (major principal stress) and the
+        major principal direction ``n1_x``, ``n1_y`` (…), sign fixed so that its
+        compression-axis component is ≥ 0. A particle without contacts has σ = 0.
+    """
+    W, wall = _moments(net)
+    V = _volumes(net, volume, packing_volume, wall)
+    keep = np.flatnonzero(~wall)
+    sig = W[keep] / V[keep, None, None]
+    dim = sig.shape[1]
+    eig, major = _principal(sig)
+    ax = _axis(dim)
+    major = major * np.where(major[:, ax:ax + 1] < 0, -1.0, 1.0)
+    cols = {"node": keep, "volume": V[keep]}
+    for p in range(dim):
+        for q in range(p, dim):
+            cols[f"s_{_AXES[p]}{_AXES[q]}"] = sig[:, p, q]
+    cols["pressure"] = np.trace(sig, axis1=1, axis2=2) / dim
+    cols["shear"] = 0.5 * (eig[:, 0] - eig[:, -1])
+    cols["s_1"] = eig[:, 0]
+    for p in range(dim):
+        cols[f"n1_{_AXES[p]}"] = major[:, p]
+    return pd.DataFrame(cols)
+
+
+def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) -> pd.DataFrame:
+    """The packing-average stress σ̄ = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, one row.
+
+    Columns: the components ``s_xx``, ``s_xy``, ``s_yy`` (…), ``pressure`` (tr σ̄ / d),
+    ``deviator`` (σ̄_1 − σ̄_d, the principal stress difference), ``volume`` and, for a
+    wall packing, ``wall_stress``: the mean of the forces on the two walls divided by
+    the periodic width (the value σ̄_yy must equal in static equilibrium) and
+    ``wall_imbalance`` (|F_top − F_bottom| / mean).
+    """
+    W, wall = _moments(net)
+    V = packing_volume if packing_volume is not None else _packing_volume(net)
+    if V is None:
+        raise ValueError("packing_volume: this network has no periodic width and walls to "
+                         "take the packing volume from; pass packing_volume=")
+    if not (np.isfinite(V) and V > 0):
+        raise ValueError(f"packing_volume: expected a finite number > 0, got {V!r}")
+    sig = W[~wall].sum(axis=0) / V
+    dim = sig.shape[0]
+    eig = np.linalg.eigvalsh(sig)[::-1]
+    row = {}
+    for p in range(dim):
+        for q in range(p, dim):
+            row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
+    row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V)
+    walls = np.flatnonzero(wall)
+    if walls.size == 2 and net.box_x is not None:
+        on = [net.force[(net.i == w) | (net.j == w)].sum() for w in walls]
+        mean = 0.5 * (on[0] + on[1])
+        row["wall_stress"] = mean / net.box_x
+        row["wall_imbalance"] = abs(on[0] - on[1]) / mean if mean > 0 else np.nan
+    return pd.DataFrame([row])
+
+
+def fabric(net: ForceNetwork, *, include_walls: bool = False) -> pd.DataFrame:
+    """Fabric tensor R = (1/N_c) Σ_c n_c ⊗ n_c of the contacts, one row.
+
+    Columns: ``R_xx``, ``R_xy``, ``R_yy`` (…), ``anisotropy`` a = d (λ_max − λ_min),
+    ``n_contacts`` and the major direction ``m_x``, ``m_y`` (…; compression-axis
+    component ≥ 0). Disc–disc contacts only unless ``include_walls``; contacts that
+    carry no force count too (the fabric is geometry).
+    """
+    d, n, length, s_i, wall = _geometry(net)
+    use = np.ones(net.n_edges, bool) if include_walls else ~(wall[net.i] | wall[net.j])
+    if not use.any():
+        raise ValueError("net: no contact to build the fabric from")
+    nu = n[use]
+    R = nu.T @ nu / nu.shape[0]
+    dim = R.shape[0]
+    w, v = np.linalg.eigh(R)
+    m = v[:, -1] * (-1.0 if v[_axis(dim), -1] < 0 else 1.0)
+    row = {}
+    for p in range(dim):
+        for q in range(p, dim):
+            row[f"R_{_AXES[p]}{_AXES[q]}"] = R[p, q]
+    row.update(anisotropy=dim * (w[-1] - w[0]), n_contacts=int(use.sum()))
+    for p in range(dim):
+        row[f"m_{_AXES[p]}"] = m[p]
+    return pd.DataFrame([row])
+
+
+def force_chains(net: ForceNetwork, *, angle: float = 45.0, min_length: int = 3,
+                 particle_stress: pd.DataFrame | None = None):
+    """Force chains by the rule of Peters et al. (2005) (module docstring).
+
+    Parameters
+    ----------
+    net : ForceNetwork
+    angle : float
+        Largest angle (degrees, in (0, 90)) between a link's branch vector and the major
+        principal direction of each of its two particles.
+    min_length : int
+        Fewest particles in a chain (>= 2; Peters et al. use 3).
+    particle_stress : DataFrame, optional
+        :func:`stress` of ``net`` (computed when not given).
+
+    Returns
+    -------
+    (chain, chains)
+        ``chain``: a Series over the particles of ``particle_stress`` (index ``node``),
+        the chain id (0, 1, ...; chains sorted by decreasing length) or −1.
+        ``chains``: one row per chain, ``chain``, ``length`` (particles), ``load`` (Σ σ_1
+        V_i of its particles), ``load_fraction`` (that over Σ σ_1 V_i of all
+        particles); ``chains.attrs`` holds ``fraction_in_chains`` (particles) and
+        ``load_fraction`` (all chains together).
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    if not (isinstance(angle, (int, float)) and 0 < angle < 90):
+        raise ValueError(f"angle: expected degrees in (0, 90), got {angle!r}")
+    if isinstance(min_length, bool) or not isinstance(min_length, (int, np.integer)) \
+            or min_length < 2:
+        raise ValueError(f"min_length: expected an integer >= 2, got {min_length!r}")
+    st = stress(net) if particle_stress is None else particle_stress
+    dim = net.pos.shape[1]
+    nodes = st["node"].to_numpy()
+    s1 = st["s_1"].to_numpy()
+    major = np.zeros((net.n_nodes, dim))
+    major[nodes] = st[[f"n1_{_AXES[p]}" for p in range(dim)]].to_numpy()
+    cand = np.zeros(net.n_nodes, bool)
+    cand[nodes] = s1 > s1.mean()
+    d, n, length, s_i, wall = _geometry(net)
+    cos = np.cos(np.radians(angle))
+    link = (cand[net.i] & cand[net.j] & (net.force > 0)
+            & (np.abs((n * major[net.i]).sum(axis=1)) >= cos)
+            & (np.abs((n * major[net.j]).sum(axis=1)) >= cos))
+    i, j = net.i[link], net.j[link]
+    g = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(net.n_nodes, net.n_nodes))
+    _, label = connected_components(g, directed=False)
+    label = np.where(cand, label, -1)
+    sizes = np.bincount(label[label >= 0], minlength=1) if (label >= 0).any() else np.zeros(0)
+    big = np.flatnonzero(sizes >= min_length)
+    big = big[np.argsort(-sizes[big], kind="stable")]
+    new_id = np.full(max(label.max() + 1, 1), -1)
+    new_id[big] = np.arange(big.size)
+    chain_of = np.where(label >= 0, new_id[np.maximum(label, 0)], -1)
+    load_i = np.zeros(net.n_nodes)
+    load_i[nodes] = s1 * st["volume"].to_numpy()
+    total = load_i.sum()
+    rows = [{"chain": k, "length": int(sizes[c]),
+             "load": float(load_i[chain_of == k].sum())} for k, c in enumerate(big)]
+    chains = pd.DataFrame(rows, columns=["chain", "length", "load"])
+    chains["load_fraction"] = chains["load"] / total if total > 0 else np.nan
+    chain = pd.Series(chain_of[nodes], index=pd.Index(nodes, name="node"), name="chain")
+    chains.attrs.update(fraction_in_chains=float((chain >= 0).mean()),
+                        load_fraction=float(chains["load"].sum() / total) if total > 0
+                        else float("nan"), angle=float(angle), min_length=int(min_length))
+    return chain, chains

@@ -1,0 +1,124 @@
+"""Love–Weber stress, fabric and force chains (gnet.analysis.mechanics): exact values on
+hand-built networks, the static-equilibrium identity σ̄_yy = F_wall / L on a balanced MD
+packing, invariance under rotation, and bad input."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gnet import ForceNetwork
+from gnet.analysis import mechanics
+from gnet.io import read_packing
+
+DATA = Path(__file__).resolve().parents[1] / "data"
+
+
+def _net(pos, edges, force, radius):
+    e = np.asarray(edges)
+    return ForceNetwork(pos=np.asarray(pos, float), i=e[:, 0], j=e[:, 1],
+                        stiffness=np.ones(len(e)), force=np.asarray(force, float),
+                        radius=np.asarray(radius, float))
+
+
+def test_two_discs_by_hand():
+    """Two unit discs touching along y with force f: each carries σ = f·1·n⊗n / V, with
+    n = (0, 1) and V = π (particle volume); the contact point is on the radical line."""
+    f = 2.5
+    net = _net([[0, 0], [0, 2]], [[0, 1]], [f], [1, 1])
+    st = mechanics.stress(net, volume="particle")
+    np.testing.assert_allclose(st["s_yy"], [f / np.pi] * 2, rtol=1e-14)
+    np.testing.assert_allclose(st[["s_xx", "s_xy"]], 0, atol=1e-15)
+    np.testing.assert_allclose(st["pressure"], f / (2 * np.pi), rtol=1e-14)
+    np.testing.assert_allclose(st["n1_y"], 1.0)
+    # overlapping unequal discs: ℓ_i = (d² + a_i² − a_j²)/(2d), ℓ_j = d − ℓ_i
+    net = _net([[0, 0], [0, 2.5]], [[0, 1]], [f], [1.0, 2.0])
+    st = mechanics.stress(net, volume="particle")
+    li = (2.5 ** 2 + 1 - 4) / 5
+    np.testing.assert_allclose(st["s_yy"], [f * li / np.pi, f * (2.5 - li) / (4 * np.pi)])
+
+
+@pytest.fixture(scope="module")
+def packing():
+    return read_packing(DATA / "gnet" / "P1")
+
+
+def test_average_stress_equals_the_wall_stress_in_equilibrium(packing):
+    """A quenched gnet packing (every disc and wall balanced to 1e-6 of the mean contact
+    force): σ̄_yy = F_wall / L, and Σ V_i σ_i / V = σ̄ for either choice of V_i."""
+    ps = mechanics.packing_stress(packing).iloc[0]
+    assert ps["wall_imbalance"] < 1e-4
+    assert abs(ps["s_yy"] - ps["wall_stress"]) < 1e-4 * ps["wall_stress"]
+    # the MD run imposed the wall force Π L: the average stress along y is that Π
+    assert ps["s_yy"] == pytest.approx(packing.meta["pressure"], rel=1e-6)
+    assert ps["s_xx"] > 0 and ps["pressure"] > 0  # compressive positive
+    for volume in ("packing", "particle"):
+        st = mechanics.stress(packing, volume=volume)
+        avg = (st["s_yy"] * st["volume"]).sum() / ps["volume"]
+        assert avg == pytest.approx(ps["s_yy"], rel=1e-12)
+    # "particle" volumes overstate the stress by 1/φ
+    sp, sv = (mechanics.stress(packing, volume=v) for v in ("packing", "particle"))
+    phi = sv["volume"].sum() / ps["volume"]
+    np.testing.assert_allclose(sv["s_yy"] * phi, sp["s_yy"], rtol=1e-12)
+
+
+def test_fabric_of_isotropic_and_aligned_normals():
+    rng = np.random.default_rng(0)
+    m = 20000
+    theta = rng.uniform(0, 2 * np.pi, m)
+    pos = np.zeros((2 * m, 2))
+    pos[1::2] = np.column_stack([np.cos(theta), np.sin(theta)]) * 2
+    pos[1::2] += np.arange(m)[:, None] * 10.0  # pairs far apart
+    pos[0::2] = np.arange(m)[:, None] * 10.0
+    edges = np.column_stack([np.arange(0, 2 * m, 2), np.arange(1, 2 * m, 2)])
+    net = _net(pos, edges, np.ones(m), np.ones(2 * m))
+    fb = mechanics.fabric(net).iloc[0]
+    assert fb["R_xx"] + fb["R_yy"] == pytest.approx(1.0, abs=1e-12)
+    assert fb["anisotropy"] < 5 / np.sqrt(m)  # sampling noise only
+    vertical = _net([[0, 0], [0, 2], [5, 0], [5, 2]], [[0, 1], [2, 3]], [1, 1], [1, 1, 1, 1])
+    fv = mechanics.fabric(vertical).iloc[0]
+    assert fv["anisotropy"] == pytest.approx(2.0) and fv["m_y"] == pytest.approx(1.0)
+
+
+def _chain_network(rotate=0.0):
+    """A square grid of unit discs (spacing 2) with weak contacts (force 1) and one
+    vertical column carrying 10: the column is the only chain."""
+    nx, ny = 7, 7
+    X, Y = np.meshgrid(np.arange(nx) * 2.0, np.arange(ny) * 2.0, indexing="ij")
+    pos = np.column_stack([X.ravel(), Y.ravel()])
+    idx = np.arange(nx * ny).reshape(nx, ny)
+    edges = [(idx[a, b], idx[a + 1, b]) for a in range(nx - 1) for b in range(ny)]
+    edges += [(idx[a, b], idx[a, b + 1]) for a in range(nx) for b in range(ny - 1)]
+    force = np.array([10.0 if (i in idx[3] and j in idx[3]) else 1.0 for i, j in edges])
+    c, s = np.cos(rotate), np.sin(rotate)
+    pos = pos @ np.array([[c, s], [-s, c]])
+    return _net(pos, edges, force, np.ones(len(pos))), set(idx[3].tolist())
+
+
+def test_force_chains_find_a_hand_drawn_chain_and_are_rotation_invariant():
+    net, column = _chain_network()
+    chain, chains = mechanics.force_chains(net)
+    assert len(chains) == 1 and chains["length"].iloc[0] == len(column)
+    assert set(chain.index[chain == 0]) == column
+    assert 0 < chains.attrs["load_fraction"] < 1
+    rot, _ = _chain_network(rotate=0.7)
+    chain_r, chains_r = mechanics.force_chains(rot)
+    assert chain_r.equals(chain)
+    np.testing.assert_allclose(chains_r["load"], chains["load"], rtol=1e-10)
+
+
+def test_bad_input():
+    net = _net([[0, 0], [0, 2]], [[0, 1]], [1.0], [1, 1])
+    with pytest.raises(ValueError, match="volume: 'packing' needs the packing volume"):
+        mechanics.stress(net, volume="packing")
+    with pytest.raises(ValueError, match="packing_volume: this network has no periodic"):
+        mechanics.packing_stress(net)
+    with pytest.raises(ValueError, match=r"angle: expected degrees in \(0, 90\)"):
+        mechanics.force_chains(net, angle=95)
+    with pytest.raises(ValueError, match="min_length: expected an integer >= 2"):
+        mechanics.force_chains(net, min_length=1)
+    with pytest.raises(ValueError, match="volume: expected 'auto'"):
+        mechanics.stress(net, volume="voronoi")
+    bare = ForceNetwork(pos=np.array([[0.0, 0], [0, 2]]), i=np.array([0]), j=np.array([1]))
+    with pytest.raises(ValueError, match="no radii"):
+        mechanics.stress(bare)

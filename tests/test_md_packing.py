@@ -150,7 +150,9 @@ def test_packing_read_and_read_gnet_are_one_reader(packing, tmp_path):
     }
     for message, row in bad_rows.items():
         (d / "contacts.csv").write_text(rows[0] + row + "".join(rows[2:]))
-        for read in (Packing.read, read_gnet):
+        # gnet's own MD packings never hold a tensile force: Packing.read refuses one, as
+        # read_gnet does with negative_forces="error" (its default "zero" is for other tools)
+        for read in (Packing.read, lambda p: read_gnet(p, negative_forces="error")):
             with pytest.raises(FileFormatError, match=rf"contacts.csv: line 2: .*{message}"):
                 read(d)
     (d / "contacts.csv").write_text(good)

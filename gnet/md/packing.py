@@ -217,7 +217,8 @@ class Packing:
         the format; errors are :class:`gnet.io.FileFormatError`). Velocities, θ and ω
         default to 0 when the folder lacks them; ``box_x``, ``walls`` and ``pressure``
         must be in ``meta.json``."""
-        tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS)
+        # gnet's MD writes compressive forces only: a tensile one means a damaged file
+        tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS, negative_forces="error")
         meta = tables.meta
         for key in ("version", "box_x", "walls", "pressure"):
             if key not in meta:

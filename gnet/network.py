@@ -45,7 +45,7 @@ class NodeKind(IntEnum):
 
 
 WALL_KINDS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
-_NODE_OPTIONAL = ("radius", "row", "col", "displacement", "fixed")
+_NODE_OPTIONAL = ("radius", "row", "col", "displacement", "fixed", "id")
 _EDGE_OPTIONAL = ("overlap",)
 
 
@@ -68,6 +68,11 @@ class ForceNetwork:
             potential in the resistor picture).
         fixed : (N,) bool or None
             Nodes whose displacement was imposed in the last solve (Dirichlet nodes).
+        id : (N,) int64 or None
+            The particle id as the file names it (packings read by :mod:`gnet.io`), so
+            that results join back to the user's data; the walls of a packing have
+            :data:`BOTTOM_WALL_ID` (−1) and :data:`TOP_WALL_ID` (−2). Unique. None when
+            the network has no file behind it (lattices, MD).
     Edges (E of them)
         i, j : (E,) int
             End nodes; lattices store the upper end first.
@@ -100,6 +105,7 @@ class ForceNetwork:
     displacement: np.ndarray | None = None
     fixed: np.ndarray | None = None
     overlap: np.ndarray | None = None
+    id: np.ndarray | None = None
     box_x: float | None = None
     scalar: bool = False
     meta: dict = dataclasses.field(default_factory=dict)
@@ -164,6 +170,15 @@ class ForceNetwork:
             s(self, "fixed", as_array("fixed", self.fixed, shape=(n,), dtype=bool))
         if self.overlap is not None:
             s(self, "overlap", as_array("overlap", self.overlap, shape=(e,)))
+        if self.id is not None:
+            ids = as_array("id", self.id, shape=(n,), dtype=np.int64)
+            order = np.argsort(ids, kind="stable")
+            dup = np.flatnonzero(ids[order][1:] == ids[order][:-1])
+            if dup.size:
+                a, b = sorted(order[dup[0]:dup[0] + 2])
+                raise ValueError(f"id: nodes {int(a)} and {int(b)} both have id {int(ids[a])}; "
+                                 "node ids must be unique (walls are -1 bottom, -2 top)")
+            s(self, "id", ids)
         if self.box_x is not None:
             bx = float(self.box_x)
             if not np.isfinite(bx) or bx <= 0:
@@ -278,7 +293,7 @@ class ForceNetwork:
         """Build a network from a networkx graph.
 
         Nodes must be 0..N−1 with a ``pos`` attribute; other node attributes (``kind``,
-        ``radius``, ``row``, ``col``, ``displacement``, ``fixed``) are optional but must
+        ``radius``, ``row``, ``col``, ``displacement``, ``fixed``, ``id``) are optional but must
         be on every node or on none. Edges take ``stiffness`` (default 1), ``force``
         (default 0) and ``overlap``; with a MultiGraph from :meth:`to_networkx` the edge
         order and orientation are restored from the keys and the ``i`` attribute.
@@ -372,7 +387,7 @@ TOP_WALL_ID = -2
 
 
 def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=None,
-                    stiffness=None, meta=None) -> ForceNetwork:
+                    stiffness=None, meta=None, ids=None) -> ForceNetwork:
     """A :class:`ForceNetwork` of a disc packing from contact arrays.
 
     Parameters
@@ -395,6 +410,10 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
         between the two walls (ValueError otherwise: swapped walls silently change F).
     overlap, stiffness : (C,) float, optional
         Contact overlap |δr| and contact stiffness (default 1).
+    ids : (N,) int, optional
+        The discs' ids as their file names them (unique, none equal to a wall id);
+        the network's ``id`` is then these followed by :data:`BOTTOM_WALL_ID`,
+        :data:`TOP_WALL_ID` for the two wall nodes. Default: no ids.
 
     Returns
     -------
@@ -445,8 +464,12 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
     kind[n] = NodeKind.BOTTOM_WALL
     kind[n + 1] = NodeKind.TOP_WALL
     jj = np.where(j == BOTTOM_WALL_ID, n, np.where(j == TOP_WALL_ID, n + 1, j))
+    node_id = None
+    if ids is not None:
+        ids = as_array("ids", ids, shape=(n,), dtype=np.int64)
+        node_id = np.concatenate([ids, [BOTTOM_WALL_ID, TOP_WALL_ID]])
     return ForceNetwork(
         pos=allpos, i=i, j=jj, stiffness=stiffness, force=fn, kind=kind,
-        radius=np.concatenate([radius, [np.inf, np.inf]]), overlap=overlap, box_x=box_x,
-        scalar=False, meta=dict(meta or {}),
+        radius=np.concatenate([radius, [np.inf, np.inf]]), overlap=overlap, id=node_id,
+        box_x=box_x, scalar=False, meta=dict(meta or {}),
     )

@@ -10,7 +10,7 @@ from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind, pa
 
 def _assert_same(a: ForceNetwork, b: ForceNetwork):
     for name in ("pos", "i", "j", "stiffness", "force", "kind", "row", "col", "displacement",
-                 "fixed", "radius", "overlap"):
+                 "fixed", "radius", "overlap", "id"):
         va, vb = getattr(a, name), getattr(b, name)
         assert (va is None) == (vb is None), name
         if va is not None:
@@ -148,3 +148,46 @@ def test_packing_network_refuses_tensile_contact_forces():
     with pytest.raises(ValueError, match=r"fn: contact 1 has normal force -0.5 < 0 \(1 negative "
                        r"in all\); contact forces between repulsive discs are compressive"):
         packing_network(pos, r, [0, 0], [1, BOTTOM_WALL_ID], [1.0, -0.5], wall_y=(0.0, 2.0))
+
+
+def _with_ids():
+    """A small packing with file ids that are not the row order (as LAMMPS or PeGS give)."""
+    return packing_network([[0, 1], [1, 2], [3, 1]], [0.5, 0.6, 0.5], [0, 0, 1, 0, 2],
+                           [1, 1, -1, -2, 0], [1.0, 0.5, 2.0, 3.0, 0.1], box_x=5.0,
+                           wall_y=(0.5, 2.6), overlap=[0.1, 0.0, 0.2, 0.3, 0.0],
+                           ids=[907, 12, 5])
+
+
+def test_ids_survive_every_conversion(tmp_path):
+    net = _with_ids()
+    np.testing.assert_array_equal(net.id, [907, 12, 5, BOTTOM_WALL_ID, TOP_WALL_ID])
+    assert net.id.dtype == np.int64 and not net.id.flags.writeable
+    assert net.nodes_frame()["id"].tolist() == [907, 12, 5, -1, -2]
+    g = net.to_networkx()
+    assert [g.nodes[k]["id"] for k in range(5)] == [907, 12, 5, -1, -2]
+    _assert_same(ForceNetwork.from_networkx(g), net)
+    net.write_csv(tmp_path / "n")
+    _assert_same(ForceNetwork.read_csv(tmp_path / "n"), net)
+    for other in (net.replace(force=net.force * 2), net.with_forces(net.force * 3),
+                  net.oriented_down()):
+        np.testing.assert_array_equal(other.id, net.id)
+
+
+def test_networks_without_ids_are_unchanged(solved):
+    assert solved.id is None and "id" not in solved.nodes_frame()
+    assert all("id" not in d for _, d in solved.to_networkx().nodes(data=True))
+    assert packing_network([[0, 1]], [1.0], [], [], []).id is None
+
+
+def test_ids_are_validated():
+    net = _with_ids()
+    with pytest.raises(ValueError, match=r"id: expected shape \(5,\), got \(4,\)"):
+        net.replace(id=[1, 2, 3, 4])
+    with pytest.raises(ValueError, match="id: nodes 0 and 2 both have id 7; node ids must be "
+                       "unique"):
+        net.replace(id=[7, 1, 7, -1, -2])
+    with pytest.raises(ValueError, match=r"id: nodes 1 and 2 both have id -1; .*walls are -1"):
+        packing_network([[0, 1], [1, 2]], [0.5, 0.6], [0], [1], [1.0], wall_y=(0.0, 3.0),
+                        ids=[4, -1])
+    with pytest.raises(ValueError, match="id"):
+        net.replace(id=[0.5, 1, 2, 3, 4])

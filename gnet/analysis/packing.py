@@ -17,9 +17,14 @@ Definitions and the choices where the paper is silent
 * **Force-bearing contact**: fn > ``force_tol`` × the mean positive fn (default
   force_tol = 0, i.e. fn > 0).
 * **Rattlers** (:func:`find_rattlers`): found iteratively. A disc with fewer than
-  ``min_contacts`` = 3 force-bearing contacts cannot be in stable equilibrium in 2D; it
-  is a rattler, its contacts no longer count for its neighbours, and the search repeats
-  until nothing changes. Walls are never rattlers. F and q are computed on the network
+  ``min_contacts`` force-bearing contacts cannot be in stable equilibrium; it is a
+  rattler, its contacts no longer count for its neighbours, and the search repeats
+  until nothing changes. Walls are never rattlers. The rule fits the packing
+  (:func:`rattler_rule`): d + 1 = 3 contacts for frictionless discs in 2D (normal forces
+  alone must balance), 2 with static friction (two contacts with tangential forces can
+  hold a disc); frictionless unless the packing's metadata (``friction`` or ``mu``) or
+  the user says otherwise. gnet's own MD packings are frictionless at rest (their
+  friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are computed on the network
   *as given* (the file's forces), rattlers are only excluded from the statistics and
   from the normalization (``keep_rattlers=True`` keeps them in the samples).
 * **Normalization**: F̄ = 1 per packing, the mean over the load-bearing (non-rattler)
@@ -65,13 +70,16 @@ from gnet.network import ForceNetwork, NodeKind, packing_network
 
 log = logging.getLogger(__name__)
 
-__all__ = ["bottom_K1", "combine", "contact_overlap", "contact_summary", "find_rattlers",
-           "fit_contacts", "force_bearing", "layer_spacing", "mean_radius", "packing_particles",
-           "packing_tables", "pair_correlation", "scalar_model", "triangular_packing"]
+__all__ = ["FRICTION", "bottom_K1", "combine", "contact_overlap", "contact_summary",
+           "find_rattlers", "fit_contacts", "force_bearing", "layer_spacing", "mean_radius",
+           "packing_particles", "packing_tables", "pair_correlation", "rattler_rule",
+           "scalar_model", "triangular_packing"]
 
 WALLS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
 #: In-plane / vertical tolerance of the pair-binned correlations, in units of a_D.
 TOLERANCE = 0.10
+#: Accepted values of ``friction`` (:func:`rattler_rule`).
+FRICTION = ("auto", "yes", "no")
 
 
 # ---------------------------------------------------------------------- basics
@@ -148,6 +156,88 @@ def find_rattlers(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float 
         rattler |= new
 
 
+def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
+                 min_contacts: int | None = None) -> tuple[int, str]:
+    """The rattler rule that fits a packing: ``(min_contacts, why)``.
+
+    Parameters
+    ----------
+    net : ForceNetwork
+        A packing (its ``meta`` is read when ``friction="auto"``).
+    friction : {"auto", "yes", "no"}
+        "no": frictionless discs, d + 1 = 3 force-bearing contacts (in 2D, normal forces
+        alone must balance a disc and its weight); "yes": frictional discs, 2 contacts
+        (tangential forces let two contacts hold a disc). "auto": frictional when
+        ``net.meta`` says so, with a ``friction`` entry (bool) or a ``mu`` entry (a
+        friction coefficient > 0), which a reader sets when the format records it; else
+        frictionless (gnet's own MD packings: their ``params.mu`` is kinetic friction,
+        which vanishes at rest).
+    min_contacts : int, optional
+        Set the number directly (>= 1); overrides ``friction``.
+
+    Returns
+    -------
+    (int, str)
+        The number and a sentence saying which rule and why (``packings.csv`` column
+        ``rattler_rule``).
+    """
+    if friction not in FRICTION:
+        raise ValueError(f"friction: expected one of {FRICTION}, got {friction!r}")
+    if min_contacts is not None:
+        n = as_int("min_contacts", min_contacts, minimum=1)
+        return n, f"{n} force-bearing contacts: set by the user (min_contacts)"
+    if friction == "yes":
+        return 2, "frictional, 2 force-bearing contacts: friction set by the user"
+    if friction == "no":
+        return 3, "frictionless, d+1 = 3 force-bearing contacts: set by the user"
+    meta = net.meta
+    if "friction" in meta:
+        v = meta["friction"]
+        if not isinstance(v, (bool, np.bool_)):
+            raise ValueError(f"net.meta['friction']: expected True or False, got {v!r}; pass "
+                             "friction='yes' or 'no' (CLI --friction) instead of 'auto'")
+        if v:
+            return 2, "frictional, 2 force-bearing contacts: meta['friction'] is true"
+        return 3, "frictionless, d+1 = 3 force-bearing contacts: meta['friction'] is false"
+    if "mu" in meta:
+        v = meta["mu"]
+        ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+        if not ok or not (np.isfinite(v) and v >= 0):
+            raise ValueError(f"net.meta['mu']: expected a friction coefficient >= 0, got "
+                             f"{v!r}; pass friction='yes' or 'no' (CLI --friction) instead")
+        if v > 0:
+            return 2, f"frictional, 2 force-bearing contacts: meta['mu'] = {float(v):g} > 0"
+        return 3, "frictionless, d+1 = 3 force-bearing contacts: meta['mu'] = 0"
+    params = meta.get("params")
+    if isinstance(params, dict) and "mu" in params:
+        return 3, ("frictionless, d+1 = 3 force-bearing contacts: gnet MD friction "
+                   "(params.mu) is kinetic and vanishes at rest")
+    return 3, ("frictionless, d+1 = 3 force-bearing contacts: assumed, the packing's "
+               "metadata has no friction or mu (use friction='yes' / --friction yes for "
+               "frictional discs)")
+
+
+def _top_wall_free(net: ForceNetwork, fb: np.ndarray) -> bool:
+    """True when the packing has no force-bearing contact with its top wall (a free
+    surface on top)."""
+    top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
+    if not top.size:
+        return True
+    return not (fb & ((net.i == top[0]) | (net.j == top[0]))).any()
+
+
+def _rattler_hint(net, min_contacts, force_tol) -> str:
+    """What a user can do when the rattler rule removes (nearly) every disc."""
+    hint = ""
+    if _top_wall_free(net, force_bearing(net, force_tol)):
+        hint += ("; the packing has no force-bearing contact with the top wall (a free "
+                 "surface on top): discs at a free surface have fewer contacts, and removing "
+                 "them leaves the discs below short of contacts in turn, pass after pass")
+    if min_contacts > 2:
+        hint += "; for frictional packings use --friction yes or --min-contacts 2"
+    return hint
+
+
 def layer_spacing(net: ForceNetwork) -> float:
     """Mean layer spacing h = A / (N · 2a_D) (module docstring), in the network's units."""
     disc = _check_packing(net)
@@ -182,7 +272,8 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
     Columns: ``node``, ``x``, ``y``, ``radius`` (file units), ``F`` (vertical force from
     above, normalized so that F̄ = 1 over the non-rattler discs), ``q``, ``Z`` (number
     of force-bearing contacts), ``rattler`` (bool), ``F_wall`` (force the disc exerts
-    on the bottom wall, un-normalized; 0 if it does not touch it).
+    on the bottom wall, un-normalized; 0 if it does not touch it); with ``id`` after
+    ``node`` when the network has ids (the particle id as the file names it).
     ``attrs``: ``a_D``, ``F_scale`` (the mean raw F used to normalize), ``sweeps``.
     """
     disc = _check_packing(net)
@@ -190,8 +281,9 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
     F, q, _ = node_F_q(net)
     load = disc & ~rattler
     if not load.any():
-        raise ValueError("net: every disc is a rattler (no disc has "
-                         f"{min_contacts} force-bearing contacts); nothing carries load")
+        raise ValueError(f"net: after iteratively removing discs with fewer than {min_contacts} "
+                         f"force-bearing contacts, none is left: {int(disc.sum())} discs removed "
+                         f"in {sweeps - 1} passes" + _rattler_hint(net, min_contacts, force_tol))
     scale = float(F[load].mean())
     if not (np.isfinite(scale) and scale > 0):
         raise ValueError(f"net: the mean vertical force of the load-bearing discs is {scale!r}; "
@@ -212,6 +304,8 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
         "F": F[idx] / scale, "q": q[idx], "Z": Z[idx], "rattler": rattler[idx],
         "F_wall": F_wall[idx],
     })
+    if net.id is not None:
+        df.insert(1, "id", net.id[idx])
     df.attrs.update(a_D=float(net.radius[idx].mean()), F_scale=scale, sweeps=sweeps)
     return df
 
@@ -223,7 +317,8 @@ def contact_summary(net: ForceNetwork, *, min_contacts: int = 3,
 
     Keys: ``N`` (discs), ``N_C``, ``N_C_discs``, ``N_C_walls``, ``Z``, ``Z_nr``,
     ``rattlers``, ``rattler_fraction``, ``dR``, ``dS_MD``, ``a_D``, ``layer_spacing``
-    (in a_D), ``overlap_source`` ("file" or "geometry").
+    (in a_D), ``overlap_source`` ("file" or "geometry"), ``wall_contacts`` (listed
+    contacts with a wall, force-bearing or not).
     """
     disc = _check_packing(net)
     rattler, _ = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
@@ -246,6 +341,7 @@ def contact_summary(net: ForceNetwork, *, min_contacts: int = 3,
         "dS_MD": float((rel ** 2).mean()) if rel.size else np.nan,
         "a_D": a, "layer_spacing": layer_spacing(net) / a,
         "overlap_source": "file" if net.overlap is not None else "geometry",
+        "wall_contacts": int(wall_e.sum()),
     }
 
 
@@ -572,8 +668,8 @@ def _bins(samples, width, qty):
     return np.arange(round((b - a) / width) + 1) * width + a
 
 
-def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
-                   force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
+def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
+                   min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
                    bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
                    scalar=False, labels=None) -> dict[str, pd.DataFrame]:
     """Every table of ``gnet analyze`` for a list of packings.
@@ -589,7 +685,9 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
         packings form one ensemble.
     keep_rattlers : bool
         Keep rattlers in the samples (they are always excluded from F̄).
-    min_contacts, force_tol : see :func:`find_rattlers`.
+    friction, min_contacts : the rattler rule of every packing, :func:`rattler_rule`
+        (default: from each packing's metadata, frictionless without it).
+    force_tol : see :func:`find_rattlers`.
     j_max, k_max, tol : see :func:`pair_correlation`.
     dr, r_max : see :func:`bottom_K1`.
     bin_width_F, bin_width_q : histogram bin widths (bins start at multiples of them).
@@ -604,7 +702,12 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
     -------
     dict of DataFrame
         ``particles`` (per disc, with ``packing``), ``packings`` (one row per packing:
-        contact numbers, δR, δS_MD, pressure), ``histogram_F``, ``histogram_q``
+        contact numbers, δR, δS_MD, pressure, the rattler rule ``min_contacts`` and
+        ``rattler_rule``, and what the reader did: ``negative_contacts`` and
+        ``negative_force_share`` (tensile rows and their share of Σ|fn|,
+        ``meta["negative_forces"]``), ``open_pairs_dropped``, ``wall_contacts``,
+        ``wall_source`` (``meta["wall_contacts_source"]``, empty when the reader does not
+        say); 0 for a network not read from a file), ``histogram_F``, ``histogram_q``
         (:func:`gnet.analysis.histograms.histogram`), ``correlation_F``,
         ``correlation_q`` (``quantity``, ``group``, ``k``, ``j``, ``C``, ``C_err``,
         ``pairs``, ``realizations``), ``K1``, ``fits`` (P(F) gamma and gaussian, P̃(q)
@@ -635,9 +738,25 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
                          "pressure or none")
     for p in known:
         as_positive("pressures", p)
-    recs = [_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=min_contacts,
-                            force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol, dr=dr,
-                            r_max=r_max, scalar=scalar) for n in nets]
+    rules = [rattler_rule(n, friction=friction, min_contacts=min_contacts) for n in nets]
+    recs = []
+    for lab, n, (mc, why) in zip(labels, nets, rules):
+        try:
+            recs.append(_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=mc,
+                                        force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol,
+                                        dr=dr, r_max=r_max, scalar=scalar))
+        except ValueError as exc:
+            raise ValueError(f"packing {lab}: {exc}") from None
+        summ = recs[-1]["summary"]
+        if summ["wall_contacts"] == 0:
+            log.warning("packing %s: no contact with a wall (wall source: %s); F and the "
+                        "rattlers see no support from the walls: walls the file does not list "
+                        "(LAMMPS fix wall/gran, for one) are missing", lab,
+                        n.meta.get("wall_contacts_source", "not recorded"))
+        if summ["rattler_fraction"] > 0.5:
+            log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
+                        summ["rattlers"], summ["N"], mc, why,
+                        _rattler_hint(n, mc, force_tol))
     by_p = bool(known)
     keys = sorted(set(known)) if by_p else [None]
     parts = []
@@ -648,12 +767,18 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, min_contacts=3,
             df.insert(1, "Pi", p)
         parts.append(df)
     rows = []
-    for lab, p, r, n in zip(labels, pressures, recs, nets):
+    for lab, p, r, n, rule in zip(labels, pressures, recs, nets, rules):
         row = {"packing": lab}
         if by_p:
             row["Pi"] = p
         row["pressure"] = n.meta.get("pressure", np.nan)
         row.update(r["summary"])
+        row["min_contacts"], row["rattler_rule"] = rule
+        neg = n.meta.get("negative_forces") or {}
+        row["negative_contacts"] = int(neg.get("count", 0))
+        row["negative_force_share"] = float(neg.get("share", 0.0))
+        row["open_pairs_dropped"] = int(n.meta.get("open_pairs_dropped", 0))
+        row["wall_source"] = str(n.meta.get("wall_contacts_source", ""))
         if scalar:
             row["scalar_tensile_edges"] = r["scalar"]["tensile"]
         rows.append(row)

@@ -45,8 +45,20 @@ def register(subparsers) -> None:
                    "number in each PATH's name")
     p.add_argument("--keep-rattlers", action="store_true",
                    help="keep rattlers in the statistics (always excluded from F̄)")
-    p.add_argument("--min-contacts", type=int, default=3,
-                   help="fewer force-bearing contacts make a rattler (default 3)")
+    p.add_argument("--friction", choices=("auto", "yes", "no"), default="auto",
+                   help="rattler rule: 'no' = frictionless, a disc needs d+1 = 3 force-bearing "
+                   "contacts; 'yes' = frictional, 2; 'auto' (default): from the packing's "
+                   "metadata (a 'friction' or 'mu' entry), else frictionless; the rule is "
+                   "recorded in packings.csv (min_contacts, rattler_rule)")
+    p.add_argument("--min-contacts", type=int, default=None,
+                   help="set the rattler rule directly: fewer force-bearing contacts make a "
+                   "rattler (overrides --friction)")
+    p.add_argument("--negative-forces", choices=("zero", "drop", "error"), default="zero",
+                   help="tensile (negative) normal forces, which LAMMPS and MercuryDPM write "
+                   "for damped separating contacts and PeGS2 for f·cos α with |α| > π/2: "
+                   "'zero' (default) keeps the contact as touching but carrying no "
+                   "compressive load; 'drop' removes the row; 'error' refuses the file. "
+                   "Counted in packings.csv (negative_contacts, negative_force_share)")
     p.add_argument("--j-max", type=int, default=10, help="largest in-plane lag (units 2a_D)")
     p.add_argument("--k-max", type=int, default=10, help="largest vertical lag (layer spacings)")
     p.add_argument("--scalar-model", action="store_true",
@@ -127,15 +139,33 @@ def _pressure(net, path: Path, how: str | None):
                     return v
         raise ValueError(f"--pressure-from meta: {path} has no positive pressure_ratio or "
                          "pressure in its metadata; use --pressure-from name")
-    name = path.stem if path.is_file() else path.name
+    name = _name(path)
     found = _NUMBER.findall(name)
     if not found or not float(found[-1]) > 0:
         raise ValueError(f"--pressure-from name: no positive number in the name {name!r}")
     return float(found[-1])
 
 
+def _name(path: Path) -> str:
+    """A packing's name: its file's stem or its folder's name, of the resolved path (so
+    that ``.`` is named after the folder it is), never empty."""
+    full = path.resolve()
+    return (full.stem if path.is_file() else full.name) or str(full)
+
+
+def _unique_paths(paths: list[Path]) -> None:
+    """Refuse a packing given twice (it would count as two realizations)."""
+    seen = {}
+    for p in paths:
+        key = p.resolve()
+        if key in seen:
+            raise ValueError(f"PATH: {str(p)!r} is given twice (also as {str(seen[key])!r}); "
+                             "each packing of an ensemble must be listed once")
+        seen[key] = p
+
+
 def _labels(paths: list[Path]) -> list[str]:
-    names = [p.stem if p.is_file() else p.name for p in paths]
+    names = [_name(p) for p in paths]
     if len(set(names)) == len(names):
         return names
     return [str(p) for p in paths]
@@ -207,11 +237,12 @@ def run(args) -> int:
     from gnet.analysis.packing import packing_tables
     from gnet.io import read_packing, write_graphml, write_table
 
-    if args.min_contacts < 1:
+    if args.min_contacts is not None and args.min_contacts < 1:
         raise ValueError(f"--min-contacts: expected an integer >= 1, got {args.min_contacts}")
     if args.j_max < 0 or args.k_max < 0:
         raise ValueError("--j-max, --k-max: expected integers >= 0")
     paths = [Path(p) for p in args.paths]
+    _unique_paths(paths)
     if args.contacts and len(paths) > 1:
         raise ValueError("--contacts: only with a single PATH (give folders holding both files "
                          "to analyse many packings)")
@@ -222,12 +253,13 @@ def run(args) -> int:
 
     for path in tqdm(paths, desc="reading", unit="packing", disable=len(paths) < 2):
         net = read_packing(path, args.format, contacts=args.contacts, down=args.down,
-                           gap_tolerance=gap, **opts)
+                           gap_tolerance=gap, negative_forces=args.negative_forces, **opts)
         nets.append(net)
         pressures.append(_pressure(net, path, args.pressure_from))
     labels = _labels(paths)
     tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
-                            keep_rattlers=args.keep_rattlers, min_contacts=args.min_contacts,
+                            keep_rattlers=args.keep_rattlers, friction=args.friction,
+                            min_contacts=args.min_contacts,
                             j_max=args.j_max, k_max=args.k_max, scalar=args.scalar_model,
                             labels=labels)
     out = ensure_out_dir(args.out)

@@ -26,6 +26,9 @@ NEGATIVE_FORCES = ("zero", "drop", "error")
 #: Default relative gap tolerance: a contact whose surfaces are further apart than this
 #: fraction of a_i + a_j is reported as an error.
 GAP_TOLERANCE = 0.25
+#: Largest accepted ratio of the largest normal force to the median positive one
+#: (:func:`check_force_range`).
+FORCE_RATIO_MAX = 1e12
 
 
 def check_gap_tolerance(gap_tolerance):
@@ -50,6 +53,66 @@ def check_negative_forces(policy):
                          f"not force-bearing; 'drop': the contact is removed; 'error': the "
                          f"file is refused), got {policy!r}")
     return policy
+
+
+def check_force_range(path, fn, lines):
+    """Refuse normal forces whose ratios float64 cannot carry through the analysis.
+
+    The statistics normalize F to F̄ = 1, so one force ``FORCE_RATIO_MAX`` (1e12) times
+    the median positive force or more (a mis-scaled or corrupted row, such as 1e308
+    among forces of order 1) would leave every other F at round-off level or
+    subnormal, and sums of forces near the float64 limit overflow to inf. Both are an
+    error naming the row; the forces' units themselves are free (any common scale)."""
+    pos = fn[fn > 0]
+    if not pos.size:
+        return
+    k = int(np.argmax(fn))
+    med = float(np.median(pos))
+    if fn[k] > FORCE_RATIO_MAX * med:
+        raise FileFormatError(path, f"normal force {float(fn[k]):.6g} is {float(fn[k]) / med:.3g} "
+                              f"times the median positive force {med:.6g}; gnet refuses force "
+                              f"ratios above {FORCE_RATIO_MAX:g} (normalized to F̄ = 1, every "
+                              "other force would be lost to round-off); is this row corrupted "
+                              "or in other units?", int(lines[k]))
+    with np.errstate(over="ignore"):
+        total = float(np.abs(fn).sum()) * 8  # F sums a few contacts; margin for the means
+    if not np.isfinite(total):
+        raise FileFormatError(path, f"normal force {float(fn[k]):.6g}: the forces are so large "
+                              "that their sums overflow float64; rescale the force column "
+                              "(any common unit works)", int(lines[k]))
+
+
+def check_overlaps(path, overlap, disc_pair, geometric, sum_r, wall_radius, lines):
+    """The overlaps of a file, checked against the geometry (policy of :func:`assemble`).
+
+    ``disc_pair`` (C,) bool marks disc–disc contacts; ``geometric`` (D,) and ``sum_r``
+    (D,) are a_i + a_j − |r_ij| and a_i + a_j of those; ``wall_radius`` (C,) the disc's
+    radius for a wall contact (0 for a disc pair). Returns the overlaps to keep."""
+    limit = np.where(disc_pair, 0.0, wall_radius)
+    limit[disc_pair] = sum_r
+    big = np.flatnonzero(overlap > limit)
+    if big.size:
+        k = int(big[0])
+        what = "a_i + a_j" if disc_pair[k] else "the disc's radius (wall contact)"
+        raise FileFormatError(path, f"overlap {float(overlap[k]):.6g} is larger than {what} = "
+                              f"{float(limit[k]):.6g}: the discs would be inside each other; "
+                              "check the overlap column and its units", int(lines[k]))
+    geo = np.full(overlap.size, np.nan)
+    geo[disc_pair] = geometric
+    tol = np.where(disc_pair, 1e-6 * limit, 0.0)
+    flipped = np.flatnonzero((overlap < -tol) & (geo > tol))
+    if flipped.size:
+        k = int(flipped[0])
+        raise FileFormatError(path, f"overlap {float(overlap[k]):.6g} < 0 disagrees in sign with "
+                              f"the geometry (a_i + a_j - |r_ij| = {float(geo[k]):.6g} > 0: the "
+                              f"discs do overlap; {flipped.size} such row(s)); gnet's overlaps "
+                              "are positive in contact: is the overlap column signed the other "
+                              "way?", int(lines[k]))
+    neg = overlap < 0
+    if neg.any():
+        log.info("%s: %d negative overlap(s) where the surfaces are apart set to 0", path,
+                 int(neg.sum()))
+    return np.where(neg, 0.0, overlap)
 
 
 def check_down(down: str) -> str:
@@ -139,7 +202,9 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         caller has already decided which wall is the bottom one after ``down``).
     fn : (C,) float
         Normal force, compressive positive. Negative (tensile) values are handled by
-        ``negative_forces``.
+        ``negative_forces``. Any unit; a force more than :data:`FORCE_RATIO_MAX` times the
+        median positive force, or forces whose sums overflow, are an error
+        (:func:`check_force_range`).
     box_x : (float, float) or None
         (xlo, xhi) when x is periodic.
     box_y : (float, float) or None
@@ -148,7 +213,14 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     wall_y : (float, float) or None
         y of the (top, bottom) wall surfaces in the file's coordinates (before ``down``).
     overlap : (C,) float or None
-        |δr| of every contact.
+        Overlap δr >= 0 of every contact, positive where the surfaces interpenetrate.
+        Checked against the geometry: an overlap larger than a_i + a_j (a wall contact:
+        than a_i) is an error, as is a negative overlap where the positions say the two
+        discs overlap (by more than 1e-6 (a_i + a_j)): the sign disagrees, so the column
+        is signed the other way or corrupt (taking |δr| would silently inflate δR). A
+        negative overlap where the surfaces are apart (a tolerated gap, see
+        ``gap_tolerance``; wall contacts, whose geometry gnet does not check) is set to 0:
+        such a contact touches without interpenetrating.
     branch : (C, 2) float or None
         Branch vectors from the file; checked (up to sign) against the minimum image of
         the positions.
@@ -211,6 +283,7 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     bad = np.flatnonzero(~np.isfinite(fn))
     if bad.size:
         raise FileFormatError(cpath, "normal force is NaN or infinite", int(contact_lines[bad[0]]))
+    check_force_range(cpath, fn, contact_lines)
     bad = np.flatnonzero(fn < 0)
     if bad.size and negative_forces == "error":
         raise FileFormatError(cpath, f"normal force {float(fn[bad[0]])!r} < 0 ({bad.size} "
@@ -246,7 +319,6 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         bad = np.flatnonzero(~np.isfinite(overlap))
         if bad.size:
             raise FileFormatError(cpath, "overlap is NaN or infinite", int(contact_lines[bad[0]]))
-        overlap = np.abs(overlap)
     if branch is not None:
         branch = np.array(branch, dtype=float).reshape(-1, 2)
     # ------------------------------------------------------------- duplicate contacts
@@ -382,6 +454,9 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         kd = keep[dd]
         a, b, d, dist, sum_r = a[kd], b[kd], d[kd], dist[kd], sum_r[kd]
         dd = ~wall
+    if overlap is not None:
+        overlap = check_overlaps(cpath, overlap, dd, sum_r - dist, sum_r,
+                                 np.where(dd, 0.0, radius[ii]), contact_lines)
     if gap_tolerance is not None:
         bad = np.flatnonzero(dist - sum_r > gap_tolerance * sum_r)
         if bad.size:
@@ -417,4 +492,4 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     info["negative_forces"] = negative
     info["open_pairs_dropped"] = int(open_pair.sum())
     return packing_network(p, radius, ii, jj, fn, box_x=width, wall_y=wall_y, overlap=overlap,
-                           meta=info)
+                           meta=info, ids=ids)

@@ -75,7 +75,9 @@ def csv_text(frame: pd.DataFrame) -> str:
 def write_graphml(net: ForceNetwork, path, node_data: pd.DataFrame | None = None) -> Path:
     """Write the contact network as GraphML for networkx, Gephi, igraph, ...
 
-    Nodes carry ``x``, ``y``, ``kind`` and ``radius`` (walls: no radius) and, when
+    Nodes carry ``x``, ``y``, ``kind``, ``radius`` (walls: no radius), ``id`` (the
+    particle id as the file names it, walls −1 bottom / −2 top; when the network has
+    ids) and, when
     ``node_data`` (one row per node, e.g. F, q, Z, rattler) is given, its columns;
     edges carry ``force``, ``stiffness`` and ``overlap``. Parallel edges (a disc
     touching a wall twice) are kept (multigraph). Read it back with
@@ -89,6 +91,8 @@ def write_graphml(net: ForceNetwork, path, node_data: pd.DataFrame | None = None
     cols = {"x": net.pos[:, 0], "y": net.pos[:, 1], "kind": net.kind.astype(int)}
     if net.radius is not None:
         cols["radius"] = net.radius
+    if net.id is not None:
+        cols["id"] = net.id
     if node_data is not None:
         if len(node_data) != n:
             raise ValueError(f"node_data: expected {n} rows (one per node), got {len(node_data)}")

@@ -7,9 +7,33 @@ import numpy as np
 from gnet.network import WALL_KINDS, ForceNetwork
 
 
+#: What a reader's lengths are, by ``meta["format"]`` (gnet's own format is in a_D).
+FORMAT_UNITS = {"gnet": "a_D", "lammps": "LAMMPS length units",
+                "mercury": "MercuryDPM length units"}
+
+
+def length_unit(net: ForceNetwork) -> str:
+    """The unit of ``net.pos`` as ``net.meta`` states it: ``meta["units"]["length"]``
+    when given (gnet MD: "a_D ..."), else by ``meta["format"]`` (gnet: a_D; LAMMPS,
+    MercuryDPM: the file's length units; PeGS: pixels, times ``meta["scale"]`` when
+    set), else "a_D" for networks made by gnet (no format) ."""
+    meta = net.meta
+    units = meta.get("units")
+    if isinstance(units, dict) and isinstance(units.get("length"), str):
+        text = units["length"]
+        return "a_D" if text.startswith("a_D") else text
+    fmt = meta.get("format")
+    if fmt == "pegs":
+        scale = meta.get("scale")
+        return "pixels" if scale is None else f"{scale:g} × pixel"
+    if fmt is None:
+        return "a_D"
+    return FORMAT_UNITS.get(fmt, f"{fmt} file units")
+
+
 def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float = 4.0,
                  color="k", disc_color="0.88", rattler_color="tab:red", show_discs=True,
-                 show_walls=True, title=None):
+                 show_walls=True, title=None, unit=None):
     """Draw a packing's contact network: one segment per contact between the disc
     centres (a wall contact goes vertically to the wall), width ∝ |force|.
 
@@ -24,7 +48,12 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
         Disc indices (or a boolean mask over the nodes) drawn in ``rattler_color``.
     max_width : float
         Line width (points) of the largest force; widths are rescaled per network, so
-        two drawings are not comparable (as in the paper's figure).
+        two drawings are not comparable (as in the paper's figure). A legend entry
+        shows the width of the mean contact force (in the network's force units).
+    unit : str, optional
+        The length unit of ``net.pos`` for the axis labels; default
+        :func:`length_unit` (from ``net.meta``): axes say what is drawn, file units for
+        a packing read from a file.
     show_discs, show_walls : bool
         Draw the discs (if ``net.radius`` is known) and the wall lines.
 
@@ -76,6 +105,13 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
         widths.append(width[wrapped])
     ax.add_collection(LineCollection(np.concatenate(segs), linewidths=np.concatenate(widths),
                                      colors=color, capstyle="round", zorder=2))
+    if fmax > 0:
+        from matplotlib.lines import Line2D
+
+        ref = float(force[force > 0].mean())
+        ax.legend(handles=[Line2D([], [], color=color, lw=max_width * ref / fmax,
+                                  label=f"mean force {ref:.3g} (max {fmax:.3g})")],
+                  loc="upper right", fontsize=8, framealpha=0.8)
     x0, x1 = (0.0, net.box_x) if net.box_x is not None else (net.pos[:, 0].min(), net.pos[:, 0].max())
     if show_walls:
         for k in np.flatnonzero(walls):
@@ -85,8 +121,9 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
     ax.set_xlim(x0 - pad, x1 + pad)
     ax.set_ylim(ys.max() + pad, ys.min() - pad)  # y down
     ax.set_aspect("equal")
-    ax.set_xlabel("x / a_D")
-    ax.set_ylabel("y / a_D (down)")
+    unit = length_unit(net) if unit is None else str(unit)
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"y ({unit}, down)")
     if title is not None:
         ax.set_title(title)
     return ax

@@ -1,14 +1,20 @@
 """``gnet analyze`` end to end: every table and figure, formats, pressure series, errors."""
 
+import os
+import re
+import subprocess
+import sys
 from pathlib import Path
 
 import networkx as nx
+import numpy as np
 import pandas as pd
 import pytest
 
 from gnet.cli import main
 
-DATA = Path(__file__).resolve().parents[1] / "data"
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT / "data"
 TABLES = ("particles", "packings", "histogram_F", "histogram_q", "correlation_F",
           "correlation_q", "K1", "fits")
 
@@ -100,3 +106,221 @@ def test_graphml_names_are_flat_and_unique(tmp_path):
     assert not [f for f in out.iterdir() if f.is_dir()]  # nothing nested
     assert made[0].endswith("_x_P1.graphml") and made[1].endswith("_y_P1.graphml")
     assert nx.read_graphml(out / made[0]).number_of_nodes() == 258
+
+
+def _copy_p1(dest: Path, edit=None) -> Path:
+    """A copy of data/gnet/P1 in ``dest``; ``edit(contacts DataFrame)`` changes contacts.csv
+    (written with 17 digits, as gnet writes it)."""
+    dest.mkdir(parents=True)
+    for f in ("particles.csv", "contacts.csv", "meta.json"):
+        (dest / f).write_bytes((DATA / "gnet" / "P1" / f).read_bytes())
+    if edit is not None:
+        c = pd.read_csv(dest / "contacts.csv")
+        edit(c)
+        c.to_csv(dest / "contacts.csv", index=False, float_format="%.17g")
+    return dest
+
+
+def _tensile(c):
+    """Make the 7 smallest disc-disc forces tensile (damped separating contacts)."""
+    rows = c[c["j"] >= 0].nsmallest(7, "fn").index
+    c.loc[rows, "fn"] *= -1
+
+
+def test_negative_forces_end_to_end(tmp_path, capsys, caplog):
+    src = _copy_p1(tmp_path / "tensile", _tensile)
+    c = pd.read_csv(src / "contacts.csv")
+    neg = c["fn"] < 0
+    share = c.loc[neg, "fn"].abs().sum() / c["fn"].abs().sum()
+    ref = tmp_path / "ref"
+    assert main(["analyze", str(DATA / "gnet" / "P1"), "--out", str(ref), "--no-figures"]) == 0
+    capsys.readouterr()
+    outs = {}
+    for policy in ("zero", "drop"):
+        outs[policy] = tmp_path / policy
+        assert main(["analyze", str(src), "--out", str(outs[policy]), "--no-figures",
+                     "--negative-forces", policy]) == 0
+        said = [r.getMessage() for r in caplog.records if "tensile normal force" in r.getMessage()]
+        assert len(said) == 1 and "7 contact(s)" in said[0], said  # one line per packing
+        caplog.clear()
+        pk = pd.read_csv(outs[policy] / "packings.csv")
+        assert pk["negative_contacts"].iloc[0] == 7
+        assert pk["negative_force_share"].iloc[0] == pytest.approx(share, rel=1e-12)
+        assert pk["open_pairs_dropped"].iloc[0] == 0
+        parts = pd.read_csv(outs[policy] / "particles.csv")
+        assert (parts["F"] >= 0).all()
+        q = parts["q"].dropna()
+        assert len(q) > 200 and ((q >= 0) & (q <= 1)).all()
+    a = pd.read_csv(ref / "packings.csv")
+    z, d = (pd.read_csv(outs[p] / "packings.csv") for p in ("zero", "drop"))
+    # a tensile row carries no compressive load: 7 fewer force-bearing contacts either way
+    assert z["N_C"].iloc[0] == d["N_C"].iloc[0] == a["N_C"].iloc[0] - 7
+    for name in ("particles", "histogram_F", "histogram_q", "correlation_F"):
+        pd.testing.assert_frame_equal(pd.read_csv(outs["zero"] / f"{name}.csv"),
+                                      pd.read_csv(outs["drop"] / f"{name}.csv"))
+    assert main(["analyze", str(src), "--out", str(tmp_path / "e"), "--negative-forces",
+                 "error"]) == 2
+    err = capsys.readouterr().err
+    line = int(np.flatnonzero(neg)[0]) + 2
+    assert f"contacts.csv: line {line}: normal force" in err and "7 negative in all" in err
+    # the real command line: the warning reaches stderr, once
+    run = subprocess.run([sys.executable, "-m", "gnet", "analyze", str(src), "--no-figures",
+                          "--out", str(tmp_path / "sub")], capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)
+    assert run.returncode == 0, run.stderr
+    said = [line for line in run.stderr.splitlines() if "tensile normal force" in line]
+    assert len(said) == 1 and said[0].startswith("WARNING") and "set to 0" in said[0]
+
+
+def test_packings_csv_records_what_the_reader_did(tmp_path):
+    assert main(["analyze", str(DATA / "gnet" / "P1"), "--out", str(tmp_path), "--no-figures"]) == 0
+    pk = pd.read_csv(tmp_path / "packings.csv", keep_default_na=False)
+    c = pd.read_csv(DATA / "gnet" / "P1" / "contacts.csv")
+    row = pk.iloc[0]
+    assert row["wall_contacts"] == (c["j"] < 0).sum() > 0
+    assert row["wall_source"] == ""  # gnet's reader does not say: left empty
+    assert row["negative_contacts"] == 0 and row["negative_force_share"] == 0
+    assert row["min_contacts"] == 3 and "kinetic" in row["rattler_rule"]
+
+
+def test_no_wall_contacts_is_warned(tmp_path, caplog):
+    from gnet.analysis.packing import triangular_packing
+    from gnet.io import write_packing
+
+    tri = triangular_packing(8, 6)
+    disc = tri.j < 48
+    write_packing(tri.replace(i=tri.i[disc], j=tri.j[disc], force=tri.force[disc],
+                              stiffness=tri.stiffness[disc]),
+                  tmp_path / "nowalls")
+    assert main(["analyze", str(tmp_path / "nowalls"), "--out", str(tmp_path / "o"),
+                 "--no-figures"]) == 0
+    assert "packing nowalls: no contact with a wall" in caplog.text
+    assert pd.read_csv(tmp_path / "o" / "packings.csv")["wall_contacts"].iloc[0] == 0
+
+
+def _column(top_wall: bool, n=4):
+    """n discs stacked in one column on the bottom wall (and under the top wall): every
+    disc has 2 force-bearing contacts, as frictional discs can."""
+    from gnet.network import packing_network
+
+    pos = [[0.0, 2.0 * k + 1] for k in range(n)]
+    i = list(range(n - 1)) + [n - 1] + ([0] if top_wall else [])
+    j = list(range(1, n)) + [-1] + ([-2] if top_wall else [])
+    return packing_network(pos, np.ones(n), i, j, np.ones(len(i)), wall_y=(0.0, 2.0 * n))
+
+
+def test_rattler_rule_fits_the_packing(tmp_path, capsys):
+    from gnet.analysis import packing as pk
+    from gnet.io import write_packing
+
+    col = _column(top_wall=True)
+    with pytest.raises(ValueError, match=r"^packing 0: net: after iteratively removing discs "
+                       r"with fewer than 3 force-bearing contacts, none is left: 4 discs removed "
+                       r"in 1 pass; for frictional packings use --friction yes or "
+                       r"--min-contacts 2$"):
+        pk.packing_tables([col])
+    t = pk.packing_tables([col], friction="yes")
+    row = t["packings"].iloc[0]
+    assert row["rattlers"] == 0 and row["min_contacts"] == 2
+    assert row["rattler_rule"] == "frictional, 2 force-bearing contacts: friction set by the user"
+    np.testing.assert_allclose(t["particles"]["F"], 1.0)
+    assert pk.rattler_rule(col.replace(meta={"mu": 0.4}))[0] == 2
+    assert pk.rattler_rule(col.replace(meta={"friction": True}))[0] == 2
+    assert pk.rattler_rule(col.replace(meta={"mu": 0}))[0] == 3
+    assert pk.rattler_rule(col, friction="yes", min_contacts=1)[0] == 1
+    n, why = pk.rattler_rule(col)
+    assert n == 3 and "assumed" in why
+    with pytest.raises(ValueError, match=r"net.meta\['mu'\]: expected a friction coefficient"):
+        pk.rattler_rule(col.replace(meta={"mu": "high"}))
+    with pytest.raises(ValueError, match="friction: expected one of"):
+        pk.rattler_rule(col, friction="maybe")
+    # a free surface on top empties the column pass by pass, whatever the rule: said so
+    free = _column(top_wall=False)
+    with pytest.raises(ValueError, match=r"4 discs removed in 4 passes; the packing has no "
+                       r"force-bearing contact with the top wall \(a free surface on top\)"):
+        pk.packing_tables([free], min_contacts=2)
+    write_packing(col, tmp_path / "column")
+    base = ["analyze", str(tmp_path / "column"), "--no-figures"]
+    assert main(base + ["--out", str(tmp_path / "o3")]) == 2
+    assert "for frictional packings use --friction yes" in capsys.readouterr().err
+    for opt in (["--friction", "yes"], ["--min-contacts", "2"]):
+        assert main(base + ["--out", str(tmp_path / "o2"), *opt]) == 0
+        assert pd.read_csv(tmp_path / "o2" / "packings.csv")["min_contacts"].iloc[0] == 2
+
+
+def _set(column, value):
+    """An edit of contacts.csv that sets row 3 (file line 5) of ``column`` to ``value(old)``."""
+    def edit(c):
+        c.loc[3, column] = value(c.loc[3, column])
+    return edit
+
+
+@pytest.mark.parametrize("edit, message", [
+    (_set("overlap", lambda v: -v), r"contacts.csv: line 5: overlap -0.00\d+ < 0 disagrees in "
+     r"sign with the geometry \(a_i \+ a_j - \|r_ij\| = 0.00\d+ > 0: the discs do overlap"),
+    (_set("overlap", lambda v: 1e300), r"contacts.csv: line 5: overlap 1e\+300 is larger than "
+     r"a_i \+ a_j = [\d.]+: the discs would be inside each other"),
+    (_set("fn", lambda v: 1e308), r"contacts.csv: line 5: normal force 1e\+308 is more than "
+     r"1e\+12 times the median positive force 0.000622923; gnet refuses such force ratios"),
+])
+def test_bad_contact_values_are_refused(tmp_path, capsys, edit, message):
+    src = _copy_p1(tmp_path / "bad", edit)
+    assert main(["analyze", str(src), "--out", str(tmp_path / "o"), "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert re.search(message, err), err
+    assert not (tmp_path / "o" / "packings.csv").exists()
+
+
+def test_same_packing_twice_is_refused(tmp_path, capsys, monkeypatch):
+    p1 = DATA / "gnet" / "P1"
+    monkeypatch.chdir(p1.parent)
+    assert main(["analyze", str(p1), "P1", "--out", str(tmp_path / "o"), "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert "gnet analyze: error: PATH: 'P1' is given twice (also as" in err
+    assert "each packing of an ensemble must be listed once" in err
+
+
+def test_dot_is_named_after_its_folder_and_ids_survive(tmp_path, monkeypatch):
+    src = _copy_p1(tmp_path / "my_run")
+    monkeypatch.chdir(src)
+    assert main(["analyze", ".", "--out", str(tmp_path / "o"), "--graphml"]) == 0
+    parts = pd.read_csv(tmp_path / "o" / "particles.csv")
+    assert (parts["packing"] == "my_run").all()
+    assert (tmp_path / "o" / "network_my_run.graphml").is_file()
+    assert (tmp_path / "o" / "network.png").is_file()
+    np.testing.assert_array_equal(parts["id"], np.arange(256))
+    g = nx.read_graphml(tmp_path / "o" / "network_my_run.graphml")
+    assert [g.nodes[k]["id"] for k in ("0", "255", "256", "257")] == [0, 255, -1, -2]
+
+
+def test_lammps_ids_join_back_to_the_dump(tmp_path):
+    assert main(["analyze", str(DATA / "lammps"), "--wall-types", "2", "--local-columns",
+                 "i,j,fn,dx,dy,dist", "--out", str(tmp_path), "--no-figures", "--graphml"]) == 0
+    parts = pd.read_csv(tmp_path / "particles.csv")
+    lines = (DATA / "lammps" / "particles.dump").read_text().splitlines()
+    start = lines.index("ITEM: ATOMS id type x y z radius") + 1
+    dump = pd.DataFrame([map(float, t.split()) for t in lines[start:start + 283]],
+                        columns=["id", "type", "x", "y", "z", "radius"]).astype({"id": int})
+    dump = dump.set_index("id").loc[parts["id"]]
+    assert (dump["type"] == 1).all()  # wall particles (type 2) are the wall nodes
+    np.testing.assert_array_equal(parts["radius"], dump["radius"])
+    np.testing.assert_array_equal(parts["y"], -dump["y"])  # LAMMPS y up: negated
+
+
+def test_parquet_tables_equal_the_csv_ones(tmp_path):
+    pytest.importorskip("pyarrow")
+    args = ["analyze", str(DATA / "gnet" / "P1"), str(DATA / "gnet" / "P10"), "--scalar-model",
+            "--no-figures", "--pressure-from", "meta"]
+    assert main(args + ["--out", str(tmp_path / "csv")]) == 0
+    assert main(args + ["--out", str(tmp_path / "pq"), "--table-format", "parquet"]) == 0
+    csv = sorted(p.stem for p in (tmp_path / "csv").glob("*.csv"))
+    pq = sorted(p.stem for p in (tmp_path / "pq").glob("*.parquet"))
+    assert csv == pq and set(TABLES) <= set(csv) and "histogram_F_scalar" in csv
+    for name in csv:
+        a = pd.read_csv(tmp_path / "csv" / f"{name}.csv", keep_default_na=False,
+                        na_values=[""])
+        b = pd.read_parquet(tmp_path / "pq" / f"{name}.parquet")
+        for col in b.columns:  # CSV has no empty string, but an empty field
+            if b[col].dtype.kind not in "biuf":
+                b[col] = b[col].replace("", np.nan)
+        pd.testing.assert_frame_equal(a, b, check_dtype=False, check_exact=True, obj=name)

@@ -283,7 +283,8 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
     if not load.any():
         raise ValueError(f"net: after iteratively removing discs with fewer than {min_contacts} "
                          f"force-bearing contacts, none is left: {int(disc.sum())} discs removed "
-                         f"in {sweeps - 1} passes" + _rattler_hint(net, min_contacts, force_tol))
+                         f"in {sweeps - 1} pass{'es' if sweeps != 2 else ''}"
+                         + _rattler_hint(net, min_contacts, force_tol))
     scale = float(F[load].mean())
     if not (np.isfinite(scale) and scale > 0):
         raise ValueError(f"net: the mean vertical force of the load-bearing discs is {scale!r}; "

@@ -69,11 +69,11 @@ def check_force_range(path, fn, lines):
     k = int(np.argmax(fn))
     med = float(np.median(pos))
     if fn[k] > FORCE_RATIO_MAX * med:
-        raise FileFormatError(path, f"normal force {float(fn[k]):.6g} is {float(fn[k]) / med:.3g} "
-                              f"times the median positive force {med:.6g}; gnet refuses force "
-                              f"ratios above {FORCE_RATIO_MAX:g} (normalized to F̄ = 1, every "
-                              "other force would be lost to round-off); is this row corrupted "
-                              "or in other units?", int(lines[k]))
+        raise FileFormatError(path, f"normal force {float(fn[k]):.6g} is more than "
+                              f"{FORCE_RATIO_MAX:g} times the median positive force {med:.6g}; "
+                              "gnet refuses such force ratios (normalized to F̄ = 1, every other "
+                              "force would be lost to round-off); is this row corrupted or in "
+                              "other units?", int(lines[k]))
     with np.errstate(over="ignore"):
         total = float(np.abs(fn).sum()) * 8  # F sums a few contacts; margin for the means
     if not np.isfinite(total):
@@ -177,8 +177,13 @@ def check_walls(path, walls_path, ids, y, wall_y, lines, down):
                               int(lines[k]))
 
 
+def _subset(keep, *arrays):
+    """Every per-contact array (or None) restricted to the rows ``keep``."""
+    return tuple(None if a is None else a[keep] for a in arrays)
+
+
 def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_lines,
-             box_x=None, box_y=None, wall_y=None, overlap=None, branch=None,
+             box_x=None, box_y=None, wall_y=None, overlap=None, branch=None, stiffness=None,
              duplicates="error", gap_tolerance=GAP_TOLERANCE, down="+y", meta=None,
              contacts_path=None, walls_path=None, negative_forces="zero"):
     """Check raw packing tables and build the packing's ForceNetwork.
@@ -224,6 +229,9 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     branch : (C, 2) float or None
         Branch vectors from the file; checked (up to sign) against the minimum image of
         the positions.
+    stiffness : (C,) float or None
+        Contact stiffness of every row (kept with its row when rows are merged or
+        dropped; default 1).
     duplicates : {"error", "merge", "average"}
         A disc pair listed twice: an error (formats that list each contact once),
         kept once after checking both copies agree ("merge", MercuryDPM, where every disc
@@ -321,6 +329,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
             raise FileFormatError(cpath, "overlap is NaN or infinite", int(contact_lines[bad[0]]))
     if branch is not None:
         branch = np.array(branch, dtype=float).reshape(-1, 2)
+    if stiffness is not None:
+        stiffness = np.asarray(stiffness, dtype=float)
     # ------------------------------------------------------------- duplicate contacts
     # disc pairs only: a disc may touch a wall (made of several wall particles) twice
     lo = np.where(wall, -1 - np.arange(ci.size), np.minimum(ii, jj))
@@ -371,12 +381,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         keep = np.zeros(ci.size, bool)
         keep[rep] = True
         log.info("%s: %d duplicate contact row(s) merged", cpath, int((~keep).sum()))
-        ii, jj, fn, wall, contact_lines, ci, cj = (v[keep] for v in
-                                                  (ii, jj, fn, wall, contact_lines, ci, cj))
-        if overlap is not None:
-            overlap = overlap[keep]
-        if branch is not None:
-            branch = branch[keep]
+        ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
+            keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
     # ------------------------------------------------------------- tensile forces
     rows = int(contact_lines.size)
     neg = fn < 0
@@ -394,12 +400,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
             fn = np.where(neg, 0.0, fn)
         else:
             keep = ~neg
-            ii, jj, fn, wall, contact_lines, ci, cj = (v[keep] for v in
-                                                      (ii, jj, fn, wall, contact_lines, ci, cj))
-            if overlap is not None:
-                overlap = overlap[keep]
-            if branch is not None:
-                branch = branch[keep]
+            ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
+                keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
     # ------------------------------------------------------------- geometry
     x, y = pos[:, 0].copy(), pos[:, 1].copy()
     width = None
@@ -447,10 +449,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         keep = ~open_pair
         log.info("%s: %d listed pair(s) with zero force and a positive gap dropped (not in "
                  "contact)", cpath, int(open_pair.sum()))
-        ii, jj, fn, wall, contact_lines, ci, cj = (v[keep] for v in
-                                                  (ii, jj, fn, wall, contact_lines, ci, cj))
-        if overlap is not None:
-            overlap = overlap[keep]
+        ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
+            keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
         kd = keep[dd]
         a, b, d, dist, sum_r = a[kd], b[kd], d[kd], dist[kd], sum_r[kd]
         dd = ~wall
@@ -492,4 +492,4 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     info["negative_forces"] = negative
     info["open_pairs_dropped"] = int(open_pair.sum())
     return packing_network(p, radius, ii, jj, fn, box_x=width, wall_y=wall_y, overlap=overlap,
-                           meta=info, ids=ids)
+                           stiffness=stiffness, meta=info, ids=ids)

@@ -197,9 +197,8 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
                    particle_lines=plines, ci=ci, cj=cj, fn=c["fn"], contact_lines=clines,
                    box_x=box_x, wall_y=wall_y, overlap=c["overlap"], branch=branch,
                    duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
-                   walls_path=d / "meta.json", negative_forces=negative_forces)
-    if "stiffness" in c:
-        net = net.replace(stiffness=c["stiffness"])
+                   walls_path=d / "meta.json", negative_forces=negative_forces,
+                   stiffness=c.get("stiffness"))
     particles = pd.DataFrame({**p, "id": ids})
     contacts = pd.DataFrame({**c, "i": ci, "j": cj})
     return GnetTables(particles=particles, contacts=contacts, meta=meta, network=net)

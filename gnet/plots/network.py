@@ -6,7 +6,6 @@ import numpy as np
 
 from gnet.network import WALL_KINDS, ForceNetwork
 
-
 #: What a reader's lengths are, by ``meta["format"]`` (gnet's own format is in a_D).
 FORMAT_UNITS = {"gnet": "a_D", "lammps": "LAMMPS length units",
                 "mercury": "MercuryDPM length units"}

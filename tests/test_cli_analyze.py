@@ -324,3 +324,28 @@ def test_parquet_tables_equal_the_csv_ones(tmp_path):
             if b[col].dtype.kind not in "biuf":
                 b[col] = b[col].replace("", np.nan)
         pd.testing.assert_frame_equal(a, b, check_dtype=False, check_exact=True, obj=name)
+
+
+def test_network_figure_says_what_it_draws():
+    from matplotlib.figure import Figure
+
+    from gnet.io import read_packing
+    from gnet.plots.network import draw_network
+
+    cases = [
+        (read_packing(DATA / "lammps", wall_types=[2], columns="i,j,fn,dx,dy,dist"),
+         "LAMMPS length units"),
+        (read_packing(DATA / "gnet" / "P1"), "a_D"),
+        (read_packing(DATA / "pegs", scale=0.05, box_x=727.36), "pixels × 0.05"),
+        (read_packing(DATA / "pegs", box_x=727.36), "pixels"),
+    ]
+    for net, unit in cases:
+        ax = draw_network(net, Figure().subplots(), max_width=4.0)
+        assert ax.get_xlabel() == f"x ({unit})" and ax.get_ylabel() == f"y ({unit}, down)"
+        fb = net.force[net.force > 0]
+        (line,) = ax.get_legend().get_lines()  # the line-width scale: the mean force
+        assert line.get_linewidth() == pytest.approx(4.0 * fb.mean() / fb.max())
+        assert ax.get_legend().get_texts()[0].get_text() == (
+            f"mean force {fb.mean():.3g} (max {fb.max():.3g})")
+    ax = draw_network(cases[0][0], Figure().subplots(), unit="mm")
+    assert ax.get_xlabel() == "x (mm)"

@@ -15,7 +15,7 @@ def length_unit(net: ForceNetwork) -> str:
     """The unit of ``net.pos`` as ``net.meta`` states it: ``meta["units"]["length"]``
     when given (gnet MD: "a_D ..."), else by ``meta["format"]`` (gnet: a_D; LAMMPS,
     MercuryDPM: the file's length units; PeGS: pixels, times ``meta["scale"]`` when
-    set), else "a_D" for networks made by gnet (no format) ."""
+    set), else "a_D" for networks made by gnet (no format)."""
     meta = net.meta
     units = meta.get("units")
     if isinstance(units, dict) and isinstance(units.get("length"), str):
@@ -24,7 +24,7 @@ def length_unit(net: ForceNetwork) -> str:
     fmt = meta.get("format")
     if fmt == "pegs":
         scale = meta.get("scale")
-        return "pixels" if scale is None else f"{scale:g} × pixel"
+        return "pixels" if scale in (None, 1) else f"pixels × {scale:g}"
     if fmt is None:
         return "a_D"
     return FORMAT_UNITS.get(fmt, f"{fmt} file units")

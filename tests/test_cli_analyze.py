@@ -237,8 +237,12 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     # a free surface on top empties the column pass by pass, whatever the rule: said so
     free = _column(top_wall=False)
     with pytest.raises(ValueError, match=r"4 discs removed in 4 passes; the packing has no "
-                       r"force-bearing contact with the top wall \(a free surface on top\)"):
+                       r"force-bearing contact with the top wall \(a free surface on top\), "
+                       r"where the removal started: the topmost disc went in the first pass"):
         pk.packing_tables([free], min_contacts=2)
+    with pytest.raises(ValueError, match=r"in 1 pass; the packing has no force-bearing contact "
+                       r"with the top wall \(a free surface on top\); for frictional"):
+        pk.packing_tables([free])  # all at once: the free surface is not where it started
     write_packing(col, tmp_path / "column")
     base = ["analyze", str(tmp_path / "column"), "--no-figures"]
     assert main(base + ["--out", str(tmp_path / "o3")]) == 2

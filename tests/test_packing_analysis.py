@@ -215,3 +215,44 @@ def test_bad_input(tri):
     np.testing.assert_array_equal(df["radius"], tri.radius[:48])
     bottom = np.arange(48) >= 40  # the last row of 8 rests on the bottom wall with load 1
     np.testing.assert_array_equal(df["F_wall"], np.where(bottom, tri.meta["load"], 0.0))
+
+
+def test_packings_table_copies_what_the_reader_recorded(tri, caplog):
+    meta = dict(tri.meta, wall_contacts_source="fix", open_pairs_dropped=4,
+                negative_forces={"policy": "zero", "count": 3, "share": 0.01, "min": -0.2})
+    t = pk.packing_tables([tri, tri.replace(meta=meta)], labels=["plain", "read"])
+    rows = t["packings"].set_index("packing")
+    assert rows.loc["plain", "wall_source"] == "" and rows.loc["read", "wall_source"] == "fix"
+    assert rows.loc["read", ["negative_contacts", "open_pairs_dropped"]].tolist() == [3, 4]
+    assert rows.loc["read", "negative_force_share"] == 0.01
+    assert (rows["wall_contacts"] == 16).all()  # 8 discs on each wall
+    assert (rows["min_contacts"] == 3).all() and "no wall" not in caplog.text
+
+
+def test_most_discs_rattlers_is_warned(caplog):
+    # a column of 3 discs between the walls (2 contacts each) and 4 loose discs beside it
+    pos = [[0.0, 1.0], [0.0, 3.0], [0.0, 5.0]] + [[4.0 + 3 * k, 3.0] for k in range(4)]
+    net = packing_network(pos, np.ones(7), [0, 1, 0, 2], [1, 2, -2, -1], np.ones(4),
+                          wall_y=(0.0, 6.0), box_x=20.0)
+    t = pk.packing_tables([net], friction="yes", labels=["loose"])
+    row = t["packings"].iloc[0]
+    assert row["rattlers"] == 4 and row["min_contacts"] == 2
+    assert ("packing loose: 4 of 7 discs are rattlers with 2 contacts (frictional, 2 "
+            "force-bearing contacts: friction set by the user)") in caplog.text
+
+
+def test_ids_reach_the_particle_table(tri):
+    ids = np.arange(48) * 10 + 7
+    net = tri.replace(id=np.concatenate([ids, [-1, -2]]))
+    df = pk.packing_particles(net)
+    assert df.columns[:2].tolist() == ["node", "id"]
+    np.testing.assert_array_equal(df["id"], ids)
+    assert "id" not in pk.packing_particles(tri)
+
+
+def test_negative_overlap_in_a_network_is_refused(tri):
+    ov = np.full(tri.n_edges, 1e-3)
+    ov[5] = -1e-3
+    with pytest.raises(ValueError, match=r"net.overlap: contact 5 has overlap -0.001 < 0 "
+                       r"\(1 in all\); overlaps are >= 0"):
+        pk.contact_summary(tri.replace(overlap=ov))

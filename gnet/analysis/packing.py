@@ -106,11 +106,19 @@ def mean_radius(net: ForceNetwork) -> float:
 
 
 def contact_overlap(net: ForceNetwork) -> np.ndarray:
-    """|δr| of every contact, shape (E,): ``net.overlap`` when the network has it, else
+    """|δr| of every contact, shape (E,): ``net.overlap`` when the network has it (a
+    negative entry is a ValueError, not taken as |δr|: that would inflate δR), else
     a_i + a_j − |r_ij| (minimum image; for a wall contact, a_i − distance to the wall),
     clipped at 0."""
     if net.overlap is not None:
-        return np.abs(np.asarray(net.overlap, dtype=float))
+        ov = np.asarray(net.overlap, dtype=float)
+        bad = np.flatnonzero(ov < 0)
+        if bad.size:
+            raise ValueError(f"net.overlap: contact {int(bad[0])} has overlap {float(ov[bad[0]])!r} "
+                             f"< 0 ({bad.size} in all); overlaps are >= 0, positive where the "
+                             "surfaces interpenetrate (gnet.io readers check the sign against "
+                             "the geometry)")
+        return ov
     d = net.branch()
     r = net.radius
     ri = np.where(np.isfinite(r[net.i]), r[net.i], 0.0)
@@ -139,21 +147,29 @@ def find_rattlers(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float 
     sweeps : int
         Number of passes until nothing changed.
     """
+    removed, sweeps = _removal_pass(net, min_contacts, force_tol)
+    return removed > 0, sweeps
+
+
+def _removal_pass(net, min_contacts, force_tol):
+    """``(pass, sweeps)``: for every node the 1-based pass of :func:`find_rattlers` that
+    removed it (0: not a rattler), and the number of passes."""
     disc = _check_packing(net)
     min_contacts = as_int("min_contacts", min_contacts, minimum=1)
     fb = force_bearing(net, force_tol)
     i, j = net.i[fb], net.j[fb]
     n = net.n_nodes
-    rattler = np.zeros(n, bool)
+    removed = np.zeros(n, np.int64)
     sweeps = 0
     while True:
         sweeps += 1
-        live = ~rattler[i] & ~rattler[j]
+        alive = removed == 0
+        live = alive[i] & alive[j]
         deg = np.bincount(i[live], minlength=n) + np.bincount(j[live], minlength=n)
-        new = disc & ~rattler & (deg < min_contacts)
+        new = disc & alive & (deg < min_contacts)
         if not new.any():
-            return rattler, sweeps
-        rattler |= new
+            return removed, sweeps
+        removed[new] = sweeps
 
 
 def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
@@ -231,8 +247,12 @@ def _rattler_hint(net, min_contacts, force_tol) -> str:
     hint = ""
     if _top_wall_free(net, force_bearing(net, force_tol)):
         hint += ("; the packing has no force-bearing contact with the top wall (a free "
-                 "surface on top): discs at a free surface have fewer contacts, and removing "
-                 "them leaves the discs below short of contacts in turn, pass after pass")
+                 "surface on top)")
+        removed, _ = _removal_pass(net, min_contacts, force_tol)
+        disc = np.flatnonzero(~np.isin(net.kind, WALLS))
+        if removed[disc[np.argmin(net.pos[disc, 1])]] == 1 and removed.max() > 1:
+            hint += (", where the removal started: the topmost disc went in the first pass, "
+                     "and each pass left the discs below it short of contacts in turn")
     if min_contacts > 2:
         hint += "; for frictional packings use --friction yes or --min-contacts 2"
     return hint

@@ -230,6 +230,8 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     assert pk.rattler_rule(col, friction="yes", min_contacts=1)[0] == 1
     n, why = pk.rattler_rule(col)
     assert n == 3 and "assumed" in why
+    n, why = pk.rattler_rule(col.replace(meta={"source": "gnet.md"}))  # Packing.to_network()
+    assert n == 3 and "kinetic and vanishes at rest" in why
     with pytest.raises(ValueError, match=r"net.meta\['mu'\]: expected a friction coefficient"):
         pk.rattler_rule(col.replace(meta={"mu": "high"}))
     with pytest.raises(ValueError, match="friction: expected one of"):

@@ -225,7 +225,7 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
             return 2, f"frictional, 2 force-bearing contacts: meta['mu'] = {float(v):g} > 0"
         return 3, "frictionless, d+1 = 3 force-bearing contacts: meta['mu'] = 0"
     params = meta.get("params")
-    if isinstance(params, dict) and "mu" in params:
+    if (isinstance(params, dict) and "mu" in params) or meta.get("source") == "gnet.md":
         return 3, ("frictionless, d+1 = 3 force-bearing contacts: gnet MD friction "
                    "(params.mu) is kinetic and vanishes at rest")
     return 3, ("frictionless, d+1 = 3 force-bearing contacts: assumed, the packing's "

@@ -110,7 +110,8 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
         ref = float(force[force > 0].mean())
         ax.legend(handles=[Line2D([], [], color=color, lw=max_width * ref / fmax,
                                   label=f"mean force {ref:.3g} (max {fmax:.3g})")],
-                  loc="upper right", fontsize=8, framealpha=0.8)
+                  loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                  fontsize=7, frameon=False, title="line width", title_fontsize=7)
     x0, x1 = (0.0, net.box_x) if net.box_x is not None else (net.pos[:, 0].min(), net.pos[:, 0].max())
     if show_walls:
         for k in np.flatnonzero(walls):

@@ -1,7 +1,8 @@
 """Validation at the door: one helper that coerces inputs and names what is wrong.
 
 Every public function of gnet passes its array arguments through :func:`as_array`
-(and scalars through :func:`as_positive` / :func:`as_int`) once, on entry. The errors
+(node indices through :func:`as_indices`, scalars through :func:`as_positive` /
+:func:`as_int`) once, on entry. The errors
 are ``ValueError`` (or ``TypeError`` for a value of the wrong kind altogether) whose
 message names the argument, what it got and what it expected, so that a user never
 sees a traceback from deep inside numpy or scipy.
@@ -109,6 +110,37 @@ def as_int(name: str, value, *, minimum: int | None = None) -> int:
     if minimum is not None and value < minimum:
         raise ValueError(f"{name}: expected an integer >= {minimum}, got {value}")
     return value
+
+
+def as_indices(name: str, value, n: int, *, item: str = "entry") -> np.ndarray:
+    """Return ``value`` as a read-only (K,) int64 array of node indices in 0..n−1.
+
+    Stricter than ``as_array(..., dtype=np.int64)``: booleans (``True`` is not node 1),
+    numbers with a fraction (2.7 is not node 2), non-numbers, negative indices (−1 is
+    not "the last node": nothing wraps around) and indices >= ``n`` are all refused
+    with a ``ValueError`` that names the offending ``item`` (e.g. "edge 2" or "entry
+    1"), the value and the valid range. Integral floats such as 2.0 are accepted.
+    """
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "b":
+            raise ValueError(f"{name}: got booleans, expected node indices 0..{n - 1} "
+                             "(True is not node 1); pass integer indices, e.g. np.flatnonzero(mask)")
+    elif isinstance(value, (list, tuple)):
+        for k, v in enumerate(value):
+            if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not (
+                    isinstance(v, numbers.Integral) or float(v).is_integer()):
+                raise ValueError(f"{name}: {item} {k} is {v!r}, not a node index; expected "
+                                 f"integers 0..{n - 1} (no booleans, no fractions)")
+    arr = as_array(name, value, shape=(None,), dtype=np.int64)
+    bad = np.flatnonzero((arr < 0) | (arr >= n))
+    if bad.size:
+        k = int(bad[0])
+        v = int(arr[k])
+        why = ("node indices count from 0 and never wrap around" if v < 0
+               else f"there are only {n} nodes")
+        raise ValueError(f"{name}: {item} {k} names node {v}, but {why} (valid indices "
+                         f"0..{n - 1}; {bad.size} index(es) out of range)")
+    return arr
 
 
 def as_positive(name: str, value) -> float:

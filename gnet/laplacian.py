@@ -41,7 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-from gnet._validate import as_array
+from gnet._validate import as_array, as_indices, as_int
 from gnet.network import ForceNetwork
 
 log = logging.getLogger(__name__)
@@ -98,23 +98,29 @@ def laplacian_matrix(net: ForceNetwork, stiffness=None) -> sp.csr_matrix:
 
 
 def _parse_fixed(fixed, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """``fixed`` as (indices, values): a mapping {node: y} or a pair (indices, values)."""
+    """``fixed`` as (indices, values): a mapping {node: y} or a pair (indices, values).
+
+    Node indices go through :func:`gnet._validate.as_indices` (no booleans, fractions,
+    negative or out-of-range nodes)."""
     if isinstance(fixed, Mapping):
-        idx = np.fromiter((int(k) for k in fixed.keys()), dtype=np.int64, count=len(fixed))
-        vals = np.fromiter((float(v) for v in fixed.values()), dtype=float, count=len(fixed))
+        idx = as_indices("fixed", list(fixed.keys()), n, item="key")
+        vals = as_array("fixed values", list(fixed.values()), shape=idx.shape)
     elif isinstance(fixed, tuple) and len(fixed) == 2:
-        idx = as_array("fixed indices", fixed[0], shape=(None,), dtype=np.int64)
-        vals = np.broadcast_to(np.asarray(fixed[1], dtype=float), idx.shape)
+        idx = as_indices("fixed indices", fixed[0], n)
+        try:
+            vals = np.broadcast_to(as_array("fixed values", fixed[1]), idx.shape)
+        except ValueError as exc:
+            if str(exc).startswith("fixed values"):
+                raise
+            raise ValueError(f"fixed values: expected one value or {idx.size} (one per fixed "
+                             f"node), got shape {np.shape(fixed[1])}") from None
     else:
         raise ValueError(
             "fixed: expected a mapping {node: displacement} or a pair (indices, values), "
             f"got {type(fixed).__name__}"
         )
-    vals = as_array("fixed values", vals, shape=idx.shape)
     if idx.size == 0:
         raise ValueError("fixed: no node is fixed; at least one displacement must be imposed")
-    if idx.min() < 0 or idx.max() >= n:
-        raise ValueError(f"fixed: node indices must lie in 0..{n - 1}, got {idx.min()}..{idx.max()}")
     if np.unique(idx).size != idx.size:
         raise ValueError("fixed: a node is listed twice")
     return idx, vals
@@ -226,10 +232,13 @@ class LaplacianSolver:
     Parameters
     ----------
     n_nodes : int
+        Number of nodes N (>= 1).
     i, j : (E,) int
-        Edge end nodes.
+        Edge end nodes, each in 0..N−1.
     fixed_nodes : (D,) int
-        Nodes whose displacement is imposed.
+        Nodes whose displacement is imposed (at least one, each once, in 0..N−1).
+        Node indices are checked by :func:`gnet._validate.as_indices`: booleans,
+        fractions and negative indices (no wrap-around) are refused.
     method : {"auto", "cholmod", "splu", "amg"}
         See the module docstring; ``"auto"`` is CHOLMOD when available, else SuperLU.
     on_floating : {"raise", "exclude"}
@@ -246,7 +255,11 @@ class LaplacianSolver:
     floating : (M,) int
         Excluded floating nodes (empty unless ``on_floating="exclude"``).
     residual : float
-        Relative residual ‖L_FF y_F − b‖ / ‖b‖ of the last solve.
+        Relative residual ‖L_FF y_F − b‖ / ‖b‖ of the last solve. Each solve divides
+        the spring constants by their maximum first (the displacements are invariant
+        under k → c·k), so stiffnesses near the float limits (1e308, 1e-308) give the
+        same displacements and a finite residual; constants whose ratio underflows
+        (max/min beyond ~1e308) are refused.
     n_solves : int
     """
 
@@ -270,11 +283,19 @@ class LaplacianSolver:
         if ordering == "nd" and pos is None:
             raise ValueError("ordering='nd' needs the node positions: pass pos=")
         self.method = method
-        n = int(n_nodes)
+        n = as_int("n_nodes", n_nodes, minimum=1)
         self.n_nodes = n
-        self.i = as_array("i", i, shape=(None,), dtype=np.int64)
-        self.j = as_array("j", j, shape=self.i.shape, dtype=np.int64)
-        fixed_nodes = as_array("fixed_nodes", fixed_nodes, shape=(None,), dtype=np.int64)
+        self.i = as_indices("i", i, n, item="edge")
+        self.j = as_indices("j", j, n, item="edge")
+        if self.j.shape != self.i.shape:
+            raise ValueError(f"i, j: {self.i.size} edge start(s) but {self.j.size} end(s); "
+                             "give one i and one j per edge")
+        fixed_nodes = as_indices("fixed_nodes", fixed_nodes, n)
+        if fixed_nodes.size == 0:
+            raise ValueError("fixed_nodes: no node is fixed; at least one displacement must "
+                             "be imposed")
+        if np.unique(fixed_nodes).size != fixed_nodes.size:
+            raise ValueError("fixed_nodes: a node is listed twice")
         self.fixed_nodes = fixed_nodes
         is_fixed = np.zeros(n, bool)
         is_fixed[fixed_nodes] = True
@@ -380,6 +401,17 @@ class LaplacianSolver:
         Floating nodes (if excluded) get NaN."""
         k = as_array("stiffness", stiffness, shape=self.i.shape, positive=True)
         yd = as_array("fixed_values", fixed_values, shape=self.fixed_nodes.shape)
+        if k.size:
+            # y is invariant under k -> c k: solve with k / max k so that neither the
+            # right-hand side nor the residual overflows (k = 1e308) or underflows (1e-308)
+            k_min, k_max = k.min(), k.max()
+            k = k / k_max
+            if not np.all(k > 0):
+                raise ValueError(
+                    f"stiffness: the spring constants span too many decades (from "
+                    f"{float(k_min)!r} to {float(k_max)!r}): their ratio underflows "
+                    "double precision, so the system is numerically singular; bring them "
+                    "within ~1e300 of each other")
         rhs = np.bincount(self._rhs_free, weights=k[self._rhs_edge] * yd[self._rhs_fixed],
                           minlength=self.n_free)
         y = np.full(self.n_nodes, np.nan)

@@ -170,7 +170,7 @@ class ForceNetwork:
                 raise ValueError(f"box_x: expected a finite width > 0 or None, got {self.box_x!r}")
             s(self, "box_x", bx)
         s(self, "scalar", bool(self.scalar))
-        s(self, "meta", dict(self.meta))
+        s(self, "meta", _json_meta(self.meta))
 
     # ------------------------------------------------------------------ basics
     @property
@@ -355,6 +355,25 @@ class ForceNetwork:
                 kw[name] = edges[name].to_numpy()
         return cls(box_x=info.get("box_x"), scalar=info.get("scalar", False),
                    meta=info.get("meta", {}), **kw)
+
+
+def _json_meta(meta) -> dict:
+    """A copy of ``meta``, refused (naming the key) unless it serializes as JSON the way
+    :meth:`ForceNetwork.write_csv` and the caches write it (numpy scalars and arrays
+    allowed, via :func:`gnet._files.json_default`)."""
+    if not isinstance(meta, dict):
+        raise ValueError(f"meta: expected a dict of JSON-serializable values, got "
+                         f"{type(meta).__name__}")
+    for key, value in meta.items():
+        if not isinstance(key, str):
+            raise ValueError(f"meta: key {key!r} is a {type(key).__name__}; keys must be "
+                             "strings (JSON object keys)")
+        try:
+            json.dumps(value, default=json_default, allow_nan=True)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"meta: the value of key {key!r} is not JSON-serializable "
+                             f"({exc}); store numbers, strings, lists or dicts of them") from None
+    return dict(meta)
 
 
 def _read_table(path: Path, required: tuple) -> pd.DataFrame:

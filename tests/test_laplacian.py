@@ -129,7 +129,8 @@ def test_bad_input():
     net = random_network(0, n=5, extra=3)
     with pytest.raises(ValueError, match="fixed: no node is fixed"):
         laplacian.solve(net, {})
-    with pytest.raises(ValueError, match="fixed: node indices must lie in 0..4"):
+    with pytest.raises(ValueError, match="fixed: key 0 names node 9, but there are only 5 "
+                                         "nodes \\(valid indices 0..4"):
         laplacian.solve(net, {9: 1.0})
     with pytest.raises(ValueError, match="fixed values: 1 NaN"):
         laplacian.solve(net, {0: np.nan, 1: 0.0})
@@ -150,6 +151,70 @@ def test_bad_input():
         laplacian.kcl_residual(net)
     with pytest.raises(TypeError, match="solve: expected a ForceNetwork"):
         laplacian.solve("net", {0: 1.0})
+
+
+CHAIN = gnet.ForceNetwork(pos=[[0, 0], [0, 1], [0, 2], [0, 3]], i=[0, 1, 2], j=[1, 2, 3])
+
+
+@pytest.mark.parametrize("method", ["cholmod", "splu", "amg"])
+@pytest.mark.parametrize("k", [1e308, 1e-308, 1.0])
+def test_extreme_stiffness_is_rescaled(method, k):
+    """A chain of three equal springs pinned at 1 and 0 divides evenly, whatever the
+    spring constant: y is invariant under k -> c k (1e308 used to give [1, 0, 0, 0] and
+    a NaN residual)."""
+    sol = laplacian.solve(CHAIN.replace(stiffness=[k] * 3), {0: 1.0, 3: 0.0}, method=method)
+    np.testing.assert_allclose(sol.displacement, [1, 2 / 3, 1 / 3, 0], rtol=1e-12, atol=1e-15)
+    assert np.isfinite(sol.meta["residual"]) and sol.meta["residual"] < 1e-12
+    np.testing.assert_allclose(sol.force, [k / 3] * 3, rtol=1e-12)  # k Δy, not the scaled k
+    assert np.abs(laplacian.kcl_residual(sol)).max() <= 1e-12 * k
+
+
+def test_stiffness_ratio_beyond_double_precision_is_refused():
+    with pytest.raises(ValueError, match="span too many decades .*from 1e-300 to 1e\\+300"):
+        laplacian.solve(CHAIN.replace(stiffness=[1e300, 1e-300, 1.0]), {0: 1.0, 3: 0.0})
+
+
+@pytest.mark.parametrize("fixed, match", [
+    ({0: 1.0, 2.7: 0.0}, "fixed: key 1 is 2.7, not a node index"),
+    ({True: 1.0, 3: 0.0}, "fixed: key 0 is True, not a node index"),
+    ({"a": 1.0, 3: 0.0}, "fixed: key 0 is 'a', not a node index; expected integers 0..3"),
+    ({0: 1.0, -1: 0.0}, "fixed: key 1 names node -1, but node indices count from 0 and "
+                        "never wrap around"),
+    ({0: 1.0, 7: 0.0}, "fixed: key 1 names node 7, but there are only 4 nodes"),
+    ({0: 1.0, 3: "x"}, "fixed values: expected numbers"),
+    (([0, 3], [1.0, 0.0, 2.0]), "fixed values: expected one value or 2"),
+    ((np.array([True, False, False, True]), 0.0), "fixed indices: got booleans"),
+])
+def test_solve_refuses_bad_fixed_nodes(fixed, match):
+    with pytest.raises(ValueError, match=match):
+        laplacian.solve(CHAIN, fixed)
+
+
+@pytest.mark.parametrize("args, match", [
+    ((4, [0, 1, 2], [1, 2, 3], [0, -1]), "fixed_nodes: entry 1 names node -1, but node "
+                                         "indices count from 0 and never wrap around"),
+    ((4, [0, 1, 2], [1, 2, 3], [0, 7]), "fixed_nodes: entry 1 names node 7, but there are "
+                                        "only 4 nodes \\(valid indices 0..3"),
+    ((4, [0, 1, 2], [1, 2, 3], [0, 2.7]), "fixed_nodes: entry 1 is 2.7, not a node index"),
+    ((4, [0, 1, 2], [1, 2, 3], [0, True]), "fixed_nodes: entry 1 is True, not a node index"),
+    ((4, [0, 1, 2], [1, 2, 9], [0, 3]), "j: edge 2 names node 9, but there are only 4 nodes"),
+    ((4, [0, 1, -2], [1, 2, 3], [0, 3]), "i: edge 2 names node -2"),
+    ((4, [0, 1, 2], [1, 2], [0, 3]), "i, j: 3 edge start\\(s\\) but 2 end\\(s\\)"),
+    ((4, [0, 1, 2], [1, 2, 3], []), "fixed_nodes: no node is fixed"),
+    ((4, [0, 1, 2], [1, 2, 3], [0, 0]), "fixed_nodes: a node is listed twice"),
+    ((-3, [0, 1, 2], [1, 2, 3], [0, 3]), "n_nodes: expected an integer >= 1, got -3"),
+    (("4", [0, 1, 2], [1, 2, 3], [0, 3]), "n_nodes: expected an integer, got '4'"),
+])
+def test_solver_refuses_bad_nodes_at_the_door(args, match):
+    with pytest.raises(ValueError, match=match):
+        LaplacianSolver(*args)
+
+
+def test_integral_float_nodes_are_accepted():
+    a = LaplacianSolver(4, [0, 1, 2], [1, 2, 3], [0.0, 3.0]).solve([1, 1, 1], [1.0, 0.0])
+    b = laplacian.solve(CHAIN, {0.0: 1.0, np.int32(3): 0.0}).displacement
+    np.testing.assert_allclose(a, [1, 2 / 3, 1 / 3, 0], rtol=1e-14)
+    np.testing.assert_array_equal(a, b)
 
 
 def test_nested_dissection_is_a_permutation_and_gives_the_same_solution():

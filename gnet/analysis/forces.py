@@ -38,9 +38,27 @@ def node_F_q(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     sums in the same order, so both paths agree bit for bit (tested)."""
     if not isinstance(net, ForceNetwork):
         raise TypeError(f"node_forces: expected a ForceNetwork, got {type(net).__name__}")
+    _require_forces(net)
     if _is_lattice_layout(net):
         return _node_F_q_lattice(net)
     return _node_F_q_contacts(net)
+
+
+def _require_forces(net: ForceNetwork) -> None:
+    """Refuse a scalar network that was never solved.
+
+    Scalar networks get their forces from a solve (:func:`gnet.laplacian.solve`, which
+    also records the ``displacement``) or a propagation (:mod:`gnet.qmodel`, which
+    records it too); one with no displacement and every edge force exactly zero is an
+    unsolved network (e.g. :func:`gnet.lattice.geometry`), whose F = 0 would be
+    meaningless. A vector network (a packing, ``scalar=False``) carries the forces it
+    was given, which may genuinely all be zero (no load): it is accepted."""
+    if (net.scalar and net.displacement is None and net.n_edges
+            and not np.any(net.force)):
+        raise ValueError(
+            "node_forces: the network was never solved (scalar network, no displacements, "
+            "every edge force 0); solve it first, e.g. gnet.laplacian.solve(net, fixed) "
+            "or gnet.lattice.solve_lattice(net)")
 
 
 @functools.lru_cache(maxsize=8)
@@ -110,6 +128,14 @@ def node_forces(net: ForceNetwork) -> pd.DataFrame:
     ``kind``, ``F`` (vertical force from above, in the network's force units; lattices
     are normalized to F̄ = 1), ``q`` (fraction sent down-left, NaN where nothing is sent
     down). See :mod:`gnet.analysis.forces` for the exact definitions.
+
+    Raises
+    ------
+    ValueError
+        For a scalar network that was never solved (no ``displacement`` and all edge
+        forces 0, e.g. straight from :func:`gnet.lattice.geometry`): solve it first with
+        :func:`gnet.laplacian.solve`. A packing (``scalar=False``) whose forces are all
+        zero is data, not an unsolved network, and is accepted (F = 0).
 
     Examples
     --------

@@ -159,9 +159,9 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
     return _run(net, solver, q, labels, wanted, top, tensile)
 
 
-def _record_set(record, labels: range) -> set[int]:
+def _record_set(record, labels: range) -> range | set[int]:
     if record is None:
-        return set(labels)
+        return labels  # a range: membership and max in O(1), whatever n_iter
     if isinstance(record, (str, bytes)) or not isinstance(record, Iterable):
         raise ValueError(f"record: expected an iterable of iteration labels, got {record!r}")
     wanted = {as_int("record", r) for r in record}
@@ -176,8 +176,9 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
     ly, lx = q.shape[0] + 1, q.shape[1]
     F_prev = np.ones((ly, lx))
     clipped = 0
+    last = max(wanted)
     for n in labels:
-        if n > max(wanted):
+        if n > last:
             return
         kl, kr = qmodel.spring_constants(q, F_prev)
         k = np.stack([kl, kr], axis=-1).ravel()
@@ -274,6 +275,52 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
     if bar is not None:
         bar.close()
     return {"scalars": pd.DataFrame(records), "fields": fields}
+
+
+#: Peak bytes per row of a realization's scalar table while :func:`realization` builds it
+#: (a dict of Python floats per iteration and layer group, then a DataFrame), measured with
+#: tracemalloc over 8004 rows: 2.9 KB.
+SCALAR_ROW_BYTES = 3000
+#: Bytes per row of the finished scalar table that the ensemble keeps (measured: 92).
+SCALAR_ROW_BYTES_KEPT = 100
+
+
+def cost(lx: int, ly: int, n_iter: int, *, elastic_n: int = 0, groups=None,
+         hist_n=DEFAULT_HIST_N) -> dict:
+    """What one :func:`realization` costs, from a size model, before running it.
+
+    Returns a dict: ``networks`` (solves, n_iter − elastic_n + 1), ``peak_bytes`` (the
+    lattice solve, :func:`gnet.lattice.memory_estimate`, plus the scalar rows being
+    built, :data:`SCALAR_ROW_BYTES` per iteration and layer group, plus the kept F and q
+    fields) and ``kept_bytes`` (what the ensemble holds of it afterwards). Time is not
+    modelled here (it depends on the machine): :func:`time_per_network` measures it.
+    """
+    from gnet.analysis.histograms import layer_groups
+
+    networks = as_int("n_iter", n_iter) - elastic_n + 1
+    rows = networks * (len(layer_groups(ly, groups)) + 1)
+    fields = sum(1 for n in hist_n if elastic_n <= n <= n_iter) * 2 * lx * ly * 8
+    return {"networks": networks,
+            "peak_bytes": lattice.memory_estimate(lx, ly) + rows * SCALAR_ROW_BYTES + fields,
+            "kept_bytes": rows * SCALAR_ROW_BYTES_KEPT + fields}
+
+
+def time_per_network(lx: int, ly: int, *, method: str = "auto", top: str = "sent",
+                     elastic_n: int = 0) -> float:
+    """Seconds per network of :func:`realization` on this machine, from a short timing
+    with fixed target q (seed 0): a one-network realization warms up (imports, compiled
+    kernels), then a three-network one is timed and divided by three (its set-up, one
+    symbolic analysis, makes this a slight overestimate)."""
+    import time
+
+    def timed(networks):
+        t0 = time.perf_counter()
+        realization(np.random.SeedSequence(0), lx=lx, ly=ly, n_iter=elastic_n + networks - 1,
+                    top=top, elastic_n=elastic_n, hist_n=(), method=method)
+        return time.perf_counter() - t0
+
+    timed(1)
+    return timed(3) / 3
 
 
 #: Default fit ranges [n_min, n_max] of δS_N ∝ n^α (None = the last label).

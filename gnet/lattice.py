@@ -133,6 +133,22 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
                          method=method, solver=solver)
 
 
+#: Peak memory per node of one solved lattice realization (network arrays, the reduced
+#: Laplacian, CHOLMOD's factor with its fill, the F and q fields), above the interpreter's
+#: ~200 MiB. Measured peak RSS: 1.43 KB/node at 256 × 1000, 1.31 KB/node at 512 × 2000,
+#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up.
+BYTES_PER_NODE = 1400
+
+
+def memory_estimate(lx, ly) -> int:
+    """Estimated peak memory in bytes of solving one lx × ly lattice, from the size model
+    :data:`BYTES_PER_NODE` × lx × ly, without allocating anything (commands check it
+    against the machine's memory before they start)."""
+    lx = as_int("lx", lx, minimum=2)
+    ly = as_int("ly", ly, minimum=2)
+    return BYTES_PER_NODE * lx * ly
+
+
 def fixed_nodes(lx: int, ly: int) -> np.ndarray:
     """Indices of the fixed nodes of an lx × ly lattice: the top row, then the bottom row."""
     return np.concatenate([np.arange(lx), np.arange((ly - 1) * lx, ly * lx)])

@@ -16,6 +16,14 @@ import math
 #: 201-300, 401-500 of 500, scaled by ly/500) then keep at least two rows each.
 LY_MIN = 10
 
+#: Fewest lattice columns of the lattice commands. Every row carries the same total force
+#: (F̄ = 1 means Σ_j δF(i, j) = 0), so Σ_j C_0(j) = 0 over the lx periodic lags: at lx = 2
+#: this fixes C_0(1) = −1 and at lx = 3 C_0(1) = −1/2 whatever the springs (and at lx = 2
+#: F(i, 1) = 2 − F(i, 0) makes P(F) symmetric about 1 by construction, which is what the
+#: fits then describe). From lx = 4 the lags j = 0..lx/2 are not fixed by force balance
+#: alone.
+LX_MIN = 4
+
 #: Layer groups of the lattice statistics (:func:`gnet.analysis.histograms.layer_groups`).
 LAYER_GROUPS = ("top", "bulk", "bottom")
 
@@ -45,6 +53,53 @@ def int_at_least(minimum: int):
 
     parse.__name__ = f"integer >= {minimum}"
     return parse
+
+
+def lattice_width(text: str) -> int:
+    """argparse ``type`` of ``--lx``: an integer >= :data:`LX_MIN`, with the reason."""
+    value = _integer(text)
+    if value < LX_MIN:
+        raise argparse.ArgumentTypeError(
+            f"expected an integer >= {LX_MIN}, got {value}: every row carries the same total "
+            f"force, so at lx < {LX_MIN} force balance alone fixes C_0(1) (-1 at lx = 2, "
+            f"-1/2 at lx = 3) and the P(F) fits; the paper uses 16 and 128")
+    return value
+
+
+lattice_width.__name__ = f"integer >= {LX_MIN}"
+
+
+def check_memory(what: str, peak: int, *, concurrent: int = 1, kept: int = 0,
+                 realizations: int = 1, fix: str) -> int:
+    """Refuse (ValueError) a run whose estimated memory exceeds this machine's physical
+    memory, before anything is allocated or written; return the estimate in bytes.
+
+    The estimate is ``peak`` bytes per realization for the ``concurrent`` ones running
+    at once plus ``kept`` bytes per realization for the results the run holds until its
+    tables are written. ``what`` names the options, ``fix`` says what to change."""
+    need = peak * concurrent + kept * realizations
+    have = physical_memory()
+    if have is not None and need > have:
+        at_once = "" if concurrent == 1 else f", {concurrent} at once"
+        held = f", and {_gib(kept)} of results per realization kept" if kept else ""
+        raise ValueError(
+            f"{what}: a realization needs about {_gib(peak)} of memory at its peak{at_once}"
+            f"{held}: {_gib(need)} in all, but this machine has {_gib(have)}; {fix}")
+    return need
+
+
+def physical_memory() -> int | None:
+    """This machine's physical memory in bytes (``os.sysconf``), None where unknown."""
+    import os
+
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (AttributeError, ValueError, OSError):  # pragma: no cover - non-POSIX
+        return None
+
+
+def _gib(nbytes: float) -> str:
+    return f"{nbytes / 2**30:.3g} GiB"
 
 
 def positive_float(text: str) -> float:
@@ -83,8 +138,9 @@ def add_lattice_arguments(p: argparse.ArgumentParser, *, realizations_help: str 
                           progress_help: str = "hide the progress bars") -> None:
     """The options every lattice command has: ``--lx --ly --realizations --seed --workers
     --scheduler --out --no-figures --no-progress``."""
-    p.add_argument("--lx", type=int_at_least(2), default=16,
-                   help="columns, periodic (default 16; the paper uses 16 and 128)")
+    p.add_argument("--lx", type=lattice_width, default=16,
+                   help=f"columns, periodic, >= {LX_MIN} (narrower rows make C_0(j) a "
+                        "consequence of force balance; default 16; the paper uses 16 and 128)")
     p.add_argument("--ly", type=int_at_least(LY_MIN), default=500,
                    help=f"rows, >= {LY_MIN} so that each layer group has two rows "
                         "(default 500)")

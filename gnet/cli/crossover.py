@@ -11,10 +11,17 @@ from __future__ import annotations
 import functools
 import json
 import logging
+import sys
 
 from gnet import crossover, ensemble
 from gnet._files import ensure_out_dir, write_frame, write_text
-from gnet.cli._options import LAYER_GROUPS, add_lattice_arguments, int_at_least, int_list
+from gnet.cli._options import (
+    LAYER_GROUPS,
+    add_lattice_arguments,
+    check_memory,
+    int_at_least,
+    int_list,
+)
 from gnet.laplacian import METHODS
 
 log = logging.getLogger(__name__)
@@ -60,16 +67,26 @@ def main(args) -> int:
     if outside:
         raise ValueError(f"--hist-iterations: {outside} outside the iterations "
                          f"{args.elastic_n}..{args.iterations}; drop them or raise --iterations")
+    cost = crossover.cost(lx, ly, args.iterations, elastic_n=args.elastic_n, hist_n=hist_n)
+    check_memory(f"--lx {lx} --ly {ly} --iterations {args.iterations}", cost["peak_bytes"],
+                 concurrent=min(args.workers, n_real), kept=cost["kept_bytes"],
+                 realizations=n_real,
+                 fix="use fewer --iterations, a smaller --lx/--ly or fewer --realizations"
+                     + (" or --workers" if args.workers > 1 else ""))
     out = ensure_out_dir(args.out)
     params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)
+    todo = n_real - len(ensemble.saved(out, params, args.seed, n_real))
+    if todo:
+        _announce(lx, ly, cost["networks"], todo, n_real, args)
     task = functools.partial(
         crossover.realization, lx=lx, ly=ly, n_iter=args.iterations, top=args.top,
         elastic_n=args.elastic_n, tensile=args.tensile, hist_n=hist_n, method=args.method,
         progress=not args.no_progress and args.workers == 1 and args.scheduler is None)
     results = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,
-                           progress=not args.no_progress, desc="crossover realizations")
+                           progress=not args.no_progress,
+                           desc=f"crossover realizations ({cost['networks']} networks each)")
     tables = crossover.ensemble_tables(results, group=args.group)
     for name in ("crossover", "crossover_groups", "histogram_F", "histogram_q", "profile",
                  "fits"):
@@ -80,6 +97,27 @@ def main(args) -> int:
     if not args.no_figures:
         write_figures(tables, out, group=args.figure_group, hist_n=hist_n)
     return 0
+
+
+def _announce(lx, ly, networks, todo, n_real, args) -> None:
+    """One line on stderr before the run: the networks to solve and the time they will
+    take, from a short timing on this machine (:func:`gnet.crossover.time_per_network`)."""
+    per = crossover.time_per_network(lx, ly, method=args.method, top=args.top,
+                                     elastic_n=args.elastic_n)
+    parallel = 1 if args.scheduler is not None else min(args.workers, todo)
+    seconds = per * networks * todo / parallel
+    where = ("on the Dask cluster (timed here, one process)" if args.scheduler is not None
+             else f"with {parallel} process(es)")
+    print(f"gnet crossover: {todo} of {n_real} realization(s) to run, {networks} networks of "
+          f"{lx} x {ly} each ({todo * networks:,} solves at {per * 1e3:.3g} ms): about "
+          f"{_duration(seconds)} {where}", file=sys.stderr)
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("days", 86400), ("hours", 3600), ("min", 60)):
+        if seconds >= 2 * size:
+            return f"{seconds / size:.3g} {unit}"
+    return f"{seconds:.2g} s"
 
 
 def write_figures(tables, out, *, group: str, hist_n) -> None:

@@ -21,7 +21,7 @@ import time
 
 from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame, write_text
-from gnet.cli._options import add_lattice_arguments, int_at_least
+from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
 
@@ -52,6 +52,10 @@ def main(args) -> int:
     if args.k_max is not None and args.k_max > smallest - 2:
         raise ValueError(f"--k-max: {args.k_max} is too large for --ly {args.ly} (layer groups "
                          f"of {smallest} rows); use at most {smallest - 2} or raise --ly")
+    check_memory(f"--lx {args.lx} --ly {args.ly}", lattice.memory_estimate(args.lx, args.ly),
+                 concurrent=min(args.workers, args.realizations),
+                 fix="use a smaller --lx or --ly" + (" or fewer --workers" if args.workers > 1
+                                                     else ""))
     out = ensure_out_dir(args.out)
     reused = {d: len(ensemble.saved(out, elastic_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))

@@ -70,13 +70,23 @@ def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, forc
                 kinetic_only, max_steps, figures, progress) -> list:
     """One packing run (also the :func:`gnet.ensemble.run` task): stages into ``out``,
     figures, and the stages table as records."""
-    from gnet.md import MDParams, RestCriterion, compress, stages_frame
+    from gnet.md import BlowUpError, compress, stages_frame
 
-    params = MDParams(law=law, mu=mu, dt=dt)
-    crit = RestCriterion(force=not kinetic_only, force_tol=force_tol, max_steps=max_steps)
+    params, crit = _settings(law=law, mu=mu, dt=dt, force_tol=force_tol,
+                             kinetic_only=kinetic_only, max_steps=max_steps)
     folder = Path(out) if index is None else Path(out) / f"realization{index:03d}"
-    packings = compress(n, law=law, seed=seed, stages=stages, pi0=pi0, direct=direct,
-                        params=params, criterion=crit, out=folder, progress=progress)
+    _check_reference(folder / "reference.json")
+    try:
+        packings = compress(n, law=law, seed=seed, stages=stages, pi0=pi0, direct=direct,
+                            params=params, criterion=crit, out=folder, progress=progress)
+    except BlowUpError as exc:
+        given = f"--pi0 {pi0:g}" if pi0 is not None else "the pressures found from --pi0 auto"
+        raise ValueError(
+            f"the MD run blew up ({exc}). With {given} and --stages {','.join(f'{r:g}' for r in stages)} "
+            "the discs overlap too much in one step: lower --pi0 (or use --pi0 auto) or the "
+            "largest --stages ratio, or give a smaller --dt; the arguments are recorded in "
+            f"{str(folder / 'run.json')!r}, so rerun in a fresh --out folder (or delete it)"
+        ) from None
     if figures:
         from gnet.md.protocol import stage_name
 
@@ -87,6 +97,38 @@ def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, forc
     frame = stages_frame(packings)
     frame.insert(0, "realization", 0 if index is None else index)
     return frame.to_dict(orient="records")
+
+
+def _settings(*, law, mu, dt, force_tol, kinetic_only, max_steps):
+    """The MD parameters and rest criterion of the options (validated by their classes)."""
+    from gnet.md import MDParams, RestCriterion
+
+    return (MDParams(law=law, mu=mu, dt=dt),
+            RestCriterion(force=not kinetic_only, force_tol=force_tol, max_steps=max_steps))
+
+
+def _check_reference(path: Path) -> None:
+    """A ``reference.json`` (the Π₀ calibration a resumed run reuses) that cannot be read
+    as ``{"pi0": number > 0, "iterations": [...]}`` is a ValueError naming the file and
+    the fix, instead of a traceback from the resume."""
+    import json
+    import math
+
+    if not path.is_file():
+        return
+    try:
+        info = json.loads(path.read_text())
+        pi0 = info["pi0"]
+        ok = (not isinstance(pi0, bool) and isinstance(pi0, (int, float)) and math.isfinite(pi0)
+              and pi0 > 0 and isinstance(info["iterations"], list))
+        why = "" if ok else "'pi0' is not a number > 0 or 'iterations' is not a list"
+    except ValueError as exc:  # JSONDecodeError, UnicodeDecodeError
+        why = f"not valid JSON: {exc}"
+    except (KeyError, TypeError):
+        why = "expected a JSON object with the entries 'pi0' and 'iterations'"
+    if why:
+        raise ValueError(f"{str(path)!r} is broken ({why}); it holds the Π₀ calibration of "
+                         "this run: remove the file to recompute Π₀, or use a fresh --out")
 
 
 def save_network_figure(packing, path) -> None:
@@ -114,6 +156,13 @@ def main(args) -> int:
     stages = parse_stages(args.stages)
     pi0 = None if str(args.pi0).strip() == "auto" else as_positive("--pi0", _float("--pi0", args.pi0))
     m, workers = args.ensemble, args.workers
+    # validate everything before --out is created: a refused run leaves no folder behind
+    _settings(law=args.law, mu=args.mu, dt=args.dt, force_tol=args.force_tol,
+              kinetic_only=args.kinetic_only, max_steps=args.max_steps)
+    from gnet.md import initial_state, stage_plan
+
+    stage_plan(stages, direct=args.direct)
+    initial_state(n, seed=args.seed)
     out = ensure_out_dir(args.out)
     kw = {"out": out, "n": n, "law": args.law, "stages": stages, "pi0": pi0,
           "direct": args.direct, "mu": args.mu, "dt": args.dt, "force_tol": args.force_tol,

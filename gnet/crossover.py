@@ -161,7 +161,7 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
 
 def _record_set(record, labels: range) -> range | set[int]:
     if record is None:
-        return labels  # a range: membership and max in O(1), whatever n_iter
+        return labels  # a range: membership in O(1), whatever n_iter
     if isinstance(record, (str, bytes)) or not isinstance(record, Iterable):
         raise ValueError(f"record: expected an iterable of iteration labels, got {record!r}")
     wanted = {as_int("record", r) for r in record}
@@ -176,7 +176,7 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
     ly, lx = q.shape[0] + 1, q.shape[1]
     F_prev = np.ones((ly, lx))
     clipped = 0
-    last = max(wanted)
+    last = wanted[-1] if isinstance(wanted, range) else max(wanted)  # max() walks a range
     for n in labels:
         if n > last:
             return

@@ -138,6 +138,9 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
 #: ~200 MiB. Measured peak RSS: 1.43 KB/node at 256 × 1000, 1.31 KB/node at 512 × 2000,
 #: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up.
 BYTES_PER_NODE = 1400
+#: Bytes per node of the record an ensemble keeps of each realization until its tables
+#: are written (:func:`gnet.analysis.tables.lattice_record`: F and q as float64).
+RECORD_BYTES_PER_NODE = 16
 
 
 def memory_estimate(lx, ly) -> int:

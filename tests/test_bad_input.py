@@ -1,10 +1,15 @@
 """Bad input answered by a gnet message or a documented policy (issue 12, section 4)."""
 
+import json
+import re
+import time
+
 import numpy as np
 import pytest
 
 import gnet
-from gnet import laplacian, lattice
+from gnet import crossover, laplacian, lattice
+from gnet.cli import main
 from gnet.network import packing_network
 
 
@@ -51,3 +56,136 @@ def test_node_forces_accepts_an_unloaded_packing_read_from_a_file(tmp_path):
     back = gnet.ForceNetwork.read_csv(net.write_csv(tmp_path / "packing"))
     assert back.displacement is None and not back.scalar
     np.testing.assert_array_equal(gnet.node_forces(back).F, 0.0)
+
+
+# ---------------------------------------------------------------- CLI
+def _fails(argv, capsys, out):
+    """Run ``gnet argv --out out``; return stderr after asserting exit code 2 and no --out."""
+    try:
+        code = main(argv + ["--out", str(out)])
+    except SystemExit as exc:  # argparse refusals
+        code = exc.code
+    assert code == 2
+    assert not out.exists(), "a refused run must not leave its --out folder behind"
+    return capsys.readouterr().err
+
+
+@pytest.mark.parametrize("lx, c01", [("2", "-1 at lx = 2"), ("3", "-1/2 at lx = 3")])
+def test_elastic_refuses_widths_that_force_balance_alone_decides(tmp_path, capsys, lx, c01):
+    err = _fails(["elastic", "--lx", lx], capsys, tmp_path / "o")
+    assert f"argument --lx: expected an integer >= 4, got {lx}" in err and c01 in err
+
+
+def test_row_sum_constraint_fixes_C01_below_the_minimum_width():
+    """Why the minimum is 4: at lx = 2 and 3 C_0(1) is -1 and -1/2 whatever the springs."""
+    from gnet.analysis.correlations import correlation, fluctuations
+
+    for lx, expected in ((2, -1.0), (3, -0.5)):
+        F = np.stack([gnet.node_forces(lattice.elastic(lx, 12, dist="uniform-k", seed=s))
+                      .F.to_numpy().reshape(12, lx) for s in range(3)])
+        c = correlation(fluctuations(F)[:, 1:-1], k_max=0)
+        assert c.loc[(c.k == 0) & (c.j == 1), "C"].item() == pytest.approx(expected, abs=1e-9)
+
+
+def test_elastic_refuses_a_lattice_larger_than_memory(tmp_path, capsys):
+    err = _fails(["elastic", "--lx", "100000000000", "--no-progress"], capsys, tmp_path / "o")
+    assert "--lx 100000000000 --ly 500: the run needs about" in err
+    assert "GiB of memory" in err and "but this machine has" in err and "Traceback" not in err
+
+
+def test_memory_check_compares_the_estimate_with_the_machine(tmp_path, capsys, monkeypatch):
+    from gnet.cli import _options
+
+    assert lattice.memory_estimate(100, 1000) == lattice.BYTES_PER_NODE * 100_000
+    monkeypatch.setattr(_options, "physical_memory", lambda: 2**27)  # a 128 MiB machine
+    err = _fails(["elastic", "--lx", "100", "--ly", "1000", "--workers", "2"], capsys,
+                 tmp_path / "o")
+    assert "0.13 GiB at the peak of a realization, 2 running at once" in err
+    assert "this machine has 0.125 GiB" in err and "fewer --workers" in err
+    monkeypatch.setattr(_options, "physical_memory", lambda: 2**40)
+    assert _options.check_memory("x", 2**30, concurrent=2, kept=10, realizations=3,
+                                 fix="") == 2**31 + 30
+
+
+def test_md_blow_up_is_a_message(tmp_path, capsys):
+    out = tmp_path / "o"
+    code = main(["md", "--n", "16", "--stages", "1", "--pi0", "1e6", "--no-figures",
+                 "--no-progress", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    assert "gnet md: error: the MD run blew up (blow-up at step 1" in err
+    assert "lower --pi0 (or use --pi0 auto)" in err and "fresh --out" in err
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--n", "99"], "n: expected a perfect square >= 4"),
+    (["--n", "16", "--mu", "-1"], "mu: expected a finite number >= 0"),
+    (["--n", "16", "--stages", "1,-2"], "stages: pressure ratios must be finite and > 0"),
+    (["--n", "16", "--pi0", "-3"], "--pi0: expected a finite number > 0"),
+])
+def test_md_validates_before_creating_the_folder(tmp_path, capsys, argv, match):
+    assert match in _fails(["md", *argv], capsys, tmp_path / "o")
+
+
+@pytest.mark.parametrize("text, why", [
+    ("{not json", "not valid JSON"),
+    ("[1, 2]", "expected a JSON object with the entries 'pi0' and 'iterations'"),
+    ('{"pi0": -1.0, "iterations": []}', "'pi0' is not a number > 0"),
+    ('{"iterations": []}', "expected a JSON object with the entries"),
+])
+def test_md_names_a_broken_reference_json(tmp_path, capsys, text, why):
+    out = tmp_path / "o"
+    out.mkdir()
+    (out / "reference.json").write_text(text)
+    code = main(["md", "--n", "16", "--stages", "1", "--no-figures", "--no-progress",
+                 "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    assert f"{str(out / 'reference.json')!r} is broken ({why}" in err
+    assert "remove the file to recompute Π₀, or use a fresh --out" in err
+    assert sorted(p.name for p in out.iterdir()) == ["reference.json"]  # nothing written
+
+
+def test_md_accepts_a_reference_json_as_compress_writes_it(tmp_path):
+    from gnet.cli.md import _check_reference
+
+    path = tmp_path / "reference.json"
+    path.write_text(json.dumps({"pi0": 3.1e-4, "target_delta_R": 6.25e-4, "iterations": [
+        {"iteration": 0, "pressure": 6.25e-4, "delta_R": 1.2e-3, "steps": 19000,
+         "met": "kinetic+force"}]}))
+    _check_reference(path)
+    _check_reference(tmp_path / "absent.json")
+
+
+def test_crossover_refuses_iterations_beyond_memory(tmp_path, capsys):
+    err = _fails(["crossover", "--iterations", "100000000", "--no-progress"], capsys,
+                 tmp_path / "o")
+    assert "--iterations 100000000: the run needs about" in err and "fewer --iterations" in err
+
+
+def test_crossover_states_its_cost_before_starting(tmp_path, capsys):
+    argv = ["crossover", "--lx", "4", "--ly", "10", "--iterations", "3", "--realizations", "2",
+            "--no-figures", "--no-progress", "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert re.search(r"gnet crossover: 2 of 2 realization\(s\) to run, 4 networks of 4 x 10 "
+                     r"each \(8 solves at [0-9.]+ ms\): about [0-9.]+ s with 1 process", err)
+    assert main(argv) == 0  # everything saved: nothing to estimate
+    assert "to run" not in capsys.readouterr().err
+
+
+def test_crossover_cost_model():
+    c = crossover.cost(16, 500, 100)
+    assert c["networks"] == 101
+    rows = 101 * 4  # three layer groups and "all"
+    fields = 5 * 2 * 16 * 500 * 8  # F and q at n = 0, 1, 10, 20, 100
+    assert c["peak_bytes"] == lattice.memory_estimate(16, 500) + rows * 3000 + fields
+    assert c["kept_bytes"] == rows * 100 + fields
+    assert crossover.cost(16, 500, 100, elastic_n=1, hist_n=(0, 1))["networks"] == 100
+
+
+def test_iterate_starts_at_once_whatever_n_iter():
+    """n_iter = 1e8 used to build a set of 1e8 labels before the first network."""
+    t0 = time.perf_counter()
+    first = next(crossover.iterate(4, 10, n_iter=10**8, seed=0))
+    assert first.n == 0 and time.perf_counter() - t0 < 5

@@ -83,7 +83,7 @@ def test_rerun_resumes_from_saved_realizations(tmp_path):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["--lx", "0"], "argument --lx: expected an integer >= 2, got 0"),
+    (["--lx", "0"], "argument --lx: expected an integer >= 4, got 0"),
     (["--lx", "abc"], "argument --lx: expected an integer, got 'abc'"),
     (["--ly", "-5"], "argument --ly: expected an integer >= 10, got -5"),
     (["--realizations", "0"], "argument --realizations: expected an integer >= 1"),

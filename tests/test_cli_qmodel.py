@@ -79,7 +79,7 @@ def test_crossover_command(tmp_path):
     (["crossover", "--group", "middle"], "argument --group: invalid choice: 'middle'"),
     (["crossover", "--figure-group", "middle"], "argument --figure-group: invalid choice: 'middle'"),
     (["crossover", "--method", "lu"], "argument --method: invalid choice: 'lu'"),
-    (["crossover", "--lx", "1"], "argument --lx: expected an integer >= 2, got 1"),
+    (["crossover", "--lx", "1"], "argument --lx: expected an integer >= 4, got 1"),
     (["crossover", "--ly", "4"], "argument --ly: expected an integer >= 10, got 4"),
     (["crossover", "--realizations", "0"], "argument --realizations: expected an integer >= 1"),
     (["crossover", "--scheduler", ""], "argument --scheduler: empty address"),

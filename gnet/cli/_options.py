@@ -80,11 +80,13 @@ def check_memory(what: str, peak: int, *, concurrent: int = 1, kept: int = 0,
     need = peak * concurrent + kept * realizations
     have = physical_memory()
     if have is not None and need > have:
-        at_once = "" if concurrent == 1 else f", {concurrent} at once"
-        held = f", and {_gib(kept)} of results per realization kept" if kept else ""
+        parts = [f"{_gib(peak)} at the peak of a realization"
+                 + ("" if concurrent == 1 else f", {concurrent} running at once")]
+        if kept:
+            parts.append(f"{_gib(kept)} of results kept per realization, {realizations} of them")
         raise ValueError(
-            f"{what}: a realization needs about {_gib(peak)} of memory at its peak{at_once}"
-            f"{held}: {_gib(need)} in all, but this machine has {_gib(have)}; {fix}")
+            f"{what}: the run needs about {_gib(need)} of memory ({'; '.join(parts)}), but "
+            f"this machine has {_gib(have)}; {fix}")
     return need
 
 

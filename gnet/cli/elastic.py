@@ -54,8 +54,10 @@ def main(args) -> int:
                          f"of {smallest} rows); use at most {smallest - 2} or raise --ly")
     check_memory(f"--lx {args.lx} --ly {args.ly}", lattice.memory_estimate(args.lx, args.ly),
                  concurrent=min(args.workers, args.realizations),
-                 fix="use a smaller --lx or --ly" + (" or fewer --workers" if args.workers > 1
-                                                     else ""))
+                 kept=lattice.RECORD_BYTES_PER_NODE * args.lx * args.ly,
+                 realizations=args.realizations,
+                 fix="use a smaller --lx or --ly, fewer --realizations"
+                     + (" or fewer --workers" if args.workers > 1 else ""))
     out = ensure_out_dir(args.out)
     reused = {d: len(ensemble.saved(out, elastic_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))

@@ -402,10 +402,12 @@ class LaplacianSolver:
         k = as_array("stiffness", stiffness, shape=self.i.shape, positive=True)
         yd = as_array("fixed_values", fixed_values, shape=self.fixed_nodes.shape)
         if k.size:
-            # y is invariant under k -> c k: solve with k / max k so that neither the
-            # right-hand side nor the residual overflows (k = 1e308) or underflows (1e-308)
+            # y is invariant under k -> c k: solve with k scaled by the power of two that
+            # brings max k into [0.5, 1), so that neither the right-hand side nor the
+            # residual overflows (k = 1e308) or underflows (1e-308); a power of two scales
+            # exactly, so ordinary stiffnesses give bit for bit the unscaled solution
             k_min, k_max = k.min(), k.max()
-            k = k / k_max
+            k = np.ldexp(k, -int(np.frexp(k_max)[1]))
             if not np.all(k > 0):
                 raise ValueError(
                     f"stiffness: the spring constants span too many decades (from "
@@ -469,11 +471,22 @@ class LaplacianSolver:
 
 
 def edge_forces(net: ForceNetwork, displacement, stiffness=None) -> np.ndarray:
-    """Spring forces k·(y_i − y_j), shape (E,); 0 on edges touching a NaN displacement."""
+    """Spring forces k·(y_i − y_j), shape (E,); 0 on edges touching a NaN displacement
+    (an excluded floating node). A force beyond the float range is a ValueError, not a
+    silent 0."""
     k = net.stiffness if stiffness is None else stiffness
     y = np.asarray(displacement, dtype=float)
-    f = k * (y[net.i] - y[net.j])
-    return np.where(np.isfinite(f), f, 0.0)
+    with np.errstate(over="ignore", invalid="ignore"):
+        f = k * (y[net.i] - y[net.j])
+    floating = ~(np.isfinite(y[net.i]) & np.isfinite(y[net.j]))
+    over = ~np.isfinite(f) & ~floating
+    if over.any():
+        e = int(np.flatnonzero(over)[0])
+        raise ValueError(
+            f"edge forces: k·(y_i − y_j) exceeds the float range on {int(over.sum())} edge(s) "
+            f"(first: edge {e}, k = {float(k[e])!r}); the displacements are invariant under "
+            "k → c·k, so divide the stiffness (or the imposed displacements) by a constant")
+    return np.where(floating, 0.0, f)
 
 
 def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", ordering="auto",

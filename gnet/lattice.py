@@ -163,13 +163,25 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     lx, ly = net.meta["lx"], net.meta["ly"]
     fixed = fixed_nodes(lx, ly)
     values = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])  # ΔY = 1 first
-    solved = laplacian.solve(net, (fixed, values), method=method, solver=solver)
+    # the F̄ = 1 forces are invariant under k -> c k: solve with k scaled by a power of two
+    # (exact, so bit for bit the same for ordinary k) that keeps k·ΔY within the float
+    # range for k near 1e308 or 1e-308, then give the network its own k back
+    shift = int(np.frexp(net.stiffness.max())[1]) if net.n_edges else 0
+    solved = laplacian.solve(net.replace(stiffness=np.ldexp(net.stiffness, -shift)),
+                             (fixed, values), method=method, solver=solver)
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down
     if not np.isfinite(total) or total <= 0:
         raise ValueError(f"the lattice carries no compressive load (total force {total!r})")
     scale = lx / total
-    return solved.with_forces(solved.force * scale, solved.displacement * scale,
-                              meta=dict(solved.meta, dY=scale))
+    with np.errstate(over="ignore"):
+        y = np.ldexp(solved.displacement * scale, -shift)
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"k_left, k_right: spring constants this small (largest "
+                         f"{float(net.stiffness.max())!r}) need displacements beyond the float "
+                         "range to carry F̄ = 1; scale them up (the forces at F̄ = 1 do not "
+                         "depend on a common factor of k)")
+    return solved.with_forces(solved.force * scale, y, stiffness=net.stiffness,
+                              meta=dict(solved.meta, dY=float(np.ldexp(scale, -shift))))
 
 
 def springs(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:

@@ -13,6 +13,32 @@ from gnet.cli import main
 from gnet.network import packing_network
 
 
+# ---------------------------------------------------------------- extreme stiffness
+def test_lattice_forces_do_not_depend_on_a_common_factor_of_k():
+    rng = np.random.default_rng(0)
+    kl, kr = rng.uniform(0.1, 1, (9, 4)), rng.uniform(0.1, 1, (9, 4))
+    ref = lattice.elastic(4, 10, k_left=kl, k_right=kr)
+    for c in (1e308, 1e-300, 3.0):
+        net = lattice.elastic(4, 10, k_left=kl * c, k_right=kr * c)
+        np.testing.assert_allclose(net.force, ref.force, rtol=1e-13, atol=1e-13)
+        assert net.meta["dY"] * c == pytest.approx(ref.meta["dY"], rel=1e-13)
+        np.testing.assert_array_equal(net.stiffness, np.column_stack(
+            [(kl * c).ravel(), (kr * c).ravel()]).ravel())
+    # scaling by powers of two is exact: bit for bit the same forces
+    two = lattice.elastic(4, 10, k_left=kl * 2.0**40, k_right=kr * 2.0**40)
+    np.testing.assert_array_equal(two.force, ref.force)
+
+
+def test_unrepresentable_results_are_errors_not_zeros_or_infs():
+    with pytest.raises(ValueError, match="need displacements beyond the float range"):
+        lattice.elastic(4, 10, k_left=np.full((9, 4), 1e-308), k_right=np.full((9, 4), 1e-308))
+    chain = gnet.ForceNetwork(pos=[[0, 0], [0, 1], [0, 2], [0, 3]], i=[0, 1, 2], j=[1, 2, 3],
+                              stiffness=[1e308] * 3)
+    with pytest.raises(ValueError, match="edge forces: k·\\(y_i − y_j\\) exceeds the float "
+                                         "range on 3 edge\\(s\\) \\(first: edge 0"):
+        laplacian.solve(chain, {0: 1e10, 3: 0.0})
+
+
 # ---------------------------------------------------------------- ForceNetwork.meta
 @pytest.mark.parametrize("meta, match", [
     ({"f": object()}, "meta: the value of key 'f' is not JSON-serializable"),

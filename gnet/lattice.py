@@ -133,6 +133,25 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
                          method=method, solver=solver)
 
 
+#: Peak memory per node of one solved lattice realization (network arrays, the reduced
+#: Laplacian, CHOLMOD's factor with its fill, the F and q fields), above the interpreter's
+#: ~200 MiB. Measured peak RSS: 1.43 KB/node at 256 × 1000, 1.31 KB/node at 512 × 2000,
+#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up.
+BYTES_PER_NODE = 1400
+#: Bytes per node of the record an ensemble keeps of each realization until its tables
+#: are written (:func:`gnet.analysis.tables.lattice_record`: F and q as float64).
+RECORD_BYTES_PER_NODE = 16
+
+
+def memory_estimate(lx, ly) -> int:
+    """Estimated peak memory in bytes of solving one lx × ly lattice, from the size model
+    :data:`BYTES_PER_NODE` × lx × ly, without allocating anything (commands check it
+    against the machine's memory before they start)."""
+    lx = as_int("lx", lx, minimum=2)
+    ly = as_int("ly", ly, minimum=2)
+    return BYTES_PER_NODE * lx * ly
+
+
 def fixed_nodes(lx: int, ly: int) -> np.ndarray:
     """Indices of the fixed nodes of an lx × ly lattice: the top row, then the bottom row."""
     return np.concatenate([np.arange(lx), np.arange((ly - 1) * lx, ly * lx)])
@@ -144,13 +163,25 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     lx, ly = net.meta["lx"], net.meta["ly"]
     fixed = fixed_nodes(lx, ly)
     values = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])  # ΔY = 1 first
-    solved = laplacian.solve(net, (fixed, values), method=method, solver=solver)
+    # the F̄ = 1 forces are invariant under k -> c k: solve with k scaled by a power of two
+    # (exact, so bit for bit the same for ordinary k) that keeps k·ΔY within the float
+    # range for k near 1e308 or 1e-308, then give the network its own k back
+    shift = int(np.frexp(net.stiffness.max())[1]) if net.n_edges else 0
+    solved = laplacian.solve(net.replace(stiffness=np.ldexp(net.stiffness, -shift)),
+                             (fixed, values), method=method, solver=solver)
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down
     if not np.isfinite(total) or total <= 0:
         raise ValueError(f"the lattice carries no compressive load (total force {total!r})")
     scale = lx / total
-    return solved.with_forces(solved.force * scale, solved.displacement * scale,
-                              meta=dict(solved.meta, dY=scale))
+    with np.errstate(over="ignore"):
+        y = np.ldexp(solved.displacement * scale, -shift)
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"k_left, k_right: spring constants this small (largest "
+                         f"{float(net.stiffness.max())!r}) need displacements beyond the float "
+                         "range to carry F̄ = 1; scale them up (the forces at F̄ = 1 do not "
+                         "depend on a common factor of k)")
+    return solved.with_forces(solved.force * scale, y, stiffness=net.stiffness,
+                              meta=dict(solved.meta, dY=float(np.ldexp(scale, -shift))))
 
 
 def springs(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:

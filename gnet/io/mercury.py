@@ -1,17 +1,26 @@
 """MercuryDPM 2D output: particles from ``.data``, contacts from ``.fstat``.
 
-``.data`` (2D) is a sequence of frames, each a header line ``N time xmin ymin xmax
-ymax`` followed by N particle lines ``x y vx vy radius theta omega species``. Particles
-are numbered 0..N−1 in file order (MercuryDPM's indices). A 3D file (8-number header)
-is refused.
+What MercuryDPM writes (``DPMBase::outputXBallsData``, ``DPMBase::writeFstatHeader``
+and ``BaseInteraction::writeToFStat`` of its Kernel):
 
-``.fstat`` holds, after ``#`` comment lines, one line per contact and output time:
-``time i j cx cy delta deltat fn ft nx ny tx ty`` (2D, 13 columns; the 16-column 3D
-layout ``time i j cx cy cz delta deltat fn ft nx ny nz tx ty tz`` is read with z
-ignored). ``delta`` is the overlap, ``fn`` the normal force (repulsive positive),
-(cx, cy) the contact point. MercuryDPM writes every particle–particle contact **twice**
-(once from each side); gnet keeps one copy after checking that both carry the same fn.
-A negative index is a wall.
+* ``.data`` (2D) is a sequence of frames, each a header line ``N time xmin ymin xmax
+  ymax`` followed by N particle lines ``x y vx vy radius theta omega species``.
+  Particles are numbered 0..N−1 in file order (MercuryDPM's indices). A 3D file
+  (8-number header) is refused.
+* ``.fstat`` holds, per output time, three ``#`` lines (``# time 1``, ``# xmin ymin zmin
+  xmax ymax zmax``, ``# rmin rmax 0 0 0 0``) and one line per contact, **16 columns in
+  2D too** (vectors have three components): ``time i j cx cy cz delta deltat fn ft nx ny
+  nz tx ty tz``. ``delta`` is the overlap, ``fn`` the normal force (repulsive
+  positive; damping makes it slightly negative for separating contacts), (cx, cy) the
+  contact point. A wall has the index −1 − (its index in the wall handler).
+* Which rows exist: a contact between two mobile particles is written **twice** (once
+  from each side); a contact with a **fixed** particle (a rough base) **once**, from the
+  mobile particle (the first index; a fixed particle is never first); a wall contact
+  once.
+* ``FileType::MULTIPLE_FILES`` / ``MULTIPLE_FILES_PADDED`` write one frame per file:
+  ``name.data.6`` / ``name.data.0006`` with ``name.fstat.6`` / ``name.fstat.0006``.
+  :func:`mercury_frames` lists the files of such a series; each is read like a
+  one-frame file.
 
 Choices
 -------
@@ -21,14 +30,22 @@ Choices
   when above; contacts with side walls (contact point level with the centre) are dropped
   and counted in ``meta["side_wall_contacts_dropped"]``. Each wall's node sits at the
   mean height of its contact points.
+* Fixed particles stay discs unless ``fixed_as_wall=True``: then they are removed, and
+  every contact with one becomes a contact with the bottom wall (the top wall for fixed
+  particles above the median height of the mobile ones) carrying the vertical component
+  fn·|n_y| of its force, as LAMMPS ``wall_types`` does. A fixed particle is one that
+  never comes first in a ``.fstat`` row and has zero velocity and spin in ``.data``;
+  ``meta["fixed_particles"]`` counts them.
 * x is periodic only with ``periodic_x=True`` (the files do not say); the period is
-  ``xmax − xmin`` of the frame header.
+  ``xmax − xmin`` of the frame header. Without it, a contact between particles about a
+  box width apart is an error that says so.
 * Without ``time`` the last frame of ``.data`` is used; ``.fstat`` must have contacts at
   that time (to 1e-9 relative).
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +53,72 @@ import numpy as np
 from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
 from gnet.io._text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
+
+#: How to get MercuryDPM output into ``gnet analyze`` (shown by ``gnet analyze --help``).
+RECIPE = """\
+MercuryDPM (2D driver: setSystemDimensions(2), gravity along -y): keep the default
+output, or one file per output time, in the driver before solve():
+    problem.dataFile.setFileType(FileType::ONE_FILE);   // or MULTIPLE_FILES_PADDED
+    problem.fStatFile.setFileType(FileType::ONE_FILE);  // the same type as dataFile
+then, for the last output time (--time T for another; add --periodic-x when the driver
+has a PeriodicBoundary in x; --fixed-as-wall makes fixed particles the bottom wall):
+    gnet analyze run.data --out results
+    gnet analyze run.data.0006 run.data.0007 --out results   # frames of a series
+    gnet analyze run_folder --out results                    # its one run, last frame"""
+
+_NAME = re.compile(r"^(?P<stem>.+)\.(?P<kind>data|fstat)(?P<count>\.\d+)?$")
+_FSTAT_COLUMNS = "time i j cx cy cz delta deltat fn ft nx ny nz tx ty tz"
+
+
+def is_mercury_name(path, kind: str = "data") -> bool:
+    """Whether ``path`` is named like a MercuryDPM ``kind`` file: ``name.data``,
+    ``name.data.6`` or ``name.data.0006`` (``kind="fstat"``: the same with .fstat)."""
+    m = _NAME.match(Path(path).name)
+    return m is not None and m.group("kind") == kind
+
+
+def fstat_for(data) -> Path:
+    """The ``.fstat`` file MercuryDPM writes beside ``data``: ``name.data`` →
+    ``name.fstat``, ``name.data.0006`` → ``name.fstat.0006``."""
+    data = Path(data)
+    m = _NAME.match(data.name)
+    if m is None or m.group("kind") != "data":
+        return data.with_suffix(".fstat")
+    return data.with_name(f"{m.group('stem')}.fstat{m.group('count') or ''}")
+
+
+def mercury_frames(path) -> list[Path]:
+    """The ``.data`` files of the MercuryDPM run ``path`` belongs to, in output order.
+
+    ``path`` is a ``.data`` file (``name.data``: that file alone; ``name.data.0006``: every
+    ``name.data.<counter>`` beside it) or a folder holding one run. Pass each to
+    :func:`read_mercury` (or :func:`gnet.io.read_packing`), or all of them to
+    ``gnet analyze``.
+    """
+    p = Path(path)
+    if p.is_dir():
+        stems = {}
+        for f in p.iterdir():
+            m = _NAME.match(f.name)
+            if f.is_file() and m and m.group("kind") == "data":
+                stems.setdefault(m.group("stem"), []).append(f)
+        if len(stems) != 1:
+            found = ", ".join(sorted(stems)) or "none"
+            raise FileFormatError(p, f"expected the .data file(s) of one MercuryDPM run in the "
+                                  f"folder (name.data, or name.data.0000, name.data.0001, ...), "
+                                  f"found runs: {found}")
+        files = next(iter(stems.values()))
+    else:
+        m = _NAME.match(p.name)
+        if m is None or m.group("kind") != "data":
+            raise FileFormatError(p, "not a MercuryDPM .data file name (name.data, "
+                                  "name.data.6 or name.data.0006)")
+        if m.group("count") is None:
+            return [p]
+        pat = re.compile(re.escape(m.group("stem")) + r"\.data\.\d+$")
+        files = [f for f in p.parent.iterdir() if pat.match(f.name)]
+    return sorted(files, key=lambda f: (int(_NAME.match(f.name).group("count")[1:])
+                                        if _NAME.match(f.name).group("count") else -1))
 
 
 def _frames(path, lines):
@@ -67,111 +150,227 @@ def _frames(path, lines):
     return frames
 
 
+def _pick_frame(path, frames, time):
+    if time is None:
+        return frames[-1]
+    match = [f for f in frames if abs(f["time"] - time) <= 1e-9 * max(1.0, abs(time))]
+    if not match:
+        have = ", ".join(f"{f['time']:g}" for f in frames[:20])
+        raise FileFormatError(path, f"no frame at time {time:g}; the file has {have}")
+    return match[0]
+
+
+def _contacts(fstat, time):
+    """Rows of ``fstat`` at ``time``: (values (C, 16), line numbers)."""
+    lines = read_lines(fstat)
+    body = [(k + 1, s) for k, s in enumerate(lines) if s.strip() and not s.lstrip().startswith("#")]
+    if body and len(body[0][1].split()) != 16:
+        raise FileFormatError(fstat, f"expected 16 columns ({_FSTAT_COLUMNS}), as MercuryDPM "
+                              f"writes in 2D and 3D alike, got {len(body[0][1].split())}",
+                              body[0][0])
+    cdata, lnum = parse_rows(fstat, body, 16, "contact")
+    at = np.abs(cdata[:, 0] - time) <= 1e-9 * max(1.0, abs(time))
+    if body and not at.any():
+        have = ", ".join(f"{v:g}" for v in np.unique(cdata[:, 0])[:20])
+        raise FileFormatError(fstat, f"no contacts at the .data frame's time {time:g}; the "
+                              f"file has times {have} (choose one with time=)")
+    return cdata[at], lnum[at]
+
+
+def _pairs_once(fstat, ci, cj, fn, lnum, n):
+    """Keep one row per particle pair. Two rows (mobile-mobile) must agree in fn; one row
+    is a contact with a fixed particle, which must then never come first in a row.
+    Returns (keep mask, fixed-partner indices seen)."""
+    pair = np.flatnonzero(cj >= 0)
+    lo, hi = np.minimum(ci[pair], cj[pair]), np.maximum(ci[pair], cj[pair])
+    order = np.lexsort((hi, lo))
+    lo, hi, rows = lo[order], hi[order], pair[order]
+    start = np.flatnonzero(np.concatenate([[True], (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])]))
+    size = np.diff(np.append(start, rows.size))
+    first_col = np.zeros(n, bool)
+    first_col[ci] = True
+    keep = np.ones(ci.size, bool)
+    for g in np.flatnonzero(size != 2):
+        r = rows[start[g]:start[g] + size[g]]
+        k = int(r.min())
+        if size[g] > 2:
+            raise FileFormatError(fstat, f"contact {int(ci[k])}-{int(cj[k])} is listed "
+                                  f"{int(size[g])} times at this time", int(lnum[k]))
+        if first_col[cj[k]]:
+            raise FileFormatError(fstat, f"contact {int(ci[k])}-{int(cj[k])} is listed once, but "
+                                  f"particle {int(cj[k])} is mobile (it comes first in other "
+                                  "rows): MercuryDPM writes a contact between mobile particles "
+                                  "twice (once from each side) and only a contact with a fixed "
+                                  "particle once, so a copy is missing (truncated or edited "
+                                  "file?)", int(lnum[k]))
+    two = start[size == 2]
+    a, b = rows[two], rows[two + 1]
+    scale = np.maximum(np.abs(fn[a]), np.abs(fn[b]))
+    differ = np.flatnonzero(np.abs(fn[a] - fn[b]) > 1e-6 * scale)
+    if differ.size:
+        k, r = sorted((int(a[differ[0]]), int(b[differ[0]])), key=lambda v: lnum[v])[::-1]
+        raise FileFormatError(fstat, f"contact {int(ci[k])}-{int(cj[k])} is written twice with "
+                              f"different normal forces {float(fn[r]):.6g} and {float(fn[k]):.6g} "
+                              f"(other copy on line {int(lnum[r])})", int(lnum[k]))
+    keep[np.maximum(a, b)] = False
+    singles = rows[start[size == 1]]
+    return keep, np.unique(cj[singles]), first_col
+
+
+def _check_periodic(fstat, ci, cj, pos, radius, lnum, width, gap_tolerance):
+    """Without periodic_x: a disc contact whose particles are about a box width apart in
+    x (and touch across the boundary) is reported as a periodicity question."""
+    d = pos[cj] - pos[ci]
+    sum_r = radius[ci] + radius[cj]
+    tol = (GAP_TOLERANCE if gap_tolerance is None else gap_tolerance) * sum_r
+    wrapped = d[:, 0] - width * np.round(d[:, 0] / width)
+    apart = np.hypot(d[:, 0], d[:, 1]) - sum_r > tol
+    across = np.hypot(wrapped, d[:, 1]) - sum_r <= tol
+    bad = np.flatnonzero(apart & across)
+    if bad.size:
+        k = int(bad[0])
+        raise FileFormatError(fstat, f"particles {int(ci[k])} and {int(cj[k])} are listed in "
+                              f"contact but are {abs(d[k, 0]):.4g} apart in x, about the box "
+                              f"width {width:.4g} ({bad.size} such contact(s)): periodic in x? "
+                              "pass periodic_x=True (CLI --periodic-x)", int(lnum[k]))
+
+
 def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
-                 gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
+                 fixed_as_wall=False, gap_tolerance=GAP_TOLERANCE,
+                 negative_forces="zero") -> ForceNetwork:
     """Read a MercuryDPM 2D ``.data`` file and its ``.fstat`` contacts.
 
     Parameters
     ----------
     path : path-like
-        The ``.data`` file.
+        The ``.data`` file (``name.data``, or one file ``name.data.0006`` of a series).
     fstat : path-like, optional
-        The ``.fstat`` file (default: ``path`` with the suffix ``.fstat``).
+        The ``.fstat`` file (default :func:`fstat_for` ``(path)``).
     time : float, optional
         Output time to read (default: the last frame).
     down : {"-y", "+y"}
+        "-y" (default): gravity along −y, y is negated into gnet's y-down frame.
     periodic_x : bool
         Treat x as periodic with period xmax − xmin.
+    fixed_as_wall : bool
+        Fixed particles become the bottom (or top) wall (see the module docstring).
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
         Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+
+    Returns
+    -------
+    ForceNetwork
+        Discs (ids: MercuryDPM indices), bottom and top wall; ``meta`` has ``time``,
+        ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
+        ``fixed_as_wall``.
     """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     path = Path(path)
-    fstat = path.with_suffix(".fstat") if fstat is None else Path(fstat)
+    fstat = fstat_for(path) if fstat is None else Path(fstat)
     lines = read_lines(path)
-    frames = _frames(path, lines)
-    if time is None:
-        fr = frames[-1]
-    else:
-        match = [f for f in frames if abs(f["time"] - time) <= 1e-9 * max(1.0, abs(time))]
-        if not match:
-            have = ", ".join(f"{f['time']:g}" for f in frames[:20])
-            raise FileFormatError(path, f"no frame at time {time:g}; the file has {have}")
-        fr = match[0]
+    fr = _pick_frame(path, _frames(path, lines), time)
     rows = lines[fr["first"]:fr["first"] + fr["n"]]
     data = parse_block(path, rows, fr["first"] + 1, 8, "particle")
     plines = np.arange(fr["first"] + 1, fr["first"] + 1 + fr["n"])
     pos, radius = data[:, :2], data[:, 4]
-    ids = np.arange(fr["n"])
+    n = fr["n"]
     xmin, ymin, xmax, ymax = fr["box"]
     # ------------------------------------------------------------- contacts
-    flines = read_lines(fstat)
-    body = [(k + 1, s) for k, s in enumerate(flines) if s.strip() and not s.lstrip().startswith("#")]
-    cdata, lnum = parse_rows(fstat, body, (13, 16), "contact")
-    three_d = cdata.shape[1] == 16
-    t = cdata[:, 0]
-    at = np.abs(t - fr["time"]) <= 1e-9 * max(1.0, abs(fr["time"]))
-    if body and not at.any():
-        times = np.unique(t)
-        have = ", ".join(f"{v:g}" for v in times[:20])
-        raise FileFormatError(fstat, f"no contacts at the .data frame's time {fr['time']:g}; the "
-                              f"file has times {have} (choose one with time=)")
-    c, lnum = cdata[at], lnum[at]
+    c, lnum = _contacts(fstat, fr["time"])
     ci = integral(fstat, c[:, 1], "particle index", lnum)
     cj = integral(fstat, c[:, 2], "particle index", lnum)
-    cy = c[:, 4]
-    col = 6 if three_d else 5  # delta; fn two columns later
-    delta, fn = c[:, col], c[:, col + 2]
+    cy, delta, fn = c[:, 4], c[:, 6], c[:, 8].copy()
     swap = (ci < 0) & (cj >= 0)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
     bad = np.flatnonzero(ci < 0)
     if bad.size:
         raise FileFormatError(fstat, "contact between two walls", int(lnum[bad[0]]))
-    bad = np.flatnonzero(ci >= fr["n"])
+    bad = np.flatnonzero(np.maximum(ci, cj) >= n)
     if bad.size:
-        raise FileFormatError(fstat, f"contact names particle {int(ci[bad[0]])}, but the .data "
-                              f"frame has {fr['n']} particles (0..{fr['n'] - 1})", int(lnum[bad[0]]))
+        k = int(bad[0])
+        raise FileFormatError(fstat, f"contact names particle {int(max(ci[k], cj[k]))}, but the "
+                              f".data frame has {n} particles (0..{n - 1})", int(lnum[k]))
+    keep, fixed_seen, first_col = _pairs_once(fstat, ci, cj, fn, lnum, n)
+    pair = keep & (cj >= 0)
+    if not periodic_x and xmax > xmin:
+        _check_periodic(fstat, ci[pair], cj[pair], pos, radius, lnum[pair], xmax - xmin,
+                        gap_tolerance)
     wall = cj < 0
     sign = 1.0 if down == "+y" else -1.0
-    keep = np.ones(ci.size, bool)
-    wall_y = None
-    meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat)}
+    yg = sign * pos[:, 1]
+    reach = float(radius.max())
+    meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
+            "fixed_particles": int(fixed_seen.size), "fixed_as_wall": bool(fixed_as_wall),
+            "side_wall_contacts_dropped": 0}
+    # ------------------------------------------------------------- walls
+    top_y, bot_y = [], []  # wall surface heights in gnet's frame
     if wall.any():
-        rel = np.full(ci.size, 0.0)
-        rel[wall] = sign * (cy[wall] - pos[ci[wall], 1]) / radius[ci[wall]]
+        rel = np.zeros(ci.size)
+        rel[wall] = (sign * cy[wall] - yg[ci[wall]]) / radius[ci[wall]]
         below, above = wall & (rel > 0.5), wall & (rel < -0.5)
         side = wall & ~below & ~above
         keep &= ~side
         cj = np.where(below, BOTTOM_WALL_ID, np.where(above, TOP_WALL_ID, cj))
-        reach = float(radius.max())
-        lo, hi = float(pos[:, 1].min()) - reach, float(pos[:, 1].max()) + reach
-        y_top = float(cy[above].mean()) if above.any() else (lo if sign > 0 else hi)
-        y_bot = float(cy[below].mean()) if below.any() else (hi if sign > 0 else lo)
-        wall_y = (y_top, y_bot)
+        top_y += list(sign * cy[above])
+        bot_y += list(sign * cy[below])
         meta["side_wall_contacts_dropped"] = int(side.sum())
+    is_disc = np.ones(n, bool)
+    if fixed_as_wall:
+        still = (data[:, 2] == 0) & (data[:, 3] == 0) & (data[:, 6] == 0)
+        fixed = still & ~first_col
+        if fixed.all():
+            raise FileFormatError(path, f"fixed_as_wall: every particle of the frame at time "
+                                  f"{fr['time']:g} looks fixed (zero velocity, never first in a "
+                                  ".fstat row); choose a later frame with time=")
+        meta["fixed_particles"] = int(fixed.sum())
+        if fixed.any():
+            mid = float(np.median(yg[~fixed]))
+            f_top = fixed & (yg < mid)
+            on = keep & (cj >= 0) & fixed[np.maximum(cj, 0)]
+            both = keep & (cj >= 0) & fixed[ci] & fixed[np.maximum(cj, 0)]
+            keep &= ~both
+            on &= ~both
+            k = np.flatnonzero(on)
+            d = pos[cj[k]] - pos[ci[k]]
+            fn[k] *= np.abs(d[:, 1]) / np.hypot(d[:, 0], d[:, 1])
+            cj[k] = np.where(f_top[cj[k]], TOP_WALL_ID, BOTTOM_WALL_ID)
+            top_y += list(yg[f_top])
+            bot_y += list(yg[fixed & ~f_top])
+            is_disc = ~fixed
+    wall_y = None
+    if top_y or bot_y:
+        lo, hi = float(yg[is_disc].min()) - reach, float(yg[is_disc].max()) + reach
+        wall_y = (sign * (float(np.mean(top_y)) if top_y else lo),
+                  sign * (float(np.mean(bot_y)) if bot_y else hi))
+    ids = np.arange(n)
     return assemble(
-        path=path, contacts_path=fstat, ids=ids, pos=pos, radius=radius, particle_lines=plines,
-        ci=ci[keep], cj=cj[keep], fn=fn[keep], contact_lines=lnum[keep],
-        box_x=(xmin, xmax) if periodic_x else None, wall_y=wall_y, overlap=delta[keep],
-        duplicates="merge", gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
+        path=path, contacts_path=fstat, ids=ids[is_disc], pos=pos[is_disc],
+        radius=radius[is_disc], particle_lines=plines[is_disc], ci=ci[keep], cj=cj[keep],
+        fn=fn[keep], contact_lines=lnum[keep], box_x=(xmin, xmax) if periodic_x else None,
+        wall_y=wall_y, overlap=delta[keep], duplicates="error", gap_tolerance=gap_tolerance,
+        negative_forces=negative_forces, down=down, meta=meta)
 
 
 def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> tuple:
     """Write a packing as MercuryDPM 2D ``.data`` + ``.fstat`` (y up), atomically.
 
-    Every disc–disc contact is written twice (i-j and j-i), as MercuryDPM does; the
-    bottom wall is wall 0 (index −1), the top wall wall 1 (index −2). The frame's box is
-    the periodic width in x and the wall gap in y; read back with
+    The layout is MercuryDPM's (module docstring): a 6-number ``.data`` frame header and
+    8-column particle lines; an ``.fstat`` with the three ``#`` header lines and
+    16-column contact lines (z components 0, ``deltat``, ``ft`` and the tangent 0; the
+    normal points from the first particle towards the other). Every disc–disc contact is
+    written twice (i-j and j-i), as MercuryDPM does for mobile particles; the bottom wall
+    is wall 0 (index −1), the top wall wall 1 (index −2). The frame's box is the periodic
+    width in x and the wall gap in y; read back with
     ``read_mercury(data, periodic_x=True)``.
     """
     from gnet.analysis.packing import contact_overlap
     from gnet.io.lammps import _write
 
     data = Path(data)
-    fstat = data.with_suffix(".fstat") if fstat is None else Path(fstat)
+    fstat = fstat_for(data) if fstat is None else Path(fstat)
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
     x, y, r = net.pos[:nd, 0], -net.pos[:nd, 1], net.radius[:nd]
@@ -179,8 +378,9 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
     ymin, ymax = float(-walls.max()) if walls.size else float((y - r).min()), \
         float(-walls.min()) if walls.size else float((y + r).max())
     xmin, xmax = (0.0, net.box_x) if net.box_x is not None else (float((x - r).min()), float((x + r).max()))
-    head = f"{nd} {time:.17g} {xmin:.17g} {ymin:.17g} {xmax:.17g} {ymax:.17g}\n"
-    body = [f"{a:.17g} {b:.17g} 0 0 {c:.17g} 0 0 0\n" for a, b, c in zip(x, y, r)]
+    g = "{:.17g}".format
+    head = f"{nd} {g(time)} {g(xmin)} {g(ymin)} {g(xmax)} {g(ymax)} \n"
+    body = [f"{g(a)} {g(b)} 0 0 {g(c)} 0 0 0\n" for a, b, c in zip(x, y, r)]
     ov = contact_overlap(net)
     d = net.branch()
     d[:, 1] *= -1  # y up
@@ -194,13 +394,10 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
         length = float(np.hypot(d[e, 0], d[e, 1])) or 1.0
         n = d[e] / length  # from i towards j
         cx, cy = x[i] + n[0] * (r[i] - dl / 2), y[i] + n[1] * (r[i] - dl / 2)
-        if disc[j]:
-            for p, q, s in ((i, j, 1.0), (j, i, -1.0)):
-                rows.append(f"{time:.17g} {p} {q} {cx:.17g} {cy:.17g} {dl:.17g} 0 {f:.17g} 0 "
-                            f"{s * n[0]:.17g} {s * n[1]:.17g} 0 0\n")
-        else:
-            wid = -1 if net.kind[j] == 4 else -2
-            rows.append(f"{time:.17g} {i} {wid} {cx:.17g} {cy:.17g} {dl:.17g} 0 {f:.17g} 0 "
-                        f"{n[0]:.17g} {n[1]:.17g} 0 0\n")
-    fhead = f"# {time:.17g} 0\n# {xmin:.17g} {ymin:.17g} {xmax:.17g} {ymax:.17g}\n#\n"
+        pairs = ((i, j, 1.0), (j, i, -1.0)) if disc[j] else ((i, -1 if net.kind[j] == 4 else -2, 1.0),)
+        for p, q, s in pairs:
+            rows.append(f"{g(time)} {p} {q} {g(cx)} {g(cy)} 0 {g(dl)} 0 {g(f)} 0 "
+                        f"{g(s * n[0])} {g(s * n[1])} 0 0 0 0\n")
+    fhead = (f"# {g(time)} 1\n# {g(xmin)} {g(ymin)} 0 {g(xmax)} {g(ymax)} 0\n"
+             f"# {g(float(r.min()))} {g(float(r.max()))} 0 0 0 0\n")
     return _write(data, head + "".join(body)), _write(fstat, fhead + "".join(rows))

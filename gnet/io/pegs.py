@@ -1,22 +1,41 @@
-"""PeGS-style photoelastic data: a centres file and an adjacency list.
+"""PeGS2 photoelastic data: a centres file and an adjacency list.
 
-* Centres file: one particle per line, ``x y r`` in pixels (image coordinates: y
-  points down, as in gnet). Comma- or whitespace-separated; an optional header line and
-  ``#``/``%`` comment lines are skipped. Particle ids are the line order, starting at
-  ``id_base`` (1, MATLAB's convention, by default).
-* Adjacency list: ``frame id1 id2 tangential normal`` per contact, forces in the
-  solver's units; ``id2 = -1`` is a contact with a wall.
+What PeGS2 writes (``particleDetect.m``, ``particleTrack.m``, ``adjacencyMatrix.m`` of
+the PeGS2 MATLAB code; MATLAB ``writematrix``, comma-separated, no header):
+
+* ``*_centers.txt`` (``particleDetect``): one disc per line, 4 columns ``x, y, r, edge``
+  in pixels, image coordinates (y points down, as in gnet). Ids are the line order,
+  starting at ``id_base`` (1, MATLAB's convention). ``edge`` says which boundary a disc
+  lies near: 0 none, −1 left, 1 right, 2 image bottom (largest y), −2 image top.
+* ``particle_positions.txt`` (``particleTrack``, tracked frames): 6 columns ``frame, id,
+  x, y, r, edge``; several frames, ids that are not the row order. Select a frame with
+  ``frame=`` (CLI ``--frame``).
+* ``*_Adjacency.txt`` / ``Adjacency_list.txt`` (``adjacencyMatrix``): 5 columns
+  ``frame, id1, id2, ft, fn`` per contact (tangential, then normal force, f·sin α and
+  f·cos α, in the solver's units); ``id2 = −1`` is a contact with a wall, whichever wall.
+  Every disc–disc contact is listed from both discs (two independent fits).
+
+A 3-column centres file ``x y r`` (PeGS 1.0 style, no edge flags; a header line and
+``#``/``%`` comment lines are skipped, spaces work as separators) is read too. PeGS 1.0's
+dense N×N force matrix is **not** read: only PeGS2 adjacency lists are.
 
 Choices
 -------
 * ``scale`` (length units per pixel, default 1) multiplies positions and radii.
-* A wall contact goes to the top or the bottom wall, whichever the particle is nearer
-  (by its centre height against the middle of the packing); the wall sits at the
-  outermost surface of the particles touching it.
-* Photoelastic solvers fit each contact from both grains, so a contact listed twice
-  (id1-id2 and id2-id1) is **averaged** (normal force); the tangential force is not used.
-* Experimental data have no overlaps: the network's ``overlap`` is None (δR and δS_MD
-  are then computed from the geometry, which for pixel data is mostly noise).
+* A wall contact (id2 = −1) belongs to the wall the disc's edge flag names: 2 (image
+  bottom) is the bottom wall and −2 the top wall with ``down="+y"`` (the other way round
+  with ``down="-y"``); contacts of discs flagged ±1 are side-wall contacts, dropped and
+  counted in ``meta["side_wall_contacts_dropped"]``. Without edge flags (3 columns) the
+  nearer of the top and bottom wall is taken (centre height against the middle of the
+  packing). Each wall sits at the outermost surface of the discs touching it.
+* A disc–disc contact listed twice (id1-id2 and id2-id1) is **averaged** (normal force);
+  the tangential force is not used. Negative f·cos α rows (|α| > π/2, a tenth of the
+  rows in some output) go through ``negative_forces`` after averaging.
+* PeGS2 calls two discs neighbours when their outlines are within ``cdParams.dtol``
+  pixels (10 by default, 10–30 in practice); a contact whose gap exceeds
+  ``gap_tolerance`` × (r_i + r_j) is an error that names that option (CLI
+  ``--gap-tolerance``) and the value that would accept the file.
+* Experimental data have no overlaps: the network's ``overlap`` is None.
 * A file with several frames needs ``frame=``; with one frame it is used.
 """
 
@@ -25,75 +44,163 @@ from __future__ import annotations
 import numpy as np
 
 from gnet._validate import as_positive
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
+from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance, lookup
 from gnet.io._text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
+#: How to get PeGS2 output into ``gnet analyze`` (shown by ``gnet analyze --help``).
+RECIPE = """\
+PeGS2 (photoelastic images): run PeGS2's modules particleDetect (centres with edge
+flags; set pdParams.dtol so that discs at the walls get edge 2 / -2), optionally
+particleTrack, contactDetect, diskSolve and adjacencyMatrix. Then, with the centres
+file and the adjacency list of one image:
+    gnet analyze particles/Img0001_centers.txt --contacts adjacency/Img0001_Adjacency.txt \\
+        --scale 0.05 --gap-tolerance 0.5 --out results
+or with tracked positions and the compiled list of all frames:
+    gnet analyze particle_positions.txt --contacts Adjacency_list.txt --frame 5 --out results
+--scale is length units per pixel (lengths otherwise stay in pixels); --gap-tolerance
+must admit PeGS2's neighbour tolerance cdParams.dtol (in units of r_i + r_j); y points
+down in images (gnet's convention, --down +y). PeGS 1.0's dense force matrix is not
+read: export an adjacency list with PeGS2's adjacencyMatrix."""
 
-def _numeric_rows(path, ncols, what):
+_EDGES = (-2, -1, 0, 1, 2)
+_ADJ_COLUMNS = "frame, id1, id2, ft, fn"
+
+
+def _numeric_rows(path, what):
+    """(line number, text) of the data rows of ``path``: commas become blanks; blank
+    lines, ``#``/``%`` comments and a non-numeric header line are skipped."""
     rows = []
-    lines = read_lines(path)
-    for k, s in enumerate(lines):
+    for k, s in enumerate(read_lines(path)):
         t = s.strip()
         if not t or t[0] in "#%":
             continue
         rows.append((k + 1, t.replace(",", " ")))
     if rows:
-        first = rows[0][1].split()
         try:
-            [float(v) for v in first]
+            [float(v) for v in rows[0][1].split()]
         except ValueError:
             rows = rows[1:]  # a header line
     if not rows:
         raise FileFormatError(path, f"no {what} rows")
-    return parse_rows(path, rows, ncols, what)
+    return rows
+
+
+def _centres(path, id_base):
+    """Particles of a centres file: dict of arrays (``frame`` None for 3/4 columns)."""
+    rows = _numeric_rows(path, "particle")
+    nf = len(rows[0][1].split())
+    if nf not in (3, 4, 6):
+        raise FileFormatError(path, f"a centres file has 4 columns x, y, r, edge (PeGS2 "
+                              f"*_centers.txt), 6 columns frame, id, x, y, r, edge (PeGS2 "
+                              f"particle_positions.txt) or 3 columns x, y, r; this one has "
+                              f"{nf}", rows[0][0])
+    p, lines = parse_rows(path, rows, nf, "particle")
+    out = {"lines": lines, "frame": None, "edge": None}
+    if nf == 6:
+        out["frame"] = integral(path, p[:, 0], "frame", lines)
+        out["id"] = integral(path, p[:, 1], "particle id", lines)
+        p = p[:, 2:]
+    else:
+        out["id"] = np.arange(p.shape[0]) + int(id_base)
+    out["pos"], out["radius"] = p[:, :2], p[:, 2]
+    if p.shape[1] == 4:
+        edge = integral(path, p[:, 3], "edge flag", lines)
+        bad = np.flatnonzero(~np.isin(edge, _EDGES))
+        if bad.size:
+            raise FileFormatError(path, f"edge flag {int(edge[bad[0]])}: PeGS2's flags are 0 "
+                                  "(inside), -1 (left), 1 (right), 2 (image bottom), -2 (image "
+                                  "top)", int(lines[bad[0]]))
+        out["edge"] = edge
+    return out
+
+
+def _adjacency(path):
+    rows = _numeric_rows(path, "contact")
+    nf = len(rows[0][1].split())
+    if nf != 5:
+        square = nf >= 3 and abs(len(rows) - nf) <= 1
+        hint = (f"; a {len(rows)}×{nf} table like this one is PeGS 1.0's dense force matrix, "
+                "which gnet does not read: export the list with PeGS2's adjacencyMatrix module"
+                if square else "")
+        raise FileFormatError(path, f"expected a PeGS2 adjacency list with 5 columns "
+                              f"{_ADJ_COLUMNS}; this file has {nf}{hint}", rows[0][0])
+    return parse_rows(path, rows, 5, "contact")
+
+
+def _choose_frame(centres, adjacency, frame, have_adj, have_cen):
+    common = have_adj if have_cen is None else np.intersect1d(have_adj, have_cen)
+    shown = ", ".join(str(int(v)) for v in common[:20]) or "none"
+    if frame is None:
+        if have_adj.size == 1 and (have_cen is None or have_cen.size == 1):
+            frame = int(have_adj[0])
+        else:
+            raise FileFormatError(adjacency if have_adj.size > 1 else centres,
+                                  f"the files hold several frames ({shown} in both); choose one "
+                                  "with frame= (CLI --frame)")
+    frame = int(frame)
+    for f, have in ((adjacency, have_adj), (centres, have_cen)):
+        if have is not None and frame not in have:
+            raise FileFormatError(f, f"no frame {frame}; frames in both files: {shown}")
+    return frame
 
 
 def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1,
               box_x=None, gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
-    """Read a PeGS-style centres file and adjacency list (see the module docstring).
+    """Read a PeGS2 centres file and adjacency list (see the module docstring).
 
     Parameters
     ----------
-    centres, adjacency : path-like
+    centres : path-like
+        ``*_centers.txt`` (x, y, r, edge), ``particle_positions.txt`` (frame, id, x, y,
+        r, edge) or a 3-column x y r file; pixels.
+    adjacency : path-like
+        ``*_Adjacency.txt`` or ``Adjacency_list.txt`` (frame, id1, id2, ft, fn).
     frame : int, optional
-        Frame of the adjacency list to read (needed when it holds several).
+        Frame to read (needed when a file holds several).
     scale : float
-        Length units per pixel.
+        Length units per pixel (> 0).
     down : {"+y", "-y"}
         "+y" (default): image coordinates, y points down.
     id_base : int
-        Id of the first particle of the centres file (1 for MATLAB output).
+        Id of the first particle of an untracked (3/4-column) centres file (1 for
+        MATLAB output).
     box_x : float, optional
         Periodic width in x, in pixels (experiments are usually not periodic; images
         of periodic simulations are).
     gap_tolerance : float or None
-        See :func:`gnet.io.read_packing`.
+        Largest surface gap of a listed contact as a fraction of r_i + r_j (see
+        :func:`gnet.io.read_packing`); PeGS2's neighbour tolerance ``dtol`` is in pixels.
     negative_forces : {"zero", "drop", "error"}
-        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+        Tensile normal forces (f·cos α < 0): see :func:`gnet.io._assemble.assemble`.
+
+    Returns
+    -------
+    ForceNetwork
+        Discs (ids as the files name them), bottom and top wall; ``meta`` has
+        ``frame``, ``scale``, ``edge_flags`` (whether the centres file had them) and
+        ``side_wall_contacts_dropped``.
     """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     scale = as_positive("scale", scale)
-    p, plines = _numeric_rows(centres, 3, "particle")
-    pos, radius = p[:, :2] * scale, p[:, 2] * scale
-    ids = np.arange(p.shape[0]) + int(id_base)
-    c, clines = _numeric_rows(adjacency, 5, "contact")
+    if box_x is not None:
+        box_x = as_positive("box_x", box_x)
+    cen = _centres(centres, id_base)
+    c, clines = _adjacency(adjacency)
     frames = integral(adjacency, c[:, 0], "frame", clines)
-    have = np.unique(frames)
-    if frame is None:
-        if have.size > 1:
-            shown = ", ".join(str(int(v)) for v in have[:20])
-            raise FileFormatError(adjacency, f"the adjacency list holds frames {shown}; choose "
-                                  "one with frame= (--frame)")
-        frame = int(have[0])
+    have_cen = None if cen["frame"] is None else np.unique(cen["frame"])
+    frame = _choose_frame(centres, adjacency, frame, np.unique(frames), have_cen)
+    if cen["frame"] is not None:
+        sel = cen["frame"] == frame
+        cen = {k: (v[sel] if isinstance(v, np.ndarray) else v) for k, v in cen.items()}
+    ids, edge, plines = cen["id"], cen["edge"], cen["lines"]
+    pos, radius = cen["pos"] * scale, cen["radius"] * scale
     at = frames == frame
-    if not at.any():
-        shown = ", ".join(str(int(v)) for v in have[:20])
-        raise FileFormatError(adjacency, f"no contacts in frame {frame}; frames are {shown}")
     c, clines = c[at], clines[at]
     ci = integral(adjacency, c[:, 1], "particle id", clines)
     cj = integral(adjacency, c[:, 2], "particle id", clines)
+    fn = c[:, 4]
     swap = (ci == -1) & (cj != -1)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
     bad = np.flatnonzero(ci == -1)
@@ -104,55 +211,103 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         raise FileFormatError(adjacency, f"id {int(cj[bad[0]])}: negative ids other than -1 (a "
                               "wall) are not particles", int(clines[bad[0]]))
     wall = cj == -1
+    k = lookup(adjacency, ids, ci, clines, particles_path=centres)
+    meta = {"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency),
+            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0}
     wall_y = None
+    keep = np.ones(ci.size, bool)
     if wall.any():
-        k = ci[wall] - int(id_base)
-        bad = np.flatnonzero((k < 0) | (k >= ids.size))
-        if bad.size:
-            raise FileFormatError(adjacency, f"contact names particle {int(ci[wall][bad[0]])}, "
-                                  f"which is not in {centres}", int(clines[wall][bad[0]]))
         sign = 1.0 if down == "+y" else -1.0
         yg = sign * pos[:, 1]
-        mid = 0.5 * (yg.min() + yg.max())
-        top_side = yg[k] < mid
+        kw = k[wall]
+        if edge is None:
+            mid = 0.5 * (yg.min() + yg.max())
+            top_side = yg[kw] < mid
+        else:
+            e = edge[kw] * (1 if down == "+y" else -1)  # 2: bottom in gnet's frame
+            none = np.flatnonzero(e == 0)
+            if none.size:
+                m = int(np.flatnonzero(wall)[none[0]])
+                raise FileFormatError(adjacency, f"particle {int(ci[m])} has a wall contact (id "
+                                      f"-1) but edge flag 0 in {centres}; PeGS2 looks for wall "
+                                      "contacts only on discs flagged 2, -2 (top/bottom) or ±1 "
+                                      "(sides): are the two files from the same frame?",
+                                      int(clines[m]))
+            side = np.abs(e) == 1
+            keep[np.flatnonzero(wall)[side]] = False
+            meta["side_wall_contacts_dropped"] = int(side.sum())
+            top_side = e == -2
         cj = cj.copy()
         cj[np.flatnonzero(wall)] = np.where(top_side, TOP_WALL_ID, BOTTOM_WALL_ID)
-        kt, kb = k[top_side], k[~top_side]
+        flat_keep = keep[wall]
+        kt, kb = kw[top_side & flat_keep], kw[~top_side & flat_keep]
         reach = float(radius.max())
         y_top = (yg[kt] - radius[kt]).min() if kt.size else yg.min() - reach
         y_bot = (yg[kb] + radius[kb]).max() if kb.size else yg.max() + reach
         wall_y = (sign * y_top, sign * y_bot)
+    _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
+                None if box_x is None else box_x * scale, gap_tolerance)
     return assemble(
         path=centres, contacts_path=adjacency, ids=ids, pos=pos, radius=radius,
-        particle_lines=plines, ci=ci, cj=cj, fn=c[:, 4], contact_lines=clines, wall_y=wall_y,
-        box_x=None if box_x is None else (0.0, as_positive("box_x", box_x) * scale),
-        duplicates="average", gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down,
-        meta={"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency)})
+        particle_lines=plines, ci=ci[keep], cj=cj[keep], fn=fn[keep], contact_lines=clines[keep],
+        wall_y=wall_y, box_x=None if box_x is None else (0.0, box_x * scale),
+        duplicates="average", gap_tolerance=gap_tolerance, negative_forces=negative_forces,
+        down=down, meta=meta)
+
+
+def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, scale, width,
+                gap_tolerance):
+    """The gap check of :func:`assemble`, with PeGS advice: the gap in pixels and the
+    ``gap_tolerance`` that would accept the file."""
+    if gap_tolerance is None or skip.all():
+        return
+    disc = np.flatnonzero(~skip)
+    a = k[disc]
+    b = lookup(adjacency, ids, cj[disc], clines[disc], particles_path=centres)
+    d = pos[b] - pos[a]
+    if width is not None:
+        d[:, 0] -= width * np.round(d[:, 0] / width)
+    sum_r = radius[a] + radius[b]
+    need = (np.hypot(d[:, 0], d[:, 1]) - sum_r) / sum_r
+    m = int(np.argmax(need))
+    if need[m] > gap_tolerance:
+        e = int(disc[m])
+        raise FileFormatError(
+            adjacency, f"particles {int(ci[e])} and {int(cj[e])} are listed in contact but their "
+            f"outlines are {need[m] * sum_r[m] / scale:.4g} px apart (r_i + r_j = "
+            f"{sum_r[m] / scale:.4g} px); PeGS2 calls discs neighbours within its tolerance "
+            f"cdParams.dtol (pixels, often 10-30): pass gap_tolerance={need[m]:.3g} or more "
+            f"(CLI --gap-tolerance {need[m]:.3g}, or off), or check that both files are from "
+            "the same frame", int(clines[e]))
 
 
 def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: float = 1.0) -> tuple:
-    """Write a packing as a PeGS-style centres file and adjacency list, atomically.
+    """Write a packing in PeGS2's layout (``*_centers.txt`` + ``*_Adjacency.txt``), atomically.
 
-    Positions and radii are divided by ``scale`` (units per pixel); ids start at 1;
-    every disc–disc contact is listed from both discs (same normal force, tangential 0),
-    wall contacts once with id −1. Header lines ``x y r`` and ``frame id1 id2 ft fn``.
-    Read back with ``read_pegs(centres, adjacency, scale=scale, box_x=net.box_x/scale)``.
+    Centres: ``x,y,r,edge`` per disc (pixels: lengths divided by ``scale``; ids are the
+    line order from 1), edge 2 for discs touching the bottom wall, −2 the top wall, 0
+    otherwise (gnet's y points down, as an image's). Adjacency: ``frame,id1,id2,ft,fn``
+    in the order PeGS2's ``adjacencyMatrix`` writes it (by id2, then id1; wall contacts,
+    id2 = −1, last), every disc–disc contact from both discs, ft = 0. Read back with
+    ``read_pegs(centres, adjacency, scale=scale, box_x=net.box_x / scale)``.
     """
     from gnet.io.lammps import _write
 
     scale = as_positive("scale", scale)
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
-    cen = ["x y r\n"] + [f"{a:.17g} {b:.17g} {c:.17g}\n" for a, b, c in
-                         zip(net.pos[:nd, 0] / scale, net.pos[:nd, 1] / scale, net.radius[:nd] / scale)]
-    adj = ["frame id1 id2 ft fn\n"]
-    for i, j, f in zip(net.i, net.j, net.force):
-        i, j = int(i), int(j)
-        if not disc[i]:
-            i, j = j, i
-        if disc[j]:
-            adj.append(f"{frame} {i + 1} {j + 1} 0 {f:.17g}\n")
-            adj.append(f"{frame} {j + 1} {i + 1} 0 {f:.17g}\n")
-        else:
-            adj.append(f"{frame} {i + 1} -1 0 {f:.17g}\n")
+    i, j = net.i.astype(np.int64), net.j.astype(np.int64)
+    flip = ~disc[i]
+    i, j = np.where(flip, j, i), np.where(flip, i, j)
+    edge = np.zeros(nd, np.int64)
+    for kind, flag in ((4, 2), (3, -2)):
+        edge[i[net.kind[j] == kind]] = flag
+    xyr = np.column_stack([net.pos[:nd] / scale, net.radius[:nd] / scale])
+    cen = [f"{x:.17g},{y:.17g},{r:.17g},{e}\n" for (x, y, r), e in zip(xyr, edge)]
+    dd = disc[j]
+    rows = np.concatenate([np.column_stack([i[dd], j[dd]]), np.column_stack([j[dd], i[dd]])]) + 1
+    f = np.concatenate([net.force[dd], net.force[dd]])
+    order = np.lexsort((rows[:, 0], rows[:, 1]))
+    adj = [f"{frame},{a},{b},0,{v:.17g}\n" for (a, b), v in zip(rows[order], f[order])]
+    adj += [f"{frame},{a + 1},-1,0,{v:.17g}\n" for a, v in zip(i[~dd], net.force[~dd])]
     return _write(centres, "".join(cen)), _write(adjacency, "".join(adj))

@@ -78,7 +78,7 @@ def test_mercury_inconsistent_duplicate_is_an_error(md, tmp_path):
     lines = (tmp_path / "m.fstat").read_text().splitlines()
     k = next(n for n, s in enumerate(lines) if not s.startswith("#") and int(s.split()[2]) >= 0)
     f = lines[k].split()
-    f[7] = repr(float(f[7]) * 2)
+    f[8] = repr(float(f[8]) * 2)  # fn: column 9 of MercuryDPM's 16
     lines[k] = " ".join(f)
     (tmp_path / "m.fstat").write_text("\n".join(lines) + "\n")
     with pytest.raises(FileFormatError, match=rf"line {k + 2}: .*written twice with different "
@@ -330,8 +330,8 @@ def test_truncated_mercury_and_lammps_files_are_refused(md, tmp_path):
     first = next(k for k, t in enumerate(lines) if not t.startswith("#") and " -" not in
                  " ".join(t.split()[1:3]))  # the first disc-disc row
     (tmp_path / "m.fstat").write_text("\n".join(lines[:first] + lines[first + 1:]) + "\n")
-    with pytest.raises(FileFormatError, match=rf"m.fstat: line {first + 1}: contact .* is listed "
-                       r"once; MercuryDPM writes every particle-particle contact exactly twice"):
+    with pytest.raises(FileFormatError, match=rf"m.fstat: line \d+: contact .* is listed "
+                       r"once, but particle \d+ is mobile .* a copy is missing"):
         read_mercury(tmp_path / "m.data", periodic_x=True)
     write_lammps(md, tmp_path / "a.dump", tmp_path / "c.local")
     raw = (tmp_path / "c.local").read_bytes()

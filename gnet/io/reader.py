@@ -3,11 +3,16 @@
 Format detection (``format="auto"``)
 ------------------------------------
 * a folder with ``particles.csv``: gnet's format;
-* a folder with one ``*.data`` and one ``*.fstat`` (or a ``.data`` file): MercuryDPM;
+* a folder with the ``.data`` and ``.fstat`` files of one MercuryDPM run (``name.data``,
+  or a series ``name.data.0000``, ``name.data.0001``, ... with ``name.fstat.<counter>``),
+  or a file so named: MercuryDPM (a folder with a series reads its last file, or the one
+  at ``time=``; :func:`gnet.io.mercury.mercury_frames` lists them);
 * a folder with a LAMMPS ``dump custom`` (``ITEM: ATOMS``) and a ``dump local``
   (``ITEM: ENTRIES``), or a dump file given with ``contacts=``: LAMMPS;
-* a folder with one file whose name contains ``cent`` and one containing ``adj``, or a
-  centres file given with ``contacts=`` (the adjacency list): PeGS.
+* a folder with one file whose name contains ``cent`` (PeGS2 ``*_centers.txt``) or
+  ``particle_positions`` and one containing ``adj`` (``*_Adjacency.txt``,
+  ``Adjacency_list.txt``), or a centres file given with ``contacts=`` (the adjacency
+  list): PeGS.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from gnet.io._assemble import GAP_TOLERANCE, check_gap_tolerance, check_negative
 from gnet.io._text import FileFormatError
 from gnet.io.gnet_csv import read_gnet
 from gnet.io.lammps import read_lammps
-from gnet.io.mercury import read_mercury
+from gnet.io.mercury import fstat_for, is_mercury_name, mercury_frames, read_mercury
 from gnet.io.pegs import read_pegs
 from gnet.network import ForceNetwork
 
@@ -54,6 +59,28 @@ def _only(path: Path, files, what: str) -> Path:
     return files[0]
 
 
+def _pegs_centres(f: Path) -> bool:
+    name = f.name.lower()
+    return "cent" in name or "particle_positions" in name
+
+
+def _mercury_frame(folder: Path, time) -> Path:
+    """The .data file of the run in ``folder``: the last of a series, or the one whose
+    frame is at ``time`` (a one-file run: that file; read_mercury picks the frame)."""
+    frames = mercury_frames(folder)
+    if len(frames) == 1 or time is None:
+        return frames[-1]
+    times = []
+    for f in frames:
+        head = _head(f, 200).split("\n", 1)[0].split()
+        t = float(head[1]) if len(head) == 6 else float("nan")
+        if abs(t - time) <= 1e-9 * max(1.0, abs(time)):
+            return f
+        times.append(f"{t:g}")
+    raise FileFormatError(folder, f"no file of the series is at time {time:g}; their times are "
+                          f"{', '.join(times[:20])}")
+
+
 def detect_format(path, contacts=None) -> str:
     """The format :func:`read_packing` would use for ``path`` (see the module docstring)."""
     p = Path(path)
@@ -61,19 +88,19 @@ def detect_format(path, contacts=None) -> str:
         files = sorted(f for f in p.iterdir() if f.is_file())
         if (p / "particles.csv").is_file():
             return "gnet"
-        if any(f.suffix == ".fstat" for f in files) and any(f.suffix == ".data" for f in files):
+        if any(is_mercury_name(f, "fstat") for f in files) and any(is_mercury_name(f) for f in files):
             return "mercury"
         kinds = {_lammps_kind(f) for f in files}
         if "atoms" in kinds:
             return "lammps"
-        if any("cent" in f.name.lower() for f in files) and any("adj" in f.name.lower() for f in files):
+        if any(_pegs_centres(f) for f in files) and any("adj" in f.name.lower() for f in files):
             return "pegs"
         raise FileFormatError(p, "cannot tell the packing format of this folder (no "
                               "particles.csv, .data + .fstat, LAMMPS dumps or PeGS centres + "
                               "adjacency files); pass format=")
     if not p.exists():
         raise FileFormatError(p, "no such file or folder")
-    if p.suffix == ".data":
+    if is_mercury_name(p):
         return "mercury"
     if _lammps_kind(p) == "atoms":
         return "lammps"
@@ -111,7 +138,8 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         Counted in ``meta["negative_forces"]`` (:func:`gnet.io._assemble.assemble`).
     **options
         Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
-        ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``, ``box_x``.
+        ``time``, ``periodic_x``, ``fixed_as_wall``; PeGS ``frame``, ``scale``,
+        ``id_base``, ``box_x``.
 
     Returns
     -------
@@ -129,7 +157,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     if down is not None:
         kw["down"] = down
     allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "columns"},
-               "mercury": {"time", "periodic_x"}, "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
+               "mercury": {"time", "periodic_x", "fixed_as_wall"}, "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed
     if unknown:
         raise ValueError(f"{sorted(unknown)}: not an option of the {fmt} reader (it takes "
@@ -147,12 +175,15 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         return read_lammps(p, contacts, **kw)
     if fmt == "mercury":
         if p.is_dir():
-            p = _only(p, [f for f in files if f.suffix == ".data"], ".data file")
+            p = _mercury_frame(p, options.get("time"))
             if contacts is None:
-                contacts = _only(p.parent, [f for f in files if f.suffix == ".fstat"], ".fstat file")
+                contacts = fstat_for(p)
+                if not contacts.is_file():
+                    raise FileFormatError(p, f"no {contacts.name} beside it (MercuryDPM writes "
+                                          "name.fstat next to name.data); pass contacts=")
         return read_mercury(p, contacts, **kw)
     if p.is_dir():
-        cent = _only(p, [f for f in files if "cent" in f.name.lower()], "centres file")
+        cent = _only(p, [f for f in files if _pegs_centres(f)], "centres file")
         if contacts is None:
             contacts = _only(p, [f for f in files if "adj" in f.name.lower()], "adjacency file")
         p = cent

@@ -330,7 +330,7 @@ def test_truncated_mercury_and_lammps_files_are_refused(md, tmp_path):
     first = next(k for k, t in enumerate(lines) if not t.startswith("#") and " -" not in
                  " ".join(t.split()[1:3]))  # the first disc-disc row
     (tmp_path / "m.fstat").write_text("\n".join(lines[:first] + lines[first + 1:]) + "\n")
-    with pytest.raises(FileFormatError, match=rf"m.fstat: line \d+: contact .* is listed "
+    with pytest.raises(FileFormatError, match=r"m.fstat: line \d+: contact .* is listed "
                        r"once, but particle \d+ is mobile .* a copy is missing"):
         read_mercury(tmp_path / "m.data", periodic_x=True)
     write_lammps(md, tmp_path / "a.dump", tmp_path / "c.local")

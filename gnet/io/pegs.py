@@ -63,6 +63,9 @@ must admit PeGS2's neighbour tolerance cdParams.dtol (in units of r_i + r_j); y 
 down in images (gnet's convention, --down +y). PeGS 1.0's dense force matrix is not
 read: export an adjacency list with PeGS2's adjacencyMatrix."""
 
+_SAME_FRAME = ("are both files from the same frame? After particleTrack, the ids in "
+               "*_Adjacency.txt are those of particle_positions.txt, not the line order of "
+               "*_centers.txt: read particle_positions.txt with frame= (CLI --frame)")
 _EDGES = (-2, -1, 0, 1, 2)
 _ADJ_COLUMNS = "frame, id1, id2, ft, fn"
 
@@ -231,7 +234,7 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
                 raise FileFormatError(adjacency, f"particle {int(ci[m])} has a wall contact (id "
                                       f"-1) but edge flag 0 in {centres}; PeGS2 looks for wall "
                                       "contacts only on discs flagged 2, -2 (top/bottom) or ±1 "
-                                      "(sides): are the two files from the same frame?",
+                                      f"(sides); {_SAME_FRAME}",
                                       int(clines[m]))
             side = np.abs(e) == 1
             keep[np.flatnonzero(wall)[side]] = False
@@ -277,8 +280,7 @@ def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, s
             f"outlines are {need[m] * sum_r[m] / scale:.4g} px apart (r_i + r_j = "
             f"{sum_r[m] / scale:.4g} px); PeGS2 calls discs neighbours within its tolerance "
             f"cdParams.dtol (pixels, often 10-30): pass gap_tolerance={need[m]:.3g} or more "
-            f"(CLI --gap-tolerance {need[m]:.3g}, or off), or check that both files are from "
-            "the same frame", int(clines[e]))
+            f"(CLI --gap-tolerance {need[m]:.3g}, or off); or {_SAME_FRAME}", int(clines[e]))
 
 
 def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: float = 1.0) -> tuple:

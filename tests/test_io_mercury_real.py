@@ -1,0 +1,155 @@
+"""The MercuryDPM reader on files MercuryDPM wrote (data/mercury_real, see data/README.md):
+150 discs settled under gravity (g = 1 along -y) on a flat wall (x periodic), on a base of
+15 fixed particles (side walls), and with one file per output time. Counts are checked
+against the raw files parsed here with numpy, the floor force against the weight
+MercuryDPM computed (packing.weight)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from gnet.analysis.packing import contact_summary
+from gnet.cli import main
+from gnet.io import FileFormatError, detect_format, read_mercury, read_packing, write_mercury
+from gnet.io.mercury import fstat_for, mercury_frames
+from gnet.network import BOTTOM_WALL_ID
+
+REAL = Path(__file__).resolve().parents[1] / "data" / "mercury_real"
+
+
+def raw(data, fstat=None):
+    """Last .data frame and the .fstat rows at its time, parsed without gnet."""
+    lines = Path(data).read_text().splitlines()
+    heads = [k for k, s in enumerate(lines) if len(s.split()) == 6]
+    k = heads[-1]
+    n, t = int(lines[k].split()[0]), float(lines[k].split()[1])
+    parts = np.loadtxt(lines[k + 1:k + 1 + n])
+    rows = np.loadtxt([s for s in Path(fstat or fstat_for(data)).read_text().splitlines()
+                       if not s.startswith("#")], ndmin=2)
+    return t, parts, rows[np.isclose(rows[:, 0], t, rtol=1e-12, atol=0)]
+
+
+def weight(case):
+    return float(np.loadtxt(REAL / case / "packing.weight")[1])
+
+
+def floor_force(net):
+    wall = np.flatnonzero(net.kind == 4)[0]
+    return float(net.force[(net.i == wall) | (net.j == wall)].sum())
+
+
+def test_fstat_rows_are_16_columns_and_gnet_writes_the_same_layout(tmp_path):
+    real = [s.split() for s in (REAL / "flat" / "packing.fstat").read_text().splitlines()]
+    head = [r for r in real if r[0] == "#"][:3]
+    body = [r for r in real if r[0] != "#"]
+    assert {len(r) for r in body} == {16}
+    net = read_mercury(REAL / "flat" / "packing.data", periodic_x=True)
+    write_mercury(net, tmp_path / "g.data", time=60.0)
+    mine = [s.split() for s in (tmp_path / "g.fstat").read_text().splitlines()]
+    assert [len(r) for r in mine if r[0] == "#"][:3] == [len(r) for r in head] == [3, 7, 7]
+    assert {len(r) for r in mine if r[0] != "#"} == {16}
+    data_real = (REAL / "flat" / "packing.data").read_text().splitlines()
+    data_mine = (tmp_path / "g.data").read_text().splitlines()
+    assert len(data_mine[0].split()) == len(data_real[0].split()) == 6
+    assert len(data_mine[1].split()) == len(data_real[1].split()) == 8
+    back = read_mercury(tmp_path / "g.data", periodic_x=True)
+    np.testing.assert_allclose(np.sort(back.force), np.sort(net.force), rtol=1e-12)
+
+
+def test_flat_wall_counts_and_floor_force_equals_the_weight():
+    t, parts, rows = raw(REAL / "flat" / "packing.data")
+    net = read_mercury(REAL / "flat" / "packing.data", periodic_x=True)
+    assert net.meta["time"] == t  # the last frame by default
+    pairs = {tuple(sorted(r)) for r in rows[:, 1:3].astype(int) if r[1] >= 0}
+    walls = int((rows[:, 2] < 0).sum())
+    s = contact_summary(net)
+    assert s["N"] == parts.shape[0] == 150
+    assert s["N_C_discs"] == len(pairs) and 2 * len(pairs) == int((rows[:, 2] >= 0).sum())
+    assert s["N_C_walls"] == walls
+    assert s["Z"] == pytest.approx((2 * len(pairs) + walls) / 150)
+    assert net.meta["side_wall_contacts_dropped"] == 0
+    assert floor_force(net) == pytest.approx(weight("flat"), rel=0.01)
+    assert floor_force(net) == pytest.approx(rows[rows[:, 2] < 0, 8].sum(), rel=1e-12)
+
+
+def test_without_periodic_x_the_error_asks_for_it():
+    with pytest.raises(FileFormatError, match=r"packing.fstat: line \d+: particles \d+ and \d+ .* "
+                       r"about the box width 15 .*periodic in x\? pass periodic_x=True "
+                       r"\(CLI --periodic-x\)"):
+        read_mercury(REAL / "flat" / "packing.data")
+
+
+def test_rough_base_contacts_are_listed_once_and_can_be_the_floor():
+    t, parts, rows = raw(REAL / "rough" / "packing.data")
+    fixed = np.flatnonzero((parts[:, 2] == 0) & (parts[:, 3] == 0) & (parts[:, 6] == 0))
+    assert fixed.size == 15
+    first = set(rows[:, 1].astype(int))
+    assert not first & set(fixed)  # MercuryDPM never writes a fixed particle first
+    on_base = np.isin(rows[:, 2], fixed)
+    assert on_base.sum() > 0
+    plain = read_mercury(REAL / "rough" / "packing.data")
+    assert plain.meta["fixed_particles"] == 15
+    assert contact_summary(plain)["N"] == 165
+    floor = read_mercury(REAL / "rough" / "packing.data", fixed_as_wall=True)
+    s = contact_summary(floor)
+    assert s["N"] == 150 and s["N_C_walls"] == int(on_base.sum())
+    assert floor.meta["side_wall_contacts_dropped"] == int((rows[:, 2] < 0).sum())
+    # the floor carries the vertical components fn |n_y| of the base contacts: the weight
+    ny = np.abs(rows[on_base, 11])
+    assert floor_force(floor) == pytest.approx((rows[on_base, 8] * ny).sum(), rel=1e-6)
+    assert floor_force(floor) == pytest.approx(weight("rough"), rel=0.01)
+
+
+def test_a_lost_copy_of_a_mobile_pair_is_still_an_error(tmp_path):
+    lines = (REAL / "rough" / "packing.fstat").read_text().splitlines()
+    t = raw(REAL / "rough" / "packing.data")[0]
+    k = next(n for n, s in enumerate(lines) if not s.startswith("#") and float(s.split()[0]) == t
+             and int(s.split()[2]) >= 15)  # a mobile-mobile row of the last frame
+    (tmp_path / "r.data").write_bytes((REAL / "rough" / "packing.data").read_bytes())
+    (tmp_path / "r.fstat").write_text("\n".join(lines[:k] + lines[k + 1:]) + "\n")
+    with pytest.raises(FileFormatError, match=r"is listed once, but particle \d+ is mobile"):
+        read_mercury(tmp_path / "r.data")
+
+
+def test_multiple_files_series():
+    frames = mercury_frames(REAL / "multi" / "packing.data.0002")
+    assert [f.name for f in frames] == [f"packing.data.{k:04d}" for k in range(5)]
+    assert mercury_frames(REAL / "multi") == frames
+    assert fstat_for(frames[3]).name == "packing.fstat.0003"
+    assert detect_format(frames[3]) == detect_format(REAL / "multi") == "mercury"
+    last = read_packing(REAL / "multi")
+    assert last.meta["source"] == str(frames[-1])
+    t, parts, rows = raw(frames[-1])
+    assert contact_summary(last)["N_C_discs"] == int((rows[:, 2] >= 0).sum()) // 2
+    assert floor_force(last) == pytest.approx(weight("multi"), rel=0.01)
+    assert last.meta["side_wall_contacts_dropped"] > 0
+    t1 = float((frames[1]).read_text().split()[1])
+    assert read_packing(REAL / "multi", time=t1).meta["source"] == str(frames[1])
+    with pytest.raises(FileFormatError, match="no file of the series is at time 7"):
+        read_packing(REAL / "multi", time=7.0)
+
+
+def test_one_analyze_call_per_real_run(tmp_path):
+    import pandas as pd
+
+    # free surface on top: the iterative 3-contact rattler rule would remove every disc
+    # (issue 10, item 6), so these runs use --min-contacts 2
+    frames = [str(f) for f in mercury_frames(REAL / "multi")[-2:]]
+    assert main(["analyze", *frames, "--min-contacts", "2", "--out", str(tmp_path / "m"),
+                 "--no-figures"]) == 0
+    assert len(pd.read_csv(tmp_path / "m" / "packings.csv")) == 2
+    assert main(["analyze", str(REAL / "flat" / "packing.data"), "--periodic-x",
+                 "--min-contacts", "2", "--out", str(tmp_path / "f"), "--no-figures"]) == 0
+    pk = pd.read_csv(tmp_path / "f" / "packings.csv")
+    assert pk["N"].tolist() == [150]
+
+
+def test_wall_contact_side_uses_the_contact_point():
+    net = read_mercury(REAL / "multi" / "packing.data.0004")
+    t, parts, rows = raw(REAL / "multi" / "packing.data.0004")
+    wall = rows[:, 2] < 0
+    below = rows[wall, 4] < parts[rows[wall, 1].astype(int), 1] - 0.25
+    assert int((net.j == np.flatnonzero(net.kind == 4)[0]).sum()) == int(below.sum())
+    assert net.meta["side_wall_contacts_dropped"] == int((~below).sum())
+    assert BOTTOM_WALL_ID == -1

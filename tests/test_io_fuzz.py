@@ -1,5 +1,8 @@
-"""Fuzzed packing files: every reader either reads them or raises gnet's own ValueError."""
+"""Fuzzed packing files: every reader either reads them or raises gnet's own ValueError.
+Besides files from gnet's writers, the real-tool layouts: a MercuryDPM rough base (fixed
+contacts once, 16 columns), a MercuryDPM multiple-files series, PeGS2 tracked output."""
 
+import shutil
 from pathlib import Path
 
 import pytest
@@ -25,14 +28,30 @@ def samples(tmp_path_factory):
     write_mercury(net, root / "mercury" / "m.data")
     (root / "pegs").mkdir()
     write_pegs(net, root / "pegs" / "centres.txt", root / "pegs" / "adj.txt")
+    for folder, files in REAL.items():
+        (root / folder).mkdir()
+        for f in files:
+            shutil.copy(DATA / f, root / folder / Path(f).name)
     return root
 
 
-OPTIONS = {"gnet": {}, "lammps": {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]},
-           "mercury": {"periodic_x": True}, "pegs": {}}
+DATA = Path(__file__).resolve().parents[1] / "data"
+REAL = {"mercury_rough": ["mercury_real/rough/packing.data", "mercury_real/rough/packing.fstat"],
+        "mercury_multi": [f"mercury_real/multi/packing.{k}.{n:04d}" for k in ("data", "fstat")
+                          for n in (3, 4)],
+        "pegs_tracked": ["pegs_real/step09/particle_positions.txt",
+                         "pegs_real/step09/Adjacency_list.txt"]}
+OPTIONS = {"gnet": ("gnet", {}),
+           "lammps": ("lammps", {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]}),
+           "mercury": ("mercury", {"periodic_x": True}), "pegs": ("pegs", {}),
+           "mercury_rough": ("mercury", {"fixed_as_wall": True}),
+           "mercury_multi": ("mercury", {}), "pegs_tracked": ("pegs", {"frame": 2})}
 TARGETS = [("gnet", "particles.csv"), ("gnet", "contacts.csv"), ("gnet", "meta.json"),
            ("lammps", "p.dump"), ("lammps", "c.local"), ("mercury", "m.data"),
-           ("mercury", "m.fstat"), ("pegs", "centres.txt"), ("pegs", "adj.txt")]
+           ("mercury", "m.fstat"), ("pegs", "centres.txt"), ("pegs", "adj.txt"),
+           ("mercury_rough", "packing.fstat"), ("mercury_multi", "packing.data.0004"),
+           ("mercury_multi", "packing.fstat.0004"), ("pegs_tracked", "particle_positions.txt"),
+           ("pegs_tracked", "Adjacency_list.txt")]
 
 mutation = st.one_of(
     st.tuples(st.just("truncate"), st.floats(0, 1)),
@@ -70,8 +89,9 @@ def test_mutated_files_give_gnet_errors_only(samples, tmp_path, fmt, name, ops):
     for f in src.iterdir():
         data = f.read_bytes()
         (dst / f.name).write_bytes(_mutate(data, ops) if f.name == name else data)
+    reader, options = OPTIONS[fmt]
     try:
-        net = read_packing(dst, fmt, **OPTIONS[fmt])
+        net = read_packing(dst, reader, **options)
     except ValueError:
         return  # gnet's FileFormatError or a validation ValueError: fine
     assert isinstance(net, ForceNetwork)

@@ -281,7 +281,9 @@ def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, s
             f"{sum_r[m] / scale:.4g} px); PeGS2 calls discs neighbours within its tolerance "
             f"cdParams.dtol (pixels, often 10-30): pass gap_tolerance={need[m]:.3g} or more "
             f"(CLI --gap-tolerance {need[m]:.3g}, or off)"
-            + (f"; or {_SAME_FRAME}" if need[m] * sum_r[m] / scale > 30 else ""), int(clines[e]))
+            + (f"; or {_SAME_FRAME}" + ("" if width is not None else "; or, for an image of a "
+               "packing periodic in x, pass its period in pixels as box_x (CLI --box-x)")
+               if need[m] * sum_r[m] / scale > 30 else ""), int(clines[e]))
 
 
 def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: float = 1.0) -> tuple:

@@ -153,3 +153,28 @@ def test_wall_contact_side_uses_the_contact_point():
     assert int((net.j == np.flatnonzero(net.kind == 4)[0]).sum()) == int(below.sum())
     assert net.meta["side_wall_contacts_dropped"] == int((~below).sum())
     assert BOTTOM_WALL_ID == -1
+
+
+def net_side(data):
+    return read_mercury(data).meta["side_wall_contacts_dropped"]
+
+
+def test_damped_contacts_that_separate_go_through_the_negative_forces_policy():
+    # impact/: stopped at t = 3 while discs still land; MercuryDPM's fn includes damping
+    t, parts, rows = raw(REAL / "impact" / "packing.data")
+    once = rows[(rows[:, 2] < 0) | (rows[:, 1] < rows[:, 2])]  # one row per contact
+    i = once[:, 1].astype(int)
+    side = (once[:, 2] < 0) & (np.abs(once[:, 4] - parts[i, 1]) <= 0.5 * parts[i, 4])
+    assert side.sum() == net_side(REAL / "impact" / "packing.data")
+    once = once[~side]  # side-wall contacts are dropped (one of them is tensile)
+    neg = once[:, 8] < 0
+    assert neg.sum() == 5
+    net = read_mercury(REAL / "impact" / "packing.data")
+    nf = net.meta["negative_forces"]
+    assert nf["count"] == 5 and nf["min"] == once[neg, 8].min()
+    assert nf["share"] == pytest.approx(np.abs(once[neg, 8]).sum() / np.abs(once[:, 8]).sum())
+    assert (net.force >= 0).all() and net.n_edges == len(once)
+    dropped = read_mercury(REAL / "impact" / "packing.data", negative_forces="drop")
+    assert dropped.n_edges == net.n_edges - 5
+    with pytest.raises(FileFormatError, match=r"normal force -\d.* < 0 \(5 negative in all\)"):
+        read_mercury(REAL / "impact" / "packing.data", negative_forces="error")

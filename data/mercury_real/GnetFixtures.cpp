@@ -6,6 +6,9 @@
 //   GnetFixtures rough  -> rough/packing.data, .fstat  base of fixed particles, side walls
 //   GnetFixtures multi  -> multi/packing.data.NNNN,    bottom and side walls,
 //                          multi/packing.fstat.NNNN    FileType::MULTIPLE_FILES_PADDED
+//   GnetFixtures impact -> impact/packing.data, .fstat bottom and side walls, stopped at
+//                          t = 3 while discs still land (damped contacts that separate
+//                          have fn < 0)
 //
 // Each run also writes <case>/packing.weight: time and sum of m*|g| over the mobile
 // particles, as MercuryDPM computes the masses (2D: m = density * pi * r^2).
@@ -107,8 +110,9 @@ int main(int argc, char* argv[])
     species.setCollisionTimeAndRestitutionCoefficient(tc, 0.2, mass);
     problem.speciesHandler.copyAndAddObject(species);
     problem.setTimeStep(tc / 50.0);
-    problem.setTimeMax(60.0);
-    const unsigned steps = static_cast<unsigned>(60.0 / (tc / 50.0));
+    const Mdouble tmax = (problem.kind == "impact") ? 3.0 : 60.0;
+    problem.setTimeMax(tmax);
+    const unsigned steps = static_cast<unsigned>(tmax / (tc / 50.0));
     const bool multi = problem.kind == "multi";
     problem.setSaveCount(multi ? steps / 3 : steps);  // frames at t = 0 and the end (multi: 0, 20, 40, 60)
     const FileType type = multi ? FileType::MULTIPLE_FILES_PADDED : FileType::ONE_FILE;

@@ -178,3 +178,17 @@ def test_damped_contacts_that_separate_go_through_the_negative_forces_policy():
     assert dropped.n_edges == net.n_edges - 5
     with pytest.raises(FileFormatError, match=r"normal force -\d.* < 0 \(5 negative in all\)"):
         read_mercury(REAL / "impact" / "packing.data", negative_forces="error")
+
+
+def test_unpadded_multiple_files_names_sort_by_counter(tmp_path):
+    # FileType::MULTIPLE_FILES names files name.data.6 (no padding): 10 comes after 9
+    src = REAL / "multi"
+    for new, old in ((9, 3), (10, 4)):
+        for kind in ("data", "fstat"):
+            (tmp_path / f"run.{kind}.{new}").write_bytes((src / f"packing.{kind}.{old:04d}").read_bytes())
+    frames = mercury_frames(tmp_path / "run.data.9")
+    assert [f.name for f in frames] == ["run.data.9", "run.data.10"]
+    assert detect_format(tmp_path) == "mercury"
+    assert read_packing(tmp_path).meta["fstat"] == str(tmp_path / "run.fstat.10")
+    with pytest.raises(FileFormatError, match="not a MercuryDPM .data file name"):
+        mercury_frames(tmp_path / "run.fstat.9")

@@ -33,9 +33,11 @@ Choices
 * Fixed particles stay discs unless ``fixed_as_wall=True``: then they are removed, and
   every contact with one becomes a contact with the bottom wall (the top wall for fixed
   particles above the median height of the mobile ones) carrying the vertical component
-  fn·|n_y| of its force, as LAMMPS ``wall_types`` does. A fixed particle is one that
-  never comes first in a ``.fstat`` row and has zero velocity and spin in ``.data``;
-  ``meta["fixed_particles"]`` counts them.
+  fn·|n_y| of its force, as LAMMPS ``wall_types`` does. A fixed particle never comes
+  first in a ``.fstat`` row, and either is the lone partner of a contact listed once or
+  has zero velocity and spin in ``.data`` (the ``.data`` file does not flag fixed
+  particles). ``meta["fixed_particles"]`` counts them (without ``fixed_as_wall``: the
+  lone partners only).
 * x is periodic only with ``periodic_x=True`` (the files do not say); the period is
   ``xmax − xmin`` of the frame header. Without it, a contact between particles about a
   box width apart is an error that says so.
@@ -117,8 +119,11 @@ def mercury_frames(path) -> list[Path]:
             return [p]
         pat = re.compile(re.escape(m.group("stem")) + r"\.data\.\d+$")
         files = [f for f in p.parent.iterdir() if pat.match(f.name)]
-    return sorted(files, key=lambda f: (int(_NAME.match(f.name).group("count")[1:])
-                                        if _NAME.match(f.name).group("count") else -1))
+    def counter(f):
+        count = _NAME.match(f.name).group("count")
+        return int(count[1:]) if count else -1
+
+    return sorted(files, key=counter)
 
 
 def _frames(path, lines):
@@ -180,7 +185,8 @@ def _contacts(fstat, time):
 def _pairs_once(fstat, ci, cj, fn, lnum, n):
     """Keep one row per particle pair. Two rows (mobile-mobile) must agree in fn; one row
     is a contact with a fixed particle, which must then never come first in a row.
-    Returns (keep mask, fixed-partner indices seen)."""
+    Returns (keep mask over the rows, (n,) bool: lone partners, i.e. particles seen to be
+    fixed, (n,) bool: particles that come first in some row)."""
     pair = np.flatnonzero(cj >= 0)
     lo, hi = np.minimum(ci[pair], cj[pair]), np.maximum(ci[pair], cj[pair])
     order = np.lexsort((hi, lo))
@@ -213,8 +219,9 @@ def _pairs_once(fstat, ci, cj, fn, lnum, n):
                               f"different normal forces {float(fn[r]):.6g} and {float(fn[k]):.6g} "
                               f"(other copy on line {int(lnum[r])})", int(lnum[k]))
     keep[np.maximum(a, b)] = False
-    singles = rows[start[size == 1]]
-    return keep, np.unique(cj[singles]), first_col
+    lone = np.zeros(n, bool)
+    lone[cj[rows[start[size == 1]]]] = True
+    return keep, lone, first_col
 
 
 def _check_periodic(fstat, ci, cj, pos, radius, lnum, width, gap_tolerance):
@@ -293,7 +300,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         k = int(bad[0])
         raise FileFormatError(fstat, f"contact names particle {int(max(ci[k], cj[k]))}, but the "
                               f".data frame has {n} particles (0..{n - 1})", int(lnum[k]))
-    keep, fixed_seen, first_col = _pairs_once(fstat, ci, cj, fn, lnum, n)
+    keep, lone, first_col = _pairs_once(fstat, ci, cj, fn, lnum, n)
     pair = keep & (cj >= 0)
     if not periodic_x and xmax > xmin:
         _check_periodic(fstat, ci[pair], cj[pair], pos, radius, lnum[pair], xmax - xmin,
@@ -303,7 +310,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
     yg = sign * pos[:, 1]
     reach = float(radius.max())
     meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
-            "fixed_particles": int(fixed_seen.size), "fixed_as_wall": bool(fixed_as_wall),
+            "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
             "side_wall_contacts_dropped": 0}
     # ------------------------------------------------------------- walls
     top_y, bot_y = [], []  # wall surface heights in gnet's frame
@@ -320,7 +327,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
     is_disc = np.ones(n, bool)
     if fixed_as_wall:
         still = (data[:, 2] == 0) & (data[:, 3] == 0) & (data[:, 6] == 0)
-        fixed = still & ~first_col
+        fixed = ~first_col & (still | lone)
         if fixed.all():
             raise FileFormatError(path, f"fixed_as_wall: every particle of the frame at time "
                                   f"{fr['time']:g} looks fixed (zero velocity, never first in a "

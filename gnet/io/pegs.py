@@ -51,17 +51,19 @@ from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 #: How to get PeGS2 output into ``gnet analyze`` (shown by ``gnet analyze --help``).
 RECIPE = """\
 PeGS2 (photoelastic images): run PeGS2's modules particleDetect (centres with edge
-flags; set pdParams.dtol so that discs at the walls get edge 2 / -2), optionally
-particleTrack, contactDetect, diskSolve and adjacencyMatrix. Then, with the centres
-file and the adjacency list of one image:
+flags: set pdParams.dtol so that discs at the walls get edge 2 / -2), optionally
+particleTrack, then contactDetect, diskSolve and adjacencyMatrix. Without
+particleTrack, give the centres file and the adjacency list of one image:
     gnet analyze particles/Img0001_centers.txt --contacts adjacency/Img0001_Adjacency.txt \\
-        --scale 0.05 --gap-tolerance 0.5 --out results
-or with tracked positions and the compiled list of all frames:
-    gnet analyze particle_positions.txt --contacts Adjacency_list.txt --frame 5 --out results
+        --out results
+after particleTrack, the lists name tracked ids: give particle_positions.txt and a frame
+(the folder topDir holds both files):
+    gnet analyze topDir --frame 5 --out results
 --scale is length units per pixel (lengths otherwise stay in pixels); --gap-tolerance
-must admit PeGS2's neighbour tolerance cdParams.dtol (in units of r_i + r_j); y points
-down in images (gnet's convention, --down +y). PeGS 1.0's dense force matrix is not
-read: export an adjacency list with PeGS2's adjacencyMatrix."""
+must admit PeGS2's neighbour tolerance cdParams.dtol (a fraction of r_i + r_j; the
+error quotes the value needed); y points down in images (--down +y, the default).
+PeGS 1.0's dense force matrix is not read: export an adjacency list with PeGS2's
+adjacencyMatrix."""
 
 _SAME_FRAME = ("are both files from the same frame? After particleTrack, the ids in "
                "*_Adjacency.txt are those of particle_positions.txt, not the line order of "

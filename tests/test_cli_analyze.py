@@ -244,7 +244,9 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
         pk.packing_tables([free], min_contacts=2)
     with pytest.raises(ValueError, match=r"in 1 pass; the packing has no force-bearing contact "
                        r"with the top wall \(a free surface on top\); for frictional"):
-        pk.packing_tables([free])  # all at once: the free surface is not where it started
+        pk.packing_tables([free], friction="no")  # all at once: not where it started
+    n, why = pk.rattler_rule(free)  # auto: a free surface means the weight holds the discs
+    assert n == 2 and "free surface" in why
     write_packing(col, tmp_path / "column")
     base = ["analyze", str(tmp_path / "column"), "--no-figures"]
     assert main(base + ["--out", str(tmp_path / "o3")]) == 2

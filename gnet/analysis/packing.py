@@ -172,6 +172,17 @@ def _removal_pass(net, min_contacts, force_tol):
         removed[new] = sweeps
 
 
+def _free_surface(net: ForceNetwork) -> bool:
+    """True when no top wall carries a force: the packing is held by gravity alone."""
+    if net.kind is None or net.force is None:
+        return False
+    top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
+    if top.size == 0:
+        return True
+    on_top = np.isin(net.i, top) | np.isin(net.j, top)
+    return not bool((net.force[on_top] > 0).any())
+
+
 def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
                  min_contacts: int | None = None) -> tuple[int, str]:
     """The rattler rule that fits a packing: ``(min_contacts, why)``.
@@ -187,7 +198,9 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
         ``net.meta`` says so, with a ``friction`` entry (bool) or a ``mu`` entry (a
         friction coefficient > 0), which a reader sets when the format records it; else
         frictionless (gnet's own MD packings: their ``params.mu`` is kinetic friction,
-        which vanishes at rest).
+        which vanishes at rest). A frictionless packing with a free surface (no top wall,
+        or one that carries no force: a packing settled under gravity) gets 2, since the
+        weight is the third force on each disc.
     min_contacts : int, optional
         Set the number directly (>= 1); overrides ``friction``.
 
@@ -206,7 +219,16 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
         return 2, "frictional, 2 force-bearing contacts: friction set by the user"
     if friction == "no":
         return 3, "frictionless, d+1 = 3 force-bearing contacts: set by the user"
-    meta = net.meta
+    n, why = _rule_from_meta(net.meta)
+    if n == 3 and _free_surface(net):
+        return 2, ("frictionless with a free surface (no force on a top wall): the discs are "
+                   "held by their weight, so d = 2 force-bearing contacts balance a disc; "
+                   "--friction no forces d+1 = 3")
+    return n, why
+
+
+def _rule_from_meta(meta) -> tuple[int, str]:
+    """The rule stated by a packing's metadata (:func:`rattler_rule`, friction='auto')."""
     if "friction" in meta:
         v = meta["friction"]
         if not isinstance(v, (bool, np.bool_)):

@@ -29,9 +29,19 @@ _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
 def register(subparsers) -> None:
+    import argparse
+
+    from gnet.io import mercury, pegs
+
+    recipes = "\n\n".join(m.RECIPE for m in (mercury, pegs))
     p = subparsers.add_parser(
         "analyze", help="statistics of packings read from files (gnet, LAMMPS, MercuryDPM, PeGS)",
-        description=plain(__doc__.split("\n\n")[1]) if __doc__ else None)
+        description=plain(__doc__.split("\n\n")[1]) if __doc__ else None,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="recipes per tool:\n\n" + recipes + "\n\nexamples:\n"
+        "  gnet analyze data/gnet/P1 --out results/P1\n"
+        "  gnet analyze data/gnet/P* --pressure-from meta --out results/series\n"
+        "  gnet analyze data/mercury_real/flat --periodic-x --out results/mercury")
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
     p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"))
     p.add_argument("--out", required=True, help="output folder")
@@ -77,6 +87,8 @@ def register(subparsers) -> None:
                    "- to skip) or as role=column pairs (i=c_pl[1],j=c_pl[2],fn=c_pf[1])")
     g.add_argument("--time", type=float, help="MercuryDPM: output time (default: last frame)")
     g.add_argument("--periodic-x", action="store_true", help="MercuryDPM: x is periodic")
+    g.add_argument("--fixed-as-wall", action="store_true",
+                   help="MercuryDPM: the fixed particles (a rough base) are the bottom wall")
     g.add_argument("--frame", type=int, help="PeGS: frame of the adjacency list")
     g.add_argument("--scale", type=float, help="PeGS: length units per pixel")
     g.add_argument("--box-x", type=float, help="PeGS: periodic width in pixels")
@@ -101,6 +113,8 @@ def _reader_options(args) -> dict:
         opts["time"] = args.time
     if args.periodic_x:
         opts["periodic_x"] = True
+    if args.fixed_as_wall:
+        opts["fixed_as_wall"] = True
     if args.frame is not None:
         opts["frame"] = args.frame
     if args.scale is not None:

@@ -56,6 +56,9 @@ Choices
 
 from __future__ import annotations
 
+import logging
+import re
+
 import numpy as np
 
 from gnet.io._assemble import (
@@ -68,6 +71,8 @@ from gnet.io._assemble import (
 )
 from gnet.io._text import FileFormatError, integral, parse_block, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
+
+log = logging.getLogger(__name__)
 
 ROLES = ("i", "j", "fn", "fx", "fy", "dx", "dy", "dist")
 _KNOWN = {
@@ -247,8 +252,116 @@ def _local_roles(path, columns, mapping, header_line) -> dict:
     return roles
 
 
-def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y", columns=None,
-                gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
+#: The LAMMPS input lines that write what :func:`read_lammps` reads, and the command that
+#: analyses them (shown by ``gnet analyze --help``).
+RECIPE = """\
+LAMMPS input (2D, atom_style sphere, a granular pair style), before the run that ends at rest:
+  compute     pl all property/local patom1 patom2 cutoff radius
+  compute     pf all pair/local force dx dy dist cutoff radius
+  dump        atoms all custom 1000 particles.dump id type x y radius
+  dump        local all local 1000 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]
+  dump_modify local colname 1 patom1 colname 2 patom2 colname 3 force colname 4 dx colname 5 dy colname 6 dist
+  (versions that refuse 'dx dy': compute pf all pair/local fx fy cutoff radius, and
+   colname 3 fx colname 4 fy; versions without colname: --local-columns i,j,fn,dx,dy,dist)
+Walls made of particles of their own type (here 2):
+  gnet analyze RUNDIR --wall-types 2 --out results
+Walls from fix wall/gran (ID floor): add the keyword 'contacts' to the fix and
+f_floor[1] f_floor[2] f_floor[3] f_floor[5] f_floor[6] to the atoms dump:
+  gnet analyze RUNDIR --wall-columns f_floor --out results
+"""
+
+#: Roles of the ATOMS columns of a ``fix wall/gran ... contacts`` per-atom array.
+WALL_ROLES = ("flag", "fx", "fy", "cx", "cy")
+# 1-based columns of that array: contact flag, force on the particle from the wall
+# (fx fy fz), contact point (x y z), radius
+_FIX_CONTACTS = {"flag": 1, "fx": 2, "fy": 3, "cx": 5, "cy": 6}
+_FIX_COLUMN = re.compile(r"^(f_[A-Za-z0-9_]+)\[(\d+)\]$")
+
+
+def _wall_specs(path, cols, spec, head) -> list[dict]:
+    """``wall_columns`` as a list of {role: ATOMS column index}, one per wall fix."""
+    if isinstance(spec, str):
+        parts = [t.strip() for t in spec.split(",") if t.strip()]
+        if parts and all("=" in t for t in parts):
+            spec = dict(t.split("=", 1) for t in parts)
+        elif any("=" in t for t in parts):
+            raise ValueError(f"wall_columns: give fix prefixes (f_floor,f_lid) or role=column "
+                             f"pairs (fy=f_floor[3],cy=f_floor[6]), not a mix (got {spec!r})")
+        else:
+            spec = parts
+    if isinstance(spec, dict):
+        names = [{r.strip(): c.strip() for r, c in spec.items()}]
+    else:
+        names = []
+        for prefix in spec:
+            if not isinstance(prefix, str) or not prefix:
+                raise ValueError(f"wall_columns: expected fix prefixes such as 'f_floor', got "
+                                 f"{prefix!r}")
+            names.append({r: f"{prefix}[{k}]" for r, k in _FIX_CONTACTS.items()
+                          if f"{prefix}[{k}]" in cols or r in ("fy", "cy")})
+    if not names:
+        raise ValueError("wall_columns: empty; give the fix wall/gran prefix, e.g. 'f_floor'")
+    fixes = sorted({m.group(1) for c in cols if (m := _FIX_COLUMN.match(c))})
+    out = []
+    for mapping in names:
+        unknown = set(mapping) - set(WALL_ROLES)
+        if unknown:
+            raise ValueError(f"wall_columns: unknown role(s) {sorted(unknown)}; roles are "
+                             f"{WALL_ROLES}")
+        for r in ("fy", "cy"):
+            if r not in mapping:
+                raise ValueError(f"wall_columns: role {r!r} is needed (the vertical force on "
+                                 "the particle from the wall and the contact point's y)")
+        idx = {}
+        for r, name in mapping.items():
+            if name not in cols:
+                raise FileFormatError(
+                    path, f"wall_columns: {r}={name!r} is not an ATOMS column (fix outputs in "
+                    f"the file: {fixes or 'none'}); dump the per-atom array of 'fix ID all "
+                    "wall/gran ... contacts' with the particles (f_ID[1] f_ID[2] f_ID[3] "
+                    "f_ID[5] f_ID[6]) and pass --wall-columns f_ID", head)
+            idx[r] = cols.index(name)
+        out.append(idx)
+    return out
+
+
+def _fix_wall_contacts(path, data, specs, ids, pos, radius, is_wall, plines, down):
+    """Wall contacts from ``fix wall/gran ... contacts`` columns: (ci, cj, fn, overlap,
+    lines, contact-point y, dropped side-wall count)."""
+    gsign = 1.0 if down == "+y" else -1.0
+    parts = []
+    side_dropped = 0
+    for spec in specs:
+        f = np.column_stack([data[:, spec["fx"]] if "fx" in spec else np.zeros(ids.size),
+                             data[:, spec["fy"]]])
+        c = np.column_stack([data[:, spec["cx"]] if "cx" in spec else pos[:, 0],
+                             data[:, spec["cy"]]])
+        touching = data[:, spec["flag"]] != 0 if "flag" in spec else (f != 0).any(axis=1)
+        rows = np.flatnonzero(touching & ~is_wall)
+        n = pos[rows] - c[rows]  # from the contact point to the centre
+        dist = np.hypot(n[:, 0], n[:, 1])
+        bad = np.flatnonzero(~(dist > 0))
+        if bad.size:
+            k = int(rows[bad[0]])
+            raise FileFormatError(path, f"wall contact point of particle {int(ids[k])} is its "
+                                  "centre; are --wall-columns the fix's force and contact-point "
+                                  "columns?", int(plines[k]))
+        nhat = n / dist[:, None]
+        vertical = np.abs(nhat[:, 1]) >= 0.5  # |angle from the vertical| <= 60°: a floor or lid
+        side_dropped += int((~vertical).sum())
+        rows, nhat, dist = rows[vertical], nhat[vertical], dist[vertical]
+        fnorm = (f[rows] * nhat).sum(axis=1)  # repulsion pushes the disc away from the wall: > 0
+        below = gsign * c[rows, 1] > gsign * pos[rows, 1]  # gnet's y down: larger y is below
+        parts.append((ids[rows], np.where(below, BOTTOM_WALL_ID, TOP_WALL_ID),
+                      fnorm * np.abs(nhat[:, 1]), np.maximum(radius[rows] - dist, 0.0),
+                      plines[rows], c[rows, 1]))
+    cat = [np.concatenate(v) for v in zip(*parts)]
+    return (*cat, side_dropped)
+
+
+def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_columns=None,
+                down="-y", columns=None, gap_tolerance=GAP_TOLERANCE,
+                negative_forces="zero") -> ForceNetwork:
     """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
 
     Parameters
@@ -261,7 +374,15 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
     timestep : int, optional
         Snapshot to read (default: the last one in the particle dump).
     wall_types : iterable of int
-        Atom types of wall particles (see the module docstring).
+        Atom types of wall particles (see the module docstring). A type that no atom
+        has is an error.
+    wall_columns : str, list of str or dict, optional
+        Wall contacts from ``fix wall/gran ... contacts``, whose per-atom array is dumped
+        with the particles: the fix's dump prefix (``"f_floor"``: columns
+        ``f_floor[1]`` flag, ``[2]``, ``[3]`` force on the particle, ``[5]``, ``[6]``
+        contact point; a list or a comma-separated string for several fixes), or one
+        mapping of roles ``flag``, ``fx``, ``fy``, ``cx``, ``cy`` to ATOMS columns
+        (``fy`` and ``cy`` required; as a str ``"fy=f_w[3],cy=f_w[6]"``).
     down : {"-y", "+y"}
         "-y" (default): the file's y points up, gravity along −y; y is negated.
     columns : dict, list or str, optional
@@ -271,6 +392,13 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
         Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+
+    Returns
+    -------
+    ForceNetwork
+        ``meta["wall_contacts_source"]`` is "particles" (wall contacts from wall
+        particles), "fix" (from ``wall_columns``), "particles+fix" or "none" (no wall
+        contact: a warning is logged, naming the options that supply them).
     """
     check_down(down)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
@@ -310,12 +438,22 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
     rname = col("radius", "diameter")
     radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
     wall_types = tuple(int(t) for t in (wall_types or ()))
+    types = (integral(path, data[:, cols.index("type")], "atom type", plines)
+             if "type" in cols else None)
     is_wall = np.zeros(ids.size, bool)
     if wall_types:
-        types = integral(path, data[:, cols.index(col("type"))], "atom type", plines)
+        if types is None:
+            col("type")
+        have = sorted(int(t) for t in np.unique(types))
+        missing = [t for t in wall_types if t not in have]
+        if missing:
+            raise FileFormatError(path, f"wall_types {missing}: no atom has this type (the "
+                                  f"file's atom types are {have}); give the wall particles' "
+                                  "type with --wall-types", head)
         is_wall = np.isin(types, wall_types)
         if is_wall.all():
             raise FileFormatError(path, f"every atom has a wall type {list(wall_types)}", head)
+    specs = _wall_specs(path, cols, wall_columns, head) if wall_columns is not None else []
     bad = np.flatnonzero(~(radius > 0))
     if bad.size:
         raise FileFormatError(path, f"atom {int(ids[bad[0]])} has radius {float(radius[bad[0]])!r}; "
@@ -345,29 +483,30 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
     if "fn" in roles:
         fn = cdata[:, roles["fn"]].copy()
     else:
+        # pair/local fx fy: the force on patom1 from patom2, F·(x_1 − x_2)/r with F > 0 for
+        # repulsion; its projection on x_1 − x_2 is the normal force, compressive positive
         f = cdata[:, [roles["fx"], roles["fy"]]]
-        length = np.hypot(d[:, 0], d[:, 1])
-        fn = np.abs((f * d).sum(axis=1)) / np.where(length > 0, length, 1.0)
+        u = branch if branch is not None else -d
+        length = np.hypot(u[:, 0], u[:, 1])
+        fn = (f * u).sum(axis=1) / np.where(length > 0, length, 1.0)
     overlap = np.maximum(radius[a] + radius[b] - dist, 0.0)
     # ------------------------------------------------------------- walls
     wa, wb = is_wall[a], is_wall[b]
     keep = ~(wa & wb)
+    # pairs with a wall particle listed at zero force with a gap ('cutoff type'): not
+    # contacts; assemble drops such disc pairs itself but cannot see them once on a wall
+    open_wall = (wa ^ wb) & (fn == 0) & (dist > radius[a] + radius[b])
+    keep &= ~open_wall
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
             "wall_types": list(wall_types)}
-    wall_y = None
     ci = ids[a].copy()
     cj = ids[b].copy()
+    yg = pos[:, 1] if down == "+y" else -pos[:, 1]
+    sign = 1.0 if down == "+y" else -1.0
+    top = np.zeros(ids.size, bool)
     if is_wall.any():
-        yg = pos[:, 1] if down == "+y" else -pos[:, 1]
         split = np.median(yg[~is_wall])
         top = is_wall & (yg < split)
-        bottom = is_wall & ~top
-        # in the file's own coordinates (assemble applies `down`); a missing wall sits one
-        # radius beyond the outermost disc centre on its side
-        sign = 1.0 if down == "+y" else -1.0
-        free, reach = yg[~is_wall], float(radius[~is_wall].max())
-        wall_y = (float(pos[top, 1].mean()) if top.any() else sign * (free.min() - reach),
-                  float(pos[bottom, 1].mean()) if bottom.any() else sign * (free.max() + reach))
         swap = wa & ~wb  # the wall end goes into j
         ci = np.where(swap, ids[b], ci)
         other = np.where(swap, a, b)
@@ -376,19 +515,72 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), down="-y",
         length = np.hypot(vec[:, 0], vec[:, 1])
         ny = np.abs(vec[:, 1]) / np.where(length > 0, length, 1.0)
         fn = np.where(wa | wb, fn * ny, fn)
-        meta.update(wall_particles={"top": int(top.sum()), "bottom": int(bottom.sum())},
+        meta.update(wall_particles={"top": int(top.sum()), "bottom": int((is_wall & ~top).sum())},
                     wall_wall_contacts_dropped=int((~keep).sum()))
-    disc = ~is_wall
+    bottom = is_wall & ~top
+    n_particle_walls = int((keep & (wa | wb)).sum())
     bvec = None if branch is None else np.where((wa | wb)[:, None], np.nan, branch)[keep]
+    ci, cj, fn, overlap, clines = ci[keep], cj[keep], fn[keep], overlap[keep], clines[keep]
+    fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
+    if specs:
+        fci, fcj, ffn, fov, flines, fcy, side = _fix_wall_contacts(
+            path, data, specs, ids, pos, radius, is_wall, plines, down)
+        ci, cj, fn = np.concatenate([ci, fci]), np.concatenate([cj, fcj]), np.concatenate([fn, ffn])
+        overlap, clines = np.concatenate([overlap, fov]), np.concatenate([clines, flines])
+        if bvec is not None:
+            bvec = np.concatenate([bvec, np.full((fci.size, 2), np.nan)])
+        fix_y = {w: fcy[fcj == w] for w in fix_y}
+        meta.update(wall_fix_contacts=int(fci.size), side_wall_contacts_dropped=side)
+    # a wall sits at the mean height of its particles, else of the fix's contact points,
+    # else (no contact with it) one radius beyond the outermost disc centre on its side
+    free, reach = yg[~is_wall], float(radius[~is_wall].max())
+    wall_y = None
+    if is_wall.any() or specs:
+        wall_y = (float(pos[top, 1].mean()) if top.any() else
+                  float(fix_y[TOP_WALL_ID].mean()) if fix_y[TOP_WALL_ID].size else
+                  sign * (free.min() - reach),
+                  float(pos[bottom, 1].mean()) if bottom.any() else
+                  float(fix_y[BOTTOM_WALL_ID].mean()) if fix_y[BOTTOM_WALL_ID].size else
+                  sign * (free.max() + reach))
+    sources = [s for s, n in (("particles", n_particle_walls),
+                              ("fix", meta.get("wall_fix_contacts", 0))) if n]
+    meta["wall_contacts_source"] = "+".join(sources) or "none"
+    if not sources:
+        _warn_no_walls(path, cols, types, wall_types, specs)
+    disc = ~is_wall
     net = assemble(
         path=path, contacts_path=contacts, ids=ids[disc], pos=pos[disc], radius=radius[disc],
-        particle_lines=plines[disc], ci=ci[keep], cj=cj[keep], fn=fn[keep],
-        contact_lines=clines[keep],
+        particle_lines=plines[disc], ci=ci, cj=cj, fn=fn, contact_lines=clines,
         box_x=tuple(bounds[0]) if periodic[0] else None,
         box_y=tuple(bounds[1]) if periodic[1] else None,
-        wall_y=wall_y, overlap=overlap[keep], branch=bvec, duplicates="error",
+        wall_y=wall_y, overlap=overlap, branch=bvec, duplicates="error",
         gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
+    net.meta["open_pairs_dropped"] += int(open_wall.sum())
+    net.meta["open_wall_pairs_dropped"] = int(open_wall.sum())
     return net
+
+
+def _warn_no_walls(path, cols, types, wall_types, specs):
+    """Log why a LAMMPS packing has no wall contacts and which option supplies them."""
+    hints = []
+    if types is not None and not wall_types:
+        have = sorted(int(t) for t in np.unique(types))
+        if len(have) > 1:
+            counts = ", ".join(f"type {t}: {int((types == t).sum())}" for t in have)
+            hints.append(f"the dump has several atom types ({counts}): if one is the walls' "
+                         "type, pass --wall-types T (wall_types=[T])")
+    fixes = sorted({m.group(1) for c in cols if (m := _FIX_COLUMN.match(c))})
+    if fixes and not specs:
+        hints.append(f"the dump has fix outputs {fixes}: if one is a 'fix wall/gran ... "
+                     "contacts' array, pass --wall-columns with its name (wall_columns=)")
+    if not hints:
+        hints.append("walls from 'fix wall/gran' never appear in compute pair/local: build the "
+                     "walls from particles of their own type and pass --wall-types, or add the "
+                     "keyword 'contacts' to the fix, dump f_ID[1] f_ID[2] f_ID[3] f_ID[5] "
+                     "f_ID[6] with the particles and pass --wall-columns f_ID")
+    log.warning("%s: no wall contacts (meta['wall_contacts_source'] = 'none'): the force "
+                "on the walls is unknown and discs resting on them look like rattlers; %s",
+                path, "; ".join(hints))
 
 
 def write_lammps(net: ForceNetwork, particles, contacts, *, timestep: int = 0) -> tuple:

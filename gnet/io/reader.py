@@ -110,7 +110,8 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         touching but not force-bearing, "drop" removes it, "error" refuses the file.
         Counted in ``meta["negative_forces"]`` (:func:`gnet.io._assemble.assemble`).
     **options
-        Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
+        Format-specific: LAMMPS ``timestep``, ``wall_types``, ``wall_columns``,
+        ``columns``; MercuryDPM
         ``time``, ``periodic_x``; PeGS ``frame``, ``scale``, ``id_base``, ``box_x``.
 
     Returns
@@ -128,7 +129,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     kw = dict(options, gap_tolerance=gap_tolerance, negative_forces=negative_forces)
     if down is not None:
         kw["down"] = down
-    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "columns"},
+    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "wall_columns", "columns"},
                "mercury": {"time", "periodic_x"}, "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed
     if unknown:

@@ -28,6 +28,8 @@ def _lammps():
 
 def run(case: str) -> None:
     folder = HERE / case
+    for old in [*folder.glob("*.dump"), *folder.glob("*.local"), *folder.glob("variants/*")]:
+        old.unlink()  # the scripts append snapshots to their dumps
     lmp = _lammps().lammps(cmdargs=["-log", "none", "-echo", "none", "-screen", "none"])
     cwd = os.getcwd()
     try:

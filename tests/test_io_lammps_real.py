@@ -1,0 +1,281 @@
+"""The LAMMPS reader on files LAMMPS itself wrote (data/lammps_real, LAMMPS 22 Jul 2025):
+counts checked against the raw dumps read with numpy, the floor force against the weight
+and against LAMMPS's own sum, and a run of real LAMMPS analysed by ``gnet analyze``."""
+
+import ctypes
+import json
+import logging
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet.analysis.packing import contact_summary
+from gnet.io import FileFormatError, read_lammps, read_packing
+from gnet.io.lammps import RECIPE
+
+ROOT = Path(__file__).resolve().parents[1]
+REAL = ROOT / "data" / "lammps_real"
+PW = REAL / "particle_walls"
+FW = REAL / "fix_walls"
+COLS = "i,j,fn,dx,dy,dist"
+
+
+def _snapshot(path, timestep):
+    """The rows of one snapshot of a LAMMPS dump as a DataFrame, by plain text parsing
+    (independent of gnet's reader)."""
+    lines = path.read_text().splitlines()
+    k = 0
+    while k < len(lines):
+        assert lines[k] == "ITEM: TIMESTEP"
+        ts, n = int(lines[k + 1]), int(lines[k + 3])
+        cols = lines[k + 8].split()[2:]
+        if ts == timestep:
+            rows = [r.split() for r in lines[k + 9:k + 9 + n]]
+            return pd.DataFrame(np.array(rows, float), columns=cols)
+        k += 9 + n
+    raise AssertionError(f"no timestep {timestep}")
+
+
+def _floor_force(net):
+    bottom = net.n_nodes - 2
+    return float(net.force[(net.i == bottom) | (net.j == bottom)].sum())
+
+
+def _lammps(name):
+    return json.loads((REAL / name / "lammps.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def pw():
+    return read_packing(PW, wall_types=[2], columns=COLS)
+
+
+def test_particle_walls_counts_match_the_raw_dump(pw):
+    atoms = _snapshot(PW / "particles.dump", 80000)
+    local = _snapshot(PW / "contacts.local", 80000)
+    kind = dict(zip(atoms["id"].astype(int), atoms["type"].astype(int)))
+    t1 = local["c_pl[1]"].astype(int).map(kind)
+    t2 = local["c_pl[2]"].astype(int).map(kind)
+    bearing = local["c_pf[1]"] > 0
+    n = int((atoms["type"] == 1).sum())
+    n_dd = int((bearing & (t1 == 1) & (t2 == 1)).sum())
+    n_dw = int((bearing & ((t1 == 2) ^ (t2 == 2))).sum())
+    s = contact_summary(pw)
+    assert (s["N"], s["N_C_discs"], s["N_C_walls"]) == (n, n_dd, n_dw) == (285, 486, 29)
+    assert s["N_C"] == n_dd + n_dw
+    assert s["Z"] == pytest.approx((2 * n_dd + n_dw) / n, abs=1e-12)
+    assert pw.meta["wall_contacts_source"] == "particles"
+    assert pw.meta["timestep"] == 80000  # the last snapshot by default
+    assert pw.meta["negative_forces"]["count"] == 0
+
+
+def test_particle_walls_floor_force_is_the_weight(pw):
+    meta = _lammps("particle_walls")
+    local = _snapshot(PW / "contacts.local", 80000)
+    atoms = _snapshot(PW / "particles.dump", 80000)
+    kind = dict(zip(atoms["id"].astype(int), atoms["type"].astype(int)))
+    wall = (local["c_pl[1]"].astype(int).map(kind) == 2) ^ (
+        local["c_pl[2]"].astype(int).map(kind) == 2)
+    # independent: Σ fn |dy| / |(dx, dy)| over grain-floor rows of the raw dump
+    ny = local["c_pf[3]"].abs() / np.hypot(local["c_pf[2]"], local["c_pf[3]"])
+    raw = float((local["c_pf[1]"] * ny)[wall].sum())
+    floor = _floor_force(pw)
+    assert floor == pytest.approx(raw, rel=1e-9)
+    # at rest the floor carries the weight; LAMMPS's own Σ fy on the floor particles also
+    # holds the vertical part of the friction forces, which pair/local force leaves out
+    assert floor == pytest.approx(meta["weight"], rel=0.01)
+    assert floor == pytest.approx(-meta["floor_fy_sum"], rel=0.01)
+    assert -meta["floor_fy_sum"] == pytest.approx(meta["weight"], rel=1e-4)  # LAMMPS at rest
+
+
+def test_fx_fy_recipe_reads_like_force_dx_dy_dist(pw):
+    """pair/local fx fy is the force on patom1: its projection on x_1 - x_2 is the
+    compressive-positive normal force, equal to pair/local force to the printed precision
+    (6 digits; wall contacts take their direction from the 6-digit positions)."""
+    fxfy = read_lammps(PW / "particles.dump", PW / "variants" / "contacts_fxfy.local",
+                       wall_types=[2], columns="i,j,fx,fy")
+    for name in ("i", "j"):
+        np.testing.assert_array_equal(getattr(fxfy, name), getattr(pw, name))
+    np.testing.assert_allclose(fxfy.force, pw.force, rtol=1e-4, atol=1e-5)
+    assert (fxfy.force > 0).all()
+    a, b = contact_summary(fxfy), contact_summary(pw)
+    assert [a[k] for k in ("N", "N_C", "N_C_walls", "rattlers")] == [
+        b[k] for k in ("N", "N_C", "N_C_walls", "rattlers")]
+
+
+def test_cutoff_type_open_pairs_are_dropped_and_counted(pw):
+    path = PW / "variants" / "contacts_cutoff_type.local"
+    net = read_lammps(PW / "particles.dump", path, wall_types=[2], columns=COLS)
+    local = _snapshot(path, 80000)
+    atoms = _snapshot(PW / "particles.dump", 80000)
+    r = dict(zip(atoms["id"].astype(int), atoms["radius"]))
+    radii = local["c_plt[1]"].astype(int).map(r) + local["c_plt[2]"].astype(int).map(r)
+    open_rows = int(((local["c_pft[4]"] > radii) & (local["c_pft[1]"] == 0)).sum())
+    assert open_rows == len(local) - len(_snapshot(PW / "contacts.local", 80000)) > 100
+    assert net.meta["open_pairs_dropped"] == open_rows
+    assert net.meta["open_wall_pairs_dropped"] > 0  # grain-floor pairs listed at force 0
+    for name in ("i", "j", "force"):
+        np.testing.assert_array_equal(getattr(net, name), getattr(pw, name))
+
+
+def test_snapshot_in_motion_counts_tensile_rows():
+    local = _snapshot(PW / "contacts.local", 6000)
+    negative = local["c_pf[1]"] < 0
+    assert negative.sum() > 0
+    net = read_packing(PW, wall_types=[2], columns=COLS, timestep=6000)
+    neg = net.meta["negative_forces"]
+    assert neg["count"] == int(negative.sum())
+    assert neg["min"] == pytest.approx(local["c_pf[1]"].min())
+    assert (net.force >= 0).all()
+    dropped = read_packing(PW, wall_types=[2], columns=COLS, timestep=6000, negative_forces="drop")
+    assert dropped.n_edges == net.n_edges - neg["count"]
+    with pytest.raises(FileFormatError, match="negative_forces"):
+        read_packing(PW, wall_types=[2], columns=COLS, timestep=6000, negative_forces="error")
+
+
+def test_wall_types_must_match_an_atom():
+    with pytest.raises(FileFormatError, match=r"wall_types \[3\]: no atom has this type.*\[1, 2\]"):
+        read_packing(PW, wall_types=[3], columns=COLS)
+
+
+def test_second_type_without_wall_types_warns(caplog):
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        net = read_packing(PW, columns=COLS)
+    assert net.meta["wall_contacts_source"] == "none"
+    assert "--wall-types" in caplog.text and "type 2: 24" in caplog.text
+
+
+def test_fix_wall_gran_without_wall_columns_warns(caplog):
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        net = read_packing(FW)  # columns named by dump_modify colname: no --local-columns
+    assert net.meta["wall_contacts_source"] == "none"
+    assert "no wall contacts" in caplog.text and "--wall-columns" in caplog.text
+    assert "f_floor" in caplog.text
+
+
+def test_fix_wall_gran_contacts_give_the_floor_force():
+    meta = _lammps("fix_walls")
+    atoms = _snapshot(FW / "particles.dump", 80000)
+    local = _snapshot(FW / "contacts.local", 80000)
+    on_floor = atoms["f_floor[1]"] == 1
+    net = read_packing(FW, wall_columns="f_floor")
+    s = contact_summary(net)
+    assert net.meta["wall_contacts_source"] == "fix"
+    assert s["N"] == len(atoms) == meta["grains"]
+    assert s["N_C_walls"] == int(on_floor.sum()) > 0
+    assert s["N_C_discs"] == int((local["force"] > 0).sum())
+    floor = _floor_force(net)
+    assert floor == pytest.approx(float(atoms["f_floor[3]"][on_floor].sum()), rel=1e-12)
+    assert floor == pytest.approx(meta["floor_fy_sum"], rel=1e-5)
+    assert floor == pytest.approx(meta["weight"], rel=0.01)
+    assert net.meta["walls"]["bottom"] == 0.0  # the yplane at y = 0
+    # the same columns named one by one
+    explicit = read_packing(FW, wall_columns="flag=f_floor[1],fy=f_floor[3],cy=f_floor[6]")
+    np.testing.assert_array_equal(explicit.force, net.force)
+
+
+def test_bad_wall_columns_are_named():
+    with pytest.raises(FileFormatError, match=r"f_wall\[3\].*not an ATOMS column.*f_floor"):
+        read_packing(FW, wall_columns="f_wall")
+    with pytest.raises(ValueError, match="role 'cy' is needed"):
+        read_packing(FW, wall_columns="fy=f_floor[3]")
+    with pytest.raises(ValueError, match="unknown role"):
+        read_packing(FW, wall_columns="fy=f_floor[3],cy=f_floor[6],fz=f_floor[4]")
+
+
+def test_recipe_names_what_the_reader_needs():
+    for needle in ("cutoff radius", "pair/local force dx dy dist", "pair/local fx fy",
+                   "colname", "--wall-types", "--wall-columns", "contacts", "gnet analyze"):
+        assert needle in RECIPE
+
+
+# ---------------------------------------------------------------------- real LAMMPS run
+IN_SMALL = """\
+units lj
+dimension 2
+atom_style sphere
+boundary p f p
+comm_modify vel yes
+region box block 0 12 -1 20 -0.5 0.5
+create_box 2 box
+lattice sq 1.0 origin 0.5 0.0 0.0
+region floor block 0 12 -0.01 0.01 -0.5 0.5 units box
+create_atoms 2 region floor
+lattice sq 0.64 origin 0.5 0.5 0.0
+region fill block 0 12 1.5 9 -0.5 0.5 units box
+create_atoms 1 region fill
+variable d atom 0.8+0.4*random(0,1,4242)
+set type 1 diameter v_d
+set type 2 diameter 1.0
+set group all density/disc 1.0
+group grains type 1
+group floor type 2
+velocity grains create 1.0 4242 loop geom
+velocity grains set NULL NULL 0.0
+velocity floor set 0 0 0
+pair_style gran/hooke/history 2000.0 NULL 50.0 NULL 0.5 1
+pair_coeff * *
+neighbor 0.3 bin
+neigh_modify delay 0 exclude type 2 2
+timestep 0.001
+fix 1 grains nve/sphere disc
+fix 2 grains gravity 1.0 vector 0 -1 0
+fix 3 all enforce2d
+run 30000
+compute fwall floor reduce sum fy
+compute pl all property/local patom1 patom2 cutoff radius
+compute pf all pair/local force dx dy dist cutoff radius
+dump atoms all custom 1 particles.dump id type x y radius
+dump local all local 1 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]
+dump_modify local colname 1 patom1 colname 2 patom2 colname 3 force colname 4 dx colname 5 dy colname 6 dist
+run 0
+undump atoms
+undump local
+"""
+
+
+def _import_lammps():
+    # the lammps[mpi] wheel links libmpi.so.12, which the mpich wheel puts in <prefix>/lib
+    lib = Path(sys.prefix) / "lib" / "libmpi.so.12"
+    if lib.is_file():
+        ctypes.CDLL(str(lib), mode=ctypes.RTLD_GLOBAL)
+    try:
+        import lammps
+    except ImportError:
+        pytest.skip("the lammps module is not installed (pip install '.[lammps]')")
+    return lammps
+
+
+def test_real_lammps_run_is_analysed(tmp_path):
+    lammps = _import_lammps()
+    (tmp_path / "in.small").write_text(IN_SMALL)
+    run = tmp_path / "run"
+    run.mkdir()
+    cwd = os.getcwd()
+    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-echo", "none"])
+    try:
+        os.chdir(run)
+        lmp.file(str(tmp_path / "in.small"))
+        floor_lammps = -lmp.extract_compute("fwall", 0, 0)
+    finally:
+        lmp.close()
+        os.chdir(cwd)
+    atoms = _snapshot(run / "particles.dump", 30000)
+    grains = atoms[atoms["type"] == 1]
+    weight = float((np.pi * grains["radius"] ** 2).sum())  # density/disc 1, g = 1
+    net = read_packing(run, wall_types=[2])
+    assert _floor_force(net) == pytest.approx(weight, rel=0.01)
+    assert _floor_force(net) == pytest.approx(floor_lammps, rel=0.01)
+    out = tmp_path / "out"
+    res = subprocess.run([sys.executable, "-m", "gnet", "analyze", str(run), "--wall-types", "2",
+                          "--min-contacts", "2", "--out", str(out)],
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert res.returncode == 0, res.stderr
+    table = pd.read_csv(out / "packings.csv")
+    assert table["N"].iloc[0] == len(grains)
+    assert table["N_C_walls"].iloc[0] == contact_summary(net)["N_C_walls"] > 0

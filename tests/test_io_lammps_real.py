@@ -218,7 +218,7 @@ group floor type 2
 velocity grains create 1.0 4242 loop geom
 velocity grains set NULL NULL 0.0
 velocity floor set 0 0 0
-pair_style gran/hooke/history 2000.0 NULL 50.0 NULL 0.5 1
+pair_style gran/hooke/history 2000.0 NULL 50.0 NULL 0.0 1
 pair_coeff * *
 neighbor 0.3 bin
 neigh_modify delay 0 exclude type 2 2
@@ -247,6 +247,8 @@ def _import_lammps():
     try:
         import lammps
     except ImportError:
+        if os.environ.get("GNET_REQUIRE_LAMMPS"):
+            raise  # CI installs the lammps extra: a missing module is a failure there
         pytest.skip("the lammps module is not installed (pip install '.[lammps]')")
     return lammps
 
@@ -269,8 +271,11 @@ def test_real_lammps_run_is_analysed(tmp_path):
     grains = atoms[atoms["type"] == 1]
     weight = float((np.pi * grains["radius"] ** 2).sum())  # density/disc 1, g = 1
     net = read_packing(run, wall_types=[2])
-    assert _floor_force(net) == pytest.approx(weight, rel=0.01)
-    assert _floor_force(net) == pytest.approx(floor_lammps, rel=0.01)
+    # frictionless (xmu = 0): the normal forces gnet reads carry the whole weight (with
+    # friction on a floor of particles, the tangential forces that pair/local force leaves
+    # out carry part of it: 6 % in this small packing with xmu = 0.5)
+    assert _floor_force(net) == pytest.approx(weight, rel=1e-3)
+    assert _floor_force(net) == pytest.approx(floor_lammps, rel=1e-3)
     out = tmp_path / "out"
     res = subprocess.run([sys.executable, "-m", "gnet", "analyze", str(run), "--wall-types", "2",
                           "--min-contacts", "2", "--out", str(out)],

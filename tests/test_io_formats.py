@@ -482,3 +482,43 @@ def test_zero_force_open_pairs_are_dropped(tmp_path):
     # a zero-force pair that touches is a contact (kept); a loaded far pair is still an error
     with pytest.raises(FileFormatError, match="surfaces are 2 apart"):
         read_lammps(far, _local(tmp_path, ["1 2 0.5", "1 3 0.1", "2 3 0.0"]), columns=cols)
+
+
+def test_lammps_fx_fy_is_projected_with_its_sign(tmp_path):
+    """pair/local fx fy is the force on patom1 from patom2; its projection on x_1 - x_2 is
+    the normal force: repulsion (pushing 1 away from 2) is compressive positive, attraction
+    (a damped separating contact) negative and goes to the negative-force policy."""
+    p = _dump(tmp_path)  # 1 (2, 5), 2 (4, 5), 3 (3, 6.7), radius 1
+    x = {1: np.array([2.0, 5.0]), 2: np.array([4.0, 5.0]), 3: np.array([3.0, 6.7])}
+
+    def on_first(a, b, fn):
+        u = (x[a] - x[b]) / np.linalg.norm(x[a] - x[b])
+        return f"{a} {b} {fn * u[0]:.17g} {fn * u[1]:.17g}"
+
+    rows = [on_first(1, 2, 0.5), on_first(3, 1, 0.25), on_first(2, 3, -0.125)]
+    c = _local(tmp_path, rows, header="patom1 patom2 fx fy")
+    net = read_lammps(p, c)  # fx fy recognized by name
+    np.testing.assert_allclose(sorted(net.force), [0.0, 0.25, 0.5], atol=1e-12)
+    assert net.meta["negative_forces"]["count"] == 1
+    assert net.meta["negative_forces"]["min"] == pytest.approx(-0.125)
+    # with dx dy in the file the projection uses them: same result
+    rows_d = [f"{r} {x[int(r.split()[0])][0] - x[int(r.split()[1])][0]:.17g} "
+              f"{x[int(r.split()[0])][1] - x[int(r.split()[1])][1]:.17g}" for r in rows]
+    c2 = _local(tmp_path, rows_d, header="patom1 patom2 fx fy dx dy", name="d.local")
+    np.testing.assert_allclose(read_lammps(p, c2).force, net.force, atol=1e-12)
+
+
+def test_lammps_wall_types_and_no_wall_warnings(tmp_path, caplog):
+    import logging
+    rows = ["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 2 3.0 6.7 0 1.0"]
+    p = _dump(tmp_path, rows=rows)
+    with pytest.raises(FileFormatError, match=r"wall_types \[4\]: no atom has this type"):
+        read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"], wall_types=[2, 4])
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        net = read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"])
+    assert net.meta["wall_contacts_source"] == "none"
+    assert "no wall contacts" in caplog.text and "--wall-types" in caplog.text
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        net = read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"], wall_types=[2])
+    assert net.meta["wall_contacts_source"] == "particles" and not caplog.text

@@ -1,5 +1,6 @@
 """Fuzzed packing files: every reader either reads them or raises gnet's own ValueError."""
 
+import shutil
 from pathlib import Path
 
 import pytest
@@ -25,14 +26,28 @@ def samples(tmp_path_factory):
     write_mercury(net, root / "mercury" / "m.data")
     (root / "pegs").mkdir()
     write_pegs(net, root / "pegs" / "centres.txt", root / "pegs" / "adj.txt")
+    # real LAMMPS layouts: fix wall/gran contacts columns + colname-named local dump, and
+    # the pair/local fx fy recipe (data/lammps_real)
+    real = Path(__file__).resolve().parents[1] / "data" / "lammps_real"
+    (root / "lammps_fix").mkdir()
+    for name in ("particles.dump", "contacts.local"):
+        shutil.copy(real / "fix_walls" / name, root / "lammps_fix" / name)
+    (root / "lammps_fxfy").mkdir()
+    shutil.copy(real / "particle_walls" / "particles.dump", root / "lammps_fxfy" / "particles.dump")
+    shutil.copy(real / "particle_walls" / "variants" / "contacts_fxfy.local",
+                root / "lammps_fxfy" / "contacts.local")
     return root
 
 
 OPTIONS = {"gnet": {}, "lammps": {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]},
-           "mercury": {"periodic_x": True}, "pegs": {}}
+           "mercury": {"periodic_x": True}, "pegs": {},
+           "lammps_fix": {"wall_columns": "f_floor"},
+           "lammps_fxfy": {"wall_types": [2], "columns": "i,j,fx,fy"}}
 TARGETS = [("gnet", "particles.csv"), ("gnet", "contacts.csv"), ("gnet", "meta.json"),
            ("lammps", "p.dump"), ("lammps", "c.local"), ("mercury", "m.data"),
-           ("mercury", "m.fstat"), ("pegs", "centres.txt"), ("pegs", "adj.txt")]
+           ("mercury", "m.fstat"), ("pegs", "centres.txt"), ("pegs", "adj.txt"),
+           ("lammps_fix", "particles.dump"), ("lammps_fix", "contacts.local"),
+           ("lammps_fxfy", "particles.dump"), ("lammps_fxfy", "contacts.local")]
 
 mutation = st.one_of(
     st.tuples(st.just("truncate"), st.floats(0, 1)),
@@ -71,7 +86,7 @@ def test_mutated_files_give_gnet_errors_only(samples, tmp_path, fmt, name, ops):
         data = f.read_bytes()
         (dst / f.name).write_bytes(_mutate(data, ops) if f.name == name else data)
     try:
-        net = read_packing(dst, fmt, **OPTIONS[fmt])
+        net = read_packing(dst, fmt.split("_")[0], **OPTIONS[fmt])
     except ValueError:
         return  # gnet's FileFormatError or a validation ValueError: fine
     assert isinstance(net, ForceNetwork)

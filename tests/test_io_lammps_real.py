@@ -184,6 +184,10 @@ def test_bad_wall_columns_are_named():
         read_packing(FW, wall_columns="f_wall")
     with pytest.raises(ValueError, match="role 'cy' is needed"):
         read_packing(FW, wall_columns="fy=f_floor[3]")
+    with pytest.raises(ValueError, match="wall_columns: expected a fix prefix"):
+        read_packing(FW, wall_columns=3)
+    with pytest.raises(ValueError, match="wall_columns: empty"):
+        read_packing(FW, wall_columns="")
     with pytest.raises(ValueError, match="unknown role"):
         read_packing(FW, wall_columns="fy=f_floor[3],cy=f_floor[6],fz=f_floor[4]")
 

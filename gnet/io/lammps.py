@@ -21,21 +21,37 @@ Columns are found by name: ``id``; ``type`` (needed with ``wall_types``); x from
 tilt.
 
 Contacts: a ``dump local`` file of ``compute property/local patom1 patom2`` and
-``compute pair/local force [dx dy] [dist]``, e.g.::
+``compute pair/local force [dx dy] [dist]`` (or ``fx fy``), both with ``cutoff radius``
+(:data:`RECIPE` gives the input lines), e.g.::
 
-    compute pl all property/local patom1 patom2
-    compute pf all pair/local force dx dy dist
+    compute pl all property/local patom1 patom2 cutoff radius
+    compute pf all pair/local force dx dy dist cutoff radius
     dump 2 all local 1000 contacts.dump c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]
 
-whose ``ITEM: ENTRIES`` header then reads ``c_pl[1] c_pl[2] c_pf[1] ...``. LAMMPS
-names these columns after the computes, not after their meaning, so gnet needs to be
-told which is which, with ``columns=``: either a mapping ``{"i": "c_pl[1]", "j":
-"c_pl[2]", "fn": "c_pf[1]", "dx": "c_pf[2]", "dy": "c_pf[3]", "dist": "c_pf[4]"}`` or a
-list naming every ENTRIES column in order (``["i", "j", "fn", "dx", "dy", "dist"]``,
-``"-"`` for a column to ignore), or either as one comma-separated string
-(``"i,j,fn,dx,dy,dist"``, ``"i=c_pl[1],j=c_pl[2],fn=c_pf[1]"``). Columns already named meaningfully (``dump_modify
-colname``) are recognized by themselves: ``patom1``/``id1``/``i``, ``patom2``/``id2``/``j``,
-``force``/``fn``, ``fx``/``fy`` (then fn = |f·n̂|), ``dx``/``dy``, ``dist``.
+whose ``ITEM: ENTRIES`` header then reads ``c_pl[1] c_pl[2] c_pf[1] ...``: LAMMPS
+names these columns after the computes, not after their meaning. Columns named
+meaningfully with ``dump_modify colname`` are recognized by themselves:
+``patom1``/``id1``/``i``, ``patom2``/``id2``/``j``, ``force``/``fn``, ``fx``/``fy``,
+``dx``/``dy``, ``dist``. Otherwise gnet needs to be told which is which, with
+``columns=``: a mapping ``{"i": "c_pl[1]", "j": "c_pl[2]", "fn": "c_pf[1]", "dx":
+"c_pf[2]", "dy": "c_pf[3]", "dist": "c_pf[4]"}``, a list naming every ENTRIES column in
+order (``["i", "j", "fn", "dx", "dy", "dist"]``, ``"-"`` for a column to ignore), or
+either as one comma-separated string (``"i,j,fn,dx,dy,dist"``,
+``"i=c_pl[1],j=c_pl[2],fn=c_pf[1]"``).
+
+Sign of ``fx fy``: LAMMPS's ``pair/local fx fy`` is the force on ``patom1`` from
+``patom2``, F·(x₁ − x₂)/r with F > 0 for repulsion (checked on real output: its length is
+``pair/local force`` and it points from atom 2 to atom 1 in loaded contacts). gnet's
+normal force is its projection fn = f·(x₁ − x₂)/|x₁ − x₂| (x₁ − x₂ from dx, dy when
+present, else the minimum image of the positions): compressive positive; a damped
+separating contact gives fn < 0, handled by ``negative_forces``.
+
+Walls from ``fix wall/gran`` never appear in ``pair/local``. With the fix's keyword
+``contacts``, its per-atom array (1: contact flag, 2–4: force on the particle from the
+wall, 5–7: contact point, 8: radius) can be dumped with the particles (``f_ID[1]
+f_ID[2] f_ID[3] f_ID[5] f_ID[6]``) and read with ``wall_columns="f_ID"``.
+``meta["wall_contacts_source"]`` says where the wall contacts came from; without any, a
+warning names the options that supply them.
 
 Choices
 -------
@@ -47,6 +63,16 @@ Choices
   wall particle becomes a contact with that wall carrying the *vertical component*
   fn·|n_y| of its force (gnet's wall contacts are vertical); its overlap is computed
   from the real wall particle. Contacts between two wall particles are dropped.
+* ``fix wall/gran`` contacts (``wall_columns``): the normal force is the projection of
+  the wall's force on the unit vector from the contact point to the centre, and the
+  contact carries its vertical component, like a wall particle's; the overlap is the
+  radius minus the centre's distance to the contact point; the wall is the bottom one
+  when the contact point lies below the centre (after ``down``), and it sits at the mean
+  height of its contact points. Contacts more than 60° from the vertical (side walls)
+  are dropped and counted in ``meta["side_wall_contacts_dropped"]``.
+* Pairs listed at zero force whose surfaces are apart (``cutoff type``) are dropped and
+  counted in ``meta["open_pairs_dropped"]``, pairs with a wall particle included
+  (``meta["open_wall_pairs_dropped"]``).
 * dx/dy, when present, are checked (up to sign: LAMMPS writes x_i − x_j) against the
   minimum image of the positions; overlaps come from ``dist`` when present, otherwise
   from the positions.
@@ -290,7 +316,10 @@ def _wall_specs(path, cols, spec, head) -> list[dict]:
         else:
             spec = parts
     if isinstance(spec, dict):
-        names = [{r.strip(): c.strip() for r, c in spec.items()}]
+        names = [{str(r).strip(): str(c).strip() for r, c in spec.items()}]
+    elif not isinstance(spec, (list, tuple)):
+        raise ValueError(f"wall_columns: expected a fix prefix such as 'f_floor', a list of "
+                         f"them or a role=column mapping, got {spec!r}")
     else:
         names = []
         for prefix in spec:

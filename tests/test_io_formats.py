@@ -522,3 +522,25 @@ def test_lammps_wall_types_and_no_wall_warnings(tmp_path, caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"], wall_types=[2])
     assert net.meta["wall_contacts_source"] == "particles" and not caplog.text
+
+
+def test_lammps_fix_wall_contacts_with_wall_particles(tmp_path):
+    """fix wall/gran contacts (a lid above disc 3, a side wall beside disc 2) next to a
+    floor particle (type 2 under disc 1): the lid becomes the top wall at its contact
+    point, the side-wall contact is dropped and counted, the floor particle is the bottom
+    wall; the wall force is the normal force along contact point -> centre."""
+    header = "id type x y z radius f_w[1] f_w[2] f_w[3] f_w[5] f_w[6]"
+    rows = ["1 1 2.0 5.0 0 1.0 0 0 0 0 0", "2 1 4.0 5.0 0 1.0 1 -0.2 0 4.95 5.0",
+            "3 1 3.0 6.7 0 1.0 1 0 -0.5 3.0 7.65", "4 2 2.0 3.05 0 1.0 0 0 0 0 0"]
+    p = _dump(tmp_path, header, rows)
+    c = _local(tmp_path, ["1 2 0.5", "1 3 0.25", "2 3 0.25", "4 1 0.3"])
+    net = read_lammps(p, c, columns=["i", "j", "fn"], wall_types=[2], wall_columns="f_w")
+    assert net.meta["wall_contacts_source"] == "particles+fix"
+    assert net.meta["side_wall_contacts_dropped"] == 1 and net.meta["wall_fix_contacts"] == 1
+    assert net.meta["walls"] == {"top": -7.65, "bottom": -3.05}
+    n = 3
+    wall_force = {(int(min(i, j)), int(max(i, j))): f for i, j, f in zip(net.i, net.j, net.force)
+                  if max(i, j) >= n}
+    assert wall_force == pytest.approx({(0, n): 0.3, (2, n + 1): 0.5})
+    lid = ((net.i == 2) & (net.j == n + 1)) | ((net.j == 2) & (net.i == n + 1))
+    np.testing.assert_allclose(net.overlap[lid], [0.05])  # radius 1 - |centre - contact point|

@@ -402,12 +402,11 @@ class LaplacianSolver:
         k = as_array("stiffness", stiffness, shape=self.i.shape, positive=True)
         yd = as_array("fixed_values", fixed_values, shape=self.fixed_nodes.shape)
         if k.size:
-            # y is invariant under k -> c k: solve with k scaled by the power of two that
-            # brings max k into [0.5, 1), so that neither the right-hand side nor the
-            # residual overflows (k = 1e308) or underflows (1e-308); a power of two scales
-            # exactly, so ordinary stiffnesses give bit for bit the unscaled solution
+            # y is invariant under k -> c k: solve with k scaled into [1/4, 1) (see
+            # scale_exponent) so that neither the right-hand side nor the residual
+            # overflows (k = 1e308) or underflows (1e-308)
             k_min, k_max = k.min(), k.max()
-            k = np.ldexp(k, -int(np.frexp(k_max)[1]))
+            k = np.ldexp(k, -scale_exponent(k_max))
             if not np.all(k > 0):
                 raise ValueError(
                     f"stiffness: the spring constants span too many decades (from "
@@ -468,6 +467,18 @@ class LaplacianSolver:
         x = ml.solve(rhs, x0=self._last, tol=1e-12, accel="cg", maxiter=500)
         self._last = x
         return x
+
+
+def scale_exponent(k_max: float) -> int:
+    """The even integer s with k_max · 2^−s in [1/4, 1).
+
+    Dividing spring constants by 2^s (:func:`numpy.ldexp`) is exact, and an even s is a
+    power of four, which also commutes with the square roots of a Cholesky
+    factorization: for stiffnesses of ordinary size the scaled solve gives bit for bit
+    the displacements of the unscaled one, while k near 1e308 or 1e-308 stays clear of
+    overflow and underflow."""
+    e = int(np.frexp(k_max)[1])  # k_max = m 2^e, m in [1/2, 1)
+    return e + (e % 2)
 
 
 def edge_forces(net: ForceNetwork, displacement, stiffness=None) -> np.ndarray:

@@ -163,10 +163,10 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     lx, ly = net.meta["lx"], net.meta["ly"]
     fixed = fixed_nodes(lx, ly)
     values = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])  # ΔY = 1 first
-    # the F̄ = 1 forces are invariant under k -> c k: solve with k scaled by a power of two
-    # (exact, so bit for bit the same for ordinary k) that keeps k·ΔY within the float
-    # range for k near 1e308 or 1e-308, then give the network its own k back
-    shift = int(np.frexp(net.stiffness.max())[1]) if net.n_edges else 0
+    # the F̄ = 1 forces are invariant under k -> c k: solve with k scaled by a power of four
+    # (laplacian.scale_exponent: exact, bit for bit the same for ordinary k) that keeps
+    # k·ΔY within the float range for k near 1e308 or 1e-308, then give back its own k
+    shift = laplacian.scale_exponent(net.stiffness.max()) if net.n_edges else 0
     solved = laplacian.solve(net.replace(stiffness=np.ldexp(net.stiffness, -shift)),
                              (fixed, values), method=method, solver=solver)
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down

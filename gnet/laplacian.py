@@ -474,9 +474,10 @@ def scale_exponent(k_max: float) -> int:
 
     Dividing spring constants by 2^s (:func:`numpy.ldexp`) is exact, and an even s is a
     power of four, which also commutes with the square roots of a Cholesky
-    factorization: for stiffnesses of ordinary size the scaled solve gives bit for bit
-    the displacements of the unscaled one, while k near 1e308 or 1e-308 stays clear of
-    overflow and underflow."""
+    factorization: for stiffnesses of ordinary size the direct solvers (``cholmod``,
+    ``splu``) give bit for bit the displacements of the unscaled solve (checked on the
+    four lattice distributions and a crossover run; ``amg`` agrees within its 1e-12
+    tolerance), while k near 1e308 or 1e-308 stays clear of overflow and underflow."""
     e = int(np.frexp(k_max)[1])  # k_max = m 2^e, m in [1/2, 1)
     return e + (e % 2)
 

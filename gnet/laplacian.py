@@ -512,6 +512,8 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
     fixed : mapping {node: y} or pair (indices, values)
         Imposed displacements (y points down; the lattice fixes the top row at
         (Ly−1)ΔY and the bottom row at 0). A scalar value broadcasts to all indices.
+        Nodes are integers 0..N−1, each at most once: booleans, fractions, negative
+        indices (no wrap-around) and nodes >= N are a ValueError naming the entry.
     method, on_floating, ordering
         See :class:`LaplacianSolver` (the network's positions feed the ordering).
     solver : LaplacianSolver, optional

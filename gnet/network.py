@@ -85,7 +85,9 @@ class ForceNetwork:
             scalar model on a contact graph): :func:`gnet.node_forces` then uses the edge
             force as the vertical force, without the |n_y| projection of vector contacts.
         meta : dict
-            Free-form metadata (parameters, ΔY, seeds, ...), JSON-serializable.
+            Free-form metadata (parameters, ΔY, seeds, ...), JSON-serializable: string
+            keys, values that ``json.dumps`` writes (numpy scalars and arrays allowed),
+            checked at construction (a ValueError names the offending key).
     """
 
     pos: np.ndarray

@@ -1,0 +1,409 @@
+"""The columns of every CSV table gnet writes: one schema, with dtypes, units and meanings.
+
+:data:`TABLES` maps a table's key, ``"<command>/<file>"`` (the file as the command writes
+it into ``--out``), to a :class:`Table`: its columns in order, each a :class:`Column`
+with a dtype (``int``, ``float``, ``bool``, ``str``), a unit and a meaning. The tables of
+``gnet paper`` (``tables/<part>_<name>.csv``) are those of the commands with the columns
+that say which run a row belongs to in front (:data:`PAPER_TABLES`). The documentation
+page of table schemas is generated from this module (:func:`markdown`), and
+``tests/test_schema.py`` runs every command at a tiny size and checks that each CSV it
+writes has exactly these columns, so the schema and the writers cannot drift apart.
+
+Units (reduced units of the paper, Sec. III.B: spring constant K = 1, disc mass m_D = 1,
+mean disc radius a_D = 1):
+
+* lattice and q-model forces are normalized, F̄ = 1 (unit ``F̄``); q and correlations are
+  pure numbers (unit ``1``);
+* MD pressures are in K (a force per length in 2D, K·a_D / a_D), forces in K·a_D, times
+  in √(m_D/K), lengths in a_D;
+* tables of packings read from files (``gnet analyze``) give positions and radii in the
+  file's units and lag distances in units of the packing's own a_D;
+* ``y`` points down (the compression axis), compressive forces are positive.
+
+Examples
+--------
+>>> from gnet.schema import TABLES, check_columns
+>>> [c.name for c in TABLES["analyze/K1.csv"].columns][:3]
+['r_left', 'r_right', 'r']
+>>> TABLES["md/stages.csv"].column("time").unit
+'√(m_D/K)'
+>>> check_columns("analyze/K1.csv", ["r", "K1"])
+Traceback (most recent call last):
+...
+ValueError: analyze/K1.csv: columns differ from gnet.schema.TABLES: missing ['r_left', 'r_right', 'K1_err', 'pairs', 'realizations']
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable
+
+__all__ = ["COLUMNS", "Column", "PAPER_TABLES", "TABLES", "Table", "check_columns", "markdown"]
+
+DTYPES = ("int", "float", "bool", "str")
+
+
+@dataclasses.dataclass(frozen=True)
+class Column:
+    """One column: ``name``, ``dtype`` (one of ``int``, ``float``, ``bool``, ``str``),
+    ``unit`` (``1`` for a pure number, ``-`` for labels) and ``meaning``."""
+
+    name: str
+    dtype: str
+    unit: str
+    meaning: str
+
+    def __post_init__(self):
+        if self.dtype not in DTYPES:
+            raise ValueError(f"Column {self.name!r}: dtype {self.dtype!r} is not one of {DTYPES}")
+
+
+@dataclasses.dataclass(frozen=True)
+class Table:
+    """One CSV table: ``key`` (``"<command>/<file>"``), what one row is (``row``), its
+    ``columns`` in order and the ``optional`` columns that follow them when a flag asks
+    (``row`` says which)."""
+
+    key: str
+    row: str
+    columns: tuple[Column, ...]
+    optional: tuple[Column, ...] = ()
+
+    @property
+    def names(self) -> list[str]:
+        """The column names, in order."""
+        return [c.name for c in self.columns]
+
+    def column(self, name: str) -> Column:
+        """The column called ``name`` (``KeyError`` naming the table if absent)."""
+        for c in self.columns + self.optional:
+            if c.name == name:
+                return c
+        raise KeyError(f"{self.key}: no column {name!r}; columns are {self.names}")
+
+
+def _c(name, dtype, unit, meaning) -> Column:
+    return Column(name, dtype, unit, meaning)
+
+
+#: Every column name gnet writes with its usual meaning; a table may say more (below).
+COLUMNS: dict[str, Column] = {c.name: c for c in [
+    # labels of the run a row belongs to
+    _c("dist", "str", "-", "spring-constant distribution: uniform-k, uniform-kinv, gaussian-k "
+       "or gaussian-kinv (paper Sec. IV.A.2)"),
+    _c("lx", "int", "1", "lattice width (columns, periodic in x)"),
+    _c("q_dist", "str", "-", "distribution of q in the q-model: uniform or gaussian"),
+    _c("law", "str", "-", "MD contact law: linear or hertz"),
+    _c("Pi", "float", "Π₀", "pressure ratio Π/Π₀ of the MD stage"),
+    _c("n", "int", "1", "iteration label of the crossover network (n = 0: elastic network "
+       "unless --elastic-n 1)"),
+    _c("realization", "int", "1", "index of the realization (0-based) in the ensemble"),
+    _c("packing", "str", "-", "label of the packing (its path as given, or stage folder)"),
+    _c("quantity", "str", "-", "the quantity: F (vertical force from above) or q (fraction "
+       "sent below-left)"),
+    _c("group", "str", "-", "layer group: top, bulk, bottom (lattice rows 1-100, 201-300, "
+       "401-500 of the paper, scaled to Ly) or all"),
+    # histograms
+    _c("bin_left", "float", "as quantity", "left edge of the bin (F in F̄, q pure)"),
+    _c("bin_right", "float", "as quantity", "right edge of the bin"),
+    _c("center", "float", "as quantity", "bin centre"),
+    _c("P", "float", "1/quantity", "probability density P(F) or P̃(q) in the bin"),
+    _c("P_err", "float", "1/quantity", "standard error of P over realizations (NaN for one)"),
+    _c("count", "int", "1", "samples in the bin, all realizations together"),
+    # correlations
+    _c("k", "int", "layers", "vertical separation (rows on a lattice; mean layer spacings on "
+       "a packing)"),
+    _c("j", "int", "columns or 2a_D", "in-plane separation (columns on a lattice; units of "
+       "2 a_D on a packing, ±0.10 a_D tolerance)"),
+    _c("C", "float", "1", "correlation C_k(j) (F) or C̃_k(j) (q) of the paper's Eq. "
+       "\"correlation\"; C_0(0) = 1"),
+    _c("C_err", "float", "1", "standard error of C over realizations or packings"),
+    _c("pairs", "int", "1", "pairs of nodes or discs behind the value"),
+    _c("realizations", "int", "1", "packings (realizations) averaged"),
+    # fits
+    _c("model", "str", "-", "fitted model: gamma (P ∝ F^A e^{-BF}), gaussian "
+       "(e^{-(F-1)²/S²}), power_law, ..."),
+    _c("parameter", "str", "-", "name of the fitted parameter (A, B, norm, S, alpha, ...)"),
+    _c("value", "float", "as parameter", "fitted value"),
+    _c("error", "float", "as parameter", "one standard deviation, from the fit covariance"),
+    _c("space", "str", "-", "fitting method's space: linear (weighted least squares on P) "
+       "or log (on log P)"),
+    _c("xmin", "float", "as x", "smallest x actually fitted"),
+    _c("xmax", "float", "as x", "largest x actually fitted"),
+    _c("n_points", "int", "1", "bins or points used by the fit"),
+    _c("chi2_dof", "float", "1", "χ² per degree of freedom (against P_err, linear space)"),
+    _c("method", "str", "-", "how the fit was made (scipy routine and weighting)"),
+    _c("n_min", "int", "1", "first iteration of the δS_N ∝ n^α fit range"),
+    _c("n_max", "int", "1", "last iteration of the fit range"),
+    # network summaries (gnet.analysis.summary.network_summary)
+    _c("n_nodes", "int", "1", "nodes of the network"),
+    _c("n_edges", "int", "1", "edges (springs) of the network"),
+    _c("mean_F", "float", "F̄", "mean per-node force from above F (top row: force sent down)"),
+    _c("var_F", "float", "F̄²", "population variance of F"),
+    _c("min_F", "float", "F̄", "smallest F"),
+    _c("mean_q", "float", "1", "mean q over nodes that send force down"),
+    _c("sigma_q", "float", "1", "standard deviation of q"),
+    _c("sigma_q_iqr", "float", "1", "interquartile range of q / 1.349 (robust σ_q)"),
+    _c("tensile_fraction", "float", "1", "fraction of edges with a tensile (negative) force"),
+    _c("negative_F_nodes", "int", "1", "nodes with a tensile net force, F < 0"),
+    _c("row_total_spread", "float", "F̄", "max |row total − mean row total| (force balance)"),
+    _c("delta_S_N", "float", "1", "strain deviation δS_N of the paper's Eq. \"deviation\""),
+    # q-model against 4F e^{-2F}
+    _c("P_qmodel", "float", "1/F̄", "the q-model's limit density 4F e^{-2F} at the bin centre"),
+    _c("z", "float", "1", "(P − P_qmodel) / P_err"),
+    _c("chi2", "float", "1", "Σ z² over the bins"),
+    _c("bins", "int", "1", "bins compared"),
+    _c("max_abs_diff", "float", "1/F̄", "max |P − P_qmodel|"),
+    # crossover
+    _c("dS_N", "float", "1", "strain deviation δS_N of network n (mean over realizations)"),
+    _c("dS_N_err", "float", "1", "its standard error"),
+    _c("C0_1", "float", "1", "C_0(1) of F"),
+    _c("C0_1_err", "float", "1", "its standard error"),
+    _c("C2_0", "float", "1", "C_2(0) of F"),
+    _c("C2_0_err", "float", "1", "its standard error"),
+    _c("Cq0_1", "float", "1", "C̃_0(1) of q"),
+    _c("Cq0_1_err", "float", "1", "its standard error"),
+    _c("Cq2_0", "float", "1", "C̃_2(0) of q"),
+    _c("Cq2_0_err", "float", "1", "its standard error"),
+    _c("df_max", "float", "F̄", "max |f − f_qmodel| over all links (q-model with the same q "
+       "and top forces)"),
+    _c("df_rms", "float", "F̄", "rms of f − f_qmodel over all links"),
+    _c("q_dev_max", "float", "1", "max |realized q − target q|"),
+    _c("clipped", "int", "1", "node forces F(n−1) ≤ 0 floored at 1e-6 before network n"),
+    _c("row_start", "int", "1", "first row of the row window (0-based, top = 0)"),
+    _c("row_stop", "int", "1", "row after the last of the window"),
+    _c("expected", "float", "1", "the value the q-model limit predicts"),
+    # packings: per disc
+    _c("node", "int", "1", "node index in the packing network (discs 0..N−1)"),
+    _c("x", "float", "a_D or file units", "x of the disc centre"),
+    _c("y", "float", "a_D or file units", "y of the disc centre (y points down)"),
+    _c("radius", "float", "a_D or file units", "disc radius"),
+    _c("F", "float", "F̄", "vertical force from the contacts above, normalized to F̄ = 1 over "
+       "the non-rattler discs"),
+    _c("q", "float", "1", "share of the downward force sent to neighbours below-left (NaN: "
+       "sends nothing down)"),
+    _c("Z", "float", "1", "mean contact number (2 N_C_discs + N_C_walls)/N over all discs"),
+    _c("rattler", "bool", "-", "True for a rattler (fewer than --min-contacts force-bearing "
+       "contacts, found iteratively)"),
+    _c("F_wall", "float", "file force units", "force the disc exerts on the bottom wall "
+       "(not normalized; 0 if it does not touch it)"),
+    # packings: per packing
+    _c("pressure", "float", "K or file units", "pressure on the walls (meta.json, or the "
+       "pressure series value); NaN if unknown"),
+    _c("N", "int", "1", "discs"),
+    _c("N_C", "int", "1", "force-bearing contacts, disc–disc plus disc–wall"),
+    _c("N_C_discs", "int", "1", "force-bearing disc–disc contacts"),
+    _c("N_C_walls", "int", "1", "force-bearing disc–wall contacts"),
+    _c("Z_nr", "float", "1", "Z over the non-rattlers and the contacts among them"),
+    _c("rattlers", "int", "1", "rattler discs"),
+    _c("rattler_fraction", "float", "1", "rattlers / N"),
+    _c("dR", "float", "1", "δR: mean overlap |δr|/(a_i+a_j) of the force-bearing disc–disc "
+       "contacts (paper Eq. \"md_deviation\")"),
+    _c("dS_MD", "float", "1", "δS_MD: mean of the squared relative overlap"),
+    _c("a_D", "float", "file units", "mean disc radius (the length unit of the statistics)"),
+    _c("layer_spacing", "float", "a_D", "mean layer spacing h = A/(N·2a_D)"),
+    _c("overlap_source", "str", "-", "file (overlaps read) or geometry (a_i+a_j−|r_ij|)"),
+    _c("scalar_tensile_edges", "int", "1", "edges of the scalar model on the contact graph "
+       "that carry a tensile force"),
+    # K1 (Mueth et al.)
+    _c("r_left", "float", "a_D", "left edge of the distance bin"),
+    _c("r_right", "float", "a_D", "right edge of the distance bin"),
+    _c("r", "float", "a_D", "bin centre"),
+    _c("K1", "float", "1", "K1(r): mean f_i f_j of bottom-wall discs at distance r, f "
+       "normalized by its mean (NaN where the bin has no pair)"),
+    _c("K1_err", "float", "1", "standard error of K1 over packings"),
+    # gnet packing folder (gnet md, gnet.io.write_packing)
+    _c("id", "int", "1", "particle id, 0..N−1 in order"),
+    _c("theta", "float", "rad", "disc orientation"),
+    _c("vx", "float", "a_D/√(m_D/K)", "velocity, x"),
+    _c("vy", "float", "a_D/√(m_D/K)", "velocity, y (down)"),
+    _c("omega", "float", "rad/√(m_D/K)", "angular velocity"),
+    _c("i", "int", "1", "first particle of the contact"),
+    _c("fn", "float", "K·a_D", "normal force, compressive positive"),
+    _c("overlap", "float", "a_D", "overlap a_i + a_j − |r_ij| (> 0 in contact)"),
+    _c("dx", "float", "a_D", "branch vector x_j − x_i, minimum image"),
+    _c("dy", "float", "a_D", "branch vector y_j − y_i (y down)"),
+    _c("stiffness", "float", "K", "contact stiffness dfn/d(overlap)"),
+    # MD stages (gnet.md.Packing.summary)
+    _c("stage", "int", "1", "stage index in the protocol"),
+    _c("pressure_ratio", "float", "Π₀", "Π/Π₀ of the stage"),
+    _c("steps", "int", "1", "MD steps of the stage"),
+    _c("time", "float", "√(m_D/K)", "MD time of the stage"),
+    _c("quench_steps", "int", "1", "FIRE steps of the closing quench"),
+    _c("delta_R", "float", "1", "δR of the packing (mean relative overlap)"),
+    _c("contacts", "int", "1", "disc–disc contacts"),
+    _c("wall_contacts", "int", "1", "disc–wall contacts"),
+    _c("met", "str", "-", "rest criterion met (kinetic, kinetic+force, ...)"),
+    _c("quench", "str", "-", "outcome of the closing quench"),
+    _c("v_equiv", "float", "a_D/√(m_D/K)", "rms velocity at rest"),
+    _c("force_residual", "float", "1", "largest net force on a disc / mean contact force"),
+    _c("wall_residual", "float", "1", "|force on a wall − F_wall| / F_wall"),
+    _c("normal_residual", "float", "1", "largest normal-force imbalance of a disc / mean "
+       "contact force"),
+]}
+# ``j`` is also the second particle of a contact (contacts.csv); said there.
+
+
+def _table(key: str, row: str, names: str, optional: str = "", **says) -> Table:
+    """A table of the columns ``names`` (space-separated keys of COLUMNS), then the
+    ``optional`` ones (written only with a flag the row text names); ``says`` gives a
+    column a meaning of its own here (a string) or other fields (a dict for
+    ``dataclasses.replace``)."""
+    def col(name):
+        c, say = COLUMNS[name], says.get(name)
+        if isinstance(say, str):
+            return dataclasses.replace(c, meaning=say)
+        return c if say is None else dataclasses.replace(c, **say)
+
+    return Table(key, row, tuple(map(col, names.split())), tuple(map(col, optional.split())))
+
+
+_HIST = "quantity group bin_left bin_right center P P_err count"
+_CORR = "quantity group k j C C_err pairs"
+_FIT = "quantity model group parameter value error space"
+_FIT_RANGE = "xmin xmax n_points chi2_dof"
+_SUMMARY = ("n_nodes n_edges mean_F var_F min_F mean_q sigma_q sigma_q_iqr tensile_fraction "
+            "negative_F_nodes row_total_spread delta_S_N")
+_CROSS = ("dS_N dS_N_err C0_1 C0_1_err C2_0 C2_0_err Cq0_1 Cq0_1_err Cq2_0 Cq2_0_err df_max "
+          "df_rms q_dev_max clipped")
+_PARTICLES = "node x y radius F q Z rattler F_wall"
+_PACKINGS = ("N N_C N_C_discs N_C_walls Z Z_nr rattlers rattler_fraction dR dS_MD a_D "
+             "layer_spacing overlap_source")
+_K1 = "r_left r_right r K1 K1_err pairs realizations"
+_STAGES = ("stage pressure pressure_ratio steps time quench_steps delta_R contacts "
+           "wall_contacts Z met quench v_equiv force_residual wall_residual normal_residual")
+_STAGE_SAYS = {"pressure": {"unit": "K", "meaning": "wall pressure Π of the stage"},
+               "Z": "mean contact number (2·contacts + wall_contacts)/N"}
+
+_H, _HB = "one row per bin (and per run label in front)", "one row per bin"
+_TABLE_LIST = [
+    # gnet elastic
+    _table("elastic/histogram_F.csv", _H, f"dist {_HIST}"),
+    _table("elastic/histogram_q.csv", _H, f"dist {_HIST}"),
+    _table("elastic/correlation_F.csv", "one row per (k, j)", f"dist {_CORR}"),
+    _table("elastic/correlation_q.csv", "one row per (k, j)", f"dist {_CORR}"),
+    _table("elastic/fits.csv", "one row per fitted parameter", f"dist {_FIT} method"),
+    _table("elastic/summary.csv", "one row per realization", f"dist realization {_SUMMARY}"),
+    # gnet qmodel
+    _table("qmodel/histogram_F.csv", _HB, _HIST),
+    _table("qmodel/histogram_q.csv", _HB, _HIST),
+    _table("qmodel/correlation_F.csv", "one row per (k, j)", _CORR),
+    _table("qmodel/correlation_q.csv", "one row per (k, j)", _CORR),
+    _table("qmodel/fits.csv", "one row per fitted parameter", f"{_FIT} method"),
+    _table("qmodel/summary.csv", "one row per realization", f"realization {_SUMMARY}"),
+    _table("qmodel/compare_qmodel.csv", "one row per bin of P(F)", f"{_HIST} P_qmodel z"),
+    _table("qmodel/compare_qmodel_summary.csv", "one row per layer group",
+           "group chi2 bins max_abs_diff"),
+    # gnet crossover
+    _table("crossover/crossover.csv", "one row per iteration n (correlations of --group)",
+           f"n {_CROSS}"),
+    _table("crossover/crossover_groups.csv", "one row per layer group and iteration",
+           f"group n {_CROSS}"),
+    _table("crossover/histogram_F.csv", "one row per kept iteration and bin", f"n {_HIST}"),
+    _table("crossover/histogram_q.csv", "one row per kept iteration and bin", f"n {_HIST}"),
+    _table("crossover/profile.csv", "one row per kept iteration and row window",
+           "n quantity row_start row_stop C C_err expected",
+           C="C_0(1) of the rows in the window", expected="C_0(1) of the q-model limit (0)"),
+    _table("crossover/fits.csv", "one row per fitted parameter (δS_N ∝ n^α, P(F) fits)",
+           f"quantity n_min n_max model group parameter value error space {_FIT_RANGE} method"),
+    # gnet md
+    _table("md/stages.csv", "one row per stage", _STAGES, **_STAGE_SAYS),
+    _table("md/ensemble_stages.csv", "one row per realization and stage",
+           f"realization {_STAGES}", **_STAGE_SAYS),
+    _table("md/<stage>/particles.csv", "one row per disc (gnet packing format)",
+           "id x y radius theta vx vy omega",
+           x="x of the disc centre (a_D, periodic in x)", y="y of the disc centre (a_D, down)",
+           radius="disc radius (a_D)"),
+    _table("md/<stage>/contacts.csv", "one row per contact (gnet packing format)",
+           "i j fn overlap dx dy stiffness",
+           j="second particle, or a wall: −1 bottom, −2 top"),
+    # gnet analyze
+    _table("analyze/particles.csv", "one row per disc of every packing", f"packing {_PARTICLES}",
+           Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"}),
+    _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
+           "--scalar-model)", f"packing pressure {_PACKINGS}", optional="scalar_tensile_edges"),
+    _table("analyze/histogram_F.csv", _HB, _HIST),
+    _table("analyze/histogram_q.csv", _HB, _HIST),
+    _table("analyze/correlation_F.csv", "one row per (k, j)", f"{_CORR} realizations"),
+    _table("analyze/correlation_q.csv", "one row per (k, j)", f"{_CORR} realizations"),
+    _table("analyze/K1.csv", "one row per distance bin", _K1),
+    _table("analyze/fits.csv", "one row per fitted parameter", f"{_FIT} {_FIT_RANGE} method"),
+    *(_table(f"analyze/{name}_scalar.csv", f"{row}, of the scalar model solved on each "
+             "contact graph (with --scalar-model)", cols)
+      for name, row, cols in (("histogram_F", _HB, _HIST), ("histogram_q", _HB, _HIST),
+                              ("correlation_F", "one row per (k, j)", f"{_CORR} realizations"),
+                              ("correlation_q", "one row per (k, j)", f"{_CORR} realizations"))),
+]
+#: Every table a command writes, by ``"<command>/<file>"``.
+TABLES: dict[str, Table] = {t.key: t for t in _TABLE_LIST}
+
+#: ``gnet paper`` writes ``tables/<part>_<name>.csv``: the command's table with these
+#: columns in front (which run a row belongs to).
+PAPER_TABLES: dict[str, tuple[str, tuple[str, ...]]] = {
+    "elastic": ("elastic", ("lx",)),
+    "qmodel": ("qmodel", ("lx", "q_dist")),
+    "crossover": ("crossover", ("lx",)),
+    "md_linear": ("analyze", ("law", "Pi")),
+    "md_hertz": ("analyze", ("law", "Pi")),
+}
+
+
+def check_columns(key: str, names: Iterable[str]) -> None:
+    """Raise ``ValueError`` unless ``names`` are exactly the columns of ``TABLES[key]``,
+    in order (optionally followed by all of its optional columns); the message lists
+    what is missing, extra or out of order."""
+    if key not in TABLES:
+        raise ValueError(f"key: unknown table {key!r}; known tables are {sorted(TABLES)}")
+    table, got = TABLES[key], list(names)
+    want = table.names
+    if got == want or got == want + [c.name for c in table.optional]:
+        return
+    missing = [n for n in want if n not in got]
+    extra = [n for n in got if n not in want]
+    parts = ([f"missing {missing}"] if missing else []) + ([f"extra {extra}"] if extra else [])
+    if not parts:
+        parts = [f"order {got}, expected {want}"]
+    raise ValueError(f"{key}: columns differ from gnet.schema.TABLES: " + "; ".join(parts))
+
+
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|")
+
+
+def markdown() -> str:
+    """The table-schema documentation page (MyST Markdown), one section per command."""
+    lines = ["# Table schemas", "",
+             "Every CSV table gnet writes, column by column. Generated from "
+             "{mod}`gnet.schema`; `tests/test_schema.py` checks that the commands write "
+             "exactly these columns.", "",
+             "Units: reduced units of the paper (K = 1, m_D = 1, a_D = 1). Lattice forces "
+             "are normalized (F̄ = 1); MD pressures are in K, forces in K·a_D, times in "
+             "√(m_D/K), lengths in a_D; tables of packings read from files keep the file's "
+             "length units for positions and measure lags in the packing's own a_D. y points "
+             "down; compressive forces are positive. Empty cells are NaN (a quantity without "
+             "samples, e.g. P_err of one realization or K1 of an empty bin; `count` or "
+             "`pairs` is then 0 or 1).", ""]
+    command = None
+    for t in TABLES.values():
+        cmd, file = t.key.split("/", 1)
+        if cmd != command:
+            command = cmd
+            lines += [f"## `gnet {cmd}`", ""]
+        lines += [f"### `{file}`", "", f"{t.row.capitalize()}.", "",
+                  "| column | dtype | unit | meaning |", "|---|---|---|---|"]
+        lines += [f"| `{c.name}` | {c.dtype} | {_cell(c.unit)} | {_cell(c.meaning)} |"
+                  for c in t.columns]
+        lines += [f"| `{c.name}` (optional) | {c.dtype} | {_cell(c.unit)} | "
+                  f"{_cell(c.meaning)} |" for c in t.optional]
+        lines.append("")
+    lines += ["## `gnet paper`", "",
+              "`gnet paper` writes `tables/<part>_<name>.csv` (and `.parquet` when pyarrow "
+              "is installed): the table `<name>` of the command below with the run's "
+              "label columns added (in front; in `md_*_particles`, `md_*_packings` and "
+              "`md_*_stages` after `law`, `packing`). `compare_*.csv` hold the n ↔ Π "
+              "matching of Sec. V (see {mod}`gnet.analysis.compare`) and `claims.csv` one "
+              "row per quantitative statement of the paper ({mod}`gnet.claims`).", "",
+              "| part | tables as in | label columns in front |", "|---|---|---|"]
+    lines += [f"| `{part}` | `gnet {cmd}` | {', '.join(f'`{c}`' for c in front)} |"
+              for part, (cmd, front) in PAPER_TABLES.items()]
+    return "\n".join(lines) + "\n"

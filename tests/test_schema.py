@@ -1,0 +1,102 @@
+"""The table schema (gnet.schema) is what the commands write: every CSV of every command,
+run at a tiny size, has exactly the schema's columns, with values of the schema's dtypes,
+and every table of the schema is written by some run here."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet import schema
+from gnet.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+TINY = ["--lx", "4", "--ly", "10", "--realizations", "2", "--no-progress", "--no-figures"]
+RUNS = {
+    "elastic": ["elastic", *TINY],
+    "qmodel": ["qmodel", *TINY],
+    "crossover": ["crossover", *TINY, "--iterations", "3"],
+    "md": ["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--no-progress",
+           "--no-figures"],
+    "md-ensemble": ["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--ensemble", "2",
+                    "--no-progress", "--no-figures"],
+    "analyze": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--no-figures"],
+    "analyze-scalar": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--scalar-model",
+                       "--no-figures"],
+}
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    """{run name: {schema key: csv path}} of every CSV the runs wrote."""
+    out = {}
+    for name, args in RUNS.items():
+        folder = tmp_path_factory.mktemp(name)
+        assert main([*args, "--out", str(folder)]) == 0, name
+        command = args[0]
+        files = {}
+        for path in sorted(folder.rglob("*.csv")):
+            rel = path.relative_to(folder).as_posix()
+            rel = re.sub(r"^realization\d+/", "", rel)    # --ensemble: one folder each
+            rel = re.sub(r"^stage\d+_x[^/]+/", "<stage>/", rel)
+            files.setdefault(f"{command}/{rel}", path)
+        out[name] = files
+    return out
+
+
+def _check_dtype(column: schema.Column, values: pd.Series, where: str):
+    v = values.dropna()
+    if column.dtype in ("int", "float"):
+        num = pd.to_numeric(v, errors="coerce")
+        assert num.notna().all(), f"{where}: {column.name} has non-numbers {list(v[num.isna()])[:3]}"
+        if column.dtype == "int":
+            assert np.all(num == np.round(num)), f"{where}: {column.name} is not integral"
+    elif column.dtype == "bool":
+        assert set(v.astype(str)) <= {"True", "False"}, f"{where}: {column.name} is not bool"
+
+
+@pytest.mark.parametrize("run", list(RUNS))
+def test_every_csv_has_the_schema_columns_and_dtypes(written, run):
+    assert written[run], f"{run} wrote no CSV"
+    for key, path in written[run].items():
+        assert key in schema.TABLES, f"{key} ({path.name}) is written but not in gnet.schema"
+        frame = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
+        schema.check_columns(key, frame.columns)
+        table = schema.TABLES[key]
+        for col in table.columns + table.optional:
+            if col.name in frame:
+                _check_dtype(col, frame[col.name], key)
+
+
+def test_every_schema_table_is_written(written):
+    seen = {key for files in written.values() for key in files}
+    assert sorted(set(schema.TABLES) - seen) == []
+
+
+def test_check_columns_names_what_differs():
+    names = schema.TABLES["analyze/K1.csv"].names
+    schema.check_columns("analyze/K1.csv", names)
+    with pytest.raises(ValueError, match=r"missing \['K1_err'\]"):
+        schema.check_columns("analyze/K1.csv", [n for n in names if n != "K1_err"])
+    with pytest.raises(ValueError, match=r"extra \['bogus'\]"):
+        schema.check_columns("analyze/K1.csv", names + ["bogus"])
+    with pytest.raises(ValueError, match="order"):
+        schema.check_columns("analyze/K1.csv", names[::-1])
+    with pytest.raises(ValueError, match="unknown table 'analyze/nope.csv'"):
+        schema.check_columns("analyze/nope.csv", names)
+    packings = schema.TABLES["analyze/packings.csv"].names
+    schema.check_columns("analyze/packings.csv", packings + ["scalar_tensile_edges"])
+
+
+def test_schema_page_lists_every_column_once_per_table():
+    page = schema.markdown()
+    for key, table in schema.TABLES.items():
+        command, file = key.split("/", 1)
+        part = page.split(f"## `gnet {command}`\n")[1].split("\n## ")[0]
+        section = part.split(f"### `{file}`\n")[1].split("###")[0]
+        rows = [line for line in section.splitlines() if line.startswith("| `")]
+        assert [r.split("`")[1] for r in rows] == table.names + [c.name for c in table.optional]
+    with pytest.raises(ValueError, match="dtype 'float32'"):
+        schema.Column("x", "float32", "a_D", "bad dtype")

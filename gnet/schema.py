@@ -224,6 +224,16 @@ COLUMNS: dict[str, Column] = {c.name: c for c in [
     _c("dx", "float", "a_D", "branch vector x_j − x_i, minimum image"),
     _c("dy", "float", "a_D", "branch vector y_j − y_i (y down)"),
     _c("stiffness", "float", "K", "contact stiffness dfn/d(overlap)"),
+    # ForceNetwork.write_csv
+    _c("kind", "int", "-", "node kind (gnet.NodeKind): 0 bulk, 1 top row, 2 bottom row, "
+       "3 top wall, 4 bottom wall"),
+    _c("row", "int", "1", "lattice row i (0 = top)"),
+    _c("col", "int", "1", "lattice column j"),
+    _c("displacement", "float", "ΔY or a_D", "vertical displacement of the node once solved "
+       "(the paper's Y)"),
+    _c("fixed", "bool", "-", "True where the last solve imposed the displacement"),
+    _c("edge", "int", "1", "edge index 0..E−1"),
+    _c("force", "float", "F̄ or K·a_D", "force along the edge, compressive positive"),
     # MD stages (gnet.md.Packing.summary)
     _c("stage", "int", "1", "stage index in the protocol"),
     _c("pressure_ratio", "float", "Π₀", "Π/Π₀ of the stage"),
@@ -333,7 +343,19 @@ _TABLE_LIST = [
       for name, row, cols in (("histogram_F", _HB, _HIST), ("histogram_q", _HB, _HIST),
                               ("correlation_F", "one row per (k, j)", f"{_CORR} realizations"),
                               ("correlation_q", "one row per (k, j)", f"{_CORR} realizations"))),
+    _table("network/nodes.csv", "one row per node (optional columns: those the network has)",
+           "node x y kind", optional="radius row col displacement fixed",
+           x={"unit": "lattice units or a_D", "meaning": "x of the node"},
+           y={"unit": "lattice units or a_D", "meaning": "y of the node (down)"}),
+    _table("network/edges.csv", "one row per edge (overlap: packings only)",
+           "edge i j stiffness force", optional="overlap",
+           i="first node of the edge", j="second node of the edge",
+           stiffness={"unit": "K", "meaning": "spring constant (conductance)"}),
 ]
+#: Who writes the tables of each key prefix.
+WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
+           "md": "gnet md", "analyze": "gnet analyze",
+           "network": "ForceNetwork.write_csv (gnet.network)"}
 #: Every table a command writes, by ``"<command>/<file>"``.
 TABLES: dict[str, Table] = {t.key: t for t in _TABLE_LIST}
 
@@ -350,16 +372,17 @@ PAPER_TABLES: dict[str, tuple[str, tuple[str, ...]]] = {
 
 def check_columns(key: str, names: Iterable[str]) -> None:
     """Raise ``ValueError`` unless ``names`` are exactly the columns of ``TABLES[key]``,
-    in order (optionally followed by all of its optional columns); the message lists
+    in order, followed by any of its optional columns in their order; the message lists
     what is missing, extra or out of order."""
     if key not in TABLES:
         raise ValueError(f"key: unknown table {key!r}; known tables are {sorted(TABLES)}")
     table, got = TABLES[key], list(names)
-    want = table.names
-    if got == want or got == want + [c.name for c in table.optional]:
+    want, optional = table.names, [c.name for c in table.optional]
+    rest = got[len(want):]
+    if got[:len(want)] == want and rest == [n for n in optional if n in rest]:
         return
     missing = [n for n in want if n not in got]
-    extra = [n for n in got if n not in want]
+    extra = [n for n in got if n not in want + optional]
     parts = ([f"missing {missing}"] if missing else []) + ([f"extra {extra}"] if extra else [])
     if not parts:
         parts = [f"order {got}, expected {want}"]
@@ -388,7 +411,7 @@ def markdown() -> str:
         cmd, file = t.key.split("/", 1)
         if cmd != command:
             command = cmd
-            lines += [f"## `gnet {cmd}`", ""]
+            lines += [f"## `{WRITERS[cmd]}`", ""]
         lines += [f"### `{file}`", "", f"{t.row.capitalize()}.", "",
                   "| column | dtype | unit | meaning |", "|---|---|---|---|"]
         lines += [f"| `{c.name}` | {c.dtype} | {_cell(c.unit)} | {_cell(c.meaning)} |"

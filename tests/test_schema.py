@@ -70,8 +70,33 @@ def test_every_csv_has_the_schema_columns_and_dtypes(written, run):
                 _check_dtype(col, frame[col.name], key)
 
 
-def test_every_schema_table_is_written(written):
+@pytest.fixture(scope="module")
+def networks(tmp_path_factory):
+    """ForceNetwork.write_csv of a lattice and of a packing: {name: folder}."""
+    from gnet import lattice
+    from gnet.io import read_packing
+
+    out = {}
+    for name, net in (("lattice", lattice.elastic(4, 10, dist="uniform-k", seed=0)),
+                      ("packing", read_packing(ROOT / "data" / "gnet" / "P1"))):
+        out[name] = net.write_csv(tmp_path_factory.mktemp(name))
+    return out
+
+
+@pytest.mark.parametrize("name", ["lattice", "packing"])
+def test_network_csv_has_the_schema_columns(networks, name):
+    for file in ("nodes.csv", "edges.csv"):
+        frame = pd.read_csv(networks[name] / file, dtype=str)
+        schema.check_columns(f"network/{file}", frame.columns)
+        table = schema.TABLES[f"network/{file}"]
+        for col in table.columns + table.optional:
+            if col.name in frame:
+                _check_dtype(col, frame[col.name], file)
+
+
+def test_every_schema_table_is_written(written, networks):
     seen = {key for files in written.values() for key in files}
+    seen |= {"network/nodes.csv", "network/edges.csv"}
     assert sorted(set(schema.TABLES) - seen) == []
 
 
@@ -88,13 +113,17 @@ def test_check_columns_names_what_differs():
         schema.check_columns("analyze/nope.csv", names)
     packings = schema.TABLES["analyze/packings.csv"].names
     schema.check_columns("analyze/packings.csv", packings + ["scalar_tensile_edges"])
+    nodes = schema.TABLES["network/nodes.csv"].names
+    schema.check_columns("network/nodes.csv", nodes + ["row", "fixed"])   # a subset, in order
+    with pytest.raises(ValueError, match="order"):
+        schema.check_columns("network/nodes.csv", nodes + ["fixed", "row"])
 
 
 def test_schema_page_lists_every_column_once_per_table():
     page = schema.markdown()
     for key, table in schema.TABLES.items():
         command, file = key.split("/", 1)
-        part = page.split(f"## `gnet {command}`\n")[1].split("\n## ")[0]
+        part = page.split(f"## `{schema.WRITERS[command]}`\n")[1].split("\n## ")[0]
         section = part.split(f"### `{file}`\n")[1].split("###")[0]
         rows = [line for line in section.splitlines() if line.startswith("| `")]
         assert [r.split("`")[1] for r in rows] == table.names + [c.name for c in table.optional]

@@ -7,7 +7,9 @@ napoleon, one page per module by autosummary); the table-schema page is generate
 :mod:`gnet.schema` and the gallery from ``examples/`` (``docs/_ext/gnet_pages.py``).
 """
 
+import re
 import sys
+import types
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
@@ -15,6 +17,11 @@ sys.path.insert(0, str(DOCS.parent))          # gnet from this checkout
 sys.path.insert(0, str(DOCS / "_ext"))
 
 import gnet  # noqa: E402
+
+# Autosummary imports every submodule it lists; gnet/__main__.py and gnet/cli/__main__.py
+# would then run the command with sphinx-build's arguments. Stand-ins keep them unrun.
+for _name in ("gnet.__main__", "gnet.cli.__main__"):
+    sys.modules.setdefault(_name, types.ModuleType(_name))
 
 project = "gnet"
 author = "the gnet developers"
@@ -39,12 +46,52 @@ myst_enable_extensions = ["dollarmath", "colon_fence"]
 myst_heading_anchors = 4
 
 autosummary_generate = True
-autodoc_default_options = {"members": True, "show-inheritance": True}
+# ignore-module-all: a package page documents what it defines, not what it re-exports
+# (gnet.ForceNetwork is documented once, as gnet.network.ForceNetwork).
+autodoc_default_options = {"members": True, "show-inheritance": True,
+                           "ignore-module-all": True}
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 napoleon_google_docstring = False
 napoleon_numpy_docstring = True
 napoleon_use_ivar = True
 
+# The sections in docs/sections/ start at "##" (they were written as parts of one page).
+suppress_warnings = ["myst.header"]
+
 html_theme = "furo"
 html_title = f"gnet {release}"
+
+
+# ---------------------------------------------------------------------- docstrings
+# gnet's docstrings write absolute values as |x| (|δr|, |Σ𝓕 − F_wall|), which
+# reStructuredText reads as substitutions. Escape every "|" outside inline literals,
+# literal blocks and tables, so that the docstrings stay as they read in the source.
+_LITERAL = re.compile(r"(``.*?``)")
+
+
+def _escape_pipes(line: str) -> str:
+    return "".join(part if part.startswith("``") else part.replace("|", "\\|")
+                   for part in _LITERAL.split(line))
+
+
+def escape_absolute_values(app, what, name, obj, options, lines):
+    block_indent = None
+    for k, line in enumerate(lines):
+        indent = len(line) - len(line.lstrip())
+        if block_indent is not None:
+            if line.strip() and indent <= block_indent:
+                block_indent = None
+            else:
+                continue
+        if line.rstrip().endswith("::"):
+            block_indent = indent
+        stripped = line.rstrip().lstrip()
+        if stripped.startswith(("+-", "+=", ">>>", "...")) or (
+                stripped.startswith("|") and stripped.endswith("|") and stripped.count("|") > 2):
+            continue                                    # grid table, doctest
+        lines[k] = _escape_pipes(line)
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", escape_absolute_values)

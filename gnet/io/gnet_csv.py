@@ -276,6 +276,8 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
         meta.json entries; ``format``, ``version`` (first) and ``n_particles``,
         ``n_contacts`` (last, the numbers of rows written) are set here.
 
+    Notes
+    -----
     Floats are written with 17 significant digits, so :func:`read_tables` restores
     every value bit for bit.
     """
@@ -318,6 +320,8 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
         Extra meta.json entries (override ``net.meta``; ``n_particles`` and
         ``n_contacts`` are always the numbers of rows written).
 
+    Notes
+    -----
     Floats are written with 17 significant digits so that :func:`read_gnet` restores
     positions and forces bit for bit (see :func:`write_tables`).
     """

@@ -39,7 +39,7 @@ extensions = [
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "_generated/README*", "Thumbs.db", ".DS_Store"]
+exclude_patterns = ["_build", "_generated/schemas.md", "_generated/gallery/_*", "Thumbs.db", ".DS_Store"]
 templates_path = ["_templates"]
 
 myst_enable_extensions = ["dollarmath", "colon_fence"]

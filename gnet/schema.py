@@ -3,8 +3,9 @@
 :data:`TABLES` maps a table's key, ``"<command>/<file>"`` (the file as the command writes
 it into ``--out``), to a :class:`Table`: its columns in order, each a :class:`Column`
 with a dtype (``int``, ``float``, ``bool``, ``str``), a unit and a meaning. The tables of
-``gnet paper`` (``tables/<part>_<name>.csv``) are those of the commands with the columns
-that say which run a row belongs to in front (:data:`PAPER_TABLES`). The documentation
+``gnet paper`` (``paper/tables/<part>_<name>.csv``) are those of the commands with the
+columns that say which run a row belongs to in front (:data:`PAPER_TABLES`), then its
+n ↔ Π comparison tables and ``paper/claims.csv``. The documentation
 page of table schemas is generated from this module (:func:`markdown`), and
 ``tests/test_schema.py`` runs every command at a tiny size and checks that each CSV it
 writes has exactly these columns, so the schema and the writers cannot drift apart.
@@ -86,8 +87,16 @@ def _c(name, dtype, unit, meaning) -> Column:
     return Column(name, dtype, unit, meaning)
 
 
+def _by_name(columns: list[Column]) -> dict[str, Column]:
+    names = [c.name for c in columns]
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ValueError(f"gnet.schema: columns defined twice: {twice}")
+    return {c.name: c for c in columns}
+
+
 #: Every column name gnet writes with its usual meaning; a table may say more (below).
-COLUMNS: dict[str, Column] = {c.name: c for c in [
+COLUMNS: dict[str, Column] = _by_name([
     # labels of the run a row belongs to
     _c("dist", "str", "-", "spring-constant distribution: uniform-k, uniform-kinv, gaussian-k "
        "or gaussian-kinv (paper Sec. IV.A.2)"),
@@ -213,7 +222,6 @@ COLUMNS: dict[str, Column] = {c.name: c for c in [
        "normalized by its mean (NaN where the bin has no pair)"),
     _c("K1_err", "float", "1", "standard error of K1 over packings"),
     # gnet packing folder (gnet md, gnet.io.write_packing)
-    _c("id", "int", "1", "particle id, 0..N−1 in order"),
     _c("theta", "float", "rad", "disc orientation"),
     _c("vx", "float", "a_D/√(m_D/K)", "velocity, x"),
     _c("vy", "float", "a_D/√(m_D/K)", "velocity, y (down)"),
@@ -224,6 +232,43 @@ COLUMNS: dict[str, Column] = {c.name: c for c in [
     _c("dx", "float", "a_D", "branch vector x_j − x_i, minimum image"),
     _c("dy", "float", "a_D", "branch vector y_j − y_i (y down)"),
     _c("stiffness", "float", "K", "contact stiffness dfn/d(overlap)"),
+    # gnet paper: the n <-> Pi comparison (gnet.analysis.compare)
+    _c("metric", "str", "-", "distance between two P(F): L1 (default) or another metric"),
+    _c("distance", "float", "1", "distance between the MD P(F) at Pi and the network P(F) "
+       "at n"),
+    _c("within", "bool", "-", "n is within range of the best match of Pi (distance above "
+       "the best by at most z standard errors)"),
+    _c("best", "bool", "-", "n is the best match of Pi"),
+    _c("n_low", "int", "1", "smallest n within range"),
+    _c("n_high", "int", "1", "largest n within range"),
+    _c("n_within", "int", "1", "how many n are within range"),
+    _c("n_lower", "float", "1", "lower grid-cell edge of n_low (the bracket of n)"),
+    _c("n_upper", "float", "1", "upper grid-cell edge of n_high"),
+    _c("at_grid_edge", "bool", "-", "the best n is the first or last iteration given"),
+    _c("low", "float", "as parameter", "lower end of the one-σ interval"),
+    _c("high", "float", "as parameter", "upper end of the one-σ interval"),
+    _c("scope", "str", "-", "pair (one matched (Pi, n)) or all pairs (the fit over them)"),
+    _c("dS_MD_err", "float", "1", "its standard error"),
+    _c("s", "float", "1", "scale factor δS_MD / δS_N"),
+    _c("s_err", "float", "1", "its standard error"),
+    _c("system", "str", "-", "MD or network"),
+    _c("Pi_err", "float", "Π₀", "error of the equivalent pressure (0 for MD)"),
+    _c("name", "str", "-", "the correlation: C_0(1), C_2(0), C~_0(1) or C~_2(0)"),
+    _c("dS", "float", "1", "δS_MD, or s·δS_N for the networks"),
+    _c("dS_err", "float", "1", "its standard error"),
+    # gnet paper: claims.csv (gnet.claims)
+    _c("id", "str", "-", "claim id (section and number, e.g. IV.9)"),
+    _c("where", "str", "-", "where the paper says it"),
+    _c("statement", "str", "-", "what the paper states"),
+    _c("paper", "str", "-", "the paper's value as printed"),
+    _c("paper_value", "float", "as claim", "the paper's value as a number (empty: "
+       "qualitative)"),
+    _c("gnet", "str", "-", "gnet's value as shown in report.md"),
+    _c("gnet_value", "float", "as claim", "gnet's value"),
+    _c("gnet_err", "float", "as claim", "its standard error"),
+    _c("verdict", "str", "-", "agrees, disagrees or not comparable"),
+    _c("how", "str", "-", "how gnet measures it"),
+    _c("notes", "str", "-", "what was checked, where gnet disagrees"),
     # ForceNetwork.write_csv
     _c("kind", "int", "-", "node kind (gnet.NodeKind): 0 bulk, 1 top row, 2 bottom row, "
        "3 top wall, 4 bottom wall"),
@@ -250,7 +295,7 @@ COLUMNS: dict[str, Column] = {c.name: c for c in [
     _c("wall_residual", "float", "1", "|force on a wall − F_wall| / F_wall"),
     _c("normal_residual", "float", "1", "largest normal-force imbalance of a disc / mean "
        "contact force"),
-]}
+])
 # ``j`` is also the second particle of a contact (contacts.csv); said there.
 
 
@@ -322,6 +367,7 @@ _TABLE_LIST = [
            f"realization {_STAGES}", **_STAGE_SAYS),
     _table("md/<stage>/particles.csv", "one row per disc (gnet packing format)",
            "id x y radius theta vx vy omega",
+           id={"dtype": "int", "unit": "1", "meaning": "particle id, 0..N−1 in order"},
            x="x of the disc centre (a_D, periodic in x)", y="y of the disc centre (a_D, down)",
            radius="disc radius (a_D)"),
     _table("md/<stage>/contacts.csv", "one row per contact (gnet packing format)",
@@ -355,12 +401,12 @@ _TABLE_LIST = [
 #: Who writes the tables of each key prefix.
 WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
            "md": "gnet md", "analyze": "gnet analyze",
-           "network": "ForceNetwork.write_csv (gnet.network)"}
+           "network": "ForceNetwork.write_csv (gnet.network)", "paper": "gnet paper"}
 #: Every table a command writes, by ``"<command>/<file>"``.
 TABLES: dict[str, Table] = {t.key: t for t in _TABLE_LIST}
 
-#: ``gnet paper`` writes ``tables/<part>_<name>.csv``: the command's table with these
-#: columns in front (which run a row belongs to).
+#: ``gnet paper`` writes ``tables/<part>_<name>.csv``: the table of a command (``<command>``
+#: of the key) with the label columns of the part in front.
 PAPER_TABLES: dict[str, tuple[str, tuple[str, ...]]] = {
     "elastic": ("elastic", ("lx",)),
     "qmodel": ("qmodel", ("lx", "q_dist")),
@@ -368,18 +414,87 @@ PAPER_TABLES: dict[str, tuple[str, tuple[str, ...]]] = {
     "md_linear": ("analyze", ("law", "Pi")),
     "md_hertz": ("analyze", ("law", "Pi")),
 }
+# Where a paper table is not "label columns + the command's table": its own base or order.
+_PAPER_BASE = {"qmodel_compare": "qmodel/compare_qmodel.csv", "md_linear_stages":
+               "md/stages.csv", "md_hertz_stages": "md/stages.csv"}
+_PAPER_ORDER = {
+    "elastic_fits": f"lx dist {_FIT} {_FIT_RANGE} method",
+    "qmodel_fits": f"lx q_dist {_FIT} {_FIT_RANGE} method",
+    **{f"md_{law}_{name}": f"law packing Pi {cols}" for law in ("linear", "hertz")
+       for name, cols in (("particles", _PARTICLES), ("packings", f"pressure {_PACKINGS}"),
+                          ("stages", _STAGES))},
+}
+_PAPER_NAMES = {
+    "elastic": ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits",
+                "summary"),
+    "qmodel": ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits",
+               "summary", "compare"),
+    "crossover": ("crossover", "crossover_groups", "histogram_F", "histogram_q", "profile",
+                  "fits"),
+    "md_linear": ("particles", "packings", "histogram_F", "histogram_q", "correlation_F",
+                  "correlation_q", "K1", "fits", "stages"),
+}
+_PAPER_NAMES["md_hertz"] = _PAPER_NAMES["md_linear"]
 
 
-def check_columns(key: str, names: Iterable[str]) -> None:
+def _paper_table(part: str, name: str) -> Table:
+    cmd, front = PAPER_TABLES[part]
+    stem = f"{part}_{name}"
+    base = TABLES[_PAPER_BASE.get(stem, f"{cmd}/{name}.csv")]
+    known = {c.name: c for c in base.columns}
+    order = _PAPER_ORDER.get(stem, " ".join(front + tuple(base.names))).split()
+    cols = tuple(known.get(n, COLUMNS[n]) for n in order)
+    return Table(f"paper/tables/{stem}.csv", f"as `{base.key}`, {base.row}", cols,
+                 base.optional)
+
+
+_COMPARE = [
+    _table("paper/tables/compare_distances.csv", "one row per (Pi, n): P(F) distance",
+           "Pi n metric distance error within best",
+           error="standard error of the distance (from P_err)"),
+    _table("paper/tables/compare_best.csv", "one row per pressure: its best-matching n",
+           "Pi metric n distance error n_low n_high n_within n_lower n_upper at_grid_edge",
+           error="standard error of the distance (from P_err)"),
+    _table("paper/tables/compare_mapping.csv", "one row per parameter of Π_eq/Π₀ = c/n",
+           "model parameter value error low high pairs chi2_dof method",
+           pairs="matched (Pi, n) pairs fitted"),
+    *(_table(f"paper/tables/{name}.csv", f"one row per matched pair, then the fit ({what})",
+             "scope Pi n dS_MD dS_MD_err dS_N dS_N_err s s_err pairs chi2_dof",
+             pairs="pairs behind s", dS_MD="δS_MD of the packings at Pi")
+      for name, what in (("compare_scale", "gnet's matches"),
+                         ("compare_scale_paper", "the paper's matches"))),
+    _table("paper/tables/compare_correlations.csv", "one row per system, pressure and "
+           "correlation", "system n Pi Pi_err pressure quantity k j name C C_err",
+           pressure={"unit": "-", "dtype": "str", "meaning": "actual (MD) or equivalent "
+                     "(network, Π_eq = c/n)"}),
+    _table("paper/tables/compare_deviation.csv", "one row per system and pressure",
+           "system n Pi Pi_err pressure dS dS_err",
+           pressure={"unit": "-", "dtype": "str", "meaning": "actual (MD) or equivalent "
+                     "(network, Π_eq = c/n)"}),
+    _table("paper/claims.csv", "one row per quantitative statement of the paper",
+           "id where statement paper paper_value kind gnet gnet_value gnet_err verdict how "
+           "notes", kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
+                          "match), check (an inequality or trend), input, setup or external "
+                          "(what gnet was given or does not compute)"}),
+]
+TABLES.update({t.key: t for t in
+               [_paper_table(part, name) for part in PAPER_TABLES
+                for name in _PAPER_NAMES[part]] + _COMPARE})
+
+
+def check_columns(key: str, names: Iterable[str], *, ordered: bool = True) -> None:
     """Raise ``ValueError`` unless ``names`` are exactly the columns of ``TABLES[key]``,
-    in order, followed by any of its optional columns in their order; the message lists
-    what is missing, extra or out of order."""
+    in order, followed by any of its optional columns in their order (``ordered=False``:
+    the same columns in any order); the message lists what is missing, extra or out of
+    order."""
     if key not in TABLES:
         raise ValueError(f"key: unknown table {key!r}; known tables are {sorted(TABLES)}")
     table, got = TABLES[key], list(names)
     want, optional = table.names, [c.name for c in table.optional]
     rest = got[len(want):]
     if got[:len(want)] == want and rest == [n for n in optional if n in rest]:
+        return
+    if not ordered and set(want) <= set(got) <= set(want + optional) and len(set(got)) == len(got):
         return
     missing = [n for n in want if n not in got]
     extra = [n for n in got if n not in want + optional]
@@ -412,21 +527,17 @@ def markdown() -> str:
         if cmd != command:
             command = cmd
             lines += [f"## `{WRITERS[cmd]}`", ""]
-        lines += [f"### `{file}`", "", f"{t.row.capitalize()}.", "",
+        if cmd == "paper" and file == "tables/elastic_histogram_F.csv":
+            lines += ["`gnet paper` writes its tables into `tables/` (also as `.parquet` "
+                      "when pyarrow is installed): those of the commands with the labels "
+                      "of the run in front, the n ↔ Π comparison of Sec. V "
+                      "({mod}`gnet.analysis.compare`) and `claims.csv` "
+                      "({mod}`gnet.claims`).", ""]
+        lines += [f"### `{file}`", "", f"{t.row[0].upper()}{t.row[1:]}.", "",
                   "| column | dtype | unit | meaning |", "|---|---|---|---|"]
         lines += [f"| `{c.name}` | {c.dtype} | {_cell(c.unit)} | {_cell(c.meaning)} |"
                   for c in t.columns]
         lines += [f"| `{c.name}` (optional) | {c.dtype} | {_cell(c.unit)} | "
                   f"{_cell(c.meaning)} |" for c in t.optional]
         lines.append("")
-    lines += ["## `gnet paper`", "",
-              "`gnet paper` writes `tables/<part>_<name>.csv` (and `.parquet` when pyarrow "
-              "is installed): the table `<name>` of the command below with the run's "
-              "label columns added (in front; in `md_*_particles`, `md_*_packings` and "
-              "`md_*_stages` after `law`, `packing`). `compare_*.csv` hold the n ↔ Π "
-              "matching of Sec. V (see {mod}`gnet.analysis.compare`) and `claims.csv` one "
-              "row per quantitative statement of the paper ({mod}`gnet.claims`).", "",
-              "| part | tables as in | label columns in front |", "|---|---|---|"]
-    lines += [f"| `{part}` | `gnet {cmd}` | {', '.join(f'`{c}`' for c in front)} |"
-              for part, (cmd, front) in PAPER_TABLES.items()]
     return "\n".join(lines) + "\n"

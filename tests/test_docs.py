@@ -72,18 +72,6 @@ def shell_blocks(path: Path) -> list[str]:
     return [b for lang, b in blocks(path) if lang in SHELL]
 
 
-@pytest.fixture(scope="session")
-def paper_tiny(tmp_path_factory):
-    """One finished ``gnet paper`` run of the tiny preset. A documented ``gnet paper``
-    command starts from a copy of it in its --out folder, so that it resumes (parses its
-    options, loads the parts, evaluates the claims, writes the report) in seconds."""
-    from gnet.cli import main
-
-    out = tmp_path_factory.mktemp("paper") / "tiny"
-    assert main(["paper", "--preset", "tiny", "--no-progress", "--out", str(out)]) == 0
-    return out
-
-
 @pytest.fixture
 def run_command(monkeypatch, request):
     def run(command: str) -> None:
@@ -95,7 +83,7 @@ def run_command(monkeypatch, request):
         words = shlex.split(command)[1:]
         args = [m for w in words for m in (sorted(glob.glob(w)) or [w])]   # shell globbing
         assert args and args[0] in TINY, f"{command!r}: no tiny size known for this command"
-        if args[0] == "paper":
+        if args[0] == "paper":   # resume from the shared tiny run (tests/conftest.py)
             monkeypatch.setitem(paper.PRESETS, "quick", paper.PRESETS["tiny"])
             monkeypatch.setitem(paper.PRESETS, "full", paper.PRESETS["tiny"])
             out = Path(args[args.index("--out") + 1])

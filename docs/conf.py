@@ -5,8 +5,8 @@ docs/_build/html`` (``.ci/run`` does this with warnings as errors). Pages are Ma
 (MyST); the API reference is generated from the numpy-style docstrings (autodoc +
 napoleon, one page per module by autosummary); the table-schema page is generated from
 :mod:`gnet.schema` and the gallery from ``examples/`` (``docs/_ext/gnet_pages.py``).
-The user guide is docs/sections/*.md (``index.md``: a new section file joins it by the
-toctree glob ``sections/[!p]*``; ``paper*`` sections belong to ``paper.md``).
+The user guide is docs/sections/*.md, listed in ``index.md`` (``paper*`` in ``paper.md``):
+a new section file that is in no toctree fails the build ("isn't included in any toctree").
 """
 
 import re

@@ -61,7 +61,7 @@ def gallery_page(script: Path, run: bool) -> str:
     title, _, body = doc.partition("\n")
     args = " ".join(GALLERY_ARGS.get(script.name, [])).replace("{out}", "OUT")
     lines = [f"# {script.stem}: {title.rstrip('.')}", "", "```text", body.strip(), "```", "",
-             f"Run here as `python examples/{script.name} {args}`".rstrip() + ".", "",
+             f"Run here as `{f'python examples/{script.name} {args}'.strip()}`.", "",
              f"```{{literalinclude}} ../../../examples/{script.name}", ":language: python",
              "```", ""]
     if not run:

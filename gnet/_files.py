@@ -1,16 +1,35 @@
-"""Atomic file writes: every file gnet writes appears whole or not at all.
+"""Output folders: atomic file writes, one writer per folder, interruptions.
 
-A writer writes into a temporary file in the destination folder and renames it over
-the destination when it is complete (``os.replace`` is atomic on POSIX and Windows),
-so an interrupted run never leaves a half-written table behind.
+* Atomic writes (:func:`atomic_path`): a writer writes into a temporary file
+  ``.NAME.XXXXXXXX.tmp`` in the destination folder and renames it over the destination
+  when it is complete (``os.replace`` is atomic on POSIX and Windows), so an interrupted
+  run never leaves a half-written table behind.
+* One writer per folder (:func:`folder_lock`): a run holds an exclusive OS-level lock on
+  its output folder (the file ``DIR/.gnet.lock``, locked with the ``filelock`` package:
+  ``flock`` on POSIX, ``msvcrt.locking`` on Windows; the kernel releases it when the
+  process ends, however it ends, so a killed run leaves no stale lock). A second run on
+  the folder is refused at once. Taking the lock removes the temporary files a killed
+  run left behind.
+* Interruptions (:func:`mark_progress`): a long loop that is interrupted (Ctrl-C) notes
+  on the exception how far it got, for the one-line message of the ``gnet`` command.
 """
 
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
+import re
 import tempfile
 from pathlib import Path
+
+log = logging.getLogger(__name__)
+
+#: Name of the lock file :func:`folder_lock` keeps in an output folder.
+LOCK_NAME = ".gnet.lock"
+# the names mkstemp gives in atomic_path: "." + NAME + "." + 8 characters + ".tmp"
+_TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")
+_held: dict[Path, list] = {}  # folder -> [FileLock, depth] of the locks this process holds
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -75,3 +94,79 @@ def json_default(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")
+
+
+class FolderBusyError(ValueError):
+    """Another process holds the lock of an output folder (see :func:`folder_lock`)."""
+
+
+@contextlib.contextmanager
+def folder_lock(out):
+    """Hold the exclusive lock of the output folder ``out`` (created) for a ``with`` block.
+
+    The lock is ``out/.gnet.lock``, an OS-level lock (``filelock``) that the kernel
+    releases when the process dies. Nested use in one process (``gnet paper`` calling
+    :func:`gnet.ensemble.run` on the same folder) is re-entrant. When the lock is taken
+    (outermost level), the temporary files of interrupted atomic writes
+    (``.NAME.XXXXXXXX.tmp``) anywhere under ``out`` are removed: only a writer holding the
+    lock makes them.
+
+    Yields
+    ------
+    Path
+        The folder.
+
+    Raises
+    ------
+    FolderBusyError
+        Another process holds the lock (a ValueError: the ``gnet`` command prints it).
+    """
+    import filelock
+
+    folder = ensure_out_dir(out).resolve()
+    entry = _held.get(folder)
+    if entry is None:
+        lock = filelock.FileLock(folder / LOCK_NAME, timeout=0, thread_local=False)
+        try:
+            lock.acquire()
+        except filelock.Timeout:
+            raise FolderBusyError(
+                f"another gnet run is writing to {str(out)} (lock file "
+                f"{folder / LOCK_NAME}); wait for it or choose another --out") from None
+        entry = _held[folder] = [lock, 0]
+        try:
+            remove_temporaries(folder)
+        except BaseException:
+            del _held[folder]
+            lock.release()
+            raise
+    entry[1] += 1
+    try:
+        yield Path(out)
+    finally:
+        entry[1] -= 1
+        if entry[1] == 0:
+            del _held[folder]
+            entry[0].release()
+
+
+def remove_temporaries(folder) -> int:
+    """Remove the temporary files of interrupted atomic writes under ``folder`` (call it
+    only while holding the folder's lock); returns how many were removed."""
+    removed = 0
+    for root, _, files in os.walk(folder):
+        for name in files:
+            if _TEMPORARY.match(name):
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(os.path.join(root, name))
+                    removed += 1
+    if removed:
+        log.info("removed %d temporary file(s) of an interrupted run under %s", removed, folder)
+    return removed
+
+
+def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:
+    """Note on an interruption ``exc`` that ``done`` of ``total`` ``what`` (e.g.
+    "realizations") are finished and saved; an outer loop's note replaces an inner one.
+    The ``gnet`` command prints it as "interrupted; N of M what done, rerun ..."."""
+    exc.gnet_progress = f"{done} of {total} {what} done"

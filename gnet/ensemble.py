@@ -12,32 +12,39 @@ server process that imports gnet once and forks the workers from it, which is sa
 the threads that numba, BLAS and tqdm start in this process and spares every worker the
 import; ``spawn`` where forkserver is not available), or on a Dask distributed cluster
 (``scheduler="tcp://host:port"`` or a ``distributed.Client``; needs the ``distributed``
-package, ``pip install gnet[dask]``). ``task`` must be a picklable top-level function and
-its result picklable.
+package, ``pip install gnet[dask]``). ``task`` must be a top-level function (it is sent
+to the worker processes by reference) and its result a :mod:`gnet.records` tree.
 
-Resume: with ``out``, every finished result is pickled atomically to
-``out/realizations/<id>/<index>.pkl`` as soon as it finishes, where ``<id>`` is a hash of
-``key`` (a JSON-serializable dict of the run's parameters) and of the seed, and
-``key.json`` beside the results records both. A later run with the same ``key`` and
-``seed`` loads the finished results and computes only the missing ones. A file that
-cannot be read (it should not happen: writes are atomic) is computed again.
+Resume: with ``out``, every finished result is saved as soon as it finishes, as a
+:mod:`gnet.records` record (data only: an ``.npz`` file whose loading cannot run code)
+``out/realizations/<id>/<index>.npz``, where ``<id>``
+is a hash of ``key`` (a JSON-serializable dict of the run's parameters, with the code
+versions of what it computes) and of the seed, and ``key.json`` beside the results records
+both. Each record carries the sha256 of its content and the key it was made for: the
+run's key, the seed's entropy and spawn key, and the realization's index. A later run
+with the same ``key`` and ``seed`` loads the finished results and computes only the
+missing ones; a record that fails (unreadable, not a record, checksum or key mismatch,
+e.g. realization 1 copied over realization 0) is reported as a warning and computed
+again, never used. The run holds the lock of ``out`` (:func:`gnet._files.folder_lock`):
+a second run on the same folder is refused.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import logging
 import multiprocessing
 import numbers
-import pickle
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
 from tqdm.auto import tqdm
 
-from gnet._files import atomic_path, ensure_out_dir, write_text
+from gnet import records
+from gnet._files import folder_lock, mark_progress, write_text
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -68,7 +75,7 @@ def saved(out, key: dict, seed, n: int) -> list[int]:
     """Indices among 0..n−1 whose results of the run (``key``, ``seed``) are saved under
     ``out`` (files present; their content is checked when :func:`run` loads them)."""
     folder = cache_dir(out, key, seed)
-    return [i for i in range(n) if (folder / f"{i:06d}.pkl").is_file()]
+    return [i for i in range(n) if _path(folder, i).is_file()]
 
 
 def _identity(key, ss: np.random.SeedSequence) -> dict:
@@ -84,20 +91,13 @@ def _identity(key, ss: np.random.SeedSequence) -> dict:
     return {"key": key, "seed_entropy": entropy, "spawn_key": [int(s) for s in ss.spawn_key]}
 
 
-def _load(path: Path):
-    try:
-        with open(path, "rb") as fh:
-            return True, pickle.load(fh)
-    except FileNotFoundError:
-        return False, None
-    except Exception as exc:  # a damaged cache file is recomputed, not trusted
-        log.warning("ensemble: cannot read %s (%s); computing it again", path, exc)
-        return False, None
+def _path(folder: Path, index: int) -> Path:
+    return folder / f"{index:06d}{records.SUFFIX}"
 
 
-def _save(path: Path, result) -> None:
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        pickle.dump(result, fh, protocol=pickle.HIGHEST_PROTOCOL)
+def _record_key(identity: dict, index: int) -> dict:
+    """The key of realization ``index``'s record: the run's identity and the index."""
+    return {"run": identity, "index": index}
 
 
 def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key=None,
@@ -107,8 +107,8 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
     Parameters
     ----------
     task : callable
-        A picklable top-level function ``task(ss, index)`` returning a picklable result;
-        it must draw its randomness from ``ss`` only (e.g. ``np.random.default_rng(ss)``).
+        A top-level function ``task(ss, index)`` returning a :mod:`gnet.records` tree
+        (dicts, lists, arrays, DataFrames, JSON scalars); it must draw its randomness from ``ss`` only (e.g. ``np.random.default_rng(ss)``).
     n : int
         Number of realizations (>= 1).
     seed : int, sequence of int or SeedSequence
@@ -140,16 +140,32 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
     children = ss.spawn(n)
     results: list = [None] * n
     done = [False] * n
-    folder = None
-    if out is not None:
-        ensure_out_dir(out)
-        folder = cache_dir(out, key, ss)
-        folder.mkdir(parents=True, exist_ok=True)
-        write_text(folder / "key.json", json.dumps(_identity(key, ss), indent=1, sort_keys=True))
-        for i in range(n):
-            done[i], results[i] = _load(folder / f"{i:06d}.pkl")
-    elif key is not None:
+    folder = identity = None
+    if out is None and key is not None:
         raise ValueError("key: only meaningful together with out=")
+    with contextlib.ExitStack() as stack:
+        if out is not None:
+            stack.enter_context(folder_lock(out))
+            folder = cache_dir(out, key, ss)
+            folder.mkdir(parents=True, exist_ok=True)
+            identity = _identity(key, ss)
+            write_text(folder / "key.json", json.dumps(identity, indent=1, sort_keys=True))
+            for i in range(n):
+                done[i], results[i] = records.read_checked(
+                    _path(folder, i), _record_key(identity, i), what="ensemble")
+        try:
+            _run(task, children, results, done, folder, identity, workers, scheduler,
+                 progress, desc)
+        except KeyboardInterrupt as exc:
+            mark_progress(exc, sum(done), n, "realizations" + (f" ({desc})" if desc else ""))
+            raise
+    return results
+
+
+def _run(task, children, results, done, folder, identity, workers, scheduler, progress,
+         desc) -> None:
+    """Compute the realizations not ``done``, saving each as it finishes (in ``folder``)."""
+    n = len(children)
     todo = [i for i in range(n) if not done[i]]
     log.info("ensemble: %d of %d realizations loaded from %s, %d to compute",
              n - len(todo), n, folder, len(todo))
@@ -159,7 +175,8 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
     def finish(i, result):
         results[i] = result
         if folder is not None:
-            _save(folder / f"{i:06d}.pkl", result)
+            records.write_record(_path(folder, i), result, _record_key(identity, i))
+        done[i] = True
         bar.update(1)
 
     try:
@@ -172,7 +189,6 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
                 finish(i, task(children[i], i))
     finally:
         bar.close()
-    return results
 
 
 def _context(task):

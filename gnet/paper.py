@@ -29,15 +29,20 @@ Layout of the output folder::
     DIR/figures/*.png|pdf   the figures, named after the paper's labels
     DIR/claims.csv          one row per quantitative statement, with the verdict
     DIR/report.md           the claims table followed by the figures
-    DIR/parts/<part>.pkl    the tables of a finished part; <part>.done its marker
+    DIR/parts/<part>.npz    the tables of a finished part (a :mod:`gnet.records` record:
+                            data only, checksum, key); <part>.done its marker
     DIR/cache/              saved realizations and MD stages (resume inside a part;
                             keys and MD folders carry code versions)
 
 Resume: a part whose ``parts/<part>.done`` marker exists (with the code versions of
-:func:`part_versions`) is loaded, not recomputed. The
-marker is written atomically after the part's tables, so an interrupted part is redone;
-inside a part, the ensemble and MD layers resume from their saved realizations and
-stages. A folder holding a run of another preset is refused (``run.json``).
+:func:`part_versions`) and whose record ``parts/<part>.npz`` passes its checks (read
+without running code, sha256 of the content, the key: the part and the code versions)
+is loaded, not recomputed; a record that fails (truncated, edited, a planted file) is
+reported as a warning and the part recomputed. The marker is written atomically after
+the part's tables, so an interrupted part is redone; inside a part, the ensemble and MD
+layers resume from their saved (and verified) realizations and stages. A folder holding
+a run of another preset is refused (``run.json``); the run holds the folder's lock
+(:func:`gnet._files.folder_lock`), so a second run on it is refused.
 
 Choices where the paper or the brief leaves room
 ------------------------------------------------
@@ -68,15 +73,14 @@ import dataclasses
 import functools
 import json
 import logging
-import pickle
 import time
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from gnet import __version__
-from gnet._files import atomic_path, ensure_out_dir, write_frame, write_text
+from gnet import __version__, records
+from gnet._files import atomic_path, ensure_out_dir, folder_lock, write_frame, write_text
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -155,8 +159,9 @@ PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "
 #: Version of the MD protocol of :func:`gnet.md.compress` whose stages the ``md_*`` parts
 #: keep (gnet.md has no such constant of its own): part of their cache folder and key, so
 #: that stages of an older protocol are never reused. 2: every stage ends with a FIRE
-#: quench to the equilibrium of the normal forces (commit 389a305).
-MD_PROTOCOL_VERSION = 2
+#: quench to the equilibrium of the normal forces (commit 389a305). 3: stage folders carry
+#: the checksums of their tables in meta.json; realizations are saved as data-only records.
+MD_PROTOCOL_VERSION = 3
 
 
 def md_folder(cache, law: str) -> Path:
@@ -185,6 +190,27 @@ def _is_done(out, part: str) -> bool:
     except json.JSONDecodeError:
         return False
     return marker.get("versions") == part_versions()
+
+
+def _part_path(out, part: str) -> Path:
+    return Path(out) / "parts" / f"{part}{records.SUFFIX}"
+
+
+def _part_key(part: str) -> dict:
+    return {"part": part, "versions": part_versions()}
+
+
+def _load_part(out, part: str) -> dict | None:
+    """The tables of a finished ``part`` (done marker with the current versions and a
+    record that passes :func:`gnet.records.read_record`), or None (then it is computed)."""
+    if not _is_done(out, part):
+        return None
+    ok, tables = records.read_checked(_part_path(out, part), _part_key(part), what="gnet paper")
+    return tables if ok else None
+
+
+def _save_part(out, part: str, tables: dict) -> None:
+    records.write_record(_part_path(out, part), tables, _part_key(part))
 
 
 # ---------------------------------------------------------------------- tasks
@@ -471,15 +497,26 @@ def _check_run(out: Path, preset: Preset) -> dict:
 
 
 def load_tables(out) -> dict[str, pd.DataFrame]:
-    """The tables of every finished part of the run in ``out`` (from ``parts/*.pkl``)."""
+    """The tables of every finished part of the run in ``out`` (from ``parts/*.npz``; a
+    part whose record fails its checks is left out, with a warning)."""
     tables = {}
     for part in PARTS:
-        if _is_done(out, part):
-            with open(Path(out) / "parts" / f"{part}.pkl", "rb") as fh:
-                tables.update(pickle.load(fh))
+        loaded = _load_part(out, part)
+        if loaded is not None:
+            tables.update(loaded)
     return tables
 
 
+def _locked(run):
+    """Run ``run(out, ...)`` holding the lock of ``out`` (one writer per folder)."""
+    @functools.wraps(run)
+    def locked(out, *args, **kwargs):
+        with folder_lock(out):
+            return run(out, *args, **kwargs)
+    return locked
+
+
+@_locked
 def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
         parts=None) -> dict:
     """Run every computation of the paper for ``preset`` into ``out`` and write the report.
@@ -520,22 +557,22 @@ def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
     out = ensure_out_dir(out)
     info = _check_run(out, preset)
     write_text(out / "run.json", json.dumps(info, indent=2))
+    loaded = {p: t for p in PARTS if (t := _load_part(out, p)) is not None}
     ctx = _Context(out=out, preset=preset, workers=workers, progress=progress,
-                   tables=load_tables(out))
+                   tables={k: v for t in loaded.values() for k, v in t.items()})
     seconds, resumed = {}, []
     bar = tqdm(chosen, desc="gnet paper", unit="part", disable=not progress)
     for part in bar:
         bar.set_postfix_str(part)
         done = out / "parts" / f"{part}.done"
-        if _is_done(out, part):
+        if part in loaded:
             resumed.append(part)
             seconds[part] = 0.0
             continue
         t0 = time.perf_counter()
         tables = _PART_FUNCTIONS[part](ctx)
         seconds[part] = round(time.perf_counter() - t0, 2)
-        with atomic_path(out / "parts" / f"{part}.pkl") as tmp, open(tmp, "wb") as fh:
-            pickle.dump(tables, fh, protocol=pickle.HIGHEST_PROTOCOL)
+        _save_part(out, part, tables)
         if part != "figures":
             _write_tables(tables, out / "tables")
         ctx.tables.update(tables)

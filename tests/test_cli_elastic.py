@@ -71,7 +71,7 @@ def test_rerun_resumes_from_saved_realizations(tmp_path):
     first = (out / "correlation_q.csv").read_bytes()
     key, seed = elastic_key(8, 30, "uniform-kinv"), elastic_seed(0, "uniform-kinv")
     assert ensemble.saved(out, key, seed, 3) == [0, 1, 2]
-    (ensemble.cache_dir(out, key, seed) / "000001.pkl").unlink()  # as if killed before it
+    (ensemble.cache_dir(out, key, seed) / "000001.npz").unlink()  # as if killed before it
     _run(tmp_path, "r", "--no-figures", "--dist", "uniform-kinv")
     run = json.loads((out / "run.json").read_text())
     assert run["reused_realizations"] == {"uniform-kinv": 2}

@@ -8,7 +8,7 @@ from gnet.cli import main
 
 
 def _pkls(out):
-    return sorted(p.name for p in out.glob("realizations/*/*.pkl"))
+    return sorted(p.name for p in out.glob("realizations/*/*.npz"))
 
 
 def test_qmodel_command_writes_tables_and_resumes(tmp_path):

@@ -75,7 +75,7 @@ def test_interrupted_run_resumes_without_recomputing(tmp_path):
         ensemble.run(functools.partial(failing, fail_at=3), 6, seed=1, out=tmp_path, key=key,
                      progress=False)
     folder = ensemble.cache_dir(tmp_path, key, 1)
-    assert sorted(p.name for p in folder.glob("*.pkl")) == [f"{i:06d}.pkl" for i in range(3)]
+    assert sorted(p.name for p in folder.glob("*.npz")) == [f"{i:06d}.npz" for i in range(3)]
     CALLS.clear()
     resumed = ensemble.run(draw, 6, seed=1, out=tmp_path, key=key, progress=False)
     assert CALLS == [3, 4, 5]
@@ -94,7 +94,7 @@ def test_interrupted_run_resumes_without_recomputing(tmp_path):
 def test_damaged_result_file_is_recomputed(tmp_path):
     key = {"what": "draw"}
     ensemble.run(draw, 3, seed=0, out=tmp_path, key=key, progress=False)
-    (ensemble.cache_dir(tmp_path, key, 0) / "000001.pkl").write_bytes(b"garbage")
+    (ensemble.cache_dir(tmp_path, key, 0) / "000001.npz").write_bytes(b"garbage")
     CALLS.clear()
     ensemble.run(draw, 3, seed=0, out=tmp_path, key=key, progress=False)
     assert CALLS == [1]
@@ -122,19 +122,19 @@ def test_killed_process_resumes(tmp_path):
     proc = subprocess.Popen([sys.executable, str(script), str(tmp_path / "out")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     deadline = time.monotonic() + 30
-    while time.monotonic() < deadline and len(list(folder.glob("*.pkl"))) < 3:
+    while time.monotonic() < deadline and len(list(folder.glob("*.npz"))) < 3:
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
-    saved = len(list(folder.glob("*.pkl")))
+    saved = len(list(folder.glob("*.npz")))
     assert 3 <= saved < 12
-    before = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.pkl")}
+    before = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.npz")}
     rerun = subprocess.run([sys.executable, str(script), str(tmp_path / "out")],
                            capture_output=True, text=True, check=True)
     values = eval(rerun.stdout)
     ref = [float(np.random.default_rng(c).random()) for c in np.random.SeedSequence(9).spawn(12)]
     assert values == ref  # the saved results were whole and are the right ones
-    after = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.pkl")}
+    after = {p.name: p.stat().st_mtime_ns for p in folder.glob("*.npz")}
     assert len(after) == 12
     assert all(after[name] == t for name, t in before.items())  # not computed again
 

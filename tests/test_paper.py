@@ -66,12 +66,12 @@ def test_claims_table_complete(tiny):
 
 
 def test_rerun_resumes_without_recomputing(tiny):
-    pkl = {p: (tiny / "parts" / f"{p}.pkl").stat().st_mtime_ns for p in paper.PARTS}
+    pkl = {p: (tiny / "parts" / f"{p}.npz").stat().st_mtime_ns for p in paper.PARTS}
     before = pd.read_csv(tiny / "claims.csv")
     res = paper.run(tiny, "tiny", progress=False)
     assert res["resumed"] == list(paper.PARTS)
     assert all(s == 0 for s in res["seconds"].values())
-    assert {p: (tiny / "parts" / f"{p}.pkl").stat().st_mtime_ns for p in paper.PARTS} == pkl
+    assert {p: (tiny / "parts" / f"{p}.npz").stat().st_mtime_ns for p in paper.PARTS} == pkl
     cols = ["id", "verdict", "gnet"]
     assert res["claims"][cols].astype(str).values.tolist() == before[cols].astype(str).values.tolist()
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gnet.cli import hold_out
 from gnet.cli._options import plain
 
 log = logging.getLogger(__name__)
@@ -230,6 +231,7 @@ def run(args) -> int:
                             keep_rattlers=args.keep_rattlers, min_contacts=args.min_contacts,
                             j_max=args.j_max, k_max=args.k_max, scalar=args.scalar_model,
                             labels=labels)
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format
     for name, df in tables.items():

@@ -14,6 +14,7 @@ import logging
 
 from gnet import crossover, ensemble
 from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet.cli import hold_out
 from gnet.cli._options import LAYER_GROUPS, add_lattice_arguments, int_at_least, int_list
 from gnet.laplacian import METHODS
 
@@ -60,6 +61,7 @@ def main(args) -> int:
     if outside:
         raise ValueError(f"--hist-iterations: {outside} outside the iterations "
                          f"{args.elastic_n}..{args.iterations}; drop them or raise --iterations")
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)

@@ -21,6 +21,7 @@ import time
 
 from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, int_at_least
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
@@ -52,6 +53,7 @@ def main(args) -> int:
     if args.k_max is not None and args.k_max > smallest - 2:
         raise ValueError(f"--k-max: {args.k_max} is too large for --ly {args.ly} (layer groups "
                          f"of {smallest} rows); use at most {smallest - 2} or raise --ly")
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     reused = {d: len(ensemble.saved(out, elastic_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))

@@ -18,6 +18,7 @@ import pandas as pd
 
 from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
+from gnet.cli import hold_out
 from gnet.cli._options import int_at_least
 
 
@@ -114,6 +115,7 @@ def main(args) -> int:
     stages = parse_stages(args.stages)
     pi0 = None if str(args.pi0).strip() == "auto" else as_positive("--pi0", _float("--pi0", args.pi0))
     m, workers = args.ensemble, args.workers
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     kw = {"out": out, "n": n, "law": args.law, "stages": stages, "pi0": pi0,
           "direct": args.direct, "mu": args.mu, "dt": args.dt, "force_tol": args.force_tol,

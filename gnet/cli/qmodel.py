@@ -16,6 +16,7 @@ import pandas as pd
 
 from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, positive_float
 
 #: --q-width of --q-dist gaussian when not given (the paper's sigma_q = 0.25).
@@ -60,6 +61,7 @@ def main(args) -> int:
         raise ValueError(f"--q-width: only meaningful with --q-dist gaussian (got --q-dist "
                          f"{args.q_dist}); drop --q-width or add --q-dist gaussian")
     q_width = GAUSSIAN_WIDTH if args.q_width is None else args.q_width
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     params = cache_key(lx, ly, args.q_dist, q_width)
     task = functools.partial(realization, lx=lx, ly=ly, q_dist=args.q_dist, q_width=q_width)

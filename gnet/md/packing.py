@@ -12,21 +12,27 @@ The folder format is gnet's packing format (shared with :mod:`gnet.io`):
   separation), ``walls`` {``top``, ``bottom``} (surface y), ``wall_velocity``,
   ``pressure`` Π, ``pressure_ratio`` Π/Π₀, ``reference_pressure`` Π₀, ``law``,
   ``units``, ``criterion`` (what the stage required and which part was met),
-  ``residuals``, ``params``, ``seed``, ``stage``, ``time``, ``steps``.
+  ``residuals``, ``params``, ``seed``, ``stage``, ``time``, ``steps``, and ``checksums``:
+  the sha256 of ``particles.csv`` and ``contacts.csv`` as written.
 
 Floats are written with 17 significant digits, so a packing read back restores the
 simulation state bit for bit (this is how stages are checkpointed). ``meta.json`` is
-written last: a folder without it is an unfinished write.
+written last: a folder without it is an unfinished write. :meth:`Packing.read` checks the
+files against the ``checksums`` of ``meta.json`` (when present), so a table edited or
+damaged after writing is an error, not a packing.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from gnet._files import json_default, write_text
 from gnet._validate import as_array
 from gnet.io import FileFormatError
 from gnet.io.gnet_csv import FILE_KEYS, PARTICLE_EXTRAS, read_tables, write_tables
@@ -34,6 +40,14 @@ from gnet.io.gnet_csv import FORMAT as FORMAT
 from gnet.io.gnet_csv import VERSION as VERSION
 from gnet.md.system import State
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, packing_network
+
+#: The tables whose sha256 :meth:`Packing.write` records in ``meta.json["checksums"]``.
+CHECKED_FILES = ("particles.csv", "contacts.csv")
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
 
 UNITS = {"length": "a_D (mean disc radius)", "mass": "m_D (disc mass)",
          "stiffness": "K (disc spring constant)", "time": "sqrt(m_D/K)",
@@ -209,16 +223,30 @@ class Packing:
                 "walls": {"top": float(self.wall_y[0]), "bottom": float(self.wall_y[1])},
                 "wall_velocity": {"top": float(self.wall_v[0]), "bottom": float(self.wall_v[1])},
                 "pressure": self.pressure, "units": UNITS, **self.meta}
-        return write_tables(directory, parts, self.contacts, meta)
+        out = write_tables(directory, parts, self.contacts, meta)
+        # meta.json again, now with the checksums of the tables just written: a folder
+        # whose meta.json lacks them (killed in between) is not a checkpoint
+        info = json.loads((out / "meta.json").read_text())
+        info["checksums"] = {name: _sha256(out / name) for name in CHECKED_FILES}
+        write_text(out / "meta.json", json.dumps(info, indent=2, default=json_default))
+        return out
 
     @classmethod
     def read(cls, directory) -> "Packing":
         """Read a packing folder with :func:`gnet.io.gnet_csv.read_tables` (every check of
         the format; errors are :class:`gnet.io.FileFormatError`). Velocities, θ and ω
         default to 0 when the folder lacks them; ``box_x``, ``walls`` and ``pressure``
-        must be in ``meta.json``."""
+        must be in ``meta.json``; the tables must match the ``checksums`` of ``meta.json``
+        when it has them (:meth:`write` records them)."""
         tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS)
         meta = tables.meta
+        sums = meta.get("checksums", {})
+        if not isinstance(sums, dict):
+            raise FileFormatError(Path(directory) / "meta.json", "'checksums' is not an object")
+        for name, digest in sums.items():
+            if name not in CHECKED_FILES or _sha256(Path(directory) / name) != digest:
+                raise FileFormatError(Path(directory) / name, "does not match the sha256 in "
+                                      "meta.json: edited or damaged after it was written")
         for key in ("version", "box_x", "walls", "pressure"):
             if key not in meta:
                 raise FileFormatError(Path(directory) / "meta.json", f"lacks {key!r}; a packing "
@@ -232,7 +260,7 @@ class Packing:
         walls = meta["walls"]
         wv = meta.get("wall_velocity", {"top": 0.0, "bottom": 0.0})
         extra = {k: v for k, v in meta.items() if k not in FILE_KEYS + (
-            "box_x", "box_y", "walls", "wall_velocity", "pressure", "units")}
+            "box_x", "box_y", "walls", "wall_velocity", "pressure", "units", "checksums")}
         return cls(pos=parts[["x", "y"]].to_numpy(float), vel=np.column_stack([col("vx"), col("vy")]),
                    theta=col("theta"), omega=col("omega"), radius=parts["radius"].to_numpy(float),
                    wall_y=np.array([walls["top"], walls["bottom"]], float),

@@ -38,10 +38,16 @@
   ``quench=False`` gives part (1) alone (gnet before the quench).
 
 Checkpoints: with ``out``, every finished stage is written as a packing folder
-(``stageKK_xR``) and ``stages.csv`` is rewritten; ``run.json`` records the arguments and
-``reference.json`` the Π₀ calibration. Rerunning with the same arguments skips the
-finished stages and resumes from the last one; the simulation restarts from the saved
-state bit for bit, so the result equals that of an uninterrupted run.
+(``stageKK_xR``, :meth:`gnet.md.Packing.write`: its ``meta.json`` carries the sha256 of
+``particles.csv`` and ``contacts.csv``) and ``stages.csv`` is rewritten; ``run.json``
+records the arguments and ``reference.json`` the Π₀ calibration. Rerunning with the same
+arguments skips the finished stages and resumes from the last one; the simulation
+restarts from the saved state bit for bit, so the result equals that of an uninterrupted
+run. A saved stage is used only if it reads back (every check of the format), its tables
+match their checksums and its ``meta.json`` names the stage, pressure ratio, Π₀ and seed
+of this run; otherwise a warning names the folder and what failed, and the stage is
+computed again. The run holds the lock of ``out`` (:func:`gnet._files.folder_lock`): a
+second run on the folder is refused.
 """
 
 from __future__ import annotations
@@ -56,7 +62,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, folder_lock, mark_progress, write_frame, write_text
 from gnet._validate import as_int
 from gnet.md.contact import DELTA_R0, HERTZ
 from gnet.md.integrate import Simulation
@@ -310,34 +316,68 @@ def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGE
     run_args = {"n": n, "law": params.law, "seed": seed_repr, "stages": [r for r, _ in plan],
                 "direct": bool(direct), "pi0": pi0, "sigma_a": sigma_a,
                 "params": params.to_dict(), "criterion": criterion.to_dict()}
-    outdir = None
-    if out is not None:
+    if out is None:
+        return _compress(state0, plan, params, criterion, pi0, seed_repr, None, progress)
+    with folder_lock(out):
         outdir = ensure_out_dir(out)
         _check_run(outdir / "run.json", run_args)
+        return _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress)
+
+
+def _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress):
+    """The stages of :func:`compress`, resuming from (and saving into) ``outdir``."""
     pi0, calib = _find_pi0(state0, params, criterion, pi0, outdir, progress)
     packings: list[Packing] = []
     rows = []
     bar = tqdm(total=len(plan), desc="stages", unit="stage", disable=not progress)
-    for k, (ratio, parent) in enumerate(plan):
-        folder = outdir / stage_name(k, ratio) if outdir is not None else None
-        if folder is not None and (folder / "meta.json").is_file():
-            pk = Packing.read(folder)
-        else:
-            start = state0 if parent is None else packings[parent].state
-            sim, rec = relax(start, params, ratio * pi0, criterion=criterion, ratio=ratio,
-                             progress=progress, desc=f"stage {k}: Π={ratio:g}Π₀")
-            pk = packing_from(sim, params, rec, start_steps=start.steps, start_time=start.time,
-                              pressure_ratio=ratio, reference_pressure=pi0, seed=seed_repr,
-                              stage=k, parent_stage=parent, reference_search=calib)
-            if folder is not None:
-                pk.write(folder)
-        packings.append(pk)
-        rows.append(pk.summary())
-        if outdir is not None:
-            write_frame(pd.DataFrame(rows), outdir / "stages.csv")
-        bar.update(1)
-    bar.close()
+    try:
+        for k, (ratio, parent) in enumerate(plan):
+            folder = outdir / stage_name(k, ratio) if outdir is not None else None
+            pk = _saved_stage(folder, k, ratio, pi0, seed_repr)
+            if pk is None:
+                start = state0 if parent is None else packings[parent].state
+                sim, rec = relax(start, params, ratio * pi0, criterion=criterion, ratio=ratio,
+                                 progress=progress, desc=f"stage {k}: Π={ratio:g}Π₀")
+                pk = packing_from(sim, params, rec, start_steps=start.steps,
+                                  start_time=start.time, pressure_ratio=ratio,
+                                  reference_pressure=pi0, seed=seed_repr, stage=k,
+                                  parent_stage=parent, reference_search=calib)
+                if folder is not None:
+                    pk.write(folder)
+            packings.append(pk)
+            rows.append(pk.summary())
+            if outdir is not None:
+                write_frame(pd.DataFrame(rows), outdir / "stages.csv")
+            bar.update(1)
+    except KeyboardInterrupt as exc:
+        mark_progress(exc, len(packings), len(plan), "stages")
+        raise
+    finally:
+        bar.close()
     return packings
+
+
+def _saved_stage(folder, k: int, ratio: float, pi0: float, seed_repr) -> Packing | None:
+    """The saved packing of stage ``k`` in ``folder`` if it passes its checks (see the
+    module docstring), else None (a warning says why when a saved stage is refused)."""
+    if folder is None or not (folder / "meta.json").is_file():
+        return None
+    try:
+        pk = Packing.read(folder)
+    except ValueError as exc:  # FileFormatError: unreadable, or a checksum mismatch
+        log.warning("md: stage %s not used (%s); computing it again", folder, exc)
+        return None
+    want = {"stage": k, "pressure_ratio": ratio, "reference_pressure": pi0,
+            "seed": seed_repr}
+    got = {name: pk.meta.get(name) for name in want}
+    if "checksums" not in json.loads((folder / "meta.json").read_text()):
+        problem = "its meta.json has no checksums (written by an older gnet)"
+    elif got != want:
+        problem = f"it was made for {got}, this run needs {want}"
+    else:
+        return pk
+    log.warning("md: stage %s not used (%s); computing it again", folder, problem)
+    return None
 
 
 def stages_frame(packings) -> pd.DataFrame:

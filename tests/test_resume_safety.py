@@ -1,0 +1,325 @@
+"""Safe resume (issue 12): no code from a results folder, every saved record verified on
+load (checksum and key), one writer per output folder, leftovers of killed writes
+removed, and Ctrl-C answered with one line and exit code 130."""
+
+import json
+import logging
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gnet import ensemble, paper, records
+from gnet._files import LOCK_NAME, FolderBusyError, folder_lock
+
+CALLS = []
+ROOT = Path(__file__).resolve().parents[1]
+ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+
+
+def draw(ss, index):
+    """A small task whose result has every kind of record leaf."""
+    CALLS.append(index)
+    rng = np.random.default_rng(ss)
+    frame = pd.DataFrame({"n": [0, 1], "group": ["top", "all"], "x": rng.random(2)})
+    return {"F": rng.random((3, 2)), "summary": {"mean": np.float64(rng.random()), "i": index},
+            "scalars": frame, "fields": {0: (rng.random(2), None)}}
+
+
+def _same(a, b):
+    np.testing.assert_array_equal(a["F"], b["F"])
+    assert a["summary"] == b["summary"] and type(a["summary"]["mean"]) is np.float64
+    pd.testing.assert_frame_equal(a["scalars"], b["scalars"])
+    np.testing.assert_array_equal(a["fields"][0][0], b["fields"][0][0])
+
+
+class Payload:
+    """A real (harmless) pickle payload: unpickling it writes a marker file."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (Path.write_text, (Path(self.marker), "code ran"))
+
+
+KEY = {"what": "draw"}
+
+
+def _run(out, n=3, **kw):
+    CALLS.clear()
+    return ensemble.run(draw, n, seed=4, out=out, key=KEY, progress=False, **kw)
+
+
+def _warnings(caplog):
+    return [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
+
+
+def test_record_round_trip_keeps_types_and_dtypes(tmp_path):
+    value = draw(np.random.SeedSequence(1), 0)
+    value["scalars"].attrs = {"groups": {"top": (0, 10)}}
+    value["nullable"] = pd.DataFrame({"n": pd.array([1, None], dtype="Int64")}, index=[5, 7])
+    records.write_record(tmp_path / "r.npz", value, {"a": 1})
+    back = records.read_record(tmp_path / "r.npz", {"a": 1})
+    _same(value, back)
+    assert back["scalars"].attrs == {"groups": {"top": (0, 10)}}
+    pd.testing.assert_frame_equal(back["nullable"], value["nullable"])
+    assert back["fields"][0][1] is None and isinstance(back["fields"][0], tuple)
+    with pytest.raises(ValueError, match=r"record\['x'\] is a object"):
+        records.write_record(tmp_path / "bad.npz", {"x": object()}, {})
+    with pytest.raises(ValueError, match="array of Python objects"):
+        records.write_record(tmp_path / "bad.npz", np.array([{}], dtype=object), {})
+    assert not (tmp_path / "bad.npz").exists()
+
+
+def test_planted_pickle_is_not_executed_reported_and_recomputed(tmp_path, caplog):
+    fresh = _run(tmp_path / "ref")
+    # the payload is real: unpickling it does write its marker
+    control = tmp_path / "control"
+    pickle.loads(pickle.dumps(Payload(control)))
+    assert control.read_text() == "code ran"
+    out = tmp_path / "out"
+    _run(out)
+    folder = ensemble.cache_dir(out, KEY, 4)
+    marker = tmp_path / "marker"
+    blob = pickle.dumps(Payload(marker))
+    (folder / "000001.npz").write_bytes(blob)  # where a record is read
+    (folder / "000002.pkl").write_bytes(blob)  # where the old caches were
+    with caplog.at_level(logging.WARNING):
+        got = _run(out)
+    assert not marker.exists()
+    assert CALLS == [1]
+    assert any("000001.npz" in w and "not a readable gnet record" in w for w in _warnings(caplog))
+    for a, b in zip(got, fresh):
+        _same(a, b)
+    # an .npy holding an object array is refused too, unread
+    np.save(folder / "x.npy", np.array([Payload(marker)], dtype=object), allow_pickle=True)
+    os.replace(folder / "x.npy", folder / "000000.npz")
+    with caplog.at_level(logging.WARNING):
+        _run(out)
+    assert CALLS == [0] and not marker.exists()
+
+
+def test_changed_bytes_that_still_parse_are_detected(tmp_path, caplog):
+    fresh = _run(tmp_path / "ref")
+    out = tmp_path / "out"
+    _run(out)
+    path = ensemble.cache_dir(out, KEY, 4) / "000001.npz"
+    with np.load(path) as z:
+        members = {name: z[name].copy() for name in z.files}
+    members["a0"][1, 1] = -12.1  # a valid npz with a valid manifest, other numbers
+    with open(path, "wb") as fh:
+        np.savez(fh, **members)
+    with np.load(path) as z:  # the file still parses
+        assert z["a0"][1, 1] == -12.1
+    with caplog.at_level(logging.WARNING):
+        got = _run(out)
+    assert CALLS == [1]
+    assert any("000001.npz" in w and "checksum mismatch" in w for w in _warnings(caplog))
+    for a, b in zip(got, fresh):
+        _same(a, b)
+    # raw bytes flipped in the middle of a record: detected as well
+    raw = bytearray(path.read_bytes())
+    mid = len(raw) // 2
+    raw[mid:mid + 64] = bytes(b ^ 0xFF for b in raw[mid:mid + 64])
+    path.write_bytes(bytes(raw))
+    _run(out)
+    assert CALLS == [1]
+
+
+def test_record_copied_over_another_is_detected(tmp_path, caplog):
+    fresh = _run(tmp_path / "ref")
+    out = tmp_path / "out"
+    _run(out)
+    folder = ensemble.cache_dir(out, KEY, 4)
+    (folder / "000000.npz").write_bytes((folder / "000001.npz").read_bytes())
+    with caplog.at_level(logging.WARNING):
+        got = _run(out)
+    assert CALLS == [0]
+    assert any("000000.npz" in w and "made for another key" in w for w in _warnings(caplog))
+    _same(got[0], fresh[0])
+    # a record of another run (other seed) in this run's folder: also another key
+    other = ensemble.cache_dir(out, KEY, 5)
+    ensemble.run(draw, 1, seed=5, out=out, key=KEY, progress=False)
+    (folder / "000002.npz").write_bytes((other / "000000.npz").read_bytes())
+    _run(out)
+    assert CALLS == [2]
+
+
+def test_truncated_part_of_gnet_paper_is_recomputed(tmp_path, monkeypatch, caplog):
+    calls = []
+
+    def small_part(ctx):
+        calls.append(1)
+        t = pd.DataFrame({"F": np.linspace(0, 1, 5), "P": np.arange(5.0)})
+        t.attrs = {"realizations": 3, "groups": {"bottom": (20, 30)}}
+        return {"elastic_histogram_F": t}
+
+    monkeypatch.setitem(paper._PART_FUNCTIONS, "elastic", small_part)
+    out = tmp_path / "p"
+    first = paper.run(out, "tiny", progress=False, parts=["elastic"])
+    part = out / "parts" / "elastic.npz"
+    assert calls == [1] and part.is_file() and not list(out.rglob("*.pkl"))
+    again = paper.run(out, "tiny", progress=False, parts=["elastic"])
+    assert calls == [1] and again["resumed"] == ["elastic"]
+    pd.testing.assert_frame_equal(again["tables"]["elastic_histogram_F"],
+                                  first["tables"]["elastic_histogram_F"])
+    assert again["tables"]["elastic_histogram_F"].attrs["groups"] == {"bottom": (20, 30)}
+    part.write_bytes(part.read_bytes()[: part.stat().st_size // 2])
+    with caplog.at_level(logging.WARNING):
+        redone = paper.run(out, "tiny", progress=False, parts=["elastic"])
+    assert calls == [1, 1] and redone["resumed"] == []
+    assert any("elastic.npz" in w for w in _warnings(caplog))
+    part.write_bytes(pickle.dumps(Payload(tmp_path / "marker")))
+    assert "elastic_histogram_F" not in paper.load_tables(out)
+    assert not (tmp_path / "marker").exists()
+
+
+def test_edited_md_contacts_are_detected_and_the_stage_recomputed(tmp_path, caplog):
+    from gnet.md import compress
+
+    out = tmp_path / "md"
+    ref = compress(16, seed=3, stages=[1], pi0=6e-4, progress=False, out=out)[0]
+    stage = out / "stage00_x1"
+    meta = json.loads((stage / "meta.json").read_text())
+    assert set(meta["checksums"]) == {"particles.csv", "contacts.csv"}
+    contacts = stage / "contacts.csv"
+    good = contacts.read_bytes()
+    lines = contacts.read_text().splitlines(keepends=True)
+    cells = lines[1].split(",")
+    cells[2] = repr(float(cells[2]) * 1.5)  # a larger force, still a valid file
+    contacts.write_text(lines[0] + ",".join(cells) + "".join(lines[2:]))
+    with caplog.at_level(logging.WARNING):
+        again = compress(16, seed=3, stages=[1], pi0=6e-4, progress=False, out=out)[0]
+    assert any("stage00_x1" in w and "contacts.csv" in w and "sha256" in w
+               for w in _warnings(caplog))
+    assert contacts.read_bytes() == good  # recomputed bit for bit
+    pd.testing.assert_frame_equal(again.contacts, ref.contacts)
+    # a stage of another seed copied in is not taken for this run's stage
+    other = tmp_path / "other"
+    compress(16, seed=4, stages=[1], pi0=6e-4, progress=False, out=other)
+    for name in ("particles.csv", "contacts.csv", "meta.json"):
+        (stage / name).write_bytes((other / "stage00_x1" / name).read_bytes())
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        compress(16, seed=3, stages=[1], pi0=6e-4, progress=False, out=out)
+    assert any("made for" in w for w in _warnings(caplog))
+    assert contacts.read_bytes() == good
+
+
+SLOW = """
+import sys, time
+from pathlib import Path
+import numpy as np
+from gnet import ensemble
+
+def slow(ss, index):  # realization 0 at once, the others when the test says so
+    while index > 0 and not Path(sys.argv[2]).exists():
+        time.sleep(0.02)
+    return float(np.random.default_rng(ss).random())
+
+if __name__ == "__main__":
+    print(repr(ensemble.run(slow, 10, seed=9, out=sys.argv[1], key={"t": "slow"},
+                            progress=False)))
+"""
+
+
+def _wait_for(predicate, proc, seconds=60):
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline and proc.poll() is None and not predicate():
+        time.sleep(0.02)
+    assert predicate(), proc.communicate()
+
+
+def test_second_writer_is_refused_while_the_first_finishes(tmp_path):
+    script = tmp_path / "slow.py"
+    script.write_text(SLOW)
+    out = tmp_path / "out"
+    folder = ensemble.cache_dir(out, {"t": "slow"}, 9)
+    release = tmp_path / "release"
+    first = subprocess.Popen([sys.executable, str(script), str(out), str(release)], env=ENV,
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _wait_for(lambda: any(folder.glob("*.npz")), first)
+    second = subprocess.run([sys.executable, "-m", "gnet", "elastic", "--lx", "8", "--ly", "30",
+                             "--realizations", "2", "--out", str(out), "--no-figures",
+                             "--no-progress"], env=ENV, capture_output=True, text=True,
+                            timeout=120)
+    assert second.returncode == 2
+    assert (f"another gnet run is writing to {out} (lock file {out.resolve() / LOCK_NAME}); "
+            "wait for it or choose another --out") in second.stderr
+    assert "Traceback" not in second.stderr
+    assert first.poll() is None  # the first is still running, holding the lock
+    release.write_text("go")
+    stdout, _ = first.communicate(timeout=120)
+    assert first.returncode == 0
+    ref = [float(np.random.default_rng(c).random()) for c in np.random.SeedSequence(9).spawn(10)]
+    assert eval(stdout) == ref
+    assert not list(out.glob("*.csv"))  # the refused run wrote nothing
+    # in one process the lock is re-entrant; another holder in this process is not
+    with folder_lock(out), folder_lock(out):
+        pass
+    # and once the first is gone, the folder is free (the kernel released its lock)
+    with folder_lock(out):
+        ensemble.run(draw, 1, seed=0, out=out, key=KEY, progress=False)
+
+
+def test_lock_refusal_in_process_api(tmp_path):
+    out = tmp_path / "busy"
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\nfrom gnet._files import folder_lock\n"
+         "with folder_lock(sys.argv[1]):\n    print('held', flush=True)\n    time.sleep(60)",
+         str(out)], env=ENV, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        with pytest.raises(FolderBusyError, match="another gnet run is writing to"):
+            ensemble.run(draw, 1, out=out, key=KEY, progress=False)
+        with pytest.raises(FolderBusyError, match="choose another --out"):
+            paper.run(out, "tiny", progress=False, parts=["elastic"])
+    finally:
+        holder.kill()
+        holder.wait()
+    ensemble.run(draw, 1, out=out, key=KEY, progress=False)  # a killed holder: no stale lock
+
+
+def test_leftover_temporary_files_are_removed(tmp_path):
+    out = tmp_path / "out"
+    (out / "tables").mkdir(parents=True)
+    left = [out / ".P_F.png.k3j_9x2q.tmp", out / "tables" / ".fits.csv.abcdefgh.tmp"]
+    keep = [out / "notes.tmp", out / ".hidden", out / "tables" / "fits.csv"]
+    for p in left + keep:
+        p.write_text("partial")
+    ensemble.run(draw, 1, out=out, key=KEY, progress=False)
+    assert not any(p.exists() for p in left)
+    assert all(p.exists() for p in keep)
+
+
+def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
+    from gnet.analysis.tables import elastic_key, elastic_seed
+
+    args = [sys.executable, "-m", "gnet", "elastic", "--lx", "8", "--ly", "30",
+            "--realizations", "1500", "--dist", "uniform-k", "--no-figures", "--no-progress"]
+    out = tmp_path / "out"
+    folder = ensemble.cache_dir(out, elastic_key(8, 30, "uniform-k"),
+                                elastic_seed(0, "uniform-k"))
+    proc = subprocess.Popen(args + ["--out", str(out)], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert lines[0].startswith("gnet elastic: interrupted; ")
+    assert lines[0].endswith("realizations (elastic uniform-k 8x30) done, rerun the same "
+                             "command to resume")
+    done = int(lines[0].split("interrupted; ")[1].split(" of ")[0])
+    saved = sorted(folder.glob("*.npz"))
+    assert 3 <= done < 1500 and len(saved) == done  # what it says is what is saved
+    assert not list(out.rglob("*.tmp"))

@@ -37,6 +37,7 @@ import json
 import logging
 import multiprocessing
 import numbers
+import signal
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
@@ -205,18 +206,28 @@ def _context(task):
     return ctx
 
 
+def _ignore_sigint() -> None:
+    """Worker initializer: Ctrl-C (SIGINT to the whole process group) is for the parent,
+    which stops the workers itself; a worker must not die with a traceback of its own."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _run_processes(task, children, todo, workers, finish) -> None:
     ctx = _context(task)
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
+                             initializer=_ignore_sigint) as pool:
         pending = {pool.submit(task, children[i], i): i for i in todo}
         try:
             while pending:
                 finished, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for fut in finished:
                     finish(pending.pop(fut), fut.result())
-        except BaseException:
+        except BaseException as exc:
             for fut in pending:
                 fut.cancel()
+            if isinstance(exc, KeyboardInterrupt):  # stop now, not after the running ones
+                for proc in list((getattr(pool, "_processes", None) or {}).values()):
+                    proc.terminate()
             raise
 
 

@@ -326,11 +326,11 @@ def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGE
 
 def _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress):
     """The stages of :func:`compress`, resuming from (and saving into) ``outdir``."""
-    pi0, calib = _find_pi0(state0, params, criterion, pi0, outdir, progress)
     packings: list[Packing] = []
     rows = []
     bar = tqdm(total=len(plan), desc="stages", unit="stage", disable=not progress)
     try:
+        pi0, calib = _find_pi0(state0, params, criterion, pi0, outdir, progress)
         for k, (ratio, parent) in enumerate(plan):
             folder = outdir / stage_name(k, ratio) if outdir is not None else None
             pk = _saved_stage(folder, k, ratio, pi0, seed_repr)

@@ -167,6 +167,8 @@ def remove_temporaries(folder) -> int:
 
 def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:
     """Note on an interruption ``exc`` that ``done`` of ``total`` ``what`` (e.g.
-    "realizations") are finished and saved; an outer loop's note replaces an inner one.
-    The ``gnet`` command prints it as "interrupted; N of M what done, rerun ..."."""
-    exc.gnet_progress = f"{done} of {total} {what} done"
+    "realizations") are finished and saved; an outer loop's note comes first, the inner
+    one follows in parentheses. The ``gnet`` command prints it as "interrupted; N of M
+    what done, rerun the same command to resume"."""
+    inner = getattr(exc, "gnet_progress", None)
+    exc.gnet_progress = f"{done} of {total} {what} done" + (f" ({inner})" if inner else "")

@@ -80,7 +80,14 @@ import numpy as np
 import pandas as pd
 
 from gnet import __version__, records
-from gnet._files import atomic_path, ensure_out_dir, folder_lock, write_frame, write_text
+from gnet._files import (
+    atomic_path,
+    ensure_out_dir,
+    folder_lock,
+    mark_progress,
+    write_frame,
+    write_text,
+)
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -507,16 +514,22 @@ def load_tables(out) -> dict[str, pd.DataFrame]:
     return tables
 
 
-def _locked(run):
-    """Run ``run(out, ...)`` holding the lock of ``out`` (one writer per folder)."""
+def _one_writer(run):
+    """Run ``run(out, ...)`` holding the lock of ``out`` (one writer per folder); on an
+    interruption, note how many of the chosen parts are finished (saved)."""
     @functools.wraps(run)
     def locked(out, *args, **kwargs):
         with folder_lock(out):
-            return run(out, *args, **kwargs)
+            try:
+                return run(out, *args, **kwargs)
+            except KeyboardInterrupt as exc:
+                chosen = [p for p in (kwargs.get("parts") or PARTS) if p in PARTS]
+                mark_progress(exc, sum(_is_done(out, p) for p in chosen), len(chosen), "parts")
+                raise
     return locked
 
 
-@_locked
+@_one_writer
 def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
         parts=None) -> dict:
     """Run every computation of the paper for ``preset`` into ``out`` and write the report.

@@ -323,3 +323,43 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     saved = sorted(folder.glob("*.npz"))
     assert 3 <= done < 1500 and len(saved) == done  # what it says is what is saved
     assert not list(out.rglob("*.tmp"))
+
+
+def _interrupt_at(at):
+    def task(ss, index):
+        if index == at:
+            raise KeyboardInterrupt
+        return draw(ss, index)
+    return task
+
+
+def test_interruptions_say_how_far_they_got(tmp_path, monkeypatch, capsys):
+    with pytest.raises(KeyboardInterrupt) as info:
+        ensemble.run(_interrupt_at(2), 5, out=tmp_path / "e", key=KEY, progress=False,
+                     desc="demo")
+    assert info.value.gnet_progress == "2 of 5 realizations (demo) done"
+    from gnet.md import compress, protocol
+
+    real_relax, calls = protocol.relax, []
+
+    def relax_once(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real_relax(*args, **kwargs)
+
+    monkeypatch.setattr(protocol, "relax", relax_once)
+    with pytest.raises(KeyboardInterrupt) as info:
+        compress(16, seed=3, stages=[1, 2], pi0=6e-4, progress=False, out=tmp_path / "md")
+    assert info.value.gnet_progress == "1 of 2 stages done"
+    # gnet paper: the parts done, then how far the interrupted part got
+    from gnet.cli import main
+
+    monkeypatch.setitem(paper._PART_FUNCTIONS, "elastic", lambda ctx: {})
+    monkeypatch.setitem(paper._PART_FUNCTIONS, "qmodel", lambda ctx: ensemble.run(
+        _interrupt_at(1), 3, out=ctx.cache, key=KEY, progress=False, desc="q"))
+    assert main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"),
+                 "--no-progress"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["gnet paper: interrupted; 1 of 7 parts done (1 of 3 realizations (q) done), "
+                   "rerun the same command to resume"]

@@ -440,8 +440,9 @@ def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
 
 #: Version of the results of :func:`gnet.crossover.realization`, part of the key of the
 #: saved realizations (``gnet crossover`` and ``gnet paper`` share them): bump it when
-#: the iteration or its record changes.
-RECORD_VERSION = 1
+#: the iteration or its record changes. 2: saved as data-only :mod:`gnet.records` (the
+#: pickles of version 1 are never read).
+RECORD_VERSION = 2
 
 
 def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,

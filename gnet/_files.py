@@ -10,8 +10,9 @@
   process ends, however it ends, so a killed run leaves no stale lock). A second run on
   the folder is refused at once. Taking the lock removes the temporary files a killed
   run left behind.
-* Interruptions (:func:`mark_progress`): a long loop that is interrupted (Ctrl-C) notes
-  on the exception how far it got, for the one-line message of the ``gnet`` command.
+* Interruptions (:func:`interrupted`, :func:`mark_progress`): a long loop that is
+  interrupted (Ctrl-C) notes on the exception how far it got, for the one-line message
+  of the ``gnet`` command.
 """
 
 from __future__ import annotations
@@ -163,6 +164,18 @@ def remove_temporaries(folder) -> int:
     if removed:
         log.info("removed %d temporary file(s) of an interrupted run under %s", removed, folder)
     return removed
+
+
+def interrupted(exc: BaseException) -> bool:
+    """Whether ``exc`` is a Ctrl-C (KeyboardInterrupt) or was caused by one: numba's
+    compiled code re-raises a KeyboardInterrupt that arrives inside it as a SystemError."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:

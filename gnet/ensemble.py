@@ -45,7 +45,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from gnet import records
-from gnet._files import folder_lock, mark_progress, write_text
+from gnet._files import folder_lock, interrupted, mark_progress, write_text
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -157,8 +157,9 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
         try:
             _run(task, children, results, done, folder, identity, workers, scheduler,
                  progress, desc)
-        except KeyboardInterrupt as exc:
-            mark_progress(exc, sum(done), n, "realizations" + (f" ({desc})" if desc else ""))
+        except BaseException as exc:
+            if interrupted(exc):
+                mark_progress(exc, sum(done), n, "realizations" + (f" ({desc})" if desc else ""))
             raise
     return results
 
@@ -225,7 +226,7 @@ def _run_processes(task, children, todo, workers, finish) -> None:
         except BaseException as exc:
             for fut in pending:
                 fut.cancel()
-            if isinstance(exc, KeyboardInterrupt):  # stop now, not after the running ones
+            if interrupted(exc):  # stop now, not after the running ones
                 for proc in list((getattr(pool, "_processes", None) or {}).values()):
                     proc.terminate()
             raise

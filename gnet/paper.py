@@ -84,6 +84,7 @@ from gnet._files import (
     atomic_path,
     ensure_out_dir,
     folder_lock,
+    interrupted,
     mark_progress,
     write_frame,
     write_text,
@@ -522,9 +523,11 @@ def _one_writer(run):
         with folder_lock(out):
             try:
                 return run(out, *args, **kwargs)
-            except KeyboardInterrupt as exc:
-                chosen = [p for p in (kwargs.get("parts") or PARTS) if p in PARTS]
-                mark_progress(exc, sum(_is_done(out, p) for p in chosen), len(chosen), "parts")
+            except BaseException as exc:
+                if interrupted(exc):
+                    chosen = [p for p in (kwargs.get("parts") or PARTS) if p in PARTS]
+                    mark_progress(exc, sum(_is_done(out, p) for p in chosen), len(chosen),
+                                  "parts")
                 raise
     return locked
 

@@ -363,3 +363,17 @@ def test_interruptions_say_how_far_they_got(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["gnet paper: interrupted; 1 of 7 parts done (1 of 3 realizations (q) done), "
                    "rerun the same command to resume"]
+
+    def numba_interrupted(ctx):  # numba re-raises a Ctrl-C inside compiled code like this
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("CPUDispatcher(fire) returned a result with an exception set") \
+                from exc
+
+    monkeypatch.setitem(paper._PART_FUNCTIONS, "qmodel", numba_interrupted)
+    assert main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"),
+                 "--no-progress"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["gnet paper: interrupted; 1 of 7 parts done, rerun the same command to "
+                   "resume"]

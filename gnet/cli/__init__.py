@@ -54,17 +54,21 @@ def main(argv=None) -> int:
         return 130
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
+    from gnet._files import interrupted
+
     try:
         with contextlib.ExitStack() as args.exit_stack:
             return int(args.func(args) or 0)
-    except KeyboardInterrupt as exc:  # what is saved stays saved: say how to resume
-        done = getattr(exc, "gnet_progress", None)
-        print(f"gnet {args.command}: interrupted; " + (f"{done}, " if done else "")
-              + "rerun the same command to resume", file=sys.stderr)
-        return 130
-    except (ValueError, OSError) as exc:  # gnet's own errors; files that cannot be read/written
-        print(f"gnet {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+    except BaseException as exc:
+        if interrupted(exc):  # Ctrl-C: what is saved stays saved; say how to resume
+            done = getattr(exc, "gnet_progress", None)
+            print(f"gnet {args.command}: interrupted; " + (f"{done}, " if done else "")
+                  + "rerun the same command to resume", file=sys.stderr)
+            return 130
+        if isinstance(exc, ValueError | OSError):  # gnet's errors; unreadable/unwritable files
+            print(f"gnet {args.command}: error: {exc}", file=sys.stderr)
+            return 2
+        raise
 
 
 if __name__ == "__main__":  # pragma: no cover

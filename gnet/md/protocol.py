@@ -62,7 +62,14 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from gnet._files import ensure_out_dir, folder_lock, mark_progress, write_frame, write_text
+from gnet._files import (
+    ensure_out_dir,
+    folder_lock,
+    interrupted,
+    mark_progress,
+    write_frame,
+    write_text,
+)
 from gnet._validate import as_int
 from gnet.md.contact import DELTA_R0, HERTZ
 from gnet.md.integrate import Simulation
@@ -349,8 +356,9 @@ def _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress)
             if outdir is not None:
                 write_frame(pd.DataFrame(rows), outdir / "stages.csv")
             bar.update(1)
-    except KeyboardInterrupt as exc:
-        mark_progress(exc, len(packings), len(plan), "stages")
+    except BaseException as exc:
+        if interrupted(exc):
+            mark_progress(exc, len(packings), len(plan), "stages")
         raise
     finally:
         bar.close()

@@ -441,7 +441,7 @@ def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
 #: Version of the results of :func:`gnet.crossover.realization`, part of the key of the
 #: saved realizations (``gnet crossover`` and ``gnet paper`` share them): bump it when
 #: the iteration or its record changes. 2: saved as data-only :mod:`gnet.records` (the
-#: pickles of version 1 are never read).
+#: caches of version 1, in the old format, are never read).
 RECORD_VERSION = 2
 
 

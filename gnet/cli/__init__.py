@@ -50,7 +50,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
-        print("gnet: interrupted", file=sys.stderr)
+        print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")

@@ -238,7 +238,8 @@ class Packing:
         default to 0 when the folder lacks them; ``box_x``, ``walls`` and ``pressure``
         must be in ``meta.json``; the tables must match the ``checksums`` of ``meta.json``
         when it has them (:meth:`write` records them)."""
-        tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS)
+        # gnet's MD writes compressive forces only: a tensile one means a damaged file
+        tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS, negative_forces="error")
         meta = tables.meta
         sums = meta.get("checksums", {})
         if not isinstance(sums, dict):

@@ -169,7 +169,8 @@ def test_md_names_a_broken_reference_json(tmp_path, capsys, text, why):
     assert code == 2 and "Traceback" not in err
     assert f"{str(out / 'reference.json')!r} is broken ({why}" in err
     assert "remove the file to recompute Π₀, or use a fresh --out" in err
-    assert sorted(p.name for p in out.iterdir()) == ["reference.json"]  # nothing written
+    # nothing written (the lock file of the refused run's --out stays, by design)
+    assert sorted(p.name for p in out.iterdir()) == [".gnet.lock", "reference.json"]
 
 
 def test_md_accepts_a_reference_json_as_compress_writes_it(tmp_path):

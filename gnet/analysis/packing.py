@@ -221,9 +221,9 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
         return 3, "frictionless, d+1 = 3 force-bearing contacts: set by the user"
     n, why = _rule_from_meta(net.meta)
     if n == 3 and _free_surface(net):
-        return 2, ("frictionless with a free surface (no force on a top wall): the discs are "
-                   "held by their weight, so d = 2 force-bearing contacts balance a disc; "
-                   "--friction no forces d+1 = 3")
+        return 2, ("a free surface (no force on a top wall): the weight is a third force on "
+                   "every disc, so 2 force-bearing contacts can hold one (friction not "
+                   "recorded); --friction no forces d+1 = 3")
     return n, why
 
 

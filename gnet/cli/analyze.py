@@ -32,9 +32,9 @@ _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 def register(subparsers) -> None:
     import argparse
 
-    from gnet.io import mercury, pegs
+    from gnet.io import lammps, mercury, pegs
 
-    recipes = "\n\n".join(m.RECIPE for m in (mercury, pegs))
+    recipes = "\n\n".join(m.RECIPE for m in (lammps, mercury, pegs))
     p = subparsers.add_parser(
         "analyze", help="statistics of packings read from files (gnet, LAMMPS, MercuryDPM, PeGS)",
         description=plain(__doc__.split("\n\n")[1]) if __doc__ else None,
@@ -42,7 +42,8 @@ def register(subparsers) -> None:
         epilog="recipes per tool:\n\n" + recipes + "\n\nexamples:\n"
         "  gnet analyze data/gnet/P1 --out results/P1\n"
         "  gnet analyze data/gnet/P* --pressure-from meta --out results/series\n"
-        "  gnet analyze data/mercury_real/flat --periodic-x --out results/mercury")
+        "  gnet analyze data/mercury_real/flat --periodic-x --out results/mercury\n"
+        "  gnet analyze data/lammps_real/fix_walls --wall-columns f_floor --out results/lammps")
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
     p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"))
     p.add_argument("--out", required=True, help="output folder")
@@ -82,6 +83,10 @@ def register(subparsers) -> None:
                    "number >= 0 (default 0.25), or 'off' for no check")
     g = p.add_argument_group("format options")
     g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3")
+    g.add_argument("--wall-columns", metavar="SPEC",
+                   help="LAMMPS: wall contacts from fix wall/gran ... contacts columns in the "
+                   "particle dump: a fix prefix (f_floor), several (f_floor,f_lid), or "
+                   "role=column pairs (flag=f_floor[1],fy=f_floor[3],cy=f_floor[6])")
     g.add_argument("--timestep", type=int, help="LAMMPS: snapshot to read (default: last)")
     g.add_argument("--local-columns",
                    help="LAMMPS: meaning of the ENTRIES columns, in order (i,j,fn,dx,dy,dist; "
@@ -104,6 +109,8 @@ def _reader_options(args) -> dict:
         except ValueError:
             raise ValueError(f"--wall-types: expected integers separated by commas, got "
                              f"{args.wall_types!r}") from None
+    if args.wall_columns:
+        opts["wall_columns"] = args.wall_columns
     if args.timestep is not None:
         opts["timestep"] = args.timestep
     if args.local_columns:

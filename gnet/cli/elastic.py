@@ -21,6 +21,7 @@ import time
 
 from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
@@ -58,6 +59,7 @@ def main(args) -> int:
                  realizations=args.realizations,
                  fix="use a smaller --lx or --ly, fewer --realizations"
                      + (" or fewer --workers" if args.workers > 1 else ""))
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     reused = {d: len(ensemble.saved(out, elastic_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))

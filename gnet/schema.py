@@ -212,6 +212,17 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("a_D", "float", "file units", "mean disc radius (the length unit of the statistics)"),
     _c("layer_spacing", "float", "a_D", "mean layer spacing h = A/(N·2a_D)"),
     _c("overlap_source", "str", "-", "file (overlaps read) or geometry (a_i+a_j−|r_ij|)"),
+    _c("min_contacts", "int", "1", "rattler rule: discs with fewer force-bearing contacts are "
+       "removed iteratively"),
+    _c("rattler_rule", "str", "-", "which rule and why (frictionless d+1, frictional 2, free "
+       "surface 2, or set by --min-contacts)"),
+    _c("negative_contacts", "int", "1", "contact rows with a tensile normal force in the file "
+       "(handled by --negative-forces)"),
+    _c("negative_force_share", "float", "1", "Σ|fn| of the tensile rows / Σ|fn| of all rows"),
+    _c("open_pairs_dropped", "int", "1", "listed pairs with zero force whose surfaces are "
+       "apart, dropped (LAMMPS 'cutoff type')"),
+    _c("wall_source", "str", "-", "where the reader took wall contacts from: particles, fix, "
+       "particles+fix, none; empty when the reader does not say"),
     _c("scalar_tensile_edges", "int", "1", "edges of the scalar model on the contact graph "
        "that carry a tensile force"),
     # K1 (Mueth et al.)
@@ -323,7 +334,8 @@ _CROSS = ("dS_N dS_N_err C0_1 C0_1_err C2_0 C2_0_err Cq0_1 Cq0_1_err Cq2_0 Cq2_0
           "df_rms q_dev_max clipped")
 _PARTICLES = "node x y radius F q Z rattler F_wall"
 _PACKINGS = ("N N_C N_C_discs N_C_walls Z Z_nr rattlers rattler_fraction dR dS_MD a_D "
-             "layer_spacing overlap_source")
+             "layer_spacing overlap_source wall_contacts min_contacts rattler_rule "
+             "negative_contacts negative_force_share open_pairs_dropped wall_source")
 _K1 = "r_left r_right r K1 K1_err pairs realizations"
 _STAGES = ("stage pressure pressure_ratio steps time quench_steps delta_R contacts "
            "wall_contacts Z met quench v_equiv force_residual wall_residual normal_residual")
@@ -374,8 +386,11 @@ _TABLE_LIST = [
            "i j fn overlap dx dy stiffness",
            j="second particle, or a wall: −1 bottom, −2 top"),
     # gnet analyze
-    _table("analyze/particles.csv", "one row per disc of every packing", f"packing {_PARTICLES}",
-           Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"}),
+    _table("analyze/particles.csv", "one row per disc of every packing",
+           "packing node id " + _PARTICLES.split(" ", 1)[1],
+           Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
+           id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
+               "it (join gnet's results back to your data on it)"}),
     _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
            "--scalar-model)", f"packing pressure {_PACKINGS}", optional="scalar_tensile_edges"),
     _table("analyze/histogram_F.csv", _HB, _HIST),
@@ -390,7 +405,9 @@ _TABLE_LIST = [
                               ("correlation_F", "one row per (k, j)", f"{_CORR} realizations"),
                               ("correlation_q", "one row per (k, j)", f"{_CORR} realizations"))),
     _table("network/nodes.csv", "one row per node (optional columns: those the network has)",
-           "node x y kind", optional="radius row col displacement fixed",
+           "node x y kind", optional="radius row col displacement fixed id",
+           id={"dtype": "int", "unit": "-", "meaning": "particle id as the file named it "
+               "(walls −1 bottom, −2 top)"},
            x={"unit": "lattice units or a_D", "meaning": "x of the node"},
            y={"unit": "lattice units or a_D", "meaning": "y of the node (down)"}),
     _table("network/edges.csv", "one row per edge (overlap: packings only)",

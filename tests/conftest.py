@@ -1,6 +1,12 @@
 """Fixtures shared by test files."""
 
+import os
+
 import pytest
+
+# The commands default --workers to the cores available; the tests run them in-process
+# (results never depend on the number of workers, which tests/test_ensemble.py checks).
+os.environ.setdefault("GNET_WORKERS", "1")
 
 
 @pytest.fixture(scope="session")

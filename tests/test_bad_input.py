@@ -216,3 +216,32 @@ def test_iterate_starts_at_once_whatever_n_iter():
     t0 = time.perf_counter()
     first = next(crossover.iterate(4, 10, n_iter=10**8, seed=0))
     assert first.n == 0 and time.perf_counter() - t0 < 5
+
+
+def test_workers_default_to_the_cores_available(monkeypatch):
+    import os
+
+    from gnet.cli._options import default_workers
+
+    monkeypatch.delenv("GNET_WORKERS", raising=False)
+    assert default_workers() == len(os.sched_getaffinity(0))
+    monkeypatch.setenv("GNET_WORKERS", "3")
+    assert default_workers() == 3
+    monkeypatch.setenv("GNET_WORKERS", "0")
+    with pytest.raises(ValueError, match="GNET_WORKERS: expected a positive integer, got '0'"):
+        default_workers()
+
+
+def test_version_and_help_examples(capsys):
+    from gnet import __version__
+    from gnet.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["--version"])
+    assert exit_.value.code == 0 and capsys.readouterr().out.strip() == f"gnet {__version__}"
+    for command in ("elastic", "qmodel", "crossover", "md", "analyze", "paper"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        text = capsys.readouterr().out
+        assert "examples:\n  gnet " + command in text, command
+        assert "(default: " in text, command

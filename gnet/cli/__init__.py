@@ -22,11 +22,49 @@ import pkgutil
 import sys
 
 
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help with the descriptions and example epilogs as written, and every option's
+    default shown (unless the help text already states it, or there is none to show)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (default is None or default is False or default is argparse.SUPPRESS
+                or not action.option_strings or "default" in text):
+            return text
+        shown = ",".join(map(str, default)) if isinstance(default, (list, tuple)) else default
+        if f"({shown})" in text:  # the help already gives the value
+            return text.replace(f"({shown})", f"(default: {shown})")
+        return f"{text} (default: {shown})" if text else f"default: {shown}"
+
+
+#: Two or three example commands per command, shown at the end of its ``--help``.
+EXAMPLES = {
+    "elastic": ("gnet elastic --out results/elastic                  # the paper's Lx = 16 run",
+                "gnet elastic --lx 128 --realizations 25 --dist all --out results/el128",
+                "gnet elastic --lx 16 --ly 100 --realizations 4 --out results/small"),
+    "qmodel": ("gnet qmodel --out results/qmodel",
+               "gnet qmodel --q-dist gaussian --q-width 0.25 --out results/qm_gauss"),
+    "crossover": ("gnet crossover --out results/crossover",
+                  "gnet crossover --lx 16 --ly 100 --realizations 4 --iterations 20 "
+                  "--out results/cx_small"),
+    "md": ("gnet md --n 256 --out results/md                   # staged pressures",
+           "gnet md --n 1024 --law hertz --out results/md_hertz",
+           "gnet md --n 256 --ensemble 4 --workers 2 --out results/md_ens"),
+    "analyze": (),  # gnet analyze has its own recipes and examples
+    "paper": ("gnet paper --out results/paper                     # --quick, minutes",
+              "gnet paper --full --workers 2 --out results/paper_full"),
+}
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from gnet import __version__
+
     parser = argparse.ArgumentParser(
-        prog="gnet",
+        prog="gnet", formatter_class=HelpFormatter,
         description="Force networks in granular and elastic media (Nguyen & Coppersmith 2000).",
-    )
+        epilog="examples:\n  gnet paper --out results/paper\n  gnet elastic --help")
+    parser.add_argument("--version", action="version", version=f"gnet {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log diagnostics to stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
@@ -35,6 +73,12 @@ def build_parser() -> argparse.ArgumentParser:
             continue
         module = importlib.import_module(f"{__name__}.{info.name}")
         module.register(sub)
+    for name, p in sub.choices.items():
+        p.formatter_class = HelpFormatter
+        lines = EXAMPLES.get(name, ())
+        if lines:
+            p.epilog = ((p.epilog + "\n\n") if p.epilog else "") + "examples:\n" + "".join(
+                f"  {line}\n" for line in lines)
     return parser
 
 

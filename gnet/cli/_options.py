@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 
 #: Fewest lattice rows of the lattice commands: the paper's layer groups (rows 1-100,
 #: 201-300, 401-500 of 500, scaled by ly/500) then keep at least two rows each.
@@ -26,6 +27,25 @@ LX_MIN = 4
 
 #: Layer groups of the lattice statistics (:func:`gnet.analysis.histograms.layer_groups`).
 LAYER_GROUPS = ("top", "bulk", "bottom")
+
+
+def default_workers() -> int:
+    """Default ``--workers``: the cores this process may use (``os.sched_getaffinity``),
+    or ``GNET_WORKERS`` when set (a positive integer; the test suite sets 1). Results
+    never depend on the number of workers (gnet.ensemble)."""
+    env = os.environ.get("GNET_WORKERS")
+    if env is not None:
+        try:
+            value = int(env)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise ValueError(f"GNET_WORKERS: expected a positive integer, got {env!r}")
+        return value
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
 
 
 def _integer(text: str) -> int:
@@ -150,8 +170,9 @@ def add_lattice_arguments(p: argparse.ArgumentParser, *, realizations_help: str 
                    help=realizations_help)
     p.add_argument("--seed", type=int_at_least(0), default=0,
                    help="root seed, a non-negative integer (default 0)")
-    p.add_argument("--workers", type=int_at_least(1), default=1,
-                   help="local worker processes (default 1: in this process)")
+    p.add_argument("--workers", type=int_at_least(1), default=default_workers(),
+                   help="local worker processes (default: the cores available; 1 runs in "
+                   "this process)")
     p.add_argument("--scheduler", type=address, default=None, metavar="ADDRESS",
                    help="run on a Dask cluster at this address, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--out", required=True, metavar="DIR",

@@ -45,7 +45,8 @@ def register(subparsers) -> None:
         "  gnet analyze data/mercury_real/flat --periodic-x --out results/mercury\n"
         "  gnet analyze data/lammps_real/fix_walls --wall-columns f_floor --out results/lammps")
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
-    p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"))
+    p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"),
+                   help="file format of every PATH; auto tells it from the files")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--contacts", help="contact file (LAMMPS dump local, .fstat, PeGS adjacency) "
                    "when PATH is a single file")
@@ -76,8 +77,10 @@ def register(subparsers) -> None:
     p.add_argument("--scalar-model", action="store_true",
                    help="also solve the scalar model on each contact graph (*_scalar tables)")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
-    p.add_argument("--no-figures", action="store_true")
-    p.add_argument("--table-format", choices=("csv", "parquet"), default="csv")
+    p.add_argument("--no-figures", action="store_true",
+                   help="write the tables only (no P_F.png, C_F.png, network.png)")
+    p.add_argument("--table-format", choices=("csv", "parquet"), default="csv",
+                   help="format of the tables (parquet needs pyarrow)")
     p.add_argument("--gap-tolerance", default="0.25", metavar="X|off",
                    help="largest surface gap of a listed contact, relative to a_i+a_j: a "
                    "number >= 0 (default 0.25), or 'off' for no check")
@@ -300,6 +303,9 @@ def run(args) -> int:
     if not args.no_figures:
         _figures(tables, nets, labels, out)
     pk = tables["packings"]
-    log.info("analysed %d packing(s), %d discs: Z = %.3f, rattlers %d", len(nets),
-             int(pk["N"].sum()), float(pk["Z"].mean()), int(pk["rattlers"].sum()))
+    print(f"gnet analyze: {len(nets)} packing(s), {int(pk['N'].sum())} discs, "
+          f"N_C = {int(pk['N_C'].sum())}, Z = {float(pk['Z'].mean()):.3f} "
+          f"({float(pk['Z_nr'].mean()):.3f} without rattlers), rattlers "
+          f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "
+          f"force-bearing contacts); tables in {out}")
     return 0

@@ -19,7 +19,7 @@ import pandas as pd
 from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
 from gnet.cli import hold_out
-from gnet.cli._options import int_at_least
+from gnet.cli._options import default_workers, int_at_least
 
 
 def register(subparsers) -> None:
@@ -46,7 +46,8 @@ def register(subparsers) -> None:
     p.add_argument("--dt", type=float, default=None, help="time step (default from contact time)")
     p.add_argument("--mu", type=float, default=0.2, help="kinetic friction coefficient (0.2)")
     p.add_argument("--ensemble", type=int_at_least(1), default=1, help="number of independent packings")
-    p.add_argument("--workers", type=int_at_least(1), default=1, help="processes for --ensemble")
+    p.add_argument("--workers", type=int_at_least(1), default=default_workers(),
+                   help="processes for --ensemble (default: the cores available)")
     p.add_argument("--no-figures", action="store_true", help="skip the network figures")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     p.set_defaults(func=main)

@@ -14,7 +14,7 @@ import argparse
 import time
 
 from gnet import paper
-from gnet.cli._options import int_at_least
+from gnet.cli._options import default_workers, int_at_least
 
 #: The ``--help`` text (plain: argparse shows no reST).
 DESCRIPTION = (
@@ -36,8 +36,9 @@ def register(subparsers) -> None:
     size.add_argument("--full", dest="preset", action="store_const", const="full",
                       help="the paper's sizes and counts (tens of minutes)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
-    p.add_argument("--workers", type=int_at_least(1), default=1,
-                   help="local worker processes for ensembles and MD runs (default 1)")
+    p.add_argument("--workers", type=int_at_least(1), default=default_workers(),
+                   help="local worker processes for ensembles and MD runs (default: the "
+                   "cores available)")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (created; rerunning resumes from it)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")

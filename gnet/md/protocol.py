@@ -160,17 +160,27 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
     start = sim.steps
     held = 0
     met = "max_steps"
-    bar = tqdm(total=criterion.max_steps, desc=desc or f"Π={pressure:.3g}", unit="step",
-               disable=not progress, leave=False, dynamic_ncols=True)
+    # the bar shows progress toward rest: how far the worst residual, relative to its
+    # limit, has come down (log scale) from the first check to 1 (100 %)
+    bar = tqdm(total=100, desc=(desc or f"Π={pressure:.3g}") + " to rest", unit="%",
+               disable=not progress, leave=False, dynamic_ncols=True,
+               bar_format="{desc}: {percentage:3.0f}%|{bar}| {postfix}")
+    first = None
     try:
         while sim.steps - start < criterion.max_steps:
             chunk = min(criterion.check_every, criterion.max_steps - (sim.steps - start))
             sim.run(chunk)
-            bar.update(chunk)
             r = residuals(sim)
-            bar.set_postfix(v=f"{r['v_equiv']:.2e}", F=f"{r['force_residual']:.2e}",
-                            W=f"{r['wall_residual']:.2e}", N=f"{r['normal_residual']:.2e}",
-                            refresh=False)
+            worst = max(r["v_equiv"] / v_lim, r["wall_residual"] / criterion.force_tol,
+                        r["force_residual"] / criterion.force_tol if criterion.force else 0.0)
+            first = worst if first is None else first
+            done = 100.0 if worst <= 1 else (
+                0.0 if first <= 1 or worst >= first
+                else 100.0 * math.log(first / worst) / math.log(first))
+            bar.update(max(0.0, min(100.0, done) - bar.n))
+            bar.set_postfix_str(f"steps {sim.steps - start}, residual/limit {worst:.2g}, "
+                                f"v {r['v_equiv']:.1e}, F {r['force_residual']:.1e}",
+                                refresh=False)
             ok = r["v_equiv"] <= v_lim and r["wall_residual"] <= criterion.force_tol
             if criterion.force:
                 ok = ok and r["force_residual"] <= criterion.force_tol

@@ -23,7 +23,9 @@ net = read_packing(path, **(options if "lammps" in str(path) else {}))
 tables = packing_tables([net], scalar=True)   # the scalar model on the same contact graph too
 for name, df in tables.items():
     write_table(df, out / f"{name}.csv")
-print(tables["packings"][["N", "N_C", "Z", "Z_nr", "rattlers", "dR", "dS_MD"]].to_string(index=False))
+print(tables["packings"][["N", "N_C", "Z", "Z_nr", "rattlers", "dR", "dS_MD"]]
+      .round({"Z": 3, "Z_nr": 3}).to_string(index=False, float_format="{:.3g}".format))
 c = tables["correlation_F"]
-print("C_0(1) =", float(c[(c.k == 0) & (c.j == 1)].C.iloc[0]),
-      " scalar model:", float(tables["correlation_F_scalar"].query("k == 0 and j == 1").C.iloc[0]))
+c01 = float(c[(c.k == 0) & (c.j == 1)].C.iloc[0])
+c01_scalar = float(tables["correlation_F_scalar"].query("k == 0 and j == 1").C.iloc[0])
+print(f"C_0(1) = {c01:.3f} (packing), {c01_scalar:.3f} (scalar model on its contact graph)")

@@ -59,8 +59,9 @@ def _half_unit(value: float) -> float:
 def _row(statement, paper, value, error, *, agree=None, note=""):
     if agree is None and isinstance(paper, float):
         agree = abs(value - paper) <= 2 * error + _half_unit(paper)
+    verdict = agree if isinstance(agree, str) else ("yes" if agree else "no")
     return {"statement": statement, "paper": paper, "gnet": value, "gnet_err": error,
-            "agree": "yes" if agree else "no", "note": note}
+            "agree": verdict, "note": note}
 
 
 def _sem(x) -> float:
@@ -191,11 +192,16 @@ def comparison(tables: dict[int, dict[str, pd.DataFrame]]) -> pd.DataFrame:
                          0.0, float(neg.sum()), np.nan, agree=neg.sum() == 0,
                          note=f"by dist: {neg.to_dict()}, of {int(nodes.iloc[0])} nodes per "
                               "dist (all realizations)"))
-    # 9. delta S_N of the elastic networks (Sec. II: "~0.2 in the elastic limit")
+    # 9. delta S_N of the elastic networks. The paper's "~0.2 in the elastic limit" (Sec.
+    # II) is the start of its iteration, the n = 0 network (k_l + k_r = 1 at every node),
+    # which gnet paper compares (claim II.1, gnet crossover); these four distributions
+    # are other networks, so their delta S_N is shown, not judged.
     ds = s["delta_S_N"]
     for d in DISTRIBUTIONS:
         rows.append(_row(f"delta S_N, {d} (Lx=128)", 0.2, ds.mean()[d], ds.agg(_sem)[d],
-                         note="paper: 'approximately 0.2' (Sec. II), distribution not named"))
+                         agree="n/a",
+                         note="not the paper's elastic limit: its 0.2 is the n = 0 network of "
+                              "the iteration (gnet paper, claim II.1)"))
     return pd.DataFrame(rows)
 
 

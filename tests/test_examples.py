@@ -19,7 +19,7 @@ ARGS = {
     "analyze_external.py": ["{data}/lammps", "{out}"],
     "compare_md_networks.py": ["--realizations", "3"],
     "elastic_regime.py": ["{out}", "--quick"],
-    "md_packing.py": ["{out}"],
+    "md_packing.py": ["{out}", "--no-progress"],
 }
 #: Text the output must contain (a sign that the script did its work).
 EXPECT = {
@@ -27,7 +27,7 @@ EXPECT = {
     "compare_md_networks.py": "s at n = 10",
     "crossover.py": "n = 100",
     "elastic_regime.py": "",
-    "md_packing.py": "delta_R",
+    "md_packing.py": "δR = ",
     "qmodel.py": "spring network",
 }
 SCRIPTS = sorted(p.name for p in EXAMPLES.glob("*.py"))

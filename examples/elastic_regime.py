@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from gnet._files import write_frame, write_text
-from gnet.analysis.tables import elastic_tables
+from gnet.elastic import elastic_tables
 from gnet.lattice import DISTRIBUTIONS
 from gnet.plots import lattice as plots
 from gnet.plots import save_figure

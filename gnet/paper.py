@@ -4,7 +4,7 @@ folder, the figures, and a report of every quantitative statement against gnet.
 :func:`run` computes, for a :class:`Preset` (``tiny``, ``quick``, ``full``), the parts
 
 * ``elastic``: elastic lattices for the four spring-constant distributions
-  (:func:`gnet.analysis.tables.elastic_tables`; Sec. IV.A.2, Figs. "scalar_*");
+  (:func:`gnet.elastic.elastic_tables`; Sec. IV.A.2, Figs. "scalar_*");
 * ``qmodel``: the q-model with q uniform on (0, 1) and with gaussian q of σ = 0.25
   (uncorrelated, Fig. "qm_no_correlation"), :func:`gnet.analysis.tables.lattice_tables`
   of :func:`gnet.qmodel.propagate` realizations;
@@ -276,7 +276,7 @@ def _stack(per_key: list[tuple[dict, dict]]) -> dict:
 
 def _part_elastic(ctx: _Context) -> dict:
     from gnet import lattice
-    from gnet.analysis.tables import elastic_tables
+    from gnet.elastic import elastic_tables
 
     p = ctx.preset
     per = [({"lx": lx}, elastic_tables(lx, p.ly, list(lattice.DISTRIBUTIONS), r, seed=0,

@@ -8,8 +8,9 @@ import pandas as pd
 import pytest
 
 from gnet import ensemble
-from gnet.analysis.tables import TABLES, elastic_key, elastic_seed
+from gnet.analysis.tables import TABLES
 from gnet.cli import main
+from gnet.elastic import elastic_key, elastic_seed
 
 SMALL = ["--lx", "8", "--ly", "30", "--realizations", "3", "--no-progress"]
 

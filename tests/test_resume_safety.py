@@ -301,7 +301,7 @@ def test_leftover_temporary_files_are_removed(tmp_path):
 
 
 def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
-    from gnet.analysis.tables import elastic_key, elastic_seed
+    from gnet.elastic import elastic_key, elastic_seed
 
     args = [sys.executable, "-m", "gnet", "elastic", "--lx", "8", "--ly", "30",
             "--realizations", "1500", "--dist", "uniform-k", "--no-figures", "--no-progress"]

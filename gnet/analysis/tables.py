@@ -12,13 +12,11 @@ and shipped between processes at a fraction of the size of the networks.
 
 from __future__ import annotations
 
-import functools
 import logging
 
 import numpy as np
 import pandas as pd
 
-from gnet import ensemble, lattice
 from gnet.analysis.correlations import correlation, lattice_correlation
 from gnet.analysis.fits import fit_gamma, fit_gaussian, fit_power_law
 from gnet.analysis.forces import node_F_q
@@ -37,7 +35,7 @@ from gnet.network import ForceNetwork
 __all__ = ["TABLES", "correlation", "fit_gamma", "fit_gaussian", "fit_power_law", "histogram",
            "lattice_correlation", "lattice_field", "lattice_fits", "lattice_histogram",
            "lattice_record", "lattice_tables", "layer_groups", "network_summary", "summarize",
-           "elastic_record", "elastic_tables"]
+           "concat_tables"]
 
 log = logging.getLogger(__name__)
 
@@ -139,30 +137,6 @@ def lattice_tables(nets, *, groups=None, bins_F=None, bins_q=None,
     return out
 
 
-def elastic_record(ss, index: int = 0, *, lx: int, ly: int, dist: str) -> dict:
-    """One elastic lattice (:func:`gnet.lattice.elastic` with springs drawn from ``ss``)
-    as a :func:`lattice_record`: the task :func:`elastic_tables` hands to
-    :func:`gnet.ensemble.run`."""
-    return lattice_record(lattice.elastic(lx, ly, dist=dist, seed=ss))
-
-
-def elastic_key(lx: int, ly: int, dist: str) -> dict:
-    """The parameters that identify a saved elastic ensemble (see :func:`gnet.ensemble.run`)."""
-    return {"model": "gnet.lattice.elastic", "lx": lx, "ly": ly, "dist": dist,
-            "record": RECORD_VERSION}
-
-
-def elastic_seed(seed: int, dist: str) -> np.random.SeedSequence:
-    """The root seed of distribution ``dist``: ``SeedSequence([seed, i])`` with i its
-    index in :data:`gnet.lattice.DISTRIBUTIONS`, so that the four distributions draw
-    independent springs and a one-distribution run reproduces its part of a
-    ``--dist all`` run."""
-    base = ensemble.seed_sequence(seed)
-    if not isinstance(base.entropy, int):
-        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    return np.random.SeedSequence([base.entropy, lattice.DISTRIBUTIONS.index(dist)])
-
-
 def concat_tables(by_dist: dict[str, dict[str, pd.DataFrame]]) -> dict[str, pd.DataFrame]:
     """Stack the :func:`lattice_tables` of several distributions into one table per name,
     with a leading ``dist`` column."""
@@ -176,47 +150,3 @@ def concat_tables(by_dist: dict[str, dict[str, pd.DataFrame]]) -> dict[str, pd.D
         df.attrs["realizations"] = {d: t[name].attrs["realizations"] for d, t in by_dist.items()}
         out[name] = df
     return out
-
-
-def elastic_tables(lx: int, ly: int, dists, realizations: int, *, seed: int = 0,
-                   workers: int = 1, scheduler=None, out=None, k_max: int | None = None,
-                   groups=None, progress: bool = True) -> dict[str, pd.DataFrame]:
-    """The tables of ``gnet elastic``: an ensemble of elastic lattices per distribution.
-
-    Parameters
-    ----------
-    lx, ly : int
-        Lattice size (the paper: lx = 16 and 128, ly = 500).
-    dists : str or sequence of str
-        Names from :data:`gnet.lattice.DISTRIBUTIONS`.
-    realizations : int
-        Realizations per distribution (the paper: 50 at lx = 16, 25 at lx = 128).
-    seed : int
-        Root seed; distribution ``d`` uses :func:`elastic_seed` ``(seed, d)``.
-    workers, scheduler, progress
-        Passed to :func:`gnet.ensemble.run`.
-    out : path, optional
-        Folder where finished realizations are saved, so that a rerun resumes.
-    k_max, groups
-        Passed to :func:`lattice_tables`.
-
-    Returns
-    -------
-    dict of DataFrame
-        :data:`TABLES`, each with a leading ``dist`` column (:func:`concat_tables`).
-    """
-    if isinstance(dists, str):
-        dists = [dists]
-    for d in dists:
-        if d not in lattice.DISTRIBUTIONS:
-            raise ValueError(f"dist: unknown distribution {d!r}; choose from "
-                             f"{lattice.DISTRIBUTIONS} or 'all'")
-    by_dist = {}
-    for d in dists:
-        task = functools.partial(elastic_record, lx=lx, ly=ly, dist=d)
-        records = ensemble.run(task, realizations, seed=elastic_seed(seed, d), workers=workers,
-                               scheduler=scheduler, out=out,
-                               key=None if out is None else elastic_key(lx, ly, d),
-                               progress=progress, desc=f"elastic {d} {lx}x{ly}")
-        by_dist[d] = lattice_tables(records, k_max=k_max, groups=groups)
-    return concat_tables(by_dist)

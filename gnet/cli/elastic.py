@@ -1,7 +1,7 @@
 """``gnet elastic``: the paper's elastic-regime lattice statistics (Sec. IV.A.2).
 
 An ensemble of solved diamond-lattice spring networks per spring-constant distribution
-(:func:`gnet.analysis.tables.elastic_tables`), written into ``--out`` as the tables of
+(:func:`gnet.elastic.elastic_tables`), written into ``--out`` as the tables of
 :func:`gnet.analysis.tables.lattice_tables` (``histogram_F.csv``, ``histogram_q.csv``,
 ``correlation_F.csv``, ``correlation_q.csv``, ``fits.csv``, ``summary.csv``, each with a
 ``dist`` column), the figures ``P_F.png``, ``C_F.png``, ``P_q.png``, ``C_q.png`` and
@@ -46,7 +46,7 @@ def register(subparsers) -> None:
 
 def main(args) -> int:
     from gnet.analysis.histograms import layer_groups
-    from gnet.analysis.tables import elastic_key, elastic_seed, elastic_tables
+    from gnet.elastic import elastic_key, elastic_seed, elastic_tables
 
     dists = list(lattice.DISTRIBUTIONS) if args.dist == "all" else [args.dist]
     smallest = min(b - a for a, b in layer_groups(args.ly).values())

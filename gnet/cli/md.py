@@ -135,20 +135,16 @@ def _check_reference(path: Path) -> None:
 
 def save_network_figure(packing, path) -> None:
     """The contact network of ``packing`` as a PNG (atomic write)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from gnet.plots import save_figure
+    from gnet.plots._style import figure
     from gnet.plots.network import draw_network
 
-    fig, ax = plt.subplots(figsize=(7, 7))
+    fig, axes = figure(1, 1, width=7.0, height=6.0)
     ratio = packing.meta.get("pressure_ratio")
-    draw_network(packing.to_network(), ax,
+    draw_network(packing.to_network(), axes[0][0],
                  title=f"Π = {ratio:g} Π0 ({packing.meta.get('law')}), N = {packing.n}, "
                        f"Z = {packing.Z:.2f}")
-    save_figure(fig, path, dpi=110, bbox_inches="tight")
+    save_figure(fig, path, dpi=110)
 
 
 def main(args) -> int:

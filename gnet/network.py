@@ -7,16 +7,20 @@ exports (:meth:`ForceNetwork.to_networkx`, :meth:`ForceNetwork.write_csv`).
 
 Conventions (fixed once for the whole library)
 ----------------------------------------------
-* The compression axis is y and **y points down**, as in the paper: "above" means
-  smaller y.
+* Positions have dimension d = 2 (discs, lattices) or 3 (spheres): ``pos`` is (N, d).
+  The compression axis is ``axis``: y (1) in 2D, as in the paper, and z (2) by default
+  in 3D, and it **points down**: "above" means a smaller coordinate along the axis
+  (smaller y in 2D, smaller z in 3D).
 * Edge forces are **compressive positive**: the magnitude of the normal force along the
   edge, positive when the edge pushes its two ends apart. A tensile (negative) force
   can occur in elastic spring networks.
-* ``box_x`` is the periodic width in x (``None`` if x is not periodic); branch vectors
-  use the minimum image.
+* ``box_x``, ``box_y``, ``box_z`` are the periodic lengths in x, y, z (``None`` where a
+  direction is not periodic; ``box_z`` only in 3D, and never along the compression
+  axis, which is bounded by walls or boundary rows); branch vectors use the minimum
+  image in every periodic direction. :attr:`ForceNetwork.box` gathers them as (d,).
 * Walls of an MD packing are nodes of kind :attr:`NodeKind.TOP_WALL` /
-  :attr:`NodeKind.BOTTOM_WALL`; a contact with a wall is exactly vertical, whatever the
-  wall node's x.
+  :attr:`NodeKind.BOTTOM_WALL` (in 3D: planes normal to the axis); a contact with a wall
+  is exactly along the axis ("vertical"), whatever the wall node's in-plane position.
 * Networks are immutable in spirit: arrays are read-only and methods return new networks.
 """
 
@@ -45,6 +49,9 @@ class NodeKind(IntEnum):
 
 
 WALL_KINDS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
+_BOX_FIELDS = ("box_x", "box_y", "box_z")
+#: Geometry fields beyond ``box_x`` written by the exports when they are not the 2D default.
+_GEOMETRY_KEYS = ("box_y", "box_z", "axis")
 _NODE_OPTIONAL = ("radius", "row", "col", "displacement", "fixed", "id")
 _EDGE_OPTIONAL = ("overlap",)
 
@@ -54,13 +61,14 @@ class ForceNetwork:
     """A graph with edge forces.
 
     Nodes (N of them)
-        pos : (N, 2) float
-            Positions (x, y), y pointing down. Lattices: x = column (+½ on odd rows),
-            y = row index; packings: disc centres in units of the mean radius a_D.
+        pos : (N, d) float, d = 2 or 3
+            Positions (x, y) or (x, y, z), the compression axis pointing down. Lattices
+            (2D): x = column (+½ on odd rows), y = row index; packings: disc or sphere
+            centres in units of the mean radius a_D (gnet MD) or the file's units.
         kind : (N,) int8
             :class:`NodeKind` of every node (default all ``BULK``).
         radius : (N,) float or None
-            Disc radii (> 0), walls excluded (their entry is ``inf``).
+            Disc or sphere radii (> 0), walls excluded (their entry is ``inf``).
         row, col : (N,) int or None
             Lattice row i (0 = top) and column j.
         displacement : (N,) float or None
@@ -82,13 +90,18 @@ class ForceNetwork:
             Normal force along the edge, compressive positive. Zeros until solved.
         overlap : (E,) float or None
             Contact overlap |δr| of a disc packing.
-    Flags
-        box_x : float or None
-            Periodic width in x.
+    Geometry and flags
+        axis : int or None
+            The compression axis, 0..d−1, pointing down; None (the default) means y (1)
+            in 2D and z (2) in 3D. Stored resolved (an int).
+        box_x, box_y, box_z : float or None
+            Periodic lengths in x, y, z (> 0), None for a direction that is not periodic.
+            The compression axis cannot be periodic; ``box_z`` needs d = 3.
         scalar : bool
             True when forces are vertical by construction (lattice, q-model, crossover,
             scalar model on a contact graph): :func:`gnet.node_forces` then uses the edge
-            force as the vertical force, without the |n_y| projection of vector contacts.
+            force as the vertical force, without the |n·ẑ| projection of vector contacts
+            (n the unit normal, ẑ the unit vector of the compression axis).
         meta : dict
             Free-form metadata (parameters, ΔY, seeds, ...), JSON-serializable.
     """
@@ -107,13 +120,16 @@ class ForceNetwork:
     overlap: np.ndarray | None = None
     id: np.ndarray | None = None
     box_x: float | None = None
+    box_y: float | None = None
+    box_z: float | None = None
+    axis: int | None = None
     scalar: bool = False
     meta: dict = dataclasses.field(default_factory=dict)
 
     def __post_init__(self):
         s = object.__setattr__
-        pos = as_array("pos", self.pos, shape=(None, 2))
-        n = pos.shape[0]
+        pos = as_positions("pos", self.pos)
+        n, dim = pos.shape
         s(self, "pos", pos)
         i = as_array("i", self.i, shape=(None,), dtype=np.int64)
         e = i.shape[0]
@@ -179,11 +195,25 @@ class ForceNetwork:
                 raise ValueError(f"id: nodes {int(a)} and {int(b)} both have id {int(ids[a])}; "
                                  "node ids must be unique (walls are -1 bottom, -2 top)")
             s(self, "id", ids)
-        if self.box_x is not None:
-            bx = float(self.box_x)
-            if not np.isfinite(bx) or bx <= 0:
-                raise ValueError(f"box_x: expected a finite width > 0 or None, got {self.box_x!r}")
-            s(self, "box_x", bx)
+        s(self, "axis", _check_axis(self.axis, dim))
+        for k, name in enumerate(_BOX_FIELDS):
+            v = getattr(self, name)
+            if v is None:
+                continue
+            try:
+                b = float(v)
+            except (TypeError, ValueError):
+                b = np.nan
+            if not np.isfinite(b) or b <= 0:
+                raise ValueError(f"{name}: expected a finite width > 0 or None, got {v!r}")
+            if k >= dim:
+                raise ValueError(f"{name}: the network is {dim}-dimensional (pos has {dim} "
+                                 f"columns), so it has no {'xyz'[k]} direction to be periodic in")
+            if k == self.axis:
+                raise ValueError(f"{name}: {'xyz'[k]} is the compression axis, which cannot be "
+                                 "periodic (it is bounded by walls or boundary rows); give the "
+                                 "periodic lengths of the other directions only")
+            s(self, name, b)
         s(self, "scalar", bool(self.scalar))
         s(self, "meta", _json_meta(self.meta))
 
@@ -196,13 +226,36 @@ class ForceNetwork:
     def n_edges(self) -> int:
         return int(self.i.shape[0])
 
+    @property
+    def dim(self) -> int:
+        """d, the number of columns of ``pos`` (2 or 3)."""
+        return int(self.pos.shape[1])
+
+    @property
+    def box(self) -> np.ndarray:
+        """Periodic lengths per direction, shape (d,): ``box_x``, ``box_y`` (, ``box_z``),
+        NaN where a direction is not periodic."""
+        return np.array([np.nan if v is None else v
+                         for v in (self.box_x, self.box_y, self.box_z)[: self.dim]])
+
+    @property
+    def plane_axes(self) -> tuple[int, ...]:
+        """The in-plane directions (all but the compression axis), in order: (0,) in 2D,
+        (0, 1) in 3D with the default axis z."""
+        return tuple(k for k in range(self.dim) if k != self.axis)
+
     def __repr__(self) -> str:
         kinds = np.bincount(self.kind, minlength=len(NodeKind))
         parts = ", ".join(f"{k.name.lower()}={kinds[k]}" for k in NodeKind if kinds[k])
         box = "none" if self.box_x is None else f"{self.box_x:g}"
         solved = "solved" if self.displacement is not None else "unsolved"
+        extra = ""
+        if self.dim != 2:
+            other = ", ".join(f"{n}={getattr(self, n):g}" for n in _BOX_FIELDS[1:]
+                              if getattr(self, n) is not None)
+            extra = f"dim={self.dim}, axis={'xyz'[self.axis]}, " + (other + ", " if other else "")
         return (
-            f"ForceNetwork(nodes={self.n_nodes} [{parts}], edges={self.n_edges}, "
+            f"ForceNetwork(nodes={self.n_nodes} [{parts}], edges={self.n_edges}, {extra}"
             f"box_x={box}, scalar={self.scalar}, {solved})"
         )
 
@@ -218,36 +271,42 @@ class ForceNetwork:
 
     # ------------------------------------------------------------------ geometry
     def branch(self) -> np.ndarray:
-        """Branch vectors d = pos[j] − pos[i] of every edge, shape (E, 2).
+        """Branch vectors d = pos[j] − pos[i] of every edge, shape (E, d).
 
-        x uses the minimum image when ``box_x`` is set. A contact with a wall node is
-        exactly vertical: d = (0, y_other − y_wall) oriented from i to j.
+        Every periodic direction (``box_x``, ``box_y``, ``box_z``) uses the minimum image,
+        d_k − L_k round(d_k / L_k). A contact with a wall node is exactly along the axis:
+        its in-plane components are 0 (2D: d = (0, y_other − y_wall), oriented i to j).
         """
         d = self.pos[self.j] - self.pos[self.i]
-        if self.box_x is not None:
-            d[:, 0] -= self.box_x * np.round(d[:, 0] / self.box_x)
+        for k, length in enumerate((self.box_x, self.box_y, self.box_z)[: self.dim]):
+            if length is not None:
+                d[:, k] -= length * np.round(d[:, k] / length)
         walls = np.isin(self.kind, WALL_KINDS)
-        d[walls[self.i] | walls[self.j], 0] = 0.0
+        at_wall = walls[self.i] | walls[self.j]
+        for k in self.plane_axes:
+            d[at_wall, k] = 0.0
         return d
 
     def oriented_down(self) -> "ForceNetwork":
         """The same network with every edge stored upper end first (i above j).
 
-        Edges with both ends at the same height keep their order. The Laplacian solver's
-        force ``stiffness × (y_i − y_j)`` is then compressive-positive on every edge.
+        "Above" is a smaller coordinate along ``axis``. Edges with both ends at the same
+        height keep their order. The Laplacian solver's force ``stiffness × (u_i − u_j)``
+        is then compressive-positive on every edge.
         """
-        flip = self.branch()[:, 1] < 0
+        flip = self.branch()[:, self.axis] < 0
         i = np.where(flip, self.j, self.i)
         j = np.where(flip, self.i, self.j)
         return dataclasses.replace(self, i=i, j=j)
 
     # ------------------------------------------------------------------ tables
     def nodes_frame(self) -> pd.DataFrame:
-        """One row per node: ``node, x, y, kind`` and the optional node arrays."""
-        df = pd.DataFrame(
-            {"node": np.arange(self.n_nodes), "x": self.pos[:, 0], "y": self.pos[:, 1],
-             "kind": self.kind.astype(int)}
-        )
+        """One row per node: ``node, x, y`` (``, z`` in 3D), ``kind`` and the optional
+        node arrays."""
+        cols = {"node": np.arange(self.n_nodes)}
+        cols.update({c: self.pos[:, k] for k, c in enumerate("xyz"[: self.dim])})
+        cols["kind"] = self.kind.astype(int)
+        df = pd.DataFrame(cols)
         for name in _NODE_OPTIONAL:
             v = getattr(self, name)
             if v is not None:
@@ -269,12 +328,14 @@ class ForceNetwork:
         """A ``networkx.MultiGraph``: node attributes ``pos`` (tuple), ``kind`` and the
         optional node arrays; edge attributes ``stiffness``, ``force`` (and ``overlap``),
         keyed by the edge index so that parallel edges survive. Graph attributes hold
-        ``box_x``, ``scalar`` and ``meta``. :meth:`from_networkx` inverts it exactly."""
+        ``box_x``, ``scalar`` and ``meta`` (and, in 3D, ``box_y``, ``box_z``, ``axis``).
+        :meth:`from_networkx` inverts it exactly."""
         import networkx as nx
 
-        g = nx.MultiGraph(box_x=self.box_x, scalar=self.scalar, meta=dict(self.meta))
+        g = nx.MultiGraph(box_x=self.box_x, scalar=self.scalar, meta=dict(self.meta),
+                          **self._geometry_info())
         for n in range(self.n_nodes):
-            attrs = {"pos": (float(self.pos[n, 0]), float(self.pos[n, 1])), "kind": int(self.kind[n])}
+            attrs = {"pos": tuple(float(v) for v in self.pos[n]), "kind": int(self.kind[n])}
             for name in _NODE_OPTIONAL:
                 v = getattr(self, name)
                 if v is not None:
@@ -307,7 +368,13 @@ class ForceNetwork:
         missing = [k for k in range(n) if "pos" not in data[k]]
         if missing:
             raise ValueError(f"from_networkx: node {missing[0]} has no 'pos' attribute")
-        kw = {"pos": np.array([data[k]["pos"] for k in range(n)], dtype=float).reshape(n, 2)}
+        try:
+            kw = {"pos": np.array([data[k]["pos"] for k in range(n)], dtype=float)}
+        except ValueError:
+            raise ValueError("from_networkx: every node's 'pos' must have the same length "
+                             "(2 or 3 coordinates)") from None
+        if n == 0:
+            kw["pos"] = np.zeros((0, 2))
         for name in ("kind",) + _NODE_OPTIONAL:
             have = [name in data[k] for k in range(n)]
             if any(have) and not all(have):
@@ -328,8 +395,18 @@ class ForceNetwork:
         kw["force"] = np.array([r[2].get("force", 0.0) for r in rows], dtype=float)
         if rows and all("overlap" in r[2] for r in rows):
             kw["overlap"] = np.array([r[2]["overlap"] for r in rows], dtype=float)
+        geom = {k: g.graph.get(k) for k in _GEOMETRY_KEYS}
         return cls(box_x=g.graph.get("box_x"), scalar=g.graph.get("scalar", False),
-                   meta=dict(g.graph.get("meta", {})), **kw)
+                   meta=dict(g.graph.get("meta", {})), **geom, **kw)
+
+    def _geometry_info(self) -> dict:
+        """The 3D geometry fields for the exports (empty for a 2D network with its default
+        axis and no other periodic direction, so that 2D exports stay as they were)."""
+        info = {k: getattr(self, k) for k in _GEOMETRY_KEYS if k != "axis"
+                and getattr(self, k) is not None}
+        if self.dim != 2 or self.axis != 1:
+            info["axis"] = self.axis
+        return info
 
     # ------------------------------------------------------------------ CSV
     def write_csv(self, directory) -> Path:
@@ -341,7 +418,7 @@ class ForceNetwork:
             with atomic_path(out / name) as tmp:
                 frame.to_csv(tmp, index=False, float_format="%.17g")
         info = {"format": "gnet-network", "version": 1, "box_x": self.box_x,
-                "scalar": self.scalar, "meta": self.meta}
+                **self._geometry_info(), "scalar": self.scalar, "meta": self.meta}
         write_text(out / "network.json", json.dumps(info, indent=2, default=json_default))
         return out
 
@@ -361,15 +438,41 @@ class ForceNetwork:
         edges = _read_table(d / "edges.csv", ("edge", "i", "j", "stiffness", "force"))
         if not np.array_equal(nodes["node"].to_numpy(), np.arange(len(nodes))):
             raise ValueError("read_csv: nodes.csv column 'node' must be 0..N-1 in order")
-        kw = {"pos": nodes[["x", "y"]].to_numpy(float), "kind": nodes["kind"].to_numpy()}
+        coords = ["x", "y", "z"] if "z" in nodes else ["x", "y"]
+        kw = {"pos": nodes[coords].to_numpy(float), "kind": nodes["kind"].to_numpy()}
         for name in _NODE_OPTIONAL:
             if name in nodes:
                 kw[name] = nodes[name].to_numpy()
         for name in ("i", "j", "stiffness", "force") + _EDGE_OPTIONAL:
             if name in edges:
                 kw[name] = edges[name].to_numpy()
+        geom = {k: info.get(k) for k in _GEOMETRY_KEYS}
         return cls(box_x=info.get("box_x"), scalar=info.get("scalar", False),
-                   meta=info.get("meta", {}), **kw)
+                   meta=info.get("meta", {}), **geom, **kw)
+
+
+def as_positions(name: str, value) -> np.ndarray:
+    """``value`` as a read-only (N, d) float array with d = 2 or 3, checked."""
+    shape = np.shape(value) if not isinstance(value, np.ndarray) else value.shape
+    if len(shape) == 2 and shape[1] not in (2, 3):
+        raise ValueError(f"{name}: expected shape (N, 2) or (N, 3) (discs in 2D, spheres in "
+                         f"3D), got {tuple(shape)}: {shape[1]} coordinates per node")
+    d = shape[1] if len(shape) == 2 else 2
+    return as_array(name, value, shape=(None, d))
+
+
+def _check_axis(axis, dim: int) -> int:
+    """The compression axis as an int in 0..dim−1 (None: y in 2D, z in 3D)."""
+    if axis is None:
+        return 1 if dim == 2 else 2
+    if isinstance(axis, (bool, np.bool_)) or not isinstance(axis, (int, np.integer)):
+        raise ValueError(f"axis: expected the index of the compression axis, an int 0..{dim - 1} "
+                         f"(0 = x, 1 = y{', 2 = z' if dim == 3 else ''}) or None, got {axis!r}")
+    if not 0 <= int(axis) < dim:
+        raise ValueError(f"axis: {int(axis)} is out of range for a {dim}-dimensional network; "
+                         f"expected 0..{dim - 1} (0 = x, 1 = y{', 2 = z' if dim == 3 else ''}) "
+                         "or None (y in 2D, z in 3D)")
+    return int(axis)
 
 
 def _json_meta(meta) -> dict:
@@ -405,44 +508,55 @@ BOTTOM_WALL_ID = -1
 TOP_WALL_ID = -2
 
 
-def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=None,
-                    stiffness=None, meta=None, ids=None) -> ForceNetwork:
-    """A :class:`ForceNetwork` of a disc packing from contact arrays.
+def packing_network(pos, radius, i, j, fn, *, box_x=None, box_y=None, box_z=None, axis=None,
+                    wall_y=None, overlap=None, stiffness=None, meta=None,
+                    ids=None) -> ForceNetwork:
+    """A :class:`ForceNetwork` of a disc (2D) or sphere (3D) packing from contact arrays.
 
     Parameters
     ----------
-    pos : (N, 2) float
-        Disc centres, y pointing down (units of the mean radius a_D for gnet packings).
+    pos : (N, d) float, d = 2 or 3
+        Particle centres, the compression axis pointing down (units of the mean radius
+        a_D for gnet packings).
     radius : (N,) float
-        Disc radii (> 0).
+        Radii (> 0).
     i, j : (C,) int
-        Contacts. Discs are 0..N−1; ``j`` may be :data:`BOTTOM_WALL_ID` (−1) or
+        Contacts. Particles are 0..N−1; ``j`` may be :data:`BOTTOM_WALL_ID` (−1) or
         :data:`TOP_WALL_ID` (−2) for a wall contact (a wall must appear in ``j``).
     fn : (C,) float
         Normal force magnitude, compressive positive; >= 0 (the paper's discs only
         repel: a negative force is a ValueError).
-    box_x : float, optional
-        Periodic width in x.
+    box_x, box_y, box_z : float, optional
+        Periodic lengths in x, y, z (not along the compression axis; ``box_z`` in 3D
+        only). 2D packings: ``box_x``, the periodic width.
+    axis : int, optional
+        The compression axis (default y = 1 in 2D, z = 2 in 3D), pointing down.
     wall_y : (float, float), optional
-        y of the (top, bottom) wall surfaces; required when any contact names a wall.
-        y points down, so ``y_top < y_bottom``, and every disc centre must lie strictly
-        between the two walls (ValueError otherwise: swapped walls silently change F).
+        Coordinate along the compression axis (y in 2D, z in 3D) of the (top, bottom)
+        wall surfaces, walls being lines (2D) or planes (3D) normal to the axis;
+        required when any contact names a wall. The axis points down, so
+        ``top < bottom``, and every centre must lie strictly between the two walls
+        (ValueError otherwise: swapped walls silently change F).
     overlap, stiffness : (C,) float, optional
         Contact overlap |δr| and contact stiffness (default 1).
     ids : (N,) int, optional
-        The discs' ids as their file names them (unique, none equal to a wall id);
+        The particles' ids as their file names them (unique, none equal to a wall id);
         the network's ``id`` is then these followed by :data:`BOTTOM_WALL_ID`,
         :data:`TOP_WALL_ID` for the two wall nodes. Default: no ids.
 
     Returns
     -------
     ForceNetwork
-        Nodes 0..N−1 are the discs, node N the bottom wall (kind ``BOTTOM_WALL``) and
-        node N+1 the top wall (``TOP_WALL``), both at x = box_x/2 (or the mean x) and
-        at their surface's y; radius ``inf``. ``scalar=False`` (vector contact forces).
+        Nodes 0..N−1 are the particles, node N the bottom wall (kind ``BOTTOM_WALL``) and
+        node N+1 the top wall (``TOP_WALL``), both at the middle of every periodic
+        direction (L/2; the mean centre coordinate in a direction that is not periodic)
+        and at their surface's coordinate along the axis; radius ``inf``.
+        ``scalar=False`` (vector contact forces).
     """
-    pos = as_array("pos", pos, shape=(None, 2))
-    n = pos.shape[0]
+    pos = as_positions("pos", pos)
+    n, dim = pos.shape
+    ax = _check_axis(axis, dim)
+    c = "xyz"[ax]
     radius = as_array("radius", radius, shape=(n,), positive=True)
     i = as_array("i", i, shape=(None,), dtype=np.int64)
     j = as_array("j", j, shape=i.shape, dtype=np.int64)
@@ -463,22 +577,25 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
                          f"0..{n - 1} nor a wall ({BOTTOM_WALL_ID} bottom, {TOP_WALL_ID} top)")
     walls_used = (j < 0).any()
     if walls_used and wall_y is None:
-        raise ValueError("wall_y: contacts name a wall, so give wall_y=(y_top, y_bottom)")
+        raise ValueError(f"wall_y: contacts name a wall, so give wall_y=({c}_top, {c}_bottom)")
     y_top, y_bottom = (0.0, 0.0)
     if wall_y is not None:
         y_top, y_bottom = as_array("wall_y", wall_y, shape=(2,)).tolist()
         if not y_top < y_bottom:
-            raise ValueError(f"wall_y: the top wall (y = {y_top:g}) must be above the bottom "
-                             f"wall (y = {y_bottom:g}), i.e. y_top < y_bottom since y points "
-                             "down; are the two walls swapped?")
-        out = np.flatnonzero(~((pos[:, 1] > y_top) & (pos[:, 1] < y_bottom)))
+            raise ValueError(f"wall_y: the top wall ({c} = {y_top:g}) must be above the bottom "
+                             f"wall ({c} = {y_bottom:g}), i.e. {c}_top < {c}_bottom since {c} "
+                             "points down; are the two walls swapped?")
+        out = np.flatnonzero(~((pos[:, ax] > y_top) & (pos[:, ax] < y_bottom)))
         if out.size:
             k = int(out[0])
-            raise ValueError(f"pos: disc {k} has its centre at y = {pos[k, 1]:g}, not between "
-                             f"the top wall (y = {y_top:g}) and the bottom wall (y = "
+            raise ValueError(f"pos: disc {k} has its centre at {c} = {pos[k, ax]:g}, not between "
+                             f"the top wall ({c} = {y_top:g}) and the bottom wall ({c} = "
                              f"{y_bottom:g}); {out.size} disc(s) lie outside the walls")
-    xw = box_x / 2 if box_x is not None else float(pos[:, 0].mean()) if n else 0.0
-    allpos = np.vstack([pos, [[xw, y_bottom], [xw, y_top]]])
+    wall_at = np.empty((2, dim))
+    for k, length in enumerate((box_x, box_y, box_z)[:dim]):
+        wall_at[:, k] = length / 2 if length is not None else float(pos[:, k].mean()) if n else 0.0
+    wall_at[:, ax] = (y_bottom, y_top)
+    allpos = np.vstack([pos, wall_at])
     kind = np.zeros(n + 2, np.int8)
     kind[n] = NodeKind.BOTTOM_WALL
     kind[n + 1] = NodeKind.TOP_WALL
@@ -490,5 +607,5 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, wall_y=None, overlap=N
     return ForceNetwork(
         pos=allpos, i=i, j=jj, stiffness=stiffness, force=fn, kind=kind,
         radius=np.concatenate([radius, [np.inf, np.inf]]), overlap=overlap, id=node_id,
-        box_x=box_x, scalar=False, meta=dict(meta or {}),
+        box_x=box_x, box_y=box_y, box_z=box_z, axis=ax, scalar=False, meta=dict(meta or {}),
     )

@@ -4,7 +4,7 @@ Nothing here knows where a network came from: it reads positions, contacts and f
 """
 
 from gnet.analysis.compare import *  # noqa: F403 (COMPARE: n <-> Pi matching; see compare.__all__)
-from gnet.analysis.forces import node_F_q, node_forces
+from gnet.analysis.forces import lower_shares, node_F_q, node_forces
 from gnet.analysis.tables import *  # noqa: F403 (STATS: histogram, lattice_correlation, fit_*, lattice_tables, ...; see tables.__all__)
 
-__all__ = ["node_F_q", "node_forces"]
+__all__ = ["lower_shares", "node_F_q", "node_forces"]

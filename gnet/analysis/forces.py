@@ -1,16 +1,26 @@
-"""Per-node force quantities of any network: the paper's F and q.
+"""Per-node force quantities of any network: the paper's F and q, in 2D and 3D.
 
-For every node, from positions, the periodic width and the edge forces only:
+For every node, from positions, the periodic lengths and the edge forces only. ẑ is the
+unit vector of the network's compression axis (``net.axis``: y in 2D, z by default in
+3D), pointing down; "above" is a smaller coordinate along it; n is an edge's unit normal
+(the minimum-image branch vector over its length). The same code serves d = 2 and 3.
 
-* **F**, the vertical force incident from above: Σ f·|n_y| over the edges whose other
-  end is above (smaller y), wall contacts included. For a ``scalar`` network the edge
-  force is already vertical and is summed as it is (no |n_y|). A node with nothing
-  above it that is a lattice top-row node or a top wall (kinds ``TOP``/``TOP_WALL``)
-  gets as F the force it sends down, as in the paper ("the top row's F is the force it
-  passes down").
-* **q**, the fraction of the vertical force sent down that goes to the neighbours below
-  and to the left (negative minimum-image x offset); an exactly vertical edge (a wall
-  contact) counts half left, half right. q is NaN where a node sends nothing down.
+* **F**, the force along the axis incident from above: Σ f·|n·ẑ| over the edges whose
+  other end is above, wall contacts included. For a ``scalar`` network the edge force
+  is already vertical and is summed as it is (no |n·ẑ|). A node with nothing above it
+  that is a lattice top-row node or a top wall (kinds ``TOP``/``TOP_WALL``) gets as F
+  the force it sends down, as in the paper ("the top row's F is the force it passes
+  down").
+* **q_c** (:func:`lower_shares`), the q-model's fractions in any dimension: the share of
+  a node's downward load carried by each of its lower contacts c,
+  q_c = f_c|n_c·ẑ| / Σ_below f|n·ẑ|, so that Σ_c q_c = 1 over a node's lower contacts.
+* **q**, the paper's 2D lower-left fraction: the share of the downward load that goes to
+  the neighbours below and to the left (negative minimum-image offset along the first
+  in-plane direction, x); an exactly vertical edge (a wall contact) counts half left,
+  half right. In terms of q_c: q = Σ_{left c} q_c + ½ Σ_{vertical c} q_c; with two
+  lower contacts, one on each side, q_c is q for the left one and 1 − q for the right
+  one. In 3D, q is still the x-split (one projection of the q_c); P̃(q_c) is the
+  dimension-free statistic. q is NaN where a node sends nothing down.
 
 On the diamond lattice these are exactly the paper's F_{i,j} = f^r_{i-1,j-1} + f^l_{i-1,j}
 and q_{i,j} = f^l_{i,j} / (f^l_{i,j} + f^r_{i,j}) (Eq. "division"). On a packing they are
@@ -90,14 +100,16 @@ def _node_F_q_lattice(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.nda
     return F, q, down
 
 
-def _node_F_q_contacts(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    n = net.n_nodes
+def _downward(net: ForceNetwork):
+    """Every edge with one end above the other, seen from its upper end: ``(edge,
+    upper, lower, fv, dx_down)``, with fv = f|n·ẑ| (f for scalar networks) and dx_down
+    the offset from the upper to the lower end along the first in-plane direction."""
     d = net.branch()
-    dy = d[:, 1]
+    dy = d[:, net.axis]
     if net.scalar:
         fv = net.force.copy()
     else:
-        length = np.hypot(d[:, 0], d[:, 1])
+        length = np.hypot.reduce(d, axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):
             ny = np.where(length > 0, np.abs(dy) / length, 0.0)
         fv = net.force * ny
@@ -105,9 +117,16 @@ def _node_F_q_contacts(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.nd
     j_above = dy < 0
     upper = np.where(i_above, net.i, net.j)
     lower = np.where(i_above, net.j, net.i)
-    dx_down = np.where(i_above, d[:, 0], -d[:, 0])  # x offset from upper to lower end
+    dx = d[:, net.plane_axes[0]]
+    dx_down = np.where(i_above, dx, -dx)
     vertical = i_above | j_above
-    upper, lower, dx_down, fv = upper[vertical], lower[vertical], dx_down[vertical], fv[vertical]
+    edge = np.flatnonzero(vertical)
+    return edge, upper[vertical], lower[vertical], fv[vertical], dx_down[vertical]
+
+
+def _node_F_q_contacts(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    n = net.n_nodes
+    _, upper, lower, fv, dx_down = _downward(net)
     F = np.bincount(lower, weights=fv, minlength=n)
     down = np.bincount(upper, weights=fv, minlength=n)
     share = np.where(dx_down < 0, 1.0, np.where(dx_down == 0, 0.5, 0.0))
@@ -121,11 +140,42 @@ def _node_F_q_contacts(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.nd
     return F, q, down
 
 
+def lower_shares(net: ForceNetwork) -> pd.DataFrame:
+    """q_c: the split of every node's downward load over its lower contacts, any d.
+
+    For a node u and each edge c to a neighbour below it (wall contacts included),
+    q_c = f_c|n_c·ẑ| / Σ_below f|n·ẑ| (module docstring; scalar networks: f_c / Σ f),
+    so Σ_c q_c = 1 over u's lower contacts. In 2D, q (:func:`node_forces`) =
+    Σ_{left c} q_c + ½ Σ_{vertical c} q_c; with one left and one right lower contact,
+    their q_c are q and 1 − q.
+
+    Returns
+    -------
+    DataFrame
+        One row per (node, lower contact), nodes that send a non-zero load down only:
+        ``node`` (the upper end), ``partner`` (the lower end), ``edge``, ``f_down``
+        (f_c|n_c·ẑ|, force units), ``n_lower`` (the node's number of lower contacts),
+        ``q_c``. Ordered by node, then edge.
+    """
+    if not isinstance(net, ForceNetwork):
+        raise TypeError(f"lower_shares: expected a ForceNetwork, got {type(net).__name__}")
+    _require_forces(net)
+    edge, upper, lower, fv, _ = _downward(net)
+    down = np.bincount(upper, weights=fv, minlength=net.n_nodes)
+    keep = down[upper] != 0
+    edge, upper, lower, fv = edge[keep], upper[keep], lower[keep], fv[keep]
+    order = np.lexsort((edge, upper))
+    edge, upper, lower, fv = edge[order], upper[order], lower[order], fv[order]
+    return pd.DataFrame({"node": upper, "partner": lower, "edge": edge, "f_down": fv,
+                         "n_lower": np.bincount(upper, minlength=net.n_nodes)[upper],
+                         "q_c": fv / down[upper]})
+
+
 def node_forces(net: ForceNetwork) -> pd.DataFrame:
     """Per-node F and q of any :class:`~gnet.ForceNetwork` as a DataFrame.
 
-    Columns: ``node``, ``row`` and ``col`` (where the network has them), ``x``, ``y``,
-    ``kind``, ``F`` (vertical force from above, in the network's force units; lattices
+    Columns: ``node``, ``row`` and ``col`` (where the network has them), ``x``, ``y``
+    (and ``z`` in 3D), ``kind``, ``F`` (force along the compression axis from above, in the network's force units; lattices
     are normalized to F̄ = 1), ``q`` (fraction sent down-left, NaN where nothing is sent
     down). See :mod:`gnet.analysis.forces` for the exact definitions.
 
@@ -151,5 +201,6 @@ def node_forces(net: ForceNetwork) -> pd.DataFrame:
         cols["row"] = net.row
     if net.col is not None:
         cols["col"] = net.col
-    cols.update(x=net.pos[:, 0], y=net.pos[:, 1], kind=net.kind.astype(int), F=F, q=q)
+    cols.update({c: net.pos[:, k] for k, c in enumerate("xyz"[: net.dim])})
+    cols.update(kind=net.kind.astype(int), F=F, q=q)
     return pd.DataFrame(cols)

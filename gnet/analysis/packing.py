@@ -65,7 +65,7 @@ from scipy.spatial import cKDTree
 
 from gnet import laplacian
 from gnet._validate import as_array, as_int, as_positive
-from gnet.analysis.forces import node_F_q
+from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.network import ForceNetwork, NodeKind, packing_network
 
 log = logging.getLogger(__name__)
@@ -123,7 +123,7 @@ def contact_overlap(net: ForceNetwork) -> np.ndarray:
     r = net.radius
     ri = np.where(np.isfinite(r[net.i]), r[net.i], 0.0)
     rj = np.where(np.isfinite(r[net.j]), r[net.j], 0.0)
-    return np.maximum(ri + rj - np.hypot(d[:, 0], d[:, 1]), 0.0)
+    return np.maximum(ri + rj - np.hypot.reduce(d, axis=1), 0.0)
 
 
 def force_bearing(net: ForceNetwork, force_tol: float = 0.0) -> np.ndarray:
@@ -181,9 +181,10 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
     net : ForceNetwork
         A packing (its ``meta`` is read when ``friction="auto"``).
     friction : {"auto", "yes", "no"}
-        "no": frictionless discs, d + 1 = 3 force-bearing contacts (in 2D, normal forces
-        alone must balance a disc and its weight); "yes": frictional discs, 2 contacts
-        (tangential forces let two contacts hold a disc). "auto": frictional when
+        "no": frictionless particles, d + 1 force-bearing contacts (3 for discs, 4 for
+        spheres: normal forces alone must balance a particle and its weight, d = net.dim);
+        "yes": frictional particles, 2 contacts (tangential forces let two contacts hold
+        a particle, in 2D and 3D). "auto": frictional when
         ``net.meta`` says so, with a ``friction`` entry (bool) or a ``mu`` entry (a
         friction coefficient > 0), which a reader sets when the format records it; else
         frictionless (gnet's own MD packings: their ``params.mu`` is kinetic friction,
@@ -199,13 +200,15 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
     """
     if friction not in FRICTION:
         raise ValueError(f"friction: expected one of {FRICTION}, got {friction!r}")
+    free = net.dim + 1
+    nofric = f"frictionless, d+1 = {free} force-bearing contacts"
     if min_contacts is not None:
         n = as_int("min_contacts", min_contacts, minimum=1)
         return n, f"{n} force-bearing contacts: set by the user (min_contacts)"
     if friction == "yes":
         return 2, "frictional, 2 force-bearing contacts: friction set by the user"
     if friction == "no":
-        return 3, "frictionless, d+1 = 3 force-bearing contacts: set by the user"
+        return free, f"{nofric}: set by the user"
     meta = net.meta
     if "friction" in meta:
         v = meta["friction"]
@@ -214,7 +217,7 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
                              "friction='yes' or 'no' (CLI --friction) instead of 'auto'")
         if v:
             return 2, "frictional, 2 force-bearing contacts: meta['friction'] is true"
-        return 3, "frictionless, d+1 = 3 force-bearing contacts: meta['friction'] is false"
+        return free, f"{nofric}: meta['friction'] is false"
     if "mu" in meta:
         v = meta["mu"]
         ok = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
@@ -223,14 +226,14 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
                              f"{v!r}; pass friction='yes' or 'no' (CLI --friction) instead")
         if v > 0:
             return 2, f"frictional, 2 force-bearing contacts: meta['mu'] = {float(v):g} > 0"
-        return 3, "frictionless, d+1 = 3 force-bearing contacts: meta['mu'] = 0"
+        return free, f"{nofric}: meta['mu'] = 0"
     params = meta.get("params")
     if (isinstance(params, dict) and "mu" in params) or meta.get("source") == "gnet.md":
-        return 3, ("frictionless, d+1 = 3 force-bearing contacts: gnet MD friction "
-                   "(params.mu) is kinetic and vanishes at rest")
-    return 3, ("frictionless, d+1 = 3 force-bearing contacts: assumed, the packing's "
-               "metadata has no friction or mu (use friction='yes' / --friction yes for "
-               "frictional discs)")
+        return free, (f"{nofric}: gnet MD friction "
+                      "(params.mu) is kinetic and vanishes at rest")
+    return free, (f"{nofric}: assumed, the packing's "
+                  "metadata has no friction or mu (use friction='yes' / --friction yes for "
+                  "frictional discs)")
 
 
 def _top_wall_free(net: ForceNetwork, fb: np.ndarray) -> bool:
@@ -250,7 +253,7 @@ def _rattler_hint(net, min_contacts, force_tol) -> str:
                  "surface on top)")
         removed, _ = _removal_pass(net, min_contacts, force_tol)
         disc = np.flatnonzero(~np.isin(net.kind, WALLS))
-        if removed[disc[np.argmin(net.pos[disc, 1])]] == 1 and removed.max() > 1:
+        if removed[disc[np.argmin(net.pos[disc, net.axis])]] == 1 and removed.max() > 1:
             hint += (", where the removal started: the topmost disc went in the first pass, "
                      "and each pass left the discs below it short of contacts in turn")
     if min_contacts > 2:
@@ -259,26 +262,31 @@ def _rattler_hint(net, min_contacts, force_tol) -> str:
 
 
 def layer_spacing(net: ForceNetwork) -> float:
-    """Mean layer spacing h = A / (N · 2a_D) (module docstring), in the network's units."""
+    """Mean layer spacing h = V / (N · (2a_D)^(d−1)) (module docstring), in the network's
+    units: V the volume between the walls (2D: an area), the spacing layers would have
+    if the N particles formed square layers of pitch 2a_D (rows in 2D)."""
     disc = _check_packing(net)
     a = float(net.radius[disc].mean())
-    y = net.pos[disc, 1]
+    y = net.pos[disc, net.axis]
     top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
     bot = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
     wall_used = np.zeros(net.n_nodes, bool)
     wall_used[net.i] = True
     wall_used[net.j] = True
     if top.size and bot.size and wall_used[top[0]] and wall_used[bot[0]]:
-        height = float(net.pos[bot[0], 1] - net.pos[top[0], 1])
+        height = float(net.pos[bot[0], net.axis] - net.pos[top[0], net.axis])
     else:
         r = net.radius[disc]
         height = float((y + r).max() - (y - r).min())
-    if net.box_x is not None:
-        width = net.box_x
-    else:
-        x, r = net.pos[disc, 0], net.radius[disc]
-        width = float((x + r).max() - (x - r).min())
-    h = abs(height) * width / (disc.sum() * 2 * a)
+    width = 1.0
+    for k in net.plane_axes:
+        if np.isfinite(net.box[k]):
+            extent = float(net.box[k])
+        else:
+            x, r = net.pos[disc, k], net.radius[disc]
+            extent = float((x + r).max() - (x - r).min())
+        width = extent if net.dim == 2 else width * extent
+    h = abs(height) * width / (disc.sum() * (2 * a) ** (net.dim - 1))
     if not (np.isfinite(h) and h > 0):
         raise ValueError("net: cannot estimate the layer spacing (degenerate packing)")
     return h
@@ -289,8 +297,9 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
                       force_tol: float = 0.0) -> pd.DataFrame:
     """Per-disc table of a packing: the paper's F and q and the contact state.
 
-    Columns: ``node``, ``x``, ``y``, ``radius`` (file units), ``F`` (vertical force from
-    above, normalized so that F̄ = 1 over the non-rattler discs), ``q``, ``Z`` (number
+    Columns: ``node``, ``x``, ``y`` (``z`` in 3D), ``radius`` (file units), ``F`` (force
+    along the axis from above, normalized so that F̄ = 1 over the non-rattler discs),
+    ``q`` (the x-split, :mod:`gnet.analysis.forces`), ``Z`` (number
     of force-bearing contacts), ``rattler`` (bool), ``F_wall`` (force the disc exerts
     on the bottom wall, un-normalized; 0 if it does not touch it); with ``id`` after
     ``node`` when the network has ids (the particle id as the file names it).
@@ -320,11 +329,11 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
         F_wall += np.bincount(net.i[at_i], weights=net.force[at_i], minlength=n)
         F_wall += np.bincount(net.j[at_j], weights=net.force[at_j], minlength=n)
     idx = np.flatnonzero(disc)
-    df = pd.DataFrame({
-        "node": idx, "x": net.pos[idx, 0], "y": net.pos[idx, 1], "radius": net.radius[idx],
-        "F": F[idx] / scale, "q": q[idx], "Z": Z[idx], "rattler": rattler[idx],
-        "F_wall": F_wall[idx],
-    })
+    cols = {"node": idx}
+    cols.update({c: net.pos[idx, k] for k, c in enumerate("xyz"[: net.dim])})
+    cols.update({"radius": net.radius[idx], "F": F[idx] / scale, "q": q[idx], "Z": Z[idx],
+                 "rattler": rattler[idx], "F_wall": F_wall[idx]})
+    df = pd.DataFrame(cols)
     if net.id is not None:
         df.insert(1, "id", net.id[idx])
     df.attrs.update(a_D=float(net.radius[idx].mean()), F_scale=scale, sweeps=sweeps)
@@ -367,49 +376,69 @@ def contact_summary(net: ForceNetwork, *, min_contacts: int = 3,
 
 
 # ---------------------------------------------------------------------- correlations
-def _pairs(x, y, box_x, wx, wy):
-    """Unique pairs (a < b) with |Δx|min-image <= wx and |Δy| <= wy, and their offsets."""
-    n = x.size
+def _pairs(plane, h, boxes, wx, wy):
+    """Unique pairs (a < b) whose in-plane distance (minimum image in every periodic
+    in-plane direction) is <= wx and whose |Δh| along the axis is <= wy, with their
+    in-plane distances and Δh. ``plane`` is (n, p), p = 1 (2D) or 2 (3D); ``boxes`` the
+    p periodic lengths (None where not periodic)."""
+    n = h.size
     if n < 2:
         return np.zeros((0, 2), np.int64), np.zeros(0), np.zeros(0)
-    u = x / wx
-    v = (y - y.min()) / wy
+    u = plane / wx
+    v = (h - h.min()) / wy
     data = np.column_stack([u, v])
-    if box_x is not None:
-        bu = box_x / wx
-        data[:, 0] = np.mod(data[:, 0], bu)
-        data[:, 0] = np.where(data[:, 0] >= bu, 0.0, data[:, 0])
-        tree = cKDTree(data, boxsize=[bu, float(v.max()) + 3.0])
+    if any(b is not None for b in boxes):
+        size = []
+        for k, b in enumerate(boxes):
+            if b is None:  # open direction in a partly periodic tree: shifted to >= 0
+                data[:, k] = u[:, k] - u[:, k].min()
+                size.append(float(data[:, k].max()) + 3.0)
+            else:
+                bu = b / wx
+                data[:, k] = np.mod(data[:, k], bu)
+                data[:, k] = np.where(data[:, k] >= bu, 0.0, data[:, k])
+                size.append(bu)
+        tree = cKDTree(data, boxsize=size + [float(v.max()) + 3.0])
     else:
         tree = cKDTree(data)
     pairs = tree.query_pairs(1.0, p=np.inf, output_type="ndarray")
-    dx = x[pairs[:, 1]] - x[pairs[:, 0]]
-    if box_x is not None:
-        dx -= box_x * np.round(dx / box_x)
-    dy = y[pairs[:, 1]] - y[pairs[:, 0]]
-    keep = (np.abs(dx) <= wx) & (np.abs(dy) <= wy)
-    return pairs[keep], dx[keep], dy[keep]
+    dx = plane[pairs[:, 1]] - plane[pairs[:, 0]]
+    for k, b in enumerate(boxes):
+        if b is not None:
+            dx[:, k] -= b * np.round(dx[:, k] / b)
+    r = np.hypot.reduce(np.abs(dx), axis=1)
+    dy = h[pairs[:, 1]] - h[pairs[:, 0]]
+    keep = (r <= wx) & (np.abs(dy) <= wy)
+    return pairs[keep], r[keep], dy[keep]
 
 
-def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int = 10,
-                     k_max: int = 10, tol: float = TOLERANCE):
-    """Pair-binned C_0(j) and C_k(0) of one packing (module docstring).
+def pair_correlation(x, y, values, *, z=None, box_x=None, box_y=None, a_D, layer_spacing,
+                     j_max: int = 10, k_max: int = 10, tol: float = TOLERANCE):
+    """Pair-binned C_0(j) and C_k(0) of one packing (module docstring), 2D or 3D.
+
+    In 2D (``z`` None) x is the in-plane coordinate and y the axis (down); in 3D
+    (``z`` given) the plane is (x, y) and z the axis. In-plane pairs: |Δ along the
+    axis| <= tol·a_D, lag j = round(r / 2a_D) with r the in-plane distance (minimum
+    image in every periodic in-plane direction; |Δx| in 2D), r in units of the mean
+    diameter. Vertical pairs: r <= tol·a_D, lag k = round(|Δ along the axis| / h).
 
     Parameters
     ----------
     x, y : (n,) float
-        Positions of the included discs.
+        Positions of the included discs (2D), or their in-plane coordinates (3D).
+    z : (n,) float, optional
+        The coordinate along the axis of the included spheres (3D packings).
     values : (n,) float, or dict of them
         The quantity (F or q) at those discs; NaN entries are left out (a disc with no
         q). A dict {name: values} computes several quantities from one pair search and
         returns a dict of tables.
-    box_x : float, optional
-        Periodic width.
+    box_x, box_y : float, optional
+        Periodic lengths of the in-plane directions (``box_y`` only with ``z``).
     a_D, layer_spacing : float
         Mean radius and mean layer spacing h (same length units as x, y).
     j_max, k_max : int
         Largest in-plane lag (units 2a_D) and vertical lag (units h). j_max is capped so
-        that the window stays within half the periodic width.
+        that the window stays within half the smallest periodic length.
     tol : float
         Tolerance in units of a_D (0.10).
 
@@ -421,6 +450,14 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
     """
     x = as_array("x", x, shape=(None,))
     y = as_array("y", y, shape=x.shape)
+    if z is None:
+        if box_y is not None:
+            raise ValueError("box_y: y is the axis of a 2D packing and cannot be periodic; "
+                             "pass z= (the axis coordinate) for a 3D packing")
+        plane, height, boxes = x[:, None], y, (box_x,)
+    else:
+        z = as_array("z", z, shape=x.shape)
+        plane, height, boxes = np.column_stack([x, y]), z, (box_x, box_y)
     single = not isinstance(values, dict)
     fields = {"value": values} if single else values
     fields = {k: as_array(f"values[{k!r}]", v, shape=x.shape, finite=False)
@@ -433,8 +470,9 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
     tol = as_positive("tol", tol)
     j_max = as_int("j_max", j_max, minimum=0)
     k_max = as_int("k_max", k_max, minimum=0)
-    if box_x is not None:
-        j_cap = int(np.floor((box_x / 2) / (2 * a_D) - 0.5))
+    periodic = [b for b in boxes if b is not None]
+    if periodic:
+        j_cap = int(np.floor((min(periodic) / 2) / (2 * a_D) - 0.5))
         if j_cap < j_max:
             log.info("j_max capped from %d to %d by the periodic width", j_max, max(j_cap, 0))
             j_max = max(j_cap, 0)
@@ -444,8 +482,8 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
             wx, wy, unit, lmax = (j_max + 0.5) * 2 * a_D, tol * a_D, 2 * a_D, j_max
         else:
             wx, wy, unit, lmax = tol * a_D, (k_max + 0.5) * h, h, k_max
-        pairs, dx, dy = _pairs(x, y, box_x, wx, wy)
-        off = np.abs(dx) if direction == "in_plane" else np.abs(dy)
+        pairs, r, dy = _pairs(plane, height, boxes, wx, wy)
+        off = r if direction == "in_plane" else np.abs(dy)
         lag = np.rint(off / unit).astype(np.int64)
         ok = lag <= lmax
         searches.append((direction, pairs[ok], lag[ok], lmax))
@@ -473,7 +511,8 @@ def pair_correlation(x, y, values, *, box_x=None, a_D, layer_spacing, j_max: int
     return out["value"] if single else out
 
 
-def bottom_K1(x, f, *, box_x=None, a_D, dr: float = 0.5, r_max: float = 20.0) -> pd.DataFrame:
+def bottom_K1(x, f, *, y=None, box_x=None, box_y=None, a_D, dr: float = 0.5,
+              r_max: float = 20.0) -> pd.DataFrame:
     """Mueth's K1(r) of the discs on the bottom wall (module docstring).
 
     Parameters
@@ -481,6 +520,11 @@ def bottom_K1(x, f, *, box_x=None, a_D, dr: float = 0.5, r_max: float = 20.0) ->
     x : (n,) float
         x of the discs touching the bottom wall (their heights are all about the same;
         the distance used is the minimum-image |Δx|).
+    y : (n,) float, optional
+        Their y, for the spheres on the bottom plane of a 3D packing (axis z): r is
+        then the in-plane distance, minimum image in x and y.
+    box_x, box_y : float, optional
+        Periodic lengths in x (and y, 3D only).
     f : (n,) float
         Force each exerts on the wall (any units; divided by its mean here).
     a_D : float
@@ -493,11 +537,18 @@ def bottom_K1(x, f, *, box_x=None, a_D, dr: float = 0.5, r_max: float = 20.0) ->
     """
     x = as_array("x", x, shape=(None,))
     f = as_array("f", f, shape=x.shape)
+    if y is None:
+        if box_y is not None:
+            raise ValueError("box_y: needs y= (the spheres' y on the bottom plane)")
+        plane, boxes = x[:, None], (box_x,)
+    else:
+        plane, boxes = np.column_stack([x, as_array("y", y, shape=x.shape)]), (box_x, box_y)
     a_D = as_positive("a_D", a_D)
     dr = as_positive("dr", dr)
     r_max = as_positive("r_max", r_max)
-    if box_x is not None:
-        r_max = min(r_max, box_x / 2 / a_D)
+    for b in boxes:
+        if b is not None:
+            r_max = min(r_max, b / 2 / a_D)
     edges = np.arange(0.0, r_max + 1e-12, dr)
     if edges.size < 2:
         edges = np.array([0.0, r_max])
@@ -506,8 +557,8 @@ def bottom_K1(x, f, *, box_x=None, a_D, dr: float = 0.5, r_max: float = 20.0) ->
     c = np.zeros(nb)
     if x.size >= 2 and f.mean() > 0:
         fn = f / f.mean()
-        pairs, dx, _ = _pairs(x, np.zeros_like(x), box_x, edges[-1] * a_D, 1.0)
-        r = np.abs(dx) / a_D
+        pairs, dist, _ = _pairs(plane, np.zeros_like(x), boxes, edges[-1] * a_D, 1.0)
+        r = dist / a_D
         b = np.searchsorted(edges, r, side="right") - 1
         ok = (b >= 0) & (b < nb)
         s = np.bincount(b[ok], weights=fn[pairs[ok, 0]] * fn[pairs[ok, 1]], minlength=nb)
@@ -524,10 +575,11 @@ def scalar_model(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float =
     """The paper's scalar model solved on a packing's contact graph.
 
     Every force-bearing contact between non-rattlers (walls included) becomes a scalar
-    spring of stiffness k·n_y², its contact stiffness (``net.stiffness``, 1 when the file
-    has none) projected on the vertical: a vertical displacement difference Δy stretches
-    the contact by Δy·|n_y| and its force has the vertical component k·Δy·n_y². Exactly
-    horizontal contacts (n_y² < 1e-12) carry nothing and are dropped. The top wall is
+    spring of stiffness k·(n·ẑ)², its contact stiffness (``net.stiffness``, 1 when the
+    file has none) projected on the compression axis ẑ (y in 2D, z in 3D): a displacement
+    difference Δu along the axis stretches the contact by Δu·|n·ẑ| and its force has the
+    axial component k·Δu·(n·ẑ)². The same in any dimension. Exactly horizontal contacts
+    ((n·ẑ)² < 1e-12) carry nothing and are dropped. The top wall is
     fixed at displacement 1 and the bottom wall at 0 (edges stored upper end first,
     :meth:`ForceNetwork.oriented_down`), then :func:`gnet.laplacian.solve` with
     ``on_floating="exclude"``: discs left without a path to a wall get NaN displacement
@@ -554,13 +606,14 @@ def scalar_model(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float =
         raise ValueError("net: the scalar model needs force-bearing contacts with both walls "
                          "(this packing has none with the top or the bottom wall)")
     d = net.branch()
-    length = np.hypot(d[:, 0], d[:, 1])
+    length = np.hypot.reduce(d, axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        ny2 = np.where(length > 0, (d[:, 1] / length) ** 2, 0.0)
+        ny2 = np.where(length > 0, (d[:, net.axis] / length) ** 2, 0.0)
     keep &= ny2 >= 1e-12
     sub = ForceNetwork(pos=net.pos, i=net.i[keep], j=net.j[keep],
                        stiffness=net.stiffness[keep] * ny2[keep], kind=net.kind,
-                       radius=net.radius, box_x=net.box_x, scalar=True,
+                       radius=net.radius, box_x=net.box_x, box_y=net.box_y, box_z=net.box_z,
+                       axis=net.axis, scalar=True,
                        meta=dict(net.meta, scalar_model={"edges": int(keep.sum()),
                                                          "dropped": int((~keep).sum())}))
     sub = sub.oriented_down()
@@ -632,6 +685,26 @@ def fit_contacts(pressure_ratio, n_contacts, n_contacts_err=None) -> pd.DataFram
     })
 
 
+def _geometry_kw(net: ForceNetwork, part: pd.DataFrame) -> dict:
+    """Coordinates and periodic lengths of the particles of ``part`` in the argument
+    layout of :func:`pair_correlation`: 2D (x = in-plane, y = axis, box_x) or 3D
+    (x, y = the two in-plane directions, z = the axis, box_x, box_y), whatever the
+    network's axis."""
+    names = "xyz"
+    plane = net.plane_axes
+    box = [None if not np.isfinite(net.box[k]) else float(net.box[k]) for k in plane]
+    if net.dim == 2:
+        return {"x": part[names[plane[0]]], "y": part[names[net.axis]], "box_x": box[0]}
+    return {"x": part[names[plane[0]]], "y": part[names[plane[1]]],
+            "z": part[names[net.axis]], "box_x": box[0], "box_y": box[1]}
+
+
+def _shares(net: ForceNetwork, nodes: np.ndarray) -> np.ndarray:
+    """q_c of the lower contacts of ``nodes`` (:func:`gnet.analysis.forces.lower_shares`)."""
+    sh = lower_shares(net)
+    return sh["q_c"].to_numpy()[np.isin(sh["node"].to_numpy(), nodes)]
+
+
 def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max, tol, dr,
                     r_max, scalar):
     """Everything the tables need from one packing."""
@@ -641,15 +714,18 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
     h = summ["layer_spacing"] * a
     use = part if keep_rattlers else part[~part["rattler"]]
     rec = {"particles": part, "summary": summ}
-    corr = pair_correlation(use["x"], use["y"], {"F": use["F"], "q": use["q"]},
-                            box_x=net.box_x, a_D=a, layer_spacing=h, j_max=j_max, k_max=k_max,
-                            tol=tol)
+    corr = pair_correlation(values={"F": use["F"], "q": use["q"]}, **_geometry_kw(net, use),
+                            a_D=a, layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
     for qty in ("F", "q"):
         rec[f"corr_{qty}"] = corr[qty]
         v = use[qty].to_numpy()
         rec[qty] = v[np.isfinite(v)]
+    rec["qc"] = _shares(net, use["node"].to_numpy())
     wall = part[part["F_wall"] > 0]
-    rec["K1"] = bottom_K1(wall["x"], wall["F_wall"], box_x=net.box_x, a_D=a, dr=dr, r_max=r_max)
+    geo = _geometry_kw(net, wall)
+    plane = {"box_x": geo["box_x"]} if net.dim == 2 else {
+        "y": geo["y"], "box_x": geo["box_x"], "box_y": geo["box_y"]}
+    rec["K1"] = bottom_K1(geo["x"], wall["F_wall"], **plane, a_D=a, dr=dr, r_max=r_max)
     if scalar:
         sm = scalar_model(net, min_contacts=min_contacts, force_tol=force_tol)
         F, q, _ = node_F_q(sm)
@@ -659,10 +735,10 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
         scale = float(Fs[ok].mean())
         Fs = Fs / scale
         Fs, qs = np.where(ok, Fs, np.nan), np.where(ok, qs, np.nan)
-        corr = pair_correlation(use["x"], use["y"], {"F": Fs, "q": qs}, box_x=net.box_x, a_D=a,
+        corr = pair_correlation(values={"F": Fs, "q": qs}, **_geometry_kw(net, use), a_D=a,
                                 layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
         rec["scalar"] = {"F": Fs[np.isfinite(Fs)], "q": qs[np.isfinite(qs)],
-                         "corr_F": corr["F"], "corr_q": corr["q"]}
+                         "qc": _shares(sm, idx[ok]), "corr_F": corr["F"], "corr_q": corr["q"]}
         rec["scalar"]["tensile"] = int((sm.force < 0).sum())
     return rec
 
@@ -714,8 +790,8 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     bin_width_F, bin_width_q : histogram bin widths (bins start at multiples of them).
     scalar : bool
         Also solve :func:`scalar_model` on each packing and add the tables
-        ``histogram_F_scalar``, ``histogram_q_scalar``, ``correlation_F_scalar``,
-        ``correlation_q_scalar``.
+        ``histogram_F_scalar``, ``histogram_q_scalar``, ``histogram_qc_scalar``,
+        ``correlation_F_scalar``, ``correlation_q_scalar``.
     labels : sequence of str, optional
         Name of every packing (the ``packing`` column); default 0, 1, ...
 
@@ -731,7 +807,9 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         say); 0 for a network not read from a file), ``histogram_F``, ``histogram_q``
         (:func:`gnet.analysis.histograms.histogram`), ``correlation_F``,
         ``correlation_q`` (``quantity``, ``group``, ``k``, ``j``, ``C``, ``C_err``,
-        ``pairs``, ``realizations``), ``K1``, ``fits`` (P(F) gamma and gaussian, P̃(q)
+        ``pairs``, ``realizations``), ``histogram_qc`` (P̃(q_c) over the lower contacts of
+        the included particles, :func:`gnet.analysis.forces.lower_shares`; quantity
+        ``q_c``, bins of ``bin_width_q``), ``K1``, ``fits`` (P(F) gamma and gaussian, P̃(q)
         gaussian per ensemble via :func:`gnet.analysis.tables.lattice_fits`, and the
         N_C fit), and the scalar-model tables when asked.
     """
@@ -823,6 +901,16 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
                 cs.append(c)
             out[f"histogram_{qty}{suffix}"] = pd.concat(hs, ignore_index=True)
             out[f"correlation_{qty}{suffix}"] = pd.concat(cs, ignore_index=True)
+        bins = _bins([get(r)["qc"] for r in recs], bin_width_q, "q")
+        hs = []
+        for key in keys:
+            sel = [get(r) for r, p in zip(recs, pressures) if p == key]
+            h = histogram([s["qc"] for s in sel], bins, group="all")
+            h.insert(0, "quantity", "q_c")
+            if by_p:
+                h.insert(0, "Pi", key)
+            hs.append(h)
+        out[f"histogram_qc{suffix}"] = pd.concat(hs, ignore_index=True)
     k1 = []
     fits = []
     for key in keys:

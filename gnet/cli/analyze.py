@@ -37,7 +37,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--contacts", help="contact file (LAMMPS dump local, .fstat, PeGS adjacency) "
                    "when PATH is a single file")
-    p.add_argument("--down", choices=("+y", "-y"), default=None,
+    p.add_argument("--down", choices=("+y", "-y", "+z", "-z"), default=None,
                    help="direction of 'down' in the files (write --down=-y); default: the "
                    "format's convention (+y gnet/PeGS, -y LAMMPS/MercuryDPM)")
     p.add_argument("--pressure-from", choices=("meta", "name"), default=None,

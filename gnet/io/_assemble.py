@@ -19,8 +19,10 @@ from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, packing_network
 
 log = logging.getLogger(__name__)
 
-#: Accepted values of every reader's ``down`` option.
+#: Accepted values of every reader's ``down`` option for 2D packings.
 DOWNS = ("+y", "-y")
+#: ... and for 3D packings: the sign and the axis (z by default, y possible).
+DOWNS_3D = ("+z", "-z", "+y", "-y")
 #: Accepted values of every reader's ``negative_forces`` option (see :func:`assemble`).
 NEGATIVE_FORCES = ("zero", "drop", "error")
 #: Default relative gap tolerance: a contact whose surfaces are further apart than this
@@ -115,10 +117,22 @@ def check_overlaps(path, overlap, disc_pair, geometric, sum_r, wall_radius, line
     return np.where(neg, 0.0, overlap)
 
 
-def check_down(down: str) -> str:
+def check_down(down: str, dim: int = 2) -> str:
+    """``down`` if it is valid for a ``dim``-dimensional packing: "+y"/"-y" in 2D (the
+    compression axis is y), "+z"/"-z" (or "+y"/"-y") in 3D, the letter naming the
+    compression axis and the sign saying whether the file's coordinate along it points
+    down (+) or up (−, gravity along −axis)."""
+    if dim == 3:
+        if down not in DOWNS_3D:
+            raise ValueError(f"down: expected '+z' (z points down, gnet's 3D convention) or "
+                             f"'-z' (z points up, gravity along -z) for a 3D packing (or "
+                             f"'+y'/'-y' for y as its axis), got {down!r}")
+        return down
     if down not in DOWNS:
+        hint = ("; '+z'/'-z' name the axis of a 3D packing, and this one is 2D"
+                if down in DOWNS_3D else "")
         raise ValueError(f"down: expected '+y' (y points down, gnet's convention) or '-y' "
-                         f"(y points up, gravity along -y), got {down!r}")
+                         f"(y points up, gravity along -y), got {down!r}{hint}")
     return down
 
 
@@ -158,22 +172,24 @@ def lookup(path, ids, query, query_lines, *, particles_path=None) -> np.ndarray:
 
 
 def check_walls(path, walls_path, ids, y, wall_y, lines, down):
-    """The top wall above the bottom one and every disc centre between them (y down:
-    ``wall_y[0] < y < wall_y[1]``, in gnet's frame, after ``down``), or an error naming
-    the file and, for a disc outside, its line. Messages quote the file's coordinates."""
-    s = 1.0 if down == "+y" else -1.0
+    """The top wall above the bottom one and every disc centre between them (axis down:
+    ``wall_y[0] < y < wall_y[1]``, in gnet's frame, after ``down``; ``y`` the coordinate
+    along the axis ``down`` names, y or z), or an error naming the file and, for a disc
+    outside, its line. Messages quote the file's coordinates."""
+    s = 1.0 if down[0] == "+" else -1.0
+    c = down[1]
     top, bottom = float(wall_y[0]), float(wall_y[1])
     if not top < bottom:
-        raise FileFormatError(walls_path, f"the top wall (y = {s * top:g}) is not above the "
-                              f"bottom wall (y = {s * bottom:g}) with down={down!r} (gnet's y "
-                              "points down: the top wall has the smaller y); are the two walls "
+        raise FileFormatError(walls_path, f"the top wall ({c} = {s * top:g}) is not above the "
+                              f"bottom wall ({c} = {s * bottom:g}) with down={down!r} (gnet's {c} "
+                              f"points down: the top wall has the smaller {c}); are the two walls "
                               "swapped, or is down wrong?")
     out = np.flatnonzero(~((y > top) & (y < bottom)))
     if out.size:
         k = int(out[0])
-        raise FileFormatError(path, f"particle {int(ids[k])} has its centre at y = {s * y[k]:g}, "
-                              f"not between the top wall (y = {s * top:g}) and the bottom wall "
-                              f"(y = {s * bottom:g}); {out.size} particle(s) lie outside the walls",
+        raise FileFormatError(path, f"particle {int(ids[k])} has its centre at {c} = {s * y[k]:g}, "
+                              f"not between the top wall ({c} = {s * top:g}) and the bottom wall "
+                              f"({c} = {s * bottom:g}); {out.size} particle(s) lie outside the walls",
                               int(lines[k]))
 
 
@@ -183,7 +199,8 @@ def _subset(keep, *arrays):
 
 
 def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_lines,
-             box_x=None, box_y=None, wall_y=None, overlap=None, branch=None, stiffness=None,
+             box_x=None, box_y=None, box_z=None, wall_y=None, overlap=None, branch=None,
+             stiffness=None,
              duplicates="error", gap_tolerance=GAP_TOLERANCE, down="+y", meta=None,
              contacts_path=None, walls_path=None, negative_forces="zero"):
     """Check raw packing tables and build the packing's ForceNetwork.
@@ -195,8 +212,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         ``contacts_path`` and ``walls_path`` default to ``path``).
     ids : (N,) int
         Particle ids as the file names them (any integers, unique).
-    pos : (N, 2) float
-        Centres in the file's coordinates.
+    pos : (N, d) float, d = 2 or 3
+        Centres in the file's coordinates (x, y) or (x, y, z).
     radius : (N,) float
         Radii (> 0).
     particle_lines, contact_lines : (N,), (C,) int
@@ -210,13 +227,15 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         ``negative_forces``. Any unit; a force more than :data:`FORCE_RATIO_MAX` times the
         median positive force, or forces whose sums overflow, are an error
         (:func:`check_force_range`).
-    box_x : (float, float) or None
-        (xlo, xhi) when x is periodic.
-    box_y : (float, float) or None
-        (ylo, yhi) when y is periodic (contacts must not cross that boundary: gnet
-        networks are periodic in x only).
+    box_x, box_y, box_z : (float, float) or None
+        (lo, hi) of every periodic direction (``box_z`` in 3D only). An in-plane
+        direction (not the compression axis) that is periodic is wrapped and gets the
+        minimum image; the compression axis may be periodic in the file (LAMMPS boxes),
+        but no contact may cross that boundary (gnet networks are bounded by walls
+        along the axis).
     wall_y : (float, float) or None
-        y of the (top, bottom) wall surfaces in the file's coordinates (before ``down``).
+        Coordinate along the compression axis (y in 2D, the axis ``down`` names in 3D)
+        of the (top, bottom) wall surfaces in the file's coordinates (before ``down``).
     overlap : (C,) float or None
         Overlap δr >= 0 of every contact, positive where the surfaces interpenetrate.
         Checked against the geometry: an overlap larger than a_i + a_j (a wall contact:
@@ -226,7 +245,7 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         negative overlap where the surfaces are apart (a tolerated gap, see
         ``gap_tolerance``; wall contacts, whose geometry gnet does not check) is set to 0:
         such a contact touches without interpenetrating.
-    branch : (C, 2) float or None
+    branch : (C, d) float or None
         Branch vectors from the file; checked (up to sign) against the minimum image of
         the positions.
     stiffness : (C,) float or None
@@ -240,8 +259,9 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     gap_tolerance : float or None
         Largest allowed surface gap of a contact, relative to a_i + a_j (finite, >= 0);
         None skips it.
-    down : {"+y", "-y"}
-        Which way the compression axis points in the file: "+y" keeps y, "-y" negates it.
+    down : {"+y", "-y"} in 2D; {"+z", "-z", "+y", "-y"} in 3D
+        The compression axis and which way it points in the file: "+y" keeps y, "-y"
+        negates it (3D: "+z" / "-z" likewise, z being the axis).
     meta : dict
         Extra ``meta`` entries.
     negative_forces : {"zero", "drop", "error"}
@@ -267,7 +287,11 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     check_negative_forces(negative_forces)
     ids = np.asarray(ids, dtype=np.int64)
-    pos = np.array(pos, dtype=float).reshape(-1, 2)
+    pos = np.array(pos, dtype=float)
+    dim = pos.shape[1] if pos.ndim == 2 and pos.shape[1] in (2, 3) else 2
+    pos = pos.reshape(-1, dim)
+    check_down(down, dim)
+    ax = "xyz".index(down[1])
     radius = np.asarray(radius, dtype=float)
     particle_lines = np.asarray(particle_lines, dtype=np.int64)
     contact_lines = np.asarray(contact_lines, dtype=np.int64)
@@ -328,7 +352,7 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         if bad.size:
             raise FileFormatError(cpath, "overlap is NaN or infinite", int(contact_lines[bad[0]]))
     if branch is not None:
-        branch = np.array(branch, dtype=float).reshape(-1, 2)
+        branch = np.array(branch, dtype=float).reshape(-1, dim)
     if stiffness is not None:
         stiffness = np.asarray(stiffness, dtype=float)
     # ------------------------------------------------------------- duplicate contacts
@@ -403,44 +427,47 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
             ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
                 keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
     # ------------------------------------------------------------- geometry
-    x, y = pos[:, 0].copy(), pos[:, 1].copy()
-    width = None
-    if box_x is not None:
-        xlo, xhi = float(box_x[0]), float(box_x[1])
-        width = xhi - xlo
-        if not (np.isfinite(width) and width > 0):
-            raise FileFormatError(path, f"periodic x box ({xlo}, {xhi}) has no positive width")
-        x = xlo + np.mod(x - xlo, width)
-    height = None
-    if box_y is not None:
-        ylo, yhi = float(box_y[0]), float(box_y[1])
-        height = yhi - ylo
-        if not (np.isfinite(height) and height > 0):
-            raise FileFormatError(path, f"periodic y box ({ylo}, {yhi}) has no positive height")
-        y = ylo + np.mod(y - ylo, height)
+    coord = [pos[:, k].copy() for k in range(dim)]
+    period = [None] * dim
+    for k, box in enumerate((box_x, box_y, box_z)[:dim]):
+        if box is None:
+            continue
+        lo, hi = float(box[0]), float(box[1])
+        period[k] = hi - lo
+        if not (np.isfinite(period[k]) and period[k] > 0):
+            what = {0: "width", 1: "height"}.get(k, "length") if dim == 2 else "length"
+            raise FileFormatError(path, f"periodic {'xyz'[k]} box ({lo}, {hi}) has no positive "
+                                  f"{what}")
+        coord[k] = lo + np.mod(coord[k] - lo, period[k])
+    if box_z is not None and dim == 2:
+        raise FileFormatError(path, "periodic z box given for a 2D packing")
     dd = ~wall
     a, b = ii[dd], jj[dd]
-    d = np.column_stack([x[b] - x[a], y[b] - y[a]])
-    if width is not None:
-        d[:, 0] -= width * np.round(d[:, 0] / width)
-    if height is not None:
-        wrap = np.abs(d[:, 1]) > height / 2
+    d = np.column_stack([coord[k][b] - coord[k][a] for k in range(dim)])
+    for k in range(dim):
+        if period[k] is not None and k != ax:
+            d[:, k] -= period[k] * np.round(d[:, k] / period[k])
+    if period[ax] is not None:
+        wrap = np.abs(d[:, ax]) > period[ax] / 2
         if wrap.any():
             k = int(np.flatnonzero(dd)[np.flatnonzero(wrap)[0]])
-            raise FileFormatError(cpath, "contact crosses the periodic boundary in y; gnet "
-                                  "networks are periodic in x only (give the packing walls, "
-                                  "or a box that is not periodic in y)", int(contact_lines[k]))
+            c = "xyz"[ax]
+            others = " and ".join("xyz"[m] for m in range(dim) if m != ax)
+            raise FileFormatError(cpath, f"contact crosses the periodic boundary in {c}; gnet "
+                                  f"networks are periodic in {others} only (give the packing walls, "
+                                  f"or a box that is not periodic in {c})", int(contact_lines[k]))
     if branch is not None:
         bd = branch[dd]
         tol = 1e-6 * (radius[a] + radius[b]) + 1e-9
         err = np.minimum(np.abs(bd - d).max(axis=1), np.abs(bd + d).max(axis=1))
-        bad = np.flatnonzero(err > np.maximum(tol, 1e-3 * np.hypot(d[:, 0], d[:, 1])))
+        bad = np.flatnonzero(err > np.maximum(tol, 1e-3 * np.hypot.reduce(d, axis=1)))
         if bad.size:
             k = int(np.flatnonzero(dd)[bad[0]])
-            raise FileFormatError(cpath, f"branch vector ({bd[bad[0], 0]:g}, {bd[bad[0], 1]:g}) "
-                                  f"disagrees with the minimum image of the positions "
-                                  f"({d[bad[0], 0]:g}, {d[bad[0], 1]:g})", int(contact_lines[k]))
-    dist = np.hypot(d[:, 0], d[:, 1])
+            got = ", ".join(f"{v:g}" for v in bd[bad[0]])
+            want = ", ".join(f"{v:g}" for v in d[bad[0]])
+            raise FileFormatError(cpath, f"branch vector ({got}) disagrees with the minimum "
+                                  f"image of the positions ({want})", int(contact_lines[k]))
+    dist = np.hypot.reduce(d, axis=1)
     sum_r = radius[a] + radius[b]
     # pairs listed with zero force whose surfaces are apart: not contacts (LAMMPS cutoff type)
     open_pair = np.zeros(ci.size, bool)
@@ -471,25 +498,26 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         raise FileFormatError(cpath, "contact names a wall but the packing has no wall "
                               "positions", int(contact_lines[k]))
     # ------------------------------------------------------------- down
-    check_down(down)
-    if down == "-y":
-        y = -y
+    if down[0] == "-":
+        coord[ax] = -coord[ax]
         if wall_y is not None:
             wall_y = (-float(wall_y[0]), -float(wall_y[1]))
     if wall_y is not None:
-        check_walls(path, path if walls_path is None else walls_path, ids, y, wall_y,
+        check_walls(path, path if walls_path is None else walls_path, ids, coord[ax], wall_y,
                     particle_lines, down)
-    p = np.column_stack([x, y])
+    p = np.column_stack(coord)
     info = dict(meta or {})
     info.setdefault("source", str(path))
     info["down"] = down
-    info["box_x"] = width
-    if height is not None:
-        info["box_y"] = height
+    info["box_x"] = period[0]
+    for k in range(1, dim):
+        if period[k] is not None:
+            info[f"box_{'xyz'[k]}"] = period[k]
     if wall_y is not None:
         info["walls"] = {"top": float(wall_y[0]), "bottom": float(wall_y[1])}
     info["contacts_in_file"] = rows
     info["negative_forces"] = negative
     info["open_pairs_dropped"] = int(open_pair.sum())
-    return packing_network(p, radius, ii, jj, fn, box_x=width, wall_y=wall_y, overlap=overlap,
-                           stiffness=stiffness, meta=info, ids=ids)
+    plane = {f"box_{'xyz'[k]}": period[k] for k in range(dim) if k != ax}
+    return packing_network(p, radius, ii, jj, fn, **plane, axis=ax, wall_y=wall_y,
+                           overlap=overlap, stiffness=stiffness, meta=info, ids=ids)

@@ -7,14 +7,19 @@ its three files with every check, and both :func:`read_gnet` / :func:`write_pack
 the project's API contract):
 
 * ``particles.csv``: ``id`` (0..N−1 in order), ``x``, ``y``, ``radius`` (y points down,
-  units a_D), optional ``theta``, ``vx``, ``vy``, ``omega``;
+  units a_D), optional ``theta``, ``vx``, ``vy``, ``omega``; a **3D** packing (spheres)
+  adds a ``z`` column (written after ``y``), z being its compression axis, pointing down;
 * ``contacts.csv``: ``i``, ``j``, ``fn`` (normal force, compressive positive),
-  ``overlap`` (|δr| >= 0), optional ``dx``, ``dy`` (branch vector i → j, minimum
-  image), optional ``stiffness``. Walls only in ``j``: −1 bottom, −2 top. Each contact
-  once;
+  ``overlap`` (|δr| >= 0), optional ``dx``, ``dy`` (``dz`` in 3D) (branch vector i → j,
+  minimum image), optional ``stiffness``. Walls only in ``j``: −1 bottom, −2 top. Each
+  contact once;
 * ``meta.json``: ``{"format": "gnet-packing", "version": 1, "box_x": L, "box_y": L,
   "walls": {"top": y, "bottom": y}, "n_particles": N, "n_contacts": C, "pressure": Π,
-  "pressure_ratio": Π/Π0, ...}``.
+  "pressure_ratio": Π/Π0, ...}``. In 2D ``box_x`` is the periodic width (null: not
+  periodic) and ``box_y`` is informational (gnet.md writes the wall gap there). A 3D
+  packing has ``"dim": 3``; its ``box_x`` and ``box_y`` are the periodic lengths of x and
+  y (null where not periodic) and ``walls`` holds the z of the two wall planes. ``dim``,
+  when present, must agree with the columns (2 without ``z``, 3 with it).
 
 Writing: each file atomically, floats with 17 significant digits (a folder read back
 restores every number bit for bit), ``meta.json`` last; an existing ``meta.json`` is
@@ -49,7 +54,7 @@ PARTICLE_COLUMNS = ("id", "x", "y", "radius")
 #: Optional particle columns of the format (a reader keeps those it asks for).
 PARTICLE_EXTRAS = ("theta", "vx", "vy", "omega")
 CONTACT_COLUMNS = ("i", "j", "fn", "overlap")
-CONTACT_EXTRAS = ("dx", "dy", "stiffness")
+CONTACT_EXTRAS = ("dx", "dy", "dz", "stiffness")
 #: meta.json entries that describe the files themselves, not the packing.
 FILE_KEYS = ("format", "version", "n_particles", "n_contacts")
 
@@ -77,7 +82,7 @@ class GnetTables(NamedTuple):
     network: ForceNetwork
 
 
-def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE,
+def read_gnet(path, *, down=None, gap_tolerance=GAP_TOLERANCE,
               negative_forces="zero") -> ForceNetwork:
     """Read a packing folder in gnet's format.
 
@@ -85,9 +90,9 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE,
     ----------
     path : path-like
         The folder holding ``particles.csv``, ``contacts.csv`` and ``meta.json``.
-    down : {"+y", "-y"}
-        gnet writes y pointing down ("+y"); "-y" negates y for folders written by other
-        tools that keep y up.
+    down : {"+y", "-y"} (2D), {"+z", "-z"} (3D), optional
+        gnet writes the axis pointing down (default "+y" in 2D, "+z" in 3D); "-y" / "-z"
+        negates it for folders written by other tools that keep it up.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
@@ -103,7 +108,7 @@ def read_gnet(path, *, down="+y", gap_tolerance=GAP_TOLERANCE,
                        negative_forces=negative_forces).network
 
 
-def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLERANCE,
+def read_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLERANCE,
                 negative_forces="zero") -> GnetTables:
     """Read and check a gnet packing folder: its tables, its meta.json and its network.
 
@@ -122,7 +127,8 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
         The packing folder.
     particle_columns : sequence of str
         Optional particle columns to return besides ``id``, ``x``, ``y``, ``radius``
-        (kept if the file has them; e.g. :data:`PARTICLE_EXTRAS`).
+        (and ``z``, always returned by a 3D folder); kept if the file has them; e.g.
+        :data:`PARTICLE_EXTRAS`.
     down, gap_tolerance, negative_forces
         As for :func:`read_gnet`.
 
@@ -130,7 +136,8 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
     -------
     GnetTables
     """
-    check_down(down)
+    if down is not None:
+        check_down(down, 3 if down in ("+z", "-z") else 2)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     extras = tuple(particle_columns)
     bad = [c for c in extras if not isinstance(c, str) or c in PARTICLE_COLUMNS]
@@ -146,7 +153,18 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
             raise FileFormatError(d, f"{str(d / name)!r} is missing; a gnet packing folder "
                                   "holds " + ", ".join(FILES))
     meta = _read_meta(d / "meta.json")
-    p, plines = _read_table(d / "particles.csv", PARTICLE_COLUMNS, extras)
+    p, plines = _read_table(d / "particles.csv", PARTICLE_COLUMNS, extras + ("z",))
+    dim = 3 if "z" in p else 2
+    if "dim" in meta and meta["dim"] != dim:
+        raise FileFormatError(d / "meta.json", f"dim is {meta['dim']!r}, but particles.csv "
+                              f"{'has' if dim == 3 else 'has no'} z column ({dim}D); a 3D "
+                              "packing has \"dim\": 3 and a z column, a 2D one neither")
+    if down is None:
+        down = "+z" if dim == 3 else "+y"
+    check_down(down, dim)
+    if dim == 3 and down not in ("+z", "-z"):
+        raise ValueError(f"down: {down!r}; the compression axis of a 3D gnet packing is z "
+                         "(down '+z', or '-z' for a folder whose z points up)")
     ids = integral(d / "particles.csv", p["id"], "id", plines)
     if not np.array_equal(ids, np.arange(ids.size)):
         k = int(np.flatnonzero(ids != np.arange(ids.size))[0])
@@ -179,23 +197,27 @@ def read_tables(path, *, particle_columns=(), down="+y", gap_tolerance=GAP_TOLER
             raise FileFormatError(d / "meta.json", "walls.top and walls.bottom must be numbers") from None
         if not all(np.isfinite(wall_y)):
             raise FileFormatError(d / "meta.json", "walls.top and walls.bottom must be finite")
-    box = meta.get("box_x")
-    box_x = None
-    if box is not None:
-        try:
-            box = float(box)
-        except (TypeError, ValueError):
-            raise FileFormatError(d / "meta.json", f"box_x must be a number, got {box!r}") from None
-        box_x = (0.0, box)
+    boxes = {}
+    for key in ("box_x", "box_y") if dim == 3 else ("box_x",):
+        box = meta.get(key)
+        if box is not None:
+            try:
+                box = float(box)
+            except (TypeError, ValueError):
+                raise FileFormatError(d / "meta.json", f"{key} must be a number, got {box!r}") from None
+            boxes[key] = (0.0, box)
+    coords = "xyz"[:dim]
     branch = None
-    if "dx" in c and "dy" in c:
-        branch = np.column_stack([c["dx"], c["dy"]])
-    info = {k: v for k, v in meta.items() if k not in FILE_KEYS + ("walls", "box_x")}
+    if all(f"d{k}" in c for k in coords):
+        branch = np.column_stack([c[f"d{k}"] for k in coords])
+    info = {k: v for k, v in meta.items() if k not in FILE_KEYS + ("walls", "dim") + tuple(boxes)}
     info["format"] = "gnet"
+    if dim == 3:
+        info["dim"] = 3
     net = assemble(path=d / "particles.csv", contacts_path=d / "contacts.csv", ids=ids,
-                   pos=np.column_stack([p["x"], p["y"]]), radius=p["radius"],
+                   pos=np.column_stack([p[k] for k in coords]), radius=p["radius"],
                    particle_lines=plines, ci=ci, cj=cj, fn=c["fn"], contact_lines=clines,
-                   box_x=box_x, wall_y=wall_y, overlap=c["overlap"], branch=branch,
+                   **boxes, wall_y=wall_y, overlap=c["overlap"], branch=branch,
                    duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
                    walls_path=d / "meta.json", negative_forces=negative_forces,
                    stiffness=c.get("stiffness"))
@@ -266,10 +288,11 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
         Output folder (created). An existing ``meta.json`` is removed before the
         tables are written, so an interrupted write leaves a folder without one.
     particles : DataFrame
-        ``id`` (0..N−1), ``x``, ``y``, ``radius`` first, then any optional columns
-        (``theta``, ``vx``, ``vy``, ``omega``), written in this order.
+        ``id`` (0..N−1), ``x``, ``y``, ``radius`` first (3D: ``id``, ``x``, ``y``, ``z``,
+        ``radius``), then any optional columns (``theta``, ``vx``, ``vy``, ``omega``),
+        written in this order.
     contacts : DataFrame
-        ``i``, ``j``, ``fn``, ``overlap`` first, then any of ``dx``, ``dy``,
+        ``i``, ``j``, ``fn``, ``overlap`` first, then any of ``dx``, ``dy``, ``dz``,
         ``stiffness``.
     meta : dict, optional
         meta.json entries; ``format``, ``version`` (first) and ``n_particles``,
@@ -278,7 +301,9 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
     Floats are written with 17 significant digits, so :func:`read_tables` restores
     every value bit for bit.
     """
-    for what, frame, first, allowed in (("particles", particles, PARTICLE_COLUMNS, None),
+    three_d = isinstance(particles, pd.DataFrame) and "z" in particles.columns
+    first_p = ("id", "x", "y", "z", "radius") if three_d else PARTICLE_COLUMNS
+    for what, frame, first, allowed in (("particles", particles, first_p, None),
                                         ("contacts", contacts, CONTACT_COLUMNS, CONTACT_EXTRAS)):
         if not isinstance(frame, pd.DataFrame):
             raise TypeError(f"write_tables: {what} must be a DataFrame, got {type(frame).__name__}")
@@ -298,6 +323,8 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
             frame.to_csv(tmp, index=False, float_format="%.17g")
     info = {"format": FORMAT, "version": VERSION}
     info.update({k: v for k, v in (meta or {}).items() if k not in FILE_KEYS})
+    if three_d:
+        info["dim"] = 3
     info.update(n_particles=int(len(particles)), n_contacts=int(len(contacts)))
     write_text(out / "meta.json", json.dumps(info, indent=2, default=json_default))
     return out
@@ -309,8 +336,8 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     Parameters
     ----------
     net : ForceNetwork
-        A packing network as built by :func:`gnet.network.packing_network` (discs,
-        then the bottom and top wall nodes).
+        A packing network as built by :func:`gnet.network.packing_network` (discs or
+        spheres, then the bottom and top wall nodes); 3D networks need axis z.
     directory : path-like
         Output folder (created).
     meta : dict, optional
@@ -341,20 +368,28 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     if (i < 0).any():
         raise ValueError("write_packing: a contact joins the two walls")
     overlap = contact_overlap(net)
-    parts = pd.DataFrame({"id": np.arange(nd), "x": net.pos[:nd, 0], "y": net.pos[:nd, 1],
+    if net.dim == 3 and net.axis != 2:
+        raise ValueError(f"write_packing: the compression axis is {'xyz'[net.axis]}; gnet's "
+                         "3D format has z as its axis (rebuild the network with axis=2, z "
+                         "pointing down)")
+    coords = "xyz"[: net.dim]
+    parts = pd.DataFrame({"id": np.arange(nd), **{c: net.pos[:nd, k] for k, c in enumerate(coords)},
                           "radius": net.radius[:nd]})
     cont = pd.DataFrame({"i": i, "j": j, "fn": net.force, "overlap": overlap,
-                         "dx": d[:, 0], "dy": d[:, 1]})
+                         **{f"d{c}": d[:, k] for k, c in enumerate(coords)}})
     if not np.all(net.stiffness == 1.0):
         cont["stiffness"] = net.stiffness
     info = {k: v for k, v in net.meta.items() if k not in ("source", "down", "contacts_in_file",
                                                            "negative_forces", "open_pairs_dropped")}
     info["box_x"] = net.box_x
+    if net.dim == 3:
+        info["box_y"] = net.box_y
+        info.pop("box_z", None)
     walls = {}
     for name, k in (("top", NodeKind.TOP_WALL), ("bottom", NodeKind.BOTTOM_WALL)):
         w = np.flatnonzero(kind == k)
         if w.size:
-            walls[name] = float(net.pos[w[0], 1])
+            walls[name] = float(net.pos[w[0], net.axis])
     info["walls"] = walls
     info.update(meta or {})
     return write_tables(directory, parts, cont, info)

@@ -617,9 +617,18 @@ def scalar_model(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float =
                        meta=dict(net.meta, scalar_model={"edges": int(keep.sum()),
                                                          "dropped": int((~keep).sum())}))
     sub = sub.oriented_down()
-    solved = laplacian.solve(sub, {int(top[0]): 1.0, int(bot[0]): 0.0}, method=method,
-                             on_floating="exclude")
-    return solved
+    fixed = {int(top[0]): 1.0, int(bot[0]): 0.0}
+    if sub.dim == 2:
+        return laplacian.solve(sub, fixed, method=method, on_floating="exclude")
+    # the solver's fill-reducing (nested-dissection) ordering reads 2D positions only; the
+    # solution does not depend on them: it is solved on the (first in-plane direction,
+    # axis) projection of the same graph and given back its 3D geometry
+    a0 = sub.plane_axes[0]
+    view = sub.replace(pos=sub.pos[:, [a0, sub.axis]], box_x=float(sub.box[a0])
+                       if np.isfinite(sub.box[a0]) else None, box_y=None, box_z=None, axis=1)
+    solved = laplacian.solve(view, fixed, method=method, on_floating="exclude")
+    return solved.replace(pos=sub.pos, box_x=sub.box_x, box_y=sub.box_y, box_z=sub.box_z,
+                          axis=sub.axis)
 
 
 # ---------------------------------------------------------------------- ensemble tables

@@ -103,7 +103,9 @@ class ForceNetwork:
             force as the vertical force, without the |n·ẑ| projection of vector contacts
             (n the unit normal, ẑ the unit vector of the compression axis).
         meta : dict
-            Free-form metadata (parameters, ΔY, seeds, ...), JSON-serializable.
+            Free-form metadata (parameters, ΔY, seeds, ...), JSON-serializable: string
+            keys, values that ``json.dumps`` writes (numpy scalars and arrays allowed),
+            checked at construction (a ValueError names the offending key).
     """
 
     pos: np.ndarray

@@ -40,18 +40,28 @@ REAL = {"mercury_rough": ["mercury_real/rough/packing.data", "mercury_real/rough
         "mercury_multi": [f"mercury_real/multi/packing.{k}.{n:04d}" for k in ("data", "fstat")
                           for n in (3, 4)],
         "pegs_tracked": ["pegs_real/step09/particle_positions.txt",
-                         "pegs_real/step09/Adjacency_list.txt"]}
+                         "pegs_real/step09/Adjacency_list.txt"],
+        # real LAMMPS layouts: fix wall/gran contacts columns with a colname-named local
+        # dump, and the pair/local fx fy recipe
+        "lammps_fix": ["lammps_real/fix_walls/particles.dump",
+                       "lammps_real/fix_walls/contacts.local"],
+        "lammps_fxfy": ["lammps_real/particle_walls/particles.dump",
+                        "lammps_real/particle_walls/variants/contacts_fxfy.local"]}
 OPTIONS = {"gnet": ("gnet", {}),
            "lammps": ("lammps", {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]}),
            "mercury": ("mercury", {"periodic_x": True}), "pegs": ("pegs", {}),
            "mercury_rough": ("mercury", {"fixed_as_wall": True}),
-           "mercury_multi": ("mercury", {}), "pegs_tracked": ("pegs", {"frame": 2})}
+           "mercury_multi": ("mercury", {}), "pegs_tracked": ("pegs", {"frame": 2}),
+           "lammps_fix": ("lammps", {"wall_columns": "f_floor"}),
+           "lammps_fxfy": ("lammps", {"wall_types": [2], "columns": "i,j,fx,fy"})}
 TARGETS = [("gnet", "particles.csv"), ("gnet", "contacts.csv"), ("gnet", "meta.json"),
            ("lammps", "p.dump"), ("lammps", "c.local"), ("mercury", "m.data"),
            ("mercury", "m.fstat"), ("pegs", "centres.txt"), ("pegs", "adj.txt"),
            ("mercury_rough", "packing.fstat"), ("mercury_multi", "packing.data.0004"),
            ("mercury_multi", "packing.fstat.0004"), ("pegs_tracked", "particle_positions.txt"),
-           ("pegs_tracked", "Adjacency_list.txt")]
+           ("pegs_tracked", "Adjacency_list.txt"), ("lammps_fix", "particles.dump"),
+           ("lammps_fix", "contacts.local"), ("lammps_fxfy", "particles.dump"),
+           ("lammps_fxfy", "contacts_fxfy.local")]
 
 mutation = st.one_of(
     st.tuples(st.just("truncate"), st.floats(0, 1)),

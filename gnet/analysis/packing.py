@@ -172,6 +172,17 @@ def _removal_pass(net, min_contacts, force_tol):
         removed[new] = sweeps
 
 
+def _free_surface(net: ForceNetwork) -> bool:
+    """True when no top wall carries a force: the packing is held by gravity alone."""
+    if net.kind is None or net.force is None:
+        return False
+    top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
+    if top.size == 0:
+        return True
+    on_top = np.isin(net.i, top) | np.isin(net.j, top)
+    return not bool((net.force[on_top] > 0).any())
+
+
 def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
                  min_contacts: int | None = None) -> tuple[int, str]:
     """The rattler rule that fits a packing: ``(min_contacts, why)``.
@@ -188,7 +199,9 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
         ``net.meta`` says so, with a ``friction`` entry (bool) or a ``mu`` entry (a
         friction coefficient > 0), which a reader sets when the format records it; else
         frictionless (gnet's own MD packings: their ``params.mu`` is kinetic friction,
-        which vanishes at rest).
+        which vanishes at rest). A frictionless packing with a free surface (no top wall,
+        or one that carries no force: a packing settled under gravity) gets d (2 discs,
+        3 spheres), since the weight is one more force on each particle.
     min_contacts : int, optional
         Set the number directly (>= 1); overrides ``friction``.
 
@@ -209,7 +222,21 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
         return 2, "frictional, 2 force-bearing contacts: friction set by the user"
     if friction == "no":
         return free, f"{nofric}: set by the user"
-    meta = net.meta
+    n, why = _rule_from_meta(net.meta, net.dim)
+    if n == free and _free_surface(net):
+        what = "disc" if net.dim == 2 else "sphere"
+        nth = "third" if net.dim == 2 else "fourth"
+        return net.dim, (f"a free surface (no force on a top wall): the weight is a {nth} force "
+                         f"on every {what}, so {net.dim} force-bearing contacts can hold one "
+                         f"(friction not recorded); --friction no forces d+1 = {free}")
+    return n, why
+
+
+def _rule_from_meta(meta, dim: int) -> tuple[int, str]:
+    """The rule stated by a packing's metadata (:func:`rattler_rule`, friction='auto'), for
+    a ``dim``-dimensional packing."""
+    free = dim + 1
+    nofric = f"frictionless, d+1 = {free} force-bearing contacts"
     if "friction" in meta:
         v = meta["friction"]
         if not isinstance(v, (bool, np.bool_)):

@@ -137,9 +137,9 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         touching but not force-bearing, "drop" removes it, "error" refuses the file.
         Counted in ``meta["negative_forces"]`` (:func:`gnet.io._assemble.assemble`).
     **options
-        Format-specific: LAMMPS ``timestep``, ``wall_types``, ``columns``; MercuryDPM
-        ``time``, ``periodic_x``, ``fixed_as_wall``; PeGS ``frame``, ``scale``,
-        ``id_base``, ``box_x``.
+        Format-specific: LAMMPS ``timestep``, ``wall_types``, ``wall_columns``,
+        ``columns``; MercuryDPM ``time``, ``periodic_x``, ``fixed_as_wall``; PeGS
+        ``frame``, ``scale``, ``id_base``, ``box_x``.
 
     Returns
     -------
@@ -156,8 +156,9 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     kw = dict(options, gap_tolerance=gap_tolerance, negative_forces=negative_forces)
     if down is not None:
         kw["down"] = down
-    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "columns"},
-               "mercury": {"time", "periodic_x", "fixed_as_wall"}, "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
+    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "wall_columns", "columns"},
+               "mercury": {"time", "periodic_x", "fixed_as_wall"},
+               "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed
     if unknown:
         raise ValueError(f"{sorted(unknown)}: not an option of the {fmt} reader (it takes "

@@ -251,14 +251,14 @@ class ForceNetwork:
         parts = ", ".join(f"{k.name.lower()}={kinds[k]}" for k in NodeKind if kinds[k])
         box = "none" if self.box_x is None else f"{self.box_x:g}"
         solved = "solved" if self.displacement is not None else "unsolved"
-        extra = ""
-        if self.dim != 2:
-            other = ", ".join(f"{n}={getattr(self, n):g}" for n in _BOX_FIELDS[1:]
-                              if getattr(self, n) is not None)
-            extra = f"dim={self.dim}, axis={'xyz'[self.axis]}, " + (other + ", " if other else "")
+        extra, other = "", ""
+        if self.dim != 2 or self.axis != 1:
+            extra = f"dim={self.dim}, axis={'xyz'[self.axis]}, "
+            other = "".join(f", {n}={getattr(self, n):g}" for n in _BOX_FIELDS[1:]
+                            if getattr(self, n) is not None)
         return (
             f"ForceNetwork(nodes={self.n_nodes} [{parts}], edges={self.n_edges}, {extra}"
-            f"box_x={box}, scalar={self.scalar}, {solved})"
+            f"box_x={box}{other}, scalar={self.scalar}, {solved})"
         )
 
     def replace(self, **changes) -> "ForceNetwork":

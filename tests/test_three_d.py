@@ -110,7 +110,7 @@ def test_dimension_axis_and_box_are_data():
     two = triangular_packing(4, 3)
     assert two.dim == 2 and two.axis == 1 and two.plane_axes == (0,)
     assert two.box_y is None and two.box_z is None
-    assert "dim=3, axis=z, box_y=6" in repr(net) and "dim=" not in repr(two)
+    assert "dim=3, axis=z, box_x=6, box_y=6," in repr(net) and "dim=" not in repr(two)
     # the wall nodes sit mid-box in x and y, on their planes
     np.testing.assert_allclose(net.pos[-2:], [[3.0, 3.0, net.pos[-2, 2]], [3.0, 3.0, OVERLAP]])
 
@@ -350,3 +350,35 @@ def test_bad_3d_files_are_refused(tmp_path):
     two = write_packing(read_packing("data/gnet/P1"), tmp_path / "two")
     with pytest.raises(ValueError, match="'\\+z'/'-z' name the axis of a 3D packing"):
         read_gnet(two, down="+z")
+
+
+# ---------------------------------------------------------------------- real LAMMPS 3D
+def test_real_lammps_3d_packing():
+    """504 spheres settled by LAMMPS on a floor of 64 frozen type-2 spheres (data/README.md):
+    read as 3D, z down, periodic in x and y, the floor a plane; the tables of the paper."""
+    import json
+
+    folder = "data/lammps_real/spheres_3d"
+    info = json.loads(open(f"{folder}/lammps.json").read())
+    net = read_packing(folder, "lammps", wall_types=[2], columns="i,j,fn,dx,dy,dz,dist")
+    assert net.dim == 3 and net.axis == 2 and (net.box_x, net.box_y) == (8.0, 8.0)
+    assert net.meta["dimension"] == 3 and net.n_nodes - 2 == info["grains"] == 504
+    bottom = int(np.flatnonzero(net.kind == 4)[0])
+    floor = net.force[(net.i == bottom) | (net.j == bottom)].sum()
+    # the vertical part of the normal forces on the floor: LAMMPS's Σ fz over the floor
+    # also has the friction of the inclined grain–floor contacts, which pair/local force
+    # (the normal force) leaves out: 263.45 of 275.72 (-4.4 %)
+    assert -info["floor_fz_sum"] == pytest.approx(info["weight"], rel=1e-5)
+    assert 0.93 * info["weight"] < floor < info["weight"]
+    F, _, down = node_F_q(net)
+    assert F[bottom] == pytest.approx(floor, rel=1e-12)
+    sh = lower_shares(net)
+    np.testing.assert_allclose(sh.groupby("node").q_c.sum(), 1.0, rtol=1e-12)
+    t = packing_tables(net)
+    pk = t["packings"].iloc[0]
+    assert pk.min_contacts == 3 and "fourth force on every sphere" in pk.rattler_rule
+    assert pk.N_C == 1274 and pk.N_C_walls == 105 and pk.rattlers == 0
+    assert t["histogram_qc"]["count"].sum() == len(sh[sh.node < 504])
+    with pytest.raises(ValueError, match="wall_columns: fix wall/gran contacts are read from "
+                       "2D dumps only"):
+        read_packing(folder, "lammps", wall_columns="f_floor", columns="i,j,fn,dx,dy,dz,dist")

@@ -3,8 +3,9 @@
 One or many packings (an ensemble, or a pressure series with ``--pressure-from``) in any
 format :func:`gnet.io.read_packing` reads. Writes (CSV by default, ``--table-format
 parquet`` for Parquet) ``particles``, ``packings``, ``histogram_F``, ``histogram_q``,
-``correlation_F``, ``correlation_q``, ``K1``, ``fits`` (and ``*_scalar`` tables with
-``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (unless
+``correlation_F``, ``correlation_q``, ``histogram_qc``, ``K1``, ``fits`` (and ``*_scalar``
+tables with ``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (2D
+packings only; unless
 ``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing
 (the packing's label made a flat, unique file name: ``g/x/P1`` gives ``network_g_x_P1``).
 Everything is computed by :func:`gnet.analysis.packing.packing_tables`.
@@ -240,6 +241,9 @@ def _figures(tables, nets, labels, out: Path) -> None:
     legend(ax)
     save_figure(fig, out / "C_F.png")
     net = nets[0]
+    if net.dim != 2:
+        log.info("network figure skipped: it draws 2D packings, this one is %dD", net.dim)
+        return
     if net.n_nodes - 2 > NETWORK_FIGURE_MAX:
         log.info("network figure skipped: %d discs > %d", net.n_nodes - 2, NETWORK_FIGURE_MAX)
         return

@@ -16,9 +16,18 @@ Particles: a ``dump custom`` file (optionally gzipped, possibly many snapshots):
 
 Columns are found by name: ``id``; ``type`` (needed with ``wall_types``); x from ``x``,
 ``xu``, ``xs`` or ``xsu`` (scaled ones are multiplied out with the box); y likewise;
-``radius`` or ``diameter``. z is ignored (2D). ``BOX BOUNDS`` flags give periodicity:
-``pp`` in x makes the network periodic in x. Triclinic boxes are accepted only with zero
-tilt.
+``radius`` or ``diameter``. ``BOX BOUNDS`` flags give periodicity: ``pp`` in x makes
+the network periodic in x. Triclinic boxes are accepted only with zero tilt.
+
+**2D or 3D** (``dimension``): a dump whose ``z`` column (or ``zu``, ``zs``, ``zsu``)
+holds more than one value is a 3D packing of spheres (``dimension="auto"``, the
+default); one without a z column, or with every z equal (``fix enforce2d``), is 2D and
+z is ignored. In 3D, z is the compression axis by default (``down="-z"``, gravity along
+−z: z is negated), every periodic direction of the box other than the axis (``pp`` in x
+and/or y) gets the minimum image, ``dx dy dz`` / ``fx fy fz`` replace ``dx dy`` /
+``fx fy``, and walls are planes normal to the axis, made of wall particles
+(``wall_types``) as in 2D; ``fix wall/gran`` contacts (``wall_columns``) are read in 2D
+only.
 
 Contacts: a ``dump local`` file of ``compute property/local patom1 patom2`` and
 ``compute pair/local force [dx dy] [dist]`` (or ``fx fy``), both with ``cutoff radius``
@@ -55,13 +64,14 @@ warning names the options that supply them.
 
 Choices
 -------
-* ``down`` defaults to ``"-y"``: LAMMPS packings usually have gravity along −y, so y is
-  negated to get gnet's y-down convention.
+* ``down`` defaults to ``"-y"`` in 2D and ``"-z"`` in 3D: LAMMPS packings usually have
+  gravity along −y (2D) or −z (3D), so that coordinate is negated to get gnet's
+  axis-down convention.
 * Wall particles (``wall_types``) are removed from the discs; every wall particle above
   the median height of the other particles belongs to the top wall, the others to the
   bottom wall; the wall node sits at the mean height of its particles. A contact with a
   wall particle becomes a contact with that wall carrying the *vertical component*
-  fn·|n_y| of its force (gnet's wall contacts are vertical); its overlap is computed
+  fn·|n·ẑ| of its force (gnet's wall contacts are along the axis ẑ); its overlap is computed
   from the real wall particle. Contacts between two wall particles are dropped.
 * ``fix wall/gran`` contacts (``wall_columns``): the normal force is the projection of
   the wall's force on the unit vector from the contact point to the centre, and the
@@ -100,12 +110,13 @@ from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
 log = logging.getLogger(__name__)
 
-ROLES = ("i", "j", "fn", "fx", "fy", "dx", "dy", "dist")
+ROLES = ("i", "j", "fn", "fx", "fy", "fz", "dx", "dy", "dz", "dist")
 _KNOWN = {
     "patom1": "i", "id1": "i", "atom1": "i", "i": "i",
     "patom2": "j", "id2": "j", "atom2": "j", "j": "j",
     "force": "fn", "fn": "fn", "fnorm": "fn",
-    "fx": "fx", "fy": "fy", "dx": "dx", "dy": "dy", "delx": "dx", "dely": "dy", "dist": "dist",
+    "fx": "fx", "fy": "fy", "fz": "fz", "dx": "dx", "dy": "dy", "dz": "dz", "delx": "dx",
+    "dely": "dy", "delz": "dz", "dist": "dist",
 }
 
 
@@ -389,8 +400,8 @@ def _fix_wall_contacts(path, data, specs, ids, pos, radius, is_wall, plines, dow
 
 
 def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_columns=None,
-                down="-y", columns=None, gap_tolerance=GAP_TOLERANCE,
-                negative_forces="zero") -> ForceNetwork:
+                down=None, columns=None, gap_tolerance=GAP_TOLERANCE,
+                negative_forces="zero", dimension="auto") -> ForceNetwork:
     """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
 
     Parameters
@@ -412,8 +423,9 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         contact point; a list or a comma-separated string for several fixes), or one
         mapping of roles ``flag``, ``fx``, ``fy``, ``cx``, ``cy`` to ATOMS columns
         (``fy`` and ``cy`` required; as a str ``"fy=f_w[3],cy=f_w[6]"``).
-    down : {"-y", "+y"}
-        "-y" (default): the file's y points up, gravity along −y; y is negated.
+    down : {"-y", "+y"} (2D), {"-z", "+z", "-y", "+y"} (3D), optional
+        Default "-y" in 2D and "-z" in 3D: the file's y (z) points up, gravity along −y
+        (−z); that coordinate is negated. The letter names the compression axis.
     columns : dict, list or str, optional
         Meaning of the ENTRIES columns (module docstring); a str is split on commas as
         on the command line: ``"i,j,fn,dx,dy,dist"`` or ``"i=c_pl[1],j=c_pl[2],fn=c_pf[1]"``.
@@ -421,15 +433,22 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
         Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+    dimension : {"auto", 2, 3}
+        2D discs or 3D spheres; "auto" (default): 3 when the dump's z column holds more
+        than one value (module docstring).
 
     Returns
     -------
     ForceNetwork
+        ``meta["dimension"]`` records the dimension read;
         ``meta["wall_contacts_source"]`` is "particles" (wall contacts from wall
         particles), "fix" (from ``wall_columns``), "particles+fix" or "none" (no wall
         contact: a warning is logged, naming the options that supply them).
     """
-    check_down(down)
+    if dimension not in ("auto", 2, 3):
+        raise ValueError(f"dimension: expected 'auto', 2 or 3, got {dimension!r}")
+    if down is not None:
+        check_down(down, 2 if dimension == 2 else 3)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     if contacts is None:
         raise ValueError("contacts: the LAMMPS reader needs the dump local file of contacts "
@@ -457,12 +476,22 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     if bounds is None:
         raise FileFormatError(path, "snapshot has no 'ITEM: BOX BOUNDS'", head)
     xy = []
-    for axis, c in enumerate("xy"):
-        name = col(c, c + "u", c + "s", c + "su")
+    for axis, c in enumerate("xyz"):
+        name = col(c, c + "u", c + "s", c + "su", required=c != "z" or dimension == 3)
+        if name is None:
+            break
         v = data[:, cols.index(name)]
         if name.startswith(c + "s"):
             v = bounds[axis, 0] + v * (bounds[axis, 1] - bounds[axis, 0])
         xy.append(v)
+    if dimension == "auto":
+        dimension = 3 if len(xy) == 3 and np.unique(xy[2]).size > 1 else 2
+    dim = int(dimension)
+    xy = xy[:dim]
+    if down is None:
+        down = "-y" if dim == 2 else "-z"
+    check_down(down, dim)
+    ax = "xyz".index(down[1])
     pos = np.column_stack(xy)
     rname = col("radius", "diameter")
     radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
@@ -482,14 +511,17 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         is_wall = np.isin(types, wall_types)
         if is_wall.all():
             raise FileFormatError(path, f"every atom has a wall type {list(wall_types)}", head)
+    if wall_columns is not None and dim == 3:
+        raise ValueError("wall_columns: fix wall/gran contacts are read from 2D dumps only; "
+                         "for a 3D packing build the walls from particles of their own type "
+                         "and pass wall_types (--wall-types)")
     specs = _wall_specs(path, cols, wall_columns, head) if wall_columns is not None else []
     bad = np.flatnonzero(~(radius > 0))
     if bad.size:
         raise FileFormatError(path, f"atom {int(ids[bad[0]])} has radius {float(radius[bad[0]])!r}; "
                               "radii must be > 0", int(plines[bad[0]]))
-    periodic = [f == "pp" for f in snap["flags"][:2]]
-    width = bounds[0, 1] - bounds[0, 0]
-    height = bounds[1, 1] - bounds[1, 0]
+    periodic = [f == "pp" for f in snap["flags"][:dim]]
+    length = bounds[:dim, 1] - bounds[:dim, 0]
     # ------------------------------------------------------------- contacts
     clines_all = read_lines(contacts)
     csnap = _pick(contacts, snapshots(contacts, clines_all, "ENTRIES"), snap["timestep"])
@@ -501,23 +533,27 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     b = lookup(contacts, ids, integral(contacts, cdata[:, roles["j"]], "particle id", clines),
                clines, particles_path=path)
     d = pos[b] - pos[a]
-    if periodic[0] and width > 0:
-        d[:, 0] -= width * np.round(d[:, 0] / width)
-    if periodic[1] and height > 0:
-        d[:, 1] -= height * np.round(d[:, 1] / height)
+    for k in range(dim):
+        if periodic[k] and length[k] > 0:
+            d[:, k] -= length[k] * np.round(d[:, k] / length[k])
+    comps = "xyz"[:dim]
     branch = None
-    if "dx" in roles and "dy" in roles:
-        branch = cdata[:, [roles["dx"], roles["dy"]]]
-    dist = cdata[:, roles["dist"]] if "dist" in roles else np.hypot(d[:, 0], d[:, 1])
+    if all(f"d{c}" in roles for c in comps):
+        branch = cdata[:, [roles[f"d{c}"] for c in comps]]
+    dist = cdata[:, roles["dist"]] if "dist" in roles else np.hypot.reduce(d, axis=1)
     if "fn" in roles:
         fn = cdata[:, roles["fn"]].copy()
-    else:
-        # pair/local fx fy: the force on patom1 from patom2, F·(x_1 − x_2)/r with F > 0 for
-        # repulsion; its projection on x_1 − x_2 is the normal force, compressive positive
-        f = cdata[:, [roles["fx"], roles["fy"]]]
+    elif all(f"f{c}" in roles for c in comps):
+        # pair/local fx fy (fz): the force on patom1 from patom2, F·(x_1 − x_2)/r with F > 0
+        # for repulsion; its projection on x_1 − x_2 is the normal force, compressive positive
+        f = cdata[:, [roles[f"f{c}"] for c in comps]]
         u = branch if branch is not None else -d
-        length = np.hypot(u[:, 0], u[:, 1])
-        fn = (f * u).sum(axis=1) / np.where(length > 0, length, 1.0)
+        size = np.hypot.reduce(u, axis=1)
+        fn = (f * u).sum(axis=1) / np.where(size > 0, size, 1.0)
+    else:
+        raise FileFormatError(contacts, "the contacts have fx fy but no fz, which a 3D "
+                              "packing's normal force needs: dump pair/local force (or fx fy "
+                              "fz)", csnap["header_line"])
     overlap = np.maximum(radius[a] + radius[b] - dist, 0.0)
     # ------------------------------------------------------------- walls
     wa, wb = is_wall[a], is_wall[b]
@@ -527,11 +563,11 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     open_wall = (wa ^ wb) & (fn == 0) & (dist > radius[a] + radius[b])
     keep &= ~open_wall
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
-            "wall_types": list(wall_types)}
+            "wall_types": list(wall_types), "dimension": dim}
     ci = ids[a].copy()
     cj = ids[b].copy()
-    yg = pos[:, 1] if down == "+y" else -pos[:, 1]
-    sign = 1.0 if down == "+y" else -1.0
+    sign = 1.0 if down[0] == "+" else -1.0
+    yg = sign * pos[:, ax]
     top = np.zeros(ids.size, bool)
     if is_wall.any():
         split = np.median(yg[~is_wall])
@@ -541,8 +577,8 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         other = np.where(swap, a, b)
         cj = np.where(wa | wb, np.where(top[other], TOP_WALL_ID, BOTTOM_WALL_ID), cj)
         vec = branch if branch is not None else d
-        length = np.hypot(vec[:, 0], vec[:, 1])
-        ny = np.abs(vec[:, 1]) / np.where(length > 0, length, 1.0)
+        size = np.hypot.reduce(vec, axis=1)
+        ny = np.abs(vec[:, ax]) / np.where(size > 0, size, 1.0)
         fn = np.where(wa | wb, fn * ny, fn)
         meta.update(wall_particles={"top": int(top.sum()), "bottom": int((is_wall & ~top).sum())},
                     wall_wall_contacts_dropped=int((~keep).sum()))
@@ -565,10 +601,10 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     free, reach = yg[~is_wall], float(radius[~is_wall].max())
     wall_y = None
     if is_wall.any() or specs:
-        wall_y = (float(pos[top, 1].mean()) if top.any() else
+        wall_y = (float(pos[top, ax].mean()) if top.any() else
                   float(fix_y[TOP_WALL_ID].mean()) if fix_y[TOP_WALL_ID].size else
                   sign * (free.min() - reach),
-                  float(pos[bottom, 1].mean()) if bottom.any() else
+                  float(pos[bottom, ax].mean()) if bottom.any() else
                   float(fix_y[BOTTOM_WALL_ID].mean()) if fix_y[BOTTOM_WALL_ID].size else
                   sign * (free.max() + reach))
     sources = [s for s, n in (("particles", n_particle_walls),
@@ -580,8 +616,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     net = assemble(
         path=path, contacts_path=contacts, ids=ids[disc], pos=pos[disc], radius=radius[disc],
         particle_lines=plines[disc], ci=ci, cj=cj, fn=fn, contact_lines=clines,
-        box_x=tuple(bounds[0]) if periodic[0] else None,
-        box_y=tuple(bounds[1]) if periodic[1] else None,
+        **{f"box_{c}": tuple(bounds[k]) if periodic[k] else None for k, c in enumerate(comps)},
         wall_y=wall_y, overlap=overlap, branch=bvec, duplicates="error",
         gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
     net.meta["open_pairs_dropped"] += int(open_wall.sum())
@@ -625,6 +660,9 @@ def write_lammps(net: ForceNetwork, particles, contacts, *, timestep: int = 0) -
     """
     from gnet.analysis.packing import contact_overlap
 
+    if net.dim != 2:
+        raise ValueError(f"write_lammps: writes 2D packings only; this network is {net.dim}D "
+                         "(write it in gnet's format, gnet.io.write_packing, which keeps z)")
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
     x, y, r = net.pos[:nd, 0], -net.pos[:nd, 1], net.radius[:nd]

@@ -138,7 +138,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         Counted in ``meta["negative_forces"]`` (:func:`gnet.io._assemble.assemble`).
     **options
         Format-specific: LAMMPS ``timestep``, ``wall_types``, ``wall_columns``,
-        ``columns``; MercuryDPM ``time``, ``periodic_x``, ``fixed_as_wall``; PeGS
+        ``columns``, ``dimension``; MercuryDPM ``time``, ``periodic_x``, ``fixed_as_wall``; PeGS
         ``frame``, ``scale``, ``id_base``, ``box_x``.
 
     Returns
@@ -156,7 +156,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     kw = dict(options, gap_tolerance=gap_tolerance, negative_forces=negative_forces)
     if down is not None:
         kw["down"] = down
-    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "wall_columns", "columns"},
+    allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "wall_columns", "columns", "dimension"},
                "mercury": {"time", "periodic_x", "fixed_as_wall"},
                "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed

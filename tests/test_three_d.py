@@ -382,3 +382,59 @@ def test_real_lammps_3d_packing():
     with pytest.raises(ValueError, match="wall_columns: fix wall/gran contacts are read from "
                        "2D dumps only"):
         read_packing(folder, "lammps", wall_columns="f_floor", columns="i,j,fn,dx,dy,dz,dist")
+
+
+# ---------------------------------------------------------------------- MercuryDPM 3D
+def _mercury_3d(tmp_path):
+    """Two two-sphere columns on a floor (MercuryDPM wall 0, index −1), z up, box 2.4 ×
+    2.4 periodic in x and y; the upper sphere of one column sits across the x boundary
+    (offset 0.1), of the other across the y boundary (offset −0.2). Weight 1 per sphere:
+    each inclined contact carries vertical load 1, each floor contact 2. Written in
+    MercuryDPM's 3D layout (XBalls format 14 .data, 16-column .fstat)."""
+    L, r, gap = 2.4, 0.5, 0.999
+    z0 = r - 0.0005
+    up = {1: (0.1, 0.0), 3: (0.0, -0.2)}
+    low = {0: (0.05, 1.2), 2: (1.2, 0.1)}
+    pos = {0: (*low[0], z0), 2: (*low[2], z0)}
+    for u, b in ((1, 0), (3, 2)):
+        dx, dy = up[u]
+        x, y = (low[b][0] + dx) % L, (low[b][1] + dy) % L
+        pos[u] = (x, y, z0 + float(np.sqrt(gap ** 2 - dx ** 2 - dy ** 2)))
+    data = [f"4 0.5 0 0 0 {L} {L} 5\n"] + [
+        f"{pos[k][0]!r} {pos[k][1]!r} {pos[k][2]!r} 0 0 0 {r} 0 0 0 0 0 0 0\n" for k in range(4)]
+    rows = []
+    for u, b in ((1, 0), (3, 2)):
+        dx, dy = up[u]
+        dz = pos[u][2] - pos[b][2]
+        fn = 1.0 / (dz / gap)  # vertical component 1
+        for p, q in ((u, b), (b, u)):
+            rows.append(f"0.5 {p} {q} 0 0 0 {1 - gap:.6g} 0 {fn!r} 0 0 0 1 0 0 0\n")
+    for b in (0, 2):
+        rows.append(f"0.5 {b} -1 {pos[b][0]!r} {pos[b][1]!r} 0 {r - z0:.6g} 0 2 0 0 0 1 0 0 0\n")
+    (tmp_path / "run.data").write_text("".join(data))
+    (tmp_path / "run.fstat").write_text(f"# 0.5 1\n# 0 0 0 {L} {L} 5\n# 0.5 0.5 0 0 0 0\n"
+                                        + "".join(rows))
+    return tmp_path / "run.data"
+
+
+def test_mercury_3d_files(tmp_path):
+    path = _mercury_3d(tmp_path)
+    net = read_packing(path, "mercury", periodic_x=True, periodic_y=True)
+    assert net.dim == 3 and net.axis == 2 and (net.box_x, net.box_y) == (2.4, 2.4)
+    assert net.meta["dimension"] == 3 and net.meta["down"] == "-z"
+    F, q, down = node_F_q(net)
+    np.testing.assert_allclose(F[:4], [1, 0, 1, 0], atol=1e-12)  # ids 0..3: lower, upper
+    np.testing.assert_allclose(down[:4], [2, 1, 2, 1], rtol=1e-12)
+    assert F[4] == pytest.approx(4.0)  # the floor
+    sh = lower_shares(net)
+    np.testing.assert_array_equal(sh[sh.node < 4].q_c, 1.0)
+    d = net.branch()
+    e = int(np.flatnonzero((net.i == 1) | (net.j == 1))[0])
+    np.testing.assert_allclose(np.abs(d[e, :2]), [0.1, 0.0], atol=1e-12)  # across x
+    e = int(np.flatnonzero((net.i == 3) | (net.j == 3))[0])
+    np.testing.assert_allclose(np.abs(d[e, :2]), [0.0, 0.2], atol=1e-12)  # across y
+    with pytest.raises(gnet.io.FileFormatError, match="apart in y, about the box width 2.4.*"
+                       "periodic_y=True"):
+        read_packing(path, "mercury", periodic_x=True)
+    with pytest.raises(ValueError, match="periodic_y: y is the compression axis"):
+        read_packing(path, "mercury", periodic_x=True, periodic_y=True, down="-y")

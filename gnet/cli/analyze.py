@@ -93,6 +93,8 @@ def register(subparsers) -> None:
                    "- to skip) or as role=column pairs (i=c_pl[1],j=c_pl[2],fn=c_pf[1])")
     g.add_argument("--time", type=float, help="MercuryDPM: output time (default: last frame)")
     g.add_argument("--periodic-x", action="store_true", help="MercuryDPM: x is periodic")
+    g.add_argument("--periodic-y", action="store_true",
+                   help="MercuryDPM 3D (z the axis): y is periodic")
     g.add_argument("--fixed-as-wall", action="store_true",
                    help="MercuryDPM: the fixed particles (a rough base) are the bottom wall")
     g.add_argument("--frame", type=int, help="PeGS: frame of the adjacency list")
@@ -121,6 +123,8 @@ def _reader_options(args) -> dict:
         opts["time"] = args.time
     if args.periodic_x:
         opts["periodic_x"] = True
+    if args.periodic_y:
+        opts["periodic_y"] = True
     if args.fixed_as_wall:
         opts["fixed_as_wall"] = True
     if args.frame is not None:

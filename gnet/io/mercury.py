@@ -1,12 +1,15 @@
-"""MercuryDPM 2D output: particles from ``.data``, contacts from ``.fstat``.
+"""MercuryDPM output, 2D and 3D: particles from ``.data``, contacts from ``.fstat``.
 
 What MercuryDPM writes (``DPMBase::outputXBallsData``, ``DPMBase::writeFstatHeader``
 and ``BaseInteraction::writeToFStat`` of its Kernel):
 
 * ``.data`` (2D) is a sequence of frames, each a header line ``N time xmin ymin xmax
   ymax`` followed by N particle lines ``x y vx vy radius theta omega species``.
-  Particles are numbered 0..N−1 in file order (MercuryDPM's indices). A 3D file
-  (8-number header) is refused.
+  Particles are numbered 0..N−1 in file order (MercuryDPM's indices).
+* ``.data`` (3D, XBalls format 14) has an 8-number header ``N time xmin ymin zmin xmax
+  ymax zmax`` and 14-column particle lines ``x y z vx vy vz radius θx θy θz ωx ωy ωz
+  species`` (``DPMBase::readNextDataFile``, format 14). A 3D file gives a 3D packing of
+  spheres whose compression axis is z by default.
 * ``.fstat`` holds, per output time, three ``#`` lines (``# time 1``, ``# xmin ymin zmin
   xmax ymax zmax``, ``# rmin rmax 0 0 0 0``) and one line per contact, **16 columns in
   2D too** (vectors have three components): ``time i j cx cy cz delta deltat fn ft nx ny
@@ -24,23 +27,25 @@ and ``BaseInteraction::writeToFStat`` of its Kernel):
 
 Choices
 -------
-* ``down`` defaults to ``"-y"`` (MercuryDPM's gravity usually points along −y).
+* ``down`` defaults to ``"-y"`` in 2D and ``"-z"`` in 3D (MercuryDPM's gravity usually
+  points along −y in 2D drivers, −z in 3D ones). In 3D the letter names the axis.
 * A wall contact belongs to the bottom wall when its contact point lies below the
-  particle's centre by more than half a radius (in gnet's y-down frame), to the top wall
-  when above; contacts with side walls (contact point level with the centre) are dropped
+  particle's centre by more than half a radius along the axis (in gnet's axis-down
+  frame), to the top wall when above; contacts with side walls (contact point level with the centre) are dropped
   and counted in ``meta["side_wall_contacts_dropped"]``. Each wall's node sits at the
   mean height of its contact points.
 * Fixed particles stay discs unless ``fixed_as_wall=True``: then they are removed, and
   every contact with one becomes a contact with the bottom wall (the top wall for fixed
   particles above the median height of the mobile ones) carrying the vertical component
-  fn·|n_y| of its force, as LAMMPS ``wall_types`` does. A fixed particle never comes
+  fn·|n·ẑ| of its force, as LAMMPS ``wall_types`` does. A fixed particle never comes
   first in a ``.fstat`` row, and either is the lone partner of a contact listed once or
   has zero velocity and spin in ``.data`` (the ``.data`` file does not flag fixed
   particles). ``meta["fixed_particles"]`` counts them (without ``fixed_as_wall``: the
   lone partners only).
 * x is periodic only with ``periodic_x=True`` (the files do not say); the period is
-  ``xmax − xmin`` of the frame header. Without it, a contact between particles about a
-  box width apart is an error that says so.
+  ``xmax − xmin`` of the frame header; likewise y with ``periodic_y=True`` in 3D (with z
+  as the axis). Without it, a contact between particles about a box width apart is an
+  error that says so.
 * Without ``time`` the last frame of ``.data`` is used; ``.fstat`` must have contacts at
   that time (to 1e-9 relative).
 """
@@ -134,21 +139,24 @@ def _frames(path, lines):
             k += 1
             continue
         head = lines[k].split()
-        if len(head) == 8:
-            raise FileFormatError(path, "this is a 3D .data file (8-number frame header); gnet "
-                                  "reads 2D MercuryDPM output", k + 1)
         try:
             vals = [float(v) for v in head]
         except ValueError:
             vals = []
-        if len(vals) != 6 or not all(np.isfinite(vals)) or vals[0] != int(vals[0]) or vals[0] < 0:
+        if (len(vals) not in (6, 8) or not all(np.isfinite(vals)) or vals[0] != int(vals[0])
+                or vals[0] < 0):
             raise FileFormatError(path, "expected a frame header 'N time xmin ymin xmax ymax' "
-                                  f"(6 numbers, N a count), got {lines[k].strip()[:60]!r}", k + 1)
+                                  "(6 numbers, 2D) or 'N time xmin ymin zmin xmax ymax zmax' (8 "
+                                  f"numbers, 3D), N a count, got {lines[k].strip()[:60]!r}", k + 1)
+        dim = 2 if len(vals) == 6 else 3
+        if frames and frames[0]["dim"] != dim:
+            raise FileFormatError(path, f"frame header with {len(vals)} numbers ({dim}D) after "
+                                  f"{frames[0]['dim']}D frames", k + 1)
         n = int(vals[0])
         if k + 1 + n > nl:
             raise FileFormatError(path, f"frame at time {vals[1]:g} announces {n} particles but "
                                   f"the file ends after {nl - k - 1} (truncated file?)", nl)
-        frames.append({"n": n, "time": vals[1], "box": vals[2:], "first": k + 1})
+        frames.append({"n": n, "time": vals[1], "box": vals[2:], "first": k + 1, "dim": dim})
         k += 1 + n
     if not frames:
         raise FileFormatError(path, "empty .data file")
@@ -224,28 +232,31 @@ def _pairs_once(fstat, ci, cj, fn, lnum, n):
     return keep, lone, first_col
 
 
-def _check_periodic(fstat, ci, cj, pos, radius, lnum, width, gap_tolerance):
-    """Without periodic_x: a disc contact whose particles are about a box width apart in
-    x (and touch across the boundary) is reported as a periodicity question."""
+def _check_periodic(fstat, ci, cj, pos, radius, lnum, width, gap_tolerance, k=0):
+    """Without periodic_x (periodic_y, ``k`` = 1): a contact whose particles are about a
+    box width apart in x (y) and touch across the boundary is reported as a periodicity
+    question."""
     d = pos[cj] - pos[ci]
     sum_r = radius[ci] + radius[cj]
     tol = (GAP_TOLERANCE if gap_tolerance is None else gap_tolerance) * sum_r
-    wrapped = d[:, 0] - width * np.round(d[:, 0] / width)
-    apart = np.hypot(d[:, 0], d[:, 1]) - sum_r > tol
-    across = np.hypot(wrapped, d[:, 1]) - sum_r <= tol
+    wrapped = d.copy()
+    wrapped[:, k] -= width * np.round(d[:, k] / width)
+    apart = np.hypot.reduce(d, axis=1) - sum_r > tol
+    across = np.hypot.reduce(wrapped, axis=1) - sum_r <= tol
     bad = np.flatnonzero(apart & across)
     if bad.size:
-        k = int(bad[0])
-        raise FileFormatError(fstat, f"particles {int(ci[k])} and {int(cj[k])} are listed in "
-                              f"contact but are {abs(d[k, 0]):.4g} apart in x, about the box "
-                              f"width {width:.4g} ({bad.size} such contact(s)): periodic in x? "
-                              "pass periodic_x=True (CLI --periodic-x)", int(lnum[k]))
+        m = int(bad[0])
+        c = "xy"[k]
+        raise FileFormatError(fstat, f"particles {int(ci[m])} and {int(cj[m])} are listed in "
+                              f"contact but are {abs(d[m, k]):.4g} apart in {c}, about the box "
+                              f"width {width:.4g} ({bad.size} such contact(s)): periodic in {c}? "
+                              f"pass periodic_{c}=True (CLI --periodic-{c})", int(lnum[m]))
 
 
-def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
-                 fixed_as_wall=False, gap_tolerance=GAP_TOLERANCE,
+def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
+                 periodic_y=False, fixed_as_wall=False, gap_tolerance=GAP_TOLERANCE,
                  negative_forces="zero") -> ForceNetwork:
-    """Read a MercuryDPM 2D ``.data`` file and its ``.fstat`` contacts.
+    """Read a MercuryDPM ``.data`` file (2D or 3D) and its ``.fstat`` contacts.
 
     Parameters
     ----------
@@ -255,10 +266,13 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         The ``.fstat`` file (default :func:`fstat_for` ``(path)``).
     time : float, optional
         Output time to read (default: the last frame).
-    down : {"-y", "+y"}
-        "-y" (default): gravity along −y, y is negated into gnet's y-down frame.
+    down : {"-y", "+y"} (2D), {"-z", "+z", "-y", "+y"} (3D), optional
+        Default "-y" in 2D, "-z" in 3D: gravity along −y (−z), that coordinate is negated
+        into gnet's axis-down frame.
     periodic_x : bool
         Treat x as periodic with period xmax − xmin.
+    periodic_y : bool
+        3D files: treat y as periodic with period ymax − ymin (y must not be the axis).
     fixed_as_wall : bool
         Fixed particles become the bottom (or top) wall (see the module docstring).
     gap_tolerance : float or None
@@ -269,27 +283,39 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
     Returns
     -------
     ForceNetwork
-        Discs (ids: MercuryDPM indices), bottom and top wall; ``meta`` has ``time``,
-        ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
-        ``fixed_as_wall``.
+        Discs or spheres (ids: MercuryDPM indices), bottom and top wall; ``meta`` has
+        ``time``, ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
+        ``fixed_as_wall``, ``dimension``.
     """
-    check_down(down)
+    if down is not None:
+        check_down(down, 3 if down in ("+z", "-z") else 2)
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     path = Path(path)
     fstat = fstat_for(path) if fstat is None else Path(fstat)
     lines = read_lines(path)
     fr = _pick_frame(path, _frames(path, lines), time)
     rows = lines[fr["first"]:fr["first"] + fr["n"]]
-    data = parse_block(path, rows, fr["first"] + 1, 8, "particle")
+    dim = fr["dim"]
+    if down is None:
+        down = "-y" if dim == 2 else "-z"
+    check_down(down, dim)
+    ax = "xyz".index(down[1])
+    if periodic_y and (dim == 2 or ax == 1):
+        raise ValueError("periodic_y: y is the compression axis of this packing (2D files, or "
+                         "down='+y'/'-y'), which cannot be periodic; periodic_y is for 3D files "
+                         "with z as the axis")
+    data = parse_block(path, rows, fr["first"] + 1, 8 if dim == 2 else 14, "particle")
     plines = np.arange(fr["first"] + 1, fr["first"] + 1 + fr["n"])
-    pos, radius = data[:, :2], data[:, 4]
+    # 2D: x y vx vy radius θ ω species; 3D: x y z vx vy vz radius θ(3) ω(3) species
+    pos, radius = data[:, :dim], data[:, 4 if dim == 2 else 6]
+    moving = data[:, [2, 3, 6]] if dim == 2 else data[:, [3, 4, 5, 10, 11, 12]]
     n = fr["n"]
-    xmin, ymin, xmax, ymax = fr["box"]
+    lo_box, hi_box = np.array(fr["box"][:dim]), np.array(fr["box"][dim:])
     # ------------------------------------------------------------- contacts
     c, lnum = _contacts(fstat, fr["time"])
     ci = integral(fstat, c[:, 1], "particle index", lnum)
     cj = integral(fstat, c[:, 2], "particle index", lnum)
-    cy, delta, fn = c[:, 4], c[:, 6], c[:, 8].copy()
+    cy, delta, fn = c[:, 3 + ax], c[:, 6], c[:, 8].copy()
     swap = (ci < 0) & (cj >= 0)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
     bad = np.flatnonzero(ci < 0)
@@ -302,16 +328,18 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
                               f".data frame has {n} particles (0..{n - 1})", int(lnum[k]))
     keep, lone, first_col = _pairs_once(fstat, ci, cj, fn, lnum, n)
     pair = keep & (cj >= 0)
-    if not periodic_x and xmax > xmin:
-        _check_periodic(fstat, ci[pair], cj[pair], pos, radius, lnum[pair], xmax - xmin,
-                        gap_tolerance)
+    periodic = (periodic_x, periodic_y if dim == 3 else False)
+    for k in range(2):
+        if not periodic[k] and k != ax and hi_box[k] > lo_box[k]:
+            _check_periodic(fstat, ci[pair], cj[pair], pos, radius, lnum[pair],
+                            hi_box[k] - lo_box[k], gap_tolerance, k)
     wall = cj < 0
-    sign = 1.0 if down == "+y" else -1.0
-    yg = sign * pos[:, 1]
+    sign = 1.0 if down[0] == "+" else -1.0
+    yg = sign * pos[:, ax]
     reach = float(radius.max())
     meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
             "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
-            "side_wall_contacts_dropped": 0}
+            "side_wall_contacts_dropped": 0, "dimension": dim}
     # ------------------------------------------------------------- walls
     top_y, bot_y = [], []  # wall surface heights in gnet's frame
     if wall.any():
@@ -326,7 +354,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
         meta["side_wall_contacts_dropped"] = int(side.sum())
     is_disc = np.ones(n, bool)
     if fixed_as_wall:
-        still = (data[:, 2] == 0) & (data[:, 3] == 0) & (data[:, 6] == 0)
+        still = (moving == 0).all(axis=1)
         fixed = ~first_col & (still | lone)
         if fixed.all():
             raise FileFormatError(path, f"fixed_as_wall: every particle of the frame at time "
@@ -342,7 +370,7 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
             on &= ~both
             k = np.flatnonzero(on)
             d = pos[cj[k]] - pos[ci[k]]
-            fn[k] *= np.abs(d[:, 1]) / np.hypot(d[:, 0], d[:, 1])
+            fn[k] *= np.abs(d[:, ax]) / np.hypot.reduce(d, axis=1)
             cj[k] = np.where(f_top[cj[k]], TOP_WALL_ID, BOTTOM_WALL_ID)
             top_y += list(yg[f_top])
             bot_y += list(yg[fixed & ~f_top])
@@ -356,8 +384,9 @@ def read_mercury(path, fstat=None, *, time=None, down="-y", periodic_x=False,
     return assemble(
         path=path, contacts_path=fstat, ids=ids[is_disc], pos=pos[is_disc],
         radius=radius[is_disc], particle_lines=plines[is_disc], ci=ci[keep], cj=cj[keep],
-        fn=fn[keep], contact_lines=lnum[keep], box_x=(xmin, xmax) if periodic_x else None,
-        wall_y=wall_y, overlap=delta[keep], duplicates="error", gap_tolerance=gap_tolerance,
+        fn=fn[keep], contact_lines=lnum[keep],
+        box_x=(lo_box[0], hi_box[0]) if periodic_x else None,
+        box_y=(lo_box[1], hi_box[1]) if periodic[1] else None, wall_y=wall_y, overlap=delta[keep], duplicates="error", gap_tolerance=gap_tolerance,
         negative_forces=negative_forces, down=down, meta=meta)
 
 
@@ -376,6 +405,9 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
     from gnet.analysis.packing import contact_overlap
     from gnet.io.lammps import _write
 
+    if net.dim != 2:
+        raise ValueError(f"write_mercury: writes 2D packings only; this network is {net.dim}D "
+                         "(write it in gnet's format, gnet.io.write_packing, which keeps z)")
     data = Path(data)
     fstat = fstat_for(data) if fstat is None else Path(fstat)
     disc = ~np.isin(net.kind, (3, 4))

@@ -138,7 +138,8 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
         Counted in ``meta["negative_forces"]`` (:func:`gnet.io._assemble.assemble`).
     **options
         Format-specific: LAMMPS ``timestep``, ``wall_types``, ``wall_columns``,
-        ``columns``, ``dimension``; MercuryDPM ``time``, ``periodic_x``, ``fixed_as_wall``; PeGS
+        ``columns``, ``dimension``; MercuryDPM ``time``, ``periodic_x``, ``periodic_y``
+        (3D), ``fixed_as_wall``; PeGS
         ``frame``, ``scale``, ``id_base``, ``box_x``.
 
     Returns
@@ -157,7 +158,7 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
     if down is not None:
         kw["down"] = down
     allowed = {"gnet": set(), "lammps": {"timestep", "wall_types", "wall_columns", "columns", "dimension"},
-               "mercury": {"time", "periodic_x", "fixed_as_wall"},
+               "mercury": {"time", "periodic_x", "periodic_y", "fixed_as_wall"},
                "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed
     if unknown:

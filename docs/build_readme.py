@@ -14,8 +14,8 @@ import sys
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
-ORDER = ["paper_results", "foundation", "statistics", "qmodel", "md", "packings", "compare",
-         "paper"]
+ORDER = ["paper_results", "foundation", "statistics", "qmodel", "md", "packings", "three_d",
+         "compare", "paper"]
 
 
 def build() -> str:

@@ -438,3 +438,15 @@ def test_mercury_3d_files(tmp_path):
         read_packing(path, "mercury", periodic_x=True)
     with pytest.raises(ValueError, match="periodic_y: y is the compression axis"):
         read_packing(path, "mercury", periodic_x=True, periodic_y=True, down="-y")
+
+
+def test_love_weber_stress_of_the_cubic_stack_is_the_wall_force_over_the_wall_area():
+    """mechanics in 3D: the packing volume is L_x L_y × wall gap and the wall stress the
+    wall force over L_x L_y, so a balanced stack gives σ_zz = F_wall / (L_x L_y)."""
+    from gnet.analysis.mechanics import packing_stress
+
+    net = cubic_stack(nx=3, ny=3, nz=4, load=2.0)
+    row = packing_stress(net).iloc[0]
+    assert row.volume == pytest.approx(36.0 * (net.pos[-2, 2] - net.pos[-1, 2]), rel=1e-15)
+    assert row.wall_stress == pytest.approx(9 * 2.0 / 36.0, rel=1e-14)
+    assert row.s_zz == pytest.approx(row.wall_stress, rel=1e-12)

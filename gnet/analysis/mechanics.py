@@ -18,14 +18,15 @@ Conventions
   enter: gnet's networks do not carry tangential forces. Units: force per length^(d−1)
   (2D: force/length, i.e. K in reduced units for gnet's packings; file units for files).
 * **Volumes V_i** (``volume=``): "packing" (default when the packing volume is known):
-  the packing volume (periodic width × wall gap in 2D) shared out in proportion to
+  the packing volume (periodic width × wall gap in 2D, L_x L_y × wall gap in 3D) shared
+  out in proportion to
   a_i^d, so that Σ V_i σ_i / V is exactly the volume average; "particle": the particle's
   own volume (π a² in 2D, 4π a³/3 in 3D), which overstates the stress by 1/φ (φ the
   packing fraction). Voronoi cells are not implemented.
 * The **packing average** σ̄ = (1/V) Σ_i V_i σ_i = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c does not
   depend on the V_i. For a packing in static equilibrium between two walls it equals
-  the wall force per wall length along the compression axis: σ̄_yy = F_wall / L
-  (:func:`packing_stress` reports both).
+  the wall force per wall length (area in 3D) along the compression axis: σ̄_yy =
+  F_wall / L (3D: σ̄_zz = F_wall / (L_x L_y)) (:func:`packing_stress` reports both).
 * **Fabric** R = (1/N_c) Σ_c n_c ⊗ n_c (trace 1) over disc–disc contacts. Its
   anisotropy is a = d (λ_max − λ_min): 0 for isotropic normals, d for all normals
   parallel; in 2D it is Rothenburg & Bathurst's a of E(θ) = [1 + a cos 2(θ − θ_a)]/2π.
@@ -76,9 +77,20 @@ def _geometry(net: ForceNetwork):
     return d, n, length, s_i, wall
 
 
+def _wall_area(net: ForceNetwork) -> float | None:
+    """The area of a wall: the product of the periodic lengths of the in-plane directions
+    (2D: the periodic width ``box_x``); None unless every in-plane direction is periodic."""
+    box = net.box[list(net.plane_axes)]
+    if not np.isfinite(box).all():
+        return None
+    return float(box[0]) if box.size == 1 else float(np.prod(box))
+
+
 def _packing_volume(net: ForceNetwork) -> float | None:
-    """Periodic width × wall gap of a wall packing (2D), else None."""
-    if net.kind is None or net.box_x is None or net.pos.shape[1] != 2:
+    """Wall area × wall gap of a wall packing periodic in every in-plane direction (2D:
+    periodic width × gap), else None."""
+    area = _wall_area(net)
+    if net.kind is None or area is None:
         return None
     from gnet.network import NodeKind
 
@@ -86,7 +98,7 @@ def _packing_volume(net: ForceNetwork) -> float | None:
     bottom = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
     if top.size != 1 or bottom.size != 1:
         return None
-    return float(net.box_x * (net.pos[bottom[0], 1] - net.pos[top[0], 1]))
+    return float(area * (net.pos[bottom[0], net.axis] - net.pos[top[0], net.axis]))
 
 
 def _moments(net: ForceNetwork):
@@ -195,10 +207,11 @@ def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) ->
             row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
     row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V)
     walls = np.flatnonzero(wall)
-    if walls.size == 2 and net.box_x is not None:
+    area = _wall_area(net)
+    if walls.size == 2 and area is not None:
         on = [net.force[(net.i == w) | (net.j == w)].sum() for w in walls]
         mean = 0.5 * (on[0] + on[1])
-        row["wall_stress"] = mean / net.box_x
+        row["wall_stress"] = mean / area
         row["wall_imbalance"] = abs(on[0] - on[1]) / mean if mean > 0 else np.nan
     return pd.DataFrame([row])
 

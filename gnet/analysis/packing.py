@@ -1,28 +1,33 @@
-"""Contact-network statistics of disc packings (paper Secs. III.B, IV.B and V).
+"""Contact-network statistics of disc and sphere packings (paper Secs. III.B, IV.B and V).
 
 Everything here takes a packing :class:`~gnet.ForceNetwork` as built by
 :func:`gnet.network.packing_network` (discs 0..N−1, bottom wall N, top wall N+1;
-``scalar=False``), whether it came from ``gnet.md`` or from a file (:mod:`gnet.io`).
+``scalar=False``), whether it came from ``gnet.md`` or from a file (:mod:`gnet.io`),
+in 2D (discs) or 3D (spheres): the dimension d, the compression axis ẑ (y in 2D, z in
+3D, pointing down) and the periodic lengths are the network's; "disc" below means a
+particle of either kind, "vertical" along the axis and "in-plane" normal to it.
 Lengths are reported in units of the packing's mean disc radius a_D (its own mean
 radius, whatever the file's units), so that packings from different sources compare.
 
 Definitions and the choices where the paper is silent
 -----------------------------------------------------
-* **F and q** are :func:`gnet.analysis.forces.node_F_q`: F = Σ f·|n_y| over contacts
+* **F and q** are :func:`gnet.analysis.forces.node_F_q`: F = Σ f·|n·ẑ| over contacts
   with neighbours above, wall contacts included; q = share of the downward vertical
   force going to neighbours below-left (minimum-image x), a wall contact (vertical)
   counting half left, half right. A disc that sends nothing down has q = NaN and is
   left out of P̃(q). A disc with neighbours below only on its right has q = 0 (the
-  paper's "discs with no bottom left neighbours" in its leftmost P̃(q) bin).
+  paper's "discs with no bottom left neighbours" in its leftmost P̃(q) bin). **q_c**
+  (:func:`gnet.analysis.forces.lower_shares`) is the share of each lower contact, in any
+  d; ``histogram_qc`` is P̃(q_c) over the lower contacts of the included discs.
 * **Force-bearing contact**: fn > ``force_tol`` × the mean positive fn (default
   force_tol = 0, i.e. fn > 0).
 * **Rattlers** (:func:`find_rattlers`): found iteratively. A disc with fewer than
   ``min_contacts`` force-bearing contacts cannot be in stable equilibrium; it is a
   rattler, its contacts no longer count for its neighbours, and the search repeats
   until nothing changes. Walls are never rattlers. The rule fits the packing
-  (:func:`rattler_rule`): d + 1 = 3 contacts for frictionless discs in 2D (normal forces
-  alone must balance), 2 with static friction (two contacts with tangential forces can
-  hold a disc); frictionless unless the packing's metadata (``friction`` or ``mu``) or
+  (:func:`rattler_rule`): d + 1 contacts for frictionless particles (3 discs, 4
+  spheres: normal forces alone must balance), 2 with static friction (two contacts with
+  tangential forces can hold a particle), d on a free surface; frictionless unless the packing's metadata (``friction`` or ``mu``) or
   the user says otherwise. gnet's own MD packings are frictionless at rest (their
   friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are computed on the network
   *as given* (the file's forces), rattlers are only excluded from the statistics and
@@ -38,11 +43,13 @@ Definitions and the choices where the paper is silent
   file's overlap, or a_i + a_j − |r_ij| from the geometry when the file has none.
 * **Pair-binned correlations** (:func:`pair_correlation`): the paper's C_k(j) without
   layers or columns. In plane (k = 0): pairs of discs whose heights differ by at most
-  ``tol`` = 0.10 a_D, binned by j = round(|Δx| / 2a_D) (minimum image). Vertical
-  (j = 0): pairs whose x differ by at most 0.10 a_D, binned by k = round(|Δy| / h) with
-  h the **mean layer spacing** h = A/(N · 2a_D), A the area between the walls (box
-  width × wall gap; the discs' bounding box without walls) — the spacing the layers
-  would have if N discs formed rows of pitch 2a_D (√3 a_D for a triangular packing).
+  ``tol`` = 0.10 a_D, binned by j = round(r / 2a_D), r the in-plane distance (|Δx| in
+  2D; in 3D the distance in the plane, minimum image in every periodic direction).
+  Vertical (j = 0): pairs with r at most 0.10 a_D, binned by k = round(|Δz| / h) with
+  h the **mean layer spacing** h = V/(N · (2a_D)^(d−1)), V the volume between the walls
+  (2D: the area, box width × wall gap; the discs' bounding box without walls) — the
+  spacing the layers would have if N discs formed rows (3D: square layers) of pitch
+  2a_D (√3 a_D for a triangular packing).
   C = ⟨δX_a δX_b⟩_pairs / ⟨δX²⟩, δX = X − mean over the packing's included discs, so
   that C(0, 0) = 1 (self pairs), exactly like the lattice formula whose row sums are
   pair means. The pairs come from a k-d tree (scipy ``cKDTree``) in a stretched

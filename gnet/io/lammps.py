@@ -305,6 +305,11 @@ Walls made of particles of their own type (here 2):
 Walls from fix wall/gran (ID floor): add the keyword 'contacts' to the fix and
 f_floor[1] f_floor[2] f_floor[3] f_floor[5] f_floor[6] to the atoms dump:
   gnet analyze RUNDIR --wall-columns f_floor --out results
+3D (spheres, gravity along -z; walls from particles of their own type):
+  compute     pf all pair/local force dx dy dz dist cutoff radius
+  dump        atoms all custom 1000 particles.dump id type x y z radius
+  dump        local all local 1000 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4] c_pf[5]
+  gnet analyze RUNDIR --wall-types 2 --local-columns i,j,fn,dx,dy,dz,dist --out results
 """
 
 #: Roles of the ATOMS columns of a ``fix wall/gran ... contacts`` per-atom array.

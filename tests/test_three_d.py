@@ -203,9 +203,6 @@ def test_q_c_reduces_to_the_paper_q_in_2d():
         sh = lower_shares(net)
         e = sh.edge.to_numpy()
         d = net.branch()[e, 0] * np.where(net.i[e] == sh.node.to_numpy(), 1, -1)
-        if net.scalar:  # lattice: edges are stored upper end first, the x offset is ±½
-            d = net.pos[sh.partner, 0] - net.pos[sh.node, 0]
-            d = d - net.box_x * np.round(d / net.box_x)
         w = np.where(d < 0, 1.0, np.where(d == 0, 0.5, 0.0))
         left = np.bincount(sh.node, weights=sh.q_c * w, minlength=net.n_nodes)
         has = np.isfinite(q)

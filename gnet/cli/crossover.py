@@ -15,6 +15,7 @@ import sys
 
 from gnet import crossover, ensemble
 from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet.cli import hold_out
 from gnet.cli._options import (
     LAYER_GROUPS,
     add_lattice_arguments,
@@ -73,6 +74,7 @@ def main(args) -> int:
                  realizations=n_real,
                  fix="use fewer --iterations, a smaller --lx/--ly or fewer --realizations"
                      + (" or --workers" if args.workers > 1 else ""))
+    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)

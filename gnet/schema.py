@@ -108,8 +108,8 @@ COLUMNS: dict[str, Column] = _by_name([
        "unless --elastic-n 1)"),
     _c("realization", "int", "1", "index of the realization (0-based) in the ensemble"),
     _c("packing", "str", "-", "label of the packing (its path as given, or stage folder)"),
-    _c("quantity", "str", "-", "the quantity: F (vertical force from above) or q (fraction "
-       "sent below-left)"),
+    _c("quantity", "str", "-", "the quantity: F (vertical force from above), q (fraction "
+       "sent below-left) or q_c (share of the downward load on one lower contact)"),
     _c("group", "str", "-", "layer group: top, bulk, bottom (lattice rows 1-100, 201-300, "
        "401-500 of the paper, scaled to Ly) or all"),
     # histograms
@@ -210,12 +210,13 @@ COLUMNS: dict[str, Column] = _by_name([
        "contacts (paper Eq. \"md_deviation\")"),
     _c("dS_MD", "float", "1", "δS_MD: mean of the squared relative overlap"),
     _c("a_D", "float", "file units", "mean disc radius (the length unit of the statistics)"),
-    _c("layer_spacing", "float", "a_D", "mean layer spacing h = A/(N·2a_D)"),
+    _c("layer_spacing", "float", "a_D", "mean layer spacing h = A/(N·2a_D) (3D: "
+       "V/(N·(2a_D)²))"),
     _c("overlap_source", "str", "-", "file (overlaps read) or geometry (a_i+a_j−|r_ij|)"),
     _c("min_contacts", "int", "1", "rattler rule: discs with fewer force-bearing contacts are "
        "removed iteratively"),
     _c("rattler_rule", "str", "-", "which rule and why (frictionless d+1, frictional 2, free "
-       "surface 2, or set by --min-contacts)"),
+       "surface d, or set by --min-contacts)"),
     _c("negative_contacts", "int", "1", "contact rows with a tensile normal force in the file "
        "(handled by --negative-forces)"),
     _c("negative_force_share", "float", "1", "Σ|fn| of the tensile rows / Σ|fn| of all rows"),
@@ -386,7 +387,8 @@ _TABLE_LIST = [
            "i j fn overlap dx dy stiffness",
            j="second particle, or a wall: −1 bottom, −2 top"),
     # gnet analyze
-    _table("analyze/particles.csv", "one row per disc of every packing",
+    _table("analyze/particles.csv", "one row per disc of every packing (3D packings: z, "
+           "the sphere centre's z, after y)",
            "packing node id " + _PARTICLES.split(" ", 1)[1],
            Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
            id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
@@ -395,6 +397,8 @@ _TABLE_LIST = [
            "--scalar-model)", f"packing pressure {_PACKINGS}", optional="scalar_tensile_edges"),
     _table("analyze/histogram_F.csv", _HB, _HIST),
     _table("analyze/histogram_q.csv", _HB, _HIST),
+    _table("analyze/histogram_qc.csv", "one row per bin of P̃(q_c) (over the lower contacts "
+           "of the included particles)", _HIST),
     _table("analyze/correlation_F.csv", "one row per (k, j)", f"{_CORR} realizations"),
     _table("analyze/correlation_q.csv", "one row per (k, j)", f"{_CORR} realizations"),
     _table("analyze/K1.csv", "one row per distance bin", _K1),
@@ -402,6 +406,7 @@ _TABLE_LIST = [
     *(_table(f"analyze/{name}_scalar.csv", f"{row}, of the scalar model solved on each "
              "contact graph (with --scalar-model)", cols)
       for name, row, cols in (("histogram_F", _HB, _HIST), ("histogram_q", _HB, _HIST),
+                              ("histogram_qc", _HB, _HIST),
                               ("correlation_F", "one row per (k, j)", f"{_CORR} realizations"),
                               ("correlation_q", "one row per (k, j)", f"{_CORR} realizations"))),
     _table("network/nodes.csv", "one row per node (optional columns: those the network has)",
@@ -448,8 +453,8 @@ _PAPER_NAMES = {
                "summary", "compare"),
     "crossover": ("crossover", "crossover_groups", "histogram_F", "histogram_q", "profile",
                   "fits"),
-    "md_linear": ("particles", "packings", "histogram_F", "histogram_q", "correlation_F",
-                  "correlation_q", "K1", "fits", "stages"),
+    "md_linear": ("particles", "packings", "histogram_F", "histogram_q", "histogram_qc",
+                  "correlation_F", "correlation_q", "K1", "fits", "stages"),
 }
 _PAPER_NAMES["md_hertz"] = _PAPER_NAMES["md_linear"]
 

@@ -3,8 +3,9 @@
 One or many packings (an ensemble, or a pressure series with ``--pressure-from``) in any
 format :func:`gnet.io.read_packing` reads. Writes (CSV by default, ``--table-format
 parquet`` for Parquet) ``particles``, ``packings``, ``histogram_F``, ``histogram_q``,
-``correlation_F``, ``correlation_q``, ``K1``, ``fits`` (and ``*_scalar`` tables with
-``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (unless
+``correlation_F``, ``correlation_q``, ``histogram_qc``, ``K1``, ``fits`` (and ``*_scalar``
+tables with ``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (2D
+packings only; unless
 ``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing
 (the packing's label made a flat, unique file name: ``g/x/P1`` gives ``network_g_x_P1``).
 Everything is computed by :func:`gnet.analysis.packing.packing_tables`.
@@ -50,7 +51,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--contacts", help="contact file (LAMMPS dump local, .fstat, PeGS adjacency) "
                    "when PATH is a single file")
-    p.add_argument("--down", choices=("+y", "-y"), default=None,
+    p.add_argument("--down", choices=("+y", "-y", "+z", "-z"), default=None,
                    help="direction of 'down' in the files (write --down=-y); default: the "
                    "format's convention (+y gnet/PeGS, -y LAMMPS/MercuryDPM)")
     p.add_argument("--pressure-from", choices=("meta", "name"), default=None,
@@ -96,6 +97,8 @@ def register(subparsers) -> None:
                    "- to skip) or as role=column pairs (i=c_pl[1],j=c_pl[2],fn=c_pf[1])")
     g.add_argument("--time", type=float, help="MercuryDPM: output time (default: last frame)")
     g.add_argument("--periodic-x", action="store_true", help="MercuryDPM: x is periodic")
+    g.add_argument("--periodic-y", action="store_true",
+                   help="MercuryDPM 3D (z the axis): y is periodic")
     g.add_argument("--fixed-as-wall", action="store_true",
                    help="MercuryDPM: the fixed particles (a rough base) are the bottom wall")
     g.add_argument("--frame", type=int, help="PeGS: frame of the adjacency list")
@@ -124,6 +127,8 @@ def _reader_options(args) -> dict:
         opts["time"] = args.time
     if args.periodic_x:
         opts["periodic_x"] = True
+    if args.periodic_y:
+        opts["periodic_y"] = True
     if args.fixed_as_wall:
         opts["fixed_as_wall"] = True
     if args.frame is not None:
@@ -244,6 +249,9 @@ def _figures(tables, nets, labels, out: Path) -> None:
     legend(ax)
     save_figure(fig, out / "C_F.png")
     net = nets[0]
+    if net.dim != 2:
+        log.info("network figure skipped: it draws 2D packings, this one is %dD", net.dim)
+        return
     if net.n_nodes - 2 > NETWORK_FIGURE_MAX:
         log.info("network figure skipped: %d discs > %d", net.n_nodes - 2, NETWORK_FIGURE_MAX)
         return

@@ -224,6 +224,32 @@ COLUMNS: dict[str, Column] = _by_name([
        "apart, dropped (LAMMPS 'cutoff type')"),
     _c("wall_source", "str", "-", "where the reader took wall contacts from: particles, fix, "
        "particles+fix, none; empty when the reader does not say"),
+    # --mechanics (gnet.analysis.mechanics; normal forces only, compressive positive)
+    _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
+    _c("s_xy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xy"),
+    _c("s_yy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, yy (y down)"),
+    _c("s_pressure", "float", "force/length^(d-1)", "tr σ_i / d"),
+    _c("s_shear", "float", "force/length^(d-1)", "(σ_1 − σ_d)/2 of the particle"),
+    _c("s_1", "float", "force/length^(d-1)", "major principal stress of the particle"),
+    _c("chain", "int", "1", "force chain of the particle (0 = longest), −1 for none"),
+    _c("stress_xx", "float", "force/length^(d-1)", "packing-average stress σ̄, xx"),
+    _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy"),
+    _c("stress_yy", "float", "force/length^(d-1)", "packing-average stress σ̄, yy (NaN "
+       "without a periodic width and two walls)"),
+    _c("stress_pressure", "float", "force/length^(d-1)", "tr σ̄ / d"),
+    _c("stress_deviator", "float", "force/length^(d-1)", "σ̄_1 − σ̄_d"),
+    _c("wall_stress", "float", "force/length^(d-1)", "mean wall force / wall length (area in "
+       "3D): what σ̄ along the axis equals in static equilibrium"),
+    _c("fabric_xx", "float", "1", "fabric tensor R = ⟨n⊗n⟩ over disc–disc contacts, xx"),
+    _c("fabric_xy", "float", "1", "fabric tensor, xy"),
+    _c("fabric_yy", "float", "1", "fabric tensor, yy"),
+    _c("fabric_anisotropy", "float", "1", "a = d(λ_max − λ_min): 0 isotropic"),
+    _c("chains", "int", "1", "force chains (Peters et al. 2005: ≥ 3 particles)"),
+    _c("chain_fraction", "float", "1", "share of the particles in a chain"),
+    _c("chain_load_fraction", "float", "1", "share of Σ σ_1 V_i carried by chain particles"),
+    _c("length", "int", "1", "particles in the chain"),
+    _c("load", "float", "force·length", "Σ σ_1 V_i over the chain's particles"),
+    _c("load_fraction", "float", "1", "load / Σ σ_1 V_i of all particles"),
     _c("scalar_tensile_edges", "int", "1", "edges of the scalar model on the contact graph "
        "that carry a tensile force"),
     # K1 (Mueth et al.)
@@ -392,9 +418,16 @@ _TABLE_LIST = [
            "packing node id " + _PARTICLES.split(" ", 1)[1],
            Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
            id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
-               "it (join gnet's results back to your data on it)"}),
+               "it (join gnet's results back to your data on it)"},
+           optional="s_xx s_xy s_yy s_pressure s_shear s_1 chain"),
     _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
-           "--scalar-model)", f"packing pressure {_PACKINGS}", optional="scalar_tensile_edges"),
+           "--scalar-model, the stress, fabric and chain columns with --mechanics)",
+           f"packing pressure {_PACKINGS}",
+           optional="scalar_tensile_edges stress_xx stress_xy stress_yy stress_pressure "
+           "stress_deviator wall_stress fabric_xx fabric_xy fabric_yy fabric_anisotropy "
+           "chains chain_fraction chain_load_fraction"),
+    _table("analyze/chains.csv", "one row per force chain (with --mechanics)",
+           "packing chain length load load_fraction"),
     _table("analyze/histogram_F.csv", _HB, _HIST),
     _table("analyze/histogram_q.csv", _HB, _HIST),
     _table("analyze/histogram_qc.csv", "one row per bin of P̃(q_c) (over the lower contacts "

@@ -40,7 +40,7 @@ def saved(tmp_path_factory):
                       "all", "--out", str(out / "el"), "--no-progress"],
                      ["crossover", "--lx", "8", "--ly", "30", "--realizations", "2",
                       "--iterations", "8", "--out", str(out / "cx"), "--no-progress"],
-                     ["analyze", "data/gnet/P1", "--out", str(out / "an")],
+                     ["analyze", "data/gnet/P1", "--mechanics", "--out", str(out / "an")],
                      ["md", "--n", "16", "--stages", "1", "--out", str(out / "md"),
                       "--no-progress"]):
             assert main(argv) == 0, argv
@@ -114,7 +114,7 @@ def _problems(fig) -> list[str]:
 
 def test_every_saved_figure_passes_the_layout_check(saved):
     # paper (tiny: no Hertz), elastic, crossover, analyze, md
-    assert len(saved) >= 15 + 4 + 3 + 3 + 1
+    assert len(saved) >= 15 + 4 + 3 + 4 + 1
     report = {path: p for path, fig in saved if (p := _problems(fig))}
     assert not report, "\n".join(f"{k}:\n  " + "\n  ".join(v) for k, v in report.items())
 

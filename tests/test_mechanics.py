@@ -122,3 +122,22 @@ def test_bad_input():
     bare = ForceNetwork(pos=np.array([[0.0, 0], [0, 2]]), i=np.array([0]), j=np.array([1]))
     with pytest.raises(ValueError, match="no radii"):
         mechanics.stress(bare)
+
+
+def test_packing_tables_with_mechanics(packing):
+    """packing_tables(mechanics=True): the columns agree with the mechanics functions, the
+    chains table with the per-particle chain ids, and σ̄_yy with the wall stress."""
+    from gnet.analysis.packing import packing_tables
+
+    t = packing_tables([packing], mechanics=True, labels=["P1"])
+    row = t["packings"].iloc[0]
+    assert abs(row["stress_yy"] - row["wall_stress"]) < 1e-4 * row["wall_stress"]
+    assert 0 < row["fabric_anisotropy"] < 1 and row["chains"] == len(t["chains"])
+    parts = t["particles"]
+    st = mechanics.stress(packing).set_index("node")
+    np.testing.assert_array_equal(parts.set_index("node")["s_yy"], st.loc[parts["node"], "s_yy"])
+    in_chain = parts[parts["chain"] >= 0]
+    assert (t["chains"]["length"] >= 3).all()
+    assert in_chain.groupby("chain").size().to_dict() == dict(zip(t["chains"]["chain"],
+                                                                 t["chains"]["length"]))
+    assert row["chain_fraction"] * len(parts) == pytest.approx(len(in_chain))

@@ -25,6 +25,8 @@ RUNS = {
     "analyze": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--no-figures"],
     "analyze-scalar": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--scalar-model",
                        "--no-figures"],
+    "analyze-mechanics": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--mechanics",
+                          "--no-figures"],
 }
 
 

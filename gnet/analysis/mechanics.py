@@ -49,11 +49,6 @@ __all__ = ["fabric", "force_chains", "packing_stress", "stress"]
 _AXES = "xyz"
 
 
-def _axis(dim: int) -> int:
-    """Index of the compression axis: y in 2D (pointing down, as in the paper), z in 3D."""
-    return 1 if dim == 2 else 2
-
-
 def _geometry(net: ForceNetwork):
     """Branch vectors, unit normals, lengths and the contact-point distance from end i
     of every edge, with the disc and wall masks."""
@@ -168,7 +163,7 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
     sig = W[keep] / V[keep, None, None]
     dim = sig.shape[1]
     eig, major = _principal(sig)
-    ax = _axis(dim)
+    ax = net.axis
     major = major * np.where(major[:, ax:ax + 1] < 0, -1.0, 1.0)
     cols = {"node": keep, "volume": V[keep]}
     for p in range(dim):
@@ -232,7 +227,7 @@ def fabric(net: ForceNetwork, *, include_walls: bool = False) -> pd.DataFrame:
     R = nu.T @ nu / nu.shape[0]
     dim = R.shape[0]
     w, v = np.linalg.eigh(R)
-    m = v[:, -1] * (-1.0 if v[_axis(dim), -1] < 0 else 1.0)
+    m = v[:, -1] * (-1.0 if v[net.axis, -1] < 0 else 1.0)
     row = {}
     for p in range(dim):
         for q in range(p, dim):

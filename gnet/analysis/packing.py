@@ -811,7 +811,7 @@ def _bins(samples, width, qty):
 def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
                    min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
                    bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
-                   scalar=False, labels=None) -> dict[str, pd.DataFrame]:
+                   scalar=False, mechanics=False, labels=None) -> dict[str, pd.DataFrame]:
     """Every table of ``gnet analyze`` for a list of packings.
 
     Parameters
@@ -835,6 +835,16 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         Also solve :func:`scalar_model` on each packing and add the tables
         ``histogram_F_scalar``, ``histogram_q_scalar``, ``histogram_qc_scalar``,
         ``correlation_F_scalar``, ``correlation_q_scalar``.
+    mechanics : bool
+        Also the mechanics of :mod:`gnet.analysis.mechanics` on every packing (normal
+        forces only): per particle the Love–Weber stress (``s_xx``, ``s_xy``, ``s_yy``, …,
+        ``s_pressure``, ``s_shear``, ``s_1``) and its force chain (``chain``, −1 for
+        none) in ``particles``; per packing the average stress (``stress_xx`` …,
+        ``stress_pressure``, ``stress_deviator``, ``wall_stress``; NaN without a
+        periodic width and two walls), the fabric (``fabric_xx`` …,
+        ``fabric_anisotropy``) and the chains (``chains``, ``chain_fraction``,
+        ``chain_load_fraction``) in ``packings``; and the table ``chains`` (one row per
+        chain: ``packing``, ``chain``, ``length``, ``load``, ``load_fraction``).
     labels : sequence of str, optional
         Name of every packing (the ``packing`` column); default 0, 1, ...
 
@@ -925,6 +935,8 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
             row["scalar_tensile_edges"] = r["scalar"]["tensile"]
         rows.append(row)
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
+    if mechanics:
+        _add_mechanics(out, nets, labels)
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
     for suffix, get in sources:
         for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
@@ -983,6 +995,48 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     for df in out.values():
         df.attrs.update(realizations=npk, keep_rattlers=bool(keep_rattlers))
     return out
+
+
+def _add_mechanics(out: dict, nets, labels) -> None:
+    """Add the stress, fabric and force-chain columns and the ``chains`` table to the
+    tables of :func:`packing_tables` (``mechanics=True``)."""
+    from gnet.analysis import mechanics as mech
+
+    per, rows, chain_tables = [], [], []
+    for lab, net in zip(labels, nets):
+        st = mech.stress(net)
+        chain, chains = mech.force_chains(net, particle_stress=st)
+        cols = [c for c in st.columns if c.startswith("s_") and c != "s_1"]
+        p = st[["node", *cols]].assign(s_pressure=st["pressure"], s_shear=st["shear"],
+                                       s_1=st["s_1"])
+        p["chain"] = chain.to_numpy()
+        p.insert(0, "packing", lab)
+        per.append(p)
+        row = {}
+        try:
+            ps = mech.packing_stress(net).iloc[0]
+            for k, v in ps.items():
+                if k.startswith("s_"):
+                    row["stress_" + k[2:]] = v
+            row.update(stress_pressure=ps["pressure"], stress_deviator=ps["deviator"],
+                       wall_stress=ps.get("wall_stress", np.nan))
+        except ValueError as exc:  # no packing volume (free surface, no periodic box)
+            log.info("packing %s: no average stress (%s)", lab, exc)
+        fb = mech.fabric(net).iloc[0]
+        row.update({"fabric_" + k[2:]: v for k, v in fb.items() if k.startswith("R_")})
+        row["fabric_anisotropy"] = fb["anisotropy"]
+        row.update(chains=len(chains), chain_fraction=chains.attrs["fraction_in_chains"],
+                   chain_load_fraction=chains.attrs["load_fraction"])
+        rows.append(row)
+        chains.insert(0, "packing", lab)
+        chain_tables.append(chains)
+    parts = out["particles"]
+    extra = pd.concat(per, ignore_index=True)
+    out["particles"] = parts.merge(extra, on=["packing", "node"], how="left", validate="1:1")
+    out["particles"]["chain"] = out["particles"]["chain"].fillna(-1).astype(int)
+    mech_rows = pd.DataFrame(rows)
+    out["packings"] = pd.concat([out["packings"], mech_rows], axis=1)
+    out["chains"] = pd.concat(chain_tables, ignore_index=True)
 
 
 # ---------------------------------------------------------------------- reference packing

@@ -77,6 +77,10 @@ def register(subparsers) -> None:
     p.add_argument("--k-max", type=int, default=10, help="largest vertical lag (layer spacings)")
     p.add_argument("--scalar-model", action="store_true",
                    help="also solve the scalar model on each contact graph (*_scalar tables)")
+    p.add_argument("--mechanics", action="store_true",
+                   help="also the Love-Weber stress, fabric and force chains (Peters et al. "
+                   "2005) of each packing: s_* and chain columns in particles.csv, stress_*, "
+                   "fabric_*, chain columns in packings.csv, chains.csv, chains.png")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true",
                    help="write the tables only (no P_F.png, C_F.png, network.png)")
@@ -264,6 +268,13 @@ def _figures(tables, nets, labels, out: Path) -> None:
     draw_network(net, ax, rattlers=first.loc[first["rattler"], "node"].to_numpy(),
                  title=f"{labels[0]}: contacts (width ∝ force), rattlers in red")
     save_figure(fig, out / "network.png")
+    if "chain" in first.columns:
+        from gnet.plots.network import draw_chains
+
+        fig = Figure(figsize=(6, 6), layout="constrained")
+        draw_chains(net, first.set_index("node")["chain"], fig.subplots(),
+                    title=f"{labels[0]}: force chains (Peters et al. 2005)")
+        save_figure(fig, out / "chains.png")
 
 
 def run(args) -> int:
@@ -295,7 +306,7 @@ def run(args) -> int:
                             keep_rattlers=args.keep_rattlers, friction=args.friction,
                             min_contacts=args.min_contacts,
                             j_max=args.j_max, k_max=args.k_max, scalar=args.scalar_model,
-                            labels=labels)
+                            mechanics=args.mechanics, labels=labels)
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format

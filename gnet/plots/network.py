@@ -127,3 +127,25 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
     if title is not None:
         ax.set_title(title)
     return ax
+
+
+def draw_chains(net: ForceNetwork, chain, ax, *, title=None, max_chains: int = 7):
+    """The contact network (grey, width ∝ force) with the particles of each force chain
+    marked, one colour per chain for the ``max_chains`` longest (chain ids as
+    :func:`gnet.analysis.mechanics.force_chains` numbers them: 0 is the longest) and one
+    more colour for the rest. ``chain``: a Series of chain ids (−1: none) indexed by node.
+    """
+    from gnet.plots._style import PALETTE, legend
+
+    draw_network(net, ax, color="0.55", show_discs=False, title=title)
+    ids = chain[chain >= 0]
+    for k in range(min(max_chains, int(ids.max()) + 1 if ids.size else 0)):
+        nodes = ids.index[ids == k].to_numpy()
+        ax.scatter(net.pos[nodes, 0], net.pos[nodes, 1], s=14, color=PALETTE[k], zorder=4,
+                   label=f"chain {k}: {nodes.size} particles")
+    rest = ids.index[ids >= max_chains].to_numpy()
+    if rest.size:
+        ax.scatter(net.pos[rest, 0], net.pos[rest, 1], s=10, color="0.2", zorder=4,
+                   label=f"{int(ids[ids >= max_chains].nunique())} shorter chains")
+    legend(ax)
+    return ax

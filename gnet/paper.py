@@ -81,9 +81,9 @@ from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
 
-__all__ = ["MD_PROTOCOL_VERSION", "PARTS", "PRESETS", "Preset", "build_report", "load_tables",
-           "md_folder", "md_realization", "part_versions",
-           "qmodel_record", "run"]
+__all__ = ["GAUSSIAN_Q_WIDTH", "MD_PROTOCOL_VERSION", "PARTS", "PRESETS", "Preset",
+           "SEED_SET_STRIDE", "build_report", "counts_text", "load_tables", "md_folder",
+           "md_realization", "part_versions", "qmodel_record", "run", "verdict_counts"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -114,6 +114,11 @@ class Preset:
         Independent linear-law packings per pressure.
     hertz_realizations : int
         Hertz-law packings (0: not run).
+    seed_sets : int
+        Independent seed sets of the lattice parts (elastic, q-model, crossover): set
+        s > 0 uses the root seed ``seed + s * SEED_SET_STRIDE`` and stores its tables as
+        ``seedset<s>_<name>``; the claims are evaluated on every set
+        (:func:`gnet.claims.evaluate`), so that the report shows the seed-to-seed spread.
     """
 
     name: str
@@ -127,6 +132,7 @@ class Preset:
     md_stages: tuple
     md_realizations: int
     hertz_realizations: int
+    seed_sets: int = 1
 
     def to_dict(self) -> dict:
         return json.loads(json.dumps(dataclasses.asdict(self)))
@@ -146,8 +152,23 @@ PRESETS = {
                     md_stages=_PAPER_STAGES, md_realizations=6, hertz_realizations=2),
     "full": Preset("full", ly=500, elastic=((16, 50), (128, 25)), qmodel=((16, 50), (128, 25)),
                    crossover=((16, 50), (128, 10)), n_iter=100, hist_n=_GRID, md_n=1024,
-                   md_stages=_PAPER_STAGES, md_realizations=4, hertz_realizations=2),
+                   md_stages=_PAPER_STAGES, md_realizations=4, hertz_realizations=2,
+                   seed_sets=2),
 }
+
+#: Offset between the root seeds of the lattice seed sets (see :class:`Preset`).
+SEED_SET_STRIDE = 1_000_003
+
+#: Pre-truncation width of the gaussian q of the uncorrelated q-model (Fig.
+#: "qm_no_correlation"): the σ of N(½, σ²) whose truncation to (0, 1) has standard
+#: deviation 0.25, the paper's σ_q of that figure (and of uniform-k P̃(q), Sec. IV.A.2).
+#: The paper means a q-model with the *same* P̃(q) width as the elastic networks, so the
+#: realized width is matched, not the pre-truncation one (which gives 0.220).
+GAUSSIAN_Q_WIDTH = 0.34447553
+
+#: Layer groups whose per-realization histograms the lattice parts keep for the claims'
+#: noise estimates (:mod:`gnet.claims.noise`).
+COUNT_GROUPS = ("bulk", "bottom")
 
 #: The computation parts, in order.
 PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "figures")
@@ -158,10 +179,16 @@ PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "
 #: quench to the equilibrium of the normal forces (commit 389a305).
 MD_PROTOCOL_VERSION = 2
 
+#: Version of the tables the parts of :func:`run` produce (part of the ``.done``
+#: markers). 2: per-realization histogram counts, q-model moments and solved q-model
+#: networks for the claims; the seed in every part's seeds.
+PAPER_TABLES_VERSION = 2
 
-def md_folder(cache, law: str) -> Path:
-    """The folder under ``cache`` holding the MD stages of ``law`` (realizationKKK/)."""
-    return Path(cache) / f"md_{law}_v{MD_PROTOCOL_VERSION}"
+
+def md_folder(cache, law: str, seed: int = 0) -> Path:
+    """The folder under ``cache`` holding the MD stages of ``law`` for the root ``seed``
+    (realizationKKK/): two seeds never share stages."""
+    return Path(cache) / f"md_{law}_v{MD_PROTOCOL_VERSION}_seed{seed}"
 
 
 def part_versions() -> dict:
@@ -173,7 +200,8 @@ def part_versions() -> dict:
     from gnet.crossover import RECORD_VERSION as CROSSOVER_VERSION
 
     return {"record": RECORD_VERSION, "qmodel": qmodel.VERSION,
-            "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION}
+            "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION,
+            "paper_tables": PAPER_TABLES_VERSION}
 
 
 def _is_done(out, part: str) -> bool:
@@ -218,6 +246,7 @@ class _Context:
     workers: int
     progress: bool
     tables: dict
+    seed: int = 0
 
     @property
     def cache(self) -> Path:
@@ -240,59 +269,167 @@ def _stack(per_key: list[tuple[dict, dict]]) -> dict:
     return {name: pd.concat(frames, ignore_index=True) for name, frames in out.items()}
 
 
-def _part_elastic(ctx: _Context) -> dict:
-    from gnet import lattice
-    from gnet.analysis.tables import elastic_tables
+def _counts(fields_by_key: list[tuple[dict, list]], ly: int) -> pd.DataFrame:
+    """Per-realization histogram counts (:func:`gnet.claims.noise.realization_counts`) of
+    F and q in the :data:`COUNT_GROUPS` of every ensemble: ``fields_by_key`` holds
+    (label columns, [(F, q) per realization])."""
+    from gnet.analysis.histograms import layer_groups
+    from gnet.claims.noise import realization_counts
+
+    groups = layer_groups(ly)
+    frames = []
+    for labels, fields in fields_by_key:
+        for g in COUNT_GROUPS:
+            for i, quantity in enumerate(("F", "q")):
+                frames.append(realization_counts([f[i] for f in fields], quantity, groups[g],
+                                                 **labels, group=g))
+    return pd.concat(frames, ignore_index=True)
+
+
+def _lattice_seed(ctx: _Context, seed_set: int) -> int:
+    return ctx.seed + seed_set * SEED_SET_STRIDE
+
+
+def _per_seed_set(ctx: _Context, compute) -> dict:
+    """The tables of ``compute(ctx, seed)`` for every seed set of the preset; set s > 0
+    under ``seedset<s>_<name>``."""
+    out = {}
+    for s in range(ctx.preset.seed_sets):
+        tables = compute(ctx, _lattice_seed(ctx, s))
+        out.update({(f"seedset{s}_{k}" if s else k): v for k, v in tables.items()})
+    return out
+
+
+def _elastic(ctx: _Context, seed: int) -> dict:
+    from gnet import ensemble, lattice
+    from gnet.analysis.tables import (
+        concat_tables,
+        elastic_key,
+        elastic_record,
+        elastic_seed,
+        lattice_tables,
+    )
 
     p = ctx.preset
-    per = [({"lx": lx}, elastic_tables(lx, p.ly, list(lattice.DISTRIBUTIONS), r, seed=0,
-                                       workers=ctx.workers, out=ctx.cache,
-                                       progress=ctx.progress))
-           for lx, r in p.elastic]
-    return {f"elastic_{k}": v for k, v in _stack(per).items()}
+    per, fields = [], []
+    for lx, r in p.elastic:
+        by_dist = {}
+        for dist in lattice.DISTRIBUTIONS:
+            task = functools.partial(elastic_record, lx=lx, ly=p.ly, dist=dist)
+            recs = ensemble.run(task, r, seed=elastic_seed(seed, dist), workers=ctx.workers,
+                                out=ctx.cache, key=elastic_key(lx, p.ly, dist),
+                                progress=ctx.progress, desc=f"elastic {dist} {lx}x{p.ly}")
+            by_dist[dist] = lattice_tables(recs)
+            fields.append(({"lx": lx, "dist": dist}, [(x["F"], x["q"]) for x in recs]))
+        per.append(({"lx": lx}, concat_tables(by_dist)))
+    out = {f"elastic_{k}": v for k, v in _stack(per).items()}
+    out["elastic_realization_counts"] = _counts(fields, p.ly)
+    return out
 
 
-def _part_qmodel(ctx: _Context) -> dict:
+def _part_elastic(ctx: _Context) -> dict:
+    return _per_seed_set(ctx, _elastic)
+
+
+def _solved_qmodel(recs) -> pd.DataFrame:
+    """The q-model as an elastic network: springs k = qF/ΔY, (1 − q)F/ΔY
+    (:func:`gnet.qmodel.spring_constants`) solved by :func:`gnet.laplacian.solve` with the
+    top row at (Ly − 1)ΔY and the bottom row at 0; δS_N of the solved displacements and
+    the largest |solved − q-model| link force, per realization (paper Eq. "q_Rvals")."""
+    from gnet import laplacian, lattice, qmodel
+
+    rows = []
+    for r, rec in enumerate(recs):
+        F, q = rec["F"], rec["q"][:-1]
+        kl, kr = qmodel.spring_constants(q, F)
+        net = qmodel.as_network(q, F)
+        net = net.replace(stiffness=np.stack([kl, kr], axis=-1).ravel())
+        ly = F.shape[0]
+        top, bottom = np.flatnonzero(net.row == 0), np.flatnonzero(net.row == ly - 1)
+        fixed = (np.concatenate([top, bottom]),
+                 np.concatenate([np.full(top.size, ly - 1.0), np.zeros(bottom.size)]))
+        solved = laplacian.solve(net, fixed)
+        rows.append({"realization": r, "dS_N": lattice.strain_deviation(solved),
+                     "df_max": float(np.abs(solved.force - qmodel.link_forces(q, F)).max())})
+    return pd.DataFrame(rows)
+
+
+def _moments(fields_by_key, ly: int) -> pd.DataFrame:
+    """Mean and variance of F per realization and layer group (exact, unbinned)."""
+    from gnet.analysis.histograms import layer_groups
+
+    rows = []
+    for labels, fields in fields_by_key:
+        for g, (a, b) in layer_groups(ly).items():
+            for r, (F, _) in enumerate(fields):
+                v = F[a:b].ravel()
+                rows.append({**labels, "group": g, "realization": r, "mean_F": float(v.mean()),
+                             "var_F": float(v.var())})
+    return pd.DataFrame(rows)
+
+
+def _qmodel(ctx: _Context, seed: int) -> dict:
     from gnet import ensemble, qmodel
     from gnet.analysis.tables import RECORD_VERSION, lattice_tables
 
     p = ctx.preset
-    per = []
+    per, fields = [], []
     for lx, r in p.qmodel:
         for q_dist in ("uniform", "gaussian"):
-            task = functools.partial(qmodel_record, lx=lx, ly=p.ly, q_dist=q_dist, q_width=0.25)
+            task = functools.partial(qmodel_record, lx=lx, ly=p.ly, q_dist=q_dist,
+                                     q_width=GAUSSIAN_Q_WIDTH)
             key = {"model": "gnet.qmodel.propagate", "lx": lx, "ly": p.ly, "q_dist": q_dist,
-                   "q_width": 0.25, "qmodel": qmodel.VERSION, "record": RECORD_VERSION}
-            recs = ensemble.run(task, r, seed=[1, qmodel.Q_DISTRIBUTIONS.index(q_dist)],
+                   "q_width": GAUSSIAN_Q_WIDTH, "qmodel": qmodel.VERSION,
+                   "record": RECORD_VERSION}
+            recs = ensemble.run(task, r, seed=[seed, 101, qmodel.Q_DISTRIBUTIONS.index(q_dist)],
                                 workers=ctx.workers, out=ctx.cache, key=key,
                                 progress=ctx.progress, desc=f"q-model {q_dist} {lx}x{p.ly}")
             t = lattice_tables(recs)
             t["compare"] = qmodel.compare_density(t["histogram_F"]) if q_dist == "uniform" \
                 else pd.DataFrame()
+            t["solved"] = _solved_qmodel(recs[:5]) if q_dist == "uniform" else pd.DataFrame()
             per.append(({"lx": lx, "q_dist": q_dist}, {k: v for k, v in t.items() if not v.empty}))
-    return {f"qmodel_{k}": v for k, v in _stack(per).items()}
+            fields.append(({"lx": lx, "q_dist": q_dist}, [(x["F"], x["q"]) for x in recs]))
+    out = {f"qmodel_{k}": v for k, v in _stack(per).items()}
+    out["qmodel_realization_counts"] = _counts(fields, p.ly)
+    out["qmodel_moments"] = _moments(fields, p.ly)
+    return out
 
 
-def _part_crossover(ctx: _Context) -> dict:
+def _part_qmodel(ctx: _Context) -> dict:
+    return _per_seed_set(ctx, _qmodel)
+
+
+def _crossover(ctx: _Context, seed: int) -> dict:
     from gnet import crossover, ensemble
     from gnet.crossover import cache_key
 
     p = ctx.preset
-    per = []
+    per, fields = [], []
     for index, (lx, r) in enumerate(p.crossover):
         hist_n = p.hist_n if index == 0 else (0, p.n_iter)
-        # the key of `gnet crossover`: the two share caches
+        # the key of `gnet crossover`: the two share caches (for the same seed)
         params = cache_key(lx, p.ly, p.n_iter, top="sent", elastic_n=0, tensile="floor",
                            hist_n=hist_n, method="auto")
         task = functools.partial(crossover.realization, lx=lx, ly=p.ly, n_iter=p.n_iter,
                                  top="sent", elastic_n=0, tensile="floor", hist_n=hist_n,
                                  method="auto", progress=False)
-        res = ensemble.run(task, r, seed=0, workers=ctx.workers, out=ctx.cache, key=params,
-                           progress=ctx.progress, desc=f"crossover {lx}x{p.ly}")
+        res = ensemble.run(task, r, seed=[seed, 103], workers=ctx.workers, out=ctx.cache,
+                           key=params, progress=ctx.progress, desc=f"crossover {lx}x{p.ly}")
         tabs = crossover.ensemble_tables(res, group="all")
         per.append(({"lx": lx}, {k: v for k, v in tabs.items() if not v.empty}))
+        for n in hist_n:
+            fields.append(({"lx": lx, "n": int(n)},
+                           [(x["fields"][n]["F"], x["fields"][n]["q"]) for x in res
+                            if n in x["fields"]]))
         del res
-    return {f"crossover_{k}": v for k, v in _stack(per).items()}
+    out = {f"crossover_{k}": v for k, v in _stack(per).items()}
+    out["crossover_realization_counts"] = _counts(fields, p.ly)
+    return out
+
+
+def _part_crossover(ctx: _Context) -> dict:
+    return _per_seed_set(ctx, _crossover)
 
 
 def _md_part(ctx: _Context, law: str, m: int) -> dict:
@@ -305,13 +442,14 @@ def _md_part(ctx: _Context, law: str, m: int) -> dict:
         return {}
     from gnet.md import MDParams, RestCriterion
 
-    folder = md_folder(ctx.cache, law)
+    folder = md_folder(ctx.cache, law, ctx.seed)
     task = functools.partial(md_realization, out=str(folder), n=p.md_n, law=law,
                              stages=p.md_stages)
     key = {"model": "gnet.md.compress", "n": p.md_n, "law": law, "stages": list(p.md_stages),
            "protocol": MD_PROTOCOL_VERSION, "params": MDParams(law=law).to_dict(),
            "criterion": RestCriterion().to_dict()}
-    runs = ensemble.run(task, m, seed=[2, ("linear", "hertz").index(law)], workers=ctx.workers,
+    runs = ensemble.run(task, m, seed=[ctx.seed, 102, ("linear", "hertz").index(law)],
+                        workers=ctx.workers,
                         out=folder, key=key, progress=ctx.progress, desc=f"MD {law} N={p.md_n}")
     nets, ratios, labels, summaries = [], [], [], []
     for stages in runs:
@@ -420,7 +558,7 @@ def _part_figures(ctx: _Context) -> dict:
     from gnet.plots import paper as plots
 
     files = plots.paper_figures(ctx.tables, ctx.preset, ctx.out / "figures", ctx.cache,
-                                progress=ctx.progress)
+                                progress=ctx.progress, seed=ctx.seed)
     return {"figures": pd.DataFrame(files)}
 
 
@@ -454,7 +592,7 @@ def _write_tables(tables: dict, folder: Path) -> list[str]:
     return written
 
 
-def _check_run(out: Path, preset: Preset) -> dict:
+def _check_run(out: Path, preset: Preset, seed: int) -> dict:
     path = out / "run.json"
     if path.is_file():
         try:
@@ -466,8 +604,12 @@ def _check_run(out: Path, preset: Preset) -> dict:
             raise ValueError(f"out: {str(out)!r} holds a run of the preset "
                              f"{info.get('preset', {}).get('name')!r} with other settings; "
                              f"use another --out folder for --{preset.name}")
+        if info.get("seed", 0) != seed:
+            raise ValueError(f"out: {str(out)!r} holds a run with --seed {info.get('seed', 0)}; "
+                             f"use another --out folder for --seed {seed} (two seeds never "
+                             "share a folder or its caches)")
         return info
-    return {"preset": preset.to_dict(), "gnet": __version__, "parts": {}}
+    return {"preset": preset.to_dict(), "seed": seed, "gnet": __version__, "parts": {}}
 
 
 def load_tables(out) -> dict[str, pd.DataFrame]:
@@ -480,8 +622,8 @@ def load_tables(out) -> dict[str, pd.DataFrame]:
     return tables
 
 
-def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
-        parts=None) -> dict:
+def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
+        progress: bool = True, parts=None) -> dict:
     """Run every computation of the paper for ``preset`` into ``out`` and write the report.
 
     Parameters
@@ -489,6 +631,11 @@ def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
     out : path
         Output folder (created; a rerun resumes, see the module docstring).
     preset : {"quick", "full", "tiny"} or Preset
+    seed : int
+        Root seed (>= 0, default 0). It enters the seeds of every part (elastic:
+        ``SeedSequence([seed, i])`` per distribution i; q-model ``[seed, 101, ·]``; MD
+        ``[seed, 102, ·]``; crossover ``[seed, 103]``) and so the keys of every saved
+        realization; a folder holds the run of one seed only.
     workers : int
         Local worker processes for the ensembles and MD realizations (>= 1).
     progress : bool
@@ -513,15 +660,16 @@ def run(out, preset: str = "quick", *, workers: int = 1, progress: bool = True,
     if not isinstance(preset, Preset):
         raise ValueError(f"preset: expected a preset name or a Preset, got {preset!r}")
     workers = as_int("workers", workers, minimum=1)
+    seed = as_int("seed", seed, minimum=0)
     chosen = list(PARTS) if parts is None else list(parts)
     unknown = [p for p in chosen if p not in PARTS]
     if unknown:
         raise ValueError(f"parts: unknown part(s) {unknown}; choose from {list(PARTS)}")
     out = ensure_out_dir(out)
-    info = _check_run(out, preset)
+    info = _check_run(out, preset, seed)
     write_text(out / "run.json", json.dumps(info, indent=2))
     ctx = _Context(out=out, preset=preset, workers=workers, progress=progress,
-                   tables=load_tables(out))
+                   tables=load_tables(out), seed=seed)
     seconds, resumed = {}, []
     bar = tqdm(chosen, desc="gnet paper", unit="part", disable=not progress)
     for part in bar:
@@ -556,17 +704,46 @@ def _md_cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
+def verdict_counts(table: pd.DataFrame) -> dict:
+    """Counts of the verdicts of the result rows and of the input rows of a claims table
+    (:func:`gnet.claims.evaluate`): ``{"results": {verdict: n}, "inputs": {verdict: n}}``."""
+    res = table[table["table"] == "result"]["verdict"].value_counts()
+    inp = table[table["table"] == "input"]["verdict"].value_counts()
+    from gnet.claims import VERDICTS
+
+    return {"results": {v: int(res.get(v, 0)) for v in VERDICTS},
+            "inputs": {k: int(v) for k, v in inp.items()}}
+
+
+def counts_text(counts: dict) -> str:
+    """One line: the result verdicts (the headline) and the input rows."""
+    r = counts["results"]
+    n = sum(r.values())
+    inputs = ", ".join(f"{v} {k}" for k, v in counts["inputs"].items())
+    return (f"{n} results: {r['agrees']} agree, {r['inconclusive']} inconclusive, "
+            f"{r['disagrees']} disagree, {r['not comparable']} not comparable "
+            f"(inputs and set-up, not counted: {inputs})")
+
+
 def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.DataFrame, Path]:
     """Evaluate every claim of :mod:`gnet.claims`, write ``claims.csv`` and ``report.md``
-    into ``out``; returns the claims table and the report's path."""
+    into ``out``; returns the claims table and the report's path.
+
+    ``report.md`` holds the headline (verdict counts of the results only), the rule, the
+    results table, the table of inputs and set-up (used / reduced in this preset / fixed
+    by calibration), then the figures. Every row shows its notes, including what was
+    checked."""
     from gnet import claims as claims_mod
 
     out = Path(out)
     table = claims_mod.evaluate(tables, preset)
     write_frame(table, out / "claims.csv")
-    counts = table["verdict"].value_counts()
+    counts = verdict_counts(table)
+    set_cols = [c for c in table.columns if c.startswith("verdict_set")]
+    seed = info.get("seed", 0)
     lines = [
-        f"# gnet paper report: Nguyen & Coppersmith (2000), preset `{preset.name}`",
+        f"# gnet paper report: Nguyen & Coppersmith (2000), preset `{preset.name}`, "
+        f"seed {seed}",
         "",
         f"gnet {info.get('gnet', __version__)}; computation time "
         f"{info.get('total_seconds', float('nan')):.0f} s "
@@ -575,21 +752,31 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
         "Preset: " + ", ".join(f"{k} = {v}" for k, v in preset.to_dict().items()
                                if k != "name"),
         "",
-        f"Verdicts: {int(counts.get('agrees', 0))} agree, "
-        f"{int(counts.get('disagrees', 0))} disagree, "
-        f"{int(counts.get('not comparable', 0))} not comparable.",
+        f"Verdicts: {counts_text(counts)}.",
         "",
         claims_mod.RULE,
         "",
-        "| id | where | statement | paper | gnet | verdict | how gnet measures it / notes |",
-        "|---|---|---|---|---|---|---|",
     ]
-    for _, r in table.iterrows():
-        lines.append("| " + " | ".join(_md_cell(r[c]) for c in
-                                        ("id", "where", "statement", "paper", "gnet",
-                                         "verdict", "notes")) + " |")
+    if set_cols:
+        lines += [f"The lattice parts were run for {len(set_cols) + 1} independent seed sets "
+                  f"(root seeds {seed} + s x {SEED_SET_STRIDE}); every result is evaluated on "
+                  "each, and a result whose verdict differs between sets is inconclusive. "
+                  "MD and Sec. V rows use set 0 (their crossover-based rows are re-evaluated).",
+                  ""]
+    head = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + \
+        ["how gnet measures it / notes"]
+    cols = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + ["notes"]
+    for title, which, h, cc in (
+            ("## Results", "result", head, cols),
+            ("## Inputs and set-up (not results: used, reduced in this preset, or fixed by "
+             "calibration)", "input", [x for x in head if not x.startswith("verdict_set")],
+             [x for x in cols if not x.startswith("verdict_set")])):
+        lines += [title, "", "| " + " | ".join(h) + " |", "|" + "---|" * len(h)]
+        for _, r in table[table["table"] == which].iterrows():
+            lines.append("| " + " | ".join(_md_cell(r[c]) for c in cc) + " |")
+        lines.append("")
     figs = tables.get("figures")
-    lines += ["", "## Figures", ""]
+    lines += ["## Figures", ""]
     if figs is not None and not figs.empty:
         for _, f in figs.iterrows():
             lines += [f"### {f['label']}: {f['title']}", "",

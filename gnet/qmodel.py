@@ -278,6 +278,35 @@ def _cdf(F):
     return 1.0 - (1.0 + 2.0 * F) * np.exp(-2.0 * F)
 
 
+def finite_cdf(F, lx: int) -> np.ndarray:
+    """CDF of the node force of the stationary q-model (q uniform on (0, 1)) on a
+    periodic lattice of finite width ``lx`` at F̄ = 1: F/lx ~ Beta(2, 2·lx − 2) exactly.
+
+    Each row's total is lx; deep enough (depth ≫ lx²) the row is in its stationary
+    state, whose one-node marginal is this Beta law. Its variance is
+    :func:`finite_variance`; as lx → ∞ it tends to 4F e^{−2F} (:func:`density`).
+    """
+    from scipy import stats
+
+    lx = as_int("lx", lx, minimum=2)
+    return stats.beta(2, 2 * lx - 2, scale=lx).cdf(np.asarray(F, dtype=float))
+
+
+def finite_variance(lx: int) -> float:
+    """Var F = (lx − 1)/(2·lx + 1) of :func:`finite_cdf` (1/2 as lx → ∞)."""
+    lx = as_int("lx", lx, minimum=2)
+    return (lx - 1) / (2 * lx + 1)
+
+
+def finite_correlation(lx: int) -> float:
+    """C_0(j ≠ 0) = −1/(lx − 1) of the q-model on a width-lx row (paper, Appendix), for
+    any distribution of q: the row total is fixed, so Σ_j C_0(j) = 0, and the closed
+    second-moment recursion makes the covariance of two distinct nodes of a row the same
+    for every lag."""
+    lx = as_int("lx", lx, minimum=2)
+    return -1.0 / (lx - 1)
+
+
 def compare_density(hist_F) -> pd.DataFrame:
     """Compare a P(F) histogram (``gnet.analysis.histograms.histogram`` rows, any groups)
     with 4F e^{−2F}.

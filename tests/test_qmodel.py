@@ -222,3 +222,47 @@ def test_compare_density_uses_the_exact_bin_average():
     np.testing.assert_allclose(qmodel.density([0.5, -1.0]), [2 * np.exp(-1), 0.0])
     with pytest.raises(ValueError, match="hist_F: expected a histogram DataFrame"):
         qmodel.compare_density(h.drop(columns="P_err"))
+
+
+# ---------------------------------------------------------------------- exact finite-Lx law
+def _stationary_sample(lx, rows=300_001, spacing=100, q_dist="uniform", seed=7):
+    """One node (column 0) of every ``spacing``-th row of one long lattice, after a burn-in
+    of 1000 rows: rows that far apart are independent (the row state decorrelates over
+    ~lx² rows), so the sample is i.i.d. draws of the stationary one-node law."""
+    q = qmodel.draw_q(lx, rows, q_dist, seed=seed)
+    F = qmodel.propagate_forces(q, np.ones(lx))
+    return F[1000::spacing]
+
+
+@pytest.mark.parametrize("lx", [4, 8])
+def test_stationary_force_is_beta_2_2lx_minus_2(lx):
+    """F/Lx ~ Beta(2, 2Lx-2) exactly (KS test); at Lx = 4 the same 3000 draws reject the
+    Lx -> inf law 4F e^{-2F} (the test has the power to tell them apart)."""
+    F = _stationary_sample(lx)[:, 0]
+    assert stats.kstest(F, lambda x: qmodel.finite_cdf(x, lx)).pvalue > 1e-3
+    if lx == 4:
+        assert stats.kstest(F, stats.gamma(2, scale=0.5).cdf).pvalue < 1e-6
+
+
+@pytest.mark.parametrize("lx", [4, 8])
+def test_stationary_variance_is_exact(lx):
+    F = _stationary_sample(lx)[:, 0]
+    exact = qmodel.finite_variance(lx)
+    assert exact == pytest.approx((lx - 1) / (2 * lx + 1))
+    b = stats.beta(2, 2 * lx - 2, scale=lx)
+    mu4 = b.moment(4) - 4 * b.moment(3) + 6 * b.moment(2) - 3  # central, mean 1
+    se = np.sqrt((mu4 - exact**2) / F.size)
+    assert abs(F.var() - exact) < 3 * se
+    assert abs(F.var() - 0.5) > 4 * se  # not the Lx -> inf variance
+
+
+@pytest.mark.parametrize("q_dist", ["uniform", "gaussian"])
+def test_finite_size_correlation_for_any_q(q_dist):
+    """C_0(j≠0) = −1/(Lx−1) at every lag, for uniform and for truncated-gaussian q."""
+    lx = 8
+    F = _stationary_sample(lx, q_dist=q_dist, seed=3)
+    dF = F - 1.0
+    c = np.array([(dF * np.roll(dF, -j, axis=1)).mean() for j in range(lx)]) / (dF**2).mean()
+    per = np.array([(dF * np.roll(dF, -j, axis=1)).mean(axis=1) for j in range(lx)])
+    err = per.std(axis=1, ddof=1) / np.sqrt(F.shape[0]) / (dF**2).mean()
+    np.testing.assert_allclose(c[1:], qmodel.finite_correlation(lx), atol=4 * err[1:].max())

@@ -1,10 +1,12 @@
-"""``gnet paper --out DIR [--quick | --full] [--workers W]``: the whole paper in one folder.
+"""``gnet paper --out DIR [--quick | --full] [--seed S] [--workers W]``: the whole paper in
+one folder.
 
 Runs every computation of Nguyen & Coppersmith (2000) through :func:`gnet.paper.run`
 (elastic lattices, q-model, crossover, MD packings and their analysis, the n ↔ Π
 comparison), draws every figure that has data (PNG and PDF) and writes ``report.md``:
-one row per quantitative statement of the paper with gnet's value and a verdict.
-``--quick`` (default) takes minutes; ``--full`` uses the paper's sizes. Rerunning
+one row per quantitative statement of the paper with gnet's value and a verdict (results:
+agrees / inconclusive / disagrees / not comparable; inputs and set-up in their own table).
+``--seed S`` (default 0) is the root of every part's seeds. ``--quick`` (default) takes minutes; ``--full`` uses the paper's sizes. Rerunning
 resumes: finished parts are loaded, not recomputed.
 """
 
@@ -21,7 +23,9 @@ DESCRIPTION = (
     "Run every computation of Nguyen & Coppersmith (2000) (elastic lattices, q-model, "
     "crossover, MD packings and their analysis, the n <-> Pi comparison), draw every "
     "figure that has data (PNG and PDF) and write report.md: one row per quantitative "
-    "statement of the paper with gnet's value and a verdict. --quick (default) takes "
+    "statement of the paper with gnet's value and a verdict (agrees, inconclusive, "
+    "disagrees, not comparable; inputs and set-up in their own table). --seed S (default "
+    "0) is the root of every part's seeds; a folder holds one seed. --quick (default) takes "
     "minutes; --full uses the paper's sizes. Rerunning resumes: finished parts are "
     "loaded, not recomputed.")
 
@@ -36,6 +40,8 @@ def register(subparsers) -> None:
     size.add_argument("--full", dest="preset", action="store_const", const="full",
                       help="the paper's sizes and counts (tens of minutes)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
+    p.add_argument("--seed", type=int_at_least(0), default=0,
+                   help="root seed of every part (default 0); two seeds need two folders")
     p.add_argument("--workers", type=int_at_least(1), default=1,
                    help="local worker processes for ensembles and MD runs (default 1)")
     p.add_argument("--out", required=True, metavar="DIR",
@@ -54,11 +60,10 @@ def main(args) -> int:
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out: {str(out)!r} exists and is not a folder; give a folder path")
     t0 = time.perf_counter()
-    res = paper.run(out, args.preset, workers=args.workers, progress=not args.no_progress)
-    counts = res["claims"]["verdict"].value_counts()
+    res = paper.run(out, args.preset, seed=args.seed, workers=args.workers,
+                    progress=not args.no_progress)
+    counts = paper.counts_text(paper.verdict_counts(res["claims"]))
     resumed = f" (resumed: {', '.join(res['resumed'])})" if res["resumed"] else ""
-    print(f"gnet paper --{args.preset}: {time.perf_counter() - t0:.0f} s{resumed}; "
-          f"{int(counts.get('agrees', 0))} claims agree, {int(counts.get('disagrees', 0))} "
-          f"disagree, {int(counts.get('not comparable', 0))} not comparable; report: "
-          f"{res['report']}")
+    print(f"gnet paper --{args.preset} --seed {args.seed}: {time.perf_counter() - t0:.0f} s"
+          f"{resumed}; {counts}; report: {res['report']}")
     return 0

@@ -249,11 +249,11 @@ def _save(fig, folder: Path, name: str, label: str, title: str) -> dict:
     return {"name": name, "label": label, "title": title}
 
 
-def _md_packings_at(cache: Path, law: str, ratios) -> dict:
+def _md_packings_at(cache: Path, law: str, ratios, seed: int = 0) -> dict:
     from gnet.md import Packing
     from gnet.paper import md_folder
 
-    folder = md_folder(cache, law) / "realization000"
+    folder = md_folder(cache, law, seed) / "realization000"
     found = {}
     for r in ratios:
         hits = sorted(folder.glob(f"stage*_x{r:g}"))
@@ -262,10 +262,12 @@ def _md_packings_at(cache: Path, law: str, ratios) -> dict:
     return found
 
 
-def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False) -> list[dict]:
+def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False,
+                  seed: int = 0) -> list[dict]:
     """Draw and save every figure of the paper that has data; returns one record per
     figure (``name``, ``label``, ``title``). Figures whose tables are missing (a part
-    that failed or a preset without it) are skipped."""
+    that failed or a preset without it) are skipped. ``seed``: the root seed of the run
+    (its MD stages under ``cache`` are drawn in Fig. "md_sample")."""
     import matplotlib
 
     matplotlib.use("Agg", force=False)
@@ -302,7 +304,7 @@ def paper_figures(tables: dict, preset, folder, cache, *, progress: bool = False
     ns = [n for n in (0, 1, 10, 20, 100) if n in set(cx("histogram_F")["n"])]
     jobs = [
         ("md_sample", "md_sample", "MD contact networks at 0.1, 1, 10, 50 Π0 (linear law)",
-         lambda: md_networks(_md_packings_at(cache, "linear", (0.1, 1, 10, 50)))),
+         lambda: md_networks(_md_packings_at(cache, "linear", (0.1, 1, 10, 50), seed))),
         ("scalar_pF", "scalar_pF_128c.dists",
          f"P(F) of elastic networks, four spring distributions, Lx = {lx_el}, vs q-model",
          lambda: lplots.plot_P_F(el("histogram_F"))),

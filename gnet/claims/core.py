@@ -1,0 +1,369 @@
+"""The claim type, the verdict rule and the views of a run's tables the measures read.
+
+Kinds of rows
+-------------
+Results (the headline count covers these only):
+
+* ``value``: a number. With d = |gnet − paper|, σ the standard error over realizations
+  (or a bootstrap over realizations; 0 when gnet has none) and tol the row's stated
+  tolerance: **agrees** when d <= 2σ + tol, **disagrees** when d > 4σ + tol,
+  **inconclusive** in between.
+* ``check``: an inequality or a qualitative trend made quantitative. The measure states
+  the test and, where it has an error, applies the same three-way rule to the amount by
+  which the inequality is violated (see :func:`state`); a claim that something exists
+  ("≠ 0", "peaked") must be shown: it agrees beyond 4σ, disagrees within 2σ of the null.
+* ``external``: a statement about experiments or other work: not comparable.
+
+Inputs and set-up (their own table, never "agrees"):
+
+* ``input``: a parameter of the paper gnet uses: "used" when gnet's default (or what
+  the run realized) equals it, "not used" otherwise.
+* ``setup``: a size or count of the paper's runs: "used" or "reduced in this preset".
+* ``calibrated``: a quantity that a calibration makes equal to the paper's (δR at Π₀):
+  "fixed by calibration", with gnet's value shown.
+
+A measure that cannot be made with the preset's data (a part not run, too few
+pressures, a size not used) gives "not comparable" with the reason.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+
+RULE = ("Verdict rule (results): with d = |gnet - paper|, sigma the standard error over "
+        "realizations (or a bootstrap over realizations; 0 if none) and tol the row's stated "
+        "tolerance (by default half a unit of the paper's last printed digit): agrees when "
+        "d <= 2 sigma + tol, disagrees when d > 4 sigma + tol, inconclusive in between. A "
+        "'check' applies the same rule to the amount by which its stated inequality is "
+        "violated; a claimed effect (non-zero, peaked, different) must be resolved: it "
+        "agrees beyond 4 sigma and disagrees within 2 sigma of its absence. Distributions "
+        "are compared by an L1 distance whose noise level is the distance that "
+        "bootstrap resamples of the realizations give. 'not comparable': not computed in "
+        "this preset, or a statement about experiments. Inputs and set-up rows are listed "
+        "separately ('used', 'reduced in this preset', 'fixed by calibration') and are not "
+        "counted.")
+
+#: Kinds whose rows are results (counted); the others are inputs and set-up.
+RESULT_KINDS = ("value", "check", "external")
+#: Kinds of the inputs and set-up table.
+INPUT_KINDS = ("input", "setup", "calibrated")
+#: The verdicts of result rows, in the order of the headline.
+VERDICTS = ("agrees", "inconclusive", "disagrees", "not comparable")
+
+
+class NotComparable(Exception):
+    """Raised by a measure that cannot be made with the data at hand."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Measure:
+    """gnet's side of a claim: ``value`` ± ``err``; ``holds`` (True/False/None) or
+    ``verdict`` (one of :data:`VERDICTS`, from :func:`state`) for checks and inputs;
+    ``shown`` overrides the text of the value; ``note`` says what was measured."""
+
+    value: float = math.nan
+    err: float = math.nan
+    holds: bool | None = None
+    shown: str | None = None
+    note: str = ""
+    verdict: str | None = None
+
+
+@dataclasses.dataclass(frozen=True)
+class Claim:
+    id: str
+    where: str
+    statement: str
+    paper: str
+    kind: str
+    how: str
+    measure: Callable
+    value: float | None = None
+    tol: float = 0.0
+    checked: str = ""
+
+
+CLAIMS: list[Claim] = []
+
+_KINDS = RESULT_KINDS + INPUT_KINDS
+
+
+def claim(id, where, statement, paper, kind, how, *, value=None, tol=0.0, checked=""):
+    """Register the decorated measure as one row of :data:`CLAIMS`."""
+    if kind not in _KINDS:
+        raise ValueError(f"kind: unknown kind {kind!r}; choose one of {_KINDS}")
+
+    def deco(fn):
+        CLAIMS.append(Claim(id, where, statement, paper, kind, how, fn, value, tol, checked))
+        return fn
+    return deco
+
+
+def order_key(claim_id: str):
+    """Sort key of a claim id (II.1 < III.2 < III.10 < IV.5uA < V.1-100)."""
+    m = re.match(r"(I{1,3}V?|V)\.(\d+)(.*)", claim_id)
+    sec = {"II": 2, "III": 3, "IV": 4, "V": 5}[m.group(1)]
+    return sec, int(m.group(2)), m.group(3)
+
+
+# ---------------------------------------------------------------------- verdict rule
+_RANK = {"agrees": 0, "inconclusive": 1, "disagrees": 2}
+
+
+def state(violation: float, sigma: float = 0.0, tol: float = 0.0) -> str:
+    """Three-way verdict of a deviation: ``violation`` <= 2σ + tol: agrees; > 4σ + tol:
+    disagrees; in between: inconclusive (σ NaN counts as 0). For a value, ``violation``
+    is |gnet − paper|; for an inequality a < b it is a − b (negative when it holds)."""
+    s = sigma if np.isfinite(sigma) else 0.0
+    if not np.isfinite(violation):
+        raise NotComparable("no finite value to test")
+    if violation <= 2 * s + tol:
+        return "agrees"
+    return "disagrees" if violation > 4 * s + tol else "inconclusive"
+
+
+def effect(value: float, sigma: float, sign: int = 0) -> str:
+    """Verdict of a claimed effect (a non-zero value; with ``sign`` ±1 of that sign):
+    agrees beyond 4σ, disagrees within 2σ of 0 or of the wrong sign, inconclusive in
+    between. Without a finite σ > 0 the effect cannot be resolved: NotComparable."""
+    if not (np.isfinite(sigma) and sigma > 0):
+        raise NotComparable("no error to resolve the effect with")
+    v = value * sign if sign else abs(value)
+    if v > 4 * sigma:
+        return "agrees"
+    return "disagrees" if v <= 2 * sigma else "inconclusive"
+
+
+def worst(*verdicts: str) -> str:
+    """The least favourable of several verdicts (disagrees > inconclusive > agrees)."""
+    return max(verdicts, key=_RANK.__getitem__)
+
+
+def same(z: float) -> str:
+    """Verdict of "no difference", given the difference in combined σ: agrees <= 2,
+    disagrees > 4, inconclusive in between."""
+    return state(abs(z), 1.0)
+
+
+def greater(a: float, ea: float, b: float, eb: float) -> str:
+    """Verdict of the claim a > b with errors (the violation b − a against their
+    combined σ)."""
+    return state(b - a, float(np.hypot(np.nan_to_num(ea), np.nan_to_num(eb))))
+
+
+def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
+    """The verdict of claim ``c`` given gnet's measure ``m`` (see the module docstring),
+    and a reason when it is "not comparable"."""
+    if c.kind == "external":
+        return "not comparable", ""
+    if c.kind == "setup":
+        if m.holds is None:
+            return "not comparable", m.note
+        return ("used" if m.holds else "reduced in this preset"), ""
+    if c.kind == "input":
+        if m.holds is None and m.verdict is None:
+            return "not comparable", m.note
+        ok = m.holds if m.verdict is None else m.verdict == "agrees"
+        return ("used" if ok else "not used"), ""
+    if c.kind == "calibrated":
+        if not np.isfinite(m.value):
+            return "not comparable", m.note or "no value"
+        return "fixed by calibration", ""
+    if c.kind == "check":
+        if m.verdict is not None:
+            return m.verdict, ""
+        if m.holds is None:
+            return "not comparable", m.note
+        return ("agrees" if m.holds else "disagrees"), ""
+    if paper_value is None or not np.isfinite(m.value):
+        return "not comparable", "no value"
+    return state(abs(m.value - paper_value), m.err, c.tol), ""
+
+
+# ---------------------------------------------------------------------- data access
+#: Table-name prefixes of the lattice parts, which ``--full`` repeats per seed set.
+LATTICE_PREFIXES = ("elastic_", "qmodel_", "crossover_")
+
+
+class Data:
+    """Convenient views of the tables of :func:`gnet.paper.run`. ``seed_set`` s > 0 reads
+    the lattice tables of the s-th independent seed set (``seedset<s>_<name>``)."""
+
+    def __init__(self, tables: dict, preset, seed_set: int = 0):
+        self.t = tables
+        self.preset = preset
+        self.seed_set = seed_set
+
+    def name(self, name: str) -> str:
+        if self.seed_set and name.startswith(LATTICE_PREFIXES):
+            return f"seedset{self.seed_set}_{name}"
+        return name
+
+    def table(self, name) -> pd.DataFrame:
+        key = self.name(name)
+        if key not in self.t or self.t[key].empty:
+            raise NotComparable(f"table {key} not computed in this preset")
+        return self.t[key]
+
+    @property
+    def lx_el(self):
+        return max(lx for lx, _ in self.preset.elastic)
+
+    @property
+    def lx_qm(self):
+        return min(x for x, _ in self.preset.qmodel)
+
+    @property
+    def lx_cx(self):
+        return self.preset.crossover[0][0]
+
+    def el(self, name, lx=None):
+        d = self.table(f"elastic_{name}")
+        return d[d["lx"] == (self.lx_el if lx is None else lx)]
+
+    def qm(self, name, q_dist, lx=None):
+        d = self.table(f"qmodel_{name}")
+        lx = self.lx_qm if lx is None else lx
+        return d[(d["lx"] == lx) & (d["q_dist"] == q_dist)]
+
+    def cx(self, name, lx=None):
+        d = self.table(f"crossover_{name}")
+        return d[d["lx"] == (self.lx_cx if lx is None else lx)]
+
+    def cx_at(self, n=None, lx=None) -> pd.Series:
+        d = self.cx("crossover", lx)
+        n = int(d["n"].max()) if n is None else n
+        row = d[d["n"] == n]
+        if row.empty:
+            raise NotComparable(f"iteration n = {n} not in the run")
+        return row.iloc[0]
+
+    def counts(self, part: str, quantity: str, group: str, **eq):
+        """(R, nbins) per-realization counts and edges of ``<part>_realization_counts``
+        (see :func:`gnet.claims.noise.dense`) for one ensemble."""
+        from gnet.claims.noise import dense
+
+        c = self.table(f"{part}_realization_counts")
+        sel = (c["quantity"] == quantity) & (c["group"] == group)
+        for k, v in eq.items():
+            sel &= c[k] == v
+        if not sel.any():
+            raise NotComparable(f"no per-realization histogram of {quantity} ({group}, {eq}) "
+                                f"in {part}")
+        return dense(c[sel])
+
+    def md(self, name, law="linear"):
+        return self.table(f"md_{law}_{name}")
+
+    def pis(self, law="linear"):
+        return sorted(set(self.md("packings", law)["Pi"]))
+
+
+# ---------------------------------------------------------------------- helpers
+def mean_se(values) -> tuple[float, float]:
+    """Mean and standard error of the finite values (se NaN for fewer than 2)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else math.nan
+
+
+def fmt(v, e=math.nan) -> str:
+    """A value ± error as the report prints it."""
+    if v is None or not np.isfinite(v):
+        return "n/a"
+    mag = abs(v)
+    digits = 3 if mag == 0 or 1e-3 <= mag < 1e4 else None
+    s = f"{v:.3g}" if digits else f"{v:.3e}"
+    if np.isfinite(e) and e > 0:
+        s += f" ± {e:.2g}"
+    return s
+
+
+def l1_shown(r: dict) -> str:
+    """The text of an :func:`gnet.claims.noise.l1_test` result."""
+    return (f"L1 = {r['distance']:.3f}; noise {r['noise']:.3f} ± {r['noise_sd']:.3f} "
+            f"(bootstrap over realizations)")
+
+
+def l1_verdict(r: dict, *, differ: bool = False) -> str:
+    """"Same distribution": the excess over noise against the noise's sd (:func:`state`);
+    ``differ=True``: a claimed difference (:func:`effect` of the excess)."""
+    if differ:
+        return effect(r["excess"], r["noise_sd"], sign=1)
+    return state(r["excess"], r["noise_sd"])
+
+
+# ---------------------------------------------------------------------- evaluation
+def _paper_value(c: Claim, d: Data):
+    if c.value is not None:
+        return c.value
+    from gnet import qmodel
+
+    if c.id in ("IV.2", "IV.3"):
+        return qmodel.finite_correlation(d.lx_qm)
+    if c.id == "IV.1var":
+        return qmodel.finite_variance(d.lx_qm)
+    return None
+
+
+def _evaluate_one(c: Claim, d: Data):
+    try:
+        m = c.measure(d)
+    except NotComparable as exc:
+        m = Measure(holds=None, shown="not computed", note=str(exc))
+    except (KeyError, IndexError, ValueError, ZeroDivisionError) as exc:
+        m = Measure(holds=None, note=f"not computed: {type(exc).__name__}: {exc}")
+    pv = _paper_value(c, d)
+    v, why = verdict(c, m, pv)
+    return m, pv, v, why
+
+
+def evaluate(tables: dict, preset) -> pd.DataFrame:
+    """The claims table: one row per :data:`CLAIMS` entry (in section order) with columns
+    ``id``, ``where``, ``statement``, ``paper``, ``paper_value``, ``kind``, ``table``
+    (``result`` or ``input``), ``gnet`` (text), ``gnet_value``, ``gnet_err``, ``verdict``
+    (results: agrees | inconclusive | disagrees | not comparable; inputs: used | not used
+    | reduced in this preset | fixed by calibration | not comparable), ``how``, ``notes``
+    (what gnet found and what was checked, on every row that has it).
+
+    When the tables hold further seed sets of the lattice parts (``seedset<s>_*``, the
+    ``full`` preset), every result row is also evaluated on each of them: columns
+    ``verdict_set<s>`` and ``gnet_set<s>``; a result whose verdicts differ between the
+    sets becomes "inconclusive" (with the per-set verdicts in the notes).
+    """
+    sets = sorted({int(m.group(1)) for k in tables
+                   if (m := re.match(r"seedset(\d+)_", k))})
+    rows = []
+    for c in sorted(CLAIMS, key=lambda c: order_key(c.id)):
+        d = Data(tables, preset)
+        m, pv, v, why = _evaluate_one(c, d)
+        shown = m.shown if m.shown is not None else fmt(m.value, m.err)
+        extra = {}
+        per_set = [v]
+        for s in sets:
+            ms, _, vs, _ = _evaluate_one(c, Data(tables, preset, s))
+            extra[f"gnet_set{s}"] = ms.shown if ms.shown is not None else fmt(ms.value, ms.err)
+            extra[f"verdict_set{s}"] = vs
+            per_set.append(vs)
+        spread = ""
+        if c.kind in RESULT_KINDS and len(set(per_set)) > 1:
+            spread = ("seed sets disagree: " + ", ".join(f"set {i}: {x}"
+                                                          for i, x in enumerate(per_set)))
+            v = "inconclusive"
+        notes = "; ".join(x for x in (c.how, m.note, why if why != m.note else "", c.checked,
+                                      spread) if x)
+        paper = c.paper if pv is None or c.value is not None else f"{c.paper} = {pv:.4f}"
+        rows.append({"id": c.id, "where": c.where, "statement": c.statement, "paper": paper,
+                     "paper_value": pv, "kind": c.kind,
+                     "table": "result" if c.kind in RESULT_KINDS else "input",
+                     "gnet": shown, "gnet_value": m.value, "gnet_err": m.err, "verdict": v,
+                     "how": c.how, "notes": notes, **extra})
+    return pd.DataFrame(rows)

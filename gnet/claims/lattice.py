@@ -1,0 +1,658 @@
+"""Claims of Secs. II, III.A and IV.A: elastic lattices, the q-model and the iteration."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from gnet.claims import noise
+from gnet.claims.core import (
+    Measure,
+    NotComparable,
+    claim,
+    effect,
+    greater,
+    l1_shown,
+    l1_verdict,
+    mean_se,
+    same,
+    state,
+    worst,
+)
+
+DISTS = ("uniform-kinv", "gaussian-kinv", "uniform-k", "gaussian-k")
+
+
+def _summary_stat(d, dist: str, col: str, lx=None):
+    s = d.el("summary", lx)
+    return mean_se(s.loc[s["dist"] == dist, col])
+
+
+def _fit(fits: pd.DataFrame, param, *, quantity="F", model, group="bulk", space="linear",
+         **eq) -> tuple[float, float]:
+    f = fits[(fits["quantity"] == quantity) & (fits["model"] == model)
+             & (fits["parameter"] == param) & (fits["space"] == space)]
+    if "group" in f.columns and group is not None:
+        f = f[f["group"] == group]
+    for k, v in eq.items():
+        f = f[f[k] == v]
+    if f.empty or not np.isfinite(f["value"].iloc[0]):
+        raise NotComparable(f"fit {model} {param} ({space}) not available")
+    return float(f["value"].iloc[0]), float(f["error"].iloc[0])
+
+
+def _corr(c: pd.DataFrame, k, j, group="bulk", **eq) -> tuple[float, float]:
+    sel = c[(c["k"] == k) & (c["j"] == j)]
+    if group is not None and "group" in sel.columns:
+        sel = sel[sel["group"] == group]
+    for key, v in eq.items():
+        sel = sel[sel[key] == v]
+    if sel.empty:
+        raise NotComparable(f"C_{k}({j}) not in the table")
+    return float(sel["C"].iloc[0]), float(sel["C_err"].iloc[0])
+
+
+def qmodel_cdf(F):
+    """CDF of 4F e^{−2F} (the Lx → ∞ q-model law)."""
+    F = np.maximum(np.asarray(F, float), 0.0)
+    return 1.0 - (1.0 + 2.0 * F) * np.exp(-2.0 * F)
+
+
+def _uniform_cdf(q):
+    return np.clip(np.asarray(q, float), 0.0, 1.0)
+
+
+def _finite_cdf(lx):
+    from gnet.qmodel import finite_cdf
+
+    return lambda F: finite_cdf(F, lx)
+
+
+# ---------------------------------------------------------------------- Sec. II
+@claim("II.1", "Sec. II", "delta S_N in the elastic limit", "≈ 0.2", "value",
+       "mean dS_N of the n = 0 networks of the crossover (uniform k); tol 0.05 (\"≈\")",
+       value=0.2, tol=0.05,
+       checked="Eq. 'deviation' implemented by gnet.lattice.strain_deviation (tested on exact "
+               "cases); the paper does not say which distribution its 0.2 refers to (the "
+               "elastic summary gives it per distribution, in the notes)")
+def _(d):
+    r = d.cx_at(0)
+    s = d.el("summary")
+    per = ", ".join(f"{k}: {v:.3f}" for k, v in s.groupby("dist")["delta_S_N"].mean().items())
+    return Measure(r["dS_N"], r["dS_N_err"], note=f"elastic networks by distribution: {per}")
+
+
+@claim("II.2", "Sec. II, Eq. q_Rvals", "delta S_N of the q-model", "0", "value",
+       "the uniform-q q-model's springs k = qF/dY, (1-q)F/dY (gnet.qmodel.spring_constants) "
+       "solved as an elastic network (gnet.laplacian.solve, top row at (Ly-1) dY, bottom at "
+       "0); dS_N of the solved displacements, mean ± se over realizations; tol 1e-9 "
+       "(round-off)", value=0.0, tol=1e-9)
+def _(d):
+    s = d.qm("solved", "uniform")
+    v, e = mean_se(s["dS_N"])
+    return Measure(v, 0.0 if not np.isfinite(e) else e,
+                   note=f"{len(s)} solved networks; largest |f_solved - f_qmodel| = "
+                        f"{s['df_max'].max():.1e}")
+
+
+# ---------------------------------------------------------------------- Sec. III.A
+def _setup(ok: bool, shown: str) -> Measure:
+    return Measure(holds=bool(ok), shown=shown)
+
+
+@claim("III.1", "Sec. III.A", "lattice height", "Ly = 500", "setup", "preset ly")
+def _(d):
+    return _setup(d.preset.ly == 500, f"Ly = {d.preset.ly}")
+
+
+@claim("III.2", "Sec. III.A", "elastic ensembles", "Lx = 16: 50, Lx = 128: 25 realizations",
+       "setup", "preset elastic")
+def _(d):
+    return _setup(tuple(map(tuple, d.preset.elastic)) == ((16, 50), (128, 25)),
+                  ", ".join(f"Lx = {a}: {b}" for a, b in d.preset.elastic))
+
+
+@claim("III.3", "Sec. III.A", "iterated ensembles", "Lx = 16: 50, Lx = 128: 10 realizations, "
+       "100 iterations", "setup", "preset crossover, n_iter")
+def _(d):
+    ok = tuple(map(tuple, d.preset.crossover)) == ((16, 50), (128, 10)) and d.preset.n_iter == 100
+    return _setup(ok, ", ".join(f"Lx = {a}: {b}" for a, b in d.preset.crossover)
+                  + f", {d.preset.n_iter} iterations")
+
+
+@claim("III.4", "Sec. III.A", "spring-constant distributions",
+       "uniform k^-1 in (0,1); gaussian k^-1, mean 1, sd 0.5; uniform k in (0,1); gaussian k, "
+       "mean 1, sd 0.5", "input",
+       "gnet.lattice.DISTRIBUTIONS (draw_springs redraws non-positive gaussian values)")
+def _(d):
+    from gnet import lattice
+
+    return Measure(holds=set(lattice.DISTRIBUTIONS) == set(DISTS),
+                   shown=", ".join(lattice.DISTRIBUTIONS))
+
+
+@claim("III.5", "Sec. III.A", "target q of the q-model and of the iteration",
+       "uniform in (0, 1)", "input",
+       "realized q of the uniform-q q-model (gnet.qmodel.draw_q, which the iteration also "
+       "uses): mean and sd per realization, mean ± se; used when both are within 4 se of "
+       "the uniform law's 1/2 and 1/sqrt(12)")
+def _(d):
+    s = d.qm("summary", "uniform")
+    m, me = mean_se(s["mean_q"])
+    v, ve = mean_se(s["sigma_q"])
+    ok = worst(state(abs(m - 0.5), me), state(abs(v - 12 ** -0.5), ve))
+    return Measure(verdict="agrees" if ok != "disagrees" else "disagrees",
+                   shown=f"mean q = {m:.4f} ± {me:.1g}, sd = {v:.4f} ± {ve:.1g} "
+                         f"(uniform: 0.5, {12 ** -0.5:.4f})")
+
+
+@claim("III.6", "Sec. III.A", "normalization of the correlations", "C_0(0) = 1, C~_0(0) = 1",
+       "input", "C_0(0) and C~_0(0) of the elastic tables (every distribution and group); "
+       "the estimator (gnet.analysis.correlations) divides by the variance, so they are 1 "
+       "by definition")
+def _(d):
+    c = pd.concat([d.el("correlation_F"), d.el("correlation_q")])
+    c = c[(c["k"] == 0) & (c["j"] == 0)]
+    lo, hi = float(c["C"].min()), float(c["C"].max())
+    return Measure(holds=bool(abs(lo - 1) < 1e-9 and abs(hi - 1) < 1e-9),
+                   shown=f"C_0(0) in [{lo:.12g}, {hi:.12g}]")
+
+
+@claim("III.7", "Fig. scalar_cF_128c", "bulk layer grouping", "layers 201-300", "input",
+       "gnet.analysis.histograms.layer_groups(500)['bulk'] (0-based half-open)")
+def _(d):
+    from gnet.analysis.histograms import layer_groups
+
+    g = layer_groups(500)
+    return Measure(holds=g["bulk"] == (200, 300) and g["top"] == (0, 100)
+                   and g["bottom"] == (400, 500),
+                   shown=f"rows {g['bulk'][0] + 1}-{g['bulk'][1]} (1-based)")
+
+
+# ---------------------------------------------------------------------- Sec. IV.A.1
+@claim("IV.1", "Sec. IV.A.1", "q-model force histogram at the preset's width",
+       "P(F) = 4F e^{-2F} (its Lx -> inf law)", "check",
+       "L1 distance of the uniform-q q-model P(F) (bottom layers 401-500, stationary: depth "
+       ">> Lx^2) to the exact finite-Lx law F/Lx ~ Beta(2, 2Lx-2) (gnet.qmodel.finite_cdf); "
+       "agrees when the excess over the bootstrap noise is within 2 sd",
+       checked="the Lx -> inf law 4F e^{-2F} is row IV.1inf; at finite Lx the q-model cannot "
+               "give it")
+def _(d):
+    c, edges = d.counts("qmodel", "F", "bottom", q_dist="uniform", lx=d.lx_qm)
+    r = noise.l1_test(c, edges, reference=_finite_cdf(d.lx_qm))
+    return Measure(r["distance"], verdict=l1_verdict(r),
+                   shown=f"Lx = {d.lx_qm}: " + l1_shown(r))
+
+
+@claim("IV.1inf", "Sec. IV.A.1", "q-model force histogram against the Lx -> inf law",
+       "P(F) = 4F e^{-2F}", "check",
+       "L1 distance of the same P(F) to 4F e^{-2F}, against the same bootstrap noise",
+       checked="the exact law at width Lx is Beta(2, 2Lx-2) (variance (Lx-1)/(2Lx+1), 0.455 "
+               "at Lx = 16), not 4F e^{-2F} (variance 1/2): a finite-width q-model "
+               "disagrees with the infinite-width law by construction once the ensemble "
+               "resolves the difference, however deep")
+def _(d):
+    c, edges = d.counts("qmodel", "F", "bottom", q_dist="uniform", lx=d.lx_qm)
+    r = noise.l1_test(c, edges, reference=qmodel_cdf)
+    return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r))
+
+
+@claim("IV.1var", "Sec. IV.A.1", "variance of the q-model P(F) at the preset's width",
+       "(Lx-1)/(2Lx+1) (exact; 1/2 as Lx -> inf)", "value",
+       "var F over the bottom layers 401-500 per realization, mean ± se, against the exact "
+       "finite-Lx value (the paper's 4F e^{-2F} has variance 1/2)", value=None)
+def _(d):
+    from gnet.qmodel import finite_variance
+
+    m = d.qm("moments", "uniform")
+    m = m[m["group"] == "bottom"]
+    v, e = mean_se(m["var_F"])
+    exact = finite_variance(d.lx_qm)
+    inf = (v - 0.5) / e if e > 0 else math.nan
+    return Measure(v, e, note=f"Lx = {d.lx_qm}: exact {exact:.4f}; Lx -> inf value 0.5 is "
+                              f"{inf:.1f} se away")
+
+
+def _qm_c01(d, q_dist):
+    v, e = _corr(d.qm("correlation_F", q_dist), 0, 1, group="bottom")
+    return Measure(v, e, note=f"Lx = {d.lx_qm}: -1/(Lx-1) = {-1 / (d.lx_qm - 1):.4f} (exact, "
+                              f"any P(q)); the Lx -> inf value 0 is "
+                              f"{abs(v) / e:.1f} se away" if e > 0 else "")
+
+
+@claim("IV.2", "Sec. IV.A.1, Appendix", "finite-size in-plane correlation of the q-model",
+       "C_0(j≠0) = -1/(Lx-1)", "value",
+       "C_0(1) of the uniform-q q-model, bottom layers 401-500; paper value -1/(Lx-1) at the "
+       "preset's Lx (exact for any q distribution)")
+def _(d):
+    return _qm_c01(d, "uniform")
+
+
+@claim("IV.3", "Appendix", "the finite-size correlation does not depend on P(F)",
+       "C_0(j≠0) = -1/(Lx-1) for any P", "value",
+       "C_0(1) of the gaussian-q q-model (another P(F)), bottom layers")
+def _(d):
+    return _qm_c01(d, "gaussian")
+
+
+# ---------------------------------------------------------------------- Sec. IV.A.2
+def _var_by_dist(d):
+    s = d.el("summary")
+    return {k: mean_se(e["var_F"]) for k, e in s.groupby("dist")}
+
+
+@claim("IV.4", "Sec. IV.A.2, Fig. scalar_pF_128c", "elastic P(F) narrower than the q-model's",
+       "var F < 1/2 (the variance of 4F e^{-2F})", "check",
+       "largest var F over the four distributions (summary, all nodes, mean ± se) < 1/2")
+def _(d):
+    v = _var_by_dist(d)
+    k = max(v, key=lambda x: v[x][0])
+    return Measure(v[k][0], v[k][1], verdict=state(v[k][0] - 0.5, v[k][1]),
+                   note=", ".join(f"{a}: {b[0]:.3f}" for a, b in v.items()))
+
+
+def _boot(d, dist, quantity, fit, param, **kw):
+    c, edges = d.counts("elastic", quantity, "bulk", dist=dist, lx=d.lx_el)
+    return noise.bootstrap_fit(c, edges, fit, param, group="bulk", quantity=quantity, **kw)
+
+
+for _dist, _p, _val in (("uniform-kinv", "A", 6.67), ("uniform-kinv", "B", 7.95),
+                        ("gaussian-kinv", "A", 14.70), ("gaussian-kinv", "B", 16.21)):
+    def _make(dist=_dist, p=_p):
+        def m(d):
+            from gnet.analysis.fits import fit_gamma
+
+            v, e = _boot(d, dist, "F", fit_gamma, p, space="log")
+            w, _ = _fit(d.el("fits"), p, model="gamma", space="linear", dist=dist)
+            return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over "
+                                      f"realizations; weighted linear-space fit: {w:.2f}")
+        return m
+    claim(f"IV.5{_dist[0]}{_p}", "Fig. scalar_pF_128c",
+          f"gamma fit P(F) ∝ F^A e^(-BF), {_dist}: {_p}", f"{_val:.2f}", "value",
+          "fit_gamma, bulk layers, unweighted in log space (a straight line on the paper's "
+          "log plot); tol 0.005", value=_val, tol=0.005,
+          checked="the paper does not say how it fitted; A, B depend strongly on the fit "
+                  "weighting and range (both fit spaces are in the fits table)")(_make())
+
+for _dist, _val in (("uniform-k", 0.47), ("gaussian-k", 0.32)):
+    def _make_s(dist=_dist):
+        def m(d):
+            from gnet.analysis.fits import fit_gaussian
+
+            v, e = _boot(d, dist, "F", fit_gaussian, "S", center=1.0)
+            return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over "
+                                      "realizations")
+        return m
+    claim(f"IV.6{_dist[0]}", "Fig. scalar_pF_128c", f"gaussian fit e^(-(F-1)^2/S^2), {_dist}: S",
+          f"{_val:.2f}", "value", "fit_gaussian centred at 1, bulk, weighted (space='linear'); "
+          "tol 0.005", value=_val, tol=0.005)(_make_s())
+
+
+@claim("IV.7", "Sec. IV.A.2", "random k^-1 P(F) have an exponential tail (gamma form), random k "
+       "roughly gaussian", "qualitative", "check",
+       "for both k^-1 distributions the gamma fit has a smaller chi^2/dof than the gaussian "
+       "(bulk, weighted); the k rows are shown for the contrast")
+def _(d):
+    f = d.el("fits")
+    f = f[(f["quantity"] == "F") & (f["group"] == "bulk") & (f["space"] == "linear")
+          & (f["parameter"].isin(["A", "S"]))]
+    chi = f.set_index(["dist", "model"])["chi2_dof"]
+    ok = all(chi[(k, "gamma")] < chi[(k, "gaussian")] for k in ("uniform-kinv", "gaussian-kinv"))
+    return Measure(holds=bool(ok), shown=", ".join(
+        f"{k}: gamma {chi[(k, 'gamma')]:.2g} / gauss {chi[(k, 'gaussian')]:.2g}" for k in DISTS))
+
+
+@claim("IV.8", "Sec. IV.A.2", "gaussian distributions give narrower P(F) than uniform ones",
+       "var F(gaussian) < var F(uniform), for k and k^-1", "check",
+       "mean ± se of var F per distribution (summary)")
+def _(d):
+    v = _var_by_dist(d)
+    vd = worst(greater(*v["uniform-k"], *v["gaussian-k"]),
+               greater(*v["uniform-kinv"], *v["gaussian-kinv"]))
+    return Measure(verdict=vd, shown=", ".join(f"{k}: {a:.3f}" for k, (a, _) in v.items()))
+
+
+@claim("IV.9", "Sec. IV.A.2", "nearest-neighbour in-plane force anti-correlation",
+       "C_0(1) ≈ -0.30 for all distributions", "value",
+       "mean of C_0(1) (bulk) over the four distributions; error: the largest per-distribution "
+       "error; tol 0.05 (\"magnitude ~0.30\")", value=-0.30, tol=0.05)
+def _(d):
+    c = d.el("correlation_F")
+    vals = {k: _corr(c, 0, 1, dist=k) for k in DISTS}
+    return Measure(float(np.mean([v for v, _ in vals.values()])),
+                   float(np.nanmax([e for _, e in vals.values()])),
+                   note=", ".join(f"{k}: {v:.3f}" for k, (v, _) in vals.items()))
+
+
+@claim("IV.10", "Sec. IV.A.2", "C_0(j) decays within j <= 8", "|C_0(8)| ≈ 0", "check",
+       "the lag 8 <= j <= Lx/2 whose |C_0(j)| (bulk, any distribution) is largest in units "
+       "of its error: |C_0(j)| against 0 with tol 0.02")
+def _(d):
+    c = d.el("correlation_F")
+    c = c[(c["group"] == "bulk") & (c["k"] == 0) & (c["j"] >= 8) & (c["j"] <= d.lx_el // 2)]
+    if c.empty:
+        raise NotComparable(f"Lx = {d.lx_el} has no lag j >= 8")
+    i = (c["C"].abs() - 2 * c["C_err"]).idxmax()
+    v, e = float(c.loc[i, "C"]), float(c.loc[i, "C_err"])
+    return Measure(v, e, verdict=state(abs(v), e, 0.02),
+                   note=f"j = {int(c.loc[i, 'j'])}, {c.loc[i, 'dist']}")
+
+
+@claim("IV.11", "Sec. IV.A.2, Fig. scalar_cF_128c", "C_k(j) quantitatively indistinguishable "
+       "for all distributions", "same C_0(1)", "check",
+       "spread max - min of C_0(1) (bulk) over distributions, in units of its combined "
+       "standard error: same when <= 2, different when > 4")
+def _(d):
+    c = d.el("correlation_F")
+    vals = [_corr(c, 0, 1, dist=k) for k in DISTS]
+    v = np.array([a for a, _ in vals])
+    e = np.array([b for _, b in vals])
+    spread = float(v.max() - v.min())
+    comb = float(np.sqrt(e[v.argmax()] ** 2 + e[v.argmin()] ** 2))
+    return Measure(spread, comb, verdict=same(spread / comb))
+
+
+@claim("IV.12", "Sec. IV.A.2", "P~(q) peaked at q = 0.5", "maximum of P~(q) at 0.5", "check",
+       "for every distribution (bulk P~(q)): the maximum of the 5-bin running mean lies "
+       "within 0.05 of 0.5, and the mean density within 0.05 of 0.5 exceeds that at "
+       "0.2 < |q - 0.5| < 0.3 (contrast beyond 4 sigma: agrees; within 2 sigma: disagrees); "
+       "a flat P~(q) fails")
+def _(d):
+    h = d.el("histogram_q")
+    out, vs = [], []
+    for k in DISTS:
+        p = noise.peak_test(h[(h["dist"] == k) & (h["group"] == "bulk")])
+        v = effect(p["contrast"], p["contrast_err"], sign=1)
+        if abs(p["peak"] - 0.5) > 0.05:
+            v = "disagrees"
+        vs.append(v)
+        out.append(f"{k}: peak {p['peak']:.2f}, contrast {p['contrast']:.2f} ± "
+                   f"{p['contrast_err']:.2g}")
+    s = d.el("summary").groupby("dist")["mean_q"].mean()
+    return Measure(verdict=worst(*vs), shown="; ".join(out),
+                   note="q̄ " + ", ".join(f"{k}: {v:.4f}" for k, v in s.items()))
+
+
+for _dist, _val in (("gaussian-k", 0.16), ("gaussian-kinv", 0.15), ("uniform-k", 0.25),
+                    ("uniform-kinv", 0.21)):
+    def _make_q(dist=_dist):
+        def m(d):
+            from gnet.analysis.fits import fit_gaussian
+
+            v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5)
+            w, we = _summary_stat(d, dist, "sigma_q_iqr")
+            s, se = _summary_stat(d, dist, "sigma_q")
+            return Measure(v, e, note=f"Lx = {d.lx_el}; error: bootstrap over realizations; "
+                                      f"IQR-based width (IQR/1.349 per realization, mean ± "
+                                      f"se) {w:.3f} ± {we:.1g}; plain sd {s:.3f} ± {se:.1g}")
+        return m
+    claim(f"IV.13{_dist}", "Sec. IV.A.2, Fig. scalar_pq_128c", f"width of P~(q), {_dist}",
+          f"sigma_q ≈ {_val:.2f}", "value",
+          "sigma of the gaussian fit centred at 0.5 to the bulk P~(q) (weighted; the caption: "
+          "'the fits are gaussians peaked at q = 0.5'), the same recipe for all four; the "
+          "text's assignment (the caption swaps the gaussian values); tol 0.005",
+          value=_val, tol=0.005,
+          checked="the plain sd of q is dominated by rare tensile-link outliers, the fit and "
+                  "the IQR-based width are not (both in the notes)")(_make_q())
+
+
+@claim("IV.14", "Sec. IV.A.2, Fig. scalar_cq_128c", "significant q-q correlations in all "
+       "elastic networks", "C~_0(1) ≠ 0", "check", "C~_0(1) (bulk) resolved from 0 for every "
+       "distribution")
+def _(d):
+    c = d.el("correlation_q")
+    vals = {k: _corr(c, 0, 1, dist=k) for k in DISTS}
+    return Measure(verdict=worst(*(effect(v, e) for v, e in vals.values())),
+                   shown=", ".join(f"{k}: {v:.3f} ± {e:.1g}" for k, (v, e) in vals.items()))
+
+
+@claim("IV.15", "Fig. qm_no_correlation", "gaussian q of width", "sigma_q = 0.25", "input",
+       "realized sd of q of the gaussian-q q-model (a normal of mean 1/2 truncated to (0, 1), "
+       "its pre-truncation width chosen so that the truncated law has sd 0.25: "
+       "gnet.paper.GAUSSIAN_Q_WIDTH); used when within 4 se + 0.005 of 0.25")
+def _(d):
+    from gnet.paper import GAUSSIAN_Q_WIDTH
+
+    v, e = mean_se(d.qm("summary", "gaussian")["sigma_q"])
+    return Measure(verdict=state(abs(v - 0.25), e, 0.005) if np.isfinite(v) else None,
+                   holds=None, shown=f"realized {v:.4f} ± {e:.1g} (q_width "
+                                     f"{GAUSSIAN_Q_WIDTH:.4f} before truncation)")
+
+
+@claim("IV.16", "Fig. qm_no_correlation", "P~(q) of uniform-k elastic and gaussian-q q-model "
+       "nearly identical", "same P~(q)", "check",
+       "L1 distance of the bulk P~(q) of the uniform-k elastic networks and of the gaussian-q "
+       "q-model (same Lx), against the distance two ensembles of these sizes from one "
+       "distribution have (bootstrap over realizations)",
+       checked="the gaussian q is matched in sd (0.25), not in shape: the elastic P~(q) has "
+               "tails outside (0, 1) from tensile links, the truncated gaussian none")
+def _(d):
+    a, edges = d.counts("elastic", "q", "bulk", dist="uniform-k", lx=d.lx_qm)
+    b, _ = d.counts("qmodel", "q", "bulk", q_dist="gaussian", lx=d.lx_qm)
+    r = noise.l1_test(a, edges, b)
+    sa, _ = _summary_stat(d, "uniform-k", "sigma_q_iqr", d.lx_qm)
+    sb, _ = mean_se(d.qm("summary", "gaussian")["sigma_q_iqr"])
+    return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r),
+                   note=f"IQR-based widths {sa:.3f} (elastic) vs {sb:.3f} (q-model)")
+
+
+@claim("IV.17", "Fig. qm_no_correlation", "but their P(F) differ markedly", "different P(F)",
+       "check", "L1 distance of the bulk P(F) of the same two ensembles: its excess over the "
+       "bootstrap noise resolved (> 4 noise sd: agrees) and the distance > 0.2 ('markedly')")
+def _(d):
+    a, edges = d.counts("elastic", "F", "bulk", dist="uniform-k", lx=d.lx_qm)
+    b, _ = d.counts("qmodel", "F", "bulk", q_dist="gaussian", lx=d.lx_qm)
+    r = noise.l1_test(a, edges, b)
+    v = l1_verdict(r, differ=True)
+    if r["distance"] <= 0.2:
+        v = "disagrees"
+    return Measure(r["distance"], verdict=v, shown=l1_shown(r))
+
+
+@claim("IV.18", "Sec. IV.A.2, Fig. scalar_pF_128c", "no differences between edge and bulk "
+       "layer groups", "same statistics", "check",
+       "largest |C_0(1)(top or bottom) - C_0(1)(bulk)| in combined sigma, over distributions",
+       checked="the top and bottom rows are fixed, so the edge groups can differ")
+def _(d):
+    c = d.el("correlation_F")
+    z = 0.0
+    for k in DISTS:
+        b, be = _corr(c, 0, 1, "bulk", dist=k)
+        for g in ("top", "bottom"):
+            v, ve = _corr(c, 0, 1, g, dist=k)
+            z = max(z, abs(v - b) / np.hypot(ve, be))
+    return Measure(z, verdict=same(z), shown=f"{z:.1f} sigma")
+
+
+@claim("IV.19", "Sec. IV.A.2", "Lx = 128 results equal Lx = 16 within errors", "same C_0(1)",
+       "check", "largest |C_0(1)(128) - C_0(1)(16)| (bulk) in combined sigma over "
+       "distributions")
+def _(d):
+    sizes = [lx for lx, _ in d.preset.elastic]
+    if not {16, 128} <= set(sizes):
+        raise NotComparable("needs both Lx = 16 and 128 (the full preset)")
+    c16, c128 = d.el("correlation_F", 16), d.el("correlation_F", 128)
+    z = max(abs(_corr(c16, 0, 1, dist=k)[0] - _corr(c128, 0, 1, dist=k)[0])
+            / np.hypot(_corr(c16, 0, 1, dist=k)[1], _corr(c128, 0, 1, dist=k)[1])
+            for k in DISTS)
+    return Measure(z, verdict=same(z), shown=f"{z:.1f} sigma")
+
+
+@claim("IV.20", "Sec. IV.A.2", "tensile branches", "< 1 %", "check",
+       "largest tensile fraction of the links over distributions (mean ± se) < 0.01")
+def _(d):
+    s = d.el("summary")
+    v = {k: mean_se(e["tensile_fraction"]) for k, e in s.groupby("dist")}
+    k = max(v, key=lambda x: v[x][0])
+    return Measure(v[k][0], v[k][1], verdict=state(v[k][0] - 0.01, v[k][1]),
+                   note=", ".join(f"{a}: {100 * b[0]:.2f} %" for a, b in v.items()))
+
+
+@claim("IV.21", "Sec. IV.A.2", "no node with a tensile net force", "0 nodes", "value",
+       "nodes with F < 0, summed over all elastic realizations", value=0.0, tol=0.0,
+       checked="F is the sum of the two link forces from above (gnet.node_forces); the few "
+               "negative nodes are real solutions of the linear problem (KCL/KVL residuals at "
+               "round-off), next to tensile links")
+def _(d):
+    s = d.el("summary")
+    per = s.groupby("dist")["negative_F_nodes"].sum()
+    return Measure(float(per.sum()), 0.0, note=", ".join(f"{k}: {v}" for k, v in per.items())
+                   + f" in {len(s)} networks of {int(s['n_nodes'].iloc[0])} nodes")
+
+
+# ---------------------------------------------------------------------- Sec. IV.A.3-4
+@claim("IV.22", "Sec. IV.A.3", "after 100 iterations link forces equal the q-model's",
+       "within 1e-4", "check", "largest |f - f_qmodel| at the last iteration (same target q "
+       "and top forces) <= 1e-4",
+       checked="df_max is the largest difference over every link of every realization, "
+               "against the q-model driven by the network's own top-row forces "
+               "(gnet.crossover, top='sent'); the rms difference is in the notes")
+def _(d):
+    r = d.cx_at()
+    return Measure(float(r["df_max"]), holds=bool(r["df_max"] <= 1e-4),
+                   note=f"n = {int(r['n'])}; rms {r['df_rms']:.1e}")
+
+
+def _profile(d, lx, n=None):
+    p = d.table("crossover_profile")
+    p = p[(p["lx"] == lx) & (p["quantity"] == "F")]
+    if p.empty:
+        raise NotComparable(f"no profile for Lx = {lx}")
+    n = int(p["n"].max()) if n is None else n
+    return p[p["n"] == n]
+
+
+@claim("IV.23", "Sec. IV.A.3", "fully iterated Lx = 16: in-plane correlations only in the top "
+       "and bottom 200 layers", "C_0(1) = -1/(Lx-1) in rows 200-300", "check",
+       "bands of 20 rows at the last iteration: mean |z| of C_0(1) against -1/(Lx-1) <= 2.5 "
+       "in rows 200-300, and > 2.5 in rows 0-100 and in rows 400-500")
+def _(d):
+    if d.preset.ly != 500:
+        raise NotComparable("needs Ly = 500")
+    if 16 not in [lx for lx, _ in d.preset.crossover]:
+        raise NotComparable("needs Lx = 16")
+    p = _profile(d, 16)
+    z = ((p["C"] - p["expected"]) / p["C_err"]).abs()
+    mid = float(z[(p["row_start"] >= 200) & (p["row_stop"] <= 300)].mean())
+    top = float(z[p["row_stop"] <= 100].mean())
+    bot = float(z[p["row_start"] >= 400].mean())
+    return Measure(holds=bool(mid <= 2.5 and top > 2.5 and bot > 2.5),
+                   shown=f"mean |z| rows 0-100: {top:.1f}, 200-300: {mid:.1f}, "
+                         f"400-500: {bot:.1f}")
+
+
+@claim("IV.24", "Sec. IV.A.3", "fully iterated Lx = 128: correlations throughout", "C_0(1) ≠ "
+       "-1/(Lx-1) in the bulk", "check", "bands in rows 200-300 deviate from -1/(Lx-1) by > 2.5 "
+       "sigma on average")
+def _(d):
+    if 128 not in [lx for lx, _ in d.preset.crossover]:
+        raise NotComparable("needs Lx = 128 (the full preset)")
+    p = _profile(d, 128)
+    z = ((p["C"] - p["expected"]) / p["C_err"]).abs()
+    mid = float(z[(p["row_start"] >= 200) & (p["row_stop"] <= 300)].mean())
+    return Measure(mid, holds=bool(mid > 2.5), shown=f"mean |z| rows 200-300: {mid:.1f}")
+
+
+@claim("IV.25", "Sec. IV.A.4, Fig. iter_pFq_16c", "n = 0 P(F) is that of uniform-k elastic "
+       "networks", "same P(F)", "check",
+       "L1 distance of the n = 0 P(F) (bottom) to the uniform-k elastic P(F) (bottom, same Lx), "
+       "against the distance two ensembles of these sizes from one distribution have "
+       "(bootstrap over realizations)",
+       checked="the n = 0 network is not a uniform-k elastic network: its springs are "
+               "k_l = q, k_r = 1 - q with q uniform, so k_l + k_r = 1 at every node; gnet's "
+               "ensembles resolve the difference when they disagree")
+def _(d):
+    a, edges = d.counts("crossover", "F", "bottom", n=0, lx=d.lx_cx)
+    b, _ = d.counts("elastic", "F", "bottom", dist="uniform-k", lx=d.lx_cx)
+    r = noise.l1_test(a, edges, b)
+    return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r))
+
+
+@claim("IV.26", "Sec. IV.A.4", "n = 0: realized q slightly correlated in plane, anti-correlated "
+       "vertically", "C~_0(1) > 0, C~_2(0) < 0", "check", "crossover n = 0, all rows: both "
+       "resolved with their signs")
+def _(d):
+    r = d.cx_at(0)
+    return Measure(verdict=worst(effect(r["Cq0_1"], r["Cq0_1_err"], 1),
+                                 effect(r["Cq2_0"], r["Cq2_0_err"], -1)),
+                   shown=f"C~_0(1) = {r['Cq0_1']:.3f}, C~_2(0) = {r['Cq2_0']:.3f}")
+
+
+def _first_within_noise(d, quantity, reference, keep=None):
+    ns = sorted(set(d.cx("histogram_F")["n"]))
+    for n in ns:
+        c, edges = d.counts("crossover", quantity, "bottom", n=n, lx=d.lx_cx)
+        k = None if keep is None else keep(edges)
+        r = noise.l1_test(c, edges, reference=reference, keep=k)
+        if state(r["excess"], r["noise_sd"]) == "agrees":
+            return n, r
+    return math.nan, None
+
+
+@claim("IV.27", "Fig. iter_pFq_16c", "small-F agreement of P(F) with the q-model",
+       "on the order of 20 iterations", "check",
+       "first n whose bottom P(F) over F < 0.5 is within the bootstrap noise (excess <= 2 sd) "
+       "of the exact q-model law at the same Lx (Beta(2, 2Lx-2)); holds for 10 <= n <= 40")
+def _(d):
+    n, r = _first_within_noise(d, "F", _finite_cdf(d.lx_cx), lambda e: e[:-1] < 0.5 - 1e-9)
+    return Measure(n, holds=bool(10 <= n <= 40) if np.isfinite(n) else False,
+                   shown=f"n = {n:g}: " + l1_shown(r) if r else "not reached by the last n")
+
+
+@claim("IV.28", "Sec. IV.A.4, Fig. iter_pFq_16c", "P~(q) approaches the uniform target",
+       "within the first ~10 iterations", "check",
+       "first n whose bottom P~(q) is within the bootstrap noise (excess <= 2 sd) of the "
+       "uniform density; holds for n <= 20")
+def _(d):
+    n, r = _first_within_noise(d, "q", _uniform_cdf)
+    return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False,
+                   shown=f"n = {n:g}: " + l1_shown(r) if r else "not reached by the last n")
+
+
+@claim("IV.29", "Sec. IV.A.4", "q-q nearest-neighbour correlations vanish", "after about 10 "
+       "iterations", "check", "first n with |C~_0(1)| and |C~_2(0)| both <= max(2 sigma, 0.01); "
+       "holds for n <= 20")
+def _(d):
+    c = d.cx("crossover").sort_values("n")
+    ok = ((c["Cq0_1"].abs() <= np.maximum(2 * c["Cq0_1_err"], 0.01))
+          & (c["Cq2_0"].abs() <= np.maximum(2 * c["Cq2_0_err"], 0.01)))
+    n = float(c.loc[ok, "n"].iloc[0]) if ok.any() else math.nan
+    return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False)
+
+
+@claim("IV.30", "Sec. IV.A.4, Fig. iter_cFq_16c", "in-plane force correlations still present "
+       "after 100 iterations, much reduced", "C_0(1)(100) < 0, |C_0(1)(100)| < |C_0(1)(0)|/2",
+       "check", "crossover, all rows: C_0(1)(last n) resolved below 0, and |C_0(1)(0)|/2 > "
+       "|C_0(1)(last n)| with their errors")
+def _(d):
+    a, b = d.cx_at(0), d.cx_at()
+    v = worst(effect(b["C0_1"], b["C0_1_err"], -1),
+              greater(abs(a["C0_1"]) / 2, a["C0_1_err"] / 2, abs(b["C0_1"]), b["C0_1_err"]))
+    return Measure(verdict=v, shown=f"{a['C0_1']:.3f} (n=0) -> {b['C0_1']:.3f} "
+                                    f"(n={int(b['n'])})")
+
+
+@claim("IV.31", "Fig. iter_cFq_16c", "vertical force correlation grows with iterations",
+       "C_2(0) increases", "check", "C_2(0)(last n) - C_2(0)(0) resolved above 0")
+def _(d):
+    a, b = d.cx_at(0), d.cx_at()
+    v = effect(b["C2_0"] - a["C2_0"], float(np.hypot(a["C2_0_err"], b["C2_0_err"])), 1)
+    return Measure(verdict=v, shown=f"{a['C2_0']:.3f} -> {b['C2_0']:.3f}")
+
+
+@claim("IV.32", "Sec. IV.A.4, Fig. iter_dS_16c", "power law dS_N ∝ n^alpha", "alpha = -1.68 ± "
+       "0.02", "value", "mean ± se of per-realization unweighted fits of ln dS_N on ln n, "
+       "n = 1..100 (crossover fits, row 'b'; the same recipe as the legend of Fig. iter_dS); "
+       "tol 0.02 (the paper's error)", value=-1.68, tol=0.02,
+       checked="the exponent depends on the fit range: the 10..100 fit is in the notes")
+def _(d):
+    f = d.cx("fits")
+    sel = f[(f["parameter"] == "b") & (f["n_min"] == 1) & f["method"].str.startswith("mean")]
+    if sel.empty:
+        raise NotComparable("no per-realization power-law fits (needs >= 2 realizations)")
+    other = f[(f["parameter"] == "b") & (f["n_min"] == 10) & f["method"].str.startswith("mean")]
+    note = (f"fit 10..{int(other['n_max'].iloc[0])}: {other['value'].iloc[0]:.3f} ± "
+            f"{other['error'].iloc[0]:.2g}" if not other.empty else "")
+    return Measure(float(sel["value"].iloc[0]), float(sel["error"].iloc[0]), note=note)

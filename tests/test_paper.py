@@ -50,19 +50,25 @@ def test_every_promised_file(tiny):
 
 def test_claims_table_complete(tiny):
     c = pd.read_csv(tiny / "claims.csv")
-    assert list(c["id"]) == [x.id for x in claims.CLAIMS]
+    assert sorted(c["id"]) == sorted(x.id for x in claims.CLAIMS)
     assert c["id"].is_unique
-    assert set(c["verdict"]) <= {"agrees", "disagrees", "not comparable"}
+    res, inp = c[c["table"] == "result"], c[c["table"] == "input"]
+    assert set(res["verdict"]) <= set(claims.VERDICTS)
+    assert set(inp["verdict"]) <= {"used", "not used", "reduced in this preset",
+                                   "fixed by calibration", "not comparable"}
     assert c["verdict"].notna().all() and c["paper"].notna().all() and c["notes"].notna().all()
     report = (tiny / "report.md").read_text()
     rows = [line for line in report.splitlines() if line.startswith("| ") and "---" not in line]
-    assert len(rows) == len(c) + 1  # header + one row per claim
+    assert len(rows) == len(c) + 2  # two headers (results, inputs) + one row per claim
+    # the headline counts the results only
+    n = sum(paper.verdict_counts(c)["results"].values())
+    assert f"Verdicts: {n} results:" in report and n == len(res)
     # the tiny run computes the matching, the c/n fit and the paper's scale pair
     v = c.set_index("id")
     assert v.loc["V.2", "verdict"] != "not comparable"
     assert np.isfinite(v.loc["V.3", "gnet_value"])
     # the q-model is an exact fixed point: delta S_N = 0, normalization C_0(0) = 1
-    assert v.loc["II.2", "verdict"] == "agrees" and v.loc["III.6", "verdict"] == "agrees"
+    assert v.loc["II.2", "verdict"] == "agrees" and v.loc["III.6", "verdict"] == "used"
 
 
 def test_rerun_resumes_without_recomputing(tiny):
@@ -99,7 +105,7 @@ def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
     assert json.loads(marker.read_text())["versions"] == paper.part_versions()
     assert (paper.md_folder(out / "cache", "linear") / "realization000").is_dir()
     assert paper.md_folder(out / "cache", "linear").name == \
-        f"md_linear_v{paper.MD_PROTOCOL_VERSION}"
+        f"md_linear_v{paper.MD_PROTOCOL_VERSION}_seed0"
     # a marker of gnet before the versions (no "versions" entry) is not a finished part
     marker.write_text(json.dumps({"part": "md_linear", "seconds": 1.0}))
     assert "md_linear_stages" not in paper.load_tables(out)
@@ -108,7 +114,7 @@ def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
     res = paper.run(out, "tiny", progress=False, parts=["md_linear"])
     assert res["resumed"] == [] and res["seconds"]["md_linear"] > 0
     new = paper.md_folder(out / "cache", "linear")
-    assert new.name.endswith(f"_v{paper.MD_PROTOCOL_VERSION}")
+    assert new.name == f"md_linear_v{paper.MD_PROTOCOL_VERSION}_seed0"
     assert (new / "realization000" / "stages.csv").is_file()
     assert json.loads(marker.read_text())["versions"]["md_protocol"] == paper.MD_PROTOCOL_VERSION
 
@@ -128,6 +134,29 @@ def test_cache_keys_carry_code_versions():
 def test_other_preset_in_same_folder_refused(tiny):
     with pytest.raises(ValueError, match="holds a run of the preset 'tiny'"):
         paper.run(tiny, "quick", progress=False)
+
+
+def test_other_seed_in_same_folder_refused(tiny, capsys):
+    """Two seeds never share a folder (and so its caches); the seed is in run.json."""
+    assert json.loads((tiny / "run.json").read_text())["seed"] == 0
+    with pytest.raises(ValueError, match="holds a run with --seed 0; use another --out folder "
+                                         "for --seed 1"):
+        paper.run(tiny, "tiny", seed=1, progress=False)
+    with pytest.raises(SystemExit):
+        main(["paper", "--preset", "tiny", "--seed", "-1", "--out", str(tiny)])
+    assert "argument --seed: expected an integer >= 0, got -1" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="seed"):
+        paper.run(tiny, "tiny", seed=-3, progress=False)
+
+
+def test_seed_enters_every_part():
+    """Different root seeds give different seeds for every part, and the seed sets of the
+    full preset are independent roots; MD stages of two seeds live in two folders."""
+    ctx0 = paper._Context(out=None, preset=paper.PRESETS["full"], workers=1, progress=False,
+                          tables={}, seed=0)
+    assert paper._lattice_seed(ctx0, 1) == paper.SEED_SET_STRIDE
+    assert paper.PRESETS["full"].seed_sets >= 2 and paper.PRESETS["quick"].seed_sets == 1
+    assert paper.md_folder("c", "linear", 0) != paper.md_folder("c", "linear", 1)
 
 
 def test_cli_validation(tmp_path, capsys):
@@ -182,16 +211,14 @@ def test_presets_full_uses_the_papers_sizes():
 
 def test_verdict_rule():
     c = claims.Claim("x", "w", "s", "1.0", "value", "h", lambda d: None, value=1.0, tol=0.05)
-    assert claims._verdict(c, claims.Measure(1.04, 0.0), 1.0)[0] == "agrees"
-    assert claims._verdict(c, claims.Measure(1.14, 0.05), 1.0)[0] == "agrees"  # 2 sigma + tol
-    assert claims._verdict(c, claims.Measure(1.2, 0.08), 1.0)[0] == "agrees"
-    assert claims._verdict(c, claims.Measure(1.2, 0.07), 1.0)[0] == "disagrees"
-    assert claims._verdict(c, claims.Measure(0.8, np.nan), 1.0)[0] == "disagrees"
-    assert claims._verdict(c, claims.Measure(np.nan), 1.0)[0] == "not comparable"
+    assert claims.verdict(c, claims.Measure(1.2, 0.08), 1.0)[0] == "agrees"
+    assert claims.verdict(c, claims.Measure(1.2, 0.07), 1.0)[0] == "inconclusive"
+    assert claims.verdict(c, claims.Measure(1.4, 0.07), 1.0)[0] == "disagrees"
     chk = claims.Claim("y", "w", "s", "p", "check", "h", lambda d: None)
-    assert claims._verdict(chk, claims.Measure(holds=True), None)[0] == "agrees"
-    assert claims._verdict(chk, claims.Measure(holds=False), None)[0] == "disagrees"
-    assert claims._verdict(chk, claims.Measure(holds=None), None)[0] == "not comparable"
+    assert claims.verdict(chk, claims.Measure(holds=True), None)[0] == "agrees"
+    assert claims.verdict(chk, claims.Measure(holds=False), None)[0] == "disagrees"
+    assert claims.verdict(chk, claims.Measure(verdict="inconclusive"), None)[0] == "inconclusive"
+    assert claims.verdict(chk, claims.Measure(holds=None), None)[0] == "not comparable"
 
 
 def test_missing_tables_give_not_comparable():

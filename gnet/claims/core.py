@@ -278,7 +278,7 @@ def mean_se(values) -> tuple[float, float]:
 def fmt(v, e=math.nan) -> str:
     """A value ± error as the report prints it."""
     if v is None or not np.isfinite(v):
-        return "n/a"
+        return "no value"
     mag = abs(v)
     digits = 3 if mag == 0 or 1e-3 <= mag < 1e4 else None
     s = f"{v:.3g}" if digits else f"{v:.3e}"

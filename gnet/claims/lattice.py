@@ -381,21 +381,25 @@ for _dist, _val in (("gaussian-k", 0.16), ("gaussian-kinv", 0.15), ("uniform-k",
         def m(d):
             from gnet.analysis.fits import fit_gaussian
 
-            v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5)
             w, we = _summary_stat(d, dist, "sigma_q_iqr")
+            v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5)
             s, se = _summary_stat(d, dist, "sigma_q")
-            return Measure(v, e, note=f"Lx = {d.lx_el}; error: bootstrap over realizations; "
-                                      f"IQR-based width (IQR/1.349 per realization, mean ± "
-                                      f"se) {w:.3f} ± {we:.1g}; plain sd {s:.3f} ± {se:.1g}")
+            return Measure(w, we, note=f"Lx = {d.lx_el}; the caption's gaussian fit (centred "
+                                       f"at 0.5, bulk, weighted): sigma {v:.3f} ± {e:.1g} "
+                                       f"(bootstrap over realizations); plain sd {s:.3f} ± "
+                                       f"{se:.1g}")
         return m
     claim(f"IV.13{_dist}", "Sec. IV.A.2, Fig. scalar_pq_128c", f"width of P~(q), {_dist}",
           f"sigma_q ≈ {_val:.2f}", "value",
-          "sigma of the gaussian fit centred at 0.5 to the bulk P~(q) (weighted; the caption: "
-          "'the fits are gaussians peaked at q = 0.5'), the same recipe for all four; the "
-          "text's assignment (the caption swaps the gaussian values); tol 0.005",
+          "the text's 'standard deviation sigma_q', estimated per realization by IQR/1.349 "
+          "(all nodes), mean ± se over realizations: the outlier-robust sd, the same recipe "
+          "for all four distributions; the text's assignment (the caption swaps the gaussian "
+          "values); tol 0.005",
           value=_val, tol=0.005,
-          checked="the plain sd of q is dominated by rare tensile-link outliers, the fit and "
-                  "the IQR-based width are not (both in the notes)")(_make_q())
+          checked="the plain sd of q is pulled up by rare tensile-link outliers (q far outside "
+                  "(0, 1)); the caption's gaussian-fit sigma is in the notes (it is smaller "
+                  "than the sd where P~(q) is flatter than a gaussian, as for uniform k)")(
+        _make_q())
 
 
 @claim("IV.14", "Sec. IV.A.2, Fig. scalar_cq_128c", "significant q-q correlations in all "
@@ -619,7 +623,8 @@ def _(d):
     ok = ((c["Cq0_1"].abs() <= np.maximum(2 * c["Cq0_1_err"], 0.01))
           & (c["Cq2_0"].abs() <= np.maximum(2 * c["Cq2_0_err"], 0.01)))
     n = float(c.loc[ok, "n"].iloc[0]) if ok.any() else math.nan
-    return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False)
+    return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False,
+                   shown=None if np.isfinite(n) else "not reached by the last n")
 
 
 @claim("IV.30", "Sec. IV.A.4, Fig. iter_cFq_16c", "in-plane force correlations still present "

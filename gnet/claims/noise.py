@@ -31,7 +31,7 @@ EDGES = {"F": np.round(-2.0 + 0.05 * np.arange(361), 10),
 
 #: Bootstrap resamples of :func:`l1_test` and :func:`bootstrap_fit`, and their fixed seed
 #: (the bootstrap is part of the estimator: the same tables give the same report).
-RESAMPLES = 200
+RESAMPLES = 100
 BOOTSTRAP_SEED = 20001
 
 

@@ -85,26 +85,36 @@ def correlations(table: pd.DataFrame):
 
 
 def strain_deviation(table: pd.DataFrame, fits: pd.DataFrame | None = None):
-    """δS_N against n on log-log axes (n > 0), with the unweighted power-law fits of the
-    mean in ``fits`` (one line per fit range)."""
+    """δS_N against n on log-log axes (n > 0), with one line per fit range of ``fits``.
+
+    The exponent shown is the one the claims table reports (row IV.32): the mean ± standard
+    error of the per-realization fits (rows ``b`` whose method starts with "mean"); the
+    line has that slope, through the geometric mean of the mean δS_N over the range. A
+    single realization has no such row: its one unweighted fit is drawn instead."""
     fig, (ax,) = _figure(1)
     t = table[table["n"] > 0]
     ax.errorbar(t["n"], t["dS_N"], yerr=t["dS_N_err"], fmt="o", ms=3, label=r"$\delta S_N$")
     if fits is not None and not fits.empty:
-        plain = fits[fits["method"].str.contains("unweighted, errors from residuals")]
-        if plain.empty:  # a single realization: only the one fit
-            plain = fits[fits["method"].str.startswith("linear")]
-        for (lo, hi), f in plain.groupby(["n_min", "n_max"]):
-            p = f.set_index("parameter")
-            if not {"a", "b"} <= set(p.index):
+        b = fits[(fits["parameter"] == "b") & fits["method"].str.startswith("mean")]
+        label = "mean of per-realization fits"
+        if b.empty:
+            b = fits[(fits["parameter"] == "b") & fits["method"].str.startswith("linear")
+                     & fits["method"].str.contains("unweighted")]
+            label = "unweighted fit"
+        for _, f in b.iterrows():
+            lo, hi = int(f["n_min"]), int(f["n_max"])
+            r = t[(t["n"] >= lo) & (t["n"] <= hi)]
+            if r.empty:
                 continue
+            ln_a = float(np.mean(np.log(r["dS_N"]) - f["value"] * np.log(r["n"])))
             x = np.linspace(lo, hi, 50)
-            ax.plot(x, p.loc["a", "value"] * x ** p.loc["b", "value"],
-                    label=fr"fit {lo}..{hi}: $\alpha$ = {p.loc['b', 'value']:.2f}")
+            err = f" ± {f['error']:.2f}" if np.isfinite(f["error"]) else ""
+            ax.plot(x, np.exp(ln_a) * x ** f["value"],
+                    label=fr"$\alpha$ = {f['value']:.2f}{err} ({label}, n = {lo}..{hi})")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("iteration n")
     ax.set_ylabel(r"$\delta S_N$")
-    ax.legend()
+    ax.legend(fontsize=8)
     fig.tight_layout()
     return fig

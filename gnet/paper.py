@@ -5,9 +5,11 @@ folder, the figures, and a report of every quantitative statement against gnet.
 
 * ``elastic``: elastic lattices for the four spring-constant distributions
   (:func:`gnet.analysis.tables.elastic_tables`; Sec. IV.A.2, Figs. "scalar_*");
-* ``qmodel``: the q-model with q uniform on (0, 1) and with gaussian q of σ = 0.25
-  (uncorrelated, Fig. "qm_no_correlation"), :func:`gnet.analysis.tables.lattice_tables`
-  of :func:`gnet.qmodel.propagate` realizations;
+* ``qmodel``: the q-model with q uniform on (0, 1) and with gaussian q whose realized
+  standard deviation is 0.25 (uncorrelated, Fig. "qm_no_correlation";
+  :data:`GAUSSIAN_Q_WIDTH`), :func:`gnet.analysis.tables.lattice_tables` of
+  :func:`gnet.qmodel.propagate` realizations, and the uniform-q q-model solved as an
+  elastic network (table ``qmodel_solved``, claim II.2);
 * ``crossover``: the iteration elastic → q-model (:func:`gnet.crossover.realization`,
   :func:`gnet.crossover.ensemble_tables`: P(F), P̃(q), correlations, δS_N and its fit
   δS_N ∝ n^α; Sec. IV.A.3-4);
@@ -20,15 +22,23 @@ folder, the figures, and a report of every quantitative statement against gnet.
 * ``figures``: every figure of the paper that has data, PNG and PDF
   (:mod:`gnet.plots.lattice`, :mod:`gnet.plots.crossover`, :mod:`gnet.plots.paper`);
 
-then evaluates every claim of :mod:`gnet.claims` and writes ``report.md``.
+then evaluates every claim of :mod:`gnet.claims` and writes ``report.md``. The lattice parts
+also keep the histogram counts of every realization (``*_realization_counts``, bulk and
+bottom layers, F and q) and the q-model's per-realization moments (``qmodel_moments``):
+the claims derive their noise levels and fit errors from them (:mod:`gnet.claims.noise`).
+
+Seeds: ``seed`` (``gnet paper --seed S``, default 0) is the root of every part's seeds
+(see :func:`run`) and is recorded in ``run.json``; a folder holds one seed. A preset with
+``seed_sets`` = 2 (``full``) runs the lattice parts for a second independent root and
+the report evaluates every result on both.
 
 Layout of the output folder::
 
-    DIR/run.json            the preset and the timings of every part
+    DIR/run.json            the preset, the seed and the timings of every part
     DIR/tables/*.csv        every table (also *.parquet when pyarrow is importable)
     DIR/figures/*.png|pdf   the figures, named after the paper's labels
     DIR/claims.csv          one row per quantitative statement, with the verdict
-    DIR/report.md           the claims table followed by the figures
+    DIR/report.md           the results table, the inputs and set-up table, the figures
     DIR/parts/<part>.pkl    the tables of a finished part; <part>.done its marker
     DIR/cache/              saved realizations and MD stages (resume inside a part;
                             keys and MD folders carry code versions)

@@ -418,7 +418,8 @@ def _crossover(ctx: _Context, seed: int) -> dict:
     per, fields = [], []
     for index, (lx, r) in enumerate(p.crossover):
         hist_n = p.hist_n if index == 0 else (0, p.n_iter)
-        # the key of `gnet crossover`: the two share caches (for the same seed)
+        # the key of `gnet crossover`, with the part's own root [seed, 103] (the root 0
+        # would equal the elastic uniform-kinv root [0, 0] for SeedSequence)
         params = cache_key(lx, p.ly, p.n_iter, top="sent", elastic_n=0, tensile="floor",
                            hist_n=hist_n, method="auto")
         task = functools.partial(crossover.realization, lx=lx, ly=p.ly, n_iter=p.n_iter,

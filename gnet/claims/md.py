@@ -207,7 +207,8 @@ def _(d):
     c = d.md("correlation_F")
     c = c[(c["k"] == 0) & (c["j"] == 1)]
     vd = worst(*(effect(v, e, -1) for v, e in zip(c["C"], c["C_err"])))
-    return Measure(verdict=vd, shown=", ".join(f"{p:g}: {v:.3f}" for p, v in zip(c["Pi"], c["C"])))
+    return Measure(verdict=vd, shown=", ".join(f"{p:g}: {v:.3f} ± {e:.2g}"
+                                               for p, v, e in zip(c["Pi"], c["C"], c["C_err"])))
 
 
 @claim("IV.37", "Sec. IV.B", "P(F), C_0(j) independent of staged or direct compression",

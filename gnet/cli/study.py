@@ -1,0 +1,70 @@
+"""``gnet study npi --out DIR [--quick | --full] [--workers W] [--seed S] [--no-progress]``:
+what the paper's n ↔ Π result (c of Π_eq = c/n, the δS scale factor s) depends on.
+
+Runs :func:`gnet.study.npi`: one network ensemble shared by every variant, MD packings
+for a baseline and for variants that change one factor at a time (packings per
+pressure, N, friction μ, rest protocol, contact law), and writes ``npi.csv`` (one row
+per variant) and ``npi.png`` / ``npi.pdf``. Rerunning resumes: finished variants and
+finished MD stages are not recomputed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+from gnet.cli._options import int_at_least
+
+#: The ``--help`` text of ``gnet study npi`` (plain: argparse shows no reST).
+NPI_DESCRIPTION = (
+    "Test the paper's n <-> Pi result for robustness: the c of Pi_eq = c/n and the dS "
+    "scale factor s at n = 10 <-> 10 Pi0, for a baseline MD set-up and for variants that "
+    "change one factor at a time (packings per pressure, N, friction mu, rest protocol, "
+    "linear/Hertz), all against one network ensemble. Writes npi.csv (one row per "
+    "variant) and npi.png/.pdf. --quick (default): N = 256, 9 pressures 0.1-100 Pi0, "
+    "20 networks, about 10 minutes on 2 idle cores; --full: N = 1024 (and 4096), the "
+    "paper's 14 pressures, 50 networks, hours. Rerunning resumes.")
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("study", help="robustness studies of the paper's results",
+                              description="Robustness studies of the paper's results.")
+    sub = p.add_subparsers(dest="study", metavar="STUDY")
+    sub.required = True
+    q = sub.add_parser("npi", help="what c of Pi_eq = c/n and the dS scale factor depend on",
+                       description=NPI_DESCRIPTION)
+    size = q.add_mutually_exclusive_group()
+    size.add_argument("--quick", dest="preset", action="store_const", const="quick",
+                      help="N = 256, fewer pressures and variants, minutes (default)")
+    size.add_argument("--full", dest="preset", action="store_const", const="full",
+                      help="the paper's sizes and every variant (hours; resumes)")
+    size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # _tiny: tests
+    q.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (created; rerunning resumes from it)")
+    q.add_argument("--workers", type=int_at_least(1), default=1,
+                   help="local worker processes for the networks and MD packings (default 1)")
+    q.add_argument("--seed", type=int_at_least(0), default=0,
+                   help="root seed, a non-negative integer (default 0)")
+    q.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    q.set_defaults(func=main_npi, preset="quick")
+
+
+def main_npi(args) -> int:
+    from pathlib import Path
+
+    from gnet import study
+
+    if args.preset not in study.PRESETS:
+        raise ValueError(f"--preset: unknown preset {args.preset!r}; choose one of "
+                         f"{sorted(study.PRESETS)}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out: {str(out)!r} exists and is not a folder; give a folder path")
+    t0 = time.perf_counter()
+    table = study.npi(out, args.preset, workers=args.workers, seed=args.seed,
+                      progress=not args.no_progress)
+    cols = ["variant", "c", "c_err", "s", "s_err", "best_n_at_Pi0", "chi2"]
+    print(table[cols].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
+    print(f"gnet study npi --{args.preset}: {time.perf_counter() - t0:.0f} s; "
+          f"{len(table)} variants; table: {out / 'npi.csv'}")
+    return 0

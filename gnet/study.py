@@ -1,0 +1,527 @@
+"""Robustness studies of the paper's results: ``npi``, what the n ↔ Π result depends on.
+
+The paper's central result (Sec. V) pairs every MD pressure Π with the iteration n of
+the scalar network whose P(F) has the same form, and summarizes the pairs by Eq.
+"scale", Π_eq(n)/Π₀ = c/n with c = 100, and by the factor s = δS_MD/δS_N = 0.030 at
+n = 10 ↔ 10 Π₀. :func:`npi` recomputes c and s for *variants* of the MD packings that
+vary one choice at a time from a baseline, against one network ensemble shared by all
+variants, so that a change of c or s is the effect of the factor the variant names.
+
+Factors (``Variant`` fields):
+
+* ``n_packings``: independent packings per pressure (the realizations of one MD
+  configuration are nested: the variant with 8 packings uses those of the variant
+  with 4 plus four more);
+* ``N``: discs per packing;
+* ``mu``: the kinetic friction coefficient μ (:class:`gnet.md.MDParams`);
+* ``protocol``: ``"quench"`` (gnet's rest: the paper's kinetic criterion, then the
+  FIRE quench to the equilibrium of the normal forces) or ``"kinetic"`` (the paper's
+  kinetic criterion alone, ``RestCriterion(quench=False)``), see :mod:`gnet.md.protocol`;
+* ``law``: ``"linear"`` or ``"hertz"``.
+
+Every variant is computed the same way, by the library calls of ``gnet paper``'s
+comparison part (:mod:`gnet.analysis.compare`):
+
+1. packings: :func:`gnet.md.compress` at the preset's pressures, radii from the seed
+   child ``index`` of ``SeedSequence([seed, 1])`` for packing ``index``: every MD
+   configuration uses the same radii (common random numbers), so that two variants
+   differ by their factor, not by their samples;
+2. P(F) and δS_MD of every packing by :func:`gnet.analysis.packing.packing_tables`;
+3. ``match_iterations(network P(F) of the bottom layers 401-500, MD P(F), align=True)``
+   (the network histograms padded to the packings' bins as in ``gnet paper``);
+4. ``c`` and ``c_err``: :func:`~gnet.analysis.compare.fit_pressure_mapping` of the best
+   matches (the ``c/n`` row; ``chi2`` its χ²/dof; ``b``, ``b_err`` the free power law
+   Π = c·n^b when there are >= 3 pairs);
+5. ``s`` and ``s_err``: :func:`~gnet.analysis.compare.scale_deviation` at the paper's
+   pair n = 10 ↔ 10 Π₀ (the number the paper quotes); ``s_matched``, ``s_matched_err``:
+   the same over the best-match pairs;
+6. ``best_n_at_Pi0``: the best-matching n of the packings at Π = Π₀.
+
+A step that cannot be made (e.g. no pair with n >= 1) leaves its columns NaN and says
+why in ``note``; it never stops the other variants.
+
+The network side: :func:`gnet.crossover.realization` (the iteration elastic → q-model,
+uniform target q) with the settings of ``gnet paper`` (``top="sent"``, ``elastic_n=0``,
+``tensile="floor"``), ``realizations`` lattices of ``lx`` × ``ly`` from
+``SeedSequence([seed, 0])``, tables by :func:`gnet.crossover.ensemble_tables`.
+
+Output folder::
+
+    DIR/study.json            the preset, the seed and the code versions
+    DIR/npi.csv               one row per variant (columns :data:`COLUMNS`)
+    DIR/npi.png, npi.pdf      c and s per variant, with the paper's values
+    DIR/network/*.csv         the shared network tables (P(F), δS_N and correlations)
+    DIR/variants/<name>.json  a finished variant: its parameters, versions and row
+    DIR/variants/<name>_best.csv   its best matches (Pi, n, bracket)
+    DIR/md/<config>/realizationKKK/stageKK_xR/   the packings (gnet.md checkpoints)
+    DIR/cache/                the saved network realizations (gnet.ensemble)
+
+Resume: a variant whose JSON record exists with the same parameters and code versions
+is not recomputed; an MD stage already on disk is read, not simulated again (the
+checkpoints of :func:`gnet.md.compress`); network realizations are loaded by
+:func:`gnet.ensemble.run`. The network tables are stored as CSV once computed. A folder
+holding a study of another preset or seed is refused (``study.json``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+import logging
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet import __version__
+from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._validate import as_int
+
+log = logging.getLogger(__name__)
+
+__all__ = ["COLUMNS", "FACTORS", "PAPER_C", "PAPER_PAIR", "PAPER_S", "PRESETS", "StudyPreset",
+           "Variant", "md_packings", "npi", "npi_figure", "variants"]
+
+#: The paper's values (Eq. "scale"; Fig. "hist_match"(b)).
+PAPER_C = 100.0
+PAPER_S = 0.030
+#: The pair (Π/Π₀, n) at which the paper quotes s.
+PAPER_PAIR = (10.0, 10)
+
+#: The factors a variant can change, in the order of the table.
+FACTORS = ("n_packings", "N", "mu", "protocol", "law")
+#: Rest protocols: ``"quench"`` (gnet's default) and ``"kinetic"`` (the paper's criterion
+#: alone, ``RestCriterion(quench=False)``).
+PROTOCOLS = ("quench", "kinetic")
+LAWS = ("linear", "hertz")
+
+#: Columns of ``npi.csv``: the documented ones first, then the extra detail.
+COLUMNS = ("variant", "law", "n_packings", "N", "mu", "protocol", "c", "c_err", "s", "s_err",
+           "best_n_at_Pi0", "chi2", "pairs", "b", "b_err", "s_matched", "s_matched_err",
+           "note")
+
+#: Version of the records of this module (variant JSON, network CSV): bump it when the
+#: computation of a row changes, so that old records are recomputed.
+VERSION = 1
+
+
+@dataclasses.dataclass(frozen=True)
+class Variant:
+    """One MD set-up of the study.
+
+    Attributes
+    ----------
+    name : str
+        ``"baseline"`` or ``"<factor>=<value>"`` (the one factor changed).
+    law : {"linear", "hertz"}
+    n_packings : int
+        Packings per pressure (>= 1).
+    N : int
+        Discs per packing (a perfect square).
+    mu : float
+        Kinetic friction coefficient (>= 0).
+    protocol : {"quench", "kinetic"}
+    """
+
+    name: str
+    law: str
+    n_packings: int
+    N: int
+    mu: float
+    protocol: str
+
+    def __post_init__(self):
+        if self.law not in LAWS:
+            raise ValueError(f"law: expected one of {LAWS}, got {self.law!r}")
+        if self.protocol not in PROTOCOLS:
+            raise ValueError(f"protocol: expected one of {PROTOCOLS}, got {self.protocol!r}")
+        as_int("n_packings", self.n_packings, minimum=1)
+        n = as_int("N", self.N, minimum=4)
+        if math.isqrt(n) ** 2 != n:
+            raise ValueError(f"N: expected a perfect square number of discs, got {n}")
+        if isinstance(self.mu, bool) or not isinstance(self.mu, (int, float)) or not (
+                math.isfinite(self.mu) and self.mu >= 0):
+            raise ValueError(f"mu: expected a finite number >= 0, got {self.mu!r}")
+
+    @property
+    def config(self) -> str:
+        """The name of the MD configuration (all but ``n_packings``): its folder."""
+        return f"{self.law}_N{self.N}_mu{self.mu:g}_{self.protocol}"
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclasses.dataclass(frozen=True)
+class StudyPreset:
+    """Sizes of a study and its variants.
+
+    Attributes
+    ----------
+    name : str
+    lx, ly, realizations, n_iter : int
+        The network ensemble (lattice width and height, realizations, last iteration).
+    hist_n : tuple of int
+        Iterations whose P(F) is kept: the grid of the matching (must hold n = 10).
+    stages : tuple of float
+        MD pressures Π/Π₀ (must hold 10, the paper's pair).
+    baseline : dict
+        ``law``, ``n_packings``, ``N``, ``mu``, ``protocol`` of the baseline.
+    factors : dict
+        factor -> values; each value other than the baseline's is one variant.
+    """
+
+    name: str
+    lx: int
+    ly: int
+    realizations: int
+    n_iter: int
+    hist_n: tuple
+    stages: tuple
+    baseline: dict
+    factors: dict
+
+    def to_dict(self) -> dict:
+        return json.loads(json.dumps(dataclasses.asdict(self)))
+
+
+_GRID = (0, 1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100)
+_PAPER_STAGES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 35, 50, 100)
+_QUICK_STAGES = (0.1, 0.5, 1, 2, 5, 10, 20, 50, 100)
+
+#: The presets of ``gnet study npi``. ``full``: the paper's network (16 × 500, 50
+#: realizations, 100 iterations) and pressures, baseline = gnet's full paper run (linear,
+#: N = 1024, μ = 0.2, quench, 4 packings). ``quick``: 20 networks, N = 256, 9 of the 14
+#: pressures (0.1-100 Π₀), baseline 4 packings, no N variant. ``_tiny``: tests only.
+PRESETS = {
+    "_tiny": StudyPreset(
+        "_tiny", lx=8, ly=30, realizations=3, n_iter=10, hist_n=(0, 1, 2, 5, 10),
+        stages=(1, 10),
+        baseline={"law": "linear", "n_packings": 1, "N": 64, "mu": 0.2, "protocol": "quench"},
+        factors={"n_packings": (1, 2), "mu": (0.0, 0.2)}),
+    "quick": StudyPreset(
+        "quick", lx=16, ly=500, realizations=20, n_iter=100, hist_n=_GRID,
+        stages=_QUICK_STAGES,
+        baseline={"law": "linear", "n_packings": 4, "N": 256, "mu": 0.2, "protocol": "quench"},
+        factors={"n_packings": (2, 4, 8), "mu": (0.0, 0.2, 0.5),
+                 "protocol": ("quench", "kinetic"), "law": ("linear", "hertz")}),
+    "full": StudyPreset(
+        "full", lx=16, ly=500, realizations=50, n_iter=100, hist_n=_GRID,
+        stages=_PAPER_STAGES,
+        baseline={"law": "linear", "n_packings": 4, "N": 1024, "mu": 0.2, "protocol": "quench"},
+        factors={"n_packings": (4, 8, 16), "N": (1024, 4096), "mu": (0.0, 0.2, 0.5),
+                 "protocol": ("quench", "kinetic"), "law": ("linear", "hertz")}),
+}
+
+
+def variants(preset: StudyPreset) -> list[Variant]:
+    """The baseline, then one variant per factor value other than the baseline's (in
+    the order of :data:`FACTORS`, values as the preset lists them)."""
+    base = Variant("baseline", **preset.baseline)
+    out = [base]
+    for factor in FACTORS:
+        for value in preset.factors.get(factor, ()):
+            if value == getattr(base, factor):
+                continue
+            out.append(dataclasses.replace(base, name=f"{factor}={value:g}"
+                                           if isinstance(value, (int, float)) else
+                                           f"{factor}={value}", **{factor: value}))
+    return out
+
+
+def _versions() -> dict:
+    from gnet.crossover import RECORD_VERSION as CROSSOVER_VERSION
+    from gnet.paper import MD_PROTOCOL_VERSION
+
+    return {"study": VERSION, "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION}
+
+
+# ---------------------------------------------------------------------- MD side
+def md_packings(ss, index: int = 0, *, out: str, n: int, law: str, mu: float, protocol: str,
+                stages) -> list[str]:
+    """One staged MD run (:func:`gnet.md.compress`, radii from ``ss``) of the
+    configuration (``law``, ``mu``, ``protocol``) saved under ``out/realizationKKK``;
+    returns the stage folders relative to ``out`` (the :func:`gnet.ensemble.run` task).
+    Finished stages already on disk are read, not simulated again."""
+    from gnet.md import MDParams, RestCriterion, compress
+    from gnet.md.protocol import stage_name
+
+    rel = f"realization{index:03d}"
+    packs = compress(n, law=law, seed=ss, stages=tuple(stages),
+                     params=MDParams(law=law, mu=mu),
+                     criterion=RestCriterion(quench=protocol == "quench"),
+                     out=Path(out) / rel, progress=False)
+    return [f"{rel}/{stage_name(p.meta['stage'], p.meta['pressure_ratio'])}" for p in packs]
+
+
+def _stage_folders(stages, m: int) -> list[str]:
+    from gnet.md.protocol import stage_name, stage_plan
+
+    names = [stage_name(k, r) for k, (r, _) in enumerate(stage_plan(stages))]
+    return [f"realization{i:03d}/{s}" for i in range(m) for s in names]
+
+
+def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int, workers: int,
+               progress: bool) -> None:
+    """Simulate the stages of the first ``m`` packings of ``v``'s configuration that are
+    not in ``folder`` yet."""
+    from gnet import ensemble
+
+    rels = _stage_folders(preset.stages, m)
+    if all((folder / r / "meta.json").is_file() for r in rels):
+        return
+    task = functools.partial(md_packings, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
+                             protocol=v.protocol, stages=tuple(preset.stages))
+    ensemble.run(task, m, seed=[seed, 1], workers=workers, progress=progress,
+                 desc=f"MD {v.config}")
+
+
+def _md_tables(folder: Path, rels: list[str]) -> dict:
+    from gnet.analysis.packing import packing_tables
+    from gnet.md import Packing
+
+    nets, ratios = [], []
+    for rel in rels:
+        pk = Packing.read(folder / rel)
+        nets.append(pk.to_network())
+        ratios.append(float(pk.meta["pressure_ratio"]))
+    return packing_tables(nets, pressures=ratios, labels=rels)
+
+
+# ---------------------------------------------------------------------- network side
+def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
+                    progress: bool) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(P(F) of the bottom layers per n, padded to the packings' bins; the crossover
+    table: δS_N and correlations per n), from ``out/network`` or computed."""
+    from gnet import crossover, ensemble
+    from gnet.paper import _pad_histograms
+
+    folder = out / "network"
+    marker = folder / "network.json"
+    ident = {"preset": preset.name, "seed": seed, "versions": _versions()}
+    if marker.is_file() and json.loads(marker.read_text()) == ident:
+        return (pd.read_csv(folder / "histogram_F.csv"), pd.read_csv(folder / "crossover.csv"))
+    p = preset
+    settings = {"top": "sent", "elastic_n": 0, "tensile": "floor", "hist_n": p.hist_n,
+                "method": "auto"}
+    key = crossover.cache_key(p.lx, p.ly, p.n_iter, **settings)
+    task = functools.partial(crossover.realization, lx=p.lx, ly=p.ly, n_iter=p.n_iter,
+                             progress=False, **settings)
+    res = ensemble.run(task, p.realizations, seed=[seed, 0], workers=workers,
+                       out=out / "cache", key=key, progress=progress,
+                       desc=f"networks {p.lx}x{p.ly}")
+    tabs = crossover.ensemble_tables(res, group="all")
+    del res
+    h = tabs["histogram_F"]
+    hN = _pad_histograms(h[h["group"] == "bottom"], "n")
+    cx = tabs["crossover"]
+    write_frame(hN, folder / "histogram_F.csv")
+    write_frame(cx, folder / "crossover.csv")
+    write_text(marker, json.dumps(ident, indent=2))
+    return hN, cx
+
+
+# ---------------------------------------------------------------------- one variant
+def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame, md: dict) -> tuple[dict, pd.DataFrame]:
+    """The npi.csv row of a variant and its best-match table (see the module docstring)."""
+    from gnet.analysis import compare
+    from gnet.paper import _pad_histograms
+
+    row = {"variant": v.name, "law": v.law, "n_packings": v.n_packings, "N": v.N,
+           "mu": float(v.mu), "protocol": v.protocol}
+    row.update({c: np.nan for c in COLUMNS if c not in row})
+    notes = []
+    best = pd.DataFrame()
+    pk = md["packings"]
+    try:
+        match = compare.match_iterations(hN, _pad_histograms(md["histogram_F"], "Pi"),
+                                         align=True)
+        best = match.best
+    except ValueError as exc:
+        notes.append(f"match: {exc}")
+    if not best.empty:
+        at0 = best[np.isclose(best["Pi"], 1.0)]
+        if len(at0):
+            row["best_n_at_Pi0"] = int(at0["n"].iloc[0])
+        try:
+            m = compare.fit_pressure_mapping(best).set_index(["model", "parameter"])
+            row.update(c=m.loc[("c/n", "c"), "value"], c_err=m.loc[("c/n", "c"), "error"],
+                       chi2=m.loc[("c/n", "c"), "chi2_dof"], pairs=m.loc[("c/n", "c"), "pairs"])
+            if ("c*n^b", "b") in m.index:
+                row.update(b=m.loc[("c*n^b", "b"), "value"], b_err=m.loc[("c*n^b", "b"), "error"])
+        except ValueError as exc:
+            notes.append(f"mapping: {exc}")
+        try:
+            s = compare.scale_deviation(cx, pk, best)
+            s = s[s["scope"] == "all pairs"].iloc[0]
+            row.update(s_matched=s["s"], s_matched_err=s["s_err"])
+        except ValueError as exc:
+            notes.append(f"scale over matches: {exc}")
+    try:
+        pair = pd.DataFrame({"Pi": [PAPER_PAIR[0]], "n": [PAPER_PAIR[1]]})
+        s = compare.scale_deviation(cx, pk, pair)
+        s = s[s["scope"] == "pair"].iloc[0]
+        row.update(s=s["s"], s_err=s["s_err"])
+    except ValueError as exc:
+        notes.append(f"scale at the paper's pair: {exc}")
+    row["note"] = "; ".join(notes)
+    for k in ("c", "c_err", "s", "s_err", "chi2", "b", "b_err", "s_matched", "s_matched_err"):
+        row[k] = float(row[k])
+    return row, best
+
+
+def _variant_path(out: Path, v: Variant) -> Path:
+    return out / "variants" / f"{v.name.replace('=', '_')}.json"
+
+
+def _load_variant(out: Path, v: Variant, ident: dict) -> dict | None:
+    path = _variant_path(out, v)
+    if not path.is_file():
+        return None
+    try:
+        rec = json.loads(path.read_text())
+    except json.JSONDecodeError:
+        return None
+    if rec.get("variant") != v.to_dict() or rec.get("ident") != ident:
+        return None
+    return rec["row"]
+
+
+def _json_value(x):
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, np.generic):
+        return _json_value(x.item())
+    return x
+
+
+# ---------------------------------------------------------------------- driver
+def _check_study(out: Path, info: dict) -> None:
+    path = out / "study.json"
+    if path.is_file():
+        try:
+            old = json.loads(path.read_text())
+        except json.JSONDecodeError:
+            raise ValueError(f"out: {str(path)!r} is not valid JSON; delete it or use another "
+                             "--out folder") from None
+        if old.get("preset") != info["preset"] or old.get("seed") != info["seed"]:
+            raise ValueError(f"out: {str(out)!r} holds a study of the preset "
+                             f"{old.get('preset', {}).get('name')!r} with seed "
+                             f"{old.get('seed')!r}; use another --out folder for this preset "
+                             "and seed")
+    write_text(path, json.dumps(info, indent=2))
+
+
+def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
+        progress: bool = True) -> pd.DataFrame:
+    """What the n ↔ Π result depends on: c and s for every variant of ``preset``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created; a rerun resumes, see the module docstring).
+    preset : {"quick", "full"} or StudyPreset
+        Sizes and variants (:data:`PRESETS`; ``"_tiny"`` is for tests).
+    workers : int
+        Local worker processes for the network ensemble and the MD packings (>= 1).
+    seed : int
+        Root seed (>= 0): networks from ``SeedSequence([seed, 0])``, packings from
+        ``SeedSequence([seed, 1])``.
+    progress : bool
+        tqdm bars (variants, realizations).
+
+    Returns
+    -------
+    DataFrame
+        One row per variant (:func:`variants`), columns :data:`COLUMNS`; also written
+        to ``out/npi.csv``, with the figure ``out/npi.png`` / ``npi.pdf``
+        (:func:`npi_figure`). ``c``: Π_eq = c/n in units of Π₀ (dimensionless); ``s``:
+        δS_MD/δS_N (dimensionless).
+    """
+    from tqdm.auto import tqdm
+
+    from gnet.plots import save_figure
+
+    if isinstance(preset, str):
+        if preset not in PRESETS:
+            raise ValueError(f"preset: unknown preset {preset!r}; choose one of "
+                             f"{sorted(k for k in PRESETS if not k.startswith('_'))}")
+        preset = PRESETS[preset]
+    if not isinstance(preset, StudyPreset):
+        raise ValueError(f"preset: expected a preset name or a StudyPreset, got {preset!r}")
+    if PAPER_PAIR[0] not in [float(x) for x in preset.stages] or \
+            PAPER_PAIR[1] not in preset.hist_n:
+        raise ValueError(f"preset: the stages must hold Π/Π₀ = {PAPER_PAIR[0]:g} and hist_n "
+                         f"n = {PAPER_PAIR[1]} (the paper's pair of s)")
+    workers = as_int("workers", workers, minimum=1)
+    seed = as_int("seed", seed, minimum=0)
+    out = ensure_out_dir(out)
+    ident = {"preset": preset.to_dict(), "seed": seed, "versions": _versions()}
+    _check_study(out, {**ident, "gnet": __version__})
+    todo = variants(preset)
+    # packings needed per MD configuration: the largest n_packings among its variants
+    need: dict[str, int] = {}
+    for v in todo:
+        need[v.config] = max(need.get(v.config, 0), v.n_packings)
+    rows, network = [], None
+    bar = tqdm(todo, desc="gnet study npi", unit="variant", disable=not progress)
+    for v in bar:
+        bar.set_postfix_str(v.name)
+        row = _load_variant(out, v, ident)
+        if row is None:
+            if network is None:
+                network = _network_tables(out, preset, seed, workers, progress)
+            folder = out / "md" / f"{v.config}_v{ident['versions']['md_protocol']}"
+            _ensure_md(folder, v, need[v.config], preset, seed, workers, progress)
+            mine = _stage_folders(preset.stages, v.n_packings)  # the first n_packings
+            row, best = _row(v, *network, _md_tables(folder, mine))
+            row = {k: _json_value(x) for k, x in row.items()}
+            write_frame(best, out / "variants" / f"{v.name.replace('=', '_')}_best.csv")
+            write_text(_variant_path(out, v), json.dumps(
+                {"variant": v.to_dict(), "ident": ident, "row": row}, indent=2))
+            log.info("study npi: %s: c = %s, s = %s", v.name, row["c"], row["s"])
+        rows.append(row)
+        write_frame(pd.DataFrame(rows, columns=list(COLUMNS)), out / "npi.csv")
+    bar.close()
+    table = pd.DataFrame(rows, columns=list(COLUMNS))
+    table.attrs.update({"preset": preset.name, "seed": seed})
+    fig = npi_figure(table)
+    save_figure(fig, out / "npi.png", close=False)
+    save_figure(fig, out / "npi.pdf")
+    return table
+
+
+# ---------------------------------------------------------------------- figure
+def npi_figure(table: pd.DataFrame):
+    """c (left) and s (right) per variant, with error bars, on log axes, and the paper's
+    values (c = 100, s = 0.030 at n = 10 ↔ 10 Π₀) as dashed lines; the baseline's value
+    as a dotted line. Variants whose value could not be computed are left out of the
+    panel. Returns a ``matplotlib.figure.Figure``."""
+    from matplotlib.figure import Figure
+
+    from gnet._validate import as_frame
+
+    as_frame("table", table, ("variant", "c", "c_err", "s", "s_err"))
+    names = table["variant"].astype(str).tolist()
+    x = np.arange(len(names))
+    fig = Figure(figsize=(max(6.0, 0.8 * len(names) + 3), 4.2), layout="constrained")
+    axes = fig.subplots(1, 2)
+    for ax, col, paper, label in ((axes[0], "c", PAPER_C, r"$c$ of $\Pi_{eq}/\Pi_0 = c/n$"),
+                                  (axes[1], "s", PAPER_S,
+                                   r"$s = \delta S_{MD}/\delta S_N$ at $n=10 \leftrightarrow 10\Pi_0$")):
+        y = table[col].to_numpy(float)
+        e = table[f"{col}_err"].to_numpy(float)
+        ok = np.isfinite(y) & (y > 0)
+        lo = np.where(np.isfinite(e), np.minimum(e, 0.9 * y), 0.0)
+        ax.errorbar(x[ok], y[ok], yerr=[lo[ok], np.nan_to_num(e[ok])], fmt="o", capsize=3)
+        ax.axhline(paper, ls="--", color="C3", label=f"paper: {paper:g}")
+        if ok[0]:
+            ax.axhline(y[0], ls=":", color="0.5", label="baseline")
+        ax.set_yscale("log")
+        ax.set_xticks(x, names, rotation=45, ha="right", fontsize=8)
+        ax.set_ylabel(label)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"n <-> Pi robustness ({table.attrs.get('preset', '')})", fontsize=10)
+    return fig

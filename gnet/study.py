@@ -38,7 +38,10 @@ comparison part (:mod:`gnet.analysis.compare`):
 6. ``best_n_at_Pi0``: the best-matching n of the packings at Π = Π₀.
 
 A step that cannot be made (e.g. no pair with n >= 1) leaves its columns NaN and says
-why in ``note``; it never stops the other variants.
+why in ``note``; it never stops the other variants. A packing that the packing analysis
+cannot take (every disc a rattler by its rule, fewer than 3 force-bearing contacts:
+no load-bearing network, as in packings that still creep under the kinetic criterion
+alone) is left out of its variant, and ``note`` lists the pressures left out.
 
 The network side: :func:`gnet.crossover.realization` (the iteration elastic → q-model,
 uniform target q) with the settings of ``gnet paper`` (``top="sent"``, ``elastic_n=0``,
@@ -278,16 +281,33 @@ def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int,
                  desc=f"MD {v.config}")
 
 
-def _md_tables(folder: Path, rels: list[str]) -> dict:
-    from gnet.analysis.packing import packing_tables
+def _md_tables(folder: Path, rels: list[str]) -> tuple[dict, str]:
+    """The :func:`~gnet.analysis.packing.packing_tables` of the packings ``rels`` and a
+    note. A packing the analysis cannot take (every disc a rattler: no load-bearing
+    network, as in packings that still creep) is left out, and the note says which;
+    with none left, a ``ValueError``."""
+    from gnet.analysis.packing import packing_particles, packing_tables
     from gnet.md import Packing
 
-    nets, ratios = [], []
+    nets, ratios, labels, dropped = [], [], [], {}
     for rel in rels:
         pk = Packing.read(folder / rel)
-        nets.append(pk.to_network())
-        ratios.append(float(pk.meta["pressure_ratio"]))
-    return packing_tables(nets, pressures=ratios, labels=rels)
+        net = pk.to_network()
+        ratio = float(pk.meta["pressure_ratio"])
+        try:
+            packing_particles(net)
+        except ValueError as exc:
+            dropped.setdefault(str(exc), []).append(ratio)
+            continue
+        nets.append(net)
+        ratios.append(ratio)
+        labels.append(rel)
+    note = "; ".join(
+        f"{len(r)} of {len(rels)} packings left out (Pi/Pi0 = "
+        f"{', '.join(f'{x:g}' for x in sorted(set(r)))}): {msg}" for msg, r in dropped.items())
+    if not nets:
+        raise ValueError(f"packings: none can be analysed; {note}")
+    return packing_tables(nets, pressures=ratios, labels=labels), note
 
 
 # ---------------------------------------------------------------------- network side
@@ -324,8 +344,10 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
 
 
 # ---------------------------------------------------------------------- one variant
-def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame, md: dict) -> tuple[dict, pd.DataFrame]:
-    """The npi.csv row of a variant and its best-match table (see the module docstring)."""
+def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame,
+         md: dict | None) -> tuple[dict, pd.DataFrame]:
+    """The npi.csv row of a variant and its best-match table (see the module docstring);
+    ``md`` None (no packing analysable) gives a row of NaN."""
     from gnet.analysis import compare
     from gnet.paper import _pad_histograms
 
@@ -334,6 +356,9 @@ def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame, md: dict) -> tuple[dict
     row.update({c: np.nan for c in COLUMNS if c not in row})
     notes = []
     best = pd.DataFrame()
+    if md is None:  # no packing could be analysed (the caller says why)
+        row["note"] = ""
+        return row, best
     pk = md["packings"]
     try:
         match = compare.match_iterations(hN, _pad_histograms(md["histogram_F"], "Pi"),
@@ -476,7 +501,12 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
             folder = out / "md" / f"{v.config}_v{ident['versions']['md_protocol']}"
             _ensure_md(folder, v, need[v.config], preset, seed, workers, progress)
             mine = _stage_folders(preset.stages, v.n_packings)  # the first n_packings
-            row, best = _row(v, *network, _md_tables(folder, mine))
+            try:
+                md, md_note = _md_tables(folder, mine)
+            except ValueError as exc:
+                md, md_note = None, str(exc)
+            row, best = _row(v, *network, md)
+            row["note"] = "; ".join(x for x in (md_note, row["note"]) if x)
             row = {k: _json_value(x) for k, x in row.items()}
             write_frame(best, out / "variants" / f"{v.name.replace('=', '_')}_best.csv")
             write_text(_variant_path(out, v), json.dumps(

@@ -148,7 +148,8 @@ def test_failed_step_is_a_note_not_a_crash(tiny):
     hN = pd.read_csv(tiny / "network" / "histogram_F.csv")
     cx = pd.read_csv(tiny / "network" / "crossover.csv")
     v = study.variants(study.PRESETS["_tiny"])[0]
-    md = study._md_tables(_md(tiny, v), study._stage_folders((1, 10), 1))
+    md, note = study._md_tables(_md(tiny, v), study._stage_folders((1, 10), 1))
+    assert note == ""
     row, best = study._row(v, hN[hN["n"].isin([0, 10])], cx, md)
     assert np.isnan(row["c"]) and np.isnan(row["s_matched"]) and best.empty
     assert "match: network_hists: iterations [0, 10] hold fewer than two n >= 1" in row["note"]
@@ -189,3 +190,24 @@ def test_bad_options(tiny, tmp_path, capsys):
         study.Variant("v", "linear", 1, 64, -0.1, "quench")
     with pytest.raises(ValueError, match="protocol: expected one of"):
         study.Variant("v", "linear", 1, 64, 0.2, "slow")
+
+
+def test_packing_without_load_is_left_out_with_a_note(tiny, tmp_path):
+    """A packing that carries no load (every disc a rattler) is left out of the analysis
+    and named in the note; with none left the variant is a row of NaN saying why."""
+    v = study.variants(study.PRESETS["_tiny"])[1]  # 2 packings
+    rels = study._stage_folders((1, 10), 2)
+    for rel in rels:
+        pk = Packing.read(_md(tiny, v) / rel)
+        if rel == "realization001/stage01_x10":
+            pk = dataclasses.replace(pk, contacts=pk.contacts.assign(fn=0.0))
+        pk.write(tmp_path / rel)
+    md, note = study._md_tables(tmp_path, rels)
+    assert note.startswith("1 of 4 packings left out (Pi/Pi0 = 10): net: every disc is a "
+                           "rattler")
+    assert sorted(md["packings"]["Pi"]) == [1.0, 1.0, 10.0]
+    with pytest.raises(ValueError, match="packings: none can be analysed; 1 of 1 packings "
+                                         "left out"):
+        study._md_tables(tmp_path, ["realization001/stage01_x10"])
+    row, best = study._row(v, pd.DataFrame(), pd.DataFrame(), None)
+    assert np.isnan(row["c"]) and np.isnan(row["s"]) and best.empty

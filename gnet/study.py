@@ -59,6 +59,9 @@ Output folder::
     DIR/md/<config>/realizationKKK/stageKK_xR/   the packings (gnet.md checkpoints)
     DIR/cache/                the saved network realizations (gnet.ensemble)
 
+Variants are computed smallest N first (``npi.csv`` is rewritten after each, in the
+order of :func:`variants`), so that an interrupted run holds every cheaper variant.
+
 Resume: a variant whose JSON record exists with the same parameters and code versions
 is not recomputed; an MD stage already on disk is read, not simulated again (the
 checkpoints of :func:`gnet.md.compress`); network realizations are loaded by
@@ -490,8 +493,11 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
     need: dict[str, int] = {}
     for v in todo:
         need[v.config] = max(need.get(v.config, 0), v.n_packings)
-    rows, network = [], None
-    bar = tqdm(todo, desc="gnet study npi", unit="variant", disable=not progress)
+    rows, network = {}, None
+    # smallest packings first (an interrupted --full run has every cheap variant); the
+    # table keeps the order of variants()
+    bar = tqdm(sorted(todo, key=lambda v: v.N), desc="gnet study npi", unit="variant",
+               disable=not progress)
     for v in bar:
         bar.set_postfix_str(v.name)
         row = _load_variant(out, v, ident)
@@ -512,10 +518,11 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
             write_text(_variant_path(out, v), json.dumps(
                 {"variant": v.to_dict(), "ident": ident, "row": row}, indent=2))
             log.info("study npi: %s: c = %s, s = %s", v.name, row["c"], row["s"])
-        rows.append(row)
-        write_frame(pd.DataFrame(rows, columns=list(COLUMNS)), out / "npi.csv")
+        rows[v.name] = row
+        write_frame(pd.DataFrame([rows[u.name] for u in todo if u.name in rows],
+                                 columns=list(COLUMNS)), out / "npi.csv")
     bar.close()
-    table = pd.DataFrame(rows, columns=list(COLUMNS))
+    table = pd.DataFrame([rows[v.name] for v in todo], columns=list(COLUMNS))
     table.attrs.update({"preset": preset.name, "seed": seed})
     fig = npi_figure(table)
     save_figure(fig, out / "npi.png", close=False)

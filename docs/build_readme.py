@@ -15,7 +15,7 @@ from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
 ORDER = ["paper_results", "foundation", "statistics", "qmodel", "md", "packings", "compare",
-         "paper"]
+         "paper", "study"]
 
 
 def build() -> str:

@@ -22,7 +22,7 @@ NPI_DESCRIPTION = (
     "change one factor at a time (packings per pressure, N, friction mu, rest protocol, "
     "linear/Hertz), all against one network ensemble. Writes npi.csv (one row per "
     "variant) and npi.png/.pdf. --quick (default): N = 256, 9 pressures 0.1-100 Pi0, "
-    "20 networks, about 10 minutes on 2 idle cores; --full: N = 1024 (and 4096), the "
+    "20 networks, under 10 minutes with --workers 2; --full: N = 1024 (and 4096), the "
     "paper's 14 pressures, 50 networks, hours. Rerunning resumes.")
 
 

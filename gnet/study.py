@@ -59,8 +59,9 @@ Output folder::
     DIR/md/<config>/realizationKKK/stageKK_xR/   the packings (gnet.md checkpoints)
     DIR/cache/                the saved network realizations (gnet.ensemble)
 
-Variants are computed smallest N first (``npi.csv`` is rewritten after each, in the
-order of :func:`variants`), so that an interrupted run holds every cheaper variant.
+Variants are computed cheapest first, by N and then by the number of packings, each
+simulating only the packings it uses (``npi.csv`` is rewritten after each, in the order
+of :func:`variants`), so that an interrupted run holds every cheaper variant.
 
 Resume: a variant whose JSON record exists with the same parameters and code versions
 is not recomputed; an MD stage already on disk is read, not simulated again (the
@@ -489,15 +490,11 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
     ident = {"preset": preset.to_dict(), "seed": seed, "versions": _versions()}
     _check_study(out, {**ident, "gnet": __version__})
     todo = variants(preset)
-    # packings needed per MD configuration: the largest n_packings among its variants
-    need: dict[str, int] = {}
-    for v in todo:
-        need[v.config] = max(need.get(v.config, 0), v.n_packings)
     rows, network = {}, None
-    # smallest packings first (an interrupted --full run has every cheap variant); the
-    # table keeps the order of variants()
-    bar = tqdm(sorted(todo, key=lambda v: v.N), desc="gnet study npi", unit="variant",
-               disable=not progress)
+    # cheapest first (an interrupted --full run has every cheaper variant); the table
+    # keeps the order of variants()
+    bar = tqdm(sorted(todo, key=lambda v: (v.N, v.n_packings)), desc="gnet study npi",
+               unit="variant", disable=not progress)
     for v in bar:
         bar.set_postfix_str(v.name)
         row = _load_variant(out, v, ident)
@@ -505,7 +502,7 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
             if network is None:
                 network = _network_tables(out, preset, seed, workers, progress)
             folder = out / "md" / f"{v.config}_v{ident['versions']['md_protocol']}"
-            _ensure_md(folder, v, need[v.config], preset, seed, workers, progress)
+            _ensure_md(folder, v, v.n_packings, preset, seed, workers, progress)
             mine = _stage_folders(preset.stages, v.n_packings)  # the first n_packings
             try:
                 md, md_note = _md_tables(folder, mine)

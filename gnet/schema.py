@@ -224,6 +224,11 @@ COLUMNS: dict[str, Column] = _by_name([
        "apart, dropped (LAMMPS 'cutoff type')"),
     _c("wall_source", "str", "-", "where the reader took wall contacts from: particles, fix, "
        "particles+fix, none; empty when the reader does not say"),
+    # gnet paper: per-realization counts and moments for the claims' noise estimates
+    _c("bin", "int", "1", "index of the histogram bin (the bins of the claims' L1 tests)"),
+    _c("outside", "int", "1", "samples of the realization outside every bin"),
+    _c("table", "str", "-", "results (counted in the headline) or inputs (used, reduced in "
+       "this preset, fixed by calibration: never a verdict)"),
     # --mechanics (gnet.analysis.mechanics; normal forces only, compressive positive)
     _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
     _c("s_xy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xy"),
@@ -304,7 +309,8 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("gnet", "str", "-", "gnet's value as shown in report.md"),
     _c("gnet_value", "float", "as claim", "gnet's value"),
     _c("gnet_err", "float", "as claim", "its standard error"),
-    _c("verdict", "str", "-", "agrees, disagrees or not comparable"),
+    _c("verdict", "str", "-", "results: agrees, inconclusive, disagrees or not comparable; "
+       "inputs: used, reduced in this preset or fixed by calibration"),
     _c("how", "str", "-", "how gnet measures it"),
     _c("notes", "str", "-", "what was checked, where gnet disagrees"),
     # ForceNetwork.write_csv
@@ -526,9 +532,20 @@ _COMPARE = [
            "system n Pi Pi_err pressure dS dS_err",
            pressure={"unit": "-", "dtype": "str", "meaning": "actual (MD) or equivalent "
                      "(network, Π_eq = c/n)"}),
+    *(_table(f"paper/tables/{part}_realization_counts.csv", "one row per realization, layer "
+             "group, quantity and bin: the counts the claims' bootstrap resamples",
+             f"{front} group quantity realization bin count outside",
+             count="samples of this realization in the bin")
+      for part, front in (("elastic", "lx dist"), ("qmodel", "lx q_dist"), ("crossover", "lx n"))),
+    _table("paper/tables/qmodel_moments.csv", "one row per realization and layer group: "
+           "exact (unbinned) moments of F", "lx q_dist group realization mean_F var_F"),
+    _table("paper/tables/qmodel_solved.csv", "one row per realization: the q-model solved "
+           "as a spring network (claim II.2)", "lx q_dist realization dS_N df_max",
+           dS_N="δS_N of the displacements of the solved network",
+           df_max="max |solved − q-model| link force"),
     _table("paper/claims.csv", "one row per quantitative statement of the paper",
-           "id where statement paper paper_value kind gnet gnet_value gnet_err verdict how "
-           "notes", kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
+           "id where statement paper paper_value kind table gnet gnet_value gnet_err verdict "
+           "how notes", kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
                           "match), check (an inequality or trend), input, setup or external "
                           "(what gnet was given or does not compute)"}),
 ]

@@ -43,6 +43,7 @@ TINY = {
            "--no-progress"],
     "analyze": ["--no-figures"],
     "paper": ["--workers", "1", "--no-progress"],
+    "study": ["--workers", "1", "--no-progress"],
 }
 
 
@@ -83,11 +84,17 @@ def run_command(monkeypatch, request):
         words = shlex.split(command)[1:]
         args = [m for w in words for m in (sorted(glob.glob(w)) or [w])]   # shell globbing
         assert args and args[0] in TINY, f"{command!r}: no tiny size known for this command"
+        if args[0] == "study":   # the study's test preset stands in for quick and full
+            from gnet import study
+
+            monkeypatch.setitem(study.PRESETS, "quick", study.PRESETS["_tiny"])
+            monkeypatch.setitem(study.PRESETS, "full", study.PRESETS["_tiny"])
         if args[0] == "paper":   # resume from the shared tiny run (tests/conftest.py)
             monkeypatch.setitem(paper.PRESETS, "quick", paper.PRESETS["tiny"])
             monkeypatch.setitem(paper.PRESETS, "full", paper.PRESETS["tiny"])
             out = Path(args[args.index("--out") + 1])
-            if not out.exists():
+            seed = args[args.index("--seed") + 1] if "--seed" in args else "0"
+            if not out.exists() and seed == "0":   # the shared run is of seed 0
                 shutil.copytree(request.getfixturevalue("paper_tiny"), out)
         assert main([*args, *TINY[args[0]]]) == 0, command
     return run

@@ -54,6 +54,8 @@ EXAMPLES = {
     "analyze": (),  # gnet analyze has its own recipes and examples
     "paper": ("gnet paper --out results/paper                     # --quick, minutes",
               "gnet paper --full --workers 2 --out results/paper_full"),
+    "study": ("gnet study npi --out results/npi                   # --quick, minutes",
+              "gnet study npi --full --out results/npi_full       # hours; resumes"),
 }
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from gnet.cli._options import int_at_least
+from gnet.cli._options import default_workers, int_at_least
 
 #: The ``--help`` text of ``gnet study npi`` (plain: argparse shows no reST).
 NPI_DESCRIPTION = (
@@ -41,8 +41,9 @@ def register(subparsers) -> None:
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # _tiny: tests
     q.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (created; rerunning resumes from it)")
-    q.add_argument("--workers", type=int_at_least(1), default=1,
-                   help="local worker processes for the networks and MD packings (default 1)")
+    q.add_argument("--workers", type=int_at_least(1), default=default_workers(),
+                   help="local worker processes for the networks and MD packings (default: "
+                   "the cores available)")
     q.add_argument("--seed", type=int_at_least(0), default=0,
                    help="root seed, a non-negative integer (default 0)")
     q.add_argument("--no-progress", action="store_true", help="hide the progress bars")

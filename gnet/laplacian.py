@@ -127,17 +127,148 @@ def _parse_fixed(fixed, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True)
-def _entry_positions(rows, cols, indptr, indices):
-    """Position in the CSC data array of every COO entry (rows[e], cols[e])."""
-    out = np.empty(rows.size, np.int64)
-    for e in range(rows.size):
-        c = cols[e]
-        r = rows[e]
+def _reduced_pattern(i, j, red, fixed_pos, nf):
+    """The CSC pattern of the lower triangle of L_FF and where every edge adds to it.
+
+    ``red``: reduced index of every node (−1 unless free), ``fixed_pos``: position of
+    every node among the fixed ones (−1 unless fixed). Column c holds its diagonal first,
+    then the rows > c of its free neighbours, sorted, duplicate edges merged. Returns
+    ``indptr, indices`` and per edge the data slots ``slot_a`` (diagonal of i's row),
+    ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), −1 where
+    the edge adds nothing there; then the right-hand-side triplets (edge, free row,
+    fixed position) of the edges from a free to a fixed node, those with i free first.
+    O(E + nnz) (columns are sorted by insertion; their length is the node degree).
+    """
+    n_e = i.size
+    count = np.ones(nf + 1, np.int64)  # the diagonal of every column
+    count[0] = 0
+    n_fa = 0
+    n_fb = 0
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and b >= 0:
+            if a != b:
+                count[min(a, b) + 1] += 1
+        elif a >= 0 and fixed_pos[j[e]] >= 0:
+            n_fa += 1
+        elif b >= 0 and fixed_pos[i[e]] >= 0:
+            n_fb += 1
+    raw_ptr = np.cumsum(count)
+    raw_rows = np.empty(raw_ptr[nf], np.int64)
+    raw_edge = np.full(raw_ptr[nf], -1, np.int64)
+    fill = raw_ptr[:nf].copy()
+    for c in range(nf):
+        raw_rows[fill[c]] = c
+        fill[c] += 1
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and b >= 0 and a != b:
+            c = min(a, b)
+            raw_rows[fill[c]] = max(a, b)
+            raw_edge[fill[c]] = e
+            fill[c] += 1
+    # sort every column's rows (the diagonal stays first: rows >= c) and merge duplicates
+    indptr = np.zeros(nf + 1, np.int64)
+    indices = np.empty(raw_ptr[nf], np.int64)
+    slot_of_raw = np.empty(raw_ptr[nf], np.int64)
+    nnz = 0
+    for c in range(nf):
+        s, t = raw_ptr[c], raw_ptr[c + 1]
+        for p in range(s + 2, t):  # insertion sort of raw_rows[s+1:t] with raw_edge
+            r, ed = raw_rows[p], raw_edge[p]
+            q = p - 1
+            while q > s and raw_rows[q] > r:
+                raw_rows[q + 1], raw_edge[q + 1] = raw_rows[q], raw_edge[q]
+                q -= 1
+            raw_rows[q + 1], raw_edge[q + 1] = r, ed
+        for p in range(s, t):
+            if p == s or raw_rows[p] != raw_rows[p - 1]:
+                indices[nnz] = raw_rows[p]
+                nnz += 1
+            slot_of_raw[p] = nnz - 1
+        indptr[c + 1] = nnz
+    slot_a = np.full(n_e, -1, np.int64)
+    slot_b = np.full(n_e, -1, np.int64)
+    slot_off = np.full(n_e, -1, np.int64)
+    for p in range(raw_ptr[nf]):
+        if raw_edge[p] >= 0:
+            slot_off[raw_edge[p]] = slot_of_raw[p]
+    rhs_edge = np.empty(n_fa + n_fb, np.int64)
+    rhs_free = np.empty(n_fa + n_fb, np.int64)
+    rhs_fixed = np.empty(n_fa + n_fb, np.int64)
+    ia = 0
+    ib = n_fa
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and b >= 0:
+            slot_a[e] = indptr[a]
+            slot_b[e] = indptr[b]
+            if a == b:
+                slot_off[e] = indptr[a]
+        elif a >= 0 and fixed_pos[j[e]] >= 0:
+            slot_a[e] = indptr[a]
+            rhs_edge[ia], rhs_free[ia], rhs_fixed[ia] = e, a, fixed_pos[j[e]]
+            ia += 1
+        elif b >= 0 and fixed_pos[i[e]] >= 0:
+            slot_b[e] = indptr[b]
+            rhs_edge[ib], rhs_free[ib], rhs_fixed[ib] = e, b, fixed_pos[i[e]]
+            ib += 1
+    return (indptr, indices[:nnz].copy(), slot_a, slot_b, slot_off,
+            rhs_edge, rhs_free, rhs_fixed)
+
+
+@numba.njit(cache=True)
+def _assemble_lower(k, slot_a, slot_b, slot_off, nnz):
+    """Values of the lower triangle of L_FF (CSC order) for spring constants ``k``.
+
+    The sums run in a fixed order (diagonals of the i ends of free-free edges, of their
+    j ends, the off-diagonal entries, then the edges to fixed nodes, each pass in edge
+    order), the order of the plain ``np.bincount`` assembly, so the values are bit for
+    bit the same as that reference's."""
+    low = np.zeros(nnz)
+    n_e = k.size
+    for e in range(n_e):
+        if slot_off[e] >= 0:
+            low[slot_a[e]] += k[e]
+    for e in range(n_e):
+        if slot_off[e] >= 0:
+            low[slot_b[e]] += k[e]
+    for e in range(n_e):
+        if slot_off[e] >= 0:
+            low[slot_off[e]] += -k[e]
+    for e in range(n_e):
+        if slot_off[e] < 0 and slot_a[e] >= 0:
+            low[slot_a[e]] += k[e]
+    for e in range(n_e):
+        if slot_off[e] < 0 and slot_b[e] >= 0:
+            low[slot_b[e]] += k[e]
+    return low
+
+
+@numba.njit(cache=True)
+def _adjacency(indptr, indices):
+    """The symmetric adjacency (CSR ``indptr, indices``, no self-loops) of the matrix
+    whose lower triangle has the CSC pattern ``indptr, indices``."""
+    n = indptr.size - 1
+    deg = np.zeros(n + 1, np.int64)
+    for c in range(n):
         for p in range(indptr[c], indptr[c + 1]):
-            if indices[p] == r:
-                out[e] = p
-                break
-    return out
+            r = indices[p]
+            if r != c:
+                deg[r + 1] += 1
+                deg[c + 1] += 1
+    ptr = np.cumsum(deg)
+    fill = ptr[:n].copy()
+    adj = np.empty(ptr[n], np.int64)
+    for c in range(n):
+        for p in range(indptr[c], indptr[c + 1]):
+            r = indices[p]
+            if r != c:
+                adj[fill[r]] = c
+                fill[r] += 1
+                adj[fill[c]] = r
+                fill[c] += 1
+    return ptr, adj
 
 
 @numba.njit(cache=True)
@@ -309,34 +440,15 @@ class LaplacianSolver:
         red[self.free_nodes] = np.arange(nf)
         fixed_pos = np.full(n, -1, np.int64)
         fixed_pos[fixed_nodes] = np.arange(fixed_nodes.size)
-        a, b = red[self.i], red[self.j]
-        # edges between two free nodes, and edges from a free node to a fixed one
-        ff = (a >= 0) & (b >= 0)
-        fa = (a >= 0) & (fixed_pos[self.j] >= 0)
-        fb = (b >= 0) & (fixed_pos[self.i] >= 0)
-        e_ff = np.flatnonzero(ff)
-        lo, hi = np.minimum(a[ff], b[ff]), np.maximum(a[ff], b[ff])
-        # lower-triangle entries (row >= col) in CSC order, with the edge and sign of each
-        rows = np.concatenate([a[ff], b[ff], hi, a[fa], b[fb]])
-        cols = np.concatenate([a[ff], b[ff], lo, a[fa], b[fb]])
-        edges = np.concatenate([e_ff, e_ff, e_ff, np.flatnonzero(fa), np.flatnonzero(fb)])
-        signs = np.concatenate([np.ones(2 * e_ff.size), -np.ones(e_ff.size),
-                                np.ones(fa.sum() + fb.sum())])
-        # the CSC pattern (sorted, duplicates merged) and the data slot of every entry
-        pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(nf, nf)).tocsc()
-        pattern.sum_duplicates()
-        pattern.sort_indices()
-        self._indptr, self._indices = pattern.indptr, pattern.indices
-        self._entry = _entry_positions(rows, cols, pattern.indptr, pattern.indices)
-        self._edge_of_entry, self._sign = edges, signs
-        self._rows = pattern.indices.astype(np.int64)
-        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(pattern.indptr))
-        self._nnz = pattern.nnz
-        self._diag = self._rows == self._cols
+        # the lower triangle (row >= col) of L_FF in CSC form, sorted, duplicates merged,
+        # with the data slot of every edge's contributions (numba, O(E + nnz))
+        (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
+         rhs_edge, rhs_free, rhs_fixed) = _reduced_pattern(self.i, self.j, red, fixed_pos, nf)
+        self._nnz = self._indices.size
+        self._rows = self._indices
+        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(self._indptr))
         # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
-        self._rhs_free = np.concatenate([a[fa], b[fb]])
-        self._rhs_edge = np.concatenate([np.flatnonzero(fa), np.flatnonzero(fb)])
-        self._rhs_fixed = np.concatenate([fixed_pos[self.j[fa]], fixed_pos[self.i[fb]]])
+        self._rhs_free, self._rhs_edge, self._rhs_fixed = rhs_free, rhs_edge, rhs_fixed
         if ordering == "auto":
             ordering = "nd" if pos is not None and nf >= ND_MIN_NODES else "amd"
         self.ordering = ordering
@@ -371,19 +483,16 @@ class LaplacianSolver:
         """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
         if self._pos is None:
             raise ValueError("elimination_order: the solver was built without pos=")
-        off = ~self._diag
-        adj = sp.csr_matrix((np.ones(off.sum()), (self._rows[off], self._cols[off])),
-                            shape=(self.n_free, self.n_free))
-        adj = (adj + adj.T).tocsr()
+        ptr, adj = _adjacency(self._indptr, self._indices)
         p = self._pos[self.free_nodes]
-        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), adj.indptr, adj.indices, 64)
+        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), ptr, adj, 64)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
         return self._full(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
 
     def _full(self, low) -> sp.csc_matrix:
-        off = ~self._diag
+        off = self._rows != self._cols
         return sp.csc_matrix(
             (np.concatenate([low, low[off]]),
              (np.concatenate([self._rows, self._cols[off]]),
@@ -392,8 +501,7 @@ class LaplacianSolver:
         )
 
     def _lower(self, k) -> np.ndarray:
-        return np.bincount(self._entry, weights=k[self._edge_of_entry] * self._sign,
-                           minlength=self._nnz)
+        return _assemble_lower(k, self._slot_a, self._slot_b, self._slot_off, self._nnz)
 
     def solve(self, stiffness, fixed_values) -> np.ndarray:
         """Displacements of all nodes, shape (N,), for spring constants ``stiffness`` (E,)

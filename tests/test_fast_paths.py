@@ -1,0 +1,140 @@
+"""The solver's fast paths against the plain ones (issue 14): numba pattern analysis and
+assembly against the numpy reference they replaced, the lattice's closed-form pattern,
+and the solvers chosen by size against plain spsolve."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from gnet import lattice
+from gnet.laplacian import (
+    LaplacianSolver,
+    _assemble_lower,
+    _nested_dissection,
+    _reduced_pattern,
+)
+
+
+def reference_pattern(i, j, red, fixed_pos, nf, k):
+    """The plain numpy pattern analysis (gnet before issue 14): COO entries of the lower
+    triangle, scipy's CSC conversion, and the values by ``np.bincount``."""
+    a, b = red[i], red[j]
+    ff = (a >= 0) & (b >= 0)
+    fa = (a >= 0) & (fixed_pos[j] >= 0)
+    fb = (b >= 0) & (fixed_pos[i] >= 0)
+    e_ff = np.flatnonzero(ff)
+    lo, hi = np.minimum(a[ff], b[ff]), np.maximum(a[ff], b[ff])
+    rows = np.concatenate([a[ff], b[ff], hi, a[fa], b[fb]])
+    cols = np.concatenate([a[ff], b[ff], lo, a[fa], b[fb]])
+    edges = np.concatenate([e_ff, e_ff, e_ff, np.flatnonzero(fa), np.flatnonzero(fb)])
+    signs = np.concatenate([np.ones(2 * e_ff.size), -np.ones(e_ff.size),
+                            np.ones(fa.sum() + fb.sum())])
+    pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(nf, nf)).tocsc()
+    pattern.sum_duplicates()
+    pattern.sort_indices()
+    pos = {(int(r), int(c)): p for c in range(nf)
+           for p, r in zip(range(pattern.indptr[c], pattern.indptr[c + 1]),
+                           pattern.indices[pattern.indptr[c]:pattern.indptr[c + 1]])}
+    entry = np.array([pos[(int(r), int(c))] for r, c in zip(rows, cols)], dtype=np.int64)
+    low = np.bincount(entry, weights=k[edges] * signs, minlength=pattern.nnz)
+    rhs = (np.flatnonzero(fa).tolist() + np.flatnonzero(fb).tolist(),
+           np.concatenate([a[fa], b[fb]]), np.concatenate([fixed_pos[j[fa]], fixed_pos[i[fb]]]))
+    return pattern.indptr, pattern.indices, low, rhs
+
+
+def _split(n, fixed):
+    red = np.full(n, -1, np.int64)
+    free = np.setdiff1d(np.arange(n), fixed)
+    red[free] = np.arange(free.size)
+    fixed_pos = np.full(n, -1, np.int64)
+    fixed_pos[fixed] = np.arange(fixed.size)
+    return red, fixed_pos, free.size
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_numba_pattern_matches_the_numpy_reference_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    n = 40
+    # random multigraph: duplicate edges, both orientations, edges between fixed nodes
+    i = rng.integers(0, n, 160)
+    j = (i + rng.integers(1, n, 160)) % n
+    i = np.r_[i, i[:10]]
+    j = np.r_[j, j[:10]]
+    i[::7], j[::7] = j[::7].copy(), i[::7].copy()
+    fixed = rng.choice(n, 6, replace=False)
+    k = rng.random(i.size) + 0.1
+    red, fixed_pos, nf = _split(n, fixed)
+    indptr, indices, sa, sb, so, rhs_e, rhs_f, rhs_x = _reduced_pattern(i, j, red, fixed_pos, nf)
+    r_ptr, r_ind, r_low, (r_e, r_f, r_x) = reference_pattern(i, j, red, fixed_pos, nf, k)
+    np.testing.assert_array_equal(indptr, r_ptr)
+    np.testing.assert_array_equal(indices, r_ind)
+    low = _assemble_lower(k, sa, sb, so, indices.size)
+    assert np.array_equal(low, r_low)  # same sums in the same order: bit for bit
+    np.testing.assert_array_equal(rhs_e, r_e)
+    np.testing.assert_array_equal(rhs_f, r_f)
+    np.testing.assert_array_equal(rhs_x, r_x)
+
+
+def test_numba_pattern_of_a_lattice_matches_the_reference():
+    lx, ly = 6, 9
+    net = lattice.geometry(lx, ly)
+    fixed = lattice.fixed_nodes(lx, ly)
+    k = np.random.default_rng(3).random(net.n_edges) + 0.5
+    red, fixed_pos, nf = _split(net.n_nodes, fixed)
+    indptr, indices, sa, sb, so, *_ = _reduced_pattern(net.i, net.j, red, fixed_pos, nf)
+    r_ptr, r_ind, r_low, _ = reference_pattern(net.i, net.j, red, fixed_pos, nf, k)
+    np.testing.assert_array_equal(indptr, r_ptr)
+    np.testing.assert_array_equal(indices, r_ind)
+    assert np.array_equal(_assemble_lower(k, sa, sb, so, indices.size), r_low)
+    # the matrix it describes is the reduced Laplacian, every row sums to its fixed links
+    solver = LaplacianSolver(net.n_nodes, net.i, net.j, fixed)
+    full = solver.matrix(k).toarray()
+    np.testing.assert_array_equal(full, full.T)
+    assert np.all(np.diag(full) > 0)
+
+
+def test_nested_dissection_order_is_a_permutation_with_separators_last():
+    lx, ly = 32, 40
+    net = lattice.geometry(lx, ly)
+    solver = LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
+                             pos=net.pos, ordering="nd")
+    order = solver.elimination_order()
+    np.testing.assert_array_equal(np.sort(order), np.arange(solver.n_free))
+    # the last nodes eliminated (the top separator) cut the free nodes in two: removing
+    # them leaves no edge between the two halves eliminated before them
+    a = solver.matrix(np.ones(net.n_edges))
+    import scipy.sparse.csgraph as csgraph
+
+    n_sep = 2 * lx  # the first cut is at most about two rows (or columns) wide
+    rest = order[:-n_sep]
+    ncomp, _ = csgraph.connected_components(a[rest][:, rest], directed=False)
+    assert ncomp >= 2
+
+
+def test_nested_dissection_handles_tied_coordinates():
+    # every node at the same point: no coordinate separates them; still a permutation
+    n = 300
+    ptr = np.arange(0, 2 * n + 1, 2)
+    adj = np.column_stack([(np.arange(n) - 1) % n, (np.arange(n) + 1) % n]).ravel()
+    order = _nested_dissection(np.zeros(n), np.zeros(n), ptr, adj, 8)
+    np.testing.assert_array_equal(np.sort(order), np.arange(n))
+
+
+@pytest.mark.parametrize("ordering", ["amd", "nd"])
+def test_lattice_solve_matches_plain_spsolve(ordering):
+    lx, ly = 24, 60
+    kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=5)
+    net = lattice.geometry(lx, ly)
+    k = np.column_stack([kl.ravel(), kr.ravel()]).ravel()
+    fixed = lattice.fixed_nodes(lx, ly)
+    values = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])
+    solver = LaplacianSolver(net.n_nodes, net.i, net.j, fixed, pos=net.pos, ordering=ordering)
+    y = solver.solve(k, values)
+    # plain: the full Laplacian from the incidence matrix, sliced, spsolve
+    from gnet.laplacian import laplacian_matrix
+
+    L = laplacian_matrix(net.replace(stiffness=k)).tocsr()
+    free = np.setdiff1d(np.arange(net.n_nodes), fixed)
+    y_ref = spla.spsolve(L[free][:, free].tocsc(), -(L[free][:, fixed] @ values))
+    np.testing.assert_allclose(y[free], y_ref, rtol=1e-10, atol=0)

@@ -272,25 +272,64 @@ def _adjacency(indptr, indices):
 
 
 @numba.njit(cache=True)
-def _symmetric_matvec(indptr, indices, lower, x):
-    """A @ x for a symmetric A stored as its lower triangle in CSC form."""
-    out = np.zeros(x.size)
+def _residual_norms(indptr, indices, lower, x, b):
+    """(‖A x − b‖₂, ‖b‖₂) for a symmetric A stored as its lower triangle in CSC form.
+
+    In numba, not numpy: on a shared machine numpy's multithreaded BLAS made the two
+    norms of a 64 000-entry vector cost ~24 ms, half of a whole 128 x 500 re-solve."""
+    r = -b.copy()
     for c in range(x.size):
         for p in range(indptr[c], indptr[c + 1]):
-            r = indices[p]
-            out[r] += lower[p] * x[c]
-            if r != c:
-                out[c] += lower[p] * x[r]
-    return out
+            row = indices[p]
+            r[row] += lower[p] * x[c]
+            if row != c:
+                r[c] += lower[p] * x[row]
+    res = 0.0
+    norm = 0.0
+    for t in range(x.size):
+        res += r[t] * r[t]
+        norm += b[t] * b[t]
+    return np.sqrt(res), np.sqrt(norm)
+
+
+@numba.njit(cache=True)
+def _select(key, idx, k):
+    """Reorder ``key`` and ``idx`` in place (together) so that key[:k] <= key[k] <=
+    key[k+1:]: quickselect with a three-way partition (ties, common on lattices, cost
+    nothing), expected O(n), deterministic (median-of-three pivots)."""
+    lo = 0
+    hi = key.size - 1
+    while hi > lo:
+        a, b, c = key[lo], key[(lo + hi) // 2], key[hi]
+        pivot = max(min(a, b), min(max(a, b), c))
+        lt, p, gt = lo, lo, hi
+        while p <= gt:
+            if key[p] < pivot:
+                key[lt], key[p] = key[p], key[lt]
+                idx[lt], idx[p] = idx[p], idx[lt]
+                lt += 1
+                p += 1
+            elif key[p] > pivot:
+                key[gt], key[p] = key[p], key[gt]
+                idx[gt], idx[p] = idx[p], idx[gt]
+                gt -= 1
+            else:
+                p += 1
+        if k < lt:
+            hi = lt - 1
+        elif k > gt:
+            lo = gt + 1
+        else:
+            return
 
 
 @numba.njit(cache=True)
 def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
-    Recursively splits a node set at the median of its longer coordinate extent; the
-    nodes of the first half that have a neighbour in the second half form the separator,
-    which is eliminated after both halves. For planar-like networks (lattices, contact
+    Recursively splits a node set at the median of its longer coordinate extent (found by
+    :func:`_select`, not by sorting); the nodes of the first half that have a neighbour in
+    the second half form the separator, which is eliminated after both halves. For planar-like networks (lattices, contact
     graphs) this gives the O(n log n) fill of nested dissection, about half the
     factorization time of CHOLMOD's default AMD on a 512 x 2000 lattice.
     ``indptr, indices``: the symmetric adjacency in CSR form (self-loops ignored).
@@ -317,9 +356,9 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         seg = work[lo:hi].copy()
         xs = x[seg]
         ys = y[seg]
-        coord = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
-        seg = seg[np.argsort(coord, kind="mergesort")]
+        key = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
         half = m // 2
+        _select(key, seg, half)
         task += 1
         for t in range(half, m):
             stamp[seg[t]] = task
@@ -529,9 +568,7 @@ class LaplacianSolver:
         if self.n_free:
             low = self._lower(k)
             y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
-            norm = np.linalg.norm(rhs)
-            res = np.linalg.norm(
-                _symmetric_matvec(self._indptr, self._indices, low, y_free) - rhs)
+            res, norm = _residual_norms(self._indptr, self._indices, low, y_free, rhs)
             self.residual = float(res / norm) if norm > 0 else float(res)
             y[self.free_nodes] = y_free
         else:

@@ -20,8 +20,9 @@ Backends (``method=``), chosen by measurement on this project's lattices
 * ``"splu"``: SciPy's SuperLU with the ``MMD_AT_PLUS_A`` ordering: always there, the
   fallback. scipy offers no separate symbolic phase, so every solve refactors.
 * ``"amg"``: smoothed-aggregation AMG (pyamg, optional) as a preconditioner for conjugate
-  gradients, warm-started from the previous solution; for networks too large to factor.
-  Converges to ``rtol=1e-12`` in the relative residual.
+  gradients, warm-started from the previous solution; for networks too large to factor
+  (``"auto"`` picks it from :data:`AMG_MIN_NODES` free nodes). Converges to
+  :data:`AMG_RTOL` in the relative residual or refuses the solve.
 
 Nodes with no path through the network to a fixed node (rattlers, floating clusters)
 make L_FF singular. They are found with a connected-components pass first and either
@@ -59,7 +60,24 @@ METHODS = ("auto", "cholmod", "splu", "amg")
 ORDERINGS = ("auto", "amd", "nd")
 #: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
 ND_MIN_NODES = 20_000
+#: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
+#: of CHOLMOD. CHOLMOD is faster up to 4 million nodes (2.4x at 512 x 2000), but its factor
+#: grows as n log n: at 2048 x 5000 (10^7 nodes) it needs ~15.6 GB, AMG a fraction of
+#: that (benchmarks/README.md).
+AMG_MIN_NODES = 5_000_000
+#: Relative residual ‖L_FF y − b‖ / ‖b‖ at which the AMG-preconditioned CG stops, and its
+#: iteration limit (beyond it the solve is refused, never returned half-converged).
+AMG_RTOL = 1e-12
+AMG_MAXITER = 500
 _FLOATING = ("raise", "exclude")
+
+
+def _have_pyamg() -> bool:
+    try:
+        import pyamg  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 class FloatingNodesError(ValueError):
@@ -246,6 +264,36 @@ def _assemble_lower(k, slot_a, slot_b, slot_off, nnz):
 
 
 @numba.njit(cache=True)
+def _symmetric_full(indptr, indices, lower):
+    """The full symmetric matrix (CSC, sorted rows) whose lower triangle is given in CSC
+    form: ``(indptr, indices, data)``, in O(nnz) without a COO round trip."""
+    n = indptr.size - 1
+    count = np.zeros(n + 1, np.int64)
+    for c in range(n):
+        count[c + 1] += indptr[c + 1] - indptr[c]
+        for p in range(indptr[c], indptr[c + 1]):
+            if indices[p] != c:
+                count[indices[p] + 1] += 1
+    ptr = np.cumsum(count)
+    idx = np.empty(ptr[n], np.int64)
+    data = np.empty(ptr[n])
+    fill = ptr[:n].copy()
+    for c in range(n):  # the upper part: column c of the transpose, rows < the column
+        for p in range(indptr[c], indptr[c + 1]):
+            r = indices[p]
+            if r != c:
+                idx[fill[r]] = c
+                data[fill[r]] = lower[p]
+                fill[r] += 1
+    for c in range(n):  # then the lower part, rows >= c
+        for p in range(indptr[c], indptr[c + 1]):
+            idx[fill[c]] = indices[p]
+            data[fill[c]] = lower[p]
+            fill[c] += 1
+    return ptr, idx, data
+
+
+@numba.njit(cache=True)
 def _adjacency(indptr, indices):
     """The symmetric adjacency (CSR ``indptr, indices``, no self-loops) of the matrix
     whose lower triangle has the CSC pattern ``indptr, indices``."""
@@ -410,7 +458,8 @@ class LaplacianSolver:
         Node indices are checked by :func:`gnet._validate.as_indices`: booleans,
         fractions and negative indices (no wrap-around) are refused.
     method : {"auto", "cholmod", "splu", "amg"}
-        See the module docstring; ``"auto"`` is CHOLMOD when available, else SuperLU.
+        See the module docstring. ``"auto"``: AMG from :data:`AMG_MIN_NODES` free nodes
+        when pyamg is installed, else CHOLMOD when available, else SuperLU.
     on_floating : {"raise", "exclude"}
         What to do with nodes that have no path to a fixed node.
     pos : (N, 2) float, optional
@@ -439,20 +488,14 @@ class LaplacianSolver:
             raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
         if on_floating not in _FLOATING:
             raise ValueError(f"on_floating: expected one of {_FLOATING}, got {on_floating!r}")
-        if method == "auto":
-            method = "cholmod" if HAVE_CHOLMOD else "splu"
         if method == "cholmod" and not HAVE_CHOLMOD:
             raise ValueError("method='cholmod' needs cvxopt (pip install cvxopt); use 'splu'")
-        if method == "amg":
-            try:
-                import pyamg  # noqa: F401
-            except ImportError:
-                raise ValueError("method='amg' needs pyamg (pip install pyamg)") from None
+        if method == "amg" and not _have_pyamg():
+            raise ValueError("method='amg' needs pyamg (pip install pyamg)")
         if ordering not in ORDERINGS:
             raise ValueError(f"ordering: expected one of {ORDERINGS}, got {ordering!r}")
         if ordering == "nd" and pos is None:
             raise ValueError("ordering='nd' needs the node positions: pass pos=")
-        self.method = method
         n = as_int("n_nodes", n_nodes, minimum=1)
         self.n_nodes = n
         self.i = as_indices("i", i, n, item="edge")
@@ -488,6 +531,12 @@ class LaplacianSolver:
         self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(self._indptr))
         # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
         self._rhs_free, self._rhs_edge, self._rhs_fixed = rhs_free, rhs_edge, rhs_fixed
+        if method == "auto":
+            if nf >= AMG_MIN_NODES and _have_pyamg():
+                method = "amg"
+            else:
+                method = "cholmod" if HAVE_CHOLMOD else "splu"
+        self.method = method
         if ordering == "auto":
             ordering = "nd" if pos is not None and nf >= ND_MIN_NODES else "amd"
         self.ordering = ordering
@@ -531,13 +580,8 @@ class LaplacianSolver:
         return self._full(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
 
     def _full(self, low) -> sp.csc_matrix:
-        off = self._rows != self._cols
-        return sp.csc_matrix(
-            (np.concatenate([low, low[off]]),
-             (np.concatenate([self._rows, self._cols[off]]),
-              np.concatenate([self._cols, self._rows[off]]))),
-            shape=(self.n_free, self.n_free),
-        )
+        ptr, idx, data = _symmetric_full(self._indptr, self._indices, low)
+        return sp.csc_matrix((data, idx, ptr), shape=(self.n_free, self.n_free))
 
     def _lower(self, k) -> np.ndarray:
         return _assemble_lower(k, self._slot_a, self._slot_b, self._slot_off, self._nnz)
@@ -609,8 +653,16 @@ class LaplacianSolver:
     def _solve_amg(self, low, rhs):
         import pyamg
 
-        ml = pyamg.smoothed_aggregation_solver(self._full(low).tocsr(), symmetry="symmetric")
-        x = ml.solve(rhs, x0=self._last, tol=1e-12, accel="cg", maxiter=500)
+        # the full symmetric matrix in CSC form is its own transpose: .T is the CSR
+        # matrix pyamg wants, without a conversion
+        ml = pyamg.smoothed_aggregation_solver(self._full(low).T, symmetry="symmetric")
+        x, info = ml.solve(rhs, x0=self._last, tol=AMG_RTOL, accel="cg", maxiter=AMG_MAXITER,
+                           return_info=True)
+        if info != 0:
+            raise ValueError(
+                f"method='amg': conjugate gradients did not reach the relative residual "
+                f"{AMG_RTOL:g} in {AMG_MAXITER} iterations (the spring constants may span too "
+                "many decades for this preconditioner); use method='cholmod'")
         self._last = x
         return x
 

@@ -138,3 +138,45 @@ def test_lattice_solve_matches_plain_spsolve(ordering):
     free = np.setdiff1d(np.arange(net.n_nodes), fixed)
     y_ref = spla.spsolve(L[free][:, free].tocsc(), -(L[free][:, fixed] @ values))
     np.testing.assert_allclose(y[free], y_ref, rtol=1e-10, atol=0)
+
+
+def test_auto_picks_amg_by_size_and_it_matches_cholmod(monkeypatch):
+    from gnet import laplacian
+
+    lx, ly = 16, 40
+    kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=2)
+    ref = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method="cholmod")
+    assert LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly)).method == "cholmod"
+    monkeypatch.setattr(laplacian, "AMG_MIN_NODES", 100)
+    solver = LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly))
+    assert solver.method == "amg"
+    net = lattice.elastic(lx, ly, k_left=kl, k_right=kr, solver=solver)
+    assert net.meta["solver"] == "amg" and net.meta["residual"] < 1e-12
+    np.testing.assert_allclose(net.displacement, ref.displacement, rtol=1e-10, atol=0)
+    np.testing.assert_allclose(net.force, ref.force, rtol=0, atol=1e-10)
+    monkeypatch.setattr(laplacian, "_have_pyamg", lambda: False)  # no pyamg: CHOLMOD
+    assert LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly)).method == "cholmod"
+
+
+def test_amg_that_does_not_converge_is_refused(monkeypatch):
+    from gnet import laplacian
+
+    monkeypatch.setattr(laplacian, "AMG_MAXITER", 1)
+    kl, kr, _ = lattice.draw_springs(16, 40, "uniform-kinv", seed=1)
+    with pytest.raises(ValueError, match="did not reach the relative residual.*method='cholmod'"):
+        lattice.elastic(16, 40, k_left=kl, k_right=kr, method="amg")
+
+
+def test_full_matrix_from_the_lower_triangle_matches_scipy():
+    rng = np.random.default_rng(7)
+    a = sp.random(30, 30, density=0.2, random_state=rng)
+    a = (a + a.T + sp.eye(30)).tocsc()
+    low = sp.tril(a).tocsc()
+    low.sort_indices()
+    from gnet.laplacian import _symmetric_full
+
+    ptr, idx, data = _symmetric_full(low.indptr.astype(np.int64), low.indices.astype(np.int64),
+                                     low.data)
+    full = sp.csc_matrix((data, idx, ptr), shape=a.shape)
+    assert full.has_sorted_indices
+    np.testing.assert_array_equal(full.toarray(), a.toarray())

@@ -3,18 +3,26 @@
     python benchmarks/bench_laplacian.py                 # 128x500 and 512x2000
     python benchmarks/bench_laplacian.py --sizes 128x500 512x2000 1024x4000
     python benchmarks/bench_laplacian.py --no-baseline   # skip the slow spsolve baseline
+    python benchmarks/bench_laplacian.py --methods auto --sizes 128x500 256x1000 512x2000 \
+        1024x4000 2048x5000 --plot benchmarks/scaling.png --json benchmarks/scaling.json
 
 For every size it runs, in a fresh subprocess (so that peak memory is that size's own):
-``gnet.lattice.elastic`` with each backend, and the baseline: the same reduced system
-solved by plain ``scipy.sparse.linalg.spsolve`` (default COLAMD ordering). Then 100
-re-solves of a 128x500 pattern with new spring constants through one ``LaplacianSolver``
-against 100 cold ``elastic()`` calls. Results are printed as a Markdown table.
+``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes), then, for
+CHOLMOD, the floor: CHOLMOD's own symbolic analysis, numeric factorization and solve of
+the same matrix with the same ordering, timed in the same process; and the baseline: the
+same reduced system solved by plain ``scipy.sparse.linalg.spsolve`` (default COLAMD
+ordering), skipped above ``--baseline-max-nodes`` (at 4 million nodes SuperLU passed
+19 GiB). Then 100 re-solves of a 128x500 pattern through one ``LaplacianSolver``
+against 100 cold ``elastic()`` calls, and the time of one re-solve against CHOLMOD's own
+numeric factorization + solve. Results are printed as Markdown tables; ``--plot`` draws
+time against nodes on log-log axes with the fitted slopes.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
@@ -23,15 +31,68 @@ import time
 import numpy as np
 
 
-def _one_size(lx: int, ly: int, methods: list[str], baseline: bool) -> dict:
+def _floor(lx: int, ly: int, k: np.ndarray, method: str) -> dict:
+    """CHOLMOD's own symbolic + numeric + solve on gnet's matrix and ordering (the floor
+    gnet's whole call is compared with), and what gnet spends around it."""
+    import cvxopt
+    from cvxopt import cholmod
+
+    from gnet import lattice
+    from gnet.laplacian import LaplacianSolver
+
+    geo = lattice.geometry(lx, ly)
+    solver = LaplacianSolver(geo.n_nodes, geo.i, geo.j, lattice.fixed_nodes(lx, ly),
+                             pos=geo.pos, method=method)
+    if solver.method != "cholmod":
+        return {}
+    low = solver._lower(k)
+    a = cvxopt.spmatrix(cvxopt.matrix(low), cvxopt.matrix(solver._rows),
+                        cvxopt.matrix(solver._cols), (solver.n_free, solver.n_free))
+    t = time.perf_counter()
+    perm = solver.elimination_order() if solver.ordering == "nd" else None
+    t_order = time.perf_counter() - t
+    t = time.perf_counter()
+    if perm is None:
+        f = cholmod.symbolic(a)
+    else:
+        cholmod.options["nmethods"] = 1
+        f = cholmod.symbolic(a, p=cvxopt.matrix(perm))
+        del cholmod.options["nmethods"]
+    t_sym = time.perf_counter() - t
+    t = time.perf_counter()
+    cholmod.numeric(a, f)
+    t_num = time.perf_counter() - t
+    b = cvxopt.matrix(np.ones(solver.n_free))
+    t = time.perf_counter()
+    cholmod.solve(f, b)
+    t_solve = time.perf_counter() - t
+    return {"order_s": t_order, "symbolic_s": t_sym, "numeric_s": t_num, "solve_s": t_solve,
+            "floor_s": t_sym + t_num + t_solve}
+
+
+def _spsolve(lx: int, ly: int, k: np.ndarray):
+    """The baseline: the reduced system assembled and solved by plain ``spsolve``."""
     import scipy.sparse.linalg as spla
 
     from gnet import lattice
     from gnet.laplacian import LaplacianSolver
 
+    geo = lattice.geometry(lx, ly)
+    solver = LaplacianSolver(geo.n_nodes, geo.i, geo.j, lattice.fixed_nodes(lx, ly),
+                             method="splu")
+    yd = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
+    rhs = np.bincount(solver._rhs_free, weights=k[solver._rhs_edge] * yd[solver._rhs_fixed],
+                      minlength=solver.n_free)
+    return solver, spla.spsolve(solver.matrix(k).tocsc(), rhs)
+
+
+def _one_size(lx: int, ly: int, methods: list[str], baseline: bool) -> dict:
+    from gnet import lattice
+
     out = {"size": f"{lx}x{ly}", "nodes": lx * ly}
     kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=0)
-    repeats = 3 if lx * ly <= 300_000 else 1  # medians where a run is short
+    k = np.column_stack([kl.ravel(), kr.ravel()]).ravel()
+    repeats = 3 if lx * ly <= 300_000 else 1  # best of 3 where a run is short
     for m in methods:
         lattice.elastic(4, 4, dist="uniform-k", seed=0, method=m)  # warm up imports
         times = []
@@ -39,31 +100,40 @@ def _one_size(lx: int, ly: int, methods: list[str], baseline: bool) -> dict:
             t = time.perf_counter()
             net = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method=m)
             times.append(time.perf_counter() - t)
-        out[m] = float(np.median(times))
+        out[m] = float(min(times))
+        out[f"{m}_solver"] = net.meta["solver"]
         out[f"{m}_residual"] = net.meta["residual"]
+        y = net.displacement
+        del net
+        if m == methods[0]:
+            out["peak_rss_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+            fl = _floor(lx, ly, k, m)
+            if fl:
+                out.update(fl)
+                out["gnet_over_floor"] = out[m] / fl["floor_s"]
     if baseline:
-        geo = lattice.geometry(lx, ly)
-        k = np.column_stack([kl.ravel(), kr.ravel()]).ravel()
-        fixed = lattice.fixed_nodes(lx, ly)
+        _spsolve(4, 4, np.ones(24))  # warm up (numba kernels of the matrix assembly)
         t = time.perf_counter()
-        solver = LaplacianSolver(geo.n_nodes, geo.i, geo.j, fixed, method="splu")
-        a = solver.matrix(k)
-        yd = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
-        rhs = np.bincount(solver._rhs_free, weights=k[solver._rhs_edge] * yd[solver._rhs_fixed],
-                          minlength=solver.n_free)
-        spla.spsolve(a.tocsc(), rhs)
+        solver, y_ref = _spsolve(lx, ly, k)
         out["spsolve"] = time.perf_counter() - t
-    out["peak_rss_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        # gnet's displacements (F̄ = 1 units) against spsolve's (ΔY = 1), same scale
+        y_g = y[solver.free_nodes] / (y[0] / (ly - 1.0))
+        out["max_rel_diff"] = float(np.max(np.abs(y_g - y_ref)) / np.max(np.abs(y_ref)))
+    out["peak_rss_all_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return out
 
 
 def _resolve(n: int = 100) -> dict:
+    import cvxopt
+    from cvxopt import cholmod
+
     from gnet import lattice
     from gnet.laplacian import LaplacianSolver
 
     lx, ly = 128, 500
     geo = lattice.geometry(lx, ly)
-    solver = LaplacianSolver(geo.n_nodes, geo.i, geo.j, lattice.fixed_nodes(lx, ly))
+    fixed = lattice.fixed_nodes(lx, ly)
+    solver = LaplacianSolver(geo.n_nodes, geo.i, geo.j, fixed, pos=geo.pos)
     seeds = np.random.SeedSequence(0).spawn(n)
     t = time.perf_counter()
     for s in seeds:
@@ -73,7 +143,54 @@ def _resolve(n: int = 100) -> dict:
     for s in seeds:
         lattice.elastic(lx, ly, dist="uniform-k", seed=s)
     cold = time.perf_counter() - t
-    return {"resolves": n, "warm_s": warm, "cold_s": cold, "ratio": cold / warm}
+    # one re-solve (LaplacianSolver.solve) against CHOLMOD's numeric + solve, interleaved
+    values = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
+    ks = []
+    for s in seeds[:20]:
+        kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=s)
+        ks.append(np.column_stack([kl.ravel(), kr.ravel()]).ravel())
+    a = cvxopt.spmatrix(cvxopt.matrix(solver._lower(ks[0])), cvxopt.matrix(solver._rows),
+                        cvxopt.matrix(solver._cols), (solver.n_free, solver.n_free))
+    f = solver._symbolic
+    t_solve, t_floor = [], []
+    for k in ks:
+        t = time.perf_counter()
+        solver.solve(k, values)
+        t_solve.append(time.perf_counter() - t)
+        a.V = cvxopt.matrix(solver._lower(k))
+        b = cvxopt.matrix(np.ones(solver.n_free))
+        t = time.perf_counter()
+        cholmod.numeric(a, f)
+        cholmod.solve(f, b)
+        t_floor.append(time.perf_counter() - t)
+    return {"resolves": n, "warm_s": warm, "cold_s": cold, "ratio": cold / warm,
+            "resolve_ms": 1e3 * min(t_solve), "resolve_median_ms": 1e3 * float(np.median(t_solve)),
+            "floor_ms": 1e3 * min(t_floor), "floor_median_ms": 1e3 * float(np.median(t_floor))}
+
+
+def _plot(rows: list[dict], method: str, path: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4.2), layout="constrained")
+    for key, label, marker in ((method, "gnet lattice.elastic", "o"), ("spsolve", "spsolve", "s")):
+        pts = [(r["nodes"], r[key]) for r in rows if key in r]
+        if len(pts) < 2:
+            continue  # a slope needs two sizes
+        n, t = np.array(pts, float).T
+        slope = np.polyfit(np.log(n), np.log(t), 1)[0]
+        ax.loglog(n, t, marker=marker, label=f"{label} (slope {slope:.2f})")
+        for r in rows:
+            if key == method and key in r:
+                ax.annotate(r[f"{method}_solver"], (r["nodes"], r[key]), fontsize=7,
+                            textcoords="offset points", xytext=(4, -10))
+    ax.set_xlabel("lattice nodes")
+    ax.set_ylabel("wall time of one cold solve (s)")
+    ax.set_title("Cold lattice solve, 2 shared cores", fontsize=10)
+    ax.legend(loc="upper left", fontsize=8)
+    fig.savefig(path, dpi=120)
 
 
 def main(argv=None) -> int:
@@ -81,6 +198,10 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", nargs="+", default=["128x500", "512x2000"])
     p.add_argument("--methods", nargs="+", default=["cholmod", "splu"])
     p.add_argument("--no-baseline", action="store_true")
+    p.add_argument("--baseline-max-nodes", type=int, default=1_100_000)
+    p.add_argument("--no-resolve", action="store_true")
+    p.add_argument("--json", help="also write the rows as JSON here")
+    p.add_argument("--plot", help="write a log-log plot of time against nodes here (PNG)")
     p.add_argument("--child", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
@@ -89,21 +210,40 @@ def main(argv=None) -> int:
         return 0
     rows = []
     for size in args.sizes:
+        lx, ly = map(int, size.split("x"))
         cmd = [sys.executable, __file__, "--child", size, "--methods", *args.methods]
-        if args.no_baseline:
+        if args.no_baseline or lx * ly > args.baseline_max_nodes:
             cmd.append("--no-baseline")
+        load = os.getloadavg()[0]
         rows.append(json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout))
-    head = ["size", *args.methods] + ([] if args.no_baseline else ["spsolve", "spsolve/cholmod"])
-    print("| " + " | ".join(head + ["peak RSS (MiB)"]) + " |")
-    print("|" + "---|" * (len(head) + 1))
+        rows[-1]["load_start"] = load
+        rows[-1]["load_end"] = os.getloadavg()[0]
+        print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    m0 = args.methods[0]
+    head = ["size", *args.methods, "solver", "CHOLMOD floor", "gnet/floor", "spsolve",
+            "spsolve/gnet", "peak RSS (MiB)", "load"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + "---|" * len(head))
     for r in rows:
-        cells = [r["size"]] + [f"{r[m]:.2f} s" for m in args.methods]
-        if not args.no_baseline:
-            cells += [f"{r['spsolve']:.2f} s", f"{r['spsolve'] / r[args.methods[0]]:.1f}x"]
-        print("| " + " | ".join(cells + [f"{r['peak_rss_MiB']:.0f}"]) + " |")
-    res = _resolve()
-    print(f"\n100 re-solves of 128x500 through one LaplacianSolver: {res['warm_s']:.2f} s; "
-          f"100 cold elastic() calls: {res['cold_s']:.2f} s; cold/warm = {res['ratio']:.2f}x")
+        cells = [r["size"]] + [f"{r[m]:.2f} s" for m in args.methods] + [r[f"{m0}_solver"]]
+        cells += ([f"{r['floor_s']:.2f} s", f"{r['gnet_over_floor']:.2f}x"] if "floor_s" in r
+                  else ["—", "—"])
+        cells += ([f"{r['spsolve']:.2f} s", f"{r['spsolve'] / r[m0]:.1f}x"] if "spsolve" in r
+                  else ["not run", "—"])
+        cells += [f"{r['peak_rss_MiB']:.0f}", f"{r['load_start']:.1f}–{r['load_end']:.1f}"]
+        print("| " + " | ".join(cells) + " |")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=1)
+    if args.plot:
+        _plot(rows, m0, args.plot)
+    if not args.no_resolve:
+        res = _resolve()
+        print(f"\n100 re-solves of 128x500 through one LaplacianSolver: {res['warm_s']:.2f} s; "
+              f"100 cold elastic() calls: {res['cold_s']:.2f} s; cold/warm = {res['ratio']:.2f}x; "
+              f"one re-solve {res['resolve_ms']:.1f} ms (median {res['resolve_median_ms']:.1f}), "
+              f"CHOLMOD numeric + solve {res['floor_ms']:.1f} ms (median "
+              f"{res['floor_median_ms']:.1f})")
     return 0
 
 

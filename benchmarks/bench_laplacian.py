@@ -8,8 +8,9 @@
 
 For every size it runs, in a fresh subprocess (so that peak memory is that size's own):
 ``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes), then, for
-CHOLMOD, the floor: CHOLMOD's own symbolic analysis, numeric factorization and solve of
-the same matrix with the same ordering, timed in the same process; and the baseline: the
+CHOLMOD, one more call under cProfile that splits its time into the floor (CHOLMOD's own
+symbolic analysis, numeric factorization and solve: the same matrix and ordering, in the
+same call), gnet's ordering and the rest; and the baseline: the
 same reduced system solved by plain ``scipy.sparse.linalg.spsolve`` (default COLAMD
 ordering), skipped above ``--baseline-max-nodes`` (at 4 million nodes SuperLU passed
 19 GiB). Then 100 re-solves of a 128x500 pattern through one ``LaplacianSolver``
@@ -31,43 +32,31 @@ import time
 import numpy as np
 
 
-def _floor(lx: int, ly: int, k: np.ndarray, method: str) -> dict:
-    """CHOLMOD's own symbolic + numeric + solve on gnet's matrix and ordering (the floor
-    gnet's whole call is compared with), and what gnet spends around it."""
-    import cvxopt
-    from cvxopt import cholmod
+def _breakdown(call) -> dict:
+    """Run ``call()`` once under cProfile and split its time: CHOLMOD's own symbolic
+    analysis, numeric factorization and solve (the floor: the same matrix and ordering,
+    in the same call, so the ratio does not depend on the load changing between runs),
+    gnet's nested-dissection ordering, and the rest."""
+    import cProfile
+    import pstats
 
-    from gnet import lattice
-    from gnet.laplacian import LaplacianSolver
-
-    geo = lattice.geometry(lx, ly)
-    solver = LaplacianSolver(geo.n_nodes, geo.i, geo.j, lattice.fixed_nodes(lx, ly),
-                             pos=geo.pos, method=method)
-    if solver.method != "cholmod":
-        return {}
-    low = solver._lower(k)
-    a = cvxopt.spmatrix(cvxopt.matrix(low), cvxopt.matrix(solver._rows),
-                        cvxopt.matrix(solver._cols), (solver.n_free, solver.n_free))
+    prof = cProfile.Profile()
     t = time.perf_counter()
-    perm = solver.elimination_order() if solver.ordering == "nd" else None
-    t_order = time.perf_counter() - t
-    t = time.perf_counter()
-    if perm is None:
-        f = cholmod.symbolic(a)
-    else:
-        cholmod.options["nmethods"] = 1
-        f = cholmod.symbolic(a, p=cvxopt.matrix(perm))
-        del cholmod.options["nmethods"]
-    t_sym = time.perf_counter() - t
-    t = time.perf_counter()
-    cholmod.numeric(a, f)
-    t_num = time.perf_counter() - t
-    b = cvxopt.matrix(np.ones(solver.n_free))
-    t = time.perf_counter()
-    cholmod.solve(f, b)
-    t_solve = time.perf_counter() - t
-    return {"order_s": t_order, "symbolic_s": t_sym, "numeric_s": t_num, "solve_s": t_solve,
-            "floor_s": t_sym + t_num + t_solve}
+    prof.runcall(call)
+    total = time.perf_counter() - t
+    parts = {"symbolic": 0.0, "numeric": 0.0, "solve": 0.0, "order": 0.0}
+    for (_, _, name), (_, _, tt, _, _) in pstats.Stats(prof).stats.items():
+        for part, pattern in (("symbolic", "cvxopt.cholmod.symbolic"), ("numeric",
+                              "cvxopt.cholmod.numeric"), ("solve", "cvxopt.cholmod.solve"),
+                              ("order", "_nested_dissection")):
+            if pattern in name or name.endswith(pattern):
+                parts[part] += tt
+    floor = parts["symbolic"] + parts["numeric"] + parts["solve"]
+    out = {f"{k}_s": v for k, v in parts.items()}
+    out.update(profiled_s=total, floor_s=floor)
+    if floor > 0:
+        out["gnet_over_floor"] = total / floor
+    return out
 
 
 def _spsolve(lx: int, ly: int, k: np.ndarray):
@@ -107,10 +96,9 @@ def _one_size(lx: int, ly: int, methods: list[str], baseline: bool) -> dict:
         del net
         if m == methods[0]:
             out["peak_rss_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-            fl = _floor(lx, ly, k, m)
-            if fl:
-                out.update(fl)
-                out["gnet_over_floor"] = out[m] / fl["floor_s"]
+            if out[f"{m}_solver"] == "cholmod":
+                out.update(_breakdown(lambda m=m: lattice.elastic(lx, ly, k_left=kl, k_right=kr,
+                                                                  method=m)))
     if baseline:
         _spsolve(4, 4, np.ones(24))  # warm up (numba kernels of the matrix assembly)
         t = time.perf_counter()
@@ -220,14 +208,14 @@ def main(argv=None) -> int:
         rows[-1]["load_end"] = os.getloadavg()[0]
         print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     m0 = args.methods[0]
-    head = ["size", *args.methods, "solver", "CHOLMOD floor", "gnet/floor", "spsolve",
-            "spsolve/gnet", "peak RSS (MiB)", "load"]
+    head = ["size", *args.methods, "solver", "profiled call: total / CHOLMOD floor / ordering",
+            "gnet/floor", "spsolve", "spsolve/gnet", "peak RSS (MiB)", "load"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in rows:
         cells = [r["size"]] + [f"{r[m]:.2f} s" for m in args.methods] + [r[f"{m0}_solver"]]
-        cells += ([f"{r['floor_s']:.2f} s", f"{r['gnet_over_floor']:.2f}x"] if "floor_s" in r
-                  else ["—", "—"])
+        cells += ([f"{r['profiled_s']:.2f} / {r['floor_s']:.2f} / {r['order_s']:.2f} s",
+                   f"{r['gnet_over_floor']:.2f}x"] if "floor_s" in r else ["—", "—"])
         cells += ([f"{r['spsolve']:.2f} s", f"{r['spsolve'] / r[m0]:.1f}x"] if "spsolve" in r
                   else ["not run", "—"])
         cells += [f"{r['peak_rss_MiB']:.0f}", f"{r['load_start']:.1f}–{r['load_end']:.1f}"]

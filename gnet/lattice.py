@@ -49,10 +49,18 @@ def geometry(lx: int, ly: int) -> ForceNetwork:
     right = (ui + 1) * lx + (uj + odd) % lx
     i = np.repeat(up, 2)
     j = np.column_stack([left, right]).ravel()
+    pos = np.column_stack([x, rows.astype(float)])
     return ForceNetwork(
-        pos=np.column_stack([x, rows.astype(float)]), i=i, j=j, kind=kind, row=rows, col=cols,
-        box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
+        pos=_frozen(pos), i=_frozen(i), j=_frozen(j), kind=_frozen(kind), row=_frozen(rows),
+        col=_frozen(cols), box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
     )
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """``a`` made read-only: a new array nothing else holds, which the network's
+    validation can then share instead of copying (half the peak memory of a build)."""
+    a.flags.writeable = False
+    return a
 
 
 def draw_springs(lx: int, ly: int, dist: str, seed=None) -> tuple[np.ndarray, np.ndarray, int]:
@@ -128,7 +136,7 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
         raise ValueError("give dist= (one of %s) or both k_left= and k_right=" % (DISTRIBUTIONS,))
     kl = as_array("k_left", k_left, shape=(ly - 1, lx), positive=True)
     kr = as_array("k_right", k_right, shape=(ly - 1, lx), positive=True)
-    k = np.column_stack([kl.ravel(), kr.ravel()]).ravel()
+    k = _frozen(np.column_stack([kl.ravel(), kr.ravel()]).ravel())
     return solve_lattice(net.replace(stiffness=k, meta=dict(net.meta, dist=dist, redrawn=redrawn)),
                          method=method, solver=solver)
 
@@ -167,7 +175,7 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     # (exact, so bit for bit the same for ordinary k) that keeps k·ΔY within the float
     # range for k near 1e308 or 1e-308, then give the network its own k back
     shift = int(np.frexp(net.stiffness.max())[1]) if net.n_edges else 0
-    solved = laplacian.solve(net.replace(stiffness=np.ldexp(net.stiffness, -shift)),
+    solved = laplacian.solve(net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))),
                              (fixed, values), method=method, solver=solver)
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down
     if not np.isfinite(total) or total <= 0:

@@ -341,10 +341,10 @@ def _residual_norms(indptr, indices, lower, x, b):
 
 
 @numba.njit(cache=True)
-def _select(key, idx, k):
-    """Reorder ``key`` and ``idx`` in place (together) so that key[:k] <= key[k] <=
-    key[k+1:]: quickselect with a three-way partition (ties, common on lattices, cost
-    nothing), expected O(n), deterministic (median-of-three pivots)."""
+def _kth_smallest(key, k):
+    """The k-th smallest value (0-based) of ``key``, which is reordered in place:
+    quickselect with a three-way partition (ties, common on lattices, cost nothing),
+    expected O(n), deterministic (median-of-three pivots)."""
     lo = 0
     hi = key.size - 1
     while hi > lo:
@@ -354,12 +354,10 @@ def _select(key, idx, k):
         while p <= gt:
             if key[p] < pivot:
                 key[lt], key[p] = key[p], key[lt]
-                idx[lt], idx[p] = idx[p], idx[lt]
                 lt += 1
                 p += 1
             elif key[p] > pivot:
                 key[gt], key[p] = key[p], key[gt]
-                idx[gt], idx[p] = idx[p], idx[gt]
                 gt -= 1
             else:
                 p += 1
@@ -368,7 +366,8 @@ def _select(key, idx, k):
         elif k > gt:
             lo = gt + 1
         else:
-            return
+            return pivot
+    return key[k]
 
 
 @numba.njit(cache=True)
@@ -376,7 +375,7 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
     Recursively splits a node set at the median of its longer coordinate extent (found by
-    :func:`_select`, not by sorting); the nodes of the first half that have a neighbour in
+    :func:`_kth_smallest`, not by sorting); the nodes of the first half that have a neighbour in
     the second half form the separator, which is eliminated after both halves. For planar-like networks (lattices, contact
     graphs) this gives the O(n log n) fill of nested dissection, about half the
     factorization time of CHOLMOD's default AMD on a 512 x 2000 lattice.
@@ -401,12 +400,28 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         if m <= leaf:
             out[end - m:end] = work[lo:hi]
             continue
-        seg = work[lo:hi].copy()
-        xs = x[seg]
-        ys = y[seg]
+        # the half with the smaller coordinates, by a stable partition at the median:
+        # every segment stays in increasing node order, so that the node and neighbour
+        # arrays are read in memory order (with a sort or an unstable selection the
+        # accesses were random: 4 million nodes took 10 times as long as 1 million)
+        seg0 = work[lo:hi]
+        xs = x[seg0]
+        ys = y[seg0]
         key = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
         half = m // 2
-        _select(key, seg, half)
+        med = _kth_smallest(key.copy(), half)
+        n_eq = half - int(np.sum(key < med))  # ties at the median that go first
+        seg = np.empty(m, np.int64)
+        ia, ib = 0, half
+        for t in range(m):
+            if key[t] < med or (key[t] == med and n_eq > 0):
+                if key[t] == med:
+                    n_eq -= 1
+                seg[ia] = seg0[t]
+                ia += 1
+            else:
+                seg[ib] = seg0[t]
+                ib += 1
         task += 1
         for t in range(half, m):
             stamp[seg[t]] = task

@@ -19,6 +19,7 @@ Conventions (0-based; the paper counts rows and columns from 1)
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from gnet import laplacian
@@ -37,23 +38,43 @@ def geometry(lx: int, ly: int) -> ForceNetwork:
     """
     lx = as_int("lx", lx, minimum=2)
     ly = as_int("ly", ly, minimum=2)
-    rows, cols = np.divmod(np.arange(lx * ly), lx)
-    x = cols + 0.5 * (rows % 2)
-    kind = np.full(lx * ly, int(NodeKind.BULK), np.int8)
-    kind[rows == 0] = NodeKind.TOP
-    kind[rows == ly - 1] = NodeKind.BOTTOM
-    up = np.arange(lx * (ly - 1))
-    ui, uj = np.divmod(up, lx)
-    odd = ui % 2
-    left = (ui + 1) * lx + (uj - 1 + odd) % lx
-    right = (ui + 1) * lx + (uj + odd) % lx
-    i = np.repeat(up, 2)
-    j = np.column_stack([left, right]).ravel()
-    pos = np.column_stack([x, rows.astype(float)])
+    pos, kind, rows, cols, i, j = _lattice_arrays(lx, ly, int(NodeKind.BULK),
+                                                  int(NodeKind.TOP), int(NodeKind.BOTTOM))
     return ForceNetwork(
         pos=_frozen(pos), i=_frozen(i), j=_frozen(j), kind=_frozen(kind), row=_frozen(rows),
         col=_frozen(cols), box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
     )
+
+
+@numba.njit(cache=True)
+def _lattice_arrays(lx, ly, bulk, top, bottom):
+    """The lattice's arrays in closed form, one pass, no temporaries: positions (N, 2),
+    kinds, rows, columns, and the edge ends i, j (see the module docstring)."""
+    n = lx * ly
+    pos = np.empty((n, 2))
+    kind = np.full(n, bulk, np.int8)
+    rows = np.empty(n, np.int64)
+    cols = np.empty(n, np.int64)
+    i = np.empty(2 * lx * (ly - 1), np.int64)
+    j = np.empty_like(i)
+    for r in range(ly):
+        odd = r % 2
+        for c in range(lx):
+            v = r * lx + c
+            pos[v, 0] = c + 0.5 * odd
+            pos[v, 1] = r
+            rows[v] = r
+            cols[v] = c
+            if r == 0:
+                kind[v] = top
+            elif r == ly - 1:
+                kind[v] = bottom
+            if r < ly - 1:
+                i[2 * v] = v
+                i[2 * v + 1] = v
+                j[2 * v] = (r + 1) * lx + (c - 1 + odd) % lx
+                j[2 * v + 1] = (r + 1) * lx + (c + odd) % lx
+    return pos, kind, rows, cols, i, j
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:

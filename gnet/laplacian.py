@@ -20,8 +20,9 @@ Backends (``method=``), chosen by measurement on this project's lattices
 * ``"splu"``: SciPy's SuperLU with the ``MMD_AT_PLUS_A`` ordering: always there, the
   fallback. scipy offers no separate symbolic phase, so every solve refactors.
 * ``"amg"``: smoothed-aggregation AMG (pyamg, optional) as a preconditioner for conjugate
-  gradients, warm-started from the previous solution; for networks too large to factor.
-  Converges to ``rtol=1e-12`` in the relative residual.
+  gradients, warm-started from the previous solution; for networks too large to factor
+  (``"auto"`` picks it from :data:`AMG_MIN_NODES` free nodes). Converges to
+  :data:`AMG_RTOL` in the relative residual or refuses the solve.
 
 Nodes with no path through the network to a fixed node (rattlers, floating clusters)
 make L_FF singular. They are found with a connected-components pass first and either
@@ -59,7 +60,24 @@ METHODS = ("auto", "cholmod", "splu", "amg")
 ORDERINGS = ("auto", "amd", "nd")
 #: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
 ND_MIN_NODES = 20_000
+#: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
+#: of CHOLMOD. CHOLMOD is faster up to 4 million nodes (2.4x at 512 x 2000), but its factor
+#: grows as n log n: at 2048 x 5000 (10^7 nodes) it needs ~15.6 GB, AMG a fraction of
+#: that (benchmarks/README.md).
+AMG_MIN_NODES = 5_000_000
+#: Relative residual ‖L_FF y − b‖ / ‖b‖ at which the AMG-preconditioned CG stops, and its
+#: iteration limit (beyond it the solve is refused, never returned half-converged).
+AMG_RTOL = 1e-12
+AMG_MAXITER = 500
 _FLOATING = ("raise", "exclude")
+
+
+def _have_pyamg() -> bool:
+    try:
+        import pyamg  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 class FloatingNodesError(ValueError):
@@ -127,39 +145,238 @@ def _parse_fixed(fixed, n: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 @numba.njit(cache=True)
-def _entry_positions(rows, cols, indptr, indices):
-    """Position in the CSC data array of every COO entry (rows[e], cols[e])."""
-    out = np.empty(rows.size, np.int64)
-    for e in range(rows.size):
-        c = cols[e]
-        r = rows[e]
-        for p in range(indptr[c], indptr[c + 1]):
-            if indices[p] == r:
-                out[e] = p
-                break
-    return out
+def _reduced_pattern(i, j, red, fixed_pos, nf):
+    """The CSC pattern of the lower triangle of L_FF and where every edge adds to it.
+
+    ``red``: reduced index of every node (−1 unless free), ``fixed_pos``: position of
+    every node among the fixed ones (−1 unless fixed). Column c holds its diagonal first,
+    then the rows > c of its free neighbours, sorted, duplicate edges merged. Returns
+    ``indptr, indices`` and per edge the data slots ``slot_a`` (diagonal of i's row),
+    ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), −1 where
+    the edge adds nothing there; then the right-hand-side triplets (edge, free row,
+    fixed position) of the edges from a free to a fixed node, those with i free first.
+    O(E + nnz) (columns are sorted by insertion; their length is the node degree).
+    """
+    n_e = i.size
+    count = np.ones(nf + 1, np.int64)  # the diagonal of every column
+    count[0] = 0
+    n_fa = 0
+    n_fb = 0
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and b >= 0:
+            if a != b:
+                count[min(a, b) + 1] += 1
+        elif a >= 0 and fixed_pos[j[e]] >= 0:
+            n_fa += 1
+        elif b >= 0 and fixed_pos[i[e]] >= 0:
+            n_fb += 1
+    raw_ptr = np.cumsum(count)
+    raw_rows = np.empty(raw_ptr[nf], np.int64)
+    raw_edge = np.full(raw_ptr[nf], -1, np.int64)
+    fill = raw_ptr[:nf].copy()
+    for c in range(nf):
+        raw_rows[fill[c]] = c
+        fill[c] += 1
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and b >= 0 and a != b:
+            c = min(a, b)
+            raw_rows[fill[c]] = max(a, b)
+            raw_edge[fill[c]] = e
+            fill[c] += 1
+    # sort every column's rows (the diagonal stays first: rows >= c) and merge duplicates
+    indptr = np.zeros(nf + 1, np.int64)
+    indices = np.empty(raw_ptr[nf], np.int64)
+    slot_of_raw = np.empty(raw_ptr[nf], np.int64)
+    nnz = 0
+    for c in range(nf):
+        s, t = raw_ptr[c], raw_ptr[c + 1]
+        for p in range(s + 2, t):  # insertion sort of raw_rows[s+1:t] with raw_edge
+            r, ed = raw_rows[p], raw_edge[p]
+            q = p - 1
+            while q > s and raw_rows[q] > r:
+                raw_rows[q + 1], raw_edge[q + 1] = raw_rows[q], raw_edge[q]
+                q -= 1
+            raw_rows[q + 1], raw_edge[q + 1] = r, ed
+        for p in range(s, t):
+            if p == s or raw_rows[p] != raw_rows[p - 1]:
+                indices[nnz] = raw_rows[p]
+                nnz += 1
+            slot_of_raw[p] = nnz - 1
+        indptr[c + 1] = nnz
+    slot_a = np.full(n_e, -1, np.int64)
+    slot_b = np.full(n_e, -1, np.int64)
+    slot_off = np.full(n_e, -1, np.int64)
+    for p in range(raw_ptr[nf]):
+        if raw_edge[p] >= 0:
+            slot_off[raw_edge[p]] = slot_of_raw[p]
+    rhs_edge = np.empty(n_fa + n_fb, np.int64)
+    rhs_free = np.empty(n_fa + n_fb, np.int64)
+    rhs_fixed = np.empty(n_fa + n_fb, np.int64)
+    ia = 0
+    ib = n_fa
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and b >= 0:
+            slot_a[e] = indptr[a]
+            slot_b[e] = indptr[b]
+            if a == b:
+                slot_off[e] = indptr[a]
+        elif a >= 0 and fixed_pos[j[e]] >= 0:
+            slot_a[e] = indptr[a]
+            rhs_edge[ia], rhs_free[ia], rhs_fixed[ia] = e, a, fixed_pos[j[e]]
+            ia += 1
+        elif b >= 0 and fixed_pos[i[e]] >= 0:
+            slot_b[e] = indptr[b]
+            rhs_edge[ib], rhs_free[ib], rhs_fixed[ib] = e, b, fixed_pos[i[e]]
+            ib += 1
+    return (indptr, indices[:nnz].copy(), slot_a, slot_b, slot_off,
+            rhs_edge, rhs_free, rhs_fixed)
 
 
 @numba.njit(cache=True)
-def _symmetric_matvec(indptr, indices, lower, x):
-    """A @ x for a symmetric A stored as its lower triangle in CSC form."""
-    out = np.zeros(x.size)
-    for c in range(x.size):
+def _assemble_lower(k, slot_a, slot_b, slot_off, nnz):
+    """Values of the lower triangle of L_FF (CSC order) for spring constants ``k``.
+
+    The sums run in a fixed order (diagonals of the i ends of free-free edges, of their
+    j ends, the off-diagonal entries, then the edges to fixed nodes, each pass in edge
+    order), the order of the plain ``np.bincount`` assembly, so the values are bit for
+    bit the same as that reference's."""
+    low = np.zeros(nnz)
+    n_e = k.size
+    for e in range(n_e):
+        if slot_off[e] >= 0:
+            low[slot_a[e]] += k[e]
+    for e in range(n_e):
+        if slot_off[e] >= 0:
+            low[slot_b[e]] += k[e]
+    for e in range(n_e):
+        if slot_off[e] >= 0:
+            low[slot_off[e]] += -k[e]
+    for e in range(n_e):
+        if slot_off[e] < 0 and slot_a[e] >= 0:
+            low[slot_a[e]] += k[e]
+    for e in range(n_e):
+        if slot_off[e] < 0 and slot_b[e] >= 0:
+            low[slot_b[e]] += k[e]
+    return low
+
+
+@numba.njit(cache=True)
+def _symmetric_full(indptr, indices, lower):
+    """The full symmetric matrix (CSC, sorted rows) whose lower triangle is given in CSC
+    form: ``(indptr, indices, data)``, in O(nnz) without a COO round trip."""
+    n = indptr.size - 1
+    count = np.zeros(n + 1, np.int64)
+    for c in range(n):
+        count[c + 1] += indptr[c + 1] - indptr[c]
+        for p in range(indptr[c], indptr[c + 1]):
+            if indices[p] != c:
+                count[indices[p] + 1] += 1
+    ptr = np.cumsum(count)
+    idx = np.empty(ptr[n], np.int64)
+    data = np.empty(ptr[n])
+    fill = ptr[:n].copy()
+    for c in range(n):  # the upper part: column c of the transpose, rows < the column
         for p in range(indptr[c], indptr[c + 1]):
             r = indices[p]
-            out[r] += lower[p] * x[c]
             if r != c:
-                out[c] += lower[p] * x[r]
-    return out
+                idx[fill[r]] = c
+                data[fill[r]] = lower[p]
+                fill[r] += 1
+    for c in range(n):  # then the lower part, rows >= c
+        for p in range(indptr[c], indptr[c + 1]):
+            idx[fill[c]] = indices[p]
+            data[fill[c]] = lower[p]
+            fill[c] += 1
+    return ptr, idx, data
+
+
+@numba.njit(cache=True)
+def _adjacency(indptr, indices):
+    """The symmetric adjacency (CSR ``indptr, indices``, no self-loops) of the matrix
+    whose lower triangle has the CSC pattern ``indptr, indices``."""
+    n = indptr.size - 1
+    deg = np.zeros(n + 1, np.int64)
+    for c in range(n):
+        for p in range(indptr[c], indptr[c + 1]):
+            r = indices[p]
+            if r != c:
+                deg[r + 1] += 1
+                deg[c + 1] += 1
+    ptr = np.cumsum(deg)
+    fill = ptr[:n].copy()
+    adj = np.empty(ptr[n], np.int64)
+    for c in range(n):
+        for p in range(indptr[c], indptr[c + 1]):
+            r = indices[p]
+            if r != c:
+                adj[fill[r]] = c
+                fill[r] += 1
+                adj[fill[c]] = r
+                fill[c] += 1
+    return ptr, adj
+
+
+@numba.njit(cache=True)
+def _residual_norms(indptr, indices, lower, x, b):
+    """(‖A x − b‖₂, ‖b‖₂) for a symmetric A stored as its lower triangle in CSC form.
+
+    In numba, not numpy: on a shared machine numpy's multithreaded BLAS made the two
+    norms of a 64 000-entry vector cost ~24 ms, half of a whole 128 x 500 re-solve."""
+    r = -b.copy()
+    for c in range(x.size):
+        for p in range(indptr[c], indptr[c + 1]):
+            row = indices[p]
+            r[row] += lower[p] * x[c]
+            if row != c:
+                r[c] += lower[p] * x[row]
+    res = 0.0
+    norm = 0.0
+    for t in range(x.size):
+        res += r[t] * r[t]
+        norm += b[t] * b[t]
+    return np.sqrt(res), np.sqrt(norm)
+
+
+@numba.njit(cache=True)
+def _kth_smallest(key, k):
+    """The k-th smallest value (0-based) of ``key``, which is reordered in place:
+    quickselect with a three-way partition (ties, common on lattices, cost nothing),
+    expected O(n), deterministic (median-of-three pivots)."""
+    lo = 0
+    hi = key.size - 1
+    while hi > lo:
+        a, b, c = key[lo], key[(lo + hi) // 2], key[hi]
+        pivot = max(min(a, b), min(max(a, b), c))
+        lt, p, gt = lo, lo, hi
+        while p <= gt:
+            if key[p] < pivot:
+                key[lt], key[p] = key[p], key[lt]
+                lt += 1
+                p += 1
+            elif key[p] > pivot:
+                key[gt], key[p] = key[p], key[gt]
+                gt -= 1
+            else:
+                p += 1
+        if k < lt:
+            hi = lt - 1
+        elif k > gt:
+            lo = gt + 1
+        else:
+            return pivot
+    return key[k]
 
 
 @numba.njit(cache=True)
 def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
-    Recursively splits a node set at the median of its longer coordinate extent; the
-    nodes of the first half that have a neighbour in the second half form the separator,
-    which is eliminated after both halves. For planar-like networks (lattices, contact
+    Recursively splits a node set at the median of its longer coordinate extent (found by
+    :func:`_kth_smallest`, not by sorting); the nodes of the first half that have a neighbour in
+    the second half form the separator, which is eliminated after both halves. For planar-like networks (lattices, contact
     graphs) this gives the O(n log n) fill of nested dissection, about half the
     factorization time of CHOLMOD's default AMD on a 512 x 2000 lattice.
     ``indptr, indices``: the symmetric adjacency in CSR form (self-loops ignored).
@@ -183,12 +400,28 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         if m <= leaf:
             out[end - m:end] = work[lo:hi]
             continue
-        seg = work[lo:hi].copy()
-        xs = x[seg]
-        ys = y[seg]
-        coord = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
-        seg = seg[np.argsort(coord, kind="mergesort")]
+        # the half with the smaller coordinates, by a stable partition at the median:
+        # every segment stays in increasing node order, so that the node and neighbour
+        # arrays are read in memory order (with a sort or an unstable selection the
+        # accesses were random: 4 million nodes took 10 times as long as 1 million)
+        seg0 = work[lo:hi]
+        xs = x[seg0]
+        ys = y[seg0]
+        key = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
         half = m // 2
+        med = _kth_smallest(key.copy(), half)
+        n_eq = half - int(np.sum(key < med))  # ties at the median that go first
+        seg = np.empty(m, np.int64)
+        ia, ib = 0, half
+        for t in range(m):
+            if key[t] < med or (key[t] == med and n_eq > 0):
+                if key[t] == med:
+                    n_eq -= 1
+                seg[ia] = seg0[t]
+                ia += 1
+            else:
+                seg[ib] = seg0[t]
+                ib += 1
         task += 1
         for t in range(half, m):
             stamp[seg[t]] = task
@@ -240,7 +473,8 @@ class LaplacianSolver:
         Node indices are checked by :func:`gnet._validate.as_indices`: booleans,
         fractions and negative indices (no wrap-around) are refused.
     method : {"auto", "cholmod", "splu", "amg"}
-        See the module docstring; ``"auto"`` is CHOLMOD when available, else SuperLU.
+        See the module docstring. ``"auto"``: AMG from :data:`AMG_MIN_NODES` free nodes
+        when pyamg is installed, else CHOLMOD when available, else SuperLU.
     on_floating : {"raise", "exclude"}
         What to do with nodes that have no path to a fixed node.
     pos : (N, 2) float, optional
@@ -269,20 +503,14 @@ class LaplacianSolver:
             raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
         if on_floating not in _FLOATING:
             raise ValueError(f"on_floating: expected one of {_FLOATING}, got {on_floating!r}")
-        if method == "auto":
-            method = "cholmod" if HAVE_CHOLMOD else "splu"
         if method == "cholmod" and not HAVE_CHOLMOD:
             raise ValueError("method='cholmod' needs cvxopt (pip install cvxopt); use 'splu'")
-        if method == "amg":
-            try:
-                import pyamg  # noqa: F401
-            except ImportError:
-                raise ValueError("method='amg' needs pyamg (pip install pyamg)") from None
+        if method == "amg" and not _have_pyamg():
+            raise ValueError("method='amg' needs pyamg (pip install pyamg)")
         if ordering not in ORDERINGS:
             raise ValueError(f"ordering: expected one of {ORDERINGS}, got {ordering!r}")
         if ordering == "nd" and pos is None:
             raise ValueError("ordering='nd' needs the node positions: pass pos=")
-        self.method = method
         n = as_int("n_nodes", n_nodes, minimum=1)
         self.n_nodes = n
         self.i = as_indices("i", i, n, item="edge")
@@ -309,34 +537,21 @@ class LaplacianSolver:
         red[self.free_nodes] = np.arange(nf)
         fixed_pos = np.full(n, -1, np.int64)
         fixed_pos[fixed_nodes] = np.arange(fixed_nodes.size)
-        a, b = red[self.i], red[self.j]
-        # edges between two free nodes, and edges from a free node to a fixed one
-        ff = (a >= 0) & (b >= 0)
-        fa = (a >= 0) & (fixed_pos[self.j] >= 0)
-        fb = (b >= 0) & (fixed_pos[self.i] >= 0)
-        e_ff = np.flatnonzero(ff)
-        lo, hi = np.minimum(a[ff], b[ff]), np.maximum(a[ff], b[ff])
-        # lower-triangle entries (row >= col) in CSC order, with the edge and sign of each
-        rows = np.concatenate([a[ff], b[ff], hi, a[fa], b[fb]])
-        cols = np.concatenate([a[ff], b[ff], lo, a[fa], b[fb]])
-        edges = np.concatenate([e_ff, e_ff, e_ff, np.flatnonzero(fa), np.flatnonzero(fb)])
-        signs = np.concatenate([np.ones(2 * e_ff.size), -np.ones(e_ff.size),
-                                np.ones(fa.sum() + fb.sum())])
-        # the CSC pattern (sorted, duplicates merged) and the data slot of every entry
-        pattern = sp.coo_matrix((np.ones(rows.size), (rows, cols)), shape=(nf, nf)).tocsc()
-        pattern.sum_duplicates()
-        pattern.sort_indices()
-        self._indptr, self._indices = pattern.indptr, pattern.indices
-        self._entry = _entry_positions(rows, cols, pattern.indptr, pattern.indices)
-        self._edge_of_entry, self._sign = edges, signs
-        self._rows = pattern.indices.astype(np.int64)
-        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(pattern.indptr))
-        self._nnz = pattern.nnz
-        self._diag = self._rows == self._cols
+        # the lower triangle (row >= col) of L_FF in CSC form, sorted, duplicates merged,
+        # with the data slot of every edge's contributions (numba, O(E + nnz))
+        (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
+         rhs_edge, rhs_free, rhs_fixed) = _reduced_pattern(self.i, self.j, red, fixed_pos, nf)
+        self._nnz = self._indices.size
+        self._rows = self._indices
+        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(self._indptr))
         # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
-        self._rhs_free = np.concatenate([a[fa], b[fb]])
-        self._rhs_edge = np.concatenate([np.flatnonzero(fa), np.flatnonzero(fb)])
-        self._rhs_fixed = np.concatenate([fixed_pos[self.j[fa]], fixed_pos[self.i[fb]]])
+        self._rhs_free, self._rhs_edge, self._rhs_fixed = rhs_free, rhs_edge, rhs_fixed
+        if method == "auto":
+            if nf >= AMG_MIN_NODES and _have_pyamg():
+                method = "amg"
+            else:
+                method = "cholmod" if HAVE_CHOLMOD else "splu"
+        self.method = method
         if ordering == "auto":
             ordering = "nd" if pos is not None and nf >= ND_MIN_NODES else "amd"
         self.ordering = ordering
@@ -371,29 +586,20 @@ class LaplacianSolver:
         """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
         if self._pos is None:
             raise ValueError("elimination_order: the solver was built without pos=")
-        off = ~self._diag
-        adj = sp.csr_matrix((np.ones(off.sum()), (self._rows[off], self._cols[off])),
-                            shape=(self.n_free, self.n_free))
-        adj = (adj + adj.T).tocsr()
+        ptr, adj = _adjacency(self._indptr, self._indices)
         p = self._pos[self.free_nodes]
-        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), adj.indptr, adj.indices, 64)
+        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), ptr, adj, 64)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
         return self._full(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
 
     def _full(self, low) -> sp.csc_matrix:
-        off = ~self._diag
-        return sp.csc_matrix(
-            (np.concatenate([low, low[off]]),
-             (np.concatenate([self._rows, self._cols[off]]),
-              np.concatenate([self._cols, self._rows[off]]))),
-            shape=(self.n_free, self.n_free),
-        )
+        ptr, idx, data = _symmetric_full(self._indptr, self._indices, low)
+        return sp.csc_matrix((data, idx, ptr), shape=(self.n_free, self.n_free))
 
     def _lower(self, k) -> np.ndarray:
-        return np.bincount(self._entry, weights=k[self._edge_of_entry] * self._sign,
-                           minlength=self._nnz)
+        return _assemble_lower(k, self._slot_a, self._slot_b, self._slot_off, self._nnz)
 
     def solve(self, stiffness, fixed_values) -> np.ndarray:
         """Displacements of all nodes, shape (N,), for spring constants ``stiffness`` (E,)
@@ -420,9 +626,7 @@ class LaplacianSolver:
         if self.n_free:
             low = self._lower(k)
             y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
-            norm = np.linalg.norm(rhs)
-            res = np.linalg.norm(
-                _symmetric_matvec(self._indptr, self._indices, low, y_free) - rhs)
+            res, norm = _residual_norms(self._indptr, self._indices, low, y_free, rhs)
             self.residual = float(res / norm) if norm > 0 else float(res)
             y[self.free_nodes] = y_free
         else:
@@ -463,8 +667,16 @@ class LaplacianSolver:
     def _solve_amg(self, low, rhs):
         import pyamg
 
-        ml = pyamg.smoothed_aggregation_solver(self._full(low).tocsr(), symmetry="symmetric")
-        x = ml.solve(rhs, x0=self._last, tol=1e-12, accel="cg", maxiter=500)
+        # the full symmetric matrix in CSC form is its own transpose: .T is the CSR
+        # matrix pyamg wants, without a conversion
+        ml = pyamg.smoothed_aggregation_solver(self._full(low).T, symmetry="symmetric")
+        x, info = ml.solve(rhs, x0=self._last, tol=AMG_RTOL, accel="cg", maxiter=AMG_MAXITER,
+                           return_info=True)
+        if info != 0:
+            raise ValueError(
+                f"method='amg': conjugate gradients did not reach the relative residual "
+                f"{AMG_RTOL:g} in {AMG_MAXITER} iterations (the spring constants may span too "
+                "many decades for this preconditioner); use method='cholmod'")
         self._last = x
         return x
 

@@ -47,9 +47,9 @@ def atomic_path(path):
         raise ValueError(f"{str(path)!r} is a folder; give a file path to write to")
     ensure_out_dir(path.parent)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
-    try:
+    try:  # from here on an interruption (Ctrl-C) removes the temporary file
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
         yield Path(tmp)
         os.replace(tmp, path)
     except BaseException:

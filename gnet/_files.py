@@ -86,6 +86,25 @@ def ensure_out_dir(out) -> Path:
     return out
 
 
+def read_run_json(path) -> dict | None:
+    """The JSON object a run wrote at ``path`` (e.g. ``run.json``) to say what the folder
+    holds, or None when there is none; a file that is not a JSON object is a ValueError
+    saying how to get past it."""
+    import json
+
+    path = Path(path)
+    if not path.is_file():
+        return None
+    try:
+        info = json.loads(path.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        info = None
+    if not isinstance(info, dict):
+        raise ValueError(f"out: {str(path)!r} is not valid JSON; delete it or use another "
+                         "--out folder")
+    return info
+
+
 def json_default(obj):
     """``json.dumps(default=...)`` for numpy scalars and arrays in metadata."""
     import numpy as np

@@ -96,6 +96,7 @@ from gnet._files import (
     folder_lock,
     interrupted,
     mark_progress,
+    read_run_json,
     write_frame,
     write_text,
 )
@@ -649,13 +650,8 @@ def _write_tables(tables: dict, folder: Path) -> list[str]:
 
 
 def _check_run(out: Path, preset: Preset, seed: int) -> dict:
-    path = out / "run.json"
-    if path.is_file():
-        try:
-            info = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            raise ValueError(f"out: {str(path)!r} is not valid JSON; delete it or use another "
-                             "--out folder") from None
+    info = read_run_json(out / "run.json")
+    if info is not None:
         if info.get("preset") != preset.to_dict():
             raise ValueError(f"out: {str(out)!r} holds a run of the preset "
                              f"{info.get('preset', {}).get('name')!r} with other settings; "

@@ -83,7 +83,7 @@ import numpy as np
 import pandas as pd
 
 from gnet import __version__
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, read_run_json, write_frame, write_text
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -429,12 +429,8 @@ def _json_value(x):
 # ---------------------------------------------------------------------- driver
 def _check_study(out: Path, info: dict) -> None:
     path = out / "study.json"
-    if path.is_file():
-        try:
-            old = json.loads(path.read_text())
-        except json.JSONDecodeError:
-            raise ValueError(f"out: {str(path)!r} is not valid JSON; delete it or use another "
-                             "--out folder") from None
+    old = read_run_json(path)
+    if old is not None:
         if old.get("preset") != info["preset"] or old.get("seed") != info["seed"]:
             raise ValueError(f"out: {str(out)!r} holds a study of the preset "
                              f"{old.get('preset', {}).get('name')!r} with seed "

@@ -44,3 +44,17 @@ def test_cli_reports_an_out_under_a_file(tmp_path, capsys):
                  "--out", str(afile / "sub")])
     assert code == 2
     assert "gnet elastic: error: out: cannot create the folder" in capsys.readouterr().err
+
+
+def test_read_run_json(tmp_path):
+    """A run record is a JSON object: none → None; broken or not an object → a message."""
+    from gnet._files import read_run_json
+
+    assert read_run_json(tmp_path / "run.json") is None
+    (tmp_path / "run.json").write_text('{"preset": {"name": "quick"}}')
+    assert read_run_json(tmp_path / "run.json") == {"preset": {"name": "quick"}}
+    for bad in ("{not json", "[1, 2]"):
+        (tmp_path / "run.json").write_text(bad)
+        with pytest.raises(ValueError, match=r"run.json' is not valid JSON; delete it or use "
+                                             r"another --out folder"):
+            read_run_json(tmp_path / "run.json")

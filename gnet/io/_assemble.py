@@ -251,11 +251,11 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     stiffness : (C,) float or None
         Contact stiffness of every row (kept with its row when rows are merged or
         dropped; default 1).
-    duplicates : {"error", "merge", "average"}
-        A disc pair listed twice: an error (formats that list each contact once),
-        kept once after checking both copies agree ("merge", MercuryDPM, where every disc
-        pair must be listed exactly twice: a lone copy is a truncated file), or averaged
-        ("average", experimental data measured from both sides).
+    duplicates : {"error", "average"}
+        A disc pair listed twice: an error (formats that list each contact once), or
+        averaged ("average", experimental data measured from both sides). MercuryDPM,
+        which writes mobile pairs twice and pairs with a fixed particle once, pairs its
+        rows itself (:mod:`gnet.io.mercury`) and passes each contact once.
     gap_tolerance : float or None
         Largest allowed surface gap of a contact, relative to a_i + a_j (finite, >= 0);
         None skips it.
@@ -286,6 +286,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     cpath = path if contacts_path is None else contacts_path
     gap_tolerance = check_gap_tolerance(gap_tolerance)
     check_negative_forces(negative_forces)
+    if duplicates not in ("error", "average"):
+        raise ValueError(f"duplicates: expected 'error' or 'average', got {duplicates!r}")
     ids = np.asarray(ids, dtype=np.int64)
     pos = np.array(pos, dtype=float)
     dim = pos.shape[1] if pos.ndim == 2 and pos.shape[1] in (2, 3) else 2
@@ -361,18 +363,6 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     hi = np.where(wall, 0, np.maximum(ii, jj))
     key_order = np.lexsort((hi, lo))
     same = (lo[key_order][1:] == lo[key_order][:-1]) & (hi[key_order][1:] == hi[key_order][:-1])
-    if duplicates == "merge" and ci.size:  # MercuryDPM: every disc pair exactly twice
-        first = np.flatnonzero(np.concatenate([[True], ~same]))
-        size = np.diff(np.append(first, ci.size))
-        odd = np.flatnonzero((size != 2) & ~wall[key_order[first]])
-        if odd.size:
-            g = int(odd[0])
-            k = int(key_order[first[g]:first[g] + size[g]].min())
-            times = "once" if size[g] == 1 else f"{int(size[g])} times"
-            raise FileFormatError(cpath, f"contact {int(ci[k])}-{int(cj[k])} is listed {times}; "
-                                  "MercuryDPM writes every particle-particle contact exactly "
-                                  "twice (once from each side): a missing copy means a truncated "
-                                  "or edited file", int(contact_lines[k]))
     if same.any():
         if duplicates == "error":
             k = int(np.flatnonzero(same)[0])
@@ -384,24 +374,13 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         gid = np.cumsum(start) - 1
         rep = key_order[start]
         members = key_order
-        if duplicates == "merge":
-            ref = fn[rep[gid]]
-            scale = np.maximum(np.abs(ref), np.abs(fn[members]))
-            differ = np.abs(fn[members] - ref) > 1e-6 * scale
-            if differ.any():
-                k = int(members[np.flatnonzero(differ)[0]])
-                r = int(rep[gid[np.flatnonzero(differ)[0]]])
-                raise FileFormatError(cpath, f"contact {int(ci[k])}-{int(cj[k])} is written "
-                                      f"twice with different normal forces {float(fn[r]):.6g} and "
-                                      f"{float(fn[k]):.6g} (other copy on line {int(contact_lines[r])})",
-                                      int(contact_lines[k]))
-        else:  # "average": experimental forces measured from both discs
-            count = np.bincount(gid)
-            fn = fn.copy()
-            fn[rep] = np.bincount(gid, weights=fn[members]) / count
-            if overlap is not None:
-                overlap = overlap.copy()
-                overlap[rep] = np.bincount(gid, weights=overlap[members]) / count
+        # "average": experimental forces measured from both discs
+        count = np.bincount(gid)
+        fn = fn.copy()
+        fn[rep] = np.bincount(gid, weights=fn[members]) / count
+        if overlap is not None:
+            overlap = overlap.copy()
+            overlap[rep] = np.bincount(gid, weights=overlap[members]) / count
         keep = np.zeros(ci.size, bool)
         keep[rep] = True
         log.info("%s: %d duplicate contact row(s) merged", cpath, int((~keep).sum()))

@@ -518,28 +518,6 @@ def _failed(step: str, exc: Exception) -> pd.DataFrame:
     return pd.DataFrame({"step": [step], "error": [str(exc)]})
 
 
-def _pad_histograms(h: pd.DataFrame, key: str, unit: float = 0.1) -> pd.DataFrame:
-    """Extend every histogram of ``h`` (one per ``key`` value) with empty bins of its own
-    width down and up to multiples of ``unit``, so that histograms on the lattice's bins
-    (width 0.05, starting anywhere on its grid) share edges with the packings' (width 0.1
-    from 0). Exact: the automatic bins of both hold every sample, so P = 0 outside."""
-    frames = []
-    for value, d in h.groupby(key, sort=True):
-        d = d.sort_values("bin_left")
-        w = float((d["bin_right"] - d["bin_left"]).iloc[0])
-        lo, hi = float(d["bin_left"].iloc[0]), float(d["bin_right"].iloc[-1])
-        new_lo = np.floor(lo / unit + 1e-9) * unit
-        new_hi = np.ceil(hi / unit - 1e-9) * unit
-        below = np.arange(round((lo - new_lo) / w)) * w + new_lo
-        above = np.arange(round((new_hi - hi) / w)) * w + hi
-        left = np.concatenate([below, above])
-        pad = pd.DataFrame({key: value, "bin_left": left, "bin_right": left + w, "P": 0.0,
-                            "P_err": 0.0})
-        frames.append(pd.concat([d[[key, "bin_left", "bin_right", "P", "P_err"]], pad],
-                                ignore_index=True).sort_values("bin_left"))
-    return pd.concat(frames, ignore_index=True)
-
-
 def _part_compare(ctx: _Context) -> dict:
     """The comparison of Sec. V; a step that cannot be made (e.g. too few pressures in a
     tiny run) becomes a one-row table ``compare_<step>_failed`` saying why."""
@@ -548,8 +526,8 @@ def _part_compare(ctx: _Context) -> dict:
     t = ctx.tables
     lx0 = ctx.preset.crossover[0][0]
     hN = t["crossover_histogram_F"]
-    hN = _pad_histograms(hN[(hN["lx"] == lx0) & (hN["group"] == "bottom")], "n")
-    hM = _pad_histograms(t["md_linear_histogram_F"], "Pi")
+    hN = compare.pad_histograms(hN[(hN["lx"] == lx0) & (hN["group"] == "bottom")], "n")
+    hM = compare.pad_histograms(t["md_linear_histogram_F"], "Pi")
     cx = t["crossover_crossover"]
     cx = cx[cx["lx"] == lx0].drop(columns=["lx"])
     pk = t["md_linear_packings"].drop(columns=["law"])

@@ -320,7 +320,7 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
     """(P(F) of the bottom layers per n, padded to the packings' bins; the crossover
     table: δS_N and correlations per n), from ``out/network`` or computed."""
     from gnet import crossover, ensemble
-    from gnet.paper import _pad_histograms
+    from gnet.analysis import compare
 
     folder = out / "network"
     marker = folder / "network.json"
@@ -339,7 +339,7 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
     tabs = crossover.ensemble_tables(res, group="all")
     del res
     h = tabs["histogram_F"]
-    hN = _pad_histograms(h[h["group"] == "bottom"], "n")
+    hN = compare.pad_histograms(h[h["group"] == "bottom"], "n")
     cx = tabs["crossover"]
     write_frame(hN, folder / "histogram_F.csv")
     write_frame(cx, folder / "crossover.csv")
@@ -353,7 +353,6 @@ def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame,
     """The npi.csv row of a variant and its best-match table (see the module docstring);
     ``md`` None (no packing analysable) gives a row of NaN."""
     from gnet.analysis import compare
-    from gnet.paper import _pad_histograms
 
     row = {"variant": v.name, "law": v.law, "n_packings": v.n_packings, "N": v.N,
            "mu": float(v.mu), "protocol": v.protocol}
@@ -365,7 +364,7 @@ def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame,
         return row, best
     pk = md["packings"]
     try:
-        match = compare.match_iterations(hN, _pad_histograms(md["histogram_F"], "Pi"),
+        match = compare.match_iterations(hN, compare.pad_histograms(md["histogram_F"], "Pi"),
                                          align=True)
         best = match.best
     except ValueError as exc:

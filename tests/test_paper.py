@@ -236,7 +236,7 @@ def test_padded_histograms_match_the_packing_grid():
     P, _ = np.histogram(x, edges, density=True)
     net = pd.DataFrame({"n": 3, "bin_left": edges[:-1], "bin_right": edges[1:], "P": P,
                         "P_err": 0.01})
-    padded = paper._pad_histograms(net, "n")
+    padded = compare.pad_histograms(net, "n")
     w = padded["bin_right"] - padded["bin_left"]
     assert np.isclose((padded["P"] * w).sum(), 1.0)
     assert np.isclose(padded["bin_left"].min(), 0.3) and np.isclose(padded["bin_right"].max(), 2.0)

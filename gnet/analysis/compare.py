@@ -85,7 +85,8 @@ from gnet.analysis.fits import fit_power_law
 log = logging.getLogger(__name__)
 
 __all__ = ["Match", "correlation_comparison", "deviation_comparison", "equivalent_pressure",
-           "fit_pressure_mapping", "histogram_distance", "match_iterations", "scale_deviation"]
+           "fit_pressure_mapping", "histogram_distance", "match_iterations", "pad_histograms",
+           "scale_deviation"]
 
 #: Histogram distances known to :func:`histogram_distance` and :func:`match_iterations`.
 METRICS = ("L1", "KS")
@@ -830,4 +831,26 @@ def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, ma
     cols = ["system", "n", "Pi", "Pi_err", "pressure", "quantity", "k", "j", "name", "C",
             "C_err"]
     frames = [d[cols].sort_values(["Pi", "name"], kind="stable") for d in (md, net)]
+    return pd.concat(frames, ignore_index=True)
+
+
+def pad_histograms(h: pd.DataFrame, key: str, unit: float = 0.1) -> pd.DataFrame:
+    """Extend every histogram of ``h`` (one per ``key`` value) with empty bins of its own
+    width down and up to multiples of ``unit``, so that histograms on the lattice's bins
+    (width 0.05, starting anywhere on its grid) share edges with the packings' (width 0.1
+    from 0). Exact: the automatic bins of both hold every sample, so P = 0 outside."""
+    frames = []
+    for value, d in h.groupby(key, sort=True):
+        d = d.sort_values("bin_left")
+        w = float((d["bin_right"] - d["bin_left"]).iloc[0])
+        lo, hi = float(d["bin_left"].iloc[0]), float(d["bin_right"].iloc[-1])
+        new_lo = np.floor(lo / unit + 1e-9) * unit
+        new_hi = np.ceil(hi / unit - 1e-9) * unit
+        below = np.arange(round((lo - new_lo) / w)) * w + new_lo
+        above = np.arange(round((new_hi - hi) / w)) * w + hi
+        left = np.concatenate([below, above])
+        pad = pd.DataFrame({key: value, "bin_left": left, "bin_right": left + w, "P": 0.0,
+                            "P_err": 0.0})
+        frames.append(pd.concat([d[[key, "bin_left", "bin_right", "P", "P_err"]], pad],
+                                ignore_index=True).sort_values("bin_left"))
     return pd.concat(frames, ignore_index=True)

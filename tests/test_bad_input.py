@@ -245,3 +245,35 @@ def test_version_and_help_examples(capsys):
         text = capsys.readouterr().out
         assert "examples:\n  gnet " + command in text, command
         assert "(default: " in text, command
+
+
+def test_library_errors_reach_the_cli_in_flag_names(tmp_path, capsys):
+    """A reader error names its parameter as ``contacts=``; under ``gnet analyze`` the user
+    sees the flag ``--contacts`` instead, and no folder is left behind."""
+    out = tmp_path / "out"
+    particles = gnet.io.__file__.replace("gnet/io/__init__.py",
+                                         "data/lammps_real/fix_walls/particles.dump")
+    assert main(["analyze", particles, "--format", "lammps", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "pass --contacts" in err and "contacts=" not in err
+    assert main(["analyze", particles.replace("lammps_real/fix_walls/particles.dump",
+                                              "gnet/P1"), "--scale", "2", "--out", str(out)]) == 2
+    assert "--scale: not an option of the gnet reader (it takes none)" in capsys.readouterr().err
+
+
+def test_flag_names_translates_only_the_commands_own_options():
+    from gnet.cli import build_parser, flag_names
+
+    analyze = build_parser()._subparsers._group_actions[0].choices["analyze"]
+    assert flag_names("contacts: needs a file; pass contacts=", analyze) == (
+        "--contacts: needs a file; pass --contacts")
+    assert flag_names("scale=0.05 gives r < 0; min_contacts=3", analyze) == (
+        "--scale 0.05 gives r < 0; --min-contacts 3")
+    # a library-only parameter, a longer word and a dotted name stay as they are
+    assert flag_names("key: pass key=, not rescale= or net.scale=", analyze) == (
+        "key: pass key=, not rescale= or net.scale=")
+
+
+def test_crossover_refuses_zero_iterations_before_it_runs(tmp_path, capsys):
+    err = _fails(["crossover", "--iterations", "0"], capsys, tmp_path / "cx")
+    assert "--iterations: expected an integer >= 1" in err

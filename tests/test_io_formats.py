@@ -398,7 +398,7 @@ def test_gap_tolerance_is_none_or_finite_nonnegative(tmp_path):
 def test_read_packing_options_are_checked(md, tmp_path):
     with pytest.raises(ValueError, match="unknown packing format"):
         read_packing(DATA / "gnet" / "P1", format="xyz")
-    with pytest.raises(ValueError, match=r"\['timestep'\]: not an option of the gnet reader"):
+    with pytest.raises(ValueError, match=r"timestep=: not an option of the gnet reader"):
         read_packing(DATA / "gnet" / "P1", timestep=3)
     with pytest.raises(ValueError, match="down: expected"):
         read_packing(DATA / "gnet" / "P1", down="up")

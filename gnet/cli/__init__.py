@@ -19,6 +19,7 @@ import contextlib
 import importlib
 import logging
 import pkgutil
+import re
 import sys
 
 
@@ -92,9 +93,29 @@ def hold_out(args):
     return args.exit_stack.enter_context(folder_lock(args.out))
 
 
+def flag_names(message: str, command: argparse.ArgumentParser) -> str:
+    """``message`` (a library error) in the words of ``command``'s options: a library
+    parameter that is also an option of the command, written ``name=`` (``name=value``) or
+    ``name:`` at the start of a clause, becomes its flag (``--name``, ``--name value``).
+    Other words are left as they are, so ``key=`` of a library-only parameter stays."""
+    flags = {a.dest: a.option_strings[-1] for a in command._actions
+             if a.option_strings and a.option_strings[-1].startswith("--")}
+    if not flags:
+        return message
+    names = "|".join(sorted(map(re.escape, flags), key=len, reverse=True))
+
+    def assigned(m):
+        return flags[m.group(1)] + (" " if m.group(2) else "") + m.group(2)
+
+    message = re.sub(rf"(?<![\w.-])({names})=([\w.+-]*)", assigned, message)
+    return re.sub(rf"(^|; |: )({names}):", lambda m: m.group(1) + flags[m.group(2)] + ":",
+                  message)
+
+
 def main(argv=None) -> int:
+    parser = build_parser()
     try:
-        args = build_parser().parse_args(argv)
+        args = parser.parse_args(argv)
     except KeyboardInterrupt:
         print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
@@ -112,7 +133,9 @@ def main(argv=None) -> int:
                   + "rerun the same command to resume", file=sys.stderr)
             return 130
         if isinstance(exc, ValueError | OSError):  # gnet's errors; unreadable/unwritable files
-            print(f"gnet {args.command}: error: {exc}", file=sys.stderr)
+            command = parser._subparsers._group_actions[0].choices[args.command]
+            print(f"gnet {args.command}: error: {flag_names(str(exc), command)}",
+                  file=sys.stderr)
             return 2
         raise
 

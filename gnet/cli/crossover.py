@@ -35,8 +35,9 @@ def register(subparsers) -> None:
                     "the q-model and write crossover.csv, histogram_F.csv, histogram_q.csv, "
                     "profile.csv, fits.csv and figures into --out.")
     add_lattice_arguments(p, realizations_help="default 50")
-    p.add_argument("--iterations", type=int_at_least(0), default=100,
-                   help="last iteration label, default 100")
+    p.add_argument("--iterations", type=int_at_least(1), default=100,
+                   help="last iteration label, default 100 (at least 1: iteration 0 alone "
+                        "is the elastic network, which gnet elastic gives)")
     p.add_argument("--top", choices=crossover.TOP_READINGS, default="sent",
                    help="how the top row's F enters the next network (default sent)")
     p.add_argument("--elastic-n", type=int, choices=(0, 1), default=0,

@@ -458,7 +458,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     if contacts is None:
         raise ValueError("contacts: the LAMMPS reader needs the dump local file of contacts "
                          "(compute property/local patom1 patom2 + compute pair/local force); "
-                         "pass contacts= or --contacts")
+                         "pass contacts=")
     lines = read_lines(path)
     snap = _pick(path, snapshots(path, lines, "ATOMS"), timestep)
     cols = snap["columns"]

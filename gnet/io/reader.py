@@ -162,8 +162,9 @@ def read_packing(path, format="auto", *, contacts=None, down=None,
                "pegs": {"frame", "scale", "id_base", "box_x"}}[fmt]
     unknown = set(options) - allowed
     if unknown:
-        raise ValueError(f"{sorted(unknown)}: not an option of the {fmt} reader (it takes "
-                         f"{sorted(allowed) or 'none'})")
+        given = ", ".join(f"{name}=" for name in sorted(unknown))
+        takes = ", ".join(f"{name}=" for name in sorted(allowed)) or "none"
+        raise ValueError(f"{given}: not an option of the {fmt} reader (it takes {takes})")
     if fmt == "gnet":
         return read_gnet(p, **kw)
     files = sorted(f for f in p.iterdir() if f.is_file()) if p.is_dir() else []

@@ -129,7 +129,8 @@ def folder_lock(out):
     :func:`gnet.ensemble.run` on the same folder) is re-entrant. When the lock is taken
     (outermost level), the temporary files of interrupted atomic writes
     (``.NAME.XXXXXXXX.tmp``) anywhere under ``out`` are removed: only a writer holding the
-    lock makes them.
+    lock makes them. A folder the lock created is removed again if the block leaves nothing
+    in it (a run refused on its arguments leaves no empty ``--out`` behind).
 
     Yields
     ------
@@ -143,6 +144,7 @@ def folder_lock(out):
     """
     import filelock
 
+    created = not Path(out).exists()
     folder = ensure_out_dir(out).resolve()
     entry = _held.get(folder)
     if entry is None:
@@ -153,7 +155,7 @@ def folder_lock(out):
             raise FolderBusyError(
                 f"another gnet run is writing to {str(out)} (lock file "
                 f"{folder / LOCK_NAME}); wait for it or choose another --out") from None
-        entry = _held[folder] = [lock, 0]
+        entry = _held[folder] = [lock, 0, created]
         try:
             remove_temporaries(folder)
         except BaseException:
@@ -167,7 +169,13 @@ def folder_lock(out):
         entry[1] -= 1
         if entry[1] == 0:
             del _held[folder]
+            empty = entry[2] and [p.name for p in folder.iterdir()] == [LOCK_NAME]
+            if empty:
+                (folder / LOCK_NAME).unlink()
             entry[0].release()
+            if empty:
+                with contextlib.suppress(OSError):  # someone wrote into it meanwhile
+                    folder.rmdir()
 
 
 def remove_temporaries(folder) -> int:

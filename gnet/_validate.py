@@ -112,6 +112,19 @@ def as_int(name: str, value, *, minimum: int | None = None) -> int:
     return value
 
 
+def as_preset(value, presets: dict, kind: type):
+    """The preset ``value`` names (a key of ``presets``) or ``value`` itself if it is a
+    ``kind``; names starting with ``_`` (test presets) work but are not listed."""
+    if isinstance(value, str):
+        if value not in presets:
+            listed = sorted(k for k in presets if not k.startswith("_"))
+            raise ValueError(f"preset: unknown preset {value!r}; choose one of {listed}")
+        value = presets[value]
+    if not isinstance(value, kind):
+        raise ValueError(f"preset: expected a preset name or a {kind.__name__}, got {value!r}")
+    return value
+
+
 def as_indices(name: str, value, n: int, *, item: str = "entry") -> np.ndarray:
     """Return ``value`` as a read-only (K,) int64 array of node indices in 0..n−1.
 

@@ -100,7 +100,7 @@ from gnet._files import (
     write_frame,
     write_text,
 )
-from gnet._validate import as_int
+from gnet._validate import as_int, as_preset
 
 log = logging.getLogger(__name__)
 
@@ -701,13 +701,7 @@ def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
     """
     from tqdm.auto import tqdm
 
-    if isinstance(preset, str):
-        if preset not in PRESETS:
-            raise ValueError(f"preset: unknown preset {preset!r}; choose one of "
-                             f"{sorted(PRESETS)}")
-        preset = PRESETS[preset]
-    if not isinstance(preset, Preset):
-        raise ValueError(f"preset: expected a preset name or a Preset, got {preset!r}")
+    preset = as_preset(preset, PRESETS, Preset)
     workers = as_int("workers", workers, minimum=1)
     seed = as_int("seed", seed, minimum=0)
     chosen = list(PARTS) if parts is None else list(parts)

@@ -84,7 +84,7 @@ import pandas as pd
 
 from gnet import __version__
 from gnet._files import ensure_out_dir, read_run_json, write_frame, write_text
-from gnet._validate import as_int
+from gnet._validate import as_int, as_preset
 
 log = logging.getLogger(__name__)
 
@@ -468,13 +468,7 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
 
     from gnet.plots import save_figure
 
-    if isinstance(preset, str):
-        if preset not in PRESETS:
-            raise ValueError(f"preset: unknown preset {preset!r}; choose one of "
-                             f"{sorted(k for k in PRESETS if not k.startswith('_'))}")
-        preset = PRESETS[preset]
-    if not isinstance(preset, StudyPreset):
-        raise ValueError(f"preset: expected a preset name or a StudyPreset, got {preset!r}")
+    preset = as_preset(preset, PRESETS, StudyPreset)
     if PAPER_PAIR[0] not in [float(x) for x in preset.stages] or \
             PAPER_PAIR[1] not in preset.hist_n:
         raise ValueError(f"preset: the stages must hold Π/Π₀ = {PAPER_PAIR[0]:g} and hist_n "

@@ -264,7 +264,7 @@ def test_library_errors_reach_the_cli_in_flag_names(tmp_path, capsys):
 def test_flag_names_translates_only_the_commands_own_options():
     from gnet.cli import build_parser, flag_names
 
-    analyze = build_parser()._subparsers._group_actions[0].choices["analyze"]
+    analyze = build_parser().parse_args(["analyze", "x", "--out", "y"]).command_parser
     assert flag_names("contacts: needs a file; pass contacts=", analyze) == (
         "--contacts: needs a file; pass --contacts")
     assert flag_names("scale=0.05 gives r < 0; min_contacts=3", analyze) == (

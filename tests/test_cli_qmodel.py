@@ -72,7 +72,7 @@ def test_crossover_command(tmp_path):
 
 
 @pytest.mark.parametrize(("argv", "match"), [
-    (["crossover", "--iterations", "-1"], "argument --iterations: expected an integer >= 0"),
+    (["crossover", "--iterations", "-1"], "argument --iterations: expected an integer >= 1"),
     (["crossover", "--hist-iterations", "0,a"],
      "argument --hist-iterations: expected comma-separated integers, got '0,a'"),
     (["crossover", "--hist-iterations", "0,-2"], "argument --hist-iterations: expected integers >= 0"),
@@ -99,8 +99,6 @@ def test_bad_options_exit_before_computing(tmp_path, capsys, argv, match):
 
 
 @pytest.mark.parametrize(("argv", "match"), [
-    (["crossover", "--iterations", "0", "--elastic-n", "1"],
-     "--iterations: expected an integer >= 1 (the --elastic-n label), got 0"),
     (["crossover", "--iterations", "3", "--hist-iterations", "0,50"],
      "--hist-iterations: [50] outside the iterations 0..3"),
     (["crossover", "--iterations", "3", "--elastic-n", "1", "--hist-iterations", "0,1"],

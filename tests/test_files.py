@@ -43,7 +43,7 @@ def test_cli_reports_an_out_under_a_file(tmp_path, capsys):
     code = main(["elastic", "--lx", "4", "--ly", "20", "--realizations", "1", "--no-progress",
                  "--out", str(afile / "sub")])
     assert code == 2
-    assert "gnet elastic: error: out: cannot create the folder" in capsys.readouterr().err
+    assert "gnet elastic: error: --out: cannot create the folder" in capsys.readouterr().err
 
 
 def test_read_run_json(tmp_path):
@@ -58,3 +58,18 @@ def test_read_run_json(tmp_path):
         with pytest.raises(ValueError, match=r"run.json' is not valid JSON; delete it or use "
                                              r"another --out folder"):
             read_run_json(tmp_path / "run.json")
+
+
+def test_folder_lock_removes_only_an_empty_folder_it_created(tmp_path):
+    from gnet._files import LOCK_NAME, folder_lock
+
+    with pytest.raises(ValueError, match="refused"), folder_lock(tmp_path / "new"):
+        raise ValueError("refused on its arguments")
+    assert not (tmp_path / "new").exists()
+    with folder_lock(tmp_path / "kept") as out:
+        (out / "table.csv").write_text("a\n1\n")
+    assert sorted(p.name for p in (tmp_path / "kept").iterdir()) == [LOCK_NAME, "table.csv"]
+    (tmp_path / "mine").mkdir()
+    with folder_lock(tmp_path / "mine"):
+        pass
+    assert (tmp_path / "mine").is_dir()  # the user's folder stays, even when empty

@@ -76,6 +76,7 @@ def build_parser() -> argparse.ArgumentParser:
             continue
         module = importlib.import_module(f"{__name__}.{info.name}")
         module.register(sub)
+    _mark_commands(parser)
     for name, p in sub.choices.items():
         p.formatter_class = HelpFormatter
         lines = EXAMPLES.get(name, ())
@@ -83,6 +84,15 @@ def build_parser() -> argparse.ArgumentParser:
             p.epilog = ((p.epilog + "\n\n") if p.epilog else "") + "examples:\n" + "".join(
                 f"  {line}\n" for line in lines)
     return parser
+
+
+def _mark_commands(parser: argparse.ArgumentParser) -> None:
+    """Record in each (sub)command's defaults the parser that reads its options, so that
+    :func:`main` can put a library error in that command's flag names."""
+    for action in parser._subparsers._group_actions if parser._subparsers else ():
+        for p in action.choices.values():
+            p.set_defaults(command_parser=p)
+            _mark_commands(p)
 
 
 def hold_out(args):
@@ -113,9 +123,8 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
     try:
-        args = parser.parse_args(argv)
+        args = build_parser().parse_args(argv)
     except KeyboardInterrupt:
         print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
         return 130
@@ -133,8 +142,7 @@ def main(argv=None) -> int:
                   + "rerun the same command to resume", file=sys.stderr)
             return 130
         if isinstance(exc, ValueError | OSError):  # gnet's errors; unreadable/unwritable files
-            command = parser._subparsers._group_actions[0].choices[args.command]
-            print(f"gnet {args.command}: error: {flag_names(str(exc), command)}",
+            print(f"gnet {args.command}: error: {flag_names(str(exc), args.command_parser)}",
                   file=sys.stderr)
             return 2
         raise

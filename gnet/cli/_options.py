@@ -181,6 +181,18 @@ def add_lattice_arguments(p: argparse.ArgumentParser, *, realizations_help: str 
     p.add_argument("--no-progress", action="store_true", help=progress_help)
 
 
+def add_run_options(p: argparse.ArgumentParser, *, workers_help: str, seed_help: str) -> None:
+    """The options every long, resumable run takes: ``--workers`` (default: the cores),
+    ``--seed``, ``--out`` and ``--no-progress``."""
+    p.add_argument("--workers", type=int_at_least(1), default=default_workers(),
+                   help=f"local worker processes for {workers_help} (default: the cores "
+                   "available)")
+    p.add_argument("--seed", type=int_at_least(0), default=0, help=seed_help)
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (created; rerunning resumes from it)")
+    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+
+
 def plain(text: str | None) -> str | None:
     """Docstring text for ``--help``: reST roles and literals made plain
     (``:func:`gnet.io.read_packing``` → gnet.io.read_packing, ````x```` → x)."""

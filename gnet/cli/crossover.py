@@ -59,9 +59,6 @@ def register(subparsers) -> None:
 
 def main(args) -> int:
     lx, ly, n_real, hist_n = args.lx, args.ly, args.realizations, args.hist_iterations
-    if args.iterations < args.elastic_n:
-        raise ValueError(f"--iterations: expected an integer >= {args.elastic_n} (the "
-                         f"--elastic-n label), got {args.iterations}")
     if hist_n is None:
         hist_n = tuple(n for n in crossover.DEFAULT_HIST_N
                        if args.elastic_n <= n <= args.iterations)

@@ -16,7 +16,7 @@ import argparse
 import time
 
 from gnet import paper
-from gnet.cli._options import default_workers, int_at_least
+from gnet.cli._options import add_run_options
 
 #: The ``--help`` text (plain: argparse shows no reST).
 DESCRIPTION = (
@@ -40,28 +40,14 @@ def register(subparsers) -> None:
     size.add_argument("--full", dest="preset", action="store_const", const="full",
                       help="the paper's sizes and counts (tens of minutes)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
-    p.add_argument("--workers", type=int_at_least(1), default=default_workers(),
-                   help="local worker processes for ensembles and MD runs (default: the "
-                   "cores available)")
-    p.add_argument("--seed", type=int_at_least(0), default=0,
-                   help="root seed of every part (default 0); two seeds need two folders")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="output folder (created; rerunning resumes from it)")
-    p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    add_run_options(p, workers_help="ensembles and MD runs",
+                    seed_help="root seed of every part (default 0); two seeds need two folders")
     p.set_defaults(func=main, preset="quick")
 
 
 def main(args) -> int:
-    from pathlib import Path
-
-    if args.preset not in paper.PRESETS:
-        raise ValueError(f"--preset: unknown preset {args.preset!r}; choose one of "
-                         f"{sorted(paper.PRESETS)}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out: {str(out)!r} exists and is not a folder; give a folder path")
     t0 = time.perf_counter()
-    res = paper.run(out, args.preset, seed=args.seed, workers=args.workers,
+    res = paper.run(args.out, args.preset, seed=args.seed, workers=args.workers,
                     progress=not args.no_progress)
     counts = paper.counts_text(paper.verdict_counts(res["claims"]))
     resumed = f" (resumed: {', '.join(res['resumed'])})" if res["resumed"] else ""

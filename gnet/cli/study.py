@@ -13,7 +13,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from gnet.cli._options import default_workers, int_at_least
+from gnet.cli._options import add_run_options
 
 #: The ``--help`` text of ``gnet study npi`` (plain: argparse shows no reST).
 NPI_DESCRIPTION = (
@@ -39,14 +39,8 @@ def register(subparsers) -> None:
     size.add_argument("--full", dest="preset", action="store_const", const="full",
                       help="the paper's sizes and every variant (hours; resumes)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # _tiny: tests
-    q.add_argument("--out", required=True, metavar="DIR",
-                   help="output folder (created; rerunning resumes from it)")
-    q.add_argument("--workers", type=int_at_least(1), default=default_workers(),
-                   help="local worker processes for the networks and MD packings (default: "
-                   "the cores available)")
-    q.add_argument("--seed", type=int_at_least(0), default=0,
-                   help="root seed, a non-negative integer (default 0)")
-    q.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    add_run_options(q, workers_help="the networks and MD packings",
+                    seed_help="root seed, a non-negative integer (default 0)")
     q.set_defaults(func=main_npi, preset="quick")
 
 
@@ -55,12 +49,7 @@ def main_npi(args) -> int:
 
     from gnet import study
 
-    if args.preset not in study.PRESETS:
-        raise ValueError(f"--preset: unknown preset {args.preset!r}; choose one of "
-                         f"{sorted(study.PRESETS)}")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out: {str(out)!r} exists and is not a folder; give a folder path")
     t0 = time.perf_counter()
     table = study.npi(out, args.preset, workers=args.workers, seed=args.seed,
                       progress=not args.no_progress)

@@ -271,15 +271,24 @@ def qmodel_record(ss, index: int = 0, *, lx: int, ly: int, q_dist: str,
     return lattice_record(qmodel.propagate(lx, ly, q_dist=q_dist, q_width=q_width, seed=ss))
 
 
-def md_realization(ss, index: int = 0, *, out: str, n: int, law: str, stages) -> list[str]:
+def md_realization(ss, index: int = 0, *, out: str, n: int, law: str, stages,
+                   mu: float | None = None, protocol: str | None = None) -> list[str]:
     """One staged MD run (:func:`gnet.md.compress`, radii from ``ss``) saved under
-    ``out/realizationKKK``; returns the stage folders relative to ``out``."""
-    from gnet.md import compress
+    ``out/realizationKKK``; returns the stage folders relative to ``out`` (the
+    :func:`gnet.ensemble.run` task of ``gnet paper`` and ``gnet study``). Finished stages
+    already on disk are read, not simulated again.
+
+    ``mu`` (friction coefficient) and ``protocol`` (``"quench"``: gnet's rest, the
+    paper's kinetic criterion then the FIRE quench; ``"kinetic"``: the kinetic criterion
+    alone) default to :class:`gnet.md.MDParams` and :class:`gnet.md.RestCriterion`."""
+    from gnet.md import MDParams, RestCriterion, compress
     from gnet.md.protocol import stage_name
 
     rel = f"realization{index:03d}"
-    packs = compress(n, law=law, seed=ss, stages=tuple(stages), out=Path(out) / rel,
-                     progress=False)
+    params = None if mu is None else MDParams(law=law, mu=mu)
+    criterion = None if protocol is None else RestCriterion(quench=protocol == "quench")
+    packs = compress(n, law=law, seed=ss, stages=tuple(stages), params=params,
+                     criterion=criterion, out=Path(out) / rel, progress=False)
     return [f"{rel}/{stage_name(p.meta['stage'], p.meta['pressure_ratio'])}" for p in packs]
 
 

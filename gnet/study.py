@@ -85,11 +85,12 @@ import pandas as pd
 from gnet import __version__
 from gnet._files import ensure_out_dir, read_run_json, write_frame, write_text
 from gnet._validate import as_int, as_preset
+from gnet.paper import MD_PROTOCOL_VERSION, md_realization
 
 log = logging.getLogger(__name__)
 
 __all__ = ["COLUMNS", "FACTORS", "PAPER_C", "PAPER_PAIR", "PAPER_S", "PRESETS", "StudyPreset",
-           "Variant", "md_packings", "npi", "npi_figure", "variants"]
+           "Variant", "npi", "npi_figure", "variants"]
 
 #: The paper's values (Eq. "scale"; Fig. "hist_match"(b)).
 PAPER_C = 100.0
@@ -240,29 +241,11 @@ def variants(preset: StudyPreset) -> list[Variant]:
 
 def _versions() -> dict:
     from gnet.crossover import RECORD_VERSION as CROSSOVER_VERSION
-    from gnet.paper import MD_PROTOCOL_VERSION
 
     return {"study": VERSION, "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION}
 
 
 # ---------------------------------------------------------------------- MD side
-def md_packings(ss, index: int = 0, *, out: str, n: int, law: str, mu: float, protocol: str,
-                stages) -> list[str]:
-    """One staged MD run (:func:`gnet.md.compress`, radii from ``ss``) of the
-    configuration (``law``, ``mu``, ``protocol``) saved under ``out/realizationKKK``;
-    returns the stage folders relative to ``out`` (the :func:`gnet.ensemble.run` task).
-    Finished stages already on disk are read, not simulated again."""
-    from gnet.md import MDParams, RestCriterion, compress
-    from gnet.md.protocol import stage_name
-
-    rel = f"realization{index:03d}"
-    packs = compress(n, law=law, seed=ss, stages=tuple(stages),
-                     params=MDParams(law=law, mu=mu),
-                     criterion=RestCriterion(quench=protocol == "quench"),
-                     out=Path(out) / rel, progress=False)
-    return [f"{rel}/{stage_name(p.meta['stage'], p.meta['pressure_ratio'])}" for p in packs]
-
-
 def _stage_folders(stages, m: int) -> list[str]:
     from gnet.md.protocol import stage_name, stage_plan
 
@@ -279,7 +262,7 @@ def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int,
     rels = _stage_folders(preset.stages, m)
     if all((folder / r / "meta.json").is_file() for r in rels):
         return
-    task = functools.partial(md_packings, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
+    task = functools.partial(md_realization, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
                              protocol=v.protocol, stages=tuple(preset.stages))
     ensemble.run(task, m, seed=[seed, 1], workers=workers, progress=progress,
                  desc=f"MD {v.config}")

@@ -120,7 +120,7 @@ def test_rerun_recomputes_nothing(tiny, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("recomputed")
 
-    for name in ("_network_tables", "_ensure_md", "_md_tables", "_row", "md_packings"):
+    for name in ("_network_tables", "_ensure_md", "_md_tables", "_row", "md_realization"):
         monkeypatch.setattr(study, name, boom)
     table = study.npi(tiny, "_tiny", progress=False)
     pd.testing.assert_frame_equal(pd.read_csv(tiny / "npi.csv"), before)
@@ -137,7 +137,7 @@ def test_lost_variant_is_redone_from_saved_packings(tiny, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("simulated again")
 
-    monkeypatch.setattr(study, "md_packings", boom)
+    monkeypatch.setattr(study, "md_realization", boom)
     monkeypatch.setattr("gnet.md.compress", boom)
     study.npi(tiny, "_tiny", progress=False)
     pd.testing.assert_frame_equal(pd.read_csv(tiny / "npi.csv"), before)

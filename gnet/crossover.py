@@ -428,7 +428,8 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
         if len(sel) < 3:
             fits.append(_label_fit(pd.DataFrame({
                 "model": ["power_law"], "group": ["all"], "parameter": ["failed"],
-                "value": [np.nan], "error": [np.nan],
+                "value": [np.nan], "error": [np.nan], "space": ["linear"], "xmin": [np.nan],
+                "xmax": [np.nan], "n_points": [len(sel)], "chi2_dof": [np.nan],
                 "method": [f"failed: {len(sel)} iteration(s) n > 0 in {lo}..{hi}, need 3"]}),
                 lo, hi))
             continue

@@ -101,6 +101,7 @@ from gnet._files import (
     write_text,
 )
 from gnet._validate import as_int, as_preset
+from gnet.schema import conform
 
 log = logging.getLogger(__name__)
 
@@ -625,7 +626,7 @@ def _write_tables(tables: dict, folder: Path) -> list[str]:
     parquet = _pyarrow()
     written = []
     for name, df in tables.items():
-        flat = df.copy()
+        flat = conform(f"paper/tables/{name}.csv", df).copy()
         flat.attrs = {}
         write_frame(flat, folder / f"{name}.csv")
         written.append(f"{name}.csv")
@@ -789,7 +790,7 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
 
     out = Path(out)
     table = claims_mod.evaluate(tables, preset)
-    write_frame(table, out / "claims.csv")
+    write_frame(conform("paper/claims.csv", table), out / "claims.csv")
     counts = verdict_counts(table)
     set_cols = [c for c in table.columns if c.startswith("verdict_set")]
     seed = info.get("seed", 0)

@@ -39,7 +39,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable
 
-__all__ = ["COLUMNS", "Column", "PAPER_TABLES", "TABLES", "Table", "check_columns", "markdown"]
+__all__ = ["COLUMNS", "Column", "PAPER_TABLES", "TABLES", "Table", "check_columns", "conform",
+           "markdown"]
 
 DTYPES = ("int", "float", "bool", "str")
 
@@ -62,22 +63,34 @@ class Column:
 @dataclasses.dataclass(frozen=True)
 class Table:
     """One CSV table: ``key`` (``"<command>/<file>"``), what one row is (``row``), its
-    ``columns`` in order and the ``optional`` columns that follow them when a flag asks
-    (``row`` says which)."""
+    ``columns`` in order, the ``optional`` columns that follow them when a flag asks
+    (``row`` says which) and the ``placed`` columns: (after, column) pairs of columns
+    written only when the data has them, each right after the column ``after`` names (or
+    first when the table has no such column): ``Pi`` after ``packing`` with ``gnet analyze
+    --pressure-from``, ``z`` after ``y`` for 3D packings."""
 
     key: str
     row: str
     columns: tuple[Column, ...]
     optional: tuple[Column, ...] = ()
+    placed: tuple[tuple[str, Column], ...] = ()
 
     @property
     def names(self) -> list[str]:
         """The column names, in order."""
         return [c.name for c in self.columns]
 
+    def names_with(self, present) -> list[str]:
+        """:attr:`names` with the ``placed`` columns that are in ``present`` in place."""
+        names = self.names
+        for after, c in self.placed:
+            if c.name in present:
+                names.insert(names.index(after) + 1 if after in names else 0, c.name)
+        return names
+
     def column(self, name: str) -> Column:
         """The column called ``name`` (``KeyError`` naming the table if absent)."""
-        for c in self.columns + self.optional:
+        for c in self.columns + self.optional + tuple(c for _, c in self.placed):
             if c.name == name:
                 return c
         raise KeyError(f"{self.key}: no column {name!r}; columns are {self.names}")
@@ -232,22 +245,32 @@ COLUMNS: dict[str, Column] = _by_name([
     # --mechanics (gnet.analysis.mechanics; normal forces only, compressive positive)
     _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
     _c("s_xy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xy"),
+    _c("s_xz", "float", "force/length^(d-1)", "(3D) Love–Weber stress of the particle, xz"),
     _c("s_yy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, yy (y down)"),
+    _c("s_yz", "float", "force/length^(d-1)", "(3D) Love–Weber stress of the particle, yz"),
+    _c("s_zz", "float", "force/length^(d-1)", "(3D) Love–Weber stress of the particle, zz "
+       "(z down)"),
     _c("s_pressure", "float", "force/length^(d-1)", "tr σ_i / d"),
     _c("s_shear", "float", "force/length^(d-1)", "(σ_1 − σ_d)/2 of the particle"),
     _c("s_1", "float", "force/length^(d-1)", "major principal stress of the particle"),
     _c("chain", "int", "1", "force chain of the particle (0 = longest), −1 for none"),
     _c("stress_xx", "float", "force/length^(d-1)", "packing-average stress σ̄, xx"),
     _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy"),
+    _c("stress_xz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, xz"),
     _c("stress_yy", "float", "force/length^(d-1)", "packing-average stress σ̄, yy (NaN "
        "without a periodic width and two walls)"),
+    _c("stress_yz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, yz"),
+    _c("stress_zz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zz"),
     _c("stress_pressure", "float", "force/length^(d-1)", "tr σ̄ / d"),
     _c("stress_deviator", "float", "force/length^(d-1)", "σ̄_1 − σ̄_d"),
     _c("wall_stress", "float", "force/length^(d-1)", "mean wall force / wall length (area in "
        "3D): what σ̄ along the axis equals in static equilibrium"),
     _c("fabric_xx", "float", "1", "fabric tensor R = ⟨n⊗n⟩ over disc–disc contacts, xx"),
     _c("fabric_xy", "float", "1", "fabric tensor, xy"),
+    _c("fabric_xz", "float", "1", "(3D) fabric tensor, xz"),
     _c("fabric_yy", "float", "1", "fabric tensor, yy"),
+    _c("fabric_yz", "float", "1", "(3D) fabric tensor, yz"),
+    _c("fabric_zz", "float", "1", "(3D) fabric tensor, zz"),
     _c("fabric_anisotropy", "float", "1", "a = d(λ_max − λ_min): 0 isotropic"),
     _c("chains", "int", "1", "force chains (Peters et al. 2005: ≥ 3 particles)"),
     _c("chain_fraction", "float", "1", "share of the particles in a chain"),
@@ -290,6 +313,8 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("at_grid_edge", "bool", "-", "the best n is the first or last iteration given"),
     _c("low", "float", "as parameter", "lower end of the one-σ interval"),
     _c("high", "float", "as parameter", "upper end of the one-σ interval"),
+    _c("step", "str", "-", "the step of the comparison: match, mapping, scale, scale_paper, "
+       "correlations or deviation"),
     _c("scope", "str", "-", "pair (one matched (Pi, n)) or all pairs (the fit over them)"),
     _c("dS_MD_err", "float", "1", "its standard error"),
     _c("s", "float", "1", "scale factor δS_MD / δS_N"),
@@ -382,14 +407,14 @@ _TABLE_LIST = [
     _table("elastic/histogram_q.csv", _H, f"dist {_HIST}"),
     _table("elastic/correlation_F.csv", "one row per (k, j)", f"dist {_CORR}"),
     _table("elastic/correlation_q.csv", "one row per (k, j)", f"dist {_CORR}"),
-    _table("elastic/fits.csv", "one row per fitted parameter", f"dist {_FIT} method"),
+    _table("elastic/fits.csv", "one row per fitted parameter", f"dist {_FIT} {_FIT_RANGE} method"),
     _table("elastic/summary.csv", "one row per realization", f"dist realization {_SUMMARY}"),
     # gnet qmodel
     _table("qmodel/histogram_F.csv", _HB, _HIST),
     _table("qmodel/histogram_q.csv", _HB, _HIST),
     _table("qmodel/correlation_F.csv", "one row per (k, j)", _CORR),
     _table("qmodel/correlation_q.csv", "one row per (k, j)", _CORR),
-    _table("qmodel/fits.csv", "one row per fitted parameter", f"{_FIT} method"),
+    _table("qmodel/fits.csv", "one row per fitted parameter", f"{_FIT} {_FIT_RANGE} method"),
     _table("qmodel/summary.csv", "one row per realization", f"realization {_SUMMARY}"),
     _table("qmodel/compare_qmodel.csv", "one row per bin of P(F)", f"{_HIST} P_qmodel z"),
     _table("qmodel/compare_qmodel_summary.csv", "one row per layer group",
@@ -425,13 +450,14 @@ _TABLE_LIST = [
            Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
            id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
                "it (join gnet's results back to your data on it)"},
-           optional="s_xx s_xy s_yy s_pressure s_shear s_1 chain"),
+           optional="s_xx s_xy s_xz s_yy s_yz s_zz s_pressure s_shear s_1 chain"),
     _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
            "--scalar-model, the stress, fabric and chain columns with --mechanics)",
            f"packing pressure {_PACKINGS}",
-           optional="scalar_tensile_edges stress_xx stress_xy stress_yy stress_pressure "
-           "stress_deviator wall_stress fabric_xx fabric_xy fabric_yy fabric_anisotropy "
-           "chains chain_fraction chain_load_fraction"),
+           optional="scalar_tensile_edges stress_xx stress_xy stress_xz stress_yy stress_yz "
+           "stress_zz stress_pressure stress_deviator wall_stress fabric_xx fabric_xy "
+           "fabric_xz fabric_yy fabric_yz fabric_zz fabric_anisotropy chains chain_fraction "
+           "chain_load_fraction"),
     _table("analyze/chains.csv", "one row per force chain (with --mechanics)",
            "packing chain length load load_fraction"),
     _table("analyze/histogram_F.csv", _HB, _HIST),
@@ -459,6 +485,17 @@ _TABLE_LIST = [
            i="first node of the edge", j="second node of the edge",
            stiffness={"unit": "K", "meaning": "spring constant (conductance)"}),
 ]
+#: ``gnet analyze --pressure-from`` labels the rows of every table but chains.csv by Pi;
+#: particles.csv of 3D packings has z after y.
+_PI_LABEL = dataclasses.replace(
+    COLUMNS["Pi"], unit="as read", meaning="(with --pressure-from) the packing's pressure "
+    "as --pressure-from reads it: meta.json's pressure_ratio (else pressure), or the last "
+    "number in its name")
+_Z = Column("z", "float", "file units", "(3D packings) z of the sphere's centre")
+_TABLE_LIST = [dataclasses.replace(t, placed=(("packing", _PI_LABEL),)
+                                   + ((("y", _Z),) if t.key == "analyze/particles.csv" else ()))
+               if t.key.startswith("analyze/") and t.key != "analyze/chains.csv" else t
+               for t in _TABLE_LIST]
 #: Who writes the tables of each key prefix.
 WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
            "md": "gnet md", "analyze": "gnet analyze",
@@ -543,6 +580,10 @@ _COMPARE = [
            "as a spring network (claim II.2)", "lx q_dist realization dS_N df_max",
            dS_N="δS_N of the displacements of the solved network",
            df_max="max |solved − q-model| link force"),
+    *(_table(f"paper/tables/compare_{step}_failed.csv", f"one row: why the {step} step of "
+             "the comparison (Sec. V) could not be made, in place of its table", "step error",
+             error={"dtype": "str", "unit": "-", "meaning": "the reason (the error message)"})
+      for step in ("match", "mapping", "scale", "scale_paper", "correlations", "deviation")),
     _table("paper/claims.csv", "one row per quantitative statement of the paper",
            "id where statement paper paper_value kind table gnet gnet_value gnet_err verdict "
            "how notes", kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
@@ -562,7 +603,7 @@ def check_columns(key: str, names: Iterable[str], *, ordered: bool = True) -> No
     if key not in TABLES:
         raise ValueError(f"key: unknown table {key!r}; known tables are {sorted(TABLES)}")
     table, got = TABLES[key], list(names)
-    want, optional = table.names, [c.name for c in table.optional]
+    want, optional = table.names_with(got), [c.name for c in table.optional]
     rest = got[len(want):]
     if got[:len(want)] == want and rest == [n for n in optional if n in rest]:
         return
@@ -574,6 +615,18 @@ def check_columns(key: str, names: Iterable[str], *, ordered: bool = True) -> No
     if not parts:
         parts = [f"order {got}, expected {want}"]
     raise ValueError(f"{key}: columns differ from gnet.schema.TABLES: " + "; ".join(parts))
+
+
+def conform(key: str, frame):
+    """``frame`` with its columns in the order of ``TABLES[key]`` (its optional columns
+    after them, in theirs), for a writer to write; ``ValueError`` (from
+    :func:`check_columns`) if a column is missing or unknown to the schema, so a writer
+    cannot write a table the schema does not describe."""
+    check_columns(key, frame.columns, ordered=False)
+    table = TABLES[key]
+    order = table.names_with(frame.columns) + [c.name for c in table.optional
+                                               if c.name in frame.columns]
+    return frame if list(frame.columns) == order else frame[order]
 
 
 def _cell(text: str) -> str:
@@ -609,6 +662,8 @@ def markdown() -> str:
                   "| column | dtype | unit | meaning |", "|---|---|---|---|"]
         lines += [f"| `{c.name}` | {c.dtype} | {_cell(c.unit)} | {_cell(c.meaning)} |"
                   for c in t.columns]
+        lines += [f"| `{c.name}` (when present) | {c.dtype} | {_cell(c.unit)} | "
+                  f"{_cell(c.meaning)} |" for _, c in t.placed]
         lines += [f"| `{c.name}` (optional) | {c.dtype} | {_cell(c.unit)} | "
                   f"{_cell(c.meaning)} |" for c in t.optional]
         lines.append("")

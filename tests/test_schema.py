@@ -18,6 +18,7 @@ RUNS = {
     "elastic": ["elastic", *TINY],
     "qmodel": ["qmodel", *TINY],
     "crossover": ["crossover", *TINY, "--iterations", "3"],
+    "crossover-unfitted": ["crossover", *TINY, "--iterations", "1"],  # every fit fails
     "md": ["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--no-progress",
            "--no-figures"],
     "md-ensemble": ["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--ensemble", "2",
@@ -27,6 +28,11 @@ RUNS = {
                        "--no-figures"],
     "analyze-mechanics": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--mechanics",
                           "--no-figures"],
+    "analyze-series": ["analyze", str(ROOT / "data" / "gnet" / "P1"),
+                       str(ROOT / "data" / "gnet" / "P10"), "--pressure-from", "meta",
+                       "--scalar-model", "--mechanics", "--no-figures"],
+    "analyze-3d": ["analyze", str(ROOT / "data" / "lammps_real" / "spheres_3d"), "--wall-types",
+                   "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures"],
 }
 
 
@@ -67,9 +73,23 @@ def test_every_csv_has_the_schema_columns_and_dtypes(written, run):
         frame = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
         schema.check_columns(key, frame.columns)
         table = schema.TABLES[key]
-        for col in table.columns + table.optional:
+        for col in table.columns + table.optional + tuple(c for _, c in table.placed):
             if col.name in frame:
                 _check_dtype(col, frame[col.name], key)
+    if run == "analyze-series":  # every table but chains.csv is labelled by Pi
+        labelled = {k for k, p in written[run].items() if "Pi" in pd.read_csv(p, nrows=0)}
+        assert labelled == set(written[run]) - {"analyze/chains.csv"}
+
+
+def test_writers_put_columns_in_the_schema_order_and_refuse_others():
+    frame = pd.DataFrame({"r": [1.0], "K1": [0.5], "pairs": [3], "r_left": [0.5],
+                          "r_right": [1.5], "K1_err": [0.1], "realizations": [1], "Pi": [10.0]})
+    assert list(schema.conform("analyze/K1.csv", frame).columns) == [
+        "Pi", "r_left", "r_right", "r", "K1", "K1_err", "pairs", "realizations"]
+    with pytest.raises(ValueError, match=r"analyze/K1.csv: .*extra \['nope'\]"):
+        schema.conform("analyze/K1.csv", frame.assign(nope=1))
+    with pytest.raises(ValueError, match=r"missing \['pairs'\]"):
+        schema.conform("analyze/K1.csv", frame.drop(columns="pairs"))
 
 
 @pytest.fixture(scope="module")
@@ -104,23 +124,23 @@ def test_every_schema_table_is_written(written, networks):
 
 
 def test_paper_tables_have_the_schema_columns(paper_tiny):
-    """gnet paper's tables and claims.csv. The md_*_fits tables are checked without
-    order: gnet.paper concatenates per-pressure fit tables, and when a fit fails at some
-    pressure the fit-range columns come after ``method`` (a writer inconsistency)."""
+    """gnet paper's tables and claims.csv, in the schema's order (the writer puts them in
+    it with :func:`gnet.schema.conform`)."""
     files = sorted(paper_tiny.glob("tables/*.csv")) + [paper_tiny / "claims.csv"]
     keys = set()
     for path in files:
         key = f"paper/{path.relative_to(paper_tiny).as_posix()}"
         keys.add(key)
         frame = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
-        ordered = not re.fullmatch(r"paper/tables/md_\w+_fits\.csv", key)
-        schema.check_columns(key, frame.columns, ordered=ordered)
+        schema.check_columns(key, frame.columns)
         table = schema.TABLES[key]
         for col in table.columns + table.optional:
             if col.name in frame:
                 _check_dtype(col, frame[col.name], key)
     # the tiny preset has no Hertz packings; md_hertz_* follow the rule of md_linear_*
-    expected = {k for k in schema.TABLES if k.startswith("paper/") and "md_hertz" not in k}
+    # and a compare_<step>_failed table is written only when its step fails
+    expected = {k for k in schema.TABLES if k.startswith("paper/") and "md_hertz" not in k
+                and not k.endswith("_failed.csv")}
     assert sorted(expected - keys) == []
 
 
@@ -153,6 +173,7 @@ def test_schema_page_lists_every_column_once_per_table():
         part = page.split(f"## `{schema.WRITERS[command]}`\n")[1].split("\n## ")[0]
         section = part.split(f"### `{file}`\n")[1].split("###")[0]
         rows = [line for line in section.splitlines() if line.startswith("| `")]
-        assert [r.split("`")[1] for r in rows] == table.names + [c.name for c in table.optional]
+        assert [r.split("`")[1] for r in rows] == table.names + [
+            c.name for c in tuple(c for _, c in table.placed) + table.optional]
     with pytest.raises(ValueError, match="dtype 'float32'"):
         schema.Column("x", "float32", "a_D", "bad dtype")

@@ -283,13 +283,15 @@ def _h(a) -> str:
 #: sha256 (first 16 hex digits) of the float64 bytes, computed on main at bfc837c (before
 #: d-dimensional networks): node_forces of data/gnet/P1, a lattice and the triangular
 #: reference packing, and the numeric columns of packing_tables([P1, P10], scalar=True).
+#: ``fits`` is of a later change: a failed fit's row has the fitted rows' columns (NaN
+#: range, n_points 0), so the numeric columns of the table grew.
 MAIN_2D = {
     "P1_F": "a19d4b04113568d4", "P1_q": "3b49b378d671845b",
     "lat_F": "ae7f30dbcf2055fe", "lat_q": "14db656162ab1f1a",
     "tri_F": "d42107159eb29cda", "tri_q": "df0ca6f6320dc04f",
     "K1": "df18ab0dfcf7d7e1", "correlation_F": "9d1993148bfc499c",
     "correlation_F_scalar": "5efa1dff69f1c76c", "correlation_q": "619df4dd2e032c3b",
-    "correlation_q_scalar": "32e7275c931a5671", "fits": "e8ac799027e9bdfc",
+    "correlation_q_scalar": "32e7275c931a5671", "fits": "716489141c5e6ee0",
     "histogram_F": "57dbe3afce96fe33", "histogram_F_scalar": "542583d2647b8d19",
     "histogram_q": "5136131245471714", "histogram_q_scalar": "8ee5297951b6b006",
     "packings": "f7f7a7fa6982776d", "particles": "e3a9d17a68811574",

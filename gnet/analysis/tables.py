@@ -65,7 +65,9 @@ def lattice_record(net: ForceNetwork) -> dict:
 
 
 def _safe_fit(fit, hist, label, **kwargs) -> pd.DataFrame:
-    """Run a fit; a fit that cannot be made becomes one explicit row saying why."""
+    """Run a fit; a fit that cannot be made becomes one explicit row saying why, with the
+    columns of a fitted row (no range: ``xmin``, ``xmax``, ``chi2_dof`` NaN, ``n_points``
+    0), so a fits table has the same columns whether its fits succeed or not."""
     try:
         return fit(hist, **kwargs)
     except ValueError as exc:
@@ -73,7 +75,8 @@ def _safe_fit(fit, hist, label, **kwargs) -> pd.DataFrame:
         return pd.DataFrame({"quantity": [hist["quantity"].iloc[0]], "model": [label],
                              "group": ["all"], "parameter": ["failed"], "value": [np.nan],
                              "error": [np.nan], "space": [kwargs.get("space", "linear")],
-                             "method": [f"failed: {exc}"]})
+                             "xmin": [np.nan], "xmax": [np.nan], "n_points": [0],
+                             "chi2_dof": [np.nan], "method": [f"failed: {exc}"]})
 
 
 def lattice_fits(hist_F: pd.DataFrame, hist_q: pd.DataFrame) -> pd.DataFrame:

@@ -21,6 +21,7 @@ import numpy as np
 
 from gnet.cli import hold_out
 from gnet.cli._options import plain
+from gnet.schema import conform
 
 log = logging.getLogger(__name__)
 
@@ -311,7 +312,7 @@ def run(args) -> int:
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format
     for name, df in tables.items():
-        write_table(df, out / f"{name}{suffix}")
+        write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     if args.graphml:
         parts = tables["particles"]
         for lab, stem, net in zip(labels, _file_names(labels), nets):

@@ -24,6 +24,7 @@ from gnet.cli._options import (
     int_list,
 )
 from gnet.laplacian import METHODS
+from gnet.schema import conform
 
 log = logging.getLogger(__name__)
 
@@ -90,7 +91,7 @@ def main(args) -> int:
     tables = crossover.ensemble_tables(results, group=args.group)
     for name in ("crossover", "crossover_groups", "histogram_F", "histogram_q", "profile",
                  "fits"):
-        write_frame(tables[name], out / f"{name}.csv")
+        write_frame(conform(f"crossover/{name}.csv", tables[name]), out / f"{name}.csv")
     write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
                                              "seed": args.seed, "group": args.group},
                                             indent=2))

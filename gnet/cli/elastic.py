@@ -23,6 +23,7 @@ from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame, write_text
 from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
+from gnet.schema import conform
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
 
@@ -70,7 +71,7 @@ def main(args) -> int:
                             k_max=args.k_max, progress=not args.no_progress)
     t_run = time.perf_counter() - t0
     for name, df in tables.items():
-        write_frame(df, out / f"{name}.csv")
+        write_frame(conform(f"elastic/{name}.csv", df), out / f"{name}.csv")
     t1 = time.perf_counter()
     figures = [] if args.no_figures else _figures(tables, out)
     t_fig = time.perf_counter() - t1

@@ -20,6 +20,7 @@ from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
 from gnet.cli import hold_out
 from gnet.cli._options import default_workers, int_at_least
+from gnet.schema import conform
 
 
 def register(subparsers) -> None:
@@ -177,7 +178,7 @@ def main(args) -> int:
     results = ensemble.run(task, m, seed=args.seed, workers=workers, out=out, key=key,
                            progress=not args.no_progress, desc="MD packings")
     frame = pd.DataFrame([row for rows in results for row in rows])
-    write_frame(frame, out / "ensemble_stages.csv")
+    write_frame(conform("md/ensemble_stages.csv", frame), out / "ensemble_stages.csv")
     summary = frame.groupby("pressure_ratio")[["delta_R", "contacts", "Z"]].agg(["mean", "std"])
     print(summary.to_string())
     return 0

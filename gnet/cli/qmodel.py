@@ -18,6 +18,7 @@ from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame, write_text
 from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, positive_float
+from gnet.schema import conform
 
 #: --q-width of --q-dist gaussian when not given (the paper's sigma_q = 0.25).
 GAUSSIAN_WIDTH = 0.25
@@ -70,11 +71,12 @@ def main(args) -> int:
                            progress=not args.no_progress, desc="q-model realizations")
     tables = lattice_tables(records)
     for name, df in tables.items():
-        write_frame(df, out / f"{name}.csv")
+        write_frame(conform(f"qmodel/{name}.csv", df), out / f"{name}.csv")
     comp = qmodel.compare_density(tables["histogram_F"])
-    write_frame(comp, out / "compare_qmodel.csv")
+    write_frame(conform("qmodel/compare_qmodel.csv", comp), out / "compare_qmodel.csv")
     chi2 = pd.DataFrame([{"group": g, **v} for g, v in comp.attrs["chi2"].items()])
-    write_frame(chi2, out / "compare_qmodel_summary.csv")
+    write_frame(conform("qmodel/compare_qmodel_summary.csv", chi2),
+                out / "compare_qmodel_summary.csv")
     write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
                                              "seed": args.seed}, indent=2))
     if not args.no_figures:

@@ -47,7 +47,10 @@ print("s at n = 10 <-> 10 Pi0:", f"{scale['s'].iloc[0]:.3g} ± {scale['s_err'].i
       "(paper 0.030)")
 
 md_corr = pd.concat([md["correlation_F"], md["correlation_q"]])
-corr = compare.correlation_comparison(net["crossover"], md_corr, mapping, n0_pressure=100)
+net_corr = net["correlation_values"].query("group == 'all'")
+corr = compare.correlation_comparison(net_corr, md_corr, mapping, n0_pressure=100)
 corr = corr[(corr["system"] == "MD") | corr["n"].isin(grid)]
-wide = corr.pivot_table(index=["system", "Pi"], columns="name", values="C")
+corr["value"] = [compare.CORRELATION_VALUES[key]
+                 for key in zip(corr["quantity"], corr["k"], corr["j"])]
+wide = corr.pivot_table(index=["system", "Pi"], columns="value", values="C")
 print(wide.round(3).to_string())

@@ -327,7 +327,7 @@ def time_per_network(lx: int, ly: int, *, method: str = "auto", top: str = "sent
 DEFAULT_FIT_RANGES = ((1, None), (10, None))
 
 
-def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGES,
+def ensemble_tables(results, *, fit_ranges=DEFAULT_FIT_RANGES,
                     band: int = 20) -> dict[str, pd.DataFrame]:
     """The tables of ``gnet crossover`` from :func:`realization` results.
 
@@ -335,8 +335,6 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     ----------
     results : sequence of dict
         :func:`realization` outputs, one per realization (all of one size and run).
-    group : str
-        The layer group whose correlations go into ``crossover`` (``"all"`` = every row).
     fit_ranges : sequence of (n_min, n_max)
         Ranges of the fits δS_N ∝ n^α (``n_max=None``: the last label).
     band : int
@@ -346,11 +344,14 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     -------
     dict of DataFrame
         ``crossover``: one row per iteration n: ``n``, ``dS_N``, ``dS_N_err`` (mean and
-        standard error over realizations), ``C0_1``, ``C2_0``, ``Cq0_1``, ``Cq2_0`` with
-        ``*_err`` likewise (for ``group``), ``df_max`` (largest over realizations),
+        standard error over realizations), ``df_max`` (largest over realizations),
         ``df_rms`` (rms over all links of all realizations), ``q_dev_max`` (largest),
         ``clipped`` (nodes floored to build network n, summed over realizations);
-        ``crossover_groups``: the same for every group, with a ``group`` column;
+        ``correlation_values``: the nearest-neighbour values C_0(1), C_2(0) (``quantity``
+        F) and C̃_0(1), C̃_2(0) (``quantity`` q) of :data:`CORRELATION_VALUES`, one row
+        per (``n``, ``quantity``, ``group``, ``k``, ``j``) for every layer group of the
+        run and ``"all"``, with ``C`` and ``C_err`` (mean and standard error over
+        realizations; NaN where the group has too few rows for the separation);
         ``histogram_F``, ``histogram_q``: :func:`gnet.analysis.histograms.lattice_histogram`
         per kept iteration (shared bins), with an ``n`` column; ``profile``: C_0(1) and
         C̃_0(1) per band of ``band`` rows per kept iteration, with ``expected`` =
@@ -371,24 +372,9 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     R = len(results)
     scal = pd.concat([r["scalars"].assign(realization=i) for i, r in enumerate(results)],
                      ignore_index=True)
-    if group not in set(scal["group"]):
-        raise ValueError(f"group: {group!r} is not among the layer groups "
-                         f"{sorted(set(scal['group']))}")
-    cols = ["dS_N", "C0_1", "C2_0", "Cq0_1", "Cq2_0"]
-    g = scal.groupby(["group", "n"], sort=False)
-    agg = g[cols].mean()
-    err = g[cols].std(ddof=1) / np.sqrt(R) if R > 1 else agg * np.nan
-    table = pd.DataFrame(index=agg.index)
-    for c in cols:
-        table[c] = agg[c]
-        table[c + "_err"] = err[c]
-    table["df_max"] = g["df_max"].max()
-    table["df_rms"] = np.sqrt(g["df_rms"].apply(lambda s: np.mean(s**2)))
-    table["q_dev_max"] = g["q_dev_max"].max()
-    table["clipped"] = g["clipped"].sum()
-    groups_table = table.reset_index()
-    main = groups_table[groups_table["group"] == group].drop(columns="group")
-    main = main.sort_values("n").reset_index(drop=True)
+    main, values = _aggregate(scal, R)
+    # the scalars of an iteration are the same in every layer group's row: take "all"
+    scal = scal[scal["group"] == "all"]
 
     kept = sorted(set.intersection(*(set(r["fields"]) for r in results)))
     hists = {"F": [], "q": []}
@@ -408,13 +394,13 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
                 hists[quantity].append(h)
         for n in kept:
             recs = [r["fields"][n] for r in results]
-            for quantity, name in (("F", "C0_1"), ("q", "Cq0_1")):
+            for quantity in ("F", "q"):
                 c = lattice_correlation(recs, quantity, k_max=0, groups=bands)
                 c = c[c["j"] == 1]
                 for _, row in c.iterrows():
                     a, b = bands[row["group"]]
                     profile.append({"n": n, "quantity": quantity, "row_start": a,
-                                    "row_stop": b, name: row["C"], "C": row["C"],
+                                    "row_stop": b, "C": row["C"],
                                     "C_err": row["C_err"]})
     prof = pd.DataFrame(profile)
     if not prof.empty:
@@ -439,8 +425,7 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
             fits.append(_label_fit(fit_power_law(sel["n"].to_numpy(float),
                                                  sel["dS_N"].to_numpy()), lo, hi))
         if R > 1:  # the points of one realization are correlated: spread of per-run fits
-            per = scal[(scal["group"] == group) & (scal["n"] >= lo) & (scal["n"] <= hi)
-                       & (scal["n"] > 0)]
+            per = scal[(scal["n"] >= lo) & (scal["n"] <= hi) & (scal["n"] > 0)]
             b = [_exponent(d["n"].to_numpy(float), d["dS_N"].to_numpy())
                  for _, d in per.groupby("realization")]
             fits.append(_label_fit(pd.DataFrame({
@@ -449,7 +434,7 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
                 "method": [f"mean and standard error of {len(b)} per-realization "
                            "unweighted fits of ln dS_N on ln n"]}), lo, hi))
     out = {
-        "crossover": main, "crossover_groups": groups_table,
+        "crossover": main, "correlation_values": values,
         "histogram_F": pd.concat(hists["F"], ignore_index=True) if hists["F"] else pd.DataFrame(),
         "histogram_q": pd.concat(hists["q"], ignore_index=True) if hists["q"] else pd.DataFrame(),
         "profile": prof, "fits": pd.concat(fits, ignore_index=True),
@@ -457,6 +442,39 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     for df in out.values():
         df.attrs["realizations"] = R
     return out
+
+
+#: Columns of a realization's scalar table holding a correlation value, by prefix: the
+#: quantity ("C": F, "Cq": q) and :data:`CORRELATION_VALUES` (label ``C<k>_<j>``).
+_VALUE_COLUMNS = {pre + label[1:]: (quantity, k, j) for pre, quantity in (("C", "F"), ("Cq", "q"))
+                  for label, k, j in CORRELATION_VALUES}
+
+
+def _aggregate(scal: pd.DataFrame, R: int) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The ``crossover`` and ``correlation_values`` tables (see :func:`ensemble_tables`)
+    from the stacked scalar tables of ``R`` realizations."""
+    cols = ["dS_N", *_VALUE_COLUMNS]
+    g = scal.groupby(["group", "n"], sort=False)
+    agg = g[cols].mean()
+    err = g[cols].std(ddof=1) / np.sqrt(R) if R > 1 else agg * np.nan
+    table = pd.DataFrame(index=agg.index)
+    table["dS_N"] = agg["dS_N"]
+    table["dS_N_err"] = err["dS_N"]
+    table["df_max"] = g["df_max"].max()
+    table["df_rms"] = np.sqrt(g["df_rms"].apply(lambda s: np.mean(s**2)))
+    table["q_dev_max"] = g["q_dev_max"].max()
+    table["clipped"] = g["clipped"].sum()
+    main = table.xs("all", level="group").reset_index().sort_values("n")
+    values = pd.concat([pd.DataFrame({"quantity": quantity, "k": k, "j": j, "C": agg[col],
+                                      "C_err": err[col]}).reset_index()
+                        for col, (quantity, k, j) in _VALUE_COLUMNS.items()],
+                       ignore_index=True)
+    values = values[["n", "quantity", "group", "k", "j", "C", "C_err"]]
+    order = {name: i for i, name in enumerate(dict.fromkeys(scal["group"]))}
+    values = values.sort_values(["n", "quantity", "group", "k", "j"],
+                                key=lambda c: c.map(order) if c.name == "group" else c,
+                                kind="stable")
+    return main.reset_index(drop=True), values.reset_index(drop=True)
 
 
 def _correlation_values(correlation, delta, k_need: int) -> pd.Series:

@@ -205,8 +205,12 @@ MD_PROTOCOL_VERSION = 3
 
 #: Version of the tables the parts of :func:`run` produce (part of the ``.done``
 #: markers). 2: per-realization histogram counts, q-model moments and solved q-model
-#: networks for the claims; the seed in every part's seeds.
-PAPER_TABLES_VERSION = 2
+#: networks for the claims; the seed in every part's seeds. 3: tidy crossover tables
+#: (``crossover_crossover`` without the wide C0_1, ... columns, the correlations in
+#: ``crossover_correlation_values``; no ``crossover_groups``) and
+#: ``compare_correlations`` without ``name``: finished parts of version 2 are recomputed
+#: (from their realization caches, which stay valid), never read in the old layout.
+PAPER_TABLES_VERSION = 3
 
 
 def md_folder(cache, law: str, seed: int = 0) -> Path:
@@ -457,7 +461,7 @@ def _crossover(ctx: _Context, seed: int) -> dict:
                                  method="auto", progress=False)
         res = ensemble.run(task, r, seed=[seed, 103], workers=ctx.workers, out=ctx.cache,
                            key=params, progress=ctx.progress, desc=f"crossover {lx}x{p.ly}")
-        tabs = crossover.ensemble_tables(res, group="all")
+        tabs = crossover.ensemble_tables(res)
         per.append(({"lx": lx}, {k: v for k, v in tabs.items() if not v.empty}))
         for n in hist_n:
             fields.append(({"lx": lx, "n": int(n)},
@@ -530,6 +534,8 @@ def _part_compare(ctx: _Context) -> dict:
     hM = compare.pad_histograms(t["md_linear_histogram_F"], "Pi")
     cx = t["crossover_crossover"]
     cx = cx[cx["lx"] == lx0].drop(columns=["lx"])
+    cv = t["crossover_correlation_values"]
+    cv = cv[(cv["lx"] == lx0) & (cv["group"] == "all")].drop(columns=["lx"])
     pk = t["md_linear_packings"].drop(columns=["law"])
     mc = pd.concat([t["md_linear_correlation_F"], t["md_linear_correlation_q"]],
                    ignore_index=True).drop(columns=["law"])
@@ -559,7 +565,7 @@ def _part_compare(ctx: _Context) -> dict:
         out["compare_scale_paper"] = s_paper
     c_used = mapping if mapping is not None else 100.0
     corr = attempt("correlations", lambda: compare.correlation_comparison(
-        cx, mc, c_used, n0_pressure=100.0))
+        cv, mc, c_used, n0_pressure=100.0))
     if corr is not None:
         out["compare_correlations"] = corr
     s_val = None

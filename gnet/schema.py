@@ -166,14 +166,6 @@ COLUMNS: dict[str, Column] = _by_name([
     # crossover
     _c("dS_N", "float", "1", "strain deviation δS_N of network n (mean over realizations)"),
     _c("dS_N_err", "float", "1", "its standard error"),
-    _c("C0_1", "float", "1", "C_0(1) of F"),
-    _c("C0_1_err", "float", "1", "its standard error"),
-    _c("C2_0", "float", "1", "C_2(0) of F"),
-    _c("C2_0_err", "float", "1", "its standard error"),
-    _c("Cq0_1", "float", "1", "C̃_0(1) of q"),
-    _c("Cq0_1_err", "float", "1", "its standard error"),
-    _c("Cq2_0", "float", "1", "C̃_2(0) of q"),
-    _c("Cq2_0_err", "float", "1", "its standard error"),
     _c("df_max", "float", "F̄", "max |f − f_qmodel| over all links (q-model with the same q "
        "and top forces)"),
     _c("df_rms", "float", "F̄", "rms of f − f_qmodel over all links"),
@@ -296,7 +288,6 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("s_err", "float", "1", "its standard error"),
     _c("system", "str", "-", "MD or network"),
     _c("Pi_err", "float", "Π₀", "error of the equivalent pressure (0 for MD)"),
-    _c("name", "str", "-", "the correlation: C_0(1), C_2(0), C~_0(1) or C~_2(0)"),
     _c("dS", "float", "1", "δS_MD, or s·δS_N for the networks"),
     _c("dS_err", "float", "1", "its standard error"),
     # gnet paper: claims.csv (gnet.claims)
@@ -363,8 +354,7 @@ _FIT = "quantity model group parameter value error space"
 _FIT_RANGE = "xmin xmax n_points chi2_dof"
 _SUMMARY = ("n_nodes n_edges mean_F var_F min_F mean_q sigma_q sigma_q_iqr tensile_fraction "
             "negative_F_nodes row_total_spread delta_S_N")
-_CROSS = ("dS_N dS_N_err C0_1 C0_1_err C2_0 C2_0_err Cq0_1 Cq0_1_err Cq2_0 Cq2_0_err df_max "
-          "df_rms q_dev_max clipped")
+_CROSS = "dS_N dS_N_err df_max df_rms q_dev_max clipped"
 _PARTICLES = "node x y radius F q Z rattler F_wall"
 _PACKINGS = ("N N_C N_C_discs N_C_walls Z Z_nr rattlers rattler_fraction dR dS_MD a_D "
              "layer_spacing overlap_source wall_contacts min_contacts rattler_rule "
@@ -395,10 +385,14 @@ _TABLE_LIST = [
     _table("qmodel/compare_qmodel_summary.csv", "one row per layer group",
            "group chi2 bins max_abs_diff"),
     # gnet crossover
-    _table("crossover/crossover.csv", "one row per iteration n (correlations of --group)",
-           f"n {_CROSS}"),
-    _table("crossover/crossover_groups.csv", "one row per layer group and iteration",
-           f"group n {_CROSS}"),
+    _table("crossover/crossover.csv", "one row per iteration n", f"n {_CROSS}"),
+    _table("crossover/correlation_values.csv", "one row per iteration n, quantity, layer "
+           "group (every group and all) and (k, j): the nearest-neighbour values C_0(1), "
+           "C_2(0), C̃_0(1), C̃_2(0) along the iteration",
+           "n quantity group k j C C_err",
+           C="C_k(j) (F) or C̃_k(j) (q), mean over realizations (NaN where the group has "
+             "too few rows for k)",
+           C_err="standard error of C over realizations (NaN for one)"),
     _table("crossover/histogram_F.csv", "one row per kept iteration and bin", f"n {_HIST}"),
     _table("crossover/histogram_q.csv", "one row per kept iteration and bin", f"n {_HIST}"),
     _table("crossover/profile.csv", "one row per kept iteration and row window",
@@ -490,7 +484,7 @@ _PAPER_NAMES = {
                 "summary"),
     "qmodel": ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits",
                "summary", "compare"),
-    "crossover": ("crossover", "crossover_groups", "histogram_F", "histogram_q", "profile",
+    "crossover": ("crossover", "correlation_values", "histogram_F", "histogram_q", "profile",
                   "fits"),
     "md_linear": ("particles", "packings", "histogram_F", "histogram_q", "histogram_qc",
                   "correlation_F", "correlation_q", "K1", "fits", "stages"),
@@ -525,7 +519,8 @@ _COMPARE = [
       for name, what in (("compare_scale", "gnet's matches"),
                          ("compare_scale_paper", "the paper's matches"))),
     _table("paper/tables/compare_correlations.csv", "one row per system, pressure and "
-           "correlation", "system n Pi Pi_err pressure quantity k j name C C_err",
+           "correlation (C_0(1), C_2(0) of F and C̃_0(1), C̃_2(0) of q)",
+           "system n Pi Pi_err pressure quantity k j C C_err",
            pressure={"unit": "-", "dtype": "str", "meaning": "actual (MD) or equivalent "
                      "(network, Π_eq = c/n)"}),
     _table("paper/tables/compare_deviation.csv", "one row per system and pressure",

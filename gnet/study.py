@@ -336,7 +336,7 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
     res = ensemble.run(task, p.realizations, seed=[seed, 0], workers=workers,
                        out=out / "cache", key=key, progress=progress,
                        desc=f"networks {p.lx}x{p.ly}")
-    tabs = crossover.ensemble_tables(res, group="all")
+    tabs = crossover.ensemble_tables(res)
     del res
     h = tabs["histogram_F"]
     hN = compare.pad_histograms(h[h["group"] == "bottom"], "n")

@@ -55,9 +55,11 @@ def test_crossover_command(tmp_path):
     assert main(argv) == 0
     cx = pd.read_csv(out / "crossover.csv")
     assert list(cx.n) == list(range(13))
-    for c in ("dS_N", "dS_N_err", "C0_1", "C0_1_err", "C2_0", "C2_0_err", "Cq0_1",
-              "Cq0_1_err", "Cq2_0", "Cq2_0_err", "df_max", "df_rms"):
-        assert c in cx.columns, c
+    assert list(cx.columns) == ["n", "dS_N", "dS_N_err", "df_max", "df_rms", "q_dev_max",
+                                "clipped"]
+    cv = pd.read_csv(out / "correlation_values.csv")
+    assert not cv.duplicated(["n", "quantity", "group", "k", "j"]).any()
+    assert len(cv) == 13 * 2 * 4 * 2  # n x (F, q) x (all, top, bulk, bottom) x (k, j)
     assert cx.dS_N.iloc[-1] < cx.dS_N.iloc[0] / 10
     h = pd.read_csv(out / "histogram_F.csv")
     assert sorted(set(h.n)) == [0, 1, 10]

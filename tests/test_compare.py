@@ -327,13 +327,16 @@ def test_correlation_comparison_table():
     out = compare.correlation_comparison(corr_table("n", [0, 10, 100]),
                                          corr_table("Pi", [1.0, 10.0]), 100.0)
     assert len(out) == 4 * 5
-    assert set(out["name"]) == {"C_0(1)", "C_2(0)", "C~_0(1)", "C~_2(0)"}
+    assert "name" not in out.columns
+    assert set(zip(out.quantity, out.k, out.j)) == set(compare.CORRELATION_VALUES)
+    assert list(out.columns) == ["system", "n", "Pi", "Pi_err", "pressure", "quantity", "k",
+                                 "j", "C", "C_err"]
     net = out[out.system == "network"]
     assert sorted(set(net["Pi"])) == [1.0, 10.0, np.inf]
     assert (net["pressure"] == "equivalent").all()
     md = out[out.system == "MD"]
     assert md["n"].isna().all() and (md["pressure"] == "actual").all()
-    c01 = out[(out.name == "C_0(1)")]
+    c01 = out[(out.quantity == "F") & (out.k == 0) & (out.j == 1)]
     assert np.allclose(c01["C"], -1.1)
 
 
@@ -391,21 +394,11 @@ def test_align_in_matching_and_its_limits():
         compare.match_iterations(nets, shifted, align=True)
 
 
-def test_correlation_comparison_accepts_the_wide_crossover_table():
-    long = corr_table("n", [10, 100])
-    wide = pd.DataFrame({"n": [10, 100]})
-    for col, (q, k, j) in compare.WIDE_CORRELATION_COLUMNS.items():
-        sel = long[(long.quantity == q) & (long.k == k) & (long.j == j)]
-        wide[col], wide[col + "_err"] = sel["C"].to_numpy(), sel["C_err"].to_numpy()
-    md = corr_table("Pi", [1.0])
-    a = compare.correlation_comparison(long, md, 100.0)
-    b = compare.correlation_comparison(wide, md, 100.0)
-    pd.testing.assert_frame_equal(a, b)
-    with pytest.raises(ValueError, match=r"missing column\(s\) \['Cq2_0_err'\]"):
-        compare.correlation_comparison(wide.drop(columns="Cq2_0_err"), md, 100.0)
-    with pytest.raises(ValueError, match="expected long columns"):
-        compare.correlation_comparison(wide[["n"]], md, 100.0)
-
+def test_correlation_comparison_refuses_the_old_wide_crossover_table():
+    wide = pd.DataFrame({"n": [10, 100], "C0_1": [-0.1, -0.2], "C0_1_err": [0.01, 0.01]})
+    with pytest.raises(ValueError, match=r"network_corr: missing column\(s\) \['quantity', "
+                       r"'k', 'j', 'C', 'C_err'\].*correlation_values table"):
+        compare.correlation_comparison(wide, corr_table("Pi", [1.0]), 100.0)
 
 
 def test_align_merges_finer_bins_exactly():

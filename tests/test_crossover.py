@@ -155,10 +155,31 @@ def test_fit_ranges_too_short_give_a_failed_row():
     assert len(good) == 3 and np.all(good.value < 0)
     assert list(t["crossover"].n) == [0, 1, 2, 3, 4]
     assert set(t["histogram_F"].n) == {0, 4}
-    with pytest.raises(ValueError, match="group: 'middle' is not among"):
-        crossover.ensemble_tables(rs, group="middle")
     with pytest.raises(ValueError, match="results: no realization"):
         crossover.ensemble_tables([])
+
+
+def test_correlation_values_are_tidy_and_match_an_independent_computation():
+    from gnet.analysis.correlations import correlation, fluctuations
+
+    rs = [crossover.realization(s, i, lx=8, ly=24, n_iter=3, hist_n=(0, 3))
+          for i, s in enumerate(np.random.SeedSequence(4).spawn(3))]
+    t = crossover.ensemble_tables(rs)
+    v = t["correlation_values"]
+    assert list(v.columns) == ["n", "quantity", "group", "k", "j", "C", "C_err"]
+    assert not v.duplicated(["n", "quantity", "group", "k", "j"]).any()
+    assert set(v.group) == {"all", "top", "bulk", "bottom"} and set(v.n) == {0, 1, 2, 3}
+    assert set(zip(v.k, v.j)) == {(k, j) for _, k, j in crossover.CORRELATION_VALUES}
+    assert "C0_1" not in t["crossover"].columns and "group" not in t["crossover"].columns
+    # C_0(1) and C_2(0) of F over all rows at n = 3, from the kept fields, one realization
+    # at a time, then the mean and standard error over the three
+    for k, j in ((0, 1), (2, 0)):
+        per = [correlation(fluctuations(r["fields"][3]["F"][None]), k).set_index(["k", "j"])
+               .loc[(k, j), "C"] for r in rs]
+        row = v[(v.n == 3) & (v.quantity == "F") & (v.group == "all") & (v.k == k)
+                & (v.j == j)].iloc[0]
+        assert row.C == pytest.approx(np.mean(per), rel=1e-12)
+        assert row.C_err == pytest.approx(np.std(per, ddof=1) / np.sqrt(3), rel=1e-9)
 
 
 def _dense_iteration(q, n_iter, top):

@@ -17,7 +17,7 @@ FIGURES = ("md_sample", "scalar_pF", "scalar_cF", "scalar_pq", "scalar_cq",
            "md_pq", "md_contacts", "hist_match", "correlation_comp")
 TABLES = ("elastic_histogram_F", "elastic_correlation_F", "elastic_fits", "elastic_summary",
           "qmodel_histogram_F", "qmodel_compare", "qmodel_summary", "crossover_crossover",
-          "crossover_histogram_F", "crossover_histogram_q", "crossover_profile",
+          "crossover_correlation_values", "crossover_histogram_F", "crossover_histogram_q", "crossover_profile",
           "crossover_fits", "md_linear_packings", "md_linear_histogram_F",
           "md_linear_correlation_F", "md_linear_correlation_q", "md_linear_K1",
           "md_linear_stages", "compare_distances", "compare_best", "compare_mapping",
@@ -117,6 +117,22 @@ def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
     assert new.name == f"md_linear_v{paper.MD_PROTOCOL_VERSION}_seed0"
     assert (new / "realization000" / "stages.csv").is_file()
     assert json.loads(marker.read_text())["versions"]["md_protocol"] == paper.MD_PROTOCOL_VERSION
+
+
+def test_a_crossover_part_of_the_wide_layout_is_not_read(tiny, tmp_path):
+    """Parts finished before the tidy crossover tables (paper tables version 2: wide
+    C0_1, ... columns) are not finished parts: they are recomputed, never misread."""
+    import shutil
+
+    out = tmp_path / "wide"
+    shutil.copytree(tiny, out)
+    assert paper.PAPER_TABLES_VERSION >= 3
+    marker = out / "parts" / "crossover.done"
+    old = json.loads(marker.read_text())
+    assert "crossover_crossover" in paper.load_tables(out)
+    old["versions"]["paper_tables"] = 2
+    marker.write_text(json.dumps(old))
+    assert "crossover_crossover" not in paper.load_tables(out)
 
 
 def test_cache_keys_carry_code_versions():

@@ -720,34 +720,13 @@ def deviation_comparison(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame, ma
 # correlations
 
 
-#: Wide column names of the same values (the ``crossover`` table of
-#: :func:`gnet.crossover.ensemble_tables`), each with a ``<name>_err`` column.
-WIDE_CORRELATION_COLUMNS = {"C0_1": ("F", 0, 1), "C2_0": ("F", 2, 0),
-                            "Cq0_1": ("q", 0, 1), "Cq2_0": ("q", 2, 0)}
-
-
-def _long_correlations(name: str, df, key: str) -> pd.DataFrame:
-    """``df`` in long form (key, quantity, k, j, C, C_err, [group]); a wide table with the
-    columns of :data:`WIDE_CORRELATION_COLUMNS` is melted into it."""
-    long_cols = (key, "quantity", "k", "j", "C", "C_err")
-    wide = list(WIDE_CORRELATION_COLUMNS) + [c + "_err" for c in WIDE_CORRELATION_COLUMNS]
-    if isinstance(df, pd.DataFrame) and "quantity" not in df.columns and any(
-            c in df.columns for c in WIDE_CORRELATION_COLUMNS):
-        as_frame(name, df, (key, *wide))
-        extra = ["group"] if "group" in df.columns else []
-        parts = [df[[key, *extra]].assign(quantity=q, k=k, j=j, C=df[col],
-                                          C_err=df[col + "_err"])
-                 for col, (q, k, j) in WIDE_CORRELATION_COLUMNS.items()]
-        return pd.concat(parts, ignore_index=True)
-    if isinstance(df, pd.DataFrame) and "quantity" not in df.columns:
-        raise ValueError(f"{name}: expected long columns {list(long_cols)} or wide columns "
-                         f"{[key, *wide]}; it has {list(df.columns)}")
-    return as_frame(name, df, long_cols)
+_LONG_HINT = (" (long correlation tables: the correlation_values table of "
+              "gnet.crossover.ensemble_tables, or correlation_F and correlation_q stacked)")
 
 
 def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
     """The four values of :data:`CORRELATION_VALUES` per key, validated."""
-    df = _long_correlations(name, df, key)
+    df = as_frame(name, df, (key, "quantity", "k", "j", "C", "C_err"), hint=_LONG_HINT)
     keys = _keys(name, df, key)
     k = _column(name, df, "k")
     j = _column(name, df, "j")
@@ -772,8 +751,6 @@ def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
     return pd.DataFrame({
         key: keys[rows], "quantity": quantity[rows], "k": k[rows].astype(np.int64),
         "j": j[rows].astype(np.int64),
-        "name": [CORRELATION_VALUES[(q, int(kk), int(jj))]
-                 for q, kk, jj in zip(quantity[rows], k[rows], j[rows])],
         "C": _column(at, sel, "C"),
         "C_err": C_err,
     })
@@ -790,13 +767,12 @@ def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, ma
         Correlations of the iterated networks: columns ``n``, ``quantity`` ("F" or "q"),
         ``k`` (row separation), ``j`` (column offset), ``C``, ``C_err`` (as
         :func:`gnet.analysis.correlations.lattice_correlation`, stacked over n and
-        quantity; ``group`` optional, one value per n). Other (k, j) rows are ignored.
-        The wide form of the ``crossover`` table of
-        :func:`gnet.crossover.ensemble_tables` (``n``, ``C0_1``, ``C2_0``, ``Cq0_1``,
-        ``Cq2_0`` and their ``*_err``) is accepted as it is.
+        quantity, or the ``correlation_values`` table of
+        :func:`gnet.crossover.ensemble_tables` with one layer group selected; ``group``
+        optional, one value per n). Other (k, j) rows are ignored.
     md_corr : DataFrame
         The same for the MD packings, with ``Pi`` (Π/Π₀) instead of ``n`` (k and j in the
-        packing analysis's lag units: j in mean diameters 2 a_D); long or wide form.
+        packing analysis's lag units: j in mean diameters 2 a_D).
     mapping : float or DataFrame
         c of Eq. "scale" or the table of :func:`fit_pressure_mapping`: networks are
         placed at Π_eq = c/n (error c_err/n).
@@ -808,11 +784,10 @@ def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, ma
     DataFrame
         One row per (system, pressure, value): ``system`` ("MD" | "network"), ``n``
         (<NA> for MD), ``Pi`` (actual, or equivalent), ``Pi_err`` (0 for MD),
-        ``pressure`` ("actual" | "equivalent"), ``quantity``, ``k``, ``j``, ``name``
-        (``C_0(1)``, ``C_2(0)``, ``C~_0(1)``, ``C~_2(0)``; ~ marks the q-q
-        correlations C̃), ``C``, ``C_err`` (passed through: NaN where the input has no
-        error estimate, as for a single packing). MD rows first; within a system by
-        ascending Pi, then name.
+        ``pressure`` ("actual" | "equivalent"), ``quantity`` (F: C_k(j), q: C̃_k(j)),
+        ``k``, ``j`` (the values of :data:`CORRELATION_VALUES`), ``C``, ``C_err`` (passed
+        through: NaN where the input has no error estimate, as for a single packing). MD
+        rows first; within a system by ascending Pi, then quantity, k, j.
 
     Raises
     ------
@@ -828,9 +803,9 @@ def correlation_comparison(network_corr: pd.DataFrame, md_corr: pd.DataFrame, ma
                      Pi_err=Pi_err, pressure="equivalent")
     md = md.assign(system="MD", n=pd.array([pd.NA] * len(md), dtype="Int64"), Pi_err=0.0,
                    pressure="actual")
-    cols = ["system", "n", "Pi", "Pi_err", "pressure", "quantity", "k", "j", "name", "C",
-            "C_err"]
-    frames = [d[cols].sort_values(["Pi", "name"], kind="stable") for d in (md, net)]
+    cols = ["system", "n", "Pi", "Pi_err", "pressure", "quantity", "k", "j", "C", "C_err"]
+    frames = [d[cols].sort_values(["Pi", "quantity", "k", "j"], kind="stable")
+              for d in (md, net)]
     return pd.concat(frames, ignore_index=True)
 
 

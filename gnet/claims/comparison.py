@@ -82,9 +82,10 @@ def _(d):
                    shown=f"largest factor {10 ** worst:.2f} over {len(inside)} pressures")
 
 
-def _cc(d, system, name):
+def _cc(d, system, quantity, k, j):
     c = d.table("compare_correlations")
-    c = c[(c["system"] == system) & (c["name"] == name)]
+    c = c[(c["system"] == system) & (c["quantity"] == quantity) & (c["k"] == k)
+          & (c["j"] == j)]
     return c.sort_values("Pi")
 
 
@@ -93,7 +94,7 @@ def _cc(d, system, name):
        "|C_0(1)| of MD at the lowest Pi >= half of that at the highest, and network |C_0(1)| at "
        "the last n < half of n = 0")
 def _(d):
-    m, n = _cc(d, "MD", "C_0(1)"), _cc(d, "network", "C_0(1)")
+    m, n = _cc(d, "MD", "F", 0, 1), _cc(d, "network", "F", 0, 1)
     ok_md = abs(m["C"].iloc[0]) >= 0.5 * abs(m["C"].iloc[-1])
     ok_n = abs(n["C"].iloc[0]) < 0.5 * abs(n["C"].iloc[-1])  # sorted by Pi: first = last n
     return Measure(holds=bool(ok_md and ok_n),
@@ -105,7 +106,7 @@ def _(d):
        "in the networks near the granular limit", "C_2(0): MD small, networks large", "check",
        "largest |C_2(0)| of MD < C_2(0) of the networks at the last n")
 def _(d):
-    m, n = _cc(d, "MD", "C_2(0)"), _cc(d, "network", "C_2(0)")
+    m, n = _cc(d, "MD", "F", 2, 0), _cc(d, "network", "F", 2, 0)
     return Measure(holds=bool(m["C"].abs().max() < n["C"].iloc[0]),
                    shown=f"MD max |C_2(0)| {m['C'].abs().max():.3f}; networks "
                          f"{n['C'].iloc[0]:.3f}")
@@ -114,7 +115,7 @@ def _(d):
 @claim("V.7", "Sec. V, Fig. correlation_comp(b)", "MD q-q vertical correlation consistently "
        "negative", "C~_2(0) < 0 at all Pi", "check", "C~_2(0) < 0 at every MD pressure")
 def _(d):
-    m = _cc(d, "MD", "C~_2(0)")
+    m = _cc(d, "MD", "q", 2, 0)
     return Measure(holds=bool((m["C"] < 0).all()),
                    shown=", ".join(f"{p:g}: {v:.3f}" for p, v in zip(m["Pi"], m["C"])))
 
@@ -123,10 +124,10 @@ def _(d):
        "elastic, uncorrelated near the granular limit", "C~_2(0)(0) < 0, ≈ 0 at large n", "check",
        "C~_2(0)(n = 0) resolved below 0 and |C~_2(0)(last n)| <= max(2 sigma, 0.01)")
 def _(d):
-    a, b = d.cx_at(0), d.cx_at()
-    small = abs(b["Cq2_0"]) <= max(2 * b["Cq2_0_err"], 0.01)
-    vd = worst(effect(a["Cq2_0"], a["Cq2_0_err"], -1), "agrees" if small else "disagrees")
-    return Measure(verdict=vd, shown=f"{a['Cq2_0']:.3f} -> {b['Cq2_0']:.4f}")
+    a, b = d.cx_corr_at("q", 2, 0, 0), d.cx_corr_at("q", 2, 0)
+    small = abs(b["C"]) <= max(2 * b["C_err"], 0.01)
+    vd = worst(effect(a["C"], a["C_err"], -1), "agrees" if small else "disagrees")
+    return Measure(verdict=vd, shown=f"{a['C']:.3f} -> {b['C']:.4f}")
 
 
 @claim("V.9", "Sec. V", "Howell et al.: crossover for packing fractions", "0.77 <= gamma <= "

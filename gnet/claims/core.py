@@ -244,6 +244,26 @@ class Data:
             raise NotComparable(f"iteration n = {n} not in the run")
         return row.iloc[0]
 
+    def cx_corr(self, quantity: str, k: int, j: int, lx=None) -> pd.DataFrame:
+        """C_k(j) (``quantity`` F) or C̃_k(j) (q) of all rows along the iteration: the
+        rows of ``crossover_correlation_values`` (group ``all``), sorted by n."""
+        d = self.cx("correlation_values", lx)
+        d = d[(d["group"] == "all") & (d["quantity"] == quantity) & (d["k"] == k)
+              & (d["j"] == j)]
+        if d.empty:
+            raise NotComparable(f"no crossover correlation {quantity} k={k} j={j}")
+        return d.sort_values("n")
+
+    def cx_corr_at(self, quantity: str, k: int, j: int, n=None, lx=None) -> pd.Series:
+        """The row of :meth:`cx_corr` at iteration ``n`` (None: the last), with ``n``,
+        ``C`` and ``C_err``."""
+        d = self.cx_corr(quantity, k, j, lx)
+        n = int(d["n"].max()) if n is None else n
+        row = d[d["n"] == n]
+        if row.empty:
+            raise NotComparable(f"iteration n = {n} not in the run")
+        return row.iloc[0]
+
     def counts(self, part: str, quantity: str, group: str, **eq):
         """(R, nbins) per-realization counts and edges of ``<part>_realization_counts``
         (see :func:`gnet.claims.noise.dense`) for one ensemble."""

@@ -578,10 +578,9 @@ def _(d):
        "vertically", "C~_0(1) > 0, C~_2(0) < 0", "check", "crossover n = 0, all rows: both "
        "resolved with their signs")
 def _(d):
-    r = d.cx_at(0)
-    return Measure(verdict=worst(effect(r["Cq0_1"], r["Cq0_1_err"], 1),
-                                 effect(r["Cq2_0"], r["Cq2_0_err"], -1)),
-                   shown=f"C~_0(1) = {r['Cq0_1']:.3f}, C~_2(0) = {r['Cq2_0']:.3f}")
+    a, b = d.cx_corr_at("q", 0, 1, 0), d.cx_corr_at("q", 2, 0, 0)
+    return Measure(verdict=worst(effect(a["C"], a["C_err"], 1), effect(b["C"], b["C_err"], -1)),
+                   shown=f"C~_0(1) = {a['C']:.3f}, C~_2(0) = {b['C']:.3f}")
 
 
 def _first_within_noise(d, quantity, reference, keep=None):
@@ -619,10 +618,10 @@ def _(d):
        "iterations", "check", "first n with |C~_0(1)| and |C~_2(0)| both <= max(2 sigma, 0.01); "
        "holds for n <= 20")
 def _(d):
-    c = d.cx("crossover").sort_values("n")
-    ok = ((c["Cq0_1"].abs() <= np.maximum(2 * c["Cq0_1_err"], 0.01))
-          & (c["Cq2_0"].abs() <= np.maximum(2 * c["Cq2_0_err"], 0.01)))
-    n = float(c.loc[ok, "n"].iloc[0]) if ok.any() else math.nan
+    small = [c.set_index("n").eval("abs(C) <= @np.maximum(2 * C_err, 0.01)")
+             for c in (d.cx_corr("q", 0, 1), d.cx_corr("q", 2, 0))]
+    ok = small[0] & small[1]
+    n = float(ok.index[ok.to_numpy()][0]) if ok.any() else math.nan
     return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False,
                    shown=None if np.isfinite(n) else "not reached by the last n")
 
@@ -632,19 +631,19 @@ def _(d):
        "check", "crossover, all rows: C_0(1)(last n) resolved below 0, and |C_0(1)(0)|/2 > "
        "|C_0(1)(last n)| with their errors")
 def _(d):
-    a, b = d.cx_at(0), d.cx_at()
-    v = worst(effect(b["C0_1"], b["C0_1_err"], -1),
-              greater(abs(a["C0_1"]) / 2, a["C0_1_err"] / 2, abs(b["C0_1"]), b["C0_1_err"]))
-    return Measure(verdict=v, shown=f"{a['C0_1']:.3f} (n=0) -> {b['C0_1']:.3f} "
+    a, b = d.cx_corr_at("F", 0, 1, 0), d.cx_corr_at("F", 0, 1)
+    v = worst(effect(b["C"], b["C_err"], -1),
+              greater(abs(a["C"]) / 2, a["C_err"] / 2, abs(b["C"]), b["C_err"]))
+    return Measure(verdict=v, shown=f"{a['C']:.3f} (n=0) -> {b['C']:.3f} "
                                     f"(n={int(b['n'])})")
 
 
 @claim("IV.31", "Fig. iter_cFq_16c", "vertical force correlation grows with iterations",
        "C_2(0) increases", "check", "C_2(0)(last n) - C_2(0)(0) resolved above 0")
 def _(d):
-    a, b = d.cx_at(0), d.cx_at()
-    v = effect(b["C2_0"] - a["C2_0"], float(np.hypot(a["C2_0_err"], b["C2_0_err"])), 1)
-    return Measure(verdict=v, shown=f"{a['C2_0']:.3f} -> {b['C2_0']:.3f}")
+    a, b = d.cx_corr_at("F", 2, 0, 0), d.cx_corr_at("F", 2, 0)
+    v = effect(b["C"] - a["C"], float(np.hypot(a["C_err"], b["C_err"])), 1)
+    return Measure(verdict=v, shown=f"{a['C']:.3f} -> {b['C']:.3f}")
 
 
 @claim("IV.32", "Sec. IV.A.4, Fig. iter_dS_16c", "power law dS_N ∝ n^alpha", "alpha = -1.68 ± "

@@ -32,8 +32,9 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "crossover", help="iterate elastic networks towards the q-model (paper Sec. IV.A.4)",
         description="Iterate k(n) = F(n-1) q / dY from the elastic network (n = 0) towards "
-                    "the q-model and write crossover.csv, histogram_F.csv, histogram_q.csv, "
-                    "profile.csv, fits.csv and figures into --out.")
+                    "the q-model and write crossover.csv, correlation_values.csv, "
+                    "histogram_F.csv, histogram_q.csv, profile.csv, fits.csv and figures "
+                    "into --out.")
     add_lattice_arguments(p, realizations_help="default 50")
     p.add_argument("--iterations", type=int_at_least(0), default=100,
                    help="last iteration label, default 100")
@@ -48,7 +49,8 @@ def register(subparsers) -> None:
                         "each between --elastic-n and --iterations (default those of "
                         f"{','.join(map(str, crossover.DEFAULT_HIST_N))} in that range)")
     p.add_argument("--group", choices=("all", *LAYER_GROUPS), default="all",
-                   help="layer group of the correlations in crossover.csv (default all)")
+                   help="layer group of the correlations figure, correlations.png "
+                        "(correlation_values.csv holds every group; default all)")
     p.add_argument("--figure-group", choices=LAYER_GROUPS, default="bottom",
                    help="layer group of the P(F), P(q) figure (paper: bottom)")
     p.add_argument("--method", choices=METHODS, default="auto",
@@ -89,15 +91,16 @@ def main(args) -> int:
                            scheduler=args.scheduler, out=out, key=params,
                            progress=not args.no_progress,
                            desc=f"crossover realizations ({cost['networks']} networks each)")
-    tables = crossover.ensemble_tables(results, group=args.group)
-    for name in ("crossover", "crossover_groups", "histogram_F", "histogram_q", "profile",
+    tables = crossover.ensemble_tables(results)
+    for name in ("crossover", "correlation_values", "histogram_F", "histogram_q", "profile",
                  "fits"):
         write_frame(tables[name], out / f"{name}.csv")
     write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
                                              "seed": args.seed, "group": args.group},
                                             indent=2))
     if not args.no_figures:
-        write_figures(tables, out, group=args.figure_group, hist_n=hist_n)
+        write_figures(tables, out, group=args.figure_group, hist_n=hist_n,
+                      correlation_group=args.group)
     return 0
 
 
@@ -122,13 +125,14 @@ def _duration(seconds: float) -> str:
     return f"{seconds:.2g} s"
 
 
-def write_figures(tables, out, *, group: str, hist_n) -> None:
+def write_figures(tables, out, *, group: str, hist_n, correlation_group: str = "all") -> None:
     from gnet.plots import crossover as plots
     from gnet.plots import save_figure
 
     if not tables["histogram_F"].empty:
         save_figure(plots.distributions(tables["histogram_F"], tables["histogram_q"],
                                         group=group, ns=hist_n), out / "distributions.png")
-    save_figure(plots.correlations(tables["crossover"]), out / "correlations.png")
+    save_figure(plots.correlations(tables["correlation_values"], group=correlation_group),
+                out / "correlations.png")
     save_figure(plots.strain_deviation(tables["crossover"], tables["fits"]),
                 out / "strain_deviation.png")

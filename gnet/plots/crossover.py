@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from gnet._validate import as_frame
 from gnet.plots._style import PALETTE, family_colors, figure, legend
 from gnet.qmodel import density
 
@@ -69,18 +70,24 @@ def distributions(hist_F: pd.DataFrame, hist_q: pd.DataFrame, *, group: str = "b
     return fig
 
 
-def correlations(table: pd.DataFrame):
-    """C_0(1), C_2(0) (left) and C̃_0(1), C̃_2(0) (right) against n, with error bars
-    (``crossover`` table of :func:`gnet.crossover.ensemble_tables`)."""
+def correlations(values: pd.DataFrame, *, group: str = "all"):
+    """C_0(1), C_2(0) (left) and C̃_0(1), C̃_2(0) (right) of layer ``group`` against n,
+    with error bars (the ``correlation_values`` table of
+    :func:`gnet.crossover.ensemble_tables`: ``n``, ``quantity``, ``group``, ``k``, ``j``,
+    ``C``, ``C_err``)."""
+    from gnet.crossover import CORRELATION_VALUES
+
+    as_frame("values", values, ("n", "quantity", "group", "k", "j", "C", "C_err"))
+    sel = _select(values, group)
     fig, (a, b) = _figure(2)
-    n = table["n"].to_numpy()
-    for ax, cols, title, ylabel in ((a, ("C0_1", "C2_0"), "force-force", "$C_k(j)$"),
-                                    (b, ("Cq0_1", "Cq2_0"), "q-q", r"$\tilde C_k(j)$")):
-        for color, c in zip(PALETTE, cols):
-            label = {"C0_1": "$C_0(1)$", "C2_0": "$C_2(0)$", "Cq0_1": r"$\tilde C_0(1)$",
-                     "Cq2_0": r"$\tilde C_2(0)$"}[c]
-            ax.errorbar(n, table[c], yerr=table[c + "_err"], marker="o", ms=3, color=color,
-                        capsize=2, label=label)
+    for ax, quantity, title, ylabel, mark in ((a, "F", "force-force", "$C_k(j)$", "C"),
+                                              (b, "q", "q-q", r"$\tilde C_k(j)$",
+                                               r"\tilde C")):
+        for color, (_, k, j) in zip(PALETTE, CORRELATION_VALUES):
+            d = sel[(sel["quantity"] == quantity) & (sel["k"] == k) & (sel["j"] == j)]
+            d = d.sort_values("n")
+            ax.errorbar(d["n"], d["C"], yerr=d["C_err"], marker="o", ms=3, color=color,
+                        capsize=2, label=f"${mark}_{k}({j})$")
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xlabel("iteration n")
         ax.set_ylabel(ylabel)

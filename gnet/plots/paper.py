@@ -202,15 +202,20 @@ def hist_match(net_hist, md_hist, best, deviation=None, *, extra_pairs=((100, 0)
 def correlation_comparison(table):
     """C_0(1), C_2(0) (left) and C̃_0(1), C̃_2(0) (right) of MD (filled) and networks
     (open, at Π_eq = c/n) against pressure (the table of
-    :func:`gnet.analysis.compare.correlation_comparison`)."""
-    as_frame("table", table, ("system", "Pi", "name", "C", "C_err"))
+    :func:`gnet.analysis.compare.correlation_comparison`: ``system``, ``Pi``,
+    ``quantity``, ``k``, ``j``, ``C``, ``C_err``)."""
+    from gnet.analysis.compare import CORRELATION_VALUES
+
+    as_frame("table", table, ("system", "Pi", "quantity", "k", "j", "C", "C_err"))
     fig, (axes,) = _figure(2)
-    for ax, names, ylabel in zip(axes, (("C_0(1)", "C_2(0)"), ("C~_0(1)", "C~_2(0)")),
-                                 ("force-force correlation $C_k(j)$",
-                                  r"q-q correlation $\tilde C_k(j)$")):
-        for c, name in zip((PALETTE[0], PALETTE[3]), names):
+    for ax, quantity, ylabel in zip(axes, ("F", "q"), ("force-force correlation $C_k(j)$",
+                                                       r"q-q correlation $\tilde C_k(j)$")):
+        values = [key for key in CORRELATION_VALUES if key[0] == quantity]
+        for c, (_, k, j) in zip((PALETTE[0], PALETTE[3]), values):
+            name = CORRELATION_VALUES[(quantity, k, j)]
             for system, fill in (("MD", True), ("network", False)):
-                d = table[(table["system"] == system) & (table["name"] == name)]
+                d = table[(table["system"] == system) & (table["quantity"] == quantity)
+                          & (table["k"] == k) & (table["j"] == j)]
                 d = d[np.isfinite(d["Pi"])]
                 ax.errorbar(d["Pi"], d["C"], yerr=d["C_err"].fillna(0.0), marker="o", ms=4,
                             color=c, mfc=c if fill else "none", ls="-" if fill else "--",
@@ -316,7 +321,7 @@ def paper_figures(tables: dict, preset, folder, md_packings: dict | None = None,
          lambda: cplots.distributions(cx("histogram_F"), cx("histogram_q"), group="bottom",
                                       ns=ns)),
         ("iter_cFq", "iter_cFq_16c", f"C_0(1), C_2(0), C~_0(1), C~_2(0) along the iteration, "
-         f"Lx = {lx_cx}", lambda: cplots.correlations(cx("crossover"))),
+         f"Lx = {lx_cx}", lambda: cplots.correlations(cx("correlation_values"))),
         ("iter_dS", "iter_dS_16c", f"strain deviation dS_N against n with power-law fits, "
          f"Lx = {lx_cx}", lambda: cplots.strain_deviation(cx("crossover"), cx("fits"))),
         ("iter_profile", "Sec. IV.A.3 (no figure)",

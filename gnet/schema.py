@@ -434,7 +434,15 @@ _TABLE_LIST = [
            "of the included particles)", _HIST),
     _table("analyze/correlation_F.csv", "one row per (k, j)", f"{_CORR} realizations"),
     _table("analyze/correlation_q.csv", "one row per (k, j)", f"{_CORR} realizations"),
-    _table("analyze/K1.csv", "one row per distance bin", _K1),
+    _table("analyze/K1.csv", "one row per distance bin, every bin from 0 to r_max (a bin "
+           "without a pair is a row with pairs 0, realizations 0 and K1, K1_err NaN)", _K1,
+           K1="K1(r): mean f_i f_j of bottom-wall discs at distance r, f normalized by its "
+              "mean, averaged over the packings with a pair in the bin (NaN: no packing has "
+              "one, pairs = 0)",
+           K1_err="standard error of K1 over those packings (NaN for fewer than two)",
+           pairs="pairs of bottom-wall discs in the bin, all packings (0: an empty bin, "
+                 "kept as a row)",
+           realizations="packings with at least one pair in the bin"),
     _table("analyze/fits.csv", "one row per fitted parameter", f"{_FIT} {_FIT_RANGE} method"),
     *(_table(f"analyze/{name}_scalar.csv", f"{row}, of the scalar model solved on each "
              "contact graph (with --scalar-model)", cols)

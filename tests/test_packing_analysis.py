@@ -149,6 +149,27 @@ def test_K1_matches_direct_pair_sum():
             assert row.K1 == pytest.approx(num / den)
 
 
+def test_K1_empty_bins_are_explicit_rows():
+    # pairs at distances 1.2 and 4.1 (packing a) and 1.3 (packing b): every other bin of
+    # [0, 5) is a row with no pair, K1 NaN, never left out or 0
+    a = pk.bottom_K1([0.0, 1.2, 5.3], [1.0, 2.0, 3.0], a_D=1.0, dr=0.5, r_max=5.0)
+    b = pk.bottom_K1([0.0, 1.3], [1.0, 3.0], a_D=1.0, dr=0.5, r_max=5.0)
+    assert len(a) == len(b) == 10 and list(a.r_left) == list(0.5 * np.arange(10))
+    assert list(a.pairs) == [0, 0, 1, 0, 0, 0, 0, 0, 1, 0]
+    assert np.isnan(a.K1[a.pairs == 0]).all() and np.isfinite(a.K1[a.pairs > 0]).all()
+    assert a.K1[2] == pytest.approx(1 * 2 / 4)  # f normalized by its mean 2
+    k = pk.combine([a, b], ["r_left", "r_right", "r"], "K1")
+    assert len(k) == 10
+    assert list(k.pairs) == [0, 0, 2, 0, 0, 0, 0, 0, 1, 0]
+    assert list(k.realizations) == [0, 0, 2, 0, 0, 0, 0, 0, 1, 0]
+    empty = k[k.pairs == 0]
+    assert empty.K1.isna().all() and empty.K1_err.isna().all()
+    assert np.isnan(k.K1_err[8]) and k.K1[8] == pytest.approx(a.K1[8])
+    # one disc on the wall: no pair anywhere, still every bin
+    one = pk.bottom_K1([0.0], [1.0], a_D=1.0, dr=0.5, r_max=5.0)
+    assert len(one) == 10 and (one.pairs == 0).all() and one.K1.isna().all()
+
+
 def test_fit_contacts_recovers_parameters():
     p = np.array([0.01, 0.1, 1, 10, 50, 100])
     nc = 1900 + 120 * p ** 0.45

@@ -59,7 +59,8 @@ Definitions and the choices where the paper is silent
 * **K1(r)** (Mueth et al.; paper Eq. for K_1): over the N_B discs touching the bottom
   wall, f_i the force disc i exerts on the wall divided by the mean over the N_B discs;
   K1(r) = Σ_{i<j, r_ij in bin} f_i f_j / #pairs in the bin, r_ij the minimum-image
-  distance in units of a_D, bins of width ``dr`` = 0.5 a_D.
+  distance in units of a_D, bins of width ``dr`` = 0.5 a_D. Every bin is a row: a bin
+  without a pair has ``pairs`` = 0 and K1 = NaN (over packings: ``realizations`` = 0).
 """
 
 from __future__ import annotations
@@ -567,7 +568,11 @@ def bottom_K1(x, f, *, y=None, box_x=None, box_y=None, a_D, dr: float = 0.5,
     Returns
     -------
     DataFrame
-        ``r_left``, ``r_right``, ``r`` (bin centre, a_D), ``K1``, ``pairs``.
+        One row per bin of width ``dr`` from 0 to ``r_max`` (at most half a periodic
+        length), every bin present: ``r_left``, ``r_right``, ``r`` (bin centre, a_D),
+        ``K1``, ``pairs``. A bin without a pair (and every bin when fewer than two discs
+        touch the wall or their mean force is not positive) is an explicit row with
+        ``pairs`` = 0 and ``K1`` = NaN, never a missing row or a 0.
     """
     x = as_array("x", x, shape=(None,))
     f = as_array("f", f, shape=x.shape)
@@ -677,7 +682,13 @@ def _mean_err(values: np.ndarray) -> tuple[float, float]:
 
 def combine(frames: list[pd.DataFrame], keys: list[str], value: str) -> pd.DataFrame:
     """Mean and standard error over packings of per-packing tables with identical ``keys``
-    rows: columns ``keys``, ``value``, ``value_err``, ``pairs`` (summed), ``realizations``."""
+    rows: columns ``keys``, ``value``, ``value_err``, ``pairs`` (summed), ``realizations``.
+
+    One row per key that any packing has (in order of first appearance). The mean and
+    error are over the packings whose value is finite there (``realizations`` counts
+    them; the error is NaN for fewer than two); a key where no packing has a value (e.g.
+    a K1 bin without a pair: ``pairs`` 0) is kept as a row with ``value`` and
+    ``value_err`` NaN and ``realizations`` 0."""
     stacked = pd.concat([f.assign(_p=p) for p, f in enumerate(frames)], ignore_index=True)
     rows = []
     for key, g in stacked.groupby(keys, sort=False):

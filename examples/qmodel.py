@@ -7,6 +7,7 @@ import numpy as np
 
 import gnet
 from gnet import lattice, qmodel
+from gnet.analysis import strain_deviation
 
 net = qmodel.propagate(128, 500, seed=0)  # q uniform on (0, 1), top row F = 1
 F = gnet.node_forces(net).F.to_numpy().reshape(500, 128)
@@ -19,4 +20,4 @@ q = gnet.node_forces(net).q.to_numpy().reshape(500, 128)[:-1]
 kl, kr = qmodel.spring_constants(q, F)
 solved = lattice.elastic(128, 500, k_left=kl, k_right=kr)
 print(f"spring network: max |f - f_qmodel| = {np.abs(solved.force - net.force).max():.1e}, "
-      f"dS_N = {lattice.strain_deviation(solved):.1e}")
+      f"dS_N = {strain_deviation(solved):.1e}")

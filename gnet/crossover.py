@@ -54,6 +54,7 @@ import pandas as pd
 from gnet import laplacian, lattice, qmodel
 from gnet._validate import as_int
 from gnet.analysis.forces import node_F_q
+from gnet.analysis.summary import strain_deviation
 from gnet.network import ForceNetwork
 
 #: Readings of how the top row's F enters the next network (see the module docstring).
@@ -204,7 +205,7 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
 def _compare(n, solved, F, q_real, q, clipped=0) -> Iteration:
     ref = qmodel.propagate_forces(q, F[0])
     d = solved.force - qmodel.link_forces(q, ref)
-    return Iteration(n=n, net=solved, F=F, q=q_real, dS_N=lattice.strain_deviation(solved),
+    return Iteration(n=n, net=solved, F=F, q=q_real, dS_N=strain_deviation(solved),
                      df_max=float(np.abs(d).max()), df_rms=float(np.sqrt(np.mean(d**2))),
                      clipped=clipped)
 

@@ -227,11 +227,3 @@ def link_forces(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
     f = net.force.reshape(ly - 1, lx, 2)
     return f[..., 0], f[..., 1]
 
-
-def strain_deviation(net: ForceNetwork) -> float:
-    """δS_N of the paper's Eq. "deviation": the variance of the link strains
-    δY = Y_i − Y_j about their mean ΔY, divided by ΔY². Zero for the q-model network
-    (all strains equal), about 0.2 in the elastic limit per the paper."""
-    dy = net.displacement[net.i] - net.displacement[net.j]
-    mean = dy.mean()
-    return float(np.mean((dy - mean) ** 2) / mean**2)

@@ -380,7 +380,8 @@ def _solved_qmodel(recs) -> pd.DataFrame:
     (:func:`gnet.qmodel.spring_constants`) solved by :func:`gnet.laplacian.solve` with the
     top row at (Ly − 1)ΔY and the bottom row at 0; δS_N of the solved displacements and
     the largest |solved − q-model| link force, per realization (paper Eq. "q_Rvals")."""
-    from gnet import laplacian, lattice, qmodel
+    from gnet import laplacian, qmodel
+    from gnet.analysis.summary import strain_deviation
 
     rows = []
     for r, rec in enumerate(recs):
@@ -393,7 +394,7 @@ def _solved_qmodel(recs) -> pd.DataFrame:
         fixed = (np.concatenate([top, bottom]),
                  np.concatenate([np.full(top.size, ly - 1.0), np.zeros(bottom.size)]))
         solved = laplacian.solve(net, fixed)
-        rows.append({"realization": r, "dS_N": lattice.strain_deviation(solved),
+        rows.append({"realization": r, "dS_N": strain_deviation(solved),
                      "df_max": float(np.abs(solved.force - qmodel.link_forces(q, F)).max())})
     return pd.DataFrame(rows)
 

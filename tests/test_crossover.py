@@ -5,6 +5,7 @@ import pytest
 
 import gnet
 from gnet import crossover, laplacian, lattice, qmodel
+from gnet.analysis import strain_deviation
 
 
 @pytest.fixture(scope="module")
@@ -18,7 +19,7 @@ def test_network_zero_is_the_elastic_network(run16):
     assert its[0].n == 0
     el = lattice.elastic(16, 60, k_left=q, k_right=1 - q)
     np.testing.assert_allclose(its[0].net.force, el.force, rtol=0, atol=1e-12)
-    assert its[0].dS_N == pytest.approx(lattice.strain_deviation(el), rel=1e-10)
+    assert its[0].dS_N == pytest.approx(strain_deviation(el), rel=1e-10)
 
 
 def test_network_n_uses_the_forces_of_network_n_minus_1(run16):

@@ -6,6 +6,7 @@ import scipy.stats
 
 import gnet
 from gnet import lattice
+from gnet.analysis import strain_deviation
 from gnet.laplacian import kcl_residual, kvl_residual
 
 
@@ -54,7 +55,7 @@ def test_uniform_springs_give_F_one_and_q_half():
     df = gnet.node_forces(net)
     np.testing.assert_allclose(df.F, 1.0, rtol=1e-12)
     np.testing.assert_allclose(df.q.dropna(), 0.5, rtol=1e-12)
-    assert lattice.strain_deviation(net) == pytest.approx(0.0, abs=1e-24)
+    assert strain_deviation(net) == pytest.approx(0.0, abs=1e-24)
 
 
 @pytest.mark.parametrize("dist", lattice.DISTRIBUTIONS)

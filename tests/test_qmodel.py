@@ -9,6 +9,7 @@ from scipy import stats
 
 import gnet
 from gnet import lattice, qmodel
+from gnet.analysis import strain_deviation
 
 
 def test_rows_carry_the_same_total_to_round_off():
@@ -74,10 +75,10 @@ def test_spring_network_reproduces_the_qmodel():
     kl, kr = qmodel.spring_constants(q, F, dY=0.37)
     solved = lattice.elastic(16, 40, k_left=kl, k_right=kr)
     np.testing.assert_allclose(solved.force, net.force, rtol=0, atol=1e-12)
-    assert lattice.strain_deviation(solved) < 1e-24
+    assert strain_deviation(solved) < 1e-24
     assert solved.meta["dY"] == pytest.approx(0.37, rel=1e-12)
     # the q-model network itself: its stiffness is the equivalent spring network
-    assert lattice.strain_deviation(net) == 0.0
+    assert strain_deviation(net) == 0.0
     np.testing.assert_allclose(gnet.laplacian.kvl_residual(net), 0.0, atol=1e-14)
     assert np.abs(gnet.laplacian.kcl_residual(net, lattice.fixed_nodes(16, 40))).max() < 1e-13
 

@@ -28,7 +28,7 @@ def test_elastic_network_summary_matches_direct_computation():
     iqr = df.q.quantile(0.75) - df.q.quantile(0.25)
     assert s["sigma_q_iqr"] == pytest.approx(iqr / 1.3489795, rel=1e-6)
     assert s["tensile_fraction"] == pytest.approx(np.mean(net.force < 0))
-    assert s["delta_S_N"] == pytest.approx(gnet.lattice.strain_deviation(net))
+    assert s["delta_S_N"] == pytest.approx(gnet.analysis.strain_deviation(net))
     assert s["row_total_spread"] < 1e-12
     assert 0 < s["tensile_fraction"] < 0.05  # the paper: "less than 1% of the branches"
 
@@ -68,6 +68,26 @@ def test_non_scalar_network_has_no_strain_deviation():
     s = network_summary(net)
     assert np.isnan(s["delta_S_N"]) and np.isnan(s["row_total_spread"])
     assert s["tensile_fraction"] == 0.5
+
+
+def test_strain_deviation_exact_and_scale_free():
+    from gnet.analysis import strain_deviation
+
+    net = gnet.ForceNetwork(pos=[[0, 0], [0, 1], [0, 2]], i=[0, 1], j=[1, 2], scalar=True)
+    # strains 2 and 1 about their mean 1.5: variance 0.25, / 1.5^2 = 1/9
+    assert strain_deviation(net.replace(displacement=np.array([3.0, 1.0, 0.0]))) == \
+        pytest.approx(1 / 9, rel=1e-15)
+    assert strain_deviation(net.replace(displacement=np.array([30.0, 10.0, 0.0]))) == \
+        pytest.approx(1 / 9, rel=1e-15)
+    assert strain_deviation(net.replace(displacement=np.array([2.0, 1.0, 0.0]))) == 0.0
+    with pytest.raises(ValueError, match="no displacements; solve it first"):
+        strain_deviation(net)
+    with pytest.raises(ValueError, match="mean link strain is 0"):
+        strain_deviation(net.replace(displacement=np.array([1.0, 0.0, 1.0])))
+    with pytest.raises(ValueError, match="NaN or inf"):
+        strain_deviation(net.replace(displacement=np.array([1.0, np.nan, 0.0])))
+    with pytest.raises(ValueError, match="expected a ForceNetwork"):
+        strain_deviation(np.zeros(3))
 
 
 def test_bad_input():

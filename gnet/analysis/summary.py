@@ -15,7 +15,6 @@ import numpy as np
 import pandas as pd
 
 from gnet.analysis.forces import node_F_q
-from gnet.lattice import strain_deviation
 from gnet.network import ForceNetwork
 
 #: Interquartile range of a unit gaussian, 2·Φ⁻¹(3/4).
@@ -23,6 +22,53 @@ IQR_PER_SIGMA = 1.3489795003921634
 #: The columns of :func:`network_summary`, in order.
 SUMMARY_COLUMNS = ("n_nodes", "n_edges", "mean_F", "var_F", "min_F", "mean_q", "sigma_q",
                    "sigma_q_iqr", "tensile_fraction", "negative_F_nodes", "row_total_spread", "delta_S_N")
+
+
+def strain_deviation(net: ForceNetwork) -> float:
+    """δS_N of the paper's Eq. "deviation" of a solved scalar network.
+
+    δS_N = ⟨(δY − ΔY)²⟩ / ΔY², the variance of the link strains δY = Y_i − Y_j (the
+    displacement of an edge's first node minus that of its second, over every edge) about
+    their mean ΔY, divided by ΔY². Dimensionless and independent of the displacement
+    scale. Zero for the q-model network (all strains equal), about 0.2 in the elastic
+    limit per the paper.
+
+    Parameters
+    ----------
+    net : ForceNetwork
+        A solved network (``net.displacement`` set, as :func:`gnet.laplacian.solve` and
+        the lattice builders return it), with at least one edge.
+
+    Raises
+    ------
+    ValueError
+        No displacements, non-finite displacements, no edges, or a mean strain of 0 (the
+        ratio is undefined).
+
+    Examples
+    --------
+    >>> from gnet import lattice
+    >>> import numpy as np
+    >>> net = lattice.elastic(4, 6, k_left=np.ones((5, 4)), k_right=np.ones((5, 4)))
+    >>> round(strain_deviation(net), 12)
+    0.0
+    """
+    if not isinstance(net, ForceNetwork):
+        raise ValueError(f"net: expected a ForceNetwork, got {type(net).__name__}")
+    if net.displacement is None:
+        raise ValueError("net: the network has no displacements; solve it first "
+                         "(gnet.laplacian.solve)")
+    if net.n_edges == 0:
+        raise ValueError("net: the network has no edges, so no strains")
+    if not np.all(np.isfinite(net.displacement)):
+        raise ValueError("net: its displacements hold NaN or inf (a node not connected to "
+                         "a fixed node?); δS_N needs every displacement")
+    dy = net.displacement[net.i] - net.displacement[net.j]
+    mean = dy.mean()
+    if mean == 0:
+        raise ValueError("net: the mean link strain is 0, so δS_N (variance / mean²) is "
+                         "undefined; fix the boundary rows at different displacements")
+    return float(np.mean((dy - mean) ** 2) / mean**2)
 
 
 def network_summary(net: ForceNetwork, F=None, q=None) -> dict:
@@ -47,7 +93,7 @@ def network_summary(net: ForceNetwork, F=None, q=None) -> dict:
         ``row_total_spread``: on a lattice (``row`` set), max |row total − mean row
         total| / mean row total, which force balance makes zero to round-off; NaN for
         other networks;
-        ``delta_S_N``: δS_N of Eq. "deviation" (:func:`gnet.lattice.strain_deviation`)
+        ``delta_S_N``: δS_N of Eq. "deviation" (:func:`strain_deviation`)
         when the network is scalar and solved (has displacements), NaN otherwise (e.g. a
         q-model built without displacements, or a vector contact network).
     """

@@ -74,7 +74,7 @@ def _finite_cdf(lx):
 @claim("II.1", "Sec. II", "delta S_N in the elastic limit", "≈ 0.2", "value",
        "mean dS_N of the n = 0 networks of the crossover (uniform k); tol 0.05 (\"≈\")",
        value=0.2, tol=0.05,
-       checked="Eq. 'deviation' implemented by gnet.lattice.strain_deviation (tested on exact "
+       checked="Eq. 'deviation' implemented by gnet.analysis.strain_deviation (tested on exact "
                "cases); the paper does not say which distribution its 0.2 refers to (the "
                "elastic summary gives it per distribution, in the notes)")
 def _(d):

@@ -1,4 +1,5 @@
-"""gnet.analysis.compare: histogram distances, the n <-> Pi matching and its fits."""
+"""gnet.analysis.compare: histogram distances, the n <-> Pi matching and its fits (the modules
+of the package through its public names; private helpers through gnet.analysis.compare.matching)."""
 
 import numpy as np
 import pandas as pd
@@ -8,6 +9,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from gnet.analysis import compare
+from gnet.analysis.compare import matching
 from gnet.analysis.histograms import histogram
 
 
@@ -165,7 +167,7 @@ def test_grid_cells_are_geometric_midpoints():
     # identical histograms: every n is at distance 0, so the range is the whole grid
     assert best.loc[0, "n"] == 0 and best.loc[0, "n_within"] == 4
     assert best.loc[0, "n_lower"] == 0 and best.loc[0, "n_upper"] == pytest.approx(32.0)
-    lo, hi = compare._cell_edges(np.array([0, 1, 4, 16]))
+    lo, hi = matching._cell_edges(np.array([0, 1, 4, 16]))
     np.testing.assert_allclose(lo, [0, 0.5, 2, 8])
     np.testing.assert_allclose(hi, [0.5, 2, 8, 32])
 
@@ -406,8 +408,8 @@ def test_align_merges_finer_bins_exactly():
     samples = [rng.gamma(3.0, 1 / 3, 2000) for _ in range(5)]
     fine = histogram(samples, 0.05 * np.arange(121))
     coarse = histogram(samples, 0.1 * np.arange(61))
-    merged = compare._align({0: compare._one_hist("h", fine, "fine"),
-                             1: compare._one_hist("h", coarse, "coarse")}, {0: "f", 1: "c"})
+    merged = matching._align({0: matching._one_hist("h", fine, "fine"),
+                             1: matching._one_hist("h", coarse, "coarse")}, {0: "f", 1: "c"})
     np.testing.assert_allclose(merged[0].left, coarse["bin_left"], atol=1e-12)
     np.testing.assert_allclose(merged[0].P, coarse["P"], rtol=1e-12)
     got = compare.histogram_distance(fine, coarse, align=True).set_index("metric")

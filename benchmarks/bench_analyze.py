@@ -25,8 +25,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet.analysis.packing import triangular_packing
 from gnet.io import write_packing
+from gnet.packings import triangular_packing
 
 
 def synthetic(side: int, seed: int = 0):

@@ -5,7 +5,7 @@ ratio to gnet.node_F_q on the same network (a baseline run in the same process).
 
 3D: a simple cubic stack of side^3 spheres (periodic in x and y, between two wall planes
 normal to z; vertical contacts carry 2, in-plane contacts 0.3). 2D: the triangular
-reference packing of gnet.analysis.packing with 1000 x 1000 discs.
+reference packing of gnet.packings with 1000 x 1000 discs.
 """
 
 import argparse
@@ -19,8 +19,8 @@ from _timing import best  # noqa: E402
 
 from gnet.analysis import mechanics  # noqa: E402
 from gnet.analysis.forces import node_F_q  # noqa: E402
-from gnet.analysis.packing import triangular_packing  # noqa: E402
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, packing_network  # noqa: E402
+from gnet.packings import triangular_packing  # noqa: E402
 
 
 def cubic(side: int, overlap: float = 1e-3):

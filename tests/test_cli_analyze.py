@@ -184,8 +184,8 @@ def test_packings_csv_records_what_the_reader_did(tmp_path):
 
 
 def test_no_wall_contacts_is_warned(tmp_path, caplog):
-    from gnet.analysis.packing import triangular_packing
     from gnet.io import write_packing
+    from gnet.packings import triangular_packing
 
     tri = triangular_packing(8, 6)
     disc = tri.j < 48

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gnet.analysis.packing import packing_particles, triangular_packing
+from gnet.analysis.packing import packing_particles
 from gnet.io import (
     FileFormatError,
     detect_format,
@@ -26,6 +26,7 @@ from gnet.io import (
     write_pegs,
     write_table,
 )
+from gnet.packings import triangular_packing
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 COLS = ["i", "j", "fn", "dx", "dy", "dist"]

@@ -9,9 +9,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gnet.analysis.packing import triangular_packing
 from gnet.io import read_packing, write_lammps, write_mercury, write_packing, write_pegs
 from gnet.network import ForceNetwork
+from gnet.packings import triangular_packing
 
 SETTINGS = settings(max_examples=30, deadline=None,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])

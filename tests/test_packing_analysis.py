@@ -11,13 +11,14 @@ from gnet.analysis import packing as pk
 from gnet.analysis.forces import node_F_q
 from gnet.io import read_packing
 from gnet.network import packing_network
+from gnet.packings import triangular_packing
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 @pytest.fixture(scope="module")
 def tri():
-    return pk.triangular_packing(8, 6)
+    return triangular_packing(8, 6)
 
 
 @pytest.fixture(scope="module")

@@ -23,11 +23,11 @@ from gnet.analysis.packing import (
     pair_correlation,
     rattler_rule,
     scalar_model,
-    triangular_packing,
 )
 from gnet.io import read_packing
 from gnet.io.gnet_csv import read_gnet, write_packing
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, packing_network
+from gnet.packings import triangular_packing
 
 OVERLAP = 1e-3
 

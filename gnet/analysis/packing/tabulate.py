@@ -1,0 +1,406 @@
+"""Every table of ``gnet analyze`` for a list of packings (:func:`packing_tables`), and the
+ensemble means behind them.
+
+* **Ensembles**: a statistic of several packings is the mean of the per-packing values,
+  its error the standard error over packings (NaN for one packing).
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+from gnet._validate import as_array, as_positive
+from gnet.analysis.forces import lower_shares, node_F_q
+from gnet.analysis.packing.contacts import (
+    _rattler_hint,
+    contact_summary,
+    packing_particles,
+    rattler_rule,
+)
+from gnet.analysis.packing.pairs import TOLERANCE, bottom_K1, pair_correlation
+from gnet.analysis.packing.scalar_model import scalar_model
+from gnet.network import ForceNetwork
+
+log = logging.getLogger(__name__)
+
+
+def _mean_err(values: np.ndarray) -> tuple[float, float]:
+    v = values[np.isfinite(values)]
+    if v.size == 0:
+        return np.nan, np.nan
+    if v.size == 1:
+        return float(v[0]), np.nan
+    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size))
+
+
+def combine(frames: list[pd.DataFrame], keys: list[str], value: str) -> pd.DataFrame:
+    """Mean and standard error over packings of per-packing tables with identical ``keys``
+    rows: columns ``keys``, ``value``, ``value_err``, ``pairs`` (summed), ``realizations``.
+
+    One row per key that any packing has (in order of first appearance). The mean and
+    error are over the packings whose value is finite there (``realizations`` counts
+    them; the error is NaN for fewer than two); a key where no packing has a value (e.g.
+    a K1 bin without a pair: ``pairs`` 0) is kept as a row with ``value`` and
+    ``value_err`` NaN and ``realizations`` 0."""
+    stacked = pd.concat([f.assign(_p=p) for p, f in enumerate(frames)], ignore_index=True)
+    rows = []
+    for key, g in stacked.groupby(keys, sort=False):
+        m, e = _mean_err(g[value].to_numpy(float))
+        rows.append((*(key if isinstance(key, tuple) else (key,)), m, e, int(g["pairs"].sum()),
+                     int(np.isfinite(g[value].to_numpy(float)).sum())))
+    return pd.DataFrame(rows, columns=[*keys, value, f"{value}_err", "pairs", "realizations"])
+
+
+def fit_contacts(pressure_ratio, n_contacts, n_contacts_err=None) -> pd.DataFrame:
+    """Fit N_C = N0 + a (Π/Π0)^b across a pressure series (paper Fig. "md_contacts").
+
+    ``scipy.optimize.curve_fit`` of the three parameters (weights 1/σ when errors are
+    given and positive, else unweighted with errors scaled by the residuals), started
+    at N0 = min N_C, b = 0.5 and a from the largest pressure. Needs at least 4 distinct
+    pressures. Rows ``N0``, ``a``, ``b``: columns ``model``, ``group``, ``quantity``,
+    ``parameter``, ``value``, ``error``, ``xmin``, ``xmax``, ``method``.
+    """
+    from scipy.optimize import curve_fit
+
+    x = as_array("pressure_ratio", pressure_ratio, shape=(None,), positive=True)
+    y = as_array("n_contacts", n_contacts, shape=x.shape)
+    sigma = None
+    if n_contacts_err is not None:
+        e = as_array("n_contacts_err", n_contacts_err, shape=x.shape, finite=False)
+        if np.all(np.isfinite(e) & (e > 0)):
+            sigma = e
+    if np.unique(x).size < 4:
+        raise ValueError(f"pressure_ratio: the fit N_C = N0 + a (Pi/Pi0)^b needs at least 4 "
+                         f"distinct pressures, got {np.unique(x).size}")
+
+    def model(p, n0, a, b):
+        return n0 + a * p ** b
+
+    b0 = 0.5
+    a0 = (y.max() - y.min()) / max(x.max() ** b0, 1e-12)
+    try:
+        popt, pcov = curve_fit(model, x, y, p0=(y.min(), a0 if a0 > 0 else 1.0, b0),
+                               sigma=sigma, absolute_sigma=sigma is not None, maxfev=20000)
+    except (RuntimeError, ValueError) as exc:
+        raise ValueError(f"fit_contacts: the fit did not converge ({exc})") from None
+    err = np.sqrt(np.diag(pcov)) if np.all(np.isfinite(pcov)) else np.full(3, np.nan)
+    method = "curve_fit" + (", weights 1/N_C_err" if sigma is not None else ", unweighted")
+    return pd.DataFrame({
+        "model": "N_C = N0 + a (Pi/Pi0)^b", "group": "all", "quantity": "N_C",
+        "parameter": ["N0", "a", "b"], "value": popt, "error": err,
+        "xmin": float(x.min()), "xmax": float(x.max()), "method": method,
+    })
+
+
+def _geometry_kw(net: ForceNetwork, part: pd.DataFrame) -> dict:
+    """Coordinates and periodic lengths of the particles of ``part`` in the argument
+    layout of :func:`pair_correlation`: 2D (x = in-plane, y = axis, box_x) or 3D
+    (x, y = the two in-plane directions, z = the axis, box_x, box_y), whatever the
+    network's axis."""
+    names = "xyz"
+    plane = net.plane_axes
+    box = [None if not np.isfinite(net.box[k]) else float(net.box[k]) for k in plane]
+    if net.dim == 2:
+        return {"x": part[names[plane[0]]], "y": part[names[net.axis]], "box_x": box[0]}
+    return {"x": part[names[plane[0]]], "y": part[names[plane[1]]],
+            "z": part[names[net.axis]], "box_x": box[0], "box_y": box[1]}
+
+
+def _shares(net: ForceNetwork, nodes: np.ndarray) -> np.ndarray:
+    """q_c of the lower contacts of ``nodes`` (:func:`gnet.analysis.forces.lower_shares`)."""
+    sh = lower_shares(net)
+    return sh["q_c"].to_numpy()[np.isin(sh["node"].to_numpy(), nodes)]
+
+
+def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max, tol, dr,
+                    r_max, scalar):
+    """Everything the tables need from one packing."""
+    part = packing_particles(net, min_contacts=min_contacts, force_tol=force_tol)
+    summ = contact_summary(net, min_contacts=min_contacts, force_tol=force_tol)
+    a = part.attrs["a_D"]
+    h = summ["layer_spacing"] * a
+    use = part if keep_rattlers else part[~part["rattler"]]
+    rec = {"particles": part, "summary": summ}
+    corr = pair_correlation(values={"F": use["F"], "q": use["q"]}, **_geometry_kw(net, use),
+                            a_D=a, layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
+    for qty in ("F", "q"):
+        rec[f"corr_{qty}"] = corr[qty]
+        v = use[qty].to_numpy()
+        rec[qty] = v[np.isfinite(v)]
+    rec["qc"] = _shares(net, use["node"].to_numpy())
+    wall = part[part["F_wall"] > 0]
+    geo = _geometry_kw(net, wall)
+    plane = {"box_x": geo["box_x"]} if net.dim == 2 else {
+        "y": geo["y"], "box_x": geo["box_x"], "box_y": geo["box_y"]}
+    rec["K1"] = bottom_K1(geo["x"], wall["F_wall"], **plane, a_D=a, dr=dr, r_max=r_max)
+    if scalar:
+        sm = scalar_model(net, min_contacts=min_contacts, force_tol=force_tol)
+        F, q, _ = node_F_q(sm)
+        idx = use["node"].to_numpy()
+        Fs, qs = F[idx], q[idx]
+        ok = np.isfinite(sm.displacement[idx])
+        scale = float(Fs[ok].mean())
+        Fs = Fs / scale
+        Fs, qs = np.where(ok, Fs, np.nan), np.where(ok, qs, np.nan)
+        corr = pair_correlation(values={"F": Fs, "q": qs}, **_geometry_kw(net, use), a_D=a,
+                                layer_spacing=h, j_max=j_max, k_max=k_max, tol=tol)
+        rec["scalar"] = {"F": Fs[np.isfinite(Fs)], "q": qs[np.isfinite(qs)],
+                         "qc": _shares(sm, idx[ok]), "corr_F": corr["F"], "corr_q": corr["q"]}
+        rec["scalar"]["tensile"] = int((sm.force < 0).sum())
+    return rec
+
+
+DEFAULT_BIN_WIDTH = {"F": 0.1, "q": 0.05}
+
+
+#: Histogram range limits of q: q outside [0, 1] needs tensile forces (scalar model) and
+#: can be arbitrarily large where the downward force nearly cancels; such samples are
+#: counted in ``attrs["outside"]`` of the histogram.
+Q_RANGE = (-1.0, 2.0)
+
+
+def _bins(samples, width, qty):
+    """Bin edges at multiples of ``width`` covering the pooled samples (q: within Q_RANGE)."""
+    pooled = np.concatenate([s for s in samples if s.size]) if samples else np.zeros(0)
+    if pooled.size == 0:
+        raise ValueError(f"no {qty} samples to histogram (every disc excluded?)")
+    lo, hi = min(0.0, float(pooled.min())), max(1.0, float(pooled.max()))
+    if qty == "q":
+        lo, hi = max(lo, Q_RANGE[0]), min(hi, Q_RANGE[1])
+    a = np.floor(lo / width) * width
+    b = np.ceil(hi / width) * width
+    return np.arange(round((b - a) / width) + 1) * width + a
+
+
+def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
+                   min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
+                   bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
+                   scalar=False, mechanics=False, labels=None) -> dict[str, pd.DataFrame]:
+    """Every table of ``gnet analyze`` for a list of packings.
+
+    Parameters
+    ----------
+    nets : ForceNetwork or sequence of them
+        Packings (an ensemble, or a pressure series).
+    pressures : sequence of float, optional
+        Π/Π0 of every packing (or None entries). Packings with the same value form one
+        ensemble; the tables then have a ``Pi`` column, and with at least 4 distinct
+        pressures ``fits`` gets the N_C = N0 + a(Π/Π0)^b fit. Without pressures all
+        packings form one ensemble.
+    keep_rattlers : bool
+        Keep rattlers in the samples (they are always excluded from F̄).
+    friction, min_contacts : the rattler rule of every packing, :func:`rattler_rule`
+        (default: from each packing's metadata, frictionless without it).
+    force_tol : see :func:`find_rattlers`.
+    j_max, k_max, tol : see :func:`pair_correlation`.
+    dr, r_max : see :func:`bottom_K1`.
+    bin_width_F, bin_width_q : histogram bin widths (bins start at multiples of them).
+    scalar : bool
+        Also solve :func:`scalar_model` on each packing and add the tables
+        ``histogram_F_scalar``, ``histogram_q_scalar``, ``histogram_qc_scalar``,
+        ``correlation_F_scalar``, ``correlation_q_scalar``.
+    mechanics : bool
+        Also the mechanics of :mod:`gnet.analysis.mechanics` on every packing (normal
+        forces only): per particle the Love–Weber stress (``s_xx``, ``s_xy``, ``s_yy``, …,
+        ``s_pressure``, ``s_shear``, ``s_1``) and its force chain (``chain``, −1 for
+        none) in ``particles``; per packing the average stress (``stress_xx`` …,
+        ``stress_pressure``, ``stress_deviator``, ``wall_stress``; NaN without a
+        periodic width and two walls), the fabric (``fabric_xx`` …,
+        ``fabric_anisotropy``) and the chains (``chains``, ``chain_fraction``,
+        ``chain_load_fraction``) in ``packings``; and the table ``chains`` (one row per
+        chain: ``packing``, ``chain``, ``length``, ``load``, ``load_fraction``).
+    labels : sequence of str, optional
+        Name of every packing (the ``packing`` column); default 0, 1, ...
+
+    Returns
+    -------
+    dict of DataFrame
+        ``particles`` (per disc, with ``packing``), ``packings`` (one row per packing:
+        contact numbers, δR, δS_MD, pressure, the rattler rule ``min_contacts`` and
+        ``rattler_rule``, and what the reader did: ``negative_contacts`` and
+        ``negative_force_share`` (tensile rows and their share of Σ|fn|,
+        ``meta["negative_forces"]``), ``open_pairs_dropped``, ``wall_contacts``,
+        ``wall_source`` (``meta["wall_contacts_source"]``, empty when the reader does not
+        say); 0 for a network not read from a file), ``histogram_F``, ``histogram_q``
+        (:func:`gnet.analysis.histograms.histogram`), ``correlation_F``,
+        ``correlation_q`` (``quantity``, ``group``, ``k``, ``j``, ``C``, ``C_err``,
+        ``pairs``, ``realizations``), ``histogram_qc`` (P̃(q_c) over the lower contacts of
+        the included particles, :func:`gnet.analysis.forces.lower_shares`; quantity
+        ``q_c``, bins of ``bin_width_q``), ``K1``, ``fits`` (P(F) gamma and gaussian, P̃(q)
+        gaussian per ensemble via :func:`gnet.analysis.tables.lattice_fits`, and the
+        N_C fit), and the scalar-model tables when asked.
+    """
+    from gnet.analysis.histograms import histogram
+    from gnet.analysis.tables import lattice_fits
+
+    if isinstance(nets, ForceNetwork):
+        nets = [nets]
+    nets = list(nets)
+    if not nets:
+        raise ValueError("nets: no packing given")
+    npk = len(nets)
+    if labels is None:
+        labels = [str(k) for k in range(npk)]
+    if len(labels) != npk:
+        raise ValueError(f"labels: expected {npk} labels, got {len(labels)}")
+    if pressures is None:
+        pressures = [None] * npk
+    pressures = list(pressures)
+    if len(pressures) != npk:
+        raise ValueError(f"pressures: expected {npk} values, got {len(pressures)}")
+    known = [p for p in pressures if p is not None]
+    if known and len(known) != npk:
+        raise ValueError("pressures: known for some packings only; give every packing a "
+                         "pressure or none")
+    for p in known:
+        as_positive("pressures", p)
+    rules = [rattler_rule(n, friction=friction, min_contacts=min_contacts) for n in nets]
+    recs = []
+    for lab, n, (mc, why) in zip(labels, nets, rules):
+        try:
+            recs.append(_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=mc,
+                                        force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol,
+                                        dr=dr, r_max=r_max, scalar=scalar))
+        except ValueError as exc:
+            raise ValueError(f"packing {lab}: {exc}") from None
+        summ = recs[-1]["summary"]
+        if summ["wall_contacts"] == 0:
+            log.warning("packing %s: no contact with a wall (wall source: %s); F and the "
+                        "rattlers see no support from the walls: walls the file does not list "
+                        "(LAMMPS fix wall/gran, for one) are missing", lab,
+                        n.meta.get("wall_contacts_source", "not recorded"))
+        if summ["rattler_fraction"] > 0.5:
+            log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
+                        summ["rattlers"], summ["N"], mc, why,
+                        _rattler_hint(n, mc, force_tol))
+    by_p = bool(known)
+    keys = sorted(set(known)) if by_p else [None]
+    parts = []
+    for lab, p, r in zip(labels, pressures, recs):
+        df = r["particles"].copy()
+        df.insert(0, "packing", lab)
+        if by_p:
+            df.insert(1, "Pi", p)
+        parts.append(df)
+    rows = []
+    for lab, p, r, n, rule in zip(labels, pressures, recs, nets, rules):
+        row = {"packing": lab}
+        if by_p:
+            row["Pi"] = p
+        row["pressure"] = n.meta.get("pressure", np.nan)
+        row.update(r["summary"])
+        row["min_contacts"], row["rattler_rule"] = rule
+        neg = n.meta.get("negative_forces") or {}
+        row["negative_contacts"] = int(neg.get("count", 0))
+        row["negative_force_share"] = float(neg.get("share", 0.0))
+        row["open_pairs_dropped"] = int(n.meta.get("open_pairs_dropped", 0))
+        row["wall_source"] = str(n.meta.get("wall_contacts_source", ""))
+        if scalar:
+            row["scalar_tensile_edges"] = r["scalar"]["tensile"]
+        rows.append(row)
+    out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
+    if mechanics:
+        _add_mechanics(out, nets, labels)
+    sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
+    for suffix, get in sources:
+        for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
+            bins = _bins([get(r)[qty] for r in recs], width, qty)
+            hs, cs = [], []
+            for key in keys:
+                sel = [get(r) for r, p in zip(recs, pressures) if p == key]
+                h = histogram([s[qty] for s in sel], bins, group="all")
+                h.insert(0, "quantity", qty)
+                c = combine([s[f"corr_{qty}"] for s in sel], ["k", "j"], "C")
+                c.insert(0, "group", "all")
+                c.insert(0, "quantity", qty)
+                if by_p:
+                    h.insert(0, "Pi", key)
+                    c.insert(0, "Pi", key)
+                hs.append(h)
+                cs.append(c)
+            out[f"histogram_{qty}{suffix}"] = pd.concat(hs, ignore_index=True)
+            out[f"correlation_{qty}{suffix}"] = pd.concat(cs, ignore_index=True)
+        bins = _bins([get(r)["qc"] for r in recs], bin_width_q, "q")
+        hs = []
+        for key in keys:
+            sel = [get(r) for r, p in zip(recs, pressures) if p == key]
+            h = histogram([s["qc"] for s in sel], bins, group="all")
+            h.insert(0, "quantity", "q_c")
+            if by_p:
+                h.insert(0, "Pi", key)
+            hs.append(h)
+        out[f"histogram_qc{suffix}"] = pd.concat(hs, ignore_index=True)
+    k1 = []
+    fits = []
+    for key in keys:
+        sel = [r for r, p in zip(recs, pressures) if p == key]
+        k = combine([r["K1"] for r in sel], ["r_left", "r_right", "r"], "K1")
+        hF = out["histogram_F"]
+        hq = out["histogram_q"]
+        if by_p:
+            k.insert(0, "Pi", key)
+            hF, hq = hF[hF["Pi"] == key], hq[hq["Pi"] == key]
+        k1.append(k)
+        f = lattice_fits(hF.reset_index(drop=True), hq.reset_index(drop=True))
+        if by_p:
+            f.insert(0, "Pi", key)
+        fits.append(f)
+    out["K1"] = pd.concat(k1, ignore_index=True)
+    if by_p and len(keys) >= 4:
+        pk = out["packings"]
+        agg = pk.groupby("Pi")["N_C"].agg(["mean", "std", "count"])
+        err = (agg["std"] / np.sqrt(agg["count"])).to_numpy()
+        try:
+            fits.append(fit_contacts(agg.index.to_numpy(float), agg["mean"].to_numpy(float),
+                                     err if np.all(np.isfinite(err) & (err > 0)) else None))
+        except ValueError as exc:
+            log.warning("N_C fit: %s", exc)
+    out["fits"] = pd.concat(fits, ignore_index=True)
+    for df in out.values():
+        df.attrs.update(realizations=npk, keep_rattlers=bool(keep_rattlers))
+    return out
+
+
+def _add_mechanics(out: dict, nets, labels) -> None:
+    """Add the stress, fabric and force-chain columns and the ``chains`` table to the
+    tables of :func:`packing_tables` (``mechanics=True``)."""
+    from gnet.analysis import mechanics as mech
+
+    per, rows, chain_tables = [], [], []
+    for lab, net in zip(labels, nets):
+        st = mech.stress(net)
+        chain, chains = mech.force_chains(net, particle_stress=st)
+        cols = [c for c in st.columns if c.startswith("s_") and c != "s_1"]
+        p = st[["node", *cols]].assign(s_pressure=st["pressure"], s_shear=st["shear"],
+                                       s_1=st["s_1"])
+        p["chain"] = chain.to_numpy()
+        p.insert(0, "packing", lab)
+        per.append(p)
+        row = {}
+        try:
+            ps = mech.packing_stress(net).iloc[0]
+            for k, v in ps.items():
+                if k.startswith("s_"):
+                    row["stress_" + k[2:]] = v
+            row.update(stress_pressure=ps["pressure"], stress_deviator=ps["deviator"],
+                       wall_stress=ps.get("wall_stress", np.nan))
+        except ValueError as exc:  # no packing volume (free surface, no periodic box)
+            log.info("packing %s: no average stress (%s)", lab, exc)
+        fb = mech.fabric(net).iloc[0]
+        row.update({"fabric_" + k[2:]: v for k, v in fb.items() if k.startswith("R_")})
+        row["fabric_anisotropy"] = fb["anisotropy"]
+        row.update(chains=len(chains), chain_fraction=chains.attrs["fraction_in_chains"],
+                   chain_load_fraction=chains.attrs["load_fraction"])
+        rows.append(row)
+        chains.insert(0, "packing", lab)
+        chain_tables.append(chains)
+    parts = out["particles"]
+    extra = pd.concat(per, ignore_index=True)
+    out["particles"] = parts.merge(extra, on=["packing", "node"], how="left", validate="1:1")
+    out["particles"]["chain"] = out["particles"]["chain"].fillna(-1).astype(int)
+    mech_rows = pd.DataFrame(rows)
+    out["packings"] = pd.concat([out["packings"], mech_rows], axis=1)
+    out["chains"] = pd.concat(chain_tables, ignore_index=True)

@@ -91,7 +91,8 @@ def correlations(values: pd.DataFrame, *, group: str = "all"):
         ax.axhline(0, color="k", lw=0.5)
         ax.set_xlabel("iteration n")
         ax.set_ylabel(ylabel)
-        ax.set_title(title, fontsize=9)
+        ax.set_title(f"{title}, {'all rows' if group == 'all' else 'layers ' + group}",
+                     fontsize=9)
         legend(ax)
     return fig
 

@@ -1,4 +1,5 @@
-"""gnet.analysis.compare: histogram distances, the n <-> Pi matching and its fits."""
+"""gnet.analysis.compare: histogram distances, the n <-> Pi matching and its fits (the modules
+of the package through its public names; private helpers through gnet.analysis.compare.matching)."""
 
 import numpy as np
 import pandas as pd
@@ -8,6 +9,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from gnet.analysis import compare
+from gnet.analysis.compare import matching
 from gnet.analysis.histograms import histogram
 
 
@@ -165,7 +167,7 @@ def test_grid_cells_are_geometric_midpoints():
     # identical histograms: every n is at distance 0, so the range is the whole grid
     assert best.loc[0, "n"] == 0 and best.loc[0, "n_within"] == 4
     assert best.loc[0, "n_lower"] == 0 and best.loc[0, "n_upper"] == pytest.approx(32.0)
-    lo, hi = compare._cell_edges(np.array([0, 1, 4, 16]))
+    lo, hi = matching._cell_edges(np.array([0, 1, 4, 16]))
     np.testing.assert_allclose(lo, [0, 0.5, 2, 8])
     np.testing.assert_allclose(hi, [0.5, 2, 8, 32])
 
@@ -327,13 +329,16 @@ def test_correlation_comparison_table():
     out = compare.correlation_comparison(corr_table("n", [0, 10, 100]),
                                          corr_table("Pi", [1.0, 10.0]), 100.0)
     assert len(out) == 4 * 5
-    assert set(out["name"]) == {"C_0(1)", "C_2(0)", "C~_0(1)", "C~_2(0)"}
+    assert "name" not in out.columns
+    assert set(zip(out.quantity, out.k, out.j)) == set(compare.CORRELATION_VALUES)
+    assert list(out.columns) == ["system", "n", "Pi", "Pi_err", "pressure", "quantity", "k",
+                                 "j", "C", "C_err"]
     net = out[out.system == "network"]
     assert sorted(set(net["Pi"])) == [1.0, 10.0, np.inf]
     assert (net["pressure"] == "equivalent").all()
     md = out[out.system == "MD"]
     assert md["n"].isna().all() and (md["pressure"] == "actual").all()
-    c01 = out[(out.name == "C_0(1)")]
+    c01 = out[(out.quantity == "F") & (out.k == 0) & (out.j == 1)]
     assert np.allclose(c01["C"], -1.1)
 
 
@@ -391,21 +396,11 @@ def test_align_in_matching_and_its_limits():
         compare.match_iterations(nets, shifted, align=True)
 
 
-def test_correlation_comparison_accepts_the_wide_crossover_table():
-    long = corr_table("n", [10, 100])
-    wide = pd.DataFrame({"n": [10, 100]})
-    for col, (q, k, j) in compare.WIDE_CORRELATION_COLUMNS.items():
-        sel = long[(long.quantity == q) & (long.k == k) & (long.j == j)]
-        wide[col], wide[col + "_err"] = sel["C"].to_numpy(), sel["C_err"].to_numpy()
-    md = corr_table("Pi", [1.0])
-    a = compare.correlation_comparison(long, md, 100.0)
-    b = compare.correlation_comparison(wide, md, 100.0)
-    pd.testing.assert_frame_equal(a, b)
-    with pytest.raises(ValueError, match=r"missing column\(s\) \['Cq2_0_err'\]"):
-        compare.correlation_comparison(wide.drop(columns="Cq2_0_err"), md, 100.0)
-    with pytest.raises(ValueError, match="expected long columns"):
-        compare.correlation_comparison(wide[["n"]], md, 100.0)
-
+def test_correlation_comparison_refuses_the_old_wide_crossover_table():
+    wide = pd.DataFrame({"n": [10, 100], "C0_1": [-0.1, -0.2], "C0_1_err": [0.01, 0.01]})
+    with pytest.raises(ValueError, match=r"network_corr: missing column\(s\) \['quantity', "
+                       r"'k', 'j', 'C', 'C_err'\].*correlation_values table"):
+        compare.correlation_comparison(wide, corr_table("Pi", [1.0]), 100.0)
 
 
 def test_align_merges_finer_bins_exactly():
@@ -413,8 +408,8 @@ def test_align_merges_finer_bins_exactly():
     samples = [rng.gamma(3.0, 1 / 3, 2000) for _ in range(5)]
     fine = histogram(samples, 0.05 * np.arange(121))
     coarse = histogram(samples, 0.1 * np.arange(61))
-    merged = compare._align({0: compare._one_hist("h", fine, "fine"),
-                             1: compare._one_hist("h", coarse, "coarse")}, {0: "f", 1: "c"})
+    merged = matching._align({0: matching._one_hist("h", fine, "fine"),
+                             1: matching._one_hist("h", coarse, "coarse")}, {0: "f", 1: "c"})
     np.testing.assert_allclose(merged[0].left, coarse["bin_left"], atol=1e-12)
     np.testing.assert_allclose(merged[0].P, coarse["P"], rtol=1e-12)
     got = compare.histogram_distance(fine, coarse, align=True).set_index("metric")

@@ -157,6 +157,15 @@ def greater(a: float, ea: float, b: float, eb: float) -> str:
     return state(b - a, float(np.hypot(np.nan_to_num(ea), np.nan_to_num(eb))))
 
 
+def falls(table, column: str) -> str:
+    """Verdict of the claim that ``column`` of ``table`` (indexed by pressure, with the
+    error column ``<column>_err``) is larger at the lowest pressure than at the highest."""
+    lo, hi = table.index.min(), table.index.max()
+    err = f"{column}_err"
+    return greater(table.loc[lo, column], table.loc[lo, err], table.loc[hi, column],
+                   table.loc[hi, err])
+
+
 def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
     """The verdict of claim ``c`` given gnet's measure ``m`` (see the module docstring),
     and a reason when it is "not comparable"."""

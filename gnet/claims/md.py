@@ -12,6 +12,7 @@ from gnet.claims.core import (
     NotComparable,
     claim,
     effect,
+    falls,
     greater,
     mean_se,
     same,
@@ -162,9 +163,7 @@ def _(d):
     s = {pi: mean_se(e["N_C"]) for pi, e in p.groupby("Pi")}
     v = var_F_by_pi(d)
     lo, hi = min(s), max(s)
-    vd = worst(greater(*s[hi], *s[lo]),
-               greater(v.loc[lo, "var_F"], v.loc[lo, "var_F_err"], v.loc[hi, "var_F"],
-                       v.loc[hi, "var_F_err"]))
+    vd = worst(greater(*s[hi], *s[lo]), falls(v, "var_F"))
     return Measure(verdict=vd, shown=f"N_C {s[lo][0]:.0f} -> {s[hi][0]:.0f}, var F "
                                      f"{v.loc[lo, 'var_F']:.3f} -> {v.loc[hi, 'var_F']:.3f}")
 
@@ -175,10 +174,8 @@ def _(d):
        "packings) at the highest Pi < at the lowest")
 def _(d):
     v = var_F_by_pi(d)
-    lo, hi = v.index.min(), v.index.max()
-    vd = greater(v.loc[lo, "var_F"], v.loc[lo, "var_F_err"], v.loc[hi, "var_F"],
-                 v.loc[hi, "var_F_err"])
-    return Measure(verdict=vd, shown=", ".join(f"{p:g}: {x:.3f}" for p, x in v["var_F"].items()))
+    return Measure(verdict=falls(v, "var_F"),
+                   shown=", ".join(f"{p:g}: {x:.3f}" for p, x in v["var_F"].items()))
 
 
 @claim("IV.34", "Fig. md_pcF", "transition to the granular regime by", "Pi/Pi0 ≈ 1", "check",
@@ -223,9 +220,7 @@ def _(d):
 def _(d):
     v = var_F_by_pi(d)
     lo, hi = v.index.min(), v.index.max()
-    vd = greater(v.loc[lo, "sigma_q"], v.loc[lo, "sigma_q_err"], v.loc[hi, "sigma_q"],
-                 v.loc[hi, "sigma_q_err"])
-    return Measure(verdict=vd, shown=f"{v.loc[lo, 'sigma_q']:.3f} ({lo:g}) -> "
+    return Measure(verdict=falls(v, "sigma_q"), shown=f"{v.loc[lo, 'sigma_q']:.3f} ({lo:g}) -> "
                                      f"{v.loc[hi, 'sigma_q']:.3f} ({hi:g})")
 
 
@@ -237,8 +232,7 @@ def _(d):
     h = h[(h["bin_left"] >= -1e-9) & (h["bin_left"] < 0.05 - 1e-9)]
     s = h.groupby("Pi")[["P", "P_err"]].first()
     lo, hi = s.index.min(), s.index.max()
-    vd = greater(s.loc[lo, "P"], s.loc[lo, "P_err"], s.loc[hi, "P"], s.loc[hi, "P_err"])
-    return Measure(verdict=vd, shown=f"{s.loc[lo, 'P']:.2f} ({lo:g}) vs {s.loc[hi, 'P']:.2f} "
+    return Measure(verdict=falls(s, "P"), shown=f"{s.loc[lo, 'P']:.2f} ({lo:g}) vs {s.loc[hi, 'P']:.2f} "
                                      f"({hi:g})")
 
 

@@ -14,6 +14,12 @@ Conventions (fixed once for the whole library)
 * Edge forces are **compressive positive**: the magnitude of the normal force along the
   edge, positive when the edge pushes its two ends apart. A tensile (negative) force
   can occur in elastic spring networks.
+* Tangential (friction) forces, when a packing file gives them, are ``ft`` (E, d): the
+  tangential part of the force that node ``j`` exerts **on node** ``i`` (node ``j``
+  feels −``ft``), perpendicular to the branch vector. The whole contact force on ``i``
+  is then −``force`` n̂ + ``ft``, n̂ the unit branch vector from ``i`` to ``j``
+  (:func:`split_force` splits a force vector this way). ``ft`` is None for networks
+  with normal forces only (lattices, scalar networks, files without tangential forces).
 * ``box_x``, ``box_y``, ``box_z`` are the periodic lengths in x, y, z (``None`` where a
   direction is not periodic; ``box_z`` only in 3D, and never along the compression
   axis, which is bounded by walls or boundary rows); branch vectors use the minimum
@@ -52,8 +58,12 @@ WALL_KINDS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
 _BOX_FIELDS = ("box_x", "box_y", "box_z")
 #: Geometry fields beyond ``box_x`` written by the exports when they are not the 2D default.
 _GEOMETRY_KEYS = ("box_y", "box_z", "axis")
+#: Columns of the tangential force in ``edges.csv`` (and gnet's ``contacts.csv``).
+_FT_COLUMNS = ("ft_x", "ft_y", "ft_z")
 _NODE_OPTIONAL = ("radius", "row", "col", "displacement", "fixed", "id")
 _EDGE_OPTIONAL = ("overlap",)
+#: Largest component of ``ft`` along the branch vector, relative to |force| + |ft|.
+TANGENTIAL_TOLERANCE = 1e-6
 
 
 @dataclasses.dataclass(frozen=True, eq=False, repr=False)
@@ -90,6 +100,12 @@ class ForceNetwork:
             Normal force along the edge, compressive positive. Zeros until solved.
         overlap : (E,) float or None
             Contact overlap |δr| of a disc packing.
+        ft : (E, d) float or None
+            Tangential contact force on node ``i`` from node ``j`` (module docstring),
+            in the units of ``force``; perpendicular to the branch vector (checked: the
+            component along it may be at most 1e-6 of |force| + |ft|), finite. A wall
+            contact's ``ft`` lies in the wall plane. Only vector networks
+            (``scalar=False``) carry it; None: normal forces only.
     Geometry and flags
         axis : int or None
             The compression axis, 0..d−1, pointing down; None (the default) means y (1)
@@ -120,6 +136,7 @@ class ForceNetwork:
     displacement: np.ndarray | None = None
     fixed: np.ndarray | None = None
     overlap: np.ndarray | None = None
+    ft: np.ndarray | None = None
     id: np.ndarray | None = None
     box_x: float | None = None
     box_y: float | None = None
@@ -217,7 +234,34 @@ class ForceNetwork:
                                  "periodic lengths of the other directions only")
             s(self, name, b)
         s(self, "scalar", bool(self.scalar))
+        if self.ft is not None:
+            s(self, "ft", self._checked_ft(self.ft))
         s(self, "meta", _json_meta(self.meta))
+
+    def _checked_ft(self, ft) -> np.ndarray:
+        """``ft`` as a read-only (E, d) float array, finite and perpendicular to the
+        branch vectors, or a ValueError naming the first bad edge."""
+        e, dim = self.n_edges, self.dim
+        if self.scalar:
+            raise ValueError("ft: a scalar network (scalar=True) has forces along the axis by "
+                             "construction and no tangential forces; pass ft=None")
+        ft = as_array("ft", ft, shape=(e, dim))
+        if not e:
+            return ft
+        d = self.branch()
+        length = np.linalg.norm(d, axis=1)
+        along = np.abs((ft * d).sum(axis=1)) / np.where(length > 0, length, 1.0)
+        scale = np.abs(self.force) + np.linalg.norm(ft, axis=1)
+        bad = np.flatnonzero(along > TANGENTIAL_TOLERANCE * scale)
+        if bad.size:
+            k = int(bad[0])
+            raise ValueError(
+                f"ft: edge {k} has a tangential force with a component {float(along[k]):.3g} "
+                f"along its branch vector (|force| + |ft| = {float(scale[k]):.3g}; "
+                f"{bad.size} such edge(s)); ft must be perpendicular to the contact normal: "
+                "split a force vector with gnet.network.split_force, or remove the normal "
+                "part, ft - (ft·n) n")
+        return ft
 
     # ------------------------------------------------------------------ basics
     @property
@@ -299,7 +343,8 @@ class ForceNetwork:
         flip = self.branch()[:, self.axis] < 0
         i = np.where(flip, self.j, self.i)
         j = np.where(flip, self.i, self.j)
-        return dataclasses.replace(self, i=i, j=j)
+        ft = None if self.ft is None else np.where(flip[:, None], -self.ft, self.ft)
+        return dataclasses.replace(self, i=i, j=j, ft=ft)
 
     # ------------------------------------------------------------------ tables
     def nodes_frame(self) -> pd.DataFrame:
@@ -316,19 +361,24 @@ class ForceNetwork:
         return df
 
     def edges_frame(self) -> pd.DataFrame:
-        """One row per edge: ``edge, i, j, stiffness, force`` (and ``overlap``)."""
+        """One row per edge: ``edge, i, j, stiffness, force`` (and ``overlap``, and the
+        tangential force on ``i`` as ``ft_x, ft_y`` (``, ft_z``) when the network has it)."""
         df = pd.DataFrame(
             {"edge": np.arange(self.n_edges), "i": self.i, "j": self.j,
              "stiffness": self.stiffness, "force": self.force}
         )
         if self.overlap is not None:
             df["overlap"] = self.overlap
+        if self.ft is not None:
+            for k, c in enumerate(_FT_COLUMNS[: self.dim]):
+                df[c] = self.ft[:, k]
         return df
 
     # ------------------------------------------------------------------ networkx
     def to_networkx(self):
         """A ``networkx.MultiGraph``: node attributes ``pos`` (tuple), ``kind`` and the
-        optional node arrays; edge attributes ``stiffness``, ``force`` (and ``overlap``),
+        optional node arrays; edge attributes ``stiffness``, ``force`` (and ``overlap``;
+        ``ft``, the tangential force on end ``i`` as a tuple, when the network has it),
         keyed by the edge index so that parallel edges survive. Graph attributes hold
         ``box_x``, ``scalar`` and ``meta`` (and, in 3D, ``box_y``, ``box_z``, ``axis``).
         :meth:`from_networkx` inverts it exactly."""
@@ -348,6 +398,8 @@ class ForceNetwork:
                      "i": int(self.i[e])}
             if self.overlap is not None:
                 attrs["overlap"] = float(self.overlap[e])
+            if self.ft is not None:
+                attrs["ft"] = tuple(float(v) for v in self.ft[e])
             g.add_edge(int(self.i[e]), int(self.j[e]), key=e, **attrs)
         return g
 
@@ -358,7 +410,8 @@ class ForceNetwork:
         Nodes must be 0..N−1 with a ``pos`` attribute; other node attributes (``kind``,
         ``radius``, ``row``, ``col``, ``displacement``, ``fixed``, ``id``) are optional but must
         be on every node or on none. Edges take ``stiffness`` (default 1), ``force``
-        (default 0) and ``overlap``; with a MultiGraph from :meth:`to_networkx` the edge
+        (default 0), ``overlap`` and ``ft`` (the tangential force on the edge's ``i``
+        end, on every edge or on none); with a MultiGraph from :meth:`to_networkx` the edge
         order and orientation are restored from the keys and the ``i`` attribute.
         """
         nodes = sorted(g.nodes)
@@ -397,6 +450,16 @@ class ForceNetwork:
         kw["force"] = np.array([r[2].get("force", 0.0) for r in rows], dtype=float)
         if rows and all("overlap" in r[2] for r in rows):
             kw["overlap"] = np.array([r[2]["overlap"] for r in rows], dtype=float)
+        have_ft = [("ft" in r[2]) for r in rows]
+        if any(have_ft) and not all(have_ft):
+            raise ValueError("from_networkx: edge attribute 'ft' is on some edges only; give "
+                             "every edge its tangential force (zeros where there is none)")
+        if rows and all(have_ft):
+            try:
+                kw["ft"] = np.array([r[2]["ft"] for r in rows], dtype=float)
+            except ValueError:
+                raise ValueError("from_networkx: every edge's 'ft' must have d components "
+                                 "(the length of 'pos')") from None
         geom = {k: g.graph.get(k) for k in _GEOMETRY_KEYS}
         return cls(box_x=g.graph.get("box_x"), scalar=g.graph.get("scalar", False),
                    meta=dict(g.graph.get("meta", {})), **geom, **kw)
@@ -448,9 +511,46 @@ class ForceNetwork:
         for name in ("i", "j", "stiffness", "force") + _EDGE_OPTIONAL:
             if name in edges:
                 kw[name] = edges[name].to_numpy()
+        ft_cols = _FT_COLUMNS[: kw["pos"].shape[1]]
+        if any(c in edges for c in ft_cols):
+            missing = [c for c in ft_cols if c not in edges]
+            if missing:
+                raise ValueError(f"read_csv: edges.csv has tangential force columns but lacks "
+                                 f"{missing}; a {len(ft_cols)}D network needs {list(ft_cols)}")
+            kw["ft"] = edges[list(ft_cols)].to_numpy(float)
         geom = {k: info.get(k) for k in _GEOMETRY_KEYS}
         return cls(box_x=info.get("box_x"), scalar=info.get("scalar", False),
                    meta=info.get("meta", {}), **geom, **kw)
+
+
+def split_force(branch, force):
+    """Split contact force vectors into gnet's normal force and tangential force.
+
+    Parameters
+    ----------
+    branch : (E, d) float
+        Branch vectors from end i to end j (:meth:`ForceNetwork.branch`), nonzero.
+    force : (E, d) float
+        The whole force that j exerts on i, in any force unit.
+
+    Returns
+    -------
+    (fn, ft) : (E,) float, (E, d) float
+        fn = −force·n̂, compressive positive (a force pushing i away from j, along −n̂,
+        gives fn > 0), and ft = force + fn n̂, the part perpendicular to n̂ = branch/|branch|
+        (``ForceNetwork.ft``): force = −fn n̂ + ft exactly up to round-off.
+    """
+    branch = as_array("branch", branch, shape=(None, None))
+    force = as_array("force", force, shape=branch.shape)
+    length = np.linalg.norm(branch, axis=1)
+    if (length <= 0).any():
+        k = int(np.flatnonzero(length <= 0)[0])
+        raise ValueError(f"branch: vector {k} has length 0; the contact normal is undefined")
+    n = branch / length[:, None]
+    fn = -(force * n).sum(axis=1)
+    ft = force + fn[:, None] * n
+    ft -= (ft * n).sum(axis=1)[:, None] * n  # round-off left along n̂
+    return fn, ft
 
 
 def as_positions(name: str, value) -> np.ndarray:
@@ -512,7 +612,7 @@ TOP_WALL_ID = -2
 
 def packing_network(pos, radius, i, j, fn, *, box_x=None, box_y=None, box_z=None, axis=None,
                     wall_y=None, overlap=None, stiffness=None, meta=None,
-                    ids=None) -> ForceNetwork:
+                    ids=None, ft=None) -> ForceNetwork:
     """A :class:`ForceNetwork` of a disc (2D) or sphere (3D) packing from contact arrays.
 
     Parameters
@@ -545,6 +645,9 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, box_y=None, box_z=None
         The particles' ids as their file names them (unique, none equal to a wall id);
         the network's ``id`` is then these followed by :data:`BOTTOM_WALL_ID`,
         :data:`TOP_WALL_ID` for the two wall nodes. Default: no ids.
+    ft : (C, d) float, optional
+        Tangential force on particle ``i`` from ``j`` (:attr:`ForceNetwork.ft`; for a
+        wall contact, in the wall plane). Default None: normal forces only.
 
     Returns
     -------
@@ -608,6 +711,6 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, box_y=None, box_z=None
         node_id = np.concatenate([ids, [BOTTOM_WALL_ID, TOP_WALL_ID]])
     return ForceNetwork(
         pos=allpos, i=i, j=jj, stiffness=stiffness, force=fn, kind=kind,
-        radius=np.concatenate([radius, [np.inf, np.inf]]), overlap=overlap, id=node_id,
+        radius=np.concatenate([radius, [np.inf, np.inf]]), overlap=overlap, ft=ft, id=node_id,
         box_x=box_x, box_y=box_y, box_z=box_z, axis=ax, scalar=False, meta=dict(meta or {}),
     )

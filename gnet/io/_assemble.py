@@ -28,6 +28,9 @@ NEGATIVE_FORCES = ("zero", "drop", "error")
 #: Default relative gap tolerance: a contact whose surfaces are further apart than this
 #: fraction of a_i + a_j is reported as an error.
 GAP_TOLERANCE = 0.25
+#: Largest part of a file's tangential force along the contact normal, relative to
+#: |fn| + |ft|, that :func:`assemble` removes as round-off (more is an error).
+TANGENTIAL_NORMAL_MAX = 1e-3
 #: Largest accepted ratio of the largest normal force to the median positive one
 #: (:func:`check_force_range`).
 FORCE_RATIO_MAX = 1e12
@@ -200,7 +203,7 @@ def _subset(keep, *arrays):
 
 def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_lines,
              box_x=None, box_y=None, box_z=None, wall_y=None, overlap=None, branch=None,
-             stiffness=None,
+             stiffness=None, ft=None,
              duplicates="error", gap_tolerance=GAP_TOLERANCE, down="+y", meta=None,
              contacts_path=None, walls_path=None, negative_forces="zero"):
     """Check raw packing tables and build the packing's ForceNetwork.
@@ -251,6 +254,15 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     stiffness : (C,) float or None
         Contact stiffness of every row (kept with its row when rows are merged or
         dropped; default 1).
+    ft : (C, d) float or None
+        Tangential force on particle ``ci`` from ``cj`` (a wall contact: from the wall,
+        in the wall plane), in the file's coordinates and force units; None when the
+        file has no tangential forces. NaN or inf is an error naming the line. The part
+        along the contact normal (the minimum image of the positions; the compression
+        axis for a wall contact) is removed: files print a few digits, so it is
+        round-off; more than :data:`TANGENTIAL_NORMAL_MAX` of |fn| + |ft| is an error.
+        It becomes the network's ``ft`` (the axis component negated with ``down`` "-");
+        ``meta["tangential"]`` records whether it was given.
     duplicates : {"error", "average"}
         A disc pair listed twice: an error (formats that list each contact once), or
         averaged ("average", experimental data measured from both sides). MercuryDPM,
@@ -357,6 +369,12 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         branch = np.array(branch, dtype=float).reshape(-1, dim)
     if stiffness is not None:
         stiffness = np.asarray(stiffness, dtype=float)
+    if ft is not None:
+        ft = np.array(ft, dtype=float).reshape(-1, dim)
+        bad = np.flatnonzero(~np.isfinite(ft).all(axis=1))
+        if bad.size:
+            raise FileFormatError(cpath, "tangential force is NaN or infinite",
+                                  int(contact_lines[bad[0]]))
     # ------------------------------------------------------------- duplicate contacts
     # disc pairs only: a disc may touch a wall (made of several wall particles) twice
     lo = np.where(wall, -1 - np.arange(ci.size), np.minimum(ii, jj))
@@ -381,11 +399,18 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         if overlap is not None:
             overlap = overlap.copy()
             overlap[rep] = np.bincount(gid, weights=overlap[members]) / count
+        if ft is not None:
+            # the force on the lower-index particle: a row listed from the other one
+            # carries the reaction
+            s = np.where(ii == lo, 1.0, -1.0)[:, None]
+            ft = ft.copy()
+            ft[rep] = s[rep] * np.column_stack([
+                np.bincount(gid, weights=(s * ft)[members, k]) for k in range(dim)]) / count[:, None]
         keep = np.zeros(ci.size, bool)
         keep[rep] = True
         log.info("%s: %d duplicate contact row(s) merged", cpath, int((~keep).sum()))
-        ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
-            keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
+        ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft = _subset(
+            keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft)
     # ------------------------------------------------------------- tensile forces
     rows = int(contact_lines.size)
     neg = fn < 0
@@ -403,8 +428,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
             fn = np.where(neg, 0.0, fn)
         else:
             keep = ~neg
-            ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
-                keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
+            ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft = _subset(
+                keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft)
     # ------------------------------------------------------------- geometry
     coord = [pos[:, k].copy() for k in range(dim)]
     period = [None] * dim
@@ -455,8 +480,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         keep = ~open_pair
         log.info("%s: %d listed pair(s) with zero force and a positive gap dropped (not in "
                  "contact)", cpath, int(open_pair.sum()))
-        ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness = _subset(
-            keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness)
+        ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft = _subset(
+            keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft)
         kd = keep[dd]
         a, b, d, dist, sum_r = a[kd], b[kd], d[kd], dist[kd], sum_r[kd]
         dd = ~wall
@@ -476,6 +501,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         k = int(np.flatnonzero(wall)[0])
         raise FileFormatError(cpath, "contact names a wall but the packing has no wall "
                               "positions", int(contact_lines[k]))
+    if ft is not None:
+        ft = _tangential(cpath, ft, fn, d, dd, cj, ax, down, contact_lines)
     # ------------------------------------------------------------- down
     if down[0] == "-":
         coord[ax] = -coord[ax]
@@ -497,6 +524,34 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     info["contacts_in_file"] = rows
     info["negative_forces"] = negative
     info["open_pairs_dropped"] = int(open_pair.sum())
+    info["tangential"] = ft is not None
     plane = {f"box_{'xyz'[k]}": period[k] for k in range(dim) if k != ax}
     return packing_network(p, radius, ii, jj, fn, **plane, axis=ax, wall_y=wall_y,
-                           overlap=overlap, stiffness=stiffness, meta=info, ids=ids)
+                           overlap=overlap, stiffness=stiffness, meta=info, ids=ids, ft=ft)
+
+
+def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):
+    """The file's tangential forces (C, d) on ``ci``, perpendicular to the contact normal
+    and in gnet's frame (axis component negated with ``down`` "-"). ``d`` (D, d) are the
+    disc pairs' branch vectors (file frame, minimum image); a wall contact's normal is
+    the axis. The part along the normal (round-off of printed digits) is removed;
+    more than :data:`TANGENTIAL_NORMAL_MAX` of |fn| + |ft| is an error."""
+    n = np.zeros_like(ft)
+    n[:, ax] = 1.0
+    length = np.linalg.norm(d, axis=1)
+    n[disc_pair] = d / np.where(length > 0, length, 1.0)[:, None]
+    along = (ft * n).sum(axis=1)
+    scale = np.abs(fn) + np.linalg.norm(ft, axis=1)
+    bad = np.flatnonzero(np.abs(along) > TANGENTIAL_NORMAL_MAX * scale)
+    if bad.size:
+        k = int(bad[0])
+        raise FileFormatError(path, f"tangential force has a component {float(along[k]):.6g} "
+                              f"along the contact normal (|fn| + |ft| = {float(scale[k]):.6g}; "
+                              f"{bad.size} such row(s)): a tangential force is perpendicular "
+                              "to the normal; are the columns the tangential force (LAMMPS "
+                              "gran/* pair/local p1 p2 p3, MercuryDPM ft times t)?",
+                              int(lines[k]))
+    ft = ft - along[:, None] * n
+    if down[0] == "-":
+        ft[:, ax] = -ft[:, ax]
+    return ft

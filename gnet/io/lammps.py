@@ -110,13 +110,14 @@ from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
 log = logging.getLogger(__name__)
 
-ROLES = ("i", "j", "fn", "fx", "fy", "fz", "dx", "dy", "dz", "dist")
+ROLES = ("i", "j", "fn", "fx", "fy", "fz", "tx", "ty", "tz", "dx", "dy", "dz", "dist")
 _KNOWN = {
     "patom1": "i", "id1": "i", "atom1": "i", "i": "i",
     "patom2": "j", "id2": "j", "atom2": "j", "j": "j",
     "force": "fn", "fn": "fn", "fnorm": "fn",
     "fx": "fx", "fy": "fy", "fz": "fz", "dx": "dx", "dy": "dy", "dz": "dz", "delx": "dx",
-    "dely": "dy", "delz": "dz", "dist": "dist",
+    "dely": "dy", "delz": "dz", "dist": "dist", "tx": "tx", "ty": "ty", "tz": "tz",
+    "ftx": "tx", "fty": "ty", "ftz": "tz",
 }
 
 
@@ -372,7 +373,7 @@ def _wall_specs(path, cols, spec, head) -> list[dict]:
 
 def _fix_wall_contacts(path, data, specs, ids, pos, radius, is_wall, plines, down):
     """Wall contacts from ``fix wall/gran ... contacts`` columns: (ci, cj, fn, overlap,
-    lines, contact-point y, dropped side-wall count)."""
+    lines, contact-point y, (C, 2) force on the particle, dropped side-wall count)."""
     gsign = 1.0 if down == "+y" else -1.0
     parts = []
     side_dropped = 0
@@ -399,7 +400,7 @@ def _fix_wall_contacts(path, data, specs, ids, pos, radius, is_wall, plines, dow
         below = gsign * c[rows, 1] > gsign * pos[rows, 1]  # gnet's y down: larger y is below
         parts.append((ids[rows], np.where(below, BOTTOM_WALL_ID, TOP_WALL_ID),
                       fnorm * np.abs(nhat[:, 1]), np.maximum(radius[rows] - dist, 0.0),
-                      plines[rows], c[rows, 1]))
+                      plines[rows], c[rows, 1], f[rows]))
     cat = [np.concatenate(v) for v in zip(*parts)]
     return (*cat, side_dropped)
 
@@ -546,19 +547,36 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     if all(f"d{c}" in roles for c in comps):
         branch = cdata[:, [roles[f"d{c}"] for c in comps]]
     dist = cdata[:, roles["dist"]] if "dist" in roles else np.hypot.reduce(d, axis=1)
+    u = branch if branch is not None else -d  # from patom2 to patom1
+    usize = np.hypot.reduce(u, axis=1)
+    u = u / np.where(usize > 0, usize, 1.0)[:, None]
+    have_f = all(f"f{c}" in roles for c in comps)
+    ft = None
+    if have_f:
+        # pair/local fx fy (fz): the force on patom1 from patom2; its projection on
+        # x_1 − x_2 is the normal force (compressive positive), the rest is tangential
+        f = cdata[:, [roles[f"f{c}"] for c in comps]]
+        along = (f * u).sum(axis=1)
+        ft = f - along[:, None] * u
     if "fn" in roles:
         fn = cdata[:, roles["fn"]].copy()
-    elif all(f"f{c}" in roles for c in comps):
-        # pair/local fx fy (fz): the force on patom1 from patom2, F·(x_1 − x_2)/r with F > 0
-        # for repulsion; its projection on x_1 − x_2 is the normal force, compressive positive
-        f = cdata[:, [roles[f"f{c}"] for c in comps]]
-        u = branch if branch is not None else -d
-        size = np.hypot.reduce(u, axis=1)
-        fn = (f * u).sum(axis=1) / np.where(size > 0, size, 1.0)
+    elif have_f:
+        fn = along
     else:
         raise FileFormatError(contacts, "the contacts have fx fy but no fz, which a 3D "
                               "packing's normal force needs: dump pair/local force (or fx fy "
                               "fz)", csnap["header_line"])
+    tcols = [f"t{c}" for c in comps]
+    if any(t in roles for t in tcols):
+        missing = [t for t in tcols if t not in roles]
+        if missing:
+            raise FileFormatError(contacts, f"the contacts have tangential force column(s) "
+                                  f"{[t for t in tcols if t in roles]} but not {missing}: a "
+                                  f"{dim}D packing needs {tcols} (gran/* pair/local "
+                                  f"{' '.join(f'p{k + 1}' for k in range(dim))})",
+                                  csnap["header_line"])
+        t = cdata[:, [roles[c] for c in tcols]]
+        ft = t if ft is None else ft + t
     overlap = np.maximum(radius[a] + radius[b] - dist, 0.0)
     # ------------------------------------------------------------- walls
     wa, wb = is_wall[a], is_wall[b]
@@ -584,17 +602,35 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         vec = branch if branch is not None else d
         size = np.hypot.reduce(vec, axis=1)
         ny = np.abs(vec[:, ax]) / np.where(size > 0, size, 1.0)
-        fn = np.where(wa | wb, fn * ny, fn)
+        if ft is None:
+            fn = np.where(wa | wb, fn * ny, fn)
+        else:
+            # the wall is a plane normal to the axis: its normal force is the axis part of
+            # the whole force on the grain (normal + tangential), the rest is in the plane
+            ft = np.where(swap[:, None], -ft, ft)  # now the force on the grain
+            ug = np.where(swap[:, None], -u, u)  # from the wall particle to the grain
+            whole = fn[:, None] * ug + ft
+            on_wall = wa | wb
+            fn = np.where(on_wall, whole[:, ax] * np.sign(ug[:, ax]), fn)
+            ft = ft.copy()
+            ft[on_wall] = whole[on_wall]
+            ft[on_wall, ax] = 0.0
         meta.update(wall_particles={"top": int(top.sum()), "bottom": int((is_wall & ~top).sum())},
                     wall_wall_contacts_dropped=int((~keep).sum()))
     bottom = is_wall & ~top
     n_particle_walls = int((keep & (wa | wb)).sum())
     bvec = None if branch is None else np.where((wa | wb)[:, None], np.nan, branch)[keep]
     ci, cj, fn, overlap, clines = ci[keep], cj[keep], fn[keep], overlap[keep], clines[keep]
+    ft = None if ft is None else ft[keep]
     fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
     if specs:
-        fci, fcj, ffn, fov, flines, fcy, side = _fix_wall_contacts(
+        fci, fcj, ffn, fov, flines, fcy, fvec, side = _fix_wall_contacts(
             path, data, specs, ids, pos, radius, is_wall, plines, down)
+        if ft is not None:
+            # as a wall particle's: the normal force is the axis part of the whole force
+            away = np.where(fcj == BOTTOM_WALL_ID, -1.0, 1.0) * (1.0 if down == "+y" else -1.0)
+            ffn = fvec[:, 1] * away
+            ft = np.concatenate([ft, np.column_stack([fvec[:, 0], np.zeros(fci.size)])])
         ci, cj, fn = np.concatenate([ci, fci]), np.concatenate([cj, fcj]), np.concatenate([fn, ffn])
         overlap, clines = np.concatenate([overlap, fov]), np.concatenate([clines, flines])
         if bvec is not None:
@@ -622,7 +658,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         path=path, contacts_path=contacts, ids=ids[disc], pos=pos[disc], radius=radius[disc],
         particle_lines=plines[disc], ci=ci, cj=cj, fn=fn, contact_lines=clines,
         **{f"box_{c}": tuple(bounds[k]) if periodic[k] else None for k, c in enumerate(comps)},
-        wall_y=wall_y, overlap=overlap, branch=bvec, duplicates="error",
+        wall_y=wall_y, overlap=overlap, branch=bvec, ft=ft, duplicates="error",
         gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
     net.meta["open_pairs_dropped"] += int(open_wall.sum())
     net.meta["open_wall_pairs_dropped"] = int(open_wall.sum())

@@ -196,6 +196,23 @@ def check_walls(path, walls_path, ids, y, wall_y, lines, down):
                               int(lines[k]))
 
 
+def flat_wall_force(fn, u, ft, ax):
+    """A contact with a wall particle (or a curved wall) seen as one with a flat wall.
+
+    gnet's walls are planes normal to the compression axis ``ax``, so a wall contact is
+    along the axis. Given the contact's normal force ``fn`` (C,), compressive positive,
+    the unit normal ``u`` (C, d) from the wall (particle) to the grain and the tangential
+    force ``ft`` (C, d) on the grain, all in the file's frame, the whole force on the
+    grain is fn u + ft; its part along the axis, taken positive when it pushes the grain
+    away from the wall, is the flat wall's normal force, and the rest (in the wall plane)
+    its tangential force. Returns (fn_wall (C,), ft_wall (C, d))."""
+    whole = fn[:, None] * u + ft
+    fn_wall = whole[:, ax] * np.sign(u[:, ax])
+    ft_wall = whole.copy()
+    ft_wall[:, ax] = 0.0
+    return fn_wall, ft_wall
+
+
 def _subset(keep, *arrays):
     """Every per-contact array (or None) restricted to the rows ``keep``."""
     return tuple(None if a is None else a[keep] for a in arrays)
@@ -280,7 +297,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         Policy for tensile normal forces (fn < 0), which real tools write in ordinary
         output: LAMMPS ``pair/local force`` and MercuryDPM ``.fstat`` include the viscous
         damping force of separating contacts, PeGS2 writes f·cos α. "zero" (default):
-        the force becomes 0 and the contact stays, touching but not force-bearing (so it
+        the force (and a tangential force ``ft``) becomes 0 and the contact stays,
+        touching but not force-bearing (so it
         counts in N_C but not for the rattler rule, and no negative force reaches F or
         q). "drop": the contact row is removed. "error": the file is refused, naming the
         first such line. Whatever the policy, ``meta["negative_forces"]`` records
@@ -426,6 +444,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
                     else "dropped")
         if negative_forces == "zero":
             fn = np.where(neg, 0.0, fn)
+            if ft is not None:
+                ft = np.where(neg[:, None], 0.0, ft)
         else:
             keep = ~neg
             ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft = _subset(
@@ -542,7 +562,8 @@ def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):
     n[disc_pair] = d / np.where(length > 0, length, 1.0)[:, None]
     along = (ft * n).sum(axis=1)
     scale = np.abs(fn) + np.linalg.norm(ft, axis=1)
-    bad = np.flatnonzero(np.abs(along) > TANGENTIAL_NORMAL_MAX * scale)
+    floor = 1e-12 * float(scale.max()) if scale.size else 0.0
+    bad = np.flatnonzero(np.abs(along) > TANGENTIAL_NORMAL_MAX * scale + floor)
     if bad.size:
         k = int(bad[0])
         raise FileFormatError(path, f"tangential force has a component {float(along[k]):.6g} "

@@ -102,6 +102,7 @@ from gnet.io._assemble import (
     assemble,
     check_down,
     check_gap_tolerance,
+    flat_wall_force,
     lookup,
     unique_ids,
 )
@@ -607,14 +608,11 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         else:
             # the wall is a plane normal to the axis: its normal force is the axis part of
             # the whole force on the grain (normal + tangential), the rest is in the plane
+            on = np.flatnonzero(wa | wb)
             ft = np.where(swap[:, None], -ft, ft)  # now the force on the grain
             ug = np.where(swap[:, None], -u, u)  # from the wall particle to the grain
-            whole = fn[:, None] * ug + ft
-            on_wall = wa | wb
-            fn = np.where(on_wall, whole[:, ax] * np.sign(ug[:, ax]), fn)
-            ft = ft.copy()
-            ft[on_wall] = whole[on_wall]
-            ft[on_wall, ax] = 0.0
+            fn = fn.copy()
+            fn[on], ft[on] = flat_wall_force(fn[on], ug[on], ft[on], ax)
         meta.update(wall_particles={"top": int(top.sum()), "bottom": int((is_wall & ~top).sum())},
                     wall_wall_contacts_dropped=int((~keep).sum()))
     bottom = is_wall & ~top

@@ -16,6 +16,13 @@ and ``BaseInteraction::writeToFStat`` of its Kernel):
   nz tx ty tz``. ``delta`` is the overlap, ``fn`` the normal force (repulsive
   positive; damping makes it slightly negative for separating contacts), (cx, cy) the
   contact point. A wall has the index −1 − (its index in the wall handler).
+  ``ft`` is the magnitude of the tangential (friction) force and ``tx ty tz`` its unit
+  direction: ``writeToFStat`` writes the tangential force of the interaction, which
+  acts on the row's first particle (its ``force_`` is added to P and subtracted from I,
+  and the copy written from I negates ``normal_`` and the tangent), except that for a
+  wall contact the tangent is written negated (the source calls it "an old bug"): gnet
+  reads ft·t as the force on the first particle, −ft·t for a wall row. 0 0 0 (and ft 0)
+  for frictionless species.
 * Which rows exist: a contact between two mobile particles is written **twice** (once
   from each side); a contact with a **fixed** particle (a rough base) **once**, from the
   mobile particle (the first index; a fixed particle is never first); a wall contact
@@ -46,6 +53,11 @@ Choices
   ``xmax − xmin`` of the frame header; likewise y with ``periodic_y=True`` in 3D (with z
   as the axis). Without it, a contact between particles about a box width apart is an
   error that says so.
+* The tangential force is read into the network's ``ft`` (``meta["tangential"]`` is
+  true: every ``.fstat`` row has it, 0 for frictionless species). A wall contact (and,
+  with ``fixed_as_wall``, a contact with a fixed particle) carries the part along the
+  axis of the whole force (normal + tangential) on the particle as its normal force, and
+  the rest as its tangential force (:func:`gnet.io._assemble.flat_wall_force`).
 * Without ``time`` the last frame of ``.data`` is used; ``.fstat`` must have contacts at
   that time (to 1e-9 relative).
 """
@@ -57,7 +69,13 @@ from pathlib import Path
 
 import numpy as np
 
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
+from gnet.io._assemble import (
+    GAP_TOLERANCE,
+    assemble,
+    check_down,
+    check_gap_tolerance,
+    flat_wall_force,
+)
 from gnet.io._text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
@@ -316,8 +334,13 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
     ci = integral(fstat, c[:, 1], "particle index", lnum)
     cj = integral(fstat, c[:, 2], "particle index", lnum)
     cy, delta, fn = c[:, 3 + ax], c[:, 6], c[:, 8].copy()
+    # the tangential force on the row's first particle (writeToFStat negates the tangent
+    # of wall rows); a row written wall first would carry the wall's, hence the swap sign
+    ft = c[:, 9:10] * c[:, 13:13 + dim]
+    ft = np.where(((ci < 0) | (cj < 0))[:, None], -ft, ft)
     swap = (ci < 0) & (cj >= 0)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
+    ft = np.where(swap[:, None], -ft, ft)
     bad = np.flatnonzero(ci < 0)
     if bad.size:
         raise FileFormatError(fstat, "contact between two walls", int(lnum[bad[0]]))
@@ -349,6 +372,10 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
         side = wall & ~below & ~above
         keep &= ~side
         cj = np.where(below, BOTTOM_WALL_ID, np.where(above, TOP_WALL_ID, cj))
+        flat = np.flatnonzero(below | above)
+        u = pos[ci[flat]] - c[flat, 3:3 + dim]  # from the contact point to the centre
+        u /= np.linalg.norm(u, axis=1)[:, None]
+        fn[flat], ft[flat] = flat_wall_force(fn[flat], u, ft[flat], ax)
         top_y += list(sign * cy[above])
         bot_y += list(sign * cy[below])
         meta["side_wall_contacts_dropped"] = int(side.sum())
@@ -370,7 +397,8 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
             on &= ~both
             k = np.flatnonzero(on)
             d = pos[cj[k]] - pos[ci[k]]
-            fn[k] *= np.abs(d[:, ax]) / np.hypot.reduce(d, axis=1)
+            fn[k], ft[k] = flat_wall_force(fn[k], -d / np.hypot.reduce(d, axis=1)[:, None],
+                                           ft[k], ax)
             cj[k] = np.where(f_top[cj[k]], TOP_WALL_ID, BOTTOM_WALL_ID)
             top_y += list(yg[f_top])
             bot_y += list(yg[fixed & ~f_top])
@@ -384,7 +412,7 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
     return assemble(
         path=path, contacts_path=fstat, ids=ids[is_disc], pos=pos[is_disc],
         radius=radius[is_disc], particle_lines=plines[is_disc], ci=ci[keep], cj=cj[keep],
-        fn=fn[keep], contact_lines=lnum[keep],
+        fn=fn[keep], ft=ft[keep], contact_lines=lnum[keep],
         box_x=(lo_box[0], hi_box[0]) if periodic_x else None,
         box_y=(lo_box[1], hi_box[1]) if periodic[1] else None, wall_y=wall_y, overlap=delta[keep], duplicates="error", gap_tolerance=gap_tolerance,
         negative_forces=negative_forces, down=down, meta=meta)

@@ -28,9 +28,16 @@ Choices
   counted in ``meta["side_wall_contacts_dropped"]``. Without edge flags (3 columns) the
   nearer of the top and bottom wall is taken (centre height against the middle of the
   packing). Each wall sits at the outermost surface of the discs touching it.
-* A disc–disc contact listed twice (id1-id2 and id2-id1) is **averaged** (normal force);
-  the tangential force is not used. Negative f·cos α rows (|α| > π/2, a tenth of the
-  rows in some output) go through ``negative_forces`` after averaging.
+* The tangential force f·sin α becomes the network's ``ft`` (``meta["tangential"]`` is
+  true): the force on disc id1 is fn (−u) + ft t, with u the unit vector from id1's
+  centre towards id2 (towards the wall for id2 = −1) and t = (−u_y, u_x) in image
+  coordinates, u rotated by +90° (x right, y down). This is PeGS2's own convention:
+  ``contactDetect`` sets β = atan2(y₂ − y₁, x₂ − x₁) and ``forceBalance`` puts force i
+  along the inward normal turned by −α_i in these coordinates (its angle β_i + π − α_i).
+* A disc–disc contact listed twice (id1-id2 and id2-id1) is **averaged** (normal force,
+  and the tangential force as a vector on the lower id's disc, the other fit's
+  reaction negated). Negative f·cos α rows (|α| > π/2, a tenth of the rows in some
+  output) go through ``negative_forces`` after averaging.
 * PeGS2 calls two discs neighbours when their outlines are within ``cdParams.dtol``
   pixels (10 by default, 10–30 in practice); a contact whose gap exceeds
   ``gap_tolerance`` × (r_i + r_j) is an error that names that option (CLI
@@ -252,9 +259,19 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         wall_y = (sign * y_top, sign * y_bot)
     _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
                 None if box_x is None else box_x * scale, gap_tolerance)
+    # unit vectors from id1 towards its partner (file frame): the other centre, or the wall
+    u = np.zeros((ci.size, 2))
+    disc = np.flatnonzero(~wall)
+    d = pos[lookup(adjacency, ids, cj[disc], clines[disc], particles_path=centres)] - pos[k[disc]]
+    if box_x is not None:
+        d[:, 0] -= box_x * scale * np.round(d[:, 0] / (box_x * scale))
+    u[disc] = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), np.finfo(float).tiny)[:, None]
+    u[wall, 1] = np.where(cj[wall] == BOTTOM_WALL_ID, 1.0, -1.0) * (1.0 if down == "+y" else -1.0)
+    ft = c[:, 3:4] * np.column_stack([-u[:, 1], u[:, 0]])
     return assemble(
         path=centres, contacts_path=adjacency, ids=ids, pos=pos, radius=radius,
-        particle_lines=plines, ci=ci[keep], cj=cj[keep], fn=fn[keep], contact_lines=clines[keep],
+        particle_lines=plines, ci=ci[keep], cj=cj[keep], fn=fn[keep], ft=ft[keep],
+        contact_lines=clines[keep],
         wall_y=wall_y, box_x=None if box_x is None else (0.0, box_x * scale),
         duplicates="average", gap_tolerance=gap_tolerance, negative_forces=negative_forces,
         down=down, meta=meta)
@@ -295,7 +312,8 @@ def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: 
     line order from 1), edge 2 for discs touching the bottom wall, −2 the top wall, 0
     otherwise (gnet's y points down, as an image's). Adjacency: ``frame,id1,id2,ft,fn``
     in the order PeGS2's ``adjacencyMatrix`` writes it (by id2, then id1; wall contacts,
-    id2 = −1, last), every disc–disc contact from both discs, ft = 0. Read back with
+    id2 = −1, last), every disc–disc contact from both discs, ft = 0 (the network's
+    ``ft`` is not written). Read back with
     ``read_pegs(centres, adjacency, scale=scale, box_x=net.box_x / scale)``.
     """
     from gnet.io.lammps import _write

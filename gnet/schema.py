@@ -224,18 +224,27 @@ COLUMNS: dict[str, Column] = _by_name([
        "apart, dropped (LAMMPS 'cutoff type')"),
     _c("wall_source", "str", "-", "where the reader took wall contacts from: particles, fix, "
        "particles+fix, none; empty when the reader does not say"),
+    _c("tangential", "bool", "-", "the packing carries tangential (friction) contact forces "
+       "from its file (LAMMPS fx fy fz / p1 p2 p3 columns, MercuryDPM .fstat, PeGS2, gnet "
+       "ft_x …): used by the stress, not by F and q"),
     # gnet paper: per-realization counts and moments for the claims' noise estimates
     _c("bin", "int", "1", "index of the histogram bin (the bins of the claims' L1 tests)"),
     _c("outside", "int", "1", "samples of the realization outside every bin"),
     _c("table", "str", "-", "results (counted in the headline) or inputs (used, reduced in "
        "this preset, fixed by calibration: never a verdict)"),
-    # --mechanics (gnet.analysis.mechanics; normal forces only, compressive positive)
+    # --mechanics (gnet.analysis.mechanics; compressive positive; with tangential forces
+    # the symmetric part of the tensor, and its antisymmetric part's size s_skew)
     _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
     _c("s_xy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xy"),
     _c("s_yy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, yy (y down)"),
     _c("s_pressure", "float", "force/length^(d-1)", "tr σ_i / d"),
     _c("s_shear", "float", "force/length^(d-1)", "(σ_1 − σ_d)/2 of the particle"),
     _c("s_1", "float", "force/length^(d-1)", "major principal stress of the particle"),
+    _c("s_skew", "float", "force/length^(d-1)", "size of the antisymmetric part of the "
+       "particle's stress, ‖(σ − σᵀ)/2‖_F/√2 = |contact torque|/(2V_i) (tangential forces "
+       "only)"),
+    _c("stress_skew", "float", "force/length^(d-1)", "size of the antisymmetric part of σ̄ "
+       "(tangential forces only)"),
     _c("chain", "int", "1", "force chain of the particle (0 = longest), −1 for none"),
     _c("stress_xx", "float", "force/length^(d-1)", "packing-average stress σ̄, xx"),
     _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy"),
@@ -275,6 +284,10 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("dx", "float", "a_D", "branch vector x_j − x_i, minimum image"),
     _c("dy", "float", "a_D", "branch vector y_j − y_i (y down)"),
     _c("stiffness", "float", "K", "contact stiffness dfn/d(overlap)"),
+    _c("ft_x", "float", "as force", "tangential contact force on end i (the first particle), "
+       "x; perpendicular to the branch vector"),
+    _c("ft_y", "float", "as force", "tangential contact force on end i, y (down in 2D)"),
+    _c("ft_z", "float", "as force", "tangential contact force on end i, z (3D)"),
     # gnet paper: the n <-> Pi comparison (gnet.analysis.compare)
     _c("metric", "str", "-", "distance between two P(F): L1 (default) or another metric"),
     _c("distance", "float", "1", "distance between the MD P(F) at Pi and the network P(F) "
@@ -368,7 +381,7 @@ _CROSS = ("dS_N dS_N_err C0_1 C0_1_err C2_0 C2_0_err Cq0_1 Cq0_1_err Cq2_0 Cq2_0
 _PARTICLES = "node x y radius F q Z rattler F_wall"
 _PACKINGS = ("N N_C N_C_discs N_C_walls Z Z_nr rattlers rattler_fraction dR dS_MD a_D "
              "layer_spacing overlap_source wall_contacts min_contacts rattler_rule "
-             "negative_contacts negative_force_share open_pairs_dropped wall_source")
+             "negative_contacts negative_force_share open_pairs_dropped wall_source tangential")
 _K1 = "r_left r_right r K1 K1_err pairs realizations"
 _STAGES = ("stage pressure pressure_ratio steps time quench_steps delta_R contacts "
            "wall_contacts Z met quench v_equiv force_residual wall_residual normal_residual")
@@ -425,11 +438,12 @@ _TABLE_LIST = [
            Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
            id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
                "it (join gnet's results back to your data on it)"},
-           optional="s_xx s_xy s_yy s_pressure s_shear s_1 chain"),
+           optional="s_xx s_xy s_yy s_skew s_pressure s_shear s_1 chain"),
     _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
            "--scalar-model, the stress, fabric and chain columns with --mechanics)",
            f"packing pressure {_PACKINGS}",
-           optional="scalar_tensile_edges stress_xx stress_xy stress_yy stress_pressure "
+           optional="scalar_tensile_edges stress_xx stress_xy stress_yy stress_skew "
+           "stress_pressure "
            "stress_deviator wall_stress fabric_xx fabric_xy fabric_yy fabric_anisotropy "
            "chains chain_fraction chain_load_fraction"),
     _table("analyze/chains.csv", "one row per force chain (with --mechanics)",
@@ -455,7 +469,7 @@ _TABLE_LIST = [
            x={"unit": "lattice units or a_D", "meaning": "x of the node"},
            y={"unit": "lattice units or a_D", "meaning": "y of the node (down)"}),
     _table("network/edges.csv", "one row per edge (overlap: packings only)",
-           "edge i j stiffness force", optional="overlap",
+           "edge i j stiffness force", optional="overlap ft_x ft_y ft_z",
            i="first node of the edge", j="second node of the edge",
            stiffness={"unit": "K", "meaning": "spring constant (conductance)"}),
 ]

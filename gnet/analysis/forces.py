@@ -26,6 +26,15 @@ On the diamond lattice these are exactly the paper's F_{i,j} = f^r_{i-1,j-1} + f
 and q_{i,j} = f^l_{i,j} / (f^l_{i,j} + f^r_{i,j}) (Eq. "division"). On a packing they are
 the paper's MD definitions. Edges with both ends at the same height carry no vertical
 force and are ignored.
+
+**Friction.** F, q and q_c use the **normal** forces f only, along the contact
+geometry, as the paper defines them (its scalar model carries one force per contact,
+along the contact); a network's tangential forces (``net.ft``, from a file that has
+them) do not enter, so F and q are the same whether or not the file had them. A wall
+contact is along the axis: read from a file with tangential forces, its normal force
+is the axis part of the whole force on the particle (:mod:`gnet.io`), so the bottom
+wall's F is the total vertical load on it. The tangential forces enter the stress
+(:mod:`gnet.analysis.mechanics`).
 """
 
 from __future__ import annotations

@@ -9,13 +9,20 @@ Conventions
 * **Compressive stress is positive** (the soil-mechanics sign, matching gnet's
   compressive-positive contact forces). The Love–Weber stress of particle i is
 
-      σ_i = (1/V_i) Σ_c f_c ℓ_c n_c ⊗ n_c,
+      σ_i = −(1/V_i) Σ_c ℓ_c ⊗ F_c,   (σ_i)_pq = −(1/V_i) Σ_c (ℓ_c)_p (F_c)_q,
 
-  summed over i's contacts c, with f_c the normal force (≥ 0), n_c the unit normal
-  along the branch vector and ℓ_c the distance from i's centre to the contact point:
-  (|d|² + a_i² − a_j²)/(2|d|) between two discs (the radical line, = a_i when they just
-  touch), |d| to a wall (the wall node sits on the wall surface). Only normal forces
-  enter: gnet's networks do not carry tangential forces. Units: force per length^(d−1)
+  summed over i's contacts c, with F_c the whole contact force on i and ℓ_c = ℓ_c n_c
+  the vector from i's centre to the contact point: n_c the unit normal from i towards
+  its partner and ℓ_c (|d|² + a_i² − a_j²)/(2|d|) between two discs (the radical line,
+  = a_i when they just touch), |d| to a wall (the wall node sits on the wall surface).
+  With normal forces only (``net.ft`` None), F_c = −f_c n_c and σ_i = (1/V_i) Σ_c f_c
+  ℓ_c n_c ⊗ n_c, symmetric. With tangential forces (``net.ft``, a file that has them),
+  F_c = −f_c n_c + ft_c, and σ_i = (1/V_i) Σ_c ℓ_c n_c ⊗ (f_c n_c − ft_c) is not
+  symmetric in general: its antisymmetric part is the contacts' torque on i, which
+  vanishes for a particle at rest. gnet reports the **symmetric part** (the
+  components, pressure, principal stresses and directions) and the size of the
+  antisymmetric part, ``s_skew`` = ‖(σ − σᵀ)/2‖_F / √2 (= |Σ_c ℓ_c × F_c| / (2 V_i),
+  the contact torque over 2 V_i, in 2D and 3D). Units: force per length^(d−1)
   (2D: force/length, i.e. K in reduced units for gnet's packings; file units for files).
 * **Volumes V_i** (``volume=``): "packing" (default when the packing volume is known):
   the packing volume (periodic width × wall gap in 2D, L_x L_y × wall gap in 3D) shared
@@ -97,13 +104,27 @@ def _packing_volume(net: ForceNetwork) -> float | None:
 
 
 def _moments(net: ForceNetwork):
-    """Σ_c f ℓ n⊗n per node, shape (N, d, d), and the geometry."""
+    """−Σ_c ℓ ⊗ F per node, shape (N, d, d) (Σ_c f ℓ n⊗n with normal forces only; with
+    ``net.ft``, Σ_c ℓ n ⊗ (f n − ft) for both ends), and the wall mask."""
     d, n, length, s_i, wall = _geometry(net)
-    nn = n[:, :, None] * n[:, None, :]
     W = np.zeros((net.n_nodes, n.shape[1], n.shape[1]))
-    np.add.at(W, net.i, (net.force * s_i)[:, None, None] * nn)
-    np.add.at(W, net.j, (net.force * (length - s_i))[:, None, None] * nn)
+    if net.ft is None:
+        nn = n[:, :, None] * n[:, None, :]
+        np.add.at(W, net.i, (net.force * s_i)[:, None, None] * nn)
+        np.add.at(W, net.j, (net.force * (length - s_i))[:, None, None] * nn)
+        return W, wall
+    # the force on j is minus that on i, and ℓ_j points along −n: both ends take n ⊗ (f n − ft)
+    nf = n[:, :, None] * (net.force[:, None] * n - net.ft)[:, None, :]
+    np.add.at(W, net.i, s_i[:, None, None] * nf)
+    np.add.at(W, net.j, (length - s_i)[:, None, None] * nf)
     return W, wall
+
+
+def _symmetric(sig: np.ndarray):
+    """The symmetric part of (…, d, d) tensors and ‖antisymmetric part‖_F / √2."""
+    sym = 0.5 * (sig + np.swapaxes(sig, -1, -2))
+    skew = np.linalg.norm(sig - sym, axis=(-2, -1)) / np.sqrt(2.0)
+    return sym, skew
 
 
 def _volumes(net: ForceNetwork, volume, packing_volume, wall) -> np.ndarray:
@@ -152,7 +173,9 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
     -------
     DataFrame
         One row per particle: ``node``, ``volume``, the tensor components ``s_xx``,
-        ``s_xy``, ``s_yy`` (and ``s_xz``, ``s_yz``, ``s_zz`` in 3D), ``pressure``
+        ``s_xy``, ``s_yy`` (and ``s_xz``, ``s_yz``, ``s_zz`` in 3D; the symmetric part
+        when ``net.ft`` is given, and then ``s_skew``, the antisymmetric part's size:
+        module docstring), ``pressure``
         (tr σ / d), ``shear`` ((σ_1 − σ_d)/2), ``s_1`` (major principal stress) and the
         major principal direction ``n1_x``, ``n1_y`` (…), sign fixed so that its
         compression-axis component is ≥ 0. A particle without contacts has σ = 0.
@@ -161,6 +184,8 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
     V = _volumes(net, volume, packing_volume, wall)
     keep = np.flatnonzero(~wall)
     sig = W[keep] / V[keep, None, None]
+    if net.ft is not None:
+        sig, skew = _symmetric(sig)
     dim = sig.shape[1]
     eig, major = _principal(sig)
     ax = net.axis
@@ -169,6 +194,8 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
     for p in range(dim):
         for q in range(p, dim):
             cols[f"s_{_AXES[p]}{_AXES[q]}"] = sig[:, p, q]
+    if net.ft is not None:
+        cols["s_skew"] = skew
     cols["pressure"] = np.trace(sig, axis1=1, axis2=2) / dim
     cols["shear"] = 0.5 * (eig[:, 0] - eig[:, -1])
     cols["s_1"] = eig[:, 0]
@@ -179,6 +206,10 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
 
 def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) -> pd.DataFrame:
     """The packing-average stress σ̄ = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, one row.
+
+    With tangential forces (``net.ft``) it is (1/V) Σ_c |d_c| n_c ⊗ (f_c n_c − ft_c)
+    (wall contacts: the particle's term), reported by its symmetric part, and ``s_skew``
+    gives the size of the antisymmetric part (module docstring).
 
     Columns: the components ``s_xx``, ``s_xy``, ``s_yy`` (…), ``pressure`` (tr σ̄ / d),
     ``deviator`` (σ̄_1 − σ̄_d, the principal stress difference), ``volume`` and, for a
@@ -194,12 +225,16 @@ def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) ->
     if not (np.isfinite(V) and V > 0):
         raise ValueError(f"packing_volume: expected a finite number > 0, got {V!r}")
     sig = W[~wall].sum(axis=0) / V
+    if net.ft is not None:
+        sig, skew = _symmetric(sig)
     dim = sig.shape[0]
     eig = np.linalg.eigvalsh(sig)[::-1]
     row = {}
     for p in range(dim):
         for q in range(p, dim):
             row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
+    if net.ft is not None:
+        row["s_skew"] = float(skew)
     row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V)
     walls = np.flatnonzero(wall)
     area = _wall_area(net)

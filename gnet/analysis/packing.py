@@ -857,7 +857,8 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         ``negative_force_share`` (tensile rows and their share of Σ|fn|,
         ``meta["negative_forces"]``), ``open_pairs_dropped``, ``wall_contacts``,
         ``wall_source`` (``meta["wall_contacts_source"]``, empty when the reader does not
-        say); 0 for a network not read from a file), ``histogram_F``, ``histogram_q``
+        say); 0 for a network not read from a file), ``tangential`` (whether the network
+        carries tangential forces, ``net.ft``), ``histogram_F``, ``histogram_q``
         (:func:`gnet.analysis.histograms.histogram`), ``correlation_F``,
         ``correlation_q`` (``quantity``, ``group``, ``k``, ``j``, ``C``, ``C_err``,
         ``pairs``, ``realizations``), ``histogram_qc`` (P̃(q_c) over the lower contacts of
@@ -931,6 +932,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         row["negative_force_share"] = float(neg.get("share", 0.0))
         row["open_pairs_dropped"] = int(n.meta.get("open_pairs_dropped", 0))
         row["wall_source"] = str(n.meta.get("wall_contacts_source", ""))
+        row["tangential"] = n.ft is not None
         if scalar:
             row["scalar_tensile_edges"] = r["scalar"]["tensile"]
         rows.append(row)

@@ -326,5 +326,13 @@ def run(args) -> int:
           f"N_C = {int(pk['N_C'].sum())}, Z = {float(pk['Z'].mean()):.3f} "
           f"({float(pk['Z_nr'].mean()):.3f} without rattlers), rattlers "
           f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "
-          f"force-bearing contacts); tables in {out}")
+          f"force-bearing contacts); tangential forces: {_tangential_note(pk)}; tables in {out}")
     return 0
+
+
+def _tangential_note(pk) -> str:
+    """How many packings carry tangential forces (packings.csv ``tangential``), for the
+    summary line: "none", "all" or "k of n packings"."""
+    k, n = int(pk["tangential"].sum()), len(pk)
+    return "none (normal forces only)" if k == 0 else (
+        "all (used by the stress, not by F and q)" if k == n else f"{k} of {n} packings")

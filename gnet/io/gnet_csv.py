@@ -11,8 +11,9 @@ the project's API contract):
   adds a ``z`` column (written after ``y``), z being its compression axis, pointing down;
 * ``contacts.csv``: ``i``, ``j``, ``fn`` (normal force, compressive positive),
   ``overlap`` (|δr| >= 0), optional ``dx``, ``dy`` (``dz`` in 3D) (branch vector i → j,
-  minimum image), optional ``stiffness``. Walls only in ``j``: −1 bottom, −2 top. Each
-  contact once;
+  minimum image), optional ``stiffness``, optional ``ft_x``, ``ft_y`` (``ft_z`` in 3D)
+  (the tangential force on particle i, perpendicular to the branch vector: all of them
+  or none). Walls only in ``j``: −1 bottom, −2 top. Each contact once;
 * ``meta.json``: ``{"format": "gnet-packing", "version": 1, "box_x": L, "box_y": L,
   "walls": {"top": y, "bottom": y}, "n_particles": N, "n_contacts": C, "pressure": Π,
   "pressure_ratio": Π/Π0, ...}``. In 2D ``box_x`` is the periodic width (null: not
@@ -54,7 +55,7 @@ PARTICLE_COLUMNS = ("id", "x", "y", "radius")
 #: Optional particle columns of the format (a reader keeps those it asks for).
 PARTICLE_EXTRAS = ("theta", "vx", "vy", "omega")
 CONTACT_COLUMNS = ("i", "j", "fn", "overlap")
-CONTACT_EXTRAS = ("dx", "dy", "dz", "stiffness")
+CONTACT_EXTRAS = ("dx", "dy", "dz", "stiffness", "ft_x", "ft_y", "ft_z")
 #: meta.json entries that describe the files themselves, not the packing.
 FILE_KEYS = ("format", "version", "n_particles", "n_contacts")
 
@@ -210,6 +211,18 @@ def read_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLER
     branch = None
     if all(f"d{k}" in c for k in coords):
         branch = np.column_stack([c[f"d{k}"] for k in coords])
+    ft_cols = [f"ft_{k}" for k in coords]
+    ft = None
+    if any(k in c for k in ft_cols) or (dim == 2 and "ft_z" in c):
+        if dim == 2 and "ft_z" in c:
+            raise FileFormatError(d / "contacts.csv", "column ft_z in a 2D packing (no z column "
+                                  "in particles.csv): a 2D tangential force has ft_x, ft_y")
+        missing = [k for k in ft_cols if k not in c]
+        if missing:
+            raise FileFormatError(d / "contacts.csv", f"tangential force columns "
+                                  f"{[k for k in ft_cols if k in c]} without {missing}: a "
+                                  f"{dim}D packing has all of {ft_cols} or none")
+        ft = np.column_stack([c[k] for k in ft_cols])
     info = {k: v for k, v in meta.items() if k not in FILE_KEYS + ("walls", "dim") + tuple(boxes)}
     info["format"] = "gnet"
     if dim == 3:
@@ -217,7 +230,7 @@ def read_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLER
     net = assemble(path=d / "particles.csv", contacts_path=d / "contacts.csv", ids=ids,
                    pos=np.column_stack([p[k] for k in coords]), radius=p["radius"],
                    particle_lines=plines, ci=ci, cj=cj, fn=c["fn"], contact_lines=clines,
-                   **boxes, wall_y=wall_y, overlap=c["overlap"], branch=branch,
+                   **boxes, wall_y=wall_y, overlap=c["overlap"], branch=branch, ft=ft,
                    duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
                    walls_path=d / "meta.json", negative_forces=negative_forces,
                    stiffness=c.get("stiffness"))
@@ -293,7 +306,7 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
         written in this order.
     contacts : DataFrame
         ``i``, ``j``, ``fn``, ``overlap`` first, then any of ``dx``, ``dy``, ``dz``,
-        ``stiffness``.
+        ``stiffness``, ``ft_x``, ``ft_y``, ``ft_z``.
     meta : dict, optional
         meta.json entries; ``format``, ``version`` (first) and ``n_particles``,
         ``n_contacts`` (last, the numbers of rows written) are set here.
@@ -383,8 +396,12 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
                          **{f"d{c}": d[:, k] for k, c in enumerate(coords)}})
     if not np.all(net.stiffness == 1.0):
         cont["stiffness"] = net.stiffness
+    if net.ft is not None:
+        for k, c in enumerate(coords):
+            cont[f"ft_{c}"] = np.where(swap, -net.ft[:, k], net.ft[:, k])  # on particle i
     info = {k: v for k, v in net.meta.items() if k not in ("source", "down", "contacts_in_file",
-                                                           "negative_forces", "open_pairs_dropped")}
+                                                           "negative_forces", "open_pairs_dropped",
+                                                           "tangential")}
     info["box_x"] = net.box_x
     if net.dim == 3:
         info["box_y"] = net.box_y

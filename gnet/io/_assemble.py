@@ -554,8 +554,9 @@ def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):
     """The file's tangential forces (C, d) on ``ci``, perpendicular to the contact normal
     and in gnet's frame (axis component negated with ``down`` "-"). ``d`` (D, d) are the
     disc pairs' branch vectors (file frame, minimum image); a wall contact's normal is
-    the axis. The part along the normal (round-off of printed digits) is removed;
-    more than :data:`TANGENTIAL_NORMAL_MAX` of |fn| + |ft| is an error."""
+    the axis. The part along the normal (round-off of printed digits) is removed where
+    it exceeds 1e-12 of |fn| + |ft| (so a file gnet wrote reads back bit for bit); more
+    than :data:`TANGENTIAL_NORMAL_MAX` of |fn| + |ft| is an error."""
     n = np.zeros_like(ft)
     n[:, ax] = 1.0
     length = np.linalg.norm(d, axis=1)
@@ -572,7 +573,9 @@ def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):
                               "to the normal; are the columns the tangential force (LAMMPS "
                               "gran/* pair/local p1 p2 p3, MercuryDPM ft times t)?",
                               int(lines[k]))
-    ft = ft - along[:, None] * n
+    # rows already perpendicular to float64 round-off (gnet's 17-digit files) stay bit for bit
+    fix = np.abs(along) > 1e-12 * scale
+    ft = np.where(fix[:, None], ft - along[:, None] * n, ft)
     if down[0] == "-":
         ft[:, ax] = -ft[:, ax]
     return ft

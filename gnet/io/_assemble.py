@@ -298,9 +298,8 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
         output: LAMMPS ``pair/local force`` and MercuryDPM ``.fstat`` include the viscous
         damping force of separating contacts, PeGS2 writes f·cos α. "zero" (default):
         the force (and a tangential force ``ft``) becomes 0 and the contact stays,
-        touching but not force-bearing (so it
-        counts in N_C but not for the rattler rule, and no negative force reaches F or
-        q). "drop": the contact row is removed. "error": the file is refused, naming the
+        touching but not force-bearing (so it counts in N_C but not for the rattler
+        rule, and no negative force reaches F or q). "drop": the contact row is removed. "error": the file is refused, naming the
         first such line. Whatever the policy, ``meta["negative_forces"]`` records
         ``policy``, ``count`` (rows with fn < 0, after merging duplicate rows), ``share``
         (Σ|fn| over them / Σ|fn| over all rows) and ``min`` (the most negative fn), and a

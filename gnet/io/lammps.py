@@ -53,7 +53,20 @@ Sign of ``fx fy``: LAMMPS's ``pair/local fx fy`` is the force on ``patom1`` from
 ``pair/local force`` and it points from atom 2 to atom 1 in loaded contacts). gnet's
 normal force is its projection fn = f·(x₁ − x₂)/|x₁ − x₂| (x₁ − x₂ from dx, dy when
 present, else the minimum image of the positions): compressive positive; a damped
-separating contact gives fn < 0, handled by ``negative_forces``.
+separating contact gives fn < 0, handled by ``negative_forces``. The rest of ``fx fy fz``
+is kept as the tangential force (the network's ``ft``), which for LAMMPS output is
+round-off: every pair style's ``single()`` returns the central force fpair·(x₁ − x₂).
+
+Tangential (friction) forces: the ``gran/*`` pair styles give them as ``compute
+pair/local p1 p2 p3`` (the tangential force on ``patom1``, checked on real output: with
+it every grain of a settled packing is in force balance, with the opposite sign it is
+not), read with the roles ``tx ty tz`` (``tx ty`` in 2D; or ``colname`` ``tx``/``ftx``
+...): ``columns="i,j,fn,dx,dy,dz,dist,tx,ty,tz"``. They are added to the tangential part
+of ``fx fy fz`` when both are given. ``meta["tangential"]`` is true when ``fx fy (fz)``
+or ``tx ty (tz)`` were read; a wall-particle contact then carries, as its normal force,
+the axis part of the whole force (normal + tangential) on the grain, and its in-plane
+part as the tangential force (:func:`gnet.io._assemble.flat_wall_force`); a ``fix
+wall/gran`` contact likewise from the fix's force (fy, and fx as tangential).
 
 Walls from ``fix wall/gran`` never appear in ``pair/local``. With the fix's keyword
 ``contacts``, its per-atom array (1: contact flag, 2–4: force on the particle from the
@@ -71,8 +84,9 @@ Choices
   the median height of the other particles belongs to the top wall, the others to the
   bottom wall; the wall node sits at the mean height of its particles. A contact with a
   wall particle becomes a contact with that wall carrying the *vertical component*
-  fn·|n·ẑ| of its force (gnet's wall contacts are along the axis ẑ); its overlap is computed
-  from the real wall particle. Contacts between two wall particles are dropped.
+  fn·|n·ẑ| of its force (gnet's wall contacts are along the axis ẑ; with tangential
+  forces, the axis part of the whole force); its overlap is computed from the real wall
+  particle. Contacts between two wall particles are dropped.
 * ``fix wall/gran`` contacts (``wall_columns``): the normal force is the projection of
   the wall's force on the unit vector from the contact point to the centre, and the
   contact carries its vertical component, like a wall particle's; the overlap is the
@@ -312,6 +326,9 @@ f_floor[1] f_floor[2] f_floor[3] f_floor[5] f_floor[6] to the atoms dump:
   dump        atoms all custom 1000 particles.dump id type x y z radius
   dump        local all local 1000 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4] c_pf[5]
   gnet analyze RUNDIR --wall-types 2 --local-columns i,j,fn,dx,dy,dz,dist --out results
+Friction (gran/* pair styles): the tangential force on patom1 is pair/local p1 p2 p3:
+  compute     pt all pair/local p1 p2 p3 cutoff radius
+  (append c_pt[1] c_pt[2] c_pt[3] to the dump local, and tx,ty,tz to --local-columns)
 """
 
 #: Roles of the ATOMS columns of a ``fix wall/gran ... contacts`` per-atom array.

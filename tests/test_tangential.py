@@ -19,7 +19,14 @@ from gnet.analysis import mechanics
 from gnet.analysis.forces import node_F_q
 from gnet.analysis.packing import packing_tables
 from gnet.cli import main
-from gnet.io import FileFormatError, read_lammps, read_packing, read_pegs, write_packing
+from gnet.io import (
+    FileFormatError,
+    read_lammps,
+    read_packing,
+    read_pegs,
+    write_mercury,
+    write_packing,
+)
 from gnet.network import split_force
 
 DATA = Path(__file__).resolve().parents[1] / "data"
@@ -263,6 +270,21 @@ def test_mercury_tangential_force_acts_on_the_first_particle(tmp_path):
     w = int(np.flatnonzero(net.kind[net.j] == 4)[0])
     np.testing.assert_allclose(net.ft[w], [0.1, 0.0], atol=1e-15)
     assert net.force[w] == pytest.approx(3.0)
+
+
+def test_mercury_writer_round_trip_keeps_ft(tmp_path):
+    net = read_packing(_mercury_friction(tmp_path)[0])
+    write_mercury(net, tmp_path / "w.data")
+    back = read_packing(tmp_path / "w.data")
+
+    def by_pair(n):
+        return {(min(a, b), max(a, b)): (s * ft) for a, b, ft in zip(n.i, n.j, n.ft)
+                for s in [1.0 if a < b else -1.0]}
+
+    a, b = by_pair(net), by_pair(back)
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_allclose(b[k], a[k], atol=1e-15)
 
 
 def test_pegs_real_tangential_forces():

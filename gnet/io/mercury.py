@@ -423,8 +423,9 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
 
     The layout is MercuryDPM's (module docstring): a 6-number ``.data`` frame header and
     8-column particle lines; an ``.fstat`` with the three ``#`` header lines and
-    16-column contact lines (z components 0, ``deltat``, ``ft`` and the tangent 0; the
-    normal points from the first particle towards the other). Every disc–disc contact is
+    16-column contact lines (z components 0, ``deltat`` 0; ``ft`` and the tangent from the
+    network's ``ft`` as :func:`read_mercury` reads them, 0 without; the normal points from
+    the first particle towards the other). Every disc–disc contact is
     written twice (i-j and j-i), as MercuryDPM does for mobile particles; the bottom wall
     is wall 0 (index −1), the top wall wall 1 (index −2). The frame's box is the periodic
     width in x and the wall gap in y; read back with
@@ -463,8 +464,25 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
         cx, cy = x[i] + n[0] * (r[i] - dl / 2), y[i] + n[1] * (r[i] - dl / 2)
         pairs = ((i, j, 1.0), (j, i, -1.0)) if disc[j] else ((i, -1 if net.kind[j] == 4 else -2, 1.0),)
         for p, q, s in pairs:
-            rows.append(f"{g(time)} {p} {q} {g(cx)} {g(cy)} 0 {g(dl)} 0 {g(f)} 0 "
-                        f"{g(s * n[0])} {g(s * n[1])} 0 0 0 0\n")
+            rows.append(f"{g(time)} {p} {q} {g(cx)} {g(cy)} 0 {g(dl)} 0 {g(f)} "
+                        f"{_fstat_tangent(net, e, i, s, disc[j])} {g(s * n[0])} {g(s * n[1])} "
+                        f"0 {_fstat_tangent(net, e, i, s, disc[j], vector=True)}\n")
     fhead = (f"# {g(time)} 1\n# {g(xmin)} {g(ymin)} 0 {g(xmax)} {g(ymax)} 0\n"
              f"# {g(float(r.min()))} {g(float(r.max()))} 0 0 0 0\n")
     return _write(data, head + "".join(body)), _write(fstat, fhead + "".join(rows))
+
+
+def _fstat_tangent(net, e, first, sign, disc_pair, *, vector=False) -> str:
+    """The ``ft`` column (``vector``: ``tx ty tz``) of an ``.fstat`` row of edge ``e``
+    written from particle ``first`` (``sign`` −1 for the copy from the other particle),
+    as :func:`read_mercury` reads it: ft·t is the tangential force on the row's first
+    particle (y up), negated on a wall row. "0" ("0 0 0") without ``net.ft``."""
+    if net.ft is None:
+        return "0 0 0" if vector else "0"
+    ft = net.ft[e] * np.array([1.0, -1.0]) * (1.0 if int(net.i[e]) == first else -1.0)
+    ft = ft * sign * (1.0 if disc_pair else -1.0)
+    size = float(np.hypot(ft[0], ft[1]))
+    if not vector:
+        return f"{size:.17g}"
+    t = ft / size if size > 0 else np.zeros(2)
+    return f"{t[0]:.17g} {t[1]:.17g} 0"

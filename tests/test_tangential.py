@@ -155,6 +155,11 @@ def test_lammps_floor_carries_the_weight_with_the_tangential_forces(spheres):
     # grain–floor contacts have their tangential part in the floor plane
     on_floor = net.j == bottom
     assert np.all(net.ft[on_floor, 2] == 0) and np.abs(net.ft[on_floor, :2]).max() > 0.1
+    # Coulomb: |ft| <= μ fn (μ = 0.5) on every grain–grain contact (0.469 at most); on the
+    # floor the ratio is that of the in-plane to the vertical force of an inclined
+    # contact, which may exceed μ
+    ratio = np.linalg.norm(net.ft, axis=1) / np.where(net.force > 0, net.force, np.inf)
+    assert 0.4 < ratio[~on_floor].max() <= 0.5
 
 
 def test_lammps_grains_are_in_force_and_torque_balance(spheres):

@@ -162,6 +162,21 @@ def test_lammps_floor_carries_the_weight_with_the_tangential_forces(spheres):
     assert 0.4 < ratio[~on_floor].max() <= 0.5
 
 
+def test_lammps_2d_floor_with_friction():
+    """The same check in 2D (data/lammps_real/particle_walls, μ = 0.5, discs on a floor of
+    frozen discs): pair/local p1 p2 give the tangential forces, and the floor force is
+    LAMMPS's Σ fy on the floor particles (224.5683), where the normal forces alone give
+    223.50 (−0.5 %)."""
+    pw = DATA / "lammps_real" / "particle_walls"
+    info = json.loads((pw / "lammps.json").read_text())
+    net = read_lammps(pw / "particles.dump", pw / "variants" / "contacts_ft.local",
+                      wall_types=[2], columns="i,j,fn,dx,dy,dist,tx,ty,-")
+    bottom = int(np.flatnonzero(net.kind == 4)[0])
+    floor = net.force[(net.i == bottom) | (net.j == bottom)].sum()
+    assert floor == pytest.approx(-info["floor_fy_sum"], rel=1e-6)
+    assert net.dim == 2 and net.ft.shape == (net.n_edges, 2)
+
+
 def test_lammps_grains_are_in_force_and_torque_balance(spheres):
     """At rest every grain's contact forces balance its weight m g (m = ρ 4π a³/3, ρ = 1,
     g = 1 along +z, gnet's down) to the dump's 6 digits; with the tangential forces'

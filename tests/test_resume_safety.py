@@ -158,7 +158,11 @@ def test_truncated_part_of_gnet_paper_is_recomputed(tmp_path, monkeypatch, caplo
 
     def small_part(ctx):
         calls.append(1)
-        t = pd.DataFrame({"F": np.linspace(0, 1, 5), "P": np.arange(5.0)})
+        from gnet.schema import TABLES  # the columns gnet paper may write under this name
+
+        cols = TABLES["paper/tables/elastic_histogram_F.csv"].columns
+        t = pd.DataFrame({c.name: ["a"] * 5 if c.dtype == "str" else np.linspace(0, 1, 5)
+                          for c in cols})
         t.attrs = {"realizations": 3, "groups": {"bottom": (20, 30)}}
         return {"elastic_histogram_F": t}
 

@@ -357,3 +357,52 @@ def test_network_figure_says_what_it_draws():
             f"mean force {fb.mean():.3g} (max {fb.max():.3g})")
     ax = draw_network(cases[0][0], Figure().subplots(), unit="mm")
     assert ax.get_xlabel() == "x (mm)"
+
+
+def test_3d_network_figure_is_a_slab_seen_from_the_side():
+    """A 3D packing is drawn as the slab |y − y_mid| < one mean diameter (minimum image in
+    the periodic y) on the x–z plane: exactly the slab's spheres, their contacts with each
+    other and with the walls, z down; the legend says what is shown."""
+    from matplotlib.collections import EllipseCollection, LineCollection
+    from matplotlib.figure import Figure
+
+    from gnet.io import read_packing
+    from gnet.plots.network import draw_network, projection
+
+    net = read_packing(DATA / "lammps_real" / "spheres_3d", wall_types=[2],
+                       columns="i,j,fn,dx,dy,dz,dist")
+    grains = np.flatnonzero(net.kind == 0)
+    y = net.pos[grains, 1]
+    mid = 0.5 * (y.min() + y.max())
+    off = (y - mid) - net.box_y * np.round((y - mid) / net.box_y)
+    slab = 2 * net.radius[grains].mean()
+    inside = grains[np.abs(off) < slab]
+    view = projection(net)
+    assert view["axes"] == (0, 2) and view["depth"] == 1 and view["slab"] == pytest.approx(slab)
+    np.testing.assert_array_equal(np.flatnonzero(view["shown"][grains]), np.flatnonzero(
+        np.isin(grains, inside)))
+    assert 0 < inside.size < grains.size
+    ax = draw_network(net, Figure().subplots())
+    assert ax.get_xlabel() == "x (LAMMPS length units)"
+    assert ax.get_ylabel() == "z (LAMMPS length units, down)" and ax.yaxis_inverted()
+    (discs,) = [c for c in ax.collections if isinstance(c, EllipseCollection)]
+    np.testing.assert_array_equal(discs.get_offsets(), net.pos[inside][:, [0, 2]])
+    (lines,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    shown = np.zeros(net.n_nodes, bool)
+    shown[inside] = True
+    shown[net.kind != 0] = True
+    edges = np.flatnonzero(shown[net.i] & shown[net.j])
+    segs = lines.get_segments()
+    assert len(segs) >= edges.size  # and a copy of each contact across the x boundary
+    ends = {tuple(np.round(p, 9)) for seg in segs for p in seg}
+    for n in inside:  # every sphere drawn with a contact is an end of a segment
+        if np.isin(n, np.concatenate([net.i[edges], net.j[edges]])):
+            assert tuple(np.round(net.pos[n, [0, 2]], 9)) in ends
+    title = ax.get_legend().get_title().get_text()
+    assert f"{inside.size} of {grains.size} spheres" in title and "slab |y − " in title
+    wide = projection(net, slab=100.0)
+    assert wide["shown"].all() and wide["edges"].all()
+    with pytest.raises(ValueError, match="slab: expected a half-width > 0"):
+        projection(net, slab=-1.0)
+    with pytest.raises(ValueError, match="slab: a 2D packing is drawn whole"):
+        projection(read_packing(DATA / "gnet" / "P1"), slab=1.0)

@@ -28,8 +28,9 @@ def _lammps():
 
 def run(case: str) -> None:
     folder = HERE / case
-    for old in [*folder.glob("*.dump"), *folder.glob("*.local"), *folder.glob("variants/*")]:
-        old.unlink()  # the scripts append snapshots to their dumps
+    for pattern in ("*.dump", "*.local", "*.dump.gz", "*.local.gz", "variants/*"):
+        for old in folder.glob(pattern):
+            old.unlink()  # the scripts append snapshots to their dumps
     lmp = _lammps().lammps(cmdargs=["-log", "none", "-echo", "none", "-screen", "none"])
     cwd = os.getcwd()
     try:

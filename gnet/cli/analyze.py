@@ -4,8 +4,8 @@ One or many packings (an ensemble, or a pressure series with ``--pressure-from``
 format :func:`gnet.io.read_packing` reads. Writes (CSV by default, ``--table-format
 parquet`` for Parquet) ``particles``, ``packings``, ``histogram_F``, ``histogram_q``,
 ``correlation_F``, ``correlation_q``, ``histogram_qc``, ``K1``, ``fits`` (and ``*_scalar``
-tables with ``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (2D
-packings only; unless
+tables with ``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png`` (3D
+packings: a slab seen from the side, :func:`gnet.plots.network.projection`; unless
 ``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing
 (the packing's label made a flat, unique file name: ``g/x/P1`` gives ``network_g_x_P1``).
 Everything is computed by :func:`gnet.analysis.packing.packing_tables`.
@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import re
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +25,8 @@ from gnet.cli._options import plain
 
 log = logging.getLogger(__name__)
 
-#: Above this many discs the contact-network figure is skipped (drawing millions of
-#: segments takes minutes and shows nothing).
+#: Above this many particles drawn (3D: in the slab the figure shows) the contact-network
+#: figure is skipped (drawing millions of segments takes minutes and shows nothing).
 NETWORK_FIGURE_MAX = 20000
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
@@ -252,28 +253,32 @@ def _figures(tables, nets, labels, out: Path) -> None:
     inset.tick_params(labelsize=7)
     legend(ax)
     save_figure(fig, out / "C_F.png")
+    from gnet.network import WALL_KINDS
+    from gnet.plots.network import draw_network, projection
+
     net = nets[0]
-    if net.dim != 2:
-        log.info("network figure skipped: it draws 2D packings, this one is %dD", net.dim)
+    walls = np.isin(net.kind, WALL_KINDS)
+    drawn = int(projection(net)["shown"][~walls].sum())
+    if drawn > NETWORK_FIGURE_MAX:
+        log.info("network figure skipped: %d particles to draw > %d", drawn, NETWORK_FIGURE_MAX)
         return
-    if net.n_nodes - 2 > NETWORK_FIGURE_MAX:
-        log.info("network figure skipped: %d discs > %d", net.n_nodes - 2, NETWORK_FIGURE_MAX)
-        return
-    from gnet.plots.network import draw_network
+
+    def wrap(text):  # a long packing label must not run the title off the canvas
+        return textwrap.fill(text, 48)
 
     parts = tables["particles"]
     first = parts[parts["packing"] == labels[0]]
     fig = Figure(figsize=(6, 6), layout="constrained")
     ax = fig.subplots()
     draw_network(net, ax, rattlers=first.loc[first["rattler"], "node"].to_numpy(),
-                 title=f"{labels[0]}: contacts (width ∝ force), rattlers in red")
+                 title=wrap(f"{labels[0]}: contacts (width ∝ force), rattlers in red"))
     save_figure(fig, out / "network.png")
     if "chain" in first.columns:
         from gnet.plots.network import draw_chains
 
         fig = Figure(figsize=(6, 6), layout="constrained")
         draw_chains(net, first.set_index("node")["chain"], fig.subplots(),
-                    title=f"{labels[0]}: force chains (Peters et al. 2005)")
+                    title=wrap(f"{labels[0]}: force chains (Peters et al. 2005)"))
         save_figure(fig, out / "chains.png")
 
 

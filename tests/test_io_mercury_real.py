@@ -1,15 +1,16 @@
 """The MercuryDPM reader on files MercuryDPM wrote (data/mercury_real, see data/README.md):
 150 discs settled under gravity (g = 1 along -y) on a flat wall (x periodic), on a base of
-15 fixed particles (side walls), and with one file per output time. Counts are checked
-against the raw files parsed here with numpy, the floor force against the weight
-MercuryDPM computed (packing.weight)."""
+15 fixed particles (side walls), and with one file per output time; 300 frictionless
+spheres settled under gravity (g = 1 along -z) on a flat wall, periodic in x and y (3D).
+Counts are checked against the raw files parsed here with numpy, the floor force against
+the weight MercuryDPM computed (packing.weight)."""
 
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from gnet.analysis.packing import contact_summary
+from gnet.analysis.packing import contact_summary, rattler_rule
 from gnet.cli import main
 from gnet.io import FileFormatError, detect_format, read_mercury, read_packing, write_mercury
 from gnet.io.mercury import fstat_for, mercury_frames
@@ -18,10 +19,11 @@ from gnet.network import BOTTOM_WALL_ID
 REAL = Path(__file__).resolve().parents[1] / "data" / "mercury_real"
 
 
-def raw(data, fstat=None):
-    """Last .data frame and the .fstat rows at its time, parsed without gnet."""
+def raw(data, fstat=None, dim=2):
+    """Last .data frame and the .fstat rows at its time, parsed without gnet (frame
+    headers: 6 numbers in 2D, 8 in 3D)."""
     lines = Path(data).read_text().splitlines()
-    heads = [k for k, s in enumerate(lines) if len(s.split()) == 6]
+    heads = [k for k, s in enumerate(lines) if len(s.split()) == (6 if dim == 2 else 8)]
     k = heads[-1]
     n, t = int(lines[k].split()[0]), float(lines[k].split()[1])
     parts = np.loadtxt(lines[k + 1:k + 1 + n])
@@ -192,3 +194,60 @@ def test_unpadded_multiple_files_names_sort_by_counter(tmp_path):
     assert read_packing(tmp_path).meta["fstat"] == str(tmp_path / "run.fstat.10")
     with pytest.raises(FileFormatError, match="not a MercuryDPM .data file name"):
         mercury_frames(tmp_path / "run.fstat.9")
+
+
+# ---------------------------------------------------------------------- 3D spheres
+S3 = REAL / "spheres_3d" / "packing.data"
+
+
+def test_3d_spheres_counts_rattlers_and_floor_force_equals_the_weight():
+    """GnetFixtures3D.cpp: 300 frictionless spheres at rest on a flat floor, periodic in x
+    and y. The floor is flat and the spheres frictionless, so the normal forces on it
+    carry the whole weight Σ m g (MercuryDPM's masses, packing.weight)."""
+    t, parts, rows = raw(S3, dim=3)
+    assert parts.shape == (300, 14)  # x y z v(3) radius θ(3) ω(3) species
+    assert len(np.unique(rows[:, 0])) == 1  # the driver writes one frame
+    net = read_packing(S3, periodic_x=True, periodic_y=True)
+    assert net.dim == 3 and net.axis == 2 and (net.box_x, net.box_y) == (6.0, 6.0)
+    assert net.meta["time"] == t and net.meta["down"] == "-z"
+    pairs = {tuple(sorted(r)) for r in rows[:, 1:3].astype(int) if r[1] >= 0}
+    floor_rows = rows[rows[:, 2] < 0]
+    assert 2 * len(pairs) == int((rows[:, 2] >= 0).sum())  # mobile pairs written twice
+    assert np.all(floor_rows[:, 2] == -1) and np.allclose(np.abs(floor_rows[:, 12]), 1.0)
+    s = contact_summary(net)
+    assert (s["N"], s["N_C_discs"], s["N_C_walls"]) == (300, len(pairs), len(floor_rows)) \
+        == (300, 882, 35)
+    assert s["Z"] == pytest.approx((2 * 882 + 35) / 300, abs=1e-12)
+    # frictionless spheres under a free surface: fewer than d = 3 force-bearing contacts
+    # (the weight is the fourth force) make a rattler, removed iteratively; recounted here
+    # from the raw rows
+    assert rattler_rule(net)[0] == 3
+    bearing = rows[rows[:, 8] > 0][:, 1:3].astype(int)
+    alive = np.ones(300, bool)
+    while True:
+        ok = bearing[alive[bearing[:, 0]] & ((bearing[:, 1] < 0) | alive[bearing[:, 1]])]
+        low = alive & (np.bincount(ok[:, 0], minlength=300) < 3)  # each row from its side
+        if not low.any():
+            break
+        alive &= ~low
+    assert s["rattlers"] == int((~alive).sum()) == 2
+    assert net.meta["negative_forces"]["count"] == 0
+    w, kinetic = np.loadtxt(S3.with_suffix(".weight"))[1:]
+    assert kinetic < 1e-6 * w  # at rest
+    floor = floor_force(net)
+    assert floor == pytest.approx(floor_rows[:, 8].sum(), rel=1e-12)
+    assert floor == pytest.approx(w, rel=1e-5)  # measured: -1.3e-6
+    with pytest.raises(FileFormatError, match=r"apart in x, about the box width 6 .*"
+                       r"periodic_x=True"):
+        read_packing(S3, periodic_y=True)
+
+
+def test_3d_spheres_one_analyze_call(tmp_path):
+    out = tmp_path / "s3"
+    assert main(["analyze", str(S3), "--periodic-x", "--periodic-y", "--mechanics",
+                 "--out", str(out)]) == 0
+    import pandas as pd
+
+    pk = pd.read_csv(out / "packings.csv").iloc[0]
+    assert (pk["N"], pk["N_C"], pk["rattlers"]) == (300, 917, 2)
+    assert (out / "network.png").is_file() and (out / "chains.png").is_file()

@@ -233,6 +233,10 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
     _c("s_xy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xy"),
     _c("s_yy", "float", "force/length^(d-1)", "Love–Weber stress of the particle, yy (y down)"),
+    _c("s_xz", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xz (3D)"),
+    _c("s_yz", "float", "force/length^(d-1)", "Love–Weber stress of the particle, yz (3D)"),
+    _c("s_zz", "float", "force/length^(d-1)", "Love–Weber stress of the particle, zz (3D, z "
+       "down)"),
     _c("s_pressure", "float", "force/length^(d-1)", "tr σ_i / d"),
     _c("s_shear", "float", "force/length^(d-1)", "(σ_1 − σ_d)/2 of the particle"),
     _c("s_1", "float", "force/length^(d-1)", "major principal stress of the particle"),
@@ -241,6 +245,10 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy"),
     _c("stress_yy", "float", "force/length^(d-1)", "packing-average stress σ̄, yy (NaN "
        "without a periodic width and two walls)"),
+    _c("stress_xz", "float", "force/length^(d-1)", "packing-average stress σ̄, xz (3D)"),
+    _c("stress_yz", "float", "force/length^(d-1)", "packing-average stress σ̄, yz (3D)"),
+    _c("stress_zz", "float", "force/length^(d-1)", "packing-average stress σ̄, zz (3D; NaN "
+       "without periodic x, y and two walls)"),
     _c("stress_pressure", "float", "force/length^(d-1)", "tr σ̄ / d"),
     _c("stress_deviator", "float", "force/length^(d-1)", "σ̄_1 − σ̄_d"),
     _c("wall_stress", "float", "force/length^(d-1)", "mean wall force / wall length (area in "
@@ -248,6 +256,9 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("fabric_xx", "float", "1", "fabric tensor R = ⟨n⊗n⟩ over disc–disc contacts, xx"),
     _c("fabric_xy", "float", "1", "fabric tensor, xy"),
     _c("fabric_yy", "float", "1", "fabric tensor, yy"),
+    _c("fabric_xz", "float", "1", "fabric tensor, xz (3D)"),
+    _c("fabric_yz", "float", "1", "fabric tensor, yz (3D)"),
+    _c("fabric_zz", "float", "1", "fabric tensor, zz (3D)"),
     _c("fabric_anisotropy", "float", "1", "a = d(λ_max − λ_min): 0 isotropic"),
     _c("chains", "int", "1", "force chains (Peters et al. 2005: ≥ 3 particles)"),
     _c("chain_fraction", "float", "1", "share of the particles in a chain"),
@@ -425,12 +436,15 @@ _TABLE_LIST = [
            Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
            id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
                "it (join gnet's results back to your data on it)"},
-           optional="s_xx s_xy s_yy s_pressure s_shear s_1 chain"),
+           optional="z s_xx s_xy s_xz s_yy s_yz s_zz s_pressure s_shear s_1 chain",
+           z={"unit": "a_D or file units", "meaning": "z of the sphere centre (3D packings, "
+              "after y; z points down)"}),
     _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
            "--scalar-model, the stress, fabric and chain columns with --mechanics)",
            f"packing pressure {_PACKINGS}",
-           optional="scalar_tensile_edges stress_xx stress_xy stress_yy stress_pressure "
-           "stress_deviator wall_stress fabric_xx fabric_xy fabric_yy fabric_anisotropy "
+           optional="scalar_tensile_edges stress_xx stress_xy stress_xz stress_yy stress_yz "
+           "stress_zz stress_pressure stress_deviator wall_stress fabric_xx fabric_xy "
+           "fabric_xz fabric_yy fabric_yz fabric_zz fabric_anisotropy "
            "chains chain_fraction chain_load_fraction"),
     _table("analyze/chains.csv", "one row per force chain (with --mechanics)",
            "packing chain length load load_fraction"),

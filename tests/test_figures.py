@@ -41,6 +41,8 @@ def saved(tmp_path_factory):
                      ["crossover", "--lx", "8", "--ly", "30", "--realizations", "2",
                       "--iterations", "8", "--out", str(out / "cx"), "--no-progress"],
                      ["analyze", "data/gnet/P1", "--mechanics", "--out", str(out / "an")],
+                     ["analyze", "data/mercury_real/spheres_3d/packing.data", "--periodic-x",
+                      "--periodic-y", "--mechanics", "--out", str(out / "an3d")],
                      ["md", "--n", "16", "--stages", "1", "--out", str(out / "md"),
                       "--no-progress"]):
             assert main(argv) == 0, argv
@@ -113,8 +115,10 @@ def _problems(fig) -> list[str]:
 
 
 def test_every_saved_figure_passes_the_layout_check(saved):
-    # paper (tiny: no Hertz), elastic, crossover, analyze, md
-    assert len(saved) >= 15 + 4 + 3 + 4 + 1
+    # paper (tiny: no Hertz), elastic, crossover, analyze (2D and 3D), md
+    assert len(saved) >= 15 + 4 + 3 + 4 + 4 + 1
+    side = [fig for _, fig in saved if any(a.get_ylabel().startswith("z (") for a in fig.axes)]
+    assert len(side) == 2  # the 3D network.png and chains.png: x–z slabs, z down
     report = {path: p for path, fig in saved if (p := _problems(fig))}
     assert not report, "\n".join(f"{k}:\n  " + "\n  ".join(v) for k, v in report.items())
 

@@ -27,6 +27,8 @@ RUNS = {
                        "--no-figures"],
     "analyze-mechanics": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--mechanics",
                           "--no-figures"],
+    "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
+                             "--periodic-x", "--periodic-y", "--mechanics", "--no-figures"],
 }
 
 
@@ -65,7 +67,8 @@ def test_every_csv_has_the_schema_columns_and_dtypes(written, run):
     for key, path in written[run].items():
         assert key in schema.TABLES, f"{key} ({path.name}) is written but not in gnet.schema"
         frame = pd.read_csv(path, dtype=str, keep_default_na=False, na_values=[""])
-        schema.check_columns(key, frame.columns)
+        # 3D tables put z (and the xz, yz, zz tensor components) among the 2D columns
+        schema.check_columns(key, frame.columns, ordered="3d" not in run)
         table = schema.TABLES[key]
         for col in table.columns + table.optional:
             if col.name in frame:

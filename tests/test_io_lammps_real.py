@@ -3,6 +3,7 @@ counts checked against the raw dumps read with numpy, the floor force against th
 and against LAMMPS's own sum, and a run of real LAMMPS analysed by ``gnet analyze``."""
 
 import ctypes
+import gzip
 import json
 import logging
 import os
@@ -14,7 +15,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gnet.analysis.packing import contact_summary
+from gnet.analysis.packing import contact_summary, rattler_rule
 from gnet.io import FileFormatError, read_lammps, read_packing
 from gnet.io.lammps import RECIPE
 
@@ -22,13 +23,18 @@ ROOT = Path(__file__).resolve().parents[1]
 REAL = ROOT / "data" / "lammps_real"
 PW = REAL / "particle_walls"
 FW = REAL / "fix_walls"
+W3 = REAL / "walls_3d"
 COLS = "i,j,fn,dx,dy,dist"
 
 
 def _snapshot(path, timestep):
     """The rows of one snapshot of a LAMMPS dump as a DataFrame, by plain text parsing
-    (independent of gnet's reader)."""
-    lines = path.read_text().splitlines()
+    (independent of gnet's reader; a .gz file is decompressed)."""
+    if path.suffix == ".gz":
+        with gzip.open(path, "rt") as fh:
+            lines = fh.read().splitlines()
+    else:
+        lines = path.read_text().splitlines()
     k = 0
     while k < len(lines):
         assert lines[k] == "ITEM: TIMESTEP"
@@ -196,6 +202,73 @@ def test_recipe_names_what_the_reader_needs():
     for needle in ("cutoff radius", "pair/local force dx dy dist", "pair/local fx fy",
                    "colname", "--wall-types", "--wall-columns", "contacts", "gnet analyze"):
         assert needle in RECIPE
+
+
+# ---------------------------------------------------------------------- 3D, two walls
+#: How far from static equilibrium the walls_3d packing is (relative): LAMMPS stopped it
+#: at a kinetic energy of 3.6e-8 per sphere, with the two wall forces 6.8e-5 apart and
+#: σ̄_zz within 6e-5 of each; 1e-3 leaves a margin without hiding a real error (one
+#: missed wall contact shifts a wall force by 1/190 on average, the largest by 2 %; a
+#: wrong wall area or gap by far more).
+WALLS_3D_TOLERANCE = 1e-3
+
+
+def test_walls_3d_packing_stress_equals_the_wall_forces():
+    """2500 frictionless spheres compressed by LAMMPS between a floor of frozen type-2
+    spheres and a lid of type-3 spheres pushed down by a set force, periodic in x and y,
+    no gravity, at rest (data/README.md). Frictionless, so the normal forces that gnet
+    reads carry the whole wall forces; in static equilibrium the Love–Weber average
+    σ̄_zz equals the force on each wall per wall area L_x L_y."""
+    from gnet.analysis.mechanics import packing_stress
+
+    meta = _lammps("walls_3d")
+    net = read_packing(W3, wall_types=[2, 3])  # ENTRIES named by dump_modify colname
+    assert net.dim == 3 and net.axis == 2 and (net.box_x, net.box_y) == (12.0, 12.0)
+    assert net.meta["wall_particles"] == {"top": 144, "bottom": 144}
+    atoms = _snapshot(W3 / "particles.dump.gz", meta["steps"])
+    local = _snapshot(W3 / "contacts.local.gz", meta["steps"])
+    kind = dict(zip(atoms["id"].astype(int), atoms["type"].astype(int)))
+    t1, t2 = (local[c].astype(int).map(kind) for c in ("patom1", "patom2"))
+    bearing = local["force"] > 0
+    n_gg = int((bearing & (t1 == 1) & (t2 == 1)).sum())
+    s = contact_summary(net)
+    assert (s["N"], s["N_C_discs"]) == (meta["grains"], n_gg) == (2500, 7260)
+    assert s["N_C_walls"] == int((bearing & ((t1 == 1) ^ (t2 == 1))).sum()) == 384
+    # two walls, frictionless, no gravity: rattlers have fewer than d + 1 = 4
+    # force-bearing contacts, removed iteratively; recounted here from the raw rows
+    assert rattler_rule(net)[0] == 4
+    ends = np.column_stack([local["patom1"], local["patom2"]]).astype(int)[bearing.to_numpy()]
+    grain = np.isin(ends, atoms["id"][atoms["type"] == 1].astype(int).to_numpy())
+    alive = set(atoms["id"][atoms["type"] == 1].astype(int))
+    while True:
+        ok = [(a, b) for (a, b), (ga, gb) in zip(ends, grain)
+              if (not ga or a in alive) and (not gb or b in alive)]
+        count = pd.Series([a for a, b in ok] + [b for a, b in ok]).value_counts()
+        low = {g for g in alive if count.get(g, 0) < 4}
+        if not low:
+            break
+        alive -= low
+    assert s["rattlers"] == 2500 - len(alive) == 61
+    # the wall forces, independently: Σ fn |dz| / dist over the raw grain–wall rows
+    nz = local["dz"].abs() / np.hypot.reduce(local[["dx", "dy", "dz"]].to_numpy(), axis=1)
+    top, bottom = (float((local["force"] * nz)[(t1 == w) ^ (t2 == w)].sum()) for w in (3, 2))
+    on = {int(k): net.force[(net.i == w) | (net.j == w)].sum()
+          for k, w in zip(net.kind[-2:], np.arange(net.n_nodes)[-2:])}
+    assert on[3] == pytest.approx(top, rel=1e-9) and on[4] == pytest.approx(bottom, rel=1e-9)
+    # frictionless: LAMMPS's own Σ fz on the wall spheres is the same normal-force sum
+    assert top == pytest.approx(meta["top_fz_sum"], rel=1e-6)
+    assert bottom == pytest.approx(-meta["bottom_fz_sum"], rel=1e-6)
+    # fx fy fz of pair/local are the force on patom1: here (frictionless) the normal force
+    f = local[["fx", "fy", "fz"]].to_numpy()
+    np.testing.assert_allclose(np.linalg.norm(f, axis=1), local["force"].abs(), rtol=1e-6,
+                               atol=1e-9)
+    ps = packing_stress(net).iloc[0]
+    area = 12.0 * 12.0
+    assert ps["wall_stress"] == pytest.approx((top + bottom) / 2 / area, rel=1e-12)
+    assert ps["wall_imbalance"] < WALLS_3D_TOLERANCE
+    assert ps["s_zz"] == pytest.approx(top / area, rel=WALLS_3D_TOLERANCE)
+    assert ps["s_zz"] == pytest.approx(bottom / area, rel=WALLS_3D_TOLERANCE)
+    assert ps["s_zz"] == pytest.approx(meta["set_force"] / area, rel=WALLS_3D_TOLERANCE)
 
 
 # ---------------------------------------------------------------------- real LAMMPS run

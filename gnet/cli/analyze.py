@@ -254,7 +254,7 @@ def _figures(tables, nets, labels, out: Path) -> None:
     legend(ax)
     save_figure(fig, out / "C_F.png")
     from gnet.network import WALL_KINDS
-    from gnet.plots.network import draw_network, projection
+    from gnet.plots.network import draw_network, network_figure, projection
 
     net = nets[0]
     walls = np.isin(net.kind, WALL_KINDS)
@@ -268,16 +268,15 @@ def _figures(tables, nets, labels, out: Path) -> None:
 
     parts = tables["particles"]
     first = parts[parts["packing"] == labels[0]]
-    fig = Figure(figsize=(6, 6), layout="constrained")
-    ax = fig.subplots()
+    fig, ax = network_figure(net)
     draw_network(net, ax, rattlers=first.loc[first["rattler"], "node"].to_numpy(),
                  title=wrap(f"{labels[0]}: contacts (width ∝ force), rattlers in red"))
     save_figure(fig, out / "network.png")
     if "chain" in first.columns:
         from gnet.plots.network import draw_chains
 
-        fig = Figure(figsize=(6, 6), layout="constrained")
-        draw_chains(net, first.set_index("node")["chain"], fig.subplots(),
+        fig, ax = network_figure(net)
+        draw_chains(net, first.set_index("node")["chain"], ax,
                     title=wrap(f"{labels[0]}: force chains (Peters et al. 2005)"))
         save_figure(fig, out / "chains.png")
 

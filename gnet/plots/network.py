@@ -6,6 +6,8 @@ import numpy as np
 
 from gnet.network import WALL_KINDS, ForceNetwork
 
+#: Margin (length units) around the drawn packing.
+PAD = 1.0
 #: What a reader's lengths are, by ``meta["format"]`` (gnet's own format is in a_D).
 FORMAT_UNITS = {"gnet": "a_D", "lammps": "LAMMPS length units",
                 "mercury": "MercuryDPM length units"}
@@ -192,15 +194,30 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
         for k in np.flatnonzero(walls):
             ax.plot([x0, x1], [pos[k, 1]] * 2, color="0.3", lw=2, zorder=3)
     ys = pos[:, 1]
-    pad = 1.0
-    ax.set_xlim(x0 - pad, x1 + pad)
-    ax.set_ylim(ys.max() + pad, ys.min() - pad)  # the axis points down
+    ax.set_xlim(x0 - PAD, x1 + PAD)
+    ax.set_ylim(ys.max() + PAD, ys.min() - PAD)  # the axis points down
     ax.set_aspect("equal")
     ax.set_xlabel(f"{names[h]} ({unit})")
     ax.set_ylabel(f"{names[v]} ({unit}, down)")
     if title is not None:
         ax.set_title(title)
     return ax
+
+
+def network_figure(net: ForceNetwork, *, slab=None, width: float = 7.0):
+    """A new ``Figure`` and its axes sized for :func:`draw_network`'s view of ``net``:
+    the packing drawn 4.2 inches wide, as tall as its aspect needs (3 to 10 inches in
+    all, equal scales), and room for the title, the axis labels and the legend beside
+    it. Returns ``(fig, ax)``."""
+    from matplotlib.figure import Figure
+
+    view = projection(net, slab)
+    xy = view["xy"]
+    period = net.box[view["axes"][0]]
+    across = period if np.isfinite(period) else float(np.ptp(xy[:, 0]))
+    aspect = (float(np.ptp(xy[:, 1])) + 2 * PAD) / (across + 2 * PAD)
+    fig = Figure(figsize=(width, min(10.0, max(3.0, 1.6 + 4.2 * aspect))), layout="constrained")
+    return fig, fig.subplots()
 
 
 def draw_chains(net: ForceNetwork, chain, ax, *, title=None, max_chains: int = 7, slab=None):

@@ -206,9 +206,10 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
 
 def network_figure(net: ForceNetwork, *, slab=None, width: float = 7.0):
     """A new ``Figure`` and its axes sized for :func:`draw_network`'s view of ``net``:
-    the packing drawn 4.2 inches wide, as tall as its aspect needs (3 to 10 inches in
-    all, equal scales), and room for the title, the axis labels and the legend beside
-    it. Returns ``(fig, ax)``."""
+    the packing drawn about 4.5 inches wide, the figure as tall as its aspect needs
+    (equal scales; 3 to 11 inches) with room to spare for the title and the axis labels,
+    so that the width, never the height, bounds the drawing and constrained layout keeps
+    the labels and the legend beside it on the canvas. Returns ``(fig, ax)``."""
     from matplotlib.figure import Figure
 
     view = projection(net, slab)
@@ -216,7 +217,7 @@ def network_figure(net: ForceNetwork, *, slab=None, width: float = 7.0):
     period = net.box[view["axes"][0]]
     across = period if np.isfinite(period) else float(np.ptp(xy[:, 0]))
     aspect = (float(np.ptp(xy[:, 1])) + 2 * PAD) / (across + 2 * PAD)
-    fig = Figure(figsize=(width, min(10.0, max(3.0, 1.6 + 4.2 * aspect))), layout="constrained")
+    fig = Figure(figsize=(width, min(11.0, max(3.0, 2.2 + 4.6 * aspect))), layout="constrained")
     return fig, fig.subplots()
 
 

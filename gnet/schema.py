@@ -261,7 +261,8 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("stress_yy", "float", "force/length^(d-1)", "packing-average stress σ̄, yy (NaN "
        "without a periodic width and two walls)"),
     _c("stress_yz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, yz"),
-    _c("stress_zz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zz"),
+    _c("stress_zz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zz (NaN "
+       "without periodic x, y and two walls)"),
     _c("stress_pressure", "float", "force/length^(d-1)", "tr σ̄ / d"),
     _c("stress_deviator", "float", "force/length^(d-1)", "σ̄_1 − σ̄_d"),
     _c("wall_stress", "float", "force/length^(d-1)", "mean wall force / wall length (area in "

@@ -33,6 +33,8 @@ RUNS = {
                        "--scalar-model", "--mechanics", "--no-figures"],
     "analyze-3d": ["analyze", str(ROOT / "data" / "lammps_real" / "spheres_3d"), "--wall-types",
                    "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures"],
+    "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
+                             "--periodic-x", "--periodic-y", "--mechanics", "--no-figures"],
 }
 
 

@@ -147,8 +147,11 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
     """Run at ``pressure`` from ``state`` until rest (both parts of the module
     docstring). Returns the simulation and the criterion record: the criterion's
     fields, ``v_limit``, ``met`` ("kinetic+force" | "kinetic" | "max_steps": part 1),
-    ``quench`` ("converged" | "max_steps" | "off") and ``quench_steps`` (FIRE steps,
-    not counted in the simulation's ``steps`` and ``time``)."""
+    ``quench`` ("converged" | "max_steps" | "off"), the steps of each phase:
+    ``md_steps`` (part 1), ``kinetic_steps`` (MD steps until the kinetic criterion
+    alone first held at a check, None if never; the rest of part 1 waits for the
+    walls and the net forces) and ``quench_steps`` (FIRE steps of part 2, not counted
+    in the simulation's ``steps`` and ``time``)."""
     criterion = RestCriterion() if criterion is None else criterion
     if not isinstance(criterion, RestCriterion):
         raise ValueError(f"criterion: expected a RestCriterion, got {type(criterion).__name__}")
@@ -160,6 +163,7 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
     start = sim.steps
     held = 0
     met = "max_steps"
+    kinetic_steps = None
     # the bar shows progress toward rest: how far the worst residual, relative to its
     # limit, has come down (log scale) from the first check to 1 (100 %)
     bar = tqdm(total=100, desc=(desc or f"Π={pressure:.3g}") + " to rest", unit="%",
@@ -181,6 +185,8 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
             bar.set_postfix_str(f"steps {sim.steps - start}, residual/limit {worst:.2g}, "
                                 f"v {r['v_equiv']:.1e}, F {r['force_residual']:.1e}",
                                 refresh=False)
+            if kinetic_steps is None and r["v_equiv"] <= v_lim:
+                kinetic_steps = sim.steps - start
             ok = r["v_equiv"] <= v_lim and r["wall_residual"] <= criterion.force_tol
             if criterion.force:
                 ok = ok and r["force_residual"] <= criterion.force_tol
@@ -202,7 +208,10 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
                         "%.3g (walls) after quench_max_steps=%d FIRE steps", pressure,
                         q["normal_residual"], q["wall_residual"], criterion.quench_max_steps)
     record = {**criterion.to_dict(), "v_limit": v_lim, "met": met, "quench": quench,
+              "md_steps": sim.steps - start, "kinetic_steps": kinetic_steps,
               "quench_steps": quench_steps}
+    log.info("Π=%.4g at rest: %d MD steps (kinetic criterion first met after %s), %d FIRE "
+             "steps", pressure, sim.steps - start, kinetic_steps, quench_steps)
     return sim, record
 
 
@@ -234,8 +243,16 @@ def reference_pressure(state: State, params: MDParams, *, criterion=None, target
                        tol=0.03, max_iter=8, progress=True) -> tuple[float, pd.DataFrame]:
     """Π₀ such that δR = ``target`` within ``tol`` (relative); see the module docstring.
 
-    Returns Π₀ and a table of the iterations (pressure, δR, steps, met).
+    Returns Π₀ and a table of the iterations (pressure, δR, MD steps, met, and the
+    steps of each phase: ``kinetic_steps``, ``quench_steps``, see :func:`relax`).
     """
+    pressure, table, _ = _search(state, params, criterion, target, tol, max_iter, progress)
+    return pressure, table
+
+
+def _search(state, params, criterion, target=DELTA_R0, tol=0.03, max_iter=8, progress=True):
+    """:func:`reference_pressure`, also returning the last iteration's ``(simulation,
+    criterion record)``: a rest state at exactly Π₀."""
     p = 1.0 if params.law_code != HERTZ else 2.0 / 3.0
     pressure = target * params.K
     rows = []
@@ -244,13 +261,14 @@ def reference_pressure(state: State, params: MDParams, *, criterion=None, target
                          progress=progress, desc=f"Π₀ search {it}: Π={pressure:.4g}")
         dR = _delta_R(sim)
         rows.append({"iteration": it, "pressure": pressure, "delta_R": dR,
-                     "steps": sim.steps - state.steps, "met": rec["met"]})
+                     "steps": sim.steps - state.steps, "met": rec["met"],
+                     "kinetic_steps": rec["kinetic_steps"], "quench_steps": rec["quench_steps"]})
         state = sim.state
         if not np.isfinite(dR):
             raise ValueError(f"reference_pressure: no contacts at Π={pressure:g}; the packing "
                              "did not jam (raise criterion.max_steps)")
         if abs(dR / target - 1) <= tol:
-            return pressure, pd.DataFrame(rows)
+            return pressure, pd.DataFrame(rows), (sim, rec)
         pressure *= (target / dR) ** (1.0 / p)
     raise ValueError(f"reference_pressure: δR did not reach {target:g} within {tol:.0%} in "
                      f"{max_iter} iterations (last δR={dR:.4g} at Π={pressure:.4g})")
@@ -290,9 +308,13 @@ def stage_name(index: int, ratio: float) -> str:
     return f"stage{index:02d}_x{ratio:g}"
 
 
+#: Where the Π₀ stage starts when Π₀ is searched (:func:`compress`, ``pi0_stage``).
+PI0_STAGES = ("search", "initial")
+
+
 def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGES, pi0=None,
              direct=False, params=None, criterion=None, sigma_a=0.1, out=None,
-             progress=True) -> list[Packing]:
+             pi0_stage="search", progress=True) -> list[Packing]:
     """Generate the paper's packings of ``n`` discs at the pressures ``stages`` × Π₀.
 
     Parameters
@@ -312,6 +334,14 @@ def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGE
     params : MDParams, criterion : RestCriterion
     out : path or None
         Checkpoint folder (see the module docstring); resumes a run found there.
+    pi0_stage : {"search", "initial"}
+        When Π₀ is searched (``pi0`` None, staged): "search" (default) takes the last
+        rest state of the search, a packing at rest at exactly Π₀ with δR within the
+        search's tolerance, as the Π₀ stage (its ``stage_steps`` count every MD step
+        of the search); "initial" compresses the initial configuration at Π₀ once more,
+        as gnet did before (about twice the steps; ``benchmarks/md_protocol.md`` shows
+        that the statistics of the two agree). Ignored with ``pi0`` given or ``direct``:
+        the Π₀ stage then starts from the initial configuration.
     progress : bool
         tqdm bars per stage.
 
@@ -328,37 +358,55 @@ def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGE
     if pi0 is not None and (isinstance(pi0, bool) or not isinstance(pi0, (int, float))
                             or not (math.isfinite(pi0) and pi0 > 0)):
         raise ValueError(f"pi0: expected a finite number > 0 or None (find it), got {pi0!r}")
+    if not isinstance(pi0_stage, str) or pi0_stage not in PI0_STAGES:
+        raise ValueError(f"pi0_stage: expected one of {PI0_STAGES}, got {pi0_stage!r}")
+    from_search = pi0 is None and not direct and pi0_stage == "search"
     seed_repr = seed if isinstance(seed, (int, type(None))) else repr(seed)
     state0 = initial_state(n, seed=seed, sigma_a=sigma_a)
     run_args = {"n": n, "law": params.law, "seed": seed_repr, "stages": [r for r, _ in plan],
                 "direct": bool(direct), "pi0": pi0, "sigma_a": sigma_a,
-                "params": params.to_dict(), "criterion": criterion.to_dict()}
+                "params": params.to_dict(), "criterion": criterion.to_dict(),
+                "pi0_stage": pi0_stage}
+    args = (state0, plan, params, criterion, pi0, seed_repr, from_search)
     if out is None:
-        return _compress(state0, plan, params, criterion, pi0, seed_repr, None, progress)
+        return _compress(*args, None, progress)
     with folder_lock(out):
         outdir = ensure_out_dir(out)
         _check_run(outdir / "run.json", run_args)
-        return _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress)
+        return _compress(*args, outdir, progress)
 
 
-def _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress):
-    """The stages of :func:`compress`, resuming from (and saving into) ``outdir``."""
+def _compress(state0, plan, params, criterion, pi0, seed_repr, from_search, outdir, progress):
+    """The stages of :func:`compress`, resuming from (and saving into) ``outdir``.
+    ``from_search``: the Π₀ stage (index 0) is the search's last rest state."""
     packings: list[Packing] = []
     rows = []
     bar = tqdm(total=len(plan), desc="stages", unit="stage", disable=not progress)
     try:
-        pi0, calib = _find_pi0(state0, params, criterion, pi0, outdir, progress)
+        pi0, calib, search = _find_pi0(state0, params, criterion, pi0, outdir, progress)
         for k, (ratio, parent) in enumerate(plan):
             folder = outdir / stage_name(k, ratio) if outdir is not None else None
-            pk = _saved_stage(folder, k, ratio, pi0, seed_repr)
+            pk = _saved_stage(folder, k, ratio, pi0, seed_repr, from_search and k == 0)
             if pk is None:
                 start = state0 if parent is None else packings[parent].state
-                sim, rec = relax(start, params, ratio * pi0, criterion=criterion, ratio=ratio,
-                                 progress=progress, desc=f"stage {k}: Π={ratio:g}Π₀")
+                if from_search and k == 0:
+                    if search is None:  # resumed between the search and its stage's save
+                        again, _, search = _search(state0, params, criterion,
+                                                   progress=progress)
+                        if again != pi0:
+                            raise ValueError(
+                                f"out: reference.json holds Π₀ = {pi0!r}, the search of "
+                                f"this run finds {again!r}; delete reference.json")
+                    sim, rec = search
+                else:
+                    sim, rec = relax(start, params, ratio * pi0, criterion=criterion,
+                                     ratio=ratio, progress=progress,
+                                     desc=f"stage {k}: Π={ratio:g}Π₀")
                 pk = packing_from(sim, params, rec, start_steps=start.steps,
                                   start_time=start.time, pressure_ratio=ratio,
                                   reference_pressure=pi0, seed=seed_repr, stage=k,
-                                  parent_stage=parent, reference_search=calib)
+                                  parent_stage=parent, reference_search=calib,
+                                  from_search=bool(from_search and k == 0))
                 if folder is not None:
                     pk.write(folder)
             packings.append(pk)
@@ -375,7 +423,8 @@ def _compress(state0, plan, params, criterion, pi0, seed_repr, outdir, progress)
     return packings
 
 
-def _saved_stage(folder, k: int, ratio: float, pi0: float, seed_repr) -> Packing | None:
+def _saved_stage(folder, k: int, ratio: float, pi0: float, seed_repr,
+                 from_search: bool) -> Packing | None:
     """The saved packing of stage ``k`` in ``folder`` if it passes its checks (see the
     module docstring), else None (a warning says why when a saved stage is refused)."""
     if folder is None or not (folder / "meta.json").is_file():
@@ -386,7 +435,7 @@ def _saved_stage(folder, k: int, ratio: float, pi0: float, seed_repr) -> Packing
         log.warning("md: stage %s not used (%s); computing it again", folder, exc)
         return None
     want = {"stage": k, "pressure_ratio": ratio, "reference_pressure": pi0,
-            "seed": seed_repr}
+            "seed": seed_repr, "from_search": from_search}
     got = {name: pk.meta.get(name) for name in want}
     if "checksums" not in json.loads((folder / "meta.json").read_text()):
         problem = "its meta.json has no checksums (written by an older gnet)"
@@ -414,15 +463,17 @@ def _check_run(path: Path, run_args: dict) -> None:
 
 
 def _find_pi0(state0, params, criterion, pi0, outdir, progress):
+    """(Π₀, the search table or None, the search's last (simulation, record) or None
+    when Π₀ was given or read from ``reference.json``)."""
     if pi0 is not None:
-        return float(pi0), None
+        return float(pi0), None, None
     ref = outdir / "reference.json" if outdir is not None else None
     if ref is not None and ref.is_file():
         info = json.loads(ref.read_text())
-        return float(info["pi0"]), info["iterations"]
-    pi0, table = reference_pressure(state0, params, criterion=criterion, progress=progress)
+        return float(info["pi0"]), info["iterations"], None
+    pi0, table, search = _search(state0, params, criterion, progress=progress)
     calib = table.to_dict(orient="records")
     if ref is not None:
         write_text(ref, json.dumps({"pi0": pi0, "target_delta_R": DELTA_R0,
                                     "iterations": calib}, indent=2))
-    return pi0, calib
+    return pi0, calib, search

@@ -33,7 +33,6 @@ import json
 import math
 import os
 import resource
-import subprocess
 import sys
 import tempfile
 import time
@@ -66,54 +65,181 @@ def force_ratio(sim: Simulation, repeat: int = 3) -> tuple[float, float]:
     return ref, 1.0 / steps_per_second(sim, 500)
 
 
-LAMMPS_SCRIPT = """
-import json, sys, time
-from lammps import lammps
-cfg = json.loads(sys.argv[1])
-l = lammps(cmdargs=["-log", "none", "-screen", "none"])
-for c in cfg["commands"]:
-    l.command(c)
-l.command("run 10")
-t = time.perf_counter()
-l.command(f"run {cfg['steps']}")
-el = time.perf_counter() - t
-print(json.dumps({"seconds": el, "steps": cfg["steps"], "version": l.version(),
-                  "contacts_hint": l.get_thermo("atoms")}))
-"""
+def _lammps_module():
+    """The ``lammps`` Python module of this venv (``pip install "lammps[mpi]"``); its wheel
+    links ``libmpi.so.12``, which the mpich wheel puts in ``<venv>/lib``."""
+    import ctypes
+
+    lib = Path(sys.prefix) / "lib" / "libmpi.so.12"
+    if lib.is_file():
+        ctypes.CDLL(str(lib), mode=ctypes.RTLD_GLOBAL)
+    try:
+        import lammps
+    except ImportError as exc:
+        raise SystemExit(f"--lammps needs the lammps Python module: pip install 'lammps[mpi]' "
+                         f"({exc})") from None
+    return lammps
 
 
-def lammps_steps_per_second(python: str, packing_dir: str, steps: int) -> dict:
-    """Run LAMMPS on the gnet packing in ``packing_dir`` (see the module docstring)."""
-    from gnet.md import Packing
+class LammpsWalls:
+    """The gnet system in LAMMPS (one core, in this process): the same discs (radii,
+    positions, velocities, mass 1, I = ½ m a² by ``nve/sphere disc``), periodic in x,
+    ``pair_style gran/hooke 0.5 NULL 1.0 1.0 0.2 1`` (k_n = K_ij = K/2, normal and
+    tangential damping γ m_ij with γ = 1, friction min(μ𝓕, γ m_ij |v_t|) with μ = 0.2, no
+    shear history: gnet's contact law, damping and friction cap; LAMMPS has no angular
+    contact damping λ_ang and its tangential damping is part of the friction cap), the
+    same time step, and gnet's force-controlled walls: each wall is a flat
+    ``fix wall/gran/region`` plane (k_n = K/2, damping and friction with γ = 0.5 = γ m_W/(1 +
+    m_W), gnet's disc–wall reduced mass) whose position follows a wall atom of mass m_W = 1
+    (no pair interactions) that receives −Σ(contact forces), the applied ±F_wall
+    (``fix addforce``) and −λ_W v_W (``fix viscous`` 1). The rest residuals are gnet's
+    (:func:`gnet.md.protocol.residuals`): v_equiv = √(2 KE/N) with KE translational plus
+    rotational, max_i |F_net,i| / 𝓕̄ (𝓕̄ the mean force of the disc–disc contacts,
+    ``compute pair/local force``, and disc–wall contacts), and |Σ𝓕 − F_wall| / F_wall on
+    each wall; they are read every ``check_every`` steps from thermo output.
+    """
 
-    pk = Packing.read(packing_dir)
-    tmp = Path(tempfile.mkdtemp())
-    rows = [f"{k + 1} 1 {2 * float(a)!r} {float(1 / (math.pi * a * a))!r} {float(x)!r} {float(y)!r} 0.0"
-            for k, (a, (x, y)) in enumerate(zip(pk.radius, pk.pos))]
-    (tmp / "data.lmp").write_text(
-        f"gnet packing\n\n{pk.n} atoms\n1 atom types\n\n0 {pk.box_x!r} xlo xhi\n"
-        f"{float(pk.wall_y[0])!r} {float(pk.wall_y[1])!r} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n"
-        + "\n".join(rows) + "\n")
-    dt = pk.meta["dt"]
-    commands = ["units lj", "dimension 2", "atom_style sphere", "boundary p f p",
-                "comm_modify vel yes", f"read_data {tmp / 'data.lmp'}",
-                "pair_style gran/hooke 0.5 NULL 1.0 1.0 0.2 1", "pair_coeff * *",
-                "neighbor 0.4 bin", "neigh_modify delay 0 every 1 check yes",
-                "fix 1 all nve/sphere", "fix 2 all enforce2d",
-                f"fix 3 all wall/gran hooke 0.5 NULL 1.0 NULL 0.2 1 yplane "
-                f"{float(pk.wall_y[0])!r} {float(pk.wall_y[1])!r}",
-                f"timestep {dt!r}", "thermo 0"]
-    (tmp / "run.py").write_text(LAMMPS_SCRIPT)
-    env_lib = ":".join(filter(None, [str(Path(python).absolute().parent.parent / "mpilib"),
-                                     os.environ.get("LD_LIBRARY_PATH")]))
-    out = subprocess.run([python, str(tmp / "run.py"), json.dumps({"commands": commands,
-                                                                    "steps": steps})],
-                         capture_output=True, text=True, check=False,
-                         env={"LD_LIBRARY_PATH": env_lib, "OMP_NUM_THREADS": "1",
-                              "PATH": "/usr/bin:/bin"})
-    if out.returncode != 0:
-        raise SystemExit(f"LAMMPS run failed:\n{out.stderr[-2000:]}")
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    def __init__(self, state, pressure: float, dt: float):
+        lammps = _lammps_module()
+        n = state.n
+        L = float(state.box_x)
+        self.n, self.f_wall = n, float(pressure) * L
+        y0, y1 = (float(v) for v in state.wall_y)
+        self.tmp = tempfile.TemporaryDirectory()
+        data = Path(self.tmp.name) / "data.lmp"
+        rows = [f"{k + 1} 1 {2 * float(a)!r} {1 / (math.pi * float(a) ** 2)!r} {float(x)!r} "
+                f"{float(y)!r} 0.0" for k, (a, (x, y)) in enumerate(zip(state.radius, state.pos))]
+        rows += [f"{n + 1} 2 1.0 {4 / math.pi!r} {0.25 * L!r} {y0!r} 0.0",
+                 f"{n + 2} 2 1.0 {4 / math.pi!r} {0.75 * L!r} {y1!r} 0.0"]
+        data.write_text(f"gnet initial state\n\n{n + 2} atoms\n2 atom types\n\n0 {L!r} xlo xhi\n"
+                        f"{y0 - 2.0!r} {y1 + 2.0!r} ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # sphere\n\n"
+                        + "\n".join(rows) + "\n")
+        F = self.f_wall
+        wall = "wall/gran/region hooke 0.5 NULL 0.5 0.5 0.2 1"
+        commands = f"""
+            units lj
+            dimension 2
+            atom_style sphere
+            atom_modify map array
+            boundary p f p
+            comm_modify vel yes
+            read_data {data}
+            set type 1 mass 1.0
+            set type 2 mass 1.0
+            group discs type 1
+            group walls type 2
+            group gtop id {n + 1}
+            group gbot id {n + 2}
+            pair_style gran/hooke 0.5 NULL 1.0 1.0 0.2 1
+            pair_coeff * *
+            neighbor 0.4 bin
+            neigh_modify delay 0 every 1 check yes exclude type 1 2 exclude type 2 2
+            variable dtop equal y[{n + 1}]-({y0!r})
+            variable dbot equal y[{n + 2}]-({y1!r})
+            region rtop plane 0 {y0!r} 0 0 1 0 side in move NULL v_dtop NULL units box
+            region rbot plane 0 {y1!r} 0 0 -1 0 side in move NULL v_dbot NULL units box
+            fix integ discs nve/sphere disc
+            fix integw walls nve
+            fix wtop discs {wall} region rtop contacts
+            fix wbot discs {wall} region rbot contacts
+            compute ftop discs reduce sum f_wtop[3]
+            compute fbot discs reduce sum f_wbot[3]
+            compute ctop discs reduce sum f_wtop[1]
+            compute cbot discs reduce sum f_wbot[1]
+            variable ptop equal -c_ftop+{F!r}
+            variable pbot equal -c_fbot-{F!r}
+            fix push gtop addforce 0.0 v_ptop 0.0
+            fix pull gbot addforce 0.0 v_pbot 0.0
+            fix wdamp walls viscous 1.0
+            fix wx walls setforce 0.0 NULL 0.0
+            fix e2d all enforce2d
+            variable fa atom sqrt(fx*fx+fy*fy)
+            compute om discs property/atom omegaz
+            variable er atom 0.25*mass*radius*radius*c_om*c_om
+            compute fmax discs reduce max v_fa
+            compute erot discs reduce sum v_er
+            compute ket discs ke
+            compute pf all pair/local force cutoff radius
+            compute fpair all reduce sum c_pf inputs local
+            compute fpave all reduce ave c_pf inputs local
+            thermo_style custom step c_ket c_erot c_fmax c_ftop c_fbot c_ctop c_cbot c_fpair c_fpave
+            thermo_modify norm no
+            timestep {dt!r}
+        """
+        self.lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none"])
+        for c in commands.strip().splitlines():
+            self.lmp.command(c.strip())
+        self.version = self.lmp.version()
+        self.steps = 0
+        self._thermo = 0
+
+    def run(self, steps: int, thermo: int | None = None) -> None:
+        """``steps`` steps; thermo (and so the residual computes) every ``thermo`` steps
+        (default: only on the last)."""
+        every = thermo or steps
+        if every != self._thermo:
+            self.lmp.command(f"thermo {every}")
+            self._thermo = every
+        self.lmp.command(f"run {steps} pre {'yes' if self.steps == 0 else 'no'} post no")
+        self.steps += steps
+
+    def residuals(self) -> dict:
+        t = self.lmp.last_thermo()
+        pairs = t["c_fpair"] / t["c_fpave"] if t["c_fpave"] > 0 else 0.0
+        walls = t["c_ctop"] + t["c_cbot"]
+        contacts = pairs + walls
+        total = t["c_fpair"] + abs(t["c_ftop"]) + abs(t["c_fbot"])
+        mean_fn = total / contacts if contacts else 0.0
+        # c_ftop, c_fbot: the y force of each wall on the discs; balanced it is ±F_wall
+        wall = max(abs(t["c_ftop"] - self.f_wall), abs(t["c_fbot"] + self.f_wall)) / self.f_wall
+        return {"v_equiv": math.sqrt(2 * (t["c_ket"] + t["c_erot"]) / self.n),
+                "force_residual": t["c_fmax"] / mean_fn if mean_fn > 0 else math.inf,
+                "wall_residual": wall, "contacts": int(round(contacts))}
+
+    def close(self) -> None:
+        self.lmp.close()
+        self.tmp.cleanup()
+
+
+def lammps_rest(state, pressure: float, dt: float, criterion) -> dict:
+    """LAMMPS from ``state`` at ``pressure`` until part 1 of gnet's rest criterion
+    (:class:`gnet.md.RestCriterion`: v_equiv <= v_rest, wall balance and max net force
+    <= force_tol, at ``hold`` consecutive checks ``check_every`` steps apart; LAMMPS has
+    no quench: its ``minimize`` needs pair energies, which the granular styles lack)."""
+    sim = LammpsWalls(state, pressure, dt)
+    t0 = time.perf_counter()
+    held, met, kinetic_steps = 0, "max_steps", None
+    try:
+        while sim.steps < criterion.max_steps:
+            sim.run(criterion.check_every)
+            r = sim.residuals()
+            if r["v_equiv"] > criterion.v_rest:
+                kinetic_steps = None
+            elif kinetic_steps is None:
+                kinetic_steps = sim.steps
+            ok = (r["v_equiv"] <= criterion.v_rest and r["wall_residual"] <= criterion.force_tol
+                  and r["force_residual"] <= criterion.force_tol)
+            held = held + 1 if ok else 0
+            if held >= criterion.hold:
+                met = "kinetic+force"
+                break
+        seconds = time.perf_counter() - t0
+        return {"seconds": seconds, "steps": sim.steps, "met": met,
+                "kinetic_steps": kinetic_steps, "version": sim.version, **r}
+    finally:
+        sim.close()
+
+
+def lammps_steps_per_second(state, pressure: float, dt: float, steps: int) -> float:
+    """LAMMPS steps per second over ``steps`` steps from ``state`` (no residual checks)."""
+    sim = LammpsWalls(state, pressure, dt)
+    try:
+        sim.run(10)  # setup
+        t = time.perf_counter()
+        sim.run(steps)
+        return steps / (time.perf_counter() - t)
+    finally:
+        sim.close()
 
 
 def slip_and_friction(pk) -> tuple[np.ndarray, np.ndarray]:
@@ -194,14 +320,78 @@ def protocol(out: Path, n: int, law: str) -> None:
         print(markdown(table), flush=True)
 
 
+def _gnet_rest(pi0_stage: str) -> dict:
+    """``gnet md --n 1024 --stages 1`` as one library call, timed, with its steps."""
+    t = time.perf_counter()
+    pk = compress(1024, stages=(1,), pi0_stage=pi0_stage, progress=False)[0]
+    seconds = time.perf_counter() - t
+    search = pk.meta["reference_search"]
+    crit = pk.meta["criterion"]
+    md = sum(r["steps"] for r in search) + (0 if pk.meta["from_search"] else pk.meta["stage_steps"])
+    fire = sum(r["quench_steps"] for r in search) + (0 if pk.meta["from_search"]
+                                                        else crit["quench_steps"])
+    return {"seconds": seconds, "md": md, "fire": fire, "pi0": pk.meta["reference_pressure"],
+            "dt": pk.meta["dt"], "search": search, "stage": crit, "Z": pk.Z,
+            "delta_R": pk.delta_R, "contacts": pk.n_contacts}
+
+
+def _n(steps) -> str:
+    return "never" if steps is None else f"{steps:,}"
+
+
+def against_lammps(steps: int, before: bool = True) -> None:
+    """The issue-14 comparison, one process (module docstring)."""
+    compress(16, stages=(1,), pi0=3.5e-4, progress=False)  # load the numba cache
+    load = [os.getloadavg()[0]]
+    runs = {"gnet": _gnet_rest("search")}
+    pi0, dt = runs["gnet"]["pi0"], runs["gnet"]["dt"]
+    load.append(os.getloadavg()[0])
+    lmp = lammps_rest(initial_state(1024, seed=0), pi0, dt, RestCriterion())
+    load.append(os.getloadavg()[0])
+    if before:
+        runs["gnet before (pi0_stage='initial')"] = _gnet_rest("initial")
+        load.append(os.getloadavg()[0])
+    print(f"N = 1024, linear, seed 0, Π₀ = {pi0:.6g} (gnet's search), dt = {dt:.4g}; LAMMPS "
+          f"{lmp['version']}; load average {' -> '.join(f'{v:.1f}' for v in load)}\n")
+    print("| code | to rest | MD steps | FIRE steps | steps/s (MD + FIRE) | LAMMPS time / this |")
+    print("|---|---|---|---|---|---|")
+    for name, r in runs.items():
+        print(f"| {name} | {r['seconds']:.1f} s | {r['md']:,} | {r['fire']:,} | "
+              f"{(r['md'] + r['fire']) / r['seconds']:,.0f} | {lmp['seconds'] / r['seconds']:.2f} |")
+    print(f"| LAMMPS, at gnet's Π₀ | {lmp['seconds']:.1f} s | {lmp['steps']:,} | – | "
+          f"{lmp['steps'] / lmp['seconds']:,.0f} | 1 |")
+    for name, r in runs.items():
+        it = "; ".join(f"Π={x['pressure']:.4g}: {x['steps']:,} MD (kinetic criterion held from "
+                       f"{_n(x['kinetic_steps'])}) + {x['quench_steps']:,} FIRE, δR={x['delta_R']:.4g}"
+                       for x in r["search"])
+        st = r["stage"]
+        extra = "" if name == "gnet" else (f"; then the Π₀ stage from the initial configuration: "
+                                           f"{st['md_steps']:,} MD (kinetic criterion held from "
+                                           f"{_n(st['kinetic_steps'])}) + {st['quench_steps']:,} FIRE")
+        print(f"\n{name}: search {it}{extra}; Z = {r['Z']:.3f}, δR = {r['delta_R']:.4g}")
+    print(f"\nLAMMPS: met {lmp['met']} after {lmp['steps']:,} steps (kinetic criterion held from "
+          f"{_n(lmp['kinetic_steps'])}), v_equiv {lmp['v_equiv']:.2g}, net force "
+          f"{lmp['force_residual']:.2g} 𝓕̄, walls {lmp['wall_residual']:.2g} F_wall, "
+          f"{lmp['contacts']} contacts")
+    n = 16384
+    sim = Simulation(initial_state(n, seed=0), MDParams(), pi0)
+    g = steps_per_second(sim, steps)
+    l_ = lammps_steps_per_second(initial_state(n, seed=0), pi0, dt, steps)
+    print(f"\nN = {n}, {steps} steps from the initial configuration at Π₀ (walls moving), load "
+          f"{os.getloadavg()[0]:.1f}: gnet {g:,.0f} steps/s ({g * n:,.3g} disc-steps/s), LAMMPS "
+          f"{l_:,.0f} steps/s ({l_ * n:,.3g}): gnet / LAMMPS = {g / l_:.2f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--rest", action="store_true", help="also time the rest at Π₀ (N=1024)")
     ap.add_argument("--pi0", type=float, default=3.45e-4)
     ap.add_argument("--law", default="linear")
-    ap.add_argument("--lammps", help="python of a venv with the PyPI lammps package")
-    ap.add_argument("--packing", help="gnet packing folder for the LAMMPS comparison")
+    ap.add_argument("--lammps", action="store_true",
+                    help="time to rest at N = 1024 and steps/s at N = 16384 against LAMMPS")
+    ap.add_argument("--no-before", action="store_true",
+                    help="with --lammps: skip the old protocol (pi0_stage='initial')")
     ap.add_argument("--protocol", help="output folder: default stages without/with quench")
     ap.add_argument("--n", type=int, default=1024, help="discs for --protocol")
     args = ap.parse_args()
@@ -210,20 +400,7 @@ def main() -> None:
         sys.exit(0)
     params = MDParams(law=args.law)
     if args.lammps:
-        from gnet.md import Packing
-
-        if not args.packing:
-            raise SystemExit("--lammps needs --packing DIR (a jammed gnet packing, e.g. stage00_x1)")
-        lmp = lammps_steps_per_second(args.lammps, args.packing, args.steps)
-        pk = Packing.read(args.packing)
-        sim = Simulation(pk.state, MDParams(law=pk.meta["law"], dt=pk.meta["dt"]), pk.pressure)
-        gsps = steps_per_second(sim, args.steps)
-        lsps = lmp["steps"] / lmp["seconds"]
-        print(f"same jammed packing, N = {pk.n}, {sim.n_contacts} contacts, dt = {sim.dt:.4g}, "
-              f"{args.steps} steps")
-        print(f"LAMMPS {lmp['version']} (1 core): {lsps:,.0f} steps/s = {lsps * pk.n:,.3g} disc-steps/s")
-        print(f"gnet (numba, 1 core):   {gsps:,.0f} steps/s = {gsps * pk.n:,.3g} disc-steps/s")
-        print(f"ratio gnet / LAMMPS: {gsps / lsps:.2f}")
+        against_lammps(args.steps, before=not args.no_before)
         sys.exit(0)
     print(f"law={args.law}  Π={args.pi0:g}  steps={args.steps}")
     print("| N | phase | steps/s | disc-steps/s | dt |")

@@ -201,7 +201,8 @@ PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "
 #: that stages of an older protocol are never reused. 2: every stage ends with a FIRE
 #: quench to the equilibrium of the normal forces (commit 389a305). 3: stage folders carry
 #: the checksums of their tables in meta.json; realizations are saved as data-only records.
-MD_PROTOCOL_VERSION = 3
+#: 4: the Π₀ stage is the Π₀ search's last rest state (``compress(pi0_stage="search")``).
+MD_PROTOCOL_VERSION = 4
 
 #: Version of the tables the parts of :func:`run` produce (part of the ``.done``
 #: markers). 2: per-realization histogram counts, q-model moments and solved q-model

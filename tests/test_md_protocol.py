@@ -165,3 +165,75 @@ def test_time_step_follows_the_contact_time():
     assert lin == pytest.approx(min(np.pi / 50, 0.25 / 4.1))
     hz_low, hz_high = time_step(MDParams(law="hertz"), PI), time_step(MDParams(law="hertz"), 100 * PI)
     assert hz_high < hz_low  # Hertz contacts stiffen with the load
+
+
+SEARCH = RestCriterion(force_tol=1e-2)
+
+
+@pytest.fixture(scope="module")
+def searched(tmp_path_factory):
+    out = tmp_path_factory.mktemp("searched")
+    pk = compress(16, seed=1, stages=[0.5, 1], criterion=SEARCH, out=out, progress=False)
+    return out, pk
+
+
+def test_pi0_stage_is_the_last_rest_state_of_the_search(searched):
+    out, (pk, _) = searched
+    ref = json.loads((out / "reference.json").read_text())
+    assert len(ref["iterations"]) >= 2  # otherwise both protocols coincide
+    # the search again, iteration by iteration with the public relax: bit for bit
+    state = initial_state(16, seed=1)
+    for it in ref["iterations"]:
+        sim, rec = relax(state, MDParams(), it["pressure"], criterion=SEARCH, ratio=1.0,
+                         progress=False)
+        assert sim.steps - state.steps == it["steps"]
+        assert rec["quench_steps"] == it["quench_steps"]
+        state = sim.state
+    np.testing.assert_array_equal(pk.pos, state.pos)
+    np.testing.assert_array_equal(pk.wall_y, state.wall_y)
+    assert pk.meta["from_search"] is True and pk.pressure == ref["pi0"]
+    assert pk.meta["stage_steps"] == sum(it["steps"] for it in ref["iterations"])
+    assert abs(pk.delta_R / 6.25e-4 - 1) <= 0.03  # calibrated by construction
+
+
+def test_pi0_stage_initial_compresses_the_initial_configuration_again(searched):
+    out, (pk, _) = searched
+    pi0 = json.loads((out / "reference.json").read_text())["pi0"]
+    old = compress(16, seed=1, stages=[1], criterion=SEARCH, pi0_stage="initial",
+                   progress=False)[0]
+    sim, _ = relax(initial_state(16, seed=1), MDParams(), pi0, criterion=SEARCH, ratio=1.0,
+                   progress=False)
+    np.testing.assert_array_equal(old.pos, sim.pos)
+    assert old.meta["from_search"] is False and old.pressure == pi0
+    assert not np.array_equal(old.pos, pk.pos)
+
+
+def test_resume_between_the_search_and_the_pi0_stage_equals_the_uninterrupted_run(
+        searched, tmp_path):
+    out, full = searched
+    shutil.copytree(out, tmp_path / "b")
+    shutil.rmtree(tmp_path / "b" / "stage00_x1")  # killed after reference.json was written
+    shutil.rmtree(tmp_path / "b" / "stage01_x0.5")
+    again = compress(16, seed=1, stages=[0.5, 1], criterion=SEARCH, out=tmp_path / "b",
+                     progress=False)
+    for p, q in zip(full, again):
+        np.testing.assert_array_equal(p.pos, q.pos)
+        assert p.meta["steps"] == q.meta["steps"]
+    with pytest.raises(ValueError, match="holds a run with other arguments"):
+        compress(16, seed=1, stages=[0.5, 1], criterion=SEARCH, out=tmp_path / "b",
+                 pi0_stage="initial", progress=False)
+
+
+def test_steps_per_phase_are_recorded(searched):
+    _, (pk0, pk) = searched
+    rec = pk.meta["criterion"]
+    assert rec["md_steps"] == pk.meta["stage_steps"]
+    # the kinetic criterion held (at least) over the last `hold` checks
+    assert rec["kinetic_steps"] <= rec["md_steps"] - (SEARCH.hold - 1) * SEARCH.check_every
+    assert rec["quench_steps"] > 0
+    assert all(it["kinetic_steps"] <= it["steps"] for it in pk0.meta["reference_search"])
+
+
+def test_bad_pi0_stage_is_refused():
+    with pytest.raises(ValueError, match=r"pi0_stage: expected one of \('search', 'initial'\)"):
+        compress(16, stages=[1], pi0_stage="first", progress=False)

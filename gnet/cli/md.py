@@ -36,6 +36,10 @@ def register(subparsers) -> None:
     p.add_argument("--pi0", default="auto", help="Π0 in units of K, or 'auto' to find it")
     p.add_argument("--direct", action="store_true",
                    help="compress every pressure directly from the initial configuration")
+    p.add_argument("--pi0-stage", choices=("search", "initial"), default="search",
+                   help="with --pi0 auto: the Π0 stage is the last rest state of the Π0 search "
+                        "(search, default) or the initial configuration compressed again at Π0 "
+                        "(initial, gnet before issue 14: about twice the steps)")
     p.add_argument("--out", required=True, help="output folder (also the checkpoint)")
     p.add_argument("--force-tol", type=float, default=1e-3,
                    help="force-balance tolerance (relative to the mean contact force and F_wall)")
@@ -69,7 +73,7 @@ def parse_stages(text: str) -> tuple:
 
 
 def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, force_tol,
-                kinetic_only, max_steps, figures, progress) -> list:
+                kinetic_only, max_steps, pi0_stage, figures, progress) -> list:
     """One packing run (also the :func:`gnet.ensemble.run` task): stages into ``out``,
     figures, and the stages table as records."""
     from gnet.md import BlowUpError, compress, stages_frame
@@ -80,7 +84,8 @@ def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, forc
     _check_reference(folder / "reference.json")
     try:
         packings = compress(n, law=law, seed=seed, stages=stages, pi0=pi0, direct=direct,
-                            params=params, criterion=crit, out=folder, progress=progress)
+                            params=params, criterion=crit, out=folder, pi0_stage=pi0_stage,
+                            progress=progress)
     except BlowUpError as exc:
         given = f"--pi0 {pi0:g}" if pi0 is not None else "the pressures found from --pi0 auto"
         raise ValueError(
@@ -166,7 +171,7 @@ def main(args) -> int:
     kw = {"out": out, "n": n, "law": args.law, "stages": stages, "pi0": pi0,
           "direct": args.direct, "mu": args.mu, "dt": args.dt, "force_tol": args.force_tol,
           "kinetic_only": args.kinetic_only, "max_steps": args.max_steps,
-          "figures": not args.no_figures}
+          "pi0_stage": args.pi0_stage, "figures": not args.no_figures}
     if m == 1:
         rows = run_packing(args.seed, None, progress=not args.no_progress, **kw)
         print(pd.DataFrame(rows).drop(columns="realization").to_string(index=False))

@@ -148,10 +148,11 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
     docstring). Returns the simulation and the criterion record: the criterion's
     fields, ``v_limit``, ``met`` ("kinetic+force" | "kinetic" | "max_steps": part 1),
     ``quench`` ("converged" | "max_steps" | "off"), the steps of each phase:
-    ``md_steps`` (part 1), ``kinetic_steps`` (MD steps until the kinetic criterion
-    alone first held at a check, None if never; the rest of part 1 waits for the
-    walls and the net forces) and ``quench_steps`` (FIRE steps of part 2, not counted
-    in the simulation's ``steps`` and ``time``)."""
+    ``md_steps`` (part 1), ``kinetic_steps`` (MD steps to the first check from which
+    on the kinetic criterion alone held to the end of part 1, None if it did not hold
+    at the end; the rest of part 1 waits for the walls and the net forces) and
+    ``quench_steps`` (FIRE steps of part 2, not counted in the simulation's ``steps``
+    and ``time``)."""
     criterion = RestCriterion() if criterion is None else criterion
     if not isinstance(criterion, RestCriterion):
         raise ValueError(f"criterion: expected a RestCriterion, got {type(criterion).__name__}")
@@ -185,7 +186,9 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
             bar.set_postfix_str(f"steps {sim.steps - start}, residual/limit {worst:.2g}, "
                                 f"v {r['v_equiv']:.1e}, F {r['force_residual']:.1e}",
                                 refresh=False)
-            if kinetic_steps is None and r["v_equiv"] <= v_lim:
+            if r["v_equiv"] > v_lim:
+                kinetic_steps = None
+            elif kinetic_steps is None:
                 kinetic_steps = sim.steps - start
             ok = r["v_equiv"] <= v_lim and r["wall_residual"] <= criterion.force_tol
             if criterion.force:
@@ -210,8 +213,8 @@ def relax(state: State, params: MDParams, pressure: float, *, criterion=None, ra
     record = {**criterion.to_dict(), "v_limit": v_lim, "met": met, "quench": quench,
               "md_steps": sim.steps - start, "kinetic_steps": kinetic_steps,
               "quench_steps": quench_steps}
-    log.info("Π=%.4g at rest: %d MD steps (kinetic criterion first met after %s), %d FIRE "
-             "steps", pressure, sim.steps - start, kinetic_steps, quench_steps)
+    log.info("Π=%.4g at rest: %d MD steps (the kinetic criterion held from step %s on), "
+             "%d FIRE steps", pressure, sim.steps - start, kinetic_steps, quench_steps)
     return sim, record
 
 

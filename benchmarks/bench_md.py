@@ -3,7 +3,7 @@ the numpy reference in the same process, memory at N = 16384, and (optionally) t
 to rest at Π₀ for N = 1024.
 
     python benchmarks/bench_md.py [--steps 2000] [--rest] [--pi0 3.45e-4]
-    python benchmarks/bench_md.py --lammps /path/to/venv/bin/python --packing DIR
+    python benchmarks/bench_md.py --lammps [--steps 2000] [--no-before]
     python benchmarks/bench_md.py --protocol OUT [--n 1024] [--law linear]
 
 ``--protocol`` runs the default stage list twice in one process, without and with the
@@ -14,12 +14,24 @@ relative to 𝓕̄, and relative to the disc's own Σ𝓕 for the non-rattlers),
 slip speeds, friction forces, and the spread of F/F̄ (:func:`balance_row`). Rerunning
 with the same OUT reads the finished runs back (timing then refers to reading).
 
-``--lammps`` compares against single-core LAMMPS (GRANULAR ``pair gran/hooke``, the same
-discs, radii, positions, walls (fixed ``wall/gran``) and time step, started from the gnet
-packing in DIR), run through the PyPI ``lammps`` package installed in its own venv, never
-as a gnet dependency: ``python3 -m venv V && V/bin/pip install lammps``. (Its wheel needs
-``libmpi.so.12``: on Debian ``apt-get install libmpich12`` and a symlink
-``libmpi.so.12 -> libmpich.so.12`` in ``V/mpilib`` or on ``LD_LIBRARY_PATH``.)
+``--lammps`` (issue 14), in this one process, with the ``lammps`` Python module of the
+venv (``pip install "lammps[mpi]"``, the ``lammps`` extra of pyproject.toml, never a
+dependency of gnet itself):
+
+1. ``gnet md --n 1024 --stages 1`` as its library call (``compress(1024, stages=(1,))``:
+   the Π₀ search and the Π₀ stage, both parts of the rest criterion), timed, with the MD
+   and FIRE steps of every phase;
+2. LAMMPS (:class:`LammpsWalls`) compressing the same 1024 discs from the same initial
+   configuration at the Π₀ gnet found, with the same time step, to part 1 of gnet's rest
+   criterion (:func:`lammps_rest`); LAMMPS has no counterpart of part 2 (the FIRE quench);
+3. unless ``--no-before``, the same gnet call with ``pi0_stage="initial"`` (gnet before
+   issue 14: the Π₀ stage compressed again from the initial configuration);
+4. steps per second at N = 16384 for ``--steps`` steps from the initial configuration at
+   Π₀ (walls moving), both codes.
+
+Times are given as wall time and as CPU time of this process (``time.process_time``: both
+codes run single-threaded in this process, so on the shared machine the CPU-time ratio
+is the one that does not depend on what else runs).
 
 Steps per second are measured twice per N: while the walls compress the initial
 (dilute) configuration, and on a jammed packing (N = 1024 only, from ``--rest``).
@@ -45,11 +57,11 @@ from gnet.md import MDParams, RestCriterion, Simulation, compress, initial_state
 from gnet.md.forces import forces_reference
 
 
-def steps_per_second(sim: Simulation, steps: int) -> float:
+def steps_per_second(sim: Simulation, steps: int, clock=time.perf_counter) -> float:
     sim.run(10)  # compile / warm up
-    t = time.perf_counter()
+    t = clock()
     sim.run(steps)
-    return steps / (time.perf_counter() - t)
+    return steps / (clock() - t)
 
 
 def force_ratio(sim: Simulation, repeat: int = 3) -> tuple[float, float]:
@@ -207,7 +219,7 @@ def lammps_rest(state, pressure: float, dt: float, criterion) -> dict:
     <= force_tol, at ``hold`` consecutive checks ``check_every`` steps apart; LAMMPS has
     no quench: its ``minimize`` needs pair energies, which the granular styles lack)."""
     sim = LammpsWalls(state, pressure, dt)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     held, met, kinetic_steps = 0, "max_steps", None
     try:
         while sim.steps < criterion.max_steps:
@@ -223,21 +235,22 @@ def lammps_rest(state, pressure: float, dt: float, criterion) -> dict:
             if held >= criterion.hold:
                 met = "kinetic+force"
                 break
-        seconds = time.perf_counter() - t0
-        return {"seconds": seconds, "steps": sim.steps, "met": met,
+        seconds, cpu = time.perf_counter() - t0, time.process_time() - c0
+        return {"seconds": seconds, "cpu": cpu, "steps": sim.steps, "met": met,
                 "kinetic_steps": kinetic_steps, "version": sim.version, **r}
     finally:
         sim.close()
 
 
-def lammps_steps_per_second(state, pressure: float, dt: float, steps: int) -> float:
+def lammps_steps_per_second(state, pressure: float, dt: float, steps: int,
+                            clock=time.perf_counter) -> float:
     """LAMMPS steps per second over ``steps`` steps from ``state`` (no residual checks)."""
     sim = LammpsWalls(state, pressure, dt)
     try:
         sim.run(10)  # setup
-        t = time.perf_counter()
+        t = clock()
         sim.run(steps)
-        return steps / (time.perf_counter() - t)
+        return steps / (clock() - t)
     finally:
         sim.close()
 
@@ -322,15 +335,15 @@ def protocol(out: Path, n: int, law: str) -> None:
 
 def _gnet_rest(pi0_stage: str) -> dict:
     """``gnet md --n 1024 --stages 1`` as one library call, timed, with its steps."""
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     pk = compress(1024, stages=(1,), pi0_stage=pi0_stage, progress=False)[0]
-    seconds = time.perf_counter() - t
+    seconds, cpu = time.perf_counter() - t, time.process_time() - c
     search = pk.meta["reference_search"]
     crit = pk.meta["criterion"]
     md = sum(r["steps"] for r in search) + (0 if pk.meta["from_search"] else pk.meta["stage_steps"])
     fire = sum(r["quench_steps"] for r in search) + (0 if pk.meta["from_search"]
                                                         else crit["quench_steps"])
-    return {"seconds": seconds, "md": md, "fire": fire, "pi0": pk.meta["reference_pressure"],
+    return {"seconds": seconds, "cpu": cpu, "md": md, "fire": fire, "pi0": pk.meta["reference_pressure"],
             "dt": pk.meta["dt"], "search": search, "stage": crit, "Z": pk.Z,
             "delta_R": pk.delta_R, "contacts": pk.n_contacts}
 
@@ -353,13 +366,15 @@ def against_lammps(steps: int, before: bool = True) -> None:
         load.append(os.getloadavg()[0])
     print(f"N = 1024, linear, seed 0, Π₀ = {pi0:.6g} (gnet's search), dt = {dt:.4g}; LAMMPS "
           f"{lmp['version']}; load average {' -> '.join(f'{v:.1f}' for v in load)}\n")
-    print("| code | to rest | MD steps | FIRE steps | steps/s (MD + FIRE) | LAMMPS time / this |")
-    print("|---|---|---|---|---|---|")
+    print("| code | to rest (wall) | CPU | MD steps | FIRE steps | steps/s (MD + FIRE, CPU) | "
+          "LAMMPS / this (wall) | LAMMPS / this (CPU) |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, r in runs.items():
-        print(f"| {name} | {r['seconds']:.1f} s | {r['md']:,} | {r['fire']:,} | "
-              f"{(r['md'] + r['fire']) / r['seconds']:,.0f} | {lmp['seconds'] / r['seconds']:.2f} |")
-    print(f"| LAMMPS, at gnet's Π₀ | {lmp['seconds']:.1f} s | {lmp['steps']:,} | – | "
-          f"{lmp['steps'] / lmp['seconds']:,.0f} | 1 |")
+        print(f"| {name} | {r['seconds']:.1f} s | {r['cpu']:.1f} s | {r['md']:,} | {r['fire']:,} | "
+              f"{(r['md'] + r['fire']) / r['cpu']:,.0f} | {lmp['seconds'] / r['seconds']:.2f} | "
+              f"{lmp['cpu'] / r['cpu']:.2f} |")
+    print(f"| LAMMPS, at gnet's Π₀ | {lmp['seconds']:.1f} s | {lmp['cpu']:.1f} s | "
+          f"{lmp['steps']:,} | – | {lmp['steps'] / lmp['cpu']:,.0f} | 1 | 1 |")
     for name, r in runs.items():
         it = "; ".join(f"Π={x['pressure']:.4g}: {x['steps']:,} MD (kinetic criterion held from "
                        f"{_n(x['kinetic_steps'])}) + {x['quench_steps']:,} FIRE, δR={x['delta_R']:.4g}"
@@ -374,12 +389,12 @@ def against_lammps(steps: int, before: bool = True) -> None:
           f"{lmp['force_residual']:.2g} 𝓕̄, walls {lmp['wall_residual']:.2g} F_wall, "
           f"{lmp['contacts']} contacts")
     n = 16384
-    sim = Simulation(initial_state(n, seed=0), MDParams(), pi0)
-    g = steps_per_second(sim, steps)
-    l_ = lammps_steps_per_second(initial_state(n, seed=0), pi0, dt, steps)
-    print(f"\nN = {n}, {steps} steps from the initial configuration at Π₀ (walls moving), load "
-          f"{os.getloadavg()[0]:.1f}: gnet {g:,.0f} steps/s ({g * n:,.3g} disc-steps/s), LAMMPS "
-          f"{l_:,.0f} steps/s ({l_ * n:,.3g}): gnet / LAMMPS = {g / l_:.2f}")
+    g = steps_per_second(Simulation(initial_state(n, seed=0), MDParams(), pi0), steps,
+                         time.process_time)
+    l_ = lammps_steps_per_second(initial_state(n, seed=0), pi0, dt, steps, time.process_time)
+    print(f"\nN = {n}, {steps} steps from the initial configuration at Π₀ (walls moving), "
+          f"CPU time, load {os.getloadavg()[0]:.1f}: gnet {g:,.0f} steps/s ({g * n:,.3g} "
+          f"disc-steps/s), LAMMPS {l_:,.0f} steps/s ({l_ * n:,.3g}): gnet / LAMMPS = {g / l_:.2f}")
 
 
 def main() -> None:

@@ -4,11 +4,12 @@
   6.25e-4. First guess Π = δR₀ K (the paper's estimate δR ≈ Π/K); the packing is
   brought to rest, δR measured, and Π rescaled by (δR₀/δR)^(1/p) (p = 1 linear, 2/3
   Hertz) from the previous rest state, until δR is within ``tol`` (3 %) of δR₀.
-* **Stages** (:func:`stage_plan`, :func:`compress`): compress the initial configuration
-  at Π₀, then raise the pressure stage by stage (each from the previous rest state) up
-  to the largest ratio, and lower it from the Π₀ packing down to the smallest one. With
-  ``direct=True`` each pressure is instead compressed directly from the initial
-  configuration.
+* **Stages** (:func:`stage_plan`, :func:`compress`): the Π₀ packing (the last rest state
+  of the Π₀ search, or, with Π₀ given or ``pi0_stage="initial"``, the initial
+  configuration compressed at Π₀), then raise the pressure stage by stage (each from the
+  previous rest state) up to the largest ratio, and lower it from the Π₀ packing down to
+  the smallest one. With ``direct=True`` each pressure is instead compressed directly
+  from the initial configuration.
 * **Rest** (:class:`RestCriterion`), in two parts.
 
   1. The paper's dynamics until its kinetic criterion: the kinetic energy per disc
@@ -43,10 +44,12 @@ Checkpoints: with ``out``, every finished stage is written as a packing folder
 records the arguments and ``reference.json`` the Π₀ calibration. Rerunning with the same
 arguments skips the finished stages and resumes from the last one; the simulation
 restarts from the saved state bit for bit, so the result equals that of an uninterrupted
-run. A saved stage is used only if it reads back (every check of the format), its tables
-match their checksums and its ``meta.json`` names the stage, pressure ratio, Π₀ and seed
-of this run; otherwise a warning names the folder and what failed, and the stage is
-computed again. The run holds the lock of ``out`` (:func:`gnet._files.folder_lock`): a
+run (a run stopped between the Π₀ search and the save of its Π₀ stage repeats the
+search, which is deterministic). A saved stage is used only if it reads back (every
+check of the format), its tables match their checksums and its ``meta.json`` names the
+stage, pressure ratio, Π₀, seed and (``from_search``) the start of the Π₀ stage of this
+run; otherwise a warning names the folder and what failed, and the stage is computed
+again. The run holds the lock of ``out`` (:func:`gnet._files.folder_lock`): a
 second run on the folder is refused.
 """
 

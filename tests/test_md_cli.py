@@ -60,3 +60,17 @@ def test_integer_options_accept_integral_floats(tmp_path, capsys):
         parser.parse_args(["md", "--max-steps", "0", "--out", str(tmp_path)])
     assert "argument --max-steps: expected an integer >= 1, got 0" in capsys.readouterr().err
 
+
+
+def test_gnet_md_pi0_stage_reaches_compress_and_is_recorded(tmp_path, capsys):
+    import json
+
+    out = tmp_path / "old"
+    assert main(["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--pi0-stage", "initial",
+                 "--out", str(out), "--no-progress", "--no-figures"]) == 0
+    assert json.loads((out / "run.json").read_text())["pi0_stage"] == "initial"
+    assert json.loads((out / "stage00_x1" / "meta.json").read_text())["from_search"] is False
+    with pytest.raises(SystemExit) as exc:
+        main(["md", "--n", "16", "--pi0-stage", "first", "--out", str(tmp_path / "x")])
+    assert exc.value.code == 2
+    assert "--pi0-stage: invalid choice: 'first'" in capsys.readouterr().err

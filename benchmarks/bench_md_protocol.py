@@ -17,9 +17,13 @@ excluded):
   standard errors over packings; the table gives χ² = Σz² over the bins where both
   histograms have counts, the number of those bins, and the largest |z|.
 
-"agree" means |difference| <= 2σ (σ the combined standard error) for Z, δR and C_0(1) and
-χ²/bins below the 1 % point of χ² for the P(F) bins. Prints a markdown table, the MD and
-FIRE steps of each protocol and the wall time, and the load average.
+Per row, "agree" means |difference| <= 2σ (σ the combined standard error) for Z, δR and
+C_0(1), and χ² below its 1 % point for the P(F) bins. With 12 rows some 2σ flags are
+expected by chance (0.55 on average), so the script also tests all the scalar rows at once:
+χ² = Σ z² over the Z, δR and C_0(1) rows with its p-value (no change: p uniform), the mean
+z of the Z rows (a common shift of Z), and the largest |z| against the 5 % Bonferroni bound
+for the number of rows. Prints a markdown table, the MD and FIRE steps of each protocol,
+the wall time, and the load average.
 """
 
 from __future__ import annotations
@@ -95,7 +99,7 @@ def compare(a: dict, b: dict) -> pd.DataFrame:
                      "initial": "", "search": "",
                      "difference / σ": f"χ² = {chi2:.1f} over {z.size} bins, max |z| = "
                                        f"{np.max(np.abs(z)):.2f}",
-                     "agree": "yes" if ok else "NO"})
+                     "agree": "yes" if ok else "NO", "z": np.nan})
     return pd.DataFrame(rows)
 
 
@@ -111,7 +115,21 @@ def _row(pi, name, ma, ea, mb, eb) -> dict:
     d = (mb - ma) / s if s > 0 else np.inf
     return {"Pi/Pi0": pi, "statistic": name, "initial": f"{ma:.4g} ± {ea:.2g}",
             "search": f"{mb:.4g} ± {eb:.2g}", "difference / σ": f"{d:+.2f}",
-            "agree": "yes" if abs(d) <= 2 else "NO"}
+            "agree": "yes" if abs(d) <= 2 else "NO", "z": d}
+
+
+def overall(table: pd.DataFrame) -> str:
+    """The joint tests of the module docstring, as one sentence."""
+    scalar = table.dropna(subset=["z"])
+    z = scalar["z"].to_numpy(float)
+    zZ = scalar.loc[scalar["statistic"] == "Z", "z"].to_numpy(float)
+    chi2 = float(np.sum(z**2))
+    bound = stats.norm.isf(0.025 / len(table))
+    return (f"All {z.size} scalar rows: χ² = {chi2:.1f} ({z.size} dof), p = "
+            f"{stats.chi2.sf(chi2, z.size):.2f}; the {zZ.size} Z rows: mean z = "
+            f"{zZ.mean():+.2f} (p = {2 * stats.norm.sf(abs(zZ.mean()) * np.sqrt(zZ.size)):.2f} "
+            f"for a common shift); largest |z| = {np.max(np.abs(z)):.2f} against the 5 % "
+            f"Bonferroni bound {bound:.2f} for {len(table)} rows.")
 
 
 def markdown(table: pd.DataFrame) -> str:
@@ -137,7 +155,10 @@ def main() -> None:
         md, fire = steps(packs)
         print(f"- pi0_stage={p!r}: {md:,} MD + {fire:,} FIRE steps, {el:.0f} s")
     print()
-    print(markdown(compare(tables(res["initial"][0]), tables(res["search"][0]))))
+    table = compare(tables(res["initial"][0]), tables(res["search"][0]))
+    print(markdown(table.drop(columns="z")))
+    print()
+    print(overall(table))
 
 
 if __name__ == "__main__":

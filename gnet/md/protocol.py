@@ -345,8 +345,8 @@ def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGE
         rest state of the search, a packing at rest at exactly Π₀ with δR within the
         search's tolerance, as the Π₀ stage (its ``stage_steps`` count every MD step
         of the search); "initial" compresses the initial configuration at Π₀ once more,
-        as gnet did before (about twice the steps; ``benchmarks/md_protocol.md`` shows
-        that the statistics of the two agree). Ignored with ``pi0`` given or ``direct``:
+        as gnet did before (2–2.7× the steps; ``benchmarks/md.md`` shows that the
+        statistics of the two agree). Ignored with ``pi0`` given or ``direct``:
         the Π₀ stage then starts from the initial configuration.
     progress : bool
         tqdm bars per stage.

@@ -242,10 +242,11 @@ def test_3d_spheres_counts_rattlers_and_floor_force_equals_the_weight():
         read_packing(S3, periodic_y=True)
 
 
-def test_3d_spheres_one_analyze_call(tmp_path):
+def test_3d_spheres_one_analyze_call(tmp_path, capsys):
     out = tmp_path / "s3"
     assert main(["analyze", str(S3), "--periodic-x", "--periodic-y", "--mechanics",
                  "--out", str(out)]) == 0
+    assert "gnet analyze: 1 packing(s), 300 spheres, N_C = 917" in capsys.readouterr().out
     import pandas as pd
 
     pk = pd.read_csv(out / "packings.csv").iloc[0]

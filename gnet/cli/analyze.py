@@ -327,7 +327,9 @@ def run(args) -> int:
     if not args.no_figures:
         _figures(tables, nets, labels, out)
     pk = tables["packings"]
-    print(f"gnet analyze: {len(nets)} packing(s), {int(pk['N'].sum())} discs, "
+    kinds = {"discs" if net.dim == 2 else "spheres" for net in nets}
+    print(f"gnet analyze: {len(nets)} packing(s), {int(pk['N'].sum())} "
+          f"{' and '.join(sorted(kinds))}, "
           f"N_C = {int(pk['N_C'].sum())}, Z = {float(pk['Z'].mean()):.3f} "
           f"({float(pk['Z_nr'].mean()):.3f} without rattlers), rattlers "
           f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "

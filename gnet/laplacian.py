@@ -39,7 +39,6 @@ from collections.abc import Mapping
 import numba
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
 from gnet._validate import as_array, as_indices, as_int
@@ -454,6 +453,52 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     return out
 
 
+@numba.njit(cache=True)
+def _floating_nodes(n, i, j, is_fixed):
+    """The nodes with no path to a fixed node, in increasing order, and the number of
+    clusters they form: ``(nodes, n_clusters)``.
+
+    Union-find over the edges (each root is the smallest node of its set, paths halved),
+    O(E α(N)) in one pass, without building a graph; self-loops and duplicate edges are
+    harmless. Replaces scipy's COO → CSR → connected components, which cost 2.6 s at
+    1024 x 4000 (benchmarks/README.md)."""
+    parent = np.arange(n)
+    for e in range(i.size):
+        a = i[e]
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        b = j[e]
+        while parent[b] != b:
+            parent[b] = parent[parent[b]]
+            b = parent[b]
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    # parent[v] <= v throughout, so one pass in increasing order finds every root
+    for v in range(n):
+        parent[v] = parent[parent[v]]
+    anchored = np.zeros(n, np.bool_)
+    for v in range(n):
+        if is_fixed[v]:
+            anchored[parent[v]] = True
+    n_float = 0
+    n_clusters = 0
+    for v in range(n):
+        if not anchored[parent[v]]:
+            n_float += 1
+            if parent[v] == v:
+                n_clusters += 1
+    nodes = np.empty(n_float, np.int64)
+    t = 0
+    for v in range(n):
+        if not anchored[parent[v]]:
+            nodes[t] = v
+            t += 1
+    return nodes, n_clusters
+
+
 class LaplacianSolver:
     """Solve L y = 0 with Dirichlet nodes, for one sparsity pattern and many stiffnesses.
 
@@ -563,14 +608,9 @@ class LaplacianSolver:
         self.n_solves = 0
 
     def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
-        n = self.n_nodes
-        adj = sp.coo_matrix((np.ones(self.i.size), (self.i, self.j)), shape=(n, n))
-        ncomp, labels = csgraph.connected_components(adj, directed=False)
-        anchored = np.zeros(ncomp, bool)
-        anchored[labels[is_fixed]] = True
-        floating = np.flatnonzero(~anchored[labels])
+        floating, n_clusters = _floating_nodes(self.n_nodes, self.i, self.j, is_fixed)
         if floating.size and on_floating == "raise":
-            raise FloatingNodesError(floating, int((~anchored).sum()))
+            raise FloatingNodesError(floating, n_clusters)
         if floating.size:
             log.info("excluding %d floating node(s) from the solve", floating.size)
         return floating

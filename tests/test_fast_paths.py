@@ -209,3 +209,53 @@ def test_closed_form_lattice_matches_the_numpy_reference(lx, ly):
                       (net.i, i), (net.j, j)):
         assert got.dtype == want.dtype
         np.testing.assert_array_equal(got, want)
+
+
+def reference_floating(n, i, j, fixed):
+    """The plain scipy floating-node check (gnet before issue 14's second pass)."""
+    import scipy.sparse.csgraph as csgraph
+
+    adj = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(n, n))
+    ncomp, labels = csgraph.connected_components(adj, directed=False)
+    anchored = np.zeros(ncomp, bool)
+    anchored[labels[fixed]] = True
+    return np.flatnonzero(~anchored[labels]), int((~anchored).sum())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_union_find_floating_nodes_match_scipy_components(seed):
+    from gnet.laplacian import _floating_nodes
+
+    rng = np.random.default_rng(seed)
+    n = 200
+    # sparse random multigraph: many small clusters, isolated nodes, self-loops, edges
+    # listed from the larger index first
+    m = rng.integers(50, 250)
+    i = rng.integers(0, n, m)
+    j = rng.integers(0, n, m)
+    fixed = rng.choice(n, rng.integers(1, 8), replace=False)
+    is_fixed = np.zeros(n, bool)
+    is_fixed[fixed] = True
+    nodes, n_clusters = _floating_nodes(n, i, j, is_fixed)
+    ref_nodes, ref_clusters = reference_floating(n, i, j, fixed)
+    np.testing.assert_array_equal(nodes, ref_nodes)
+    assert n_clusters == ref_clusters
+    assert ref_nodes.size > 0  # the case is not trivial
+
+
+def test_union_find_on_a_long_chain_listed_backwards():
+    from gnet.laplacian import _floating_nodes
+
+    # a chain 0-1-...-n-1 given from its far end, anchored at 0: nothing floats; cut it and
+    # the far part floats as one cluster
+    n = 5000
+    i = np.arange(n - 1, 0, -1)
+    j = i - 1
+    fixed = np.zeros(n, bool)
+    fixed[0] = True
+    nodes, n_clusters = _floating_nodes(n, i, j, fixed)
+    assert nodes.size == 0 and n_clusters == 0
+    keep = i != 3000
+    nodes, n_clusters = _floating_nodes(n, i[keep], j[keep], fixed)
+    np.testing.assert_array_equal(nodes, np.arange(3000, n))
+    assert n_clusters == 1

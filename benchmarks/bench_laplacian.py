@@ -117,6 +117,7 @@ def _resolve(n: int = 100) -> dict:
     from cvxopt import cholmod
 
     from gnet import lattice
+    from gnet._cvxopt import spmatrix_from_csc
     from gnet.laplacian import LaplacianSolver
 
     lx, ly = 128, 500
@@ -138,8 +139,7 @@ def _resolve(n: int = 100) -> dict:
     for s in seeds[:20]:
         kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=s)
         ks.append(np.column_stack([kl.ravel(), kr.ravel()]).ravel())
-    a = cvxopt.spmatrix(cvxopt.matrix(solver._lower(ks[0])), cvxopt.matrix(solver._rows),
-                        cvxopt.matrix(solver._cols), (solver.n_free, solver.n_free))
+    a = spmatrix_from_csc(solver._indptr, solver._indices, solver._lower(ks[0]), solver.n_free)
     f = solver._symbolic
     t_solve, t_floor = [], []
     for k in ks:

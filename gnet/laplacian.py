@@ -41,6 +41,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from gnet._cvxopt import spmatrix_from_csc
 from gnet._validate import as_array, as_indices, as_int
 from gnet.network import ForceNetwork
 
@@ -374,18 +375,30 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
     Recursively splits a node set at the median of its longer coordinate extent (found by
-    :func:`_kth_smallest`, not by sorting); the nodes of the first half that have a neighbour in
-    the second half form the separator, which is eliminated after both halves. For planar-like networks (lattices, contact
-    graphs) this gives the O(n log n) fill of nested dissection, about half the
-    factorization time of CHOLMOD's default AMD on a 512 x 2000 lattice.
-    ``indptr, indices``: the symmetric adjacency in CSR form (self-loops ignored).
-    Returns a permutation of 0..n-1.
+    :func:`_kth_smallest`, not by sorting; ties at the median go to the first half in node
+    order); the nodes of the first half that have a neighbour in the second half form the
+    separator, which is eliminated after both halves, and sets of at most ``leaf`` nodes
+    are eliminated in node order. For planar-like networks (lattices, contact graphs) this
+    gives the O(n log n) fill of nested dissection: 48.5 entries of the factor per node on
+    a 512 x 2000 lattice against 65.9 with CHOLMOD's AMD (benchmarks/README.md).
+    ``x, y`` (n,): node coordinates; ``indptr, indices``: the symmetric adjacency in CSR
+    form (self-loops ignored). Returns a permutation of 0..n-1.
+
+    Every set is kept in increasing node order (a stable partition, no sort), so that the
+    neighbour lists are read in memory order, and the coordinates travel with the nodes
+    in their own arrays, so that no level gathers them by node index.
     """
     n = x.size
     work = np.arange(n)
+    wx = x.copy()  # wx[t], wy[t]: the coordinates of node work[t]
+    wy = y.copy()
     out = np.empty(n, np.int64)
     stamp = np.full(n, -1, np.int64)
     in_sep = np.zeros(n, np.bool_)
+    scratch = np.empty(n)  # the key, reordered by the median search
+    tn = np.empty(n, np.int64)  # a set after the partition: first half, then second
+    tx = np.empty(n)
+    ty = np.empty(n)
     st_lo = np.empty(130, np.int64)  # depth-first: at most depth + 1 <= 64 pending tasks
     st_hi = np.empty_like(st_lo)
     st_end = np.empty_like(st_lo)
@@ -399,34 +412,35 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         if m <= leaf:
             out[end - m:end] = work[lo:hi]
             continue
-        # the half with the smaller coordinates, by a stable partition at the median:
-        # every segment stays in increasing node order, so that the node and neighbour
-        # arrays are read in memory order (with a sort or an unstable selection the
-        # accesses were random: 4 million nodes took 10 times as long as 1 million)
-        seg0 = work[lo:hi]
-        xs = x[seg0]
-        ys = y[seg0]
-        key = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
+        x_lo, x_hi, y_lo, y_hi = wx[lo], wx[lo], wy[lo], wy[lo]
+        for t in range(lo + 1, hi):
+            x_lo, x_hi = min(x_lo, wx[t]), max(x_hi, wx[t])
+            y_lo, y_hi = min(y_lo, wy[t]), max(y_hi, wy[t])
+        key = wx if (x_hi - x_lo) >= (y_hi - y_lo) else wy
         half = m // 2
-        med = _kth_smallest(key.copy(), half)
-        n_eq = half - int(np.sum(key < med))  # ties at the median that go first
-        seg = np.empty(m, np.int64)
-        ia, ib = 0, half
-        for t in range(m):
-            if key[t] < med or (key[t] == med and n_eq > 0):
-                if key[t] == med:
+        scratch[:m] = key[lo:hi]
+        med = _kth_smallest(scratch[:m], half)
+        n_eq = half  # ties at the median that go first: half − #(key < med)
+        for t in range(lo, hi):
+            if key[t] < med:
+                n_eq -= 1
+        ia, ib = lo, lo + half
+        for t in range(lo, hi):
+            kv = key[t]
+            if kv < med or (kv == med and n_eq > 0):
+                if kv == med:
                     n_eq -= 1
-                seg[ia] = seg0[t]
+                tn[ia], tx[ia], ty[ia] = work[t], wx[t], wy[t]
                 ia += 1
             else:
-                seg[ib] = seg0[t]
+                tn[ib], tx[ib], ty[ib] = work[t], wx[t], wy[t]
                 ib += 1
         task += 1
-        for t in range(half, m):
-            stamp[seg[t]] = task
+        for t in range(lo + half, hi):
+            stamp[tn[t]] = task
         n_sep = 0
-        for t in range(half):
-            v = seg[t]
+        for t in range(lo, lo + half):
+            v = tn[t]
             for p in range(indptr[v], indptr[v + 1]):
                 if stamp[indices[p]] == task:
                     in_sep[v] = True
@@ -436,16 +450,18 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         n_a = half - n_sep
         ia = lo
         isep = end - n_sep
-        for t in range(half):
-            v = seg[t]
+        for t in range(lo, lo + half):
+            v = tn[t]
             if in_sep[v]:
                 out[isep] = v
                 isep += 1
                 in_sep[v] = False
             else:
-                work[ia] = v
+                work[ia], wx[ia], wy[ia] = v, tx[t], ty[t]
                 ia += 1
-        work[lo + n_a:lo + n_a + n_b] = seg[half:]
+        for t in range(lo + half, hi):
+            work[ia], wx[ia], wy[ia] = tn[t], tx[t], ty[t]
+            ia += 1
         st_lo[top], st_hi[top], st_end[top] = lo, lo + n_a, end - n_sep - n_b
         top += 1
         st_lo[top], st_hi[top], st_end[top] = lo + n_a, lo + n_a + n_b, end - n_sep
@@ -587,8 +603,6 @@ class LaplacianSolver:
         (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
          rhs_edge, rhs_free, rhs_fixed) = _reduced_pattern(self.i, self.j, red, fixed_pos, nf)
         self._nnz = self._indices.size
-        self._rows = self._indices
-        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(self._indptr))
         # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
         self._rhs_free, self._rhs_edge, self._rhs_fixed = rhs_free, rhs_edge, rhs_fixed
         if method == "auto":
@@ -627,8 +641,8 @@ class LaplacianSolver:
         if self._pos is None:
             raise ValueError("elimination_order: the solver was built without pos=")
         ptr, adj = _adjacency(self._indptr, self._indices)
-        p = self._pos[self.free_nodes]
-        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), ptr, adj, 64)
+        return _nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
+                                  ptr, adj, 64)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
@@ -676,9 +690,7 @@ class LaplacianSolver:
 
     def _solve_cholmod(self, low, rhs):
         if self._pattern is None:
-            self._pattern = cvxopt.spmatrix(
-                cvxopt.matrix(low), cvxopt.matrix(self._rows), cvxopt.matrix(self._cols),
-                (self.n_free, self.n_free))
+            self._pattern = spmatrix_from_csc(self._indptr, self._indices, low, self.n_free)
             if self.ordering == "amd":
                 self._symbolic = _cholmod.symbolic(self._pattern)
             else:

@@ -259,3 +259,84 @@ def test_union_find_on_a_long_chain_listed_backwards():
     nodes, n_clusters = _floating_nodes(n, i[keep], j[keep], fixed)
     np.testing.assert_array_equal(nodes, np.arange(3000, n))
     assert n_clusters == 1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cvxopt_matrix_from_csc_equals_the_triplet_constructor(seed):
+    import sys
+
+    from gnet import _cvxopt
+
+    assert _cvxopt._fast_path() is not None  # the layout check passed on this cvxopt
+    rng = np.random.default_rng(seed)
+    a = sp.random(50, 50, density=0.1, random_state=rng, format="csc")  # empty columns too
+    a.sort_indices()
+    got = _cvxopt.spmatrix_from_csc(a.indptr, a.indices, a.data, 50)
+    want = _cvxopt._from_triplets(a.indptr.astype(np.int64), a.indices.astype(np.int64),
+                                  a.data, 50)
+    assert got.size == want.size == (50, 50) and got.typecode == "d"
+    for x, y in zip(got.CCS, want.CCS):
+        assert np.array_equal(np.array(x), np.array(y))
+    assert sys.getrefcount(got) == 2  # no reference leaked by the C call
+
+
+def test_lattice_solve_through_the_csc_path_is_bit_for_bit_the_triplet_one(monkeypatch):
+    from gnet import _cvxopt
+
+    lx, ly = 16, 30
+    kl, kr, _ = lattice.draw_springs(lx, ly, "gaussian-kinv", seed=4)
+    fast = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method="cholmod")
+    monkeypatch.setattr(_cvxopt, "_fast_path", lambda: None)  # as where the check fails
+    plain = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method="cholmod")
+    assert np.array_equal(fast.displacement, plain.displacement)
+    assert np.array_equal(fast.force, plain.force)
+
+
+def reference_nested_dissection(x, y, ptr, adj, leaf):
+    """The plain recursive nested dissection the numba kernel implements: split at the
+    median of the longer extent (the first half = the first m//2 of a stable argsort,
+    kept in node order), separator = first-half nodes with a neighbour in the second
+    half, order = first half, second half, separator; sets of <= leaf nodes as they are."""
+    def rec(seg):
+        if seg.size <= leaf:
+            return list(seg)
+        xs, ys = x[seg], y[seg]
+        key = xs if np.ptp(xs) >= np.ptp(ys) else ys
+        first = np.zeros(seg.size, bool)
+        first[np.argsort(key, kind="stable")[: seg.size // 2]] = True
+        a, b = seg[first], seg[~first]
+        in_b = np.zeros(x.size, bool)
+        in_b[b] = True
+        sep = np.array([v for v in a if in_b[adj[ptr[v]:ptr[v + 1]]].any()], np.int64)
+        rest = np.setdiff1d(a, sep)
+        return rec(rest) + rec(b) + list(sep)
+
+    return np.array(rec(np.arange(x.size)), np.int64)
+
+
+@pytest.mark.parametrize("case", ["lattice", "random", "ties"])
+def test_nested_dissection_matches_the_plain_recursion(case):
+    from gnet.laplacian import _adjacency
+
+    if case == "lattice":
+        lx, ly = 20, 36
+        net = lattice.geometry(lx, ly)
+        solver = LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
+                                 pos=net.pos)
+        ptr, adj = _adjacency(solver._indptr, solver._indices)
+        x = net.pos[solver.free_nodes, 0]
+        y = net.pos[solver.free_nodes, 1]
+    else:
+        rng = np.random.default_rng(1)
+        n = 700
+        x = rng.random(n) if case == "random" else rng.integers(0, 4, n).astype(float)
+        y = rng.random(n) if case == "random" else rng.integers(0, 3, n).astype(float)
+        g = sp.random(n, n, density=6 / n, random_state=rng, format="csr")
+        g = ((g + g.T) > 0).astype(float).tocsr()
+        g.setdiag(0)
+        g.eliminate_zeros()
+        g.sort_indices()
+        ptr, adj = g.indptr.astype(np.int64), g.indices.astype(np.int64)
+    for leaf in (4, 64):
+        got = _nested_dissection(x, y, ptr, adj, leaf)
+        np.testing.assert_array_equal(got, reference_nested_dissection(x, y, ptr, adj, leaf))

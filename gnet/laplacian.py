@@ -371,11 +371,38 @@ def _kth_smallest(key, k):
 
 
 @numba.njit(cache=True)
+def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
+    """The k-th smallest value (0-based) of ``key`` (values in [v_lo, v_hi]), found by
+    counting the values in ``counts.size`` equal-width buckets and selecting with
+    :func:`_kth_smallest` only among those of the bucket that holds it (a bucket index
+    is monotone in the value, so the buckets are ordered). Two branch-free passes
+    instead of a partition of the whole set; ``scratch`` holds at least ``key.size``."""
+    if v_hi <= v_lo:
+        return v_lo
+    nb = counts.size
+    scale = nb / (v_hi - v_lo)
+    counts[:] = 0
+    for t in range(key.size):
+        counts[min(int((key[t] - v_lo) * scale), nb - 1)] += 1
+    below = 0
+    bk = 0
+    while below + counts[bk] <= k:
+        below += counts[bk]
+        bk += 1
+    m = 0
+    for t in range(key.size):
+        if min(int((key[t] - v_lo) * scale), nb - 1) == bk:
+            scratch[m] = key[t]
+            m += 1
+    return _kth_smallest(scratch[:m], k - below)
+
+
+@numba.njit(cache=True)
 def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
     Recursively splits a node set at the median of its longer coordinate extent (found by
-    :func:`_kth_smallest`, not by sorting; ties at the median go to the first half in node
+    :func:`_bucket_select`, not by sorting; ties at the median go to the first half in node
     order); the nodes of the first half that have a neighbour in the second half form the
     separator, which is eliminated after both halves, and sets of at most ``leaf`` nodes
     are eliminated in node order. For planar-like networks (lattices, contact graphs) this
@@ -395,7 +422,8 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     out = np.empty(n, np.int64)
     stamp = np.full(n, -1, np.int64)
     in_sep = np.zeros(n, np.bool_)
-    scratch = np.empty(n)  # the key, reordered by the median search
+    scratch = np.empty(n)  # for the median search
+    counts = np.empty(1024, np.int64)
     tn = np.empty(n, np.int64)  # a set after the partition: first half, then second
     tx = np.empty(n)
     ty = np.empty(n)
@@ -416,10 +444,11 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         for t in range(lo + 1, hi):
             x_lo, x_hi = min(x_lo, wx[t]), max(x_hi, wx[t])
             y_lo, y_hi = min(y_lo, wy[t]), max(y_hi, wy[t])
-        key = wx if (x_hi - x_lo) >= (y_hi - y_lo) else wy
+        use_x = (x_hi - x_lo) >= (y_hi - y_lo)
+        key = wx if use_x else wy
         half = m // 2
-        scratch[:m] = key[lo:hi]
-        med = _kth_smallest(scratch[:m], half)
+        med = _bucket_select(key[lo:hi], half, x_lo if use_x else y_lo,
+                             x_hi if use_x else y_hi, counts, scratch)
         n_eq = half  # ties at the median that go first: half − #(key < med)
         for t in range(lo, hi):
             if key[t] < med:

@@ -340,3 +340,17 @@ def test_nested_dissection_matches_the_plain_recursion(case):
     for leaf in (4, 64):
         got = _nested_dissection(x, y, ptr, adj, leaf)
         np.testing.assert_array_equal(got, reference_nested_dissection(x, y, ptr, adj, leaf))
+
+
+@pytest.mark.parametrize("case", ["uniform", "ties", "outlier", "constant"])
+def test_bucket_select_is_the_kth_smallest(case):
+    from gnet.laplacian import _bucket_select
+
+    rng = np.random.default_rng(0)
+    key = {"uniform": rng.random(5001), "ties": rng.integers(0, 7, 5001).astype(float),
+           "outlier": np.r_[rng.random(5000) * 1e-9, 1e9],  # all but one in one bucket
+           "constant": np.full(5001, 2.5)}[case]
+    for k in (0, 1, 2500, 5000):
+        got = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
+                             np.empty(key.size))
+        assert got == np.partition(key, k)[k]

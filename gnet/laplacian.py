@@ -60,6 +60,10 @@ METHODS = ("auto", "cholmod", "splu", "amg")
 ORDERINGS = ("auto", "amd", "nd")
 #: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
 ND_MIN_NODES = 20_000
+#: Largest node set nested dissection eliminates as it is (in node order). Factor entries
+#: per free node at 512 x 2000: 44.1 with 16, 45.3 with 32, 48.6 with 64, the numeric
+#: factorization as fast (benchmarks/README.md); 32 costs one dissection level less than 16.
+ND_LEAF = 32
 #: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
 #: of CHOLMOD. CHOLMOD is faster up to 4 million nodes (2.4x at 512 x 2000), but its factor
 #: grows as n log n: at 2048 x 5000 (10^7 nodes) it needs ~15.6 GB, AMG a fraction of
@@ -70,6 +74,9 @@ AMG_MIN_NODES = 5_000_000
 AMG_RTOL = 1e-12
 AMG_MAXITER = 500
 _FLOATING = ("raise", "exclude")
+#: Bound on free nodes + edges (an upper bound of the reduced matrix's entries, which the
+#: scatter map indexes with int32).
+_MAX_ENTRIES = 2**31
 
 
 def _have_pyamg() -> bool:
@@ -152,8 +159,8 @@ def _reduced_pattern(i, j, red, fixed_pos, nf):
     every node among the fixed ones (−1 unless fixed). Column c holds its diagonal first,
     then the rows > c of its free neighbours, sorted, duplicate edges merged. Returns
     ``indptr, indices`` and per edge the data slots ``slot_a`` (diagonal of i's row),
-    ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), −1 where
-    the edge adds nothing there; then the right-hand-side triplets (edge, free row,
+    ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), int32
+    (half the memory of int64; needs nf + E < 2**31), −1 where the edge adds nothing there; then the right-hand-side triplets (edge, free row,
     fixed position) of the edges from a free to a fixed node, those with i free first.
     O(E + nnz) (columns are sorted by insertion; their length is the node degree).
     """
@@ -205,9 +212,9 @@ def _reduced_pattern(i, j, red, fixed_pos, nf):
                 nnz += 1
             slot_of_raw[p] = nnz - 1
         indptr[c + 1] = nnz
-    slot_a = np.full(n_e, -1, np.int64)
-    slot_b = np.full(n_e, -1, np.int64)
-    slot_off = np.full(n_e, -1, np.int64)
+    slot_a = np.full(n_e, -1, np.int32)  # int32: the caller checks nnz < 2**31
+    slot_b = np.full(n_e, -1, np.int32)
+    slot_off = np.full(n_e, -1, np.int32)
     for p in range(raw_ptr[nf]):
         if raw_edge[p] >= 0:
             slot_off[raw_edge[p]] = slot_of_raw[p]
@@ -627,6 +634,10 @@ class LaplacianSolver:
         red[self.free_nodes] = np.arange(nf)
         fixed_pos = np.full(n, -1, np.int64)
         fixed_pos[fixed_nodes] = np.arange(fixed_nodes.size)
+        if nf + self.i.size >= _MAX_ENTRIES:
+            raise ValueError(f"the network is too large for this solver: {nf} free nodes and "
+                             f"{self.i.size} edges, while their sum must stay below "
+                             f"{_MAX_ENTRIES} (int32 entry indices); split the network")
         # the lower triangle (row >= col) of L_FF in CSC form, sorted, duplicates merged,
         # with the data slot of every edge's contributions (numba, O(E + nnz))
         (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
@@ -671,7 +682,7 @@ class LaplacianSolver:
             raise ValueError("elimination_order: the solver was built without pos=")
         ptr, adj = _adjacency(self._indptr, self._indices)
         return _nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
-                                  ptr, adj, 64)
+                                  ptr, adj, ND_LEAF)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
@@ -835,6 +846,7 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
     meta = dict(net.meta, solver=solver.method, residual=solver.residual)
     if solver.floating.size:
         meta["floating"] = solver.floating.tolist()
+    del solver  # a solver made here frees its factor before the edge forces are computed
     return net.replace(displacement=y, force=edge_forces(net, y), fixed=mask, meta=meta)
 
 

@@ -158,6 +158,7 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
     kl = as_array("k_left", k_left, shape=(ly - 1, lx), positive=True)
     kr = as_array("k_right", k_right, shape=(ly - 1, lx), positive=True)
     k = _frozen(np.column_stack([kl.ravel(), kr.ravel()]).ravel())
+    del kl, kr, k_left, k_right  # drawn or checked copies: not kept through the solve
     return solve_lattice(net.replace(stiffness=k, meta=dict(net.meta, dist=dist, redrawn=redrawn)),
                          method=method, solver=solver)
 
@@ -196,8 +197,9 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     # (laplacian.scale_exponent: exact, bit for bit the same for ordinary k) that keeps
     # k·ΔY within the float range for k near 1e308 or 1e-308, then give back its own k
     shift = laplacian.scale_exponent(net.stiffness.max()) if net.n_edges else 0
-    solved = laplacian.solve(net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))),
-                             (fixed, values), method=method, solver=solver)
+    scaled = net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))) if shift else net
+    solved = laplacian.solve(scaled, (fixed, values), method=method, solver=solver)
+    del scaled
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down
     if not np.isfinite(total) or total <= 0:
         raise ValueError(f"the lattice carries no compressive load (total force {total!r})")

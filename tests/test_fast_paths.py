@@ -354,3 +354,13 @@ def test_bucket_select_is_the_kth_smallest(case):
         got = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
                              np.empty(key.size))
         assert got == np.partition(key, k)[k]
+
+
+def test_a_network_beyond_the_int32_entry_indices_is_refused(monkeypatch):
+    from gnet import laplacian
+
+    monkeypatch.setattr(laplacian, "_MAX_ENTRIES", 50)  # 2**31 would need ~70 GB of edges
+    net = lattice.geometry(4, 8)
+    with pytest.raises(ValueError, match="too large for this solver: 24 free nodes and 56 "
+                                         "edges.*split the network"):
+        LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(4, 8))

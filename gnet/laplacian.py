@@ -301,32 +301,6 @@ def _symmetric_full(indptr, indices, lower):
 
 
 @numba.njit(cache=True)
-def _adjacency(indptr, indices):
-    """The symmetric adjacency (CSR ``indptr, indices``, no self-loops) of the matrix
-    whose lower triangle has the CSC pattern ``indptr, indices``."""
-    n = indptr.size - 1
-    deg = np.zeros(n + 1, np.int64)
-    for c in range(n):
-        for p in range(indptr[c], indptr[c + 1]):
-            r = indices[p]
-            if r != c:
-                deg[r + 1] += 1
-                deg[c + 1] += 1
-    ptr = np.cumsum(deg)
-    fill = ptr[:n].copy()
-    adj = np.empty(ptr[n], np.int64)
-    for c in range(n):
-        for p in range(indptr[c], indptr[c + 1]):
-            r = indices[p]
-            if r != c:
-                adj[fill[r]] = c
-                fill[r] += 1
-                adj[fill[c]] = r
-                fill[c] += 1
-    return ptr, adj
-
-
-@numba.njit(cache=True)
 def _residual_norms(indptr, indices, lower, x, b):
     """(‖A x − b‖₂, ‖b‖₂) for a symmetric A stored as its lower triangle in CSC form.
 
@@ -415,8 +389,10 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     are eliminated in node order. For planar-like networks (lattices, contact graphs) this
     gives the O(n log n) fill of nested dissection: 48.5 entries of the factor per node on
     a 512 x 2000 lattice against 65.9 with CHOLMOD's AMD (benchmarks/README.md).
-    ``x, y`` (n,): node coordinates; ``indptr, indices``: the symmetric adjacency in CSR
-    form (self-loops ignored). Returns a permutation of 0..n-1.
+    ``x, y`` (n,): node coordinates; ``indptr, indices``: a compressed (CSR or CSC)
+    pattern that lists every edge at least once, from either end (the lower triangle of
+    the matrix is enough; the diagonal and self-loops are ignored). Returns a
+    permutation of 0..n-1.
 
     Every set is kept in increasing node order (a stable partition, no sort), so that the
     neighbour lists are read in memory order, and the coordinates travel with the nodes
@@ -472,16 +448,23 @@ def _nested_dissection(x, y, indptr, indices, leaf):
                 tn[ib], tx[ib], ty[ib] = work[t], wx[t], wy[t]
                 ib += 1
         task += 1
-        for t in range(lo + half, hi):
-            stamp[tn[t]] = task
-        n_sep = 0
+        tag_a, tag_b = 2 * task, 2 * task + 1
         for t in range(lo, lo + half):
-            v = tn[t]
-            for p in range(indptr[v], indptr[v + 1]):
-                if stamp[indices[p]] == task:
-                    in_sep[v] = True
+            stamp[tn[t]] = tag_a
+        for t in range(lo + half, hi):
+            stamp[tn[t]] = tag_b
+        n_sep = 0
+        for t in range(lo, hi):  # every edge inside the set, seen from either end
+            c = tn[t]
+            s_c = stamp[c]
+            for p in range(indptr[c], indptr[c + 1]):
+                r = indices[p]
+                if s_c == tag_a and stamp[r] == tag_b and not in_sep[c]:
+                    in_sep[c] = True
                     n_sep += 1
-                    break
+                elif s_c == tag_b and stamp[r] == tag_a and not in_sep[r]:
+                    in_sep[r] = True
+                    n_sep += 1
         n_b = m - half
         n_a = half - n_sep
         ia = lo
@@ -680,9 +663,8 @@ class LaplacianSolver:
         """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
         if self._pos is None:
             raise ValueError("elimination_order: the solver was built without pos=")
-        ptr, adj = _adjacency(self._indptr, self._indices)
         return _nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
-                                  ptr, adj, ND_LEAF)
+                                  self._indptr, self._indices, ND_LEAF)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""

@@ -36,13 +36,18 @@ def geometry(lx: int, ly: int) -> ForceNetwork:
     Returns a ``scalar`` ForceNetwork with ``box_x = lx``; see the module docstring for
     the numbering.
     """
-    lx = as_int("lx", lx, minimum=2)
-    ly = as_int("ly", ly, minimum=2)
+    return _network(as_int("lx", lx, minimum=2), as_int("ly", ly, minimum=2))
+
+
+def _network(lx: int, ly: int, stiffness=None, **meta) -> ForceNetwork:
+    """The lattice network with these (checked) sizes, spring constants (default 1) and
+    extra ``meta`` entries, built and validated once."""
     pos, kind, rows, cols, i, j = _lattice_arrays(lx, ly, int(NodeKind.BULK),
                                                   int(NodeKind.TOP), int(NodeKind.BOTTOM))
     return ForceNetwork(
-        pos=_frozen(pos), i=_frozen(i), j=_frozen(j), kind=_frozen(kind), row=_frozen(rows),
-        col=_frozen(cols), box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
+        pos=_frozen(pos), i=_frozen(i), j=_frozen(j), stiffness=stiffness, kind=_frozen(kind),
+        row=_frozen(rows), col=_frozen(cols), box_x=float(lx), scalar=True,
+        meta={"lx": lx, "ly": ly, **meta},
     )
 
 
@@ -146,8 +151,8 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
         (ly−1)ΔY, bottom at 0). ``meta`` holds ``dist``, ``dY`` (the ΔY giving F̄ = 1),
         ``redrawn`` (see :func:`draw_springs`) and the solver's ``residual``.
     """
-    net = geometry(lx, ly)
-    lx, ly = net.meta["lx"], net.meta["ly"]
+    lx = as_int("lx", lx, minimum=2)
+    ly = as_int("ly", ly, minimum=2)
     redrawn = 0
     if dist is not None:
         if k_left is not None or k_right is not None:
@@ -159,8 +164,8 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
     kr = as_array("k_right", k_right, shape=(ly - 1, lx), positive=True)
     k = _frozen(np.column_stack([kl.ravel(), kr.ravel()]).ravel())
     del kl, kr, k_left, k_right  # drawn or checked copies: not kept through the solve
-    return solve_lattice(net.replace(stiffness=k, meta=dict(net.meta, dist=dist, redrawn=redrawn)),
-                         method=method, solver=solver)
+    return solve_lattice(_network(lx, ly, k, dist=dist, redrawn=redrawn), method=method,
+                         solver=solver)
 
 
 #: Peak memory per node of one solved lattice realization (network arrays, the reduced

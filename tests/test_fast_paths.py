@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from gnet import lattice
+from gnet import laplacian, lattice
 from gnet.laplacian import (
     LaplacianSolver,
     _assemble_lower,
@@ -316,16 +316,20 @@ def reference_nested_dissection(x, y, ptr, adj, leaf):
 
 @pytest.mark.parametrize("case", ["lattice", "random", "ties"])
 def test_nested_dissection_matches_the_plain_recursion(case):
-    from gnet.laplacian import _adjacency
-
     if case == "lattice":
         lx, ly = 20, 36
         net = lattice.geometry(lx, ly)
         solver = LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
                                  pos=net.pos)
-        ptr, adj = _adjacency(solver._indptr, solver._indices)
+        a = solver.matrix(np.ones(net.n_edges)).tocsr()
+        a.sort_indices()
+        ptr, adj = a.indptr.astype(np.int64), a.indices.astype(np.int64)
         x = net.pos[solver.free_nodes, 0]
         y = net.pos[solver.free_nodes, 1]
+        # the solver's own call, on the lower triangle only, gives the same order
+        np.testing.assert_array_equal(
+            solver.elimination_order(),
+            reference_nested_dissection(x, y, ptr, adj, laplacian.ND_LEAF))
     else:
         rng = np.random.default_rng(1)
         n = 700

@@ -353,13 +353,14 @@ def _kth_smallest(key, k):
 
 @numba.njit(cache=True)
 def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
-    """The k-th smallest value (0-based) of ``key`` (values in [v_lo, v_hi]), found by
-    counting the values in ``counts.size`` equal-width buckets and selecting with
-    :func:`_kth_smallest` only among those of the bucket that holds it (a bucket index
-    is monotone in the value, so the buckets are ordered). Two branch-free passes
-    instead of a partition of the whole set; ``scratch`` holds at least ``key.size``."""
+    """``(value, n_less)``: the k-th smallest value (0-based) of ``key`` (values in
+    [v_lo, v_hi]) and how many values are smaller, found by counting the values in
+    ``counts.size`` equal-width buckets and selecting with :func:`_kth_smallest` only
+    among those of the bucket that holds it (a bucket index is monotone in the value, so
+    the buckets are ordered). Two branch-free passes instead of a partition of the whole
+    set; ``scratch`` holds at least ``key.size``."""
     if v_hi <= v_lo:
-        return v_lo
+        return v_lo, 0
     nb = counts.size
     scale = nb / (v_hi - v_lo)
     counts[:] = 0
@@ -375,7 +376,11 @@ def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
         if min(int((key[t] - v_lo) * scale), nb - 1) == bk:
             scratch[m] = key[t]
             m += 1
-    return _kth_smallest(scratch[:m], k - below)
+    value = _kth_smallest(scratch[:m], k - below)
+    for t in range(m):
+        if scratch[t] < value:
+            below += 1
+    return value, below
 
 
 @numba.njit(cache=True)
@@ -395,67 +400,61 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     permutation of 0..n-1.
 
     Every set is kept in increasing node order (a stable partition, no sort), so that the
-    neighbour lists are read in memory order, and the coordinates travel with the nodes
-    in their own arrays, so that no level gathers them by node index.
+    neighbour lists are read in memory order; the coordinates travel with the nodes (no
+    level gathers them by node index), and each split makes three passes over its set
+    (the median's buckets aside): stamp the halves, find the separator, place the halves
+    in the other of two buffers while taking their extents.
     """
     n = x.size
-    work = np.arange(n)
-    wx = x.copy()  # wx[t], wy[t]: the coordinates of node work[t]
-    wy = y.copy()
+    # two sets of buffers, (node, x, y) in each; a set is read from one and its halves are
+    # written to the other, which its sub-sets then read (no copy back)
+    bn = np.empty((2, n), np.int64)
+    bx = np.empty((2, n))
+    by = np.empty((2, n))
+    bn[0] = np.arange(n)
+    bx[0] = x
+    by[0] = y
     out = np.empty(n, np.int64)
     stamp = np.full(n, -1, np.int64)
     in_sep = np.zeros(n, np.bool_)
     scratch = np.empty(n)  # for the median search
     counts = np.empty(1024, np.int64)
-    tn = np.empty(n, np.int64)  # a set after the partition: first half, then second
-    tx = np.empty(n)
-    ty = np.empty(n)
-    st_lo = np.empty(130, np.int64)  # depth-first: at most depth + 1 <= 64 pending tasks
-    st_hi = np.empty_like(st_lo)
-    st_end = np.empty_like(st_lo)
-    st_lo[0], st_hi[0], st_end[0] = 0, n, n
+    # pending sets, depth-first: at most depth + 1 <= 64 of them. Each has its range
+    # [lo, hi) in buffer `buf`, the end of its place in `out`, and its coordinate extents.
+    st_i = np.empty((130, 4), np.int64)  # lo, hi, end, buf
+    st_f = np.empty((130, 4))  # x_lo, x_hi, y_lo, y_hi
+    st_i[0] = (0, n, n, 0)
+    st_f[0] = (x.min(), x.max(), y.min(), y.max()) if n else (0.0, 0.0, 0.0, 0.0)
     top = 1
     task = 0
     while top > 0:
         top -= 1
-        lo, hi, end = st_lo[top], st_hi[top], st_end[top]
+        lo, hi, end, src = st_i[top, 0], st_i[top, 1], st_i[top, 2], st_i[top, 3]
+        x_lo, x_hi, y_lo, y_hi = st_f[top, 0], st_f[top, 1], st_f[top, 2], st_f[top, 3]
         m = hi - lo
         if m <= leaf:
-            out[end - m:end] = work[lo:hi]
+            out[end - m:end] = bn[src, lo:hi]
             continue
-        x_lo, x_hi, y_lo, y_hi = wx[lo], wx[lo], wy[lo], wy[lo]
-        for t in range(lo + 1, hi):
-            x_lo, x_hi = min(x_lo, wx[t]), max(x_hi, wx[t])
-            y_lo, y_hi = min(y_lo, wy[t]), max(y_hi, wy[t])
+        dst = 1 - src
         use_x = (x_hi - x_lo) >= (y_hi - y_lo)
-        key = wx if use_x else wy
+        key = bx[src] if use_x else by[src]
         half = m // 2
-        med = _bucket_select(key[lo:hi], half, x_lo if use_x else y_lo,
-                             x_hi if use_x else y_hi, counts, scratch)
-        n_eq = half  # ties at the median that go first: half − #(key < med)
-        for t in range(lo, hi):
-            if key[t] < med:
-                n_eq -= 1
-        ia, ib = lo, lo + half
-        for t in range(lo, hi):
+        med, n_lt = _bucket_select(key[lo:hi], half, x_lo if use_x else y_lo,
+                                   x_hi if use_x else y_hi, counts, scratch)
+        n_eq = half - n_lt  # ties at the median that go first
+        task += 1
+        tag_a, tag_b = 2 * task, 2 * task + 1
+        for t in range(lo, hi):  # the halves, as stamps
             kv = key[t]
             if kv < med or (kv == med and n_eq > 0):
                 if kv == med:
                     n_eq -= 1
-                tn[ia], tx[ia], ty[ia] = work[t], wx[t], wy[t]
-                ia += 1
+                stamp[bn[src, t]] = tag_a
             else:
-                tn[ib], tx[ib], ty[ib] = work[t], wx[t], wy[t]
-                ib += 1
-        task += 1
-        tag_a, tag_b = 2 * task, 2 * task + 1
-        for t in range(lo, lo + half):
-            stamp[tn[t]] = tag_a
-        for t in range(lo + half, hi):
-            stamp[tn[t]] = tag_b
+                stamp[bn[src, t]] = tag_b
         n_sep = 0
         for t in range(lo, hi):  # every edge inside the set, seen from either end
-            c = tn[t]
+            c = bn[src, t]
             s_c = stamp[c]
             for p in range(indptr[c], indptr[c + 1]):
                 r = indices[p]
@@ -465,25 +464,35 @@ def _nested_dissection(x, y, indptr, indices, leaf):
                 elif s_c == tag_b and stamp[r] == tag_a and not in_sep[r]:
                     in_sep[r] = True
                     n_sep += 1
-        n_b = m - half
         n_a = half - n_sep
-        ia = lo
-        isep = end - n_sep
-        for t in range(lo, lo + half):
-            v = tn[t]
+        ia, ib, isep = lo, lo + n_a, end - n_sep
+        ax_lo, ax_hi, ay_lo, ay_hi = np.inf, -np.inf, np.inf, -np.inf  # extents of A
+        bx_lo, bx_hi, by_lo, by_hi = np.inf, -np.inf, np.inf, -np.inf  # and of B
+        nd, xd, yd = bn[dst], bx[dst], by[dst]
+        for t in range(lo, hi):  # separator to `out`, the halves to the other buffer
+            v = bn[src, t]
             if in_sep[v]:
                 out[isep] = v
                 isep += 1
                 in_sep[v] = False
-            else:
-                work[ia], wx[ia], wy[ia] = v, tx[t], ty[t]
+                continue
+            vx, vy = bx[src, t], by[src, t]
+            if stamp[v] == tag_a:
+                nd[ia], xd[ia], yd[ia] = v, vx, vy
                 ia += 1
-        for t in range(lo + half, hi):
-            work[ia], wx[ia], wy[ia] = tn[t], tx[t], ty[t]
-            ia += 1
-        st_lo[top], st_hi[top], st_end[top] = lo, lo + n_a, end - n_sep - n_b
+                ax_lo, ax_hi = min(ax_lo, vx), max(ax_hi, vx)
+                ay_lo, ay_hi = min(ay_lo, vy), max(ay_hi, vy)
+            else:
+                nd[ib], xd[ib], yd[ib] = v, vx, vy
+                ib += 1
+                bx_lo, bx_hi = min(bx_lo, vx), max(bx_hi, vx)
+                by_lo, by_hi = min(by_lo, vy), max(by_hi, vy)
+        n_b = m - half
+        st_i[top] = (lo, lo + n_a, end - n_sep - n_b, dst)
+        st_f[top] = (ax_lo, ax_hi, ay_lo, ay_hi)
         top += 1
-        st_lo[top], st_hi[top], st_end[top] = lo + n_a, lo + n_a + n_b, end - n_sep
+        st_i[top] = (lo + n_a, hi - n_sep, end - n_sep, dst)
+        st_f[top] = (bx_lo, bx_hi, by_lo, by_hi)
         top += 1
     return out
 

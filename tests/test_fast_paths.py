@@ -355,9 +355,10 @@ def test_bucket_select_is_the_kth_smallest(case):
            "outlier": np.r_[rng.random(5000) * 1e-9, 1e9],  # all but one in one bucket
            "constant": np.full(5001, 2.5)}[case]
     for k in (0, 1, 2500, 5000):
-        got = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
-                             np.empty(key.size))
+        got, n_less = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
+                                     np.empty(key.size))
         assert got == np.partition(key, k)[k]
+        assert n_less == np.sum(key < got)
 
 
 def test_a_network_beyond_the_int32_entry_indices_is_refused(monkeypatch):

@@ -838,7 +838,10 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
     if solver.floating.size:
         meta["floating"] = solver.floating.tolist()
     del solver  # a solver made here frees its factor before the edge forces are computed
-    return net.replace(displacement=y, force=edge_forces(net, y), fixed=mask, meta=meta)
+    force = edge_forces(net, y)
+    for a in (force, mask):  # new arrays nothing else holds: the network shares, not copies
+        a.flags.writeable = False
+    return net.replace(displacement=y, force=force, fixed=mask, meta=meta)
 
 
 # ---------------------------------------------------------------------- Kirchhoff view

@@ -7,7 +7,7 @@
         1024x4000 2048x5000 --plot benchmarks/scaling.png --json benchmarks/scaling.json
 
 For every size it runs, in a fresh subprocess (so that peak memory is that size's own):
-``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes), then, for
+``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes, or of ``--repeats``), then, for
 CHOLMOD, one more call under cProfile that splits its time into the floor (CHOLMOD's own
 symbolic analysis, numeric factorization and solve: the same matrix and ordering, in the
 same call), gnet's ordering and the rest; and the baseline: the
@@ -75,17 +75,21 @@ def _spsolve(lx: int, ly: int, k: np.ndarray):
     return solver, spla.spsolve(solver.matrix(k).tocsc(), rhs)
 
 
-def _one_size(lx: int, ly: int, methods: list[str], baseline: bool) -> dict:
+def _one_size(lx: int, ly: int, methods: list[str], baseline: bool, repeats: int | None) -> dict:
     from gnet import lattice
 
     out = {"size": f"{lx}x{ly}", "nodes": lx * ly}
     kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=0)
     k = np.column_stack([kl.ravel(), kr.ravel()]).ravel()
-    repeats = 3 if lx * ly <= 300_000 else 1  # best of 3 where a run is short
+    if repeats is None:
+        repeats = 3 if lx * ly <= 300_000 else 1  # best of 3 where a run is short
+    out["repeats"] = repeats
     for m in methods:
         lattice.elastic(4, 4, dist="uniform-k", seed=0, method=m)  # warm up imports
         times = []
+        net = None
         for _ in range(repeats):
+            net = None  # the previous result is not kept through the next call's peak
             t = time.perf_counter()
             net = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method=m)
             times.append(time.perf_counter() - t)
@@ -198,18 +202,22 @@ def main(argv=None) -> int:
     p.add_argument("--no-baseline", action="store_true")
     p.add_argument("--baseline-max-nodes", type=int, default=1_100_000)
     p.add_argument("--no-resolve", action="store_true")
+    p.add_argument("--repeats", type=int, help="timed calls per size (best of them; default "
+                   "3 up to 300 000 nodes, 1 above)")
     p.add_argument("--json", help="also write the rows as JSON here")
     p.add_argument("--plot", help="write a log-log plot of time against nodes here (PNG)")
     p.add_argument("--child", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
         lx, ly = map(int, args.child.split("x"))
-        print(json.dumps(_one_size(lx, ly, args.methods, not args.no_baseline)))
+        print(json.dumps(_one_size(lx, ly, args.methods, not args.no_baseline, args.repeats)))
         return 0
     rows = []
     for size in args.sizes:
         lx, ly = map(int, size.split("x"))
         cmd = [sys.executable, __file__, "--child", size, "--methods", *args.methods]
+        if args.repeats:
+            cmd += ["--repeats", str(args.repeats)]
         if args.no_baseline or lx * ly > args.baseline_max_nodes:
             cmd.append("--no-baseline")
         load = os.getloadavg()[0]

@@ -355,15 +355,15 @@ def _kth_smallest(key, k):
 def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
     """``(value, n_less)``: the k-th smallest value (0-based) of ``key`` (values in
     [v_lo, v_hi]) and how many values are smaller, found by counting the values in
-    ``counts.size`` equal-width buckets and selecting with :func:`_kth_smallest` only
+    min(``counts.size``, ``key.size``) equal-width buckets and selecting with :func:`_kth_smallest` only
     among those of the bucket that holds it (a bucket index is monotone in the value, so
     the buckets are ordered). Two branch-free passes instead of a partition of the whole
     set; ``scratch`` holds at least ``key.size``."""
     if v_hi <= v_lo:
         return v_lo, 0
-    nb = counts.size
+    nb = min(counts.size, key.size)  # no more buckets than values: O(key.size) in all
     scale = nb / (v_hi - v_lo)
-    counts[:] = 0
+    counts[:nb] = 0
     for t in range(key.size):
         counts[min(int((key[t] - v_lo) * scale), nb - 1)] += 1
     below = 0

@@ -392,8 +392,9 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     order); the nodes of the first half that have a neighbour in the second half form the
     separator, which is eliminated after both halves, and sets of at most ``leaf`` nodes
     are eliminated in node order. For planar-like networks (lattices, contact graphs) this
-    gives the O(n log n) fill of nested dissection: 48.5 entries of the factor per node on
-    a 512 x 2000 lattice against 65.9 with CHOLMOD's AMD (benchmarks/README.md).
+    gives the O(n log n) fill of nested dissection: 45.3 entries of the factor per node on
+    a 512 x 2000 lattice (leaves of 32) against 65.9 with CHOLMOD's AMD
+    (benchmarks/README.md).
     ``x, y`` (n,): node coordinates; ``indptr, indices``: a compressed (CSR or CSC)
     pattern that lists every edge at least once, from either end (the lower triangle of
     the matrix is enough; the diagonal and self-loops are ignored). Returns a

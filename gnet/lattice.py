@@ -171,7 +171,8 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
 #: Peak memory per node of one solved lattice realization (network arrays, the reduced
 #: Laplacian, CHOLMOD's factor with its fill, the F and q fields), above the interpreter's
 #: ~200 MiB. Measured peak RSS: 1.43 KB/node at 256 × 1000, 1.31 KB/node at 512 × 2000,
-#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up.
+#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up. Since
+#: issue 14's second pass 1.09 KB/node there (4244 MiB): the bound is kept.
 BYTES_PER_NODE = 1400
 #: Bytes per node of the record an ensemble keeps of each realization until its tables
 #: are written (:func:`gnet.analysis.tables.lattice_record`: F and q as float64).

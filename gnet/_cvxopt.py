@@ -71,9 +71,10 @@ def _fast_path():
     try:
         import cvxopt
 
-        get = ctypes.pythonapi.PyCapsule_GetPointer
-        get.restype = ctypes.c_void_p
-        get.argtypes = [ctypes.py_object, ctypes.c_char_p]
+        # a prototype of our own (not ctypes.pythonapi's shared function object, whose
+        # argtypes other code may set)
+        get = ctypes.PYFUNCTYPE(ctypes.c_void_p, ctypes.py_object, ctypes.c_char_p)(
+            ("PyCapsule_GetPointer", ctypes.pythonapi))
         api = get(cvxopt.base._C_API, b"base_API")
         addr = ctypes.c_void_p.from_address(api + 4 * ctypes.sizeof(ctypes.c_void_p)).value
         new = ctypes.PYFUNCTYPE(ctypes.py_object, ctypes.c_ssize_t, ctypes.c_ssize_t,

@@ -39,9 +39,9 @@ from collections.abc import Mapping
 import numba
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
+from gnet._cvxopt import spmatrix_from_csc
 from gnet._validate import as_array, as_indices, as_int
 from gnet.network import ForceNetwork
 
@@ -60,6 +60,10 @@ METHODS = ("auto", "cholmod", "splu", "amg")
 ORDERINGS = ("auto", "amd", "nd")
 #: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
 ND_MIN_NODES = 20_000
+#: Largest node set nested dissection eliminates as it is (in node order). Factor entries
+#: per free node at 512 x 2000: 44.1 with 16, 45.3 with 32, 48.6 with 64, the numeric
+#: factorization as fast (benchmarks/README.md); 32 costs one dissection level less than 16.
+ND_LEAF = 32
 #: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
 #: of CHOLMOD. CHOLMOD is faster up to 4 million nodes (2.4x at 512 x 2000), but its factor
 #: grows as n log n: at 2048 x 5000 (10^7 nodes) it needs ~15.6 GB, AMG a fraction of
@@ -70,6 +74,9 @@ AMG_MIN_NODES = 5_000_000
 AMG_RTOL = 1e-12
 AMG_MAXITER = 500
 _FLOATING = ("raise", "exclude")
+#: Bound on free nodes + edges (an upper bound of the reduced matrix's entries, which the
+#: scatter map indexes with int32).
+_MAX_ENTRIES = 2**31
 
 
 def _have_pyamg() -> bool:
@@ -152,8 +159,8 @@ def _reduced_pattern(i, j, red, fixed_pos, nf):
     every node among the fixed ones (−1 unless fixed). Column c holds its diagonal first,
     then the rows > c of its free neighbours, sorted, duplicate edges merged. Returns
     ``indptr, indices`` and per edge the data slots ``slot_a`` (diagonal of i's row),
-    ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), −1 where
-    the edge adds nothing there; then the right-hand-side triplets (edge, free row,
+    ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), int32
+    (half the memory of int64; needs nf + E < 2**31), −1 where the edge adds nothing there; then the right-hand-side triplets (edge, free row,
     fixed position) of the edges from a free to a fixed node, those with i free first.
     O(E + nnz) (columns are sorted by insertion; their length is the node degree).
     """
@@ -205,9 +212,9 @@ def _reduced_pattern(i, j, red, fixed_pos, nf):
                 nnz += 1
             slot_of_raw[p] = nnz - 1
         indptr[c + 1] = nnz
-    slot_a = np.full(n_e, -1, np.int64)
-    slot_b = np.full(n_e, -1, np.int64)
-    slot_off = np.full(n_e, -1, np.int64)
+    slot_a = np.full(n_e, -1, np.int32)  # int32: the caller checks nnz < 2**31
+    slot_b = np.full(n_e, -1, np.int32)
+    slot_off = np.full(n_e, -1, np.int32)
     for p in range(raw_ptr[nf]):
         if raw_edge[p] >= 0:
             slot_off[raw_edge[p]] = slot_of_raw[p]
@@ -294,32 +301,6 @@ def _symmetric_full(indptr, indices, lower):
 
 
 @numba.njit(cache=True)
-def _adjacency(indptr, indices):
-    """The symmetric adjacency (CSR ``indptr, indices``, no self-loops) of the matrix
-    whose lower triangle has the CSC pattern ``indptr, indices``."""
-    n = indptr.size - 1
-    deg = np.zeros(n + 1, np.int64)
-    for c in range(n):
-        for p in range(indptr[c], indptr[c + 1]):
-            r = indices[p]
-            if r != c:
-                deg[r + 1] += 1
-                deg[c + 1] += 1
-    ptr = np.cumsum(deg)
-    fill = ptr[:n].copy()
-    adj = np.empty(ptr[n], np.int64)
-    for c in range(n):
-        for p in range(indptr[c], indptr[c + 1]):
-            r = indices[p]
-            if r != c:
-                adj[fill[r]] = c
-                fill[r] += 1
-                adj[fill[c]] = r
-                fill[c] += 1
-    return ptr, adj
-
-
-@numba.njit(cache=True)
 def _residual_norms(indptr, indices, lower, x, b):
     """(‖A x − b‖₂, ‖b‖₂) for a symmetric A stored as its lower triangle in CSC form.
 
@@ -371,87 +352,196 @@ def _kth_smallest(key, k):
 
 
 @numba.njit(cache=True)
+def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
+    """``(value, n_less)``: the k-th smallest value (0-based) of ``key`` (values in
+    [v_lo, v_hi]) and how many values are smaller, found by counting the values in
+    min(``counts.size``, ``key.size``) equal-width buckets and selecting with :func:`_kth_smallest` only
+    among those of the bucket that holds it (a bucket index is monotone in the value, so
+    the buckets are ordered). Two branch-free passes instead of a partition of the whole
+    set; ``scratch`` holds at least ``key.size``."""
+    if v_hi <= v_lo:
+        return v_lo, 0
+    nb = min(counts.size, key.size)  # no more buckets than values: O(key.size) in all
+    scale = nb / (v_hi - v_lo)
+    counts[:nb] = 0
+    for t in range(key.size):
+        counts[min(int((key[t] - v_lo) * scale), nb - 1)] += 1
+    below = 0
+    bk = 0
+    while below + counts[bk] <= k:
+        below += counts[bk]
+        bk += 1
+    m = 0
+    for t in range(key.size):
+        if min(int((key[t] - v_lo) * scale), nb - 1) == bk:
+            scratch[m] = key[t]
+            m += 1
+    value = _kth_smallest(scratch[:m], k - below)
+    for t in range(m):
+        if scratch[t] < value:
+            below += 1
+    return value, below
+
+
+@numba.njit(cache=True)
 def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
     Recursively splits a node set at the median of its longer coordinate extent (found by
-    :func:`_kth_smallest`, not by sorting); the nodes of the first half that have a neighbour in
-    the second half form the separator, which is eliminated after both halves. For planar-like networks (lattices, contact
-    graphs) this gives the O(n log n) fill of nested dissection, about half the
-    factorization time of CHOLMOD's default AMD on a 512 x 2000 lattice.
-    ``indptr, indices``: the symmetric adjacency in CSR form (self-loops ignored).
-    Returns a permutation of 0..n-1.
+    :func:`_bucket_select`, not by sorting; ties at the median go to the first half in node
+    order); the nodes of the first half that have a neighbour in the second half form the
+    separator, which is eliminated after both halves, and sets of at most ``leaf`` nodes
+    are eliminated in node order. For planar-like networks (lattices, contact graphs) this
+    gives the O(n log n) fill of nested dissection: 45.3 entries of the factor per node on
+    a 512 x 2000 lattice (leaves of 32) against 65.9 with CHOLMOD's AMD
+    (benchmarks/README.md).
+    ``x, y`` (n,): node coordinates; ``indptr, indices``: a compressed (CSR or CSC)
+    pattern that lists every edge at least once, from either end (the lower triangle of
+    the matrix is enough; the diagonal and self-loops are ignored). Returns a
+    permutation of 0..n-1.
+
+    Every set is kept in increasing node order (a stable partition, no sort), so that the
+    neighbour lists are read in memory order; the coordinates travel with the nodes (no
+    level gathers them by node index), and each split makes three passes over its set
+    (the median's buckets aside): stamp the halves, find the separator, place the halves
+    in the other of two buffers while taking their extents.
     """
     n = x.size
-    work = np.arange(n)
+    # two sets of buffers, (node, x, y) in each; a set is read from one and its halves are
+    # written to the other, which its sub-sets then read (no copy back)
+    bn = np.empty((2, n), np.int64)
+    bx = np.empty((2, n))
+    by = np.empty((2, n))
+    bn[0] = np.arange(n)
+    bx[0] = x
+    by[0] = y
     out = np.empty(n, np.int64)
     stamp = np.full(n, -1, np.int64)
     in_sep = np.zeros(n, np.bool_)
-    st_lo = np.empty(130, np.int64)  # depth-first: at most depth + 1 <= 64 pending tasks
-    st_hi = np.empty_like(st_lo)
-    st_end = np.empty_like(st_lo)
-    st_lo[0], st_hi[0], st_end[0] = 0, n, n
+    scratch = np.empty(n)  # for the median search
+    counts = np.empty(1024, np.int64)
+    # pending sets, depth-first: at most depth + 1 <= 64 of them. Each has its range
+    # [lo, hi) in buffer `buf`, the end of its place in `out`, and its coordinate extents.
+    st_i = np.empty((130, 4), np.int64)  # lo, hi, end, buf
+    st_f = np.empty((130, 4))  # x_lo, x_hi, y_lo, y_hi
+    st_i[0] = (0, n, n, 0)
+    st_f[0] = (x.min(), x.max(), y.min(), y.max()) if n else (0.0, 0.0, 0.0, 0.0)
     top = 1
     task = 0
     while top > 0:
         top -= 1
-        lo, hi, end = st_lo[top], st_hi[top], st_end[top]
+        lo, hi, end, src = st_i[top, 0], st_i[top, 1], st_i[top, 2], st_i[top, 3]
+        x_lo, x_hi, y_lo, y_hi = st_f[top, 0], st_f[top, 1], st_f[top, 2], st_f[top, 3]
         m = hi - lo
         if m <= leaf:
-            out[end - m:end] = work[lo:hi]
+            out[end - m:end] = bn[src, lo:hi]
             continue
-        # the half with the smaller coordinates, by a stable partition at the median:
-        # every segment stays in increasing node order, so that the node and neighbour
-        # arrays are read in memory order (with a sort or an unstable selection the
-        # accesses were random: 4 million nodes took 10 times as long as 1 million)
-        seg0 = work[lo:hi]
-        xs = x[seg0]
-        ys = y[seg0]
-        key = xs if (xs.max() - xs.min()) >= (ys.max() - ys.min()) else ys
+        dst = 1 - src
+        use_x = (x_hi - x_lo) >= (y_hi - y_lo)
+        key = bx[src] if use_x else by[src]
         half = m // 2
-        med = _kth_smallest(key.copy(), half)
-        n_eq = half - int(np.sum(key < med))  # ties at the median that go first
-        seg = np.empty(m, np.int64)
-        ia, ib = 0, half
-        for t in range(m):
-            if key[t] < med or (key[t] == med and n_eq > 0):
-                if key[t] == med:
-                    n_eq -= 1
-                seg[ia] = seg0[t]
-                ia += 1
-            else:
-                seg[ib] = seg0[t]
-                ib += 1
+        med, n_lt = _bucket_select(key[lo:hi], half, x_lo if use_x else y_lo,
+                                   x_hi if use_x else y_hi, counts, scratch)
+        n_eq = half - n_lt  # ties at the median that go first
         task += 1
-        for t in range(half, m):
-            stamp[seg[t]] = task
+        tag_a, tag_b = 2 * task, 2 * task + 1
+        for t in range(lo, hi):  # the halves, as stamps
+            kv = key[t]
+            if kv < med or (kv == med and n_eq > 0):
+                if kv == med:
+                    n_eq -= 1
+                stamp[bn[src, t]] = tag_a
+            else:
+                stamp[bn[src, t]] = tag_b
         n_sep = 0
-        for t in range(half):
-            v = seg[t]
-            for p in range(indptr[v], indptr[v + 1]):
-                if stamp[indices[p]] == task:
-                    in_sep[v] = True
+        for t in range(lo, hi):  # every edge inside the set, seen from either end
+            c = bn[src, t]
+            s_c = stamp[c]
+            for p in range(indptr[c], indptr[c + 1]):
+                r = indices[p]
+                if s_c == tag_a and stamp[r] == tag_b and not in_sep[c]:
+                    in_sep[c] = True
                     n_sep += 1
-                    break
-        n_b = m - half
+                elif s_c == tag_b and stamp[r] == tag_a and not in_sep[r]:
+                    in_sep[r] = True
+                    n_sep += 1
         n_a = half - n_sep
-        ia = lo
-        isep = end - n_sep
-        for t in range(half):
-            v = seg[t]
+        ia, ib, isep = lo, lo + n_a, end - n_sep
+        ax_lo, ax_hi, ay_lo, ay_hi = np.inf, -np.inf, np.inf, -np.inf  # extents of A
+        bx_lo, bx_hi, by_lo, by_hi = np.inf, -np.inf, np.inf, -np.inf  # and of B
+        nd, xd, yd = bn[dst], bx[dst], by[dst]
+        for t in range(lo, hi):  # separator to `out`, the halves to the other buffer
+            v = bn[src, t]
             if in_sep[v]:
                 out[isep] = v
                 isep += 1
                 in_sep[v] = False
-            else:
-                work[ia] = v
+                continue
+            vx, vy = bx[src, t], by[src, t]
+            if stamp[v] == tag_a:
+                nd[ia], xd[ia], yd[ia] = v, vx, vy
                 ia += 1
-        work[lo + n_a:lo + n_a + n_b] = seg[half:]
-        st_lo[top], st_hi[top], st_end[top] = lo, lo + n_a, end - n_sep - n_b
+                ax_lo, ax_hi = min(ax_lo, vx), max(ax_hi, vx)
+                ay_lo, ay_hi = min(ay_lo, vy), max(ay_hi, vy)
+            else:
+                nd[ib], xd[ib], yd[ib] = v, vx, vy
+                ib += 1
+                bx_lo, bx_hi = min(bx_lo, vx), max(bx_hi, vx)
+                by_lo, by_hi = min(by_lo, vy), max(by_hi, vy)
+        n_b = m - half
+        st_i[top] = (lo, lo + n_a, end - n_sep - n_b, dst)
+        st_f[top] = (ax_lo, ax_hi, ay_lo, ay_hi)
         top += 1
-        st_lo[top], st_hi[top], st_end[top] = lo + n_a, lo + n_a + n_b, end - n_sep
+        st_i[top] = (lo + n_a, hi - n_sep, end - n_sep, dst)
+        st_f[top] = (bx_lo, bx_hi, by_lo, by_hi)
         top += 1
     return out
+
+
+@numba.njit(cache=True)
+def _floating_nodes(n, i, j, is_fixed):
+    """The nodes with no path to a fixed node, in increasing order, and the number of
+    clusters they form: ``(nodes, n_clusters)``.
+
+    Union-find over the edges (each root is the smallest node of its set, paths halved),
+    O(E α(N)) in one pass, without building a graph; self-loops and duplicate edges are
+    harmless. Replaces scipy's COO → CSR → connected components, which cost 2.6 s at
+    1024 x 4000 (benchmarks/README.md)."""
+    parent = np.arange(n)
+    for e in range(i.size):
+        a = i[e]
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        b = j[e]
+        while parent[b] != b:
+            parent[b] = parent[parent[b]]
+            b = parent[b]
+        if a < b:
+            parent[b] = a
+        elif b < a:
+            parent[a] = b
+    # parent[v] <= v throughout, so one pass in increasing order finds every root
+    for v in range(n):
+        parent[v] = parent[parent[v]]
+    anchored = np.zeros(n, np.bool_)
+    for v in range(n):
+        if is_fixed[v]:
+            anchored[parent[v]] = True
+    n_float = 0
+    n_clusters = 0
+    for v in range(n):
+        if not anchored[parent[v]]:
+            n_float += 1
+            if parent[v] == v:
+                n_clusters += 1
+    nodes = np.empty(n_float, np.int64)
+    t = 0
+    for v in range(n):
+        if not anchored[parent[v]]:
+            nodes[t] = v
+            t += 1
+    return nodes, n_clusters
 
 
 class LaplacianSolver:
@@ -537,13 +627,15 @@ class LaplacianSolver:
         red[self.free_nodes] = np.arange(nf)
         fixed_pos = np.full(n, -1, np.int64)
         fixed_pos[fixed_nodes] = np.arange(fixed_nodes.size)
+        if nf + self.i.size >= _MAX_ENTRIES:
+            raise ValueError(f"the network is too large for this solver: {nf} free nodes and "
+                             f"{self.i.size} edges, while their sum must stay below "
+                             f"{_MAX_ENTRIES} (int32 entry indices); split the network")
         # the lower triangle (row >= col) of L_FF in CSC form, sorted, duplicates merged,
         # with the data slot of every edge's contributions (numba, O(E + nnz))
         (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
          rhs_edge, rhs_free, rhs_fixed) = _reduced_pattern(self.i, self.j, red, fixed_pos, nf)
         self._nnz = self._indices.size
-        self._rows = self._indices
-        self._cols = np.repeat(np.arange(nf, dtype=np.int64), np.diff(self._indptr))
         # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
         self._rhs_free, self._rhs_edge, self._rhs_fixed = rhs_free, rhs_edge, rhs_fixed
         if method == "auto":
@@ -563,14 +655,9 @@ class LaplacianSolver:
         self.n_solves = 0
 
     def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
-        n = self.n_nodes
-        adj = sp.coo_matrix((np.ones(self.i.size), (self.i, self.j)), shape=(n, n))
-        ncomp, labels = csgraph.connected_components(adj, directed=False)
-        anchored = np.zeros(ncomp, bool)
-        anchored[labels[is_fixed]] = True
-        floating = np.flatnonzero(~anchored[labels])
+        floating, n_clusters = _floating_nodes(self.n_nodes, self.i, self.j, is_fixed)
         if floating.size and on_floating == "raise":
-            raise FloatingNodesError(floating, int((~anchored).sum()))
+            raise FloatingNodesError(floating, n_clusters)
         if floating.size:
             log.info("excluding %d floating node(s) from the solve", floating.size)
         return floating
@@ -586,9 +673,8 @@ class LaplacianSolver:
         """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
         if self._pos is None:
             raise ValueError("elimination_order: the solver was built without pos=")
-        ptr, adj = _adjacency(self._indptr, self._indices)
-        p = self._pos[self.free_nodes]
-        return _nested_dissection(p[:, 0].copy(), p[:, 1].copy(), ptr, adj, 64)
+        return _nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
+                                  self._indptr, self._indices, ND_LEAF)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
@@ -636,9 +722,7 @@ class LaplacianSolver:
 
     def _solve_cholmod(self, low, rhs):
         if self._pattern is None:
-            self._pattern = cvxopt.spmatrix(
-                cvxopt.matrix(low), cvxopt.matrix(self._rows), cvxopt.matrix(self._cols),
-                (self.n_free, self.n_free))
+            self._pattern = spmatrix_from_csc(self._indptr, self._indices, low, self.n_free)
             if self.ordering == "amd":
                 self._symbolic = _cholmod.symbolic(self._pattern)
             else:
@@ -754,7 +838,11 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
     meta = dict(net.meta, solver=solver.method, residual=solver.residual)
     if solver.floating.size:
         meta["floating"] = solver.floating.tolist()
-    return net.replace(displacement=y, force=edge_forces(net, y), fixed=mask, meta=meta)
+    del solver  # a solver made here frees its factor before the edge forces are computed
+    force = edge_forces(net, y)
+    for a in (force, mask):  # new arrays nothing else holds: the network shares, not copies
+        a.flags.writeable = False
+    return net.replace(displacement=y, force=force, fixed=mask, meta=meta)
 
 
 # ---------------------------------------------------------------------- Kirchhoff view

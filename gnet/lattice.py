@@ -36,13 +36,18 @@ def geometry(lx: int, ly: int) -> ForceNetwork:
     Returns a ``scalar`` ForceNetwork with ``box_x = lx``; see the module docstring for
     the numbering.
     """
-    lx = as_int("lx", lx, minimum=2)
-    ly = as_int("ly", ly, minimum=2)
+    return _network(as_int("lx", lx, minimum=2), as_int("ly", ly, minimum=2))
+
+
+def _network(lx: int, ly: int, stiffness=None, **meta) -> ForceNetwork:
+    """The lattice network with these (checked) sizes, spring constants (default 1) and
+    extra ``meta`` entries, built and validated once."""
     pos, kind, rows, cols, i, j = _lattice_arrays(lx, ly, int(NodeKind.BULK),
                                                   int(NodeKind.TOP), int(NodeKind.BOTTOM))
     return ForceNetwork(
-        pos=_frozen(pos), i=_frozen(i), j=_frozen(j), kind=_frozen(kind), row=_frozen(rows),
-        col=_frozen(cols), box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
+        pos=_frozen(pos), i=_frozen(i), j=_frozen(j), stiffness=stiffness, kind=_frozen(kind),
+        row=_frozen(rows), col=_frozen(cols), box_x=float(lx), scalar=True,
+        meta={"lx": lx, "ly": ly, **meta},
     )
 
 
@@ -146,8 +151,8 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
         (ly−1)ΔY, bottom at 0). ``meta`` holds ``dist``, ``dY`` (the ΔY giving F̄ = 1),
         ``redrawn`` (see :func:`draw_springs`) and the solver's ``residual``.
     """
-    net = geometry(lx, ly)
-    lx, ly = net.meta["lx"], net.meta["ly"]
+    lx = as_int("lx", lx, minimum=2)
+    ly = as_int("ly", ly, minimum=2)
     redrawn = 0
     if dist is not None:
         if k_left is not None or k_right is not None:
@@ -158,14 +163,16 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
     kl = as_array("k_left", k_left, shape=(ly - 1, lx), positive=True)
     kr = as_array("k_right", k_right, shape=(ly - 1, lx), positive=True)
     k = _frozen(np.column_stack([kl.ravel(), kr.ravel()]).ravel())
-    return solve_lattice(net.replace(stiffness=k, meta=dict(net.meta, dist=dist, redrawn=redrawn)),
-                         method=method, solver=solver)
+    del kl, kr, k_left, k_right  # drawn or checked copies: not kept through the solve
+    return solve_lattice(_network(lx, ly, k, dist=dist, redrawn=redrawn), method=method,
+                         solver=solver)
 
 
 #: Peak memory per node of one solved lattice realization (network arrays, the reduced
 #: Laplacian, CHOLMOD's factor with its fill, the F and q fields), above the interpreter's
 #: ~200 MiB. Measured peak RSS: 1.43 KB/node at 256 × 1000, 1.31 KB/node at 512 × 2000,
-#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up.
+#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up. Since
+#: issue 14's second pass 1.09 KB/node there (4244 MiB): the bound is kept.
 BYTES_PER_NODE = 1400
 #: Bytes per node of the record an ensemble keeps of each realization until its tables
 #: are written (:func:`gnet.analysis.tables.lattice_record`: F and q as float64).
@@ -196,8 +203,9 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     # (laplacian.scale_exponent: exact, bit for bit the same for ordinary k) that keeps
     # k·ΔY within the float range for k near 1e308 or 1e-308, then give back its own k
     shift = laplacian.scale_exponent(net.stiffness.max()) if net.n_edges else 0
-    solved = laplacian.solve(net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))),
-                             (fixed, values), method=method, solver=solver)
+    scaled = net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))) if shift else net
+    solved = laplacian.solve(scaled, (fixed, values), method=method, solver=solver)
+    del scaled
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down
     if not np.isfinite(total) or total <= 0:
         raise ValueError(f"the lattice carries no compressive load (total force {total!r})")
@@ -209,7 +217,7 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
                          f"{float(net.stiffness.max())!r}) need displacements beyond the float "
                          "range to carry F̄ = 1; scale them up (the forces at F̄ = 1 do not "
                          "depend on a common factor of k)")
-    return solved.with_forces(solved.force * scale, y, stiffness=net.stiffness,
+    return solved.with_forces(_frozen(solved.force * scale), y, stiffness=net.stiffness,
                               meta=dict(solved.meta, dY=float(np.ldexp(scale, -shift))))
 
 

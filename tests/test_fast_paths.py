@@ -7,7 +7,7 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from gnet import lattice
+from gnet import laplacian, lattice
 from gnet.laplacian import (
     LaplacianSolver,
     _assemble_lower,
@@ -209,3 +209,163 @@ def test_closed_form_lattice_matches_the_numpy_reference(lx, ly):
                       (net.i, i), (net.j, j)):
         assert got.dtype == want.dtype
         np.testing.assert_array_equal(got, want)
+
+
+def reference_floating(n, i, j, fixed):
+    """The plain scipy floating-node check (gnet before issue 14's second pass)."""
+    import scipy.sparse.csgraph as csgraph
+
+    adj = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(n, n))
+    ncomp, labels = csgraph.connected_components(adj, directed=False)
+    anchored = np.zeros(ncomp, bool)
+    anchored[labels[fixed]] = True
+    return np.flatnonzero(~anchored[labels]), int((~anchored).sum())
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_union_find_floating_nodes_match_scipy_components(seed):
+    from gnet.laplacian import _floating_nodes
+
+    rng = np.random.default_rng(seed)
+    n = 200
+    # sparse random multigraph: many small clusters, isolated nodes, self-loops, edges
+    # listed from the larger index first
+    m = rng.integers(50, 250)
+    i = rng.integers(0, n, m)
+    j = rng.integers(0, n, m)
+    fixed = rng.choice(n, rng.integers(1, 8), replace=False)
+    is_fixed = np.zeros(n, bool)
+    is_fixed[fixed] = True
+    nodes, n_clusters = _floating_nodes(n, i, j, is_fixed)
+    ref_nodes, ref_clusters = reference_floating(n, i, j, fixed)
+    np.testing.assert_array_equal(nodes, ref_nodes)
+    assert n_clusters == ref_clusters
+    assert ref_nodes.size > 0  # the case is not trivial
+
+
+def test_union_find_on_a_long_chain_listed_backwards():
+    from gnet.laplacian import _floating_nodes
+
+    # a chain 0-1-...-n-1 given from its far end, anchored at 0: nothing floats; cut it and
+    # the far part floats as one cluster
+    n = 5000
+    i = np.arange(n - 1, 0, -1)
+    j = i - 1
+    fixed = np.zeros(n, bool)
+    fixed[0] = True
+    nodes, n_clusters = _floating_nodes(n, i, j, fixed)
+    assert nodes.size == 0 and n_clusters == 0
+    keep = i != 3000
+    nodes, n_clusters = _floating_nodes(n, i[keep], j[keep], fixed)
+    np.testing.assert_array_equal(nodes, np.arange(3000, n))
+    assert n_clusters == 1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cvxopt_matrix_from_csc_equals_the_triplet_constructor(seed):
+    import sys
+
+    from gnet import _cvxopt
+
+    assert _cvxopt._fast_path() is not None  # the layout check passed on this cvxopt
+    rng = np.random.default_rng(seed)
+    a = sp.random(50, 50, density=0.1, random_state=rng, format="csc")  # empty columns too
+    a.sort_indices()
+    got = _cvxopt.spmatrix_from_csc(a.indptr, a.indices, a.data, 50)
+    want = _cvxopt._from_triplets(a.indptr.astype(np.int64), a.indices.astype(np.int64),
+                                  a.data, 50)
+    assert got.size == want.size == (50, 50) and got.typecode == "d"
+    for x, y in zip(got.CCS, want.CCS):
+        assert np.array_equal(np.array(x), np.array(y))
+    assert sys.getrefcount(got) == 2  # no reference leaked by the C call
+
+
+def test_lattice_solve_through_the_csc_path_is_bit_for_bit_the_triplet_one(monkeypatch):
+    from gnet import _cvxopt
+
+    lx, ly = 16, 30
+    kl, kr, _ = lattice.draw_springs(lx, ly, "gaussian-kinv", seed=4)
+    fast = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method="cholmod")
+    monkeypatch.setattr(_cvxopt, "_fast_path", lambda: None)  # as where the check fails
+    plain = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method="cholmod")
+    assert np.array_equal(fast.displacement, plain.displacement)
+    assert np.array_equal(fast.force, plain.force)
+
+
+def reference_nested_dissection(x, y, ptr, adj, leaf):
+    """The plain recursive nested dissection the numba kernel implements: split at the
+    median of the longer extent (the first half = the first m//2 of a stable argsort,
+    kept in node order), separator = first-half nodes with a neighbour in the second
+    half, order = first half, second half, separator; sets of <= leaf nodes as they are."""
+    def rec(seg):
+        if seg.size <= leaf:
+            return list(seg)
+        xs, ys = x[seg], y[seg]
+        key = xs if np.ptp(xs) >= np.ptp(ys) else ys
+        first = np.zeros(seg.size, bool)
+        first[np.argsort(key, kind="stable")[: seg.size // 2]] = True
+        a, b = seg[first], seg[~first]
+        in_b = np.zeros(x.size, bool)
+        in_b[b] = True
+        sep = np.array([v for v in a if in_b[adj[ptr[v]:ptr[v + 1]]].any()], np.int64)
+        rest = np.setdiff1d(a, sep)
+        return rec(rest) + rec(b) + list(sep)
+
+    return np.array(rec(np.arange(x.size)), np.int64)
+
+
+@pytest.mark.parametrize("case", ["lattice", "random", "ties"])
+def test_nested_dissection_matches_the_plain_recursion(case):
+    if case == "lattice":
+        lx, ly = 20, 36
+        net = lattice.geometry(lx, ly)
+        solver = LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
+                                 pos=net.pos)
+        a = solver.matrix(np.ones(net.n_edges)).tocsr()
+        a.sort_indices()
+        ptr, adj = a.indptr.astype(np.int64), a.indices.astype(np.int64)
+        x = net.pos[solver.free_nodes, 0]
+        y = net.pos[solver.free_nodes, 1]
+        # the solver's own call, on the lower triangle only, gives the same order
+        np.testing.assert_array_equal(
+            solver.elimination_order(),
+            reference_nested_dissection(x, y, ptr, adj, laplacian.ND_LEAF))
+    else:
+        rng = np.random.default_rng(1)
+        n = 700
+        x = rng.random(n) if case == "random" else rng.integers(0, 4, n).astype(float)
+        y = rng.random(n) if case == "random" else rng.integers(0, 3, n).astype(float)
+        g = sp.random(n, n, density=6 / n, random_state=rng, format="csr")
+        g = ((g + g.T) > 0).astype(float).tocsr()
+        g.setdiag(0)
+        g.eliminate_zeros()
+        g.sort_indices()
+        ptr, adj = g.indptr.astype(np.int64), g.indices.astype(np.int64)
+    for leaf in (4, 64):
+        got = _nested_dissection(x, y, ptr, adj, leaf)
+        np.testing.assert_array_equal(got, reference_nested_dissection(x, y, ptr, adj, leaf))
+
+
+@pytest.mark.parametrize("case", ["uniform", "ties", "outlier", "constant"])
+def test_bucket_select_is_the_kth_smallest(case):
+    from gnet.laplacian import _bucket_select
+
+    rng = np.random.default_rng(0)
+    key = {"uniform": rng.random(5001), "ties": rng.integers(0, 7, 5001).astype(float),
+           "outlier": np.r_[rng.random(5000) * 1e-9, 1e9],  # all but one in one bucket
+           "constant": np.full(5001, 2.5)}[case]
+    for k in (0, 1, 2500, 5000):
+        got, n_less = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
+                                     np.empty(key.size))
+        assert got == np.partition(key, k)[k]
+        assert n_less == np.sum(key < got)
+
+
+def test_a_network_beyond_the_int32_entry_indices_is_refused(monkeypatch):
+    from gnet import laplacian
+
+    monkeypatch.setattr(laplacian, "_MAX_ENTRIES", 50)  # 2**31 would need ~70 GB of edges
+    net = lattice.geometry(4, 8)
+    with pytest.raises(ValueError, match="too large for this solver: 24 free nodes and 56 "
+                                         "edges.*split the network"):
+        LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(4, 8))

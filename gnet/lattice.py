@@ -8,7 +8,10 @@ Conventions (0-based; the paper counts rows and columns from 1)
 * Node (i, j) has a *left* and a *right* spring down to row i+1:
   even i → (i+1, j−1) and (i+1, j); odd i → (i+1, j) and (i+1, j+1) (columns mod Lx).
   Edge ``2*(i*Lx + j)`` is the left spring, ``2*(i*Lx + j) + 1`` the right one; both are
-  stored upper end first, so the force k·(y_i − y_j) is compressive-positive.
+  stored upper end first, so the force k·(y_i − y_j) is compressive-positive. The
+  network says so in its data: ``meta["layout"] = "diamond"`` (with ``meta["lx"]``,
+  ``meta["ly"]``), which :func:`gnet.node_forces` reads to sum the springs without
+  branch vectors.
 * Spring-constant arrays ``k_left``, ``k_right`` have shape (Ly−1, Lx): entry [i, j] is
   the spring going down-left / down-right from node (i, j) (the paper's k^l_{i,j},
   k^r_{i,j}).
@@ -26,6 +29,9 @@ from gnet import laplacian
 from gnet._validate import as_array, as_int, as_rng
 from gnet.network import ForceNetwork, NodeKind
 
+#: ``meta["layout"]`` of a network with this module's node and edge numbering.
+LAYOUT = "diamond"
+
 #: The paper's four spring-constant distributions (Sec. III.A).
 DISTRIBUTIONS = ("uniform-k", "uniform-kinv", "gaussian-k", "gaussian-kinv")
 
@@ -33,8 +39,9 @@ DISTRIBUTIONS = ("uniform-k", "uniform-kinv", "gaussian-k", "gaussian-kinv")
 def geometry(lx: int, ly: int) -> ForceNetwork:
     """The unsolved lattice: positions, kinds, rows/cols, edges; unit stiffness.
 
-    Returns a ``scalar`` ForceNetwork with ``box_x = lx``; see the module docstring for
-    the numbering.
+    Returns a ``scalar`` ForceNetwork with ``box_x = lx`` and ``meta = {"lx": lx, "ly":
+    ly, "layout": "diamond"}``; see the module docstring for the numbering, which the
+    ``layout`` entry declares.
     """
     lx = as_int("lx", lx, minimum=2)
     ly = as_int("ly", ly, minimum=2)
@@ -42,7 +49,7 @@ def geometry(lx: int, ly: int) -> ForceNetwork:
                                                   int(NodeKind.TOP), int(NodeKind.BOTTOM))
     return ForceNetwork(
         pos=_frozen(pos), i=_frozen(i), j=_frozen(j), kind=_frozen(kind), row=_frozen(rows),
-        col=_frozen(cols), box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly},
+        col=_frozen(cols), box_x=float(lx), scalar=True, meta={"lx": lx, "ly": ly, "layout": LAYOUT},
     )
 
 

@@ -102,11 +102,26 @@ def test_lattice_fast_path_falls_back_for_other_networks():
     net = gnet.lattice.elastic(6, 8, dist="uniform-k", seed=1)
     shuffled = net.replace(i=net.i[::-1], j=net.j[::-1], stiffness=net.stiffness[::-1],
                            force=net.force[::-1])
+    assert shuffled.meta["layout"] == "diamond"  # the stale declaration is not trusted
     assert not _is_lattice_layout(shuffled)
     F, q, _ = node_F_q(shuffled)
     F_ref, q_ref, _ = node_F_q(net)
     np.testing.assert_allclose(F, F_ref, atol=1e-12)
     np.testing.assert_allclose(q, q_ref, atol=1e-12)
+
+
+def test_lattice_fast_path_is_taken_on_the_declaration_only():
+    """The layout is data the lattice network carries (meta["layout"], kept by
+    to_networkx/from_networkx); without it the same edges take the general path, with
+    the same result bit for bit."""
+    net = gnet.lattice.elastic(6, 8, dist="uniform-k", seed=1)
+    back = gnet.ForceNetwork.from_networkx(net.to_networkx())
+    assert _is_lattice_layout(back)
+    undeclared = net.replace(meta={k: v for k, v in net.meta.items() if k != "layout"})
+    assert not _is_lattice_layout(undeclared)
+    for other in (back, undeclared):
+        for got, ref in zip(node_F_q(other), node_F_q(net)):
+            np.testing.assert_array_equal(got, ref)
 
 
 def test_lattice_field_is_row_major_from_the_top():

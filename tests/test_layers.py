@@ -14,14 +14,6 @@ ABOVE = ("gnet.lattice", "gnet.qmodel", "gnet.crossover", "gnet.md", "gnet.packi
          "gnet.claims", "gnet.plots", "gnet.cli")
 
 
-#: Known exceptions, each with its reason (to be removed, not extended).
-KNOWN = {
-    ("forces.py", "gnet.lattice"): "the node_F_q fast path recognizes the lattice layout by "
-    "comparing the edges with gnet.lattice.geometry(lx, ly) (a lazy import in "
-    "_lattice_edges); the edge pattern would have to move below the analysis layer",
-}
-
-
 def imported(source: str) -> set[str]:
     """Every module a source imports (``from gnet import lattice`` gives gnet.lattice)."""
     out = set()
@@ -48,5 +40,4 @@ def test_the_check_finds_a_builder_import():
 
 @pytest.mark.parametrize("path", sorted(ANALYSIS.rglob("*.py")), ids=lambda p: p.name)
 def test_analysis_imports_no_builder(path):
-    found = [m for m in above(path.read_text()) if (path.name, m) not in KNOWN]
-    assert found == [], path
+    assert above(path.read_text()) == [], path

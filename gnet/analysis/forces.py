@@ -39,8 +39,6 @@ wall's F is the total vertical load on it. The tangential forces enter the stres
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pandas as pd
 
@@ -51,9 +49,10 @@ def node_F_q(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Arrays ``(F, q, down)`` of shape (N,): force from above, left fraction, and the
     total vertical force each node sends down. See the module docstring.
 
-    Networks with the edge layout of :func:`gnet.lattice.geometry` (elastic, q-model
-    and crossover networks) take a fast path that needs no branch vectors: edge 2n is
-    node n's left spring and 2n+1 its right one, upper end first. It performs the same
+    Networks that declare the edge layout of :func:`gnet.lattice.geometry`
+    (``meta["layout"] == "diamond"``: elastic, q-model and crossover networks) take a
+    fast path that needs no branch vectors: edge 2n is node n's left spring and 2n+1
+    its right one, upper end first. It performs the same
     sums in the same order, so both paths agree bit for bit (tested)."""
     if not isinstance(net, ForceNetwork):
         raise TypeError(f"node_forces: expected a ForceNetwork, got {type(net).__name__}")
@@ -80,21 +79,20 @@ def _require_forces(net: ForceNetwork) -> None:
             "or gnet.lattice.solve_lattice(net)")
 
 
-@functools.lru_cache(maxsize=8)
-def _lattice_edges(lx: int, ly: int) -> tuple[np.ndarray, np.ndarray]:
-    from gnet import lattice
-
-    g = lattice.geometry(lx, ly)
-    return g.i, g.j
-
-
 def _is_lattice_layout(net: ForceNetwork) -> bool:
+    """Whether ``net`` declares the diamond lattice's numbering (``meta["layout"] ==
+    "diamond"``, set by :func:`gnet.lattice.geometry` and kept by the networks built on
+    it): node n = row·lx + col, edge 2n node n's left spring and 2n+1 its right one,
+    upper end first. The counts and the upper ends (edge 2n and 2n+1 start at node n)
+    are checked, so a network whose edges were reordered after the build falls back to
+    the general path; an edit that keeps the upper ends but swaps a node's left and
+    right springs must drop the ``layout`` entry."""
     lx, ly = net.meta.get("lx"), net.meta.get("ly")
-    if not (net.scalar and isinstance(lx, int) and isinstance(ly, int)
+    if not (net.scalar and net.meta.get("layout") == "diamond"
+            and isinstance(lx, int) and isinstance(ly, int)
             and net.n_nodes == lx * ly and net.n_edges == 2 * lx * (ly - 1)):
         return False
-    gi, gj = _lattice_edges(lx, ly)
-    return bool(np.array_equal(net.i, gi) and np.array_equal(net.j, gj))
+    return bool(np.array_equal(net.i, np.repeat(np.arange(net.n_nodes - lx), 2)))
 
 
 def _node_F_q_lattice(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

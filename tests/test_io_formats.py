@@ -471,6 +471,32 @@ def test_negative_force_policies(tmp_path):
         read_lammps(p, _local(tmp_path, rows), columns=cols, negative_forces="keep")
 
 
+def test_open_wall_pairs_are_dropped_by_assemble_itself():
+    """The open-pair rule of assemble holds for wall contacts as for disc pairs: a
+    zero-force wall contact whose surfaces are apart (a negative overlap from the
+    reader, or without overlaps a centre further than its radius from the wall plane)
+    is dropped and counted; one that touches, or that carries a force, is kept."""
+    from gnet.io._assemble import assemble
+    from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID
+
+    # three discs of radius 1 in a row at y = 1; the bottom wall plane at y = 2.5, the
+    # top one at y = -0.5 (y down): the discs are 1.5 from both, a gap of 0.5
+    kw = dict(path="mem", ids=[1, 2, 3], pos=[[0.0, 1.0], [2.0, 1.0], [4.0, 1.0]],
+              radius=[1.0, 1.0, 1.0], particle_lines=[1, 2, 3], wall_y=(-0.5, 2.5))
+    ci, cj = [1, 1, 2, 3, 1], [2, BOTTOM_WALL_ID, BOTTOM_WALL_ID, TOP_WALL_ID, TOP_WALL_ID]
+    fn = [0.5, 0.0, 0.2, 0.0, 0.0]
+    flat = assemble(ci=ci, cj=cj, fn=fn, contact_lines=[1, 2, 3, 4, 5], **kw)
+    # the three force-free wall contacts 1.5 from a plane are open; the loaded one stays
+    assert flat.n_edges == 2 and flat.meta["open_pairs_dropped"] == 3
+    assert flat.meta["open_wall_pairs_dropped"] == 3 and sorted(flat.force) == [0.2, 0.5]
+    # with the reader's overlaps (its own wall shape), only a negative one is a gap
+    given = assemble(ci=ci, cj=cj, fn=fn, contact_lines=[1, 2, 3, 4, 5],
+                     overlap=[0.01, -0.1, 0.0, 0.0, -1e-9], **kw)
+    assert given.n_edges == 3 and given.meta["open_wall_pairs_dropped"] == 2
+    assert sorted(given.force) == [0.0, 0.2, 0.5]  # disc 3's touching top contact is kept
+    assert (given.overlap >= 0).all()
+
+
 def test_zero_force_open_pairs_are_dropped(tmp_path):
     """LAMMPS pair/local with 'cutoff type' lists pairs whose surfaces are apart with force
     0: they are not contacts, they are dropped and counted, whatever the gap tolerance."""

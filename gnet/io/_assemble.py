@@ -307,10 +307,14 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
 
     Notes
     -----
-    Contacts between two particles whose surfaces are apart (centre distance > a_i + a_j)
-    and whose normal force is exactly 0 (after ``negative_forces``) are not contacts: they
-    are what LAMMPS ``compute pair/local`` lists with its default ``cutoff type``. They
-    are dropped before the gap check and counted in ``meta["open_pairs_dropped"]``.
+    Contacts whose normal force is exactly 0 (after ``negative_forces``) and whose
+    surfaces are apart are not contacts (open pairs): they are what LAMMPS ``compute
+    pair/local`` lists with its default ``cutoff type``. Apart means, for two particles,
+    a centre distance > a_i + a_j; for a wall contact, a negative ``overlap`` (the
+    reader's measure, from the real wall particle or wall shape) or, without overlaps,
+    a centre further than its radius from the wall plane ``wall_y``. Open pairs are
+    dropped before the gap check and counted in ``meta["open_pairs_dropped"]``, those
+    with a wall also in ``meta["open_wall_pairs_dropped"]``.
     """
     cpath = path if contacts_path is None else contacts_path
     gap_tolerance = check_gap_tolerance(gap_tolerance)
@@ -493,12 +497,12 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     dist = np.hypot.reduce(d, axis=1)
     sum_r = radius[a] + radius[b]
     # pairs listed with zero force whose surfaces are apart: not contacts (LAMMPS cutoff type)
-    open_pair = np.zeros(ci.size, bool)
-    open_pair[np.flatnonzero(dd)] = (dist > sum_r) & (fn[dd] == 0)
+    open_pair = (fn == 0) & _apart(dist > sum_r, dd, ii, jj, radius, coord[ax], wall_y, overlap)
+    open_wall = int((open_pair & wall).sum())
     if open_pair.any():
         keep = ~open_pair
         log.info("%s: %d listed pair(s) with zero force and a positive gap dropped (not in "
-                 "contact)", cpath, int(open_pair.sum()))
+                 "contact; %d with a wall)", cpath, int(open_pair.sum()), open_wall)
         ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft = _subset(
             keep, ii, jj, fn, wall, contact_lines, ci, cj, overlap, branch, stiffness, ft)
         kd = keep[dd]
@@ -543,10 +547,31 @@ def assemble(*, path, ids, pos, radius, particle_lines, ci, cj, fn, contact_line
     info["contacts_in_file"] = rows
     info["negative_forces"] = negative
     info["open_pairs_dropped"] = int(open_pair.sum())
+    info["open_wall_pairs_dropped"] = open_wall
     info["tangential"] = ft is not None
     plane = {f"box_{'xyz'[k]}": period[k] for k in range(dim) if k != ax}
     return packing_network(p, radius, ii, jj, fn, **plane, axis=ax, wall_y=wall_y,
                            overlap=overlap, stiffness=stiffness, meta=info, ids=ids, ft=ft)
+
+
+def _apart(disc_gap, disc_pair, ii, jj, radius, y, wall_y, overlap):
+    """(C,) bool: the contacts whose surfaces are apart (a positive gap), the test of an
+    open pair (:func:`assemble`, Notes). ``disc_gap`` (D,) is the disc pairs' test,
+    centre distance > a_i + a_j; ``disc_pair`` (C,) marks them. A wall contact (``jj``
+    a wall id, ``ii`` the disc) is apart where the reader's ``overlap`` is negative (it
+    knows the wall's shape: wall particles, curved walls), else, with ``wall_y`` (the
+    file frame, as ``y``, the discs' coordinate along the axis), where the disc's centre
+    is further than its radius from the flat wall's plane; with neither, it is not."""
+    out = np.zeros(disc_pair.size, bool)
+    out[disc_pair] = disc_gap
+    wall = ~disc_pair
+    if overlap is not None:
+        out[wall] = overlap[wall] < 0
+    elif wall_y is not None and wall.any():
+        plane = np.where(jj[wall] == TOP_WALL_ID, float(wall_y[0]), float(wall_y[1]))
+        disc = ii[wall]
+        out[wall] = np.abs(y[disc] - plane) > radius[disc]
+    return out
 
 
 def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):

@@ -401,6 +401,7 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
             cont[f"ft_{c}"] = np.where(swap, -net.ft[:, k], net.ft[:, k])  # on particle i
     info = {k: v for k, v in net.meta.items() if k not in ("source", "down", "contacts_in_file",
                                                            "negative_forces", "open_pairs_dropped",
+                                                           "open_wall_pairs_dropped",
                                                            "tangential")}
     info["box_x"] = net.box_x
     if net.dim == 3:

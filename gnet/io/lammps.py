@@ -96,7 +96,8 @@ Choices
   are dropped and counted in ``meta["side_wall_contacts_dropped"]``.
 * Pairs listed at zero force whose surfaces are apart (``cutoff type``) are dropped and
   counted in ``meta["open_pairs_dropped"]``, pairs with a wall particle included
-  (``meta["open_wall_pairs_dropped"]``).
+  (``meta["open_wall_pairs_dropped"]``): :func:`gnet.io._assemble.assemble` does it,
+  a wall particle's gap given to it as a negative overlap.
 * dx/dy, when present, are checked (up to sign: LAMMPS writes x_i − x_j) against the
   minimum image of the positions; overlaps come from ``dist`` when present, otherwise
   from the positions.
@@ -595,14 +596,13 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
                                   csnap["header_line"])
         t = cdata[:, [roles[c] for c in tcols]]
         ft = t if ft is None else ft + t
-    overlap = np.maximum(radius[a] + radius[b] - dist, 0.0)
     # ------------------------------------------------------------- walls
     wa, wb = is_wall[a], is_wall[b]
     keep = ~(wa & wb)
-    # pairs with a wall particle listed at zero force with a gap ('cutoff type'): not
-    # contacts; assemble drops such disc pairs itself but cannot see them once on a wall
-    open_wall = (wa ^ wb) & (fn == 0) & (dist > radius[a] + radius[b])
-    keep &= ~open_wall
+    # the real wall particle's gap, kept negative for assemble's open-pair test (a wall
+    # contact there is along the axis, so assemble cannot measure it)
+    overlap = radius[a] + radius[b] - dist
+    overlap = np.where(wa ^ wb, overlap, np.maximum(overlap, 0.0))
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
             "wall_types": list(wall_types), "dimension": dim}
     ci = ids[a].copy()
@@ -669,15 +669,12 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     if not sources:
         _warn_no_walls(path, cols, types, wall_types, specs)
     disc = ~is_wall
-    net = assemble(
+    return assemble(
         path=path, contacts_path=contacts, ids=ids[disc], pos=pos[disc], radius=radius[disc],
         particle_lines=plines[disc], ci=ci, cj=cj, fn=fn, contact_lines=clines,
         **{f"box_{c}": tuple(bounds[k]) if periodic[k] else None for k, c in enumerate(comps)},
         wall_y=wall_y, overlap=overlap, branch=bvec, ft=ft, duplicates="error",
         gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
-    net.meta["open_pairs_dropped"] += int(open_wall.sum())
-    net.meta["open_wall_pairs_dropped"] = int(open_wall.sum())
-    return net
 
 
 def _warn_no_walls(path, cols, types, wall_types, specs):

@@ -1,6 +1,10 @@
 """Time of the mechanics (gnet.analysis.mechanics) on 10^6 particles, 2D and 3D, as a
 ratio to gnet.node_F_q on the same network (a baseline run in the same process).
 
+Each function alone (computing its own contact geometry and moments), then the four as
+packing_tables(mechanics=True) runs them: the geometry (mechanics.contacts) and the
+moments (mechanics.moments) once, shared.
+
     python benchmarks/bench_mechanics.py [--side 100]
 
 3D: a simple cubic stack of side^3 spheres (periodic in x and y, between two wall planes
@@ -58,7 +62,28 @@ def run(net, label):
     for name, t in rows.items():
         print(f"  {name:15s} {t:6.2f} s  = {t / base:5.2f} x node_F_q")
     total = sum(rows.values())
-    print(f"  {'all four':15s} {total:6.2f} s  = {total / base:5.2f} x node_F_q")
+    print(f"  {'all four alone':15s} {total:6.2f} s  = {total / base:5.2f} x node_F_q")
+
+    def shared():
+        geo = mechanics.contacts(net)
+        W = mechanics.moments(net, geo)
+        st = mechanics.stress(net, moments=W)
+        mechanics.packing_stress(net, moments=W)
+        mechanics.fabric(net, geometry=geo)
+        mechanics.force_chains(net, particle_stress=st, geometry=geo)
+
+    # packing_tables before the sharing: stress, then force_chains given the stress (its
+    # own geometry), packing_stress and fabric (their own moments and geometry)
+    def separate():
+        st = mechanics.stress(net)
+        mechanics.force_chains(net, particle_stress=st)
+        mechanics.packing_stress(net)
+        mechanics.fabric(net)
+
+    t_sep, t_sh = best(separate, 2), best(shared, 2)
+    print(f"  {'separate':15s} {t_sep:6.2f} s  = {t_sep / base:5.2f} x node_F_q")
+    print(f"  {'shared':15s} {t_sh:6.2f} s  = {t_sh / base:5.2f} x node_F_q  "
+          f"(separate / shared = {t_sep / t_sh:.2f})")
 
 
 def main():

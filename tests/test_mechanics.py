@@ -5,6 +5,7 @@ packing, invariance under rotation, and bad input."""
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from gnet import ForceNetwork
@@ -141,3 +142,45 @@ def test_packing_tables_with_mechanics(packing):
     assert in_chain.groupby("chain").size().to_dict() == dict(zip(t["chains"]["chain"],
                                                                  t["chains"]["length"]))
     assert row["chain_fraction"] * len(parts) == pytest.approx(len(in_chain))
+
+
+@pytest.mark.parametrize("ft", [False, True])
+def test_shared_geometry_and_moments_give_the_same_results_bit_for_bit(packing, ft):
+    """packing_tables computes the contacts and the moments once and passes them to the
+    four functions: each result is then exactly what the function computes alone."""
+    net = packing
+    if ft:  # a tangential force on every contact, perpendicular to its normal
+        n = mechanics.contacts(net).normal
+        net = net.replace(ft=0.1 * net.force[:, None] * np.column_stack([-n[:, 1], n[:, 0]]))
+    geo = mechanics.contacts(net)
+    W = mechanics.moments(net, geo)
+    np.testing.assert_array_equal(W, mechanics.moments(net))
+    st = mechanics.stress(net, moments=W)
+    pd.testing.assert_frame_equal(st, mechanics.stress(net), check_exact=True)
+    pd.testing.assert_frame_equal(mechanics.packing_stress(net, moments=W),
+                                  mechanics.packing_stress(net), check_exact=True)
+    pd.testing.assert_frame_equal(mechanics.fabric(net, geometry=geo), mechanics.fabric(net),
+                                  check_exact=True)
+    shared = mechanics.force_chains(net, particle_stress=st, geometry=geo)
+    alone = mechanics.force_chains(net)
+    pd.testing.assert_series_equal(shared[0], alone[0])
+    pd.testing.assert_frame_equal(shared[1], alone[1], check_exact=True)
+    # the sum of the particles' moments over V is the packing average
+    V = mechanics.packing_stress(net)["volume"].iloc[0]
+    sig = W[~geo.wall].sum(axis=0) / V
+    assert mechanics.packing_stress(net)["s_xx"].iloc[0] == sig[0, 0]
+
+
+def test_moments_or_geometry_of_another_network_are_refused(packing):
+    other = _net([[0, 0], [0, 2]], [[0, 1]], [1.0], [1, 1])
+    with pytest.raises(ValueError, match=r"moments: expected gnet.analysis.mechanics.moments"
+                       r"\(net\), an array of shape \(258, 2, 2\) for this network, got "
+                       r"\(2, 2, 2\)"):
+        mechanics.stress(packing, moments=mechanics.moments(other))
+    with pytest.raises(ValueError, match=r"moments: expected .* got list"):
+        mechanics.packing_stress(packing, moments=[[0.0]])
+    with pytest.raises(ValueError, match=r"geometry: expected gnet.analysis.mechanics"
+                       r".contacts\(net\) of this network \(\d+ edges, 258 nodes, d = 2\)"):
+        mechanics.fabric(packing, geometry=mechanics.contacts(other))
+    with pytest.raises(ValueError, match="geometry: expected"):
+        mechanics.force_chains(packing, geometry="contacts")

@@ -46,19 +46,50 @@ Conventions
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pandas as pd
 
 from gnet.network import WALL_KINDS, ForceNetwork
 
-__all__ = ["fabric", "force_chains", "packing_stress", "stress"]
+__all__ = ["Contacts", "contacts", "fabric", "force_chains", "moments", "packing_stress",
+           "stress"]
 
 _AXES = "xyz"
 
 
-def _geometry(net: ForceNetwork):
-    """Branch vectors, unit normals, lengths and the contact-point distance from end i
-    of every edge, with the disc and wall masks."""
+class Contacts(NamedTuple):
+    """The contact geometry of a packing network, computed once by :func:`contacts` and
+    shared by :func:`moments`, :func:`fabric` and :func:`force_chains`.
+
+    Attributes
+    ----------
+    branch : (E, d) float
+        Minimum-image branch vector of every edge, from end i to end j (wall contacts
+        along the axis), in the network's length units.
+    normal : (E, d) float
+        ``branch`` over its length: the unit normal from i towards j.
+    length : (E,) float
+        |branch| (> 0).
+    arm : (E,) float
+        Distance from i's centre to the contact point along the normal: (|d|² + a_i² −
+        a_j²)/(2|d|) between two particles, |d| from a particle to a wall, 0 from a wall.
+    wall : (N,) bool
+        The wall nodes.
+    """
+
+    branch: np.ndarray
+    normal: np.ndarray
+    length: np.ndarray
+    arm: np.ndarray
+    wall: np.ndarray
+
+
+def contacts(net: ForceNetwork) -> Contacts:
+    """The :class:`Contacts` geometry of ``net`` (a packing with radii and forces)."""
+    if not isinstance(net, ForceNetwork):
+        raise TypeError(f"net: expected a ForceNetwork, got {type(net).__name__}")
     if net.radius is None:
         raise ValueError("net: the network has no radii; the stress needs particle sizes "
                          "(a packing network, e.g. from gnet.io.read_packing)")
@@ -76,7 +107,20 @@ def _geometry(net: ForceNetwork):
     ai, aj = a[net.i], a[net.j]
     wi, wj = wall[net.i], wall[net.j]
     s_i = np.where(wj, length, np.where(wi, 0.0, (length ** 2 + ai ** 2 - aj ** 2) / (2 * length)))
-    return d, n, length, s_i, wall
+    return Contacts(d, n, length, s_i, wall)
+
+
+def _contacts_of(net: ForceNetwork, geometry) -> Contacts:
+    """``geometry`` if it is the :class:`Contacts` of a network shaped like ``net``, the
+    contacts of ``net`` when None, else a ValueError."""
+    if geometry is None:
+        return contacts(net)
+    if not (isinstance(geometry, Contacts) and geometry.normal.shape == (net.n_edges, net.dim)
+            and geometry.wall.shape == (net.n_nodes,)):
+        raise ValueError(f"geometry: expected gnet.analysis.mechanics.contacts(net) of this "
+                         f"network ({net.n_edges} edges, {net.n_nodes} nodes, d = {net.dim}), "
+                         f"got {type(geometry).__name__}")
+    return geometry
 
 
 def _wall_area(net: ForceNetwork) -> float | None:
@@ -103,20 +147,38 @@ def _packing_volume(net: ForceNetwork) -> float | None:
     return float(area * (net.pos[bottom[0], net.axis] - net.pos[top[0], net.axis]))
 
 
-def _moments(net: ForceNetwork):
-    """−Σ_c ℓ ⊗ F per node, shape (N, d, d) (Σ_c f ℓ n⊗n with normal forces only; with
-    ``net.ft``, Σ_c ℓ n ⊗ (f n − ft) for both ends), and the wall mask."""
-    d, n, length, s_i, wall = _geometry(net)
+def moments(net: ForceNetwork, geometry: Contacts | None = None) -> np.ndarray:
+    """The contact moments −Σ_c ℓ_c ⊗ F_c of every node, shape (N, d, d), in force ×
+    length: Σ_c f ℓ n⊗n with normal forces only; with ``net.ft``, Σ_c ℓ n ⊗ (f n − ft)
+    for both ends (module docstring). σ_i is this over V_i (:func:`stress`), σ̄ the sum
+    over the particles over V (:func:`packing_stress`); compute it once and pass it to
+    both (``moments=``). ``geometry``: :func:`contacts` of ``net``, computed when None."""
+    g = _contacts_of(net, geometry)
+    n, length, s_i = g.normal, g.length, g.arm
     W = np.zeros((net.n_nodes, n.shape[1], n.shape[1]))
     if net.ft is None:
         nn = n[:, :, None] * n[:, None, :]
         np.add.at(W, net.i, (net.force * s_i)[:, None, None] * nn)
         np.add.at(W, net.j, (net.force * (length - s_i))[:, None, None] * nn)
-        return W, wall
+        return W
     # the force on j is minus that on i, and ℓ_j points along −n: both ends take n ⊗ (f n − ft)
     nf = n[:, :, None] * (net.force[:, None] * n - net.ft)[:, None, :]
     np.add.at(W, net.i, s_i[:, None, None] * nf)
     np.add.at(W, net.j, (length - s_i)[:, None, None] * nf)
+    return W
+
+
+def _moments_of(net: ForceNetwork, W) -> tuple[np.ndarray, np.ndarray]:
+    """``(W, wall)``: ``W`` checked as the (N, d, d) :func:`moments` of ``net`` (computed
+    when None) and the wall mask."""
+    wall = np.isin(net.kind, WALL_KINDS) if net.kind is not None else np.zeros(net.n_nodes, bool)
+    if W is None:
+        return moments(net), wall
+    shape = (net.n_nodes, net.dim, net.dim)
+    if not (isinstance(W, np.ndarray) and W.shape == shape):
+        raise ValueError(f"moments: expected gnet.analysis.mechanics.moments(net), an array of "
+                         f"shape {shape} for this network, got "
+                         f"{getattr(W, 'shape', type(W).__name__)}")
     return W, wall
 
 
@@ -154,8 +216,8 @@ def _principal(sig: np.ndarray):
     return w[:, ::-1], v[:, :, -1]
 
 
-def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | None = None
-           ) -> pd.DataFrame:
+def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | None = None,
+           moments: np.ndarray | None = None) -> pd.DataFrame:
     """Love–Weber stress tensor of every particle (walls excluded).
 
     Parameters
@@ -168,6 +230,9 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
         "particle".
     packing_volume : float, optional
         Total volume (area in 2D) of the packing, in the file's length units^d.
+    moments : (N, d, d) array, optional
+        :func:`moments` of ``net``, to share with :func:`packing_stress` (computed when
+        not given).
 
     Returns
     -------
@@ -180,7 +245,7 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
         major principal direction ``n1_x``, ``n1_y`` (…), sign fixed so that its
         compression-axis component is ≥ 0. A particle without contacts has σ = 0.
     """
-    W, wall = _moments(net)
+    W, wall = _moments_of(net, moments)
     V = _volumes(net, volume, packing_volume, wall)
     keep = np.flatnonzero(~wall)
     sig = W[keep] / V[keep, None, None]
@@ -204,7 +269,8 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
     return pd.DataFrame(cols)
 
 
-def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) -> pd.DataFrame:
+def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None,
+                   moments: np.ndarray | None = None) -> pd.DataFrame:
     """The packing-average stress σ̄ = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, one row.
 
     With tangential forces (``net.ft``) it is (1/V) Σ_c |d_c| n_c ⊗ (f_c n_c − ft_c)
@@ -215,9 +281,10 @@ def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) ->
     ``deviator`` (σ̄_1 − σ̄_d, the principal stress difference), ``volume`` and, for a
     wall packing, ``wall_stress``: the mean of the forces on the two walls divided by
     the periodic width (the value σ̄_yy must equal in static equilibrium) and
-    ``wall_imbalance`` (|F_top − F_bottom| / mean).
+    ``wall_imbalance`` (|F_top − F_bottom| / mean). ``moments``: :func:`moments` of
+    ``net``, shared with :func:`stress` (computed when not given).
     """
-    W, wall = _moments(net)
+    W, wall = _moments_of(net, moments)
     V = packing_volume if packing_volume is not None else _packing_volume(net)
     if V is None:
         raise ValueError("packing_volume: this network has no periodic width and walls to "
@@ -246,15 +313,19 @@ def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None) ->
     return pd.DataFrame([row])
 
 
-def fabric(net: ForceNetwork, *, include_walls: bool = False) -> pd.DataFrame:
+def fabric(net: ForceNetwork, *, include_walls: bool = False,
+           geometry: Contacts | None = None) -> pd.DataFrame:
     """Fabric tensor R = (1/N_c) Σ_c n_c ⊗ n_c of the contacts, one row.
 
     Columns: ``R_xx``, ``R_xy``, ``R_yy`` (…), ``anisotropy`` a = d (λ_max − λ_min),
     ``n_contacts`` and the major direction ``m_x``, ``m_y`` (…; compression-axis
     component ≥ 0). Disc–disc contacts only unless ``include_walls``; contacts that
-    carry no force count too (the fabric is geometry).
+    carry no force count too (the fabric is geometry). ``geometry``: :func:`contacts`
+    of ``net``, shared with :func:`moments` and :func:`force_chains` (computed when not
+    given).
     """
-    d, n, length, s_i, wall = _geometry(net)
+    g = _contacts_of(net, geometry)
+    n, wall = g.normal, g.wall
     use = np.ones(net.n_edges, bool) if include_walls else ~(wall[net.i] | wall[net.j])
     if not use.any():
         raise ValueError("net: no contact to build the fabric from")
@@ -274,7 +345,8 @@ def fabric(net: ForceNetwork, *, include_walls: bool = False) -> pd.DataFrame:
 
 
 def force_chains(net: ForceNetwork, *, angle: float = 45.0, min_length: int = 3,
-                 particle_stress: pd.DataFrame | None = None):
+                 particle_stress: pd.DataFrame | None = None,
+                 geometry: Contacts | None = None):
     """Force chains by the rule of Peters et al. (2005) (module docstring).
 
     Parameters
@@ -287,6 +359,8 @@ def force_chains(net: ForceNetwork, *, angle: float = 45.0, min_length: int = 3,
         Fewest particles in a chain (>= 2; Peters et al. use 3).
     particle_stress : DataFrame, optional
         :func:`stress` of ``net`` (computed when not given).
+    geometry : Contacts, optional
+        :func:`contacts` of ``net`` (computed when not given).
 
     Returns
     -------
@@ -306,7 +380,8 @@ def force_chains(net: ForceNetwork, *, angle: float = 45.0, min_length: int = 3,
     if isinstance(min_length, bool) or not isinstance(min_length, (int, np.integer)) \
             or min_length < 2:
         raise ValueError(f"min_length: expected an integer >= 2, got {min_length!r}")
-    st = stress(net) if particle_stress is None else particle_stress
+    g = _contacts_of(net, geometry)
+    st = stress(net, moments=moments(net, g)) if particle_stress is None else particle_stress
     dim = net.pos.shape[1]
     nodes = st["node"].to_numpy()
     s1 = st["s_1"].to_numpy()
@@ -314,7 +389,7 @@ def force_chains(net: ForceNetwork, *, angle: float = 45.0, min_length: int = 3,
     major[nodes] = st[[f"n1_{_AXES[p]}" for p in range(dim)]].to_numpy()
     cand = np.zeros(net.n_nodes, bool)
     cand[nodes] = s1 > s1.mean()
-    d, n, length, s_i, wall = _geometry(net)
+    n = g.normal
     cos = np.cos(np.radians(angle))
     link = (cand[net.i] & cand[net.j] & (net.force > 0)
             & (np.abs((n * major[net.i]).sum(axis=1)) >= cos)

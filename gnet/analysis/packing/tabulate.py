@@ -373,8 +373,11 @@ def _add_mechanics(out: dict, nets, labels) -> None:
 
     per, rows, chain_tables = [], [], []
     for lab, net in zip(labels, nets):
-        st = mech.stress(net)
-        chain, chains = mech.force_chains(net, particle_stress=st)
+        # the geometry and the contact moments once, shared by all four
+        geo = mech.contacts(net)
+        W = mech.moments(net, geo)
+        st = mech.stress(net, moments=W)
+        chain, chains = mech.force_chains(net, particle_stress=st, geometry=geo)
         cols = [c for c in st.columns if c.startswith("s_") and c != "s_1"]
         p = st[["node", *cols]].assign(s_pressure=st["pressure"], s_shear=st["shear"],
                                        s_1=st["s_1"])
@@ -383,7 +386,7 @@ def _add_mechanics(out: dict, nets, labels) -> None:
         per.append(p)
         row = {}
         try:
-            ps = mech.packing_stress(net).iloc[0]
+            ps = mech.packing_stress(net, moments=W).iloc[0]
             for k, v in ps.items():
                 if k.startswith("s_"):
                     row["stress_" + k[2:]] = v
@@ -391,7 +394,7 @@ def _add_mechanics(out: dict, nets, labels) -> None:
                        wall_stress=ps.get("wall_stress", np.nan))
         except ValueError as exc:  # no packing volume (free surface, no periodic box)
             log.info("packing %s: no average stress (%s)", lab, exc)
-        fb = mech.fabric(net).iloc[0]
+        fb = mech.fabric(net, geometry=geo).iloc[0]
         row.update({"fabric_" + k[2:]: v for k, v in fb.items() if k.startswith("R_")})
         row["fabric_anisotropy"] = fb["anisotropy"]
         row.update(chains=len(chains), chain_fraction=chains.attrs["fraction_in_chains"],

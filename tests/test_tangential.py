@@ -352,3 +352,51 @@ def test_analyze_reports_tangential(tmp_path, capsys, spheres):
                  "--out", str(tmp_path / "out")]) == 0
     assert "tangential forces: all (used by the stress, not by F and q)" in capsys.readouterr().out
     assert pd.read_csv(tmp_path / "out" / "packings.csv")["tangential"].tolist() == [True]
+
+
+def test_friction_auto_reads_the_tangential_forces(spheres):
+    """friction='auto' with a silent meta asks the data: LAMMPS gran/hooke/history's
+    tangential forces (contacts_ft.local, 2D and 3D) are friction, 2 contacts;
+    MercuryDPM's real ft (~1e-8 |f|, no friction in its species) are round-off, d+1 (or
+    d on its free surface); no ft at all is an assumption, said so."""
+    from gnet.analysis.packing.contacts import FRICTION_FT_RATIO, rattler_rule
+
+    pw = DATA / "lammps_real" / "particle_walls"
+    for net in (spheres[0], read_lammps(pw / "particles.dump", pw / "variants" /
+                                        "contacts_ft.local", wall_types=[2],
+                                        columns="i,j,fn,dx,dy,dist,tx,ty,-")):
+        n, why = rattler_rule(net)
+        assert n == 2 and why.startswith("frictional, 2 force-bearing contacts: the file's "
+                                         "tangential forces are friction, sum |ft| = 0.")
+    n, why = rattler_rule(spheres[1])  # the same run's normal-force dump: nothing recorded
+    assert n == 3 and "friction not recorded" in why
+    for case, kw in (("flat", {"periodic_x": True}), ("rough", {}), ("multi", {})):
+        data = sorted((DATA / "mercury_real" / case).glob("packing.data*"))[-1]
+        net = read_packing(data, **kw)
+        n, why = rattler_rule(net)
+        assert n in (2, 3) and "tangential forces are zero to round-off" in why, case
+        assert n == 3 or why.startswith("a free surface")
+        # the ratio is far from the threshold on both sides
+        ratio = np.linalg.norm(net.ft, axis=1).sum() / np.abs(net.force).sum()
+        assert ratio < 1e-6 * FRICTION_FT_RATIO
+    # the threshold itself, on one packing: ft of 1e-4 |f| is round-off, 1e-2 friction
+    net = spheres[0]
+    t = net.ft / np.maximum(np.linalg.norm(net.ft, axis=1), 1e-300)[:, None]
+    small = net.replace(ft=1e-4 * net.force[:, None] * t)
+    assert rattler_rule(small)[0] == 3  # d on its free surface: frictionless
+    assert rattler_rule(net.replace(ft=1e-2 * net.force[:, None] * t))[0] == 2
+
+
+def test_friction_auto_puts_meta_and_the_user_before_the_data(spheres):
+    """The order of evidence: the user, then meta (friction, mu, gnet MD's kinetic mu),
+    then the data."""
+    from gnet.analysis.packing.contacts import rattler_rule
+
+    net = spheres[0]  # frictional by its ft
+    for meta, n in (({"friction": False}, 4), ({"mu": 0.0}, 4), ({"mu": 0.5}, 2),
+                    ({"params": {"mu": 0.3}}, 4)):
+        got = rattler_rule(net.replace(meta={**net.meta, **meta}))
+        assert got[0] in (n, n - 1) and "tangential" not in got[1], meta  # n - 1: free surface
+        assert ("meta" in got[1] or "gnet MD" in got[1]), got[1]
+    assert rattler_rule(net, friction="no")[0] == 4
+    assert rattler_rule(net, min_contacts=5)[0] == 5

@@ -63,7 +63,7 @@ def register(subparsers) -> None:
     p.add_argument("--friction", choices=("auto", "yes", "no"), default="auto",
                    help="rattler rule: 'no' = frictionless, a disc needs d+1 = 3 force-bearing "
                    "contacts; 'yes' = frictional, 2; 'auto' (default): from the packing's "
-                   "metadata (a 'friction' or 'mu' entry), else frictionless; the rule is "
+                   "metadata ('friction' or 'mu'), else its tangential forces, else frictionless; the rule is "
                    "recorded in packings.csv (min_contacts, rattler_rule)")
     p.add_argument("--min-contacts", type=int, default=None,
                    help="set the rattler rule directly: fewer force-bearing contacts make a "

@@ -27,8 +27,10 @@ Definitions and the choices where the paper is silent
   until nothing changes. Walls are never rattlers. The rule fits the packing
   (:func:`rattler_rule`): d + 1 contacts for frictionless particles (3 discs, 4
   spheres: normal forces alone must balance), 2 with static friction (two contacts with
-  tangential forces can hold a particle), d on a free surface; frictionless unless the packing's metadata (``friction`` or ``mu``) or
-  the user says otherwise. gnet's own MD packings are frictionless at rest (their
+  tangential forces can hold a particle), d on a free surface. Frictional when the
+  user, the packing's metadata (``friction`` or ``mu``) or its data (tangential forces
+  ``net.ft`` beyond round-off) say so, else frictionless (:func:`rattler_rule` gives
+  the order of the evidence). gnet's own MD packings are frictionless at rest (their
   friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are computed on the network
   *as given* (the file's forces), rattlers are only excluded from the statistics and
   from the normalization (``keep_rattlers=True`` keeps them in the samples).
@@ -56,6 +58,14 @@ from gnet.network import ForceNetwork, NodeKind
 
 #: Accepted values of ``friction`` (:func:`rattler_rule`).
 FRICTION = ("auto", "yes", "no")
+#: Tangential forces are friction (``rattler_rule``, friction "auto") when Σ_c |ft_c| is
+#: more than this fraction of Σ_c |f_c|. Frictional packings at rest have ratios of order
+#: 0.1 (LAMMPS gran/hooke/history fixtures: 0.16 in 2D, 0.24 in 3D; PeGS2 photoelastic
+#: discs 0.05); a frictionless code's printed ft are round-off (MercuryDPM real fixtures:
+#: 2e-10), and so are those left by projecting printed whole forces fx fy on printed
+#: normals (~1e-6 with 6 digits). The same 1e-3 bounds the round-off gnet.io removes
+#: from ft along the normal.
+FRICTION_FT_RATIO = 1e-3
 
 
 def mean_radius(net: ForceNetwork) -> float:
@@ -149,18 +159,27 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
     Parameters
     ----------
     net : ForceNetwork
-        A packing (its ``meta`` is read when ``friction="auto"``).
+        A packing (its ``meta`` and ``ft`` are read when ``friction="auto"``).
     friction : {"auto", "yes", "no"}
         "no": frictionless particles, d + 1 force-bearing contacts (3 for discs, 4 for
         spheres: normal forces alone must balance a particle and its weight, d = net.dim);
         "yes": frictional particles, 2 contacts (tangential forces let two contacts hold
-        a particle, in 2D and 3D). "auto": frictional when
-        ``net.meta`` says so, with a ``friction`` entry (bool) or a ``mu`` entry (a
-        friction coefficient > 0), which a reader sets when the format records it; else
-        frictionless (gnet's own MD packings: their ``params.mu`` is kinetic friction,
-        which vanishes at rest). A frictionless packing with a free surface (no top wall,
-        or one that carries no force: a packing settled under gravity) gets d (2 discs,
-        3 spheres), since the weight is one more force on each particle.
+        a particle, in 2D and 3D). "auto" weighs the evidence in this order, the first
+        that speaks deciding:
+
+        1. ``net.meta["friction"]`` (bool) or ``net.meta["mu"]`` (a friction coefficient,
+           frictional when > 0), which a reader sets when the format records it;
+        2. gnet's own MD packings (``meta["params"]["mu"]`` or ``source`` "gnet.md"):
+           frictionless, their ``mu`` is kinetic friction, which vanishes at rest;
+        3. the data: a packing whose tangential forces ``net.ft`` (a file that has them)
+           are friction, Σ_c |ft_c| > :data:`FRICTION_FT_RATIO` (1e-3) × Σ_c |f_c|, is
+           frictional; tangential forces zero to that round-off (a frictionless code's
+           output, e.g. MercuryDPM's ft ≈ 1e-8 |f|) mean frictionless;
+        4. nothing recorded (no ``ft``): frictionless, assumed.
+
+        A frictionless packing with a free surface (no top wall, or one that carries no
+        force: a packing settled under gravity) gets d (2 discs, 3 spheres), since the
+        weight is one more force on each particle.
     min_contacts : int, optional
         Set the number directly (>= 1); overrides ``friction``.
 
@@ -182,18 +201,41 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
     if friction == "no":
         return free, f"{nofric}: set by the user"
     n, why = _rule_from_meta(net.meta, net.dim)
+    if n is None:
+        n, why = _rule_from_ft(net)
     if n == free and _free_surface(net):
         what = "disc" if net.dim == 2 else "sphere"
         nth = "third" if net.dim == 2 else "fourth"
+        reason = why.split(": ", 1)[1]
+        known = ("friction not recorded" if reason.startswith("assumed")
+                 else f"frictionless: {reason}")
         return net.dim, (f"a free surface (no force on a top wall): the weight is a {nth} force "
                          f"on every {what}, so {net.dim} force-bearing contacts can hold one "
-                         f"(friction not recorded); --friction no forces d+1 = {free}")
+                         f"({known}); --friction no forces d+1 = {free}")
     return n, why
 
 
-def _rule_from_meta(meta, dim: int) -> tuple[int, str]:
+def _rule_from_ft(net: ForceNetwork) -> tuple[int, str]:
+    """The rule the tangential forces ``net.ft`` imply (:func:`rattler_rule`, evidence
+    3 and 4), for a packing whose metadata is silent."""
+    free = net.dim + 1
+    nofric = f"frictionless, d+1 = {free} force-bearing contacts"
+    if net.ft is None:
+        return free, (f"{nofric}: assumed, the packing's metadata has no friction or mu and "
+                      "the file no tangential forces (use friction='yes' / --friction yes "
+                      "for frictional discs)")
+    total = float(np.abs(net.force).sum())
+    ratio = float(np.linalg.norm(net.ft, axis=1).sum()) / total if total > 0 else 0.0
+    if ratio > FRICTION_FT_RATIO:
+        return 2, (f"frictional, 2 force-bearing contacts: the file's tangential forces are "
+                   f"friction, sum |ft| = {ratio:.2g} sum |f| > {FRICTION_FT_RATIO:g}")
+    return free, (f"{nofric}: the file's tangential forces are zero to round-off, sum |ft| = "
+                  f"{ratio:.2g} sum |f| <= {FRICTION_FT_RATIO:g}")
+
+
+def _rule_from_meta(meta, dim: int) -> tuple[int | None, str]:
     """The rule stated by a packing's metadata (:func:`rattler_rule`, friction='auto'), for
-    a ``dim``-dimensional packing."""
+    a ``dim``-dimensional packing; ``(None, "")`` when the metadata is silent."""
     free = dim + 1
     nofric = f"frictionless, d+1 = {free} force-bearing contacts"
     if "friction" in meta:
@@ -217,9 +259,7 @@ def _rule_from_meta(meta, dim: int) -> tuple[int, str]:
     if (isinstance(params, dict) and "mu" in params) or meta.get("source") == "gnet.md":
         return free, (f"{nofric}: gnet MD friction "
                       "(params.mu) is kinetic and vanishes at rest")
-    return free, (f"{nofric}: assumed, the packing's "
-                  "metadata has no friction or mu (use friction='yes' / --friction yes for "
-                  "frictional discs)")
+    return None, ""
 
 
 def _top_wall_free(net: ForceNetwork, fb: np.ndarray) -> bool:

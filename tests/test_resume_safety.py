@@ -329,6 +329,45 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     assert not list(out.rglob("*.tmp"))
 
 
+def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path):
+    """A Ctrl-C in the first second (numpy, scipy, numba loading) gets gnet's one line,
+    not a traceback: ``import gnet`` and ``gnet.cli`` load the standard library only, so
+    the heavy imports run inside main's handling. The signal is sent as soon as numpy
+    has loaded (``-X importtime`` reports each import as it ends); before the change
+    numpy loaded in ``import gnet``, outside main, and this printed a traceback."""
+    args = [sys.executable, "-X", "importtime", "-m", "gnet", "paper", "--quick",
+            "--no-progress", "--out", str(tmp_path / "out")]
+    proc = subprocess.Popen(args, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    seen = []
+    for line in proc.stderr:
+        seen.append(line)
+        if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == "numpy":
+            proc.send_signal(signal.SIGINT)
+            break
+    rest = proc.communicate(timeout=60)[1]
+    err = [x for x in seen + rest.splitlines(keepends=True)
+           if x.strip() and not x.startswith("import time:")]
+    assert any("numpy" in x for x in seen), "numpy was never imported"
+    assert proc.returncode == 130, "".join(err)
+    assert err == ["gnet: interrupted; rerun the same command to resume\n"], "".join(err)
+
+
+def test_import_gnet_loads_no_heavy_module():
+    code = ("import sys, gnet, gnet.cli; heavy = {'numpy', 'scipy', 'numba', 'pandas', "
+            "'gnet.lattice', 'gnet.network'}; print(sorted(heavy & set(sys.modules)))")
+    out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.strip() == "[]"
+    # the names still resolve, on first use
+    code = ("import gnet; from gnet import node_forces, NodeKind; print(gnet.lattice.__name__, "
+            "gnet.ForceNetwork.__name__, node_forces.__module__, gnet.packings.__name__)")
+    out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.split() == ["gnet.lattice", "ForceNetwork", "gnet.analysis.forces",
+                           "gnet.packings"]
+
+
 def _interrupt_at(at):
     def task(ss, index):
         if index == at:

@@ -9,7 +9,10 @@ Every command that writes an output folder holds its lock for the whole run
 (:func:`hold_out`, :func:`gnet._files.folder_lock`): a second run on the same ``--out`` is
 refused at once. Ctrl-C prints one line, "interrupted; N of M ... done, rerun the same
 command to resume", and exits with 130 (the shell's code for SIGINT); the saved
-realizations, stages and parts are kept.
+realizations, stages and parts are kept. That holds from the first moment: ``import
+gnet`` and this module load only the standard library (:mod:`gnet` loads its names on
+first use), and the command modules, which import numpy, scipy and numba, are imported
+inside :func:`main`'s handling.
 """
 
 from __future__ import annotations
@@ -123,15 +126,17 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    try:
+    from gnet._files import interrupted  # the standard library only, like this module
+
+    try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)
-    except KeyboardInterrupt:
-        print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
-        return 130
+    except BaseException as exc:
+        if interrupted(exc):
+            print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
+            return 130
+        raise
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING,
                         format="%(levelname)s %(name)s: %(message)s")
-    from gnet._files import interrupted
-
     try:
         with contextlib.ExitStack() as args.exit_stack:
             return int(args.func(args) or 0)

@@ -49,7 +49,8 @@ def digest(tables: dict[str, pd.DataFrame]) -> dict[str, str]:
 
 #: Computed at 819de99+ec22709 (before the change), LAMMPS 22 Jul 2025 files. The two
 #: ``*_ft`` packings tables changed once, on purpose: friction "auto" reads their
-#: tangential forces (frictional, 2 contacts; the rule and, in 3D, min_contacts 3 -> 2).
+#: tangential forces (frictional, 2 contacts; the rule and, in 3D, min_contacts 3 -> 2);
+#: the ratio in the rule text is over the particle-particle contacts (0.12 and 0.18).
 PINNED = {
     'fix_walls': {
         'K1': 'c9a53467074d6523',
@@ -102,7 +103,7 @@ PINNED = {
         'histogram_F': 'f717b2c87bb4d854',
         'histogram_q': 'c560b6256d7c8ab9',
         'histogram_qc': '74c3b9261877d233',
-        'packings': '85c1f85bd5ef96da',  # friction 'auto' reads ft (was 5e4a8b10189692ef)
+        'packings': '082a9e54ecfd299a',  # friction 'auto' reads ft (was 5e4a8b10189692ef)
         'particles': '220679aff46c7304',
         'open_pairs_dropped': '0',
         'open_wall_pairs_dropped': '0',
@@ -130,7 +131,7 @@ PINNED = {
         'histogram_F': '02568335ac14aa4d',
         'histogram_q': '65958d0b9ed47856',
         'histogram_qc': 'b2be11d2214b9542',
-        'packings': '10636e4119ccb644',  # friction 'auto' reads ft (was 4460acf2b0775705)
+        'packings': 'b43a45a0fdaa3b89',  # friction 'auto' reads ft (was 4460acf2b0775705)
         'particles': '75c90bd1ed94ca7b',
         'open_pairs_dropped': '0',
         'open_wall_pairs_dropped': '0',

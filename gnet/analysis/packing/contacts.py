@@ -59,9 +59,12 @@ from gnet.network import ForceNetwork, NodeKind
 #: Accepted values of ``friction`` (:func:`rattler_rule`).
 FRICTION = ("auto", "yes", "no")
 #: Tangential forces are friction (``rattler_rule``, friction "auto") when Σ_c |ft_c| is
-#: more than this fraction of Σ_c |f_c|. Frictional packings at rest have ratios of order
-#: 0.1 (LAMMPS gran/hooke/history fixtures: 0.16 in 2D, 0.24 in 3D; PeGS2 photoelastic
-#: discs 0.05); a frictionless code's printed ft are round-off (MercuryDPM real fixtures:
+#: more than this fraction of Σ_c |f_c|, both over the particle–particle contacts (a wall
+#: contact's ft can be the in-plane push of a bumpy wall of particles read as a flat wall:
+#: LAMMPS data/lammps_real/walls_3d, frictionless, has 0.0 between spheres but not at the
+#: walls). Frictional packings at rest have ratios of order
+#: 0.1 (over particle–particle contacts: LAMMPS gran/hooke/history fixtures 0.12 in 2D,
+#: 0.18 in 3D; PeGS2 photoelastic discs 0.04–0.06); a frictionless code's printed ft are round-off (MercuryDPM real fixtures:
 #: 2e-10), and so are those left by projecting printed whole forces fx fy on printed
 #: normals (~1e-6 with 6 digits). The same 1e-3 bounds the round-off gnet.io removes
 #: from ft along the normal.
@@ -172,7 +175,8 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
         2. gnet's own MD packings (``meta["params"]["mu"]`` or ``source`` "gnet.md"):
            frictionless, their ``mu`` is kinetic friction, which vanishes at rest;
         3. the data: a packing whose tangential forces ``net.ft`` (a file that has them)
-           are friction, Σ_c |ft_c| > :data:`FRICTION_FT_RATIO` (1e-3) × Σ_c |f_c|, is
+           are friction, Σ_c |ft_c| > :data:`FRICTION_FT_RATIO` (1e-3) × Σ_c |f_c| over
+           the particle–particle contacts, is
            frictional; tangential forces zero to that round-off (a frictionless code's
            output, e.g. MercuryDPM's ft ≈ 1e-8 |f|) mean frictionless;
         4. nothing recorded (no ``ft``): frictionless, assumed.
@@ -224,8 +228,12 @@ def _rule_from_ft(net: ForceNetwork) -> tuple[int, str]:
         return free, (f"{nofric}: assumed, the packing's metadata has no friction or mu and "
                       "the file no tangential forces (use friction='yes' / --friction yes "
                       "for frictional discs)")
-    total = float(np.abs(net.force).sum())
-    ratio = float(np.linalg.norm(net.ft, axis=1).sum()) / total if total > 0 else 0.0
+    grains = ~(np.isin(net.kind[net.i], WALLS) | np.isin(net.kind[net.j], WALLS))
+    if not grains.any():
+        grains[:] = True
+    total = float(np.abs(net.force[grains]).sum())
+    ratio = (float(np.linalg.norm(net.ft[grains], axis=1).sum()) / total if total > 0
+             else 0.0)
     if ratio > FRICTION_FT_RATIO:
         return 2, (f"frictional, 2 force-bearing contacts: the file's tangential forces are "
                    f"friction, sum |ft| = {ratio:.2g} sum |f| > {FRICTION_FT_RATIO:g}")

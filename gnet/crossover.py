@@ -11,7 +11,9 @@ k^r = (1 − q)/ΔY (uniform q gives the "uniform k" elastic network). Every net
 solved like any lattice (:func:`gnet.lattice.solve_lattice`: top row at (Ly−1)ΔY,
 bottom row at 0, normalized to F̄ = 1; ΔY cancels out of the iteration) with one
 :class:`gnet.laplacian.LaplacianSolver`, whose sparsity analysis (and CHOLMOD's
-symbolic factorization) is done once and reused by all networks. The q-model (Y_{i,j}
+symbolic factorization) is done once and reused by all networks; the solver eliminates
+the odd rows exactly before factoring (:data:`ELIMINATE`), which changes the
+displacements only at round-off (~1e-13 relative). The q-model (Y_{i,j}
 = (Ly − 1 − i)ΔY, every strain equal) is a fixed point of the map F(n−1) → F(n).
 
 Choices the paper leaves open (both readings are options)
@@ -48,6 +50,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable, Iterator
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -62,6 +65,10 @@ TOP_READINGS = ("sent", "unit")
 TENSILE_POLICIES = ("floor", "raise")
 #: The floor of F(n−1) under ``tensile="floor"``, in units of F̄.
 F_FLOOR = 1e-6
+#: How the networks are solved (``eliminate`` of :class:`gnet.laplacian.LaplacianSolver`):
+#: the odd rows are eliminated exactly (star-mesh) before CHOLMOD factors the rest, which
+#: gives the displacements of the full factorization to round-off in ~2/3 of its time.
+ELIMINATE = "independent"
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -155,7 +162,9 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
     wanted = _record_set(record, labels)
     net = lattice.geometry(lx, ly)
     solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
-                                       method=method, pos=net.pos)  # as laplacian.solve does
+                                       method=method, pos=net.pos,  # as laplacian.solve does
+                                       eliminate=ELIMINATE if method in ("auto", "cholmod")
+                                       else "none")
     return _run(net, solver, q, labels, wanted, top, tensile)
 
 
@@ -174,16 +183,17 @@ def _record_set(record, labels: range) -> range | set[int]:
 
 def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
     ly, lx = q.shape[0] + 1, q.shape[1]
+    values = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])  # ΔY = 1 first
+    fixed = np.zeros(net.n_nodes, bool)
+    fixed[solver.fixed_nodes] = True
+    fixed.flags.writeable = False
     F_prev = np.ones((ly, lx))
     clipped = 0
     last = wanted[-1] if isinstance(wanted, range) else max(wanted)  # max() walks a range
     for n in labels:
         if n > last:
             return
-        kl, kr = qmodel.spring_constants(q, F_prev)
-        k = np.stack([kl, kr], axis=-1).ravel()
-        solved = lattice.solve_lattice(net.replace(stiffness=k, meta=dict(net.meta, n=n)),
-                                       solver=solver)
+        solved = _solve(net, solver, _spring_constants(q, F_prev), values, fixed, n)
         F, q_real, _ = node_F_q(solved)
         F = F.reshape(ly, lx)
         if n in wanted:
@@ -199,6 +209,49 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
                              f"force F = {F_prev[r, c]:.3g}, so the next spring constants would "
                              "be <= 0; pass tensile='floor' to raise it to F_FLOOR")
         F_prev[:-1][bad] = F_FLOOR
+
+
+@numba.njit(cache=True)
+def _spring_constants(q, F):
+    """The lattice's spring constants (E,) in edge order for targets q (ly−1, lx) and
+    forces F (ly, lx), F > 0: k^l = qF, k^r = (1 − q)F (ΔY = 1), the values of
+    :func:`gnet.qmodel.spring_constants` bit for bit, without its validation (``q`` was
+    checked once by :func:`iterate`, F is floored by the loop) and read-only."""
+    ly1, lx = q.shape
+    k = np.empty(2 * ly1 * lx)
+    for r in range(ly1):
+        for c in range(lx):
+            e = 2 * (r * lx + c)
+            k[e] = q[r, c] * F[r, c]
+            k[e + 1] = (1.0 - q[r, c]) * F[r, c]
+    return k
+
+
+def _solve(net, solver, k, values, fixed, n) -> ForceNetwork:
+    """:func:`gnet.lattice.solve_lattice` of network n with ``solver``, bit for bit, on
+    arrays: the same scaling, solve and F̄ = 1 normalization without the network
+    copies and the re-validation of arrays the loop made itself (one network is built,
+    from read-only arrays)."""
+    lx = net.meta["lx"]
+    shift = laplacian.scale_exponent(k.max())
+    ks = np.ldexp(k, -shift)
+    y = solver.solve(ks, values)
+    force = ks * (y[net.i] - y[net.j])  # no floating node on a lattice
+    total = force[: 2 * lx].sum()
+    if not np.isfinite(total) or total <= 0:
+        raise ValueError(f"network {n} carries no compressive load (total force {total!r})")
+    scale = lx / total
+    with np.errstate(over="ignore"):
+        y = np.ldexp(y * scale, -shift)
+    if not np.all(np.isfinite(y)):
+        raise ValueError(f"network {n}: its displacements at F̄ = 1 exceed the float range "
+                         "(spring constants too small)")
+    force *= scale
+    for a in (k, force, y):
+        a.flags.writeable = False
+    meta = dict(net.meta, n=n, solver=solver.method, residual=solver.residual,
+                dY=float(np.ldexp(scale, -shift)))
+    return net.replace(stiffness=k, force=force, displacement=y, fixed=fixed, meta=meta)
 
 
 def _compare(n, solved, F, q_real, q, clipped=0) -> Iteration:
@@ -235,15 +288,15 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
         every layer group g of :func:`gnet.analysis.histograms.layer_groups` (``groups``)
         plus ``"all"``, the columns ``C0_1``, ``C2_0``, ``Cq0_1``, ``Cq2_0`` of this
         realization (C_k(j) of the paper's Eq. "correlation", via
-        :func:`gnet.analysis.correlations.correlation`) with a ``group`` column (long
+        :func:`gnet.analysis.correlations.correlation_at`) with a ``group`` column (long
         format); ``"fields"``: {n: {"F": (ly, lx), "q": (ly, lx)}} for n in ``hist_n``
         (labels outside the run are ignored).
     """
-    from gnet.analysis.correlations import correlation, fluctuations
+    from gnet.analysis.correlations import correlation_at, fluctuations
     from gnet.analysis.histograms import layer_groups
 
     rows = {"all": (0, ly), **layer_groups(ly, groups)}
-    k_need = max(k for _, k, _ in CORRELATION_VALUES)
+    lags = [(k, j) for _, k, j in CORRELATION_VALUES]
     q = qmodel.draw_q(lx, ly, "uniform", seed=ss)
     keep = {int(n) for n in hist_n}
     records, fields = [], {}
@@ -264,9 +317,9 @@ def realization(ss, index: int = 0, *, lx: int, ly: int, n_iter: int = 100, top:
                    "df_rms": it.df_rms, "q_dev_max": float(np.abs(it.q - q).max()),
                    "clipped": it.clipped}
             for prefix, d in (("C", dF), ("Cq", dq)):
-                c = _correlation_values(correlation, d[:, a:b], k_need)
-                for label, k, j in CORRELATION_VALUES:
-                    row[prefix + label[1:]] = float(c.get((k, j), np.nan))
+                c = correlation_at(d[:, a:b], lags)
+                for (label, _, _), value in zip(CORRELATION_VALUES, c):
+                    row[prefix + label[1:]] = float(value)
             records.append(row)
         if it.n in keep:
             fields[it.n] = {"F": F.copy(), "q": qf}
@@ -459,17 +512,6 @@ def ensemble_tables(results, *, group: str = "all", fit_ranges=DEFAULT_FIT_RANGE
     return out
 
 
-def _correlation_values(correlation, delta, k_need: int) -> pd.Series:
-    """C by (k, j) of one group's rows, for k up to ``k_need``; separations the group
-    is too small for (or has no usable row pair at: NaN q rows) are left out."""
-    for k_max in range(min(k_need, delta.shape[1] - 1), -1, -1):
-        try:
-            return correlation(delta, k_max).set_index(["k", "j"])["C"]
-        except ValueError:  # no usable row pair at some k <= k_max
-            continue
-    return pd.Series(dtype=float)
-
-
 def _exponent(n, ds) -> float:
     from gnet.analysis.fits import fit_power_law
 
@@ -488,8 +530,10 @@ def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
 #: Version of the results of :func:`gnet.crossover.realization`, part of the key of the
 #: saved realizations (``gnet crossover`` and ``gnet paper`` share them): bump it when
 #: the iteration or its record changes. 2: saved as data-only :mod:`gnet.records` (the
-#: caches of version 1, in the old format, are never read).
-RECORD_VERSION = 2
+#: caches of version 1, in the old format, are never read). 3: the networks are solved
+#: with the odd rows eliminated (:data:`ELIMINATE`) and C_k(j) summed directly
+#: (:func:`gnet.analysis.correlations.correlation_at`): the same values to round-off.
+RECORD_VERSION = 3
 
 
 def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,

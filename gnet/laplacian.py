@@ -58,6 +58,7 @@ except ImportError:  # pragma: no cover - exercised only where cvxopt is missing
 
 METHODS = ("auto", "cholmod", "splu", "amg")
 ORDERINGS = ("auto", "amd", "nd")
+ELIMINATIONS = ("none", "independent")
 #: Free nodes from which ``ordering="auto"`` uses nested dissection (when positions are known).
 ND_MIN_NODES = 20_000
 #: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
@@ -454,6 +455,114 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     return out
 
 
+@numba.njit(cache=True)
+def _independent_free(indptr, indices, blocked):
+    """A maximal set of free nodes no two of which share an edge: greedy in index order
+    on the lower-triangle CSC pattern of L_FF (column c: diagonal first, then its
+    neighbours of larger index). ``blocked`` (nf,) bool marks nodes never taken (it is
+    copied). On the diamond lattice this is exactly the free nodes of the odd rows."""
+    take = np.zeros(blocked.size, np.bool_)
+    stop = blocked.copy()
+    for c in range(blocked.size):
+        if not stop[c]:
+            take[c] = True
+            for p in range(indptr[c] + 1, indptr[c + 1]):
+                stop[indices[p]] = True
+    return take
+
+
+@numba.njit(cache=True)
+def _mesh_pair(a, b, fixed_pos):
+    return a != b and (fixed_pos[a] < 0 or fixed_pos[b] < 0)
+
+
+@numba.njit(cache=True)
+def _star_mesh(i, j, red, fixed_pos, elim):
+    """The star-mesh transform of every eliminated free node (``elim``, by reduced index).
+
+    Returns ``ptr, inc_edge, inc_other`` (CSR by reduced index: the edges of every
+    eliminated node and their other ends), ``keep`` (the edges touching no eliminated
+    node), and per mesh edge ``mesh_p, mesh_q`` (the two positions in ``inc_edge`` it
+    joins), ``mesh_v`` (its star's reduced index), ``mesh_i, mesh_j`` (its end nodes).
+    Pairs of edges that end on the same node, or both on fixed nodes, make no mesh edge:
+    they add nothing to the free nodes' equations."""
+    n_e = i.size
+    nf = elim.size
+    deg = np.zeros(nf + 1, np.int64)
+    n_keep = 0
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and elim[a]:
+            deg[a + 1] += 1
+        elif b >= 0 and elim[b]:
+            deg[b + 1] += 1
+        else:
+            n_keep += 1
+    ptr = np.cumsum(deg)
+    inc_edge = np.empty(ptr[nf], np.int64)
+    inc_other = np.empty(ptr[nf], np.int64)
+    keep = np.empty(n_keep, np.int64)
+    fill = ptr[:nf].copy()
+    t = 0
+    for e in range(n_e):
+        a, b = red[i[e]], red[j[e]]
+        if a >= 0 and elim[a]:
+            inc_edge[fill[a]], inc_other[fill[a]] = e, j[e]
+            fill[a] += 1
+        elif b >= 0 and elim[b]:
+            inc_edge[fill[b]], inc_other[fill[b]] = e, i[e]
+            fill[b] += 1
+        else:
+            keep[t] = e
+            t += 1
+    n_mesh = 0
+    for v in range(nf):
+        for p in range(ptr[v], ptr[v + 1]):
+            for q in range(p + 1, ptr[v + 1]):
+                if _mesh_pair(inc_other[p], inc_other[q], fixed_pos):
+                    n_mesh += 1
+    mesh_p = np.empty(n_mesh, np.int64)
+    mesh_q = np.empty(n_mesh, np.int64)
+    mesh_v = np.empty(n_mesh, np.int64)
+    t = 0
+    for v in range(nf):
+        for p in range(ptr[v], ptr[v + 1]):
+            for q in range(p + 1, ptr[v + 1]):
+                if _mesh_pair(inc_other[p], inc_other[q], fixed_pos):
+                    mesh_p[t], mesh_q[t], mesh_v[t] = p, q, v
+                    t += 1
+    return (ptr, inc_edge, inc_other, keep, mesh_p, mesh_q, mesh_v,
+            inc_other[mesh_p], inc_other[mesh_q])
+
+
+@numba.njit(cache=True)
+def _star_mesh_stiffness(k, ptr, inc_edge, keep, mesh_p, mesh_q, mesh_v):
+    """Spring constants of the reduced network: the kept edges' own, then k_p k_q / d_v
+    for every mesh edge (d_v: the sum of its star's spring constants, which is L_vv; a
+    sum of positive terms, so the transform has no cancellation). Returns ``(k', d)``."""
+    d = np.zeros(ptr.size - 1)
+    for v in range(ptr.size - 1):
+        for p in range(ptr[v], ptr[v + 1]):
+            d[v] += k[inc_edge[p]]
+    out = np.empty(keep.size + mesh_p.size)
+    for t in range(keep.size):
+        out[t] = k[keep[t]]
+    for t in range(mesh_p.size):
+        out[keep.size + t] = k[inc_edge[mesh_p[t]]] * k[inc_edge[mesh_q[t]]] / d[mesh_v[t]]
+    return out, d
+
+
+@numba.njit(cache=True)
+def _star_centres(y, k, d, ptr, inc_edge, inc_other, centres, free_nodes):
+    """Fill in ``y`` (all nodes) the displacement of every eliminated node ``centres``
+    (reduced indices): the k-weighted mean of its neighbours' (force balance)."""
+    for v in centres:
+        s = 0.0
+        for p in range(ptr[v], ptr[v + 1]):
+            s += k[inc_edge[p]] * y[inc_other[p]]
+        y[free_nodes[v]] = s / d[v]
+
+
 class LaplacianSolver:
     """Solve L y = 0 with Dirichlet nodes, for one sparsity pattern and many stiffnesses.
 
@@ -483,6 +592,19 @@ class LaplacianSolver:
         CHOLMOD elimination order: its own AMD, or gnet's geometric nested dissection
         (needs ``pos``). ``"auto"``: nested dissection from :data:`ND_MIN_NODES` free
         nodes when ``pos`` is given, else AMD. Ignored by the other methods.
+    eliminate : {"none", "independent"}
+        ``"independent"`` (CHOLMOD only): before factoring, eliminate exactly a maximal
+        set of free nodes no two of which share an edge (:func:`_independent_free`; on
+        the diamond lattice the free nodes of the odd rows, half of them) by the
+        star-mesh transform: each such node v with springs k_p to its neighbours is
+        replaced by springs k_p k_q / Σk between every pair of them, which is Gaussian
+        elimination of v written with positive terms only. CHOLMOD then factors the
+        Schur complement (half the unknowns, ~60 % of the factorization time on a
+        128 x 500 lattice) and the eliminated nodes get the k-weighted mean of their
+        neighbours' displacements. The same displacements as ``"none"`` to round-off
+        (tested to 1e-10 relative), not bit for bit. With ``method="auto"`` resolving to
+        another backend it is ignored; a solve whose mesh constants underflow (spring
+        constants spanning ~300 decades) falls back to the full factorization.
 
     Attributes
     ----------
@@ -498,7 +620,7 @@ class LaplacianSolver:
     """
 
     def __init__(self, n_nodes, i, j, fixed_nodes, *, method="auto", on_floating="raise",
-                 pos=None, ordering="auto"):
+                 pos=None, ordering="auto", eliminate="none"):
         if method not in METHODS:
             raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
         if on_floating not in _FLOATING:
@@ -511,6 +633,11 @@ class LaplacianSolver:
             raise ValueError(f"ordering: expected one of {ORDERINGS}, got {ordering!r}")
         if ordering == "nd" and pos is None:
             raise ValueError("ordering='nd' needs the node positions: pass pos=")
+        if eliminate not in ELIMINATIONS:
+            raise ValueError(f"eliminate: expected one of {ELIMINATIONS}, got {eliminate!r}")
+        if eliminate != "none" and method not in ("auto", "cholmod"):
+            raise ValueError(f"eliminate={eliminate!r} needs method='cholmod' (or 'auto'), "
+                             f"got method={method!r}")
         n = as_int("n_nodes", n_nodes, minimum=1)
         self.n_nodes = n
         self.i = as_indices("i", i, n, item="edge")
@@ -559,8 +686,30 @@ class LaplacianSolver:
         self._symbolic = None
         self._pattern = None
         self._last = None
+        self._star = None
+        if eliminate == "independent" and method == "cholmod" and nf:
+            self._star = self._setup_star(red, fixed_pos, ordering if pos is not None else "amd")
+        self.eliminate = "none" if self._star is None else eliminate
         self.residual = np.nan
         self.n_solves = 0
+
+    def _setup_star(self, red, fixed_pos, ordering):
+        """The star-mesh elimination of ``eliminate="independent"``: the eliminated
+        nodes' stars and an inner solver for the reduced network (the kept edges plus
+        the mesh edges; the eliminated nodes are left isolated and excluded)."""
+        loops = np.zeros(self.n_free, bool)
+        self_loop = self.i == self.j
+        loops[red[self.i[self_loop]][red[self.i[self_loop]] >= 0]] = True
+        elim = _independent_free(self._indptr, self._indices, loops)
+        ptr, inc_edge, inc_other, keep, mp, mq, mv, mi, mj = _star_mesh(
+            self.i, self.j, red, fixed_pos, elim)
+        inner = LaplacianSolver(self.n_nodes, np.concatenate([self.i[keep], mi]),
+                                np.concatenate([self.j[keep], mj]), self.fixed_nodes,
+                                method="cholmod", on_floating="exclude", pos=self._pos,
+                                ordering=ordering)
+        return {"inner": inner, "ptr": ptr, "inc_edge": inc_edge, "inc_other": inc_other,
+                "keep": keep, "mesh_p": mp, "mesh_q": mq, "mesh_v": mv,
+                "centres": np.flatnonzero(elim)}
 
     def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
         n = self.n_nodes
@@ -579,7 +728,8 @@ class LaplacianSolver:
         return (
             f"LaplacianSolver(method={self.method!r}, ordering={self.ordering!r}, nodes={self.n_nodes}, free={self.n_free}, "
             f"fixed={self.fixed_nodes.size}, floating={self.floating.size}, nnz={self._nnz}, "
-            f"solves={self.n_solves}, residual={self.residual:.2e})"
+            f"solves={self.n_solves}, residual={self.residual:.2e}"
+            + (f", eliminate={self.eliminate!r})" if self.eliminate != "none" else ")")
         )
 
     def elimination_order(self) -> np.ndarray:
@@ -625,7 +775,10 @@ class LaplacianSolver:
         y[self.fixed_nodes] = yd
         if self.n_free:
             low = self._lower(k)
-            y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
+            if self._star is not None:
+                y_free = self._solve_star(k, yd, low, rhs)
+            else:
+                y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
             res, norm = _residual_norms(self._indptr, self._indices, low, y_free, rhs)
             self.residual = float(res / norm) if norm > 0 else float(res)
             y[self.free_nodes] = y_free
@@ -659,6 +812,17 @@ class LaplacianSolver:
         b = cvxopt.matrix(rhs)
         _cholmod.solve(self._symbolic, b)
         return np.array(b).ravel()
+
+    def _solve_star(self, k, yd, low, rhs):
+        st = self._star
+        k_mesh, d = _star_mesh_stiffness(k, st["ptr"], st["inc_edge"], st["keep"],
+                                         st["mesh_p"], st["mesh_q"], st["mesh_v"])
+        if not np.all(k_mesh > 0):  # k_p k_q / d underflowed: factor the full system
+            return self._solve_cholmod(low, rhs)
+        y = st["inner"].solve(k_mesh, yd)
+        _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_other"], st["centres"],
+                      self.free_nodes)
+        return y[self.free_nodes]
 
     def _solve_splu(self, low, rhs):
         lu = spla.splu(self._full(low), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})

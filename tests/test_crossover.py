@@ -71,12 +71,13 @@ def test_record_subset_and_solver_reuse(run16, monkeypatch):
     real = laplacian.LaplacianSolver.__init__
 
     def counting(self, *a, **k):
-        solves.append(1)
+        solves.append(k.get("eliminate", "none"))
         real(self, *a, **k)
 
     monkeypatch.setattr(laplacian.LaplacianSolver, "__init__", counting)
     sub = list(crossover.iterate(16, 60, n_iter=40, q=q, record=[3, 0, 20]))
-    assert len(solves) == 1  # one analysis for all networks
+    # one analysis for all networks: the solver, and the inner one of its eliminated system
+    assert solves == [crossover.ELIMINATE, "none"]
     assert [it.n for it in sub] == [0, 3, 20]
     for it in sub:
         np.testing.assert_array_equal(it.net.force, its[it.n].net.force)

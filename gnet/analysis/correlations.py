@@ -74,14 +74,7 @@ def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
     if k_max >= n_rows:
         raise ValueError(f"k_max: {k_max} needs at least {k_max + 1} rows, group {group!r} "
                          f"has {n_rows}; lower k_max or use larger groups")
-    row_ok = ~np.isnan(d).any(axis=2)
-    clean = np.where(row_ok[..., None], d, 0.0)
-    norm = np.einsum("rlm,rlm->rl", clean, clean)
-    # a row whose fluctuations are round-off (rms below 1e-12 of the realization's largest
-    # |δ|, e.g. the q-model's uniformly loaded top row) is constant: left out like NaN rows
-    scale = np.abs(clean).reshape(R, -1).max(axis=1)
-    row_ok &= norm > lx * (1e-12 * scale[:, None]) ** 2
-    weight = np.where(row_ok, 1.0 / np.where(row_ok, norm, 1.0), 0.0)  # 1/Σ_m δ_l², 0 if out
+    clean, row_ok, weight = _row_weights(d)
     # X_r(k, j) = Σ_l w_l Σ_m δ_l[m] δ_{l+k}[m+j]: a cross-correlation periodic in m and
     # open in l, done by one 2-D FFT per realization; padding the rows to n_rows + k_max
     # keeps lags up to k_max free of wrap-around. Left-out rows are zero in both factors.
@@ -110,6 +103,57 @@ def correlation(delta, k_max: int, *, group: str = "all") -> pd.DataFrame:
     out.attrs.update(realizations=R, k_max=k_max, skipped_pairs=skipped,
                      C_err_method="sem over realizations" if R > 1 else
                      "none (single realization)")
+    return out
+
+
+def _row_weights(d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(clean, row_ok, weight)`` of fluctuation fields d (R, n_rows, L_x): d with the
+    left-out rows zeroed, which rows are used, and 1/Σ_m δ_l² (0 for a left-out row)."""
+    R, n_rows, lx = d.shape
+    row_ok = ~np.isnan(d).any(axis=2)
+    clean = np.where(row_ok[..., None], d, 0.0)
+    norm = np.einsum("rlm,rlm->rl", clean, clean)
+    # a row whose fluctuations are round-off (rms below 1e-12 of the realization's largest
+    # |δ|, e.g. the q-model's uniformly loaded top row) is constant: left out like NaN rows
+    scale = np.abs(clean).reshape(R, -1).max(axis=1)
+    row_ok &= norm > lx * (1e-12 * scale[:, None]) ** 2
+    weight = np.where(row_ok, 1.0 / np.where(row_ok, norm, 1.0), 0.0)
+    return clean, row_ok, weight
+
+
+def correlation_at(delta, lags) -> np.ndarray:
+    """C_k(j) at a few lags (k, j) only, by the direct double sum: no FFT, no table.
+
+    The same quantity as :func:`correlation` (same left-out rows, same average over
+    (realization, row) pairs), equal to it to round-off (tested), for loops that need one
+    or two values per field, such as every network of a crossover run.
+
+    Parameters
+    ----------
+    delta : array (R, n_rows, L_x)
+        Fluctuation fields, as for :func:`correlation` (not re-validated: pass arrays
+        from :func:`fluctuations`).
+    lags : sequence of (k, j)
+        Separations, k >= 0 vertical, j horizontal (periodic, taken mod L_x).
+
+    Returns
+    -------
+    (len(lags),) float
+        C_k(j); NaN for a lag with k >= n_rows or with some separation k' <= k at which
+        no row pair is usable (where :func:`correlation` refuses a k_max >= k').
+    """
+    d = np.asarray(delta, dtype=float)
+    n_rows = d.shape[1]
+    clean, row_ok, weight = _row_weights(d)
+    out = np.full(len(lags), np.nan)
+    k_top = min(max((k for k, _ in lags), default=0), n_rows - 1)
+    pairs = [int((row_ok[:, : n_rows - k] & row_ok[:, k:]).sum()) for k in range(k_top + 1)]
+    usable = np.cumprod([p > 0 for p in pairs]).astype(bool)
+    for t, (k, j) in enumerate(lags):
+        if k < n_rows and usable[k]:
+            ahead = np.roll(clean[:, k:], -j, axis=2)  # ahead[..., m] = δ_{l+k}[m + j]
+            s = np.einsum("rl,rlm,rlm->", weight[:, : n_rows - k], clean[:, : n_rows - k], ahead)
+            out[t] = s / pairs[k]
     return out
 
 

@@ -819,7 +819,15 @@ class LaplacianSolver:
                                          st["mesh_p"], st["mesh_q"], st["mesh_v"])
         if not np.all(k_mesh > 0):  # k_p k_q / d underflowed: factor the full system
             return self._solve_cholmod(low, rhs)
-        y = st["inner"].solve(k_mesh, yd)
+        # the inner solver's own steps, without its validation, scaling and residual
+        # (k_mesh <= max k < 1; the residual is taken on the whole system by solve())
+        inner = st["inner"]
+        y = np.full(self.n_nodes, np.nan)
+        y[self.fixed_nodes] = yd
+        if inner.n_free:
+            b = np.bincount(inner._rhs_free, minlength=inner.n_free,
+                            weights=k_mesh[inner._rhs_edge] * yd[inner._rhs_fixed])
+            y[inner.free_nodes] = inner._solve_cholmod(inner._lower(k_mesh), b)
         _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_other"], st["centres"],
                       self.free_nodes)
         return y[self.free_nodes]

@@ -536,20 +536,60 @@ def _star_mesh(i, j, red, fixed_pos, elim):
 
 
 @numba.njit(cache=True)
-def _star_mesh_stiffness(k, ptr, inc_edge, keep, mesh_p, mesh_q, mesh_v):
-    """Spring constants of the reduced network: the kept edges' own, then k_p k_q / d_v
+def _star_system(k, yd, ptr, inc_edge, keep, mesh_p, mesh_q, mesh_v, slot_a, slot_b, slot_off,
+                 nnz, rhs_free, rhs_edge, rhs_fixed, n_free):
+    """The reduced system of the star-mesh elimination for spring constants ``k``.
+
+    The reduced network's spring constants are the kept edges' own, then k_p k_q / d_v
     for every mesh edge (d_v: the sum of its star's spring constants, which is L_vv; a
-    sum of positive terms, so the transform has no cancellation). Returns ``(k', d)``."""
+    sum of positive terms, so the transform has no cancellation). Returns the lower CSC
+    values and the right-hand side of the inner solver's pattern (``slot_*``, ``rhs_*``),
+    ``d`` and whether every mesh constant is > 0 (False: one underflowed)."""
     d = np.zeros(ptr.size - 1)
     for v in range(ptr.size - 1):
         for p in range(ptr[v], ptr[v + 1]):
             d[v] += k[inc_edge[p]]
-    out = np.empty(keep.size + mesh_p.size)
+    kv = np.empty(keep.size + mesh_p.size)
     for t in range(keep.size):
-        out[t] = k[keep[t]]
+        kv[t] = k[keep[t]]
+    ok = True
     for t in range(mesh_p.size):
-        out[keep.size + t] = k[inc_edge[mesh_p[t]]] * k[inc_edge[mesh_q[t]]] / d[mesh_v[t]]
-    return out, d
+        g = k[inc_edge[mesh_p[t]]] * k[inc_edge[mesh_q[t]]] / d[mesh_v[t]]
+        ok = ok and g > 0
+        kv[keep.size + t] = g
+    low = _assemble_lower(kv, slot_a, slot_b, slot_off, nnz)
+    rhs = np.zeros(n_free)
+    for t in range(rhs_free.size):
+        rhs[rhs_free[t]] += kv[rhs_edge[t]] * yd[rhs_fixed[t]]
+    return low, rhs, d, ok
+
+
+@numba.njit(cache=True)
+def _kcl_norms(k, i, j, y, red):
+    """(‖L_FF y_F − b‖₂, ‖b‖₂) edge by edge, without the matrix: the residual of a free
+    node is the net force Σ k (y_node − y_other) of its springs (Kirchhoff's current
+    law), b its springs' Σ k y_fixed. ``y``: all displacements (fixed ones imposed);
+    ``red``: the reduced index of every free node, −1 otherwise (edges to nodes that
+    are neither free nor fixed, i.e. excluded floating ones, are skipped: NaN)."""
+    r = np.zeros(red.max() + 1)
+    b = np.zeros(red.max() + 1)
+    for e in range(k.size):
+        a, c = red[i[e]], red[j[e]]
+        f = k[e] * (y[i[e]] - y[j[e]])
+        if a >= 0 and np.isfinite(f):
+            r[a] += f
+            if c < 0:
+                b[a] += k[e] * y[j[e]]
+        if c >= 0 and np.isfinite(f):
+            r[c] -= f
+            if a < 0:
+                b[c] += k[e] * y[i[e]]
+    res = 0.0
+    norm = 0.0
+    for t in range(r.size):
+        res += r[t] * r[t]
+        norm += b[t] * b[t]
+    return np.sqrt(res), np.sqrt(norm)
 
 
 @numba.njit(cache=True)
@@ -709,7 +749,7 @@ class LaplacianSolver:
                                 ordering=ordering)
         return {"inner": inner, "ptr": ptr, "inc_edge": inc_edge, "inc_other": inc_other,
                 "keep": keep, "mesh_p": mp, "mesh_q": mq, "mesh_v": mv,
-                "centres": np.flatnonzero(elim)}
+                "centres": np.flatnonzero(elim), "red": red}
 
     def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
         n = self.n_nodes
@@ -769,16 +809,19 @@ class LaplacianSolver:
                     f"{float(k_min)!r} to {float(k_max)!r}): their ratio underflows "
                     "double precision, so the system is numerically singular; bring them "
                     "within ~1e300 of each other")
+        y = self._solve_star(k, yd) if self._star is not None else None
+        if y is not None:  # the eliminated system, its residual taken on the whole one
+            res, norm = _kcl_norms(k, self.i, self.j, y, self._star["red"])
+            self.residual = float(res / norm) if norm > 0 else float(res)
+            self.n_solves += 1
+            return y
         rhs = np.bincount(self._rhs_free, weights=k[self._rhs_edge] * yd[self._rhs_fixed],
                           minlength=self.n_free)
         y = np.full(self.n_nodes, np.nan)
         y[self.fixed_nodes] = yd
         if self.n_free:
             low = self._lower(k)
-            if self._star is not None:
-                y_free = self._solve_star(k, yd, low, rhs)
-            else:
-                y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
+            y_free = getattr(self, f"_solve_{self.method}")(low, rhs)
             res, norm = _residual_norms(self._indptr, self._indices, low, y_free, rhs)
             self.residual = float(res / norm) if norm > 0 else float(res)
             y[self.free_nodes] = y_free
@@ -813,24 +856,25 @@ class LaplacianSolver:
         _cholmod.solve(self._symbolic, b)
         return np.array(b).ravel()
 
-    def _solve_star(self, k, yd, low, rhs):
+    def _solve_star(self, k, yd):
+        """All displacements by the star-mesh elimination, or None when a mesh constant
+        underflows (then :meth:`solve` factors the full system)."""
         st = self._star
-        k_mesh, d = _star_mesh_stiffness(k, st["ptr"], st["inc_edge"], st["keep"],
-                                         st["mesh_p"], st["mesh_q"], st["mesh_v"])
-        if not np.all(k_mesh > 0):  # k_p k_q / d underflowed: factor the full system
-            return self._solve_cholmod(low, rhs)
-        # the inner solver's own steps, without its validation, scaling and residual
-        # (k_mesh <= max k < 1; the residual is taken on the whole system by solve())
         inner = st["inner"]
+        low, b, d, ok = _star_system(k, yd, st["ptr"], st["inc_edge"], st["keep"],
+                                     st["mesh_p"], st["mesh_q"], st["mesh_v"], inner._slot_a,
+                                     inner._slot_b, inner._slot_off, inner._nnz,
+                                     inner._rhs_free, inner._rhs_edge, inner._rhs_fixed,
+                                     inner.n_free)
+        if not ok:
+            return None
         y = np.full(self.n_nodes, np.nan)
         y[self.fixed_nodes] = yd
-        if inner.n_free:
-            b = np.bincount(inner._rhs_free, minlength=inner.n_free,
-                            weights=k_mesh[inner._rhs_edge] * yd[inner._rhs_fixed])
-            y[inner.free_nodes] = inner._solve_cholmod(inner._lower(k_mesh), b)
+        if inner.n_free:  # the inner solver's own steps, without its validation and scaling
+            y[inner.free_nodes] = inner._solve_cholmod(low, b)
         _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_other"], st["centres"],
                       self.free_nodes)
-        return y[self.free_nodes]
+        return y
 
     def _solve_splu(self, low, rhs):
         lu = spla.splu(self._full(low), permc_spec="MMD_AT_PLUS_A", options={"SymmetricMode": True})

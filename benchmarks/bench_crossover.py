@@ -33,13 +33,25 @@ from pathlib import Path
 
 import numpy as np
 import scipy.sparse.linalg as spla
-from _timing import best  # benchmarks/_timing.py (scripts run from this folder)
 
 from gnet import crossover, laplacian, lattice, qmodel
 
 
 def _load() -> float:
     return round(os.getloadavg()[0], 2)
+
+
+def _timed(f, repeat: int = 1) -> tuple[float, float]:
+    """(wall, CPU) seconds of ``f()``, each the best of ``repeat`` runs. On the shared
+    machine the process waits for a core much of the time, so the CPU time (all threads
+    of this process) is the steadier of the two."""
+    wall, cpu = [], []
+    for _ in range(repeat):
+        w, c = time.perf_counter(), time.process_time()
+        f()
+        wall.append(time.perf_counter() - w)
+        cpu.append(time.process_time() - c)
+    return round(min(wall), 3), round(min(cpu), 3)
 
 
 def resolve(lx: int, ly: int, n: int = 20) -> dict:
@@ -59,15 +71,18 @@ def resolve(lx: int, ly: int, n: int = 20) -> dict:
     plain.solve(ks[0], values)
     star.solve(ks[0], values)
     inner = star._star["inner"]
-    t = {"plain": [], "star": [], "floor_full": [], "floor_reduced": []}
+    t = {"plain": [], "star": [], "floor_full": [], "floor_reduced": [], "plain_cpu": [],
+         "star_cpu": []}
     diff = 0.0
     for k in ks:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         y0 = plain.solve(k, values)
         t["plain"].append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        t["plain_cpu"].append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
         y1 = star.solve(k, values)
         t["star"].append(time.perf_counter() - t0)
+        t["star_cpu"].append(time.process_time() - c0)
         diff = max(diff, float(np.abs(y1 - y0).max() / np.abs(y0).max()))
         for name, s in (("floor_full", plain), ("floor_reduced", inner)):
             b = cvxopt.matrix(np.ones(s.n_free))
@@ -90,7 +105,7 @@ def iterations(lx: int, ly: int, n_iter: int) -> dict:
     out = {"size": f"{lx}x{ly}", "networks": n_iter + 1}
     for name, how in (("star", "independent"), ("plain", "none")):
         crossover.ELIMINATE = how
-        out[name + "_s"] = round(best(run, repeat=2), 3)
+        out[name + "_s"], out[name + "_cpu_s"] = _timed(run, repeat=2)
     crossover.ELIMINATE = "independent"
     stiff = [it.net.stiffness for it in crossover.iterate(lx, ly, n_iter=n_iter, q=q)]
     net = lattice.geometry(lx, ly)
@@ -101,12 +116,14 @@ def iterations(lx: int, ly: int, n_iter: int) -> dict:
     for k in stiff:
         L = laplacian.laplacian_matrix(net, k).tocsr()
         mats.append((L[free][:, free].tocsc(), -(L[free][:, fixed] @ values)))
-    t0 = time.perf_counter()
-    for A, b in mats:
-        spla.spsolve(A, b)
-    out["spsolve_s"] = round(time.perf_counter() - t0, 3)
-    out["spsolve_over_star"] = round(out["spsolve_s"] / out["star_s"], 2)
-    out["spsolve_over_plain"] = round(out["spsolve_s"] / out["plain_s"], 2)
+    def baseline():
+        for A, b in mats:
+            spla.spsolve(A, b)
+
+    out["spsolve_s"], out["spsolve_cpu_s"] = _timed(baseline)
+    for t in ("", "_cpu"):
+        out[f"spsolve_over_star{t}"] = round(out[f"spsolve{t}_s"] / out[f"star{t}_s"], 2)
+        out[f"spsolve_over_plain{t}"] = round(out[f"spsolve{t}_s"] / out[f"plain{t}_s"], 2)
     out["load"] = [load0, _load()]
     return out
 
@@ -122,7 +139,7 @@ def quick_realization(repeat: int = 3) -> dict:
     out = {"size": f"{lx}x{p.ly}", "networks": p.n_iter + 1}
     for name, how in (("star", "independent"), ("plain", "none")):
         crossover.ELIMINATE = how
-        out[name + "_s"] = round(best(run, repeat=repeat), 3)
+        out[name + "_s"], out[name + "_cpu_s"] = _timed(run, repeat=repeat)
     crossover.ELIMINATE = "independent"
     out["load"] = [load0, _load()]
     return out
@@ -140,16 +157,12 @@ def _child(lx: int, ly: int, n_iter: int) -> dict:
              "quick_realization": lambda: crossover.realization(
                  np.random.SeedSequence(0), lx=p.crossover[0][0], ly=p.ly, n_iter=p.n_iter,
                  hist_n=p.hist_n)}
-    out = {}
-    for name, call in calls.items():
-        w, c = time.perf_counter(), time.process_time()
-        call()
-        out[name] = [time.perf_counter() - w, time.process_time() - c]
-    return out
+    return {name: _timed(call) for name, call in calls.items()}
 
 
-def before_after(before: str, lx: int, ly: int, n_iter: int, rounds: int) -> dict:
-    here = str(Path(__file__).resolve().parents[1])
+def before_after(before: str, after: str | None, lx: int, ly: int, n_iter: int,
+                 rounds: int) -> dict:
+    here = after or str(Path(__file__).resolve().parents[1])
     runs = {"before": [], "after": []}
     load0 = _load()
     for _ in range(rounds):
@@ -174,6 +187,8 @@ def main(argv=None) -> int:
     ap.add_argument("--n-iter", type=int, default=100)
     ap.add_argument("--json", default=None)
     ap.add_argument("--before", default=None, help="folder holding an older gnet package")
+    ap.add_argument("--after", default=None, help="folder holding the newer gnet package "
+                    "(default: this checkout)")
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     a = ap.parse_args(argv)
@@ -181,7 +196,7 @@ def main(argv=None) -> int:
         print(json.dumps(_child(a.lx, a.ly, a.n_iter)))
         return 0
     if a.before:
-        res = before_after(a.before, a.lx, a.ly, a.n_iter, a.rounds)
+        res = before_after(a.before, a.after, a.lx, a.ly, a.n_iter, a.rounds)
         for call in ("iterate", "quick_realization"):
             print(f"{call}: before {res[f'before_{call}_wall_s']} s wall "
                   f"({res[f'before_{call}_cpu_s']} s CPU), after {res[f'after_{call}_wall_s']} s "
@@ -196,15 +211,19 @@ def main(argv=None) -> int:
     r = res["resolve"]
     print(f"one re-solve {r['size']}: eliminated {r['star_ms']} ms (median "
           f"{r['star_median_ms']}), plain {r['plain_ms']} ms ({r['plain_median_ms']}); "
+          f"CPU {r['star_cpu_ms']} / {r['plain_cpu_ms']} ms; "
           f"CHOLMOD floor: reduced {r['floor_reduced_ms']} ms, full {r['floor_full_ms']} ms; "
           f"max rel diff {r['max_rel_diff']:.1e}; load {r['load']}")
     res["iterations"] = it = iterations(a.lx, a.ly, a.n_iter)
-    print(f"{it['networks']} networks {it['size']}: iterate {it['star_s']} s (plain solver "
-          f"{it['plain_s']} s); {it['networks']} x spsolve {it['spsolve_s']} s: "
-          f"{it['spsolve_over_star']}x ({it['spsolve_over_plain']}x); load {it['load']}")
+    print(f"{it['networks']} networks {it['size']}: iterate {it['star_s']} s, CPU "
+          f"{it['star_cpu_s']} s (plain solver {it['plain_s']} s, {it['plain_cpu_s']} s); "
+          f"{it['networks']} x spsolve {it['spsolve_s']} s, CPU {it['spsolve_cpu_s']} s: "
+          f"{it['spsolve_over_star']}x wall, {it['spsolve_over_star_cpu']}x CPU (plain solver "
+          f"{it['spsolve_over_plain']}x, {it['spsolve_over_plain_cpu']}x); load {it['load']}")
     res["quick_realization"] = qr = quick_realization()
-    print(f"one gnet paper --quick crossover realization {qr['size']}: {qr['star_s']} s "
-          f"(plain solver {qr['plain_s']} s); load {qr['load']}")
+    print(f"one gnet paper --quick crossover realization {qr['size']}: {qr['star_s']} s, CPU "
+          f"{qr['star_cpu_s']} s (plain solver {qr['plain_s']} s, {qr['plain_cpu_s']} s); "
+          f"load {qr['load']}")
     if a.json:
         from gnet._files import write_text
 

@@ -50,7 +50,6 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable, Iterator
 
-import numba
 import numpy as np
 import pandas as pd
 
@@ -211,19 +210,14 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
         F_prev[:-1][bad] = F_FLOOR
 
 
-@numba.njit(cache=True)
-def _spring_constants(q, F):
+def _spring_constants(q, F) -> np.ndarray:
     """The lattice's spring constants (E,) in edge order for targets q (ly−1, lx) and
     forces F (ly, lx), F > 0: k^l = qF, k^r = (1 − q)F (ΔY = 1), the values of
     :func:`gnet.qmodel.spring_constants` bit for bit, without its validation (``q`` was
-    checked once by :func:`iterate`, F is floored by the loop) and read-only."""
-    ly1, lx = q.shape
-    k = np.empty(2 * ly1 * lx)
-    for r in range(ly1):
-        for c in range(lx):
-            e = 2 * (r * lx + c)
-            k[e] = q[r, c] * F[r, c]
-            k[e + 1] = (1.0 - q[r, c]) * F[r, c]
+    checked once by :func:`iterate`, F is floored by the loop)."""
+    k = np.empty(2 * q.size)
+    k[0::2] = (q * F[:-1]).ravel()
+    k[1::2] = ((1.0 - q) * F[:-1]).ravel()
     return k
 
 

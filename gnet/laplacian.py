@@ -456,36 +456,26 @@ def _nested_dissection(x, y, indptr, indices, leaf):
 
 
 @numba.njit(cache=True)
-def _independent_free(indptr, indices, blocked):
-    """A maximal set of free nodes no two of which share an edge: greedy in index order
-    on the lower-triangle CSC pattern of L_FF (column c: diagonal first, then its
-    neighbours of larger index). ``blocked`` (nf,) bool marks nodes never taken (it is
-    copied). On the diamond lattice this is exactly the free nodes of the odd rows."""
-    take = np.zeros(blocked.size, np.bool_)
+def _star_mesh(i, j, red, fixed_pos, indptr, indices, blocked):
+    """The independent set to eliminate and the star-mesh transform of its nodes.
+
+    First a maximal set of free nodes no two of which share an edge: greedy in index
+    order on the lower-triangle CSC pattern of L_FF (``indptr, indices``; column c holds
+    its diagonal, then its neighbours of larger index), never taking a node ``blocked``
+    (nf,) marks; on the diamond lattice this is exactly the free nodes of the odd rows.
+    Returns ``elim`` (nf,) bool, then ``ptr, inc_edge, inc_other`` (CSR by reduced index:
+    the edges of every eliminated node and their other ends), ``keep`` (the edges
+    touching no eliminated node), and per mesh edge ``mesh_p, mesh_q`` (the two positions
+    in ``inc_edge`` it joins), ``mesh_v`` (its star's reduced index), ``mesh_i, mesh_j``
+    (its end nodes). Pairs of edges that end on the same node, or both on fixed nodes,
+    make no mesh edge: they add nothing to the free nodes' equations."""
+    elim = np.zeros(blocked.size, np.bool_)
     stop = blocked.copy()
     for c in range(blocked.size):
         if not stop[c]:
-            take[c] = True
+            elim[c] = True
             for p in range(indptr[c] + 1, indptr[c + 1]):
                 stop[indices[p]] = True
-    return take
-
-
-@numba.njit(cache=True)
-def _mesh_pair(a, b, fixed_pos):
-    return a != b and (fixed_pos[a] < 0 or fixed_pos[b] < 0)
-
-
-@numba.njit(cache=True)
-def _star_mesh(i, j, red, fixed_pos, elim):
-    """The star-mesh transform of every eliminated free node (``elim``, by reduced index).
-
-    Returns ``ptr, inc_edge, inc_other`` (CSR by reduced index: the edges of every
-    eliminated node and their other ends), ``keep`` (the edges touching no eliminated
-    node), and per mesh edge ``mesh_p, mesh_q`` (the two positions in ``inc_edge`` it
-    joins), ``mesh_v`` (its star's reduced index), ``mesh_i, mesh_j`` (its end nodes).
-    Pairs of edges that end on the same node, or both on fixed nodes, make no mesh edge:
-    they add nothing to the free nodes' equations."""
     n_e = i.size
     nf = elim.size
     deg = np.zeros(nf + 1, np.int64)
@@ -519,7 +509,8 @@ def _star_mesh(i, j, red, fixed_pos, elim):
     for v in range(nf):
         for p in range(ptr[v], ptr[v + 1]):
             for q in range(p + 1, ptr[v + 1]):
-                if _mesh_pair(inc_other[p], inc_other[q], fixed_pos):
+                a, b = inc_other[p], inc_other[q]
+                if a != b and (fixed_pos[a] < 0 or fixed_pos[b] < 0):
                     n_mesh += 1
     mesh_p = np.empty(n_mesh, np.int64)
     mesh_q = np.empty(n_mesh, np.int64)
@@ -528,10 +519,11 @@ def _star_mesh(i, j, red, fixed_pos, elim):
     for v in range(nf):
         for p in range(ptr[v], ptr[v + 1]):
             for q in range(p + 1, ptr[v + 1]):
-                if _mesh_pair(inc_other[p], inc_other[q], fixed_pos):
+                a, b = inc_other[p], inc_other[q]
+                if a != b and (fixed_pos[a] < 0 or fixed_pos[b] < 0):
                     mesh_p[t], mesh_q[t], mesh_v[t] = p, q, v
                     t += 1
-    return (ptr, inc_edge, inc_other, keep, mesh_p, mesh_q, mesh_v,
+    return (elim, ptr, inc_edge, inc_other, keep, mesh_p, mesh_q, mesh_v,
             inc_other[mesh_p], inc_other[mesh_q])
 
 
@@ -634,7 +626,7 @@ class LaplacianSolver:
         nodes when ``pos`` is given, else AMD. Ignored by the other methods.
     eliminate : {"none", "independent"}
         ``"independent"`` (CHOLMOD only): before factoring, eliminate exactly a maximal
-        set of free nodes no two of which share an edge (:func:`_independent_free`; on
+        set of free nodes no two of which share an edge (:func:`_star_mesh`; on
         the diamond lattice the free nodes of the odd rows, half of them) by the
         star-mesh transform: each such node v with springs k_p to its neighbours is
         replaced by springs k_p k_q / Σk between every pair of them, which is Gaussian
@@ -740,9 +732,8 @@ class LaplacianSolver:
         loops = np.zeros(self.n_free, bool)
         self_loop = self.i == self.j
         loops[red[self.i[self_loop]][red[self.i[self_loop]] >= 0]] = True
-        elim = _independent_free(self._indptr, self._indices, loops)
-        ptr, inc_edge, inc_other, keep, mp, mq, mv, mi, mj = _star_mesh(
-            self.i, self.j, red, fixed_pos, elim)
+        elim, ptr, inc_edge, inc_other, keep, mp, mq, mv, mi, mj = _star_mesh(
+            self.i, self.j, red, fixed_pos, self._indptr, self._indices, loops)
         inner = LaplacianSolver(self.n_nodes, np.concatenate([self.i[keep], mi]),
                                 np.concatenate([self.j[keep], mj]), self.fixed_nodes,
                                 method="cholmod", on_floating="exclude", pos=self._pos,

@@ -6,7 +6,8 @@ Iterates R small networks (16 x 200, n = 0..100) and compresses one packing of N
 (default 256) at 1, 10 and 100 Π₀, then pairs every pressure with the iteration of most
 similar P(F), fits Π_eq/Π₀ = c/n (the paper: c = 100), scales δS_N onto δS_MD at
 n = 10 ↔ 10 Π₀ (the paper: 0.030) and tabulates C_0(1), C_2(0) of both systems. About
-20 s; ``gnet paper`` does the same at the paper's sizes.
+5 s on 2 cores (4.2 s measured 2026-12-15, quiet machine, warm numba cache); ``gnet paper``
+does the same at the paper's sizes.
 """
 
 import argparse

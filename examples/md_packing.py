@@ -2,7 +2,8 @@
 
     python examples/md_packing.py [out_dir] [--no-progress]
 
-Takes about ten seconds (Π₀ is searched from δR = 6.25e-4 first). For the paper's
+Takes a few seconds (3.1 s measured 2026-12-15 on a quiet 2-core machine with a warm
+numba cache; Π₀ is searched from δR = 6.25e-4 first). For the paper's
 1024 discs and all stages use ``gnet md --n 1024 --out DIR``.
 """
 

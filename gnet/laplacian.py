@@ -314,9 +314,15 @@ def _residual_norms(indptr, indices, lower, x, b):
             r[row] += lower[p] * x[c]
             if row != c:
                 r[c] += lower[p] * x[row]
+    return _norms(r, b)
+
+
+@numba.njit(cache=True)
+def _norms(r, b):
+    """(‖r‖₂, ‖b‖₂), summed in index order (no threaded BLAS)."""
     res = 0.0
     norm = 0.0
-    for t in range(x.size):
+    for t in range(r.size):
         res += r[t] * r[t]
         norm += b[t] * b[t]
     return np.sqrt(res), np.sqrt(norm)
@@ -666,12 +672,7 @@ def _kcl_norms(k, i, j, y, red):
             r[c] -= f
             if a < 0:
                 b[c] += k[e] * y[i[e]]
-    res = 0.0
-    norm = 0.0
-    for t in range(r.size):
-        res += r[t] * r[t]
-        norm += b[t] * b[t]
-    return np.sqrt(res), np.sqrt(norm)
+    return _norms(r, b)
 
 
 @numba.njit(cache=True)

@@ -1,13 +1,7 @@
 """Contacts and rattlers of a packing, per particle and per packing (paper Secs. III.B, IV.B).
 
-Everything here takes a packing :class:`~gnet.ForceNetwork` as built by
-:func:`gnet.network.packing_network` (discs 0..N−1, bottom wall N, top wall N+1;
-``scalar=False``), whether it came from ``gnet.md`` or from a file (:mod:`gnet.io`),
-in 2D (discs) or 3D (spheres): the dimension d, the compression axis ẑ (y in 2D, z in
-3D, pointing down) and the periodic lengths are the network's; "disc" below means a
-particle of either kind, "vertical" along the axis and "in-plane" normal to it.
-Lengths are reported in units of the packing's mean disc radius a_D (its own mean
-radius, whatever the file's units), so that packings from different sources compare.
+Packings, units and words ("disc" for a particle of either kind, "vertical" along the
+axis) as in :mod:`gnet.analysis.packing`.
 
 Definitions and the choices where the paper is silent
 -----------------------------------------------------

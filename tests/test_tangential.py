@@ -350,8 +350,14 @@ def test_analyze_reports_tangential(tmp_path, capsys, spheres):
     assert main(["analyze", str(S3), "--contacts", str(S3 / "variants" / "contacts_ft.local"),
                  "--wall-types", "2", "--local-columns", FT_COLUMNS, "--no-figures",
                  "--out", str(tmp_path / "out")]) == 0
-    assert "tangential forces: all (used by the stress, not by F and q)" in capsys.readouterr().out
+    assert "tangential forces: all, friction in 1 (sum |ft| > 0.001 sum |f| between particles" \
+        in capsys.readouterr().out
     assert pd.read_csv(tmp_path / "out" / "packings.csv")["tangential"].tolist() == [True]
+    # force vectors of a frictionless packing (LAMMPS walls_3d: fx fy fz are central) are
+    # read, but they are not friction: the line says so
+    assert main(["analyze", str(DATA / "lammps_real" / "walls_3d"), "--wall-types", "2,3",
+                 "--no-figures", "--out", str(tmp_path / "w")]) == 0
+    assert "tangential forces: all, friction in 0 (" in capsys.readouterr().out
 
 
 def test_friction_auto_reads_the_tangential_forces(spheres):

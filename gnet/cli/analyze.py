@@ -333,13 +333,20 @@ def run(args) -> int:
           f"N_C = {int(pk['N_C'].sum())}, Z = {float(pk['Z'].mean()):.3f} "
           f"({float(pk['Z_nr'].mean()):.3f} without rattlers), rattlers "
           f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "
-          f"force-bearing contacts); tangential forces: {_tangential_note(pk)}; tables in {out}")
+          f"force-bearing contacts); tangential forces: {_tangential_note(nets)}; tables in {out}")
     return 0
 
 
-def _tangential_note(pk) -> str:
-    """How many packings carry tangential forces (packings.csv ``tangential``), for the
-    summary line: "none", "all" or "k of n packings"."""
-    k, n = int(pk["tangential"].sum()), len(pk)
-    return "none (normal forces only)" if k == 0 else (
-        "all (used by the stress, not by F and q)" if k == n else f"{k} of {n} packings")
+def _tangential_note(nets) -> str:
+    """How many packings carry tangential forces (packings.csv ``tangential``) and in how
+    many of them those are friction (:func:`gnet.analysis.packing.friction_ratio` above
+    ``FRICTION_FT_RATIO``), for the summary line."""
+    from gnet.analysis.packing import FRICTION_FT_RATIO, friction_ratio
+
+    ratios = [r for r in map(friction_ratio, nets) if r is not None]
+    if not ratios:
+        return "none (normal forces only)"
+    read = "all" if len(ratios) == len(nets) else f"{len(ratios)} of {len(nets)} packings"
+    friction = sum(r > FRICTION_FT_RATIO for r in ratios)
+    return (f"{read}, friction in {friction} (sum |ft| > {FRICTION_FT_RATIO:g} sum |f| between "
+            "particles; used by the stress, not by F and q)")

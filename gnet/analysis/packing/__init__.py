@@ -25,11 +25,13 @@ is a builder and lives outside the analysis layer.
 """
 
 from gnet.analysis.packing.contacts import FRICTION as FRICTION
+from gnet.analysis.packing.contacts import FRICTION_FT_RATIO as FRICTION_FT_RATIO
 from gnet.analysis.packing.contacts import (
     contact_overlap,
     contact_summary,
     find_rattlers,
     force_bearing,
+    friction_ratio,
     mean_radius,
     packing_particles,
     rattler_rule,
@@ -40,7 +42,8 @@ from gnet.analysis.packing.scalar_model import scalar_model
 from gnet.analysis.packing.tabulate import DEFAULT_BIN_WIDTH as DEFAULT_BIN_WIDTH
 from gnet.analysis.packing.tabulate import combine, fit_contacts, packing_tables
 
-__all__ = ["FRICTION", "bottom_K1", "combine", "contact_overlap", "contact_summary",
-           "find_rattlers", "fit_contacts", "force_bearing", "layer_spacing", "mean_radius",
+__all__ = ["FRICTION", "FRICTION_FT_RATIO", "bottom_K1", "combine", "contact_overlap",
+           "contact_summary", "find_rattlers", "fit_contacts", "force_bearing",
+           "friction_ratio", "layer_spacing", "mean_radius",
            "packing_particles", "packing_tables", "pair_correlation", "rattler_rule",
            "scalar_model"]

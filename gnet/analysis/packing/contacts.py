@@ -213,21 +213,30 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
     return n, why
 
 
+def friction_ratio(net: ForceNetwork) -> float | None:
+    """Σ_c |ft_c| / Σ_c |f_c| over the particle–particle contacts (all contacts if there
+    are none): the share of the contact forces that is tangential, which friction makes
+    of order 0.1 at rest and a frictionless code leaves at round-off (see
+    :data:`FRICTION_FT_RATIO`); ``None`` when the network has no tangential forces."""
+    if net.ft is None:
+        return None
+    grains = ~(np.isin(net.kind[net.i], WALLS) | np.isin(net.kind[net.j], WALLS))
+    if not grains.any():
+        grains[:] = True
+    total = float(np.abs(net.force[grains]).sum())
+    return float(np.linalg.norm(net.ft[grains], axis=1).sum()) / total if total > 0 else 0.0
+
+
 def _rule_from_ft(net: ForceNetwork) -> tuple[int, str]:
     """The rule the tangential forces ``net.ft`` imply (:func:`rattler_rule`, evidence
     3 and 4), for a packing whose metadata is silent."""
     free = net.dim + 1
     nofric = f"frictionless, d+1 = {free} force-bearing contacts"
-    if net.ft is None:
+    ratio = friction_ratio(net)
+    if ratio is None:
         return free, (f"{nofric}: assumed, the packing's metadata has no friction or mu and "
                       "the file no tangential forces (use friction='yes' / --friction yes "
                       "for frictional discs)")
-    grains = ~(np.isin(net.kind[net.i], WALLS) | np.isin(net.kind[net.j], WALLS))
-    if not grains.any():
-        grains[:] = True
-    total = float(np.abs(net.force[grains]).sum())
-    ratio = (float(np.linalg.norm(net.ft[grains], axis=1).sum()) / total if total > 0
-             else 0.0)
     if ratio > FRICTION_FT_RATIO:
         return 2, (f"frictional, 2 force-bearing contacts: the file's tangential forces are "
                    f"friction, sum |ft| = {ratio:.2g} sum |f| > {FRICTION_FT_RATIO:g}")

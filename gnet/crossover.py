@@ -55,7 +55,7 @@ import pandas as pd
 
 from gnet import laplacian, lattice, qmodel
 from gnet._validate import as_int
-from gnet.analysis.forces import node_F_q
+from gnet.analysis.forces import lattice_F_q
 from gnet.analysis.summary import strain_deviation
 from gnet.network import ForceNetwork
 
@@ -193,10 +193,15 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
     for n in labels:
         if n > last:
             return
-        solved = _solve(net, solver, _spring_constants(q, F_prev), values, fixed, n)
-        F, q_real, _ = node_F_q(solved)
+        k = _spring_constants(q, F_prev)
+        force, y, meta = _solve(net, solver, k, values, n)
+        F, q_real, _ = lattice_F_q(net.i, net.j, force, net.n_nodes, lx)
         F = F.reshape(ly, lx)
-        if n in wanted:
+        if n in wanted:  # the network is built only for the labels yielded
+            for a in (k, force, y):
+                a.flags.writeable = False
+            solved = net.replace(stiffness=k, force=force, displacement=y, fixed=fixed,
+                                 meta=meta)
             yield _compare(n, solved, F, q_real.reshape(ly, lx)[:-1], q, clipped)
         F_prev = F.copy()
         if top == "unit":
@@ -222,11 +227,11 @@ def _spring_constants(q, F) -> np.ndarray:
     return k
 
 
-def _solve(net, solver, k, values, fixed, n) -> ForceNetwork:
+def _solve(net, solver, k, values, n) -> tuple[np.ndarray, np.ndarray, dict]:
     """:func:`gnet.lattice.solve_lattice` of network n with ``solver``, bit for bit, on
     arrays: the same scaling, solve and F̄ = 1 normalization without the network
-    copies and the re-validation of arrays the loop made itself (one network is built,
-    from read-only arrays)."""
+    copies and the re-validation of arrays the loop made itself. Returns the edge forces
+    (E,) and displacements (N,) at F̄ = 1 and the network's ``meta``."""
     lx = net.meta["lx"]
     shift = laplacian.scale_exponent(k.max())
     ks = np.ldexp(k, -shift)
@@ -242,11 +247,9 @@ def _solve(net, solver, k, values, fixed, n) -> ForceNetwork:
         raise ValueError(f"network {n}: its displacements at F̄ = 1 exceed the float range "
                          "(spring constants too small)")
     force *= scale
-    for a in (k, force, y):
-        a.flags.writeable = False
     meta = dict(net.meta, n=n, solver=solver.method, residual=solver.residual,
                 dY=float(np.ldexp(scale, -shift)))
-    return net.replace(stiffness=k, force=force, displacement=y, fixed=fixed, meta=meta)
+    return force, y, meta
 
 
 def _compare(n, solved, F, q_real, q, clipped=0) -> Iteration:

@@ -39,6 +39,7 @@ wall's F is the total vertical load on it. The tangential forces enter the stres
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -96,14 +97,28 @@ def _is_lattice_layout(net: ForceNetwork) -> bool:
 
 
 def _node_F_q_lattice(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    n, lx = net.n_nodes, net.meta["lx"]
-    F = np.bincount(net.j, weights=net.force, minlength=n)
-    down = np.bincount(net.i, weights=net.force, minlength=n)
-    F[:lx] = down[:lx]  # the top row's F is the force it sends down
+    return lattice_F_q(net.i, net.j, net.force, net.n_nodes, net.meta["lx"])
+
+
+@numba.njit(cache=True)
+def lattice_F_q(i, j, force, n, lx):
+    """``(F, q, down)`` (N,) of :func:`node_F_q` on arrays, for a network with the diamond
+    lattice's layout (see :func:`_is_lattice_layout`; not checked here): edges ``i, j``
+    (E,), upper end first, edge 2u node u's left spring; ``force`` (E,) compressive
+    positive; ``n`` nodes, ``lx`` of them in the top row (whose F is what it sends
+    down). F and down are the sums of ``np.bincount`` (in edge order, from 0), so the
+    values are those of the general path bit for bit. For callers that made the arrays
+    themselves (the crossover loop) and need no :class:`ForceNetwork`."""
+    F = np.zeros(n)
+    down = np.zeros(n)
+    for e in range(force.size):
+        F[j[e]] += force[e]
+        down[i[e]] += force[e]
+    F[:lx] = down[:lx]
     q = np.full(n, np.nan)
-    upper = np.arange(n - lx)
-    sends = down[upper] != 0
-    q[upper[sends]] = net.force[0::2][sends] / down[upper][sends]
+    for u in range(n - lx):
+        if down[u] != 0:
+            q[u] = force[2 * u] / down[u]
     return F, q, down
 
 

@@ -653,17 +653,21 @@ def _star_system(k, yd, ptr, inc_edge, keep, mesh_p, mesh_q, mesh_v, slot_a, slo
 
 
 @numba.njit(cache=True)
-def _kcl_norms(k, i, j, y, red):
+def _kcl_norms(k, i, j, y, red, force):
     """(‖L_FF y_F − b‖₂, ‖b‖₂) edge by edge, without the matrix: the residual of a free
     node is the net force Σ k (y_node − y_other) of its springs (Kirchhoff's current
     law), b its springs' Σ k y_fixed. ``y``: all displacements (fixed ones imposed);
     ``red``: the reduced index of every free node, −1 otherwise (edges to nodes that
-    are neither free nor fixed, i.e. excluded floating ones, are skipped: NaN)."""
+    are neither free nor fixed, i.e. excluded floating ones, are skipped: NaN). The
+    spring forces k (y_i − y_j) it sums are written into ``force`` (E,), the values of
+    numpy's ``k * (y[i] - y[j])`` bit for bit, so a caller who needs them gets them
+    from this pass."""
     r = np.zeros(red.max() + 1)
     b = np.zeros(red.max() + 1)
     for e in range(k.size):
         a, c = red[i[e]], red[j[e]]
         f = k[e] * (y[i[e]] - y[j[e]])
+        force[e] = f
         if a >= 0 and np.isfinite(f):
             r[a] += f
             if c < 0:
@@ -889,9 +893,7 @@ class LaplacianSolver:
                     "within ~1e300 of each other")
         y = self._solve_star(k, yd) if self._star is not None else None
         if y is not None:  # the eliminated system, its residual taken on the whole one
-            res, norm = _kcl_norms(k, self.i, self.j, y, self._star["red"])
-            self.residual = float(res / norm) if norm > 0 else float(res)
-            self.n_solves += 1
+            self._star_residual(k, y, np.empty(k.size))
             return y
         rhs = np.bincount(self._rhs_free, weights=k[self._rhs_edge] * yd[self._rhs_fixed],
                           minlength=self.n_free)
@@ -907,6 +909,32 @@ class LaplacianSolver:
             self.residual = 0.0
         self.n_solves += 1
         return y
+
+    def _star_residual(self, k, y, force):
+        """Record the residual of a star-mesh solve (on the whole system) and count it;
+        ``force`` (E,) receives the spring forces k (y_i − y_j)."""
+        res, norm = _kcl_norms(k, self.i, self.j, y, self._star["red"], force)
+        self.residual = float(res / norm) if norm > 0 else float(res)
+        self.n_solves += 1
+
+    def _resolve_forces(self, k, yd) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`solve` for a caller that made and checked its arrays itself, with the
+        spring forces: ``(y, force)``, displacements (N,) and k (y_i − y_j) (E,).
+
+        No validation and no scaling: ``k`` must be float64 (E,), every entry > 0 and
+        its maximum in [1/4, 1) (the range :func:`scale_exponent` scales into, where
+        :meth:`solve` leaves it unchanged), ``yd`` float64 (D,). Then ``y`` is
+        :meth:`solve`'s bit for bit, ``force`` numpy's ``k * (y[i] - y[j])``, and the
+        residual is recorded the same way; with the star-mesh elimination the forces
+        come from the residual's own pass over the edges. For the crossover loop
+        (:mod:`gnet.crossover`), which re-solves one pattern a hundred times."""
+        y = self._solve_star(k, yd) if self._star is not None else None
+        if y is None:
+            y = self.solve(k, yd)
+            return y, k * (y[self.i] - y[self.j])
+        force = np.empty(k.size)
+        self._star_residual(k, y, force)
+        return y, force
 
     def _solve_cholmod(self, low, rhs):
         if self._pattern is None:

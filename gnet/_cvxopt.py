@@ -50,6 +50,23 @@ def spmatrix_from_csc(indptr, indices, data, n: int):
     return a
 
 
+def set_values(a, data) -> None:
+    """Replace the values of ``cvxopt.spmatrix`` ``a`` by ``data`` (nnz,) in place (same
+    pattern, CSC order): one copy into ``a``'s own value array, where ``a.V =
+    cvxopt.matrix(data)`` makes a cvxopt matrix first and copies again (a re-solve's
+    assembly, :class:`gnet.laplacian.LaplacianSolver`). Falls back to that assignment
+    when the fast path is unavailable."""
+    data = np.ascontiguousarray(data, dtype=np.float64)
+    if data.size != len(a):  # len: the number of stored entries
+        raise ValueError(f"data: expected {len(a)} values (the matrix's entries), got {data.size}")
+    if _fast_path() is None or a.typecode != "d":
+        import cvxopt
+
+        a.V = cvxopt.matrix(data)
+        return
+    ctypes.memmove(_arrays(a)[0], data.ctypes.data, data.nbytes)
+
+
 def _from_triplets(indptr, indices, data, n):
     import cvxopt
 

@@ -50,6 +50,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable, Iterator
 
+import numba
 import numpy as np
 import pandas as pd
 
@@ -216,14 +217,19 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
         F_prev[:-1][bad] = F_FLOOR
 
 
+@numba.njit(cache=True)
 def _spring_constants(q, F) -> np.ndarray:
     """The lattice's spring constants (E,) in edge order for targets q (ly−1, lx) and
     forces F (ly, lx), F > 0: k^l = qF, k^r = (1 − q)F (ΔY = 1), the values of
     :func:`gnet.qmodel.spring_constants` bit for bit, without its validation (``q`` was
-    checked once by :func:`iterate`, F is floored by the loop)."""
+    checked once by :func:`iterate`, F is floored by the loop), in one pass."""
+    rows, lx = q.shape
     k = np.empty(2 * q.size)
-    k[0::2] = (q * F[:-1]).ravel()
-    k[1::2] = ((1.0 - q) * F[:-1]).ravel()
+    for r in range(rows):
+        for c in range(lx):
+            t = r * lx + c
+            k[2 * t] = q[r, c] * F[r, c]
+            k[2 * t + 1] = (1.0 - q[r, c]) * F[r, c]
     return k
 
 

@@ -41,7 +41,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from gnet._cvxopt import spmatrix_from_csc
+from gnet._cvxopt import set_values, spmatrix_from_csc
 from gnet._validate import as_array, as_indices, as_int
 from gnet.network import ForceNetwork
 
@@ -950,7 +950,7 @@ class LaplacianSolver:
                 finally:
                     del _cholmod.options["nmethods"]
         else:
-            self._pattern.V = cvxopt.matrix(low)
+            set_values(self._pattern, low)
         try:
             _cholmod.numeric(self._pattern, self._symbolic)
         except ArithmeticError:
@@ -958,7 +958,7 @@ class LaplacianSolver:
                              "every stiffness is > 0 and finite") from None
         b = cvxopt.matrix(rhs)
         _cholmod.solve(self._symbolic, b)
-        return np.array(b).ravel()
+        return np.asarray(b).ravel()  # a view of b's buffer (b is not used elsewhere)
 
     def _solve_star(self, k, yd):
         """All displacements by the star-mesh elimination, or None when a mesh constant

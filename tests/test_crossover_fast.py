@@ -158,3 +158,31 @@ def test_correlation_at_is_nan_where_correlation_refuses():
     assert np.isfinite(got[0]) and np.isnan(got[1:]).all()  # k = 2 > 1, which has no pair
     with pytest.raises(ValueError, match="no row pair at k = 1"):
         correlation(d, 2)
+
+
+@pytest.mark.parametrize("eliminate", ["none", "independent"])
+def test_resolve_forces_is_solve_bit_for_bit(eliminate):
+    lx, ly = 16, 30
+    geo = lattice.geometry(lx, ly)
+    fixed = lattice.fixed_nodes(lx, ly)
+    a = LaplacianSolver(geo.n_nodes, geo.i, geo.j, fixed, pos=geo.pos, method="cholmod",
+                        eliminate=eliminate)
+    b = LaplacianSolver(geo.n_nodes, geo.i, geo.j, fixed, pos=geo.pos, method="cholmod",
+                        eliminate=eliminate)
+    yd = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
+    rng = np.random.default_rng(2)
+    for _ in range(3):  # re-solves too: the values copied in place into CHOLMOD's matrix
+        k = rng.uniform(1e-3, 1, geo.n_edges)
+        k /= 2 * k.max()  # max 1/2: in [1/4, 1), what solve() leaves unscaled
+        y0 = a.solve(k, yd)
+        y1, force = b._resolve_forces(k, yd)
+        np.testing.assert_array_equal(y1, y0)
+        np.testing.assert_array_equal(force, k * (y0[geo.i] - y0[geo.j]))
+        assert b.residual == a.residual < 1e-12 and b.n_solves == a.n_solves
+
+
+def test_crossover_refuses_spring_constants_that_underflow():
+    q = qmodel.draw_q(4, 6, seed=1)
+    q[2, 1] = 5e-324  # k = qF underflows to 0 once scaled by 2^-2
+    with pytest.raises(ValueError, match="network 0: its spring constants span too many"):
+        list(crossover.iterate(4, 6, n_iter=3, q=q))

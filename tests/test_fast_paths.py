@@ -280,6 +280,26 @@ def test_cvxopt_matrix_from_csc_equals_the_triplet_constructor(seed):
     assert sys.getrefcount(got) == 2  # no reference leaked by the C call
 
 
+def test_set_values_in_place_equals_assigning_v(monkeypatch):
+    import cvxopt
+
+    from gnet import _cvxopt
+
+    a = sp.random(30, 30, density=0.2, random_state=np.random.default_rng(0), format="csc")
+    a.sort_indices()
+    new = np.arange(1.0, a.nnz + 1)
+    m = _cvxopt.spmatrix_from_csc(a.indptr, a.indices, a.data, 30)
+    _cvxopt.set_values(m, new)
+    assert np.array_equal(np.array(m.V).ravel(), new)
+    monkeypatch.setattr(_cvxopt, "_fast_path", lambda: None)  # the fallback: m.V = ...
+    ref = _cvxopt.spmatrix_from_csc(a.indptr, a.indices, a.data, 30)
+    _cvxopt.set_values(ref, new)
+    assert [list(x) for x in m.CCS] == [list(x) for x in ref.CCS]
+    assert isinstance(ref.V, cvxopt.matrix)
+    with pytest.raises(ValueError, match=f"data: expected {a.nnz} values"):
+        _cvxopt.set_values(m, new[:-1])
+
+
 def test_lattice_solve_through_the_csc_path_is_bit_for_bit_the_triplet_one(monkeypatch):
     from gnet import _cvxopt
 

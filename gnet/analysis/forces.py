@@ -114,11 +114,11 @@ def lattice_F_q(i, j, force, n, lx):
     for e in range(force.size):
         F[j[e]] += force[e]
         down[i[e]] += force[e]
-    F[:lx] = down[:lx]
-    q = np.full(n, np.nan)
-    for u in range(n - lx):
-        if down[u] != 0:
-            q[u] = force[2 * u] / down[u]
+    q = np.empty(n)
+    for u in range(n):
+        if u < lx:
+            F[u] = down[u]
+        q[u] = force[2 * u] / down[u] if u < n - lx and down[u] != 0 else np.nan
     return F, q, down
 
 

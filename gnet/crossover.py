@@ -50,12 +50,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable, Iterator
 
+import numba
 import numpy as np
 import pandas as pd
 
 from gnet import laplacian, lattice, qmodel
 from gnet._validate import as_int
-from gnet.analysis.forces import node_F_q
+from gnet.analysis.forces import lattice_F_q
 from gnet.analysis.summary import strain_deviation
 from gnet.network import ForceNetwork
 
@@ -193,10 +194,15 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
     for n in labels:
         if n > last:
             return
-        solved = _solve(net, solver, _spring_constants(q, F_prev), values, fixed, n)
-        F, q_real, _ = node_F_q(solved)
+        k = _spring_constants(q, F_prev)
+        force, y, meta = _solve(net, solver, k, values, n)
+        F, q_real, _ = lattice_F_q(net.i, net.j, force, net.n_nodes, lx)
         F = F.reshape(ly, lx)
-        if n in wanted:
+        if n in wanted:  # the network is built only for the labels yielded
+            for a in (k, force, y):
+                a.flags.writeable = False
+            solved = net.replace(stiffness=k, force=force, displacement=y, fixed=fixed,
+                                 meta=meta)
             yield _compare(n, solved, F, q_real.reshape(ly, lx)[:-1], q, clipped)
         F_prev = F.copy()
         if top == "unit":
@@ -211,27 +217,35 @@ def _run(net, solver, q, labels, wanted, top, tensile) -> Iterator[Iteration]:
         F_prev[:-1][bad] = F_FLOOR
 
 
+@numba.njit(cache=True)
 def _spring_constants(q, F) -> np.ndarray:
     """The lattice's spring constants (E,) in edge order for targets q (ly−1, lx) and
     forces F (ly, lx), F > 0: k^l = qF, k^r = (1 − q)F (ΔY = 1), the values of
     :func:`gnet.qmodel.spring_constants` bit for bit, without its validation (``q`` was
-    checked once by :func:`iterate`, F is floored by the loop)."""
+    checked once by :func:`iterate`, F is floored by the loop), in one pass."""
+    rows, lx = q.shape
     k = np.empty(2 * q.size)
-    k[0::2] = (q * F[:-1]).ravel()
-    k[1::2] = ((1.0 - q) * F[:-1]).ravel()
+    for r in range(rows):
+        for c in range(lx):
+            t = r * lx + c
+            k[2 * t] = q[r, c] * F[r, c]
+            k[2 * t + 1] = (1.0 - q[r, c]) * F[r, c]
     return k
 
 
-def _solve(net, solver, k, values, fixed, n) -> ForceNetwork:
+def _solve(net, solver, k, values, n) -> tuple[np.ndarray, np.ndarray, dict]:
     """:func:`gnet.lattice.solve_lattice` of network n with ``solver``, bit for bit, on
     arrays: the same scaling, solve and F̄ = 1 normalization without the network
-    copies and the re-validation of arrays the loop made itself (one network is built,
-    from read-only arrays)."""
+    copies and the re-validation of arrays the loop made itself. Returns the edge forces
+    (E,) and displacements (N,) at F̄ = 1 and the network's ``meta``."""
     lx = net.meta["lx"]
     shift = laplacian.scale_exponent(k.max())
     ks = np.ldexp(k, -shift)
-    y = solver.solve(ks, values)
-    force = ks * (y[net.i] - y[net.j])  # no floating node on a lattice
+    if not np.all(ks > 0):  # the checks of solver.solve, which _resolve_forces skips
+        raise ValueError(f"network {n}: its spring constants span too many decades (from "
+                         f"{float(k.min())!r} to {float(k.max())!r}): their ratio underflows double "
+                         "precision; bring the target q further from 0 and 1")
+    y, force = solver._resolve_forces(ks, values)  # no floating node on a lattice
     total = force[: 2 * lx].sum()
     if not np.isfinite(total) or total <= 0:
         raise ValueError(f"network {n} carries no compressive load (total force {total!r})")
@@ -242,11 +256,9 @@ def _solve(net, solver, k, values, fixed, n) -> ForceNetwork:
         raise ValueError(f"network {n}: its displacements at F̄ = 1 exceed the float range "
                          "(spring constants too small)")
     force *= scale
-    for a in (k, force, y):
-        a.flags.writeable = False
     meta = dict(net.meta, n=n, solver=solver.method, residual=solver.residual,
                 dY=float(np.ldexp(scale, -shift)))
-    return net.replace(stiffness=k, force=force, displacement=y, fixed=fixed, meta=meta)
+    return force, y, meta
 
 
 def _compare(n, solved, F, q_real, q, clipped=0) -> Iteration:

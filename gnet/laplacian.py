@@ -992,17 +992,33 @@ def edge_forces(net: ForceNetwork, displacement, stiffness=None) -> np.ndarray:
     silent 0."""
     k = net.stiffness if stiffness is None else stiffness
     y = np.asarray(displacement, dtype=float)
-    with np.errstate(over="ignore", invalid="ignore"):
-        f = k * (y[net.i] - y[net.j])
-    floating = ~(np.isfinite(y[net.i]) & np.isfinite(y[net.j]))
-    over = ~np.isfinite(f) & ~floating
-    if over.any():
-        e = int(np.flatnonzero(over)[0])
+    f, n_over, first = _edge_forces(np.asarray(k, dtype=float), y, net.i, net.j)
+    if n_over:
         raise ValueError(
-            f"edge forces: k·(y_i − y_j) exceeds the float range on {int(over.sum())} edge(s) "
-            f"(first: edge {e}, k = {float(k[e])!r}); the displacements are invariant under "
-            "k → c·k, so divide the stiffness (or the imposed displacements) by a constant")
-    return np.where(floating, 0.0, f)
+            f"edge forces: k·(y_i − y_j) exceeds the float range on {n_over} edge(s) "
+            f"(first: edge {first}, k = {float(k[first])!r}); the displacements are invariant "
+            "under k → c·k, so divide the stiffness (or the imposed displacements) by a constant")
+    return f
+
+
+@numba.njit(cache=True)
+def _edge_forces(k, y, i, j):
+    """``(f, n_over, first)``: k·(y_i − y_j) per edge in one pass (0 where an end's
+    displacement is not finite), and how many forces overflowed, the first of them."""
+    f = np.empty(i.size)
+    n_over = 0
+    first = -1
+    for e in range(i.size):
+        yi, yj = y[i[e]], y[j[e]]
+        if not (np.isfinite(yi) and np.isfinite(yj)):
+            f[e] = 0.0
+            continue
+        f[e] = k[e] * (yi - yj)
+        if not np.isfinite(f[e]):
+            n_over += 1
+            if first < 0:
+                first = e
+    return f, n_over, first
 
 
 def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", ordering="auto",
@@ -1048,7 +1064,7 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
         meta["floating"] = solver.floating.tolist()
     del solver  # a solver made here frees its factor before the edge forces are computed
     force = edge_forces(net, y)
-    for a in (force, mask):  # new arrays nothing else holds: the network shares, not copies
+    for a in (y, force, mask):  # new arrays nothing else holds: the network shares, not copies
         a.flags.writeable = False
     return net.replace(displacement=y, force=force, fixed=mask, meta=meta)
 

@@ -224,7 +224,7 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
                          f"{float(net.stiffness.max())!r}) need displacements beyond the float "
                          "range to carry F̄ = 1; scale them up (the forces at F̄ = 1 do not "
                          "depend on a common factor of k)")
-    return solved.with_forces(_frozen(solved.force * scale), y, stiffness=net.stiffness,
+    return solved.with_forces(_frozen(solved.force * scale), _frozen(y), stiffness=net.stiffness,
                               meta=dict(solved.meta, dY=float(np.ldexp(scale, -shift))))
 
 

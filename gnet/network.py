@@ -32,6 +32,7 @@ Conventions (fixed once for the whole library)
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import json
 from enum import IntEnum
@@ -165,10 +166,8 @@ class ForceNetwork:
             raise ValueError(f"i, j: edge {bad} joins node {int(i[bad])} to itself")
         s(self, "i", i)
         s(self, "j", j)
-        stiff = np.ones(e) if self.stiffness is None else self.stiffness
-        s(self, "stiffness", as_array("stiffness", stiff, shape=(e,), positive=True))
-        force = np.zeros(e) if self.force is None else self.force
-        s(self, "force", as_array("force", force, shape=(e,)))
+        for name in ("stiffness", "force"):
+            s(self, name, _FIELD_CHECKS[name](getattr(self, name), n, e))
         kind = np.zeros(n, np.int8) if self.kind is None else self.kind
         kind = as_array("kind", kind, shape=(n,), dtype=np.int8)
         if n and (kind.min() < 0 or kind.max() > max(NodeKind)):
@@ -190,30 +189,8 @@ class ForceNetwork:
             r[walls] = np.inf
             r.flags.writeable = False
             s(self, "radius", r)
-        for name in ("row", "col"):
-            v = getattr(self, name)
-            if v is not None:
-                s(self, name, as_array(name, v, shape=(n,), dtype=np.int64))
-        if self.displacement is not None:
-            d = np.asarray(self.displacement, dtype=float)
-            if d.shape != (n,):
-                raise ValueError(f"displacement: expected shape ({n},), got {d.shape}")
-            d = d.copy()
-            d.flags.writeable = False  # NaN allowed: nodes excluded from a solve
-            s(self, "displacement", d)
-        if self.fixed is not None:
-            s(self, "fixed", as_array("fixed", self.fixed, shape=(n,), dtype=bool))
-        if self.overlap is not None:
-            s(self, "overlap", as_array("overlap", self.overlap, shape=(e,)))
-        if self.id is not None:
-            ids = as_array("id", self.id, shape=(n,), dtype=np.int64)
-            order = np.argsort(ids, kind="stable")
-            dup = np.flatnonzero(ids[order][1:] == ids[order][:-1])
-            if dup.size:
-                a, b = sorted(order[dup[0]:dup[0] + 2])
-                raise ValueError(f"id: nodes {int(a)} and {int(b)} both have id {int(ids[a])}; "
-                                 "node ids must be unique (walls are -1 bottom, -2 top)")
-            s(self, "id", ids)
+        for name in ("row", "col", "displacement", "fixed", "overlap", "id"):
+            s(self, name, _FIELD_CHECKS[name](getattr(self, name), n, e))
         s(self, "axis", _check_axis(self.axis, dim))
         for k, name in enumerate(_BOX_FIELDS):
             v = getattr(self, name)
@@ -306,14 +283,34 @@ class ForceNetwork:
         )
 
     def replace(self, **changes) -> "ForceNetwork":
-        """A new network with some fields replaced (validated again)."""
-        return dataclasses.replace(self, **changes)
+        """A new network with some fields replaced, each validated as the constructor does.
+
+        When only fields whose checks involve nothing but the node and edge counts change
+        (:data:`_FIELD_CHECKS`: ``stiffness``, ``force``, ``row``, ``col``,
+        ``displacement``, ``fixed``, ``overlap``, ``id``, ``meta``; ``force`` not when
+        the network has ``ft``, whose check reads it), only those are checked: the others
+        were validated when this network was built and are shared (read-only arrays), as
+        is a read-only array passed back unchanged (``stiffness=net.stiffness``). Any
+        other change validates the whole network again.
+        """
+        if not changes.keys() <= _FIELD_CHECKS.keys() or (self.ft is not None
+                                                           and "force" in changes):
+            return dataclasses.replace(self, **changes)
+        new = copy.copy(self)
+        n, e = self.n_nodes, self.n_edges
+        for name, value in changes.items():
+            old = getattr(self, name)
+            if value is old and isinstance(old, np.ndarray):
+                continue  # already this network's checked, read-only array
+            object.__setattr__(new, name, _FIELD_CHECKS[name](value, n, e))
+        return new
 
     def with_forces(self, force, displacement=None, **changes) -> "ForceNetwork":
-        """A new network with new edge forces (and optionally displacements)."""
+        """A new network with new edge forces (and optionally displacements), validated as
+        :meth:`replace` does."""
         if displacement is None:
             displacement = self.displacement
-        return dataclasses.replace(self, force=force, displacement=displacement, **changes)
+        return self.replace(force=force, displacement=displacement, **changes)
 
     # ------------------------------------------------------------------ geometry
     def branch(self) -> np.ndarray:
@@ -551,6 +548,62 @@ def split_force(branch, force):
     ft = force + fn[:, None] * n
     ft -= (ft * n).sum(axis=1)[:, None] * n  # round-off left along n̂
     return fn, ft
+
+
+def _check_edge_array(name: str, positive: bool = False, default=None):
+    """The check of an optional per-edge float array (``default(e)`` when None, else
+    None stays None). A default is made read-only and shared, not copied: ``np.zeros``
+    pages that nothing writes take no memory (a geometry's zero forces at 4 million
+    nodes: 65 MB less)."""
+    def check(value, n: int, e: int):
+        if value is None:
+            if default is None:
+                return None
+            value = default(e)
+            value.flags.writeable = False
+        return as_array(name, value, shape=(e,), positive=positive)
+    return check
+
+
+def _check_node_array(name: str, dtype, finite: bool = True):
+    """The check of an optional per-node array of ``dtype`` (None stays None)."""
+    def check(value, n: int, e: int):
+        return None if value is None else as_array(name, value, shape=(n,), dtype=dtype,
+                                                   finite=finite)
+    return check
+
+
+def _check_ids(value, n: int, e: int):
+    """``id`` as a read-only (N,) int64 array of unique ids, or None."""
+    if value is None:
+        return None
+    ids = as_array("id", value, shape=(n,), dtype=np.int64)
+    order = np.argsort(ids, kind="stable")
+    dup = np.flatnonzero(ids[order][1:] == ids[order][:-1])
+    if dup.size:
+        a, b = sorted(order[dup[0]:dup[0] + 2])
+        raise ValueError(f"id: nodes {int(a)} and {int(b)} both have id {int(ids[a])}; "
+                         "node ids must be unique (walls are -1 bottom, -2 top)")
+    return ids
+
+
+#: The checks of the fields that involve no other field but the node and edge counts
+#: (N, E): ``check(value, N, E)`` returns the stored value or raises a ValueError naming
+#: the field. :meth:`ForceNetwork.__post_init__` runs them all, :meth:`ForceNetwork.replace`
+#: only those of the fields it changes. Read-only arrays of the right dtype and shape are
+#: shared, not copied (``as_array``). ``displacement`` may hold NaN (nodes excluded from
+#: a solve).
+_FIELD_CHECKS = {
+    "stiffness": _check_edge_array("stiffness", positive=True, default=np.ones),
+    "force": _check_edge_array("force", default=np.zeros),
+    "row": _check_node_array("row", np.int64),
+    "col": _check_node_array("col", np.int64),
+    "displacement": _check_node_array("displacement", np.float64, finite=False),
+    "fixed": _check_node_array("fixed", bool),
+    "overlap": _check_edge_array("overlap"),
+    "id": _check_ids,
+    "meta": lambda value, n, e: _json_meta(value),
+}
 
 
 def as_positions(name: str, value) -> np.ndarray:

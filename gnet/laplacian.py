@@ -402,16 +402,17 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     gives the O(n log n) fill of nested dissection: 45.3 entries of the factor per node on
     a 512 x 2000 lattice (leaves of 32) against 65.9 with CHOLMOD's AMD
     (benchmarks/README.md).
-    ``x, y`` (n,): node coordinates; ``indptr, indices``: a compressed (CSR or CSC)
-    pattern that lists every edge at least once, from either end (the lower triangle of
-    the matrix is enough; the diagonal and self-loops are ignored). Returns a
-    permutation of 0..n-1.
+    ``x, y`` (n,): node coordinates; ``indptr, indices``: the lower triangle of the
+    pattern in CSC form (column c lists rows r >= c, every edge once, from its smaller
+    end; the diagonal and self-loops are ignored), as :func:`_reduced_pattern` builds
+    it. Returns a permutation of 0..n-1.
 
     Every set is kept in increasing node order (a stable partition, no sort), so that the
     neighbour lists are read in memory order; the coordinates travel with the nodes (no
-    level gathers them by node index), and each split makes three passes over its set
-    (the median's buckets aside): stamp the halves, find the separator, place the halves
-    in the other of two buffers while taking their extents.
+    level gathers them by node index), and each split makes two passes over its set
+    (the median's buckets aside): stamp the halves, then find the separator and place
+    the halves in the other of two buffers while taking their extents (one pass, as
+    the pattern is the lower triangle).
     """
     n = x.size
     # two sets of buffers, (node, x, y) in each; a set is read from one and its halves are
@@ -425,6 +426,7 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     out = np.empty(n, np.int64)
     stamp = np.full(n, -1, np.int64)
     in_sep = np.zeros(n, np.bool_)
+    sep = np.empty(n, np.int64)  # a set's separator, in node order
     scratch = np.empty(n)  # for the median search
     counts = np.empty(1024, np.int64)
     # pending sets, depth-first: at most depth + 1 <= 64 of them. Each has its range
@@ -460,46 +462,49 @@ def _nested_dissection(x, y, indptr, indices, leaf):
                 stamp[bn[src, t]] = tag_a
             else:
                 stamp[bn[src, t]] = tag_b
+        # one pass: find the separator and place every node. Column c lists only rows
+        # r > c (lower triangle), and the set is in increasing node order, so when c is
+        # reached every edge that can put it into the separator has been seen. A goes to
+        # [lo, lo + n_a) of the other buffer, B to [lo + half, hi) (a gap between them
+        # when n_sep > 0: the sub-sets only read their own ranges), the separator to
+        # `sep` and then, in the same order, to the end of this set's place in `out`.
         n_sep = 0
-        for t in range(lo, hi):  # every edge inside the set, seen from either end
+        ia, ib = lo, lo + half
+        ax_lo, ax_hi, ay_lo, ay_hi = np.inf, -np.inf, np.inf, -np.inf  # extents of A
+        bx_lo, bx_hi, by_lo, by_hi = np.inf, -np.inf, np.inf, -np.inf  # and of B
+        nd, xd, yd = bn[dst], bx[dst], by[dst]
+        for t in range(lo, hi):
             c = bn[src, t]
             s_c = stamp[c]
             for p in range(indptr[c], indptr[c + 1]):
                 r = indices[p]
-                if s_c == tag_a and stamp[r] == tag_b and not in_sep[c]:
+                if s_c == tag_a and stamp[r] == tag_b:
                     in_sep[c] = True
-                    n_sep += 1
-                elif s_c == tag_b and stamp[r] == tag_a and not in_sep[r]:
+                elif s_c == tag_b and stamp[r] == tag_a:
                     in_sep[r] = True
-                    n_sep += 1
-        n_a = half - n_sep
-        ia, ib, isep = lo, lo + n_a, end - n_sep
-        ax_lo, ax_hi, ay_lo, ay_hi = np.inf, -np.inf, np.inf, -np.inf  # extents of A
-        bx_lo, bx_hi, by_lo, by_hi = np.inf, -np.inf, np.inf, -np.inf  # and of B
-        nd, xd, yd = bn[dst], bx[dst], by[dst]
-        for t in range(lo, hi):  # separator to `out`, the halves to the other buffer
-            v = bn[src, t]
-            if in_sep[v]:
-                out[isep] = v
-                isep += 1
-                in_sep[v] = False
+            if in_sep[c]:
+                sep[n_sep] = c
+                n_sep += 1
+                in_sep[c] = False
                 continue
             vx, vy = bx[src, t], by[src, t]
-            if stamp[v] == tag_a:
-                nd[ia], xd[ia], yd[ia] = v, vx, vy
+            if s_c == tag_a:
+                nd[ia], xd[ia], yd[ia] = c, vx, vy
                 ia += 1
                 ax_lo, ax_hi = min(ax_lo, vx), max(ax_hi, vx)
                 ay_lo, ay_hi = min(ay_lo, vy), max(ay_hi, vy)
             else:
-                nd[ib], xd[ib], yd[ib] = v, vx, vy
+                nd[ib], xd[ib], yd[ib] = c, vx, vy
                 ib += 1
                 bx_lo, bx_hi = min(bx_lo, vx), max(bx_hi, vx)
                 by_lo, by_hi = min(by_lo, vy), max(by_hi, vy)
+        out[end - n_sep:end] = sep[:n_sep]
+        n_a = half - n_sep
         n_b = m - half
         st_i[top] = (lo, lo + n_a, end - n_sep - n_b, dst)
         st_f[top] = (ax_lo, ax_hi, ay_lo, ay_hi)
         top += 1
-        st_i[top] = (lo + n_a, hi - n_sep, end - n_sep, dst)
+        st_i[top] = (lo + half, hi, end - n_sep, dst)
         st_f[top] = (bx_lo, bx_hi, by_lo, by_hi)
         top += 1
     return out

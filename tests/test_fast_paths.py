@@ -115,8 +115,10 @@ def test_nested_dissection_order_is_a_permutation_with_separators_last():
 def test_nested_dissection_handles_tied_coordinates():
     # every node at the same point: no coordinate separates them; still a permutation
     n = 300
-    ptr = np.arange(0, 2 * n + 1, 2)
-    adj = np.column_stack([(np.arange(n) - 1) % n, (np.arange(n) + 1) % n]).ravel()
+    ring = sp.csc_matrix((np.ones(n), (np.arange(n), (np.arange(n) + 1) % n)), shape=(n, n))
+    low = sp.tril(ring + ring.T).tocsc()  # the lower triangle, as the kernel reads it
+    low.sort_indices()
+    ptr, adj = low.indptr.astype(np.int64), low.indices.astype(np.int64)
     order = _nested_dissection(np.zeros(n), np.zeros(n), ptr, adj, 8)
     np.testing.assert_array_equal(np.sort(order), np.arange(n))
 
@@ -341,8 +343,12 @@ def test_nested_dissection_matches_the_plain_recursion(case):
         g.eliminate_zeros()
         g.sort_indices()
         ptr, adj = g.indptr.astype(np.int64), g.indices.astype(np.int64)
+    # the kernel reads the lower triangle (CSC: rows >= column), the reference all edges
+    low = sp.tril(sp.csr_matrix((np.ones(adj.size), adj, ptr), shape=(x.size, x.size))).tocsc()
+    low.sort_indices()
+    lptr, ladj = low.indptr.astype(np.int64), low.indices.astype(np.int64)
     for leaf in (4, 64):
-        got = _nested_dissection(x, y, ptr, adj, leaf)
+        got = _nested_dissection(x, y, lptr, ladj, leaf)
         np.testing.assert_array_equal(got, reference_nested_dissection(x, y, ptr, adj, leaf))
 
 

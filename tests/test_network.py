@@ -1,5 +1,7 @@
 """ForceNetwork: validation, round trips, geometry, and node_forces on vector contacts."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -191,3 +193,54 @@ def test_ids_are_validated():
                         ids=[4, -1])
     with pytest.raises(ValueError, match="id"):
         net.replace(id=[0.5, 1, 2, 3, 4])
+
+
+def test_replace_checks_what_it_changes_and_shares_the_rest(solved):
+    y = np.arange(30.0)
+    y.flags.writeable = False
+    new = solved.replace(displacement=y, meta={"a": 1})
+    assert new.displacement is y  # a read-only array is shared, not copied
+    assert new.pos is solved.pos and new.i is solved.i and new.stiffness is solved.stiffness
+    assert new.meta == {"a": 1} and solved.meta["dist"] == "uniform-kinv"
+    w = np.arange(30.0)
+    copied = solved.replace(displacement=w)
+    w[0] = 99.0  # a writeable one is copied: the caller's later writes do not reach it
+    assert copied.displacement[0] == 0.0 and not copied.displacement.flags.writeable
+    # the same checks as the constructor's, on the changed fields
+    bad_k = np.array(solved.stiffness)
+    bad_k[3] = -1.0
+    with pytest.raises(ValueError, match="stiffness: 1 value.s. are not positive"):
+        solved.replace(stiffness=bad_k)
+    with pytest.raises(ValueError, match=r"force: expected shape \(48,\), got \(3,\)"):
+        solved.with_forces(np.ones(3))
+    with pytest.raises(ValueError, match="force: 1 NaN or infinite"):
+        solved.with_forces(np.r_[np.nan, np.ones(47)])
+    with pytest.raises(ValueError, match=r"displacement: expected shape \(30,\)"):
+        solved.replace(displacement=np.ones(4))
+    with pytest.raises(ValueError, match="meta: key 3 is a int"):
+        solved.replace(meta={3: "x"})
+    with pytest.raises(ValueError, match="id: nodes 0 and 1 both have id 7"):
+        solved.replace(id=np.r_[7, 7, np.arange(28)])
+    # a change that constrains other fields validates the whole network again
+    with pytest.raises(ValueError, match="i: edge 0 names node 0, but the network has 0 nodes"):
+        solved.replace(pos=np.zeros((0, 2)))
+    # every way gives the same network as the constructor
+    _assert_same(solved.replace(displacement=y), dataclasses.replace(solved, displacement=y))
+
+
+def test_replace_of_a_force_rechecks_the_tangential_forces():
+    # ft's check reads force (its tolerance is relative to |force| + |ft|): changing the
+    # force of a network with ft validates it all again
+    # ft's part along the branch (1, 1)/√2 is 7.1e-7: within 1e-6 of |force| + |ft| for a
+    # force of 1, far beyond it for a force of 0
+    net = packing_network([[0, 1], [1, 2]], [0.5, 0.6], [0], [1], [1.0], wall_y=(0.0, 5.0),
+                          ft=[[1e-7, -1e-7 + 1e-6]])
+    assert net.replace(force=np.array([2.0])).force[0] == 2.0
+    with pytest.raises(ValueError, match="ft: edge 0 has a tangential force"):
+        net.replace(force=np.array([0.0]))
+
+
+def test_geometry_forces_are_shared_zeros():
+    geo = lattice.geometry(8, 6)
+    assert not geo.force.any() and not geo.force.flags.writeable
+    assert not geo.stiffness.flags.writeable and np.all(geo.stiffness == 1.0)

@@ -215,6 +215,34 @@ class ForceNetwork:
             s(self, "ft", self._checked_ft(self.ft))
         s(self, "meta", _json_meta(self.meta))
 
+    @classmethod
+    def _built(cls, **fields) -> "ForceNetwork":
+        """A network from arrays one of gnet's builders made and knows to be valid,
+        without the constructor's structural checks. Never for user input.
+
+        ``pos``, ``i``, ``j``, ``kind`` and the optional node arrays must already be what
+        the constructor stores: read-only, of its dtypes (float64, int64, int8) and
+        shapes, indices in range, no self-loop, ``axis`` resolved to an int, the box
+        widths floats, no ``radius`` or ``ft`` (those have cross-field checks). Only the
+        per-field checks of :data:`_FIELD_CHECKS` run (``stiffness`` and ``force`` are
+        checked and defaulted as usual). :func:`gnet.lattice.geometry` uses it for its
+        closed-form arrays, which skips ~15 ms of scans per network at 10⁶ nodes;
+        ``tests/test_lattice.py`` checks that its networks are, field for field, the
+        ones the constructor validates."""
+        if fields.get("radius") is not None or fields.get("ft") is not None:
+            raise ValueError("_built: radius and ft need the constructor's checks")
+        net = object.__new__(cls)
+        for f in dataclasses.fields(cls):
+            default = (f.default_factory() if f.default_factory is not dataclasses.MISSING
+                       else f.default)
+            object.__setattr__(net, f.name, fields.pop(f.name, default))
+        if fields:
+            raise TypeError(f"_built: unknown field(s) {sorted(fields)}")
+        n, e = net.n_nodes, net.n_edges
+        for name, check in _FIELD_CHECKS.items():
+            object.__setattr__(net, name, check(getattr(net, name), n, e))
+        return net
+
     def _checked_ft(self, ft) -> np.ndarray:
         """``ft`` as a read-only (E, d) float array, finite and perpendicular to the
         branch vectors, or a ValueError naming the first bad edge."""

@@ -154,3 +154,29 @@ def test_bad_input():
         lattice.elastic(4, 4, dist="uniform-k", k_left=np.ones((3, 4)), k_right=np.ones((3, 4)))
     with pytest.raises(ValueError, match="seed: expected None, a non-negative integer"):
         lattice.elastic(4, 4, dist="uniform-k", seed=-1)
+
+
+@pytest.mark.parametrize("with_k", [False, True])
+def test_lattice_network_is_the_validated_one(with_k):
+    # the lattice skips the constructor's structural checks (ForceNetwork._built): its
+    # network must be, field for field, what the validating constructor makes of the
+    # same arrays, read-only throughout
+    import dataclasses
+
+    from gnet.network import ForceNetwork
+
+    lx, ly = 5, 4
+    k = lattice._frozen(np.linspace(0.5, 2.0, 2 * lx * (ly - 1))) if with_k else None
+    fast = lattice._network(lx, ly, k, dist="x")
+    slow = ForceNetwork(**{f.name: getattr(fast, f.name) for f in dataclasses.fields(fast)})
+    for f in dataclasses.fields(fast):
+        a, b = getattr(fast, f.name), getattr(slow, f.name)
+        if isinstance(b, np.ndarray):
+            assert a.dtype == b.dtype and a.shape == b.shape and not a.flags.writeable, f.name
+            np.testing.assert_array_equal(a, b, err_msg=f.name)
+        else:
+            assert a == b and type(a) is type(b), f.name
+    with pytest.raises(ValueError, match="stiffness: 1 value"):  # still checked
+        lattice._network(lx, ly, np.r_[-1.0, np.ones(2 * lx * (ly - 1) - 1)])
+    with pytest.raises(ValueError, match="radius and ft need the constructor"):
+        ForceNetwork._built(pos=fast.pos, i=fast.i, j=fast.j, radius=np.ones(lx * ly))

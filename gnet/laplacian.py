@@ -359,35 +359,57 @@ def _kth_smallest(key, k):
 
 
 @numba.njit(cache=True)
-def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
-    """``(value, n_less)``: the k-th smallest value (0-based) of ``key`` (values in
-    [v_lo, v_hi]) and how many values are smaller, found by counting the values in
-    min(``counts.size``, ``key.size``) equal-width buckets and selecting with :func:`_kth_smallest` only
-    among those of the bucket that holds it (a bucket index is monotone in the value, so
-    the buckets are ordered). Two branch-free passes instead of a partition of the whole
-    set; ``scratch`` holds at least ``key.size``."""
-    if v_hi <= v_lo:
-        return v_lo, 0
-    nb = min(counts.size, key.size)  # no more buckets than values: O(key.size) in all
+def _bucket_split(key, nodes, half, v_lo, v_hi, counts, scratch, where, stamp, tag_a, tag_b):
+    """Split a set at its median: ``stamp[nodes[t]] = tag_a`` for the ``half`` smallest
+    values of ``key`` (values in [v_lo, v_hi]; ties at the median go to the first half in
+    the set's order) and ``tag_b`` for the others, without sorting.
+
+    Counts the values in min(``counts.size``, ``key.size``) equal-width buckets, then in
+    one more pass stamps every value outside the bucket that holds the ``half``-th
+    smallest (a bucket index is monotone in the value, so the buckets are ordered) and
+    gathers that bucket's values (``scratch``) and positions (``where``; both hold at
+    least ``key.size``), among which :func:`_kth_smallest` finds the median. Two
+    branch-free passes instead of a partition of the whole set."""
+    m = key.size
+    if v_hi <= v_lo:  # one value: all are ties, the first half in order
+        for t in range(m):
+            stamp[nodes[t]] = tag_a if t < half else tag_b
+        return
+    nb = min(counts.size, m)  # no more buckets than values: O(key.size) in all
     scale = nb / (v_hi - v_lo)
     counts[:nb] = 0
-    for t in range(key.size):
+    for t in range(m):
         counts[min(int((key[t] - v_lo) * scale), nb - 1)] += 1
     below = 0
     bk = 0
-    while below + counts[bk] <= k:
+    while below + counts[bk] <= half:
         below += counts[bk]
         bk += 1
-    m = 0
-    for t in range(key.size):
-        if min(int((key[t] - v_lo) * scale), nb - 1) == bk:
-            scratch[m] = key[t]
-            m += 1
-    value = _kth_smallest(scratch[:m], k - below)
+    mb = 0
     for t in range(m):
-        if scratch[t] < value:
-            below += 1
-    return value, below
+        b = min(int((key[t] - v_lo) * scale), nb - 1)
+        if b < bk:
+            stamp[nodes[t]] = tag_a
+        elif b > bk:
+            stamp[nodes[t]] = tag_b
+        else:
+            scratch[mb] = key[t]
+            where[mb] = t
+            mb += 1
+    med = _kth_smallest(scratch[:mb], half - below)
+    n_lt = below
+    for q in range(mb):
+        if scratch[q] < med:
+            n_lt += 1
+    n_eq = half - n_lt  # ties at the median that go first
+    for q in range(mb):  # the median's bucket, in the set's order
+        kv = key[where[q]]
+        if kv < med or (kv == med and n_eq > 0):
+            if kv == med:
+                n_eq -= 1
+            stamp[nodes[where[q]]] = tag_a
+        else:
+            stamp[nodes[where[q]]] = tag_b
 
 
 @numba.njit(cache=True)
@@ -395,7 +417,7 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
     Recursively splits a node set at the median of its longer coordinate extent (found by
-    :func:`_bucket_select`, not by sorting; ties at the median go to the first half in node
+    :func:`_bucket_split`, not by sorting; ties at the median go to the first half in node
     order); the nodes of the first half that have a neighbour in the second half form the
     separator, which is eliminated after both halves, and sets of at most ``leaf`` nodes
     are eliminated in node order. For planar-like networks (lattices, contact graphs) this
@@ -409,9 +431,9 @@ def _nested_dissection(x, y, indptr, indices, leaf):
 
     Every set is kept in increasing node order (a stable partition, no sort), so that the
     neighbour lists are read in memory order; the coordinates travel with the nodes (no
-    level gathers them by node index), and each split makes two passes over its set
-    (the median's buckets aside): stamp the halves, then find the separator and place
-    the halves in the other of two buffers while taking their extents (one pass, as
+    level gathers them by node index), and each split makes three passes over its set:
+    count the median's buckets, stamp the halves (:func:`_bucket_split`), then find the
+    separator and place the halves in the other of two buffers while taking their extents (one pass, as
     the pattern is the lower triangle).
     """
     n = x.size
@@ -428,6 +450,7 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     in_sep = np.zeros(n, np.bool_)
     sep = np.empty(n, np.int64)  # a set's separator, in node order
     scratch = np.empty(n)  # for the median search
+    where = np.empty(n, np.int64)
     counts = np.empty(1024, np.int64)
     # pending sets, depth-first: at most depth + 1 <= 64 of them. Each has its range
     # [lo, hi) in buffer `buf`, the end of its place in `out`, and its coordinate extents.
@@ -449,19 +472,10 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         use_x = (x_hi - x_lo) >= (y_hi - y_lo)
         key = bx[src] if use_x else by[src]
         half = m // 2
-        med, n_lt = _bucket_select(key[lo:hi], half, x_lo if use_x else y_lo,
-                                   x_hi if use_x else y_hi, counts, scratch)
-        n_eq = half - n_lt  # ties at the median that go first
         task += 1
         tag_a, tag_b = 2 * task, 2 * task + 1
-        for t in range(lo, hi):  # the halves, as stamps
-            kv = key[t]
-            if kv < med or (kv == med and n_eq > 0):
-                if kv == med:
-                    n_eq -= 1
-                stamp[bn[src, t]] = tag_a
-            else:
-                stamp[bn[src, t]] = tag_b
+        _bucket_split(key[lo:hi], bn[src, lo:hi], half, x_lo if use_x else y_lo,
+                      x_hi if use_x else y_hi, counts, scratch, where, stamp, tag_a, tag_b)
         # one pass: find the separator and place every node. Column c lists only rows
         # r > c (lower triangle), and the set is in increasing node order, so when c is
         # reached every edge that can put it into the separator has been seen. A goes to

@@ -353,18 +353,21 @@ def test_nested_dissection_matches_the_plain_recursion(case):
 
 
 @pytest.mark.parametrize("case", ["uniform", "ties", "outlier", "constant"])
-def test_bucket_select_is_the_kth_smallest(case):
-    from gnet.laplacian import _bucket_select
+def test_bucket_split_stamps_the_first_half_of_a_stable_sort(case):
+    from gnet.laplacian import _bucket_split
 
     rng = np.random.default_rng(0)
     key = {"uniform": rng.random(5001), "ties": rng.integers(0, 7, 5001).astype(float),
            "outlier": np.r_[rng.random(5000) * 1e-9, 1e9],  # all but one in one bucket
            "constant": np.full(5001, 2.5)}[case]
-    for k in (0, 1, 2500, 5000):
-        got, n_less = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
-                                     np.empty(key.size))
-        assert got == np.partition(key, k)[k]
-        assert n_less == np.sum(key < got)
+    nodes = rng.permutation(key.size)  # stamps go to these node ids
+    for half in (0, 1, 2500, 5000):
+        stamp = np.full(key.size, -1, np.int64)
+        _bucket_split(key, nodes, half, key.min(), key.max(), np.empty(16, np.int64),
+                      np.empty(key.size), np.empty(key.size, np.int64), stamp, 4, 5)
+        first = np.zeros(key.size, bool)
+        first[np.argsort(key, kind="stable")[:half]] = True  # ties: the first in order
+        np.testing.assert_array_equal(stamp[nodes], np.where(first, 4, 5))
 
 
 def test_a_network_beyond_the_int32_entry_indices_is_refused(monkeypatch):

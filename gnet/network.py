@@ -580,9 +580,8 @@ def split_force(branch, force):
 
 def _check_edge_array(name: str, positive: bool = False, default=None):
     """The check of an optional per-edge float array (``default(e)`` when None, else
-    None stays None). A default is made read-only and shared, not copied: ``np.zeros``
-    pages that nothing writes take no memory (a geometry's zero forces at 4 million
-    nodes: 65 MB less)."""
+    None stays None). A default is made read-only and shared, not copied (a geometry's
+    unit stiffness and zero forces: one array each, no second one made to copy into)."""
     def check(value, n: int, e: int):
         if value is None:
             if default is None:

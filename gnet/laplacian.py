@@ -359,35 +359,57 @@ def _kth_smallest(key, k):
 
 
 @numba.njit(cache=True)
-def _bucket_select(key, k, v_lo, v_hi, counts, scratch):
-    """``(value, n_less)``: the k-th smallest value (0-based) of ``key`` (values in
-    [v_lo, v_hi]) and how many values are smaller, found by counting the values in
-    min(``counts.size``, ``key.size``) equal-width buckets and selecting with :func:`_kth_smallest` only
-    among those of the bucket that holds it (a bucket index is monotone in the value, so
-    the buckets are ordered). Two branch-free passes instead of a partition of the whole
-    set; ``scratch`` holds at least ``key.size``."""
-    if v_hi <= v_lo:
-        return v_lo, 0
-    nb = min(counts.size, key.size)  # no more buckets than values: O(key.size) in all
+def _bucket_split(key, nodes, half, v_lo, v_hi, counts, scratch, where, stamp, tag_a, tag_b):
+    """Split a set at its median: ``stamp[nodes[t]] = tag_a`` for the ``half`` smallest
+    values of ``key`` (values in [v_lo, v_hi]; ties at the median go to the first half in
+    the set's order) and ``tag_b`` for the others, without sorting.
+
+    Counts the values in min(``counts.size``, ``key.size``) equal-width buckets, then in
+    one more pass stamps every value outside the bucket that holds the ``half``-th
+    smallest (a bucket index is monotone in the value, so the buckets are ordered) and
+    gathers that bucket's values (``scratch``) and positions (``where``; both hold at
+    least ``key.size``), among which :func:`_kth_smallest` finds the median. Two
+    branch-free passes instead of a partition of the whole set."""
+    m = key.size
+    if v_hi <= v_lo:  # one value: all are ties, the first half in order
+        for t in range(m):
+            stamp[nodes[t]] = tag_a if t < half else tag_b
+        return
+    nb = min(counts.size, m)  # no more buckets than values: O(key.size) in all
     scale = nb / (v_hi - v_lo)
     counts[:nb] = 0
-    for t in range(key.size):
+    for t in range(m):
         counts[min(int((key[t] - v_lo) * scale), nb - 1)] += 1
     below = 0
     bk = 0
-    while below + counts[bk] <= k:
+    while below + counts[bk] <= half:
         below += counts[bk]
         bk += 1
-    m = 0
-    for t in range(key.size):
-        if min(int((key[t] - v_lo) * scale), nb - 1) == bk:
-            scratch[m] = key[t]
-            m += 1
-    value = _kth_smallest(scratch[:m], k - below)
+    mb = 0
     for t in range(m):
-        if scratch[t] < value:
-            below += 1
-    return value, below
+        b = min(int((key[t] - v_lo) * scale), nb - 1)
+        if b < bk:
+            stamp[nodes[t]] = tag_a
+        elif b > bk:
+            stamp[nodes[t]] = tag_b
+        else:
+            scratch[mb] = key[t]
+            where[mb] = t
+            mb += 1
+    med = _kth_smallest(scratch[:mb], half - below)
+    n_lt = below
+    for q in range(mb):
+        if scratch[q] < med:
+            n_lt += 1
+    n_eq = half - n_lt  # ties at the median that go first
+    for q in range(mb):  # the median's bucket, in the set's order
+        kv = key[where[q]]
+        if kv < med or (kv == med and n_eq > 0):
+            if kv == med:
+                n_eq -= 1
+            stamp[nodes[where[q]]] = tag_a
+        else:
+            stamp[nodes[where[q]]] = tag_b
 
 
 @numba.njit(cache=True)
@@ -395,23 +417,24 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     """A fill-reducing elimination order by geometric nested dissection.
 
     Recursively splits a node set at the median of its longer coordinate extent (found by
-    :func:`_bucket_select`, not by sorting; ties at the median go to the first half in node
+    :func:`_bucket_split`, not by sorting; ties at the median go to the first half in node
     order); the nodes of the first half that have a neighbour in the second half form the
     separator, which is eliminated after both halves, and sets of at most ``leaf`` nodes
     are eliminated in node order. For planar-like networks (lattices, contact graphs) this
     gives the O(n log n) fill of nested dissection: 45.3 entries of the factor per node on
     a 512 x 2000 lattice (leaves of 32) against 65.9 with CHOLMOD's AMD
     (benchmarks/README.md).
-    ``x, y`` (n,): node coordinates; ``indptr, indices``: a compressed (CSR or CSC)
-    pattern that lists every edge at least once, from either end (the lower triangle of
-    the matrix is enough; the diagonal and self-loops are ignored). Returns a
-    permutation of 0..n-1.
+    ``x, y`` (n,): node coordinates; ``indptr, indices``: the lower triangle of the
+    pattern in CSC form (column c lists rows r >= c, every edge once, from its smaller
+    end; the diagonal and self-loops are ignored), as :func:`_reduced_pattern` builds
+    it. Returns a permutation of 0..n-1.
 
     Every set is kept in increasing node order (a stable partition, no sort), so that the
     neighbour lists are read in memory order; the coordinates travel with the nodes (no
-    level gathers them by node index), and each split makes three passes over its set
-    (the median's buckets aside): stamp the halves, find the separator, place the halves
-    in the other of two buffers while taking their extents.
+    level gathers them by node index), and each split makes three passes over its set:
+    count the median's buckets, stamp the halves (:func:`_bucket_split`), then find the
+    separator and place the halves in the other of two buffers while taking their extents (one pass, as
+    the pattern is the lower triangle).
     """
     n = x.size
     # two sets of buffers, (node, x, y) in each; a set is read from one and its halves are
@@ -425,7 +448,9 @@ def _nested_dissection(x, y, indptr, indices, leaf):
     out = np.empty(n, np.int64)
     stamp = np.full(n, -1, np.int64)
     in_sep = np.zeros(n, np.bool_)
+    sep = np.empty(n, np.int64)  # a set's separator, in node order
     scratch = np.empty(n)  # for the median search
+    where = np.empty(n, np.int64)
     counts = np.empty(1024, np.int64)
     # pending sets, depth-first: at most depth + 1 <= 64 of them. Each has its range
     # [lo, hi) in buffer `buf`, the end of its place in `out`, and its coordinate extents.
@@ -447,59 +472,53 @@ def _nested_dissection(x, y, indptr, indices, leaf):
         use_x = (x_hi - x_lo) >= (y_hi - y_lo)
         key = bx[src] if use_x else by[src]
         half = m // 2
-        med, n_lt = _bucket_select(key[lo:hi], half, x_lo if use_x else y_lo,
-                                   x_hi if use_x else y_hi, counts, scratch)
-        n_eq = half - n_lt  # ties at the median that go first
         task += 1
         tag_a, tag_b = 2 * task, 2 * task + 1
-        for t in range(lo, hi):  # the halves, as stamps
-            kv = key[t]
-            if kv < med or (kv == med and n_eq > 0):
-                if kv == med:
-                    n_eq -= 1
-                stamp[bn[src, t]] = tag_a
-            else:
-                stamp[bn[src, t]] = tag_b
+        _bucket_split(key[lo:hi], bn[src, lo:hi], half, x_lo if use_x else y_lo,
+                      x_hi if use_x else y_hi, counts, scratch, where, stamp, tag_a, tag_b)
+        # one pass: find the separator and place every node. Column c lists only rows
+        # r > c (lower triangle), and the set is in increasing node order, so when c is
+        # reached every edge that can put it into the separator has been seen. A goes to
+        # [lo, lo + n_a) of the other buffer, B to [lo + half, hi) (a gap between them
+        # when n_sep > 0: the sub-sets only read their own ranges), the separator to
+        # `sep` and then, in the same order, to the end of this set's place in `out`.
         n_sep = 0
-        for t in range(lo, hi):  # every edge inside the set, seen from either end
+        ia, ib = lo, lo + half
+        ax_lo, ax_hi, ay_lo, ay_hi = np.inf, -np.inf, np.inf, -np.inf  # extents of A
+        bx_lo, bx_hi, by_lo, by_hi = np.inf, -np.inf, np.inf, -np.inf  # and of B
+        nd, xd, yd = bn[dst], bx[dst], by[dst]
+        for t in range(lo, hi):
             c = bn[src, t]
             s_c = stamp[c]
             for p in range(indptr[c], indptr[c + 1]):
                 r = indices[p]
-                if s_c == tag_a and stamp[r] == tag_b and not in_sep[c]:
+                if s_c == tag_a and stamp[r] == tag_b:
                     in_sep[c] = True
-                    n_sep += 1
-                elif s_c == tag_b and stamp[r] == tag_a and not in_sep[r]:
+                elif s_c == tag_b and stamp[r] == tag_a:
                     in_sep[r] = True
-                    n_sep += 1
-        n_a = half - n_sep
-        ia, ib, isep = lo, lo + n_a, end - n_sep
-        ax_lo, ax_hi, ay_lo, ay_hi = np.inf, -np.inf, np.inf, -np.inf  # extents of A
-        bx_lo, bx_hi, by_lo, by_hi = np.inf, -np.inf, np.inf, -np.inf  # and of B
-        nd, xd, yd = bn[dst], bx[dst], by[dst]
-        for t in range(lo, hi):  # separator to `out`, the halves to the other buffer
-            v = bn[src, t]
-            if in_sep[v]:
-                out[isep] = v
-                isep += 1
-                in_sep[v] = False
+            if in_sep[c]:
+                sep[n_sep] = c
+                n_sep += 1
+                in_sep[c] = False
                 continue
             vx, vy = bx[src, t], by[src, t]
-            if stamp[v] == tag_a:
-                nd[ia], xd[ia], yd[ia] = v, vx, vy
+            if s_c == tag_a:
+                nd[ia], xd[ia], yd[ia] = c, vx, vy
                 ia += 1
                 ax_lo, ax_hi = min(ax_lo, vx), max(ax_hi, vx)
                 ay_lo, ay_hi = min(ay_lo, vy), max(ay_hi, vy)
             else:
-                nd[ib], xd[ib], yd[ib] = v, vx, vy
+                nd[ib], xd[ib], yd[ib] = c, vx, vy
                 ib += 1
                 bx_lo, bx_hi = min(bx_lo, vx), max(bx_hi, vx)
                 by_lo, by_hi = min(by_lo, vy), max(by_hi, vy)
+        out[end - n_sep:end] = sep[:n_sep]
+        n_a = half - n_sep
         n_b = m - half
         st_i[top] = (lo, lo + n_a, end - n_sep - n_b, dst)
         st_f[top] = (ax_lo, ax_hi, ay_lo, ay_hi)
         top += 1
-        st_i[top] = (lo + n_a, hi - n_sep, end - n_sep, dst)
+        st_i[top] = (lo + half, hi, end - n_sep, dst)
         st_f[top] = (bx_lo, bx_hi, by_lo, by_hi)
         top += 1
     return out
@@ -1020,17 +1039,33 @@ def edge_forces(net: ForceNetwork, displacement, stiffness=None) -> np.ndarray:
     silent 0."""
     k = net.stiffness if stiffness is None else stiffness
     y = np.asarray(displacement, dtype=float)
-    with np.errstate(over="ignore", invalid="ignore"):
-        f = k * (y[net.i] - y[net.j])
-    floating = ~(np.isfinite(y[net.i]) & np.isfinite(y[net.j]))
-    over = ~np.isfinite(f) & ~floating
-    if over.any():
-        e = int(np.flatnonzero(over)[0])
+    f, n_over, first = _edge_forces(np.asarray(k, dtype=float), y, net.i, net.j)
+    if n_over:
         raise ValueError(
-            f"edge forces: k·(y_i − y_j) exceeds the float range on {int(over.sum())} edge(s) "
-            f"(first: edge {e}, k = {float(k[e])!r}); the displacements are invariant under "
-            "k → c·k, so divide the stiffness (or the imposed displacements) by a constant")
-    return np.where(floating, 0.0, f)
+            f"edge forces: k·(y_i − y_j) exceeds the float range on {n_over} edge(s) "
+            f"(first: edge {first}, k = {float(k[first])!r}); the displacements are invariant "
+            "under k → c·k, so divide the stiffness (or the imposed displacements) by a constant")
+    return f
+
+
+@numba.njit(cache=True)
+def _edge_forces(k, y, i, j):
+    """``(f, n_over, first)``: k·(y_i − y_j) per edge in one pass (0 where an end's
+    displacement is not finite), and how many forces overflowed, the first of them."""
+    f = np.empty(i.size)
+    n_over = 0
+    first = -1
+    for e in range(i.size):
+        yi, yj = y[i[e]], y[j[e]]
+        if not (np.isfinite(yi) and np.isfinite(yj)):
+            f[e] = 0.0
+            continue
+        f[e] = k[e] * (yi - yj)
+        if not np.isfinite(f[e]):
+            n_over += 1
+            if first < 0:
+                first = e
+    return f, n_over, first
 
 
 def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", ordering="auto",
@@ -1076,7 +1111,7 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
         meta["floating"] = solver.floating.tolist()
     del solver  # a solver made here frees its factor before the edge forces are computed
     force = edge_forces(net, y)
-    for a in (force, mask):  # new arrays nothing else holds: the network shares, not copies
+    for a in (y, force, mask):  # new arrays nothing else holds: the network shares, not copies
         a.flags.writeable = False
     return net.replace(displacement=y, force=force, fixed=mask, meta=meta)
 

@@ -115,8 +115,10 @@ def test_nested_dissection_order_is_a_permutation_with_separators_last():
 def test_nested_dissection_handles_tied_coordinates():
     # every node at the same point: no coordinate separates them; still a permutation
     n = 300
-    ptr = np.arange(0, 2 * n + 1, 2)
-    adj = np.column_stack([(np.arange(n) - 1) % n, (np.arange(n) + 1) % n]).ravel()
+    ring = sp.csc_matrix((np.ones(n), (np.arange(n), (np.arange(n) + 1) % n)), shape=(n, n))
+    low = sp.tril(ring + ring.T).tocsc()  # the lower triangle, as the kernel reads it
+    low.sort_indices()
+    ptr, adj = low.indptr.astype(np.int64), low.indices.astype(np.int64)
     order = _nested_dissection(np.zeros(n), np.zeros(n), ptr, adj, 8)
     np.testing.assert_array_equal(np.sort(order), np.arange(n))
 
@@ -361,24 +363,31 @@ def test_nested_dissection_matches_the_plain_recursion(case):
         g.eliminate_zeros()
         g.sort_indices()
         ptr, adj = g.indptr.astype(np.int64), g.indices.astype(np.int64)
+    # the kernel reads the lower triangle (CSC: rows >= column), the reference all edges
+    low = sp.tril(sp.csr_matrix((np.ones(adj.size), adj, ptr), shape=(x.size, x.size))).tocsc()
+    low.sort_indices()
+    lptr, ladj = low.indptr.astype(np.int64), low.indices.astype(np.int64)
     for leaf in (4, 64):
-        got = _nested_dissection(x, y, ptr, adj, leaf)
+        got = _nested_dissection(x, y, lptr, ladj, leaf)
         np.testing.assert_array_equal(got, reference_nested_dissection(x, y, ptr, adj, leaf))
 
 
 @pytest.mark.parametrize("case", ["uniform", "ties", "outlier", "constant"])
-def test_bucket_select_is_the_kth_smallest(case):
-    from gnet.laplacian import _bucket_select
+def test_bucket_split_stamps_the_first_half_of_a_stable_sort(case):
+    from gnet.laplacian import _bucket_split
 
     rng = np.random.default_rng(0)
     key = {"uniform": rng.random(5001), "ties": rng.integers(0, 7, 5001).astype(float),
            "outlier": np.r_[rng.random(5000) * 1e-9, 1e9],  # all but one in one bucket
            "constant": np.full(5001, 2.5)}[case]
-    for k in (0, 1, 2500, 5000):
-        got, n_less = _bucket_select(key, k, key.min(), key.max(), np.empty(16, np.int64),
-                                     np.empty(key.size))
-        assert got == np.partition(key, k)[k]
-        assert n_less == np.sum(key < got)
+    nodes = rng.permutation(key.size)  # stamps go to these node ids
+    for half in (0, 1, 2500, 5000):
+        stamp = np.full(key.size, -1, np.int64)
+        _bucket_split(key, nodes, half, key.min(), key.max(), np.empty(16, np.int64),
+                      np.empty(key.size), np.empty(key.size, np.int64), stamp, 4, 5)
+        first = np.zeros(key.size, bool)
+        first[np.argsort(key, kind="stable")[:half]] = True  # ties: the first in order
+        np.testing.assert_array_equal(stamp[nodes], np.where(first, 4, 5))
 
 
 def test_a_network_beyond_the_int32_entry_indices_is_refused(monkeypatch):

@@ -115,3 +115,126 @@ def _fast_path():
         log.debug("cvxopt CSC fast path gave another matrix; using triplets")
         return None
     return new
+
+
+# ----------------------------------------------------------- CHOLMOD's own elimination order
+#: ``cholmod_factor`` of CHOLMOD 3 / SuiteSparse 4.4-5 (``cholmod_core.h``), up to the
+#: fields :func:`natural_order` reads and writes.
+class _Factor(ctypes.Structure):
+    _fields_ = ([(name, ctypes.c_size_t) for name in ("n", "minor")]
+                + [(name, ctypes.c_void_p) for name in ("Perm", "ColCount", "IPerm")]
+                + [("nzmax", ctypes.c_size_t)]
+                + [(name, ctypes.c_void_p) for name in ("p", "i", "x", "z", "nz", "next", "prev")]
+                + [(name, ctypes.c_size_t) for name in ("nsuper", "ssize", "xsize", "maxcsize",
+                                                         "maxesize")]
+                + [(name, ctypes.c_void_p) for name in ("super", "pi", "px", "s")]
+                + [(name, ctypes.c_int) for name in ("ordering", "is_ll", "is_super",
+                                                      "is_monotonic", "itype", "xtype", "dtype")])
+
+
+_NATURAL, _LONG, _PATTERN = 0, 2, 0  # CHOLMOD's codes (cholmod_core.h)
+_FACTOR_NAME = b"CHOLMOD FACTOR D L"  # the capsule name of a real factor in cvxopt
+
+
+def natural_order(symbolic, n: int):
+    """Take CHOLMOD's elimination order out of a symbolic factor, so that the matrix can
+    be handed over already in that order.
+
+    ``cholmod.numeric`` of a factor with a fill-reducing permutation P first forms
+    tril(P A P') from the lower triangle it is given, by two transposes: a copy of A's
+    pattern and values (172 MB for the reduced system of a 1024 x 4000 lattice, at the
+    peak of the factorization) and two O(nnz) passes on every re-solve. cvxopt offers
+    no way to give CHOLMOD the natural ordering. This function reads P (n,) from the
+    factor (cvxopt's capsule holds a ``cholmod_factor``; ``_Factor`` is its layout),
+    then marks the factor as naturally ordered with the identity permutation. The
+    caller must from then on give ``numeric`` the matrix A(P, P) and ``solve`` right-hand
+    sides in that order: CHOLMOD then factors the very same matrix, bit for bit, without
+    the copy (:class:`gnet.laplacian.LaplacianSolver` renumbers its free nodes by P).
+
+    Returns P, or None, leaving the factor untouched, when anything is not as expected
+    (the capsule's name, n, integer type, a factor already numeric, or the check on a
+    small matrix in :func:`_natural_order_works`): the caller then keeps CHOLMOD's own
+    permuting."""
+    if not _natural_order_works():
+        return None
+    f = _factor(symbolic, n)
+    return None if f is None else _take_order(f)
+
+
+def _factor(symbolic, n: int):
+    try:
+        get_name = ctypes.PYFUNCTYPE(ctypes.c_char_p, ctypes.py_object)(
+            ("PyCapsule_GetName", ctypes.pythonapi))
+        get = ctypes.PYFUNCTYPE(ctypes.c_void_p, ctypes.py_object, ctypes.c_char_p)(
+            ("PyCapsule_GetPointer", ctypes.pythonapi))
+        if get_name(symbolic) != _FACTOR_NAME:
+            return None
+        f = _Factor.from_address(get(symbolic, _FACTOR_NAME))
+    except Exception as exc:  # not a capsule, or no such symbol
+        log.debug("CHOLMOD factor not readable (%s)", exc)
+        return None
+    if (f.n != n or f.itype != _LONG or f.xtype != _PATTERN or f.ordering == _NATURAL
+            or not f.Perm or f.IPerm or f.is_super not in (0, 1)):
+        return None
+    return f
+
+
+def _take_order(f) -> np.ndarray | None:
+    perm = np.ctypeslib.as_array(ctypes.cast(f.Perm, ctypes.POINTER(ctypes.c_int64)),
+                                 shape=(f.n,))
+    p = perm.copy()
+    if not np.array_equal(np.sort(p), np.arange(f.n)):
+        return None
+    perm[:] = np.arange(f.n)
+    f.ordering = _NATURAL
+    return p
+
+
+@functools.cache
+def _natural_order_works() -> bool:
+    """Whether handing CHOLMOD a pre-permuted matrix with the natural ordering gives the
+    same solution, bit for bit, as its own permuting, on a 6 x 6 matrix (once per
+    process); False also if cvxopt's CHOLMOD is missing."""
+    try:
+        import cvxopt
+        from cvxopt import cholmod
+
+        n = 6
+        dense = np.diag(np.arange(4.0, 4.0 + n))
+        for a, b, v in ((0, 3, -1.0), (1, 3, -0.5), (2, 5, -1.25), (3, 4, -1.5), (4, 5, -0.75)):
+            dense[a, b] = dense[b, a] = v
+        rhs = np.arange(1.0, n + 1)
+
+        def lower(m):
+            cols = [np.flatnonzero(m[:, c][c:]) + c for c in range(n)]
+            indptr = np.r_[0, np.cumsum([c.size for c in cols])].astype(np.int64)
+            rows = np.concatenate(cols).astype(np.int64)
+            data = np.concatenate([m[c_rows, c] for c, c_rows in enumerate(cols)])
+            return spmatrix_from_csc(indptr, rows, data, n)
+
+        order = cvxopt.matrix(np.array([5, 0, 3, 1, 4, 2], np.int64))
+        cholmod.options["nmethods"] = 1
+        try:
+            ref = cholmod.symbolic(lower(dense), p=order)
+            new = cholmod.symbolic(lower(dense), p=order)
+        finally:
+            del cholmod.options["nmethods"]
+        cholmod.numeric(lower(dense), ref)
+        want = cvxopt.matrix(rhs)
+        cholmod.solve(ref, want)
+        f = _factor(new, n)
+        p = None if f is None else _take_order(f)
+        if p is None:
+            return False
+        cholmod.numeric(lower(dense[np.ix_(p, p)]), new)
+        got = cvxopt.matrix(rhs[p])
+        cholmod.solve(new, got)
+        x = np.empty(n)
+        x[p] = np.asarray(got).ravel()
+        same = np.array_equal(x, np.asarray(want).ravel())
+    except Exception as exc:
+        log.debug("CHOLMOD natural-order hand-over unavailable (%s)", exc)
+        return False
+    if not same:
+        log.debug("CHOLMOD natural-order hand-over gave another solution; not used")
+    return same

@@ -36,7 +36,7 @@ def elastic_record(ss, index: int = 0, *, lx: int, ly: int, dist: str) -> dict:
 def elastic_key(lx: int, ly: int, dist: str) -> dict:
     """The parameters that identify a saved elastic ensemble (see :func:`gnet.ensemble.run`)."""
     return {"model": "gnet.lattice.elastic", "lx": lx, "ly": ly, "dist": dist,
-            "record": RECORD_VERSION}
+            "record": RECORD_VERSION, "solve": lattice.SOLVE_VERSION}
 
 
 def elastic_seed(seed: int, dist: str) -> np.random.SeedSequence:

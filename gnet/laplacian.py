@@ -33,6 +33,8 @@ and their indices are recorded in ``net.meta["floating"]``).
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import logging
 from collections.abc import Mapping
 
@@ -41,7 +43,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from gnet._cvxopt import set_values, spmatrix_from_csc
+from gnet._cvxopt import natural_order, set_values, spmatrix_from_csc
 from gnet._validate import as_array, as_indices, as_int
 from gnet.network import ForceNetwork
 
@@ -269,6 +271,55 @@ def _assemble_lower(k, slot_a, slot_b, slot_off, nnz):
         if slot_off[e] < 0 and slot_b[e] >= 0:
             low[slot_b[e]] += k[e]
     return low
+
+
+@numba.njit(cache=True)
+def _permute_lower(indptr, indices, pinv):
+    """The lower-triangle CSC pattern of A renumbered (``indptr, indices``: A's; index v
+    becomes ``pinv[v]``), columns sorted, and ``moved`` (nnz,): the new position of
+    every old entry."""
+    n = indptr.size - 1
+    nnz = indices.size
+    count = np.zeros(n + 1, np.int64)
+    for c in range(n):
+        for p in range(indptr[c], indptr[c + 1]):
+            count[min(pinv[c], pinv[indices[p]]) + 1] += 1
+    new_ptr = np.cumsum(count)
+    new_ind = np.empty(nnz, np.int64)
+    moved = np.empty(nnz, np.int64)
+    fill = new_ptr[:n].copy()
+    for c in range(n):
+        for p in range(indptr[c], indptr[c + 1]):
+            a, b = pinv[c], pinv[indices[p]]
+            col = min(a, b)
+            new_ind[fill[col]] = max(a, b)
+            moved[p] = fill[col]
+            fill[col] += 1
+    # sort every column by row (insertion sort: columns are as long as node degrees)
+    order = np.empty(nnz, np.int64)  # the old entry now at each new position
+    for p in range(nnz):
+        order[moved[p]] = p
+    for c in range(n):
+        s, t = new_ptr[c], new_ptr[c + 1]
+        for p in range(s + 1, t):
+            r, o = new_ind[p], order[p]
+            q = p - 1
+            while q >= s and new_ind[q] > r:
+                new_ind[q + 1], order[q + 1] = new_ind[q], order[q]
+                q -= 1
+            new_ind[q + 1], order[q + 1] = r, o
+    for p in range(nnz):
+        moved[order[p]] = p
+    return new_ptr, new_ind, moved
+
+
+@numba.njit(cache=True)
+def _moved_slots(slot, moved):
+    """``slot`` (int32, −1 for none) with every entry position replaced by its new one."""
+    out = np.empty(slot.size, np.int32)
+    for e in range(slot.size):
+        out[e] = moved[slot[e]] if slot[e] >= 0 else -1
+    return out
 
 
 @numba.njit(cache=True)
@@ -572,18 +623,19 @@ def _floating_nodes(n, i, j, is_fixed):
 
 @numba.njit(cache=True)
 def _star_mesh(i, j, red, fixed_pos, indptr, indices, blocked):
-    """The independent set to eliminate and the star-mesh transform of its nodes.
+    """The independent set to eliminate and the stars of its nodes.
 
     First a maximal set of free nodes no two of which share an edge: greedy in index
     order on the lower-triangle CSC pattern of L_FF (``indptr, indices``; column c holds
     its diagonal, then its neighbours of larger index), never taking a node ``blocked``
     (nf,) marks; on the diamond lattice this is exactly the free nodes of the odd rows.
-    Returns ``elim`` (nf,) bool, then ``ptr, inc_edge, inc_other`` (CSR by reduced index:
-    the edges of every eliminated node and their other ends), ``keep`` (the edges
-    touching no eliminated node), and per mesh edge ``mesh_p, mesh_q`` (the two positions
-    in ``inc_edge`` it joins), ``mesh_v`` (its star's reduced index), ``mesh_i, mesh_j``
-    (its end nodes). Pairs of edges that end on the same node, or both on fixed nodes,
-    make no mesh edge: they add nothing to the free nodes' equations."""
+    Returns ``elim`` (nf,) bool, then ``ptr, inc_edge, inc_other, inc_fixed`` (CSR by
+    reduced index: the edges of every eliminated node, their other ends and whether
+    that end is fixed), ``keep`` (the edges touching no eliminated node), and the end
+    nodes ``mesh_i, mesh_j`` of the mesh edges, in the order :func:`mesh_pairs` walks
+    them: every pair p < q of a star's edges, stars in index order, except pairs that
+    end on the same node or both on fixed nodes (they add nothing to the free nodes'
+    equations)."""
     elim = np.zeros(blocked.size, np.bool_)
     stop = blocked.copy()
     for c in range(blocked.size):
@@ -604,8 +656,8 @@ def _star_mesh(i, j, red, fixed_pos, indptr, indices, blocked):
         else:
             n_keep += 1
     ptr = np.cumsum(deg)
-    inc_edge = np.empty(ptr[nf], np.int64)
-    inc_other = np.empty(ptr[nf], np.int64)
+    inc_edge = np.empty(ptr[nf], np.int32)  # int32: edge indices, E < 2**31
+    inc_other = np.empty(ptr[nf], np.int32)  # node indices: the caller checks N < 2**31
     keep = np.empty(n_keep, np.int64)
     fill = ptr[:nf].copy()
     t = 0
@@ -620,50 +672,63 @@ def _star_mesh(i, j, red, fixed_pos, indptr, indices, blocked):
         else:
             keep[t] = e
             t += 1
+    inc_fixed = np.empty(ptr[nf], np.bool_)
+    for p in range(ptr[nf]):
+        inc_fixed[p] = fixed_pos[inc_other[p]] >= 0
     n_mesh = 0
     for v in range(nf):
         for p in range(ptr[v], ptr[v + 1]):
             for q in range(p + 1, ptr[v + 1]):
-                a, b = inc_other[p], inc_other[q]
-                if a != b and (fixed_pos[a] < 0 or fixed_pos[b] < 0):
+                if _mesh_pair(inc_other, inc_fixed, p, q):
                     n_mesh += 1
-    mesh_p = np.empty(n_mesh, np.int64)
-    mesh_q = np.empty(n_mesh, np.int64)
-    mesh_v = np.empty(n_mesh, np.int64)
+    mesh_i = np.empty(n_mesh, np.int64)
+    mesh_j = np.empty(n_mesh, np.int64)
     t = 0
     for v in range(nf):
         for p in range(ptr[v], ptr[v + 1]):
             for q in range(p + 1, ptr[v + 1]):
-                a, b = inc_other[p], inc_other[q]
-                if a != b and (fixed_pos[a] < 0 or fixed_pos[b] < 0):
-                    mesh_p[t], mesh_q[t], mesh_v[t] = p, q, v
+                if _mesh_pair(inc_other, inc_fixed, p, q):
+                    mesh_i[t], mesh_j[t] = inc_other[p], inc_other[q]
                     t += 1
-    return (elim, ptr, inc_edge, inc_other, keep, mesh_p, mesh_q, mesh_v,
-            inc_other[mesh_p], inc_other[mesh_q])
+    return elim, ptr, inc_edge, inc_other, inc_fixed, keep, mesh_i, mesh_j
+
+
+@numba.njit(cache=True, inline="always")
+def _mesh_pair(inc_other, inc_fixed, p, q):
+    """Whether edges p, q of a star make a mesh edge (see :func:`_star_mesh`)."""
+    return inc_other[p] != inc_other[q] and not (inc_fixed[p] and inc_fixed[q])
 
 
 @numba.njit(cache=True)
-def _star_system(k, yd, ptr, inc_edge, keep, mesh_p, mesh_q, mesh_v, slot_a, slot_b, slot_off,
+def _star_system(k, yd, ptr, inc_edge, inc_other, inc_fixed, keep, slot_a, slot_b, slot_off,
                  nnz, rhs_free, rhs_edge, rhs_fixed, n_free):
     """The reduced system of the star-mesh elimination for spring constants ``k``.
 
-    The reduced network's spring constants are the kept edges' own, then k_p k_q / d_v
-    for every mesh edge (d_v: the sum of its star's spring constants, which is L_vv; a
-    sum of positive terms, so the transform has no cancellation). Returns the lower CSC
-    values and the right-hand side of the inner solver's pattern (``slot_*``, ``rhs_*``),
-    ``d`` and whether every mesh constant is > 0 (False: one underflowed)."""
-    d = np.zeros(ptr.size - 1)
-    for v in range(ptr.size - 1):
-        for p in range(ptr[v], ptr[v + 1]):
-            d[v] += k[inc_edge[p]]
-    kv = np.empty(keep.size + mesh_p.size)
+    The reduced network's spring constants are the kept edges' own, then k_p k_q / d_c
+    for every mesh edge, walked in :func:`_star_mesh`'s order (d_c: the sum of star c's
+    spring constants, which is L_vv of its node; a sum of positive terms, so the
+    transform has no cancellation). ``ptr`` (C+1,) indexes the C stars in ``inc_*``.
+    Returns the lower CSC values and the right-hand side of the inner solver's pattern
+    (``slot_*``, ``rhs_*``), ``d`` (C,) and whether every mesh constant is > 0 (False:
+    one underflowed)."""
+    n_c = ptr.size - 1
+    d = np.zeros(n_c)
+    for c in range(n_c):
+        for p in range(ptr[c], ptr[c + 1]):
+            d[c] += k[inc_edge[p]]
+    kv = np.empty(slot_a.size)
     for t in range(keep.size):
         kv[t] = k[keep[t]]
     ok = True
-    for t in range(mesh_p.size):
-        g = k[inc_edge[mesh_p[t]]] * k[inc_edge[mesh_q[t]]] / d[mesh_v[t]]
-        ok = ok and g > 0
-        kv[keep.size + t] = g
+    t = keep.size
+    for c in range(n_c):
+        for p in range(ptr[c], ptr[c + 1]):
+            for q in range(p + 1, ptr[c + 1]):
+                if _mesh_pair(inc_other, inc_fixed, p, q):
+                    g = k[inc_edge[p]] * k[inc_edge[q]] / d[c]
+                    ok = ok and g > 0
+                    kv[t] = g
+                    t += 1
     low = _assemble_lower(kv, slot_a, slot_b, slot_off, nnz)
     rhs = np.zeros(n_free)
     for t in range(rhs_free.size):
@@ -700,13 +765,32 @@ def _kcl_norms(k, i, j, y, red, force):
 
 @numba.njit(cache=True)
 def _star_centres(y, k, d, ptr, inc_edge, inc_other, centres, free_nodes):
-    """Fill in ``y`` (all nodes) the displacement of every eliminated node ``centres``
-    (reduced indices): the k-weighted mean of its neighbours' (force balance)."""
-    for v in centres:
+    """Fill in ``y`` (all nodes) the displacement of the node of every star c, whose
+    reduced index is ``centres[c]``: the k-weighted mean of its neighbours' (force
+    balance)."""
+    for c in range(centres.size):
         s = 0.0
-        for p in range(ptr[v], ptr[v + 1]):
+        for p in range(ptr[c], ptr[c + 1]):
             s += k[inc_edge[p]] * y[inc_other[p]]
-        y[free_nodes[v]] = s / d[v]
+        y[free_nodes[centres[c]]] = s / d[c]
+
+
+@functools.cache
+def _malloc_trim():
+    try:
+        return ctypes.CDLL(None).malloc_trim  # glibc
+    except (OSError, AttributeError):
+        return None
+
+
+def _release_free_heap() -> None:
+    """Give the memory the C heap holds free back to the operating system (glibc's
+    ``malloc_trim``), so that a large factorization's peak does not sit on top of what
+    the pattern analysis freed: 80 MiB of peak RSS at 1024 x 4000 (benchmarks/README.md).
+    Does nothing where there is no ``malloc_trim``."""
+    trim = _malloc_trim()
+    if trim is not None:
+        trim(0)
 
 
 class LaplacianSolver:
@@ -754,6 +838,10 @@ class LaplacianSolver:
 
     Attributes
     ----------
+    free_nodes : (F,) int
+        The free nodes (neither fixed nor excluded), in the order of the rows of
+        :meth:`matrix`: with CHOLMOD, its elimination order (the solver hands the matrix
+        over already permuted, :meth:`_analyse`); otherwise increasing.
     floating : (M,) int
         Excluded floating nodes (empty unless ``on_floating="exclude"``).
     residual : float
@@ -806,21 +894,11 @@ class LaplacianSolver:
         self.free_nodes = np.flatnonzero(free)
         nf = self.free_nodes.size
         self.n_free = nf
-        red = np.full(n, -1, np.int64)
-        red[self.free_nodes] = np.arange(nf)
-        fixed_pos = np.full(n, -1, np.int64)
-        fixed_pos[fixed_nodes] = np.arange(fixed_nodes.size)
         if nf + self.i.size >= _MAX_ENTRIES:
             raise ValueError(f"the network is too large for this solver: {nf} free nodes and "
                              f"{self.i.size} edges, while their sum must stay below "
                              f"{_MAX_ENTRIES} (int32 entry indices); split the network")
-        # the lower triangle (row >= col) of L_FF in CSC form, sorted, duplicates merged,
-        # with the data slot of every edge's contributions (numba, O(E + nnz))
-        (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
-         rhs_edge, rhs_free, rhs_fixed) = _reduced_pattern(self.i, self.j, red, fixed_pos, nf)
-        self._nnz = self._indices.size
-        # right-hand side: b_F = Σ k y_fixed over edges from a free node to a fixed one
-        self._rhs_free, self._rhs_edge, self._rhs_fixed = rhs_free, rhs_edge, rhs_fixed
+        red = self._build_pattern()
         if method == "auto":
             if nf >= AMG_MIN_NODES and _have_pyamg():
                 method = "amg"
@@ -835,28 +913,89 @@ class LaplacianSolver:
         self._pattern = None
         self._last = None
         self._star = None
+        self._factored = False
         if eliminate == "independent" and method == "cholmod" and nf:
-            self._star = self._setup_star(red, fixed_pos, ordering if pos is not None else "amd")
+            self._star = self._setup_star(red, ordering if pos is not None else "amd")
+        if self._star is not None:  # the full pattern is needed again only by a fallback
+            self._drop_pattern()
         self.eliminate = "none" if self._star is None else eliminate
         self.residual = np.nan
         self.n_solves = 0
+        if method == "cholmod" and self._star is None and nf:
+            self._analyse()
 
-    def _setup_star(self, red, fixed_pos, ordering):
+    def _build_pattern(self) -> np.ndarray:
+        """Build the lower-triangle CSC pattern of L_FF with its scatter map and
+        right-hand-side triplets (:func:`_reduced_pattern`, numba, O(E + nnz)); returns
+        the reduced index of every node (−1 unless free)."""
+        red = np.full(self.n_nodes, -1, np.int64)
+        red[self.free_nodes] = np.arange(self.n_free)
+        fixed_pos = np.full(self.n_nodes, -1, np.int64)
+        fixed_pos[self.fixed_nodes] = np.arange(self.fixed_nodes.size)
+        (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
+         self._rhs_edge, self._rhs_free, self._rhs_fixed) = _reduced_pattern(
+            self.i, self.j, red, fixed_pos, self.n_free)
+        self._nnz = self._indices.size
+        return red
+
+    def _drop_pattern(self) -> None:
+        """Free the pattern arrays (~56 bytes per free node and edge); :meth:`_pattern_arrays`
+        rebuilds them when they are needed again."""
+        self._indptr = self._indices = self._slot_a = self._slot_b = self._slot_off = None
+        self._rhs_edge = self._rhs_free = self._rhs_fixed = None
+
+    def _pattern_arrays(self) -> None:
+        if self._indptr is None:
+            self._build_pattern()
+
+    @classmethod
+    def _reduced_network(cls, outer, i, j, free_nodes, ordering):
+        """The CHOLMOD solver of the star-mesh's reduced network (edges ``i, j``, free
+        nodes ``free_nodes``: ``outer``'s minus the eliminated ones), made without the
+        public constructor's checks, which ``outer`` has passed: the transform keeps
+        every free node's path to a fixed node, so nothing floats. Its edge arrays are
+        needed only for the pattern and are not kept."""
+        self = cls.__new__(cls)
+        self.n_nodes, self.i, self.j = outer.n_nodes, i, j
+        self.fixed_nodes = outer.fixed_nodes
+        self.floating = np.empty(0, np.int64)
+        self.free_nodes, self.n_free = free_nodes, free_nodes.size
+        self._build_pattern()
+        self.i = self.j = None
+        self.method, self.ordering, self._pos = "cholmod", ordering, outer._pos
+        self._symbolic = self._pattern = self._last = self._star = None
+        self.eliminate, self.residual, self.n_solves = "none", np.nan, 0
+        self._factored = False
+        if self.n_free:
+            self._analyse()
+        return self
+
+    def _setup_star(self, red, ordering):
         """The star-mesh elimination of ``eliminate="independent"``: the eliminated
         nodes' stars and an inner solver for the reduced network (the kept edges plus
-        the mesh edges; the eliminated nodes are left isolated and excluded)."""
+        the mesh edges; the eliminated nodes are left out of it)."""
+        if self.n_nodes >= _MAX_ENTRIES:  # the stars' int32 node indices
+            return None
         loops = np.zeros(self.n_free, bool)
         self_loop = self.i == self.j
         loops[red[self.i[self_loop]][red[self.i[self_loop]] >= 0]] = True
-        elim, ptr, inc_edge, inc_other, keep, mp, mq, mv, mi, mj = _star_mesh(
+        fixed_pos = np.full(self.n_nodes, -1, np.int64)
+        fixed_pos[self.fixed_nodes] = np.arange(self.fixed_nodes.size)
+        elim, ptr, inc_edge, inc_other, inc_fixed, keep, mi, mj = _star_mesh(
             self.i, self.j, red, fixed_pos, self._indptr, self._indices, loops)
-        inner = LaplacianSolver(self.n_nodes, np.concatenate([self.i[keep], mi]),
-                                np.concatenate([self.j[keep], mj]), self.fixed_nodes,
-                                method="cholmod", on_floating="exclude", pos=self._pos,
-                                ordering=ordering)
+        del fixed_pos, loops
+        if self.n_free + keep.size + mi.size >= _MAX_ENTRIES:  # the inner's int32 slots
+            log.info("star-mesh elimination skipped: its mesh has %d edges", mi.size)
+            return None
+        inner = LaplacianSolver._reduced_network(
+            self, np.concatenate([self.i[keep], mi]), np.concatenate([self.j[keep], mj]),
+            self.free_nodes[~elim], ordering)
+        centres = np.flatnonzero(elim)
+        # only the stars' own rows of ptr (the other nodes have no incidences)
+        ptr = np.append(ptr[centres], ptr[-1])
         return {"inner": inner, "ptr": ptr, "inc_edge": inc_edge, "inc_other": inc_other,
-                "keep": keep, "mesh_p": mp, "mesh_q": mq, "mesh_v": mv,
-                "centres": np.flatnonzero(elim), "red": red}
+                "inc_fixed": inc_fixed, "keep": keep, "centres": centres,
+                "red": red.astype(np.int32)}
 
     def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
         floating, n_clusters = _floating_nodes(self.n_nodes, self.i, self.j, is_fixed)
@@ -878,11 +1017,14 @@ class LaplacianSolver:
         """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
         if self._pos is None:
             raise ValueError("elimination_order: the solver was built without pos=")
+        self._pattern_arrays()
         return _nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
                                   self._indptr, self._indices, ND_LEAF)
 
     def matrix(self, stiffness) -> sp.csc_matrix:
-        """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses."""
+        """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses, rows and
+        columns in the order of :attr:`free_nodes`."""
+        self._pattern_arrays()
         return self._full(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
 
     def _full(self, low) -> sp.csc_matrix:
@@ -903,7 +1045,9 @@ class LaplacianSolver:
             # scale_exponent) so that neither the right-hand side nor the residual
             # overflows (k = 1e308) or underflows (1e-308)
             k_min, k_max = k.min(), k.max()
-            k = np.ldexp(k, -scale_exponent(k_max))
+            shift = scale_exponent(k_max)
+            if shift:  # (a shift of 0 is the identity: no copy)
+                k = np.ldexp(k, -shift)
             if not np.all(k > 0):
                 raise ValueError(
                     f"stiffness: the spring constants span too many decades (from "
@@ -914,6 +1058,9 @@ class LaplacianSolver:
         if y is not None:  # the eliminated system, its residual taken on the whole one
             self._star_residual(k, y, np.empty(k.size))
             return y
+        self._pattern_arrays()
+        if self.method == "cholmod" and self._symbolic is None and self.n_free:
+            self._analyse()  # a star-mesh solver falling back to the whole system
         rhs = np.bincount(self._rhs_free, weights=k[self._rhs_edge] * yd[self._rhs_fixed],
                           minlength=self.n_free)
         y = np.full(self.n_nodes, np.nan)
@@ -956,20 +1103,55 @@ class LaplacianSolver:
         return y, force
 
     def _solve_cholmod(self, low, rhs):
-        if self._pattern is None:
-            self._pattern = spmatrix_from_csc(self._indptr, self._indices, low, self.n_free)
-            if self.ordering == "amd":
-                self._symbolic = _cholmod.symbolic(self._pattern)
-            else:
-                perm = cvxopt.matrix(self.elimination_order())
-                # nmethods=1: use the given order only (CHOLMOD would also try AMD)
-                _cholmod.options["nmethods"] = 1
-                try:
-                    self._symbolic = _cholmod.symbolic(self._pattern, p=perm)
-                finally:
-                    del _cholmod.options["nmethods"]
+        self._cholmod_values(low)
+        return self._cholmod_factor_solve(rhs)
+
+    def _analyse(self) -> None:
+        """CHOLMOD's symbolic analysis (ordering: its AMD, or gnet's nested dissection),
+        then the hand-over of its elimination order P (:func:`gnet._cvxopt.natural_order`):
+        the free nodes are renumbered by P, the pattern, scatter map and right-hand side
+        rows with them, and CHOLMOD factors the matrix as it is given, without permuting
+        a copy of it on every factorization (the same factor bit for bit)."""
+        a = spmatrix_from_csc(self._indptr, self._indices, np.ones(self._nnz), self.n_free)
+        if self.ordering == "amd":
+            symbolic = _cholmod.symbolic(a)
         else:
-            set_values(self._pattern, low)
+            perm = cvxopt.matrix(self.elimination_order())
+            # nmethods=1: use the given order only (CHOLMOD would also try AMD)
+            _cholmod.options["nmethods"] = 1
+            try:
+                symbolic = _cholmod.symbolic(a, p=perm)
+            finally:
+                del _cholmod.options["nmethods"]
+        order = natural_order(symbolic, self.n_free)
+        if order is not None:
+            del a
+            self._renumber(order)
+            a = spmatrix_from_csc(self._indptr, self._indices, np.zeros(self._nnz),
+                                  self.n_free)
+        self._pattern, self._symbolic = a, symbolic
+        if self.i is None:  # a star-mesh's reduced network: cvxopt's copy is the pattern
+            self._indptr = self._indices = None
+
+    def _renumber(self, order) -> None:
+        """Renumber the free nodes: reduced index k becomes the node of index ``order[k]``."""
+        pinv = np.empty_like(order)
+        pinv[order] = np.arange(order.size)
+        self._indptr, self._indices, moved = _permute_lower(self._indptr, self._indices, pinv)
+        self._slot_a, self._slot_b, self._slot_off = (
+            _moved_slots(slot, moved) for slot in (self._slot_a, self._slot_b, self._slot_off))
+        self._rhs_free = pinv[self._rhs_free]
+        self.free_nodes = self.free_nodes[order]
+
+    def _cholmod_values(self, low) -> None:
+        """Put the lower values ``low`` into cvxopt's matrix."""
+        set_values(self._pattern, low)
+
+    def _cholmod_factor_solve(self, rhs) -> np.ndarray:
+        """CHOLMOD's numeric factorization of the loaded values and the solve for ``rhs``."""
+        if self._symbolic is not None and not self._factored and self.n_free >= ND_MIN_NODES:
+            _release_free_heap()  # before the factor's memory is added to the analysis' peak
+        self._factored = True
         try:
             _cholmod.numeric(self._pattern, self._symbolic)
         except ArithmeticError:
@@ -984,17 +1166,20 @@ class LaplacianSolver:
         underflows (then :meth:`solve` factors the full system)."""
         st = self._star
         inner = st["inner"]
-        low, b, d, ok = _star_system(k, yd, st["ptr"], st["inc_edge"], st["keep"],
-                                     st["mesh_p"], st["mesh_q"], st["mesh_v"], inner._slot_a,
-                                     inner._slot_b, inner._slot_off, inner._nnz,
-                                     inner._rhs_free, inner._rhs_edge, inner._rhs_fixed,
-                                     inner.n_free)
+        low, b, d, ok = _star_system(k, yd, st["ptr"], st["inc_edge"], st["inc_other"],
+                                     st["inc_fixed"], st["keep"], inner._slot_a, inner._slot_b,
+                                     inner._slot_off, inner._nnz, inner._rhs_free,
+                                     inner._rhs_edge, inner._rhs_fixed, inner.n_free)
         if not ok:
             return None
+        if inner.n_free:  # the inner solver's own steps, without its validation and scaling
+            inner._cholmod_values(low)
+            del low  # cvxopt holds its copy: not kept through the factorization
+            y_inner = inner._cholmod_factor_solve(b)
         y = np.full(self.n_nodes, np.nan)
         y[self.fixed_nodes] = yd
-        if inner.n_free:  # the inner solver's own steps, without its validation and scaling
-            y[inner.free_nodes] = inner._solve_cholmod(low, b)
+        if inner.n_free:
+            y[inner.free_nodes] = y_inner
         _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_other"], st["centres"],
                       self.free_nodes)
         return y
@@ -1069,7 +1254,7 @@ def _edge_forces(k, y, i, j):
 
 
 def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", ordering="auto",
-          solver: LaplacianSolver | None = None) -> ForceNetwork:
+          eliminate="none", solver: LaplacianSolver | None = None) -> ForceNetwork:
     """Solve the scalar spring network ``net`` with the displacements ``fixed`` imposed.
 
     Parameters
@@ -1081,7 +1266,7 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
         (Ly−1)ΔY and the bottom row at 0). A scalar value broadcasts to all indices.
         Nodes are integers 0..N−1, each at most once: booleans, fractions, negative
         indices (no wrap-around) and nodes >= N are a ValueError naming the entry.
-    method, on_floating, ordering
+    method, on_floating, ordering, eliminate
         See :class:`LaplacianSolver` (the network's positions feed the ordering).
     solver : LaplacianSolver, optional
         A solver already set up for this pattern and these fixed nodes (re-solves reuse
@@ -1100,7 +1285,8 @@ def solve(net: ForceNetwork, fixed, *, method="auto", on_floating="raise", order
     idx, vals = _parse_fixed(fixed, net.n_nodes)
     if solver is None:
         solver = LaplacianSolver(net.n_nodes, net.i, net.j, idx, method=method,
-                                 on_floating=on_floating, pos=net.pos, ordering=ordering)
+                                 on_floating=on_floating, pos=net.pos, ordering=ordering,
+                                 eliminate=eliminate)
     elif not np.array_equal(solver.fixed_nodes, idx) or solver.i.shape != net.i.shape:
         raise ValueError("solver: it was set up for other fixed nodes or another edge set")
     y = solver.solve(net.stiffness, vals)

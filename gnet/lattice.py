@@ -197,6 +197,18 @@ def memory_estimate(lx, ly) -> int:
     return BYTES_PER_NODE * lx * ly
 
 
+#: Nodes from which :func:`solve_lattice` eliminates the odd rows exactly before CHOLMOD
+#: factors the rest (``eliminate="independent"`` of :class:`gnet.laplacian.LaplacianSolver`):
+#: the same displacements to round-off (~1e-12 relative), 18 % less time and 27 % less
+#: peak memory at 1024 x 4000 (benchmarks/README.md). Smaller lattices keep the full
+#: factorization, bit for bit as before.
+ELIMINATE_MIN_NODES = 20_000
+#: Version of the solve of :func:`solve_lattice`, part of the key of saved elastic
+#: realizations (bumped when its results change, even at round-off, so that an ensemble
+#: never mixes the two). 2: :data:`ELIMINATE_MIN_NODES`.
+SOLVE_VERSION = 2
+
+
 def fixed_nodes(lx: int, ly: int) -> np.ndarray:
     """Indices of the fixed nodes of an lx × ly lattice: the top row, then the bottom row."""
     return np.concatenate([np.arange(lx), np.arange((ly - 1) * lx, ly * lx)])
@@ -213,7 +225,9 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     # k·ΔY within the float range for k near 1e308 or 1e-308, then give back its own k
     shift = laplacian.scale_exponent(net.stiffness.max()) if net.n_edges else 0
     scaled = net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))) if shift else net
-    solved = laplacian.solve(scaled, (fixed, values), method=method, solver=solver)
+    eliminate = "independent" if solver is None and lx * ly >= ELIMINATE_MIN_NODES else "none"
+    solved = laplacian.solve(scaled, (fixed, values), method=method, eliminate=eliminate,
+                             solver=solver)
     del scaled
     total = solved.force[: 2 * lx].sum()  # the force the top row sends down
     if not np.isfinite(total) or total <= 0:

@@ -225,11 +225,11 @@ def part_versions() -> dict:
     """The code versions a finished part depends on, written into its ``.done`` marker; a
     marker with other versions is not a finished part (it is recomputed, from the caches
     that are still valid)."""
-    from gnet import qmodel
+    from gnet import lattice, qmodel
     from gnet.analysis.tables import RECORD_VERSION
     from gnet.crossover import RECORD_VERSION as CROSSOVER_VERSION
 
-    return {"record": RECORD_VERSION, "qmodel": qmodel.VERSION,
+    return {"record": RECORD_VERSION, "lattice": lattice.SOLVE_VERSION, "qmodel": qmodel.VERSION,
             "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION,
             "paper_tables": PAPER_TABLES_VERSION}
 

@@ -68,17 +68,23 @@ def test_qmodel_is_the_fixed_point():
 
 def test_record_subset_and_solver_reuse(run16, monkeypatch):
     q, its = run16
-    solves = []
-    real = laplacian.LaplacianSolver.__init__
+    solves, analyses = [], []
+    real, real_analyse = laplacian.LaplacianSolver.__init__, laplacian.LaplacianSolver._analyse
 
     def counting(self, *a, **k):
         solves.append(k.get("eliminate", "none"))
         real(self, *a, **k)
 
+    def analyse(self):
+        analyses.append(self.n_free)
+        real_analyse(self)
+
     monkeypatch.setattr(laplacian.LaplacianSolver, "__init__", counting)
+    monkeypatch.setattr(laplacian.LaplacianSolver, "_analyse", analyse)
     sub = list(crossover.iterate(16, 60, n_iter=40, q=q, record=[3, 0, 20]))
-    # one analysis for all networks: the solver, and the inner one of its eliminated system
-    assert solves == [crossover.ELIMINATE, "none"]
+    # one solver for all networks, and one symbolic analysis: its eliminated system's
+    assert solves == [crossover.ELIMINATE]
+    assert analyses == [16 * 29]  # the even rows 2..58, 16 free nodes each
     assert [it.n for it in sub] == [0, 3, 20]
     for it in sub:
         np.testing.assert_array_equal(it.net.force, its[it.n].net.force)

@@ -49,8 +49,8 @@ def test_eliminated_nodes_are_the_odd_rows():
     centres = star.free_nodes[star._star["centres"]]
     assert np.array_equal(np.sort(centres), np.flatnonzero(geo.row % 2 == 1))
     # and the inner system holds the even free rows only
-    inner = star._star["inner"]
-    assert np.array_equal(inner.free_nodes, np.flatnonzero((geo.row % 2 == 0) & (geo.row > 0)
+    inner = star._star["inner"]  # (numbered in CHOLMOD's elimination order)
+    assert np.array_equal(np.sort(inner.free_nodes), np.flatnonzero((geo.row % 2 == 0) & (geo.row > 0)
                                                            & (geo.row < ly - 1)))
 
 

@@ -63,7 +63,9 @@ def test_networkx_laplacian_and_dense_solve_agree():
     sol = laplacian.solve(net, (fixed, yd))
     np.testing.assert_allclose(sol.displacement[free], y_free, rtol=1e-12)
     solver = LaplacianSolver(net.n_nodes, net.i, net.j, fixed)
-    np.testing.assert_allclose(solver.matrix(net.stiffness).toarray(), lnx[np.ix_(free, free)])
+    assert np.array_equal(np.sort(solver.free_nodes), free)  # in CHOLMOD's elimination order
+    order = solver.free_nodes
+    np.testing.assert_allclose(solver.matrix(net.stiffness).toarray(), lnx[np.ix_(order, order)])
 
 
 def test_solver_reuse_matches_cold_solves():

@@ -10,7 +10,10 @@ For every size it runs, in a fresh subprocess (so that peak memory is that size'
 ``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes, or of ``--repeats``), then, for
 CHOLMOD, one more call under cProfile that splits its time into the floor (CHOLMOD's own
 symbolic analysis, numeric factorization and solve: the same matrix and ordering, in the
-same call), gnet's ordering and the rest; and the baseline: the
+same call; from 20 000 nodes that matrix is the system left after the odd rows are
+eliminated), gnet's ordering and the rest; CHOLMOD's own symbolic + numeric + solve of the
+whole system (no row eliminated, gnet's nested-dissection order: the "whole-system
+floor"); and the baseline: the
 same reduced system solved by plain ``scipy.sparse.linalg.spsolve`` (default COLAMD
 ordering), skipped above ``--baseline-max-nodes`` (at 4 million nodes SuperLU passed
 19 GiB). Then 100 re-solves of a 128x500 pattern through one ``LaplacianSolver``
@@ -75,6 +78,37 @@ def _spsolve(lx: int, ly: int, k: np.ndarray):
     return solver, spla.spsolve(solver.matrix(k).tocsc(), rhs)
 
 
+def _whole_system_floor(lx: int, ly: int, k: np.ndarray) -> float:
+    """CHOLMOD's own symbolic + numeric + solve of the whole reduced system (every free
+    node, none eliminated) in gnet's nested-dissection order, by cvxopt calls alone: the
+    floor as issue 14 first defined it, against which ``lattice.elastic``'s elimination
+    of the odd rows is measured (the profiled call's own floor is then CHOLMOD on the
+    eliminated system, a smaller matrix)."""
+    import cvxopt
+    from cvxopt import cholmod
+
+    from gnet import lattice
+    from gnet._cvxopt import spmatrix_from_csc
+    from gnet.laplacian import LaplacianSolver
+
+    geo = lattice.geometry(lx, ly)
+    s = LaplacianSolver(geo.n_nodes, geo.i, geo.j, lattice.fixed_nodes(lx, ly), method="splu",
+                        pos=geo.pos, ordering="nd")
+    perm = cvxopt.matrix(s.elimination_order())
+    a = spmatrix_from_csc(s._indptr, s._indices, s._lower(k), s.n_free)
+    b = cvxopt.matrix(np.ones(s.n_free))
+    del s, geo
+    cholmod.options["nmethods"] = 1
+    try:
+        t = time.perf_counter()
+        f = cholmod.symbolic(a, p=perm)
+        cholmod.numeric(a, f)
+        cholmod.solve(f, b)
+        return time.perf_counter() - t
+    finally:
+        del cholmod.options["nmethods"]
+
+
 def _one_size(lx: int, ly: int, methods: list[str], baseline: bool, repeats: int | None) -> dict:
     from gnet import lattice
 
@@ -112,6 +146,9 @@ def _one_size(lx: int, ly: int, methods: list[str], baseline: bool, repeats: int
         # gnet's displacements (F̄ = 1 units) against spsolve's (ΔY = 1), same scale
         y_g = y[solver.free_nodes] / (y[0] / (ly - 1.0))
         out["max_rel_diff"] = float(np.max(np.abs(y_g - y_ref)) / np.max(np.abs(y_ref)))
+    if out.get("profiled_method"):
+        out["whole_floor_s"] = _whole_system_floor(lx, ly, k)
+        out["gnet_over_whole_floor"] = _best(out, out["profiled_method"]) / out["whole_floor_s"]
     out["peak_rss_all_MiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     return out
 
@@ -227,13 +264,16 @@ def main(argv=None) -> int:
         print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     m0 = args.methods[0]
     head = ["size", *args.methods, "solver", "profiled call: total / CHOLMOD floor / ordering",
-            "gnet/floor", "spsolve", "spsolve/gnet", "peak RSS (MiB)", "load"]
+            "gnet/floor", "whole-system floor", "gnet/whole-system floor", "spsolve",
+            "spsolve/gnet", "peak RSS (MiB)", "load"]
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
     for r in rows:
         cells = [r["size"]] + [f"{_best(r, m):.2f} s" for m in args.methods] + [r[f"{m0}_solver"]]
         cells += ([f"{r['profiled_s']:.2f} / {r['floor_s']:.2f} / {r['order_s']:.2f} s",
                    f"{r['gnet_over_floor']:.2f}x"] if "floor_s" in r else ["—", "—"])
+        cells += ([f"{r['whole_floor_s']:.2f} s", f"{r['gnet_over_whole_floor']:.2f}x"]
+                  if "whole_floor_s" in r else ["—", "—"])
         cells += ([f"{r['spsolve']:.2f} s", f"{r['spsolve'] / _best(r, m0):.1f}x"] if "spsolve" in r
                   else ["not run", "—"])
         cells += [f"{r['peak_rss_MiB']:.0f}", f"{r['load_start']:.1f}–{r['load_end']:.1f}"]

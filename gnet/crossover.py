@@ -559,7 +559,9 @@ def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
 #: caches of version 1, in the old format, are never read). 3: the networks are solved
 #: with the odd rows eliminated (:data:`ELIMINATE`) and C_k(j) summed directly
 #: (:func:`gnet.analysis.correlations.correlation_at`): the same values to round-off.
-RECORD_VERSION = 3
+#: 4: the eliminated system assembled star by star in one pass (issue 14's memory pass):
+#: forces within 1e-13 relative of version 3's.
+RECORD_VERSION = 4
 
 
 def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,

@@ -68,10 +68,11 @@ ND_MIN_NODES = 20_000
 #: factorization as fast (benchmarks/README.md); 32 costs one dissection level less than 16.
 ND_LEAF = 32
 #: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
-#: of CHOLMOD. CHOLMOD is faster up to 4 million nodes (2.4x at 512 x 2000), but its factor
-#: grows as n log n: at 2048 x 5000 (10^7 nodes) it needs ~15.6 GB, AMG a fraction of
-#: that (benchmarks/README.md).
-AMG_MIN_NODES = 5_000_000
+#: of CHOLMOD. With the elimination order handed over and (on lattices) the odd rows
+#: eliminated, CHOLMOD solved the 2048 x 5000 lattice (10^7 nodes) in 31 s with a peak of
+#: 7.3 GiB, AMG + CG in 376 s and 8.4 GiB (benchmarks/README.md); CHOLMOD's factor grows
+#: as n log n, AMG's memory as n, so AMG is kept for beyond 2 x 10^7 free nodes.
+AMG_MIN_NODES = 20_000_000
 #: Relative residual ‖L_FF y − b‖ / ‖b‖ at which the AMG-preconditioned CG stops, and its
 #: iteration limit (beyond it the solve is refused, never returned half-converged).
 AMG_RTOL = 1e-12
@@ -632,7 +633,7 @@ def _star_mesh(i, j, red, fixed_pos, indptr, indices, blocked):
     Returns ``elim`` (nf,) bool, then ``ptr, inc_edge, inc_other, inc_fixed`` (CSR by
     reduced index: the edges of every eliminated node, their other ends and whether
     that end is fixed), ``keep`` (the edges touching no eliminated node), and the end
-    nodes ``mesh_i, mesh_j`` of the mesh edges, in the order :func:`mesh_pairs` walks
+    nodes ``mesh_i, mesh_j`` of the mesh edges, in the order :func:`_star_system` walks
     them: every pair p < q of a star's edges, stars in index order, except pairs that
     end on the same node or both on fixed nodes (they add nothing to the free nodes'
     equations)."""
@@ -700,39 +701,65 @@ def _mesh_pair(inc_other, inc_fixed, p, q):
 
 
 @numba.njit(cache=True)
-def _star_system(k, yd, ptr, inc_edge, inc_other, inc_fixed, keep, slot_a, slot_b, slot_off,
-                 nnz, rhs_free, rhs_edge, rhs_fixed, n_free):
-    """The reduced system of the star-mesh elimination for spring constants ``k``.
+def _star_system(k, yd, ptr, inc_edge, inc_code, keep, keep_a, keep_b, keep_off, mesh_off,
+                 diag, nnz, rhs_free, rhs_edge, rhs_fixed, n_free):
+    """The reduced system of the star-mesh elimination for spring constants ``k``, in one
+    pass over the kept edges and one over the stars.
 
-    The reduced network's spring constants are the kept edges' own, then k_p k_q / d_c
-    for every mesh edge, walked in :func:`_star_mesh`'s order (d_c: the sum of star c's
-    spring constants, which is L_vv of its node; a sum of positive terms, so the
-    transform has no cancellation). ``ptr`` (C+1,) indexes the C stars in ``inc_*``.
-    Returns the lower CSC values and the right-hand side of the inner solver's pattern
-    (``slot_*``, ``rhs_*``), ``d`` (C,) and whether every mesh constant is > 0 (False:
-    one underflowed)."""
-    n_c = ptr.size - 1
-    d = np.zeros(n_c)
-    for c in range(n_c):
-        for p in range(ptr[c], ptr[c + 1]):
-            d[c] += k[inc_edge[p]]
-    kv = np.empty(slot_a.size)
-    for t in range(keep.size):
-        kv[t] = k[keep[t]]
-    ok = True
-    t = keep.size
-    for c in range(n_c):
-        for p in range(ptr[c], ptr[c + 1]):
-            for q in range(p + 1, ptr[c + 1]):
-                if _mesh_pair(inc_other, inc_fixed, p, q):
-                    g = k[inc_edge[p]] * k[inc_edge[q]] / d[c]
-                    ok = ok and g > 0
-                    kv[t] = g
-                    t += 1
-    low = _assemble_lower(kv, slot_a, slot_b, slot_off, nnz)
+    The reduced network's springs are the kept edges, then one mesh spring
+    g = k_p k_q / d_c for every pair p < q of star c's edges (d_c: the sum of its spring
+    constants, L_vv of its node; a sum of positive terms, so the transform has no
+    cancellation) whose ends differ and are not both fixed, in the order of
+    :func:`_star_mesh`. ``ptr`` (C+1,) indexes the C stars in ``inc_edge`` (edge) and
+    ``inc_code`` (the other end: its inner reduced index, or −1 − its position among the
+    fixed nodes). The kept edges' entries come from ``keep_a, keep_b, keep_off`` and
+    their right-hand side from the triplets ``rhs_*`` (the inner pattern's, for the kept
+    edges); a mesh spring adds g to the diagonals ``diag`` of its free ends, −g at
+    ``mesh_off`` (its off-diagonal entry, −1 unless both ends are free) or g·y_fixed to the
+    right-hand side. Returns the lower CSC values, the right-hand side, ``d`` (C,) and
+    whether every mesh constant is > 0 (False: one underflowed)."""
+    low = np.zeros(nnz)
     rhs = np.zeros(n_free)
+    for t in range(keep.size):  # the pass order of _assemble_lower, per edge
+        kk = k[keep[t]]
+        if keep_off[t] >= 0:
+            low[keep_a[t]] += kk
+            low[keep_b[t]] += kk
+            low[keep_off[t]] += -kk
+        elif keep_a[t] >= 0:
+            low[keep_a[t]] += kk
+        elif keep_b[t] >= 0:
+            low[keep_b[t]] += kk
     for t in range(rhs_free.size):
-        rhs[rhs_free[t]] += kv[rhs_edge[t]] * yd[rhs_fixed[t]]
+        rhs[rhs_free[t]] += k[keep[rhs_edge[t]]] * yd[rhs_fixed[t]]
+    n_c = ptr.size - 1
+    d = np.empty(n_c)
+    ok = True
+    t = 0
+    for c in range(n_c):
+        s = 0.0
+        for p in range(ptr[c], ptr[c + 1]):
+            s += k[inc_edge[p]]
+        d[c] = s
+        for p in range(ptr[c], ptr[c + 1]):
+            a = inc_code[p]
+            for q in range(p + 1, ptr[c + 1]):
+                b = inc_code[q]
+                if a == b or (a < 0 and b < 0):
+                    continue
+                g = k[inc_edge[p]] * k[inc_edge[q]] / s
+                ok = ok and g > 0
+                if a >= 0 and b >= 0:
+                    low[diag[a]] += g
+                    low[diag[b]] += g
+                    low[mesh_off[t]] += -g
+                elif a >= 0:
+                    low[diag[a]] += g
+                    rhs[a] += g * yd[-1 - b]
+                else:
+                    low[diag[b]] += g
+                    rhs[b] += g * yd[-1 - a]
+                t += 1
     return low, rhs, d, ok
 
 
@@ -764,14 +791,16 @@ def _kcl_norms(k, i, j, y, red, force):
 
 
 @numba.njit(cache=True)
-def _star_centres(y, k, d, ptr, inc_edge, inc_other, centres, free_nodes):
+def _star_centres(y, k, d, ptr, inc_edge, inc_code, y_inner, yd, centres, free_nodes):
     """Fill in ``y`` (all nodes) the displacement of the node of every star c, whose
     reduced index is ``centres[c]``: the k-weighted mean of its neighbours' (force
-    balance)."""
+    balance), read from the inner solution ``y_inner`` and the fixed values ``yd``
+    through ``inc_code`` (see :func:`_star_system`)."""
     for c in range(centres.size):
         s = 0.0
         for p in range(ptr[c], ptr[c + 1]):
-            s += k[inc_edge[p]] * y[inc_other[p]]
+            code = inc_code[p]
+            s += k[inc_edge[p]] * (y_inner[code] if code >= 0 else yd[-1 - code])
         y[free_nodes[centres[c]]] = s / d[c]
 
 
@@ -990,12 +1019,32 @@ class LaplacianSolver:
         inner = LaplacianSolver._reduced_network(
             self, np.concatenate([self.i[keep], mi]), np.concatenate([self.j[keep], mj]),
             self.free_nodes[~elim], ordering)
+        del mi, mj
         centres = np.flatnonzero(elim)
         # only the stars' own rows of ptr (the other nodes have no incidences)
         ptr = np.append(ptr[centres], ptr[-1])
-        return {"inner": inner, "ptr": ptr, "inc_edge": inc_edge, "inc_other": inc_other,
-                "inc_fixed": inc_fixed, "keep": keep, "centres": centres,
-                "red": red.astype(np.int32)}
+        # the other ends as inner reduced indices (CHOLMOD's numbering) or fixed positions
+        code = np.full(self.n_nodes, np.iinfo(np.int32).min, np.int32)
+        code[inner.free_nodes] = np.arange(inner.n_free)
+        code[self.fixed_nodes] = -1 - np.arange(self.fixed_nodes.size)
+        inc_code = code[inc_other]
+        del code, inc_other, inc_fixed
+        if inc_code.size and inc_code.min() == np.iinfo(np.int32).min:  # cannot happen:
+            return None  # a star's neighbour is free (then kept) or fixed
+        # of the inner pattern, only the kept edges' slots and right-hand side, and the
+        # mesh edges' off-diagonal slots, are needed: _star_system walks the stars
+        n_keep = keep.size
+        rows = inner._rhs_edge < n_keep
+        st = {"inner": inner, "ptr": ptr, "inc_edge": inc_edge, "inc_code": inc_code,
+              "keep": keep, "keep_a": inner._slot_a[:n_keep].copy(),
+              "keep_b": inner._slot_b[:n_keep].copy(), "keep_off": inner._slot_off[:n_keep].copy(),
+              "mesh_off": inner._slot_off[n_keep:].copy(),
+              "diag": (inner._indptr[:-1] if inner.n_free else np.empty(0, np.int64)).astype(np.int32),
+              "rhs_free": inner._rhs_free[rows], "rhs_edge": inner._rhs_edge[rows],
+              "rhs_fixed": inner._rhs_fixed[rows], "centres": centres,
+              "red": red.astype(np.int32)}
+        inner._drop_pattern()  # (cvxopt's copy is the pattern now)
+        return st
 
     def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
         floating, n_clusters = _floating_nodes(self.n_nodes, self.i, self.j, is_fixed)
@@ -1131,7 +1180,7 @@ class LaplacianSolver:
                                   self.n_free)
         self._pattern, self._symbolic = a, symbolic
         if self.i is None:  # a star-mesh's reduced network: cvxopt's copy is the pattern
-            self._indptr = self._indices = None
+            self._indices = None
 
     def _renumber(self, order) -> None:
         """Renumber the free nodes: reduced index k becomes the node of index ``order[k]``."""
@@ -1166,22 +1215,22 @@ class LaplacianSolver:
         underflows (then :meth:`solve` factors the full system)."""
         st = self._star
         inner = st["inner"]
-        low, b, d, ok = _star_system(k, yd, st["ptr"], st["inc_edge"], st["inc_other"],
-                                     st["inc_fixed"], st["keep"], inner._slot_a, inner._slot_b,
-                                     inner._slot_off, inner._nnz, inner._rhs_free,
-                                     inner._rhs_edge, inner._rhs_fixed, inner.n_free)
+        low, b, d, ok = _star_system(k, yd, st["ptr"], st["inc_edge"], st["inc_code"],
+                                     st["keep"], st["keep_a"], st["keep_b"], st["keep_off"],
+                                     st["mesh_off"], st["diag"], inner._nnz, st["rhs_free"],
+                                     st["rhs_edge"], st["rhs_fixed"], inner.n_free)
         if not ok:
             return None
+        y_inner = np.empty(0)
         if inner.n_free:  # the inner solver's own steps, without its validation and scaling
             inner._cholmod_values(low)
             del low  # cvxopt holds its copy: not kept through the factorization
             y_inner = inner._cholmod_factor_solve(b)
         y = np.full(self.n_nodes, np.nan)
         y[self.fixed_nodes] = yd
-        if inner.n_free:
-            y[inner.free_nodes] = y_inner
-        _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_other"], st["centres"],
-                      self.free_nodes)
+        y[inner.free_nodes] = y_inner
+        _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_code"], y_inner, yd,
+                      st["centres"], self.free_nodes)
         return y
 
     def _solve_splu(self, low, rhs):

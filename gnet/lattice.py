@@ -179,10 +179,11 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
 
 #: Peak memory per node of one solved lattice realization (network arrays, the reduced
 #: Laplacian, CHOLMOD's factor with its fill, the F and q fields), above the interpreter's
-#: ~200 MiB. Measured peak RSS: 1.43 KB/node at 256 × 1000, 1.31 KB/node at 512 × 2000,
-#: 1.23 KB/node at 1024 × 4000 (benchmarks/README.md: 5006 MiB); rounded up. Since
-#: issue 14's second pass 1.09 KB/node there (4244 MiB): the bound is kept.
-BYTES_PER_NODE = 1400
+#: ~200 MiB. Measured peak RSS since issue 14's memory pass (odd rows eliminated, CHOLMOD
+#: handed its own order): 0.85 KB/node at 256 × 1000 (402 MiB), 0.75 at 512 × 2000
+#: (938 MiB), 0.68 at 1024 × 4000 (2975 MiB), 0.74 at 2048 × 5000 (7620 MiB)
+#: (benchmarks/README.md); rounded up (it was 1400, from 1.43 KB/node before).
+BYTES_PER_NODE = 1000
 #: Bytes per node of the record an ensemble keeps of each realization until its tables
 #: are written (:func:`gnet.analysis.tables.lattice_record`: F and q as float64).
 RECORD_BYTES_PER_NODE = 16
@@ -225,7 +226,8 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     # k·ΔY within the float range for k near 1e308 or 1e-308, then give back its own k
     shift = laplacian.scale_exponent(net.stiffness.max()) if net.n_edges else 0
     scaled = net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))) if shift else net
-    eliminate = "independent" if solver is None and lx * ly >= ELIMINATE_MIN_NODES else "none"
+    eliminate = ("independent" if solver is None and lx * ly >= ELIMINATE_MIN_NODES
+                 and method in ("auto", "cholmod") else "none")
     solved = laplacian.solve(scaled, (fixed, values), method=method, eliminate=eliminate,
                              solver=solver)
     del scaled

@@ -122,3 +122,15 @@ def test_small_lattices_keep_the_full_factorization(monkeypatch):
     lattice.elastic(20, 30, dist="uniform-k", seed=0)
     lattice.elastic(160, 130, dist="uniform-k", seed=0)
     assert seen == ["none", "independent"]
+
+
+@pytest.mark.parametrize("method", ["splu", "amg"])
+def test_large_lattices_with_another_backend_solve_the_whole_system(method):
+    if method == "amg":
+        pytest.importorskip("pyamg")
+    kl, kr, _ = lattice.draw_springs(160, 130, "uniform-k", 3)
+    other = lattice.elastic(160, 130, k_left=kl, k_right=kr, method=method)
+    assert other.meta["solver"] == method
+    star = lattice.elastic(160, 130, k_left=kl, k_right=kr)
+    np.testing.assert_allclose(other.displacement, star.displacement,
+                               rtol=1e-10 if method == "splu" else 1e-8)

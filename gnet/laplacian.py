@@ -70,8 +70,9 @@ ND_LEAF = 32
 #: Free nodes from which ``method="auto"`` uses AMG + CG (when pyamg is installed) instead
 #: of CHOLMOD. With the elimination order handed over and (on lattices) the odd rows
 #: eliminated, CHOLMOD solved the 2048 x 5000 lattice (10^7 nodes) in 31 s with a peak of
-#: 7.3 GiB, AMG + CG in 376 s and 8.4 GiB (benchmarks/README.md); CHOLMOD's factor grows
-#: as n log n, AMG's memory as n, so AMG is kept for beyond 2 x 10^7 free nodes.
+#: 7.4 GiB, AMG + CG in 114 s and 7.2 GiB (quiet machine, benchmarks/README.md); CHOLMOD's
+#: factor grows as n log n, AMG's memory as n, so AMG is kept for beyond 2 x 10^7 free
+#: nodes.
 AMG_MIN_NODES = 20_000_000
 #: Relative residual ‖L_FF y − b‖ / ‖b‖ at which the AMG-preconditioned CG stops, and its
 #: iteration limit (beyond it the solve is refused, never returned half-converged).

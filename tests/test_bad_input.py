@@ -126,7 +126,8 @@ def test_memory_check_compares_the_estimate_with_the_machine(tmp_path, capsys, m
     monkeypatch.setattr(_options, "physical_memory", lambda: 2**27)  # a 128 MiB machine
     err = _fails(["elastic", "--lx", "100", "--ly", "1000", "--workers", "2"], capsys,
                  tmp_path / "o")
-    assert "0.13 GiB at the peak of a realization, 2 running at once" in err
+    peak = lattice.BYTES_PER_NODE * 100_000 / 2**30
+    assert f"{peak:.3g} GiB at the peak of a realization, 2 running at once" in err
     assert "this machine has 0.125 GiB" in err and "fewer --workers" in err
     monkeypatch.setattr(_options, "physical_memory", lambda: 2**40)
     assert _options.check_memory("x", 2**30, concurrent=2, kept=10, realizations=3,

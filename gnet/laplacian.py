@@ -165,7 +165,8 @@ def _reduced_pattern(i, j, red, fixed_pos, nf):
     then the rows > c of its free neighbours, sorted, duplicate edges merged. Returns
     ``indptr, indices`` and per edge the data slots ``slot_a`` (diagonal of i's row),
     ``slot_b`` (diagonal of j's row) and ``slot_off`` (the off-diagonal entry), int32
-    (half the memory of int64; needs nf + E < 2**31), −1 where the edge adds nothing there; then the right-hand-side triplets (edge, free row,
+    (half the memory of int64; needs nf + E < 2**31), −1 where the edge adds nothing there
+    (all three for a self-loop); then the right-hand-side triplets (edge, free row,
     fixed position) of the edges from a free to a fixed node, those with i free first.
     O(E + nnz) (columns are sorted by insertion; their length is the node degree).
     """
@@ -231,10 +232,9 @@ def _reduced_pattern(i, j, red, fixed_pos, nf):
     for e in range(n_e):
         a, b = red[i[e]], red[j[e]]
         if a >= 0 and b >= 0:
-            slot_a[e] = indptr[a]
-            slot_b[e] = indptr[b]
-            if a == b:
-                slot_off[e] = indptr[a]
+            if a != b:  # a self-loop's spring is never stretched: it adds nothing
+                slot_a[e] = indptr[a]
+                slot_b[e] = indptr[b]
         elif a >= 0 and fixed_pos[j[e]] >= 0:
             slot_a[e] = indptr[a]
             rhs_edge[ia], rhs_free[ia], rhs_fixed[ia] = e, a, fixed_pos[j[e]]
@@ -836,7 +836,9 @@ class LaplacianSolver:
     n_nodes : int
         Number of nodes N (>= 1).
     i, j : (E,) int
-        Edge end nodes, each in 0..N−1.
+        Edge end nodes, each in 0..N−1. An edge from a node to itself (a self-loop) is
+        allowed and adds nothing: its spring is never stretched (its row of the incidence
+        matrix B is zero).
     fixed_nodes : (D,) int
         Nodes whose displacement is imposed (at least one, each once, in 0..N−1).
         Node indices are checked by :func:`gnet._validate.as_indices`: booleans,

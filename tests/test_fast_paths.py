@@ -20,7 +20,7 @@ def reference_pattern(i, j, red, fixed_pos, nf, k):
     """The plain numpy pattern analysis (gnet before issue 14): COO entries of the lower
     triangle, scipy's CSC conversion, and the values by ``np.bincount``."""
     a, b = red[i], red[j]
-    ff = (a >= 0) & (b >= 0)
+    ff = (a >= 0) & (b >= 0) & (a != b)  # a self-loop adds nothing (B's row is 0)
     fa = (a >= 0) & (fixed_pos[j] >= 0)
     fb = (b >= 0) & (fixed_pos[i] >= 0)
     e_ff = np.flatnonzero(ff)

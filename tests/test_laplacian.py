@@ -263,3 +263,22 @@ def test_kcl_on_forces_from_an_independent_dense_solve():
     sol = laplacian.solve(net, (fixed_idx, fixed_v))
     np.testing.assert_allclose(sol.force, dense.force, rtol=1e-10, atol=1e-12)
     assert np.abs(laplacian.kcl_residual(dense)).max() < 1e-12
+
+
+@pytest.mark.parametrize("method, eliminate", [("cholmod", "none"), ("splu", "none"),
+                                               ("cholmod", "independent")])
+def test_a_self_loop_adds_nothing(method, eliminate):
+    # a spring from a node to itself is never stretched: the solution is that of the
+    # network without it, as B^T diag(k) B says (B's row of the loop is zero)
+    i, j = np.array([0, 1, 2, 1, 3]), np.array([1, 2, 3, 3, 4])
+    k = np.array([1.0, 2.0, 0.5, 1.5, 1.0])
+    args = dict(method=method, eliminate=eliminate)
+    plain = LaplacianSolver(5, i, j, [0, 4], **args).solve(k, [1.0, 0.0])
+    looped = LaplacianSolver(5, np.r_[i, 2, 1], np.r_[j, 2, 1], [0, 4], **args).solve(
+        np.r_[k, 5.0, 7.0], [1.0, 0.0])
+    np.testing.assert_allclose(looped, plain, rtol=1e-14)
+    # the hand-solved chain 0-1-2-3-4 with 1-3 in parallel to 1-2-3 (series 2 and 0.5:
+    # 0.4), then 1.5: 1.9 between 1 and 3; 1, 1.9, 1 in series from y=1 to y=0
+    g = 1 / (1 / 1.0 + 1 / 1.9 + 1 / 1.0)
+    np.testing.assert_allclose(plain[1], 1 - g / 1.0, rtol=1e-13)
+    np.testing.assert_allclose(plain[3], g / 1.0, rtol=1e-13)

@@ -16,7 +16,9 @@ Backends (``method=``), chosen by measurement on this project's lattices
 * ``"cholmod"``: sparse Cholesky of CHOLMOD (SuiteSparse) through ``cvxopt.cholmod``,
   from pip wheels. The symbolic analysis (fill-reducing ordering, elimination tree) is
   done once per sparsity pattern; a new set of spring constants costs only a numeric
-  factorization. The default whenever cvxopt imports.
+  factorization, of the matrix handed over already in CHOLMOD's elimination order
+  (:func:`gnet._cvxopt.natural_order`: no permuted copy per factorization). The default
+  whenever cvxopt imports.
 * ``"splu"``: SciPy's SuperLU with the ``MMD_AT_PLUS_A`` ordering: always there, the
   fallback. scipy offers no separate symbolic phase, so every solve refactors.
 * ``"amg"``: smoothed-aggregation AMG (pyamg, optional) as a preconditioner for conjugate

@@ -83,6 +83,7 @@ import dataclasses
 import functools
 import json
 import logging
+import re
 import time
 from pathlib import Path
 
@@ -139,7 +140,7 @@ class Preset:
     hertz_realizations : int
         Hertz-law packings (0: not run).
     seed_sets : int
-        Independent seed sets of the lattice parts (elastic, q-model, crossover): set
+        1 or 2: independent seed sets of the lattice parts (elastic, q-model, crossover): set
         s > 0 uses the root seed ``seed + s * SEED_SET_STRIDE`` and stores its tables as
         ``seedset<s>_<name>``; the claims are evaluated on every set
         (:func:`gnet.claims.evaluate`), so that the report shows the seed-to-seed spread.
@@ -634,7 +635,8 @@ def _write_tables(tables: dict, folder: Path) -> list[str]:
     parquet = _pyarrow()
     written = []
     for name, df in tables.items():
-        flat = conform(f"paper/tables/{name}.csv", df).copy()
+        # a further seed set's tables (seedset<s>_<name>) have the columns of <name>'s
+        flat = conform(f"paper/tables/{re.sub(r'^seedset[0-9]+_', '', name)}.csv", df).copy()
         flat.attrs = {}
         write_frame(flat, folder / f"{name}.csv")
         written.append(f"{name}.csv")
@@ -720,6 +722,8 @@ def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
     from tqdm.auto import tqdm
 
     preset = as_preset(preset, PRESETS, Preset)
+    if preset.seed_sets not in (1, 2):  # claims.csv has the columns of one further set
+        raise ValueError(f"preset: seed_sets must be 1 or 2, got {preset.seed_sets!r}")
     workers = as_int("workers", workers, minimum=1)
     seed = as_int("seed", seed, minimum=0)
     chosen = list(PARTS) if parts is None else list(parts)

@@ -343,6 +343,11 @@ COLUMNS: dict[str, Column] = _by_name([
        "inputs: used, reduced in this preset or fixed by calibration"),
     _c("how", "str", "-", "how gnet measures it"),
     _c("notes", "str", "-", "what was checked, where gnet disagrees"),
+    _c("gnet_set1", "str", "-", "gnet's value on the second seed set of the lattice parts "
+       "(`--full`: its tables are `tables/seedset1_<name>.csv`, with the columns of "
+       "`tables/<name>.csv`)"),
+    _c("verdict_set1", "str", "-", "the verdict on that seed set (a result whose sets "
+       "disagree is inconclusive in `verdict`)"),
     # ForceNetwork.write_csv
     _c("kind", "int", "-", "node kind (gnet.NodeKind): 0 bulk, 1 top row, 2 bottom row, "
        "3 top wall, 4 bottom wall"),
@@ -601,9 +606,11 @@ _COMPARE = [
              "the comparison (Sec. V) could not be made, in place of its table", "step error",
              error={"dtype": "str", "unit": "-", "meaning": "the reason (the error message)"})
       for step in ("match", "mapping", "scale", "scale_paper", "correlations", "deviation")),
-    _table("paper/claims.csv", "one row per quantitative statement of the paper",
+    _table("paper/claims.csv", "one row per quantitative statement of the paper (with "
+           "`--full`, two seed sets)",
            "id where statement paper paper_value kind table gnet gnet_value gnet_err verdict "
-           "how notes", kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
+           "how notes", "gnet_set1 verdict_set1",
+           kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
                           "match), check (an inequality or trend), input, setup or external "
                           "(what gnet was given or does not compute)"}),
 ]

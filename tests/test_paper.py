@@ -262,3 +262,35 @@ def test_padded_histograms_match_the_packing_grid():
                        "P_err": 0.01})
     d = compare.histogram_distance(padded.drop(columns="n"), md.drop(columns="Pi"), align=True)
     assert d.loc[d.metric == "L1", "distance"].iloc[0] < 1e-12  # the same samples
+
+
+def test_a_second_seed_set_writes_its_tables_and_claims(tmp_path):
+    # the full preset's second seed set of the lattice parts (seedset1_<name> tables with
+    # the columns of <name>, claims.csv with gnet_set1 and verdict_set1), on tiny sizes
+    import dataclasses
+
+    from gnet import schema
+
+    preset = dataclasses.replace(paper.PRESETS["tiny"], name="tiny2", seed_sets=2)
+    paper.run(tmp_path / "p", preset, parts=["elastic", "qmodel"], progress=False)
+    tables = tmp_path / "p" / "tables"
+    for name in ("elastic_histogram_F", "elastic_summary", "qmodel_summary"):
+        a = pd.read_csv(tables / f"{name}.csv")
+        b = pd.read_csv(tables / f"seedset1_{name}.csv")
+        schema.check_columns(f"paper/tables/{name}.csv", b.columns)
+        assert list(a.columns) == list(b.columns)
+        assert not a.equals(b)  # an independent set, not a copy
+    c = pd.read_csv(tmp_path / "p" / "claims.csv")
+    schema.check_columns("paper/claims.csv", c.columns)
+    res = c[c["table"] == "result"]
+    assert set(res["verdict_set1"]) <= set(claims.VERDICTS)
+    assert (res["verdict_set1"] != "not comparable").any()
+
+
+def test_more_seed_sets_than_the_report_holds_are_refused(tmp_path):
+    import dataclasses
+
+    preset = dataclasses.replace(paper.PRESETS["tiny"], seed_sets=3)
+    with pytest.raises(ValueError, match="seed_sets must be 1 or 2"):
+        paper.run(tmp_path / "p", preset, progress=False)
+    assert not (tmp_path / "p").exists()

@@ -200,9 +200,10 @@ def memory_estimate(lx, ly) -> int:
 
 #: Nodes from which :func:`solve_lattice` eliminates the odd rows exactly before CHOLMOD
 #: factors the rest (``eliminate="independent"`` of :class:`gnet.laplacian.LaplacianSolver`):
-#: the same displacements to round-off (~1e-12 relative), 18 % less time and 27 % less
-#: peak memory at 1024 x 4000 (benchmarks/README.md). Smaller lattices keep the full
-#: factorization, bit for bit as before.
+#: the same displacements to round-off (~1e-12 relative); at 1024 x 4000 it took the solve
+#: from 9.75 to 8.54 s and the peak from 4042 to 3524 MiB in one measurement
+#: (benchmarks/README.md). Smaller lattices keep the full factorization, bit for bit as
+#: before.
 ELIMINATE_MIN_NODES = 20_000
 #: Version of the solve of :func:`solve_lattice`, part of the key of saved elastic
 #: realizations (bumped when its results change, even at round-off, so that an ensemble

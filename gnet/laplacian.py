@@ -794,17 +794,17 @@ def _kcl_norms(k, i, j, y, red, force):
 
 
 @numba.njit(cache=True)
-def _star_centres(y, k, d, ptr, inc_edge, inc_code, y_inner, yd, centres, free_nodes):
-    """Fill in ``y`` (all nodes) the displacement of the node of every star c, whose
-    reduced index is ``centres[c]``: the k-weighted mean of its neighbours' (force
-    balance), read from the inner solution ``y_inner`` and the fixed values ``yd``
-    through ``inc_code`` (see :func:`_star_system`)."""
+def _star_centres(y, k, d, ptr, inc_edge, inc_code, y_inner, yd, centres):
+    """Fill in ``y`` (all nodes) the displacement of the node ``centres[c]`` of every star
+    c: the k-weighted mean of its neighbours' (force balance), read from the inner
+    solution ``y_inner`` and the fixed values ``yd`` through ``inc_code`` (see
+    :func:`_star_system`)."""
     for c in range(centres.size):
         s = 0.0
         for p in range(ptr[c], ptr[c + 1]):
             code = inc_code[p]
             s += k[inc_edge[p]] * (y_inner[code] if code >= 0 else yd[-1 - code])
-        y[free_nodes[centres[c]]] = s / d[c]
+        y[centres[c]] = s / d[c]
 
 
 @functools.cache
@@ -1046,7 +1046,9 @@ class LaplacianSolver:
               "mesh_off": inner._slot_off[n_keep:].copy(),
               "diag": (inner._indptr[:-1] if inner.n_free else np.empty(0, np.int64)).astype(np.int32),
               "rhs_free": inner._rhs_free[rows], "rhs_edge": inner._rhs_edge[rows],
-              "rhs_fixed": inner._rhs_fixed[rows], "centres": centres,
+              "rhs_fixed": inner._rhs_fixed[rows],
+              # node indices, not reduced ones: a fallback renumbers the free nodes
+              "centres": self.free_nodes[centres],
               "red": red.astype(np.int32)}
         inner._drop_pattern()  # (cvxopt's copy is the pattern now)
         return st
@@ -1235,7 +1237,7 @@ class LaplacianSolver:
         y[self.fixed_nodes] = yd
         y[inner.free_nodes] = y_inner
         _star_centres(y, k, d, st["ptr"], st["inc_edge"], st["inc_code"], y_inner, yd,
-                      st["centres"], self.free_nodes)
+                      st["centres"])
         return y
 
     def _solve_splu(self, low, rhs):

@@ -46,7 +46,7 @@ def test_elimination_matches_the_full_factorization(lx, ly):
 def test_eliminated_nodes_are_the_odd_rows():
     lx, ly = 6, 9
     geo, _, star = _pair(lx, ly)
-    centres = star.free_nodes[star._star["centres"]]
+    centres = star._star["centres"]  # (node indices)
     assert np.array_equal(np.sort(centres), np.flatnonzero(geo.row % 2 == 1))
     # and the inner system holds the even free rows only
     inner = star._star["inner"]  # (numbered in CHOLMOD's elimination order)
@@ -83,6 +83,11 @@ def test_elimination_falls_back_when_the_mesh_underflows():
     k = np.where(np.arange(geo.n_edges) % 2 == 0, 1.0, 1e-250)  # k_p k_q / d underflows
     y0, y1 = plain.solve(k, yd), star.solve(k, yd)
     np.testing.assert_array_equal(y1, y0)  # the full factorization, the same steps
+    # and the next solve, whose mesh does not underflow, is the eliminated one again,
+    # after the fallback renumbered the full system's free nodes
+    k = np.random.default_rng(2).uniform(0.1, 1, geo.n_edges)
+    y0, y1 = plain.solve(k, yd), star.solve(k, yd)
+    np.testing.assert_allclose(y1, y0, rtol=1e-12, atol=1e-12 * np.abs(y0).max())
 
 
 def test_elimination_options_are_checked():

@@ -227,7 +227,7 @@ def _plot(rows: list[dict], method: str, path: str) -> None:
     ax.set_xlabel("lattice nodes")
     ax.set_ylabel("wall time of one cold solve (s)")
     ax.set_xlim(right=max(r["nodes"] for r in rows) * 1.6)  # room for the method labels
-    ax.set_title("Cold lattice solve, 2 shared cores", fontsize=10)
+    ax.set_title("Cold lattice solve, 2 cores", fontsize=10)
     ax.legend(loc="upper left", fontsize=8)
     fig.savefig(path, dpi=120)
 

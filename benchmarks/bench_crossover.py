@@ -180,6 +180,14 @@ def before_after(before: str, after: str | None, lx: int, ly: int, n_iter: int,
     return out
 
 
+def _write_json(path, res: dict) -> None:
+    """Write ``res`` as JSON to ``path`` (atomically), if a path was given."""
+    if path:
+        from gnet._files import write_text
+
+        write_text(path, json.dumps(res, indent=1))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lx", type=int, default=128)
@@ -201,10 +209,7 @@ def main(argv=None) -> int:
             print(f"{call}: before {res[f'before_{call}_wall_s']} s wall "
                   f"({res[f'before_{call}_cpu_s']} s CPU), after {res[f'after_{call}_wall_s']} s "
                   f"({res[f'after_{call}_cpu_s']} s CPU); load {res['load']}")
-        if a.json:
-            from gnet._files import write_text
-
-            write_text(a.json, json.dumps(res, indent=1))
+        _write_json(a.json, res)
         return 0
     crossover.realization(np.random.SeedSequence(1), lx=8, ly=20, n_iter=2)  # compile/load
     res = {"resolve": resolve(a.lx, a.ly)}
@@ -224,10 +229,7 @@ def main(argv=None) -> int:
     print(f"one gnet paper --quick crossover realization {qr['size']}: {qr['star_s']} s, CPU "
           f"{qr['star_cpu_s']} s (plain solver {qr['plain_s']} s, {qr['plain_cpu_s']} s); "
           f"load {qr['load']}")
-    if a.json:
-        from gnet._files import write_text
-
-        write_text(a.json, json.dumps(res, indent=1))
+    _write_json(a.json, res)
     return 0
 
 

@@ -943,20 +943,20 @@ class LaplacianSolver:
             ordering = "nd" if pos is not None and nf >= ND_MIN_NODES else "amd"
         self.ordering = ordering
         self._pos = None if pos is None else as_array("pos", pos, shape=(n, 2))
-        self._symbolic = None
-        self._pattern = None
-        self._last = None
-        self._star = None
-        self._factored = False
+        self._fresh()
         if eliminate == "independent" and method == "cholmod" and nf:
             self._star = self._setup_star(red, ordering if pos is not None else "amd")
         if self._star is not None:  # the full pattern is needed again only by a fallback
             self._drop_pattern()
         self.eliminate = "none" if self._star is None else eliminate
-        self.residual = np.nan
-        self.n_solves = 0
         if method == "cholmod" and self._star is None and nf:
             self._analyse()
+
+    def _fresh(self) -> None:
+        """The state of a solver that has not solved yet (both constructors)."""
+        self._symbolic = self._pattern = self._last = self._star = None
+        self._factored = False
+        self.residual, self.n_solves = np.nan, 0
 
     def _build_pattern(self) -> np.ndarray:
         """Build the lower-triangle CSC pattern of L_FF with its scatter map and
@@ -997,9 +997,8 @@ class LaplacianSolver:
         self._build_pattern()
         self.i = self.j = None
         self.method, self.ordering, self._pos = "cholmod", ordering, outer._pos
-        self._symbolic = self._pattern = self._last = self._star = None
-        self.eliminate, self.residual, self.n_solves = "none", np.nan, 0
-        self._factored = False
+        self._fresh()
+        self.eliminate = "none"
         if self.n_free:
             self._analyse()
         return self

@@ -18,3 +18,59 @@ def paper_tiny(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper") / "tiny"
     assert main(["paper", "--preset", "tiny", "--no-progress", "--out", str(out)]) == 0
     return out
+
+
+#: Where pinned results live: ``tests/reference/<test module>/<name>.csv``, written by
+#: pytest-regressions (``python -m pytest <test file> --force-regen`` rewrites them after a
+#: deliberate change; a missing file is written and its test fails, so a new pin is never
+#: silently passed). tests/reference/README.md says what each folder holds.
+REFERENCE = os.path.join(os.path.dirname(__file__), "reference")
+
+#: Floating results are pinned to a tolerance, not bit for bit: the sparse factorization's
+#: last bits depend on the CPU and the BLAS kernels it picks, so a digest of float bytes
+#: differs between machines. A float value v of column c passes when
+#: |v - v_ref| <= PIN_RTOL * (|v_ref| + scale_c), scale_c the largest finite |value| of
+#: the column: a relative tolerance in the column's own unit (F in units of F̄, C_k(j),
+#: positions in the file's length unit, ...). Integers, booleans and strings are exact.
+PIN_RTOL = 1e-10
+
+
+@pytest.fixture
+def pinned_reference() -> str:
+    """The folder of pinned results (a test module may override it)."""
+    return REFERENCE
+
+
+@pytest.fixture
+def pinned(dataframe_regression, request, pinned_reference):
+    """``pinned(name, frame)``: compare ``frame`` (a DataFrame, or an array: one column
+    ``value``) with its pinned copy ``<pinned_reference>/<test module>/<name>.csv``: the
+    same columns in the same order, the same index, values as :data:`PIN_RTOL` says."""
+    def check(name: str, frame) -> None:
+        _check_pinned(dataframe_regression, request, pinned_reference, name, frame)
+    return check
+
+
+def _check_pinned(dataframe_regression, request, reference: str, name: str, frame) -> None:
+    import numpy as np
+    import pandas as pd
+
+    if not isinstance(frame, pd.DataFrame):
+        frame = pd.DataFrame({"value": np.ravel(np.asarray(frame, dtype=float))})
+    frame = frame.copy()
+    frame.columns = [str(c) for c in frame.columns]
+    tolerances = {}
+    for col in frame.columns:
+        values = frame[col].to_numpy()
+        if np.issubdtype(values.dtype, np.inexact):
+            finite = np.abs(values[np.isfinite(values)])
+            scale = float(finite.max()) if finite.size else 0.0
+            tolerances[col] = dict(rtol=PIN_RTOL, atol=PIN_RTOL * scale)
+    module = request.node.module.__name__.rpartition(".")[2]
+    path = os.path.join(reference, module, f"{name}.csv")
+    if os.path.exists(path):
+        header = pd.read_csv(path, nrows=0).columns.tolist()[1:]  # the first is the index
+        assert header == list(frame.columns), (
+            f"{name}: columns {list(frame.columns)}, pinned {header}; if the change is "
+            f"deliberate: python -m pytest {request.node.fspath} --force-regen")
+    dataframe_regression.check(frame, fullpath=path, tolerances=tolerances)

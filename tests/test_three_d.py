@@ -7,12 +7,12 @@ minimum image in x and y by brute force; the pair correlations against an O(N²)
 2D results bit for bit as on main before the change.
 """
 
-import hashlib
 import itertools
 
 import numpy as np
 import pandas as pd
 import pytest
+import scipy.sparse as sp
 
 import gnet
 from gnet.analysis.forces import lower_shares, node_F_q
@@ -276,42 +276,46 @@ def test_packing_tables_on_a_3d_packing():
 
 
 # ---------------------------------------------------------------------- 2D unchanged
-def _h(a) -> str:
-    return hashlib.sha256(np.ascontiguousarray(np.asarray(a, dtype=float)).tobytes()).hexdigest()[:16]
+#: Pinned in tests/reference/test_three_d/ (tests/conftest.py says the tolerance): node_forces
+#: of data/gnet/P1, a lattice and the triangular reference packing, and the numeric tables of
+#: packing_tables([P1, P10], scalar=True), all as they were before d-dimensional networks.
+PINNED_2D_TABLES = ("K1", "correlation_F", "correlation_F_scalar", "correlation_q",
+                    "correlation_q_scalar", "fits", "histogram_F", "histogram_F_scalar",
+                    "histogram_q", "histogram_q_scalar", "packings", "particles")
 
 
-#: sha256 (first 16 hex digits) of the float64 bytes, computed on main at bfc837c (before
-#: d-dimensional networks): node_forces of data/gnet/P1, a lattice and the triangular
-#: reference packing, and the numeric columns of packing_tables([P1, P10], scalar=True).
-#: ``fits`` is of a later change: a failed fit's row has the fitted rows' columns (NaN
-#: range, n_points 0), so the numeric columns of the table grew.
-MAIN_2D = {
-    "P1_F": "a19d4b04113568d4", "P1_q": "3b49b378d671845b",
-    "lat_F": "ae7f30dbcf2055fe", "lat_q": "14db656162ab1f1a",
-    "tri_F": "d42107159eb29cda", "tri_q": "df0ca6f6320dc04f",
-    "K1": "df18ab0dfcf7d7e1", "correlation_F": "9d1993148bfc499c",
-    "correlation_F_scalar": "5efa1dff69f1c76c", "correlation_q": "619df4dd2e032c3b",
-    "correlation_q_scalar": "32e7275c931a5671", "fits": "716489141c5e6ee0",
-    "histogram_F": "57dbe3afce96fe33", "histogram_F_scalar": "542583d2647b8d19",
-    "histogram_q": "5136131245471714", "histogram_q_scalar": "8ee5297951b6b006",
-    "packings": "f7f7a7fa6982776d", "particles": "e3a9d17a68811574",
-}
-
-
-def test_2d_results_bit_for_bit_as_before():
+def test_2d_results_as_before(pinned):
     p1 = read_packing("data/gnet/P1")
-    got = {}
     for name, net in (("P1", p1), ("lat", gnet.lattice.elastic(8, 10, dist="uniform-k", seed=3)),
                       ("tri", triangular_packing(6, 5))):
         df = gnet.node_forces(net)
-        got[f"{name}_F"], got[f"{name}_q"] = _h(df.F), _h(df.q)
         assert list(df.columns[-5:]) == ["x", "y", "kind", "F", "q"]
+        pinned(f"{name}_F_q", df[["F", "q"]])
     tables = packing_tables([p1, read_packing("data/gnet/P10")], scalar=True)
-    for name in MAIN_2D:
-        if name in tables:
-            got[name] = _h(tables[name].select_dtypes("number").to_numpy(float))
-    assert got == MAIN_2D
+    assert set(PINNED_2D_TABLES) <= set(tables)
+    for name in PINNED_2D_TABLES:
+        pinned(name, tables[name].select_dtypes("number"))
     assert tables["packings"].rattler_rule.str.contains("d\\+1 = 3").all()
+
+
+def test_pinned_lattice_forces_equal_a_dense_solve():
+    """The pinned lattice F is the network's own, not one machine's rounding: the same 8 x 10
+    lattice solved by a dense numpy solve of the Laplacian (top row at ly - 1, bottom at 0,
+    no sparse factorization, no gnet solver) gives it to 1e-12 of F̄."""
+    lx, ly = 8, 10
+    net = gnet.lattice.elastic(lx, ly, dist="uniform-k", seed=3)
+    L = (gnet.laplacian.incidence_matrix(net).T @ sp.diags(net.stiffness)
+         @ gnet.laplacian.incidence_matrix(net)).toarray()
+    fixed = gnet.lattice.fixed_nodes(lx, ly)
+    free = np.setdiff1d(np.arange(net.n_nodes), fixed)
+    y = np.zeros(net.n_nodes)
+    y[fixed] = np.concatenate([np.full(lx, ly - 1.0), np.zeros(lx)])
+    y[free] = np.linalg.solve(L[np.ix_(free, free)], -L[np.ix_(free, fixed)] @ y[fixed])
+    f = net.stiffness * (y[net.i] - y[net.j])
+    f *= lx / f[: 2 * lx].sum()  # F̄ = 1: the top row sends lx down
+    np.testing.assert_allclose(f, net.force, rtol=0, atol=1e-12)
+    ref = pd.read_csv("tests/reference/test_three_d/lat_F_q.csv", index_col=0)
+    np.testing.assert_allclose(gnet.node_forces(net).F.to_numpy(), ref.F, rtol=0, atol=1e-12)
 
 
 # ---------------------------------------------------------------------- bad input

@@ -1,6 +1,6 @@
 """A small MD packing: compress 256 discs at Π₀ and 10 Π₀, draw the contact networks.
 
-    python examples/md_packing.py [out_dir] [--no-progress]
+    python examples/md_packing.py [out_dir] [--no-progress]   (out_dir: results/md_packing)
 
 Takes a few seconds (3.1 s measured 2026-12-15 on a quiet 2-core machine with a warm
 numba cache; Π₀ is searched from δR = 6.25e-4 first). For the paper's
@@ -18,7 +18,7 @@ from gnet.md import compress
 from gnet.plots.network import draw_network
 
 parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-parser.add_argument("out", nargs="?", default="md_example")
+parser.add_argument("out", nargs="?", default="results/md_packing")
 parser.add_argument("--no-progress", action="store_true", help="hide the progress bars")
 args = parser.parse_args()
 out = args.out

@@ -47,3 +47,16 @@ def test_example_runs(script, tmp_path):
                           capture_output=True, text=True, timeout=TIMEOUT, env=env)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert EXPECT.get(script, "") in proc.stdout
+
+
+def test_default_outputs_go_under_results():
+    """An example run without arguments writes under results/ (ignored by git), never a
+    folder of its own at the top of the checkout."""
+    import re
+
+    for script in SCRIPTS:
+        source = (EXAMPLES / script).read_text()
+        for default in re.findall(r'add_argument\("out".*?default="([^"]*)"', source):
+            assert default.startswith("results/"), (script, default)
+        for default in re.findall(r'Path\("([^"]*)"\) / ', source):
+            assert default == "results", (script, default)

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_frame
-from gnet.analysis.compare._columns import _column, _keys, _single_group
+from gnet.analysis.compare._columns import key_column, numeric_column, require_single_group
 from gnet.analysis.compare.mapping import equivalent_pressure
 
 #: The four nearest-neighbour correlation values of Fig. "correlation_comp":
@@ -29,14 +29,14 @@ _LONG_HINT = (" (long correlation tables: the correlation_values table of "
 def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
     """The four values of :data:`CORRELATION_VALUES` per key, validated."""
     df = as_frame(name, df, (key, "quantity", "k", "j", "C", "C_err"), hint=_LONG_HINT)
-    keys = _keys(name, df, key)
-    k = _column(name, df, "k")
-    j = _column(name, df, "j")
+    keys = key_column(name, df, key)
+    k = numeric_column(name, df, "k")
+    j = numeric_column(name, df, "j")
     quantity = df["quantity"].astype(str).to_numpy()
     rows = []
     for value in np.unique(keys):
         at = keys == value
-        _single_group(name, df[at], f"{key}={value:g}")
+        require_single_group(name, df[at], f"{key}={value:g}")
         for (q, kk, jj), label in CORRELATION_VALUES.items():
             hit = np.flatnonzero(at & (quantity == q) & (k == kk) & (j == jj))
             if hit.size != 1:
@@ -46,14 +46,14 @@ def _correlation_values(name: str, df, key: str) -> pd.DataFrame:
             rows.append(hit[0])
     sel = df.iloc[rows]
     at = f"{name} (the values {sorted(set(CORRELATION_VALUES.values()))})"
-    C_err = _column(at, sel, "C_err", finite=False)
+    C_err = numeric_column(at, sel, "C_err", finite=False)
     if np.any(np.isinf(C_err) | (C_err < 0)):
         raise ValueError(f"{at}['C_err']: negative or infinite values; expected errors >= 0 "
                          "(NaN: unknown)")
     return pd.DataFrame({
         key: keys[rows], "quantity": quantity[rows], "k": k[rows].astype(np.int64),
         "j": j[rows].astype(np.int64),
-        "C": _column(at, sel, "C"),
+        "C": numeric_column(at, sel, "C"),
         "C_err": C_err,
     })
 

@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_frame, as_positive
-from gnet.analysis.compare._columns import _column, _keys
-from gnet.analysis.compare.mapping import _weighted_log_mean, equivalent_pressure
+from gnet.analysis.compare._columns import key_column, numeric_column
+from gnet.analysis.compare.mapping import equivalent_pressure, weighted_log_mean
 
 log = logging.getLogger(__name__)
 
@@ -25,10 +25,10 @@ def _per_key(name: str, df, key: str, value: str) -> pd.DataFrame:
     one row per key, else the mean and standard error over the rows (realizations)."""
     err_col = f"{value}_err"
     as_frame(name, df, (key, value))
-    keys = _keys(name, df, key)
-    v = _column(name, df, value, nonnegative=True)
+    keys = key_column(name, df, key)
+    v = numeric_column(name, df, value, nonnegative=True)
     if err_col in df.columns:
-        e = _column(name, df, err_col, nonnegative=True)
+        e = numeric_column(name, df, err_col, nonnegative=True)
         if np.unique(keys).size != keys.size:
             raise ValueError(f"{name}: several rows share a {key}; with a {err_col!r} column "
                              f"give one row per {key}, or drop it to average realizations")
@@ -86,7 +86,7 @@ def scale_deviation(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame,
     N = _per_key("dS_N_table", dS_N_table, "n", "dS_N")
     M = _per_key("dS_MD_table", dS_MD_table, "Pi", "dS_MD")
     as_frame("pairs", pairs, ("Pi", "n"))
-    Pi, n = _keys("pairs", pairs, "Pi"), _keys("pairs", pairs, "n")
+    Pi, n = key_column("pairs", pairs, "Pi"), key_column("pairs", pairs, "n")
     missing_n = sorted(set(n.tolist()) - set(N.index))
     missing_Pi = sorted(set(Pi.tolist()) - set(M.index))
     if missing_n or missing_Pi:
@@ -107,7 +107,7 @@ def scale_deviation(dS_N_table: pd.DataFrame, dS_MD_table: pd.DataFrame,
     if np.any(rel == 0):
         raise ValueError("pairs: a pair has zero error on δS_N and δS_MD; the mean over "
                          "pairs needs errors to weight them")
-    ln_s, err, chi2_dof = _weighted_log_mean(np.log(s), rel)
+    ln_s, err, chi2_dof = weighted_log_mean(np.log(s), rel)
     total = pd.DataFrame({
         "scope": ["all pairs"], "Pi": [np.nan], "n": pd.array([pd.NA], dtype="Int64"),
         "dS_MD": [np.nan], "dS_MD_err": [np.nan], "dS_N": [np.nan], "dS_N_err": [np.nan],

@@ -21,13 +21,13 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_array, as_frame, as_positive
-from gnet.analysis.compare._columns import _column, _keys
+from gnet.analysis.compare._columns import key_column, numeric_column
 from gnet.analysis.fits import fit_power_law
 
 log = logging.getLogger(__name__)
 
 
-def _weighted_log_mean(ln_x: np.ndarray, sigma: np.ndarray) -> tuple[float, float, float]:
+def weighted_log_mean(ln_x: np.ndarray, sigma: np.ndarray) -> tuple[float, float, float]:
     """Weighted mean of ln x, its error times the Birge ratio, and χ²/dof (NaN if dof 0)."""
     w = 1.0 / sigma**2
     m = float(np.sum(w * ln_x) / np.sum(w))
@@ -76,10 +76,10 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
         Missing columns, NaN, brackets not containing n, or no pair with n >= 1.
     """
     as_frame("best", best, ("Pi", "n", "n_lower", "n_upper"))
-    Pi = _keys("best", best, "Pi")
-    n = _keys("best", best, "n").astype(float)
-    n_lower = _column("best", best, "n_lower", nonnegative=True)
-    n_upper = _column("best", best, "n_upper", nonnegative=True)
+    Pi = key_column("best", best, "Pi")
+    n = key_column("best", best, "n").astype(float)
+    n_lower = numeric_column("best", best, "n_lower", nonnegative=True)
+    n_upper = numeric_column("best", best, "n_upper", nonnegative=True)
     if np.any((n_lower > n) | (n_upper <= n)):
         raise ValueError("best: every pair needs n_lower <= n < n_upper "
                          "(the output of match_iterations)")
@@ -94,7 +94,7 @@ def fit_pressure_mapping(best: pd.DataFrame) -> pd.DataFrame:
     reaches_0 = n_lower == 0
     sigma = np.where(reaches_0, np.log(n_upper / n),
                      0.5 * np.log(n_upper / np.where(reaches_0, 1.0, n_lower)))
-    ln_c, err, chi2_dof = _weighted_log_mean(np.log(Pi) + np.log(n), sigma)
+    ln_c, err, chi2_dof = weighted_log_mean(np.log(Pi) + np.log(n), sigma)
     c = float(np.exp(ln_c))
     rows = [{"model": "c/n", "parameter": "c", "value": c, "error": c * err,
              "low": c * np.exp(-err), "high": c * np.exp(err), "pairs": int(use.sum()),

@@ -61,7 +61,7 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_frame, as_positive
-from gnet.analysis.compare._columns import _column, _keys, _single_group
+from gnet.analysis.compare._columns import key_column, numeric_column, require_single_group
 
 #: Histogram distances known to :func:`histogram_distance` and :func:`match_iterations`.
 METRICS = ("L1", "KS")
@@ -81,12 +81,12 @@ class _Hist(NamedTuple):
 
 def _one_hist(name: str, df: pd.DataFrame, label: str) -> _Hist:
     """Validated arrays of one histogram (rows sorted by bin_left)."""
-    _single_group(name, df, label)
+    require_single_group(name, df, label)
     df = df.sort_values("bin_left")
-    left = _column(name, df, "bin_left")
-    right = _column(name, df, "bin_right")
-    P = _column(name, df, "P", nonnegative=True)
-    P_err = _column(name, df, "P_err", nonnegative=True)
+    left = numeric_column(name, df, "bin_left")
+    right = numeric_column(name, df, "bin_right")
+    P = numeric_column(name, df, "P", nonnegative=True)
+    P_err = numeric_column(name, df, "P_err", nonnegative=True)
     width = right - left
     if np.any(width <= 0):
         raise ValueError(f"{name}: {label} has bins with bin_right <= bin_left")
@@ -161,7 +161,7 @@ def _align(hists: dict, labels: dict) -> dict:
 def _split(name: str, df, key: str) -> dict:
     """{key value: _Hist} of a stacked histogram table, all on the same bins."""
     as_frame(name, df, (key, *HIST_COLUMNS))
-    keys = _keys(name, df, key)
+    keys = key_column(name, df, key)
     out = {}
     for value in np.unique(keys):
         label = f"{key}={value:g}"

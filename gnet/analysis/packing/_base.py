@@ -10,7 +10,7 @@ from gnet.network import ForceNetwork, NodeKind
 WALLS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
 
 
-def _check_packing(net) -> np.ndarray:
+def check_packing(net) -> np.ndarray:
     """Validate a packing network; return the bool mask of disc nodes."""
     if not isinstance(net, ForceNetwork):
         raise ValueError(f"net: expected a packing ForceNetwork, got {type(net).__name__}")

@@ -46,7 +46,7 @@ import pandas as pd
 
 from gnet._validate import as_int
 from gnet.analysis.forces import node_F_q
-from gnet.analysis.packing._base import WALLS, _check_packing
+from gnet.analysis.packing._base import WALLS, check_packing
 from gnet.analysis.packing.pairs import layer_spacing
 from gnet.network import ForceNetwork, NodeKind
 
@@ -67,7 +67,7 @@ FRICTION_FT_RATIO = 1e-3
 
 def mean_radius(net: ForceNetwork) -> float:
     """a_D: the mean radius of the discs of a packing (the length unit of the statistics)."""
-    disc = _check_packing(net)
+    disc = check_packing(net)
     return float(net.radius[disc].mean())
 
 
@@ -120,7 +120,7 @@ def find_rattlers(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float 
 def _removal_pass(net, min_contacts, force_tol):
     """``(pass, sweeps)``: for every node the 1-based pass of :func:`find_rattlers` that
     removed it (0: not a rattler), and the number of passes."""
-    disc = _check_packing(net)
+    disc = check_packing(net)
     min_contacts = as_int("min_contacts", min_contacts, minimum=1)
     fb = force_bearing(net, force_tol)
     i, j = net.i[fb], net.j[fb]
@@ -282,7 +282,7 @@ def _top_wall_free(net: ForceNetwork, fb: np.ndarray) -> bool:
     return not (fb & ((net.i == top[0]) | (net.j == top[0]))).any()
 
 
-def _rattler_hint(net, min_contacts, force_tol) -> str:
+def rattler_hint(net, min_contacts, force_tol) -> str:
     """What a user can do when the rattler rule removes (nearly) every disc."""
     hint = ""
     if _top_wall_free(net, force_bearing(net, force_tol)):
@@ -311,7 +311,7 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
     ``node`` when the network has ids (the particle id as the file names it).
     ``attrs``: ``a_D``, ``F_scale`` (the mean raw F used to normalize), ``sweeps``.
     """
-    disc = _check_packing(net)
+    disc = check_packing(net)
     rattler, sweeps = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
     F, q, _ = node_F_q(net)
     load = disc & ~rattler
@@ -319,7 +319,7 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
         raise ValueError(f"net: after iteratively removing discs with fewer than {min_contacts} "
                          f"force-bearing contacts, none is left: {int(disc.sum())} discs removed "
                          f"in {sweeps - 1} pass{'es' if sweeps != 2 else ''}"
-                         + _rattler_hint(net, min_contacts, force_tol))
+                         + rattler_hint(net, min_contacts, force_tol))
     scale = float(F[load].mean())
     if not (np.isfinite(scale) and scale > 0):
         raise ValueError(f"net: the mean vertical force of the load-bearing discs is {scale!r}; "
@@ -356,7 +356,7 @@ def contact_summary(net: ForceNetwork, *, min_contacts: int = 3,
     (in a_D), ``overlap_source`` ("file" or "geometry"), ``wall_contacts`` (listed
     contacts with a wall, force-bearing or not).
     """
-    disc = _check_packing(net)
+    disc = check_packing(net)
     rattler, _ = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
     fb = force_bearing(net, force_tol)
     wall_e = ~disc[net.i] | ~disc[net.j]

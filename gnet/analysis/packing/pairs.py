@@ -33,7 +33,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from gnet._validate import as_array, as_int, as_positive
-from gnet.analysis.packing._base import _check_packing
+from gnet.analysis.packing._base import check_packing
 from gnet.network import ForceNetwork, NodeKind
 
 log = logging.getLogger(__name__)
@@ -46,7 +46,7 @@ def layer_spacing(net: ForceNetwork) -> float:
     """Mean layer spacing h = V / (N · (2a_D)^(d−1)) (module docstring), in the network's
     units: V the volume between the walls (2D: an area), the spacing layers would have
     if the N particles formed square layers of pitch 2a_D (rows in 2D)."""
-    disc = _check_packing(net)
+    disc = check_packing(net)
     a = float(net.radius[disc].mean())
     y = net.pos[disc, net.axis]
     top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from gnet import laplacian
-from gnet.analysis.packing._base import _check_packing
+from gnet.analysis.packing._base import check_packing
 from gnet.analysis.packing.contacts import find_rattlers, force_bearing
 from gnet.network import ForceNetwork, NodeKind
 
@@ -32,7 +32,7 @@ def scalar_model(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float =
         ``scalar=True``, same nodes as ``net``, the kept edges with the scalar forces;
         ``meta["scalar_model"]`` records the edge counts.
     """
-    _check_packing(net)
+    check_packing(net)
     rattler, _ = find_rattlers(net, min_contacts=min_contacts, force_tol=force_tol)
     top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
     bot = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)

@@ -15,9 +15,9 @@ import pandas as pd
 from gnet._validate import as_array, as_positive
 from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.analysis.packing.contacts import (
-    _rattler_hint,
     contact_summary,
     packing_particles,
+    rattler_hint,
     rattler_rule,
 )
 from gnet.analysis.packing.pairs import TOLERANCE, bottom_K1, pair_correlation
@@ -276,7 +276,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         if summ["rattler_fraction"] > 0.5:
             log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
                         summ["rattlers"], summ["N"], mc, why,
-                        _rattler_hint(n, mc, force_tol))
+                        rattler_hint(n, mc, force_tol))
     by_p = bool(known)
     keys = sorted(set(known)) if by_p else [None]
     parts = []

@@ -1,4 +1,4 @@
-"""Bad input answered by a gnet message or a documented policy (issue 12, section 4)."""
+"""Bad input answered by a gnet message or a documented policy ."""
 
 import json
 import re

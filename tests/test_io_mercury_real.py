@@ -135,8 +135,8 @@ def test_multiple_files_series():
 def test_one_analyze_call_per_real_run(tmp_path):
     import pandas as pd
 
-    # free surface on top: the iterative 3-contact rattler rule would remove every disc
-    # (issue 10, item 6), so these runs use --min-contacts 2
+    # free surface on top and frictional discs: the iterative 3-contact rattler rule would
+    # remove every disc, so these runs use --min-contacts 2
     frames = [str(f) for f in mercury_frames(REAL / "multi")[-2:]]
     assert main(["analyze", *frames, "--min-contacts", "2", "--out", str(tmp_path / "m"),
                  "--no-figures"]) == 0

@@ -130,7 +130,7 @@ def test_writer_follows_pegs2_layout(tmp_path):
 def test_one_analyze_call(tmp_path):
     assert detect_format(STEP09) == "pegs"
     assert read_packing(STEP09, frame=4).meta["frame"] == 4
-    # frictional discs: the 3-contact rattler rule would remove all (issue 10, item 6)
+    # frictional discs: the 3-contact rattler rule would remove all
     assert main(["analyze", str(STEP09), "--frame", "1", "--min-contacts", "2",
                  "--out", str(tmp_path), "--no-figures"]) == 0
     pk = pd.read_csv(tmp_path / "packings.csv")

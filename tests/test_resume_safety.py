@@ -1,4 +1,4 @@
-"""Safe resume (issue 12): no code from a results folder, every saved record verified on
+"""Safe resume: no code from a results folder, every saved record verified on
 load (checksum and key), one writer per output folder, leftovers of killed writes
 removed, and Ctrl-C answered with one line and exit code 130."""
 

@@ -44,8 +44,8 @@ TABLES = ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits"
 
 
 #: Version of the :func:`lattice_record` layout (bumped when its content changes, so that
-#: realizations saved by an older gnet are computed again rather than mixed in). 3: saved
-#: as data-only :mod:`gnet.records` (caches of version 2, in the old format, are never read).
+#: realizations saved by an older gnet are computed again rather than mixed in); records
+#: of another version are never read.
 RECORD_VERSION = 3
 
 

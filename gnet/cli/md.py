@@ -40,7 +40,7 @@ def register(subparsers) -> None:
     p.add_argument("--pi0-stage", choices=("search", "initial"), default="search",
                    help="with --pi0 auto: the Π0 stage is the last rest state of the Π0 search "
                         "(search, default) or the initial configuration compressed again at Π0 "
-                        "(initial, gnet before issue 14: 2-2.7x the steps)")
+                        "(initial: 2-2.7x the steps)")
     p.add_argument("--out", required=True, help="output folder (also the checkpoint)")
     p.add_argument("--force-tol", type=float, default=1e-3,
                    help="force-balance tolerance (relative to the mean contact force and F_wall)")

@@ -16,7 +16,8 @@ import numpy as np
 
 
 def _describe(shape) -> str:
-    return "(" + ", ".join("N" if s is None else str(s) for s in shape) + ("," if len(shape) == 1 else "") + ")"
+    dims = ", ".join("N" if s is None else str(s) for s in shape)
+    return "(" + dims + ("," if len(shape) == 1 else "") + ")"
 
 
 def as_array(
@@ -85,8 +86,8 @@ def as_array(
     if positive and arr.size and not np.all(arr > 0):
         bad = np.flatnonzero(~(arr.ravel() > 0))
         raise ValueError(
-            f"{name}: {bad.size} value(s) are not positive (first {arr.ravel()[bad[0]].item()!r} at "
-            f"flat index {bad[0]}); expected values > 0"
+            f"{name}: {bad.size} value(s) are not positive (first "
+            f"{arr.ravel()[bad[0]].item()!r} at flat index {bad[0]}); expected values > 0"
         )
     if nonnegative and arr.size and not np.all(arr >= 0):
         bad = np.flatnonzero(~(arr.ravel() >= 0))
@@ -137,7 +138,8 @@ def as_indices(name: str, value, n: int, *, item: str = "entry") -> np.ndarray:
     if isinstance(value, np.ndarray):
         if value.dtype.kind == "b":
             raise ValueError(f"{name}: got booleans, expected node indices 0..{n - 1} "
-                             "(True is not node 1); pass integer indices, e.g. np.flatnonzero(mask)")
+                             "(True is not node 1); pass integer indices, e.g. "
+                             "np.flatnonzero(mask)")
     elif isinstance(value, (list, tuple)):
         for k, v in enumerate(value):
             if isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not (
@@ -177,7 +179,8 @@ def as_rng(seed) -> np.random.Generator:
         return np.random.default_rng()
     if isinstance(seed, bool) or not isinstance(seed, numbers.Integral) or seed < 0:
         raise ValueError(
-            f"seed: expected None, a non-negative integer, a SeedSequence or a Generator, got {seed!r}"
+            "seed: expected None, a non-negative integer, a SeedSequence or a Generator, "
+            f"got {seed!r}"
         )
     return np.random.default_rng(int(seed))
 

@@ -31,7 +31,7 @@ Examples
 >>> check_columns("analyze/K1.csv", ["r", "K1"])
 Traceback (most recent call last):
 ...
-ValueError: analyze/K1.csv: columns differ from gnet.schema.TABLES: missing ['r_left', 'r_right', 'K1_err', 'pairs', 'realizations']
+ValueError: analyze/K1.csv: columns differ from gnet.schema.TABLES: missing ['r_left', ...
 """
 
 from __future__ import annotations

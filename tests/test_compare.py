@@ -273,7 +273,8 @@ def test_scale_deviation_averages_realizations():
     dS_MD = pd.DataFrame({"Pi": [10.0, 10.0], "dS_MD": [1e-4, 1.4e-4]})
     out = compare.scale_deviation(dS_N, dS_MD, pd.DataFrame({"Pi": [10.0], "n": [10]}))
     row = out.iloc[0]
-    assert row["dS_N"] == pytest.approx(0.004) and row["dS_N_err"] == pytest.approx(0.001 / np.sqrt(3))
+    assert row["dS_N"] == pytest.approx(0.004)
+    assert row["dS_N_err"] == pytest.approx(0.001 / np.sqrt(3))
     assert row["dS_MD"] == pytest.approx(1.2e-4) and row["dS_MD_err"] == pytest.approx(2e-5)
     assert row["s"] == pytest.approx(0.03)
 

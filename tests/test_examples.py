@@ -35,7 +35,8 @@ SCRIPTS = sorted(p.name for p in EXAMPLES.glob("*.py"))
 
 def test_every_example_is_exercised():
     assert SCRIPTS, "no example found"
-    assert set(EXPECT) >= set(SCRIPTS), f"add the new example(s) to EXPECT: {set(SCRIPTS) - set(EXPECT)}"
+    assert set(EXPECT) >= set(SCRIPTS), \
+        f"add the new example(s) to EXPECT: {set(SCRIPTS) - set(EXPECT)}"
 
 
 @pytest.mark.parametrize("script", SCRIPTS)

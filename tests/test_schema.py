@@ -60,7 +60,8 @@ def _check_dtype(column: schema.Column, values: pd.Series, where: str):
     v = values.dropna()
     if column.dtype in ("int", "float"):
         num = pd.to_numeric(v, errors="coerce")
-        assert num.notna().all(), f"{where}: {column.name} has non-numbers {list(v[num.isna()])[:3]}"
+        assert num.notna().all(), \
+            f"{where}: {column.name} has non-numbers {list(v[num.isna()])[:3]}"
         if column.dtype == "int":
             assert np.all(num == np.round(num)), f"{where}: {column.name} is not integral"
     elif column.dtype == "bool":

@@ -105,7 +105,8 @@ def test_csv_and_networkx_round_trips(tmp_path, spheres):
     net, _ = spheres
     back = ForceNetwork.read_csv(net.write_csv(tmp_path / "net"))
     np.testing.assert_array_equal(back.ft, net.ft)
-    assert list(pd.read_csv(tmp_path / "net" / "edges.csv").columns[-3:]) == ["ft_x", "ft_y", "ft_z"]
+    edges = pd.read_csv(tmp_path / "net" / "edges.csv")
+    assert list(edges.columns[-3:]) == ["ft_x", "ft_y", "ft_z"]
     g = net.to_networkx()
     again = ForceNetwork.from_networkx(g)
     np.testing.assert_array_equal(again.ft, net.ft)

@@ -106,7 +106,8 @@ def _table(model, group, quantity, params, span, chi2, n_free, method, space="li
         "parameter": [p for p, _, _ in params],
         "value": [float(v) for _, v, _ in params],
         "error": [float(e) for _, _, e in params],
-        "space": space, "xmin": float(xmin), "xmax": float(xmax), "n_points": n, "chi2_dof": chi2 / dof if dof > 0 else np.nan, "method": method,
+        "space": space, "xmin": float(xmin), "xmax": float(xmax), "n_points": n,
+        "chi2_dof": chi2 / dof if dof > 0 else np.nan, "method": method,
     })
     if quantity is not None:
         df.insert(0, "quantity", quantity)

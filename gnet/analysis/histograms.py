@@ -70,7 +70,8 @@ def histogram(samples, bins, *, group: str = "all") -> pd.DataFrame:
         raise ValueError("samples: expected a sequence of 1-D arrays, one per realization; "
                          "wrap a single realization as [array]")
     if not isinstance(samples, Sequence | np.ndarray) or len(samples) == 0:
-        raise ValueError("samples: expected a non-empty sequence of 1-D arrays, one per realization")
+        raise ValueError("samples: expected a non-empty sequence of 1-D arrays, one per "
+                         "realization")
     clean = []
     for r, s in enumerate(samples):
         a = as_array(f"samples[{r}]", s, shape=(None,), finite=False)

@@ -21,7 +21,8 @@ from gnet.network import ForceNetwork
 IQR_PER_SIGMA = 1.3489795003921634
 #: The columns of :func:`network_summary`, in order.
 SUMMARY_COLUMNS = ("n_nodes", "n_edges", "mean_F", "var_F", "min_F", "mean_q", "sigma_q",
-                   "sigma_q_iqr", "tensile_fraction", "negative_F_nodes", "row_total_spread", "delta_S_N")
+                   "sigma_q_iqr", "tensile_fraction", "negative_F_nodes", "row_total_spread",
+                   "delta_S_N")
 
 
 def strain_deviation(net: ForceNetwork) -> float:

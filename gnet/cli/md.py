@@ -29,7 +29,8 @@ def register(subparsers) -> None:
         description="Compress N polydisperse discs between two walls at Π0 (found from "
                     "δR = 6.25e-4 unless --pi0 is given), then in stages up and down; one "
                     "packing folder per stage in --out.")
-    p.add_argument("--n", type=int_at_least(4), default=1024, help="number of discs, a perfect square (1024)")
+    p.add_argument("--n", type=int_at_least(4), default=1024,
+                   help="number of discs, a perfect square (1024)")
     p.add_argument("--law", choices=("linear", "hertz"), default="linear", help="contact law")
     p.add_argument("--seed", type=int_at_least(0), default=0, help="seed of the radii (0)")
     p.add_argument("--stages", default="default",
@@ -50,7 +51,8 @@ def register(subparsers) -> None:
                    help="MD steps per stage (default 2e6 = 2000000)")
     p.add_argument("--dt", type=float, default=None, help="time step (default from contact time)")
     p.add_argument("--mu", type=float, default=0.2, help="kinetic friction coefficient (0.2)")
-    p.add_argument("--ensemble", type=int_at_least(1), default=1, help="number of independent packings")
+    p.add_argument("--ensemble", type=int_at_least(1), default=1,
+                   help="number of independent packings")
     p.add_argument("--workers", type=int_at_least(1), default=default_workers(),
                    help="processes for --ensemble (default: the cores available)")
     p.add_argument("--no-figures", action="store_true", help="skip the network figures")
@@ -67,7 +69,8 @@ def parse_stages(text: str) -> tuple:
     try:
         values = tuple(float(x) for x in text.split(",") if x.strip())
     except ValueError:
-        raise ValueError(f"--stages: expected 'default' or numbers like 1,10,100, got {text!r}") from None
+        raise ValueError("--stages: expected 'default' or numbers like 1,10,100, "
+                         f"got {text!r}") from None
     if not values:
         raise ValueError("--stages: no pressure ratio given")
     return values
@@ -90,7 +93,8 @@ def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, forc
     except BlowUpError as exc:
         given = f"--pi0 {pi0:g}" if pi0 is not None else "the pressures found from --pi0 auto"
         raise ValueError(
-            f"the MD run blew up ({exc}). With {given} and --stages {','.join(f'{r:g}' for r in stages)} "
+            f"the MD run blew up ({exc}). With {given} and --stages "
+            f"{','.join(f'{r:g}' for r in stages)} "
             "the discs overlap too much in one step: lower --pi0 (or use --pi0 auto) or the "
             "largest --stages ratio, or give a smaller --dt; the arguments are recorded in "
             f"{str(folder / 'run.json')!r}, so rerun in a fresh --out folder (or delete it)"
@@ -158,7 +162,8 @@ def main(args) -> int:
 
     n = args.n
     stages = parse_stages(args.stages)
-    pi0 = None if str(args.pi0).strip() == "auto" else as_positive("--pi0", _float("--pi0", args.pi0))
+    pi0 = (None if str(args.pi0).strip() == "auto"
+           else as_positive("--pi0", _float("--pi0", args.pi0)))
     m, workers = args.ensemble, args.workers
     # validate everything before --out is created: a refused run leaves no folder behind
     _settings(law=args.law, mu=args.mu, dt=args.dt, force_tol=args.force_tol,

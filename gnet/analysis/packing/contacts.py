@@ -25,9 +25,9 @@ Definitions and the choices where the paper is silent
   user, the packing's metadata (``friction`` or ``mu``) or its data (tangential forces
   ``net.ft`` beyond round-off) say so, else frictionless (:func:`rattler_rule` gives
   the order of the evidence). gnet's own MD packings are frictionless at rest (their
-  friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are computed on the network
-  *as given* (the file's forces), rattlers are only excluded from the statistics and
-  from the normalization (``keep_rattlers=True`` keeps them in the samples).
+  friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are
+  computed on the network *as given* (the file's forces), rattlers are only excluded from
+  the statistics and from the normalization (``keep_rattlers=True`` keeps them in the samples).
 * **Normalization**: F̄ = 1 per packing, the mean over the load-bearing (non-rattler)
   discs.
 * **Contacts**: N_C counts force-bearing contacts, disc–disc plus disc–wall (columns
@@ -58,9 +58,9 @@ FRICTION = ("auto", "yes", "no")
 #: LAMMPS data/lammps_real/walls_3d, frictionless, has 0.0 between spheres but not at the
 #: walls). Frictional packings at rest have ratios of order
 #: 0.1 (over particle–particle contacts: LAMMPS gran/hooke/history fixtures 0.12 in 2D,
-#: 0.18 in 3D; PeGS2 photoelastic discs 0.04–0.06); a frictionless code's printed ft are round-off (MercuryDPM real fixtures:
-#: 2e-10), and so are those left by projecting printed whole forces fx fy on printed
-#: normals (~1e-6 with 6 digits). The same 1e-3 bounds the round-off gnet.io removes
+#: 0.18 in 3D; PeGS2 photoelastic discs 0.04–0.06); a frictionless code's printed ft are
+#: round-off (MercuryDPM real fixtures: 2e-10), and so are those left by projecting printed
+#: whole forces fx fy on printed normals (~1e-6 with 6 digits). The same 1e-3 bounds the round-off gnet.io removes
 #: from ft along the normal.
 FRICTION_FT_RATIO = 1e-3
 
@@ -80,7 +80,8 @@ def contact_overlap(net: ForceNetwork) -> np.ndarray:
         ov = np.asarray(net.overlap, dtype=float)
         bad = np.flatnonzero(ov < 0)
         if bad.size:
-            raise ValueError(f"net.overlap: contact {int(bad[0])} has overlap {float(ov[bad[0]])!r} "
+            raise ValueError(f"net.overlap: contact {int(bad[0])} has overlap "
+                             f"{float(ov[bad[0]])!r} "
                              f"< 0 ({bad.size} in all); overlaps are >= 0, positive where the "
                              "surfaces interpenetrate (gnet.io readers check the sign against "
                              "the geometry)")

@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 from gnet import laplacian
+from gnet._deprecated import renamed_function
 from gnet._validate import as_array, as_int, as_rng
 from gnet.network import ForceNetwork, NodeKind
 
@@ -179,10 +180,9 @@ def elastic(lx: int, ly: int, *, dist: str | None = None, k_left=None, k_right=N
 
 #: Peak memory per node of one solved lattice realization (network arrays, the reduced
 #: Laplacian, CHOLMOD's factor with its fill, the F and q fields), above the interpreter's
-#: ~200 MiB. Measured peak RSS since issue 14's memory pass (odd rows eliminated, CHOLMOD
-#: handed its own order): 0.85 KB/node at 256 × 1000 (402 MiB), 0.75 at 512 × 2000
-#: (938 MiB), 0.68 at 1024 × 4000 (2975 MiB), 0.74 at 2048 × 5000 (7620 MiB)
-#: (benchmarks/README.md); rounded up (it was 1400, from 1.43 KB/node before).
+#: ~200 MiB, with the odd rows eliminated and CHOLMOD handed its own order: the measured
+#: peak RSS (0.85 KB/node at 256 × 1000, 0.75 at 512 × 2000, 0.68 at 1024 × 4000, 0.74 at
+#: 2048 × 5000; benchmarks/README.md), rounded up.
 BYTES_PER_NODE = 1000
 #: Bytes per node of the record an ensemble keeps of each realization until its tables
 #: are written (:func:`gnet.analysis.tables.lattice_record`: F and q as float64).
@@ -200,10 +200,9 @@ def memory_estimate(lx, ly) -> int:
 
 #: Nodes from which :func:`solve_lattice` eliminates the odd rows exactly before CHOLMOD
 #: factors the rest (``eliminate="independent"`` of :class:`gnet.laplacian.LaplacianSolver`):
-#: the same displacements to round-off (~1e-12 relative); at 1024 x 4000 it took the solve
-#: from 9.75 to 8.54 s and the peak from 4042 to 3524 MiB in one measurement
-#: (benchmarks/README.md). Smaller lattices keep the full factorization, bit for bit as
-#: before.
+#: the same displacements as the full factorization to round-off (~1e-12 relative), in
+#: less time and memory on large lattices (benchmarks/README.md). Smaller lattices keep
+#: the full factorization.
 ELIMINATE_MIN_NODES = 20_000
 #: Version of the solve of :func:`solve_lattice`, part of the key of saved elastic
 #: realizations (bumped when its results change, even at round-off, so that an ensemble
@@ -254,10 +253,15 @@ def springs(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
     return k[..., 0], k[..., 1]
 
 
-def link_forces(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
+def spring_forces(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:
     """``(f_left, f_right)`` of a lattice network, shape (ly−1, lx) each: the forces down
-    the left and right springs of node (i, j)."""
+    the left and right springs of node (i, j) (the paper's f^l_{i,j}, f^r_{i,j}), as
+    :func:`springs` gives their spring constants. :func:`gnet.qmodel.link_forces` is the
+    flat (E,) array of the q-model's."""
     lx, ly = net.meta["lx"], net.meta["ly"]
     f = net.force.reshape(ly - 1, lx, 2)
     return f[..., 0], f[..., 1]
+
+
+link_forces = renamed_function(spring_forces, "link_forces")
 

@@ -102,6 +102,7 @@ from gnet._files import (
     write_text,
 )
 from gnet._validate import as_int, as_preset
+from gnet.qmodel import GAUSSIAN_Q_WIDTH
 from gnet.schema import conform
 
 log = logging.getLogger(__name__)
@@ -183,13 +184,6 @@ PRESETS = {
 
 #: Offset between the root seeds of the lattice seed sets (see :class:`Preset`).
 SEED_SET_STRIDE = 1_000_003
-
-#: Pre-truncation width of the gaussian q of the uncorrelated q-model (Fig.
-#: "qm_no_correlation"): the σ of N(½, σ²) whose truncation to (0, 1) has standard
-#: deviation 0.25, the paper's σ_q of that figure (and of uniform-k P̃(q), Sec. IV.A.2).
-#: The paper means a q-model with the *same* P̃(q) width as the elastic networks, so the
-#: realized width is matched, not the pre-truncation one (which gives 0.220).
-GAUSSIAN_Q_WIDTH = 0.34447553
 
 #: Layer groups whose per-realization histograms the lattice parts keep for the claims'
 #: noise estimates (:mod:`gnet.claims.noise`).
@@ -275,7 +269,7 @@ def qmodel_record(ss, index: int = 0, *, lx: int, ly: int, q_dist: str,
     from gnet import qmodel
     from gnet.analysis.tables import lattice_record
 
-    return lattice_record(qmodel.propagate(lx, ly, q_dist=q_dist, q_width=q_width, seed=ss))
+    return lattice_record(qmodel.propagate(lx, ly, dist=q_dist, q_width=q_width, seed=ss))
 
 
 def md_realization(ss, index: int = 0, *, out: str, n: int, law: str, stages,
@@ -335,7 +329,7 @@ def _counts(fields_by_key: list[tuple[dict, list]], ly: int) -> pd.DataFrame:
     F and q in the :data:`COUNT_GROUPS` of every ensemble: ``fields_by_key`` holds
     (label columns, [(F, q) per realization])."""
     from gnet.analysis.histograms import layer_groups
-    from gnet.claims.noise import realization_counts
+    from gnet.analysis.statistics import realization_counts
 
     groups = layer_groups(ly)
     frames = []

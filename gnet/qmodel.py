@@ -26,6 +26,7 @@ import numba
 import numpy as np
 import pandas as pd
 
+from gnet._deprecated import renamed_keyword
 from gnet._validate import as_array, as_int, as_positive, as_rng
 from gnet.lattice import geometry
 from gnet.network import ForceNetwork
@@ -39,17 +40,27 @@ Q_DISTRIBUTIONS = ("uniform", "gaussian")
 #: q_width > 1/√(2π)).
 VERSION = 2
 
+#: Pre-truncation width of the gaussian q of the uncorrelated q-model (Fig.
+#: "qm_no_correlation"): the σ of N(½, σ²) whose truncation to (0, 1) has standard
+#: deviation 0.25, the paper's σ_q of that figure (and of uniform-k P̃(q), Sec. IV.A.2).
+#: The paper means a q-model with the *same* P̃(q) width as the elastic networks, so the
+#: realized width is matched, not the pre-truncation one (which gives 0.220).
+GAUSSIAN_Q_WIDTH = 0.34447553
 
-def draw_q(lx: int, ly: int, q_dist: str = "uniform", *, q_width: float = 0.25,
+
+@renamed_keyword("q_dist", "dist")
+def draw_q(lx: int, ly: int, dist: str = "uniform", *, q_width: float = 0.25,
            seed=None) -> np.ndarray:
-    """Draw q of shape (ly−1, lx), independently per node.
+    """Draw q of shape (ly−1, lx), independently per node, from the distribution ``dist``
+    (one of :data:`Q_DISTRIBUTIONS`; ``q_dist=`` is its deprecated name).
 
     ``uniform``: q uniform on the open interval (0, 1) (an exact 0 from the generator is
     redrawn, so no link carries zero force). ``gaussian``: normal with mean ½ and
     standard deviation ``q_width`` (the σ of the *untruncated* gaussian), truncated to
     (0, 1), as for the paper's figure on uncorrelated q ("qm_no_correlation",
-    σ_q = 0.25); the realized standard deviation is smaller than ``q_width`` (0.220 for
-    0.25) and tends to that of the uniform distribution, 1/√12, as ``q_width`` → ∞.
+    σ_q = 0.25, realized with :data:`GAUSSIAN_Q_WIDTH`); the realized standard deviation
+    is smaller than ``q_width`` (0.220 for 0.25) and tends to that of the uniform
+    distribution, 1/√12, as ``q_width`` → ∞.
 
     The truncated gaussian is sampled exactly by rejection from the better of two
     proposals, so that every value of ``q_width`` (finite, > 0) finishes quickly (the
@@ -59,12 +70,12 @@ def draw_q(lx: int, ly: int, q_dist: str = "uniform", *, q_width: float = 0.25,
     """
     lx = as_int("lx", lx, minimum=2)
     ly = as_int("ly", ly, minimum=2)
-    if q_dist not in Q_DISTRIBUTIONS:
-        raise ValueError(f"q_dist: unknown distribution {q_dist!r}; choose one of {Q_DISTRIBUTIONS}")
+    if dist not in Q_DISTRIBUTIONS:
+        raise ValueError(f"dist: unknown distribution {dist!r}; choose one of {Q_DISTRIBUTIONS}")
     q_width = as_positive("q_width", q_width)
     rng = as_rng(seed)
     shape = (ly - 1, lx)
-    if q_dist == "uniform":
+    if dist == "uniform":
         q = rng.random(shape)
         bad = q <= 0
         while bad.any():
@@ -184,7 +195,8 @@ def spring_constants(q, F, *, dY: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     return q * F / dY, (1.0 - q) * F / dY
 
 
-def propagate(lx: int, ly: int, *, q=None, q_dist: str = "uniform", q_width: float = 0.25,
+@renamed_keyword("q_dist", "dist")
+def propagate(lx: int, ly: int, *, q=None, dist: str = "uniform", q_width: float = 0.25,
               top=None, seed=None) -> ForceNetwork:
     """The q-model on an lx × ly diamond lattice, as a solved :class:`ForceNetwork`.
 
@@ -194,10 +206,11 @@ def propagate(lx: int, ly: int, *, q=None, q_dist: str = "uniform", q_width: flo
         Columns (periodic width, ≥ 2) and rows (≥ 2).
     q : array (ly−1, lx), optional
         Fraction of each node's force sent down-left, in [0, 1]; [i, j] belongs to node
-        (i, j). Drawn with :func:`draw_q` (``q_dist``, ``q_width``, ``seed``) if omitted.
-    q_dist : {"uniform", "gaussian"}
+        (i, j). Drawn with :func:`draw_q` (``dist``, ``q_width``, ``seed``) if omitted.
+    dist : {"uniform", "gaussian"}
+        Distribution of q (:data:`Q_DISTRIBUTIONS`; ``q_dist=`` is its deprecated name).
     q_width : float
-        σ of the gaussian before truncation (``q_dist="gaussian"`` only).
+        σ of the gaussian before truncation (``dist="gaussian"`` only).
     top : array (lx,), optional
         Forces on the top-row nodes (≥ 0, not all 0); default all 1.
     seed : int, SeedSequence or Generator, optional
@@ -213,8 +226,8 @@ def propagate(lx: int, ly: int, *, q=None, q_dist: str = "uniform", q_width: flo
         force (q exactly 0 or 1, a zero top force) has no equivalent spring; it gets the
         smallest positive float as stiffness (a ForceNetwork needs k > 0), and
         ``meta["zero_links"]`` counts such links. ``meta`` also holds ``model="qmodel"``,
-        ``q_dist`` (None when q was given) and ``top_mean`` (the factor removed from
-        ``top``).
+        ``q_dist`` (the ``dist`` q was drawn from, None when q was given) and ``top_mean``
+        (the factor removed from ``top``).
 
     Examples
     --------
@@ -228,8 +241,7 @@ def propagate(lx: int, ly: int, *, q=None, q_dist: str = "uniform", q_width: flo
     net = geometry(lx, ly)
     lx, ly = net.meta["lx"], net.meta["ly"]
     if q is None:
-        q = draw_q(lx, ly, q_dist, q_width=q_width, seed=seed)
-        dist = q_dist
+        q = draw_q(lx, ly, dist, q_width=q_width, seed=seed)
     else:
         dist = None
     q = check_q(q, lx, ly)
@@ -246,7 +258,8 @@ def propagate(lx: int, ly: int, *, q=None, q_dist: str = "uniform", q_width: flo
 def link_forces(q: np.ndarray, F: np.ndarray) -> np.ndarray:
     """Link forces (E,) = 2·lx·(ly−1) in the lattice's edge order (left, right spring of
     node 0, of node 1, ...) of the q-model with fractions q (ly−1, lx) and node forces
-    F (ly, lx): f^l = qF, f^r = (1 − q)F."""
+    F (ly, lx): f^l = qF, f^r = (1 − q)F (of a solved network, as two (ly−1, lx) arrays:
+    :func:`gnet.lattice.spring_forces`)."""
     return np.stack([q * F[:-1], (1.0 - q) * F[:-1]], axis=-1).ravel()
 
 
@@ -273,7 +286,9 @@ def density(F) -> np.ndarray:
     return np.where(F > 0, 4.0 * F * np.exp(-2.0 * F), 0.0)
 
 
-def _cdf(F):
+def cdf(F) -> np.ndarray:
+    """CDF 1 − (1 + 2F) e^{−2F} of :func:`density` (the lx → ∞ law of the q-model with q
+    uniform on (0, 1) at F̄ = 1), zero for F < 0."""
     F = np.maximum(np.asarray(F, dtype=float), 0.0)
     return 1.0 - (1.0 + 2.0 * F) * np.exp(-2.0 * F)
 
@@ -322,7 +337,7 @@ def compare_density(hist_F) -> pd.DataFrame:
         raise ValueError(f"hist_F: expected a histogram DataFrame with columns {sorted(need)}")
     out = hist_F.copy()
     width = out["bin_right"] - out["bin_left"]
-    out["P_qmodel"] = (_cdf(out["bin_right"]) - _cdf(out["bin_left"])) / width
+    out["P_qmodel"] = (cdf(out["bin_right"]) - cdf(out["bin_left"])) / width
     with np.errstate(invalid="ignore", divide="ignore"):
         out["z"] = np.where(out["P_err"] > 0, (out["P"] - out["P_qmodel"]) / out["P_err"], np.nan)
     chi2 = {}

@@ -1,14 +1,13 @@
-"""The claims table's rules: three verdicts, inputs apart from results, noise levels and
-fit errors from the realizations, the peak test that a flat P~(q) fails, and the q-model
-solved as an elastic network (II.2)."""
+"""The claims table's rules: three verdicts, inputs apart from results, the explicit
+registry, the peak test that a flat P~(q) fails, and the q-model solved as an elastic
+network (II.2)."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from gnet import claims, paper, qmodel
-from gnet.analysis.fits import fit_gaussian
-from gnet.claims import core, noise
+from gnet.claims import comparison, core, lattice, md
 from gnet.claims.core import effect, state
 
 TINY = paper.PRESETS["tiny"]
@@ -61,6 +60,29 @@ def test_rows_in_section_order_with_every_caveat():
         assert "full preset only" not in c.how, c.id
 
 
+def test_registry_is_explicit_and_complete():
+    """Every claim a module defines is in its CLAIMS tuple once, under a name that starts
+    with its row (IV.13uniform-k: iv_13_...); the package joins the tuples; ids are
+    unique."""
+    import re
+
+    for mod in (lattice, md, comparison):
+        defined = {k: v for k, v in vars(mod).items() if isinstance(v, claims.Claim)}
+        assert sorted(map(id, defined.values())) == sorted(map(id, mod.CLAIMS)), mod.__name__
+        assert len(set(map(id, mod.CLAIMS))) == len(mod.CLAIMS)
+        for name, c in defined.items():
+            sec, num = re.match(r"([IV]+)\.(\d+)", c.id).groups()
+            assert re.match(rf"{sec.lower()}_{num}(?!\d)", name), (name, c.id)
+    assert claims.CLAIMS == lattice.CLAIMS + md.CLAIMS + comparison.CLAIMS
+    ids = [c.id for c in claims.CLAIMS]
+    assert len(ids) == len(set(ids)) == 84
+
+
+def test_claim_kind_is_checked():
+    with pytest.raises(ValueError, match="kind: unknown kind 'guess'"):
+        claims.Claim("x", "w", "s", "1", "guess", "h", lambda d: None)
+
+
 def _flat_and_peaked():
     edges = np.round(np.arange(-0.1, 1.1001, 0.02), 10)
     x = 0.5 * (edges[:-1] + edges[1:])
@@ -89,49 +111,6 @@ def test_peak_of_P_q(shape, expected):
     assert claims.verdict(c, c.measure(d), None)[0] == expected
 
 
-def _fields(rng, R, draw, shape=(40, 16)):
-    return [draw(rng, shape) for _ in range(R)]
-
-
-def test_l1_noise_level_from_the_realizations():
-    """Two ensembles of one distribution differ by no more than their bootstrap noise;
-    a shifted one is resolved."""
-    rng = np.random.default_rng(5)
-    gamma = lambda r, s: r.gamma(3.0, 1 / 3.0, s)  # noqa: E731
-    shifted = lambda r, s: r.gamma(4.0, 1 / 4.0, s)  # noqa: E731 (same mean, narrower)
-
-    def counts(draw, R):
-        c = noise.realization_counts(_fields(rng, R, draw), "F", (0, 40))
-        return noise.dense(c)
-
-    a, edges = counts(gamma, 30)
-    b, _ = counts(gamma, 20)
-    r = noise.l1_test(a, edges, b)
-    assert r["noise_sd"] > 0 and r["excess"] <= 2 * r["noise_sd"]
-    s, _ = counts(shifted, 20)
-    r2 = noise.l1_test(a, edges, s)
-    assert core.l1_verdict(r2, differ=True) == "agrees"
-    assert core.l1_verdict(r2) == "disagrees"
-
-
-def test_bootstrap_fit_error_is_the_scatter_over_realizations(monkeypatch):
-    """The bootstrap error of a fitted width matches the scatter of the fitted width
-    between independent ensembles (median over 16 ensembles, within a factor 2)."""
-    monkeypatch.setattr(noise, "RESAMPLES", 40)
-    rng = np.random.default_rng(11)
-    draw = lambda r, s: r.normal(0.5, 0.16, s)  # noqa: E731
-
-    def one(R):
-        c, edges = noise.dense(noise.realization_counts(_fields(rng, R, draw), "q", (0, 40)))
-        return noise.bootstrap_fit(c, edges, fit_gaussian, "sigma", group="all",
-                                   quantity="q", center=0.5, space="log")
-
-    res = np.array([one(20) for _ in range(16)])
-    assert res[:, 0].mean() == pytest.approx(0.16, abs=0.005)
-    spread, err = res[:, 0].std(ddof=1), np.median(res[:, 1])
-    assert spread / 2 < err < spread * 2
-
-
 def test_solved_qmodel_has_equal_strains_and_can_fail():
     """II.2 solves the springs k = qF/dY: equal strains (dS_N at round-off) and the
     q-model's forces; springs built from another realization's q do not."""
@@ -151,8 +130,3 @@ def test_seed_sets_read_their_own_lattice_tables():
     d = claims.Data(t, TINY, seed_set=1)
     assert d.table("elastic_summary")["a"].iloc[0] == 1
     assert d.table("md_linear_packings")["a"].iloc[0] == 2  # MD: set 0 only
-
-
-def test_gaussian_q_width_gives_the_papers_realized_sd():
-    q = qmodel.draw_q(64, 400, "gaussian", q_width=paper.GAUSSIAN_Q_WIDTH, seed=0)
-    assert q.std() == pytest.approx(0.25, abs=0.002)

@@ -124,6 +124,7 @@ def test_help_explains_every_option(capsys):
 
 
 def test_figure_functions_validate_their_tables():
+    from gnet import qmodel
     from gnet.plots import lattice as plots
 
     with pytest.raises(ValueError, match="missing column"):
@@ -136,4 +137,4 @@ def test_figure_functions_validate_their_tables():
     assert fig.axes[0].get_title() == "layers top"
     with pytest.raises(ValueError, match="expected a DataFrame"):
         plots.plot_P_q([1, 2])
-    np.testing.assert_allclose(plots.qmodel_density([0.0, 0.5]), [0.0, 2 * np.exp(-1.0)])
+    np.testing.assert_allclose(qmodel.density([0.0, 0.5]), [0.0, 2 * np.exp(-1.0)])

@@ -38,9 +38,9 @@ def test_qmodel_command_writes_tables_and_resumes(tmp_path):
 
 
 def test_qmodel_huge_gaussian_width_finishes(tmp_path):
-    # the old sampler hung here (acceptance ~4e-7), leaving an empty realizations/ folder
+    # a normal proposal would accept ~4e-7 of its draws here: the sampler must switch
     out = tmp_path / "wide"
-    argv = ["qmodel", "--lx", "8", "--ly", "20", "--realizations", "2", "--q-dist",
+    argv = ["qmodel", "--lx", "8", "--ly", "20", "--realizations", "2", "--dist",
             "gaussian", "--q-width", "1e6", "--out", str(out), "--no-progress", "--no-figures"]
     assert main(argv) == 0
     assert len(_pkls(out)) == 2
@@ -86,8 +86,8 @@ def test_crossover_command(tmp_path):
     (["crossover", "--realizations", "0"], "argument --realizations: expected an integer >= 1"),
     (["crossover", "--scheduler", ""], "argument --scheduler: empty address"),
     (["qmodel", "--q-width", "-1"], "argument --q-width: expected a finite number > 0"),
-    (["qmodel", "--q-dist", "gaussian", "--q-width", "inf"], "argument --q-width: expected a finite"),
-    (["qmodel", "--q-dist", "gaussian", "--q-width", "nan"], "argument --q-width: expected a finite"),
+    (["qmodel", "--dist", "gaussian", "--q-width", "inf"], "argument --q-width: expected a finite"),
+    (["qmodel", "--dist", "gaussian", "--q-width", "nan"], "argument --q-width: expected a finite"),
     (["qmodel", "--ly", "1"], "argument --ly: expected an integer >= 10, got 1"),
     (["qmodel", "--ly", "6"], "argument --ly: expected an integer >= 10, got 6"),
     (["qmodel", "--realizations", "2.5e0"], "argument --realizations: expected an integer, got '2.5e0'"),
@@ -105,7 +105,7 @@ def test_bad_options_exit_before_computing(tmp_path, capsys, argv, match):
      "--hist-iterations: [50] outside the iterations 0..3"),
     (["crossover", "--iterations", "3", "--elastic-n", "1", "--hist-iterations", "0,1"],
      "--hist-iterations: [0] outside the iterations 1..3"),
-    (["qmodel", "--q-width", "0.2"], "--q-width: only meaningful with --q-dist gaussian"),
+    (["qmodel", "--q-width", "0.2"], "--q-width: only meaningful with --dist gaussian"),
 ])
 def test_inconsistent_options_fail_before_computing(tmp_path, capsys, argv, match):
     assert main(argv + ["--out", str(tmp_path / "o"), "--no-progress"]) == 2
@@ -157,3 +157,14 @@ def test_save_figure_is_atomic_and_closes(tmp_path):
     with pytest.raises(ValueError, match="Format 'nope' is not supported"):
         save_figure(Figure(), tmp_path / "b.nope")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.pdf", "a.png"]
+
+
+def test_q_dist_option_is_a_deprecated_name_of_dist(tmp_path):
+    common = ["--lx", "8", "--ly", "20", "--realizations", "2", "--q-width", "0.3",
+              "--no-progress", "--no-figures", "--workers", "1"]
+    assert main(["qmodel", "--dist", "gaussian", *common, "--out", str(tmp_path / "a")]) == 0
+    with pytest.warns(DeprecationWarning, match="--q-dist is deprecated; use --dist"):
+        assert main(["qmodel", "--q-dist", "gaussian", *common,
+                     "--out", str(tmp_path / "b")]) == 0
+    for name in ("histogram_F.csv", "summary.csv", "run.json"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()

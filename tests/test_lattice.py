@@ -30,7 +30,7 @@ def test_hand_solved_2x3_lattice():
     np.testing.assert_allclose(F, np.array([[15, 23], [24, 14], [25, 13]]) / 19, rtol=1e-13)
     np.testing.assert_allclose(q[:2], [[7 / 15, 16 / 23], [3 / 4, 1 / 2]], rtol=1e-13)
     assert np.isnan(q[2]).all()
-    fl, fr = lattice.link_forces(net)
+    fl, fr = lattice.spring_forces(net)
     np.testing.assert_allclose(fl, np.array([[1, 16 / 7], [18 / 7, 1]]) * s, rtol=1e-13)
     np.testing.assert_allclose(fr, np.array([[8 / 7, 1], [6 / 7, 1]]) * s, rtol=1e-13)
 
@@ -70,7 +70,7 @@ def test_every_row_carries_lx_and_mean_force_is_one(dist):
     assert np.abs(kvl_residual(net)).max() <= 1e-10 * scale
     # F is also the force sent down (force balance at every free node)
     df = gnet.node_forces(net)
-    fl, fr = lattice.link_forces(net)
+    fl, fr = lattice.spring_forces(net)
     np.testing.assert_allclose(_grid(df, ly, lx, "F")[:-1], fl + fr, rtol=1e-10, atol=1e-12)
 
 
@@ -180,3 +180,12 @@ def test_lattice_network_is_the_validated_one(with_k):
         lattice._network(lx, ly, np.r_[-1.0, np.ones(2 * lx * (ly - 1) - 1)])
     with pytest.raises(ValueError, match="radius and ft need the constructor"):
         ForceNetwork._built(pos=fast.pos, i=fast.i, j=fast.j, radius=np.ones(lx * ly))
+
+
+def test_link_forces_is_a_deprecated_name_of_spring_forces():
+    net = lattice.elastic(6, 8, dist="uniform-k", seed=4)
+    with pytest.warns(DeprecationWarning, match=r"gnet.lattice.link_forces is deprecated; "
+                                                r"use gnet.lattice.spring_forces"):
+        old = lattice.link_forces(net)
+    for a, b in zip(old, lattice.spring_forces(net)):
+        np.testing.assert_array_equal(a, b)

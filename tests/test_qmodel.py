@@ -18,7 +18,7 @@ def test_rows_carry_the_same_total_to_round_off():
     np.testing.assert_allclose(F.sum(axis=1), 16.0, rtol=0, atol=1e-12)
     assert F.mean() == pytest.approx(1.0, abs=1e-14)
     # node balance: what a node receives is what it sends down
-    fl, fr = lattice.link_forces(net)
+    fl, fr = lattice.spring_forces(net)
     np.testing.assert_allclose(fl + fr, F[:-1], rtol=0, atol=1e-14)
 
 
@@ -111,7 +111,7 @@ def test_gaussian_q_follows_the_truncated_normal(q_width):
 
 @pytest.mark.parametrize("q_width", [1e6, 1e300])
 def test_huge_gaussian_width_finishes_and_tends_to_uniform(q_width):
-    # the old redraw-outside sampler accepted ~4e-7 of the draws at 1e6 and hung
+    # a normal proposal would accept ~4e-7 of its draws at 1e6: the uniform one must serve
     q = qmodel.draw_q(100, 501, "gaussian", q_width=q_width, seed=1)
     assert q.min() > 0 and q.max() < 1
     assert q.std() == pytest.approx(np.sqrt(1 / 12), rel=0.01)
@@ -187,10 +187,10 @@ def _q_with(value, at=(0, 0), shape=(4, 3)):
     ({"top": np.ones(4)}, r"top: expected shape \(3,\)"),
     ({"top": -np.ones(3)}, "top: 3 negative"),
     ({"top": np.zeros(3)}, "all top-row forces are 0"),
-    ({"q_dist": "beta"}, "q_dist: unknown distribution 'beta'"),
-    ({"q_dist": "gaussian", "q_width": 0}, "q_width: expected a finite number > 0"),
-    ({"q_dist": "gaussian", "q_width": np.inf}, "q_width: expected a finite number > 0"),
-    ({"q_dist": "gaussian", "q_width": np.nan}, "q_width: expected a finite number > 0"),
+    ({"dist": "beta"}, "dist: unknown distribution 'beta'"),
+    ({"dist": "gaussian", "q_width": 0}, "q_width: expected a finite number > 0"),
+    ({"dist": "gaussian", "q_width": np.inf}, "q_width: expected a finite number > 0"),
+    ({"dist": "gaussian", "q_width": np.nan}, "q_width: expected a finite number > 0"),
     ({"seed": -1}, "seed: expected None"),
 ])
 def test_bad_input(kwargs, match):
@@ -226,11 +226,11 @@ def test_compare_density_uses_the_exact_bin_average():
 
 
 # ---------------------------------------------------------------------- exact finite-Lx law
-def _stationary_sample(lx, rows=300_001, spacing=100, q_dist="uniform", seed=7):
+def _stationary_sample(lx, rows=300_001, spacing=100, dist="uniform", seed=7):
     """One node (column 0) of every ``spacing``-th row of one long lattice, after a burn-in
     of 1000 rows: rows that far apart are independent (the row state decorrelates over
     ~lx² rows), so the sample is i.i.d. draws of the stationary one-node law."""
-    q = qmodel.draw_q(lx, rows, q_dist, seed=seed)
+    q = qmodel.draw_q(lx, rows, dist, seed=seed)
     F = qmodel.propagate_forces(q, np.ones(lx))
     return F[1000::spacing]
 
@@ -257,13 +257,39 @@ def test_stationary_variance_is_exact(lx):
     assert abs(F.var() - 0.5) > 4 * se  # not the Lx -> inf variance
 
 
-@pytest.mark.parametrize("q_dist", ["uniform", "gaussian"])
-def test_finite_size_correlation_for_any_q(q_dist):
+@pytest.mark.parametrize("dist", ["uniform", "gaussian"])
+def test_finite_size_correlation_for_any_q(dist):
     """C_0(j≠0) = −1/(Lx−1) at every lag, for uniform and for truncated-gaussian q."""
     lx = 8
-    F = _stationary_sample(lx, q_dist=q_dist, seed=3)
+    F = _stationary_sample(lx, dist=dist, seed=3)
     dF = F - 1.0
     c = np.array([(dF * np.roll(dF, -j, axis=1)).mean() for j in range(lx)]) / (dF**2).mean()
     per = np.array([(dF * np.roll(dF, -j, axis=1)).mean(axis=1) for j in range(lx)])
     err = per.std(axis=1, ddof=1) / np.sqrt(F.shape[0]) / (dF**2).mean()
     np.testing.assert_allclose(c[1:], qmodel.finite_correlation(lx), atol=4 * err[1:].max())
+
+
+# ---------------------------------------------------------------------- names
+def test_gaussian_q_width_gives_the_papers_realized_sd():
+    q = qmodel.draw_q(64, 400, "gaussian", q_width=qmodel.GAUSSIAN_Q_WIDTH, seed=0)
+    assert q.std() == pytest.approx(0.25, abs=0.002)
+
+
+def test_q_dist_is_a_deprecated_name_of_dist():
+    new = qmodel.propagate(6, 8, dist="gaussian", q_width=0.3, seed=1)
+    with pytest.warns(DeprecationWarning, match="q_dist= is deprecated; use dist="):
+        old = qmodel.propagate(6, 8, q_dist="gaussian", q_width=0.3, seed=1)
+    np.testing.assert_array_equal(old.force, new.force)
+    with pytest.warns(DeprecationWarning, match="use dist="):
+        q = qmodel.draw_q(6, 8, q_dist="gaussian", seed=2)
+    np.testing.assert_array_equal(q, qmodel.draw_q(6, 8, "gaussian", seed=2))
+    with pytest.raises(TypeError, match=r"give dist= only"):
+        qmodel.propagate(6, 8, dist="uniform", q_dist="uniform")
+
+
+def test_limit_law_is_the_integral_of_the_density():
+    F = np.linspace(0.0, 12.0, 120_001)
+    mid = 0.5 * (F[1:] + F[:-1])
+    np.testing.assert_allclose(np.cumsum(qmodel.density(mid) * np.diff(F)),
+                               qmodel.cdf(F[1:]), atol=1e-8)
+    assert qmodel.cdf(-1.0) == 0.0 and qmodel.density(-1.0) == 0.0

@@ -7,16 +7,21 @@ rule :data:`RULE` (:mod:`gnet.claims.core`) and returns the claims table of
 ``report.md``: results (agrees / inconclusive / disagrees / not comparable) and, in their
 own table, the inputs and set-up the run used.
 
+The registry is explicit: each claim is a module-level name after its row
+(``gnet.claims.lattice.iv_13_sigma_q_uniform_k`` is row IV.13uniform-k), each module
+lists its rows in a tuple ``CLAIMS``, and :data:`CLAIMS` here joins those tuples.
+Importing a module registers nothing.
+
 Modules: :mod:`~gnet.claims.core` (the claim type, the rule, the views of the tables),
-:mod:`~gnet.claims.noise` (per-realization histograms, bootstrap noise and fit errors),
 :mod:`~gnet.claims.lattice` (Secs. II, III.A, IV.A), :mod:`~gnet.claims.md` (Secs. III.B,
-IV.B), :mod:`~gnet.claims.comparison` (Sec. V).
+IV.B), :mod:`~gnet.claims.comparison` (Sec. V). Their noise levels and fit errors come
+from :mod:`gnet.analysis.statistics`.
 """
 
-from gnet.claims import comparison, lattice, md  # noqa: F401 (register the rows)
+from gnet.claims import comparison, core, lattice, md
 from gnet.claims.core import (
-    CLAIMS,
     INPUT_KINDS,
+    KINDS,
     RESULT_KINDS,
     RULE,
     VERDICTS,
@@ -24,10 +29,19 @@ from gnet.claims.core import (
     Data,
     Measure,
     NotComparable,
-    evaluate,
     state,
     verdict,
 )
 
-__all__ = ["CLAIMS", "INPUT_KINDS", "RESULT_KINDS", "RULE", "VERDICTS", "Claim", "Data",
-           "Measure", "NotComparable", "evaluate", "state", "verdict"]
+#: Every row of the report: the claims of Secs. II-IV.A, III.B and IV.B, and V.
+CLAIMS: tuple[Claim, ...] = lattice.CLAIMS + md.CLAIMS + comparison.CLAIMS
+
+
+def evaluate(tables: dict, preset, claims=CLAIMS):
+    """The claims table of ``claims`` (default every row, :data:`CLAIMS`) on the tables
+    of a run: :func:`gnet.claims.core.evaluate`."""
+    return core.evaluate(tables, preset, claims)
+
+
+__all__ = ["CLAIMS", "INPUT_KINDS", "KINDS", "RESULT_KINDS", "RULE", "VERDICTS", "Claim",
+           "Data", "Measure", "NotComparable", "evaluate", "state", "verdict"]

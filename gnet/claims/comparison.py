@@ -2,38 +2,48 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-from gnet.claims.core import Measure, NotComparable, claim, effect, worst
+from gnet.claims.core import Claim, Measure, NotComparable, claim, effect, worst
+
 
 # ---------------------------------------------------------------------- Sec. V
-for _pi, _n in ((100.0, 0), (10.0, 10), (1.0, 100)):
-    def _make_m(pi=_pi, n=_n):
-        def m(d):
-            b = d.table("compare_best")
-            r = b[b["Pi"] == pi]
-            if r.empty:
-                raise NotComparable(f"Pi/Pi0 = {pi:g} not among the preset's pressures")
-            r = r.iloc[0]
-            grid = d.table("compare_best").attrs.get("n_grid") or sorted(
-                set(d.table("compare_distances")["n"]))
-            if n not in grid:
-                raise NotComparable(f"iteration n = {n} not in the preset's grid")
-            ok = r["n_low"] <= n <= r["n_high"]
-            return Measure(float(r["n"]), holds=bool(ok),
-                           shown=f"n = {int(r['n'])} (range {int(r['n_low'])}..{int(r['n_high'])})")
-        return m
-    claim(f"V.1-{_pi:g}", "Sec. V, Fig. hist_match", f"P(F) match of Pi/Pi0 = {_pi:g}",
-          f"n = {_n}", "check", "best L1 match of MD P(F) to the bottom-layer network P(F); "
-          "holds when the paper's n is within the range of n indistinguishable from the best "
-          "(1 sigma)", checked="L1 distance with propagated errors; the KS distance is in "
-          "gnet.analysis.compare")(_make_m())
+def _match(d, pi: float, n: int) -> Measure:
+    """V.1: the best-matching iteration of the MD P(F) at Π/Π₀ = ``pi``, and whether the
+    paper's ``n`` lies in the range indistinguishable from it."""
+    b = d.table("compare_best")
+    r = b[b["Pi"] == pi]
+    if r.empty:
+        raise NotComparable(f"Pi/Pi0 = {pi:g} not among the preset's pressures")
+    r = r.iloc[0]
+    grid = d.table("compare_best").attrs.get("n_grid") or sorted(
+        set(d.table("compare_distances")["n"]))
+    if n not in grid:
+        raise NotComparable(f"iteration n = {n} not in the preset's grid")
+    ok = r["n_low"] <= n <= r["n_high"]
+    return Measure(float(r["n"]), holds=bool(ok),
+                   shown=f"n = {int(r['n'])} (range {int(r['n_low'])}..{int(r['n_high'])})")
+
+
+def _match_row(pi: float, n: int) -> Claim:
+    return claim(f"V.1-{pi:g}", "Sec. V, Fig. hist_match", f"P(F) match of Pi/Pi0 = {pi:g}",
+                 f"n = {n}", "check", "best L1 match of MD P(F) to the bottom-layer network "
+                 "P(F); holds when the paper's n is within the range of n indistinguishable "
+                 "from the best (1 sigma)", checked="L1 distance with propagated errors; the KS "
+                 "distance is in gnet.analysis.compare")(functools.partial(_match, pi=pi, n=n))
+
+
+v_1_match_100 = _match_row(100.0, 0)
+v_1_match_10 = _match_row(10.0, 10)
+v_1_match_1 = _match_row(1.0, 100)
 
 
 @claim("V.2", "Sec. V, Eq. scale, Fig. hist_match", "mapping Pi_eq(n)/Pi0 = c/n", "c = 100",
        "value", "fit_pressure_mapping of the best matches (weighted mean of ln(Pi n))",
        value=100.0, tol=0.0)
-def _(d):
+def v_2_pressure_mapping(d):
     m = d.table("compare_mapping")
     r = m[(m["model"] == "c/n") & (m["parameter"] == "c")].iloc[0]
     free = m[(m["model"] == "c*n^b") & (m["parameter"] == "b")]
@@ -49,7 +59,7 @@ def _(d):
        checked="dS_MD = mean (|dr|/(a_i+a_j))^2 over force-bearing disc-disc contacts, dS_N by "
                "Eq. 'deviation'; the MD deformation at 10 Pi0 is larger than the paper's "
                "(see III.14), which raises s")
-def _(d):
+def v_3_deviation_scale(d):
     s = d.table("compare_scale_paper")
     r = s[s["scope"] == "pair"].iloc[0]
     note = ""
@@ -68,7 +78,7 @@ def _(d):
        checked="dS_MD grows as (Pi/K)^2 for the linear law, s dS_N(c/n) as n^alpha = "
                "(Pi/c)^(-alpha); the two slopes differ unless alpha = -2, so the agreement "
                "holds near the matched pair only")
-def _(d):
+def v_4_scaled_deviation(d):
     dev = d.table("compare_deviation")
     md = dev[dev["system"] == "MD"]
     net = dev[(dev["system"] == "network") & np.isfinite(dev["Pi"])].sort_values("Pi")
@@ -93,7 +103,7 @@ def _cc(d, system, quantity, k, j):
        "the networks lose theirs", "MD C_0(1) constant, network |C_0(1)| decreases", "check",
        "|C_0(1)| of MD at the lowest Pi >= half of that at the highest, and network |C_0(1)| at "
        "the last n < half of n = 0")
-def _(d):
+def v_5_in_plane_correlations(d):
     m, n = _cc(d, "MD", "F", 0, 1), _cc(d, "network", "F", 0, 1)
     ok_md = abs(m["C"].iloc[0]) >= 0.5 * abs(m["C"].iloc[-1])
     ok_n = abs(n["C"].iloc[0]) < 0.5 * abs(n["C"].iloc[-1])  # sorted by Pi: first = last n
@@ -105,7 +115,7 @@ def _(d):
 @claim("V.6", "Sec. V, Fig. correlation_comp(a)", "no strong vertical correlations in MD, strong "
        "in the networks near the granular limit", "C_2(0): MD small, networks large", "check",
        "largest |C_2(0)| of MD < C_2(0) of the networks at the last n")
-def _(d):
+def v_6_vertical_correlations(d):
     m, n = _cc(d, "MD", "F", 2, 0), _cc(d, "network", "F", 2, 0)
     return Measure(holds=bool(m["C"].abs().max() < n["C"].iloc[0]),
                    shown=f"MD max |C_2(0)| {m['C'].abs().max():.3f}; networks "
@@ -114,7 +124,7 @@ def _(d):
 
 @claim("V.7", "Sec. V, Fig. correlation_comp(b)", "MD q-q vertical correlation consistently "
        "negative", "C~_2(0) < 0 at all Pi", "check", "C~_2(0) < 0 at every MD pressure")
-def _(d):
+def v_7_md_q_vertical(d):
     m = _cc(d, "MD", "q", 2, 0)
     return Measure(holds=bool((m["C"] < 0).all()),
                    shown=", ".join(f"{p:g}: {v:.3f}" for p, v in zip(m["Pi"], m["C"])))
@@ -123,7 +133,7 @@ def _(d):
 @claim("V.8", "Sec. V, Fig. correlation_comp(b)", "network C~_2(0): anti-correlated when "
        "elastic, uncorrelated near the granular limit", "C~_2(0)(0) < 0, ≈ 0 at large n", "check",
        "C~_2(0)(n = 0) resolved below 0 and |C~_2(0)(last n)| <= max(2 sigma, 0.01)")
-def _(d):
+def v_8_network_q_vertical(d):
     a, b = d.cx_corr_at("q", 2, 0, 0), d.cx_corr_at("q", 2, 0)
     small = abs(b["C"]) <= max(2 * b["C_err"], 0.01)
     vd = worst(effect(a["C"], a["C_err"], -1), "agrees" if small else "disagrees")
@@ -132,7 +142,7 @@ def _(d):
 
 @claim("V.9", "Sec. V", "Howell et al.: crossover for packing fractions", "0.77 <= gamma <= "
        "0.81", "external", "an experiment; gnet simulates no Couette cell")
-def _(d):
+def v_9_howell(d):
     raise NotComparable("experimental statement")
 
 
@@ -140,9 +150,13 @@ def _(d):
        "smaller than error bars", "external",
        "gnet computes K1(r) (table md_linear_K1); the experiment's error bars are not in the "
        "paper")
-def _(d):
+def v_10_mueth_k1(d):
     k = d.md("K1")
     v = float(np.nanmax(np.abs(k["K1"] - 1)))
     raise NotComparable(f"experimental error bars not given; gnet's largest |K1 - 1| = {v:.2f}")
 
 
+#: The rows of this module, in the order of the paper.
+CLAIMS = (v_1_match_100, v_1_match_10, v_1_match_1, v_2_pressure_mapping, v_3_deviation_scale,
+          v_4_scaled_deviation, v_5_in_plane_correlations, v_6_vertical_correlations,
+          v_7_md_q_vertical, v_8_network_q_vertical, v_9_howell, v_10_mueth_k1)

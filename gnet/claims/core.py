@@ -1,5 +1,10 @@
 """The claim type, the verdict rule and the views of a run's tables the measures read.
 
+A claim is one row of the report: :func:`claim` turns a measure function into a
+:class:`Claim` named after its row (``iv_13_sigma_q_uniform_k``); every module of claims
+lists its rows in a tuple ``CLAIMS``, and :func:`evaluate` evaluates the claims it is
+given (:data:`gnet.claims.CLAIMS` joins the modules' tuples).
+
 Kinds of rows
 -------------
 Results (the headline count covers these only):
@@ -35,6 +40,8 @@ from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
+
+from gnet.analysis.statistics import dense
 
 RULE = ("Verdict rule (results): with d = |gnet - paper|, sigma the standard error over "
         "realizations (or a bootstrap over realizations; 0 if none) and tol the row's stated "
@@ -75,8 +82,20 @@ class Measure:
     verdict: str | None = None
 
 
+#: Every kind of row: :data:`RESULT_KINDS`, then :data:`INPUT_KINDS`.
+KINDS = RESULT_KINDS + INPUT_KINDS
+
+
 @dataclasses.dataclass(frozen=True)
 class Claim:
+    """One row of the report: where the statement is (``where``), its text, the paper's
+    value as printed (``paper``) and as a number (``value``, for ``value`` rows), the kind
+    of row (one of :data:`KINDS`), how gnet measures it (``how``), the tolerance ``tol``,
+    what was checked (``checked``) and ``measure``, which reads a :class:`Data` and returns
+    a :class:`Measure` (or raises :class:`NotComparable`). ``exact``, for a ``value`` row
+    whose paper value is an exact law at the run's size, reads a :class:`Data` and returns
+    that value (used when ``value`` is None)."""
+
     id: str
     where: str
     statement: str
@@ -87,21 +106,19 @@ class Claim:
     value: float | None = None
     tol: float = 0.0
     checked: str = ""
+    exact: Callable | None = None
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"kind: unknown kind {self.kind!r}; choose one of {KINDS}")
 
 
-CLAIMS: list[Claim] = []
-
-_KINDS = RESULT_KINDS + INPUT_KINDS
-
-
-def claim(id, where, statement, paper, kind, how, *, value=None, tol=0.0, checked=""):
-    """Register the decorated measure as one row of :data:`CLAIMS`."""
-    if kind not in _KINDS:
-        raise ValueError(f"kind: unknown kind {kind!r}; choose one of {_KINDS}")
-
-    def deco(fn):
-        CLAIMS.append(Claim(id, where, statement, paper, kind, how, fn, value, tol, checked))
-        return fn
+def claim(id, where, statement, paper, kind, how, *, value=None, tol=0.0, checked="",
+          exact=None):
+    """Decorator: the measure function it decorates becomes the :class:`Claim` of this row
+    (the name of the function then holds the claim; nothing is registered)."""
+    def deco(fn) -> Claim:
+        return Claim(id, where, statement, paper, kind, how, fn, value, tol, checked, exact)
     return deco
 
 
@@ -275,9 +292,7 @@ class Data:
 
     def counts(self, part: str, quantity: str, group: str, **eq):
         """(R, nbins) per-realization counts and edges of ``<part>_realization_counts``
-        (see :func:`gnet.claims.noise.dense`) for one ensemble."""
-        from gnet.claims.noise import dense
-
+        (see :func:`gnet.analysis.statistics.dense`) for one ensemble."""
         c = self.table(f"{part}_realization_counts")
         sel = (c["quantity"] == quantity) & (c["group"] == group)
         for k, v in eq.items():
@@ -295,15 +310,6 @@ class Data:
 
 
 # ---------------------------------------------------------------------- helpers
-def mean_se(values) -> tuple[float, float]:
-    """Mean and standard error of the finite values (se NaN for fewer than 2)."""
-    v = np.asarray(values, float)
-    v = v[np.isfinite(v)]
-    if v.size == 0:
-        return math.nan, math.nan
-    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else math.nan
-
-
 def fmt(v, e=math.nan) -> str:
     """A value ± error as the report prints it."""
     if v is None or not np.isfinite(v):
@@ -317,7 +323,7 @@ def fmt(v, e=math.nan) -> str:
 
 
 def l1_shown(r: dict) -> str:
-    """The text of an :func:`gnet.claims.noise.l1_test` result."""
+    """The text of an :func:`gnet.analysis.statistics.l1_test` result."""
     return (f"L1 = {r['distance']:.3f}; noise {r['noise']:.3f} ± {r['noise_sd']:.3f} "
             f"(bootstrap over realizations)")
 
@@ -334,13 +340,7 @@ def l1_verdict(r: dict, *, differ: bool = False) -> str:
 def _paper_value(c: Claim, d: Data):
     if c.value is not None:
         return c.value
-    from gnet import qmodel
-
-    if c.id in ("IV.2", "IV.3"):
-        return qmodel.finite_correlation(d.lx_qm)
-    if c.id == "IV.1var":
-        return qmodel.finite_variance(d.lx_qm)
-    return None
+    return c.exact(d) if c.exact is not None else None
 
 
 def _evaluate_one(c: Claim, d: Data):
@@ -355,8 +355,9 @@ def _evaluate_one(c: Claim, d: Data):
     return m, pv, v, why
 
 
-def evaluate(tables: dict, preset) -> pd.DataFrame:
-    """The claims table: one row per :data:`CLAIMS` entry (in section order) with columns
+def evaluate(tables: dict, preset, claims) -> pd.DataFrame:
+    """The claims table of ``claims`` (a sequence of :class:`Claim`, e.g.
+    :data:`gnet.claims.CLAIMS`): one row per claim (in section order) with columns
     ``id``, ``where``, ``statement``, ``paper``, ``paper_value``, ``kind``, ``table``
     (``result`` or ``input``), ``gnet`` (text), ``gnet_value``, ``gnet_err``, ``verdict``
     (results: agrees | inconclusive | disagrees | not comparable; inputs: used | not used
@@ -371,7 +372,7 @@ def evaluate(tables: dict, preset) -> pd.DataFrame:
     sets = sorted({int(m.group(1)) for k in tables
                    if (m := re.match(r"seedset(\d+)_", k))})
     rows = []
-    for c in sorted(CLAIMS, key=lambda c: order_key(c.id)):
+    for c in sorted(claims, key=lambda c: order_key(c.id)):
         d = Data(tables, preset)
         m, pv, v, why = _evaluate_one(c, d)
         shown = m.shown if m.shown is not None else fmt(m.value, m.err)

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 import pandas as pd
 
-from gnet.claims import noise
+from gnet import qmodel
+from gnet.analysis import statistics
+from gnet.analysis.statistics import mean_se
 from gnet.claims.core import (
+    Claim,
     Measure,
     NotComparable,
     claim,
@@ -16,7 +20,6 @@ from gnet.claims.core import (
     greater,
     l1_shown,
     l1_verdict,
-    mean_se,
     same,
     state,
     worst,
@@ -54,20 +57,14 @@ def _corr(c: pd.DataFrame, k, j, group="bulk", **eq) -> tuple[float, float]:
     return float(sel["C"].iloc[0]), float(sel["C_err"].iloc[0])
 
 
-def qmodel_cdf(F):
-    """CDF of 4F e^{−2F} (the Lx → ∞ q-model law)."""
-    F = np.maximum(np.asarray(F, float), 0.0)
-    return 1.0 - (1.0 + 2.0 * F) * np.exp(-2.0 * F)
-
-
 def _uniform_cdf(q):
+    """CDF of the target q, uniform on (0, 1)."""
     return np.clip(np.asarray(q, float), 0.0, 1.0)
 
 
-def _finite_cdf(lx):
-    from gnet.qmodel import finite_cdf
-
-    return lambda F: finite_cdf(F, lx)
+def _finite_cdf(lx: int):
+    """The exact q-model law at width ``lx`` (:func:`gnet.qmodel.finite_cdf`) as a CDF of F."""
+    return functools.partial(qmodel.finite_cdf, lx=lx)
 
 
 # ---------------------------------------------------------------------- Sec. II
@@ -77,7 +74,7 @@ def _finite_cdf(lx):
        checked="Eq. 'deviation' implemented by gnet.analysis.strain_deviation (tested on exact "
                "cases); the paper does not say which distribution its 0.2 refers to (the "
                "elastic summary gives it per distribution, in the notes)")
-def _(d):
+def ii_1_delta_s_n_elastic(d):
     r = d.cx_at(0)
     s = d.el("summary")
     per = ", ".join(f"{k}: {v:.3f}" for k, v in s.groupby("dist")["delta_S_N"].mean().items())
@@ -89,7 +86,7 @@ def _(d):
        "solved as an elastic network (gnet.laplacian.solve, top row at (Ly-1) dY, bottom at "
        "0); dS_N of the solved displacements, mean ± se over realizations; tol 1e-9 "
        "(round-off)", value=0.0, tol=1e-9)
-def _(d):
+def ii_2_delta_s_n_qmodel(d):
     s = d.qm("solved", "uniform")
     v, e = mean_se(s["dS_N"])
     return Measure(v, 0.0 if not np.isfinite(e) else e,
@@ -103,20 +100,20 @@ def _setup(ok: bool, shown: str) -> Measure:
 
 
 @claim("III.1", "Sec. III.A", "lattice height", "Ly = 500", "setup", "preset ly")
-def _(d):
+def iii_1_lattice_height(d):
     return _setup(d.preset.ly == 500, f"Ly = {d.preset.ly}")
 
 
 @claim("III.2", "Sec. III.A", "elastic ensembles", "Lx = 16: 50, Lx = 128: 25 realizations",
        "setup", "preset elastic")
-def _(d):
+def iii_2_elastic_ensembles(d):
     return _setup(tuple(map(tuple, d.preset.elastic)) == ((16, 50), (128, 25)),
                   ", ".join(f"Lx = {a}: {b}" for a, b in d.preset.elastic))
 
 
 @claim("III.3", "Sec. III.A", "iterated ensembles", "Lx = 16: 50, Lx = 128: 10 realizations, "
        "100 iterations", "setup", "preset crossover, n_iter")
-def _(d):
+def iii_3_iterated_ensembles(d):
     ok = tuple(map(tuple, d.preset.crossover)) == ((16, 50), (128, 10)) and d.preset.n_iter == 100
     return _setup(ok, ", ".join(f"Lx = {a}: {b}" for a, b in d.preset.crossover)
                   + f", {d.preset.n_iter} iterations")
@@ -126,7 +123,7 @@ def _(d):
        "uniform k^-1 in (0,1); gaussian k^-1, mean 1, sd 0.5; uniform k in (0,1); gaussian k, "
        "mean 1, sd 0.5", "input",
        "gnet.lattice.DISTRIBUTIONS (draw_springs redraws non-positive gaussian values)")
-def _(d):
+def iii_4_spring_distributions(d):
     from gnet import lattice
 
     return Measure(holds=set(lattice.DISTRIBUTIONS) == set(DISTS),
@@ -138,7 +135,7 @@ def _(d):
        "realized q of the uniform-q q-model (gnet.qmodel.draw_q, which the iteration also "
        "uses): mean and sd per realization, mean ± se; used when both are within 4 se of "
        "the uniform law's 1/2 and 1/sqrt(12)")
-def _(d):
+def iii_5_target_q(d):
     s = d.qm("summary", "uniform")
     m, me = mean_se(s["mean_q"])
     v, ve = mean_se(s["sigma_q"])
@@ -152,7 +149,7 @@ def _(d):
        "input", "C_0(0) and C~_0(0) of the elastic tables (every distribution and group); "
        "the estimator (gnet.analysis.correlations) divides by the variance, so they are 1 "
        "by definition")
-def _(d):
+def iii_6_correlation_normalization(d):
     c = pd.concat([d.el("correlation_F"), d.el("correlation_q")])
     c = c[(c["k"] == 0) & (c["j"] == 0)]
     lo, hi = float(c["C"].min()), float(c["C"].max())
@@ -162,7 +159,7 @@ def _(d):
 
 @claim("III.7", "Fig. scalar_cF_128c", "bulk layer grouping", "layers 201-300", "input",
        "gnet.analysis.histograms.layer_groups(500)['bulk'] (0-based half-open)")
-def _(d):
+def iii_7_bulk_layers(d):
     from gnet.analysis.histograms import layer_groups
 
     g = layer_groups(500)
@@ -179,9 +176,9 @@ def _(d):
        "agrees when the excess over the bootstrap noise is within 2 sd",
        checked="the Lx -> inf law 4F e^{-2F} is row IV.1inf; at finite Lx the q-model cannot "
                "give it")
-def _(d):
+def iv_1_qmodel_force_histogram(d):
     c, edges = d.counts("qmodel", "F", "bottom", q_dist="uniform", lx=d.lx_qm)
-    r = noise.l1_test(c, edges, reference=_finite_cdf(d.lx_qm))
+    r = statistics.l1_test(c, edges, reference=_finite_cdf(d.lx_qm))
     return Measure(r["distance"], verdict=l1_verdict(r),
                    shown=f"Lx = {d.lx_qm}: " + l1_shown(r))
 
@@ -193,26 +190,35 @@ def _(d):
                "at Lx = 16), not 4F e^{-2F} (variance 1/2): a finite-width q-model "
                "disagrees with the infinite-width law by construction once the ensemble "
                "resolves the difference, however deep")
-def _(d):
+def iv_1inf_qmodel_force_histogram_limit(d):
     c, edges = d.counts("qmodel", "F", "bottom", q_dist="uniform", lx=d.lx_qm)
-    r = noise.l1_test(c, edges, reference=qmodel_cdf)
+    r = statistics.l1_test(c, edges, reference=qmodel.cdf)
     return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r))
+
+
+def _finite_variance(d) -> float:
+    """(Lx-1)/(2Lx+1) at the preset's q-model width (:func:`gnet.qmodel.finite_variance`)."""
+    return qmodel.finite_variance(d.lx_qm)
 
 
 @claim("IV.1var", "Sec. IV.A.1", "variance of the q-model P(F) at the preset's width",
        "(Lx-1)/(2Lx+1) (exact; 1/2 as Lx -> inf)", "value",
        "var F over the bottom layers 401-500 per realization, mean ± se, against the exact "
-       "finite-Lx value (the paper's 4F e^{-2F} has variance 1/2)", value=None)
-def _(d):
-    from gnet.qmodel import finite_variance
-
+       "finite-Lx value (the paper's 4F e^{-2F} has variance 1/2)", value=None,
+       exact=_finite_variance)
+def iv_1var_qmodel_force_variance(d):
     m = d.qm("moments", "uniform")
     m = m[m["group"] == "bottom"]
     v, e = mean_se(m["var_F"])
-    exact = finite_variance(d.lx_qm)
+    exact = _finite_variance(d)
     inf = (v - 0.5) / e if e > 0 else math.nan
     return Measure(v, e, note=f"Lx = {d.lx_qm}: exact {exact:.4f}; Lx -> inf value 0.5 is "
                               f"{inf:.1f} se away")
+
+
+def _finite_correlation(d) -> float:
+    """-1/(Lx-1) at the preset's q-model width (:func:`gnet.qmodel.finite_correlation`)."""
+    return qmodel.finite_correlation(d.lx_qm)
 
 
 def _qm_c01(d, q_dist):
@@ -225,15 +231,16 @@ def _qm_c01(d, q_dist):
 @claim("IV.2", "Sec. IV.A.1, Appendix", "finite-size in-plane correlation of the q-model",
        "C_0(j≠0) = -1/(Lx-1)", "value",
        "C_0(1) of the uniform-q q-model, bottom layers 401-500; paper value -1/(Lx-1) at the "
-       "preset's Lx (exact for any q distribution)")
-def _(d):
+       "preset's Lx (exact for any q distribution)", exact=_finite_correlation)
+def iv_2_qmodel_in_plane_correlation(d):
     return _qm_c01(d, "uniform")
 
 
 @claim("IV.3", "Appendix", "the finite-size correlation does not depend on P(F)",
        "C_0(j≠0) = -1/(Lx-1) for any P", "value",
-       "C_0(1) of the gaussian-q q-model (another P(F)), bottom layers")
-def _(d):
+       "C_0(1) of the gaussian-q q-model (another P(F)), bottom layers",
+       exact=_finite_correlation)
+def iv_3_correlation_independent_of_p(d):
     return _qm_c01(d, "gaussian")
 
 
@@ -246,7 +253,7 @@ def _var_by_dist(d):
 @claim("IV.4", "Sec. IV.A.2, Fig. scalar_pF_128c", "elastic P(F) narrower than the q-model's",
        "var F < 1/2 (the variance of 4F e^{-2F})", "check",
        "largest var F over the four distributions (summary, all nodes, mean ± se) < 1/2")
-def _(d):
+def iv_4_elastic_narrower_than_qmodel(d):
     v = _var_by_dist(d)
     k = max(v, key=lambda x: v[x][0])
     return Measure(v[k][0], v[k][1], verdict=state(v[k][0] - 0.5, v[k][1]),
@@ -255,46 +262,60 @@ def _(d):
 
 def _boot(d, dist, quantity, fit, param, **kw):
     c, edges = d.counts("elastic", quantity, "bulk", dist=dist, lx=d.lx_el)
-    return noise.bootstrap_fit(c, edges, fit, param, group="bulk", quantity=quantity, **kw)
+    return statistics.bootstrap_fit(c, edges, fit, param, group="bulk", quantity=quantity, **kw)
 
 
-for _dist, _p, _val in (("uniform-kinv", "A", 6.67), ("uniform-kinv", "B", 7.95),
-                        ("gaussian-kinv", "A", 14.70), ("gaussian-kinv", "B", 16.21)):
-    def _make(dist=_dist, p=_p):
-        def m(d):
-            from gnet.analysis.fits import fit_gamma
+def _gamma_fit(d, dist: str, parameter: str) -> Measure:
+    """IV.5: ``parameter`` (A or B) of the gamma fit to the bulk P(F) of ``dist``, with
+    its bootstrap error; the weighted linear-space fit in the note."""
+    from gnet.analysis.fits import fit_gamma
 
-            v, e = _boot(d, dist, "F", fit_gamma, p, space="log")
-            w, _ = _fit(d.el("fits"), p, model="gamma", space="linear", dist=dist)
-            return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over "
-                                      f"realizations; weighted linear-space fit: {w:.2f}")
-        return m
-    claim(f"IV.5{_dist[0]}{_p}", "Fig. scalar_pF_128c",
-          f"gamma fit P(F) ∝ F^A e^(-BF), {_dist}: {_p}", f"{_val:.2f}", "value",
-          "fit_gamma, bulk layers, unweighted in log space (a straight line on the paper's "
-          "log plot); tol 0.005", value=_val, tol=0.005,
-          checked="the paper does not say how it fitted; A, B depend strongly on the fit "
-                  "weighting and range (both fit spaces are in the fits table)")(_make())
+    v, e = _boot(d, dist, "F", fit_gamma, parameter, space="log")
+    w, _ = _fit(d.el("fits"), parameter, model="gamma", space="linear", dist=dist)
+    return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over "
+                              f"realizations; weighted linear-space fit: {w:.2f}")
 
-for _dist, _val in (("uniform-k", 0.47), ("gaussian-k", 0.32)):
-    def _make_s(dist=_dist):
-        def m(d):
-            from gnet.analysis.fits import fit_gaussian
 
-            v, e = _boot(d, dist, "F", fit_gaussian, "S", center=1.0)
-            return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over "
-                                      "realizations")
-        return m
-    claim(f"IV.6{_dist[0]}", "Fig. scalar_pF_128c", f"gaussian fit e^(-(F-1)^2/S^2), {_dist}: S",
-          f"{_val:.2f}", "value", "fit_gaussian centred at 1, bulk, weighted (space='linear'); "
-          "tol 0.005", value=_val, tol=0.005)(_make_s())
+def _gamma_fit_row(dist: str, parameter: str, paper_value: float) -> Claim:
+    return claim(f"IV.5{dist[0]}{parameter}", "Fig. scalar_pF_128c",
+                 f"gamma fit P(F) ∝ F^A e^(-BF), {dist}: {parameter}", f"{paper_value:.2f}",
+                 "value", "fit_gamma, bulk layers, unweighted in log space (a straight line on "
+                 "the paper's log plot); tol 0.005", value=paper_value, tol=0.005,
+                 checked="the paper does not say how it fitted; A, B depend strongly on the "
+                         "fit weighting and range (both fit spaces are in the fits table)")(
+        functools.partial(_gamma_fit, dist=dist, parameter=parameter))
+
+
+iv_5u_gamma_a = _gamma_fit_row("uniform-kinv", "A", 6.67)
+iv_5u_gamma_b = _gamma_fit_row("uniform-kinv", "B", 7.95)
+iv_5g_gamma_a = _gamma_fit_row("gaussian-kinv", "A", 14.70)
+iv_5g_gamma_b = _gamma_fit_row("gaussian-kinv", "B", 16.21)
+
+def _gaussian_fit(d, dist: str) -> Measure:
+    """IV.6: S of the gaussian fit centred at 1 to the bulk P(F) of ``dist``, with its
+    bootstrap error."""
+    from gnet.analysis.fits import fit_gaussian
+
+    v, e = _boot(d, dist, "F", fit_gaussian, "S", center=1.0)
+    return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over realizations")
+
+
+def _gaussian_fit_row(dist: str, paper_value: float) -> Claim:
+    return claim(f"IV.6{dist[0]}", "Fig. scalar_pF_128c",
+                 f"gaussian fit e^(-(F-1)^2/S^2), {dist}: S", f"{paper_value:.2f}", "value",
+                 "fit_gaussian centred at 1, bulk, weighted (space='linear'); tol 0.005",
+                 value=paper_value, tol=0.005)(functools.partial(_gaussian_fit, dist=dist))
+
+
+iv_6u_gaussian_s = _gaussian_fit_row("uniform-k", 0.47)
+iv_6g_gaussian_s = _gaussian_fit_row("gaussian-k", 0.32)
 
 
 @claim("IV.7", "Sec. IV.A.2", "random k^-1 P(F) have an exponential tail (gamma form), random k "
        "roughly gaussian", "qualitative", "check",
        "for both k^-1 distributions the gamma fit has a smaller chi^2/dof than the gaussian "
        "(bulk, weighted); the k rows are shown for the contrast")
-def _(d):
+def iv_7_tail_shapes(d):
     f = d.el("fits")
     f = f[(f["quantity"] == "F") & (f["group"] == "bulk") & (f["space"] == "linear")
           & (f["parameter"].isin(["A", "S"]))]
@@ -307,7 +328,7 @@ def _(d):
 @claim("IV.8", "Sec. IV.A.2", "gaussian distributions give narrower P(F) than uniform ones",
        "var F(gaussian) < var F(uniform), for k and k^-1", "check",
        "mean ± se of var F per distribution (summary)")
-def _(d):
+def iv_8_gaussian_narrower(d):
     v = _var_by_dist(d)
     vd = worst(greater(*v["uniform-k"], *v["gaussian-k"]),
                greater(*v["uniform-kinv"], *v["gaussian-kinv"]))
@@ -318,7 +339,7 @@ def _(d):
        "C_0(1) ≈ -0.30 for all distributions", "value",
        "mean of C_0(1) (bulk) over the four distributions; error: the largest per-distribution "
        "error; tol 0.05 (\"magnitude ~0.30\")", value=-0.30, tol=0.05)
-def _(d):
+def iv_9_nearest_neighbour_correlation(d):
     c = d.el("correlation_F")
     vals = {k: _corr(c, 0, 1, dist=k) for k in DISTS}
     return Measure(float(np.mean([v for v, _ in vals.values()])),
@@ -329,7 +350,7 @@ def _(d):
 @claim("IV.10", "Sec. IV.A.2", "C_0(j) decays within j <= 8", "|C_0(8)| ≈ 0", "check",
        "the lag 8 <= j <= Lx/2 whose |C_0(j)| (bulk, any distribution) is largest in units "
        "of its error: |C_0(j)| against 0 with tol 0.02")
-def _(d):
+def iv_10_correlation_decay(d):
     c = d.el("correlation_F")
     c = c[(c["group"] == "bulk") & (c["k"] == 0) & (c["j"] >= 8) & (c["j"] <= d.lx_el // 2)]
     if c.empty:
@@ -344,7 +365,7 @@ def _(d):
        "for all distributions", "same C_0(1)", "check",
        "spread max - min of C_0(1) (bulk) over distributions, in units of its combined "
        "standard error: same when <= 2, different when > 4")
-def _(d):
+def iv_11_correlations_indistinguishable(d):
     c = d.el("correlation_F")
     vals = [_corr(c, 0, 1, dist=k) for k in DISTS]
     v = np.array([a for a, _ in vals])
@@ -359,11 +380,11 @@ def _(d):
        "within 0.05 of 0.5, and the mean density within 0.05 of 0.5 exceeds that at "
        "0.2 < |q - 0.5| < 0.3 (contrast beyond 4 sigma: agrees; within 2 sigma: disagrees); "
        "a flat P~(q) fails")
-def _(d):
+def iv_12_q_peak(d):
     h = d.el("histogram_q")
     out, vs = [], []
     for k in DISTS:
-        p = noise.peak_test(h[(h["dist"] == k) & (h["group"] == "bulk")])
+        p = statistics.peak_test(h[(h["dist"] == k) & (h["group"] == "bulk")])
         v = effect(p["contrast"], p["contrast_err"], sign=1)
         if abs(p["peak"] - 0.5) > 0.05:
             v = "disagrees"
@@ -375,37 +396,44 @@ def _(d):
                    note="q̄ " + ", ".join(f"{k}: {v:.4f}" for k, v in s.items()))
 
 
-for _dist, _val in (("gaussian-k", 0.16), ("gaussian-kinv", 0.15), ("uniform-k", 0.25),
-                    ("uniform-kinv", 0.21)):
-    def _make_q(dist=_dist):
-        def m(d):
-            from gnet.analysis.fits import fit_gaussian
+def _sigma_q(d, dist: str) -> Measure:
+    """IV.13: the IQR-based width of q of ``dist`` (mean ± se over realizations); the
+    caption's gaussian-fit σ and the plain sd in the note."""
+    from gnet.analysis.fits import fit_gaussian
 
-            w, we = _summary_stat(d, dist, "sigma_q_iqr")
-            v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5)
-            s, se = _summary_stat(d, dist, "sigma_q")
-            return Measure(w, we, note=f"Lx = {d.lx_el}; the caption's gaussian fit (centred "
-                                       f"at 0.5, bulk, weighted): sigma {v:.3f} ± {e:.1g} "
-                                       f"(bootstrap over realizations); plain sd {s:.3f} ± "
-                                       f"{se:.1g}")
-        return m
-    claim(f"IV.13{_dist}", "Sec. IV.A.2, Fig. scalar_pq_128c", f"width of P~(q), {_dist}",
-          f"sigma_q ≈ {_val:.2f}", "value",
-          "the text's 'standard deviation sigma_q', estimated per realization by IQR/1.349 "
-          "(all nodes), mean ± se over realizations: the outlier-robust sd, the same recipe "
-          "for all four distributions; the text's assignment (the caption swaps the gaussian "
-          "values); tol 0.005",
-          value=_val, tol=0.005,
-          checked="the plain sd of q is pulled up by rare tensile-link outliers (q far outside "
-                  "(0, 1)); the caption's gaussian-fit sigma is in the notes (it is smaller "
-                  "than the sd where P~(q) is flatter than a gaussian, as for uniform k)")(
-        _make_q())
+    w, we = _summary_stat(d, dist, "sigma_q_iqr")
+    v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5)
+    s, se = _summary_stat(d, dist, "sigma_q")
+    return Measure(w, we, note=f"Lx = {d.lx_el}; the caption's gaussian fit (centred "
+                               f"at 0.5, bulk, weighted): sigma {v:.3f} ± {e:.1g} "
+                               f"(bootstrap over realizations); plain sd {s:.3f} ± "
+                               f"{se:.1g}")
+
+
+def _sigma_q_row(dist: str, paper_value: float) -> Claim:
+    return claim(f"IV.13{dist}", "Sec. IV.A.2, Fig. scalar_pq_128c", f"width of P~(q), {dist}",
+                 f"sigma_q ≈ {paper_value:.2f}", "value",
+                 "the text's 'standard deviation sigma_q', estimated per realization by "
+                 "IQR/1.349 (all nodes), mean ± se over realizations: the outlier-robust sd, "
+                 "the same recipe for all four distributions; the text's assignment (the "
+                 "caption swaps the gaussian values); tol 0.005",
+                 value=paper_value, tol=0.005,
+                 checked="the plain sd of q is pulled up by rare tensile-link outliers (q far "
+                         "outside (0, 1)); the caption's gaussian-fit sigma is in the notes (it "
+                         "is smaller than the sd where P~(q) is flatter than a gaussian, as for "
+                         "uniform k)")(functools.partial(_sigma_q, dist=dist))
+
+
+iv_13_sigma_q_gaussian_k = _sigma_q_row("gaussian-k", 0.16)
+iv_13_sigma_q_gaussian_kinv = _sigma_q_row("gaussian-kinv", 0.15)
+iv_13_sigma_q_uniform_k = _sigma_q_row("uniform-k", 0.25)
+iv_13_sigma_q_uniform_kinv = _sigma_q_row("uniform-kinv", 0.21)
 
 
 @claim("IV.14", "Sec. IV.A.2, Fig. scalar_cq_128c", "significant q-q correlations in all "
        "elastic networks", "C~_0(1) ≠ 0", "check", "C~_0(1) (bulk) resolved from 0 for every "
        "distribution")
-def _(d):
+def iv_14_q_correlations(d):
     c = d.el("correlation_q")
     vals = {k: _corr(c, 0, 1, dist=k) for k in DISTS}
     return Measure(verdict=worst(*(effect(v, e) for v, e in vals.values())),
@@ -416,13 +444,11 @@ def _(d):
        "realized sd of q of the gaussian-q q-model (a normal of mean 1/2 truncated to (0, 1), "
        "its pre-truncation width chosen so that the truncated law has sd 0.25: "
        "gnet.paper.GAUSSIAN_Q_WIDTH); used when within 4 se + 0.005 of 0.25")
-def _(d):
-    from gnet.paper import GAUSSIAN_Q_WIDTH
-
+def iv_15_gaussian_q_width(d):
     v, e = mean_se(d.qm("summary", "gaussian")["sigma_q"])
     return Measure(verdict=state(abs(v - 0.25), e, 0.005) if np.isfinite(v) else None,
                    holds=None, shown=f"realized {v:.4f} ± {e:.1g} (q_width "
-                                     f"{GAUSSIAN_Q_WIDTH:.4f} before truncation)")
+                                     f"{qmodel.GAUSSIAN_Q_WIDTH:.4f} before truncation)")
 
 
 @claim("IV.16", "Fig. qm_no_correlation", "P~(q) of uniform-k elastic and gaussian-q q-model "
@@ -432,10 +458,10 @@ def _(d):
        "distribution have (bootstrap over realizations)",
        checked="the gaussian q is matched in sd (0.25), not in shape: the elastic P~(q) has "
                "tails outside (0, 1) from tensile links, the truncated gaussian none")
-def _(d):
+def iv_16_same_q_distribution(d):
     a, edges = d.counts("elastic", "q", "bulk", dist="uniform-k", lx=d.lx_qm)
     b, _ = d.counts("qmodel", "q", "bulk", q_dist="gaussian", lx=d.lx_qm)
-    r = noise.l1_test(a, edges, b)
+    r = statistics.l1_test(a, edges, b)
     sa, _ = _summary_stat(d, "uniform-k", "sigma_q_iqr", d.lx_qm)
     sb, _ = mean_se(d.qm("summary", "gaussian")["sigma_q_iqr"])
     return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r),
@@ -445,10 +471,10 @@ def _(d):
 @claim("IV.17", "Fig. qm_no_correlation", "but their P(F) differ markedly", "different P(F)",
        "check", "L1 distance of the bulk P(F) of the same two ensembles: its excess over the "
        "bootstrap noise resolved (> 4 noise sd: agrees) and the distance > 0.2 ('markedly')")
-def _(d):
+def iv_17_different_force_distribution(d):
     a, edges = d.counts("elastic", "F", "bulk", dist="uniform-k", lx=d.lx_qm)
     b, _ = d.counts("qmodel", "F", "bulk", q_dist="gaussian", lx=d.lx_qm)
-    r = noise.l1_test(a, edges, b)
+    r = statistics.l1_test(a, edges, b)
     v = l1_verdict(r, differ=True)
     if r["distance"] <= 0.2:
         v = "disagrees"
@@ -459,7 +485,7 @@ def _(d):
        "layer groups", "same statistics", "check",
        "largest |C_0(1)(top or bottom) - C_0(1)(bulk)| in combined sigma, over distributions",
        checked="the top and bottom rows are fixed, so the edge groups can differ")
-def _(d):
+def iv_18_edge_and_bulk(d):
     c = d.el("correlation_F")
     z = 0.0
     for k in DISTS:
@@ -473,7 +499,7 @@ def _(d):
 @claim("IV.19", "Sec. IV.A.2", "Lx = 128 results equal Lx = 16 within errors", "same C_0(1)",
        "check", "largest |C_0(1)(128) - C_0(1)(16)| (bulk) in combined sigma over "
        "distributions")
-def _(d):
+def iv_19_width_independence(d):
     sizes = [lx for lx, _ in d.preset.elastic]
     if not {16, 128} <= set(sizes):
         raise NotComparable("needs both Lx = 16 and 128 (the full preset)")
@@ -486,7 +512,7 @@ def _(d):
 
 @claim("IV.20", "Sec. IV.A.2", "tensile branches", "< 1 %", "check",
        "largest tensile fraction of the links over distributions (mean ± se) < 0.01")
-def _(d):
+def iv_20_tensile_branches(d):
     s = d.el("summary")
     v = {k: mean_se(e["tensile_fraction"]) for k, e in s.groupby("dist")}
     k = max(v, key=lambda x: v[x][0])
@@ -499,7 +525,7 @@ def _(d):
        checked="F is the sum of the two link forces from above (gnet.node_forces); the few "
                "negative nodes are real solutions of the linear problem (KCL/KVL residuals at "
                "round-off), next to tensile links")
-def _(d):
+def iv_21_tensile_nodes(d):
     s = d.el("summary")
     per = s.groupby("dist")["negative_F_nodes"].sum()
     return Measure(float(per.sum()), 0.0, note=", ".join(f"{k}: {v}" for k, v in per.items())
@@ -513,7 +539,7 @@ def _(d):
        checked="df_max is the largest difference over every link of every realization, "
                "against the q-model driven by the network's own top-row forces "
                "(gnet.crossover, top='sent'); the rms difference is in the notes")
-def _(d):
+def iv_22_iterated_link_forces(d):
     r = d.cx_at()
     return Measure(float(r["df_max"]), holds=bool(r["df_max"] <= 1e-4),
                    note=f"n = {int(r['n'])}; rms {r['df_rms']:.1e}")
@@ -532,7 +558,7 @@ def _profile(d, lx, n=None):
        "and bottom 200 layers", "C_0(1) = -1/(Lx-1) in rows 200-300", "check",
        "bands of 20 rows at the last iteration: mean |z| of C_0(1) against -1/(Lx-1) <= 2.5 "
        "in rows 200-300, and > 2.5 in rows 0-100 and in rows 400-500")
-def _(d):
+def iv_23_iterated_correlation_lx16(d):
     if d.preset.ly != 500:
         raise NotComparable("needs Ly = 500")
     if 16 not in [lx for lx, _ in d.preset.crossover]:
@@ -550,7 +576,7 @@ def _(d):
 @claim("IV.24", "Sec. IV.A.3", "fully iterated Lx = 128: correlations throughout", "C_0(1) ≠ "
        "-1/(Lx-1) in the bulk", "check", "bands in rows 200-300 deviate from -1/(Lx-1) by > 2.5 "
        "sigma on average")
-def _(d):
+def iv_24_iterated_correlation_lx128(d):
     if 128 not in [lx for lx, _ in d.preset.crossover]:
         raise NotComparable("needs Lx = 128 (the full preset)")
     p = _profile(d, 128)
@@ -567,17 +593,17 @@ def _(d):
        checked="the n = 0 network is not a uniform-k elastic network: its springs are "
                "k_l = q, k_r = 1 - q with q uniform, so k_l + k_r = 1 at every node; gnet's "
                "ensembles resolve the difference when they disagree")
-def _(d):
+def iv_25_first_network_force_histogram(d):
     a, edges = d.counts("crossover", "F", "bottom", n=0, lx=d.lx_cx)
     b, _ = d.counts("elastic", "F", "bottom", dist="uniform-k", lx=d.lx_cx)
-    r = noise.l1_test(a, edges, b)
+    r = statistics.l1_test(a, edges, b)
     return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r))
 
 
 @claim("IV.26", "Sec. IV.A.4", "n = 0: realized q slightly correlated in plane, anti-correlated "
        "vertically", "C~_0(1) > 0, C~_2(0) < 0", "check", "crossover n = 0, all rows: both "
        "resolved with their signs")
-def _(d):
+def iv_26_first_network_q_correlations(d):
     a, b = d.cx_corr_at("q", 0, 1, 0), d.cx_corr_at("q", 2, 0, 0)
     return Measure(verdict=worst(effect(a["C"], a["C_err"], 1), effect(b["C"], b["C_err"], -1)),
                    shown=f"C~_0(1) = {a['C']:.3f}, C~_2(0) = {b['C']:.3f}")
@@ -588,7 +614,7 @@ def _first_within_noise(d, quantity, reference, keep=None):
     for n in ns:
         c, edges = d.counts("crossover", quantity, "bottom", n=n, lx=d.lx_cx)
         k = None if keep is None else keep(edges)
-        r = noise.l1_test(c, edges, reference=reference, keep=k)
+        r = statistics.l1_test(c, edges, reference=reference, keep=k)
         if state(r["excess"], r["noise_sd"]) == "agrees":
             return n, r
     return math.nan, None
@@ -598,7 +624,7 @@ def _first_within_noise(d, quantity, reference, keep=None):
        "on the order of 20 iterations", "check",
        "first n whose bottom P(F) over F < 0.5 is within the bootstrap noise (excess <= 2 sd) "
        "of the exact q-model law at the same Lx (Beta(2, 2Lx-2)); holds for 10 <= n <= 40")
-def _(d):
+def iv_27_small_force_agreement(d):
     n, r = _first_within_noise(d, "F", _finite_cdf(d.lx_cx), lambda e: e[:-1] < 0.5 - 1e-9)
     return Measure(n, holds=bool(10 <= n <= 40) if np.isfinite(n) else False,
                    shown=f"n = {n:g}: " + l1_shown(r) if r else "not reached by the last n")
@@ -608,7 +634,7 @@ def _(d):
        "within the first ~10 iterations", "check",
        "first n whose bottom P~(q) is within the bootstrap noise (excess <= 2 sd) of the "
        "uniform density; holds for n <= 20")
-def _(d):
+def iv_28_q_approaches_uniform(d):
     n, r = _first_within_noise(d, "q", _uniform_cdf)
     return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False,
                    shown=f"n = {n:g}: " + l1_shown(r) if r else "not reached by the last n")
@@ -617,7 +643,7 @@ def _(d):
 @claim("IV.29", "Sec. IV.A.4", "q-q nearest-neighbour correlations vanish", "after about 10 "
        "iterations", "check", "first n with |C~_0(1)| and |C~_2(0)| both <= max(2 sigma, 0.01); "
        "holds for n <= 20")
-def _(d):
+def iv_29_q_correlations_vanish(d):
     small = [c.set_index("n").eval("abs(C) <= @np.maximum(2 * C_err, 0.01)")
              for c in (d.cx_corr("q", 0, 1), d.cx_corr("q", 2, 0))]
     ok = small[0] & small[1]
@@ -630,7 +656,7 @@ def _(d):
        "after 100 iterations, much reduced", "C_0(1)(100) < 0, |C_0(1)(100)| < |C_0(1)(0)|/2",
        "check", "crossover, all rows: C_0(1)(last n) resolved below 0, and |C_0(1)(0)|/2 > "
        "|C_0(1)(last n)| with their errors")
-def _(d):
+def iv_30_in_plane_correlations_persist(d):
     a, b = d.cx_corr_at("F", 0, 1, 0), d.cx_corr_at("F", 0, 1)
     v = worst(effect(b["C"], b["C_err"], -1),
               greater(abs(a["C"]) / 2, a["C_err"] / 2, abs(b["C"]), b["C_err"]))
@@ -640,7 +666,7 @@ def _(d):
 
 @claim("IV.31", "Fig. iter_cFq_16c", "vertical force correlation grows with iterations",
        "C_2(0) increases", "check", "C_2(0)(last n) - C_2(0)(0) resolved above 0")
-def _(d):
+def iv_31_vertical_correlation_grows(d):
     a, b = d.cx_corr_at("F", 2, 0, 0), d.cx_corr_at("F", 2, 0)
     v = effect(b["C"] - a["C"], float(np.hypot(a["C_err"], b["C_err"])), 1)
     return Measure(verdict=v, shown=f"{a['C']:.3f} -> {b['C']:.3f}")
@@ -651,7 +677,7 @@ def _(d):
        "n = 1..100 (crossover fits, row 'b'; the same recipe as the legend of Fig. iter_dS); "
        "tol 0.02 (the paper's error)", value=-1.68, tol=0.02,
        checked="the exponent depends on the fit range: the 10..100 fit is in the notes")
-def _(d):
+def iv_32_delta_s_n_exponent(d):
     f = d.cx("fits")
     sel = f[(f["parameter"] == "b") & (f["n_min"] == 1) & f["method"].str.startswith("mean")]
     if sel.empty:
@@ -660,3 +686,25 @@ def _(d):
     note = (f"fit 10..{int(other['n_max'].iloc[0])}: {other['value'].iloc[0]:.3f} ± "
             f"{other['error'].iloc[0]:.2g}" if not other.empty else "")
     return Measure(float(sel["value"].iloc[0]), float(sel["error"].iloc[0]), note=note)
+
+
+#: The rows of this module, in the order of the paper.
+CLAIMS = (ii_1_delta_s_n_elastic, ii_2_delta_s_n_qmodel, iii_1_lattice_height,
+          iii_2_elastic_ensembles, iii_3_iterated_ensembles, iii_4_spring_distributions,
+          iii_5_target_q, iii_6_correlation_normalization, iii_7_bulk_layers,
+          iv_1_qmodel_force_histogram, iv_1inf_qmodel_force_histogram_limit,
+          iv_1var_qmodel_force_variance, iv_2_qmodel_in_plane_correlation,
+          iv_3_correlation_independent_of_p, iv_4_elastic_narrower_than_qmodel, iv_5u_gamma_a,
+          iv_5u_gamma_b, iv_5g_gamma_a, iv_5g_gamma_b, iv_6u_gaussian_s, iv_6g_gaussian_s,
+          iv_7_tail_shapes, iv_8_gaussian_narrower, iv_9_nearest_neighbour_correlation,
+          iv_10_correlation_decay, iv_11_correlations_indistinguishable, iv_12_q_peak,
+          iv_13_sigma_q_gaussian_k, iv_13_sigma_q_gaussian_kinv, iv_13_sigma_q_uniform_k,
+          iv_13_sigma_q_uniform_kinv, iv_14_q_correlations, iv_15_gaussian_q_width,
+          iv_16_same_q_distribution, iv_17_different_force_distribution, iv_18_edge_and_bulk,
+          iv_19_width_independence, iv_20_tensile_branches, iv_21_tensile_nodes,
+          iv_22_iterated_link_forces, iv_23_iterated_correlation_lx16,
+          iv_24_iterated_correlation_lx128, iv_25_first_network_force_histogram,
+          iv_26_first_network_q_correlations, iv_27_small_force_agreement,
+          iv_28_q_approaches_uniform, iv_29_q_correlations_vanish,
+          iv_30_in_plane_correlations_persist, iv_31_vertical_correlation_grows,
+          iv_32_delta_s_n_exponent)

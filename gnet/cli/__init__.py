@@ -48,7 +48,7 @@ EXAMPLES = {
                 "gnet elastic --lx 128 --realizations 25 --dist all --out results/el128",
                 "gnet elastic --lx 16 --ly 100 --realizations 4 --out results/small"),
     "qmodel": ("gnet qmodel --out results/qmodel",
-               "gnet qmodel --q-dist gaussian --q-width 0.25 --out results/qm_gauss"),
+               "gnet qmodel --dist gaussian --q-width 0.25 --out results/qm_gauss"),
     "crossover": ("gnet crossover --out results/crossover",
                   "gnet crossover --lx 16 --ly 100 --realizations 4 --iterations 20 "
                   "--out results/cx_small"),

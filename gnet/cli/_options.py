@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import warnings
 
 #: Fewest lattice rows of the lattice commands: the paper's layer groups (rows 1-100,
 #: 201-300, 401-500 of 500, scaled by ly/500) then keep at least two rows each.
@@ -191,6 +192,18 @@ def add_run_options(p: argparse.ArgumentParser, *, workers_help: str, seed_help:
     p.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (created; rerunning resumes from it)")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+
+
+def add_deprecated_alias(p: argparse.ArgumentParser, old: str, new: str, **kwargs) -> None:
+    """Accept the option ``old`` as a deprecated name of ``new`` for one release: the same
+    destination and ``kwargs`` (choices, type), and a DeprecationWarning naming ``new``."""
+    class Alias(argparse.Action):
+        def __call__(self, parser, namespace, values, option_string=None):
+            warnings.warn(f"{old} is deprecated; use {new}", DeprecationWarning, stacklevel=2)
+            setattr(namespace, self.dest, values)
+
+    p.add_argument(old, dest=new.lstrip("-").replace("-", "_"), action=Alias,
+                   default=argparse.SUPPRESS, help=f"deprecated name of {new}", **kwargs)
 
 
 def plain(text: str | None) -> str | None:

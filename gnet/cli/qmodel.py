@@ -17,10 +17,10 @@ import pandas as pd
 from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame, write_text
 from gnet.cli import hold_out
-from gnet.cli._options import add_lattice_arguments, positive_float
+from gnet.cli._options import add_deprecated_alias, add_lattice_arguments, positive_float
 from gnet.schema import conform
 
-#: --q-width of --q-dist gaussian when not given (the paper's sigma_q = 0.25).
+#: --q-width of --dist gaussian when not given (the paper's sigma_q = 0.25).
 GAUSSIAN_WIDTH = 0.25
 
 
@@ -30,42 +30,44 @@ def register(subparsers) -> None:
         description="Propagate the q-model on lx x ly diamond lattices and write the "
                     "statistics tables and figures into --out.")
     add_lattice_arguments(p, realizations_help="default 50")
-    p.add_argument("--q-dist", choices=qmodel.Q_DISTRIBUTIONS, default="uniform",
+    p.add_argument("--dist", choices=qmodel.Q_DISTRIBUTIONS, default="uniform",
                    help="distribution of q (default uniform on (0, 1))")
+    add_deprecated_alias(p, "--q-dist", "--dist", choices=qmodel.Q_DISTRIBUTIONS)
     p.add_argument("--q-width", type=positive_float, default=None,
-                   help="with --q-dist gaussian: sigma of the gaussian q before truncation "
+                   help="with --dist gaussian: sigma of the gaussian q before truncation "
                         f"to (0, 1), default {GAUSSIAN_WIDTH}")
     p.set_defaults(func=main)
 
 
-def cache_key(lx: int, ly: int, q_dist: str, q_width: float) -> dict:
-    """The key of the saved realizations (:func:`gnet.ensemble.run`): the parameters and
-    the versions of the q-model's numbers and of the record format."""
+def cache_key(lx: int, ly: int, dist: str, q_width: float) -> dict:
+    """The key of the saved realizations (:func:`gnet.ensemble.run`): the parameters
+    (``dist`` under ``q_dist``, the column name of the tables) and the versions of the
+    q-model's numbers and of the record format."""
     from gnet.analysis.tables import RECORD_VERSION
 
-    return {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": q_dist, "q_width": q_width,
+    return {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": dist, "q_width": q_width,
             "qmodel": qmodel.VERSION, "record": RECORD_VERSION}
 
 
-def realization(ss, index: int = 0, *, lx: int, ly: int, q_dist: str, q_width: float) -> dict:
+def realization(ss, index: int = 0, *, lx: int, ly: int, dist: str, q_width: float) -> dict:
     """One q-model lattice as a :func:`gnet.analysis.tables.lattice_record`."""
     from gnet.analysis.tables import lattice_record
 
-    return lattice_record(qmodel.propagate(lx, ly, q_dist=q_dist, q_width=q_width, seed=ss))
+    return lattice_record(qmodel.propagate(lx, ly, dist=dist, q_width=q_width, seed=ss))
 
 
 def main(args) -> int:
     from gnet.analysis.tables import lattice_tables
 
     lx, ly, n_real = args.lx, args.ly, args.realizations
-    if args.q_width is not None and args.q_dist != "gaussian":
-        raise ValueError(f"--q-width: only meaningful with --q-dist gaussian (got --q-dist "
-                         f"{args.q_dist}); drop --q-width or add --q-dist gaussian")
+    if args.q_width is not None and args.dist != "gaussian":
+        raise ValueError(f"--q-width: only meaningful with --dist gaussian (got --dist "
+                         f"{args.dist}); drop --q-width or add --dist gaussian")
     q_width = GAUSSIAN_WIDTH if args.q_width is None else args.q_width
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
-    params = cache_key(lx, ly, args.q_dist, q_width)
-    task = functools.partial(realization, lx=lx, ly=ly, q_dist=args.q_dist, q_width=q_width)
+    params = cache_key(lx, ly, args.dist, q_width)
+    task = functools.partial(realization, lx=lx, ly=ly, dist=args.dist, q_width=q_width)
     records = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,
                            progress=not args.no_progress, desc="q-model realizations")

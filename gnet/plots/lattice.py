@@ -14,12 +14,7 @@ import pandas as pd
 
 from gnet._validate import as_frame
 from gnet.plots._style import PALETTE, figure, hist_line, legend
-
-
-def qmodel_density(F):
-    """The q-model's P(F) = 4F e^{−2F} for q uniform on (0, 1) (paper Eq. in Sec. IV.A.1)."""
-    F = np.asarray(F, dtype=float)
-    return 4.0 * F * np.exp(-2.0 * F)
+from gnet.qmodel import density
 
 
 def _by_dist(df: pd.DataFrame):
@@ -51,7 +46,7 @@ def plot_P_F(hist_F: pd.DataFrame):
             for c, (g, d) in zip(PALETTE, h.groupby("group", sort=False)):
                 hist_line(ax, d["center"], d["P"], d["P_err"], log=col == 1, color=c,
                           label=f"layers {g}")
-            ax.plot(x, qmodel_density(x), color="0.5", lw=2, ls="-", zorder=0,
+            ax.plot(x, density(x), color="0.5", lw=2, ls="-", zorder=0,
                     label=r"q-model $4Fe^{-2F}$")
             ax.set_xlabel("F (units of the mean force)")
             ax.set_ylabel("P(F)")

@@ -23,7 +23,7 @@ from gnet._validate import as_frame
 from gnet.plots import save_figure
 from gnet.plots._style import PALETTE, family_colors, legend, title
 from gnet.plots._style import figure as _style_figure
-from gnet.plots.lattice import qmodel_density
+from gnet.qmodel import density
 
 
 def _figure(ncols: int = 1, width: float = 5.0, height: float = 4.0, nrows: int = 1):
@@ -46,7 +46,7 @@ def no_correlation(elastic_F, elastic_q, qmodel_F, qmodel_q, *, group: str = "bu
         ax.plot(dF["center"], dF["P"], style, color=c, label=label)
         inset.plot(dq["center"], dq["P"], style, color=c)
     x = np.linspace(1e-3, 4, 300)
-    ax.plot(x, qmodel_density(x), color="0.6", lw=2, zorder=0, label=r"$4Fe^{-2F}$ (uniform q)")
+    ax.plot(x, density(x), color="0.6", lw=2, zorder=0, label=r"$4Fe^{-2F}$ (uniform q)")
     ax.set_xlim(0, 4)
     ax.set_xlabel("F (units of the mean force)")
     ax.set_ylabel("P(F)")
@@ -75,7 +75,7 @@ def md_distributions(hist_F, corr_F, *, fits=None):
         b.errorbar(e["j"], e["C"], yerr=e["C_err"], color=c, marker="o", ms=3, capsize=2,
                    label=label)
     x = np.linspace(1e-3, 4, 300)
-    a.plot(x, qmodel_density(x), "k--", label="q-model $4Fe^{-2F}$")
+    a.plot(x, density(x), "k--", label="q-model $4Fe^{-2F}$")
     if fits is not None and not fits.empty:
         f = fits[(fits["Pi"] == pis[-1]) & (fits["quantity"] == "F")
                  & (fits["model"] == "gaussian") & (fits["space"] == "linear")]

@@ -1,14 +1,16 @@
-"""The noise model of the claims: per-realization histograms and bootstraps over
-realizations.
+"""Statistics over realizations: per-realization histograms, bootstraps over
+realizations, the noise level of a distance between distributions, a peak test.
 
-Every tolerance of a comparison between two distributions comes from the measured
-scatter of the realizations, never from a fixed number: the histograms of each
-realization are kept (:func:`realization_counts`, on the fixed grids :data:`EDGES`,
-which coincide with the bins of :func:`gnet.analysis.histograms.lattice_bins`), and
-:func:`l1_test` resamples realizations with replacement to get the distribution of the
-L1 distance that sampling noise alone gives for ensembles of the sizes compared.
-:func:`bootstrap_fit` does the same for the parameters of a histogram fit, so that the
-error of a fit is the scatter over realizations, not the fit's covariance.
+The noise of an ensemble comes from the measured scatter of its realizations, never
+from a fixed number: the histograms of each realization are kept
+(:func:`realization_counts`, on the fixed grids :data:`EDGES`, which coincide with the
+bins of :func:`gnet.analysis.histograms.lattice_bins`), and :func:`l1_test` resamples
+realizations with replacement to get the distribution of the L1 distance that sampling
+noise alone gives for ensembles of the sizes compared. :func:`bootstrap_fit` does the
+same for the parameters of a histogram fit, so that the error of a fit is the scatter
+over realizations, not the fit's covariance. :func:`mean_se` is the mean and standard
+error over realizations of one scalar. The claims of :mod:`gnet.claims` take their
+noise levels and fit errors from here.
 
 Units: F in units of the mean node force (F̄ = 1), q dimensionless; densities P in
 1/unit of the quantity.
@@ -30,9 +32,18 @@ EDGES = {"F": np.round(-2.0 + 0.05 * np.arange(361), 10),
          "q": np.round(-1.0 + 0.02 * np.arange(151), 10)}
 
 #: Bootstrap resamples of :func:`l1_test` and :func:`bootstrap_fit`, and their fixed seed
-#: (the bootstrap is part of the estimator: the same tables give the same report).
+#: (the bootstrap is part of the estimator: the same tables give the same numbers).
 RESAMPLES = 100
 BOOTSTRAP_SEED = 20001
+
+
+def mean_se(values) -> tuple[float, float]:
+    """Mean and standard error of the finite values (se NaN for fewer than 2)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return math.nan, math.nan
+    return float(v.mean()), float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else math.nan
 
 
 def realization_counts(fields, quantity: str, rows: tuple[int, int], **labels) -> pd.DataFrame:

@@ -26,11 +26,20 @@ def _lammps():
     return lammps
 
 
+def dump_files(script: str) -> list[str]:
+    """The file names of the ``dump`` commands of an input script (LAMMPS's ``*`` kept)."""
+    words = (line.split() for line in script.splitlines())
+    return [w[5] for w in words if len(w) > 5 and w[0] == "dump"]
+
+
 def run(case: str) -> None:
     folder = HERE / case
-    for pattern in ("*.dump", "*.local", "*.dump.gz", "*.local.gz", "variants/*"):
+    dumps = dump_files((folder / f"in.{case}").read_text())
+    for pattern in ("*.dump", "*.local", "*.dump.gz", "*.local.gz", "variants/*", *dumps):
         for old in folder.glob(pattern):
             old.unlink()  # the scripts append snapshots to their dumps
+    for name in dumps:  # LAMMPS opens a dump file in an existing folder only
+        (folder / name).parent.mkdir(parents=True, exist_ok=True)
     lmp = _lammps().lammps(cmdargs=["-log", "none", "-echo", "none", "-screen", "none"])
     cwd = os.getcwd()
     try:

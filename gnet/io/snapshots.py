@@ -1,0 +1,814 @@
+"""Snapshots of a LAMMPS text dump, one at a time: a byte-offset index and block reads.
+
+A run of hundreds of frames is one dump file of many snapshots (``dump custom`` of the
+particles, ``dump local`` of the contacts) or one file per snapshot (LAMMPS's ``*`` in
+the file name, ``dump.*.gz``). This module is the plumbing under ``gnet.io.frames``:
+
+* :func:`index_lammps_dump` makes one pass over a dump, plain or gzipped, in binary
+  chunks, and records where each snapshot and its data block are, its timestep, time,
+  box, item kind (``ATOMS`` or ``ENTRIES``), columns and row count, without converting
+  a single number of the data rows;
+* :func:`read_block` parses the data block of one snapshot, so that at most one
+  snapshot is in memory;
+* :func:`files_of_run` orders per-snapshot files by the timestep their ``*`` stands for;
+* :func:`select_frames` turns a ``--frames`` specification into snapshot positions and
+  :func:`pair_by_timestep` matches the particle and the contact snapshots of a run.
+
+Snapshots are what LAMMPS writes (``dump_modify time yes`` adds ``ITEM: TIME`` before
+``ITEM: TIMESTEP``; ``units yes`` an ``ITEM: UNITS``)::
+
+    ITEM: TIMESTEP
+    2500
+    ITEM: NUMBER OF ATOMS          (NUMBER OF ENTRIES for dump local)
+    195
+    ITEM: BOX BOUNDS pp ff pp
+    0 15
+    -1 30
+    -0.5 0.5
+    ITEM: ATOMS id type x y z radius    (ENTRIES c_pl[1] c_pl[2] ... for dump local)
+    1 2 0.5 0 0 0.5
+    ...
+
+**gzip.** Offsets in the index are offsets in the *uncompressed* text. gzip has no
+random access, so reading snapshot k inflates the stream from the nearest checkpoint
+before it: the index keeps a copy of the inflater's state (about 40 kB each) every
+``checkpoint_bytes`` of uncompressed text (64 MiB by default), so a read costs
+inflating at most that much plus the block, never the whole file; memory stays at one
+chunk plus the block. Concatenated gzip members (a ``.gz`` appended to) are read on.
+
+**A file still being written.** A last snapshot that the file ends inside of (fewer rows
+than announced, a header without its block, a last line without its newline) is left out
+of the index with a logging warning, and described in ``SnapshotIndex.dropped``
+(``incomplete="raise"`` refuses it instead). A snapshot in the middle of the file whose
+row count disagrees with its ``NUMBER OF`` line is always an error.
+
+Every malformed input raises :class:`gnet.io.FileFormatError` (a ``ValueError``) whose
+message names the file, the line, the snapshot's timestep and what to do.
+"""
+
+from __future__ import annotations
+
+import io
+import logging
+import re
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from gnet.io import FileFormatError
+from gnet.io._text import parse_block
+
+log = logging.getLogger(__name__)
+
+#: Bytes read from the file (or inflated from gzip) at a time.
+CHUNK_BYTES = 1 << 20
+#: Uncompressed bytes between two inflater checkpoints of a gzipped dump.
+CHECKPOINT_BYTES = 64 << 20
+#: The longest run of header lines (between two ITEM lines) accepted before a data block.
+MAX_HEADER_BYTES = 1 << 16
+KINDS = ("ATOMS", "ENTRIES")
+_ROW = {"ATOMS": "atom", "ENTRIES": "entry"}
+_COUNT_ITEM = {"NUMBER OF ATOMS": "ATOMS", "NUMBER OF ENTRIES": "ENTRIES"}
+_GZIP_MAGIC = b"\x1f\x8b"
+
+
+@dataclass(frozen=True, eq=False)
+class SnapshotIndex:
+    """Where every complete snapshot of one LAMMPS dump file lies.
+
+    Attributes (K snapshots, in file order)
+    ----------
+    path : Path
+        The file.
+    kind : str
+        ``"ATOMS"`` (``dump custom``/``atom``) or ``"ENTRIES"`` (``dump local``).
+    gzip : bool
+        Whether the file is gzip-compressed (offsets are then in the uncompressed text).
+    timestep : (K,) int64
+        The ``ITEM: TIMESTEP`` of each snapshot, as LAMMPS counts steps.
+    time : (K,) float
+        ``ITEM: TIME`` (simulation time units, ``dump_modify time yes``), NaN without it.
+    rows : (K,) int64
+        The announced and counted number of data rows.
+    start : (K,) int64
+        Byte offset of the snapshot's first ``ITEM:`` line.
+    data_start, data_length : (K,) int64
+        Byte offset and length of the data rows (newlines included).
+    data_line : (K,) int64
+        1-based line number of the first data row (of the line after the header when
+        there are no rows).
+    bounds : (K, 3, 2) float
+        ``ITEM: BOX BOUNDS`` lo and hi of x, y, z (the tilt factors of a triclinic box
+        are not kept), NaN without the item.
+    flags : list of tuple of str
+        The boundary flags of each snapshot (``("pp", "ff", "pp")``).
+    columns : list of tuple of str
+        The column names of each snapshot's ``ITEM: ATOMS``/``ENTRIES`` line.
+    dropped : str or None
+        What was left out at the end of the file (an incomplete last snapshot), or None.
+    checkpoints : tuple
+        gzip only: (compressed offset, uncompressed offset, inflater) triples.
+    """
+
+    path: Path
+    kind: str
+    gzip: bool
+    timestep: np.ndarray
+    time: np.ndarray
+    rows: np.ndarray
+    start: np.ndarray
+    data_start: np.ndarray
+    data_length: np.ndarray
+    data_line: np.ndarray
+    bounds: np.ndarray
+    flags: list
+    columns: list
+    dropped: str | None = None
+    checkpoints: tuple = field(default=(), repr=False)
+
+    def __len__(self) -> int:
+        return int(self.timestep.size)
+
+    def __repr__(self) -> str:
+        ts = self.timestep
+        span = f"timesteps {ts[0]}..{ts[-1]}" if ts.size else "no snapshots"
+        return (f"SnapshotIndex({str(self.path)!r}, {self.kind}, {len(self)} snapshots, {span}"
+                + (", gzip" if self.gzip else "") + ")")
+
+
+# ------------------------------------------------------------------ byte streams
+def _is_gzip(path: Path) -> bool:
+    with open(path, "rb") as fh:
+        return fh.read(2) == _GZIP_MAGIC
+
+
+def _inflated(fh, path, offset=0, inflater=None, chunk=CHUNK_BYTES, checkpoint_every=None):
+    """Yield (uncompressed offset, bytes) pieces of a gzip file from compressed position
+    ``fh.tell()``, ``offset`` uncompressed bytes in, with ``inflater`` (a fresh one by
+    default). With ``checkpoint_every``, also yields (compressed offset, uncompressed
+    offset, inflater copy) triples as (None, triple) roughly every so many bytes."""
+    z = inflater.copy() if inflater is not None else zlib.decompressobj(wbits=31)
+    fed = fh.tell()
+    pending = b""
+    started = inflater is not None  # the current gzip member has had data
+    next_mark = offset + checkpoint_every if checkpoint_every else None
+    while True:
+        if not pending:
+            pending = fh.read(chunk)
+            fed += len(pending)
+            if not pending:
+                if started:
+                    # a .gz still being written (or cut short): its text ends here, and the
+                    # snapshot it ends inside of is handled as the last, incomplete one
+                    log.warning("%s: the gzip data ends before the end of its stream "
+                                "(a truncated .gz)", path)
+                return
+        try:
+            out = z.decompress(pending, chunk)
+        except zlib.error as exc:
+            raise FileFormatError(path, f"corrupt gzip data ({exc}); gzip -t reports it: "
+                                  "re-copy or re-write the file") from None
+        pending = z.unconsumed_tail
+        started = True
+        if z.eof:  # one gzip member ends; another may follow (an appended .gz)
+            rest = z.unused_data
+            z = zlib.decompressobj(wbits=31)
+            pending = rest if rest.strip(b"\x00") else b""
+            started = False
+        if out:
+            yield offset, out
+            offset += len(out)
+        if next_mark is not None and offset >= next_mark and not pending:
+            yield None, (fed, offset, z.copy())
+            next_mark = offset + checkpoint_every
+
+
+def _plain(fh, offset=0, chunk=CHUNK_BYTES):
+    while piece := fh.read(chunk):
+        yield offset, piece
+        offset += len(piece)
+
+
+def _read_bytes(index: SnapshotIndex, start: int, length: int) -> bytes:
+    """``length`` uncompressed bytes of the indexed file from ``start``."""
+    with open(index.path, "rb") as fh:
+        if not index.gzip:
+            fh.seek(start)
+            data = fh.read(length)
+        else:
+            fed, offset, z = 0, 0, None
+            for c_off, u_off, state in index.checkpoints:
+                if u_off <= start:
+                    fed, offset, z = c_off, u_off, state
+            fh.seek(fed)
+            parts, need = [], length
+            for at, piece in _inflated(fh, index.path, offset, z):
+                if at is None or at + len(piece) <= start:
+                    continue
+                piece = piece[max(start - at, 0):need + max(start - at, 0)]
+                parts.append(piece)
+                need -= len(piece)
+                if need <= 0:
+                    break
+            data = b"".join(parts)
+    if len(data) != length:
+        raise FileFormatError(index.path, f"the file is shorter than when it was indexed "
+                              f"({len(data)} of {length} bytes at offset {start}); index it "
+                              "again")
+    return data
+
+
+# ------------------------------------------------------------------ the index
+class _Builder:
+    """The state of one indexing pass: the open snapshot and the finished ones."""
+
+    def __init__(self, path, incomplete):
+        self.path = path
+        self.incomplete = incomplete
+        self.kind = None
+        self.done: dict[str, list] = {k: [] for k in (
+            "timestep", "time", "rows", "start", "data_start", "data_length", "data_line",
+            "bounds", "flags", "columns")}
+        self.snap: dict | None = None
+        self.dropped = None
+
+    def last_timestep(self):
+        ts = self.done["timestep"]
+        return f"after the snapshot at timestep {ts[-1]}" if ts else "the first snapshot"
+
+    def where(self):
+        s = self.snap or {}
+        return (f"snapshot at timestep {s['timestep']}" if "timestep" in s
+                else f"snapshot {len(self.done['timestep']) + 1} ({self.last_timestep()})")
+
+    def fail(self, message, line=None):
+        raise FileFormatError(self.path, f"{self.where()}: {message}", line)
+
+    def header_item(self, item: str, values: list[str], offset: int, line: int):
+        """One ``ITEM:`` line of a snapshot's header with the value lines after it."""
+        if self.snap is None:
+            self.snap = {"start": offset, "time": np.nan, "bounds": np.full((3, 2), np.nan),
+                         "flags": ("ff", "ff", "ff")}
+        s = self.snap
+        if item == "TIMESTEP":
+            if "timestep" in s:
+                self.fail("a second 'ITEM: TIMESTEP' before its data block (a damaged file: "
+                          "two writers, or a cut snapshot); cut the file before this line", line)
+            text = values[0].strip() if values else ""
+            if len(values) != 1 or not re.fullmatch(r"[+-]?\d+", text):
+                self.fail(f"the timestep {text[:40]!r} is not an integer (LAMMPS writes "
+                          "one integer after 'ITEM: TIMESTEP'); repair or cut the file here",
+                          line + 1)
+            s["timestep"] = int(text)
+        elif item == "TIME":
+            try:
+                s["time"] = float(values[0]) if len(values) == 1 else None
+            except ValueError:
+                s["time"] = None
+            if s["time"] is None:
+                self.fail(f"'ITEM: TIME' is not followed by one number ({values[:1]!r})", line + 1)
+        elif item in _COUNT_ITEM:
+            text = values[0].strip() if values else ""
+            if len(values) != 1 or not text.isdigit():
+                self.fail(f"the count {text[:40]!r} after 'ITEM: {item}' is not a "
+                          "non-negative integer; repair or cut the file here", line + 1)
+            s["count_item"], s["n"] = item, int(text)
+        elif item.startswith("BOX BOUNDS"):
+            flags = item.split()[2:]
+            triclinic = flags[:3] == ["xy", "xz", "yz"]
+            flags = flags[3:] if triclinic else flags
+            try:
+                box = np.array([[float(v) for v in row.split()] for row in values])
+            except ValueError:
+                box = np.zeros((0, 0))
+            if box.shape != (3, 3 if triclinic else 2) or not np.isfinite(box).all():
+                self.fail("'ITEM: BOX BOUNDS' must be followed by 3 lines of "
+                          f"{3 if triclinic else 2} finite numbers", line + 1)
+            s["bounds"] = box[:, :2]
+            s["flags"] = tuple((flags + ["ff"] * 3)[:3])
+        # other items (UNITS, ...) carry values gnet does not need
+
+    def open_block(self, kind: str, columns: list[str], data_start: int, line: int):
+        """The ``ITEM: ATOMS``/``ENTRIES`` line: the data rows start at ``data_start``."""
+        s = self.snap or {}
+        if "timestep" not in s or "n" not in s:
+            self.fail(f"'ITEM: {kind}' before the snapshot's 'ITEM: TIMESTEP' and "
+                      f"'ITEM: NUMBER OF {kind}': not a complete LAMMPS snapshot header", line)
+        if _COUNT_ITEM[s["count_item"]] != kind:
+            self.fail(f"'ITEM: {s['count_item']}' announces {_COUNT_ITEM[s['count_item']]} "
+                      f"but the block is 'ITEM: {kind}'", line)
+        if self.kind is None:
+            self.kind = kind
+        elif kind != self.kind:
+            self.fail(f"an '{kind}' block in a file of '{self.kind}' snapshots (a dump custom "
+                      "and a dump local written into one file?); give each dump its own file",
+                      line)
+        if not columns:
+            self.fail(f"'ITEM: {kind}' names no columns", line)
+        s.update(columns=tuple(columns), data_start=data_start, data_line=line + 1)
+
+    def close_block(self, end: int, rows: int, at_eof: bool, complete_last_line: bool):
+        """The data block ends at byte ``end`` after ``rows`` newlines."""
+        s = self.snap
+        if rows != s["n"] or not complete_last_line:
+            if at_eof and (rows < s["n"] or (rows == s["n"] and not complete_last_line)):
+                self.drop(f"the file ends {rows} of {s['n']} rows into the "
+                          f"{s['count_item'][10:].lower()} block"
+                          + ("" if complete_last_line else ", inside a row"))
+                return
+            self.fail(f"'ITEM: {s['count_item']}' announces {s['n']} rows but the block "
+                      f"has {rows} (a damaged file, or two runs writing into one); cut the "
+                      "file at this snapshot or re-write it", s["data_line"] - 1)
+        d = self.done
+        for key in ("timestep", "time", "start", "data_start", "data_line", "bounds", "flags",
+                    "columns"):
+            d[key].append(s[key])
+        d["rows"].append(rows)
+        d["data_length"].append(end - s["data_start"])
+        self.snap = None
+
+    def drop(self, why: str):
+        """An incomplete last snapshot: left out with a warning, or refused."""
+        message = f"{self.where()}: {why} (a file still being written, or cut short)"
+        if self.incomplete == "raise":
+            raise FileFormatError(self.path, message + "; incomplete='drop' leaves it out")
+        log.warning("%s: %s; left out", self.path, message)
+        self.dropped = message
+        self.snap = None
+
+    def index(self, is_gzip, checkpoints) -> SnapshotIndex:
+        d = self.done
+        if not d["timestep"]:
+            extra = f" ({self.dropped})" if self.dropped else ""
+            raise FileFormatError(self.path, "no complete LAMMPS snapshot (ITEM: TIMESTEP ... "
+                                  f"ITEM: ATOMS or ENTRIES) in this file{extra}")
+        ints = {k: np.asarray(d[k], dtype=np.int64)
+                for k in ("timestep", "rows", "start", "data_start", "data_length", "data_line")}
+        return SnapshotIndex(path=self.path, kind=self.kind, gzip=is_gzip,
+                             time=np.asarray(d["time"], dtype=float),
+                             bounds=np.asarray(d["bounds"], dtype=float).reshape(-1, 3, 2),
+                             flags=d["flags"], columns=d["columns"], dropped=self.dropped,
+                             checkpoints=tuple(checkpoints), **ints)
+
+
+def index_lammps_dump(path, *, incomplete: str = "drop", chunk_bytes: int = CHUNK_BYTES,
+                      checkpoint_bytes: int = CHECKPOINT_BYTES) -> SnapshotIndex:
+    """Index the snapshots of a LAMMPS text dump (``dump custom``/``atom``/``local``).
+
+    One pass over the file in binary chunks of ``chunk_bytes``: the ``ITEM:`` lines are
+    found and the header values parsed (timestep, time, counts, box), the data rows are
+    only counted (newlines), never converted. Memory: one chunk, plus the index
+    (about 150 bytes a snapshot) and, for gzip, a 40 kB inflater copy every
+    ``checkpoint_bytes`` of uncompressed text.
+
+    Parameters
+    ----------
+    path : path-like
+        A LAMMPS text dump, plain or gzip-compressed (told by its first bytes, not by
+        its suffix). One kind of snapshot per file: ATOMS or ENTRIES.
+    incomplete : {"drop", "raise"}
+        What to do with a last snapshot the file ends inside of: leave it out with a
+        logging warning (recorded in ``.dropped``), or raise.
+    chunk_bytes, checkpoint_bytes : int
+        Read size, and spacing of the gzip checkpoints (see the module docstring).
+
+    Returns
+    -------
+    SnapshotIndex
+        One entry per complete snapshot, in file order (timesteps as written: a file
+        appended to by a restarted run may repeat one).
+
+    Raises
+    ------
+    FileFormatError
+        No such file; not a LAMMPS text dump (its first line is not an ``ITEM:`` line,
+        NUL bytes, no line break); a non-integer timestep, a bad count or box; a count
+        that disagrees with the rows of a snapshot followed by another; ATOMS and
+        ENTRIES snapshots in one file; corrupt gzip data; no complete snapshot at all.
+    """
+    if incomplete not in ("drop", "raise"):
+        raise ValueError(f"incomplete must be 'drop' or 'raise', got {incomplete!r}")
+    path = Path(path)
+    if not path.is_file():
+        raise FileFormatError(path, "no such file")
+    is_gzip = _is_gzip(path)
+    build = _Builder(path, incomplete)
+    checkpoints = []
+    with open(path, "rb") as fh:
+        pieces = (_inflated(fh, path, chunk=chunk_bytes, checkpoint_every=checkpoint_bytes)
+                  if is_gzip else _plain(fh, chunk=chunk_bytes))
+        _scan(build, pieces, checkpoints)
+    return build.index(is_gzip, checkpoints)
+
+
+def _scan(build: _Builder, pieces, checkpoints) -> None:
+    """Walk the uncompressed text: ITEM lines and their values, data blocks counted."""
+    carry = b""          # the unfinished last line of the previous piece
+    carry_at = 0         # its offset
+    line = 1             # line number of the first line of ``carry + piece``
+    header: list | None = None   # [item, offset, line, value lines] of the open ITEM
+    block: list | None = None    # [rows counted] while inside a data block
+    first = True
+    for at, piece in pieces:
+        if at is None:
+            checkpoints.append(piece)
+            continue
+        text = carry + piece
+        base = carry_at
+        cut = text.rfind(b"\n") + 1
+        if cut == 0:
+            if len(text) > MAX_HEADER_BYTES and (block is None or first):
+                raise FileFormatError(build.path, f"no line break in the first {len(text)} "
+                                      "bytes: not a LAMMPS text dump")
+            carry, carry_at = text, base
+            continue
+        if first:
+            _check_text_start(build.path, text[:cut])
+            first = False
+        header, block, line = _scan_lines(build, text, cut, base, line, header, block)
+        carry, carry_at = text[cut:], base + cut
+    if first and carry:
+        _check_text_start(build.path, carry)
+    end = carry_at + len(carry)
+    rest = carry.strip()
+    if block is not None:
+        build.close_block(end, block[0] + (1 if rest else 0), True, not rest)
+    elif header is not None or rest or build.snap is not None:
+        if header is not None and not rest:
+            try:  # the last complete header item, so that the warning can name the timestep
+                build.header_item(header[0], header[3], header[1], header[2])
+            except FileFormatError:
+                pass
+        build.snap = build.snap or {}
+        build.drop("the file ends inside the snapshot's header" if header is not None
+                   or build.snap else "the file ends inside a line after the last snapshot")
+
+
+def _check_text_start(path, text: bytes) -> None:
+    if b"\x00" in text[:4096]:
+        raise FileFormatError(path, "contains NUL bytes: not a LAMMPS text dump (a binary "
+                              "dump? write dumps as text, or gzip them)")
+    head = text.lstrip()[:60]
+    if head and not head.startswith(b"ITEM:"):
+        shown = head.split(b"\n")[0].decode("utf-8", "replace")
+        raise FileFormatError(path, f"not a LAMMPS text dump: it starts with {shown!r}, "
+                              "a LAMMPS dump starts with 'ITEM: TIMESTEP' (or 'ITEM: TIME')", 1)
+
+
+def _scan_lines(build, text: bytes, cut: int, base: int, line: int, header, block):
+    """Process the complete lines ``text[:cut]`` (at file offset ``base``, first line
+    number ``line``); returns the open header item, the open block and the next line."""
+    pos = 0
+    while pos < cut:
+        hit = text.find(b"ITEM:", pos, cut)
+        while hit > 0 and text[hit - 1] != 10:  # ITEM: inside a line is no item
+            hit = text.find(b"ITEM:", hit + 5, cut)
+        stop = cut if hit < 0 else hit
+        newlines = text.count(b"\n", pos, stop)
+        if block is not None:
+            block[0] += newlines
+        elif header is not None:
+            header[3].extend(text[pos:stop].decode("utf-8", "replace").splitlines())
+            if sum(len(v) for v in header[3]) > MAX_HEADER_BYTES:
+                build.fail(f"'ITEM: {header[0]}' is followed by more than "
+                           f"{MAX_HEADER_BYTES} bytes that are no data block", header[2])
+        elif text[pos:stop].strip():
+            build.fail("text that belongs to no ITEM: not a LAMMPS dump", line)
+        line += newlines
+        if hit < 0:
+            break
+        if block is not None:  # the next ITEM line ends the data block
+            build.close_block(base + hit, block[0], False, True)
+            block = None
+        elif header is not None:
+            build.header_item(header[0], header[3], header[1], header[2])
+        eol = text.find(b"\n", hit, cut)
+        item = text[hit + 5:eol].decode("utf-8", "replace").strip()
+        words = item.split()
+        if words and words[0] in KINDS:
+            if build.snap is not None or header is not None:
+                build.open_block(words[0], words[1:], base + eol + 1, line)
+            else:
+                build.fail(f"'ITEM: {words[0]}' without a snapshot header before it", line)
+            header, block = None, [0]
+        else:
+            header = [item, base + hit, line, []]
+        line += 1
+        pos = eol + 1
+    return header, block, line
+
+
+# ------------------------------------------------------------------ one block
+def read_block(index: SnapshotIndex, k: int) -> tuple[list[str], dict, np.ndarray]:
+    """Parse the data block of snapshot ``k`` of an indexed dump.
+
+    Only that block's bytes are read (for gzip: inflated from the checkpoint before it),
+    so peak memory is about one block's text and its array.
+
+    Parameters
+    ----------
+    index : SnapshotIndex
+        From :func:`index_lammps_dump`.
+    k : int
+        Position of the snapshot in the index (0-based; negative counts from the end).
+
+    Returns
+    -------
+    columns : list of str
+        The names of the ``ITEM: ATOMS``/``ENTRIES`` line, in file order.
+    header : dict
+        ``timestep`` (int), ``time`` (float, NaN if the dump has no ``ITEM: TIME``),
+        ``bounds`` ((3, 2) float: lo, hi of x, y, z; LAMMPS's length units), ``flags``
+        (3 str), ``kind``, ``rows``, ``path``, ``line`` (1-based line of the first row).
+    data : (rows, len(columns)) float64 array
+        The numbers as written (ids and types too, as floats), every one finite.
+
+    Raises
+    ------
+    IndexError
+        ``k`` outside the index.
+    FileFormatError
+        A row with the wrong number of fields or a field that is not a finite number
+        (message with the line and the timestep), or a file that changed since indexing.
+    """
+    n = len(index)
+    if not -n <= k < n:
+        raise IndexError(f"snapshot {k} of a file of {n} snapshots ({index.path})")
+    k %= n
+    columns = list(index.columns[k])
+    rows, ncols = int(index.rows[k]), len(columns)
+    header = {"timestep": int(index.timestep[k]), "time": float(index.time[k]),
+              "bounds": index.bounds[k].copy(), "flags": index.flags[k], "kind": index.kind,
+              "rows": rows, "path": index.path, "line": int(index.data_line[k])}
+    if rows == 0:
+        return columns, header, np.zeros((0, ncols))
+    raw = _read_bytes(index, int(index.data_start[k]), int(index.data_length[k]))
+    data = _parse_fast(raw, rows, ncols)
+    if data is None:
+        data = _parse_located(index, k, raw, ncols)
+    return columns, header, data
+
+
+def _parse_fast(raw: bytes, rows: int, ncols: int) -> np.ndarray | None:
+    """pandas' C parser on the block; None whenever anything is off, so that the slow
+    path can say what and where. LAMMPS ends dump local rows with a space: one empty
+    extra field, dropped."""
+    import pandas as pd
+
+    trailing = raw[raw.find(b"\n") - 1:raw.find(b"\n")] == b" "
+    width = ncols + trailing
+    try:
+        frame = pd.read_csv(io.BytesIO(raw), sep=" ", header=None, names=range(width),
+                            dtype=float, engine="c", skip_blank_lines=False, quoting=3,
+                            na_filter=trailing, index_col=False)
+    except Exception:  # any parser complaint: located by the slow path
+        return None
+    values = frame.to_numpy()
+    if values.shape[0] != rows:
+        return None
+    if trailing:
+        if not np.isnan(values[:, -1]).all():
+            return None
+        values = values[:, :ncols]
+    if not np.isfinite(values).all():
+        return None
+    return np.ascontiguousarray(values)
+
+
+def _parse_located(index: SnapshotIndex, k: int, raw: bytes, ncols: int) -> np.ndarray:
+    """The slow, exact parse of a block that the fast one refused: the error names the
+    line (gnet.io's row parser) and the snapshot."""
+    lines = raw.decode("utf-8", "replace").splitlines()
+    what = f"snapshot at timestep {index.timestep[k]}: {_ROW[index.kind]}"
+    try:
+        return parse_block(index.path, lines, int(index.data_line[k]), ncols, what)
+    except FileFormatError as exc:
+        where = exc.path if exc.line is None else f"{exc.path}: line {exc.line}"
+        raise FileFormatError(index.path, str(exc)[len(where) + 2:] + "; repair the row or "
+                              "cut the file before this snapshot", exc.line) from None
+
+
+# ------------------------------------------------------------------ per-snapshot files
+def files_of_run(pattern_or_folder) -> list[Path]:
+    """The per-snapshot files of a run, ordered by the timestep in their names.
+
+    Parameters
+    ----------
+    pattern_or_folder : str or path-like
+        A file name with one ``*`` where LAMMPS put the timestep (``dump.*.gz``: LAMMPS's
+        own convention, padded with ``dump_modify pad`` or not), or a folder holding the
+        files of one such dump and nothing else (the ``*`` is then found as the run of
+        digits that varies between the names).
+
+    Returns
+    -------
+    list of Path
+        Sorted by the number the ``*`` stands for, numerically (``dump.2500.gz`` before
+        ``dump.10000.gz``).
+
+    Raises
+    ------
+    FileFormatError
+        No file matches; two files stand for the same timestep (``dump.0100`` and
+        ``dump.100``); a folder whose files are not one ``*`` pattern (two dumps in one
+        folder: give the pattern).
+    ValueError
+        A pattern with no ``*`` or more than one.
+    """
+    p = Path(pattern_or_folder)
+    if p.is_dir():
+        pattern = _folder_pattern(p)
+    else:
+        if str(p.name).count("*") != 1 or "*" in str(p.parent):
+            raise ValueError(f"files_of_run: {str(pattern_or_folder)!r} must be a folder or a "
+                             "file name with one '*' where the timestep goes (dump.*.gz)")
+        pattern = p
+    head, tail = pattern.name.split("*")
+    regex = re.compile(re.escape(head) + r"(\d+)" + re.escape(tail))
+    found = {}
+    for f in pattern.parent.glob(pattern.name) if pattern.parent.is_dir() else []:
+        m = regex.fullmatch(f.name)
+        if m and f.is_file():
+            step = int(m.group(1))
+            if step in found:
+                raise FileFormatError(f, f"stands for timestep {step} like {found[step].name}: "
+                                      "two files for one snapshot; remove one")
+            found[step] = f
+    if not found:
+        raise FileFormatError(pattern, "no file matches this pattern (the '*' stands for "
+                              "the timestep digits)")
+    return [found[s] for s in sorted(found)]
+
+
+def _folder_pattern(folder: Path) -> Path:
+    """The one ``*`` pattern that names every file of a folder of per-snapshot files."""
+    names = sorted(f.name for f in folder.iterdir() if f.is_file() and not f.name.startswith("."))
+    if not names:
+        raise FileFormatError(folder, "the folder holds no files")
+    cover: dict[str, set] = {}
+    for name in names:
+        for m in re.finditer(r"\d+", name):
+            cover.setdefault(name[:m.start()] + "*" + name[m.end():], set()).add(name)
+    best = sorted(cover, key=lambda c: (-len(cover[c]), -c.rfind("*")))
+    if best and len(cover[best[0]]) == len(names):
+        return folder / best[0]
+    groups = ", ".join(f"{c} ({len(cover[c])} files)" for c in best[:4]) or "none"
+    raise FileFormatError(folder, f"its {len(names)} files are not one run of per-snapshot "
+                          f"files named with one '*' for the timestep (candidates: {groups}); "
+                          "give the pattern, e.g. folder/dump.*.gz")
+
+
+# ------------------------------------------------------------------ frames
+def _show(timesteps: np.ndarray) -> str:
+    ts = [int(t) for t in timesteps]
+    if len(ts) <= 8:
+        return ", ".join(map(str, ts))
+    return f"{', '.join(map(str, ts[:4]))}, ..., {', '.join(map(str, ts[-3:]))} ({len(ts)} snapshots)"
+
+
+def select_frames(spec: str, timesteps) -> np.ndarray:
+    """Positions of the snapshots that a frames specification selects.
+
+    Parameters
+    ----------
+    spec : str
+        ``"last"`` (the default of the readers), ``"first"``, ``"all"``;
+        ``"START:STOP:STEP"`` by timestep as the file counts them, each part optional:
+        the snapshots with START ≤ timestep ≤ STOP (**STOP inclusive**, as a label slice
+        in pandas' ``.loc``: ``0:60000`` includes step 60000) and, with STEP, whose
+        ``timestep - START`` is a multiple of STEP (START defaults to the first
+        timestep); ``"T1,T2,..."`` (or one ``"T"``): exactly these timesteps, in this
+        order.
+    timesteps : (K,) int array
+        The timesteps of the snapshots, in file order (``SnapshotIndex.timestep``).
+
+    Returns
+    -------
+    (M,) int64 array
+        Positions into ``timesteps``, in file order for ranges, in the given order for
+        lists.
+
+    Raises
+    ------
+    ValueError
+        An unknown word, a malformed range (STEP ≤ 0), a range that selects nothing, a
+        timestep that the file does not have or has twice (a restarted run appended: pick
+        by range); the message lists the file's timesteps (first and last few).
+    """
+    ts = np.asarray(timesteps, dtype=np.int64).ravel()
+    if ts.size == 0:
+        raise ValueError("frames: the file has no snapshots")
+    s = str(spec).strip().lower()
+    if s == "all":
+        return np.arange(ts.size)
+    if s == "last":
+        return np.array([ts.size - 1])
+    if s == "first":
+        return np.array([0])
+    if ":" in s:
+        return _select_range(spec, s, ts)
+    try:
+        wanted = [int(t) for t in s.split(",")]
+    except ValueError:
+        raise ValueError(f"frames: {spec!r} is not 'all', 'last', 'first', "
+                         "'START:STOP:STEP' (timesteps) or a list of timesteps 'T1,T2,...'"
+                         ) from None
+    if len(set(wanted)) != len(wanted):
+        raise ValueError(f"frames: {spec!r} names a timestep twice")
+    out = []
+    for t in wanted:
+        where = np.flatnonzero(ts == t)
+        if where.size == 0:
+            raise ValueError(f"frames: the file has no snapshot at timestep {t}; it has "
+                             f"{_show(ts)}")
+        if where.size > 1:
+            raise ValueError(f"frames: timestep {t} occurs {where.size} times (snapshots "
+                             f"{where.tolist()}; a restarted run appended to the file?); "
+                             "select them by position or by a range")
+        out.append(int(where[0]))
+    return np.array(out, dtype=np.int64)
+
+
+def _select_range(spec: str, s: str, ts: np.ndarray) -> np.ndarray:
+    parts = s.split(":")
+    try:
+        if len(parts) > 3:
+            raise ValueError
+        start, stop, step = ([int(v) if v.strip() else None for v in parts] + [None])[:3]
+    except ValueError:
+        raise ValueError(f"frames: {spec!r} is not START:STOP:STEP with integer timesteps "
+                         "(each part optional, e.g. 10000:50000:5000, 20000:, ::5000)") from None
+    if step is not None and step <= 0:
+        raise ValueError(f"frames: the step of {spec!r} must be a positive number of timesteps")
+    lo = int(ts.min()) if start is None else start
+    keep = (ts >= lo) & (ts <= (ts.max() if stop is None else stop))
+    if step is not None:
+        keep &= (ts - lo) % step == 0
+    if not keep.any():
+        raise ValueError(f"frames: {spec!r} selects no snapshot (STOP is inclusive, STEP counts "
+                         f"timesteps from START); the file has {_show(ts)}")
+    return np.flatnonzero(keep)
+
+
+@dataclass(frozen=True)
+class Pairing:
+    """The particle and contact snapshots of a run matched by timestep.
+
+    ``particles[m]`` and ``contacts[m]`` are positions into the two timestep arrays for
+    the m-th matched frame, at ``timestep[m]`` (in the particle file's order);
+    ``no_contacts`` are the particle timesteps without a contact snapshot,
+    ``no_particles`` the contact timesteps without a particle snapshot.
+    """
+
+    particles: np.ndarray
+    contacts: np.ndarray
+    timestep: np.ndarray
+    no_contacts: np.ndarray
+    no_particles: np.ndarray
+
+
+def _occurrence(ts: np.ndarray) -> np.ndarray:
+    """For each entry, how many equal entries come before it (0 for the first)."""
+    order = np.argsort(ts, kind="stable")
+    sorted_ts = ts[order]
+    starts = np.flatnonzero(np.r_[True, sorted_ts[1:] != sorted_ts[:-1]])
+    run_start = np.repeat(starts, np.diff(np.r_[starts, ts.size]))
+    out = np.empty(ts.size, dtype=np.int64)
+    out[order] = np.arange(ts.size) - run_start
+    return out
+
+
+def pair_by_timestep(particle_timesteps, contact_timesteps) -> Pairing:
+    """Match particle snapshots with contact snapshots of the same timestep.
+
+    Parameters
+    ----------
+    particle_timesteps, contact_timesteps : (K,), (L,) int arrays
+        The timesteps of the two dumps in file order. A timestep that occurs more than
+        once (a restarted run appended to its dumps) is paired occurrence by occurrence.
+
+    Returns
+    -------
+    Pairing
+        The matched positions and the timesteps missing on either side. Missing
+        snapshots are not an error: they are returned, and a logging warning counts them.
+    """
+    a = np.asarray(particle_timesteps, dtype=np.int64).ravel()
+    b = np.asarray(contact_timesteps, dtype=np.int64).ravel()
+    key_a = list(zip(a.tolist(), _occurrence(a).tolist()))
+    where_b = {key: m for m, key in enumerate(zip(b.tolist(), _occurrence(b).tolist()))}
+    pa = [m for m, key in enumerate(key_a) if key in where_b]
+    pb = [where_b[key_a[m]] for m in pa]
+    set_a = set(key_a)
+    no_particles = np.array([t for t, o in where_b if (t, o) not in set_a], dtype=np.int64)
+    pa_arr = np.array(pa, dtype=np.int64)
+    no_contacts = np.delete(a, pa_arr)
+    if no_contacts.size or no_particles.size:
+        log.warning("pairing by timestep: %d particle snapshot(s) without contacts (%s), %d "
+                    "contact snapshot(s) without particles (%s)", no_contacts.size,
+                    _show(no_contacts) if no_contacts.size else "-", no_particles.size,
+                    _show(no_particles) if no_particles.size else "-")
+    return Pairing(particles=pa_arr, contacts=np.array(pb, dtype=np.int64),
+                   timestep=a[pa_arr], no_contacts=no_contacts, no_particles=no_particles)

@@ -52,6 +52,7 @@ import io
 import logging
 import re
 import zlib
+from array import array
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -70,6 +71,7 @@ CHECKPOINT_BYTES = 64 << 20
 MAX_HEADER_BYTES = 1 << 16
 KINDS = ("ATOMS", "ENTRIES")
 _ROW = {"ATOMS": "atom", "ENTRIES": "entry"}
+_INT_FIELDS = ("timestep", "rows", "start", "data_start", "data_length", "data_line")
 _COUNT_ITEM = {"NUMBER OF ATOMS": "ATOMS", "NUMBER OF ENTRIES": "ENTRIES"}
 _GZIP_MAGIC = b"\x1f\x8b"
 
@@ -228,9 +230,9 @@ class _Builder:
         self.path = path
         self.incomplete = incomplete
         self.kind = None
-        self.done: dict[str, list] = {k: [] for k in (
-            "timestep", "time", "rows", "start", "data_start", "data_length", "data_line",
-            "bounds", "flags", "columns")}
+        # flat typed arrays, 8 bytes a number: the index of a long run stays small
+        self.done: dict = {k: array("q") for k in _INT_FIELDS}
+        self.done.update(time=array("d"), bounds=array("d"), flags=[], columns=[])
         self.snap: dict | None = None
         self.dropped = None
 
@@ -274,7 +276,7 @@ class _Builder:
             if len(values) != 1 or not text.isdigit():
                 self.fail(f"the count {text[:40]!r} after 'ITEM: {item}' is not a "
                           "non-negative integer; repair or cut the file here", line + 1)
-            s["count_item"], s["n"] = item, int(text)
+            s["count_item"], s["n"], s["count_line"] = item, int(text), line + 1
         elif item.startswith("BOX BOUNDS"):
             flags = item.split()[2:]
             triclinic = flags[:3] == ["xy", "xz", "yz"]
@@ -307,26 +309,36 @@ class _Builder:
                       line)
         if not columns:
             self.fail(f"'ITEM: {kind}' names no columns", line)
-        s.update(columns=tuple(columns), data_start=data_start, data_line=line + 1)
+        columns = tuple(columns)
+        if self.done["columns"] and self.done["columns"][-1] == columns:
+            columns = self.done["columns"][-1]  # one tuple shared by the snapshots
+        s.update(columns=columns, data_start=data_start, data_line=line + 1)
 
-    def close_block(self, end: int, rows: int, at_eof: bool, complete_last_line: bool):
-        """The data block ends at byte ``end`` after ``rows`` newlines."""
+    def close_block(self, end: int, rows: int, at_eof: bool = False, partial: bool = False):
+        """The data block ends at byte ``end`` after ``rows`` complete rows (and, at the
+        end of the file, a ``partial`` row without its newline)."""
         s = self.snap
-        if rows != s["n"] or not complete_last_line:
-            if at_eof and (rows < s["n"] or (rows == s["n"] and not complete_last_line)):
-                self.drop(f"the file ends {rows} of {s['n']} rows into the "
-                          f"{s['count_item'][10:].lower()} block"
-                          + ("" if complete_last_line else ", inside a row"))
-                return
+        if at_eof and rows < s["n"]:
+            self.drop(f"the file ends after {rows} of {s['n']} rows of the "
+                      f"{s['count_item'][10:].lower()} block"
+                      + (", inside the next row" if partial else ""))
+            return
+        if rows + partial != s["n"]:
             self.fail(f"'ITEM: {s['count_item']}' announces {s['n']} rows but the block "
-                      f"has {rows} (a damaged file, or two runs writing into one); cut the "
-                      "file at this snapshot or re-write it", s["data_line"] - 1)
+                      f"has {rows + partial} (a damaged file, or two runs writing into one); "
+                      "cut the file at this snapshot or re-write it", s["count_line"])
         d = self.done
-        for key in ("timestep", "time", "start", "data_start", "data_line", "bounds", "flags",
-                    "columns"):
+        for key in ("timestep", "start", "data_start", "data_line"):
             d[key].append(s[key])
         d["rows"].append(rows)
         d["data_length"].append(end - s["data_start"])
+        d["time"].append(s["time"])
+        d["bounds"].extend(s["bounds"].ravel().tolist())
+        for key in ("flags", "columns"):
+            if d[key] and d[key][-1] == s[key]:
+                d[key].append(d[key][-1])  # one tuple shared by equal snapshots
+            else:
+                d[key].append(s[key])
         self.snap = None
 
     def drop(self, why: str):
@@ -344,11 +356,10 @@ class _Builder:
             extra = f" ({self.dropped})" if self.dropped else ""
             raise FileFormatError(self.path, "no complete LAMMPS snapshot (ITEM: TIMESTEP ... "
                                   f"ITEM: ATOMS or ENTRIES) in this file{extra}")
-        ints = {k: np.asarray(d[k], dtype=np.int64)
-                for k in ("timestep", "rows", "start", "data_start", "data_length", "data_line")}
+        ints = {k: np.frombuffer(d[k], dtype=np.int64).copy() for k in _INT_FIELDS}
         return SnapshotIndex(path=self.path, kind=self.kind, gzip=is_gzip,
-                             time=np.asarray(d["time"], dtype=float),
-                             bounds=np.asarray(d["bounds"], dtype=float).reshape(-1, 3, 2),
+                             time=np.frombuffer(d["time"], dtype=float).copy(),
+                             bounds=np.frombuffer(d["bounds"], dtype=float).reshape(-1, 3, 2).copy(),
                              flags=d["flags"], columns=d["columns"], dropped=self.dropped,
                              checkpoints=tuple(checkpoints), **ints)
 
@@ -433,10 +444,15 @@ def _scan(build: _Builder, pieces, checkpoints) -> None:
         _check_text_start(build.path, carry)
     end = carry_at + len(carry)
     rest = carry.strip()
-    if block is not None:
-        build.close_block(end, block[0] + (1 if rest else 0), True, not rest)
+    if block is not None and rest.startswith(b"ITEM:"):  # the next header, cut short
+        build.close_block(carry_at, block[0])
+        block = header = None
+        build.snap = {}
+        build.drop("the file ends inside the snapshot's header")
+    elif block is not None:
+        build.close_block(end, block[0], at_eof=True, partial=bool(rest))
     elif header is not None or rest or build.snap is not None:
-        if header is not None and not rest:
+        if header is not None:
             try:  # the last complete header item, so that the warning can name the timestep
                 build.header_item(header[0], header[3], header[1], header[2])
             except FileFormatError:
@@ -480,7 +496,7 @@ def _scan_lines(build, text: bytes, cut: int, base: int, line: int, header, bloc
         if hit < 0:
             break
         if block is not None:  # the next ITEM line ends the data block
-            build.close_block(base + hit, block[0], False, True)
+            build.close_block(base + hit, block[0])
             block = None
         elif header is not None:
             build.header_item(header[0], header[3], header[1], header[2])

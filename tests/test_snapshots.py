@@ -14,6 +14,7 @@ from gnet.io import FileFormatError
 from gnet.io.snapshots import (
     files_of_run,
     index_lammps_dump,
+    iter_blocks,
     pair_by_timestep,
     read_block,
     select_frames,
@@ -106,6 +107,14 @@ def test_gzip_checkpoints_read_any_block(particles, tmp_path):
     np.testing.assert_array_equal(index.data_start, particles.data_start)
     for k in (0, 11, 12, 13, 24, 5):
         np.testing.assert_array_equal(read_block(index, k)[2], read_block(particles, k)[2])
+    # in file order one pass; out of order each block restarts from its checkpoint
+    for order in (None, [3, 4, 20, 24], [24, 0, 12, -1]):
+        ks = range(25) if order is None else order
+        for (_, header, data), k in zip(iter_blocks(index, order), ks, strict=True):
+            assert header["timestep"] == particles.timestep[k]
+            np.testing.assert_array_equal(data, read_block(particles, k)[2])
+    with pytest.raises(IndexError, match="snapshot 25 of a file of 25"):
+        next(iter_blocks(index, [0, 25]))
 
 
 # ------------------------------------------------------------------ a hand-made file

@@ -9,7 +9,8 @@ the file name, ``dump.*.gz``). This module is the plumbing under ``gnet.io.frame
   box, item kind (``ATOMS`` or ``ENTRIES``), columns and row count, without converting
   a single number of the data rows;
 * :func:`read_block` parses the data block of one snapshot, so that at most one
-  snapshot is in memory;
+  snapshot is in memory; :func:`iter_blocks` does it for a sequence of snapshots, in one
+  pass over a gzipped file when they come in file order;
 * :func:`files_of_run` orders per-snapshot files by the timestep their ``*`` stands for;
 * :func:`select_frames` turns a ``--frames`` specification into snapshot positions and
   :func:`pair_by_timestep` matches the particle and the contact snapshots of a run.
@@ -32,7 +33,7 @@ Snapshots are what LAMMPS writes (``dump_modify time yes`` adds ``ITEM: TIME`` b
 **gzip.** Offsets in the index are offsets in the *uncompressed* text. gzip has no
 random access, so reading snapshot k inflates the stream from the nearest checkpoint
 before it: the index keeps a copy of the inflater's state (about 40 kB each) every
-``checkpoint_bytes`` of uncompressed text (64 MiB by default), so a read costs
+``checkpoint_bytes`` of uncompressed text (16 MiB by default), so a read costs
 inflating at most that much plus the block, never the whole file; memory stays at one
 chunk plus the block. Concatenated gzip members (a ``.gz`` appended to) are read on.
 
@@ -66,7 +67,7 @@ log = logging.getLogger(__name__)
 #: Bytes read from the file (or inflated from gzip) at a time.
 CHUNK_BYTES = 1 << 20
 #: Uncompressed bytes between two inflater checkpoints of a gzipped dump.
-CHECKPOINT_BYTES = 64 << 20
+CHECKPOINT_BYTES = 16 << 20
 #: The longest run of header lines (between two ITEM lines) accepted before a data block.
 MAX_HEADER_BYTES = 1 << 16
 KINDS = ("ATOMS", "ENTRIES")
@@ -193,33 +194,50 @@ def _plain(fh, offset=0, chunk=CHUNK_BYTES):
         offset += len(piece)
 
 
-def _read_bytes(index: SnapshotIndex, start: int, length: int) -> bytes:
-    """``length`` uncompressed bytes of the indexed file from ``start``."""
-    with open(index.path, "rb") as fh:
-        if not index.gzip:
-            fh.seek(start)
-            data = fh.read(length)
+class _Reader:
+    """Uncompressed bytes of an indexed file, read forward: a plain file is read where
+    asked; a gzip file is inflated from the checkpoint before the first request and then
+    on, so requests in file order cost one pass (an earlier offset restarts it)."""
+
+    def __init__(self, index: SnapshotIndex, fh):
+        self.index, self.fh = index, fh
+        self.stream = None
+        self.buf, self.buf_at = b"", 0
+
+    def _restart(self, start: int) -> None:
+        fed, offset, z = 0, 0, None
+        for c_off, u_off, state in self.index.checkpoints:
+            if u_off <= start:
+                fed, offset, z = c_off, u_off, state
+        self.fh.seek(fed)
+        self.stream = _inflated(self.fh, self.index.path, offset, z)
+        self.buf, self.buf_at = b"", offset
+
+    def take(self, start: int, length: int) -> bytes:
+        """``length`` bytes from uncompressed offset ``start``."""
+        if not self.index.gzip:
+            self.fh.seek(start)
+            data = self.fh.read(length)
         else:
-            fed, offset, z = 0, 0, None
-            for c_off, u_off, state in index.checkpoints:
-                if u_off <= start:
-                    fed, offset, z = c_off, u_off, state
-            fh.seek(fed)
-            parts, need = [], length
-            for at, piece in _inflated(fh, index.path, offset, z):
-                if at is None or at + len(piece) <= start:
-                    continue
-                piece = piece[max(start - at, 0):need + max(start - at, 0)]
-                parts.append(piece)
-                need -= len(piece)
-                if need <= 0:
+            if self.stream is None or start < self.buf_at:
+                self._restart(start)
+            parts, end = [], start + length
+            while True:
+                lo, hi = max(start, self.buf_at), min(end, self.buf_at + len(self.buf))
+                if lo < hi:
+                    parts.append(self.buf[lo - self.buf_at:hi - self.buf_at])
+                if self.buf_at + len(self.buf) >= end:
                     break
+                piece = next((p for at, p in self.stream if at is not None), None)
+                if piece is None:
+                    break
+                self.buf_at, self.buf = self.buf_at + len(self.buf), piece
             data = b"".join(parts)
-    if len(data) != length:
-        raise FileFormatError(index.path, f"the file is shorter than when it was indexed "
-                              f"({len(data)} of {length} bytes at offset {start}); index it "
-                              "again")
-    return data
+        if len(data) != length:
+            raise FileFormatError(self.index.path, "the file is shorter than when it was "
+                                  f"indexed ({len(data)} of {length} bytes at offset {start}); "
+                                  "index it again")
+        return data
 
 
 # ------------------------------------------------------------------ the index
@@ -552,7 +570,30 @@ def read_block(index: SnapshotIndex, k: int) -> tuple[list[str], dict, np.ndarra
     n = len(index)
     if not -n <= k < n:
         raise IndexError(f"snapshot {k} of a file of {n} snapshots ({index.path})")
-    k %= n
+    with open(index.path, "rb") as fh:
+        return _block(index, k % n, _Reader(index, fh))
+
+
+def iter_blocks(index: SnapshotIndex, positions=None):
+    """:func:`read_block` for each of ``positions`` (default: every snapshot), lazily.
+
+    In file order, a gzipped dump is inflated once for the whole sequence (from the
+    checkpoint before the first block), instead of from a checkpoint for every block.
+    Yields the ``(columns, header, data)`` triples of :func:`read_block`; raises as it
+    does.
+    """
+    n = len(index)
+    ks = range(n) if positions is None else [int(k) for k in np.asarray(positions).ravel()]
+    bad = [k for k in ks if not -n <= k < n]
+    if bad:
+        raise IndexError(f"snapshot {bad[0]} of a file of {n} snapshots ({index.path})")
+    with open(index.path, "rb") as fh:
+        reader = _Reader(index, fh)
+        for k in ks:
+            yield _block(index, k % n, reader)
+
+
+def _block(index: SnapshotIndex, k: int, reader: _Reader):
     columns = list(index.columns[k])
     rows, ncols = int(index.rows[k]), len(columns)
     header = {"timestep": int(index.timestep[k]), "time": float(index.time[k]),
@@ -560,7 +601,7 @@ def read_block(index: SnapshotIndex, k: int) -> tuple[list[str], dict, np.ndarra
               "rows": rows, "path": index.path, "line": int(index.data_line[k])}
     if rows == 0:
         return columns, header, np.zeros((0, ncols))
-    raw = _read_bytes(index, int(index.data_start[k]), int(index.data_length[k]))
+    raw = reader.take(int(index.data_start[k]), int(index.data_length[k]))
     data = _parse_fast(raw, rows, ncols)
     if data is None:
         data = _parse_located(index, k, raw, ncols)

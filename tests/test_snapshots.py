@@ -69,12 +69,26 @@ def test_blocks_match_lammps_reference(particles, contacts, reference):
         np.testing.assert_array_equal(np.sort(atoms[:, 0]), np.arange(1, 196))
         assert (atoms[atoms[:, 1] == 2, 0] <= 15).all()  # the 15 floor discs come first
         cols, header, rows = read_block(contacts, k)
-        assert cols == ["c_pl[1]", "c_pl[2]", "c_pf[1]", "c_pf[2]", "c_pf[3]", "c_pf[4]"]
-        assert rows.shape == (reference["rows"][k], 6)
+        assert cols == ["c_pl[1]", "c_pl[2]", "c_pf[1]", "c_pf[2]", "c_pf[3]", "c_pf[4]",
+                        "c_pt[1]", "c_pt[2]"]
+        assert rows.shape == (reference["rows"][k], 8)
         # LAMMPS sums the rows' force exactly; the dump prints 6 digits of each
         assert rows[:, 2].sum() == pytest.approx(reference["fsum"][k], rel=1e-5, abs=1e-9)
         if rows.size:
             assert (rows[:, 5] > 0).all() and np.isin(rows[:, :2], atoms[:, 0]).all()
+
+
+def test_contact_rows_give_lammps_floor_force(contacts, reference):
+    """Σ over the floor discs (ids 1-15) of the whole contact force, normal fn·(dx, dy)/dist
+    plus tangential (tx, ty), all on patom1 (dx = x1 - x2): LAMMPS's Σ fx, Σ fy on them."""
+    for k in range(1, len(contacts)):
+        i, j, fn, dx, dy, dist, tx, ty = read_block(contacts, k)[2].T
+        on_1 = np.column_stack([fn * dx / dist + tx, fn * dy / dist + ty])
+        side = (i <= 15).astype(float) - (j <= 15)   # + on patom1, - on patom2
+        floor = (on_1 * side[:, None]).sum(axis=0)
+        lammps = [reference["fwx"][k], reference["fwy"][k]]
+        # 6 printed digits a row; in motion (step 2500) 1.4e-3 of the force apart
+        np.testing.assert_allclose(floor, lammps, rtol=0, atol=2e-3 * abs(lammps[1]))
 
 
 def test_per_snapshot_gz_files_are_the_one_file_dump(particles, contacts):
@@ -144,10 +158,10 @@ ITEM: TIMESTEP
 300
 ITEM: NUMBER OF ENTRIES
 1
-ITEM: BOX BOUNDS pp ff pp
-0 10
--1 20
--0.5 0.5
+ITEM: BOX BOUNDS pp ff ff
+0 12
+-2 22
+-1 1
 ITEM: ENTRIES patom1 patom2 force
 4 5 -2~
 """.replace(b"~", b" ")  # LAMMPS ends dump local rows with a space
@@ -170,6 +184,8 @@ def test_hand_made_three_snapshots(tmp_path):
     assert read_block(index, 1)[2].shape == (0, 3)
     np.testing.assert_array_equal(read_block(index, -1)[2], [[4, 5, -2]])
     assert read_block(index, 1)[1]["bounds"].tolist() == [[0, 10], [-1, 20], [-0.5, 0.5]]
+    assert read_block(index, 2)[1]["bounds"].tolist() == [[0, 12], [-2, 22], [-1, 1]]
+    assert index.flags == [("pp", "ff", "pp")] * 2 + [("pp", "ff", "ff")]
     with pytest.raises(IndexError, match="snapshot 3 of a file of 3"):
         read_block(index, 3)
     assert index_lammps_dump(path).data_start.tolist() == index.data_start.tolist()

@@ -155,7 +155,7 @@ def _inflated(fh, path, offset=0, inflater=None, chunk=CHUNK_BYTES, checkpoint_e
     z = inflater.copy() if inflater is not None else zlib.decompressobj(wbits=31)
     fed = fh.tell()
     pending = b""
-    started = inflater is not None  # the current gzip member has had data
+    started = False  # the current gzip member has been fed data
     next_mark = offset + checkpoint_every if checkpoint_every else None
     while True:
         if not pending:

@@ -191,6 +191,22 @@ def test_hand_made_three_snapshots(tmp_path):
     assert index_lammps_dump(path).data_start.tolist() == index.data_start.tolist()
 
 
+@pytest.mark.parametrize("change, message", [
+    ((b"ENTRIES\n1\n", b"ENTRIES\n0\n"),   # the last snapshot: more rows than announced
+     r"line 26: snapshot at timestep 300: 'ITEM: NUMBER OF ENTRIES' announces 0 rows but "
+     r"the block has 1"),
+    ((b"TIME\n0.5\n", b"TIME\nhalf\n"), r"line 2: snapshot 1 \(the first snapshot\): "
+     r"'ITEM: TIME' is not followed by one number"),
+    ((b"TIMESTEP\n200\n", b"TIMESTEP\n200\nITEM: TIMESTEP\n201\n"),
+     r"line 16: snapshot at timestep 200: a second 'ITEM: TIMESTEP' before its data block"),
+])
+def test_hand_made_file_refused_when_garbled(tmp_path, change, message):
+    path = tmp_path / "hand.local"
+    path.write_bytes(HAND.replace(*change))
+    with pytest.raises(FileFormatError, match="hand.local: " + message):
+        index_lammps_dump(path)
+
+
 # ------------------------------------------------------------------ bad files
 def write(tmp_path, data: bytes, name="bad.dump") -> Path:
     path = tmp_path / name
@@ -344,7 +360,7 @@ TS = np.arange(0, 60001, 2500)
 
 
 @pytest.mark.parametrize("spec, expected", [
-    ("last", [24]), ("first", [0]), ("all", list(range(25))), (" ALL ", list(range(25))),
+    ("last", [24]), (None, [24]), ("first", [0]), ("all", list(range(25))), (" ALL ", list(range(25))),
     ("10000:20000", [4, 5, 6, 7, 8]),                 # STOP inclusive
     ("10000:20000:5000", [4, 6, 8]), ("55000:", [22, 23, 24]), (":5000", [0, 1, 2]),
     ("::20000", [0, 8, 16, 24]), ("1:2499", None), ("60000,0,2500", [24, 0, 1]), ("5000", [2]),

@@ -103,8 +103,9 @@ class SnapshotIndex:
         1-based line number of the first data row (of the line after the header when
         there are no rows).
     bounds : (K, 3, 2) float
-        ``ITEM: BOX BOUNDS`` lo and hi of x, y, z (the tilt factors of a triclinic box
-        are not kept), NaN without the item.
+        ``ITEM: BOX BOUNDS`` lo and hi of x, y, z in LAMMPS's length units (for a
+        triclinic box LAMMPS's bounding box; the tilt factors are not kept), NaN without
+        the item.
     flags : list of tuple of str
         The boundary flags of each snapshot (``("pp", "ff", "pp")``).
     columns : list of tuple of str
@@ -112,7 +113,8 @@ class SnapshotIndex:
     dropped : str or None
         What was left out at the end of the file (an incomplete last snapshot), or None.
     checkpoints : tuple
-        gzip only: (compressed offset, uncompressed offset, inflater) triples.
+        gzip only: (compressed offset, uncompressed offset, inflater) triples. zlib's
+        inflaters do not pickle: a worker process indexes a gzipped file itself.
     """
 
     path: Path
@@ -725,13 +727,13 @@ def _show(timesteps: np.ndarray) -> str:
     return f"{', '.join(map(str, ts[:4]))}, ..., {', '.join(map(str, ts[-3:]))} ({len(ts)} snapshots)"
 
 
-def select_frames(spec: str, timesteps) -> np.ndarray:
+def select_frames(spec: str | None, timesteps) -> np.ndarray:
     """Positions of the snapshots that a frames specification selects.
 
     Parameters
     ----------
-    spec : str
-        ``"last"`` (the default of the readers), ``"first"``, ``"all"``;
+    spec : str or None
+        ``"last"`` (the default of the readers; also None), ``"first"``, ``"all"``;
         ``"START:STOP:STEP"`` by timestep as the file counts them, each part optional:
         the snapshots with START ≤ timestep ≤ STOP (**STOP inclusive**, as a label slice
         in pandas' ``.loc``: ``0:60000`` includes step 60000) and, with STEP, whose
@@ -757,7 +759,7 @@ def select_frames(spec: str, timesteps) -> np.ndarray:
     ts = np.asarray(timesteps, dtype=np.int64).ravel()
     if ts.size == 0:
         raise ValueError("frames: the file has no snapshots")
-    s = str(spec).strip().lower()
+    s = "last" if spec is None else str(spec).strip().lower()
     if s == "all":
         return np.arange(ts.size)
     if s == "last":

@@ -553,15 +553,10 @@ def _label_fit(f: pd.DataFrame, lo: int, hi: int) -> pd.DataFrame:
     return f
 
 
-#: Version of the results of :func:`gnet.crossover.realization`, part of the key of the
-#: saved realizations (``gnet crossover`` and ``gnet paper`` share them): bump it when
-#: the iteration or its record changes. 2: saved as data-only :mod:`gnet.records` (the
-#: caches of version 1, in the old format, are never read). 3: the networks are solved
-#: with the odd rows eliminated (:data:`ELIMINATE`) and C_k(j) summed directly
-#: (:func:`gnet.analysis.correlations.correlation_at`): the same values to round-off.
-#: 4: the eliminated system assembled star by star in one pass (issue 14's memory pass):
-#: forces within 1e-13 relative of version 3's.
-RECORD_VERSION = 4
+#: Version of the results of :func:`realization` (the iteration and its record), part of
+#: :func:`cache_key`, the key of the saved realizations of ``gnet crossover``, ``gnet
+#: paper`` and ``gnet study``: bump it when the iteration or its record changes.
+VERSION = 4
 
 
 def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,
@@ -569,4 +564,4 @@ def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensil
     """The key of saved crossover realizations (:func:`gnet.ensemble.run`)."""
     return {"command": "crossover", "lx": lx, "ly": ly, "n_iter": n_iter, "top": top,
             "elastic_n": elastic_n, "tensile": tensile, "hist_n": [int(n) for n in hist_n],
-            "method": method, "record": RECORD_VERSION}
+            "method": method, "record": VERSION}

@@ -22,8 +22,10 @@ from gnet.analysis.tables import (
     lattice_record,
     lattice_tables,
 )
+from gnet.seeds import seed_for
 
-__all__ = ["elastic_key", "elastic_record", "elastic_seed", "elastic_tables"]
+__all__ = ["cache_key", "elastic_realizations", "elastic_record", "elastic_seed",
+           "elastic_tables"]
 
 
 def elastic_record(ss, index: int = 0, *, lx: int, ly: int, dist: str) -> dict:
@@ -33,21 +35,34 @@ def elastic_record(ss, index: int = 0, *, lx: int, ly: int, dist: str) -> dict:
     return lattice_record(lattice.elastic(lx, ly, dist=dist, seed=ss))
 
 
-def elastic_key(lx: int, ly: int, dist: str) -> dict:
+def cache_key(lx: int, ly: int, dist: str) -> dict:
     """The parameters that identify a saved elastic ensemble (see :func:`gnet.ensemble.run`)."""
     return {"model": "gnet.lattice.elastic", "lx": lx, "ly": ly, "dist": dist,
             "record": RECORD_VERSION, "solve": lattice.SOLVE_VERSION}
 
 
 def elastic_seed(seed: int, dist: str) -> np.random.SeedSequence:
-    """The root seed of distribution ``dist``: ``SeedSequence([seed, i])`` with i its
-    index in :data:`gnet.lattice.DISTRIBUTIONS`, so that the four distributions draw
-    independent springs and a one-distribution run reproduces its part of a
-    ``--dist all`` run."""
+    """The root seed of distribution ``dist``: the stream ``elastic`` of
+    :func:`gnet.seeds.seed_for`, ``SeedSequence([seed, i])`` with i its index in
+    :data:`gnet.lattice.DISTRIBUTIONS`, so that the four distributions draw independent
+    springs and a one-distribution run reproduces its part of a ``--dist all`` run."""
     base = ensemble.seed_sequence(seed)
     if not isinstance(base.entropy, int):
         raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
-    return np.random.SeedSequence([base.entropy, lattice.DISTRIBUTIONS.index(dist)])
+    return seed_for("elastic", base.entropy, lattice.DISTRIBUTIONS.index(dist))
+
+
+def elastic_realizations(lx: int, ly: int, dist: str, realizations: int, *, seed: int = 0,
+                         workers: int = 1, scheduler=None, out=None,
+                         progress: bool = True) -> list[dict]:
+    """The :func:`elastic_record` of every realization of distribution ``dist``, by
+    :func:`gnet.ensemble.run` from :func:`elastic_seed` ``(seed, dist)``; saved under
+    ``out`` (key :func:`cache_key`) when given, so that a rerun resumes."""
+    task = functools.partial(elastic_record, lx=lx, ly=ly, dist=dist)
+    return ensemble.run(task, realizations, seed=elastic_seed(seed, dist), workers=workers,
+                        scheduler=scheduler, out=out,
+                        key=None if out is None else cache_key(lx, ly, dist),
+                        progress=progress, desc=f"elastic {dist} {lx}x{ly}")
 
 
 def elastic_tables(lx: int, ly: int, dists, realizations: int, *, seed: int = 0,
@@ -86,10 +101,7 @@ def elastic_tables(lx: int, ly: int, dists, realizations: int, *, seed: int = 0,
                              f"{lattice.DISTRIBUTIONS} or 'all'")
     by_dist = {}
     for d in dists:
-        task = functools.partial(elastic_record, lx=lx, ly=ly, dist=d)
-        records = ensemble.run(task, realizations, seed=elastic_seed(seed, d), workers=workers,
-                               scheduler=scheduler, out=out,
-                               key=None if out is None else elastic_key(lx, ly, d),
-                               progress=progress, desc=f"elastic {d} {lx}x{ly}")
+        records = elastic_realizations(lx, ly, d, realizations, seed=seed, workers=workers,
+                                       scheduler=scheduler, out=out, progress=progress)
         by_dist[d] = lattice_tables(records, k_max=k_max, groups=groups)
     return concat_tables(by_dist)

@@ -23,7 +23,8 @@ Every variant is computed the same way, by the library calls of ``gnet paper``'s
 comparison part (:mod:`gnet.analysis.compare`):
 
 1. packings: :func:`gnet.md.compress` at the preset's pressures, radii from the seed
-   child ``index`` of ``SeedSequence([seed, 1])`` for packing ``index``: every MD
+   child ``index`` of ``SeedSequence([seed, 1])`` (the stream ``study_packings`` of
+   :mod:`gnet.seeds`) for packing ``index``: every MD
    configuration uses the same radii (common random numbers), so that two variants
    differ by their factor, not by their samples;
 2. P(F) and δS_MD of every packing by :func:`gnet.analysis.packing.packing_tables`;
@@ -43,10 +44,12 @@ cannot take (no disc left after the iterative rattler rule, fewer than 3 force-b
 no load-bearing network, as in packings that still creep under the kinetic criterion
 alone) is left out of its variant, and ``note`` lists the pressures left out.
 
-The network side: :func:`gnet.crossover.realization` (the iteration elastic → q-model,
-uniform target q) with the settings of ``gnet paper`` (``top="sent"``, ``elastic_n=0``,
+The network side: :func:`gnet.paper.parts.crossover_ensemble`, the iteration elastic →
+q-model (uniform target q) with the settings of ``gnet paper``
+(:data:`gnet.paper.presets.CROSSOVER_SETTINGS`: ``top="sent"``, ``elastic_n=0``,
 ``tensile="floor"``), ``realizations`` lattices of ``lx`` × ``ly`` from
-``SeedSequence([seed, 0])``, tables by :func:`gnet.crossover.ensemble_tables`.
+``SeedSequence([seed, 0])`` (the stream ``study_networks``), tables by
+:func:`gnet.crossover.ensemble_tables`.
 
 Output folder::
 
@@ -85,12 +88,15 @@ import pandas as pd
 from gnet import __version__
 from gnet._files import ensure_out_dir, read_run_json, write_frame, write_text
 from gnet._validate import as_int, as_preset
-from gnet.paper import MD_PROTOCOL_VERSION, md_realization
+from gnet.paper.presets import GRID, PAPER_STAGES, RecordedPreset
+from gnet.paper.resume import code_versions, read_marker
+from gnet.seeds import seed_for
 
 log = logging.getLogger(__name__)
 
 __all__ = ["COLUMNS", "FACTORS", "PAPER_C", "PAPER_PAIR", "PAPER_S", "PRESETS", "StudyPreset",
-           "Variant", "npi", "npi_figure", "variants"]
+           "VERSION", "Variant", "md_tables", "npi", "npi_figure", "stage_folders",
+           "variant_row", "variants", "versions"]
 
 #: The paper's values (Eq. "scale"; Fig. "hist_match"(b)).
 PAPER_C = 100.0
@@ -163,7 +169,7 @@ class Variant:
 
 
 @dataclasses.dataclass(frozen=True)
-class StudyPreset:
+class StudyPreset(RecordedPreset):
     """Sizes of a study and its variants.
 
     Attributes
@@ -191,12 +197,7 @@ class StudyPreset:
     baseline: dict
     factors: dict
 
-    def to_dict(self) -> dict:
-        return json.loads(json.dumps(dataclasses.asdict(self)))
 
-
-_GRID = (0, 1, 2, 3, 5, 7, 10, 15, 20, 30, 50, 70, 100)
-_PAPER_STAGES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 35, 50, 100)
 _QUICK_STAGES = (0.1, 0.5, 1, 2, 5, 10, 20, 50, 100)
 
 #: The presets of ``gnet study npi``. ``full``: the paper's network (16 × 500, 50
@@ -210,14 +211,14 @@ PRESETS = {
         baseline={"law": "linear", "n_packings": 1, "N": 64, "mu": 0.2, "protocol": "quench"},
         factors={"n_packings": (1, 2), "mu": (0.0, 0.2)}),
     "quick": StudyPreset(
-        "quick", lx=16, ly=500, realizations=20, n_iter=100, hist_n=_GRID,
+        "quick", lx=16, ly=500, realizations=20, n_iter=100, hist_n=GRID,
         stages=_QUICK_STAGES,
         baseline={"law": "linear", "n_packings": 4, "N": 256, "mu": 0.2, "protocol": "quench"},
         factors={"n_packings": (2, 4, 8), "mu": (0.0, 0.2, 0.5),
                  "protocol": ("quench", "kinetic"), "law": ("linear", "hertz")}),
     "full": StudyPreset(
-        "full", lx=16, ly=500, realizations=50, n_iter=100, hist_n=_GRID,
-        stages=_PAPER_STAGES,
+        "full", lx=16, ly=500, realizations=50, n_iter=100, hist_n=GRID,
+        stages=PAPER_STAGES,
         baseline={"law": "linear", "n_packings": 4, "N": 1024, "mu": 0.2, "protocol": "quench"},
         factors={"n_packings": (4, 8, 16), "N": (1024, 4096), "mu": (0.0, 0.2, 0.5),
                  "protocol": ("quench", "kinetic"), "law": ("linear", "hertz")}),
@@ -239,14 +240,16 @@ def variants(preset: StudyPreset) -> list[Variant]:
     return out
 
 
-def _versions() -> dict:
-    from gnet.crossover import RECORD_VERSION as CROSSOVER_VERSION
-
-    return {"study": VERSION, "crossover": CROSSOVER_VERSION, "md_protocol": MD_PROTOCOL_VERSION}
+def versions() -> dict:
+    """The code versions of the study's records: :data:`VERSION` and those of the
+    iteration and the MD protocol (:func:`gnet.paper.resume.code_versions`)."""
+    return {"study": VERSION, **code_versions("crossover", "md_protocol")}
 
 
 # ---------------------------------------------------------------------- MD side
-def _stage_folders(stages, m: int) -> list[str]:
+def stage_folders(stages, m: int) -> list[str]:
+    """The stage folders ``realizationKKK/stageKK_xR`` of the first ``m`` packings of a
+    configuration run at the pressures ``stages``, relative to its folder."""
     from gnet.md.protocol import stage_name, stage_plan
 
     names = [stage_name(k, r) for k, (r, _) in enumerate(stage_plan(stages))]
@@ -258,17 +261,18 @@ def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int,
     """Simulate the stages of the first ``m`` packings of ``v``'s configuration that are
     not in ``folder`` yet."""
     from gnet import ensemble
+    from gnet.md.protocol import realization
 
-    rels = _stage_folders(preset.stages, m)
+    rels = stage_folders(preset.stages, m)
     if all((folder / r / "meta.json").is_file() for r in rels):
         return
-    task = functools.partial(md_realization, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
+    task = functools.partial(realization, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
                              protocol=v.protocol, stages=tuple(preset.stages))
-    ensemble.run(task, m, seed=[seed, 1], workers=workers, progress=progress,
-                 desc=f"MD {v.config}")
+    ensemble.run(task, m, seed=seed_for("study_packings", seed), workers=workers,
+                 progress=progress, desc=f"MD {v.config}")
 
 
-def _md_tables(folder: Path, rels: list[str]) -> tuple[dict, str]:
+def md_tables(folder: Path, rels: list[str]) -> tuple[dict, str]:
     """The :func:`~gnet.analysis.packing.packing_tables` of the packings ``rels`` and a
     note. A packing the analysis cannot take (every disc a rattler: no load-bearing
     network, as in packings that still creep) is left out, and the note says which;
@@ -302,23 +306,20 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
                     progress: bool) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(P(F) of the bottom layers per n, padded to the packings' bins; the crossover
     table: δS_N and correlations per n), from ``out/network`` or computed."""
-    from gnet import crossover, ensemble
+    from gnet import crossover
     from gnet.analysis import compare
+    from gnet.paper.parts import crossover_ensemble
 
     folder = out / "network"
     marker = folder / "network.json"
-    ident = {"preset": preset.name, "seed": seed, "versions": _versions()}
+    ident = {"preset": preset.name, "seed": seed, "versions": versions()}
     if marker.is_file() and json.loads(marker.read_text()) == ident:
         return (pd.read_csv(folder / "histogram_F.csv"), pd.read_csv(folder / "crossover.csv"))
     p = preset
-    settings = {"top": "sent", "elastic_n": 0, "tensile": "floor", "hist_n": p.hist_n,
-                "method": "auto"}
-    key = crossover.cache_key(p.lx, p.ly, p.n_iter, **settings)
-    task = functools.partial(crossover.realization, lx=p.lx, ly=p.ly, n_iter=p.n_iter,
-                             progress=False, **settings)
-    res = ensemble.run(task, p.realizations, seed=[seed, 0], workers=workers,
-                       out=out / "cache", key=key, progress=progress,
-                       desc=f"networks {p.lx}x{p.ly}")
+    res = crossover_ensemble(p.lx, p.ly, p.n_iter, p.hist_n, p.realizations,
+                             seed=seed_for("study_networks", seed), workers=workers,
+                             out=out / "cache", progress=progress,
+                             desc=f"networks {p.lx}x{p.ly}")
     tabs = crossover.ensemble_tables(res)
     del res
     h = tabs["histogram_F"]
@@ -331,8 +332,8 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
 
 
 # ---------------------------------------------------------------------- one variant
-def _row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame,
-         md: dict | None) -> tuple[dict, pd.DataFrame]:
+def variant_row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame,
+                md: dict | None) -> tuple[dict, pd.DataFrame]:
     """The npi.csv row of a variant and its best-match table (see the module docstring);
     ``md`` None (no packing analysable) gives a row of NaN."""
     from gnet.analysis import compare
@@ -388,14 +389,8 @@ def _variant_path(out: Path, v: Variant) -> Path:
 
 
 def _load_variant(out: Path, v: Variant, ident: dict) -> dict | None:
-    path = _variant_path(out, v)
-    if not path.is_file():
-        return None
-    try:
-        rec = json.loads(path.read_text())
-    except json.JSONDecodeError:
-        return None
-    if rec.get("variant") != v.to_dict() or rec.get("ident") != ident:
+    rec = read_marker(_variant_path(out, v))
+    if rec is None or rec.get("variant") != v.to_dict() or rec.get("ident") != ident:
         return None
     return rec["row"]
 
@@ -459,7 +454,7 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
     workers = as_int("workers", workers, minimum=1)
     seed = as_int("seed", seed, minimum=0)
     out = ensure_out_dir(out)
-    ident = {"preset": preset.to_dict(), "seed": seed, "versions": _versions()}
+    ident = {"preset": preset.to_dict(), "seed": seed, "versions": versions()}
     _check_study(out, {**ident, "gnet": __version__})
     todo = variants(preset)
     rows, network = {}, None
@@ -475,12 +470,12 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
                 network = _network_tables(out, preset, seed, workers, progress)
             folder = out / "md" / f"{v.config}_v{ident['versions']['md_protocol']}"
             _ensure_md(folder, v, v.n_packings, preset, seed, workers, progress)
-            mine = _stage_folders(preset.stages, v.n_packings)  # the first n_packings
+            mine = stage_folders(preset.stages, v.n_packings)  # the first n_packings
             try:
-                md, md_note = _md_tables(folder, mine)
+                md, md_note = md_tables(folder, mine)
             except ValueError as exc:
                 md, md_note = None, str(exc)
-            row, best = _row(v, *network, md)
+            row, best = variant_row(v, *network, md)
             row["note"] = "; ".join(x for x in (md_note, row["note"]) if x)
             row = {k: _json_value(x) for k, x in row.items()}
             write_frame(best, out / "variants" / f"{v.name.replace('=', '_')}_best.csv")

@@ -138,10 +138,10 @@ def test_solved_qmodel_has_equal_strains_and_can_fail():
     from gnet.analysis.tables import lattice_record
 
     recs = [lattice_record(qmodel.propagate(8, 30, seed=s)) for s in range(2)]
-    s = paper._solved_qmodel(recs)
+    s = paper.parts.solved_qmodel(recs)
     assert (s["dS_N"] < 1e-20).all() and (s["df_max"] < 1e-10).all()
     mixed = [{"F": recs[0]["F"], "q": recs[1]["q"]}]
-    assert paper._solved_qmodel(mixed)["dS_N"].iloc[0] > 1e-3
+    assert paper.parts.solved_qmodel(mixed)["dS_N"].iloc[0] > 1e-3
 
 
 def test_seed_sets_read_their_own_lattice_tables():

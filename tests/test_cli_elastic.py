@@ -10,7 +10,7 @@ import pytest
 from gnet import ensemble
 from gnet.analysis.tables import TABLES
 from gnet.cli import main
-from gnet.elastic import elastic_key, elastic_seed
+from gnet.elastic import cache_key, elastic_seed
 
 SMALL = ["--lx", "8", "--ly", "30", "--realizations", "3", "--no-progress"]
 
@@ -70,7 +70,7 @@ def test_same_seed_same_tables_with_one_and_two_workers(tmp_path):
 def test_rerun_resumes_from_saved_realizations(tmp_path):
     out = _run(tmp_path, "r", "--no-figures", "--dist", "uniform-kinv")
     first = (out / "correlation_q.csv").read_bytes()
-    key, seed = elastic_key(8, 30, "uniform-kinv"), elastic_seed(0, "uniform-kinv")
+    key, seed = cache_key(8, 30, "uniform-kinv"), elastic_seed(0, "uniform-kinv")
     assert ensemble.saved(out, key, seed, 3) == [0, 1, 2]
     (ensemble.cache_dir(out, key, seed) / "000001.npz").unlink()  # as if killed before it
     _run(tmp_path, "r", "--no-figures", "--dist", "uniform-kinv")

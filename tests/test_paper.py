@@ -11,6 +11,8 @@ import pytest
 from gnet import claims, paper
 from gnet.analysis import compare
 from gnet.cli import main
+from gnet.md import protocol
+from gnet.seeds import seed_for, seed_set_root
 
 FIGURES = ("md_sample", "scalar_pF", "scalar_cF", "scalar_pq", "scalar_cq",
            "qm_no_correlation", "iter_pFq", "iter_cFq", "iter_dS", "iter_profile", "md_pcF",
@@ -105,18 +107,18 @@ def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
     assert json.loads(marker.read_text())["versions"] == paper.part_versions()
     assert (paper.md_folder(out / "cache", "linear") / "realization000").is_dir()
     assert paper.md_folder(out / "cache", "linear").name == \
-        f"md_linear_v{paper.MD_PROTOCOL_VERSION}_seed0"
+        f"md_linear_v{protocol.VERSION}_seed0"
     # a marker of gnet before the versions (no "versions" entry) is not a finished part
     marker.write_text(json.dumps({"part": "md_linear", "seconds": 1.0}))
     assert "md_linear_stages" not in paper.load_tables(out)
     # a new MD protocol: the part recomputes its stages in a folder of its own
-    monkeypatch.setattr(paper, "MD_PROTOCOL_VERSION", paper.MD_PROTOCOL_VERSION + 1)
+    monkeypatch.setattr(protocol, "VERSION", protocol.VERSION + 1)
     res = paper.run(out, "tiny", progress=False, parts=["md_linear"])
     assert res["resumed"] == [] and res["seconds"]["md_linear"] > 0
     new = paper.md_folder(out / "cache", "linear")
-    assert new.name == f"md_linear_v{paper.MD_PROTOCOL_VERSION}_seed0"
+    assert new.name == f"md_linear_v{protocol.VERSION}_seed0"
     assert (new / "realization000" / "stages.csv").is_file()
-    assert json.loads(marker.read_text())["versions"]["md_protocol"] == paper.MD_PROTOCOL_VERSION
+    assert json.loads(marker.read_text())["versions"]["md_protocol"] == protocol.VERSION
 
 
 def test_a_crossover_part_of_the_wide_layout_is_not_read(tiny, tmp_path):
@@ -126,7 +128,7 @@ def test_a_crossover_part_of_the_wide_layout_is_not_read(tiny, tmp_path):
 
     out = tmp_path / "wide"
     shutil.copytree(tiny, out)
-    assert paper.PAPER_TABLES_VERSION >= 3
+    assert paper.VERSION >= 3
     marker = out / "parts" / "crossover.done"
     old = json.loads(marker.read_text())
     assert "crossover_crossover" in paper.load_tables(out)
@@ -144,7 +146,7 @@ def test_cache_keys_carry_code_versions():
     assert q["qmodel"] == qmodel.VERSION and q["record"] == RECORD_VERSION
     c = crossover.cache_key(8, 30, 10, top="sent", elastic_n=0, tensile="floor", hist_n=(0, 1),
                             method="auto")
-    assert c["record"] == crossover.RECORD_VERSION and c["hist_n"] == [0, 1]
+    assert c["record"] == crossover.VERSION and c["hist_n"] == [0, 1]
 
 
 def test_other_preset_in_same_folder_refused(tiny):
@@ -168,9 +170,13 @@ def test_other_seed_in_same_folder_refused(tiny, capsys):
 def test_seed_enters_every_part():
     """Different root seeds give different seeds for every part, and the seed sets of the
     full preset are independent roots; MD stages of two seeds live in two folders."""
-    ctx0 = paper._Context(out=None, preset=paper.PRESETS["full"], workers=1, progress=False,
-                          tables={}, seed=0)
-    assert paper._lattice_seed(ctx0, 1) == paper.SEED_SET_STRIDE
+    assert seed_set_root(0, 1) == paper.SEED_SET_STRIDE == 1_000_003
+    assert seed_set_root(7, 2) == 7 + 2 * 1_000_003
+    for stream, index, entropy in (("elastic", (3,), [5, 3]), ("qmodel", (1,), [5, 101, 1]),
+                                   ("md", (1,), [5, 102, 1]), ("crossover", (), [5, 103]),
+                                   ("study_networks", (), [5, 0]),
+                                   ("study_packings", (), [5, 1])):
+        assert seed_for(stream, 5, *index).entropy == entropy
     assert paper.PRESETS["full"].seed_sets >= 2 and paper.PRESETS["quick"].seed_sets == 1
     assert paper.md_folder("c", "linear", 0) != paper.md_folder("c", "linear", 1)
 

@@ -166,7 +166,7 @@ def test_truncated_part_of_gnet_paper_is_recomputed(tmp_path, monkeypatch, caplo
         t.attrs = {"realizations": 3, "groups": {"bottom": (20, 30)}}
         return {"elastic_histogram_F": t}
 
-    monkeypatch.setitem(paper._PART_FUNCTIONS, "elastic", small_part)
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", small_part)
     out = tmp_path / "p"
     first = paper.run(out, "tiny", progress=False, parts=["elastic"])
     part = out / "parts" / "elastic.npz"
@@ -305,12 +305,12 @@ def test_leftover_temporary_files_are_removed(tmp_path):
 
 
 def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
-    from gnet.elastic import elastic_key, elastic_seed
+    from gnet.elastic import cache_key, elastic_seed
 
     args = [sys.executable, "-m", "gnet", "elastic", "--lx", "8", "--ly", "30",
             "--realizations", "1500", "--dist", "uniform-k", "--no-figures", "--no-progress"]
     out = tmp_path / "out"
-    folder = ensemble.cache_dir(out, elastic_key(8, 30, "uniform-k"),
+    folder = ensemble.cache_dir(out, cache_key(8, 30, "uniform-k"),
                                 elastic_seed(0, "uniform-k"))
     proc = subprocess.Popen(args + ["--out", str(out)], env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
@@ -398,8 +398,8 @@ def test_interruptions_say_how_far_they_got(tmp_path, monkeypatch, capsys):
     # gnet paper: the parts done, then how far the interrupted part got
     from gnet.cli import main
 
-    monkeypatch.setitem(paper._PART_FUNCTIONS, "elastic", lambda ctx: {})
-    monkeypatch.setitem(paper._PART_FUNCTIONS, "qmodel", lambda ctx: ensemble.run(
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", lambda ctx: {})
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "qmodel", lambda ctx: ensemble.run(
         _interrupt_at(1), 3, out=ctx.cache, key=KEY, progress=False, desc="q"))
     assert main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"),
                  "--no-progress"]) == 130
@@ -414,7 +414,7 @@ def test_interruptions_say_how_far_they_got(tmp_path, monkeypatch, capsys):
             raise SystemError("CPUDispatcher(fire) returned a result with an exception set") \
                 from exc
 
-    monkeypatch.setitem(paper._PART_FUNCTIONS, "qmodel", numba_interrupted)
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "qmodel", numba_interrupted)
     assert main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"),
                  "--no-progress"]) == 130
     err = capsys.readouterr().err.strip().splitlines()

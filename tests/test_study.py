@@ -24,7 +24,7 @@ def tiny(tmp_path_factory):
 
 
 def _md(out, v: study.Variant):
-    return out / "md" / f"{v.config}_v{study._versions()['md_protocol']}"
+    return out / "md" / f"{v.config}_v{study.versions()['md_protocol']}"
 
 
 def test_table_and_figure(tiny):
@@ -120,8 +120,9 @@ def test_rerun_recomputes_nothing(tiny, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("recomputed")
 
-    for name in ("_network_tables", "_ensure_md", "_md_tables", "_row", "md_realization"):
+    for name in ("_network_tables", "_ensure_md", "md_tables", "variant_row"):
         monkeypatch.setattr(study, name, boom)
+    monkeypatch.setattr("gnet.md.protocol.realization", boom)
     table = study.npi(tiny, "_tiny", progress=False)
     pd.testing.assert_frame_equal(pd.read_csv(tiny / "npi.csv"), before)
     assert table["variant"].tolist() == before["variant"].tolist()
@@ -137,7 +138,7 @@ def test_lost_variant_is_redone_from_saved_packings(tiny, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("simulated again")
 
-    monkeypatch.setattr(study, "md_realization", boom)
+    monkeypatch.setattr("gnet.md.protocol.realization", boom)
     monkeypatch.setattr("gnet.md.compress", boom)
     study.npi(tiny, "_tiny", progress=False)
     pd.testing.assert_frame_equal(pd.read_csv(tiny / "npi.csv"), before)
@@ -148,9 +149,9 @@ def test_failed_step_is_a_note_not_a_crash(tiny):
     hN = pd.read_csv(tiny / "network" / "histogram_F.csv")
     cx = pd.read_csv(tiny / "network" / "crossover.csv")
     v = study.variants(study.PRESETS["_tiny"])[0]
-    md, note = study._md_tables(_md(tiny, v), study._stage_folders((1, 10), 1))
+    md, note = study.md_tables(_md(tiny, v), study.stage_folders((1, 10), 1))
     assert note == ""
-    row, best = study._row(v, hN[hN["n"].isin([0, 10])], cx, md)
+    row, best = study.variant_row(v, hN[hN["n"].isin([0, 10])], cx, md)
     assert np.isnan(row["c"]) and np.isnan(row["s_matched"]) and best.empty
     assert "match: network_hists: iterations [0, 10] hold fewer than two n >= 1" in row["note"]
     assert np.isfinite(row["s"])  # the paper's pair needs no matching
@@ -196,19 +197,19 @@ def test_packing_without_load_is_left_out_with_a_note(tiny, tmp_path):
     """A packing that carries no load (every disc a rattler) is left out of the analysis
     and named in the note; with none left the variant is a row of NaN saying why."""
     v = study.variants(study.PRESETS["_tiny"])[1]  # 2 packings
-    rels = study._stage_folders((1, 10), 2)
+    rels = study.stage_folders((1, 10), 2)
     for rel in rels:
         pk = Packing.read(_md(tiny, v) / rel)
         if rel == "realization001/stage01_x10":
             pk = dataclasses.replace(pk, contacts=pk.contacts.assign(fn=0.0))
         pk.write(tmp_path / rel)
-    md, note = study._md_tables(tmp_path, rels)
+    md, note = study.md_tables(tmp_path, rels)
     assert note.startswith("1 of 4 packings left out (Pi/Pi0 = 10): net: after iteratively "
                            "removing discs with fewer than 3 force-bearing contacts, none is "
                            "left")
     assert sorted(md["packings"]["Pi"]) == [1.0, 1.0, 10.0]
     with pytest.raises(ValueError, match="packings: none can be analysed; 1 of 1 packings "
                                          "left out"):
-        study._md_tables(tmp_path, ["realization001/stage01_x10"])
-    row, best = study._row(v, pd.DataFrame(), pd.DataFrame(), None)
+        study.md_tables(tmp_path, ["realization001/stage01_x10"])
+    row, best = study.variant_row(v, pd.DataFrame(), pd.DataFrame(), None)
     assert np.isnan(row["c"]) and np.isnan(row["s"]) and best.empty

@@ -47,7 +47,7 @@ def register(subparsers) -> None:
 
 def main(args) -> int:
     from gnet.analysis.histograms import layer_groups
-    from gnet.elastic import elastic_key, elastic_seed, elastic_tables
+    from gnet.elastic import cache_key, elastic_seed, elastic_tables
 
     dists = list(lattice.DISTRIBUTIONS) if args.dist == "all" else [args.dist]
     smallest = min(b - a for a, b in layer_groups(args.ly).values())
@@ -62,7 +62,7 @@ def main(args) -> int:
                      + (" or fewer --workers" if args.workers > 1 else ""))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
-    reused = {d: len(ensemble.saved(out, elastic_key(args.lx, args.ly, d),
+    reused = {d: len(ensemble.saved(out, cache_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))
               for d in dists}
     t0 = time.perf_counter()

@@ -8,7 +8,9 @@ Modules: :mod:`~gnet.md.system` (parameters, state, initial configuration),
 :mod:`~gnet.md.contact` (force laws), :mod:`~gnet.md.forces` (pair and wall loops),
 :mod:`~gnet.md.neighbors` (cell / Verlet list), :mod:`~gnet.md.integrate` (velocity
 Verlet, time step), :mod:`~gnet.md.quench` (FIRE to the equilibrium of the normal
-forces, the end of every stage), :mod:`~gnet.md.protocol` (Π₀, stages, rest, checkpoints),
+forces, the end of every stage), :mod:`~gnet.md.protocol` (Π₀, stages, rest, checkpoints; its
+:data:`~gnet.md.protocol.VERSION`, :func:`~gnet.md.protocol.cache_key` and the ensemble
+task :func:`~gnet.md.protocol.realization` of the pipelines),
 :mod:`~gnet.md.packing` (:class:`Packing` and its folder format).
 """
 

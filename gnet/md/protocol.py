@@ -51,6 +51,10 @@ stage, pressure ratio, Π₀, seed and (``from_search``) the start of the Π₀ 
 run; otherwise a warning names the folder and what failed, and the stage is computed
 again. The run holds the lock of ``out`` (:func:`gnet._files.folder_lock`): a
 second run on the folder is refused.
+
+Pipelines: :func:`realization` is the :func:`gnet.ensemble.run` task of one staged run
+(``gnet paper``, ``gnet study``), :func:`cache_key` the key of its saved results, and
+:data:`VERSION` the protocol's version, in that key and in the pipelines' stage folders.
 """
 
 from __future__ import annotations
@@ -83,6 +87,12 @@ log = logging.getLogger(__name__)
 
 #: The paper's pressures, in units of Π₀.
 DEFAULT_STAGES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 35, 50, 100)
+
+#: Version of the protocol of :func:`compress` (rest criterion, quench, the Π₀ stage,
+#: the checkpoint format of stages and realizations): part of :func:`cache_key` and of
+#: the folders the pipelines keep stages in, so that stages of another protocol are
+#: never reused. Bump it when a stage's result or its saved form changes.
+VERSION = 4
 
 
 @dataclasses.dataclass(frozen=True)
@@ -483,3 +493,30 @@ def _find_pi0(state0, params, criterion, pi0, outdir, progress):
         write_text(ref, json.dumps({"pi0": pi0, "target_delta_R": DELTA_R0,
                                     "iterations": calib}, indent=2))
     return pi0, calib, search
+
+
+def realization(ss, index: int = 0, *, out: str, n: int, law: str, stages,
+                mu: float | None = None, protocol: str | None = None) -> list[str]:
+    """One staged MD run (:func:`compress`, radii from ``ss``) saved under
+    ``out/realizationKKK``; returns the stage folders relative to ``out`` (the
+    :func:`gnet.ensemble.run` task of ``gnet paper`` and ``gnet study``). Finished stages
+    already on disk are read, not simulated again.
+
+    ``mu`` (friction coefficient) and ``protocol`` (``"quench"``: gnet's rest, the
+    paper's kinetic criterion then the FIRE quench; ``"kinetic"``: the kinetic criterion
+    alone) default to :class:`gnet.md.MDParams` and :class:`RestCriterion`."""
+    rel = f"realization{index:03d}"
+    params = None if mu is None else MDParams(law=law, mu=mu)
+    criterion = None if protocol is None else RestCriterion(quench=protocol == "quench")
+    packs = compress(n, law=law, seed=ss, stages=tuple(stages), params=params,
+                     criterion=criterion, out=Path(out) / rel, progress=False)
+    return [f"{rel}/{stage_name(p.meta['stage'], p.meta['pressure_ratio'])}" for p in packs]
+
+
+def cache_key(n: int, law: str, stages) -> dict:
+    """The key of saved :func:`realization` results with the default parameters and rest
+    criterion (:func:`gnet.ensemble.run`): the arguments, :data:`VERSION`, and every
+    parameter of :class:`gnet.md.MDParams` and :class:`RestCriterion`."""
+    return {"model": "gnet.md.compress", "n": n, "law": law, "stages": list(stages),
+            "protocol": VERSION, "params": MDParams(law=law).to_dict(),
+            "criterion": RestCriterion().to_dict()}

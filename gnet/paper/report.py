@@ -1,0 +1,104 @@
+"""The report of ``gnet paper``: the claims table (``claims.csv``) and ``report.md``, and
+the verdict counts that head both the report and the command's last line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pandas as pd
+
+from gnet import __version__
+from gnet._files import write_frame, write_text
+from gnet.paper.presets import Preset
+from gnet.schema import conform
+from gnet.seeds import SEED_SET_STRIDE
+
+__all__ = ["build_report", "counts_text", "verdict_counts"]
+
+
+def _md_cell(text) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def verdict_counts(table: pd.DataFrame) -> dict:
+    """Counts of the verdicts of the result rows and of the input rows of a claims table
+    (:func:`gnet.claims.evaluate`): ``{"results": {verdict: n}, "inputs": {verdict: n}}``."""
+    res = table[table["table"] == "result"]["verdict"].value_counts()
+    inp = table[table["table"] == "input"]["verdict"].value_counts()
+    from gnet.claims import VERDICTS
+
+    return {"results": {v: int(res.get(v, 0)) for v in VERDICTS},
+            "inputs": {k: int(v) for k, v in inp.items()}}
+
+
+def counts_text(counts: dict) -> str:
+    """One line: the result verdicts (the headline) and the input rows."""
+    r = counts["results"]
+    n = sum(r.values())
+    inputs = ", ".join(f"{v} {k}" for k, v in counts["inputs"].items())
+    return (f"{n} results: {r['agrees']} agree, {r['inconclusive']} inconclusive, "
+            f"{r['disagrees']} disagree, {r['not comparable']} not comparable "
+            f"(inputs and set-up, not counted: {inputs})")
+
+
+def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.DataFrame, Path]:
+    """Evaluate every claim of :mod:`gnet.claims`, write ``claims.csv`` and ``report.md``
+    into ``out``; returns the claims table and the report's path.
+
+    ``report.md`` holds the headline (verdict counts of the results only), the rule, the
+    results table, the table of inputs and set-up (used / reduced in this preset / fixed
+    by calibration), then the figures. Every row shows its notes, including what was
+    checked."""
+    from gnet import claims as claims_mod
+
+    out = Path(out)
+    table = claims_mod.evaluate(tables, preset)
+    write_frame(conform("paper/claims.csv", table), out / "claims.csv")
+    counts = verdict_counts(table)
+    set_cols = [c for c in table.columns if c.startswith("verdict_set")]
+    seed = info.get("seed", 0)
+    lines = [
+        f"# gnet paper report: Nguyen & Coppersmith (2000), preset `{preset.name}`, "
+        f"seed {seed}",
+        "",
+        f"gnet {info.get('gnet', __version__)}; computation time "
+        f"{info.get('total_seconds', float('nan')):.0f} s "
+        "(sum of the parts, as first computed; see run.json).",
+        "",
+        "Preset: " + ", ".join(f"{k} = {v}" for k, v in preset.to_dict().items()
+                               if k != "name"),
+        "",
+        f"Verdicts: {counts_text(counts)}.",
+        "",
+        claims_mod.RULE,
+        "",
+    ]
+    if set_cols:
+        lines += [f"The lattice parts were run for {len(set_cols) + 1} independent seed sets "
+                  f"(root seeds {seed} + s x {SEED_SET_STRIDE}); every result is evaluated on "
+                  "each, and a result whose verdict differs between sets is inconclusive. "
+                  "MD and Sec. V rows use set 0 (their crossover-based rows are re-evaluated).",
+                  ""]
+    head = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + \
+        ["how gnet measures it / notes"]
+    cols = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + ["notes"]
+    for title, which, h, cc in (
+            ("## Results", "result", head, cols),
+            ("## Inputs and set-up (not results: used, reduced in this preset, or fixed by "
+             "calibration)", "input", [x for x in head if not x.startswith("verdict_set")],
+             [x for x in cols if not x.startswith("verdict_set")])):
+        lines += [title, "", "| " + " | ".join(h) + " |", "|" + "---|" * len(h)]
+        for _, r in table[table["table"] == which].iterrows():
+            lines.append("| " + " | ".join(_md_cell(r[c]) for c in cc) + " |")
+        lines.append("")
+    figs = tables.get("figures")
+    lines += ["## Figures", ""]
+    if figs is not None and not figs.empty:
+        for _, f in figs.iterrows():
+            lines += [f"### {f['label']}: {f['title']}", "",
+                      f"![{f['label']}](figures/{f['name']}.png) "
+                      f"([PDF](figures/{f['name']}.pdf))", ""]
+    lines += ["Fig. \"lattice\" (the diamond network) is a schematic without data; "
+              "it is not drawn.", ""]
+    path = write_text(out / "report.md", "\n".join(lines))
+    return table, path

@@ -36,7 +36,7 @@
 
   A stage that reaches ``max_steps`` (MD) or ``quench_max_steps`` (FIRE) is saved
   with ``met`` = "max_steps" or ``quench`` = "max_steps" in its record, and a warning.
-  ``quench=False`` gives part (1) alone (gnet before the quench).
+  ``quench=False`` gives part (1) alone.
 
 Checkpoints: with ``out``, every finished stage is written as a packing folder
 (``stageKK_xR``, :meth:`gnet.md.Packing.write`: its ``meta.json`` carries the sha256 of
@@ -354,8 +354,8 @@ def compress(n: int = 1024, *, law: str = "linear", seed=0, stages=DEFAULT_STAGE
         When Π₀ is searched (``pi0`` None, staged): "search" (default) takes the last
         rest state of the search, a packing at rest at exactly Π₀ with δR within the
         search's tolerance, as the Π₀ stage (its ``stage_steps`` count every MD step
-        of the search); "initial" compresses the initial configuration at Π₀ once more,
-        as gnet did before (2–2.7× the steps; ``benchmarks/md.md`` shows that the
+        of the search); "initial" compresses the initial configuration at Π₀ once more
+        (2–2.7× the steps; ``benchmarks/md.md`` shows that the
         statistics of the two agree). Ignored with ``pi0`` given or ``direct``:
         the Π₀ stage then starts from the initial configuration.
     progress : bool

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet.io import write_packing
+from gnet.io import write_gnet
 from gnet.packings import triangular_packing
 
 
@@ -50,7 +50,7 @@ def main() -> int:
     root = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="gnet-bench-"))
     t0 = time.perf_counter()
     net = synthetic(args.side)
-    write_packing(net, root / "packing")
+    write_gnet(net, root / "packing")
     t_gen = time.perf_counter() - t0
     t0 = time.perf_counter()
     pd.read_csv(root / "packing" / "particles.csv")

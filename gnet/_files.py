@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import contextlib
+import gzip
 import logging
 import os
 import re
@@ -59,10 +60,16 @@ def atomic_path(path):
 
 
 def write_text(path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically and return the path."""
+    """Write ``text`` to ``path`` atomically and return the path; a ``.gz`` suffix
+    compresses it with gzip."""
+    path = Path(path)
     with atomic_path(path) as tmp:
-        Path(tmp).write_text(text)
-    return Path(path)
+        if path.suffix == ".gz":
+            with gzip.open(tmp, "wt") as fh:
+                fh.write(text)
+        else:
+            Path(tmp).write_text(text)
+    return path
 
 
 def write_frame(frame, path, **to_csv_kwargs) -> Path:

@@ -289,7 +289,7 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("K1", "float", "1", "K1(r): mean f_i f_j of bottom-wall discs at distance r, f "
        "normalized by its mean (NaN where the bin has no pair)"),
     _c("K1_err", "float", "1", "standard error of K1 over packings"),
-    # gnet packing folder (gnet md, gnet.io.write_packing)
+    # gnet packing folder (gnet md, gnet.io.write_gnet)
     _c("theta", "float", "rad", "disc orientation"),
     _c("vx", "float", "a_D/√(m_D/K)", "velocity, x"),
     _c("vy", "float", "a_D/√(m_D/K)", "velocity, y (down)"),

@@ -184,12 +184,12 @@ def test_packings_csv_records_what_the_reader_did(tmp_path):
 
 
 def test_no_wall_contacts_is_warned(tmp_path, caplog):
-    from gnet.io import write_packing
+    from gnet.io import write_gnet
     from gnet.packings import triangular_packing
 
     tri = triangular_packing(8, 6)
     disc = tri.j < 48
-    write_packing(tri.replace(i=tri.i[disc], j=tri.j[disc], force=tri.force[disc],
+    write_gnet(tri.replace(i=tri.i[disc], j=tri.j[disc], force=tri.force[disc],
                               stiffness=tri.stiffness[disc]),
                   tmp_path / "nowalls")
     assert main(["analyze", str(tmp_path / "nowalls"), "--out", str(tmp_path / "o"),
@@ -211,7 +211,7 @@ def _column(top_wall: bool, n=4):
 
 def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     from gnet.analysis import packing as pk
-    from gnet.io import write_packing
+    from gnet.io import write_gnet
 
     col = _column(top_wall=True)
     with pytest.raises(ValueError, match=r"^packing 0: net: after iteratively removing discs "
@@ -247,7 +247,7 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
         pk.packing_tables([free], friction="no")  # all at once: not where it started
     n, why = pk.rattler_rule(free)  # auto: a free surface means the weight holds the discs
     assert n == 2 and "free surface" in why
-    write_packing(col, tmp_path / "column")
+    write_gnet(col, tmp_path / "column")
     base = ["analyze", str(tmp_path / "column"), "--no-figures"]
     assert main(base + ["--out", str(tmp_path / "o3")]) == 2
     assert "for frictional packings use --friction yes" in capsys.readouterr().err

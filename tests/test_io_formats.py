@@ -19,10 +19,10 @@ from gnet.io import (
     read_mercury,
     read_packing,
     read_pegs,
+    write_gnet,
     write_graphml,
     write_lammps,
     write_mercury,
-    write_packing,
     write_pegs,
     write_table,
 )
@@ -48,7 +48,7 @@ def same_packing(a, b, atol=1e-12):
 
 # ---------------------------------------------------------------------- round trips
 def test_gnet_round_trip_bit_for_bit(md, tmp_path):
-    write_packing(md, tmp_path / "p")
+    write_gnet(md, tmp_path / "p")
     back = read_gnet(tmp_path / "p")
     np.testing.assert_array_equal(back.pos, md.pos)
     np.testing.assert_array_equal(back.force, md.force)
@@ -248,7 +248,7 @@ def test_lammps_y_periodic_crossing_contact_is_refused(tmp_path):
 
 # ---------------------------------------------------------------------- gnet format errors
 def test_gnet_bad_files(md, tmp_path):
-    d = write_packing(md, tmp_path / "p")
+    d = write_gnet(md, tmp_path / "p")
     lines = (d / "contacts.csv").read_text().splitlines()
     bad = "3,x" + ",0" * (lines[0].count(",") - 1)
     (d / "contacts.csv").write_text("\n".join(lines[:5] + [bad] + lines[6:]) + "\n")
@@ -308,7 +308,7 @@ def test_truncated_gnet_files_are_refused(md, tmp_path):
     (d / "contacts.csv").write_bytes(craw[:-2])
     with pytest.raises(FileFormatError, match="contacts.csv: line .*does not end with a newline"):
         read_gnet(d)
-    w = write_packing(md, tmp_path / "w")
+    w = write_gnet(md, tmp_path / "w")
     meta = json.loads((w / "meta.json").read_text())
     assert meta["n_particles"] == 256 and meta["n_contacts"] == md.n_edges
     wraw = (w / "contacts.csv").read_bytes()
@@ -322,7 +322,7 @@ def test_truncated_gnet_files_are_refused(md, tmp_path):
     (w / "meta.json").write_text(json.dumps(meta))
     with pytest.raises(FileFormatError, match="n_particles must be a non-negative integer"):
         read_gnet(w)
-    assert "n_contacts" not in read_gnet(write_packing(md, tmp_path / "x")).meta
+    assert "n_contacts" not in read_gnet(write_gnet(md, tmp_path / "x")).meta
 
 
 def test_truncated_mercury_and_lammps_files_are_refused(md, tmp_path):
@@ -342,7 +342,7 @@ def test_truncated_mercury_and_lammps_files_are_refused(md, tmp_path):
 
 
 def test_gnet_swapped_walls_are_refused(md, tmp_path):
-    d = write_packing(md, tmp_path / "p")
+    d = write_gnet(md, tmp_path / "p")
     meta = json.loads((d / "meta.json").read_text())
     top, bottom = meta["walls"]["top"], meta["walls"]["bottom"]
     meta["walls"] = {"top": bottom, "bottom": top}
@@ -409,46 +409,46 @@ def test_read_packing_options_are_checked(md, tmp_path):
 
 def test_gnet_triangular_round_trip_keeps_walls(tmp_path):
     net = triangular_packing(6, 4)
-    back = read_gnet(write_packing(net, tmp_path / "t"))
+    back = read_gnet(write_gnet(net, tmp_path / "t"))
     same_packing(net, back)
     np.testing.assert_allclose(back.pos[-2:], net.pos[-2:])
 
 
 def test_tables_round_trip_extra_columns_and_refuse_bad_tables(tmp_path):
-    from gnet.io.gnet_csv import read_tables, write_tables
+    from gnet.io.gnet_csv import read_gnet_tables, write_gnet_tables
 
     md = read_packing(DATA / "gnet" / "P1")
-    t = read_tables(DATA / "gnet" / "P1", particle_columns=("theta", "vx", "vy", "omega"))
+    t = read_gnet_tables(DATA / "gnet" / "P1", particle_columns=("theta", "vx", "vy", "omega"))
     assert list(t.particles.columns) == ["id", "x", "y", "radius", "theta", "vx", "vy", "omega"]
     assert t.particles["id"].dtype == np.int64 and t.contacts["j"].dtype == np.int64
     np.testing.assert_array_equal(t.network.force, md.force)
-    assert list(read_tables(DATA / "gnet" / "P1").particles.columns) == ["id", "x", "y", "radius"]
+    assert list(read_gnet_tables(DATA / "gnet" / "P1").particles.columns) == ["id", "x", "y", "radius"]
     parts = t.particles.assign(vx=np.linspace(-1, 1, len(t.particles)) / 3)
-    d = write_tables(tmp_path / "t", parts, t.contacts, {**t.meta, "format": "x", "n_contacts": 1})
-    back = read_tables(d, particle_columns=("vx", "omega"))
+    d = write_gnet_tables(parts, t.contacts, tmp_path / "t", {**t.meta, "format": "x", "n_contacts": 1})
+    back = read_gnet_tables(d, particle_columns=("vx", "omega"))
     pd.testing.assert_frame_equal(back.particles, parts[["id", "x", "y", "radius", "vx", "omega"]])
     pd.testing.assert_frame_equal(back.contacts, t.contacts)
     assert back.meta["format"] == "gnet-packing" and back.meta["n_contacts"] == len(t.contacts)
     with pytest.raises(ValueError, match=r"particles must start with the columns \['id', 'x'"):
-        write_tables(tmp_path / "u", parts[["x", "id", "y", "radius"]], t.contacts)
+        write_gnet_tables(parts[["x", "id", "y", "radius"]], t.contacts, tmp_path / "u")
     with pytest.raises(ValueError, match=r"contacts columns after .* must be among"):
-        write_tables(tmp_path / "u", parts, t.contacts.assign(colour=1.0))
+        write_gnet_tables(parts, t.contacts.assign(colour=1.0), tmp_path / "u")
     with pytest.raises(ValueError, match="particle_columns: .*'x'"):
-        read_tables(d, particle_columns=("x",))
+        read_gnet_tables(d, particle_columns=("x",))
 
 
 def test_an_interrupted_rewrite_leaves_no_meta_json(tmp_path, monkeypatch):
-    from gnet.io.gnet_csv import read_tables, write_tables
+    from gnet.io.gnet_csv import read_gnet_tables, write_gnet_tables
 
-    t = read_tables(DATA / "gnet" / "P1")
-    d = write_tables(tmp_path / "p", t.particles, t.contacts, t.meta)
+    t = read_gnet_tables(DATA / "gnet" / "P1")
+    d = write_gnet_tables(t.particles, t.contacts, tmp_path / "p", t.meta)
 
     def fail(*args, **kwargs):
         raise OSError("disk full")
 
     monkeypatch.setattr(pd.DataFrame, "to_csv", fail)
     with pytest.raises(OSError, match="disk full"):
-        write_tables(d, t.particles, t.contacts, t.meta)
+        write_gnet_tables(t.particles, t.contacts, d, t.meta)
     assert not (d / "meta.json").exists()  # an unfinished write, not a stale folder
     assert sorted(p.name for p in d.iterdir()) == ["contacts.csv", "particles.csv"]
 
@@ -476,22 +476,24 @@ def test_open_wall_pairs_are_dropped_by_assemble_itself():
     zero-force wall contact whose surfaces are apart (a negative overlap from the
     reader, or without overlaps a centre further than its radius from the wall plane)
     is dropped and counted; one that touches, or that carries a force, is kept."""
-    from gnet.io._assemble import assemble
+    from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble
     from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID
 
     # three discs of radius 1 in a row at y = 1; the bottom wall plane at y = 2.5, the
     # top one at y = -0.5 (y down): the discs are 1.5 from both, a gap of 0.5
-    kw = dict(path="mem", ids=[1, 2, 3], pos=[[0.0, 1.0], [2.0, 1.0], [4.0, 1.0]],
-              radius=[1.0, 1.0, 1.0], particle_lines=[1, 2, 3], wall_y=(-0.5, 2.5))
+    particles = ParticleTable(path="mem", ids=[1, 2, 3], pos=[[0.0, 1.0], [2.0, 1.0], [4.0, 1.0]],
+                              radius=[1.0, 1.0, 1.0], lines=[1, 2, 3])
+    walls = Geometry(wall_y=(-0.5, 2.5))
     ci, cj = [1, 1, 2, 3, 1], [2, BOTTOM_WALL_ID, BOTTOM_WALL_ID, TOP_WALL_ID, TOP_WALL_ID]
     fn = [0.5, 0.0, 0.2, 0.0, 0.0]
-    flat = assemble(ci=ci, cj=cj, fn=fn, contact_lines=[1, 2, 3, 4, 5], **kw)
+    rows = dict(path="mem", ci=ci, cj=cj, fn=fn, lines=[1, 2, 3, 4, 5])
+    flat = assemble(particles, ContactTable(**rows), walls)
     # the three force-free wall contacts 1.5 from a plane are open; the loaded one stays
     assert flat.n_edges == 2 and flat.meta["open_pairs_dropped"] == 3
     assert flat.meta["open_wall_pairs_dropped"] == 3 and sorted(flat.force) == [0.2, 0.5]
     # with the reader's overlaps (its own wall shape), only a negative one is a gap
-    given = assemble(ci=ci, cj=cj, fn=fn, contact_lines=[1, 2, 3, 4, 5],
-                     overlap=[0.01, -0.1, 0.0, 0.0, -1e-9], **kw)
+    given = assemble(particles, ContactTable(**rows, overlap=[0.01, -0.1, 0.0, 0.0, -1e-9]),
+                     walls)
     assert given.n_edges == 3 and given.meta["open_wall_pairs_dropped"] == 2
     assert sorted(given.force) == [0.0, 0.2, 0.5]  # disc 3's touching top contact is kept
     assert (given.overlap >= 0).all()

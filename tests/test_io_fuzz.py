@@ -9,7 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gnet.io import read_packing, write_lammps, write_mercury, write_packing, write_pegs
+from gnet.io import read_packing, write_gnet, write_lammps, write_mercury, write_pegs
 from gnet.network import ForceNetwork
 from gnet.packings import triangular_packing
 
@@ -21,7 +21,7 @@ SETTINGS = settings(max_examples=30, deadline=None,
 def samples(tmp_path_factory):
     root = tmp_path_factory.mktemp("fuzz")
     net = triangular_packing(4, 3)
-    write_packing(net, root / "gnet")
+    write_gnet(net, root / "gnet")
     (root / "lammps").mkdir()
     write_lammps(net, root / "lammps" / "p.dump", root / "lammps" / "c.local")
     (root / "mercury").mkdir()

@@ -1,6 +1,6 @@
 """The tables of every real LAMMPS fixture (data/lammps_real/*), pinned bit for bit.
 
-A change to the shared reading mechanism (gnet.io._assemble) or to the analysis must
+A change to the shared reading mechanism (gnet.io.assemble) or to the analysis must
 leave them unchanged; the hashes were taken before the open-pair gap check moved from
 gnet.io.lammps into assemble (issue 15 follow-up)."""
 

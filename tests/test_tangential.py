@@ -24,8 +24,8 @@ from gnet.io import (
     read_lammps,
     read_packing,
     read_pegs,
+    write_gnet,
     write_mercury,
-    write_packing,
 )
 from gnet.network import split_force
 
@@ -115,7 +115,7 @@ def test_csv_and_networkx_round_trips(tmp_path, spheres):
     with pytest.raises(ValueError, match="from_networkx: edge attribute 'ft' is on some edges"):
         ForceNetwork.from_networkx(g)
     # gnet's packing format: contacts.csv ft_x ft_y ft_z on particle i, bit for bit
-    folder = write_packing(net, tmp_path / "pk")
+    folder = write_gnet(net, tmp_path / "pk")
     c = pd.read_csv(folder / "contacts.csv")
     assert {"ft_x", "ft_y", "ft_z"} <= set(c.columns)
     again = read_packing(folder)

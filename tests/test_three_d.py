@@ -25,7 +25,7 @@ from gnet.analysis.packing import (
     scalar_model,
 )
 from gnet.io import read_packing
-from gnet.io.gnet_csv import read_gnet, write_packing
+from gnet.io.gnet_csv import read_gnet, write_gnet
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, packing_network
 from gnet.packings import triangular_packing
 
@@ -143,7 +143,7 @@ def test_csv_networkx_round_trips_keep_3d(tmp_path):
         np.testing.assert_array_equal(other.pos, net.pos)
         assert (other.axis, other.box_x, other.box_y) == (2, 4.0, 4.0)
         np.testing.assert_array_equal(other.force, net.force)
-    read = read_gnet(write_packing(net, tmp_path / "p"))
+    read = read_gnet(write_gnet(net, tmp_path / "p"))
     assert read.dim == 3 and read.axis == 2 and (read.box_x, read.box_y) == (4.0, 4.0)
     np.testing.assert_array_equal(read.pos, net.pos)
     pd.testing.assert_frame_equal(gnet.node_forces(read), gnet.node_forces(net))
@@ -339,14 +339,14 @@ def test_bad_dimension_and_axis_are_refused_with_the_fix():
 
 def test_bad_3d_files_are_refused(tmp_path):
     net, *_ = bcc_stack(nx=2, ny=2, nz=3)
-    folder = write_packing(net, tmp_path / "p")
+    folder = write_gnet(net, tmp_path / "p")
     with pytest.raises(ValueError, match="the compression axis of a 3D gnet packing is z"):
         read_gnet(folder, down="+y")
     meta = (folder / "meta.json").read_text().replace('"dim": 3', '"dim": 2')
     (folder / "meta.json").write_text(meta)
     with pytest.raises(gnet.io.FileFormatError, match=r"dim is 2, but particles.csv has z"):
         read_gnet(folder)
-    two = write_packing(read_packing("data/gnet/P1"), tmp_path / "two")
+    two = write_gnet(read_packing("data/gnet/P1"), tmp_path / "two")
     with pytest.raises(ValueError, match="'\\+z'/'-z' name the axis of a 3D packing"):
         read_gnet(two, down="+z")
 

@@ -36,6 +36,8 @@ def register(subparsers) -> None:
     import argparse
 
     from gnet.io import lammps, mercury, pegs
+    from gnet.io.policies import DOWNS, DOWNS_3D, NEGATIVE_FORCES
+    from gnet.io.registry import FORMATS
 
     recipes = "\n\n".join(m.RECIPE for m in (lammps, mercury, pegs))
     p = subparsers.add_parser(
@@ -48,12 +50,12 @@ def register(subparsers) -> None:
         "  gnet analyze data/mercury_real/flat --periodic-x --out results/mercury\n"
         "  gnet analyze data/lammps_real/fix_walls --wall-columns f_floor --out results/lammps")
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
-    p.add_argument("--format", default="auto", choices=("auto", "gnet", "lammps", "mercury", "pegs"),
+    p.add_argument("--format", default="auto", choices=FORMATS,
                    help="file format of every PATH; auto tells it from the files")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--contacts", help="contact file (LAMMPS dump local, .fstat, PeGS adjacency) "
                    "when PATH is a single file")
-    p.add_argument("--down", choices=("+y", "-y", "+z", "-z"), default=None,
+    p.add_argument("--down", choices=tuple(dict.fromkeys(DOWNS + DOWNS_3D)), default=None,
                    help="direction of 'down' in the files (write --down=-y); default: the "
                    "format's convention (+y gnet/PeGS, -y LAMMPS/MercuryDPM)")
     p.add_argument("--pressure-from", choices=("meta", "name"), default=None,
@@ -69,7 +71,7 @@ def register(subparsers) -> None:
     p.add_argument("--min-contacts", type=int, default=None,
                    help="set the rattler rule directly: fewer force-bearing contacts make a "
                    "rattler (overrides --friction)")
-    p.add_argument("--negative-forces", choices=("zero", "drop", "error"), default="zero",
+    p.add_argument("--negative-forces", choices=NEGATIVE_FORCES, default="zero",
                    help="tensile (negative) normal forces, which LAMMPS and MercuryDPM write "
                    "for damped separating contacts and PeGS2 for f·cos α with |α| > π/2: "
                    "'zero' (default) keeps the contact as touching but carrying no "
@@ -113,51 +115,31 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
+#: The ``gnet analyze`` option of a reader option whose name differs from it.
+_OPTION_FLAGS = {"columns": "local_columns"}
+
+
 def _reader_options(args) -> dict:
+    """The reader options given on the command line (every option of
+    :func:`gnet.io.registry.all_options` the CLI has; unset and empty ones left out)."""
+    from gnet.io.lammps import parse_columns
+    from gnet.io.registry import all_options
+
     opts = {}
-    if args.wall_types:
-        try:
-            opts["wall_types"] = [int(t) for t in args.wall_types.split(",") if t.strip()]
-        except ValueError:
-            raise ValueError(f"--wall-types: expected integers separated by commas, got "
-                             f"{args.wall_types!r}") from None
-    if args.wall_columns:
-        opts["wall_columns"] = args.wall_columns
-    if args.timestep is not None:
-        opts["timestep"] = args.timestep
-    if args.local_columns:
-        from gnet.io.lammps import parse_columns
-
-        opts["columns"] = parse_columns(args.local_columns, "--local-columns")
-    if args.time is not None:
-        opts["time"] = args.time
-    if args.periodic_x:
-        opts["periodic_x"] = True
-    if args.periodic_y:
-        opts["periodic_y"] = True
-    if args.fixed_as_wall:
-        opts["fixed_as_wall"] = True
-    if args.frame is not None:
-        opts["frame"] = args.frame
-    if args.scale is not None:
-        opts["scale"] = args.scale
-    if args.box_x is not None:
-        opts["box_x"] = args.box_x
+    for name in all_options():
+        value = getattr(args, _OPTION_FLAGS.get(name, name), None)
+        if value is None or value is False or value == "":
+            continue
+        if name == "wall_types":
+            try:
+                value = [int(t) for t in value.split(",") if t.strip()]
+            except ValueError:
+                raise ValueError(f"--wall-types: expected integers separated by commas, got "
+                                 f"{args.wall_types!r}") from None
+        elif name == "columns":
+            value = parse_columns(value, "--local-columns")
+        opts[name] = value
     return opts
-
-
-def _gap_tolerance(text: str):
-    """--gap-tolerance: 'off' (or 'none') is None, otherwise the library's rule applies
-    (a finite number >= 0; :func:`gnet.io._assemble.check_gap_tolerance`)."""
-    from gnet.io._assemble import check_gap_tolerance
-
-    if str(text).strip().lower() in ("off", "none"):
-        return None
-    try:
-        return check_gap_tolerance(float(text))
-    except ValueError:
-        raise ValueError(f"--gap-tolerance: expected a finite number >= 0 or 'off', got "
-                         f"{text!r}") from None
 
 
 def _pressure(net, path: Path, how: str | None):
@@ -286,6 +268,7 @@ def run(args) -> int:
     from gnet._files import ensure_out_dir
     from gnet.analysis.packing import packing_tables
     from gnet.io import read_packing, write_graphml, write_table
+    from gnet.io.policies import parse_gap_tolerance
 
     if args.min_contacts is not None and args.min_contacts < 1:
         raise ValueError(f"--min-contacts: expected an integer >= 1, got {args.min_contacts}")
@@ -297,7 +280,7 @@ def run(args) -> int:
         raise ValueError("--contacts: only with a single PATH (give folders holding both files "
                          "to analyse many packings)")
     opts = _reader_options(args)
-    gap = _gap_tolerance(args.gap_tolerance)
+    gap = parse_gap_tolerance(args.gap_tolerance)
     nets, pressures = [], []
     from tqdm import tqdm
 

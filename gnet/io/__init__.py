@@ -5,18 +5,27 @@
 centres + adjacency lists into a packing :class:`~gnet.ForceNetwork` (discs, then the
 bottom and the top wall node; y pointing down). Malformed input raises
 :class:`FileFormatError` (a ``ValueError``) naming the file and the line.
+
+Every format has a pair ``read_<format>(path, [contacts,] ...)`` /
+``write_<format>(net, path, [contacts,] ...)``, ``contacts`` being the separate contact
+file; :data:`READERS` lists the formats. The old names ``write_packing`` (now
+:func:`write_gnet`) and the keywords ``fstat=``, ``adjacency=``, ``centres=``,
+``particles=``, ``data=`` (now ``path``/``contacts``) still work for one release, with a
+``DeprecationWarning``.
 """
 
-from gnet.io._text import FileFormatError
-from gnet.io.gnet_csv import read_gnet, write_packing
+from gnet.io.gnet_csv import read_gnet, write_gnet, write_packing
 from gnet.io.lammps import read_lammps, write_lammps
 from gnet.io.mercury import read_mercury, write_mercury
 from gnet.io.pegs import read_pegs, write_pegs
-from gnet.io.reader import FORMATS, detect_format, read_packing
+from gnet.io.policies import ReadPolicy
+from gnet.io.reader import detect_format, read_packing
+from gnet.io.registry import FORMATS, READERS
 from gnet.io.tables import write_graphml, write_table
+from gnet.io.text import FileFormatError
 
 __all__ = [
-    "FORMATS", "FileFormatError", "detect_format", "read_gnet", "read_lammps", "read_mercury",
-    "read_packing", "read_pegs", "write_graphml", "write_lammps", "write_mercury", "write_packing",
-    "write_pegs", "write_table",
+    "FORMATS", "READERS", "FileFormatError", "ReadPolicy", "detect_format", "read_gnet",
+    "read_lammps", "read_mercury", "read_packing", "read_pegs", "write_gnet", "write_graphml",
+    "write_lammps", "write_mercury", "write_packing", "write_pegs", "write_table",
 ]

@@ -1,7 +1,7 @@
 """The gnet packing format: a folder with ``particles.csv``, ``contacts.csv``, ``meta.json``.
 
-This module owns the format: :func:`read_tables` / :func:`write_tables` read and write
-its three files with every check, and both :func:`read_gnet` / :func:`write_packing`
+This module owns the format: :func:`read_gnet_tables` / :func:`write_gnet_tables` read and write
+its three files with every check, and both :func:`read_gnet` / :func:`write_gnet`
 (a :class:`~gnet.ForceNetwork`) and ``gnet.md``'s ``Packing.read`` / ``Packing.write``
 (a simulation state, with velocities) are thin layers on them. The format (fixed in
 the project's API contract):
@@ -30,12 +30,13 @@ write, as ``gnet.md``'s resume treats it).
 Truncation: every CSV line ends with a newline (a file that does not is refused), and
 ``n_particles`` / ``n_contacts``, when present, must equal the numbers of rows of
 ``particles.csv`` / ``contacts.csv`` (a dropped last row is otherwise a valid file).
-:func:`write_tables` always records them; folders written without them still read.
+:func:`write_gnet_tables` always records them; folders written without them still read.
 """
 
 from __future__ import annotations
 
 import json
+import warnings
 from pathlib import Path
 from typing import NamedTuple
 
@@ -44,8 +45,10 @@ import pandas as pd
 
 from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet.analysis.packing import contact_overlap
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance
-from gnet.io._text import FileFormatError, integral, read_csv_table, read_text
+from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble
+from gnet.io.deprecated import alias
+from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
+from gnet.io.text import FileFormatError, integral, read_csv_table, read_text
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
 FILES = ("particles.csv", "contacts.csv", "meta.json")
@@ -61,7 +64,7 @@ FILE_KEYS = ("format", "version", "n_particles", "n_contacts")
 
 
 class GnetTables(NamedTuple):
-    """A gnet packing folder as read and checked by :func:`read_tables`.
+    """A gnet packing folder as read and checked by :func:`read_gnet_tables`.
 
     Attributes
     ----------
@@ -97,7 +100,7 @@ def read_gnet(path, *, down=None, gap_tolerance=GAP_TOLERANCE,
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
-        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+        Tensile normal forces: see :func:`gnet.io.assemble.assemble`.
 
     Returns
     -------
@@ -105,11 +108,11 @@ def read_gnet(path, *, down=None, gap_tolerance=GAP_TOLERANCE,
         Built by :func:`gnet.network.packing_network`; ``meta`` holds the meta.json
         entries plus ``format="gnet"`` and ``source``.
     """
-    return read_tables(path, down=down, gap_tolerance=gap_tolerance,
-                       negative_forces=negative_forces).network
+    return read_gnet_tables(path, down=down, gap_tolerance=gap_tolerance,
+                            negative_forces=negative_forces).network
 
 
-def read_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLERANCE,
+def read_gnet_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLERANCE,
                 negative_forces="zero") -> GnetTables:
     """Read and check a gnet packing folder: its tables, its meta.json and its network.
 
@@ -137,9 +140,8 @@ def read_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLER
     -------
     GnetTables
     """
-    if down is not None:
-        check_down(down, 3 if down in ("+z", "-z") else 2)
-    gap_tolerance = check_gap_tolerance(gap_tolerance)
+    check_down_option(down)
+    policy = ReadPolicy(gap_tolerance, negative_forces)
     extras = tuple(particle_columns)
     bad = [c for c in extras if not isinstance(c, str) or c in PARTICLE_COLUMNS]
     if bad:
@@ -227,13 +229,13 @@ def read_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_TOLER
     info["format"] = "gnet"
     if dim == 3:
         info["dim"] = 3
-    net = assemble(path=d / "particles.csv", contacts_path=d / "contacts.csv", ids=ids,
-                   pos=np.column_stack([p[k] for k in coords]), radius=p["radius"],
-                   particle_lines=plines, ci=ci, cj=cj, fn=c["fn"], contact_lines=clines,
-                   **boxes, wall_y=wall_y, overlap=c["overlap"], branch=branch, ft=ft,
-                   duplicates="error", gap_tolerance=gap_tolerance, down=down, meta=info,
-                   walls_path=d / "meta.json", negative_forces=negative_forces,
-                   stiffness=c.get("stiffness"))
+    net = assemble(
+        ParticleTable(path=d / "particles.csv", ids=ids, pos=np.column_stack([p[k] for k in coords]),
+                      radius=p["radius"], lines=plines),
+        ContactTable(path=d / "contacts.csv", ci=ci, cj=cj, fn=c["fn"], lines=clines,
+                     overlap=c["overlap"], branch=branch, ft=ft, stiffness=c.get("stiffness")),
+        Geometry(down=down, **boxes, wall_y=wall_y, walls_path=d / "meta.json"),
+        policy=policy, duplicates="error", meta=info)
     particles = pd.DataFrame({**p, "id": ids})
     contacts = pd.DataFrame({**c, "i": ci, "j": cj})
     return GnetTables(particles=particles, contacts=contacts, meta=meta, network=net)
@@ -256,7 +258,7 @@ def _read_meta(path: Path) -> dict:
 
 
 def _read_table(path: Path, required: tuple, optional: tuple) -> tuple[dict, np.ndarray]:
-    """:func:`~gnet.io._text.read_csv_table` for a table of the format, whose messages
+    """:func:`~gnet.io.text.read_csv_table` for a table of the format, whose messages
     also say what the format requires (a missing column; empty or non-numeric cells or
     a cut row, the marks of a truncated write)."""
     try:
@@ -292,14 +294,11 @@ def _check_count(d: Path, meta: dict, key: str, name: str, rows: np.ndarray) -> 
                               f"{want}" + (" (truncated file?)" if rows.size < want else ""), last)
 
 
-def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, meta=None) -> Path:
+def write_gnet_tables(particles: pd.DataFrame, contacts: pd.DataFrame, path, meta=None) -> Path:
     """Write a gnet packing folder from its tables (each file atomically, meta.json last).
 
     Parameters
     ----------
-    directory : path-like
-        Output folder (created). An existing ``meta.json`` is removed before the
-        tables are written, so an interrupted write leaves a folder without one.
     particles : DataFrame
         ``id`` (0..N−1), ``x``, ``y``, ``radius`` first (3D: ``id``, ``x``, ``y``, ``z``,
         ``radius``), then any optional columns (``theta``, ``vx``, ``vy``, ``omega``),
@@ -307,13 +306,16 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
     contacts : DataFrame
         ``i``, ``j``, ``fn``, ``overlap`` first, then any of ``dx``, ``dy``, ``dz``,
         ``stiffness``, ``ft_x``, ``ft_y``, ``ft_z``.
+    path : path-like
+        Output folder (created). An existing ``meta.json`` is removed before the
+        tables are written, so an interrupted write leaves a folder without one.
     meta : dict, optional
         meta.json entries; ``format``, ``version`` (first) and ``n_particles``,
         ``n_contacts`` (last, the numbers of rows written) are set here.
 
     Notes
     -----
-    Floats are written with 17 significant digits, so :func:`read_tables` restores
+    Floats are written with 17 significant digits, so :func:`read_gnet_tables` restores
     every value bit for bit.
     """
     three_d = isinstance(particles, pd.DataFrame) and "z" in particles.columns
@@ -321,17 +323,17 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
     for what, frame, first, allowed in (("particles", particles, first_p, None),
                                         ("contacts", contacts, CONTACT_COLUMNS, CONTACT_EXTRAS)):
         if not isinstance(frame, pd.DataFrame):
-            raise TypeError(f"write_tables: {what} must be a DataFrame, got {type(frame).__name__}")
+            raise TypeError(f"write_gnet_tables: {what} must be a DataFrame, got {type(frame).__name__}")
         cols = list(frame.columns)
         if tuple(cols[:len(first)]) != first:
-            raise ValueError(f"write_tables: {what} must start with the columns {list(first)}, "
+            raise ValueError(f"write_gnet_tables: {what} must start with the columns {list(first)}, "
                              f"has {cols}")
         if allowed is not None and any(c not in allowed for c in cols[len(first):]):
-            raise ValueError(f"write_tables: {what} columns after {list(first)} must be among "
+            raise ValueError(f"write_gnet_tables: {what} columns after {list(first)} must be among "
                              f"{list(allowed)}, has {cols}")
     if not np.array_equal(particles["id"].to_numpy(), np.arange(len(particles))):
-        raise ValueError("write_tables: particles.id must be 0..N-1 in order")
-    out = ensure_out_dir(directory)
+        raise ValueError("write_gnet_tables: particles.id must be 0..N-1 in order")
+    out = ensure_out_dir(path)
     (out / "meta.json").unlink(missing_ok=True)
     for name, frame in (("particles.csv", particles), ("contacts.csv", contacts)):
         with atomic_path(out / name) as tmp:
@@ -345,7 +347,7 @@ def write_tables(directory, particles: pd.DataFrame, contacts: pd.DataFrame, met
     return out
 
 
-def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
+def write_gnet(net: ForceNetwork, path, *, meta=None) -> Path:
     """Write a packing network in gnet's format (each file atomically).
 
     Parameters
@@ -353,7 +355,7 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     net : ForceNetwork
         A packing network as built by :func:`gnet.network.packing_network` (discs or
         spheres, then the bottom and top wall nodes); 3D networks need axis z.
-    directory : path-like
+    path : path-like
         Output folder (created).
     meta : dict, optional
         Extra meta.json entries (override ``net.meta``; ``n_particles`` and
@@ -362,17 +364,17 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     Notes
     -----
     Floats are written with 17 significant digits so that :func:`read_gnet` restores
-    positions and forces bit for bit (see :func:`write_tables`).
+    positions and forces bit for bit (see :func:`write_gnet_tables`).
     """
     if not isinstance(net, ForceNetwork):
-        raise TypeError(f"write_packing: expected a ForceNetwork, got {type(net).__name__}")
+        raise TypeError(f"write_gnet: expected a ForceNetwork, got {type(net).__name__}")
     if net.radius is None:
-        raise ValueError("write_packing: the network has no radii; it is not a packing")
+        raise ValueError("write_gnet: the network has no radii; it is not a packing")
     kind = net.kind
     disc = ~np.isin(kind, (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL)))
     nd = int(disc.sum())
     if not disc[:nd].all():
-        raise ValueError("write_packing: discs must be nodes 0..N-1 and walls after them "
+        raise ValueError("write_gnet: discs must be nodes 0..N-1 and walls after them "
                          "(build the network with gnet.network.packing_network)")
     code = np.arange(net.n_nodes)
     code[kind == NodeKind.BOTTOM_WALL] = BOTTOM_WALL_ID
@@ -383,10 +385,10 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
     i, j = np.where(swap, j, i), np.where(swap, i, j)
     d[swap] *= -1
     if (i < 0).any():
-        raise ValueError("write_packing: a contact joins the two walls")
+        raise ValueError("write_gnet: a contact joins the two walls")
     overlap = contact_overlap(net)
     if net.dim == 3 and net.axis != 2:
-        raise ValueError(f"write_packing: the compression axis is {'xyz'[net.axis]}; gnet's "
+        raise ValueError(f"write_gnet: the compression axis is {'xyz'[net.axis]}; gnet's "
                          "3D format has z as its axis (rebuild the network with axis=2, z "
                          "pointing down)")
     coords = "xyz"[: net.dim]
@@ -414,4 +416,17 @@ def write_packing(net: ForceNetwork, directory, *, meta=None) -> Path:
             walls[name] = float(net.pos[w[0], net.axis])
     info["walls"] = walls
     info.update(meta or {})
-    return write_tables(directory, parts, cont, info)
+    return write_gnet_tables(parts, cont, path, info)
+
+
+read_tables = alias(read_gnet_tables, "read_tables")
+
+
+def write_tables(directory, particles, contacts, meta=None) -> Path:
+    """Deprecated: use :func:`write_gnet_tables` (``particles, contacts, path``)."""
+    warnings.warn("write_tables is deprecated; use gnet.io.gnet_csv.write_gnet_tables "
+                  "(particles, contacts, path, meta)", DeprecationWarning, stacklevel=2)
+    return write_gnet_tables(particles, contacts, directory, meta)
+
+
+write_packing = alias(write_gnet, "write_packing")

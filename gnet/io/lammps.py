@@ -65,7 +65,7 @@ not), read with the roles ``tx ty tz`` (``tx ty`` in 2D; or ``colname`` ``tx``/`
 of ``fx fy fz`` when both are given. ``meta["tangential"]`` is true when ``fx fy (fz)``
 or ``tx ty (tz)`` were read; a wall-particle contact then carries, as its normal force,
 the axis part of the whole force (normal + tangential) on the grain, and its in-plane
-part as the tangential force (:func:`gnet.io._assemble.flat_wall_force`); a ``fix
+part as the tangential force (:func:`gnet.io.assemble.flat_wall_force`); a ``fix
 wall/gran`` contact likewise from the fix's force (fy, and fx as tangential).
 
 Walls from ``fix wall/gran`` never appear in ``pair/local``. With the fix's keyword
@@ -96,7 +96,7 @@ Choices
   are dropped and counted in ``meta["side_wall_contacts_dropped"]``.
 * Pairs listed at zero force whose surfaces are apart (``cutoff type``) are dropped and
   counted in ``meta["open_pairs_dropped"]``, pairs with a wall particle included
-  (``meta["open_wall_pairs_dropped"]``): :func:`gnet.io._assemble.assemble` does it,
+  (``meta["open_wall_pairs_dropped"]``): :func:`gnet.io.assemble.assemble` does it,
   a wall particle's gap given to it as a negative overlap.
 * dx/dy, when present, are checked (up to sign: LAMMPS writes x_i − x_j) against the
   minimum image of the positions; overlaps come from ``dist`` when present, otherwise
@@ -107,21 +107,26 @@ Choices
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
-from gnet.io._assemble import (
-    GAP_TOLERANCE,
+from gnet._files import write_text
+from gnet.io.assemble import (
+    ContactTable,
+    Geometry,
+    ParticleTable,
     assemble,
-    check_down,
-    check_gap_tolerance,
     flat_wall_force,
     lookup,
     unique_ids,
 )
-from gnet.io._text import FileFormatError, integral, parse_block, read_lines
+from gnet.io.deprecated import renamed_keywords
+from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
+from gnet.io.text import FileFormatError, integral, parse_block, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
 log = logging.getLogger(__name__)
@@ -457,7 +462,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
-        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+        Tensile normal forces: see :func:`gnet.io.assemble.assemble`.
     dimension : {"auto", 2, 3}
         2D discs or 3D spheres; "auto" (default): 3 when the dump's z column holds more
         than one value (module docstring).
@@ -474,94 +479,239 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         raise ValueError(f"dimension: expected 'auto', 2 or 3, got {dimension!r}")
     if down is not None:
         check_down(down, 2 if dimension == 2 else 3)
-    gap_tolerance = check_gap_tolerance(gap_tolerance)
+    policy = ReadPolicy(gap_tolerance, negative_forces)
     if contacts is None:
         raise ValueError("contacts: the LAMMPS reader needs the dump local file of contacts "
                          "(compute property/local patom1 patom2 + compute pair/local force); "
                          "pass contacts=")
     lines = read_lines(path)
     snap = _pick(path, snapshots(path, lines, "ATOMS"), timestep)
-    cols = snap["columns"]
-    head = snap["header_line"]
+    p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
+    if wall_columns is not None and p.dim == 3:
+        raise ValueError("wall_columns: fix wall/gran contacts are read from 2D dumps only; "
+                         "for a 3D packing build the walls from particles of their own type "
+                         "and pass wall_types (--wall-types)")
+    specs = (_wall_specs(path, p.columns, wall_columns, p.header_line)
+             if wall_columns is not None else [])
+    _check_radii(p)
+    clines_all = read_lines(contacts)
+    csnap = _pick(contacts, snapshots(contacts, clines_all, "ENTRIES"), snap["timestep"])
+    c = parse_contacts(contacts, clines_all, csnap, columns, p)
+    meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
+            "wall_types": list(p.wall_types), "dimension": p.dim}
+    table, top, n_particle_walls = particle_wall_contacts(p, c, meta)
+    fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
+    if specs:
+        table, fix_y = _with_fix_walls(p, table, specs, meta)
+    wall_y = _wall_positions(p, top, fix_y, bool(specs))
+    sources = [s for s, n in (("particles", n_particle_walls),
+                              ("fix", meta.get("wall_fix_contacts", 0))) if n]
+    meta["wall_contacts_source"] = "+".join(sources) or "none"
+    if not sources:
+        _warn_no_walls(path, p.columns, p.types, p.wall_types, specs)
+    disc = ~p.is_wall
+    particles = ParticleTable(path=path, ids=p.ids[disc], pos=p.pos[disc], radius=p.radius[disc],
+                              lines=p.lines[disc])
+    boxes = {f"box_{x}": tuple(p.bounds[k]) if p.periodic[k] else None
+             for k, x in enumerate("xyz"[:p.dim])}
+    return assemble(particles, table, Geometry(down=p.down, wall_y=wall_y, **boxes),
+                    policy=policy, duplicates="error", meta=meta)
 
-    def col(*names, required=True):
-        for nm in names:
-            if nm in cols:
-                return nm
-        if required:
-            raise FileFormatError(path, f"'ITEM: ATOMS' has none of the columns {list(names)}; "
-                                  f"it has {cols}", head)
-        return None
 
+@dataclass(frozen=True, kw_only=True)
+class DumpParticles:
+    """One snapshot of a ``dump custom``, parsed (file frame, every atom, walls included).
+
+    Attributes
+    ----------
+    path : path-like
+    ids : (N,) int
+        Atom ids (unique).
+    pos : (N, dim) float
+        Centres, scaled coordinates multiplied out with the box.
+    radius : (N,) float
+        Radii (``diameter`` halved).
+    lines : (N,) int
+        1-based line of every atom.
+    types : (N,) int or None
+        Atom types, when the dump has them.
+    wall_types : tuple of int
+        The wall particles' types; ``is_wall`` (N,) bool marks their atoms.
+    bounds : (3, 2) float
+        The box, (lo, hi) per direction; ``periodic`` (dim,) bool says which are ``pp``.
+    columns : list of str
+        The ATOMS columns; ``data`` (N, m) float their values; ``header_line`` the
+        1-based line of ``ITEM: ATOMS``.
+    dim : {2, 3}
+        The dimension read; ``down`` the direction of the compression axis, checked.
+    """
+
+    path: object
+    ids: np.ndarray
+    pos: np.ndarray
+    radius: np.ndarray
+    lines: np.ndarray
+    types: np.ndarray | None
+    wall_types: tuple
+    is_wall: np.ndarray
+    bounds: np.ndarray
+    periodic: list
+    columns: list
+    data: np.ndarray
+    header_line: int
+    dim: int
+    down: str
+
+    @property
+    def ax(self) -> int:
+        """Index of the compression axis (0, 1, 2 for x, y, z)."""
+        return "xyz".index(self.down[1])
+
+
+def _column(path, cols, head, *names, required=True):
+    """The first of ``names`` that is an ATOMS column; None or an error when none is."""
+    for nm in names:
+        if nm in cols:
+            return nm
+    if required:
+        raise FileFormatError(path, f"'ITEM: ATOMS' has none of the columns {list(names)}; "
+                              f"it has {cols}", head)
+    return None
+
+
+def parse_particles(path, lines: list[str], snap: dict, *, dimension="auto", down=None,
+                    wall_types=()) -> DumpParticles:
+    """The particle block of one ``dump custom`` snapshot (``snap``, from
+    :func:`snapshots`) of the file's ``lines``: ids (unique), positions (2D, or 3D when
+    ``dimension`` says so or, "auto", when z varies), radii, types and the wall
+    particles of ``wall_types`` (a type no atom has is an error). ``down`` defaults to
+    "-y" in 2D and "-z" in 3D."""
+    cols, head = snap["columns"], snap["header_line"]
     data = _block(path, lines, snap, "atom")
     plines = np.arange(snap["first"] + 1, snap["first"] + 1 + snap["n"])
-    ids = integral(path, data[:, cols.index(col("id"))], "atom id", plines)
+    ids = integral(path, data[:, cols.index(_column(path, cols, head, "id"))], "atom id", plines)
     unique_ids(path, ids, plines)
     bounds = snap["bounds"]
     if bounds is None:
         raise FileFormatError(path, "snapshot has no 'ITEM: BOX BOUNDS'", head)
+    xy = _coordinates(path, data, cols, head, bounds, dimension)
+    if dimension == "auto":
+        dimension = 3 if len(xy) == 3 and np.unique(xy[2]).size > 1 else 2
+    dim = int(dimension)
+    if down is None:
+        down = "-y" if dim == 2 else "-z"
+    check_down(down, dim)
+    rname = _column(path, cols, head, "radius", "diameter")
+    radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
+    wall_types = tuple(int(t) for t in (wall_types or ()))
+    types = (integral(path, data[:, cols.index("type")], "atom type", plines)
+             if "type" in cols else None)
+    if wall_types and types is None:
+        _column(path, cols, head, "type")
+    return DumpParticles(
+        path=path, ids=ids, pos=np.column_stack(xy[:dim]), radius=radius, lines=plines,
+        types=types, wall_types=wall_types, is_wall=_wall_atoms(path, types, wall_types, head, ids.size),
+        bounds=bounds, periodic=[f == "pp" for f in snap["flags"][:dim]], columns=cols,
+        data=data, header_line=head, dim=dim, down=down)
+
+
+def _coordinates(path, data, cols, head, bounds, dimension) -> list:
+    """x, y (and z when the dump has it, or must with ``dimension`` 3): (N,) arrays from
+    ``x``/``xu``/``xs``/``xsu`` (scaled ones multiplied out with ``bounds``)."""
     xy = []
     for axis, c in enumerate("xyz"):
-        name = col(c, c + "u", c + "s", c + "su", required=c != "z" or dimension == 3)
+        name = _column(path, cols, head, c, c + "u", c + "s", c + "su",
+                       required=c != "z" or dimension == 3)
         if name is None:
             break
         v = data[:, cols.index(name)]
         if name.startswith(c + "s"):
             v = bounds[axis, 0] + v * (bounds[axis, 1] - bounds[axis, 0])
         xy.append(v)
-    if dimension == "auto":
-        dimension = 3 if len(xy) == 3 and np.unique(xy[2]).size > 1 else 2
-    dim = int(dimension)
-    xy = xy[:dim]
-    if down is None:
-        down = "-y" if dim == 2 else "-z"
-    check_down(down, dim)
-    ax = "xyz".index(down[1])
-    pos = np.column_stack(xy)
-    rname = col("radius", "diameter")
-    radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
-    wall_types = tuple(int(t) for t in (wall_types or ()))
-    types = (integral(path, data[:, cols.index("type")], "atom type", plines)
-             if "type" in cols else None)
-    is_wall = np.zeros(ids.size, bool)
-    if wall_types:
-        if types is None:
-            col("type")
-        have = sorted(int(t) for t in np.unique(types))
-        missing = [t for t in wall_types if t not in have]
-        if missing:
-            raise FileFormatError(path, f"wall_types {missing}: no atom has this type (the "
-                                  f"file's atom types are {have}); give the wall particles' "
-                                  "type with --wall-types", head)
-        is_wall = np.isin(types, wall_types)
-        if is_wall.all():
-            raise FileFormatError(path, f"every atom has a wall type {list(wall_types)}", head)
-    if wall_columns is not None and dim == 3:
-        raise ValueError("wall_columns: fix wall/gran contacts are read from 2D dumps only; "
-                         "for a 3D packing build the walls from particles of their own type "
-                         "and pass wall_types (--wall-types)")
-    specs = _wall_specs(path, cols, wall_columns, head) if wall_columns is not None else []
-    bad = np.flatnonzero(~(radius > 0))
+    return xy
+
+
+def _wall_atoms(path, types, wall_types, head, n: int) -> np.ndarray:
+    """(n,) bool: the atoms whose type is among ``wall_types``; a wall type no atom has,
+    or every atom a wall, is an error."""
+    if not wall_types:
+        return np.zeros(n, bool)
+    have = sorted(int(t) for t in np.unique(types))
+    missing = [t for t in wall_types if t not in have]
+    if missing:
+        raise FileFormatError(path, f"wall_types {missing}: no atom has this type (the "
+                              f"file's atom types are {have}); give the wall particles' "
+                              "type with --wall-types", head)
+    is_wall = np.isin(types, wall_types)
+    if is_wall.all():
+        raise FileFormatError(path, f"every atom has a wall type {list(wall_types)}", head)
+    return is_wall
+
+
+def _check_radii(p: DumpParticles) -> None:
+    """Every radius > 0, or an error naming the atom's line."""
+    bad = np.flatnonzero(~(p.radius > 0))
     if bad.size:
-        raise FileFormatError(path, f"atom {int(ids[bad[0]])} has radius {float(radius[bad[0]])!r}; "
-                              "radii must be > 0", int(plines[bad[0]]))
-    periodic = [f == "pp" for f in snap["flags"][:dim]]
-    length = bounds[:dim, 1] - bounds[:dim, 0]
-    # ------------------------------------------------------------- contacts
-    clines_all = read_lines(contacts)
-    csnap = _pick(contacts, snapshots(contacts, clines_all, "ENTRIES"), snap["timestep"])
-    roles = _local_roles(contacts, csnap["columns"], columns, csnap["header_line"])
-    cdata = _block(contacts, clines_all, csnap, "contact")
-    clines = np.arange(csnap["first"] + 1, csnap["first"] + 1 + csnap["n"])
-    a = lookup(contacts, ids, integral(contacts, cdata[:, roles["i"]], "particle id", clines),
-               clines, particles_path=path)
-    b = lookup(contacts, ids, integral(contacts, cdata[:, roles["j"]], "particle id", clines),
-               clines, particles_path=path)
-    d = pos[b] - pos[a]
-    for k in range(dim):
-        if periodic[k] and length[k] > 0:
+        raise FileFormatError(p.path, f"atom {int(p.ids[bad[0]])} has radius "
+                              f"{float(p.radius[bad[0]])!r}; radii must be > 0",
+                              int(p.lines[bad[0]]))
+
+
+@dataclass(frozen=True, kw_only=True)
+class DumpContacts:
+    """One snapshot of a ``dump local``, parsed (file frame; walls not yet told apart).
+
+    Attributes
+    ----------
+    path : path-like
+    a, b : (C,) int
+        Indices of ``patom1`` and ``patom2`` into the particles.
+    fn : (C,) float
+        Normal force, compressive positive (``force``, or the projection of ``fx fy
+        (fz)`` on x₁ − x₂).
+    ft : (C, dim) float or None
+        Tangential force on patom1: the rest of ``fx fy (fz)`` plus ``tx ty (tz)``.
+    branch : (C, dim) float or None
+        ``dx dy (dz)`` (x₁ − x₂, LAMMPS's sign), when the dump has them.
+    d : (C, dim) float
+        x₂ − x₁ from the positions, the minimum image in every periodic direction.
+    u : (C, dim) float
+        Unit vector from patom2 to patom1 (from ``branch`` when given, else −``d``).
+    dist : (C,) float
+        Centre distance (``dist``, else the length of ``d``).
+    lines : (C,) int
+        1-based line of every row; ``header_line`` that of ``ITEM: ENTRIES``.
+    """
+
+    path: object
+    a: np.ndarray
+    b: np.ndarray
+    fn: np.ndarray
+    ft: np.ndarray | None
+    branch: np.ndarray | None
+    d: np.ndarray
+    u: np.ndarray
+    dist: np.ndarray
+    lines: np.ndarray
+    header_line: int
+
+
+def parse_contacts(path, lines: list[str], snap: dict, columns, p: DumpParticles) -> DumpContacts:
+    """The contact block of one ``dump local`` snapshot (``snap``, from
+    :func:`snapshots`) of the file's ``lines``, its columns' roles from ``columns``
+    (module docstring), its ends matched to the particles ``p`` (an unknown id is an
+    error naming its line)."""
+    roles = _local_roles(path, snap["columns"], columns, snap["header_line"])
+    cdata = _block(path, lines, snap, "contact")
+    clines = np.arange(snap["first"] + 1, snap["first"] + 1 + snap["n"])
+    a, b = (lookup(path, p.ids, integral(path, cdata[:, roles[r]], "particle id", clines),
+                   clines, particles_path=p.path) for r in ("i", "j"))
+    d = p.pos[b] - p.pos[a]
+    length = p.bounds[:p.dim, 1] - p.bounds[:p.dim, 0]
+    for k in range(p.dim):
+        if p.periodic[k] and length[k] > 0:
             d[:, k] -= length[k] * np.round(d[:, k] / length[k])
-    comps = "xyz"[:dim]
+    comps = "xyz"[:p.dim]
     branch = None
     if all(f"d{c}" in roles for c in comps):
         branch = cdata[:, [roles[f"d{c}"] for c in comps]]
@@ -569,11 +719,19 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     u = branch if branch is not None else -d  # from patom2 to patom1
     usize = np.hypot.reduce(u, axis=1)
     u = u / np.where(usize > 0, usize, 1.0)[:, None]
+    fn, ft = _contact_forces(path, cdata, roles, u, p.dim, snap["header_line"])
+    return DumpContacts(path=path, a=a, b=b, fn=fn, ft=ft, branch=branch, d=d, u=u, dist=dist,
+                        lines=clines, header_line=snap["header_line"])
+
+
+def _contact_forces(path, cdata, roles, u, dim, header_line):
+    """The normal force (C,) and the tangential force (C, dim) or None of the contact
+    rows ``cdata``: ``force``, or ``fx fy (fz)`` (the force on patom1 from patom2)
+    projected on ``u`` with the rest tangential, plus ``tx ty (tz)`` when given."""
+    comps = "xyz"[:dim]
     have_f = all(f"f{c}" in roles for c in comps)
     ft = None
     if have_f:
-        # pair/local fx fy (fz): the force on patom1 from patom2; its projection on
-        # x_1 − x_2 is the normal force (compressive positive), the rest is tangential
         f = cdata[:, [roles[f"f{c}"] for c in comps]]
         along = (f * u).sum(axis=1)
         ft = f - along[:, None] * u
@@ -582,99 +740,115 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     elif have_f:
         fn = along
     else:
-        raise FileFormatError(contacts, "the contacts have fx fy but no fz, which a 3D "
+        raise FileFormatError(path, "the contacts have fx fy but no fz, which a 3D "
                               "packing's normal force needs: dump pair/local force (or fx fy "
-                              "fz)", csnap["header_line"])
+                              "fz)", header_line)
     tcols = [f"t{c}" for c in comps]
     if any(t in roles for t in tcols):
         missing = [t for t in tcols if t not in roles]
         if missing:
-            raise FileFormatError(contacts, f"the contacts have tangential force column(s) "
+            raise FileFormatError(path, f"the contacts have tangential force column(s) "
                                   f"{[t for t in tcols if t in roles]} but not {missing}: a "
                                   f"{dim}D packing needs {tcols} (gran/* pair/local "
-                                  f"{' '.join(f'p{k + 1}' for k in range(dim))})",
-                                  csnap["header_line"])
+                                  f"{' '.join(f'p{k + 1}' for k in range(dim))})", header_line)
         t = cdata[:, [roles[c] for c in tcols]]
         ft = t if ft is None else ft + t
-    # ------------------------------------------------------------- walls
-    wa, wb = is_wall[a], is_wall[b]
+    return fn, ft
+
+
+def particle_wall_contacts(p: DumpParticles, c: DumpContacts, meta: dict):
+    """The contacts as gnet sees them: a contact with a wall particle becomes one with
+    the top or bottom wall (every wall particle above the median height of the others
+    is the top wall's), carrying the axis part of its force (:func:`flat_wall_force`
+    with tangential forces, else fn·|n·axis|); contacts between two wall particles are
+    dropped. The overlap is a_i + a_j − dist, a wall particle's gap kept negative for
+    :func:`gnet.io.assemble.assemble`'s open-pair test. Returns the
+    :class:`~gnet.io.assemble.ContactTable` (branch vectors NaN for wall contacts) and
+    the (N,) bool mask of top-wall atoms and the number of wall-particle contacts kept;
+    adds the counts to ``meta``."""
+    wa, wb = p.is_wall[c.a], p.is_wall[c.b]
     keep = ~(wa & wb)
-    # the real wall particle's gap, kept negative for assemble's open-pair test (a wall
-    # contact there is along the axis, so assemble cannot measure it)
-    overlap = radius[a] + radius[b] - dist
+    overlap = p.radius[c.a] + p.radius[c.b] - c.dist
     overlap = np.where(wa ^ wb, overlap, np.maximum(overlap, 0.0))
-    meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
-            "wall_types": list(wall_types), "dimension": dim}
-    ci = ids[a].copy()
-    cj = ids[b].copy()
-    sign = 1.0 if down[0] == "+" else -1.0
-    yg = sign * pos[:, ax]
-    top = np.zeros(ids.size, bool)
-    if is_wall.any():
-        split = np.median(yg[~is_wall])
-        top = is_wall & (yg < split)
+    ci, cj, fn, ft = p.ids[c.a].copy(), p.ids[c.b].copy(), c.fn, c.ft
+    yg = (1.0 if p.down[0] == "+" else -1.0) * p.pos[:, p.ax]
+    top = np.zeros(p.ids.size, bool)
+    if p.is_wall.any():
+        top = p.is_wall & (yg < np.median(yg[~p.is_wall]))
         swap = wa & ~wb  # the wall end goes into j
-        ci = np.where(swap, ids[b], ci)
-        other = np.where(swap, a, b)
+        ci = np.where(swap, p.ids[c.b], ci)
+        other = np.where(swap, c.a, c.b)
         cj = np.where(wa | wb, np.where(top[other], TOP_WALL_ID, BOTTOM_WALL_ID), cj)
-        vec = branch if branch is not None else d
-        size = np.hypot.reduce(vec, axis=1)
-        ny = np.abs(vec[:, ax]) / np.where(size > 0, size, 1.0)
-        if ft is None:
-            fn = np.where(wa | wb, fn * ny, fn)
-        else:
-            # the wall is a plane normal to the axis: its normal force is the axis part of
-            # the whole force on the grain (normal + tangential), the rest is in the plane
-            on = np.flatnonzero(wa | wb)
-            ft = np.where(swap[:, None], -ft, ft)  # now the force on the grain
-            ug = np.where(swap[:, None], -u, u)  # from the wall particle to the grain
-            fn = fn.copy()
-            fn[on], ft[on] = flat_wall_force(fn[on], ug[on], ft[on], ax)
-        meta.update(wall_particles={"top": int(top.sum()), "bottom": int((is_wall & ~top).sum())},
+        fn, ft = _flat_wall_forces(p, c, wa | wb, swap)
+        meta.update(wall_particles={"top": int(top.sum()),
+                                    "bottom": int((p.is_wall & ~top).sum())},
                     wall_wall_contacts_dropped=int((~keep).sum()))
-    bottom = is_wall & ~top
-    n_particle_walls = int((keep & (wa | wb)).sum())
-    bvec = None if branch is None else np.where((wa | wb)[:, None], np.nan, branch)[keep]
-    ci, cj, fn, overlap, clines = ci[keep], cj[keep], fn[keep], overlap[keep], clines[keep]
-    ft = None if ft is None else ft[keep]
-    fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
-    if specs:
-        fci, fcj, ffn, fov, flines, fcy, fvec, side = _fix_wall_contacts(
-            path, data, specs, ids, pos, radius, is_wall, plines, down)
-        if ft is not None:
-            # as a wall particle's: the normal force is the axis part of the whole force
-            away = np.where(fcj == BOTTOM_WALL_ID, -1.0, 1.0) * (1.0 if down == "+y" else -1.0)
-            ffn = fvec[:, 1] * away
-            ft = np.concatenate([ft, np.column_stack([fvec[:, 0], np.zeros(fci.size)])])
-        ci, cj, fn = np.concatenate([ci, fci]), np.concatenate([cj, fcj]), np.concatenate([fn, ffn])
-        overlap, clines = np.concatenate([overlap, fov]), np.concatenate([clines, flines])
-        if bvec is not None:
-            bvec = np.concatenate([bvec, np.full((fci.size, 2), np.nan)])
-        fix_y = {w: fcy[fcj == w] for w in fix_y}
-        meta.update(wall_fix_contacts=int(fci.size), side_wall_contacts_dropped=side)
-    # a wall sits at the mean height of its particles, else of the fix's contact points,
-    # else (no contact with it) one radius beyond the outermost disc centre on its side
-    free, reach = yg[~is_wall], float(radius[~is_wall].max())
-    wall_y = None
-    if is_wall.any() or specs:
-        wall_y = (float(pos[top, ax].mean()) if top.any() else
-                  float(fix_y[TOP_WALL_ID].mean()) if fix_y[TOP_WALL_ID].size else
-                  sign * (free.min() - reach),
-                  float(pos[bottom, ax].mean()) if bottom.any() else
-                  float(fix_y[BOTTOM_WALL_ID].mean()) if fix_y[BOTTOM_WALL_ID].size else
-                  sign * (free.max() + reach))
-    sources = [s for s, n in (("particles", n_particle_walls),
-                              ("fix", meta.get("wall_fix_contacts", 0))) if n]
-    meta["wall_contacts_source"] = "+".join(sources) or "none"
-    if not sources:
-        _warn_no_walls(path, cols, types, wall_types, specs)
-    disc = ~is_wall
-    return assemble(
-        path=path, contacts_path=contacts, ids=ids[disc], pos=pos[disc], radius=radius[disc],
-        particle_lines=plines[disc], ci=ci, cj=cj, fn=fn, contact_lines=clines,
-        **{f"box_{c}": tuple(bounds[k]) if periodic[k] else None for k, c in enumerate(comps)},
-        wall_y=wall_y, overlap=overlap, branch=bvec, ft=ft, duplicates="error",
-        gap_tolerance=gap_tolerance, negative_forces=negative_forces, down=down, meta=meta)
+    bvec = None if c.branch is None else np.where((wa | wb)[:, None], np.nan, c.branch)[keep]
+    table = ContactTable(path=c.path, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=c.lines[keep],
+                         overlap=overlap[keep], branch=bvec,
+                         ft=None if ft is None else ft[keep])
+    return table, top, int((keep & (wa | wb)).sum())
+
+
+def _flat_wall_forces(p: DumpParticles, c: DumpContacts, on_wall, swap):
+    """The contacts' (fn, ft) with every wall-particle contact (``on_wall``; ``swap``
+    where patom1 is the wall particle) seen as one with a flat wall normal to the axis:
+    its normal force the axis part of the whole force on the grain, the rest in the
+    plane (tangential forces given), else fn·|n·axis|."""
+    vec = c.branch if c.branch is not None else c.d
+    size = np.hypot.reduce(vec, axis=1)
+    ny = np.abs(vec[:, p.ax]) / np.where(size > 0, size, 1.0)
+    if c.ft is None:
+        return np.where(on_wall, c.fn * ny, c.fn), None
+    on = np.flatnonzero(on_wall)
+    ft = np.where(swap[:, None], -c.ft, c.ft)  # now the force on the grain
+    ug = np.where(swap[:, None], -c.u, c.u)  # from the wall particle to the grain
+    fn = c.fn.copy()
+    fn[on], ft[on] = flat_wall_force(fn[on], ug[on], ft[on], p.ax)
+    return fn, ft
+
+
+def _with_fix_walls(p: DumpParticles, table: ContactTable, specs, meta: dict):
+    """``table`` with the ``fix wall/gran`` contacts of ``specs`` appended
+    (:func:`_fix_wall_contacts`; with tangential forces the normal force is the axis
+    part of the fix's force, as a wall particle's). Returns the table and the contact
+    points' y per wall id; adds the counts to ``meta``."""
+    fci, fcj, ffn, fov, flines, fcy, fvec, side = _fix_wall_contacts(
+        p.path, p.data, specs, p.ids, p.pos, p.radius, p.is_wall, p.lines, p.down)
+    ft = table.ft
+    if ft is not None:
+        away = np.where(fcj == BOTTOM_WALL_ID, -1.0, 1.0) * (1.0 if p.down == "+y" else -1.0)
+        ffn = fvec[:, 1] * away
+        ft = np.concatenate([ft, np.column_stack([fvec[:, 0], np.zeros(fci.size)])])
+    branch = table.branch
+    if branch is not None:
+        branch = np.concatenate([branch, np.full((fci.size, 2), np.nan)])
+    table = dataclasses.replace(
+        table, ci=np.concatenate([table.ci, fci]), cj=np.concatenate([table.cj, fcj]),
+        fn=np.concatenate([table.fn, ffn]), overlap=np.concatenate([table.overlap, fov]),
+        lines=np.concatenate([table.lines, flines]), branch=branch, ft=ft)
+    meta.update(wall_fix_contacts=int(fci.size), side_wall_contacts_dropped=side)
+    fix_y = {w: fcy[fcj == w] for w in (TOP_WALL_ID, BOTTOM_WALL_ID)}
+    return table, fix_y
+
+
+def _wall_positions(p: DumpParticles, top, fix_y, has_fix: bool):
+    """The (top, bottom) wall coordinates along the axis (file frame), or None without
+    wall particles or fix walls: a wall sits at the mean height of its particles, else
+    of the fix's contact points, else (no contact with it) one radius beyond the
+    outermost disc centre on its side."""
+    if not (p.is_wall.any() or has_fix):
+        return None
+    sign = 1.0 if p.down[0] == "+" else -1.0
+    free = sign * p.pos[~p.is_wall, p.ax]
+    reach = float(p.radius[~p.is_wall].max())
+    bottom = p.is_wall & ~top
+    return (float(p.pos[top, p.ax].mean()) if top.any() else
+            float(fix_y[TOP_WALL_ID].mean()) if fix_y[TOP_WALL_ID].size else
+            sign * (free.min() - reach),
+            float(p.pos[bottom, p.ax].mean()) if bottom.any() else
+            float(fix_y[BOTTOM_WALL_ID].mean()) if fix_y[BOTTOM_WALL_ID].size else
+            sign * (free.max() + reach))
 
 
 def _warn_no_walls(path, cols, types, wall_types, specs):
@@ -700,7 +874,8 @@ def _warn_no_walls(path, cols, types, wall_types, specs):
                 path, "; ".join(hints))
 
 
-def write_lammps(net: ForceNetwork, particles, contacts, *, timestep: int = 0) -> tuple:
+@renamed_keywords(particles="path")
+def write_lammps(net: ForceNetwork, path, contacts, *, timestep: int = 0) -> tuple:
     """Write a packing as a LAMMPS ``dump custom`` + ``dump local`` pair (y up).
 
     Discs become atoms of type 1 (ids from 1); every wall contact becomes an atom of
@@ -715,7 +890,7 @@ def write_lammps(net: ForceNetwork, particles, contacts, *, timestep: int = 0) -
 
     if net.dim != 2:
         raise ValueError(f"write_lammps: writes 2D packings only; this network is {net.dim}D "
-                         "(write it in gnet's format, gnet.io.write_packing, which keeps z)")
+                         "(write it in gnet's format, gnet.io.write_gnet, which keeps z)")
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
     x, y, r = net.pos[:nd, 0], -net.pos[:nd, 1], net.radius[:nd]
@@ -755,20 +930,5 @@ def write_lammps(net: ForceNetwork, particles, contacts, *, timestep: int = 0) -
            "ITEM: ENTRIES c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]\n"]
     loc += [f"{p} {q} {f:.17g} {u:.17g} {v:.17g} {s:.17g}\n" for p, q, f, u, v, s in
             zip(ci, cj, net.force, d_file[:, 0], d_file[:, 1], dist)]
-    return _write(particles, "".join(lines)), _write(contacts, "".join(loc))
+    return write_text(path, "".join(lines)), write_text(contacts, "".join(loc))
 
-
-def _write(path, text: str):
-    import gzip as _gzip
-    from pathlib import Path
-
-    from gnet._files import atomic_path
-
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        if path.suffix == ".gz":
-            with _gzip.open(tmp, "wt") as fh:
-                fh.write(text)
-        else:
-            Path(tmp).write_text(text)
-    return path

@@ -57,7 +57,7 @@ Choices
   true: every ``.fstat`` row has it, 0 for frictionless species). A wall contact (and,
   with ``fixed_as_wall``, a contact with a fixed particle) carries the part along the
   axis of the whole force (normal + tangential) on the particle as its normal force, and
-  the rest as its tangential force (:func:`gnet.io._assemble.flat_wall_force`).
+  the rest as its tangential force (:func:`gnet.io.assemble.flat_wall_force`).
 * Without ``time`` the last frame of ``.data`` is used; ``.fstat`` must have contacts at
   that time (to 1e-9 relative).
 """
@@ -69,14 +69,11 @@ from pathlib import Path
 
 import numpy as np
 
-from gnet.io._assemble import (
-    GAP_TOLERANCE,
-    assemble,
-    check_down,
-    check_gap_tolerance,
-    flat_wall_force,
-)
-from gnet.io._text import FileFormatError, integral, parse_block, parse_rows, read_lines
+from gnet._files import write_text
+from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, flat_wall_force
+from gnet.io.deprecated import renamed_keywords
+from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
+from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
 #: How to get MercuryDPM output into ``gnet analyze`` (shown by ``gnet analyze --help``).
@@ -271,7 +268,8 @@ def _check_periodic(fstat, ci, cj, pos, radius, lnum, width, gap_tolerance, k=0)
                               f"pass periodic_{c}=True (CLI --periodic-{c})", int(lnum[m]))
 
 
-def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
+@renamed_keywords(fstat="contacts")
+def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
                  periodic_y=False, fixed_as_wall=False, gap_tolerance=GAP_TOLERANCE,
                  negative_forces="zero") -> ForceNetwork:
     """Read a MercuryDPM ``.data`` file (2D or 3D) and its ``.fstat`` contacts.
@@ -280,7 +278,7 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
     ----------
     path : path-like
         The ``.data`` file (``name.data``, or one file ``name.data.0006`` of a series).
-    fstat : path-like, optional
+    contacts : path-like, optional
         The ``.fstat`` file (default :func:`fstat_for` ``(path)``).
     time : float, optional
         Output time to read (default: the last frame).
@@ -296,7 +294,7 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
-        Tensile normal forces: see :func:`gnet.io._assemble.assemble`.
+        Tensile normal forces: see :func:`gnet.io.assemble.assemble`.
 
     Returns
     -------
@@ -305,11 +303,10 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
         ``time``, ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
         ``fixed_as_wall``, ``dimension``.
     """
-    if down is not None:
-        check_down(down, 3 if down in ("+z", "-z") else 2)
-    gap_tolerance = check_gap_tolerance(gap_tolerance)
+    check_down_option(down)
+    policy = ReadPolicy(gap_tolerance, negative_forces)
     path = Path(path)
-    fstat = fstat_for(path) if fstat is None else Path(fstat)
+    fstat = fstat_for(path) if contacts is None else Path(contacts)
     lines = read_lines(path)
     fr = _pick_frame(path, _frames(path, lines), time)
     rows = lines[fr["first"]:fr["first"] + fr["n"]]
@@ -355,7 +352,7 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
     for k in range(2):
         if not periodic[k] and k != ax and hi_box[k] > lo_box[k]:
             _check_periodic(fstat, ci[pair], cj[pair], pos, radius, lnum[pair],
-                            hi_box[k] - lo_box[k], gap_tolerance, k)
+                            hi_box[k] - lo_box[k], policy.gap_tolerance, k)
     wall = cj < 0
     sign = 1.0 if down[0] == "+" else -1.0
     yg = sign * pos[:, ax]
@@ -410,15 +407,17 @@ def read_mercury(path, fstat=None, *, time=None, down=None, periodic_x=False,
                   sign * (float(np.mean(bot_y)) if bot_y else hi))
     ids = np.arange(n)
     return assemble(
-        path=path, contacts_path=fstat, ids=ids[is_disc], pos=pos[is_disc],
-        radius=radius[is_disc], particle_lines=plines[is_disc], ci=ci[keep], cj=cj[keep],
-        fn=fn[keep], ft=ft[keep], contact_lines=lnum[keep],
-        box_x=(lo_box[0], hi_box[0]) if periodic_x else None,
-        box_y=(lo_box[1], hi_box[1]) if periodic[1] else None, wall_y=wall_y, overlap=delta[keep], duplicates="error", gap_tolerance=gap_tolerance,
-        negative_forces=negative_forces, down=down, meta=meta)
+        ParticleTable(path=path, ids=ids[is_disc], pos=pos[is_disc], radius=radius[is_disc],
+                      lines=plines[is_disc]),
+        ContactTable(path=fstat, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=lnum[keep],
+                     overlap=delta[keep], ft=ft[keep]),
+        Geometry(down=down, box_x=(lo_box[0], hi_box[0]) if periodic_x else None,
+                 box_y=(lo_box[1], hi_box[1]) if periodic[1] else None, wall_y=wall_y),
+        policy=policy, duplicates="error", meta=meta)
 
 
-def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> tuple:
+@renamed_keywords(data="path", fstat="contacts")
+def write_mercury(net: ForceNetwork, path, contacts=None, *, time: float = 0.0) -> tuple:
     """Write a packing as MercuryDPM 2D ``.data`` + ``.fstat`` (y up), atomically.
 
     The layout is MercuryDPM's (module docstring): a 6-number ``.data`` frame header and
@@ -432,13 +431,12 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
     ``read_mercury(data, periodic_x=True)``.
     """
     from gnet.analysis.packing import contact_overlap
-    from gnet.io.lammps import _write
 
     if net.dim != 2:
         raise ValueError(f"write_mercury: writes 2D packings only; this network is {net.dim}D "
-                         "(write it in gnet's format, gnet.io.write_packing, which keeps z)")
-    data = Path(data)
-    fstat = fstat_for(data) if fstat is None else Path(fstat)
+                         "(write it in gnet's format, gnet.io.write_gnet, which keeps z)")
+    data = Path(path)
+    fstat = fstat_for(data) if contacts is None else Path(contacts)
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
     x, y, r = net.pos[:nd, 0], -net.pos[:nd, 1], net.radius[:nd]
@@ -469,7 +467,7 @@ def write_mercury(net: ForceNetwork, data, fstat=None, *, time: float = 0.0) -> 
                         f"0 {_fstat_tangent(net, e, i, s, disc[j], vector=True)}\n")
     fhead = (f"# {g(time)} 1\n# {g(xmin)} {g(ymin)} 0 {g(xmax)} {g(ymax)} 0\n"
              f"# {g(float(r.min()))} {g(float(r.max()))} 0 0 0 0\n")
-    return _write(data, head + "".join(body)), _write(fstat, fhead + "".join(rows))
+    return write_text(data, head + "".join(body)), write_text(fstat, fhead + "".join(rows))
 
 
 def _fstat_tangent(net, e, first, sign, disc_pair, *, vector=False) -> str:

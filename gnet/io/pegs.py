@@ -50,9 +50,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from gnet._files import write_text
 from gnet._validate import as_positive
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance, lookup
-from gnet.io._text import FileFormatError, integral, parse_rows, read_lines
+from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, lookup
+from gnet.io.deprecated import renamed_keywords
+from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
+from gnet.io.text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
 #: How to get PeGS2 output into ``gnet analyze`` (shown by ``gnet analyze --help``).
@@ -157,17 +160,18 @@ def _choose_frame(centres, adjacency, frame, have_adj, have_cen):
     return frame
 
 
-def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1,
+@renamed_keywords(centres="path", adjacency="contacts")
+def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
               box_x=None, gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
     """Read a PeGS2 centres file and adjacency list (see the module docstring).
 
     Parameters
     ----------
-    centres : path-like
-        ``*_centers.txt`` (x, y, r, edge), ``particle_positions.txt`` (frame, id, x, y,
-        r, edge) or a 3-column x y r file; pixels.
-    adjacency : path-like
-        ``*_Adjacency.txt`` or ``Adjacency_list.txt`` (frame, id1, id2, ft, fn).
+    path : path-like
+        The centres: ``*_centers.txt`` (x, y, r, edge), ``particle_positions.txt``
+        (frame, id, x, y, r, edge) or a 3-column x y r file; pixels.
+    contacts : path-like
+        The adjacency list: ``*_Adjacency.txt`` or ``Adjacency_list.txt`` (frame, id1, id2, ft, fn).
     frame : int, optional
         Frame to read (needed when a file holds several).
     scale : float
@@ -184,7 +188,7 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         Largest surface gap of a listed contact as a fraction of r_i + r_j (see
         :func:`gnet.io.read_packing`); PeGS2's neighbour tolerance ``dtol`` is in pixels.
     negative_forces : {"zero", "drop", "error"}
-        Tensile normal forces (f·cos α < 0): see :func:`gnet.io._assemble.assemble`.
+        Tensile normal forces (f·cos α < 0): see :func:`gnet.io.assemble.assemble`.
 
     Returns
     -------
@@ -193,8 +197,9 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         ``frame``, ``scale``, ``edge_flags`` (whether the centres file had them) and
         ``side_wall_contacts_dropped``.
     """
+    centres, adjacency = path, contacts
     check_down(down)
-    gap_tolerance = check_gap_tolerance(gap_tolerance)
+    policy = ReadPolicy(gap_tolerance, negative_forces)
     scale = as_positive("scale", scale)
     if box_x is not None:
         box_x = as_positive("box_x", box_x)
@@ -258,7 +263,7 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         y_bot = (yg[kb] + radius[kb]).max() if kb.size else yg.max() + reach
         wall_y = (sign * y_top, sign * y_bot)
     _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
-                None if box_x is None else box_x * scale, gap_tolerance)
+                None if box_x is None else box_x * scale, policy.gap_tolerance)
     # unit vectors from id1 towards its partner (file frame): the other centre, or the wall
     u = np.zeros((ci.size, 2))
     disc = np.flatnonzero(~wall)
@@ -269,12 +274,11 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
     u[wall, 1] = np.where(cj[wall] == BOTTOM_WALL_ID, 1.0, -1.0) * (1.0 if down == "+y" else -1.0)
     ft = c[:, 3:4] * np.column_stack([-u[:, 1], u[:, 0]])
     return assemble(
-        path=centres, contacts_path=adjacency, ids=ids, pos=pos, radius=radius,
-        particle_lines=plines, ci=ci[keep], cj=cj[keep], fn=fn[keep], ft=ft[keep],
-        contact_lines=clines[keep],
-        wall_y=wall_y, box_x=None if box_x is None else (0.0, box_x * scale),
-        duplicates="average", gap_tolerance=gap_tolerance, negative_forces=negative_forces,
-        down=down, meta=meta)
+        ParticleTable(path=centres, ids=ids, pos=pos, radius=radius, lines=plines),
+        ContactTable(path=adjacency, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=clines[keep],
+                     ft=ft[keep]),
+        Geometry(down=down, wall_y=wall_y, box_x=None if box_x is None else (0.0, box_x * scale)),
+        policy=policy, duplicates="average", meta=meta)
 
 
 def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, scale, width,
@@ -305,7 +309,8 @@ def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, s
                if need[m] * sum_r[m] / scale > 30 else ""), int(clines[e]))
 
 
-def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: float = 1.0) -> tuple:
+@renamed_keywords(centres="path", adjacency="contacts")
+def write_pegs(net: ForceNetwork, path, contacts, *, frame: int = 1, scale: float = 1.0) -> tuple:
     """Write a packing in PeGS2's layout (``*_centers.txt`` + ``*_Adjacency.txt``), atomically.
 
     Centres: ``x,y,r,edge`` per disc (pixels: lengths divided by ``scale``; ids are the
@@ -314,10 +319,8 @@ def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: 
     in the order PeGS2's ``adjacencyMatrix`` writes it (by id2, then id1; wall contacts,
     id2 = −1, last), every disc–disc contact from both discs, ft = 0 (the network's
     ``ft`` is not written). Read back with
-    ``read_pegs(centres, adjacency, scale=scale, box_x=net.box_x / scale)``.
+    ``read_pegs(path, contacts, scale=scale, box_x=net.box_x / scale)``.
     """
-    from gnet.io.lammps import _write
-
     scale = as_positive("scale", scale)
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
@@ -335,4 +338,4 @@ def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: 
     order = np.lexsort((rows[:, 0], rows[:, 1]))
     adj = [f"{frame},{a},{b},0,{v:.17g}\n" for (a, b), v in zip(rows[order], f[order])]
     adj += [f"{frame},{a + 1},-1,0,{v:.17g}\n" for a, v in zip(i[~dd], net.force[~dd])]
-    return _write(centres, "".join(cen)), _write(adjacency, "".join(adj))
+    return write_text(path, "".join(cen)), write_text(contacts, "".join(adj))

@@ -35,7 +35,7 @@ import pandas as pd
 from gnet._files import json_default, write_text
 from gnet._validate import as_array
 from gnet.io import FileFormatError
-from gnet.io.gnet_csv import FILE_KEYS, PARTICLE_EXTRAS, read_tables, write_tables
+from gnet.io.gnet_csv import FILE_KEYS, PARTICLE_EXTRAS, read_gnet_tables, write_gnet_tables
 from gnet.io.gnet_csv import FORMAT as FORMAT
 from gnet.io.gnet_csv import VERSION as VERSION
 from gnet.md.system import State
@@ -215,7 +215,7 @@ class Packing:
     # ---------------------------------------------------------------- files
     def write(self, directory) -> Path:
         """Write the packing folder (see the module docstring) with
-        :func:`gnet.io.gnet_csv.write_tables`: each file atomically, ``meta.json`` last."""
+        :func:`gnet.io.gnet_csv.write_gnet_tables`: each file atomically, ``meta.json`` last."""
         parts = pd.DataFrame({"id": np.arange(self.n), "x": self.pos[:, 0], "y": self.pos[:, 1],
                               "radius": self.radius, "theta": self.theta, "vx": self.vel[:, 0],
                               "vy": self.vel[:, 1], "omega": self.omega})
@@ -223,7 +223,7 @@ class Packing:
                 "walls": {"top": float(self.wall_y[0]), "bottom": float(self.wall_y[1])},
                 "wall_velocity": {"top": float(self.wall_v[0]), "bottom": float(self.wall_v[1])},
                 "pressure": self.pressure, "units": UNITS, **self.meta}
-        out = write_tables(directory, parts, self.contacts, meta)
+        out = write_gnet_tables(parts, self.contacts, directory, meta)
         # meta.json again, now with the checksums of the tables just written: a folder
         # whose meta.json lacks them (killed in between) is not a checkpoint
         info = json.loads((out / "meta.json").read_text())
@@ -233,13 +233,13 @@ class Packing:
 
     @classmethod
     def read(cls, directory) -> "Packing":
-        """Read a packing folder with :func:`gnet.io.gnet_csv.read_tables` (every check of
+        """Read a packing folder with :func:`gnet.io.gnet_csv.read_gnet_tables` (every check of
         the format; errors are :class:`gnet.io.FileFormatError`). Velocities, θ and ω
         default to 0 when the folder lacks them; ``box_x``, ``walls`` and ``pressure``
         must be in ``meta.json``; the tables must match the ``checksums`` of ``meta.json``
         when it has them (:meth:`write` records them)."""
         # gnet's MD writes compressive forces only: a tensile one means a damaged file
-        tables = read_tables(directory, particle_columns=PARTICLE_EXTRAS, negative_forces="error")
+        tables = read_gnet_tables(directory, particle_columns=PARTICLE_EXTRAS, negative_forces="error")
         meta = tables.meta
         sums = meta.get("checksums", {})
         if not isinstance(sums, dict):

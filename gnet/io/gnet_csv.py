@@ -147,27 +147,11 @@ def read_gnet_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_
     if bad:
         raise ValueError(f"particle_columns: {bad} are not optional particle columns; give "
                          f"names other than {list(PARTICLE_COLUMNS)}")
-    d = Path(path)
-    if not d.is_dir():
-        raise FileFormatError(d, "is not a folder; a gnet packing is a folder with "
-                              + ", ".join(FILES))
-    for name in FILES:
-        if not (d / name).is_file():
-            raise FileFormatError(d, f"{str(d / name)!r} is missing; a gnet packing folder "
-                                  "holds " + ", ".join(FILES))
+    d = _packing_folder(path)
     meta = _read_meta(d / "meta.json")
     p, plines = _read_table(d / "particles.csv", PARTICLE_COLUMNS, extras + ("z",))
-    dim = 3 if "z" in p else 2
-    if "dim" in meta and meta["dim"] != dim:
-        raise FileFormatError(d / "meta.json", f"dim is {meta['dim']!r}, but particles.csv "
-                              f"{'has' if dim == 3 else 'has no'} z column ({dim}D); a 3D "
-                              "packing has \"dim\": 3 and a z column, a 2D one neither")
-    if down is None:
-        down = "+z" if dim == 3 else "+y"
-    check_down(down, dim)
-    if dim == 3 and down not in ("+z", "-z"):
-        raise ValueError(f"down: {down!r}; the compression axis of a 3D gnet packing is z "
-                         "(down '+z', or '-z' for a folder whose z points up)")
+    dim = _dimension(d, meta, p)
+    down = _folder_down(down, dim)
     ids = integral(d / "particles.csv", p["id"], "id", plines)
     if not np.array_equal(ids, np.arange(ids.size)):
         k = int(np.flatnonzero(ids != np.arange(ids.size))[0])
@@ -177,54 +161,12 @@ def read_gnet_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_
     for key, name, rows in (("n_particles", "particles.csv", plines),
                             ("n_contacts", "contacts.csv", clines)):
         _check_count(d, meta, key, name, rows)
-    ci = integral(d / "contacts.csv", c["i"], "contact end i", clines)
-    cj = integral(d / "contacts.csv", c["j"], "contact end j", clines)
-    bad = np.flatnonzero(ci < 0)
-    if bad.size:
-        raise FileFormatError(d / "contacts.csv", f"i = {int(ci[bad[0]])}: walls (-1 bottom, -2 "
-                              "top) go in column j only", int(clines[bad[0]]))
-    bad = np.flatnonzero((cj < 0) & (cj != BOTTOM_WALL_ID) & (cj != TOP_WALL_ID))
-    if bad.size:
-        raise FileFormatError(d / "contacts.csv", f"j = {int(cj[bad[0]])} is neither a particle "
-                              "id nor a wall (-1 bottom, -2 top)", int(clines[bad[0]]))
-    if "stiffness" in c:
-        bad = np.flatnonzero(~(c["stiffness"] > 0))
-        if bad.size:
-            raise FileFormatError(d / "contacts.csv", "stiffness must be > 0", int(clines[bad[0]]))
-    walls = meta.get("walls")
-    wall_y = None
-    if isinstance(walls, dict) and walls.get("top") is not None and walls.get("bottom") is not None:
-        try:
-            wall_y = (float(walls["top"]), float(walls["bottom"]))
-        except (TypeError, ValueError):
-            raise FileFormatError(d / "meta.json", "walls.top and walls.bottom must be numbers") from None
-        if not all(np.isfinite(wall_y)):
-            raise FileFormatError(d / "meta.json", "walls.top and walls.bottom must be finite")
-    boxes = {}
-    for key in ("box_x", "box_y") if dim == 3 else ("box_x",):
-        box = meta.get(key)
-        if box is not None:
-            try:
-                box = float(box)
-            except (TypeError, ValueError):
-                raise FileFormatError(d / "meta.json", f"{key} must be a number, got {box!r}") from None
-            boxes[key] = (0.0, box)
+    ci, cj = _contact_ends(d / "contacts.csv", c, clines)
+    wall_y, boxes = _meta_walls(d / "meta.json", meta), _meta_boxes(d / "meta.json", meta, dim)
     coords = "xyz"[:dim]
     branch = None
     if all(f"d{k}" in c for k in coords):
         branch = np.column_stack([c[f"d{k}"] for k in coords])
-    ft_cols = [f"ft_{k}" for k in coords]
-    ft = None
-    if any(k in c for k in ft_cols) or (dim == 2 and "ft_z" in c):
-        if dim == 2 and "ft_z" in c:
-            raise FileFormatError(d / "contacts.csv", "column ft_z in a 2D packing (no z column "
-                                  "in particles.csv): a 2D tangential force has ft_x, ft_y")
-        missing = [k for k in ft_cols if k not in c]
-        if missing:
-            raise FileFormatError(d / "contacts.csv", f"tangential force columns "
-                                  f"{[k for k in ft_cols if k in c]} without {missing}: a "
-                                  f"{dim}D packing has all of {ft_cols} or none")
-        ft = np.column_stack([c[k] for k in ft_cols])
     info = {k: v for k, v in meta.items() if k not in FILE_KEYS + ("walls", "dim") + tuple(boxes)}
     info["format"] = "gnet"
     if dim == 3:
@@ -233,12 +175,115 @@ def read_gnet_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_
         ParticleTable(path=d / "particles.csv", ids=ids, pos=np.column_stack([p[k] for k in coords]),
                       radius=p["radius"], lines=plines),
         ContactTable(path=d / "contacts.csv", ci=ci, cj=cj, fn=c["fn"], lines=clines,
-                     overlap=c["overlap"], branch=branch, ft=ft, stiffness=c.get("stiffness")),
+                     overlap=c["overlap"], branch=branch, ft=_tangential_columns(d, c, dim),
+                     stiffness=c.get("stiffness")),
         Geometry(down=down, **boxes, wall_y=wall_y, walls_path=d / "meta.json"),
         policy=policy, duplicates="error", meta=info)
     particles = pd.DataFrame({**p, "id": ids})
     contacts = pd.DataFrame({**c, "i": ci, "j": cj})
     return GnetTables(particles=particles, contacts=contacts, meta=meta, network=net)
+
+
+def _packing_folder(path) -> Path:
+    """``path`` as a folder holding the three files of the format, or an error."""
+    d = Path(path)
+    if not d.is_dir():
+        raise FileFormatError(d, "is not a folder; a gnet packing is a folder with "
+                              + ", ".join(FILES))
+    for name in FILES:
+        if not (d / name).is_file():
+            raise FileFormatError(d, f"{str(d / name)!r} is missing; a gnet packing folder "
+                                  "holds " + ", ".join(FILES))
+    return d
+
+
+def _dimension(d: Path, meta: dict, particles: dict) -> int:
+    """3 with a z column, else 2; meta.json's ``dim``, when given, must agree."""
+    dim = 3 if "z" in particles else 2
+    if "dim" in meta and meta["dim"] != dim:
+        raise FileFormatError(d / "meta.json", f"dim is {meta['dim']!r}, but particles.csv "
+                              f"{'has' if dim == 3 else 'has no'} z column ({dim}D); a 3D "
+                              "packing has \"dim\": 3 and a z column, a 2D one neither")
+    return dim
+
+
+def _folder_down(down, dim: int) -> str:
+    """``down`` for a ``dim``-dimensional folder: default "+y" (2D) or "+z" (3D), and z
+    the axis of every 3D folder."""
+    if down is None:
+        down = "+z" if dim == 3 else "+y"
+    check_down(down, dim)
+    if dim == 3 and down not in ("+z", "-z"):
+        raise ValueError(f"down: {down!r}; the compression axis of a 3D gnet packing is z "
+                         "(down '+z', or '-z' for a folder whose z points up)")
+    return down
+
+
+def _contact_ends(path: Path, c: dict, lines):
+    """The contacts' ends ``i``, ``j`` as int64 (walls −1, −2 in ``j`` only), and every
+    ``stiffness`` > 0, or an error naming the line."""
+    ci = integral(path, c["i"], "contact end i", lines)
+    cj = integral(path, c["j"], "contact end j", lines)
+    bad = np.flatnonzero(ci < 0)
+    if bad.size:
+        raise FileFormatError(path, f"i = {int(ci[bad[0]])}: walls (-1 bottom, -2 "
+                              "top) go in column j only", int(lines[bad[0]]))
+    bad = np.flatnonzero((cj < 0) & (cj != BOTTOM_WALL_ID) & (cj != TOP_WALL_ID))
+    if bad.size:
+        raise FileFormatError(path, f"j = {int(cj[bad[0]])} is neither a particle "
+                              "id nor a wall (-1 bottom, -2 top)", int(lines[bad[0]]))
+    if "stiffness" in c:
+        bad = np.flatnonzero(~(c["stiffness"] > 0))
+        if bad.size:
+            raise FileFormatError(path, "stiffness must be > 0", int(lines[bad[0]]))
+    return ci, cj
+
+
+def _meta_walls(path: Path, meta: dict):
+    """meta.json's ``walls`` as (top, bottom) floats, or None when either is missing."""
+    walls = meta.get("walls")
+    if not (isinstance(walls, dict) and walls.get("top") is not None
+            and walls.get("bottom") is not None):
+        return None
+    try:
+        wall_y = (float(walls["top"]), float(walls["bottom"]))
+    except (TypeError, ValueError):
+        raise FileFormatError(path, "walls.top and walls.bottom must be numbers") from None
+    if not all(np.isfinite(wall_y)):
+        raise FileFormatError(path, "walls.top and walls.bottom must be finite")
+    return wall_y
+
+
+def _meta_boxes(path: Path, meta: dict, dim: int) -> dict:
+    """meta.json's periodic lengths as :class:`~gnet.io.assemble.Geometry` boxes
+    ``{"box_x": (0, L), ...}`` (``box_y`` in 3D only)."""
+    boxes = {}
+    for key in ("box_x", "box_y") if dim == 3 else ("box_x",):
+        box = meta.get(key)
+        if box is not None:
+            try:
+                box = float(box)
+            except (TypeError, ValueError):
+                raise FileFormatError(path, f"{key} must be a number, got {box!r}") from None
+            boxes[key] = (0.0, box)
+    return boxes
+
+
+def _tangential_columns(d: Path, c: dict, dim: int):
+    """The (C, dim) tangential forces ``ft_x``, ``ft_y`` (, ``ft_z``), or None: all of
+    the packing's dimension or none, and no ``ft_z`` in 2D."""
+    ft_cols = [f"ft_{k}" for k in "xyz"[:dim]]
+    if not (any(k in c for k in ft_cols) or (dim == 2 and "ft_z" in c)):
+        return None
+    if dim == 2 and "ft_z" in c:
+        raise FileFormatError(d / "contacts.csv", "column ft_z in a 2D packing (no z column "
+                              "in particles.csv): a 2D tangential force has ft_x, ft_y")
+    missing = [k for k in ft_cols if k not in c]
+    if missing:
+        raise FileFormatError(d / "contacts.csv", f"tangential force columns "
+                              f"{[k for k in ft_cols if k in c]} without {missing}: a "
+                              f"{dim}D packing has all of {ft_cols} or none")
+    return np.column_stack([c[k] for k in ft_cols])
 
 
 def _read_meta(path: Path) -> dict:

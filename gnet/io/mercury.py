@@ -64,7 +64,9 @@ Choices
 
 from __future__ import annotations
 
+import dataclasses
 import re
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -309,31 +311,146 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     fstat = fstat_for(path) if contacts is None else Path(contacts)
     lines = read_lines(path)
     fr = _pick_frame(path, _frames(path, lines), time)
-    rows = lines[fr["first"]:fr["first"] + fr["n"]]
-    dim = fr["dim"]
+    down = _frame_down(fr["dim"], down, periodic_y)
+    p = parse_particles(path, lines, fr, down)
+    rows = parse_contacts(fstat, fr["time"], p)
+    keep, lone, first_col = _pairs_once(fstat, rows.ci, rows.cj, rows.fn, rows.lines, p.n)
+    periodic = (periodic_x, periodic_y if p.dim == 3 else False)
+    _check_unwrapped(p, rows, keep, periodic, policy.gap_tolerance)
+    meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
+            "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
+            "side_wall_contacts_dropped": 0, "dimension": p.dim}
+    rows, keep, walls = _flat_walls(p, rows, keep, meta)
+    is_disc = np.ones(p.n, bool)
+    if fixed_as_wall:
+        rows, keep, is_disc = _fixed_walls(p, rows, keep, lone, first_col, walls, meta)
+    ids = np.arange(p.n)
+    return assemble(
+        ParticleTable(path=path, ids=ids[is_disc], pos=p.pos[is_disc], radius=p.radius[is_disc],
+                      lines=p.lines[is_disc]),
+        ContactTable(path=fstat, ci=rows.ci[keep], cj=rows.cj[keep], fn=rows.fn[keep],
+                     lines=rows.lines[keep], overlap=rows.delta[keep], ft=rows.ft[keep]),
+        Geometry(down=down, box_x=(p.lo_box[0], p.hi_box[0]) if periodic_x else None,
+                 box_y=(p.lo_box[1], p.hi_box[1]) if periodic[1] else None,
+                 wall_y=_wall_positions(p, walls, is_disc)),
+        policy=policy, duplicates="error", meta=meta)
+
+
+def _frame_down(dim: int, down, periodic_y) -> str:
+    """``down`` for a ``dim``-dimensional frame (default "-y" in 2D, "-z" in 3D),
+    checked, and ``periodic_y`` only where y is not the compression axis."""
     if down is None:
         down = "-y" if dim == 2 else "-z"
     check_down(down, dim)
-    ax = "xyz".index(down[1])
-    if periodic_y and (dim == 2 or ax == 1):
+    if periodic_y and (dim == 2 or down[1] == "y"):
         raise ValueError("periodic_y: y is the compression axis of this packing (2D files, or "
                          "down='+y'/'-y'), which cannot be periodic; periodic_y is for 3D files "
                          "with z as the axis")
-    data = parse_block(path, rows, fr["first"] + 1, 8 if dim == 2 else 14, "particle")
-    plines = np.arange(fr["first"] + 1, fr["first"] + 1 + fr["n"])
-    # 2D: x y vx vy radius θ ω species; 3D: x y z vx vy vz radius θ(3) ω(3) species
-    pos, radius = data[:, :dim], data[:, 4 if dim == 2 else 6]
-    moving = data[:, [2, 3, 6]] if dim == 2 else data[:, [3, 4, 5, 10, 11, 12]]
-    n = fr["n"]
-    lo_box, hi_box = np.array(fr["box"][:dim]), np.array(fr["box"][dim:])
-    # ------------------------------------------------------------- contacts
-    c, lnum = _contacts(fstat, fr["time"])
+    return down
+
+
+@dataclass(frozen=True, kw_only=True)
+class DataParticles:
+    """One frame of a MercuryDPM ``.data`` file, parsed (file frame).
+
+    Attributes
+    ----------
+    path : path-like
+    pos : (N, dim) float
+        Centres; particle i is MercuryDPM's index i.
+    radius : (N,) float
+    moving : (N, 3) or (N, 6) float
+        Velocities and angular velocities (all 0 for a fixed particle).
+    lines : (N,) int
+        1-based line of every particle.
+    lo_box, hi_box : (dim,) float
+        The frame's box.
+    dim : {2, 3}
+    down : str
+        The checked direction of the compression axis.
+    """
+
+    path: object
+    pos: np.ndarray
+    radius: np.ndarray
+    moving: np.ndarray
+    lines: np.ndarray
+    lo_box: np.ndarray
+    hi_box: np.ndarray
+    dim: int
+    down: str
+
+    @property
+    def n(self) -> int:
+        return int(self.radius.size)
+
+    @property
+    def ax(self) -> int:
+        return "xyz".index(self.down[1])
+
+    @property
+    def y(self) -> np.ndarray:
+        """(N,) the centres' coordinate along the axis in gnet's frame (down positive)."""
+        return (1.0 if self.down[0] == "+" else -1.0) * self.pos[:, self.ax]
+
+
+def parse_particles(path, lines: list[str], frame: dict, down: str) -> DataParticles:
+    """The particle block of one ``.data`` frame (``frame``, from :func:`_frames`) of the
+    file's ``lines``: 2D rows ``x y vx vy radius θ ω species``, 3D rows ``x y z vx vy vz
+    radius θ(3) ω(3) species``."""
+    dim = frame["dim"]
+    rows = lines[frame["first"]:frame["first"] + frame["n"]]
+    data = parse_block(path, rows, frame["first"] + 1, 8 if dim == 2 else 14, "particle")
+    return DataParticles(
+        path=path, pos=data[:, :dim], radius=data[:, 4 if dim == 2 else 6],
+        moving=data[:, [2, 3, 6]] if dim == 2 else data[:, [3, 4, 5, 10, 11, 12]],
+        lines=np.arange(frame["first"] + 1, frame["first"] + 1 + frame["n"]),
+        lo_box=np.array(frame["box"][:dim]), hi_box=np.array(frame["box"][dim:]), dim=dim,
+        down=down)
+
+
+@dataclass(frozen=True, kw_only=True)
+class FstatRows:
+    """The ``.fstat`` rows of one time, parsed (file frame), a particle first in every row.
+
+    Attributes
+    ----------
+    path : path-like
+    ci, cj : (C,) int
+        MercuryDPM indices; ``cj`` −1 − w for wall w (a row written wall first is
+        swapped, its tangential force negated).
+    fn : (C,) float
+        Normal force (``fn``, damping included).
+    ft : (C, dim) float
+        Tangential force on ``ci``: ``ft`` times the tangent ``t`` (wall rows negated, as
+        ``writeToFStat`` writes them).
+    point : (C, dim) float
+        Contact points.
+    delta : (C,) float
+        Overlaps.
+    lines : (C,) int
+        1-based line of every row.
+    """
+
+    path: object
+    ci: np.ndarray
+    cj: np.ndarray
+    fn: np.ndarray
+    ft: np.ndarray
+    point: np.ndarray
+    delta: np.ndarray
+    lines: np.ndarray
+
+
+def parse_contacts(fstat, time: float, p: DataParticles) -> FstatRows:
+    """The contact rows of ``fstat`` at ``time`` (:func:`_contacts`) for the particles
+    ``p``: a row between two walls or naming a particle beyond the frame's is an error."""
+    c, lnum = _contacts(fstat, time)
     ci = integral(fstat, c[:, 1], "particle index", lnum)
     cj = integral(fstat, c[:, 2], "particle index", lnum)
-    cy, delta, fn = c[:, 3 + ax], c[:, 6], c[:, 8].copy()
     # the tangential force on the row's first particle (writeToFStat negates the tangent
     # of wall rows); a row written wall first would carry the wall's, hence the swap sign
-    ft = c[:, 9:10] * c[:, 13:13 + dim]
+    ft = c[:, 9:10] * c[:, 13:13 + p.dim]
     ft = np.where(((ci < 0) | (cj < 0))[:, None], -ft, ft)
     swap = (ci < 0) & (cj >= 0)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
@@ -341,79 +458,95 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     bad = np.flatnonzero(ci < 0)
     if bad.size:
         raise FileFormatError(fstat, "contact between two walls", int(lnum[bad[0]]))
-    bad = np.flatnonzero(np.maximum(ci, cj) >= n)
+    bad = np.flatnonzero(np.maximum(ci, cj) >= p.n)
     if bad.size:
         k = int(bad[0])
         raise FileFormatError(fstat, f"contact names particle {int(max(ci[k], cj[k]))}, but the "
-                              f".data frame has {n} particles (0..{n - 1})", int(lnum[k]))
-    keep, lone, first_col = _pairs_once(fstat, ci, cj, fn, lnum, n)
-    pair = keep & (cj >= 0)
-    periodic = (periodic_x, periodic_y if dim == 3 else False)
+                              f".data frame has {p.n} particles (0..{p.n - 1})", int(lnum[k]))
+    return FstatRows(path=fstat, ci=ci, cj=cj, fn=c[:, 8].copy(), ft=ft,
+                     point=c[:, 3:3 + p.dim], delta=c[:, 6], lines=lnum)
+
+
+def _check_unwrapped(p: DataParticles, rows: FstatRows, keep, periodic, gap_tolerance):
+    """Every in-plane direction that is not ``periodic``: no listed pair touches across
+    the box (:func:`_check_periodic`)."""
+    pair = keep & (rows.cj >= 0)
     for k in range(2):
-        if not periodic[k] and k != ax and hi_box[k] > lo_box[k]:
-            _check_periodic(fstat, ci[pair], cj[pair], pos, radius, lnum[pair],
-                            hi_box[k] - lo_box[k], policy.gap_tolerance, k)
-    wall = cj < 0
-    sign = 1.0 if down[0] == "+" else -1.0
-    yg = sign * pos[:, ax]
-    reach = float(radius.max())
-    meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
-            "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
-            "side_wall_contacts_dropped": 0, "dimension": dim}
-    # ------------------------------------------------------------- walls
-    top_y, bot_y = [], []  # wall surface heights in gnet's frame
-    if wall.any():
-        rel = np.zeros(ci.size)
-        rel[wall] = (sign * cy[wall] - yg[ci[wall]]) / radius[ci[wall]]
-        below, above = wall & (rel > 0.5), wall & (rel < -0.5)
-        side = wall & ~below & ~above
-        keep &= ~side
-        cj = np.where(below, BOTTOM_WALL_ID, np.where(above, TOP_WALL_ID, cj))
-        flat = np.flatnonzero(below | above)
-        u = pos[ci[flat]] - c[flat, 3:3 + dim]  # from the contact point to the centre
-        u /= np.linalg.norm(u, axis=1)[:, None]
-        fn[flat], ft[flat] = flat_wall_force(fn[flat], u, ft[flat], ax)
-        top_y += list(sign * cy[above])
-        bot_y += list(sign * cy[below])
-        meta["side_wall_contacts_dropped"] = int(side.sum())
-    is_disc = np.ones(n, bool)
-    if fixed_as_wall:
-        still = (moving == 0).all(axis=1)
-        fixed = ~first_col & (still | lone)
-        if fixed.all():
-            raise FileFormatError(path, f"fixed_as_wall: every particle of the frame at time "
-                                  f"{fr['time']:g} looks fixed (zero velocity, never first in a "
-                                  ".fstat row); choose a later frame with time=")
-        meta["fixed_particles"] = int(fixed.sum())
-        if fixed.any():
-            mid = float(np.median(yg[~fixed]))
-            f_top = fixed & (yg < mid)
-            on = keep & (cj >= 0) & fixed[np.maximum(cj, 0)]
-            both = keep & (cj >= 0) & fixed[ci] & fixed[np.maximum(cj, 0)]
-            keep &= ~both
-            on &= ~both
-            k = np.flatnonzero(on)
-            d = pos[cj[k]] - pos[ci[k]]
-            fn[k], ft[k] = flat_wall_force(fn[k], -d / np.hypot.reduce(d, axis=1)[:, None],
-                                           ft[k], ax)
-            cj[k] = np.where(f_top[cj[k]], TOP_WALL_ID, BOTTOM_WALL_ID)
-            top_y += list(yg[f_top])
-            bot_y += list(yg[fixed & ~f_top])
-            is_disc = ~fixed
-    wall_y = None
-    if top_y or bot_y:
-        lo, hi = float(yg[is_disc].min()) - reach, float(yg[is_disc].max()) + reach
-        wall_y = (sign * (float(np.mean(top_y)) if top_y else lo),
-                  sign * (float(np.mean(bot_y)) if bot_y else hi))
-    ids = np.arange(n)
-    return assemble(
-        ParticleTable(path=path, ids=ids[is_disc], pos=pos[is_disc], radius=radius[is_disc],
-                      lines=plines[is_disc]),
-        ContactTable(path=fstat, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=lnum[keep],
-                     overlap=delta[keep], ft=ft[keep]),
-        Geometry(down=down, box_x=(lo_box[0], hi_box[0]) if periodic_x else None,
-                 box_y=(lo_box[1], hi_box[1]) if periodic[1] else None, wall_y=wall_y),
-        policy=policy, duplicates="error", meta=meta)
+        if not periodic[k] and k != p.ax and p.hi_box[k] > p.lo_box[k]:
+            _check_periodic(rows.path, rows.ci[pair], rows.cj[pair], p.pos, p.radius,
+                            rows.lines[pair], p.hi_box[k] - p.lo_box[k], gap_tolerance, k)
+
+
+def _flat_walls(p: DataParticles, rows: FstatRows, keep, meta: dict):
+    """Wall rows to the bottom or top wall by where the contact point lies (more than
+    half a radius below or above the centre, after ``down``), carrying the axis part of
+    the force (:func:`flat_wall_force`); side-wall rows dropped and counted in ``meta``.
+    Returns the rows, ``keep`` and the walls' contact heights ``{"top": [...],
+    "bottom": [...]}`` (gnet's frame)."""
+    walls = {"top": [], "bottom": []}
+    wall = rows.cj < 0
+    if not wall.any():
+        return rows, keep, walls
+    sign = 1.0 if p.down[0] == "+" else -1.0
+    cy = rows.point[:, p.ax]
+    rel = np.zeros(rows.ci.size)
+    rel[wall] = (sign * cy[wall] - p.y[rows.ci[wall]]) / p.radius[rows.ci[wall]]
+    below, above = wall & (rel > 0.5), wall & (rel < -0.5)
+    side = wall & ~below & ~above
+    cj = np.where(below, BOTTOM_WALL_ID, np.where(above, TOP_WALL_ID, rows.cj))
+    flat = np.flatnonzero(below | above)
+    u = p.pos[rows.ci[flat]] - rows.point[flat]  # from the contact point to the centre
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    fn, ft = rows.fn.copy(), rows.ft.copy()
+    fn[flat], ft[flat] = flat_wall_force(fn[flat], u, ft[flat], p.ax)
+    walls["top"] += list(sign * cy[above])
+    walls["bottom"] += list(sign * cy[below])
+    meta["side_wall_contacts_dropped"] = int(side.sum())
+    return dataclasses.replace(rows, cj=cj, fn=fn, ft=ft), keep & ~side, walls
+
+
+def _fixed_walls(p: DataParticles, rows: FstatRows, keep, lone, first_col, walls, meta):
+    """``fixed_as_wall``: the fixed particles (never first in a row, and at rest or the
+    lone partner of a contact listed once) become the bottom or top wall (above the
+    median height of the others: the top), their contacts wall contacts carrying the
+    axis part of the force; contacts between two fixed particles are dropped. Returns
+    the rows, ``keep`` and the (N,) mask of the particles that stay; appends the fixed
+    particles' heights to ``walls``."""
+    fixed = ~first_col & ((p.moving == 0).all(axis=1) | lone)
+    if fixed.all():
+        raise FileFormatError(p.path, f"fixed_as_wall: every particle of the frame at time "
+                              f"{meta['time']:g} looks fixed (zero velocity, never first in a "
+                              ".fstat row); choose a later frame with time=")
+    meta["fixed_particles"] = int(fixed.sum())
+    if not fixed.any():
+        return rows, keep, np.ones(p.n, bool)
+    yg = p.y
+    f_top = fixed & (yg < float(np.median(yg[~fixed])))
+    ci, cj = rows.ci, rows.cj.copy()
+    on = keep & (cj >= 0) & fixed[np.maximum(cj, 0)]
+    both = keep & (cj >= 0) & fixed[ci] & fixed[np.maximum(cj, 0)]
+    keep, on = keep & ~both, on & ~both
+    k = np.flatnonzero(on)
+    d = p.pos[cj[k]] - p.pos[ci[k]]
+    fn, ft = rows.fn.copy(), rows.ft.copy()
+    fn[k], ft[k] = flat_wall_force(fn[k], -d / np.hypot.reduce(d, axis=1)[:, None], ft[k], p.ax)
+    cj[k] = np.where(f_top[cj[k]], TOP_WALL_ID, BOTTOM_WALL_ID)
+    walls["top"] += list(yg[f_top])
+    walls["bottom"] += list(yg[fixed & ~f_top])
+    return dataclasses.replace(rows, cj=cj, fn=fn, ft=ft), keep, ~fixed
+
+
+def _wall_positions(p: DataParticles, walls, is_disc):
+    """The (top, bottom) wall coordinates along the axis (file frame): the mean height
+    of each wall's contacts (or fixed particles), else one radius beyond the outermost
+    disc centre on its side; None without any wall."""
+    if not (walls["top"] or walls["bottom"]):
+        return None
+    sign = 1.0 if p.down[0] == "+" else -1.0
+    yg, reach = p.y, float(p.radius.max())
+    lo, hi = float(yg[is_disc].min()) - reach, float(yg[is_disc].max()) + reach
+    return (sign * (float(np.mean(walls["top"])) if walls["top"] else lo),
+            sign * (float(np.mean(walls["bottom"])) if walls["bottom"] else hi))
 
 
 @renamed_keywords(data="path", fstat="contacts")

@@ -203,6 +203,35 @@ def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
     scale = as_positive("scale", scale)
     if box_x is not None:
         box_x = as_positive("box_x", box_x)
+    cen, c, clines, frame = _read_frame(centres, adjacency, frame, id_base)
+    ids, edge, plines = cen["id"], cen["edge"], cen["lines"]
+    pos, radius = cen["pos"] * scale, cen["radius"] * scale
+    ci, cj = _contact_ends(adjacency, c, clines)
+    fn = c[:, 4]
+    wall = cj == -1
+    k = lookup(adjacency, ids, ci, clines, particles_path=centres)
+    meta = {"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency),
+            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0}
+    keep, wall_y = np.ones(ci.size, bool), None
+    if wall.any():
+        cj, keep, wall_y = _walls(adjacency, centres, ci, cj, k, edge, pos, radius, clines, down,
+                                  meta)
+    width = None if box_x is None else box_x * scale
+    _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
+                width, policy.gap_tolerance)
+    u = _contact_normals(adjacency, centres, ids, ci, cj, k, pos, clines, width, down)
+    ft = c[:, 3:4] * np.column_stack([-u[:, 1], u[:, 0]])
+    return assemble(
+        ParticleTable(path=centres, ids=ids, pos=pos, radius=radius, lines=plines),
+        ContactTable(path=adjacency, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=clines[keep],
+                     ft=ft[keep]),
+        Geometry(down=down, wall_y=wall_y, box_x=None if width is None else (0.0, width)),
+        policy=policy, duplicates="average", meta=meta)
+
+
+def _read_frame(centres, adjacency, frame, id_base):
+    """The centres (dict of arrays, :func:`_centres`) and the adjacency rows (C, 5) with
+    their line numbers of one frame (``frame``, or the files' only one), and the frame."""
     cen = _centres(centres, id_base)
     c, clines = _adjacency(adjacency)
     frames = integral(adjacency, c[:, 0], "frame", clines)
@@ -211,13 +240,15 @@ def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
     if cen["frame"] is not None:
         sel = cen["frame"] == frame
         cen = {k: (v[sel] if isinstance(v, np.ndarray) else v) for k, v in cen.items()}
-    ids, edge, plines = cen["id"], cen["edge"], cen["lines"]
-    pos, radius = cen["pos"] * scale, cen["radius"] * scale
     at = frames == frame
-    c, clines = c[at], clines[at]
+    return cen, c[at], clines[at], frame
+
+
+def _contact_ends(adjacency, c, clines):
+    """The rows' ids (id1, id2) with a wall (−1) always second; a row between two walls
+    or a negative id other than −1 is an error naming its line."""
     ci = integral(adjacency, c[:, 1], "particle id", clines)
     cj = integral(adjacency, c[:, 2], "particle id", clines)
-    fn = c[:, 4]
     swap = (ci == -1) & (cj != -1)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
     bad = np.flatnonzero(ci == -1)
@@ -227,58 +258,58 @@ def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
     if bad.size:
         raise FileFormatError(adjacency, f"id {int(cj[bad[0]])}: negative ids other than -1 (a "
                               "wall) are not particles", int(clines[bad[0]]))
+    return ci, cj
+
+
+def _walls(adjacency, centres, ci, cj, k, edge, pos, radius, clines, down, meta):
+    """Wall rows (id −1) to the wall the disc's edge flag names (2: image bottom, −2: top,
+    ±1: a side wall, dropped and counted in ``meta``; without flags the nearer of top
+    and bottom). ``k`` (C,) are the discs' indices. Returns ``cj`` with the wall ids,
+    the rows to keep and the (top, bottom) wall coordinates (file frame): the outermost
+    surface of the discs touching each wall, else one radius beyond the outermost disc."""
     wall = cj == -1
-    k = lookup(adjacency, ids, ci, clines, particles_path=centres)
-    meta = {"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency),
-            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0}
-    wall_y = None
     keep = np.ones(ci.size, bool)
-    if wall.any():
-        sign = 1.0 if down == "+y" else -1.0
-        yg = sign * pos[:, 1]
-        kw = k[wall]
-        if edge is None:
-            mid = 0.5 * (yg.min() + yg.max())
-            top_side = yg[kw] < mid
-        else:
-            e = edge[kw] * (1 if down == "+y" else -1)  # 2: bottom in gnet's frame
-            none = np.flatnonzero(e == 0)
-            if none.size:
-                m = int(np.flatnonzero(wall)[none[0]])
-                raise FileFormatError(adjacency, f"particle {int(ci[m])} has a wall contact (id "
-                                      f"-1) but edge flag 0 in {centres}; PeGS2 looks for wall "
-                                      "contacts only on discs flagged 2, -2 (top/bottom) or ±1 "
-                                      f"(sides); {_SAME_FRAME}",
-                                      int(clines[m]))
-            side = np.abs(e) == 1
-            keep[np.flatnonzero(wall)[side]] = False
-            meta["side_wall_contacts_dropped"] = int(side.sum())
-            top_side = e == -2
-        cj = cj.copy()
-        cj[np.flatnonzero(wall)] = np.where(top_side, TOP_WALL_ID, BOTTOM_WALL_ID)
-        flat_keep = keep[wall]
-        kt, kb = kw[top_side & flat_keep], kw[~top_side & flat_keep]
-        reach = float(radius.max())
-        y_top = (yg[kt] - radius[kt]).min() if kt.size else yg.min() - reach
-        y_bot = (yg[kb] + radius[kb]).max() if kb.size else yg.max() + reach
-        wall_y = (sign * y_top, sign * y_bot)
-    _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
-                None if box_x is None else box_x * scale, policy.gap_tolerance)
-    # unit vectors from id1 towards its partner (file frame): the other centre, or the wall
+    sign = 1.0 if down == "+y" else -1.0
+    yg = sign * pos[:, 1]
+    kw = k[wall]
+    if edge is None:
+        top_side = yg[kw] < 0.5 * (yg.min() + yg.max())
+    else:
+        e = edge[kw] * (1 if down == "+y" else -1)  # 2: bottom in gnet's frame
+        none = np.flatnonzero(e == 0)
+        if none.size:
+            m = int(np.flatnonzero(wall)[none[0]])
+            raise FileFormatError(adjacency, f"particle {int(ci[m])} has a wall contact (id "
+                                  f"-1) but edge flag 0 in {centres}; PeGS2 looks for wall "
+                                  "contacts only on discs flagged 2, -2 (top/bottom) or ±1 "
+                                  f"(sides); {_SAME_FRAME}",
+                                  int(clines[m]))
+        side = np.abs(e) == 1
+        keep[np.flatnonzero(wall)[side]] = False
+        meta["side_wall_contacts_dropped"] = int(side.sum())
+        top_side = e == -2
+    cj = cj.copy()
+    cj[np.flatnonzero(wall)] = np.where(top_side, TOP_WALL_ID, BOTTOM_WALL_ID)
+    flat_keep = keep[wall]
+    kt, kb = kw[top_side & flat_keep], kw[~top_side & flat_keep]
+    reach = float(radius.max())
+    y_top = (yg[kt] - radius[kt]).min() if kt.size else yg.min() - reach
+    y_bot = (yg[kb] + radius[kb]).max() if kb.size else yg.max() + reach
+    return cj, keep, (sign * y_top, sign * y_bot)
+
+
+def _contact_normals(adjacency, centres, ids, ci, cj, k, pos, clines, width, down):
+    """(C, 2) unit vectors from id1 towards its partner (file frame): the other centre
+    (the minimum image with a periodic ``width``), or the wall along y."""
+    wall = cj < 0
     u = np.zeros((ci.size, 2))
     disc = np.flatnonzero(~wall)
     d = pos[lookup(adjacency, ids, cj[disc], clines[disc], particles_path=centres)] - pos[k[disc]]
-    if box_x is not None:
-        d[:, 0] -= box_x * scale * np.round(d[:, 0] / (box_x * scale))
+    if width is not None:
+        d[:, 0] -= width * np.round(d[:, 0] / width)
     u[disc] = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), np.finfo(float).tiny)[:, None]
     u[wall, 1] = np.where(cj[wall] == BOTTOM_WALL_ID, 1.0, -1.0) * (1.0 if down == "+y" else -1.0)
-    ft = c[:, 3:4] * np.column_stack([-u[:, 1], u[:, 0]])
-    return assemble(
-        ParticleTable(path=centres, ids=ids, pos=pos, radius=radius, lines=plines),
-        ContactTable(path=adjacency, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=clines[keep],
-                     ft=ft[keep]),
-        Geometry(down=down, wall_y=wall_y, box_x=None if box_x is None else (0.0, box_x * scale)),
-        policy=policy, duplicates="average", meta=meta)
+    return u
 
 
 def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, scale, width,

@@ -37,7 +37,7 @@ def register(subparsers) -> None:
 
     from gnet.io import lammps, mercury, pegs
     from gnet.io.policies import DOWNS, DOWNS_3D, NEGATIVE_FORCES
-    from gnet.io.registry import FORMATS
+    from gnet.io.registry import FORMATS, READERS
 
     recipes = "\n\n".join(m.RECIPE for m in (lammps, mercury, pegs))
     p = subparsers.add_parser(
@@ -51,10 +51,12 @@ def register(subparsers) -> None:
         "  gnet analyze data/lammps_real/fix_walls --wall-columns f_floor --out results/lammps")
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
     p.add_argument("--format", default="auto", choices=FORMATS,
-                   help="file format of every PATH; auto tells it from the files")
+                   help="file format of every PATH; auto tells it from the files ("
+                   + "; ".join(f"{r.name}: {' '.join(r.patterns)}" for r in READERS.values())
+                   + ")")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--contacts", help="contact file (LAMMPS dump local, .fstat, PeGS adjacency) "
-                   "when PATH is a single file")
+    p.add_argument("--contacts", help="contact file when PATH is a single file ("
+                   + "; ".join(r.contacts for r in READERS.values() if r.contacts) + ")")
     p.add_argument("--down", choices=tuple(dict.fromkeys(DOWNS + DOWNS_3D)), default=None,
                    help="direction of 'down' in the files (write --down=-y); default: the "
                    "format's convention (+y gnet/PeGS, -y LAMMPS/MercuryDPM)")

@@ -561,7 +561,7 @@ def write_mercury(net: ForceNetwork, path, contacts=None, *, time: float = 0.0) 
     written twice (i-j and j-i), as MercuryDPM does for mobile particles; the bottom wall
     is wall 0 (index −1), the top wall wall 1 (index −2). The frame's box is the periodic
     width in x and the wall gap in y; read back with
-    ``read_mercury(data, periodic_x=True)``.
+    ``read_mercury(path, periodic_x=True)``.
     """
     from gnet.analysis.packing import contact_overlap
 

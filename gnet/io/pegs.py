@@ -50,9 +50,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from gnet._files import write_text
 from gnet._validate import as_positive
-from gnet.io._assemble import GAP_TOLERANCE, assemble, check_down, check_gap_tolerance, lookup
-from gnet.io._text import FileFormatError, integral, parse_rows, read_lines
+from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, lookup
+from gnet.io.deprecated import renamed_keywords
+from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
+from gnet.io.text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
 
 #: How to get PeGS2 output into ``gnet analyze`` (shown by ``gnet analyze --help``).
@@ -157,17 +160,18 @@ def _choose_frame(centres, adjacency, frame, have_adj, have_cen):
     return frame
 
 
-def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1,
+@renamed_keywords(centres="path", adjacency="contacts")
+def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
               box_x=None, gap_tolerance=GAP_TOLERANCE, negative_forces="zero") -> ForceNetwork:
     """Read a PeGS2 centres file and adjacency list (see the module docstring).
 
     Parameters
     ----------
-    centres : path-like
-        ``*_centers.txt`` (x, y, r, edge), ``particle_positions.txt`` (frame, id, x, y,
-        r, edge) or a 3-column x y r file; pixels.
-    adjacency : path-like
-        ``*_Adjacency.txt`` or ``Adjacency_list.txt`` (frame, id1, id2, ft, fn).
+    path : path-like
+        The centres: ``*_centers.txt`` (x, y, r, edge), ``particle_positions.txt``
+        (frame, id, x, y, r, edge) or a 3-column x y r file; pixels.
+    contacts : path-like
+        The adjacency list: ``*_Adjacency.txt`` or ``Adjacency_list.txt`` (frame, id1, id2, ft, fn).
     frame : int, optional
         Frame to read (needed when a file holds several).
     scale : float
@@ -184,7 +188,7 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         Largest surface gap of a listed contact as a fraction of r_i + r_j (see
         :func:`gnet.io.read_packing`); PeGS2's neighbour tolerance ``dtol`` is in pixels.
     negative_forces : {"zero", "drop", "error"}
-        Tensile normal forces (f·cos α < 0): see :func:`gnet.io._assemble.assemble`.
+        Tensile normal forces (f·cos α < 0): see :func:`gnet.io.assemble.assemble`.
 
     Returns
     -------
@@ -193,11 +197,41 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
         ``frame``, ``scale``, ``edge_flags`` (whether the centres file had them) and
         ``side_wall_contacts_dropped``.
     """
+    centres, adjacency = path, contacts
     check_down(down)
-    gap_tolerance = check_gap_tolerance(gap_tolerance)
+    policy = ReadPolicy(gap_tolerance, negative_forces)
     scale = as_positive("scale", scale)
     if box_x is not None:
         box_x = as_positive("box_x", box_x)
+    cen, c, clines, frame = _read_frame(centres, adjacency, frame, id_base)
+    ids, edge, plines = cen["id"], cen["edge"], cen["lines"]
+    pos, radius = cen["pos"] * scale, cen["radius"] * scale
+    ci, cj = _contact_ends(adjacency, c, clines)
+    fn = c[:, 4]
+    wall = cj == -1
+    k = lookup(adjacency, ids, ci, clines, particles_path=centres)
+    meta = {"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency),
+            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0}
+    keep, wall_y = np.ones(ci.size, bool), None
+    if wall.any():
+        cj, keep, wall_y = _walls(adjacency, centres, ci, cj, k, edge, pos, radius, clines, down,
+                                  meta)
+    width = None if box_x is None else box_x * scale
+    _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
+                width, policy.gap_tolerance)
+    u = _contact_normals(adjacency, centres, ids, ci, cj, k, pos, clines, width, down)
+    ft = c[:, 3:4] * np.column_stack([-u[:, 1], u[:, 0]])
+    return assemble(
+        ParticleTable(path=centres, ids=ids, pos=pos, radius=radius, lines=plines),
+        ContactTable(path=adjacency, ci=ci[keep], cj=cj[keep], fn=fn[keep], lines=clines[keep],
+                     ft=ft[keep]),
+        Geometry(down=down, wall_y=wall_y, box_x=None if width is None else (0.0, width)),
+        policy=policy, duplicates="average", meta=meta)
+
+
+def _read_frame(centres, adjacency, frame, id_base):
+    """The centres (dict of arrays, :func:`_centres`) and the adjacency rows (C, 5) with
+    their line numbers of one frame (``frame``, or the files' only one), and the frame."""
     cen = _centres(centres, id_base)
     c, clines = _adjacency(adjacency)
     frames = integral(adjacency, c[:, 0], "frame", clines)
@@ -206,13 +240,15 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
     if cen["frame"] is not None:
         sel = cen["frame"] == frame
         cen = {k: (v[sel] if isinstance(v, np.ndarray) else v) for k, v in cen.items()}
-    ids, edge, plines = cen["id"], cen["edge"], cen["lines"]
-    pos, radius = cen["pos"] * scale, cen["radius"] * scale
     at = frames == frame
-    c, clines = c[at], clines[at]
+    return cen, c[at], clines[at], frame
+
+
+def _contact_ends(adjacency, c, clines):
+    """The rows' ids (id1, id2) with a wall (−1) always second; a row between two walls
+    or a negative id other than −1 is an error naming its line."""
     ci = integral(adjacency, c[:, 1], "particle id", clines)
     cj = integral(adjacency, c[:, 2], "particle id", clines)
-    fn = c[:, 4]
     swap = (ci == -1) & (cj != -1)
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
     bad = np.flatnonzero(ci == -1)
@@ -222,59 +258,58 @@ def read_pegs(centres, adjacency, *, frame=None, scale=1.0, down="+y", id_base=1
     if bad.size:
         raise FileFormatError(adjacency, f"id {int(cj[bad[0]])}: negative ids other than -1 (a "
                               "wall) are not particles", int(clines[bad[0]]))
+    return ci, cj
+
+
+def _walls(adjacency, centres, ci, cj, k, edge, pos, radius, clines, down, meta):
+    """Wall rows (id −1) to the wall the disc's edge flag names (2: image bottom, −2: top,
+    ±1: a side wall, dropped and counted in ``meta``; without flags the nearer of top
+    and bottom). ``k`` (C,) are the discs' indices. Returns ``cj`` with the wall ids,
+    the rows to keep and the (top, bottom) wall coordinates (file frame): the outermost
+    surface of the discs touching each wall, else one radius beyond the outermost disc."""
     wall = cj == -1
-    k = lookup(adjacency, ids, ci, clines, particles_path=centres)
-    meta = {"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency),
-            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0}
-    wall_y = None
     keep = np.ones(ci.size, bool)
-    if wall.any():
-        sign = 1.0 if down == "+y" else -1.0
-        yg = sign * pos[:, 1]
-        kw = k[wall]
-        if edge is None:
-            mid = 0.5 * (yg.min() + yg.max())
-            top_side = yg[kw] < mid
-        else:
-            e = edge[kw] * (1 if down == "+y" else -1)  # 2: bottom in gnet's frame
-            none = np.flatnonzero(e == 0)
-            if none.size:
-                m = int(np.flatnonzero(wall)[none[0]])
-                raise FileFormatError(adjacency, f"particle {int(ci[m])} has a wall contact (id "
-                                      f"-1) but edge flag 0 in {centres}; PeGS2 looks for wall "
-                                      "contacts only on discs flagged 2, -2 (top/bottom) or ±1 "
-                                      f"(sides); {_SAME_FRAME}",
-                                      int(clines[m]))
-            side = np.abs(e) == 1
-            keep[np.flatnonzero(wall)[side]] = False
-            meta["side_wall_contacts_dropped"] = int(side.sum())
-            top_side = e == -2
-        cj = cj.copy()
-        cj[np.flatnonzero(wall)] = np.where(top_side, TOP_WALL_ID, BOTTOM_WALL_ID)
-        flat_keep = keep[wall]
-        kt, kb = kw[top_side & flat_keep], kw[~top_side & flat_keep]
-        reach = float(radius.max())
-        y_top = (yg[kt] - radius[kt]).min() if kt.size else yg.min() - reach
-        y_bot = (yg[kb] + radius[kb]).max() if kb.size else yg.max() + reach
-        wall_y = (sign * y_top, sign * y_bot)
-    _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, wall | ~keep, scale,
-                None if box_x is None else box_x * scale, gap_tolerance)
-    # unit vectors from id1 towards its partner (file frame): the other centre, or the wall
+    sign = 1.0 if down == "+y" else -1.0
+    yg = sign * pos[:, 1]
+    kw = k[wall]
+    if edge is None:
+        top_side = yg[kw] < 0.5 * (yg.min() + yg.max())
+    else:
+        e = edge[kw] * (1 if down == "+y" else -1)  # 2: bottom in gnet's frame
+        none = np.flatnonzero(e == 0)
+        if none.size:
+            m = int(np.flatnonzero(wall)[none[0]])
+            raise FileFormatError(adjacency, f"particle {int(ci[m])} has a wall contact (id "
+                                  f"-1) but edge flag 0 in {centres}; PeGS2 looks for wall "
+                                  "contacts only on discs flagged 2, -2 (top/bottom) or ±1 "
+                                  f"(sides); {_SAME_FRAME}",
+                                  int(clines[m]))
+        side = np.abs(e) == 1
+        keep[np.flatnonzero(wall)[side]] = False
+        meta["side_wall_contacts_dropped"] = int(side.sum())
+        top_side = e == -2
+    cj = cj.copy()
+    cj[np.flatnonzero(wall)] = np.where(top_side, TOP_WALL_ID, BOTTOM_WALL_ID)
+    flat_keep = keep[wall]
+    kt, kb = kw[top_side & flat_keep], kw[~top_side & flat_keep]
+    reach = float(radius.max())
+    y_top = (yg[kt] - radius[kt]).min() if kt.size else yg.min() - reach
+    y_bot = (yg[kb] + radius[kb]).max() if kb.size else yg.max() + reach
+    return cj, keep, (sign * y_top, sign * y_bot)
+
+
+def _contact_normals(adjacency, centres, ids, ci, cj, k, pos, clines, width, down):
+    """(C, 2) unit vectors from id1 towards its partner (file frame): the other centre
+    (the minimum image with a periodic ``width``), or the wall along y."""
+    wall = cj < 0
     u = np.zeros((ci.size, 2))
     disc = np.flatnonzero(~wall)
     d = pos[lookup(adjacency, ids, cj[disc], clines[disc], particles_path=centres)] - pos[k[disc]]
-    if box_x is not None:
-        d[:, 0] -= box_x * scale * np.round(d[:, 0] / (box_x * scale))
+    if width is not None:
+        d[:, 0] -= width * np.round(d[:, 0] / width)
     u[disc] = d / np.maximum(np.hypot(d[:, 0], d[:, 1]), np.finfo(float).tiny)[:, None]
     u[wall, 1] = np.where(cj[wall] == BOTTOM_WALL_ID, 1.0, -1.0) * (1.0 if down == "+y" else -1.0)
-    ft = c[:, 3:4] * np.column_stack([-u[:, 1], u[:, 0]])
-    return assemble(
-        path=centres, contacts_path=adjacency, ids=ids, pos=pos, radius=radius,
-        particle_lines=plines, ci=ci[keep], cj=cj[keep], fn=fn[keep], ft=ft[keep],
-        contact_lines=clines[keep],
-        wall_y=wall_y, box_x=None if box_x is None else (0.0, box_x * scale),
-        duplicates="average", gap_tolerance=gap_tolerance, negative_forces=negative_forces,
-        down=down, meta=meta)
+    return u
 
 
 def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, scale, width,
@@ -305,7 +340,8 @@ def _check_gaps(adjacency, centres, ids, ci, cj, k, pos, radius, clines, skip, s
                if need[m] * sum_r[m] / scale > 30 else ""), int(clines[e]))
 
 
-def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: float = 1.0) -> tuple:
+@renamed_keywords(centres="path", adjacency="contacts")
+def write_pegs(net: ForceNetwork, path, contacts, *, frame: int = 1, scale: float = 1.0) -> tuple:
     """Write a packing in PeGS2's layout (``*_centers.txt`` + ``*_Adjacency.txt``), atomically.
 
     Centres: ``x,y,r,edge`` per disc (pixels: lengths divided by ``scale``; ids are the
@@ -314,10 +350,8 @@ def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: 
     in the order PeGS2's ``adjacencyMatrix`` writes it (by id2, then id1; wall contacts,
     id2 = −1, last), every disc–disc contact from both discs, ft = 0 (the network's
     ``ft`` is not written). Read back with
-    ``read_pegs(centres, adjacency, scale=scale, box_x=net.box_x / scale)``.
+    ``read_pegs(path, contacts, scale=scale, box_x=net.box_x / scale)``.
     """
-    from gnet.io.lammps import _write
-
     scale = as_positive("scale", scale)
     disc = ~np.isin(net.kind, (3, 4))
     nd = int(disc.sum())
@@ -335,4 +369,4 @@ def write_pegs(net: ForceNetwork, centres, adjacency, *, frame: int = 1, scale: 
     order = np.lexsort((rows[:, 0], rows[:, 1]))
     adj = [f"{frame},{a},{b},0,{v:.17g}\n" for (a, b), v in zip(rows[order], f[order])]
     adj += [f"{frame},{a + 1},-1,0,{v:.17g}\n" for a, v in zip(i[~dd], net.force[~dd])]
-    return _write(centres, "".join(cen)), _write(adjacency, "".join(adj))
+    return write_text(path, "".join(cen)), write_text(contacts, "".join(adj))

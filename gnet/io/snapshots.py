@@ -60,7 +60,7 @@ from pathlib import Path
 import numpy as np
 
 from gnet.io import FileFormatError
-from gnet.io._text import parse_block
+from gnet.io.text import parse_block
 
 log = logging.getLogger(__name__)
 

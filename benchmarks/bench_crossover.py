@@ -70,7 +70,7 @@ def resolve(lx: int, ly: int, n: int = 20) -> dict:
           for it in crossover.iterate(lx, ly, n_iter=n - 1, q=q)]
     plain.solve(ks[0], values)
     star.solve(ks[0], values)
-    inner = star._star["inner"]
+    inner = star.star_mesh.inner
     t = {"plain": [], "star": [], "floor_full": [], "floor_reduced": [], "plain_cpu": [],
          "star_cpu": []}
     diff = 0.0

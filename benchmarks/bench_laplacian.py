@@ -51,7 +51,7 @@ def _breakdown(call) -> dict:
     for (_, _, name), (_, _, tt, _, _) in pstats.Stats(prof).stats.items():
         for part, pattern in (("symbolic", "cvxopt.cholmod.symbolic"), ("numeric",
                               "cvxopt.cholmod.numeric"), ("solve", "cvxopt.cholmod.solve"),
-                              ("order", "_nested_dissection")):
+                              ("order", "nested_dissection")):
             if pattern in name or name.endswith(pattern):
                 parts[part] += tt
     floor = parts["symbolic"] + parts["numeric"] + parts["solve"]

@@ -32,10 +32,10 @@ _DOUBLE = 1  # cvxopt's type id of a real matrix (cvxopt.h: INT 0, DOUBLE 1, COM
 def spmatrix_from_csc(indptr, indices, data, n: int):
     """The n x n ``cvxopt.spmatrix`` with CSC arrays ``indptr`` (n+1,), ``indices`` and
     ``data`` (nnz,), which must be valid CSC (row indices in 0..n−1, sorted within each
-    column, no duplicates: as :func:`gnet.laplacian._reduced_pattern` builds them).
+    column, no duplicates: as :func:`gnet.laplacian.pattern.reduced_pattern` builds them).
 
     Same matrix as ``cvxopt.spmatrix(data, rows, cols, (n, n))`` with the triplets of
-    these arrays, bit for bit (``tests/test_fast_paths.py``)."""
+    these arrays, bit for bit (``tests/test_cvxopt.py``)."""
     indptr = np.ascontiguousarray(indptr, dtype=np.int64)
     indices = np.ascontiguousarray(indices, dtype=np.int64)
     data = np.ascontiguousarray(data, dtype=np.float64)

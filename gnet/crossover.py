@@ -241,11 +241,11 @@ def _solve(net, solver, k, values, n) -> tuple[np.ndarray, np.ndarray, dict]:
     lx = net.meta["lx"]
     shift = laplacian.scale_exponent(k.max())
     ks = np.ldexp(k, -shift)
-    if not np.all(ks > 0):  # the checks of solver.solve, which _resolve_forces skips
+    if not np.all(ks > 0):  # the checks of solver.solve, which resolve_forces skips
         raise ValueError(f"network {n}: its spring constants span too many decades (from "
                          f"{float(k.min())!r} to {float(k.max())!r}): their ratio underflows double "
                          "precision; bring the target q further from 0 and 1")
-    y, force = solver._resolve_forces(ks, values)  # no floating node on a lattice
+    y, force = solver.resolve_forces(ks, values)  # no floating node on a lattice
     total = force[: 2 * lx].sum()
     if not np.isfinite(total) or total <= 0:
         raise ValueError(f"network {n} carries no compressive load (total force {total!r})")

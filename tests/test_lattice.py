@@ -180,3 +180,32 @@ def test_lattice_network_is_the_validated_one(with_k):
         lattice._network(lx, ly, np.r_[-1.0, np.ones(2 * lx * (ly - 1) - 1)])
     with pytest.raises(ValueError, match="radius and ft need the constructor"):
         ForceNetwork._built(pos=fast.pos, i=fast.i, j=fast.j, radius=np.ones(lx * ly))
+
+
+def reference_geometry(lx, ly):
+    """The lattice arrays by plain numpy: positions, kinds, rows, columns and edge ends."""
+    rows, cols = np.divmod(np.arange(lx * ly), lx)
+    x = cols + 0.5 * (rows % 2)
+    kind = np.zeros(lx * ly, np.int8)
+    kind[rows == 0] = 1
+    kind[rows == ly - 1] = 2
+    up = np.arange(lx * (ly - 1))
+    ui, uj = np.divmod(up, lx)
+    odd = ui % 2
+    left = (ui + 1) * lx + (uj - 1 + odd) % lx
+    right = (ui + 1) * lx + (uj + odd) % lx
+    return (np.column_stack([x, rows.astype(float)]), kind, rows, cols, np.repeat(up, 2),
+            np.column_stack([left, right]).ravel())
+
+
+@pytest.mark.parametrize("lx, ly", [(2, 2), (5, 3), (8, 7), (13, 10)])
+def test_closed_form_lattice_matches_the_numpy_reference(lx, ly):
+    from gnet.network import NodeKind
+
+    assert (int(NodeKind.BULK), int(NodeKind.TOP), int(NodeKind.BOTTOM)) == (0, 1, 2)
+    net = lattice.geometry(lx, ly)
+    pos, kind, rows, cols, i, j = reference_geometry(lx, ly)
+    for got, want in ((net.pos, pos), (net.kind, kind), (net.row, rows), (net.col, cols),
+                      (net.i, i), (net.j, j)):
+        assert got.dtype == want.dtype
+        np.testing.assert_array_equal(got, want)

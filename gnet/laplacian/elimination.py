@@ -6,9 +6,10 @@ Each eliminated node v with springs k_p to its neighbours is replaced by springs
 k_p k_q / Σk between every pair of them (Gaussian elimination of v written with positive
 terms only); the inner solver factors this Schur complement, and v gets the k-weighted
 mean of its neighbours' displacements. The numba kernels find the set and its stars
-(:func:`independent_stars`), assemble the reduced system (:func:`star_system`), fill in
-the eliminated nodes (:func:`star_centres`) and take the residual on the whole system
-edge by edge (:func:`kcl_norms`); :class:`StarMesh` holds what a solve needs."""
+(:func:`independent_stars`), assemble the reduced system (:func:`star_system`) and fill in
+the eliminated nodes (:func:`star_centres`); the residual on the whole system is taken
+edge by edge (:func:`gnet.laplacian.pattern.kcl_norms`). :class:`StarMesh` holds what a
+solve needs."""
 
 from __future__ import annotations
 
@@ -17,8 +18,6 @@ from typing import TYPE_CHECKING
 
 import numba
 import numpy as np
-
-from gnet.laplacian.pattern import norms
 
 if TYPE_CHECKING:
     from gnet.laplacian.solver import LaplacianSolver
@@ -166,33 +165,6 @@ def star_system(k, yd, ptr, inc_edge, inc_code, keep, keep_a, keep_b, keep_off, 
 
 
 @numba.njit(cache=True)
-def kcl_norms(k, i, j, y, red, force):
-    """(‖L_FF y_F − b‖₂, ‖b‖₂) edge by edge, without the matrix: the residual of a free
-    node is the net force Σ k (y_node − y_other) of its springs (Kirchhoff's current
-    law), b its springs' Σ k y_fixed. ``y``: all displacements (fixed ones imposed);
-    ``red``: the reduced index of every free node, −1 otherwise (edges to nodes that
-    are neither free nor fixed, i.e. excluded floating ones, are skipped: NaN). The
-    spring forces k (y_i − y_j) it sums are written into ``force`` (E,), the values of
-    numpy's ``k * (y[i] - y[j])`` bit for bit, so a caller who needs them gets them
-    from this pass."""
-    r = np.zeros(red.max() + 1)
-    b = np.zeros(red.max() + 1)
-    for e in range(k.size):
-        a, c = red[i[e]], red[j[e]]
-        f = k[e] * (y[i[e]] - y[j[e]])
-        force[e] = f
-        if a >= 0 and np.isfinite(f):
-            r[a] += f
-            if c < 0:
-                b[a] += k[e] * y[j[e]]
-        if c >= 0 and np.isfinite(f):
-            r[c] -= f
-            if a < 0:
-                b[c] += k[e] * y[i[e]]
-    return norms(r, b)
-
-
-@numba.njit(cache=True)
 def star_centres(y, k, d, ptr, inc_edge, inc_code, y_inner, yd, centres):
     """Fill in ``y`` (all nodes) the displacement of the node ``centres[c]`` of every star
     c: the k-weighted mean of its neighbours' (force balance), read from the inner
@@ -235,7 +207,7 @@ class StarMesh:
         The eliminated nodes, as node indices (a fallback renumbers the free nodes).
     red : (N,) int32
         The reduced index of every free node of the whole system, −1 otherwise
-        (for :func:`kcl_norms`).
+        (for :func:`gnet.laplacian.pattern.kcl_norms`).
     """
 
     inner: LaplacianSolver

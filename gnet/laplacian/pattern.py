@@ -226,11 +226,38 @@ def residual_norms(indptr, indices, lower, x, b):
             r[row] += lower[p] * x[c]
             if row != c:
                 r[c] += lower[p] * x[row]
-    return norms(r, b)
+    return _norms(r, b)
 
 
 @numba.njit(cache=True)
-def norms(r, b):
+def kcl_norms(k, i, j, y, red, force):
+    """(‖L_FF y_F − b‖₂, ‖b‖₂) edge by edge, without the matrix: the residual of a free
+    node is the net force Σ k (y_node − y_other) of its springs (Kirchhoff's current
+    law), b its springs' Σ k y_fixed. ``y``: all displacements (fixed ones imposed);
+    ``red``: the reduced index of every free node, −1 otherwise (edges to nodes that
+    are neither free nor fixed, i.e. excluded floating ones, are skipped: NaN). The
+    spring forces k (y_i − y_j) it sums are written into ``force`` (E,), the values of
+    numpy's ``k * (y[i] - y[j])`` bit for bit, so a caller who needs them gets them
+    from this pass."""
+    r = np.zeros(red.max() + 1)
+    b = np.zeros(red.max() + 1)
+    for e in range(k.size):
+        a, c = red[i[e]], red[j[e]]
+        f = k[e] * (y[i[e]] - y[j[e]])
+        force[e] = f
+        if a >= 0 and np.isfinite(f):
+            r[a] += f
+            if c < 0:
+                b[a] += k[e] * y[j[e]]
+        if c >= 0 and np.isfinite(f):
+            r[c] -= f
+            if a < 0:
+                b[c] += k[e] * y[i[e]]
+    return _norms(r, b)
+
+
+@numba.njit(cache=True)
+def _norms(r, b):
     """(‖r‖₂, ‖b‖₂), summed in index order (no threaded BLAS)."""
     res = 0.0
     norm = 0.0

@@ -14,13 +14,14 @@ from gnet._cvxopt import natural_order, spmatrix_from_csc
 from gnet._validate import as_array, as_indices, as_int
 from gnet.laplacian import backends
 from gnet.laplacian.backends import BACKENDS, HAVE_CHOLMOD, auto_method, have_pyamg
-from gnet.laplacian.elimination import StarMesh, independent_stars, kcl_norms
+from gnet.laplacian.elimination import StarMesh, independent_stars
 from gnet.laplacian.floating import FloatingNodesError, floating_nodes
 from gnet.laplacian.matrices import parse_fixed
 from gnet.laplacian.ordering import ND_LEAF, ND_MIN_NODES, nested_dissection
 from gnet.laplacian.pattern import (
     MAX_ENTRIES,
     assemble_lower,
+    kcl_norms,
     moved_slots,
     permute_lower,
     reduced_pattern,

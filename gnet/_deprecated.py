@@ -26,19 +26,20 @@ def renamed_function(fn, old: str):
     return alias
 
 
-def renamed_keyword(old: str, new: str):
-    """Decorator: the keyword ``old`` is accepted as ``new`` after a DeprecationWarning
-    naming ``new``; giving both is a TypeError."""
+def renamed_keywords(**renames):
+    """Decorator: each keyword ``old=new`` of ``renames`` is accepted under its old name,
+    after a DeprecationWarning naming the new one; giving both is a TypeError."""
     def deco(fn):
         @functools.wraps(fn)
         def wrapper(*args, **kwargs):
-            if old in kwargs:
-                if new in kwargs:
-                    raise TypeError(f"{fn.__name__}(): give {new}= only ({old}= is its "
-                                    "deprecated name)")
-                warnings.warn(f"{fn.__name__}(): the keyword {old}= is deprecated; use {new}=",
-                              DeprecationWarning, stacklevel=2)
-                kwargs[new] = kwargs.pop(old)
+            for old, new in renames.items():
+                if old in kwargs:
+                    if new in kwargs:
+                        raise TypeError(f"{fn.__name__}(): give {new}= only ({old}= is its "
+                                        "deprecated name)")
+                    warnings.warn(f"{fn.__name__}(): the keyword {old}= is deprecated; use "
+                                  f"{new}=", DeprecationWarning, stacklevel=2)
+                    kwargs[new] = kwargs.pop(old)
             return fn(*args, **kwargs)
         return wrapper
     return deco

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 import pandas as pd
 
-from gnet._deprecated import renamed_keyword
+from gnet._deprecated import renamed_keywords
 from gnet._validate import as_array, as_int, as_positive, as_rng
 from gnet.lattice import geometry
 from gnet.network import ForceNetwork
@@ -48,7 +48,7 @@ VERSION = 2
 GAUSSIAN_Q_WIDTH = 0.34447553
 
 
-@renamed_keyword("q_dist", "dist")
+@renamed_keywords(q_dist="dist")
 def draw_q(lx: int, ly: int, dist: str = "uniform", *, q_width: float = 0.25,
            seed=None) -> np.ndarray:
     """Draw q of shape (ly−1, lx), independently per node, from the distribution ``dist``
@@ -195,7 +195,7 @@ def spring_constants(q, F, *, dY: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     return q * F / dY, (1.0 - q) * F / dY
 
 
-@renamed_keyword("q_dist", "dist")
+@renamed_keywords(q_dist="dist")
 def propagate(lx: int, ly: int, *, q=None, dist: str = "uniform", q_width: float = 0.25,
               top=None, seed=None) -> ForceNetwork:
     """The q-model on an lx × ly diamond lattice, as a solved :class:`ForceNetwork`.

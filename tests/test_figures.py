@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 from matplotlib.text import Text
 
 from gnet.cli import main
-from gnet.plots import _style
+from gnet.plots import style
 from gnet.plots.lattice import plot_P_F
 
 matplotlib.use("Agg")
@@ -156,8 +156,8 @@ def test_log_histograms_break_at_empty_bins():
 def test_long_families_get_a_colour_bar():
     fig = Figure()
     ax = fig.subplots()
-    colors, bar = _style.family_colors([0.01, 0.1, 1, 2, 5, 10, 20, 50, 100], fig, ax,
+    colors, bar = style.family_colors([0.01, 0.1, 1, 2, 5, 10, 20, 50, 100], fig, ax,
                                        label="Π/Π0")
     assert bar and len(colors) == 9 and len(fig.axes) == 2
-    colors, bar = _style.family_colors([1, 10], fig, ax)
+    colors, bar = style.family_colors([1, 10], fig, ax)
     assert not bar and colors[0] != colors[1]

@@ -45,7 +45,7 @@ def test_old_contact_keywords_warn_and_read_the_same(reader, old, files):
     args = () if files[1] is None else (folder / files[1],)
     options = {"scale": 0.05, "box_x": 727.36} if reader is read_pegs else {"periodic_x": True}
     new = {"fstat": "contacts", "centres": "path", "adjacency": "contacts"}
-    with pytest.warns(DeprecationWarning, match=rf"{reader.__name__}\(({'|'.join(old)})=\.\.\.\) is deprecated; use"):
+    with pytest.warns(DeprecationWarning, match=rf"{reader.__name__}\(\): the keyword ({'|'.join(old)})= is deprecated; use"):
         a = reader(*args, **kw, **options)
     b = reader(*args, **{new[k]: v for k, v in kw.items()}, **options)
     assert np.array_equal(a.force, b.force) and np.array_equal(a.pos, b.pos)
@@ -57,11 +57,11 @@ def test_old_writer_keywords_warn(tmp_path):
     from gnet.io import write_lammps, write_mercury, write_pegs
 
     net = read_gnet(DATA / "gnet" / "P1")
-    with pytest.warns(DeprecationWarning, match=r"write_lammps\(particles=\.\.\.\)"):
+    with pytest.warns(DeprecationWarning, match=r"write_lammps\(\): the keyword particles= is deprecated"):
         write_lammps(net, particles=tmp_path / "a.dump", contacts=tmp_path / "a.local")
-    with pytest.warns(DeprecationWarning, match=r"write_mercury\(data=\.\.\.\)"):
+    with pytest.warns(DeprecationWarning, match=r"write_mercury\(\): the keyword data= is deprecated"):
         write_mercury(net, data=tmp_path / "m.data")
-    with pytest.warns(DeprecationWarning, match=r"write_pegs\(centres=\.\.\.\)"):
+    with pytest.warns(DeprecationWarning, match=r"write_pegs\(\): the keyword centres= is deprecated"):
         write_pegs(net, centres=tmp_path / "c.txt", contacts=tmp_path / "adj.txt")
     assert (tmp_path / "m.fstat").is_file() and (tmp_path / "adj.txt").is_file()
 

@@ -212,8 +212,8 @@ def _figures(tables, nets, labels, out: Path) -> None:
     from matplotlib.figure import Figure
 
     from gnet.plots import save_figure
-    from gnet.plots._style import legend
     from gnet.plots.lattice import plot_P_F
+    from gnet.plots.style import legend
 
     hist = tables["histogram_F"].copy()
     if "Pi" in hist.columns:

@@ -146,8 +146,8 @@ def _check_reference(path: Path) -> None:
 def save_network_figure(packing, path) -> None:
     """The contact network of ``packing`` as a PNG (atomic write)."""
     from gnet.plots import save_figure
-    from gnet.plots._style import figure
     from gnet.plots.network import draw_network
+    from gnet.plots.style import figure
 
     fig, axes = figure(1, 1, width=7.0, height=6.0)
     ratio = packing.meta.get("pressure_ratio")

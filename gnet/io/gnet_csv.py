@@ -43,10 +43,10 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from gnet._deprecated import renamed_function
 from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
 from gnet.analysis.packing import contact_overlap
 from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble
-from gnet.io.deprecated import alias
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, read_csv_table, read_text
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
@@ -464,7 +464,7 @@ def write_gnet(net: ForceNetwork, path, *, meta=None) -> Path:
     return write_gnet_tables(parts, cont, path, info)
 
 
-read_tables = alias(read_gnet_tables, "read_tables")
+read_tables = renamed_function(read_gnet_tables, "read_tables")
 
 
 def write_tables(directory, particles, contacts, meta=None) -> Path:
@@ -474,4 +474,4 @@ def write_tables(directory, particles, contacts, meta=None) -> Path:
     return write_gnet_tables(particles, contacts, directory, meta)
 
 
-write_packing = alias(write_gnet, "write_packing")
+write_packing = renamed_function(write_gnet, "write_packing")

@@ -114,6 +114,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
 from gnet.io.assemble import (
     ContactTable,
@@ -124,7 +125,6 @@ from gnet.io.assemble import (
     lookup,
     unique_ids,
 )
-from gnet.io.deprecated import renamed_keywords
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
 from gnet.io.text import FileFormatError, integral, parse_block, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork

@@ -71,9 +71,9 @@ from pathlib import Path
 
 import numpy as np
 
+from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
 from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, flat_wall_force
-from gnet.io.deprecated import renamed_keywords
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork

@@ -50,10 +50,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
 from gnet._validate import as_positive
 from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, lookup
-from gnet.io.deprecated import renamed_keywords
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
 from gnet.io.text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork

@@ -33,7 +33,7 @@ import numpy as np
 from gnet.md.contact import HERTZ, pair_stiffness
 from gnet.md.forces import compute_forces
 from gnet.md.neighbors import build_pairs, max_displacement
-from gnet.md.quench import _normal, _residual, fire
+from gnet.md.quench import fire, force_residuals, normal_forces
 from gnet.md.system import MDParams, State
 
 #: Steps per contact half-period in the default time step.
@@ -243,11 +243,11 @@ class Simulation:
         :mod:`gnet.md.quench`)."""
         f = np.zeros_like(self.force)
         w = np.zeros(2)
-        nc, _, total = _normal(self.pos, self.radius, self.wall_y, self.box_x, self.pi,
+        nc, _, total = normal_forces(self.pos, self.radius, self.wall_y, self.box_x, self.pi,
                                self.pj, self._kw[0], self._kw[1], self._kw[2], self._kw[7],
                                self._kw[8], self.vel, self.omega, self.wall_v, f,
                                np.zeros_like(self.torque), w, self._dummy_i, self._dummy_f)
-        disc, wall = _residual(f, w, self.f_wall, nc, total)
+        disc, wall = force_residuals(f, w, self.f_wall, nc, total)
         return np.hypot(f[:, 0], f[:, 1]), float(disc), float(wall)
 
     def quench(self, tol: float, max_steps: int) -> dict:

@@ -53,16 +53,18 @@ DT_MIN = 0.02
 
 
 @numba.njit(cache=True)
-def _normal(pos, radius, wall_y, box_x, pi, pj, law, k_dd, k_dw, D, wall_mass, vel,
-            omega, wall_v, force, torque, wall_force, dummy_i, dummy_f):
-    # mu = damping = 0: compute_forces then returns the normal forces alone
+def normal_forces(pos, radius, wall_y, box_x, pi, pj, law, k_dd, k_dw, D, wall_mass, vel,
+                  omega, wall_v, force, torque, wall_force, dummy_i, dummy_f):
+    """The normal contact forces alone, into ``force``, ``torque``, ``wall_force``:
+    :func:`compute_forces` with friction and damping 0; returns its (n_contacts, worst
+    overlap, total normal force)."""
     return compute_forces(pos, vel, omega, radius, wall_y, wall_v, box_x, pi, pj, law, k_dd,
                           k_dw, 0.0, 0.0, 0.0, 1.0, D, wall_mass, force, torque, wall_force,
                           False, dummy_i, dummy_i, dummy_f, dummy_f, dummy_f)
 
 
 @numba.njit(cache=True)
-def _residual(force, wall_force, f_wall, nc, total):
+def force_residuals(force, wall_force, f_wall, nc, total):
     """(max_i |F_i| / 𝓕̄, max over walls |Σ𝓕 − F_wall| / F_wall)."""
     fmax = 0.0
     for k in range(force.shape[0]):
@@ -95,13 +97,13 @@ def fire(pos, vel, omega, radius, wall_y, wall_v, box_x, max_steps, dt0, f_wall,
     dt = dt0
     alpha = ALPHA0
     npos = 0
-    nc, worst, total = _normal(pos, radius, wall_y, box_x, pi, pj, law, k_dd, k_dw, D,
+    nc, worst, total = normal_forces(pos, radius, wall_y, box_x, pi, pj, law, k_dd, k_dw, D,
                                wall_mass, vel, omega, wall_v, force, torque, wall_force,
                                dummy_i, dummy_f)
     status = 3
     steps = 0
     for step in range(max_steps + 1):
-        res, wres = _residual(force, wall_force, f_wall, nc, total)
+        res, wres = force_residuals(force, wall_force, f_wall, nc, total)
         if res <= tol and wres <= tol:
             status = 0
             steps = step
@@ -159,7 +161,7 @@ def fire(pos, vel, omega, radius, wall_y, wall_v, box_x, max_steps, dt0, f_wall,
         if max_displacement(pos, ref, box_x) > 0.5 * skin:
             pi, pj = build_pairs(pos, radius, box_x, skin)
             ref[:, :] = pos
-        nc, worst, total = _normal(pos, radius, wall_y, box_x, pi, pj, law, k_dd, k_dw, D,
+        nc, worst, total = normal_forces(pos, radius, wall_y, box_x, pi, pj, law, k_dd, k_dw, D,
                                    wall_mass, vel, omega, wall_v, force, torque, wall_force,
                                    dummy_i, dummy_f)
         if worst > blowup:
@@ -168,5 +170,5 @@ def fire(pos, vel, omega, radius, wall_y, wall_v, box_x, max_steps, dt0, f_wall,
             break
     vel[:, :] = 0.0
     wall_v[:] = 0.0
-    res, wres = _residual(force, wall_force, f_wall, nc, total)
+    res, wres = force_residuals(force, wall_force, f_wall, nc, total)
     return status, steps, pi, pj, nc, worst, total, res, wres

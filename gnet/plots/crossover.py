@@ -12,7 +12,7 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_frame
-from gnet.plots._style import PALETTE, family_colors, figure, legend
+from gnet.plots.style import PALETTE, family_colors, figure, legend
 from gnet.qmodel import density
 
 

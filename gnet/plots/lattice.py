@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 
 from gnet._validate import as_frame
-from gnet.plots._style import PALETTE, figure, hist_line, legend
+from gnet.plots.style import PALETTE, figure, hist_line, legend
 from gnet.qmodel import density
 
 

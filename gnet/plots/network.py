@@ -229,7 +229,7 @@ def draw_chains(net: ForceNetwork, chain, ax, *, title=None, max_chains: int = 7
     A 3D packing is drawn as the slab of :func:`draw_network` (``slab``); a chain's
     particles outside the slab are not drawn, the legend counts them all.
     """
-    from gnet.plots._style import PALETTE, legend
+    from gnet.plots.style import PALETTE, legend
 
     draw_network(net, ax, color="0.55", show_discs=False, title=title, slab=slab)
     view = projection(net, slab)

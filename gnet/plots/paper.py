@@ -21,8 +21,8 @@ import pandas as pd
 
 from gnet._validate import as_frame
 from gnet.plots import save_figure
-from gnet.plots._style import PALETTE, family_colors, legend, title
-from gnet.plots._style import figure as _style_figure
+from gnet.plots.style import PALETTE, family_colors, legend, title
+from gnet.plots.style import figure as _style_figure
 from gnet.qmodel import density
 
 

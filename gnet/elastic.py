@@ -16,8 +16,8 @@ import numpy as np
 import pandas as pd
 
 from gnet import ensemble, lattice
+from gnet.analysis.tables import VERSION as RECORD_VERSION
 from gnet.analysis.tables import (
-    RECORD_VERSION,
     concat_tables,
     lattice_record,
     lattice_tables,
@@ -38,7 +38,7 @@ def elastic_record(ss, index: int = 0, *, lx: int, ly: int, dist: str) -> dict:
 def cache_key(lx: int, ly: int, dist: str) -> dict:
     """The parameters that identify a saved elastic ensemble (see :func:`gnet.ensemble.run`)."""
     return {"model": "gnet.lattice.elastic", "lx": lx, "ly": ly, "dist": dist,
-            "record": RECORD_VERSION, "solve": lattice.SOLVE_VERSION}
+            "record": RECORD_VERSION, "solve": lattice.VERSION}
 
 
 def elastic_seed(seed: int, dist: str) -> np.random.SeedSequence:

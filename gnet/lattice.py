@@ -206,8 +206,8 @@ def memory_estimate(lx, ly) -> int:
 ELIMINATE_MIN_NODES = 20_000
 #: Version of the solve of :func:`solve_lattice`, part of the key of saved elastic
 #: realizations (bumped when its results change, even at round-off, so that an ensemble
-#: never mixes the two). 2: :data:`ELIMINATE_MIN_NODES`.
-SOLVE_VERSION = 2
+#: never mixes the two).
+VERSION = 2
 
 
 def fixed_nodes(lx: int, ly: int) -> np.ndarray:

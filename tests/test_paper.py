@@ -139,7 +139,7 @@ def test_a_crossover_part_of_the_wide_layout_is_not_read(tiny, tmp_path):
 
 def test_cache_keys_carry_code_versions():
     from gnet import crossover, qmodel
-    from gnet.analysis.tables import RECORD_VERSION
+    from gnet.analysis.tables import VERSION as RECORD_VERSION
     from gnet.cli import qmodel as qm_cli
 
     q = qm_cli.cache_key(8, 30, "uniform", 0.25)

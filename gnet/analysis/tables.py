@@ -46,7 +46,7 @@ TABLES = ("histogram_F", "histogram_q", "correlation_F", "correlation_q", "fits"
 #: Version of the :func:`lattice_record` layout (bumped when its content changes, so that
 #: realizations saved by an older gnet are computed again rather than mixed in); records
 #: of another version are never read.
-RECORD_VERSION = 3
+VERSION = 3
 
 
 def lattice_record(net: ForceNetwork) -> dict:

@@ -43,7 +43,7 @@ def cache_key(lx: int, ly: int, dist: str, q_width: float) -> dict:
     """The key of the saved realizations (:func:`gnet.ensemble.run`): the parameters
     (``dist`` under ``q_dist``, the column name of the tables) and the versions of the
     q-model's numbers and of the record format."""
-    from gnet.analysis.tables import RECORD_VERSION
+    from gnet.analysis.tables import VERSION as RECORD_VERSION
 
     return {"command": "qmodel", "lx": lx, "ly": ly, "q_dist": dist, "q_width": q_width,
             "qmodel": qmodel.VERSION, "record": RECORD_VERSION}

@@ -46,7 +46,7 @@ def qmodel_key(lx: int, ly: int, q_dist: str, q_width: float) -> dict:
     """The key of the saved :func:`qmodel_record` realizations (:func:`gnet.ensemble.run`):
     the parameters and the versions of the q-model's numbers and of the record."""
     from gnet import qmodel
-    from gnet.analysis.tables import RECORD_VERSION
+    from gnet.analysis.tables import VERSION as RECORD_VERSION
 
     return {"model": "gnet.qmodel.propagate", "lx": lx, "ly": ly, "q_dist": q_dist,
             "q_width": q_width, "qmodel": qmodel.VERSION, "record": RECORD_VERSION}

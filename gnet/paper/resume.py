@@ -27,15 +27,15 @@ VERSION = 3
 
 def code_versions(*names: str) -> dict:
     """``{name: version}`` of the code whose results a pipeline keeps, in the order of
-    ``names``: ``record`` (:data:`gnet.analysis.tables.RECORD_VERSION`), ``lattice``
-    (:data:`gnet.lattice.SOLVE_VERSION`), ``qmodel`` (:data:`gnet.qmodel.VERSION`),
+    ``names``: ``record`` (:data:`gnet.analysis.tables.VERSION`), ``lattice``
+    (:data:`gnet.lattice.VERSION`), ``qmodel`` (:data:`gnet.qmodel.VERSION`),
     ``crossover`` (:data:`gnet.crossover.VERSION`), ``md_protocol``
     (:data:`gnet.md.protocol.VERSION`)."""
     from gnet import crossover, lattice, qmodel
     from gnet.analysis import tables
     from gnet.md import protocol
 
-    known = {"record": tables.RECORD_VERSION, "lattice": lattice.SOLVE_VERSION,
+    known = {"record": tables.VERSION, "lattice": lattice.VERSION,
              "qmodel": qmodel.VERSION, "crossover": crossover.VERSION,
              "md_protocol": protocol.VERSION}
     unknown = [n for n in names if n not in known]

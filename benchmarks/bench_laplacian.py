@@ -7,8 +7,9 @@
         1024x4000 2048x5000 --plot benchmarks/scaling.png --json benchmarks/scaling.json
 
 For every size it runs, in a fresh subprocess (so that peak memory is that size's own):
-``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes, or of ``--repeats``), then, for
-CHOLMOD, one more call under cProfile that splits its time into the floor (CHOLMOD's own
+``gnet.lattice.elastic`` with each backend (best of 3 below 300 000 nodes, or of
+``--repeats``), then, for CHOLMOD, one more call under cProfile that splits its time into
+the floor (CHOLMOD's own
 symbolic analysis, numeric factorization and solve: the same matrix and ordering, in the
 same call; from 20 000 nodes that matrix is the system left after the odd rows are
 eliminated), gnet's ordering and the rest; CHOLMOD's own symbolic + numeric + solve of the
@@ -233,7 +234,8 @@ def _plot(rows: list[dict], method: str, path: str) -> None:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--sizes", nargs="+", default=["128x500", "512x2000"])
     p.add_argument("--methods", nargs="+", default=["cholmod", "splu"])
     p.add_argument("--no-baseline", action="store_true")
@@ -258,7 +260,8 @@ def main(argv=None) -> int:
         if args.no_baseline or lx * ly > args.baseline_max_nodes:
             cmd.append("--no-baseline")
         load = os.getloadavg()[0]
-        rows.append(json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout))
+        rows.append(json.loads(subprocess.run(cmd, check=True, capture_output=True,
+                                              text=True).stdout))
         rows[-1]["load_start"] = load
         rows[-1]["load_end"] = os.getloadavg()[0]
         print(json.dumps(rows[-1]), file=sys.stderr, flush=True)

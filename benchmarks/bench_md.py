@@ -298,7 +298,8 @@ def balance_row(pk) -> dict:
             "N_C": pk.n_contacts, "Z": pk.Z, "rattlers": int(ratt.sum()),
             "res_max": r.max(), "res_p95": np.percentile(r, 95),
             "own_max": np.max(own), "own_p95": np.percentile(own, 95),
-            "over_mu": int((b["residual"].to_numpy()[live] > mu * b["sum_fn"].to_numpy()[live]).sum()),
+            "over_mu": int((b["residual"].to_numpy()[live]
+                            > mu * b["sum_fn"].to_numpy()[live]).sum()),
             "wall": max(b.attrs["walls"].values()), "slip_max": s.max(),
             "slip_p95": np.percentile(s, 95), "fric_max": f.max() / mean_fn,
             "fric_p95": np.percentile(f, 95) / mean_fn, "F_std": F.std(),
@@ -340,10 +341,12 @@ def _gnet_rest(pi0_stage: str) -> dict:
     seconds, cpu = time.perf_counter() - t, time.process_time() - c
     search = pk.meta["reference_search"]
     crit = pk.meta["criterion"]
-    md = sum(r["steps"] for r in search) + (0 if pk.meta["from_search"] else pk.meta["stage_steps"])
+    md = sum(r["steps"] for r in search) + (0 if pk.meta["from_search"]
+                                            else pk.meta["stage_steps"])
     fire = sum(r["quench_steps"] for r in search) + (0 if pk.meta["from_search"]
                                                         else crit["quench_steps"])
-    return {"seconds": seconds, "cpu": cpu, "md": md, "fire": fire, "pi0": pk.meta["reference_pressure"],
+    return {"seconds": seconds, "cpu": cpu, "md": md, "fire": fire,
+            "pi0": pk.meta["reference_pressure"],
             "dt": pk.meta["dt"], "search": search, "stage": crit, "Z": pk.Z,
             "delta_R": pk.delta_R, "contacts": pk.n_contacts}
 
@@ -377,12 +380,14 @@ def against_lammps(steps: int, before: bool = True) -> None:
           f"{lmp['steps']:,} | – | {lmp['steps'] / lmp['cpu']:,.0f} | 1 | 1 |")
     for name, r in runs.items():
         it = "; ".join(f"Π={x['pressure']:.4g}: {x['steps']:,} MD (kinetic criterion held from "
-                       f"{_n(x['kinetic_steps'])}) + {x['quench_steps']:,} FIRE, δR={x['delta_R']:.4g}"
+                       f"{_n(x['kinetic_steps'])}) + {x['quench_steps']:,} FIRE, "
+                       f"δR={x['delta_R']:.4g}"
                        for x in r["search"])
         st = r["stage"]
         extra = "" if name == "gnet" else (f"; then the Π₀ stage from the initial configuration: "
                                            f"{st['md_steps']:,} MD (kinetic criterion held from "
-                                           f"{_n(st['kinetic_steps'])}) + {st['quench_steps']:,} FIRE")
+                                           f"{_n(st['kinetic_steps'])}) + "
+                                           f"{st['quench_steps']:,} FIRE")
         print(f"\n{name}: search {it}{extra}; Z = {r['Z']:.3f}, δR = {r['delta_R']:.4g}")
     print(f"\nLAMMPS: met {lmp['met']} after {lmp['steps']:,} steps (kinetic criterion held from "
           f"{_n(lmp['kinetic_steps'])}), v_equiv {lmp['v_equiv']:.2g}, net force "

@@ -185,7 +185,8 @@ def comparison(tables: dict[int, dict[str, pd.DataFrame]]) -> pd.DataFrame:
         tf = t["summary"].groupby("dist")["tensile_fraction"]
         rows.append(_row(f"tensile branches < 1%: largest fraction over dists (Lx={lx})",
                          "< 0.01", tf.mean().max(), tf.agg(_sem).max(),
-                         agree=tf.mean().max() < 0.01, note=f"by dist: {tf.mean().round(4).to_dict()}"))
+                         agree=tf.mean().max() < 0.01,
+                         note=f"by dist: {tf.mean().round(4).to_dict()}"))
         neg = t["summary"].groupby("dist")["negative_F_nodes"].sum()
         nodes = t["summary"].groupby("dist")["n_nodes"].sum()
         rows.append(_row(f"no node with a tensile net force (Lx={lx}): nodes with F < 0",

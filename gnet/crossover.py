@@ -147,7 +147,8 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
     lx = as_int("lx", lx, minimum=2)
     ly = as_int("ly", ly, minimum=3)
     if elastic_n not in (0, 1):
-        raise ValueError(f"elastic_n: the elastic network's label must be 0 or 1, got {elastic_n!r}")
+        raise ValueError(f"elastic_n: the elastic network's label must be 0 or 1, "
+                         f"got {elastic_n!r}")
     n_iter = as_int("n_iter", n_iter)
     if n_iter < elastic_n:
         raise ValueError(f"n_iter: expected an integer >= {elastic_n} (the elastic network's "
@@ -243,8 +244,8 @@ def _solve(net, solver, k, values, n) -> tuple[np.ndarray, np.ndarray, dict]:
     ks = np.ldexp(k, -shift)
     if not np.all(ks > 0):  # the checks of solver.solve, which resolve_forces skips
         raise ValueError(f"network {n}: its spring constants span too many decades (from "
-                         f"{float(k.min())!r} to {float(k.max())!r}): their ratio underflows double "
-                         "precision; bring the target q further from 0 and 1")
+                         f"{float(k.min())!r} to {float(k.max())!r}): their ratio underflows "
+                         "double precision; bring the target q further from 0 and 1")
     y, force = solver.resolve_forces(ks, values)  # no floating node on a lattice
     total = force[: 2 * lx].sum()
     if not np.isfinite(total) or total <= 0:
@@ -418,8 +419,8 @@ def ensemble_tables(results, *, fit_ranges=DEFAULT_FIT_RANGES,
         −1/(Lx − 1), the q-model's finite-size value for F (Appendix);
         ``fits``: :func:`gnet.analysis.fits.fit_power_law` of the mean δS_N(n) per fit
         range (``n_min``, ``n_max`` columns), weighted by ``dS_N_err`` and (R > 1)
-        unweighted, and (R > 1) a row ``b`` whose value and error are the mean and standard error of the
-        exponents fitted to each realization separately: successive iterations of one
+        unweighted, and (R > 1) a row ``b`` whose value and error are the mean and standard
+        error of the exponents fitted to each realization separately: successive iterations of one
         realization are strongly correlated, so the weighted fit's own error (which
         treats the points as independent) understates the uncertainty.
     """

@@ -109,7 +109,8 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
     ----------
     task : callable
         A top-level function ``task(ss, index)`` returning a :mod:`gnet.records` tree
-        (dicts, lists, arrays, DataFrames, JSON scalars); it must draw its randomness from ``ss`` only (e.g. ``np.random.default_rng(ss)``).
+        (dicts, lists, arrays, DataFrames, JSON scalars); it must draw its randomness from
+        ``ss`` only (e.g. ``np.random.default_rng(ss)``).
     n : int
         Number of realizations (>= 1).
     seed : int, sequence of int or SeedSequence

@@ -749,7 +749,8 @@ def packing_network(pos, radius, i, j, fn, *, box_x=None, box_y=None, box_z=None
     neg = np.flatnonzero(fn < 0)
     if neg.size:
         k = int(neg[0])
-        raise ValueError(f"fn: contact {k} has normal force {float(fn[k])!r} < 0 ({neg.size} negative "
+        raise ValueError(f"fn: contact {k} has normal force {float(fn[k])!r} < 0 "
+                         f"({neg.size} negative "
                          "in all); contact forces between repulsive discs are compressive, "
                          "fn >= 0 (a tensile force means a cohesive contact law or a sign "
                          "convention that is not gnet's)")

@@ -7,7 +7,8 @@ A *record* is what a resume cache holds (a finished realization, the tables of a
 * numpy arrays and numpy scalars of numeric, bool, datetime or fixed-width string dtype
   (no object arrays);
 * pandas DataFrames with numpy numeric, bool or datetime columns, or ``object`` or pandas
-  extension (``str``, ``Int64``, ...) columns whose values are JSON scalars; the row index is a default RangeIndex or one such column;
+  extension (``str``, ``Int64``, ...) columns whose values are JSON scalars; the row index
+  is a default RangeIndex or one such column;
   ``attrs`` a tree of this list;
 * JSON scalars: None, bool, int, float (NaN and ±inf included, as Python's json writes
   them), str.
@@ -18,10 +19,11 @@ format and its version, the tree's structure (scalars and string columns inline)
 ``key`` the record was made for (a JSON-serializable dict: parameters, seeds, code
 versions) and the sha256 of the payload (structure, key and every array's name, dtype,
 shape and bytes). :func:`read_record` opens the file with ``numpy.load`` refusing
-object arrays (the one place gnet reads a cache): nothing in it can run code; it recomputes the checksum, compares
-the key and rebuilds the tree, or raises :class:`RecordError` saying which file failed and
-why. :func:`read_checked` is the resume form: a missing file is "not there", a file that
-fails is logged as a warning and also "not there", so that the caller computes it again.
+object arrays (the one place gnet reads a cache): nothing in it can run code; it recomputes
+the checksum, compares the key and rebuilds the tree, or raises :class:`RecordError` saying
+which file failed and why. :func:`read_checked` is the resume form: a missing file is
+"not there", a file that fails is logged as a warning and also "not there", so that the
+caller computes it again.
 
 Values come back with their types and dtypes (an ``np.float64`` stays one, a DataFrame
 column keeps its dtype), so results computed from a loaded record are bit for bit those

@@ -511,7 +511,8 @@ def npi_figure(table: pd.DataFrame):
     axes = fig.subplots(1, 2)
     for ax, col, paper, label in ((axes[0], "c", PAPER_C, r"$c$ of $\Pi_{eq}/\Pi_0 = c/n$"),
                                   (axes[1], "s", PAPER_S,
-                                   r"$s = \delta S_{MD}/\delta S_N$ at $n=10 \leftrightarrow 10\Pi_0$")):
+                                   r"$s = \delta S_{MD}/\delta S_N$ at "
+                                   r"$n=10 \leftrightarrow 10\Pi_0$")):
         y = table[col].to_numpy(float)
         e = table[f"{col}_err"].to_numpy(float)
         ok = np.isfinite(y) & (y > 0)

@@ -77,9 +77,11 @@ def test_crossover_command(tmp_path):
     (["crossover", "--iterations", "-1"], "argument --iterations: expected an integer >= 1"),
     (["crossover", "--hist-iterations", "0,a"],
      "argument --hist-iterations: expected comma-separated integers, got '0,a'"),
-    (["crossover", "--hist-iterations", "0,-2"], "argument --hist-iterations: expected integers >= 0"),
+    (["crossover", "--hist-iterations", "0,-2"],
+     "argument --hist-iterations: expected integers >= 0"),
     (["crossover", "--group", "middle"], "argument --group: invalid choice: 'middle'"),
-    (["crossover", "--figure-group", "middle"], "argument --figure-group: invalid choice: 'middle'"),
+    (["crossover", "--figure-group", "middle"],
+     "argument --figure-group: invalid choice: 'middle'"),
     (["crossover", "--method", "lu"], "argument --method: invalid choice: 'lu'"),
     (["crossover", "--lx", "1"], "argument --lx: expected an integer >= 4, got 1"),
     (["crossover", "--ly", "4"], "argument --ly: expected an integer >= 10, got 4"),
@@ -90,7 +92,8 @@ def test_crossover_command(tmp_path):
     (["qmodel", "--dist", "gaussian", "--q-width", "nan"], "argument --q-width: expected a finite"),
     (["qmodel", "--ly", "1"], "argument --ly: expected an integer >= 10, got 1"),
     (["qmodel", "--ly", "6"], "argument --ly: expected an integer >= 10, got 6"),
-    (["qmodel", "--realizations", "2.5e0"], "argument --realizations: expected an integer, got '2.5e0'"),
+    (["qmodel", "--realizations", "2.5e0"],
+     "argument --realizations: expected an integer, got '2.5e0'"),
 ])
 def test_bad_options_exit_before_computing(tmp_path, capsys, argv, match):
     with pytest.raises(SystemExit) as exc:

@@ -141,7 +141,8 @@ def test_tensile_nodes_are_floored_or_reported():
     its = list(crossover.iterate(16, 500, n_iter=2, q=q))
     assert its[1].clipped == 1 and its[0].clipped == 0
     assert its[2].clipped == 0 and its[2].dS_N < its[0].dS_N
-    with pytest.raises(ValueError, match=r"iteration 0: node \(row 190, column 10\) carries a net tensile"):
+    with pytest.raises(ValueError,
+                       match=r"iteration 0: node \(row 190, column 10\) carries a net tensile"):
         list(crossover.iterate(16, 500, n_iter=2, q=q, tensile="raise"))
 
 

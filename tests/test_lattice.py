@@ -47,7 +47,8 @@ def test_numbering_and_geometry():
     assert (net.j[e], net.j[e + 1]) == (11, 8)
     d = net.branch()
     assert np.all(d[0::2, 0] == -0.5) and np.all(d[1::2, 0] == 0.5) and np.all(d[:, 1] == 1)
-    assert (net.kind[:4] == gnet.NodeKind.TOP).all() and (net.kind[-4:] == gnet.NodeKind.BOTTOM).all()
+    assert ((net.kind[:4] == gnet.NodeKind.TOP).all()
+            and (net.kind[-4:] == gnet.NodeKind.BOTTOM).all())
 
 
 def test_uniform_springs_give_F_one_and_q_half():

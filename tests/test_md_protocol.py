@@ -163,7 +163,8 @@ def test_bad_parameters_give_clear_errors():
 def test_time_step_follows_the_contact_time():
     lin = time_step(MDParams(), PI)
     assert lin == pytest.approx(min(np.pi / 50, 0.25 / 4.1))
-    hz_low, hz_high = time_step(MDParams(law="hertz"), PI), time_step(MDParams(law="hertz"), 100 * PI)
+    hz_low, hz_high = (time_step(MDParams(law="hertz"), PI),
+                       time_step(MDParams(law="hertz"), 100 * PI))
     assert hz_high < hz_low  # Hertz contacts stiffen with the load
 
 

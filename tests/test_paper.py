@@ -19,7 +19,8 @@ FIGURES = ("md_sample", "scalar_pF", "scalar_cF", "scalar_pq", "scalar_cq",
            "md_pq", "md_contacts", "hist_match", "correlation_comp")
 TABLES = ("elastic_histogram_F", "elastic_correlation_F", "elastic_fits", "elastic_summary",
           "qmodel_histogram_F", "qmodel_compare", "qmodel_summary", "crossover_crossover",
-          "crossover_correlation_values", "crossover_histogram_F", "crossover_histogram_q", "crossover_profile",
+          "crossover_correlation_values", "crossover_histogram_F", "crossover_histogram_q",
+          "crossover_profile",
           "crossover_fits", "md_linear_packings", "md_linear_histogram_F",
           "md_linear_correlation_F", "md_linear_correlation_q", "md_linear_K1",
           "md_linear_stages", "compare_distances", "compare_best", "compare_mapping",
@@ -81,7 +82,8 @@ def test_rerun_resumes_without_recomputing(tiny):
     assert all(s == 0 for s in res["seconds"].values())
     assert {p: (tiny / "parts" / f"{p}.npz").stat().st_mtime_ns for p in paper.PARTS} == pkl
     cols = ["id", "verdict", "gnet"]
-    assert res["claims"][cols].astype(str).values.tolist() == before[cols].astype(str).values.tolist()
+    assert (res["claims"][cols].astype(str).values.tolist()
+            == before[cols].astype(str).values.tolist())
 
 
 def test_interrupted_part_is_redone(tiny, tmp_path):

@@ -199,7 +199,8 @@ def node_forces(net: ForceNetwork) -> pd.DataFrame:
     Columns: ``node``, ``row`` and ``col`` (where the network has them), ``x``, ``y``
     (and ``z`` in 3D), ``kind``, ``F`` (force along the compression axis from above, in the
     network's force units; lattices are normalized to F̄ = 1), ``q`` (fraction sent
-    down-left, NaN where nothing is sent down). See :mod:`gnet.analysis.forces` for the exact definitions.
+    down-left, NaN where nothing is sent down). See :mod:`gnet.analysis.forces` for the exact
+    definitions.
 
     Raises
     ------

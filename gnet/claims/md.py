@@ -232,8 +232,9 @@ def iv_39_md_q_leftmost_bin(d):
     h = h[(h["bin_left"] >= -1e-9) & (h["bin_left"] < 0.05 - 1e-9)]
     s = h.groupby("Pi")[["P", "P_err"]].first()
     lo, hi = s.index.min(), s.index.max()
-    return Measure(verdict=falls(s, "P"), shown=f"{s.loc[lo, 'P']:.2f} ({lo:g}) vs {s.loc[hi, 'P']:.2f} "
-                                     f"({hi:g})")
+    return Measure(verdict=falls(s, "P"),
+                   shown=f"{s.loc[lo, 'P']:.2f} ({lo:g}) vs {s.loc[hi, 'P']:.2f} "
+                         f"({hi:g})")
 
 
 def _nc_fit(d):

@@ -6,8 +6,9 @@ Runs every computation of Nguyen & Coppersmith (2000) through :func:`gnet.paper.
 comparison), draws every figure that has data (PNG and PDF) and writes ``report.md``:
 one row per quantitative statement of the paper with gnet's value and a verdict (results:
 agrees / inconclusive / disagrees / not comparable; inputs and set-up in their own table).
-``--seed S`` (default 0) is the root of every part's seeds. ``--quick`` (default) takes minutes; ``--full`` uses the paper's sizes. Rerunning
-resumes: finished parts are loaded, not recomputed.
+``--seed S`` (default 0) is the root of every part's seeds. ``--quick`` (default) takes
+minutes; ``--full`` uses the paper's sizes. Rerunning resumes: finished parts are loaded,
+not recomputed.
 """
 
 from __future__ import annotations

@@ -120,8 +120,8 @@ def nested_dissection(x, y, indptr, indices, leaf):
     neighbour lists are read in memory order; the coordinates travel with the nodes (no
     level gathers them by node index), and each split makes three passes over its set:
     count the median's buckets, stamp the halves (:func:`bucket_split`), then find the
-    separator and place the halves in the other of two buffers while taking their extents (one pass, as
-    the pattern is the lower triangle).
+    separator and place the halves in the other of two buffers while taking their extents (one
+    pass, as the pattern is the lower triangle).
     """
     n = x.size
     # two sets of buffers, (node, x, y) in each; a set is read from one and its halves are

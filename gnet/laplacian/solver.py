@@ -59,8 +59,9 @@ class LaplacianSolver:
         Node indices are checked by :func:`gnet._validate.as_indices`: booleans,
         fractions and negative indices (no wrap-around) are refused.
     method : {"auto", "cholmod", "splu", "amg"}
-        See :mod:`gnet.laplacian` and :mod:`gnet.laplacian.backends`. ``"auto"``: AMG from :data:`AMG_MIN_NODES` free nodes
-        when pyamg is installed, else CHOLMOD when available, else SuperLU.
+        See :mod:`gnet.laplacian` and :mod:`gnet.laplacian.backends`. ``"auto"``: AMG from
+        :data:`AMG_MIN_NODES` free nodes when pyamg is installed, else CHOLMOD when available,
+        else SuperLU.
     on_floating : {"raise", "exclude"}
         What to do with nodes that have no path to a fixed node.
     pos : (N, 2) float, optional
@@ -278,7 +279,8 @@ class LaplacianSolver:
 
     def __repr__(self) -> str:
         return (
-            f"LaplacianSolver(method={self.method!r}, ordering={self.ordering!r}, nodes={self.n_nodes}, free={self.n_free}, "
+            f"LaplacianSolver(method={self.method!r}, ordering={self.ordering!r}, "
+            f"nodes={self.n_nodes}, free={self.n_free}, "
             f"fixed={self.fixed_nodes.size}, floating={self.floating.size}, nnz={self.nnz}, "
             f"solves={self.n_solves}, residual={self.residual:.2e}"
             + (f", eliminate={self.eliminate!r})" if self.eliminate != "none" else ")")

@@ -239,7 +239,8 @@ class Packing:
         must be in ``meta.json``; the tables must match the ``checksums`` of ``meta.json``
         when it has them (:meth:`write` records them)."""
         # gnet's MD writes compressive forces only: a tensile one means a damaged file
-        tables = read_gnet_tables(directory, particle_columns=PARTICLE_EXTRAS, negative_forces="error")
+        tables = read_gnet_tables(directory, particle_columns=PARTICLE_EXTRAS,
+                                  negative_forces="error")
         meta = tables.meta
         sums = meta.get("checksums", {})
         if not isinstance(sums, dict):
@@ -262,7 +263,8 @@ class Packing:
         wv = meta.get("wall_velocity", {"top": 0.0, "bottom": 0.0})
         extra = {k: v for k, v in meta.items() if k not in FILE_KEYS + (
             "box_x", "box_y", "walls", "wall_velocity", "pressure", "units", "checksums")}
-        return cls(pos=parts[["x", "y"]].to_numpy(float), vel=np.column_stack([col("vx"), col("vy")]),
+        return cls(pos=parts[["x", "y"]].to_numpy(float),
+                   vel=np.column_stack([col("vx"), col("vy")]),
                    theta=col("theta"), omega=col("omega"), radius=parts["radius"].to_numpy(float),
                    wall_y=np.array([walls["top"], walls["bottom"]], float),
                    wall_v=np.array([wv["top"], wv["bottom"]], float), box_x=meta["box_x"],

@@ -300,7 +300,8 @@ def stage_plan(stages=DEFAULT_STAGES, *, direct=False) -> list[tuple[float, int 
     try:
         ratios = [float(r) for r in stages]
     except (TypeError, ValueError):
-        raise ValueError(f"stages: expected a list of pressure ratios Π/Π₀, got {stages!r}") from None
+        raise ValueError(f"stages: expected a list of pressure ratios Π/Π₀, "
+                         f"got {stages!r}") from None
     if not ratios:
         raise ValueError("stages: the list of pressure ratios is empty")
     bad = [r for r in ratios if not (math.isfinite(r) and r > 0)]

@@ -94,7 +94,8 @@ class MDParams:
         s(self, "K_wall", self.K if self.K_wall is None else as_positive("K_wall", self.K_wall))
         for name in ("mu", "damping_trans", "damping_ang", "wall_damping"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            if (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)
+                    or v < 0):
                 raise ValueError(f"{name}: expected a finite number >= 0, got {v!r}")
             s(self, name, float(v))
         for name in ("wall_mass", "friction_rate", "skin"):
@@ -184,7 +185,8 @@ def initial_state(n: int = 1024, *, seed=0, sigma_a: float = 0.1) -> State:
     side = math.isqrt(n)
     if side * side != n or side < 2:
         raise ValueError(f"n: expected a perfect square >= 4 (the paper's √N × √N "
-                         f"triangular array), got {n}; try {max(2, side) ** 2} or {(side + 1) ** 2}")
+                         f"triangular array), got {n}; try {max(2, side) ** 2} or "
+                         f"{(side + 1) ** 2}")
     if isinstance(sigma_a, bool) or not isinstance(sigma_a, (int, float)) or not (
             math.isfinite(sigma_a) and sigma_a >= 0):
         raise ValueError(f"sigma_a: expected a finite number >= 0, got {sigma_a!r}")

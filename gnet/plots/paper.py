@@ -231,7 +231,8 @@ def correlation_comparison(table):
 def iteration_profile(profile):
     """C_0(1) per band of rows at the first and last kept iteration, per lattice width,
     with the q-model's finite-size value −1/(Lx − 1)."""
-    as_frame("profile", profile, ("n", "quantity", "row_start", "row_stop", "C", "C_err", "expected"))
+    as_frame("profile", profile,
+             ("n", "quantity", "row_start", "row_stop", "C", "C_err", "expected"))
     fig, axes = _figure()
     ax = axes[0][0]
     p = profile[profile["quantity"] == "F"]

@@ -24,7 +24,8 @@ def test_auto_picks_amg_by_size_and_it_matches_cholmod(monkeypatch):
     lx, ly = 16, 40
     kl, kr, _ = lattice.draw_springs(lx, ly, "uniform-k", seed=2)
     ref = lattice.elastic(lx, ly, k_left=kl, k_right=kr, method="cholmod")
-    assert LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly)).method == "cholmod"
+    assert (LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly)).method
+            == "cholmod")
     monkeypatch.setattr(backends, "AMG_MIN_NODES", 100)
     solver = LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly))
     assert solver.method == "amg"
@@ -33,7 +34,8 @@ def test_auto_picks_amg_by_size_and_it_matches_cholmod(monkeypatch):
     np.testing.assert_allclose(net.displacement, ref.displacement, rtol=1e-10, atol=0)
     np.testing.assert_allclose(net.force, ref.force, rtol=0, atol=1e-10)
     monkeypatch.setattr(backends, "have_pyamg", lambda: False)  # no pyamg: CHOLMOD
-    assert LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly)).method == "cholmod"
+    assert (LaplacianSolver(ref.n_nodes, ref.i, ref.j, lattice.fixed_nodes(lx, ly)).method
+            == "cholmod")
 
 
 def test_amg_that_does_not_converge_is_refused(monkeypatch):

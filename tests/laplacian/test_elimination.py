@@ -43,8 +43,9 @@ def test_eliminated_nodes_are_the_odd_rows():
     assert np.array_equal(np.sort(centres), np.flatnonzero(geo.row % 2 == 1))
     # and the inner system holds the even free rows only
     inner = star.star_mesh.inner  # (numbered in CHOLMOD's elimination order)
-    assert np.array_equal(np.sort(inner.free_nodes), np.flatnonzero((geo.row % 2 == 0) & (geo.row > 0)
-                                                           & (geo.row < ly - 1)))
+    assert np.array_equal(np.sort(inner.free_nodes),
+                          np.flatnonzero((geo.row % 2 == 0) & (geo.row > 0)
+                                         & (geo.row < ly - 1)))
 
 
 def test_elimination_on_a_multigraph_with_floating_nodes():

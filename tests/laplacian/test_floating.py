@@ -13,7 +13,8 @@ from gnet.laplacian.floating import floating_nodes
 def test_floating_nodes_reported_and_excluded():
     # a chain 0-1-2 anchored at 0 and 2, a floating pair 3-4 and an isolated rattler 5
     net = gnet.ForceNetwork(pos=np.zeros((6, 2)), i=[0, 1, 3], j=[1, 2, 4], stiffness=[1, 2, 1])
-    with pytest.raises(FloatingNodesError, match=r"3 node\(s\) in 2 cluster\(s\).*nodes 3, 4, 5") as err:
+    with pytest.raises(FloatingNodesError,
+                       match=r"3 node\(s\) in 2 cluster\(s\).*nodes 3, 4, 5") as err:
         laplacian.solve(net, {0: 1.0, 2: 0.0})
     assert err.value.nodes.tolist() == [3, 4, 5]
     sol = laplacian.solve(net, {0: 1.0, 2: 0.0}, on_floating="exclude")

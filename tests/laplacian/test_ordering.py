@@ -13,14 +13,16 @@ from gnet.laplacian.ordering import bucket_split, nested_dissection
 
 def test_nested_dissection_is_a_permutation_and_gives_the_same_solution():
     lx, ly = 32, 40
-    net = lattice.geometry(lx, ly).replace(stiffness=np.random.default_rng(3).uniform(0.1, 1, 2 * lx * (ly - 1)))
+    net = lattice.geometry(lx, ly).replace(
+        stiffness=np.random.default_rng(3).uniform(0.1, 1, 2 * lx * (ly - 1)))
     fixed = lattice.fixed_nodes(lx, ly)
     yd = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
     nd = LaplacianSolver(net.n_nodes, net.i, net.j, fixed, pos=net.pos, ordering="nd")
     order = nd.elimination_order()
     assert np.array_equal(np.sort(order), np.arange(nd.n_free))
     amd = LaplacianSolver(net.n_nodes, net.i, net.j, fixed, ordering="amd")
-    np.testing.assert_allclose(nd.solve(net.stiffness, yd), amd.solve(net.stiffness, yd), rtol=1e-12)
+    np.testing.assert_allclose(nd.solve(net.stiffness, yd), amd.solve(net.stiffness, yd),
+                               rtol=1e-12)
     with pytest.raises(ValueError, match="ordering='nd' needs the node positions"):
         LaplacianSolver(net.n_nodes, net.i, net.j, fixed, ordering="nd")
     with pytest.raises(ValueError, match="ordering: expected one of"):

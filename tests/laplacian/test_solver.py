@@ -25,7 +25,8 @@ def test_solver_reuse_matches_cold_solves():
         cold = laplacian.solve(base.replace(stiffness=k), (fixed, yd), method="splu").displacement
         np.testing.assert_allclose(warm, cold, rtol=1e-11)
     assert solver.n_solves == 5
-    assert re.search(r"LaplacianSolver\(method='cholmod', ordering='amd', nodes=320, free=288", repr(solver))
+    assert re.search(r"LaplacianSolver\(method='cholmod', ordering='amd', nodes=320, free=288",
+                     repr(solver))
     # the same solver through lattice.elastic
     a = lattice.elastic(lx, ly, dist="uniform-k", seed=1, solver=solver)
     b = lattice.elastic(lx, ly, dist="uniform-k", seed=1)

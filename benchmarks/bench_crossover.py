@@ -8,7 +8,7 @@
    ``solve`` on the same matrix and symbolic factor), interleaved in one loop over the
    stiffnesses of the first networks of a crossover run; best and median of them.
 2. ``n_iter`` crossover iterations at lx x ly: ``crossover.iterate`` with the elimination
-   and without it (``crossover.ELIMINATE = "none"``), against ``n_iter + 1`` plain
+   and without it (``gnet.lattice.eliminate_for`` answering "none"), against ``n_iter + 1`` plain
    ``scipy.sparse.linalg.spsolve`` calls on the same reduced Laplacians (only the
    spsolve calls timed).
 3. One :func:`gnet.crossover.realization` of ``gnet paper --quick`` (16 x 500, 100
@@ -24,6 +24,7 @@ absolute times are inflated by it; compare the ratios.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import subprocess
@@ -98,15 +99,25 @@ def resolve(lx: int, ly: int, n: int = 20) -> dict:
     return out
 
 
+@contextlib.contextmanager
+def _elimination(how: str):
+    """Every lattice solver of the block set up with ``eliminate=how``."""
+    rule = lattice.eliminate_for
+    lattice.eliminate_for = lambda *a, **k: how
+    try:
+        yield
+    finally:
+        lattice.eliminate_for = rule
+
+
 def iterations(lx: int, ly: int, n_iter: int) -> dict:
     load0 = _load()
     q = qmodel.draw_q(lx, ly, seed=0)
     run = lambda: list(crossover.iterate(lx, ly, n_iter=n_iter, q=q, record=[n_iter]))  # noqa: E731
     out = {"size": f"{lx}x{ly}", "networks": n_iter + 1}
     for name, how in (("star", "independent"), ("plain", "none")):
-        crossover.ELIMINATE = how
-        out[name + "_s"], out[name + "_cpu_s"] = _timed(run, repeat=2)
-    crossover.ELIMINATE = "independent"
+        with _elimination(how):
+            out[name + "_s"], out[name + "_cpu_s"] = _timed(run, repeat=2)
     stiff = [it.net.stiffness for it in crossover.iterate(lx, ly, n_iter=n_iter, q=q)]
     net = lattice.geometry(lx, ly)
     fixed = lattice.fixed_nodes(lx, ly)
@@ -138,9 +149,8 @@ def quick_realization(repeat: int = 3) -> dict:
                                         n_iter=p.n_iter, hist_n=p.hist_n)
     out = {"size": f"{lx}x{p.ly}", "networks": p.n_iter + 1}
     for name, how in (("star", "independent"), ("plain", "none")):
-        crossover.ELIMINATE = how
-        out[name + "_s"], out[name + "_cpu_s"] = _timed(run, repeat=repeat)
-    crossover.ELIMINATE = "independent"
+        with _elimination(how):
+            out[name + "_s"], out[name + "_cpu_s"] = _timed(run, repeat=repeat)
     out["load"] = [load0, _load()]
     return out
 

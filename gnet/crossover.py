@@ -12,7 +12,7 @@ solved like any lattice (:func:`gnet.lattice.solve_lattice`: top row at (Ly−1)
 bottom row at 0, normalized to F̄ = 1; ΔY cancels out of the iteration) with one
 :class:`gnet.laplacian.LaplacianSolver`, whose sparsity analysis (and CHOLMOD's
 symbolic factorization) is done once and reused by all networks; the solver eliminates
-the odd rows exactly before factoring (:data:`ELIMINATE`), which changes the
+the odd rows exactly before factoring (:func:`gnet.lattice.eliminate_for`), which changes the
 displacements only at round-off (~1e-13 relative). The q-model (Y_{i,j}
 = (Ly − 1 − i)ΔY, every strain equal) is a fixed point of the map F(n−1) → F(n).
 
@@ -66,10 +66,6 @@ TOP_READINGS = ("sent", "unit")
 TENSILE_POLICIES = ("floor", "raise")
 #: The floor of F(n−1) under ``tensile="floor"``, in units of F̄.
 F_FLOOR = 1e-6
-#: How the networks are solved (``eliminate`` of :class:`gnet.laplacian.LaplacianSolver`):
-#: the odd rows are eliminated exactly (star-mesh) before CHOLMOD factors the rest, which
-#: gives the displacements of the full factorization to round-off in ~2/3 of its time.
-ELIMINATE = "independent"
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -165,8 +161,8 @@ def iterate(lx: int, ly: int, *, n_iter: int = 100, q=None, seed=None, record=No
     net = lattice.geometry(lx, ly)
     solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(lx, ly),
                                        method=method, pos=net.pos,  # as laplacian.solve does
-                                       eliminate=ELIMINATE if method in ("auto", "cholmod")
-                                       else "none")
+                                       eliminate=lattice.eliminate_for(
+                                           method, net.n_nodes, reused=True))
     return _run(net, solver, q, labels, wanted, top, tensile)
 
 
@@ -247,18 +243,11 @@ def _solve(net, solver, k, values, n) -> tuple[np.ndarray, np.ndarray, dict]:
                          f"{float(k.min())!r} to {float(k.max())!r}): their ratio underflows "
                          "double precision; bring the target q further from 0 and 1")
     y, force = solver.resolve_forces(ks, values)  # no floating node on a lattice
-    total = force[: 2 * lx].sum()
-    if not np.isfinite(total) or total <= 0:
-        raise ValueError(f"network {n} carries no compressive load (total force {total!r})")
-    scale = lx / total
-    with np.errstate(over="ignore"):
-        y = np.ldexp(y * scale, -shift)
+    force, y, dY = lattice.unit_load(force, y, lx, shift, f"network {n}")
     if not np.all(np.isfinite(y)):
         raise ValueError(f"network {n}: its displacements at F̄ = 1 exceed the float range "
                          "(spring constants too small)")
-    force *= scale
-    meta = dict(net.meta, n=n, solver=solver.method, residual=solver.residual,
-                dY=float(np.ldexp(scale, -shift)))
+    meta = dict(net.meta, n=n, solver=solver.method, residual=solver.residual, dY=dY)
     return force, y, meta
 
 

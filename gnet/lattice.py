@@ -215,6 +215,34 @@ def fixed_nodes(lx: int, ly: int) -> np.ndarray:
     return np.concatenate([np.arange(lx), np.arange((ly - 1) * lx, ly * lx)])
 
 
+def eliminate_for(method: str, n_nodes: int, *, reused: bool = False) -> str:
+    """The one rule for the ``eliminate`` of a lattice's :class:`gnet.laplacian.LaplacianSolver`:
+    ``"independent"`` (the odd rows eliminated exactly, star-mesh, before CHOLMOD factors the
+    rest: the same displacements to round-off, in less time) when CHOLMOD may solve
+    (``method`` "auto" or "cholmod") and the lattice has :data:`ELIMINATE_MIN_NODES` nodes
+    or more, or its solver is set up once and ``reused`` for many networks (the crossover
+    iteration); otherwise ``"none"``."""
+    if method not in ("auto", "cholmod"):
+        return "none"
+    return "independent" if reused or n_nodes >= ELIMINATE_MIN_NODES else "none"
+
+
+def unit_load(force, y, lx: int, shift: int, what: str):
+    """Scale the solve of a lattice with ΔY = 1 and spring constants k·4^−shift
+    (:func:`gnet.laplacian.scale_exponent`) to F̄ = 1: every row then carries lx, the
+    force the top row sends down (its 2·lx springs, the first edges). Returns the forces
+    (E,), the displacements (N,) in the units of the network's own k (inf where they leave
+    the float range) and ΔY; a network that carries no compressive load is refused,
+    ``what`` naming it."""
+    total = force[: 2 * lx].sum()
+    if not np.isfinite(total) or total <= 0:
+        raise ValueError(f"{what} carries no compressive load (total force {total!r})")
+    scale = lx / total
+    with np.errstate(over="ignore"):
+        y = np.ldexp(y * scale, -shift)
+    return force * scale, y, float(np.ldexp(scale, -shift))
+
+
 def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetwork:
     """Solve a lattice network (from :func:`geometry`, any stiffness) with the top row at
     (ly−1)ΔY and the bottom row at 0, ΔY chosen so that F̄ = 1."""
@@ -226,24 +254,18 @@ def solve_lattice(net: ForceNetwork, *, method="auto", solver=None) -> ForceNetw
     # k·ΔY within the float range for k near 1e308 or 1e-308, then give back its own k
     shift = laplacian.scale_exponent(net.stiffness.max()) if net.n_edges else 0
     scaled = net.replace(stiffness=_frozen(np.ldexp(net.stiffness, -shift))) if shift else net
-    eliminate = ("independent" if solver is None and lx * ly >= ELIMINATE_MIN_NODES
-                 and method in ("auto", "cholmod") else "none")
+    eliminate = "none" if solver is not None else eliminate_for(method, lx * ly)
     solved = laplacian.solve(scaled, (fixed, values), method=method, eliminate=eliminate,
                              solver=solver)
     del scaled
-    total = solved.force[: 2 * lx].sum()  # the force the top row sends down
-    if not np.isfinite(total) or total <= 0:
-        raise ValueError(f"the lattice carries no compressive load (total force {total!r})")
-    scale = lx / total
-    with np.errstate(over="ignore"):
-        y = np.ldexp(solved.displacement * scale, -shift)
+    force, y, dY = unit_load(solved.force, solved.displacement, lx, shift, "the lattice")
     if not np.all(np.isfinite(y)):
         raise ValueError(f"k_left, k_right: spring constants this small (largest "
                          f"{float(net.stiffness.max())!r}) need displacements beyond the float "
                          "range to carry F̄ = 1; scale them up (the forces at F̄ = 1 do not "
                          "depend on a common factor of k)")
-    return solved.with_forces(_frozen(solved.force * scale), _frozen(y), stiffness=net.stiffness,
-                              meta=dict(solved.meta, dY=float(np.ldexp(scale, -shift))))
+    return solved.with_forces(_frozen(force), _frozen(y), stiffness=net.stiffness,
+                              meta=dict(solved.meta, dY=dY))
 
 
 def springs(net: ForceNetwork) -> tuple[np.ndarray, np.ndarray]:

@@ -83,7 +83,7 @@ def test_record_subset_and_solver_reuse(run16, monkeypatch):
     monkeypatch.setattr(laplacian.LaplacianSolver, "_analyse", analyse)
     sub = list(crossover.iterate(16, 60, n_iter=40, q=q, record=[3, 0, 20]))
     # one solver for all networks, and one symbolic analysis: its eliminated system's
-    assert solves == [crossover.ELIMINATE]
+    assert solves == [lattice.eliminate_for("auto", 16 * 60, reused=True)] == ["independent"]
     assert analyses == [16 * 29]  # the even rows 2..58, 16 free nodes each
     assert [it.n for it in sub] == [0, 3, 20]
     for it in sub:

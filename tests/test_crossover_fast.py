@@ -26,7 +26,7 @@ def test_spring_constants_kernel_is_the_library_function():
 
 @pytest.mark.parametrize("eliminate", ["none", "independent"])
 def test_loop_on_arrays_matches_solve_lattice(eliminate, monkeypatch):
-    monkeypatch.setattr(crossover, "ELIMINATE", eliminate)
+    monkeypatch.setattr(lattice, "eliminate_for", lambda *a, **k: eliminate)
     lx, ly = 16, 40
     q = qmodel.draw_q(lx, ly, seed=7)
     its = list(crossover.iterate(lx, ly, n_iter=12, q=q, record=[0, 1, 5, 12]))
@@ -51,7 +51,8 @@ def test_loop_on_arrays_matches_solve_lattice(eliminate, monkeypatch):
         assert it.dS_N == pytest.approx(strain_deviation(ref), rel=0 if exact else 1e-8)
         assert it.net.fixed.sum() == 2 * lx and it.net.meta["n"] == it.n
     # the two solvers agree along the whole run
-    monkeypatch.setattr(crossover, "ELIMINATE", "none" if eliminate != "none" else "independent")
+    other_way = "none" if eliminate != "none" else "independent"
+    monkeypatch.setattr(lattice, "eliminate_for", lambda *a, **k: other_way)
     other = list(crossover.iterate(lx, ly, n_iter=12, q=q, record=[12]))[0]
     np.testing.assert_allclose(other.net.force, its[-1].net.force, rtol=1e-10, atol=1e-12)
     assert other.dS_N == pytest.approx(its[-1].dS_N, rel=1e-8)

@@ -58,6 +58,7 @@ from gnet import laplacian, lattice, qmodel
 from gnet._validate import as_int
 from gnet.analysis.forces import lattice_F_q
 from gnet.analysis.summary import strain_deviation
+from gnet.laplacian.backends import auto_method
 from gnet.network import ForceNetwork
 
 #: Readings of how the top row's F enters the next network (see the module docstring).
@@ -551,7 +552,12 @@ VERSION = 4
 
 def cache_key(lx: int, ly: int, n_iter: int, *, top: str, elastic_n: int, tensile: str,
               hist_n, method: str) -> dict:
-    """The key of saved crossover realizations (:func:`gnet.ensemble.run`)."""
+    """The key of saved crossover realizations (:func:`gnet.ensemble.run`). ``method`` is
+    recorded as the backend it resolves to (``"auto"``: :func:`gnet.laplacian.backends.
+    auto_method` of the lattice's lx·(ly − 2) free nodes), so that realizations solved by
+    different backends, which differ at round-off, are never mixed in one ensemble."""
+    if method == "auto":
+        method = auto_method(lx * (ly - 2))
     return {"command": "crossover", "lx": lx, "ly": ly, "n_iter": n_iter, "top": top,
             "elastic_n": elastic_n, "tensile": tensile, "hist_n": [int(n) for n in hist_n],
             "method": method, "record": VERSION}

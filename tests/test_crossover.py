@@ -239,3 +239,14 @@ def test_iteration_matches_an_independent_dense_implementation(top):
     its = list(crossover.iterate(5, 7, n_iter=4, q=q, top=top))
     for it, f in zip(its, ref):
         np.testing.assert_allclose(it.net.force, f, rtol=1e-9, atol=1e-12)
+
+
+def test_cache_key_records_the_backend_auto_resolves_to():
+    """Realizations solved by different backends differ at round-off: the key of saved
+    realizations names the backend the solver really uses, never "auto"."""
+    settings = dict(top="sent", elastic_n=0, tensile="floor", hist_n=[0])
+    key = crossover.cache_key(16, 30, 5, method="auto", **settings)
+    net = lattice.geometry(16, 30)
+    solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(16, 30))
+    assert key["method"] == solver.method != "auto"
+    assert crossover.cache_key(16, 30, 5, method="splu", **settings)["method"] == "splu"

@@ -39,8 +39,8 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Iterable
 
-__all__ = ["COLUMNS", "Column", "PAPER_TABLES", "TABLES", "Table", "check_columns", "conform",
-           "markdown"]
+__all__ = ["COLUMNS", "Column", "PAPER_TABLES", "TABLES", "TRAJECTORY_TABLES", "Table",
+           "check_columns", "conform", "markdown"]
 
 DTYPES = ("int", "float", "bool", "str")
 
@@ -523,6 +523,61 @@ WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gne
            "network": "ForceNetwork.write_csv (gnet.network)", "paper": "gnet paper"}
 #: Every table a command writes, by ``"<command>/<file>"``.
 TABLES: dict[str, Table] = {t.key: t for t in _TABLE_LIST}
+
+# The tables of a run followed by the file's particle ids (gnet.analysis.trajectory): the
+# frame's clock is timestep or time, as the file counts frames.
+_FRAME = Column("frame", "int", "1", "index of the frame in the run (as gnet.io.frames "
+                "numbers them)")
+_CLOCK = {"timestep": ("int", "1", "timestep of {whose}, as the file counts them"),
+          "time": ("float", "file time units", "time of {whose}, as the file gives it")}
+_FILE_FORCE = "file force units"
+
+
+def _clocked(prefix: str, whose: str, after: str) -> tuple[tuple[str, Column], ...]:
+    """The placed columns ``<prefix>timestep`` and ``<prefix>time`` (a run has one of
+    them), each after the column ``after`` names (``{clock}``: the clock's name)."""
+    return tuple((after.format(clock=name),
+                  Column(f"{prefix}{name}", dtype, unit, meaning.format(whose=whose)))
+                 for name, (dtype, unit, meaning) in _CLOCK.items())
+
+
+#: The tables of :func:`gnet.analysis.trajectory`, by the file ``gnet analyze --frames``
+#: writes each into (``frames.csv``: the trajectory's columns of it). Not in
+#: :data:`TABLES`, which holds the tables the commands write.
+TRAJECTORY_TABLES: dict[str, Table] = {t.key: t for t in [
+    Table("analyze/contacts_lifetime.csv", "one row per contact (unordered pair of particle "
+          "ids) that bears a force in at least one frame", (
+              Column("id_i", "int", "-", "smaller particle id of the pair (a wall: −1 "
+                     "bottom, −2 top)"),
+              Column("id_j", "int", "-", "larger particle id of the pair"),
+              Column("first_frame", "int", "1", "first frame in which the pair bears a force"),
+              Column("last_frame", "int", "1", "last frame in which the pair bears a force"),
+              Column("frames_alive", "int", "1", "frames in which the pair bears a force"),
+              Column("spells", "int", "1", "separate runs of consecutive frames (of the "
+                     "sequence analysed) in which it does: 1 + the times it broke and re-formed"),
+              Column("mean_force", "float", _FILE_FORCE, "mean normal force over the frames "
+                     "alive (a pair of several edges: their sum)"),
+              Column("max_force", "float", _FILE_FORCE, "largest normal force over them")),
+          placed=_clocked("first_", "first_frame", "last_frame")
+          + _clocked("last_", "last_frame", "first_{clock}")),
+    Table("analyze/frames.csv", "one row per frame (the columns gnet.analysis.trajectory "
+          "gives)", (
+              _FRAME,
+              Column("contacts", "int", "1", "force-bearing contacts, by id pair (a pair of "
+                     "several edges counts once)"),
+              Column("survival_next", "float", "1", "share of this frame's contacts still "
+                     "force-bearing in the next frame (NaN: last frame, or no contact)")),
+          placed=_clocked("", "the frame", "frame")),
+    Table("analyze/chain_persistence.csv", "one row per force chain of every frame", (
+        _FRAME,
+        Column("chain", "int", "1", "the chain in this frame (0 = longest)"),
+        Column("size", "int", "1", "particles in the chain"),
+        Column("best_match", "int", "1", "chain of the next frame sharing the most of its "
+               "particles by Jaccard overlap (−1: none shares any, or last frame)"),
+        Column("jaccard", "float", "1", "|A ∩ B| / |A ∪ B| of the member ids with best_match "
+               "(0: none shares any; NaN: last frame)")),
+          placed=_clocked("", "the frame", "frame")),
+]}
 
 #: ``gnet paper`` writes ``tables/<part>_<name>.csv``: the table of a command (``<command>``
 #: of the key) with the label columns of the part in front.

@@ -8,6 +8,7 @@ from gnet.analysis.forces import lower_shares, node_F_q, node_forces
 from gnet.analysis.mechanics import fabric, force_chains, packing_stress, stress
 from gnet.analysis.summary import strain_deviation
 from gnet.analysis.tables import *  # noqa: F403 (STATS: histogram, lattice_correlation, fit_*, lattice_tables, ...; see tables.__all__)
+from gnet.analysis.trajectory import trajectory
 
 __all__ = ["fabric", "force_chains", "lower_shares", "node_F_q", "node_forces",
-           "packing_stress", "strain_deviation", "stress"]
+           "packing_stress", "strain_deviation", "stress", "trajectory"]

@@ -166,6 +166,9 @@ def test_refusals_name_the_frame_and_the_fix():
         trajectory([hand[0], hand[1].replace(meta={"frame": 1})])
     with pytest.raises(TypeError, match="item 1 is a str, not a ForceNetwork"):
         trajectory([hand[0], "frame"])
+    with pytest.raises(ValueError, match=r"frame 0 \(timestep 0\): force chains: .*no radii.*"
+                                         r"chains=False follows the contacts only"):
+        trajectory([hand[0].replace(radius=None)])
     one = trajectory(hand[0], chains=False)
     assert one["frames"]["contacts"].tolist() == [3]
     assert np.isnan(one["frames"]["survival_next"].iloc[0])

@@ -169,7 +169,8 @@ class _Run:
         try:
             current = _chain_members(net, code, self.angle, self.min_length)
         except ValueError as exc:
-            raise ValueError(f"{where}: force chains: {exc}") from None
+            raise ValueError(f"{where}: force chains: {exc} (chains=False follows the "
+                             "contacts only)") from None
         if self.previous_chains is not None:
             self.persistence.append(_persistence(*self.previous_chains, current))
         self.previous_chains = (stamp, current)
@@ -296,7 +297,7 @@ class _Lifetimes:
                 df[f"{end}_{clock}"] = frames[clock].to_numpy()[acc[end]]
         df["frames_alive"] = acc["alive"]
         df["spells"] = acc["spells"]
-        df["mean_force"] = acc["total"] / np.maximum(acc["alive"], 1)
+        df["mean_force"] = acc["total"] / acc["alive"]
         df["max_force"] = acc["peak"]
         return df.sort_values(["id_i", "id_j"], kind="stable")
 

@@ -105,6 +105,13 @@ def test_tables_have_the_schema_columns():
     assert list(out["frames"].columns) == ["frame", "time", "contacts", "survival_next"]
     assert {"first_time", "last_time"} <= set(out["contacts_lifetime"].columns)
     assert out["contacts_lifetime"]["last_time"].max() == 1.0
+    bare = [net.replace(meta={"frame": 10 * k}) for k, net in enumerate(_hand())]
+    out = trajectory(bare)
+    assert list(out["frames"].columns) == ["frame", "contacts", "survival_next"]
+    assert list(out["chain_persistence"].columns) == ["frame", "chain", "size", "best_match",
+                                                      "jaccard"]
+    assert out["contacts_lifetime"]["last_frame"].max() == 20
+    assert out["frames"].attrs["clock"] is None
 
 
 def test_identical_frames_survive_whole():

@@ -39,7 +39,8 @@ from gnet.schema import TRAJECTORY_TABLES
 
 __all__ = ["trajectory"]
 
-#: Bits of a contact key that hold the larger id code (key = small << _BITS | large).
+#: Bits of a contact key that hold the larger id code (key = smaller code << _BITS |
+#: larger code).
 _BITS = 31
 #: Meta keys of a frame's clock, in order of preference.
 _CLOCKS = ("timestep", "time")
@@ -95,6 +96,25 @@ def trajectory(networks, *, chains: bool = True, angle: float = 45.0,
     ValueError
         No frame; a frame without ``meta["frame"]``, out of order or without the first
         frame's clock; a frame without particle ids, or with ids that are not unique.
+
+    Examples
+    --------
+    Discs 7 and 9 on the bottom wall (id −1); their contact breaks in the second frame:
+
+    >>> from gnet.network import packing_network
+    >>> def frame(k, fn):
+    ...     return packing_network([[1.0, 1.0], [3.0, 1.0]], [1.0, 1.0], [0, 0, 1],
+    ...                            [1, -1, -1], fn, wall_y=(-2.0, 2.0), box_x=4.0,
+    ...                            ids=[7, 9], meta={"frame": k, "timestep": 100 * k})
+    >>> out = trajectory([frame(0, [1.0, 2.0, 2.0]), frame(1, [0.0, 3.0, 1.0])],
+    ...                  chains=False)
+    >>> out["frames"]["survival_next"].round(3).tolist()
+    [0.667, nan]
+    >>> out["contacts_lifetime"][["id_i", "id_j", "frames_alive", "mean_force"]]
+       id_i  id_j  frames_alive  mean_force
+    0    -1     7             2         2.5
+    1    -1     9             2         1.5
+    2     7     9             1         1.0
     """
     if isinstance(networks, ForceNetwork):
         networks = [networks]

@@ -569,13 +569,14 @@ TRAJECTORY_TABLES: dict[str, Table] = {t.key: t for t in [
                      "force-bearing in the next frame (NaN: last frame, or no contact)")),
           placed=_clocked("", "the frame", "frame")),
     Table("analyze/chain_persistence.csv", "one row per force chain of every frame", (
-        _FRAME,
-        Column("chain", "int", "1", "the chain in this frame (0 = longest)"),
-        Column("size", "int", "1", "particles in the chain"),
-        Column("best_match", "int", "1", "chain of the next frame sharing the most of its "
-               "particles by Jaccard overlap (−1: none shares any, or last frame)"),
-        Column("jaccard", "float", "1", "|A ∩ B| / |A ∪ B| of the member ids with best_match "
-               "(0: none shares any; NaN: last frame)")),
+              _FRAME,
+              Column("chain", "int", "1", "the chain in this frame (force_chains' id: 0 = "
+                     "longest)"),
+              Column("size", "int", "1", "particles in the chain"),
+              Column("best_match", "int", "1", "chain of the next frame sharing the most of "
+                     "its particles by Jaccard overlap (−1: none shares any, or last frame)"),
+              Column("jaccard", "float", "1", "|A ∩ B| / |A ∪ B| of the member ids with "
+                     "best_match (0: none shares any; NaN: last frame)")),
           placed=_clocked("", "the frame", "frame")),
 ]}
 

@@ -169,3 +169,61 @@ def test_write_fields(tmp_path):
     np.testing.assert_allclose(back.s_yy, f.to_frame().s_yy)
     with pytest.raises(ValueError, match="expected a .parquet, .csv or .nc"):
         fields.write_fields(f, tmp_path / "f.txt")
+
+
+MERCURY_CG = DATA / "mercury_real" / "cg"
+#: MercuryCG's .stat columns (after time x y z): the symmetric MomentumFlux's order.
+_FLUX = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]
+
+
+def _mercury_pairs(kernel: str, w: float) -> dict:
+    """gnet's fields of spheres_3d beside MercuryCG's ``.stat`` at its grid points, in
+    MercuryDPM's frame (z up): {column group: (gnet, MercuryCG)} arrays (points, k)."""
+    net = read_packing(SPHERES, periodic_x=True, periodic_y=True)
+    velocity = np.loadtxt(SPHERES, skiprows=1)[:, 3:6] * [1, 1, -1]
+    wall = ~np.isfinite(net.radius)
+    particle = np.where(wall[net.i], net.j, net.i)
+    at_wall = wall[net.i] | wall[net.j]
+    # MercuryDPM's wall contact point: the centre minus (a − δ/2) along the normal
+    points = np.full((net.n_edges, 3), np.nan)
+    points[at_wall] = net.pos[particle[at_wall]]
+    points[at_wall, 2] += net.radius[particle[at_wall]] - 0.5 * net.overlap[at_wall]
+    f = fields.coarse_grain(net, w=w, grid=[0.25, 0.25, 1.0], kernel=kernel,
+                            domain=[[0, 6], [0, 6], [-7.5, 0.5]], velocity=velocity,
+                            contact_points=points)
+    short = {"gaussian": "gauss", "lucy": "lucy"}[kernel]
+    stat = np.loadtxt(MERCURY_CG / f"spheres_3d_{short}.stat.gz", skiprows=2)
+    index = [np.rint((sign * stat[:, 1 + k] - f.grid.coords[k][0]) / f.grid.spacing[k])
+             .astype(int) for k, sign in enumerate((1, 1, -1))]
+    for k, sign in enumerate((1, 1, -1)):
+        np.testing.assert_allclose(f.grid.coords[k][index[k]], sign * stat[:, 1 + k], atol=1e-12)
+    flip = np.array([1.0, 1.0, -1.0])  # z up in MercuryDPM, down in gnet
+
+    def at(a):
+        return a[..., index[0], index[1], index[2]]
+
+    return {
+        "VolumeFraction": (at(f.volume_fraction)[:, None], stat[:, 4:5]),
+        "Density": (at(f.density)[:, None], stat[:, 5:6]),
+        "Momentum": (at(f.momentum).T * flip, stat[:, 6:9]),
+        "MomentumFlux": (np.stack([at(f.momentum_flux[p, q]) * flip[p] * flip[q]
+                                   for p, q in _FLUX], 1), stat[:, 9:15]),
+        # MercuryCG's ContactStressPQ is force_P branch_Q: gnet's σ_QP
+        "ContactStress": (np.stack([at(f.contact_stress[q, p]) * flip[p] * flip[q]
+                                    for p in range(3) for q in range(3)], 1), stat[:, 15:24]),
+    }
+
+
+@pytest.mark.parametrize("kernel, w", [("gaussian", 0.25), ("lucy", 0.5)])
+def test_fields_equal_mercurycg(kernel, w):
+    """MercuryCG (built from the fixture's MercuryDPM source, 15-digit output) on
+    spheres_3d: gnet's density, momentum, momentum flux and contact stress equal its
+    .stat values to 1e-6 relative at every grid point away from the periodic sides
+    (MercuryCG reads no periodic boundary from .data/.fstat, so its grid stays 1.75
+    from them); the largest differences, ~1e-9, come from the .fstat's 10 digits."""
+    for name, (ours, theirs) in _mercury_pairs(kernel, w).items():
+        scale = np.abs(theirs).max(axis=0)
+        big = np.abs(theirs) > 1e-3 * scale
+        np.testing.assert_array_less(np.abs(ours - theirs)[big], 1e-6 * np.abs(theirs)[big],
+                                     err_msg=name)
+        np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9 * scale.max(), err_msg=name)

@@ -6,6 +6,7 @@ on the real MercuryDPM fixtures."""
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from gnet.analysis import fields, fields_reference, mechanics
@@ -165,8 +166,11 @@ def test_bad_input(kwargs, match):
 def test_write_fields(tmp_path):
     net, _ = _lattice(2, 4)
     f = fields.coarse_grain(net, w=0.5, grid=0.5)
-    back = __import__("pandas").read_csv(fields.write_fields(f, tmp_path / "f.csv"))
+    back = pd.read_csv(fields.write_fields(f, tmp_path / "f.csv"))
     np.testing.assert_allclose(back.s_yy, f.to_frame().s_yy)
+    pytest.importorskip("pyarrow")
+    back = pd.read_parquet(fields.write_fields(f, tmp_path / "f.parquet"))
+    np.testing.assert_array_equal(back.sc_xy, f.to_frame().sc_xy)
     with pytest.raises(ValueError, match="expected a .parquet, .csv or .nc"):
         fields.write_fields(f, tmp_path / "f.txt")
 

@@ -15,6 +15,7 @@ from gnet.network import packing_network
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 SPHERES = DATA / "mercury_real" / "spheres_3d" / "packing.data"
+_AXES = "xyz"
 
 
 def _lattice(dim: int, layers: int, *, columns: int = 4, gravity: float = 0.0):
@@ -68,7 +69,7 @@ def test_numba_matches_reference(dim, name, w):
                                              rng.uniform(-0.05, 0.05, net.pos.shape), 0))
     geometry = mechanics.contacts(net)
     kern = fields.cg_kernel(name, w=w, dim=dim)
-    grid = fields.grid_for(net, 0.37, [[0, 4]] * (dim - 1) + [[-1.0, 4.0]])
+    grid = fields.grid_for(net, 0.37 if dim == 2 else 0.61, [[0, 4]] * (dim - 1) + [[-1.0, 4.0]])
     segs = fields.contact_items(net, geometry, None)
     fast = fields.spread(segs, grid, kern, segment=True)
     slow = fields_reference.spread_reference(segs, grid, kern, segment=True)
@@ -112,6 +113,10 @@ def test_hydrostatic_stack(dim):
     np.testing.assert_allclose(s, np.broadcast_to(1 + mass * y[away], s.shape), rtol=1e-7)
     np.testing.assert_allclose(f.contact_stress[0, 0][..., away], 1.0, rtol=1e-7)
     np.testing.assert_allclose(f.contact_stress[0, dim - 1][..., away], 0.0, atol=1e-9)
+    depth = f.profile(dim - 1)
+    inside = depth[(depth[_AXES[dim - 1]] > 6.5) & (depth[_AXES[dim - 1]] < 9.5)]
+    np.testing.assert_allclose(inside[f"s_{_AXES[dim - 1] * 2}"],
+                               1 + mass * inside[_AXES[dim - 1]], rtol=1e-7)
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -242,6 +242,18 @@ class Fields:
                         hi=self.grid.hi.tolist())
         return df
 
+    def profile(self, axis: int) -> pd.DataFrame:
+        """The :meth:`to_frame` columns averaged over the grid planes normal to ``axis``
+        (e.g. ``net.axis``: the depth profile), one row per cell centre along it."""
+        dim = self.grid.lo.size
+        if axis not in range(dim):
+            raise ValueError(f"axis: expected 0..{dim - 1}, got {axis!r}")
+        df = self.to_frame()
+        others = [_AXES[k] for k in range(dim) if k != axis]
+        out = df.drop(columns=others).groupby(_AXES[axis], as_index=False).mean()
+        out.attrs.update(df.attrs)
+        return out
+
     def to_xarray(self):
         """An ``xarray.Dataset`` (needs the optional ``xarray``: ``pip install
         'gnet[fields]'``), one variable per frame column of :meth:`to_frame`."""

@@ -41,14 +41,14 @@ Conventions
 
 Kernels (width w, cutoff c)
 ---------------------------
-* ``"gaussian"``: φ(r) = A exp(−|r|²/2w²) for |r| ≤ c (default c = 3w), A normalising
+* ``"gaussian"``: φ(r) = A exp(−r²/2w²) for a distance r ≤ c (default c = 3w), A normalising
   the truncated Gaussian to ∫φ = 1 exactly. Its line integral is MercuryCG's closed form
   (``Gauss::evaluateCGIntegral``): the untruncated Gaussian integrated along the whole
   segment, ½ B(L) [erf(p/√2w) − erf(i/√2w)] exp(−t²/2w²), with i, p the offsets of the
   segment's ends along it and t the distance of r from its line, zero when i > c, p < −c
   or t > c, and B(L) MercuryCG's normalisation (the transverse Gaussian's over its
   truncated integral, over ∫_{−c}^{c+L} erf); ∫ψ = 1 up to e^(−c²/2w²) terms.
-* ``"lucy"``: φ(r) = A (1 + 3ρ)(1 − ρ)³, ρ = |r|/c, for |r| ≤ c (MercuryCG's Lucy: its
+* ``"lucy"``: φ(r) = A (1 + 3ρ)(1 − ρ)³, ρ = r/c, for r ≤ c (MercuryCG's Lucy: its
   width is the cutoff, c = w), A = 5/(πc²) in 2D, 105/(16πc³) in 3D; the line integral
   is exact (the segment clipped to the ball, integrated in closed form).
 """
@@ -195,8 +195,8 @@ def grid_for(net: ForceNetwork, grid, domain=None) -> Grid:
 class Fields:
     """Coarse-grained fields on a :class:`Grid` (module docstring for the definitions).
 
-    Arrays are indexed by grid cell last: scalars (*shape), vectors (d, *shape), tensors
-    (d, d, *shape); ``velocity``, ``momentum``, ``momentum_flux`` and ``kinetic_stress``
+    Arrays are indexed by grid cell last: scalars ``(*shape)``, vectors ``(d, *shape)``,
+    tensors ``(d, d, *shape)``; ``velocity``, ``momentum``, ``momentum_flux`` and ``kinetic_stress``
     are None without velocities. ``grid``, ``kernel``: what they were evaluated with.
     """
 
@@ -212,7 +212,7 @@ class Fields:
 
     @property
     def stress(self) -> np.ndarray:
-        """σ = σ^c + σ^k (σ^c without velocities), (d, d, *shape)."""
+        """σ = σ^c + σ^k (σ^c without velocities), ``(d, d, *shape)``."""
         if self.kinetic_stress is None:
             return self.contact_stress
         return self.contact_stress + self.kinetic_stress
@@ -451,7 +451,7 @@ def _as3(x: np.ndarray) -> np.ndarray:
 
 
 def spread(items: Items, grid: Grid, kern: Kernel, *, segment: bool) -> np.ndarray:
-    """Σ_e weight_e φ_e (or ψ_e) on ``grid``: (K, *grid.shape), divided by nothing (the
+    """Σ_e weight_e φ_e (or ψ_e) on ``grid``: ``(K, *grid.shape)``, divided by nothing (the
     kernels are densities)."""
     dim = grid.lo.size
     n3 = np.ones(3, np.int64)

@@ -58,7 +58,7 @@ def line_kernel(kern: Kernel, i_n, p_n, t2, length: float) -> np.ndarray:
 
 
 def spread_reference(items: Items, grid: Grid, kern: Kernel, *, segment: bool) -> np.ndarray:
-    """What :func:`gnet.analysis.fields.spread` returns, (K, *grid.shape), the slow way."""
+    """What :func:`gnet.analysis.fields.spread` returns, ``(K, *grid.shape)``, the slow way."""
     mesh = np.stack(np.meshgrid(*grid.coords, indexing="ij"), axis=-1)
     reach = kern.cutoff + float(np.abs(items.end - items.start).max(initial=0.0))
     periods = [p * np.arange(-np.ceil(reach / p) - 1, np.ceil(reach / p) + 2)

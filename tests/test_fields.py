@@ -119,6 +119,25 @@ def test_hydrostatic_stack(dim):
                                1 + mass * inside[_AXES[dim - 1]], rtol=1e-7)
 
 
+def test_hydrostatic_mercurydpm_packing():
+    """MercuryDPM's 300 spheres at rest under gravity 1 (spheres_3d): the plane average of
+    σ_zz equals the weight above per unit area, ∫ρ̄ g dz from the free surface, between
+    1.5 above the floor and the surface (Lucy w = 1: its line integral is exact, so the
+    fields obey ∂σ_zz/∂z = ρ g for a packing in equilibrium); the whole weight is the
+    driver's Σ m g (packing.weight) per area 36."""
+    net = read_packing(SPHERES, periodic_x=True, periodic_y=True)
+    dz = 0.05
+    f = fields.coarse_grain(net, w=1.0, kernel="lucy", grid=[0.2, 0.2, dz],
+                            domain=[[0, 6], [0, 6], [-9.5, 1.5]])
+    depth = f.profile(2)
+    z, rho = depth.z.to_numpy(), depth.density.to_numpy()
+    weight = np.concatenate([[0.0], np.cumsum(0.5 * (rho[1:] + rho[:-1]) * dz)])
+    total = float(np.loadtxt(SPHERES.with_name("packing.weight"))[1]) / 36.0
+    assert weight[-1] == pytest.approx(total, rel=1e-5)
+    away = (z > -6.5) & (z < -1.5)
+    np.testing.assert_allclose(depth.s_zz[away], weight[away], rtol=0, atol=2e-5 * total)
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_uniform_lattice_gives_uniform_field(dim):
     """Every contact of a unit lattice carries 1: σ = identity, ρ = m, away from walls."""

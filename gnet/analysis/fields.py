@@ -179,7 +179,10 @@ def grid_for(net: ForceNetwork, grid, domain=None) -> Grid:
     """The :class:`Grid` of cell size ``grid`` (a number > 0 or one per direction) over
     ``domain`` ((d, 2) [lo, hi] rows; default: module docstring) for ``net``."""
     dim = net.dim
-    h = np.asarray(grid, dtype=float) if np.ndim(grid) else np.full(dim, float(grid))
+    try:
+        h = np.broadcast_to(np.asarray(grid, dtype=float), (dim,))
+    except (TypeError, ValueError):
+        h = np.full(1, np.nan)
     if h.shape != (dim,) or not (np.isfinite(h).all() and (h > 0).all()):
         raise ValueError(f"grid: expected a cell size > 0 (one number or {dim}), got {grid!r}")
     particle = ~np.isin(net.kind, WALL_KINDS)
@@ -409,10 +412,8 @@ class Items:
 
 def particle_items(net: ForceNetwork, particle: np.ndarray, mass, velocity) -> Items:
     """Per particle: V, m (and m v, m v ⊗ v with velocities), at its centre."""
-    a = net.radius[particle]
     dim = net.dim
-    volume = (math.pi if dim == 2 else 4 * math.pi / 3) * a ** dim
-    cols = [volume, mass]
+    cols = [particle_volume(net, particle), mass]
     if velocity is not None:
         v = velocity[particle]
         cols += [mass * v[:, k] for k in range(dim)]
@@ -488,14 +489,19 @@ def _check_periodic(grid: Grid) -> None:
                              f"must span it whole (got {grid.lo[k]:g} to {grid.hi[k]:g})")
 
 
+def particle_volume(net: ForceNetwork, particle: np.ndarray) -> np.ndarray:
+    """π a² (2D) or 4π a³ / 3 (3D) of the ``particle`` nodes."""
+    return (math.pi if net.dim == 2 else 4 * math.pi / 3) * net.radius[particle] ** net.dim
+
+
 def _masses(net: ForceNetwork, particle, mass, density) -> np.ndarray:
-    if mass is not None:
-        return as_array("mass", mass, shape=(net.n_nodes,), positive=True)[particle] \
-            if np.size(mass) == net.n_nodes else \
-            as_array("mass", mass, shape=(int(particle.sum()),), positive=True)
-    rho = as_positive("density", density)
-    a = net.radius[particle]
-    return rho * (math.pi if net.dim == 2 else 4 * math.pi / 3) * a ** net.dim
+    """(particles,) masses: ``mass`` given for every node or every particle, else
+    ``density`` × the particle volume."""
+    if mass is None:
+        return as_positive("density", density) * particle_volume(net, particle)
+    if np.size(mass) == net.n_nodes:
+        return as_array("mass", mass, shape=(net.n_nodes,), positive=True)[particle]
+    return as_array("mass", mass, shape=(int(particle.sum()),), positive=True)
 
 
 def _velocities(net: ForceNetwork, velocity, particle) -> np.ndarray | None:

@@ -367,8 +367,9 @@ def _index_range(x_min, x_max, reach, lo, h, n, periodic):
 @njit(cache=True)
 def _accumulate(start, end, weight, lo, h, n, period, code, w, c, pref, line, segment, out):
     """Add weight_e × φ (points: ``segment`` False, at ``start``) or × ψ (segments from
-    ``start`` to ``end``) of every item e to ``out`` (nx, ny, nz, K); 3 columns always
-    (a 2D grid has nz = 1 and zero third coordinates)."""
+    ``start`` to ``end``; φ at ``start`` for a segment of length 0, as MercuryCG) of every
+    item e to ``out`` (nx, ny, nz, K); 3 columns always (a 2D grid has nz = 1 and zero
+    third coordinates)."""
     for e in range(start.shape[0]):
         a, b = start[e], end[e]
         ranges = np.empty((3, 2), np.int64)
@@ -384,7 +385,7 @@ def _accumulate(start, end, weight, lo, h, n, period, code, w, c, pref, line, se
                 for iz in range(ranges[2, 0], ranges[2, 1]):
                     z = lo[2] + (iz + 0.5) * h[2]
                     pa0, pa1, pa2 = a[0] - x, a[1] - y, a[2] - z
-                    if segment:
+                    if segment and length > 0.0:
                         pb0, pb1, pb2 = b[0] - x, b[1] - y, b[2] - z
                         i_n = (pa0 * d[0] + pa1 * d[1] + pa2 * d[2]) / length
                         p_n = (pb0 * d[0] + pb1 * d[1] + pb2 * d[2]) / length

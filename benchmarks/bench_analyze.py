@@ -37,7 +37,8 @@ def synthetic(side: int, seed: int = 0):
     pos[:n] += rng.normal(0, 0.15, (n, 2))
     force = rng.exponential(net.force)
     strip = rng.random(n) < 0.05
-    keep = ~(strip[np.minimum(net.i, n - 1)] & (net.i < n)) & ~(strip[np.minimum(net.j, n - 1)] & (net.j < n))
+    keep = (~(strip[np.minimum(net.i, n - 1)] & (net.i < n))
+            & ~(strip[np.minimum(net.j, n - 1)] & (net.j < n)))
     return net.replace(pos=pos, i=net.i[keep], j=net.j[keep], force=force[keep],
                        stiffness=net.stiffness[keep], overlap=None)
 

@@ -139,7 +139,8 @@ def bench(n=20000, frames=20, mda_folder=None):
     ref = times["gnet index + read_block"]
     rows = {name: {"s": t, "MB/s": mb / t, "frames/s": frames / t, "ratio to gnet": t / ref}
             for name, t in times.items()}
-    return {"file_MB": mb, "gz_MB": gz_mb, "frames": frames, "discs": n, "rows": rows, "mdanalysis": extra}
+    return {"file_MB": mb, "gz_MB": gz_mb, "frames": frames, "discs": n, "rows": rows,
+            "mdanalysis": extra}
 
 
 def main(argv=None):

@@ -17,7 +17,8 @@ def test_write_packing_is_write_gnet(tmp_path):
     from gnet.io import write_packing
 
     net = read_gnet(DATA / "gnet" / "P1")
-    with pytest.warns(DeprecationWarning, match="write_packing is deprecated; use gnet.io.gnet_csv.write_gnet"):
+    with pytest.warns(DeprecationWarning,
+                      match="write_packing is deprecated; use gnet.io.gnet_csv.write_gnet"):
         old = write_packing(net, tmp_path / "old")
     new = write_gnet(net, tmp_path / "new")
     for name in ("particles.csv", "contacts.csv", "meta.json"):
@@ -27,9 +28,11 @@ def test_write_packing_is_write_gnet(tmp_path):
 def test_read_and_write_tables_are_the_gnet_tables_pair(tmp_path):
     from gnet.io.gnet_csv import read_gnet_tables, read_tables, write_tables
 
-    with pytest.warns(DeprecationWarning, match="read_tables is deprecated; use gnet.io.gnet_csv.read_gnet_tables"):
+    with pytest.warns(DeprecationWarning,
+                      match="read_tables is deprecated; use gnet.io.gnet_csv.read_gnet_tables"):
         t = read_tables(DATA / "gnet" / "P1")
-    with pytest.warns(DeprecationWarning, match="write_tables is deprecated; use gnet.io.gnet_csv.write_gnet_tables"):
+    with pytest.warns(DeprecationWarning, match="write_tables is deprecated; use "
+                                                "gnet.io.gnet_csv.write_gnet_tables"):
         d = write_tables(tmp_path / "p", t.particles, t.contacts, t.meta)
     back = read_gnet_tables(d)
     assert back.particles.equals(t.particles) and back.contacts.equals(t.contacts)
@@ -45,7 +48,8 @@ def test_old_contact_keywords_warn_and_read_the_same(reader, old, files):
     args = () if files[1] is None else (folder / files[1],)
     options = {"scale": 0.05, "box_x": 727.36} if reader is read_pegs else {"periodic_x": True}
     new = {"fstat": "contacts", "centres": "path", "adjacency": "contacts"}
-    with pytest.warns(DeprecationWarning, match=rf"{reader.__name__}\(\): the keyword ({'|'.join(old)})= is deprecated; use"):
+    pattern = rf"{reader.__name__}\(\): the keyword ({'|'.join(old)})= is deprecated; use"
+    with pytest.warns(DeprecationWarning, match=pattern):
         a = reader(*args, **kw, **options)
     b = reader(*args, **{new[k]: v for k, v in kw.items()}, **options)
     assert np.array_equal(a.force, b.force) and np.array_equal(a.pos, b.pos)
@@ -57,11 +61,14 @@ def test_old_writer_keywords_warn(tmp_path):
     from gnet.io import write_lammps, write_mercury, write_pegs
 
     net = read_gnet(DATA / "gnet" / "P1")
-    with pytest.warns(DeprecationWarning, match=r"write_lammps\(\): the keyword particles= is deprecated"):
+    with pytest.warns(DeprecationWarning,
+                      match=r"write_lammps\(\): the keyword particles= is deprecated"):
         write_lammps(net, particles=tmp_path / "a.dump", contacts=tmp_path / "a.local")
-    with pytest.warns(DeprecationWarning, match=r"write_mercury\(\): the keyword data= is deprecated"):
+    with pytest.warns(DeprecationWarning,
+                      match=r"write_mercury\(\): the keyword data= is deprecated"):
         write_mercury(net, data=tmp_path / "m.data")
-    with pytest.warns(DeprecationWarning, match=r"write_pegs\(\): the keyword centres= is deprecated"):
+    with pytest.warns(DeprecationWarning,
+                      match=r"write_pegs\(\): the keyword centres= is deprecated"):
         write_pegs(net, centres=tmp_path / "c.txt", contacts=tmp_path / "adj.txt")
     assert (tmp_path / "m.fstat").is_file() and (tmp_path / "adj.txt").is_file()
 

@@ -164,7 +164,8 @@ def test_lammps_float_ids_scaled_coordinates_and_y_up(tmp_path):
 
 def test_lammps_non_integral_id_is_reported(tmp_path):
     p = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2.5 1 4.0 5.0 0 1.0", "3 1 3.0 6.7 0 1.0"])
-    with pytest.raises(FileFormatError, match=r"p.dump: line 11: atom id 2.5 is not an exact integer"):
+    with pytest.raises(FileFormatError,
+                       match=r"p.dump: line 11: atom id 2.5 is not an exact integer"):
         read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"])
 
 
@@ -227,7 +228,8 @@ def test_lammps_bad_contacts(tmp_path):
         read_lammps(p, _local(tmp_path, ["1 2 0.5", "1 3 0.25", "2 3 -0.25"]), columns=cols,
                     negative_forces="error")
     far = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "2 1 4.0 5.0 0 1.0", "3 1 8.0 5.0 0 1.0"])
-    with pytest.raises(FileFormatError, match=r"line 11: particles 1 and 3 are listed in contact but their "
+    with pytest.raises(FileFormatError,
+                       match=r"line 11: particles 1 and 3 are listed in contact but their "
                        r"surfaces are 2 apart"):
         read_lammps(far, _local(tmp_path), columns=cols)
     dup = _dump(tmp_path, rows=["1 1 2.0 5.0 0 1.0", "1 1 4.0 5.0 0 1.0", "3 1 3.0 6.7 0 1.0"])
@@ -255,7 +257,8 @@ def test_gnet_bad_files(md, tmp_path):
     with pytest.raises(FileFormatError, match=r"contacts.csv: line 6: column 'j': field 'x'"):
         read_gnet(d)
     (d / "contacts.csv").write_text("\n".join(lines[:-1] + [lines[-1][:5]]) + "\n")
-    with pytest.raises(FileFormatError, match=rf"line {len(lines)}: row has .* \(truncated file\?\)"):
+    with pytest.raises(FileFormatError,
+                       match=rf"line {len(lines)}: row has .* \(truncated file\?\)"):
         read_gnet(d)
     fields = lines[3].split(",")
     fields[2] = "-" + fields[2]
@@ -422,9 +425,11 @@ def test_tables_round_trip_extra_columns_and_refuse_bad_tables(tmp_path):
     assert list(t.particles.columns) == ["id", "x", "y", "radius", "theta", "vx", "vy", "omega"]
     assert t.particles["id"].dtype == np.int64 and t.contacts["j"].dtype == np.int64
     np.testing.assert_array_equal(t.network.force, md.force)
-    assert list(read_gnet_tables(DATA / "gnet" / "P1").particles.columns) == ["id", "x", "y", "radius"]
+    columns = read_gnet_tables(DATA / "gnet" / "P1").particles.columns
+    assert list(columns) == ["id", "x", "y", "radius"]
     parts = t.particles.assign(vx=np.linspace(-1, 1, len(t.particles)) / 3)
-    d = write_gnet_tables(parts, t.contacts, tmp_path / "t", {**t.meta, "format": "x", "n_contacts": 1})
+    d = write_gnet_tables(parts, t.contacts, tmp_path / "t",
+                          {**t.meta, "format": "x", "n_contacts": 1})
     back = read_gnet_tables(d, particle_columns=("vx", "omega"))
     pd.testing.assert_frame_equal(back.particles, parts[["id", "x", "y", "radius", "vx", "omega"]])
     pd.testing.assert_frame_equal(back.contacts, t.contacts)

@@ -48,7 +48,8 @@ REAL = {"mercury_rough": ["mercury_real/rough/packing.data", "mercury_real/rough
         "lammps_fxfy": ["lammps_real/particle_walls/particles.dump",
                         "lammps_real/particle_walls/variants/contacts_fxfy.local"]}
 OPTIONS = {"gnet": ("gnet", {}),
-           "lammps": ("lammps", {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]}),
+           "lammps": ("lammps", {"wall_types": [2],
+                                 "columns": ["i", "j", "fn", "dx", "dy", "dist"]}),
            "mercury": ("mercury", {"periodic_x": True}), "pegs": ("pegs", {}),
            "mercury_rough": ("mercury", {"fixed_as_wall": True}),
            "mercury_multi": ("mercury", {}), "pegs_tracked": ("pegs", {"frame": 2}),

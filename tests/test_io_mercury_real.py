@@ -187,7 +187,8 @@ def test_unpadded_multiple_files_names_sort_by_counter(tmp_path):
     src = REAL / "multi"
     for new, old in ((9, 3), (10, 4)):
         for kind in ("data", "fstat"):
-            (tmp_path / f"run.{kind}.{new}").write_bytes((src / f"packing.{kind}.{old:04d}").read_bytes())
+            data = (src / f"packing.{kind}.{old:04d}").read_bytes()
+            (tmp_path / f"run.{kind}.{new}").write_bytes(data)
     frames = mercury_frames(tmp_path / "run.data.9")
     assert [f.name for f in frames] == ["run.data.9", "run.data.10"]
     assert detect_format(tmp_path) == "mercury"

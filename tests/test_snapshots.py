@@ -360,7 +360,8 @@ TS = np.arange(0, 60001, 2500)
 
 
 @pytest.mark.parametrize("spec, expected", [
-    ("last", [24]), (None, [24]), ("first", [0]), ("all", list(range(25))), (" ALL ", list(range(25))),
+    ("last", [24]), (None, [24]), ("first", [0]), ("all", list(range(25))),
+    (" ALL ", list(range(25))),
     ("10000:20000", [4, 5, 6, 7, 8]),                 # STOP inclusive
     ("10000:20000:5000", [4, 6, 8]), ("55000:", [22, 23, 24]), (":5000", [0, 1, 2]),
     ("::20000", [0, 8, 16, 24]), ("1:2499", None), ("60000,0,2500", [24, 0, 1]), ("5000", [2]),
@@ -382,7 +383,8 @@ def test_select_frames(spec, expected):
     ("0,1234", r"the file has no snapshot at timestep 1234"),
     ("every", r"'every' is not 'all', 'last', 'first', 'START:STOP:STEP'"),
     ("1:2:3:4", r"'1:2:3:4' is not START:STOP:STEP"), ("a:b", r"'a:b' is not START:STOP:STEP"),
-    ("0:100:0", r"the step of '0:100:0' must be a positive"), ("0,0", "'0,0' names a timestep twice"),
+    ("0:100:0", r"the step of '0:100:0' must be a positive"),
+    ("0,0", "'0,0' names a timestep twice"),
 ])
 def test_select_frames_refuses_bad_specs(spec, message):
     with pytest.raises(ValueError, match="frames: " + message):

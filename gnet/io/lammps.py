@@ -277,6 +277,8 @@ def _pick(path, snaps, timestep):
 
 
 def _block(path, lines, snap, what):
+    if "data" in snap:  # a block parsed already (gnet.io.snapshots.read_block)
+        return snap["data"]
     first = snap["first"]
     rows = lines[first:first + snap["n"]]
     return parse_block(path, rows, first + 1, len(snap["columns"]), what)
@@ -509,6 +511,24 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
                          "pass contacts=")
     lines = read_lines(path)
     snap = _pick(path, snapshots(path, lines, "ATOMS"), timestep)
+    return read_lammps_snapshot(path, dict(snap, lines=lines), contacts, None,
+                                wall_types=wall_types, wall_columns=wall_columns, down=down,
+                                columns=columns, policy=policy, dimension=dimension)
+
+
+def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall_types=(),
+                         wall_columns=None, down=None, columns=None, policy: ReadPolicy,
+                         dimension="auto") -> ForceNetwork:
+    """The packing of one particle snapshot and its contact snapshot: the stages of
+    :func:`read_lammps` after the snapshots are found.
+
+    ``snap`` is a snapshot of :func:`snapshots` with the file's ``lines``, or one whose
+    ``data`` holds its parsed block (``gnet.io.frames`` builds them from
+    :func:`gnet.io.snapshots.read_block`, so that a run is read one snapshot at a time);
+    ``csnap`` likewise for the contacts, or None: the snapshot of the file ``contacts``
+    at ``snap``'s timestep. The options are those of :func:`read_lammps`, the policy
+    checked."""
+    lines = snap.get("lines")
     p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
     if wall_columns is not None and p.dim == 3:
         raise ValueError("wall_columns: fix wall/gran contacts are read from 2D dumps only; "
@@ -517,9 +537,11 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     specs = (_wall_specs(path, p.columns, wall_columns, p.header_line)
              if wall_columns is not None else [])
     _check_radii(p)
-    clines_all = read_lines(contacts)
-    csnap = _pick(contacts, snapshots(contacts, clines_all, "ENTRIES"), snap["timestep"])
-    c = parse_contacts(contacts, clines_all, csnap, columns, p)
+    if csnap is None:
+        clines = read_lines(contacts)
+        csnap = dict(_pick(contacts, snapshots(contacts, clines, "ENTRIES"), snap["timestep"]),
+                     lines=clines)
+    c = parse_contacts(contacts, csnap.get("lines"), csnap, columns, p)
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
             "wall_types": list(p.wall_types), "dimension": p.dim}
     table, top, n_particle_walls = particle_wall_contacts(p, c, meta)

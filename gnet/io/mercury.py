@@ -180,6 +180,12 @@ def _frames(path, lines):
     return frames
 
 
+def data_times(path) -> list[float]:
+    """The output times of the frames of one ``.data`` file, in file order (its frame
+    headers only are checked, no particle row is converted)."""
+    return [f["time"] for f in _frames(path, read_lines(path))]
+
+
 def _pick_frame(path, frames, time):
     if time is None:
         return frames[-1]

@@ -143,6 +143,15 @@ def _adjacency(path):
     return parse_rows(path, rows, 5, "contact")
 
 
+def pegs_frames(centres, adjacency, id_base=1) -> tuple[np.ndarray | None, np.ndarray]:
+    """The frame numbers of a PeGS2 centres file (None for an untracked one, which
+    serves every frame) and of its adjacency list, each sorted and once."""
+    cen = _centres(centres, id_base)
+    c, clines = _adjacency(adjacency)
+    have_adj = np.unique(integral(adjacency, c[:, 0], "frame", clines))
+    return (None if cen["frame"] is None else np.unique(cen["frame"])), have_adj
+
+
 def _choose_frame(centres, adjacency, frame, have_adj, have_cen):
     common = have_adj if have_cen is None else np.intersect1d(have_adj, have_cen)
     shown = ", ".join(str(int(v)) for v in common[:20]) or "none"

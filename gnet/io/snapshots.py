@@ -59,8 +59,7 @@ from pathlib import Path
 
 import numpy as np
 
-from gnet.io import FileFormatError
-from gnet.io.text import parse_block
+from gnet.io.text import FileFormatError, parse_block
 
 log = logging.getLogger(__name__)
 
@@ -676,6 +675,12 @@ def files_of_run(pattern_or_folder) -> list[Path]:
     ValueError
         A pattern with no ``*`` or more than one.
     """
+    return [f for _, f in steps_of_run(pattern_or_folder)]
+
+
+def steps_of_run(pattern_or_folder) -> list[tuple[int, Path]]:
+    """:func:`files_of_run` with the number each file's ``*`` stands for (LAMMPS: its
+    timestep): ``(step, path)`` pairs in step order; raises as it does."""
     p = Path(pattern_or_folder)
     if p.is_dir():
         pattern = _folder_pattern(p)
@@ -698,7 +703,7 @@ def files_of_run(pattern_or_folder) -> list[Path]:
     if not found:
         raise FileFormatError(pattern, "no file matches this pattern (the '*' stands for "
                               "the timestep digits)")
-    return [found[s] for s in sorted(found)]
+    return [(s, found[s]) for s in sorted(found)]
 
 
 def _folder_pattern(folder: Path) -> Path:

@@ -513,10 +513,51 @@ _PI_LABEL = dataclasses.replace(
     "as --pressure-from reads it: meta.json's pressure_ratio (else pressure), or the last "
     "number in its name")
 _Z = Column("z", "float", "file units", "(3D packings) z of the sphere's centre")
+#: The frame of a run a row belongs to (``gnet analyze`` of a LAMMPS, MercuryDPM or PeGS2
+#: run, one frame or many): placed after ``packing``, or first.
+_FRAME = Column("frame", "int", "1", "(runs) the frame's position in the run, 0-based, over "
+                "every frame either file has")
+_TIMESTEP = Column("timestep", "int", "steps", "(LAMMPS runs) the frame's timestep, as the "
+                   "dump counts them")
+_TIME = Column("time", "float", "file time units", "(MercuryDPM, PeGS2 runs) the frame's output "
+               "time (MercuryDPM) or frame number (PeGS2), as the file counts them")
+_RUN_LABELS = (("packing", _TIME), ("packing", _TIMESTEP), ("packing", _FRAME))
 _TABLE_LIST = [dataclasses.replace(t, placed=(("packing", _PI_LABEL),)
+                                   * (t.key != "analyze/chains.csv") + _RUN_LABELS
                                    + ((("y", _Z),) if t.key == "analyze/particles.csv" else ()))
-               if t.key.startswith("analyze/") and t.key != "analyze/chains.csv" else t
+               if t.key.startswith("analyze/") else t
                for t in _TABLE_LIST]
+_FRAMES_SAYS = {
+    "status": ("str", "-", "analysed, missing (one file of the run lacks the frame), no "
+               "contacts (its contact snapshot has no rows) or refused (the reader or the "
+               "analysis refused it: see reason)"),
+    "reason": ("str", "-", "why the frame was not analysed (empty when it was)"),
+    "wall_force_bottom": ("float", "file force units", "Σ of the normal forces on the bottom "
+                          "wall (axis component, as read)"),
+    "wall_force_top": ("float", "file force units", "Σ of the normal forces on the top wall"),
+    "mean_fn": ("float", "file force units", "mean normal force of the contacts"),
+    "var_fn": ("float", "file force units²", "variance of the contacts' normal force"),
+    "var_F": ("float", "F̄²", "variance of F (normalized, F̄ = 1) over the non-rattler discs"),
+    "tensile_fraction": ("float", "1", "share of the contact rows read with a tensile normal "
+                         "force"),
+}
+
+
+def _frames_column(name: str) -> Column:
+    say = _FRAMES_SAYS.get(name)
+    if name == "frame":
+        return _FRAME
+    return Column(name, *say) if say else COLUMNS[name]
+
+
+_TABLE_LIST.append(Table(
+    "analyze/frames.csv", "one row per selected frame of a run (the mechanics columns with "
+    "--mechanics); the counts of a frame not analysed are empty",
+    tuple(map(_frames_column, ("frame status reason N N_C Z rattlers wall_force_bottom "
+                               "wall_force_top mean_fn var_fn var_F tensile_fraction").split())),
+    tuple(map(_frames_column, ("stress_xx stress_xy stress_xz stress_yy stress_yz stress_zz "
+                               "stress_pressure chains chain_fraction chain_load_fraction").split())),
+    (("frame", _TIME), ("frame", _TIMESTEP))))
 #: Who writes the tables of each key prefix.
 WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
            "md": "gnet md", "analyze": "gnet analyze",

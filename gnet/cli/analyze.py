@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from gnet.cli import hold_out
-from gnet.cli._options import plain
+from gnet.cli._options import address, int_at_least, plain
 from gnet.schema import conform
 
 log = logging.getLogger(__name__)
@@ -48,7 +48,9 @@ def register(subparsers) -> None:
         "  gnet analyze data/gnet/P1 --out results/P1\n"
         "  gnet analyze data/gnet/P* --pressure-from meta --out results/series\n"
         "  gnet analyze data/mercury_real/flat --periodic-x --out results/mercury\n"
-        "  gnet analyze data/lammps_real/fix_walls --wall-columns f_floor --out results/lammps")
+        "  gnet analyze data/lammps_real/fix_walls --wall-columns f_floor --out results/lammps\n"
+        "  gnet analyze data/lammps_real/run_2d --frames all --wall-types 2 \\\n"
+        "      --local-columns i,j,fn,dx,dy,dist,tx,ty --out results/run_2d")
     p.add_argument("paths", nargs="+", metavar="PATH", help="packing files or folders")
     p.add_argument("--format", default="auto", choices=FORMATS,
                    help="file format of every PATH; auto tells it from the files ("
@@ -92,6 +94,23 @@ def register(subparsers) -> None:
                    help="write the tables only (no P_F.png, C_F.png, network.png)")
     p.add_argument("--table-format", choices=("csv", "parquet"), default="csv",
                    help="format of the tables (parquet needs pyarrow)")
+    r = p.add_argument_group("runs (one PATH of a LAMMPS, MercuryDPM or PeGS2 run)")
+    r.add_argument("--frames", metavar="SPEC", default=None,
+                   help="frames of the run to analyse, each as one packing: last (default), "
+                   "first, all, START:STOP:STEP (timesteps, or times, as the files count "
+                   "them; STOP inclusive, each part optional) or T1,T2,...; --timestep, "
+                   "--time and --frame are aliases of one value. Every table gets frame and "
+                   "timestep (LAMMPS) or time (MercuryDPM; PeGS2: frame number) columns, "
+                   "and frames.csv (frames.png) has one row (point) per frame; a frame that "
+                   "cannot be analysed is a row with its reason, and the exit code is 0 "
+                   "when at least one frame was analysed")
+    r.add_argument("--workers", type=int_at_least(1), default=1,
+                   help="local processes analysing frames in parallel (default 1; the "
+                   "tables do not depend on it)")
+    r.add_argument("--scheduler", type=address, default=None, metavar="ADDRESS",
+                   help="analyse the frames on a Dask cluster at this address, e.g. "
+                   "tcp://127.0.0.1:8786")
+    r.add_argument("--no-progress", action="store_true", help="hide the progress bar of frames")
     p.add_argument("--gap-tolerance", default="0.25", metavar="X|off",
                    help="largest surface gap of a listed contact, relative to a_i+a_j: a "
                    "number >= 0 (default 0.25), or 'off' for no check")
@@ -101,17 +120,20 @@ def register(subparsers) -> None:
                    help="LAMMPS: wall contacts from fix wall/gran ... contacts columns in the "
                    "particle dump: a fix prefix (f_floor), several (f_floor,f_lid), or "
                    "role=column pairs (flag=f_floor[1],fy=f_floor[3],cy=f_floor[6])")
-    g.add_argument("--timestep", type=int, help="LAMMPS: snapshot to read (default: last)")
+    g.add_argument("--timestep", type=int,
+                   help="LAMMPS: snapshot to read (default: last); alias of --frames T")
     g.add_argument("--local-columns",
                    help="LAMMPS: meaning of the ENTRIES columns, in order (i,j,fn,dx,dy,dist; "
                    "- to skip) or as role=column pairs (i=c_pl[1],j=c_pl[2],fn=c_pf[1])")
-    g.add_argument("--time", type=float, help="MercuryDPM: output time (default: last frame)")
+    g.add_argument("--time", type=float,
+                   help="MercuryDPM: output time (default: last frame); alias of --frames T")
     g.add_argument("--periodic-x", action="store_true", help="MercuryDPM: x is periodic")
     g.add_argument("--periodic-y", action="store_true",
                    help="MercuryDPM 3D (z the axis): y is periodic")
     g.add_argument("--fixed-as-wall", action="store_true",
                    help="MercuryDPM: the fixed particles (a rough base) are the bottom wall")
-    g.add_argument("--frame", type=int, help="PeGS: frame of the adjacency list")
+    g.add_argument("--frame", type=int,
+                   help="PeGS: frame of the adjacency list (default: last); alias of --frames F")
     g.add_argument("--scale", type=float, help="PeGS: length units per pixel")
     g.add_argument("--box-x", type=float, help="PeGS: periodic width in pixels")
     p.set_defaults(func=run)
@@ -208,6 +230,18 @@ def _file_names(labels: list[str]) -> list[str]:
     return out
 
 
+def _graphml(tables, labels, nets, out: Path) -> None:
+    """network_<label>.graphml of every packing, with F, q, Z and rattler per node."""
+    from gnet.io import write_graphml
+
+    parts = tables["particles"]
+    for lab, stem, net in zip(labels, _file_names(labels), nets):
+        p = parts[parts["packing"] == lab].set_index("node")
+        node = p.reindex(np.arange(net.n_nodes))[["F", "q", "Z", "rattler"]]
+        node["rattler"] = node["rattler"].fillna(False).astype(bool)
+        write_graphml(net, out / f"network_{stem}.graphml", node.reset_index(drop=True))
+
+
 def _figures(tables, nets, labels, out: Path) -> None:
     from matplotlib.figure import Figure
 
@@ -269,7 +303,7 @@ def _figures(tables, nets, labels, out: Path) -> None:
 def run(args) -> int:
     from gnet._files import ensure_out_dir
     from gnet.analysis.packing import packing_tables
-    from gnet.io import read_packing, write_graphml, write_table
+    from gnet.io import read_packing, write_table
     from gnet.io.policies import parse_gap_tolerance
 
     if args.min_contacts is not None and args.min_contacts < 1:
@@ -283,6 +317,12 @@ def run(args) -> int:
                          "to analyse many packings)")
     opts = _reader_options(args)
     gap = parse_gap_tolerance(args.gap_tolerance)
+    fmt = _run_format(args, paths)
+    if fmt is not None:
+        return _run_frames(args, paths[0], fmt, opts, gap)
+    if args.frames is not None:
+        raise ValueError("--frames: selects the frames of one run: give one PATH of a LAMMPS, "
+                         "MercuryDPM or PeGS2 run (without --pressure-from)")
     nets, pressures = [], []
     from tqdm import tqdm
 
@@ -293,33 +333,125 @@ def run(args) -> int:
         pressures.append(_pressure(net, path, args.pressure_from))
     labels = _labels(paths)
     tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
-                            keep_rattlers=args.keep_rattlers, friction=args.friction,
-                            min_contacts=args.min_contacts,
-                            j_max=args.j_max, k_max=args.k_max, scalar=args.scalar_model,
-                            mechanics=args.mechanics, labels=labels)
+                            labels=labels, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     if args.graphml:
-        parts = tables["particles"]
-        for lab, stem, net in zip(labels, _file_names(labels), nets):
-            p = parts[parts["packing"] == lab].set_index("node")
-            node = p.reindex(np.arange(net.n_nodes))[["F", "q", "Z", "rattler"]]
-            node["rattler"] = node["rattler"].fillna(False).astype(bool)
-            write_graphml(net, out / f"network_{stem}.graphml", node.reset_index(drop=True))
+        _graphml(tables, labels, nets, out)
     if not args.no_figures:
         _figures(tables, nets, labels, out)
-    pk = tables["packings"]
-    kinds = {"discs" if net.dim == 2 else "spheres" for net in nets}
-    print(f"gnet analyze: {len(nets)} packing(s), {int(pk['N'].sum())} "
-          f"{' and '.join(sorted(kinds))}, "
-          f"N_C = {int(pk['N_C'].sum())}, Z = {float(pk['Z'].mean()):.3f} "
-          f"({float(pk['Z_nr'].mean()):.3f} without rattlers), rattlers "
-          f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "
-          f"force-bearing contacts); tangential forces: {_tangential_note(nets)}; tables in {out}")
+    print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0
+
+
+def _summary(pk, nets) -> str:
+    """The summary line of the packings ``pk`` read as ``nets``."""
+    kinds = {"discs" if net.dim == 2 else "spheres" for net in nets}
+    return (f"gnet analyze: {len(nets)} packing(s), {int(pk['N'].sum())} "
+            f"{' and '.join(sorted(kinds))}, "
+            f"N_C = {int(pk['N_C'].sum())}, Z = {float(pk['Z'].mean()):.3f} "
+            f"({float(pk['Z_nr'].mean()):.3f} without rattlers), rattlers "
+            f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "
+            f"force-bearing contacts); tangential forces: {_tangential_note(nets)}")
+
+
+def _analysis(args) -> dict:
+    """The options of :func:`gnet.analysis.packing.packing_tables` the command gives."""
+    return dict(keep_rattlers=args.keep_rattlers, friction=args.friction,
+                min_contacts=args.min_contacts, j_max=args.j_max, k_max=args.k_max,
+                scalar=args.scalar_model, mechanics=args.mechanics)
+
+
+def _run_format(args, paths) -> str | None:
+    """The run format of the one PATH (LAMMPS, MercuryDPM, PeGS2), analysed frame by
+    frame; None for many PATHs, --pressure-from or a gnet packing (one packing each)."""
+    from gnet.io.runs import run_format
+
+    if len(paths) != 1 or args.pressure_from:
+        return None
+    return run_format(paths[0], args.contacts, args.format)
+
+
+def _frames_spec(args, fmt: str, opts: dict) -> str:
+    """--frames, or the format's alias (--timestep, --time, --frame) as one frame."""
+    from gnet.io.runs import PICKS
+
+    alias = opts.pop(PICKS[fmt], None)
+    if alias is not None and args.frames is not None:
+        raise ValueError(f"--frames and --{PICKS[fmt]}: give one of them (--{PICKS[fmt]} T is "
+                         "--frames T)")
+    return args.frames if alias is None else f"{alias:g}" if isinstance(alias, float) else str(alias)
+
+
+def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
+    """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing."""
+    from gnet._files import ensure_out_dir
+    from gnet.analysis.runs import read_spec, run_tables, source_of
+    from gnet.io import write_table
+
+    spec = _frames_spec(args, fmt, opts)
+    options = dict(opts, gap_tolerance=gap, negative_forces=args.negative_forces)
+    if args.down is not None:
+        options["down"] = args.down
+    read = read_spec(path, args.contacts, format=None if args.format == "auto" else fmt,
+                     options=options)
+    label = _labels([path])[0]
+    hold_out(args)  # one writer per --out folder, for the whole run
+    out = ensure_out_dir(args.out)
+    tables = run_tables(read, frames=spec, label=label, analysis=_analysis(args),
+                        workers=args.workers, scheduler=args.scheduler, out=out,
+                        progress=not args.no_progress)
+    frames = tables.pop("frames")
+    done = frames[frames["status"] == "analysed"]
+    if done.empty:
+        first = frames["reason"].iloc[0]
+        raise ValueError(first if len(frames) == 1 else
+                         f"no frame of the run could be analysed; the first: {first}")
+    suffix = "." + args.table_format
+    for name, df in tables.items():
+        write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
+    write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")
+    source = source_of(read)
+    last = int(done["frame"].iloc[-1])
+    net = source.read(source.frames[last])
+    if args.graphml:
+        _graphml(tables, [label], [net], out)
+    if not args.no_figures:
+        _frames_figure(frames, source.clock, out)
+        _figures({k: df[df["frame"] == last] for k, df in tables.items()}, [net], [label], out)
+    pk = tables["packings"]
+    print(_summary(pk[pk["frame"] == last], [net]) + f"; {source.clock} "
+          f"{source.frames[last].value:g} (frame {last}); {len(done)} of {len(frames)} frame(s) "
+          f"analysed (frames.csv); tables in {out}")
+    return 0
+
+
+def _frames_figure(frames, clock: str, out: Path) -> None:
+    """frames.png: Z, the wall forces and the mean normal force against the clock."""
+    from matplotlib.figure import Figure
+
+    from gnet.plots import save_figure
+
+    done = frames[frames["status"] == "analysed"]
+    t = done[clock].to_numpy(float)
+    fig = Figure(figsize=(6.0, 6.5), layout="constrained")
+    ax = fig.subplots(3, 1, sharex=True)
+    ax[0].plot(t, done["Z"], marker="o", ms=3)
+    ax[0].set_ylabel("Z")
+    for wall in ("bottom", "top"):
+        ax[1].plot(t, done[f"wall_force_{wall}"], marker=".", label=f"{wall} wall")
+    ax[1].set_ylabel("wall force")
+    ax[1].legend(fontsize=8)
+    ax[2].plot(t, done["mean_fn"], marker="o", ms=3)
+    ax[2].set_ylabel(r"mean $f_n$")
+    ax[2].set_xlabel(clock)
+    for a in ax:
+        for x in frames.loc[frames["status"] != "analysed", clock].to_numpy(float):
+            a.axvline(x, color="0.85", lw=0.8, zorder=0)  # frames not analysed
+    save_figure(fig, out / "frames.png")
 
 
 def _tangential_note(nets) -> str:

@@ -227,7 +227,7 @@ def _lammps_paths(path: Path, contacts):
     if _is_pattern(path) or not path.is_dir():
         if contacts is None:
             raise ValueError("contacts: a LAMMPS run needs its dump local as well: pass "
-                             "contacts= (a file, a pattern with '*' or a folder; CLI --contacts)")
+                             "contacts= (a file, a pattern with '*' or a folder)")
         return path, Path(contacts)
     kinds = {f: lammps_kind(f) for f in sorted(path.iterdir()) if f.is_file()}
     atoms = [f for f, k in kinds.items() if k == "atoms"]
@@ -238,7 +238,7 @@ def _lammps_paths(path: Path, contacts):
     if len(local) != 1:
         raise ValueError(f"contacts: the folder {path} holds {len(local)} dump local files; "
                          "pass the contacts with contacts= (a file, a pattern with '*' or a "
-                         "folder; CLI --contacts)")
+                         "folder)")
     return particles, local[0]
 
 
@@ -370,22 +370,22 @@ def _pegs_source(path: Path, contacts, options: dict) -> FrameSource:
 _SOURCES = {"lammps": _lammps_source, "mercury": _mercury_source, "pegs": _pegs_source}
 
 
-def _run_format(p: Path, contacts, format) -> str:
+def run_format(path, contacts=None, format=None) -> str | None:
+    """The run format of ``path`` (``"lammps"``, ``"mercury"``, ``"pegs"``), told from
+    the files as :func:`gnet.io.detect_format` does (a ``*`` pattern is LAMMPS), or
+    ``format`` checked; None for a format whose packings are single frames (gnet)."""
+    p = Path(path)
     if format not in (None, "auto"):
-        if format not in _SOURCES:
-            raise ValueError(f"format: {format!r} has no runs of frames; choose one of "
-                             f"{tuple(_SOURCES)} (a gnet packing folder is one packing: "
-                             "gnet.io.read_packing)")
-        return format
+        if format not in READERS:
+            raise ValueError(f"format: unknown packing format {format!r}; choose one of "
+                             f"{tuple(READERS)}")
+        return format if format in _SOURCES else None
     if _is_pattern(p):
         return "lammps"
     if is_mercury_name(p):
         return "mercury"
     fmt = detect_format(p, contacts)
-    if fmt not in _SOURCES:
-        raise ValueError(f"{p}: a {fmt} packing is one frame, not a run; read it with "
-                         "gnet.io.read_packing")
-    return fmt
+    return fmt if fmt in _SOURCES else None
 
 
 def _reader_options(fmt: str, options: dict) -> dict:
@@ -443,7 +443,10 @@ def frames_of(path, contacts=None, *, format=None, **options) -> FrameSource:
     (25, 'timestep', 60000)
     """
     p = Path(path)
-    fmt = _run_format(p, contacts, format)
+    fmt = run_format(p, contacts, format)
+    if fmt is None:
+        raise ValueError(f"{p}: a {format or detect_format(p, contacts)} packing is one frame, "
+                         "not a run; read it with gnet.io.read_packing")
     return _SOURCES[fmt](p, contacts, _reader_options(fmt, dict(options)))
 
 

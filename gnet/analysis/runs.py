@@ -1,0 +1,200 @@
+"""The tables of ``gnet analyze`` over a run: every frame analysed as one packing.
+
+:func:`run_tables` reads the selected frames of a run (:func:`gnet.io.frames_of`), gives
+each to :func:`gnet.analysis.packing.packing_tables` as a packing of its own, and returns
+one tidy table per kind over all frames, each with the columns ``frame`` (the frame's
+position in the run) and ``timestep`` (LAMMPS) or ``time`` (MercuryDPM, PeGS2), and the
+table ``frames``: one row per selected frame (:func:`frame_summary`), a frame that cannot
+be analysed (missing on one side, no contacts yet, refused by the reader or the
+analysis) a row with its ``status`` and ``reason``.
+
+Frames are tasks of :func:`gnet.ensemble.run`: in this process, in ``workers`` local
+processes or on a Dask cluster (``scheduler``), the results in frame order and the same
+whatever the number of workers; with ``out`` each frame's tables are saved as a
+checksummed record as soon as they are done, so a rerun resumes frame by frame.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from gnet import ensemble
+from gnet.network import NodeKind
+
+#: ``status`` of a row of the frames table.
+STATUSES = ("analysed", "missing", "no contacts", "refused")
+#: The packings columns of the mechanics copied into the frames table when present.
+MECHANICS_COLUMNS = ("stress_xx", "stress_xy", "stress_xz", "stress_yy", "stress_yz",
+                     "stress_zz", "stress_pressure", "chains", "chain_fraction",
+                     "chain_load_fraction")
+#: Integer columns of the frames table.
+INT_COLUMNS = ("N", "N_C", "rattlers", "chains")
+#: Version of the per-frame records (part of their key).
+VERSION = 1
+
+_SOURCES: dict = {}
+
+
+def source_of(read: dict):
+    """The :class:`gnet.io.FrameSource` of ``read`` (``path``, ``contacts``, ``format``,
+    ``options``), listed once per process and kept (a worker reads many frames of it)."""
+    from gnet.io import frames_of
+
+    key = json.dumps(read, sort_keys=True, default=str)
+    if key not in _SOURCES:
+        _SOURCES.clear()  # one run at a time
+        _SOURCES[key] = frames_of(read["path"], read.get("contacts"), format=read.get("format"),
+                                  **read.get("options", {}))
+    return _SOURCES[key]
+
+
+def wall_forces(net) -> dict:
+    """Σ of the normal forces of the contacts with each wall node (the bottom and the
+    top wall; the axis component for wall particles and ``fix wall/gran``, as read)."""
+    out = {}
+    for name, kind in (("bottom", NodeKind.BOTTOM_WALL), ("top", NodeKind.TOP_WALL)):
+        wall = np.flatnonzero(net.kind == int(kind))
+        at = np.isin(net.i, wall) | np.isin(net.j, wall)
+        out[f"wall_force_{name}"] = float(net.force[at].sum())
+    return out
+
+
+def frame_summary(net, tables: dict) -> dict:
+    """One row of the frames table for an analysed frame: ``N``, ``N_C``, ``Z``,
+    ``rattlers`` (from ``packings``), the wall forces (:func:`wall_forces`), the mean
+    and variance of the contacts' normal force ``fn`` (file units), the variance of the
+    paper's F (normalized, F̄ = 1, non-rattlers), the fraction of the contact rows read
+    that were tensile and, with the mechanics, :data:`MECHANICS_COLUMNS`."""
+    pk = tables["packings"].iloc[0]
+    parts = tables["particles"]
+    F = parts.loc[~parts["rattler"].astype(bool), "F"].to_numpy(float)
+    rows = net.meta.get("contacts_in_file", net.n_edges)
+    tensile = (net.meta.get("negative_forces") or {}).get("count", 0)
+    row = {"N": int(pk["N"]), "N_C": int(pk["N_C"]), "Z": float(pk["Z"]),
+           "rattlers": int(pk["rattlers"]), **wall_forces(net),
+           "mean_fn": float(net.force.mean()) if net.n_edges else float("nan"),
+           "var_fn": float(net.force.var()) if net.n_edges else float("nan"),
+           "var_F": float(F.var()) if F.size else float("nan"),
+           "tensile_fraction": float(tensile / rows) if rows else 0.0}
+    row.update({c: _plain(pk[c]) for c in MECHANICS_COLUMNS if c in pk.index})
+    return row
+
+
+def _labelled(df: pd.DataFrame, labels: dict) -> pd.DataFrame:
+    """``df`` with the frame's label columns in front (their place is the schema's)."""
+    return df.assign(**{k: [v] * len(df) for k, v in labels.items()})
+
+
+def analyze_frame(source, k: int, *, label: str, analysis: dict) -> dict:
+    """The tables of frame ``k`` of ``source`` and its row of the frames table:
+    ``{"row": {...}, "tables": {kind: DataFrame}}``; a frame that cannot be read or
+    analysed has no tables and a row with its status and reason."""
+    from gnet.analysis.packing import packing_tables
+    from gnet.io import NoContacts
+
+    frame = source.frames[k]
+    labels = {"frame": frame.frame, frame.clock: frame.value}
+    row = dict(labels, status="analysed", reason="")
+    try:
+        net = source.read(frame)
+        tables = packing_tables([net], labels=[label], **analysis)
+    except NoContacts as exc:
+        return {"row": dict(row, status="no contacts", reason=str(exc)), "tables": {}}
+    except ValueError as exc:
+        status = "missing" if frame.missing is not None else "refused"
+        return {"row": dict(row, status=status, reason=str(exc)), "tables": {}}
+    return {"row": {**row, **frame_summary(net, tables)},
+            "tables": {name: _labelled(df, labels) for name, df in tables.items()}}
+
+
+def frame_task(ss, index: int, *, job: dict) -> dict:
+    """The :func:`gnet.ensemble.run` task of the ``index``-th selected frame of ``job``
+    (``read``: the run, ``picked``: positions of the selected frames, ``label``,
+    ``analysis``: the options of :func:`gnet.analysis.packing.packing_tables`)."""
+    return analyze_frame(source_of(job["read"]), job["picked"][index], label=job["label"],
+                         analysis=job["analysis"])
+
+
+def _tidy(results: list[dict]) -> dict[str, pd.DataFrame]:
+    """One table per kind over the frames (frame order) and the frames table."""
+    kinds = dict.fromkeys(name for r in results for name in r["tables"])
+    out = {name: pd.concat([r["tables"][name] for r in results if name in r["tables"]],
+                           ignore_index=True) for name in kinds}
+    frames = pd.DataFrame([r["row"] for r in results])
+    for c in INT_COLUMNS:  # counts of frames not analysed are empty, not NaN floats
+        if c in frames:
+            frames[c] = pd.Series([None if pd.isna(v) else int(v) for v in frames[c]],
+                                  dtype=object)
+    out["frames"] = frames
+    return out
+
+
+def read_spec(path, contacts=None, *, format=None, options=None) -> dict:
+    """The run :func:`run_tables` reads, as a dict of plain values (sent to workers,
+    part of the records' key): ``path``, ``contacts``, ``format`` and the reader's
+    ``options``, as :func:`gnet.io.frames_of` takes them."""
+    return {"path": str(path), "contacts": None if contacts is None else str(contacts),
+            "format": format, "options": dict(options or {})}
+
+
+def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers: int = 1,
+               scheduler=None, out=None, progress: bool = False) -> dict[str, pd.DataFrame]:
+    """Every table of ``gnet analyze`` over the selected frames of a run.
+
+    Parameters
+    ----------
+    read : dict
+        The run (:func:`read_spec`).
+    frames : str
+        Which frames (:meth:`gnet.io.FrameSource.select`): ``"last"`` (default),
+        ``"first"``, ``"all"``, ``"START:STOP:STEP"``, ``"T1,T2,..."``.
+    label : str, optional
+        The ``packing`` column (default: the run's file or folder name).
+    analysis : dict, optional
+        Options of :func:`gnet.analysis.packing.packing_tables` (``friction``,
+        ``mechanics``, ...; not ``labels`` or ``pressures``).
+    workers, scheduler, out, progress
+        As :func:`gnet.ensemble.run`: local processes, a Dask scheduler, the folder of
+        the per-frame records (resume; used when more than one frame is selected), a
+        progress bar counting frames.
+
+    Returns
+    -------
+    dict of DataFrame
+        The tables of :func:`~gnet.analysis.packing.packing_tables`, each over every
+        analysed frame with ``frame`` and ``timestep``/``time`` columns, and ``frames``
+        (one row per selected frame: ``frame``, ``timestep``/``time``, ``status``,
+        ``reason`` and :func:`frame_summary`).
+
+    Examples
+    --------
+    >>> from gnet.analysis.runs import read_spec, run_tables
+    >>> run = read_spec("data/lammps_real/run_2d", options=dict(
+    ...     wall_types=[2], columns="i,j,fn,dx,dy,dist,tx,ty"))
+    >>> t = run_tables(run, frames="0:5000")
+    >>> t["frames"]["status"].tolist(), t["frames"]["N_C"].tolist()[1:]
+    (['no contacts', 'analysed', 'analysed'], [109.0, 154.0])
+    """
+    source = source_of(read)
+    picked = [f.frame for f in source.select(frames)]
+    job = {"read": read, "picked": picked, "label": label or Path(read["path"]).resolve().name,
+           "analysis": dict(analysis or {})}
+    if len(picked) < 2:
+        out = None
+    key = None if out is None else {"command": "analyze-frames", "version": VERSION,
+                                    "job": json.loads(json.dumps(job, default=str)),
+                                    "values": [_plain(source.frames[k].value) for k in picked]}
+    results = ensemble.run(functools.partial(frame_task, job=job), len(picked), seed=0,
+                           workers=workers, scheduler=scheduler, out=out, key=key,
+                           progress=progress and len(picked) > 1, desc="frames")
+    return _tidy(results)
+
+
+def _plain(v):
+    """A number as a Python int or float (records and keys hold JSON scalars)."""
+    return int(v) if isinstance(v, (int, np.integer)) else float(v)

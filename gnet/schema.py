@@ -550,7 +550,7 @@ def _frames_column(name: str) -> Column:
     return Column(name, *say) if say else COLUMNS[name]
 
 
-_TABLE_LIST.append(Table(
+_TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), Table(
     "analyze/frames.csv", "one row per selected frame of a run (the mechanics columns with "
     "--mechanics); the counts of a frame not analysed are empty",
     tuple(map(_frames_column, ("frame status reason N N_C Z rattlers wall_force_bottom "

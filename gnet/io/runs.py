@@ -154,8 +154,8 @@ class FrameSource:
             Its contact snapshot has no rows.
         """
         if frame.missing is not None:
-            raise FileFormatError(frame.where[0] if frame.where else "run",
-                                  f"{frame.label}: {frame.missing}")
+            side = next((w for w in frame.where if w is not None), "run")
+            raise FileFormatError(getattr(side, "file", side), f"{frame.label}: {frame.missing}")
         net = self._read(frame)
         return net.replace(meta={**net.meta, "frame": frame.frame, self.clock: frame.value})
 

@@ -297,7 +297,7 @@ def test_workers_and_resume_give_byte_identical_tables(tmp_path):
 
 def test_a_dask_cluster_gives_the_serial_tables(tmp_path):
     distributed = pytest.importorskip("distributed")
-    from gnet.analysis.runs import read_spec, run_tables
+    from gnet.runs import read_spec, run_tables
 
     run = read_spec(RUN, options=LAMMPS)
     serial = run_tables(run, frames="55000:")

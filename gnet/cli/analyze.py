@@ -389,8 +389,8 @@ def _frames_spec(args, fmt: str, opts: dict) -> str:
 def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing."""
     from gnet._files import ensure_out_dir
-    from gnet.analysis.runs import read_spec, run_tables, source_of
     from gnet.io import write_table
+    from gnet.runs import read_spec, run_tables, source_of
 
     spec = _frames_spec(args, fmt, opts)
     options = dict(opts, gap_tolerance=gap, negative_forces=args.negative_forces)

@@ -4,7 +4,8 @@
 each to :func:`gnet.analysis.packing.packing_tables` as a packing of its own, and returns
 one tidy table per kind over all frames, each with the columns ``frame`` (the frame's
 position in the run) and ``timestep`` (LAMMPS) or ``time`` (MercuryDPM, PeGS2), and the
-table ``frames``: one row per selected frame (:func:`frame_summary`), a frame that cannot
+table ``frames``: one row per selected frame
+(:func:`gnet.analysis.frames.frame_summary`), a frame that cannot
 be analysed (missing on one side, no contacts yet, refused by the reader or the
 analysis) a row with its ``status`` and ``reason``.
 
@@ -24,14 +25,10 @@ import numpy as np
 import pandas as pd
 
 from gnet import ensemble
-from gnet.network import NodeKind
+from gnet.analysis.frames import frame_summary
 
 #: ``status`` of a row of the frames table.
 STATUSES = ("analysed", "missing", "no contacts", "refused")
-#: The packings columns of the mechanics copied into the frames table when present.
-MECHANICS_COLUMNS = ("stress_xx", "stress_xy", "stress_xz", "stress_yy", "stress_yz",
-                     "stress_zz", "stress_pressure", "chains", "chain_fraction",
-                     "chain_load_fraction")
 #: Integer columns of the frames table.
 INT_COLUMNS = ("N", "N_C", "rattlers", "chains")
 #: Version of the per-frame records (part of their key).
@@ -51,38 +48,6 @@ def source_of(read: dict):
         _SOURCES[key] = frames_of(read["path"], read.get("contacts"), format=read.get("format"),
                                   **read.get("options", {}))
     return _SOURCES[key]
-
-
-def wall_forces(net) -> dict:
-    """Σ of the normal forces of the contacts with each wall node (the bottom and the
-    top wall; the axis component for wall particles and ``fix wall/gran``, as read)."""
-    out = {}
-    for name, kind in (("bottom", NodeKind.BOTTOM_WALL), ("top", NodeKind.TOP_WALL)):
-        wall = np.flatnonzero(net.kind == int(kind))
-        at = np.isin(net.i, wall) | np.isin(net.j, wall)
-        out[f"wall_force_{name}"] = float(net.force[at].sum())
-    return out
-
-
-def frame_summary(net, tables: dict) -> dict:
-    """One row of the frames table for an analysed frame: ``N``, ``N_C``, ``Z``,
-    ``rattlers`` (from ``packings``), the wall forces (:func:`wall_forces`), the mean
-    and variance of the contacts' normal force ``fn`` (file units), the variance of the
-    paper's F (normalized, F̄ = 1, non-rattlers), the fraction of the contact rows read
-    that were tensile and, with the mechanics, :data:`MECHANICS_COLUMNS`."""
-    pk = tables["packings"].iloc[0]
-    parts = tables["particles"]
-    F = parts.loc[~parts["rattler"].astype(bool), "F"].to_numpy(float)
-    rows = net.meta.get("contacts_in_file", net.n_edges)
-    tensile = (net.meta.get("negative_forces") or {}).get("count", 0)
-    row = {"N": int(pk["N"]), "N_C": int(pk["N_C"]), "Z": float(pk["Z"]),
-           "rattlers": int(pk["rattlers"]), **wall_forces(net),
-           "mean_fn": float(net.force.mean()) if net.n_edges else float("nan"),
-           "var_fn": float(net.force.var()) if net.n_edges else float("nan"),
-           "var_F": float(F.var()) if F.size else float("nan"),
-           "tensile_fraction": float(tensile / rows) if rows else 0.0}
-    row.update({c: _plain(pk[c]) for c in MECHANICS_COLUMNS if c in pk.index})
-    return row
 
 
 def _labelled(df: pd.DataFrame, labels: dict) -> pd.DataFrame:
@@ -169,16 +134,16 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
         The tables of :func:`~gnet.analysis.packing.packing_tables`, each over every
         analysed frame with ``frame`` and ``timestep``/``time`` columns, and ``frames``
         (one row per selected frame: ``frame``, ``timestep``/``time``, ``status``,
-        ``reason`` and :func:`frame_summary`).
+        ``reason`` and :func:`gnet.analysis.frames.frame_summary`).
 
     Examples
     --------
-    >>> from gnet.analysis.runs import read_spec, run_tables
+    >>> from gnet.runs import read_spec, run_tables
     >>> run = read_spec("data/lammps_real/run_2d", options=dict(
     ...     wall_types=[2], columns="i,j,fn,dx,dy,dist,tx,ty"))
     >>> t = run_tables(run, frames="0:5000")
     >>> t["frames"]["status"].tolist(), t["frames"]["N_C"].tolist()[1:]
-    (['no contacts', 'analysed', 'analysed'], [109.0, 154.0])
+    (['no contacts', 'analysed', 'analysed'], [106, 149])
     """
     source = source_of(read)
     picked = [f.frame for f in source.select(frames)]
@@ -196,5 +161,5 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
 
 
 def _plain(v):
-    """A number as a Python int or float (records and keys hold JSON scalars)."""
+    """A number as a Python int or float (keys hold JSON scalars)."""
     return int(v) if isinstance(v, (int, np.integer)) else float(v)

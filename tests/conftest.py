@@ -1,7 +1,9 @@
 """Fixtures shared by test files."""
 
 import os
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 # The commands default --workers to the cores available; the tests run them in-process
@@ -74,3 +76,14 @@ def _check_pinned(dataframe_regression, request, reference: str, name: str, fram
             f"{name}: columns {list(frame.columns)}, pinned {header}; if the change is "
             f"deliberate: python -m pytest {request.node.fspath} --force-regen")
     dataframe_regression.check(frame, fullpath=path, tolerances=tolerances)
+
+
+@pytest.fixture(scope="session")
+def run_2d_reference():
+    """LAMMPS's fix ave/time rows of data/lammps_real/run_2d/reference.txt, by column: step,
+    time, atoms, contact rows, Σ force of the rows, Σ fx and Σ fy on the floor particles,
+    kinetic energy."""
+    names = ["step", "time", "atoms", "rows", "fsum", "fwx", "fwy", "ke"]
+    run = Path(__file__).resolve().parents[1] / "data" / "lammps_real" / "run_2d"
+    table = np.loadtxt(run / "reference.txt", comments="#")
+    return {n: table[:, c] for c, n in enumerate(names)}

@@ -25,12 +25,9 @@ PARTICLES, CONTACTS = RUN / "particles.dump", RUN / "contacts.local"
 
 
 @pytest.fixture(scope="module")
-def reference():
-    """LAMMPS's fix ave/time rows: step, time, atoms, contact rows, Σ force of the rows,
-    Σ fx and Σ fy on the floor particles, kinetic energy."""
-    names = ["step", "time", "atoms", "rows", "fsum", "fwx", "fwy", "ke"]
-    table = np.loadtxt(RUN / "reference.txt", comments="#")
-    return {n: table[:, c] for c, n in enumerate(names)}
+def reference(run_2d_reference):
+    """LAMMPS's own numbers of every snapshot of run_2d (tests/conftest.py)."""
+    return run_2d_reference
 
 
 @pytest.fixture(scope="module")

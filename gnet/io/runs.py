@@ -17,9 +17,10 @@ What a run is, per format:
   (:func:`gnet.io.snapshots.pair_by_timestep`); a timestep missing on one side is a frame
   with :attr:`Frame.missing` set, and a contact snapshot without rows (a run before the
   first contact) raises :class:`NoContacts` when read, before any wall warning.
-* **MercuryDPM**: a ``.data`` file of many output times with its ``.fstat``, or a padded
-  series ``name.data.0000``, ... each with its ``name.fstat.0000`` (a folder or one of
-  its files); a series member without its ``.fstat`` is missing.
+* **MercuryDPM**: a ``.data`` file of many output times with its ``.fstat``, or a folder
+  holding a padded series ``name.data.0000``, ... each with its ``name.fstat.0000`` (a
+  series member without its ``.fstat`` is missing); one file of a series is its own
+  frames only.
 * **PeGS2**: a tracked centres file (``particle_positions.txt``) and an adjacency list of
   many frames; a frame in one file only is missing.
 
@@ -328,7 +329,7 @@ def _head_time(f: Path) -> float:
 
 
 def _mercury_source(path: Path, contacts, options: dict) -> FrameSource:
-    files = mercury_frames(path)
+    files = [path] if path.is_file() else mercury_frames(path)  # a file: its frames only
     if contacts is not None and len(files) > 1:
         raise ValueError("contacts: a series of .data files finds each .fstat beside its "
                          ".data file; give contacts= with a single .data file only")

@@ -102,7 +102,7 @@ def _record_key(identity: dict, index: int) -> dict:
 
 
 def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key=None,
-        progress: bool = True, desc: str | None = None) -> list:
+        progress: bool = True, desc: str | None = None, unit: str = "real") -> list:
     """Run ``task(seed_sequence, index)`` for n realizations; results in index order.
 
     Parameters
@@ -126,6 +126,8 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
         Show a tqdm bar of realizations done and the time left.
     desc : str, optional
         The bar's label.
+    unit : str
+        What the bar counts (default "real": realizations; "frame" for the frames of a run).
 
     Returns
     -------
@@ -156,7 +158,7 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
                     _path(folder, i), _record_key(identity, i), what="ensemble")
         try:
             _run(task, children, results, done, folder, identity, workers, scheduler,
-                 progress, desc)
+                 (progress, desc, unit))
         except BaseException as exc:
             if interrupted(exc):
                 mark_progress(exc, sum(done), n, "realizations" + (f" ({desc})" if desc else ""))
@@ -164,14 +166,15 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
     return results
 
 
-def _run(task, children, results, done, folder, identity, workers, scheduler, progress,
-         desc) -> None:
-    """Compute the realizations not ``done``, saving each as it finishes (in ``folder``)."""
+def _run(task, children, results, done, folder, identity, workers, scheduler, bar_spec) -> None:
+    """Compute the realizations not ``done``, saving each as it finishes (in ``folder``);
+    ``bar_spec`` is (progress, desc, unit) of the bar."""
     n = len(children)
     todo = [i for i in range(n) if not done[i]]
     log.info("ensemble: %d of %d realizations loaded from %s, %d to compute",
              n - len(todo), n, folder, len(todo))
-    bar = tqdm(total=n, initial=n - len(todo), desc=desc, disable=not progress, unit="real",
+    progress, desc, unit = bar_spec
+    bar = tqdm(total=n, initial=n - len(todo), desc=desc, disable=not progress, unit=unit,
                leave=False)
 
     def finish(i, result):

@@ -156,7 +156,7 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
                                     "values": [_plain(source.frames[k].value) for k in picked]}
     results = ensemble.run(functools.partial(frame_task, job=job), len(picked), seed=0,
                            workers=workers, scheduler=scheduler, out=out, key=key,
-                           progress=progress and len(picked) > 1, desc="frames")
+                           progress=progress and len(picked) > 1, desc="frames", unit="frame")
     return _tidy(results)
 
 

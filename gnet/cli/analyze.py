@@ -8,7 +8,10 @@ tables with ``--scalar-model``), figures ``P_F.png``, ``C_F.png``, ``network.png
 packings: a slab seen from the side, :func:`gnet.plots.network.projection`; unless
 ``--no-figures``), and with ``--graphml`` one ``network_<packing>.graphml`` per packing
 (the packing's label made a flat, unique file name: ``g/x/P1`` gives ``network_g_x_P1``).
-Everything is computed by :func:`gnet.analysis.packing.packing_tables`.
+Everything is computed by :func:`gnet.analysis.packing.packing_tables`. One PATH of a
+LAMMPS, MercuryDPM or PeGS2 run is analysed frame by frame (``--frames``, default the
+last): every table then has ``frame`` and ``timestep`` (or ``time``) columns, and
+``frames.csv`` and ``frames.png`` one row (point) per frame (:func:`gnet.runs.run_tables`).
 """
 
 from __future__ import annotations
@@ -425,7 +428,7 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     pk = tables["packings"]
     print(_summary(pk[pk["frame"] == last], [net]) + f"; {source.clock} "
           f"{source.frames[last].value:g} (frame {last}); {len(done)} of {len(frames)} frame(s) "
-          f"analysed (frames.csv); tables in {out}")
+          f"analysed (frames{suffix}); tables in {out}")
     return 0
 
 

@@ -500,10 +500,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         particles), "fix" (from ``wall_columns``), "particles+fix" or "none" (no wall
         contact: a warning is logged, naming the options that supply them).
     """
-    if dimension not in ("auto", 2, 3):
-        raise ValueError(f"dimension: expected 'auto', 2 or 3, got {dimension!r}")
-    if down is not None:
-        check_down(down, 2 if dimension == 2 else 3)
+    check_dimension(dimension, down)
     policy = ReadPolicy(gap_tolerance, negative_forces)
     if contacts is None:
         raise ValueError("contacts: the LAMMPS reader needs the dump local file of contacts "
@@ -514,6 +511,15 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     return read_lammps_snapshot(path, dict(snap, lines=lines), contacts, None,
                                 wall_types=wall_types, wall_columns=wall_columns, down=down,
                                 columns=columns, policy=policy, dimension=dimension)
+
+
+def check_dimension(dimension, down) -> None:
+    """``dimension`` is "auto", 2 or 3 and ``down`` (None: the default) fits it, or a
+    ValueError naming the option."""
+    if dimension not in ("auto", 2, 3):
+        raise ValueError(f"dimension: expected 'auto', 2 or 3, got {dimension!r}")
+    if down is not None:
+        check_down(down, 2 if dimension == 2 else 3)
 
 
 def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall_types=(),

@@ -37,7 +37,7 @@ from typing import Callable, Iterator
 
 import numpy as np
 
-from gnet.io.lammps import read_lammps_snapshot
+from gnet.io.lammps import check_dimension, read_lammps_snapshot
 from gnet.io.mercury import data_times, fstat_for, is_mercury_name, mercury_frames, read_mercury
 from gnet.io.pegs import pegs_frames, read_pegs
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy
@@ -406,6 +406,7 @@ def _reader_options(fmt: str, options: dict) -> dict:
     if options.get("down") is None:
         options.pop("down", None)
     if fmt == "lammps":
+        check_dimension(options.get("dimension", "auto"), options.get("down"))
         return dict(options, policy=policy)
     return dict(options, gap_tolerance=policy.gap_tolerance,
                 negative_forces=policy.negative_forces)

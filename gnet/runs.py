@@ -43,11 +43,28 @@ def source_of(read: dict):
     from gnet.io import frames_of
 
     key = json.dumps(read, sort_keys=True, default=str)
-    if key not in _SOURCES:
+    source = _SOURCES.get(key)
+    if source is None:
+        source = frames_of(read["path"], read.get("contacts"), format=read.get("format"),
+                           **read.get("options", {}))
         _SOURCES.clear()  # one run at a time
-        _SOURCES[key] = frames_of(read["path"], read.get("contacts"), format=read.get("format"),
-                                  **read.get("options", {}))
-    return _SOURCES[key]
+        _SOURCES[key] = source
+    return source
+
+
+def fingerprint(read: dict) -> list:
+    """Name, size and modification time of every file of the run ``read`` (a file, a
+    folder's files or a ``*`` pattern's): part of the records' key, so that a rerun on
+    changed files computes again instead of resuming."""
+    out = []
+    for name in (read["path"], read.get("contacts")):
+        if name is None:
+            continue
+        p = Path(name)
+        files = (sorted(p.parent.glob(p.name)) if "*" in p.name else
+                 sorted(f for f in p.iterdir() if f.is_file()) if p.is_dir() else [p])
+        out += [[str(f), f.stat().st_size, f.stat().st_mtime_ns] for f in files if f.is_file()]
+    return out
 
 
 def _labelled(df: pd.DataFrame, labels: dict) -> pd.DataFrame:
@@ -153,6 +170,7 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
         out = None
     key = None if out is None else {"command": "analyze-frames", "version": VERSION,
                                     "job": json.loads(json.dumps(job, default=str)),
+                                    "files": fingerprint(read),
                                     "values": [_plain(source.frames[k].value) for k in picked]}
     results = ensemble.run(functools.partial(frame_task, job=job), len(picked), seed=0,
                            workers=workers, scheduler=scheduler, out=out, key=key,

@@ -386,7 +386,9 @@ def _frames_spec(args, fmt: str, opts: dict) -> str:
     if alias is not None and args.frames is not None:
         raise ValueError(f"--frames and --{PICKS[fmt]}: give one of them (--{PICKS[fmt]} T is "
                          "--frames T)")
-    return args.frames if alias is None else f"{alias:g}" if isinstance(alias, float) else str(alias)
+    if alias is None:
+        return args.frames
+    return f"{alias:g}" if isinstance(alias, float) else str(alias)
 
 
 def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:

@@ -442,18 +442,18 @@ def _frames_figure(frames, clock: str, out: Path) -> None:
 
     done = frames[frames["status"] == "analysed"]
     t = done[clock].to_numpy(float)
-    fig = Figure(figsize=(6.0, 6.5), layout="constrained")
-    ax = fig.subplots(3, 1, sharex=True)
+    fig = Figure(figsize=(7.0, 7.0), layout="constrained")
+    ax = fig.subplots(3, 1)
     ax[0].plot(t, done["Z"], marker="o", ms=3)
     ax[0].set_ylabel("Z")
     for wall in ("bottom", "top"):
         ax[1].plot(t, done[f"wall_force_{wall}"], marker=".", label=f"{wall} wall")
     ax[1].set_ylabel("wall force")
-    ax[1].legend(fontsize=8)
+    ax[1].legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))  # beside the data
     ax[2].plot(t, done["mean_fn"], marker="o", ms=3)
     ax[2].set_ylabel(r"mean $f_n$")
-    ax[2].set_xlabel(clock)
     for a in ax:
+        a.set_xlabel(clock)
         for x in frames.loc[frames["status"] != "analysed", clock].to_numpy(float):
             a.axvline(x, color="0.85", lw=0.8, zorder=0)  # frames not analysed
     save_figure(fig, out / "frames.png")

@@ -298,12 +298,15 @@ def test_a_dask_cluster_gives_the_serial_tables(tmp_path):
 
     run = read_spec(RUN, options=LAMMPS)
     serial = run_tables(run, frames="55000:")
+    args = [RUN, "--frames", "55000:", *LAMMPS_ARGS]
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster:
         dask = run_tables(run, frames="55000:", scheduler=cluster.scheduler_address)
+        on_cluster = _analyze(tmp_path, "dask", *args, "--scheduler", cluster.scheduler_address)
     assert sorted(serial) == sorted(dask)
     for name in serial:
         pd.testing.assert_frame_equal(serial[name], dask[name], check_exact=True)
+    assert _bytes(on_cluster) == _bytes(_analyze(tmp_path, "serial", *args))
 
 
 # ------------------------------------------------------------------ bounded memory

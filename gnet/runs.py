@@ -27,8 +27,6 @@ import pandas as pd
 from gnet import ensemble
 from gnet.analysis.frames import frame_summary
 
-#: ``status`` of a row of the frames table.
-STATUSES = ("analysed", "missing", "no contacts", "refused")
 #: Integer columns of the frames table.
 INT_COLUMNS = ("N", "N_C", "rattlers", "chains")
 #: Version of the per-frame records (part of their key).
@@ -68,14 +66,19 @@ def fingerprint(read: dict) -> list:
 
 
 def _labelled(df: pd.DataFrame, labels: dict) -> pd.DataFrame:
-    """``df`` with the frame's label columns in front (their place is the schema's)."""
-    return df.assign(**{k: [v] * len(df) for k, v in labels.items()})
+    """``df`` with the frame's label columns in front (a writer puts them where the
+    schema says: :func:`gnet.schema.conform`)."""
+    out = df.copy()
+    for pos, (name, value) in enumerate(labels.items()):
+        out.insert(pos, name, [value] * len(out))
+    return out
 
 
 def analyze_frame(source, k: int, *, label: str, analysis: dict) -> dict:
     """The tables of frame ``k`` of ``source`` and its row of the frames table:
     ``{"row": {...}, "tables": {kind: DataFrame}}``; a frame that cannot be read or
-    analysed has no tables and a row with its status and reason."""
+    analysed has no tables and a row with its ``status`` ("missing", "no contacts",
+    "refused"; "analysed" otherwise) and ``reason``."""
     from gnet.analysis.packing import packing_tables
     from gnet.io import NoContacts
 

@@ -557,7 +557,13 @@ _TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), Tabl
                                "wall_force_top mean_fn var_fn var_F tensile_fraction").split())),
     tuple(map(_frames_column, ("stress_xx stress_xy stress_xz stress_yy stress_yz stress_zz "
                                "stress_pressure chains chain_fraction chain_load_fraction").split())),
-    (("frame", _TIME), ("frame", _TIMESTEP))))
+    (("frame", _TIME), ("frame", _TIMESTEP),
+     ("tensile_fraction", Column("contact_pairs", "int", "1", "force-bearing contacts by "
+                                 "particle-id pair (gnet.analysis.trajectory; several edges of "
+                                 "one pair count once), with two or more frames analysed")),
+     ("contact_pairs", Column("survival_next", "float", "1", "share of this frame's "
+                              "contact_pairs still force-bearing in the next analysed frame "
+                              "(NaN: the last frame, or no contact)")))))
 #: Who writes the tables of each key prefix.
 WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
            "md": "gnet md", "analyze": "gnet analyze",
@@ -583,8 +589,8 @@ def _clocked(prefix: str, whose: str, after: str) -> tuple[tuple[str, Column], .
 
 
 #: The tables of :func:`gnet.analysis.trajectory`, by the file ``gnet analyze --frames``
-#: writes each into (``frames.csv``: the trajectory's columns of it). Not in
-#: :data:`TABLES`, which holds the tables the commands write.
+#: writes each into (``frames.csv``: the trajectory's columns of it, written there as
+#: ``contact_pairs`` and ``survival_next``); the other two are in :data:`TABLES` too.
 TRAJECTORY_TABLES: dict[str, Table] = {t.key: t for t in [
     Table("analyze/contacts_lifetime.csv", "one row per contact (unordered pair of particle "
           "ids) that bears a force in at least one frame", (
@@ -620,6 +626,13 @@ TRAJECTORY_TABLES: dict[str, Table] = {t.key: t for t in [
                      "best_match (0: none shares any; NaN: last frame)")),
           placed=_clocked("", "the frame", "frame")),
 ]}
+
+# gnet analyze --frames writes the lifetimes and the chain persistence of a run: with the
+# other tables of gnet analyze, before those of the network export.
+_AT = list(TABLES).index("network/nodes.csv")
+TABLES = dict(list(TABLES.items())[:_AT]
+              + [(k, t) for k, t in TRAJECTORY_TABLES.items() if k != "analyze/frames.csv"]
+              + list(TABLES.items())[_AT:])
 
 #: ``gnet paper`` writes ``tables/<part>_<name>.csv``: the table of a command (``<command>``
 #: of the key) with the label columns of the part in front.

@@ -202,11 +202,22 @@ def test_frames_csv_over_the_run_agrees_with_lammps(tmp_path, reference):
     assert done["chains"].notna().all() and done["stress_yy"].notna().all()
     assert ((done["tensile_fraction"] >= 0) & (done["tensile_fraction"] < 0.05)).all()
     assert (out / "frames.png").is_file() and (out / "network.png").is_file()
-    for name, df in _tables(out).items():
-        assert {"frame", "timestep"} <= set(df.columns), name
+    tables = _tables(out)
+    for name, df in tables.items():
+        if name != "contacts_lifetime":  # one row per contact: first_/last_timestep
+            assert {"frame", "timestep"} <= set(df.columns), name
     pk = pd.read_csv(out / "packings.csv")
     assert pk["timestep"].tolist() == reference["step"][1:].astype(int).tolist()
     assert pk["N_C"].tolist() == done["N_C"].tolist()
+    # the lifetimes of the run, joined by particle ids over the analysed frames
+    life, chains = tables["contacts_lifetime"], tables["chain_persistence"]
+    assert life["frames_alive"].sum() == done["contact_pairs"].sum()
+    assert (done["contact_pairs"] <= done["N_C"]).all()  # several wall edges: one pair
+    assert life["frames_alive"].max() <= 24 and (life["spells"] >= 1).all()
+    assert life["first_frame"].min() == 1 and life["last_frame"].max() == 24
+    assert table["survival_next"].iloc[-1] != table["survival_next"].iloc[-1]  # NaN: last
+    assert done["survival_next"].iloc[:-1].between(0, 1).all()
+    assert set(chains["frame"]) <= set(done["frame"]) and chains["jaccard"].max() <= 1
 
 
 def test_a_single_frame_run_says_which_frame_it_is(tmp_path):
@@ -284,7 +295,7 @@ def test_workers_and_resume_give_byte_identical_tables(tmp_path):
     args = [RUN, "--frames", "50000:", *LAMMPS_ARGS]
     serial = _analyze(tmp_path, "serial", *args, "--workers", "1")
     two = _analyze(tmp_path, "two", *args, "--workers", "2")
-    assert _bytes(serial) == _bytes(two) and len(_bytes(serial)) == 10
+    assert _bytes(serial) == _bytes(two) and len(_bytes(serial)) == 11  # + contacts_lifetime
     records = sorted((serial / "realizations").rglob("*.npz"))
     assert len(records) == 5
     records[2].unlink()                      # as if killed before frame 2 was saved

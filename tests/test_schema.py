@@ -35,6 +35,9 @@ RUNS = {
                    "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures"],
     "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
                              "--periodic-x", "--periodic-y", "--mechanics", "--no-figures"],
+    "analyze-run": ["analyze", str(ROOT / "data" / "lammps_real" / "run_2d"), "--frames",
+                    "0:10000", "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist,tx,ty",
+                    "--mechanics", "--no-figures", "--no-progress"],
 }
 
 

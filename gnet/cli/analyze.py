@@ -416,22 +416,51 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
         raise ValueError(first if len(frames) == 1 else
                          f"no frame of the run could be analysed; the first: {first}")
     suffix = "." + args.table_format
+    source = source_of(read)
+    if len(done) > 1:
+        tables, frames = _with_lifetimes(tables, frames, source, done, chains=args.mechanics)
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")
-    source = source_of(read)
     last = int(done["frame"].iloc[-1])
     net = source.read(source.frames[last])
     if args.graphml:
         _graphml(tables, [label], [net], out)
     if not args.no_figures:
         _frames_figure(frames, source.clock, out)
-        _figures({k: df[df["frame"] == last] for k, df in tables.items()}, [net], [label], out)
+        _figures({k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df},
+                 [net], [label], out)
     pk = tables["packings"]
     print(_summary(pk[pk["frame"] == last], [net]) + f"; {source.clock} "
           f"{source.frames[last].value:g} (frame {last}); {len(done)} of {len(frames)} frame(s) "
           f"analysed (frames{suffix}); tables in {out}")
     return 0
+
+
+def _with_lifetimes(tables: dict, frames, source, done, *, chains: bool):
+    """The tables with ``contacts_lifetime`` and ``chain_persistence`` (``chains``: with
+    --mechanics) and the frames table with ``contact_pairs`` and ``survival_next``, from
+    :func:`gnet.analysis.trajectory` over the analysed frames (read again, one at a time,
+    in frame order). A run it refuses (no particle ids) keeps its tables, with a warning."""
+    import pandas as pd
+
+    from gnet.analysis.trajectory import trajectory
+
+    nets = (source.read(source.frames[int(k)]) for k in done["frame"])
+    try:
+        traj = trajectory(nets, chains=chains)
+    except ValueError as exc:
+        log.warning("contact lifetimes not written: %s", exc)
+        return tables, frames
+    survival = traj["frames"][["frame", "contacts", "survival_next"]].rename(
+        columns={"contacts": "contact_pairs"})
+    frames = frames.merge(survival, on="frame", how="left")
+    frames["contact_pairs"] = pd.Series(  # empty, not NaN, for a frame not analysed
+        [None if pd.isna(v) else int(v) for v in frames["contact_pairs"]], dtype=object)
+    tables = dict(tables, contacts_lifetime=traj["contacts_lifetime"])
+    if chains:
+        tables["chain_persistence"] = traj["chain_persistence"]
+    return tables, frames
 
 
 def _frames_figure(frames, clock: str, out: Path) -> None:

@@ -53,9 +53,15 @@ class NodeKind(IntEnum):
     BOTTOM = 2  #: a node of a lattice's bottom boundary row (fixed displacement)
     TOP_WALL = 3  #: the top wall of a packing (one node, a disc of infinite radius)
     BOTTOM_WALL = 4  #: the bottom wall of a packing
+    #: a particle of a wall made of particles, kept as a particle in the mechanics view of a
+    #: packing (``gnet.io.read_packing(..., walls="particles")``); branch vectors to its
+    #: centre are true ones, and it is not one of the packing's particles
+    WALL_PARTICLE = 5
 
 
 WALL_KINDS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
+#: The nodes that are no particle of the packing: the flat walls and wall particles.
+BOUNDARY_KINDS = (*WALL_KINDS, int(NodeKind.WALL_PARTICLE))
 _BOX_FIELDS = ("box_x", "box_y", "box_z")
 #: Geometry fields beyond ``box_x`` written by the exports when they are not the 2D default.
 _GEOMETRY_KEYS = ("box_y", "box_z", "axis")

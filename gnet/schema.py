@@ -255,18 +255,35 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("stress_skew", "float", "force/length^(d-1)", "size of the antisymmetric part of σ̄ "
        "(tangential forces only)"),
     _c("chain", "int", "1", "force chain of the particle (0 = longest), −1 for none"),
-    _c("stress_xx", "float", "force/length^(d-1)", "packing-average stress σ̄, xx"),
-    _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy"),
+    _c("stress_xx", "float", "force/length^(d-1)", "packing-average stress σ̄ = Σ_c d_c ⊗ F_c "
+       "/ stress_volume over every contact, wall particles included, xx"),
+    _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy = Σ_c d_x F_y "
+       "/ V (LAMMPS's virial order)"),
     _c("stress_xz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, xz"),
-    _c("stress_yy", "float", "force/length^(d-1)", "packing-average stress σ̄, yy (NaN "
-       "without a periodic width and two walls)"),
+    _c("stress_yy", "float", "force/length^(d-1)", "packing-average stress σ̄, yy"),
     _c("stress_yz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, yz"),
-    _c("stress_zz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zz (NaN "
-       "without periodic x, y and two walls)"),
+    _c("stress_zz", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zz"),
+    _c("stress_yx", "float", "force/length^(d-1)", "packing-average stress σ̄, yx = Σ_c d_y F_x "
+       "/ V (tangential forces only)"),
+    _c("stress_zx", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zx "
+       "(tangential forces only)"),
+    _c("stress_zy", "float", "force/length^(d-1)", "(3D) packing-average stress σ̄, zy "
+       "(tangential forces only)"),
     _c("stress_pressure", "float", "force/length^(d-1)", "tr σ̄ / d"),
-    _c("stress_deviator", "float", "force/length^(d-1)", "σ̄_1 − σ̄_d"),
-    _c("wall_stress", "float", "force/length^(d-1)", "mean wall force / wall length (area in "
-       "3D): what σ̄ along the axis equals in static equilibrium"),
+    _c("stress_deviator", "float", "force/length^(d-1)", "σ̄_1 − σ̄_d of the symmetric part"),
+    _c("stress_volume", "float", "length^d", "the volume (2D: area) V of the mean stress"),
+    _c("stress_volume_from", "str", "-", "how V was found: walls (periodic area × wall gap), "
+       "'walls, free surface' (the lid, without contacts, one radius above the highest "
+       "particle), box (the box the file states), given"),
+    _c("wall_area", "float", "length^(d-1)", "area of a wall (2D: its length): the periodic "
+       "width, else the box's"),
+    _c("wall_stress_floor", "float", "force/length^(d-1)", "force on the floor along the axis "
+       "/ wall_area (NaN without contacts)"),
+    _c("wall_stress_lid", "float", "force/length^(d-1)", "force on the lid along the axis / "
+       "wall_area (NaN without contacts: a free surface)"),
+    _c("wall_stress", "float", "force/length^(d-1)", "mean of wall_stress_floor and "
+       "wall_stress_lid over the walls with contacts: what σ̄ along the axis equals in static "
+       "equilibrium"),
     _c("fabric_xx", "float", "1", "fabric tensor R = ⟨n⊗n⟩ over disc–disc contacts, xx"),
     _c("fabric_xy", "float", "1", "fabric tensor, xy"),
     _c("fabric_xz", "float", "1", "(3D) fabric tensor, xz"),
@@ -468,7 +485,9 @@ _TABLE_LIST = [
            "--scalar-model, the stress, fabric and chain columns with --mechanics)",
            f"packing pressure {_PACKINGS}",
            optional="scalar_tensile_edges stress_xx stress_xy stress_xz stress_yy stress_yz "
-           "stress_zz stress_skew stress_pressure stress_deviator wall_stress fabric_xx "
+           "stress_zz stress_yx stress_zx stress_zy stress_skew stress_pressure "
+           "stress_deviator stress_volume stress_volume_from wall_area wall_stress_floor "
+           "wall_stress_lid wall_stress fabric_xx "
            "fabric_xy fabric_xz fabric_yy fabric_yz fabric_zz fabric_anisotropy chains "
            "chain_fraction chain_load_fraction"),
     _table("analyze/chains.csv", "one row per force chain (with --mechanics)",

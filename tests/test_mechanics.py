@@ -184,3 +184,80 @@ def test_moments_or_geometry_of_another_network_are_refused(packing):
         mechanics.fabric(packing, geometry=mechanics.contacts(other))
     with pytest.raises(ValueError, match="geometry: expected"):
         mechanics.force_chains(packing, geometry="contacts")
+
+
+# ---------------------------------------------------------------- against LAMMPS's virial
+GRANULAR = {"granular_floor_2d": 2, "granular_pile_3d": 3}
+
+
+def _lammps_case(case):
+    """The packing's flat and particle views and LAMMPS's own numbers (lammps.json)."""
+    import json
+
+    folder = DATA / "lammps_real" / case
+    ref = json.loads((folder / "lammps.json").read_text())
+    flat = read_packing(folder, wall_types=[2])
+    view = read_packing(folder, wall_types=[2], walls="particles")
+    return flat, view, ref
+
+
+@pytest.mark.parametrize("case", sorted(GRANULAR))
+def test_mean_stress_times_volume_is_lammps_virial_in_every_component(case):
+    """pair_style granular with friction on a floor of particles: σ̄ V of the particle
+    view equals −Σ stress/atom over all atoms (LAMMPS's compute reduce, printed with 15
+    digits) in every component; gnet's axis points down, so a component with one axis
+    index changes sign."""
+    _, view, ref = _lammps_case(case)
+    assert view.dim == GRANULAR[case] and view.ft is not None
+    ps = mechanics.packing_stress(view).iloc[0]
+    axis = "xyz"[view.axis]
+    for value, comp in zip(ref["stress_atom_sum"], ref["stress_atom_sum_order"].split()):
+        if view.dim == 2 and "z" in comp:
+            assert value == 0.0
+            continue
+        sign = -1.0 if comp.count(axis) == 1 else 1.0
+        assert sign * ps[f"s_{comp}"] * ps["volume"] == pytest.approx(-value, rel=1e-6), comp
+    assert ps["volume_from"] == "box"
+    box = np.asarray(ref["box"], float).reshape(-1, 2)[: view.dim]
+    assert ps["volume"] == pytest.approx(np.prod(box[:, 1] - box[:, 0]), rel=1e-15)
+
+
+@pytest.mark.parametrize("case", sorted(GRANULAR))
+def test_floor_force_is_lammps_floor_sum_in_both_views(case):
+    """The force on the floor (floor particles: the axis part of the whole force on them)
+    equals LAMMPS's compute reduce sum over the floor particles, in the particle view and
+    in the flat view that F and q use; a free surface has no lid stress."""
+    flat, view, ref = _lammps_case(case)
+    floor = -ref["floor_fy_sum" if view.dim == 2 else "floor_fz_sum"]
+    for net in (flat, view):
+        ps = mechanics.packing_stress(net).iloc[0]
+        assert ps["wall_stress_floor"] * ps["wall_area"] == pytest.approx(floor, rel=1e-8)
+        assert np.isnan(ps["wall_stress_lid"])
+        assert ps["wall_stress"] == ps["wall_stress_floor"]
+
+
+def test_flat_view_loses_the_floor_contacts_horizontal_parts():
+    """What the particle view fixes: seen as a flat wall, the floor contacts keep only
+    the vertical part of their branch vectors and forces, and σ̄_xx is several % low
+    while σ̄ along the axis is unchanged."""
+    flat, view, _ = _lammps_case("granular_floor_2d")
+    V = 252.0
+    f, v = (mechanics.packing_stress(n, packing_volume=V).iloc[0] for n in (flat, view))
+    assert f["s_yy"] == pytest.approx(v["s_yy"], rel=1e-9)
+    assert f["s_xx"] < 0.97 * v["s_xx"]
+
+
+def test_wall_particles_are_no_particles_of_the_stress_tables():
+    """Per-particle stress rows, fabric and chains cover the grains only; the wall
+    particles are nodes of kind WALL_PARTICLE with their own radii."""
+    from gnet.network import NodeKind
+
+    flat, view, ref = _lammps_case("granular_floor_2d")
+    wp = np.flatnonzero(view.kind == NodeKind.WALL_PARTICLE)
+    assert wp.size == ref["floor_particles"]
+    assert np.allclose(view.radius[wp], 0.5)
+    st = mechanics.stress(view)
+    assert len(st) == ref["grains"] and not np.isin(st["node"], wp).any()
+    fb = mechanics.fabric(view).iloc[0]
+    touching = np.isin(view.i, wp) | np.isin(view.j, wp)
+    assert fb["n_contacts"] == int((~touching).sum())

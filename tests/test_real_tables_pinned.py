@@ -17,22 +17,20 @@ PW, FW, S3 = REAL / "particle_walls", REAL / "fix_walls", REAL / "spheres_3d"
 COLS_2D = "i,j,fn,dx,dy,dist"
 COLS_3D = "i,j,fn,dx,dy,dz,dist"
 
+#: Each fixture: the particle dump, the contact dump and the reader's options.
 FIXTURES = {
-    "particle_walls": lambda: read_lammps(PW / "particles.dump", PW / "contacts.local",
-                                          wall_types=[2], columns=COLS_2D),
-    "particle_walls_cutoff_type": lambda: read_lammps(
-        PW / "particles.dump", PW / "variants" / "contacts_cutoff_type.local",
-        wall_types=[2], columns=COLS_2D),
-    "particle_walls_ft": lambda: read_lammps(
-        PW / "particles.dump", PW / "variants" / "contacts_ft.local", wall_types=[2],
-        columns="i,j,fn,dx,dy,dist,tx,ty,-"),
-    "fix_walls": lambda: read_lammps(FW / "particles.dump", FW / "contacts.local",
-                                     wall_columns="f_floor"),
-    "spheres_3d": lambda: read_lammps(S3 / "particles.dump", S3 / "contacts.local",
-                                      wall_types=[2], columns=COLS_3D),
-    "spheres_3d_ft": lambda: read_lammps(
-        S3 / "particles.dump", S3 / "variants" / "contacts_ft.local", wall_types=[2],
-        columns="i,j,fn,dx,dy,dz,dist,fx,fy,fz,tx,ty,tz,-"),
+    "particle_walls": (PW / "particles.dump", PW / "contacts.local",
+                       dict(wall_types=[2], columns=COLS_2D)),
+    "particle_walls_cutoff_type": (PW / "particles.dump",
+                                   PW / "variants" / "contacts_cutoff_type.local",
+                                   dict(wall_types=[2], columns=COLS_2D)),
+    "particle_walls_ft": (PW / "particles.dump", PW / "variants" / "contacts_ft.local",
+                          dict(wall_types=[2], columns="i,j,fn,dx,dy,dist,tx,ty,-")),
+    "fix_walls": (FW / "particles.dump", FW / "contacts.local", dict(wall_columns="f_floor")),
+    "spheres_3d": (S3 / "particles.dump", S3 / "contacts.local",
+                   dict(wall_types=[2], columns=COLS_3D)),
+    "spheres_3d_ft": (S3 / "particles.dump", S3 / "variants" / "contacts_ft.local",
+                      dict(wall_types=[2], columns="i,j,fn,dx,dy,dz,dist,fx,fy,fz,tx,ty,tz,-")),
 }
 
 
@@ -46,8 +44,11 @@ OPEN_PAIRS_DROPPED = {name: (0, 0) for name in FIXTURES} | {"particle_walls_cuto
 
 @pytest.mark.parametrize("name", sorted(FIXTURES))
 def test_real_fixture_tables_are_unchanged(name, pinned):
-    net = FIXTURES[name]()
-    tables = packing_tables(net, mechanics=True)
+    particles, contacts, options = FIXTURES[name]
+    net = read_lammps(particles, contacts, **options)
+    # the mechanics on the true geometry: wall particles kept as particles
+    view = read_lammps(particles, contacts, **options, walls="particles")
+    tables = packing_tables(net, mechanics=True, mechanics_nets=[view])
     assert sorted(tables) == TABLES
     for table in TABLES:
         pinned(f"{name}/{table}", tables[table])

@@ -240,9 +240,9 @@ def test_stress_with_friction_is_rotation_covariant_and_exact(spheres):
     rot = full.replace(pos=full.pos @ R.T, ft=full.ft @ R.T, box_x=full.box_y, box_y=full.box_x)
     s0, s1 = (mechanics.packing_stress(x).iloc[0] for x in (full, rot))
 
-    def tensor(s):
-        return np.array([[s.s_xx, s.s_xy, s.s_xz], [s.s_xy, s.s_yy, s.s_yz],
-                         [s.s_xz, s.s_yz, s.s_zz]])
+    def tensor(s):  # σ̄ itself, not symmetric: the floor particles take contact torques
+        return np.array([[s.s_xx, s.s_xy, s.s_xz], [s.s_yx, s.s_yy, s.s_yz],
+                         [s.s_zx, s.s_zy, s.s_zz]])
 
     np.testing.assert_allclose(tensor(s1), R @ tensor(s0) @ R.T, atol=1e-12)
     assert s1.s_skew == pytest.approx(s0.s_skew, rel=1e-10)

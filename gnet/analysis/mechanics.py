@@ -51,10 +51,10 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from gnet.network import WALL_KINDS, ForceNetwork
+from gnet.network import BOUNDARY_KINDS, WALL_KINDS, ForceNetwork, NodeKind
 
 __all__ = ["Contacts", "contacts", "fabric", "force_chains", "moments", "packing_stress",
-           "stress"]
+           "stress", "stress_volume", "wall_forces"]
 
 _AXES = "xyz"
 
@@ -74,9 +74,11 @@ class Contacts(NamedTuple):
         |branch| (> 0).
     arm : (E,) float
         Distance from i's centre to the contact point along the normal: (|d|² + a_i² −
-        a_j²)/(2|d|) between two particles, |d| from a particle to a wall, 0 from a wall.
+        a_j²)/(2|d|) between two particles (wall particles included), |d| from a particle
+        to a flat wall (the wall node sits on the wall surface), 0 from a flat wall.
     wall : (N,) bool
-        The wall nodes.
+        The nodes that are no particle of the packing: the flat wall nodes and the wall
+        particles (:data:`~gnet.network.BOUNDARY_KINDS`).
     """
 
     branch: np.ndarray
@@ -102,12 +104,12 @@ def contacts(net: ForceNetwork) -> Contacts:
         raise ValueError(f"net: contact {e} joins two particles at the same position; its "
                          "normal is undefined")
     n = d / length[:, None]
-    wall = np.isin(net.kind, WALL_KINDS) if net.kind is not None else np.zeros(net.n_nodes, bool)
+    flat = np.isin(net.kind, WALL_KINDS)
     a = np.where(np.isfinite(net.radius), net.radius, 0.0)
     ai, aj = a[net.i], a[net.j]
-    wi, wj = wall[net.i], wall[net.j]
+    wi, wj = flat[net.i], flat[net.j]
     s_i = np.where(wj, length, np.where(wi, 0.0, (length ** 2 + ai ** 2 - aj ** 2) / (2 * length)))
-    return Contacts(d, n, length, s_i, wall)
+    return Contacts(d, n, length, s_i, np.isin(net.kind, BOUNDARY_KINDS))
 
 
 def _contacts_of(net: ForceNetwork, geometry) -> Contacts:
@@ -123,28 +125,66 @@ def _contacts_of(net: ForceNetwork, geometry) -> Contacts:
     return geometry
 
 
-def _wall_area(net: ForceNetwork) -> float | None:
-    """The area of a wall: the product of the periodic lengths of the in-plane directions
-    (2D: the periodic width ``box_x``); None unless every in-plane direction is periodic."""
-    box = net.box[list(net.plane_axes)]
+def _box_lengths(net: ForceNetwork) -> np.ndarray | None:
+    """The (d,) lengths of the box the file states (``meta["box_bounds"]``, (lo, hi) per
+    direction), or None."""
+    bounds = net.meta.get("box_bounds")
+    if bounds is None:
+        return None
+    b = np.asarray(bounds, dtype=float).reshape(-1, 2)[: net.dim]
+    length = b[:, 1] - b[:, 0]
+    if length.shape != (net.dim,) or not (np.isfinite(length).all() and (length > 0).all()):
+        return None
+    return length
+
+
+def _wall_area(net: ForceNetwork) -> tuple[float | None, str]:
+    """The area of a wall (2D: a length) and where it came from: the product of the
+    periodic lengths of the in-plane directions ("periodic"), else of the in-plane lengths
+    of the box the file states ("box"), else (None, "none")."""
+    plane = list(net.plane_axes)
+    box = net.box[plane]
     if not np.isfinite(box).all():
-        return None
-    return float(box[0]) if box.size == 1 else float(np.prod(box))
+        stated = _box_lengths(net)
+        if stated is None:
+            return None, "none"
+        box = stated[plane]
+        return float(np.prod(box)), "box"
+    return float(np.prod(box)), "periodic"
 
 
-def _packing_volume(net: ForceNetwork) -> float | None:
-    """Wall area × wall gap of a wall packing periodic in every in-plane direction (2D:
-    periodic width × gap), else None."""
-    area = _wall_area(net)
-    if net.kind is None or area is None:
-        return None
-    from gnet.network import NodeKind
-
+def _wall_nodes(net: ForceNetwork):
+    """The (top, bottom) flat wall nodes of a packing network, or None."""
     top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
     bottom = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
     if top.size != 1 or bottom.size != 1:
         return None
-    return float(area * (net.pos[bottom[0], net.axis] - net.pos[top[0], net.axis]))
+    return int(top[0]), int(bottom[0])
+
+
+def stress_volume(net: ForceNetwork) -> tuple[float | None, str]:
+    """The volume (area in 2D) of a packing for its mean stress, and how it was measured.
+
+    * ``"walls"``: wall area × gap between the two flat walls, when every in-plane
+      direction is periodic and the floor carries contacts (``"walls, free surface"``
+      when the lid carries none: the reader placed it one radius above the highest
+      particle);
+    * ``"box"``: else the box the file states (``meta["box_bounds"]``, LAMMPS dumps);
+    * ``(None, why)`` when neither is known (pass ``packing_volume=`` to the mechanics).
+    """
+    area, area_from = _wall_area(net)
+    walls = _wall_nodes(net)
+    if area_from == "periodic" and walls is not None:
+        top, bottom = walls
+        touches = [bool(((net.i == w) | (net.j == w)).any()) for w in walls]
+        gap = float(net.pos[bottom, net.axis] - net.pos[top, net.axis])
+        if touches[1] and gap > 0:
+            return area * gap, "walls" if touches[0] else "walls, free surface"
+    box = _box_lengths(net)
+    if box is not None:
+        return float(np.prod(box)), "box"
+    return None, ("this network has no periodic width with a floor to measure the volume "
+                  "from, and the file states no box")
 
 
 def moments(net: ForceNetwork, geometry: Contacts | None = None) -> np.ndarray:
@@ -170,8 +210,9 @@ def moments(net: ForceNetwork, geometry: Contacts | None = None) -> np.ndarray:
 
 def _moments_of(net: ForceNetwork, W) -> tuple[np.ndarray, np.ndarray]:
     """``(W, wall)``: ``W`` checked as the (N, d, d) :func:`moments` of ``net`` (computed
-    when None) and the wall mask."""
-    wall = np.isin(net.kind, WALL_KINDS) if net.kind is not None else np.zeros(net.n_nodes, bool)
+    when None) and the mask of the nodes that are no particle (flat walls, wall
+    particles)."""
+    wall = np.isin(net.kind, BOUNDARY_KINDS)
     if W is None:
         return moments(net), wall
     shape = (net.n_nodes, net.dim, net.dim)
@@ -189,19 +230,21 @@ def _symmetric(sig: np.ndarray):
     return sym, skew
 
 
-def _volumes(net: ForceNetwork, volume, packing_volume, wall) -> np.ndarray:
+def _volumes(net: ForceNetwork, volume, given, wall) -> np.ndarray:
+    """The (N,) volumes V_i of ``volume`` (module docstring), 0 for the boundary nodes
+    ``wall``; ``given``: the packing volume, measured when None."""
     dim = net.pos.shape[1]
     a = np.where(wall, 0.0, net.radius)
+    total = given if given is not None else stress_volume(net)[0]
     if volume == "auto":
-        volume = "packing" if (packing_volume or _packing_volume(net)) else "particle"
+        volume = "packing" if total else "particle"
     if volume == "particle":
         unit = np.pi if dim == 2 else 4 * np.pi / 3
         return unit * a ** dim
     if volume == "packing":
-        total = packing_volume if packing_volume is not None else _packing_volume(net)
         if total is None:
             raise ValueError("volume: 'packing' needs the packing volume; this network has "
-                             "no periodic width and walls to take it from: pass "
+                             "no periodic width and walls to take it from and no box: pass "
                              "packing_volume=, or volume='particle'")
         if not (np.isfinite(total) and total > 0):
             raise ValueError(f"packing_volume: expected a finite number > 0, got {total!r}")
@@ -271,46 +314,100 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
 
 def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None,
                    moments: np.ndarray | None = None) -> pd.DataFrame:
-    """The packing-average stress σ̄ = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, one row.
+    """The packing-average stress σ̄ = (1/V) Σ_c |d_c| n_c ⊗ F_c, one row.
 
-    With tangential forces (``net.ft``) it is (1/V) Σ_c |d_c| n_c ⊗ (f_c n_c − ft_c)
-    (wall contacts: the particle's term), reported by its symmetric part, and ``s_skew``
-    gives the size of the antisymmetric part (module docstring).
+    The sum runs over every contact (2D: V an area), wall particles included: a wall made
+    of particles (kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`) keeps its branch
+    vectors and whole forces, so that σ̄ V is the simulator's contact virial Σ_c d_c ⊗
+    F_c (LAMMPS: −Σ ``stress/atom`` over all atoms, pair part). With normal forces only
+    it is (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, symmetric. With tangential forces (``net.ft``),
+    F_c = f_c n_c − ft_c, and the components are those of the tensor itself:
+    ``s_xy`` = σ̄_xy = (1/V) Σ_c (d_c)_x (F_c)_y (LAMMPS's order of xy, xz, yz) and
+    ``s_yx`` (``s_zx``, ``s_zy``) the transposed ones; ``s_skew`` gives the size of the
+    antisymmetric part (module docstring): the contact torque on particles that are not
+    at rest, or on wall particles that are held.
 
     Columns: the components ``s_xx``, ``s_xy``, ``s_yy`` (…), ``pressure`` (tr σ̄ / d),
-    ``deviator`` (σ̄_1 − σ̄_d, the principal stress difference), ``volume`` and, for a
-    wall packing, ``wall_stress``: the mean of the forces on the two walls divided by
-    the periodic width (the value σ̄_yy must equal in static equilibrium) and
-    ``wall_imbalance`` (|F_top − F_bottom| / mean). ``moments``: :func:`moments` of
-    ``net``, shared with :func:`stress` (computed when not given).
+    ``deviator`` (σ̄_1 − σ̄_d of the symmetric part), ``volume`` and ``volume_from`` (how
+    V was found: "given", or :func:`stress_volume`), and the walls (:func:`wall_forces`):
+    ``wall_stress_floor``, ``wall_stress_lid`` (the force on each along the axis over
+    ``wall_area``; NaN for a wall without contacts), ``wall_stress`` (their mean over the
+    walls that carry contacts: the value σ̄ along the axis must equal in static
+    equilibrium between two walls) and ``wall_imbalance`` (|F_lid − F_floor| / mean,
+    with both walls). ``moments``: :func:`moments` of ``net``, shared with
+    :func:`stress` (computed when not given).
     """
-    W, wall = _moments_of(net, moments)
-    V = packing_volume if packing_volume is not None else _packing_volume(net)
+    W, _ = _moments_of(net, moments)
+    V, how = (packing_volume, "given") if packing_volume is not None else stress_volume(net)
     if V is None:
-        raise ValueError("packing_volume: this network has no periodic width and walls to "
-                         "take the packing volume from; pass packing_volume=")
+        raise ValueError(f"packing_volume: {how}; pass packing_volume=")
     if not (np.isfinite(V) and V > 0):
         raise ValueError(f"packing_volume: expected a finite number > 0, got {V!r}")
-    sig = W[~wall].sum(axis=0) / V
-    if net.ft is not None:
-        sig, skew = _symmetric(sig)
+    sig = W.sum(axis=0) / V
+    sym, skew = _symmetric(sig)
     dim = sig.shape[0]
-    eig = np.linalg.eigvalsh(sig)[::-1]
+    eig = np.linalg.eigvalsh(sym)[::-1]
     row = {}
     for p in range(dim):
         for q in range(p, dim):
             row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
     if net.ft is not None:
+        for p in range(dim):
+            for q in range(p):
+                row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
         row["s_skew"] = float(skew)
-    row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V)
-    walls = np.flatnonzero(wall)
-    area = _wall_area(net)
-    if walls.size == 2 and area is not None:
-        on = [net.force[(net.i == w) | (net.j == w)].sum() for w in walls]
-        mean = 0.5 * (on[0] + on[1])
-        row["wall_stress"] = mean / area
-        row["wall_imbalance"] = abs(on[0] - on[1]) / mean if mean > 0 else np.nan
+    row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V,
+               volume_from=how)
+    row.update(_wall_stress(net))
     return pd.DataFrame([row])
+
+
+def wall_forces(net: ForceNetwork) -> dict:
+    """The force on each wall along the compression axis (compressive positive: pushing
+    the wall outwards) and whether the wall has contacts: ``{"floor": (F, n), "lid": (F,
+    n)}``, n the number of contacts. A wall is its flat node (kind ``BOTTOM_WALL``,
+    ``TOP_WALL``: the contact's normal force) and, in the mechanics view of a wall made of
+    particles, its wall particles (those below the median height of the packing's
+    particles are the floor's): the axis part of the whole force on them."""
+    g = contacts(net)
+    F_i = -net.force[:, None] * g.normal
+    if net.ft is not None:
+        F_i = F_i + net.ft
+    ax = net.axis
+    part = ~g.wall
+    mid = np.median(net.pos[part, ax]) if part.any() else 0.0
+    wp = net.kind == NodeKind.WALL_PARTICLE
+    floor = (net.kind == NodeKind.BOTTOM_WALL) | (wp & (net.pos[:, ax] > mid))
+    lid = (net.kind == NodeKind.TOP_WALL) | (wp & ~floor)
+    flat = np.isin(net.kind, WALL_KINDS)
+    out = {}
+    for name, mask, sign in (("floor", floor, 1.0), ("lid", lid, -1.0)):
+        total, count = 0.0, 0
+        for end, other, s in ((net.i, net.j, 1.0), (net.j, net.i, -1.0)):
+            on = mask[end] & ~mask[other]
+            axial = np.where(flat[end], net.force, sign * s * F_i[:, ax])
+            total += float(axial[on].sum())
+            count += int(on.sum())
+        out[name] = (total, count)
+    return out
+
+
+def _wall_stress(net: ForceNetwork) -> dict:
+    """The ``wall_*`` columns of :func:`packing_stress`."""
+    area, _ = _wall_area(net)
+    forces = wall_forces(net)
+    row = {"wall_area": np.nan if area is None else area}
+    loaded = []
+    for name, (total, count) in forces.items():
+        value = total / area if (count and area) else np.nan
+        row[f"wall_stress_{name}"] = value
+        if count:
+            loaded.append(total)
+    mean = float(np.mean(loaded)) if loaded else np.nan
+    row["wall_stress"] = mean / area if (loaded and area) else np.nan
+    row["wall_imbalance"] = (abs(loaded[0] - loaded[1]) / mean if len(loaded) == 2 and mean > 0
+                             else np.nan)
+    return row
 
 
 def fabric(net: ForceNetwork, *, include_walls: bool = False,

@@ -283,20 +283,27 @@ def run(args) -> int:
                          "to analyse many packings)")
     opts = _reader_options(args)
     gap = parse_gap_tolerance(args.gap_tolerance)
-    nets, pressures = [], []
+    nets, views, pressures = [], [], []
     from tqdm import tqdm
 
+    def read(path, **more):
+        return read_packing(path, args.format, contacts=args.contacts, down=args.down,
+                            gap_tolerance=gap, negative_forces=args.negative_forces,
+                            **opts, **more)
+
     for path in tqdm(paths, desc="reading", unit="packing", disable=len(paths) < 2):
-        net = read_packing(path, args.format, contacts=args.contacts, down=args.down,
-                           gap_tolerance=gap, negative_forces=args.negative_forces, **opts)
+        net = read(path)
         nets.append(net)
+        # the mechanics see a wall made of particles as its particles, F and q as flat
+        views.append(read(path, walls="particles")
+                     if args.mechanics and _has_wall_particles(net) else net)
         pressures.append(_pressure(net, path, args.pressure_from))
     labels = _labels(paths)
     tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
                             keep_rattlers=args.keep_rattlers, friction=args.friction,
                             min_contacts=args.min_contacts,
                             j_max=args.j_max, k_max=args.k_max, scalar=args.scalar_model,
-                            mechanics=args.mechanics, labels=labels)
+                            mechanics=args.mechanics, labels=labels, mechanics_nets=views)
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format
@@ -320,6 +327,16 @@ def run(args) -> int:
           f"{int(pk['rattlers'].sum())} (rule: fewer than {int(pk['min_contacts'].iloc[0])} "
           f"force-bearing contacts); tangential forces: {_tangential_note(nets)}; tables in {out}")
     return 0
+
+
+def _has_wall_particles(net) -> bool:
+    """Whether ``net`` has a wall made of particles that its reader can keep as particles
+    for the mechanics (``walls="particles"``: LAMMPS ``--wall-types``)."""
+    from gnet.io.registry import READERS
+
+    reader = READERS.get(net.meta.get("format", ""))
+    count = net.meta.get("wall_particles") or {}
+    return bool(reader and "walls" in reader.options and sum(count.values()))
 
 
 def _tangential_note(nets) -> str:

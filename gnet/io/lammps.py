@@ -127,7 +127,7 @@ from gnet.io.assemble import (
 from gnet.io.deprecated import renamed_keywords
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
 from gnet.io.text import FileFormatError, integral, parse_block, read_lines
-from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
+from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
 log = logging.getLogger(__name__)
 
@@ -454,7 +454,7 @@ def _fix_wall_contacts(path, data, specs, ids, pos, radius, is_wall, plines, dow
 
 def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_columns=None,
                 down=None, columns=None, gap_tolerance=GAP_TOLERANCE,
-                negative_forces="zero", dimension="auto") -> ForceNetwork:
+                negative_forces="zero", dimension="auto", walls="flat") -> ForceNetwork:
     """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
 
     Parameters
@@ -489,17 +489,28 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     dimension : {"auto", 2, 3}
         2D discs or 3D spheres; "auto" (default): 3 when the dump's z column holds more
         than one value (module docstring).
+    walls : {"flat", "particles"}
+        The view of a wall made of particles (``wall_types``). "flat" (default, for F
+        and q, the paper's quantities): the wall particles become the flat top or bottom
+        wall node (module docstring). "particles" (for the mechanics: stress, fabric,
+        chains): they stay particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
+        with their centres, radii and the whole force of every contact with them; the
+        flat wall nodes then carry the ``fix wall/gran`` contacts only.
 
     Returns
     -------
     ForceNetwork
-        ``meta["dimension"]`` records the dimension read;
+        ``meta["dimension"]`` records the dimension read; ``meta["box_bounds"]`` the
+        box of the dump, ((lo, hi) per direction of the file, 2D: x and y), and
+        ``meta["walls"]`` the view of the wall particles;
         ``meta["wall_contacts_source"]`` is "particles" (wall contacts from wall
         particles), "fix" (from ``wall_columns``), "particles+fix" or "none" (no wall
         contact: a warning is logged, naming the options that supply them).
     """
     if dimension not in ("auto", 2, 3):
         raise ValueError(f"dimension: expected 'auto', 2 or 3, got {dimension!r}")
+    if walls not in ("flat", "particles"):
+        raise ValueError(f"walls: expected 'flat' or 'particles', got {walls!r}")
     if down is not None:
         check_down(down, 2 if dimension == 2 else 3)
     policy = ReadPolicy(gap_tolerance, negative_forces)
@@ -521,7 +532,10 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     csnap = _pick(contacts, snapshots(contacts, clines_all, "ENTRIES"), snap["timestep"])
     c = parse_contacts(contacts, clines_all, csnap, columns, p)
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
-            "wall_types": list(p.wall_types), "dimension": p.dim}
+            "wall_types": list(p.wall_types), "dimension": p.dim, "walls": walls,
+            "box_bounds": [[float(v) for v in b] for b in p.bounds[:p.dim]]}
+    if walls == "particles":
+        return _particles_view(p, c, specs, policy, meta)
     table, top, n_particle_walls = particle_wall_contacts(p, c, meta)
     fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
     if specs:
@@ -539,6 +553,37 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
              for k, x in enumerate("xyz"[:p.dim])}
     return assemble(particles, table, Geometry(down=p.down, wall_y=wall_y, **boxes),
                     policy=policy, duplicates="error", meta=meta)
+
+
+def _particles_view(p: "DumpParticles", c: "DumpContacts", specs, policy, meta: dict):
+    """The packing with its wall particles kept as particles (``walls="particles"``): the
+    contacts as the file lists them (those between two wall particles dropped), the
+    ``fix wall/gran`` contacts of ``specs`` on the flat wall nodes, and the wall particles
+    of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`."""
+    keep = ~(p.is_wall[c.a] & p.is_wall[c.b])
+    overlap = p.radius[c.a] + p.radius[c.b] - c.dist
+    table = ContactTable(path=c.path, ci=p.ids[c.a][keep], cj=p.ids[c.b][keep],
+                         fn=c.fn[keep], lines=c.lines[keep], overlap=overlap[keep],
+                         branch=None if c.branch is None else c.branch[keep],
+                         ft=None if c.ft is None else c.ft[keep])
+    meta.update(wall_particles=int(p.is_wall.sum()),
+                wall_wall_contacts_dropped=int((~keep).sum()))
+    fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
+    if specs:
+        table, fix_y = _with_fix_walls(p, table, specs, meta)
+    free = dataclasses.replace(p, is_wall=np.zeros_like(p.is_wall))
+    wall_y = _wall_positions(free, np.zeros_like(p.is_wall), fix_y, True) if specs else None
+    meta["wall_contacts_source"] = "+".join(
+        s for s, n in (("particles", int(p.is_wall.sum())),
+                       ("fix", meta.get("wall_fix_contacts", 0))) if n) or "none"
+    particles = ParticleTable(path=p.path, ids=p.ids, pos=p.pos, radius=p.radius, lines=p.lines)
+    boxes = {f"box_{x}": tuple(p.bounds[k]) if p.periodic[k] else None
+             for k, x in enumerate("xyz"[:p.dim])}
+    net = assemble(particles, table, Geometry(down=p.down, wall_y=wall_y, **boxes),
+                   policy=policy, duplicates="error", meta=meta)
+    kind = net.kind.copy()
+    kind[np.flatnonzero(np.isin(net.id, p.ids[p.is_wall]))] = NodeKind.WALL_PARTICLE
+    return net.replace(kind=kind)
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -178,7 +178,8 @@ def _bins(samples, width, qty):
 def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
                    min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
                    bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
-                   scalar=False, mechanics=False, labels=None) -> dict[str, pd.DataFrame]:
+                   scalar=False, mechanics=False, labels=None,
+                   mechanics_nets=None) -> dict[str, pd.DataFrame]:
     """Every table of ``gnet analyze`` for a list of packings.
 
     Parameters
@@ -203,17 +204,26 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         ``histogram_F_scalar``, ``histogram_q_scalar``, ``histogram_qc_scalar``,
         ``correlation_F_scalar``, ``correlation_q_scalar``.
     mechanics : bool
-        Also the mechanics of :mod:`gnet.analysis.mechanics` on every packing (normal
-        forces only): per particle the Love–Weber stress (``s_xx``, ``s_xy``, ``s_yy``, …,
-        ``s_pressure``, ``s_shear``, ``s_1``) and its force chain (``chain``, −1 for
-        none) in ``particles``; per packing the average stress (``stress_xx`` …,
-        ``stress_pressure``, ``stress_deviator``, ``wall_stress``; NaN without a
-        periodic width and two walls), the fabric (``fabric_xx`` …,
+        Also the mechanics of :mod:`gnet.analysis.mechanics` on every packing (with its
+        tangential forces when it has them): per particle the Love–Weber stress
+        (``s_xx``, ``s_xy``, ``s_yy``, …, ``s_pressure``, ``s_shear``, ``s_1``) and its
+        force chain (``chain``, −1 for none) in ``particles``; per packing the average
+        stress (``stress_xx`` …, ``stress_pressure``, ``stress_deviator``), the volume it
+        is taken over and how it was found (``stress_volume``, ``stress_volume_from``:
+        :func:`gnet.analysis.mechanics.stress_volume` of the packing in ``nets``; a
+        packing without one is a ValueError), the walls (``wall_area``,
+        ``wall_stress_floor``, ``wall_stress_lid``, ``wall_stress``:
+        :func:`gnet.analysis.mechanics.packing_stress`), the fabric (``fabric_xx`` …,
         ``fabric_anisotropy``) and the chains (``chains``, ``chain_fraction``,
         ``chain_load_fraction``) in ``packings``; and the table ``chains`` (one row per
         chain: ``packing``, ``chain``, ``length``, ``load``, ``load_fraction``).
     labels : sequence of str, optional
         Name of every packing (the ``packing`` column); default 0, 1, ...
+    mechanics_nets : sequence of ForceNetwork, optional
+        The networks the mechanics are computed on, one per packing: the true geometry of
+        a wall made of particles, ``gnet.io.read_packing(..., walls="particles")`` (two
+        views of a wall: F and q see it flat, the mechanics see its particles). Their
+        particles are matched to those of ``nets`` by file id. Default: ``nets``.
 
     Returns
     -------
@@ -305,7 +315,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         rows.append(row)
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
     if mechanics:
-        _add_mechanics(out, nets, labels)
+        _add_mechanics(out, nets, labels, mechanics_nets)
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
     for suffix, get in sources:
         for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
@@ -366,34 +376,74 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     return out
 
 
-def _add_mechanics(out: dict, nets, labels) -> None:
+def _mechanics_views(nets, views) -> list:
+    """The networks the mechanics are computed on: ``views`` (one per packing) or
+    ``nets``."""
+    if views is None:
+        return list(nets)
+    views = [views] if isinstance(views, ForceNetwork) else list(views)
+    if len(views) != len(nets):
+        raise ValueError(f"mechanics_nets: expected {len(nets)} networks, one per packing, "
+                         f"got {len(views)}")
+    return views
+
+
+def _flat_nodes(flat: ForceNetwork, view: ForceNetwork, nodes: np.ndarray) -> np.ndarray:
+    """The nodes of ``flat`` that are the particles ``nodes`` of its mechanics ``view``
+    (by file id; the same nodes when ``view`` is ``flat``)."""
+    if view is flat:
+        return nodes
+    if flat.id is None or view.id is None:
+        raise ValueError("mechanics_nets: the packings and their mechanics views need file "
+                         "ids to be matched (network.id)")
+    where = pd.Series(np.arange(flat.n_nodes), index=flat.id)
+    found = where.reindex(view.id[nodes]).to_numpy()
+    if np.isnan(found.astype(float)).any():
+        raise ValueError("mechanics_nets: a particle of the mechanics view is not in the "
+                         "packing (its file id is missing)")
+    return found.astype(np.int64)
+
+
+def _average_stress(net: ForceNetwork, W, V, how) -> dict:
+    """The ``stress_*`` and ``wall_*`` columns of one packing's row in ``packings``."""
+    from gnet.analysis import mechanics as mech
+
+    ps = mech.packing_stress(net, packing_volume=V, moments=W).iloc[0]
+    row = {"stress_" + k[2:]: v for k, v in ps.items() if k.startswith("s_")}
+    row.update(stress_pressure=ps["pressure"], stress_deviator=ps["deviator"],
+               stress_volume=V, stress_volume_from=how)
+    row.update({k: ps[k] for k in ("wall_area", "wall_stress_floor", "wall_stress_lid",
+                                   "wall_stress")})
+    return row
+
+
+def _add_mechanics(out: dict, nets, labels, views=None) -> None:
     """Add the stress, fabric and force-chain columns and the ``chains`` table to the
-    tables of :func:`packing_tables` (``mechanics=True``)."""
+    tables of :func:`packing_tables` (``mechanics=True``), computed on ``views``
+    (``mechanics_nets``)."""
     from gnet.analysis import mechanics as mech
 
     per, rows, chain_tables = [], [], []
-    for lab, net in zip(labels, nets):
+    for lab, flat, net in zip(labels, nets, _mechanics_views(nets, views)):
+        V, how = mech.stress_volume(flat)
+        if V is None:
+            raise ValueError(f"packing {lab}: the mechanics need the packing's volume: {how} "
+                             "(LAMMPS dumps state their box; MercuryDPM: --periodic-x; PeGS: "
+                             "--box-x; the library: packing_tables(mechanics_nets=) of "
+                             "networks with meta['box_bounds'])")
         # the geometry and the contact moments once, shared by all four
         geo = mech.contacts(net)
         W = mech.moments(net, geo)
-        st = mech.stress(net, moments=W)
+        st = mech.stress(net, packing_volume=V, moments=W)
         chain, chains = mech.force_chains(net, particle_stress=st, geometry=geo)
         cols = [c for c in st.columns if c.startswith("s_") and c != "s_1"]
         p = st[["node", *cols]].assign(s_pressure=st["pressure"], s_shear=st["shear"],
                                        s_1=st["s_1"])
         p["chain"] = chain.to_numpy()
+        p["node"] = _flat_nodes(flat, net, p["node"].to_numpy())
         p.insert(0, "packing", lab)
         per.append(p)
-        row = {}
-        try:
-            ps = mech.packing_stress(net, moments=W).iloc[0]
-            for k, v in ps.items():
-                if k.startswith("s_"):
-                    row["stress_" + k[2:]] = v
-            row.update(stress_pressure=ps["pressure"], stress_deviator=ps["deviator"],
-                       wall_stress=ps.get("wall_stress", np.nan))
-        except ValueError as exc:  # no packing volume (free surface, no periodic box)
-            log.info("packing %s: no average stress (%s)", lab, exc)
+        row = _average_stress(net, W, V, how)
         fb = mech.fabric(net, geometry=geo).iloc[0]
         row.update({"fabric_" + k[2:]: v for k, v in fb.items() if k.startswith("R_")})
         row["fabric_anisotropy"] = fb["anisotropy"]

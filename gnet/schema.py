@@ -229,6 +229,9 @@ COLUMNS: dict[str, Column] = _by_name([
        "apart, dropped (LAMMPS 'cutoff type')"),
     _c("wall_source", "str", "-", "where the reader took wall contacts from: particles, fix, "
        "particles+fix, none; empty when the reader does not say"),
+    _c("friction", "str", "-", "whether the particles are frictional: yes, no (given by "
+       "--friction, the metadata or the tangential forces) or unknown (a file without "
+       "tangential forces: never assumed)"),
     _c("tangential", "bool", "-", "the packing carries tangential (friction) contact forces "
        "from its file (LAMMPS fx fy fz / p1 p2 p3 columns, MercuryDPM .fstat, PeGS2, gnet "
        "ft_x …): used by the stress, not by F and q"),
@@ -418,7 +421,7 @@ _SUMMARY = ("n_nodes n_edges mean_F var_F min_F mean_q sigma_q sigma_q_iqr tensi
 _CROSS = "dS_N dS_N_err df_max df_rms q_dev_max clipped"
 _PARTICLES = "node x y radius F q Z rattler F_wall"
 _PACKINGS = ("N N_C N_C_discs N_C_walls Z Z_nr rattlers rattler_fraction dR dS_MD a_D "
-             "layer_spacing overlap_source wall_contacts min_contacts rattler_rule "
+             "layer_spacing overlap_source wall_contacts min_contacts rattler_rule friction "
              "negative_contacts negative_force_share open_pairs_dropped wall_source tangential")
 _K1 = "r_left r_right r K1 K1_err pairs realizations"
 _STAGES = ("stage pressure pressure_ratio steps time quench_steps delta_R contacts "

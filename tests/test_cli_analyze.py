@@ -39,10 +39,13 @@ def test_pressure_series_writes_everything(tmp_path):
     assert g.number_of_nodes() == 258
 
 
+# the LAMMPS dumps of data/lammps hold normal forces only: friction is unknown there and
+# never assumed, so the frictionless rule of the gnet packing they were written from is given
 @pytest.mark.parametrize("args", [
-    [str(DATA / "lammps"), "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist"],
+    [str(DATA / "lammps"), "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist",
+     "--friction", "no"],
     [str(DATA / "lammps" / "particles.dump"), "--contacts", str(DATA / "lammps" / "contacts.local"),
-     "--wall-types", "2", "--local-columns", "i=c_pl[1],j=c_pl[2],fn=c_pf[1]"],
+     "--wall-types", "2", "--local-columns", "i=c_pl[1],j=c_pl[2],fn=c_pf[1]", "--friction", "no"],
     [str(DATA / "mercury"), "--periodic-x"],
     [str(DATA / "pegs"), "--scale", "0.05", "--box-x", "727.36"],
 ])
@@ -214,11 +217,17 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     from gnet.io import write_gnet
 
     col = _column(top_wall=True)
+    # no metadata, no tangential forces: friction unknown, and the rule depends on it
+    with pytest.raises(ValueError, match=r"^packing 0: friction unknown: .*the rattler rule "
+                       r"depends on it \(frictionless: d\+1 = 3 force-bearing contacts, "
+                       r"frictional: 2\): say which with friction=yes or friction=no, or set "
+                       r"min_contacts=$"):
+        pk.packing_tables([col])
     with pytest.raises(ValueError, match=r"^packing 0: net: after iteratively removing discs "
                        r"with fewer than 3 force-bearing contacts, none is left: 4 discs removed "
                        r"in 1 pass; for frictional packings use --friction yes or "
                        r"--min-contacts 2$"):
-        pk.packing_tables([col])
+        pk.packing_tables([col], friction="no")
     t = pk.packing_tables([col], friction="yes")
     row = t["packings"].iloc[0]
     assert row["rattlers"] == 0 and row["min_contacts"] == 2
@@ -228,8 +237,10 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     assert pk.rattler_rule(col.replace(meta={"friction": True}))[0] == 2
     assert pk.rattler_rule(col.replace(meta={"mu": 0}))[0] == 3
     assert pk.rattler_rule(col, friction="yes", min_contacts=1)[0] == 1
-    n, why = pk.rattler_rule(col)
-    assert n == 3 and "assumed" in why
+    with pytest.raises(ValueError, match="friction unknown"):
+        pk.rattler_rule(col)
+    assert pk.friction_state(col)[0] == "unknown"
+    assert pk.friction_state(col.replace(meta={"mu": 0.4}))[0] == "yes"
     n, why = pk.rattler_rule(col.replace(meta={"source": "gnet.md"}))  # Packing.to_network()
     assert n == 3 and "kinetic and vanishes at rest" in why
     with pytest.raises(ValueError, match=r"net.meta\['mu'\]: expected a friction coefficient"):
@@ -245,11 +256,14 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     with pytest.raises(ValueError, match=r"in 1 pass; the packing has no force-bearing contact "
                        r"with the top wall \(a free surface on top\); for frictional"):
         pk.packing_tables([free], friction="no")  # all at once: not where it started
-    n, why = pk.rattler_rule(free)  # auto: a free surface means the weight holds the discs
-    assert n == 2 and "free surface" in why
+    n, why = pk.rattler_rule(free)  # 2D free surface: 2 contacts with or without friction
+    assert n == 2 and "free surface" in why and "friction unknown" in why
     write_gnet(col, tmp_path / "column")
     base = ["analyze", str(tmp_path / "column"), "--no-figures"]
     assert main(base + ["--out", str(tmp_path / "o3")]) == 2
+    assert "say which with --friction yes or --friction no, or set --min-contacts" in \
+        capsys.readouterr().err
+    assert main(base + ["--out", str(tmp_path / "o3"), "--friction", "no"]) == 2
     assert "for frictional packings use --friction yes" in capsys.readouterr().err
     for opt in (["--friction", "yes"], ["--min-contacts", "2"]):
         assert main(base + ["--out", str(tmp_path / "o2"), *opt]) == 0
@@ -303,7 +317,8 @@ def test_dot_is_named_after_its_folder_and_ids_survive(tmp_path, monkeypatch):
 
 def test_lammps_ids_join_back_to_the_dump(tmp_path):
     assert main(["analyze", str(DATA / "lammps"), "--wall-types", "2", "--local-columns",
-                 "i,j,fn,dx,dy,dist", "--out", str(tmp_path), "--no-figures", "--graphml"]) == 0
+                 "i,j,fn,dx,dy,dist", "--friction", "no", "--out", str(tmp_path),
+                 "--no-figures", "--graphml"]) == 0
     parts = pd.read_csv(tmp_path / "particles.csv")
     lines = (DATA / "lammps" / "particles.dump").read_text().splitlines()
     start = lines.index("ITEM: ATOMS id type x y z radius") + 1

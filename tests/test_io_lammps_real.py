@@ -235,8 +235,9 @@ def test_walls_3d_packing_stress_equals_the_wall_forces():
     assert (s["N"], s["N_C_discs"]) == (meta["grains"], n_gg) == (2500, 7260)
     assert s["N_C_walls"] == int((bearing & ((t1 == 1) ^ (t2 == 1))).sum()) == 384
     # two walls, frictionless, no gravity: rattlers have fewer than d + 1 = 4
-    # force-bearing contacts, removed iteratively; recounted here from the raw rows
-    assert rattler_rule(net)[0] == 4
+    # force-bearing contacts, removed iteratively; recounted here from the raw rows (the
+    # dump has normal forces only, so friction is unknown to gnet and given here)
+    assert rattler_rule(net, friction="no")[0] == 4
     ends = np.column_stack([local["patom1"], local["patom2"]]).astype(int)[bearing.to_numpy()]
     grain = np.isin(ends, atoms["id"][atoms["type"] == 1].astype(int).to_numpy())
     alive = set(atoms["id"][atoms["type"] == 1].astype(int))

@@ -242,7 +242,9 @@ def test_bad_input(tri):
 def test_packings_table_copies_what_the_reader_recorded(tri, caplog):
     meta = dict(tri.meta, wall_contacts_source="fix", open_pairs_dropped=4,
                 negative_forces={"policy": "zero", "count": 3, "share": 0.01, "min": -0.2})
-    t = pk.packing_tables([tri, tri.replace(meta=meta)], labels=["plain", "read"])
+    t = pk.packing_tables([tri, tri.replace(meta=meta)], labels=["plain", "read"],
+                          friction="no")  # a frictionless lattice; no ft: friction unknown
+    assert (t["packings"]["friction"] == "no").all()
     rows = t["packings"].set_index("packing")
     assert rows.loc["plain", "wall_source"] == "" and rows.loc["read", "wall_source"] == "fix"
     assert rows.loc["read", ["negative_contacts", "open_pairs_dropped"]].tolist() == [3, 4]

@@ -34,6 +34,12 @@ FIXTURES = {
 }
 
 
+#: The rattler rule of a fixture whose file leaves friction unknown and whose rule depends
+#: on it (3D, normal forces only): the frictionless free-surface rule, 3 contacts, the
+#: rule these tables were pinned with (the run is frictional, mu = 0.5: friction="yes"
+#: would give 2 and other rattlers; the pins keep F and q as they were).
+RULES = {"spheres_3d": {"min_contacts": 3}}
+
 TABLES = ["K1", "chains", "correlation_F", "correlation_q", "fits", "histogram_F",
           "histogram_q", "histogram_qc", "packings", "particles"]
 
@@ -48,7 +54,7 @@ def test_real_fixture_tables_are_unchanged(name, pinned):
     net = read_lammps(particles, contacts, **options)
     # the mechanics on the true geometry: wall particles kept as particles
     view = read_lammps(particles, contacts, **options, walls="particles")
-    tables = packing_tables(net, mechanics=True, mechanics_nets=[view])
+    tables = packing_tables(net, mechanics=True, mechanics_nets=[view], **RULES.get(name, {}))
     assert sorted(tables) == TABLES
     for table in TABLES:
         pinned(f"{name}/{table}", tables[table])

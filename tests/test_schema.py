@@ -32,7 +32,8 @@ RUNS = {
                        str(ROOT / "data" / "gnet" / "P10"), "--pressure-from", "meta",
                        "--scalar-model", "--mechanics", "--no-figures"],
     "analyze-3d": ["analyze", str(ROOT / "data" / "lammps_real" / "spheres_3d"), "--wall-types",
-                   "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures"],
+                   "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures",
+                   "--friction", "yes"],  # normal forces only: the run's mu = 0.5 is given
     "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
                              "--periodic-x", "--periodic-y", "--mechanics", "--no-figures"],
 }

@@ -207,13 +207,16 @@ def test_lammps_grains_are_in_force_and_torque_balance(spheres):
 
 def test_lammps_fx_fy_fz_are_central(spheres):
     """pair/local fx fy fz (any pair style's single(): fpair·(x1 − x2)) hold no
-    tangential part: read alone, ft is round-off of the printed digits."""
+    tangential part: read alone, they are recognised as normal forces only (no ft,
+    friction unknown), the same normal forces as the force column's."""
+    from gnet.analysis.packing import friction_state
+
     net, normal = spheres
     central = read_lammps(S3 / "particles.dump", S3 / "variants" / "contacts_ft.local",
                           wall_types=[2], columns="i,j,fn,dx,dy,dz,dist,fx,fy,fz,-,-,-,-")
-    assert central.meta["tangential"] is True
-    grain = central.j < 504
-    assert np.abs(central.ft[grain]).max() < 1e-4 * central.force.max()
+    assert central.meta["tangential"] is False and central.ft is None
+    np.testing.assert_allclose(central.force, normal.force, rtol=1e-5)
+    assert friction_state(central)[0] == "unknown"
     with pytest.raises(FileFormatError, match=r"tangential force column\(s\) \['tx', 'ty'\] "
                        r"but not \['tz'\]"):
         read_lammps(S3 / "particles.dump", S3 / "variants" / "contacts_ft.local",
@@ -344,7 +347,8 @@ def test_pegs_one_contact_from_both_discs(tmp_path):
 # ---------------------------------------------------------------------- gnet analyze
 def test_analyze_reports_tangential(tmp_path, capsys, spheres):
     net, normal = spheres
-    t = packing_tables([net, normal], labels=["ft", "normal"], mechanics=True)
+    # the normal-force dump leaves friction unknown; the run's mu = 0.5 is given
+    t = packing_tables([net, normal], labels=["ft", "normal"], mechanics=True, friction="yes")
     assert t["packings"]["tangential"].tolist() == [True, False]
     assert "s_skew" in t["particles"] and "stress_skew" in t["packings"]
     assert t["particles"].loc[t["particles"].packing == "normal", "s_skew"].isna().all()
@@ -354,18 +358,23 @@ def test_analyze_reports_tangential(tmp_path, capsys, spheres):
     assert "tangential forces: all, friction in 1 (sum |ft| > 0.001 sum |f| between particles" \
         in capsys.readouterr().out
     assert pd.read_csv(tmp_path / "out" / "packings.csv")["tangential"].tolist() == [True]
-    # force vectors of a frictionless packing (LAMMPS walls_3d: fx fy fz are central) are
-    # read, but they are not friction: the line says so
-    assert main(["analyze", str(DATA / "lammps_real" / "walls_3d"), "--wall-types", "2,3",
-                 "--no-figures", "--out", str(tmp_path / "w")]) == 0
-    assert "tangential forces: all, friction in 0 (" in capsys.readouterr().out
+    # central force vectors (LAMMPS walls_3d: fx fy fz) are normal forces only: friction
+    # is unknown from the file, refused until given, and the line says none were read
+    walls = ["analyze", str(DATA / "lammps_real" / "walls_3d"), "--wall-types", "2,3",
+             "--no-figures", "--out", str(tmp_path / "w")]
+    assert main(walls) == 2
+    assert "friction unknown" in capsys.readouterr().err
+    assert main([*walls, "--friction", "no"]) == 0
+    assert "tangential forces: none (normal forces only)" in capsys.readouterr().out
+    assert pd.read_csv(tmp_path / "w" / "packings.csv")["friction"].tolist() == ["no"]
 
 
 def test_friction_auto_reads_the_tangential_forces(spheres):
     """friction='auto' with a silent meta asks the data: LAMMPS gran/hooke/history's
     tangential forces (contacts_ft.local, 2D and 3D) are friction, 2 contacts;
     MercuryDPM's real ft (~1e-8 |f|, no friction in its species) are round-off, d+1 (or
-    d on its free surface); no ft at all is an assumption, said so."""
+    d on its free surface); no ft at all leaves friction unknown: refused where the
+    rule depends on it."""
     from gnet.analysis.packing.contacts import FRICTION_FT_RATIO, rattler_rule
 
     pw = DATA / "lammps_real" / "particle_walls"
@@ -375,8 +384,8 @@ def test_friction_auto_reads_the_tangential_forces(spheres):
         n, why = rattler_rule(net)
         assert n == 2 and why.startswith("frictional, 2 force-bearing contacts: the file's "
                                          "tangential forces are friction, sum |ft| = 0.")
-    n, why = rattler_rule(spheres[1])  # the same run's normal-force dump: nothing recorded
-    assert n == 3 and "friction not recorded" in why
+    with pytest.raises(ValueError, match="friction unknown"):  # the normal-force dump
+        rattler_rule(spheres[1])
     for case, kw in (("flat", {"periodic_x": True}), ("rough", {}), ("multi", {})):
         data = sorted((DATA / "mercury_real" / case).glob("packing.data*"))[-1]
         net = read_packing(data, **kw)

@@ -218,9 +218,12 @@ def test_q_c_reduces_to_the_paper_q_in_2d():
 
 # ---------------------------------------------------------------------- contacts, tables
 def test_rattler_rule_uses_the_dimension():
-    net, *_ = bcc_stack(nx=2, ny=2, nz=3)
+    net, *_ = bcc_stack(nx=2, ny=2, nz=3)  # meta mu = 0
     assert rattler_rule(net)[0] == 4 and "d+1 = 4" in rattler_rule(net)[1]
-    assert rattler_rule(triangular_packing(3, 3))[0] == 3
+    with pytest.raises(ValueError, match=r"frictionless: d\+1 = 4 force-bearing contacts, "
+                       "frictional: 2"):  # no meta, no ft: friction unknown
+        rattler_rule(net.replace(meta={}))
+    assert rattler_rule(triangular_packing(3, 3), friction="no")[0] == 3
     assert rattler_rule(net, friction="yes")[0] == 2
 
 
@@ -377,9 +380,11 @@ def test_real_lammps_3d_packing():
     assert F[bottom] == pytest.approx(floor, rel=1e-12)
     sh = lower_shares(net)
     np.testing.assert_allclose(sh.groupby("node").q_c.sum(), 1.0, rtol=1e-12)
-    t = packing_tables(net)
+    # normal forces only: friction unknown; the free-surface frictionless rule (d = 3)
+    # given, as the mechanics and the counts below were checked with it
+    t = packing_tables(net, min_contacts=3)
     pk = t["packings"].iloc[0]
-    assert pk.min_contacts == 3 and "fourth force on every sphere" in pk.rattler_rule
+    assert pk.min_contacts == 3 and pk.friction == "unknown"
     assert pk.N_C == 1274 and pk.N_C_walls == 105 and pk.rattlers == 0
     assert t["histogram_qc"]["count"].sum() == len(sh[sh.node < 504])
     with pytest.raises(ValueError, match="wall_columns: fix wall/gran contacts are read from "

@@ -68,8 +68,10 @@ def register(subparsers) -> None:
     p.add_argument("--friction", choices=("auto", "yes", "no"), default="auto",
                    help="rattler rule: 'no' = frictionless, a disc needs d+1 = 3 force-bearing "
                    "contacts; 'yes' = frictional, 2; 'auto' (default): from the packing's "
-                   "metadata ('friction' or 'mu'), else its tangential forces, else frictionless; the rule is "
-                   "recorded in packings.csv (min_contacts, rattler_rule)")
+                   "metadata ('friction' or 'mu'), else its tangential forces; a file without "
+                   "them leaves friction unknown (never assumed): said at run time, and a rule "
+                   "that depends on it needs yes or no. Recorded in packings.csv (friction, "
+                   "min_contacts, rattler_rule)")
     p.add_argument("--min-contacts", type=int, default=None,
                    help="set the rattler rule directly: fewer force-bearing contacts make a "
                    "rattler (overrides --friction)")

@@ -54,16 +54,19 @@ Sign of ``fx fy``: LAMMPS's ``pair/local fx fy`` is the force on ``patom1`` from
 normal force is its projection fn = f·(x₁ − x₂)/|x₁ − x₂| (x₁ − x₂ from dx, dy when
 present, else the minimum image of the positions): compressive positive; a damped
 separating contact gives fn < 0, handled by ``negative_forces``. The rest of ``fx fy fz``
-is kept as the tangential force (the network's ``ft``), which for LAMMPS output is
-round-off: every pair style's ``single()`` returns the central force fpair·(x₁ − x₂).
+would be the tangential force, but for LAMMPS output it is round-off: every pair
+style's ``single()`` returns the central force fpair·(x₁ − x₂). Central ``fx fy (fz)``
+(perpendicular part ≤ :data:`CENTRAL_FORCE_RATIO` of Σ|fn|) are read as normal forces
+only: ``ft`` None, ``meta["tangential"]`` false, friction unknown to the analysis;
+otherwise the perpendicular part is kept as ``ft``.
 
 Tangential (friction) forces: the ``gran/*`` pair styles give them as ``compute
 pair/local p1 p2 p3`` (the tangential force on ``patom1``, checked on real output: with
 it every grain of a settled packing is in force balance, with the opposite sign it is
 not), read with the roles ``tx ty tz`` (``tx ty`` in 2D; or ``colname`` ``tx``/``ftx``
 ...): ``columns="i,j,fn,dx,dy,dz,dist,tx,ty,tz"``. They are added to the tangential part
-of ``fx fy fz`` when both are given. ``meta["tangential"]`` is true when ``fx fy (fz)``
-or ``tx ty (tz)`` were read; a wall-particle contact then carries, as its normal force,
+of ``fx fy fz`` when both are given. ``meta["tangential"]`` is true when ``tx ty (tz)``
+or ``fx fy (fz)`` that are not central were read; a wall-particle contact then carries, as its normal force,
 the axis part of the whole force (normal + tangential) on the grain, and its in-plane
 part as the tangential force (:func:`gnet.io.assemble.flat_wall_force`); a ``fix
 wall/gran`` contact likewise from the fix's force (fy, and fx as tangential).
@@ -821,7 +824,21 @@ def _contact_forces(path, cdata, roles, u, dim, header_line):
                                   f"{' '.join(f'p{k + 1}' for k in range(dim))})", header_line)
         t = cdata[:, [roles[c] for c in tcols]]
         ft = t if ft is None else ft + t
+    elif ft is not None and _central(fn, ft):
+        ft = None  # fx fy fz along the normal: normal forces only, friction not given
     return fn, ft
+
+
+#: ``fx fy (fz)`` are central (normal forces only) when Σ|perpendicular part| is at most
+#: this fraction of Σ|fn|: the round-off of printed components (every LAMMPS pair style's
+#: single() returns fpair·(x₁ − x₂), so pair/local fx fy fz never hold friction).
+CENTRAL_FORCE_RATIO = 1e-3
+
+
+def _central(fn, ft) -> bool:
+    """Whether the perpendicular parts ``ft`` of ``fx fy (fz)`` are round-off."""
+    total = float(np.abs(fn).sum())
+    return float(np.hypot.reduce(ft, axis=1).sum()) <= CENTRAL_FORCE_RATIO * total
 
 
 def particle_wall_contacts(p: DumpParticles, c: DumpContacts, meta: dict):

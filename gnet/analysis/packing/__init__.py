@@ -32,6 +32,7 @@ from gnet.analysis.packing.contacts import (
     find_rattlers,
     force_bearing,
     friction_ratio,
+    friction_state,
     mean_radius,
     packing_particles,
     rattler_rule,
@@ -44,6 +45,6 @@ from gnet.analysis.packing.tabulate import combine, fit_contacts, packing_tables
 
 __all__ = ["FRICTION", "FRICTION_FT_RATIO", "bottom_K1", "combine", "contact_overlap",
            "contact_summary", "find_rattlers", "fit_contacts", "force_bearing",
-           "friction_ratio", "layer_spacing", "mean_radius",
+           "friction_ratio", "friction_state", "layer_spacing", "mean_radius",
            "packing_particles", "packing_tables", "pair_correlation", "rattler_rule",
            "scalar_model"]

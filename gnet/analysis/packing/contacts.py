@@ -21,10 +21,11 @@ Definitions and the choices where the paper is silent
   until nothing changes. Walls are never rattlers. The rule fits the packing
   (:func:`rattler_rule`): d + 1 contacts for frictionless particles (3 discs, 4
   spheres: normal forces alone must balance), 2 with static friction (two contacts with
-  tangential forces can hold a particle), d on a free surface. Frictional when the
+  tangential forces can hold a particle), d on a free surface. Frictional or not as the
   user, the packing's metadata (``friction`` or ``mu``) or its data (tangential forces
-  ``net.ft`` beyond round-off) say so, else frictionless (:func:`rattler_rule` gives
-  the order of the evidence). gnet's own MD packings are frictionless at rest (their
+  ``net.ft``) say; never assumed: a file without tangential forces leaves friction
+  unknown, and a rule that depends on it then needs ``friction=`` (:func:`rattler_rule`
+  gives the order of the evidence, :func:`friction_state` the verdict). gnet's own MD packings are frictionless at rest (their
   friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are
   computed on the network *as given* (the file's forces), rattlers are only excluded from
   the statistics and from the normalization (``keep_rattlers=True`` keeps them in the samples).
@@ -174,7 +175,11 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
            the particle–particle contacts, is
            frictional; tangential forces zero to that round-off (a frictionless code's
            output, e.g. MercuryDPM's ft ≈ 1e-8 |f|) mean frictionless;
-        4. nothing recorded (no ``ft``): frictionless, assumed.
+        4. nothing recorded (no ``ft``: normal forces only, or central ``fx fy fz``):
+           friction is **unknown**. When the rule does not depend on it (a 2D free
+           surface: 2 either way) that rule applies; otherwise a ValueError asks for
+           ``friction="yes"`` or ``"no"`` (``gnet analyze --friction yes|no``) or
+           ``min_contacts``.
 
         A frictionless packing with a free surface (no top wall, or one that carries no
         force: a packing settled under gravity) gets d (2 discs, 3 spheres), since the
@@ -202,16 +207,45 @@ def rattler_rule(net: ForceNetwork, *, friction: str = "auto",
     n, why = _rule_from_meta(net.meta, net.dim)
     if n is None:
         n, why = _rule_from_ft(net)
+    if n is None:
+        return _rule_unknown(net, why)
     if n == free and _free_surface(net):
         what = "disc" if net.dim == 2 else "sphere"
         nth = "third" if net.dim == 2 else "fourth"
-        reason = why.split(": ", 1)[1]
-        known = ("friction not recorded" if reason.startswith("assumed")
-                 else f"frictionless: {reason}")
+        known = f"frictionless: {why.split(': ', 1)[1]}"
         return net.dim, (f"a free surface (no force on a top wall): the weight is a {nth} force "
                          f"on every {what}, so {net.dim} force-bearing contacts can hold one "
                          f"({known}); --friction no forces d+1 = {free}")
     return n, why
+
+
+#: ``why`` of a packing whose friction is unknown (:func:`friction_state`).
+FRICTION_UNKNOWN = ("friction unknown: the packing's metadata has no friction or mu and the "
+                    "file no tangential forces (normal forces only, or central fx fy fz)")
+
+
+def _rule_unknown(net: ForceNetwork, why: str) -> tuple[int, str]:
+    """The rattler rule of a packing whose friction is unknown: the one rule when friction
+    does not change it (a 2D free surface: d = 2 = frictional), else a ValueError."""
+    if net.dim == 2 and _free_surface(net):
+        return 2, (f"2 force-bearing contacts either way: frictional, or frictionless on a "
+                   f"free surface (the weight is a third force); {why}")
+    raise ValueError(f"{why}, and the rattler rule depends on it (frictionless: d+1 = {net.dim + 1} force-bearing "
+                     "contacts, frictional: 2): say which with friction=yes or friction=no, "
+                     "or set min_contacts=")
+
+
+def friction_state(net: ForceNetwork) -> tuple[str, str]:
+    """Whether a packing is frictional as its metadata and data say: ``("yes" | "no" |
+    "unknown", why)`` (the evidence of :func:`rattler_rule`, ``friction="auto"``;
+    ``packings.csv`` column ``friction``). Never assumed: without metadata and
+    tangential forces it is "unknown"."""
+    n, why = _rule_from_meta(net.meta, net.dim)
+    if n is None:
+        n, why = _rule_from_ft(net)
+    if n is None:
+        return "unknown", why
+    return ("yes" if n == 2 else "no"), why
 
 
 def friction_ratio(net: ForceNetwork) -> float | None:
@@ -228,16 +262,15 @@ def friction_ratio(net: ForceNetwork) -> float | None:
     return float(np.linalg.norm(net.ft[grains], axis=1).sum()) / total if total > 0 else 0.0
 
 
-def _rule_from_ft(net: ForceNetwork) -> tuple[int, str]:
+def _rule_from_ft(net: ForceNetwork) -> tuple[int | None, str]:
     """The rule the tangential forces ``net.ft`` imply (:func:`rattler_rule`, evidence
-    3 and 4), for a packing whose metadata is silent."""
+    3 and 4), for a packing whose metadata is silent: ``(None, FRICTION_UNKNOWN)``
+    without them."""
     free = net.dim + 1
     nofric = f"frictionless, d+1 = {free} force-bearing contacts"
     ratio = friction_ratio(net)
     if ratio is None:
-        return free, (f"{nofric}: assumed, the packing's metadata has no friction or mu and "
-                      "the file no tangential forces (use friction='yes' / --friction yes "
-                      "for frictional discs)")
+        return None, FRICTION_UNKNOWN
     if ratio > FRICTION_FT_RATIO:
         return 2, (f"frictional, 2 force-bearing contacts: the file's tangential forces are "
                    f"friction, sum |ft| = {ratio:.2g} sum |f| > {FRICTION_FT_RATIO:g}")

@@ -15,7 +15,9 @@ import pandas as pd
 from gnet._validate import as_array, as_positive
 from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.analysis.packing.contacts import (
+    FRICTION_UNKNOWN,
     contact_summary,
+    friction_state,
     packing_particles,
     rattler_hint,
     rattler_rule,
@@ -194,7 +196,10 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     keep_rattlers : bool
         Keep rattlers in the samples (they are always excluded from F̄).
     friction, min_contacts : the rattler rule of every packing, :func:`rattler_rule`
-        (default: from each packing's metadata, frictionless without it).
+        (default: from each packing's metadata or tangential forces; a packing whose
+        friction is unknown needs ``friction="yes"|"no"`` when the rule depends on it, a
+        ValueError otherwise). ``packings`` records ``friction``: "yes", "no" (given, or
+        :func:`friction_state`) or "unknown".
     force_tol : see :func:`find_rattlers`.
     j_max, k_max, tol : see :func:`pair_correlation`.
     dr, r_max : see :func:`bottom_K1`.
@@ -268,7 +273,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
                          "pressure or none")
     for p in known:
         as_positive("pressures", p)
-    rules = [rattler_rule(n, friction=friction, min_contacts=min_contacts) for n in nets]
+    rules = [_rule_of(lab, n, friction, min_contacts) for lab, n in zip(labels, nets)]
     recs = []
     for lab, n, (mc, why) in zip(labels, nets, rules):
         try:
@@ -304,6 +309,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         row["pressure"] = n.meta.get("pressure", np.nan)
         row.update(r["summary"])
         row["min_contacts"], row["rattler_rule"] = rule
+        row["friction"] = friction if friction != "auto" else friction_state(n)[0]
         neg = n.meta.get("negative_forces") or {}
         row["negative_contacts"] = int(neg.get("count", 0))
         row["negative_force_share"] = float(neg.get("share", 0.0))
@@ -374,6 +380,18 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     for df in out.values():
         df.attrs.update(realizations=npk, keep_rattlers=bool(keep_rattlers))
     return out
+
+
+def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
+    """:func:`rattler_rule` of packing ``lab``, its errors naming it; logs a warning when
+    the packing's friction is unknown and ``friction`` does not say."""
+    if friction == "auto" and friction_state(net)[0] == "unknown":
+        log.warning("packing %s: %s; packings.csv records friction = unknown (set it with "
+                    "--friction yes|no, friction='yes'|'no')", lab, FRICTION_UNKNOWN)
+    try:
+        return rattler_rule(net, friction=friction, min_contacts=min_contacts)
+    except ValueError as exc:
+        raise ValueError(f"packing {lab}: {exc}") from None
 
 
 def _mechanics_views(nets, views) -> list:

@@ -303,7 +303,9 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     ForceNetwork
         Discs or spheres (ids: MercuryDPM indices), bottom and top wall; ``meta`` has
         ``time``, ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
-        ``fixed_as_wall``, ``dimension``.
+        ``fixed_as_wall``, ``dimension``, ``box_bounds`` (the domain of the frame header,
+        (min, max) per direction of the file: the volume of the mean stress when no
+        direction is periodic).
     """
     check_down_option(down)
     policy = ReadPolicy(gap_tolerance, negative_forces)
@@ -319,7 +321,8 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     _check_unwrapped(p, rows, keep, periodic, policy.gap_tolerance)
     meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
             "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
-            "side_wall_contacts_dropped": 0, "dimension": p.dim}
+            "side_wall_contacts_dropped": 0, "dimension": p.dim,
+            "box_bounds": [[float(a), float(b)] for a, b in zip(p.lo_box, p.hi_box)]}
     rows, keep, walls = _flat_walls(p, rows, keep, meta)
     is_disc = np.ones(p.n, bool)
     if fixed_as_wall:

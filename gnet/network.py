@@ -57,11 +57,17 @@ class NodeKind(IntEnum):
     #: packing (``gnet.io.read_packing(..., walls="particles")``); branch vectors to its
     #: centre are true ones, and it is not one of the packing's particles
     WALL_PARTICLE = 5
+    #: the contact point of a geometric wall (LAMMPS ``fix wall/gran``), one node per
+    #: contact, in the mechanics view: radius inf, the branch vector from the particle to
+    #: it true (a side wall's is horizontal); not one of the packing's particles
+    WALL_POINT = 6
 
 
 WALL_KINDS = (int(NodeKind.TOP_WALL), int(NodeKind.BOTTOM_WALL))
 #: The nodes that are no particle of the packing: the flat walls and wall particles.
-BOUNDARY_KINDS = (*WALL_KINDS, int(NodeKind.WALL_PARTICLE))
+BOUNDARY_KINDS = (*WALL_KINDS, int(NodeKind.WALL_PARTICLE), int(NodeKind.WALL_POINT))
+#: The nodes of radius inf: the flat walls and the contact points of geometric walls.
+SURFACE_KINDS = (*WALL_KINDS, int(NodeKind.WALL_POINT))
 _BOX_FIELDS = ("box_x", "box_y", "box_z")
 #: Geometry fields beyond ``box_x`` written by the exports when they are not the 2D default.
 _GEOMETRY_KEYS = ("box_y", "box_z", "axis")
@@ -179,7 +185,7 @@ class ForceNetwork:
         if n and (kind.min() < 0 or kind.max() > max(NodeKind)):
             raise ValueError(f"kind: values must be NodeKind codes 0..{int(max(NodeKind))}")
         s(self, "kind", kind)
-        walls = np.isin(kind, WALL_KINDS)
+        walls = np.isin(kind, SURFACE_KINDS)
         if self.radius is not None:
             r = np.asarray(self.radius, dtype=float)
             if r.shape != (n,):

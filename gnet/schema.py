@@ -284,6 +284,8 @@ COLUMNS: dict[str, Column] = _by_name([
        "/ wall_area (NaN without contacts)"),
     _c("wall_stress_lid", "float", "force/length^(d-1)", "force on the lid along the axis / "
        "wall_area (NaN without contacts: a free surface)"),
+    _c("wall_stress_sides", "float", "force/length^(d-1)", "normal force on the side walls "
+       "(fix wall/gran xplane, yplane) / their area from the box (NaN without contacts)"),
     _c("wall_stress", "float", "force/length^(d-1)", "mean of wall_stress_floor and "
        "wall_stress_lid over the walls with contacts: what σ̄ along the axis equals in static "
        "equilibrium"),
@@ -490,7 +492,7 @@ _TABLE_LIST = [
            optional="scalar_tensile_edges stress_xx stress_xy stress_xz stress_yy stress_yz "
            "stress_zz stress_yx stress_zx stress_zy stress_skew stress_pressure "
            "stress_deviator stress_volume stress_volume_from wall_area wall_stress_floor "
-           "wall_stress_lid wall_stress fabric_xx "
+           "wall_stress_lid wall_stress_sides wall_stress fabric_xx "
            "fabric_xy fabric_xz fabric_yy fabric_yz fabric_zz fabric_anisotropy chains "
            "chain_fraction chain_load_fraction"),
     _table("analyze/chains.csv", "one row per force chain (with --mechanics)",

@@ -362,3 +362,90 @@ def test_real_lammps_run_is_analysed(tmp_path):
     table = pd.read_csv(out / "packings.csv")
     assert table["N"].iloc[0] == len(grains)
     assert table["N_C_walls"].iloc[0] == contact_summary(net)["N_C_walls"] > 0
+
+
+# ------------------------------------------------- fix wall/gran in 3D, several walls
+FW3 = REAL / "fix_walls_3d"
+FW3_WALLS = "f_floor,f_sidex,f_sidey"
+
+
+def test_3d_fix_walls_follow_the_warnings_advice(caplog):
+    """A 3D pile in a box of fix wall/gran walls: without --wall-columns the warning names
+    the fixes; following its advice works in 3D as in 2D, several walls at once; the
+    floor's contacts are LAMMPS's (contact flags), the side walls' counted."""
+    info = json.loads((FW3 / "lammps.json").read_text())
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        bare = read_packing(FW3)
+    assert bare.meta["wall_contacts_source"] == "none"
+    assert "['f_floor', 'f_sidex', 'f_sidey']" in caplog.text
+    assert "pass --wall-columns with its name" in caplog.text
+    net = read_packing(FW3, wall_columns=FW3_WALLS)
+    assert net.dim == 3 and net.meta["wall_contacts_source"] == "fix"
+    assert contact_summary(net)["N_C_walls"] == info["contacts"]["floor"]
+    sides = info["contacts"]["sidex"] + info["contacts"]["sidey"]
+    assert net.meta["side_wall_contacts_dropped"] == sides
+
+
+def test_3d_fix_walls_forces_equal_lammps_wall_sums():
+    """Every wall's total force equals LAMMPS's compute reduce sum of the fix's force
+    columns (the force on the particles from the wall; gnet gives the force on the wall,
+    z pointing down): the floor in both views, the side walls in the mechanics view,
+    which keeps them (one WALL_POINT node per contact, counted)."""
+    from gnet.analysis.mechanics import packing_stress, wall_forces
+    from gnet.network import NodeKind
+
+    info = json.loads((FW3 / "lammps.json").read_text())
+    flip = np.array([-1.0, -1.0, 1.0])  # minus the force on the particles, z negated
+    floor = flip * np.asarray(info["floor_force_sum"])
+    sides = flip * (np.asarray(info["sidex_force_sum"]) + np.asarray(info["sidey_force_sum"]))
+    flat = read_packing(FW3, wall_columns=FW3_WALLS)
+    view = read_packing(FW3, wall_columns=FW3_WALLS, walls="particles")
+    np.testing.assert_allclose(wall_forces(flat)["floor"]["vector"], floor, rtol=1e-9)
+    wf = wall_forces(view)
+    np.testing.assert_allclose(wf["floor"]["vector"], floor, rtol=1e-9)
+    np.testing.assert_allclose(wf["sides"]["vector"], sides, rtol=1e-9, atol=1e-12)
+    count = info["contacts"]
+    assert wf["sides"]["contacts"] == count["sidex"] + count["sidey"]
+    assert (view.kind == NodeKind.WALL_POINT).sum() == sum(count.values())
+    ps = packing_stress(view).iloc[0]
+    assert ps["volume_from"] == "box" and ps["volume"] == 4 * 4 * 14
+    assert ps["wall_stress_floor"] * ps["wall_area"] == pytest.approx(floor[2], rel=1e-9)
+    assert ps["wall_stress_sides"] > 0 and np.isnan(ps["wall_stress_lid"])
+    # every grain at rest: the contact torques balance once the side walls are kept
+    assert ps["s_skew"] < 1e-4 * abs(ps["s_zz"])
+
+
+def test_wall_columns_that_do_not_exist_name_the_files_fixes():
+    with pytest.raises(FileFormatError, match=r"--wall-columns|wall_columns: fz='f_lid\[4\]' is "
+                       r"not an ATOMS column \(fix outputs in the file: \['f_floor', 'f_sidex', "
+                       r"'f_sidey'\]\)"):
+        read_packing(FW3, wall_columns="f_floor,f_lid")
+
+
+def test_force_only_frictional_file_leaves_friction_unknown(caplog):
+    """The frictional granular pile (mu = 0.5) read from its normal forces only (force,
+    or the central fx fy fz): friction unknown, recorded and said; the 3D rattler rule
+    depends on it, so it is refused until given, and with it follows it; the file with
+    the tangential forces says frictional itself."""
+    from gnet.analysis.packing import friction_state, packing_tables
+
+    pile = REAL / "granular_pile_3d"
+    normal = read_packing(pile, wall_types=[2], columns="i,j,fn,dx,dy,dz,dist,-,-,-,-,-,-")
+    central = read_packing(pile, wall_types=[2], columns="i,j,-,dx,dy,dz,dist,fx,fy,fz,-,-,-")
+    full = read_packing(pile, wall_types=[2])
+    assert central.ft is None and not central.meta["tangential"]
+    np.testing.assert_allclose(central.force, normal.force, rtol=1e-9)
+    for net in (normal, central):
+        assert friction_state(net)[0] == "unknown"
+        with pytest.raises(ValueError, match="friction unknown"):
+            packing_tables(net)
+        for friction, rule in (("yes", 2), ("no", 4)):
+            with caplog.at_level(logging.WARNING):
+                row = packing_tables(net, friction=friction)["packings"].iloc[0]
+            assert (row["friction"], row["min_contacts"]) == (friction, rule)
+    row = packing_tables(full)["packings"].iloc[0]
+    assert (row["friction"], row["min_contacts"]) == ("yes", 2)
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        row = packing_tables(normal, min_contacts=3)["packings"].iloc[0]
+    assert row["friction"] == "unknown" and "friction unknown" in caplog.text

@@ -31,6 +31,11 @@ FIXTURES = {
                    dict(wall_types=[2], columns=COLS_3D)),
     "spheres_3d_ft": (S3 / "particles.dump", S3 / "variants" / "contacts_ft.local",
                       dict(wall_types=[2], columns="i,j,fn,dx,dy,dz,dist,fx,fy,fz,tx,ty,tz,-")),
+    **{case: (REAL / case / "particles.dump", REAL / case / "contacts.local",
+              dict(wall_types=[2])) for case in ("granular_floor_2d", "granular_pile_3d")},
+    "fix_walls_3d": (REAL / "fix_walls_3d" / "particles.dump",
+                     REAL / "fix_walls_3d" / "contacts.local",
+                     dict(wall_columns="f_floor,f_sidex,f_sidey")),
 }
 
 

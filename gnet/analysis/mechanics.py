@@ -51,7 +51,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from gnet.network import BOUNDARY_KINDS, WALL_KINDS, ForceNetwork, NodeKind
+from gnet.network import BOUNDARY_KINDS, SURFACE_KINDS, WALL_KINDS, ForceNetwork, NodeKind
 
 __all__ = ["Contacts", "contacts", "fabric", "force_chains", "moments", "packing_stress",
            "stress", "stress_volume", "wall_forces"]
@@ -75,7 +75,8 @@ class Contacts(NamedTuple):
     arm : (E,) float
         Distance from i's centre to the contact point along the normal: (|d|² + a_i² −
         a_j²)/(2|d|) between two particles (wall particles included), |d| from a particle
-        to a flat wall (the wall node sits on the wall surface), 0 from a flat wall.
+        to a flat wall or a geometric wall's contact point (the node sits on the wall
+        surface), 0 from either.
     wall : (N,) bool
         The nodes that are no particle of the packing: the flat wall nodes and the wall
         particles (:data:`~gnet.network.BOUNDARY_KINDS`).
@@ -104,7 +105,7 @@ def contacts(net: ForceNetwork) -> Contacts:
         raise ValueError(f"net: contact {e} joins two particles at the same position; its "
                          "normal is undefined")
     n = d / length[:, None]
-    flat = np.isin(net.kind, WALL_KINDS)
+    flat = np.isin(net.kind, SURFACE_KINDS)
     a = np.where(np.isfinite(net.radius), net.radius, 0.0)
     ai, aj = a[net.i], a[net.j]
     wi, wj = flat[net.i], flat[net.j]
@@ -331,7 +332,9 @@ def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None,
     ``deviator`` (σ̄_1 − σ̄_d of the symmetric part), ``volume`` and ``volume_from`` (how
     V was found: "given", or :func:`stress_volume`), and the walls (:func:`wall_forces`):
     ``wall_stress_floor``, ``wall_stress_lid`` (the force on each along the axis over
-    ``wall_area``; NaN for a wall without contacts), ``wall_stress`` (their mean over the
+    ``wall_area``; NaN for a wall without contacts), ``wall_stress_sides`` (the normal
+    force on the side walls over their area, from the box), ``wall_stress`` (the mean of
+    floor and lid over the
     walls that carry contacts: the value σ̄ along the axis must equal in static
     equilibrium between two walls) and ``wall_imbalance`` (|F_lid − F_floor| / mean,
     with both walls). ``moments``: :func:`moments` of ``net``, shared with
@@ -362,34 +365,65 @@ def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None,
     return pd.DataFrame([row])
 
 
+def _edge_walls(net: ForceNetwork, g: Contacts) -> tuple[np.ndarray, np.ndarray]:
+    """Per edge, the wall it touches (0 none, 1 floor, 2 lid, 3 sides) and which end is
+    the wall's (True: j). A flat node is its wall; wall particles below the median height
+    of the packing's particles are the floor's, the others the lid's; a geometric wall's
+    contact point (``WALL_POINT``) is the floor's or the lid's when the branch vector to it
+    is within 60° of the axis (down or up), else a side wall's."""
+    kind, ax = net.kind, net.axis
+    part = ~g.wall
+    mid = np.median(net.pos[part, ax]) if part.any() else 0.0
+    node = np.zeros(net.n_nodes, np.int8)
+    node[kind == NodeKind.BOTTOM_WALL] = 1
+    node[kind == NodeKind.TOP_WALL] = 2
+    wp = kind == NodeKind.WALL_PARTICLE
+    node[wp] = np.where(net.pos[wp, ax] > mid, 1, 2)
+    at_j = g.wall[net.j] & ~g.wall[net.i]
+    at_i = g.wall[net.i] & ~g.wall[net.j]
+    which = np.where(at_j, node[net.j], np.where(at_i, node[net.i], 0))
+    point = np.where(at_j, kind[net.j], kind[net.i]) == NodeKind.WALL_POINT
+    towards = np.where(at_j, 1.0, -1.0) * g.normal[:, ax]  # from the particle to the point
+    which = np.where(point & (at_i | at_j),
+                     np.where(towards >= 0.5, 1, np.where(towards <= -0.5, 2, 3)), which)
+    return which, at_j
+
+
 def wall_forces(net: ForceNetwork) -> dict:
-    """The force on each wall along the compression axis (compressive positive: pushing
-    the wall outwards) and whether the wall has contacts: ``{"floor": (F, n), "lid": (F,
-    n)}``, n the number of contacts. A wall is its flat node (kind ``BOTTOM_WALL``,
-    ``TOP_WALL``: the contact's normal force) and, in the mechanics view of a wall made of
-    particles, its wall particles (those below the median height of the packing's
-    particles are the floor's): the axis part of the whole force on them."""
+    """The walls' loads: ``{"floor" | "lid" | "sides": {"force", "contacts", "vector"}}``.
+
+    ``force`` is the force on the wall along its normal, compressive positive (pushing it
+    outwards): along the axis for the floor and the lid, the contacts' normal forces for
+    the side walls; ``vector`` the (d,) total force on that wall; ``contacts`` how many
+    contacts it has. A wall is its flat node (kind ``BOTTOM_WALL``, ``TOP_WALL``: the
+    contact's normal force), its wall particles in the mechanics view of a wall made of
+    particles (the axis part of the whole force on them), or the contact points of a
+    geometric wall (``WALL_POINT``; :func:`_edge_walls` sorts them)."""
     g = contacts(net)
     F_i = -net.force[:, None] * g.normal
     if net.ft is not None:
         F_i = F_i + net.ft
+    which, at_j = _edge_walls(net, g)
+    on_wall = np.where(at_j[:, None], -F_i, F_i)
+    flat = np.isin(net.kind[np.where(at_j, net.j, net.i)], WALL_KINDS)
     ax = net.axis
-    part = ~g.wall
-    mid = np.median(net.pos[part, ax]) if part.any() else 0.0
-    wp = net.kind == NodeKind.WALL_PARTICLE
-    floor = (net.kind == NodeKind.BOTTOM_WALL) | (wp & (net.pos[:, ax] > mid))
-    lid = (net.kind == NodeKind.TOP_WALL) | (wp & ~floor)
-    flat = np.isin(net.kind, WALL_KINDS)
     out = {}
-    for name, mask, sign in (("floor", floor, 1.0), ("lid", lid, -1.0)):
-        total, count = 0.0, 0
-        for end, other, s in ((net.i, net.j, 1.0), (net.j, net.i, -1.0)):
-            on = mask[end] & ~mask[other]
-            axial = np.where(flat[end], net.force, sign * s * F_i[:, ax])
-            total += float(axial[on].sum())
-            count += int(on.sum())
-        out[name] = (total, count)
+    for code, name, sign in ((1, "floor", 1.0), (2, "lid", -1.0), (3, "sides", 0.0)):
+        e = which == code
+        along = net.force if code == 3 else np.where(flat, net.force, sign * on_wall[:, ax])
+        out[name] = {"force": float(along[e].sum()), "contacts": int(e.sum()),
+                     "vector": on_wall[e].sum(axis=0)}
     return out
+
+
+def _side_area(net: ForceNetwork) -> float | None:
+    """The area of the side walls (2D: their length): 2 V / L_k summed over the in-plane
+    directions k that are not periodic, V and L from the box the file states."""
+    box = _box_lengths(net)
+    if box is None:
+        return None
+    closed = [k for k in net.plane_axes if net.box[k] is None or not np.isfinite(net.box[k])]
+    return float(sum(2 * np.prod(box) / box[k] for k in closed)) if closed else None
 
 
 def _wall_stress(net: ForceNetwork) -> dict:
@@ -398,11 +432,14 @@ def _wall_stress(net: ForceNetwork) -> dict:
     forces = wall_forces(net)
     row = {"wall_area": np.nan if area is None else area}
     loaded = []
-    for name, (total, count) in forces.items():
-        value = total / area if (count and area) else np.nan
-        row[f"wall_stress_{name}"] = value
+    for name in ("floor", "lid"):
+        total, count = forces[name]["force"], forces[name]["contacts"]
+        row[f"wall_stress_{name}"] = total / area if (count and area) else np.nan
         if count:
             loaded.append(total)
+    sides = _side_area(net)
+    count = forces["sides"]["contacts"]
+    row["wall_stress_sides"] = forces["sides"]["force"] / sides if (count and sides) else np.nan
     mean = float(np.mean(loaded)) if loaded else np.nan
     row["wall_stress"] = mean / area if (loaded and area) else np.nan
     row["wall_imbalance"] = (abs(loaded[0] - loaded[1]) / mean if len(loaded) == 2 and mean > 0

@@ -332,13 +332,15 @@ def run(args) -> int:
 
 
 def _has_wall_particles(net) -> bool:
-    """Whether ``net`` has a wall made of particles that its reader can keep as particles
-    for the mechanics (``walls="particles"``: LAMMPS ``--wall-types``)."""
+    """Whether ``net`` has walls that its reader can give the mechanics in their true
+    geometry (``walls="particles"``): LAMMPS ``--wall-types`` particles, or ``fix
+    wall/gran`` side walls (which the flat view drops)."""
     from gnet.io.registry import READERS
 
     reader = READERS.get(net.meta.get("format", ""))
     count = net.meta.get("wall_particles") or {}
-    return bool(reader and "walls" in reader.options and sum(count.values()))
+    sides = net.meta.get("side_wall_contacts_dropped", 0)
+    return bool(reader and "walls" in reader.options and (sum(count.values()) or sides))
 
 
 def _tangential_note(nets) -> str:

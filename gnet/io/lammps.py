@@ -364,15 +364,19 @@ Friction (gran/* pair styles): the tangential force on patom1 is pair/local p1 p
 """
 
 #: Roles of the ATOMS columns of a ``fix wall/gran ... contacts`` per-atom array.
-WALL_ROLES = ("flag", "fx", "fy", "cx", "cy")
+WALL_ROLES = ("flag", "fx", "fy", "fz", "cx", "cy", "cz")
 # 1-based columns of that array: contact flag, force on the particle from the wall
 # (fx fy fz), contact point (x y z), radius
-_FIX_CONTACTS = {"flag": 1, "fx": 2, "fy": 3, "cx": 5, "cy": 6}
+_FIX_CONTACTS = {"flag": 1, "fx": 2, "fy": 3, "fz": 4, "cx": 5, "cy": 6, "cz": 7}
 _FIX_COLUMN = re.compile(r"^(f_[A-Za-z0-9_]+)\[(\d+)\]$")
 
 
-def _wall_specs(path, cols, spec, head) -> list[dict]:
-    """``wall_columns`` as a list of {role: ATOMS column index}, one per wall fix."""
+def _wall_specs(path, cols, spec, head, axis: str = "y", dim: int = 2) -> list[dict]:
+    """``wall_columns`` as a list of {role: ATOMS column index}, one per wall fix;
+    ``axis`` the file's compression axis letter, whose force and contact-point roles are
+    required; ``dim`` the dimension (no z roles in 2D)."""
+    need = (f"f{axis}", f"c{axis}")
+    roles = tuple(r for r in WALL_ROLES if dim == 3 or not r.endswith("z"))
     if isinstance(spec, str):
         parts = [t.strip() for t in spec.split(",") if t.strip()]
         if parts and all("=" in t for t in parts):
@@ -394,63 +398,76 @@ def _wall_specs(path, cols, spec, head) -> list[dict]:
                 raise ValueError(f"wall_columns: expected fix prefixes such as 'f_floor', got "
                                  f"{prefix!r}")
             names.append({r: f"{prefix}[{k}]" for r, k in _FIX_CONTACTS.items()
-                          if f"{prefix}[{k}]" in cols or r in ("fy", "cy")})
+                          if r in roles and (f"{prefix}[{k}]" in cols or r in need)})
     if not names:
         raise ValueError("wall_columns: empty; give the fix wall/gran prefix, e.g. 'f_floor'")
     fixes = sorted({m.group(1) for c in cols if (m := _FIX_COLUMN.match(c))})
     out = []
     for mapping in names:
-        unknown = set(mapping) - set(WALL_ROLES)
+        unknown = set(mapping) - set(roles)
         if unknown:
             raise ValueError(f"wall_columns: unknown role(s) {sorted(unknown)}; roles are "
-                             f"{WALL_ROLES}")
-        for r in ("fy", "cy"):
+                             f"{roles} ({dim}D)")
+        for r in need:
             if r not in mapping:
-                raise ValueError(f"wall_columns: role {r!r} is needed (the vertical force on "
-                                 "the particle from the wall and the contact point's y)")
+                raise ValueError(f"wall_columns: role {r!r} is needed (the force on the "
+                                 f"particle from the wall along the axis {axis} and the "
+                                 f"contact point's {axis})")
         idx = {}
         for r, name in mapping.items():
             if name not in cols:
                 raise FileFormatError(
                     path, f"wall_columns: {r}={name!r} is not an ATOMS column (fix outputs in "
                     f"the file: {fixes or 'none'}); dump the per-atom array of 'fix ID all "
-                    "wall/gran ... contacts' with the particles (f_ID[1] f_ID[2] f_ID[3] "
-                    "f_ID[5] f_ID[6]) and pass --wall-columns f_ID", head)
+                    "wall/gran ... contacts' with the particles (f_ID[1] ... f_ID[7]) and "
+                    "pass --wall-columns f_ID", head)
             idx[r] = cols.index(name)
         out.append(idx)
     return out
 
 
-def _fix_wall_contacts(path, data, specs, ids, pos, radius, is_wall, plines, down):
-    """Wall contacts from ``fix wall/gran ... contacts`` columns: (ci, cj, fn, overlap,
-    lines, contact-point y, (C, 2) force on the particle, dropped side-wall count)."""
-    gsign = 1.0 if down == "+y" else -1.0
+def _fix_wall_rows(path, data, spec, p: "DumpParticles"):
+    """The contacts of one ``fix wall/gran ... contacts`` array (``spec``: role → ATOMS
+    column): the touching particles' rows, their contact points and the force on them from
+    the wall, (C, d) each, in the file's frame."""
+    dim = p.dim
+    f = np.column_stack([data[:, spec[f"f{x}"]] if f"f{x}" in spec else np.zeros(p.ids.size)
+                         for x in "xyz"[:dim]])
+    c = np.column_stack([data[:, spec[f"c{x}"]] if f"c{x}" in spec else p.pos[:, k]
+                         for k, x in enumerate("xyz"[:dim])])
+    touching = data[:, spec["flag"]] != 0 if "flag" in spec else (f != 0).any(axis=1)
+    rows = np.flatnonzero(touching & ~p.is_wall)
+    dist = np.hypot.reduce(p.pos[rows] - c[rows], axis=1)
+    bad = np.flatnonzero(~(dist > 0))
+    if bad.size:
+        k = int(rows[bad[0]])
+        raise FileFormatError(path, f"wall contact point of particle {int(p.ids[k])} is "
+                              "its centre; are --wall-columns the fix's force and "
+                              "contact-point columns?", int(p.lines[k]))
+    return rows, c[rows], f[rows]
+
+
+def _fix_wall_contacts(path, data, specs, p: "DumpParticles"):
+    """Wall contacts from ``fix wall/gran ... contacts`` columns, in 2D and 3D: (ci, cj,
+    fn, overlap, lines, contact-point coordinate along the axis, (C, d) force on the
+    particle, dropped side-wall count)."""
+    ax = p.ax
+    gsign = 1.0 if p.down[0] == "+" else -1.0
     parts = []
     side_dropped = 0
     for spec in specs:
-        f = np.column_stack([data[:, spec["fx"]] if "fx" in spec else np.zeros(ids.size),
-                             data[:, spec["fy"]]])
-        c = np.column_stack([data[:, spec["cx"]] if "cx" in spec else pos[:, 0],
-                             data[:, spec["cy"]]])
-        touching = data[:, spec["flag"]] != 0 if "flag" in spec else (f != 0).any(axis=1)
-        rows = np.flatnonzero(touching & ~is_wall)
-        n = pos[rows] - c[rows]  # from the contact point to the centre
-        dist = np.hypot(n[:, 0], n[:, 1])
-        bad = np.flatnonzero(~(dist > 0))
-        if bad.size:
-            k = int(rows[bad[0]])
-            raise FileFormatError(path, f"wall contact point of particle {int(ids[k])} is its "
-                                  "centre; are --wall-columns the fix's force and contact-point "
-                                  "columns?", int(plines[k]))
+        rows, c, f = _fix_wall_rows(path, data, spec, p)
+        n = p.pos[rows] - c  # from the contact point to the centre
+        dist = np.hypot.reduce(n, axis=1)
         nhat = n / dist[:, None]
-        vertical = np.abs(nhat[:, 1]) >= 0.5  # |angle from the vertical| <= 60°: a floor or lid
-        side_dropped += int((~vertical).sum())
-        rows, nhat, dist = rows[vertical], nhat[vertical], dist[vertical]
-        fnorm = (f[rows] * nhat).sum(axis=1)  # repulsion pushes the disc away from the wall: > 0
-        below = gsign * c[rows, 1] > gsign * pos[rows, 1]  # gnet's y down: larger y is below
-        parts.append((ids[rows], np.where(below, BOTTOM_WALL_ID, TOP_WALL_ID),
-                      fnorm * np.abs(nhat[:, 1]), np.maximum(radius[rows] - dist, 0.0),
-                      plines[rows], c[rows, 1], f[rows]))
+        along = np.abs(nhat[:, ax]) >= 0.5  # |angle from the axis| <= 60°: a floor or lid
+        side_dropped += int((~along).sum())
+        rows, nhat, dist, c, f = rows[along], nhat[along], dist[along], c[along], f[along]
+        fnorm = (f * nhat).sum(axis=1)  # repulsion pushes the disc away from the wall: > 0
+        below = gsign * c[:, ax] > gsign * p.pos[rows, ax]  # gnet's axis down: larger is below
+        parts.append((p.ids[rows], np.where(below, BOTTOM_WALL_ID, TOP_WALL_ID),
+                      fnorm * np.abs(nhat[:, ax]), np.maximum(p.radius[rows] - dist, 0.0),
+                      p.lines[rows], c[:, ax], f))
     cat = [np.concatenate(v) for v in zip(*parts)]
     return (*cat, side_dropped)
 
@@ -524,11 +541,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     lines = read_lines(path)
     snap = _pick(path, snapshots(path, lines, "ATOMS"), timestep)
     p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
-    if wall_columns is not None and p.dim == 3:
-        raise ValueError("wall_columns: fix wall/gran contacts are read from 2D dumps only; "
-                         "for a 3D packing build the walls from particles of their own type "
-                         "and pass wall_types (--wall-types)")
-    specs = (_wall_specs(path, p.columns, wall_columns, p.header_line)
+    specs = (_wall_specs(path, p.columns, wall_columns, p.header_line, p.down[1], p.dim)
              if wall_columns is not None else [])
     _check_radii(p)
     clines_all = read_lines(contacts)
@@ -571,22 +584,64 @@ def _particles_view(p: "DumpParticles", c: "DumpContacts", specs, policy, meta: 
                          ft=None if c.ft is None else c.ft[keep])
     meta.update(wall_particles=int(p.is_wall.sum()),
                 wall_wall_contacts_dropped=int((~keep).sum()))
-    fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
-    if specs:
-        table, fix_y = _with_fix_walls(p, table, specs, meta)
-    free = dataclasses.replace(p, is_wall=np.zeros_like(p.is_wall))
-    wall_y = _wall_positions(free, np.zeros_like(p.is_wall), fix_y, True) if specs else None
+    points = [_fix_wall_rows(p.path, p.data, spec, p) for spec in specs]
+    meta["wall_fix_contacts"] = int(sum(r[0].size for r in points))
     meta["wall_contacts_source"] = "+".join(
         s for s, n in (("particles", int(p.is_wall.sum())),
-                       ("fix", meta.get("wall_fix_contacts", 0))) if n) or "none"
+                       ("fix", meta["wall_fix_contacts"])) if n) or "none"
     particles = ParticleTable(path=p.path, ids=p.ids, pos=p.pos, radius=p.radius, lines=p.lines)
     boxes = {f"box_{x}": tuple(p.bounds[k]) if p.periodic[k] else None
              for k, x in enumerate("xyz"[:p.dim])}
-    net = assemble(particles, table, Geometry(down=p.down, wall_y=wall_y, **boxes),
+    net = assemble(particles, table, Geometry(down=p.down, **boxes),
                    policy=policy, duplicates="error", meta=meta)
     kind = net.kind.copy()
     kind[np.flatnonzero(np.isin(net.id, p.ids[p.is_wall]))] = NodeKind.WALL_PARTICLE
-    return net.replace(kind=kind)
+    return _with_wall_points(net.replace(kind=kind), p, points)
+
+
+def _with_wall_points(net: ForceNetwork, p: "DumpParticles", points) -> ForceNetwork:
+    """``net`` with one ``WALL_POINT`` node per ``fix wall/gran`` contact of ``points``
+    (:func:`_fix_wall_rows` of every fix) at its contact point, joined to its particle by
+    the wall's normal force and the rest of the fix's force as tangential (side walls
+    included; the node's id: −3, −4, ...). Positions and forces go to gnet's frame (the
+    axis negated with down "-")."""
+    rows = np.concatenate([r[0] for r in points]) if points else np.zeros(0, int)
+    if not rows.size:
+        return net
+    c = np.concatenate([r[1] for r in points])
+    f = np.concatenate([r[2] for r in points])
+    flip = np.ones(p.dim)
+    flip[p.ax] = 1.0 if p.down[0] == "+" else -1.0
+    node_of = _id_lookup(net.id)
+    grain = node_of[p.ids[rows]]
+    u = net.pos[grain] - c * flip  # from the contact point to the centre, gnet's frame
+    u = u / np.hypot.reduce(u, axis=1)[:, None]
+    fg = f * flip
+    fn = (fg * u).sum(axis=1)
+    ft = fg - fn[:, None] * u
+    n0, k = net.n_nodes, rows.size
+    id_ = None if net.id is None else np.concatenate(
+        [net.id, np.full(k, int(min(net.id.min(), 0)) - 1) - np.arange(k)])
+    return dataclasses.replace(
+        net, pos=np.concatenate([net.pos, c * flip]),
+        radius=np.concatenate([net.radius, np.full(k, np.inf)]),
+        kind=np.concatenate([net.kind, np.full(k, int(NodeKind.WALL_POINT), np.int8)]),
+        id=id_, i=np.concatenate([net.i, grain]), j=np.concatenate([net.j, n0 + np.arange(k)]),
+        force=np.concatenate([net.force, fn]),
+        stiffness=np.concatenate([net.stiffness, np.ones(k)]),
+        overlap=None if net.overlap is None else np.concatenate(
+            [net.overlap, np.maximum(p.radius[rows] - np.hypot.reduce(
+                p.pos[rows] - c, axis=1), 0.0)]),
+        ft=None if net.ft is None else np.concatenate([net.ft, ft]))
+
+
+def _id_lookup(ids: np.ndarray) -> np.ndarray:
+    """A lookup array: the position of every non-negative id in ``ids``."""
+    ids = np.asarray(ids)
+    out = np.full(int(ids.max()) + 1, -1, np.int64)
+    ok = ids >= 0
+    out[ids[ok]] = np.flatnonzero(ok)
+    return out
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -898,16 +953,17 @@ def _with_fix_walls(p: DumpParticles, table: ContactTable, specs, meta: dict):
     (:func:`_fix_wall_contacts`; with tangential forces the normal force is the axis
     part of the fix's force, as a wall particle's). Returns the table and the contact
     points' y per wall id; adds the counts to ``meta``."""
-    fci, fcj, ffn, fov, flines, fcy, fvec, side = _fix_wall_contacts(
-        p.path, p.data, specs, p.ids, p.pos, p.radius, p.is_wall, p.lines, p.down)
+    fci, fcj, ffn, fov, flines, fcy, fvec, side = _fix_wall_contacts(p.path, p.data, specs, p)
     ft = table.ft
     if ft is not None:
-        away = np.where(fcj == BOTTOM_WALL_ID, -1.0, 1.0) * (1.0 if p.down == "+y" else -1.0)
-        ffn = fvec[:, 1] * away
-        ft = np.concatenate([ft, np.column_stack([fvec[:, 0], np.zeros(fci.size)])])
+        away = np.where(fcj == BOTTOM_WALL_ID, -1.0, 1.0) * (1.0 if p.down[0] == "+" else -1.0)
+        ffn = fvec[:, p.ax] * away
+        inplane = fvec.copy()
+        inplane[:, p.ax] = 0.0
+        ft = np.concatenate([ft, inplane])
     branch = table.branch
     if branch is not None:
-        branch = np.concatenate([branch, np.full((fci.size, 2), np.nan)])
+        branch = np.concatenate([branch, np.full((fci.size, p.dim), np.nan)])
     table = dataclasses.replace(
         table, ci=np.concatenate([table.ci, fci]), cj=np.concatenate([table.cj, fcj]),
         fn=np.concatenate([table.fn, ffn]), overlap=np.concatenate([table.overlap, fov]),

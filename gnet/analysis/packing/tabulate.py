@@ -217,7 +217,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         is taken over and how it was found (``stress_volume``, ``stress_volume_from``:
         :func:`gnet.analysis.mechanics.stress_volume` of the packing in ``nets``; a
         packing without one is a ValueError), the walls (``wall_area``,
-        ``wall_stress_floor``, ``wall_stress_lid``, ``wall_stress``:
+        ``wall_stress_floor``, ``wall_stress_lid``, ``wall_stress_sides``, ``wall_stress``:
         :func:`gnet.analysis.mechanics.packing_stress`), the fabric (``fabric_xx`` …,
         ``fabric_anisotropy``) and the chains (``chains``, ``chain_fraction``,
         ``chain_load_fraction``) in ``packings``; and the table ``chains`` (one row per
@@ -431,7 +431,7 @@ def _average_stress(net: ForceNetwork, W, V, how) -> dict:
     row.update(stress_pressure=ps["pressure"], stress_deviator=ps["deviator"],
                stress_volume=V, stress_volume_from=how)
     row.update({k: ps[k] for k in ("wall_area", "wall_stress_floor", "wall_stress_lid",
-                                   "wall_stress")})
+                                   "wall_stress_sides", "wall_stress")})
     return row
 
 

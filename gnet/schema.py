@@ -372,7 +372,8 @@ COLUMNS: dict[str, Column] = _by_name([
        "disagree is inconclusive in `verdict`)"),
     # ForceNetwork.write_csv
     _c("kind", "int", "-", "node kind (gnet.NodeKind): 0 bulk, 1 top row, 2 bottom row, "
-       "3 top wall, 4 bottom wall"),
+       "3 top wall, 4 bottom wall, 5 wall particle, 6 contact point of a geometric wall (the "
+       "mechanics view)"),
     _c("row", "int", "1", "lattice row i (0 = top)"),
     _c("col", "int", "1", "lattice column j"),
     _c("displacement", "float", "ΔY or a_D", "vertical displacement of the node once solved "

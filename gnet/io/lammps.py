@@ -66,8 +66,9 @@ it every grain of a settled packing is in force balance, with the opposite sign 
 not), read with the roles ``tx ty tz`` (``tx ty`` in 2D; or ``colname`` ``tx``/``ftx``
 ...): ``columns="i,j,fn,dx,dy,dz,dist,tx,ty,tz"``. They are added to the tangential part
 of ``fx fy fz`` when both are given. ``meta["tangential"]`` is true when ``tx ty (tz)``
-or ``fx fy (fz)`` that are not central were read; a wall-particle contact then carries, as its normal force,
-the axis part of the whole force (normal + tangential) on the grain, and its in-plane
+or ``fx fy (fz)`` that are not central were read; a wall-particle contact then carries,
+as its normal force, the axis part of the whole force (normal + tangential) on the grain,
+and its in-plane
 part as the tangential force (:func:`gnet.io.assemble.flat_wall_force`); a ``fix
 wall/gran`` contact likewise from the fix's force (fy, and fx as tangential).
 

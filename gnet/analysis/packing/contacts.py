@@ -25,10 +25,11 @@ Definitions and the choices where the paper is silent
   user, the packing's metadata (``friction`` or ``mu``) or its data (tangential forces
   ``net.ft``) say; never assumed: a file without tangential forces leaves friction
   unknown, and a rule that depends on it then needs ``friction=`` (:func:`rattler_rule`
-  gives the order of the evidence, :func:`friction_state` the verdict). gnet's own MD packings are frictionless at rest (their
-  friction is kinetic: it vanishes with the sliding velocity), so they use 3. F and q are
-  computed on the network *as given* (the file's forces), rattlers are only excluded from
-  the statistics and from the normalization (``keep_rattlers=True`` keeps them in the samples).
+  gives the order of the evidence, :func:`friction_state` the verdict). gnet's own MD
+  packings are frictionless at rest (their friction is kinetic: it vanishes with the
+  sliding velocity), so they use 3. F and q are computed on the network *as given* (the
+  file's forces), rattlers are only excluded from the statistics and from the
+  normalization (``keep_rattlers=True`` keeps them in the samples).
 * **Normalization**: F̄ = 1 per packing, the mean over the load-bearing (non-rattler)
   discs.
 * **Contacts**: N_C counts force-bearing contacts, disc–disc plus disc–wall (columns
@@ -230,9 +231,9 @@ def _rule_unknown(net: ForceNetwork, why: str) -> tuple[int, str]:
     if net.dim == 2 and _free_surface(net):
         return 2, (f"2 force-bearing contacts either way: frictional, or frictionless on a "
                    f"free surface (the weight is a third force); {why}")
-    raise ValueError(f"{why}, and the rattler rule depends on it (frictionless: d+1 = {net.dim + 1} force-bearing "
-                     "contacts, frictional: 2): say which with friction=yes or friction=no, "
-                     "or set min_contacts=")
+    raise ValueError(f"{why}, and the rattler rule depends on it (frictionless: d+1 = "
+                     f"{net.dim + 1} force-bearing contacts, frictional: 2): say which with "
+                     "friction=yes or friction=no, or set min_contacts=")
 
 
 def friction_state(net: ForceNetwork) -> tuple[str, str]:

@@ -26,8 +26,8 @@ z is ignored. In 3D, z is the compression axis by default (``down="-z"``, gravit
 −z: z is negated), every periodic direction of the box other than the axis (``pp`` in x
 and/or y) gets the minimum image, ``dx dy dz`` / ``fx fy fz`` replace ``dx dy`` /
 ``fx fy``, and walls are planes normal to the axis, made of wall particles
-(``wall_types``) as in 2D; ``fix wall/gran`` contacts (``wall_columns``) are read in 2D
-only.
+(``wall_types``) as in 2D, or ``fix wall/gran`` contacts (``wall_columns``), read in 3D
+as in 2D (roles ``fz``, ``cz`` added; the axis force and contact point are required).
 
 Contacts: a ``dump local`` file of ``compute property/local patom1 patom2`` and
 ``compute pair/local force [dx dy] [dist]`` (or ``fx fy``), both with ``cutoff radius``
@@ -97,7 +97,9 @@ Choices
   radius minus the centre's distance to the contact point; the wall is the bottom one
   when the contact point lies below the centre (after ``down``), and it sits at the mean
   height of its contact points. Contacts more than 60° from the vertical (side walls)
-  are dropped and counted in ``meta["side_wall_contacts_dropped"]``.
+  are dropped from this flat view and counted in ``meta["side_wall_contacts_dropped"]``;
+  the mechanics view (``walls="particles"``) keeps every fix contact, side walls
+  included, as a contact with a ``WALL_POINT`` node at its contact point.
 * Pairs listed at zero force whose surfaces are apart (``cutoff type``) are dropped and
   counted in ``meta["open_pairs_dropped"]``, pairs with a wall particle included
   (``meta["open_wall_pairs_dropped"]``): :func:`gnet.io.assemble.assemble` does it,

@@ -421,3 +421,40 @@ def test_3d_network_figure_is_a_slab_seen_from_the_side():
         projection(net, slab=-1.0)
     with pytest.raises(ValueError, match="slab: a 2D packing is drawn whole"):
         projection(read_packing(DATA / "gnet" / "P1"), slab=1.0)
+
+
+def test_mechanics_record_the_stress_volume_and_use_the_true_walls(tmp_path):
+    """--mechanics on a LAMMPS floor of particles: the volume and how it was found are in
+    packings.csv, σ̄ × V is LAMMPS's −Σ stress/atom (xx, and yy with the axis down), the
+    floor's stress its force over the width, no lid stress on a free surface."""
+    import json
+
+    case = DATA / "lammps_real" / "granular_floor_2d"
+    ref = json.loads((case / "lammps.json").read_text())
+    assert main(["analyze", str(case), "--wall-types", "2", "--mechanics", "--no-figures",
+                 "--out", str(tmp_path)]) == 0
+    row = pd.read_csv(tmp_path / "packings.csv").iloc[0]
+    assert row["stress_volume_from"] == "walls, free surface" and row["stress_volume"] > 0
+    V = row["stress_volume"]
+    assert row["stress_xx"] * V == pytest.approx(-ref["stress_atom_sum"][0], rel=1e-6)
+    assert row["stress_yy"] * V == pytest.approx(-ref["stress_atom_sum"][1], rel=1e-6)
+    assert row["stress_xy"] * V == pytest.approx(ref["stress_atom_sum"][3], rel=1e-6)
+    assert row["wall_stress_floor"] * row["wall_area"] == pytest.approx(-ref["floor_fy_sum"],
+                                                                        rel=1e-8)
+    assert np.isnan(row["wall_stress_lid"]) and row["wall_stress"] == row["wall_stress_floor"]
+    assert row["friction"] == "yes"
+    parts = pd.read_csv(tmp_path / "particles.csv")
+    assert len(parts) == ref["grains"] and parts["s_xx"].notna().all()
+
+
+def test_mechanics_without_a_volume_are_refused():
+    """No periodic width and no box stated: the mean stress has no volume, said so."""
+    from gnet.analysis import packing as pk
+
+    col = _column(top_wall=True)
+    with pytest.raises(ValueError, match=r"^packing 0: the mechanics need the packing's "
+                       r"volume: this network has no periodic width"):
+        pk.packing_tables([col], friction="yes", mechanics=True)
+    boxed = col.replace(meta={"box_bounds": [[-1.0, 1.0], [0.0, 8.0]]})
+    row = pk.packing_tables([boxed], friction="yes", mechanics=True)["packings"].iloc[0]
+    assert (row["stress_volume"], row["stress_volume_from"]) == (16.0, "box")

@@ -387,8 +387,9 @@ def test_real_lammps_3d_packing():
     assert pk.min_contacts == 3 and pk.friction == "unknown"
     assert pk.N_C == 1274 and pk.N_C_walls == 105 and pk.rattlers == 0
     assert t["histogram_qc"]["count"].sum() == len(sh[sh.node < 504])
-    with pytest.raises(ValueError, match="wall_columns: fix wall/gran contacts are read from "
-                       "2D dumps only"):
+    # fix wall/gran columns are read in 3D too; this dump has none, and the error says so
+    with pytest.raises(ValueError, match=r"wall_columns: fz='f_floor\[4\]' is not an ATOMS "
+                       r"column \(fix outputs in the file: none\)"):
         read_packing(folder, "lammps", wall_columns="f_floor", columns="i,j,fn,dx,dy,dz,dist")
 
 

@@ -261,3 +261,25 @@ def test_wall_particles_are_no_particles_of_the_stress_tables():
     fb = mechanics.fabric(view).iloc[0]
     touching = np.isin(view.i, wp) | np.isin(view.j, wp)
     assert fb["n_contacts"] == int((~touching).sum())
+
+
+def test_mercury_fixed_particles_are_kept_by_the_mechanics_view():
+    """MercuryDPM's rough base (fixed particles, --fixed-as-wall): the flat view collapses
+    it into the floor, the mechanics view keeps its particles (WALL_PARTICLE); the axis
+    stress and the floor force are the same in both, the floor force is the weight, and
+    the particles of the stress tables are the same."""
+    from gnet.network import NodeKind
+
+    rough = DATA / "mercury_real" / "rough"
+    flat = read_packing(rough, fixed_as_wall=True)
+    view = read_packing(rough, fixed_as_wall=True, walls="particles")
+    held = view.kind == NodeKind.WALL_PARTICLE
+    assert held.sum() == flat.meta["fixed_particles"] > 0
+    V = mechanics.stress_volume(flat)[0]
+    f, v = (mechanics.packing_stress(n, packing_volume=V).iloc[0] for n in (flat, view))
+    assert f["s_yy"] == pytest.approx(v["s_yy"], rel=1e-6)
+    assert f["wall_stress_floor"] == pytest.approx(v["wall_stress_floor"], rel=1e-9)
+    assert set(view.id[mechanics.stress(view)["node"]]) == set(flat.id[mechanics.stress(flat)
+                                                                      ["node"]])
+    with pytest.raises(ValueError, match="walls: expected 'flat' or 'particles'"):
+        read_packing(rough, walls="curved")

@@ -333,14 +333,18 @@ def run(args) -> int:
 
 def _has_wall_particles(net) -> bool:
     """Whether ``net`` has walls that its reader can give the mechanics in their true
-    geometry (``walls="particles"``): LAMMPS ``--wall-types`` particles, or ``fix
-    wall/gran`` side walls (which the flat view drops)."""
+    geometry (``walls="particles"``): LAMMPS ``--wall-types`` particles or ``fix
+    wall/gran`` side walls (which the flat view drops), MercuryDPM fixed particles made
+    a wall (``--fixed-as-wall``)."""
     from gnet.io.registry import READERS
 
-    reader = READERS.get(net.meta.get("format", ""))
-    count = net.meta.get("wall_particles") or {}
-    sides = net.meta.get("side_wall_contacts_dropped", 0)
-    return bool(reader and "walls" in reader.options and (sum(count.values()) or sides))
+    meta = net.meta
+    reader = READERS.get(meta.get("format", ""))
+    count = meta.get("wall_particles") or {}
+    held = (sum(count.values()) if isinstance(count, dict) else count) or (
+        meta.get("fixed_as_wall") and meta.get("fixed_particles"))
+    sides = meta.get("side_wall_contacts_dropped", 0)
+    return bool(reader and "walls" in reader.options and (held or sides))
 
 
 def _tangential_note(nets) -> str:

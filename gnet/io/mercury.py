@@ -76,7 +76,7 @@ from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, fl
 from gnet.io.deprecated import renamed_keywords
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
-from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
+from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
 #: How to get MercuryDPM output into ``gnet analyze`` (shown by ``gnet analyze --help``).
 RECIPE = """\
@@ -273,7 +273,7 @@ def _check_periodic(fstat, ci, cj, pos, radius, lnum, width, gap_tolerance, k=0)
 @renamed_keywords(fstat="contacts")
 def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
                  periodic_y=False, fixed_as_wall=False, gap_tolerance=GAP_TOLERANCE,
-                 negative_forces="zero") -> ForceNetwork:
+                 negative_forces="zero", walls="flat") -> ForceNetwork:
     """Read a MercuryDPM ``.data`` file (2D or 3D) and its ``.fstat`` contacts.
 
     Parameters
@@ -293,6 +293,11 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
         3D files: treat y as periodic with period ymax − ymin (y must not be the axis).
     fixed_as_wall : bool
         Fixed particles become the bottom (or top) wall (see the module docstring).
+    walls : {"flat", "particles"}
+        With ``fixed_as_wall``, the view of that wall of fixed particles: "flat" (default,
+        for F and q) collapses it into the wall node; "particles" (for the mechanics)
+        keeps the fixed particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
+        with their centres and whole contact forces.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
@@ -323,20 +328,41 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
             "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
             "side_wall_contacts_dropped": 0, "dimension": p.dim,
             "box_bounds": [[float(a), float(b)] for a, b in zip(p.lo_box, p.hi_box)]}
-    rows, keep, walls = _flat_walls(p, rows, keep, meta)
+    if walls not in ("flat", "particles"):
+        raise ValueError(f"walls: expected 'flat' or 'particles', got {walls!r}")
+    meta["walls"] = walls
+    rows, keep, heights = _flat_walls(p, rows, keep, meta)
     is_disc = np.ones(p.n, bool)
+    held = np.zeros(p.n, bool)
     if fixed_as_wall:
-        rows, keep, is_disc = _fixed_walls(p, rows, keep, lone, first_col, walls, meta)
+        flat_heights = {k: list(v) for k, v in heights.items()}
+        wrows, wkeep, is_disc = _fixed_walls(p, rows, keep, lone, first_col, heights, meta)
+        if walls == "flat":
+            rows, keep = wrows, wkeep
+        else:  # the fixed particles stay, marked; the flat walls are the geometric ones
+            held, is_disc, heights = ~is_disc, np.ones(p.n, bool), flat_heights
+            pair = rows.cj >= 0
+            keep = keep & ~(pair & held[rows.ci] & held[np.where(pair, rows.cj, 0)])
+    geometry = Geometry(down=down, box_x=(p.lo_box[0], p.hi_box[0]) if periodic[0] else None,
+                        box_y=(p.lo_box[1], p.hi_box[1]) if periodic[1] else None,
+                        wall_y=_wall_positions(p, heights, is_disc))
+    net = _assembled(p, rows, keep, is_disc, geometry, policy, meta)
+    if not held.any():
+        return net
+    kind = net.kind.copy()
+    kind[np.isin(net.id, np.flatnonzero(held))] = NodeKind.WALL_PARTICLE
+    return net.replace(kind=kind)
+
+
+def _assembled(p, rows, keep, is_disc, geometry, policy, meta):
+    """The packing network of the particles ``is_disc`` and the contact rows ``keep``."""
     ids = np.arange(p.n)
     return assemble(
-        ParticleTable(path=path, ids=ids[is_disc], pos=p.pos[is_disc], radius=p.radius[is_disc],
-                      lines=p.lines[is_disc]),
-        ContactTable(path=fstat, ci=rows.ci[keep], cj=rows.cj[keep], fn=rows.fn[keep],
+        ParticleTable(path=p.path, ids=ids[is_disc], pos=p.pos[is_disc],
+                      radius=p.radius[is_disc], lines=p.lines[is_disc]),
+        ContactTable(path=rows.path, ci=rows.ci[keep], cj=rows.cj[keep], fn=rows.fn[keep],
                      lines=rows.lines[keep], overlap=rows.delta[keep], ft=rows.ft[keep]),
-        Geometry(down=down, box_x=(p.lo_box[0], p.hi_box[0]) if periodic_x else None,
-                 box_y=(p.lo_box[1], p.hi_box[1]) if periodic[1] else None,
-                 wall_y=_wall_positions(p, walls, is_disc)),
-        policy=policy, duplicates="error", meta=meta)
+        geometry, policy=policy, duplicates="error", meta=meta)
 
 
 def _frame_down(dim: int, down, periodic_y) -> str:

@@ -24,16 +24,24 @@ Conventions
   antisymmetric part, ``s_skew`` = ‖(σ − σᵀ)/2‖_F / √2 (= |Σ_c ℓ_c × F_c| / (2 V_i),
   the contact torque over 2 V_i, in 2D and 3D). Units: force per length^(d−1)
   (2D: force/length, i.e. K in reduced units for gnet's packings; file units for files).
+* **Two views of a wall.** F and q see a wall as flat; the mechanics see its true
+  geometry: a wall made of particles (kind ``WALL_PARTICLE``, from
+  ``gnet.io.read_packing(..., walls="particles")``) keeps its centres, radii and whole
+  contact forces, a geometric wall's contact (kind ``WALL_POINT``, or a flat wall node)
+  has its contact point on the wall. Wall particles and contact points are no particles
+  of the packing: no stress rows, no fabric contacts, no chains.
 * **Volumes V_i** (``volume=``): "packing" (default when the packing volume is known):
-  the packing volume (periodic width × wall gap in 2D, L_x L_y × wall gap in 3D) shared
-  out in proportion to
+  the packing volume (:func:`stress_volume`: periodic width × wall gap in 2D, L_x L_y ×
+  wall gap in 3D, else the box the file states) shared out in proportion to
   a_i^d, so that Σ V_i σ_i / V is exactly the volume average; "particle": the particle's
   own volume (π a² in 2D, 4π a³/3 in 3D), which overstates the stress by 1/φ (φ the
   packing fraction). Voronoi cells are not implemented.
-* The **packing average** σ̄ = (1/V) Σ_i V_i σ_i = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c does not
-  depend on the V_i. For a packing in static equilibrium between two walls it equals
-  the wall force per wall length (area in 3D) along the compression axis: σ̄_yy =
-  F_wall / L (3D: σ̄_zz = F_wall / (L_x L_y)) (:func:`packing_stress` reports both).
+* The **packing average** σ̄ = (1/V) Σ_c |d_c| n_c ⊗ F_c over every contact, wall
+  particles included, does not depend on the V_i; σ̄ V is the contact virial a simulator
+  reports (LAMMPS: −Σ ``stress/atom``, pair part). For a packing in static equilibrium
+  between two walls it equals the wall force per wall length (area in 3D) along the
+  compression axis: σ̄_yy = F_wall / L (3D: σ̄_zz = F_wall / (L_x L_y))
+  (:func:`packing_stress` reports both).
 * **Fabric** R = (1/N_c) Σ_c n_c ⊗ n_c (trace 1) over disc–disc contacts. Its
   anisotropy is a = d (λ_max − λ_min): 0 for isotropic normals, d for all normals
   parallel; in 2D it is Rothenburg & Bathurst's a of E(θ) = [1 + a cos 2(θ − θ_a)]/2π.

@@ -87,7 +87,10 @@ def register(subparsers) -> None:
                    help="also solve the scalar model on each contact graph (*_scalar tables)")
     p.add_argument("--mechanics", action="store_true",
                    help="also the Love-Weber stress, fabric and force chains (Peters et al. "
-                   "2005) of each packing: s_* and chain columns in particles.csv, stress_*, "
+                   "2005) of each packing, on the true wall geometry (wall particles of "
+                   "--wall-types or --fixed-as-wall kept as particles, fix wall/gran side walls "
+                   "kept): s_* and chain columns in particles.csv, stress_* (with "
+                   "stress_volume, stress_volume_from), wall_stress_* (floor, lid, sides), "
                    "fabric_*, chain columns in packings.csv, chains.csv, chains.png")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true",

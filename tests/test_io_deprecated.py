@@ -73,7 +73,8 @@ def test_registry_options_are_the_readers_keyword_only_parameters():
                and n not in ("down", "gap_tolerance", "negative_forces")]
         assert list(reader.options) == own
         assert (reader.contacts is None) == ("contacts" not in params)
-    assert READERS["mercury"].options == ("time", "periodic_x", "periodic_y", "fixed_as_wall")
+    assert READERS["mercury"].options == ("time", "periodic_x", "periodic_y", "fixed_as_wall",
+                                          "walls")  # walls: the mechanics view of a wall
 
 
 def test_read_policy_validates_once_with_the_readers_messages():

@@ -45,9 +45,32 @@ def source_of(read: dict):
     if source is None:
         source = frames_of(read["path"], read.get("contacts"), format=read.get("format"),
                            **read.get("options", {}))
-        _SOURCES.clear()  # one run at a time
+        if len(_SOURCES) > 1:  # one run at a time, in its two views at most
+            _SOURCES.clear()
         _SOURCES[key] = source
     return source
+
+
+def has_wall_particles(net) -> bool:
+    """Whether ``net`` has walls that its reader can give the mechanics in their true
+    geometry (``walls="particles"``): LAMMPS ``--wall-types`` particles or ``fix
+    wall/gran`` side walls (which the flat view drops), MercuryDPM fixed particles made
+    a wall (``--fixed-as-wall``)."""
+    from gnet.io.registry import READERS
+
+    meta = net.meta
+    reader = READERS.get(meta.get("format", ""))
+    count = meta.get("wall_particles") or {}
+    held = (sum(count.values()) if isinstance(count, dict) else count) or (
+        meta.get("fixed_as_wall") and meta.get("fixed_particles"))
+    sides = meta.get("side_wall_contacts_dropped", 0)
+    return bool(reader and "walls" in reader.options and (held or sides))
+
+
+def particles_view(read: dict) -> dict:
+    """The run ``read`` as its reader gives it to the mechanics: walls made of particles
+    kept as their particles (``walls="particles"``)."""
+    return dict(read, options={**read.get("options", {}), "walls": "particles"})
 
 
 def fingerprint(read: dict) -> list:
@@ -74,11 +97,13 @@ def _labelled(df: pd.DataFrame, labels: dict) -> pd.DataFrame:
     return out
 
 
-def analyze_frame(source, k: int, *, label: str, analysis: dict) -> dict:
+def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None) -> dict:
     """The tables of frame ``k`` of ``source`` and its row of the frames table:
     ``{"row": {...}, "tables": {kind: DataFrame}}``; a frame that cannot be read or
     analysed has no tables and a row with its ``status`` ("missing", "no contacts",
-    "refused"; "analysed" otherwise) and ``reason``."""
+    "refused"; "analysed" otherwise) and ``reason``. With ``analysis["mechanics"]``, a
+    frame whose walls are particles gets its mechanics from ``view`` (a source of the
+    same run read with ``walls="particles"``: :func:`particles_view`)."""
     from gnet.analysis.packing import packing_tables
     from gnet.io import NoContacts
 
@@ -87,7 +112,9 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict) -> dict:
     row = dict(labels, status="analysed", reason="")
     try:
         net = source.read(frame)
-        tables = packing_tables([net], labels=[label], **analysis)
+        views = ([view.read(view.frames[k])] if view is not None and analysis.get("mechanics")
+                 and has_wall_particles(net) else None)
+        tables = packing_tables([net], labels=[label], mechanics_nets=views, **analysis)
     except NoContacts as exc:
         return {"row": dict(row, status="no contacts", reason=str(exc)), "tables": {}}
     except ValueError as exc:
@@ -101,8 +128,11 @@ def frame_task(ss, index: int, *, job: dict) -> dict:
     """The :func:`gnet.ensemble.run` task of the ``index``-th selected frame of ``job``
     (``read``: the run, ``picked``: positions of the selected frames, ``label``,
     ``analysis``: the options of :func:`gnet.analysis.packing.packing_tables`)."""
-    return analyze_frame(source_of(job["read"]), job["picked"][index], label=job["label"],
-                         analysis=job["analysis"])
+    read = job["read"]
+    view = (source_of(particles_view(read)) if job["analysis"].get("mechanics")
+            and job.get("views") else None)
+    return analyze_frame(source_of(read), job["picked"][index], label=job["label"],
+                         analysis=job["analysis"], view=view)
 
 
 def _tidy(results: list[dict]) -> dict[str, pd.DataFrame]:
@@ -168,7 +198,7 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
     source = source_of(read)
     picked = [f.frame for f in source.select(frames)]
     job = {"read": read, "picked": picked, "label": label or Path(read["path"]).resolve().name,
-           "analysis": dict(analysis or {})}
+           "analysis": dict(analysis or {}), "views": _reader_takes_walls(source)}
     if len(picked) < 2:
         out = None
     key = None if out is None else {"command": "analyze-frames", "version": VERSION,
@@ -179,6 +209,14 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
                            workers=workers, scheduler=scheduler, out=out, key=key,
                            progress=progress and len(picked) > 1, desc="frames", unit="frame")
     return _tidy(results)
+
+
+def _reader_takes_walls(source) -> bool:
+    """Whether the run's reader has the ``walls`` option (a particles view exists)."""
+    from gnet.io.registry import READERS
+
+    reader = READERS.get(getattr(source, "format", ""))
+    return bool(reader and "walls" in reader.options)
 
 
 def _plain(v):

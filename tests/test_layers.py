@@ -27,7 +27,7 @@ LAYERS = (
     ("MD packings", ("gnet.md",)),
     ("ensembles", ("gnet.ensemble",)),
     ("claims and figures", ("gnet.claims", "gnet.plots")),
-    ("pipelines", ("gnet.elastic",)),
+    ("pipelines", ("gnet.elastic", "gnet.runs")),
     ("the paper and the study", ("gnet.paper",)),
     ("the study", ("gnet.study",)),
     ("the command line", ("gnet.cli",)),

@@ -24,16 +24,24 @@ Conventions
   antisymmetric part, ``s_skew`` = ‖(σ − σᵀ)/2‖_F / √2 (= |Σ_c ℓ_c × F_c| / (2 V_i),
   the contact torque over 2 V_i, in 2D and 3D). Units: force per length^(d−1)
   (2D: force/length, i.e. K in reduced units for gnet's packings; file units for files).
+* **Two views of a wall.** F and q see a wall as flat; the mechanics see its true
+  geometry: a wall made of particles (kind ``WALL_PARTICLE``, from
+  ``gnet.io.read_packing(..., walls="particles")``) keeps its centres, radii and whole
+  contact forces, a geometric wall's contact (kind ``WALL_POINT``, or a flat wall node)
+  has its contact point on the wall. Wall particles and contact points are no particles
+  of the packing: no stress rows, no fabric contacts, no chains.
 * **Volumes V_i** (``volume=``): "packing" (default when the packing volume is known):
-  the packing volume (periodic width × wall gap in 2D, L_x L_y × wall gap in 3D) shared
-  out in proportion to
+  the packing volume (:func:`stress_volume`: periodic width × wall gap in 2D, L_x L_y ×
+  wall gap in 3D, else the box the file states) shared out in proportion to
   a_i^d, so that Σ V_i σ_i / V is exactly the volume average; "particle": the particle's
   own volume (π a² in 2D, 4π a³/3 in 3D), which overstates the stress by 1/φ (φ the
   packing fraction). Voronoi cells are not implemented.
-* The **packing average** σ̄ = (1/V) Σ_i V_i σ_i = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c does not
-  depend on the V_i. For a packing in static equilibrium between two walls it equals
-  the wall force per wall length (area in 3D) along the compression axis: σ̄_yy =
-  F_wall / L (3D: σ̄_zz = F_wall / (L_x L_y)) (:func:`packing_stress` reports both).
+* The **packing average** σ̄ = (1/V) Σ_c |d_c| n_c ⊗ F_c over every contact, wall
+  particles included, does not depend on the V_i; σ̄ V is the contact virial a simulator
+  reports (LAMMPS: −Σ ``stress/atom``, pair part). For a packing in static equilibrium
+  between two walls it equals the wall force per wall length (area in 3D) along the
+  compression axis: σ̄_yy = F_wall / L (3D: σ̄_zz = F_wall / (L_x L_y))
+  (:func:`packing_stress` reports both).
 * **Fabric** R = (1/N_c) Σ_c n_c ⊗ n_c (trace 1) over disc–disc contacts. Its
   anisotropy is a = d (λ_max − λ_min): 0 for isotropic normals, d for all normals
   parallel; in 2D it is Rothenburg & Bathurst's a of E(θ) = [1 + a cos 2(θ − θ_a)]/2π.
@@ -51,10 +59,10 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from gnet.network import WALL_KINDS, ForceNetwork
+from gnet.network import BOUNDARY_KINDS, SURFACE_KINDS, WALL_KINDS, ForceNetwork, NodeKind
 
 __all__ = ["Contacts", "contacts", "fabric", "force_chains", "moments", "packing_stress",
-           "stress"]
+           "stress", "stress_volume", "wall_forces"]
 
 _AXES = "xyz"
 
@@ -74,9 +82,12 @@ class Contacts(NamedTuple):
         |branch| (> 0).
     arm : (E,) float
         Distance from i's centre to the contact point along the normal: (|d|² + a_i² −
-        a_j²)/(2|d|) between two particles, |d| from a particle to a wall, 0 from a wall.
+        a_j²)/(2|d|) between two particles (wall particles included), |d| from a particle
+        to a flat wall or a geometric wall's contact point (the node sits on the wall
+        surface), 0 from either.
     wall : (N,) bool
-        The wall nodes.
+        The nodes that are no particle of the packing: the flat wall nodes and the wall
+        particles (:data:`~gnet.network.BOUNDARY_KINDS`).
     """
 
     branch: np.ndarray
@@ -102,12 +113,12 @@ def contacts(net: ForceNetwork) -> Contacts:
         raise ValueError(f"net: contact {e} joins two particles at the same position; its "
                          "normal is undefined")
     n = d / length[:, None]
-    wall = np.isin(net.kind, WALL_KINDS) if net.kind is not None else np.zeros(net.n_nodes, bool)
+    flat = np.isin(net.kind, SURFACE_KINDS)
     a = np.where(np.isfinite(net.radius), net.radius, 0.0)
     ai, aj = a[net.i], a[net.j]
-    wi, wj = wall[net.i], wall[net.j]
+    wi, wj = flat[net.i], flat[net.j]
     s_i = np.where(wj, length, np.where(wi, 0.0, (length ** 2 + ai ** 2 - aj ** 2) / (2 * length)))
-    return Contacts(d, n, length, s_i, wall)
+    return Contacts(d, n, length, s_i, np.isin(net.kind, BOUNDARY_KINDS))
 
 
 def _contacts_of(net: ForceNetwork, geometry) -> Contacts:
@@ -123,28 +134,66 @@ def _contacts_of(net: ForceNetwork, geometry) -> Contacts:
     return geometry
 
 
-def _wall_area(net: ForceNetwork) -> float | None:
-    """The area of a wall: the product of the periodic lengths of the in-plane directions
-    (2D: the periodic width ``box_x``); None unless every in-plane direction is periodic."""
-    box = net.box[list(net.plane_axes)]
+def _box_lengths(net: ForceNetwork) -> np.ndarray | None:
+    """The (d,) lengths of the box the file states (``meta["box_bounds"]``, (lo, hi) per
+    direction), or None."""
+    bounds = net.meta.get("box_bounds")
+    if bounds is None:
+        return None
+    b = np.asarray(bounds, dtype=float).reshape(-1, 2)[: net.dim]
+    length = b[:, 1] - b[:, 0]
+    if length.shape != (net.dim,) or not (np.isfinite(length).all() and (length > 0).all()):
+        return None
+    return length
+
+
+def _wall_area(net: ForceNetwork) -> tuple[float | None, str]:
+    """The area of a wall (2D: a length) and where it came from: the product of the
+    periodic lengths of the in-plane directions ("periodic"), else of the in-plane lengths
+    of the box the file states ("box"), else (None, "none")."""
+    plane = list(net.plane_axes)
+    box = net.box[plane]
     if not np.isfinite(box).all():
-        return None
-    return float(box[0]) if box.size == 1 else float(np.prod(box))
+        stated = _box_lengths(net)
+        if stated is None:
+            return None, "none"
+        box = stated[plane]
+        return float(np.prod(box)), "box"
+    return float(np.prod(box)), "periodic"
 
 
-def _packing_volume(net: ForceNetwork) -> float | None:
-    """Wall area × wall gap of a wall packing periodic in every in-plane direction (2D:
-    periodic width × gap), else None."""
-    area = _wall_area(net)
-    if net.kind is None or area is None:
-        return None
-    from gnet.network import NodeKind
-
+def _wall_nodes(net: ForceNetwork):
+    """The (top, bottom) flat wall nodes of a packing network, or None."""
     top = np.flatnonzero(net.kind == NodeKind.TOP_WALL)
     bottom = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
     if top.size != 1 or bottom.size != 1:
         return None
-    return float(area * (net.pos[bottom[0], net.axis] - net.pos[top[0], net.axis]))
+    return int(top[0]), int(bottom[0])
+
+
+def stress_volume(net: ForceNetwork) -> tuple[float | None, str]:
+    """The volume (area in 2D) of a packing for its mean stress, and how it was measured.
+
+    * ``"walls"``: wall area × gap between the two flat walls, when every in-plane
+      direction is periodic and the floor carries contacts (``"walls, free surface"``
+      when the lid carries none: the reader placed it one radius above the highest
+      particle);
+    * ``"box"``: else the box the file states (``meta["box_bounds"]``, LAMMPS dumps);
+    * ``(None, why)`` when neither is known (pass ``packing_volume=`` to the mechanics).
+    """
+    area, area_from = _wall_area(net)
+    walls = _wall_nodes(net)
+    if area_from == "periodic" and walls is not None:
+        top, bottom = walls
+        touches = [bool(((net.i == w) | (net.j == w)).any()) for w in walls]
+        gap = float(net.pos[bottom, net.axis] - net.pos[top, net.axis])
+        if touches[1] and gap > 0:
+            return area * gap, "walls" if touches[0] else "walls, free surface"
+    box = _box_lengths(net)
+    if box is not None:
+        return float(np.prod(box)), "box"
+    return None, ("this network has no periodic width with a floor to measure the volume "
+                  "from, and the file states no box")
 
 
 def moments(net: ForceNetwork, geometry: Contacts | None = None) -> np.ndarray:
@@ -170,8 +219,9 @@ def moments(net: ForceNetwork, geometry: Contacts | None = None) -> np.ndarray:
 
 def _moments_of(net: ForceNetwork, W) -> tuple[np.ndarray, np.ndarray]:
     """``(W, wall)``: ``W`` checked as the (N, d, d) :func:`moments` of ``net`` (computed
-    when None) and the wall mask."""
-    wall = np.isin(net.kind, WALL_KINDS) if net.kind is not None else np.zeros(net.n_nodes, bool)
+    when None) and the mask of the nodes that are no particle (flat walls, wall
+    particles)."""
+    wall = np.isin(net.kind, BOUNDARY_KINDS)
     if W is None:
         return moments(net), wall
     shape = (net.n_nodes, net.dim, net.dim)
@@ -189,19 +239,21 @@ def _symmetric(sig: np.ndarray):
     return sym, skew
 
 
-def _volumes(net: ForceNetwork, volume, packing_volume, wall) -> np.ndarray:
+def _volumes(net: ForceNetwork, volume, given, wall) -> np.ndarray:
+    """The (N,) volumes V_i of ``volume`` (module docstring), 0 for the boundary nodes
+    ``wall``; ``given``: the packing volume, measured when None."""
     dim = net.pos.shape[1]
     a = np.where(wall, 0.0, net.radius)
+    total = given if given is not None else stress_volume(net)[0]
     if volume == "auto":
-        volume = "packing" if (packing_volume or _packing_volume(net)) else "particle"
+        volume = "packing" if total else "particle"
     if volume == "particle":
         unit = np.pi if dim == 2 else 4 * np.pi / 3
         return unit * a ** dim
     if volume == "packing":
-        total = packing_volume if packing_volume is not None else _packing_volume(net)
         if total is None:
             raise ValueError("volume: 'packing' needs the packing volume; this network has "
-                             "no periodic width and walls to take it from: pass "
+                             "no periodic width and walls to take it from and no box: pass "
                              "packing_volume=, or volume='particle'")
         if not (np.isfinite(total) and total > 0):
             raise ValueError(f"packing_volume: expected a finite number > 0, got {total!r}")
@@ -271,46 +323,136 @@ def stress(net: ForceNetwork, *, volume: str = "auto", packing_volume: float | N
 
 def packing_stress(net: ForceNetwork, *, packing_volume: float | None = None,
                    moments: np.ndarray | None = None) -> pd.DataFrame:
-    """The packing-average stress σ̄ = (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, one row.
+    """The packing-average stress σ̄ = (1/V) Σ_c |d_c| n_c ⊗ F_c, one row.
 
-    With tangential forces (``net.ft``) it is (1/V) Σ_c |d_c| n_c ⊗ (f_c n_c − ft_c)
-    (wall contacts: the particle's term), reported by its symmetric part, and ``s_skew``
-    gives the size of the antisymmetric part (module docstring).
+    The sum runs over every contact (2D: V an area), wall particles included: a wall made
+    of particles (kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`) keeps its branch
+    vectors and whole forces, so that σ̄ V is the simulator's contact virial Σ_c d_c ⊗
+    F_c (LAMMPS: −Σ ``stress/atom`` over all atoms, pair part). With normal forces only
+    it is (1/V) Σ_c f_c |d_c| n_c ⊗ n_c, symmetric. With tangential forces (``net.ft``),
+    F_c = f_c n_c − ft_c, and the components are those of the tensor itself:
+    ``s_xy`` = σ̄_xy = (1/V) Σ_c (d_c)_x (F_c)_y (LAMMPS's order of xy, xz, yz) and
+    ``s_yx`` (``s_zx``, ``s_zy``) the transposed ones; ``s_skew`` gives the size of the
+    antisymmetric part (module docstring): the contact torque on particles that are not
+    at rest, or on wall particles that are held.
 
     Columns: the components ``s_xx``, ``s_xy``, ``s_yy`` (…), ``pressure`` (tr σ̄ / d),
-    ``deviator`` (σ̄_1 − σ̄_d, the principal stress difference), ``volume`` and, for a
-    wall packing, ``wall_stress``: the mean of the forces on the two walls divided by
-    the periodic width (the value σ̄_yy must equal in static equilibrium) and
-    ``wall_imbalance`` (|F_top − F_bottom| / mean). ``moments``: :func:`moments` of
-    ``net``, shared with :func:`stress` (computed when not given).
+    ``deviator`` (σ̄_1 − σ̄_d of the symmetric part), ``volume`` and ``volume_from`` (how
+    V was found: "given", or :func:`stress_volume`), and the walls (:func:`wall_forces`):
+    ``wall_stress_floor``, ``wall_stress_lid`` (the force on each along the axis over
+    ``wall_area``; NaN for a wall without contacts), ``wall_stress_sides`` (the normal
+    force on the side walls over their area, from the box), ``wall_stress`` (the mean of
+    floor and lid over the
+    walls that carry contacts: the value σ̄ along the axis must equal in static
+    equilibrium between two walls) and ``wall_imbalance`` (|F_lid − F_floor| / mean,
+    with both walls). ``moments``: :func:`moments` of ``net``, shared with
+    :func:`stress` (computed when not given).
     """
-    W, wall = _moments_of(net, moments)
-    V = packing_volume if packing_volume is not None else _packing_volume(net)
+    W, _ = _moments_of(net, moments)
+    V, how = (packing_volume, "given") if packing_volume is not None else stress_volume(net)
     if V is None:
-        raise ValueError("packing_volume: this network has no periodic width and walls to "
-                         "take the packing volume from; pass packing_volume=")
+        raise ValueError(f"packing_volume: {how}; pass packing_volume=")
     if not (np.isfinite(V) and V > 0):
         raise ValueError(f"packing_volume: expected a finite number > 0, got {V!r}")
-    sig = W[~wall].sum(axis=0) / V
-    if net.ft is not None:
-        sig, skew = _symmetric(sig)
+    sig = W.sum(axis=0) / V
+    sym, skew = _symmetric(sig)
     dim = sig.shape[0]
-    eig = np.linalg.eigvalsh(sig)[::-1]
+    eig = np.linalg.eigvalsh(sym)[::-1]
     row = {}
     for p in range(dim):
         for q in range(p, dim):
             row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
     if net.ft is not None:
+        for p in range(dim):
+            for q in range(p):
+                row[f"s_{_AXES[p]}{_AXES[q]}"] = sig[p, q]
         row["s_skew"] = float(skew)
-    row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V)
-    walls = np.flatnonzero(wall)
-    area = _wall_area(net)
-    if walls.size == 2 and area is not None:
-        on = [net.force[(net.i == w) | (net.j == w)].sum() for w in walls]
-        mean = 0.5 * (on[0] + on[1])
-        row["wall_stress"] = mean / area
-        row["wall_imbalance"] = abs(on[0] - on[1]) / mean if mean > 0 else np.nan
+    row.update(pressure=np.trace(sig) / dim, deviator=eig[0] - eig[-1], volume=V,
+               volume_from=how)
+    row.update(_wall_stress(net))
     return pd.DataFrame([row])
+
+
+def _edge_walls(net: ForceNetwork, g: Contacts) -> tuple[np.ndarray, np.ndarray]:
+    """Per edge, the wall it touches (0 none, 1 floor, 2 lid, 3 sides) and which end is
+    the wall's (True: j). A flat node is its wall; wall particles below the median height
+    of the packing's particles are the floor's, the others the lid's; a geometric wall's
+    contact point (``WALL_POINT``) is the floor's or the lid's when the branch vector to it
+    is within 60° of the axis (down or up), else a side wall's."""
+    kind, ax = net.kind, net.axis
+    part = ~g.wall
+    mid = np.median(net.pos[part, ax]) if part.any() else 0.0
+    node = np.zeros(net.n_nodes, np.int8)
+    node[kind == NodeKind.BOTTOM_WALL] = 1
+    node[kind == NodeKind.TOP_WALL] = 2
+    wp = kind == NodeKind.WALL_PARTICLE
+    node[wp] = np.where(net.pos[wp, ax] > mid, 1, 2)
+    at_j = g.wall[net.j] & ~g.wall[net.i]
+    at_i = g.wall[net.i] & ~g.wall[net.j]
+    which = np.where(at_j, node[net.j], np.where(at_i, node[net.i], 0))
+    point = np.where(at_j, kind[net.j], kind[net.i]) == NodeKind.WALL_POINT
+    towards = np.where(at_j, 1.0, -1.0) * g.normal[:, ax]  # from the particle to the point
+    which = np.where(point & (at_i | at_j),
+                     np.where(towards >= 0.5, 1, np.where(towards <= -0.5, 2, 3)), which)
+    return which, at_j
+
+
+def wall_forces(net: ForceNetwork) -> dict:
+    """The walls' loads: ``{"floor" | "lid" | "sides": {"force", "contacts", "vector"}}``.
+
+    ``force`` is the force on the wall along its normal, compressive positive (pushing it
+    outwards): along the axis for the floor and the lid, the contacts' normal forces for
+    the side walls; ``vector`` the (d,) total force on that wall; ``contacts`` how many
+    contacts it has. A wall is its flat node (kind ``BOTTOM_WALL``, ``TOP_WALL``: the
+    contact's normal force), its wall particles in the mechanics view of a wall made of
+    particles (the axis part of the whole force on them), or the contact points of a
+    geometric wall (``WALL_POINT``; :func:`_edge_walls` sorts them)."""
+    g = contacts(net)
+    F_i = -net.force[:, None] * g.normal
+    if net.ft is not None:
+        F_i = F_i + net.ft
+    which, at_j = _edge_walls(net, g)
+    on_wall = np.where(at_j[:, None], -F_i, F_i)
+    flat = np.isin(net.kind[np.where(at_j, net.j, net.i)], WALL_KINDS)
+    ax = net.axis
+    out = {}
+    for code, name, sign in ((1, "floor", 1.0), (2, "lid", -1.0), (3, "sides", 0.0)):
+        e = which == code
+        along = net.force if code == 3 else np.where(flat, net.force, sign * on_wall[:, ax])
+        out[name] = {"force": float(along[e].sum()), "contacts": int(e.sum()),
+                     "vector": on_wall[e].sum(axis=0)}
+    return out
+
+
+def _side_area(net: ForceNetwork) -> float | None:
+    """The area of the side walls (2D: their length): 2 V / L_k summed over the in-plane
+    directions k that are not periodic, V and L from the box the file states."""
+    box = _box_lengths(net)
+    if box is None:
+        return None
+    closed = [k for k in net.plane_axes if net.box[k] is None or not np.isfinite(net.box[k])]
+    return float(sum(2 * np.prod(box) / box[k] for k in closed)) if closed else None
+
+
+def _wall_stress(net: ForceNetwork) -> dict:
+    """The ``wall_*`` columns of :func:`packing_stress`."""
+    area, _ = _wall_area(net)
+    forces = wall_forces(net)
+    row = {"wall_area": np.nan if area is None else area}
+    loaded = []
+    for name in ("floor", "lid"):
+        total, count = forces[name]["force"], forces[name]["contacts"]
+        row[f"wall_stress_{name}"] = total / area if (count and area) else np.nan
+        if count:
+            loaded.append(total)
+    sides = _side_area(net)
+    count = forces["sides"]["contacts"]
+    row["wall_stress_sides"] = forces["sides"]["force"] / sides if (count and sides) else np.nan
+    mean = float(np.mean(loaded)) if loaded else np.nan
+    row["wall_stress"] = mean / area if (loaded and area) else np.nan
+    row["wall_imbalance"] = (abs(loaded[0] - loaded[1]) / mean if len(loaded) == 2 and mean > 0
+                             else np.nan)
+    return row
 
 
 def fabric(net: ForceNetwork, *, include_walls: bool = False,

@@ -73,8 +73,10 @@ def register(subparsers) -> None:
     p.add_argument("--friction", choices=("auto", "yes", "no"), default="auto",
                    help="rattler rule: 'no' = frictionless, a disc needs d+1 = 3 force-bearing "
                    "contacts; 'yes' = frictional, 2; 'auto' (default): from the packing's "
-                   "metadata ('friction' or 'mu'), else its tangential forces, else frictionless; the rule is "
-                   "recorded in packings.csv (min_contacts, rattler_rule)")
+                   "metadata ('friction' or 'mu'), else its tangential forces; a file without "
+                   "them leaves friction unknown (never assumed): said at run time, and a rule "
+                   "that depends on it needs yes or no. Recorded in packings.csv (friction, "
+                   "min_contacts, rattler_rule)")
     p.add_argument("--min-contacts", type=int, default=None,
                    help="set the rattler rule directly: fewer force-bearing contacts make a "
                    "rattler (overrides --friction)")
@@ -90,7 +92,10 @@ def register(subparsers) -> None:
                    help="also solve the scalar model on each contact graph (*_scalar tables)")
     p.add_argument("--mechanics", action="store_true",
                    help="also the Love-Weber stress, fabric and force chains (Peters et al. "
-                   "2005) of each packing: s_* and chain columns in particles.csv, stress_*, "
+                   "2005) of each packing, on the true wall geometry (wall particles of "
+                   "--wall-types or --fixed-as-wall kept as particles, fix wall/gran side walls "
+                   "kept): s_* and chain columns in particles.csv, stress_* (with "
+                   "stress_volume, stress_volume_from), wall_stress_* (floor, lid, sides), "
                    "fabric_*, chain columns in packings.csv, chains.csv, chains.png")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true",
@@ -308,6 +313,7 @@ def run(args) -> int:
     from gnet.analysis.packing import packing_tables
     from gnet.io import read_packing, write_table
     from gnet.io.policies import parse_gap_tolerance
+    from gnet.runs import has_wall_particles
 
     if args.min_contacts is not None and args.min_contacts < 1:
         raise ValueError(f"--min-contacts: expected an integer >= 1, got {args.min_contacts}")
@@ -326,17 +332,24 @@ def run(args) -> int:
     if args.frames is not None:
         raise ValueError("--frames: selects the frames of one run: give one PATH of a LAMMPS, "
                          "MercuryDPM or PeGS2 run (without --pressure-from)")
-    nets, pressures = [], []
+    nets, views, pressures = [], [], []
     from tqdm import tqdm
 
+    def read(path, **more):
+        return read_packing(path, args.format, contacts=args.contacts, down=args.down,
+                            gap_tolerance=gap, negative_forces=args.negative_forces,
+                            **opts, **more)
+
     for path in tqdm(paths, desc="reading", unit="packing", disable=len(paths) < 2):
-        net = read_packing(path, args.format, contacts=args.contacts, down=args.down,
-                           gap_tolerance=gap, negative_forces=args.negative_forces, **opts)
+        net = read(path)
         nets.append(net)
+        # the mechanics see a wall made of particles as its particles, F and q as flat
+        views.append(read(path, walls="particles")
+                     if args.mechanics and has_wall_particles(net) else net)
         pressures.append(_pressure(net, path, args.pressure_from))
     labels = _labels(paths)
     tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
-                            labels=labels, **_analysis(args))
+                            labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format

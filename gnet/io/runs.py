@@ -406,7 +406,8 @@ def _reader_options(fmt: str, options: dict) -> dict:
     if options.get("down") is None:
         options.pop("down", None)
     if fmt == "lammps":
-        check_dimension(options.get("dimension", "auto"), options.get("down"))
+        check_dimension(options.get("dimension", "auto"), options.get("down"),
+                        options.get("walls", "flat"))
         return dict(options, policy=policy)
     return dict(options, gap_tolerance=policy.gap_tolerance,
                 negative_forces=policy.negative_forces)

@@ -78,9 +78,10 @@ _GZIP_MAGIC = b"\x1f\x8b"
 
 @dataclass(frozen=True, eq=False)
 class SnapshotIndex:
-    """Where every complete snapshot of one LAMMPS dump file lies.
+    """Where every complete snapshot of one LAMMPS dump file lies (K snapshots, in file
+    order: the per-snapshot arrays have length K).
 
-    Attributes (K snapshots, in file order)
+    Attributes
     ----------
     path : Path
         The file.

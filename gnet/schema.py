@@ -580,8 +580,9 @@ _TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), Tabl
     "--mechanics); the counts of a frame not analysed are empty",
     tuple(map(_frames_column, ("frame status reason N N_C Z rattlers wall_force_bottom "
                                "wall_force_top mean_fn var_fn var_F tensile_fraction").split())),
-    tuple(map(_frames_column, ("stress_xx stress_xy stress_xz stress_yy stress_yz stress_zz "
-                               "stress_pressure chains chain_fraction chain_load_fraction").split())),
+    tuple(map(_frames_column, (
+        "stress_xx stress_xy stress_xz stress_yy stress_yz stress_zz stress_pressure chains "
+        "chain_fraction chain_load_fraction").split())),
     (("frame", _TIME), ("frame", _TIMESTEP),
      ("tensile_fraction", Column("contact_pairs", "int", "1", "force-bearing contacts by "
                                  "particle-id pair (gnet.analysis.trajectory; several edges of "

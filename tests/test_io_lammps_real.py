@@ -310,7 +310,8 @@ compute pl all property/local patom1 patom2 cutoff radius
 compute pf all pair/local force dx dy dist cutoff radius
 dump atoms all custom 1 particles.dump id type x y radius
 dump local all local 1 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]
-dump_modify local colname 1 patom1 colname 2 patom2 colname 3 force colname 4 dx colname 5 dy colname 6 dist
+dump_modify local colname 1 patom1 colname 2 patom2 colname 3 force &
+  colname 4 dx colname 5 dy colname 6 dist
 run 0
 undump atoms
 undump local
@@ -357,7 +358,8 @@ def test_real_lammps_run_is_analysed(tmp_path):
     out = tmp_path / "out"
     res = subprocess.run([sys.executable, "-m", "gnet", "analyze", str(run), "--wall-types", "2",
                           "--min-contacts", "2", "--out", str(out)],
-                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+                         capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert res.returncode == 0, res.stderr
     table = pd.read_csv(out / "packings.csv")
     assert table["N"].iloc[0] == len(grains)

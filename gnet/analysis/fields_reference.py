@@ -2,7 +2,8 @@
 
 Every item (particle or contact segment) is evaluated at every grid point and at its
 every image in each periodic direction that a kernel reaches, vectorised over the grid,
-with scipy's erf; the numba kernels of :mod:`gnet.analysis.fields` visit only the cells within the cutoff.
+with scipy's erf; the numba kernels of :mod:`gnet.analysis.fields` visit only the cells
+within the cutoff.
 """
 
 from __future__ import annotations

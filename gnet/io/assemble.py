@@ -143,7 +143,8 @@ def check_walls(path, walls_path, ids, y, wall_y, lines, down):
         k = int(out[0])
         raise FileFormatError(path, f"particle {int(ids[k])} has its centre at {c} = {s * y[k]:g}, "
                               f"not between the top wall ({c} = {s * top:g}) and the bottom wall "
-                              f"({c} = {s * bottom:g}); {out.size} particle(s) lie outside the walls",
+                              f"({c} = {s * bottom:g}); {out.size} particle(s) lie outside the "
+                              "walls",
                               int(lines[k]))
 
 
@@ -309,9 +310,10 @@ def assemble(particles: ParticleTable, contacts: ContactTable, geometry: Geometr
         The file's ``down``, periodic box and wall positions (default ``Geometry()``).
     policy : ReadPolicy, optional
         The checked ``gap_tolerance`` and ``negative_forces`` (default ``ReadPolicy()``).
-        Whatever the policy, ``meta["negative_forces"]`` records ``policy``, ``count`` (rows with fn < 0,
-        after merging duplicate rows), ``share`` (Σ|fn| over them / Σ|fn| over all rows)
-        and ``min`` (the most negative fn), and a warning is logged when count > 0.
+        Whatever the policy, ``meta["negative_forces"]`` records ``policy``, ``count``
+        (rows with fn < 0, after merging duplicate rows), ``share`` (Σ|fn| over them /
+        Σ|fn| over all rows) and ``min`` (the most negative fn), and a warning is logged
+        when count > 0.
         "zero": such a force (and its tangential force) becomes 0 and the contact stays,
         touching but not force-bearing (it counts in N_C but not for the rattler rule,
         and no negative force reaches F or q); "drop": the row is removed; "error": the
@@ -385,7 +387,8 @@ def check_particles(particles: ParticleTable, down: str) -> ParticleTable:
         raise FileFormatError(path, "the packing has no particles")
     k = _first_bad(~(radius > 0) | ~np.isfinite(radius))
     if k is not None:
-        raise FileFormatError(path, f"particle {int(ids[k])} has radius {float(radius[k])!r}; radii "
+        raise FileFormatError(path, f"particle {int(ids[k])} has radius "
+                              f"{float(radius[k])!r}; radii "
                               "must be finite numbers > 0", int(lines[k]))
     k = _first_bad(~np.isfinite(pos).all(axis=1))
     if k is not None:
@@ -505,7 +508,8 @@ def merge_duplicates(m: MatchedContacts, duplicates: str, dim: int) -> MatchedCo
         s = np.where(m.ii == lo, 1.0, -1.0)[:, None]
         ft = ft.copy()
         ft[rep] = s[rep] * np.column_stack([
-            np.bincount(gid, weights=(s * m.ft)[key_order, k]) for k in range(dim)]) / count[:, None]
+            np.bincount(gid, weights=(s * m.ft)[key_order, k]) for k in range(dim)
+        ]) / count[:, None]
     keep = np.zeros(m.ci.size, bool)
     keep[rep] = True
     log.info("%s: %d duplicate contact row(s) merged", m.path, int((~keep).sum()))
@@ -576,7 +580,8 @@ def branch_vectors(m: MatchedContacts, radius, coord, period, ax: int) -> np.nda
             c = "xyz"[ax]
             others = " and ".join("xyz"[n] for n in range(dim) if n != ax)
             raise FileFormatError(m.path, f"contact crosses the periodic boundary in {c}; gnet "
-                                  f"networks are periodic in {others} only (give the packing walls, "
+                                  f"networks are periodic in {others} only (give the packing "
+                                  "walls, "
                                   f"or a box that is not periodic in {c})", int(m.lines[k]))
     if m.branch is not None:
         bd = m.branch[dd]

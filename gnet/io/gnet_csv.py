@@ -172,7 +172,8 @@ def read_gnet_tables(path, *, particle_columns=(), down=None, gap_tolerance=GAP_
     if dim == 3:
         info["dim"] = 3
     net = assemble(
-        ParticleTable(path=d / "particles.csv", ids=ids, pos=np.column_stack([p[k] for k in coords]),
+        ParticleTable(path=d / "particles.csv", ids=ids,
+                      pos=np.column_stack([p[k] for k in coords]),
                       radius=p["radius"], lines=plines),
         ContactTable(path=d / "contacts.csv", ci=ci, cj=cj, fn=c["fn"], lines=clines,
                      overlap=c["overlap"], branch=branch, ft=_tangential_columns(d, c, dim),
@@ -332,7 +333,8 @@ def _check_count(d: Path, meta: dict, key: str, name: str, rows: np.ndarray) -> 
     if want is None:
         return
     if isinstance(want, bool) or not isinstance(want, int) or want < 0:
-        raise FileFormatError(d / "meta.json", f"{key} must be a non-negative integer, got {want!r}")
+        raise FileFormatError(d / "meta.json",
+                              f"{key} must be a non-negative integer, got {want!r}")
     if rows.size != want:
         last = int(rows[-1]) if rows.size else 1
         raise FileFormatError(d / name, f"has {rows.size} row(s) but meta.json says {key} = "
@@ -368,10 +370,12 @@ def write_gnet_tables(particles: pd.DataFrame, contacts: pd.DataFrame, path, met
     for what, frame, first, allowed in (("particles", particles, first_p, None),
                                         ("contacts", contacts, CONTACT_COLUMNS, CONTACT_EXTRAS)):
         if not isinstance(frame, pd.DataFrame):
-            raise TypeError(f"write_gnet_tables: {what} must be a DataFrame, got {type(frame).__name__}")
+            raise TypeError(f"write_gnet_tables: {what} must be a DataFrame, got "
+                            f"{type(frame).__name__}")
         cols = list(frame.columns)
         if tuple(cols[:len(first)]) != first:
-            raise ValueError(f"write_gnet_tables: {what} must start with the columns {list(first)}, "
+            raise ValueError(f"write_gnet_tables: {what} must start with the columns "
+                             f"{list(first)}, "
                              f"has {cols}")
         if allowed is not None and any(c not in allowed for c in cols[len(first):]):
             raise ValueError(f"write_gnet_tables: {what} columns after {list(first)} must be among "

@@ -350,7 +350,8 @@ LAMMPS input (2D, atom_style sphere, a granular pair style), before the run that
   compute     pf all pair/local force dx dy dist cutoff radius
   dump        atoms all custom 1000 particles.dump id type x y radius
   dump        local all local 1000 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4]
-  dump_modify local colname 1 patom1 colname 2 patom2 colname 3 force colname 4 dx colname 5 dy colname 6 dist
+  dump_modify local colname 1 patom1 colname 2 patom2 colname 3 force &
+              colname 4 dx colname 5 dy colname 6 dist
   (versions that refuse 'dx dy': compute pf all pair/local fx fy cutoff radius, and
    colname 3 fx colname 4 fy; versions without colname: --local-columns i,j,fn,dx,dy,dist)
 Walls made of particles of their own type (here 2):
@@ -361,7 +362,8 @@ f_floor[1] f_floor[2] f_floor[3] f_floor[5] f_floor[6] to the atoms dump:
 3D (spheres, gravity along -z; walls from particles of their own type):
   compute     pf all pair/local force dx dy dz dist cutoff radius
   dump        atoms all custom 1000 particles.dump id type x y z radius
-  dump        local all local 1000 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] c_pf[3] c_pf[4] c_pf[5]
+  dump        local all local 1000 contacts.local c_pl[1] c_pl[2] c_pf[1] c_pf[2] &
+              c_pf[3] c_pf[4] c_pf[5]
   gnet analyze RUNDIR --wall-types 2 --local-columns i,j,fn,dx,dy,dz,dist --out results
 Friction (gran/* pair styles): the tangential force on patom1 is pair/local p1 p2 p3:
   compute     pt all pair/local p1 p2 p3 cutoff radius
@@ -768,7 +770,8 @@ def parse_particles(path, lines: list[str], snap: dict, *, dimension="auto", dow
         _column(path, cols, head, "type")
     return DumpParticles(
         path=path, ids=ids, pos=np.column_stack(xy[:dim]), radius=radius, lines=plines,
-        types=types, wall_types=wall_types, is_wall=_wall_atoms(path, types, wall_types, head, ids.size),
+        types=types, wall_types=wall_types,
+        is_wall=_wall_atoms(path, types, wall_types, head, ids.size),
         bounds=bounds, periodic=[f == "pp" for f in snap["flags"][:dim]], columns=cols,
         data=data, header_line=head, dim=dim, down=down)
 
@@ -1085,7 +1088,8 @@ def write_lammps(net: ForceNetwork, path, contacts, *, timestep: int = 0) -> tup
     ylo, yhi = float((ay_ - ar).min()), float((ay_ + ar).max())
     flags = "pp ff pp" if net.box_x is not None else "ff ff pp"
     lines = [f"ITEM: TIMESTEP\n{int(timestep)}\nITEM: NUMBER OF ATOMS\n{ids.size}\n"
-             f"ITEM: BOX BOUNDS {flags}\n{x0:.17g} {x0 + box:.17g}\n{ylo:.17g} {yhi:.17g}\n-0.5 0.5\n"
+             f"ITEM: BOX BOUNDS {flags}\n{x0:.17g} {x0 + box:.17g}\n"
+             f"{ylo:.17g} {yhi:.17g}\n-0.5 0.5\n"
              "ITEM: ATOMS id type x y z radius\n"]
     lines += [f"{k} {t} {xx:.17g} {yy:.17g} 0 {rr:.17g}\n" for k, t, xx, yy, rr in
               zip(ids, types, ax_, ay_, ar)]

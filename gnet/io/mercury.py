@@ -38,9 +38,9 @@ Choices
   points along −y in 2D drivers, −z in 3D ones). In 3D the letter names the axis.
 * A wall contact belongs to the bottom wall when its contact point lies below the
   particle's centre by more than half a radius along the axis (in gnet's axis-down
-  frame), to the top wall when above; contacts with side walls (contact point level with the centre) are dropped
-  and counted in ``meta["side_wall_contacts_dropped"]``. Each wall's node sits at the
-  mean height of its contact points.
+  frame), to the top wall when above; contacts with side walls (contact point level with
+  the centre) are dropped and counted in ``meta["side_wall_contacts_dropped"]``. Each
+  wall's node sits at the mean height of its contact points.
 * Fixed particles stay discs unless ``fixed_as_wall=True``: then they are removed, and
   every contact with one becomes a contact with the bottom wall (the top wall for fixed
   particles above the median height of the mobile ones) carrying the vertical component
@@ -611,7 +611,8 @@ def write_mercury(net: ForceNetwork, path, contacts=None, *, time: float = 0.0) 
     walls = net.pos[~disc, 1]
     ymin, ymax = float(-walls.max()) if walls.size else float((y - r).min()), \
         float(-walls.min()) if walls.size else float((y + r).max())
-    xmin, xmax = (0.0, net.box_x) if net.box_x is not None else (float((x - r).min()), float((x + r).max()))
+    xmin, xmax = ((0.0, net.box_x) if net.box_x is not None
+                  else (float((x - r).min()), float((x + r).max())))
     g = "{:.17g}".format
     head = f"{nd} {g(time)} {g(xmin)} {g(ymin)} {g(xmax)} {g(ymax)} \n"
     body = [f"{g(a)} {g(b)} 0 0 {g(c)} 0 0 0\n" for a, b, c in zip(x, y, r)]
@@ -628,7 +629,8 @@ def write_mercury(net: ForceNetwork, path, contacts=None, *, time: float = 0.0) 
         length = float(np.hypot(d[e, 0], d[e, 1])) or 1.0
         n = d[e] / length  # from i towards j
         cx, cy = x[i] + n[0] * (r[i] - dl / 2), y[i] + n[1] * (r[i] - dl / 2)
-        pairs = ((i, j, 1.0), (j, i, -1.0)) if disc[j] else ((i, -1 if net.kind[j] == 4 else -2, 1.0),)
+        pairs = (((i, j, 1.0), (j, i, -1.0)) if disc[j]
+                 else ((i, -1 if net.kind[j] == 4 else -2, 1.0),))
         for p, q, s in pairs:
             rows.append(f"{g(time)} {p} {q} {g(cx)} {g(cy)} 0 {g(dl)} 0 {g(f)} "
                         f"{_fstat_tangent(net, e, i, s, disc[j])} {g(s * n[0])} {g(s * n[1])} "

@@ -262,7 +262,8 @@ def _contact_ends(adjacency, c, clines):
     ci, cj = np.where(swap, cj, ci), np.where(swap, ci, cj)
     bad = np.flatnonzero(ci == -1)
     if bad.size:
-        raise FileFormatError(adjacency, "contact between two walls (both ids -1)", int(clines[bad[0]]))
+        raise FileFormatError(adjacency, "contact between two walls (both ids -1)",
+                              int(clines[bad[0]]))
     bad = np.flatnonzero((cj < 0) & (cj != -1))
     if bad.size:
         raise FileFormatError(adjacency, f"id {int(cj[bad[0]])}: negative ids other than -1 (a "

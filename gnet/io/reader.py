@@ -33,7 +33,8 @@ def detect_format(path, contacts=None) -> str:
         files = sorted(f for f in p.iterdir() if f.is_file())
         if (p / "particles.csv").is_file():
             return "gnet"
-        if any(is_mercury_name(f, "fstat") for f in files) and any(is_mercury_name(f) for f in files):
+        if (any(is_mercury_name(f, "fstat") for f in files)
+                and any(is_mercury_name(f) for f in files)):
             return "mercury"
         kinds = {lammps_kind(f) for f in files}
         if "atoms" in kinds:

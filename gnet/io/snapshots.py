@@ -379,7 +379,8 @@ class _Builder:
         ints = {k: np.frombuffer(d[k], dtype=np.int64).copy() for k in _INT_FIELDS}
         return SnapshotIndex(path=self.path, kind=self.kind, gzip=is_gzip,
                              time=np.frombuffer(d["time"], dtype=float).copy(),
-                             bounds=np.frombuffer(d["bounds"], dtype=float).reshape(-1, 3, 2).copy(),
+                             bounds=np.frombuffer(d["bounds"], dtype=float)
+                             .reshape(-1, 3, 2).copy(),
                              flags=d["flags"], columns=d["columns"], dropped=self.dropped,
                              checkpoints=tuple(checkpoints), **ints)
 
@@ -730,7 +731,8 @@ def _show(timesteps: np.ndarray) -> str:
     ts = [int(t) for t in timesteps]
     if len(ts) <= 8:
         return ", ".join(map(str, ts))
-    return f"{', '.join(map(str, ts[:4]))}, ..., {', '.join(map(str, ts[-3:]))} ({len(ts)} snapshots)"
+    head, tail = ", ".join(map(str, ts[:4])), ", ".join(map(str, ts[-3:]))
+    return f"{head}, ..., {tail} ({len(ts)} snapshots)"
 
 
 def select_frames(spec: str | None, timesteps) -> np.ndarray:

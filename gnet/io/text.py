@@ -127,7 +127,8 @@ def parse_block(path, lines: list[str], first_line: int, ncols, names) -> np.nda
     return values
 
 
-def parse_rows(path, numbered: list[tuple[int, str]], ncols, names) -> tuple[np.ndarray, np.ndarray]:
+def parse_rows(path, numbered: list[tuple[int, str]], ncols,
+               names) -> tuple[np.ndarray, np.ndarray]:
     """:func:`parse_block` for rows that are not consecutive in the file (comment lines in
     between): ``numbered`` holds (1-based line number, text) pairs. Returns the values
     and the line numbers. Every row must have the same number of fields."""
@@ -155,7 +156,8 @@ def integral(path, values: np.ndarray, what: str, line_numbers: np.ndarray) -> n
     ok = np.isfinite(v) & (v == np.round(v)) & (np.abs(v) < 2**53)
     if not ok.all():
         k = int(np.flatnonzero(~ok)[0])
-        raise FileFormatError(path, f"{what} {float(v[k])!r} is not an exact integer (ids printed as "
+        raise FileFormatError(path, f"{what} {float(v[k])!r} is not an exact integer (ids "
+                              "printed as "
                               "floats must round to integers exactly)", int(line_numbers[k]))
     return v.astype(np.int64)
 

@@ -62,7 +62,8 @@ FRICTION = ("auto", "yes", "no")
 #: 0.1 (over particle–particle contacts: LAMMPS gran/hooke/history fixtures 0.12 in 2D,
 #: 0.18 in 3D; PeGS2 photoelastic discs 0.04–0.06); a frictionless code's printed ft are
 #: round-off (MercuryDPM real fixtures: 2e-10), and so are those left by projecting printed
-#: whole forces fx fy on printed normals (~1e-6 with 6 digits). The same 1e-3 bounds the round-off gnet.io removes
+#: whole forces fx fy on printed normals (~1e-6 with 6 digits). The same 1e-3 bounds the
+#: round-off gnet.io removes
 #: from ft along the normal.
 FRICTION_FT_RATIO = 1e-3
 

@@ -178,7 +178,8 @@ def _bins(samples, width, qty):
 
 
 def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
-                   min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5, r_max=20.0,
+                   min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5,
+                   r_max=20.0,
                    bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
                    scalar=False, mechanics=False, labels=None,
                    mechanics_nets=None) -> dict[str, pd.DataFrame]:

@@ -590,6 +590,32 @@ _TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), Tabl
      ("contact_pairs", Column("survival_next", "float", "1", "share of this frame's "
                               "contact_pairs still force-bearing in the next analysed frame "
                               "(NaN: the last frame, or no contact)")))))
+def _fields_table() -> Table:
+    """analyze/fields.csv: the columns of :meth:`gnet.analysis.fields.Fields.to_frame`
+    (2D: x, y and the xx, xy, yx, yy components; 3D adds z and the rest, placed)."""
+    says = {"s": "coarse-grained stress σ (contact + kinetic; compressive positive)",
+            "sc": "coarse-grained contact stress σ^c"}
+    def comp(prefix, pq):
+        return Column(f"{prefix}_{pq}", "float", "force / length^(d−1)",
+                      f"{says[prefix]}, component {pq} (axis down)")
+    columns = (COLUMNS["packing"],
+               Column("x", "float", "file length", "grid point (cell centre)"),
+               Column("y", "float", "file length", "grid point (cell centre)"),
+               Column("volume_fraction", "float", "1", "coarse-grained volume fraction"),
+               Column("density", "float", "mass / length^d", "coarse-grained mass density "
+                      "(masses: density 1 × particle volume)"))
+    columns += tuple(comp(pre, pq) for pre in ("s", "sc") for pq in ("xx", "xy", "yx", "yy"))
+    placed = [("y", Column("z", "float", "file length", "grid point (cell centre)"))]
+    for pre in ("s", "sc"):
+        placed += [(f"{pre}_xy", comp(pre, "xz")), (f"{pre}_yy", comp(pre, "yz")),
+                   (f"{pre}_yz", comp(pre, "zx")), (f"{pre}_zx", comp(pre, "zy")),
+                   (f"{pre}_zy", comp(pre, "zz"))]
+    return Table("analyze/fields.csv", "grid point of a packing's coarse-grained fields "
+                 "(gnet analyze --fields: gnet.analysis.fields.coarse_grain)", columns,
+                 placed=tuple(placed))
+
+
+_TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), _fields_table())
 #: Who writes the tables of each key prefix.
 WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
            "md": "gnet md", "analyze": "gnet analyze",

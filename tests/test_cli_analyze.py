@@ -458,3 +458,29 @@ def test_mechanics_without_a_volume_are_refused():
     boxed = col.replace(meta={"box_bounds": [[-1.0, 1.0], [0.0, 8.0]]})
     row = pk.packing_tables([boxed], friction="yes", mechanics=True)["packings"].iloc[0]
     assert (row["stress_volume"], row["stress_volume_from"]) == (16.0, "box")
+
+
+def test_fields_are_the_library_fields_of_the_packing(tmp_path, capsys):
+    """--fields writes gnet.analysis.fields.coarse_grain of the packing as read, one row per
+    grid point, and its figure; bad specs are refused before anything is read."""
+    from gnet.analysis.fields import coarse_grain
+    from gnet.io import read_packing
+
+    out = tmp_path / "f"
+    assert main(["analyze", str(DATA / "gnet" / "P1"), "--fields", "w=2,grid=1,kernel=lucy",
+                 "--out", str(out)]) == 0
+    got = pd.read_csv(out / "fields.csv")
+    ref = coarse_grain(read_packing(DATA / "gnet" / "P1"), w=2.0, grid=1.0,
+                       kernel="lucy").to_frame()
+    assert (got["packing"] == "P1").all() and len(got) == len(ref)
+    for col in ref.columns:
+        np.testing.assert_allclose(got[col], ref[col], rtol=1e-12, atol=1e-15)
+    assert (out / "fields.png").is_file()
+    for spec, message in [("w=2", r"give grid="), ("w=-1,grid=1", r"w= must be a finite"),
+                          ("w=2,grid=1,kernel=box", "kernel= is gaussian or lucy"),
+                          ("w=2,grid=1,width=3", r"expected w=WIDTH,grid=CELL"),
+                          ("w=x,grid=1", "w= must be a number")]:
+        assert main(["analyze", str(DATA / "gnet" / "P1"), "--fields", spec,
+                     "--out", str(tmp_path / "bad")]) == 2
+        assert re.search(message, capsys.readouterr().err), spec
+        assert not (tmp_path / "bad").exists()

@@ -27,7 +27,7 @@ RUNS = {
     "analyze-scalar": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--scalar-model",
                        "--no-figures"],
     "analyze-mechanics": ["analyze", str(ROOT / "data" / "gnet" / "P1"), "--mechanics",
-                          "--no-figures"],
+                          "--fields", "w=2,grid=2", "--no-figures"],
     "analyze-series": ["analyze", str(ROOT / "data" / "gnet" / "P1"),
                        str(ROOT / "data" / "gnet" / "P10"), "--pressure-from", "meta",
                        "--scalar-model", "--mechanics", "--no-figures"],
@@ -35,7 +35,8 @@ RUNS = {
                    "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures",
                    "--friction", "yes"],  # normal forces only: the run's mu = 0.5 is given
     "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
-                             "--periodic-x", "--periodic-y", "--mechanics", "--no-figures"],
+                             "--periodic-x", "--periodic-y", "--mechanics", "--fields",
+                             "w=0.5,grid=1", "--no-figures"],
     "analyze-run": ["analyze", str(ROOT / "data" / "lammps_real" / "run_2d"), "--frames",
                     "0:10000", "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist,tx,ty",
                     "--mechanics", "--no-figures", "--no-progress"],

@@ -97,6 +97,12 @@ def register(subparsers) -> None:
                    "kept): s_* and chain columns in particles.csv, stress_* (with "
                    "stress_volume, stress_volume_from), wall_stress_* (floor, lid, sides), "
                    "fabric_*, chain columns in packings.csv, chains.csv, chains.png")
+    p.add_argument("--fields", metavar="w=W,grid=G[,kernel=K]", default=None,
+                   help="coarse-grained fields (gnet.analysis.fields) of each packing, of the "
+                   "last frame of a run: kernel width w and cell size grid in the file's "
+                   "length units, kernel gaussian (default, cut at 3w) or lucy: "
+                   "fields.csv (or .parquet: density, volume fraction, contact stress on the "
+                   "grid) and fields.png (the stress along the axis and its depth profile)")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true",
                    help="write the tables only (no P_F.png, C_F.png, network.png)")
@@ -308,6 +314,15 @@ def _figures(tables, nets, labels, out: Path) -> None:
         save_figure(fig, out / "chains.png")
 
 
+def _check_options(args) -> None:
+    """The options checked before any file is read (``--fields`` parsed in place)."""
+    if args.min_contacts is not None and args.min_contacts < 1:
+        raise ValueError(f"--min-contacts: expected an integer >= 1, got {args.min_contacts}")
+    if args.j_max < 0 or args.k_max < 0:
+        raise ValueError("--j-max, --k-max: expected integers >= 0")
+    args.fields = None if args.fields is None else parse_fields(args.fields)
+
+
 def run(args) -> int:
     from gnet._files import ensure_out_dir
     from gnet.analysis.packing import packing_tables
@@ -315,10 +330,7 @@ def run(args) -> int:
     from gnet.io.policies import parse_gap_tolerance
     from gnet.runs import has_wall_particles
 
-    if args.min_contacts is not None and args.min_contacts < 1:
-        raise ValueError(f"--min-contacts: expected an integer >= 1, got {args.min_contacts}")
-    if args.j_max < 0 or args.k_max < 0:
-        raise ValueError("--j-max, --k-max: expected integers >= 0")
+    _check_options(args)
     paths = [Path(p) for p in args.paths]
     _unique_paths(paths)
     if args.contacts and len(paths) > 1:
@@ -357,6 +369,8 @@ def run(args) -> int:
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     if args.graphml:
         _graphml(tables, labels, nets, out)
+    if args.fields:
+        _write_fields(args.fields, nets, labels, out, suffix, figure=not args.no_figures)
     if not args.no_figures:
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
@@ -439,6 +453,8 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     net = source.read(source.frames[last])
     if args.graphml:
         _graphml(tables, [label], [net], out)
+    if args.fields:
+        _write_fields(args.fields, [net], [label], out, suffix, figure=not args.no_figures)
     if not args.no_figures:
         _frames_figure(frames, source.clock, out)
         _figures({k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df},
@@ -474,6 +490,89 @@ def _with_lifetimes(tables: dict, frames, source, done, *, chains: bool):
     if chains:
         tables["chain_persistence"] = traj["chain_persistence"]
     return tables, frames
+
+
+#: The keys of --fields and their defaults (None: required).
+FIELDS_KEYS = {"w": None, "grid": None, "kernel": "gaussian"}
+
+
+def parse_fields(text: str) -> dict:
+    """``--fields w=W,grid=G[,kernel=K]`` as the keywords of
+    :func:`gnet.analysis.fields.coarse_grain` (w, grid > 0 in the file's length units;
+    kernel gaussian or lucy), or a ValueError naming what is wrong."""
+    out = dict(FIELDS_KEYS)
+    for part in filter(None, (p.strip() for p in str(text).split(","))):
+        key, eq, value = part.partition("=")
+        key = key.strip()
+        if not eq or key not in FIELDS_KEYS:
+            raise ValueError(f"--fields: expected w=WIDTH,grid=CELL[,kernel=gaussian|lucy], "
+                             f"got {part!r} in {text!r}")
+        out[key] = value.strip()
+    missing = [k for k, v in out.items() if v is None]
+    if missing:
+        raise ValueError(f"--fields: give {' and '.join(f'{k}=' for k in missing)} (e.g. "
+                         "--fields w=0.5,grid=0.25: kernel width and cell size in the file's "
+                         "length units)")
+    for key in ("w", "grid"):
+        try:
+            out[key] = float(out[key])
+        except ValueError:
+            raise ValueError(f"--fields: {key}= must be a number, got {out[key]!r}") from None
+        if not out[key] > 0 or not np.isfinite(out[key]):
+            raise ValueError(f"--fields: {key}= must be a finite number > 0, got {out[key]!r}")
+    if out["kernel"] not in ("gaussian", "lucy"):
+        raise ValueError(f"--fields: kernel= is gaussian or lucy, got {out['kernel']!r}")
+    return out
+
+
+def _write_fields(spec: dict, nets, labels, out: Path, suffix: str, *, figure: bool) -> None:
+    """fields.csv (or .parquet): the coarse-grained fields of every packing, one row per
+    grid point with the packing's label in front; fields.png of the first packing."""
+    import pandas as pd
+
+    from gnet.analysis.fields import coarse_grain
+    from gnet.io import write_table
+
+    computed = [coarse_grain(net, **spec) for net in nets]
+    frames = []
+    for lab, f in zip(labels, computed):
+        df = f.to_frame()
+        df.insert(0, "packing", lab)
+        frames.append(df)
+    write_table(conform("analyze/fields.csv", pd.concat(frames, ignore_index=True)),
+                out / f"fields{suffix}")
+    if figure:
+        _fields_figure(computed[0], nets[0], labels[0], out)
+
+
+def _fields_figure(fields, net, label: str, out: Path) -> None:
+    """fields.png: σ along the compression axis on the grid (a 2D map; in 3D averaged over
+    y) and its depth profile."""
+    from matplotlib.figure import Figure
+
+    from gnet.plots import save_figure
+
+    ax_name = "xyz"[net.axis]
+    comp = f"s_{ax_name}{ax_name}"
+    df = fields.to_frame()
+    depth = fields.profile(net.axis)
+    fig = Figure(figsize=(10.0, 4.5), layout="constrained")
+    left, right = fig.subplots(1, 2, width_ratios=(2, 1))
+    mean = df.groupby(["x", ax_name], as_index=False)[comp].mean()
+    grid = mean.pivot(index=ax_name, columns="x", values=comp)
+    image = left.pcolormesh(grid.columns, grid.index, grid.to_numpy(), shading="nearest")
+    left.invert_yaxis()  # the axis points down
+    left.set_aspect("equal")
+    left.set_xlabel("x")
+    left.set_ylabel(f"{ax_name} (down)")
+    fig.colorbar(image, ax=left, label=f"σ_{ax_name}{ax_name}")
+    right.plot(depth[comp], depth[ax_name], marker=".")
+    right.invert_yaxis()
+    right.set_xlabel(f"σ_{ax_name}{ax_name} (mean over the plane)")
+    right.set_ylabel(f"{ax_name} (down)")
+    fig.suptitle(f"{label}: coarse-grained stress ({df.attrs.get('kernel', '')}, "
+                 f"w = {df.attrs.get('w', float('nan')):g})")
+    save_figure(fig, out / "fields.png")
 
 
 def _frames_figure(frames, clock: str, out: Path) -> None:

@@ -279,6 +279,15 @@ def as_network(q: np.ndarray, F: np.ndarray, *, net: ForceNetwork | None = None,
     return net.replace(stiffness=k, force=f, displacement=y, meta=m)
 
 
+def record(ss, index: int = 0, *, lx: int, ly: int, dist: str, q_width: float = 0.25) -> dict:
+    """One q-model lattice (:func:`propagate`, q drawn from ``ss``) as a
+    :func:`gnet.analysis.tables.lattice_record`: the :func:`gnet.ensemble.run` task of
+    ``gnet qmodel`` and ``gnet paper``."""
+    from gnet.analysis.tables import lattice_record
+
+    return lattice_record(propagate(lx, ly, dist=dist, q_width=q_width, seed=ss))
+
+
 def density(F) -> np.ndarray:
     """P(F) = 4F e^{−2F} of the 2-D q-model with q uniform on (0, 1) at F̄ = 1 (paper
     Sec. IV.A.1, Coppersmith et al. 1996), zero for F < 0."""

@@ -49,13 +49,6 @@ def cache_key(lx: int, ly: int, dist: str, q_width: float) -> dict:
             "qmodel": qmodel.VERSION, "record": RECORD_VERSION}
 
 
-def realization(ss, index: int = 0, *, lx: int, ly: int, dist: str, q_width: float) -> dict:
-    """One q-model lattice as a :func:`gnet.analysis.tables.lattice_record`."""
-    from gnet.analysis.tables import lattice_record
-
-    return lattice_record(qmodel.propagate(lx, ly, dist=dist, q_width=q_width, seed=ss))
-
-
 def main(args) -> int:
     from gnet.analysis.tables import lattice_tables
 
@@ -67,7 +60,7 @@ def main(args) -> int:
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     params = cache_key(lx, ly, args.dist, q_width)
-    task = functools.partial(realization, lx=lx, ly=ly, dist=args.dist, q_width=q_width)
+    task = functools.partial(qmodel.record, lx=lx, ly=ly, dist=args.dist, q_width=q_width)
     records = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,
                            progress=not args.no_progress, desc="q-model realizations")

@@ -110,7 +110,6 @@ from gnet.paper.parts import (
     PART_FUNCTIONS,
     PARTS,
     Context,
-    qmodel_record,
 )
 from gnet.paper.presets import PRESETS, Preset
 from gnet.paper.report import build_report, counts_text, verdict_counts
@@ -129,7 +128,7 @@ from gnet.seeds import SEED_SET_STRIDE
 
 __all__ = ["GAUSSIAN_Q_WIDTH", "PARTS", "PART_FUNCTIONS", "PRESETS", "Preset",
            "SEED_SET_STRIDE", "VERSION", "build_report", "counts_text", "load_tables",
-           "md_folder", "part_versions", "qmodel_record", "run", "verdict_counts",
+           "md_folder", "part_versions", "run", "verdict_counts",
            "write_tables"]
 
 

@@ -21,7 +21,7 @@ from gnet.seeds import MD_LAWS, seed_for, seed_set_root
 log = logging.getLogger(__name__)
 
 __all__ = ["COUNT_GROUPS", "GAUSSIAN_Q_WIDTH", "PARTS", "PART_FUNCTIONS", "Context",
-           "crossover_ensemble", "qmodel_key", "qmodel_record", "solved_qmodel"]
+           "crossover_ensemble", "qmodel_key", "solved_qmodel"]
 
 #: Layer groups whose per-realization histograms the lattice parts keep for the claims'
 #: noise estimates (:mod:`gnet.analysis.statistics`).
@@ -32,18 +32,8 @@ PARTS = ("elastic", "qmodel", "crossover", "md_linear", "md_hertz", "compare", "
 
 
 # ---------------------------------------------------------------------- tasks
-def qmodel_record(ss, index: int = 0, *, lx: int, ly: int, q_dist: str,
-                  q_width: float = 0.25) -> dict:
-    """One q-model lattice (:func:`gnet.qmodel.propagate`, q drawn from ``ss``) as a
-    :func:`gnet.analysis.tables.lattice_record` (the :func:`gnet.ensemble.run` task)."""
-    from gnet import qmodel
-    from gnet.analysis.tables import lattice_record
-
-    return lattice_record(qmodel.propagate(lx, ly, dist=q_dist, q_width=q_width, seed=ss))
-
-
 def qmodel_key(lx: int, ly: int, q_dist: str, q_width: float) -> dict:
-    """The key of the saved :func:`qmodel_record` realizations (:func:`gnet.ensemble.run`):
+    """The key of the saved :func:`gnet.qmodel.record` realizations (:func:`gnet.ensemble.run`):
     the parameters and the versions of the q-model's numbers and of the record."""
     from gnet import qmodel
     from gnet.analysis.tables import VERSION as RECORD_VERSION
@@ -198,7 +188,7 @@ def _qmodel(ctx: Context, seed: int) -> dict:
     per, fields = [], []
     for lx, r in p.qmodel:
         for q_dist in ("uniform", "gaussian"):
-            task = functools.partial(qmodel_record, lx=lx, ly=p.ly, q_dist=q_dist,
+            task = functools.partial(qmodel.record, lx=lx, ly=p.ly, dist=q_dist,
                                      q_width=GAUSSIAN_Q_WIDTH)
             key = qmodel_key(lx, p.ly, q_dist, GAUSSIAN_Q_WIDTH)
             ss = seed_for("qmodel", seed, qmodel.Q_DISTRIBUTIONS.index(q_dist))

@@ -20,7 +20,9 @@ out = Path(sys.argv[2]) if len(sys.argv) > 2 else Path("results") / "analyze_ext
 # particles are atom type 2. y points up in LAMMPS files: the reader flips it (down="-y").
 options = {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]}
 net = read_packing(path, **(options if "lammps" in str(path) else {}))
-tables = packing_tables([net], scalar=True)   # the scalar model on the same contact graph too
+# A file of normal forces does not say whether its run was frictional, and the rattler rule
+# depends on it: the sample is gnet's frictionless MD packing (data/README.md), say so.
+tables = packing_tables([net], scalar=True, friction="no")   # + the scalar model
 for name, df in tables.items():
     write_table(df, out / f"{name}.csv")
 print(tables["packings"][["N", "N_C", "Z", "Z_nr", "rattlers", "dR", "dS_MD"]]

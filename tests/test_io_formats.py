@@ -578,3 +578,30 @@ def test_lammps_fix_wall_contacts_with_wall_particles(tmp_path):
     assert wall_force == pytest.approx({(0, n): 0.3, (2, n + 1): 0.5})
     lid = ((net.i == 2) & (net.j == n + 1)) | ((net.j == 2) & (net.i == n + 1))
     np.testing.assert_allclose(net.overlap[lid], [0.05])  # radius 1 - |centre - contact point|
+
+
+def test_csv_tables_are_written_in_pieces_with_the_same_bytes(tmp_path, monkeypatch):
+    """write_table formats a large table a piece at a time (bounded memory) and the file
+    is byte for byte the one-piece text; every value reads back exactly."""
+    import tracemalloc
+
+    from gnet.io import tables
+
+    rng = np.random.default_rng(0)
+    n = 200_000
+    df = pd.DataFrame({"x": rng.random(n), "n": rng.integers(-5, 5, n), "b": rng.random(n) > .5,
+                       "s": np.where(rng.random(n) > 0.9, 'a,"b"', "c"),
+                       "f": np.where(rng.random(n) > 0.5, np.nan, 0.1)})
+    tracemalloc.start()
+    whole = "".join(tables.csv_chunks(df, rows=n))  # the whole text in one piece
+    one_piece = tracemalloc.get_traced_memory()[1]
+    tracemalloc.reset_peak()
+    tables.write_table(df, tmp_path / "t.csv")       # pieces of CSV_CHUNK_ROWS = n / 4 rows
+    pieces = tracemalloc.get_traced_memory()[1] - len(whole)
+    tracemalloc.stop()
+    assert tables.CSV_CHUNK_ROWS * 4 == n
+    assert (tmp_path / "t.csv").read_text() == whole
+    assert pieces < one_piece / 2, (pieces, one_piece)
+    back = pd.read_csv(tmp_path / "t.csv", keep_default_na=False, na_values=[""])
+    np.testing.assert_array_equal(back["x"], df["x"])
+    assert back["s"].tolist() == df["s"].tolist() and back["n"].tolist() == df["n"].tolist()

@@ -37,16 +37,23 @@ def write_table(frame: pd.DataFrame, path) -> Path:
         with atomic_path(path) as tmp:
             frame.to_parquet(tmp, index=False)
     else:
-        with atomic_path(path) as tmp:
-            Path(tmp).write_text(csv_text(frame))
+        with atomic_path(path) as tmp, open(tmp, "w") as f:
+            f.writelines(csv_chunks(frame))
     return path
 
 
-def csv_text(frame: pd.DataFrame) -> str:
-    """The CSV text of a DataFrame (header + rows, no index), about 3× faster than
-    ``DataFrame.to_csv`` on large tables. Floats are written with ``repr`` (the shortest
-    string that reads back to the same float, so the round trip is exact; NaN as empty),
-    ints as ints, bools as True/False, other values quoted when they need it."""
+#: Rows per piece of CSV text :func:`csv_chunks` formats at a time: the text of a large
+#: table is never held whole (its Python strings cost ~100 bytes a cell).
+CSV_CHUNK_ROWS = 50_000
+
+
+def csv_chunks(frame: pd.DataFrame, rows: int = CSV_CHUNK_ROWS):
+    """The CSV text of a DataFrame (header + rows, no index) as pieces of at most ``rows``
+    rows each, whose concatenation is the whole text: written one after the other, a
+    large table costs the memory of one piece. Floats are written with ``repr`` (the
+    shortest string that reads back to the same float, so the round trip is exact; NaN
+    as empty), ints as ints, bools as True/False, other values quoted when they need it;
+    about 3× faster than ``DataFrame.to_csv`` on large tables."""
     import csv
     import io
 
@@ -56,7 +63,8 @@ def csv_text(frame: pd.DataFrame) -> str:
             return ["" if x != x else repr(x) for x in v.to_numpy().tolist()]
         if kind in "iub":
             return list(map(str, v.to_numpy().tolist()))
-        out = ["" if x is None or (isinstance(x, float) and x != x) else str(x) for x in v.tolist()]
+        out = ["" if x is None or (isinstance(x, float) and x != x) else str(x)
+               for x in v.tolist()]
         if any(("," in t) or ('"' in t) or ("\n" in t) for t in out):
             buf = io.StringIO()
             writer = csv.writer(buf, lineterminator="\n")
@@ -66,10 +74,11 @@ def csv_text(frame: pd.DataFrame) -> str:
 
     head = io.StringIO()
     csv.writer(head, lineterminator="\n").writerow([str(c) for c in frame.columns])
-    if len(frame) == 0:
-        return head.getvalue()
-    cols = [column(frame[c]) for c in frame.columns]
-    return head.getvalue() + "\n".join(map(",".join, zip(*cols))) + "\n"
+    yield head.getvalue()
+    for start in range(0, len(frame), rows):
+        part = frame.iloc[start:start + rows]
+        cols = [column(part[c]) for c in part.columns]
+        yield "\n".join(map(",".join, zip(*cols))) + "\n"
 
 
 def write_graphml(net: ForceNetwork, path, node_data: pd.DataFrame | None = None) -> Path:

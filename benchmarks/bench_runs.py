@@ -68,7 +68,7 @@ if argv[0] == "run_tables":  # the library path: gnet.runs, no records, nothing 
     dump, local, frames, workers, out = argv[1:]
     run = read_spec(dump, local, format="lammps",
                     options=dict(wall_types=[2], columns="%s"))
-    tables = run_tables(run, frames=frames, workers=workers)
+    tables = run_tables(run, frames=frames, workers=workers, analysis=dict(friction="no"))
     s = time.perf_counter() - t
     code = 0
     import pathlib
@@ -138,6 +138,7 @@ def analyze(dump: Path, local: Path, out: Path, frames: str, extra: list[str],
     argv = (["run_tables", str(dump), str(local), frames, *extra, str(out)] if library else
             ["analyze", str(dump), "--contacts", str(local), "--format", "lammps",
              "--wall-types", "2", "--local-columns", COLUMNS, "--frames", frames,
+             "--friction", "no",  # a file of normal forces: its friction is not known
              "--no-figures", "--no-progress", "--out", str(out), *extra])
     env = dict(os.environ, PYTHONPATH=str(ROOT), MPLBACKEND="Agg")
     child = subprocess.Popen([sys.executable, "-c", CHILD, str(ROOT), json.dumps(argv)],
@@ -158,9 +159,9 @@ def analyze(dump: Path, local: Path, out: Path, frames: str, extra: list[str],
     stdout, stderr = child.communicate()
     stop.set()
     sampler.join()
-    if child.returncode:
+    res = json.loads(stdout.strip().splitlines()[-1]) if not child.returncode else {}
+    if child.returncode or res.get("code"):
         raise RuntimeError(f"gnet analyze {extra} failed:\n{stderr[-3000:]}")
-    res = json.loads(stdout.strip().splitlines()[-1])
     if Path(res["gnet"]).resolve().parent.parent != ROOT:
         raise RuntimeError(f"the child imported {res['gnet']}, not this checkout's gnet")
     res.update({"subprocesses": len(peaks),

@@ -41,7 +41,10 @@ extensions = [
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
-exclude_patterns = ["_build", "_generated/schemas.md", "_generated/gallery/_*", "Thumbs.db", ".DS_Store"]
+exclude_patterns = ["_build", "_generated/gallery/_*", "Thumbs.db", ".DS_Store"]
+# Option names stay as typed: no "--min-contacts" turned into an en dash, so a command
+# copied from a page works.
+smartquotes = False
 templates_path = ["_templates"]
 
 myst_enable_extensions = ["dollarmath", "colon_fence"]

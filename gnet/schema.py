@@ -478,7 +478,7 @@ _TABLE_LIST = [
            radius="disc radius (a_D)"),
     _table("md/<stage>/contacts.csv", "one row per contact (gnet packing format)",
            "i j fn overlap dx dy stiffness",
-           j="second particle, or a wall: −1 bottom, −2 top"),
+           j={"unit": "1", "meaning": "second particle, or a wall: −1 bottom, −2 top"}),
     # gnet analyze
     _table("analyze/particles.csv", "one row per disc of every packing (3D packings: z, "
            "the sphere centre's z, after y)",
@@ -528,7 +528,8 @@ _TABLE_LIST = [
            y={"unit": "lattice units or a_D", "meaning": "y of the node (down)"}),
     _table("network/edges.csv", "one row per edge (overlap: packings only)",
            "edge i j stiffness force", optional="overlap ft_x ft_y ft_z",
-           i="first node of the edge", j="second node of the edge",
+           i="first node of the edge",
+           j={"unit": "1", "meaning": "second node of the edge"},
            stiffness={"unit": "K", "meaning": "spring constant (conductance)"}),
 ]
 #: ``gnet analyze --pressure-from`` labels the rows of every table but chains.csv by Pi;

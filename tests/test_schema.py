@@ -185,3 +185,12 @@ def test_schema_page_lists_every_column_once_per_table():
             c.name for c in tuple(c for _, c in table.placed) + table.optional]
     with pytest.raises(ValueError, match="dtype 'float32'"):
         schema.Column("x", "float32", "a_D", "bad dtype")
+
+
+def test_the_committed_schema_page_is_current():
+    """docs/schemas.md is committed (readable on a clone and the repository page), so it
+    must be what gnet.schema says now."""
+    page = (ROOT / "docs" / "schemas.md").read_text()
+    assert page == schema.markdown(), (
+        "docs/schemas.md is out of date; from the repository root run: python -c \"import "
+        "gnet.schema as s; open('docs/schemas.md', 'w').write(s.markdown())\"")

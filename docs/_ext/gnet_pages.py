@@ -1,6 +1,5 @@
 """Sphinx extension: the pages generated from code, written into ``docs/_generated/``.
 
-* ``_generated/schemas.md``: :func:`gnet.schema.markdown`, every column of every CSV;
 * ``_generated/gallery/<example>.md``: one page per script in ``examples/``, with its
   docstring, its code, what it printed and the figures it wrote. Each script is run once
   per build, in a fresh process, with the small arguments of :data:`GALLERY_ARGS` (the
@@ -79,9 +78,6 @@ def gallery_page(script: Path, run: bool) -> str:
 
 
 def generate(app) -> None:
-    from gnet import schema
-
-    _write(OUT / "schemas.md", schema.markdown())
     run = os.environ.get("GNET_DOCS_RUN", "1") != "0"
     scripts = sorted(EXAMPLES.glob("*.py"))
     index = ["# Gallery", "",

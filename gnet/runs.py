@@ -102,8 +102,8 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None) -> d
     ``{"row": {...}, "tables": {kind: DataFrame}}``; a frame that cannot be read or
     analysed has no tables and a row with its ``status`` ("missing", "no contacts",
     "refused"; "analysed" otherwise) and ``reason``. With ``analysis["mechanics"]``, a
-    frame whose walls are particles gets its mechanics from ``view`` (a source of the
-    same run read with ``walls="particles"``: :func:`particles_view`)."""
+    frame whose walls are particles gets its mechanics from ``view()`` (the source of the
+    same run read with ``walls="particles"``: :func:`particles_view`, made when needed)."""
     from gnet.analysis.packing import packing_tables
     from gnet.io import NoContacts
 
@@ -112,8 +112,10 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None) -> d
     row = dict(labels, status="analysed", reason="")
     try:
         net = source.read(frame)
-        views = ([view.read(view.frames[k])] if view is not None and analysis.get("mechanics")
-                 and has_wall_particles(net) else None)
+        views = None
+        if view is not None and analysis.get("mechanics") and has_wall_particles(net):
+            other = view()
+            views = [other.read(other.frames[k])]
         tables = packing_tables([net], labels=[label], mechanics_nets=views, **analysis)
     except NoContacts as exc:
         return {"row": dict(row, status="no contacts", reason=str(exc)), "tables": {}}
@@ -129,8 +131,10 @@ def frame_task(ss, index: int, *, job: dict) -> dict:
     (``read``: the run, ``picked``: positions of the selected frames, ``label``,
     ``analysis``: the options of :func:`gnet.analysis.packing.packing_tables`)."""
     read = job["read"]
-    view = (source_of(particles_view(read)) if job["analysis"].get("mechanics")
-            and job.get("views") else None)
+
+    def view():
+        return source_of(particles_view(read))
+
     return analyze_frame(source_of(read), job["picked"][index], label=job["label"],
                          analysis=job["analysis"], view=view)
 
@@ -198,7 +202,7 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
     source = source_of(read)
     picked = [f.frame for f in source.select(frames)]
     job = {"read": read, "picked": picked, "label": label or Path(read["path"]).resolve().name,
-           "analysis": dict(analysis or {}), "views": _reader_takes_walls(source)}
+           "analysis": dict(analysis or {})}
     if len(picked) < 2:
         out = None
     key = None if out is None else {"command": "analyze-frames", "version": VERSION,
@@ -209,14 +213,6 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
                            workers=workers, scheduler=scheduler, out=out, key=key,
                            progress=progress and len(picked) > 1, desc="frames", unit="frame")
     return _tidy(results)
-
-
-def _reader_takes_walls(source) -> bool:
-    """Whether the run's reader has the ``walls`` option (a particles view exists)."""
-    from gnet.io.registry import READERS
-
-    reader = READERS.get(getattr(source, "format", ""))
-    return bool(reader and "walls" in reader.options)
 
 
 def _plain(v):

@@ -646,8 +646,7 @@ def _with_wall_points(net: ForceNetwork, p: "DumpParticles", points) -> ForceNet
     f = np.concatenate([r[2] for r in points])
     flip = np.ones(p.dim)
     flip[p.ax] = 1.0 if p.down[0] == "+" else -1.0
-    node_of = _id_lookup(net.id)
-    grain = node_of[p.ids[rows]]
+    grain = lookup(p.path, net.id, p.ids[rows], p.lines[rows])
     u = net.pos[grain] - c * flip  # from the contact point to the centre, gnet's frame
     u = u / np.hypot.reduce(u, axis=1)[:, None]
     fg = f * flip
@@ -667,15 +666,6 @@ def _with_wall_points(net: ForceNetwork, p: "DumpParticles", points) -> ForceNet
             [net.overlap, np.maximum(p.radius[rows] - np.hypot.reduce(
                 p.pos[rows] - c, axis=1), 0.0)]),
         ft=None if net.ft is None else np.concatenate([net.ft, ft]))
-
-
-def _id_lookup(ids: np.ndarray) -> np.ndarray:
-    """A lookup array: the position of every non-negative id in ``ids``."""
-    ids = np.asarray(ids)
-    out = np.full(int(ids.max()) + 1, -1, np.int64)
-    ok = ids >= 0
-    out[ids[ok]] = np.flatnonzero(ok)
-    return out
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -162,7 +162,11 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
                  (progress, desc, unit))
         except BaseException as exc:
             if interrupted(exc):
-                mark_progress(exc, sum(done), n, "realizations" + (f" ({desc})" if desc else ""))
+                # what is saved, counted on disk: an interrupt can land between a record's
+                # atomic write and its done flag
+                kept = (sum(done) if folder is None else
+                        sum(_path(folder, i).is_file() for i in range(n)))
+                mark_progress(exc, kept, n, "realizations" + (f" ({desc})" if desc else ""))
             raise
     return results
 

@@ -1,6 +1,9 @@
 """Every figure gnet saves passes a layout check: all text inside the canvas, every axes
 labelled on both axes, figure and panel titles that do not overlap, legends outside the
-data area, and no line drawn across an empty bin of a log-scale histogram.
+data area, no legend or inset over data points, panels that fill at least a quarter of
+the canvas (no axes squeezed into a strip by its legend), at most a third of the canvas
+blank, no isolated dots on a log-scale histogram (an empty bin merged, not a gap), and no
+wall drawn in a contact network that no contact touches (a free surface has no lid).
 
 The figures are caught as they are saved (``Figure.savefig`` is wrapped) while the real
 commands run at tiny sizes, so a figure added to any command is checked without a new
@@ -43,6 +46,8 @@ def saved(tmp_path_factory):
                      ["analyze", "data/gnet/P1", "--mechanics", "--out", str(out / "an")],
                      ["analyze", "data/mercury_real/spheres_3d/packing.data", "--periodic-x",
                       "--periodic-y", "--mechanics", "--out", str(out / "an3d")],
+                     ["analyze", "data/lammps_real/granular_floor_2d", "--wall-types", "2",
+                      "--mechanics", "--out", str(out / "pile")],
                      ["md", "--n", "16", "--stages", "1", "--out", str(out / "md"),
                       "--no-progress"]):
             assert main(argv) == 0, argv
@@ -111,6 +116,121 @@ def _problems(fig) -> list[str]:
             if lb.overlaps(other.bbox):
                 out.append(f"legend of {a.get_title()!r} lies over the data of "
                            f"{other.get_title()!r}")
+    main = [a for a in axes if not hasattr(a, "_colorbar") and a.get_axes_locator() is None]
+    out += _covers_data(fig, main, r)
+    out += _share_and_blank(fig, main, r, W, H)
+    out += [p for a in main for p in _isolated_dots(a) + _walls_without_contacts(a)]
+    return out
+
+
+def _data_points(ax):
+    """Display coordinates of the data points drawn in ``ax`` (lines' vertices, collections'
+    offsets and segment ends) that lie inside its axes box."""
+    from matplotlib.collections import LineCollection
+
+    pts = [line.get_transform().transform(line.get_xydata()) for line in ax.get_lines()
+           if len(line.get_xydata())]
+    for c in ax.collections:
+        if isinstance(c, LineCollection):
+            segs = [s for s in c.get_segments() if len(s)]
+            if segs:
+                pts.append(c.get_transform().transform(np.concatenate(segs)))
+        elif len(c.get_offsets()):
+            pts.append(c.get_offset_transform().transform(np.asarray(c.get_offsets())))
+    if not pts:
+        return np.empty((0, 2))
+    xy = np.concatenate(pts)
+    xy = xy[np.isfinite(xy).all(axis=1)]
+    b = ax.bbox
+    return xy[(xy[:, 0] > b.x0) & (xy[:, 0] < b.x1) & (xy[:, 1] > b.y0) & (xy[:, 1] < b.y1)]
+
+
+def _covers_data(fig, main, r) -> list[str]:
+    """Legends (of axes or of the figure) and insets with a data point under them."""
+    boxes = [(f"legend of {a.get_title()!r}", a.get_legend().get_window_extent(r))
+             for a in main if a.get_legend() is not None]
+    boxes += [("figure legend", leg.get_window_extent(r)) for leg in fig.legends]
+    boxes += [(f"inset of {a.get_title()!r}", c.get_tightbbox(r))
+              for a in main for c in a.child_axes if c.get_visible()]
+    out = []
+    for what, box in boxes:
+        for a in main:
+            pts = _data_points(a)
+            inside = ((pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0)
+                      & (pts[:, 1] < box.y1))
+            if inside.any():
+                out.append(f"{what} covers {int(inside.sum())} data point(s) of "
+                           f"{a.get_title()!r}")
+    return out
+
+
+#: The least share of the canvas that the panels (axes boxes) take together.
+MIN_AXES_SHARE = 0.25
+#: The most of the canvas that may be blank: covered by no panel, label, legend or title.
+MAX_BLANK = 0.35
+
+
+def _share_and_blank(fig, main, r, W, H) -> list[str]:
+    share = sum(a.bbox.width * a.bbox.height for a in main) / (W * H)
+    covered = np.zeros((H, W), bool)
+
+    def cover(b):
+        covered[max(0, int(H - b.y1)):max(0, int(np.ceil(H - b.y0))),
+                max(0, int(b.x0)):max(0, int(np.ceil(b.x1)))] = True
+
+    for a in fig.axes:
+        if a.get_visible():
+            cover(a.get_tightbbox(r))
+    for t in fig.legends + ([fig._suptitle] if fig._suptitle is not None else []):
+        cover(t.get_window_extent(r))
+    blank = 1.0 - covered.mean()
+    out = []
+    if share < MIN_AXES_SHARE:
+        out.append(f"the panels take {share:.0%} of the canvas (< {MIN_AXES_SHARE:.0%}): "
+                   "squeezed by a legend, or a canvas too large for them")
+    if blank > MAX_BLANK:
+        out.append(f"{blank:.0%} of the canvas is blank (> {MAX_BLANK:.0%})")
+    return out
+
+
+def _isolated_dots(ax) -> list[str]:
+    """A log-scale curve with a finite point between two gaps (NaN) or a gap and an end."""
+    if ax.get_yscale() != "log":
+        return []
+    out = []
+    for line in ax.get_lines():
+        y = np.asarray(line.get_ydata(), float)
+        if y.size < 3 or np.isfinite(y).all():
+            continue
+        ok = np.isfinite(y)
+        left = np.concatenate([[False], ok[:-1]])
+        right = np.concatenate([ok[1:], [False]])
+        dots = int((ok & ~left & ~right).sum())
+        if dots:
+            out.append(f"{dots} isolated dot(s) on the log axes {ax.get_title()!r} "
+                       f"({line.get_label()!r}): empty bins break the curve")
+    return out
+
+
+def _walls_without_contacts(ax) -> list[str]:
+    """A wall of a network drawing (a horizontal two-point line across the drawing, as
+    :func:`gnet.plots.network.draw_network` draws one) that no contact segment ends on."""
+    from matplotlib.collections import LineCollection
+
+    segs = [s for c in ax.collections if isinstance(c, LineCollection)
+            for s in c.get_segments() if len(s)]
+    if not segs:
+        return []
+    ends = np.concatenate(segs)
+    span = np.ptp(ends[:, 0]) if ends.size else 0.0
+    out = []
+    for line in ax.get_lines():
+        xy = line.get_xydata()
+        if len(xy) != 2 or xy[0, 1] != xy[1, 1] or abs(xy[1, 0] - xy[0, 0]) < 0.9 * span:
+            continue
+        if not np.isclose(ends[:, 1], xy[0, 1], atol=1e-6 * max(1.0, span)).any():
+            out.append(f"a wall at {'xyz'[1]} = {xy[0, 1]:.3g} in {ax.get_title()!r} that no "
+                       "contact touches (the packing has no such wall)")
     return out
 
 

@@ -268,23 +268,22 @@ def _figures(tables, nets, labels, out: Path) -> None:
         hist["group"] = [f"Π/Π0 = {v:g}" for v in hist["Pi"]]
     save_figure(plot_P_F(hist), out / "P_F.png")
     corr = tables["correlation_F"]
-    fig = Figure(figsize=(5.5, 4.0), layout="constrained")
-    ax = fig.subplots()
-    inset = ax.inset_axes([0.5, 0.5, 0.4, 0.4])
+    fig = Figure(figsize=(8.0, 3.6), layout="constrained")
+    ax, kx = fig.subplots(1, 2)
     groups = [(None, corr)] if "Pi" not in corr.columns else list(corr.groupby("Pi"))
     for key, d in groups:
-        label = "packings" if key is None else f"Π/Π0 = {key:g}"
+        label = (labels[0] if len(labels) == 1 else f"{len(labels)} packings") if key is None \
+            else f"Π/Π0 = {key:g}"
         c0, ck = d[d["k"] == 0], d[d["j"] == 0]
         ax.errorbar(c0["j"], c0["C"], yerr=c0["C_err"], marker="o", ms=3, capsize=2, label=label)
-        inset.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker=".", capsize=1)
-    for a in (ax, inset):
+        kx.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker="o", ms=3, capsize=2, label=label)
+    for a in (ax, kx):
         a.axhline(0, color="0.6", lw=0.8)
     ax.set_xlabel(r"j (units of $2a_D$)")
-    ax.set_ylabel(r"$C_0(j)$")
-    inset.set_xlabel("k (layer spacings)", fontsize=8)
-    inset.set_ylabel(r"$C_k(0)$", fontsize=8)
-    inset.tick_params(labelsize=7)
-    legend(ax)
+    ax.set_ylabel(r"$C_0(j)$ (same layer)")
+    kx.set_xlabel("k (layer spacings)")
+    kx.set_ylabel(r"$C_k(0)$ (same column)")
+    legend(kx)
     save_figure(fig, out / "C_F.png")
     from gnet.network import WALL_KINDS
     from gnet.plots.network import draw_network, network_figure, projection

@@ -64,7 +64,7 @@ def distributions(hist_F: pd.DataFrame, hist_q: pd.DataFrame, *, group: str = "b
             ax.set_xlabel("q")
             ax.set_ylabel(r"$\tilde P(q)$")
             ax.set_xlim(-0.25, 1.25)
-        ax.set_title(f"{'P(F)' if name == 'F' else 'P(q)'}, layers {group}", fontsize=9)
+        ax.set_title(f"{'P(F)' if name == 'F' else 'P̃(q)'}, layers {group}", fontsize=9)
     legend(axF)
     legend(axq)
     return fig
@@ -129,5 +129,5 @@ def strain_deviation(table: pd.DataFrame, fits: pd.DataFrame | None = None):
     ax.set_yscale("log")
     ax.set_xlabel("iteration n")
     ax.set_ylabel(r"$\delta S_N$")
-    legend(ax)
+    legend(ax, below=True)  # the fit labels are long: beside the axes they squeeze it
     return fig

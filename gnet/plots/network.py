@@ -36,9 +36,10 @@ def projection(net: ForceNetwork, slab: float | None = None) -> dict:
     """What :func:`draw_network` draws of a packing: the particles it shows and their
     coordinates on the drawing plane.
 
-    In 2D the drawing plane is the packing's own (x across, y down) and every particle is
-    shown. In 3D it is the plane of the first in-plane direction h (x with the default
-    axis z) and the compression axis, seen along the other in-plane direction (the depth
+    In 2D the drawing plane is the packing's own (x across, y down, or up as in the file
+    when the file's y pointed up: ``sign``) and every particle is shown. In 3D it is the
+    plane of the first in-plane direction h (x with the default axis z) and the
+    compression axis, seen along the other in-plane direction (the depth
     y): only the particles of a slab |y − y_mid| < ``slab`` are shown, y_mid the middle of
     the particles' y range and ``slab`` one mean diameter (2 ā) by default, with the
     minimum image in y when y is periodic.
@@ -46,11 +47,13 @@ def projection(net: ForceNetwork, slab: float | None = None) -> dict:
     Returns
     -------
     dict
-        ``shown`` (N,) bool over the nodes (walls always True), ``xy`` (N, 2) the
-        coordinates on the drawing plane, ``axes`` the two directions drawn (indices into
-        ``pos``: (0, 1) in 2D, (0, 2) in 3D with axis z), ``depth`` the direction seen
-        along (None in 2D), ``mid`` and ``slab`` (None in 2D) and ``edges`` (E,) bool:
-        contacts whose two ends are shown.
+        ``shown`` (N,) bool over the nodes (a flat wall: True if it has a contact, as a
+        free surface has no top wall to draw), ``xy`` (N, 2) the coordinates on the
+        drawing plane, ``axes`` the two directions drawn (indices into ``pos``: (0, 1) in
+        2D, (0, 2) in 3D with axis z), ``depth`` the direction seen along (None in 2D),
+        ``mid`` and ``slab`` (None in 2D), ``edges`` (E,) bool: contacts whose two ends
+        are shown, and ``sign`` (:func:`file_sign`): the vertical coordinate of ``xy`` is
+        ``sign`` × the network's, so that a file whose axis points up is drawn as it is.
     """
     if not isinstance(net, ForceNetwork):
         raise ValueError(f"net: expected a ForceNetwork, got {type(net).__name__}")
@@ -74,8 +77,42 @@ def projection(net: ForceNetwork, slab: float | None = None) -> dict:
         shown = walls | (np.abs(off) < slab)
     elif slab is not None:
         raise ValueError("slab: a 2D packing is drawn whole; slab is for 3D packings")
-    return {"shown": shown, "xy": net.pos[:, [h, v]], "axes": (h, v), "depth": depth,
-            "mid": mid, "slab": slab, "edges": shown[net.i] & shown[net.j]}
+    sign = file_sign(net)
+    xy = net.pos[:, [h, v]] * np.array([1.0, sign])
+    used = np.zeros(net.n_nodes, bool)
+    used[net.i] = used[net.j] = True
+    return {"shown": shown & (used | ~walls), "xy": xy, "axes": (h, v), "depth": depth,
+            "mid": mid, "slab": slab, "edges": shown[net.i] & shown[net.j], "sign": sign}
+
+
+def file_sign(net: ForceNetwork) -> float:
+    """+1 if the vertical axis of a drawing is gnet's (the compression axis pointing
+    down), −1 if it is the file's own, up: for a packing read from a file whose axis
+    pointed up (``meta["down"]`` "−y" or "−z", as a LAMMPS pile under gravity along −y),
+    which is drawn as the file has it (coordinates as in the file, the axis up)."""
+    down = net.meta.get("down")
+    up = isinstance(down, str) and down == f"-{'xyz'[net.axis]}" and "format" in net.meta
+    return -1.0 if up else 1.0
+
+
+def rattler_mask(net: ForceNetwork, rattlers=None) -> np.ndarray:
+    """``rattlers`` (disc indices, or a boolean mask over the discs or over the nodes) as
+    a boolean mask over the nodes; all False for None."""
+    discs = np.flatnonzero(~np.isin(net.kind, WALL_KINDS))
+    mask = np.zeros(net.n_nodes, bool)
+    if rattlers is None:
+        return mask
+    r = np.asarray(rattlers)
+    if r.dtype == bool:
+        if r.shape not in ((net.n_nodes,), (discs.size,)):
+            raise ValueError(f"rattlers: a boolean mask must have {discs.size} or "
+                             f"{net.n_nodes} entries, got {r.shape}")
+        mask[discs[r] if r.size == discs.size else np.flatnonzero(r)] = True
+        return mask
+    if r.size and (r.min() < 0 or r.max() >= net.n_nodes):
+        raise ValueError(f"rattlers: indices must be nodes 0..{net.n_nodes - 1}")
+    mask[r.astype(int)] = True
+    return mask
 
 
 def _slab_note(net: ForceNetwork, view: dict) -> str | None:
@@ -123,7 +160,9 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
 
     Returns
     -------
-    matplotlib Axes (vertical axis inverted: the compression axis points down, as in gnet).
+    matplotlib Axes (vertical axis inverted: the compression axis points down, as in gnet;
+    a packing from a file whose axis points up is drawn as in the file, axis up:
+    :func:`file_sign`). Only the flat walls with a contact are drawn.
     """
     import matplotlib.pyplot as plt
     from matplotlib.collections import EllipseCollection, LineCollection
@@ -135,18 +174,7 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
         _, ax = plt.subplots(figsize=(6, 6))
     walls = np.isin(net.kind, WALL_KINDS)
     discs = np.flatnonzero(~walls)
-    mask = np.zeros(net.n_nodes, bool)
-    if rattlers is not None:
-        r = np.asarray(rattlers)
-        if r.dtype == bool:
-            if r.shape not in ((net.n_nodes,), (discs.size,)):
-                raise ValueError(f"rattlers: a boolean mask must have {discs.size} or "
-                                 f"{net.n_nodes} entries, got {r.shape}")
-            mask[discs[r] if r.size == discs.size else np.flatnonzero(r)] = True
-        else:
-            if r.size and (r.min() < 0 or r.max() >= net.n_nodes):
-                raise ValueError(f"rattlers: indices must be nodes 0..{net.n_nodes - 1}")
-            mask[r.astype(int)] = True
+    mask = rattler_mask(net, rattlers)
     h, v = view["axes"]
     pos = view["xy"]
     drawn = discs[view["shown"][discs]]
@@ -158,7 +186,7 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
                                             facecolors=colors, edgecolors="none", zorder=1))
     e = np.flatnonzero(view["edges"])
     ei, ej = net.i[e], net.j[e]
-    d = net.branch()[e][:, [h, v]]
+    d = net.branch()[e][:, [h, v]] * np.array([1.0, view["sign"]])
     flip = walls[ei]  # start every wall contact at its particle
     ei, ej = np.where(flip, ej, ei), np.where(flip, ei, ej)
     d[flip] *= -1
@@ -190,15 +218,17 @@ def draw_network(net: ForceNetwork, ax=None, *, rattlers=None, max_width: float 
                   loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                   fontsize=7, frameon=False, title=head, title_fontsize=7)
     x0, x1 = (0.0, period) if np.isfinite(period) else (pos[:, 0].min(), pos[:, 0].max())
-    if show_walls:
-        for k in np.flatnonzero(walls):
-            ax.plot([x0, x1], [pos[k, 1]] * 2, color="0.3", lw=2, zorder=3)
-    ys = pos[:, 1]
+    drawn_walls = np.flatnonzero(walls & view["shown"])
+    for k in drawn_walls if show_walls else ():
+        ax.plot([x0, x1], [pos[k, 1]] * 2, color="0.3", lw=2, zorder=3, gid="wall")
+    ys = pos[view["shown"], 1]
     ax.set_xlim(x0 - PAD, x1 + PAD)
-    ax.set_ylim(ys.max() + PAD, ys.min() - PAD)  # the axis points down
+    ax.set_ylim(ys.min() - PAD, ys.max() + PAD)
+    if view["sign"] > 0:
+        ax.invert_yaxis()  # gnet's axis points down
     ax.set_aspect("equal")
     ax.set_xlabel(f"{names[h]} ({unit})")
-    ax.set_ylabel(f"{names[v]} ({unit}, down)")
+    ax.set_ylabel(f"{names[v]} ({unit}{', down' if view['sign'] > 0 else ''})")
     if title is not None:
         ax.set_title(title)
     return ax
@@ -213,7 +243,7 @@ def network_figure(net: ForceNetwork, *, slab=None, width: float = 7.0):
     from matplotlib.figure import Figure
 
     view = projection(net, slab)
-    xy = view["xy"]
+    xy = view["xy"][view["shown"]]
     period = net.box[view["axes"][0]]
     across = period if np.isfinite(period) else float(np.ptp(xy[:, 0]))
     aspect = (float(np.ptp(xy[:, 1])) + 2 * PAD) / (across + 2 * PAD)

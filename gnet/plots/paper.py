@@ -96,20 +96,35 @@ def md_distributions(hist_F, corr_F, *, fits=None):
 
 
 def md_q(hist_q):
-    """MD P̃(q) per pressure."""
+    """MD P̃(q) per pressure: a colour map of P̃(q) over q (across) and the pressures (one
+    row each, bottom to top in increasing Π/Π0) with a colour bar, when there are more
+    pressures than a legend holds (:data:`~gnet.plots.style.MAX_LEGEND`); else one
+    curve per pressure."""
+    from gnet.plots.style import MAX_LEGEND, SEQUENTIAL
+
     as_frame("hist_q", hist_q, ("Pi", "center", "P"))
     fig, axes = _figure()
     ax = axes[0][0]
     pis = sorted(set(hist_q["Pi"]))
-    colors, bar = family_colors(pis, fig, ax, label=r"$\Pi/\Pi_0$")
-    for c, p in zip(colors, pis):
-        d = hist_q[(hist_q["Pi"] == p) & (hist_q["center"] >= -0.1) & (hist_q["center"] <= 1.1)]
-        ax.plot(d["center"], d["P"], color=c, label=None if bar else f"Π/Π0 = {p:g}",
-                drawstyle="steps-mid")
-    ax.set_xlabel("q")
-    ax.set_ylabel(r"$\tilde P(q)$")
-    if not bar:
+    h = hist_q[(hist_q["center"] >= -0.1) & (hist_q["center"] <= 1.1)]
+    if len(pis) > MAX_LEGEND:
+        grid = h.pivot_table(index="Pi", columns="center", values="P").reindex(pis)
+        centers = grid.columns.to_numpy(float)
+        width = float(np.median(np.diff(centers))) if centers.size > 1 else 1.0
+        edges = np.concatenate([centers - width / 2, [centers[-1] + width / 2]])
+        mesh = ax.pcolormesh(edges, np.arange(len(pis) + 1) - 0.5, grid.to_numpy(float),
+                             cmap=SEQUENTIAL, shading="flat")
+        ax.set_yticks(range(len(pis)), [f"{p:g}" for p in pis], fontsize=7)
+        ax.set_ylabel(r"$\Pi/\Pi_0$ (one row each)")
+        fig.colorbar(mesh, ax=ax, pad=0.02).set_label(r"$\tilde P(q)$")
+    else:
+        colors, _ = family_colors(pis, label=r"$\Pi/\Pi_0$")
+        for c, p in zip(colors, pis):
+            d = h[h["Pi"] == p]
+            ax.plot(d["center"], d["P"], color=c, label=f"Π/Π0 = {p:g}", drawstyle="steps-mid")
+        ax.set_ylabel(r"$\tilde P(q)$")
         legend(ax)
+    ax.set_xlabel("q")
     return fig
 
 
@@ -143,19 +158,30 @@ def md_contacts(packings, fits=None):
 
 
 def md_networks(packings: dict):
-    """Contact networks (width ∝ force, rescaled per panel) of {Π/Π0: Packing}."""
-    from gnet.plots.network import draw_network
+    """Contact networks (width ∝ force, rescaled per panel) of {Π/Π0: Packing}, two
+    panels a row, each sized to its packing's aspect (equal scales) so that the drawings,
+    not blank margins, fill the canvas; each panel's title gives N_C, Z and the mean
+    force that the line width shows."""
+    from gnet.plots.network import PAD, draw_network
 
     if not packings:
         raise ValueError("packings: no packing to draw")
     k = len(packings)
     ncols = 2 if k > 1 else 1
     nrows = int(np.ceil(k / ncols))
-    fig, axes = _figure(ncols, 5.0, 5.0, nrows)
+    nets = {ratio: pk.to_network() for ratio, pk in sorted(packings.items())}
+    aspect = max((float(np.ptp(n.pos[:, n.axis])) + 2 * PAD) / (n.box_x + 2 * PAD)
+                 if np.isfinite(n.box_x) else 1.0 for n in nets.values())
+    fig, axes = _figure(ncols, 3.6, 3.6 * min(max(aspect, 0.4), 2.5) + 1.1, nrows)
     flat = axes.ravel()
-    for ax, (ratio, pk) in zip(flat, sorted(packings.items())):
-        draw_network(pk.to_network(), ax, title=f"Π = {ratio:g} Π0: N_C = {pk.n_contacts}, "
-                                                f"Z = {pk.Z:.2f}")
+    for ax, (ratio, net) in zip(flat, nets.items()):
+        pk = packings[ratio]
+        draw_network(net, ax)
+        f = np.abs(net.force[net.force != 0])
+        ax.get_legend().remove()
+        ax.set_title(f"Π = {ratio:g} Π0: N_C = {pk.n_contacts}, Z = {pk.Z:.2f}\n"
+                     f"line width ∝ force (mean {f.mean():.3g}, max {f.max():.3g})",
+                     fontsize=8)
     for ax in flat[k:]:
         ax.set_visible(False)
     return fig
@@ -245,7 +271,9 @@ def iteration_profile(profile):
             mid = 0.5 * (e["row_start"] + e["row_stop"])
             ax.errorbar(mid, e["C"], yerr=e["C_err"], ls=ls, marker=".",
                         label=f"Lx = {lx}, n = {n}")
-        ax.axhline(float(d["expected"].iloc[0]), color="0.6", lw=0.8, ls="--")
+        expected = float(d["expected"].iloc[0])
+        ax.axhline(expected, color="0.6", lw=0.8, ls="--",
+                   label=f"q-model −1/(Lx − 1) = {expected:.3f}" + (f", Lx = {lx}" if keys else ""))
     ax.set_xlabel("row (0 = top)")
     ax.set_ylabel("$C_0(1)$ per band of rows")
     legend(ax)
@@ -253,8 +281,26 @@ def iteration_profile(profile):
 
 
 # ---------------------------------------------------------------------- driver
+#: The paper's figure numbers, by the LaTeX label of each (their order in the paper).
+FIGURE_NUMBERS = {"lattice": 1, "md_sample": 2, "scalar_pF_128c.dists": 3, "scalar_cF_128c": 4,
+                  "scalar_pq_128c": 5, "scalar_cq_128c": 6, "qm_no_correlation": 7,
+                  "iter_pFq_16c": 8, "iter_cFq_16c": 9, "iter_dS_16c": 10, "md_pcF": 11,
+                  "md_pq": 12, "md_contacts": 13, "hist_match": 14, "correlation_comp": 15}
+
+
+def figure_reference(label: str) -> str:
+    """What a figure's title says of the paper's figure: "paper Fig. 3" for a label of
+    :data:`FIGURE_NUMBERS`, "paper Fig. 11, Hertz (Sec. IV.B text)" for a label that
+    starts with one, else the label itself (a section: "Sec. IV.A.3 (no figure)")."""
+    head, _, rest = label.partition(" ")
+    if head in FIGURE_NUMBERS:
+        rest = rest.strip("()")
+        return f"paper Fig. {FIGURE_NUMBERS[head]}" + (f", {rest}" if rest else "")
+    return label
+
+
 def _save(fig, folder: Path, name: str, label: str, text: str) -> dict:
-    title(fig, f"{text}  [paper Fig. \"{label}\"]")
+    title(fig, f"{text}  [{figure_reference(label)}]")
     save_figure(fig, folder / f"{name}.png", close=False)
     save_figure(fig, folder / f"{name}.pdf")
     return {"name": name, "label": label, "title": text}
@@ -301,45 +347,46 @@ def paper_figures(tables: dict, preset, folder, md_packings: dict | None = None,
 
     ns = [n for n in (0, 1, 10, 20, 100) if n in set(cx("histogram_F")["n"])]
     jobs = [
-        ("md_sample", "md_sample", "MD contact networks at 0.1, 1, 10, 50 Π0 (linear law)",
+        ("md_sample", "md_sample", "MD contact networks at "
+         + ", ".join(f"{p:g}" for p in sorted(md_packings or {})) + " Π0 (linear law)",
          lambda: md_networks(md_packings or {})),
         ("scalar_pF", "scalar_pF_128c.dists",
          f"P(F) of elastic networks, four spring distributions, Lx = {lx_el}, vs q-model",
          lambda: lplots.plot_P_F(el("histogram_F"))),
-        ("scalar_cF", "scalar_cF_128c", f"C_0(j), inset C_k(0), elastic networks, Lx = {lx_el}",
+        ("scalar_cF", "scalar_cF_128c", f"C₀(j), inset Cₖ(0), elastic networks, Lx = {lx_el}",
          lambda: lplots.plot_correlation(el("correlation_F"))),
-        ("scalar_pq", "scalar_pq_128c", f"P(q) of elastic networks with gaussian fits, "
+        ("scalar_pq", "scalar_pq_128c", f"P̃(q) of elastic networks with gaussian fits, "
          f"Lx = {lx_el}", lambda: lplots.plot_P_q(el("histogram_q"), el("fits"))),
-        ("scalar_cq", "scalar_cq_128c", f"C~_0(j), inset C~_k(0), elastic networks, "
+        ("scalar_cq", "scalar_cq_128c", f"C̃₀(j), inset C̃ₖ(0), elastic networks, "
          f"Lx = {lx_el}", lambda: lplots.plot_correlation(el("correlation_q"))),
         ("qm_no_correlation", "qm_no_correlation",
          f"correlated (elastic, uniform k) vs uncorrelated (gaussian-q q-model) q, Lx = {lx_q}",
          lambda: no_correlation(elastic_uniform_k("histogram_F"),
                                 elastic_uniform_k("histogram_q"),
                                 qm("histogram_F", "gaussian"), qm("histogram_q", "gaussian"))),
-        ("iter_pFq", "iter_pFq_16c", f"P(F) and P(q) along the iteration, bottom layers, "
+        ("iter_pFq", "iter_pFq_16c", f"P(F) and P̃(q) along the iteration, bottom layers, "
          f"Lx = {lx_cx}",
          lambda: cplots.distributions(cx("histogram_F"), cx("histogram_q"), group="bottom",
                                       ns=ns)),
-        ("iter_cFq", "iter_cFq_16c", f"C_0(1), C_2(0), C~_0(1), C~_2(0) along the iteration, "
+        ("iter_cFq", "iter_cFq_16c", f"C₀(1), C₂(0), C̃₀(1), C̃₂(0) along the iteration, "
          f"Lx = {lx_cx}", lambda: cplots.correlations(cx("correlation_values"))),
-        ("iter_dS", "iter_dS_16c", f"strain deviation dS_N against n with power-law fits, "
-         f"Lx = {lx_cx}", lambda: cplots.strain_deviation(cx("crossover"), cx("fits"))),
+        ("iter_dS", "iter_dS_16c", "strain deviation $\\delta S_N$ against n with power-law "
+         f"fits, Lx = {lx_cx}", lambda: cplots.strain_deviation(cx("crossover"), cx("fits"))),
         ("iter_profile", "Sec. IV.A.3 (no figure)",
-         "C_0(1) per band of rows, elastic (n = 0) and fully iterated networks",
+         "C₀(1) per band of rows, elastic (n = 0) and fully iterated networks",
          lambda: iteration_profile(t["crossover_profile"])),
-        ("md_pcF", "md_pcF", f"MD P(F) and C_0(j) against pressure, linear law, "
+        ("md_pcF", "md_pcF", f"MD P(F) and C₀(j) against pressure, linear law, "
          f"N = {preset.md_n}",
          lambda: md_distributions(md("histogram_F"), md("correlation_F"), fits=md("fits"))),
-        ("md_pq", "md_pq", f"MD P(q) against pressure, linear law, N = {preset.md_n}",
+        ("md_pq", "md_pq", f"MD P̃(q) against pressure, linear law, N = {preset.md_n}",
          lambda: md_q(md("histogram_q"))),
-        ("md_contacts", "md_contacts", f"N_C and Z against pressure with the N_C fit, "
+        ("md_contacts", "md_contacts", f"contacts N_C and Z against pressure with the N_C fit, "
          f"N = {preset.md_n}", lambda: md_contacts(md("packings"), md("fits"))),
         ("md_hertz_pcF", "md_pcF (Hertz, Sec. IV.B text)",
-         f"MD P(F) and C_0(j) against pressure, Hertz law, N = {preset.md_n}",
+         f"MD P(F) and C₀(j) against pressure, Hertz law, N = {preset.md_n}",
          lambda: md_distributions(md("histogram_F", "hertz"), md("correlation_F", "hertz"),
                                   fits=md("fits", "hertz"))),
-        ("hist_match", "hist_match", "P(F) matches of networks and MD; dS scaling",
+        ("hist_match", "hist_match", "P(F) matches of networks and MD; δS scaling",
          lambda: hist_match(cx("histogram_F").query("group == 'bottom'"), md("histogram_F"),
                             t.get("compare_best"), t.get("compare_deviation"))),
         ("correlation_comp", "correlation_comp",

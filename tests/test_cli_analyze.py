@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 from gnet.cli import main
+from gnet.network import NodeKind
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "data"
@@ -364,7 +365,11 @@ def test_network_figure_says_what_it_draws():
     ]
     for net, unit in cases:
         ax = draw_network(net, Figure().subplots(), max_width=4.0)
-        assert ax.get_xlabel() == f"x ({unit})" and ax.get_ylabel() == f"y ({unit}, down)"
+        # a LAMMPS file's y points up (meta down = "-y"): drawn as in the file, y up
+        up = net.meta["down"] == "-y"
+        assert up == (unit == "LAMMPS length units") and ax.yaxis_inverted() != up
+        assert ax.get_xlabel() == f"x ({unit})"
+        assert ax.get_ylabel() == (f"y ({unit})" if up else f"y ({unit}, down)")
         fb = net.force[net.force > 0]
         (line,) = ax.get_legend().get_lines()  # the line-width scale: the mean force
         assert line.get_linewidth() == pytest.approx(4.0 * fb.mean() / fb.max())
@@ -399,9 +404,12 @@ def test_3d_network_figure_is_a_slab_seen_from_the_side():
     assert 0 < inside.size < grains.size
     ax = draw_network(net, Figure().subplots())
     assert ax.get_xlabel() == "x (LAMMPS length units)"
-    assert ax.get_ylabel() == "z (LAMMPS length units, down)" and ax.yaxis_inverted()
+    # the file's z points up (meta down = "-z"): drawn as in the file, z up
+    assert net.meta["down"] == "-z" and view["sign"] == -1.0
+    assert ax.get_ylabel() == "z (LAMMPS length units)" and not ax.yaxis_inverted()
     (discs,) = [c for c in ax.collections if isinstance(c, EllipseCollection)]
-    np.testing.assert_array_equal(discs.get_offsets(), net.pos[inside][:, [0, 2]])
+    file_xz = net.pos[:, [0, 2]] * [1.0, -1.0]
+    np.testing.assert_array_equal(discs.get_offsets(), file_xz[inside])
     (lines,) = [c for c in ax.collections if isinstance(c, LineCollection)]
     shown = np.zeros(net.n_nodes, bool)
     shown[inside] = True
@@ -412,11 +420,13 @@ def test_3d_network_figure_is_a_slab_seen_from_the_side():
     ends = {tuple(np.round(p, 9)) for seg in segs for p in seg}
     for n in inside:  # every sphere drawn with a contact is an end of a segment
         if np.isin(n, np.concatenate([net.i[edges], net.j[edges]])):
-            assert tuple(np.round(net.pos[n, [0, 2]], 9)) in ends
+            assert tuple(np.round(file_xz[n], 9)) in ends
     title = ax.get_legend().get_title().get_text()
     assert f"{inside.size} of {grains.size} spheres" in title and "slab |y − " in title
     wide = projection(net, slab=100.0)
-    assert wide["shown"].all() and wide["edges"].all()
+    touched = np.isin(np.arange(net.n_nodes), np.concatenate([net.i, net.j]))
+    lid = (net.kind == NodeKind.TOP_WALL) & ~touched  # a free surface: no lid drawn
+    assert lid.sum() == 1 and (wide["shown"] == ~lid).all() and wide["edges"].all()
     with pytest.raises(ValueError, match="slab: expected a half-width > 0"):
         projection(net, slab=-1.0)
     with pytest.raises(ValueError, match="slab: a 2D packing is drawn whole"):

@@ -134,7 +134,7 @@ def test_figure_functions_validate_their_tables():
     with pytest.raises(ValueError, match="group: 'bulk' is not in the table"):
         plots.plot_correlation(corr, group="bulk")
     fig = plots.plot_correlation(corr)  # the only group is used
-    assert fig.axes[0].get_title() == "layers top"
+    assert fig.axes[0].get_title() == "layers top: along a row"
     with pytest.raises(ValueError, match="expected a DataFrame"):
         plots.plot_P_q([1, 2])
     np.testing.assert_allclose(qmodel.density([0.0, 0.5]), [0.0, 2 * np.exp(-1.0)])

@@ -239,6 +239,14 @@ def test_every_saved_figure_passes_the_layout_check(saved):
     assert len(saved) >= 15 + 4 + 3 + 4 + 4 + 1
     side = [fig for _, fig in saved if any(a.get_ylabel().startswith("z (") for a in fig.axes)]
     assert len(side) == 2  # the 3D network.png and chains.png: x–z slabs, z down
+    # the free-surface LAMMPS pile: drawn as in the file (y up from the floor at y = 0),
+    # with the floor and no lid (the wall check below finds a wall no contact touches)
+    pile = [fig for path, fig in saved if "pile" in path and "network.png" in path]
+    assert len(pile) == 1
+    (ax,) = [a for a in pile[0].axes if a.get_ylabel()]
+    assert ax.get_ylabel() == "y (LAMMPS length units)" and not ax.yaxis_inverted()
+    assert -1.5 < ax.get_ylim()[0] < 0 < 6 < ax.get_ylim()[1] < 10
+    assert len([line for line in ax.get_lines() if line.get_gid() == "wall"]) == 1
     report = {path: p for path, fig in saved if (p := _problems(fig))}
     assert not report, "\n".join(f"{k}:\n  " + "\n  ".join(v) for k, v in report.items())
 
@@ -257,20 +265,79 @@ def test_the_check_catches_what_it_claims():
     assert "lies over the data" in found
 
 
-def test_log_histograms_break_at_empty_bins():
-    """An empty bin inside a log-scale P(F) is a gap (NaN), not a line to its neighbours."""
+def test_the_check_catches_squeezed_blank_covered_dotted_and_walled_figures():
+    """Each of the checks added for issue 25 fails on a figure made to fail it."""
+    from matplotlib.collections import LineCollection
+
+    def labelled(fig, ax):
+        ax.set_xlabel("x")
+        ax.set_ylabel("y")
+        return fig, ax
+
+    fig = Figure(figsize=(6, 4), layout="constrained")  # a legend that squeezes the axes
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1], label="a label so long that the legend beside the axes takes "
+                                  "more than half of the width of the figure")
+    style.legend(labelled(fig, ax)[1])
+    assert "of the canvas (< 25%)" in " ".join(_problems(fig))
+    fig = Figure(figsize=(12, 12))  # a small panel in a large canvas
+    labelled(fig, fig.add_axes([0.1, 0.1, 0.3, 0.3]))[1].plot([0, 1], [0, 1])
+    assert "of the canvas is blank" in " ".join(_problems(fig))
+    fig = Figure(figsize=(5, 4), layout="constrained")  # an inset over the data
+    ax = fig.subplots()
+    ax.plot(np.linspace(0, 1, 50), np.linspace(0, 1, 50))
+    inset = ax.inset_axes([0.3, 0.3, 0.4, 0.4])
+    labelled(fig, inset)
+    assert "inset of '' covers" in " ".join(_problems(labelled(fig, ax)[0]))
+    fig = Figure(figsize=(5, 4), layout="constrained")  # an isolated dot on a log axes
+    ax = fig.subplots()
+    ax.plot([1, 2, 3, 4, 5], [1, 0.5, np.nan, 0.1, np.nan], marker=".")
+    ax.set_yscale("log")
+    assert "1 isolated dot(s)" in " ".join(_problems(labelled(fig, ax)[0]))
+    fig = Figure(figsize=(5, 4), layout="constrained")  # a lid that no contact touches
+    ax = fig.subplots()
+    ax.add_collection(LineCollection([[(0, 0), (1, 1)], [(2, 1), (3, 0)]]))
+    ax.plot([0, 3], [0, 0])  # the floor: contacts end on it
+    ax.plot([0, 3], [2, 2])  # the lid: none does
+    ax.set_xlim(-1, 4)
+    ax.set_ylim(-1, 3)
+    found = [p for p in _problems(labelled(fig, ax)[0]) if "wall" in p]
+    assert len(found) == 1 and "a wall at y = 2" in found[0]
+
+
+def test_log_histograms_merge_empty_bins():
+    """An empty bin inside a log-scale P(F) is merged with the filled bin after it: the
+    curve has one point for the two at their mean density (the integral of P is kept),
+    no gap and no line at a level that no bin has; the linear panel shows P = 0."""
+    from gnet.plots.style import merge_empty_bins
+
     centers = np.arange(0.05, 3.0, 0.1)
     P = np.exp(-centers)
     P[10] = 0.0
+    P[-3:] = [0.0, 0.0, 0.0]  # an empty tail is not drawn
     h = pd.DataFrame({"group": "bulk", "bin_left": centers - 0.05, "bin_right": centers + 0.05,
                       "center": centers, "P": P, "P_err": 0.01 * P})
     fig = plot_P_F(h)
     log_ax = fig.axes[1]
     assert log_ax.get_yscale() == "log"
-    y = log_ax.get_lines()[0].get_ydata()
-    assert np.isnan(y[10]) and np.isfinite(np.delete(y, 10)).all()
+    x, y = log_ax.get_lines()[0].get_xydata().T
+    assert np.isfinite(y).all() and y.size == centers.size - 1 - 3
+    np.testing.assert_allclose(x[10], 0.5 * (centers[10] + centers[11]))
+    np.testing.assert_allclose(y[10], 0.5 * P[11])
+    np.testing.assert_allclose(np.delete(y, 10), np.delete(P[:-3], [10, 11]))
     lin = fig.axes[0].get_lines()[0].get_ydata()
     assert lin[10] == 0.0  # the linear panel shows the empty bin as P = 0
+    # the integral of P over the filled range is kept, whatever the empty runs
+    rng = np.random.default_rng(1)
+    q = rng.exponential(size=200) * (rng.random(200) < 0.4)
+    q[0] = q[-1] = 1.0
+    c, m, e = merge_empty_bins(np.arange(200.0), q, np.ones(200))
+    runs = np.diff(np.concatenate([[-1], np.flatnonzero(q > 0)]))
+    np.testing.assert_allclose((m * runs).sum(), q.sum())
+    np.testing.assert_allclose(e, np.sqrt(runs) / runs)
+    assert (m > 0).all() and (np.diff(c) > 0).all()
+    empty = merge_empty_bins(np.arange(3.0), np.zeros(3))
+    assert empty[0].size == 0 and empty[2] is None
 
 
 def test_long_families_get_a_colour_bar():

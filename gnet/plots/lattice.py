@@ -61,15 +61,15 @@ def plot_P_F(hist_F: pd.DataFrame):
 
 def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: int | None = None):
     """C_0(j) (or C̃_0(j) for q) of one layer group (default ``bulk``) for j = 0..L_x/2,
-    one curve per distribution, with C_k(0) against k in an inset, as in the paper's
-    figure. Error bars are ± C_err."""
+    one curve per distribution (left), and C_k(0) against k (right: the paper's inset, a
+    panel of its own so that it covers no data; ``k_inset`` caps k). Error bars are
+    ± C_err."""
     as_frame("corr", corr, ("group", "k", "j", "C", "C_err"))
     group = _pick_group(corr, group)
     quantity = corr["quantity"].iloc[0] if "quantity" in corr.columns else "F"
     sym = "C" if quantity == "F" else r"\tilde C"
-    fig, axes = figure(1, 1, width=5.5, height=4.0)
-    ax = axes[0][0]
-    inset = ax.inset_axes([0.5, 0.45, 0.45, 0.45])
+    fig, axes = figure(1, 2, width=3.6, height=3.4)
+    ax, kx = axes[0]
     for c, (dist, d) in zip(PALETTE, _by_dist(corr[corr["group"] == group])):
         lx = int(d["j"].max()) + 1
         c0 = d[(d["k"] == 0) & (d["j"] <= lx // 2)]
@@ -78,16 +78,17 @@ def plot_correlation(corr: pd.DataFrame, *, group: str | None = None, k_inset: i
         ck = d[d["j"] == 0]
         if k_inset is not None:
             ck = ck[ck["k"] <= k_inset]
-        inset.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker=".", color=c, capsize=1)
-    ax.axhline(0, color="0.6", lw=0.8)
-    inset.axhline(0, color="0.6", lw=0.8)
+        kx.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker="o", ms=3, color=c, capsize=2,
+                    label=dist or group)
+    for a in (ax, kx):
+        a.axhline(0, color="0.6", lw=0.8)
     ax.set_xlabel("j (columns)")
-    ax.set_ylabel(f"${sym}_0(j)$")
-    ax.set_title(f"layers {group}", fontsize=10)
-    inset.set_xlabel("k (rows)", fontsize=8)
-    inset.set_ylabel(f"${sym}_k(0)$", fontsize=8)
-    inset.tick_params(labelsize=7)
-    legend(ax)
+    ax.set_ylabel(f"${sym}_0(j)$ (same row)")
+    ax.set_title(f"layers {group}: along a row", fontsize=9)
+    kx.set_xlabel("k (rows)")
+    kx.set_ylabel(f"${sym}_k(0)$ (same column)")
+    kx.set_title(f"layers {group}: down a column", fontsize=9)
+    legend(kx)
     return fig
 
 

@@ -353,11 +353,11 @@ def paper_figures(tables: dict, preset, folder, md_packings: dict | None = None,
         ("scalar_pF", "scalar_pF_128c.dists",
          f"P(F) of elastic networks, four spring distributions, Lx = {lx_el}, vs q-model",
          lambda: lplots.plot_P_F(el("histogram_F"))),
-        ("scalar_cF", "scalar_cF_128c", f"C₀(j), inset Cₖ(0), elastic networks, Lx = {lx_el}",
+        ("scalar_cF", "scalar_cF_128c", f"C₀(j) and Cₖ(0), elastic networks, Lx = {lx_el}",
          lambda: lplots.plot_correlation(el("correlation_F"))),
         ("scalar_pq", "scalar_pq_128c", f"P̃(q) of elastic networks with gaussian fits, "
          f"Lx = {lx_el}", lambda: lplots.plot_P_q(el("histogram_q"), el("fits"))),
-        ("scalar_cq", "scalar_cq_128c", f"C̃₀(j), inset C̃ₖ(0), elastic networks, "
+        ("scalar_cq", "scalar_cq_128c", f"C̃₀(j) and C̃ₖ(0), elastic networks, "
          f"Lx = {lx_el}", lambda: lplots.plot_correlation(el("correlation_q"))),
         ("qm_no_correlation", "qm_no_correlation",
          f"correlated (elastic, uniform k) vs uncorrelated (gaussian-q q-model) q, Lx = {lx_q}",

@@ -1,6 +1,6 @@
 """Every figure gnet saves passes a layout check: all text inside the canvas, every axes
 labelled on both axes, figure and panel titles that do not overlap, legends outside the
-data area, no legend or inset over data points, panels that fill at least a quarter of
+data area, no legend or inset over data points, panels that fill at least a third of
 the canvas (no axes squeezed into a strip by its legend), at most a third of the canvas
 blank, no isolated dots on a log-scale histogram (an empty bin merged, not a gap), and no
 wall drawn in a contact network that no contact touches (a free surface has no lid).
@@ -165,7 +165,7 @@ def _covers_data(fig, main, r) -> list[str]:
 
 
 #: The least share of the canvas that the panels (axes boxes) take together.
-MIN_AXES_SHARE = 0.25
+MIN_AXES_SHARE = 0.33
 #: The most of the canvas that may be blank: covered by no panel, label, legend or title.
 MAX_BLANK = 0.35
 
@@ -279,7 +279,7 @@ def test_the_check_catches_squeezed_blank_covered_dotted_and_walled_figures():
     ax.plot([0, 1], [0, 1], label="a label so long that the legend beside the axes takes "
                                   "more than half of the width of the figure")
     style.legend(labelled(fig, ax)[1])
-    assert "of the canvas (< 25%)" in " ".join(_problems(fig))
+    assert "of the canvas (< 33%)" in " ".join(_problems(fig))
     fig = Figure(figsize=(12, 12))  # a small panel in a large canvas
     labelled(fig, fig.add_axes([0.1, 0.1, 0.3, 0.3]))[1].plot([0, 1], [0, 1])
     assert "of the canvas is blank" in " ".join(_problems(fig))

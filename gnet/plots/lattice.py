@@ -53,7 +53,9 @@ def plot_P_F(hist_F: pd.DataFrame):
             ax.set_xlim(0, max(fmax, 4.0))
             if col == 1:
                 ax.set_yscale("log")
-                ax.set_ylim(1e-4, None)
+                low = min((float(np.nanmin(line.get_ydata())) for line in ax.get_lines()
+                           if np.isfinite(line.get_ydata()).any()), default=1e-4)
+                ax.set_ylim(min(1e-4, 0.5 * low), None)  # the merged tail stays in view
             ax.set_title(f"{dist or 'P(F)'}, {'log' if col else 'linear'} scale", fontsize=9)
     legend(axes[0][1])
     return fig

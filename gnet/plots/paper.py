@@ -172,7 +172,7 @@ def md_networks(packings: dict):
     nets = {ratio: pk.to_network() for ratio, pk in sorted(packings.items())}
     aspect = max((float(np.ptp(n.pos[:, n.axis])) + 2 * PAD) / (n.box_x + 2 * PAD)
                  if np.isfinite(n.box_x) else 1.0 for n in nets.values())
-    fig, axes = _figure(ncols, 3.6, 3.6 * min(max(aspect, 0.4), 2.5) + 1.1, nrows)
+    fig, axes = _figure(ncols, 3.6, 3.6 * min(max(aspect, 0.4), 2.5) + 0.85, nrows)
     flat = axes.ravel()
     for ax, (ratio, net) in zip(flat, nets.items()):
         pk = packings[ratio]
@@ -273,10 +273,11 @@ def iteration_profile(profile):
                         label=f"Lx = {lx}, n = {n}")
         expected = float(d["expected"].iloc[0])
         ax.axhline(expected, color="0.6", lw=0.8, ls="--",
-                   label=f"q-model −1/(Lx − 1) = {expected:.3f}" + (f", Lx = {lx}" if keys else ""))
+                   label=f"q-model −1/(Lx − 1) = {expected:.3f}".replace("-", "−")
+                   + (f", Lx = {lx}" if keys else ""))
     ax.set_xlabel("row (0 = top)")
     ax.set_ylabel("$C_0(1)$ per band of rows")
-    legend(ax)
+    legend(ax, below=True, ncols=2)
     return fig
 
 

@@ -5,8 +5,9 @@
 Iterates R small networks (16 x 200, n = 0..100) and compresses one packing of N discs
 (default 256) at 1, 10 and 100 Π₀, then pairs every pressure with the iteration of most
 similar P(F), fits Π_eq/Π₀ = c/n (the paper: c = 100), scales δS_N onto δS_MD at
-n = 10 ↔ 10 Π₀ (the paper: 0.030) and tabulates C_0(1), C_2(0) of both systems. About
-5 s on 2 cores (4.2 s measured 2026-12-15, quiet machine, warm numba cache); ``gnet paper``
+n = 10 ↔ 10 Π₀ (the paper: 0.030) and tabulates C_0(1), C_2(0) of both systems. Wall time
+on 2 cores with numba's kernels compiled: 4.2 s quiet (2026-12-15), 7.9 s at load 2–6, 69 s
+at load 17 (2026-12-20); a first run compiles the kernels first (README); ``gnet paper``
 does the same at the paper's sizes.
 """
 

@@ -239,16 +239,16 @@ def test_every_saved_figure_passes_the_layout_check(saved):
     assert len(saved) >= 15 + 4 + 3 + 4 + 4 + 1
     side = [fig for _, fig in saved if any(a.get_ylabel().startswith("z (") for a in fig.axes)]
     assert len(side) == 2  # the 3D network.png and chains.png: x–z slabs, z down
+    report = {path: p for path, fig in saved if (p := _problems(fig))}
+    assert not report, "\n".join(f"{k}:\n  " + "\n  ".join(v) for k, v in report.items())
     # the free-surface LAMMPS pile: drawn as in the file (y up from the floor at y = 0),
-    # with the floor and no lid (the wall check below finds a wall no contact touches)
+    # with the floor and no lid (the wall check above finds a wall no contact touches)
     pile = [fig for path, fig in saved if "pile" in path and "network.png" in path]
     assert len(pile) == 1
     (ax,) = [a for a in pile[0].axes if a.get_ylabel()]
     assert ax.get_ylabel() == "y (LAMMPS length units)" and not ax.yaxis_inverted()
     assert -1.5 < ax.get_ylim()[0] < 0 < 6 < ax.get_ylim()[1] < 10
     assert len([line for line in ax.get_lines() if line.get_gid() == "wall"]) == 1
-    report = {path: p for path, fig in saved if (p := _problems(fig))}
-    assert not report, "\n".join(f"{k}:\n  " + "\n  ".join(v) for k, v in report.items())
 
 
 def test_the_check_catches_what_it_claims():

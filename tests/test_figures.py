@@ -348,3 +348,41 @@ def test_long_families_get_a_colour_bar():
     assert bar and len(colors) == 9 and len(fig.axes) == 2
     colors, bar = style.family_colors([1, 10], fig, ax)
     assert not bar and colors[0] != colors[1]
+
+
+def test_paper_figures_name_the_papers_figure_numbers():
+    from gnet.plots.paper import FIGURE_NUMBERS, figure_reference
+
+    assert figure_reference("scalar_pF_128c.dists") == "paper Fig. 3"
+    assert figure_reference("md_pcF (Hertz, Sec. IV.B text)") == \
+        "paper Fig. 11, Hertz, Sec. IV.B text"
+    assert figure_reference("Sec. IV.A.3 (no figure)") == "Sec. IV.A.3 (no figure)"
+    assert sorted(FIGURE_NUMBERS.values()) == list(range(1, 16))
+
+
+def test_md_q_is_a_colour_map_for_many_pressures_and_curves_for_few():
+    """14 pressures: one row of P̃(q) per pressure in a colour map (the values in the
+    cells, a colour bar, the pressures as the row labels); 3 pressures: 3 curves."""
+    from matplotlib.collections import QuadMesh
+
+    from gnet.plots.paper import iteration_profile, md_q
+
+    pis = [0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 35, 50, 100]
+    centers = np.arange(0.025, 1.0, 0.05)
+    h = pd.DataFrame([{"Pi": p, "center": c, "P": 1.0 + k + c} for k, p in enumerate(pis)
+                      for c in centers])
+    fig = md_q(h)
+    ax = fig.axes[0]
+    (mesh,) = [c for c in ax.collections if isinstance(c, QuadMesh)]
+    cells = np.asarray(mesh.get_array()).reshape(len(pis), centers.size)
+    np.testing.assert_allclose(cells, 1.0 + np.arange(len(pis))[:, None] + centers[None, :])
+    assert [t.get_text() for t in ax.get_yticklabels()] == [f"{p:g}" for p in pis]
+    assert len(fig.axes) == 2 and not ax.get_lines()  # the colour bar; no curves
+    few = md_q(h[h["Pi"].isin([1, 10, 100])])
+    assert len(few.axes[0].get_lines()) == 3 and few.axes[0].get_legend() is not None
+    # iter_profile: the q-model's -1/(Lx - 1) line is in the legend, with its value
+    prof = pd.DataFrame({"n": [0, 0, 9, 9], "quantity": "F", "row_start": [0, 10, 0, 10],
+                         "row_stop": [10, 20, 10, 20], "C": [-0.3, -0.3, -0.1, -0.1],
+                         "C_err": 0.01, "expected": -1 / 15, "lx": 16})
+    texts = [t.get_text() for t in iteration_profile(prof).legends[0].get_texts()]
+    assert "q-model −1/(Lx − 1) = −0.067, Lx = 16" in texts

@@ -273,7 +273,7 @@ def iteration_profile(profile):
                         label=f"Lx = {lx}, n = {n}")
         expected = float(d["expected"].iloc[0])
         ax.axhline(expected, color="0.6", lw=0.8, ls="--",
-                   label=f"q-model −1/(Lx − 1) = {expected:.3f}".replace("-", "−")
+                   label="q-model −1/(Lx − 1) = " + f"{expected:.3f}".replace("-", "−")
                    + (f", Lx = {lx}" if keys else ""))
     ax.set_xlabel("row (0 = top)")
     ax.set_ylabel("$C_0(1)$ per band of rows")

@@ -10,6 +10,12 @@
   process ends, however it ends, so a killed run leaves no stale lock). A second run on
   the folder is refused at once. Taking the lock removes the temporary files a killed
   run left behind.
+* No write leaves the output folder (:func:`check_inside`): while a run holds the lock of
+  its folder (or, in a worker process, was given it, :func:`add_root`), every path
+  :func:`atomic_path` and :func:`ensure_out_dir` write is resolved, and one that a
+  directory symlink inside the folder leads outside it is refused
+  (:class:`OutsideOutError`, naming the link and the command that removes it); a file
+  symlink at an output path is replaced by the new file, never written through.
 * Interruptions (:func:`interrupted`, :func:`mark_progress`): a long loop that is
   interrupted (Ctrl-C) notes on the exception how far it got, for the one-line message
   of the ``gnet`` command.
@@ -31,7 +37,9 @@ log = logging.getLogger(__name__)
 LOCK_NAME = ".gnet.lock"
 # the names mkstemp gives in atomic_path: "." + NAME + "." + 8 characters + ".tmp"
 _TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}\.tmp$")
-_held: dict[Path, list] = {}  # folder -> [FileLock, depth] of the locks this process holds
+_held: dict[Path, list] = {}  # folder -> [FileLock, depth, created, lexical] of held locks
+_roots: list[tuple[str, str]] = []  # (lexical, resolved) folders given by add_root (workers)
+_parent: list = []  # [pid, pidfd or None] of the run's process, in a worker (set_parent)
 
 _UMASK = os.umask(0)
 os.umask(_UMASK)
@@ -46,12 +54,16 @@ def atomic_path(path):
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{str(path)!r} is a folder; give a file path to write to")
+    check_inside(path.parent)
     ensure_out_dir(path.parent)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:  # from here on an interruption (Ctrl-C) removes the temporary file
         os.close(fd)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
         yield Path(tmp)
+        if not parent_alive():  # a worker whose run is gone: the folder is not its to write
+            os.unlink(tmp)
+            os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -83,6 +95,7 @@ def write_frame(frame, path, **to_csv_kwargs) -> Path:
 def ensure_out_dir(out) -> Path:
     """Create the output folder ``out``; a clear error if it exists as a file."""
     out = Path(out)
+    check_inside(out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"out: {str(out)!r} exists and is not a folder; give a folder path")
     try:
@@ -121,6 +134,86 @@ def json_default(obj):
     if isinstance(obj, np.ndarray):
         return obj.tolist()
     raise TypeError(f"meta: {type(obj).__name__} is not JSON-serializable")
+
+
+class OutsideOutError(ValueError):
+    """An output path that a directory symlink inside the output folder leads outside it
+    (see :func:`check_inside`)."""
+
+
+def _under(path: str, folder: str) -> bool:
+    return path == folder or path.startswith(folder.rstrip(os.sep) + os.sep)
+
+
+def add_root(lexical: str, resolved: str) -> None:
+    """Guard the output folder (``lexical``: its absolute path as given, ``resolved``: its
+    real path) in this process as if it held its lock: a worker process of a run calls it
+    with its parent's folders, so that its writes are checked like the parent's."""
+    _roots.append((lexical, resolved))
+
+
+def set_parent(pid: int) -> None:
+    """In a worker process: the pid of the run's process, which holds the folder lock;
+    :func:`atomic_path` renames a file into place only while it lives (:func:`parent_alive`),
+    so that a worker of a killed run never writes beside the next run."""
+    try:
+        fd = os.pidfd_open(pid)
+    except (AttributeError, OSError):
+        fd = None
+    _parent[:] = [pid, fd]
+
+
+def parent_alive() -> bool:
+    """False in a worker whose run's process (:func:`set_parent`) has ended; else True."""
+    if not _parent:
+        return True
+    import select
+
+    pid, fd = _parent
+    if fd is not None:
+        return not select.select([fd], [], [], 0)[0]
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    return True
+
+
+def held_roots() -> list[tuple[str, str]]:
+    """The (lexical, resolved) output folders this process guards: those whose lock it
+    holds and those given by :func:`add_root` (the arguments of a worker's initializer)."""
+    return [(entry[3], str(folder)) for folder, entry in _held.items()] + list(_roots)
+
+
+def check_inside(path) -> None:
+    """Refuse (:class:`OutsideOutError`) a path to be written that lies, as written, in a
+    guarded output folder (:func:`held_roots`) but whose real path is outside it: a
+    directory symlink inside the folder (``tables/``, ``realizations/<id>/``,
+    ``stageKK_xR/``, ...) points elsewhere. The message names the link and the command that
+    removes it; gnet then recreates the folder in its place. Paths outside every guarded
+    folder are not checked (a library call without an output folder)."""
+    import shlex
+
+    lexical = os.path.abspath(path)
+    for root, real_root in held_roots():
+        if not _under(lexical, root):
+            continue
+        real = os.path.realpath(lexical)
+        if _under(real, real_root):
+            return
+        link, parts = root, Path(lexical).relative_to(root).parts
+        for part in parts:  # the first component whose real path leaves the folder
+            link = os.path.join(link, part)
+            if not _under(os.path.realpath(link), real_root):
+                break
+        target = os.path.realpath(link)
+        kind = "a symbolic link" if os.path.islink(link) else "a path"
+        raise OutsideOutError(
+            f"out: {link} is {kind} to {target}, outside the output folder {root}; gnet "
+            f"writes nothing outside it: remove the link (rm {shlex.quote(link)}) and rerun, "
+            "or choose another --out")
 
 
 class FolderBusyError(ValueError):
@@ -162,7 +255,7 @@ def folder_lock(out):
             raise FolderBusyError(
                 f"another gnet run is writing to {str(out)} (lock file "
                 f"{folder / LOCK_NAME}); wait for it or choose another --out") from None
-        entry = _held[folder] = [lock, 0, created]
+        entry = _held[folder] = [lock, 0, created, os.path.abspath(out)]
         try:
             remove_temporaries(folder)
         except BaseException:

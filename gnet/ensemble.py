@@ -45,7 +45,8 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from gnet import records
-from gnet._files import folder_lock, interrupted, mark_progress, write_text
+from gnet import _files
+from gnet._files import ensure_out_dir, folder_lock, interrupted, mark_progress, write_text
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -151,7 +152,7 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
         if out is not None:
             stack.enter_context(folder_lock(out))
             folder = cache_dir(out, key, ss)
-            folder.mkdir(parents=True, exist_ok=True)
+            ensure_out_dir(folder)
             identity = _identity(key, ss)
             write_text(folder / "key.json", json.dumps(identity, indent=1, sort_keys=True))
             for i in range(n):
@@ -215,29 +216,110 @@ def _context(task):
     return ctx
 
 
-def _ignore_sigint() -> None:
-    """Worker initializer: Ctrl-C (SIGINT to the whole process group) is for the parent,
-    which stops the workers itself; a worker must not die with a traceback of its own."""
+def _worker_start(parent: int, roots: list) -> None:
+    """Worker initializer. Ctrl-C (SIGINT to the whole process group) is for the parent,
+    which stops the workers itself; the worker dies with the parent (:func:`_die_with`);
+    it guards the parent's output folders (``roots``, :func:`gnet._files.add_root`) and
+    writes a file only while the parent lives (:func:`gnet._files.set_parent`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for lexical, resolved in roots:
+        _files.add_root(lexical, resolved)
+    _files.set_parent(parent)
+    _die_with(parent)
+
+
+def _die_with(parent: int) -> None:
+    """Kill this process (SIGKILL) when the process ``parent`` ends, however it ends: the
+    kernel's parent-death signal (``prctl(PR_SET_PDEATHSIG)``, Linux) covers the death of
+    the forkserver that forked this worker, and a watchdog thread waiting on ``parent``
+    (a pidfd, or polling its pid every 0.2 s) the death of the run's process."""
+    import ctypes
+    import os
+    import select
+    import threading
+    import time
+
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # 1 = PR_SET_PDEATHSIG
+    try:
+        pidfd = os.pidfd_open(parent)
+    except (AttributeError, OSError):
+        pidfd = None
+    if not _files.parent_alive():  # it died before we could watch it
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    def watch():
+        if pidfd is not None:
+            select.select([pidfd], [], [])
+        else:
+            while _files.parent_alive():
+                time.sleep(0.2)
+        os.kill(os.getpid(), signal.SIGKILL)
+
+    threading.Thread(target=watch, name="gnet-parent-watchdog", daemon=True).start()
+
+
+@contextlib.contextmanager
+def _no_sigint_in_children():
+    """Hold a Ctrl-C back while the pool starts its processes, and raise it after: SIGINT
+    is blocked in this thread, so that the forkserver and the workers inherit the blocked
+    mask (a Ctrl-C never lands in their start-up, imports or unpickling, as a traceback of
+    their own), and the handler only notes it, so that the KeyboardInterrupt comes once
+    every started process is known to the pool, which then stops them all."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread() or not hasattr(
+            signal, "pthread_sigmask"):
+        yield
+        return
+    caught = []
+    old_handler = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        if old_handler is not None:
+            signal.signal(signal.SIGINT, old_handler)
+    if caught:
+        raise KeyboardInterrupt
 
 
 def _run_processes(task, children, todo, workers, finish) -> None:
+    import os
+
     ctx = _context(task)
-    with ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
-                             initializer=_ignore_sigint) as pool:
-        pending = {pool.submit(task, children[i], i): i for i in todo}
-        try:
-            while pending:
-                finished, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    finish(pending.pop(fut), fut.result())
-        except BaseException as exc:
-            for fut in pending:
-                fut.cancel()
-            if interrupted(exc):  # stop now, not after the running ones
-                for proc in list((getattr(pool, "_processes", None) or {}).values()):
-                    proc.terminate()
-            raise
+    init = (os.getpid(), _files.held_roots())
+    pool = None
+    try:
+        with _no_sigint_in_children():
+            pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
+                                       initializer=_worker_start, initargs=init)
+            pending = {pool.submit(task, children[i], i): i for i in todo}
+        while pending:
+            finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in finished:
+                finish(pending.pop(fut), fut.result())
+    except BaseException as exc:
+        if pool is not None:
+            _stop(pool, now=interrupted(exc))
+        raise
+    pool.shutdown(wait=True)
+
+
+def _stop(pool, *, now: bool) -> None:
+    """Cancel what has not started; on an interruption, end the running workers now
+    (not after their realization) and wait for them, so none outlives the folder lock."""
+    pool.shutdown(wait=False, cancel_futures=True)
+    procs = list((getattr(pool, "_processes", None) or {}).values())
+    if now:
+        for proc in procs:
+            with contextlib.suppress(Exception):
+                proc.terminate()
+    for proc in procs:
+        with contextlib.suppress(Exception):
+            proc.join()
 
 
 def _run_dask(task, children, todo, scheduler, finish) -> None:

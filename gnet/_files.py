@@ -293,6 +293,60 @@ def remove_temporaries(folder) -> int:
     return removed
 
 
+_sigints: list = []  # [Ctrl-Cs seen] while the gnet command watches (sigint_watch), else []
+_watching: list = []
+
+
+@contextlib.contextmanager
+def sigint_watch():
+    """For the ``with`` block (the ``gnet`` command), a SIGINT handler (main thread only)
+    that notes each Ctrl-C and raises KeyboardInterrupt as Python's does. A library that
+    catches the KeyboardInterrupt and carries on (matplotlib's first import warns and goes
+    on) cannot swallow it: :func:`check_interrupt` raises it again at the next
+    checkpoint, and the command ends with "interrupted" and 130 however the run ends."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        note_sigint()
+        raise KeyboardInterrupt
+
+    _sigints.clear()
+    _watching.append(True)
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield
+    finally:
+        _watching.pop()
+        if old is not None:
+            signal.signal(signal.SIGINT, old)
+        if not _watching:
+            _sigints.clear()
+
+
+def note_sigint() -> None:
+    """Note a Ctrl-C while :func:`sigint_watch` is on (for a handler that holds one
+    back); a no-op otherwise."""
+    if _watching:
+        _sigints.append(True)
+
+
+def sigint_seen() -> bool:
+    """Whether a Ctrl-C reached the ``gnet`` command's handler (:func:`sigint_watch`)."""
+    return bool(_sigints)
+
+
+def check_interrupt() -> None:
+    """Raise KeyboardInterrupt if a Ctrl-C was seen (:func:`sigint_watch`): called where
+    a run saves a result or a figure, so that a Ctrl-C another library caught stops it."""
+    if _sigints:
+        raise KeyboardInterrupt
+
+
 def interrupted(exc: BaseException) -> bool:
     """Whether ``exc`` is a Ctrl-C (KeyboardInterrupt) or was caused by one: numba's
     compiled code re-raises a KeyboardInterrupt that arrives inside it as a SystemError."""

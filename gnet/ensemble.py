@@ -45,8 +45,19 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from gnet import records
-from gnet import _files
-from gnet._files import ensure_out_dir, folder_lock, interrupted, mark_progress, write_text
+from gnet._files import (
+    add_root,
+    check_interrupt,
+    ensure_out_dir,
+    folder_lock,
+    held_roots,
+    interrupted,
+    mark_progress,
+    note_sigint,
+    parent_alive,
+    set_parent,
+    write_text,
+)
 from gnet._validate import as_int
 
 log = logging.getLogger(__name__)
@@ -189,6 +200,7 @@ def _run(task, children, results, done, folder, identity, workers, scheduler, ba
             records.write_record(_path(folder, i), result, _record_key(identity, i))
         done[i] = True
         bar.update(1)
+        check_interrupt()  # a Ctrl-C that a library caught and ignored
 
     try:
         if todo and scheduler is not None:
@@ -223,8 +235,8 @@ def _worker_start(parent: int, roots: list) -> None:
     writes a file only while the parent lives (:func:`gnet._files.set_parent`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for lexical, resolved in roots:
-        _files.add_root(lexical, resolved)
-    _files.set_parent(parent)
+        add_root(lexical, resolved)
+    set_parent(parent)
     _die_with(parent)
 
 
@@ -246,14 +258,14 @@ def _die_with(parent: int) -> None:
         pidfd = os.pidfd_open(parent)
     except (AttributeError, OSError):
         pidfd = None
-    if not _files.parent_alive():  # it died before we could watch it
+    if not parent_alive():  # it died before we could watch it
         os.kill(os.getpid(), signal.SIGKILL)
 
     def watch():
         if pidfd is not None:
             select.select([pidfd], [], [])
         else:
-            while _files.parent_alive():
+            while parent_alive():
                 time.sleep(0.2)
         os.kill(os.getpid(), signal.SIGKILL)
 
@@ -274,7 +286,12 @@ def _no_sigint_in_children():
         yield
         return
     caught = []
-    old_handler = signal.signal(signal.SIGINT, lambda *_: caught.append(True))
+
+    def hold(*_):
+        caught.append(True)
+        note_sigint()
+
+    old_handler = signal.signal(signal.SIGINT, hold)
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
@@ -290,7 +307,7 @@ def _run_processes(task, children, todo, workers, finish) -> None:
     import os
 
     ctx = _context(task)
-    init = (os.getpid(), _files.held_roots())
+    init = (os.getpid(), held_roots())
     pool = None
     try:
         with _no_sigint_in_children():

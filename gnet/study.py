@@ -57,7 +57,10 @@ Output folder::
     DIR/npi.csv               one row per variant (columns :data:`COLUMNS`)
     DIR/npi.png, npi.pdf      c and s per variant, with the paper's values
     DIR/network/*.csv         the shared network tables (P(F), δS_N and correlations)
-    DIR/variants/<name>.json  a finished variant: its parameters, versions and row
+    DIR/network/network.npz   the same tables, a :mod:`gnet.records` record (what a rerun
+                              reads)
+    DIR/variants/<name>.npz   a finished variant: its row, a :mod:`gnet.records` record
+                              made for its parameters, the preset, the seed and the versions
     DIR/variants/<name>_best.csv   its best matches (Pi, n, bracket)
     DIR/md/<config>/realizationKKK/stageKK_xR/   the packings (gnet.md checkpoints)
     DIR/cache/                the saved network realizations (gnet.ensemble)
@@ -66,11 +69,18 @@ Variants are computed cheapest first, by N and then by the number of packings, e
 simulating only the packings it uses (``npi.csv`` is rewritten after each, in the order
 of :func:`variants`), so that an interrupted run holds every cheaper variant.
 
-Resume: a variant whose JSON record exists with the same parameters and code versions
-is not recomputed; an MD stage already on disk is read, not simulated again (the
-checkpoints of :func:`gnet.md.compress`); network realizations are loaded by
-:func:`gnet.ensemble.run`. The network tables are stored as CSV once computed. A folder
-holding a study of another preset or seed is refused (``study.json``).
+Resume, with the promises of ``gnet paper``: the run holds the lock of ``DIR``
+(:func:`gnet._files.folder_lock`; a second run on it is refused at once). A variant whose
+record passes its checks (read without running code, the sha256 of its content, the key:
+the variant, the preset, the seed and the code versions) is not recomputed; the network
+tables likewise (``network/network.npz``; the CSV files beside it are for readers, and one
+that differs from the record is reported and written again, never read). A record that
+fails is reported as a warning and recomputed. An MD stage already on disk is read, not
+simulated again, when its tables match the sha256 of its ``meta.json`` (the checkpoints
+of :func:`gnet.md.compress`); a stage that fails is reported and simulated again before
+the variant's row is computed, so that a damaged stage never becomes a row. Network
+realizations are loaded by :func:`gnet.ensemble.run`. A folder holding a study of
+another preset or seed is refused (``study.json``).
 """
 
 from __future__ import annotations
@@ -85,11 +95,20 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet import __version__
-from gnet._files import ensure_out_dir, read_run_json, write_frame, write_text
+from gnet import __version__, records
+from gnet._files import (
+    ensure_out_dir,
+    folder_lock,
+    interrupted,
+    mark_progress,
+    read_run_json,
+    write_frame,
+    write_text,
+)
 from gnet._validate import as_int, as_preset
+from gnet.io import FileFormatError
 from gnet.paper.presets import GRID, PAPER_STAGES, RecordedPreset
-from gnet.paper.resume import code_versions, read_marker
+from gnet.paper.resume import code_versions
 from gnet.seeds import seed_for
 
 log = logging.getLogger(__name__)
@@ -259,17 +278,46 @@ def stage_folders(stages, m: int) -> list[str]:
 def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int, workers: int,
                progress: bool) -> None:
     """Simulate the stages of the first ``m`` packings of ``v``'s configuration that are
-    not in ``folder`` yet."""
+    not in ``folder`` yet or fail their checks (:func:`_stage_problem`: each is reported
+    and simulated again)."""
     from gnet import ensemble
     from gnet.md.protocol import realization
 
     rels = stage_folders(preset.stages, m)
-    if all((folder / r / "meta.json").is_file() for r in rels):
+    missing = 0
+    for rel in rels:
+        problem = _stage_problem(folder / rel)
+        if problem == "missing":
+            missing += 1
+        elif problem:
+            log.warning("gnet study npi: stage %s not used (%s); simulating it again",
+                        folder / rel, problem)
+            (folder / rel / "meta.json").unlink()  # the marker of a finished stage
+            missing += 1
+    if not missing:
         return
     task = functools.partial(realization, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
                              protocol=v.protocol, stages=tuple(preset.stages))
     ensemble.run(task, m, seed=seed_for("study_packings", seed), workers=workers,
                  progress=progress, desc=f"MD {v.config}")
+
+
+def _stage_problem(stage: Path) -> str:
+    """``"missing"`` for a stage not on disk, ``""`` for one that passes the checks of
+    :meth:`gnet.md.Packing.read` (its tables match the sha256 of its ``meta.json``), or
+    what is wrong with it."""
+    from gnet.md import Packing
+
+    if not (stage / "meta.json").is_file():
+        return "missing"
+    try:
+        meta = json.loads((stage / "meta.json").read_text())
+        if not isinstance(meta, dict) or "checksums" not in meta:
+            return "its meta.json has no checksums"
+        Packing.read(stage)
+    except (ValueError, UnicodeDecodeError) as exc:  # FileFormatError, JSONDecodeError
+        return str(exc)
+    return ""
 
 
 def md_tables(folder: Path, rels: list[str]) -> tuple[dict, str]:
@@ -311,10 +359,12 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
     from gnet.paper.parts import crossover_ensemble
 
     folder = out / "network"
-    marker = folder / "network.json"
-    ident = {"preset": preset.name, "seed": seed, "versions": versions()}
-    if marker.is_file() and json.loads(marker.read_text()) == ident:
-        return (pd.read_csv(folder / "histogram_F.csv"), pd.read_csv(folder / "crossover.csv"))
+    ident = {"preset": preset.to_dict(), "seed": seed, "versions": versions()}
+    ok, tabs = records.read_checked(folder / f"network{records.SUFFIX}", ident,
+                                    what="gnet study npi")
+    if ok:
+        _write_network_csv(folder, tabs, check=True)
+        return tabs["histogram_F"], tabs["crossover"]
     p = preset
     res = crossover_ensemble(p.lx, p.ly, p.n_iter, p.hist_n, p.realizations,
                              seed=seed_for("study_networks", seed), workers=workers,
@@ -323,12 +373,31 @@ def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
     tabs = crossover.ensemble_tables(res)
     del res
     h = tabs["histogram_F"]
-    hN = compare.pad_histograms(h[h["group"] == "bottom"], "n")
-    cx = tabs["crossover"]
-    write_frame(hN, folder / "histogram_F.csv")
-    write_frame(cx, folder / "crossover.csv")
-    write_text(marker, json.dumps(ident, indent=2))
-    return hN, cx
+    tabs = {"histogram_F": compare.pad_histograms(h[h["group"] == "bottom"], "n"),
+            "crossover": tabs["crossover"]}
+    records.write_record(folder / f"network{records.SUFFIX}", tabs, ident)
+    _write_network_csv(folder, tabs, check=False)
+    return tabs["histogram_F"], tabs["crossover"]
+
+
+def _write_network_csv(folder: Path, tabs: dict, *, check: bool) -> None:
+    """Write the network tables as CSV for readers; with ``check``, a file that differs
+    from its table (edited, truncated) is reported, and every file that is not the table
+    is written again."""
+    for name, df in tabs.items():
+        path = folder / f"{name}.csv"
+        text = df.to_csv(index=False)
+        try:
+            same = path.read_text() == text
+        except (OSError, UnicodeDecodeError):
+            same = False
+        if same:
+            continue
+        if check:
+            log.warning("gnet study npi: %s differs from the record %s (edited or damaged "
+                        "after it was written); not used, written again", path,
+                        folder / f"network{records.SUFFIX}")
+        write_text(path, text)
 
 
 # ---------------------------------------------------------------------- one variant
@@ -385,14 +454,18 @@ def variant_row(v: Variant, hN: pd.DataFrame, cx: pd.DataFrame,
 
 
 def _variant_path(out: Path, v: Variant) -> Path:
-    return out / "variants" / f"{v.name.replace('=', '_')}.json"
+    return out / "variants" / f"{v.name.replace('=', '_')}{records.SUFFIX}"
+
+
+def _variant_key(v: Variant, ident: dict) -> dict:
+    return {"variant": v.to_dict(), "ident": ident}
 
 
 def _load_variant(out: Path, v: Variant, ident: dict) -> dict | None:
-    rec = read_marker(_variant_path(out, v))
-    if rec is None or rec.get("variant") != v.to_dict() or rec.get("ident") != ident:
-        return None
-    return rec["row"]
+    """The row of a finished variant (its record passes every check), or None."""
+    ok, row = records.read_checked(_variant_path(out, v), _variant_key(v, ident),
+                                   what="gnet study npi")
+    return row if ok else None
 
 
 def _json_value(x):
@@ -416,6 +489,33 @@ def _check_study(out: Path, info: dict) -> None:
     write_text(path, json.dumps(info, indent=2))
 
 
+def _one_writer(study):
+    """Run ``study(out, ...)`` holding the lock of ``out`` (one writer per folder, as
+    ``gnet paper``); on an interruption, note how many variants are finished (saved)."""
+    @functools.wraps(study)
+    def locked(out, *args, **kwargs):
+        with folder_lock(out):
+            try:
+                return study(out, *args, **kwargs)
+            except BaseException as exc:
+                total = _count_variants(args, kwargs)
+                if interrupted(exc) and total:
+                    saved = list(Path(out).glob(f"variants/*{records.SUFFIX}"))
+                    mark_progress(exc, len(saved), total, "variants")
+                raise
+    return locked
+
+
+def _count_variants(args, kwargs) -> int:
+    """How many variants the preset of a call of :func:`npi` has (0 for a bad preset)."""
+    preset = args[0] if args else kwargs.get("preset", "quick")
+    try:
+        return len(variants(as_preset(preset, PRESETS, StudyPreset)))
+    except (ValueError, TypeError):
+        return 0
+
+
+@_one_writer
 def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
         progress: bool = True) -> pd.DataFrame:
     """What the n ↔ Π result depends on: c and s for every variant of ``preset``.
@@ -473,14 +573,15 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
             mine = stage_folders(preset.stages, v.n_packings)  # the first n_packings
             try:
                 md, md_note = md_tables(folder, mine)
-            except ValueError as exc:
+            except FileFormatError:  # checked by _ensure_md just now: not a row of NaN
+                raise
+            except ValueError as exc:  # no packing carries a load: a row of NaN says why
                 md, md_note = None, str(exc)
             row, best = variant_row(v, *network, md)
             row["note"] = "; ".join(x for x in (md_note, row["note"]) if x)
             row = {k: _json_value(x) for k, x in row.items()}
             write_frame(best, out / "variants" / f"{v.name.replace('=', '_')}_best.csv")
-            write_text(_variant_path(out, v), json.dumps(
-                {"variant": v.to_dict(), "ident": ident, "row": row}, indent=2))
+            records.write_record(_variant_path(out, v), row, _variant_key(v, ident))
             log.info("study npi: %s: c = %s, s = %s", v.name, row["c"], row["s"])
         rows[v.name] = row
         write_frame(pd.DataFrame([rows[u.name] for u in todo if u.name in rows],

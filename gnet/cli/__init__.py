@@ -126,7 +126,14 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    from gnet._files import interrupted  # the standard library only, like this module
+    from gnet._files import sigint_watch  # the standard library only, like this module
+
+    with sigint_watch():  # a Ctrl-C that a library catches and ignores still ends the run
+        return _main(argv)
+
+
+def _main(argv) -> int:
+    from gnet._files import interrupted, sigint_seen
 
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)
@@ -139,7 +146,10 @@ def main(argv=None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         with contextlib.ExitStack() as args.exit_stack:
-            return int(args.func(args) or 0)
+            code = int(args.func(args) or 0)
+            if sigint_seen():  # caught and ignored on the way (matplotlib's first import)
+                raise KeyboardInterrupt
+            return code
     except BaseException as exc:
         if interrupted(exc):  # Ctrl-C: what is saved stays saved; say how to resume
             done = getattr(exc, "gnet_progress", None)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from gnet._files import atomic_path
+from gnet._files import atomic_path, check_interrupt
 
 
 def save_figure(fig, path, *, dpi: int = 120, close: bool = True, **savefig_kwargs) -> Path:
@@ -29,6 +29,7 @@ def save_figure(fig, path, *, dpi: int = 120, close: bool = True, **savefig_kwar
     """
     path = Path(path)
     fmt = path.suffix.lstrip(".") or "png"
+    check_interrupt()  # a Ctrl-C that matplotlib's first import caught and ignored
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt, dpi=dpi, **savefig_kwargs)
     if close and getattr(fig.canvas, "manager", None) is not None:

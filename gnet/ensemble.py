@@ -216,12 +216,16 @@ def _run(task, children, results, done, folder, identity, workers, scheduler, ba
 
 def _context(task):
     """The forkserver context, its server preloading gnet and the task's module (only
-    the first call in a process sets the preload: the server is started once)."""
+    the first call in a process sets the preload: the server is started once); its
+    first preload, :mod:`gnet._forkserver`, makes the server die with this process."""
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context("spawn")
+    import os
+
     ctx = multiprocessing.get_context("forkserver")
     module = getattr(getattr(task, "func", task), "__module__", None)
-    preload = ["gnet.analysis.tables"]
+    os.environ["GNET_FORKSERVER_PARENT"] = str(os.getpid())  # gnet._forkserver reads it
+    preload = ["gnet._forkserver", "gnet.analysis.tables"]
     if module and module != "__main__" and module not in preload:
         preload.append(module)
     ctx.set_forkserver_preload(preload)

@@ -557,7 +557,9 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
     ident = {"preset": preset.to_dict(), "seed": seed, "versions": versions()}
     _check_study(out, {**ident, "gnet": __version__})
     todo = variants(preset)
-    rows, network = {}, None
+    rows = {}
+    # every run reads the network record, so that an edited network CSV is reported
+    network = _network_tables(out, preset, seed, workers, progress)
     # cheapest first (an interrupted --full run has every cheaper variant); the table
     # keeps the order of variants()
     bar = tqdm(sorted(todo, key=lambda v: (v.N, v.n_packings)), desc="gnet study npi",
@@ -566,8 +568,6 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
         bar.set_postfix_str(v.name)
         row = _load_variant(out, v, ident)
         if row is None:
-            if network is None:
-                network = _network_tables(out, preset, seed, workers, progress)
             folder = out / "md" / f"{v.config}_v{ident['versions']['md_protocol']}"
             _ensure_md(folder, v, v.n_packings, preset, seed, workers, progress)
             mine = stage_folders(preset.stages, v.n_packings)  # the first n_packings

@@ -87,3 +87,47 @@ def run_2d_reference():
     run = Path(__file__).resolve().parents[1] / "data" / "lammps_real" / "run_2d"
     table = np.loadtxt(run / "reference.txt", comments="#")
     return {n: table[:, c] for c, n in enumerate(names)}
+
+
+class Processes:
+    """The process table from /proc (Linux): a real process tree for the tests of
+    orphans (tests/test_study.py, tests/test_ensemble.py)."""
+
+    @staticmethod
+    def table() -> dict[int, tuple[int, str]]:
+        """pid -> (parent pid, state letter) of every process."""
+        out = {}
+        for name in os.listdir("/proc"):
+            if not name.isdigit():
+                continue
+            try:
+                stat = Path(f"/proc/{name}/stat").read_text()
+            except OSError:  # ended meanwhile
+                continue
+            fields = stat[stat.rindex(")") + 2:].split()
+            out[int(name)] = (int(fields[1]), fields[0])
+        return out
+
+    def tree(self, pid: int) -> set[int]:
+        """The descendants of ``pid`` (children, their children, ...), not ``pid``."""
+        table = self.table()
+        found, grew = {pid}, True
+        while grew:
+            grew = False
+            for child, (parent, _) in table.items():
+                if parent in found and child not in found:
+                    found.add(child)
+                    grew = True
+        return found - {pid}
+
+    def living(self, pids) -> set[int]:
+        """Those of ``pids`` still running (zombies, which run nothing, left out)."""
+        table = self.table()
+        return {p for p in pids if p in table and table[p][1] not in "ZX"}
+
+
+@pytest.fixture
+def processes():
+    if not Path("/proc/self/stat").is_file():
+        pytest.skip("needs /proc (Linux) to see the process tree")
+    return Processes()

@@ -4,12 +4,18 @@ computation from the files, resume without recomputing, and the refused options.
 
 import dataclasses
 import json
+import logging
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from gnet import study
+from gnet import records, study
 from gnet.cli import main
 from gnet.md import Packing
 
@@ -21,6 +27,11 @@ def tiny(tmp_path_factory):
     out = tmp_path_factory.mktemp("study") / "tiny"
     assert main(["study", "npi", "--preset", "_tiny", "--out", str(out), "--no-progress"]) == 0
     return out
+
+
+def _ident(seed=0):
+    return {"preset": study.PRESETS["_tiny"].to_dict(), "seed": seed,
+            "versions": study.versions()}
 
 
 def _md(out, v: study.Variant):
@@ -74,8 +85,9 @@ def test_rows_record_the_simulated_parameters(tiny):
         assert run["n"] == v.N and run["law"] == v.law
         assert run["params"]["mu"] == v.mu and run["params"]["law"] == v.law
         assert run["criterion"]["quench"] is (v.protocol == "quench")
-        rec = json.loads((tiny / "variants" / f"{v.name.replace('=', '_')}.json").read_text())
-        assert rec["variant"] == v.to_dict()
+        rec = records.read_record(tiny / "variants" / f"{v.name.replace('=', '_')}.npz",
+                                  {"variant": v.to_dict(), "ident": _ident()})
+        assert rec["variant"] == v.name and rec["N"] == v.N
         if v.name != "baseline":
             factor = v.name.split("=")[0]
             diff = [f for f in FACTOR_COLUMNS if row[f] != t.loc["baseline", f]]
@@ -120,8 +132,9 @@ def test_rerun_recomputes_nothing(tiny, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("recomputed")
 
-    for name in ("_network_tables", "_ensure_md", "md_tables", "variant_row"):
+    for name in ("_ensure_md", "md_tables", "variant_row"):
         monkeypatch.setattr(study, name, boom)
+    monkeypatch.setattr("gnet.paper.parts.crossover_ensemble", boom)
     monkeypatch.setattr("gnet.md.protocol.realization", boom)
     table = study.npi(tiny, "_tiny", progress=False)
     pd.testing.assert_frame_equal(pd.read_csv(tiny / "npi.csv"), before)
@@ -133,7 +146,7 @@ def test_lost_variant_is_redone_from_saved_packings(tiny, monkeypatch):
     """A variant record that is gone is recomputed, bit for bit, from the packings and
     network tables on disk: no MD stage is simulated again."""
     before = pd.read_csv(tiny / "npi.csv")
-    (tiny / "variants" / "mu_0.json").unlink()
+    (tiny / "variants" / "mu_0.npz").unlink()
 
     def boom(*a, **k):
         raise AssertionError("simulated again")
@@ -213,3 +226,111 @@ def test_packing_without_load_is_left_out_with_a_note(tiny, tmp_path):
         study.md_tables(tmp_path, ["realization001/stage01_x10"])
     row, best = study.variant_row(v, pd.DataFrame(), pd.DataFrame(), None)
     assert np.isnan(row["c"]) and np.isnan(row["s"]) and best.empty
+
+
+# ---------------------------------------------------------------------- resume promises
+def _warnings(caplog):
+    return [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
+
+
+def _edit_record(path, **changes):
+    """Change values of a record's row in its manifest, leaving its checksum as it was
+    (what an edit of the file would do)."""
+    with np.load(path, allow_pickle=False) as z:
+        manifest = json.loads(bytes(z[records.MANIFEST]).decode())
+        arrays = {n: z[n] for n in z.files if n != records.MANIFEST}
+    for item in manifest["structure"]["items"]:
+        if item[0] in changes:
+            item[1] = changes[item[0]]
+    blob = np.frombuffer(json.dumps(manifest).encode(), dtype=np.uint8)
+    np.savez(path, **arrays, **{records.MANIFEST: blob})
+
+
+def test_tampered_records_and_tables_are_reported_and_recomputed(tiny, caplog):
+    """An edited variant record, an edited or truncated network CSV, an edited network
+    record and a stage whose contacts.csv fails its sha256 are each named in a warning
+    and recomputed; npi.csv stays what the untouched run wrote, byte for byte."""
+    before = (tiny / "npi.csv").read_bytes()
+    variant = tiny / "variants" / "mu_0.npz"
+    _edit_record(variant, c=123456.0)
+    cx = tiny / "network" / "crossover.csv"
+    hist = tiny / "network" / "histogram_F.csv"
+    good_cx, good_hist = cx.read_bytes(), hist.read_bytes()
+    t = pd.read_csv(cx)
+    t["dS_N"] *= 10
+    t.to_csv(cx, index=False)
+    hist.write_bytes(good_hist[: len(good_hist) // 2])
+    with caplog.at_level(logging.WARNING):
+        study.npi(tiny, "_tiny", progress=False)
+    got = _warnings(caplog)
+    assert any("mu_0.npz" in w and "checksum mismatch" in w for w in got), got
+    assert any("crossover.csv differs from the record" in w for w in got), got
+    assert any("histogram_F.csv differs from the record" in w for w in got), got
+    assert (tiny / "npi.csv").read_bytes() == before
+    assert cx.read_bytes() == good_cx and hist.read_bytes() == good_hist
+    # the network record itself, and a stage of a variant that is recomputed
+    net = tiny / "network" / "network.npz"
+    net.write_bytes(net.read_bytes()[:-100])
+    v = study.variants(study.PRESETS["_tiny"])[2]  # mu=0
+    contacts = _md(tiny, v) / "realization000" / "stage01_x10" / "contacts.csv"
+    good = contacts.read_bytes()
+    lines = contacts.read_text().splitlines(keepends=True)
+    cells = lines[1].split(",")
+    cells[2] = repr(float(cells[2]) * 1.5)  # a larger force, still a valid table
+    contacts.write_text(lines[0] + ",".join(cells) + "".join(lines[2:]))
+    variant.unlink()
+    caplog.clear()
+    with caplog.at_level(logging.WARNING):
+        table = study.npi(tiny, "_tiny", progress=False)
+    got = _warnings(caplog)
+    assert any("network.npz" in w for w in got), got
+    assert any("stage01_x10" in w and "contacts.csv" in w and "sha256" in w for w in got), got
+    assert contacts.read_bytes() == good  # simulated again, bit for bit
+    assert table["note"].isna().all() or (table["note"] == "").all()  # no NaN row cached
+    assert (tiny / "npi.csv").read_bytes() == before
+
+
+def test_second_study_on_one_folder_is_refused(tiny, tmp_path, capsys):
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time\nfrom gnet._files import folder_lock\n"
+         "with folder_lock(sys.argv[1]):\n    print('held', flush=True)\n    time.sleep(60)",
+         str(tiny)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        t0 = time.monotonic()
+        assert main(["study", "npi", "--preset", "_tiny", "--out", str(tiny),
+                     "--no-progress"]) == 2
+        assert time.monotonic() - t0 < 5  # at once, before any work
+        assert "another gnet run is writing to" in capsys.readouterr().err
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_sigkill_with_two_workers_leaves_no_process_and_resumes(tiny, tmp_path, processes):
+    """A SIGKILLed ``--workers 2`` study leaves no process of its tree behind (workers,
+    forkserver, resource tracker) after a second, and the rerun ends with the npi.csv of
+    an uninterrupted run, byte for byte."""
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "gnet", "study", "npi", "--preset", "_tiny",
+                             "--workers", "2", "--no-progress", "--out", str(out)],
+                            env=dict(os.environ, MPLBACKEND="Agg"),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    seen = set()
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        seen |= processes.tree(proc.pid)
+        if len(seen) >= 3 and list((out / "cache").rglob("*.npz")):  # workers at work
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.communicate()[1]
+    seen |= processes.tree(proc.pid)
+    proc.kill()
+    proc.wait()
+    time.sleep(1.0)
+    alive = processes.living(seen)
+    for pid in alive:  # do not leave them to the next test
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
+    assert main(["study", "npi", "--preset", "_tiny", "--out", str(out), "--no-progress"]) == 0
+    assert (out / "npi.csv").read_bytes() == (tiny / "npi.csv").read_bytes()

@@ -420,3 +420,67 @@ def test_interruptions_say_how_far_they_got(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["gnet paper: interrupted; 1 of 7 parts done, rerun the same command to "
                    "resume"]
+
+
+def test_ctrl_c_that_a_library_swallows_still_ends_the_run(tmp_path, monkeypatch, capsys):
+    """matplotlib's first import catches a KeyboardInterrupt and only warns; the gnet
+    command still stops at its next checkpoint (a figure, a saved realization) and ends
+    with its one line and 130, not with exit 0."""
+    import warnings
+
+    from gnet.cli import main
+
+    after = []
+
+    def swallowing(ctx):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1)
+        except KeyboardInterrupt:
+            warnings.warn("caught and ignored, as matplotlib's font cache does", stacklevel=1)
+        return ensemble.run(lambda_free_draw, 3, out=ctx.cache, key=KEY, progress=False)
+
+    def later(ctx):
+        after.append(1)
+        return {}
+
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", swallowing)
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "qmodel", later)
+    with pytest.warns(UserWarning, match="caught and ignored"):
+        code = main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"), "--no-progress"])
+    assert code == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["gnet paper: interrupted; 0 of 7 parts done (1 of 3 realizations done), "
+                   "rerun the same command to resume"]
+    assert after == []  # stopped at the first saved realization, nothing after it ran
+    # the handler is gnet's only while the command runs
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def lambda_free_draw(ss, index):
+    return float(np.random.default_rng(ss).random())
+
+
+@pytest.mark.parametrize("when", ["start", "saved"])
+def test_ctrl_c_with_two_workers_prints_one_line(tmp_path, when):
+    """With ``--workers 2`` a Ctrl-C while the pool starts its processes (the forkserver
+    importing, workers unpickling) or while they compute prints gnet's line only."""
+    from gnet.elastic import cache_key, elastic_seed
+
+    out = tmp_path / "out"
+    folder = ensemble.cache_dir(out, cache_key(8, 30, "uniform-k"),
+                                elastic_seed(0, "uniform-k"))
+    proc = subprocess.Popen([sys.executable, "-m", "gnet", "elastic", "--lx", "8", "--ly", "30",
+                             "--realizations", "1500", "--dist", "uniform-k", "--no-figures",
+                             "--no-progress", "--workers", "2", "--out", str(out)],
+                            env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if when == "start":  # key.json is written just before the pool starts
+        _wait_for(lambda: (folder / "key.json").is_file(), proc)
+    else:
+        _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("gnet elastic: interrupted; "), err
+    assert not list(out.rglob("*.tmp"))

@@ -484,3 +484,31 @@ def test_fields_are_the_library_fields_of_the_packing(tmp_path, capsys):
                      "--out", str(tmp_path / "bad")]) == 2
         assert re.search(message, capsys.readouterr().err), spec
         assert not (tmp_path / "bad").exists()
+
+
+def test_long_input_shows_its_phases(tmp_path, monkeypatch, capsys, caplog):
+    """An input of LONG_INPUT_BYTES or more shows the phases (reading, contacts, mechanics,
+    tables, figures) on stderr, in order; --no-progress and a short input show none. A
+    network figure too large to draw is said at WARNING level (shown by default)."""
+    from gnet.cli import analyze
+
+    args = ["analyze", str(DATA / "gnet" / "P1"), "--mechanics", "--friction", "no"]
+    assert main(args + ["--out", str(tmp_path / "short")]) == 0
+    assert "gnet analyze: reading" not in capsys.readouterr().err
+    monkeypatch.setattr(analyze, "LONG_INPUT_BYTES", 1)
+    monkeypatch.setattr(analyze, "NETWORK_FIGURE_MAX", 10)
+    assert main(args + ["--out", str(tmp_path / "long")]) == 0
+    err = capsys.readouterr().err.splitlines()
+    phases = [x.split(": ", 1)[1].rsplit(" (t = ", 1)[0] for x in err
+              if x.startswith("gnet analyze: ") and x.endswith(" s)")]
+    n = len(pd.read_csv(tmp_path / "long" / "particles.csv"))
+    assert [p.split(" (")[0] for p in phases] == [
+        "reading 1 packing(s), 0 MB", "contacts, rattlers and correlations of packing P1",
+        "mechanics", "histograms and fits", "writing the tables", "figures"], err
+    assert int(re.search(r"\((\d+) nodes with the walls, ", phases[1]).group(1)) >= n
+    warned = [r for r in caplog.records if "network.png not drawn" in r.getMessage()]
+    assert [r.levelname for r in warned] == ["WARNING"]
+    assert f"{n} particles to draw, more than 10" in warned[0].getMessage()
+    assert not (tmp_path / "long" / "network.png").exists()
+    assert main(args + ["--out", str(tmp_path / "quiet"), "--no-progress"]) == 0
+    assert "gnet analyze: reading" not in capsys.readouterr().err

@@ -32,6 +32,10 @@ log = logging.getLogger(__name__)
 #: Above this many particles drawn (3D: in the slab the figure shows) the contact-network
 #: figure is skipped (drawing millions of segments takes minutes and shows nothing).
 NETWORK_FIGURE_MAX = 20000
+#: Inputs of at least this many bytes (the files of every PATH) are long: the command then
+#: shows its phases on stderr (reading, contacts, tables, mechanics, figures; the logger
+#: ``gnet.phases``), unless ``--no-progress``.
+LONG_INPUT_BYTES = 10_000_000
 _NUMBER = re.compile(r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 
 
@@ -124,7 +128,8 @@ def register(subparsers) -> None:
     r.add_argument("--scheduler", type=address, default=None, metavar="ADDRESS",
                    help="analyse the frames on a Dask cluster at this address, e.g. "
                    "tcp://127.0.0.1:8786")
-    r.add_argument("--no-progress", action="store_true", help="hide the progress bar of frames")
+    r.add_argument("--no-progress", action="store_true",
+                   help="hide the progress bar of frames and the phases of a long input")
     p.add_argument("--gap-tolerance", default="0.25", metavar="X|off",
                    help="largest surface gap of a listed contact, relative to a_i+a_j: a "
                    "number >= 0 (default 0.25), or 'off' for no check")
@@ -293,7 +298,9 @@ def _figures(tables, nets, labels, out: Path) -> None:
     walls = np.isin(net.kind, WALL_KINDS)
     drawn = int(projection(net)["shown"][~walls].sum())
     if drawn > NETWORK_FIGURE_MAX:
-        log.info("network figure skipped: %d particles to draw > %d", drawn, NETWORK_FIGURE_MAX)
+        log.warning("network.png not drawn: %d particles to draw, more than %d (too many "
+                    "segments to draw legibly); the tables are complete", drawn,
+                    NETWORK_FIGURE_MAX)
         return
 
     def wrap(text):  # a long packing label must not run the title off the canvas
@@ -323,12 +330,56 @@ def _check_options(args) -> None:
     args.fields = None if args.fields is None else parse_fields(args.fields)
 
 
+def _input_bytes(paths: list[Path]) -> int:
+    """The bytes of the files of ``paths`` (a folder: the files in it)."""
+    total = 0
+    for path in paths:
+        files = [p for p in path.iterdir() if p.is_file()] if path.is_dir() else [path]
+        total += sum(p.stat().st_size for p in files if p.exists())
+    return total
+
+
+class _Phases:
+    """Shows the phases of a long input on stderr, "gnet analyze: <phase> (t = 12 s)":
+    the messages of the logger ``gnet.phases`` (the analysis says what it computes) and
+    those of the command. A no-op when not ``enabled``."""
+
+    def __init__(self, enabled: bool):
+        import sys
+        import time
+
+        self.logger = logging.getLogger("gnet.phases")
+        self.handler = None
+        self.size = 0  # bytes of the input
+        if not enabled:
+            return
+        t0 = time.monotonic()
+
+        def stamp(record):
+            record.elapsed = f"{time.monotonic() - t0:.0f}"
+            return True
+
+        self.handler = logging.StreamHandler(sys.stderr)
+        self.handler.addFilter(stamp)
+        self.handler.setFormatter(logging.Formatter("gnet analyze: %(message)s "
+                                                    "(t = %(elapsed)s s)"))
+        self.logger.addHandler(self.handler)
+        self.logger.setLevel(logging.INFO)
+        self.logger.propagate = False
+
+    def __call__(self, message: str, *args) -> None:
+        if self.handler is not None:
+            self.logger.info(message, *args)
+
+    def close(self) -> None:
+        if self.handler is not None:
+            self.logger.removeHandler(self.handler)
+            self.logger.setLevel(logging.NOTSET)
+            self.logger.propagate = True
+
+
 def run(args) -> int:
-    from gnet._files import ensure_out_dir
-    from gnet.analysis.packing import packing_tables
-    from gnet.io import read_packing, write_table
     from gnet.io.policies import parse_gap_tolerance
-    from gnet.runs import has_wall_particles
 
     _check_options(args)
     paths = [Path(p) for p in args.paths]
@@ -344,6 +395,23 @@ def run(args) -> int:
     if args.frames is not None:
         raise ValueError("--frames: selects the frames of one run: give one PATH of a LAMMPS, "
                          "MercuryDPM or PeGS2 run (without --pressure-from)")
+    size = _input_bytes(paths)
+    phase = _Phases(size >= LONG_INPUT_BYTES and not args.no_progress)
+    phase.size = size
+    try:
+        return _analyse(args, paths, opts, gap, phase)
+    finally:
+        phase.close()
+
+
+def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
+    """Read, analyse and write the packings ``paths`` (one packing each), showing the
+    phases of a long input (``phase``)."""
+    from gnet._files import ensure_out_dir
+    from gnet.analysis.packing import packing_tables
+    from gnet.io import read_packing, write_table
+    from gnet.runs import has_wall_particles
+
     nets, views, pressures = [], [], []
     from tqdm import tqdm
 
@@ -352,6 +420,7 @@ def run(args) -> int:
                             gap_tolerance=gap, negative_forces=args.negative_forces,
                             **opts, **more)
 
+    phase("reading %d packing(s), %.0f MB", len(paths), phase.size / 1e6)
     for path in tqdm(paths, desc="reading", unit="packing", disable=len(paths) < 2):
         net = read(path)
         nets.append(net)
@@ -365,6 +434,7 @@ def run(args) -> int:
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     suffix = "." + args.table_format
+    phase("writing the tables")
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     if args.graphml:
@@ -372,6 +442,7 @@ def run(args) -> int:
     if args.fields:
         _write_fields(args.fields, nets, labels, out, suffix, figure=not args.no_figures)
     if not args.no_figures:
+        phase("figures")
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0

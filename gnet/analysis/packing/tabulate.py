@@ -27,6 +27,9 @@ from gnet.analysis.packing.scalar_model import scalar_model
 from gnet.network import ForceNetwork
 
 log = logging.getLogger(__name__)
+#: Phases of long work (logger ``gnet.phases``, INFO): ``gnet analyze`` shows them for
+#: long inputs.
+phases = logging.getLogger("gnet.phases")
 
 
 def _mean_err(values: np.ndarray) -> tuple[float, float]:
@@ -277,6 +280,8 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     rules = [_rule_of(lab, n, friction, min_contacts) for lab, n in zip(labels, nets)]
     recs = []
     for lab, n, (mc, why) in zip(labels, nets, rules):
+        phases.info("contacts, rattlers and correlations of packing %s (%d nodes with the "
+                    "walls, %d contacts)", lab, n.n_nodes, n.n_edges)
         try:
             recs.append(_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=mc,
                                         force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol,
@@ -322,7 +327,9 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         rows.append(row)
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
     if mechanics:
+        phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", npk)
         _add_mechanics(out, nets, labels, mechanics_nets)
+    phases.info("histograms and fits")
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
     for suffix, get in sources:
         for qty, width in (("F", bin_width_F), ("q", bin_width_q)):

@@ -220,11 +220,8 @@ def _context(task):
     first preload, :mod:`gnet._forkserver`, makes the server die with this process."""
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context("spawn")
-    import os
-
     ctx = multiprocessing.get_context("forkserver")
     module = getattr(getattr(task, "func", task), "__module__", None)
-    os.environ["GNET_FORKSERVER_PARENT"] = str(os.getpid())  # gnet._forkserver reads it
     preload = ["gnet._forkserver", "gnet.analysis.tables"]
     if module and module != "__main__" and module not in preload:
         preload.append(module)
@@ -307,6 +304,26 @@ def _no_sigint_in_children():
         raise KeyboardInterrupt
 
 
+@contextlib.contextmanager
+def _forkserver_parent():
+    """Name this process in the environment while the pool starts (and with it, the first
+    time, the forkserver): :mod:`gnet._forkserver` then makes the server die with it.
+    Processes started later (a ``gnet`` command run by this one) do not inherit it."""
+    import os
+
+    from gnet._forkserver import PARENT
+
+    old = os.environ.get(PARENT)
+    os.environ[PARENT] = str(os.getpid())
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(PARENT, None)
+        else:
+            os.environ[PARENT] = old
+
+
 def _run_processes(task, children, todo, workers, finish) -> None:
     import os
 
@@ -314,7 +331,7 @@ def _run_processes(task, children, todo, workers, finish) -> None:
     init = (os.getpid(), held_roots())
     pool = None
     try:
-        with _no_sigint_in_children():
+        with _no_sigint_in_children(), _forkserver_parent():
             pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
                                        initializer=_worker_start, initargs=init)
             pending = {pool.submit(task, children[i], i): i for i in todo}

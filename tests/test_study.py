@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 
 from gnet import records, study
+from gnet._files import OutsideOutError
 from gnet.cli import main
 from gnet.md import Packing
 
@@ -305,6 +306,27 @@ def test_second_study_on_one_folder_is_refused(tiny, tmp_path, capsys):
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_planted_directory_link_is_not_written_through(tiny, tmp_path):
+    """``variants/`` made a link to a folder outside ``--out``: the variant to redo is
+    refused before its first write, nothing lands in the other folder."""
+    variants, moved = tiny / "variants", tmp_path / "elsewhere"
+    before = (tiny / "npi.csv").read_bytes()
+    variants.rename(moved)
+    variants.symlink_to(moved, target_is_directory=True)
+    (moved / "mu_0.npz").unlink()
+    stamps = {p.name: p.stat().st_mtime_ns for p in moved.iterdir()}
+    try:
+        with pytest.raises(OutsideOutError, match=f"out: {variants} is a symbolic link to "
+                                                  f"{moved}, outside the output folder"):
+            study.npi(tiny, "_tiny", progress=False)
+        assert {p.name: p.stat().st_mtime_ns for p in moved.iterdir()} == stamps
+    finally:
+        variants.unlink()
+        moved.rename(variants)
+    study.npi(tiny, "_tiny", progress=False)
+    assert (tiny / "npi.csv").read_bytes() == before
 
 
 def test_sigkill_with_two_workers_leaves_no_process_and_resumes(tiny, tmp_path, processes):

@@ -329,12 +329,16 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     assert not list(out.rglob("*.tmp"))
 
 
-def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path):
+@pytest.mark.parametrize("module", ["argparse", "numpy"])
+def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module):
     """A Ctrl-C in the first second (numpy, scipy, numba loading) gets gnet's one line,
     not a traceback: ``import gnet`` and ``gnet.cli`` load the standard library only, so
     the heavy imports run inside main's handling. The signal is sent as soon as numpy
     has loaded (``-X importtime`` reports each import as it ends); before the change
-    numpy loaded in ``import gnet``, outside main, and this printed a traceback."""
+    numpy loaded in ``import gnet``, outside main, and this printed a traceback. At
+    ``argparse`` (imported by ``gnet.cli`` itself, before main runs) ``python -m gnet``
+    catches the Ctrl-C around that import. (A Ctrl-C inside the interpreter's own start,
+    its ``site`` module, is Python's fatal error: no gnet code runs yet.)"""
     args = [sys.executable, "-X", "importtime", "-m", "gnet", "paper", "--quick",
             "--no-progress", "--out", str(tmp_path / "out")]
     proc = subprocess.Popen(args, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -342,13 +346,13 @@ def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path):
     seen = []
     for line in proc.stderr:
         seen.append(line)
-        if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == "numpy":
+        if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == module:
             proc.send_signal(signal.SIGINT)
             break
     rest = proc.communicate(timeout=60)[1]
     err = [x for x in seen + rest.splitlines(keepends=True)
            if x.strip() and not x.startswith("import time:")]
-    assert any("numpy" in x for x in seen), "numpy was never imported"
+    assert any(module in x for x in seen), f"{module} was never imported"
     assert proc.returncode == 130, "".join(err)
     assert err == ["gnet: interrupted; rerun the same command to resume\n"], "".join(err)
 

@@ -10,6 +10,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -21,6 +22,7 @@ from gnet.cli import main
 from gnet.md import Packing
 
 FACTOR_COLUMNS = ("law", "n_packings", "N", "mu", "protocol")
+ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
@@ -336,7 +338,7 @@ def test_sigkill_with_two_workers_leaves_no_process_and_resumes(tiny, tmp_path, 
     out = tmp_path / "killed"
     proc = subprocess.Popen([sys.executable, "-m", "gnet", "study", "npi", "--preset", "_tiny",
                              "--workers", "2", "--no-progress", "--out", str(out)],
-                            env=dict(os.environ, MPLBACKEND="Agg"),
+                            env=dict(os.environ, MPLBACKEND="Agg", PYTHONPATH=str(ROOT)),
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     seen = set()
     deadline = time.monotonic() + 300

@@ -488,3 +488,25 @@ def test_ctrl_c_with_two_workers_prints_one_line(tmp_path, when):
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and lines[0].startswith("gnet elastic: interrupted; "), err
     assert not list(out.rglob("*.tmp"))
+
+
+def test_a_worker_whose_run_is_gone_writes_nothing(tmp_path):
+    """A worker renames a file into place only while the run's process lives
+    (:func:`gnet._files.set_parent`): with its run gone it kills itself instead, leaving
+    neither the file nor a temporary one."""
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()  # a process that has ended (and been reaped)
+    code = ("import sys\nfrom gnet._files import set_parent, write_text\n"
+            "write_text(sys.argv[1] + '/before.txt', 'x')\n"
+            "set_parent(int(sys.argv[2]))\nwrite_text(sys.argv[1] + '/after.txt', 'x')\n"
+            "print('not reached')")
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path), str(gone.pid)], env=ENV,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    assert "not reached" not in proc.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["before.txt"]
+    # with a living parent the write goes through
+    code_alive = code.replace("int(sys.argv[2])", "__import__('os').getppid()")
+    proc = subprocess.run([sys.executable, "-c", code_alive, str(tmp_path), "0"], env=ENV,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and (tmp_path / "after.txt").is_file(), proc.stderr

@@ -117,11 +117,12 @@ def test_round_trip_is_bit_exact_with_velocities_and_writes_the_same_files(packi
 
     rng = np.random.default_rng(3)
     n = packing.n
-    moving = dataclasses.replace(
-        packing, vel=rng.normal(size=(n, 2)) / 3, theta=rng.normal(size=n) * np.pi,
+    state = dataclasses.replace(
+        packing.state, vel=rng.normal(size=(n, 2)) / 3, theta=rng.normal(size=n) * np.pi,
         omega=rng.normal(size=n) * 1e-7, wall_v=np.array([1 / 3, -2e-9]),
-        wall_y=packing.wall_y + np.array([1e-13, -np.pi * 1e-14]),
-        meta={**packing.meta, "note": "résumé", "nested": {"a": [1, 2.5]}})
+        wall_y=packing.wall_y + np.array([1e-13, -np.pi * 1e-14]))
+    moving = dataclasses.replace(
+        packing, state=state, meta={**packing.meta, "note": "résumé", "nested": {"a": [1, 2.5]}})
     back = Packing.read(moving.write(tmp_path / "a"))
     for name in ("pos", "vel", "theta", "omega", "radius", "wall_y", "wall_v"):
         np.testing.assert_array_equal(getattr(back, name), getattr(moving, name))
@@ -170,3 +171,14 @@ def test_packing_read_and_read_gnet_are_one_reader(packing, tmp_path):
     (d / "meta.json").write_text(json.dumps({k: v for k, v in meta.items() if k != "pressure"}))
     with pytest.raises(FileFormatError, match="meta.json: lacks 'pressure'"):
         Packing.read(d)
+
+
+def test_a_packing_is_a_state_and_its_contacts(packing):
+    import dataclasses
+
+    assert packing.pos is packing.state.pos and packing.box_x == packing.state.box_x
+    assert packing.state.time == packing.meta["time"]
+    with pytest.raises(ValueError, match="disagrees with the state's steps"):
+        dataclasses.replace(packing, meta={**packing.meta, "steps": packing.state.steps + 1})
+    with pytest.raises(TypeError, match="state: expected a gnet.md.system.State"):
+        dataclasses.replace(packing, state=packing.pos)

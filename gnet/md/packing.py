@@ -57,41 +57,39 @@ _CONTACTS = ("i", "j", "fn", "overlap")
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Packing:
-    """A packing of N discs between two walls, periodic in x.
+    """A packing of N discs between two walls, periodic in x: a :class:`State` at rest
+    with its contact forces.
 
     Attributes
     ----------
-    pos, vel : (N, 2) float;  theta, omega, radius : (N,) float
-        Disc state (y down, reduced units).
-    wall_y, wall_v : (2,) float
-        (top, bottom) wall surface positions and velocities.
-    box_x : float
-        Periodic width L.
+    state : State
+        The discs and walls (positions, velocities, θ, ω, radii, wall positions and
+        velocities, the periodic width, time and steps; y down, reduced units). ``pos``,
+        ``vel``, ``theta``, ``omega``, ``radius``, ``wall_y``, ``wall_v`` and ``box_x``
+        read through to it.
     contacts : DataFrame
         Columns i, j (walls −2 top, −1 bottom), fn, overlap, dx, dy, stiffness.
     pressure : float
         Π = F_wall / L.
     meta : dict
-        Everything else of ``meta.json`` (law, criterion, residuals, params, ...).
+        Everything else of ``meta.json`` (law, criterion, residuals, params, ...). Its
+        ``time`` and ``steps``, when present, must equal the state's.
     """
 
-    pos: np.ndarray
-    vel: np.ndarray
-    theta: np.ndarray
-    omega: np.ndarray
-    radius: np.ndarray
-    wall_y: np.ndarray
-    wall_v: np.ndarray
-    box_x: float
+    state: State
     contacts: pd.DataFrame
     pressure: float
     meta: dict = dataclasses.field(default_factory=dict)
 
     def __post_init__(self):
-        st = self.state  # validates the arrays
+        st = self.state
+        if not isinstance(st, State):
+            raise TypeError(f"state: expected a gnet.md.system.State, got {type(st).__name__}")
+        for key in ("time", "steps"):
+            if key in self.meta and self.meta[key] != getattr(st, key):
+                raise ValueError(f"meta[{key!r}] = {self.meta[key]!r} disagrees with the "
+                                 f"state's {key} {getattr(st, key)!r}")
         s = object.__setattr__
-        for name in ("pos", "vel", "theta", "omega", "radius", "wall_y", "wall_v", "box_x"):
-            s(self, name, getattr(st, name))
         c = self.contacts
         missing = [k for k in _CONTACTS if k not in c.columns]
         if missing:
@@ -115,13 +113,14 @@ class Packing:
         s(self, "meta", dict(self.meta))
 
     # ---------------------------------------------------------------- views
-    @property
-    def state(self) -> State:
-        """The dynamical :class:`~gnet.md.system.State` (time and steps from meta)."""
-        return State(pos=self.pos, vel=self.vel, theta=self.theta, omega=self.omega,
-                     radius=self.radius, wall_y=self.wall_y, wall_v=self.wall_v,
-                     box_x=self.box_x, time=self.meta.get("time", 0.0),
-                     steps=self.meta.get("steps", 0))
+    pos = property(lambda self: self.state.pos, doc="(N, 2) disc centres (y down).")
+    vel = property(lambda self: self.state.vel, doc="(N, 2) disc velocities.")
+    theta = property(lambda self: self.state.theta, doc="(N,) disc angles θ.")
+    omega = property(lambda self: self.state.omega, doc="(N,) angular velocities ω.")
+    radius = property(lambda self: self.state.radius, doc="(N,) disc radii a_i.")
+    wall_y = property(lambda self: self.state.wall_y, doc="(top, bottom) wall surfaces.")
+    wall_v = property(lambda self: self.state.wall_v, doc="(top, bottom) wall velocities.")
+    box_x = property(lambda self: self.state.box_x, doc="The periodic width L.")
 
     @property
     def n(self) -> int:
@@ -263,9 +262,11 @@ class Packing:
         wv = meta.get("wall_velocity", {"top": 0.0, "bottom": 0.0})
         extra = {k: v for k, v in meta.items() if k not in FILE_KEYS + (
             "box_x", "box_y", "walls", "wall_velocity", "pressure", "units", "checksums")}
-        return cls(pos=parts[["x", "y"]].to_numpy(float),
-                   vel=np.column_stack([col("vx"), col("vy")]),
-                   theta=col("theta"), omega=col("omega"), radius=parts["radius"].to_numpy(float),
-                   wall_y=np.array([walls["top"], walls["bottom"]], float),
-                   wall_v=np.array([wv["top"], wv["bottom"]], float), box_x=meta["box_x"],
-                   contacts=tables.contacts, pressure=meta["pressure"], meta=extra)
+        state = State(pos=parts[["x", "y"]].to_numpy(float),
+                      vel=np.column_stack([col("vx"), col("vy")]),
+                      theta=col("theta"), omega=col("omega"),
+                      radius=parts["radius"].to_numpy(float),
+                      wall_y=np.array([walls["top"], walls["bottom"]], float),
+                      wall_v=np.array([wv["top"], wv["bottom"]], float), box_x=meta["box_x"],
+                      time=extra.get("time", 0.0), steps=extra.get("steps", 0))
+        return cls(state=state, contacts=tables.contacts, pressure=meta["pressure"], meta=extra)

@@ -236,9 +236,7 @@ def packing_from(sim: Simulation, params: MDParams, criterion_record: dict, *, s
     """The :class:`Packing` of a simulation's current state."""
     c = pd.DataFrame(sim.contacts())[["i", "j", "fn", "overlap", "dx", "dy", "stiffness"]]
     st = sim.state
-    return Packing(pos=st.pos, vel=st.vel, theta=st.theta, omega=st.omega, radius=st.radius,
-                   wall_y=st.wall_y, wall_v=st.wall_v, box_x=st.box_x, contacts=c,
-                   pressure=sim.pressure,
+    return Packing(state=st, contacts=c, pressure=sim.pressure,
                    meta={"law": params.law, "params": params.to_dict(), "dt": sim.dt,
                          "criterion": criterion_record, "residuals": residuals(sim),
                          "time": st.time, "steps": st.steps,

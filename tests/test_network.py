@@ -244,3 +244,20 @@ def test_geometry_forces_are_shared_zeros():
     geo = lattice.geometry(8, 6)
     assert not geo.force.any() and not geo.force.flags.writeable
     assert not geo.stiffness.flags.writeable and np.all(geo.stiffness == 1.0)
+
+
+def test_a_network_archive_is_refused_as_a_packing_with_the_command_that_reads_it(tmp_path):
+    import subprocess
+    import sys
+
+    from gnet import lattice
+    from gnet.io import FileFormatError, read_packing
+
+    folder = lattice.elastic(4, 6, dist="uniform-k", seed=0).write_csv(tmp_path / "net")
+    with pytest.raises(FileFormatError, match="network archive") as err:
+        read_packing(folder)
+    hint = str(err.value).split("read it with ", 1)[1]
+    assert hint.startswith('python -c "') and hint.endswith('"')
+    code = hint[len('python -c "'):-1].replace('\\\\', '\\')
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0 and "ForceNetwork" in run.stdout, run.stderr

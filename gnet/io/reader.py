@@ -33,6 +33,11 @@ def detect_format(path, contacts=None) -> str:
         files = sorted(f for f in p.iterdir() if f.is_file())
         if (p / "particles.csv").is_file():
             return "gnet"
+        if (p / "network.json").is_file() and (p / "edges.csv").is_file():
+            raise FileFormatError(p, "is a network archive (nodes.csv, edges.csv, "
+                                  "network.json written by ForceNetwork.write_csv), not a "
+                                  "packing: read it with python -c \"import gnet; "
+                                  f"print(gnet.ForceNetwork.read_csv({str(p)!r}))\"")
         if (any(is_mercury_name(f, "fstat") for f in files)
                 and any(is_mercury_name(f) for f in files)):
             return "mercury"

@@ -50,11 +50,11 @@ def geometry(lx: int, ly: int) -> ForceNetwork:
 def _network(lx: int, ly: int, stiffness=None, **meta) -> ForceNetwork:
     """The lattice network with these (checked) sizes, spring constants (default 1) and
     extra ``meta`` entries. Its closed-form arrays are valid by construction, so it is
-    made by :meth:`ForceNetwork._built` (only the stiffness and the meta are checked);
+    made by :meth:`ForceNetwork.prechecked` (only the stiffness and the meta are checked);
     ``tests/test_lattice.py`` checks it against the fully validated constructor."""
     pos, kind, rows, cols, i, j = _lattice_arrays(lx, ly, int(NodeKind.BULK),
                                                   int(NodeKind.TOP), int(NodeKind.BOTTOM))
-    return ForceNetwork._built(
+    return ForceNetwork.prechecked(
         pos=_frozen(pos), i=_frozen(i), j=_frozen(j), stiffness=stiffness, kind=_frozen(kind),
         row=_frozen(rows), col=_frozen(cols), box_x=float(lx), axis=1, scalar=True,
         meta={"lx": lx, "ly": ly, "layout": LAYOUT, **meta},

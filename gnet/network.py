@@ -228,9 +228,9 @@ class ForceNetwork:
         s(self, "meta", _json_meta(self.meta))
 
     @classmethod
-    def _built(cls, **fields) -> "ForceNetwork":
-        """A network from arrays one of gnet's builders made and knows to be valid,
-        without the constructor's structural checks. Never for user input.
+    def prechecked(cls, **fields) -> "ForceNetwork":
+        """A network from arrays a builder made and knows to be valid (public for builders,
+        never for user input), without the constructor's structural checks.
 
         ``pos``, ``i``, ``j``, ``kind`` and the optional node arrays must already be what
         the constructor stores: read-only, of its dtypes (float64, int64, int8) and
@@ -242,14 +242,14 @@ class ForceNetwork:
         ``tests/test_lattice.py`` checks that its networks are, field for field, the
         ones the constructor validates."""
         if fields.get("radius") is not None or fields.get("ft") is not None:
-            raise ValueError("_built: radius and ft need the constructor's checks")
+            raise ValueError("prechecked: radius and ft need the constructor's checks")
         net = object.__new__(cls)
         for f in dataclasses.fields(cls):
             default = (f.default_factory() if f.default_factory is not dataclasses.MISSING
                        else f.default)
             object.__setattr__(net, f.name, fields.pop(f.name, default))
         if fields:
-            raise TypeError(f"_built: unknown field(s) {sorted(fields)}")
+            raise TypeError(f"prechecked: unknown field(s) {sorted(fields)}")
         n, e = net.n_nodes, net.n_edges
         for name, check in _FIELD_CHECKS.items():
             object.__setattr__(net, name, check(getattr(net, name), n, e))

@@ -159,7 +159,7 @@ def test_bad_input():
 
 @pytest.mark.parametrize("with_k", [False, True])
 def test_lattice_network_is_the_validated_one(with_k):
-    # the lattice skips the constructor's structural checks (ForceNetwork._built): its
+    # the lattice skips the constructor's structural checks (ForceNetwork.prechecked): its
     # network must be, field for field, what the validating constructor makes of the
     # same arrays, read-only throughout
     import dataclasses
@@ -180,7 +180,7 @@ def test_lattice_network_is_the_validated_one(with_k):
     with pytest.raises(ValueError, match="stiffness: 1 value"):  # still checked
         lattice._network(lx, ly, np.r_[-1.0, np.ones(2 * lx * (ly - 1) - 1)])
     with pytest.raises(ValueError, match="radius and ft need the constructor"):
-        ForceNetwork._built(pos=fast.pos, i=fast.i, j=fast.j, radius=np.ones(lx * ly))
+        ForceNetwork.prechecked(pos=fast.pos, i=fast.i, j=fast.j, radius=np.ones(lx * ly))
 
 
 def test_link_forces_is_a_deprecated_name_of_spring_forces():

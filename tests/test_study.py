@@ -310,6 +310,27 @@ def test_second_study_on_one_folder_is_refused(tiny, tmp_path, capsys):
         holder.wait()
 
 
+def test_ctrl_c_says_how_many_variants_are_saved(tiny, monkeypatch, capsys):
+    before = (tiny / "npi.csv").read_bytes()
+    for name in ("mu_0", "n_packings_2"):
+        (tiny / "variants" / f"{name}.npz").unlink()
+    real, calls = study.variant_row, []
+
+    def second_interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(study, "variant_row", second_interrupted)
+    assert main(["study", "npi", "--preset", "_tiny", "--out", str(tiny), "--no-progress"]) == 130
+    assert capsys.readouterr().err.strip().splitlines() == [
+        "gnet study: interrupted; 2 of 3 variants done, rerun the same command to resume"]
+    monkeypatch.setattr(study, "variant_row", real)
+    assert main(["study", "npi", "--preset", "_tiny", "--out", str(tiny), "--no-progress"]) == 0
+    assert (tiny / "npi.csv").read_bytes() == before
+
+
 def test_planted_directory_link_is_not_written_through(tiny, tmp_path):
     """``variants/`` made a link to a folder outside ``--out``: the variant to redo is
     refused before its first write, nothing lands in the other folder."""

@@ -510,3 +510,33 @@ def test_a_worker_whose_run_is_gone_writes_nothing(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code_alive, str(tmp_path), "0"], env=ENV,
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and (tmp_path / "after.txt").is_file(), proc.stderr
+
+
+def test_sigkill_of_md_ensemble_with_two_workers_leaves_no_writer(tmp_path, processes):
+    """The workers of ``gnet md --ensemble`` write the stage folders themselves: after a
+    SIGKILL of the run none survives it (a real process tree, counted from /proc) and no
+    file under --out changes after the kill (before the change, 4 of 4 processes lived on
+    and kept writing stages)."""
+    out = tmp_path / "md"
+    proc = subprocess.Popen([sys.executable, "-m", "gnet", "md", "--n", "64", "--ensemble", "4",
+                             "--workers", "2", "--no-progress", "--out", str(out)], env=ENV,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    seen = set()
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        seen |= processes.tree(proc.pid)
+        if len(seen) >= 4 and list(out.rglob("reference.json")):  # workers at work
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.communicate()[1]
+    seen |= processes.tree(proc.pid)
+    proc.kill()
+    proc.wait()
+    killed = time.time()
+    time.sleep(1.5)
+    alive = processes.living(seen)
+    for pid in alive:
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
+    late = [p for p in out.rglob("*") if p.is_file() and p.stat().st_mtime > killed + 0.1]
+    assert late == []

@@ -291,7 +291,7 @@ def _snapshot_block(s: _Snapshot, kind: str, indexes: dict):
 
 
 def _snap(columns, header, data) -> dict:
-    """A snapshot of :func:`gnet.io.lammps.snapshots` built from a parsed block."""
+    """A snapshot of :func:`gnet.io.lammps.dump.snapshots` built from a parsed block."""
     bounds = header["bounds"]
     return {"timestep": header["timestep"], "n": header["rows"], "columns": columns,
             "first": header["line"] - 1, "header_line": header["line"] - 1,

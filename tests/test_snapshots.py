@@ -11,14 +11,8 @@ import numpy as np
 import pytest
 
 from gnet.io import FileFormatError
-from gnet.io.snapshots import (
-    files_of_run,
-    index_lammps_dump,
-    iter_blocks,
-    pair_by_timestep,
-    read_block,
-    select_frames,
-)
+from gnet.io.selection import files_of_run, pair_by_timestep, select_frames
+from gnet.io.snapshots import index_lammps_dump, iter_blocks, read_block
 
 RUN = Path(__file__).resolve().parents[1] / "data" / "lammps_real" / "run_2d"
 PARTICLES, CONTACTS = RUN / "particles.dump", RUN / "contacts.local"
@@ -399,7 +393,7 @@ def test_select_frames_with_a_repeated_timestep():
 
 
 def test_pair_by_timestep_reports_missing_frames(caplog):
-    with caplog.at_level(logging.WARNING, logger="gnet.io.snapshots"):
+    with caplog.at_level(logging.WARNING, logger="gnet.io.selection"):
         p = pair_by_timestep([0, 2500, 5000, 7500, 7500], [2500, 0, 7500, 7500, 10000])
     assert p.particles.tolist() == [0, 1, 3, 4] and p.contacts.tolist() == [1, 0, 2, 3]
     assert p.timestep.tolist() == [0, 2500, 7500, 7500]

@@ -14,7 +14,7 @@ What a run is, per format:
   them. A multi-snapshot file is indexed once (:func:`gnet.io.snapshots.index_lammps_dump`:
   byte offsets, no number converted) and each frame reads only its two blocks, so at most
   one frame is in memory. Particle and contact snapshots are paired by timestep
-  (:func:`gnet.io.snapshots.pair_by_timestep`); a timestep missing on one side is a frame
+  (:func:`gnet.io.selection.pair_by_timestep`); a timestep missing on one side is a frame
   with :attr:`Frame.missing` set, and a contact snapshot without rows (a run before the
   first contact) raises :class:`NoContacts` when read, before any wall warning.
 * **MercuryDPM**: a ``.data`` file of many output times with its ``.fstat``, or a folder
@@ -43,13 +43,13 @@ from gnet.io.pegs import pegs_frames, read_pegs
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy
 from gnet.io.reader import detect_format
 from gnet.io.registry import READERS, SHARED_OPTIONS, head_text, lammps_kind
-from gnet.io.snapshots import (
-    index_lammps_dump,
+from gnet.io.selection import (
     pair_by_timestep,
-    read_block,
     select_frames,
+    select_times,
     steps_of_run,
 )
+from gnet.io.snapshots import index_lammps_dump, read_block
 from gnet.io.text import FileFormatError
 from gnet.network import ForceNetwork
 
@@ -59,8 +59,6 @@ log = logging.getLogger(__name__)
 CLOCKS = {"lammps": "timestep", "mercury": "time", "pegs": "time"}
 #: The reader option that picks one snapshot, replaced here by ``frames=``.
 PICKS = {"lammps": "timestep", "mercury": "time", "pegs": "frame"}
-#: Relative tolerance of a time given in ``frames=`` against the file's times.
-TIME_TOLERANCE = 1e-9
 
 
 class NoContacts(ValueError):
@@ -136,7 +134,7 @@ class FrameSource:
         """The frames a ``frames=`` specification selects: ``"last"`` (default),
         ``"first"``, ``"all"``, ``"START:STOP:STEP"`` (by timestep or time, STOP
         inclusive, each part optional) or ``"T1,T2,..."``
-        (:func:`gnet.io.snapshots.select_frames`; times within a relative 1e-9)."""
+        (:func:`gnet.io.selection.select_frames`; times within a relative 1e-9)."""
         if self.clock == "timestep":
             picked = select_frames(spec, self.values.astype(np.int64))
         else:
@@ -159,51 +157,6 @@ class FrameSource:
             raise FileFormatError(getattr(side, "file", side), f"{frame.label}: {frame.missing}")
         net = self._read(frame)
         return net.replace(meta={**net.meta, "frame": frame.frame, self.clock: frame.value})
-
-
-def select_times(spec, times) -> np.ndarray:
-    """Positions of the frames a ``frames=`` specification selects by time (floats):
-    as :func:`gnet.io.snapshots.select_frames`, a time matching within a relative
-    :data:`TIME_TOLERANCE`."""
-    t = np.asarray(times, dtype=float).ravel()
-    s = "last" if spec is None else str(spec).strip().lower()
-    if s in ("all", "last", "first"):
-        return select_frames(s, np.arange(t.size))
-    shown = ", ".join(f"{v:g}" for v in t[:8]) + (", ..." if t.size > 8 else "")
-    try:
-        parts = [float(v) if v.strip() else None for v in s.split(":" if ":" in s else ",")]
-    except ValueError:
-        raise ValueError(f"frames: {spec!r} is not 'all', 'last', 'first', 'START:STOP:STEP' "
-                         "(times) or a list of times 'T1,T2,...'") from None
-    tol = TIME_TOLERANCE * np.maximum(1.0, np.abs(t))
-    if ":" in s:
-        keep = _time_range(spec, parts, t, tol)
-        if not keep.any():
-            raise ValueError(f"frames: {spec!r} selects no frame (STOP is inclusive); the "
-                             f"run has times {shown}")
-        return np.flatnonzero(keep)
-    out = []
-    for v in parts:
-        where = np.flatnonzero(np.abs(t - (np.nan if v is None else v)) <= tol)
-        if where.size != 1:
-            raise ValueError(f"frames: the run has {where.size} frames at time {v}; it has "
-                             f"times {shown}")
-        out.append(int(where[0]))
-    return np.array(out, dtype=np.int64)
-
-
-def _time_range(spec, parts, t, tol) -> np.ndarray:
-    if len(parts) > 3:
-        raise ValueError(f"frames: {spec!r} is not START:STOP:STEP")
-    start, stop, step = (parts + [None, None])[:3]
-    if step is not None and not step > 0:
-        raise ValueError(f"frames: the step of {spec!r} must be a positive time")
-    lo = float(t.min()) if start is None else start
-    keep = (t >= lo - tol) & (t <= (t.max() if stop is None else stop) + tol)
-    if step is not None:
-        r = (t - lo) / step
-        keep &= np.abs(r - np.round(r)) <= 1e-6
-    return keep
 
 
 # ------------------------------------------------------------------ LAMMPS

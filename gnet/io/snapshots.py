@@ -11,9 +11,8 @@ the file name, ``dump.*.gz``). This module is the plumbing under ``gnet.io.frame
 * :func:`read_block` parses the data block of one snapshot, so that at most one
   snapshot is in memory; :func:`iter_blocks` does it for a sequence of snapshots, in one
   pass over a gzipped file when they come in file order;
-* :func:`files_of_run` orders per-snapshot files by the timestep their ``*`` stands for;
-* :func:`select_frames` turns a ``--frames`` specification into snapshot positions and
-  :func:`pair_by_timestep` matches the particle and the contact snapshots of a run.
+* per-snapshot files, ``--frames`` selection and pairing by timestep are in
+  :mod:`gnet.io.selection`, the plain and gzip byte streams in :mod:`gnet.io.gzipped`.
 
 Snapshots are what LAMMPS writes (``dump_modify time yes`` adds ``ITEM: TIME`` before
 ``ITEM: TIMESTEP``; ``units yes`` an ``ITEM: UNITS``)::
@@ -52,28 +51,30 @@ from __future__ import annotations
 import io
 import logging
 import re
-import zlib
 from array import array
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from gnet.io.gzipped import (
+    CHECKPOINT_BYTES,
+    CHUNK_BYTES,
+    ByteReader,
+    inflated,
+    is_gzip,
+    plain_chunks,
+)
 from gnet.io.text import FileFormatError, parse_block
 
 log = logging.getLogger(__name__)
 
-#: Bytes read from the file (or inflated from gzip) at a time.
-CHUNK_BYTES = 1 << 20
-#: Uncompressed bytes between two inflater checkpoints of a gzipped dump.
-CHECKPOINT_BYTES = 16 << 20
 #: The longest run of header lines (between two ITEM lines) accepted before a data block.
 MAX_HEADER_BYTES = 1 << 16
 KINDS = ("ATOMS", "ENTRIES")
 _ROW = {"ATOMS": "atom", "ENTRIES": "entry"}
 _INT_FIELDS = ("timestep", "rows", "start", "data_start", "data_length", "data_line")
 _COUNT_ITEM = {"NUMBER OF ATOMS": "ATOMS", "NUMBER OF ENTRIES": "ENTRIES"}
-_GZIP_MAGIC = b"\x1f\x8b"
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,105 +142,6 @@ class SnapshotIndex:
         span = f"timesteps {ts[0]}..{ts[-1]}" if ts.size else "no snapshots"
         return (f"SnapshotIndex({str(self.path)!r}, {self.kind}, {len(self)} snapshots, {span}"
                 + (", gzip" if self.gzip else "") + ")")
-
-
-# ------------------------------------------------------------------ byte streams
-def _is_gzip(path: Path) -> bool:
-    with open(path, "rb") as fh:
-        return fh.read(2) == _GZIP_MAGIC
-
-
-def _inflated(fh, path, offset=0, inflater=None, chunk=CHUNK_BYTES, checkpoint_every=None):
-    """Yield (uncompressed offset, bytes) pieces of a gzip file from compressed position
-    ``fh.tell()``, ``offset`` uncompressed bytes in, with ``inflater`` (a fresh one by
-    default). With ``checkpoint_every``, also yields (compressed offset, uncompressed
-    offset, inflater copy) triples as (None, triple) roughly every so many bytes."""
-    z = inflater.copy() if inflater is not None else zlib.decompressobj(wbits=31)
-    fed = fh.tell()
-    pending = b""
-    started = False  # the current gzip member has been fed data
-    next_mark = offset + checkpoint_every if checkpoint_every else None
-    while True:
-        if not pending:
-            pending = fh.read(chunk)
-            fed += len(pending)
-            if not pending:
-                if started:
-                    # a .gz still being written (or cut short): its text ends here, and the
-                    # snapshot it ends inside of is handled as the last, incomplete one
-                    log.warning("%s: the gzip data ends before the end of its stream "
-                                "(a truncated .gz)", path)
-                return
-        try:
-            out = z.decompress(pending, chunk)
-        except zlib.error as exc:
-            raise FileFormatError(path, f"corrupt gzip data ({exc}); gzip -t reports it: "
-                                  "re-copy or re-write the file") from None
-        pending = z.unconsumed_tail
-        started = True
-        if z.eof:  # one gzip member ends; another may follow (an appended .gz)
-            rest = z.unused_data
-            z = zlib.decompressobj(wbits=31)
-            pending = rest if rest.strip(b"\x00") else b""
-            started = False
-        if out:
-            yield offset, out
-            offset += len(out)
-        if next_mark is not None and offset >= next_mark and not pending:
-            yield None, (fed, offset, z.copy())
-            next_mark = offset + checkpoint_every
-
-
-def _plain(fh, offset=0, chunk=CHUNK_BYTES):
-    while piece := fh.read(chunk):
-        yield offset, piece
-        offset += len(piece)
-
-
-class _Reader:
-    """Uncompressed bytes of an indexed file, read forward: a plain file is read where
-    asked; a gzip file is inflated from the checkpoint before the first request and then
-    on, so requests in file order cost one pass (an earlier offset restarts it)."""
-
-    def __init__(self, index: SnapshotIndex, fh):
-        self.index, self.fh = index, fh
-        self.stream = None
-        self.buf, self.buf_at = b"", 0
-
-    def _restart(self, start: int) -> None:
-        fed, offset, z = 0, 0, None
-        for c_off, u_off, state in self.index.checkpoints:
-            if u_off <= start:
-                fed, offset, z = c_off, u_off, state
-        self.fh.seek(fed)
-        self.stream = _inflated(self.fh, self.index.path, offset, z)
-        self.buf, self.buf_at = b"", offset
-
-    def take(self, start: int, length: int) -> bytes:
-        """``length`` bytes from uncompressed offset ``start``."""
-        if not self.index.gzip:
-            self.fh.seek(start)
-            data = self.fh.read(length)
-        else:
-            if self.stream is None or start < self.buf_at:
-                self._restart(start)
-            parts, end = [], start + length
-            while True:
-                lo, hi = max(start, self.buf_at), min(end, self.buf_at + len(self.buf))
-                if lo < hi:
-                    parts.append(self.buf[lo - self.buf_at:hi - self.buf_at])
-                if self.buf_at + len(self.buf) >= end:
-                    break
-                piece = next((p for at, p in self.stream if at is not None), None)
-                if piece is None:
-                    break
-                self.buf_at, self.buf = self.buf_at + len(self.buf), piece
-            data = b"".join(parts)
-        if len(data) != length:
-            raise FileFormatError(self.index.path, "the file is shorter than when it was "
-                                  f"indexed ({len(data)} of {length} bytes at offset {start}); "
-                                  "index it again")
-        return data
 
 
 # ------------------------------------------------------------------ the index
@@ -425,14 +327,14 @@ def index_lammps_dump(path, *, incomplete: str = "drop", chunk_bytes: int = CHUN
     path = Path(path)
     if not path.is_file():
         raise FileFormatError(path, "no such file")
-    is_gzip = _is_gzip(path)
+    gz = is_gzip(path)
     build = _Builder(path, incomplete)
     checkpoints = []
     with open(path, "rb") as fh:
-        pieces = (_inflated(fh, path, chunk=chunk_bytes, checkpoint_every=checkpoint_bytes)
-                  if is_gzip else _plain(fh, chunk=chunk_bytes))
+        pieces = (inflated(fh, path, chunk=chunk_bytes, checkpoint_every=checkpoint_bytes)
+                  if gz else plain_chunks(fh, chunk=chunk_bytes))
         _scan(build, pieces, checkpoints)
-    return build.index(is_gzip, checkpoints)
+    return build.index(gz, checkpoints)
 
 
 def _scan(build: _Builder, pieces, checkpoints) -> None:
@@ -574,7 +476,7 @@ def read_block(index: SnapshotIndex, k: int) -> tuple[list[str], dict, np.ndarra
     if not -n <= k < n:
         raise IndexError(f"snapshot {k} of a file of {n} snapshots ({index.path})")
     with open(index.path, "rb") as fh:
-        return _block(index, k % n, _Reader(index, fh))
+        return _block(index, k % n, ByteReader(index, fh))
 
 
 def iter_blocks(index: SnapshotIndex, positions=None):
@@ -591,12 +493,12 @@ def iter_blocks(index: SnapshotIndex, positions=None):
     if bad:
         raise IndexError(f"snapshot {bad[0]} of a file of {n} snapshots ({index.path})")
     with open(index.path, "rb") as fh:
-        reader = _Reader(index, fh)
+        reader = ByteReader(index, fh)
         for k in ks:
             yield _block(index, k % n, reader)
 
 
-def _block(index: SnapshotIndex, k: int, reader: _Reader):
+def _block(index: SnapshotIndex, k: int, reader: ByteReader):
     columns = list(index.columns[k])
     rows, ncols = int(index.rows[k]), len(columns)
     header = {"timestep": int(index.timestep[k]), "time": float(index.time[k]),
@@ -648,234 +550,3 @@ def _parse_located(index: SnapshotIndex, k: int, raw: bytes, ncols: int) -> np.n
         where = exc.path if exc.line is None else f"{exc.path}: line {exc.line}"
         raise FileFormatError(index.path, str(exc)[len(where) + 2:] + "; repair the row or "
                               "cut the file before this snapshot", exc.line) from None
-
-
-# ------------------------------------------------------------------ per-snapshot files
-def files_of_run(pattern_or_folder) -> list[Path]:
-    """The per-snapshot files of a run, ordered by the timestep in their names.
-
-    Parameters
-    ----------
-    pattern_or_folder : str or path-like
-        A file name with one ``*`` where LAMMPS put the timestep (``dump.*.gz``: LAMMPS's
-        own convention, padded with ``dump_modify pad`` or not), or a folder holding the
-        files of one such dump and nothing else (the ``*`` is then found as the run of
-        digits that varies between the names).
-
-    Returns
-    -------
-    list of Path
-        Sorted by the number the ``*`` stands for, numerically (``dump.2500.gz`` before
-        ``dump.10000.gz``).
-
-    Raises
-    ------
-    FileFormatError
-        No file matches; two files stand for the same timestep (``dump.0100`` and
-        ``dump.100``); a folder whose files are not one ``*`` pattern (two dumps in one
-        folder: give the pattern).
-    ValueError
-        A pattern with no ``*`` or more than one.
-    """
-    return [f for _, f in steps_of_run(pattern_or_folder)]
-
-
-def steps_of_run(pattern_or_folder) -> list[tuple[int, Path]]:
-    """:func:`files_of_run` with the number each file's ``*`` stands for (LAMMPS: its
-    timestep): ``(step, path)`` pairs in step order; raises as it does."""
-    p = Path(pattern_or_folder)
-    if p.is_dir():
-        pattern = _folder_pattern(p)
-    else:
-        if str(p.name).count("*") != 1 or "*" in str(p.parent):
-            raise ValueError(f"files_of_run: {str(pattern_or_folder)!r} must be a folder or a "
-                             "file name with one '*' where the timestep goes (dump.*.gz)")
-        pattern = p
-    head, tail = pattern.name.split("*")
-    regex = re.compile(re.escape(head) + r"(\d+)" + re.escape(tail))
-    found = {}
-    for f in pattern.parent.glob(pattern.name) if pattern.parent.is_dir() else []:
-        m = regex.fullmatch(f.name)
-        if m and f.is_file():
-            step = int(m.group(1))
-            if step in found:
-                raise FileFormatError(f, f"stands for timestep {step} like {found[step].name}: "
-                                      "two files for one snapshot; remove one")
-            found[step] = f
-    if not found:
-        raise FileFormatError(pattern, "no file matches this pattern (the '*' stands for "
-                              "the timestep digits)")
-    return [(s, found[s]) for s in sorted(found)]
-
-
-def _folder_pattern(folder: Path) -> Path:
-    """The one ``*`` pattern that names every file of a folder of per-snapshot files."""
-    names = sorted(f.name for f in folder.iterdir() if f.is_file() and not f.name.startswith("."))
-    if not names:
-        raise FileFormatError(folder, "the folder holds no files")
-    cover: dict[str, set] = {}
-    for name in names:
-        for m in re.finditer(r"\d+", name):
-            cover.setdefault(name[:m.start()] + "*" + name[m.end():], set()).add(name)
-    best = sorted(cover, key=lambda c: (-len(cover[c]), -c.rfind("*")))
-    if best and len(cover[best[0]]) == len(names):
-        return folder / best[0]
-    groups = ", ".join(f"{c} ({len(cover[c])} files)" for c in best[:4]) or "none"
-    raise FileFormatError(folder, f"its {len(names)} files are not one run of per-snapshot "
-                          f"files named with one '*' for the timestep (candidates: {groups}); "
-                          "give the pattern, e.g. folder/dump.*.gz")
-
-
-# ------------------------------------------------------------------ frames
-def _show(timesteps: np.ndarray) -> str:
-    ts = [int(t) for t in timesteps]
-    if len(ts) <= 8:
-        return ", ".join(map(str, ts))
-    head, tail = ", ".join(map(str, ts[:4])), ", ".join(map(str, ts[-3:]))
-    return f"{head}, ..., {tail} ({len(ts)} snapshots)"
-
-
-def select_frames(spec: str | None, timesteps) -> np.ndarray:
-    """Positions of the snapshots that a frames specification selects.
-
-    Parameters
-    ----------
-    spec : str or None
-        ``"last"`` (the default of the readers; also None), ``"first"``, ``"all"``;
-        ``"START:STOP:STEP"`` by timestep as the file counts them, each part optional:
-        the snapshots with START ≤ timestep ≤ STOP (**STOP inclusive**, as a label slice
-        in pandas' ``.loc``: ``0:60000`` includes step 60000) and, with STEP, whose
-        ``timestep - START`` is a multiple of STEP (START defaults to the first
-        timestep); ``"T1,T2,..."`` (or one ``"T"``): exactly these timesteps, in this
-        order.
-    timesteps : (K,) int array
-        The timesteps of the snapshots, in file order (``SnapshotIndex.timestep``).
-
-    Returns
-    -------
-    (M,) int64 array
-        Positions into ``timesteps``, in file order for ranges, in the given order for
-        lists.
-
-    Raises
-    ------
-    ValueError
-        An unknown word, a malformed range (STEP ≤ 0), a range that selects nothing, a
-        timestep that the file does not have or has twice (a restarted run appended: pick
-        by range); the message lists the file's timesteps (first and last few).
-    """
-    ts = np.asarray(timesteps, dtype=np.int64).ravel()
-    if ts.size == 0:
-        raise ValueError("frames: the file has no snapshots")
-    s = "last" if spec is None else str(spec).strip().lower()
-    if s == "all":
-        return np.arange(ts.size)
-    if s == "last":
-        return np.array([ts.size - 1])
-    if s == "first":
-        return np.array([0])
-    if ":" in s:
-        return _select_range(spec, s, ts)
-    try:
-        wanted = [int(t) for t in s.split(",")]
-    except ValueError:
-        raise ValueError(f"frames: {spec!r} is not 'all', 'last', 'first', "
-                         "'START:STOP:STEP' (timesteps) or a list of timesteps 'T1,T2,...'"
-                         ) from None
-    if len(set(wanted)) != len(wanted):
-        raise ValueError(f"frames: {spec!r} names a timestep twice")
-    out = []
-    for t in wanted:
-        where = np.flatnonzero(ts == t)
-        if where.size == 0:
-            raise ValueError(f"frames: the file has no snapshot at timestep {t}; it has "
-                             f"{_show(ts)}")
-        if where.size > 1:
-            raise ValueError(f"frames: timestep {t} occurs {where.size} times (snapshots "
-                             f"{where.tolist()}; a restarted run appended to the file?); "
-                             "select them by position or by a range")
-        out.append(int(where[0]))
-    return np.array(out, dtype=np.int64)
-
-
-def _select_range(spec: str, s: str, ts: np.ndarray) -> np.ndarray:
-    parts = s.split(":")
-    try:
-        if len(parts) > 3:
-            raise ValueError
-        start, stop, step = ([int(v) if v.strip() else None for v in parts] + [None])[:3]
-    except ValueError:
-        raise ValueError(f"frames: {spec!r} is not START:STOP:STEP with integer timesteps "
-                         "(each part optional, e.g. 10000:50000:5000, 20000:, ::5000)") from None
-    if step is not None and step <= 0:
-        raise ValueError(f"frames: the step of {spec!r} must be a positive number of timesteps")
-    lo = int(ts.min()) if start is None else start
-    keep = (ts >= lo) & (ts <= (ts.max() if stop is None else stop))
-    if step is not None:
-        keep &= (ts - lo) % step == 0
-    if not keep.any():
-        raise ValueError(f"frames: {spec!r} selects no snapshot (STOP is inclusive, STEP counts "
-                         f"timesteps from START); the file has {_show(ts)}")
-    return np.flatnonzero(keep)
-
-
-@dataclass(frozen=True)
-class Pairing:
-    """The particle and contact snapshots of a run matched by timestep.
-
-    ``particles[m]`` and ``contacts[m]`` are positions into the two timestep arrays for
-    the m-th matched frame, at ``timestep[m]`` (in the particle file's order);
-    ``no_contacts`` are the particle timesteps without a contact snapshot,
-    ``no_particles`` the contact timesteps without a particle snapshot.
-    """
-
-    particles: np.ndarray
-    contacts: np.ndarray
-    timestep: np.ndarray
-    no_contacts: np.ndarray
-    no_particles: np.ndarray
-
-
-def _occurrence(ts: np.ndarray) -> np.ndarray:
-    """For each entry, how many equal entries come before it (0 for the first)."""
-    order = np.argsort(ts, kind="stable")
-    sorted_ts = ts[order]
-    starts = np.flatnonzero(np.r_[True, sorted_ts[1:] != sorted_ts[:-1]])
-    run_start = np.repeat(starts, np.diff(np.r_[starts, ts.size]))
-    out = np.empty(ts.size, dtype=np.int64)
-    out[order] = np.arange(ts.size) - run_start
-    return out
-
-
-def pair_by_timestep(particle_timesteps, contact_timesteps) -> Pairing:
-    """Match particle snapshots with contact snapshots of the same timestep.
-
-    Parameters
-    ----------
-    particle_timesteps, contact_timesteps : (K,), (L,) int arrays
-        The timesteps of the two dumps in file order. A timestep that occurs more than
-        once (a restarted run appended to its dumps) is paired occurrence by occurrence.
-
-    Returns
-    -------
-    Pairing
-        The matched positions and the timesteps missing on either side. Missing
-        snapshots are not an error: they are returned, and a logging warning counts them.
-    """
-    a = np.asarray(particle_timesteps, dtype=np.int64).ravel()
-    b = np.asarray(contact_timesteps, dtype=np.int64).ravel()
-    key_a = list(zip(a.tolist(), _occurrence(a).tolist()))
-    where_b = {key: m for m, key in enumerate(zip(b.tolist(), _occurrence(b).tolist()))}
-    pa = [m for m, key in enumerate(key_a) if key in where_b]
-    pb = [where_b[key_a[m]] for m in pa]
-    set_a = set(key_a)
-    no_particles = np.array([t for t, o in where_b if (t, o) not in set_a], dtype=np.int64)
-    pa_arr = np.array(pa, dtype=np.int64)
-    no_contacts = np.delete(a, pa_arr)
-    if no_contacts.size or no_particles.size:
-        log.warning("pairing by timestep: %d particle snapshot(s) without contacts (%s), %d "
-                    "contact snapshot(s) without particles (%s)", no_contacts.size,
-                    _show(no_contacts) if no_contacts.size else "-", no_particles.size,
-                    _show(no_particles) if no_particles.size else "-")
-    return Pairing(particles=pa_arr, contacts=np.array(pb, dtype=np.int64),
-                   timestep=a[pa_arr], no_contacts=no_contacts, no_particles=no_particles)

@@ -26,6 +26,16 @@ from gnet.io.text import FileFormatError
 from gnet.network import ForceNetwork
 
 
+def refuse_network_archive(folder: Path) -> None:
+    """A FileFormatError, with the command that reads it, when ``folder`` is a network
+    archive of :meth:`ForceNetwork.write_csv` (not a packing)."""
+    if (folder / "network.json").is_file() and (folder / "edges.csv").is_file():
+        raise FileFormatError(folder, "is a network archive (nodes.csv, edges.csv, "
+                              "network.json written by ForceNetwork.write_csv), not a "
+                              "packing: read it with python -c \"import gnet; "
+                              f"print(gnet.ForceNetwork.read_csv({str(folder)!r}))\"")
+
+
 def detect_format(path, contacts=None) -> str:
     """The format :func:`read_packing` would use for ``path`` (see the module docstring)."""
     p = Path(path)
@@ -33,11 +43,7 @@ def detect_format(path, contacts=None) -> str:
         files = sorted(f for f in p.iterdir() if f.is_file())
         if (p / "particles.csv").is_file():
             return "gnet"
-        if (p / "network.json").is_file() and (p / "edges.csv").is_file():
-            raise FileFormatError(p, "is a network archive (nodes.csv, edges.csv, "
-                                  "network.json written by ForceNetwork.write_csv), not a "
-                                  "packing: read it with python -c \"import gnet; "
-                                  f"print(gnet.ForceNetwork.read_csv({str(p)!r}))\"")
+        refuse_network_archive(p)
         if (any(is_mercury_name(f, "fstat") for f in files)
                 and any(is_mercury_name(f) for f in files)):
             return "mercury"

@@ -226,7 +226,7 @@ def _walls_without_contacts(ax) -> list[str]:
     out = []
     for line in ax.get_lines():
         xy = line.get_xydata()
-        if len(xy) != 2 or xy[0, 1] != xy[1, 1] or abs(xy[1, 0] - xy[0, 0]) < 0.9 * span:
+        if len(xy) != 2 or xy[0, 1] != xy[1, 1] or abs(xy[1, 0] - xy[0, 0]) < 0.75 * span:
             continue
         if not np.isclose(ends[:, 1], xy[0, 1], atol=1e-6 * max(1.0, span)).any():
             out.append(f"a wall at {'xyz'[1]} = {xy[0, 1]:.3g} in {ax.get_title()!r} that no "

@@ -13,15 +13,20 @@
 * Interruptions (:func:`interrupted`, :func:`mark_progress`): a long loop that is
   interrupted (Ctrl-C) notes on the exception how far it got, for the one-line message
   of the ``gnet`` command.
+* Hints that are commands (:func:`command_with`): the ``gnet`` command records its
+  arguments (:data:`COMMAND`), so that a warning's advice is the same command with the
+  missing option added, which works as printed.
 """
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import gzip
 import logging
 import os
 import re
+import shlex
 import tempfile
 from pathlib import Path
 
@@ -219,3 +224,19 @@ def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:
     what done, rerun the same command to resume"."""
     inner = getattr(exc, "gnet_progress", None)
     exc.gnet_progress = f"{done} of {total} {what} done" + (f" ({inner})" if inner else "")
+
+
+#: The arguments of the running ``gnet`` command (after ``gnet``), set by
+#: :func:`gnet.cli.main`; None in library use.
+COMMAND: contextvars.ContextVar = contextvars.ContextVar("gnet_command", default=None)
+
+
+def command_with(*option: str, keyword: str) -> str:
+    """The advice to add ``option`` (e.g. ``"--wall-types", "2"``): within a ``gnet``
+    command, that command with the option appended, quoted for a POSIX shell ("rerun as:
+    gnet analyze RUN --wall-types 2"); in library use, the reader's ``keyword`` ("pass
+    wall_types=[2]")."""
+    args = COMMAND.get()
+    if args is None:
+        return f"pass {keyword}"
+    return "rerun as: " + shlex.join(["gnet", *args, *option])

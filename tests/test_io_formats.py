@@ -551,7 +551,7 @@ def test_lammps_wall_types_and_no_wall_warnings(tmp_path, caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"])
     assert net.meta["wall_contacts_source"] == "none"
-    assert "no wall contacts" in caplog.text and "--wall-types" in caplog.text
+    assert "no wall contacts" in caplog.text and "pass wall_types=[2]" in caplog.text
     caplog.clear()
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_lammps(p, _local(tmp_path), columns=["i", "j", "fn"], wall_types=[2])

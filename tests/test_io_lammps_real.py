@@ -153,14 +153,15 @@ def test_second_type_without_wall_types_warns(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_packing(PW, columns=COLS)
     assert net.meta["wall_contacts_source"] == "none"
-    assert "--wall-types" in caplog.text and "type 2: 24" in caplog.text
+    assert "if type 2 is the walls' type, pass wall_types=[2]" in caplog.text
+    assert "type 2: 24" in caplog.text
 
 
 def test_fix_wall_gran_without_wall_columns_warns(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_packing(FW)  # columns named by dump_modify colname: no --local-columns
     assert net.meta["wall_contacts_source"] == "none"
-    assert "no wall contacts" in caplog.text and "--wall-columns" in caplog.text
+    assert "no wall contacts" in caplog.text and "pass wall_columns='f_floor'" in caplog.text
     assert "f_floor" in caplog.text
 
 
@@ -373,19 +374,89 @@ FW3_WALLS = "f_floor,f_sidex,f_sidey"
 
 def test_3d_fix_walls_follow_the_warnings_advice(caplog):
     """A 3D pile in a box of fix wall/gran walls: without --wall-columns the warning names
-    the fixes; following its advice works in 3D as in 2D, several walls at once; the
-    floor's contacts are LAMMPS's (contact flags), the side walls' counted."""
+    the fixes and the keyword that reads them; following its advice works in 3D as in 2D,
+    several walls at once; every wall's contacts are LAMMPS's (its contact flags), the
+    side walls' listed beside the flat view and counted in Z."""
     info = json.loads((FW3 / "lammps.json").read_text())
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         bare = read_packing(FW3)
     assert bare.meta["wall_contacts_source"] == "none"
-    assert "['f_floor', 'f_sidex', 'f_sidey']" in caplog.text
-    assert "pass --wall-columns with its name" in caplog.text
+    assert f"pass wall_columns='{FW3_WALLS}'" in caplog.text
     net = read_packing(FW3, wall_columns=FW3_WALLS)
     assert net.dim == 3 and net.meta["wall_contacts_source"] == "fix"
-    assert contact_summary(net)["N_C_walls"] == info["contacts"]["floor"]
+    assert contact_summary(net)["N_C_walls"] == sum(info["contacts"].values())
     sides = info["contacts"]["sidex"] + info["contacts"]["sidey"]
-    assert net.meta["side_wall_contacts_dropped"] == sides
+    assert net.meta["side_wall_contacts_dropped"] == len(
+        net.meta["side_wall_contacts"]["ids"]) == sides
+
+
+def _lammps_contacts_per_atom(folder, fixes):
+    """{atom id: LAMMPS's number of contacts}: compute contact/atom (pair contacts) plus
+    every wall fix's contact flag, read from the dump with plain text parsing."""
+    lines = (folder / "particles.dump").read_text().splitlines()
+    head = lines.index(next(t for t in lines if t.startswith("ITEM: ATOMS")))
+    cols = lines[head].split()[2:]
+    rows = np.array([[float(v) for v in t.split()] for t in lines[head + 1:]])
+    got = rows[:, cols.index("c_ca")] + sum(rows[:, cols.index(f"{f}[1]")] for f in fixes)
+    return dict(zip(rows[:, cols.index("id")].astype(int), got.astype(int)))
+
+
+def test_3d_side_walls_count_in_z_as_lammps_counts_them(tmp_path):
+    """Z with the side walls: the contacts of every sphere (gnet's per-particle Z, from
+    the flat view with the side walls listed beside it) equal LAMMPS's own count, compute
+    contact/atom plus the fixes' contact flags, sphere by sphere; Z = (Σ c_ca + Σ flags)/N
+    (LAMMPS's sums in lammps.json); no sphere leaning on a side wall is a rattler."""
+    from gnet.analysis.packing import packing_particles
+
+    info = json.loads((FW3 / "lammps.json").read_text())
+    want = _lammps_contacts_per_atom(FW3, FW3_WALLS.split(","))
+    net = read_packing(FW3, wall_columns=FW3_WALLS)
+    part = packing_particles(net, min_contacts=2)
+    assert dict(zip(part["id"], part["Z"])) == want
+    summ = contact_summary(net, min_contacts=2)
+    total = info["contact_atom_sum"] + sum(info["contacts"].values())
+    assert summ["Z"] == total / info["grains"]
+    assert summ["N_C"] == info["contact_atom_sum"] // 2 + sum(info["contacts"].values())
+    assert summ["rattlers"] == 0 == part["rattler"].sum()
+    # without the side walls' record the spheres held by them only are rattlers
+    meta = {k: v for k, v in net.meta.items() if k != "side_wall_contacts"}
+    assert contact_summary(net.replace(meta=meta), min_contacts=2)["rattlers"] > 0
+
+
+def _hint_command(stderr: str, option: str) -> list[str]:
+    """The command of a warning's 'rerun as: gnet ...' advice that adds ``option``."""
+    import shlex
+
+    line = next(t for t in stderr.splitlines() if "rerun as: gnet " in t and option in t)
+    command = line.split("rerun as: ", 1)[1]
+    return shlex.split(command.split(";")[0])
+
+
+def _gnet(args):
+    return subprocess.run([sys.executable, "-m", "gnet", *args], capture_output=True,
+                          text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+@pytest.mark.parametrize("case, given, option", [
+    ("fix_walls_3d", [], "--wall-columns"),
+    ("particle_walls", ["--local-columns", COLS, "--friction", "yes"], "--wall-types"),
+])
+def test_the_warnings_advice_is_a_command_that_works(tmp_path, case, given, option):
+    """The no-wall warning of gnet analyze prints the same command with the option that
+    supplies the walls; run as printed, it finds them and no longer warns."""
+    folder = f"data/lammps_real/{case}"
+    out = tmp_path / "results"
+    first = _gnet(["analyze", folder, *given, "--out", str(out)])
+    assert first.returncode == 0, first.stderr
+    assert "no wall contacts" in first.stderr
+    assert pd.read_csv(out / "packings.csv").iloc[0]["wall_contacts"] == 0
+    command = _hint_command(first.stderr, option)
+    assert command[:2] == ["gnet", "analyze"] and command[-2] == option
+    second = _gnet(command[1:])
+    assert second.returncode == 0, second.stderr
+    assert "no wall contacts" not in second.stderr
+    row = pd.read_csv(out / "packings.csv").iloc[0]
+    assert row["wall_contacts"] > 0 and row["wall_source"] in ("fix", "particles")
 
 
 def test_3d_fix_walls_forces_equal_lammps_wall_sums():

@@ -126,7 +126,9 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    from gnet._files import interrupted  # the standard library only, like this module
+    from gnet._files import COMMAND, interrupted  # the standard library only, like this module
+
+    COMMAND.set(list(sys.argv[1:] if argv is None else argv))
 
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)

@@ -36,6 +36,7 @@ from gnet.analysis.packing.contacts import (
     mean_radius,
     packing_particles,
     rattler_rule,
+    side_wall_contacts,
 )
 from gnet.analysis.packing.pairs import TOLERANCE as TOLERANCE
 from gnet.analysis.packing.pairs import bottom_K1, layer_spacing, pair_correlation
@@ -47,4 +48,4 @@ __all__ = ["FRICTION", "FRICTION_FT_RATIO", "bottom_K1", "combine", "contact_ove
            "contact_summary", "find_rattlers", "fit_contacts", "force_bearing",
            "friction_ratio", "friction_state", "layer_spacing", "mean_radius",
            "packing_particles", "packing_tables", "pair_correlation", "rattler_rule",
-           "scalar_model"]
+           "scalar_model", "side_wall_contacts"]

@@ -34,7 +34,10 @@ Definitions and the choices where the paper is silent
   discs.
 * **Contacts**: N_C counts force-bearing contacts, disc–disc plus disc–wall (columns
   ``N_C_discs`` and ``N_C_walls`` split it). Z = (2 N_C_discs + N_C_walls)/N over all
-  discs; ``Z_nr`` the same over the non-rattlers with the contacts among them.
+  discs; ``Z_nr`` the same over the non-rattlers with the contacts among them. Side
+  walls count as walls, in Z and for the rattler rule, also where the flat view has no
+  edge for them (:func:`side_wall_contacts`: LAMMPS ``fix wall/gran`` walls normal to
+  x or y); F and q see the flat view only.
 * **δR and δS_MD** (paper Eqs. "md_deviation" and δS_MD): means of |δr|/(a_i+a_j) and
   of its square over the force-bearing **disc–disc** contacts (the paper's sums run over
   "pairs of discs"; a wall, a disc of infinite radius, would contribute 0). |δr| is the
@@ -98,12 +101,43 @@ def contact_overlap(net: ForceNetwork) -> np.ndarray:
 
 def force_bearing(net: ForceNetwork, force_tol: float = 0.0) -> np.ndarray:
     """Bool (E,): contacts with fn > force_tol × mean positive fn."""
+    return net.force > _force_threshold(net, force_tol)
+
+
+def _force_threshold(net: ForceNetwork, force_tol: float) -> float:
+    """force_tol × the mean positive fn of the network's contacts."""
     if not (np.isfinite(force_tol) and force_tol >= 0):
         raise ValueError(f"force_tol: expected a finite number >= 0, got {force_tol!r}")
     f = net.force
     pos = f[f > 0]
-    thr = force_tol * float(pos.mean()) if pos.size else 0.0
-    return f > thr
+    return force_tol * float(pos.mean()) if pos.size else 0.0
+
+
+def side_wall_contacts(net: ForceNetwork, force_tol: float = 0.0,
+                       *, listed: bool = False) -> np.ndarray:
+    """(N_nodes,) int: every particle's contacts with the side walls that the network does
+    not hold as edges (a flat view has walls along the axis only): the readers that drop
+    them from the flat view record them in ``meta["side_wall_contacts"]`` (``ids``: the
+    particle's file id, once per contact; ``fn``: the wall's normal force on it). Counted
+    are the force-bearing ones (fn above the threshold of :func:`force_bearing`, taken
+    over the network's edges), or every listed one with ``listed``. They count in Z and
+    for the rattler rule, not in F and q. A network without the record has none."""
+    rec = (net.meta or {}).get("side_wall_contacts")
+    n = net.n_nodes
+    if not rec or not len(rec.get("ids", ())):
+        return np.zeros(n, np.int64)
+    if net.id is None:
+        raise ValueError("net.meta['side_wall_contacts'] names particles by file id, but the "
+                         "network has no ids (net.id); read it with gnet.io.read_packing")
+    ids = np.asarray(rec["ids"], np.int64)
+    fn = np.asarray(rec["fn"], float)
+    if not listed:
+        ids = ids[fn > _force_threshold(net, force_tol)]
+    where = pd.Series(np.arange(n), index=net.id)
+    node = where.reindex(ids).to_numpy()
+    if np.isnan(node.astype(float)).any():
+        raise ValueError("net.meta['side_wall_contacts']: a particle id is not in the network")
+    return np.bincount(node.astype(np.int64), minlength=n)
 
 
 def find_rattlers(net: ForceNetwork, *, min_contacts: int = 3, force_tol: float = 0.0):
@@ -127,6 +161,7 @@ def _removal_pass(net, min_contacts, force_tol):
     disc = check_packing(net)
     min_contacts = as_int("min_contacts", min_contacts, minimum=1)
     fb = force_bearing(net, force_tol)
+    side = side_wall_contacts(net, force_tol)  # walls are never rattlers
     i, j = net.i[fb], net.j[fb]
     n = net.n_nodes
     removed = np.zeros(n, np.int64)
@@ -135,7 +170,7 @@ def _removal_pass(net, min_contacts, force_tol):
         sweeps += 1
         alive = removed == 0
         live = alive[i] & alive[j]
-        deg = np.bincount(i[live], minlength=n) + np.bincount(j[live], minlength=n)
+        deg = np.bincount(i[live], minlength=n) + np.bincount(j[live], minlength=n) + side
         new = disc & alive & (deg < min_contacts)
         if not new.any():
             return removed, sweeps
@@ -362,7 +397,8 @@ def packing_particles(net: ForceNetwork, *, min_contacts: int = 3,
                          "cannot normalize to F̄ = 1 (are the forces all zero?)")
     fb = force_bearing(net, force_tol)
     n = net.n_nodes
-    Z = np.bincount(net.i[fb], minlength=n) + np.bincount(net.j[fb], minlength=n)
+    Z = (np.bincount(net.i[fb], minlength=n) + np.bincount(net.j[fb], minlength=n)
+         + side_wall_contacts(net, force_tol))
     bottom = np.flatnonzero(net.kind == NodeKind.BOTTOM_WALL)
     F_wall = np.zeros(n)
     if bottom.size:
@@ -404,14 +440,17 @@ def contact_summary(net: ForceNetwork, *, min_contacts: int = 3,
     ov = contact_overlap(net)
     rel = ov[dd] / (net.radius[net.i[dd]] + net.radius[net.j[dd]])
     a = float(net.radius[disc].mean())
+    side = side_wall_contacts(net, force_tol)
+    n_dw = int(dw.sum()) + int(side.sum())
+    n_dw_live = int((dw & live).sum()) + int(side[~rattler].sum())
     return {
-        "N": n, "N_C": int(fb.sum()), "N_C_discs": int(dd.sum()), "N_C_walls": int(dw.sum()),
-        "Z": (2 * int(dd.sum()) + int(dw.sum())) / n,
-        "Z_nr": ((2 * int((dd & live).sum()) + int((dw & live).sum())) / n_nr) if n_nr else np.nan,
+        "N": n, "N_C": int(dd.sum()) + n_dw, "N_C_discs": int(dd.sum()), "N_C_walls": n_dw,
+        "Z": (2 * int(dd.sum()) + n_dw) / n,
+        "Z_nr": ((2 * int((dd & live).sum()) + n_dw_live) / n_nr) if n_nr else np.nan,
         "rattlers": int(rattler.sum()), "rattler_fraction": float(rattler.sum()) / n,
         "dR": float(rel.mean()) if rel.size else np.nan,
         "dS_MD": float((rel ** 2).mean()) if rel.size else np.nan,
         "a_D": a, "layer_spacing": layer_spacing(net) / a,
         "overlap_source": "file" if net.overlap is not None else "geometry",
-        "wall_contacts": int(wall_e.sum()),
+        "wall_contacts": int(wall_e.sum()) + int(side_wall_contacts(net, listed=True).sum()),
     }

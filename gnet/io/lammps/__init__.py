@@ -97,7 +97,9 @@ Choices
   radius minus the centre's distance to the contact point; the wall is the bottom one
   when the contact point lies below the centre (after ``down``), and it sits at the mean
   height of its contact points. Contacts more than 60° from the vertical (side walls)
-  are dropped from this flat view and counted in ``meta["side_wall_contacts_dropped"]``;
+  are no edge of this flat view: they are counted in ``meta["side_wall_contacts_dropped"]``
+  and listed in ``meta["side_wall_contacts"]`` (particle ids and the wall's normal force),
+  which Z and the rattler rule count (:func:`gnet.analysis.packing.side_wall_contacts`);
   the mechanics view (``walls="particles"``) keeps every fix contact, side walls
   included, as a contact with a ``WALL_POINT`` node at its contact point.
 * Pairs listed at zero force whose surfaces are apart (``cutoff type``) are dropped and

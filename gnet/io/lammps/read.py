@@ -166,7 +166,7 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
                               ("fix", meta.get("wall_fix_contacts", 0))) if n]
     meta["wall_contacts_source"] = "+".join(sources) or "none"
     if not sources:
-        warn_no_walls(path, p.columns, p.types, p.wall_types, specs)
+        warn_no_walls(p, specs)
     disc = ~p.is_wall
     particles = ParticleTable(path=path, ids=p.ids[disc], pos=p.pos[disc], radius=p.radius[disc],
                               lines=p.lines[disc])

@@ -11,6 +11,7 @@ import re
 
 import numpy as np
 
+from gnet._files import command_with
 from gnet.io.assemble import (
     ContactTable,
     Geometry,
@@ -117,26 +118,29 @@ def _fix_wall_rows(path, data, spec, p: "DumpParticles"):
 def _fix_wall_contacts(path, data, specs, p: "DumpParticles"):
     """Wall contacts from ``fix wall/gran ... contacts`` columns, in 2D and 3D: (ci, cj,
     fn, overlap, lines, contact-point coordinate along the axis, (C, d) force on the
-    particle, dropped side-wall count)."""
+    particle), and the dropped side-wall contacts ({"ids": particle ids, "fn": the
+    wall's normal force on them}, for ``meta["side_wall_contacts"]``)."""
     ax = p.ax
     gsign = 1.0 if p.down[0] == "+" else -1.0
     parts = []
-    side_dropped = 0
+    side = {"ids": [], "fn": []}
     for spec in specs:
         rows, c, f = _fix_wall_rows(path, data, spec, p)
         n = p.pos[rows] - c  # from the contact point to the centre
         dist = np.hypot.reduce(n, axis=1)
         nhat = n / dist[:, None]
-        along = np.abs(nhat[:, ax]) >= 0.5  # |angle from the axis| <= 60°: a floor or lid
-        side_dropped += int((~along).sum())
-        rows, nhat, dist, c, f = rows[along], nhat[along], dist[along], c[along], f[along]
         fnorm = (f * nhat).sum(axis=1)  # repulsion pushes the disc away from the wall: > 0
+        along = np.abs(nhat[:, ax]) >= 0.5  # |angle from the axis| <= 60°: a floor or lid
+        side["ids"] += [int(v) for v in p.ids[rows[~along]]]
+        side["fn"] += [float(v) for v in fnorm[~along]]
+        rows, nhat, dist, c, f = rows[along], nhat[along], dist[along], c[along], f[along]
+        fnorm = fnorm[along]
         below = gsign * c[:, ax] > gsign * p.pos[rows, ax]  # gnet's axis down: larger is below
         parts.append((p.ids[rows], np.where(below, BOTTOM_WALL_ID, TOP_WALL_ID),
                       fnorm * np.abs(nhat[:, ax]), np.maximum(p.radius[rows] - dist, 0.0),
                       p.lines[rows], c[:, ax], f))
     cat = [np.concatenate(v) for v in zip(*parts)]
-    return (*cat, side_dropped)
+    return (*cat, side)
 
 
 def particles_view(p: "DumpParticles", c: "DumpContacts", specs, policy, meta: dict):
@@ -274,7 +278,8 @@ def with_fix_walls(p: DumpParticles, table: ContactTable, specs, meta: dict):
         table, ci=np.concatenate([table.ci, fci]), cj=np.concatenate([table.cj, fcj]),
         fn=np.concatenate([table.fn, ffn]), overlap=np.concatenate([table.overlap, fov]),
         lines=np.concatenate([table.lines, flines]), branch=branch, ft=ft)
-    meta.update(wall_fix_contacts=int(fci.size), side_wall_contacts_dropped=side)
+    meta.update(wall_fix_contacts=int(fci.size), side_wall_contacts_dropped=len(side["ids"]),
+                side_wall_contacts=side)
     fix_y = {w: fcy[fcj == w] for w in (TOP_WALL_ID, BOTTOM_WALL_ID)}
     return table, fix_y
 
@@ -298,19 +303,33 @@ def wall_positions(p: DumpParticles, top, fix_y, has_fix: bool):
             sign * (free.max() + reach))
 
 
-def warn_no_walls(path, cols, types, wall_types, specs):
-    """Log why a LAMMPS packing has no wall contacts and which option supplies them."""
+def warn_no_walls(p: DumpParticles, specs):
+    """Log why a LAMMPS packing has no wall contacts and which option supplies them: the
+    command to rerun with it (:func:`gnet._files.command_with`) when one would."""
+    path, cols, types = p.path, p.columns, p.types
     hints = []
-    if types is not None and not wall_types:
+    if types is not None and not p.wall_types:
         have = sorted(int(t) for t in np.unique(types))
         if len(have) > 1:
             counts = ", ".join(f"type {t}: {int((types == t).sum())}" for t in have)
-            hints.append(f"the dump has several atom types ({counts}): if one is the walls' "
-                         "type, pass --wall-types T (wall_types=[T])")
+            most = max(have, key=lambda t: int((types == t).sum()))
+            hints.append(f"the dump has several atom types ({counts}); " + "; ".join(
+                f"if type {t} is the walls' type, "
+                + command_with("--wall-types", str(t), keyword=f"wall_types=[{t}]")
+                for t in have if t != most))
     fixes = sorted({m.group(1) for c in cols if (m := _FIX_COLUMN.match(c))})
-    if fixes and not specs:
-        hints.append(f"the dump has fix outputs {fixes}: if one is a 'fix wall/gran ... "
-                     "contacts' array, pass --wall-columns with its name (wall_columns=)")
+    walls = [f for f in fixes if all(f"{f}[{_FIX_CONTACTS[r + p.down[1]]}]" in cols
+                                     for r in "fc")]
+    if walls and not specs:
+        names = ",".join(walls)
+        hints.append(f"the dump has the fix outputs {fixes}, of which {walls} have a 'fix "
+                     "wall/gran ... contacts' array's force and contact point along the axis: "
+                     + command_with("--wall-columns", names, keyword=f"wall_columns={names!r}"))
+    elif fixes and not specs:
+        hints.append(f"the dump has fix outputs {fixes}, none with a 'fix wall/gran ... "
+                     f"contacts' array's columns {_FIX_CONTACTS['f' + p.down[1]]} and "
+                     f"{_FIX_CONTACTS['c' + p.down[1]]} (force and contact point along the "
+                     "axis): dump f_ID[1] ... f_ID[7] of the wall fix with the particles")
     if not hints:
         hints.append("walls from 'fix wall/gran' never appear in compute pair/local: build the "
                      "walls from particles of their own type and pass --wall-types, or add the "

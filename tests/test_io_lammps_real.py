@@ -522,3 +522,46 @@ def test_force_only_frictional_file_leaves_friction_unknown(caplog):
     with caplog.at_level(logging.WARNING):
         row = packing_tables(normal, min_contacts=3)["packings"].iloc[0]
     assert row["friction"] == "unknown" and "friction unknown" in caplog.text
+
+
+# ------------------------------------------------- fix wall/gran/region: the same layout
+FR3 = REAL / "fix_region_3d"
+
+
+def test_region_wall_array_reads_as_fix_wall_gran_and_keeps_one_contact_per_sphere():
+    """fix wall/gran/region's contacts array has fix wall/gran's layout and is read with
+    --wall-columns f_cup; but it holds one contact per sphere: a sphere on two faces of
+    the block (LAMMPS's own count: 16) keeps one of them. So gnet's wall contacts are
+    LAMMPS's flags (51 = 67 faces reached - 16), every single-face sphere's wall force is
+    the array's, and the array's force sum is not the wall's true force (the weight: the
+    spheres' total forces sum to ~1e-9 at rest), which only a contact per face gives."""
+    from gnet.analysis.mechanics import wall_forces
+
+    info = json.loads((FR3 / "lammps.json").read_text())
+    atoms = _snapshot(FR3 / "particles.dump", 100000)
+    net = read_packing(FR3, wall_columns="f_cup")
+    view = read_packing(FR3, wall_columns="f_cup", walls="particles")
+    assert net.meta["wall_fix_contacts"] + net.meta["side_wall_contacts_dropped"] == \
+        info["array_contacts"] == info["faces_reached_sum"] - info["spheres_on_several_faces"]
+    summ = contact_summary(net, min_contacts=2)
+    assert summ["N_C_walls"] == info["array_contacts"]
+    assert summ["N_C"] == info["contact_atom_sum"] // 2 + info["array_contacts"]
+    wf = wall_forces(view)
+    got = sum(np.asarray(w["vector"]) for w in wf.values())
+    flip = np.array([-1.0, -1.0, 1.0])  # minus the force on the spheres, z negated
+    np.testing.assert_allclose(got, flip * np.asarray(info["array_force_sum"]), rtol=1e-9)
+    true = flip * (np.asarray(info["total_force_sum"]) - [0.0, 0.0, -info["weight"]])
+    assert np.abs(got - true).max() > 1.0  # the lost second contacts
+    assert np.abs(true - [0.0, 0.0, info["weight"]]).max() < 1e-8
+    single = atoms[atoms["v_faces"] == 1]
+    assert int((atoms["v_faces"] > 1).sum()) == info["spheres_on_several_faces"] == 16
+    # per single-face sphere: gnet's wall contact force is the array's
+    points = view.kind == 6  # NodeKind.WALL_POINT
+    k = np.flatnonzero(points[view.j])
+    grain_ids = view.id[view.i[k]]
+    fn = dict(zip(grain_ids, view.force[k]))
+    for _, row in single.iterrows():
+        f = np.array([row["f_cup[2]"], row["f_cup[3]"], row["f_cup[4]"]])
+        c = np.array([row["f_cup[5]"], row["f_cup[6]"], row["f_cup[7]"]])
+        n = np.array([row["x"], row["y"], row["z"]]) - c
+        assert fn[int(row["id"])] == pytest.approx(f @ n / np.linalg.norm(n), rel=1e-9)

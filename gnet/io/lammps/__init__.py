@@ -79,6 +79,17 @@ f_ID[2] f_ID[3] f_ID[5] f_ID[6]``) and read with ``wall_columns="f_ID"``.
 ``meta["wall_contacts_source"]`` says where the wall contacts came from; without any, a
 warning names the options that supply them.
 
+``fix wall/gran/region ... contacts`` writes an array of the same layout (8 columns), read
+the same way (``wall_columns="f_ID"``; its contacts are told apart as floor, lid or side
+by their direction, as for several plane fixes). But it holds **one contact per
+particle**: a particle touching two faces of the region (an edge or a corner of a
+block) keeps one of them, flag 1, and the other is in no output. Checked on real output
+(``data/lammps_real/fix_region_3d``): 16 of 51 spheres reach two faces of the block,
+the array's force sum is (−2.85, −1.67, 41.35) where the wall's true force is the weight
+(0, 0, 40.58). gnet reads what the array holds (Z and the wall forces then lack those
+contacts); for every contact, give each face its own ``fix wall/gran`` plane
+(``xplane``, ``yplane``, ``zplane``), as ``data/lammps_real/fix_walls_3d`` does.
+
 Choices
 -------
 * ``down`` defaults to ``"-y"`` in 2D and ``"-z"`` in 3D: LAMMPS packings usually have

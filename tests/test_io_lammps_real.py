@@ -524,6 +524,27 @@ def test_force_only_frictional_file_leaves_friction_unknown(caplog):
     assert row["friction"] == "unknown" and "friction unknown" in caplog.text
 
 
+
+def test_the_friction_advice_is_a_command_that_works(tmp_path):
+    """A normal-force file leaves friction unknown: the warning prints the command with
+    --friction yes (and one with --friction no); run as printed, the packing records the
+    friction given and the warning is gone."""
+    out = tmp_path / "results"
+    first = _gnet(["analyze", "data/lammps_real/particle_walls", "--wall-types", "2",
+                   "--local-columns", COLS, "--out", str(out)])
+    assert first.returncode == 0, first.stderr
+    assert "friction unknown" in first.stderr
+    assert pd.read_csv(out / "packings.csv").iloc[0]["friction"] == "unknown"
+    for answer in ("yes", "no"):
+        command = _hint_command(first.stderr.replace("; a frictionless one: ", "\n"),
+                                f"--friction {answer}")
+        assert command[-2:] == ["--friction", answer]
+        again = _gnet(command[1:])
+        assert again.returncode == 0, again.stderr
+        assert "friction unknown" not in again.stderr
+        assert pd.read_csv(out / "packings.csv").iloc[0]["friction"] == answer
+
+
 # ------------------------------------------------- fix wall/gran/region: the same layout
 FR3 = REAL / "fix_region_3d"
 

@@ -126,9 +126,17 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    from gnet._files import COMMAND, interrupted  # the standard library only, like this module
+    from gnet._files import COMMAND  # the standard library only, like this module
 
-    COMMAND.set(list(sys.argv[1:] if argv is None else argv))
+    token = COMMAND.set(list(sys.argv[1:] if argv is None else argv))  # for the hints
+    try:
+        return _main(argv)
+    finally:
+        COMMAND.reset(token)  # a library call after main() in the same process gets none
+
+
+def _main(argv) -> int:
+    from gnet._files import interrupted
 
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)

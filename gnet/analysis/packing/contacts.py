@@ -49,6 +49,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from gnet._files import command_with
 from gnet._validate import as_int
 from gnet.analysis.forces import node_F_q
 from gnet.analysis.packing._base import WALLS, check_packing
@@ -353,8 +354,10 @@ def _top_wall_free(net: ForceNetwork, fb: np.ndarray) -> bool:
     return not (fb & ((net.i == top[0]) | (net.j == top[0]))).any()
 
 
-def rattler_hint(net, min_contacts, force_tol) -> str:
-    """What a user can do when the rattler rule removes (nearly) every disc."""
+def rattler_hint(net, min_contacts, force_tol, *, command: bool = False) -> str:
+    """What a user can do when the rattler rule removes (nearly) every disc; with
+    ``command`` (a warning's advice), the command that applies the frictional rule
+    (:func:`gnet._files.command_with`)."""
     hint = ""
     if _top_wall_free(net, force_bearing(net, force_tol)):
         hint += ("; the packing has no force-bearing contact with the top wall (a free "
@@ -364,7 +367,10 @@ def rattler_hint(net, min_contacts, force_tol) -> str:
         if removed[disc[np.argmin(net.pos[disc, net.axis])]] == 1 and removed.max() > 1:
             hint += (", where the removal started: the topmost disc went in the first pass, "
                      "and each pass left the discs below it short of contacts in turn")
-    if min_contacts > 2:
+    if min_contacts > 2 and command:
+        hint += "; for frictional packings (2 contacts): " + command_with(
+            "--min-contacts", "2", keyword="min_contacts=2")
+    elif min_contacts > 2:
         hint += "; for frictional packings use --friction yes or --min-contacts 2"
     return hint
 

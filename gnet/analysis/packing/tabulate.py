@@ -12,6 +12,7 @@ import logging
 import numpy as np
 import pandas as pd
 
+from gnet._files import command_with
 from gnet._validate import as_array, as_positive
 from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.analysis.packing.contacts import (
@@ -292,7 +293,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         if summ["rattler_fraction"] > 0.5:
             log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
                         summ["rattlers"], summ["N"], mc, why,
-                        rattler_hint(n, mc, force_tol))
+                        rattler_hint(n, mc, force_tol, command=True))
     by_p = bool(known)
     keys = sorted(set(known)) if by_p else [None]
     parts = []
@@ -387,8 +388,10 @@ def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
     """:func:`rattler_rule` of packing ``lab``, its errors naming it; logs a warning when
     the packing's friction is unknown and ``friction`` does not say."""
     if friction == "auto" and friction_state(net)[0] == "unknown":
-        log.warning("packing %s: %s; packings.csv records friction = unknown (set it with "
-                    "--friction yes|no, friction='yes'|'no')", lab, FRICTION_UNKNOWN)
+        log.warning("packing %s: %s; packings.csv records friction = unknown; a frictional "
+                    "run: %s; a frictionless one: %s", lab, FRICTION_UNKNOWN,
+                    command_with("--friction", "yes", keyword="friction='yes'"),
+                    command_with("--friction", "no", keyword="friction='no'"))
     try:
         return rattler_rule(net, friction=friction, min_contacts=min_contacts)
     except ValueError as exc:

@@ -611,8 +611,15 @@ def _fields_table() -> Table:
         placed += [(f"{pre}_xy", comp(pre, "xz")), (f"{pre}_yy", comp(pre, "yz")),
                    (f"{pre}_yz", comp(pre, "zx")), (f"{pre}_zx", comp(pre, "zy")),
                    (f"{pre}_zy", comp(pre, "zz"))]
+    moving = tuple(Column(f"u_{x}", "float", "length / time", f"coarse-grained velocity "
+                          f"j/ρ, component {x} (axis down; files with velocities; NaN where "
+                          "ρ = 0)") for x in "xyz")
+    moving += tuple(Column(f"sk_{p}{q}", "float", "force / length^(d−1)",
+                           f"coarse-grained kinetic stress σ^k, component {p}{q} (files with "
+                           "velocities)") for p in "xyz" for q in "xyz")
     return Table("analyze/fields.csv", "grid point of a packing's coarse-grained fields "
-                 "(gnet analyze --fields: gnet.analysis.fields.coarse_grain)", columns,
+                 "(gnet analyze --fields: gnet.analysis.fields.coarse_grain; u_* and sk_* "
+                 "when the file has velocities)", columns, optional=moving,
                  placed=tuple(placed))
 
 

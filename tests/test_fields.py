@@ -258,3 +258,50 @@ def test_fields_equal_mercurycg(kernel, w):
         np.testing.assert_array_less(np.abs(ours - theirs)[big], 1e-6 * np.abs(theirs)[big],
                                      err_msg=name)
         np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-9 * scale.max(), err_msg=name)
+
+
+def _dump_rows(path, timestep):
+    """{column: array} of one snapshot of a LAMMPS dump custom, by plain text parsing."""
+    lines = path.read_text().splitlines()
+    k = next(m for m in range(len(lines) - 1)
+             if lines[m] == "ITEM: TIMESTEP" and lines[m + 1].strip() == str(timestep))
+    n = int(lines[k + 3])
+    while not lines[k].startswith("ITEM: ATOMS"):
+        k += 1
+    cols = lines[k].split()[2:]
+    rows = np.array([[float(v) for v in t.split()] for t in lines[k + 1:k + 1 + n]])
+    return {c: rows[:, m] for m, c in enumerate(cols)}
+
+
+def test_velocities_from_the_file():
+    """A LAMMPS dump with vx vy (particle_walls at step 6000, grains still landing): the
+    fields take the file's velocities by default (the same fields as the velocities parsed
+    from the text, y negated, passed by hand), the momentum integrates to Σ m v over a
+    domain that holds every kernel, and velocity=None gives the fields without them."""
+    from gnet.io import read_lammps
+
+    pw = DATA / "lammps_real" / "particle_walls"
+    net = read_lammps(pw / "particles.dump", pw / "contacts.local", timestep=6000,
+                      wall_types=[2], columns="i,j,fn,dx,dy,dist")
+    assert net.meta["velocity_from"] == "vx vy"
+    rows = _dump_rows(pw / "particles.dump", 6000)
+    by_id = {int(i): (vx, -vy) for i, vx, vy in zip(rows["id"], rows["vx"], rows["vy"])}
+    disc = np.isfinite(net.radius)
+    hand = np.array([by_id[int(i)] for i in net.id[disc]])
+    assert np.abs(hand).max() > 0.1  # moving grains
+    w = 0.5
+    y = net.pos[disc, 1]
+    box = [[0.0, net.box_x], [y.min() - 9 * w, y.max() + 9 * w]]
+    kw = dict(w=w, grid=w / 2, cutoff=8 * w, domain=box)
+    auto = fields.coarse_grain(net, **kw)
+    given = fields.coarse_grain(net, **kw, velocity=hand)
+    for name in ("momentum", "velocity", "momentum_flux", "kinetic_stress", "contact_stress"):
+        np.testing.assert_array_equal(getattr(auto, name), getattr(given, name))
+    mass = np.pi * net.radius[disc] ** 2
+    total = auto.momentum.sum(axis=(1, 2)) * auto.grid.cell_volume
+    np.testing.assert_allclose(total, (mass[:, None] * hand).sum(axis=0), rtol=1e-12)
+    still = fields.coarse_grain(net, **kw, velocity=None)
+    assert still.velocity is None and "u_x" not in still.to_frame()
+    assert {"u_x", "u_y", "sk_xy"} <= set(auto.to_frame())
+    with pytest.raises(ValueError, match="velocity: expected an array, 'file' or None"):
+        fields.coarse_grain(net, **kw, velocity="files")

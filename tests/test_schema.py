@@ -37,6 +37,9 @@ RUNS = {
     "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
                              "--periodic-x", "--periodic-y", "--mechanics", "--fields",
                              "w=0.5,grid=1", "--no-figures"],
+    "analyze-fields-velocity": ["analyze", str(ROOT / "data" / "lammps_real" /
+                                            "granular_floor_2d"), "--wall-types", "2",
+                                "--fields", "w=1,grid=1", "--no-figures"],  # vx vy: u_*, sk_*
     "analyze-run": ["analyze", str(ROOT / "data" / "lammps_real" / "run_2d"), "--frames",
                     "0:10000", "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist,tx,ty",
                     "--mechanics", "--no-figures", "--no-progress"],

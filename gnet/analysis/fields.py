@@ -521,7 +521,7 @@ def _velocities(net: ForceNetwork, velocity, particle) -> np.ndarray | None:
 
 
 def coarse_grain(net: ForceNetwork, *, w, grid, kernel: str = "gaussian", cutoff=None,
-                 domain=None, velocity=None, mass=None, density: float = 1.0,
+                 domain=None, velocity="file", mass=None, density: float = 1.0,
                  contact_points=None) -> Fields:
     """Coarse-grained density, velocity and stress fields of a packing network.
 
@@ -539,8 +539,10 @@ def coarse_grain(net: ForceNetwork, *, w, grid, kernel: str = "gaussian", cutoff
         The Gaussian's cutoff (default 3w).
     domain : (d, 2) float, optional
         [lo, hi] per direction (default: the periodic box, else the packing's extent).
-    velocity : (N, d) or (particles, d) float, optional
-        Particle velocities in gnet's frame (axis down); walls take 0.
+    velocity : (N, d) or (particles, d) float, "file" or None
+        Particle velocities in gnet's frame (axis down); walls take 0. "file" (default):
+        the velocities the reader found in the file, ``net.meta["velocity"]`` (LAMMPS
+        ``vx vy vz``), none when it has none; None: no velocity fields.
     mass : (N,) or (particles,) float, optional
         Particle masses (default ``density`` × particle volume).
     density : float
@@ -562,6 +564,10 @@ def coarse_grain(net: ForceNetwork, *, w, grid, kernel: str = "gaussian", cutoff
     kern = cg_kernel(kernel, w=w, cutoff=cutoff, dim=net.dim)
     g = grid_for(net, grid, domain)
     particle = ~geometry.wall
+    if isinstance(velocity, str):
+        if velocity != "file":
+            raise ValueError(f"velocity: expected an array, 'file' or None, got {velocity!r}")
+        velocity = (net.meta or {}).get("velocity")
     vel = _velocities(net, velocity, particle)
     m = _masses(net, particle, mass, density)
     pts = _wrapped(particle_items(net, particle, m, vel), g)

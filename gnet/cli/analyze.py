@@ -102,7 +102,9 @@ def register(subparsers) -> None:
                    "last frame of a run: kernel width w and cell size grid in the file's "
                    "length units, kernel gaussian (default, cut at 3w) or lucy: "
                    "fields.csv (or .parquet: density, volume fraction, contact stress on the "
-                   "grid) and fields.png (the stress along the axis and its depth profile)")
+                   "grid; velocity and kinetic stress where the file has velocities, LAMMPS "
+                   "vx vy vz) and fields.png (the stress along the axis and its depth "
+                   "profile)")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true",
                    help="write the tables only (no P_F.png, C_F.png, network.png)")

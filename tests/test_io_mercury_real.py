@@ -253,3 +253,42 @@ def test_3d_spheres_one_analyze_call(tmp_path, capsys):
     pk = pd.read_csv(out / "packings.csv").iloc[0]
     assert (pk["N"], pk["N_C"], pk["rattlers"]) == (300, 917, 2)
     assert (out / "network.png").is_file() and (out / "chains.png").is_file()
+
+
+def test_side_walls_in_z_and_wall_forces_equal_mercurydpms_own():
+    """Bottom and side InfiniteWalls (walls/: the multi/ run in one file, with
+    packing.walls, MercuryDPM's own getForce() of every wall after the last step and its
+    contact count): the side-wall contacts count in Z (N_C_walls is the walls' contact
+    count), and in the mechanics view every side-wall contact is a WALL_POINT node on
+    the wall (the .fstat point, mid-overlap, moved δ/2 to it), so each wall's force (the
+    floor's and every side wall's, summed over its contacts) equals MercuryDPM's (y up
+    there, down in gnet)."""
+    from gnet.analysis.mechanics import packing_stress, wall_forces
+    from gnet.network import NodeKind
+
+    walls = np.loadtxt(REAL / "walls" / "packing.walls", ndmin=2)  # time index fx fy fz n
+    data = REAL / "walls" / "packing.data"
+    flat = read_packing(data)
+    view = read_packing(data, walls="particles")
+    assert flat.meta["time"] == pytest.approx(walls[0, 0], rel=1e-9)  # .data: 6 digits
+    assert contact_summary(flat, min_contacts=2)["N_C_walls"] == int(walls[:, 5].sum())
+    assert len(flat.meta["side_wall_contacts"]["ids"]) == int(walls[1:, 5].sum())
+    flip = np.array([1.0, -1.0])
+    scale = 1e-9 * np.abs(walls[:, 2:4]).max()  # the .fstat's 10 digits, the .data's centres
+    floor = wall_forces(view)["floor"]
+    np.testing.assert_allclose(floor["vector"], flip * walls[0, 2:4], rtol=1e-9, atol=scale)
+    assert floor["contacts"] == walls[0, 5]
+    point = np.flatnonzero(view.kind[view.j] == NodeKind.WALL_POINT)
+    grain, at = view.i[point], view.j[point]
+    u = view.pos[grain] - view.pos[at]
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    on_wall = -(view.force[point, None] * u + view.ft[point])  # the force on the wall
+    left = view.pos[at, 0] < 7.5
+    for rows, w in ((left, 1), (~left, 2)):
+        assert rows.sum() == walls[w, 5]
+        np.testing.assert_allclose(on_wall[rows].sum(axis=0), flip * walls[w, 2:4],
+                                   rtol=1e-9, atol=scale)
+    np.testing.assert_allclose(view.pos[at[left], 0], 0.0, atol=1e-8)  # on the wall
+    np.testing.assert_allclose(view.pos[at[~left], 0], 15.0, rtol=1e-9)
+    ps = packing_stress(view).iloc[0]
+    assert abs(ps["s_xy"] - ps["s_yx"]) < 1e-6 * ps["s_xx"]  # balanced torques, sides kept

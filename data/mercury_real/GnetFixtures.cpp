@@ -10,6 +10,10 @@
 //                          t = 3 while discs still land (damped contacts that separate
 //                          have fn < 0)
 //
+//   GnetFixtures walls  -> walls/packing.data, .fstat  as multi (bottom and side walls),
+//                          ONE_FILE, and walls/packing.walls: MercuryDPM's own force on
+//                          every wall (BaseInteractable::getForce after the last step)
+//
 // Each run also writes <case>/packing.weight: time and sum of m*|g| over the mobile
 // particles, as MercuryDPM computes the masses (2D: m = density * pi * r^2).
 #include <Mercury2D.h>
@@ -91,6 +95,16 @@ public:
         std::ofstream out(getName() + ".weight");
         out.precision(17);
         out << "# time total_weight kinetic_energy\n" << getTime() << " " << weight << " " << kinetic << "\n";
+        if (kind == "walls")
+        {   // every wall's force and contact count as MercuryDPM holds them after the last step
+            std::ofstream walls(getName() + ".walls");
+            walls.precision(17);
+            walls << "# time wall fx fy fz contacts (the force on the wall, summed by MercuryDPM)\n";
+            for (BaseWall* w : wallHandler)
+                walls << getTime() << " " << w->getIndex() << " " << w->getForce().X << " "
+                      << w->getForce().Y << " " << w->getForce().Z << " "
+                      << w->getInteractions().size() << "\n";
+        }
     }
 };
 

@@ -39,8 +39,12 @@ Choices
 * A wall contact belongs to the bottom wall when its contact point lies below the
   particle's centre by more than half a radius along the axis (in gnet's axis-down
   frame), to the top wall when above; contacts with side walls (contact point level with
-  the centre) are dropped and counted in ``meta["side_wall_contacts_dropped"]``. Each
-  wall's node sits at the mean height of its contact points.
+  the centre) are no edge of this flat view: counted in
+  ``meta["side_wall_contacts_dropped"]`` and listed in ``meta["side_wall_contacts"]``
+  (which Z and the rattler rule count); the mechanics view (``walls="particles"``) has
+  them as ``WALL_POINT`` nodes on the wall (the ``.fstat`` point, mid-overlap, moved
+  δ/2 to the wall's surface). Each wall's node sits at the mean
+  height of its contact points.
 * Fixed particles stay discs unless ``fixed_as_wall=True``: then they are removed, and
   every contact with one becomes a contact with the bottom wall (the top wall for fixed
   particles above the median height of the mobile ones) carrying the vertical component
@@ -73,7 +77,14 @@ import numpy as np
 
 from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
-from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, flat_wall_force
+from gnet.io.assemble import (
+    ContactTable,
+    Geometry,
+    ParticleTable,
+    assemble,
+    flat_wall_force,
+    with_wall_points,
+)
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
@@ -300,10 +311,13 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     fixed_as_wall : bool
         Fixed particles become the bottom (or top) wall (see the module docstring).
     walls : {"flat", "particles"}
-        With ``fixed_as_wall``, the view of that wall of fixed particles: "flat" (default,
-        for F and q) collapses it into the wall node; "particles" (for the mechanics)
-        keeps the fixed particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
-        with their centres and whole contact forces.
+        "flat" (default, for F and q): a wall of fixed particles (``fixed_as_wall``)
+        collapses into the wall node, and side ``InfiniteWall`` contacts are no edge (they
+        are listed in ``meta["side_wall_contacts"]``, for Z and the rattler rule);
+        "particles" (for the mechanics) keeps the fixed particles, of kind
+        :attr:`~gnet.network.NodeKind.WALL_PARTICLE`, with their centres and whole
+        contact forces, and every side-wall contact as a
+        :attr:`~gnet.network.NodeKind.WALL_POINT` node on the wall.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
@@ -337,7 +351,12 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     if walls not in ("flat", "particles"):
         raise ValueError(f"walls: expected 'flat' or 'particles', got {walls!r}")
     meta["walls"] = walls
+    listed = keep
     rows, keep, heights = _flat_walls(p, rows, keep, meta)
+    side = listed & ~keep & (rows.cj < 0)  # the side-wall rows, no edge of the flat view
+    if walls == "flat":
+        meta["side_wall_contacts"] = {"ids": [int(v) for v in rows.ci[side]],
+                                      "fn": [float(v) for v in rows.fn[side]]}
     is_disc = np.ones(p.n, bool)
     held = np.zeros(p.n, bool)
     if fixed_as_wall:
@@ -353,11 +372,30 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
                         box_y=(p.lo_box[1], p.hi_box[1]) if periodic[1] else None,
                         wall_y=_wall_positions(p, heights, is_disc))
     net = _assembled(p, rows, keep, is_disc, geometry, policy, meta)
-    if not held.any():
-        return net
-    kind = net.kind.copy()
-    kind[np.isin(net.id, np.flatnonzero(held))] = NodeKind.WALL_PARTICLE
-    return net.replace(kind=kind)
+    if held.any():
+        kind = net.kind.copy()
+        kind[np.isin(net.id, np.flatnonzero(held))] = NodeKind.WALL_PARTICLE
+        net = net.replace(kind=kind)
+    if walls == "particles" and side.any():
+        net = _side_wall_points(net, p, rows, side)
+    return net
+
+
+def _side_wall_points(net: ForceNetwork, p, rows, side) -> ForceNetwork:
+    """The mechanics view: every side-wall row (``side``: an ``InfiniteWall`` beside the
+    particle) as a ``WALL_POINT`` node on the wall, with the whole force on the particle,
+    fn along the normal n from the wall to the centre plus ft
+    (:func:`gnet.io.assemble.with_wall_points`). MercuryDPM's ``.fstat`` contact point
+    is the middle of the overlap, the centre minus (a − δ/2) n, inside the wall; the
+    point on the wall is δ/2 nearer the centre, the centre minus (a − δ) n."""
+    k = np.flatnonzero(side)
+    ci = rows.ci[k]
+    u = p.pos[ci] - rows.point[k]
+    u /= np.hypot.reduce(u, axis=1)[:, None]
+    on_wall = rows.point[k] + 0.5 * rows.delta[k, None] * u
+    return with_wall_points(net, path=rows.path, ids=ci, lines=rows.lines[k],
+                            centres=p.pos[ci], radius=p.radius[ci], points=on_wall,
+                            forces=rows.fn[k, None] * u + rows.ft[k], down=p.down)
 
 
 def _assembled(p, rows, keep, is_disc, geometry, policy, meta):

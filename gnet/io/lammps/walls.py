@@ -18,7 +18,7 @@ from gnet.io.assemble import (
     ParticleTable,
     assemble,
     flat_wall_force,
-    lookup,
+    with_wall_points,
 )
 from gnet.io.lammps.parse import DumpContacts, DumpParticles
 from gnet.io.text import FileFormatError
@@ -171,39 +171,17 @@ def particles_view(p: "DumpParticles", c: "DumpContacts", specs, policy, meta: d
     return _with_wall_points(net.replace(kind=kind), p, points)
 
 
-def _with_wall_points(net: ForceNetwork, p: "DumpParticles", points) -> ForceNetwork:
+def _with_wall_points(net: ForceNetwork, p: DumpParticles, points) -> ForceNetwork:
     """``net`` with one ``WALL_POINT`` node per ``fix wall/gran`` contact of ``points``
-    (:func:`_fix_wall_rows` of every fix) at its contact point, joined to its particle by
-    the wall's normal force and the rest of the fix's force as tangential (side walls
-    included; the node's id: −3, −4, ...). Positions and forces go to gnet's frame (the
-    axis negated with down "-")."""
+    (:func:`_fix_wall_rows` of every fix: rows, contact points, the force on the
+    particle from the wall), side walls included: :func:`gnet.io.assemble.with_wall_points`."""
     rows = np.concatenate([r[0] for r in points]) if points else np.zeros(0, int)
     if not rows.size:
         return net
-    c = np.concatenate([r[1] for r in points])
-    f = np.concatenate([r[2] for r in points])
-    flip = np.ones(p.dim)
-    flip[p.ax] = 1.0 if p.down[0] == "+" else -1.0
-    grain = lookup(p.path, net.id, p.ids[rows], p.lines[rows])
-    u = net.pos[grain] - c * flip  # from the contact point to the centre, gnet's frame
-    u = u / np.hypot.reduce(u, axis=1)[:, None]
-    fg = f * flip
-    fn = (fg * u).sum(axis=1)
-    ft = fg - fn[:, None] * u
-    n0, k = net.n_nodes, rows.size
-    id_ = None if net.id is None else np.concatenate(
-        [net.id, np.full(k, int(min(net.id.min(), 0)) - 1) - np.arange(k)])
-    return dataclasses.replace(
-        net, pos=np.concatenate([net.pos, c * flip]),
-        radius=np.concatenate([net.radius, np.full(k, np.inf)]),
-        kind=np.concatenate([net.kind, np.full(k, int(NodeKind.WALL_POINT), np.int8)]),
-        id=id_, i=np.concatenate([net.i, grain]), j=np.concatenate([net.j, n0 + np.arange(k)]),
-        force=np.concatenate([net.force, fn]),
-        stiffness=np.concatenate([net.stiffness, np.ones(k)]),
-        overlap=None if net.overlap is None else np.concatenate(
-            [net.overlap, np.maximum(p.radius[rows] - np.hypot.reduce(
-                p.pos[rows] - c, axis=1), 0.0)]),
-        ft=None if net.ft is None else np.concatenate([net.ft, ft]))
+    return with_wall_points(net, path=p.path, ids=p.ids[rows], lines=p.lines[rows],
+                            centres=p.pos[rows], radius=p.radius[rows],
+                            points=np.concatenate([r[1] for r in points]),
+                            forces=np.concatenate([r[2] for r in points]), down=p.down)
 
 
 def particle_wall_contacts(p: DumpParticles, c: DumpContacts, meta: dict):

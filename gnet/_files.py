@@ -23,6 +23,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import gzip
+import json
 import logging
 import os
 import re
@@ -229,6 +230,8 @@ def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:
 #: The arguments of the running ``gnet`` command (after ``gnet``), set by
 #: :func:`gnet.cli.main`; None in library use.
 COMMAND: contextvars.ContextVar = contextvars.ContextVar("gnet_command", default=None)
+#: The same arguments as JSON in the environment, for the command's worker processes.
+COMMAND_ENV = "GNET_COMMAND"
 
 
 def command_with(*option: str, keyword: str) -> str:
@@ -237,6 +240,11 @@ def command_with(*option: str, keyword: str) -> str:
     gnet analyze RUN --wall-types 2"); in library use, the reader's ``keyword`` ("pass
     wall_types=[2]")."""
     args = COMMAND.get()
+    if args is None and os.environ.get(COMMAND_ENV):  # a worker process of the command
+        try:
+            args = [str(a) for a in json.loads(os.environ[COMMAND_ENV])]
+        except (ValueError, TypeError):
+            args = None
     if args is None:
         return f"pass {keyword}"
     return "rerun as: " + shlex.join(["gnet", *args, *option])

@@ -95,8 +95,10 @@ def test_rough_base_contacts_are_listed_once_and_can_be_the_floor():
     assert contact_summary(plain)["N"] == 165
     floor = read_mercury(REAL / "rough" / "packing.data", fixed_as_wall=True)
     s = contact_summary(floor)
-    assert s["N"] == 150 and s["N_C_walls"] == int(on_base.sum())
-    assert floor.meta["side_wall_contacts_dropped"] == int((rows[:, 2] < 0).sum())
+    # wall contacts: the base's and the side InfiniteWalls' (counted in Z, no flat edge)
+    sides = int((rows[:, 2] < 0).sum())
+    assert s["N"] == 150 and s["N_C_walls"] == int(on_base.sum()) + sides
+    assert floor.meta["side_wall_contacts_dropped"] == sides
     # the floor carries the vertical components fn |n_y| of the base contacts: the weight
     ny = np.abs(rows[on_base, 11])
     assert floor_force(floor) == pytest.approx((rows[on_base, 8] * ny).sum(), rel=1e-6)

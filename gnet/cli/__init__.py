@@ -126,13 +126,23 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    from gnet._files import COMMAND  # the standard library only, like this module
+    import json
+    import os
 
-    token = COMMAND.set(list(sys.argv[1:] if argv is None else argv))  # for the hints
+    from gnet._files import COMMAND, COMMAND_ENV  # the standard library only, like this module
+
+    args = [str(a) for a in (sys.argv[1:] if argv is None else argv)]
+    token = COMMAND.set(args)  # for the hints, and for worker processes:
+    before = os.environ.get(COMMAND_ENV)
+    os.environ[COMMAND_ENV] = json.dumps(args)
     try:
         return _main(argv)
-    finally:
-        COMMAND.reset(token)  # a library call after main() in the same process gets none
+    finally:  # a library call after main() in the same process gets none
+        COMMAND.reset(token)
+        if before is None:
+            os.environ.pop(COMMAND_ENV, None)
+        else:
+            os.environ[COMMAND_ENV] = before
 
 
 def _main(argv) -> int:

@@ -81,6 +81,7 @@ from gnet.io.assemble import (
     ContactTable,
     Geometry,
     ParticleTable,
+    WallPoints,
     assemble,
     flat_wall_force,
     with_wall_points,
@@ -393,9 +394,9 @@ def _side_wall_points(net: ForceNetwork, p, rows, side) -> ForceNetwork:
     u = p.pos[ci] - rows.point[k]
     u /= np.hypot.reduce(u, axis=1)[:, None]
     on_wall = rows.point[k] + 0.5 * rows.delta[k, None] * u
-    return with_wall_points(net, path=rows.path, ids=ci, lines=rows.lines[k],
-                            centres=p.pos[ci], radius=p.radius[ci], points=on_wall,
-                            forces=rows.fn[k, None] * u + rows.ft[k], down=p.down)
+    walls = WallPoints(ids=ci, lines=rows.lines[k], centres=p.pos[ci], radius=p.radius[ci],
+                       points=on_wall, forces=rows.fn[k, None] * u + rows.ft[k])
+    return with_wall_points(net, walls, path=rows.path, down=p.down)
 
 
 def _assembled(p, rows, keep, is_disc, geometry, policy, meta):

@@ -16,6 +16,7 @@ from gnet.io.assemble import (
     ContactTable,
     Geometry,
     ParticleTable,
+    WallPoints,
     assemble,
     flat_wall_force,
     with_wall_points,
@@ -178,10 +179,10 @@ def _with_wall_points(net: ForceNetwork, p: DumpParticles, points) -> ForceNetwo
     rows = np.concatenate([r[0] for r in points]) if points else np.zeros(0, int)
     if not rows.size:
         return net
-    return with_wall_points(net, path=p.path, ids=p.ids[rows], lines=p.lines[rows],
-                            centres=p.pos[rows], radius=p.radius[rows],
-                            points=np.concatenate([r[1] for r in points]),
-                            forces=np.concatenate([r[2] for r in points]), down=p.down)
+    walls = WallPoints(ids=p.ids[rows], lines=p.lines[rows], centres=p.pos[rows],
+                       radius=p.radius[rows], points=np.concatenate([r[1] for r in points]),
+                       forces=np.concatenate([r[2] for r in points]))
+    return with_wall_points(net, walls, path=p.path, down=p.down)
 
 
 def particle_wall_contacts(p: DumpParticles, c: DumpContacts, meta: dict):

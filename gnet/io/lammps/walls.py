@@ -1,5 +1,5 @@
 """The walls of a LAMMPS packing: wall particles (``wall_types``) as flat walls or kept
-as particles, ``fix wall/gran ... contacts`` arrays (``wall_columns``) as flat-wall
+as particles, the contacts arrays of ``fix wall/gran`` (``wall_columns``) as flat-wall
 contacts or ``WALL_POINT`` nodes, the wall positions, and the warning when a packing has
 no wall contact."""
 

@@ -126,10 +126,24 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    from gnet._files import sigint_watch  # the standard library only, like this module
+    import json
+    import os
 
-    with sigint_watch():  # a Ctrl-C that a library catches and ignores still ends the run
-        return _main(argv)
+    from gnet._files import COMMAND, COMMAND_ENV, sigint_watch  # the standard library only
+
+    args = [str(a) for a in (sys.argv[1:] if argv is None else argv)]
+    token = COMMAND.set(args)  # for the hints, and for worker processes:
+    before = os.environ.get(COMMAND_ENV)
+    os.environ[COMMAND_ENV] = json.dumps(args)
+    try:
+        with sigint_watch():  # a Ctrl-C that a library catches and ignores still ends the run
+            return _main(argv)
+    finally:  # a library call after main() in the same process gets none
+        COMMAND.reset(token)
+        if before is None:
+            os.environ.pop(COMMAND_ENV, None)
+        else:
+            os.environ[COMMAND_ENV] = before
 
 
 def _main(argv) -> int:

@@ -79,9 +79,6 @@ def _graph(net: ForceNetwork):
         raise ValueError("communities need the network's forces: solve it first (net.force "
                          "is None)")
     f = np.asarray(net.force, float)
-    if not np.all(np.isfinite(f)):
-        raise ValueError("communities: the network has non-finite forces; drop or fix those "
-                         "contacts first")
     boundary = np.isin(net.kind, BOUNDARY_KINDS)
     keep = np.flatnonzero((f > 0) & (net.i != net.j) & ~boundary[net.i] & ~boundary[net.j])
     nodes = np.unique(np.concatenate([net.i[keep], net.j[keep]]))

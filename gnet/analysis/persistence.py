@@ -72,9 +72,6 @@ def force_graph(net: ForceNetwork, walls: str = "exclude"):
         raise ValueError("persistence needs the network's forces: solve it first (net.force "
                          "is None)")
     f = np.asarray(net.force, float)
-    if not np.all(np.isfinite(f)):
-        raise ValueError("persistence: the network has non-finite forces; drop or fix those "
-                         "contacts first")
     keep = (f > 0) & (net.i != net.j)
     if walls == "exclude":
         boundary = np.isin(net.kind, BOUNDARY_KINDS)

@@ -258,6 +258,9 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("stress_skew", "float", "force/length^(d-1)", "size of the antisymmetric part of σ̄ "
        "(tangential forces only)"),
     _c("chain", "int", "1", "force chain of the particle (0 = longest), −1 for none"),
+    _c("community", "int", "1", "force-chain community of the particle at the first γ of "
+       "--communities (gnet.analysis.communities; 0 = largest), −1 for a particle without "
+       "a force-bearing contact with another particle"),
     _c("stress_xx", "float", "force/length^(d-1)", "packing-average stress σ̄ = Σ_c d_c ⊗ F_c "
        "/ stress_volume over every contact, wall particles included, xx"),
     _c("stress_xy", "float", "force/length^(d-1)", "packing-average stress σ̄, xy = Σ_c d_x F_y "
@@ -486,7 +489,8 @@ _TABLE_LIST = [
            Z={"dtype": "int", "meaning": "force-bearing contacts of the disc"},
            id={"dtype": "int", "unit": "-", "meaning": "the particle's id as the file names "
                "it (join gnet's results back to your data on it)"},
-           optional="s_xx s_xy s_xz s_yy s_yz s_zz s_skew s_pressure s_shear s_1 chain"),
+           optional="s_xx s_xy s_xz s_yy s_yz s_zz s_skew s_pressure s_shear s_1 chain "
+           "community"),
     _table("analyze/packings.csv", "one row per packing (scalar_tensile_edges with "
            "--scalar-model, the stress, fabric and chain columns with --mechanics)",
            f"packing pressure {_PACKINGS}",
@@ -548,6 +552,90 @@ _TIMESTEP = Column("timestep", "int", "steps", "(LAMMPS runs) the frame's timest
 _TIME = Column("time", "float", "file time units", "(MercuryDPM, PeGS2 runs) the frame's output "
                "time (MercuryDPM) or frame number (PeGS2), as the file counts them")
 _RUN_LABELS = (("packing", _TIME), ("packing", _TIMESTEP), ("packing", _FRAME))
+
+
+def _shape_tables() -> list[Table]:
+    """The tables of ``gnet analyze --topology --communities`` (issue 24)."""
+    def cols(*specs):
+        return tuple(Column(*spec) for spec in specs)
+
+    packing = COLUMNS["packing"]
+    complex_ = ("complex", "str", "-", "flag (triangles of three contacts filled, the clique "
+                "complex) or graph (the contacts alone)")
+    walls = ("walls", "str", "-", "exclude (contacts with walls left out) or nodes (each wall "
+             "one node), --topology-walls")
+    dim = ("dimension", "int", "1", "homology dimension: 0 components, 1 loops, 2 voids")
+    force = "file force units"
+    return [
+        Table("analyze/persistence.csv", "one row per interval of a persistence diagram of "
+              "the superlevel force filtration (with --topology; gnet.analysis.persistence)",
+              (packing, *cols(complex_, walls, dim,
+                              ("birth", "float", force, "the force threshold at which the "
+                               "class appears (lowering the threshold)"),
+                              ("death", "float", force, "the threshold at which it dies "
+                               "(merges or is filled); 0 for an essential class"),
+                              ("birth_fbar", "float", "f̄", "birth over f̄, the mean force of "
+                               "the contacts in the filtration"),
+                              ("death_fbar", "float", "f̄", "death over f̄"),
+                              ("essential", "bool", "-", "the class never dies (death 0)")))),
+        Table("analyze/betti.csv", "one row per distinct force threshold, decreasing: the "
+              "Betti curves (with --topology)",
+              (packing, *cols(complex_, walls,
+                              ("threshold", "float", force, "force threshold f: the complex "
+                               "holds the contacts with force >= f"),
+                              ("threshold_fbar", "float", "f̄", "f over f̄"),
+                              ("vertices", "int", "1", "particles (nodes) in the complex"),
+                              ("edges", "int", "1", "contacts in the complex"),
+                              ("triangles", "int", "1", "triangles in the complex (0 for the "
+                               "graph complex)"),
+                              ("beta0", "int", "1", "β0(f): connected components"),
+                              ("beta1", "int", "1", "β1(f): independent loops"),
+                              ("beta2", "int", "1", "β2(f): voids (closed shells of "
+                               "triangles; 0 for the graph complex)")))),
+        Table("analyze/topology.csv", "one row per packing, complex and homology dimension: "
+              "the summary of its diagram (with --topology)",
+              (packing, *cols(complex_, walls, dim,
+                              ("fbar", "float", force, "f̄, the mean force of the contacts "
+                               "in the filtration"),
+                              ("betti", "int", "1", "Betti number at the lowest threshold "
+                               "(essential classes; dimension 0: the components of the "
+                               "force-bearing network)"),
+                              ("pairs", "int", "1", "intervals of the diagram (zero-length "
+                               "ones dropped)"),
+                              ("total_persistence", "float", "f̄", "Σ (birth − death)"),
+                              ("max_persistence", "float", "f̄", "largest birth − death, 0 "
+                               "without an interval")))),
+        Table("analyze/persistence_distances.csv", "one row per packing after the first (a "
+              "run: per frame after the first), complex and dimension: distances from the "
+              "previous packing's diagram (with --topology and two or more packings)",
+              (packing, *cols(("previous", "str", "-", "label of the previous packing (the "
+                               "order given; a run: the previous frame's number)"),
+                              complex_, walls, dim,
+                              ("bottleneck", "float", "f̄", "bottleneck distance of the "
+                               "diagrams, each in units of its own f̄ (GUDHI's Hera)"),
+                              ("wasserstein", "float", "f̄", "1-Wasserstein distance (L∞ "
+                               "ground metric), each in units of its own f̄")))),
+        Table("analyze/communities.csv", "one row per force-chain community at every γ of "
+              "--communities (gnet.analysis.communities: Leiden, geographical null model)",
+              (packing, *cols(("gamma", "float", "1", "resolution γ"),
+                              ("community", "int", "1", "community label (0 = largest)"),
+                              ("size", "int", "1", "particles in the community"),
+                              ("contacts", "int", "1", "force-bearing contacts inside it"),
+                              ("mean_force", "float", force, "mean normal force of those "
+                               "contacts (a single particle: of its own contacts)"),
+                              ("gyration_radius", "float", "file units", "R_g = √(tr G), G "
+                               "the gyration tensor of its particle centres (unwrapped "
+                               "across periodic boundaries along its contacts)"),
+                              ("anisotropy", "float", "1", "1 − √(λ_min/λ_max) of G: 0 round "
+                               "(and a single particle), 1 a straight line"),
+                              ("modularity", "float", "1", "Q of the whole partition at this "
+                               "γ (the same on every row of the packing and γ)"),
+                              ("rho", "float", force, "ρ, the mean contact force of the null "
+                               "model P_ij = ρ A_ij")))),
+    ]
+
+
+_TABLE_LIST[[t.key for t in _TABLE_LIST].index("analyze/histogram_F.csv"):0] = _shape_tables()
 _TABLE_LIST = [dataclasses.replace(t, placed=(("packing", _PI_LABEL),)
                                    * (t.key != "analyze/chains.csv") + _RUN_LABELS
                                    + ((("y", _Z),) if t.key == "analyze/particles.csv" else ()))

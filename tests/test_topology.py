@@ -295,7 +295,7 @@ def test_community_sizes_over_gamma():
     sizes = community_sizes(net, [0.25, 1.0, 4.0])
     per = sizes.groupby("gamma")["count"].sum()
     assert per.is_monotonic_increasing  # a larger resolution, more and smaller ones
-    for gamma, d in sizes.groupby("gamma"):
+    for _, d in sizes.groupby("gamma"):
         assert (d["size"] * d["count"]).sum() == len(np.unique(force_graph(net)[:2]))
         assert (d["communities"] == d["count"].sum()).all()
 

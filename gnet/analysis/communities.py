@@ -73,11 +73,8 @@ class Communities:
 
 
 def _graph(net: ForceNetwork):
-    """(nodes, i, j, f, edge index): the force-bearing particle contacts, nodes the particles
-    they touch; i, j in positions of ``nodes``."""
-    if net.force is None:
-        raise ValueError("communities need the network's forces: solve it first (net.force "
-                         "is None)")
+    """(nodes, keep): the edge indices ``keep`` of the force-bearing contacts between
+    particles and the ``nodes`` they touch."""
     f = np.asarray(net.force, float)
     boundary = np.isin(net.kind, BOUNDARY_KINDS)
     keep = np.flatnonzero((f > 0) & (net.i != net.j) & ~boundary[net.i] & ~boundary[net.j])

@@ -68,9 +68,6 @@ def force_graph(net: ForceNetwork, walls: str = "exclude"):
     ``walls="exclude"``."""
     if walls not in WALL_MODES:
         raise ValueError(f"walls: expected one of {WALL_MODES}, got {walls!r}")
-    if net.force is None:
-        raise ValueError("persistence needs the network's forces: solve it first (net.force "
-                         "is None)")
     f = np.asarray(net.force, float)
     keep = (f > 0) & (net.i != net.j)
     if walls == "exclude":

@@ -150,6 +150,9 @@ def register(subparsers) -> None:
                    help="PeGS: frame of the adjacency list (default: last); alias of --frames F")
     g.add_argument("--scale", type=float, help="PeGS: length units per pixel")
     g.add_argument("--box-x", type=float, help="PeGS: periodic width in pixels")
+    from gnet.cli._topology import add_arguments
+
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -321,6 +324,9 @@ def _check_options(args) -> None:
     if args.j_max < 0 or args.k_max < 0:
         raise ValueError("--j-max, --k-max: expected integers >= 0")
     args.fields = None if args.fields is None else parse_fields(args.fields)
+    from gnet.cli._topology import parse_gammas
+
+    parse_gammas(args.communities)  # refused before any file is read
 
 
 def run(args) -> int:
@@ -364,6 +370,8 @@ def run(args) -> int:
                             labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    tables = _shape(args, tables, [({"packing": lab}, net) for lab, net in zip(labels, nets)],
+                    out)
     suffix = "." + args.table_format
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
@@ -375,6 +383,19 @@ def run(args) -> int:
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0
+
+
+def _shape(args, tables, items, out, *, run=None) -> dict:
+    """The tables with those of --topology and --communities; the --vtk files written
+    (:mod:`gnet.cli._topology`), its figures unless --no-figures."""
+    from gnet.cli._topology import analyze_shape, figures, wanted
+
+    if not wanted(args):
+        return tables
+    tables = analyze_shape(args, tables, items, out, run=run)
+    if not args.no_figures:
+        figures(tables, out)
+    return tables
 
 
 def _summary(pk, nets) -> str:
@@ -446,6 +467,9 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     source = source_of(read)
     if len(done) > 1:
         tables, frames = _with_lifetimes(tables, frames, source, done, chains=args.mechanics)
+    tables = _shape(args, tables, ((
+        {"packing": label, "frame": int(k), source.clock: source.frames[int(k)].value},
+        source.read(source.frames[int(k)])) for k in done["frame"]), out, run=label)
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")

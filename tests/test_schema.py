@@ -30,16 +30,18 @@ RUNS = {
                           "--fields", "w=2,grid=2", "--no-figures"],
     "analyze-series": ["analyze", str(ROOT / "data" / "gnet" / "P1"),
                        str(ROOT / "data" / "gnet" / "P10"), "--pressure-from", "meta",
-                       "--scalar-model", "--mechanics", "--no-figures"],
+                       "--scalar-model", "--mechanics", "--no-figures", "--topology",
+                       "--communities", "0.5,1"],
     "analyze-3d": ["analyze", str(ROOT / "data" / "lammps_real" / "spheres_3d"), "--wall-types",
                    "2", "--local-columns", "i,j,fn,dx,dy,dz,dist", "--mechanics", "--no-figures",
                    "--friction", "yes"],  # normal forces only: the run's mu = 0.5 is given
     "analyze-3d-mechanics": ["analyze", str(ROOT / "data" / "mercury_real" / "spheres_3d"),
                              "--periodic-x", "--periodic-y", "--mechanics", "--fields",
-                             "w=0.5,grid=1", "--no-figures"],
+                             "w=0.5,grid=1", "--no-figures", "--topology", "--communities"],
     "analyze-run": ["analyze", str(ROOT / "data" / "lammps_real" / "run_2d"), "--frames",
                     "0:10000", "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist,tx,ty",
-                    "--mechanics", "--no-figures", "--no-progress"],
+                    "--mechanics", "--no-figures", "--no-progress", "--topology",
+                    "--communities"],
 }
 
 

@@ -370,8 +370,8 @@ def run(args) -> int:
                             labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
-    tables = _shape(args, tables, [({"packing": lab}, net) for lab, net in zip(labels, nets)],
-                    out)
+    tables = _shape(args, tables, [({"packing": lab, **({"Pi": pi} if args.pressure_from else {})},
+                                    net) for lab, pi, net in zip(labels, pressures, nets)], out)
     suffix = "." + args.table_format
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")

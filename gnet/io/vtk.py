@@ -6,9 +6,11 @@ The grid of :func:`write_vtu`
 * **Points**: every node of the network (particles, wall particles, wall contact points,
   the flat wall nodes) at its centre, in 3D coordinates (a 2D packing at z = 0); then, for
   every contact with a flat wall, the contact point (the particle's centre moved along the
-  axis onto the wall), and the corners of every flat wall. Point arrays: ``node`` (the
-  node index, −1 for the added points), ``kind`` (:class:`~gnet.network.NodeKind`; an
-  added point has its wall's kind), ``radius`` (0 where there is none: walls, added
+  axis onto the wall), for every contact across a periodic boundary the partner's image
+  next to the first particle (so the contact is drawn short, not across the box), and the
+  corners of every flat wall. Point arrays: ``node`` (the node index, −1 for the added
+  points), ``kind`` (:class:`~gnet.network.NodeKind`; an added point has its wall's or
+  its particle's kind), ``radius`` (0 where there is none: walls, added
   points), ``id`` (the file's particle id, when the network has ids; −1 for the added
   points) and one array per numeric column of ``particles`` (``F``, ``q``, ``Z``, the
   stress ``s_*``, ``chain``, ``community``, ...) at the node of its row, NaN (floats) or
@@ -48,43 +50,58 @@ def _as_3d(pos: np.ndarray) -> np.ndarray:
     return pos if pos.shape[1] == 3 else np.column_stack([pos, np.zeros(len(pos))])
 
 
-def _wall_geometry(net: ForceNetwork):
-    """(extra points, contact ends, wall cells): the contact points on the flat walls, the
-    edges' two point indices, the wall cells (point indices) and their wall nodes."""
+def _added_points(net: ForceNetwork):
+    """The points beyond the nodes (module docstring) and the cells that use them: (points,
+    their kinds, the two point indices of every edge, the wall cells, their wall nodes)."""
     n = net.n_nodes
     flat = np.isin(net.kind, WALL_KINDS)
     ends = np.column_stack([net.i, net.j]).copy()
-    extra = []
-    on_wall = np.flatnonzero(flat[net.i] | flat[net.j])
-    for e in on_wall.tolist():
+    extra, kinds = [], []
+
+    def add(point, kind) -> int:
+        extra.append(np.asarray(point, float))
+        kinds.append(int(kind))
+        return n + len(extra) - 1
+
+    for e in np.flatnonzero(flat[net.i] | flat[net.j]).tolist():
         side = 0 if flat[net.i[e]] else 1
         wall, other = ends[e, side], ends[e, 1 - side]
         p = np.array(net.pos[other], float)
         p[net.axis] = net.pos[wall, net.axis]
-        ends[e, side] = n + len(extra)
-        extra.append(p)
-    particles = ~flat
-    cells, walls = [], []
-    if particles.any():
-        plane = list(net.plane_axes)
-        r = net.radius[particles] if net.radius is not None else np.zeros(particles.sum())
-        r = np.where(np.isfinite(r), r, 0.0)
-        lo = (net.pos[particles][:, plane] - r[:, None]).min(axis=0)
-        hi = (net.pos[particles][:, plane] + r[:, None]).max(axis=0)
-        for w in np.flatnonzero(flat).tolist():
-            corners = ([(lo[0],), (hi[0],)] if len(plane) == 1 else
-                       [(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])])
-            ids = []
-            for c in corners:
-                p = np.zeros(net.dim)
-                p[plane] = c
-                p[net.axis] = net.pos[w, net.axis]
-                ids.append(n + len(extra))
-                extra.append(p)
-            cells.append(ids)
-            walls.append(w)
+        ends[e, side] = add(p, net.kind[wall])
+    # a contact across a periodic boundary ends at the partner's image next to i
+    branch = net.branch()
+    wrapped = np.flatnonzero(~(flat[net.i] | flat[net.j]) & np.any(
+        np.abs(net.pos[net.j] - net.pos[net.i] - branch) > 0, axis=1))
+    for e in wrapped.tolist():
+        ends[e, 1] = add(net.pos[net.i[e]] + branch[e], net.kind[net.j[e]])
+    cells, walls = _wall_cells(net, flat, add)
     extra = np.asarray(extra, float).reshape(-1, net.dim)
-    return extra, ends, np.asarray(cells, int).reshape(len(cells), -1), np.asarray(walls, int)
+    return extra, np.asarray(kinds, np.int64), ends, cells, walls
+
+
+def _wall_cells(net: ForceNetwork, flat: np.ndarray, add):
+    """A line (2D) or quad (3D) per flat wall over the particles' extent in the plane."""
+    cells, walls = [], []
+    if flat.all():
+        return np.zeros((0, 2), int), np.zeros(0, int)
+    plane = list(net.plane_axes)
+    r = net.radius[~flat] if net.radius is not None else np.zeros((~flat).sum())
+    r = np.where(np.isfinite(r), r, 0.0)
+    lo = (net.pos[~flat][:, plane] - r[:, None]).min(axis=0)
+    hi = (net.pos[~flat][:, plane] + r[:, None]).max(axis=0)
+    corners = ([(lo[0],), (hi[0],)] if len(plane) == 1 else
+               [(lo[0], lo[1]), (hi[0], lo[1]), (hi[0], hi[1]), (lo[0], hi[1])])
+    for w in np.flatnonzero(flat).tolist():
+        ids = []
+        for c in corners:
+            p = np.zeros(net.dim)
+            p[plane] = c
+            p[net.axis] = net.pos[w, net.axis]
+            ids.append(add(p, net.kind[w]))
+        cells.append(ids)
+        walls.append(w)
+    return np.asarray(cells, int).reshape(len(cells), len(corners)), np.asarray(walls, int)
 
 
 def _filled(values: pd.Series, at: np.ndarray, size: int) -> np.ndarray:
@@ -147,15 +164,9 @@ def write_vtu(net: ForceNetwork, path, *, particles: pd.DataFrame | None = None,
     if contacts is not None and len(contacts) != net.n_edges:
         raise ValueError(f"write_vtu: contacts has {len(contacts)} rows, the network "
                          f"{net.n_edges} edges; give one row per edge")
-    extra, ends, wall_cells, walls = _wall_geometry(net)
+    extra, extra_kind, ends, wall_cells, walls = _added_points(net)
     points = _as_3d(np.vstack([np.asarray(net.pos, float), extra]))
-    n = net.n_nodes
-    extra_kind = np.zeros(len(extra), np.int64)
     flat = np.isin(net.kind, WALL_KINDS)
-    for k, e in enumerate(np.flatnonzero(flat[net.i] | flat[net.j]).tolist()):
-        extra_kind[k] = net.kind[net.i[e] if flat[net.i[e]] else net.j[e]]
-    for cell, w in zip(wall_cells, walls):
-        extra_kind[cell - n] = net.kind[w]
     vertices = np.flatnonzero(~flat)
     blocks = [("vertex", vertices[:, None], "particle", vertices),
               ("line", ends, "contact", np.arange(net.n_edges))]

@@ -193,3 +193,21 @@ def test_analyze_vtk_of_packings_and_bad_gammas(tmp_path, capsys):
                      "--out", str(tmp_path / "bad")])
         assert code != 0 and says in capsys.readouterr().err
     assert not (tmp_path / "bad").exists()  # refused before anything was read or written
+
+
+def test_md_vtk_writes_every_stage_and_plays_them_at_the_md_time(tmp_path):
+    pv = pytest.importorskip("pyvista")
+    out = tmp_path / "md"
+    assert main(["md", "--n", "16", "--stages", "1,2", "--pi0", "6e-4", "--no-progress",
+                 "--no-figures", "--vtk", "--out", str(out)]) == 0
+    stages = pd.read_csv(out / "stages.csv")
+    reader = pv.get_reader(str(out / "stages.pvd"))
+    np.testing.assert_allclose(reader.time_values, np.cumsum(stages["time"]), rtol=1e-15)
+    for k, folder in enumerate(sorted(out.glob("stage*_x*"))):
+        net = read_packing(folder)
+        reader.set_active_time_value(reader.time_values[k])
+        grid = reader.read()[0]
+        cell = np.asarray(grid.cell_data["cell_kind"])
+        assert (cell == 0).sum() == 16 and (cell == 1).sum() == net.n_edges
+        np.testing.assert_array_equal(np.asarray(grid.cell_data["force"])[cell == 1], net.force)
+        assert {"F", "q", "Z", "s_xx", "chain"} <= set(grid.point_data)

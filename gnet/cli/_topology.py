@@ -182,3 +182,36 @@ def figures(tables: dict, out: Path) -> None:
                                      title=str(first)), Path(out) / "topology.png")
     if "communities" in tables:
         save_figure(plot_community_sizes(tables["communities"]), Path(out) / "communities.png")
+
+
+def md_vtk(out: Path) -> list[Path]:
+    """``gnet md --vtk``: ``packing.vtu`` in every stage folder of the run in ``out`` (every
+    realization of an ensemble), with the particles' F, q, Z, stress and chain of
+    ``gnet analyze --mechanics``, and ``stages.pvd`` beside them: the stages in order at the
+    MD time reached at the end of each (the running sum of stages.csv's ``time``). Returns
+    the .pvd files written."""
+    out = Path(out)
+    runs = sorted(p for p in out.glob("realization[0-9][0-9][0-9]") if p.is_dir()) or [out]
+    return [_md_run_vtk(folder) for folder in runs]
+
+
+def _md_run_vtk(folder: Path) -> Path:
+    from gnet.analysis.packing import packing_tables
+    from gnet.io import read_packing
+    from gnet.io.vtk import contact_arrays, write_pvd, write_vtu
+
+    stages = sorted(p for p in folder.glob("stage[0-9]*_x*") if (p / "meta.json").is_file())
+    if not stages:
+        raise ValueError(f"gnet md --vtk: no stage folder in {str(folder)!r}; the run wrote no "
+                         "packing")
+    table = folder / "stages.csv"
+    times = (np.cumsum(pd.read_csv(table)["time"].to_numpy(float))[: len(stages)]
+             if table.is_file() else np.arange(len(stages), dtype=float))
+    entries = []
+    for stage, time in zip(stages, times):
+        net = read_packing(stage)
+        parts = packing_tables([net], labels=[stage.name], mechanics=True)["particles"]
+        write_vtu(net, stage / "packing.vtu", particles=parts,
+                  contacts=contact_arrays(net, parts))
+        entries.append((float(time), f"{stage.name}/packing.vtu"))
+    return write_pvd(folder / "stages.pvd", entries)

@@ -57,6 +57,9 @@ def register(subparsers) -> None:
                    help="processes for --ensemble (default: the cores available)")
     p.add_argument("--no-figures", action="store_true", help="skip the network figures")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
+    p.add_argument("--vtk", action="store_true",
+                   help="ParaView files: packing.vtu in every stage folder (particles with F, "
+                   "q, Z, stress, chain; contacts; walls) and stages.pvd per run to play them")
     p.set_defaults(func=main)
 
 
@@ -181,7 +184,7 @@ def main(args) -> int:
     if m == 1:
         rows = run_packing(args.seed, None, progress=not args.no_progress, **kw)
         print(pd.DataFrame(rows).drop(columns="realization").to_string(index=False))
-        return 0
+        return _vtk(args, out)
     task = functools.partial(run_packing, progress=False, **kw)
     key = {"command": "md", **{k: (list(v) if isinstance(v, tuple) else v)
                                for k, v in kw.items() if k not in ("out", "figures")}}
@@ -191,6 +194,15 @@ def main(args) -> int:
     write_frame(conform("md/ensemble_stages.csv", frame), out / "ensemble_stages.csv")
     summary = frame.groupby("pressure_ratio")[["delta_R", "contacts", "Z"]].agg(["mean", "std"])
     print(summary.to_string())
+    return _vtk(args, out)
+
+
+def _vtk(args, out: Path) -> int:
+    """--vtk: the ParaView files of the run (:func:`gnet.cli._topology.md_vtk`)."""
+    if args.vtk:
+        from gnet.cli._topology import md_vtk
+
+        print("ParaView: " + ", ".join(map(str, md_vtk(out))))
     return 0
 
 

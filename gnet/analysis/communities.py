@@ -1,6 +1,6 @@
 """Force-chain communities: modularity maximisation on the force-weighted contact graph with
 the geographical null model (Bassett, Owens, Porter, Manning & Daniels, Soft Matter 11, 2731
-(2015)), by the Leiden algorithm of ``leidenalg`` on an ``igraph`` graph.
+(2015)), by the Leiden algorithm of igraph (``Graph.community_leiden``, its C core).
 
 The modularity of a partition into communities c_i is
 
@@ -11,14 +11,17 @@ contact), ρ the mean force of the contacts, γ the resolution and 2m = Σ_ij W_
 model is nonzero only on contacts, so Q is the sum over the contacts inside communities of
 (f − γρ), over Σ f: a contact stronger than γρ pulls its two particles together, a weaker
 one pushes them apart. Leiden maximises exactly that sum as the Constant Potts Model at
-resolution 0 on the signed weights f − γρ (``leidenalg.CPMVertexPartition``).
+resolution 0 on the signed weights f − γρ (``objective_function="CPM"``). igraph's Leiden
+is 10–20 times faster than ``leidenalg``'s on these graphs (benchmarks/topology.md) and
+found the same Q within 0.3 %.
 
 Conventions
 -----------
 * The graph: the particles with at least one force-bearing contact (normal force > 0) with
   another particle; walls, wall particles and wall contact points are left out (their
   contacts too), and so are particles without such a contact (label −1).
-* Reproducible: the Leiden run is seeded (``seed``) and iterated until no move improves Q;
+* Reproducible: the Leiden run is seeded (``seed``) and iterated until an iteration
+  changes nothing;
   the particles are put in a canonical order (by position, then file id) before it runs, so
   the labels do not depend on the order of the nodes or contacts. Communities are numbered
   by decreasing size, ties by their first particle in that order.
@@ -94,9 +97,6 @@ def communities(net: ForceNetwork, *, gamma: float = 1.0, seed: int = 0) -> Comm
     """Force-chain communities of ``net`` at resolution ``gamma`` (module docstring), one
     Leiden run seeded with ``seed``. A network without a force-bearing contact between
     particles is a ValueError."""
-    import igraph
-    import leidenalg
-
     if not np.isfinite(gamma) or gamma < 0:
         raise ValueError(f"gamma: expected a finite number >= 0, got {gamma!r}")
     nodes, keep = _graph(net)
@@ -110,17 +110,31 @@ def communities(net: ForceNetwork, *, gamma: float = 1.0, seed: int = 0) -> Comm
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     e = np.lexsort([f, hi, lo])  # a canonical contact order too
     rho = float(f.mean())
-    g = igraph.Graph(n=len(order), edges=np.column_stack([lo[e], hi[e]]).tolist())
-    part = leidenalg.find_partition(g, leidenalg.CPMVertexPartition,
-                                    weights=(f[e] - gamma * rho).tolist(),
-                                    resolution_parameter=0.0, seed=int(seed), n_iterations=-1)
-    member = _renumbered(np.asarray(part.membership))
+    member = _renumbered(_leiden(len(order), lo[e], hi[e], f[e] - gamma * rho, seed))
     labels = np.full(net.n_nodes, -1)
     labels[order] = member
     inside = labels[net.i[keep]] == labels[net.j[keep]]
     q = float((f[inside] - gamma * rho).sum() / f.sum())
     table = _table(net, labels, keep, inside)
     return Communities(labels=labels, table=table, modularity=q, gamma=float(gamma), rho=rho)
+
+
+def _leiden(n: int, i: np.ndarray, j: np.ndarray, weight: np.ndarray, seed: int) -> np.ndarray:
+    """igraph's Leiden (its C core) maximising Σ of the inner signed weights (CPM at
+    resolution 0, every node of weight 1), iterated until an iteration changes nothing, its
+    random numbers drawn from ``random.Random(seed)`` (igraph's generator restored after)."""
+    import random
+
+    import igraph
+
+    g = igraph.Graph(n=n, edges=np.column_stack([i, j]).tolist())
+    igraph.set_random_number_generator(random.Random(int(seed)))
+    try:
+        part = g.community_leiden(objective_function="CPM", weights=weight.tolist(),
+                                  resolution=0.0, n_iterations=-1, node_weights=[1.0] * n)
+    finally:
+        igraph.set_random_number_generator(random)
+    return np.asarray(part.membership)
 
 
 def _renumbered(member: np.ndarray) -> np.ndarray:

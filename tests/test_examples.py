@@ -20,6 +20,7 @@ ARGS = {
     "compare_md_networks.py": ["--realizations", "3"],
     "elastic_regime.py": ["{out}", "--quick"],
     "md_packing.py": ["{out}", "--no-progress"],
+    "topology_crossover.py": ["--lx", "8", "--ly", "30", "--realizations", "2"],
 }
 #: Text the output must contain (a sign that the script did its work).
 EXPECT = {
@@ -28,6 +29,7 @@ EXPECT = {
     "crossover.py": "n = 100",
     "elastic_regime.py": "",
     "md_packing.py": "δR = ",
+    "topology_crossover.py": "q-model",
     "qmodel.py": "spring network",
 }
 SCRIPTS = sorted(p.name for p in EXAMPLES.glob("*.py"))

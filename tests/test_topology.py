@@ -306,3 +306,40 @@ def test_communities_refuse_bad_input():
         communities(net, gamma=-1.0)
     with pytest.raises(ValueError, match="no force-bearing contact"):
         communities(net.with_forces(np.zeros(net.n_edges)))
+
+
+# ------------------------------------------------------------------ gnet analyze
+def test_analyze_writes_what_the_library_computes(tmp_path):
+    import pandas as pd
+
+    from gnet.cli import main
+
+    paths = [DATA / "gnet" / "P1", DATA / "gnet" / "P10"]
+    out = tmp_path / "shape"
+    assert main(["analyze", *map(str, paths), "--topology", "--communities", "0.5,1",
+                 "--no-figures", "--out", str(out)]) == 0
+    parts = pd.read_csv(out / "particles.csv")
+    comm = pd.read_csv(out / "communities.csv")
+    topo = pd.read_csv(out / "topology.csv")
+    dist = pd.read_csv(out / "persistence_distances.csv")
+    diag = pd.read_csv(out / "persistence.csv")
+    nets = {p.name: read_packing(p) for p in paths}
+    for label, net in nets.items():
+        rows = parts[parts["packing"] == label]
+        first = communities(net, gamma=0.5)
+        np.testing.assert_array_equal(rows["community"], first.labels[rows["node"]])
+        got = comm[(comm["packing"] == label) & (comm["gamma"] == 1.0)]
+        want = communities(net, gamma=1.0).table
+        np.testing.assert_allclose(got[want.columns].to_numpy(float),
+                                   want.to_numpy(float), rtol=1e-13)
+        for name, triangles in (("flag", True), ("graph", False)):
+            p = persistence(net, triangles=triangles)
+            t = topo[(topo["packing"] == label) & (topo["complex"] == name)]
+            np.testing.assert_array_equal(t["betti"], p.summary()["betti"])
+            d = diag[(diag["packing"] == label) & (diag["complex"] == name)]
+            np.testing.assert_allclose(d[["birth", "death"]].to_numpy(),
+                                       p.diagram[["birth", "death"]].to_numpy(), rtol=1e-15)
+    a, b = persistence(nets["P1"]), persistence(nets["P10"])
+    row = dist[(dist["complex"] == "flag") & (dist["dimension"] == 1)]
+    assert row["packing"].tolist() == ["P10"] and row["previous"].tolist() == ["P1"]
+    assert row["bottleneck"].iloc[0] == pytest.approx(diagram_distance(a, b, 1), rel=1e-12)

@@ -152,7 +152,7 @@ def analyze_shape(args, tables: dict, items, out: Path, *, run: str | None = Non
     if not wanted(args):
         return tables
     shape = _Shape(args, out, run is not None)
-    parts = tables["particles"]
+    parts = tables["particles"].reset_index(drop=True)  # one label per row, whatever index
     keys = ["packing"] + (["frame"] if "frame" in parts else [])
     groups = dict(list(parts.groupby(keys, sort=False)))
     for labels, net in items:

@@ -14,8 +14,8 @@ same graph:
   ``compute_persistence``);
 * communities of a packing of ~``--nodes`` particles: :func:`gnet.analysis.communities`
   (canonical order, table of sizes and shapes) against igraph's ``community_leiden`` on the
-  same graph and weights, and (when installed) ``leidenalg.find_partition``, the other
-  maintained Leiden, with the Σ of inner signed weights each reaches (``Q_sum``);
+  same graph and weights, and with ``--leidenalg`` ``leidenalg.find_partition``, the other
+  maintained Leiden, once, with the Σ of inner signed weights each reaches (``Q_sum``);
 * ``.vtu`` writing of a ``--particles`` packing with F, q, Z and a label per particle and
   force, q_c per contact: :func:`gnet.io.vtk.write_vtu` against ``meshio.write`` of the
   bare points and line cells.
@@ -27,6 +27,7 @@ import argparse
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -62,7 +63,7 @@ def bench_persistence(contacts: int, repeats: int) -> dict:
             "library_s": lib_t, "ratio": gnet_t / lib_t}
 
 
-def bench_communities(nodes: int, repeats: int) -> list[dict]:
+def bench_communities(nodes: int, repeats: int, leidenalg_too: bool) -> list[dict]:
     import random
 
     import igraph
@@ -90,19 +91,20 @@ def bench_communities(nodes: int, repeats: int) -> list[dict]:
     lib_t = best(library, repeats)
     rows = [{"what": what + " (igraph)", "gnet_s": gnet_t, "library_s": lib_t,
              "ratio": gnet_t / lib_t, "Q_sum": inner(library().membership)}]
-    try:  # leidenalg, the other maintained Leiden (not a dependency), for the record
-        import leidenalg
-    except ImportError:
+    if not leidenalg_too:
         return rows
+    import leidenalg  # the other maintained Leiden (not a dependency), for the record
 
     def other():
         return leidenalg.find_partition(g, leidenalg.CPMVertexPartition, weights=weights,
                                         resolution_parameter=0.0, seed=0, n_iterations=-1)
 
-    other_t = best(other, 1)
+    t0 = time.perf_counter()
+    found = other()
+    other_t = time.perf_counter() - t0
     rows.append({"what": what + " (leidenalg instead)", "gnet_s": gnet_t,
                  "library_s": other_t, "ratio": gnet_t / other_t,
-                 "Q_sum": inner(other().membership)})
+                 "Q_sum": inner(found.membership)})
     return rows
 
 
@@ -135,10 +137,17 @@ def main() -> int:
     ap.add_argument("--nodes", type=int, default=100_000)
     ap.add_argument("--particles", type=int, default=1_000_000)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--leidenalg", action="store_true",
+                    help="also time leidenalg's Leiden on the same graph, once (slow)")
     a = ap.parse_args()
     print(f"load average before: {os.getloadavg()[0]:.1f}")
-    rows = [bench_persistence(a.contacts, a.repeats), *bench_communities(a.nodes, a.repeats),
-            bench_vtu(a.particles, a.repeats)]
+    rows = []
+    for run in (lambda: [bench_persistence(a.contacts, a.repeats)],
+                lambda: bench_communities(a.nodes, a.repeats, a.leidenalg),
+                lambda: [bench_vtu(a.particles, a.repeats)]):
+        for row in run():
+            rows.append(row)
+            print(row, f"(load {os.getloadavg()[0]:.1f})", flush=True)
     print(pd.DataFrame(rows).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
     print(f"load average after: {os.getloadavg()[0]:.1f}")
     return 0

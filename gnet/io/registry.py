@@ -18,21 +18,22 @@ from gnet.io.gnet_csv import read_gnet
 from gnet.io.lammps import read_lammps
 from gnet.io.mercury import fstat_for, mercury_frames, read_mercury
 from gnet.io.pegs import read_pegs
-from gnet.io.text import FileFormatError
+from gnet.io.text import FileFormatError, clean_text
 
 #: The options every reader takes, which :func:`gnet.io.read_packing` passes itself.
 SHARED_OPTIONS = ("down", "gap_tolerance", "negative_forces")
 
 
 def head_text(path: Path, n: int = 4096) -> str:
-    """The first ``n`` bytes of ``path`` as text (gzip transparent), "" if unreadable."""
+    """The first ``n`` bytes of ``path`` as text (gzip transparent; a byte-order mark
+    dropped and tabs as blanks, :func:`gnet.io.text.clean_text`), "" if unreadable."""
     try:
         with open(path, "rb") as fh:
             raw = fh.read(n)
         if raw[:2] == b"\x1f\x8b":
             with gzip.open(path, "rb") as fh:
                 raw = fh.read(n)
-        return raw.decode("utf-8", errors="replace")
+        return clean_text(raw.decode("utf-8", errors="replace"))
     except (OSError, EOFError):
         return ""
 

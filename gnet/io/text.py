@@ -4,6 +4,11 @@ numeric blocks parsed fast with exact line numbers on failure, and the reader er
 Every reader reports a malformed input as :class:`FileFormatError`, a ``ValueError``
 whose message starts with ``<path>: line <n>:`` whenever a line is to blame, so that
 a user can open the file at the right place.
+
+Two text-level policies hold for every text format (:func:`clean_text`): a UTF-8
+byte-order mark at the start of a file (Windows editors, MATLAB ``writematrix`` with
+``Encoding="UTF-8"`` on some systems) is dropped, and a tab counts as a blank, as it
+does for the tools' own readers (LAMMPS ``read_dump``, MercuryDPM's, MATLAB's).
 """
 
 from __future__ import annotations
@@ -44,6 +49,19 @@ def read_lines(path) -> list[str]:
     return lines
 
 
+#: The UTF-8 byte-order mark, as decoded text.
+BOM = "\ufeff"
+
+
+def clean_text(text: str) -> str:
+    """``text`` without a leading byte-order mark and with tabs as blanks (the policy of
+    the module docstring): a mark would otherwise glue itself to the first field (a
+    first row misread as a header, an ``ITEM:`` line not recognized)."""
+    if text.startswith(BOM):
+        text = text[1:]
+    return text.replace("\t", " ") if "\t" in text else text
+
+
 def read_text(path) -> str:
     """The whole decoded text of ``path`` (gzip transparent; no final-newline check, for
     JSON whose parser detects truncation itself)."""
@@ -66,7 +84,7 @@ def _decode(path) -> str:
         raise FileFormatError(p, f"not UTF-8 text (byte {exc.start})") from None
     if "\x00" in text:
         raise FileFormatError(p, "contains NUL bytes: not a text file")
-    return text
+    return clean_text(text)
 
 
 _FLOAT_OK = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")

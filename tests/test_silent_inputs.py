@@ -45,3 +45,106 @@ def test_lammps_dumps_with_a_bom_or_tabs_read_like_the_original(tmp_path, change
         (tmp_path / f).write_bytes(b"\xef\xbb\xbf" + raw if change == "bom"
                                    else raw.replace(b" ", b"\t"))
     same(read_packing(tmp_path, **LAMMPS), read_packing(DATA / "lammps", **LAMMPS))
+
+
+# ---------------------------------------------------------------- sizes, every format
+def _set_field(path, line, field, value, sep=None):
+    """Replace field ``field`` (0-based) of line ``line`` (1-based) of ``path``."""
+    lines = path.read_text().splitlines()
+    parts = lines[line - 1].split(sep)
+    parts[field] = value
+    lines[line - 1] = (sep or " ").join(parts)
+    path.write_text("\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize("fmt", ["gnet", "lammps", "mercury", "pegs"])
+def test_a_radius_containing_the_whole_packing_is_refused_in_every_format(tmp_path, fmt):
+    """1e6 among radii of order 1 used to be accepted (δR changed): the radius is larger
+    than the distance to the farthest other centre, which no packing allows."""
+    src = {"gnet": DATA / "gnet" / "P1", "lammps": DATA / "lammps", "mercury": DATA / "mercury",
+           "pegs": DATA / "pegs"}[fmt]
+    shutil.copytree(src, tmp_path / fmt)
+    d = tmp_path / fmt
+    edit = {"gnet": (d / "particles.csv", 7, 3, ","), "lammps": (d / "particles.dump", 15, 5, None),
+            "mercury": (d / "packing.data", 7, 4, None), "pegs": (d / "centres.txt", 6, 2, ",")}
+    path, line, field, sep = edit[fmt]
+    _set_field(path, line, field, "1e6", sep)
+    kw = {"lammps": LAMMPS, "mercury": {"periodic_x": True}, "pegs": PEGS}.get(fmt, {})
+    # (PeGS: 1e6 px at 0.05 length units per pixel is a radius of 50000)
+    with pytest.raises(FileFormatError, match=rf"{path.name}: line {line}: particle \d+ has radius "
+                       r"(1e\+06|50000), more than the distance .* it would contain every other"):
+        read_packing(d, gap_tolerance=None, **kw)
+
+
+def test_a_large_intruder_is_not_refused():
+    """The bound is the packing's extent: a disc 5 times the others' size reads."""
+    from gnet.io.assemble import check_sizes
+
+    pos = np.array([[0.0, 0.0], [6.0, 0.0], [0.0, 6.0], [-6.0, 0.0]])
+    check_sizes("f", np.arange(4), pos, np.array([5.0, 1.0, 1.0, 1.0]), np.arange(1, 5))
+    with pytest.raises(FileFormatError, match="line 1: particle 0 has radius 6.5"):
+        check_sizes("f", np.arange(4), pos, np.array([6.5, 1.0, 1.0, 1.0]), np.arange(1, 5))
+
+
+def test_pegs_identical_disc_under_a_new_id_is_refused(tmp_path):
+    lines = (DATA / "pegs" / "centres.txt").read_text().splitlines()
+    (tmp_path / "c.txt").write_text("\n".join(lines + [lines[99]]) + "\n")
+    with pytest.raises(FileFormatError, match=r"c.txt: line 257: particles 100 and 257 have the "
+                       r"same centre .*100 on line 100.*a copy of that one under a new id"):
+        pegs(centres=tmp_path / "c.txt")
+
+
+# ---------------------------------------------------------------- PeGS2 adjacency counts
+def test_pegs_duplicated_contact_row_is_refused_not_averaged(tmp_path):
+    rows = (DATA / "pegs" / "adjacency.txt").read_text().splitlines()
+    (tmp_path / "a.txt").write_text("\n".join(rows + [rows[10]]) + "\n")
+    a, b = rows[10].split(",")[1:3]
+    with pytest.raises(FileFormatError, match=rf"a.txt: line {len(rows) + 1}: contact {a}-{b} is "
+                       rf"listed twice from particle {a} \(also on line 11\)"):
+        pegs(adjacency=tmp_path / "a.txt")
+
+
+def test_pegs_adjacency_with_rows_missing_is_reported(tmp_path, caplog):
+    rows = (DATA / "pegs" / "adjacency.txt").read_text().splitlines()
+    (tmp_path / "a.txt").write_text("\n".join(rows[::2]) + "\n")
+    net = pegs(adjacency=tmp_path / "a.txt")
+    assert "are listed from one disc only" in caplog.text and "rows are missing" in caplog.text
+    assert net.meta["contacts_listed_once"] > 100
+    assert pegs().meta["contacts_listed_once"] == 0
+
+
+def test_pegs_box_x_narrower_than_the_image_is_refused():
+    with pytest.raises(FileFormatError, match=r"centres.txt: box_x=1 px is not wider than the "
+                       r"centres' spread in x, 723.257 px"):
+        pegs(box_x=1)
+
+
+# ---------------------------------------------------------------- MercuryDPM .fstat
+def test_mercury_empty_fstat_is_named(tmp_path):
+    shutil.copytree(DATA / "mercury", tmp_path / "m")
+    fstat = tmp_path / "m" / "packing.fstat"
+    for text, what in (("", "empty file"), ("# 0 1\n# 0 0 0 1 1 0\n# 1 1 0 0 0 0\n",
+                                             "no contact rows, only '#' header lines")):
+        fstat.write_text(text)
+        with pytest.raises(FileFormatError, match=f"packing.fstat: {what}: a MercuryDPM .fstat"):
+            read_packing(tmp_path / "m", periodic_x=True)
+
+
+def test_mercury_last_output_time_cut_at_a_line_boundary_is_reported(tmp_path, caplog):
+    """Two output times, the last (the .data frame's) cut after 3/4 of its pairs: the
+    rows left are complete pairs, so only the count against the time before tells."""
+    shutil.copytree(DATA / "mercury", tmp_path / "m")
+    fstat = tmp_path / "m" / "packing.fstat"
+    lines = fstat.read_text().splitlines()
+    head, rows = lines[:3], lines[3:]
+    earlier = ["-1 " + r.split(" ", 1)[1] for r in rows]
+    keep = rows[:len(rows) * 3 // 8 * 2]  # whole pairs (each written twice, one after the other)
+    fstat.write_text("\n".join(head + earlier + head + keep) + "\n")
+    net = read_packing(tmp_path / "m", periodic_x=True)
+    assert net.n_edges < read_packing(DATA / "mercury", periodic_x=True).n_edges
+    assert f"the last output time 0 has {len(keep)} contact rows, the time before (-1) " \
+           f"{len(rows)}" in caplog.text
+    caplog.clear()
+    fstat.write_text("\n".join(head + earlier + head + rows) + "\n")
+    read_packing(tmp_path / "m", periodic_x=True)
+    assert "cut at a line boundary" not in caplog.text

@@ -374,7 +374,8 @@ def check_particles(particles: ParticleTable, down: str) -> ParticleTable:
     """The particle table as float64/int64 arrays, checked: ``pos`` (N, d) with d = 2 or
     3 (anything else is read as 2 columns), ``down`` valid for d
     (:func:`gnet.io.policies.check_down`), at least one particle, radii finite and > 0,
-    positions finite, ids unique (:func:`unique_ids`)."""
+    positions finite, ids unique (:func:`unique_ids`), no two particles at one centre and
+    no radius containing the whole packing (:func:`check_sizes`)."""
     path = particles.path
     ids = np.asarray(particles.ids, dtype=np.int64)
     pos = np.array(particles.pos, dtype=float)
@@ -395,7 +396,41 @@ def check_particles(particles: ParticleTable, down: str) -> ParticleTable:
         raise FileFormatError(path, f"particle {int(ids[k])} has a NaN or infinite position",
                               int(lines[k]))
     unique_ids(path, ids, lines)
+    check_sizes(path, ids, pos, radius, lines)
     return ParticleTable(path=path, ids=ids, pos=pos, radius=radius, lines=lines)
+
+
+def check_sizes(path, ids, pos, radius, lines) -> None:
+    """Two sanity rules every packing obeys, whatever the format (``pos`` (N, d) in the
+    file's frame):
+
+    * no two particles share a centre (an identical disc listed again under a new id,
+      or a copied row): an error naming both lines;
+    * no particle contains the centres of all the others: the largest radius must be
+      smaller than the distance from its centre to the farthest other centre. Each other
+      particle would otherwise overlap it by more than its own radius, which no packing
+      of repulsive particles does (soft contacts overlap by a small fraction of a
+      radius), so such a radius is a corrupted row or one in other units (1e6 among
+      radii of order 1). The bound is the packing's own extent, not a fixed ratio: a
+      large intruder, or a wall particle far larger than the grains, is accepted."""
+    n = ids.size
+    if n < 2:
+        return
+    order = np.lexsort(pos.T[::-1])
+    same = np.flatnonzero((pos[order][1:] == pos[order][:-1]).all(axis=1))
+    if same.size:
+        a, b = sorted((int(order[same[0]]), int(order[same[0] + 1])), key=lambda k: lines[k])
+        raise FileFormatError(path, f"particles {int(ids[a])} and {int(ids[b])} have the same "
+                              f"centre ({', '.join(f'{v:g}' for v in pos[a])}; {int(ids[a])} on "
+                              f"line {int(lines[a])}): two particles cannot be at one place; "
+                              "is this row a copy of that one under a new id?", int(lines[b]))
+    k = int(np.argmax(radius))
+    far = float(np.sqrt(((pos - pos[k]) ** 2).sum(axis=1)).max())
+    if radius[k] > far:
+        raise FileFormatError(path, f"particle {int(ids[k])} has radius {float(radius[k]):.6g}, "
+                              f"more than the distance {far:.6g} from its centre to the farthest "
+                              "other particle's: it would contain every other particle; is this "
+                              "row corrupted or in other units?", int(lines[k]))
 
 
 def check_forces(contacts: ContactTable, policy: ReadPolicy) -> ContactTable:

@@ -65,6 +65,7 @@ Choices
 from __future__ import annotations
 
 import dataclasses
+import logging
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -77,6 +78,8 @@ from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, fl
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
+
+log = logging.getLogger(__name__)
 
 #: How to get MercuryDPM output into ``gnet analyze`` (shown by ``gnet analyze --help``).
 RECIPE = """\
@@ -204,13 +207,47 @@ def _contacts(fstat, time):
         raise FileFormatError(fstat, f"expected 16 columns ({_FSTAT_COLUMNS}), as MercuryDPM "
                               f"writes in 2D and 3D alike, got {len(body[0][1].split())}",
                               body[0][0])
+    if not body:
+        raise FileFormatError(fstat, ("empty file" if not lines else "no contact rows, only "
+                                      "'#' header lines") + ": a MercuryDPM .fstat has three "
+                              "'#' header lines and one line per contact for every output "
+                              "time, and gnet needs the contacts of the frame; was the run "
+                              "stopped before its first output, or the file not fully copied?")
     cdata, lnum = parse_rows(fstat, body, 16, "contact")
     at = np.abs(cdata[:, 0] - time) <= 1e-9 * max(1.0, abs(time))
     if body and not at.any():
         have = ", ".join(f"{v:g}" for v in np.unique(cdata[:, 0])[:20])
         raise FileFormatError(fstat, f"no contacts at the .data frame's time {time:g}; the "
                               f"file has times {have} (choose one with time=)")
+    _check_last_block(fstat, cdata[:, 0], at, time)
     return cdata[at], lnum[at]
+
+
+#: A last output time of a ``.fstat`` with fewer rows than this share of the time
+#: before is reported as a possibly truncated file (:func:`_check_last_block`).
+LAST_BLOCK_SHARE = 0.9
+
+
+def _check_last_block(fstat, times, at, time):
+    """A ``.fstat`` announces no row count, so a copy cut at a line boundary (between
+    the two rows of a mobile pair or after them) reads as a complete file with fewer
+    contacts. The one evidence is the file's other output times: when the time read is
+    the file's last and has fewer than :data:`LAST_BLOCK_SHARE` of the rows of the time
+    before, a warning says so (a packing at rest keeps its contacts between outputs; a
+    one-time file cannot be checked)."""
+    if not at.any() or not at[-1]:
+        return
+    first_of_last = int(np.flatnonzero(~at)[-1]) + 1 if (~at).any() else 0
+    if first_of_last == 0:
+        return
+    prev = times[:first_of_last]
+    before = int((prev == prev[-1]).sum())
+    now = int(at.sum())
+    if now < LAST_BLOCK_SHARE * before:
+        log.warning("%s: the last output time %g has %d contact rows, the time before (%g) %d: "
+                    "a .fstat cut at a line boundary looks like this (the file announces no "
+                    "count); if the copy is truncated, copy it again or read an earlier time "
+                    "with time= (CLI --time)", fstat, time, now, float(prev[-1]), before)
 
 
 def _pairs_once(fstat, ci, cj, fn, lnum, n):

@@ -34,6 +34,11 @@ Choices
   coordinates, u rotated by +90° (x right, y down). This is PeGS2's own convention:
   ``contactDetect`` sets β = atan2(y₂ − y₁, x₂ − x₁) and ``forceBalance`` puts force i
   along the inward normal turned by −α_i in these coordinates (its angle β_i + π − α_i).
+* Every disc–disc contact must be listed once from each disc, as ``adjacencyMatrix``
+  writes it: the same row (id1-id2) twice is an error, a contact listed from one disc
+  only is a warning (rows are missing), counted in ``meta["contacts_listed_once"]``.
+  Two discs at the same centre (a disc listed again under a new id) are an error.
+* ``box_x`` must be wider than the spread of the centres in x (an image of one period).
 * A disc–disc contact listed twice (id1-id2 and id2-id1) is **averaged** (normal force,
   and the tangential force as a vector on the lower id's disc, the other fit's
   reaction negated). Negative f·cos α rows (|α| > π/2, a tenth of the rows in some
@@ -48,6 +53,8 @@ Choices
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from gnet._deprecated import renamed_keywords
@@ -57,6 +64,8 @@ from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, lo
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
 from gnet.io.text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
+
+log = logging.getLogger(__name__)
 
 #: How to get PeGS2 output into ``gnet analyze`` (shown by ``gnet analyze --help``).
 RECIPE = """\
@@ -213,14 +222,17 @@ def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
     if box_x is not None:
         box_x = as_positive("box_x", box_x)
     cen, c, clines, frame = _read_frame(centres, adjacency, frame, id_base)
+    _check_period(centres, cen, box_x)
     ids, edge, plines = cen["id"], cen["edge"], cen["lines"]
     pos, radius = cen["pos"] * scale, cen["radius"] * scale
     ci, cj = _contact_ends(adjacency, c, clines)
+    listed_once = _check_listing(adjacency, ci, cj, clines)
     fn = c[:, 4]
     wall = cj == -1
     k = lookup(adjacency, ids, ci, clines, particles_path=centres)
     meta = {"format": "pegs", "frame": frame, "scale": scale, "adjacency": str(adjacency),
-            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0}
+            "edge_flags": edge is not None, "side_wall_contacts_dropped": 0,
+            "contacts_listed_once": listed_once}
     keep, wall_y = np.ones(ci.size, bool), None
     if wall.any():
         cj, keep, wall_y = _walls(adjacency, centres, ci, cj, k, edge, pos, radius, clines, down,
@@ -251,6 +263,51 @@ def _read_frame(centres, adjacency, frame, id_base):
         cen = {k: (v[sel] if isinstance(v, np.ndarray) else v) for k, v in cen.items()}
     at = frames == frame
     return cen, c[at], clines[at], frame
+
+
+def _check_period(centres, cen, box_x):
+    """A periodic width ``box_x`` (pixels) must hold the centres of the image: an image
+    of one period spans less than its width in x, so a smaller ``box_x`` would wrap
+    discs onto each other (``box_x=1`` put every x into [0, 1))."""
+    if box_x is None or cen["pos"].shape[0] < 2:
+        return
+    x = cen["pos"][:, 0]
+    span = float(x.max() - x.min())
+    if span >= box_x:
+        raise FileFormatError(centres, f"box_x={box_x:g} px is not wider than the centres' "
+                              f"spread in x, {span:.6g} px (x from {float(x.min()):.6g} to "
+                              f"{float(x.max()):.6g}): an image of one period of a packing "
+                              "periodic in x is narrower than the period; give the period in "
+                              "pixels (CLI --box-x), or no box_x for an image that is not "
+                              "periodic")
+
+
+def _check_listing(adjacency, ci, cj, clines) -> int:
+    """PeGS2's ``adjacencyMatrix`` lists every disc–disc contact once from each disc
+    (id1-id2 and id2-id1, two fits; 99 of 99 and 26 of 26 pairs in PeGS2's own test
+    output, ``data/pegs_real``). The same ordered pair twice is an error (a copied row,
+    which averaging would hide); a pair listed from one disc only means rows are missing
+    (a truncated or edited file: the file announces no count to compare with), which is
+    logged as a warning and returned (``meta["contacts_listed_once"]``)."""
+    disc = np.flatnonzero(cj >= 0)
+    a, b = ci[disc], cj[disc]
+    order = np.lexsort((b, a))
+    same = np.flatnonzero((a[order][1:] == a[order][:-1]) & (b[order][1:] == b[order][:-1]))
+    if same.size:
+        r, t = sorted((int(disc[order[same[0]]]), int(disc[order[same[0] + 1]])))
+        raise FileFormatError(adjacency, f"contact {int(ci[t])}-{int(cj[t])} is listed twice "
+                              f"from particle {int(ci[t])} (also on line {int(clines[r])}); "
+                              "PeGS2 lists a contact once from each disc: remove the copy",
+                              int(clines[t]))
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    _, count = np.unique(np.column_stack([lo, hi]), axis=0, return_counts=True)
+    once = int((count == 1).sum())
+    if once:
+        log.warning("%s: %d of %d disc-disc contact(s) are listed from one disc only; PeGS2 "
+                    "lists every contact from both discs, so rows are missing (truncated or "
+                    "edited file?): their forces are one fit's, and contacts missing from "
+                    "both sides are not seen", adjacency, once, count.size)
+    return once
 
 
 def _contact_ends(adjacency, c, clines):

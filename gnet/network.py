@@ -451,11 +451,7 @@ class ForceNetwork:
         end, on every edge or on none); with a MultiGraph from :meth:`to_networkx` the edge
         order and orientation are restored from the keys and the ``i`` attribute.
         """
-        nodes = sorted(g.nodes)
-        n = len(nodes)
-        if nodes != list(range(n)):
-            raise ValueError("from_networkx: nodes must be the integers 0..N-1; relabel with "
-                             "networkx.convert_node_labels_to_integers first")
+        n = _graph_size(g)
         data = dict(g.nodes(data=True))
         missing = [k for k in range(n) if "pos" not in data[k]]
         if missing:
@@ -558,6 +554,22 @@ class ForceNetwork:
         geom = {k: info.get(k) for k in _GEOMETRY_KEYS}
         return cls(box_x=info.get("box_x"), scalar=info.get("scalar", False),
                    meta=info.get("meta", {}), **geom, **kw)
+
+
+def _graph_size(g) -> int:
+    """The number of nodes of the networkx graph ``g`` (:meth:`ForceNetwork.from_networkx`),
+    whose nodes must be 0..N−1; anything but a graph is a TypeError saying what to pass."""
+    import networkx as nx
+
+    if not isinstance(g, nx.Graph):
+        raise TypeError(f"from_networkx: expected a networkx graph (nx.Graph, nx.MultiGraph, "
+                        f"e.g. from ForceNetwork.to_networkx()), got {type(g).__name__}")
+    nodes = sorted(g.nodes)
+    n = len(nodes)
+    if nodes != list(range(n)):
+        raise ValueError("from_networkx: nodes must be the integers 0..N-1; relabel with "
+                         "networkx.convert_node_labels_to_integers first")
+    return n
 
 
 def split_force(branch, force):

@@ -2,13 +2,17 @@
 gets a gnet message naming the file or option and the fix, or a documented policy that
 is checked here (one small test per case)."""
 
+import json
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from gnet.cli import main
 from gnet.io import FileFormatError, read_packing
+from gnet.network import ForceNetwork
+from gnet.packings import triangular_packing
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 PEGS = {"scale": 0.05, "box_x": 727.36}  # data/README.md: the sample's pixel scale and period
@@ -148,3 +152,66 @@ def test_mercury_last_output_time_cut_at_a_line_boundary_is_reported(tmp_path, c
     fstat.write_text("\n".join(head + earlier + head + rows) + "\n")
     read_packing(tmp_path / "m", periodic_x=True)
     assert "cut at a line boundary" not in caplog.text
+
+
+# ---------------------------------------------------------------- gnet folders, options
+def test_meta_json_pressure_must_be_a_number(tmp_path):
+    shutil.copytree(DATA / "gnet" / "P1", tmp_path / "p")
+    meta = tmp_path / "p" / "meta.json"
+    info = json.loads(meta.read_text())
+    meta.write_text(json.dumps({**info, "pressure": "high"}))
+    with pytest.raises(FileFormatError, match=r"meta.json: pressure is 'high'; it must be a "
+                       r"finite number >= 0 .* or null"):
+        read_packing(tmp_path / "p")
+    meta.write_text(json.dumps({**info, "pressure": None}))
+    assert read_packing(tmp_path / "p").meta["pressure"] is None
+
+
+def test_deeply_nested_meta_json_is_named_not_a_recursion_error(tmp_path):
+    shutil.copytree(DATA / "gnet" / "P1", tmp_path / "p")
+    (tmp_path / "p" / "meta.json").write_text("[" * 100_000 + "]" * 100_000 + "\n")
+    with pytest.raises(FileFormatError, match="meta.json: nested deeper than Python's JSON"):
+        read_packing(tmp_path / "p")
+
+
+def test_contacts_for_the_gnet_format_is_refused_not_ignored(capsys):
+    with pytest.raises(ValueError, match="contacts: the gnet format has no separate contact "
+                       "file .* '/nonexistent' would be ignored; drop contacts="):
+        read_packing(DATA / "gnet" / "P1", contacts="/nonexistent")
+    assert main(["analyze", str(DATA / "gnet" / "P1"), "--contacts", "/nonexistent",
+                 "--out", "/nonexistent/out"]) == 2
+    assert "drop --contacts" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", ["abc", "2,3", [2, "x"], [0], [True], 2.5])
+def test_wall_types_must_be_atom_types(value):
+    with pytest.raises(ValueError, match=r"wall_types: expected LAMMPS atom types, integers >= "
+                       r"1, as a list \(wall_types=\[2\]"):
+        read_packing(DATA / "lammps", wall_types=value, columns=LAMMPS["columns"])
+
+
+def test_wall_types_forms_that_read():
+    from gnet.io.policies import check_wall_types
+
+    assert check_wall_types(None) == check_wall_types([]) == ()
+    assert check_wall_types(2) == check_wall_types([2.0]) == check_wall_types(np.array([2])) == (2,)
+
+
+def test_from_networkx_none_names_what_to_pass():
+    with pytest.raises(TypeError, match="from_networkx: expected a networkx graph .* got "
+                       "NoneType"):
+        ForceNetwork.from_networkx(None)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"nets": [None]}, r"nets\[0\]: expected a ForceNetwork .* got NoneType"),
+    ({"bin_width_F": 0}, "bin_width_F: expected a finite number > 0, got 0"),
+    ({"bin_width_F": float("nan")}, "bin_width_F: expected a finite number > 0, got nan"),
+    ({"bin_width_q": -0.1}, r"bin_width_q: expected a finite number > 0, got -0.1"),
+])
+def test_packing_tables_checks_its_inputs_first(kw, match):
+    from gnet.analysis.packing import packing_tables
+
+    net = triangular_packing(4, 4)
+    with pytest.raises((TypeError, ValueError), match=match):
+        packing_tables(**{"nets": [net], "friction": "no", **kw})

@@ -61,6 +61,9 @@ CONTACT_COLUMNS = ("i", "j", "fn", "overlap")
 CONTACT_EXTRAS = ("dx", "dy", "dz", "stiffness", "ft_x", "ft_y", "ft_z")
 #: meta.json entries that describe the files themselves, not the packing.
 FILE_KEYS = ("format", "version", "n_particles", "n_contacts")
+#: meta.json entries that the tables carry as numbers (``packings.csv``): each is a
+#: finite number >= 0 or null.
+NUMBER_KEYS = ("pressure", "pressure_ratio")
 
 
 class GnetTables(NamedTuple):
@@ -293,6 +296,10 @@ def _read_meta(path: Path) -> dict:
         meta = json.loads(read_text(path))
     except json.JSONDecodeError as exc:
         raise FileFormatError(path, f"not valid JSON ({exc.msg})", exc.lineno) from None
+    except RecursionError:
+        raise FileFormatError(path, "nested deeper than Python's JSON reader can follow: not "
+                              "a gnet meta.json (whose values are at most a few levels deep); "
+                              "restore it from the run that wrote the folder") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         got = meta.get("format") if isinstance(meta, dict) else f"a JSON {type(meta).__name__}"
         raise FileFormatError(path, f"format is {got!r}, expected {FORMAT!r} (a JSON object "
@@ -300,6 +307,14 @@ def _read_meta(path: Path) -> dict:
     if meta.get("version", VERSION) != VERSION:
         raise FileFormatError(path, f"version {meta['version']!r} is not supported (expected "
                               f"{VERSION})")
+    for key in NUMBER_KEYS:
+        value = meta.get(key)
+        if value is not None and not (isinstance(value, (int, float))
+                                      and not isinstance(value, bool)
+                                      and np.isfinite(value) and value >= 0):
+            raise FileFormatError(path, f"{key} is {value!r}; it must be a finite number >= 0 "
+                                  f"(Π in the packing's force per length or area) or null "
+                                  f"(unknown): it goes into the tables as a number")
     return meta
 
 

@@ -131,7 +131,7 @@ from gnet.io.assemble import (
     lookup,
     unique_ids,
 )
-from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
+from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_wall_types
 from gnet.io.text import FileFormatError, integral, parse_block, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
@@ -753,7 +753,7 @@ def parse_particles(path, lines: list[str], snap: dict, *, dimension="auto", dow
     check_down(down, dim)
     rname = _column(path, cols, head, "radius", "diameter")
     radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
-    wall_types = tuple(int(t) for t in (wall_types or ()))
+    wall_types = check_wall_types(wall_types)
     types = (integral(path, data[:, cols.index("type")], "atom type", plines)
              if "type" in cols else None)
     if wall_types and types is None:

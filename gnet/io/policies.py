@@ -98,6 +98,29 @@ def check_down_option(down, dim_hint: int | None = None):
     return check_down(down, dim_hint or (3 if down in ("+z", "-z") else 2))
 
 
+def check_wall_types(wall_types) -> tuple[int, ...]:
+    """The LAMMPS reader's ``wall_types`` as a tuple of atom types: None or empty (no wall
+    particles), one integer, or a list of integers (LAMMPS atom types are integers >= 1).
+    A string (``"abc"``, ``"2,3"``) is a ValueError that shows the form to use."""
+    if wall_types is None:
+        return ()
+    items = [wall_types] if isinstance(wall_types, (int, np.integer)) else wall_types
+    try:
+        if isinstance(items, (str, bytes)):
+            raise TypeError
+        items = list(items)
+        bad = [t for t in items if isinstance(t, (bool, np.bool_))
+               or not isinstance(t, (int, np.integer, float, np.floating))
+               or t != int(t) or t < 1]
+    except (TypeError, ValueError, OverflowError):
+        bad = [wall_types]
+    if bad:
+        raise ValueError(f"wall_types: expected LAMMPS atom types, integers >= 1, as a list "
+                         f"(wall_types=[2] or [2, 3]; CLI --wall-types 2,3), got "
+                         f"{wall_types!r}")
+    return tuple(int(t) for t in items)
+
+
 @dataclass(frozen=True)
 class ReadPolicy:
     """The checked reading policies shared by every reader.

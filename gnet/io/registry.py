@@ -160,6 +160,10 @@ class Reader:
 
     def __call__(self, path: Path, contacts=None, **options):
         """Read the packing at ``path`` (a file or a folder) with ``options``."""
+        if self.contacts is None and contacts is not None:
+            raise ValueError(f"contacts: the {self.name} format has no separate contact file "
+                             f"(it reads {', '.join(self.patterns)}), so {contacts!r} "
+                             "would be ignored; drop contacts=")
         path, contacts = self.locate(path, contacts, options)
         if self.contacts is None:
             return self.read(path, **options)

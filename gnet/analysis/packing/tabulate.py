@@ -177,6 +177,38 @@ def _bins(samples, width, qty):
     return np.arange(round((b - a) / width) + 1) * width + a
 
 
+def _checked_inputs(nets, labels, pressures, widths):
+    """The inputs of :func:`packing_tables` checked once, before any work: ``nets`` a
+    ForceNetwork or a non-empty sequence of them, one label and one pressure (all given
+    or none, each > 0) per packing, and the histogram bin widths ``widths`` ({name:
+    value}) finite numbers > 0. Returns (nets, labels, pressures) as lists."""
+    if isinstance(nets, ForceNetwork):
+        nets = [nets]
+    nets = list(nets)
+    if not nets:
+        raise ValueError("nets: no packing given")
+    bad = next((k for k, n in enumerate(nets) if not isinstance(n, ForceNetwork)), None)
+    if bad is not None:
+        raise TypeError(f"nets[{bad}]: expected a ForceNetwork (e.g. from "
+                        f"gnet.io.read_packing), got {type(nets[bad]).__name__}")
+    npk = len(nets)
+    labels = [str(k) for k in range(npk)] if labels is None else list(labels)
+    if len(labels) != npk:
+        raise ValueError(f"labels: expected {npk} labels, got {len(labels)}")
+    pressures = [None] * npk if pressures is None else list(pressures)
+    if len(pressures) != npk:
+        raise ValueError(f"pressures: expected {npk} values, got {len(pressures)}")
+    known = [p for p in pressures if p is not None]
+    if known and len(known) != npk:
+        raise ValueError("pressures: known for some packings only; give every packing a "
+                         "pressure or none")
+    for p in known:
+        as_positive("pressures", p)
+    for name, width in widths.items():
+        as_positive(name, width)
+    return nets, labels, pressures
+
+
 def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
                    min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5,
                    r_max=20.0,
@@ -253,27 +285,10 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     from gnet.analysis.histograms import histogram
     from gnet.analysis.tables import lattice_fits
 
-    if isinstance(nets, ForceNetwork):
-        nets = [nets]
-    nets = list(nets)
-    if not nets:
-        raise ValueError("nets: no packing given")
-    npk = len(nets)
-    if labels is None:
-        labels = [str(k) for k in range(npk)]
-    if len(labels) != npk:
-        raise ValueError(f"labels: expected {npk} labels, got {len(labels)}")
-    if pressures is None:
-        pressures = [None] * npk
-    pressures = list(pressures)
-    if len(pressures) != npk:
-        raise ValueError(f"pressures: expected {npk} values, got {len(pressures)}")
+    nets, labels, pressures = _checked_inputs(nets, labels, pressures,
+                                              {"bin_width_F": bin_width_F,
+                                               "bin_width_q": bin_width_q})
     known = [p for p in pressures if p is not None]
-    if known and len(known) != npk:
-        raise ValueError("pressures: known for some packings only; give every packing a "
-                         "pressure or none")
-    for p in known:
-        as_positive("pressures", p)
     rules = [_rule_of(lab, n, friction, min_contacts) for lab, n in zip(labels, nets)]
     recs = []
     for lab, n, (mc, why) in zip(labels, nets, rules):
@@ -379,7 +394,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
             log.warning("N_C fit: %s", exc)
     out["fits"] = pd.concat(fits, ignore_index=True)
     for df in out.values():
-        df.attrs.update(realizations=npk, keep_rattlers=bool(keep_rattlers))
+        df.attrs.update(realizations=len(nets), keep_rattlers=bool(keep_rattlers))
     return out
 
 

@@ -16,6 +16,10 @@ attribute, e.g. ``gnet.packings``) work as with eager imports.
 import importlib
 import importlib.util
 
+from gnet._files import numba_cache_fallback
+
+numba_cache_fallback()  # before any gnet module imports numba
+
 __all__ = ["ForceNetwork", "NodeKind", "analysis", "crossover", "ensemble", "io", "laplacian",
            "lattice", "md", "node_forces", "qmodel"]
 __version__ = "0.1.0"

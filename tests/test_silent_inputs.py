@@ -215,3 +215,94 @@ def test_packing_tables_checks_its_inputs_first(kw, match):
     net = triangular_packing(4, 4)
     with pytest.raises((TypeError, ValueError), match=match):
         packing_tables(**{"nets": [net], "friction": "no", **kw})
+
+
+# ---------------------------------------------------------------- gnet md options
+@pytest.mark.parametrize("pair, dropped", [
+    (["--kinetic-only", "--force-tol", "1e-9"], "--force-tol 1e-09 has no effect with "
+                                                "--kinetic-only"),
+    (["--direct", "--pi0-stage", "initial"], "--pi0-stage initial has no effect with --direct"),
+])
+def test_md_option_pairs_that_would_drop_one_are_refused(tmp_path, capsys, pair, dropped):
+    out = tmp_path / "run"
+    assert main(["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", *pair, "--out", str(out),
+                 "--no-progress", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert dropped in err and "drop one of the two" in err
+    assert not out.exists()
+
+
+def test_md_n_beyond_the_memory_is_refused_before_anything_is_allocated(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["md", "--n", "1e12", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "--n 1000000000000: the run needs about" in err and "use a smaller --n" in err
+    assert not out.exists()
+
+
+def test_md_memory_estimate_grows_with_n():
+    from gnet.md import memory_estimate
+    from gnet.md.protocol import BASE_BYTES
+
+    small, large = memory_estimate(1024) - BASE_BYTES, memory_estimate(4096) - BASE_BYTES
+    assert large == 4 * small > 0
+    assert memory_estimate(1024, 2) < memory_estimate(1024, 3)
+    with pytest.raises(ValueError, match="n: expected an integer >= 4"):
+        memory_estimate(2)
+
+
+# ---------------------------------------------------------------- records, caches, disks
+def test_md_run_json_that_is_not_utf8_names_the_file(tmp_path, capsys):
+    out = tmp_path / "run"
+    out.mkdir()
+    (out / "run.json").write_bytes(b"\x80{}\n")
+    assert main(["md", "--n", "16", "--stages", "1", "--pi0", "6e-4", "--out", str(out),
+                 "--no-progress", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert f"{str(out / 'run.json')!r} is not valid JSON; delete it" in err
+    assert "codec" not in err
+
+
+@pytest.mark.parametrize("raw", [b"\x80\x81", b"{", b"[" * 100_000])
+def test_a_damaged_resume_marker_is_reported_and_recomputed(tmp_path, caplog, raw):
+    """paper parts/*.done and study variants/*.json are read by read_marker."""
+    from gnet.paper.resume import read_marker
+
+    marker = tmp_path / "parts" / "x.done"
+    marker.parent.mkdir()
+    marker.write_bytes(raw)
+    assert read_marker(marker) is None
+    assert f"{marker}: damaged resume marker" in caplog.text
+
+
+def test_a_full_disk_names_the_file(tmp_path):
+    import errno
+    import os
+
+    from gnet._files import write_frame
+
+    class Full:
+        def to_csv(self, path, **kw):  # what a write to a full disk raises: no file name
+            Path(path).write_text("half")
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+    (tmp_path / "t.csv").write_text("old\n")
+    with pytest.raises(OSError, match=r"No space left on device: could not write .*t.csv' "
+                       r"\(nothing was replaced\); free space") as exc:
+        write_frame(Full(), tmp_path / "t.csv")
+    assert exc.value.errno == errno.ENOSPC
+    assert (tmp_path / "t.csv").read_text() == "old\n" and len(list(tmp_path.iterdir())) == 1
+
+
+def test_numba_gets_a_writable_cache_when_neither_default_is(tmp_path):
+    """A read-only install and an unwritable HOME (files stand in for both: nothing can
+    be created below a file, even by root)."""
+    from gnet._files import numba_cache_fallback
+
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    env = {"HOME": str(blocked)}
+    folder = numba_cache_fallback(env, package=blocked)
+    assert folder is not None and env["NUMBA_CACHE_DIR"] == folder and Path(folder).is_dir()
+    assert numba_cache_fallback({"HOME": str(tmp_path)}, package=blocked) is None
+    assert numba_cache_fallback({"NUMBA_CACHE_DIR": "x"}, package=blocked) is None

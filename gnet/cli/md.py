@@ -19,7 +19,7 @@ import pandas as pd
 from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
 from gnet.cli import hold_out
-from gnet.cli._options import default_workers, int_at_least
+from gnet.cli._options import check_memory, default_workers, int_at_least
 from gnet.schema import conform
 
 
@@ -38,13 +38,14 @@ def register(subparsers) -> None:
     p.add_argument("--pi0", default="auto", help="Π0 in units of K, or 'auto' to find it")
     p.add_argument("--direct", action="store_true",
                    help="compress every pressure directly from the initial configuration")
-    p.add_argument("--pi0-stage", choices=("search", "initial"), default="search",
+    p.add_argument("--pi0-stage", choices=("search", "initial"), default=None,
                    help="with --pi0 auto: the Π0 stage is the last rest state of the Π0 search "
                         "(search, default) or the initial configuration compressed again at Π0 "
                         "(initial: 2-2.7x the steps)")
     p.add_argument("--out", required=True, help="output folder (also the checkpoint)")
-    p.add_argument("--force-tol", type=float, default=1e-3,
-                   help="force-balance tolerance (relative to the mean contact force and F_wall)")
+    p.add_argument("--force-tol", type=float, default=None,
+                   help="force-balance tolerance (relative to the mean contact force and F_wall; "
+                        f"default {FORCE_TOL:g}; not with --kinetic-only)")
     p.add_argument("--kinetic-only", action="store_true",
                    help="the paper's kinetic rest criterion only (walls still balanced)")
     p.add_argument("--max-steps", type=int_at_least(1), default=2_000_000,
@@ -58,6 +59,27 @@ def register(subparsers) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the network figures")
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
     p.set_defaults(func=main)
+
+
+#: ``--force-tol`` when not given.
+FORCE_TOL = 1e-3
+#: ``--pi0-stage`` when not given.
+PI0_STAGE = "search"
+
+
+def resolve_options(args) -> None:
+    """Refuse option pairs of which one would be silently dropped, then fill in the
+    defaults of ``--force-tol`` and ``--pi0-stage`` (None: not given)."""
+    if args.kinetic_only and args.force_tol is not None:
+        raise ValueError(f"--force-tol {args.force_tol:g} has no effect with --kinetic-only (the "
+                         "rest criterion is then the kinetic one alone, no force balance of the "
+                         "discs): drop one of the two")
+    if args.direct and args.pi0_stage is not None:
+        raise ValueError(f"--pi0-stage {args.pi0_stage} has no effect with --direct (every "
+                         "pressure, Π0's too, is compressed from the initial configuration): "
+                         "drop one of the two")
+    args.force_tol = FORCE_TOL if args.force_tol is None else args.force_tol
+    args.pi0_stage = PI0_STAGE if args.pi0_stage is None else args.pi0_stage
 
 
 def parse_stages(text: str) -> tuple:
@@ -160,6 +182,7 @@ def save_network_figure(packing, path) -> None:
 def main(args) -> int:
     from gnet import ensemble
 
+    resolve_options(args)
     n = args.n
     stages = parse_stages(args.stages)
     pi0 = (None if str(args.pi0).strip() == "auto"
@@ -168,9 +191,11 @@ def main(args) -> int:
     # validate everything before --out is created: a refused run leaves no folder behind
     _settings(law=args.law, mu=args.mu, dt=args.dt, force_tol=args.force_tol,
               kinetic_only=args.kinetic_only, max_steps=args.max_steps)
-    from gnet.md import initial_state, stage_plan
+    from gnet.md import initial_state, memory_estimate, stage_plan
 
-    stage_plan(stages, direct=args.direct)
+    plan = stage_plan(stages, direct=args.direct)
+    check_memory(f"--n {n}", memory_estimate(n, len(plan) + 1), concurrent=min(workers, m),
+                 fix="use a smaller --n" + (" or fewer --workers" if min(workers, m) > 1 else ""))
     initial_state(n, seed=args.seed)
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)

@@ -21,6 +21,7 @@ from gnet.md.protocol import (
                               DEFAULT_STAGES,
                               RestCriterion,
                               compress,
+                              memory_estimate,
                               reference_pressure,
                               relax,
                               stage_plan,
@@ -30,5 +31,5 @@ from gnet.md.system import MDParams, State, box_size, initial_state
 
 __all__ = ["DEFAULT_STAGES", "DELTA_R0", "BlowUpError", "MDParams", "Packing", "RestCriterion",
            "Simulation", "State", "box_size", "compress", "hertz_D", "initial_state",
-           "reference_pressure", "relax", "stability_limit", "stage_plan", "stages_frame",
-           "time_step"]
+           "memory_estimate", "reference_pressure", "relax", "stability_limit", "stage_plan",
+           "stages_frame", "time_step"]

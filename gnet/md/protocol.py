@@ -74,6 +74,7 @@ from gnet._files import (
     folder_lock,
     interrupted,
     mark_progress,
+    read_run_json,
     write_frame,
     write_text,
 )
@@ -325,6 +326,30 @@ def stage_name(index: int, ratio: float) -> str:
     return f"stage{index:02d}_x{ratio:g}"
 
 
+#: Peak bytes per disc of the running simulation (state, forces, neighbour list, contact
+#: springs and records of :class:`gnet.md.integrate.Simulation`): 297 B/disc traced
+#: (tracemalloc) at N = 4096, 16384 and 65536, rounded up.
+SIMULATION_BYTES_PER_DISC = 400
+#: Bytes per disc and stage of what :func:`compress` keeps of every finished stage (its
+#: Packing: centres, velocities, angles, radii, about 2 contacts per disc with their
+#: forces and overlaps, and the stage's tables): an inventory of those arrays, rounded
+#: up, not a measurement.
+STAGE_BYTES_PER_DISC = 400
+#: Memory of the interpreter with numpy, scipy, pandas and gnet.md loaded (212 MB
+#: measured peak RSS) and numba's compilation of the MD kernels on a first run.
+BASE_BYTES = 400 * 2**20
+
+
+def memory_estimate(n: int, n_stages: int = len(DEFAULT_STAGES) + 1) -> int:
+    """Estimated peak memory in bytes of :func:`compress` of ``n`` discs through
+    ``n_stages`` stages (default: the default stages and the Π₀ one), from the size
+    model above, without allocating anything (``gnet md`` checks it against the
+    machine's memory before it starts)."""
+    n = as_int("n", n, minimum=4)
+    n_stages = as_int("n_stages", n_stages, minimum=1)
+    return BASE_BYTES + n * (SIMULATION_BYTES_PER_DISC + STAGE_BYTES_PER_DISC * n_stages)
+
+
 #: Where the Π₀ stage starts when Π₀ is searched (:func:`compress`, ``pi0_stage``).
 PI0_STAGES = ("search", "initial")
 
@@ -471,8 +496,9 @@ def stages_frame(packings) -> pd.DataFrame:
 
 def _check_run(path: Path, run_args: dict) -> None:
     text = json.dumps(run_args, indent=2, sort_keys=True, default=str)
-    if path.is_file():
-        if json.loads(path.read_text()) != json.loads(text):
+    old = read_run_json(path)  # a file that is not a JSON object: an error naming it
+    if old is not None:
+        if old != json.loads(text):
             raise ValueError(f"out: {str(path.parent)!r} holds a run with other arguments "
                              f"(see {path.name}); use another --out folder or delete it")
     else:

@@ -11,10 +11,13 @@ versions. :func:`load_part` reads a part only when both agree with this code.
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 from gnet import __version__, records
 from gnet._files import read_run_json
+
+log = logging.getLogger(__name__)
 
 __all__ = ["VERSION", "check_run", "code_versions", "done_path", "is_done", "load_part",
            "md_folder", "part_key", "part_versions", "read_marker", "save_part"]
@@ -67,13 +70,16 @@ def done_path(out, part: str) -> Path:
 
 def read_marker(path):
     """The JSON a resume marker at ``path`` holds, or None when there is no file or it is
-    not JSON (then what it marks is computed again)."""
+    not JSON (then what it marks is computed again: a damaged marker, text that is not
+    UTF-8 or not JSON, is reported as a warning naming the file)."""
     path = Path(path)
     if not path.is_file():
         return None
     try:
         return json.loads(path.read_text())
-    except json.JSONDecodeError:
+    except (ValueError, RecursionError) as exc:  # JSONDecodeError, UnicodeDecodeError
+        log.warning("%s: damaged resume marker (%s); what it marks is computed again", path,
+                    type(exc).__name__ if isinstance(exc, RecursionError) else exc)
         return None
 
 

@@ -51,6 +51,25 @@ def test_lammps_dumps_with_a_bom_or_tabs_read_like_the_original(tmp_path, change
     same(read_packing(tmp_path, **LAMMPS), read_packing(DATA / "lammps", **LAMMPS))
 
 
+@pytest.mark.parametrize("change", ["bom", "tabs"])
+def test_gnet_analyze_reads_lammps_dumps_with_a_bom_or_tabs(tmp_path, change):
+    """The CLI indexes dumps at byte level (gnet.io.snapshots): the same policy there."""
+    import pandas as pd
+
+    tables = {}
+    for name, edit in (("plain", lambda raw: raw), ("edited", lambda raw: (
+            b"\xef\xbb\xbf" + raw if change == "bom" else raw.replace(b" ", b"\t")))):
+        (tmp_path / name).mkdir()
+        for f in ("particles.dump", "contacts.local"):
+            (tmp_path / name / f).write_bytes(edit((DATA / "lammps" / f).read_bytes()))
+        assert main(["analyze", str(tmp_path / name), "--wall-types", "2", "--local-columns",
+                     LAMMPS["columns"], "--friction", "no", "--no-figures", "--no-progress",
+                     "--out", str(tmp_path / f"out_{name}")]) == 0
+        tables[name] = pd.read_csv(tmp_path / f"out_{name}" / "particles.csv").drop(
+            columns="packing")
+    pd.testing.assert_frame_equal(tables["plain"], tables["edited"])
+
+
 # ---------------------------------------------------------------- sizes, every format
 def _set_field(path, line, field, value, sep=None):
     """Replace field ``field`` (0-based) of line ``line`` (1-based) of ``path``."""

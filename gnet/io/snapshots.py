@@ -69,6 +69,8 @@ from gnet.io.text import FileFormatError, parse_block
 
 log = logging.getLogger(__name__)
 
+#: The UTF-8 byte-order mark, dropped at the start of a dump.
+BOM = b"\xef\xbb\xbf"
 #: The longest run of header lines (between two ITEM lines) accepted before a data block.
 MAX_HEADER_BYTES = 1 << 16
 KINDS = ("ATOMS", "ENTRIES")
@@ -351,6 +353,8 @@ def _scan(build: _Builder, pieces, checkpoints) -> None:
             continue
         text = carry + piece
         base = carry_at
+        if first and text.startswith(BOM):  # dropped, as gnet.io.text.clean_text does
+            text, base = text[len(BOM):], base + len(BOM)
         cut = text.rfind(b"\n") + 1
         if cut == 0:
             if len(text) > MAX_HEADER_BYTES and (block is None or first):
@@ -424,8 +428,8 @@ def _scan_lines(build, text: bytes, cut: int, base: int, line: int, header, bloc
         elif header is not None:
             build.header_item(header[0], header[3], header[1], header[2])
         eol = text.find(b"\n", hit, cut)
-        item = text[hit + 5:eol].decode("utf-8", "replace").strip()
-        words = item.split()
+        words = text[hit + 5:eol].decode("utf-8", "replace").split()
+        item = " ".join(words)  # tabs and runs of blanks are one blank, as in LAMMPS
         if words and words[0] in KINDS:
             if build.snap is not None or header is not None:
                 build.open_block(words[0], words[1:], base + eol + 1, line)

@@ -58,12 +58,18 @@ def atomic_path(path):
     except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        if isinstance(exc, OSError) and exc.errno is not None and exc.filename in (None, tmp):
-            # a failed write (ENOSPC, EIO, EDQUOT) names no file, or the temporary one
+        if _names_no_output(exc, tmp):  # a failed write (ENOSPC, EIO, EDQUOT)
             raise OSError(exc.errno, f"{exc.strerror or exc}: could not write {str(path)!r} "
                           "(nothing was replaced); free space on that disk or choose another "
                           "output folder") from exc
         raise
+
+
+def _names_no_output(exc: BaseException, tmp: str) -> bool:
+    """Whether ``exc`` is an OSError with an errno that names no file, or only the
+    temporary one ``tmp`` (what the OS gives for a full disk)."""
+    return (isinstance(exc, OSError) and exc.errno is not None
+            and (exc.filename is None or str(exc.filename) == tmp))
 
 
 def write_text(path, text: str) -> Path:

@@ -416,10 +416,9 @@ def check_sizes(path, ids, pos, radius, lines) -> None:
     n = ids.size
     if n < 2:
         return
-    order = np.lexsort(pos.T[::-1])
-    same = np.flatnonzero((pos[order][1:] == pos[order][:-1]).all(axis=1))
-    if same.size:
-        a, b = sorted((int(order[same[0]]), int(order[same[0] + 1])), key=lambda k: lines[k])
+    pair = _same_centre(pos)
+    if pair is not None:
+        a, b = sorted(pair, key=lambda k: lines[k])
         raise FileFormatError(path, f"particles {int(ids[a])} and {int(ids[b])} have the same "
                               f"centre ({', '.join(f'{v:g}' for v in pos[a])}; {int(ids[a])} on "
                               f"line {int(lines[a])}): two particles cannot be at one place; "
@@ -431,6 +430,21 @@ def check_sizes(path, ids, pos, radius, lines) -> None:
                               f"more than the distance {far:.6g} from its centre to the farthest "
                               "other particle's: it would contain every other particle; is this "
                               "row corrupted or in other units?", int(lines[k]))
+
+
+def _same_centre(pos):
+    """Two indices of rows of ``pos`` (N, d) that are equal, or None. One sort of the
+    first coordinate; only the rows that share it with another are sorted on every
+    coordinate (few in a packing, all of them on a lattice)."""
+    order = np.argsort(pos[:, 0])
+    x = pos[order, 0]
+    tie = np.flatnonzero(x[1:] == x[:-1])
+    if not tie.size:
+        return None
+    cand = order[np.unique(np.concatenate([tie, tie + 1]))]
+    sub = cand[np.lexsort(pos[cand].T[::-1])]
+    same = np.flatnonzero((pos[sub][1:] == pos[sub][:-1]).all(axis=1))
+    return (int(sub[same[0]]), int(sub[same[0] + 1])) if same.size else None
 
 
 def check_forces(contacts: ContactTable, policy: ReadPolicy) -> ContactTable:

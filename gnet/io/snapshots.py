@@ -351,10 +351,7 @@ def _scan(build: _Builder, pieces, checkpoints) -> None:
         if at is None:
             checkpoints.append(piece)
             continue
-        text = carry + piece
-        base = carry_at
-        if first and text.startswith(BOM):  # dropped, as gnet.io.text.clean_text does
-            text, base = text[len(BOM):], base + len(BOM)
+        text, base = _without_bom(carry + piece, carry_at, first)
         cut = text.rfind(b"\n") + 1
         if cut == 0:
             if len(text) > MAX_HEADER_BYTES and (block is None or first):
@@ -387,6 +384,14 @@ def _scan(build: _Builder, pieces, checkpoints) -> None:
         build.snap = build.snap or {}
         build.drop("the file ends inside the snapshot's header" if header is not None
                    or build.snap else "the file ends inside a line after the last snapshot")
+
+
+def _without_bom(text: bytes, base: int, first: bool):
+    """``text`` (at file offset ``base``) without the UTF-8 byte-order mark a first piece
+    may start with (dropped, as :func:`gnet.io.text.clean_text` does), and its offset."""
+    if first and text.startswith(BOM):
+        return text[len(BOM):], base + len(BOM)
+    return text, base
 
 
 def _check_text_start(path, text: bytes) -> None:

@@ -342,7 +342,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         rows.append(row)
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
     if mechanics:
-        phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", npk)
+        phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", len(nets))
         _add_mechanics(out, nets, labels, mechanics_nets)
     phases.info("histograms and fits")
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])

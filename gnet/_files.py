@@ -19,15 +19,21 @@
 * Interruptions (:func:`interrupted`, :func:`mark_progress`): a long loop that is
   interrupted (Ctrl-C) notes on the exception how far it got, for the one-line message
   of the ``gnet`` command.
+* Hints that are commands (:func:`command_with`): the ``gnet`` command records its
+  arguments (:data:`COMMAND`), so that a warning's advice is the same command with the
+  missing option added, which works as printed.
 """
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import gzip
+import json
 import logging
 import os
 import re
+import shlex
 import tempfile
 from pathlib import Path
 
@@ -49,7 +55,9 @@ os.umask(_UMASK)
 def atomic_path(path):
     """Yield a temporary path next to ``path``; rename it onto ``path`` on success.
 
-    On an exception the temporary file is removed and ``path`` is left untouched.
+    On an exception the temporary file is removed and ``path`` is left untouched; an
+    OSError of the write that names no file (a full disk: "No space left on device") is
+    raised again with the same errno, naming ``path``.
     """
     path = Path(path)
     if path.is_dir():
@@ -65,10 +73,21 @@ def atomic_path(path):
             os.unlink(tmp)
             os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
+        if _names_no_output(exc, tmp):  # a failed write (ENOSPC, EIO, EDQUOT)
+            raise OSError(exc.errno, f"{exc.strerror or exc}: could not write {str(path)!r} "
+                          "(nothing was replaced); free space on that disk or choose another "
+                          "output folder") from exc
         raise
+
+
+def _names_no_output(exc: BaseException, tmp: str) -> bool:
+    """Whether ``exc`` is an OSError with an errno that names no file, or only the
+    temporary one ``tmp`` (what the OS gives for a full disk)."""
+    return (isinstance(exc, OSError) and exc.errno is not None
+            and (exc.filename is None or str(exc.filename) == tmp))
 
 
 def write_text(path, text: str) -> Path:
@@ -117,12 +136,55 @@ def read_run_json(path) -> dict | None:
         return None
     try:
         info = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError):
+    except (ValueError, RecursionError):  # JSONDecodeError, UnicodeDecodeError
         info = None
     if not isinstance(info, dict):
         raise ValueError(f"out: {str(path)!r} is not valid JSON; delete it or use another "
                          "--out folder")
     return info
+
+
+def writable_folder(folder) -> bool:
+    """Whether files can be created in ``folder`` (made if missing): a real try, since
+    permission bits do not tell (read-only mounts, root)."""
+    try:
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+def numba_cache_fallback(environ=None, package=None) -> str | None:
+    """Give numba a writable cache folder when it would have none.
+
+    numba caches gnet's compiled functions (``cache=True``) in ``__pycache__`` beside the
+    sources, else in the user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``); with a
+    read-only install and an unwritable or missing HOME, decorating the first function
+    fails with "cannot cache function" (a RuntimeError, at import). When neither is
+    writable and ``NUMBA_CACHE_DIR`` is unset, it is set (in ``environ``, default
+    ``os.environ``, before numba is imported) to ``<tmp>/gnet-numba-cache-<uid>`` and
+    an INFO line says so; returns the folder set, or None. If even that folder is not
+    writable, a warning says to set ``NUMBA_CACHE_DIR``. ``package`` is gnet's folder."""
+    environ = os.environ if environ is None else environ
+    if environ.get("NUMBA_CACHE_DIR"):
+        return None
+    package = Path(__file__).parent if package is None else Path(package)
+    if os.access(package, os.W_OK) and writable_folder(package / "__pycache__"):
+        return None
+    xdg = environ.get("XDG_CACHE_HOME") or (os.path.join(environ["HOME"], ".cache")
+                                            if environ.get("HOME") else None)
+    if xdg and writable_folder(os.path.join(xdg, "numba")):
+        return None
+    uid = os.getuid() if hasattr(os, "getuid") else "user"
+    fallback = os.path.join(tempfile.gettempdir(), f"gnet-numba-cache-{uid}")
+    if not writable_folder(fallback):
+        log.warning("no writable folder for numba's cache of compiled code (%s, %s, %s): set "
+                    "NUMBA_CACHE_DIR to a writable folder", package, xdg, fallback)
+        return None
+    environ["NUMBA_CACHE_DIR"] = fallback
+    log.info("numba's cache: %s (gnet's folder and the user cache are not writable)", fallback)
+    return fallback
 
 
 def json_default(obj):
@@ -366,3 +428,26 @@ def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:
     what done, rerun the same command to resume"."""
     inner = getattr(exc, "gnet_progress", None)
     exc.gnet_progress = f"{done} of {total} {what} done" + (f" ({inner})" if inner else "")
+
+
+#: The arguments of the running ``gnet`` command (after ``gnet``), set by
+#: :func:`gnet.cli.main`; None in library use.
+COMMAND: contextvars.ContextVar = contextvars.ContextVar("gnet_command", default=None)
+#: The same arguments as JSON in the environment, for the command's worker processes.
+COMMAND_ENV = "GNET_COMMAND"
+
+
+def command_with(*option: str, keyword: str) -> str:
+    """The advice to add ``option`` (e.g. ``"--wall-types", "2"``): within a ``gnet``
+    command, that command with the option appended, quoted for a POSIX shell ("rerun as:
+    gnet analyze RUN --wall-types 2"); in library use, the reader's ``keyword`` ("pass
+    wall_types=[2]")."""
+    args = COMMAND.get()
+    if args is None and os.environ.get(COMMAND_ENV):  # a worker process of the command
+        try:
+            args = [str(a) for a in json.loads(os.environ[COMMAND_ENV])]
+        except (ValueError, TypeError):
+            args = None
+    if args is None:
+        return f"pass {keyword}"
+    return "rerun as: " + shlex.join(["gnet", *args, *option])

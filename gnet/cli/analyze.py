@@ -106,7 +106,9 @@ def register(subparsers) -> None:
                    "last frame of a run: kernel width w and cell size grid in the file's "
                    "length units, kernel gaussian (default, cut at 3w) or lucy: "
                    "fields.csv (or .parquet: density, volume fraction, contact stress on the "
-                   "grid) and fields.png (the stress along the axis and its depth profile)")
+                   "grid; velocity and kinetic stress where the file has velocities, LAMMPS "
+                   "vx vy vz) and fields.png (the stress along the axis and its depth "
+                   "profile)")
     p.add_argument("--graphml", action="store_true", help="write each contact network as GraphML")
     p.add_argument("--no-figures", action="store_true",
                    help="write the tables only (no P_F.png, C_F.png, network.png)")
@@ -155,6 +157,9 @@ def register(subparsers) -> None:
                    help="PeGS: frame of the adjacency list (default: last); alias of --frames F")
     g.add_argument("--scale", type=float, help="PeGS: length units per pixel")
     g.add_argument("--box-x", type=float, help="PeGS: periodic width in pixels")
+    from gnet.cli._topology import add_arguments
+
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -327,6 +332,9 @@ def _check_options(args) -> None:
     if args.j_max < 0 or args.k_max < 0:
         raise ValueError("--j-max, --k-max: expected integers >= 0")
     args.fields = None if args.fields is None else parse_fields(args.fields)
+    from gnet.cli._topology import parse_gammas
+
+    parse_gammas(args.communities)  # refused before any file is read
 
 
 def _input_bytes(paths: list[Path]) -> int:
@@ -432,6 +440,8 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
                             labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    tables = _shape(args, tables, [({"packing": lab, **({"Pi": pi} if args.pressure_from else {})},
+                                    net) for lab, pi, net in zip(labels, pressures, nets)], out)
     suffix = "." + args.table_format
     phase("writing the tables")
     for name, df in tables.items():
@@ -445,6 +455,19 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0
+
+
+def _shape(args, tables, items, out, *, run=None) -> dict:
+    """The tables with those of --topology and --communities; the --vtk files written
+    (:mod:`gnet.cli._topology`), its figures unless --no-figures."""
+    from gnet.cli._topology import analyze_shape, figures, wanted
+
+    if not wanted(args):
+        return tables
+    tables = analyze_shape(args, tables, items, out, run=run)
+    if not args.no_figures:
+        figures(tables, out)
+    return tables
 
 
 def _summary(pk, nets) -> str:
@@ -516,6 +539,9 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     source = source_of(read)
     if len(done) > 1:
         tables, frames = _with_lifetimes(tables, frames, source, done, chains=args.mechanics)
+    tables = _shape(args, tables, ((
+        {"packing": label, "frame": int(k), source.clock: source.frames[int(k)].value},
+        source.read(source.frames[int(k)])) for k in done["frame"]), out, run=label)
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
     write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")

@@ -374,7 +374,8 @@ def check_particles(particles: ParticleTable, down: str) -> ParticleTable:
     """The particle table as float64/int64 arrays, checked: ``pos`` (N, d) with d = 2 or
     3 (anything else is read as 2 columns), ``down`` valid for d
     (:func:`gnet.io.policies.check_down`), at least one particle, radii finite and > 0,
-    positions finite, ids unique (:func:`unique_ids`)."""
+    positions finite, ids unique (:func:`unique_ids`), no two particles at one centre and
+    no radius containing the whole packing (:func:`check_sizes`)."""
     path = particles.path
     ids = np.asarray(particles.ids, dtype=np.int64)
     pos = np.array(particles.pos, dtype=float)
@@ -395,7 +396,55 @@ def check_particles(particles: ParticleTable, down: str) -> ParticleTable:
         raise FileFormatError(path, f"particle {int(ids[k])} has a NaN or infinite position",
                               int(lines[k]))
     unique_ids(path, ids, lines)
+    check_sizes(path, ids, pos, radius, lines)
     return ParticleTable(path=path, ids=ids, pos=pos, radius=radius, lines=lines)
+
+
+def check_sizes(path, ids, pos, radius, lines) -> None:
+    """Two sanity rules every packing obeys, whatever the format (``pos`` (N, d) in the
+    file's frame):
+
+    * no two particles share a centre (an identical disc listed again under a new id,
+      or a copied row): an error naming both lines;
+    * no particle contains the centres of all the others: the largest radius must be
+      smaller than the distance from its centre to the farthest other centre. Each other
+      particle would otherwise overlap it by more than its own radius, which no packing
+      of repulsive particles does (soft contacts overlap by a small fraction of a
+      radius), so such a radius is a corrupted row or one in other units (1e6 among
+      radii of order 1). The bound is the packing's own extent, not a fixed ratio: a
+      large intruder, or a wall particle far larger than the grains, is accepted."""
+    n = ids.size
+    if n < 2:
+        return
+    pair = _same_centre(pos)
+    if pair is not None:
+        a, b = sorted(pair, key=lambda k: lines[k])
+        raise FileFormatError(path, f"particles {int(ids[a])} and {int(ids[b])} have the same "
+                              f"centre ({', '.join(f'{v:g}' for v in pos[a])}; {int(ids[a])} on "
+                              f"line {int(lines[a])}): two particles cannot be at one place; "
+                              "is this row a copy of that one under a new id?", int(lines[b]))
+    k = int(np.argmax(radius))
+    far = float(np.sqrt(((pos - pos[k]) ** 2).sum(axis=1)).max())
+    if radius[k] > far:
+        raise FileFormatError(path, f"particle {int(ids[k])} has radius {float(radius[k]):.6g}, "
+                              f"more than the distance {far:.6g} from its centre to the farthest "
+                              "other particle's: it would contain every other particle; is this "
+                              "row corrupted or in other units?", int(lines[k]))
+
+
+def _same_centre(pos):
+    """Two indices of rows of ``pos`` (N, d) that are equal, or None. One sort of the
+    first coordinate; only the rows that share it with another are sorted on every
+    coordinate (few in a packing, all of them on a lattice)."""
+    order = np.argsort(pos[:, 0])
+    x = pos[order, 0]
+    tie = np.flatnonzero(x[1:] == x[:-1])
+    if not tie.size:
+        return None
+    cand = order[np.unique(np.concatenate([tie, tie + 1]))]
+    sub = cand[np.lexsort(pos[cand].T[::-1])]
+    same = np.flatnonzero((pos[sub][1:] == pos[sub][:-1]).all(axis=1))
+    return (int(sub[same[0]]), int(sub[same[0] + 1])) if same.size else None
 
 
 def check_forces(contacts: ContactTable, policy: ReadPolicy) -> ContactTable:
@@ -730,3 +779,60 @@ def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):
     if down[0] == "-":
         ft[:, ax] = -ft[:, ax]
     return ft
+
+
+
+@dataclass(frozen=True, kw_only=True)
+class WallPoints:
+    """Contacts with a geometric wall, one row each, in the file's frame: ``ids``,
+    ``lines`` (K,) the particle of each contact (file id and line), ``centres`` (K, d)
+    and ``radius`` (K,) that particle's centre and radius, ``points`` (K, d) the contact
+    points on the wall and ``forces`` (K, d) the force on the particle from the wall."""
+
+    ids: np.ndarray
+    lines: np.ndarray
+    centres: np.ndarray
+    radius: np.ndarray
+    points: np.ndarray
+    forces: np.ndarray
+
+
+def with_wall_points(net, walls: WallPoints, *, path, down: str):
+    """``net`` with one :attr:`~gnet.network.NodeKind.WALL_POINT` node per contact of
+    ``walls`` with a geometric wall (LAMMPS ``fix wall/gran``, MercuryDPM
+    ``InfiniteWall``) at its contact point, joined to its particle by the wall's normal
+    force and the rest of the force as tangential (side walls included; the nodes' ids
+    −3, −4, … below every other id). ``path`` names the file in errors; ``down`` is the
+    reader's (the axis component is negated with "-" into gnet's frame). The overlap is
+    the radius minus the centre's distance to the contact point."""
+    from gnet.network import NodeKind
+
+    k = len(walls.ids)
+    if not k:
+        return net
+    dim = net.dim
+    ax = "xyz".index(down[1])
+    flip = np.ones(dim)
+    flip[ax] = 1.0 if down[0] == "+" else -1.0
+    grain = lookup(path, net.id, np.asarray(walls.ids), np.asarray(walls.lines))
+    c = np.asarray(walls.points, float) * flip
+    u = net.pos[grain] - c  # from the contact point to the centre, gnet's frame
+    u = u / np.hypot.reduce(u, axis=1)[:, None]
+    fg = np.asarray(walls.forces, float) * flip
+    fn = (fg * u).sum(axis=1)
+    ft = fg - fn[:, None] * u
+    n0 = net.n_nodes
+    id_ = None if net.id is None else np.concatenate(
+        [net.id, np.full(k, int(min(net.id.min(), 0)) - 1) - np.arange(k)])
+    gap = np.hypot.reduce(np.asarray(walls.centres, float) - np.asarray(walls.points, float),
+                          axis=1)
+    return dataclasses.replace(
+        net, pos=np.concatenate([net.pos, c]),
+        radius=np.concatenate([net.radius, np.full(k, np.inf)]),
+        kind=np.concatenate([net.kind, np.full(k, int(NodeKind.WALL_POINT), np.int8)]),
+        id=id_, i=np.concatenate([net.i, grain]), j=np.concatenate([net.j, n0 + np.arange(k)]),
+        force=np.concatenate([net.force, fn]),
+        stiffness=np.concatenate([net.stiffness, np.ones(k)]),
+        overlap=None if net.overlap is None else np.concatenate(
+            [net.overlap, np.maximum(np.asarray(walls.radius, float) - gap, 0.0)]),
+        ft=None if net.ft is None else np.concatenate([net.ft, ft]))

@@ -39,8 +39,12 @@ Choices
 * A wall contact belongs to the bottom wall when its contact point lies below the
   particle's centre by more than half a radius along the axis (in gnet's axis-down
   frame), to the top wall when above; contacts with side walls (contact point level with
-  the centre) are dropped and counted in ``meta["side_wall_contacts_dropped"]``. Each
-  wall's node sits at the mean height of its contact points.
+  the centre) are no edge of this flat view: counted in
+  ``meta["side_wall_contacts_dropped"]`` and listed in ``meta["side_wall_contacts"]``
+  (which Z and the rattler rule count); the mechanics view (``walls="particles"``) has
+  them as ``WALL_POINT`` nodes on the wall (the ``.fstat`` point, mid-overlap, moved
+  δ/2 to the wall's surface). Each wall's node sits at the mean
+  height of its contact points.
 * Fixed particles stay discs unless ``fixed_as_wall=True``: then they are removed, and
   every contact with one becomes a contact with the bottom wall (the top wall for fixed
   particles above the median height of the mobile ones) carrying the vertical component
@@ -65,6 +69,7 @@ Choices
 from __future__ import annotations
 
 import dataclasses
+import logging
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,10 +78,20 @@ import numpy as np
 
 from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
-from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, flat_wall_force
+from gnet.io.assemble import (
+    ContactTable,
+    Geometry,
+    ParticleTable,
+    WallPoints,
+    assemble,
+    flat_wall_force,
+    with_wall_points,
+)
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
+
+log = logging.getLogger(__name__)
 
 #: How to get MercuryDPM output into ``gnet analyze`` (shown by ``gnet analyze --help``).
 RECIPE = """\
@@ -204,13 +219,47 @@ def _contacts(fstat, time):
         raise FileFormatError(fstat, f"expected 16 columns ({_FSTAT_COLUMNS}), as MercuryDPM "
                               f"writes in 2D and 3D alike, got {len(body[0][1].split())}",
                               body[0][0])
+    if not body:
+        raise FileFormatError(fstat, ("empty file" if not lines else "no contact rows, only "
+                                      "'#' header lines") + ": a MercuryDPM .fstat has three "
+                              "'#' header lines and one line per contact for every output "
+                              "time, and gnet needs the contacts of the frame; was the run "
+                              "stopped before its first output, or the file not fully copied?")
     cdata, lnum = parse_rows(fstat, body, 16, "contact")
     at = np.abs(cdata[:, 0] - time) <= 1e-9 * max(1.0, abs(time))
     if body and not at.any():
         have = ", ".join(f"{v:g}" for v in np.unique(cdata[:, 0])[:20])
         raise FileFormatError(fstat, f"no contacts at the .data frame's time {time:g}; the "
                               f"file has times {have} (choose one with time=)")
+    _check_last_block(fstat, cdata[:, 0], at, time)
     return cdata[at], lnum[at]
+
+
+#: A last output time of a ``.fstat`` with fewer rows than this share of the time
+#: before is reported as a possibly truncated file (:func:`_check_last_block`).
+LAST_BLOCK_SHARE = 0.9
+
+
+def _check_last_block(fstat, times, at, time):
+    """A ``.fstat`` announces no row count, so a copy cut at a line boundary (between
+    the two rows of a mobile pair or after them) reads as a complete file with fewer
+    contacts. The one evidence is the file's other output times: when the time read is
+    the file's last and has fewer than :data:`LAST_BLOCK_SHARE` of the rows of the time
+    before, a warning says so (a packing at rest keeps its contacts between outputs; a
+    one-time file cannot be checked)."""
+    if not at.any() or not at[-1]:
+        return
+    first_of_last = int(np.flatnonzero(~at)[-1]) + 1 if (~at).any() else 0
+    if first_of_last == 0:
+        return
+    prev = times[:first_of_last]
+    before = int((prev == prev[-1]).sum())
+    now = int(at.sum())
+    if now < LAST_BLOCK_SHARE * before:
+        log.warning("%s: the last output time %g has %d contact rows, the time before (%g) %d: "
+                    "a .fstat cut at a line boundary looks like this (the file announces no "
+                    "count); if the copy is truncated, copy it again or read an earlier time "
+                    "with time= (CLI --time)", fstat, time, now, float(prev[-1]), before)
 
 
 def _pairs_once(fstat, ci, cj, fn, lnum, n):
@@ -300,10 +349,13 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     fixed_as_wall : bool
         Fixed particles become the bottom (or top) wall (see the module docstring).
     walls : {"flat", "particles"}
-        With ``fixed_as_wall``, the view of that wall of fixed particles: "flat" (default,
-        for F and q) collapses it into the wall node; "particles" (for the mechanics)
-        keeps the fixed particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
-        with their centres and whole contact forces.
+        "flat" (default, for F and q): a wall of fixed particles (``fixed_as_wall``)
+        collapses into the wall node, and side ``InfiniteWall`` contacts are no edge (they
+        are listed in ``meta["side_wall_contacts"]``, for Z and the rattler rule);
+        "particles" (for the mechanics) keeps the fixed particles, of kind
+        :attr:`~gnet.network.NodeKind.WALL_PARTICLE`, with their centres and whole
+        contact forces, and every side-wall contact as a
+        :attr:`~gnet.network.NodeKind.WALL_POINT` node on the wall.
     gap_tolerance : float or None
         See :func:`gnet.io.read_packing`.
     negative_forces : {"zero", "drop", "error"}
@@ -337,7 +389,12 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     if walls not in ("flat", "particles"):
         raise ValueError(f"walls: expected 'flat' or 'particles', got {walls!r}")
     meta["walls"] = walls
+    listed = keep
     rows, keep, heights = _flat_walls(p, rows, keep, meta)
+    side = listed & ~keep & (rows.cj < 0)  # the side-wall rows, no edge of the flat view
+    if walls == "flat":
+        meta["side_wall_contacts"] = {"ids": [int(v) for v in rows.ci[side]],
+                                      "fn": [float(v) for v in rows.fn[side]]}
     is_disc = np.ones(p.n, bool)
     held = np.zeros(p.n, bool)
     if fixed_as_wall:
@@ -353,11 +410,30 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
                         box_y=(p.lo_box[1], p.hi_box[1]) if periodic[1] else None,
                         wall_y=_wall_positions(p, heights, is_disc))
     net = _assembled(p, rows, keep, is_disc, geometry, policy, meta)
-    if not held.any():
-        return net
-    kind = net.kind.copy()
-    kind[np.isin(net.id, np.flatnonzero(held))] = NodeKind.WALL_PARTICLE
-    return net.replace(kind=kind)
+    if held.any():
+        kind = net.kind.copy()
+        kind[np.isin(net.id, np.flatnonzero(held))] = NodeKind.WALL_PARTICLE
+        net = net.replace(kind=kind)
+    if walls == "particles" and side.any():
+        net = _side_wall_points(net, p, rows, side)
+    return net
+
+
+def _side_wall_points(net: ForceNetwork, p, rows, side) -> ForceNetwork:
+    """The mechanics view: every side-wall row (``side``: an ``InfiniteWall`` beside the
+    particle) as a ``WALL_POINT`` node on the wall, with the whole force on the particle,
+    fn along the normal n from the wall to the centre plus ft
+    (:func:`gnet.io.assemble.with_wall_points`). MercuryDPM's ``.fstat`` contact point
+    is the middle of the overlap, the centre minus (a − δ/2) n, inside the wall; the
+    point on the wall is δ/2 nearer the centre, the centre minus (a − δ) n."""
+    k = np.flatnonzero(side)
+    ci = rows.ci[k]
+    u = p.pos[ci] - rows.point[k]
+    u /= np.hypot.reduce(u, axis=1)[:, None]
+    on_wall = rows.point[k] + 0.5 * rows.delta[k, None] * u
+    walls = WallPoints(ids=ci, lines=rows.lines[k], centres=p.pos[ci], radius=p.radius[ci],
+                       points=on_wall, forces=rows.fn[k, None] * u + rows.ft[k])
+    return with_wall_points(net, walls, path=rows.path, down=p.down)
 
 
 def _assembled(p, rows, keep, is_disc, geometry, policy, meta):

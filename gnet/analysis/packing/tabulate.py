@@ -12,6 +12,7 @@ import logging
 import numpy as np
 import pandas as pd
 
+from gnet._files import command_with
 from gnet._validate import as_array, as_positive
 from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.analysis.packing.contacts import (
@@ -180,6 +181,38 @@ def _bins(samples, width, qty):
     return np.arange(round((b - a) / width) + 1) * width + a
 
 
+def _checked_inputs(nets, labels, pressures, widths):
+    """The inputs of :func:`packing_tables` checked once, before any work: ``nets`` a
+    ForceNetwork or a non-empty sequence of them, one label and one pressure (all given
+    or none, each > 0) per packing, and the histogram bin widths ``widths`` ({name:
+    value}) finite numbers > 0. Returns (nets, labels, pressures) as lists."""
+    if isinstance(nets, ForceNetwork):
+        nets = [nets]
+    nets = list(nets)
+    if not nets:
+        raise ValueError("nets: no packing given")
+    bad = next((k for k, n in enumerate(nets) if not isinstance(n, ForceNetwork)), None)
+    if bad is not None:
+        raise TypeError(f"nets[{bad}]: expected a ForceNetwork (e.g. from "
+                        f"gnet.io.read_packing), got {type(nets[bad]).__name__}")
+    npk = len(nets)
+    labels = [str(k) for k in range(npk)] if labels is None else list(labels)
+    if len(labels) != npk:
+        raise ValueError(f"labels: expected {npk} labels, got {len(labels)}")
+    pressures = [None] * npk if pressures is None else list(pressures)
+    if len(pressures) != npk:
+        raise ValueError(f"pressures: expected {npk} values, got {len(pressures)}")
+    known = [p for p in pressures if p is not None]
+    if known and len(known) != npk:
+        raise ValueError("pressures: known for some packings only; give every packing a "
+                         "pressure or none")
+    for p in known:
+        as_positive("pressures", p)
+    for name, width in widths.items():
+        as_positive(name, width)
+    return nets, labels, pressures
+
+
 def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
                    min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5,
                    r_max=20.0,
@@ -256,27 +289,10 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     from gnet.analysis.histograms import histogram
     from gnet.analysis.tables import lattice_fits
 
-    if isinstance(nets, ForceNetwork):
-        nets = [nets]
-    nets = list(nets)
-    if not nets:
-        raise ValueError("nets: no packing given")
-    npk = len(nets)
-    if labels is None:
-        labels = [str(k) for k in range(npk)]
-    if len(labels) != npk:
-        raise ValueError(f"labels: expected {npk} labels, got {len(labels)}")
-    if pressures is None:
-        pressures = [None] * npk
-    pressures = list(pressures)
-    if len(pressures) != npk:
-        raise ValueError(f"pressures: expected {npk} values, got {len(pressures)}")
+    nets, labels, pressures = _checked_inputs(nets, labels, pressures,
+                                              {"bin_width_F": bin_width_F,
+                                               "bin_width_q": bin_width_q})
     known = [p for p in pressures if p is not None]
-    if known and len(known) != npk:
-        raise ValueError("pressures: known for some packings only; give every packing a "
-                         "pressure or none")
-    for p in known:
-        as_positive("pressures", p)
     rules = [_rule_of(lab, n, friction, min_contacts) for lab, n in zip(labels, nets)]
     recs = []
     for lab, n, (mc, why) in zip(labels, nets, rules):
@@ -297,7 +313,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         if summ["rattler_fraction"] > 0.5:
             log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
                         summ["rattlers"], summ["N"], mc, why,
-                        rattler_hint(n, mc, force_tol))
+                        rattler_hint(n, mc, force_tol, command=True))
     by_p = bool(known)
     keys = sorted(set(known)) if by_p else [None]
     parts = []
@@ -327,7 +343,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         rows.append(row)
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
     if mechanics:
-        phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", npk)
+        phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", len(nets))
         _add_mechanics(out, nets, labels, mechanics_nets)
     phases.info("histograms and fits")
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
@@ -386,7 +402,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
             log.warning("N_C fit: %s", exc)
     out["fits"] = pd.concat(fits, ignore_index=True)
     for df in out.values():
-        df.attrs.update(realizations=npk, keep_rattlers=bool(keep_rattlers))
+        df.attrs.update(realizations=len(nets), keep_rattlers=bool(keep_rattlers))
     return out
 
 
@@ -394,8 +410,10 @@ def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
     """:func:`rattler_rule` of packing ``lab``, its errors naming it; logs a warning when
     the packing's friction is unknown and ``friction`` does not say."""
     if friction == "auto" and friction_state(net)[0] == "unknown":
-        log.warning("packing %s: %s; packings.csv records friction = unknown (set it with "
-                    "--friction yes|no, friction='yes'|'no')", lab, FRICTION_UNKNOWN)
+        log.warning("packing %s: %s; packings.csv records friction = unknown; a frictional "
+                    "run: %s; a frictionless one: %s", lab, FRICTION_UNKNOWN,
+                    command_with("--friction", "yes", keyword="friction='yes'"),
+                    command_with("--friction", "no", keyword="friction='no'"))
     try:
         return rattler_rule(net, friction=friction, min_contacts=min_contacts)
     except ValueError as exc:

@@ -10,7 +10,7 @@ import numpy as np
 
 from gnet.io.assemble import lookup, unique_ids
 from gnet.io.lammps.dump import block
-from gnet.io.policies import check_down
+from gnet.io.policies import check_down, check_wall_types
 from gnet.io.text import FileFormatError, integral
 
 ROLES = ("i", "j", "fn", "fx", "fy", "fz", "tx", "ty", "tz", "dx", "dy", "dz", "dist")
@@ -163,7 +163,7 @@ def parse_particles(path, lines: list[str], snap: dict, *, dimension="auto", dow
     check_down(down, dim)
     rname = _column(path, cols, head, "radius", "diameter")
     radius = data[:, cols.index(rname)] * (0.5 if rname == "diameter" else 1.0)
-    wall_types = tuple(int(t) for t in (wall_types or ()))
+    wall_types = check_wall_types(wall_types)
     types = (integral(path, data[:, cols.index("type")], "atom type", plines)
              if "type" in cols else None)
     if wall_types and types is None:

@@ -34,6 +34,7 @@ import logging
 import os
 import re
 import shlex
+import sys
 import tempfile
 from pathlib import Path
 
@@ -365,11 +366,22 @@ def sigint_watch():
     that notes each Ctrl-C and raises KeyboardInterrupt as Python's does. A library that
     catches the KeyboardInterrupt and carries on (matplotlib's first import warns and goes
     on) cannot swallow it: :func:`check_interrupt` raises it again at the next
-    checkpoint, and the command ends with "interrupted" and 130 however the run ends."""
+    checkpoint, and the command ends with "interrupted" and 130 however the run ends. A
+    KeyboardInterrupt raised inside a finalizer (``__del__``), which Python can only print
+    as "Exception ignored in ...", is dropped silently instead: it is noted, and the next
+    checkpoint raises it.
+
+    The handler found is restored on the way out, whatever happened (a Ctrl-C during the
+    restore included). A process started with SIGINT ignored (``SIG_IGN``: a background
+    job of a shell script, ``cmd &``, as POSIX shells start them) keeps ignoring it, as
+    Python itself does, for the whole run; so does a process whose SIGINT handler is not
+    Python's (a C library's): the block then changes nothing."""
     import signal
     import threading
 
-    if threading.current_thread() is not threading.main_thread():
+    found = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or found in (
+            signal.SIG_IGN, None):
         yield
         return
 
@@ -377,17 +389,38 @@ def sigint_watch():
         note_sigint()
         raise KeyboardInterrupt
 
+    def unraisable(info):
+        if not (isinstance(info.exc_value, KeyboardInterrupt) and _sigints):
+            previous(info)
+
+    previous = sys.unraisablehook
     _sigints.clear()
-    _watching.append(True)
-    old = signal.signal(signal.SIGINT, handler)
     try:
+        _watching.append(True)
+        signal.signal(signal.SIGINT, handler)  # a Ctrl-C pending here goes to `found`
+        sys.unraisablehook = unraisable
         yield
     finally:
-        _watching.pop()
-        if old is not None:
-            signal.signal(signal.SIGINT, old)
+        _restore_sigint(found)
+        sys.unraisablehook = previous
+        if _watching:
+            _watching.pop()
         if not _watching:
             _sigints.clear()
+
+
+def _restore_sigint(handler) -> None:
+    """Set ``handler`` for SIGINT even if a Ctrl-C arrives meanwhile: ``signal.signal``
+    first runs the current handler for a pending signal, which raises (it is noted, and
+    the command is ending anyway)."""
+    import signal
+
+    while True:
+        try:
+            signal.signal(signal.SIGINT, handler)
+            return
+        except KeyboardInterrupt:
+            continue
 
 
 def note_sigint() -> None:

@@ -282,9 +282,10 @@ def _no_sigint_in_children():
     every started process is known to the pool, which then stops them all."""
     import threading
 
+    found = signal.getsignal(signal.SIGINT)
     if threading.current_thread() is not threading.main_thread() or not hasattr(
-            signal, "pthread_sigmask"):
-        yield
+            signal, "pthread_sigmask") or found is signal.SIG_IGN:
+        yield  # started with SIGINT ignored: it stays ignored, and the children inherit it
         return
     caught = []
 
@@ -292,14 +293,15 @@ def _no_sigint_in_children():
         caught.append(True)
         note_sigint()
 
-    old_handler = signal.signal(signal.SIGINT, hold)
+    if found is not None:  # not Python's handler (a C library's): left in place
+        signal.signal(signal.SIGINT, hold)  # a Ctrl-C pending here goes to `found`
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
-        if old_handler is not None:
-            signal.signal(signal.SIGINT, old_handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)  # a held Ctrl-C: `hold`
+        if found is not None:
+            signal.signal(signal.SIGINT, found)  # `hold` never raises: always restored
     if caught:
         raise KeyboardInterrupt
 

@@ -33,6 +33,7 @@ computed from the original.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import logging
 import numbers
@@ -246,8 +247,13 @@ def write_record(path, value, key: dict) -> Path:
     manifest = {"format": FORMAT, "version": VERSION, "gnet": __version__, "key": key,
                 "structure": structure, "sha256": _checksum(structure, key, enc.arrays)}
     blob = np.frombuffer(json.dumps(manifest, sort_keys=True).encode(), dtype=np.uint8)
+    # built in memory, then written: a Ctrl-C that lands while np.savez opens or closes its
+    # zip file leaves the zip to its finalizer, which wrote to our file, closed by then
+    # ("Exception ignored in ZipFile.__del__ ... seek of closed file" after gnet's line)
+    buffer = io.BytesIO()
+    np.savez(buffer, **enc.arrays, **{MANIFEST: blob})
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **enc.arrays, **{MANIFEST: blob})
+        fh.write(buffer.getbuffer())
     return Path(path)
 
 

@@ -513,8 +513,8 @@ def test_a_command_started_with_ctrl_c_ignored_ignores_it_throughout(tmp_path, m
     # a real command started so, sent the Ctrl-C while it loads and once numpy is loaded
     ignore = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
               "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])")
-    out = tmp_path / "el"
     for module in ("argparse", "numpy"):
+        out = tmp_path / module
         proc = subprocess.Popen(
             [sys.executable, "-c", ignore, "-X", "importtime", "-m", "gnet", "elastic", "--lx",
              "8", "--ly", "30", "--realizations", "2", "--dist", "uniform-k", "--no-figures",

@@ -65,8 +65,10 @@ def atomic_path(path):
         raise ValueError(f"{str(path)!r} is a folder; give a file path to write to")
     check_inside(path.parent)
     ensure_out_dir(path.parent)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp = None
     try:  # from here on an interruption (Ctrl-C) removes the temporary file
+        with _sigint_held():  # the file made and its name known are one step for a Ctrl-C
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
         yield Path(tmp)
@@ -75,13 +77,30 @@ def atomic_path(path):
             os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
     except BaseException as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        with _sigint_held(), contextlib.suppress(FileNotFoundError, TypeError):
+            os.unlink(tmp)  # a second Ctrl-C lands after it (TypeError: no file made yet)
         if _names_no_output(exc, tmp):  # a failed write (ENOSPC, EIO, EDQUOT)
             raise OSError(exc.errno, f"{exc.strerror or exc}: could not write {str(path)!r} "
                           "(nothing was replaced); free space on that disk or choose another "
                           "output folder") from exc
         raise
+
+
+@contextlib.contextmanager
+def _sigint_held():
+    """Hold SIGINT back in this thread for the block: a Ctrl-C meanwhile raises its
+    KeyboardInterrupt just after the block, not inside it (a no-op where the platform
+    has no ``pthread_sigmask``)."""
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _names_no_output(exc: BaseException, tmp: str) -> bool:

@@ -257,11 +257,17 @@ if __name__ == "__main__":
 """
 
 
-def _wait_for(predicate, proc, seconds=60):
+def _wait_for(predicate, proc, seconds=300):
+    """Wait for ``predicate`` while ``proc`` runs (long enough for a loaded machine); a
+    process that never gets there is killed, not waited for to its end."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline and proc.poll() is None and not predicate():
         time.sleep(0.02)
-    assert predicate(), proc.communicate()
+    if not predicate():
+        if proc.poll() is None:
+            proc.kill()
+        pytest.fail(f"not reached in {seconds} s (exit code {proc.wait()}): "
+                    f"{proc.communicate()}")
 
 
 def test_second_writer_is_refused_while_the_first_finishes(tmp_path):
@@ -609,3 +615,28 @@ def test_sigkill_of_md_ensemble_with_two_workers_leaves_no_writer(tmp_path, proc
     assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
     late = [p for p in out.rglob("*") if p.is_file() and p.stat().st_mtime > killed + 0.1]
     assert late == []
+
+
+def test_ctrl_c_as_a_write_begins_leaves_no_temporary_file(tmp_path, monkeypatch):
+    """A Ctrl-C that arrives while the temporary file of an atomic write is being made
+    (a real SIGINT, sent from inside ``mkstemp``) is raised once its name is known, so
+    the file is removed; before the change it landed before the removal was armed and
+    left ``.NAME.xxxxxxxx.tmp`` behind (seen after a Ctrl-C with ``--workers 2``)."""
+    import tempfile
+
+    from gnet._files import write_text
+
+    real = tempfile.mkstemp
+
+    def interrupted_mkstemp(*args, **kwargs):
+        made = real(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)
+        return made
+
+    monkeypatch.setattr(tempfile, "mkstemp", interrupted_mkstemp)
+    with pytest.raises(KeyboardInterrupt):
+        write_text(tmp_path / "a.txt", "x")
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(tempfile, "mkstemp", real)
+    write_text(tmp_path / "a.txt", "x")  # and writes go on as before
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]

@@ -351,8 +351,11 @@ def _run_processes(task, children, todo, workers, finish) -> None:
 def _stop(pool, *, now: bool) -> None:
     """Cancel what has not started; on an interruption, end the running workers now
     (not after their realization) and wait for them, so none outlives the folder lock."""
-    pool.shutdown(wait=False, cancel_futures=True)
+    # the processes first: shutdown() drops the pool's own list of them (pool._processes =
+    # None), after which none was terminated and the run hung at exit, its line printed,
+    # waiting for its workers (seen with --workers 2 under load)
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
     if now:
         for proc in procs:
             with contextlib.suppress(Exception):

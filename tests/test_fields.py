@@ -211,7 +211,11 @@ def _mercury_pairs(kernel: str, w: float) -> dict:
     """gnet's fields of spheres_3d beside MercuryCG's ``.stat`` at its grid points, in
     MercuryDPM's frame (z up): {column group: (gnet, MercuryCG)} arrays (points, k)."""
     net = read_packing(SPHERES, periodic_x=True, periodic_y=True)
+    # the reader's velocities (the default velocity="file") are the .data columns, z negated
     velocity = np.loadtxt(SPHERES, skiprows=1)[:, 3:6] * [1, 1, -1]
+    disc = np.isfinite(net.radius)
+    assert net.meta["velocity_from"] == "vx vy vz"
+    np.testing.assert_array_equal(net.meta["velocity"][disc], velocity[net.id[disc]])
     wall = ~np.isfinite(net.radius)
     particle = np.where(wall[net.i], net.j, net.i)
     at_wall = wall[net.i] | wall[net.j]
@@ -220,8 +224,7 @@ def _mercury_pairs(kernel: str, w: float) -> dict:
     points[at_wall] = net.pos[particle[at_wall]]
     points[at_wall, 2] += net.radius[particle[at_wall]] - 0.5 * net.overlap[at_wall]
     f = fields.coarse_grain(net, w=w, grid=[0.25, 0.25, 1.0], kernel=kernel,
-                            domain=[[0, 6], [0, 6], [-7.5, 0.5]], velocity=velocity,
-                            contact_points=points)
+                            domain=[[0, 6], [0, 6], [-7.5, 0.5]], contact_points=points)
     short = {"gaussian": "gauss", "lucy": "lucy"}[kernel]
     stat = np.loadtxt(MERCURY_CG / f"spheres_3d_{short}.stat.gz", skiprows=2)
     index = [np.rint((sign * stat[:, 1 + k] - f.grid.coords[k][0]) / f.grid.spacing[k])

@@ -836,3 +836,25 @@ def with_wall_points(net, walls: WallPoints, *, path, down: str):
         overlap=None if net.overlap is None else np.concatenate(
             [net.overlap, np.maximum(np.asarray(walls.radius, float) - gap, 0.0)]),
         ft=None if net.ft is None else np.concatenate([net.ft, ft]))
+
+
+def with_velocities(net, ids, velocity, *, ax: int, down: str, names: str):
+    """``net`` with the file's particle velocities in ``meta["velocity"]``: (N_nodes, d)
+    in gnet's frame (the axis component ``ax`` negated when ``down`` starts with "-"),
+    matched by file id (``ids``, one per row of ``velocity``, the file's frame and units);
+    0 for nodes without a file particle (the flat wall nodes). ``meta["velocity_from"]``
+    is ``names``, the file's columns. :func:`gnet.analysis.fields.coarse_grain` takes
+    them for the velocity and kinetic-stress fields. A network without ids is returned
+    as it is."""
+    if net.id is None:
+        return net
+    v = np.array(velocity, dtype=float)
+    v[:, ax] *= 1.0 if down[0] == "+" else -1.0
+    ids = np.asarray(ids, dtype=np.int64)
+    order = np.argsort(ids, kind="stable")
+    k = np.clip(np.searchsorted(ids[order], net.id), 0, max(ids.size - 1, 0))
+    found = ids[order][k] == net.id if ids.size else np.zeros(net.n_nodes, bool)
+    full = np.zeros((net.n_nodes, v.shape[1]))
+    full[found] = v[order[k[found]]]
+    return net.replace(meta={**net.meta, "velocity": full, "velocity_from": names})
+

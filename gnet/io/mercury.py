@@ -85,6 +85,7 @@ from gnet.io.assemble import (
     WallPoints,
     assemble,
     flat_wall_force,
+    with_velocities,
     with_wall_points,
 )
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
@@ -368,7 +369,8 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
         ``time``, ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
         ``fixed_as_wall``, ``dimension``, ``box_bounds`` (the domain of the frame header,
         (min, max) per direction of the file: the volume of the mean stress when no
-        direction is periodic).
+        direction is periodic), and ``velocity``, ``velocity_from`` (the ``.data``
+        velocities in gnet's frame, :func:`gnet.io.assemble.with_velocities`).
     """
     check_down_option(down)
     policy = ReadPolicy(gap_tolerance, negative_forces)
@@ -416,7 +418,8 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
         net = net.replace(kind=kind)
     if walls == "particles" and side.any():
         net = _side_wall_points(net, p, rows, side)
-    return net
+    return with_velocities(net, np.arange(p.n), p.moving[:, :p.dim], ax=p.ax, down=p.down,
+                           names=" ".join(f"v{x}" for x in "xyz"[:p.dim]))
 
 
 def _side_wall_points(net: ForceNetwork, p, rows, side) -> ForceNetwork:

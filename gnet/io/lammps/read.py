@@ -5,9 +5,8 @@ lines that write what they read (:data:`RECIPE`)."""
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
-from gnet.io.assemble import Geometry, ParticleTable, assemble
+from gnet.io.assemble import Geometry, ParticleTable, assemble, with_velocities
 from gnet.io.lammps.dump import pick_snapshot, snapshots
 from gnet.io.lammps.parse import check_radii, parse_contacts, parse_particles
 from gnet.io.lammps.walls import (
@@ -157,7 +156,7 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
             "wall_types": list(p.wall_types), "dimension": p.dim, "walls": walls,
             "box_bounds": [[float(v) for v in b] for b in p.bounds[:p.dim]]}
     if walls == "particles":
-        return with_velocities(particles_view(p, c, specs, policy, meta), p)
+        return with_dump_velocities(particles_view(p, c, specs, policy, meta), p)
     table, top, n_particle_walls = particle_wall_contacts(p, c, meta)
     fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
     if specs:
@@ -173,24 +172,16 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
                               lines=p.lines[disc])
     boxes = {f"box_{x}": tuple(p.bounds[k]) if p.periodic[k] else None
              for k, x in enumerate("xyz"[:p.dim])}
-    return with_velocities(assemble(particles, table, Geometry(down=p.down, wall_y=wall_y,
+    return with_dump_velocities(assemble(particles, table, Geometry(down=p.down, wall_y=wall_y,
                                                                **boxes),
                                     policy=policy, duplicates="error", meta=meta), p)
 
 
-def with_velocities(net: ForceNetwork, p) -> ForceNetwork:
-    """``net`` with the dump's velocities, when it has ``vx vy`` (``vz`` in 3D), in
-    ``meta["velocity"]``: (N_nodes, d), gnet's frame (the axis component negated with
-    down "-"), 0 for the wall nodes and wall points (a wall particle keeps its own);
-    ``meta["velocity_from"]`` names the columns. :func:`gnet.analysis.fields.coarse_grain`
-    takes them for the velocity and kinetic-stress fields."""
+def with_dump_velocities(net: ForceNetwork, p) -> ForceNetwork:
+    """``net`` with the dump's velocities, when it has ``vx vy`` (``vz`` in 3D):
+    :func:`gnet.io.assemble.with_velocities` (a wall particle keeps its own)."""
     names = [f"v{x}" for x in "xyz"[:p.dim]]
-    if not all(n in p.columns for n in names) or net.id is None:
+    if not all(n in p.columns for n in names):
         return net
-    v = p.data[:, [p.columns.index(n) for n in names]].copy()
-    v[:, p.ax] *= 1.0 if p.down[0] == "+" else -1.0
-    row = pd.Series(np.arange(p.ids.size), index=p.ids).reindex(net.id).to_numpy()
-    found = ~np.isnan(row.astype(float))
-    full = np.zeros((net.n_nodes, p.dim))
-    full[found] = v[row[found].astype(np.int64)]
-    return net.replace(meta={**net.meta, "velocity": full, "velocity_from": " ".join(names)})
+    v = p.data[:, [p.columns.index(n) for n in names]]
+    return with_velocities(net, p.ids, v, ax=p.ax, down=p.down, names=" ".join(names))

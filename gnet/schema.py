@@ -238,8 +238,10 @@ COLUMNS: dict[str, Column] = _by_name([
     # gnet paper: per-realization counts and moments for the claims' noise estimates
     _c("bin", "int", "1", "index of the histogram bin (the bins of the claims' L1 tests)"),
     _c("outside", "int", "1", "samples of the realization outside every bin"),
-    _c("table", "str", "-", "results (counted in the headline) or inputs (used, reduced in "
-       "this preset, fixed by calibration: never a verdict)"),
+    _c("table", "str", "-", "result (what the paper claims and could have come out otherwise: "
+       "counted in the headline), check (identities and theorems gnet's models must satisfy, "
+       "with their tolerances) or input (used, reduced in this preset, fixed by calibration: "
+       "never a verdict)"),
     # --mechanics (gnet.analysis.mechanics; compressive positive; with tangential forces
     # the symmetric part of the tensor, and its antisymmetric part's size s_skew)
     _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
@@ -361,10 +363,11 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("gnet", "str", "-", "gnet's value as shown in report.md"),
     _c("gnet_value", "float", "as claim", "gnet's value"),
     _c("gnet_err", "float", "as claim", "its standard error"),
-    _c("verdict", "str", "-", "results: agrees, inconclusive, disagrees or not comparable; "
-       "inputs: used, reduced in this preset or fixed by calibration"),
+    _c("verdict", "str", "-", "results and checks: agrees, inconclusive, disagrees or not "
+       "comparable; inputs: used, reduced in this preset or fixed by calibration"),
     _c("how", "str", "-", "how gnet measures it"),
-    _c("notes", "str", "-", "what was checked, where gnet disagrees"),
+    _c("notes", "str", "-", "the declared recipe and its rule, the other recipes with their "
+       "verdicts, what was checked, where gnet disagrees"),
     _c("gnet_set1", "str", "-", "gnet's value on the second seed set of the lattice parts "
        "(`--full`: its tables are `tables/seedset1_<name>.csv`, with the columns of "
        "`tables/<name>.csv`)"),
@@ -774,8 +777,9 @@ _COMPARE = [
            "id where statement paper paper_value kind table gnet gnet_value gnet_err verdict "
            "how notes", "gnet_set1 verdict_set1",
            kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
-                          "match), check (an inequality or trend), input, setup or external "
-                          "(what gnet was given or does not compute)"}),
+                          "match), check (an inequality or trend), identity (a theorem gnet "
+                          "must satisfy: the checks table), input, setup or external (what "
+                          "gnet was given or does not compute)"}),
 ]
 TABLES.update({t.key: t for t in
                [_paper_table(part, name) for part in PAPER_TABLES

@@ -2,6 +2,8 @@
 registry, the peak test that a flat P~(q) fails, and the q-model solved as an elastic
 network (II.2)."""
 
+import dataclasses
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -130,3 +132,185 @@ def test_seed_sets_read_their_own_lattice_tables():
     d = claims.Data(t, TINY, seed_set=1)
     assert d.table("elastic_summary")["a"].iloc[0] == 1
     assert d.table("md_linear_packings")["a"].iloc[0] == 2  # MD: set 0 only
+
+
+# ---------------------------------------------------------------------- recipes
+#: The one declared recipe of every computed row (gnet.claims.recipes.RECIPES), written
+#: out: changing a row's recipe means changing the declared table and this list.
+DECLARED = {
+    'II.1': ('every-distribution', 'mean dS_N over the elastic networks of each distribution'),
+    'II.2': ('identity', 'dS_N of the uniform-q q-model solved as a spring network'),
+    'IV.1': ('identity', 'L1 of the q-model P(F) to the exact law Beta(2, 2Lx-2)'),
+    'IV.1inf': ('distance', 'L1 of the q-model P(F) to 4F e^{-2F}'),
+    'IV.1var': ('identity', 'var F of the q-model against (Lx-1)/(2Lx+1)'),
+    'IV.2': ('identity', 'C_0(1) of the uniform-q q-model against -1/(Lx-1)'),
+    'IV.3': ('identity', 'C_0(1) of the gaussian-q q-model against -1/(Lx-1)'),
+    'IV.4': ('identity', 'largest var F of the elastic networks against the bound 1/2'),
+    'IV.5uA': ('fit-space', 'log-space gamma fit'),
+    'IV.5uB': ('fit-space', 'log-space gamma fit'),
+    'IV.5gA': ('fit-space', 'log-space gamma fit'),
+    'IV.5gB': ('fit-space', 'log-space gamma fit'),
+    'IV.6u': ('fit-space', 'log-space gaussian fit'),
+    'IV.6g': ('fit-space', 'log-space gaussian fit'),
+    'IV.7': ('resolved', 'chi^2/dof of the gaussian minus that of the gamma fit, bootstrap'),
+    'IV.8': ('resolved', 'var F uniform minus gaussian, k and k^-1'),
+    'IV.9': ('text', "mean C_0(1) over distributions ('of magnitude ~0.30')"),
+    'IV.10': ('text',
+              "largest |C_0(j)|, 8 <= j <= Lx/2 ('decays within j <= 8'), "
+              "against the sum-rule offset 1/(Lx-1)"),
+    'IV.11': ('resolved', 'spread of C_0(1) over distributions'),
+    'IV.12': ('resolved', 'peak position and contrast of P~(q)'),
+    'IV.13gaussian-k': ('text', "plain sd of q ('standard deviation sigma_q')"),
+    'IV.13gaussian-kinv': ('text', "plain sd of q ('standard deviation sigma_q')"),
+    'IV.13uniform-k': ('text', "plain sd of q ('standard deviation sigma_q')"),
+    'IV.13uniform-kinv': ('text', "plain sd of q ('standard deviation sigma_q')"),
+    'IV.14': ('resolved', 'C~_0(1) of every distribution against 0'),
+    'IV.16': ('distance', 'L1 of P~(q), uniform-k elastic vs gaussian-q q-model'),
+    'IV.17': ('distance', 'L1 of P(F), uniform-k elastic vs gaussian-q q-model, resolved'),
+    'IV.18': ('resolved', 'C_0(1) edge minus bulk'),
+    'IV.19': ('resolved', 'C_0(1) Lx = 128 minus Lx = 16'),
+    'IV.20': ('text', "largest tensile link fraction ('< 1 %')"),
+    'IV.21': ('text', "count of nodes with F < 0 ('no node')"),
+    'IV.22': ('text', "largest |f - f_qmodel| at the last iteration ('within 1e-4')"),
+    'IV.23': ('resolved', 'band C_0(1) against -1/(Lx-1): rows 200-300 vs the edges'),
+    'IV.24': ('resolved', 'band C_0(1) against -1/(Lx-1), rows 200-300'),
+    'IV.25': ('distance', 'L1 of P(F), n = 0 vs uniform-k elastic'),
+    'IV.26': ('resolved', 'signs of C~_0(1) and C~_2(0) at n = 0'),
+    'IV.27': ('first-n', 'first n with P(F < 0.5) at the exact q-model law'),
+    'IV.28': ('first-n', 'first n with P~(q) at the uniform density'),
+    'IV.29': ('first-n', 'first n with C~_0(1) and C~_2(0) within 2 sigma of 0'),
+    'IV.30': ('resolved', 'C_0(1) last n below 0 and below |C_0(1)(0)|/2'),
+    'IV.31': ('resolved', 'C_2(0) last n minus n = 0'),
+    'IV.32': ('fit-space', 'unweighted fit of ln mean dS_N on ln n, n = 1..100'),
+    'III.14': ('text', 'mean dR at 100 Pi0'),
+    'III.15': ('text', 'mean dR at 0.01 Pi0'),
+    'III.18': ('resolved', 'N_C and var F, highest minus lowest Pi'),
+    'IV.33': ('resolved', 'var F lowest minus highest Pi'),
+    'IV.34': ('resolved', 'L1 of P(F) to 4F e^{-2F}: highest Pi minus Pi0'),
+    'IV.36': ('resolved', 'C_0(1) of every Pi against 0'),
+    'IV.37': ('resolved', 'staged vs direct compression (not run)'),
+    'IV.38': ('resolved', 'IQR width of q, lowest minus highest Pi'),
+    'IV.39': ('resolved', 'P~(q < 0.05), lowest minus highest Pi'),
+    'IV.40': ('text', 'N0/N of the fit N_C = N0 + a Pi^b between the isostatic 1.5 and 2'),
+    'IV.41': ('identity', 'Z at the lowest Pi against 4, rattlers present'),
+    'IV.42': ('resolved', 'var F Hertz minus linear, Pi < 35 Pi0'),
+    'IV.43': ('resolved', 'var F Hertz minus linear, Pi >= 35 Pi0'),
+    'V.1-100': ('resolved', 'L1(n_paper) minus L1(best n)'),
+    'V.1-10': ('resolved', 'L1(n_paper) minus L1(best n)'),
+    'V.1-1': ('resolved', 'L1(n_paper) minus L1(best n)'),
+    'V.2': ('text', 'c of Pi_eq = c/n, in log space with its asymmetric interval'),
+    'V.3': ('text', 'dS_MD(10 Pi0)/dS_N(10)'),
+    'V.4': ('resolved', '|ln(s dS_N / dS_MD)| at every MD pressure in range'),
+    'V.5': ('resolved', 'MD C_0(1) at the lowest Pi below 0; network |C_0(1)| falls'),
+    'V.6': ('resolved', 'network C_2(0) at the last n minus the largest MD |C_2(0)|'),
+    'V.7': ('resolved', 'sign test of C~_2(0) over the MD pressures'),
+    'V.8': ('resolved', 'C~_2(0) at n = 0 below 0, within 2 sigma of 0 at the last n'),
+}
+
+
+def test_every_computed_row_has_one_declared_recipe():
+    from gnet.claims import recipes
+
+    assert recipes.RECIPES == DECLARED
+    computed = [c.id for c in claims.CLAIMS if c.kind in ("value", "check", "identity")]
+    assert sorted(computed) == sorted(recipes.RECIPES)
+    assert {rule for rule, _ in recipes.RECIPES.values()} <= set(recipes.RULES)
+    for cid, alts in recipes.ALTERNATIVES.items():  # the declared one first, once
+        assert alts[0] == recipes.declared(cid) and alts.count(alts[0]) == 1, cid
+    table = claims.evaluate({}, TINY)
+    for cid in computed:
+        assert recipes.rule_text(cid) in table.loc[table["id"] == cid, "notes"].iloc[0], cid
+
+
+def test_three_tables_and_the_headline_counts_results_only():
+    table = claims.evaluate({}, TINY)
+    kinds = table.groupby("table")["kind"].agg(set).to_dict()
+    assert kinds == {"result": {"value", "check", "external"}, "check": {"identity"},
+                     "input": {"input", "setup", "calibrated"}}
+    assert set(table.loc[table["table"] == "check", "id"]) == {
+        "II.2", "IV.1", "IV.1var", "IV.2", "IV.3", "IV.4", "IV.41"}
+    counts = paper.verdict_counts(table)
+    assert sum(counts["results"].values()) == (table["table"] == "result").sum()
+    assert sum(counts["checks"].values()) == (table["table"] == "check").sum()
+    assert "checks of gnet's models" in paper.counts_text(counts)
+
+
+# ---------------------------------------------------------------------- every row a sigma
+def test_sign_test_maps_p_values_onto_three_verdicts():
+    from gnet.claims.core import sign_p, sign_test
+
+    assert sign_p(14, 14) == pytest.approx(0.5 ** 14)
+    assert sign_test(17, 17) == "agrees"  # p = 7.6e-6, z = 4.3
+    assert sign_test(14, 14) == "inconclusive"  # p = 6.1e-5, z = 3.8
+    assert sign_test(10, 14) == "disagrees"  # p = 0.09
+    assert sign_test(0, 14) == "disagrees"
+    with pytest.raises(core.NotComparable):
+        sign_test(0, 0)
+
+
+def test_too_few_samples_are_not_enough():
+    from gnet.claims.core import MIN_SAMPLES, enough
+
+    enough(MIN_SAMPLES, "packings")
+    with pytest.raises(core.NotComparable, match="not enough hertz packings: 2"):
+        enough(2, "hertz packings")
+
+
+def _row(cid):
+    return next(c for c in claims.CLAIMS if c.id == cid)
+
+
+def _verdict(cid, tables, preset=TINY):
+    c = _row(cid)
+    d = claims.Data(tables, preset)
+    return claims.verdict(c, c.measure(d), c.value)[0]
+
+
+def _cc(system, quantity, k, j, C, C_err):
+    n = len(C)
+    return pd.DataFrame({"system": system, "n": np.arange(n), "Pi": np.logspace(-2, 2, n),
+                         "quantity": quantity, "k": k, "j": j, "C": C, "C_err": C_err})
+
+
+@pytest.mark.parametrize(("signs", "expected"), [(17, "agrees"), (10, "disagrees")])
+def test_v7_is_a_sign_test_that_can_fail(signs, expected):
+    C = np.where(np.arange(17) < signs, -0.05, 0.05)
+    t = {"compare_correlations": _cc("MD", "q", 2, 0, C, np.nan)}
+    assert _verdict("V.7", t) == expected
+
+
+@pytest.mark.parametrize(("n_paper_distance", "expected"),
+                         [(0.11, "agrees"), (0.15, "inconclusive"), (0.30, "disagrees")])
+def test_v1_uses_the_two_and_four_sigma_rule(n_paper_distance, expected):
+    best = pd.DataFrame({"Pi": [1.0], "metric": "L1", "n": 15, "distance": 0.1,
+                         "error": 0.01, "n_low": 10, "n_high": 20})
+    dist = pd.DataFrame({"Pi": 1.0, "metric": "L1", "n": [15, 100],
+                         "distance": [0.1, n_paper_distance], "error": 0.01})
+    t = {"compare_best": best, "compare_distances": dist}
+    assert _verdict("V.1-1", t) == expected  # sigma = 0.014: 2 sigma 0.028, 4 sigma 0.057
+
+
+@pytest.mark.parametrize(("c", "low", "high", "expected"),
+                         [(52.0, 34.0, 80.0, "agrees"), (52.0, 45.0, 60.0, "disagrees")])
+def test_v2_reads_its_asymmetric_interval(c, low, high, expected):
+    m = pd.DataFrame({"model": "c/n", "parameter": ["c"], "value": [c], "error": [c * 0.4],
+                      "low": [low], "high": [high], "pairs": [5]})
+    assert _verdict("V.2", {"compare_mapping": m}) == expected
+
+
+@pytest.mark.parametrize(("c8", "expected"), [(-0.06, "agrees"), (-0.3, "disagrees")])
+def test_iv10_tolerance_is_the_sum_rule_offset(c8, expected):
+    """IV.10 at Lx = 16: |C_0(8)| within 1/(Lx - 1) = 0.067 (+ 2 sigma) agrees."""
+    pre = dataclasses.replace(TINY, elastic=((16, 3),))
+    c = pd.DataFrame({"lx": 16, "dist": "uniform-k", "group": "bulk", "k": 0, "j": [8],
+                      "C": [c8], "C_err": [0.005]})
+    assert _verdict("IV.10", {"elastic_correlation_F": c}, pre) == expected
+
+
+def test_iv42_says_not_enough_packings():
+    p = pd.DataFrame({"Pi": [1.0, 1.0], "packing": [0, 1]})
+    t = {"md_linear_packings": pd.concat([p] * 3, ignore_index=True),
+         "md_hertz_packings": p}
+    c = _row("IV.42")
+    with pytest.raises(core.NotComparable, match="not enough hertz packings per pressure: 2"):
+        c.measure(claims.Data(t, TINY))

@@ -62,7 +62,9 @@ def test_claims_table_complete(tiny):
     assert c["verdict"].notna().all() and c["paper"].notna().all() and c["notes"].notna().all()
     report = (tiny / "report.md").read_text()
     rows = [line for line in report.splitlines() if line.startswith("| ") and "---" not in line]
-    assert len(rows) == len(c) + 2  # two headers (results, inputs) + one row per claim
+    assert len(rows) == len(c) + 3  # three headers (results, checks, inputs) + a row per claim
+    assert "## Checks (identities" in report
+    assert set(c.loc[c["table"] == "check", "kind"]) == {"identity"}
     # the headline counts the results only
     n = sum(paper.verdict_counts(c)["results"].values())
     assert f"Verdicts: {n} results:" in report and n == len(res)

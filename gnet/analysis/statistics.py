@@ -176,17 +176,15 @@ def l1_test(a: np.ndarray, edges: np.ndarray, b: np.ndarray | None = None, *,
             "excess": dist - float(null.mean())}
 
 
-def bootstrap_fit(c: np.ndarray, edges: np.ndarray, fit, parameter: str, *, group: str,
-                  quantity: str, **kwargs) -> tuple[float, float]:
-    """Value of ``parameter`` fitted to the pooled histogram of ``c`` and its standard
-    error: the spread over :data:`RESAMPLES` bootstrap resamples of the realizations,
-    as the IQR-based standard deviation (IQR/1.349), which a few resamples whose fit runs
-    away cannot dominate (resamples whose fit fails are skipped; NaN if fewer than half
-    succeed)."""
+def bootstrap_value(c: np.ndarray, edges: np.ndarray, fn, *, group: str,
+                    quantity: str) -> tuple[float, float]:
+    """``fn`` (a histogram DataFrame -> float) of the pooled histogram of ``c`` and its
+    standard error: the spread over :data:`RESAMPLES` bootstrap resamples of the
+    realizations, as the IQR-based standard deviation (IQR/1.349), which a few resamples
+    whose fit runs away cannot dominate (resamples where ``fn`` raises ValueError or gives
+    NaN are skipped; the error is NaN if fewer than half succeed)."""
     def one(cc):
-        f = fit(frame(cc, edges, group=group, quantity=quantity), **kwargs)
-        v = f.loc[f["parameter"] == parameter, "value"]
-        return float(v.iloc[0]) if not v.empty else math.nan
+        return fn(frame(cc, edges, group=group, quantity=quantity))
 
     value = one(c)
     rng = np.random.default_rng(BOOTSTRAP_SEED)
@@ -202,6 +200,19 @@ def bootstrap_fit(c: np.ndarray, edges: np.ndarray, fit, parameter: str, *, grou
         return value, math.nan
     q25, q75 = np.percentile(vals, [25, 75])
     return value, float((q75 - q25) / 1.349)
+
+
+def bootstrap_fit(c: np.ndarray, edges: np.ndarray, fit, parameter: str, *, group: str,
+                  quantity: str, **kwargs) -> tuple[float, float]:
+    """Value of ``parameter`` fitted to the pooled histogram of ``c`` and its standard
+    error (:func:`bootstrap_value`): the error of a fit is the scatter over realizations,
+    not the fit's covariance."""
+    def one(h):
+        f = fit(h, **kwargs)
+        v = f.loc[f["parameter"] == parameter, "value"]
+        return float(v.iloc[0]) if not v.empty else math.nan
+
+    return bootstrap_value(c, edges, one, group=group, quantity=quantity)
 
 
 def peak_test(h: pd.DataFrame, *, at: float = 0.5, within: float = 0.05, window: int = 5,

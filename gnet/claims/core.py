@@ -19,6 +19,11 @@ Results (the headline count covers these only):
   ("≠ 0", "peaked") must be shown: it agrees beyond 4σ, disagrees within 2σ of the null.
 * ``external``: a statement about experiments or other work: not comparable.
 
+Checks (their own table, not counted): ``identity``, an identity or theorem gnet's models
+must satisfy whatever the paper says (the q-model solved as a network has zero strain
+deviation, the exact finite-width law, bounds no ensemble noise reaches), judged by the
+same rule with its tolerance.
+
 Inputs and set-up (their own table, never "agrees"):
 
 * ``input``: a parameter of the paper gnet uses: "used" when gnet's default (or what
@@ -26,6 +31,10 @@ Inputs and set-up (their own table, never "agrees"):
 * ``setup``: a size or count of the paper's runs: "used" or "reduced in this preset".
 * ``calibrated``: a quantity that a calibration makes equal to the paper's (δR at Π₀):
   "fixed by calibration", with gnet's value shown.
+
+Every computed row has one declared recipe (:mod:`gnet.claims.recipes`), the paper's
+words or a written rule; a sign test (:func:`sign_test`) gives yes/no statements without
+errors their verdict, and :func:`enough` refuses a standard error of too few samples.
 
 A measure that cannot be made with the preset's data (a part not run, too few
 pressures, a size not used) gives "not comparable" with the reason.
@@ -42,24 +51,39 @@ import numpy as np
 import pandas as pd
 
 from gnet.analysis.statistics import dense
+from gnet.claims.recipes import RECIPES, rule_text
 
-RULE = ("Verdict rule (results): with d = |gnet - paper|, sigma the standard error over "
-        "realizations (or a bootstrap over realizations; 0 if none) and tol the row's stated "
-        "tolerance (by default half a unit of the paper's last printed digit): agrees when "
-        "d <= 2 sigma + tol, disagrees when d > 4 sigma + tol, inconclusive in between. A "
-        "'check' applies the same rule to the amount by which its stated inequality is "
-        "violated; a claimed effect (non-zero, peaked, different) must be resolved: it "
-        "agrees beyond 4 sigma and disagrees within 2 sigma of its absence. Distributions "
-        "are compared by an L1 distance whose noise level is the distance that "
-        "bootstrap resamples of the realizations give. 'not comparable': not computed in "
-        "this preset, or a statement about experiments. Inputs and set-up rows are listed "
-        "separately ('used', 'reduced in this preset', 'fixed by calibration') and are not "
-        "counted.")
+RULE = ("Verdict rule (results and checks): with d = |gnet - paper|, sigma the standard error "
+        "over realizations (or a bootstrap over realizations; 0 if none) and tol the row's "
+        "stated tolerance (by default half a unit of the paper's last printed digit; any other "
+        "tolerance is a physical bound derived in the row's notes): agrees when d <= 2 sigma + "
+        "tol, disagrees when d > 4 sigma + tol, inconclusive in between. A 'check' applies the "
+        "same rule to the amount by which its stated inequality is violated; a claimed effect "
+        "(non-zero, peaked, different, a trend) must be resolved: it agrees beyond 4 sigma "
+        "and disagrees within 2 sigma of its absence. A statement about m values without "
+        "errors is a sign test: its one-sided binomial p-value as a normal deviate z, read as "
+        "a resolved effect. Distributions are compared by an L1 distance whose noise level is "
+        "the distance that bootstrap resamples of the realizations give. A standard error of "
+        "fewer than 4 samples is 'not enough' (not comparable). 'not comparable': not "
+        "computed in this preset, or a statement about experiments. The headline counts the "
+        "results only; the checks (identities and theorems gnet's models must satisfy) and the "
+        "inputs and set-up ('used', 'reduced in this preset', 'fixed by calibration') are "
+        "listed in their own tables.")
 
-#: Kinds whose rows are results (counted); the others are inputs and set-up.
+#: Kinds whose rows are results (counted); the others are checks, inputs and set-up.
 RESULT_KINDS = ("value", "check", "external")
+#: Kinds of the checks table: identities and theorems gnet's models must satisfy.
+CHECK_KINDS = ("identity",)
 #: Kinds of the inputs and set-up table.
 INPUT_KINDS = ("input", "setup", "calibrated")
+#: The table of each kind: ``result``, ``check`` or ``input``.
+TABLE_OF = {**dict.fromkeys(RESULT_KINDS, "result"), **dict.fromkeys(CHECK_KINDS, "check"),
+            **dict.fromkeys(INPUT_KINDS, "input")}
+#: Fewest samples (realizations, packings) whose standard error the 2 sigma / 4 sigma rule
+#: uses: with R samples the mean is Student-t distributed with R - 1 degrees of freedom,
+#: whose 97.7 % quantile (the coverage of 2 sigma) is 13.97, 4.53, 3.31 for R = 2, 3, 4:
+#: from R = 4 on, a deviation beyond 4 se lies outside the 2 sigma coverage.
+MIN_SAMPLES = 4
 #: The verdicts of result rows, in the order of the headline.
 VERDICTS = ("agrees", "inconclusive", "disagrees", "not comparable")
 
@@ -82,8 +106,8 @@ class Measure:
     verdict: str | None = None
 
 
-#: Every kind of row: :data:`RESULT_KINDS`, then :data:`INPUT_KINDS`.
-KINDS = RESULT_KINDS + INPUT_KINDS
+#: Every kind of row: :data:`RESULT_KINDS`, :data:`CHECK_KINDS`, :data:`INPUT_KINDS`.
+KINDS = RESULT_KINDS + CHECK_KINDS + INPUT_KINDS
 
 
 @dataclasses.dataclass(frozen=True)
@@ -162,6 +186,42 @@ def worst(*verdicts: str) -> str:
     return max(verdicts, key=_RANK.__getitem__)
 
 
+def rank(v: str) -> int:
+    """0 for agrees, 1 inconclusive, 2 disagrees (the order of :func:`worst`)."""
+    return _RANK[v]
+
+
+def sign_test(k: int, m: int) -> str:
+    """Verdict of "every one of m values has the claimed sign", without their errors: the
+    one-sided binomial p-value of k or more of m under the null of random signs (p = 1/2),
+    turned into the normal deviate z with the same tail, and read as :func:`effect` reads
+    a resolved effect: z > 4 agrees, z <= 2 disagrees, in between inconclusive (14 of 14:
+    p = 6.1e-5, z = 3.8: inconclusive; 17 of 17 agrees)."""
+    from scipy import stats
+
+    if m < 1:
+        raise NotComparable("no values to test the sign of")
+    p = float(stats.binom.sf(k - 1, m, 0.5))
+    z = float(stats.norm.isf(p))
+    if z > 4:
+        return "agrees"
+    return "disagrees" if z <= 2 else "inconclusive"
+
+
+def sign_p(k: int, m: int) -> float:
+    """The one-sided binomial p-value of :func:`sign_test`."""
+    from scipy import stats
+
+    return float(stats.binom.sf(k - 1, m, 0.5))
+
+
+def enough(n: int, what: str) -> None:
+    """Raise :class:`NotComparable` ("not enough ...") when ``n`` < :data:`MIN_SAMPLES`."""
+    if n < MIN_SAMPLES:
+        raise NotComparable(f"not enough {what}: {n}, the 2 sigma / 4 sigma rule needs "
+                            f">= {MIN_SAMPLES} for a standard error")
+
+
 def same(z: float) -> str:
     """Verdict of "no difference", given the difference in combined σ: agrees <= 2,
     disagrees > 4, inconclusive in between."""
@@ -183,11 +243,8 @@ def falls(table, column: str) -> str:
                    table.loc[hi, err])
 
 
-def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
-    """The verdict of claim ``c`` given gnet's measure ``m`` (see the module docstring),
-    and a reason when it is "not comparable"."""
-    if c.kind == "external":
-        return "not comparable", ""
+def _input_verdict(c: Claim, m: Measure) -> tuple[str, str]:
+    """The verdict of an input, setup or calibrated row (:func:`verdict`)."""
     if c.kind == "setup":
         if m.holds is None:
             return "not comparable", m.note
@@ -197,11 +254,20 @@ def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
             return "not comparable", m.note
         ok = m.holds if m.verdict is None else m.verdict == "agrees"
         return ("used" if ok else "not used"), ""
-    if c.kind == "calibrated":
-        if not np.isfinite(m.value):
-            return "not comparable", m.note or "no value"
-        return "fixed by calibration", ""
-    if c.kind == "check":
+    if not np.isfinite(m.value):
+        return "not comparable", m.note or "no value"
+    return "fixed by calibration", ""
+
+
+def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
+    """The verdict of claim ``c`` given gnet's measure ``m`` (see the module docstring),
+    and a reason when it is "not comparable"."""
+    if c.kind == "external":
+        return "not comparable", ""
+    if c.kind in INPUT_KINDS:
+        return _input_verdict(c, m)
+    if c.kind == "check" or (c.kind in CHECK_KINDS
+                             and (m.verdict is not None or m.holds is not None)):
         if m.verdict is not None:
             return m.verdict, ""
         if m.holds is None:
@@ -209,6 +275,8 @@ def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
         return ("agrees" if m.holds else "disagrees"), ""
     if paper_value is None or not np.isfinite(m.value):
         return "not comparable", "no value"
+    if m.verdict is not None:  # a value whose sigma includes the paper's stated error
+        return m.verdict, ""
     return state(abs(m.value - paper_value), m.err, c.tol), ""
 
 
@@ -384,16 +452,16 @@ def evaluate(tables: dict, preset, claims) -> pd.DataFrame:
             extra[f"verdict_set{s}"] = vs
             per_set.append(vs)
         spread = ""
-        if c.kind in RESULT_KINDS and len(set(per_set)) > 1:
+        if c.kind not in INPUT_KINDS and len(set(per_set)) > 1:
             spread = ("seed sets disagree: " + ", ".join(f"set {i}: {x}"
                                                           for i, x in enumerate(per_set)))
             v = "inconclusive"
-        notes = "; ".join(x for x in (c.how, m.note, why if why != m.note else "", c.checked,
-                                      spread) if x)
+        recipe = rule_text(c.id) if c.id in RECIPES else ""
+        notes = "; ".join(x for x in (c.how, recipe, m.note, why if why != m.note else "",
+                                      c.checked, spread) if x)
         paper = c.paper if pv is None or c.value is not None else f"{c.paper} = {pv:.4f}"
         rows.append({"id": c.id, "where": c.where, "statement": c.statement, "paper": paper,
-                     "paper_value": pv, "kind": c.kind,
-                     "table": "result" if c.kind in RESULT_KINDS else "input",
+                     "paper_value": pv, "kind": c.kind, "table": TABLE_OF[c.kind],
                      "gnet": shown, "gnet_value": m.value, "gnet_err": m.err, "verdict": v,
                      "how": c.how, "notes": notes, **extra})
     return pd.DataFrame(rows)

@@ -24,6 +24,7 @@ from gnet.claims.core import (
     state,
     worst,
 )
+from gnet.claims.core import rank as core_rank
 
 DISTS = ("uniform-kinv", "gaussian-kinv", "uniform-k", "gaussian-k")
 
@@ -68,20 +69,35 @@ def _finite_cdf(lx: int):
 
 
 # ---------------------------------------------------------------------- Sec. II
+def _worst_of(vals: dict, paper: float, tol: float):
+    """The key of ``vals`` (key -> (value, se)) whose verdict against ``paper`` is the least
+    favourable (ties: the largest deviation), and every key's verdict."""
+    vd = {k: state(abs(v - paper), e, tol) for k, (v, e) in vals.items()}
+    k = max(vals, key=lambda x: (core_rank(vd[x]), abs(vals[x][0] - paper)))
+    return k, vd
+
+
 @claim("II.1", "Sec. II", "delta S_N in the elastic limit", "≈ 0.2", "value",
-       "mean dS_N of the n = 0 networks of the crossover (uniform k); tol 0.05 (\"≈\")",
-       value=0.2, tol=0.05,
+       "mean dS_N (± se over realizations) of the elastic networks of each of the four "
+       "distributions; the row shows the least favourable; tol 0.05 (\"≈ 0.2\": half a unit "
+       "of its last digit)", value=0.2, tol=0.05,
        checked="Eq. 'deviation' implemented by gnet.analysis.strain_deviation (tested on exact "
-               "cases); the paper does not say which distribution its 0.2 refers to (the "
-               "elastic summary gives it per distribution, in the notes)")
+               "cases); the paper does not say which distribution its 0.2 refers to")
 def ii_1_delta_s_n_elastic(d):
-    r = d.cx_at(0)
     s = d.el("summary")
-    per = ", ".join(f"{k}: {v:.3f}" for k, v in s.groupby("dist")["delta_S_N"].mean().items())
-    return Measure(r["dS_N"], r["dS_N_err"], note=f"elastic networks by distribution: {per}")
+    vals = {k: mean_se(e["delta_S_N"]) for k, e in s.groupby("dist")}
+    k, vd = _worst_of(vals, 0.2, 0.05)
+    per = ", ".join(f"{x}: {v:.3f} ± {e:.1g} ({vd[x]})" for x, (v, e) in vals.items())
+    try:
+        r = d.cx_at(0)
+        alt = (f"; other recipe, the n = 0 network of the iteration: {r['dS_N']:.3f} ± "
+               f"{r['dS_N_err']:.1g} ({state(abs(r['dS_N'] - 0.2), r['dS_N_err'], 0.05)})")
+    except NotComparable:
+        alt = ""
+    return Measure(*vals[k], note=f"shown: {k}; by distribution: {per}{alt}")
 
 
-@claim("II.2", "Sec. II, Eq. q_Rvals", "delta S_N of the q-model", "0", "value",
+@claim("II.2", "Sec. II, Eq. q_Rvals", "delta S_N of the q-model", "0", "identity",
        "the uniform-q q-model's springs k = qF/dY, (1-q)F/dY (gnet.qmodel.spring_constants) "
        "solved as an elastic network (gnet.laplacian.solve, top row at (Ly-1) dY, bottom at "
        "0); dS_N of the solved displacements, mean ± se over realizations; tol 1e-9 "
@@ -170,7 +186,7 @@ def iii_7_bulk_layers(d):
 
 # ---------------------------------------------------------------------- Sec. IV.A.1
 @claim("IV.1", "Sec. IV.A.1", "q-model force histogram at the preset's width",
-       "P(F) = 4F e^{-2F} (its Lx -> inf law)", "check",
+       "P(F) = 4F e^{-2F} (its Lx -> inf law)", "identity",
        "L1 distance of the uniform-q q-model P(F) (bottom layers 401-500, stationary: depth "
        ">> Lx^2) to the exact finite-Lx law F/Lx ~ Beta(2, 2Lx-2) (gnet.qmodel.finite_cdf); "
        "agrees when the excess over the bootstrap noise is within 2 sd",
@@ -202,7 +218,7 @@ def _finite_variance(d) -> float:
 
 
 @claim("IV.1var", "Sec. IV.A.1", "variance of the q-model P(F) at the preset's width",
-       "(Lx-1)/(2Lx+1) (exact; 1/2 as Lx -> inf)", "value",
+       "(Lx-1)/(2Lx+1) (exact; 1/2 as Lx -> inf)", "identity",
        "var F over the bottom layers 401-500 per realization, mean ± se, against the exact "
        "finite-Lx value (the paper's 4F e^{-2F} has variance 1/2)", value=None,
        exact=_finite_variance)
@@ -229,7 +245,7 @@ def _qm_c01(d, q_dist):
 
 
 @claim("IV.2", "Sec. IV.A.1, Appendix", "finite-size in-plane correlation of the q-model",
-       "C_0(j≠0) = -1/(Lx-1)", "value",
+       "C_0(j≠0) = -1/(Lx-1)", "identity",
        "C_0(1) of the uniform-q q-model, bottom layers 401-500; paper value -1/(Lx-1) at the "
        "preset's Lx (exact for any q distribution)", exact=_finite_correlation)
 def iv_2_qmodel_in_plane_correlation(d):
@@ -237,7 +253,7 @@ def iv_2_qmodel_in_plane_correlation(d):
 
 
 @claim("IV.3", "Appendix", "the finite-size correlation does not depend on P(F)",
-       "C_0(j≠0) = -1/(Lx-1) for any P", "value",
+       "C_0(j≠0) = -1/(Lx-1) for any P", "identity",
        "C_0(1) of the gaussian-q q-model (another P(F)), bottom layers",
        exact=_finite_correlation)
 def iv_3_correlation_independent_of_p(d):
@@ -251,8 +267,10 @@ def _var_by_dist(d):
 
 
 @claim("IV.4", "Sec. IV.A.2, Fig. scalar_pF_128c", "elastic P(F) narrower than the q-model's",
-       "var F < 1/2 (the variance of 4F e^{-2F})", "check",
-       "largest var F over the four distributions (summary, all nodes, mean ± se) < 1/2")
+       "var F < 1/2 (the variance of 4F e^{-2F})", "identity",
+       "largest var F over the four distributions (summary, all nodes, mean ± se) < 1/2",
+       checked="a check, not a result: var F of these networks is 0.05-0.12 against the "
+               "bound 1/2, a margin no ensemble noise reaches")
 def iv_4_elastic_narrower_than_qmodel(d):
     v = _var_by_dist(d)
     k = max(v, key=lambda x: v[x][0])
@@ -265,25 +283,37 @@ def _boot(d, dist, quantity, fit, param, **kw):
     return statistics.bootstrap_fit(c, edges, fit, param, group="bulk", quantity=quantity, **kw)
 
 
-def _gamma_fit(d, dist: str, parameter: str) -> Measure:
-    """IV.5: ``parameter`` (A or B) of the gamma fit to the bulk P(F) of ``dist``, with
-    its bootstrap error; the weighted linear-space fit in the note."""
+def _alternative(d, dist, model, parameter, paper, sigma) -> str:
+    """The weighted linear-space fit of the fits table: value and the verdict it would
+    give at the declared recipe's sigma and the rows' tol 0.005 (reported, never chosen)."""
+    try:
+        w, _ = _fit(d.el("fits"), parameter, model=model, space="linear", dist=dist)
+    except NotComparable:
+        return ""
+    return (f"other recipe, weighted linear-space fit: {w:.3f} "
+            f"({state(abs(w - paper), sigma, 0.005)} at the declared sigma)")
+
+
+def _gamma_fit(d, dist: str, parameter: str, paper: float) -> Measure:
+    """IV.5: ``parameter`` (A or B) of the unweighted log-space gamma fit to the bulk P(F)
+    of ``dist``, with its bootstrap error; the weighted linear-space fit in the note."""
     from gnet.analysis.fits import fit_gamma
 
     v, e = _boot(d, dist, "F", fit_gamma, parameter, space="log")
-    w, _ = _fit(d.el("fits"), parameter, model="gamma", space="linear", dist=dist)
-    return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over "
-                              f"realizations; weighted linear-space fit: {w:.2f}")
+    return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over realizations; "
+                              + _alternative(d, dist, "gamma", parameter, paper, e))
 
 
 def _gamma_fit_row(dist: str, parameter: str, paper_value: float) -> Claim:
     return claim(f"IV.5{dist[0]}{parameter}", "Fig. scalar_pF_128c",
                  f"gamma fit P(F) ∝ F^A e^(-BF), {dist}: {parameter}", f"{paper_value:.2f}",
-                 "value", "fit_gamma, bulk layers, unweighted in log space (a straight line on "
-                 "the paper's log plot); tol 0.005", value=paper_value, tol=0.005,
-                 checked="the paper does not say how it fitted; A, B depend strongly on the "
-                         "fit weighting and range (both fit spaces are in the fits table)")(
-        functools.partial(_gamma_fit, dist=dist, parameter=parameter))
+                 "value", "caption: 'We fit the functional form P(F) ∝ F^A e^{-BF}' (no "
+                 "weighting stated): fit_gamma, bulk layers, unweighted in log space where the "
+                 "form is linear in A and B; tol 0.005 (half a unit of the last digit)",
+                 value=paper_value, tol=0.005,
+                 checked="A, B depend strongly on the fit weighting and range (both fit "
+                         "spaces are in the fits table)")(
+        functools.partial(_gamma_fit, dist=dist, parameter=parameter, paper=paper_value))
 
 
 iv_5u_gamma_a = _gamma_fit_row("uniform-kinv", "A", 6.67)
@@ -291,38 +321,54 @@ iv_5u_gamma_b = _gamma_fit_row("uniform-kinv", "B", 7.95)
 iv_5g_gamma_a = _gamma_fit_row("gaussian-kinv", "A", 14.70)
 iv_5g_gamma_b = _gamma_fit_row("gaussian-kinv", "B", 16.21)
 
-def _gaussian_fit(d, dist: str) -> Measure:
-    """IV.6: S of the gaussian fit centred at 1 to the bulk P(F) of ``dist``, with its
-    bootstrap error."""
+
+def _gaussian_fit(d, dist: str, paper: float) -> Measure:
+    """IV.6: S of the unweighted log-space gaussian fit centred at 1 to the bulk P(F) of
+    ``dist``, with its bootstrap error; the weighted linear-space fit in the note."""
     from gnet.analysis.fits import fit_gaussian
 
-    v, e = _boot(d, dist, "F", fit_gaussian, "S", center=1.0)
-    return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over realizations")
+    v, e = _boot(d, dist, "F", fit_gaussian, "S", center=1.0, space="log")
+    return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over realizations; "
+                              + _alternative(d, dist, "gaussian", "S", paper, e))
 
 
 def _gaussian_fit_row(dist: str, paper_value: float) -> Claim:
     return claim(f"IV.6{dist[0]}", "Fig. scalar_pF_128c",
                  f"gaussian fit e^(-(F-1)^2/S^2), {dist}: S", f"{paper_value:.2f}", "value",
-                 "fit_gaussian centred at 1, bulk, weighted (space='linear'); tol 0.005",
-                 value=paper_value, tol=0.005)(functools.partial(_gaussian_fit, dist=dist))
+                 "caption: 'we fit P(F) ∝ e^{(F-1)^2/S^2}' (no weighting stated): "
+                 "fit_gaussian centred at 1, bulk, unweighted in log space where the form is "
+                 "linear in 1/S^2; tol 0.005",
+                 value=paper_value, tol=0.005)(
+        functools.partial(_gaussian_fit, dist=dist, paper=paper_value))
 
 
 iv_6u_gaussian_s = _gaussian_fit_row("uniform-k", 0.47)
 iv_6g_gaussian_s = _gaussian_fit_row("gaussian-k", 0.32)
 
 
+def _chi2_gap(h) -> float:
+    """chi^2/dof of the gaussian fit minus that of the gamma fit (both in log space)."""
+    from gnet.analysis.fits import fit_gamma, fit_gaussian
+
+    ga = fit_gamma(h, space="log")["chi2_dof"].iloc[0]
+    gs = fit_gaussian(h, center=1.0, space="log")["chi2_dof"].iloc[0]
+    return float(gs - ga)
+
+
 @claim("IV.7", "Sec. IV.A.2", "random k^-1 P(F) have an exponential tail (gamma form), random k "
        "roughly gaussian", "qualitative", "check",
-       "for both k^-1 distributions the gamma fit has a smaller chi^2/dof than the gaussian "
-       "(bulk, weighted); the k rows are shown for the contrast")
+       "for both k^-1 distributions, chi^2/dof of the gaussian fit minus that of the gamma fit "
+       "(bulk, both unweighted in log space) resolved above 0, its error a bootstrap over "
+       "realizations; the k rows are shown for the contrast")
 def iv_7_tail_shapes(d):
-    f = d.el("fits")
-    f = f[(f["quantity"] == "F") & (f["group"] == "bulk") & (f["space"] == "linear")
-          & (f["parameter"].isin(["A", "S"]))]
-    chi = f.set_index(["dist", "model"])["chi2_dof"]
-    ok = all(chi[(k, "gamma")] < chi[(k, "gaussian")] for k in ("uniform-kinv", "gaussian-kinv"))
-    return Measure(holds=bool(ok), shown=", ".join(
-        f"{k}: gamma {chi[(k, 'gamma')]:.2g} / gauss {chi[(k, 'gaussian')]:.2g}" for k in DISTS))
+    out, vs = [], []
+    for k in DISTS:
+        c, edges = d.counts("elastic", "F", "bulk", dist=k, lx=d.lx_el)
+        v, e = statistics.bootstrap_value(c, edges, _chi2_gap, group="bulk", quantity="F")
+        out.append(f"{k}: {v:.3g} ± {e:.2g}")
+        if k.endswith("kinv"):
+            vs.append(effect(v, e, sign=1))
+    return Measure(verdict=worst(*vs), shown="chi2/dof gauss - gamma: " + ", ".join(out))
 
 
 @claim("IV.8", "Sec. IV.A.2", "gaussian distributions give narrower P(F) than uniform ones",
@@ -349,7 +395,11 @@ def iv_9_nearest_neighbour_correlation(d):
 
 @claim("IV.10", "Sec. IV.A.2", "C_0(j) decays within j <= 8", "|C_0(8)| ≈ 0", "check",
        "the lag 8 <= j <= Lx/2 whose |C_0(j)| (bulk, any distribution) is largest in units "
-       "of its error: |C_0(j)| against 0 with tol 0.02")
+       "of its error: |C_0(j)| against 0 with tol 1/(Lx-1), the offset of the finite-width "
+       "sum rule",
+       checked="sum rule: the forces of a layer sum to Lx F̄, so sum_j dF_j = 0 in every row "
+               "and sum_{j=0}^{Lx-1} C_0(j) = 0; the lags j != 0 average to -1/(Lx-1) (0.067 at "
+               "Lx = 16), so a decayed C_0(j) cannot be told from 0 closer than 1/(Lx-1)")
 def iv_10_correlation_decay(d):
     c = d.el("correlation_F")
     c = c[(c["group"] == "bulk") & (c["k"] == 0) & (c["j"] >= 8) & (c["j"] <= d.lx_el // 2)]
@@ -357,8 +407,9 @@ def iv_10_correlation_decay(d):
         raise NotComparable(f"Lx = {d.lx_el} has no lag j >= 8")
     i = (c["C"].abs() - 2 * c["C_err"]).idxmax()
     v, e = float(c.loc[i, "C"]), float(c.loc[i, "C_err"])
-    return Measure(v, e, verdict=state(abs(v), e, 0.02),
-                   note=f"j = {int(c.loc[i, 'j'])}, {c.loc[i, 'dist']}")
+    tol = 1.0 / (d.lx_el - 1)
+    return Measure(v, e, verdict=state(abs(v), e, tol),
+                   note=f"j = {int(c.loc[i, 'j'])}, {c.loc[i, 'dist']}; tol 1/(Lx-1) = {tol:.4f}")
 
 
 @claim("IV.11", "Sec. IV.A.2, Fig. scalar_cF_128c", "C_k(j) quantitatively indistinguishable "
@@ -396,32 +447,32 @@ def iv_12_q_peak(d):
                    note="q̄ " + ", ".join(f"{k}: {v:.4f}" for k, v in s.items()))
 
 
-def _sigma_q(d, dist: str) -> Measure:
-    """IV.13: the IQR-based width of q of ``dist`` (mean ± se over realizations); the
-    caption's gaussian-fit σ and the plain sd in the note."""
+def _sigma_q(d, dist: str, paper: float) -> Measure:
+    """IV.13: the plain sd of q of ``dist`` (mean ± se over realizations, the text's
+    'standard deviation'); the IQR-based width and the caption's gaussian-fit sigma in the
+    note, with the verdicts they would give."""
     from gnet.analysis.fits import fit_gaussian
 
-    w, we = _summary_stat(d, dist, "sigma_q_iqr")
-    v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5)
     s, se = _summary_stat(d, dist, "sigma_q")
-    return Measure(w, we, note=f"Lx = {d.lx_el}; the caption's gaussian fit (centred "
-                               f"at 0.5, bulk, weighted): sigma {v:.3f} ± {e:.1g} "
-                               f"(bootstrap over realizations); plain sd {s:.3f} ± "
-                               f"{se:.1g}")
+    w, we = _summary_stat(d, dist, "sigma_q_iqr")
+    v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5, space="log")
+    alt = [f"IQR/1.349: {w:.3f} ± {we:.1g} ({state(abs(w - paper), we, 0.005)})",
+           f"gaussian fit centred at 0.5 (bulk, log space, bootstrap): {v:.3f} ± {e:.1g} "
+           f"({state(abs(v - paper), e, 0.005)})"]
+    return Measure(s, se, note=f"Lx = {d.lx_el}; other recipes: " + "; ".join(alt))
 
 
 def _sigma_q_row(dist: str, paper_value: float) -> Claim:
     return claim(f"IV.13{dist}", "Sec. IV.A.2, Fig. scalar_pq_128c", f"width of P~(q), {dist}",
                  f"sigma_q ≈ {paper_value:.2f}", "value",
-                 "the text's 'standard deviation sigma_q', estimated per realization by "
-                 "IQR/1.349 (all nodes), mean ± se over realizations: the outlier-robust sd, "
-                 "the same recipe for all four distributions; the text's assignment (the "
+                 "the text's 'standard deviation sigma_q': the plain sd of q per realization "
+                 "(all nodes), mean ± se over realizations; the text's assignment (the "
                  "caption swaps the gaussian values); tol 0.005",
                  value=paper_value, tol=0.005,
                  checked="the plain sd of q is pulled up by rare tensile-link outliers (q far "
-                         "outside (0, 1)); the caption's gaussian-fit sigma is in the notes (it "
-                         "is smaller than the sd where P~(q) is flatter than a gaussian, as for "
-                         "uniform k)")(functools.partial(_sigma_q, dist=dist))
+                         "outside (0, 1)); the outlier-robust IQR width and the caption's "
+                         "gaussian-fit sigma are in the notes, not chosen")(
+        functools.partial(_sigma_q, dist=dist, paper=paper_value))
 
 
 iv_13_sigma_q_gaussian_k = _sigma_q_row("gaussian-k", 0.16)
@@ -470,15 +521,12 @@ def iv_16_same_q_distribution(d):
 
 @claim("IV.17", "Fig. qm_no_correlation", "but their P(F) differ markedly", "different P(F)",
        "check", "L1 distance of the bulk P(F) of the same two ensembles: its excess over the "
-       "bootstrap noise resolved (> 4 noise sd: agrees) and the distance > 0.2 ('markedly')")
+       "bootstrap noise resolved (> 4 noise sd: agrees, within 2: disagrees)")
 def iv_17_different_force_distribution(d):
     a, edges = d.counts("elastic", "F", "bulk", dist="uniform-k", lx=d.lx_qm)
     b, _ = d.counts("qmodel", "F", "bulk", q_dist="gaussian", lx=d.lx_qm)
     r = statistics.l1_test(a, edges, b)
-    v = l1_verdict(r, differ=True)
-    if r["distance"] <= 0.2:
-        v = "disagrees"
-    return Measure(r["distance"], verdict=v, shown=l1_shown(r))
+    return Measure(r["distance"], verdict=l1_verdict(r, differ=True), shown=l1_shown(r))
 
 
 @claim("IV.18", "Sec. IV.A.2, Fig. scalar_pF_128c", "no differences between edge and bulk "
@@ -554,35 +602,42 @@ def _profile(d, lx, n=None):
     return p[p["n"] == n]
 
 
+def _band_deviation(p, lo: int, hi: int) -> tuple[float, float]:
+    """Mean of C_0(1) - (-1/(Lx-1)) over the bands of ``p`` inside rows lo..hi, and its
+    standard error (the bands' errors combined as independent)."""
+    sel = p[(p["row_start"] >= lo) & (p["row_stop"] <= hi)]
+    if sel.empty:
+        raise NotComparable(f"no band inside rows {lo}-{hi}")
+    dev = (sel["C"] - sel["expected"]).to_numpy()
+    return float(dev.mean()), float(np.sqrt(np.sum(sel["C_err"].to_numpy() ** 2)) / dev.size)
+
+
 @claim("IV.23", "Sec. IV.A.3", "fully iterated Lx = 16: in-plane correlations only in the top "
        "and bottom 200 layers", "C_0(1) = -1/(Lx-1) in rows 200-300", "check",
-       "bands of 20 rows at the last iteration: mean |z| of C_0(1) against -1/(Lx-1) <= 2.5 "
-       "in rows 200-300, and > 2.5 in rows 0-100 and in rows 400-500")
+       "bands of 20 rows at the last iteration: the mean deviation of C_0(1) from -1/(Lx-1) "
+       "within 2 sigma of 0 in rows 200-300, and resolved (beyond 4 sigma) in rows 0-100 and "
+       "in rows 400-500")
 def iv_23_iterated_correlation_lx16(d):
     if d.preset.ly != 500:
         raise NotComparable("needs Ly = 500")
     if 16 not in [lx for lx, _ in d.preset.crossover]:
         raise NotComparable("needs Lx = 16")
     p = _profile(d, 16)
-    z = ((p["C"] - p["expected"]) / p["C_err"]).abs()
-    mid = float(z[(p["row_start"] >= 200) & (p["row_stop"] <= 300)].mean())
-    top = float(z[p["row_stop"] <= 100].mean())
-    bot = float(z[p["row_start"] >= 400].mean())
-    return Measure(holds=bool(mid <= 2.5 and top > 2.5 and bot > 2.5),
-                   shown=f"mean |z| rows 0-100: {top:.1f}, 200-300: {mid:.1f}, "
-                         f"400-500: {bot:.1f}")
+    (m, me), (t, te), (b, be) = (_band_deviation(p, 200, 300), _band_deviation(p, 0, 100),
+                                 _band_deviation(p, 400, 500))
+    vd = worst(state(abs(m), me), effect(t, te), effect(b, be))
+    return Measure(verdict=vd, shown=f"C_0(1) + 1/(Lx-1): rows 0-100 {t:.3f} ± {te:.1g}, "
+                                     f"200-300 {m:.3f} ± {me:.1g}, 400-500 {b:.3f} ± {be:.1g}")
 
 
 @claim("IV.24", "Sec. IV.A.3", "fully iterated Lx = 128: correlations throughout", "C_0(1) ≠ "
-       "-1/(Lx-1) in the bulk", "check", "bands in rows 200-300 deviate from -1/(Lx-1) by > 2.5 "
-       "sigma on average")
+       "-1/(Lx-1) in the bulk", "check", "the mean deviation of C_0(1) from -1/(Lx-1) over the "
+       "bands in rows 200-300 resolved from 0")
 def iv_24_iterated_correlation_lx128(d):
     if 128 not in [lx for lx, _ in d.preset.crossover]:
         raise NotComparable("needs Lx = 128 (the full preset)")
-    p = _profile(d, 128)
-    z = ((p["C"] - p["expected"]) / p["C_err"]).abs()
-    mid = float(z[(p["row_start"] >= 200) & (p["row_stop"] <= 300)].mean())
-    return Measure(mid, holds=bool(mid > 2.5), shown=f"mean |z| rows 200-300: {mid:.1f}")
+    m, me = _band_deviation(_profile(d, 128), 200, 300)
+    return Measure(m, me, verdict=effect(m, me), shown=f"rows 200-300: {m:.4f} ± {me:.1g}")
 
 
 @claim("IV.25", "Sec. IV.A.4, Fig. iter_pFq_16c", "n = 0 P(F) is that of uniform-k elastic "
@@ -620,36 +675,55 @@ def _first_within_noise(d, quantity, reference, keep=None):
     return math.nan, None
 
 
+def _grid_sigma(d, n: float, grid=None) -> float:
+    """The quantization sigma of a first iteration ``n`` found on a grid of n (default the
+    run's kept n): the gap to the previous grid point / sqrt(12) (the first n crossed
+    somewhere in it)."""
+    ns = sorted(set(d.cx("histogram_F")["n"]) if grid is None else grid)
+    below = [x for x in ns if x < n]
+    return (n - below[-1]) / math.sqrt(12) if below else 0.0
+
+
+def _first_n(d, n: float, paper: float, one_sided: bool, r=None, grid=None) -> Measure:
+    """Rule 'first-n': the first n against the paper's ``paper`` with tol half a unit of
+    its printed digit (5) and the grid sigma; never reached: disagrees."""
+    if not np.isfinite(n):
+        return Measure(verdict="disagrees", shown="not reached by the last n")
+    e = _grid_sigma(d, n, grid)
+    vd = state(n - paper if one_sided else abs(n - paper), e, 5.0)
+    return Measure(n, e, verdict=vd, shown=f"n = {n:g} ± {e:.2g} (grid)"
+                   + (": " + l1_shown(r) if r else ""))
+
+
 @claim("IV.27", "Fig. iter_pFq_16c", "small-F agreement of P(F) with the q-model",
        "on the order of 20 iterations", "check",
        "first n whose bottom P(F) over F < 0.5 is within the bootstrap noise (excess <= 2 sd) "
-       "of the exact q-model law at the same Lx (Beta(2, 2Lx-2)); holds for 10 <= n <= 40")
+       "of the exact q-model law at the same Lx (Beta(2, 2Lx-2)); |n - 20| against tol 5 (half "
+       "a unit of the printed 20) and the grid's sigma")
 def iv_27_small_force_agreement(d):
     n, r = _first_within_noise(d, "F", _finite_cdf(d.lx_cx), lambda e: e[:-1] < 0.5 - 1e-9)
-    return Measure(n, holds=bool(10 <= n <= 40) if np.isfinite(n) else False,
-                   shown=f"n = {n:g}: " + l1_shown(r) if r else "not reached by the last n")
+    return _first_n(d, n, 20.0, False, r)
 
 
 @claim("IV.28", "Sec. IV.A.4, Fig. iter_pFq_16c", "P~(q) approaches the uniform target",
        "within the first ~10 iterations", "check",
        "first n whose bottom P~(q) is within the bootstrap noise (excess <= 2 sd) of the "
-       "uniform density; holds for n <= 20")
+       "uniform density; n - 10 against tol 5 (half a unit of the printed 10) and the grid's "
+       "sigma")
 def iv_28_q_approaches_uniform(d):
     n, r = _first_within_noise(d, "q", _uniform_cdf)
-    return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False,
-                   shown=f"n = {n:g}: " + l1_shown(r) if r else "not reached by the last n")
+    return _first_n(d, n, 10.0, True, r)
 
 
 @claim("IV.29", "Sec. IV.A.4", "q-q nearest-neighbour correlations vanish", "after about 10 "
-       "iterations", "check", "first n with |C~_0(1)| and |C~_2(0)| both <= max(2 sigma, 0.01); "
-       "holds for n <= 20")
+       "iterations", "check", "first n with |C~_0(1)| and |C~_2(0)| both within 2 sigma of 0; "
+       "|n - 10| against tol 5 (half a unit of the printed 10) and the grid's sigma")
 def iv_29_q_correlations_vanish(d):
-    small = [c.set_index("n").eval("abs(C) <= @np.maximum(2 * C_err, 0.01)")
+    small = [c.set_index("n").eval("abs(C) <= 2 * C_err")
              for c in (d.cx_corr("q", 0, 1), d.cx_corr("q", 2, 0))]
     ok = small[0] & small[1]
     n = float(ok.index[ok.to_numpy()][0]) if ok.any() else math.nan
-    return Measure(n, holds=bool(n <= 20) if np.isfinite(n) else False,
-                   shown=None if np.isfinite(n) else "not reached by the last n")
+    return _first_n(d, n, 10.0, False, grid=list(ok.index))
 
 
 @claim("IV.30", "Sec. IV.A.4, Fig. iter_cFq_16c", "in-plane force correlations still present "
@@ -672,20 +746,44 @@ def iv_31_vertical_correlation_grows(d):
     return Measure(verdict=v, shown=f"{a['C']:.3f} -> {b['C']:.3f}")
 
 
+def _power_fits(f, n_min: int) -> dict:
+    """The exponent b of the fits of dS_N ∝ n^b from ``n_min``: {recipe: (value, error)}."""
+    sel = f[(f["parameter"] == "b") & (f["n_min"] == n_min)]
+    out = {}
+    for _, r in sel.iterrows():
+        m = str(r["method"])
+        key = ("per-realization" if m.startswith("mean") else
+               "unweighted" if "unweighted" in m else "weighted")
+        out[key] = (float(r["value"]), float(r["error"]))
+    return out
+
+
 @claim("IV.32", "Sec. IV.A.4, Fig. iter_dS_16c", "power law dS_N ∝ n^alpha", "alpha = -1.68 ± "
-       "0.02", "value", "mean ± se of per-realization unweighted fits of ln dS_N on ln n, "
-       "n = 1..100 (crossover fits, row 'b'; the same recipe as the legend of Fig. iter_dS); "
-       "tol 0.02 (the paper's error)", value=-1.68, tol=0.02,
-       checked="the exponent depends on the fit range: the 10..100 fit is in the notes")
+       "0.02", "value", "'a fit that assumes the dependence is of the form dS_N ∝ n^alpha' to "
+       "the curve of Fig. iter_dS: unweighted least squares of ln(mean dS_N) on ln n, n = "
+       "1..100; sigma: the se of the per-realization exponents (the fit's own error treats "
+       "correlated iterations as independent) combined with the paper's ± 0.02; tol 0.005 "
+       "(half a unit of the last digit)", value=-1.68, tol=0.005,
+       checked="the exponent depends on the fit range and weighting: the other recipes are in "
+               "the notes, not chosen")
 def iv_32_delta_s_n_exponent(d):
     f = d.cx("fits")
-    sel = f[(f["parameter"] == "b") & (f["n_min"] == 1) & f["method"].str.startswith("mean")]
-    if sel.empty:
-        raise NotComparable("no per-realization power-law fits (needs >= 2 realizations)")
-    other = f[(f["parameter"] == "b") & (f["n_min"] == 10) & f["method"].str.startswith("mean")]
-    note = (f"fit 10..{int(other['n_max'].iloc[0])}: {other['value'].iloc[0]:.3f} ± "
-            f"{other['error'].iloc[0]:.2g}" if not other.empty else "")
-    return Measure(float(sel["value"].iloc[0]), float(sel["error"].iloc[0]), note=note)
+    fits = _power_fits(f, 1)
+    if "unweighted" not in fits or "per-realization" not in fits:
+        raise NotComparable("no unweighted or per-realization power-law fits (needs >= 2 "
+                            "realizations)")
+    v = fits["unweighted"][0]
+    e = fits["per-realization"][1]
+    sigma = float(np.hypot(e, 0.02))
+    alt = [f"{k} fit 1..100: {x:.3f} ({state(abs(x - (-1.68)), sigma, 0.005)})"
+           for k, (x, _) in fits.items() if k != "unweighted"]
+    ten = _power_fits(f, 10).get("unweighted")
+    if ten:
+        alt.append(f"unweighted fit 10..100: {ten[0]:.3f} "
+                   f"({state(abs(ten[0] + 1.68), sigma, 0.005)})")
+    return Measure(v, e, verdict=state(abs(v + 1.68), sigma, 0.005),
+                   note=f"sigma with the paper's 0.02: {sigma:.3f}; other recipes (at that "
+                        "sigma): " + "; ".join(alt))
 
 
 #: The rows of this module, in the order of the paper.

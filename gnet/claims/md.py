@@ -14,6 +14,7 @@ from gnet.claims.core import (
     NotComparable,
     claim,
     effect,
+    enough,
     falls,
     greater,
     same,
@@ -55,11 +56,15 @@ def var_F_by_pi(d, law="linear") -> pd.DataFrame:
     return pd.DataFrame(rows).set_index("Pi")
 
 
-def _l1_to(h: pd.DataFrame, cdf) -> float:
+def _l1_to(h: pd.DataFrame, cdf) -> tuple[float, float]:
+    """L1 distance of the histogram ``h`` to the law of CDF ``cdf``, and its error from the
+    bins' P_err (propagated as independent: sqrt(sum (P_err w)^2))."""
     h = h.sort_values("bin_left")
     a, b, P = h["bin_left"].to_numpy(), h["bin_right"].to_numpy(), h["P"].to_numpy()
     ref = (cdf(b) - cdf(a)) / (b - a)
-    return float(np.sum(np.abs(P - ref) * (b - a)))
+    w = b - a
+    err = float(np.sqrt(np.nansum((h["P_err"].to_numpy() * w) ** 2)))
+    return float(np.sum(np.abs(P - ref) * w)), err
 
 
 # ---------------------------------------------------------------------- Sec. III.B
@@ -179,14 +184,16 @@ def iv_33_md_force_histogram_narrows(d):
 
 
 @claim("IV.34", "Fig. md_pcF", "transition to the granular regime by", "Pi/Pi0 ≈ 1", "check",
-       "L1 distance of MD P(F) to 4F e^{-2F}: at Pi0 less than half of that at the highest Pi")
+       "L1 distance of MD P(F) to 4F e^{-2F} (errors from P_err): at Pi0 resolved below that "
+       "at the highest Pi")
 def iv_34_granular_transition(d):
     h = d.md("histogram_F")
     pi_hi = max(d.pis())
     _md_pi(d, 1.0)
-    a = _l1_to(h[h["Pi"] == 1.0], qmodel.cdf)
-    b = _l1_to(h[h["Pi"] == pi_hi], qmodel.cdf)
-    return Measure(a, holds=bool(a < b / 2), shown=f"{a:.3f} at Pi0 vs {b:.3f} at {pi_hi:g} Pi0")
+    a, ae = _l1_to(h[h["Pi"] == 1.0], qmodel.cdf)
+    b, be = _l1_to(h[h["Pi"] == pi_hi], qmodel.cdf)
+    return Measure(a, ae, verdict=greater(b, be, a, ae),
+                   shown=f"{a:.3f} ± {ae:.2g} at Pi0 vs {b:.3f} ± {be:.2g} at {pi_hi:g} Pi0")
 
 
 @claim("IV.35", "Fig. md_pcF, Sec. IV.B", "in-plane tolerance and lag unit of the MD C_0(j)",
@@ -247,7 +254,10 @@ def _nc_fit(d):
 
 @claim("IV.40", "Fig. md_contacts", "contacts in the zero-force limit", "N0 slightly below 2 "
        "per particle", "check", "N0/N of the fit N_C = N0 + a (Pi/Pi0)^b (to the mean N_C per "
-       "Pi, weighted by the standard errors over packings); 1.5 < N0/N < 2")
+       "Pi, weighted by the standard errors over packings) between the isostatic bounds 1.5 "
+       "and 2",
+       checked="bounds: a rigid packing of discs needs Z >= d + 1 = 3 contacts per disc with "
+               "friction and Z = 2d = 4 without (isostaticity); N_C/N = Z/2 gives 1.5 and 2")
 def iv_40_zero_force_contacts(d):
     f = _nc_fit(d)
     v, e = f.loc["N0", "value"] / d.preset.md_n, f.loc["N0", "error"] / d.preset.md_n
@@ -258,8 +268,11 @@ def iv_40_zero_force_contacts(d):
 
 
 @claim("IV.41", "Sec. IV.B, Fig. md_contacts", "coordination below Z = 2d at low pressure "
-       "(rattlers)", "Z < 4", "check", "Z (mean ± se over packings) at the lowest pressure "
-       "< 4, and rattlers present")
+       "(rattlers)", "Z < 4", "identity", "Z (mean ± se over packings) at the lowest pressure "
+       "< 4, and rattlers present",
+       checked="a check, not a result: a frictional packing is rigid from Z = d + 1 = 3 "
+               "(isostaticity), so Z < 4 near the rigidity threshold is expected of any "
+               "frictional packing at low pressure")
 def iv_41_low_pressure_coordination(d):
     p = d.md("packings")
     lo = p[p["Pi"] == p["Pi"].min()]
@@ -269,10 +282,17 @@ def iv_41_low_pressure_coordination(d):
     return Measure(z, ze, verdict=vd, note=f"{r:.0f} rattlers per packing")
 
 
+def _packings_per_pi(d, law: str) -> int:
+    """The fewest packings of ``law`` at any of its pressures."""
+    return int(d.md("packings", law).groupby("Pi").size().min())
+
+
 @claim("IV.42", "Sec. IV.B", "Hertz indistinguishable from linear below 35 Pi0",
        "same P(F)", "check", "largest |var F(Hertz) - var F(linear)| in combined sigma over "
        "the pressures < 35 Pi0")
 def iv_42_hertz_like_linear(d):
+    for law in ("linear", "hertz"):
+        enough(_packings_per_pi(d, law), f"{law} packings per pressure")
     a, b = var_F_by_pi(d), var_F_by_pi(d, "hertz")
     common = [p for p in a.index if p in b.index and p < 35]
     z = [abs(a.loc[p, "var_F"] - b.loc[p, "var_F"]) / np.hypot(a.loc[p, "var_F_err"],
@@ -288,6 +308,8 @@ def iv_42_hertz_like_linear(d):
 @claim("IV.43", "Sec. IV.B", "Hertz P(F) narrows more slowly", "at Pi >= 35 Pi0", "check",
        "var F(Hertz) > var F(linear) at every Pi >= 35, with their errors")
 def iv_43_hertz_narrows_slowly(d):
+    for law in ("linear", "hertz"):
+        enough(_packings_per_pi(d, law), f"{law} packings per pressure")
     a, b = var_F_by_pi(d), var_F_by_pi(d, "hertz")
     common = [p for p in a.index if p in b.index and p >= 35]
     if not common:

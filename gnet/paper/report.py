@@ -9,6 +9,7 @@ import pandas as pd
 
 from gnet import __version__
 from gnet._files import write_frame, write_text
+from gnet.claims.recipes import RULES
 from gnet.paper.presets import Preset
 from gnet.schema import conform
 from gnet.seeds import SEED_SET_STRIDE
@@ -21,32 +22,40 @@ def _md_cell(text) -> str:
 
 
 def verdict_counts(table: pd.DataFrame) -> dict:
-    """Counts of the verdicts of the result rows and of the input rows of a claims table
-    (:func:`gnet.claims.evaluate`): ``{"results": {verdict: n}, "inputs": {verdict: n}}``."""
-    res = table[table["table"] == "result"]["verdict"].value_counts()
-    inp = table[table["table"] == "input"]["verdict"].value_counts()
+    """Counts of the verdicts of the result rows, of the check rows and of the input rows
+    of a claims table (:func:`gnet.claims.evaluate`): ``{"results": {verdict: n},
+    "checks": {verdict: n}, "inputs": {verdict: n}}``."""
     from gnet.claims import VERDICTS
 
+    def count(which):
+        return table[table["table"] == which]["verdict"].value_counts()
+
+    res, chk = count("result"), count("check")
     return {"results": {v: int(res.get(v, 0)) for v in VERDICTS},
-            "inputs": {k: int(v) for k, v in inp.items()}}
+            "checks": {v: int(chk.get(v, 0)) for v in VERDICTS if chk.get(v, 0)},
+            "inputs": {k: int(v) for k, v in count("input").items()}}
 
 
 def counts_text(counts: dict) -> str:
-    """One line: the result verdicts (the headline) and the input rows."""
+    """One line: the result verdicts (the headline), then the checks and the input rows."""
     r = counts["results"]
     n = sum(r.values())
     inputs = ", ".join(f"{v} {k}" for k, v in counts["inputs"].items())
+    checks = counts.get("checks", {})
+    chk = ", ".join(f"{v} {k}" for k, v in checks.items())
     return (f"{n} results: {r['agrees']} agree, {r['inconclusive']} inconclusive, "
             f"{r['disagrees']} disagree, {r['not comparable']} not comparable "
-            f"(inputs and set-up, not counted: {inputs})")
+            f"(not counted: {sum(checks.values())} checks of gnet's models: {chk or 'none'}; "
+            f"inputs and set-up: {inputs})")
 
 
 def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.DataFrame, Path]:
     """Evaluate every claim of :mod:`gnet.claims`, write ``claims.csv`` and ``report.md``
     into ``out``; returns the claims table and the report's path.
 
-    ``report.md`` holds the headline (verdict counts of the results only), the rule, the
-    results table, the table of inputs and set-up (used / reduced in this preset / fixed
+    ``report.md`` holds the headline (verdict counts of the results only), the rule and the
+    recipe rules, the results table, the checks table (identities gnet must satisfy), the
+    table of inputs and set-up (used / reduced in this preset / fixed
     by calibration), then the figures. Every row shows its notes, including what was
     checked."""
     from gnet import claims as claims_mod
@@ -72,6 +81,10 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
         "",
         claims_mod.RULE,
         "",
+        "Recipes: every computed row has one recipe (claims notes: 'recipe: ... (rule ...)'), "
+        "the paper's words where it names the estimator, else one of these rules: "
+        + "; ".join(f"'{k}': {v}" for k, v in RULES.items()) + ".",
+        "",
     ]
     if set_cols:
         lines += [f"The lattice parts were run for {len(set_cols) + 1} independent seed sets "
@@ -84,6 +97,9 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
     cols = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + ["notes"]
     for title, which, h, cc in (
             ("## Results", "result", head, cols),
+            ("## Checks (identities and theorems gnet's models must satisfy, with their "
+             "tolerances; not results: the paper could not have found otherwise)", "check",
+             head, cols),
             ("## Inputs and set-up (not results: used, reduced in this preset, or fixed by "
              "calibration)", "input", [x for x in head if not x.startswith("verdict_set")],
              [x for x in cols if not x.startswith("verdict_set")])):

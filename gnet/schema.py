@@ -368,11 +368,12 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("how", "str", "-", "how gnet measures it"),
     _c("notes", "str", "-", "the declared recipe and its rule, the other recipes with their "
        "verdicts, what was checked, where gnet disagrees"),
-    _c("gnet_set1", "str", "-", "gnet's value on the second seed set of the lattice parts "
-       "(`--full`: its tables are `tables/seedset1_<name>.csv`, with the columns of "
-       "`tables/<name>.csv`)"),
-    _c("verdict_set1", "str", "-", "the verdict on that seed set (a result whose sets "
-       "disagree is inconclusive in `verdict`)"),
+    _c("seed_sets", "int", "1", "independent seed sets the row was evaluated on (`tables/"
+       "seedset<s>_<name>.csv` hold set s > 0, with the columns of `tables/<name>.csv`)"),
+    _c("seed_spread", "float", "as claim", "standard deviation of gnet_value over the seed "
+       "sets (NaN for one set or a row without a number)"),
+    _c("verdicts_by_set", "str", "-", "the verdict on each seed set, set 0 first (a row "
+       "whose sets differ is inconclusive in `verdict`)"),
     # ForceNetwork.write_csv
     _c("kind", "int", "-", "node kind (gnet.NodeKind): 0 bulk, 1 top row, 2 bottom row, "
        "3 top wall, 4 bottom wall, 5 wall particle, 6 contact point of a geometric wall (the "
@@ -772,10 +773,10 @@ _COMPARE = [
              "the comparison (Sec. V) could not be made, in place of its table", "step error",
              error={"dtype": "str", "unit": "-", "meaning": "the reason (the error message)"})
       for step in ("match", "mapping", "scale", "scale_paper", "correlations", "deviation")),
-    _table("paper/claims.csv", "one row per quantitative statement of the paper (with "
-           "`--full`, two seed sets)",
+    _table("paper/claims.csv", "one row per quantitative statement of the paper, evaluated "
+           "on every seed set of the preset",
            "id where statement paper paper_value kind table gnet gnet_value gnet_err verdict "
-           "how notes", "gnet_set1 verdict_set1",
+           "how notes seed_sets seed_spread verdicts_by_set",
            kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
                           "match), check (an inequality or trend), identity (a theorem gnet "
                           "must satisfy: the checks table), input, setup or external (what "

@@ -181,7 +181,7 @@ def test_seed_enters_every_part():
                                    ("study_networks", (), [5, 0]),
                                    ("study_packings", (), [5, 1])):
         assert seed_for(stream, 5, *index).entropy == entropy
-    assert paper.PRESETS["full"].seed_sets >= 2 and paper.PRESETS["quick"].seed_sets == 1
+    assert paper.PRESETS["full"].seed_sets >= 2 and paper.PRESETS["quick"].seed_sets >= 4
     assert paper.md_folder("c", "linear", 0) != paper.md_folder("c", "linear", 1)
 
 
@@ -275,8 +275,8 @@ def test_padded_histograms_match_the_packing_grid():
 
 
 def test_a_second_seed_set_writes_its_tables_and_claims(tmp_path):
-    # the full preset's second seed set of the lattice parts (seedset1_<name> tables with
-    # the columns of <name>, claims.csv with gnet_set1 and verdict_set1), on tiny sizes
+    # a second seed set (seedset1_<name> tables with the columns of <name>, claims.csv with
+    # seed_sets, seed_spread and verdicts_by_set), on tiny sizes
     import dataclasses
 
     from gnet import schema
@@ -293,14 +293,41 @@ def test_a_second_seed_set_writes_its_tables_and_claims(tmp_path):
     c = pd.read_csv(tmp_path / "p" / "claims.csv")
     schema.check_columns("paper/claims.csv", c.columns)
     res = c[c["table"] == "result"]
-    assert set(res["verdict_set1"]) <= set(claims.VERDICTS)
-    assert (res["verdict_set1"] != "not comparable").any()
+    assert (c["seed_sets"] == 2).all()
+    per = res["verdicts_by_set"].str.split(", ")
+    assert (per.str.len() == 2).all()
+    assert all(set(p) <= set(claims.VERDICTS) for p in per)
+    differ = per.map(lambda p: len(set(p)) > 1)
+    assert (res.loc[differ, "verdict"] == "inconclusive").all()
+    # a value row quotes the larger of its within-run sigma and the spread over the sets
+    v = res[(res["kind"] == "value") & res["seed_spread"].notna()]
+    assert not v.empty and (v["gnet_err"] >= v["seed_spread"] - 1e-15).all()
 
 
-def test_more_seed_sets_than_the_report_holds_are_refused(tmp_path):
+def test_a_seed_set_count_below_one_is_refused(tmp_path):
     import dataclasses
 
-    preset = dataclasses.replace(paper.PRESETS["tiny"], seed_sets=3)
-    with pytest.raises(ValueError, match="seed_sets must be 1 or 2"):
+    preset = dataclasses.replace(paper.PRESETS["tiny"], seed_sets=0)
+    with pytest.raises(ValueError, match="seed_sets must be an integer >= 1"):
         paper.run(tmp_path / "p", preset, progress=False)
     assert not (tmp_path / "p").exists()
+
+
+def test_verdicts_survive_seeds(tmp_path):
+    """The rule of issue 22 on a reduced preset: the lattice parts of tiny with the quick
+    preset's 4 seed sets, for 4 root seeds no other test uses; no row agrees for one root
+    and disagrees for another."""
+    import dataclasses
+
+    preset = dataclasses.replace(paper.PRESETS["tiny"], name="tiny4",
+                                 seed_sets=paper.PRESETS["quick"].seed_sets)
+    by_seed = {}
+    for seed in (9001, 9002, 9003, 9004):
+        r = paper.run(tmp_path / f"s{seed}", preset, seed=seed,
+                      parts=["elastic", "qmodel", "crossover"], progress=False)
+        c = r["claims"]
+        by_seed[seed] = c[c["table"] != "input"].set_index("id")["verdict"]
+    v = pd.DataFrame(by_seed)
+    flips = v[(v == "agrees").any(axis=1) & (v == "disagrees").any(axis=1)]
+    assert flips.empty, flips.to_string()
+    assert (v != "not comparable").any(axis=1).sum() >= 20  # the test has rows to judge

@@ -281,13 +281,9 @@ def verdict(c: Claim, m: Measure, paper_value) -> tuple[str, str]:
 
 
 # ---------------------------------------------------------------------- data access
-#: Table-name prefixes of the lattice parts, which ``--full`` repeats per seed set.
-LATTICE_PREFIXES = ("elastic_", "qmodel_", "crossover_")
-
-
 class Data:
     """Convenient views of the tables of :func:`gnet.paper.run`. ``seed_set`` s > 0 reads
-    the lattice tables of the s-th independent seed set (``seedset<s>_<name>``)."""
+    the tables of the s-th independent seed set (``seedset<s>_<name>``)."""
 
     def __init__(self, tables: dict, preset, seed_set: int = 0):
         self.t = tables
@@ -295,7 +291,7 @@ class Data:
         self.seed_set = seed_set
 
     def name(self, name: str) -> str:
-        if self.seed_set and name.startswith(LATTICE_PREFIXES):
+        if self.seed_set:
             return f"seedset{self.seed_set}_{name}"
         return name
 
@@ -423,45 +419,66 @@ def _evaluate_one(c: Claim, d: Data):
     return m, pv, v, why
 
 
+def _numeric(c: Claim, m: Measure, pv) -> bool:
+    """Whether the verdict of ``c`` is the value rule on ``m.value`` (so that a larger
+    sigma can be put in)."""
+    return (c.kind == "value" or (c.kind in CHECK_KINDS and m.verdict is None
+                                  and m.holds is None)) \
+        and m.verdict is None and pv is not None and np.isfinite(m.value)
+
+
+def _over_sets(c: Claim, runs: list) -> tuple[str, float, float, list]:
+    """The verdict of ``c`` over the seed sets' ``runs`` [(m, pv, v, why)]: a value row
+    takes sigma = max(its within-run sigma, the sd of its values over the sets) and is
+    re-judged on every set with it; the row's verdict is the sets' common verdict, or
+    inconclusive when they differ. Returns (verdict, sigma, seed spread, per-set verdicts)."""
+    m0 = runs[0][0]
+    vals = np.array([r[0].value for r in runs], float)
+    spread = float(np.std(vals, ddof=1)) if np.isfinite(vals).sum() == len(runs) > 1 \
+        else math.nan
+    sigma = m0.err
+    per = [r[2] for r in runs]
+    if all(_numeric(c, r[0], r[1]) for r in runs) and np.isfinite(spread):
+        sigma = max(np.nan_to_num(m0.err), spread)
+        per = [state(abs(r[0].value - r[1]), sigma, c.tol) for r in runs]
+    if c.kind in INPUT_KINDS or len(runs) == 1:
+        return runs[0][2], m0.err, spread, per
+    return (per[0] if len(set(per)) == 1 else "inconclusive"), sigma, spread, per
+
+
 def evaluate(tables: dict, preset, claims) -> pd.DataFrame:
     """The claims table of ``claims`` (a sequence of :class:`Claim`, e.g.
     :data:`gnet.claims.CLAIMS`): one row per claim (in section order) with columns
     ``id``, ``where``, ``statement``, ``paper``, ``paper_value``, ``kind``, ``table``
-    (``result`` or ``input``), ``gnet`` (text), ``gnet_value``, ``gnet_err``, ``verdict``
-    (results: agrees | inconclusive | disagrees | not comparable; inputs: used | not used
-    | reduced in this preset | fixed by calibration | not comparable), ``how``, ``notes``
-    (what gnet found and what was checked, on every row that has it).
+    (``result``, ``check`` or ``input``), ``gnet`` (text), ``gnet_value``, ``gnet_err``,
+    ``verdict`` (results and checks: agrees | inconclusive | disagrees | not comparable;
+    inputs: used | not used | reduced in this preset | fixed by calibration | not
+    comparable), ``how``, ``notes`` (the recipe, what gnet found and what was checked),
+    ``seed_sets``, ``seed_spread`` and ``verdicts_by_set``.
 
-    When the tables hold further seed sets of the lattice parts (``seedset<s>_*``, the
-    ``full`` preset), every result row is also evaluated on each of them: columns
-    ``verdict_set<s>`` and ``gnet_set<s>``; a result whose verdicts differ between the
-    sets becomes "inconclusive" (with the per-set verdicts in the notes).
+    The value and the text are those of seed set 0. When the tables hold further seed sets
+    (``seedset<s>_*``), every row is evaluated on each of them (:func:`_over_sets`): a
+    value row's ``gnet_err`` is the larger of its within-run sigma and the sd of its values
+    over the sets (``seed_spread``), and a row whose verdicts differ between the sets is
+    "inconclusive" (the per-set verdicts in ``verdicts_by_set`` and the notes).
     """
     sets = sorted({int(m.group(1)) for k in tables
                    if (m := re.match(r"seedset(\d+)_", k))})
     rows = []
     for c in sorted(claims, key=lambda c: order_key(c.id)):
-        d = Data(tables, preset)
-        m, pv, v, why = _evaluate_one(c, d)
-        shown = m.shown if m.shown is not None else fmt(m.value, m.err)
-        extra = {}
-        per_set = [v]
-        for s in sets:
-            ms, _, vs, _ = _evaluate_one(c, Data(tables, preset, s))
-            extra[f"gnet_set{s}"] = ms.shown if ms.shown is not None else fmt(ms.value, ms.err)
-            extra[f"verdict_set{s}"] = vs
-            per_set.append(vs)
-        spread = ""
-        if c.kind not in INPUT_KINDS and len(set(per_set)) > 1:
-            spread = ("seed sets disagree: " + ", ".join(f"set {i}: {x}"
-                                                          for i, x in enumerate(per_set)))
-            v = "inconclusive"
+        runs = [_evaluate_one(c, Data(tables, preset, s)) for s in [0, *sets]]
+        m, pv, _, why = runs[0]
+        v, sigma, spread, per = _over_sets(c, runs)
+        shown = m.shown if m.shown is not None else fmt(m.value, sigma)
+        differ = ("seed sets disagree: " + ", ".join(f"set {i}: {x}" for i, x in enumerate(per))
+                  if c.kind not in INPUT_KINDS and len(set(per)) > 1 else "")
         recipe = rule_text(c.id) if c.id in RECIPES else ""
         notes = "; ".join(x for x in (c.how, recipe, m.note, why if why != m.note else "",
-                                      c.checked, spread) if x)
+                                      c.checked, differ) if x)
         paper = c.paper if pv is None or c.value is not None else f"{c.paper} = {pv:.4f}"
         rows.append({"id": c.id, "where": c.where, "statement": c.statement, "paper": paper,
                      "paper_value": pv, "kind": c.kind, "table": TABLE_OF[c.kind],
-                     "gnet": shown, "gnet_value": m.value, "gnet_err": m.err, "verdict": v,
-                     "how": c.how, "notes": notes, **extra})
+                     "gnet": shown, "gnet_value": m.value, "gnet_err": sigma, "verdict": v,
+                     "how": c.how, "notes": notes, "seed_sets": len(runs),
+                     "seed_spread": spread, "verdicts_by_set": ", ".join(per)})
     return pd.DataFrame(rows)

@@ -219,8 +219,8 @@ def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
     from tqdm.auto import tqdm
 
     preset = as_preset(preset, PRESETS, Preset)
-    if preset.seed_sets not in (1, 2):  # claims.csv has the columns of one further set
-        raise ValueError(f"preset: seed_sets must be 1 or 2, got {preset.seed_sets!r}")
+    if not isinstance(preset.seed_sets, int) or preset.seed_sets < 1:
+        raise ValueError(f"preset: seed_sets must be an integer >= 1, got {preset.seed_sets!r}")
     workers = as_int("workers", workers, minimum=1)
     seed = as_int("seed", seed, minimum=0)
     chosen = list(PARTS) if parts is None else list(parts)

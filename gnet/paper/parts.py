@@ -21,7 +21,7 @@ from gnet.seeds import MD_LAWS, seed_for, seed_set_root
 log = logging.getLogger(__name__)
 
 __all__ = ["COUNT_GROUPS", "GAUSSIAN_Q_WIDTH", "PARTS", "PART_FUNCTIONS", "Context",
-           "crossover_ensemble", "qmodel_key", "solved_qmodel"]
+           "crossover_ensemble", "qmodel_key", "set_view", "solved_qmodel"]
 
 #: Layer groups whose per-realization histograms the lattice parts keep for the claims'
 #: noise estimates (:mod:`gnet.analysis.statistics`).
@@ -116,6 +116,14 @@ def _per_seed_set(ctx: Context, compute) -> dict:
         tables = compute(ctx, seed_set_root(ctx.seed, s))
         out.update({(f"seedset{s}_{k}" if s else k): v for k, v in tables.items()})
     return out
+
+
+def set_view(tables: dict, s: int) -> dict:
+    """The tables of seed set ``s`` under their plain names (set 0: the unprefixed ones)."""
+    if not s:
+        return {k: v for k, v in tables.items() if not k.startswith("seedset")}
+    pre = f"seedset{s}_"
+    return {k[len(pre):]: v for k, v in tables.items() if k.startswith(pre)}
 
 
 def _elastic(ctx: Context, seed: int) -> dict:
@@ -237,7 +245,7 @@ def _part_crossover(ctx: Context) -> dict:
     return _per_seed_set(ctx, _crossover)
 
 
-def _md_part(ctx: Context, law: str, m: int) -> dict:
+def _md_part(ctx: Context, law: str, m: int, seed: int) -> dict:
     from gnet import ensemble
     from gnet.analysis.packing import packing_tables
     from gnet.md import Packing, protocol
@@ -245,10 +253,10 @@ def _md_part(ctx: Context, law: str, m: int) -> dict:
     p = ctx.preset
     if m == 0:
         return {}
-    folder = md_folder(ctx.cache, law, ctx.seed)
+    folder = md_folder(ctx.cache, law, seed)
     task = functools.partial(protocol.realization, out=str(folder), n=p.md_n, law=law,
                              stages=p.md_stages)
-    runs = ensemble.run(task, m, seed=seed_for("md", ctx.seed, MD_LAWS.index(law)),
+    runs = ensemble.run(task, m, seed=seed_for("md", seed, MD_LAWS.index(law)),
                         workers=ctx.workers, out=folder,
                         key=protocol.cache_key(p.md_n, law, p.md_stages),
                         progress=ctx.progress, desc=f"MD {law} N={p.md_n}")
@@ -266,11 +274,13 @@ def _md_part(ctx: Context, law: str, m: int) -> dict:
 
 
 def _part_md_linear(ctx: Context) -> dict:
-    return _md_part(ctx, "linear", ctx.preset.md_realizations)
+    return _per_seed_set(ctx, lambda c, seed: _md_part(c, "linear", c.preset.md_realizations,
+                                                       seed))
 
 
 def _part_md_hertz(ctx: Context) -> dict:
-    return _md_part(ctx, "hertz", ctx.preset.hertz_realizations)
+    return _per_seed_set(ctx, lambda c, seed: _md_part(c, "hertz", c.preset.hertz_realizations,
+                                                       seed))
 
 
 def _failed(step: str, exc: Exception) -> pd.DataFrame:
@@ -279,12 +289,20 @@ def _failed(step: str, exc: Exception) -> pd.DataFrame:
 
 
 def _part_compare(ctx: Context) -> dict:
-    """The comparison of Sec. V; a step that cannot be made (e.g. too few pressures in a
-    tiny run) becomes a one-row table ``compare_<step>_failed`` saying why."""
+    """The comparison of Sec. V of every seed set (set s > 0 from and into its
+    ``seedset<s>_`` tables); a step that cannot be made (e.g. too few pressures in a tiny
+    run) becomes a one-row table ``compare_<step>_failed`` saying why."""
+    out = {}
+    for s in range(ctx.preset.seed_sets):
+        tables = _compare(set_view(ctx.tables, s), ctx.preset.crossover[0][0])
+        out.update({(f"seedset{s}_{k}" if s else k): v for k, v in tables.items()})
+    return out
+
+
+def _compare(t: dict, lx0: int) -> dict:
+    """The comparison tables of one seed set's tables ``t`` (:func:`_part_compare`)."""
     from gnet.analysis import compare
 
-    t = ctx.tables
-    lx0 = ctx.preset.crossover[0][0]
     hN = t["crossover_histogram_F"]
     hN = compare.pad_histograms(hN[(hN["lx"] == lx0) & (hN["group"] == "bottom")], "n")
     hM = compare.pad_histograms(t["md_linear_histogram_F"], "Pi")

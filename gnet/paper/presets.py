@@ -58,11 +58,12 @@ class Preset(RecordedPreset):
     hertz_realizations : int
         Hertz-law packings (0: not run).
     seed_sets : int
-        1 or 2: independent seed sets of the lattice parts (elastic, q-model, crossover): set
-        s > 0 uses the root seed :func:`gnet.seeds.seed_set_root` ``(seed, s)`` = ``seed + s
-        * SEED_SET_STRIDE`` and stores its tables as ``seedset<s>_<name>``; the claims are
-        evaluated on every set (:func:`gnet.claims.evaluate`), so that the report shows the
-        seed-to-seed spread.
+        Independent seed sets (>= 1) of every part: set s > 0 uses the root seed
+        :func:`gnet.seeds.seed_set_root` ``(seed, s)`` = ``seed + s * SEED_SET_STRIDE`` and
+        stores its tables as ``seedset<s>_<name>``; every claim is evaluated on every set
+        (:func:`gnet.claims.evaluate`): a value's error is the larger of its within-run
+        sigma and its spread over the sets, and a row whose verdict differs between sets is
+        inconclusive. ``quick``: 4, ``full``: 2.
     """
 
     name: str
@@ -87,7 +88,8 @@ PRESETS = {
                    md_realizations=1, hertz_realizations=0),
     "quick": Preset("quick", ly=500, elastic=((16, 50),), qmodel=((16, 50),),
                     crossover=((16, 20),), n_iter=100, hist_n=GRID, md_n=256,
-                    md_stages=PAPER_STAGES, md_realizations=6, hertz_realizations=2),
+                    md_stages=PAPER_STAGES, md_realizations=6, hertz_realizations=2,
+                    seed_sets=4),
     "full": Preset("full", ly=500, elastic=((16, 50), (128, 25)), qmodel=((16, 50), (128, 25)),
                    crossover=((16, 50), (128, 10)), n_iter=100, hist_n=GRID, md_n=1024,
                    md_stages=PAPER_STAGES, md_realizations=4, hertz_realizations=2,

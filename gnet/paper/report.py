@@ -64,7 +64,8 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
     table = claims_mod.evaluate(tables, preset)
     write_frame(conform("paper/claims.csv", table), out / "claims.csv")
     counts = verdict_counts(table)
-    set_cols = [c for c in table.columns if c.startswith("verdict_set")]
+    k = int(table["seed_sets"].max()) if len(table) else 1
+    set_cols = ["verdicts_by_set"] if k > 1 else []
     seed = info.get("seed", 0)
     lines = [
         f"# gnet paper report: Nguyen & Coppersmith (2000), preset `{preset.name}`, "
@@ -87,11 +88,12 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
         "",
     ]
     if set_cols:
-        lines += [f"The lattice parts were run for {len(set_cols) + 1} independent seed sets "
-                  f"(root seeds {seed} + s x {SEED_SET_STRIDE}); every result is evaluated on "
-                  "each, and a result whose verdict differs between sets is inconclusive. "
-                  "MD and Sec. V rows use set 0 (their crossover-based rows are re-evaluated).",
-                  ""]
+        lines += [f"Every part was run for {k} independent seed sets (root seeds {seed} + s x "
+                  f"{SEED_SET_STRIDE}, s = 0..{k - 1}); the values shown are set 0's. Every "
+                  "row is evaluated on each set: a value's error is the larger of its "
+                  "within-run sigma and the standard deviation of its values over the sets, "
+                  "and a row whose verdict differs between the sets is inconclusive "
+                  "(column 'verdicts_by_set').", ""]
     head = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + \
         ["how gnet measures it / notes"]
     cols = ["id", "where", "statement", "paper", "gnet", "verdict"] + set_cols + ["notes"]
@@ -101,8 +103,8 @@ def build_report(out, tables: dict, preset: Preset, info: dict) -> tuple[pd.Data
              "tolerances; not results: the paper could not have found otherwise)", "check",
              head, cols),
             ("## Inputs and set-up (not results: used, reduced in this preset, or fixed by "
-             "calibration)", "input", [x for x in head if not x.startswith("verdict_set")],
-             [x for x in cols if not x.startswith("verdict_set")])):
+             "calibration)", "input", [x for x in head if x not in set_cols],
+             [x for x in cols if x not in set_cols])):
         lines += [title, "", "| " + " | ".join(h) + " |", "|" + "---|" * len(h)]
         for _, r in table[table["table"] == which].iterrows():
             lines.append("| " + " | ".join(_md_cell(r[c]) for c in cc) + " |")

@@ -129,9 +129,11 @@ def test_seed_sets_read_their_own_lattice_tables():
     t = {"elastic_summary": pd.DataFrame({"a": [0]}),
          "seedset1_elastic_summary": pd.DataFrame({"a": [1]}),
          "md_linear_packings": pd.DataFrame({"a": [2]})}
+    t["seedset1_md_linear_packings"] = pd.DataFrame({"a": [3]})
     d = claims.Data(t, TINY, seed_set=1)
     assert d.table("elastic_summary")["a"].iloc[0] == 1
-    assert d.table("md_linear_packings")["a"].iloc[0] == 2  # MD: set 0 only
+    assert d.table("md_linear_packings")["a"].iloc[0] == 3  # every part has its sets
+    assert claims.Data(t, TINY).table("md_linear_packings")["a"].iloc[0] == 2
 
 
 # ---------------------------------------------------------------------- recipes

@@ -320,7 +320,7 @@ def test_verdicts_survive_seeds(tmp_path):
     import dataclasses
 
     preset = dataclasses.replace(paper.PRESETS["tiny"], name="tiny4",
-                                 seed_sets=paper.PRESETS["quick"].seed_sets)
+                                 seed_sets=2)
     by_seed = {}
     for seed in (9001, 9002, 9003, 9004):
         r = paper.run(tmp_path / f"s{seed}", preset, seed=seed,

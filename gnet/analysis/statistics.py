@@ -177,14 +177,15 @@ def l1_test(a: np.ndarray, edges: np.ndarray, b: np.ndarray | None = None, *,
 
 
 def bootstrap_value(c: np.ndarray, edges: np.ndarray, fn, *, group: str,
-                    quantity: str) -> tuple[float, float]:
-    """``fn`` (a histogram DataFrame -> float) of the pooled histogram of ``c`` and its
-    standard error: the spread over :data:`RESAMPLES` bootstrap resamples of the
-    realizations, as the IQR-based standard deviation (IQR/1.349), which a few resamples
-    whose fit runs away cannot dominate (resamples where ``fn`` raises ValueError or gives
-    NaN are skipped; the error is NaN if fewer than half succeed)."""
+                    quantity: str):
+    """``fn`` (a histogram DataFrame -> a float or a 1-d array of floats) of the pooled
+    histogram of ``c`` and its standard error: the spread over :data:`RESAMPLES` bootstrap
+    resamples of the realizations, as the IQR-based standard deviation (IQR/1.349), which
+    a few resamples whose fit runs away cannot dominate (resamples where ``fn`` raises
+    ValueError or gives a NaN are skipped; the error is NaN if fewer than half succeed).
+    Returns (value, error), floats or arrays as ``fn`` gives."""
     def one(cc):
-        return fn(frame(cc, edges, group=group, quantity=quantity))
+        return np.asarray(fn(frame(cc, edges, group=group, quantity=quantity)), float)
 
     value = one(c)
     rng = np.random.default_rng(BOOTSTRAP_SEED)
@@ -194,25 +195,34 @@ def bootstrap_value(c: np.ndarray, edges: np.ndarray, fn, *, group: str,
             vals.append(one(cc))
         except ValueError:
             continue
-    vals = np.asarray(vals, float)
-    vals = vals[np.isfinite(vals)]
-    if vals.size < RESAMPLES // 2:
-        return value, math.nan
-    q25, q75 = np.percentile(vals, [25, 75])
-    return value, float((q75 - q25) / 1.349)
+    vals = np.asarray(vals, float).reshape(len(vals), -1)
+    vals = vals[np.isfinite(vals).all(axis=1)]
+    if vals.shape[0] < RESAMPLES // 2:
+        err = np.full(value.shape, math.nan)
+    else:
+        q25, q75 = np.percentile(vals, [25, 75], axis=0)
+        err = ((q75 - q25) / 1.349).reshape(value.shape)
+    if value.ndim == 0:
+        return float(value), float(err)
+    return value, err
 
 
-def bootstrap_fit(c: np.ndarray, edges: np.ndarray, fit, parameter: str, *, group: str,
-                  quantity: str, **kwargs) -> tuple[float, float]:
-    """Value of ``parameter`` fitted to the pooled histogram of ``c`` and its standard
-    error (:func:`bootstrap_value`): the error of a fit is the scatter over realizations,
-    not the fit's covariance."""
+def bootstrap_fit(c: np.ndarray, edges: np.ndarray, fit, parameter, *, group: str,
+                  quantity: str, **kwargs):
+    """Value of ``parameter`` (a name, or a tuple of names: then arrays in that order)
+    fitted to the pooled histogram of ``c`` and its standard error
+    (:func:`bootstrap_value`): the error of a fit is the scatter over realizations, not
+    the fit's covariance."""
+    names = (parameter,) if isinstance(parameter, str) else tuple(parameter)
+
     def one(h):
-        f = fit(h, **kwargs)
-        v = f.loc[f["parameter"] == parameter, "value"]
-        return float(v.iloc[0]) if not v.empty else math.nan
+        f = fit(h, **kwargs).set_index("parameter")["value"]
+        return [float(f[n]) if n in f.index else math.nan for n in names]
 
-    return bootstrap_value(c, edges, one, group=group, quantity=quantity)
+    v, e = bootstrap_value(c, edges, one, group=group, quantity=quantity)
+    if isinstance(parameter, str):
+        return float(v[0]), float(e[0])
+    return v, e
 
 
 def peak_test(h: pd.DataFrame, *, at: float = 0.5, within: float = 0.05, window: int = 5,

@@ -289,6 +289,13 @@ class Data:
         self.t = tables
         self.preset = preset
         self.seed_set = seed_set
+        self._memo = {}
+
+    def memo(self, key, compute):
+        """``compute()``, once per key for this Data (rows sharing a bootstrap)."""
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
 
     def name(self, name: str) -> str:
         if self.seed_set:
@@ -465,8 +472,9 @@ def evaluate(tables: dict, preset, claims) -> pd.DataFrame:
     sets = sorted({int(m.group(1)) for k in tables
                    if (m := re.match(r"seedset(\d+)_", k))})
     rows = []
+    data = {s: Data(tables, preset, s) for s in [0, *sets]}
     for c in sorted(claims, key=lambda c: order_key(c.id)):
-        runs = [_evaluate_one(c, Data(tables, preset, s)) for s in [0, *sets]]
+        runs = [_evaluate_one(c, data[s]) for s in [0, *sets]]
         m, pv, _, why = runs[0]
         v, sigma, spread, per = _over_sets(c, runs)
         shown = m.shown if m.shown is not None else fmt(m.value, sigma)

@@ -278,9 +278,18 @@ def iv_4_elastic_narrower_than_qmodel(d):
                    note=", ".join(f"{a}: {b[0]:.3f}" for a, b in v.items()))
 
 
-def _boot(d, dist, quantity, fit, param, **kw):
-    c, edges = d.counts("elastic", quantity, "bulk", dist=dist, lx=d.lx_el)
-    return statistics.bootstrap_fit(c, edges, fit, param, group="bulk", quantity=quantity, **kw)
+def _boot(d, dist, quantity, fit, params, **kw):
+    """The bootstrap (value, error) of each of ``params`` of ``fit`` to the bulk histogram of
+    ``dist`` (:func:`gnet.analysis.statistics.bootstrap_fit`), computed once per Data."""
+    key = ("boot", dist, quantity, fit.__name__, tuple(params), tuple(sorted(kw.items())))
+
+    def compute():
+        c, edges = d.counts("elastic", quantity, "bulk", dist=dist, lx=d.lx_el)
+        v, e = statistics.bootstrap_fit(c, edges, fit, tuple(params), group="bulk",
+                                        quantity=quantity, **kw)
+        return {p: (float(a), float(b)) for p, a, b in zip(params, v, e)}
+
+    return d.memo(key, compute)
 
 
 def _alternative(d, dist, model, parameter, paper, sigma) -> str:
@@ -299,7 +308,7 @@ def _gamma_fit(d, dist: str, parameter: str, paper: float) -> Measure:
     of ``dist``, with its bootstrap error; the weighted linear-space fit in the note."""
     from gnet.analysis.fits import fit_gamma
 
-    v, e = _boot(d, dist, "F", fit_gamma, parameter, space="log")
+    v, e = _boot(d, dist, "F", fit_gamma, ("A", "B"), space="log")[parameter]
     return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over realizations; "
                               + _alternative(d, dist, "gamma", parameter, paper, e))
 
@@ -327,7 +336,7 @@ def _gaussian_fit(d, dist: str, paper: float) -> Measure:
     ``dist``, with its bootstrap error; the weighted linear-space fit in the note."""
     from gnet.analysis.fits import fit_gaussian
 
-    v, e = _boot(d, dist, "F", fit_gaussian, "S", center=1.0, space="log")
+    v, e = _boot(d, dist, "F", fit_gaussian, ("S",), center=1.0, space="log")["S"]
     return Measure(v, e, note=f"Lx = {d.lx_el}, bulk; error: bootstrap over realizations; "
                               + _alternative(d, dist, "gaussian", "S", paper, e))
 
@@ -364,10 +373,12 @@ def iv_7_tail_shapes(d):
     out, vs = [], []
     for k in DISTS:
         c, edges = d.counts("elastic", "F", "bulk", dist=k, lx=d.lx_el)
-        v, e = statistics.bootstrap_value(c, edges, _chi2_gap, group="bulk", quantity="F")
-        out.append(f"{k}: {v:.3g} ± {e:.2g}")
-        if k.endswith("kinv"):
+        if k.endswith("kinv"):  # the claim; the k rows (no error) for the contrast
+            v, e = statistics.bootstrap_value(c, edges, _chi2_gap, group="bulk", quantity="F")
             vs.append(effect(v, e, sign=1))
+            out.append(f"{k}: {v:.3g} ± {e:.2g}")
+        else:
+            out.append(f"{k}: {_chi2_gap(statistics.frame(c, edges, group='bulk')):.3g}")
     return Measure(verdict=worst(*vs), shown="chi2/dof gauss - gamma: " + ", ".join(out))
 
 
@@ -455,10 +466,13 @@ def _sigma_q(d, dist: str, paper: float) -> Measure:
 
     s, se = _summary_stat(d, dist, "sigma_q")
     w, we = _summary_stat(d, dist, "sigma_q_iqr")
-    v, e = _boot(d, dist, "q", fit_gaussian, "sigma", center=0.5, space="log")
+    c, edges = d.counts("elastic", "q", "bulk", dist=dist, lx=d.lx_el)
+    g = fit_gaussian(statistics.frame(c, edges, group="bulk", quantity="q"), center=0.5,
+                     space="log")
+    v = float(g.loc[g["parameter"] == "sigma", "value"].iloc[0])
     alt = [f"IQR/1.349: {w:.3f} ± {we:.1g} ({state(abs(w - paper), we, 0.005)})",
-           f"gaussian fit centred at 0.5 (bulk, log space, bootstrap): {v:.3f} ± {e:.1g} "
-           f"({state(abs(v - paper), e, 0.005)})"]
+           f"gaussian fit centred at 0.5 (bulk, log space): {v:.3f} "
+           f"({state(abs(v - paper), se, 0.005)} at the declared sigma)"]
     return Measure(s, se, note=f"Lx = {d.lx_el}; other recipes: " + "; ".join(alt))
 
 

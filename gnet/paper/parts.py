@@ -288,19 +288,19 @@ def _failed(step: str, exc: Exception) -> pd.DataFrame:
     return pd.DataFrame({"step": [step], "error": [str(exc)]})
 
 
-def _part_compare(ctx: Context) -> dict:
+def _compare_sets(ctx: Context) -> dict:
     """The comparison of Sec. V of every seed set (set s > 0 from and into its
     ``seedset<s>_`` tables); a step that cannot be made (e.g. too few pressures in a tiny
     run) becomes a one-row table ``compare_<step>_failed`` saying why."""
     out = {}
     for s in range(ctx.preset.seed_sets):
-        tables = _compare(set_view(ctx.tables, s), ctx.preset.crossover[0][0])
+        tables = _part_compare(set_view(ctx.tables, s), ctx.preset.crossover[0][0])
         out.update({(f"seedset{s}_{k}" if s else k): v for k, v in tables.items()})
     return out
 
 
-def _compare(t: dict, lx0: int) -> dict:
-    """The comparison tables of one seed set's tables ``t`` (:func:`_part_compare`)."""
+def _part_compare(t: dict, lx0: int) -> dict:
+    """The comparison tables of one seed set's tables ``t`` (:func:`_compare_sets`)."""
     from gnet.analysis import compare
 
     hN = t["crossover_histogram_F"]
@@ -380,5 +380,5 @@ def _part_figures(ctx: Context) -> dict:
 #: part -> the function computing its tables from a :class:`Context`.
 PART_FUNCTIONS = {"elastic": _part_elastic, "qmodel": _part_qmodel,
                   "crossover": _part_crossover, "md_linear": _part_md_linear,
-                  "md_hertz": _part_md_hertz, "compare": _part_compare,
+                  "md_hertz": _part_md_hertz, "compare": _compare_sets,
                   "figures": _part_figures}

@@ -316,3 +316,23 @@ def test_iv42_says_not_enough_packings():
     c = _row("IV.42")
     with pytest.raises(core.NotComparable, match="not enough hertz packings per pressure: 2"):
         c.measure(claims.Data(t, TINY))
+
+
+@pytest.mark.parametrize(("c01", "expected"), [(-1 / 7, "agrees"), (-0.30, "disagrees")])
+def test_a_check_fed_a_wrong_value_disagrees(c01, expected):
+    """IV.2 (checks table): the q-model's C_0(1) against the exact -1/(Lx-1) at Lx = 8."""
+    c = pd.DataFrame({"lx": 8, "q_dist": "uniform", "group": "bottom", "k": 0, "j": [1],
+                      "C": [c01], "C_err": [0.01]})
+    row = _row("IV.2")
+    d = claims.Data({"qmodel_correlation_F": c}, TINY)
+    m = row.measure(d)
+    assert row.kind == "identity"
+    assert claims.verdict(row, m, row.exact(d))[0] == expected
+
+
+@pytest.mark.parametrize(("var", "expected"), [(0.1, "agrees"), (0.7, "disagrees")])
+def test_the_bound_check_can_fail(var, expected):
+    """IV.4: var F of the elastic networks against the bound 1/2."""
+    s = pd.DataFrame({"lx": 8, "dist": np.repeat(claims.lattice.DISTS, 5),
+                      "var_F": np.r_[np.full(15, 0.1), np.full(5, var)] + 0.001 * np.arange(20)})
+    assert _verdict("IV.4", {"elastic_summary": s}) == expected

@@ -395,7 +395,7 @@ def iv_8_gaussian_narrower(d):
 @claim("IV.9", "Sec. IV.A.2", "nearest-neighbour in-plane force anti-correlation",
        "C_0(1) ≈ -0.30 for all distributions", "value",
        "mean of C_0(1) (bulk) over the four distributions; error: the largest per-distribution "
-       "error; tol 0.05 (\"magnitude ~0.30\")", value=-0.30, tol=0.05)
+       "error; tol 0.005 (half a unit of the printed 0.30)", value=-0.30, tol=0.005)
 def iv_9_nearest_neighbour_correlation(d):
     c = d.el("correlation_F")
     vals = {k: _corr(c, 0, 1, dist=k) for k in DISTS}

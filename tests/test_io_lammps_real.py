@@ -153,14 +153,15 @@ def test_second_type_without_wall_types_warns(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_packing(PW, columns=COLS)
     assert net.meta["wall_contacts_source"] == "none"
-    assert "--wall-types" in caplog.text and "type 2: 24" in caplog.text
+    assert "if type 2 is the walls' type, pass wall_types=[2]" in caplog.text
+    assert "type 2: 24" in caplog.text
 
 
 def test_fix_wall_gran_without_wall_columns_warns(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_packing(FW)  # columns named by dump_modify colname: no --local-columns
     assert net.meta["wall_contacts_source"] == "none"
-    assert "no wall contacts" in caplog.text and "--wall-columns" in caplog.text
+    assert "no wall contacts" in caplog.text and "pass wall_columns='f_floor'" in caplog.text
     assert "f_floor" in caplog.text
 
 
@@ -373,19 +374,89 @@ FW3_WALLS = "f_floor,f_sidex,f_sidey"
 
 def test_3d_fix_walls_follow_the_warnings_advice(caplog):
     """A 3D pile in a box of fix wall/gran walls: without --wall-columns the warning names
-    the fixes; following its advice works in 3D as in 2D, several walls at once; the
-    floor's contacts are LAMMPS's (contact flags), the side walls' counted."""
+    the fixes and the keyword that reads them; following its advice works in 3D as in 2D,
+    several walls at once; every wall's contacts are LAMMPS's (its contact flags), the
+    side walls' listed beside the flat view and counted in Z."""
     info = json.loads((FW3 / "lammps.json").read_text())
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         bare = read_packing(FW3)
     assert bare.meta["wall_contacts_source"] == "none"
-    assert "['f_floor', 'f_sidex', 'f_sidey']" in caplog.text
-    assert "pass --wall-columns with its name" in caplog.text
+    assert f"pass wall_columns='{FW3_WALLS}'" in caplog.text
     net = read_packing(FW3, wall_columns=FW3_WALLS)
     assert net.dim == 3 and net.meta["wall_contacts_source"] == "fix"
-    assert contact_summary(net)["N_C_walls"] == info["contacts"]["floor"]
+    assert contact_summary(net)["N_C_walls"] == sum(info["contacts"].values())
     sides = info["contacts"]["sidex"] + info["contacts"]["sidey"]
-    assert net.meta["side_wall_contacts_dropped"] == sides
+    assert net.meta["side_wall_contacts_dropped"] == len(
+        net.meta["side_wall_contacts"]["ids"]) == sides
+
+
+def _lammps_contacts_per_atom(folder, fixes):
+    """{atom id: LAMMPS's number of contacts}: compute contact/atom (pair contacts) plus
+    every wall fix's contact flag, read from the dump with plain text parsing."""
+    lines = (folder / "particles.dump").read_text().splitlines()
+    head = lines.index(next(t for t in lines if t.startswith("ITEM: ATOMS")))
+    cols = lines[head].split()[2:]
+    rows = np.array([[float(v) for v in t.split()] for t in lines[head + 1:]])
+    got = rows[:, cols.index("c_ca")] + sum(rows[:, cols.index(f"{f}[1]")] for f in fixes)
+    return dict(zip(rows[:, cols.index("id")].astype(int), got.astype(int)))
+
+
+def test_3d_side_walls_count_in_z_as_lammps_counts_them(tmp_path):
+    """Z with the side walls: the contacts of every sphere (gnet's per-particle Z, from
+    the flat view with the side walls listed beside it) equal LAMMPS's own count, compute
+    contact/atom plus the fixes' contact flags, sphere by sphere; Z = (Σ c_ca + Σ flags)/N
+    (LAMMPS's sums in lammps.json); no sphere leaning on a side wall is a rattler."""
+    from gnet.analysis.packing import packing_particles
+
+    info = json.loads((FW3 / "lammps.json").read_text())
+    want = _lammps_contacts_per_atom(FW3, FW3_WALLS.split(","))
+    net = read_packing(FW3, wall_columns=FW3_WALLS)
+    part = packing_particles(net, min_contacts=2)
+    assert dict(zip(part["id"], part["Z"])) == want
+    summ = contact_summary(net, min_contacts=2)
+    total = info["contact_atom_sum"] + sum(info["contacts"].values())
+    assert summ["Z"] == total / info["grains"]
+    assert summ["N_C"] == info["contact_atom_sum"] // 2 + sum(info["contacts"].values())
+    assert summ["rattlers"] == 0 == part["rattler"].sum()
+    # without the side walls' record the spheres held by them only are rattlers
+    meta = {k: v for k, v in net.meta.items() if k != "side_wall_contacts"}
+    assert contact_summary(net.replace(meta=meta), min_contacts=2)["rattlers"] > 0
+
+
+def _hint_command(stderr: str, option: str) -> list[str]:
+    """The command of a warning's 'rerun as: gnet ...' advice that adds ``option``."""
+    import shlex
+
+    line = next(t for t in stderr.splitlines() if "rerun as: gnet " in t and option in t)
+    command = line.split("rerun as: ", 1)[1]
+    return shlex.split(command.split(";")[0])
+
+
+def _gnet(args):
+    return subprocess.run([sys.executable, "-m", "gnet", *args], capture_output=True,
+                          text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+@pytest.mark.parametrize("case, given, option", [
+    ("fix_walls_3d", [], "--wall-columns"),
+    ("particle_walls", ["--local-columns", COLS, "--friction", "yes"], "--wall-types"),
+])
+def test_the_warnings_advice_is_a_command_that_works(tmp_path, case, given, option):
+    """The no-wall warning of gnet analyze prints the same command with the option that
+    supplies the walls; run as printed, it finds them and no longer warns."""
+    folder = f"data/lammps_real/{case}"
+    out = tmp_path / "results"
+    first = _gnet(["analyze", folder, *given, "--out", str(out)])
+    assert first.returncode == 0, first.stderr
+    assert "no wall contacts" in first.stderr
+    assert pd.read_csv(out / "packings.csv").iloc[0]["wall_contacts"] == 0
+    command = _hint_command(first.stderr, option)
+    assert command[:2] == ["gnet", "analyze"] and command[-2] == option
+    second = _gnet(command[1:])
+    assert second.returncode == 0, second.stderr
+    assert "no wall contacts" not in second.stderr
+    row = pd.read_csv(out / "packings.csv").iloc[0]
+    assert row["wall_contacts"] > 0 and row["wall_source"] in ("fix", "particles")
 
 
 def test_3d_fix_walls_forces_equal_lammps_wall_sums():
@@ -451,3 +522,67 @@ def test_force_only_frictional_file_leaves_friction_unknown(caplog):
     with caplog.at_level(logging.WARNING):
         row = packing_tables(normal, min_contacts=3)["packings"].iloc[0]
     assert row["friction"] == "unknown" and "friction unknown" in caplog.text
+
+
+
+def test_the_friction_advice_is_a_command_that_works(tmp_path):
+    """A normal-force file leaves friction unknown: the warning prints the command with
+    --friction yes (and one with --friction no); run as printed, the packing records the
+    friction given and the warning is gone."""
+    out = tmp_path / "results"
+    first = _gnet(["analyze", "data/lammps_real/particle_walls", "--wall-types", "2",
+                   "--local-columns", COLS, "--out", str(out)])
+    assert first.returncode == 0, first.stderr
+    assert "friction unknown" in first.stderr
+    assert pd.read_csv(out / "packings.csv").iloc[0]["friction"] == "unknown"
+    for answer in ("yes", "no"):
+        command = _hint_command(first.stderr.replace("; a frictionless one: ", "\n"),
+                                f"--friction {answer}")
+        assert command[-2:] == ["--friction", answer]
+        again = _gnet(command[1:])
+        assert again.returncode == 0, again.stderr
+        assert "friction unknown" not in again.stderr
+        assert pd.read_csv(out / "packings.csv").iloc[0]["friction"] == answer
+
+
+# ------------------------------------------------- fix wall/gran/region: the same layout
+FR3 = REAL / "fix_region_3d"
+
+
+def test_region_wall_array_reads_as_fix_wall_gran_and_keeps_one_contact_per_sphere():
+    """fix wall/gran/region's contacts array has fix wall/gran's layout and is read with
+    --wall-columns f_cup; but it holds one contact per sphere: a sphere on two faces of
+    the block (LAMMPS's own count: 16) keeps one of them. So gnet's wall contacts are
+    LAMMPS's flags (51 = 67 faces reached - 16), every single-face sphere's wall force is
+    the array's, and the array's force sum is not the wall's true force (the weight: the
+    spheres' total forces sum to ~1e-9 at rest), which only a contact per face gives."""
+    from gnet.analysis.mechanics import wall_forces
+
+    info = json.loads((FR3 / "lammps.json").read_text())
+    atoms = _snapshot(FR3 / "particles.dump", 100000)
+    net = read_packing(FR3, wall_columns="f_cup")
+    view = read_packing(FR3, wall_columns="f_cup", walls="particles")
+    assert net.meta["wall_fix_contacts"] + net.meta["side_wall_contacts_dropped"] == \
+        info["array_contacts"] == info["faces_reached_sum"] - info["spheres_on_several_faces"]
+    summ = contact_summary(net, min_contacts=2)
+    assert summ["N_C_walls"] == info["array_contacts"]
+    assert summ["N_C"] == info["contact_atom_sum"] // 2 + info["array_contacts"]
+    wf = wall_forces(view)
+    got = sum(np.asarray(w["vector"]) for w in wf.values())
+    flip = np.array([-1.0, -1.0, 1.0])  # minus the force on the spheres, z negated
+    np.testing.assert_allclose(got, flip * np.asarray(info["array_force_sum"]), rtol=1e-9)
+    true = flip * (np.asarray(info["total_force_sum"]) - [0.0, 0.0, -info["weight"]])
+    assert np.abs(got - true).max() > 1.0  # the lost second contacts
+    assert np.abs(true - [0.0, 0.0, info["weight"]]).max() < 1e-8
+    single = atoms[atoms["v_faces"] == 1]
+    assert int((atoms["v_faces"] > 1).sum()) == info["spheres_on_several_faces"] == 16
+    # per single-face sphere: gnet's wall contact force is the array's
+    points = view.kind == 6  # NodeKind.WALL_POINT
+    k = np.flatnonzero(points[view.j])
+    grain_ids = view.id[view.i[k]]
+    fn = dict(zip(grain_ids, view.force[k]))
+    for _, row in single.iterrows():
+        f = np.array([row["f_cup[2]"], row["f_cup[3]"], row["f_cup[4]"]])
+        c = np.array([row["f_cup[5]"], row["f_cup[6]"], row["f_cup[7]"]])
+        n = np.array([row["x"], row["y"], row["z"]]) - c
+        assert fn[int(row["id"])] == pytest.approx(f @ n / np.linalg.norm(n), rel=1e-9)

@@ -238,8 +238,10 @@ COLUMNS: dict[str, Column] = _by_name([
     # gnet paper: per-realization counts and moments for the claims' noise estimates
     _c("bin", "int", "1", "index of the histogram bin (the bins of the claims' L1 tests)"),
     _c("outside", "int", "1", "samples of the realization outside every bin"),
-    _c("table", "str", "-", "results (counted in the headline) or inputs (used, reduced in "
-       "this preset, fixed by calibration: never a verdict)"),
+    _c("table", "str", "-", "result (what the paper claims and could have come out otherwise: "
+       "counted in the headline), check (identities and theorems gnet's models must satisfy, "
+       "with their tolerances) or input (used, reduced in this preset, fixed by calibration: "
+       "never a verdict)"),
     # --mechanics (gnet.analysis.mechanics; compressive positive; with tangential forces
     # the symmetric part of the tensor, and its antisymmetric part's size s_skew)
     _c("s_xx", "float", "force/length^(d-1)", "Love–Weber stress of the particle, xx"),
@@ -364,15 +366,17 @@ COLUMNS: dict[str, Column] = _by_name([
     _c("gnet", "str", "-", "gnet's value as shown in report.md"),
     _c("gnet_value", "float", "as claim", "gnet's value"),
     _c("gnet_err", "float", "as claim", "its standard error"),
-    _c("verdict", "str", "-", "results: agrees, inconclusive, disagrees or not comparable; "
-       "inputs: used, reduced in this preset or fixed by calibration"),
+    _c("verdict", "str", "-", "results and checks: agrees, inconclusive, disagrees or not "
+       "comparable; inputs: used, reduced in this preset or fixed by calibration"),
     _c("how", "str", "-", "how gnet measures it"),
-    _c("notes", "str", "-", "what was checked, where gnet disagrees"),
-    _c("gnet_set1", "str", "-", "gnet's value on the second seed set of the lattice parts "
-       "(`--full`: its tables are `tables/seedset1_<name>.csv`, with the columns of "
-       "`tables/<name>.csv`)"),
-    _c("verdict_set1", "str", "-", "the verdict on that seed set (a result whose sets "
-       "disagree is inconclusive in `verdict`)"),
+    _c("notes", "str", "-", "the declared recipe and its rule, the other recipes with their "
+       "verdicts, what was checked, where gnet disagrees"),
+    _c("seed_sets", "int", "1", "independent seed sets the row was evaluated on (`tables/"
+       "seedset<s>_<name>.csv` hold set s > 0, with the columns of `tables/<name>.csv`)"),
+    _c("seed_spread", "float", "as claim", "standard deviation of gnet_value over the seed "
+       "sets (NaN for one set or a row without a number)"),
+    _c("verdicts_by_set", "str", "-", "the verdict on each seed set, set 0 first (a row "
+       "whose sets differ is inconclusive in `verdict`)"),
     # ForceNetwork.write_csv
     _c("kind", "int", "-", "node kind (gnet.NodeKind): 0 bulk, 1 top row, 2 bottom row, "
        "3 top wall, 4 bottom wall, 5 wall particle, 6 contact point of a geometric wall (the "
@@ -864,13 +868,14 @@ _COMPARE = [
              "the comparison (Sec. V) could not be made, in place of its table", "step error",
              error={"dtype": "str", "unit": "-", "meaning": "the reason (the error message)"})
       for step in ("match", "mapping", "scale", "scale_paper", "correlations", "deviation")),
-    _table("paper/claims.csv", "one row per quantitative statement of the paper (with "
-           "`--full`, two seed sets)",
+    _table("paper/claims.csv", "one row per quantitative statement of the paper, evaluated "
+           "on every seed set of the preset",
            "id where statement paper paper_value kind table gnet gnet_value gnet_err verdict "
-           "how notes", "gnet_set1 verdict_set1",
+           "how notes seed_sets seed_spread verdicts_by_set",
            kind={"dtype": "str", "meaning": "what the claim is: value (a number to "
-                          "match), check (an inequality or trend), input, setup or external "
-                          "(what gnet was given or does not compute)"}),
+                          "match), check (an inequality or trend), identity (a theorem gnet "
+                          "must satisfy: the checks table), input, setup or external (what "
+                          "gnet was given or does not compute)"}),
 ]
 TABLES.update({t.key: t for t in
                [_paper_table(part, name) for part in PAPER_TABLES

@@ -7,6 +7,7 @@ import gzip
 import json
 import logging
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -149,11 +150,60 @@ def test_wall_types_must_match_an_atom():
         read_packing(PW, wall_types=[3], columns=COLS)
 
 
-def test_second_type_without_wall_types_warns(caplog):
+#: The real fixtures whose walls are atoms of their own type, the ENTRIES roles they need
+#: and the types LAMMPS's input script made walls (in.<case>: "group floor type 2").
+WALL_TYPE_CASES = [("particle_walls", COLS, [2]), ("granular_floor_2d", None, [2]),
+                   ("spheres_3d", "i,j,fn,dx,dy,dz,dist", [2]),
+                   ("granular_pile_3d", None, [2]), ("walls_3d", None, [2, 3])]
+
+
+@pytest.mark.parametrize("case,columns,walls", WALL_TYPE_CASES,
+                         ids=[c[0] for c in WALL_TYPE_CASES])
+def test_wall_type_without_wall_types_is_refused_with_the_option(case, columns, walls):
+    # the floor (and lid) particles of every real fixture, read without wall_types, are
+    # refused; the option the message names reads them as LAMMPS's own script made them
+    with pytest.raises(ValueError, match="look like walls") as err:
+        read_packing(REAL / case, columns=columns)
+    named = re.search(r"pass wall_types=\[([\d,]+)\]", str(err.value))
+    assert named and [int(t) for t in named.group(1).split(",")] == walls
+    assert "no_walls=True" in str(err.value)
+    net = read_packing(REAL / case, columns=columns, wall_types=walls)
+    meta = _lammps(case)
+    assert net.meta["wall_contacts_source"] == "particles"
+    assert int((net.kind == 0).sum()) == meta["grains"]
+
+
+def test_no_walls_reads_every_atom_as_a_disc_and_warns(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
-        net = read_packing(PW, columns=COLS)
+        net = read_packing(PW, columns=COLS, no_walls=True)
     assert net.meta["wall_contacts_source"] == "none"
+    assert int((net.kind == 0).sum()) == 285 + 24  # grains and floor, as said
     assert "--wall-types" in caplog.text and "type 2: 24" in caplog.text
+    with pytest.raises(ValueError, match="no_walls"):
+        read_packing(PW, columns=COLS, no_walls=True, wall_types=[2])
+
+
+def test_a_second_type_of_grains_is_not_taken_for_a_wall(tmp_path, caplog):
+    # the floor made type 1 and every other grain type 3: two types of moving grains,
+    # touched from all sides, neither a layer at a boundary: read with the warning only
+    lines = (PW / "particles.dump").read_text().splitlines()
+    out, k = [], 0
+    while k < len(lines):
+        n = int(lines[k + 3])
+        cols = lines[k + 8].split()[2:]
+        out += lines[k:k + 9]
+        for r, row in enumerate(lines[k + 9:k + 9 + n]):
+            v = row.split()
+            t = cols.index("type")
+            v[t] = "1" if v[t] == "2" else ("3" if r % 2 else "1")
+            out.append(" ".join(v))
+        k += 9 + n
+    (tmp_path / "particles.dump").write_text("\n".join(out) + "\n")
+    (tmp_path / "contacts.local").write_text((PW / "contacts.local").read_text())
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        net = read_packing(tmp_path, columns=COLS)
+    assert int((net.kind == 0).sum()) == 309
+    assert "type 1: " in caplog.text and "type 3: " in caplog.text
 
 
 def test_fix_wall_gran_without_wall_columns_warns(caplog):

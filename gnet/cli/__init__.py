@@ -109,20 +109,37 @@ def hold_out(args):
 def flag_names(message: str, command: argparse.ArgumentParser) -> str:
     """``message`` (a library error) in the words of ``command``'s options: a library
     parameter that is also an option of the command, written ``name=`` (``name=value``) or
-    ``name:`` at the start of a clause, becomes its flag (``--name``, ``--name value``).
-    Other words are left as they are, so ``key=`` of a library-only parameter stays."""
-    flags = {a.dest: a.option_strings[-1] for a in command._actions
-             if a.option_strings and a.option_strings[-1].startswith("--")}
-    if not flags:
+    ``name:`` at the start of a clause, becomes its flag (``--name``, ``--name value``;
+    a list value ``[2, 3]`` becomes ``2,3``, a quoted one loses its quotes, ``True`` of
+    an on/off flag the flag alone), and a parenthesis that then repeats the words before
+    it is dropped ("pass --wall-types 2 (--wall-types 2)"). Other words are left as they
+    are, so ``key=`` of a library-only parameter stays."""
+    actions = {a.dest: a for a in command._actions
+               if a.option_strings and a.option_strings[-1].startswith("--")}
+    if not actions:
         return message
-    names = "|".join(sorted(map(re.escape, flags), key=len, reverse=True))
+    names = "|".join(sorted(map(re.escape, actions), key=len, reverse=True))
 
     def assigned(m):
-        return flags[m.group(1)] + (" " if m.group(2) else "") + m.group(2)
+        action, value = actions[m.group(1)], m.group(2)
+        flag = action.option_strings[-1]
+        if action.nargs == 0:  # an on/off flag takes no value
+            return flag
+        if value.startswith("["):
+            value = ",".join(re.findall(r"[^\s,'\"\[\]]+", value))
+        elif value[:1] in "'\"":
+            value = value[1:-1]
+            if not re.fullmatch(r"[\w.,:+=/-]*", value):
+                import shlex
 
-    message = re.sub(rf"(?<![\w.-])({names})=([\w.+-]*)", assigned, message)
-    return re.sub(rf"(^|; |: )({names}):", lambda m: m.group(1) + flags[m.group(2)] + ":",
-                  message)
+                value = shlex.quote(value)
+        return flag + (" " if value else "") + value
+
+    value = r"(\[[^\]]*\]|'[^']*'|\"[^\"]*\"|[\w.+-]*)"
+    message = re.sub(rf"(?<![\w.-])({names})={value}", assigned, message)
+    message = re.sub(rf"(^|; |: )({names}):",
+                     lambda m: m.group(1) + actions[m.group(2)].option_strings[-1] + ":", message)
+    return re.sub(r"(--[\w-]+(?: [^\s()]+)?) \(\1\)", r"\1", message)
 
 
 def main(argv=None) -> int:

@@ -130,6 +130,10 @@ def register(subparsers) -> None:
                    "number >= 0 (default 0.25), or 'off' for no check")
     g = p.add_argument_group("format options")
     g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3")
+    g.add_argument("--no-walls", action="store_true",
+                   help="LAMMPS: no atom type is a wall (a dump with an atom type that looks "
+                   "like one, fixed or a layer at the boundary, is refused without "
+                   "--wall-types, --wall-columns or this)")
     g.add_argument("--wall-columns", metavar="SPEC",
                    help="LAMMPS: wall contacts from fix wall/gran ... contacts columns in the "
                    "particle dump: a fix prefix (f_floor), several (f_floor,f_lid), or "

@@ -304,7 +304,18 @@ def parse_columns(spec: str, name: str = "columns"):
     return parts
 
 
-def _local_roles(path, columns, mapping, header_line) -> dict:
+def columns_example(n: int, dim: int = 2) -> str:
+    """An ``--local-columns`` value for ``n`` ENTRIES columns written by :data:`RECIPE`'s
+    computes (patom1 patom2, then force dx dy (dz) dist, then tangential tx ty (tz)),
+    ``-`` for every further column: the example the reader's errors give."""
+    axes = "xyz"[:dim]
+    roles = ["i", "j", "fn", *(f"d{a}" for a in axes), "dist", *(f"t{a}" for a in axes)]
+    if n < 3 + dim + 1:  # fewer columns than the recipe: the ids, force, then what fits
+        roles = ["i", "j", "fn", "dist"] if n == 4 else roles[:n]
+    return ",".join((roles + ["-"] * n)[:n])
+
+
+def _local_roles(path, columns, mapping, header_line, dim: int = 2) -> dict:
     """{role: column index} for the ENTRIES columns."""
     roles = {}
     if isinstance(mapping, str):
@@ -334,10 +345,12 @@ def _local_roles(path, columns, mapping, header_line) -> dict:
                 raise ValueError(f"columns: unknown role {r!r}; roles are {ROLES} or '-'")
             roles[r] = c
     if "i" not in roles or "j" not in roles or not ("fn" in roles or {"fx", "fy"} <= set(roles)):
+        example = columns_example(len(columns), dim)
         raise FileFormatError(
             path, f"cannot tell which ENTRIES columns {columns} are the two particle ids and "
-            "the normal force; pass columns= (e.g. columns=['i', 'j', 'fn', 'dx', 'dy'] in "
-            "file order, or --local-columns i,j,fn,dx,dy) or name them with dump_modify "
+            f"the normal force; pass their roles in file order, one per column ('-' skips "
+            f"one): for the recipe's computes (gnet analyze --help) that is --local-columns "
+            f"{example} (columns={example.split(',')!r}), or name them with dump_modify "
             "colname (patom1 patom2 force dx dy dist)", header_line)
     return roles
 
@@ -481,7 +494,8 @@ def _fix_wall_contacts(path, data, specs, p: "DumpParticles"):
 
 def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_columns=None,
                 down=None, columns=None, gap_tolerance=GAP_TOLERANCE,
-                negative_forces="zero", dimension="auto", walls="flat") -> ForceNetwork:
+                negative_forces="zero", dimension="auto", walls="flat",
+                no_walls=False) -> ForceNetwork:
     """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
 
     Parameters
@@ -523,6 +537,12 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         chains): they stay particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
         with their centres, radii and the whole force of every contact with them; the
         flat wall nodes then carry the ``fix wall/gran`` contacts only.
+    no_walls : bool
+        Say that no atom type is a wall. Without ``wall_types``, ``wall_columns`` or
+        ``no_walls``, a dump whose wall contacts would be none and that has an atom type
+        that looks like a wall (:func:`wall_type_guesses`: its atoms do not move, or
+        they form one layer at the bottom or top with every contact on one side) is
+        refused with the option to pass.
 
     Returns
     -------
@@ -545,7 +565,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     return read_lammps_snapshot(path, dict(snap, lines=lines), contacts, None,
                                 wall_types=wall_types, wall_columns=wall_columns, down=down,
                                 columns=columns, policy=policy, dimension=dimension,
-                                walls=walls)
+                                walls=walls, no_walls=no_walls)
 
 
 def check_dimension(dimension, down, walls="flat") -> None:
@@ -561,7 +581,7 @@ def check_dimension(dimension, down, walls="flat") -> None:
 
 def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall_types=(),
                          wall_columns=None, down=None, columns=None, policy: ReadPolicy,
-                         dimension="auto", walls="flat") -> ForceNetwork:
+                         dimension="auto", walls="flat", no_walls=False) -> ForceNetwork:
     """The packing of one particle snapshot and its contact snapshot: the stages of
     :func:`read_lammps` after the snapshots are found.
 
@@ -572,6 +592,10 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     at ``snap``'s timestep. The options are those of :func:`read_lammps`, the policy
     checked."""
     lines = snap.get("lines")
+    if no_walls and (wall_types or wall_columns):
+        raise ValueError("no_walls: says the dump has no walls, but wall_types or wall_columns "
+                         "name some; give one or the other (--no-walls or --wall-types/"
+                         "--wall-columns)")
     p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
     specs = (_wall_specs(path, p.columns, wall_columns, p.header_line, p.down[1], p.dim)
              if wall_columns is not None else [])
@@ -581,6 +605,8 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
         csnap = dict(_pick(contacts, snapshots(contacts, clines, "ENTRIES"), snap["timestep"]),
                      lines=clines)
     c = parse_contacts(contacts, csnap.get("lines"), csnap, columns, p)
+    if not (no_walls or p.wall_types or specs):
+        _refuse_unnamed_walls(path, p, c)
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
             "wall_types": list(p.wall_types), "dimension": p.dim, "walls": walls,
             "box_bounds": [[float(v) for v in b] for b in p.bounds[:p.dim]]}
@@ -852,7 +878,7 @@ def parse_contacts(path, lines: list[str], snap: dict, columns, p: DumpParticles
     :func:`snapshots`) of the file's ``lines``, its columns' roles from ``columns``
     (module docstring), its ends matched to the particles ``p`` (an unknown id is an
     error naming its line)."""
-    roles = _local_roles(path, snap["columns"], columns, snap["header_line"])
+    roles = _local_roles(path, snap["columns"], columns, snap["header_line"], p.dim)
     cdata = _block(path, lines, snap, "contact")
     clines = np.arange(snap["first"] + 1, snap["first"] + 1 + snap["n"])
     a, b = (lookup(path, p.ids, integral(path, cdata[:, roles[r]], "particle id", clines),
@@ -1015,6 +1041,108 @@ def _wall_positions(p: DumpParticles, top, fix_y, has_fix: bool):
             float(p.pos[bottom, p.ax].mean()) if bottom.any() else
             float(fix_y[BOTTOM_WALL_ID].mean()) if fix_y[BOTTOM_WALL_ID].size else
             sign * (free.max() + reach))
+
+
+def wall_type_guesses(p: "DumpParticles", c: "DumpContacts") -> dict[int, list[str]]:
+    """The atom types of the dump ``p`` (contacts ``c``) that look like walls, each with
+    the reasons, for a dump read without ``wall_types``: a type (of several) whose atoms
+    all have zero velocity while others move (fixed: not integrated, or frozen), or
+    whose two or more atoms sit in one layer (their centres within one diameter along the
+    axis) beyond every other atom, below or above, with every contact they have (one at
+    least) with another type's atom on the other side (no force from beyond: a floor or
+    a lid)."""
+    if p.types is None:
+        return {}
+    have = np.unique(p.types)
+    if have.size < 2:
+        return {}
+    vel = [p.columns.index(v) for v in ("vx", "vy", "vz")[:p.dim] if v in p.columns]
+    still = np.all(p.data[:, vel] == 0.0, axis=1) if vel else None
+    sign = 1.0 if p.down[0] == "+" else -1.0
+    depth = sign * p.pos[:, p.ax]  # gnet's axis: larger is lower
+    out = {}
+    for t in have:
+        mine = p.types == t
+        reasons = []
+        if still is not None and still[mine].all() and not still[~mine].all():
+            reasons.append("have zero velocity while the others move (fixed)")
+        side = _boundary_layer(depth, p.radius, mine)
+        if side is not None and _contacts_from(c, mine, depth) == side:
+            reasons.append(f"form one layer {'below' if side == 'above' else 'above'} every "
+                           f"other atom, touched from {side} only")
+        elif _one_side_each(c, mine, depth):
+            reasons.append("are each touched from one side only, by the other type(s), as "
+                           "wall particles are")
+        if reasons:
+            out[int(t)] = reasons
+    return out
+
+
+def _boundary_layer(depth, radius, mine) -> str | None:
+    """"above" when the atoms ``mine`` (two or more) form one layer below every other
+    atom (a floor: the others are above it), "below" for one above them (a lid), else
+    None."""
+    if mine.sum() < 2 or (~mine).sum() == 0:
+        return None
+    d = depth[mine]
+    if d.max() - d.min() > 2.0 * float(radius[mine].max()):
+        return None
+    if d.min() > depth[~mine].max():
+        return "above"
+    if d.max() < depth[~mine].min():
+        return "below"
+    return None
+
+
+def _contacts_from(c, mine, depth) -> str | None:
+    """"above" ("below") when every contact between an atom of ``mine`` and another
+    atom has that other atom above (below) it, None otherwise or without such contact."""
+    a, b = np.asarray(c.a), np.asarray(c.b)
+    cross = mine[a] != mine[b]
+    if not cross.any():
+        return None
+    own = np.where(mine[a], a, b)[cross]
+    other = np.where(mine[a], b, a)[cross]
+    if np.all(depth[other] < depth[own]):
+        return "above"
+    if np.all(depth[other] > depth[own]):
+        return "below"
+    return None
+
+
+def _one_side_each(c, mine, depth) -> bool:
+    """Whether two or more atoms of ``mine`` touch atoms of other types, never one
+    another, and each of them has all those contacts on one side along the axis (all
+    above it or all below it)."""
+    a, b = np.asarray(c.a), np.asarray(c.b)
+    if (mine[a] & mine[b]).any():
+        return False
+    cross = mine[a] != mine[b]
+    own = np.where(mine[a], a, b)[cross]
+    other = np.where(mine[a], b, a)[cross]
+    if np.unique(own).size < 2:
+        return False
+    below = depth[other] > depth[own]
+    n = int(mine.size)
+    lo = np.bincount(own, weights=below, minlength=n)
+    hits = np.bincount(own, minlength=n)
+    touched = hits > 0
+    return bool(np.all((lo[touched] == 0) | (lo[touched] == hits[touched])))
+
+
+def _refuse_unnamed_walls(path, p: "DumpParticles", c: "DumpContacts") -> None:
+    """Refuse a dump read without wall options whose atom types look like walls
+    (:func:`wall_type_guesses`), naming the option that makes them walls."""
+    guesses = wall_type_guesses(p, c)
+    if not guesses:
+        return
+    types = ",".join(map(str, guesses))
+    what = "; ".join(f"type {t} ({int((p.types == t).sum())} atoms): its atoms "
+                     + " and ".join(r) for t, r in guesses.items())
+    raise ValueError(f"{path}: atom type(s) {types} look like walls ({what}), and no "
+                     "wall_types=, wall_columns= or no_walls=True says what they are; read as "
+                     f"discs they would carry the packing with no wall: pass wall_types=[{types}] "
+                     "to make them the walls, or no_walls=True if they are particles")
 
 
 def _warn_no_walls(path, cols, types, wall_types, specs):

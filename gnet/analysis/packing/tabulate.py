@@ -117,6 +117,17 @@ def _shares(net: ForceNetwork, nodes: np.ndarray) -> np.ndarray:
     return sh["q_c"].to_numpy()[np.isin(sh["node"].to_numpy(), nodes)]
 
 
+def axis_flip(net: ForceNetwork) -> str:
+    """How the coordinate along the compression axis relates to the file's (packings.csv
+    ``axis_flip``): ``"y = -y_file"`` (``z`` in 3D) when the reader negated it to make it
+    point down (``meta["down"]`` starting with "-"), ``"none"`` when it is the file's, and
+    ``"not from a file"`` for a network that names no ``down``."""
+    down = net.meta.get("down")
+    if not isinstance(down, str) or len(down) != 2:
+        return "not from a file"
+    return f"{down[1]} = -{down[1]}_file" if down[0] == "-" else "none"
+
+
 def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max, tol, dr,
                     r_max, scalar):
     """Everything the tables need from one packing."""
@@ -317,6 +328,8 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         row["open_pairs_dropped"] = int(n.meta.get("open_pairs_dropped", 0))
         row["wall_source"] = str(n.meta.get("wall_contacts_source", ""))
         row["tangential"] = n.ft is not None
+        row["F_mean"] = float(r["particles"].attrs["F_scale"])
+        row["axis_flip"] = axis_flip(n)
         if scalar:
             row["scalar_tensile_edges"] = r["scalar"]["tensile"]
         rows.append(row)

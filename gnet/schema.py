@@ -237,7 +237,7 @@ COLUMNS: dict[str, Column] = _by_name([
        "ft_x …): used by the stress, not by F and q"),
     _c("F_mean", "float", "file force units", "F̄, the mean vertical force of the "
        "non-rattler discs in the file's force unit: F × F_mean is the force in the file's "
-       "units (1 for a network whose forces are already normalized)"),
+       "units"),
     _c("axis_flip", "str", "-", "how y (z in 3D) relates to the file's coordinate: "
        "'y = -y_file' when the file's axis points up and gnet negated it to point down, "
        "'none' when it is the file's, 'not from a file' otherwise"),
@@ -431,8 +431,8 @@ _CROSS = "dS_N dS_N_err df_max df_rms q_dev_max clipped"
 _PARTICLES = "node x y radius F q Z rattler F_wall"
 _PACKINGS = ("N N_C N_C_discs N_C_walls Z Z_nr rattlers rattler_fraction dR dS_MD a_D "
              "layer_spacing overlap_source wall_contacts min_contacts rattler_rule friction "
-             "negative_contacts negative_force_share open_pairs_dropped wall_source tangential F_mean "
-             "axis_flip")
+             "negative_contacts negative_force_share open_pairs_dropped wall_source tangential "
+             "F_mean axis_flip")
 _K1 = "r_left r_right r K1 K1_err pairs realizations"
 _STAGES = ("stage pressure pressure_ratio steps time quench_steps delta_R contacts "
            "wall_contacts Z met quench v_equiv force_residual wall_residual normal_residual")

@@ -1,5 +1,7 @@
 """The ``gnet qmodel`` and ``gnet crossover`` commands: tables, figures, resume, bad options."""
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -169,5 +171,9 @@ def test_q_dist_option_is_a_deprecated_name_of_dist(tmp_path):
     with pytest.warns(DeprecationWarning, match="--q-dist is deprecated; use --dist"):
         assert main(["qmodel", "--q-dist", "gaussian", *common,
                      "--out", str(tmp_path / "b")]) == 0
-    for name in ("histogram_F.csv", "summary.csv", "run.json"):
+    for name in ("histogram_F.csv", "summary.csv"):
         assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    a, b = (json.loads((tmp_path / k / "run.json").read_text()) for k in "ab")
+    for run in (a, b):  # the command line and --out differ, nothing else
+        del run["argv"], run["options"]["out"]
+    assert a == b

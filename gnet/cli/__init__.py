@@ -142,11 +142,23 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
     return re.sub(r"(--[\w-]+(?: [^\s()]+)?) \(\1\)", r"\1", message)
 
 
+def _check_out(args) -> None:
+    """The one check of ``--out`` of every command (:func:`gnet.cli._out.check_out`), its
+    inputs the PATHs and ``--contacts`` of ``gnet analyze``."""
+    if not hasattr(args, "out"):
+        return
+    from gnet.cli._out import check_out, command_name
+
+    inputs = [*getattr(args, "paths", ()), getattr(args, "contacts", None)]
+    check_out(args.out, command_name(args), inputs=inputs)
+
+
 def main(argv=None) -> int:
     from gnet._files import interrupted  # the standard library only, like this module
 
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)  # for run.json
     except BaseException as exc:
         if interrupted(exc):
             print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
@@ -156,6 +168,7 @@ def main(argv=None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         with contextlib.ExitStack() as args.exit_stack:
+            _check_out(args)
             return int(args.func(args) or 0)
     except BaseException as exc:
         if interrupted(exc):  # Ctrl-C: what is saved stays saved; say how to resume

@@ -25,6 +25,7 @@ import numpy as np
 
 from gnet.cli import hold_out
 from gnet.cli._options import address, int_at_least, plain
+from gnet.cli._out import input_records, write_run
 from gnet.schema import conform
 
 log = logging.getLogger(__name__)
@@ -368,9 +369,12 @@ def run(args) -> int:
                             labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    run = _start_run(out, args, opts)
     suffix = "." + args.table_format
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
+    write_run(out, args, **run, status="done", packings=_packings_read(nets, labels, tables),
+              tables=[f"{name}{suffix}" for name in tables])
     if args.graphml:
         _graphml(tables, labels, nets, out)
     if args.fields:
@@ -379,6 +383,35 @@ def run(args) -> int:
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0
+
+
+def _start_run(out: Path, args, opts: dict, **more) -> dict:
+    """Write ``run.json`` with ``status`` "running" before the tables (so that the folder
+    says what it holds even if the run is killed) and return its fields: the inputs
+    (``paths`` resolved, the files with sizes and sha256), the reader and analysis
+    options."""
+    given = [*args.paths, args.contacts]
+    run = dict(paths=[str(Path(p).resolve()) for p in given if p is not None],
+               inputs=input_records(given), reader_options=opts, analysis=_analysis(args),
+               **more)
+    write_run(out, args, **run, status="running")
+    return run
+
+
+def _packings_read(nets, labels, tables) -> list[dict]:
+    """``run.json``'s ``packings``: per packing its label, format, source, snapshot
+    (timestep, time or frame when the file has one), discs and the scale factors of
+    packings.csv (F_mean in the file's force unit, axis_flip)."""
+    pk = tables["packings"].set_index("packing")
+    out = []
+    for lab, net in zip(labels, nets):
+        row = {"packing": lab, "format": net.meta.get("format", "gnet"),
+               "source": net.meta.get("source")}
+        row.update({k: net.meta[k] for k in ("timestep", "time", "frame") if k in net.meta})
+        row.update(N=int(pk.loc[lab, "N"]), F_mean=float(pk.loc[lab, "F_mean"]),
+                   axis_flip=str(pk.loc[lab, "axis_flip"]))
+        out.append(row)
+    return out
 
 
 def _summary(pk, nets) -> str:
@@ -437,6 +470,7 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     label = _labels([path])[0]
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    run = _start_run(out, args, opts, frames=spec or "last")
     tables = run_tables(read, frames=spec, label=label, analysis=_analysis(args),
                         workers=args.workers, scheduler=args.scheduler, out=out,
                         progress=not args.no_progress)
@@ -455,6 +489,13 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")
     last = int(done["frame"].iloc[-1])
     net = source.read(source.frames[last])
+    clock = source.clock
+    write_run(out, args, **run, status="done", clock=clock,
+              frames_read=[{"frame": int(r["frame"]), clock: r[clock], "status": r["status"]}
+                           for r in frames.to_dict(orient="records")],
+              packings=_packings_read([net], [label], {
+                  k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df}),
+              tables=[f"{name}{suffix}" for name in (*tables, "frames")])
     if args.graphml:
         _graphml(tables, [label], [net], out)
     if args.fields:

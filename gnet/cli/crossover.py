@@ -9,12 +9,11 @@ with :func:`gnet.crossover.ensemble_tables` and draws the figures of
 from __future__ import annotations
 
 import functools
-import json
 import logging
 import sys
 
 from gnet import crossover, ensemble
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import (
     LAYER_GROUPS,
@@ -23,6 +22,7 @@ from gnet.cli._options import (
     int_at_least,
     int_list,
 )
+from gnet.cli._out import write_run
 from gnet.laplacian import METHODS
 from gnet.schema import conform
 
@@ -79,6 +79,7 @@ def main(args) -> int:
     out = ensure_out_dir(args.out)
     params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)
+    write_run(out, args, **params, status="running")
     todo = n_real - len(ensemble.saved(out, params, args.seed, n_real))
     if todo:
         _announce(lx, ly, cost["networks"], todo, n_real, args)
@@ -94,9 +95,8 @@ def main(args) -> int:
     for name in ("crossover", "correlation_values", "histogram_F", "histogram_q", "profile",
                  "fits"):
         write_frame(conform(f"crossover/{name}.csv", tables[name]), out / f"{name}.csv")
-    write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
-                                             "seed": args.seed, "group": args.group},
-                                            indent=2))
+    write_run(out, args, **params, realizations=n_real, seed=args.seed, group=args.group,
+              status="done")
     if not args.no_figures:
         write_figures(tables, out, group=args.figure_group, hist_n=hist_n,
                       correlation_group=args.group)

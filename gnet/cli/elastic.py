@@ -16,13 +16,13 @@ missing ones.
 
 from __future__ import annotations
 
-import json
 import time
 
 from gnet import __version__, ensemble, lattice
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
+from gnet.cli._out import write_run
 from gnet.schema import conform
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
@@ -62,6 +62,7 @@ def main(args) -> int:
                      + (" or fewer --workers" if args.workers > 1 else ""))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    write_run(out, args, status="running")
     reused = {d: len(ensemble.saved(out, cache_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))
               for d in dists}
@@ -82,8 +83,8 @@ def main(args) -> int:
            "groups": {g: list(r) for g, r in tables["histogram_F"].attrs["groups"].items()},
            "reused_realizations": reused,
            "seconds": {"realizations_and_tables": round(t_run, 3), "figures": round(t_fig, 3)},
-           "tables": [f"{n}.csv" for n in tables], "figures": figures}
-    write_text(out / "run.json", json.dumps(run, indent=2))
+           "tables": [f"{n}.csv" for n in tables], "figures": figures, "status": "done"}
+    write_run(out, args, **run)
     print(_report(tables, out))
     return 0
 

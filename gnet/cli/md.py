@@ -20,6 +20,7 @@ from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
 from gnet.cli import hold_out
 from gnet.cli._options import default_workers, int_at_least
+from gnet.cli._out import write_run
 from gnet.schema import conform
 
 
@@ -185,10 +186,12 @@ def main(args) -> int:
     task = functools.partial(run_packing, progress=False, **kw)
     key = {"command": "md", **{k: (list(v) if isinstance(v, tuple) else v)
                                for k, v in kw.items() if k not in ("out", "figures")}}
+    write_run(out, args, status="running")
     results = ensemble.run(task, m, seed=args.seed, workers=workers, out=out, key=key,
                            progress=not args.no_progress, desc="MD packings")
     frame = pd.DataFrame([row for rows in results for row in rows])
     write_frame(conform("md/ensemble_stages.csv", frame), out / "ensemble_stages.csv")
+    write_run(out, args, status="done", realizations=[f"realization{k:03d}" for k in range(m)])
     summary = frame.groupby("pressure_ratio")[["delta_R", "contacts", "Z"]].agg(["mean", "std"])
     print(summary.to_string())
     return 0

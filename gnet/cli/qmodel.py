@@ -10,14 +10,14 @@ plus a figure of P(F) and P̃(q). Realizations run through :func:`gnet.ensemble.
 from __future__ import annotations
 
 import functools
-import json
 
 import pandas as pd
 
 from gnet import ensemble, qmodel
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_deprecated_alias, add_lattice_arguments, positive_float
+from gnet.cli._out import write_run
 from gnet.schema import conform
 
 #: --q-width of --dist gaussian when not given (the paper's sigma_q = 0.25).
@@ -60,6 +60,7 @@ def main(args) -> int:
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     params = cache_key(lx, ly, args.dist, q_width)
+    write_run(out, args, **params, status="running")
     task = functools.partial(qmodel.record, lx=lx, ly=ly, dist=args.dist, q_width=q_width)
     records = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,
@@ -72,8 +73,7 @@ def main(args) -> int:
     chi2 = pd.DataFrame([{"group": g, **v} for g, v in comp.attrs["chi2"].items()])
     write_frame(conform("qmodel/compare_qmodel_summary.csv", chi2),
                 out / "compare_qmodel_summary.csv")
-    write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
-                                             "seed": args.seed}, indent=2))
+    write_run(out, args, **params, realizations=n_real, seed=args.seed, status="done")
     if not args.no_figures:
         from gnet.plots import crossover as plots
         from gnet.plots import save_figure

@@ -45,14 +45,19 @@ def register(subparsers) -> None:
 
 
 def main_npi(args) -> int:
-    from pathlib import Path
-
     from gnet import study
+    from gnet._files import ensure_out_dir
+    from gnet.cli import hold_out
+    from gnet.cli._out import write_run
 
-    out = Path(args.out)
+    hold_out(args)  # one writer per --out folder, for the whole run
+    out = ensure_out_dir(args.out)
+    write_run(out, args, status="running")
     t0 = time.perf_counter()
     table = study.npi(out, args.preset, workers=args.workers, seed=args.seed,
                       progress=not args.no_progress)
+    write_run(out, args, status="done", seconds=round(time.perf_counter() - t0, 2),
+              tables=["npi.csv"])
     cols = ["variant", "c", "c_err", "s", "s_err", "best_n_at_Pi0", "chi2"]
     print(table[cols].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
     print(f"gnet study npi --{args.preset}: {time.perf_counter() - t0:.0f} s; "

@@ -469,14 +469,27 @@ def stages_frame(packings) -> pd.DataFrame:
     return pd.DataFrame([p.summary() for p in packings])
 
 
+#: Entries of an MD ``run.json`` that say what wrote it, not what was run: a resume
+#: ignores them (a newer gnet resumes an older one's stages when the arguments agree).
+_RUN_LABELS = ("command", "gnet")
+
+
 def _check_run(path: Path, run_args: dict) -> None:
+    """Refuse a folder whose ``run.json`` holds other arguments; write it when there is
+    none (the arguments, and ``command`` "md" and the gnet version that wrote it)."""
+    from gnet import __version__
+
     text = json.dumps(run_args, indent=2, sort_keys=True, default=str)
     if path.is_file():
-        if json.loads(path.read_text()) != json.loads(text):
+        held = json.loads(path.read_text())
+        if isinstance(held, dict):
+            held = {k: v for k, v in held.items() if k not in _RUN_LABELS}
+        if held != json.loads(text):
             raise ValueError(f"out: {str(path.parent)!r} holds a run with other arguments "
                              f"(see {path.name}); use another --out folder or delete it")
     else:
-        write_text(path, text)
+        labelled = {"command": "md", "gnet": __version__, **json.loads(text)}
+        write_text(path, json.dumps(labelled, indent=2, sort_keys=True))
 
 
 def _find_pi0(state0, params, criterion, pi0, outdir, progress):

@@ -120,4 +120,5 @@ def check_run(out: Path, preset, seed: int) -> dict:
                              f"use another --out folder for --seed {seed} (two seeds never "
                              "share a folder or its caches)")
         return info
-    return {"preset": preset.to_dict(), "seed": seed, "gnet": __version__, "parts": {}}
+    return {"command": "paper", "preset": preset.to_dict(), "seed": seed, "gnet": __version__,
+            "parts": {}}

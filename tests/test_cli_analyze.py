@@ -77,7 +77,7 @@ def test_errors_are_clean(tmp_path, capsys):
                  "--pressure-from", "meta", "--min-contacts", "0"]) == 2
     assert "--min-contacts" in capsys.readouterr().err
     assert main(["analyze", str(DATA / "lammps"), "--out", str(tmp_path / "o")]) == 2
-    assert "pass columns=" in capsys.readouterr().err
+    assert "pass --local-columns i,j,fn,dx,dy,dist)" in capsys.readouterr().err
     assert not (tmp_path / "o" / "packings.csv").exists()
 
 

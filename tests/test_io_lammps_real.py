@@ -430,7 +430,7 @@ def test_3d_fix_walls_follow_the_warnings_advice(caplog):
         bare = read_packing(FW3)
     assert bare.meta["wall_contacts_source"] == "none"
     assert "['f_floor', 'f_sidex', 'f_sidey']" in caplog.text
-    assert "pass --wall-columns with its name" in caplog.text
+    assert f"pass --wall-columns {FW3_WALLS} (" in caplog.text  # exactly what works
     net = read_packing(FW3, wall_columns=FW3_WALLS)
     assert net.dim == 3 and net.meta["wall_contacts_source"] == "fix"
     assert contact_summary(net)["N_C_walls"] == info["contacts"]["floor"]

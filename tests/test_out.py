@@ -197,3 +197,13 @@ def test_axis_flip_says_how_y_relates_to_the_file(tmp_path):
     dump = rows.set_index(rows["id"].astype(int))
     np.testing.assert_allclose(parts["y"], -dump.loc[parts.index, "y"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(parts["x"], dump.loc[parts.index, "x"] % 15.0, atol=1e-9)
+
+
+def test_a_refused_input_leaves_no_folder_claiming_it(tmp_path, capsys):
+    # the reader refuses the file after the lock is taken: no run.json (and no folder)
+    # stays behind to refuse the next, correct, input
+    out = tmp_path / "o"
+    argv = ["analyze", str(DATA / "lammps_real" / "particle_walls"), "--no-figures"]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "--local-columns" in capsys.readouterr().err and not out.exists()
+    assert main(["analyze", str(P1), "--no-figures", "--out", str(out)]) == 0

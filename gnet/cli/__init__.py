@@ -42,6 +42,59 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return f"{text} (default: {shown})" if text else f"default: {shown}"
 
 
+class Parser(argparse.ArgumentParser):
+    """The parser of ``gnet`` and its commands: an error caused by an option name it does
+    not know says the nearest option of the command typed ("--realisations: did you
+    mean --realizations?", :mod:`difflib`; argparse's own suggestion exists on Python
+    3.14 only), in that command's usage."""
+
+    #: The command line being parsed (set by :func:`main`), where the errors look for
+    #: misspelt options.
+    argv: list = []
+
+    def error(self, message):
+        command = _command_parser(self, Parser.argv)
+        hints = _did_you_mean(command, Parser.argv)
+        if hints and message.startswith("unrecognized arguments"):
+            message = "unrecognized arguments: " + "; ".join(hints)
+        elif hints:
+            message += "; " + "; ".join(hints)
+        if command is not self:
+            command.error_here(message)
+        self.error_here(message)
+
+    def error_here(self, message):
+        super().error(message)
+
+
+def _command_parser(parser: argparse.ArgumentParser, argv) -> argparse.ArgumentParser:
+    """The (sub)command parser that ``argv`` names under ``parser`` (``gnet study npi``:
+    that of npi), ``parser`` itself when it names none."""
+    for k, token in enumerate(argv):
+        for action in parser._subparsers._group_actions if parser._subparsers else ():
+            if token in action.choices:
+                return _command_parser(action.choices[token], argv[k + 1:])
+    return parser
+
+
+def _did_you_mean(parser: argparse.ArgumentParser, argv) -> list[str]:
+    """"--x: did you mean --y?" for every option of ``argv`` that ``parser`` does not
+    know (nor as an abbreviation), with its nearest option name."""
+    import difflib
+
+    known = [s for a in parser._actions for s in a.option_strings if s.startswith("--")]
+    hints = []
+    for token in argv:
+        name = token.split("=", 1)[0]
+        if not name.startswith("--") or name == "--" or any(k.startswith(name) for k in known):
+            continue
+        close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        hints.append(f"{name}: did you mean {close[0]}?" if close else
+                     f"{name}: no such option (gnet {parser.prog.split(' ', 1)[-1]} --help "
+                     "lists them)")
+    return hints
+
+
 #: Two or three example commands per command, shown at the end of its ``--help``.
 EXAMPLES = {
     "elastic": ("gnet elastic --out results/elastic                  # the paper's Lx = 16 run",
@@ -66,7 +119,7 @@ EXAMPLES = {
 def build_parser() -> argparse.ArgumentParser:
     from gnet import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="gnet", formatter_class=HelpFormatter,
         description="Force networks in granular and elastic media (Nguyen & Coppersmith 2000).",
         epilog="examples:\n  gnet paper --out results/paper\n  gnet elastic --help")
@@ -139,7 +192,7 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
     message = re.sub(rf"(?<![\w.-])({names})={value}", assigned, message)
     message = re.sub(rf"(^|; |: )({names}):",
                      lambda m: m.group(1) + actions[m.group(2)].option_strings[-1] + ":", message)
-    return re.sub(r"(--[\w-]+(?: [^\s()]+)?) \(\1\)", r"\1", message)
+    return re.sub(r"(--[\w-]+(?: [^\s()]+)?) \((?:CLI )?\1\)", r"\1", message)
 
 
 def _check_out(args) -> None:
@@ -156,9 +209,10 @@ def _check_out(args) -> None:
 def main(argv=None) -> int:
     from gnet._files import interrupted  # the standard library only, like this module
 
+    Parser.argv = list(sys.argv[1:] if argv is None else argv)
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)
-        args.argv = list(sys.argv[1:] if argv is None else argv)  # for run.json
+        args.argv = Parser.argv  # for run.json
     except BaseException as exc:
         if interrupted(exc):
             print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)

@@ -216,3 +216,26 @@ def write_run(out, args, **fields) -> dict:
     record = run_record(args, **fields)
     write_text(Path(out) / "run.json", json.dumps(record, indent=2))
     return record
+
+
+def start_run(out, args, **fields) -> dict:
+    """Write ``out/run.json`` with ``status`` "running" when a command starts writing
+    (so that the folder says what it holds if the run is killed) and return ``fields``.
+    A run that then fails before writing anything else takes its ``run.json`` back, so
+    that a refused input leaves no folder claiming it (the lock then removes a folder it
+    created)."""
+    from gnet._files import LOCK_NAME
+
+    write_run(out, args, **fields, status="running")
+    path = Path(out) / "run.json"
+
+    def undo(exc_type, exc, tb):
+        if exc_type is None:
+            return False
+        others = [p for p in Path(out).iterdir() if p.name not in (LOCK_NAME, "run.json")]
+        if not others:
+            path.unlink(missing_ok=True)
+        return False
+
+    args.exit_stack.push(undo)
+    return fields

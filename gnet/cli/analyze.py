@@ -25,7 +25,7 @@ import numpy as np
 
 from gnet.cli import hold_out
 from gnet.cli._options import address, int_at_least, plain
-from gnet.cli._out import input_records, write_run
+from gnet.cli._out import input_records, start_run, write_run
 from gnet.schema import conform
 
 log = logging.getLogger(__name__)
@@ -394,8 +394,7 @@ def _start_run(out: Path, args, opts: dict, **more) -> dict:
     run = dict(paths=[str(Path(p).resolve()) for p in given if p is not None],
                inputs=input_records(given), reader_options=opts, analysis=_analysis(args),
                **more)
-    write_run(out, args, **run, status="running")
-    return run
+    return start_run(out, args, **run)
 
 
 def _packings_read(nets, labels, tables) -> list[dict]:

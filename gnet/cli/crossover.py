@@ -22,7 +22,7 @@ from gnet.cli._options import (
     int_at_least,
     int_list,
 )
-from gnet.cli._out import write_run
+from gnet.cli._out import start_run, write_run
 from gnet.laplacian import METHODS
 from gnet.schema import conform
 
@@ -79,7 +79,7 @@ def main(args) -> int:
     out = ensure_out_dir(args.out)
     params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)
-    write_run(out, args, **params, status="running")
+    start_run(out, args, **params)
     todo = n_real - len(ensemble.saved(out, params, args.seed, n_real))
     if todo:
         _announce(lx, ly, cost["networks"], todo, n_real, args)

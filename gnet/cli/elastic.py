@@ -22,7 +22,7 @@ from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
-from gnet.cli._out import write_run
+from gnet.cli._out import start_run, write_run
 from gnet.schema import conform
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
@@ -53,7 +53,8 @@ def main(args) -> int:
     smallest = min(b - a for a, b in layer_groups(args.ly).values())
     if args.k_max is not None and args.k_max > smallest - 2:
         raise ValueError(f"--k-max: {args.k_max} is too large for --ly {args.ly} (layer groups "
-                         f"of {smallest} rows); use at most {smallest - 2} or raise --ly")
+                         f"of {smallest} rows); use --k-max {smallest - 2} (the largest it allows) "
+                         "or a larger --ly")
     check_memory(f"--lx {args.lx} --ly {args.ly}", lattice.memory_estimate(args.lx, args.ly),
                  concurrent=min(args.workers, args.realizations),
                  kept=lattice.RECORD_BYTES_PER_NODE * args.lx * args.ly,
@@ -62,7 +63,7 @@ def main(args) -> int:
                      + (" or fewer --workers" if args.workers > 1 else ""))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
-    write_run(out, args, status="running")
+    start_run(out, args)
     reused = {d: len(ensemble.saved(out, cache_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))
               for d in dists}

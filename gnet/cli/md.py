@@ -20,7 +20,7 @@ from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
 from gnet.cli import hold_out
 from gnet.cli._options import default_workers, int_at_least
-from gnet.cli._out import write_run
+from gnet.cli._out import start_run, write_run
 from gnet.schema import conform
 
 
@@ -186,7 +186,7 @@ def main(args) -> int:
     task = functools.partial(run_packing, progress=False, **kw)
     key = {"command": "md", **{k: (list(v) if isinstance(v, tuple) else v)
                                for k, v in kw.items() if k not in ("out", "figures")}}
-    write_run(out, args, status="running")
+    start_run(out, args)
     results = ensemble.run(task, m, seed=args.seed, workers=workers, out=out, key=key,
                            progress=not args.no_progress, desc="MD packings")
     frame = pd.DataFrame([row for rows in results for row in rows])

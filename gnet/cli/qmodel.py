@@ -17,7 +17,7 @@ from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_deprecated_alias, add_lattice_arguments, positive_float
-from gnet.cli._out import write_run
+from gnet.cli._out import start_run, write_run
 from gnet.schema import conform
 
 #: --q-width of --dist gaussian when not given (the paper's sigma_q = 0.25).
@@ -60,7 +60,7 @@ def main(args) -> int:
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     params = cache_key(lx, ly, args.dist, q_width)
-    write_run(out, args, **params, status="running")
+    start_run(out, args, **params)
     task = functools.partial(qmodel.record, lx=lx, ly=ly, dist=args.dist, q_width=q_width)
     records = ensemble.run(task, n_real, seed=args.seed, workers=args.workers,
                            scheduler=args.scheduler, out=out, key=params,

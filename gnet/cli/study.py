@@ -48,11 +48,11 @@ def main_npi(args) -> int:
     from gnet import study
     from gnet._files import ensure_out_dir
     from gnet.cli import hold_out
-    from gnet.cli._out import write_run
+    from gnet.cli._out import start_run, write_run
 
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
-    write_run(out, args, status="running")
+    start_run(out, args)
     t0 = time.perf_counter()
     table = study.npi(out, args.preset, workers=args.workers, seed=args.seed,
                       progress=not args.no_progress)

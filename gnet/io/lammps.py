@@ -349,8 +349,9 @@ def _local_roles(path, columns, mapping, header_line, dim: int = 2) -> dict:
         raise FileFormatError(
             path, f"cannot tell which ENTRIES columns {columns} are the two particle ids and "
             f"the normal force; pass their roles in file order, one per column ('-' skips "
-            f"one): for the recipe's computes (gnet analyze --help) that is --local-columns "
-            f"{example} (columns={example.split(',')!r}), or name them with dump_modify "
+            f"one): for the columns of the recipe's computes (gnet analyze --help), pass "
+            f"columns={example!r} (gnet analyze: pass --local-columns {example}), or name "
+            "them with dump_modify "
             "colname (patom1 patom2 force dx dy dist)", header_line)
     return roles
 
@@ -1045,7 +1046,8 @@ def _wall_positions(p: DumpParticles, top, fix_y, has_fix: bool):
 
 def wall_type_guesses(p: "DumpParticles", c: "DumpContacts") -> dict[int, list[str]]:
     """The atom types of the dump ``p`` (contacts ``c``) that look like walls, each with
-    the reasons, for a dump read without ``wall_types``: a type (of several) whose atoms
+    the reasons, for a dump read without ``wall_types``: a type (of several, with fewer
+    atoms than the others together) whose atoms
     all have zero velocity while others move (fixed: not integrated, or frozen), or
     whose two or more atoms sit in one layer (their centres within one diameter along the
     axis) beyond every other atom, below or above, with every contact they have (one at
@@ -1063,6 +1065,8 @@ def wall_type_guesses(p: "DumpParticles", c: "DumpContacts") -> dict[int, list[s
     out = {}
     for t in have:
         mine = p.types == t
+        if 2 * mine.sum() >= mine.size:  # walls are the fewer atoms
+            continue
         reasons = []
         if still is not None and still[mine].all() and not still[~mine].all():
             reasons.append("have zero velocity while the others move (fixed)")
@@ -1156,8 +1160,9 @@ def _warn_no_walls(path, cols, types, wall_types, specs):
                          "type, pass --wall-types T (wall_types=[T])")
     fixes = sorted({m.group(1) for c in cols if (m := _FIX_COLUMN.match(c))})
     if fixes and not specs:
-        hints.append(f"the dump has fix outputs {fixes}: if one is a 'fix wall/gran ... "
-                     "contacts' array, pass --wall-columns with its name (wall_columns=)")
+        hints.append(f"the dump has fix outputs {fixes}: if they are 'fix wall/gran ... "
+                     f"contacts' arrays, pass --wall-columns {','.join(fixes)} "
+                     f"(wall_columns={','.join(fixes)!r}; name only the walls' fixes)")
     if not hints:
         hints.append("walls from 'fix wall/gran' never appear in compute pair/local: build the "
                      "walls from particles of their own type and pass --wall-types, or add the "

@@ -401,7 +401,8 @@ def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
     the packing's friction is unknown and ``friction`` does not say."""
     if friction == "auto" and friction_state(net)[0] == "unknown":
         log.warning("packing %s: %s; packings.csv records friction = unknown (set it with "
-                    "--friction yes|no, friction='yes'|'no')", lab, FRICTION_UNKNOWN)
+                    "--friction yes or --friction no; friction='yes' or 'no')", lab,
+                    FRICTION_UNKNOWN)
     try:
         return rattler_rule(net, friction=friction, min_contacts=min_contacts)
     except ValueError as exc:

@@ -34,7 +34,8 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         text = action.help or ""
         default = action.default
         if (default is None or default is False or default is argparse.SUPPRESS
-                or not action.option_strings or "default" in text):
+                or not action.option_strings or "default" in text
+                or isinstance(action, argparse._StoreConstAction)):  # --quick, --full
             return text
         shown = ",".join(map(str, default)) if isinstance(default, (list, tuple)) else default
         if f"({shown})" in text:  # the help already gives the value
@@ -109,10 +110,10 @@ EXAMPLES = {
            "gnet md --n 1024 --law hertz --out results/md_hertz",
            "gnet md --n 256 --ensemble 4 --workers 2 --out results/md_ens"),
     "analyze": (),  # gnet analyze has its own recipes and examples
-    "paper": ("gnet paper --out results/paper                     # --quick, minutes",
+    "paper": ("gnet paper --out results/paper                     # --quick",
               "gnet paper --full --workers 2 --out results/paper_full"),
-    "study": ("gnet study npi --out results/npi                   # --quick, minutes",
-              "gnet study npi --full --out results/npi_full       # hours; resumes"),
+    "study": ("gnet study npi --out results/npi                   # --quick",
+              "gnet study npi --full --out results/npi_full       # resumes when rerun"),
 }
 
 

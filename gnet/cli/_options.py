@@ -157,7 +157,9 @@ def address(text: str) -> str:
     return text
 
 
-def add_lattice_arguments(p: argparse.ArgumentParser, *, realizations_help: str = "default 50",
+def add_lattice_arguments(p: argparse.ArgumentParser, *,
+                          realizations_help: str = "independent random lattices averaged "
+                          "over (default 50)",
                           progress_help: str = "hide the progress bars") -> None:
     """The options every lattice command has: ``--lx --ly --realizations --seed --workers
     --scheduler --out --no-figures --no-progress``."""

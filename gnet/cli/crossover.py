@@ -36,7 +36,10 @@ def register(subparsers) -> None:
                     "the q-model and write crossover.csv, correlation_values.csv, "
                     "histogram_F.csv, histogram_q.csv, profile.csv, fits.csv and figures "
                     "into --out.")
-    add_lattice_arguments(p, realizations_help="default 50")
+    add_lattice_arguments(p, realizations_help="realizations: independent elastic "
+                          "networks, each with its own random spring constants drawn from "
+                          "--seed, each iterated towards the q-model; the tables average over "
+                          "them (default 50)")
     p.add_argument("--iterations", type=int_at_least(1), default=100,
                    help="last iteration label, default 100 (at least 1: iteration 0 alone "
                         "is the elastic network, which gnet elastic gives)")

@@ -26,9 +26,9 @@ DESCRIPTION = (
     "figure that has data (PNG and PDF) and write report.md: one row per quantitative "
     "statement of the paper with gnet's value and a verdict (agrees, inconclusive, "
     "disagrees, not comparable; inputs and set-up in their own table). --seed S (default "
-    "0) is the root of every part's seeds; a folder holds one seed. --quick (default) takes "
-    "minutes; --full uses the paper's sizes. Rerunning resumes: finished parts are "
-    "loaded, not recomputed.")
+    "0) is the root of every part's seeds; a folder holds one seed. --quick (default) uses "
+    "reduced sizes, --full the paper's (README.md gives the times measured for both). "
+    "Rerunning resumes: finished parts are loaded, not recomputed.")
 
 
 def register(subparsers) -> None:
@@ -37,9 +37,9 @@ def register(subparsers) -> None:
         description=DESCRIPTION)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--quick", dest="preset", action="store_const", const="quick",
-                      help="reduced sizes, a few minutes (default)")
+                      help="reduced sizes (default)")
     size.add_argument("--full", dest="preset", action="store_const", const="full",
-                      help="the paper's sizes and counts (tens of minutes)")
+                      help="the paper's sizes and counts")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
     add_run_options(p, workers_help="ensembles and MD runs",
                     seed_help="root seed of every part (default 0); two seeds need two folders")

@@ -29,7 +29,9 @@ def register(subparsers) -> None:
         "qmodel", help="q-model lattices: P(F), P(q), correlations (paper Sec. IV.A.1)",
         description="Propagate the q-model on lx x ly diamond lattices and write the "
                     "statistics tables and figures into --out.")
-    add_lattice_arguments(p, realizations_help="default 50")
+    add_lattice_arguments(p, realizations_help="realizations: independent lattices, each "
+                          "with its own random q drawn from --seed; the tables average over "
+                          "them (default 50)")
     p.add_argument("--dist", choices=qmodel.Q_DISTRIBUTIONS, default="uniform",
                    help="distribution of q (default uniform on (0, 1))")
     add_deprecated_alias(p, "--q-dist", "--dist", choices=qmodel.Q_DISTRIBUTIONS)

@@ -22,8 +22,8 @@ NPI_DESCRIPTION = (
     "change one factor at a time (packings per pressure, N, friction mu, rest protocol, "
     "linear/Hertz), all against one network ensemble. Writes npi.csv (one row per "
     "variant) and npi.png/.pdf. --quick (default): N = 256, 9 pressures 0.1-100 Pi0, "
-    "20 networks, under 10 minutes with --workers 2; --full: N = 1024 (and 4096), the "
-    "paper's 14 pressures, 50 networks, hours. Rerunning resumes.")
+    "20 networks; --full: N = 1024 (and 4096), the paper's 14 pressures, 50 networks "
+    "(README.md gives the times measured). Rerunning resumes.")
 
 
 def register(subparsers) -> None:
@@ -35,9 +35,9 @@ def register(subparsers) -> None:
                        description=NPI_DESCRIPTION)
     size = q.add_mutually_exclusive_group()
     size.add_argument("--quick", dest="preset", action="store_const", const="quick",
-                      help="N = 256, fewer pressures and variants, minutes (default)")
+                      help="N = 256, fewer pressures and variants (default)")
     size.add_argument("--full", dest="preset", action="store_const", const="full",
-                      help="the paper's sizes and every variant (hours; resumes)")
+                      help="the paper's sizes and every variant (resumes)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # _tiny: tests
     add_run_options(q, workers_help="the networks and MD packings",
                     seed_help="root seed, a non-negative integer (default 0)")

@@ -98,7 +98,7 @@ def _run(argv, capsys, caplog) -> tuple[int, str]:
         except SystemExit as exc:  # argparse's errors
             code = exc.code
     captured = capsys.readouterr()
-    return code, captured.err + "\n" + caplog.text
+    return code, captured.out + captured.err + "\n" + caplog.text
 
 
 @pytest.mark.parametrize("argv,hints", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
@@ -144,3 +144,20 @@ def test_on_off_flags_are_never_advised_with_a_value():
     assert flag_names("pass wall_types=[2, 3] to make them walls, or no_walls=True",
                       analyze) == "pass --wall-types 2,3 to make them walls, or --no-walls"
     assert flag_names("use frames='0:5000' here", analyze) == "use --frames 0:5000 here"
+
+
+@pytest.mark.parametrize("alternative", [["--no-walls"], ["--wall-types", "none"]])
+def test_the_no_walls_alternative_works_as_printed(tmp_path, capsys, caplog, alternative):
+    argv = ["analyze", str(LAMMPS / "particle_walls"), "--local-columns", "i,j,fn,dx,dy,dist",
+            "--friction", "yes", *QUIET, "--out", str(tmp_path / "o")]
+    code, said = _run(argv, capsys, caplog)
+    assert code == 2 and "or --wall-types none (gnet analyze --no-walls) if they are" in said
+    code, said = _run(argv + alternative, capsys, caplog)
+    assert code == 0 and "309 discs" in said, said
+    assert "e.g. --wall-types 2 (" in said  # the no-wall warning names the type to try
+    import pandas as pd
+
+    assert int(pd.read_csv(tmp_path / "o" / "packings.csv")["N"].iloc[0]) == 285 + 24
+    if alternative == ["--no-walls"]:  # and walls named as well: which is it?
+        code, said = _run(argv + alternative + ["--wall-types", "2"], capsys, caplog)
+        assert code == 2 and "give one or the other" in said

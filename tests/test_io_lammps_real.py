@@ -166,7 +166,7 @@ def test_wall_type_without_wall_types_is_refused_with_the_option(case, columns, 
         read_packing(REAL / case, columns=columns)
     named = re.search(r"pass wall_types=\[([\d,]+)\]", str(err.value))
     assert named and [int(t) for t in named.group(1).split(",")] == walls
-    assert "no_walls=True" in str(err.value)
+    assert "wall_types='none' (gnet analyze --no-walls)" in str(err.value)
     net = read_packing(REAL / case, columns=columns, wall_types=walls)
     meta = _lammps(case)
     assert net.meta["wall_contacts_source"] == "particles"
@@ -175,12 +175,12 @@ def test_wall_type_without_wall_types_is_refused_with_the_option(case, columns, 
 
 def test_no_walls_reads_every_atom_as_a_disc_and_warns(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
-        net = read_packing(PW, columns=COLS, no_walls=True)
+        net = read_packing(PW, columns=COLS, wall_types="none")
     assert net.meta["wall_contacts_source"] == "none"
     assert int((net.kind == 0).sum()) == 285 + 24  # grains and floor, as said
     assert "--wall-types" in caplog.text and "type 2: 24" in caplog.text
-    with pytest.raises(ValueError, match="no_walls"):
-        read_packing(PW, columns=COLS, no_walls=True, wall_types=[2])
+    with pytest.raises(ValueError, match="wall_types: 'none' says"):
+        read_packing(FW, wall_types="none", wall_columns="f_floor")
 
 
 def test_a_second_type_of_grains_is_not_taken_for_a_wall(tmp_path, caplog):

@@ -130,11 +130,12 @@ def register(subparsers) -> None:
                    help="largest surface gap of a listed contact, relative to a_i+a_j: a "
                    "number >= 0 (default 0.25), or 'off' for no check")
     g = p.add_argument_group("format options")
-    g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3")
+    g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3 "
+                   "(none: as --no-walls)")
     g.add_argument("--no-walls", action="store_true",
-                   help="LAMMPS: no atom type is a wall (a dump with an atom type that looks "
-                   "like one, fixed or a layer at the boundary, is refused without "
-                   "--wall-types, --wall-columns or this)")
+                   help="LAMMPS: no atom type is a wall, = --wall-types none (a dump with an "
+                   "atom type that looks like one, fixed or a layer at the boundary, is "
+                   "refused without --wall-types, --wall-columns or this)")
     g.add_argument("--wall-columns", metavar="SPEC",
                    help="LAMMPS: wall contacts from fix wall/gran ... contacts columns in the "
                    "particle dump: a fix prefix (f_floor), several (f_floor,f_lid), or "
@@ -174,15 +175,27 @@ def _reader_options(args) -> dict:
         if value is None or value is False or value == "":
             continue
         if name == "wall_types":
-            try:
-                value = [int(t) for t in value.split(",") if t.strip()]
-            except ValueError:
-                raise ValueError(f"--wall-types: expected integers separated by commas, got "
-                                 f"{args.wall_types!r}") from None
+            value = _wall_types(value)
         elif name == "columns":
             value = parse_columns(value, "--local-columns")
         opts[name] = value
+    if args.no_walls:
+        if opts.get("wall_types") not in (None, "none") or "wall_columns" in opts:
+            raise ValueError("--no-walls: says the dump has no walls, but --wall-types or "
+                             "--wall-columns names some; give one or the other")
+        opts["wall_types"] = "none"
     return opts
+
+
+def _wall_types(text: str):
+    """--wall-types as the reader takes it: a list of integers, or "none"."""
+    if text.strip().lower() == "none":
+        return "none"
+    try:
+        return [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise ValueError(f"--wall-types: expected integers separated by commas (or none), got "
+                         f"{text!r}") from None
 
 
 def _pressure(net, path: Path, how: str | None):

@@ -53,8 +53,7 @@ Friction (gran/* pair styles): the tangential force on patom1 is pair/local p1 p
 
 def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_columns=None,
                 down=None, columns=None, gap_tolerance=GAP_TOLERANCE,
-                negative_forces="zero", dimension="auto", walls="flat",
-                no_walls=False) -> ForceNetwork:
+                negative_forces="zero", dimension="auto", walls="flat") -> ForceNetwork:
     """Read a LAMMPS ``dump custom`` of particles and a ``dump local`` of contacts.
 
     Parameters
@@ -66,9 +65,13 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         pair/local``). Required.
     timestep : int, optional
         Snapshot to read (default: the last one in the particle dump).
-    wall_types : iterable of int
+    wall_types : iterable of int, or "none"
         Atom types of wall particles (see the module docstring). A type that no atom
-        has is an error.
+        has is an error. ``"none"`` says that no atom type is a wall: without it,
+        ``wall_types`` or ``wall_columns``, a dump with an atom type that looks like a
+        wall (:func:`~gnet.io.lammps.walls.wall_type_guesses`: its atoms do not move, or
+        they form one layer at the bottom or top with every contact on one side, or each
+        is touched from one side only) is refused with the option to pass.
     wall_columns : str, list of str or dict, optional
         Wall contacts from ``fix wall/gran ... contacts``, whose per-atom array is dumped
         with the particles: the fix's dump prefix (``"f_floor"``: columns
@@ -96,14 +99,6 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         chains): they stay particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
         with their centres, radii and the whole force of every contact with them; the
         flat wall nodes then carry the ``fix wall/gran`` contacts only.
-    no_walls : bool
-        Say that no atom type is a wall. Without ``wall_types``, ``wall_columns`` or
-        ``no_walls``, a dump whose wall contacts would be none and that has an atom type
-        that looks like a wall (:func:`~gnet.io.lammps.walls.wall_type_guesses`: its atoms
-        do not move, or they form one layer at the bottom or top with every contact on
-        one side, or each is touched from one side only) is refused with the option to
-        pass.
-
     Returns
     -------
     ForceNetwork
@@ -125,7 +120,7 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
     return read_lammps_snapshot(path, dict(snap, lines=lines), contacts, None,
                                 wall_types=wall_types, wall_columns=wall_columns, down=down,
                                 columns=columns, policy=policy, dimension=dimension,
-                                walls=walls, no_walls=no_walls)
+                                walls=walls)
 
 
 def check_dimension(dimension, down, walls="flat") -> None:
@@ -141,7 +136,7 @@ def check_dimension(dimension, down, walls="flat") -> None:
 
 def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall_types=(),
                          wall_columns=None, down=None, columns=None, policy: ReadPolicy,
-                         dimension="auto", walls="flat", no_walls=False) -> ForceNetwork:
+                         dimension="auto", walls="flat") -> ForceNetwork:
     """The packing of one particle snapshot and its contact snapshot: the stages of
     :func:`read_lammps` after the snapshots are found.
 
@@ -152,10 +147,12 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     at ``snap``'s timestep. The options are those of :func:`read_lammps`, the policy
     checked."""
     lines = snap.get("lines")
-    if no_walls and (wall_types or wall_columns):
-        raise ValueError("no_walls: says the dump has no walls, but wall_types or wall_columns "
-                         "name some; give one or the other (--no-walls or --wall-types/"
-                         "--wall-columns)")
+    no_walls = isinstance(wall_types, str) and wall_types.strip().lower() == "none"
+    if no_walls:
+        wall_types = ()
+        if wall_columns is not None:
+            raise ValueError("wall_types: 'none' says the dump has no walls, but wall_columns "
+                             "names some; give one or the other")
     p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
     specs = (wall_specs(path, p.columns, wall_columns, p.header_line, p.down[1], p.dim)
              if wall_columns is not None else [])

@@ -398,9 +398,10 @@ def refuse_unnamed_walls(path, p: "DumpParticles", c: "DumpContacts") -> None:
     what = "; ".join(f"type {t} ({int((p.types == t).sum())} atoms): its atoms "
                      + " and ".join(r) for t, r in guesses.items())
     raise ValueError(f"{path}: atom type(s) {types} look like walls ({what}), and no "
-                     "wall_types=, wall_columns= or no_walls=True says what they are; read as "
-                     f"discs they would carry the packing with no wall: pass wall_types=[{types}] "
-                     "to make them the walls, or no_walls=True if they are particles")
+                     "wall_types= or wall_columns= says what they are; read as discs they would "
+                     f"carry the packing with no wall: pass wall_types=[{types}] to make them the "
+                     "walls, or wall_types='none' (gnet analyze --no-walls) if they are "
+                     "particles")
 
 
 def warn_no_walls(path, cols, types, wall_types, specs):
@@ -410,8 +411,10 @@ def warn_no_walls(path, cols, types, wall_types, specs):
         have = sorted(int(t) for t in np.unique(types))
         if len(have) > 1:
             counts = ", ".join(f"type {t}: {int((types == t).sum())}" for t in have)
+            fewest = min(have, key=lambda t: int((types == t).sum()))
             hints.append(f"the dump has several atom types ({counts}): if one is the walls' "
-                         "type, pass --wall-types T (wall_types=[T])")
+                         f"type, pass it, e.g. --wall-types {fewest} (wall_types=[{fewest}]), "
+                         "the type with the fewest atoms")
     fixes = sorted({m.group(1) for c in cols if (m := _FIX_COLUMN.match(c))})
     if fixes and not specs:
         hints.append(f"the dump has fix outputs {fixes}: if they are 'fix wall/gran ... "

@@ -232,11 +232,15 @@ def _run_processes(task, children, todo, workers, finish) -> None:
                 for fut in finished:
                     finish(pending.pop(fut), fut.result())
         except BaseException as exc:
-            for fut in pending:
-                fut.cancel()
             if interrupted(exc):  # stop now, not after the running ones
+                # no future is cancelled first: the pool's manager thread then fails every
+                # pending one as broken, where a cancelled one made it raise
+                # InvalidStateError (a traceback from a thread after the one-line message)
                 for proc in list((getattr(pool, "_processes", None) or {}).values()):
                     proc.terminate()
+            else:
+                for fut in pending:
+                    fut.cancel()
             raise
 
 

@@ -26,6 +26,10 @@ LATTICE = ["--lx", "4", "--ly", "10", "--realizations", "2", "--no-progress", "-
 HINT = re.compile(r"(?:pass|use|add|did you mean|e\.g\.|with) (--[a-z][\w-]*)(?: ([^\s;()?]+))?")
 
 
+#: A whole command printed to rerun (gnet._files.command_with): "rerun as: gnet ...".
+RERUN = re.compile(r"rerun as: (gnet [^;\n]+)")
+
+
 def _parser_of(argv):
     return _command_parser(build_parser(), argv)
 
@@ -35,6 +39,11 @@ def _follow(argv, message: str, expected: str | None = None) -> list[str]:
     the first hint) applied as printed."""
     at = 0 if expected is None else message.index(expected)
     end = at + (0 if expected is None else len(expected))
+    for m in RERUN.finditer(message):  # a whole command to rerun: run it as printed
+        if m.start() <= at < m.end() or expected is None:
+            import shlex
+
+            return shlex.split(m.group(1))[1:]
     m = next((m for m in HINT.finditer(message) if m.end() > at and m.start() <= end), None)
     assert m, f"no command-line hint in: {message}"
     flag, value = m.group(1), m.group(2)
@@ -80,7 +89,7 @@ CASES = [
      ["analyze", str(LAMMPS / "particle_walls"), *QUIET],
      ["--local-columns i,j,fn,dx,dy,dist", "pass --wall-types 2", "--friction yes"]),
     ("lammps fix walls", ["analyze", str(LAMMPS / "fix_walls"), *QUIET],
-     ["pass --wall-columns f_floor"]),
+     ["--wall-columns f_floor"]),
     ("misspelt option", ["qmodel", "--realisations", "2", *LATTICE[:4], *LATTICE[6:]],
      ["did you mean --realizations?"]),
     ("q-width without gaussian", ["qmodel", "--q-width", "0.3", *LATTICE],
@@ -110,8 +119,9 @@ def test_each_hint_works_as_printed(tmp_path, capsys, caplog, argv, hints):
         argv = _follow(argv, said, expected)
     code, said = _run(argv, capsys, caplog)
     assert code == 0, said
+    advice = RERUN.sub("", said)  # commands printed whole repeat the options given
     for expected in hints:  # the advice followed is not given again
-        assert expected not in said
+        assert expected not in advice
 
 
 def test_pressure_from_name_hint(tmp_path, capsys, caplog):
@@ -154,7 +164,7 @@ def test_the_no_walls_alternative_works_as_printed(tmp_path, capsys, caplog, alt
     assert code == 2 and "or --wall-types none (gnet analyze --no-walls) if they are" in said
     code, said = _run(argv + alternative, capsys, caplog)
     assert code == 0 and "309 discs" in said, said
-    assert "e.g. --wall-types 2 (" in said  # the no-wall warning names the type to try
+    assert "--wall-types 2" not in said  # said to have no walls: not advised to name one
     import pandas as pd
 
     assert int(pd.read_csv(tmp_path / "o" / "packings.csv")["N"].iloc[0]) == 285 + 24

@@ -173,13 +173,12 @@ def test_wall_type_without_wall_types_is_refused_with_the_option(case, columns, 
     assert int((net.kind == 0).sum()) == meta["grains"]
 
 
-def test_no_walls_reads_every_atom_as_a_disc_and_warns(caplog):
+def test_no_walls_reads_every_atom_as_a_disc_without_wall_advice(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         net = read_packing(PW, columns=COLS, wall_types="none")
     assert net.meta["wall_contacts_source"] == "none"
     assert int((net.kind == 0).sum()) == 285 + 24  # grains and floor, as said
-    assert "if type 2 is the walls' type, pass wall_types=[2]" in caplog.text
-    assert "type 2: 24" in caplog.text
+    assert "wall_types=" not in caplog.text  # said to have none: no advice to name one
     with pytest.raises(ValueError, match="wall_types: 'none' says"):
         read_packing(FW, wall_types="none", wall_columns="f_floor")
 

@@ -178,7 +178,7 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     sources = [s for s, n in (("particles", n_particle_walls),
                               ("fix", meta.get("wall_fix_contacts", 0))) if n]
     meta["wall_contacts_source"] = "+".join(sources) or "none"
-    if not sources:
+    if not (sources or no_walls):  # wall_types="none": the user said there are none
         warn_no_walls(p, specs)
     disc = ~p.is_wall
     particles = ParticleTable(path=path, ids=p.ids[disc], pos=p.pos[disc], radius=p.radius[disc],

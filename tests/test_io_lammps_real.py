@@ -487,9 +487,11 @@ def _gnet(args):
                           text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
 
 
+# particle_walls without --wall-types is refused now (its floor type looks like a wall:
+# test_wall_type_without_wall_types_is_refused_with_the_option, and tests/test_hints.py
+# follows the refusal's --wall-types 2 as printed)
 @pytest.mark.parametrize("case, given, option", [
     ("fix_walls_3d", [], "--wall-columns"),
-    ("particle_walls", ["--local-columns", COLS, "--friction", "yes"], "--wall-types"),
 ])
 def test_the_warnings_advice_is_a_command_that_works(tmp_path, case, given, option):
     """The no-wall warning of gnet analyze prints the same command with the option that

@@ -69,6 +69,8 @@ from gnet.io.text import FileFormatError, parse_block
 
 log = logging.getLogger(__name__)
 
+#: The UTF-8 byte-order mark, dropped at the start of a dump.
+BOM = b"\xef\xbb\xbf"
 #: The longest run of header lines (between two ITEM lines) accepted before a data block.
 MAX_HEADER_BYTES = 1 << 16
 KINDS = ("ATOMS", "ENTRIES")
@@ -349,8 +351,7 @@ def _scan(build: _Builder, pieces, checkpoints) -> None:
         if at is None:
             checkpoints.append(piece)
             continue
-        text = carry + piece
-        base = carry_at
+        text, base = _without_bom(carry + piece, carry_at, first)
         cut = text.rfind(b"\n") + 1
         if cut == 0:
             if len(text) > MAX_HEADER_BYTES and (block is None or first):
@@ -383,6 +384,14 @@ def _scan(build: _Builder, pieces, checkpoints) -> None:
         build.snap = build.snap or {}
         build.drop("the file ends inside the snapshot's header" if header is not None
                    or build.snap else "the file ends inside a line after the last snapshot")
+
+
+def _without_bom(text: bytes, base: int, first: bool):
+    """``text`` (at file offset ``base``) without the UTF-8 byte-order mark a first piece
+    may start with (dropped, as :func:`gnet.io.text.clean_text` does), and its offset."""
+    if first and text.startswith(BOM):
+        return text[len(BOM):], base + len(BOM)
+    return text, base
 
 
 def _check_text_start(path, text: bytes) -> None:
@@ -424,8 +433,8 @@ def _scan_lines(build, text: bytes, cut: int, base: int, line: int, header, bloc
         elif header is not None:
             build.header_item(header[0], header[3], header[1], header[2])
         eol = text.find(b"\n", hit, cut)
-        item = text[hit + 5:eol].decode("utf-8", "replace").strip()
-        words = item.split()
+        words = text[hit + 5:eol].decode("utf-8", "replace").split()
+        item = " ".join(words)  # tabs and runs of blanks are one blank, as in LAMMPS
         if words and words[0] in KINDS:
             if build.snap is not None or header is not None:
                 build.open_block(words[0], words[1:], base + eol + 1, line)

@@ -25,6 +25,7 @@ import numpy as np
 
 from gnet.cli import hold_out
 from gnet.cli._options import address, int_at_least, plain
+from gnet.cli._out import input_records, start_run, write_run
 from gnet.schema import conform
 
 log = logging.getLogger(__name__)
@@ -136,7 +137,12 @@ def register(subparsers) -> None:
                    help="largest surface gap of a listed contact, relative to a_i+a_j: a "
                    "number >= 0 (default 0.25), or 'off' for no check")
     g = p.add_argument_group("format options")
-    g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3")
+    g.add_argument("--wall-types", help="LAMMPS: atom types of wall particles, e.g. 2,3 "
+                   "(none: as --no-walls)")
+    g.add_argument("--no-walls", action="store_true",
+                   help="LAMMPS: no atom type is a wall, = --wall-types none (a dump with an "
+                   "atom type that looks like one, fixed or a layer at the boundary, is "
+                   "refused without --wall-types, --wall-columns or this)")
     g.add_argument("--wall-columns", metavar="SPEC",
                    help="LAMMPS: wall contacts from fix wall/gran ... contacts columns in the "
                    "particle dump: a fix prefix (f_floor), several (f_floor,f_lid), or "
@@ -179,15 +185,27 @@ def _reader_options(args) -> dict:
         if value is None or value is False or value == "":
             continue
         if name == "wall_types":
-            try:
-                value = [int(t) for t in value.split(",") if t.strip()]
-            except ValueError:
-                raise ValueError(f"--wall-types: expected integers separated by commas, got "
-                                 f"{args.wall_types!r}") from None
+            value = _wall_types(value)
         elif name == "columns":
             value = parse_columns(value, "--local-columns")
         opts[name] = value
+    if args.no_walls:
+        if opts.get("wall_types") not in (None, "none") or "wall_columns" in opts:
+            raise ValueError("--no-walls: says the dump has no walls, but --wall-types or "
+                             "--wall-columns names some; give one or the other")
+        opts["wall_types"] = "none"
     return opts
+
+
+def _wall_types(text: str):
+    """--wall-types as the reader takes it: a list of integers, or "none"."""
+    if text.strip().lower() == "none":
+        return "none"
+    try:
+        return [int(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise ValueError(f"--wall-types: expected integers separated by commas (or none), got "
+                         f"{text!r}") from None
 
 
 def _pressure(net, path: Path, how: str | None):
@@ -440,12 +458,15 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
                             labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    run = _start_run(out, args, opts)
     tables = _shape(args, tables, [({"packing": lab, **({"Pi": pi} if args.pressure_from else {})},
                                     net) for lab, pi, net in zip(labels, pressures, nets)], out)
     suffix = "." + args.table_format
     phase("writing the tables")
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
+    write_run(out, args, **run, status="done", packings=_packings_read(nets, labels, tables),
+              tables=[f"{name}{suffix}" for name in tables])
     if args.graphml:
         _graphml(tables, labels, nets, out)
     if args.fields:
@@ -455,6 +476,34 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0
+
+
+def _start_run(out: Path, args, opts: dict, **more) -> dict:
+    """Write ``run.json`` with ``status`` "running" before the tables (so that the folder
+    says what it holds even if the run is killed) and return its fields: the inputs
+    (``paths`` resolved, the files with sizes and sha256), the reader and analysis
+    options."""
+    given = [*args.paths, args.contacts]
+    run = dict(paths=[str(Path(p).resolve()) for p in given if p is not None],
+               inputs=input_records(given), reader_options=opts, analysis=_analysis(args),
+               **more)
+    return start_run(out, args, **run)
+
+
+def _packings_read(nets, labels, tables) -> list[dict]:
+    """``run.json``'s ``packings``: per packing its label, format, source, snapshot
+    (timestep, time or frame when the file has one), discs and the scale factors of
+    packings.csv (F_mean in the file's force unit, axis_flip)."""
+    pk = tables["packings"].set_index("packing")
+    out = []
+    for lab, net in zip(labels, nets):
+        row = {"packing": lab, "format": net.meta.get("format", "gnet"),
+               "source": net.meta.get("source")}
+        row.update({k: net.meta[k] for k in ("timestep", "time", "frame") if k in net.meta})
+        row.update(N=int(pk.loc[lab, "N"]), F_mean=float(pk.loc[lab, "F_mean"]),
+                   axis_flip=str(pk.loc[lab, "axis_flip"]))
+        out.append(row)
+    return out
 
 
 def _shape(args, tables, items, out, *, run=None) -> dict:
@@ -526,6 +575,7 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     label = _labels([path])[0]
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    run = _start_run(out, args, opts, frames=spec or "last")
     tables = run_tables(read, frames=spec, label=label, analysis=_analysis(args),
                         workers=args.workers, scheduler=args.scheduler, out=out,
                         progress=not args.no_progress)
@@ -547,6 +597,13 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")
     last = int(done["frame"].iloc[-1])
     net = source.read(source.frames[last])
+    clock = source.clock
+    write_run(out, args, **run, status="done", clock=clock,
+              frames_read=[{"frame": int(r["frame"]), clock: r[clock], "status": r["status"]}
+                           for r in frames.to_dict(orient="records")],
+              packings=_packings_read([net], [label], {
+                  k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df}),
+              tables=[f"{name}{suffix}" for name in (*tables, "frames")])
     if args.graphml:
         _graphml(tables, [label], [net], out)
     if args.fields:

@@ -12,6 +12,7 @@ from gnet.io.lammps.parse import check_radii, parse_contacts, parse_particles
 from gnet.io.lammps.walls import (
     particle_wall_contacts,
     particles_view,
+    refuse_unnamed_walls,
     wall_positions,
     wall_specs,
     warn_no_walls,
@@ -64,9 +65,13 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         pair/local``). Required.
     timestep : int, optional
         Snapshot to read (default: the last one in the particle dump).
-    wall_types : iterable of int
+    wall_types : iterable of int, or "none"
         Atom types of wall particles (see the module docstring). A type that no atom
-        has is an error.
+        has is an error. ``"none"`` says that no atom type is a wall: without it,
+        ``wall_types`` or ``wall_columns``, a dump with an atom type that looks like a
+        wall (:func:`~gnet.io.lammps.walls.wall_type_guesses`: its atoms do not move, or
+        they form one layer at the bottom or top with every contact on one side, or each
+        is touched from one side only) is refused with the option to pass.
     wall_columns : str, list of str or dict, optional
         Wall contacts from ``fix wall/gran ... contacts``, whose per-atom array is dumped
         with the particles: the fix's dump prefix (``"f_floor"``: columns
@@ -94,7 +99,6 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         chains): they stay particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
         with their centres, radii and the whole force of every contact with them; the
         flat wall nodes then carry the ``fix wall/gran`` contacts only.
-
     Returns
     -------
     ForceNetwork
@@ -143,6 +147,12 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     at ``snap``'s timestep. The options are those of :func:`read_lammps`, the policy
     checked."""
     lines = snap.get("lines")
+    no_walls = isinstance(wall_types, str) and wall_types.strip().lower() == "none"
+    if no_walls:
+        wall_types = ()
+        if wall_columns is not None:
+            raise ValueError("wall_types: 'none' says the dump has no walls, but wall_columns "
+                             "names some; give one or the other")
     p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
     specs = (wall_specs(path, p.columns, wall_columns, p.header_line, p.down[1], p.dim)
              if wall_columns is not None else [])
@@ -152,6 +162,8 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
         csnap = dict(pick_snapshot(contacts, snapshots(contacts, clines, "ENTRIES"),
                                    snap["timestep"]), lines=clines)
     c = parse_contacts(contacts, csnap.get("lines"), csnap, columns, p)
+    if not (no_walls or p.wall_types or specs):
+        refuse_unnamed_walls(path, p, c)
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
             "wall_types": list(p.wall_types), "dimension": p.dim, "walls": walls,
             "box_bounds": [[float(v) for v in b] for b in p.bounds[:p.dim]]}
@@ -165,7 +177,7 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     sources = [s for s, n in (("particles", n_particle_walls),
                               ("fix", meta.get("wall_fix_contacts", 0))) if n]
     meta["wall_contacts_source"] = "+".join(sources) or "none"
-    if not sources:
+    if not (sources or no_walls):  # wall_types="none": the user said there are none
         warn_no_walls(p, specs)
     disc = ~p.is_wall
     particles = ParticleTable(path=path, ids=p.ids[disc], pos=p.pos[disc], radius=p.radius[disc],

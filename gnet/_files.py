@@ -22,6 +22,7 @@ import gzip
 import logging
 import os
 import re
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -57,6 +58,40 @@ def atomic_path(path):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+def temporary_beside(path, *, folder: bool = False) -> Path:
+    """A new temporary file (or, with ``folder``, folder) ``.NAME.XXXXXXXX.tmp`` beside
+    ``path``, with the mode a plain open (mkdir) would give, for a writer that fills it
+    over time and then calls :func:`replace_path` (:func:`atomic_path` for one go);
+    :func:`folder_lock` removes those an interrupted run left behind."""
+    path = Path(path)
+    if path.is_dir() and not folder:
+        raise ValueError(f"{str(path)!r} is a folder; give a file path to write to")
+    ensure_out_dir(path.parent)
+    if folder:
+        tmp = tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.chmod(tmp, 0o777 & ~_UMASK)
+    else:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+        os.close(fd)
+        os.chmod(tmp, 0o666 & ~_UMASK)
+    return Path(tmp)
+
+
+def replace_path(tmp, path) -> Path:
+    """Put the finished temporary ``tmp`` (:func:`temporary_beside`) in place of ``path``:
+    ``os.replace`` for a file; a folder replaces a folder (the old one removed first)."""
+    tmp, path = Path(tmp), Path(path)
+    if tmp.is_dir() and path.exists():
+        old = temporary_beside(path, folder=True)
+        os.rmdir(old)
+        os.replace(path, old)  # out of the way first, then removed: no half-state
+        os.replace(tmp, path)
+        shutil.rmtree(old, ignore_errors=True)
+        return path
+    os.replace(tmp, path)
+    return path
 
 
 def write_text(path, text: str) -> Path:
@@ -189,7 +224,11 @@ def remove_temporaries(folder) -> int:
     """Remove the temporary files of interrupted atomic writes under ``folder`` (call it
     only while holding the folder's lock); returns how many were removed."""
     removed = 0
-    for root, _, files in os.walk(folder):
+    for root, dirs, files in os.walk(folder):
+        for name in [d for d in dirs if _TEMPORARY.match(d)]:  # a partitioned table's
+            shutil.rmtree(os.path.join(root, name), ignore_errors=True)
+            dirs.remove(name)
+            removed += 1
         for name in files:
             if _TEMPORARY.match(name):
                 with contextlib.suppress(FileNotFoundError):

@@ -136,6 +136,36 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
         The n results, result i from seed child i. The logger ``gnet.ensemble`` reports
         how many were loaded from ``out`` and how many computed.
     """
+    return _execute(task, n, None, dict(seed=seed, workers=workers, scheduler=scheduler,
+                                        out=out, key=key, progress=progress, desc=desc,
+                                        unit=unit))
+
+
+#: The options of :func:`run` and :func:`stream`, with their defaults.
+RUN_OPTIONS = {"seed": 0, "workers": 1, "scheduler": None, "out": None, "key": None,
+               "progress": True, "desc": None, "unit": "real"}
+
+
+def stream(task, n: int, consume, **options) -> None:
+    """:func:`run`, the results handed to ``consume(index, result)`` in index order instead
+    of returned: each as soon as it and those before it are done (a result saved under
+    ``out`` by an earlier run is read when its turn comes), then forgotten, so memory
+    holds the results that finished ahead of an unfinished one, not all n. ``options``
+    are those of :func:`run`; the results and the order are the same whatever the
+    number of workers."""
+    unknown = sorted(set(options) - set(RUN_OPTIONS))
+    if unknown:
+        raise ValueError(f"{', '.join(unknown)}: not an option of gnet.ensemble.stream "
+                         f"(it takes {', '.join(RUN_OPTIONS)})")
+    if not callable(consume):
+        raise ValueError(f"consume: expected a callable consume(index, result), got {consume!r}")
+    _execute(task, n, consume, {**RUN_OPTIONS, **options})
+
+
+def _execute(task, n, consume, options: dict) -> list:
+    """The body of :func:`run` (``consume`` None) and :func:`stream`."""
+    seed, workers, scheduler, out, key = (options[k] for k in
+                                          ("seed", "workers", "scheduler", "out", "key"))
     if not callable(task):
         raise ValueError(f"task: expected a callable task(seed_sequence, index), got {task!r}")
     n = as_int("n", n, minimum=1)
@@ -157,24 +187,58 @@ def run(task, n: int, *, seed=0, workers: int = 1, scheduler=None, out=None, key
             for i in range(n):
                 done[i], results[i] = records.read_checked(
                     _path(folder, i), _record_key(identity, i), what="ensemble")
+                if consume is not None:
+                    results[i] = None  # loaded again when its turn comes
+        feed = None if consume is None else _InOrder(consume, results, folder, identity)
         try:
-            _run(task, children, results, done, folder, identity, workers, scheduler,
-                 (progress, desc, unit))
+            _run(task, children, results, done, (folder, identity), workers, scheduler,
+                 (options["progress"], options["desc"], options["unit"]), feed)
         except BaseException as exc:
             if interrupted(exc):
                 # what is saved, counted on disk: an interrupt can land between a record's
                 # atomic write and its done flag
                 kept = (sum(done) if folder is None else
                         sum(_path(folder, i).is_file() for i in range(n)))
+                desc = options["desc"]
                 mark_progress(exc, kept, n, "realizations" + (f" ({desc})" if desc else ""))
             raise
     return results
 
 
-def _run(task, children, results, done, folder, identity, workers, scheduler, bar_spec) -> None:
-    """Compute the realizations not ``done``, saving each as it finishes (in ``folder``);
-    ``bar_spec`` is (progress, desc, unit) of the bar."""
+class _InOrder:
+    """Hands the results to ``consume`` in index order and forgets them: a result that
+    finished ahead waits in ``results``; one saved before this run is read from
+    ``folder`` when its turn comes."""
+
+    def __init__(self, consume, results, folder, identity):
+        self.consume, self.results = consume, results
+        self.folder, self.identity = folder, identity
+        self.next = 0
+
+    def drain(self, done) -> None:
+        while self.next < len(done) and done[self.next]:
+            i = self.next
+            result = self.results[i]
+            if result is None:  # saved by an earlier run: read it now
+                ok, result = records.read_checked(_path(self.folder, i),
+                                                  _record_key(self.identity, i),
+                                                  what="ensemble")
+                if not ok:
+                    raise RuntimeError(f"ensemble: the record of realization {i} changed on "
+                                       f"disk during the run ({self.folder}); run again")
+            self.results[i] = None
+            self.next += 1
+            self.consume(i, result)
+
+
+def _run(task, children, results, done, store, workers, scheduler, bar_spec,
+         feed=None) -> None:
+    """Compute the realizations not ``done``, saving each as it finishes (``store`` is
+    (folder, identity) of the records; folder None: not saved);
+    ``bar_spec`` is (progress, desc, unit) of the bar; ``feed`` (an :class:`_InOrder`)
+    takes the results in index order as they become available."""
     n = len(children)
+    folder, identity = store
     todo = [i for i in range(n) if not done[i]]
     log.info("ensemble: %d of %d realizations loaded from %s, %d to compute",
              n - len(todo), n, folder, len(todo))
@@ -188,8 +252,12 @@ def _run(task, children, results, done, folder, identity, workers, scheduler, ba
             records.write_record(_path(folder, i), result, _record_key(identity, i))
         done[i] = True
         bar.update(1)
+        if feed is not None:
+            feed.drain(done)
 
     try:
+        if feed is not None:
+            feed.drain(done)
         if todo and scheduler is not None:
             _run_dask(task, children, todo, scheduler, finish)
         elif todo and workers > 1 and len(todo) > 1:

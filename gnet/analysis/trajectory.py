@@ -37,7 +37,7 @@ from gnet.analysis.mechanics import force_chains
 from gnet.network import ForceNetwork
 from gnet.schema import TRAJECTORY_TABLES
 
-__all__ = ["trajectory"]
+__all__ = ["Trajectory", "frame_contacts", "trajectory"]
 
 #: Bits of a contact key that hold the larger id code (key = smaller code << _BITS |
 #: larger code).
@@ -120,7 +120,7 @@ def trajectory(networks, *, chains: bool = True, angle: float = 45.0,
         networks = [networks]
     if not isinstance(chains, bool):
         raise TypeError(f"chains: expected True or False, got {chains!r}")
-    run = _Run(chains, angle, min_length)
+    run = Trajectory(chains=chains, angle=angle, min_length=min_length)
     for net in networks:
         run.add(net)
     if not run.stamps:
@@ -129,10 +129,41 @@ def trajectory(networks, *, chains: bool = True, angle: float = 45.0,
     return run.tables()
 
 
-class _Run:
-    """The streaming state of :func:`trajectory`: what it keeps between frames."""
+def frame_contacts(net: ForceNetwork, *, chains: bool = True, angle: float = 45.0,
+                   min_length: int = 3) -> dict:
+    """What :class:`Trajectory` takes of one frame, as plain arrays (a :mod:`gnet.records`
+    tree), so that it can be computed where the frame is read (a worker process) and
+    accumulated elsewhere (:meth:`Trajectory.add_frame`): ``meta`` (the frame's
+    ``frame`` and clock), ``id`` (the file's particle ids, None without), ``i``, ``j``,
+    ``force`` (the force-bearing edges, by node) and, with ``chains``, ``chains``
+    (``label``, member ``nodes`` and ``size`` of the force chains) or ``chains_error``
+    (why :func:`gnet.analysis.force_chains` refused the frame)."""
+    if not isinstance(net, ForceNetwork):
+        raise TypeError(f"net: expected a ForceNetwork, got {type(net).__name__}")
+    bearing = net.force > 0
+    out = {"meta": {k: net.meta[k] for k in ("frame", *_CLOCKS) if k in net.meta},
+           "id": None if net.id is None else np.asarray(net.id, dtype=np.int64),
+           "i": net.i[bearing], "j": net.j[bearing], "force": net.force[bearing]}
+    if chains:
+        try:
+            chain, table = force_chains(net, angle=angle, min_length=min_length)
+        except ValueError as exc:
+            out["chains_error"] = str(exc)
+            return out
+        label = chain.to_numpy()
+        on = label >= 0
+        out["chains"] = {"label": label[on], "nodes": chain.index.to_numpy()[on],
+                         "size": np.bincount(label[on], minlength=len(table))}
+    return out
 
-    def __init__(self, chains: bool, angle: float, min_length: int):
+
+class Trajectory:
+    """The streaming state of :func:`trajectory`, what it keeps between frames: feed it
+    the frames in order, as networks (:meth:`add`) or as :func:`frame_contacts` of them
+    (:meth:`add_frame`), then ask for the :meth:`tables`. Parameters as
+    :func:`trajectory`."""
+
+    def __init__(self, *, chains: bool = True, angle: float = 45.0, min_length: int = 3):
         self.follow_chains, self.angle, self.min_length = chains, angle, min_length
         self.codes = _IdCodes()
         self.lifetimes = _Lifetimes()
@@ -142,12 +173,26 @@ class _Run:
         self.previous_chains = None
         self.persistence: list[pd.DataFrame] = []
 
+    @property
+    def frames(self) -> int:
+        """The number of frames taken so far."""
+        return len(self.stamps)
+
     def add(self, net) -> None:
-        """Take one frame into the accumulators."""
-        stamp = self._stamp(net)
+        """Take one frame (a ForceNetwork) into the accumulators."""
+        if not isinstance(net, ForceNetwork):
+            raise TypeError(f"networks: item {len(self.stamps)} is a {type(net).__name__}, "
+                            "not a ForceNetwork")
+        self.add_frame(frame_contacts(net, chains=self.follow_chains, angle=self.angle,
+                                      min_length=self.min_length))
+
+    def add_frame(self, part: dict) -> None:
+        """Take one frame given as its :func:`frame_contacts` (computed with this
+        trajectory's ``chains``, ``angle`` and ``min_length``)."""
+        stamp = self._stamp(part["meta"])
         where = _label(stamp, self.clock)
-        code = self.codes.of(_checked_ids(net, where))
-        keys, force = _contacts(net, code)
+        code = self.codes.of(_checked_ids(part["id"], where))
+        keys, force = _contacts(part, code)
         k = len(self.stamps)
         self.lifetimes.add(k, keys, force)
         if k:
@@ -155,21 +200,19 @@ class _Run:
         self.stamps.append({**stamp, "contacts": int(keys.size), "survival_next": np.nan})
         self.previous_keys = keys
         if self.follow_chains:
-            self._add_chains(net, code, stamp, where)
+            self._add_chains(part, code, stamp, where)
 
-    def _stamp(self, net) -> dict:
-        """The frame number and clock of ``net``, checked against the frames before."""
+    def _stamp(self, meta: dict) -> dict:
+        """The frame number and clock of a frame's ``meta``, checked against the frames
+        before."""
         position = len(self.stamps)
-        if not isinstance(net, ForceNetwork):
-            raise TypeError(f"networks: item {position} is a {type(net).__name__}, not a "
-                            "ForceNetwork")
-        frame = net.meta.get("frame")
+        frame = meta.get("frame")
         if isinstance(frame, bool) or not isinstance(frame, numbers.Integral):
             raise ValueError(f"networks: item {position} has no integer meta['frame'] (got "
                              f"{frame!r}); gnet.io.frames numbers the frames of a run; for "
                              "networks of your own set meta={'frame': k, 'timestep': T}")
         if position == 0:
-            self.clock = next((c for c in _CLOCKS if c in net.meta), None)
+            self.clock = next((c for c in _CLOCKS if c in meta), None)
         elif frame <= self.stamps[-1]["frame"]:
             raise ValueError(f"networks: frame {frame} (item {position}) comes after frame "
                              f"{self.stamps[-1]['frame']}; frames must come in increasing "
@@ -177,20 +220,23 @@ class _Run:
                              "meta['frame']")
         stamp = {"frame": int(frame)}
         if self.clock is not None:
-            if self.clock not in net.meta:
+            if self.clock not in meta:
                 raise ValueError(f"networks: frame {frame} has no meta['{self.clock}'], which "
                                  "the first frame has; the frames of one run share one clock")
-            value = net.meta[self.clock]
+            value = meta[self.clock]
             stamp[self.clock] = int(value) if self.clock == "timestep" else float(value)
         return stamp
 
-    def _add_chains(self, net, code, stamp, where) -> None:
+    def _add_chains(self, part, code, stamp, where) -> None:
         """The chains of this frame; the persistence rows of the previous frame's."""
-        try:
-            current = _chain_members(net, code, self.angle, self.min_length)
-        except ValueError as exc:
+        if "chains_error" in part or "chains" not in part:
+            exc = part.get("chains_error", "not in this frame's frame_contacts (computed "
+                           "with chains=False)")
             raise ValueError(f"{where}: force chains: {exc} (chains=False follows the "
-                             "contacts only)") from None
+                             "contacts only)")
+        c = part["chains"]
+        current = (np.asarray(c["label"]), code[np.asarray(c["nodes"], dtype=np.int64)],
+                   np.asarray(c["size"]))
         if self.previous_chains is not None:
             self.persistence.append(_persistence(*self.previous_chains, current))
         self.previous_chains = (stamp, current)
@@ -222,14 +268,14 @@ def _label(stamp: dict, clock: str | None) -> str:
     return f"frame {stamp['frame']}" + (f" ({clock} {stamp[clock]})" if clock else "")
 
 
-def _checked_ids(net: ForceNetwork, where: str) -> np.ndarray:
-    """The particle ids of ``net``, or a ValueError naming the frame and the fix."""
-    if net.id is None:
+def _checked_ids(ids, where: str) -> np.ndarray:
+    """The particle ids of a frame, or a ValueError naming the frame and the fix."""
+    if ids is None:
         raise ValueError(f"{where}: lifetimes need the file's particle ids: this network has "
                          "none (net.id is None). Read the run with gnet.io, whose readers keep "
                          "the file's ids, or build each frame with them "
                          "(gnet.network.packing_network(..., ids=...))")
-    ids = np.asarray(net.id, dtype=np.int64)
+    ids = np.asarray(ids, dtype=np.int64)
     values, counts = np.unique(ids, return_counts=True)
     if (counts > 1).any():
         bad = int(np.argmax(counts > 1))
@@ -258,14 +304,17 @@ class _IdCodes:
         return code
 
 
-def _contacts(net: ForceNetwork, code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The contacts alive in ``net``: their keys (sorted, unique; small code << _BITS |
-    large code) and forces (the sum over each pair's force-bearing edges)."""
-    bearing = net.force > 0
-    a, b = code[net.i[bearing]], code[net.j[bearing]]
+def _contacts(part: dict, code: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The contacts alive in a frame (its :func:`frame_contacts`): their keys (sorted,
+    unique; small code << _BITS | large code) and forces (the sum over each pair's
+    force-bearing edges)."""
+    force = np.asarray(part["force"], dtype=float)
+    bearing = force > 0
+    i, j = np.asarray(part["i"], dtype=np.int64), np.asarray(part["j"], dtype=np.int64)
+    a, b = code[i[bearing]], code[j[bearing]]
     key = (np.minimum(a, b).astype(np.int64) << _BITS) | np.maximum(a, b)
     keys, inverse = np.unique(key, return_inverse=True)
-    return keys, np.bincount(inverse.ravel(), weights=net.force[bearing], minlength=keys.size)
+    return keys, np.bincount(inverse.ravel(), weights=force[bearing], minlength=keys.size)
 
 
 def _survival(before: np.ndarray, after: np.ndarray) -> float:
@@ -324,15 +373,6 @@ class _Lifetimes:
 
 #: The chains of a frame: (chain id of every member, member id codes, chain sizes).
 _NO_CHAINS = (np.empty(0, np.int64), np.empty(0, np.int64), np.empty(0, np.int64))
-
-
-def _chain_members(net, code, angle, min_length) -> tuple[np.ndarray, ...]:
-    """The force chains of ``net`` as (chain of every member, member codes, sizes)."""
-    chain, table = force_chains(net, angle=angle, min_length=min_length)
-    label = chain.to_numpy()
-    on = label >= 0
-    members = code[chain.index.to_numpy()[on]]
-    return label[on], members, np.bincount(label[on], minlength=len(table))
 
 
 def _persistence(stamp: dict, chains: tuple, following: tuple | None) -> pd.DataFrame:

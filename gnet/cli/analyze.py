@@ -419,10 +419,10 @@ def _frames_spec(args, fmt: str, opts: dict) -> str:
 
 
 def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
-    """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing."""
+    """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing, its
+    tables streamed to their files as it is done (:func:`gnet.runs.write_run`)."""
     from gnet._files import ensure_out_dir
-    from gnet.io import write_table
-    from gnet.runs import read_spec, run_tables, source_of
+    from gnet.runs import RunPlan, read_spec, write_run
 
     spec = _frames_spec(args, fmt, opts)
     options = dict(opts, gap_tolerance=gap, negative_forces=args.negative_forces)
@@ -433,23 +433,14 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     label = _labels([path])[0]
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
-    tables = run_tables(read, frames=spec, label=label, analysis=_analysis(args),
-                        workers=args.workers, scheduler=args.scheduler, out=out,
-                        progress=not args.no_progress)
-    frames = tables.pop("frames")
-    done = frames[frames["status"] == "analysed"]
-    if done.empty:
-        first = frames["reason"].iloc[0]
-        raise ValueError(first if len(frames) == 1 else
-                         f"no frame of the run could be analysed; the first: {first}")
+    plan = RunPlan(frames=spec, label=label, analysis=_analysis(args), workers=args.workers,
+                   scheduler=args.scheduler, progress=not args.no_progress,
+                   table_format=args.table_format)
+    done = write_run(read, out, plan)
+    frames, tables, source = done["frames"], done["last"], done["source"]
     suffix = "." + args.table_format
-    source = source_of(read)
-    if len(done) > 1:
-        tables, frames = _with_lifetimes(tables, frames, source, done, chains=args.mechanics)
-    for name, df in tables.items():
-        write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
-    write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")
-    last = int(done["frame"].iloc[-1])
+    analysed = int((frames["status"] == "analysed").sum())
+    last = int(tables["packings"]["frame"].iloc[0])
     net = source.read(source.frames[last])
     if args.graphml:
         _graphml(tables, [label], [net], out)
@@ -457,39 +448,11 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
         _write_fields(args.fields, [net], [label], out, suffix, figure=not args.no_figures)
     if not args.no_figures:
         _frames_figure(frames, source.clock, out)
-        _figures({k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df},
-                 [net], [label], out)
-    pk = tables["packings"]
-    print(_summary(pk[pk["frame"] == last], [net]) + f"; {source.clock} "
-          f"{source.frames[last].value:g} (frame {last}); {len(done)} of {len(frames)} frame(s) "
+        _figures(tables, [net], [label], out)
+    print(_summary(tables["packings"], [net]) + f"; {source.clock} "
+          f"{source.frames[last].value:g} (frame {last}); {analysed} of {len(frames)} frame(s) "
           f"analysed (frames{suffix}); tables in {out}")
     return 0
-
-
-def _with_lifetimes(tables: dict, frames, source, done, *, chains: bool):
-    """The tables with ``contacts_lifetime`` and ``chain_persistence`` (``chains``: with
-    --mechanics) and the frames table with ``contact_pairs`` and ``survival_next``, from
-    :func:`gnet.analysis.trajectory` over the analysed frames (read again, one at a time,
-    in frame order). A run it refuses (no particle ids) keeps its tables, with a warning."""
-    import pandas as pd
-
-    from gnet.analysis.trajectory import trajectory
-
-    nets = (source.read(source.frames[int(k)]) for k in done["frame"])
-    try:
-        traj = trajectory(nets, chains=chains)
-    except ValueError as exc:
-        log.warning("contact lifetimes not written: %s", exc)
-        return tables, frames
-    survival = traj["frames"][["frame", "contacts", "survival_next"]].rename(
-        columns={"contacts": "contact_pairs"})
-    frames = frames.merge(survival, on="frame", how="left")
-    frames["contact_pairs"] = pd.Series(  # empty, not NaN, for a frame not analysed
-        [None if pd.isna(v) else int(v) for v in frames["contact_pairs"]], dtype=object)
-    tables = dict(tables, contacts_lifetime=traj["contacts_lifetime"])
-    if chains:
-        tables["chain_persistence"] = traj["chain_persistence"]
-    return tables, frames
 
 
 #: The keys of --fields and their defaults (None: required).

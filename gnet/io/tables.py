@@ -5,12 +5,13 @@ All writes are atomic (:mod:`gnet._files`): a file appears whole or not at all.
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path
+from gnet._files import atomic_path, replace_path, temporary_beside
 from gnet.network import ForceNetwork
 
 TABLE_FORMATS = (".csv", ".parquet")
@@ -129,3 +130,109 @@ def write_graphml(net: ForceNetwork, path, node_data: pd.DataFrame | None = None
     with atomic_path(path) as tmp:
         nx.write_graphml(g, tmp)
     return path
+
+
+
+class TableStream:
+    """One table of many parts (the frames of a run) written as the parts come, so that
+    no more than one part is in memory: CSV text appended to a temporary file, or, for
+    a ``.parquet`` path with ``partition``, one Parquet file per part in a folder of
+    ``<partition>=<value>/`` partitions (a pyarrow dataset: ``pandas.read_parquet(path)``
+    reads it back, the partition column as a category); :meth:`close` renames the
+    result onto ``path``, :meth:`abort` removes it. A ``.parquet`` path without
+    ``partition`` is one file, its parts held until :meth:`close`.
+
+    The CSV file is byte for byte :func:`write_table` of the parts concatenated
+    (``pandas.concat``) as long as every part has the first part's columns and dtypes:
+    :attr:`uniform` tells whether they had (if not, write the table whole instead).
+    """
+
+    def __init__(self, path, *, partition: str | None = None):
+        self.path = Path(path)
+        self.suffix = self.path.suffix.lower()
+        if self.suffix not in TABLE_FORMATS:
+            raise ValueError(f"path: unknown table format {self.suffix!r}; use one of "
+                             f"{TABLE_FORMATS}")
+        if self.suffix == ".parquet":
+            _parquet_needed()
+        self.partition = partition if self.suffix == ".parquet" else None
+        self.uniform = True
+        self.parts = 0
+        self._shape = None
+        self._tmp: Path | None = None
+        self._fh = None
+        self._held: list[pd.DataFrame] = []
+
+    def add(self, frame: pd.DataFrame) -> None:
+        """Append one part (with ``partition``: its rows share one value of that column)."""
+        if not isinstance(frame, pd.DataFrame):
+            raise TypeError(f"TableStream.add: expected a DataFrame, got {type(frame).__name__}")
+        shape = (list(frame.columns), list(frame.dtypes))
+        if self._shape is None:
+            self._shape = shape
+            self._tmp = temporary_beside(self.path, folder=self.partition is not None)
+            if self.suffix == ".csv":
+                self._fh = open(self._tmp, "w")
+        elif shape != self._shape:
+            self.uniform = False
+        if self._fh is not None:
+            chunks = csv_chunks(frame)
+            head = next(chunks)
+            if self.parts == 0:
+                self._fh.write(head)
+            self._fh.writelines(chunks)
+        elif self.partition is not None:
+            self._add_partition(frame)
+        else:
+            self._held.append(frame)
+        self.parts += 1
+
+    def _add_partition(self, frame: pd.DataFrame) -> None:
+        values = frame[self.partition].unique()
+        if len(values) > 1:
+            raise ValueError(f"TableStream.add: a part of {self.path.name} holds "
+                             f"{len(values)} values of {self.partition}; add one at a time")
+        if not len(values):
+            return  # an empty part: no partition (the dataset's schema is the others')
+        folder = self._tmp / f"{self.partition}={values[0]}"
+        folder.mkdir(exist_ok=True)
+        n = sum(1 for _ in folder.glob("*.parquet"))
+        frame.drop(columns=[self.partition]).to_parquet(folder / f"part-{n}.parquet",
+                                                         index=False)
+
+    def close(self) -> Path | None:
+        """Rename the written table onto ``path``; None if no part was added."""
+        if self._tmp is None:
+            return None
+        try:
+            if self._fh is not None:
+                self._fh.close()
+            elif self.partition is None:
+                pd.concat(self._held, ignore_index=True).to_parquet(self._tmp, index=False)
+                self._held = []
+            replace_path(self._tmp, self.path)
+        except BaseException:
+            self.abort()
+            raise
+        self._tmp = self._fh = None
+        return self.path
+
+    def abort(self) -> None:
+        """Remove what was written; ``path`` is left as it was."""
+        if self._fh is not None:
+            self._fh.close()
+        if self._tmp is not None:
+            if self._tmp.is_dir():
+                shutil.rmtree(self._tmp, ignore_errors=True)
+            else:
+                self._tmp.unlink(missing_ok=True)
+        self._tmp = self._fh = None
+        self._held = []
+
+
+def _parquet_needed() -> None:
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:
+        raise ValueError("Parquet output needs pyarrow (pip install 'gnet[parquet]'); "
+                         "or write .csv") from None

@@ -300,13 +300,21 @@ def write_run(read: dict, out, plan: RunPlan) -> dict:
     ValueError
         No selected frame could be analysed (the first frame's reason); nothing written.
     """
-    from gnet.io.tables import TableStream
+    from gnet._files import folder_lock
 
     out = Path(out)
     source = source_of(read)
     job = _job(read, source, plan.frames, plan.label, plan.analysis)
     if plan.lifetimes and len(job["picked"]) > 1:
         job["follow"] = {"chains": bool(job["analysis"].get("mechanics"))}
+    with folder_lock(out):  # one writer; its temporary files are the streams'
+        return _stream_run(job, source, out, plan)
+
+
+def _stream_run(job: dict, source, out: Path, plan: RunPlan) -> dict:
+    """:func:`write_run` under the lock of ``out``."""
+    from gnet.io.tables import TableStream
+
     records_out, key = _records(source, job, out)
     suffix = "." + plan.table_format
     sink = _Sink(lambda name: TableStream(out / f"{name}{suffix}",

@@ -9,6 +9,8 @@
 //   GnetFixtures impact -> impact/packing.data, .fstat bottom and side walls, stopped at
 //                          t = 3 while discs still land (damped contacts that separate
 //                          have fn < 0)
+//   GnetFixtures run    -> run/packing.data, .fstat    as impact, ONE_FILE with 31 output
+//                          times t = 0, 0.1, ..., 3 (a run of many frames in one file)
 //
 // Each run also writes <case>/packing.weight: time and sum of m*|g| over the mobile
 // particles, as MercuryDPM computes the masses (2D: m = density * pi * r^2).
@@ -110,11 +112,13 @@ int main(int argc, char* argv[])
     species.setCollisionTimeAndRestitutionCoefficient(tc, 0.2, mass);
     problem.speciesHandler.copyAndAddObject(species);
     problem.setTimeStep(tc / 50.0);
-    const Mdouble tmax = (problem.kind == "impact") ? 3.0 : 60.0;
+    const bool run = problem.kind == "run";
+    const Mdouble tmax = (problem.kind == "impact" || run) ? 3.0 : 60.0;
     problem.setTimeMax(tmax);
     const unsigned steps = static_cast<unsigned>(tmax / (tc / 50.0));
     const bool multi = problem.kind == "multi";
-    problem.setSaveCount(multi ? steps / 3 : steps);  // frames at t = 0 and the end (multi: 0, 20, 40, 60)
+    // frames at t = 0 and the end (multi: 0, 20, 40, 60; run: every 0.1)
+    problem.setSaveCount(multi ? steps / 3 : run ? steps / 30 : steps);
     const FileType type = multi ? FileType::MULTIPLE_FILES_PADDED : FileType::ONE_FILE;
     problem.dataFile.setFileType(type);
     problem.fStatFile.setFileType(type);

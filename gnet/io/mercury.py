@@ -155,29 +155,36 @@ def _frames(path, lines):
         if not lines[k].strip():
             k += 1
             continue
-        head = lines[k].split()
-        try:
-            vals = [float(v) for v in head]
-        except ValueError:
-            vals = []
-        if (len(vals) not in (6, 8) or not all(np.isfinite(vals)) or vals[0] != int(vals[0])
-                or vals[0] < 0):
-            raise FileFormatError(path, "expected a frame header 'N time xmin ymin xmax ymax' "
-                                  "(6 numbers, 2D) or 'N time xmin ymin zmin xmax ymax zmax' (8 "
-                                  f"numbers, 3D), N a count, got {lines[k].strip()[:60]!r}", k + 1)
-        dim = 2 if len(vals) == 6 else 3
-        if frames and frames[0]["dim"] != dim:
-            raise FileFormatError(path, f"frame header with {len(vals)} numbers ({dim}D) after "
-                                  f"{frames[0]['dim']}D frames", k + 1)
-        n = int(vals[0])
+        fr = frame_header(path, lines[k], k + 1, frames[0]["dim"] if frames else None)
+        n = fr["n"]
         if k + 1 + n > nl:
-            raise FileFormatError(path, f"frame at time {vals[1]:g} announces {n} particles but "
-                                  f"the file ends after {nl - k - 1} (truncated file?)", nl)
-        frames.append({"n": n, "time": vals[1], "box": vals[2:], "first": k + 1, "dim": dim})
+            raise FileFormatError(path, f"frame at time {fr['time']:g} announces {n} particles "
+                                  f"but the file ends after {nl - k - 1} (truncated file?)", nl)
+        frames.append(dict(fr, first=k + 1))
         k += 1 + n
     if not frames:
         raise FileFormatError(path, "empty .data file")
     return frames
+
+
+def frame_header(path, text: str, line: int, dim: int | None = None) -> dict:
+    """The frame header ``text`` of a ``.data`` file at 1-based ``line``: ``n``, ``time``,
+    ``box`` and ``dim`` (2 or 3; ``dim``: that of the file's first frame, checked)."""
+    head = text.split()
+    try:
+        vals = [float(v) for v in head]
+    except ValueError:
+        vals = []
+    if (len(vals) not in (6, 8) or not all(np.isfinite(vals)) or vals[0] != int(vals[0])
+            or vals[0] < 0):
+        raise FileFormatError(path, "expected a frame header 'N time xmin ymin xmax ymax' "
+                              "(6 numbers, 2D) or 'N time xmin ymin zmin xmax ymax zmax' (8 "
+                              f"numbers, 3D), N a count, got {text.strip()[:60]!r}", line)
+    mine = 2 if len(vals) == 6 else 3
+    if dim is not None and dim != mine:
+        raise FileFormatError(path, f"frame header with {len(vals)} numbers ({mine}D) after "
+                              f"{dim}D frames", line)
+    return {"n": int(vals[0]), "time": vals[1], "box": vals[2:], "dim": mine}
 
 
 def data_times(path) -> list[float]:
@@ -200,14 +207,25 @@ def _contacts(fstat, time):
     """Rows of ``fstat`` at ``time``: (values (C, 16), line numbers)."""
     lines = read_lines(fstat)
     body = [(k + 1, s) for k, s in enumerate(lines) if s.strip() and not s.lstrip().startswith("#")]
-    if body and len(body[0][1].split()) != 16:
+    return contact_rows(fstat, body, time)
+
+
+def contact_rows(fstat, body: list[tuple[int, str]], time: float, first_row=None,
+                 times=None):
+    """The rows of ``body`` ((1-based line, text) pairs of ``.fstat`` contact rows) at
+    ``time``: (values (C, 16), line numbers). ``first_row``: (field count, line) of the
+    file's first row (default: ``body``'s first); ``times``: the file's times with rows
+    (default: those of ``body``), for the messages."""
+    if first_row is None and body:
+        first_row = (len(body[0][1].split()), body[0][0])
+    if first_row is not None and first_row[0] != 16:
         raise FileFormatError(fstat, f"expected 16 columns ({_FSTAT_COLUMNS}), as MercuryDPM "
-                              f"writes in 2D and 3D alike, got {len(body[0][1].split())}",
-                              body[0][0])
+                              f"writes in 2D and 3D alike, got {first_row[0]}", first_row[1])
     cdata, lnum = parse_rows(fstat, body, 16, "contact")
     at = np.abs(cdata[:, 0] - time) <= 1e-9 * max(1.0, abs(time))
-    if body and not at.any():
-        have = ", ".join(f"{v:g}" for v in np.unique(cdata[:, 0])[:20])
+    if (body or times is not None and len(times)) and not at.any():
+        listed = np.unique(cdata[:, 0]) if times is None else np.unique(times)
+        have = ", ".join(f"{v:g}" for v in listed[:20])
         raise FileFormatError(fstat, f"no contacts at the .data frame's time {time:g}; the "
                               f"file has times {have} (choose one with time=)")
     return cdata[at], lnum[at]
@@ -324,11 +342,27 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
     fstat = fstat_for(path) if contacts is None else Path(contacts)
     lines = read_lines(path)
     fr = _pick_frame(path, _frames(path, lines), time)
-    down = _frame_down(fr["dim"], down, periodic_y)
+    options = {"down": down, "periodic_x": periodic_x, "periodic_y": periodic_y,
+               "fixed_as_wall": fixed_as_wall, "policy": policy, "walls": walls}
+    return frame_network(path, fstat, (lines, fr), lambda t: _contacts(fstat, t), options)
+
+
+def frame_network(path, fstat, frame: tuple, contacts_at, options: dict) -> ForceNetwork:
+    """The network of one ``.data`` frame: ``frame`` is (lines, frame dict of
+    :func:`frame_header`), the lines holding the frame's particle rows (from
+    ``frame["offset"]``, 0 by default, on); ``contacts_at(time)`` gives the ``.fstat``
+    rows at that time as (values (C, 16), line numbers); ``options`` are those of
+    :func:`read_mercury` (``down``, ``periodic_x``, ``periodic_y``, ``fixed_as_wall``,
+    ``walls``) with the ``policy`` (:class:`~gnet.io.policies.ReadPolicy`)."""
+    lines, fr = frame
+    periodic_y, fixed_as_wall, walls = (options[k] for k in
+                                        ("periodic_y", "fixed_as_wall", "walls"))
+    policy = options["policy"]
+    down = _frame_down(fr["dim"], options["down"], periodic_y)
     p = parse_particles(path, lines, fr, down)
-    rows = parse_contacts(fstat, fr["time"], p)
+    rows = parse_contacts(fstat, fr["time"], p, contacts_at)
     keep, lone, first_col = _pairs_once(fstat, rows.ci, rows.cj, rows.fn, rows.lines, p.n)
-    periodic = (periodic_x, periodic_y if p.dim == 3 else False)
+    periodic = (options["periodic_x"], periodic_y if p.dim == 3 else False)
     _check_unwrapped(p, rows, keep, periodic, policy.gap_tolerance)
     meta = {"format": "mercury", "time": fr["time"], "fstat": str(fstat),
             "fixed_particles": int(lone.sum()), "fixed_as_wall": bool(fixed_as_wall),
@@ -434,7 +468,8 @@ def parse_particles(path, lines: list[str], frame: dict, down: str) -> DataParti
     file's ``lines``: 2D rows ``x y vx vy radius θ ω species``, 3D rows ``x y z vx vy vz
     radius θ(3) ω(3) species``."""
     dim = frame["dim"]
-    rows = lines[frame["first"]:frame["first"] + frame["n"]]
+    at = frame["first"] - frame.get("offset", 0)  # lines may hold the frame only
+    rows = lines[at:at + frame["n"]]
     data = parse_block(path, rows, frame["first"] + 1, 8 if dim == 2 else 14, "particle")
     return DataParticles(
         path=path, pos=data[:, :dim], radius=data[:, 4 if dim == 2 else 6],
@@ -477,10 +512,11 @@ class FstatRows:
     lines: np.ndarray
 
 
-def parse_contacts(fstat, time: float, p: DataParticles) -> FstatRows:
-    """The contact rows of ``fstat`` at ``time`` (:func:`_contacts`) for the particles
-    ``p``: a row between two walls or naming a particle beyond the frame's is an error."""
-    c, lnum = _contacts(fstat, time)
+def parse_contacts(fstat, time: float, p: DataParticles, contacts_at=None) -> FstatRows:
+    """The contact rows of ``fstat`` at ``time`` (:func:`_contacts`, or
+    ``contacts_at(time)``) for the particles ``p``: a row between two walls or naming a
+    particle beyond the frame's is an error."""
+    c, lnum = _contacts(fstat, time) if contacts_at is None else contacts_at(time)
     ci = integral(fstat, c[:, 1], "particle index", lnum)
     cj = integral(fstat, c[:, 2], "particle index", lnum)
     # the tangential force on the row's first particle (writeToFStat negates the tangent

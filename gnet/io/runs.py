@@ -39,6 +39,7 @@ import numpy as np
 
 from gnet.io.lammps import check_dimension, read_lammps_snapshot
 from gnet.io.mercury import data_times, fstat_for, is_mercury_name, mercury_frames, read_mercury
+from gnet.io.mercury_index import index_data, index_fstat, indexable, read_frame
 from gnet.io.pegs import pegs_frames, read_pegs
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy
 from gnet.io.reader import detect_format
@@ -288,6 +289,8 @@ def _mercury_source(path: Path, contacts, options: dict) -> FrameSource:
                          ".data file; give contacts= with a single .data file only")
     if len(files) == 1:
         fstat = Path(contacts) if contacts is not None else fstat_for(files[0])
+        if indexable(files[0]) and indexable(fstat):
+            return _indexed_mercury(files[0], fstat, options)
         rows = [(t, files[0], fstat) for t in data_times(files[0])]
     else:
         rows = [(_head_time(f), f, fstat_for(f)) for f in files]
@@ -297,6 +300,19 @@ def _mercury_source(path: Path, contacts, options: dict) -> FrameSource:
     def read(frame: Frame) -> ForceNetwork:
         f, fs = frame.where
         return read_mercury(f, fs, time=frame.value, **options)
+
+    return FrameSource("mercury", frames, read)
+
+
+def _indexed_mercury(data: Path, fstat: Path, options: dict) -> FrameSource:
+    """A one-file MercuryDPM run: both files indexed once, each frame read from its own
+    bytes (:mod:`gnet.io.mercury_index`)."""
+    dindex, findex = index_data(data), index_fstat(fstat)
+    frames = [Frame(m, "time", float(t), None, (data, fstat, m))
+              for m, t in enumerate(dindex.time)]
+
+    def read(frame: Frame) -> ForceNetwork:
+        return read_frame(dindex, frame.where[2], findex, **options)
 
     return FrameSource("mercury", frames, read)
 

@@ -319,6 +319,8 @@ def _indexed_mercury(data: Path, fstat: Path, options: dict) -> FrameSource:
 
 # ------------------------------------------------------------------ PeGS2
 def _pegs_source(path: Path, contacts, options: dict) -> FrameSource:
+    if contacts is not None and (_is_pattern(Path(contacts)) or Path(contacts).is_dir()):
+        return _pegs_files(path, Path(contacts), options)
     cent, adj = READERS["pegs"].locate(path, contacts, {})
     have_cen, have_adj = pegs_frames(cent, adj, options.get("id_base", 1))
     listed = set(have_adj.tolist()) | set([] if have_cen is None else have_cen.tolist())
@@ -333,6 +335,31 @@ def _pegs_source(path: Path, contacts, options: dict) -> FrameSource:
 
     def read(frame: Frame) -> ForceNetwork:
         return read_pegs(cent, adj, frame=frame.value, **options)
+
+    return FrameSource("pegs", frames, read)
+
+
+def _pegs_files(path: Path, contacts: Path, options: dict) -> FrameSource:
+    """A PeGS2 run of one adjacency file per frame (``adjacencyMatrix``'s
+    ``*_Adjacency.txt``: a ``*`` pattern or their folder, the ``*`` the frame number)
+    with the tracked centres (``particle_positions.txt``) of every frame."""
+    cent = READERS["pegs"].locate(path, contacts, {})[0]
+    steps = dict(steps_of_run(contacts))
+    have_cen, _ = pegs_frames(cent, next(iter(steps.values())), options.get("id_base", 1))
+    if have_cen is None:
+        raise FileFormatError(cent, "one adjacency file per frame needs the tracked centres "
+                              "of every frame (particleTrack's particle_positions.txt: frame, "
+                              "id, x, y, r, edge), whose ids the adjacency files use; a "
+                              "centres file of one image numbers its discs by line")
+    frames = []
+    for m, f in enumerate(sorted(set(steps) | set(have_cen.tolist()))):
+        why = (None if f in steps and f in have_cen else
+               f"no adjacency file of this frame ({contacts})" if f not in steps else
+               f"no centres of this frame in {cent}")
+        frames.append(Frame(m, "time", int(f), why, (cent, steps.get(f, contacts))))
+
+    def read(frame: Frame) -> ForceNetwork:
+        return read_pegs(cent, frame.where[1], frame=frame.value, **options)
 
     return FrameSource("pegs", frames, read)
 

@@ -320,11 +320,11 @@ def _stream_run(job: dict, source, out: Path, plan: RunPlan) -> dict:
     sink = _Sink(lambda name: TableStream(out / f"{name}{suffix}",
                                           partition="frame" if suffix == ".parquet" else None),
                  job.get("follow"))
+    bar = FramesBar(source, job["picked"], plan.progress and len(job["picked"]) > 1)
     try:
-        ensemble.stream(functools.partial(frame_task, job=job), len(job["picked"]), sink.take,
-                        seed=0, workers=plan.workers, scheduler=plan.scheduler, out=records_out,
-                        key=key, progress=plan.progress and len(job["picked"]) > 1,
-                        desc="frames", unit="frame")
+        ensemble.stream(functools.partial(frame_task, job=job), len(job["picked"]),
+                        bar.counting(sink.take), seed=0, workers=plan.workers,
+                        scheduler=plan.scheduler, out=records_out, key=key, progress=False)
         frames = frames_table(sink.rows)
         if not sink.last:
             first = frames["reason"].iloc[0]
@@ -336,6 +336,8 @@ def _stream_run(job: dict, source, out: Path, plan: RunPlan) -> dict:
     except BaseException:
         sink.abort()
         raise
+    finally:
+        bar.close()
     frames, more = sink.lifetimes(frames)
     for name, df in more.items():
         written[name] = _write(df, name, out / f"{name}{suffix}")
@@ -348,6 +350,43 @@ def _write(df: pd.DataFrame, name: str, path: Path) -> Path:
     from gnet.schema import conform
 
     return write_table(conform(f"analyze/{name}.csv", df), path)
+
+
+class FramesBar:
+    """The progress bar of :func:`write_run`: frames written (in frame order), and for a
+    run in big indexed files the text read so far (``read 0.4/2.0 GB``)."""
+
+    def __init__(self, source, picked: list[int], show: bool):
+        from tqdm.auto import tqdm
+
+        self.source, self.picked = source, picked
+        self.bar = tqdm(total=len(picked), desc="frames", unit="frame", disable=not show,
+                        leave=False)
+
+    def counting(self, take):
+        """``take(index, result)`` that also moves the bar."""
+        def counted(index: int, result: dict) -> None:
+            take(index, result)
+            self.update(index)
+        return counted
+
+    def update(self, index: int) -> None:
+        self.bar.update(1)
+        done = self.source.extent.get(self.picked[index])
+        if done is not None and self.source.total_bytes:
+            self.bar.set_postfix_str(f"read {_size(done)}/{_size(self.source.total_bytes)}",
+                                     refresh=False)
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _size(n: int) -> str:
+    """Bytes as a short human size: 950 kB, 12.3 MB, 2.0 GB."""
+    for unit, scale in (("GB", 1e9), ("MB", 1e6)):
+        if n >= scale:
+            return f"{n / scale:.1f} {unit}"
+    return f"{n / 1e3:.0f} kB"
 
 
 class _Sink:

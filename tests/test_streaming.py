@@ -217,3 +217,49 @@ def test_a_run_is_written_in_about_one_frames_memory(tmp_path, caplog):
     size = sum(p.stat().st_size for p in (tmp_path / "all").glob("*.csv"))
     assert size > 1 << 19
     assert peaks["all"] - peaks["last"] < 0.15 * size
+
+
+def test_the_bar_counts_frames_and_the_text_read_of_a_big_file():
+    from gnet.io import frames_of
+    from gnet.runs import FramesBar
+
+    source = frames_of(RUN, **LAMMPS)
+    sizes = sum((RUN / f).stat().st_size for f in ("particles.dump", "contacts.local"))
+    assert source.total_bytes == sizes and source.extent[24] == sizes
+    assert list(source.extent.values()) == sorted(source.extent.values())
+    bar = FramesBar(source, [20, 24], show=True)
+    bar.update(0)
+    assert bar.bar.n == 1 and bar.bar.postfix == f"read {source.extent[20] / 1e3:.0f} kB/743 kB"
+    bar.update(1)
+    assert bar.bar.n == 2 and bar.bar.postfix == "read 743 kB/743 kB"
+    bar.close()
+    per_file = frames_of(RUN / "particles", RUN / "contacts", **LAMMPS)
+    assert per_file.extent == {} and per_file.total_bytes == 0  # one file per snapshot
+
+
+def test_parquet_tables_are_one_dataset_per_kind_partitioned_by_frame(tmp_path, caplog):
+    pytest.importorskip("pyarrow")
+    from gnet.cli import main
+
+    caplog.set_level(logging.ERROR)
+    args = ["analyze", str(RUN), "--frames", "50000:", "--wall-types", "2", "--local-columns",
+            COLS, "--no-figures", "--no-progress"]
+    assert main([*args, "--out", str(tmp_path / "csv")]) == 0
+    assert main([*args, "--table-format", "parquet", "--out", str(tmp_path / "pq")]) == 0
+    parts = tmp_path / "pq" / "particles.parquet"
+    assert parts.is_dir() and sorted(p.name for p in parts.iterdir()) == [
+        f"frame={k}" for k in range(20, 25)]
+    for csv in sorted((tmp_path / "csv").glob("*.csv")):
+        want = pd.read_csv(csv)
+        got = pd.read_parquet(tmp_path / "pq" / f"{csv.stem}.parquet")
+        if "frame" in got and got["frame"].dtype.name == "category":  # the partition key
+            assert (tmp_path / "pq" / f"{csv.stem}.parquet").is_dir()
+            got["frame"] = got["frame"].astype(int)
+            got = got[want.columns].sort_values("frame", kind="stable").reset_index(drop=True)
+        else:
+            assert csv.stem in ("frames", "contacts_lifetime")
+        for c in want.columns:  # text: CSV reads an empty cell back as NaN
+            if not pd.api.types.is_numeric_dtype(got[c]):
+                want[c], got[c] = (v[c].astype(object).fillna("").astype(str)
+                                   for v in (want, got))
+        pd.testing.assert_frame_equal(got, want, check_dtype=False, atol=1e-12)

@@ -107,12 +107,20 @@ class FrameSource:
         ``"timestep"`` or ``"time"``.
     frames : tuple of Frame
         Every frame of the run, in clock order.
+    extent : dict
+        For a run held in big indexed files (a multi-snapshot LAMMPS dump, a MercuryDPM
+        ``.data``/``.fstat`` pair): frame position -> bytes of text from the files'
+        starts to the end of that frame's blocks (uncompressed for gzip); empty
+        otherwise. :attr:`total_bytes` is the text of the whole run.
     """
 
-    def __init__(self, fmt: str, frames: list[Frame], read: Callable[[Frame], ForceNetwork]):
+    def __init__(self, fmt: str, frames: list[Frame], read: Callable[[Frame], ForceNetwork],
+                 extent: dict | None = None, total_bytes: int = 0):
         self.format, self.clock = fmt, CLOCKS[fmt]
         self.frames = tuple(frames)
         self._read = read
+        self.extent = dict(extent or {})
+        self.total_bytes = int(total_bytes)
 
     def __len__(self) -> int:
         return len(self.frames)
@@ -269,7 +277,27 @@ def _lammps_source(path: Path, contacts, options: dict) -> FrameSource:
             net = net.replace(meta={**net.meta, "time": psnap["time"]})
         return net
 
-    return FrameSource("lammps", frames, read)
+    return FrameSource("lammps", frames, read, *_lammps_extent(frames, indexes))
+
+
+def _lammps_extent(frames: list[Frame], indexes: dict) -> tuple[dict, int]:
+    """Bytes up to the end of each frame's blocks in the indexed multi-snapshot files."""
+    def end(s: _Snapshot | None) -> int:
+        if s is None or s.k is None:
+            return 0
+        index = indexes[s.file]
+        return int(index.data_start[s.k] + index.data_length[s.k])
+
+    if not indexes:
+        return {}, 0
+    total = sum(int(i.data_start[-1] + i.data_length[-1]) for i in indexes.values())
+    extent, reached = {}, {}
+    for f in frames:
+        for s in f.where:
+            if s is not None and s.k is not None:
+                reached[s.file] = max(reached.get(s.file, 0), end(s))
+        extent[f.frame] = sum(reached.values())
+    return extent, total
 
 
 # ------------------------------------------------------------------ MercuryDPM
@@ -314,7 +342,12 @@ def _indexed_mercury(data: Path, fstat: Path, options: dict) -> FrameSource:
     def read(frame: Frame) -> ForceNetwork:
         return read_frame(dindex, frame.where[2], findex, **options)
 
-    return FrameSource("mercury", frames, read)
+    ends = np.searchsorted(findex.time, dindex.time, side="right")  # .fstat blocks by then
+    fstat_end = np.r_[0, findex.start + findex.length][ends]
+    extent = {m: int(dindex.start[m] + dindex.length[m] + fstat_end[m])
+              for m in range(len(dindex))}
+    total = data.stat().st_size + fstat.stat().st_size
+    return FrameSource("mercury", frames, read, extent, total)
 
 
 # ------------------------------------------------------------------ PeGS2

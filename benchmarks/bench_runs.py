@@ -206,7 +206,13 @@ def worker_rss(client) -> float:
     return max(client.run(peak).values())
 
 
-def bench(frames: int, discs: int) -> dict:
+#: The rows of the table, by the names --only takes.
+ROWS = {"one": "one frame (--frames first)", "serial": "serial (--workers 1)",
+        "w2": "2 workers (--workers 2)", "lib1": "library: run_tables, workers=1",
+        "lib2": "library: run_tables, workers=2", "dask": "Dask LocalCluster 2x1 (--scheduler)"}
+
+
+def bench(frames: int, discs: int, only=tuple(ROWS)) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         t = time.perf_counter()
@@ -214,25 +220,23 @@ def bench(frames: int, discs: int) -> dict:
         gen_s = time.perf_counter() - t
         sizes = {"dump_MB": dump.stat().st_size / 1e6, "local_MB": local.stat().st_size / 1e6}
         rows = {}
-        rows["one frame (--frames first)"] = analyze(dump, local, tmp / "o1", "first", [])
-        rows["serial (--workers 1)"] = analyze(dump, local, tmp / "s", "all",
-                                               ["--workers", "1"])
-        rows["2 workers (--workers 2)"] = analyze(dump, local, tmp / "w2", "all",
-                                                  ["--workers", "2"])
-        rows["library: run_tables, workers=1"] = analyze(dump, local, tmp / "l1", "all", [1],
-                                                         library=True)
-        rows["library: run_tables, workers=2"] = analyze(dump, local, tmp / "l2", "all", [2],
-                                                         library=True)
-        cluster, client = dask_cluster()
-        try:
-            rows["Dask LocalCluster 2x1 (--scheduler)"] = analyze(
-                dump, local, tmp / "d", "all", ["--scheduler", cluster.scheduler_address])
-            rows["Dask LocalCluster 2x1 (--scheduler)"]["rss_dask_worker_MB"] = \
-                worker_rss(client)
-        finally:
-            client.close()
-            cluster.close()
-    ref = rows["serial (--workers 1)"]["s"]
+        plain = {"one": ("first", []), "serial": ("all", ["--workers", "1"]),
+                 "w2": ("all", ["--workers", "2"]), "lib1": ("all", [1]), "lib2": ("all", [2])}
+        for name in [n for n in plain if n in only]:
+            spec, extra = plain[name]
+            rows[ROWS[name]] = analyze(dump, local, tmp / name, spec, extra,
+                                       library=name.startswith("lib"))
+            shutil.rmtree(tmp / name, ignore_errors=True)  # a 2 GB run's tables are large
+        if "dask" in only:
+            cluster, client = dask_cluster()
+            try:
+                rows[ROWS["dask"]] = analyze(dump, local, tmp / "d", "all",
+                                             ["--scheduler", cluster.scheduler_address])
+                rows[ROWS["dask"]]["rss_dask_worker_MB"] = worker_rss(client)
+            finally:
+                client.close()
+                cluster.close()
+    ref = rows[ROWS["serial"]]["s"]
     for name, r in rows.items():
         n = 1 if name.startswith("one frame") else frames
         r.update({"frames": n, "frames/s": n / r["s"],
@@ -240,8 +244,8 @@ def bench(frames: int, discs: int) -> dict:
         del r["gnet"], r["code"]
         if r["analysed"] != n:
             raise RuntimeError(f"{name}: {r['analysed']} of {n} frames analysed")
-    one = rows["one frame (--frames first)"]["rss_self_MB"]
-    serial = rows["serial (--workers 1)"]["rss_self_MB"]
+    one = rows[ROWS["one"]]["rss_self_MB"]
+    serial = rows[ROWS["serial"]]["rss_self_MB"]
     return {"frames": frames, "discs": discs, "generate_s": gen_s, **sizes, "rows": rows,
             "rss_serial_over_one_frame": serial / one}
 
@@ -266,12 +270,17 @@ def main(argv=None):
     parser.add_argument("--quick", action="store_true",
                         help="a small run (10 frames of 2 000 discs) to check the script")
     parser.add_argument("--json", type=Path, default=Path(__file__).with_name("runs.json"))
+    parser.add_argument("--only", default=",".join(ROWS),
+                        help=f"rows to run, of {','.join(ROWS)} (one and serial always)")
     args = parser.parse_args(argv)
+    only = {"one", "serial", *args.only.split(",")}
+    if only - set(ROWS):
+        parser.error(f"--only: unknown rows {sorted(only - set(ROWS))}; choose of {list(ROWS)}")
     if args.quick:
         args.frames, args.discs = 10, 2000
     started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
     before = load()
-    out = bench(args.frames, args.discs)
+    out = bench(args.frames, args.discs, only)
     out.update({"started": started, "load_before": before, "load_after": load(),
                 "cpu": cpu_model(), "cpus": os.cpu_count(), "quick": args.quick})
     print(f"{started}, {out['cpu']} ({out['cpus']} CPUs), load {before} -> "
@@ -284,12 +293,13 @@ def main(argv=None):
         up = "" if r["speed-up"] is None else f"{r['speed-up']:.2f}"
         print(f"{name:38s} {r['s']:8.1f} {r['frames/s']:9.2f} {up:>9s} "
               f"{r['rss_self_MB']:12.0f} {r['subprocesses']:5d} {r['rss_subprocess_max_MB']:12.0f}")
-    dask = out["rows"]["Dask LocalCluster 2x1 (--scheduler)"]
-    serial = out["rows"]["serial (--workers 1)"]
+    serial = out["rows"][ROWS["serial"]]
     print(f"every frame analysed: N = {serial['N_mean']:.0f}, N_C = {serial['N_C_mean']:.0f} "
           "on average (frames.csv)")
-    print(f"peak RSS of a Dask worker: {dask['rss_dask_worker_MB']:.0f} MB; serial run / one "
-          f"frame: {out['rss_serial_over_one_frame']:.1f}x")
+    if ROWS["dask"] in out["rows"]:
+        print(f"peak RSS of a Dask worker: "
+              f"{out['rows'][ROWS['dask']]['rss_dask_worker_MB']:.0f} MB")
+    print(f"serial run / one frame: {out['rss_serial_over_one_frame']:.1f}x")
     args.json.write_text(json.dumps(out, indent=1) + "\n")
     print(f"written {args.json}")
 

@@ -248,13 +248,23 @@ def contacts_at(index: FstatIndex, time: float):
                         index.time[index.rows > 0])
 
 
-def read_frame(data: DataIndex, k: int, fstat: FstatIndex, *, down=None, periodic_x=False,
-               periodic_y=False, fixed_as_wall=False, gap_tolerance=GAP_TOLERANCE,
-               negative_forces="zero", walls="flat") -> ForceNetwork:
+#: The options of :func:`read_frame` (those of :func:`gnet.io.read_mercury` but ``time``)
+#: and their defaults.
+OPTIONS = {"down": None, "periodic_x": False, "periodic_y": False, "fixed_as_wall": False,
+           "gap_tolerance": GAP_TOLERANCE, "negative_forces": "zero", "walls": "flat"}
+
+
+def read_frame(data: DataIndex, k: int, fstat: FstatIndex, **options) -> ForceNetwork:
     """Frame ``k`` of an indexed ``.data`` file with its contacts from the indexed
     ``.fstat``: :func:`gnet.io.read_mercury` ``(data.path, fstat.path, time=...)`` of that
-    frame, reading only its bytes. Options as :func:`gnet.io.read_mercury`."""
-    check_down_option(down)
+    frame, reading only its bytes. ``options``: those of :func:`gnet.io.read_mercury`
+    but ``time`` (:data:`OPTIONS`)."""
+    unknown = sorted(set(options) - set(OPTIONS))
+    if unknown:
+        raise TypeError(f"read_frame: unknown option(s) {', '.join(unknown)}; it takes "
+                        f"{', '.join(OPTIONS)}")
+    o = {**OPTIONS, **options}
+    check_down_option(o["down"])
     n = len(data)
     if not -n <= k < n:
         raise IndexError(f"frame {k} of a file of {n} frames ({data.path})")
@@ -262,8 +272,6 @@ def read_frame(data: DataIndex, k: int, fstat: FstatIndex, *, down=None, periodi
     text = _read(data.path, int(data.start[k]), int(data.length[k])).decode("utf-8", "replace")
     frame = {"n": int(data.n[k]), "time": float(data.time[k]), "box": data.box[k].tolist(),
              "dim": data.dim, "first": int(data.first[k]), "offset": int(data.first[k])}
-    options = {"down": down, "periodic_x": periodic_x, "periodic_y": periodic_y,
-               "fixed_as_wall": fixed_as_wall, "walls": walls,
-               "policy": ReadPolicy(gap_tolerance, negative_forces)}
+    policy = ReadPolicy(o.pop("gap_tolerance"), o.pop("negative_forces"))
     return frame_network(data.path, fstat.path, (text.splitlines(), frame),
-                         lambda t: contacts_at(fstat, t), options)
+                         lambda t: contacts_at(fstat, t), dict(o, policy=policy))

@@ -198,9 +198,10 @@ def test_nothing_is_written_when_no_frame_can_be_analysed(tmp_path):
 
 def test_a_run_is_written_in_about_one_frames_memory(tmp_path, caplog):
     """tracemalloc peak of the whole streamed run against the run of its last frame: the
-    tables of 24 frames are not held (a generated lattice run, 400 discs a frame; held,
-    as run_tables holds them, they cost more than the CSV text: 8.6 MB over one frame's
-    peak for 40 frames of 3.1 MB of CSV, against 0.07 MB streamed)."""
+    tables of 24 frames are not held (a generated lattice run, 400 discs a frame). Held, as
+    run_tables holds them, they cost more than their CSV text: 8.6 MB over one frame's
+    peak for 40 frames of 900 discs, 3.1 MB of CSV (2.8x); streamed, 0.07 MB alone and
+    0.30 MB over 0.92 MB of CSV in a session of other tests (module caches)."""
     from test_frames import _lattice_dump
 
     caplog.set_level(logging.ERROR)
@@ -216,7 +217,7 @@ def test_a_run_is_written_in_about_one_frames_memory(tmp_path, caplog):
             tracemalloc.stop()
     size = sum(p.stat().st_size for p in (tmp_path / "all").glob("*.csv"))
     assert size > 1 << 19
-    assert peaks["all"] - peaks["last"] < 0.15 * size
+    assert peaks["all"] - peaks["last"] < 0.5 * size
 
 
 def test_the_bar_counts_frames_and_the_text_read_of_a_big_file():

@@ -329,12 +329,16 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     assert not list(out.rglob("*.tmp"))
 
 
-def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path):
+@pytest.mark.parametrize("module", ["argparse", "numpy"])
+def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module):
     """A Ctrl-C in the first second (numpy, scipy, numba loading) gets gnet's one line,
     not a traceback: ``import gnet`` and ``gnet.cli`` load the standard library only, so
     the heavy imports run inside main's handling. The signal is sent as soon as numpy
     has loaded (``-X importtime`` reports each import as it ends); before the change
-    numpy loaded in ``import gnet``, outside main, and this printed a traceback."""
+    numpy loaded in ``import gnet``, outside main, and this printed a traceback. At
+    ``argparse`` (imported by ``gnet.cli`` itself, before main runs) ``python -m gnet``
+    catches the Ctrl-C around that import. (A Ctrl-C inside the interpreter's own start,
+    its ``site`` module, is Python's fatal error: no gnet code runs yet.)"""
     args = [sys.executable, "-X", "importtime", "-m", "gnet", "paper", "--quick",
             "--no-progress", "--out", str(tmp_path / "out")]
     proc = subprocess.Popen(args, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
@@ -342,13 +346,13 @@ def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path):
     seen = []
     for line in proc.stderr:
         seen.append(line)
-        if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == "numpy":
+        if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == module:
             proc.send_signal(signal.SIGINT)
             break
     rest = proc.communicate(timeout=60)[1]
     err = [x for x in seen + rest.splitlines(keepends=True)
            if x.strip() and not x.startswith("import time:")]
-    assert any("numpy" in x for x in seen), "numpy was never imported"
+    assert any(module in x for x in seen), f"{module} was never imported"
     assert proc.returncode == 130, "".join(err)
     assert err == ["gnet: interrupted; rerun the same command to resume\n"], "".join(err)
 
@@ -420,3 +424,119 @@ def test_interruptions_say_how_far_they_got(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err == ["gnet paper: interrupted; 1 of 7 parts done, rerun the same command to "
                    "resume"]
+
+
+def test_ctrl_c_that_a_library_swallows_still_ends_the_run(tmp_path, monkeypatch, capsys):
+    """matplotlib's first import catches a KeyboardInterrupt and only warns; the gnet
+    command still stops at its next checkpoint (a figure, a saved realization) and ends
+    with its one line and 130, not with exit 0."""
+    import warnings
+
+    from gnet.cli import main
+
+    after = []
+
+    def swallowing(ctx):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1)
+        except KeyboardInterrupt:
+            warnings.warn("caught and ignored, as matplotlib's font cache does", stacklevel=1)
+        return ensemble.run(lambda_free_draw, 3, out=ctx.cache, key=KEY, progress=False)
+
+    def later(ctx):
+        after.append(1)
+        return {}
+
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", swallowing)
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "qmodel", later)
+    with pytest.warns(UserWarning, match="caught and ignored"):
+        code = main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"), "--no-progress"])
+    assert code == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == ["gnet paper: interrupted; 0 of 7 parts done (1 of 3 realizations done), "
+                   "rerun the same command to resume"]
+    assert after == []  # stopped at the first saved realization, nothing after it ran
+    # the handler is gnet's only while the command runs
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def lambda_free_draw(ss, index):
+    return float(np.random.default_rng(ss).random())
+
+
+@pytest.mark.parametrize("when", ["start", "saved"])
+def test_ctrl_c_with_two_workers_prints_one_line(tmp_path, when):
+    """With ``--workers 2`` a Ctrl-C while the pool starts its processes (the forkserver
+    importing, workers unpickling) or while they compute prints gnet's line only."""
+    from gnet.elastic import cache_key, elastic_seed
+
+    out = tmp_path / "out"
+    folder = ensemble.cache_dir(out, cache_key(8, 30, "uniform-k"),
+                                elastic_seed(0, "uniform-k"))
+    proc = subprocess.Popen([sys.executable, "-m", "gnet", "elastic", "--lx", "8", "--ly", "30",
+                             "--realizations", "1500", "--dist", "uniform-k", "--no-figures",
+                             "--no-progress", "--workers", "2", "--out", str(out)],
+                            env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    if when == "start":  # key.json is written just before the pool starts
+        _wait_for(lambda: (folder / "key.json").is_file(), proc)
+    else:
+        _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and lines[0].startswith("gnet elastic: interrupted; "), err
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_a_worker_whose_run_is_gone_writes_nothing(tmp_path):
+    """A worker renames a file into place only while the run's process lives
+    (:func:`gnet._files.set_parent`): with its run gone it kills itself instead, leaving
+    neither the file nor a temporary one."""
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()  # a process that has ended (and been reaped)
+    code = ("import sys\nfrom gnet._files import set_parent, write_text\n"
+            "write_text(sys.argv[1] + '/before.txt', 'x')\n"
+            "set_parent(int(sys.argv[2]))\nwrite_text(sys.argv[1] + '/after.txt', 'x')\n"
+            "print('not reached')")
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path), str(gone.pid)], env=ENV,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == -signal.SIGKILL, proc.stderr
+    assert "not reached" not in proc.stdout
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["before.txt"]
+    # with a living parent the write goes through
+    code_alive = code.replace("int(sys.argv[2])", "__import__('os').getppid()")
+    proc = subprocess.run([sys.executable, "-c", code_alive, str(tmp_path), "0"], env=ENV,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and (tmp_path / "after.txt").is_file(), proc.stderr
+
+
+def test_sigkill_of_md_ensemble_with_two_workers_leaves_no_writer(tmp_path, processes):
+    """The workers of ``gnet md --ensemble`` write the stage folders themselves: after a
+    SIGKILL of the run none survives it (a real process tree, counted from /proc) and no
+    file under --out changes after the kill (before the change, 4 of 4 processes lived on
+    and kept writing stages)."""
+    out = tmp_path / "md"
+    proc = subprocess.Popen([sys.executable, "-m", "gnet", "md", "--n", "64", "--ensemble", "4",
+                             "--workers", "2", "--no-progress", "--out", str(out)], env=ENV,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    seen = set()
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        seen |= processes.tree(proc.pid)
+        if len(seen) >= 4 and list(out.rglob("reference.json")):  # workers at work
+            break
+        time.sleep(0.02)
+    assert proc.poll() is None, proc.communicate()[1]
+    seen |= processes.tree(proc.pid)
+    proc.kill()
+    proc.wait()
+    killed = time.time()
+    time.sleep(1.5)
+    alive = processes.living(seen)
+    for pid in alive:
+        os.kill(pid, signal.SIGKILL)
+    assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
+    late = [p for p in out.rglob("*") if p.is_file() and p.stat().st_mtime > killed + 0.1]
+    assert late == []

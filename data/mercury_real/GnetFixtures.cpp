@@ -12,6 +12,10 @@
 //   GnetFixtures run    -> run/packing.data, .fstat    as impact, ONE_FILE with 31 output
 //                          times t = 0, 0.1, ..., 3 (a run of many frames in one file)
 //
+//   GnetFixtures walls  -> walls/packing.data, .fstat  as multi (bottom and side walls),
+//                          ONE_FILE, and walls/packing.walls: MercuryDPM's own force on
+//                          every wall (BaseInteractable::getForce after the last step)
+//
 // Each run also writes <case>/packing.weight: time and sum of m*|g| over the mobile
 // particles, as MercuryDPM computes the masses (2D: m = density * pi * r^2).
 #include <Mercury2D.h>
@@ -93,6 +97,16 @@ public:
         std::ofstream out(getName() + ".weight");
         out.precision(17);
         out << "# time total_weight kinetic_energy\n" << getTime() << " " << weight << " " << kinetic << "\n";
+        if (kind == "walls")
+        {   // every wall's force and contact count as MercuryDPM holds them after the last step
+            std::ofstream walls(getName() + ".walls");
+            walls.precision(17);
+            walls << "# time wall fx fy fz contacts (the force on the wall, summed by MercuryDPM)\n";
+            for (BaseWall* w : wallHandler)
+                walls << getTime() << " " << w->getIndex() << " " << w->getForce().X << " "
+                      << w->getForce().Y << " " << w->getForce().Z << " "
+                      << w->getInteractions().size() << "\n";
+        }
     }
 };
 

@@ -126,7 +126,28 @@ def flag_names(message: str, command: argparse.ArgumentParser) -> str:
 
 
 def main(argv=None) -> int:
-    from gnet._files import interrupted  # the standard library only, like this module
+    import json
+    import os
+
+    from gnet._files import COMMAND, COMMAND_ENV, sigint_watch  # the standard library only
+
+    args = [str(a) for a in (sys.argv[1:] if argv is None else argv)]
+    token = COMMAND.set(args)  # for the hints, and for worker processes:
+    before = os.environ.get(COMMAND_ENV)
+    os.environ[COMMAND_ENV] = json.dumps(args)
+    try:
+        with sigint_watch():  # a Ctrl-C that a library catches and ignores still ends the run
+            return _main(argv)
+    finally:  # a library call after main() in the same process gets none
+        COMMAND.reset(token)
+        if before is None:
+            os.environ.pop(COMMAND_ENV, None)
+        else:
+            os.environ[COMMAND_ENV] = before
+
+
+def _main(argv) -> int:
+    from gnet._files import interrupted, sigint_seen
 
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)
@@ -139,7 +160,10 @@ def main(argv=None) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         with contextlib.ExitStack() as args.exit_stack:
-            return int(args.func(args) or 0)
+            code = int(args.func(args) or 0)
+            if sigint_seen():  # caught and ignored on the way (matplotlib's first import)
+                raise KeyboardInterrupt
+            return code
     except BaseException as exc:
         if interrupted(exc):  # Ctrl-C: what is saved stays saved; say how to resume
             done = getattr(exc, "gnet_progress", None)

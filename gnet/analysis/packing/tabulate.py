@@ -12,6 +12,7 @@ import logging
 import numpy as np
 import pandas as pd
 
+from gnet._files import command_with
 from gnet._validate import as_array, as_positive
 from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.analysis.packing.contacts import (
@@ -27,6 +28,9 @@ from gnet.analysis.packing.scalar_model import scalar_model
 from gnet.network import ForceNetwork
 
 log = logging.getLogger(__name__)
+#: Phases of long work (logger ``gnet.phases``, INFO): ``gnet analyze`` shows them for
+#: long inputs.
+phases = logging.getLogger("gnet.phases")
 
 
 def _mean_err(values: np.ndarray) -> tuple[float, float]:
@@ -277,6 +281,8 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
     rules = [_rule_of(lab, n, friction, min_contacts) for lab, n in zip(labels, nets)]
     recs = []
     for lab, n, (mc, why) in zip(labels, nets, rules):
+        phases.info("contacts, rattlers and correlations of packing %s (%d nodes with the "
+                    "walls, %d contacts)", lab, n.n_nodes, n.n_edges)
         try:
             recs.append(_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=mc,
                                         force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol,
@@ -292,7 +298,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         if summ["rattler_fraction"] > 0.5:
             log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
                         summ["rattlers"], summ["N"], mc, why,
-                        rattler_hint(n, mc, force_tol))
+                        rattler_hint(n, mc, force_tol, command=True))
     by_p = bool(known)
     keys = sorted(set(known)) if by_p else [None]
     parts = []
@@ -322,7 +328,9 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         rows.append(row)
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
     if mechanics:
+        phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", npk)
         _add_mechanics(out, nets, labels, mechanics_nets)
+    phases.info("histograms and fits")
     sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
     for suffix, get in sources:
         for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
@@ -387,8 +395,10 @@ def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
     """:func:`rattler_rule` of packing ``lab``, its errors naming it; logs a warning when
     the packing's friction is unknown and ``friction`` does not say."""
     if friction == "auto" and friction_state(net)[0] == "unknown":
-        log.warning("packing %s: %s; packings.csv records friction = unknown (set it with "
-                    "--friction yes|no, friction='yes'|'no')", lab, FRICTION_UNKNOWN)
+        log.warning("packing %s: %s; packings.csv records friction = unknown; a frictional "
+                    "run: %s; a frictionless one: %s", lab, FRICTION_UNKNOWN,
+                    command_with("--friction", "yes", keyword="friction='yes'"),
+                    command_with("--friction", "no", keyword="friction='no'"))
     try:
         return rattler_rule(net, friction=friction, min_contacts=min_contacts)
     except ValueError as exc:

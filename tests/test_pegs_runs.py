@@ -61,3 +61,22 @@ def test_the_cli_run_over_per_frame_files_agrees_with_the_list(tmp_path, caplog)
 def test_per_frame_files_need_tracked_centres():
     with pytest.raises(FileFormatError, match="needs the tracked centres of every frame"):
         frames_of(STEP09 / "particles" / "Step09-0002_centers.txt", STEP09 / "adjacency")
+
+
+def test_graphml_of_a_run_is_its_last_analysed_frame(tmp_path, caplog):
+    """--graphml over --frames all: the network of the last frame with that frame's F, q
+    (main's gnet analyze failed here: it indexed every frame's particles by node)."""
+    networkx = pytest.importorskip("networkx")
+    caplog.set_level(logging.ERROR)
+    out = tmp_path / "out"
+    assert main(["analyze", str(STEP09), "--frames", "all", "--friction", "yes", "--graphml",
+                 "--no-figures", "--no-progress", "--out", str(out)]) == 0
+    g = networkx.read_graphml(out / "network_step09.graphml")
+    run = frames_of(STEP09)
+    net = run.read(run.frames[-1])
+    assert g.number_of_nodes() == net.n_nodes and g.number_of_edges() == net.n_edges
+    parts = pd.read_csv(out / "particles.csv")
+    last = parts[parts["frame"] == 3].set_index("node")
+    for node, data in g.nodes(data=True):
+        if "F" in data:
+            assert data["F"] == pytest.approx(last.loc[int(node), "F"], rel=1e-12)

@@ -84,7 +84,10 @@ def test_a_run_over_all_frames_agrees_with_the_raw_files(raw, tmp_path, caplog):
         i, j, fn, ny = at[:, 1], at[:, 2], at[:, 8], at[:, 11]
         bottom = (j == -1) & (fn > 0)  # the floor is wall 0; walls 1, 2 are the sides
         assert f["N"] == heads[int(f["frame"])][1]
-        assert f["N_C"] == ((i >= 0) & (j >= 0) & (i < j) & (fn > 0)).sum() + bottom.sum()
+        # N_C: disc pairs (each row written twice) and every wall contact, the side
+        # walls' included (no edge of the flat view, but counted by Z and the rattlers)
+        assert f["N_C"] == ((i >= 0) & (j >= 0) & (i < j) & (fn > 0)).sum() + (
+            (j < 0) & (fn > 0)).sum()
         assert f["wall_force_bottom"] == pytest.approx((fn[bottom] * np.abs(ny[bottom])).sum(),
                                                        rel=1e-9)
     packings = pd.read_csv(out / "packings.csv")

@@ -157,6 +157,9 @@ def register(subparsers) -> None:
                    help="PeGS: frame of the adjacency list (default: last); alias of --frames F")
     g.add_argument("--scale", type=float, help="PeGS: length units per pixel")
     g.add_argument("--box-x", type=float, help="PeGS: periodic width in pixels")
+    from gnet.cli._topology import add_arguments
+
+    add_arguments(p)
     p.set_defaults(func=run)
 
 
@@ -275,23 +278,22 @@ def _figures(tables, nets, labels, out: Path) -> None:
         hist["group"] = [f"Π/Π0 = {v:g}" for v in hist["Pi"]]
     save_figure(plot_P_F(hist), out / "P_F.png")
     corr = tables["correlation_F"]
-    fig = Figure(figsize=(5.5, 4.0), layout="constrained")
-    ax = fig.subplots()
-    inset = ax.inset_axes([0.5, 0.5, 0.4, 0.4])
+    fig = Figure(figsize=(8.0, 3.6), layout="constrained")
+    ax, kx = fig.subplots(1, 2)
     groups = [(None, corr)] if "Pi" not in corr.columns else list(corr.groupby("Pi"))
     for key, d in groups:
-        label = "packings" if key is None else f"Π/Π0 = {key:g}"
+        label = (labels[0] if len(labels) == 1 else f"{len(labels)} packings") if key is None \
+            else f"Π/Π0 = {key:g}"
         c0, ck = d[d["k"] == 0], d[d["j"] == 0]
         ax.errorbar(c0["j"], c0["C"], yerr=c0["C_err"], marker="o", ms=3, capsize=2, label=label)
-        inset.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker=".", capsize=1)
-    for a in (ax, inset):
+        kx.errorbar(ck["k"], ck["C"], yerr=ck["C_err"], marker="o", ms=3, capsize=2, label=label)
+    for a in (ax, kx):
         a.axhline(0, color="0.6", lw=0.8)
     ax.set_xlabel(r"j (units of $2a_D$)")
-    ax.set_ylabel(r"$C_0(j)$")
-    inset.set_xlabel("k (layer spacings)", fontsize=8)
-    inset.set_ylabel(r"$C_k(0)$", fontsize=8)
-    inset.tick_params(labelsize=7)
-    legend(ax)
+    ax.set_ylabel(r"$C_0(j)$ (same layer)")
+    kx.set_xlabel("k (layer spacings)")
+    kx.set_ylabel(r"$C_k(0)$ (same column)")
+    legend(kx)
     save_figure(fig, out / "C_F.png")
     from gnet.network import WALL_KINDS
     from gnet.plots.network import draw_network, network_figure, projection
@@ -330,6 +332,9 @@ def _check_options(args) -> None:
     if args.j_max < 0 or args.k_max < 0:
         raise ValueError("--j-max, --k-max: expected integers >= 0")
     args.fields = None if args.fields is None else parse_fields(args.fields)
+    from gnet.cli._topology import parse_gammas
+
+    parse_gammas(args.communities)  # refused before any file is read
 
 
 def _input_bytes(paths: list[Path]) -> int:
@@ -435,6 +440,8 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
                             labels=labels, mechanics_nets=views, **_analysis(args))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    tables = _shape(args, tables, [({"packing": lab, **({"Pi": pi} if args.pressure_from else {})},
+                                    net) for lab, pi, net in zip(labels, pressures, nets)], out)
     suffix = "." + args.table_format
     phase("writing the tables")
     for name, df in tables.items():
@@ -448,6 +455,49 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
         _figures(tables, nets, labels, out)
     print(_summary(tables["packings"], nets) + f"; tables in {out}")
     return 0
+
+
+def _wants_shape(args) -> bool:
+    from gnet.cli._topology import wanted
+
+    return wanted(args)
+
+
+def _shape_run(args, done: dict, label: str, out: Path, suffix: str) -> None:
+    """--topology, --communities, --vtk over a run written by :func:`gnet.runs.write_run`:
+    its particles table read back (these options need every frame's rows, so this path
+    holds them, as before streaming), every analysed frame read again, the new tables
+    written and particles rewritten when it gains ``community``."""
+    import pandas as pd
+
+    from gnet.io import write_table
+
+    source, frames = done["source"], done["frames"]
+    path = out / f"particles{suffix}"
+    parts = pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path)
+    if suffix == ".parquet":
+        parts["frame"] = parts["frame"].astype(int)
+        parts = parts.sort_values("frame", kind="stable").reset_index(drop=True)
+    ks = frames.loc[frames["status"] == "analysed", "frame"]
+    items = (({"packing": label, "frame": int(k), source.clock: source.frames[int(k)].value},
+              source.read(source.frames[int(k)])) for k in ks)
+    tables = _shape(args, {"particles": parts}, items, out, run=label)
+    for name, df in tables.items():
+        if name != "particles" or "community" in df:
+            write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
+
+
+def _shape(args, tables, items, out, *, run=None) -> dict:
+    """The tables with those of --topology and --communities; the --vtk files written
+    (:mod:`gnet.cli._topology`), its figures unless --no-figures."""
+    from gnet.cli._topology import analyze_shape, figures, wanted
+
+    if not wanted(args):
+        return tables
+    tables = analyze_shape(args, tables, items, out, run=run)
+    if not args.no_figures:
+        figures(tables, out)
+    return tables
 
 
 def _summary(pk, nets) -> str:
@@ -514,6 +564,8 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     suffix = "." + args.table_format
     analysed = int((frames["status"] == "analysed").sum())
     last = int(tables["packings"]["frame"].iloc[0])
+    if _wants_shape(args):
+        _shape_run(args, done, label, out, suffix)
     net = source.read(source.frames[last])
     if args.graphml:
         _graphml(tables, [label], [net], out)

@@ -69,6 +69,7 @@ Choices
 from __future__ import annotations
 
 import dataclasses
+import logging
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -84,11 +85,14 @@ from gnet.io.assemble import (
     WallPoints,
     assemble,
     flat_wall_force,
+    with_velocities,
     with_wall_points,
 )
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
+
+log = logging.getLogger(__name__)
 
 #: How to get MercuryDPM output into ``gnet analyze`` (shown by ``gnet analyze --help``).
 RECIPE = """\
@@ -219,7 +223,24 @@ def _contacts(fstat, time):
     """Rows of ``fstat`` at ``time``: (values (C, 16), line numbers)."""
     lines = read_lines(fstat)
     body = [(k + 1, s) for k, s in enumerate(lines) if s.strip() and not s.lstrip().startswith("#")]
-    return contact_rows(fstat, body, time)
+    if body and len(body[0][1].split()) != 16:
+        raise FileFormatError(fstat, f"expected 16 columns ({_FSTAT_COLUMNS}), as MercuryDPM "
+                              f"writes in 2D and 3D alike, got {len(body[0][1].split())}",
+                              body[0][0])
+    if not body:
+        raise FileFormatError(fstat, ("empty file" if not lines else "no contact rows, only "
+                                      "'#' header lines") + ": a MercuryDPM .fstat has three "
+                              "'#' header lines and one line per contact for every output "
+                              "time, and gnet needs the contacts of the frame; was the run "
+                              "stopped before its first output, or the file not fully copied?")
+    cdata, lnum = parse_rows(fstat, body, 16, "contact")
+    at = np.abs(cdata[:, 0] - time) <= 1e-9 * max(1.0, abs(time))
+    if body and not at.any():
+        have = ", ".join(f"{v:g}" for v in np.unique(cdata[:, 0])[:20])
+        raise FileFormatError(fstat, f"no contacts at the .data frame's time {time:g}; the "
+                              f"file has times {have} (choose one with time=)")
+    _check_last_block(fstat, cdata[:, 0], at, time)
+    return cdata[at], lnum[at]
 
 
 def contact_rows(fstat, body: list[tuple[int, str]], time: float, first_row=None,
@@ -227,7 +248,9 @@ def contact_rows(fstat, body: list[tuple[int, str]], time: float, first_row=None
     """The rows of ``body`` ((1-based line, text) pairs of ``.fstat`` contact rows) at
     ``time``: (values (C, 16), line numbers). ``first_row``: (field count, line) of the
     file's first row (default: ``body``'s first); ``times``: the file's times with rows
-    (default: those of ``body``), for the messages."""
+    (default: those of ``body``), for the messages. The index path of
+    :mod:`gnet.io.mercury_index`; :func:`read_mercury` reads the whole file (and checks
+    its last output time for truncation)."""
     if first_row is None and body:
         first_row = (len(body[0][1].split()), body[0][0])
     if first_row is not None and first_row[0] != 16:
@@ -241,6 +264,33 @@ def contact_rows(fstat, body: list[tuple[int, str]], time: float, first_row=None
         raise FileFormatError(fstat, f"no contacts at the .data frame's time {time:g}; the "
                               f"file has times {have} (choose one with time=)")
     return cdata[at], lnum[at]
+
+
+#: A last output time of a ``.fstat`` with fewer rows than this share of the time
+#: before is reported as a possibly truncated file (:func:`_check_last_block`).
+LAST_BLOCK_SHARE = 0.9
+
+
+def _check_last_block(fstat, times, at, time):
+    """A ``.fstat`` announces no row count, so a copy cut at a line boundary (between
+    the two rows of a mobile pair or after them) reads as a complete file with fewer
+    contacts. The one evidence is the file's other output times: when the time read is
+    the file's last and has fewer than :data:`LAST_BLOCK_SHARE` of the rows of the time
+    before, a warning says so (a packing at rest keeps its contacts between outputs; a
+    one-time file cannot be checked)."""
+    if not at.any() or not at[-1]:
+        return
+    first_of_last = int(np.flatnonzero(~at)[-1]) + 1 if (~at).any() else 0
+    if first_of_last == 0:
+        return
+    prev = times[:first_of_last]
+    before = int((prev == prev[-1]).sum())
+    now = int(at.sum())
+    if now < LAST_BLOCK_SHARE * before:
+        log.warning("%s: the last output time %g has %d contact rows, the time before (%g) %d: "
+                    "a .fstat cut at a line boundary looks like this (the file announces no "
+                    "count); if the copy is truncated, copy it again or read an earlier time "
+                    "with time= (CLI --time)", fstat, time, now, float(prev[-1]), before)
 
 
 def _pairs_once(fstat, ci, cj, fn, lnum, n):
@@ -349,7 +399,8 @@ def read_mercury(path, contacts=None, *, time=None, down=None, periodic_x=False,
         ``time``, ``fstat``, ``side_wall_contacts_dropped``, ``fixed_particles``,
         ``fixed_as_wall``, ``dimension``, ``box_bounds`` (the domain of the frame header,
         (min, max) per direction of the file: the volume of the mean stress when no
-        direction is periodic).
+        direction is periodic), and ``velocity``, ``velocity_from`` (the ``.data``
+        velocities in gnet's frame, :func:`gnet.io.assemble.with_velocities`).
     """
     check_down_option(down)
     policy = ReadPolicy(gap_tolerance, negative_forces)
@@ -413,7 +464,8 @@ def frame_network(path, fstat, frame: tuple, contacts_at, options: dict) -> Forc
         net = net.replace(kind=kind)
     if walls == "particles" and side.any():
         net = _side_wall_points(net, p, rows, side)
-    return net
+    return with_velocities(net, np.arange(p.n), p.moving[:, :p.dim], ax=p.ax, down=p.down,
+                           names=" ".join(f"v{x}" for x in "xyz"[:p.dim]))
 
 
 def _side_wall_points(net: ForceNetwork, p, rows, side) -> ForceNetwork:

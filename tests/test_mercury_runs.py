@@ -65,7 +65,9 @@ def test_an_indexed_frame_is_what_read_mercury_reads(case, options, caplog):
         for f in ("pos", "radius", "i", "j", "force", "ft", "kind", "id"):
             a, b = getattr(net, f, None), getattr(whole, f, None)
             assert (a is None and b is None) or np.array_equal(a, b), f
-        assert net.meta == whole.meta
+        assert net.meta.keys() == whole.meta.keys()
+        for key, value in whole.meta.items():  # some values are arrays
+            assert repr(net.meta[key]) == repr(value), key
 
 
 def test_a_run_over_all_frames_agrees_with_the_raw_files(raw, tmp_path, caplog):

@@ -13,7 +13,7 @@ refuses, before anything is read or written:
   beside them, a folder that contradicts itself.
 
 Each message names the folder, what it holds and a folder that would work.
-:func:`write_run` writes ``run.json``: the command, the gnet version, the options and
+:func:`write_run_json` writes ``run.json``: the command, the gnet version, the options and
 what the command adds (inputs with their sha256 checksums, frames read, timings).
 """
 
@@ -209,7 +209,7 @@ def run_record(args, **fields) -> dict:
     return {**base, **{k: _plain(v) for k, v in fields.items()}}
 
 
-def write_run(out, args, **fields) -> dict:
+def write_run_json(out, args, **fields) -> dict:
     """Write ``out/run.json`` (:func:`run_record`, atomically); returns what it wrote."""
     from gnet._files import write_text
 
@@ -226,7 +226,7 @@ def start_run(out, args, **fields) -> dict:
     created)."""
     from gnet._files import LOCK_NAME
 
-    write_run(out, args, **fields, status="running")
+    write_run_json(out, args, **fields, status="running")
     path = Path(out) / "run.json"
 
     def undo(exc_type, exc, tb):

@@ -25,7 +25,7 @@ import numpy as np
 
 from gnet.cli import hold_out
 from gnet.cli._options import address, int_at_least, plain
-from gnet.cli._out import input_records, start_run, write_run
+from gnet.cli._out import input_records, start_run, write_run_json
 from gnet.schema import conform
 
 log = logging.getLogger(__name__)
@@ -465,8 +465,9 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
     phase("writing the tables")
     for name, df in tables.items():
         write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
-    write_run(out, args, **run, status="done", packings=_packings_read(nets, labels, tables),
-              tables=[f"{name}{suffix}" for name in tables])
+    write_run_json(out, args, **run, status="done",
+                   packings=_packings_read(nets, labels, tables),
+                   tables=[f"{name}{suffix}" for name in tables])
     if args.graphml:
         _graphml(tables, labels, nets, out)
     if args.fields:
@@ -504,6 +505,36 @@ def _packings_read(nets, labels, tables) -> list[dict]:
                    axis_flip=str(pk.loc[lab, "axis_flip"]))
         out.append(row)
     return out
+
+
+def _wants_shape(args) -> bool:
+    from gnet.cli._topology import wanted
+
+    return wanted(args)
+
+
+def _shape_run(args, done: dict, label: str, out: Path, suffix: str) -> None:
+    """--topology, --communities, --vtk over a run written by :func:`gnet.runs.write_run`:
+    its particles table read back (these options need every frame's rows, so this path
+    holds them, as before streaming), every analysed frame read again, the new tables
+    written and particles rewritten when it gains ``community``."""
+    import pandas as pd
+
+    from gnet.io import write_table
+
+    source, frames = done["source"], done["frames"]
+    path = out / f"particles{suffix}"
+    parts = pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path)
+    if suffix == ".parquet":
+        parts["frame"] = parts["frame"].astype(int)
+        parts = parts.sort_values("frame", kind="stable").reset_index(drop=True)
+    ks = frames.loc[frames["status"] == "analysed", "frame"]
+    items = (({"packing": label, "frame": int(k), source.clock: source.frames[int(k)].value},
+              source.read(source.frames[int(k)])) for k in ks)
+    tables = _shape(args, {"particles": parts}, items, out, run=label)
+    for name, df in tables.items():
+        if name != "particles" or "community" in df:
+            write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
 
 
 def _shape(args, tables, items, out, *, run=None) -> dict:
@@ -561,10 +592,10 @@ def _frames_spec(args, fmt: str, opts: dict) -> str:
 
 
 def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
-    """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing."""
+    """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing, its
+    tables streamed to their files as it is done (:func:`gnet.runs.write_run`)."""
     from gnet._files import ensure_out_dir
-    from gnet.io import write_table
-    from gnet.runs import read_spec, run_tables, source_of
+    from gnet.runs import RunPlan, read_spec, write_run
 
     spec = _frames_spec(args, fmt, opts)
     options = dict(opts, gap_tolerance=gap, negative_forces=args.negative_forces)
@@ -576,73 +607,35 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     run = _start_run(out, args, opts, frames=spec or "last")
-    tables = run_tables(read, frames=spec, label=label, analysis=_analysis(args),
-                        workers=args.workers, scheduler=args.scheduler, out=out,
-                        progress=not args.no_progress)
-    frames = tables.pop("frames")
-    done = frames[frames["status"] == "analysed"]
-    if done.empty:
-        first = frames["reason"].iloc[0]
-        raise ValueError(first if len(frames) == 1 else
-                         f"no frame of the run could be analysed; the first: {first}")
+    plan = RunPlan(frames=spec, label=label, analysis=_analysis(args), workers=args.workers,
+                   scheduler=args.scheduler, progress=not args.no_progress,
+                   table_format=args.table_format)
+    done = write_run(read, out, plan)
+    frames, tables, source = done["frames"], done["last"], done["source"]
     suffix = "." + args.table_format
-    source = source_of(read)
-    if len(done) > 1:
-        tables, frames = _with_lifetimes(tables, frames, source, done, chains=args.mechanics)
-    tables = _shape(args, tables, ((
-        {"packing": label, "frame": int(k), source.clock: source.frames[int(k)].value},
-        source.read(source.frames[int(k)])) for k in done["frame"]), out, run=label)
-    for name, df in tables.items():
-        write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
-    write_table(conform("analyze/frames.csv", frames), out / f"frames{suffix}")
-    last = int(done["frame"].iloc[-1])
+    analysed = int((frames["status"] == "analysed").sum())
+    last = int(tables["packings"]["frame"].iloc[0])
+    if _wants_shape(args):
+        _shape_run(args, done, label, out, suffix)
     net = source.read(source.frames[last])
     clock = source.clock
-    write_run(out, args, **run, status="done", clock=clock,
-              frames_read=[{"frame": int(r["frame"]), clock: r[clock], "status": r["status"]}
-                           for r in frames.to_dict(orient="records")],
-              packings=_packings_read([net], [label], {
-                  k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df}),
-              tables=[f"{name}{suffix}" for name in (*tables, "frames")])
+    write_run_json(out, args, **run, status="done", clock=clock,
+                   frames_read=[{"frame": int(r["frame"]), clock: r[clock],
+                                 "status": r["status"]} for r in frames.to_dict(orient="records")],
+                   packings=_packings_read([net], [label], {
+                       k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df}),
+                   tables=sorted(Path(f).name for f in done["written"].values()))
     if args.graphml:
         _graphml(tables, [label], [net], out)
     if args.fields:
         _write_fields(args.fields, [net], [label], out, suffix, figure=not args.no_figures)
     if not args.no_figures:
         _frames_figure(frames, source.clock, out)
-        _figures({k: df[df["frame"] == last] for k, df in tables.items() if "frame" in df},
-                 [net], [label], out)
-    pk = tables["packings"]
-    print(_summary(pk[pk["frame"] == last], [net]) + f"; {source.clock} "
-          f"{source.frames[last].value:g} (frame {last}); {len(done)} of {len(frames)} frame(s) "
+        _figures(tables, [net], [label], out)
+    print(_summary(tables["packings"], [net]) + f"; {source.clock} "
+          f"{source.frames[last].value:g} (frame {last}); {analysed} of {len(frames)} frame(s) "
           f"analysed (frames{suffix}); tables in {out}")
     return 0
-
-
-def _with_lifetimes(tables: dict, frames, source, done, *, chains: bool):
-    """The tables with ``contacts_lifetime`` and ``chain_persistence`` (``chains``: with
-    --mechanics) and the frames table with ``contact_pairs`` and ``survival_next``, from
-    :func:`gnet.analysis.trajectory` over the analysed frames (read again, one at a time,
-    in frame order). A run it refuses (no particle ids) keeps its tables, with a warning."""
-    import pandas as pd
-
-    from gnet.analysis.trajectory import trajectory
-
-    nets = (source.read(source.frames[int(k)]) for k in done["frame"])
-    try:
-        traj = trajectory(nets, chains=chains)
-    except ValueError as exc:
-        log.warning("contact lifetimes not written: %s", exc)
-        return tables, frames
-    survival = traj["frames"][["frame", "contacts", "survival_next"]].rename(
-        columns={"contacts": "contact_pairs"})
-    frames = frames.merge(survival, on="frame", how="left")
-    frames["contact_pairs"] = pd.Series(  # empty, not NaN, for a frame not analysed
-        [None if pd.isna(v) else int(v) for v in frames["contact_pairs"]], dtype=object)
-    tables = dict(tables, contacts_lifetime=traj["contacts_lifetime"])
-    if chains:
-        tables["chain_persistence"] = traj["chain_persistence"]
-    return tables, frames
 
 
 #: The keys of --fields and their defaults (None: required).

@@ -22,7 +22,7 @@ from gnet.cli._options import (
     int_at_least,
     int_list,
 )
-from gnet.cli._out import start_run, write_run
+from gnet.cli._out import start_run, write_run_json
 from gnet.laplacian import METHODS
 from gnet.schema import conform
 
@@ -98,7 +98,7 @@ def main(args) -> int:
     for name in ("crossover", "correlation_values", "histogram_F", "histogram_q", "profile",
                  "fits"):
         write_frame(conform(f"crossover/{name}.csv", tables[name]), out / f"{name}.csv")
-    write_run(out, args, **params, realizations=n_real, seed=args.seed, group=args.group,
+    write_run_json(out, args, **params, realizations=n_real, seed=args.seed, group=args.group,
               status="done")
     if not args.no_figures:
         write_figures(tables, out, group=args.figure_group, hist_n=hist_n,

@@ -22,7 +22,7 @@ from gnet import __version__, ensemble, lattice
 from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
-from gnet.cli._out import start_run, write_run
+from gnet.cli._out import start_run, write_run_json
 from gnet.schema import conform
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
@@ -85,7 +85,7 @@ def main(args) -> int:
            "reused_realizations": reused,
            "seconds": {"realizations_and_tables": round(t_run, 3), "figures": round(t_fig, 3)},
            "tables": [f"{n}.csv" for n in tables], "figures": figures, "status": "done"}
-    write_run(out, args, **run)
+    write_run_json(out, args, **run)
     print(_report(tables, out))
     return 0
 

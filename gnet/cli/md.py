@@ -20,7 +20,7 @@ from gnet._files import ensure_out_dir, write_frame
 from gnet._validate import as_positive
 from gnet.cli import hold_out
 from gnet.cli._options import check_memory, default_workers, int_at_least
-from gnet.cli._out import start_run, write_run
+from gnet.cli._out import start_run, write_run_json
 from gnet.schema import conform
 
 
@@ -219,7 +219,7 @@ def main(args) -> int:
                            progress=not args.no_progress, desc="MD packings")
     frame = pd.DataFrame([row for rows in results for row in rows])
     write_frame(conform("md/ensemble_stages.csv", frame), out / "ensemble_stages.csv")
-    write_run(out, args, status="done", realizations=[f"realization{k:03d}" for k in range(m)])
+    write_run_json(out, args, status="done", realizations=[f"realization{k:03d}" for k in range(m)])
     summary = frame.groupby("pressure_ratio")[["delta_R", "contacts", "Z"]].agg(["mean", "std"])
     print(summary.to_string())
     return _vtk(args, out)

@@ -17,7 +17,7 @@ from gnet import ensemble, qmodel
 from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_deprecated_alias, add_lattice_arguments, positive_float
-from gnet.cli._out import start_run, write_run
+from gnet.cli._out import start_run, write_run_json
 from gnet.schema import conform
 
 #: --q-width of --dist gaussian when not given (the paper's sigma_q = 0.25).
@@ -75,7 +75,7 @@ def main(args) -> int:
     chi2 = pd.DataFrame([{"group": g, **v} for g, v in comp.attrs["chi2"].items()])
     write_frame(conform("qmodel/compare_qmodel_summary.csv", chi2),
                 out / "compare_qmodel_summary.csv")
-    write_run(out, args, **params, realizations=n_real, seed=args.seed, status="done")
+    write_run_json(out, args, **params, realizations=n_real, seed=args.seed, status="done")
     if not args.no_figures:
         from gnet.plots import crossover as plots
         from gnet.plots import save_figure

@@ -61,6 +61,7 @@ from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
 from gnet._validate import as_positive
 from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, lookup
+from gnet.io.pegs_index import frame_index, span_rows
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down
 from gnet.io.text import FileFormatError, integral, parse_rows, read_lines
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork
@@ -91,11 +92,12 @@ _EDGES = (-2, -1, 0, 1, 2)
 _ADJ_COLUMNS = "frame, id1, id2, ft, fn"
 
 
-def _numeric_rows(path, what):
-    """(line number, text) of the data rows of ``path``: commas become blanks; blank
-    lines, ``#``/``%`` comments and a non-numeric header line are skipped."""
-    rows = []
-    for k, s in enumerate(read_lines(path)):
+def _numeric_rows(path, what, span=None):
+    """(line number, text) of the data rows of ``path`` (of one frame's ``span`` only,
+    :mod:`gnet.io.pegs_index`): commas become blanks; blank lines, ``#``/``%`` comments
+    and a non-numeric header line are skipped."""
+    rows = [] if span is None else span_rows(path, span)
+    for k, s in enumerate([] if span is not None else read_lines(path)):
         t = s.strip()
         if not t or t[0] in "#%":
             continue
@@ -110,9 +112,10 @@ def _numeric_rows(path, what):
     return rows
 
 
-def _centres(path, id_base):
-    """Particles of a centres file: dict of arrays (``frame`` None for 3/4 columns)."""
-    rows = _numeric_rows(path, "particle")
+def _centres(path, id_base, span=None):
+    """Particles of a centres file (of one frame's ``span``): dict of arrays (``frame``
+    None for 3/4 columns)."""
+    rows = _numeric_rows(path, "particle", span)
     nf = len(rows[0][1].split())
     if nf not in (3, 4, 6):
         raise FileFormatError(path, f"a centres file has 4 columns x, y, r, edge (PeGS2 "
@@ -139,8 +142,8 @@ def _centres(path, id_base):
     return out
 
 
-def _adjacency(path):
-    rows = _numeric_rows(path, "contact")
+def _adjacency(path, span=None):
+    rows = _numeric_rows(path, "contact", span)
     nf = len(rows[0][1].split())
     if nf != 5:
         square = nf >= 3 and abs(len(rows) - nf) <= 1
@@ -154,7 +157,12 @@ def _adjacency(path):
 
 def pegs_frames(centres, adjacency, id_base=1) -> tuple[np.ndarray | None, np.ndarray]:
     """The frame numbers of a PeGS2 centres file (None for an untracked one, which
-    serves every frame) and of its adjacency list, each sorted and once."""
+    serves every frame) and of its adjacency list, each sorted and once (from the files'
+    byte-offset indexes, :func:`gnet.io.pegs_index.frame_index`, where they have one)."""
+    cen_index, adj_index = frame_index(centres, 6), frame_index(adjacency, 5)
+    if cen_index is not None and adj_index is not None and adj_index.tracked:
+        have_cen = np.array(sorted(cen_index.spans)) if cen_index.tracked else None
+        return have_cen, np.array(sorted(adj_index.spans))
     cen = _centres(centres, id_base)
     c, clines = _adjacency(adjacency)
     have_adj = np.unique(integral(adjacency, c[:, 0], "frame", clines))
@@ -252,7 +260,12 @@ def read_pegs(path, contacts, *, frame=None, scale=1.0, down="+y", id_base=1,
 
 def _read_frame(centres, adjacency, frame, id_base):
     """The centres (dict of arrays, :func:`_centres`) and the adjacency rows (C, 5) with
-    their line numbers of one frame (``frame``, or the files' only one), and the frame."""
+    their line numbers of one frame (``frame``, or the files' only one), and the frame.
+    A frame the files' indexes hold is read from its own bytes only."""
+    spans = _frame_spans(centres, adjacency, frame)
+    if spans is not None:
+        c, clines = _adjacency(adjacency, spans[1])
+        return _centres(centres, id_base, spans[0]), c, clines, int(frame)
     cen = _centres(centres, id_base)
     c, clines = _adjacency(adjacency)
     frames = integral(adjacency, c[:, 0], "frame", clines)
@@ -263,6 +276,22 @@ def _read_frame(centres, adjacency, frame, id_base):
         cen = {k: (v[sel] if isinstance(v, np.ndarray) else v) for k, v in cen.items()}
     at = frames == frame
     return cen, c[at], clines[at], frame
+
+
+def _frame_spans(centres, adjacency, frame):
+    """(centres span or None for an untracked file, adjacency span) of ``frame`` when
+    both files are indexed and hold it; None otherwise (then the whole files are read,
+    with their checks and messages)."""
+    if frame is None:
+        return None
+    cen_index, adj_index = frame_index(centres, 6), frame_index(adjacency, 5)
+    if cen_index is None or adj_index is None or not adj_index.tracked:
+        return None
+    adj = adj_index.spans.get(int(frame))
+    cen = cen_index.spans.get(int(frame)) if cen_index.tracked else None
+    if adj is None or (cen_index.tracked and cen is None):
+        return None
+    return cen, adj
 
 
 def _check_period(centres, cen, box_x):

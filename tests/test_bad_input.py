@@ -175,14 +175,22 @@ def test_md_names_a_broken_reference_json(tmp_path, capsys, text, why):
 
 
 def test_md_accepts_a_reference_json_as_compress_writes_it(tmp_path):
-    from gnet.cli.md import _check_reference
+    from gnet.md.protocol import check_reference
 
     path = tmp_path / "reference.json"
     path.write_text(json.dumps({"pi0": 3.1e-4, "target_delta_R": 6.25e-4, "iterations": [
         {"iteration": 0, "pressure": 6.25e-4, "delta_R": 1.2e-3, "steps": 19000,
          "met": "kinetic+force"}]}))
-    _check_reference(path)
-    _check_reference(tmp_path / "absent.json")
+    check_reference(path)
+    check_reference(tmp_path / "absent.json")
+
+
+def test_compress_called_from_the_library_refuses_a_broken_reference_json(tmp_path):
+    from gnet.md import compress
+
+    (tmp_path / "reference.json").write_text('{"pi0": "high", "iterations": []}')
+    with pytest.raises(ValueError, match=r"reference.json' is broken \('pi0' is not a number"):
+        compress(16, law="linear", seed=0, out=tmp_path)
 
 
 def test_crossover_refuses_iterations_beyond_memory(tmp_path, capsys):

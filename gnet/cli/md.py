@@ -107,11 +107,12 @@ def run_packing(seed, index=0, *, out, n, law, stages, pi0, direct, mu, dt, forc
     """One packing run (also the :func:`gnet.ensemble.run` task): stages into ``out``,
     figures, and the stages table as records."""
     from gnet.md import BlowUpError, compress, stages_frame
+    from gnet.md.protocol import check_reference
 
     params, crit = _settings(law=law, mu=mu, dt=dt, force_tol=force_tol,
                              kinetic_only=kinetic_only, max_steps=max_steps)
     folder = Path(out) if index is None else Path(out) / f"realization{index:03d}"
-    _check_reference(folder / "reference.json")
+    check_reference(folder / "reference.json")
     try:
         packings = compress(n, law=law, seed=seed, stages=stages, pi0=pi0, direct=direct,
                             params=params, criterion=crit, out=folder, pi0_stage=pi0_stage,
@@ -143,30 +144,6 @@ def _settings(*, law, mu, dt, force_tol, kinetic_only, max_steps):
 
     return (MDParams(law=law, mu=mu, dt=dt),
             RestCriterion(force=not kinetic_only, force_tol=force_tol, max_steps=max_steps))
-
-
-def _check_reference(path: Path) -> None:
-    """A ``reference.json`` (the Π₀ calibration a resumed run reuses) that cannot be read
-    as ``{"pi0": number > 0, "iterations": [...]}`` is a ValueError naming the file and
-    the fix, instead of a traceback from the resume."""
-    import json
-    import math
-
-    if not path.is_file():
-        return
-    try:
-        info = json.loads(path.read_text())
-        pi0 = info["pi0"]
-        ok = (not isinstance(pi0, bool) and isinstance(pi0, (int, float)) and math.isfinite(pi0)
-              and pi0 > 0 and isinstance(info["iterations"], list))
-        why = "" if ok else "'pi0' is not a number > 0 or 'iterations' is not a list"
-    except ValueError as exc:  # JSONDecodeError, UnicodeDecodeError
-        why = f"not valid JSON: {exc}"
-    except (KeyError, TypeError):
-        why = "expected a JSON object with the entries 'pi0' and 'iterations'"
-    if why:
-        raise ValueError(f"{str(path)!r} is broken ({why}); it holds the Π₀ calibration of "
-                         "this run: remove the file to recompute Π₀, or use a fresh --out")
 
 
 def save_network_figure(packing, path) -> None:

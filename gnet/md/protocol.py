@@ -514,6 +514,28 @@ def _check_run(path: Path, run_args: dict) -> None:
         write_text(path, json.dumps(labelled, indent=2, sort_keys=True))
 
 
+def check_reference(path: Path) -> None:
+    """A ``reference.json`` (the Π₀ calibration a resumed run reuses) that cannot be read
+    as ``{"pi0": number > 0, "iterations": [...]}`` is a ValueError naming the file and
+    the fix, instead of a traceback from the resume (:func:`compress` and ``gnet md``
+    check it before reading it)."""
+    if not path.is_file():
+        return
+    try:
+        info = json.loads(path.read_text())
+        pi0 = info["pi0"]
+        ok = (not isinstance(pi0, bool) and isinstance(pi0, (int, float)) and math.isfinite(pi0)
+              and pi0 > 0 and isinstance(info["iterations"], list))
+        why = "" if ok else "'pi0' is not a number > 0 or 'iterations' is not a list"
+    except ValueError as exc:  # JSONDecodeError, UnicodeDecodeError
+        why = f"not valid JSON: {exc}"
+    except (KeyError, TypeError):
+        why = "expected a JSON object with the entries 'pi0' and 'iterations'"
+    if why:
+        raise ValueError(f"{str(path)!r} is broken ({why}); it holds the Π₀ calibration of "
+                         "this run: remove the file to recompute Π₀, or use a fresh --out")
+
+
 def _find_pi0(state0, params, criterion, pi0, outdir, progress):
     """(Π₀, the search table or None, the search's last (simulation, record) or None
     when Π₀ was given or read from ``reference.json``)."""
@@ -521,6 +543,7 @@ def _find_pi0(state0, params, criterion, pi0, outdir, progress):
         return float(pi0), None, None
     ref = outdir / "reference.json" if outdir is not None else None
     if ref is not None and ref.is_file():
+        check_reference(ref)
         info = json.loads(ref.read_text())
         return float(info["pi0"]), info["iterations"], None
     pi0, table, search = _search(state0, params, criterion, progress=progress)

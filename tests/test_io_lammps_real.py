@@ -7,6 +7,7 @@ import gzip
 import json
 import logging
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -149,12 +150,60 @@ def test_wall_types_must_match_an_atom():
         read_packing(PW, wall_types=[3], columns=COLS)
 
 
-def test_second_type_without_wall_types_warns(caplog):
+#: The real fixtures whose walls are atoms of their own type, the ENTRIES roles they need
+#: and the types LAMMPS's input script made walls (in.<case>: "group floor type 2").
+WALL_TYPE_CASES = [("particle_walls", COLS, [2]), ("granular_floor_2d", None, [2]),
+                   ("spheres_3d", "i,j,fn,dx,dy,dz,dist", [2]),
+                   ("granular_pile_3d", None, [2]), ("walls_3d", None, [2, 3])]
+
+
+@pytest.mark.parametrize("case,columns,walls", WALL_TYPE_CASES,
+                         ids=[c[0] for c in WALL_TYPE_CASES])
+def test_wall_type_without_wall_types_is_refused_with_the_option(case, columns, walls):
+    # the floor (and lid) particles of every real fixture, read without wall_types, are
+    # refused; the option the message names reads them as LAMMPS's own script made them
+    with pytest.raises(ValueError, match="look like walls") as err:
+        read_packing(REAL / case, columns=columns)
+    named = re.search(r"pass wall_types=\[([\d,]+)\]", str(err.value))
+    assert named and [int(t) for t in named.group(1).split(",")] == walls
+    assert "wall_types='none' (gnet analyze --no-walls)" in str(err.value)
+    net = read_packing(REAL / case, columns=columns, wall_types=walls)
+    meta = _lammps(case)
+    assert net.meta["wall_contacts_source"] == "particles"
+    assert int((net.kind == 0).sum()) == meta["grains"]
+
+
+def test_no_walls_reads_every_atom_as_a_disc_without_wall_advice(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
-        net = read_packing(PW, columns=COLS)
+        net = read_packing(PW, columns=COLS, wall_types="none")
     assert net.meta["wall_contacts_source"] == "none"
-    assert "if type 2 is the walls' type, pass wall_types=[2]" in caplog.text
-    assert "type 2: 24" in caplog.text
+    assert int((net.kind == 0).sum()) == 285 + 24  # grains and floor, as said
+    assert "wall_types=" not in caplog.text  # said to have none: no advice to name one
+    with pytest.raises(ValueError, match="wall_types: 'none' says"):
+        read_packing(FW, wall_types="none", wall_columns="f_floor")
+
+
+def test_a_second_type_of_grains_is_not_taken_for_a_wall(tmp_path, caplog):
+    # the floor made type 1 and every other grain type 3: two types of moving grains,
+    # touched from all sides, neither a layer at a boundary: read with the warning only
+    lines = (PW / "particles.dump").read_text().splitlines()
+    out, k = [], 0
+    while k < len(lines):
+        n = int(lines[k + 3])
+        cols = lines[k + 8].split()[2:]
+        out += lines[k:k + 9]
+        for r, row in enumerate(lines[k + 9:k + 9 + n]):
+            v = row.split()
+            t = cols.index("type")
+            v[t] = "1" if v[t] == "2" else ("3" if r % 2 else "1")
+            out.append(" ".join(v))
+        k += 9 + n
+    (tmp_path / "particles.dump").write_text("\n".join(out) + "\n")
+    (tmp_path / "contacts.local").write_text((PW / "contacts.local").read_text())
+    with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
+        net = read_packing(tmp_path, columns=COLS)
+    assert int((net.kind == 0).sum()) == 309
+    assert "type 1: " in caplog.text and "type 3: " in caplog.text
 
 
 def test_fix_wall_gran_without_wall_columns_warns(caplog):
@@ -381,6 +430,7 @@ def test_3d_fix_walls_follow_the_warnings_advice(caplog):
     with caplog.at_level(logging.WARNING, logger="gnet.io.lammps"):
         bare = read_packing(FW3)
     assert bare.meta["wall_contacts_source"] == "none"
+    assert "['f_floor', 'f_sidex', 'f_sidey']" in caplog.text
     assert f"pass wall_columns='{FW3_WALLS}'" in caplog.text
     net = read_packing(FW3, wall_columns=FW3_WALLS)
     assert net.dim == 3 and net.meta["wall_contacts_source"] == "fix"
@@ -437,9 +487,11 @@ def _gnet(args):
                           text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": str(ROOT)})
 
 
+# particle_walls without --wall-types is refused now (its floor type looks like a wall:
+# test_wall_type_without_wall_types_is_refused_with_the_option, and tests/test_hints.py
+# follows the refusal's --wall-types 2 as printed)
 @pytest.mark.parametrize("case, given, option", [
     ("fix_walls_3d", [], "--wall-columns"),
-    ("particle_walls", ["--local-columns", COLS, "--friction", "yes"], "--wall-types"),
 ])
 def test_the_warnings_advice_is_a_command_that_works(tmp_path, case, given, option):
     """The no-wall warning of gnet analyze prints the same command with the option that

@@ -34,12 +34,66 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         text = action.help or ""
         default = action.default
         if (default is None or default is False or default is argparse.SUPPRESS
-                or not action.option_strings or "default" in text):
+                or not action.option_strings or "default" in text
+                or isinstance(action, argparse._StoreConstAction)):  # --quick, --full
             return text
         shown = ",".join(map(str, default)) if isinstance(default, (list, tuple)) else default
         if f"({shown})" in text:  # the help already gives the value
             return text.replace(f"({shown})", f"(default: {shown})")
         return f"{text} (default: {shown})" if text else f"default: {shown}"
+
+
+class Parser(argparse.ArgumentParser):
+    """The parser of ``gnet`` and its commands: an error caused by an option name it does
+    not know says the nearest option of the command typed ("--realisations: did you
+    mean --realizations?", :mod:`difflib`; argparse's own suggestion exists on Python
+    3.14 only), in that command's usage."""
+
+    #: The command line being parsed (set by :func:`main`), where the errors look for
+    #: misspelt options.
+    argv: list = []
+
+    def error(self, message):
+        command = _command_parser(self, Parser.argv)
+        hints = _did_you_mean(command, Parser.argv)
+        if hints and message.startswith("unrecognized arguments"):
+            message = "unrecognized arguments: " + "; ".join(hints)
+        elif hints:
+            message += "; " + "; ".join(hints)
+        if command is not self:
+            command.error_here(message)
+        self.error_here(message)
+
+    def error_here(self, message):
+        super().error(message)
+
+
+def _command_parser(parser: argparse.ArgumentParser, argv) -> argparse.ArgumentParser:
+    """The (sub)command parser that ``argv`` names under ``parser`` (``gnet study npi``:
+    that of npi), ``parser`` itself when it names none."""
+    for k, token in enumerate(argv):
+        for action in parser._subparsers._group_actions if parser._subparsers else ():
+            if token in action.choices:
+                return _command_parser(action.choices[token], argv[k + 1:])
+    return parser
+
+
+def _did_you_mean(parser: argparse.ArgumentParser, argv) -> list[str]:
+    """"--x: did you mean --y?" for every option of ``argv`` that ``parser`` does not
+    know (nor as an abbreviation), with its nearest option name."""
+    import difflib
+
+    known = [s for a in parser._actions for s in a.option_strings if s.startswith("--")]
+    hints = []
+    for token in argv:
+        name = token.split("=", 1)[0]
+        if not name.startswith("--") or name == "--" or any(k.startswith(name) for k in known):
+            continue
+        close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+        hints.append(f"{name}: did you mean {close[0]}?" if close else
+                     f"{name}: no such option (gnet {parser.prog.split(' ', 1)[-1]} --help "
+                     "lists them)")
+    return hints
 
 
 #: Two or three example commands per command, shown at the end of its ``--help``.
@@ -66,7 +120,7 @@ EXAMPLES = {
 def build_parser() -> argparse.ArgumentParser:
     from gnet import __version__
 
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="gnet", formatter_class=HelpFormatter,
         description="Force networks in granular and elastic media (Nguyen & Coppersmith 2000).",
         epilog="examples:\n  gnet paper --out results/paper\n  gnet elastic --help")
@@ -109,20 +163,48 @@ def hold_out(args):
 def flag_names(message: str, command: argparse.ArgumentParser) -> str:
     """``message`` (a library error) in the words of ``command``'s options: a library
     parameter that is also an option of the command, written ``name=`` (``name=value``) or
-    ``name:`` at the start of a clause, becomes its flag (``--name``, ``--name value``).
-    Other words are left as they are, so ``key=`` of a library-only parameter stays."""
-    flags = {a.dest: a.option_strings[-1] for a in command._actions
-             if a.option_strings and a.option_strings[-1].startswith("--")}
-    if not flags:
+    ``name:`` at the start of a clause, becomes its flag (``--name``, ``--name value``;
+    a list value ``[2, 3]`` becomes ``2,3``, a quoted one loses its quotes, ``True`` of
+    an on/off flag the flag alone), and a parenthesis that then repeats the words before
+    it is dropped ("pass --wall-types 2 (--wall-types 2)"). Other words are left as they
+    are, so ``key=`` of a library-only parameter stays."""
+    actions = {a.dest: a for a in command._actions
+               if a.option_strings and a.option_strings[-1].startswith("--")}
+    if not actions:
         return message
-    names = "|".join(sorted(map(re.escape, flags), key=len, reverse=True))
+    names = "|".join(sorted(map(re.escape, actions), key=len, reverse=True))
 
     def assigned(m):
-        return flags[m.group(1)] + (" " if m.group(2) else "") + m.group(2)
+        action, value = actions[m.group(1)], m.group(2)
+        flag = action.option_strings[-1]
+        if action.nargs == 0:  # an on/off flag takes no value
+            return flag
+        if value.startswith("["):
+            value = ",".join(re.findall(r"[^\s,'\"\[\]]+", value))
+        elif value[:1] in "'\"":
+            value = value[1:-1]
+            if not re.fullmatch(r"[\w.,:+=/-]*", value):
+                import shlex
 
-    message = re.sub(rf"(?<![\w.-])({names})=([\w.+-]*)", assigned, message)
-    return re.sub(rf"(^|; |: )({names}):", lambda m: m.group(1) + flags[m.group(2)] + ":",
-                  message)
+                value = shlex.quote(value)
+        return flag + (" " if value else "") + value
+
+    value = r"(\[[^\]]*\]|'[^']*'|\"[^\"]*\"|[\w.+-]*)"
+    message = re.sub(rf"(?<![\w.-])({names})={value}", assigned, message)
+    message = re.sub(rf"(^|; |: )({names}):",
+                     lambda m: m.group(1) + actions[m.group(2)].option_strings[-1] + ":", message)
+    return re.sub(r"(--[\w-]+(?: [^\s()]+)?) \((?:CLI )?\1\)", r"\1", message)
+
+
+def _check_out(args) -> None:
+    """The one check of ``--out`` of every command (:func:`gnet.cli._out.check_out`), its
+    inputs the PATHs and ``--contacts`` of ``gnet analyze``."""
+    if not hasattr(args, "out"):
+        return
+    from gnet.cli._out import check_out, command_name
+
+    inputs = [*getattr(args, "paths", ()), getattr(args, "contacts", None)]
+    check_out(args.out, command_name(args), inputs=inputs)
 
 
 def main(argv=None) -> int:
@@ -155,8 +237,10 @@ def main(argv=None) -> int:
 def _main(argv) -> int:
     from gnet._files import interrupted, sigint_seen
 
+    Parser.argv = list(sys.argv[1:] if argv is None else argv)
     try:  # the command modules import numpy, scipy, numba: a Ctrl-C often lands here
         args = build_parser().parse_args(argv)
+        args.argv = Parser.argv  # for run.json
     except BaseException as exc:
         if interrupted(exc):
             print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
@@ -166,6 +250,7 @@ def _main(argv) -> int:
                         format="%(levelname)s %(name)s: %(message)s")
     try:
         with contextlib.ExitStack() as args.exit_stack:
+            _check_out(args)
             code = int(args.func(args) or 0)
             if sigint_seen():  # caught and ignored on the way (matplotlib's first import)
                 raise KeyboardInterrupt

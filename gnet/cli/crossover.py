@@ -9,12 +9,11 @@ with :func:`gnet.crossover.ensemble_tables` and draws the figures of
 from __future__ import annotations
 
 import functools
-import json
 import logging
 import sys
 
 from gnet import crossover, ensemble
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import (
     LAYER_GROUPS,
@@ -23,6 +22,7 @@ from gnet.cli._options import (
     int_at_least,
     int_list,
 )
+from gnet.cli._out import start_run, write_run_json
 from gnet.laplacian import METHODS
 from gnet.schema import conform
 
@@ -36,7 +36,10 @@ def register(subparsers) -> None:
                     "the q-model and write crossover.csv, correlation_values.csv, "
                     "histogram_F.csv, histogram_q.csv, profile.csv, fits.csv and figures "
                     "into --out.")
-    add_lattice_arguments(p, realizations_help="default 50")
+    add_lattice_arguments(p, realizations_help="realizations: independent elastic "
+                          "networks, each with its own random spring constants drawn from "
+                          "--seed, each iterated towards the q-model; the tables average over "
+                          "them (default 50)")
     p.add_argument("--iterations", type=int_at_least(1), default=100,
                    help="last iteration label, default 100 (at least 1: iteration 0 alone "
                         "is the elastic network, which gnet elastic gives)")
@@ -79,6 +82,7 @@ def main(args) -> int:
     out = ensure_out_dir(args.out)
     params = crossover.cache_key(lx, ly, args.iterations, top=args.top, elastic_n=args.elastic_n,
                        tensile=args.tensile, hist_n=hist_n, method=args.method)
+    start_run(out, args, **params)
     todo = n_real - len(ensemble.saved(out, params, args.seed, n_real))
     if todo:
         _announce(lx, ly, cost["networks"], todo, n_real, args)
@@ -94,9 +98,8 @@ def main(args) -> int:
     for name in ("crossover", "correlation_values", "histogram_F", "histogram_q", "profile",
                  "fits"):
         write_frame(conform(f"crossover/{name}.csv", tables[name]), out / f"{name}.csv")
-    write_text(out / "run.json", json.dumps({**params, "realizations": n_real,
-                                             "seed": args.seed, "group": args.group},
-                                            indent=2))
+    write_run_json(out, args, **params, realizations=n_real, seed=args.seed, group=args.group,
+              status="done")
     if not args.no_figures:
         write_figures(tables, out, group=args.figure_group, hist_n=hist_n,
                       correlation_group=args.group)

@@ -16,13 +16,13 @@ missing ones.
 
 from __future__ import annotations
 
-import json
 import time
 
 from gnet import __version__, ensemble, lattice
-from gnet._files import ensure_out_dir, write_frame, write_text
+from gnet._files import ensure_out_dir, write_frame
 from gnet.cli import hold_out
 from gnet.cli._options import add_lattice_arguments, check_memory, int_at_least
+from gnet.cli._out import start_run, write_run_json
 from gnet.schema import conform
 
 DIST_CHOICES = (*lattice.DISTRIBUTIONS, "all")
@@ -53,7 +53,8 @@ def main(args) -> int:
     smallest = min(b - a for a, b in layer_groups(args.ly).values())
     if args.k_max is not None and args.k_max > smallest - 2:
         raise ValueError(f"--k-max: {args.k_max} is too large for --ly {args.ly} (layer groups "
-                         f"of {smallest} rows); use at most {smallest - 2} or raise --ly")
+                         f"of {smallest} rows); use --k-max {smallest - 2} (the largest it allows) "
+                         "or a larger --ly")
     check_memory(f"--lx {args.lx} --ly {args.ly}", lattice.memory_estimate(args.lx, args.ly),
                  concurrent=min(args.workers, args.realizations),
                  kept=lattice.RECORD_BYTES_PER_NODE * args.lx * args.ly,
@@ -62,6 +63,7 @@ def main(args) -> int:
                      + (" or fewer --workers" if args.workers > 1 else ""))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
+    start_run(out, args)
     reused = {d: len(ensemble.saved(out, cache_key(args.lx, args.ly, d),
                                     elastic_seed(args.seed, d), args.realizations))
               for d in dists}
@@ -82,8 +84,8 @@ def main(args) -> int:
            "groups": {g: list(r) for g, r in tables["histogram_F"].attrs["groups"].items()},
            "reused_realizations": reused,
            "seconds": {"realizations_and_tables": round(t_run, 3), "figures": round(t_fig, 3)},
-           "tables": [f"{n}.csv" for n in tables], "figures": figures}
-    write_text(out / "run.json", json.dumps(run, indent=2))
+           "tables": [f"{n}.csv" for n in tables], "figures": figures, "status": "done"}
+    write_run_json(out, args, **run)
     print(_report(tables, out))
     return 0
 

@@ -39,6 +39,7 @@ import numpy as np
 
 from gnet.io.lammps import check_dimension, read_lammps_snapshot
 from gnet.io.mercury import data_times, fstat_for, is_mercury_name, mercury_frames, read_mercury
+from gnet.io.mercury_index import index_data, index_fstat, indexable, read_frame
 from gnet.io.pegs import pegs_frames, read_pegs
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy
 from gnet.io.reader import detect_format
@@ -106,12 +107,20 @@ class FrameSource:
         ``"timestep"`` or ``"time"``.
     frames : tuple of Frame
         Every frame of the run, in clock order.
+    extent : dict
+        For a run held in big indexed files (a multi-snapshot LAMMPS dump, a MercuryDPM
+        ``.data``/``.fstat`` pair): frame position -> bytes of text from the files'
+        starts to the end of that frame's blocks (uncompressed for gzip); empty
+        otherwise. :attr:`total_bytes` is the text of the whole run.
     """
 
-    def __init__(self, fmt: str, frames: list[Frame], read: Callable[[Frame], ForceNetwork]):
+    def __init__(self, fmt: str, frames: list[Frame], read: Callable[[Frame], ForceNetwork],
+                 extent: dict | None = None, total_bytes: int = 0):
         self.format, self.clock = fmt, CLOCKS[fmt]
         self.frames = tuple(frames)
         self._read = read
+        self.extent = dict(extent or {})
+        self.total_bytes = int(total_bytes)
 
     def __len__(self) -> int:
         return len(self.frames)
@@ -268,7 +277,27 @@ def _lammps_source(path: Path, contacts, options: dict) -> FrameSource:
             net = net.replace(meta={**net.meta, "time": psnap["time"]})
         return net
 
-    return FrameSource("lammps", frames, read)
+    return FrameSource("lammps", frames, read, *_lammps_extent(frames, indexes))
+
+
+def _lammps_extent(frames: list[Frame], indexes: dict) -> tuple[dict, int]:
+    """Bytes up to the end of each frame's blocks in the indexed multi-snapshot files."""
+    def end(s: _Snapshot | None) -> int:
+        if s is None or s.k is None:
+            return 0
+        index = indexes[s.file]
+        return int(index.data_start[s.k] + index.data_length[s.k])
+
+    if not indexes:
+        return {}, 0
+    total = sum(int(i.data_start[-1] + i.data_length[-1]) for i in indexes.values())
+    extent, reached = {}, {}
+    for f in frames:
+        for s in f.where:
+            if s is not None and s.k is not None:
+                reached[s.file] = max(reached.get(s.file, 0), end(s))
+        extent[f.frame] = sum(reached.values())
+    return extent, total
 
 
 # ------------------------------------------------------------------ MercuryDPM
@@ -288,6 +317,8 @@ def _mercury_source(path: Path, contacts, options: dict) -> FrameSource:
                          ".data file; give contacts= with a single .data file only")
     if len(files) == 1:
         fstat = Path(contacts) if contacts is not None else fstat_for(files[0])
+        if indexable(files[0]) and indexable(fstat):
+            return _indexed_mercury(files[0], fstat, options)
         rows = [(t, files[0], fstat) for t in data_times(files[0])]
     else:
         rows = [(_head_time(f), f, fstat_for(f)) for f in files]
@@ -301,8 +332,28 @@ def _mercury_source(path: Path, contacts, options: dict) -> FrameSource:
     return FrameSource("mercury", frames, read)
 
 
+def _indexed_mercury(data: Path, fstat: Path, options: dict) -> FrameSource:
+    """A one-file MercuryDPM run: both files indexed once, each frame read from its own
+    bytes (:mod:`gnet.io.mercury_index`)."""
+    dindex, findex = index_data(data), index_fstat(fstat)
+    frames = [Frame(m, "time", float(t), None, (data, fstat, m))
+              for m, t in enumerate(dindex.time)]
+
+    def read(frame: Frame) -> ForceNetwork:
+        return read_frame(dindex, frame.where[2], findex, **options)
+
+    ends = np.searchsorted(findex.time, dindex.time, side="right")  # .fstat blocks by then
+    fstat_end = np.r_[0, findex.start + findex.length][ends]
+    extent = {m: int(dindex.start[m] + dindex.length[m] + fstat_end[m])
+              for m in range(len(dindex))}
+    total = data.stat().st_size + fstat.stat().st_size
+    return FrameSource("mercury", frames, read, extent, total)
+
+
 # ------------------------------------------------------------------ PeGS2
 def _pegs_source(path: Path, contacts, options: dict) -> FrameSource:
+    if contacts is not None and (_is_pattern(Path(contacts)) or Path(contacts).is_dir()):
+        return _pegs_files(path, Path(contacts), options)
     cent, adj = READERS["pegs"].locate(path, contacts, {})
     have_cen, have_adj = pegs_frames(cent, adj, options.get("id_base", 1))
     listed = set(have_adj.tolist()) | set([] if have_cen is None else have_cen.tolist())
@@ -317,6 +368,31 @@ def _pegs_source(path: Path, contacts, options: dict) -> FrameSource:
 
     def read(frame: Frame) -> ForceNetwork:
         return read_pegs(cent, adj, frame=frame.value, **options)
+
+    return FrameSource("pegs", frames, read)
+
+
+def _pegs_files(path: Path, contacts: Path, options: dict) -> FrameSource:
+    """A PeGS2 run of one adjacency file per frame (``adjacencyMatrix``'s
+    ``*_Adjacency.txt``: a ``*`` pattern or their folder, the ``*`` the frame number)
+    with the tracked centres (``particle_positions.txt``) of every frame."""
+    cent = READERS["pegs"].locate(path, contacts, {})[0]
+    steps = dict(steps_of_run(contacts))
+    have_cen, _ = pegs_frames(cent, next(iter(steps.values())), options.get("id_base", 1))
+    if have_cen is None:
+        raise FileFormatError(cent, "one adjacency file per frame needs the tracked centres "
+                              "of every frame (particleTrack's particle_positions.txt: frame, "
+                              "id, x, y, r, edge), whose ids the adjacency files use; a "
+                              "centres file of one image numbers its discs by line")
+    frames = []
+    for m, f in enumerate(sorted(set(steps) | set(have_cen.tolist()))):
+        why = (None if f in steps and f in have_cen else
+               f"no adjacency file of this frame ({contacts})" if f not in steps else
+               f"no centres of this frame in {cent}")
+        frames.append(Frame(m, "time", int(f), why, (cent, steps.get(f, contacts))))
+
+    def read(frame: Frame) -> ForceNetwork:
+        return read_pegs(cent, frame.where[1], frame=frame.value, **options)
 
     return FrameSource("pegs", frames, read)
 

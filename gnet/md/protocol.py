@@ -492,15 +492,48 @@ def stages_frame(packings) -> pd.DataFrame:
     return pd.DataFrame([p.summary() for p in packings])
 
 
+#: Entries of an MD ``run.json`` that say what wrote it, not what was run: a resume
+#: ignores them (a newer gnet resumes an older one's stages when the arguments agree).
+_RUN_LABELS = ("command", "gnet")
+
+
 def _check_run(path: Path, run_args: dict) -> None:
+    """Refuse a folder whose ``run.json`` holds other arguments; write it when there is
+    none (the arguments, and ``command`` "md" and the gnet version that wrote it)."""
+    from gnet import __version__
+
     text = json.dumps(run_args, indent=2, sort_keys=True, default=str)
     old = read_run_json(path)  # a file that is not a JSON object: an error naming it
     if old is not None:
+        old = {k: v for k, v in old.items() if k not in _RUN_LABELS}
         if old != json.loads(text):
             raise ValueError(f"out: {str(path.parent)!r} holds a run with other arguments "
                              f"(see {path.name}); use another --out folder or delete it")
     else:
-        write_text(path, text)
+        labelled = {"command": "md", "gnet": __version__, **json.loads(text)}
+        write_text(path, json.dumps(labelled, indent=2, sort_keys=True))
+
+
+def check_reference(path: Path) -> None:
+    """A ``reference.json`` (the Π₀ calibration a resumed run reuses) that cannot be read
+    as ``{"pi0": number > 0, "iterations": [...]}`` is a ValueError naming the file and
+    the fix, instead of a traceback from the resume (:func:`compress` and ``gnet md``
+    check it before reading it)."""
+    if not path.is_file():
+        return
+    try:
+        info = json.loads(path.read_text())
+        pi0 = info["pi0"]
+        ok = (not isinstance(pi0, bool) and isinstance(pi0, (int, float)) and math.isfinite(pi0)
+              and pi0 > 0 and isinstance(info["iterations"], list))
+        why = "" if ok else "'pi0' is not a number > 0 or 'iterations' is not a list"
+    except ValueError as exc:  # JSONDecodeError, UnicodeDecodeError
+        why = f"not valid JSON: {exc}"
+    except (KeyError, TypeError):
+        why = "expected a JSON object with the entries 'pi0' and 'iterations'"
+    if why:
+        raise ValueError(f"{str(path)!r} is broken ({why}); it holds the Π₀ calibration of "
+                         "this run: remove the file to recompute Π₀, or use a fresh --out")
 
 
 def _find_pi0(state0, params, criterion, pi0, outdir, progress):
@@ -510,6 +543,7 @@ def _find_pi0(state0, params, criterion, pi0, outdir, progress):
         return float(pi0), None, None
     ref = outdir / "reference.json" if outdir is not None else None
     if ref is not None and ref.is_file():
+        check_reference(ref)
         info = json.loads(ref.read_text())
         return float(info["pi0"]), info["iterations"], None
     pi0, table, search = _search(state0, params, criterion, progress=progress)

@@ -40,7 +40,18 @@ def parse_columns(spec: str, name: str = "columns"):
     return parts
 
 
-def _local_roles(path, columns, mapping, header_line) -> dict:
+def columns_example(n: int, dim: int = 2) -> str:
+    """An ``--local-columns`` value for ``n`` ENTRIES columns written by :data:`RECIPE`'s
+    computes (patom1 patom2, then force dx dy (dz) dist, then tangential tx ty (tz)),
+    ``-`` for every further column: the example the reader's errors give."""
+    axes = "xyz"[:dim]
+    roles = ["i", "j", "fn", *(f"d{a}" for a in axes), "dist", *(f"t{a}" for a in axes)]
+    if n < 3 + dim + 1:  # fewer columns than the recipe: the ids, force, then what fits
+        roles = ["i", "j", "fn", "dist"] if n == 4 else roles[:n]
+    return ",".join((roles + ["-"] * n)[:n])
+
+
+def _local_roles(path, columns, mapping, header_line, dim: int = 2) -> dict:
     """{role: column index} for the ENTRIES columns."""
     roles = {}
     if isinstance(mapping, str):
@@ -70,10 +81,13 @@ def _local_roles(path, columns, mapping, header_line) -> dict:
                 raise ValueError(f"columns: unknown role {r!r}; roles are {ROLES} or '-'")
             roles[r] = c
     if "i" not in roles or "j" not in roles or not ("fn" in roles or {"fx", "fy"} <= set(roles)):
+        example = columns_example(len(columns), dim)
         raise FileFormatError(
             path, f"cannot tell which ENTRIES columns {columns} are the two particle ids and "
-            "the normal force; pass columns= (e.g. columns=['i', 'j', 'fn', 'dx', 'dy'] in "
-            "file order, or --local-columns i,j,fn,dx,dy) or name them with dump_modify "
+            f"the normal force; pass their roles in file order, one per column ('-' skips "
+            f"one): for the columns of the recipe's computes (gnet analyze --help), pass "
+            f"columns={example!r} (gnet analyze: pass --local-columns {example}), or name "
+            "them with dump_modify "
             "colname (patom1 patom2 force dx dy dist)", header_line)
     return roles
 
@@ -262,7 +276,7 @@ def parse_contacts(path, lines: list[str], snap: dict, columns, p: DumpParticles
     :func:`snapshots`) of the file's ``lines``, its columns' roles from ``columns``
     (module docstring), its ends matched to the particles ``p`` (an unknown id is an
     error naming its line)."""
-    roles = _local_roles(path, snap["columns"], columns, snap["header_line"])
+    roles = _local_roles(path, snap["columns"], columns, snap["header_line"], p.dim)
     cdata = block(path, lines, snap, "contact")
     clines = np.arange(snap["first"] + 1, snap["first"] + 1 + snap["n"])
     a, b = (lookup(path, p.ids, integral(path, cdata[:, roles[r]], "particle id", clines),

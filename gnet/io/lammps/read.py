@@ -5,14 +5,14 @@ lines that write what they read (:data:`RECIPE`)."""
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 
-from gnet.io.assemble import Geometry, ParticleTable, assemble
+from gnet.io.assemble import Geometry, ParticleTable, assemble, with_velocities
 from gnet.io.lammps.dump import pick_snapshot, snapshots
 from gnet.io.lammps.parse import check_radii, parse_contacts, parse_particles
 from gnet.io.lammps.walls import (
     particle_wall_contacts,
     particles_view,
+    refuse_unnamed_walls,
     wall_positions,
     wall_specs,
     warn_no_walls,
@@ -65,9 +65,13 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         pair/local``). Required.
     timestep : int, optional
         Snapshot to read (default: the last one in the particle dump).
-    wall_types : iterable of int
+    wall_types : iterable of int, or "none"
         Atom types of wall particles (see the module docstring). A type that no atom
-        has is an error.
+        has is an error. ``"none"`` says that no atom type is a wall: without it,
+        ``wall_types`` or ``wall_columns``, a dump with an atom type that looks like a
+        wall (:func:`~gnet.io.lammps.walls.wall_type_guesses`: its atoms do not move, or
+        they form one layer at the bottom or top with every contact on one side, or each
+        is touched from one side only) is refused with the option to pass.
     wall_columns : str, list of str or dict, optional
         Wall contacts from ``fix wall/gran ... contacts``, whose per-atom array is dumped
         with the particles: the fix's dump prefix (``"f_floor"``: columns
@@ -95,7 +99,6 @@ def read_lammps(path, contacts=None, *, timestep=None, wall_types=(), wall_colum
         chains): they stay particles, of kind :attr:`~gnet.network.NodeKind.WALL_PARTICLE`,
         with their centres, radii and the whole force of every contact with them; the
         flat wall nodes then carry the ``fix wall/gran`` contacts only.
-
     Returns
     -------
     ForceNetwork
@@ -144,6 +147,12 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     at ``snap``'s timestep. The options are those of :func:`read_lammps`, the policy
     checked."""
     lines = snap.get("lines")
+    no_walls = isinstance(wall_types, str) and wall_types.strip().lower() == "none"
+    if no_walls:
+        wall_types = ()
+        if wall_columns is not None:
+            raise ValueError("wall_types: 'none' says the dump has no walls, but wall_columns "
+                             "names some; give one or the other")
     p = parse_particles(path, lines, snap, dimension=dimension, down=down, wall_types=wall_types)
     specs = (wall_specs(path, p.columns, wall_columns, p.header_line, p.down[1], p.dim)
              if wall_columns is not None else [])
@@ -153,11 +162,13 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
         csnap = dict(pick_snapshot(contacts, snapshots(contacts, clines, "ENTRIES"),
                                    snap["timestep"]), lines=clines)
     c = parse_contacts(contacts, csnap.get("lines"), csnap, columns, p)
+    if not (no_walls or p.wall_types or specs):
+        refuse_unnamed_walls(path, p, c)
     meta = {"format": "lammps", "timestep": snap["timestep"], "contacts": str(contacts),
             "wall_types": list(p.wall_types), "dimension": p.dim, "walls": walls,
             "box_bounds": [[float(v) for v in b] for b in p.bounds[:p.dim]]}
     if walls == "particles":
-        return with_velocities(particles_view(p, c, specs, policy, meta), p)
+        return with_dump_velocities(particles_view(p, c, specs, policy, meta), p)
     table, top, n_particle_walls = particle_wall_contacts(p, c, meta)
     fix_y = {TOP_WALL_ID: np.zeros(0), BOTTOM_WALL_ID: np.zeros(0)}
     if specs:
@@ -166,31 +177,23 @@ def read_lammps_snapshot(path, snap: dict, contacts, csnap: dict | None, *, wall
     sources = [s for s, n in (("particles", n_particle_walls),
                               ("fix", meta.get("wall_fix_contacts", 0))) if n]
     meta["wall_contacts_source"] = "+".join(sources) or "none"
-    if not sources:
+    if not (sources or no_walls):  # wall_types="none": the user said there are none
         warn_no_walls(p, specs)
     disc = ~p.is_wall
     particles = ParticleTable(path=path, ids=p.ids[disc], pos=p.pos[disc], radius=p.radius[disc],
                               lines=p.lines[disc])
     boxes = {f"box_{x}": tuple(p.bounds[k]) if p.periodic[k] else None
              for k, x in enumerate("xyz"[:p.dim])}
-    return with_velocities(assemble(particles, table, Geometry(down=p.down, wall_y=wall_y,
+    return with_dump_velocities(assemble(particles, table, Geometry(down=p.down, wall_y=wall_y,
                                                                **boxes),
                                     policy=policy, duplicates="error", meta=meta), p)
 
 
-def with_velocities(net: ForceNetwork, p) -> ForceNetwork:
-    """``net`` with the dump's velocities, when it has ``vx vy`` (``vz`` in 3D), in
-    ``meta["velocity"]``: (N_nodes, d), gnet's frame (the axis component negated with
-    down "-"), 0 for the wall nodes and wall points (a wall particle keeps its own);
-    ``meta["velocity_from"]`` names the columns. :func:`gnet.analysis.fields.coarse_grain`
-    takes them for the velocity and kinetic-stress fields."""
+def with_dump_velocities(net: ForceNetwork, p) -> ForceNetwork:
+    """``net`` with the dump's velocities, when it has ``vx vy`` (``vz`` in 3D):
+    :func:`gnet.io.assemble.with_velocities` (a wall particle keeps its own)."""
     names = [f"v{x}" for x in "xyz"[:p.dim]]
-    if not all(n in p.columns for n in names) or net.id is None:
+    if not all(n in p.columns for n in names):
         return net
-    v = p.data[:, [p.columns.index(n) for n in names]].copy()
-    v[:, p.ax] *= 1.0 if p.down[0] == "+" else -1.0
-    row = pd.Series(np.arange(p.ids.size), index=p.ids).reindex(net.id).to_numpy()
-    found = ~np.isnan(row.astype(float))
-    full = np.zeros((net.n_nodes, p.dim))
-    full[found] = v[row[found].astype(np.int64)]
-    return net.replace(meta={**net.meta, "velocity": full, "velocity_from": " ".join(names)})
+    v = p.data[:, [p.columns.index(n) for n in names]]
+    return with_velocities(net, p.ids, v, ax=p.ax, down=p.down, names=" ".join(names))

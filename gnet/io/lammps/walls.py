@@ -282,6 +282,112 @@ def wall_positions(p: DumpParticles, top, fix_y, has_fix: bool):
             sign * (free.max() + reach))
 
 
+def wall_type_guesses(p: "DumpParticles", c: "DumpContacts") -> dict[int, list[str]]:
+    """The atom types of the dump ``p`` (contacts ``c``) that look like walls, each with
+    the reasons, for a dump read without ``wall_types``: a type (of several, with fewer
+    atoms than the others together) whose atoms
+    all have zero velocity while others move (fixed: not integrated, or frozen), or
+    whose two or more atoms sit in one layer (their centres within one diameter along the
+    axis) beyond every other atom, below or above, with every contact they have (one at
+    least) with another type's atom on the other side (no force from beyond: a floor or
+    a lid)."""
+    if p.types is None:
+        return {}
+    have = np.unique(p.types)
+    if have.size < 2:
+        return {}
+    vel = [p.columns.index(v) for v in ("vx", "vy", "vz")[:p.dim] if v in p.columns]
+    still = np.all(p.data[:, vel] == 0.0, axis=1) if vel else None
+    sign = 1.0 if p.down[0] == "+" else -1.0
+    depth = sign * p.pos[:, p.ax]  # gnet's axis: larger is lower
+    out = {}
+    for t in have:
+        mine = p.types == t
+        if 2 * mine.sum() >= mine.size:  # walls are the fewer atoms
+            continue
+        reasons = []
+        if still is not None and still[mine].all() and not still[~mine].all():
+            reasons.append("have zero velocity while the others move (fixed)")
+        side = _boundary_layer(depth, p.radius, mine)
+        if side is not None and _contacts_from(c, mine, depth) == side:
+            reasons.append(f"form one layer {'below' if side == 'above' else 'above'} every "
+                           f"other atom, touched from {side} only")
+        elif _one_side_each(c, mine, depth):
+            reasons.append("are each touched from one side only, by the other type(s), as "
+                           "wall particles are")
+        if reasons:
+            out[int(t)] = reasons
+    return out
+
+
+def _boundary_layer(depth, radius, mine) -> str | None:
+    """"above" when the atoms ``mine`` (two or more) form one layer below every other
+    atom (a floor: the others are above it), "below" for one above them (a lid), else
+    None."""
+    if mine.sum() < 2 or (~mine).sum() == 0:
+        return None
+    d = depth[mine]
+    if d.max() - d.min() > 2.0 * float(radius[mine].max()):
+        return None
+    if d.min() > depth[~mine].max():
+        return "above"
+    if d.max() < depth[~mine].min():
+        return "below"
+    return None
+
+
+def _contacts_from(c, mine, depth) -> str | None:
+    """"above" ("below") when every contact between an atom of ``mine`` and another
+    atom has that other atom above (below) it, None otherwise or without such contact."""
+    a, b = np.asarray(c.a), np.asarray(c.b)
+    cross = mine[a] != mine[b]
+    if not cross.any():
+        return None
+    own = np.where(mine[a], a, b)[cross]
+    other = np.where(mine[a], b, a)[cross]
+    if np.all(depth[other] < depth[own]):
+        return "above"
+    if np.all(depth[other] > depth[own]):
+        return "below"
+    return None
+
+
+def _one_side_each(c, mine, depth) -> bool:
+    """Whether two or more atoms of ``mine`` touch atoms of other types, never one
+    another, and each of them has all those contacts on one side along the axis (all
+    above it or all below it)."""
+    a, b = np.asarray(c.a), np.asarray(c.b)
+    if (mine[a] & mine[b]).any():
+        return False
+    cross = mine[a] != mine[b]
+    own = np.where(mine[a], a, b)[cross]
+    other = np.where(mine[a], b, a)[cross]
+    if np.unique(own).size < 2:
+        return False
+    below = depth[other] > depth[own]
+    n = int(mine.size)
+    lo = np.bincount(own, weights=below, minlength=n)
+    hits = np.bincount(own, minlength=n)
+    touched = hits > 0
+    return bool(np.all((lo[touched] == 0) | (lo[touched] == hits[touched])))
+
+
+def refuse_unnamed_walls(path, p: "DumpParticles", c: "DumpContacts") -> None:
+    """Refuse a dump read without wall options whose atom types look like walls
+    (:func:`wall_type_guesses`), naming the option that makes them walls."""
+    guesses = wall_type_guesses(p, c)
+    if not guesses:
+        return
+    types = ",".join(map(str, guesses))
+    what = "; ".join(f"type {t} ({int((p.types == t).sum())} atoms): its atoms "
+                     + " and ".join(r) for t, r in guesses.items())
+    raise ValueError(f"{path}: atom type(s) {types} look like walls ({what}), and no "
+                     "wall_types= or wall_columns= says what they are; read as discs they would "
+                     f"carry the packing with no wall: pass wall_types=[{types}] to make them the "
+                     "walls, or wall_types='none' (gnet analyze --no-walls) if they are "
+                     "particles")
+
+
 def warn_no_walls(p: DumpParticles, specs):
     """Log why a LAMMPS packing has no wall contacts and which option supplies them: the
     command to rerun with it (:func:`gnet._files.command_with`) when one would."""

@@ -68,7 +68,7 @@ def atomic_path(path):
     ensure_out_dir(path.parent)
     tmp = None
     try:  # from here on an interruption (Ctrl-C) removes the temporary file
-        with _sigint_held():  # the file made and its name known are one step for a Ctrl-C
+        with sigint_held():  # the file made and its name known are one step for a Ctrl-C
             fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
@@ -78,7 +78,7 @@ def atomic_path(path):
             os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
     except BaseException as exc:
-        with _sigint_held(), contextlib.suppress(FileNotFoundError, TypeError):
+        with sigint_held(), contextlib.suppress(FileNotFoundError, TypeError):
             os.unlink(tmp)  # a second Ctrl-C lands after it (TypeError: no file made yet)
         if _names_no_output(exc, tmp):  # a failed write (ENOSPC, EIO, EDQUOT)
             raise OSError(exc.errno, f"{exc.strerror or exc}: could not write {str(path)!r} "
@@ -122,7 +122,7 @@ def replace_path(tmp, path) -> Path:
 
 
 @contextlib.contextmanager
-def _sigint_held():
+def sigint_held():
     """Hold SIGINT back in this thread for the block: a Ctrl-C meanwhile raises its
     KeyboardInterrupt just after the block, not inside it (a no-op where the platform
     has no ``pthread_sigmask``)."""

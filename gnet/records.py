@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, json_default
+from gnet._files import atomic_path, json_default, sigint_held
 
 log = logging.getLogger(__name__)
 
@@ -252,7 +252,10 @@ def write_record(path, value, key: dict) -> Path:
     # ("Exception ignored in ZipFile.__del__ ... seek of closed file" after gnet's line)
     buffer = io.BytesIO()
     np.savez(buffer, **enc.arrays, **{MANIFEST: blob})
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
+    # and written with a Ctrl-C held back (milliseconds): one landing between the with
+    # statement and atomic_path's own handling left .NAME.xxxxxxxx.tmp behind (seen with
+    # --workers 2 under load); it is raised once the record is in place
+    with sigint_held(), atomic_path(path) as tmp, open(tmp, "wb") as fh:
         fh.write(buffer.getbuffer())
     return Path(path)
 

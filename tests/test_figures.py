@@ -48,6 +48,8 @@ def saved(tmp_path_factory):
                       "--periodic-y", "--mechanics", "--out", str(out / "an3d")],
                      ["analyze", "data/lammps_real/granular_floor_2d", "--wall-types", "2",
                       "--mechanics", "--out", str(out / "pile")],
+                     ["analyze", "data/gnet/P0.1", "data/gnet/P1", "--pressure-from", "meta",
+                      "--topology", "--communities", "0.5,1", "--out", str(out / "shape")],
                      ["md", "--n", "16", "--stages", "1", "--out", str(out / "md"),
                       "--no-progress"]):
             assert main(argv) == 0, argv

@@ -161,15 +161,26 @@ def test_mercury_last_output_time_cut_at_a_line_boundary_is_reported(tmp_path, c
     lines = fstat.read_text().splitlines()
     head, rows = lines[:3], lines[3:]
     earlier = ["-1 " + r.split(" ", 1)[1] for r in rows]
+    was = ["# -1 1"] + head[1:]  # the earlier time's header ("# time 1" first)
     keep = rows[:len(rows) * 3 // 8 * 2]  # whole pairs (each written twice, one after the other)
-    fstat.write_text("\n".join(head + earlier + head + keep) + "\n")
+    fstat.write_text("\n".join(was + earlier + head + keep) + "\n")
     net = read_packing(tmp_path / "m", periodic_x=True)
     assert net.n_edges < read_packing(DATA / "mercury", periodic_x=True).n_edges
     assert f"the last output time 0 has {len(keep)} contact rows, the time before (-1) " \
            f"{len(rows)}" in caplog.text
+    # a run's frames, read through the byte-offset index, get the same warning
+    from gnet.io.mercury_index import index_data, index_fstat, read_frame
+
     caplog.clear()
-    fstat.write_text("\n".join(head + earlier + head + rows) + "\n")
+    data = index_data(tmp_path / "m" / "packing.data")
+    indexed = read_frame(data, -1, index_fstat(fstat), periodic_x=True)
+    assert indexed.n_edges == net.n_edges
+    assert f"the last output time 0 has {len(keep)} contact rows" in caplog.text
+    caplog.clear()
+    fstat.write_text("\n".join(was + earlier + head + rows) + "\n")
     read_packing(tmp_path / "m", periodic_x=True)
+    read_frame(index_data(tmp_path / "m" / "packing.data"), -1, index_fstat(fstat),
+               periodic_x=True)
     assert "cut at a line boundary" not in caplog.text
 
 

@@ -284,13 +284,17 @@ def _check_last_block(fstat, times, at, time):
     if first_of_last == 0:
         return
     prev = times[:first_of_last]
-    before = int((prev == prev[-1]).sum())
-    now = int(at.sum())
+    warn_if_cut(fstat, time, int(at.sum()), float(prev[-1]), int((prev == prev[-1]).sum()))
+
+
+def warn_if_cut(fstat, time: float, now: int, before_time: float, before: int) -> None:
+    """The warning of :func:`_check_last_block`: the file's last output time ``time``
+    has ``now`` contact rows, the time before (``before_time``) ``before``."""
     if now < LAST_BLOCK_SHARE * before:
         log.warning("%s: the last output time %g has %d contact rows, the time before (%g) %d: "
                     "a .fstat cut at a line boundary looks like this (the file announces no "
                     "count); if the copy is truncated, copy it again or read an earlier time "
-                    "with time= (CLI --time)", fstat, time, now, float(prev[-1]), before)
+                    "with time= (CLI --time)", fstat, time, now, before_time, before)
 
 
 def _pairs_once(fstat, ci, cj, fn, lnum, n):

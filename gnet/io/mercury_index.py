@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from gnet.io.gzipped import is_gzip
-from gnet.io.mercury import contact_rows, frame_header, frame_network
+from gnet.io.mercury import contact_rows, frame_header, frame_network, warn_if_cut
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down_option
 from gnet.io.text import FileFormatError
 from gnet.network import ForceNetwork
@@ -244,8 +244,25 @@ def contacts_at(index: FstatIndex, time: float):
         text = _read(index.path, int(index.start[m]), int(index.length[m])).decode("utf-8")
         numbered = enumerate(text.splitlines(), start=int(index.line[m]))
         body += [(k, s) for k, s in numbered if s.strip() and not s.lstrip().startswith("#")]
+    _check_last_time(index, time)
     return contact_rows(index.path, body, time, index.first_row,
                         index.time[index.rows > 0])
+
+
+def _check_last_time(index: FstatIndex, time: float) -> None:
+    """The whole-file reader's truncation check (:func:`gnet.io.mercury.warn_if_cut`)
+    from the index's row counts: when ``time`` is the file's last output time with rows,
+    its rows against those of the time before."""
+    full = index.rows > 0
+    times, rows = index.time[full], index.rows[full]
+    if times.size == 0 or abs(times[-1] - time) > TIME_TOLERANCE * max(1.0, abs(time)):
+        return
+    last = times == times[-1]
+    if last.all():
+        return
+    before_time = times[~last][-1]
+    warn_if_cut(index.path, time, int(rows[last].sum()), float(before_time),
+                int(rows[times == before_time].sum()))
 
 
 #: The options of :func:`read_frame` (those of :func:`gnet.io.read_mercury` but ``time``)

@@ -70,7 +70,8 @@ def _check_pinned(dataframe_regression, request, reference: str, name: str, fram
             tolerances[col] = dict(rtol=PIN_RTOL, atol=PIN_RTOL * scale)
     module = request.node.module.__name__.rpartition(".")[2]
     path = os.path.join(reference, module, f"{name}.csv")
-    if os.path.exists(path):
+    regen = request.config.getoption("force_regen") or request.config.getoption("regen_all")
+    if os.path.exists(path) and not regen:  # --force-regen rewrites it, as the message says
         header = pd.read_csv(path, nrows=0).columns.tolist()[1:]  # the first is the index
         assert header == list(frame.columns), (
             f"{name}: columns {list(frame.columns)}, pinned {header}; if the change is "

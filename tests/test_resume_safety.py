@@ -62,6 +62,17 @@ def _warnings(caplog):
     return [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
 
 
+@pytest.fixture(autouse=True)
+def ctrl_c_raises():
+    """Python's own SIGINT handler in this process while each test runs, whatever the
+    runner started it with, and so SIG_DFL in the commands these tests start: a runner
+    started as a background job of a script (``pytest &``) has SIGINT ignored, which its
+    children inherit and keep (the command then ignores the tests' Ctrl-C)."""
+    found = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, found)
+
+
 def test_record_round_trip_keeps_types_and_dtypes(tmp_path):
     value = draw(np.random.SeedSequence(1), 0)
     value["scalars"].attrs = {"groups": {"top": (0, 10)}}

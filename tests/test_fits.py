@@ -1,5 +1,7 @@
 """Fits recover known parameters from synthetic samples; tables are complete; bad input."""
 
+import warnings
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -126,3 +128,53 @@ def test_a_fit_without_a_covariance_estimate_is_an_error_not_a_result():
     h = histogram(s, np.linspace(0, 3, 61), group="g")
     with pytest.raises(ValueError, match="Covariance of the parameters could not be estimated"):
         fit_gaussian(h)
+
+
+def test_a_prefactor_beyond_float64_is_reported_as_its_log_never_inf():
+    """A very narrow gamma law (A = B = 2000: sd 0.022) has c = B^(A+1)/Gamma(A+1) ~ e^2002,
+    beyond float64: both methods report ln c (row ln_norm), A and B as usual, without a
+    warning and without an infinite number anywhere in the table; the fitted density
+    integrates to 1 (ln c + ln Gamma(A+1) - (A+1) ln B = 0), as the histogram's does."""
+    from scipy import special
+
+    A = B = 2000.0
+    h = _hist(lambda r, n: r.gamma(A + 1, 1 / B, n), np.linspace(0.9, 1.1, 81), realizations=10)
+    true = (A + 1) * np.log(B) - special.gammaln(A + 1)
+    for space in ("linear", "log"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            df = fit_gamma(h, space=space)
+        assert np.isfinite(df[["value", "error"]].to_numpy()).all()
+        p = df.set_index("parameter")
+        assert "norm" not in p.index
+        lnc, a, b = (p.loc[k, "value"] for k in ("ln_norm", "A", "B"))
+        assert lnc > 709 and lnc == pytest.approx(true, rel=0.1)
+        assert lnc + special.gammaln(a + 1) - (a + 1) * np.log(b) == pytest.approx(0, abs=0.05)
+        assert a == pytest.approx(A, rel=0.1)
+    # a prefactor that fits is still reported as c
+    ok = fit_gamma(_hist(lambda r, n: r.gamma(7.67, 1 / 7.95, n), np.linspace(0, 3, 61)))
+    assert "norm" in set(ok["parameter"]) and "ln_norm" not in set(ok["parameter"])
+
+
+def test_gaussian_fit_overflow_is_silenced_only_in_trial_steps():
+    """A gaussian centred at 1 fitted to a narrow peak at 1.6 (found by search): trial
+    steps of curve_fit overflow e^{...}; that is silenced, the result is finite. A model
+    that overflows at the result is refused, never returned."""
+    from gnet.analysis import fits
+
+    edges = np.linspace(0.36, 2.48, 40)
+    x = 0.5 * (edges[1:] + edges[:-1])
+    P = np.exp(-0.5 * ((x - 1.6) / 0.057) ** 2) / (0.057 * np.sqrt(2 * np.pi)) + 1e-3
+    h = pd.DataFrame({"group": "g", "bin_left": edges[:-1], "bin_right": edges[1:],
+                      "center": x, "P": P, "P_err": 0.05 * P, "count": 1000})
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        with np.errstate(over="warn"):
+            fits.fit_gaussian(h, center=1.0)  # the result may be poor; it is finite
+    assert not [w for w in seen if "overflow" in str(w.message)]
+
+    def model(x, lnc):
+        return np.exp(lnc + 0 * x)
+
+    with pytest.raises(ValueError, match="overflows float64"):
+        fits._finite_model(model, x, (800.0,), "fit_gamma", "g")

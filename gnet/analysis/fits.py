@@ -54,9 +54,14 @@ def _moments(x, P, width):
 
 def _curve_fit(model, x, P, sigma, p0, what, group):
     """curve_fit whose failures (no convergence, no covariance estimate: scipy only warns
-    then and returns an infinite covariance) are a ValueError, never a result."""
+    then and returns an infinite covariance) are a ValueError, never a result.
+
+    The models are exponentials, which a trial step of the optimizer can overflow (an
+    infinite residual: the step is rejected); that overflow is silenced during the
+    search only. The fitted model itself must be finite at every bin, or the fit is
+    refused."""
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), np.errstate(over="ignore"):
             warnings.simplefilter("error", optimize.OptimizeWarning)
             popt, pcov = optimize.curve_fit(model, x, P, p0=p0, sigma=sigma,
                                             absolute_sigma=True, maxfev=20000)
@@ -67,8 +72,32 @@ def _curve_fit(model, x, P, sigma, p0, what, group):
         raise ValueError(f"{what}: the fit for group {group!r} has no finite parameter errors "
                          "(too few informative bins); try another range or more realizations")
     perr = np.sqrt(np.clip(np.diag(pcov), 0, None))
-    chi2 = float(np.sum(((model(x, *popt) - P) / sigma) ** 2))
+    chi2 = _chi2(_finite_model(model, x, popt, what, group), P, sigma)
     return popt, perr, chi2
+
+
+def _finite_model(model, x, params, what, group) -> np.ndarray:
+    """``model(x, *params)``, refused (ValueError) where it overflows at a bin."""
+    with np.errstate(over="ignore"):
+        values = model(x, *params)
+    if not np.all(np.isfinite(values)):
+        raise ValueError(f"{what}: the fitted model overflows float64 at some bins for group "
+                         f"{group!r}; try another range (xmin/xmax)")
+    return values
+
+
+def _norm(lnc: float, elnc: float) -> tuple:
+    """The prefactor's row: ``norm`` (c and its error) where c = e^{ln c} and its error fit
+    in float64, else ``ln_norm`` (ln c and its error, the fitted parameter itself): a very
+    narrow peak (A, B in the thousands) has c beyond 1e308, which never becomes inf."""
+    if not np.isfinite(lnc):
+        raise ValueError(f"the fitted ln c is {lnc}; no prefactor")
+    with np.errstate(over="ignore"):
+        c = np.exp(lnc)
+        e = c * elnc
+    if np.isfinite(c) and np.isfinite(e):
+        return ("norm", c, e)
+    return ("ln_norm", lnc, elnc)
 
 
 SPACES = ("linear", "log")
@@ -149,7 +178,8 @@ def fit_gamma(hist_df: pd.DataFrame, *, xmin=None, xmax=None, min_count: int = M
       log plot would; the tails weigh as much as the peak. Errors from the residual
       variance.
 
-    Rows: ``A``, ``B``, ``norm`` (c); ``chi2_dof`` is always χ² against P_err in linear
+    Rows: ``A``, ``B``, ``norm`` (c; ``ln_norm``, ln c, where c or its error exceeds
+    float64, as for a very narrow peak); ``chi2_dof`` is always χ² against P_err in linear
     space, so that the two methods compare; ``space`` says which method.
     """
     min_count = as_int("min_count", min_count, minimum=1)
@@ -166,7 +196,7 @@ def fit_gamma(hist_df: pd.DataFrame, *, xmin=None, xmax=None, min_count: int = M
         if space == "log":
             coef, cov = _lsq(np.column_stack([np.ones_like(x), np.log(x), -x]), np.log(P))
             (lnc, A, B), (elnc, eA, eB) = coef, np.sqrt(np.diag(cov))
-            chi2 = _chi2(model(x, *coef), P, sigma)
+            chi2 = _chi2(_finite_model(model, x, coef, "fit_gamma", group), P, sigma)
             how = "least squares of ln P on (1, ln F, -F), unweighted"
         else:
             m, v = _moments(x, P, (s["bin_right"] - s["bin_left"]).to_numpy(float))
@@ -175,7 +205,7 @@ def fit_gamma(hist_df: pd.DataFrame, *, xmin=None, xmax=None, min_count: int = M
             (lnc, A, B), (elnc, eA, eB), chi2 = _curve_fit(model, x, P, sigma, (lnc0, A0, B0),
                                                            "fit_gamma", group)
             how = "curve_fit of c F^A exp(-B F) to P, weights 1/P_err"
-        params = [("A", A, eA), ("B", B, eB), ("norm", np.exp(lnc), np.exp(lnc) * elnc)]
+        params = [("A", A, eA), ("B", B, eB), _norm(lnc, elnc)]
         return _table("gamma", group, quantity, params, _span(s), chi2, 3,
                       f"{how}, bins with count >= {min_count}", space)
 
@@ -193,7 +223,8 @@ def fit_gaussian(hist_df: pd.DataFrame, *, center: float | None = 1.0, xmin=None
     (1, (x−x0)²) (or on (1, x, x²) with a free centre), errors from the residual
     variance and propagated to S and x0. Rows: ``S`` (the paper's width in
     e^{−(F−1)²/S²}), ``sigma`` = S/√2 (the standard deviation of the gaussian, the
-    paper's σ_q for P̃(q)), ``norm`` (c) and ``center`` (x0; error 0 when fixed).
+    paper's σ_q for P̃(q)), ``norm`` (c; ``ln_norm``, ln c, where c exceeds float64) and
+    ``center`` (x0; error 0 when fixed).
     """
     min_count = as_int("min_count", min_count, minimum=1)
     _check_space(space)
@@ -227,9 +258,9 @@ def fit_gaussian(hist_df: pd.DataFrame, *, center: float | None = 1.0, xmin=None
                 x0, ex0 = float(center), 0.0
             lnc, S, elnc, eS = popt[0], abs(popt[1]), perr[0], perr[1]
             how = "curve_fit of c exp(-(x-x0)^2/S^2) to P, weights 1/P_err"
-        chi2 = _chi2(model(x, lnc, S, x0), P, sigma)
-        params = [("S", S, eS), ("sigma", S / np.sqrt(2), eS / np.sqrt(2)),
-                  ("norm", np.exp(lnc), np.exp(lnc) * elnc), ("center", x0, ex0)]
+        chi2 = _chi2(_finite_model(model, x, (lnc, S, x0), "fit_gaussian", group), P, sigma)
+        params = [("S", S, eS), ("sigma", S / np.sqrt(2), eS / np.sqrt(2)), _norm(lnc, elnc),
+                  ("center", x0, ex0)]
         where = "free centre" if center is None else f"centre fixed at {center:g}"
         return _table("gaussian", group, quantity, params, _span(s), chi2, n_free,
                       f"{how}, {where}, bins with count >= {min_count}", space)

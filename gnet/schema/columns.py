@@ -43,7 +43,8 @@ COLUMNS: dict[str, Column] = by_name([
     # fits
     _c("model", "str", "-", "fitted model: gamma (P ∝ F^A e^{-BF}), gaussian "
        "(e^{-(F-1)²/S²}), power_law, ..."),
-    _c("parameter", "str", "-", "name of the fitted parameter (A, B, norm, S, alpha, ...)"),
+    _c("parameter", "str", "-", "name of the fitted parameter (A, B, norm, S, alpha, ...; ln_norm "
+       "= ln c where the prefactor c exceeds float64)"),
     _c("value", "float", "as parameter", "fitted value"),
     _c("error", "float", "as parameter", "one standard deviation, from the fit covariance"),
     _c("space", "str", "-", "fitting method's space: linear (weighted least squares on P) "

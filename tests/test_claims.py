@@ -85,32 +85,52 @@ def test_claim_kind_is_checked():
         claims.Claim("x", "w", "s", "1", "guess", "h", lambda d: None)
 
 
-def _flat_and_peaked():
+def _q_counts(draw, R=20, n=2000, seed=1):
+    """elastic_realization_counts of the bulk q of R realizations drawn by ``draw`` for
+    every distribution (at the tiny preset's elastic width)."""
+    from gnet.analysis import statistics
+
+    rng = np.random.default_rng(seed)
+    lx = max(x for x, _ in TINY.elastic)
+    return pd.concat([statistics.realization_counts(
+        [draw(rng, n)[:, None] for _ in range(R)], "q", (0, n), lx=lx, dist=k, group="bulk")
+        for k in claims.lattice.DISTS], ignore_index=True)
+
+
+@pytest.mark.parametrize(("shape", "expected"), [("flat", "disagrees"), ("peaked", "agrees"),
+                                                 ("displaced", "disagrees")])
+def test_peak_of_P_q(shape, expected):
+    """IV.12: a flat P~(q) on (0, 1) fails 'peaked at q = 0.5' (no contrast), a gaussian at
+    0.5 of the paper's width 0.16 passes, one peaked at 0.38 (beyond the 0.05 of the
+    printed 0.5) fails on its position."""
+    draw = {"flat": lambda r, n: r.uniform(0, 1, n),
+            "peaked": lambda r, n: r.normal(0.5, 0.16, n),
+            "displaced": lambda r, n: r.normal(0.38, 0.16, n)}[shape]
+    lx = max(x for x, _ in TINY.elastic)
+    summary = pd.DataFrame({"lx": lx, "dist": list(claims.lattice.DISTS), "mean_q": 0.5})
+    d = claims.Data({"elastic_realization_counts": _q_counts(draw),
+                     "elastic_summary": summary}, TINY)
+    c = next(c for c in claims.CLAIMS if c.id == "IV.12")
+    assert claims.verdict(c, c.measure(d), None)[0] == expected
+
+
+def test_peak_test_takes_its_numbers_from_the_tolerance_and_the_support():
+    """The window spans the band 2 tol (5 bins of 0.02 at tol 0.05); the contrast of a
+    density flat on the support is 0, and that of a step (2 on 0.44..0.56, 1 elsewhere on
+    (0, 1), band edges inside bins) is exact: 2 - (0.88 + 2 * 0.02) / 0.9."""
+    from gnet.analysis import statistics
+
     edges = np.round(np.arange(-0.1, 1.1001, 0.02), 10)
     x = 0.5 * (edges[:-1] + edges[1:])
     inside = (x > 0) & (x < 1)
-    flat = np.where(inside, 1.0, 0.0)
-    peaked = np.exp(-((x - 0.5) / 0.16) ** 2 / 2) / (0.16 * np.sqrt(2 * np.pi))
-    return edges, flat, peaked
-
-
-def _hist_q(P, edges, dist, err=0.02):
-    return pd.DataFrame({"lx": 8, "dist": dist, "group": "bulk", "bin_left": edges[:-1],
-                         "bin_right": edges[1:], "P": P, "P_err": err})
-
-
-@pytest.mark.parametrize(("shape", "expected"), [("flat", "disagrees"), ("peaked", "agrees")])
-def test_peak_of_P_q(shape, expected):
-    """IV.12: a flat P~(q) must fail 'peaked at q = 0.5', a gaussian pass."""
-    edges, flat, peaked = _flat_and_peaked()
-    P = {"flat": flat, "peaked": peaked}[shape]
-    rng = np.random.default_rng(1)
-    hist = pd.concat([_hist_q(P + rng.normal(0, 0.02, P.size), edges, k)
-                      for k in claims.lattice.DISTS])
-    summary = pd.DataFrame({"lx": 8, "dist": list(claims.lattice.DISTS), "mean_q": 0.5})
-    d = claims.Data({"elastic_histogram_q": hist, "elastic_summary": summary}, TINY)
-    c = next(c for c in claims.CLAIMS if c.id == "IV.12")
-    assert claims.verdict(c, c.measure(d), None)[0] == expected
+    h = pd.DataFrame({"bin_left": edges[:-1], "bin_right": edges[1:], "P_err": 0.01,
+                      "P": np.where(inside, 1.0, 0.0)})
+    flat = statistics.peak_test(h, at=0.5, tol=0.05)
+    assert flat["window"] == 5 and flat["contrast"] == pytest.approx(0, abs=1e-12)
+    step = statistics.peak_test(h.assign(P=np.where(np.abs(x - 0.5) < 0.06, 2.0, h["P"])))
+    assert step["contrast"] == pytest.approx(2 - (0.88 + 2 * 0.02) / 0.9, rel=1e-12)
+    assert abs(step["peak"] - 0.5) <= 0.05
+    assert statistics.peak_test(h, tol=0.1)["window"] == 11
 
 
 def test_solved_qmodel_has_equal_strains_and_can_fail():
@@ -161,7 +181,8 @@ DECLARED = {
               "largest |C_0(j)|, 8 <= j <= Lx/2 ('decays within j <= 8'), "
               "against the sum-rule offset 1/(Lx-1)"),
     'IV.11': ('resolved', 'spread of C_0(1) over distributions'),
-    'IV.12': ('resolved', 'peak position and contrast of P~(q)'),
+    'IV.12': ('resolved', 'peak of P~(q) at 0.5 ± 0.05 (half a unit of the printed 0.5); '
+                          'density in that band above the rest of (0, 1)'),
     'IV.13gaussian-k': ('text', "plain sd of q ('standard deviation sigma_q')"),
     'IV.13gaussian-kinv': ('text', "plain sd of q ('standard deviation sigma_q')"),
     'IV.13uniform-k': ('text', "plain sd of q ('standard deviation sigma_q')"),

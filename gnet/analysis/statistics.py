@@ -225,31 +225,47 @@ def bootstrap_fit(c: np.ndarray, edges: np.ndarray, fit, parameter, *, group: st
     return v, e
 
 
-def peak_test(h: pd.DataFrame, *, at: float = 0.5, within: float = 0.05, window: int = 5,
-              inner: float = 0.05, outer: tuple[float, float] = (0.2, 0.3)) -> dict:
-    """Does the density of histogram ``h`` have its maximum near ``at``?
+def peak_test(h: pd.DataFrame, *, at: float = 0.5, tol: float = 0.05,
+              support: tuple[float, float] = (0.0, 1.0)) -> dict:
+    """Does the density of histogram ``h`` have its maximum at ``at``, within ``tol``?
 
-    The peak position is the centre of the largest running mean of ``window`` bins; the
-    contrast is the mean P over |x − at| < ``inner`` minus the mean P over
-    ``outer[0]`` < |x − at| < ``outer[1]``, with its error from P_err. A density peaked
-    at ``at`` has its peak within ``within`` and a contrast many errors above 0; a flat
-    density has a contrast of 0 within errors (and an arbitrary peak position).
+    Every number comes from ``tol`` (for the paper's "peaked at q = 0.5": half a unit of
+    the printed 0.5's last digit) and ``support`` (the range of the law the density is
+    tested against, the target q's (0, 1)), none is set by hand:
+
+    * the peak position is the centre of the largest running mean over a window as wide
+      as the tolerance band, 2 ``tol`` (the odd number of bins nearest to 2 tol / bin
+      width; 5 bins of 0.02 for q), so that bin noise narrower than the band cannot
+      place it;
+    * the contrast is the mean density over the band [at − tol, at + tol] minus the mean
+      density over the rest of ``support`` (each bin weighted by the length it shares
+      with the band or the rest, so that a band edge inside a bin is exact for the
+      histogram), with its error from P_err. A flat density on ``support`` has contrast
+      0 within errors (and an arbitrary peak position); a density peaked at ``at`` a
+      contrast many errors above 0.
 
     Returns
     -------
     dict
-        ``peak`` (position), ``contrast``, ``contrast_err``.
+        ``peak`` (position), ``contrast``, ``contrast_err``, ``window`` (bins).
     """
     h = h.sort_values("bin_left")
-    x = 0.5 * (h["bin_left"].to_numpy() + h["bin_right"].to_numpy())
+    left, right = h["bin_left"].to_numpy(float), h["bin_right"].to_numpy(float)
+    x = 0.5 * (left + right)
     P, e = h["P"].to_numpy(float), h["P_err"].to_numpy(float)
-    k = np.ones(window) / window
-    smooth = np.convolve(P, k, mode="same")
+    width = float(np.median(right - left))
+    window = max(1, int(round(2 * tol / width)))
+    window += 1 - window % 2  # odd: centred on a bin
+    smooth = np.convolve(P, np.ones(window) / window, mode="same")
     peak = float(x[int(np.argmax(smooth))])
-    d = np.abs(x - at)
-    a, b = d < inner, (d > outer[0]) & (d < outer[1])
-    if not a.any() or not b.any():
-        raise ValueError(f"h: no bins within {inner} of {at} or in the outer band {outer}")
-    contrast = float(P[a].mean() - P[b].mean())
-    err = float(np.sqrt(np.sum(e[a] ** 2) / a.sum() ** 2 + np.sum(e[b] ** 2) / b.sum() ** 2))
-    return {"peak": peak, "contrast": contrast, "contrast_err": err}
+    def overlap(lo, hi):
+        return np.clip(np.minimum(right, hi) - np.maximum(left, lo), 0.0, None)
+
+    a = overlap(at - tol, at + tol)
+    b = overlap(*support) - overlap(max(at - tol, support[0]), min(at + tol, support[1]))
+    if a.sum() <= 0 or b.sum() <= 0:
+        raise ValueError(f"h: no bins inside {at} ± {tol} or elsewhere in {support}")
+    e = np.nan_to_num(e)
+    contrast = float(np.sum(a * P) / a.sum() - np.sum(b * P) / b.sum())
+    err = float(np.sqrt(np.sum((a * e) ** 2) / a.sum() ** 2 + np.sum((b * e) ** 2) / b.sum() ** 2))
+    return {"peak": peak, "contrast": contrast, "contrast_err": err, "window": window}

@@ -437,21 +437,42 @@ def iv_11_correlations_indistinguishable(d):
     return Measure(spread, comb, verdict=same(spread / comb))
 
 
+#: "peaked at q = 0.5" prints 0.5 with one decimal: the peak is at 0.5 within half a unit
+#: of that digit (IV.12); the band's width also sets the peak finder's window.
+Q_PEAK_TOL = 0.05
+#: The support of the target q (uniform in (0, 1), row III.5): the rest of it is what the
+#: density inside the band must exceed for P~(q) to be peaked (IV.12).
+Q_SUPPORT = (0.0, 1.0)
+
+
+def _q_peak(d, dist: str) -> tuple[dict, float]:
+    """IV.12 for ``dist``: :func:`gnet.analysis.statistics.peak_test` of the bulk P~(q) and
+    the sigma of its peak position (bootstrap over realizations, at least the bin's
+    quantization width/sqrt(12))."""
+    c, edges = d.counts("elastic", "q", "bulk", dist=dist, lx=d.lx_el)
+
+    def test(h):
+        return statistics.peak_test(h, at=0.5, tol=Q_PEAK_TOL, support=Q_SUPPORT)
+
+    p = test(statistics.frame(c, edges, group="bulk", quantity="q"))
+    _, e = statistics.bootstrap_value(c, edges, lambda h: test(h)["peak"], group="bulk",
+                                      quantity="q")
+    return p, max(np.nan_to_num(e), float(np.median(np.diff(edges))) / math.sqrt(12))
+
+
 @claim("IV.12", "Sec. IV.A.2", "P~(q) peaked at q = 0.5", "maximum of P~(q) at 0.5", "check",
-       "for every distribution (bulk P~(q)): the maximum of the 5-bin running mean lies "
-       "within 0.05 of 0.5, and the mean density within 0.05 of 0.5 exceeds that at "
-       "0.2 < |q - 0.5| < 0.3 (contrast beyond 4 sigma: agrees; within 2 sigma: disagrees); "
-       "a flat P~(q) fails")
+       "for every distribution (bulk P~(q)): the peak (largest running mean over a window "
+       "as wide as the band 0.5 ± 0.05) at 0.5 with tol 0.05, half a unit of the printed "
+       "0.5, its sigma a bootstrap over realizations; and the mean density in 0.5 ± 0.05 "
+       "above that over the rest of the target's support (0, 1), resolved (beyond 4 sigma: "
+       "agrees; within 2 sigma: disagrees); a flat P~(q) fails")
 def iv_12_q_peak(d):
-    h = d.el("histogram_q")
     out, vs = [], []
     for k in DISTS:
-        p = statistics.peak_test(h[(h["dist"] == k) & (h["group"] == "bulk")])
-        v = effect(p["contrast"], p["contrast_err"], sign=1)
-        if abs(p["peak"] - 0.5) > 0.05:
-            v = "disagrees"
-        vs.append(v)
-        out.append(f"{k}: peak {p['peak']:.2f}, contrast {p['contrast']:.2f} ± "
+        p, e = _q_peak(d, k)
+        vs.append(worst(state(abs(p["peak"] - 0.5), e, Q_PEAK_TOL),
+                        effect(p["contrast"], p["contrast_err"], sign=1)))
+        out.append(f"{k}: peak {p['peak']:.2f} ± {e:.2g}, contrast {p['contrast']:.2f} ± "
                    f"{p['contrast_err']:.2g}")
     s = d.el("summary").groupby("dist")["mean_q"].mean()
     return Measure(verdict=worst(*vs), shown="; ".join(out),

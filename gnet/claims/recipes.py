@@ -59,7 +59,8 @@ RECIPES = {
     "IV.10": ("text", "largest |C_0(j)|, 8 <= j <= Lx/2 ('decays within j <= 8'), "
                       "against the sum-rule offset 1/(Lx-1)"),
     "IV.11": ("resolved", "spread of C_0(1) over distributions"),
-    "IV.12": ("resolved", "peak position and contrast of P~(q)"),
+    "IV.12": ("resolved", "peak of P~(q) at 0.5 ± 0.05 (half a unit of the printed 0.5); "
+                          "density in that band above the rest of (0, 1)"),
     **{f"IV.13{d}": ("text", "plain sd of q ('standard deviation sigma_q')")
        for d in ("gaussian-k", "gaussian-kinv", "uniform-k", "uniform-kinv")},
     "IV.14": ("resolved", "C~_0(1) of every distribution against 0"),

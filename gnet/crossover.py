@@ -374,6 +374,19 @@ def time_per_network(lx: int, ly: int, *, method: str = "auto", top: str = "sent
     return timed(3) / 3
 
 
+#: The paper's stated error of its exponent, α = −1.68 ± 0.02 (Sec. IV.A.4): row IV.32 and
+#: Fig. iter_dS combine it with the per-realization error (:func:`exponent_sigma`).
+PAPER_ALPHA_ERROR = 0.02
+
+
+def exponent_sigma(per_realization_se: float) -> float:
+    """The σ of an exponent of δS_N ∝ n^α as row IV.32 quotes it: the standard error of
+    the per-realization exponents (successive iterations of one realization are
+    correlated, so a fit's own error understates it) combined in quadrature with the
+    paper's ± :data:`PAPER_ALPHA_ERROR`."""
+    return float(np.hypot(per_realization_se, PAPER_ALPHA_ERROR))
+
+
 #: Default fit ranges [n_min, n_max] of δS_N ∝ n^α (None = the last label).
 DEFAULT_FIT_RANGES = ((1, None), (10, None))
 

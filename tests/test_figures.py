@@ -388,3 +388,31 @@ def test_md_q_is_a_colour_map_for_many_pressures_and_curves_for_few():
                          "C_err": 0.01, "expected": -1 / 15, "lx": 16})
     texts = [t.get_text() for t in iteration_profile(prof).legends[0].get_texts()]
     assert "q-model −1/(Lx − 1) = −0.067, Lx = 16" in texts
+
+
+def test_iter_dS_legend_shows_the_exponent_and_sigma_of_row_IV32():
+    """Fig. iter_dS draws what row IV.32 uses: the unweighted fit of the mean curve, with
+    sigma the per-realization se combined with the paper's 0.02 (not the mean of the
+    per-realization fits, nor the weighted fit); the claim on the same table quotes the
+    same two numbers."""
+    from gnet import claims
+    from gnet.paper import PRESETS
+    from gnet.plots.crossover import strain_deviation
+
+    lx = PRESETS["tiny"].crossover[0][0]
+    n = np.arange(0, 11)
+    table = pd.DataFrame({"n": n, "dS_N": 0.3 * np.maximum(n, 1) ** -1.7, "dS_N_err": 0.01})
+    rows = [("linear least squares of ln y on ln x, weights y/yerr", -1.60, 0.001),
+            ("linear least squares of ln y on ln x, unweighted, errors from residuals",
+             -1.71, 0.004),
+            ("mean and standard error of 5 per-realization unweighted fits", -1.80, 0.05)]
+    fits = pd.DataFrame([{"lx": lx, "n_min": 1, "n_max": 10, "model": "power_law",
+                          "parameter": "b", "value": v, "error": e, "method": m}
+                         for m, v, e in rows])
+    texts = [t.get_text() for t in strain_deviation(table, fits).legends[0].get_texts()]
+    sigma = np.hypot(0.05, 0.02)
+    assert any(t.startswith(f"$\\alpha$ = -1.71 ± {sigma:.2f} (fit of the mean") for t in texts)
+    assert not any("-1.80" in t or "-1.60" in t for t in texts)
+    c = next(c for c in claims.CLAIMS if c.id == "IV.32")
+    m = c.measure(claims.Data({"crossover_fits": fits}, PRESETS["tiny"]))
+    assert m.value == -1.71 and f"sigma with the paper's 0.02: {sigma:.3f}" in m.note

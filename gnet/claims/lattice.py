@@ -25,6 +25,7 @@ from gnet.claims.core import (
     worst,
 )
 from gnet.claims.core import rank as core_rank
+from gnet.crossover import exponent_sigma
 
 DISTS = ("uniform-kinv", "gaussian-kinv", "uniform-k", "gaussian-k")
 
@@ -809,7 +810,7 @@ def iv_32_delta_s_n_exponent(d):
                             "realizations)")
     v = fits["unweighted"][0]
     e = fits["per-realization"][1]
-    sigma = float(np.hypot(e, 0.02))
+    sigma = exponent_sigma(e)
     alt = [f"{k} fit 1..100: {x:.3f} ({state(abs(x - (-1.68)), sigma, 0.005)})"
            for k, (x, _) in fits.items() if k != "unweighted"]
     ten = _power_fits(f, 10).get("unweighted")

@@ -97,34 +97,53 @@ def correlations(values: pd.DataFrame, *, group: str = "all"):
     return fig
 
 
+def _exponent_rows(fits: pd.DataFrame) -> list[tuple[pd.Series, float, str]]:
+    """(fit row, sigma, what) of every fit range, as row IV.32 reads them: the unweighted
+    fit of ln(mean δS_N) on ln n, with sigma = the per-realization exponents' standard
+    error combined with the paper's ± 0.02 (:func:`gnet.crossover.exponent_sigma`). A
+    single realization has no per-realization spread: its one fit and the fit's own
+    error."""
+    from gnet.crossover import exponent_sigma
+
+    b = fits[fits["parameter"] == "b"]
+    method = b["method"].astype(str)
+    plain = b[method.str.startswith("linear") & method.str.contains("unweighted")]
+    per = b[method.str.startswith("mean")]
+    rows = []
+    for _, f in plain.iterrows():
+        same = per[(per["n_min"] == f["n_min"]) & (per["n_max"] == f["n_max"])]
+        if same.empty:
+            rows.append((f, float(f["error"]), "fit of the mean, its own error"))
+        else:
+            rows.append((f, exponent_sigma(float(same["error"].iloc[0])),
+                         "fit of the mean; σ: per-realization ⊕ paper's 0.02"))
+    return rows
+
+
 def strain_deviation(table: pd.DataFrame, fits: pd.DataFrame | None = None):
     """δS_N against n on log-log axes (n > 0), with one line per fit range of ``fits``.
 
-    The exponent shown is the one the claims table reports (row IV.32): the mean ± standard
-    error of the per-realization fits (rows ``b`` whose method starts with "mean"); the
-    line has that slope, through the geometric mean of the mean δS_N over the range. A
-    single realization has no such row: its one unweighted fit is drawn instead."""
+    The exponent shown is the one the claims table reports (row IV.32): the unweighted
+    least-squares fit of ln(mean δS_N) on ln n over the range (its line, through the
+    fit's own intercept), with σ the standard error of the per-realization exponents
+    combined with the paper's ± 0.02 (:func:`gnet.crossover.exponent_sigma`). A single
+    realization has no per-realization spread: its one fit with the fit's own error."""
     fig, (ax,) = _figure(1)
     t = table[table["n"] > 0]
     ax.errorbar(t["n"], t["dS_N"], yerr=t["dS_N_err"], fmt="o", ms=3, color=PALETTE[0],
                 label=r"$\delta S_N$")
-    if fits is not None and not fits.empty:
-        b = fits[(fits["parameter"] == "b") & fits["method"].str.startswith("mean")]
-        label = "mean of per-realization fits"
-        if b.empty:
-            b = fits[(fits["parameter"] == "b") & fits["method"].str.startswith("linear")
-                     & fits["method"].str.contains("unweighted")]
-            label = "unweighted fit"
-        for color, (_, f) in zip(PALETTE[1:], b.iterrows()):
-            lo, hi = int(f["n_min"]), int(f["n_max"])
-            r = t[(t["n"] >= lo) & (t["n"] <= hi)]
-            if r.empty:
-                continue
-            ln_a = float(np.mean(np.log(r["dS_N"]) - f["value"] * np.log(r["n"])))
-            x = np.linspace(lo, hi, 50)
-            err = f" ± {f['error']:.2f}" if np.isfinite(f["error"]) else ""
-            ax.plot(x, np.exp(ln_a) * x ** f["value"], color=color,
-                    label=fr"$\alpha$ = {f['value']:.2f}{err} ({label}, n = {lo}..{hi})")
+    rows = [] if fits is None or fits.empty else _exponent_rows(fits)
+    for color, (f, sigma, what) in zip(PALETTE[1:], rows):
+        lo, hi = int(f["n_min"]), int(f["n_max"])
+        r = t[(t["n"] >= lo) & (t["n"] <= hi)]
+        if r.empty:
+            continue
+        # the unweighted fit's line: ln a = mean(ln dS_N) - b mean(ln n) over its points
+        ln_a = float(np.mean(np.log(r["dS_N"]) - f["value"] * np.log(r["n"])))
+        x = np.linspace(lo, hi, 50)
+        err = f" ± {sigma:.2f}" if np.isfinite(sigma) else ""
+        ax.plot(x, np.exp(ln_a) * x ** f["value"], color=color,
+                label=fr"$\alpha$ = {f['value']:.2f}{err} ({what}, n = {lo}..{hi})")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("iteration n")

@@ -274,7 +274,7 @@ def _run(task, children, results, done, store, workers, scheduler, bar_spec,
         if todo and scheduler is not None:
             _run_dask(task, children, todo, scheduler, finish)
         elif todo and workers > 1 and len(todo) > 1:
-            _run_processes(task, children, todo, workers, finish)
+            _run_processes(task, children, todo, workers, finish, (desc, n, folder))
         else:
             for i in todo:
                 finish(i, task(children[i], i))
@@ -297,11 +297,37 @@ def _context(task):
     return ctx
 
 
-def _worker_start(parent: int, roots: list) -> None:
+class WorkerDied(ChildProcessError):
+    """A worker process of :func:`run` ended without a result (killed by a signal, such
+    as the kernel's out-of-memory killer's SIGKILL, or crashed): the message names the
+    run (``desc``), the realizations it was computing and how it ended; the finished
+    realizations are saved (with ``out``), so that running again resumes."""
+
+
+#: In a worker process: the queue on which it announces (pid, index) of each realization
+#: it starts (:func:`_worker_start`), so that the parent can name the realization of a
+#: worker that dies.
+_started: list = []
+
+
+def _announced(task, ss, index):
+    """Run ``task(ss, index)`` in a worker, first telling the parent which realization this
+    process computes."""
+    import os
+
+    if _started:
+        _started[0].put((os.getpid(), index))
+    return task(ss, index)
+
+
+def _worker_start(parent: int, roots: list, started=None) -> None:
     """Worker initializer. Ctrl-C (SIGINT to the whole process group) is for the parent,
     which stops the workers itself; the worker dies with the parent (:func:`_die_with`);
     it guards the parent's output folders (``roots``, :func:`gnet._files.add_root`) and
-    writes a file only while the parent lives (:func:`gnet._files.set_parent`)."""
+    writes a file only while the parent lives (:func:`gnet._files.set_parent`); it
+    announces each realization it starts on ``started`` (:func:`_announced`)."""
+    if started is not None:
+        _started[:] = [started]
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for lexical, resolved in roots:
         add_root(lexical, resolved)
@@ -392,26 +418,89 @@ def _forkserver_parent():
             os.environ[PARENT] = old
 
 
-def _run_processes(task, children, todo, workers, finish) -> None:
+def _run_processes(task, children, todo, workers, finish, about=None) -> None:
+    import functools
     import os
+    from concurrent.futures.process import BrokenProcessPool
 
     ctx = _context(task)
-    init = (os.getpid(), held_roots())
+    seen = _Announcements(ctx.SimpleQueue())
+    init = (os.getpid(), held_roots(), seen.queue)
     pool = None
     try:
         with _no_sigint_in_children(), _forkserver_parent():
             pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
                                        initializer=_worker_start, initargs=init)
-            pending = {pool.submit(task, children[i], i): i for i in todo}
+            call = functools.partial(_announced, task)
+            pending = {pool.submit(call, children[i], i): i for i in todo}
         while pending:
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
+            seen.drain()  # never let the announcements fill the pipe
             for fut in finished:
-                finish(pending.pop(fut), fut.result())
+                i = pending.pop(fut)
+                finish(i, fut.result())
+    except BrokenProcessPool:  # from a result, or from submit when a worker died at once
+        error = _worker_died(pool, seen, about)
+        _stop(pool, now=False)
+        raise error from None
     except BaseException as exc:
         if pool is not None:
             _stop(pool, now=interrupted(exc))
         raise
     pool.shutdown(wait=True)
+
+
+class _Announcements:
+    """The parent's side of the workers' (pid, index) announcements (:func:`_announced`):
+    the last realization each worker process started."""
+
+    def __init__(self, queue):
+        self.queue, self.last = queue, {}
+
+    def drain(self) -> None:
+        with contextlib.suppress(OSError, EOFError):
+            while not self.queue.empty():
+                pid, index = self.queue.get()
+                self.last[pid] = index
+
+
+def _signal_name(code) -> str:
+    """How a process with exit code ``code`` ended, in words."""
+    if code is None:
+        return "did not end"
+    if code >= 0:
+        return f"ended with exit status {code}"
+    try:
+        name = signal.Signals(-code).name
+    except ValueError:
+        return f"was killed by signal {-code}"
+    why = {"SIGKILL": " (sent by the kernel's out-of-memory killer, see dmesg, or a kill -9)",
+           "SIGSEGV": " (a crash in compiled code)",
+           "SIGBUS": " (a crash in compiled code, or a memory-mapped file that changed)",
+           "SIGABRT": " (an abort in compiled code)"}.get(name, "")
+    return f"was killed by {name}{why}"
+
+
+def _worker_died(pool, seen: _Announcements, about) -> WorkerDied:
+    """The error of a broken pool: which worker ended, how, and the realization it was
+    computing; ``about`` is (desc, n, folder) of the run."""
+    procs = dict(getattr(pool, "_processes", None) or {})
+    pool.shutdown(wait=True)  # the pool stops its other workers (SIGTERM): let them end
+    for proc in procs.values():
+        with contextlib.suppress(Exception):
+            proc.join(5)
+    seen.drain()
+    codes = {pid: proc.exitcode for pid, proc in procs.items()}
+    dead = {pid: c for pid, c in codes.items() if c != -signal.SIGTERM} or codes
+    desc, n, folder = about or (None, None, None)
+    what = [f"worker {pid}, computing "
+            + (f"realization {seen.last[pid]}" if pid in seen.last else "no realization yet")
+            + f", {_signal_name(code)}" for pid, code in sorted(dead.items())]
+    where = (f"the finished realizations are saved in {folder}: run it again to resume"
+             if folder is not None else "nothing was saved (no out=): run it again")
+    return WorkerDied(f"{desc or 'ensemble'}: a worker process died and the run"
+                      + (f" of {n} realizations" if n else "") + " stopped: "
+                      + "; ".join(what) + f"; {where}")
 
 
 def _stop(pool, *, now: bool) -> None:

@@ -139,6 +139,46 @@ def test_killed_process_resumes(tmp_path):
     assert all(after[name] == t for name, t in before.items())  # not computed again
 
 
+def dies_once(ss, index, *, at, marker):
+    """draw, but the worker computing realization ``at`` kills itself with SIGKILL (as the
+    kernel's out-of-memory killer would) the first time (``marker`` absent)."""
+    from pathlib import Path
+
+    if index == at and not Path(marker).exists():
+        Path(marker).write_text("killed")
+        os.kill(os.getpid(), signal.SIGKILL)
+    time.sleep(0.05)
+    return draw(ss, index)
+
+
+def test_a_worker_killed_names_the_run_and_realization_and_a_rerun_resumes(tmp_path):
+    """A worker SIGKILLed while it computes realization 5 of 8 (--workers 2): a WorkerDied
+    (a ChildProcessError: the command prints it as an error) that names the run, the
+    realization, the signal and the folder where the finished ones are saved; the same
+    call again computes only the missing ones and gives the serial run's results."""
+    key = {"what": "dies"}
+    task = functools.partial(dies_once, at=5, marker=str(tmp_path / "killed"))
+    with pytest.raises(ensemble.WorkerDied) as err:
+        ensemble.run(task, 8, seed=3, workers=2, out=tmp_path / "out", key=key,
+                     progress=False, desc="test ensemble")
+    text = str(err.value)
+    assert isinstance(err.value, ChildProcessError)
+    assert text.startswith("test ensemble: a worker process died and the run of 8 "
+                           "realizations stopped: worker ")
+    assert "computing realization 5, was killed by SIGKILL (sent by the kernel's " in text
+    folder = ensemble.cache_dir(tmp_path / "out", key, 3)
+    assert f"saved in {folder}: run it again to resume" in text
+    kept = {p.name for p in folder.glob("*.npz")}
+    assert f"{5:06d}.npz" not in kept
+    again = ensemble.run(task, 8, seed=3, workers=2, out=tmp_path / "out", key=key,
+                         progress=False)
+    serial = ensemble.run(draw, 8, seed=3, progress=False)
+    for a, b in zip(again, serial):
+        assert a[0] == b[0]
+        np.testing.assert_array_equal(a[1], b[1])
+    assert all(folder.joinpath(n).stat().st_size > 0 for n in kept)
+
+
 @pytest.mark.parametrize("kwargs, match", [
     ({"n": 0}, "n: expected an integer >= 1"),
     ({"workers": 0}, "workers: expected an integer >= 1"),

@@ -331,3 +331,29 @@ def test_verdicts_survive_seeds(tmp_path):
     flips = v[(v == "agrees").any(axis=1) & (v == "disagrees").any(axis=1)]
     assert flips.empty, flips.to_string()
     assert (v != "not comparable").any(axis=1).sum() >= 20  # the test has rows to judge
+
+
+def test_a_dead_worker_names_the_part_and_the_command_that_resumes(tmp_path, monkeypatch,
+                                                                   capsys):
+    """A worker that dies inside a part (gnet.ensemble.WorkerDied, tested with a real
+    SIGKILL in tests/test_ensemble.py) ends the command with one error line naming the
+    part, the run, the realization, and the same command to resume; in library use it
+    names the call."""
+    from gnet.ensemble import WorkerDied
+
+    def dies(ctx):
+        raise WorkerDied("elastic uniform-k 8x40: a worker process died and the run of 4 "
+                         "realizations stopped: worker 1, computing realization 2, was "
+                         "killed by SIGKILL")
+
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", dies)
+    out = tmp_path / "run"
+    args = ["paper", "--preset", "tiny", "--out", str(out), "--no-progress"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("gnet paper: error: part elastic: elastic uniform-k 8x40: a worker "
+                          "process died")
+    assert "computing realization 2, was killed by SIGKILL" in err
+    assert err.rstrip().endswith(f"rerun gnet {' '.join(args)} to resume)")
+    with pytest.raises(WorkerDied, match="part elastic: .* call gnet.paper.run again"):
+        paper.run(out, "tiny", progress=False)

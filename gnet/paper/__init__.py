@@ -90,12 +90,14 @@ from __future__ import annotations
 import functools
 import json
 import re
+import shlex
 import time
 from pathlib import Path
 
 import pandas as pd
 
 from gnet._files import (
+    COMMAND,
     atomic_path,
     ensure_out_dir,
     folder_lock,
@@ -105,6 +107,7 @@ from gnet._files import (
     write_text,
 )
 from gnet._validate import as_int, as_preset
+from gnet.ensemble import WorkerDied
 from gnet.paper.parts import (
     GAUSSIAN_Q_WIDTH,
     PART_FUNCTIONS,
@@ -169,6 +172,20 @@ def load_tables(out) -> dict[str, pd.DataFrame]:
         if loaded is not None:
             tables.update(loaded)
     return tables
+
+
+def _compute(part: str, ctx: Context) -> dict:
+    """The tables of ``part``; a worker process that dies in it
+    (:class:`gnet.ensemble.WorkerDied`) is reported with the part's name and the command
+    that resumes (the parts done and the realizations finished are saved)."""
+    try:
+        return PART_FUNCTIONS[part](ctx)
+    except WorkerDied as exc:
+        args = COMMAND.get()
+        again = (f"rerun {shlex.join(['gnet', *args])} to resume" if args is not None else
+                 "call gnet.paper.run again with the same out to resume")
+        raise WorkerDied(f"part {part}: {exc} (the finished parts and realizations are "
+                         f"kept: {again})") from None
 
 
 def _one_writer(run):
@@ -243,7 +260,7 @@ def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
             seconds[part] = 0.0
             continue
         t0 = time.perf_counter()
-        tables = PART_FUNCTIONS[part](ctx)
+        tables = _compute(part, ctx)
         seconds[part] = round(time.perf_counter() - t0, 2)
         save_part(out, part, tables)
         if part != "figures":

@@ -17,8 +17,10 @@ import importlib
 import importlib.util
 
 from gnet._files import numba_cache_fallback
+from gnet._numba_cache import install_on_import
 
 numba_cache_fallback()  # before any gnet module imports numba
+install_on_import()  # numba's cache saves and loads under a lock (gnet._numba_cache)
 
 __all__ = ["ForceNetwork", "NodeKind", "analysis", "crossover", "ensemble", "io", "laplacian",
            "lattice", "md", "node_forces", "qmodel"]

@@ -57,3 +57,30 @@ def test_mean_se_of_the_finite_values():
     m, e = statistics.mean_se([1.0, 3.0, np.nan, np.inf])
     assert m == 2.0 and e == pytest.approx(1.0)
     assert np.isnan(statistics.mean_se([5.0])[1]) and np.isnan(statistics.mean_se([])[0])
+
+
+def test_l1_sigma_is_the_spread_of_the_distance_between_independent_ensembles():
+    """Realizations whose own law fluctuates (gamma shape 3 ± 0.3 per realization, as a
+    finite lattice's histogram does) against a fixed law (shape 3.3): the bootstrap sd of
+    the observed L1 distance matches the sd of the distance over 12 independent
+    ensembles (within a factor 1.5), while the null distance's sd is well below it (the
+    IV.1inf case); l1_sigma takes the larger."""
+    from scipy import stats
+
+    rng = np.random.default_rng(7)
+
+    def one(r, shape):
+        k = r.normal(3.0, 0.3)
+        return r.gamma(k, 1 / k, shape)
+
+    runs = []
+    for _ in range(12):
+        a, edges = statistics.dense(statistics.realization_counts(
+            _fields(rng, 50, one, shape=(100, 16)), "F", (0, 100)))
+        runs.append(statistics.l1_test(a, edges,
+                                       reference=lambda x: stats.gamma.cdf(x, 3.3, scale=1 / 3.3)))
+    spread = np.std([r["distance"] for r in runs], ddof=1)
+    sd = np.median([r["distance_sd"] for r in runs])
+    assert spread / 1.5 < sd < 1.5 * spread
+    assert np.median([r["noise_sd"] for r in runs]) < spread / 1.4
+    assert all(core.l1_sigma(r) == max(r["noise_sd"], r["distance_sd"]) for r in runs)

@@ -155,8 +155,12 @@ def l1_test(a: np.ndarray, edges: np.ndarray, b: np.ndarray | None = None, *,
         deviation of Σ |ε_a − ε_b| w over :data:`RESAMPLES` bootstrap resamples of the
         realizations, ε = resampled minus observed pooled density: the distance two
         ensembles of these sizes drawn from one distribution have), ``excess`` =
-        distance − noise (the part of the distance not explained by noise; compare it
-        with 2 and 4 × noise_sd).
+        distance − noise (the part of the distance not explained by noise),
+        ``distance_sd`` (the standard deviation of the distance itself over the same
+        resamples, Σ |P_a − P_b + ε_a − ε_b| w: the sampling error of the observed
+        distance, which exceeds noise_sd when the two differ, since then every bin's
+        noise enters with its sign instead of folded by |·|). Compare the excess with 2
+        and 4 × the larger of noise_sd and distance_sd (:func:`gnet.claims.core.l1_verdict`).
     """
     w = np.diff(edges)
     keep = np.ones(w.size, bool) if keep is None else np.asarray(keep, bool)
@@ -172,8 +176,9 @@ def l1_test(a: np.ndarray, edges: np.ndarray, b: np.ndarray | None = None, *,
         eps = eps - (_pooled(_resample(b, rng), w) - Pb)
     dist = float(np.sum(np.abs(Pa - Pb)[keep] * w[keep]))
     null = np.sum(np.abs(eps)[:, keep] * w[keep], axis=1)
+    boot = np.sum(np.abs(Pa - Pb + eps)[:, keep] * w[keep], axis=1)
     return {"distance": dist, "noise": float(null.mean()), "noise_sd": float(null.std(ddof=1)),
-            "excess": dist - float(null.mean())}
+            "excess": dist - float(null.mean()), "distance_sd": float(boot.std(ddof=1))}
 
 
 def bootstrap_value(c: np.ndarray, edges: np.ndarray, fn, *, group: str,

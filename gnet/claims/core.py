@@ -63,7 +63,9 @@ RULE = ("Verdict rule (results and checks): with d = |gnet - paper|, sigma the s
         "and disagrees within 2 sigma of its absence. A statement about m values without "
         "errors is a sign test: its one-sided binomial p-value as a normal deviate z, read as "
         "a resolved effect. Distributions are compared by an L1 distance whose noise level is "
-        "the distance that bootstrap resamples of the realizations give. A standard error of "
+        "the distance that bootstrap resamples of the realizations give; its sigma is the "
+        "larger of that null distance's sd and the observed distance's own bootstrap sd. A "
+        "standard error of "
         "fewer than 4 samples is 'not enough' (not comparable). 'not comparable': not "
         "computed in this preset, or a statement about experiments. The headline counts the "
         "results only; the checks (identities and theorems gnet's models must satisfy) and the "
@@ -395,16 +397,27 @@ def fmt(v, e=math.nan) -> str:
 
 def l1_shown(r: dict) -> str:
     """The text of an :func:`gnet.analysis.statistics.l1_test` result."""
-    return (f"L1 = {r['distance']:.3f}; noise {r['noise']:.3f} ± {r['noise_sd']:.3f} "
-            f"(bootstrap over realizations)")
+    return (f"L1 = {r['distance']:.3f} ± {l1_sigma(r):.3f}; noise {r['noise']:.3f} ± "
+            f"{r['noise_sd']:.3f} (bootstrap over realizations)")
+
+
+def l1_sigma(r: dict) -> float:
+    """The sigma of an L1 distance's excess over noise: the larger of the null distance's
+    sd (``noise_sd``) and the observed distance's own bootstrap sd (``distance_sd``). Two
+    ensembles that differ have a distance whose sampling error is every bin's noise with
+    its sign, not folded by |.|: on the quick preset's q-model P(F) against 4F e^{-2F}
+    (IV.1inf) noise_sd is 0.004, distance_sd 0.005-0.009 and the sd of the distance over
+    8 independent seed sets 0.008."""
+    return float(max(r["noise_sd"], r.get("distance_sd", 0.0)))
 
 
 def l1_verdict(r: dict, *, differ: bool = False) -> str:
-    """"Same distribution": the excess over noise against the noise's sd (:func:`state`);
-    ``differ=True``: a claimed difference (:func:`effect` of the excess)."""
+    """"Same distribution": the excess over noise against :func:`l1_sigma`
+    (:func:`state`); ``differ=True``: a claimed difference (:func:`effect` of the
+    excess)."""
     if differ:
-        return effect(r["excess"], r["noise_sd"], sign=1)
-    return state(r["excess"], r["noise_sd"])
+        return effect(r["excess"], l1_sigma(r), sign=1)
+    return state(r["excess"], l1_sigma(r))
 
 
 # ---------------------------------------------------------------------- evaluation

@@ -706,7 +706,7 @@ def _first_within_noise(d, quantity, reference, keep=None):
         c, edges = d.counts("crossover", quantity, "bottom", n=n, lx=d.lx_cx)
         k = None if keep is None else keep(edges)
         r = statistics.l1_test(c, edges, reference=reference, keep=k)
-        if state(r["excess"], r["noise_sd"]) == "agrees":
+        if l1_verdict(r) == "agrees":
             return n, r
     return math.nan, None
 

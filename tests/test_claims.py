@@ -3,6 +3,7 @@ registry, the peak test that a flat P~(q) fails, and the q-model solved as an el
 network (II.2)."""
 
 import dataclasses
+import functools
 
 import numpy as np
 import pandas as pd
@@ -357,3 +358,40 @@ def test_the_bound_check_can_fail(var, expected):
     s = pd.DataFrame({"lx": 8, "dist": np.repeat(claims.lattice.DISTS, 5),
                       "var_F": np.r_[np.full(15, 0.1), np.full(5, var)] + 0.001 * np.arange(20)})
     assert _verdict("IV.4", {"elastic_summary": s}) == expected
+
+
+def _runs(c, measures, pv):
+    return [(m, pv, core.verdict(c, m, pv)[0], "") for m in measures]
+
+
+def test_one_outlier_set_does_not_set_the_sigma_of_every_set():
+    """IV.13gaussian-k of the lead's quick run with seed 4: set 0 held one realization with
+    sd(q) = 0.53, so its se was 0.0072 against 0.0003 in the others; judged at set 0's
+    sigma every set 'agreed' with 0.16 while the 8 sets of seeds 0 and 3 disagreed. The
+    within-run sigma over the sets is their median, so the row is not 'agrees'."""
+    c = claims.Claim("X", "w", "s", "0.16", "value", "h", lambda d: None, value=0.16, tol=0.005)
+    ms = [claims.Measure(v, e) for v, e in ((0.1785, 0.0072), (0.1717, 0.0003),
+                                            (0.1713, 0.0003), (0.1719, 0.0004))]
+    v, sigma, spread, per = core._over_sets(c, _runs(c, ms, 0.16))
+    assert sigma == pytest.approx(spread) and spread == pytest.approx(0.00344, abs=1e-5)
+    assert per == ["inconclusive", "agrees", "agrees", "inconclusive"] and v == "inconclusive"
+
+
+def test_a_check_with_a_judge_is_rejudged_at_the_spread_over_sets():
+    """IV.29's first n of the lead's seed-0 run: 92, 22, 45 and 'not reached' on the grid
+    sigma 0.29 were all 'disagrees'; at the spread of the first n over the sets (35.5) 22
+    and 45 agree (|n - 10| <= 2 sigma + 5), 92 is inconclusive and the set that never
+    reached keeps its verdict: the row is inconclusive. V.5 and the L1 rows carry a judge too."""
+    c = next(c for c in claims.CLAIMS if c.id == "IV.29")
+    judge = functools.partial(lattice._first_n_at, paper=10.0, one_sided=False)
+    ms = [claims.Measure(n, 0.29, verdict=judge(n, 0.29), judge=judge) for n in (92, 22, 45)]
+    ms.append(claims.Measure(verdict="disagrees", shown="not reached by the last n"))
+    v, sigma, spread, per = core._over_sets(c, _runs(c, ms, None))
+    assert [m.verdict for m in ms] == ["disagrees"] * 4
+    assert sigma == pytest.approx(np.std([92, 22, 45], ddof=1))
+    assert per == ["inconclusive", "agrees", "agrees", "disagrees"] and v == "inconclusive"
+    r = {"distance": 0.054, "noise": 0.024, "noise_sd": 0.004, "distance_sd": 0.009,
+         "excess": 0.030}
+    m = core.l1_measure(r)
+    assert (m.value, m.err, m.verdict) == (0.054, 0.009, "inconclusive")
+    assert m.judge(0.054, 0.004) == "disagrees" and m.judge(0.054, 0.02) == "agrees"

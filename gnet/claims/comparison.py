@@ -134,13 +134,20 @@ def _cc(d, system, quantity, k, j):
 def v_5_in_plane_correlations(d):
     m, n = _cc(d, "MD", "F", 0, 1), _cc(d, "network", "F", 0, 1)
     lo = m.iloc[0]  # sorted by Pi: the lowest pressure; networks: first = last n
-    vd = worst(effect(lo["C"], lo["C_err"], -1),
-               greater(abs(n["C"].iloc[-1]), n["C_err"].iloc[-1], abs(n["C"].iloc[0]),
-                       n["C_err"].iloc[0]))
-    return Measure(verdict=vd,
+    networks = greater(abs(n["C"].iloc[-1]), n["C_err"].iloc[-1], abs(n["C"].iloc[0]),
+                       n["C_err"].iloc[0])
+    judge = functools.partial(_v5_at, networks=networks)
+    return Measure(float(lo["C"]), float(lo["C_err"]), judge=judge,
+                   verdict=judge(float(lo["C"]), float(lo["C_err"])),
                    shown=f"MD {m['C'].iloc[-1]:.3f} -> {lo['C']:.3f} ± {lo['C_err']:.2g}; "
                          f"networks {n['C'].iloc[-1]:.3f} -> {n['C'].iloc[0]:.3f} (high -> "
                          "low Pi)")
+
+
+def _v5_at(c: float, sigma: float, *, networks: str) -> str:
+    """V.5 with the MD C_0(1) at the lowest Pi ``c`` at ``sigma`` (its se, or the spread
+    over the seed sets when larger) and the networks' verdict ``networks``."""
+    return worst(effect(c, sigma, -1), networks)
 
 
 @claim("V.6", "Sec. V, Fig. correlation_comp(a)", "no strong vertical correlations in MD, strong "

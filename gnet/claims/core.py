@@ -98,7 +98,11 @@ class NotComparable(Exception):
 class Measure:
     """gnet's side of a claim: ``value`` ± ``err``; ``holds`` (True/False/None) or
     ``verdict`` (one of :data:`VERDICTS`, from :func:`state`) for checks and inputs;
-    ``shown`` overrides the text of the value; ``note`` says what was measured."""
+    ``shown`` overrides the text of the value; ``note`` says what was measured.
+    ``judge``, for a check whose verdict is a rule on ``value`` at the sigma ``err``:
+    ``judge(value, sigma)`` gives the verdict at another sigma, so that the seed sets
+    re-judge it at the larger of ``err`` and the spread of ``value`` over the sets, as
+    a value row (:func:`evaluate`)."""
 
     value: float = math.nan
     err: float = math.nan
@@ -106,6 +110,7 @@ class Measure:
     shown: str | None = None
     note: str = ""
     verdict: str | None = None
+    judge: Callable | None = None
 
 
 #: Every kind of row: :data:`RESULT_KINDS`, :data:`CHECK_KINDS`, :data:`INPUT_KINDS`.
@@ -415,9 +420,25 @@ def l1_verdict(r: dict, *, differ: bool = False) -> str:
     """"Same distribution": the excess over noise against :func:`l1_sigma`
     (:func:`state`); ``differ=True``: a claimed difference (:func:`effect` of the
     excess)."""
+    return l1_judge(r["distance"], l1_sigma(r), noise=r["noise"], differ=differ)
+
+
+def l1_judge(distance: float, sigma: float, *, noise: float, differ: bool = False) -> str:
+    """The verdict of an L1 ``distance`` whose null level is ``noise``, at ``sigma``."""
     if differ:
-        return effect(r["excess"], l1_sigma(r), sign=1)
-    return state(r["excess"], l1_sigma(r))
+        return effect(distance - noise, sigma, sign=1)
+    return state(distance - noise, sigma)
+
+
+def l1_measure(r: dict, *, differ: bool = False, **kw) -> Measure:
+    """The :class:`Measure` of an L1 row: the distance, its sigma (:func:`l1_sigma`), the
+    verdict and its ``judge`` (re-judged over the seed sets); ``kw`` (``shown``,
+    ``note``) as :class:`Measure`'s."""
+    import functools
+
+    return Measure(r["distance"], l1_sigma(r), verdict=l1_verdict(r, differ=differ),
+                   judge=functools.partial(l1_judge, noise=r["noise"], differ=differ),
+                   **{"shown": l1_shown(r), **kw})
 
 
 # ---------------------------------------------------------------------- evaluation
@@ -447,22 +468,51 @@ def _numeric(c: Claim, m: Measure, pv) -> bool:
         and m.verdict is None and pv is not None and np.isfinite(m.value)
 
 
+def _rejudged(c: Claim, runs: list):
+    """The common sigma, the spread and the per-set verdicts of a row that can be
+    re-judged over the seed sets (a value row, or a check with a ``judge``), else None.
+
+    sigma is the larger of the within-run sigma and the spread (sd) of the values over
+    the sets that have one (at least 2; a set without a value keeps its verdict). The
+    within-run sigma is the median of the sets' own: a set whose sigma one outlier
+    realization inflated (IV.13gaussian-k of the quick preset, seed 4: one realization
+    with sd(q) = 0.53 made its se 0.0072 against 0.0002-0.0009 in the 11 other sets)
+    must not set the sigma of every set."""
+    vals = np.array([r[0].value for r in runs], float)
+    ok = np.isfinite(vals)
+    if ok.sum() < 2:
+        return None
+    spread = float(np.std(vals[ok], ddof=1))
+    errs = np.array([r[0].err for r in runs], float)
+    within = float(np.median(errs[ok & np.isfinite(errs)])) if (ok & np.isfinite(errs)).any() \
+        else 0.0
+    sigma = max(within, spread)
+    if all(_numeric(c, r[0], r[1]) for r, f in zip(runs, ok) if f):
+        def again(r):
+            return state(abs(r[0].value - r[1]), sigma, c.tol)
+    elif all(r[0].judge is not None for r, f in zip(runs, ok) if f):
+        def again(r):
+            return r[0].judge(r[0].value, sigma)
+    else:
+        return None
+    return sigma, spread, [again(r) if f else r[2] for r, f in zip(runs, ok)]
+
+
 def _over_sets(c: Claim, runs: list) -> tuple[str, float, float, list]:
     """The verdict of ``c`` over the seed sets' ``runs`` [(m, pv, v, why)]: a value row
-    takes sigma = max(its within-run sigma, the sd of its values over the sets) and is
-    re-judged on every set with it; the row's verdict is the sets' common verdict, or
-    inconclusive when they differ. Returns (verdict, sigma, seed spread, per-set verdicts)."""
+    (or a check with a ``judge``) takes sigma = max(its within-run sigma, the sd of its
+    values over the sets) and is re-judged on every set with it (:func:`_rejudged`); the
+    row's verdict is the sets' common verdict, or inconclusive when they differ. Returns
+    (verdict, sigma, seed spread, per-set verdicts)."""
     m0 = runs[0][0]
     vals = np.array([r[0].value for r in runs], float)
-    spread = float(np.std(vals, ddof=1)) if np.isfinite(vals).sum() == len(runs) > 1 \
-        else math.nan
-    sigma = m0.err
-    per = [r[2] for r in runs]
-    if all(_numeric(c, r[0], r[1]) for r in runs) and np.isfinite(spread):
-        sigma = max(np.nan_to_num(m0.err), spread)
-        per = [state(abs(r[0].value - r[1]), sigma, c.tol) for r in runs]
+    vals = vals[np.isfinite(vals)]
+    spread = float(np.std(vals, ddof=1)) if vals.size > 1 else math.nan
     if c.kind in INPUT_KINDS or len(runs) == 1:
-        return runs[0][2], m0.err, spread, per
+        return runs[0][2], m0.err, spread, [r[2] for r in runs]
+    again = _rejudged(c, runs)
+    sigma, spread, per = again if again is not None else (m0.err, spread,
+                                                         [r[2] for r in runs])
     return (per[0] if len(set(per)) == 1 else "inconclusive"), sigma, spread, per
 
 

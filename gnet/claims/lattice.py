@@ -18,6 +18,7 @@ from gnet.claims.core import (
     claim,
     effect,
     greater,
+    l1_measure,
     l1_shown,
     l1_verdict,
     same,
@@ -196,8 +197,7 @@ def iii_7_bulk_layers(d):
 def iv_1_qmodel_force_histogram(d):
     c, edges = d.counts("qmodel", "F", "bottom", q_dist="uniform", lx=d.lx_qm)
     r = statistics.l1_test(c, edges, reference=_finite_cdf(d.lx_qm))
-    return Measure(r["distance"], verdict=l1_verdict(r),
-                   shown=f"Lx = {d.lx_qm}: " + l1_shown(r))
+    return l1_measure(r, shown=f"Lx = {d.lx_qm}: " + l1_shown(r))
 
 
 @claim("IV.1inf", "Sec. IV.A.1", "q-model force histogram against the Lx -> inf law",
@@ -210,7 +210,7 @@ def iv_1_qmodel_force_histogram(d):
 def iv_1inf_qmodel_force_histogram_limit(d):
     c, edges = d.counts("qmodel", "F", "bottom", q_dist="uniform", lx=d.lx_qm)
     r = statistics.l1_test(c, edges, reference=qmodel.cdf)
-    return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r))
+    return l1_measure(r)
 
 
 def _finite_variance(d) -> float:
@@ -551,18 +551,17 @@ def iv_16_same_q_distribution(d):
     r = statistics.l1_test(a, edges, b)
     sa, _ = _summary_stat(d, "uniform-k", "sigma_q_iqr", d.lx_qm)
     sb, _ = mean_se(d.qm("summary", "gaussian")["sigma_q_iqr"])
-    return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r),
-                   note=f"IQR-based widths {sa:.3f} (elastic) vs {sb:.3f} (q-model)")
+    return l1_measure(r, note=f"IQR-based widths {sa:.3f} (elastic) vs {sb:.3f} (q-model)")
 
 
 @claim("IV.17", "Fig. qm_no_correlation", "but their P(F) differ markedly", "different P(F)",
        "check", "L1 distance of the bulk P(F) of the same two ensembles: its excess over the "
-       "bootstrap noise resolved (> 4 noise sd: agrees, within 2: disagrees)")
+       "bootstrap noise resolved (> 4 sigma: agrees, within 2: disagrees)")
 def iv_17_different_force_distribution(d):
     a, edges = d.counts("elastic", "F", "bulk", dist="uniform-k", lx=d.lx_qm)
     b, _ = d.counts("qmodel", "F", "bulk", q_dist="gaussian", lx=d.lx_qm)
     r = statistics.l1_test(a, edges, b)
-    return Measure(r["distance"], verdict=l1_verdict(r, differ=True), shown=l1_shown(r))
+    return l1_measure(r, differ=True)
 
 
 @claim("IV.18", "Sec. IV.A.2, Fig. scalar_pF_128c", "no differences between edge and bulk "
@@ -688,7 +687,7 @@ def iv_25_first_network_force_histogram(d):
     a, edges = d.counts("crossover", "F", "bottom", n=0, lx=d.lx_cx)
     b, _ = d.counts("elastic", "F", "bottom", dist="uniform-k", lx=d.lx_cx)
     r = statistics.l1_test(a, edges, b)
-    return Measure(r["distance"], verdict=l1_verdict(r), shown=l1_shown(r))
+    return l1_measure(r)
 
 
 @claim("IV.26", "Sec. IV.A.4", "n = 0: realized q slightly correlated in plane, anti-correlated "
@@ -726,9 +725,15 @@ def _first_n(d, n: float, paper: float, one_sided: bool, r=None, grid=None) -> M
     if not np.isfinite(n):
         return Measure(verdict="disagrees", shown="not reached by the last n")
     e = _grid_sigma(d, n, grid)
-    vd = state(n - paper if one_sided else abs(n - paper), e, 5.0)
-    return Measure(n, e, verdict=vd, shown=f"n = {n:g} ± {e:.2g} (grid)"
-                   + (": " + l1_shown(r) if r else ""))
+    judge = functools.partial(_first_n_at, paper=paper, one_sided=one_sided)
+    return Measure(n, e, verdict=judge(n, e), judge=judge,
+                   shown=f"n = {n:g} ± {e:.2g} (grid)" + (": " + l1_shown(r) if r else ""))
+
+
+def _first_n_at(n: float, sigma: float, *, paper: float, one_sided: bool) -> str:
+    """The 'first-n' verdict of ``n`` at ``sigma`` (the grid's, or the spread of the first
+    n over the seed sets when larger): tol 5, half a unit of the paper's printed n."""
+    return state(n - paper if one_sided else abs(n - paper), sigma, 5.0)
 
 
 @claim("IV.27", "Fig. iter_pFq_16c", "small-F agreement of P(F) with the q-model",

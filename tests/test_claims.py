@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from gnet import claims, paper, qmodel
-from gnet.claims import comparison, core, lattice, md
+from gnet.claims import comparison, core, iteration, lattice, md
 from gnet.claims.core import effect, state
 
 TINY = paper.PRESETS["tiny"]
@@ -69,7 +69,7 @@ def test_registry_is_explicit_and_complete():
     unique."""
     import re
 
-    for mod in (lattice, md, comparison):
+    for mod in (lattice, iteration, md, comparison):
         defined = {k: v for k, v in vars(mod).items() if isinstance(v, claims.Claim)}
         assert sorted(map(id, defined.values())) == sorted(map(id, mod.CLAIMS)), mod.__name__
         assert len(set(map(id, mod.CLAIMS))) == len(mod.CLAIMS)
@@ -77,6 +77,8 @@ def test_registry_is_explicit_and_complete():
             sec, num = re.match(r"([IV]+)\.(\d+)", c.id).groups()
             assert re.match(rf"{sec.lower()}_{num}(?!\d)", name), (name, c.id)
     assert claims.CLAIMS == lattice.CLAIMS + md.CLAIMS + comparison.CLAIMS
+    assert lattice.CLAIMS[-len(iteration.CLAIMS):] == iteration.CLAIMS  # moved, still listed
+    assert lattice.iv_32_delta_s_n_exponent is iteration.iv_32_delta_s_n_exponent
     ids = [c.id for c in claims.CLAIMS]
     assert len(ids) == len(set(ids)) == 84
 
@@ -383,7 +385,7 @@ def test_a_check_with_a_judge_is_rejudged_at_the_spread_over_sets():
     and 45 agree (|n - 10| <= 2 sigma + 5), 92 is inconclusive and the set that never
     reached keeps its verdict: the row is inconclusive. V.5 and the L1 rows carry a judge too."""
     c = next(c for c in claims.CLAIMS if c.id == "IV.29")
-    judge = functools.partial(lattice._first_n_at, paper=10.0, one_sided=False)
+    judge = functools.partial(iteration._first_n_at, paper=10.0, one_sided=False)
     ms = [claims.Measure(n, 0.29, verdict=judge(n, 0.29), judge=judge) for n in (92, 22, 45)]
     ms.append(claims.Measure(verdict="disagrees", shown="not reached by the last n"))
     v, sigma, spread, per = core._over_sets(c, _runs(c, ms, None))

@@ -13,9 +13,10 @@ lists its rows in a tuple ``CLAIMS``, and :data:`CLAIMS` here joins those tuples
 Importing a module registers nothing.
 
 Modules: :mod:`~gnet.claims.core` (the claim type, the rule, the views of the tables),
-:mod:`~gnet.claims.lattice` (Secs. II, III.A, IV.A), :mod:`~gnet.claims.md` (Secs. III.B,
-IV.B), :mod:`~gnet.claims.comparison` (Sec. V). Their noise levels and fit errors come
-from :mod:`gnet.analysis.statistics`.
+:mod:`~gnet.claims.lattice` (Secs. II, III.A, IV.A; the rows of IV.A.3-4 live in
+:mod:`~gnet.claims.iteration` and are listed and importable through it),
+:mod:`~gnet.claims.md` (Secs. III.B, IV.B), :mod:`~gnet.claims.comparison` (Sec. V).
+Their noise levels and fit errors come from :mod:`gnet.analysis.statistics`.
 """
 
 from gnet.claims import comparison, core, lattice, md

@@ -6,18 +6,8 @@ import functools
 
 import numpy as np
 
-from gnet.claims.core import (
-    Claim,
-    Measure,
-    NotComparable,
-    claim,
-    effect,
-    greater,
-    sign_p,
-    sign_test,
-    state,
-    worst,
-)
+from gnet.claims import core
+from gnet.claims.core import Claim, Measure, NotComparable, claim
 
 
 # ---------------------------------------------------------------------- Sec. V
@@ -38,7 +28,7 @@ def _match(d, pi: float, n: int) -> Measure:
     at = at.iloc[0]
     gap = float(at["distance"] - r["distance"])
     sigma = float(np.hypot(at["error"], r["error"])) if int(r["n"]) != n else 0.0
-    return Measure(gap, sigma, verdict=state(gap, sigma),
+    return Measure(gap, sigma, verdict=core.state(gap, sigma),
                    shown=f"best n = {int(r['n'])} (1 sigma range {int(r['n_low'])}.."
                          f"{int(r['n_high'])}); L1(n = {n}) - L1(best) = {gap:.3f} ± "
                          f"{sigma:.2g}")
@@ -71,7 +61,7 @@ def v_2_pressure_mapping(d):
     note = f"{int(r['pairs'])} pairs; sigma of ln c = {s_ln:.3f}"
     if not free.empty:
         note += f"; free power law b = {free['value'].iloc[0]:.2f} ± {free['error'].iloc[0]:.2f}"
-    return Measure(c, float(r["error"]), verdict=state(abs(np.log(c / 100.0)), s_ln),
+    return Measure(c, float(r["error"]), verdict=core.state(abs(np.log(c / 100.0)), s_ln),
                    shown=f"{c:.3g} (interval {lo:.3g}..{hi:.3g})", note=note)
 
 
@@ -112,9 +102,9 @@ def v_4_scaled_deviation(d):
     xi = np.log(inside["Pi"].to_numpy())
     ln_ratio = np.interp(xi, x, y) - np.log(inside["dS"].to_numpy())
     sigma = np.hypot(np.interp(xi, x, ey), (inside["dS_err"] / inside["dS"]).to_numpy())
-    vd = [state(abs(a), e) for a, e in zip(ln_ratio, sigma)]
+    vd = [core.state(abs(a), e) for a, e in zip(ln_ratio, sigma)]
     i = int(np.argmax(np.abs(ln_ratio) / np.where(sigma > 0, sigma, np.inf)))
-    return Measure(float(ln_ratio[i]), float(sigma[i]), verdict=worst(*vd),
+    return Measure(float(ln_ratio[i]), float(sigma[i]), verdict=core.worst(*vd),
                    shown=f"largest |ln(s dS_N / dS_MD)| in sigma: {ln_ratio[i]:.2f} ± "
                          f"{sigma[i]:.2g} at {inside['Pi'].iloc[i]:g} Pi0, over "
                          f"{len(inside)} pressures")
@@ -134,7 +124,7 @@ def _cc(d, system, quantity, k, j):
 def v_5_in_plane_correlations(d):
     m, n = _cc(d, "MD", "F", 0, 1), _cc(d, "network", "F", 0, 1)
     lo = m.iloc[0]  # sorted by Pi: the lowest pressure; networks: first = last n
-    networks = greater(abs(n["C"].iloc[-1]), n["C_err"].iloc[-1], abs(n["C"].iloc[0]),
+    networks = core.greater(abs(n["C"].iloc[-1]), n["C_err"].iloc[-1], abs(n["C"].iloc[0]),
                        n["C_err"].iloc[0])
     judge = functools.partial(_v5_at, networks=networks)
     return Measure(float(lo["C"]), float(lo["C_err"]), judge=judge,
@@ -147,7 +137,7 @@ def v_5_in_plane_correlations(d):
 def _v5_at(c: float, sigma: float, *, networks: str) -> str:
     """V.5 with the MD C_0(1) at the lowest Pi ``c`` at ``sigma`` (its se, or the spread
     over the seed sets when larger) and the networks' verdict ``networks``."""
-    return worst(effect(c, sigma, -1), networks)
+    return core.worst(core.effect(c, sigma, -1), networks)
 
 
 @claim("V.6", "Sec. V, Fig. correlation_comp(a)", "no strong vertical correlations in MD, strong "
@@ -157,7 +147,7 @@ def _v5_at(c: float, sigma: float, *, networks: str) -> str:
 def v_6_vertical_correlations(d):
     m, n = _cc(d, "MD", "F", 2, 0), _cc(d, "network", "F", 2, 0)
     i = int(m["C"].abs().to_numpy().argmax())
-    vd = greater(n["C"].iloc[0], n["C_err"].iloc[0], abs(m["C"].iloc[i]), m["C_err"].iloc[i])
+    vd = core.greater(n["C"].iloc[0], n["C_err"].iloc[0], abs(m["C"].iloc[i]), m["C_err"].iloc[i])
     return Measure(verdict=vd, shown=f"MD max |C_2(0)| {abs(m['C'].iloc[i]):.3f} ± "
                                      f"{m['C_err'].iloc[i]:.2g}; networks "
                                      f"{n['C'].iloc[0]:.3f} ± {n['C_err'].iloc[0]:.2g}")
@@ -173,8 +163,8 @@ def v_7_md_q_vertical(d):
     c = m["C"].to_numpy()
     c = c[np.isfinite(c)]
     k = int((c < 0).sum())
-    return Measure(float(k), verdict=sign_test(k, c.size),
-                   shown=f"{k} of {c.size} negative (p = {sign_p(k, c.size):.1e}): "
+    return Measure(float(k), verdict=core.sign_test(k, c.size),
+                   shown=f"{k} of {c.size} negative (p = {core.sign_p(k, c.size):.1e}): "
                    + ", ".join(f"{p:g}: {v:.3f}" for p, v in zip(m["Pi"], m["C"])))
 
 
@@ -184,7 +174,7 @@ def v_7_md_q_vertical(d):
        "disagrees)")
 def v_8_network_q_vertical(d):
     a, b = d.cx_corr_at("q", 2, 0, 0), d.cx_corr_at("q", 2, 0)
-    vd = worst(effect(a["C"], a["C_err"], -1), state(abs(b["C"]), b["C_err"]))
+    vd = core.worst(core.effect(a["C"], a["C_err"], -1), core.state(abs(b["C"]), b["C_err"]))
     return Measure(verdict=vd, shown=f"{a['C']:.3f} -> {b['C']:.4f} ± {b['C_err']:.1g}")
 
 

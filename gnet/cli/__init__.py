@@ -110,7 +110,7 @@ EXAMPLES = {
            "gnet md --n 1024 --law hertz --out results/md_hertz",
            "gnet md --n 256 --ensemble 4 --workers 2 --out results/md_ens"),
     "analyze": (),  # gnet analyze has its own recipes and examples
-    "paper": ("gnet paper --out results/paper                     # --quick, 38 s on 2 quiet cores",
+    "paper": ("gnet paper --out results/paper                     # --quick, ~6 min on 2 cores",
               "gnet paper --full --workers 2 --out results/paper_full"),
     "study": ("gnet study npi --out results/npi                   # --quick, 44 s on 2 quiet cores",
               "gnet study npi --full --out results/npi_full       # 20 min to hours; resumes"),

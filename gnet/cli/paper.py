@@ -6,10 +6,10 @@ Runs every computation of Nguyen & Coppersmith (2000) through :func:`gnet.paper.
 comparison), draws every figure that has data (PNG and PDF) and writes ``report.md``:
 one row per quantitative statement of the paper with gnet's value and a verdict (results:
 agrees / inconclusive / disagrees / not comparable; inputs and set-up in their own table).
-``--seed S`` (default 0) is the root of every part's seeds. ``--quick`` (default) took 38 s
-on a quiet 2-core machine with numba's kernels compiled (README: a first run compiles them,
-and a loaded machine takes longer); ``--full`` uses the paper's sizes (200 s on the same
-machine). Rerunning resumes: finished parts are loaded, not recomputed.
+``--seed S`` (default 0) is the root of every part's seeds. ``--quick`` (default, four seed
+sets) took 275–423 s on a 2-core AMD EPYC at load 3–4 with numba's kernels compiled
+(README: a first run compiles them); ``--full`` uses the paper's sizes for two seed sets
+(370 s on the same machine). Rerunning resumes: finished parts are loaded, not recomputed.
 """
 
 from __future__ import annotations
@@ -27,10 +27,11 @@ DESCRIPTION = (
     "figure that has data (PNG and PDF) and write report.md: one row per quantitative "
     "statement of the paper with gnet's value and a verdict (agrees, inconclusive, "
     "disagrees, not comparable; inputs and set-up in their own table). --seed S (default "
-    "0) is the root of every part's seeds; a folder holds one seed. --quick (default) took "
-    "38 s on a quiet 2-core machine with numba's kernels compiled (the README gives the "
-    "first run's compile time and times under load); --full uses the paper's sizes (200 s "
-    "on the same machine). Rerunning resumes: finished parts are loaded, not recomputed.")
+    "0) is the root of every part's seeds; a folder holds one seed. --quick (default, four "
+    "seed sets) took 275-423 s on a 2-core machine at load 3-4 with numba's kernels "
+    "compiled (the README gives the first run's compile time); --full uses the paper's "
+    "sizes for two seed sets (370 s on the same machine). Rerunning resumes: finished "
+    "parts are loaded, not recomputed.")
 
 
 def register(subparsers) -> None:
@@ -39,10 +40,11 @@ def register(subparsers) -> None:
         description=DESCRIPTION)
     size = p.add_mutually_exclusive_group()
     size.add_argument("--quick", dest="preset", action="store_const", const="quick",
-                      help="reduced sizes (default; 38 s on a quiet 2-core machine, numba's "
-                           "kernels compiled)")
+                      help="reduced sizes, four seed sets (default; 275-423 s on 2 cores "
+                           "at load 3-4, numba's kernels compiled)")
     size.add_argument("--full", dest="preset", action="store_const", const="full",
-                      help="the paper's sizes and counts (200 s on a quiet 2-core machine)")
+                      help="the paper's sizes and counts, two seed sets (370 s on the "
+                           "same machine)")
     size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # tiny: tests
     add_run_options(p, workers_help="ensembles and MD runs",
                     seed_help="root seed of every part (default 0); two seeds need two folders")

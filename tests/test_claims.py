@@ -397,3 +397,12 @@ def test_a_check_with_a_judge_is_rejudged_at_the_spread_over_sets():
     m = core.l1_measure(r)
     assert (m.value, m.err, m.verdict) == (0.054, 0.009, "inconclusive")
     assert m.judge(0.054, 0.004) == "disagrees" and m.judge(0.054, 0.02) == "agrees"
+
+
+@pytest.mark.parametrize(("last", "expected"), [(10, "inconclusive"), (14, "inconclusive"),
+                                                (100, "disagrees")])
+def test_first_n_never_reached_disagrees_only_beyond_the_papers_n(last, expected):
+    """'after about 10 iterations' never reached by the run's last n: a run that stops at
+    n = 10 or 14 (the tiny preset's 10) cannot tell; one that went to 100 disagrees."""
+    m = iteration._first_n(None, float("nan"), 10.0, False, grid=list(range(last + 1)))
+    assert m.verdict == expected and m.shown == f"not reached by the last n = {last}"

@@ -133,9 +133,16 @@ def _grid_sigma(d, n: float, grid=None) -> float:
 
 def _first_n(d, n: float, paper: float, one_sided: bool, r=None, grid=None) -> Measure:
     """Rule 'first-n': the first n against the paper's ``paper`` with tol half a unit of
-    its printed digit (5) and the grid sigma; never reached: disagrees."""
+    its printed digit (5) and the grid sigma. Never reached by the last n L: the first n
+    lies beyond L, which disagrees only when L itself is beyond ``paper`` by more than
+    4 sigma + tol (the quick preset's L = 100 against 10 or 20); a run that stops short
+    of that (tiny: L = 10 against 10) cannot tell: inconclusive."""
     if not np.isfinite(n):
-        return Measure(verdict="disagrees", shown="not reached by the last n")
+        ns = sorted(set(d.cx("histogram_F")["n"]) if grid is None else grid)
+        last = float(ns[-1])
+        beyond = core.state(last - paper, _grid_sigma(d, last, grid), 5.0) == "disagrees"
+        return Measure(verdict="disagrees" if beyond else "inconclusive",
+                       shown=f"not reached by the last n = {last:g}")
     e = _grid_sigma(d, n, grid)
     judge = functools.partial(_first_n_at, paper=paper, one_sided=one_sided)
     return Measure(n, e, verdict=judge(n, e), judge=judge,

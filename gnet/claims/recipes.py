@@ -32,7 +32,9 @@ RULES = {
     "first-n": "'after about n iterations' is the first iteration on the run's grid where "
                "the stated property holds at 2 sigma, compared with the paper's n with the "
                "tolerance of its last printed digit (half a unit: 20 -> ± 5) and the grid's "
-               "quantization (gap to the previous grid point / sqrt(12)) as sigma",
+               "quantization (gap to the previous grid point / sqrt(12)) as sigma; never "
+               "reached by the last n of the run: disagrees when that n is itself beyond "
+               "the paper's by more than 4 sigma + tol, else inconclusive",
     "distance": "'same distribution' is the L1 distance of two histograms against the "
                 "distance that bootstrap resamples of the realizations give",
     "identity": "an identity or theorem gnet's models must satisfy (checks table), with its "

@@ -22,21 +22,25 @@ KERNEL = textwrap.dedent("""
 
 #: Process A saves the int64 signature, B the float64 one; the events force numba's
 #: unsafe order: both read the empty index, A writes its index, B its index and data,
-#: A its data last. Under gnet's lock B waits for A's whole save (the waits time out).
+#: A its data last. Both first compile and meet before saving (however long compiling
+#: takes under load); under gnet's lock the one that saves second waits for the other's
+#: whole save (the short waits for it time out).
 SCRIPT = textwrap.dedent("""
     import multiprocessing as mp, sys
     import numpy as np
     if sys.argv[1] == "gnet":
         import gnet  # installs the lock
-    WAIT = 3
+    WAIT, LONG = 3, 300
 
     def role(name, ev):
         from numba.core import caching
         cls = caching.IndexDataCacheFile
         load_index, save_index, save_data = cls._load_index, cls._save_index, cls._save_data
         save, saving = cls.save, []
-        def in_save(self, key, data):
+        def in_save(self, key, data):  # before gnet's lock, if any: both have compiled
             saving.append(True)
+            ev[name + "_saving"].set()
+            ev[("B" if name == "A" else "A") + "_saving"].wait(LONG)
             return save(self, key, data)
         def _load_index(self):
             out = load_index(self)
@@ -55,8 +59,6 @@ SCRIPT = textwrap.dedent("""
             ev[name + "_data"].set()
         cls._load_index, cls._save_index, cls._save_data = _load_index, _save_index, _save_data
         cls.save = in_save
-        if name == "B":
-            ev["A_loaded"].wait(WAIT)
         import kernel
         kernel.twice(np.array([3], np.int64) if name == "A" else np.array([3.5]))
 
@@ -66,12 +68,11 @@ SCRIPT = textwrap.dedent("""
 
     if __name__ == "__main__":
         ctx = mp.get_context("fork")
-        ev = {f"{a}_{b}": ctx.Event() for a in "AB" for b in ("loaded", "index", "data")}
+        ev = {f"{a}_{b}": ctx.Event() for a in "AB"
+              for b in ("saving", "loaded", "index", "data")}
         ps = [ctx.Process(target=role, args=(n, ev)) for n in "AB"]
         for p in ps:
             p.start()
-            if p is ps[0]:
-                ev["A_loaded"].wait(30)  # A compiled and is saving: start B
         for p in ps:
             p.join()
         p = ctx.Process(target=fresh)
@@ -88,7 +89,7 @@ def test_concurrent_saves_of_two_signatures(tmp_path, lock):
     env = {**os.environ, "PYTHONPATH": f"{tmp_path}{os.pathsep}{ROOT}",
            "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
     out = subprocess.run([sys.executable, str(tmp_path / "race.py"), lock], env=env,
-                         capture_output=True, text=True, timeout=120, check=True).stdout
+                         capture_output=True, text=True, timeout=600, check=True).stdout
     if lock == "gnet":
         assert out.split() == ["7.0", "6"]
     else:  # numba alone: the float signature runs the int64 code (the test can fail)

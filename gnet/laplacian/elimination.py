@@ -20,7 +20,7 @@ import numba
 import numpy as np
 
 if TYPE_CHECKING:
-    from gnet.laplacian.solver import LaplacianSolver
+    from gnet.laplacian.solver import ReducedSystem
 
 
 @numba.njit(cache=True)
@@ -187,9 +187,11 @@ class StarMesh:
 
     Attributes
     ----------
-    inner : LaplacianSolver
-        The CHOLMOD solver of the reduced network (the kept edges, then the mesh edges;
-        the eliminated nodes left out), free nodes in CHOLMOD's elimination order.
+    inner : ReducedSystem
+        The CHOLMOD system of the reduced network (the kept edges, then the mesh edges;
+        the eliminated nodes left out), made from that network's
+        :class:`~gnet.laplacian.solver.NodeSplit`, free nodes in CHOLMOD's elimination
+        order.
     ptr, inc_edge, inc_code : (C+1,), (P,), (P,) int
         The C stars: their edges and other ends (inner reduced index, or −1 − position
         among the fixed nodes).
@@ -210,7 +212,7 @@ class StarMesh:
         (for :func:`gnet.laplacian.pattern.kcl_norms`).
     """
 
-    inner: LaplacianSolver
+    inner: ReducedSystem
     ptr: np.ndarray
     inc_edge: np.ndarray
     inc_code: np.ndarray

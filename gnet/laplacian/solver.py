@@ -1,9 +1,17 @@
 """The solver object and the one-call solve: :class:`LaplacianSolver` analyses a sparsity
 pattern once and re-solves for new spring constants; :func:`solve` solves a
-:class:`~gnet.network.ForceNetwork`; :func:`edge_forces` gives k·(y_i − y_j)."""
+:class:`~gnet.network.ForceNetwork`; :func:`edge_forces` gives k·(y_i − y_j).
+
+A solver is made in two steps, each an ordinary constructor: :meth:`NodeSplit.checked`
+checks the caller's arrays and splits the nodes into fixed, free and floating ones (a
+frozen dataclass), and :class:`ReducedSystem` builds the reduced matrix's pattern (and
+CHOLMOD's analysis) of a split. :class:`LaplacianSolver` is a :class:`ReducedSystem`
+with the checks, the solves and the star-mesh elimination, whose inner system is the
+:class:`ReducedSystem` of the reduced network's own split."""
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 
 import numba
@@ -38,7 +46,258 @@ ELIMINATIONS = ("none", "independent")
 _FLOATING = ("raise", "exclude")
 
 
-class LaplacianSolver:
+def _check_method(method) -> None:
+    if method not in METHODS:
+        raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
+    if method == "cholmod" and not HAVE_CHOLMOD:
+        raise ValueError("method='cholmod' needs cvxopt (pip install cvxopt); use 'splu'")
+    if method == "amg" and not have_pyamg():
+        raise ValueError("method='amg' needs pyamg (pip install pyamg)")
+
+
+def _check_ordering(ordering, pos, eliminate, method) -> None:
+    if ordering not in ORDERINGS:
+        raise ValueError(f"ordering: expected one of {ORDERINGS}, got {ordering!r}")
+    if ordering == "nd" and pos is None:
+        raise ValueError("ordering='nd' needs the node positions: pass pos=")
+    if eliminate not in ELIMINATIONS:
+        raise ValueError(f"eliminate: expected one of {ELIMINATIONS}, got {eliminate!r}")
+    if eliminate != "none" and method not in ("auto", "cholmod"):
+        raise ValueError(f"eliminate={eliminate!r} needs method='cholmod' (or 'auto'), "
+                         f"got method={method!r}")
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class NodeSplit:
+    """A network's edges and the split of its nodes into fixed, free and excluded
+    (floating) ones: what a :class:`ReducedSystem` is made from.
+
+    :meth:`checked` makes one from a caller's arrays, every check done and the floating
+    nodes found; :class:`LaplacianSolver` is made from that. The star-mesh elimination
+    makes the split of its reduced network directly (the kept edges and the mesh edges,
+    the eliminated nodes left out): the transform keeps every free node's path to a fixed
+    node, so nothing floats, and the outer split has passed the checks.
+
+    Attributes
+    ----------
+    n_nodes : int
+    i, j : (E,) int64
+        Edge end nodes.
+    fixed_nodes : (D,) int64
+        The nodes whose displacement is imposed, in the order of the fixed values.
+    free_nodes : (F,) int64
+        The nodes solved for, increasing.
+    floating : (M,) int64
+        The excluded floating nodes (neither fixed nor free).
+    pos : (N, 2) float or None
+        Node positions, for the nested-dissection ordering only.
+    """
+
+    n_nodes: int
+    i: np.ndarray
+    j: np.ndarray
+    fixed_nodes: np.ndarray
+    free_nodes: np.ndarray
+    floating: np.ndarray
+    pos: np.ndarray | None = None
+
+    @classmethod
+    def checked(cls, n_nodes, i, j, fixed_nodes, *, on_floating="raise",
+                pos=None) -> NodeSplit:
+        """The split of the network ``n_nodes, i, j`` with ``fixed_nodes`` fixed, each
+        argument checked as :class:`LaplacianSolver` documents them; the nodes with no path
+        to a fixed node raise a :class:`FloatingNodesError` (``on_floating="raise"``) or
+        are excluded (``"exclude"``)."""
+        if on_floating not in _FLOATING:
+            raise ValueError(f"on_floating: expected one of {_FLOATING}, got {on_floating!r}")
+        n = as_int("n_nodes", n_nodes, minimum=1)
+        i = as_indices("i", i, n, item="edge")
+        j = as_indices("j", j, n, item="edge")
+        if j.shape != i.shape:
+            raise ValueError(f"i, j: {i.size} edge start(s) but {j.size} end(s); "
+                             "give one i and one j per edge")
+        fixed_nodes = as_indices("fixed_nodes", fixed_nodes, n)
+        if fixed_nodes.size == 0:
+            raise ValueError("fixed_nodes: no node is fixed; at least one displacement must "
+                             "be imposed")
+        if np.unique(fixed_nodes).size != fixed_nodes.size:
+            raise ValueError("fixed_nodes: a node is listed twice")
+        is_fixed = np.zeros(n, bool)
+        is_fixed[fixed_nodes] = True
+        floating = _floating(n, i, j, is_fixed, on_floating)
+        free = ~is_fixed
+        free[floating] = False
+        free_nodes = np.flatnonzero(free)
+        if free_nodes.size + i.size >= MAX_ENTRIES:
+            raise ValueError(f"the network is too large for this solver: {free_nodes.size} "
+                             f"free nodes and {i.size} edges, while their sum must stay below "
+                             f"{MAX_ENTRIES} (int32 entry indices); split the network")
+        return cls(n_nodes=n, i=i, j=j, fixed_nodes=fixed_nodes, free_nodes=free_nodes,
+                   floating=floating, pos=None if pos is None else as_array("pos", pos,
+                                                                             shape=(n, 2)))
+
+
+def _floating(n_nodes, i, j, is_fixed, on_floating) -> np.ndarray:
+    floating, n_clusters = floating_nodes(n_nodes, i, j, is_fixed)
+    if floating.size and on_floating == "raise":
+        raise FloatingNodesError(floating, n_clusters)
+    if floating.size:
+        log.info("excluding %d floating node(s) from the solve", floating.size)
+    return floating
+
+
+def _index_of(nodes: np.ndarray, n_nodes: int) -> np.ndarray:
+    """(N,) int64: the position of every node in ``nodes``, −1 for the others."""
+    index = np.full(n_nodes, -1, np.int64)
+    index[nodes] = np.arange(nodes.size)
+    return index
+
+
+class ReducedSystem:
+    """The reduced matrix L_FF of one :class:`NodeSplit`: its lower-triangle CSC pattern
+    with the scatter map from edges to its entries and the right-hand-side triplets
+    (:func:`~gnet.laplacian.pattern.reduced_pattern`) and, for CHOLMOD, the symbolic
+    factorization and the matrix handed over in its elimination order.
+
+    What :class:`LaplacianSolver` solves with, and the inner system of the star-mesh
+    elimination (:class:`gnet.laplacian.elimination.StarMesh`), which is made from the
+    split of the reduced network alone.
+
+    Parameters
+    ----------
+    split : NodeSplit
+    method : {"cholmod", "splu", "amg"}
+        The backend (resolved: not ``"auto"``).
+    ordering : {"amd", "nd"}
+        CHOLMOD's elimination order (resolved; ``"nd"`` needs ``split.pos``).
+    analyse : bool
+        Do CHOLMOD's symbolic analysis now (``method="cholmod"``); otherwise it is left to
+        the caller (:class:`LaplacianSolver` with the star-mesh elimination does it only
+        on a fallback).
+    keep_edges : bool
+        Keep the edge arrays ``i, j`` (needed to rebuild the pattern and by the solve's
+        validation); False: after CHOLMOD's analysis cvxopt's copy is the pattern, and the
+        system holds no edge list (the star-mesh's inner system: only its loaded values and
+        solves are used).
+
+    Attributes
+    ----------
+    n_nodes, i, j, fixed_nodes, floating
+        As in ``split`` (``i, j`` None without ``keep_edges``).
+    free_nodes : (F,) int
+        The free nodes, in the order of the rows of the matrix: with CHOLMOD, its
+        elimination order (:meth:`_analyse`); otherwise increasing.
+    n_free : int
+    method, ordering : str
+    """
+
+    def __init__(self, split: NodeSplit, *, method: str, ordering: str, analyse: bool = True,
+                 keep_edges: bool = True):
+        if method not in BACKENDS:
+            raise ValueError(f"method: expected a backend of {tuple(BACKENDS)}, got {method!r}")
+        if ordering not in ("amd", "nd") or (ordering == "nd" and split.pos is None):
+            raise ValueError(f"ordering: expected 'amd', or 'nd' with positions, "
+                             f"got {ordering!r}")
+        self.n_nodes, self.i, self.j = split.n_nodes, split.i, split.j
+        self.fixed_nodes, self.floating = split.fixed_nodes, split.floating
+        self.free_nodes, self.n_free = split.free_nodes, split.free_nodes.size
+        self.method, self.ordering, self._pos = method, ordering, split.pos
+        self._symbolic = self._pattern = None
+        self._factored = False
+        self._build_pattern()
+        if not keep_edges:
+            self.i = self.j = None
+        if analyse and method == "cholmod" and self.n_free:
+            self._analyse()
+
+    def _build_pattern(self) -> None:
+        """Build the lower-triangle CSC pattern of L_FF with its scatter map and
+        right-hand-side triplets (:func:`reduced_pattern`, numba, O(E + nnz))."""
+        (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
+         self._rhs_edge, self._rhs_free, self._rhs_fixed) = reduced_pattern(
+            self.i, self.j, _index_of(self.free_nodes, self.n_nodes),
+            _index_of(self.fixed_nodes, self.n_nodes), self.n_free)
+        self._nnz = self._indices.size
+
+    def _drop_pattern(self) -> None:
+        """Free the pattern arrays (~56 bytes per free node and edge); :meth:`_pattern_arrays`
+        rebuilds them when they are needed again."""
+        self._indptr = self._indices = self._slot_a = self._slot_b = self._slot_off = None
+        self._rhs_edge = self._rhs_free = self._rhs_fixed = None
+
+    def _pattern_arrays(self) -> None:
+        if self._indptr is None:
+            self._build_pattern()
+
+    def elimination_order(self) -> np.ndarray:
+        """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
+        if self._pos is None:
+            raise ValueError("elimination_order: the solver was built without pos=")
+        self._pattern_arrays()
+        return nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
+                                 self._indptr, self._indices, ND_LEAF)
+
+    @property
+    def nnz(self) -> int:
+        """Entries of the lower triangle of L_FF (its diagonal included)."""
+        return self._nnz
+
+    def full_matrix(self, low) -> sp.csc_matrix:
+        """The full symmetric L_FF (CSC) from the values ``low`` of its lower triangle in
+        the solver's pattern (what the assembly gives), rows and columns in the order of
+        :attr:`free_nodes`."""
+        ptr, idx, data = symmetric_full(self._indptr, self._indices, low)
+        return sp.csc_matrix((data, idx, ptr), shape=(self.n_free, self.n_free))
+
+    def _lower(self, k) -> np.ndarray:
+        return assemble_lower(k, self._slot_a, self._slot_b, self._slot_off, self._nnz)
+
+    def _analyse(self) -> None:
+        """CHOLMOD's symbolic analysis (ordering: its AMD, or gnet's nested dissection),
+        then the hand-over of its elimination order P (:func:`gnet._cvxopt.natural_order`):
+        the free nodes are renumbered by P, the pattern, scatter map and right-hand side
+        rows with them, and CHOLMOD factors the matrix as it is given, without permuting
+        a copy of it on every factorization (the same factor bit for bit)."""
+        a = spmatrix_from_csc(self._indptr, self._indices, np.ones(self._nnz), self.n_free)
+        symbolic = backends.cholmod_symbolic(a, None if self.ordering == "amd" else
+                                             self.elimination_order())
+        order = natural_order(symbolic, self.n_free)
+        if order is not None:
+            del a
+            self._renumber(order)
+            a = spmatrix_from_csc(self._indptr, self._indices, np.zeros(self._nnz),
+                                  self.n_free)
+        self._pattern, self._symbolic = a, symbolic
+        if self.i is None:  # a star-mesh's reduced network: cvxopt's copy is the pattern
+            self._indices = None
+
+    def _renumber(self, order) -> None:
+        """Renumber the free nodes: reduced index k becomes the node of index ``order[k]``."""
+        pinv = np.empty_like(order)
+        pinv[order] = np.arange(order.size)
+        self._indptr, self._indices, moved = permute_lower(self._indptr, self._indices, pinv)
+        self._slot_a, self._slot_b, self._slot_off = (
+            moved_slots(slot, moved) for slot in (self._slot_a, self._slot_b, self._slot_off))
+        self._rhs_free = pinv[self._rhs_free]
+        self.free_nodes = self.free_nodes[order]
+
+    def cholmod_load(self, low) -> None:
+        """Put the lower values ``low`` of L_FF into CHOLMOD's matrix (the ``"cholmod"``
+        backend's first step; the star-mesh elimination's inner solve)."""
+        backends.cholmod_load(self._pattern, low)
+
+    def cholmod_factor_solve(self, rhs) -> np.ndarray:
+        """CHOLMOD's numeric factorization of the loaded values and the solve for ``rhs``.
+        The first factorization of a system of :data:`ND_MIN_NODES` free nodes or more
+        first gives the C heap's free memory back to the operating system."""
+        release = (self._symbolic is not None and not self._factored
+                   and self.n_free >= ND_MIN_NODES)
+        self._factored = True
+        return backends.cholmod_factor_solve(self._pattern, self._symbolic, rhs,
+                                             release_heap=release)
+
+
+class LaplacianSolver(ReducedSystem):
     """Solve L y = 0 with Dirichlet nodes, for one sparsity pattern and many stiffnesses.
 
     The constructor analyses the pattern once: the free/fixed split, the floating-node
@@ -109,138 +368,51 @@ class LaplacianSolver:
 
     def __init__(self, n_nodes, i, j, fixed_nodes, *, method="auto", on_floating="raise",
                  pos=None, ordering="auto", eliminate="none"):
-        if method not in METHODS:
-            raise ValueError(f"method: unknown solver {method!r}; choose one of {METHODS}")
-        if on_floating not in _FLOATING:
-            raise ValueError(f"on_floating: expected one of {_FLOATING}, got {on_floating!r}")
-        if method == "cholmod" and not HAVE_CHOLMOD:
-            raise ValueError("method='cholmod' needs cvxopt (pip install cvxopt); use 'splu'")
-        if method == "amg" and not have_pyamg():
-            raise ValueError("method='amg' needs pyamg (pip install pyamg)")
-        if ordering not in ORDERINGS:
-            raise ValueError(f"ordering: expected one of {ORDERINGS}, got {ordering!r}")
-        if ordering == "nd" and pos is None:
-            raise ValueError("ordering='nd' needs the node positions: pass pos=")
-        if eliminate not in ELIMINATIONS:
-            raise ValueError(f"eliminate: expected one of {ELIMINATIONS}, got {eliminate!r}")
-        if eliminate != "none" and method not in ("auto", "cholmod"):
-            raise ValueError(f"eliminate={eliminate!r} needs method='cholmod' (or 'auto'), "
-                             f"got method={method!r}")
-        n = as_int("n_nodes", n_nodes, minimum=1)
-        self.n_nodes = n
-        self.i = as_indices("i", i, n, item="edge")
-        self.j = as_indices("j", j, n, item="edge")
-        if self.j.shape != self.i.shape:
-            raise ValueError(f"i, j: {self.i.size} edge start(s) but {self.j.size} end(s); "
-                             "give one i and one j per edge")
-        fixed_nodes = as_indices("fixed_nodes", fixed_nodes, n)
-        if fixed_nodes.size == 0:
-            raise ValueError("fixed_nodes: no node is fixed; at least one displacement must "
-                             "be imposed")
-        if np.unique(fixed_nodes).size != fixed_nodes.size:
-            raise ValueError("fixed_nodes: a node is listed twice")
-        self.fixed_nodes = fixed_nodes
-        is_fixed = np.zeros(n, bool)
-        is_fixed[fixed_nodes] = True
-        self.floating = self._find_floating(is_fixed, on_floating)
-        free = ~is_fixed
-        free[self.floating] = False
-        self.free_nodes = np.flatnonzero(free)
-        nf = self.free_nodes.size
-        self.n_free = nf
-        if nf + self.i.size >= MAX_ENTRIES:
-            raise ValueError(f"the network is too large for this solver: {nf} free nodes and "
-                             f"{self.i.size} edges, while their sum must stay below "
-                             f"{MAX_ENTRIES} (int32 entry indices); split the network")
-        red = self._build_pattern()
+        _check_method(method)
+        _check_ordering(ordering, pos, eliminate, method)
+        split = NodeSplit.checked(n_nodes, i, j, fixed_nodes, on_floating=on_floating, pos=pos)
+        nf = split.free_nodes.size
         if method == "auto":
             method = auto_method(nf)
-        self.method = method
         if ordering == "auto":
             ordering = "nd" if pos is not None and nf >= ND_MIN_NODES else "amd"
-        self.ordering = ordering
-        self._pos = None if pos is None else as_array("pos", pos, shape=(n, 2))
-        self._fresh()
-        if eliminate == "independent" and method == "cholmod" and nf:
-            self.star_mesh = self._setup_star(red, ordering if pos is not None else "amd")
+        star = eliminate == "independent" and method == "cholmod" and nf > 0
+        super().__init__(split, method=method, ordering=ordering, analyse=not star)
+        self.warm_start = None
+        self.residual, self.n_solves = np.nan, 0
+        self.star_mesh = self._setup_star() if star else None
         if self.star_mesh is not None:  # the full pattern is needed again only by a fallback
             self._drop_pattern()
+        elif star:
+            self._analyse()
         self.eliminate = "none" if self.star_mesh is None else eliminate
-        if method == "cholmod" and self.star_mesh is None and nf:
-            self._analyse()
 
-    def _fresh(self) -> None:
-        """The state of a solver that has not solved yet (both constructors)."""
-        self._symbolic = self._pattern = self.warm_start = self.star_mesh = None
-        self._factored = False
-        self.residual, self.n_solves = np.nan, 0
-
-    def _build_pattern(self) -> np.ndarray:
-        """Build the lower-triangle CSC pattern of L_FF with its scatter map and
-        right-hand-side triplets (:func:`reduced_pattern`, numba, O(E + nnz)); returns
-        the reduced index of every node (−1 unless free)."""
-        red = np.full(self.n_nodes, -1, np.int64)
-        red[self.free_nodes] = np.arange(self.n_free)
-        fixed_pos = np.full(self.n_nodes, -1, np.int64)
-        fixed_pos[self.fixed_nodes] = np.arange(self.fixed_nodes.size)
-        (self._indptr, self._indices, self._slot_a, self._slot_b, self._slot_off,
-         self._rhs_edge, self._rhs_free, self._rhs_fixed) = reduced_pattern(
-            self.i, self.j, red, fixed_pos, self.n_free)
-        self._nnz = self._indices.size
-        return red
-
-    def _drop_pattern(self) -> None:
-        """Free the pattern arrays (~56 bytes per free node and edge); :meth:`_pattern_arrays`
-        rebuilds them when they are needed again."""
-        self._indptr = self._indices = self._slot_a = self._slot_b = self._slot_off = None
-        self._rhs_edge = self._rhs_free = self._rhs_fixed = None
-
-    def _pattern_arrays(self) -> None:
-        if self._indptr is None:
-            self._build_pattern()
-
-    @classmethod
-    def _reduced_network(cls, outer, i, j, free_nodes, ordering):
-        """The CHOLMOD solver of the star-mesh's reduced network (edges ``i, j``, free
-        nodes ``free_nodes``: ``outer``'s minus the eliminated ones), made without the
-        public constructor's checks, which ``outer`` has passed: the transform keeps
-        every free node's path to a fixed node, so nothing floats. Its edge arrays are
-        needed only for the pattern and are not kept."""
-        self = cls.__new__(cls)
-        self.n_nodes, self.i, self.j = outer.n_nodes, i, j
-        self.fixed_nodes = outer.fixed_nodes
-        self.floating = np.empty(0, np.int64)
-        self.free_nodes, self.n_free = free_nodes, free_nodes.size
-        self._build_pattern()
-        self.i = self.j = None
-        self.method, self.ordering, self._pos = "cholmod", ordering, outer._pos
-        self._fresh()
-        self.eliminate = "none"
-        if self.n_free:
-            self._analyse()
-        return self
-
-    def _setup_star(self, red, ordering) -> StarMesh | None:
+    def _setup_star(self) -> StarMesh | None:
         """The star-mesh elimination of ``eliminate="independent"``: the eliminated
-        nodes' stars and an inner solver for the reduced network (the kept edges plus
-        the mesh edges; the eliminated nodes are left out of it)."""
+        nodes' stars and the inner system of the reduced network (the kept edges plus
+        the mesh edges; the eliminated nodes are left out of it), made from its
+        :class:`NodeSplit`."""
         if self.n_nodes >= MAX_ENTRIES:  # the stars' int32 node indices
             return None
+        red = _index_of(self.free_nodes, self.n_nodes)
         loops = np.zeros(self.n_free, bool)
         self_loop = self.i == self.j
         loops[red[self.i[self_loop]][red[self.i[self_loop]] >= 0]] = True
-        fixed_pos = np.full(self.n_nodes, -1, np.int64)
-        fixed_pos[self.fixed_nodes] = np.arange(self.fixed_nodes.size)
         elim, ptr, inc_edge, inc_other, inc_fixed, keep, mi, mj = independent_stars(
-            self.i, self.j, red, fixed_pos, self._indptr, self._indices, loops)
-        del fixed_pos, loops
+            self.i, self.j, red, _index_of(self.fixed_nodes, self.n_nodes), self._indptr,
+            self._indices, loops)
+        del loops
         if self.n_free + keep.size + mi.size >= MAX_ENTRIES:  # the inner's int32 slots
             log.info("star-mesh elimination skipped: its mesh has %d edges", mi.size)
             return None
-        inner = LaplacianSolver._reduced_network(
-            self, np.concatenate([self.i[keep], mi]), np.concatenate([self.j[keep], mj]),
-            self.free_nodes[~elim], ordering)
+        reduced = NodeSplit(
+            n_nodes=self.n_nodes, i=np.concatenate([self.i[keep], mi]),
+            j=np.concatenate([self.j[keep], mj]), fixed_nodes=self.fixed_nodes,
+            free_nodes=self.free_nodes[~elim], floating=np.empty(0, np.int64), pos=self._pos)
         del mi, mj
+        inner = ReducedSystem(reduced, method="cholmod", ordering=self.ordering,
+                              keep_edges=False)
+        del reduced  # (its edge list: the inner system keeps none)
         centres = np.flatnonzero(elim)
         # only the stars' own rows of ptr (the other nodes have no incidences)
         ptr = np.append(ptr[centres], ptr[-1])
@@ -269,14 +441,6 @@ class LaplacianSolver:
         inner._drop_pattern()  # (cvxopt's copy is the pattern now)
         return star
 
-    def _find_floating(self, is_fixed, on_floating) -> np.ndarray:
-        floating, n_clusters = floating_nodes(self.n_nodes, self.i, self.j, is_fixed)
-        if floating.size and on_floating == "raise":
-            raise FloatingNodesError(floating, n_clusters)
-        if floating.size:
-            log.info("excluding %d floating node(s) from the solve", floating.size)
-        return floating
-
     def __repr__(self) -> str:
         return (
             f"LaplacianSolver(method={self.method!r}, ordering={self.ordering!r}, "
@@ -286,34 +450,11 @@ class LaplacianSolver:
             + (f", eliminate={self.eliminate!r})" if self.eliminate != "none" else ")")
         )
 
-    def elimination_order(self) -> np.ndarray:
-        """Geometric nested-dissection order of the free nodes (needs ``pos``)."""
-        if self._pos is None:
-            raise ValueError("elimination_order: the solver was built without pos=")
-        self._pattern_arrays()
-        return nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
-                                 self._indptr, self._indices, ND_LEAF)
-
     def matrix(self, stiffness) -> sp.csc_matrix:
         """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses, rows and
         columns in the order of :attr:`free_nodes`."""
         self._pattern_arrays()
         return self.full_matrix(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
-
-    @property
-    def nnz(self) -> int:
-        """Entries of the lower triangle of L_FF (its diagonal included)."""
-        return self._nnz
-
-    def full_matrix(self, low) -> sp.csc_matrix:
-        """The full symmetric L_FF (CSC) from the values ``low`` of its lower triangle in
-        the solver's pattern (what the assembly gives), rows and columns in the order of
-        :attr:`free_nodes`."""
-        ptr, idx, data = symmetric_full(self._indptr, self._indices, low)
-        return sp.csc_matrix((data, idx, ptr), shape=(self.n_free, self.n_free))
-
-    def _lower(self, k) -> np.ndarray:
-        return assemble_lower(k, self._slot_a, self._slot_b, self._slot_off, self._nnz)
 
     def solve(self, stiffness, fixed_values) -> np.ndarray:
         """Displacements of all nodes, shape (N,), for spring constants ``stiffness`` (E,)
@@ -384,50 +525,6 @@ class LaplacianSolver:
         force = np.empty(k.size)
         self._star_residual(k, y, force)
         return y, force
-
-    def _analyse(self) -> None:
-        """CHOLMOD's symbolic analysis (ordering: its AMD, or gnet's nested dissection),
-        then the hand-over of its elimination order P (:func:`gnet._cvxopt.natural_order`):
-        the free nodes are renumbered by P, the pattern, scatter map and right-hand side
-        rows with them, and CHOLMOD factors the matrix as it is given, without permuting
-        a copy of it on every factorization (the same factor bit for bit)."""
-        a = spmatrix_from_csc(self._indptr, self._indices, np.ones(self._nnz), self.n_free)
-        symbolic = backends.cholmod_symbolic(a, None if self.ordering == "amd" else
-                                             self.elimination_order())
-        order = natural_order(symbolic, self.n_free)
-        if order is not None:
-            del a
-            self._renumber(order)
-            a = spmatrix_from_csc(self._indptr, self._indices, np.zeros(self._nnz),
-                                  self.n_free)
-        self._pattern, self._symbolic = a, symbolic
-        if self.i is None:  # a star-mesh's reduced network: cvxopt's copy is the pattern
-            self._indices = None
-
-    def _renumber(self, order) -> None:
-        """Renumber the free nodes: reduced index k becomes the node of index ``order[k]``."""
-        pinv = np.empty_like(order)
-        pinv[order] = np.arange(order.size)
-        self._indptr, self._indices, moved = permute_lower(self._indptr, self._indices, pinv)
-        self._slot_a, self._slot_b, self._slot_off = (
-            moved_slots(slot, moved) for slot in (self._slot_a, self._slot_b, self._slot_off))
-        self._rhs_free = pinv[self._rhs_free]
-        self.free_nodes = self.free_nodes[order]
-
-    def cholmod_load(self, low) -> None:
-        """Put the lower values ``low`` of L_FF into CHOLMOD's matrix (the ``"cholmod"``
-        backend's first step; the star-mesh elimination's inner solve)."""
-        backends.cholmod_load(self._pattern, low)
-
-    def cholmod_factor_solve(self, rhs) -> np.ndarray:
-        """CHOLMOD's numeric factorization of the loaded values and the solve for ``rhs``.
-        The first factorization of a system of :data:`ND_MIN_NODES` free nodes or more
-        first gives the C heap's free memory back to the operating system."""
-        release = (self._symbolic is not None and not self._factored
-                   and self.n_free >= ND_MIN_NODES)
-        self._factored = True
-        return backends.cholmod_factor_solve(self._pattern, self._symbolic, rhs,
-                                             release_heap=release)
 
 
 def scale_exponent(k_max: float) -> int:

@@ -6,6 +6,7 @@ import pytest
 import gnet
 from gnet import crossover, laplacian, lattice, qmodel
 from gnet.analysis import strain_deviation
+from gnet.laplacian.solver import ReducedSystem
 
 
 @pytest.fixture(scope="module")
@@ -69,7 +70,8 @@ def test_qmodel_is_the_fixed_point():
 def test_record_subset_and_solver_reuse(run16, monkeypatch):
     q, its = run16
     solves, analyses = [], []
-    real, real_analyse = laplacian.LaplacianSolver.__init__, laplacian.LaplacianSolver._analyse
+    # (the analysis is the ReducedSystem's, the solver's and the star-mesh inner's alike)
+    real, real_analyse = laplacian.LaplacianSolver.__init__, ReducedSystem._analyse
 
     def counting(self, *a, **k):
         solves.append(k.get("eliminate", "none"))
@@ -80,7 +82,7 @@ def test_record_subset_and_solver_reuse(run16, monkeypatch):
         real_analyse(self)
 
     monkeypatch.setattr(laplacian.LaplacianSolver, "__init__", counting)
-    monkeypatch.setattr(laplacian.LaplacianSolver, "_analyse", analyse)
+    monkeypatch.setattr(ReducedSystem, "_analyse", analyse)
     sub = list(crossover.iterate(16, 60, n_iter=40, q=q, record=[3, 0, 20]))
     # one solver for all networks, and one symbolic analysis: its eliminated system's
     assert solves == [lattice.eliminate_for("auto", 16 * 60, reused=True)] == ["independent"]

@@ -43,7 +43,9 @@ Modules
 * :mod:`~gnet.laplacian.elimination`: the star-mesh elimination of an independent set;
 * :mod:`~gnet.laplacian.backends`: CHOLMOD, SuperLU and AMG, one table by method name;
 * :mod:`~gnet.laplacian.solver`: :class:`LaplacianSolver`, :func:`solve`,
-  :func:`edge_forces`;
+  :func:`edge_forces`, and the two steps a solver is made in: the checked node split
+  (:class:`~gnet.laplacian.solver.NodeSplit`) and the reduced system of a split
+  (:class:`~gnet.laplacian.solver.ReducedSystem`, also the star-mesh's inner system);
 * :mod:`~gnet.laplacian.kirchhoff`: KCL and KVL residuals;
 * :mod:`~gnet.laplacian.spice`: the SPICE netlist;
 * :mod:`~gnet.laplacian.reference`: plain numpy/scipy versions of the numba kernels,

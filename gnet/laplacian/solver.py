@@ -237,6 +237,15 @@ class ReducedSystem:
         return nested_dissection(self._pos[self.free_nodes, 0], self._pos[self.free_nodes, 1],
                                  self._indptr, self._indices, ND_LEAF)
 
+    def matrix(self, stiffness) -> sp.csc_matrix:
+        """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses (E,),
+        rows and columns in the order of :attr:`free_nodes`."""
+        if self.i is None:
+            raise ValueError("matrix: this system was made with keep_edges=False and holds "
+                             "no edge list; make it with keep_edges=True to assemble L_FF")
+        self._pattern_arrays()
+        return self.full_matrix(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
+
     @property
     def nnz(self) -> int:
         """Entries of the lower triangle of L_FF (its diagonal included)."""
@@ -449,12 +458,6 @@ class LaplacianSolver(ReducedSystem):
             f"solves={self.n_solves}, residual={self.residual:.2e}"
             + (f", eliminate={self.eliminate!r})" if self.eliminate != "none" else ")")
         )
-
-    def matrix(self, stiffness) -> sp.csc_matrix:
-        """The reduced matrix L_FF (full symmetric, CSC) for the given stiffnesses, rows and
-        columns in the order of :attr:`free_nodes`."""
-        self._pattern_arrays()
-        return self.full_matrix(self._lower(as_array("stiffness", stiffness, shape=self.i.shape)))
 
     def solve(self, stiffness, fixed_values) -> np.ndarray:
         """Displacements of all nodes, shape (N,), for spring constants ``stiffness`` (E,)

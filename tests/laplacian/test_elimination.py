@@ -1,13 +1,14 @@
 """The star-mesh elimination (eliminate="independent") against the full factorization:
 on lattices (where it eliminates the odd rows) and on a multigraph with floating nodes,
-its fallback when a mesh constant underflows, its option checks, and which lattices
-lattice.elastic eliminates."""
+its fallback when a mesh constant underflows, its option checks, which lattices
+lattice.elastic eliminates, and its inner system against the transform written out."""
 
 import numpy as np
 import pytest
 
 from gnet import laplacian, lattice
-from gnet.laplacian import LaplacianSolver
+from gnet.laplacian import LaplacianSolver, laplacian_matrix
+from gnet.laplacian.solver import NodeSplit, ReducedSystem
 
 needs_cholmod = pytest.mark.skipif(not laplacian.HAVE_CHOLMOD, reason="needs cvxopt")
 
@@ -137,3 +138,55 @@ def test_large_lattices_with_another_backend_solve_the_whole_system(method):
     np.testing.assert_allclose(other.displacement, star.displacement,
                                rtol=1e-10 if method == "splu" else 1e-8)
 
+
+
+def _reduced_network(geo, fixed, centres, k):
+    """The star-mesh transform written out edge by edge: the edges touching no centre,
+    then for every centre (increasing) and every pair p < q of its edges (in edge order)
+    a mesh spring k_p k_q / Σk between their other ends, unless those are one node or
+    both fixed. Returns its ``i, j`` and spring constants."""
+    fixed, centres = set(fixed.tolist()), set(centres.tolist())
+    touches = np.array([a in centres or b in centres for a, b in zip(geo.i, geo.j)])
+    i, j, g = list(geo.i[~touches]), list(geo.j[~touches]), list(k[~touches])
+    for c in sorted(centres):
+        star = [(e, int(geo.j[e] if geo.i[e] == c else geo.i[e]))
+                for e in np.flatnonzero((geo.i == c) | (geo.j == c))]
+        d = sum(k[e] for e, _ in star)
+        for p, (ep, a) in enumerate(star):
+            for eq, b in star[p + 1:]:
+                if a != b and not (a in fixed and b in fixed):
+                    i.append(a)
+                    j.append(b)
+                    g.append(k[ep] * k[eq] / d)
+    return np.array(i), np.array(j), np.array(g)
+
+
+@pytest.mark.parametrize("lx, ly", [(6, 9), (5, 12)])
+def test_the_inner_system_is_made_from_the_reduced_networks_split(lx, ly):
+    """The inner system is an ordinary ReducedSystem of the reduced network's NodeSplit:
+    made again from that network (written out here) it has the same CHOLMOD order and
+    entries; its matrix is the Schur complement of the eliminated nodes in L_FF; and the
+    public constructor, which sees the eliminated nodes as floating (they are on no edge
+    of the reduced network), gives the full solve's displacements everywhere else."""
+    geo, plain, star = _pair(lx, ly)
+    fixed = lattice.fixed_nodes(lx, ly)
+    inner, centres = star.star_mesh.inner, star.star_mesh.centres
+    assert type(inner) is ReducedSystem and inner.i is None  # no edge list kept
+    k = np.random.default_rng(lx).uniform(0.1, 1, geo.n_edges)
+    i, j, g = _reduced_network(geo, fixed, centres, k)
+    kept = np.setdiff1d(np.setdiff1d(np.arange(geo.n_nodes), fixed), centres)
+    split = NodeSplit(n_nodes=geo.n_nodes, i=i, j=j, fixed_nodes=fixed, free_nodes=kept,
+                      floating=np.empty(0, np.int64), pos=geo.pos)
+    again = ReducedSystem(split, method="cholmod", ordering=star.ordering)
+    assert np.array_equal(again.free_nodes, inner.free_nodes) and again.nnz == inner.nnz
+    L = laplacian_matrix(geo, k).toarray()
+    f = again.free_nodes
+    schur = L[np.ix_(f, f)] - L[np.ix_(f, centres)] @ np.diag(
+        1 / np.diag(L)[centres]) @ L[np.ix_(centres, f)]  # L_cc is diagonal: independent
+    np.testing.assert_allclose(again.matrix(g).toarray(), schur, rtol=1e-12, atol=1e-14)
+    public = LaplacianSolver(geo.n_nodes, i, j, fixed, on_floating="exclude")
+    assert np.array_equal(np.sort(public.floating), np.sort(centres))
+    yd = np.r_[np.full(lx, ly - 1.0), np.zeros(lx)]
+    y0, y1 = plain.solve(k, yd), public.solve(g, yd)
+    ok = np.setdiff1d(np.arange(geo.n_nodes), centres)
+    np.testing.assert_allclose(y1[ok], y0[ok], rtol=1e-12, atol=1e-12 * np.abs(y0).max())

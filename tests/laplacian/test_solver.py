@@ -1,6 +1,8 @@
 """LaplacianSolver and solve: re-solves against cold solves, plain spsolve, input checks
-at the door, extreme stiffnesses rescaled, self-loops, and resolve_forces bit for bit."""
+at the door, extreme stiffnesses rescaled, self-loops, resolve_forces bit for bit, and the
+two construction steps (NodeSplit, ReducedSystem) on their own."""
 
+import dataclasses
 import re
 
 import numpy as np
@@ -10,6 +12,7 @@ import scipy.sparse.linalg as spla
 import gnet
 from gnet import laplacian, lattice
 from gnet.laplacian import LaplacianSolver, laplacian_matrix
+from gnet.laplacian.solver import NodeSplit, ReducedSystem
 
 
 def test_solver_reuse_matches_cold_solves():
@@ -181,3 +184,75 @@ def test_resolve_forces_is_solve_bit_for_bit(eliminate):
         np.testing.assert_array_equal(force, k * (y0[geo.i] - y0[geo.j]))
         assert b.residual == a.residual < 1e-12 and b.n_solves == a.n_solves
 
+
+
+# ------------------------------------------------ the two construction steps
+def _with_a_floating_pair(random_network):
+    """A connected random graph plus nodes 60, 61 joined only to each other (a floating
+    pair) and node 62 on no edge at all (a rattler)."""
+    net = random_network(4)
+    return (63, np.r_[net.i, 60], np.r_[net.j, 61], np.r_[net.stiffness, 2.0],
+            np.array([0, 5, 9]), np.r_[net.pos, [[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]]])
+
+
+def test_node_split_partitions_the_nodes(random_network):
+    n, i, j, _, fixed, pos = _with_a_floating_pair(random_network)
+    split = NodeSplit.checked(n, i, j, fixed, on_floating="exclude", pos=pos)
+    assert np.array_equal(split.floating, [60, 61, 62])
+    assert np.array_equal(split.free_nodes, np.setdiff1d(np.arange(60), fixed))  # increasing
+    assert np.array_equal(split.fixed_nodes, fixed) and split.n_nodes == n
+    every = np.concatenate([split.fixed_nodes, split.free_nodes, split.floating])
+    assert np.array_equal(np.sort(every), np.arange(n))  # each node in exactly one part
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        split.free_nodes = split.free_nodes[:3]
+    with pytest.raises(laplacian.FloatingNodesError):
+        NodeSplit.checked(n, i, j, fixed)
+    with pytest.raises(ValueError, match="fixed_nodes: a node is listed twice"):
+        NodeSplit.checked(n, i, j, [0, 0])
+    with pytest.raises(ValueError, match="on_floating: expected one of"):
+        NodeSplit.checked(n, i, j, fixed, on_floating="ignore")
+    # the solver made from the same arguments has this split
+    solver = LaplacianSolver(n, i, j, fixed, on_floating="exclude", pos=pos)
+    assert np.array_equal(solver.floating, split.floating)
+    assert np.array_equal(np.sort(solver.free_nodes), split.free_nodes)
+
+
+@pytest.mark.parametrize("method, ordering", [("cholmod", "amd"), ("cholmod", "nd"),
+                                              ("splu", "amd")])
+def test_reduced_system_of_a_split_is_the_reduced_laplacian(random_network, method,
+                                                            ordering):
+    """The system of a split, made by its own constructor, is L_FF of the Laplacian
+    built from the incidence matrix (rows in its free_nodes order: CHOLMOD's elimination
+    order or increasing), and it solves like the solver of the same arguments."""
+    n, i, j, k, fixed, pos = _with_a_floating_pair(random_network)
+    split = NodeSplit.checked(n, i, j, fixed, on_floating="exclude", pos=pos)
+    system = ReducedSystem(split, method=method, ordering=ordering)
+    free = system.free_nodes
+    assert np.array_equal(np.sort(free), split.free_nodes)
+    assert np.array_equal(free, split.free_nodes) == (method == "splu")  # CHOLMOD renumbers
+    net = gnet.ForceNetwork(pos=pos, i=i, j=j, stiffness=k)
+    L = laplacian_matrix(net).toarray()
+    np.testing.assert_allclose(system.matrix(k).toarray(), L[np.ix_(free, free)], rtol=1e-15)
+    assert system.nnz == np.count_nonzero(np.tril(L[np.ix_(free, free)]))
+    solver = LaplacianSolver(n, i, j, fixed, method=method, ordering=ordering,
+                             on_floating="exclude", pos=pos)
+    assert np.array_equal(solver.free_nodes, free)  # the same analysis, the same order
+
+
+def test_reduced_system_takes_resolved_options_only(random_network):
+    n, i, j, _, fixed, _ = _with_a_floating_pair(random_network)
+    split = NodeSplit.checked(n, i, j, fixed, on_floating="exclude")
+    with pytest.raises(ValueError, match="method: expected a backend of .*got 'auto'"):
+        ReducedSystem(split, method="auto", ordering="amd")
+    with pytest.raises(ValueError, match="ordering: expected 'amd', or 'nd' with positions, "
+                                         "got 'nd'"):
+        ReducedSystem(split, method="cholmod", ordering="nd")  # no positions in the split
+    with pytest.raises(ValueError, match="got 'auto'"):
+        ReducedSystem(split, method="cholmod", ordering="auto")
+    bare = ReducedSystem(split, method="cholmod", ordering="amd", keep_edges=False)
+    assert bare.i is None and bare.j is None
+    with pytest.raises(ValueError, match="keep_edges=False .* make it with keep_edges=True"):
+        bare.matrix(np.ones(i.size))
+    # without its edge list, the same system: CHOLMOD's order and the entries
+    full = ReducedSystem(split, method="cholmod", ordering="amd")
+    assert np.array_equal(bare.free_nodes, full.free_nodes) and bare.nnz == full.nnz

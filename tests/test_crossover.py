@@ -252,3 +252,18 @@ def test_cache_key_records_the_backend_auto_resolves_to():
     solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(16, 30))
     assert key["method"] == solver.method != "auto"
     assert crossover.cache_key(16, 30, 5, method="splu", **settings)["method"] == "splu"
+
+
+def test_cache_key_follows_what_auto_resolves_to_for_the_size(monkeypatch):
+    """With AMG's threshold lowered between the two sizes, "auto" is AMG for the larger
+    lattice and CHOLMOD for the smaller: each key names the backend that the iteration's
+    own solver used (the network's meta), not one fixed name."""
+    pytest.importorskip("pyamg")
+    if not laplacian.HAVE_CHOLMOD:
+        pytest.skip("needs cvxopt")
+    monkeypatch.setattr("gnet.laplacian.backends.AMG_MIN_NODES", 8 * 10)  # 8 x 12: 80 free
+    settings = dict(top="sent", elastic_n=0, tensile="floor", hist_n=[0])
+    for ly, backend in ((12, "amg"), (11, "cholmod")):
+        key = crossover.cache_key(8, ly, 1, method="auto", **settings)
+        used = next(crossover.iterate(8, ly, n_iter=1, seed=0)).net.meta["solver"]
+        assert key["method"] == used == backend

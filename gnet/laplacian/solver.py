@@ -309,10 +309,11 @@ class ReducedSystem:
 class LaplacianSolver(ReducedSystem):
     """Solve L y = 0 with Dirichlet nodes, for one sparsity pattern and many stiffnesses.
 
-    The constructor analyses the pattern once: the free/fixed split, the floating-node
-    check, the reduced matrix's CSC pattern with a scatter map from edges to its entries,
-    and (CHOLMOD) the symbolic factorization. :meth:`solve` then takes new spring
-    constants and fixed values and only assembles values and refactors numerically.
+    The constructor analyses the pattern once: the free/fixed split and the floating-node
+    check (:meth:`NodeSplit.checked`), then, as the :class:`ReducedSystem` of that split,
+    the reduced matrix's CSC pattern with a scatter map from edges to its entries, and
+    (CHOLMOD) the symbolic factorization. :meth:`solve` then takes new spring constants
+    and fixed values and only assembles values and refactors numerically.
 
     Parameters
     ----------

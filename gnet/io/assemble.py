@@ -16,17 +16,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gnet.io.checks import FORCE_RATIO_MAX as FORCE_RATIO_MAX  # re-exported
-from gnet.io.checks import (
-    check_force_range,
-    check_overlaps,
-    check_sizes,
-    check_walls,
-    lookup,
-    unique_ids,
-)
+# re-exported (``as``), for code that imports them from this module: FORCE_RATIO_MAX,
+# lookup and the wall points
+from gnet.io.checks import FORCE_RATIO_MAX as FORCE_RATIO_MAX
+from gnet.io.checks import check_force_range, check_overlaps, check_sizes, check_walls, unique_ids
+from gnet.io.checks import lookup as lookup
 from gnet.io.policies import ReadPolicy, check_down, check_duplicates
 from gnet.io.text import FileFormatError
+from gnet.io.wall_points import WallPoints as WallPoints
+from gnet.io.wall_points import flat_wall_force as flat_wall_force
+from gnet.io.wall_points import with_wall_points as with_wall_points
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, packing_network
 
 log = logging.getLogger(__name__)
@@ -34,23 +33,6 @@ log = logging.getLogger(__name__)
 #: Largest part of a file's tangential force along the contact normal, relative to
 #: |fn| + |ft|, that :func:`assemble` removes as round-off (more is an error).
 TANGENTIAL_NORMAL_MAX = 1e-3
-
-
-def flat_wall_force(fn, u, ft, ax):
-    """A contact with a wall particle (or a curved wall) seen as one with a flat wall.
-
-    gnet's walls are planes normal to the compression axis ``ax``, so a wall contact is
-    along the axis. Given the contact's normal force ``fn`` (C,), compressive positive,
-    the unit normal ``u`` (C, d) from the wall (particle) to the grain and the tangential
-    force ``ft`` (C, d) on the grain, all in the file's frame, the whole force on the
-    grain is fn u + ft; its part along the axis, taken positive when it pushes the grain
-    away from the wall, is the flat wall's normal force, and the rest (in the wall plane)
-    its tangential force. Returns (fn_wall (C,), ft_wall (C, d))."""
-    whole = fn[:, None] * u + ft
-    fn_wall = whole[:, ax] * np.sign(u[:, ax])
-    ft_wall = whole.copy()
-    ft_wall[:, ax] = 0.0
-    return fn_wall, ft_wall
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -620,63 +602,6 @@ def _tangential(path, ft, fn, d, disc_pair, cj, ax, down, lines):
     if down[0] == "-":
         ft[:, ax] = -ft[:, ax]
     return ft
-
-
-
-@dataclass(frozen=True, kw_only=True)
-class WallPoints:
-    """Contacts with a geometric wall, one row each, in the file's frame: ``ids``,
-    ``lines`` (K,) the particle of each contact (file id and line), ``centres`` (K, d)
-    and ``radius`` (K,) that particle's centre and radius, ``points`` (K, d) the contact
-    points on the wall and ``forces`` (K, d) the force on the particle from the wall."""
-
-    ids: np.ndarray
-    lines: np.ndarray
-    centres: np.ndarray
-    radius: np.ndarray
-    points: np.ndarray
-    forces: np.ndarray
-
-
-def with_wall_points(net, walls: WallPoints, *, path, down: str):
-    """``net`` with one :attr:`~gnet.network.NodeKind.WALL_POINT` node per contact of
-    ``walls`` with a geometric wall (LAMMPS ``fix wall/gran``, MercuryDPM
-    ``InfiniteWall``) at its contact point, joined to its particle by the wall's normal
-    force and the rest of the force as tangential (side walls included; the nodes' ids
-    −3, −4, … below every other id). ``path`` names the file in errors; ``down`` is the
-    reader's (the axis component is negated with "-" into gnet's frame). The overlap is
-    the radius minus the centre's distance to the contact point."""
-    from gnet.network import NodeKind
-
-    k = len(walls.ids)
-    if not k:
-        return net
-    dim = net.dim
-    ax = "xyz".index(down[1])
-    flip = np.ones(dim)
-    flip[ax] = 1.0 if down[0] == "+" else -1.0
-    grain = lookup(path, net.id, np.asarray(walls.ids), np.asarray(walls.lines))
-    c = np.asarray(walls.points, float) * flip
-    u = net.pos[grain] - c  # from the contact point to the centre, gnet's frame
-    u = u / np.hypot.reduce(u, axis=1)[:, None]
-    fg = np.asarray(walls.forces, float) * flip
-    fn = (fg * u).sum(axis=1)
-    ft = fg - fn[:, None] * u
-    n0 = net.n_nodes
-    id_ = None if net.id is None else np.concatenate(
-        [net.id, np.full(k, int(min(net.id.min(), 0)) - 1) - np.arange(k)])
-    gap = np.hypot.reduce(np.asarray(walls.centres, float) - np.asarray(walls.points, float),
-                          axis=1)
-    return dataclasses.replace(
-        net, pos=np.concatenate([net.pos, c]),
-        radius=np.concatenate([net.radius, np.full(k, np.inf)]),
-        kind=np.concatenate([net.kind, np.full(k, int(NodeKind.WALL_POINT), np.int8)]),
-        id=id_, i=np.concatenate([net.i, grain]), j=np.concatenate([net.j, n0 + np.arange(k)]),
-        force=np.concatenate([net.force, fn]),
-        stiffness=np.concatenate([net.stiffness, np.ones(k)]),
-        overlap=None if net.overlap is None else np.concatenate(
-            [net.overlap, np.maximum(np.asarray(walls.radius, float) - gap, 0.0)]),
-        ft=None if net.ft is None else np.concatenate([net.ft, ft]))
 
 
 def with_velocities(net, ids, velocity, *, ax: int, down: str, names: str):

@@ -61,7 +61,7 @@ Choices
   true: every ``.fstat`` row has it, 0 for frictionless species). A wall contact (and,
   with ``fixed_as_wall``, a contact with a fixed particle) carries the part along the
   axis of the whole force (normal + tangential) on the particle as its normal force, and
-  the rest as its tangential force (:func:`gnet.io.assemble.flat_wall_force`).
+  the rest as its tangential force (:func:`gnet.io.wall_points.flat_wall_force`).
 * Without ``time`` the last frame of ``.data`` is used; ``.fstat`` must have contacts at
   that time (to 1e-9 relative).
 """
@@ -78,18 +78,10 @@ import numpy as np
 
 from gnet._deprecated import renamed_keywords
 from gnet._files import write_text
-from gnet.io.assemble import (
-    ContactTable,
-    Geometry,
-    ParticleTable,
-    WallPoints,
-    assemble,
-    flat_wall_force,
-    with_velocities,
-    with_wall_points,
-)
+from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble, with_velocities
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down, check_down_option
 from gnet.io.text import FileFormatError, integral, parse_block, parse_rows, read_lines
+from gnet.io.wall_points import WallPoints, flat_wall_force, with_wall_points
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
 log = logging.getLogger(__name__)
@@ -476,7 +468,7 @@ def _side_wall_points(net: ForceNetwork, p, rows, side) -> ForceNetwork:
     """The mechanics view: every side-wall row (``side``: an ``InfiniteWall`` beside the
     particle) as a ``WALL_POINT`` node on the wall, with the whole force on the particle,
     fn along the normal n from the wall to the centre plus ft
-    (:func:`gnet.io.assemble.with_wall_points`). MercuryDPM's ``.fstat`` contact point
+    (:func:`gnet.io.wall_points.with_wall_points`). MercuryDPM's ``.fstat`` contact point
     is the middle of the overlap, the centre minus (a − δ/2) n, inside the wall; the
     point on the wall is δ/2 nearer the centre, the centre minus (a − δ) n."""
     k = np.flatnonzero(side)

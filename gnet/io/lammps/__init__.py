@@ -69,7 +69,7 @@ of ``fx fy fz`` when both are given. ``meta["tangential"]`` is true when ``tx ty
 or ``fx fy (fz)`` that are not central were read; a wall-particle contact then carries,
 as its normal force, the axis part of the whole force (normal + tangential) on the grain,
 and its in-plane
-part as the tangential force (:func:`gnet.io.assemble.flat_wall_force`); a ``fix
+part as the tangential force (:func:`gnet.io.wall_points.flat_wall_force`); a ``fix
 wall/gran`` contact likewise from the fix's force (fy, and fx as tangential).
 
 Walls from ``fix wall/gran`` never appear in ``pair/local``. With the fix's keyword

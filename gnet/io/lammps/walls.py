@@ -12,17 +12,10 @@ import re
 import numpy as np
 
 from gnet._files import command_with
-from gnet.io.assemble import (
-    ContactTable,
-    Geometry,
-    ParticleTable,
-    WallPoints,
-    assemble,
-    flat_wall_force,
-    with_wall_points,
-)
+from gnet.io.assemble import ContactTable, Geometry, ParticleTable, assemble
 from gnet.io.lammps.parse import DumpContacts, DumpParticles
 from gnet.io.text import FileFormatError
+from gnet.io.wall_points import WallPoints, flat_wall_force, with_wall_points
 from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, ForceNetwork, NodeKind
 
 log = logging.getLogger("gnet.io.lammps")
@@ -175,7 +168,7 @@ def particles_view(p: "DumpParticles", c: "DumpContacts", specs, policy, meta: d
 def _with_wall_points(net: ForceNetwork, p: DumpParticles, points) -> ForceNetwork:
     """``net`` with one ``WALL_POINT`` node per ``fix wall/gran`` contact of ``points``
     (:func:`_fix_wall_rows` of every fix: rows, contact points, the force on the
-    particle from the wall), side walls included: :func:`gnet.io.assemble.with_wall_points`."""
+    particle from the wall), side walls included: :func:`gnet.io.wall_points.with_wall_points`."""
     rows = np.concatenate([r[0] for r in points]) if points else np.zeros(0, int)
     if not rows.size:
         return net

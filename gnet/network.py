@@ -3,7 +3,8 @@
 Every system in gnet (a diamond-lattice spring network, a q-model, an iterated
 crossover network, a disc packing from MD or from a file) is a ``ForceNetwork``: node
 arrays, edge arrays and a few flags, all numpy. networkx graphs and CSV files are
-exports (:meth:`ForceNetwork.to_networkx`, :meth:`ForceNetwork.write_csv`).
+exports (:meth:`ForceNetwork.to_networkx`, :meth:`ForceNetwork.write_csv`), made by
+:mod:`gnet.network_io`.
 
 Conventions (fixed once for the whole library)
 ----------------------------------------------
@@ -41,7 +42,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, ensure_out_dir, json_default, write_text
+from gnet import network_io
+from gnet._files import json_default
 from gnet._validate import as_array
 
 
@@ -69,12 +71,6 @@ BOUNDARY_KINDS = (*WALL_KINDS, int(NodeKind.WALL_PARTICLE), int(NodeKind.WALL_PO
 #: The nodes of radius inf: the flat walls and the contact points of geometric walls.
 SURFACE_KINDS = (*WALL_KINDS, int(NodeKind.WALL_POINT))
 _BOX_FIELDS = ("box_x", "box_y", "box_z")
-#: Geometry fields beyond ``box_x`` written by the exports when they are not the 2D default.
-_GEOMETRY_KEYS = ("box_y", "box_z", "axis")
-#: Columns of the tangential force in ``edges.csv`` (and gnet's ``contacts.csv``).
-_FT_COLUMNS = ("ft_x", "ft_y", "ft_z")
-_NODE_OPTIONAL = ("radius", "row", "col", "displacement", "fixed", "id")
-_EDGE_OPTIONAL = ("overlap",)
 #: Largest component of ``ft`` along the branch vector, relative to |force| + |ft|.
 TANGENTIAL_TOLERANCE = 1e-6
 
@@ -383,35 +379,17 @@ class ForceNetwork:
         ft = None if self.ft is None else np.where(flip[:, None], -self.ft, self.ft)
         return dataclasses.replace(self, i=i, j=j, ft=ft)
 
-    # ------------------------------------------------------------------ tables
+    # ------------------------------------------------------------------ exports
     def nodes_frame(self) -> pd.DataFrame:
         """One row per node: ``node, x, y`` (``, z`` in 3D), ``kind`` and the optional
         node arrays."""
-        cols = {"node": np.arange(self.n_nodes)}
-        cols.update({c: self.pos[:, k] for k, c in enumerate("xyz"[: self.dim])})
-        cols["kind"] = self.kind.astype(int)
-        df = pd.DataFrame(cols)
-        for name in _NODE_OPTIONAL:
-            v = getattr(self, name)
-            if v is not None:
-                df[name] = v
-        return df
+        return network_io.nodes_frame(self)
 
     def edges_frame(self) -> pd.DataFrame:
         """One row per edge: ``edge, i, j, stiffness, force`` (and ``overlap``, and the
         tangential force on ``i`` as ``ft_x, ft_y`` (``, ft_z``) when the network has it)."""
-        df = pd.DataFrame(
-            {"edge": np.arange(self.n_edges), "i": self.i, "j": self.j,
-             "stiffness": self.stiffness, "force": self.force}
-        )
-        if self.overlap is not None:
-            df["overlap"] = self.overlap
-        if self.ft is not None:
-            for k, c in enumerate(_FT_COLUMNS[: self.dim]):
-                df[c] = self.ft[:, k]
-        return df
+        return network_io.edges_frame(self)
 
-    # ------------------------------------------------------------------ networkx
     def to_networkx(self):
         """A ``networkx.MultiGraph``: node attributes ``pos`` (tuple), ``kind`` and the
         optional node arrays; edge attributes ``stiffness``, ``force`` (and ``overlap``;
@@ -419,26 +397,7 @@ class ForceNetwork:
         keyed by the edge index so that parallel edges survive. Graph attributes hold
         ``box_x``, ``scalar`` and ``meta`` (and, in 3D, ``box_y``, ``box_z``, ``axis``).
         :meth:`from_networkx` inverts it exactly."""
-        import networkx as nx
-
-        g = nx.MultiGraph(box_x=self.box_x, scalar=self.scalar, meta=dict(self.meta),
-                          **self._geometry_info())
-        for n in range(self.n_nodes):
-            attrs = {"pos": tuple(float(v) for v in self.pos[n]), "kind": int(self.kind[n])}
-            for name in _NODE_OPTIONAL:
-                v = getattr(self, name)
-                if v is not None:
-                    attrs[name] = v[n].item()
-            g.add_node(n, **attrs)
-        for e in range(self.n_edges):
-            attrs = {"stiffness": float(self.stiffness[e]), "force": float(self.force[e]),
-                     "i": int(self.i[e])}
-            if self.overlap is not None:
-                attrs["overlap"] = float(self.overlap[e])
-            if self.ft is not None:
-                attrs["ft"] = tuple(float(v) for v in self.ft[e])
-            g.add_edge(int(self.i[e]), int(self.j[e]), key=e, **attrs)
-        return g
+        return network_io.to_networkx(self)
 
     @classmethod
     def from_networkx(cls, g) -> "ForceNetwork":
@@ -451,125 +410,18 @@ class ForceNetwork:
         end, on every edge or on none); with a MultiGraph from :meth:`to_networkx` the edge
         order and orientation are restored from the keys and the ``i`` attribute.
         """
-        n = _graph_size(g)
-        data = dict(g.nodes(data=True))
-        missing = [k for k in range(n) if "pos" not in data[k]]
-        if missing:
-            raise ValueError(f"from_networkx: node {missing[0]} has no 'pos' attribute")
-        try:
-            kw = {"pos": np.array([data[k]["pos"] for k in range(n)], dtype=float)}
-        except ValueError:
-            raise ValueError("from_networkx: every node's 'pos' must have the same length "
-                             "(2 or 3 coordinates)") from None
-        if n == 0:
-            kw["pos"] = np.zeros((0, 2))
-        for name in ("kind",) + _NODE_OPTIONAL:
-            have = [name in data[k] for k in range(n)]
-            if any(have) and not all(have):
-                raise ValueError(f"from_networkx: attribute {name!r} is on some nodes only")
-            if n and all(have):
-                kw[name] = np.array([data[k][name] for k in range(n)])
-        if g.is_multigraph():
-            edges = list(g.edges(keys=True, data=True))
-            keyed = all(isinstance(k, int) for _, _, k, _ in edges)
-            if keyed:
-                edges.sort(key=lambda t: t[2])
-            rows = [(d.get("i", u), v if d.get("i", u) == u else u, d) for u, v, _, d in edges]
-        else:
-            rows = [(u, v, d) for u, v, d in g.edges(data=True)]
-        kw["i"] = np.array([r[0] for r in rows], dtype=np.int64)
-        kw["j"] = np.array([r[1] for r in rows], dtype=np.int64)
-        kw["stiffness"] = np.array([r[2].get("stiffness", 1.0) for r in rows], dtype=float)
-        kw["force"] = np.array([r[2].get("force", 0.0) for r in rows], dtype=float)
-        if rows and all("overlap" in r[2] for r in rows):
-            kw["overlap"] = np.array([r[2]["overlap"] for r in rows], dtype=float)
-        have_ft = [("ft" in r[2]) for r in rows]
-        if any(have_ft) and not all(have_ft):
-            raise ValueError("from_networkx: edge attribute 'ft' is on some edges only; give "
-                             "every edge its tangential force (zeros where there is none)")
-        if rows and all(have_ft):
-            try:
-                kw["ft"] = np.array([r[2]["ft"] for r in rows], dtype=float)
-            except ValueError:
-                raise ValueError("from_networkx: every edge's 'ft' must have d components "
-                                 "(the length of 'pos')") from None
-        geom = {k: g.graph.get(k) for k in _GEOMETRY_KEYS}
-        return cls(box_x=g.graph.get("box_x"), scalar=g.graph.get("scalar", False),
-                   meta=dict(g.graph.get("meta", {})), **geom, **kw)
+        return cls(**network_io.networkx_fields(g))
 
-    def _geometry_info(self) -> dict:
-        """The 3D geometry fields for the exports (empty for a 2D network with its default
-        axis and no other periodic direction, so that 2D exports stay as they were)."""
-        info = {k: getattr(self, k) for k in _GEOMETRY_KEYS if k != "axis"
-                and getattr(self, k) is not None}
-        if self.dim != 2 or self.axis != 1:
-            info["axis"] = self.axis
-        return info
-
-    # ------------------------------------------------------------------ CSV
     def write_csv(self, directory) -> Path:
         """Write ``nodes.csv``, ``edges.csv`` and ``network.json`` (flags, meta) into
         ``directory``, each atomically. Floats are written with 17 significant digits so
         that :meth:`read_csv` restores them bit for bit."""
-        out = ensure_out_dir(directory)
-        for name, frame in (("nodes.csv", self.nodes_frame()), ("edges.csv", self.edges_frame())):
-            with atomic_path(out / name) as tmp:
-                frame.to_csv(tmp, index=False, float_format="%.17g")
-        info = {"format": "gnet-network", "version": 1, "box_x": self.box_x,
-                **self._geometry_info(), "scalar": self.scalar, "meta": self.meta}
-        write_text(out / "network.json", json.dumps(info, indent=2, default=json_default))
-        return out
+        return network_io.write_csv(self, directory)
 
     @classmethod
     def read_csv(cls, directory) -> "ForceNetwork":
         """Read a network written by :meth:`write_csv`."""
-        d = Path(directory)
-        for name in ("nodes.csv", "edges.csv", "network.json"):
-            if not (d / name).is_file():
-                raise ValueError(f"read_csv: {str(d / name)!r} is missing; expected the files "
-                                 "written by ForceNetwork.write_csv")
-        try:
-            info = json.loads((d / "network.json").read_text())
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"read_csv: network.json is not valid JSON ({exc})") from None
-        nodes = _read_table(d / "nodes.csv", ("node", "x", "y", "kind"))
-        edges = _read_table(d / "edges.csv", ("edge", "i", "j", "stiffness", "force"))
-        if not np.array_equal(nodes["node"].to_numpy(), np.arange(len(nodes))):
-            raise ValueError("read_csv: nodes.csv column 'node' must be 0..N-1 in order")
-        coords = ["x", "y", "z"] if "z" in nodes else ["x", "y"]
-        kw = {"pos": nodes[coords].to_numpy(float), "kind": nodes["kind"].to_numpy()}
-        for name in _NODE_OPTIONAL:
-            if name in nodes:
-                kw[name] = nodes[name].to_numpy()
-        for name in ("i", "j", "stiffness", "force") + _EDGE_OPTIONAL:
-            if name in edges:
-                kw[name] = edges[name].to_numpy()
-        ft_cols = _FT_COLUMNS[: kw["pos"].shape[1]]
-        if any(c in edges for c in ft_cols):
-            missing = [c for c in ft_cols if c not in edges]
-            if missing:
-                raise ValueError(f"read_csv: edges.csv has tangential force columns but lacks "
-                                 f"{missing}; a {len(ft_cols)}D network needs {list(ft_cols)}")
-            kw["ft"] = edges[list(ft_cols)].to_numpy(float)
-        geom = {k: info.get(k) for k in _GEOMETRY_KEYS}
-        return cls(box_x=info.get("box_x"), scalar=info.get("scalar", False),
-                   meta=info.get("meta", {}), **geom, **kw)
-
-
-def _graph_size(g) -> int:
-    """The number of nodes of the networkx graph ``g`` (:meth:`ForceNetwork.from_networkx`),
-    whose nodes must be 0..N−1; anything but a graph is a TypeError saying what to pass."""
-    import networkx as nx
-
-    if not isinstance(g, nx.Graph):
-        raise TypeError(f"from_networkx: expected a networkx graph (nx.Graph, nx.MultiGraph, "
-                        f"e.g. from ForceNetwork.to_networkx()), got {type(g).__name__}")
-    nodes = sorted(g.nodes)
-    n = len(nodes)
-    if nodes != list(range(n)):
-        raise ValueError("from_networkx: nodes must be the integers 0..N-1; relabel with "
-                         "networkx.convert_node_labels_to_integers first")
-    return n
+        return cls(**network_io.read_csv_fields(directory))
 
 
 def split_force(branch, force):
@@ -700,15 +552,6 @@ def _json_meta(meta) -> dict:
     return dict(meta)
 
 
-def _read_table(path: Path, required: tuple) -> pd.DataFrame:
-    try:
-        df = pd.read_csv(path)
-    except Exception as exc:
-        raise ValueError(f"read_csv: could not parse {str(path)!r} ({exc})") from None
-    missing = [c for c in required if c not in df.columns]
-    if missing:
-        raise ValueError(f"read_csv: {path.name} lacks column(s) {missing}; has {list(df.columns)}")
-    return df
 #: Wall ids in contact tables of packings (``contacts.csv`` column ``j``).
 BOTTOM_WALL_ID = -1
 TOP_WALL_ID = -2

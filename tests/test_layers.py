@@ -18,6 +18,7 @@ LAYERS = (
     ("shared helpers", ("gnet._validate", "gnet._files", "gnet._cvxopt", "gnet._deprecated",
                         "gnet._forkserver")),
     ("seeds", ("gnet.seeds",)),
+    ("the network's exports (tables, networkx, CSV archive)", ("gnet.network_io",)),
     ("the data type, schemas, records", ("gnet.network", "gnet.schema", "gnet.records")),
     ("the solver", ("gnet.laplacian",)),
     ("the analysis", ("gnet.analysis",)),

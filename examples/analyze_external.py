@@ -9,7 +9,7 @@ works: a gnet packing folder, LAMMPS dumps, MercuryDPM .data/.fstat, PeGS files)
 import sys
 from pathlib import Path
 
-from gnet.analysis.packing import packing_tables
+from gnet.analysis.packing import RattlerOptions, ScalarOptions, packing_tables
 from gnet.io import read_packing, write_table
 
 root = Path(__file__).resolve().parents[1]
@@ -22,7 +22,8 @@ options = {"wall_types": [2], "columns": ["i", "j", "fn", "dx", "dy", "dist"]}
 net = read_packing(path, **(options if "lammps" in str(path) else {}))
 # A file of normal forces does not say whether its run was frictional, and the rattler rule
 # depends on it: the sample is gnet's frictionless MD packing (data/README.md), say so.
-tables = packing_tables([net], scalar=True, friction="no")   # + the scalar model
+tables = packing_tables([net], scalar=ScalarOptions(),       # + the scalar model
+                        rattlers=RattlerOptions(friction="no"))
 for name, df in tables.items():
     write_table(df, out / f"{name}.csv")
 print(tables["packings"][["N", "N_C", "Z", "Z_nr", "rattlers", "dR", "dS_MD"]]

@@ -119,7 +119,7 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None,
     same run read with ``walls="particles"``: :func:`particles_view`, made when needed).
     With ``follow`` (the options of :func:`gnet.analysis.trajectory.frame_contacts`), an
     analysed frame's result also holds ``"contacts"``, what the lifetimes need of it."""
-    from gnet.analysis.packing import packing_tables
+    from gnet.analysis.packing import packing_tables, table_options
     from gnet.analysis.trajectory import frame_contacts
     from gnet.io import NoContacts
 
@@ -132,7 +132,8 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None,
         if view is not None and analysis.get("mechanics") and has_wall_particles(net):
             other = view()
             views = [other.read(other.frames[k])]
-        tables = packing_tables([net], labels=[label], mechanics_nets=views, **analysis)
+        tables = packing_tables([net], labels=[label],
+                                **table_options(**analysis, mechanics_nets=views))
     except NoContacts as exc:
         return {"row": dict(row, status="no contacts", reason=str(exc)), "tables": {}}
     except ValueError as exc:
@@ -148,7 +149,8 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None,
 def frame_task(ss, index: int, *, job: dict) -> dict:
     """The :func:`gnet.ensemble.run` task of the ``index``-th selected frame of ``job``
     (``read``: the run, ``picked``: positions of the selected frames, ``label``,
-    ``analysis``: the options of :func:`gnet.analysis.packing.packing_tables`)."""
+    ``analysis``: the options of :func:`gnet.analysis.packing.packing_tables`, flat, as
+    :func:`gnet.analysis.packing.table_options` takes them)."""
     read = job["read"]
 
     def view():
@@ -199,7 +201,8 @@ def run_tables(read: dict, *, frames="last", label=None, analysis=None, workers:
     label : str, optional
         The ``packing`` column (default: the run's file or folder name).
     analysis : dict, optional
-        Options of :func:`gnet.analysis.packing.packing_tables` (``friction``,
+        Options of :func:`gnet.analysis.packing.packing_tables`, flat, as
+        :func:`gnet.analysis.packing.table_options` takes them (``friction``,
         ``mechanics``, ...; not ``labels`` or ``pressures``).
     workers, scheduler, out, progress
         As :func:`gnet.ensemble.run`: local processes, a Dask scheduler, the folder of

@@ -228,8 +228,8 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
                        r"with fewer than 3 force-bearing contacts, none is left: 4 discs removed "
                        r"in 1 pass; for frictional packings use --friction yes or "
                        r"--min-contacts 2$"):
-        pk.packing_tables([col], friction="no")
-    t = pk.packing_tables([col], friction="yes")
+        pk.packing_tables([col], rattlers=pk.RattlerOptions(friction="no"))
+    t = pk.packing_tables([col], rattlers=pk.RattlerOptions(friction="yes"))
     row = t["packings"].iloc[0]
     assert row["rattlers"] == 0 and row["min_contacts"] == 2
     assert row["rattler_rule"] == "frictional, 2 force-bearing contacts: friction set by the user"
@@ -253,10 +253,11 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     with pytest.raises(ValueError, match=r"4 discs removed in 4 passes; the packing has no "
                        r"force-bearing contact with the top wall \(a free surface on top\), "
                        r"where the removal started: the topmost disc went in the first pass"):
-        pk.packing_tables([free], min_contacts=2)
+        pk.packing_tables([free], rattlers=pk.RattlerOptions(min_contacts=2))
     with pytest.raises(ValueError, match=r"in 1 pass; the packing has no force-bearing contact "
                        r"with the top wall \(a free surface on top\); for frictional"):
-        pk.packing_tables([free], friction="no")  # all at once: not where it started
+        # all at once: not where it started
+        pk.packing_tables([free], rattlers=pk.RattlerOptions(friction="no"))
     n, why = pk.rattler_rule(free)  # 2D free surface: 2 contacts with or without friction
     assert n == 2 and "free surface" in why and "friction unknown" in why
     write_gnet(col, tmp_path / "column")
@@ -464,9 +465,11 @@ def test_mechanics_without_a_volume_are_refused():
     col = _column(top_wall=True)
     with pytest.raises(ValueError, match=r"^packing 0: the mechanics need the packing's "
                        r"volume: this network has no periodic width"):
-        pk.packing_tables([col], friction="yes", mechanics=True)
+        pk.packing_tables([col], rattlers=pk.RattlerOptions(friction="yes"),
+                          mechanics=pk.MechanicsOptions())
     boxed = col.replace(meta={"box_bounds": [[-1.0, 1.0], [0.0, 8.0]]})
-    row = pk.packing_tables([boxed], friction="yes", mechanics=True)["packings"].iloc[0]
+    row = pk.packing_tables([boxed], rattlers=pk.RattlerOptions(friction="yes"),
+                            mechanics=pk.MechanicsOptions())["packings"].iloc[0]
     assert (row["stress_volume"], row["stress_volume_from"]) == (16.0, "box")
 
 

@@ -14,7 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from gnet.analysis.packing import packing_tables
+from gnet.analysis.packing import RattlerOptions, packing_tables
 from gnet.cli import main
 from gnet.io import FileFormatError, frames, frames_of, read_packing
 
@@ -276,7 +276,7 @@ def test_pegs_run_over_all_frames(tmp_path):
     pk = pd.read_csv(out / "packings.csv")
     for _, row in pk.iterrows():
         net = read_packing(STEP09, frame=int(row["time"]))
-        alone = packing_tables([net], min_contacts=2)["packings"].iloc[0]
+        alone = packing_tables([net], rattlers=RattlerOptions(min_contacts=2))["packings"].iloc[0]
         assert (row["N"], row["N_C"], row["Z"]) == (alone["N"], alone["N_C"], alone["Z"])
 
 

@@ -552,7 +552,7 @@ def test_force_only_frictional_file_leaves_friction_unknown(caplog):
     or the central fx fy fz): friction unknown, recorded and said; the 3D rattler rule
     depends on it, so it is refused until given, and with it follows it; the file with
     the tangential forces says frictional itself."""
-    from gnet.analysis.packing import friction_state, packing_tables
+    from gnet.analysis.packing import RattlerOptions, friction_state, packing_tables
 
     pile = REAL / "granular_pile_3d"
     normal = read_packing(pile, wall_types=[2], columns="i,j,fn,dx,dy,dz,dist,-,-,-,-,-,-")
@@ -566,13 +566,14 @@ def test_force_only_frictional_file_leaves_friction_unknown(caplog):
             packing_tables(net)
         for friction, rule in (("yes", 2), ("no", 4)):
             with caplog.at_level(logging.WARNING):
-                row = packing_tables(net, friction=friction)["packings"].iloc[0]
+                rattlers = RattlerOptions(friction=friction)
+                row = packing_tables(net, rattlers=rattlers)["packings"].iloc[0]
             assert (row["friction"], row["min_contacts"]) == (friction, rule)
     row = packing_tables(full)["packings"].iloc[0]
     assert (row["friction"], row["min_contacts"]) == ("yes", 2)
     caplog.clear()
     with caplog.at_level(logging.WARNING):
-        row = packing_tables(normal, min_contacts=3)["packings"].iloc[0]
+        row = packing_tables(normal, rattlers=RattlerOptions(min_contacts=3))["packings"].iloc[0]
     assert row["friction"] == "unknown" and "friction unknown" in caplog.text
 
 

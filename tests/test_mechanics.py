@@ -126,11 +126,12 @@ def test_bad_input():
 
 
 def test_packing_tables_with_mechanics(packing):
-    """packing_tables(mechanics=True): the columns agree with the mechanics functions, the
-    chains table with the per-particle chain ids, and σ̄_yy with the wall stress."""
-    from gnet.analysis.packing import packing_tables
+    """packing_tables(mechanics=MechanicsOptions()): the columns agree with the mechanics
+    functions, the chains table with the per-particle chain ids, and σ̄_yy with the wall
+    stress."""
+    from gnet.analysis.packing import MechanicsOptions, packing_tables
 
-    t = packing_tables([packing], mechanics=True, labels=["P1"])
+    t = packing_tables([packing], mechanics=MechanicsOptions(), labels=["P1"])
     row = t["packings"].iloc[0]
     assert abs(row["stress_yy"] - row["wall_stress"]) < 1e-4 * row["wall_stress"]
     assert 0 < row["fabric_anisotropy"] < 1 and row["chains"] == len(t["chains"])

@@ -242,8 +242,9 @@ def test_bad_input(tri):
 def test_packings_table_copies_what_the_reader_recorded(tri, caplog):
     meta = dict(tri.meta, wall_contacts_source="fix", open_pairs_dropped=4,
                 negative_forces={"policy": "zero", "count": 3, "share": 0.01, "min": -0.2})
+    # a frictionless lattice; no ft: friction unknown
     t = pk.packing_tables([tri, tri.replace(meta=meta)], labels=["plain", "read"],
-                          friction="no")  # a frictionless lattice; no ft: friction unknown
+                          rattlers=pk.RattlerOptions(friction="no"))
     assert (t["packings"]["friction"] == "no").all()
     rows = t["packings"].set_index("packing")
     assert rows.loc["plain", "wall_source"] == "" and rows.loc["read", "wall_source"] == "fix"
@@ -258,7 +259,7 @@ def test_most_discs_rattlers_is_warned(caplog):
     pos = [[0.0, 1.0], [0.0, 3.0], [0.0, 5.0]] + [[4.0 + 3 * k, 3.0] for k in range(4)]
     net = packing_network(pos, np.ones(7), [0, 1, 0, 2], [1, 2, -2, -1], np.ones(4),
                           wall_y=(0.0, 6.0), box_x=20.0)
-    t = pk.packing_tables([net], friction="yes", labels=["loose"])
+    t = pk.packing_tables([net], rattlers=pk.RattlerOptions(friction="yes"), labels=["loose"])
     row = t["packings"].iloc[0]
     assert row["rattlers"] == 4 and row["min_contacts"] == 2
     assert ("packing loose: 4 of 7 discs are rattlers with 2 contacts (frictional, 2 "

@@ -1,15 +1,15 @@
 """The tables of every real LAMMPS fixture (data/lammps_real/*), pinned.
 
 A change to the shared reading mechanism (gnet.io) or to the analysis must leave them
-unchanged: every table of ``packing_tables(net, mechanics=True)`` is compared column by
-column with tests/reference/test_real_tables_pinned/<fixture>/<table>.csv (integers, flags
-and strings exactly, floats to the tolerance tests/conftest.py states)."""
+unchanged: every table of ``packing_tables(net, mechanics=MechanicsOptions())`` is compared
+column by column with tests/reference/test_real_tables_pinned/<fixture>/<table>.csv
+(integers, flags and strings exactly, floats to the tolerance tests/conftest.py states)."""
 
 from pathlib import Path
 
 import pytest
 
-from gnet.analysis.packing import packing_tables
+from gnet.analysis.packing import MechanicsOptions, RattlerOptions, packing_tables
 from gnet.io.lammps import read_lammps
 
 REAL = Path(__file__).resolve().parents[1] / "data" / "lammps_real"
@@ -43,7 +43,7 @@ FIXTURES = {
 #: on it (3D, normal forces only): the frictionless free-surface rule, 3 contacts, the
 #: rule these tables were pinned with (the run is frictional, mu = 0.5: friction="yes"
 #: would give 2 and other rattlers; the pins keep F and q as they were).
-RULES = {"spheres_3d": {"min_contacts": 3}}
+RULES = {"spheres_3d": RattlerOptions(min_contacts=3)}
 
 TABLES = ["K1", "chains", "correlation_F", "correlation_q", "fits", "histogram_F",
           "histogram_q", "histogram_qc", "packings", "particles"]
@@ -59,7 +59,8 @@ def test_real_fixture_tables_are_unchanged(name, pinned):
     net = read_lammps(particles, contacts, **options)
     # the mechanics on the true geometry: wall particles kept as particles
     view = read_lammps(particles, contacts, **options, walls="particles")
-    tables = packing_tables(net, mechanics=True, mechanics_nets=[view], **RULES.get(name, {}))
+    tables = packing_tables(net, mechanics=MechanicsOptions(nets=[view]),
+                            rattlers=RULES.get(name, RattlerOptions()))
     assert sorted(tables) == TABLES
     for table in TABLES:
         pinned(f"{name}/{table}", tables[table])

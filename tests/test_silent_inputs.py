@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gnet.analysis.packing import StatisticsOptions
 from gnet.cli import main
 from gnet.io import FileFormatError, read_packing
 from gnet.network import ForceNetwork
@@ -235,16 +236,19 @@ def test_from_networkx_none_names_what_to_pass():
 
 @pytest.mark.parametrize("kw, match", [
     ({"nets": [None]}, r"nets\[0\]: expected a ForceNetwork .* got NoneType"),
-    ({"bin_width_F": 0}, "bin_width_F: expected a finite number > 0, got 0"),
-    ({"bin_width_F": float("nan")}, "bin_width_F: expected a finite number > 0, got nan"),
-    ({"bin_width_q": -0.1}, r"bin_width_q: expected a finite number > 0, got -0.1"),
+    ({"statistics": StatisticsOptions(bin_width_F=0)},
+     "bin_width_F: expected a finite number > 0, got 0"),
+    ({"statistics": StatisticsOptions(bin_width_F=float("nan"))},
+     "bin_width_F: expected a finite number > 0, got nan"),
+    ({"statistics": StatisticsOptions(bin_width_q=-0.1)},
+     r"bin_width_q: expected a finite number > 0, got -0.1"),
 ])
 def test_packing_tables_checks_its_inputs_first(kw, match):
-    from gnet.analysis.packing import packing_tables
+    from gnet.analysis.packing import RattlerOptions, packing_tables
 
     net = triangular_packing(4, 4)
     with pytest.raises((TypeError, ValueError), match=match):
-        packing_tables(**{"nets": [net], "friction": "no", **kw})
+        packing_tables(**{"nets": [net], "rattlers": RattlerOptions(friction="no"), **kw})
 
 
 # ---------------------------------------------------------------- gnet md options

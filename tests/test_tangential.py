@@ -17,7 +17,7 @@ import pytest
 from gnet import ForceNetwork
 from gnet.analysis import mechanics
 from gnet.analysis.forces import node_F_q
-from gnet.analysis.packing import packing_tables
+from gnet.analysis.packing import MechanicsOptions, RattlerOptions, packing_tables
 from gnet.cli import main
 from gnet.io import (
     FileFormatError,
@@ -348,7 +348,8 @@ def test_pegs_one_contact_from_both_discs(tmp_path):
 def test_analyze_reports_tangential(tmp_path, capsys, spheres):
     net, normal = spheres
     # the normal-force dump leaves friction unknown; the run's mu = 0.5 is given
-    t = packing_tables([net, normal], labels=["ft", "normal"], mechanics=True, friction="yes")
+    t = packing_tables([net, normal], labels=["ft", "normal"],
+                       mechanics=MechanicsOptions(), rattlers=RattlerOptions(friction="yes"))
     assert t["packings"]["tangential"].tolist() == [True, False]
     assert "s_skew" in t["particles"] and "stress_skew" in t["packings"]
     assert t["particles"].loc[t["particles"].packing == "normal", "s_skew"].isna().all()

@@ -17,6 +17,8 @@ import scipy.sparse as sp
 import gnet
 from gnet.analysis.forces import lower_shares, node_F_q
 from gnet.analysis.packing import (
+    RattlerOptions,
+    ScalarOptions,
     layer_spacing,
     packing_particles,
     packing_tables,
@@ -263,7 +265,7 @@ def test_pair_correlation_3d_matches_brute_force():
 
 def test_packing_tables_on_a_3d_packing():
     net, layer, F_true, _ = bcc_stack()
-    t = packing_tables(net, scalar=True)
+    t = packing_tables(net, scalar=ScalarOptions())
     part = t["particles"]
     assert {"x", "y", "z"} <= set(part.columns) and not part.rattler.any()
     np.testing.assert_allclose(part.F, F_true / F_true.mean(), rtol=1e-12)
@@ -281,7 +283,8 @@ def test_packing_tables_on_a_3d_packing():
 # ---------------------------------------------------------------------- 2D unchanged
 #: Pinned in tests/reference/test_three_d/ (tests/conftest.py says the tolerance): node_forces
 #: of data/gnet/P1, a lattice and the triangular reference packing, and the numeric tables of
-#: packing_tables([P1, P10], scalar=True), all as they were before d-dimensional networks.
+#: packing_tables([P1, P10], scalar=ScalarOptions()), all as they were before d-dimensional
+#: networks.
 PINNED_2D_TABLES = ("K1", "correlation_F", "correlation_F_scalar", "correlation_q",
                     "correlation_q_scalar", "fits", "histogram_F", "histogram_F_scalar",
                     "histogram_q", "histogram_q_scalar", "packings", "particles")
@@ -294,7 +297,7 @@ def test_2d_results_as_before(pinned):
         df = gnet.node_forces(net)
         assert list(df.columns[-5:]) == ["x", "y", "kind", "F", "q"]
         pinned(f"{name}_F_q", df[["F", "q"]])
-    tables = packing_tables([p1, read_packing("data/gnet/P10")], scalar=True)
+    tables = packing_tables([p1, read_packing("data/gnet/P10")], scalar=ScalarOptions())
     assert set(PINNED_2D_TABLES) <= set(tables)
     for name in PINNED_2D_TABLES:
         pinned(name, tables[name].select_dtypes("number"))
@@ -382,7 +385,7 @@ def test_real_lammps_3d_packing():
     np.testing.assert_allclose(sh.groupby("node").q_c.sum(), 1.0, rtol=1e-12)
     # normal forces only: friction unknown; the free-surface frictionless rule (d = 3)
     # given, as the mechanics and the counts below were checked with it
-    t = packing_tables(net, min_contacts=3)
+    t = packing_tables(net, rattlers=RattlerOptions(min_contacts=3))
     pk = t["packings"].iloc[0]
     assert pk.min_contacts == 3 and pk.friction == "unknown"
     assert pk.N_C == 1274 and pk.N_C_walls == 105 and pk.rattlers == 0

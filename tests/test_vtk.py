@@ -12,7 +12,7 @@ import pytest
 
 from gnet.analysis.communities import communities
 from gnet.analysis.forces import lower_shares
-from gnet.analysis.packing import packing_tables
+from gnet.analysis.packing import MechanicsOptions, RattlerOptions, packing_tables
 from gnet.cli import main
 from gnet.io import read_packing
 from gnet.io.vtk import contact_arrays, write_pvd, write_vtu
@@ -20,23 +20,24 @@ from gnet.network import WALL_KINDS
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 FIXTURES = {
-    "P1": (DATA / "gnet" / "P1", {}, {}),
+    "P1": (DATA / "gnet" / "P1", {}, RattlerOptions()),
     "spheres_3d": (DATA / "mercury_real" / "spheres_3d",
-                   {"periodic_x": True, "periodic_y": True}, {}),
+                   {"periodic_x": True, "periodic_y": True}, RattlerOptions()),
     "lammps_3d": (DATA / "lammps_real" / "spheres_3d",
-                  {"wall_types": [2], "columns": "i,j,fn,dx,dy,dz,dist"}, {"friction": "yes"}),
+                  {"wall_types": [2], "columns": "i,j,fn,dx,dy,dz,dist"},
+                  RattlerOptions(friction="yes")),
 }
 
 
 @pytest.fixture(scope="module", params=list(FIXTURES))
 def written(request, tmp_path_factory):
-    path, opts, analysis = FIXTURES[request.param]
+    path, opts, rattlers = FIXTURES[request.param]
     if "columns" in opts:
         from gnet.io.lammps import parse_columns
 
         opts = dict(opts, columns=parse_columns(opts["columns"], "--local-columns"))
     net = read_packing(path, **opts)
-    parts = packing_tables([net], mechanics=True, **analysis)["particles"]
+    parts = packing_tables([net], mechanics=MechanicsOptions(), rattlers=rattlers)["particles"]
     parts = parts.assign(community=communities(net).labels[parts["node"].to_numpy()])
     contacts = contact_arrays(net, parts)
     out = write_vtu(net, tmp_path_factory.mktemp("vtk") / "p.vtu", particles=parts,

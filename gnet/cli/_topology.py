@@ -196,7 +196,7 @@ def md_vtk(out: Path) -> list[Path]:
 
 
 def _md_run_vtk(folder: Path) -> Path:
-    from gnet.analysis.packing import packing_tables
+    from gnet.analysis.packing import MechanicsOptions, packing_tables
     from gnet.io import read_packing
     from gnet.io.vtk import contact_arrays, write_pvd, write_vtu
 
@@ -210,7 +210,8 @@ def _md_run_vtk(folder: Path) -> Path:
     entries = []
     for stage, time in zip(stages, times):
         net = read_packing(stage)
-        parts = packing_tables([net], labels=[stage.name], mechanics=True)["particles"]
+        parts = packing_tables([net], labels=[stage.name],
+                               mechanics=MechanicsOptions())["particles"]
         write_vtu(net, stage / "packing.vtu", particles=parts,
                   contacts=contact_arrays(net, parts))
         entries.append((float(time), f"{stage.name}/packing.vtu"))

@@ -433,7 +433,7 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
     """Read, analyse and write the packings ``paths`` (one packing each), showing the
     phases of a long input (``phase``)."""
     from gnet._files import ensure_out_dir
-    from gnet.analysis.packing import packing_tables
+    from gnet.analysis.packing import packing_tables, table_options
     from gnet.io import read_packing, write_table
     from gnet.runs import has_wall_particles
 
@@ -455,7 +455,7 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
         pressures.append(_pressure(net, path, args.pressure_from))
     labels = _labels(paths)
     tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
-                            labels=labels, mechanics_nets=views, **_analysis(args))
+                            labels=labels, **table_options(**_analysis(args), mechanics_nets=views))
     hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     run = _start_run(out, args, opts)
@@ -562,7 +562,8 @@ def _summary(pk, nets) -> str:
 
 
 def _analysis(args) -> dict:
-    """The options of :func:`gnet.analysis.packing.packing_tables` the command gives."""
+    """The options of :func:`gnet.analysis.packing.packing_tables` the command gives, flat
+    (:func:`gnet.analysis.packing.table_options`; run.json records them so)."""
     return dict(keep_rattlers=args.keep_rattlers, friction=args.friction,
                 min_contacts=args.min_contacts, j_max=args.j_max, k_max=args.k_max,
                 scalar=args.scalar_model, mechanics=args.mechanics)

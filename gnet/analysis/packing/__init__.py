@@ -18,7 +18,10 @@ One module per concept, every public name importable from here:
 * :mod:`gnet.analysis.packing.scalar_model`: the scalar model solved on the contact graph;
 * :mod:`gnet.analysis.packing.tabulate`: the tables of ``gnet analyze``
   (:func:`packing_tables`) and the means over packings (:func:`combine`,
-  :func:`fit_contacts`).
+  :func:`fit_contacts`);
+* :mod:`gnet.analysis.packing.options`: the option groups of :func:`packing_tables`
+  (:class:`RattlerOptions`, :class:`StatisticsOptions`, :class:`ScalarOptions`,
+  :class:`MechanicsOptions`).
 
 The exact reference packing of these statistics, :func:`gnet.packings.triangular_packing`,
 is a builder and lives outside the analysis layer.
@@ -38,14 +41,22 @@ from gnet.analysis.packing.contacts import (
     rattler_rule,
     side_wall_contacts,
 )
+from gnet.analysis.packing.options import DEFAULT_BIN_WIDTH as DEFAULT_BIN_WIDTH
+from gnet.analysis.packing.options import (
+    MechanicsOptions,
+    RattlerOptions,
+    ScalarOptions,
+    StatisticsOptions,
+    table_options,
+)
 from gnet.analysis.packing.pairs import TOLERANCE as TOLERANCE
 from gnet.analysis.packing.pairs import bottom_K1, layer_spacing, pair_correlation
 from gnet.analysis.packing.scalar_model import scalar_model
-from gnet.analysis.packing.tabulate import DEFAULT_BIN_WIDTH as DEFAULT_BIN_WIDTH
 from gnet.analysis.packing.tabulate import combine, fit_contacts, packing_tables
 
-__all__ = ["FRICTION", "FRICTION_FT_RATIO", "bottom_K1", "combine", "contact_overlap",
+__all__ = ["FRICTION", "FRICTION_FT_RATIO", "MechanicsOptions", "RattlerOptions", "ScalarOptions",
+           "StatisticsOptions", "bottom_K1", "combine", "contact_overlap",
            "contact_summary", "find_rattlers", "fit_contacts", "force_bearing",
            "friction_ratio", "friction_state", "layer_spacing", "mean_radius",
            "packing_particles", "packing_tables", "pair_correlation", "rattler_rule",
-           "scalar_model", "side_wall_contacts"]
+           "scalar_model", "side_wall_contacts", "table_options"]

@@ -23,7 +23,15 @@ from gnet.analysis.packing.contacts import (
     rattler_hint,
     rattler_rule,
 )
-from gnet.analysis.packing.pairs import TOLERANCE, bottom_K1, pair_correlation
+from gnet.analysis.packing.options import DEFAULT_BIN_WIDTH as DEFAULT_BIN_WIDTH
+from gnet.analysis.packing.options import (
+    MechanicsOptions,
+    RattlerOptions,
+    ScalarOptions,
+    StatisticsOptions,
+    resolved_options,
+)
+from gnet.analysis.packing.pairs import bottom_K1, pair_correlation
 from gnet.analysis.packing.scalar_model import scalar_model
 from gnet.network import ForceNetwork
 
@@ -132,9 +140,12 @@ def axis_flip(net: ForceNetwork) -> str:
     return f"{down[1]} = -{down[1]}_file" if down[0] == "-" else "none"
 
 
-def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max, tol, dr,
-                    r_max, scalar):
-    """Everything the tables need from one packing."""
+def _packing_record(net, min_contacts: int, rattlers: RattlerOptions,
+                    statistics: StatisticsOptions, scalar: ScalarOptions | None):
+    """Everything the tables need from one packing (``min_contacts`` its rattler rule)."""
+    force_tol, keep_rattlers = rattlers.force_tol, rattlers.keep
+    j_max, k_max, tol = statistics.j_max, statistics.k_max, statistics.tol
+    dr, r_max = statistics.dr, statistics.r_max
     part = packing_particles(net, min_contacts=min_contacts, force_tol=force_tol)
     summ = contact_summary(net, min_contacts=min_contacts, force_tol=force_tol)
     a = part.attrs["a_D"]
@@ -153,7 +164,7 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
     plane = {"box_x": geo["box_x"]} if net.dim == 2 else {
         "y": geo["y"], "box_x": geo["box_x"], "box_y": geo["box_y"]}
     rec["K1"] = bottom_K1(geo["x"], wall["F_wall"], **plane, a_D=a, dr=dr, r_max=r_max)
-    if scalar:
+    if scalar is not None:
         sm = scalar_model(net, min_contacts=min_contacts, force_tol=force_tol)
         F, q, _ = node_F_q(sm)
         idx = use["node"].to_numpy()
@@ -168,9 +179,6 @@ def _packing_record(net, *, keep_rattlers, min_contacts, force_tol, j_max, k_max
                          "qc": _shares(sm, idx[ok]), "corr_F": corr["F"], "corr_q": corr["q"]}
         rec["scalar"]["tensile"] = int((sm.force < 0).sum())
     return rec
-
-
-DEFAULT_BIN_WIDTH = {"F": 0.1, "q": 0.05}
 
 
 #: Histogram range limits of q: q outside [0, 1] needs tensile forces (scalar model) and
@@ -224,12 +232,10 @@ def _checked_inputs(nets, labels, pressures, widths):
     return nets, labels, pressures
 
 
-def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto",
-                   min_contacts=None, force_tol=0.0, j_max=10, k_max=10, tol=TOLERANCE, dr=0.5,
-                   r_max=20.0,
-                   bin_width_F=DEFAULT_BIN_WIDTH["F"], bin_width_q=DEFAULT_BIN_WIDTH["q"],
-                   scalar=False, mechanics=False, labels=None,
-                   mechanics_nets=None) -> dict[str, pd.DataFrame]:
+def packing_tables(nets, *, pressures=None, labels=None, rattlers: RattlerOptions | None = None,
+                   statistics: StatisticsOptions | None = None,
+                   scalar: ScalarOptions | None = None, mechanics: MechanicsOptions | None = None,
+                   **deprecated) -> dict[str, pd.DataFrame]:
     """Every table of ``gnet analyze`` for a list of packings.
 
     Parameters
@@ -241,24 +247,24 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         ensemble; the tables then have a ``Pi`` column, and with at least 4 distinct
         pressures ``fits`` gets the N_C = N0 + a(Π/Π0)^b fit. Without pressures all
         packings form one ensemble.
-    keep_rattlers : bool
-        Keep rattlers in the samples (they are always excluded from F̄).
-    friction, min_contacts : the rattler rule of every packing, :func:`rattler_rule`
-        (default: from each packing's metadata or tangential forces; a packing whose
-        friction is unknown needs ``friction="yes"|"no"`` when the rule depends on it, a
-        ValueError otherwise). ``packings`` records ``friction``: "yes", "no" (given, or
-        :func:`friction_state`) or "unknown".
-    force_tol : see :func:`find_rattlers`.
-    j_max, k_max, tol : see :func:`pair_correlation`.
-    dr, r_max : see :func:`bottom_K1`.
-    bin_width_F, bin_width_q : histogram bin widths (bins start at multiples of them).
-    scalar : bool
+    labels : sequence of str, optional
+        Name of every packing (the ``packing`` column); default 0, 1, ...
+    rattlers : RattlerOptions, optional
+        The rattler rule of every packing and whether the samples keep the rattlers
+        (default ``RattlerOptions()``: the rule from each packing's metadata or
+        tangential forces, rattlers left out). ``packings`` records ``friction``: "yes",
+        "no" (given, or :func:`friction_state`) or "unknown".
+    statistics : StatisticsOptions, optional
+        The ranges of the correlations and of K1 and the histogram bin widths (default
+        ``StatisticsOptions()``).
+    scalar : ScalarOptions, optional
         Also solve :func:`scalar_model` on each packing and add the tables
         ``histogram_F_scalar``, ``histogram_q_scalar``, ``histogram_qc_scalar``,
-        ``correlation_F_scalar``, ``correlation_q_scalar``.
-    mechanics : bool
-        Also the mechanics of :mod:`gnet.analysis.mechanics` on every packing (with its
-        tangential forces when it has them): per particle the Love–Weber stress
+        ``correlation_F_scalar``, ``correlation_q_scalar`` (default None: not).
+    mechanics : MechanicsOptions, optional
+        Also the mechanics of :mod:`gnet.analysis.mechanics` on every packing, or on the
+        networks ``mechanics.nets`` (with its tangential forces when it has them; default
+        None: not): per particle the Love–Weber stress
         (``s_xx``, ``s_xy``, ``s_yy``, …, ``s_pressure``, ``s_shear``, ``s_1``) and its
         force chain (``chain``, −1 for none) in ``particles``; per packing the average
         stress (``stress_xx`` …, ``stress_pressure``, ``stress_deviator``), the volume it
@@ -270,13 +276,12 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         ``fabric_anisotropy``) and the chains (``chains``, ``chain_fraction``,
         ``chain_load_fraction``) in ``packings``; and the table ``chains`` (one row per
         chain: ``packing``, ``chain``, ``length``, ``load``, ``load_fraction``).
-    labels : sequence of str, optional
-        Name of every packing (the ``packing`` column); default 0, 1, ...
-    mechanics_nets : sequence of ForceNetwork, optional
-        The networks the mechanics are computed on, one per packing: the true geometry of
-        a wall made of particles, ``gnet.io.read_packing(..., walls="particles")`` (two
-        views of a wall: F and q see it flat, the mechanics see its particles). Their
-        particles are matched to those of ``nets`` by file id. Default: ``nets``.
+    **deprecated
+        The former flat keywords (``keep_rattlers``, ``friction``, ``min_contacts``,
+        ``force_tol``, ``j_max``, ``k_max``, ``tol``, ``dr``, ``r_max``, ``bin_width_F``,
+        ``bin_width_q``, ``mechanics_nets``, and ``scalar``/``mechanics`` as booleans),
+        for one release: each works as before, with a DeprecationWarning naming its new
+        spelling (:mod:`gnet.analysis.packing.options`).
 
     Returns
     -------
@@ -297,34 +302,17 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         gaussian per ensemble via :func:`gnet.analysis.tables.lattice_fits`, and the
         N_C fit), and the scalar-model tables when asked.
     """
-    from gnet.analysis.histograms import histogram
-    from gnet.analysis.tables import lattice_fits
-
+    opt = resolved_options(dict(rattlers=rattlers, statistics=statistics, scalar=scalar,
+                                mechanics=mechanics), deprecated)
+    rattlers, statistics = opt["rattlers"], opt["statistics"]
+    scalar, mechanics = opt["scalar"], opt["mechanics"]
     nets, labels, pressures = _checked_inputs(nets, labels, pressures,
-                                              {"bin_width_F": bin_width_F,
-                                               "bin_width_q": bin_width_q})
+                                              {"bin_width_F": statistics.bin_width_F,
+                                               "bin_width_q": statistics.bin_width_q})
     known = [p for p in pressures if p is not None]
-    rules = [_rule_of(lab, n, friction, min_contacts) for lab, n in zip(labels, nets)]
-    recs = []
-    for lab, n, (mc, why) in zip(labels, nets, rules):
-        phases.info("contacts, rattlers and correlations of packing %s (%d nodes with the "
-                    "walls, %d contacts)", lab, n.n_nodes, n.n_edges)
-        try:
-            recs.append(_packing_record(n, keep_rattlers=keep_rattlers, min_contacts=mc,
-                                        force_tol=force_tol, j_max=j_max, k_max=k_max, tol=tol,
-                                        dr=dr, r_max=r_max, scalar=scalar))
-        except ValueError as exc:
-            raise ValueError(f"packing {lab}: {exc}") from None
-        summ = recs[-1]["summary"]
-        if summ["wall_contacts"] == 0:
-            log.warning("packing %s: no contact with a wall (wall source: %s); F and the "
-                        "rattlers see no support from the walls: walls the file does not list "
-                        "(LAMMPS fix wall/gran, for one) are missing", lab,
-                        n.meta.get("wall_contacts_source", "not recorded"))
-        if summ["rattler_fraction"] > 0.5:
-            log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
-                        summ["rattlers"], summ["N"], mc, why,
-                        rattler_hint(n, mc, force_tol, command=True))
+    rules = [_rule_of(lab, n, rattlers.friction, rattlers.min_contacts)
+             for lab, n in zip(labels, nets)]
+    recs = [_record_of(lab, n, mc, why, opt) for lab, n, (mc, why) in zip(labels, nets, rules)]
     by_p = bool(known)
     keys = sorted(set(known)) if by_p else [None]
     parts = []
@@ -334,64 +322,117 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         if by_p:
             df.insert(1, "Pi", p)
         parts.append(df)
-    rows = []
-    for lab, p, r, n, rule in zip(labels, pressures, recs, nets, rules):
-        row = {"packing": lab}
-        if by_p:
-            row["Pi"] = p
-        row["pressure"] = n.meta.get("pressure", np.nan)
-        row.update(r["summary"])
-        row["min_contacts"], row["rattler_rule"] = rule
-        row["friction"] = friction if friction != "auto" else friction_state(n)[0]
-        neg = n.meta.get("negative_forces") or {}
-        row["negative_contacts"] = int(neg.get("count", 0))
-        row["negative_force_share"] = float(neg.get("share", 0.0))
-        row["open_pairs_dropped"] = int(n.meta.get("open_pairs_dropped", 0))
-        row["wall_source"] = str(n.meta.get("wall_contacts_source", ""))
-        row["tangential"] = n.ft is not None
-        row["F_mean"] = float(r["particles"].attrs["F_scale"])
-        row["axis_flip"] = axis_flip(n)
-        if scalar:
-            row["scalar_tensile_edges"] = r["scalar"]["tensile"]
-        rows.append(row)
+    rows = [_packings_row(lab, (p if by_p else None), r, n, rule, opt)
+            for lab, p, r, n, rule in zip(labels, pressures, recs, nets, rules)]
     out = {"particles": pd.concat(parts, ignore_index=True), "packings": pd.DataFrame(rows)}
-    if mechanics:
+    if mechanics is not None:
         phases.info("mechanics (stress, fabric, force chains) of %d packing(s)", len(nets))
-        _add_mechanics(out, nets, labels, mechanics_nets)
+        _add_mechanics(out, nets, labels, mechanics.nets)
     phases.info("histograms and fits")
-    sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])] if scalar else [])
+    sources = [("", lambda r: r)] + ([("_scalar", lambda r: r["scalar"])]
+                                     if scalar is not None else [])
+    groups = [(key, [r for r, p in zip(recs, pressures) if p == key]) for key in keys]
     for suffix, get in sources:
-        for qty, width in (("F", bin_width_F), ("q", bin_width_q)):
-            bins = _bins([get(r)[qty] for r in recs], width, qty)
-            hs, cs = [], []
-            for key in keys:
-                sel = [get(r) for r, p in zip(recs, pressures) if p == key]
-                h = histogram([s[qty] for s in sel], bins, group="all")
-                h.insert(0, "quantity", qty)
-                c = combine([s[f"corr_{qty}"] for s in sel], ["k", "j"], "C")
-                c.insert(0, "group", "all")
-                c.insert(0, "quantity", qty)
-                if by_p:
-                    h.insert(0, "Pi", key)
-                    c.insert(0, "Pi", key)
-                hs.append(h)
-                cs.append(c)
-            out[f"histogram_{qty}{suffix}"] = pd.concat(hs, ignore_index=True)
-            out[f"correlation_{qty}{suffix}"] = pd.concat(cs, ignore_index=True)
-        bins = _bins([get(r)["qc"] for r in recs], bin_width_q, "q")
-        hs = []
-        for key in keys:
-            sel = [get(r) for r, p in zip(recs, pressures) if p == key]
-            h = histogram([s["qc"] for s in sel], bins, group="all")
-            h.insert(0, "quantity", "q_c")
+        out.update(_histograms(groups, get, suffix, statistics, by_p))
+    _add_k1_and_fits(out, groups, by_p)
+    for df in out.values():
+        df.attrs.update(realizations=len(nets), keep_rattlers=bool(rattlers.keep))
+    return out
+
+
+def _record_of(lab, n: ForceNetwork, mc: int, why: str, opt: dict) -> dict:
+    """:func:`_packing_record` of packing ``lab`` under the rattler rule ``mc`` (``why``:
+    how it was chosen), its errors naming the packing; warns of a packing without a wall
+    contact and of one with more than half its discs rattlers."""
+    rattlers = opt["rattlers"]
+    phases.info("contacts, rattlers and correlations of packing %s (%d nodes with the "
+                "walls, %d contacts)", lab, n.n_nodes, n.n_edges)
+    try:
+        rec = _packing_record(n, mc, rattlers, opt["statistics"], opt["scalar"])
+    except ValueError as exc:
+        raise ValueError(f"packing {lab}: {exc}") from None
+    summ = rec["summary"]
+    if summ["wall_contacts"] == 0:
+        log.warning("packing %s: no contact with a wall (wall source: %s); F and the "
+                    "rattlers see no support from the walls: walls the file does not list "
+                    "(LAMMPS fix wall/gran, for one) are missing", lab,
+                    n.meta.get("wall_contacts_source", "not recorded"))
+    if summ["rattler_fraction"] > 0.5:
+        log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
+                    summ["rattlers"], summ["N"], mc, why,
+                    rattler_hint(n, mc, rattlers.force_tol, command=True))
+    return rec
+
+
+def _packings_row(lab, p, r: dict, n: ForceNetwork, rule, opt: dict) -> dict:
+    """The row of packing ``lab`` in ``packings`` (``p`` its Π/Π0, None without a
+    pressure series; ``r`` its record, ``rule`` its rattler rule)."""
+    friction = opt["rattlers"].friction
+    row = {"packing": lab}
+    if p is not None:
+        row["Pi"] = p
+    row["pressure"] = n.meta.get("pressure", np.nan)
+    row.update(r["summary"])
+    row["min_contacts"], row["rattler_rule"] = rule
+    row["friction"] = friction if friction != "auto" else friction_state(n)[0]
+    neg = n.meta.get("negative_forces") or {}
+    row["negative_contacts"] = int(neg.get("count", 0))
+    row["negative_force_share"] = float(neg.get("share", 0.0))
+    row["open_pairs_dropped"] = int(n.meta.get("open_pairs_dropped", 0))
+    row["wall_source"] = str(n.meta.get("wall_contacts_source", ""))
+    row["tangential"] = n.ft is not None
+    row["F_mean"] = float(r["particles"].attrs["F_scale"])
+    row["axis_flip"] = axis_flip(n)
+    if opt["scalar"] is not None:
+        row["scalar_tensile_edges"] = r["scalar"]["tensile"]
+    return row
+
+
+def _histograms(groups, get, suffix: str, statistics: StatisticsOptions, by_p: bool) -> dict:
+    """The tables ``histogram_F``, ``histogram_q``, ``correlation_F``, ``correlation_q``
+    and ``histogram_qc`` (each + ``suffix``) of the records ``groups`` ([(Π/Π0 or None,
+    records)], one per ensemble), ``get(record)`` the samples of one record."""
+    from gnet.analysis.histograms import histogram
+
+    recs = [r for _, sel in groups for r in sel]
+    out = {}
+    for qty, width in (("F", statistics.bin_width_F), ("q", statistics.bin_width_q)):
+        bins = _bins([get(r)[qty] for r in recs], width, qty)
+        hs, cs = [], []
+        for key, sel in groups:
+            sel = [get(r) for r in sel]
+            h = histogram([s[qty] for s in sel], bins, group="all")
+            h.insert(0, "quantity", qty)
+            c = combine([s[f"corr_{qty}"] for s in sel], ["k", "j"], "C")
+            c.insert(0, "group", "all")
+            c.insert(0, "quantity", qty)
             if by_p:
                 h.insert(0, "Pi", key)
+                c.insert(0, "Pi", key)
             hs.append(h)
-        out[f"histogram_qc{suffix}"] = pd.concat(hs, ignore_index=True)
+            cs.append(c)
+        out[f"histogram_{qty}{suffix}"] = pd.concat(hs, ignore_index=True)
+        out[f"correlation_{qty}{suffix}"] = pd.concat(cs, ignore_index=True)
+    bins = _bins([get(r)["qc"] for r in recs], statistics.bin_width_q, "q")
+    hs = []
+    for key, sel in groups:
+        h = histogram([get(r)["qc"] for r in sel], bins, group="all")
+        h.insert(0, "quantity", "q_c")
+        if by_p:
+            h.insert(0, "Pi", key)
+        hs.append(h)
+    out[f"histogram_qc{suffix}"] = pd.concat(hs, ignore_index=True)
+    return out
+
+
+def _add_k1_and_fits(out: dict, groups, by_p: bool) -> None:
+    """Add ``K1`` and ``fits`` (per ensemble of ``groups``, [(Π/Π0 or None, records)],
+    and the N_C fit over at least 4 pressures) to the tables ``out``."""
+    from gnet.analysis.tables import lattice_fits
+
     k1 = []
     fits = []
-    for key in keys:
-        sel = [r for r, p in zip(recs, pressures) if p == key]
+    for key, sel in groups:
         k = combine([r["K1"] for r in sel], ["r_left", "r_right", "r"], "K1")
         hF = out["histogram_F"]
         hq = out["histogram_q"]
@@ -404,7 +445,7 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
             f.insert(0, "Pi", key)
         fits.append(f)
     out["K1"] = pd.concat(k1, ignore_index=True)
-    if by_p and len(keys) >= 4:
+    if by_p and len(groups) >= 4:
         pk = out["packings"]
         agg = pk.groupby("Pi")["N_C"].agg(["mean", "std", "count"])
         err = (agg["std"] / np.sqrt(agg["count"])).to_numpy()
@@ -414,9 +455,6 @@ def packing_tables(nets, *, pressures=None, keep_rattlers=False, friction="auto"
         except ValueError as exc:
             log.warning("N_C fit: %s", exc)
     out["fits"] = pd.concat(fits, ignore_index=True)
-    for df in out.values():
-        df.attrs.update(realizations=len(nets), keep_rattlers=bool(keep_rattlers))
-    return out
 
 
 def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
@@ -486,8 +524,9 @@ def _add_mechanics(out: dict, nets, labels, views=None) -> None:
         if V is None:
             raise ValueError(f"packing {lab}: the mechanics need the packing's volume: {how} "
                              "(LAMMPS dumps state their box; MercuryDPM: --periodic-x; PeGS: "
-                             "--box-x; the library: packing_tables(mechanics_nets=) of "
-                             "networks with meta['box_bounds'])")
+                             "--box-x; the library: packing_tables(mechanics="
+                             "MechanicsOptions(nets=...)) of networks with "
+                             "meta['box_bounds'])")
         # the geometry and the contact moments once, shared by all four
         geo = mech.contacts(net)
         W = mech.moments(net, geo)

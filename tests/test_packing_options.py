@@ -160,3 +160,71 @@ def test_the_options_are_frozen_and_keyword_only():
     opts = StatisticsOptions(j_max=4)
     with pytest.raises(AttributeError):
         opts.j_max = 5
+
+
+def _with_columns(tri, columns: int):
+    """The triangular packing ``tri`` with ``columns`` columns of 3 discs beside it, each
+    from the top wall to the bottom one: every column disc has 2 contacts, a rattler
+    under the frictionless rule (3) and held under the frictional one (2)."""
+    import numpy as np
+
+    from gnet.network import BOTTOM_WALL_ID, TOP_WALL_ID, NodeKind, packing_network
+
+    disc = np.flatnonzero(tri.kind == int(NodeKind.BULK))
+    wall = {int(np.flatnonzero(tri.kind == int(k))[0]): w
+            for k, w in ((NodeKind.BOTTOM_WALL, BOTTOM_WALL_ID), (NodeKind.TOP_WALL, TOP_WALL_ID))}
+    i, j = tri.i.copy(), tri.j.copy()
+    swap = np.isin(i, list(wall))
+    i[swap], j[swap] = j[swap], i[swap]
+    j = np.array([wall.get(int(v), int(v)) for v in j])
+    at = {w: float(tri.pos[k, tri.axis]) for k, w in wall.items()}
+    top, bottom = at[TOP_WALL_ID], at[BOTTOM_WALL_ID]
+    r = (bottom - top) / 6  # three discs fill the height
+    n = disc.size
+    pos, ci, cj = [tri.pos[disc]], [i], [j]
+    for c in range(columns):
+        pos.append([[100.0 + 3 * r * c, top + (2 * k + 1) * r] for k in range(3)])
+        a = n + 3 * c
+        ci.append([a, a, a + 1, a + 2])
+        cj.append([TOP_WALL_ID, a + 1, a + 2, BOTTOM_WALL_ID])
+    radius = np.concatenate([tri.radius[disc], np.full(3 * columns, r)])
+    return packing_network(np.vstack(pos), radius, np.concatenate(ci), np.concatenate(cj),
+                           np.concatenate([tri.force, np.ones(4 * columns)]),
+                           wall_y=(top, bottom), box_x=200.0)
+
+
+def _hints(text: str) -> list[str]:
+    return re.findall(r"pass (rattlers=RattlerOptions\([^)]*\))", text)
+
+
+def _applied(hint: str) -> dict:
+    """The keywords a printed hint names, as printed."""
+    return eval(f"dict({hint})", {"RattlerOptions": RattlerOptions})
+
+
+def test_the_library_hints_of_packing_tables_work_as_printed(caplog):
+    """In library use, the friction-unknown and many-rattlers warnings name the new
+    spelling; each hint, passed as printed, is taken without a deprecation and the
+    warning is not given again."""
+    from gnet.packings import triangular_packing
+
+    tri = triangular_packing(4, 4)  # no friction recorded, no ft: friction unknown
+    with pytest.raises(ValueError, match="friction unknown"):
+        packing_tables([tri])
+    hints = _hints(caplog.text)
+    assert hints == ["rattlers=RattlerOptions(friction='yes')",
+                     "rattlers=RattlerOptions(friction='no')"]
+    caplog.clear()
+    t = new_tables(tri, **_applied(hints[1]))
+    assert t["packings"]["friction"].iloc[0] == "no" and "friction unknown" not in caplog.text
+    loose = _with_columns(tri, 8)
+    t = new_tables(loose, rattlers=RattlerOptions(friction="no"))
+    assert t["packings"]["rattlers"].iloc[0] == 24
+    (hint,) = _hints(caplog.text)
+    assert hint == "rattlers=RattlerOptions(min_contacts=2)"
+    caplog.clear()
+    kw = _applied(hint)
+    kw["rattlers"] = RattlerOptions(friction="no", min_contacts=kw["rattlers"].min_contacts)
+    t = new_tables(loose, **kw)
+    row = t["packings"].iloc[0]
+    assert (row["min_contacts"], row["rattlers"]) == (2, 0) and "rattlers with" not in caplog.text

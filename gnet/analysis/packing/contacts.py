@@ -354,10 +354,11 @@ def _top_wall_free(net: ForceNetwork, fb: np.ndarray) -> bool:
     return not (fb & ((net.i == top[0]) | (net.j == top[0]))).any()
 
 
-def rattler_hint(net, min_contacts, force_tol, *, command: bool = False) -> str:
+def rattler_hint(net, min_contacts, force_tol, *, command: bool = False,
+                 keyword: str = "min_contacts=2") -> str:
     """What a user can do when the rattler rule removes (nearly) every disc; with
     ``command`` (a warning's advice), the command that applies the frictional rule
-    (:func:`gnet._files.command_with`)."""
+    (:func:`gnet._files.command_with`; in library use, "pass ``keyword``")."""
     hint = ""
     if _top_wall_free(net, force_bearing(net, force_tol)):
         hint += ("; the packing has no force-bearing contact with the top wall (a free "
@@ -369,7 +370,7 @@ def rattler_hint(net, min_contacts, force_tol, *, command: bool = False) -> str:
                      "and each pass left the discs below it short of contacts in turn")
     if min_contacts > 2 and command:
         hint += "; for frictional packings (2 contacts): " + command_with(
-            "--min-contacts", "2", keyword="min_contacts=2")
+            "--min-contacts", "2", keyword=keyword)
     elif min_contacts > 2:
         hint += "; for frictional packings use --friction yes or --min-contacts 2"
     return hint

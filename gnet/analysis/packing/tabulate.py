@@ -360,7 +360,8 @@ def _record_of(lab, n: ForceNetwork, mc: int, why: str, opt: dict) -> dict:
     if summ["rattler_fraction"] > 0.5:
         log.warning("packing %s: %d of %d discs are rattlers with %d contacts (%s)%s", lab,
                     summ["rattlers"], summ["N"], mc, why,
-                    rattler_hint(n, mc, rattlers.force_tol, command=True))
+                    rattler_hint(n, mc, rattlers.force_tol, command=True,
+                                 keyword="rattlers=RattlerOptions(min_contacts=2)"))
     return rec
 
 
@@ -463,8 +464,10 @@ def _rule_of(lab, net: ForceNetwork, friction, min_contacts) -> tuple[int, str]:
     if friction == "auto" and friction_state(net)[0] == "unknown":
         log.warning("packing %s: %s; packings.csv records friction = unknown; a frictional "
                     "run: %s; a frictionless one: %s", lab, FRICTION_UNKNOWN,
-                    command_with("--friction", "yes", keyword="friction='yes'"),
-                    command_with("--friction", "no", keyword="friction='no'"))
+                    command_with("--friction", "yes",
+                                 keyword="rattlers=RattlerOptions(friction='yes')"),
+                    command_with("--friction", "no",
+                                 keyword="rattlers=RattlerOptions(friction='no')"))
     try:
         return rattler_rule(net, friction=friction, min_contacts=min_contacts)
     except ValueError as exc:

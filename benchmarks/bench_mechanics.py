@@ -2,7 +2,7 @@
 ratio to gnet.node_F_q on the same network (a baseline run in the same process).
 
 Each function alone (computing its own contact geometry and moments), then the four as
-packing_tables(mechanics=True) runs them: the geometry (mechanics.contacts) and the
+packing_tables(mechanics=MechanicsOptions()) runs them: the geometry (mechanics.contacts) and the
 moments (mechanics.moments) once, shared.
 
     python benchmarks/bench_mechanics.py [--side 100]

@@ -6,6 +6,9 @@ overlap / branch vector, the line each came from) and hands them to :func:`assem
 which does the checks every format needs once: duplicate ids, contacts naming unknown
 particles or themselves, duplicate contacts, particles far apart, the direction of
 "down", periodic wrapping, and finally :func:`gnet.network.packing_network`.
+
+The array checks the stages share with the readers are in :mod:`gnet.io.checks`; the
+wall contacts that are not flat wall nodes, in :mod:`gnet.io.wall_points`.
 """
 
 from __future__ import annotations

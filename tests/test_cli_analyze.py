@@ -221,8 +221,8 @@ def test_rattler_rule_fits_the_packing(tmp_path, capsys):
     # no metadata, no tangential forces: friction unknown, and the rule depends on it
     with pytest.raises(ValueError, match=r"^packing 0: friction unknown: .*the rattler rule "
                        r"depends on it \(frictionless: d\+1 = 3 force-bearing contacts, "
-                       r"frictional: 2\): say which with friction=yes or friction=no, or set "
-                       r"min_contacts=$"):
+                       r"frictional: 2\): say which with friction='yes' or friction='no', or set "
+                       r"min_contacts=N$"):
         pk.packing_tables([col])
     with pytest.raises(ValueError, match=r"^packing 0: net: after iteratively removing discs "
                        r"with fewer than 3 force-bearing contacts, none is left: 4 discs removed "

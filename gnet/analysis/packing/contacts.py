@@ -270,7 +270,7 @@ def _rule_unknown(net: ForceNetwork, why: str) -> tuple[int, str]:
                    f"free surface (the weight is a third force); {why}")
     raise ValueError(f"{why}, and the rattler rule depends on it (frictionless: d+1 = "
                      f"{net.dim + 1} force-bearing contacts, frictional: 2): say which with "
-                     "friction=yes or friction=no, or set min_contacts=")
+                     "friction='yes' or friction='no', or set min_contacts=N")
 
 
 def friction_state(net: ForceNetwork) -> tuple[str, str]:

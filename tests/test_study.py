@@ -135,7 +135,7 @@ def test_rerun_recomputes_nothing(tiny, monkeypatch):
     def boom(*a, **k):
         raise AssertionError("recomputed")
 
-    for name in ("_ensure_md", "md_tables", "variant_row"):
+    for name in ("ensure_md", "md_tables", "variant_row"):
         monkeypatch.setattr(study, name, boom)
     monkeypatch.setattr("gnet.paper.parts.crossover_ensemble", boom)
     monkeypatch.setattr("gnet.md.protocol.realization", boom)
@@ -194,7 +194,7 @@ def test_bad_options(tiny, tmp_path, capsys):
     assert not (tmp_path / "x").exists()
     with pytest.raises(ValueError, match="unknown preset 'nope'; choose one of"):
         study.npi(tmp_path / "y", "nope")
-    with pytest.raises(ValueError, match="holds a study of the preset '_tiny' with seed 0"):
+    with pytest.raises(ValueError, match="holds a study 'npi' of the preset '_tiny' with seed 0"):
         study.npi(tiny, "_tiny", seed=1, progress=False)
     with pytest.raises(ValueError, match="workers: expected an integer >= 1"):
         study.npi(tmp_path / "y", "_tiny", workers=0)

@@ -6,6 +6,12 @@ for a baseline and for variants that change one factor at a time (packings per
 pressure, N, friction μ, rest protocol, contact law), and writes ``npi.csv`` (one row
 per variant) and ``npi.png`` / ``npi.pdf``. Rerunning resumes: finished variants and
 finished MD stages are not recomputed.
+
+``gnet study topology --out DIR [--quick | --full] [--workers W] [--seed S]
+[--no-progress]``: the persistence and community statistics of the elastic lattices, the
+q-model, the iteration at n = 0 … 100 and the MD packings at their matched n
+(:func:`gnet.study.topology.topology`); writes ``topology_study.csv`` and
+``topology_study.png`` / ``.pdf``. Rerunning resumes.
 """
 
 from __future__ import annotations
@@ -27,6 +33,25 @@ NPI_DESCRIPTION = (
     "machine, hours for N = 4096. Rerunning resumes.")
 
 
+#: The ``--help`` text of ``gnet study topology``.
+TOPOLOGY_DESCRIPTION = (
+    "The force network's shape along the crossover: total beta1 persistence, beta0 and "
+    "beta1 at f = fbar, the bottleneck distance to the q-model's persistence diagram, and "
+    "the number and mean size of force-chain communities (gamma = 1), for elastic "
+    "lattices, the q-model, the iteration at every n of the grid and the MD packings at "
+    "the n their P(F) matches (the matching of gnet study npi), each with its standard "
+    "error over realizations. Writes topology_study.csv and topology_study.png/.pdf. "
+    "--quick (default) and --full take the networks, pressures and baseline packings of "
+    "gnet study npi's presets. Rerunning resumes.")
+
+
+def _add_size(q, quick: str, full: str) -> None:
+    size = q.add_mutually_exclusive_group()
+    size.add_argument("--quick", dest="preset", action="store_const", const="quick", help=quick)
+    size.add_argument("--full", dest="preset", action="store_const", const="full", help=full)
+    size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # _tiny: tests
+
+
 def register(subparsers) -> None:
     p = subparsers.add_parser("study", help="robustness studies of the paper's results",
                               description="Robustness studies of the paper's results.")
@@ -34,17 +59,21 @@ def register(subparsers) -> None:
     sub.required = True
     q = sub.add_parser("npi", help="what c of Pi_eq = c/n and the dS scale factor depend on",
                        description=NPI_DESCRIPTION)
-    size = q.add_mutually_exclusive_group()
-    size.add_argument("--quick", dest="preset", action="store_const", const="quick",
-                      help="N = 256, fewer pressures and variants (default; 44 s on a quiet "
-                           "2-core machine)")
-    size.add_argument("--full", dest="preset", action="store_const", const="full",
-                      help="the paper's sizes and every variant (20 min for N = 1024 on a quiet "
-                           "2-core machine, hours for N = 4096; resumes)")
-    size.add_argument("--preset", dest="preset", help=argparse.SUPPRESS)  # _tiny: tests
+    _add_size(q, "N = 256, fewer pressures and variants (default; 44 s on a quiet 2-core "
+              "machine)", "the paper's sizes and every variant (20 min for N = 1024 on a quiet "
+              "2-core machine, hours for N = 4096; resumes)")
     add_run_options(q, workers_help="the networks and MD packings",
                     seed_help="root seed, a non-negative integer (default 0)")
     q.set_defaults(func=main_npi, preset="quick")
+    t = sub.add_parser("topology", help="persistence and communities along the crossover, "
+                       "beside the MD packings at their matched n",
+                       description=TOPOLOGY_DESCRIPTION)
+    _add_size(t, "16 x 500 networks, 20 realizations, N = 256 packings at 9 pressures "
+              "(default)", "50 realizations, N = 1024 packings at the paper's 14 pressures "
+              "(resumes)")
+    add_run_options(t, workers_help="the networks and MD packings",
+                    seed_help="root seed, a non-negative integer (default 0)")
+    t.set_defaults(func=main_topology, preset="quick")
 
 
 def main_npi(args) -> int:
@@ -66,3 +95,35 @@ def main_npi(args) -> int:
     print(f"gnet study npi --{args.preset}: {time.perf_counter() - t0:.0f} s; "
           f"{len(table)} variants; table: {out / 'npi.csv'}")
     return 0
+
+
+def main_topology(args) -> int:
+    from gnet._files import ensure_out_dir
+    from gnet.cli import hold_out
+    from gnet.cli._out import start_run, write_run_json
+    from gnet.study.topology import topology
+
+    hold_out(args)  # one writer per --out folder, for the whole run
+    out = ensure_out_dir(args.out)
+    start_run(out, args)
+    t0 = time.perf_counter()
+    table = topology(out, args.preset, workers=args.workers, seed=args.seed,
+                     progress=not args.no_progress)
+    write_run_json(out, args, status="done", seconds=round(time.perf_counter() - t0, 2),
+                   tables=["topology_study.csv", "md_matches.csv"])
+    print(_wide(table).to_string(float_format=lambda x: f"{x:.4g}"))
+    print(f"gnet study topology --{args.preset}: {time.perf_counter() - t0:.0f} s; "
+          f"table: {out / 'topology_study.csv'}")
+    return 0
+
+
+def _wide(table):
+    """The printed summary: one row per system, a few statistics."""
+    system = table["model"].where(table["model"].isin(["elastic", "qmodel"]),
+                                  table["model"] + " n=" + table["n"].astype(str))
+    system = system.where(table["model"] != "md", "md Pi=" + table["Pi"].map("{:g}".format)
+                          + " n=" + table["n"].astype(str))
+    wide = table.assign(system=system).pivot(index="system", columns="statistic",
+                                              values="value")
+    order = list(dict.fromkeys(system))
+    return wide.loc[order, ["total_persistence_1", "bottleneck_1", "communities", "nodes"]]

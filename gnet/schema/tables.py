@@ -321,10 +321,54 @@ def _fields_table() -> Table:
 
 
 _TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), _fields_table())
+
+
+def _study_tables() -> list[Table]:
+    """The tables of ``gnet study`` (npi's own npi.csv and best matches are not declared
+    yet): the network side of the n ↔ Π matching both studies share, the matches of
+    ``gnet study topology`` and its table."""
+    stat = ("statistic", "str", "-", "the statistic (gnet.study.topology.STATISTICS): "
+            "total_persistence_1 (Σ birth − death of β1, in f̄), beta0_at_fbar and "
+            "beta1_at_fbar (β0, β1 at threshold f = f̄), bottleneck_0 and bottleneck_1 "
+            "(bottleneck distance of the β0, β1 diagram from the q-model's of the same "
+            "realization, in each network's f̄; MD packing k: from network realization k), "
+            "communities (number at γ = 1), community_size (mean particles per community), "
+            "nodes (particles of the force-bearing network)")
+    return [
+        _table("study/network/histogram_F.csv", "one row per kept iteration and bin: the "
+               "bottom-layer P(F) the matching uses, padded to the packings' bins",
+               "n bin_left bin_right P P_err"),
+        _table("study/network/crossover.csv", "one row per iteration n", f"n {_CROSS}"),
+        _table("study/md_matches.csv", "one row per MD pressure: its best-matching n (gnet "
+               "study topology; the matching of gnet study npi)",
+               "Pi metric n distance error n_low n_high n_within n_lower n_upper at_grid_edge",
+               error="standard error of the distance (from P_err)"),
+        Table("study/topology_study.csv", "one row per system and statistic (gnet study "
+              "topology): mean over the realizations or packings, its standard error",
+              (Column("model", "str", "-", "elastic (uniform-k lattices), iteration (the "
+                      "crossover at n), qmodel or md (the MD packings at a pressure)"),
+               dataclasses.replace(COLUMNS["n"], meaning="iteration n; md: the best-matching "
+                                   "n of Pi; empty for elastic and qmodel"),
+               dataclasses.replace(COLUMNS["n_lower"], meaning="md: lower edge of the "
+                                   "match's bracket of n; iteration: n; empty otherwise"),
+               dataclasses.replace(COLUMNS["n_upper"], meaning="md: upper edge of the "
+                                   "match's bracket of n; iteration: n; empty otherwise"),
+               dataclasses.replace(COLUMNS["Pi"], meaning="md: pressure ratio Π/Π₀ of the "
+                                   "packings; empty for the networks"),
+               Column(*stat),
+               Column("value", "float", "as statistic", "mean over the samples"),
+               Column("error", "float", "as statistic", "standard error of the mean (sample "
+                      "sd / √samples; NaN for one sample)"),
+               Column("samples", "int", "1", "network realizations or MD packings averaged"))),
+    ]
+
+
+_TABLE_LIST.extend(_study_tables())
 #: Who writes the tables of each key prefix.
 WRITERS = {"elastic": "gnet elastic", "qmodel": "gnet qmodel", "crossover": "gnet crossover",
            "md": "gnet md", "analyze": "gnet analyze",
-           "network": "ForceNetwork.write_csv (gnet.network)", "paper": "gnet paper"}
+           "network": "ForceNetwork.write_csv (gnet.network)", "paper": "gnet paper",
+           "study": "gnet study"}
 #: Every table a command writes, by ``"<command>/<file>"``.
 TABLES: dict[str, Table] = {t.key: t for t in _TABLE_LIST}
 

@@ -96,26 +96,20 @@ import numpy as np
 import pandas as pd
 
 from gnet import __version__, records
-from gnet._files import (
-    ensure_out_dir,
-    folder_lock,
-    interrupted,
-    mark_progress,
-    read_run_json,
-    write_frame,
-    write_text,
-)
+from gnet._files import ensure_out_dir, write_frame, write_text
 from gnet._validate import as_int, as_preset
 from gnet.io import FileFormatError
 from gnet.paper.presets import GRID, PAPER_STAGES, RecordedPreset
 from gnet.paper.resume import code_versions
 from gnet.seeds import seed_for
+from gnet.study.common import StudyRun, check_study, json_value, one_writer
 
 log = logging.getLogger(__name__)
 
 __all__ = ["COLUMNS", "FACTORS", "PAPER_C", "PAPER_PAIR", "PAPER_S", "PRESETS", "StudyPreset",
-           "VERSION", "Variant", "md_tables", "npi", "npi_figure", "stage_folders",
-           "variant_row", "variants", "versions"]
+           "StudyRun", "VERSION", "Variant", "ensure_md", "md_folder", "md_tables",
+           "network_tables", "npi", "npi_figure", "stage_folders", "variant_row", "variants",
+           "versions"]
 
 #: The paper's values (Eq. "scale"; Fig. "hist_match"(b)).
 PAPER_C = 100.0
@@ -275,14 +269,21 @@ def stage_folders(stages, m: int) -> list[str]:
     return [f"realization{i:03d}/{s}" for i in range(m) for s in names]
 
 
-def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int, workers: int,
-               progress: bool) -> None:
+def md_folder(run: StudyRun, v: Variant) -> Path:
+    """The folder of ``v``'s MD configuration in the run's output folder:
+    ``md/<config>_v<MD protocol version>`` (shared by every variant and study of that
+    configuration)."""
+    return run.out / "md" / f"{v.config}_v{versions()['md_protocol']}"
+
+
+def ensure_md(run: StudyRun, v: Variant, m: int) -> Path:
     """Simulate the stages of the first ``m`` packings of ``v``'s configuration that are
-    not in ``folder`` yet or fail their checks (:func:`_stage_problem`: each is reported
-    and simulated again)."""
+    not in its folder (:func:`md_folder`) yet or fail their checks (:func:`_stage_problem`:
+    each is reported and simulated again); returns the folder."""
     from gnet import ensemble
     from gnet.md.protocol import realization
 
+    folder, preset = md_folder(run, v), run.preset
     rels = stage_folders(preset.stages, m)
     missing = 0
     for rel in rels:
@@ -290,16 +291,17 @@ def _ensure_md(folder: Path, v: Variant, m: int, preset: StudyPreset, seed: int,
         if problem == "missing":
             missing += 1
         elif problem:
-            log.warning("gnet study npi: stage %s not used (%s); simulating it again",
+            log.warning("gnet study: stage %s not used (%s); simulating it again",
                         folder / rel, problem)
             (folder / rel / "meta.json").unlink()  # the marker of a finished stage
             missing += 1
     if not missing:
-        return
+        return folder
     task = functools.partial(realization, out=str(folder), n=v.N, law=v.law, mu=float(v.mu),
                              protocol=v.protocol, stages=tuple(preset.stages))
-    ensemble.run(task, m, seed=seed_for("study_packings", seed), workers=workers,
-                 progress=progress, desc=f"MD {v.config}")
+    ensemble.run(task, m, seed=seed_for("study_packings", run.seed), workers=run.workers,
+                 progress=run.progress, desc=f"MD {v.config}")
+    return folder
 
 
 def _stage_problem(stage: Path) -> str:
@@ -350,25 +352,24 @@ def md_tables(folder: Path, rels: list[str]) -> tuple[dict, str]:
 
 
 # ---------------------------------------------------------------------- network side
-def _network_tables(out: Path, preset: StudyPreset, seed: int, workers: int,
-                    progress: bool) -> tuple[pd.DataFrame, pd.DataFrame]:
+def network_tables(run: StudyRun) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(P(F) of the bottom layers per n, padded to the packings' bins; the crossover
-    table: δS_N and correlations per n), from ``out/network`` or computed."""
+    table: δS_N and correlations per n), from ``out/network`` or computed: the network side
+    of the n ↔ Π matching."""
     from gnet import crossover
     from gnet.analysis import compare
     from gnet.paper.parts import crossover_ensemble
 
-    folder = out / "network"
-    ident = {"preset": preset.to_dict(), "seed": seed, "versions": versions()}
+    folder, p = run.out / "network", run.preset
+    ident = {**run.ident, "versions": versions()}
     ok, tabs = records.read_checked(folder / f"network{records.SUFFIX}", ident,
-                                    what="gnet study npi")
+                                    what="gnet study")
     if ok:
         _write_network_csv(folder, tabs, check=True)
         return tabs["histogram_F"], tabs["crossover"]
-    p = preset
     res = crossover_ensemble(p.lx, p.ly, p.n_iter, p.hist_n, p.realizations,
-                             seed=seed_for("study_networks", seed), workers=workers,
-                             out=out / "cache", progress=progress,
+                             seed=seed_for("study_networks", run.seed), workers=run.workers,
+                             out=run.out / "cache", progress=run.progress,
                              desc=f"networks {p.lx}x{p.ly}")
     tabs = crossover.ensemble_tables(res)
     del res
@@ -394,7 +395,7 @@ def _write_network_csv(folder: Path, tabs: dict, *, check: bool) -> None:
         if same:
             continue
         if check:
-            log.warning("gnet study npi: %s differs from the record %s (edited or damaged "
+            log.warning("gnet study: %s differs from the record %s (edited or damaged "
                         "after it was written); not used, written again", path,
                         folder / f"network{records.SUFFIX}")
         write_text(path, text)
@@ -468,54 +469,19 @@ def _load_variant(out: Path, v: Variant, ident: dict) -> dict | None:
     return row if ok else None
 
 
-def _json_value(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if isinstance(x, np.generic):
-        return _json_value(x.item())
-    return x
-
-
 # ---------------------------------------------------------------------- driver
-def _check_study(out: Path, info: dict) -> None:
-    path = out / "study.json"
-    old = read_run_json(path)
-    if old is not None:
-        if old.get("preset") != info["preset"] or old.get("seed") != info["seed"]:
-            raise ValueError(f"out: {str(out)!r} holds a study of the preset "
-                             f"{old.get('preset', {}).get('name')!r} with seed "
-                             f"{old.get('seed')!r}; use another --out folder for this preset "
-                             "and seed")
-    write_text(path, json.dumps(info, indent=2))
-
-
-def _one_writer(study):
-    """Run ``study(out, ...)`` holding the lock of ``out`` (one writer per folder, as
-    ``gnet paper``); on an interruption, note how many variants are finished (saved)."""
-    @functools.wraps(study)
-    def locked(out, *args, **kwargs):
-        with folder_lock(out):
-            try:
-                return study(out, *args, **kwargs)
-            except BaseException as exc:
-                total = _count_variants(args, kwargs)
-                if interrupted(exc) and total:
-                    saved = list(Path(out).glob(f"variants/*{records.SUFFIX}"))
-                    mark_progress(exc, len(saved), total, "variants")
-                raise
-    return locked
-
-
-def _count_variants(args, kwargs) -> int:
-    """How many variants the preset of a call of :func:`npi` has (0 for a bad preset)."""
+def _variants_saved(out: Path, args, kwargs) -> tuple[int, int]:
+    """(variants saved in ``out``, variants of the preset of a call of :func:`npi`; 0 for
+    a bad preset)."""
     preset = args[0] if args else kwargs.get("preset", "quick")
     try:
-        return len(variants(as_preset(preset, PRESETS, StudyPreset)))
+        total = len(variants(as_preset(preset, PRESETS, StudyPreset)))
     except (ValueError, TypeError):
-        return 0
+        return 0, 0
+    return len(list(out.glob(f"variants/*{records.SUFFIX}"))), total
 
 
-@_one_writer
+@one_writer("variants", _variants_saved)
 def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
         progress: bool = True) -> pd.DataFrame:
     """What the n ↔ Π result depends on: c and s for every variant of ``preset``.
@@ -553,13 +519,15 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
                          f"n = {PAPER_PAIR[1]} (the paper's pair of s)")
     workers = as_int("workers", workers, minimum=1)
     seed = as_int("seed", seed, minimum=0)
-    out = ensure_out_dir(out)
-    ident = {"preset": preset.to_dict(), "seed": seed, "versions": versions()}
-    _check_study(out, {**ident, "gnet": __version__})
+    run = StudyRun(out=ensure_out_dir(out), preset=preset, seed=seed, workers=workers,
+                   progress=progress)
+    out = run.out
+    ident = {**run.ident, "versions": versions()}
+    check_study(out, {**ident, "gnet": __version__})
     todo = variants(preset)
     rows = {}
     # every run reads the network record, so that an edited network CSV is reported
-    network = _network_tables(out, preset, seed, workers, progress)
+    network = network_tables(run)
     # cheapest first (an interrupted --full run has every cheaper variant); the table
     # keeps the order of variants()
     bar = tqdm(sorted(todo, key=lambda v: (v.N, v.n_packings)), desc="gnet study npi",
@@ -568,18 +536,17 @@ def npi(out, preset: str = "quick", *, workers: int = 1, seed: int = 0,
         bar.set_postfix_str(v.name)
         row = _load_variant(out, v, ident)
         if row is None:
-            folder = out / "md" / f"{v.config}_v{ident['versions']['md_protocol']}"
-            _ensure_md(folder, v, v.n_packings, preset, seed, workers, progress)
+            folder = ensure_md(run, v, v.n_packings)
             mine = stage_folders(preset.stages, v.n_packings)  # the first n_packings
             try:
                 md, md_note = md_tables(folder, mine)
-            except FileFormatError:  # checked by _ensure_md just now: not a row of NaN
+            except FileFormatError:  # checked by ensure_md just now: not a row of NaN
                 raise
             except ValueError as exc:  # no packing carries a load: a row of NaN says why
                 md, md_note = None, str(exc)
             row, best = variant_row(v, *network, md)
             row["note"] = "; ".join(x for x in (md_note, row["note"]) if x)
-            row = {k: _json_value(x) for k, x in row.items()}
+            row = {k: json_value(x) for k, x in row.items()}
             write_frame(best, out / "variants" / f"{v.name.replace('=', '_')}_best.csv")
             records.write_record(_variant_path(out, v), row, _variant_key(v, ident))
             log.info("study npi: %s: c = %s, s = %s", v.name, row["c"], row["s"])

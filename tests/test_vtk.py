@@ -211,3 +211,29 @@ def test_md_vtk_writes_every_stage_and_plays_them_at_the_md_time(tmp_path):
         assert (cell == 0).sum() == 16 and (cell == 1).sum() == net.n_edges
         np.testing.assert_array_equal(np.asarray(grid.cell_data["force"])[cell == 1], net.force)
         assert {"F", "q", "Z", "s_xx", "chain"} <= set(grid.point_data)
+
+
+def test_labels_that_differ_only_in_case_get_their_own_files(tmp_path):
+    """Two packings labelled ``Pk`` and ``pK`` would be one ``network_pk.vtu`` on a
+    case-insensitive filesystem: the second gets ``-2``, and each file holds its own
+    packing's particles."""
+    import shutil
+
+    sources = {"Pk": DATA / "gnet" / "P1", "pK": DATA / "gnet" / "P10"}
+    shutil.copytree(sources["Pk"], tmp_path / "Pk")
+    if (tmp_path / "pK").exists():
+        pytest.skip("this filesystem ignores case: the two inputs cannot both exist")
+    shutil.copytree(sources["pK"], tmp_path / "pK")
+    out = tmp_path / "out"
+    assert main(["analyze", str(tmp_path / "Pk"), str(tmp_path / "pK"), "--vtk",
+                 "--no-figures", "--out", str(out)]) == 0
+    names = sorted(p.name for p in out.glob("*.vtu"))
+    assert names == ["network_Pk.vtu", "network_pK-2.vtu"]
+    assert len({n.casefold() for n in names}) == 2
+    for name, src in (("network_Pk.vtu", "Pk"), ("network_pK-2.vtu", "pK")):
+        alone = tmp_path / f"alone_{src}"  # the packing analysed by itself
+        assert main(["analyze", str(tmp_path / src), "--vtk", "--no-figures",
+                     "--out", str(alone)]) == 0
+        got, want = meshio.read(out / name), meshio.read(alone / f"network_{src}.vtu")
+        np.testing.assert_array_equal(got.points, want.points)
+        np.testing.assert_array_equal(got.point_data["F"], want.point_data["F"])

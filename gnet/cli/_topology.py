@@ -66,6 +66,27 @@ def _stem(label) -> str:
     return re.sub(r"[^A-Za-z0-9._-]+", "_", str(label)).strip("._")[-150:] or "packing"
 
 
+class _Stems:
+    """The file stem of each packing label, unique among the labels of one call: two
+    labels whose stems would be equal or differ only in case (``P1`` and ``p1``, which a
+    case-insensitive filesystem holds as one file, or ``a/b`` and ``a_b``) get ``-2``,
+    ``-3``, … after the later ones' stems, in the order the labels come."""
+
+    def __init__(self):
+        self.by_label, self.taken = {}, set()
+
+    def __call__(self, label) -> str:
+        if label not in self.by_label:
+            base = stem = _stem(label)
+            k = 1
+            while stem.casefold() in self.taken:
+                k += 1
+                stem = f"{base}-{k}"
+            self.taken.add(stem.casefold())
+            self.by_label[label] = stem
+        return self.by_label[label]
+
+
 class _Shape:
     """The rows gathered over the packings, and what the next packing compares with."""
 
@@ -77,6 +98,7 @@ class _Shape:
         self.previous = None  # (label, {complex: Persistence})
         self.labels = {}  # particles.csv index -> community
         self.pvd = []
+        self.stems = _Stems()
 
     def add(self, labels: dict, net, parts: pd.DataFrame) -> None:
         if self.args.topology:
@@ -125,7 +147,7 @@ class _Shape:
         rows = parts.copy()
         if self.gammas:
             rows["community"] = [self.labels[i] for i in rows.index]
-        stem = _stem(labels["packing"])
+        stem = self.stems(labels["packing"])
         if self.run:
             name = f"vtk/{stem}_{int(labels['frame']):05d}.vtu"
             clock = next(c for c in ("timestep", "time", "frame") if c in labels)

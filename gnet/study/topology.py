@@ -186,7 +186,8 @@ def _lattice_rows(run: StudyRun, ident: dict) -> pd.DataFrame:
     task = functools.partial(lattice_topology, lx=p.lx, ly=p.ly, n_iter=p.n_iter,
                              hist_n=tuple(p.hist_n))
     key = {"model": "gnet.study.topology.lattice_topology", "lx": p.lx, "ly": p.ly,
-           "n_iter": p.n_iter, "hist_n": list(p.hist_n), "versions": versions()}
+           "n_iter": p.n_iter, "hist_n": list(p.hist_n),
+           "versions": {k: v for k, v in versions().items() if k in ("topology", "crossover")}}
     parts = ensemble.run(task, p.realizations, seed=seed_for("study_networks", run.seed),
                          workers=run.workers, out=run.out / "cache", key=key,
                          progress=run.progress, desc=f"topology {p.lx}x{p.ly}")

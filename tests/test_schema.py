@@ -45,6 +45,8 @@ RUNS = {
                     "0:10000", "--wall-types", "2", "--local-columns", "i,j,fn,dx,dy,dist,tx,ty",
                     "--mechanics", "--no-figures", "--no-progress", "--topology",
                     "--communities"],
+    "study-topology": ["study", "topology", "--preset", "_tiny", "--workers", "1",
+                       "--no-progress"],
 }
 
 
@@ -55,10 +57,11 @@ def written(tmp_path_factory):
     for name, args in RUNS.items():
         folder = tmp_path_factory.mktemp(name)
         assert main([*args, "--out", str(folder)]) == 0, name
-        command = args[0]
         files = {}
         for path in sorted(folder.rglob("*.csv")):
-            rel = path.relative_to(folder).as_posix()
+            command, rel = args[0], path.relative_to(folder).as_posix()
+            if command == "study" and rel.startswith("md/"):  # gnet md's checkpoints
+                command, rel = "md", re.sub(r"^md/[^/]+/", "", rel)
             rel = re.sub(r"^realization\d+/", "", rel)    # --ensemble: one folder each
             rel = re.sub(r"^stage\d+_x[^/]+/", "<stage>/", rel)
             files.setdefault(f"{command}/{rel}", path)

@@ -343,3 +343,16 @@ def test_analyze_writes_what_the_library_computes(tmp_path):
     row = dist[(dist["complex"] == "flag") & (dist["dimension"] == 1)]
     assert row["packing"].tolist() == ["P10"] and row["previous"].tolist() == ["P1"]
     assert row["bottleneck"].iloc[0] == pytest.approx(diagram_distance(a, b, 1), rel=1e-12)
+
+
+def test_bottleneck_is_exact_and_symmetric():
+    """diagram_distance's bottleneck equals Hera's exact value (delta = 0, an independent
+    implementation) on two real packings, in both orders, for β0 and β1."""
+    from gudhi.hera import bottleneck_distance
+
+    a = persistence(read_packing(DATA / "gnet" / "P1"))
+    b = persistence(read_packing(DATA / "gnet" / "P100"))
+    for k in (0, 1):
+        exact = bottleneck_distance(a.points(k)[:, ::-1], b.points(k)[:, ::-1], delta=0)
+        assert diagram_distance(a, b, k) == pytest.approx(exact, rel=1e-12)
+        assert diagram_distance(b, a, k) == pytest.approx(exact, rel=1e-12)

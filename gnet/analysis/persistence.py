@@ -211,11 +211,17 @@ def _betti(st, diagram: pd.DataFrame) -> pd.DataFrame:
 def diagram_distance(a: Persistence, b: Persistence, dimension: int, *,
                      metric: str = "bottleneck", order: float = 1.0,
                      normalized: bool = True) -> float:
-    """The bottleneck or ``order``-Wasserstein distance (GUDHI's Hera) between the
-    ``dimension`` diagrams of ``a`` and ``b``, in units of each network's own f̄
-    (``normalized``) or of the file's force. Essential classes are the points (birth, 0),
-    matched like any other."""
-    from gudhi.hera import bottleneck_distance, wasserstein_distance
+    """The bottleneck or ``order``-Wasserstein distance between the ``dimension`` diagrams
+    of ``a`` and ``b``, in units of each network's own f̄ (``normalized``) or of the file's
+    force. Essential classes are the points (birth, 0), matched like any other.
+
+    The bottleneck distance is GUDHI's ``gudhi.bottleneck_distance`` (its CGAL code, with
+    its default error bound, the smallest positive double: exact for these diagrams; it
+    equals Hera's exact ``delta=0`` value, and takes 0.26 s against Hera's 7 s (its default
+    ``delta=0.01``, 1 % relative error) on the β1 diagrams of two 16 × 500 lattices, 7 900
+    points each); the Wasserstein distance is Hera's (``gudhi.hera``)."""
+    from gudhi import bottleneck_distance
+    from gudhi.hera import wasserstein_distance
 
     if metric not in METRICS:
         raise ValueError(f"metric: expected one of {METRICS}, got {metric!r}")

@@ -113,7 +113,8 @@ EXAMPLES = {
     "paper": ("gnet paper --out results/paper                     # --quick, 38 s on 2 quiet cores",
               "gnet paper --full --workers 2 --out results/paper_full"),
     "study": ("gnet study npi --out results/npi                   # --quick, 44 s on 2 quiet cores",
-              "gnet study npi --full --out results/npi_full       # 20 min to hours; resumes"),
+              "gnet study npi --full --out results/npi_full       # 20 min to hours; resumes",
+              "gnet study topology --out results/topology         # --quick; resumes"),
 }
 
 

@@ -51,7 +51,9 @@ def saved(tmp_path_factory):
                      ["analyze", "data/gnet/P0.1", "data/gnet/P1", "--pressure-from", "meta",
                       "--topology", "--communities", "0.5,1", "--out", str(out / "shape")],
                      ["md", "--n", "16", "--stages", "1", "--out", str(out / "md"),
-                      "--no-progress"]):
+                      "--no-progress"],
+                     ["study", "topology", "--preset", "_tiny", "--workers", "1", "--out",
+                      str(out / "topology"), "--no-progress"]):
             assert main(argv) == 0, argv
     finally:
         mp.undo()

@@ -418,7 +418,8 @@ def topology_figure(table: pd.DataFrame):
         ax.set_xscale("symlog", linthresh=1)
         ax.set_xlabel("iteration n (MD: matched n, labels Π/Π₀)")
         ax.set_ylabel(label, fontsize=8)
-    fig.axes[0].legend(fontsize=7)
+    handles, labels = fig.axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=len(labels), fontsize=8)
     fig.suptitle(f"force-network shape along the crossover ({table.attrs.get('preset', '')}, "
                  f"seed {table.attrs.get('seed', '')})", fontsize=10)
     return fig

@@ -86,9 +86,11 @@ def run_command(monkeypatch, request):
         assert args and args[0] in TINY, f"{command!r}: no tiny size known for this command"
         if args[0] == "study":   # the study's test preset stands in for quick and full
             from gnet import study
+            from gnet.study import topology
 
-            monkeypatch.setitem(study.PRESETS, "quick", study.PRESETS["_tiny"])
-            monkeypatch.setitem(study.PRESETS, "full", study.PRESETS["_tiny"])
+            for presets in (study.PRESETS, topology.PRESETS):
+                monkeypatch.setitem(presets, "quick", presets["_tiny"])
+                monkeypatch.setitem(presets, "full", presets["_tiny"])
         if args[0] == "paper":   # resume from the shared tiny run (tests/conftest.py)
             monkeypatch.setitem(paper.PRESETS, "quick", paper.PRESETS["tiny"])
             monkeypatch.setitem(paper.PRESETS, "full", paper.PRESETS["tiny"])

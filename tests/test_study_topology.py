@@ -83,6 +83,9 @@ def test_table_and_figure(tiny):
     # the q-model is at distance 0 from itself; every other lattice is not
     q = t[(t["model"] == "qmodel") & t["statistic"].str.startswith("bottleneck")]
     assert (q["value"] == 0).all() and (q["error"] == 0).all()
+    raw = (tiny / "topology_study.csv").read_text().splitlines()
+    assert [line.split(",")[6] for line in raw if line.startswith("qmodel,,,,,bottleneck")] \
+        == ["0.0", "0.0"]  # written as 0, not a subnormal that the CSV reader rounds to 0
     other = t[(t["model"] != "qmodel") & (t["statistic"] == "bottleneck_1")]
     assert (other["value"] > 0).all()
     # the iteration moves towards the q-model: its β1 distance shrinks with n

@@ -356,3 +356,14 @@ def test_bottleneck_is_exact_and_symmetric():
         exact = bottleneck_distance(a.points(k)[:, ::-1], b.points(k)[:, ::-1], delta=0)
         assert diagram_distance(a, b, k) == pytest.approx(exact, rel=1e-12)
         assert diagram_distance(b, a, k) == pytest.approx(exact, rel=1e-12)
+
+
+def test_bottleneck_of_a_diagram_with_itself_is_zero():
+    """GUDHI's CGAL bottleneck gives a subnormal (~1e-308, its error bound) for two equal
+    diagrams of a lattice; gnet gives 0."""
+    from gnet import qmodel
+
+    q = qmodel.draw_q(8, 30, "uniform", seed=0)
+    F = qmodel.propagate_forces(q, np.ones(8))
+    p = persistence(qmodel.as_network(q, F / F.mean()))
+    assert diagram_distance(p, p, 0) == 0.0 and diagram_distance(p, p, 1) == 0.0

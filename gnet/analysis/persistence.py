@@ -216,10 +216,11 @@ def diagram_distance(a: Persistence, b: Persistence, dimension: int, *,
     force. Essential classes are the points (birth, 0), matched like any other.
 
     The bottleneck distance is GUDHI's ``gudhi.bottleneck_distance`` (its CGAL code, with
-    its default error bound, the smallest positive double: exact for these diagrams; it
-    equals Hera's exact ``delta=0`` value, and takes 0.26 s against Hera's 7 s (its default
-    ``delta=0.01``, 1 % relative error) on the β1 diagrams of two 16 × 500 lattices, 7 900
-    points each); the Wasserstein distance is Hera's (``gudhi.hera``)."""
+    its default error bound, the smallest positive double: exact for these diagrams, and a
+    distance within that bound of 0 is 0; it equals Hera's exact ``delta=0`` value, and
+    takes 0.26 s against Hera's 7 s (its default ``delta=0.01``, 1 % relative error) on the
+    β1 diagrams of two 16 × 500 lattices, 7 900 points each); the Wasserstein distance is
+    Hera's (``gudhi.hera``)."""
     from gudhi import bottleneck_distance
     from gudhi.hera import wasserstein_distance
 
@@ -229,5 +230,8 @@ def diagram_distance(a: Persistence, b: Persistence, dimension: int, *,
     pa = a.points(dimension, normalized=normalized)[:, ::-1]
     pb = b.points(dimension, normalized=normalized)[:, ::-1]
     if metric == "bottleneck":
-        return float(bottleneck_distance(pa, pb))
+        d = float(bottleneck_distance(pa, pb))
+        # CGAL's answer is exact up to its error bound, the smallest positive double: equal
+        # diagrams give a subnormal like 1e-308, which is 0
+        return 0.0 if d <= np.finfo(float).tiny else d
     return float(wasserstein_distance(pa, pb, order=order, internal_p=np.inf))

@@ -90,8 +90,9 @@ __all__ = ["COLUMNS", "MODELS", "PRESETS", "STATISTICS", "VERSION", "lattice_top
            "md_statistics", "network_statistics", "qmodel_network", "summarize", "topology",
            "topology_figure", "versions"]
 
-#: Version of this study's records: bump it when a statistic's computation changes.
-VERSION = 1
+#: Version of this study's records: bump it when a statistic's computation changes (2: a
+#: bottleneck distance within GUDHI's error bound of 0 is 0, not a subnormal).
+VERSION = 2
 #: The resolution of the communities (the default of :func:`gnet.analysis.communities`).
 GAMMA = 1.0
 #: The statistics of every network, in the order of the table.

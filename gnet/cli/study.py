@@ -57,63 +57,63 @@ def register(subparsers) -> None:
                               description="Robustness studies of the paper's results.")
     sub = p.add_subparsers(dest="study", metavar="STUDY")
     sub.required = True
-    q = sub.add_parser("npi", help="what c of Pi_eq = c/n and the dS scale factor depend on",
-                       description=NPI_DESCRIPTION)
-    _add_size(q, "N = 256, fewer pressures and variants (default; 44 s on a quiet 2-core "
-              "machine)", "the paper's sizes and every variant (20 min for N = 1024 on a quiet "
-              "2-core machine, hours for N = 4096; resumes)")
-    add_run_options(q, workers_help="the networks and MD packings",
-                    seed_help="root seed, a non-negative integer (default 0)")
-    q.set_defaults(func=main_npi, preset="quick")
-    t = sub.add_parser("topology", help="persistence and communities along the crossover, "
-                       "beside the MD packings at their matched n",
-                       description=TOPOLOGY_DESCRIPTION)
-    _add_size(t, "16 x 500 networks, 20 realizations, N = 256 packings at 9 pressures "
-              "(default)", "50 realizations, N = 1024 packings at the paper's 14 pressures "
-              "(resumes)")
-    add_run_options(t, workers_help="the networks and MD packings",
-                    seed_help="root seed, a non-negative integer (default 0)")
-    t.set_defaults(func=main_topology, preset="quick")
+    for name, func, helps in (
+            ("npi", main_npi, ("what c of Pi_eq = c/n and the dS scale factor depend on",
+                               NPI_DESCRIPTION,
+                               "N = 256, fewer pressures and variants (default; 44 s on a "
+                               "quiet 2-core machine)",
+                               "the paper's sizes and every variant (20 min for N = 1024 on a "
+                               "quiet 2-core machine, hours for N = 4096; resumes)")),
+            ("topology", main_topology, ("persistence and communities along the crossover, "
+                                         "beside the MD packings at their matched n",
+                                         TOPOLOGY_DESCRIPTION,
+                                         "16 x 500 networks, 20 realizations, N = 256 packings "
+                                         "at 9 pressures (default)",
+                                         "50 realizations, N = 1024 packings at the paper's "
+                                         "14 pressures (resumes)"))):
+        q = sub.add_parser(name, help=helps[0], description=helps[1])
+        _add_size(q, helps[2], helps[3])
+        add_run_options(q, workers_help="the networks and MD packings",
+                        seed_help="root seed, a non-negative integer (default 0)")
+        q.set_defaults(func=func, preset="quick")
+
+
+def _run(args, study, tables: list[str]):
+    """Run ``study(out, preset, ...)`` as a command: the lock of ``--out`` for the whole
+    run, ``run.json`` before and after; returns (table, seconds)."""
+    from gnet._files import ensure_out_dir
+    from gnet.cli import hold_out
+    from gnet.cli._out import start_run, write_run_json
+
+    hold_out(args)  # one writer per --out folder, for the whole run
+    out = ensure_out_dir(args.out)
+    start_run(out, args)
+    t0 = time.perf_counter()
+    table = study(out, args.preset, workers=args.workers, seed=args.seed,
+                  progress=not args.no_progress)
+    seconds = time.perf_counter() - t0
+    write_run_json(out, args, status="done", seconds=round(seconds, 2), tables=tables)
+    return table, seconds
 
 
 def main_npi(args) -> int:
     from gnet import study
-    from gnet._files import ensure_out_dir
-    from gnet.cli import hold_out
-    from gnet.cli._out import start_run, write_run_json
 
-    hold_out(args)  # one writer per --out folder, for the whole run
-    out = ensure_out_dir(args.out)
-    start_run(out, args)
-    t0 = time.perf_counter()
-    table = study.npi(out, args.preset, workers=args.workers, seed=args.seed,
-                      progress=not args.no_progress)
-    write_run_json(out, args, status="done", seconds=round(time.perf_counter() - t0, 2),
-              tables=["npi.csv"])
+    table, seconds = _run(args, study.npi, ["npi.csv"])
     cols = ["variant", "c", "c_err", "s", "s_err", "best_n_at_Pi0", "chi2"]
     print(table[cols].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
-    print(f"gnet study npi --{args.preset}: {time.perf_counter() - t0:.0f} s; "
-          f"{len(table)} variants; table: {out / 'npi.csv'}")
+    print(f"gnet study npi --{args.preset}: {seconds:.0f} s; "
+          f"{len(table)} variants; table: {args.out}/npi.csv")
     return 0
 
 
 def main_topology(args) -> int:
-    from gnet._files import ensure_out_dir
-    from gnet.cli import hold_out
-    from gnet.cli._out import start_run, write_run_json
     from gnet.study.topology import topology
 
-    hold_out(args)  # one writer per --out folder, for the whole run
-    out = ensure_out_dir(args.out)
-    start_run(out, args)
-    t0 = time.perf_counter()
-    table = topology(out, args.preset, workers=args.workers, seed=args.seed,
-                     progress=not args.no_progress)
-    write_run_json(out, args, status="done", seconds=round(time.perf_counter() - t0, 2),
-                   tables=["topology_study.csv", "md_matches.csv"])
+    table, seconds = _run(args, topology, ["topology_study.csv", "md_matches.csv"])
     print(_wide(table).to_string(float_format=lambda x: f"{x:.4g}"))
-    print(f"gnet study topology --{args.preset}: {time.perf_counter() - t0:.0f} s; "
-          f"table: {out / 'topology_study.csv'}")
+    print(f"gnet study topology --{args.preset}: {seconds:.0f} s; "
+          f"table: {args.out}/topology_study.csv")
     return 0
 
 

@@ -133,6 +133,17 @@ def test_md_rows_are_the_packings_at_their_matched_n(tiny):
             assert (row["value"], row["error"]) == pytest.approx(_mean_err(x), rel=1e-12), stat
 
 
+def test_matches_are_those_of_gnet_study_npi(tiny, tmp_path):
+    """gnet study npi on its own _tiny preset, in another folder: its variant with the same
+    MD set-up (linear, N = 64, μ = 0.2, quench, 2 packings: ``n_packings=2``) has the
+    best matches of md_matches.csv, byte for byte."""
+    from gnet import study
+
+    study.npi(tmp_path / "npi", "_tiny", workers=1, progress=False)
+    assert (tmp_path / "npi" / "variants" / "n_packings_2_best.csv").read_bytes() == \
+        (tiny / "md_matches.csv").read_bytes()
+
+
 def qmodel_net(ss):
     """The q-model network of a realization, built here: q drawn as gnet.crossover draws
     it, forces propagated from a uniform top row, F̄ = 1."""

@@ -6,6 +6,7 @@ import pytest
 import gnet
 from gnet import crossover, laplacian, lattice, qmodel
 from gnet.analysis import strain_deviation
+from gnet.laplacian.solver import ReducedSystem
 
 
 @pytest.fixture(scope="module")
@@ -69,7 +70,8 @@ def test_qmodel_is_the_fixed_point():
 def test_record_subset_and_solver_reuse(run16, monkeypatch):
     q, its = run16
     solves, analyses = [], []
-    real, real_analyse = laplacian.LaplacianSolver.__init__, laplacian.LaplacianSolver._analyse
+    # (the analysis is the ReducedSystem's, the solver's and the star-mesh inner's alike)
+    real, real_analyse = laplacian.LaplacianSolver.__init__, ReducedSystem._analyse
 
     def counting(self, *a, **k):
         solves.append(k.get("eliminate", "none"))
@@ -80,7 +82,7 @@ def test_record_subset_and_solver_reuse(run16, monkeypatch):
         real_analyse(self)
 
     monkeypatch.setattr(laplacian.LaplacianSolver, "__init__", counting)
-    monkeypatch.setattr(laplacian.LaplacianSolver, "_analyse", analyse)
+    monkeypatch.setattr(ReducedSystem, "_analyse", analyse)
     sub = list(crossover.iterate(16, 60, n_iter=40, q=q, record=[3, 0, 20]))
     # one solver for all networks, and one symbolic analysis: its eliminated system's
     assert solves == [lattice.eliminate_for("auto", 16 * 60, reused=True)] == ["independent"]
@@ -250,3 +252,18 @@ def test_cache_key_records_the_backend_auto_resolves_to():
     solver = laplacian.LaplacianSolver(net.n_nodes, net.i, net.j, lattice.fixed_nodes(16, 30))
     assert key["method"] == solver.method != "auto"
     assert crossover.cache_key(16, 30, 5, method="splu", **settings)["method"] == "splu"
+
+
+def test_cache_key_follows_what_auto_resolves_to_for_the_size(monkeypatch):
+    """With AMG's threshold lowered between the two sizes, "auto" is AMG for the larger
+    lattice and CHOLMOD for the smaller: each key names the backend that the iteration's
+    own solver used (the network's meta), not one fixed name."""
+    pytest.importorskip("pyamg")
+    if not laplacian.HAVE_CHOLMOD:
+        pytest.skip("needs cvxopt")
+    monkeypatch.setattr("gnet.laplacian.backends.AMG_MIN_NODES", 8 * 10)  # 8 x 12: 80 free
+    settings = dict(top="sent", elastic_n=0, tensile="floor", hist_n=[0])
+    for ly, backend in ((12, "amg"), (11, "cholmod")):
+        key = crossover.cache_key(8, ly, 1, method="auto", **settings)
+        used = next(crossover.iterate(8, ly, n_iter=1, seed=0)).net.meta["solver"]
+        assert key["method"] == used == backend

@@ -357,3 +357,16 @@ def test_a_dead_worker_names_the_part_and_the_command_that_resumes(tmp_path, mon
     assert err.rstrip().endswith(f"rerun gnet {' '.join(args)} to resume)")
     with pytest.raises(WorkerDied, match="part elastic: .* call gnet.paper.run again"):
         paper.run(out, "tiny", progress=False)
+
+
+@pytest.mark.parametrize("size, shown", [(["--quick"], "--quick"), (["--full"], "--full"),
+                                         (["--preset", "tiny"], "--preset tiny")])
+def test_final_line_names_the_preset_as_typed(tmp_path, capsys, monkeypatch, size, shown):
+    def fake_run(out, preset, **kw):
+        return {"claims": [], "resumed": [], "report": f"{out}/report.md"}
+
+    monkeypatch.setattr(paper, "run", fake_run)
+    monkeypatch.setattr(paper, "verdict_counts", lambda claims: {})
+    monkeypatch.setattr(paper, "counts_text", lambda counts: "0 results")
+    assert main(["paper", *size, "--seed", "2", "--out", str(tmp_path / "o")]) == 0
+    assert capsys.readouterr().out.startswith(f"gnet paper {shown} --seed 2: ")

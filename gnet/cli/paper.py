@@ -57,6 +57,7 @@ def main(args) -> int:
                     progress=not args.no_progress)
     counts = paper.counts_text(paper.verdict_counts(res["claims"]))
     resumed = f" (resumed: {', '.join(res['resumed'])})" if res["resumed"] else ""
-    print(f"gnet paper --{args.preset} --seed {args.seed}: {time.perf_counter() - t0:.0f} s"
+    size = f"--{args.preset}" if args.preset in ("quick", "full") else f"--preset {args.preset}"
+    print(f"gnet paper {size} --seed {args.seed}: {time.perf_counter() - t0:.0f} s"
           f"{resumed}; {counts}; report: {res['report']}")
     return 0

@@ -125,6 +125,28 @@ def test_stale_versions_are_not_reused(tiny, tmp_path, monkeypatch):
     assert json.loads(marker.read_text())["versions"]["md_protocol"] == protocol.VERSION
 
 
+def test_figures_drawn_again_when_their_drawing_changes(tiny, tmp_path, monkeypatch):
+    """A new figures version redraws the figures on resume and nothing else."""
+    import shutil
+
+    from gnet.plots import paper as paper_plots
+
+    out = tmp_path / "figs"
+    shutil.copytree(tiny, out)
+    assert json.loads((out / "parts" / "figures.done").read_text())["versions"] == \
+        paper.part_versions("figures")
+    assert "plots" in paper.part_versions("figures") and "plots" not in \
+        paper.part_versions("elastic")
+    png = out / "figures" / "iter_dS.png"
+    png.write_bytes(b"stale")
+    assert paper.run(out, "tiny", progress=False)["resumed"] == list(paper.PARTS)
+    assert png.read_bytes() == b"stale"  # same version: the part is resumed, not redrawn
+    monkeypatch.setattr(paper_plots, "VERSION", paper_plots.VERSION + 1)
+    res = paper.run(out, "tiny", progress=False)
+    assert res["resumed"] == [p for p in paper.PARTS if p != "figures"]
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
 def test_a_crossover_part_of_the_wide_layout_is_not_read(tiny, tmp_path):
     """Parts finished before the tidy crossover tables (paper tables version 2: wide
     C0_1, ... columns) are not finished parts: they are recomputed, never misread."""

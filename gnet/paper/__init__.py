@@ -269,7 +269,7 @@ def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
         info["parts"][part] = {"seconds": seconds[part], "tables": sorted(tables)}
         write_text(out / "run.json", json.dumps(info, indent=2))
         write_text(done, json.dumps({"part": part, "seconds": seconds[part],
-                                     "versions": part_versions()}))
+                                     "versions": part_versions(part)}))
     bar.close()
     info["total_seconds"] = round(sum(v["seconds"] for v in info["parts"].values()), 2)
     write_text(out / "run.json", json.dumps(info, indent=2))

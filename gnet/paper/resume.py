@@ -47,12 +47,18 @@ def code_versions(*names: str) -> dict:
     return {n: known[n] for n in names}
 
 
-def part_versions() -> dict:
+def part_versions(part: str | None = None) -> dict:
     """The code versions a finished part depends on, written into its ``.done`` marker; a
     marker with other versions is not a finished part (it is recomputed, from the caches
-    that are still valid)."""
-    return {**code_versions("record", "lattice", "qmodel", "crossover", "md_protocol"),
-            "paper_tables": VERSION}
+    that are still valid). The ``figures`` part also depends on the figures' drawing
+    (:data:`gnet.plots.paper.VERSION`, key ``plots``)."""
+    versions = {**code_versions("record", "lattice", "qmodel", "crossover", "md_protocol"),
+                "paper_tables": VERSION}
+    if part == "figures":
+        from gnet.plots import paper as paper_plots
+
+        versions["plots"] = paper_plots.VERSION
+    return versions
 
 
 def md_folder(cache, law: str, seed: int = 0) -> Path:
@@ -86,7 +92,7 @@ def read_marker(path):
 def is_done(out, part: str) -> bool:
     """Whether ``part`` has a ``.done`` marker with the current :func:`part_versions`."""
     marker = read_marker(done_path(out, part))
-    return marker is not None and marker.get("versions") == part_versions()
+    return marker is not None and marker.get("versions") == part_versions(part)
 
 
 def _part_path(out, part: str) -> Path:
@@ -95,7 +101,7 @@ def _part_path(out, part: str) -> Path:
 
 def part_key(part: str) -> dict:
     """The key of the record of ``part``: the part and :func:`part_versions`."""
-    return {"part": part, "versions": part_versions()}
+    return {"part": part, "versions": part_versions(part)}
 
 
 def load_part(out, part: str) -> dict | None:

@@ -25,6 +25,11 @@ from gnet.plots.style import PALETTE, family_colors, legend, title
 from gnet.plots.style import figure as _style_figure
 from gnet.qmodel import density
 
+#: Version of the paper's figures: bump it when a figure's drawing changes (what it shows,
+#: its legend, its layout). A finished ``figures`` part of ``gnet paper`` made with another
+#: version is drawn again on resume; the other parts are not.
+VERSION = 2
+
 
 def _figure(ncols: int = 1, width: float = 5.0, height: float = 4.0, nrows: int = 1):
     return _style_figure(nrows, ncols, width=width, height=height)

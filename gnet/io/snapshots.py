@@ -48,7 +48,6 @@ message names the file, the line, the snapshot's timestep and what to do.
 
 from __future__ import annotations
 
-import io
 import logging
 import re
 from array import array
@@ -65,6 +64,7 @@ from gnet.io.gzipped import (
     is_gzip,
     plain_chunks,
 )
+from gnet.io.numeric import parse_numbers
 from gnet.io.text import FileFormatError, parse_block
 
 log = logging.getLogger(__name__)
@@ -516,36 +516,10 @@ def _block(index: SnapshotIndex, k: int, reader: ByteReader):
     if rows == 0:
         return columns, header, np.zeros((0, ncols))
     raw = reader.take(int(index.data_start[k]), int(index.data_length[k]))
-    data = _parse_fast(raw, rows, ncols)
+    data = parse_numbers(raw, rows, ncols)
     if data is None:
         data = _parse_located(index, k, raw, ncols)
     return columns, header, data
-
-
-def _parse_fast(raw: bytes, rows: int, ncols: int) -> np.ndarray | None:
-    """pandas' C parser on the block; None whenever anything is off, so that the slow
-    path can say what and where. LAMMPS ends dump local rows with a space: one empty
-    extra field, dropped."""
-    import pandas as pd
-
-    trailing = raw[raw.find(b"\n") - 1:raw.find(b"\n")] == b" "
-    width = ncols + trailing
-    try:
-        frame = pd.read_csv(io.BytesIO(raw), sep=" ", header=None, names=range(width),
-                            dtype=float, engine="c", skip_blank_lines=False, quoting=3,
-                            na_filter=trailing, index_col=False)
-    except Exception:  # any parser complaint: located by the slow path
-        return None
-    values = frame.to_numpy()
-    if values.shape[0] != rows:
-        return None
-    if trailing:
-        if not np.isnan(values[:, -1]).all():
-            return None
-        values = values[:, :ncols]
-    if not np.isfinite(values).all():
-        return None
-    return np.ascontiguousarray(values)
 
 
 def _parse_located(index: SnapshotIndex, k: int, raw: bytes, ncols: int) -> np.ndarray:

@@ -31,106 +31,118 @@ _MAX_EXACT = 1 << 53
 HARD_START = 1024
 
 
+@numba.njit(cache=True, inline="always")
+def _blank(b) -> bool:
+    return b == 32 or b == 9 or b == 13
+
+
+@numba.njit(cache=True, inline="always")
+def _digits(buf, pos, state, fraction):
+    """The digits from ``pos`` added to ``state``: (mantissa, its significant digits, at
+    most 18, the decimal exponent, whether a non-zero digit beyond them was dropped);
+    ``fraction`` 1 after the decimal point. Returns ``pos`` after the digits, the state
+    and how many digits there were."""
+    mant, sig, exp10, dropped = state
+    count = 0
+    while pos < buf.size and 48 <= buf[pos] <= 57:
+        d = buf[pos] - 48
+        count += 1
+        pos += 1
+        if sig < 18:
+            if mant > 0 or d > 0:
+                mant = mant * 10 + d
+                sig += 1
+            exp10 -= fraction
+        else:
+            exp10 += 1 - fraction
+            dropped = dropped or d > 0
+    return pos, (mant, sig, exp10, dropped), count
+
+
+@numba.njit(cache=True, inline="always")
+def _exponent(buf, pos):
+    """``e``/``E`` [sign] digits at ``pos`` (``pos`` at an ``e``): (pos after it, the
+    exponent, capped, whether there were digits)."""
+    pos += 1
+    sign = 1
+    if pos < buf.size and (buf[pos] == 45 or buf[pos] == 43):
+        sign = -1 if buf[pos] == 45 else 1
+        pos += 1
+    e = 0
+    start = pos
+    while pos < buf.size and 48 <= buf[pos] <= 57:
+        e = min(e * 10 + (buf[pos] - 48), 100000)
+        pos += 1
+    return pos, sign * e, pos > start
+
+
+@numba.njit(cache=True, inline="always")
+def _value(mant, exp10, dropped):
+    """The double of mant·10**exp10 when it is exact (Clinger's fast path), and whether
+    it was (else float() must do it)."""
+    if mant == 0 and not dropped:
+        return 0.0, True
+    if dropped or mant > _MAX_EXACT or exp10 < -22 or exp10 > 22:
+        return 0.0, False
+    if exp10 >= 0:
+        return float(mant) * _POW10[exp10], True
+    return float(mant) / _POW10[-exp10], True
+
+
 @numba.njit(cache=True)
-def _kernel(buf, rows, ncols, out, hard):  # noqa: C901 - one byte loop, kept flat for speed
+def _field(buf, pos):
+    """The number starting at ``pos``: (pos after it, value, 1 exact / 0 for float() /
+    -1 not a decimal number)."""
+    neg = buf[pos] == 45
+    if neg or buf[pos] == 43:
+        pos += 1
+    pos, state, seen = _digits(buf, pos, (0, 0, 0, False), 0)
+    if pos < buf.size and buf[pos] == 46:
+        pos, state, more = _digits(buf, pos + 1, state, 1)
+        seen += more
+    mant, _, exp10, dropped = state
+    if pos < buf.size and (buf[pos] == 101 or buf[pos] == 69):
+        pos, e, ok = _exponent(buf, pos)
+        exp10 += e
+        seen *= ok
+    if seen == 0 or (pos < buf.size and not (_blank(buf[pos]) or buf[pos] == 10)):
+        return pos, 0.0, -1
+    v, exact = _value(mant, exp10, dropped)
+    return pos, -v if neg else v, 1 if exact else 0
+
+
+@numba.njit(cache=True, inline="always")
+def _skip(buf, pos):
+    """``pos`` after the blanks at ``pos``."""
+    while pos < buf.size and _blank(buf[pos]):
+        pos += 1
+    return pos
+
+
+@numba.njit(cache=True)
+def _kernel(buf, rows, ncols, out, hard):
     """Parse ``rows`` rows of ``ncols`` fields of ``buf`` (uint8) into ``out`` (rows,
     ncols). Fields outside the fast path are listed in ``hard`` (row, column, start,
     end). Returns the number of such fields, or -1 if the block is not plain rows."""
-    n = buf.size
-    pos = 0
-    nhard = 0
+    pos, nhard = 0, 0
     for r in range(rows):
-        c = 0
-        while True:
-            while pos < n and (buf[pos] == 32 or buf[pos] == 9 or buf[pos] == 13):
-                pos += 1
-            if pos >= n or buf[pos] == 10:
+        for c in range(ncols + 1):
+            pos = _skip(buf, pos)
+            if pos >= buf.size or buf[pos] == 10:
                 break
-            if c == ncols:
-                return -1
             start = pos
-            neg = False
-            if buf[pos] == 45 or buf[pos] == 43:
-                neg = buf[pos] == 45
-                pos += 1
-            mant = 0
-            sig = 0          # significant digits kept in mant
-            dropped = False  # a non-zero digit beyond 18 significant ones
-            exp10 = 0
-            seen = 0         # digits of the mantissa, leading zeros included
-            while pos < n and 48 <= buf[pos] <= 57:
-                d = buf[pos] - 48
-                seen += 1
-                if sig < 18:
-                    if mant > 0 or d > 0:
-                        mant = mant * 10 + d
-                        sig += 1
-                else:
-                    exp10 += 1
-                    if d > 0:
-                        dropped = True
-                pos += 1
-            if pos < n and buf[pos] == 46:
-                pos += 1
-                while pos < n and 48 <= buf[pos] <= 57:
-                    d = buf[pos] - 48
-                    seen += 1
-                    if sig < 18:
-                        if mant > 0 or d > 0:
-                            mant = mant * 10 + d
-                            sig += 1
-                        exp10 -= 1
-                    elif d > 0:
-                        dropped = True
-                    pos += 1
-            if seen == 0:
+            pos, v, kind = _field(buf, pos)
+            if kind < 0 or c == ncols:
                 return -1
-            if pos < n and (buf[pos] == 101 or buf[pos] == 69):
-                pos += 1
-                eneg = False
-                if pos < n and (buf[pos] == 45 or buf[pos] == 43):
-                    eneg = buf[pos] == 45
-                    pos += 1
-                edigits = 0
-                e = 0
-                while pos < n and 48 <= buf[pos] <= 57:
-                    if e < 100000:
-                        e = e * 10 + (buf[pos] - 48)
-                    edigits += 1
-                    pos += 1
-                if edigits == 0:
-                    return -1
-                exp10 += -e if eneg else e
-            if pos < n and not (buf[pos] == 32 or buf[pos] == 9 or buf[pos] == 13
-                                or buf[pos] == 10):
-                return -1
-            if mant == 0 and not dropped:
-                v = 0.0
-            elif not dropped and mant <= _MAX_EXACT and -22 <= exp10 <= 22:
-                v = float(mant)
-                if exp10 >= 0:
-                    v = v * _POW10[exp10]
-                else:
-                    v = v / _POW10[-exp10]
-            else:
+            if kind == 0:
                 if nhard < hard.shape[0]:
-                    hard[nhard, 0] = r
-                    hard[nhard, 1] = c
-                    hard[nhard, 2] = start
-                    hard[nhard, 3] = pos
+                    hard[nhard] = (r, c, start, pos)
                 nhard += 1
-                v = 0.0
-            out[r, c] = -v if neg else v
-            c += 1
+            out[r, c] = v
         if c != ncols:
             return -1
-        if pos < n:
-            pos += 1  # the row's newline
-    while pos < n:
-        if not (buf[pos] == 32 or buf[pos] == 9 or buf[pos] == 13):
-            return -1  # more lines than announced
-        pos += 1
-    return nhard
+        pos += 1  # the row's newline (or the end)
+    return nhard if _skip(buf, pos) >= buf.size else -1  # or more lines than announced
 
 
 def parse_numbers(raw: bytes, rows: int, ncols: int) -> np.ndarray | None:

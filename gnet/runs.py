@@ -27,6 +27,7 @@ from __future__ import annotations
 import functools
 import json
 import logging
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -109,16 +110,35 @@ def _labelled(df: pd.DataFrame, labels: dict) -> pd.DataFrame:
     return out
 
 
+@dataclass(frozen=True)
+class FrameExtras:
+    """What :func:`analyze_frame` adds to an analysed frame's result.
+
+    Attributes
+    ----------
+    follow : dict or None
+        The options of :func:`gnet.analysis.trajectory.frame_contacts`: the result also
+        holds ``"contacts"``, what the lifetimes need of the frame.
+    shape : dict or None
+        The network's shape (:func:`frame_shape`): ``topology`` (bool),
+        ``topology_walls``, ``gammas`` (the resolutions of the communities, maybe empty),
+        ``vtk`` (bool).
+    """
+
+    follow: dict | None = None
+    shape: dict | None = None
+
+
 def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None,
-                  follow: dict | None = None) -> dict:
+                  extras: FrameExtras | None = None) -> dict:
     """The tables of frame ``k`` of ``source`` and its row of the frames table:
     ``{"row": {...}, "tables": {kind: DataFrame}}``; a frame that cannot be read or
     analysed has no tables and a row with its ``status`` ("missing", "no contacts",
     "refused"; "analysed" otherwise) and ``reason``. With ``analysis["mechanics"]``, a
     frame whose walls are particles gets its mechanics from ``view()`` (the source of the
     same run read with ``walls="particles"``: :func:`particles_view`, made when needed).
-    With ``follow`` (the options of :func:`gnet.analysis.trajectory.frame_contacts`), an
-    analysed frame's result also holds ``"contacts"``, what the lifetimes need of it."""
+    ``extras`` (:class:`FrameExtras`): what an analysed frame's result also holds, the
+    contacts for the lifetimes and the network's shape."""
     from gnet.analysis.packing import packing_tables
     from gnet.analysis.trajectory import frame_contacts
     from gnet.io import NoContacts
@@ -140,9 +160,169 @@ def analyze_frame(source, k: int, *, label: str, analysis: dict, view=None,
         return {"row": dict(row, status=status, reason=str(exc)), "tables": {}}
     result = {"row": {**row, **frame_summary(net, tables)},
               "tables": {name: _labelled(df, labels) for name, df in tables.items()}}
-    if follow is not None:
-        result["contacts"] = frame_contacts(net, **follow)
+    extras = extras or FrameExtras()
+    if extras.shape is not None:
+        frame_shape(result, net, {"packing": label, **labels}, extras.shape)
+    if extras.follow is not None:
+        result["contacts"] = frame_contacts(net, **extras.follow)
     return result
+
+
+#: The complexes of --topology: the flag (clique) complex and the graph alone.
+COMPLEXES = {"flag": True, "graph": False}
+
+
+def file_stem(label) -> str:
+    """``label`` as the stem of a file name (the ``.vtu`` and ``.pvd`` files)."""
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", str(label)).strip("._")[-150:] or "packing"
+
+
+def frame_shape(result: dict, net, labels: dict, shape: dict) -> None:
+    """The network's shape of one analysed frame, added to its ``result``
+    (:func:`analyze_frame`): with ``shape["topology"]`` the tables ``persistence``,
+    ``betti``, ``topology`` and the diagrams (``result["diagrams"]``, for the distances
+    to the next frame, :class:`ShapeSink`); with ``shape["gammas"]`` the table
+    ``communities`` and the particles' ``community`` (the first γ's); with
+    ``shape["vtk"]`` the frame's ``.vtu`` file (``result["files"]``, its bytes by name,
+    and ``result["pvd"]``, its time and name). ``labels``: the packing, frame and clock
+    of the frame's rows. Memory: this one frame's."""
+    tables = result["tables"]
+    result["labels"] = dict(labels)
+    if shape.get("topology"):
+        tables.update(_topology_tables(result, net, labels, shape["topology_walls"]))
+    community = None
+    if shape.get("gammas"):
+        tables["communities"], community = _communities_table(net, labels, shape["gammas"],
+                                                              tables["particles"])
+    if shape.get("vtk"):
+        _vtk_file(result, net, labels, community)
+    if community is not None:
+        tables["particles"] = tables["particles"].assign(community=community)
+
+
+def _topology_tables(result: dict, net, labels: dict, walls: str) -> dict:
+    from gnet.analysis.persistence import persistence
+
+    rows: dict = {"persistence": [], "betti": [], "topology": []}
+    result["diagrams"] = {}
+    for name, triangles in COMPLEXES.items():
+        p = persistence(net, triangles=triangles, walls=walls)
+        head = dict(labels, complex=name, walls=walls)
+        rows["persistence"].append(p.diagram.assign(**head))
+        betti = p.betti.assign(threshold_fbar=p.betti["threshold"] / p.fbar)
+        rows["betti"].append(betti.assign(**head))
+        rows["topology"].append(p.summary().assign(fbar=p.fbar, **head))
+        result["diagrams"][name] = {"diagram": p.diagram, "fbar": p.fbar}
+    return {kind: pd.concat(parts, ignore_index=True) for kind, parts in rows.items()}
+
+
+def _communities_table(net, labels: dict, gammas, particles: pd.DataFrame):
+    """The communities table of the frame at every γ and the particles' community at the
+    first."""
+    from gnet.analysis.communities import communities
+
+    parts, first = [], None
+    for k, gamma in enumerate(gammas):
+        c = communities(net, gamma=gamma)
+        parts.append(c.table.assign(gamma=c.gamma, modularity=c.modularity, rho=c.rho,
+                                    **labels))
+        if k == 0:
+            first = np.asarray(c.labels[particles["node"].to_numpy(int)]).astype(int)
+    return pd.concat(parts, ignore_index=True), first
+
+
+def _vtk_file(result: dict, net, labels: dict, community) -> None:
+    """The frame's ``.vtu`` (:func:`gnet.io.vtk.write_vtu` of its particles rows, as
+    written, with ``community``), as bytes: the parent writes it (a Dask worker may not
+    see the output folder), and a resumed run has it in the frame's record."""
+    import tempfile
+
+    from gnet.io.vtk import contact_arrays, write_vtu
+    from gnet.schema import conform
+
+    rows = conform("analyze/particles.csv", result["tables"]["particles"]).copy()
+    if community is not None:
+        rows["community"] = community
+    name = f"vtk/{file_stem(labels['packing'])}_{int(labels['frame']):05d}.vtu"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_vtu(net, Path(tmp) / "frame.vtu", particles=rows,
+                         contacts=contact_arrays(net, rows))
+        data = path.read_bytes()
+    clock = next(c for c in ("timestep", "time", "frame") if c in labels)
+    result["files"] = {name: np.frombuffer(data, dtype=np.uint8)}
+    result["pvd"] = [float(labels[clock]), name]
+
+
+class ShapeSink:
+    """The network's shape of a streamed run (:func:`write_run`), in frame order: the
+    persistence distances of each analysed frame to the one before, the ``.vtu`` files
+    written, the ``.pvd`` that plays them, and what the figures need (the first analysed
+    frame's diagrams and Betti curves, the counts of community sizes): memory of one
+    frame's diagrams, not the run's."""
+
+    def __init__(self, out: Path, label: str, shape: dict):
+        self.out, self.label, self.shape = Path(out), label, shape
+        self.previous = None  # (frame as str, {complex: Persistence})
+        self.pvd: list = []
+        self.first: dict = {}  # the first analysed frame's persistence and betti tables
+        self.sizes: dict = {}  # (gamma, size) -> number of communities
+
+    def take(self, result: dict, add) -> None:
+        """One frame's result; ``add(kind, table)`` streams a table of the run."""
+        tables = result["tables"]
+        if "diagrams" in result:
+            rows = self._distances(result)
+            if rows:
+                add("persistence_distances", pd.DataFrame(rows))
+            if not self.first:
+                self.first = {k: tables[k] for k in ("persistence", "betti")}
+        if "communities" in tables:
+            for key, n in tables["communities"].groupby(["gamma", "size"]).size().items():
+                self.sizes[key] = self.sizes.get(key, 0) + int(n)
+        for name, data in result.get("files", {}).items():
+            self._write(name, data)
+        if "pvd" in result:
+            self.pvd.append((float(result["pvd"][0]), str(result["pvd"][1])))
+
+    def _distances(self, result: dict) -> list[dict]:
+        from gnet.analysis.persistence import Persistence, diagram_distance
+
+        walls, labels = self.shape["topology_walls"], result["labels"]
+        done = {name: Persistence(diagram=d["diagram"], betti=pd.DataFrame(),
+                                  fbar=float(d["fbar"]), triangles=COMPLEXES[name],
+                                  walls=walls)
+                for name, d in result["diagrams"].items()}
+        rows = []
+        if self.previous is not None:
+            prev_label, prev = self.previous
+            for name, p in done.items():
+                for k in range(3 if COMPLEXES[name] else 2):
+                    rows.append(dict(
+                        labels, previous=prev_label, complex=name, walls=walls, dimension=k,
+                        bottleneck=diagram_distance(prev[name], p, k),
+                        wasserstein=diagram_distance(prev[name], p, k, metric="wasserstein")))
+        self.previous = (str(labels["frame"]), done)
+        return rows
+
+    def _write(self, name: str, data: np.ndarray) -> None:
+        from gnet._files import atomic_path
+
+        path = self.out / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with atomic_path(path) as tmp:
+            Path(tmp).write_bytes(np.asarray(data, dtype=np.uint8).tobytes())
+
+    def close(self) -> dict:
+        """The ``.pvd`` written (with ``--vtk``); returns what the figures need:
+        ``persistence`` and ``betti`` of the first analysed frame, ``community_sizes``
+        (columns gamma, size, count)."""
+        if self.pvd:
+            from gnet.io.vtk import write_pvd
+
+            write_pvd(self.out / f"{file_stem(self.label)}.pvd", self.pvd)
+        sizes = pd.DataFrame([(g, s, n) for (g, s), n in sorted(self.sizes.items())],
+                             columns=["gamma", "size", "count"])
+        return dict(self.first, **({"community_sizes": sizes} if self.sizes else {}))
 
 
 def frame_task(ss, index: int, *, job: dict) -> dict:
@@ -155,7 +335,8 @@ def frame_task(ss, index: int, *, job: dict) -> dict:
         return source_of(particles_view(read))
 
     return analyze_frame(source_of(read), job["picked"][index], label=job["label"],
-                         analysis=job["analysis"], view=view, follow=job.get("follow"))
+                         analysis=job["analysis"], view=view,
+                         extras=FrameExtras(follow=job.get("follow"), shape=job.get("shape")))
 
 
 def _tidy(results: list[dict]) -> dict[str, pd.DataFrame]:
@@ -271,6 +452,12 @@ class RunPlan:
         Follow the contacts (and, with ``analysis["mechanics"]``, the chains) across the
         frames: ``contacts_lifetime``, ``chain_persistence`` and the frames table's
         ``contact_pairs`` and ``survival_next``, when more than one frame is analysed.
+    shape : dict or None
+        The network's shape of every analysed frame, in the same pass
+        (:func:`frame_shape`: ``topology``, ``topology_walls``, ``gammas``, ``vtk``):
+        the tables ``persistence``, ``betti``, ``topology``, ``persistence_distances``,
+        ``communities``, the particles' ``community``, ``vtk/<label>_<frame>.vtu`` and
+        ``<label>.pvd``.
     """
 
     frames: str = "last"
@@ -281,6 +468,7 @@ class RunPlan:
     progress: bool = False
     table_format: str = "csv"
     lifetimes: bool = True
+    shape: dict | None = None
 
 
 def write_run(read: dict, out, plan: RunPlan) -> dict:
@@ -293,7 +481,8 @@ def write_run(read: dict, out, plan: RunPlan) -> dict:
     dict
         ``frames`` (the frames table as written), ``last`` (the tables of the last
         analysed frame, for the figures; empty if none), ``source``
-        (:class:`gnet.io.FrameSource`) and ``written`` (the table files, by kind).
+        (:class:`gnet.io.FrameSource`), ``written`` (the table files, by kind) and, with
+        ``plan.shape``, ``shape`` (what its figures need: :meth:`ShapeSink.close`).
 
     Raises
     ------
@@ -307,6 +496,8 @@ def write_run(read: dict, out, plan: RunPlan) -> dict:
     job = _job(read, source, plan.frames, plan.label, plan.analysis)
     if plan.lifetimes and len(job["picked"]) > 1:
         job["follow"] = {"chains": bool(job["analysis"].get("mechanics"))}
+    if plan.shape is not None:
+        job["shape"] = dict(plan.shape, gammas=[float(g) for g in plan.shape.get("gammas", [])])
     with folder_lock(out):  # one writer; its temporary files are the streams'
         return _stream_run(job, source, out, plan)
 
@@ -319,7 +510,8 @@ def _stream_run(job: dict, source, out: Path, plan: RunPlan) -> dict:
     suffix = "." + plan.table_format
     sink = _Sink(lambda name: TableStream(out / f"{name}{suffix}",
                                           partition="frame" if suffix == ".parquet" else None),
-                 job.get("follow"))
+                 job.get("follow"),
+                 None if "shape" not in job else ShapeSink(out, job["label"], job["shape"]))
     bar = FramesBar(source, job["picked"], plan.progress and len(job["picked"]) > 1)
     try:
         ensemble.stream(functools.partial(frame_task, job=job), len(job["picked"]),
@@ -342,7 +534,10 @@ def _stream_run(job: dict, source, out: Path, plan: RunPlan) -> dict:
     for name, df in more.items():
         written[name] = _write(df, name, out / f"{name}{suffix}")
     written["frames"] = _write(frames, "frames", out / f"frames{suffix}")
-    return {"frames": frames, "last": sink.last, "source": source, "written": written}
+    done = {"frames": frames, "last": sink.last, "source": source, "written": written}
+    if sink.shape is not None:
+        done["shape"] = sink.shape.close()
+    return done
 
 
 def _write(df: pd.DataFrame, name: str, path: Path) -> Path:
@@ -394,10 +589,10 @@ class _Sink:
     :class:`~gnet.io.tables.TableStream` per kind, the trajectory, the last analysed
     frame's tables."""
 
-    def __init__(self, stream_of, follow):
+    def __init__(self, stream_of, follow, shape: ShapeSink | None = None):
         from gnet.analysis.trajectory import Trajectory
 
-        self.stream_of = stream_of
+        self.stream_of, self.shape = stream_of, shape
         self.rows: list[dict] = []
         self.streams: dict = {}
         self.last: dict = {}
@@ -405,13 +600,11 @@ class _Sink:
         self.refused = None  # why the lifetimes cannot be followed
 
     def take(self, index: int, result: dict) -> None:
-        from gnet.schema import conform
-
         self.rows.append(result["row"])
         for name, df in result["tables"].items():
-            if name not in self.streams:
-                self.streams[name] = self.stream_of(name)
-            self.streams[name].add(conform(f"analyze/{name}.csv", df))
+            self.add(name, df)
+        if self.shape is not None and result["tables"]:
+            self.shape.take(result, self.add)
         if result["tables"]:
             self.last = result["tables"]
         if self.trajectory is not None and "contacts" in result:
@@ -419,6 +612,14 @@ class _Sink:
                 self.trajectory.add_frame(result["contacts"])
             except ValueError as exc:
                 self.trajectory, self.refused = None, exc
+
+    def add(self, name: str, df: pd.DataFrame) -> None:
+        """Append ``df`` to the table ``name`` (its stream opened on first use)."""
+        from gnet.schema import conform
+
+        if name not in self.streams:
+            self.streams[name] = self.stream_of(name)
+        self.streams[name].add(conform(f"analyze/{name}.csv", df))
 
     def close(self, everything) -> dict:
         """Put the tables in place; a kind whose frames did not share columns and dtypes
@@ -428,9 +629,12 @@ class _Sink:
             if stream.uniform:
                 written[name] = stream.close()
                 continue
+            whole = whole or _tidy(everything())
+            if name not in whole:  # made here from the frames (persistence_distances)
+                written[name] = stream.close()
+                continue
             stream.abort()
             log.info("%s: the frames' tables differ in columns or dtypes; written whole", name)
-            whole = whole or _tidy(everything())
             written[name] = _write_whole(whole[name], name, stream)
         return written
 

@@ -4,16 +4,13 @@ communities) and ``--vtk`` (ParaView files), one packing or frame at a time."""
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
+from gnet.runs import COMPLEXES, file_stem
 from gnet.schema import conform
-
-#: The complexes of --topology: the flag (clique) complex and the graph alone.
-COMPLEXES = {"flag": True, "graph": False}
 
 
 def add_arguments(p) -> None:
@@ -62,8 +59,13 @@ def wanted(args) -> bool:
     return bool(args.topology or args.communities is not None or args.vtk)
 
 
-def _stem(label) -> str:
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", str(label)).strip("._")[-150:] or "packing"
+def shape_options(args) -> dict | None:
+    """The network's shape a run computes frame by frame (:class:`gnet.runs.RunPlan`'s
+    ``shape``), None when none of --topology, --communities, --vtk is given."""
+    if not wanted(args):
+        return None
+    return {"topology": bool(args.topology), "topology_walls": args.topology_walls,
+            "gammas": parse_gammas(args.communities), "vtk": bool(args.vtk)}
 
 
 class _Shape:
@@ -125,7 +127,7 @@ class _Shape:
         rows = parts.copy()
         if self.gammas:
             rows["community"] = [self.labels[i] for i in rows.index]
-        stem = _stem(labels["packing"])
+        stem = file_stem(labels["packing"])
         if self.run:
             name = f"vtk/{stem}_{int(labels['frame']):05d}.vtu"
             clock = next(c for c in ("timestep", "time", "frame") if c in labels)
@@ -165,8 +167,24 @@ def analyze_shape(args, tables: dict, items, out: Path, *, run: str | None = Non
     if shape.pvd:
         from gnet.io.vtk import write_pvd
 
-        write_pvd(Path(out) / f"{_stem(run)}.pvd", shape.pvd)
+        write_pvd(Path(out) / f"{file_stem(run)}.pvd", shape.pvd)
     return new
+
+
+def run_figures(shape: dict, label: str, out: Path) -> None:
+    """topology.png (the run's first analysed frame's diagrams and Betti curves) and
+    communities.png (the community sizes over every frame, at each γ) of a run, from
+    what :meth:`gnet.runs.ShapeSink.close` kept."""
+    from gnet.plots import save_figure
+    from gnet.plots.topology import plot_community_sizes, plot_persistence
+
+    if "persistence" in shape:
+        d, b = shape["persistence"], shape["betti"]
+        title = f"{label}, frame {int(d['frame'].iloc[0])}" if len(d) else str(label)
+        save_figure(plot_persistence(d, b, title=title), Path(out) / "topology.png")
+    if "community_sizes" in shape:
+        save_figure(plot_community_sizes(shape["community_sizes"]),
+                    Path(out) / "communities.png")
 
 
 def figures(tables: dict, out: Path) -> None:

@@ -507,36 +507,6 @@ def _packings_read(nets, labels, tables) -> list[dict]:
     return out
 
 
-def _wants_shape(args) -> bool:
-    from gnet.cli._topology import wanted
-
-    return wanted(args)
-
-
-def _shape_run(args, done: dict, label: str, out: Path, suffix: str) -> None:
-    """--topology, --communities, --vtk over a run written by :func:`gnet.runs.write_run`:
-    its particles table read back (these options need every frame's rows, so this path
-    holds them, as before streaming), every analysed frame read again, the new tables
-    written and particles rewritten when it gains ``community``."""
-    import pandas as pd
-
-    from gnet.io import write_table
-
-    source, frames = done["source"], done["frames"]
-    path = out / f"particles{suffix}"
-    parts = pd.read_parquet(path) if suffix == ".parquet" else pd.read_csv(path)
-    if suffix == ".parquet":
-        parts["frame"] = parts["frame"].astype(int)
-        parts = parts.sort_values("frame", kind="stable").reset_index(drop=True)
-    ks = frames.loc[frames["status"] == "analysed", "frame"]
-    items = (({"packing": label, "frame": int(k), source.clock: source.frames[int(k)].value},
-              source.read(source.frames[int(k)])) for k in ks)
-    tables = _shape(args, {"particles": parts}, items, out, run=label)
-    for name, df in tables.items():
-        if name != "particles" or "community" in df:
-            write_table(conform(f"analyze/{name}.csv", df), out / f"{name}{suffix}")
-
-
 def _shape(args, tables, items, out, *, run=None) -> dict:
     """The tables with those of --topology and --communities; the --vtk files written
     (:mod:`gnet.cli._topology`), its figures unless --no-figures."""
@@ -595,6 +565,7 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     """``gnet analyze RUN [--frames SPEC]``: every selected frame as one packing, its
     tables streamed to their files as it is done (:func:`gnet.runs.write_run`)."""
     from gnet._files import ensure_out_dir
+    from gnet.cli._topology import run_figures, shape_options
     from gnet.runs import RunPlan, read_spec, write_run
 
     spec = _frames_spec(args, fmt, opts)
@@ -609,14 +580,14 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     run = _start_run(out, args, opts, frames=spec or "last")
     plan = RunPlan(frames=spec, label=label, analysis=_analysis(args), workers=args.workers,
                    scheduler=args.scheduler, progress=not args.no_progress,
-                   table_format=args.table_format)
+                   table_format=args.table_format, shape=shape_options(args))
     done = write_run(read, out, plan)
     frames, tables, source = done["frames"], done["last"], done["source"]
     suffix = "." + args.table_format
     analysed = int((frames["status"] == "analysed").sum())
     last = int(tables["packings"]["frame"].iloc[0])
-    if _wants_shape(args):
-        _shape_run(args, done, label, out, suffix)
+    if "shape" in done and not args.no_figures:
+        run_figures(done["shape"], label, out)
     net = source.read(source.frames[last])
     clock = source.clock
     write_run_json(out, args, **run, status="done", clock=clock,

@@ -50,11 +50,17 @@ def plot_persistence(diagram, betti, *, title: str = "") -> Figure:
 
 
 def plot_community_sizes(table) -> Figure:
-    """The number of communities of each size at every γ (all packings together)."""
+    """The number of communities of each size at every γ (all packings together):
+    ``table`` has one row per community (``gamma``, ``size``) or, with a ``count``
+    column, per (γ, size) with the number of such communities."""
     fig = Figure(figsize=(5.5, 4.0), layout="constrained")
     ax = fig.subplots()
     for gamma, d in table.groupby("gamma"):
-        sizes, counts = np.unique(d["size"].to_numpy(int), return_counts=True)
+        if "count" in d:
+            n = d.groupby("size")["count"].sum()
+            sizes, counts = n.index.to_numpy(int), n.to_numpy(int)
+        else:
+            sizes, counts = np.unique(d["size"].to_numpy(int), return_counts=True)
         ax.loglog(sizes, counts, marker="o", ms=3, label=f"γ = {gamma:g}")
     ax.set_xlabel("community size (particles)")
     ax.set_ylabel("communities")

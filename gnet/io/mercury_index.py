@@ -9,18 +9,24 @@ domain, the radii) and their contact rows. :func:`read_frame` then reads frame k
 the two files' bytes of that frame only, into the network :func:`gnet.io.read_mercury`
 gives for ``time=`` that frame's time (the same rows, line numbers and messages).
 
-Plain text only: a gzipped ``.data`` or ``.fstat`` (MercuryDPM writes neither) has no
-index and is read whole by :func:`gnet.io.read_mercury`.
+**gzip.** A gzipped ``.data`` or ``.fstat`` (MercuryDPM writes neither; users gzip
+their runs) is indexed in one pass over its inflated text, keeping a copy of the
+inflater every :data:`gnet.io.gzipped.CHECKPOINT_BYTES` of text; its frames are then read
+through one :class:`gnet.io.gzipped.ByteReader` per index, so frames read in file order
+inflate the file once more in all (one forward pass, memory of one chunk plus the
+frame), and a frame out of order restarts from the checkpoint before it. The offsets of
+a gzipped file's index are offsets in its uncompressed text.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import weakref
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from gnet.io.gzipped import is_gzip
+from gnet.io.gzipped import CHECKPOINT_BYTES, ByteReader, inflated, is_gzip
 from gnet.io.mercury import contact_rows, frame_header, frame_network, warn_if_cut
 from gnet.io.policies import GAP_TOLERANCE, ReadPolicy, check_down_option
 from gnet.io.text import FileFormatError
@@ -49,6 +55,11 @@ class DataIndex:
         0-based line of each frame's first particle row (the header is the line before).
     start, length : (K,) int64
         Byte offset and length of each frame's particle rows.
+    size : int
+        Bytes of the file's text (uncompressed for gzip).
+    gzip : bool
+        Whether the file is gzipped; ``checkpoints`` are then its inflater copies
+        (module docstring).
     """
 
     path: Path
@@ -59,6 +70,10 @@ class DataIndex:
     first: np.ndarray
     start: np.ndarray
     length: np.ndarray
+    size: int = 0
+    gzip: bool = False
+    checkpoints: tuple = field(default=(), repr=False)
+    readers: dict = field(default_factory=dict, repr=False)
 
     def __len__(self) -> int:
         return int(self.time.size)
@@ -81,6 +96,8 @@ class FstatIndex:
         Byte offset and length of each block's rows.
     first_row : tuple or None
         (field count, line) of the file's first contact row.
+    size, gzip, checkpoints
+        As :class:`DataIndex`'s.
     """
 
     path: Path
@@ -90,29 +107,49 @@ class FstatIndex:
     start: np.ndarray
     length: np.ndarray
     first_row: tuple | None
+    size: int = 0
+    gzip: bool = False
+    checkpoints: tuple = field(default=(), repr=False)
+    readers: dict = field(default_factory=dict, repr=False)
 
     def __len__(self) -> int:
         return int(self.time.size)
 
 
 def indexable(path) -> bool:
-    """Whether ``path`` is a plain-text file (gzip is read whole, not indexed)."""
-    p = Path(path)
-    return p.is_file() and not is_gzip(p)
+    """Whether ``path`` is a file the index can serve (plain text or gzip)."""
+    return Path(path).is_file()
 
 
-def _lines(path: Path):
-    """(0-based line, byte offset, raw line) of every line; a last line without its
-    newline is refused as :func:`gnet.io.text.read_lines` refuses it."""
+def _lines(path: Path, checkpoints: list):
+    """(0-based line, byte offset, raw line) of every line of the file's text (a gzipped
+    file's inflated, its inflater copies appended to ``checkpoints``); a last line
+    without its newline is refused as :func:`gnet.io.text.read_lines` refuses it."""
     offset = 0
     with open(path, "rb") as fh:
-        for k, raw in enumerate(fh):
+        lines = _gzip_lines(fh, path, checkpoints) if is_gzip(path) else fh
+        for k, raw in enumerate(lines):
             if not raw.endswith(b"\n"):
                 raise FileFormatError(path, "the file does not end with a newline, so its "
                                       "last line may be cut short (truncated write?); if the "
                                       "file is complete, add a newline at its end", k + 1)
             yield k, offset, raw
             offset += len(raw)
+
+
+def _gzip_lines(fh, path, checkpoints: list):
+    """The raw lines of a gzipped file's text, inflated chunk by chunk."""
+    carry = b""
+    for at, piece in inflated(fh, path, checkpoint_every=CHECKPOINT_BYTES):
+        if at is None:
+            checkpoints.append(piece)
+            continue
+        lines = (carry + piece).split(b"\n")
+        carry = lines.pop()
+        for line in lines:
+            yield line + b"\n"
+    if carry:
+        yield carry
 
 
 def _text(path, raw: bytes, line: int) -> str:
@@ -138,7 +175,8 @@ def index_data(path) -> DataIndex:
         raise FileFormatError(path, "no such file")
     found: dict[str, list] = {k: [] for k in ("time", "n", "box", "first", "start", "length")}
     dim, skip, last = None, 0, (0, 0)
-    for k, offset, raw in _lines(path):
+    checkpoints: list = []
+    for k, offset, raw in _lines(path, checkpoints):
         last = (k, offset + len(raw))
         if skip:
             skip -= 1
@@ -167,7 +205,8 @@ def index_data(path) -> DataIndex:
         raise FileFormatError(path, "empty .data file")
     ints = {k: np.array(found[k], dtype=np.int64) for k in ("n", "first", "start", "length")}
     return DataIndex(path=path, dim=dim, time=np.array(found["time"], dtype=float),
-                     box=np.array(found["box"], dtype=float), **ints)
+                     box=np.array(found["box"], dtype=float), size=last[1],
+                     gzip=is_gzip(path), checkpoints=tuple(checkpoints), **ints)
 
 
 def index_fstat(path) -> FstatIndex:
@@ -185,8 +224,10 @@ def index_fstat(path) -> FstatIndex:
     if not path.is_file():
         raise FileFormatError(path, "no such file")
     blocks: list[list] = []  # [time, rows, line, start, end]
-    first_row, in_header = None, False
-    for k, offset, raw in _lines(path):
+    first_row, in_header, size = None, False, 0
+    checkpoints: list = []
+    for k, offset, raw in _lines(path, checkpoints):
+        size = offset + len(raw)
         stripped = raw.strip()
         if not stripped:
             continue
@@ -212,7 +253,8 @@ def index_fstat(path) -> FstatIndex:
     table = np.array([b[1:] for b in blocks], dtype=np.int64).reshape(-1, 4)
     return FstatIndex(path=path, time=np.array([b[0] for b in blocks], dtype=float),
                       rows=table[:, 0], line=table[:, 1], start=table[:, 2],
-                      length=table[:, 3] - table[:, 2], first_row=first_row)
+                      length=table[:, 3] - table[:, 2], first_row=first_row, size=size,
+                      gzip=is_gzip(path), checkpoints=tuple(checkpoints))
 
 
 def _block_time(path, raw: bytes, line: int) -> float:
@@ -225,13 +267,22 @@ def _block_time(path, raw: bytes, line: int) -> float:
                               "a .fstat with '# time 1'", line) from None
 
 
-def _read(path: Path, start: int, length: int) -> bytes:
-    with open(path, "rb") as fh:
+def _read(index, start: int, length: int) -> bytes:
+    """``length`` bytes of the indexed file's text from ``start``: read where they are
+    (plain), or through the index's one forward reader (gzip, module docstring)."""
+    if index.gzip:
+        reader = index.readers.get("bytes")
+        if reader is None:
+            fh = open(index.path, "rb")  # noqa: SIM115 - open while the index lives
+            weakref.finalize(index, fh.close)
+            reader = index.readers["bytes"] = ByteReader(index, fh)
+        return reader.take(start, length)
+    with open(index.path, "rb") as fh:
         fh.seek(start)
         data = fh.read(length)
     if len(data) != length:
-        raise FileFormatError(path, "the file is shorter than when it was indexed; index it "
-                              "again")
+        raise FileFormatError(index.path, "the file is shorter than when it was indexed; "
+                              "index it again")
     return data
 
 
@@ -241,7 +292,7 @@ def contacts_at(index: FstatIndex, time: float):
     near = np.abs(index.time - time) <= TIME_TOLERANCE * max(1.0, abs(time))
     body: list[tuple[int, str]] = []
     for m in np.flatnonzero(near & (index.rows > 0)):
-        text = _read(index.path, int(index.start[m]), int(index.length[m])).decode("utf-8")
+        text = _read(index, int(index.start[m]), int(index.length[m])).decode("utf-8")
         numbered = enumerate(text.splitlines(), start=int(index.line[m]))
         body += [(k, s) for k, s in numbered if s.strip() and not s.lstrip().startswith("#")]
     _check_last_time(index, time)
@@ -286,7 +337,7 @@ def read_frame(data: DataIndex, k: int, fstat: FstatIndex, **options) -> ForceNe
     if not -n <= k < n:
         raise IndexError(f"frame {k} of a file of {n} frames ({data.path})")
     k %= n
-    text = _read(data.path, int(data.start[k]), int(data.length[k])).decode("utf-8", "replace")
+    text = _read(data, int(data.start[k]), int(data.length[k])).decode("utf-8", "replace")
     frame = {"n": int(data.n[k]), "time": float(data.time[k]), "box": data.box[k].tolist(),
              "dim": data.dim, "first": int(data.first[k]), "offset": int(data.first[k])}
     policy = ReadPolicy(o.pop("gap_tolerance"), o.pop("negative_forces"))

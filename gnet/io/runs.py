@@ -346,8 +346,7 @@ def _indexed_mercury(data: Path, fstat: Path, options: dict) -> FrameSource:
     fstat_end = np.r_[0, findex.start + findex.length][ends]
     extent = {m: int(dindex.start[m] + dindex.length[m] + fstat_end[m])
               for m in range(len(dindex))}
-    total = data.stat().st_size + fstat.stat().st_size
-    return FrameSource("mercury", frames, read, extent, total)
+    return FrameSource("mercury", frames, read, extent, dindex.size + findex.size)
 
 
 # ------------------------------------------------------------------ PeGS2

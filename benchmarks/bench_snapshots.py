@@ -12,7 +12,8 @@ then read in the same process by:
   the same index (what one writes without a byte index: every call re-scans the file
   from its start);
 * ``pandas.read_csv`` of each block's bytes alone (the parse only, the floor of what an
-  index can give) and ``numpy.loadtxt`` of them;
+  index can give), ``numpy.loadtxt`` of them and gnet's own parser of them
+  (:func:`gnet.io.numeric.parse_numbers`, what ``read_block`` runs on a block);
 * with ``--mdanalysis DIR`` (a folder MDAnalysis is installed in, e.g. by ``pip install
   --target DIR --no-deps mdanalysis ...``), MDAnalysis's ``LAMMPSDUMP`` reader in a
   subprocess: the universe (it indexes the frames) and every frame's positions.
@@ -38,6 +39,7 @@ import numpy as np
 import pandas as pd
 from _timing import best  # benchmarks/_timing.py (scripts run from this folder)
 
+from gnet.io.numeric import parse_numbers
 from gnet.io.snapshots import index_lammps_dump, iter_blocks, read_block
 
 COLUMNS = "id type x y z radius vx vy"
@@ -127,6 +129,8 @@ def bench(n=20000, frames=20, mda_folder=None):
                 io.BytesIO(b), sep=" ", header=None, engine="c").to_numpy() for b in blocks]),
             "numpy.loadtxt of the blocks": best(lambda: [np.loadtxt(io.BytesIO(b), ndmin=2)
                                                          for b in blocks], 1),
+            "gnet parse_numbers of the blocks": best(lambda: [
+                parse_numbers(b, n, ncols) for b in blocks]),
         }
         gz_mb = gz.stat().st_size / 1e6
         check = gnet_read(path)

@@ -3,11 +3,13 @@
 import time
 
 
-def best(f, repeat=3):
-    """The shortest of ``repeat`` wall-clock timings of ``f()``, in seconds."""
+def best(f, repeat=3, clock=time.perf_counter):
+    """The shortest of ``repeat`` timings of ``f()``, in seconds: wall-clock, or with
+    ``clock=time.process_time`` the CPU time of this process (steadier on a loaded
+    machine)."""
     times = []
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         f()
-        times.append(time.perf_counter() - t)
+        times.append(clock() - t)
     return min(times)

@@ -25,6 +25,7 @@ few repeats (the machine is shared, so absolute times vary; no timed asserts).
 from __future__ import annotations
 
 import argparse
+import functools
 import gzip
 import io
 import json
@@ -39,8 +40,12 @@ import numpy as np
 import pandas as pd
 from _timing import best  # benchmarks/_timing.py (scripts run from this folder)
 
-from gnet.io.numeric import parse_numbers
 from gnet.io.snapshots import index_lammps_dump, iter_blocks, read_block
+
+try:  # gnet's own block parser (absent from trees before it, for before/after runs)
+    from gnet.io.numeric import parse_numbers
+except ImportError:
+    parse_numbers = None
 
 COLUMNS = "id type x y z radius vx vy"
 
@@ -109,7 +114,7 @@ def mdanalysis(path, folder, repeat=3):
     return min(runs, key=lambda r: r["total_s"])
 
 
-def bench(n=20000, frames=20, mda_folder=None):
+def bench(n=20000, frames=20, mda_folder=None, clock=time.perf_counter):
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "run.dump"
         write_dump(path, n, frames)
@@ -119,19 +124,21 @@ def bench(n=20000, frames=20, mda_folder=None):
         index = index_lammps_dump(path)
         blocks = blocks_of(path, index)
         ncols = len(COLUMNS.split())
+        timed = functools.partial(best, clock=clock)
         times = {
-            "gnet index": best(lambda: index_lammps_dump(path)),
-            "gnet index + read_block": best(lambda: gnet_read(path)),
-            "gnet .gz: index + read_block": best(lambda: gnet_read(gz)),
-            "gnet .gz: index + iter_blocks": best(lambda: gnet_iter(gz)),
-            "pandas.read_csv skiprows/nrows": best(lambda: pandas_skiprows(path, index), 2),
-            "pandas.read_csv of the blocks": best(lambda: [pd.read_csv(
+            "gnet index": timed(lambda: index_lammps_dump(path)),
+            "gnet index + read_block": timed(lambda: gnet_read(path)),
+            "gnet .gz: index + read_block": timed(lambda: gnet_read(gz)),
+            "gnet .gz: index + iter_blocks": timed(lambda: gnet_iter(gz)),
+            "pandas.read_csv skiprows/nrows": timed(lambda: pandas_skiprows(path, index), 2),
+            "pandas.read_csv of the blocks": timed(lambda: [pd.read_csv(
                 io.BytesIO(b), sep=" ", header=None, engine="c").to_numpy() for b in blocks]),
-            "numpy.loadtxt of the blocks": best(lambda: [np.loadtxt(io.BytesIO(b), ndmin=2)
-                                                         for b in blocks], 1),
-            "gnet parse_numbers of the blocks": best(lambda: [
-                parse_numbers(b, n, ncols) for b in blocks]),
+            "numpy.loadtxt of the blocks": timed(lambda: [np.loadtxt(io.BytesIO(b), ndmin=2)
+                                                          for b in blocks], 1),
         }
+        if parse_numbers is not None:
+            times["gnet parse_numbers of the blocks"] = timed(lambda: [
+                parse_numbers(b, n, ncols) for b in blocks])
         gz_mb = gz.stat().st_size / 1e6
         check = gnet_read(path)
         assert all(a.shape == (n, ncols) for a in check) and len(check) == frames
@@ -153,9 +160,13 @@ def main(argv=None):
     parser.add_argument("--frames", type=int, default=20)
     parser.add_argument("--mdanalysis", type=Path, default=None,
                         help="a folder that MDAnalysis is installed in (pip --target)")
+    parser.add_argument("--cpu", action="store_true",
+                        help="time the CPU of this process instead of the wall clock "
+                        "(steadier on a loaded machine; MDAnalysis stays wall-clock)")
     args = parser.parse_args(argv)
     t = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    out = bench(args.discs, args.frames, args.mdanalysis)
+    out = bench(args.discs, args.frames, args.mdanalysis,
+                time.process_time if args.cpu else time.perf_counter)
     print(f"{t}: {out['frames']} snapshots of {out['discs']} discs, {out['file_MB']:.1f} MB "
           f"({out['gz_MB']:.1f} MB gzipped; MB/s below are of the text)")
     print(f"{'reader':38s} {'s':>8s} {'MB/s':>8s} {'frames/s':>9s} {'x gnet':>7s}")

@@ -3,13 +3,14 @@ registry, the peak test that a flat P~(q) fails, and the q-model solved as an el
 network (II.2)."""
 
 import dataclasses
+import functools
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from gnet import claims, paper, qmodel
-from gnet.claims import comparison, core, lattice, md
+from gnet.claims import comparison, core, iteration, lattice, md
 from gnet.claims.core import effect, state
 
 TINY = paper.PRESETS["tiny"]
@@ -68,7 +69,7 @@ def test_registry_is_explicit_and_complete():
     unique."""
     import re
 
-    for mod in (lattice, md, comparison):
+    for mod in (lattice, iteration, md, comparison):
         defined = {k: v for k, v in vars(mod).items() if isinstance(v, claims.Claim)}
         assert sorted(map(id, defined.values())) == sorted(map(id, mod.CLAIMS)), mod.__name__
         assert len(set(map(id, mod.CLAIMS))) == len(mod.CLAIMS)
@@ -76,6 +77,8 @@ def test_registry_is_explicit_and_complete():
             sec, num = re.match(r"([IV]+)\.(\d+)", c.id).groups()
             assert re.match(rf"{sec.lower()}_{num}(?!\d)", name), (name, c.id)
     assert claims.CLAIMS == lattice.CLAIMS + md.CLAIMS + comparison.CLAIMS
+    assert lattice.CLAIMS[-len(iteration.CLAIMS):] == iteration.CLAIMS  # moved, still listed
+    assert lattice.iv_32_delta_s_n_exponent is iteration.iv_32_delta_s_n_exponent
     ids = [c.id for c in claims.CLAIMS]
     assert len(ids) == len(set(ids)) == 84
 
@@ -85,32 +88,52 @@ def test_claim_kind_is_checked():
         claims.Claim("x", "w", "s", "1", "guess", "h", lambda d: None)
 
 
-def _flat_and_peaked():
+def _q_counts(draw, R=20, n=2000, seed=1):
+    """elastic_realization_counts of the bulk q of R realizations drawn by ``draw`` for
+    every distribution (at the tiny preset's elastic width)."""
+    from gnet.analysis import statistics
+
+    rng = np.random.default_rng(seed)
+    lx = max(x for x, _ in TINY.elastic)
+    return pd.concat([statistics.realization_counts(
+        [draw(rng, n)[:, None] for _ in range(R)], "q", (0, n), lx=lx, dist=k, group="bulk")
+        for k in claims.lattice.DISTS], ignore_index=True)
+
+
+@pytest.mark.parametrize(("shape", "expected"), [("flat", "disagrees"), ("peaked", "agrees"),
+                                                 ("displaced", "disagrees")])
+def test_peak_of_P_q(shape, expected):
+    """IV.12: a flat P~(q) on (0, 1) fails 'peaked at q = 0.5' (no contrast), a gaussian at
+    0.5 of the paper's width 0.16 passes, one peaked at 0.38 (beyond the 0.05 of the
+    printed 0.5) fails on its position."""
+    draw = {"flat": lambda r, n: r.uniform(0, 1, n),
+            "peaked": lambda r, n: r.normal(0.5, 0.16, n),
+            "displaced": lambda r, n: r.normal(0.38, 0.16, n)}[shape]
+    lx = max(x for x, _ in TINY.elastic)
+    summary = pd.DataFrame({"lx": lx, "dist": list(claims.lattice.DISTS), "mean_q": 0.5})
+    d = claims.Data({"elastic_realization_counts": _q_counts(draw),
+                     "elastic_summary": summary}, TINY)
+    c = next(c for c in claims.CLAIMS if c.id == "IV.12")
+    assert claims.verdict(c, c.measure(d), None)[0] == expected
+
+
+def test_peak_test_takes_its_numbers_from_the_tolerance_and_the_support():
+    """The window spans the band 2 tol (5 bins of 0.02 at tol 0.05); the contrast of a
+    density flat on the support is 0, and that of a step (2 on 0.44..0.56, 1 elsewhere on
+    (0, 1), band edges inside bins) is exact: 2 - (0.88 + 2 * 0.02) / 0.9."""
+    from gnet.analysis import statistics
+
     edges = np.round(np.arange(-0.1, 1.1001, 0.02), 10)
     x = 0.5 * (edges[:-1] + edges[1:])
     inside = (x > 0) & (x < 1)
-    flat = np.where(inside, 1.0, 0.0)
-    peaked = np.exp(-((x - 0.5) / 0.16) ** 2 / 2) / (0.16 * np.sqrt(2 * np.pi))
-    return edges, flat, peaked
-
-
-def _hist_q(P, edges, dist, err=0.02):
-    return pd.DataFrame({"lx": 8, "dist": dist, "group": "bulk", "bin_left": edges[:-1],
-                         "bin_right": edges[1:], "P": P, "P_err": err})
-
-
-@pytest.mark.parametrize(("shape", "expected"), [("flat", "disagrees"), ("peaked", "agrees")])
-def test_peak_of_P_q(shape, expected):
-    """IV.12: a flat P~(q) must fail 'peaked at q = 0.5', a gaussian pass."""
-    edges, flat, peaked = _flat_and_peaked()
-    P = {"flat": flat, "peaked": peaked}[shape]
-    rng = np.random.default_rng(1)
-    hist = pd.concat([_hist_q(P + rng.normal(0, 0.02, P.size), edges, k)
-                      for k in claims.lattice.DISTS])
-    summary = pd.DataFrame({"lx": 8, "dist": list(claims.lattice.DISTS), "mean_q": 0.5})
-    d = claims.Data({"elastic_histogram_q": hist, "elastic_summary": summary}, TINY)
-    c = next(c for c in claims.CLAIMS if c.id == "IV.12")
-    assert claims.verdict(c, c.measure(d), None)[0] == expected
+    h = pd.DataFrame({"bin_left": edges[:-1], "bin_right": edges[1:], "P_err": 0.01,
+                      "P": np.where(inside, 1.0, 0.0)})
+    flat = statistics.peak_test(h, at=0.5, tol=0.05)
+    assert flat["window"] == 5 and flat["contrast"] == pytest.approx(0, abs=1e-12)
+    step = statistics.peak_test(h.assign(P=np.where(np.abs(x - 0.5) < 0.06, 2.0, h["P"])))
+    assert step["contrast"] == pytest.approx(2 - (0.88 + 2 * 0.02) / 0.9, rel=1e-12)
+    assert abs(step["peak"] - 0.5) <= 0.05
+    assert statistics.peak_test(h, tol=0.1)["window"] == 11
 
 
 def test_solved_qmodel_has_equal_strains_and_can_fail():
@@ -161,7 +184,8 @@ DECLARED = {
               "largest |C_0(j)|, 8 <= j <= Lx/2 ('decays within j <= 8'), "
               "against the sum-rule offset 1/(Lx-1)"),
     'IV.11': ('resolved', 'spread of C_0(1) over distributions'),
-    'IV.12': ('resolved', 'peak position and contrast of P~(q)'),
+    'IV.12': ('resolved', 'peak of P~(q) at 0.5 ± 0.05 (half a unit of the printed 0.5); '
+                          'density in that band above the rest of (0, 1)'),
     'IV.13gaussian-k': ('text', "plain sd of q ('standard deviation sigma_q')"),
     'IV.13gaussian-kinv': ('text', "plain sd of q ('standard deviation sigma_q')"),
     'IV.13uniform-k': ('text', "plain sd of q ('standard deviation sigma_q')"),
@@ -336,3 +360,49 @@ def test_the_bound_check_can_fail(var, expected):
     s = pd.DataFrame({"lx": 8, "dist": np.repeat(claims.lattice.DISTS, 5),
                       "var_F": np.r_[np.full(15, 0.1), np.full(5, var)] + 0.001 * np.arange(20)})
     assert _verdict("IV.4", {"elastic_summary": s}) == expected
+
+
+def _runs(c, measures, pv):
+    return [(m, pv, core.verdict(c, m, pv)[0], "") for m in measures]
+
+
+def test_one_outlier_set_does_not_set_the_sigma_of_every_set():
+    """IV.13gaussian-k of the lead's quick run with seed 4: set 0 held one realization with
+    sd(q) = 0.53, so its se was 0.0072 against 0.0003 in the others; judged at set 0's
+    sigma every set 'agreed' with 0.16 while the 8 sets of seeds 0 and 3 disagreed. The
+    within-run sigma over the sets is their median, so the row is not 'agrees'."""
+    c = claims.Claim("X", "w", "s", "0.16", "value", "h", lambda d: None, value=0.16, tol=0.005)
+    ms = [claims.Measure(v, e) for v, e in ((0.1785, 0.0072), (0.1717, 0.0003),
+                                            (0.1713, 0.0003), (0.1719, 0.0004))]
+    v, sigma, spread, per = core._over_sets(c, _runs(c, ms, 0.16))
+    assert sigma == pytest.approx(spread) and spread == pytest.approx(0.00344, abs=1e-5)
+    assert per == ["inconclusive", "agrees", "agrees", "inconclusive"] and v == "inconclusive"
+
+
+def test_a_check_with_a_judge_is_rejudged_at_the_spread_over_sets():
+    """IV.29's first n of the lead's seed-0 run: 92, 22, 45 and 'not reached' on the grid
+    sigma 0.29 were all 'disagrees'; at the spread of the first n over the sets (35.5) 22
+    and 45 agree (|n - 10| <= 2 sigma + 5), 92 is inconclusive and the set that never
+    reached keeps its verdict: the row is inconclusive. V.5 and the L1 rows carry a judge too."""
+    c = next(c for c in claims.CLAIMS if c.id == "IV.29")
+    judge = functools.partial(iteration._first_n_at, paper=10.0, one_sided=False)
+    ms = [claims.Measure(n, 0.29, verdict=judge(n, 0.29), judge=judge) for n in (92, 22, 45)]
+    ms.append(claims.Measure(verdict="disagrees", shown="not reached by the last n"))
+    v, sigma, spread, per = core._over_sets(c, _runs(c, ms, None))
+    assert [m.verdict for m in ms] == ["disagrees"] * 4
+    assert sigma == pytest.approx(np.std([92, 22, 45], ddof=1))
+    assert per == ["inconclusive", "agrees", "agrees", "disagrees"] and v == "inconclusive"
+    r = {"distance": 0.054, "noise": 0.024, "noise_sd": 0.004, "distance_sd": 0.009,
+         "excess": 0.030}
+    m = core.l1_measure(r)
+    assert (m.value, m.err, m.verdict) == (0.054, 0.009, "inconclusive")
+    assert m.judge(0.054, 0.004) == "disagrees" and m.judge(0.054, 0.02) == "agrees"
+
+
+@pytest.mark.parametrize(("last", "expected"), [(10, "inconclusive"), (14, "inconclusive"),
+                                                (100, "disagrees")])
+def test_first_n_never_reached_disagrees_only_beyond_the_papers_n(last, expected):
+    """'after about 10 iterations' never reached by the run's last n: a run that stops at
+    n = 10 or 14 (the tiny preset's 10) cannot tell; one that went to 100 disagrees."""
+    m = iteration._first_n(None, float("nan"), 10.0, False, grid=list(range(last + 1)))
+    assert m.verdict == expected and m.shown == f"not reached by the last n = {last}"

@@ -35,6 +35,7 @@ import os
 import re
 import shlex
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -65,8 +66,10 @@ def atomic_path(path):
         raise ValueError(f"{str(path)!r} is a folder; give a file path to write to")
     check_inside(path.parent)
     ensure_out_dir(path.parent)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp = None
     try:  # from here on an interruption (Ctrl-C) removes the temporary file
+        with sigint_held():  # the file made and its name known are one step for a Ctrl-C
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
         yield Path(tmp)
@@ -75,8 +78,8 @@ def atomic_path(path):
             os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
     except BaseException as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        with sigint_held(), contextlib.suppress(FileNotFoundError, TypeError):
+            os.unlink(tmp)  # a second Ctrl-C lands after it (TypeError: no file made yet)
         if _names_no_output(exc, tmp):  # a failed write (ENOSPC, EIO, EDQUOT)
             raise OSError(exc.errno, f"{exc.strerror or exc}: could not write {str(path)!r} "
                           "(nothing was replaced); free space on that disk or choose another "
@@ -116,6 +119,23 @@ def replace_path(tmp, path) -> Path:
         return path
     os.replace(tmp, path)
     return path
+
+
+@contextlib.contextmanager
+def sigint_held():
+    """Hold SIGINT back in this thread for the block: a Ctrl-C meanwhile raises its
+    KeyboardInterrupt just after the block, not inside it (a no-op where the platform
+    has no ``pthread_sigmask``)."""
+    import signal
+
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _names_no_output(exc: BaseException, tmp: str) -> bool:
@@ -404,11 +424,22 @@ def sigint_watch():
     that notes each Ctrl-C and raises KeyboardInterrupt as Python's does. A library that
     catches the KeyboardInterrupt and carries on (matplotlib's first import warns and goes
     on) cannot swallow it: :func:`check_interrupt` raises it again at the next
-    checkpoint, and the command ends with "interrupted" and 130 however the run ends."""
+    checkpoint, and the command ends with "interrupted" and 130 however the run ends. A
+    KeyboardInterrupt raised inside a finalizer (``__del__``), which Python can only print
+    as "Exception ignored in ...", is dropped silently instead: it is noted, and the next
+    checkpoint raises it.
+
+    The handler found is restored on the way out, whatever happened (a Ctrl-C during the
+    restore included). A process started with SIGINT ignored (``SIG_IGN``: a background
+    job of a shell script, ``cmd &``, as POSIX shells start them) keeps ignoring it, as
+    Python itself does, for the whole run; so does a process whose SIGINT handler is not
+    Python's (a C library's): the block then changes nothing."""
     import signal
     import threading
 
-    if threading.current_thread() is not threading.main_thread():
+    found = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or found in (
+            signal.SIG_IGN, None):
         yield
         return
 
@@ -416,17 +447,38 @@ def sigint_watch():
         note_sigint()
         raise KeyboardInterrupt
 
+    def unraisable(info):
+        if not (isinstance(info.exc_value, KeyboardInterrupt) and _sigints):
+            previous(info)
+
+    previous = sys.unraisablehook
     _sigints.clear()
-    _watching.append(True)
-    old = signal.signal(signal.SIGINT, handler)
     try:
+        _watching.append(True)
+        signal.signal(signal.SIGINT, handler)  # a Ctrl-C pending here goes to `found`
+        sys.unraisablehook = unraisable
         yield
     finally:
-        _watching.pop()
-        if old is not None:
-            signal.signal(signal.SIGINT, old)
+        _restore_sigint(found)
+        sys.unraisablehook = previous
+        if _watching:
+            _watching.pop()
         if not _watching:
             _sigints.clear()
+
+
+def _restore_sigint(handler) -> None:
+    """Set ``handler`` for SIGINT even if a Ctrl-C arrives meanwhile: ``signal.signal``
+    first runs the current handler for a pending signal, which raises (it is noted, and
+    the command is ending anyway)."""
+    import signal
+
+    while True:
+        try:
+            signal.signal(signal.SIGINT, handler)
+            return
+        except KeyboardInterrupt:
+            continue
 
 
 def note_sigint() -> None:

@@ -350,9 +350,10 @@ def _no_sigint_in_children():
     every started process is known to the pool, which then stops them all."""
     import threading
 
+    found = signal.getsignal(signal.SIGINT)
     if threading.current_thread() is not threading.main_thread() or not hasattr(
-            signal, "pthread_sigmask"):
-        yield
+            signal, "pthread_sigmask") or found is signal.SIG_IGN:
+        yield  # started with SIGINT ignored: it stays ignored, and the children inherit it
         return
     caught = []
 
@@ -360,14 +361,15 @@ def _no_sigint_in_children():
         caught.append(True)
         note_sigint()
 
-    old_handler = signal.signal(signal.SIGINT, hold)
+    if found is not None:  # not Python's handler (a C library's): left in place
+        signal.signal(signal.SIGINT, hold)  # a Ctrl-C pending here goes to `found`
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
-        if old_handler is not None:
-            signal.signal(signal.SIGINT, old_handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)  # a held Ctrl-C: `hold`
+        if found is not None:
+            signal.signal(signal.SIGINT, found)  # `hold` never raises: always restored
     if caught:
         raise KeyboardInterrupt
 
@@ -417,12 +419,16 @@ def _run_processes(task, children, todo, workers, finish) -> None:
 def _stop(pool, *, now: bool) -> None:
     """Cancel what has not started; on an interruption, end the running workers now
     (not after their realization) and wait for them, so none outlives the folder lock."""
-    pool.shutdown(wait=False, cancel_futures=True)
+    # the processes first: shutdown() drops the pool's own list of them (pool._processes =
+    # None), after which none was terminated and the run hung at exit, its line printed,
+    # waiting for its workers (seen with --workers 2 under load); terminated before the
+    # futures are cancelled (the other order printed an InvalidStateError traceback)
     procs = list((getattr(pool, "_processes", None) or {}).values())
     if now:
         for proc in procs:
             with contextlib.suppress(Exception):
                 proc.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
     for proc in procs:
         with contextlib.suppress(Exception):
             proc.join()

@@ -33,6 +33,7 @@ computed from the original.
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import logging
 import numbers
@@ -41,7 +42,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from gnet._files import atomic_path, json_default
+from gnet._files import atomic_path, json_default, sigint_held
 
 log = logging.getLogger(__name__)
 
@@ -246,8 +247,16 @@ def write_record(path, value, key: dict) -> Path:
     manifest = {"format": FORMAT, "version": VERSION, "gnet": __version__, "key": key,
                 "structure": structure, "sha256": _checksum(structure, key, enc.arrays)}
     blob = np.frombuffer(json.dumps(manifest, sort_keys=True).encode(), dtype=np.uint8)
-    with atomic_path(path) as tmp, open(tmp, "wb") as fh:
-        np.savez(fh, **enc.arrays, **{MANIFEST: blob})
+    # built in memory, then written: a Ctrl-C that lands while np.savez opens or closes its
+    # zip file leaves the zip to its finalizer, which wrote to our file, closed by then
+    # ("Exception ignored in ZipFile.__del__ ... seek of closed file" after gnet's line)
+    buffer = io.BytesIO()
+    np.savez(buffer, **enc.arrays, **{MANIFEST: blob})
+    # and written with a Ctrl-C held back (milliseconds): one landing between the with
+    # statement and atomic_path's own handling left .NAME.xxxxxxxx.tmp behind (seen with
+    # --workers 2 under load); it is raised once the record is in place
+    with sigint_held(), atomic_path(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(buffer.getbuffer())
     return Path(path)
 
 

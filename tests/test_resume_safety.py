@@ -67,10 +67,21 @@ def ctrl_c_raises():
     """Python's own SIGINT handler in this process while each test runs, whatever the
     runner started it with, and so SIG_DFL in the commands these tests start: a runner
     started as a background job of a script (``pytest &``) has SIGINT ignored, which its
-    children inherit and keep (the command then ignores the tests' Ctrl-C)."""
+    children inherit and keep (the command then rightly ignores the tests' Ctrl-C)."""
     found = signal.signal(signal.SIGINT, signal.default_int_handler)
     yield
     signal.signal(signal.SIGINT, found)
+
+
+def _ended_by_ctrl_c(proc, seconds=300):
+    """stderr of ``proc`` once it ends after a Ctrl-C; a generous wait for a loaded
+    machine, but a command still running then has lost the signal, and is killed."""
+    try:
+        return proc.communicate(timeout=seconds)[1]
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        err = proc.communicate()[1]
+        pytest.fail(f"the Ctrl-C was lost: the command still ran {seconds} s after it\n{err}")
 
 
 def test_record_round_trip_keeps_types_and_dtypes(tmp_path):
@@ -246,11 +257,17 @@ if __name__ == "__main__":
 """
 
 
-def _wait_for(predicate, proc, seconds=60):
+def _wait_for(predicate, proc, seconds=300):
+    """Wait for ``predicate`` while ``proc`` runs (long enough for a loaded machine); a
+    process that never gets there is killed, not waited for to its end."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline and proc.poll() is None and not predicate():
         time.sleep(0.02)
-    assert predicate(), proc.communicate()
+    if not predicate():
+        if proc.poll() is None:
+            proc.kill()
+        pytest.fail(f"not reached in {seconds} s (exit code {proc.wait()}): "
+                    f"{proc.communicate()}")
 
 
 def test_second_writer_is_refused_while_the_first_finishes(tmp_path):
@@ -327,7 +344,7 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
                             stderr=subprocess.PIPE, text=True)
     _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    err = _ended_by_ctrl_c(proc)
     assert proc.returncode == 130, err
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and "Traceback" not in err, err
@@ -360,7 +377,7 @@ def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module
         if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == module:
             proc.send_signal(signal.SIGINT)
             break
-    rest = proc.communicate(timeout=60)[1]
+    rest = _ended_by_ctrl_c(proc)
     err = [x for x in seen + rest.splitlines(keepends=True)
            if x.strip() and not x.startswith("import time:")]
     assert any(module in x for x in seen), f"{module} was never imported"
@@ -459,8 +476,12 @@ def test_ctrl_c_that_a_library_swallows_still_ends_the_run(tmp_path, monkeypatch
         after.append(1)
         return {}
 
+    def own_handler(signum, frame):  # the handler main() finds is the one it leaves
+        raise KeyboardInterrupt
+
     monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", swallowing)
     monkeypatch.setitem(paper.PART_FUNCTIONS, "qmodel", later)
+    signal.signal(signal.SIGINT, own_handler)
     with pytest.warns(UserWarning, match="caught and ignored"):
         code = main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"), "--no-progress"])
     assert code == 130
@@ -469,7 +490,50 @@ def test_ctrl_c_that_a_library_swallows_still_ends_the_run(tmp_path, monkeypatch
                    "rerun the same command to resume"]
     assert after == []  # stopped at the first saved realization, nothing after it ran
     # the handler is gnet's only while the command runs
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is own_handler
+
+
+def test_a_command_started_with_ctrl_c_ignored_ignores_it_throughout(tmp_path, monkeypatch):
+    """SIGINT ignored when gnet starts (``SIG_IGN``: a background job of a shell script)
+    stays ignored for the whole run, as Python itself keeps it, and is left so. Before
+    the change gnet ignored a Ctrl-C while ``gnet.cli`` loaded and then put its own
+    handler in: the same Ctrl-C was lost in the first tenth of a second (the run went on
+    to its end) and stopped the run a moment later."""
+    from gnet.cli import main
+
+    def ignored(ctx):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)  # a handler would have run by now
+        done.extend(ensemble.run(lambda_free_draw, 3, out=ctx.cache, key=KEY, progress=False))
+        return {}
+
+    done = []
+
+    for part in paper.PART_FUNCTIONS:
+        monkeypatch.setitem(paper.PART_FUNCTIONS, part, lambda ctx: {})
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", ignored)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    assert main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"),
+                 "--no-progress"]) == 0
+    assert len(done) == 3 and signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    # a real command started so, sent the Ctrl-C while it loads and once numpy is loaded
+    ignore = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+              "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])")
+    for module in ("argparse", "numpy"):
+        out = tmp_path / module
+        proc = subprocess.Popen(
+            [sys.executable, "-c", ignore, "-X", "importtime", "-m", "gnet", "elastic", "--lx",
+             "8", "--ly", "30", "--realizations", "2", "--dist", "uniform-k", "--no-figures",
+             "--no-progress", "--out",
+             str(out)], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for line in proc.stderr:
+            if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == module:
+                proc.send_signal(signal.SIGINT)
+                break
+        err = "".join(x for x in proc.communicate(timeout=300)[1].splitlines(keepends=True)
+                      if not x.startswith("import time:"))
+        assert proc.returncode == 0, err
+        assert err == "" and (out / "summary.csv").is_file(), err
 
 
 def lambda_free_draw(ss, index):
@@ -494,7 +558,7 @@ def test_ctrl_c_with_two_workers_prints_one_line(tmp_path, when):
     else:
         _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    err = _ended_by_ctrl_c(proc)
     assert proc.returncode == 130, err
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and lines[0].startswith("gnet elastic: interrupted; "), err
@@ -551,3 +615,28 @@ def test_sigkill_of_md_ensemble_with_two_workers_leaves_no_writer(tmp_path, proc
     assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
     late = [p for p in out.rglob("*") if p.is_file() and p.stat().st_mtime > killed + 0.1]
     assert late == []
+
+
+def test_ctrl_c_as_a_write_begins_leaves_no_temporary_file(tmp_path, monkeypatch):
+    """A Ctrl-C that arrives while the temporary file of an atomic write is being made
+    (a real SIGINT, sent from inside ``mkstemp``) is raised once its name is known, so
+    the file is removed; before the change it landed before the removal was armed and
+    left ``.NAME.xxxxxxxx.tmp`` behind (seen after a Ctrl-C with ``--workers 2``)."""
+    import tempfile
+
+    from gnet._files import write_text
+
+    real = tempfile.mkstemp
+
+    def interrupted_mkstemp(*args, **kwargs):
+        made = real(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)
+        return made
+
+    monkeypatch.setattr(tempfile, "mkstemp", interrupted_mkstemp)
+    with pytest.raises(KeyboardInterrupt):
+        write_text(tmp_path / "a.txt", "x")
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(tempfile, "mkstemp", real)
+    write_text(tmp_path / "a.txt", "x")  # and writes go on as before
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]

@@ -217,15 +217,21 @@ def main(argv=None) -> int:
     token = COMMAND.set(args)  # for the hints, and for worker processes:
     before = os.environ.get(COMMAND_ENV)
     os.environ[COMMAND_ENV] = json.dumps(args)
+    code = None
     try:
         with sigint_watch():  # a Ctrl-C that a library catches and ignores still ends the run
-            return _main(argv)
+            code = _main(argv)
+    except KeyboardInterrupt:  # before _main's handling (as the handler was installed)
+        if code is None:
+            print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
+            code = 130
     finally:  # a library call after main() in the same process gets none
         COMMAND.reset(token)
         if before is None:
             os.environ.pop(COMMAND_ENV, None)
         else:
             os.environ[COMMAND_ENV] = before
+    return code
 
 
 def _main(argv) -> int:

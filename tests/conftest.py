@@ -132,3 +132,18 @@ def processes():
     if not Path("/proc/self/stat").is_file():
         pytest.skip("needs /proc (Linux) to see the process tree")
     return Processes()
+
+
+@pytest.fixture
+def ctrl_c_raises():
+    """Python's own SIGINT handler in this process while a test runs, whatever the runner
+    started it with, and so SIG_DFL in the commands the test starts: a runner started as a
+    background job of a script (``pytest &``, a CI step) has SIGINT ignored, which its
+    children inherit and keep (a command started so rightly ignores the test's Ctrl-C, and
+    the test waits for an end that never comes). Modules that send Ctrl-C to a command use
+    it for every test (``pytestmark = pytest.mark.usefixtures("ctrl_c_raises")``)."""
+    import signal
+
+    found = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, found)

@@ -11,8 +11,13 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT), "GNET_WORKERS": "2"}
+# the command must start with SIGINT not ignored, whatever the runner's: started with it
+# ignored, gnet ignores the Ctrl-C throughout (POSIX) and this test would wait for nothing
+pytestmark = pytest.mark.usefixtures("ctrl_c_raises")
 
 
 def _wait_for(predicate, proc, seconds=120):

@@ -22,6 +22,8 @@ from gnet._files import LOCK_NAME, FolderBusyError, folder_lock
 CALLS = []
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+# the tests send Ctrl-C to commands: they must start with SIGINT not ignored
+pytestmark = pytest.mark.usefixtures("ctrl_c_raises")
 
 
 def draw(ss, index):
@@ -60,17 +62,6 @@ def _run(out, n=3, **kw):
 
 def _warnings(caplog):
     return [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
-
-
-@pytest.fixture(autouse=True)
-def ctrl_c_raises():
-    """Python's own SIGINT handler in this process while each test runs, whatever the
-    runner started it with, and so SIG_DFL in the commands these tests start: a runner
-    started as a background job of a script (``pytest &``) has SIGINT ignored, which its
-    children inherit and keep (the command then rightly ignores the tests' Ctrl-C)."""
-    found = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, found)
 
 
 def _ended_by_ctrl_c(proc, seconds=300):

@@ -16,7 +16,7 @@ attribute, e.g. ``gnet.packings``) work as with eager imports.
 import importlib
 import importlib.util
 
-from gnet._files import numba_cache_fallback
+from gnet._numba_cache import numba_cache_fallback  # the standard library's os only
 
 numba_cache_fallback()  # before any gnet module imports numba
 

@@ -199,49 +199,6 @@ def read_run_json(path) -> dict | None:
     return info
 
 
-def writable_folder(folder) -> bool:
-    """Whether files can be created in ``folder`` (made if missing): a real try, since
-    permission bits do not tell (read-only mounts, root)."""
-    try:
-        Path(folder).mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            return True
-    except OSError:
-        return False
-
-
-def numba_cache_fallback(environ=None, package=None) -> str | None:
-    """Give numba a writable cache folder when it would have none.
-
-    numba caches gnet's compiled functions (``cache=True``) in ``__pycache__`` beside the
-    sources, else in the user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``); with a
-    read-only install and an unwritable or missing HOME, decorating the first function
-    fails with "cannot cache function" (a RuntimeError, at import). When neither is
-    writable and ``NUMBA_CACHE_DIR`` is unset, it is set (in ``environ``, default
-    ``os.environ``, before numba is imported) to ``<tmp>/gnet-numba-cache-<uid>`` and
-    an INFO line says so; returns the folder set, or None. If even that folder is not
-    writable, a warning says to set ``NUMBA_CACHE_DIR``. ``package`` is gnet's folder."""
-    environ = os.environ if environ is None else environ
-    if environ.get("NUMBA_CACHE_DIR"):
-        return None
-    package = Path(__file__).parent if package is None else Path(package)
-    if os.access(package, os.W_OK) and writable_folder(package / "__pycache__"):
-        return None
-    xdg = environ.get("XDG_CACHE_HOME") or (os.path.join(environ["HOME"], ".cache")
-                                            if environ.get("HOME") else None)
-    if xdg and writable_folder(os.path.join(xdg, "numba")):
-        return None
-    uid = os.getuid() if hasattr(os, "getuid") else "user"
-    fallback = os.path.join(tempfile.gettempdir(), f"gnet-numba-cache-{uid}")
-    if not writable_folder(fallback):
-        log.warning("no writable folder for numba's cache of compiled code (%s, %s, %s): set "
-                    "NUMBA_CACHE_DIR to a writable folder", package, xdg, fallback)
-        return None
-    environ["NUMBA_CACHE_DIR"] = fallback
-    log.info("numba's cache: %s (gnet's folder and the user cache are not writable)", fallback)
-    return fallback
-
-
 def json_default(obj):
     """``json.dumps(default=...)`` for numpy scalars and arrays in metadata."""
     import numpy as np

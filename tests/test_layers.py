@@ -16,7 +16,7 @@ GNET = Path(__file__).resolve().parents[1] / "gnet"
 #: The layers, bottom first. A unit is a top-level module or subpackage of gnet.
 LAYERS = (
     ("shared helpers", ("gnet._validate", "gnet._files", "gnet._cvxopt", "gnet._deprecated",
-                        "gnet._forkserver")),
+                        "gnet._forkserver", "gnet._numba_cache")),
     ("seeds", ("gnet.seeds",)),
     ("the data type, schemas, records", ("gnet.network", "gnet.schema", "gnet.records")),
     ("the solver", ("gnet.laplacian",)),

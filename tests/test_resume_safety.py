@@ -348,17 +348,42 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     assert not list(out.rglob("*.tmp"))
 
 
-@pytest.mark.parametrize("module", ["argparse", "numpy"])
-def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module):
-    """A Ctrl-C in the first second (numpy, scipy, numba loading) gets gnet's one line,
-    not a traceback: ``import gnet`` and ``gnet.cli`` load the standard library only, so
-    the heavy imports run inside main's handling. The signal is sent as soon as numpy
-    has loaded (``-X importtime`` reports each import as it ends); before the change
-    numpy loaded in ``import gnet``, outside main, and this printed a traceback. At
-    ``argparse`` (imported by ``gnet.cli`` itself, before main runs) ``python -m gnet``
-    catches the Ctrl-C around that import. (A Ctrl-C inside the interpreter's own start,
-    its ``site`` module, is Python's fatal error: no gnet code runs yet.)"""
-    args = [sys.executable, "-X", "importtime", "-m", "gnet", "paper", "--quick",
+def _console_script(tmp_path) -> list[str]:
+    """The ``gnet`` console script as pip writes it from pyproject's ``[project.scripts]``
+    (its template: the entry point imported, then called), to be run with this Python."""
+    import tomllib
+
+    entry = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]["gnet"]
+    module, func = entry.split(":")
+    script = tmp_path / "gnet"
+    script.write_text(f"import re\nimport sys\nfrom {module} import {func}\n"
+                      "if __name__ == '__main__':\n"
+                      "    sys.argv[0] = re.sub(r'(-script\\.pyw|\\.exe)?$', '', sys.argv[0])\n"
+                      f"    sys.exit({func}())\n")
+    return [str(script)]
+
+
+#: Modules that load while a command starts, in this order: gnet._files (with tempfile)
+#: as gnet.cli.main begins, argparse in gnet.cli's own import, numpy with the commands.
+STARTING = ["tempfile", "gnet._files", "argparse", "gnet.cli", "numpy"]
+
+
+@pytest.mark.parametrize("entry", ["-m", "script"])
+@pytest.mark.parametrize("module", STARTING)
+def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module, entry):
+    """A Ctrl-C in the first second (gnet.cli, numpy, scipy, numba loading) gets gnet's one
+    line, not a traceback, through ``python -m gnet`` and through the ``gnet`` console
+    script: ``import gnet`` loads nothing but a few lines of its own
+    (:mod:`gnet._numba_cache`), :func:`gnet.__main__.main`, the console script's entry
+    point, catches a Ctrl-C around the import of ``gnet.cli``, which loads the standard
+    library only, and the heavy imports run inside main's handling. The signal is sent as
+    soon as the module has loaded (``-X importtime`` reports each import as it ends).
+    Before, ``import gnet`` loaded gnet._files (and tempfile, logging, ...) outside any
+    handling, and the console script imported ``gnet.cli`` itself: both printed a
+    traceback. (A Ctrl-C inside the interpreter's own start, its ``site`` module and
+    import machinery, is Python's: no gnet code runs yet.)"""
+    start = ["-m", "gnet"] if entry == "-m" else _console_script(tmp_path)
+    args = [sys.executable, "-X", "importtime", *start, "paper", "--quick",
             "--no-progress", "--out", str(tmp_path / "out")]
     proc = subprocess.Popen(args, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
@@ -371,7 +396,8 @@ def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module
     rest = _ended_by_ctrl_c(proc)
     err = [x for x in seen + rest.splitlines(keepends=True)
            if x.strip() and not x.startswith("import time:")]
-    assert any(module in x for x in seen), f"{module} was never imported"
+    assert any(x.rsplit("|", 1)[-1].strip() == module for x in seen), \
+        f"{module} was never imported"
     assert proc.returncode == 130, "".join(err)
     assert err == ["gnet: interrupted; rerun the same command to resume\n"], "".join(err)
 
@@ -382,6 +408,13 @@ def test_import_gnet_loads_no_heavy_module():
     out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
                          text=True, check=True).stdout
     assert out.strip() == "[]"
+    # ``import gnet`` itself, before any Ctrl-C handling can be in place, runs nothing
+    # but gnet._numba_cache (the console script and ``python -m gnet`` import it first)
+    code = ("import sys; before = set(sys.modules); import gnet; "
+            "print(sorted(set(sys.modules) - before))")
+    out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
+                         text=True, check=True).stdout
+    assert out.strip() == "['gnet', 'gnet._numba_cache']"
     # the names still resolve, on first use
     code = ("import gnet; from gnet import node_forces, NodeKind; print(gnet.lattice.__name__, "
             "gnet.ForceNetwork.__name__, node_forces.__module__, gnet.packings.__name__)")
@@ -510,10 +543,12 @@ def test_a_command_started_with_ctrl_c_ignored_ignores_it_throughout(tmp_path, m
     # a real command started so, sent the Ctrl-C while it loads and once numpy is loaded
     ignore = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
               "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])")
-    for module in ("argparse", "numpy"):
+    script = _console_script(tmp_path)
+    for start, module in ((["-m", "gnet"], "gnet._files"), (["-m", "gnet"], "numpy"),
+                          (script, "argparse")):
         out = tmp_path / module
         proc = subprocess.Popen(
-            [sys.executable, "-c", ignore, "-X", "importtime", "-m", "gnet", "elastic", "--lx",
+            [sys.executable, "-c", ignore, "-X", "importtime", *start, "elastic", "--lx",
              "8", "--ly", "30", "--realizations", "2", "--dist", "uniform-k", "--no-figures",
              "--no-progress", "--out",
              str(out)], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -327,7 +327,7 @@ def test_a_full_disk_names_the_file(tmp_path):
 def test_numba_gets_a_writable_cache_when_neither_default_is(tmp_path):
     """A read-only install and an unwritable HOME (files stand in for both: nothing can
     be created below a file, even by root)."""
-    from gnet._files import numba_cache_fallback
+    from gnet._numba_cache import numba_cache_fallback
 
     blocked = tmp_path / "file"
     blocked.write_text("")

@@ -9,10 +9,12 @@ Every command that writes an output folder holds its lock for the whole run
 (:func:`hold_out`, :func:`gnet._files.folder_lock`): a second run on the same ``--out`` is
 refused at once. Ctrl-C prints one line, "interrupted; N of M ... done, rerun the same
 command to resume", and exits with 130 (the shell's code for SIGINT); the saved
-realizations, stages and parts are kept. That holds from the first moment: ``import
-gnet`` and this module load only the standard library (:mod:`gnet` loads its names on
-first use), and the command modules, which import numpy, scipy and numba, are imported
-inside :func:`main`'s handling.
+realizations, stages and parts are kept. That holds from the first moment:
+:func:`gnet.__main__.main` (``python -m gnet`` and the ``gnet`` console script) handles a
+Ctrl-C around the import of this module, which loads the standard library only
+(:mod:`gnet` loads its names on first use), and the command modules, which import numpy,
+scipy and numba, are imported inside :func:`main`'s handling. A command started with
+SIGINT ignored ignores it throughout (:func:`gnet._files.sigint_watch`).
 """
 
 from __future__ import annotations

@@ -207,3 +207,73 @@ def test_a_refused_input_leaves_no_folder_claiming_it(tmp_path, capsys):
     assert main([*argv, "--out", str(out)]) == 2
     assert "--local-columns" in capsys.readouterr().err and not out.exists()
     assert main(["analyze", str(P1), "--no-figures", "--out", str(out)]) == 0
+
+
+#: The first analysis of the lock test: ``gnet analyze`` whose reader is a slow input (it
+#: says it started, then waits for the file ``release`` before reading the packing).
+SLOW_ANALYZE = """
+import sys, time
+from pathlib import Path
+import gnet.io
+from gnet.cli import main
+
+src, out, started, release = sys.argv[1:]
+real = gnet.io.read_packing
+
+def slow(*args, **kwargs):
+    Path(started).write_text("reading")
+    while not Path(release).exists():
+        time.sleep(0.05)
+    return real(*args, **kwargs)
+
+gnet.io.read_packing = slow
+sys.exit(main(["analyze", src, "--no-figures", "--no-progress", "--out", out]))
+"""
+
+
+def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path):
+    """Two analyses into one folder: the second is refused at once while the first is still
+    reading its (slow) input, and the first then writes its tables. Before, the lock was
+    taken after the reading: the second read, analysed and wrote the folder (exit 0)."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from gnet._files import LOCK_NAME
+
+    env = {**os.environ, "PYTHONPATH": str(DATA.parent)}
+    out, started, release = tmp_path / "out", tmp_path / "started", tmp_path / "release"
+    script = tmp_path / "slow.py"
+    script.write_text(SLOW_ANALYZE)
+    first = subprocess.Popen([sys.executable, str(script), str(P1), str(out), str(started),
+                              str(release)], env=env, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 300
+        while not started.exists() and first.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert started.exists(), first.communicate()
+        t0 = time.monotonic()
+        second = subprocess.run([sys.executable, "-m", "gnet", "analyze", str(P1),
+                                 "--no-figures", "--no-progress", "--out", str(out)],
+                                env=env, capture_output=True, text=True, timeout=300)
+        took = time.monotonic() - t0
+        assert first.poll() is None and not release.exists()  # the first is still reading
+        assert second.returncode == 2, second.stderr
+        assert (f"another gnet run is writing to {out} (lock file "
+                f"{out.resolve() / LOCK_NAME}); wait for it or choose another --out"
+                in second.stderr), second.stderr
+        assert not (out / "packings.csv").exists()  # the refused run wrote nothing
+        print(f"second analysis refused in {took:.2f} s")
+        release.write_text("go")
+        _, err = first.communicate(timeout=300)
+    finally:
+        if first.poll() is None:
+            first.kill()
+    assert first.returncode == 0, err
+    assert (out / "packings.csv").is_file()
+    # the same tables as an analysis alone
+    alone = tmp_path / "alone"
+    assert main(["analyze", str(P1), "--no-figures", "--no-progress", "--out", str(alone)]) == 0
+    assert (out / "packings.csv").read_bytes() == (alone / "packings.csv").read_bytes()

@@ -445,6 +445,9 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
                             gap_tolerance=gap, negative_forces=args.negative_forces,
                             **opts, **more)
 
+    # one writer per --out folder, for the whole run: taken before the input is read, so
+    # that a second analysis into the folder is refused at once, not after its reading
+    hold_out(args)
     phase("reading %d packing(s), %.0f MB", len(paths), phase.size / 1e6)
     for path in tqdm(paths, desc="reading", unit="packing", disable=len(paths) < 2):
         net = read(path)
@@ -456,7 +459,6 @@ def _analyse(args, paths: list[Path], opts: dict, gap, phase: _Phases) -> int:
     labels = _labels(paths)
     tables = packing_tables(nets, pressures=pressures if args.pressure_from else None,
                             labels=labels, mechanics_nets=views, **_analysis(args))
-    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     run = _start_run(out, args, opts)
     tables = _shape(args, tables, [({"packing": lab, **({"Pi": pi} if args.pressure_from else {})},
@@ -601,10 +603,10 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     options = dict(opts, gap_tolerance=gap, negative_forces=args.negative_forces)
     if args.down is not None:
         options["down"] = args.down
+    hold_out(args)  # one writer per --out folder, for the whole run, before any reading
     read = read_spec(path, args.contacts, format=None if args.format == "auto" else fmt,
                      options=options)
     label = _labels([path])[0]
-    hold_out(args)  # one writer per --out folder, for the whole run
     out = ensure_out_dir(args.out)
     run = _start_run(out, args, opts, frames=spec or "last")
     plan = RunPlan(frames=spec, label=label, analysis=_analysis(args), workers=args.workers,

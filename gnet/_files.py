@@ -75,6 +75,10 @@ def atomic_path(path):
         yield Path(tmp)
         if not parent_alive():  # a worker whose run is gone: the folder is not its to write
             os.unlink(tmp)
+            if _task.get() is not None:  # a Dask task: its worker is the scheduler's
+                raise RunGoneError(f"{path}: the gnet run that started this task has ended "
+                                   "(its process is gone, and with it the folder's lock); "
+                                   "nothing was written")
             os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
     except BaseException as exc:
@@ -238,7 +242,11 @@ def set_parent(pid: int) -> None:
 
 
 def parent_alive() -> bool:
-    """False in a worker whose run's process (:func:`set_parent`) has ended; else True."""
+    """False in a worker whose run's process (:func:`set_parent`) has ended, or in a Dask
+    task (:func:`task_guard`) whose run's process on this machine has ended; else True."""
+    guard = _task.get()
+    if guard is not None and guard[1] is not None:
+        return run_alive(guard[1]) is not False
     if not _parent:
         return True
     import select
@@ -257,8 +265,87 @@ def parent_alive() -> bool:
 
 def held_roots() -> list[tuple[str, str]]:
     """The (lexical, resolved) output folders this process guards: those whose lock it
-    holds and those given by :func:`add_root` (the arguments of a worker's initializer)."""
-    return [(entry[3], str(folder)) for folder, entry in _held.items()] + list(_roots)
+    holds, those given by :func:`add_root` (the arguments of a worker's initializer) and,
+    in a Dask task, its run's (:func:`task_guard`)."""
+    guard = _task.get()
+    return ([(entry[3], str(folder)) for folder, entry in _held.items()] + list(_roots)
+            + (list(guard[0]) if guard is not None else []))
+
+
+class RunGoneError(RuntimeError):
+    """A Dask task's write refused: the run's process that started the task has ended
+    (see :func:`task_guard`)."""
+
+
+# (roots, run identity or None) of the Dask task this thread runs (task_guard), else None
+_task: contextvars.ContextVar = contextvars.ContextVar("gnet_dask_task", default=None)
+
+
+def _proc_text(path: str) -> str | None:
+    try:
+        with open(path) as fh:
+            return fh.read()
+    except OSError:
+        return None
+
+
+def _start_time(pid: int) -> str | None:
+    """The start time of process ``pid`` (``/proc/PID/stat`` field 22, clock ticks since
+    boot), which tells it from a later process given the same pid; None if it is gone."""
+    stat = _proc_text(f"/proc/{pid}/stat")
+    return None if stat is None else stat.rsplit(")", 1)[-1].split()[19]
+
+
+def _machine() -> tuple | None:
+    """This kernel's boot id and pid namespace: two processes with the same see the same
+    pids (None where there is no ``/proc``)."""
+    boot = _proc_text("/proc/sys/kernel/random/boot_id")
+    try:
+        namespace = os.stat("/proc/self/ns/pid").st_ino
+    except OSError:
+        return None
+    return None if boot is None else (boot.strip(), namespace)
+
+
+def run_identity() -> dict | None:
+    """This process as a Dask task can recognise it (:func:`run_alive`): the machine
+    (boot id, pid namespace), the pid and its start time; None without ``/proc``."""
+    machine, start = _machine(), _start_time(os.getpid())
+    if machine is None or start is None:
+        return None
+    return {"machine": list(machine), "pid": os.getpid(), "start": start}
+
+
+def run_alive(identity: dict) -> bool | None:
+    """Whether the process ``identity`` (:func:`run_identity`) still runs: True or False
+    on its machine, None elsewhere (another host or container: its pids mean nothing
+    here, so nothing can be said)."""
+    machine = _machine()
+    if machine is None or list(machine) != list(identity["machine"]):
+        return None
+    return _start_time(identity["pid"]) == identity["start"]
+
+
+def task_roots() -> list[str]:
+    """The output folders (absolute, as given) that a Dask task of this run guards
+    (:func:`task_guard`): those this process holds, and those it was given."""
+    return [lexical for lexical, _ in held_roots()]
+
+
+@contextlib.contextmanager
+def task_guard(roots, identity):
+    """For the ``with`` block, in this thread (a Dask task's): the run's output folders
+    ``roots`` (absolute paths; each resolved here, on the worker's machine) are guarded as
+    the run guards them (:func:`check_inside`: no write leaves them through a directory
+    symlink), and a file is renamed into place only while the run's process ``identity``
+    (:func:`run_identity`, or None: not checked) lives, when it runs on this machine;
+    once it has ended, the write raises :class:`RunGoneError` (the worker is the Dask
+    scheduler's, so it is not killed as a local worker is)."""
+    token = _task.set((tuple((r, os.path.realpath(r)) for r in roots), identity))
+    try:
+        yield
+    finally:
+        _task.reset(token)
 
 
 def check_inside(path) -> None:

@@ -55,7 +55,10 @@ from gnet._files import (
     mark_progress,
     note_sigint,
     parent_alive,
+    run_identity,
     set_parent,
+    task_guard,
+    task_roots,
     write_text,
 )
 from gnet._validate import as_int
@@ -434,6 +437,18 @@ def _stop(pool, *, now: bool) -> None:
             proc.join()
 
 
+def _dask_task(task, guard, ss, index):
+    """``task(ss, index)`` on a Dask worker, its writes guarded as a local worker's are
+    (:func:`gnet._files.task_guard`): none leaves the run's output folders, and none is
+    renamed into place once the run's process has ended (checked when the worker runs on
+    the run's machine). The worker itself is not made to die with the run: the scheduler
+    owns its lifetime (it serves other clients), and forgets the tasks of a client that
+    is gone; a task already running runs to its end, writing nothing."""
+    roots, identity = guard
+    with task_guard(roots, identity):
+        return task(ss, index)
+
+
 def _run_dask(task, children, todo, scheduler, finish) -> None:
     try:
         from distributed import Client, as_completed
@@ -448,8 +463,10 @@ def _run_dask(task, children, todo, scheduler, finish) -> None:
         client = Client(scheduler, timeout=10) if own else scheduler
     except OSError as exc:
         raise ValueError(f"scheduler: cannot connect to {scheduler!r} ({exc})") from None
+    guard = (task_roots(), run_identity())  # what a task writes: as a local worker's
     try:
-        futures = {client.submit(task, children[i], i, pure=False): i for i in todo}
+        futures = {client.submit(_dask_task, task, guard, children[i], i, pure=False): i
+                   for i in todo}
         for fut in as_completed(futures):
             finish(futures[fut], fut.result())
     finally:

@@ -427,6 +427,7 @@ def _stop(pool, *, now: bool) -> None:
     # waiting for its workers (seen with --workers 2 under load); terminated before the
     # futures are cancelled (the other order printed an InvalidStateError traceback)
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    results = getattr(pool, "_result_queue", None)  # dropped by shutdown() too
     if now:
         for proc in procs:
             with contextlib.suppress(Exception):
@@ -435,6 +436,14 @@ def _stop(pool, *, now: bool) -> None:
     for proc in procs:
         with contextlib.suppress(Exception):
             proc.join()
+    if now and results is not None:
+        # a worker terminated while it sent its result (a realization's fields: megabytes
+        # through a 64 kB pipe) leaves the pool's manager thread waiting for the rest of
+        # the message, and the interpreter joins that thread at exit: the run hung after
+        # its line. The workers are gone; the pipe's one writer left is this process's
+        # own end, so closing it ends the wait (EOF: the pool ends as broken, silently)
+        with contextlib.suppress(Exception):
+            results._writer.close()
 
 
 def _dask_task(task, guard, ss, index):

@@ -48,3 +48,55 @@ def test_sigint_to_the_parent_alone_prints_no_thread_traceback(tmp_path):
     assert proc.returncode == 130, err
     assert "InvalidStateError" not in err and "Exception in thread" not in err, err
     assert "gnet qmodel: interrupted; " in err
+
+
+#: A run whose first realization's worker stops in the middle of sending its result, as
+#: one does when it is terminated there: it writes the header of a 10 MB message and
+#: 1000 bytes of it into the pool's result pipe (holding the pipe's write lock, as a
+#: sending worker does), says so in the file ``sent``, and sleeps.
+HALF_SENT = """
+import os, struct, sys, time
+from pathlib import Path
+from gnet import ensemble
+
+def task(ss, index):
+    if index == 0:
+        results = sys._getframe(1).f_locals["result_queue"]  # the pool's worker loop
+        results._wlock.acquire()
+        os.write(results._writer.fileno(), struct.pack("!i", 10_000_000) + b"x" * 1000)
+        Path(sys.argv[1]).write_text("sent")
+    time.sleep(600)
+
+if __name__ == "__main__":
+    try:
+        ensemble.run(task, 4, workers=2, progress=False)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
+"""
+
+
+def test_ctrl_c_while_a_worker_sends_its_result_does_not_hang(tmp_path):
+    """The hang of the first re-land of branch ``ctrlc``: a worker terminated by the
+    Ctrl-C while it sent its result (a realization's fields, megabytes through the pipe)
+    left the pool's manager thread waiting for the rest of the message, and Python joins
+    that thread at exit, so the run never ended after its line (3 of 3 runs with 160 MB
+    results). The run now closes its own end of the pipe once its workers are gone: the
+    thread sees the end of the pipe and the run exits."""
+    script, sent = tmp_path / "half_sent.py", tmp_path / "sent"
+    script.write_text(HALF_SENT)
+    proc = subprocess.Popen([sys.executable, str(script), str(sent)], env=ENV,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    try:
+        _wait_for(sent.exists, proc, seconds=300)
+        time.sleep(0.5)  # the manager thread reads the header, then waits for the rest
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=60)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    err = proc.stderr.read()
+    assert proc.returncode == 130 and err == "interrupted\n", err

@@ -402,7 +402,7 @@ def _run_processes(task, children, todo, workers, finish) -> None:
 
     ctx = _context(task)
     init = (os.getpid(), held_roots())
-    pool = None
+    pool, pending = None, {}
     try:
         with _no_sigint_in_children(), _forkserver_parent():
             pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
@@ -413,10 +413,25 @@ def _run_processes(task, children, todo, workers, finish) -> None:
             for fut in finished:
                 finish(pending.pop(fut), fut.result())
     except BaseException as exc:
+        if interrupted(exc):
+            _release_conditions(pending)
         if pool is not None:
             _stop(pool, now=interrupted(exc))
         raise
     pool.shutdown(wait=True)
+
+
+def _release_conditions(futures) -> None:
+    """Release the futures' locks that this thread still holds: a Ctrl-C that lands in
+    ``concurrent.futures.wait`` while it takes the lock of every pending future (or just
+    after a ``with`` statement took one, before its block began) leaves them taken, and
+    the pool's manager thread then waits forever to complete or cancel that future, which
+    Python joins at exit: the run hung after its line, its workers alive and idle."""
+    for fut in futures:
+        cond = getattr(fut, "_condition", None)
+        with contextlib.suppress(Exception):
+            while cond._is_owned():
+                cond.release()
 
 
 def _stop(pool, *, now: bool) -> None:

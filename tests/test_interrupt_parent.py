@@ -100,3 +100,48 @@ def test_ctrl_c_while_a_worker_sends_its_result_does_not_hang(tmp_path):
             pass
     err = proc.stderr.read()
     assert proc.returncode == 130 and err == "interrupted\n", err
+
+
+#: A run interrupted in the state a Ctrl-C inside ``concurrent.futures.wait`` can leave:
+#: the main thread holds the lock of a pending future (wait takes them all, one by one).
+LOCK_LEFT = """
+import gc, sys, time
+from concurrent.futures import Future
+from gnet import ensemble
+
+def task(ss, index):
+    time.sleep(0.2 if index == 0 else 600)
+    return index
+
+def consume(index, result):
+    left = [f for f in gc.get_objects() if isinstance(f, Future) and not f.done()]
+    left[0]._condition.acquire()  # as an interrupted wait() leaves it
+    raise KeyboardInterrupt
+
+if __name__ == "__main__":
+    try:
+        ensemble.stream(task, 6, consume, workers=2, progress=False)
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        sys.exit(130)
+"""
+
+
+def test_ctrl_c_that_leaves_a_future_locked_does_not_hang(tmp_path):
+    """The pool's manager thread must complete or cancel every pending future; one whose
+    lock the interrupted main thread still holds kept it waiting, and the run hung at
+    exit (its workers alive and idle). The run now releases such locks before it stops
+    the pool."""
+    script = tmp_path / "lock_left.py"
+    script.write_text(LOCK_LEFT)
+    proc = subprocess.Popen([sys.executable, str(script)], env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        proc.wait(timeout=120)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    err = proc.stderr.read()
+    assert proc.returncode == 130 and err == "interrupted\n", err

@@ -329,10 +329,13 @@ def stage_name(index: int, ratio: float) -> str:
 #: (tracemalloc) at N = 4096, 16384 and 65536, rounded up.
 SIMULATION_BYTES_PER_DISC = 400
 #: Bytes per disc and stage of what :func:`compress` keeps of every finished stage (its
-#: Packing: centres, velocities, angles, radii, about 2 contacts per disc with their
-#: forces and overlaps, and the stage's tables): an inventory of those arrays, rounded
-#: up, not a measurement.
-STAGE_BYTES_PER_DISC = 400
+#: Packing: the state, about 2 contacts per disc with their forces and overlaps, the
+#: stage's tables), measured with tracemalloc (numpy's and numba's arrays both traced) by
+#: ``benchmarks/bench_md_memory.py``: 212 B at N = 256 and 177 B at N = 1024 (3 stages
+#: at Π₀ = 3.45e-4, 1.95 contacts per disc; the per-stage constants weigh less at larger
+#: N), rounded up to 250. The traced peak of those runs, 1059 and 898 B per disc, lies
+#: under the model's 400 + 3 × 250 = 1150.
+STAGE_BYTES_PER_DISC = 250
 #: Memory of the interpreter with numpy, scipy, pandas and gnet.md loaded (212 MB
 #: measured peak RSS) and numba's compilation of the MD kernels on a first run.
 BASE_BYTES = 400 * 2**20

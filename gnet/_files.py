@@ -127,19 +127,33 @@ def replace_path(tmp, path) -> Path:
 
 @contextlib.contextmanager
 def sigint_held():
-    """Hold SIGINT back in this thread for the block: a Ctrl-C meanwhile raises its
-    KeyboardInterrupt just after the block, not inside it (a no-op where the platform
-    has no ``pthread_sigmask``)."""
+    """Hold SIGINT back for the block: a Ctrl-C meanwhile raises its KeyboardInterrupt
+    just after the block, not inside it. SIGINT is blocked in this thread and, in the main
+    thread, Python's handler is replaced by one that only notes the Ctrl-C: blocking alone
+    does not hold it back once another thread exists (a progress bar's monitor): the
+    kernel gives the signal to that thread, and Python still runs the handler in the main
+    thread at once. The Ctrl-C noted is handed to the handler found, after the block. A
+    no-op where the platform has no ``pthread_sigmask``."""
     import signal
+    import threading
 
     if not hasattr(signal, "pthread_sigmask"):
         yield
         return
+    found = signal.getsignal(signal.SIGINT)
+    swap = callable(found) and threading.current_thread() is threading.main_thread()
+    held = []
+    if swap:
+        signal.signal(signal.SIGINT, lambda *_: held.append(True))
     old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)  # one blocked meanwhile: noted
+        if swap:
+            _restore_sigint(found)
+            if held:  # raised here, after the block (sigint_watch's handler notes it)
+                found(signal.SIGINT, None)
 
 
 def _names_no_output(exc: BaseException, tmp: str) -> bool:

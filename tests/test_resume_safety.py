@@ -663,6 +663,21 @@ def test_ctrl_c_as_a_write_begins_leaves_no_temporary_file(tmp_path, monkeypatch
     with pytest.raises(KeyboardInterrupt):
         write_text(tmp_path / "a.txt", "x")
     assert list(tmp_path.iterdir()) == []
+    # the same with another thread running (a progress bar's monitor): the kernel gives
+    # the signal, blocked in this thread, to that one, and Python ran the handler here at
+    # once, inside mkstemp (2 of 3 runs left the .tmp before the handler was held too)
+    import threading
+
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait, daemon=True)
+    other.start()
+    try:
+        for _ in range(3):
+            with pytest.raises(KeyboardInterrupt):
+                write_text(tmp_path / "a.txt", "x")
+            assert list(tmp_path.iterdir()) == []
+    finally:
+        stop.set()
     monkeypatch.setattr(tempfile, "mkstemp", real)
     write_text(tmp_path / "a.txt", "x")  # and writes go on as before
     assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]

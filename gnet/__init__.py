@@ -16,9 +16,10 @@ attribute, e.g. ``gnet.packings``) work as with eager imports.
 import importlib
 import importlib.util
 
-from gnet._numba_cache import numba_cache_fallback  # the standard library's os only
+from gnet._numba_cache import install_on_import, numba_cache_fallback  # small modules only
 
 numba_cache_fallback()  # before any gnet module imports numba
+install_on_import()  # numba's cache saves and loads under a lock (gnet._numba_cache)
 
 __all__ = ["ForceNetwork", "NodeKind", "analysis", "crossover", "ensemble", "io", "laplacian",
            "lattice", "md", "node_forces", "qmodel"]

@@ -408,13 +408,16 @@ def test_import_gnet_loads_no_heavy_module():
     out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
                          text=True, check=True).stdout
     assert out.strip() == "[]"
-    # ``import gnet`` itself, before any Ctrl-C handling can be in place, runs nothing
-    # but gnet._numba_cache (the console script and ``python -m gnet`` import it first)
+    # ``import gnet`` itself, before any Ctrl-C handling can be in place, runs nothing of
+    # gnet's but gnet._numba_cache, and no slow standard module (the console script and
+    # ``python -m gnet`` import it first)
     code = ("import sys; before = set(sys.modules); import gnet; "
             "print(sorted(set(sys.modules) - before))")
     out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
                          text=True, check=True).stdout
-    assert out.strip() == "['gnet', 'gnet._numba_cache']"
+    loaded = eval(out)
+    assert [m for m in loaded if m.startswith("gnet")] == ["gnet", "gnet._numba_cache"]
+    assert not {"logging", "tempfile", "shutil", "pathlib", "json"} & set(loaded), loaded
     # the names still resolve, on first use
     code = ("import gnet; from gnet import node_forces, NodeKind; print(gnet.lattice.__name__, "
             "gnet.ForceNetwork.__name__, node_forces.__module__, gnet.packings.__name__)")

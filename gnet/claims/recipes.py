@@ -32,7 +32,9 @@ RULES = {
     "first-n": "'after about n iterations' is the first iteration on the run's grid where "
                "the stated property holds at 2 sigma, compared with the paper's n with the "
                "tolerance of its last printed digit (half a unit: 20 -> ± 5) and the grid's "
-               "quantization (gap to the previous grid point / sqrt(12)) as sigma",
+               "quantization (gap to the previous grid point / sqrt(12)) as sigma; never "
+               "reached by the last n of the run: disagrees when that n is itself beyond "
+               "the paper's by more than 4 sigma + tol, else inconclusive",
     "distance": "'same distribution' is the L1 distance of two histograms against the "
                 "distance that bootstrap resamples of the realizations give",
     "identity": "an identity or theorem gnet's models must satisfy (checks table), with its "
@@ -59,7 +61,8 @@ RECIPES = {
     "IV.10": ("text", "largest |C_0(j)|, 8 <= j <= Lx/2 ('decays within j <= 8'), "
                       "against the sum-rule offset 1/(Lx-1)"),
     "IV.11": ("resolved", "spread of C_0(1) over distributions"),
-    "IV.12": ("resolved", "peak position and contrast of P~(q)"),
+    "IV.12": ("resolved", "peak of P~(q) at 0.5 ± 0.05 (half a unit of the printed 0.5); "
+                          "density in that band above the rest of (0, 1)"),
     **{f"IV.13{d}": ("text", "plain sd of q ('standard deviation sigma_q')")
        for d in ("gaussian-k", "gaussian-kinv", "uniform-k", "uniform-kinv")},
     "IV.14": ("resolved", "C~_0(1) of every distribution against 0"),

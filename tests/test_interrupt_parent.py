@@ -61,7 +61,10 @@ from gnet import ensemble
 
 def task(ss, index):
     if index == 0:
-        results = sys._getframe(1).f_locals["result_queue"]  # the pool's worker loop
+        frame = sys._getframe(1)  # up to the pool's worker loop (gnet's wrappers between)
+        while "result_queue" not in frame.f_locals:
+            frame = frame.f_back
+        results = frame.f_locals["result_queue"]
         results._wlock.acquire()
         os.write(results._writer.fileno(), struct.pack("!i", 10_000_000) + b"x" * 1000)
         Path(sys.argv[1]).write_text("sent")

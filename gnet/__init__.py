@@ -16,8 +16,7 @@ attribute, e.g. ``gnet.packings``) work as with eager imports.
 import importlib
 import importlib.util
 
-from gnet._files import numba_cache_fallback
-from gnet._numba_cache import install_on_import
+from gnet._numba_cache import install_on_import, numba_cache_fallback  # small modules only
 
 numba_cache_fallback()  # before any gnet module imports numba
 install_on_import()  # numba's cache saves and loads under a lock (gnet._numba_cache)

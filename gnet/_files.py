@@ -35,6 +35,7 @@ import os
 import re
 import shlex
 import shutil
+import sys
 import tempfile
 from pathlib import Path
 
@@ -65,18 +66,24 @@ def atomic_path(path):
         raise ValueError(f"{str(path)!r} is a folder; give a file path to write to")
     check_inside(path.parent)
     ensure_out_dir(path.parent)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    tmp = None
     try:  # from here on an interruption (Ctrl-C) removes the temporary file
+        with sigint_held():  # the file made and its name known are one step for a Ctrl-C
+            fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
         os.close(fd)
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the mode a plain open would
         yield Path(tmp)
         if not parent_alive():  # a worker whose run is gone: the folder is not its to write
             os.unlink(tmp)
+            if _task.get() is not None:  # a Dask task: its worker is the scheduler's
+                raise RunGoneError(f"{path}: the gnet run that started this task has ended "
+                                   "(its process is gone, and with it the folder's lock); "
+                                   "nothing was written")
             os.kill(os.getpid(), 9)  # SIGKILL
         os.replace(tmp, path)
     except BaseException as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
+        with sigint_held(), contextlib.suppress(FileNotFoundError, TypeError):
+            os.unlink(tmp)  # a second Ctrl-C lands after it (TypeError: no file made yet)
         if _names_no_output(exc, tmp):  # a failed write (ENOSPC, EIO, EDQUOT)
             raise OSError(exc.errno, f"{exc.strerror or exc}: could not write {str(path)!r} "
                           "(nothing was replaced); free space on that disk or choose another "
@@ -116,6 +123,37 @@ def replace_path(tmp, path) -> Path:
         return path
     os.replace(tmp, path)
     return path
+
+
+@contextlib.contextmanager
+def sigint_held():
+    """Hold SIGINT back for the block: a Ctrl-C meanwhile raises its KeyboardInterrupt
+    just after the block, not inside it. SIGINT is blocked in this thread and, in the main
+    thread, Python's handler is replaced by one that only notes the Ctrl-C: blocking alone
+    does not hold it back once another thread exists (a progress bar's monitor): the
+    kernel gives the signal to that thread, and Python still runs the handler in the main
+    thread at once. The Ctrl-C noted is handed to the handler found, after the block. A
+    no-op where the platform has no ``pthread_sigmask``."""
+    import signal
+    import threading
+
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    found = signal.getsignal(signal.SIGINT)
+    swap = callable(found) and threading.current_thread() is threading.main_thread()
+    held = []
+    if swap:
+        signal.signal(signal.SIGINT, lambda *_: held.append(True))
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)  # one blocked meanwhile: noted
+        if swap:
+            _restore_sigint(found)
+            if held:  # raised here, after the block (sigint_watch's handler notes it)
+                found(signal.SIGINT, None)
 
 
 def _names_no_output(exc: BaseException, tmp: str) -> bool:
@@ -179,49 +217,6 @@ def read_run_json(path) -> dict | None:
     return info
 
 
-def writable_folder(folder) -> bool:
-    """Whether files can be created in ``folder`` (made if missing): a real try, since
-    permission bits do not tell (read-only mounts, root)."""
-    try:
-        Path(folder).mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=folder):
-            return True
-    except OSError:
-        return False
-
-
-def numba_cache_fallback(environ=None, package=None) -> str | None:
-    """Give numba a writable cache folder when it would have none.
-
-    numba caches gnet's compiled functions (``cache=True``) in ``__pycache__`` beside the
-    sources, else in the user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``); with a
-    read-only install and an unwritable or missing HOME, decorating the first function
-    fails with "cannot cache function" (a RuntimeError, at import). When neither is
-    writable and ``NUMBA_CACHE_DIR`` is unset, it is set (in ``environ``, default
-    ``os.environ``, before numba is imported) to ``<tmp>/gnet-numba-cache-<uid>`` and
-    an INFO line says so; returns the folder set, or None. If even that folder is not
-    writable, a warning says to set ``NUMBA_CACHE_DIR``. ``package`` is gnet's folder."""
-    environ = os.environ if environ is None else environ
-    if environ.get("NUMBA_CACHE_DIR"):
-        return None
-    package = Path(__file__).parent if package is None else Path(package)
-    if os.access(package, os.W_OK) and writable_folder(package / "__pycache__"):
-        return None
-    xdg = environ.get("XDG_CACHE_HOME") or (os.path.join(environ["HOME"], ".cache")
-                                            if environ.get("HOME") else None)
-    if xdg and writable_folder(os.path.join(xdg, "numba")):
-        return None
-    uid = os.getuid() if hasattr(os, "getuid") else "user"
-    fallback = os.path.join(tempfile.gettempdir(), f"gnet-numba-cache-{uid}")
-    if not writable_folder(fallback):
-        log.warning("no writable folder for numba's cache of compiled code (%s, %s, %s): set "
-                    "NUMBA_CACHE_DIR to a writable folder", package, xdg, fallback)
-        return None
-    environ["NUMBA_CACHE_DIR"] = fallback
-    log.info("numba's cache: %s (gnet's folder and the user cache are not writable)", fallback)
-    return fallback
-
-
 def json_default(obj):
     """``json.dumps(default=...)`` for numpy scalars and arrays in metadata."""
     import numpy as np
@@ -261,7 +256,11 @@ def set_parent(pid: int) -> None:
 
 
 def parent_alive() -> bool:
-    """False in a worker whose run's process (:func:`set_parent`) has ended; else True."""
+    """False in a worker whose run's process (:func:`set_parent`) has ended, or in a Dask
+    task (:func:`task_guard`) whose run's process on this machine has ended; else True."""
+    guard = _task.get()
+    if guard is not None and guard[1] is not None:
+        return run_alive(guard[1]) is not False
     if not _parent:
         return True
     import select
@@ -280,8 +279,87 @@ def parent_alive() -> bool:
 
 def held_roots() -> list[tuple[str, str]]:
     """The (lexical, resolved) output folders this process guards: those whose lock it
-    holds and those given by :func:`add_root` (the arguments of a worker's initializer)."""
-    return [(entry[3], str(folder)) for folder, entry in _held.items()] + list(_roots)
+    holds, those given by :func:`add_root` (the arguments of a worker's initializer) and,
+    in a Dask task, its run's (:func:`task_guard`)."""
+    guard = _task.get()
+    return ([(entry[3], str(folder)) for folder, entry in _held.items()] + list(_roots)
+            + (list(guard[0]) if guard is not None else []))
+
+
+class RunGoneError(RuntimeError):
+    """A Dask task's write refused: the run's process that started the task has ended
+    (see :func:`task_guard`)."""
+
+
+# (roots, run identity or None) of the Dask task this thread runs (task_guard), else None
+_task: contextvars.ContextVar = contextvars.ContextVar("gnet_dask_task", default=None)
+
+
+def _proc_text(path: str) -> str | None:
+    try:
+        with open(path) as fh:
+            return fh.read()
+    except OSError:
+        return None
+
+
+def _start_time(pid: int) -> str | None:
+    """The start time of process ``pid`` (``/proc/PID/stat`` field 22, clock ticks since
+    boot), which tells it from a later process given the same pid; None if it is gone."""
+    stat = _proc_text(f"/proc/{pid}/stat")
+    return None if stat is None else stat.rsplit(")", 1)[-1].split()[19]
+
+
+def _machine() -> tuple | None:
+    """This kernel's boot id and pid namespace: two processes with the same see the same
+    pids (None where there is no ``/proc``)."""
+    boot = _proc_text("/proc/sys/kernel/random/boot_id")
+    try:
+        namespace = os.stat("/proc/self/ns/pid").st_ino
+    except OSError:
+        return None
+    return None if boot is None else (boot.strip(), namespace)
+
+
+def run_identity() -> dict | None:
+    """This process as a Dask task can recognise it (:func:`run_alive`): the machine
+    (boot id, pid namespace), the pid and its start time; None without ``/proc``."""
+    machine, start = _machine(), _start_time(os.getpid())
+    if machine is None or start is None:
+        return None
+    return {"machine": list(machine), "pid": os.getpid(), "start": start}
+
+
+def run_alive(identity: dict) -> bool | None:
+    """Whether the process ``identity`` (:func:`run_identity`) still runs: True or False
+    on its machine, None elsewhere (another host or container: its pids mean nothing
+    here, so nothing can be said)."""
+    machine = _machine()
+    if machine is None or list(machine) != list(identity["machine"]):
+        return None
+    return _start_time(identity["pid"]) == identity["start"]
+
+
+def task_roots() -> list[str]:
+    """The output folders (absolute, as given) that a Dask task of this run guards
+    (:func:`task_guard`): those this process holds, and those it was given."""
+    return [lexical for lexical, _ in held_roots()]
+
+
+@contextlib.contextmanager
+def task_guard(roots, identity):
+    """For the ``with`` block, in this thread (a Dask task's): the run's output folders
+    ``roots`` (absolute paths; each resolved here, on the worker's machine) are guarded as
+    the run guards them (:func:`check_inside`: no write leaves them through a directory
+    symlink), and a file is renamed into place only while the run's process ``identity``
+    (:func:`run_identity`, or None: not checked) lives, when it runs on this machine;
+    once it has ended, the write raises :class:`RunGoneError` (the worker is the Dask
+    scheduler's, so it is not killed as a local worker is)."""
+    token = _task.set((tuple((r, os.path.realpath(r)) for r in roots), identity))
+    try:
+        yield
+    finally:
+        _task.reset(token)
 
 
 def check_inside(path) -> None:
@@ -404,11 +482,22 @@ def sigint_watch():
     that notes each Ctrl-C and raises KeyboardInterrupt as Python's does. A library that
     catches the KeyboardInterrupt and carries on (matplotlib's first import warns and goes
     on) cannot swallow it: :func:`check_interrupt` raises it again at the next
-    checkpoint, and the command ends with "interrupted" and 130 however the run ends."""
+    checkpoint, and the command ends with "interrupted" and 130 however the run ends. A
+    KeyboardInterrupt raised inside a finalizer (``__del__``), which Python can only print
+    as "Exception ignored in ...", is dropped silently instead: it is noted, and the next
+    checkpoint raises it.
+
+    The handler found is restored on the way out, whatever happened (a Ctrl-C during the
+    restore included). A process started with SIGINT ignored (``SIG_IGN``: a background
+    job of a shell script, ``cmd &``, as POSIX shells start them) keeps ignoring it, as
+    Python itself does, for the whole run; so does a process whose SIGINT handler is not
+    Python's (a C library's): the block then changes nothing."""
     import signal
     import threading
 
-    if threading.current_thread() is not threading.main_thread():
+    found = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or found in (
+            signal.SIG_IGN, None):
         yield
         return
 
@@ -416,17 +505,38 @@ def sigint_watch():
         note_sigint()
         raise KeyboardInterrupt
 
+    def unraisable(info):
+        if not (isinstance(info.exc_value, KeyboardInterrupt) and _sigints):
+            previous(info)
+
+    previous = sys.unraisablehook
     _sigints.clear()
-    _watching.append(True)
-    old = signal.signal(signal.SIGINT, handler)
     try:
+        _watching.append(True)
+        signal.signal(signal.SIGINT, handler)  # a Ctrl-C pending here goes to `found`
+        sys.unraisablehook = unraisable
         yield
     finally:
-        _watching.pop()
-        if old is not None:
-            signal.signal(signal.SIGINT, old)
+        _restore_sigint(found)
+        sys.unraisablehook = previous
+        if _watching:
+            _watching.pop()
         if not _watching:
             _sigints.clear()
+
+
+def _restore_sigint(handler) -> None:
+    """Set ``handler`` for SIGINT even if a Ctrl-C arrives meanwhile: ``signal.signal``
+    first runs the current handler for a pending signal, which raises (it is noted, and
+    the command is ending anyway)."""
+    import signal
+
+    while True:
+        try:
+            signal.signal(signal.SIGINT, handler)
+            return
+        except KeyboardInterrupt:
+            continue
 
 
 def note_sigint() -> None:

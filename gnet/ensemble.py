@@ -55,7 +55,10 @@ from gnet._files import (
     mark_progress,
     note_sigint,
     parent_alive,
+    run_identity,
     set_parent,
+    task_guard,
+    task_roots,
     write_text,
 )
 from gnet._validate import as_int
@@ -376,9 +379,10 @@ def _no_sigint_in_children():
     every started process is known to the pool, which then stops them all."""
     import threading
 
+    found = signal.getsignal(signal.SIGINT)
     if threading.current_thread() is not threading.main_thread() or not hasattr(
-            signal, "pthread_sigmask"):
-        yield
+            signal, "pthread_sigmask") or found is signal.SIG_IGN:
+        yield  # started with SIGINT ignored: it stays ignored, and the children inherit it
         return
     caught = []
 
@@ -386,14 +390,15 @@ def _no_sigint_in_children():
         caught.append(True)
         note_sigint()
 
-    old_handler = signal.signal(signal.SIGINT, hold)
+    if found is not None:  # not Python's handler (a C library's): left in place
+        signal.signal(signal.SIGINT, hold)  # a Ctrl-C pending here goes to `found`
     old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
-        if old_handler is not None:
-            signal.signal(signal.SIGINT, old_handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)  # a held Ctrl-C: `hold`
+        if found is not None:
+            signal.signal(signal.SIGINT, found)  # `hold` never raises: always restored
     if caught:
         raise KeyboardInterrupt
 
@@ -426,7 +431,7 @@ def _run_processes(task, children, todo, workers, finish, about=None) -> None:
     ctx = _context(task)
     seen = _Announcements(ctx.SimpleQueue())
     init = (os.getpid(), held_roots(), seen.queue)
-    pool = None
+    pool, pending = None, {}
     try:
         with _no_sigint_in_children(), _forkserver_parent():
             pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
@@ -444,10 +449,25 @@ def _run_processes(task, children, todo, workers, finish, about=None) -> None:
         _stop(pool, now=False)
         raise error from None
     except BaseException as exc:
+        if interrupted(exc):
+            _release_conditions(pending)
         if pool is not None:
             _stop(pool, now=interrupted(exc))
         raise
     pool.shutdown(wait=True)
+
+
+def _release_conditions(futures) -> None:
+    """Release the futures' locks that this thread still holds: a Ctrl-C that lands in
+    ``concurrent.futures.wait`` while it takes the lock of every pending future (or just
+    after a ``with`` statement took one, before its block began) leaves them taken, and
+    the pool's manager thread then waits forever to complete or cancel that future, which
+    Python joins at exit: the run hung after its line, its workers alive and idle."""
+    for fut in futures:
+        cond = getattr(fut, "_condition", None)
+        with contextlib.suppress(Exception):
+            while cond._is_owned():
+                cond.release()
 
 
 class _Announcements:
@@ -506,15 +526,40 @@ def _worker_died(pool, seen: _Announcements, about) -> WorkerDied:
 def _stop(pool, *, now: bool) -> None:
     """Cancel what has not started; on an interruption, end the running workers now
     (not after their realization) and wait for them, so none outlives the folder lock."""
-    pool.shutdown(wait=False, cancel_futures=True)
+    # the processes first: shutdown() drops the pool's own list of them (pool._processes =
+    # None), after which none was terminated and the run hung at exit, its line printed,
+    # waiting for its workers (seen with --workers 2 under load); terminated before the
+    # futures are cancelled (the other order printed an InvalidStateError traceback)
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    results = getattr(pool, "_result_queue", None)  # dropped by shutdown() too
     if now:
         for proc in procs:
             with contextlib.suppress(Exception):
                 proc.terminate()
+    pool.shutdown(wait=False, cancel_futures=True)
     for proc in procs:
         with contextlib.suppress(Exception):
             proc.join()
+    if now and results is not None:
+        # a worker terminated while it sent its result (a realization's fields: megabytes
+        # through a 64 kB pipe) leaves the pool's manager thread waiting for the rest of
+        # the message, and the interpreter joins that thread at exit: the run hung after
+        # its line. The workers are gone; the pipe's one writer left is this process's
+        # own end, so closing it ends the wait (EOF: the pool ends as broken, silently)
+        with contextlib.suppress(Exception):
+            results._writer.close()
+
+
+def _dask_task(task, guard, ss, index):
+    """``task(ss, index)`` on a Dask worker, its writes guarded as a local worker's are
+    (:func:`gnet._files.task_guard`): none leaves the run's output folders, and none is
+    renamed into place once the run's process has ended (checked when the worker runs on
+    the run's machine). The worker itself is not made to die with the run: the scheduler
+    owns its lifetime (it serves other clients), and forgets the tasks of a client that
+    is gone; a task already running runs to its end, writing nothing."""
+    roots, identity = guard
+    with task_guard(roots, identity):
+        return task(ss, index)
 
 
 def _run_dask(task, children, todo, scheduler, finish) -> None:
@@ -531,8 +576,10 @@ def _run_dask(task, children, todo, scheduler, finish) -> None:
         client = Client(scheduler, timeout=10) if own else scheduler
     except OSError as exc:
         raise ValueError(f"scheduler: cannot connect to {scheduler!r} ({exc})") from None
+    guard = (task_roots(), run_identity())  # what a task writes: as a local worker's
     try:
-        futures = {client.submit(task, children[i], i, pure=False): i for i in todo}
+        futures = {client.submit(_dask_task, task, guard, children[i], i, pure=False): i
+                   for i in todo}
         for fut in as_completed(futures):
             finish(futures[fut], fut.result())
     finally:

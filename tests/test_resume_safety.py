@@ -22,6 +22,8 @@ from gnet._files import LOCK_NAME, FolderBusyError, folder_lock
 CALLS = []
 ROOT = Path(__file__).resolve().parents[1]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
+# the tests send Ctrl-C to commands: they must start with SIGINT not ignored
+pytestmark = pytest.mark.usefixtures("ctrl_c_raises")
 
 
 def draw(ss, index):
@@ -62,15 +64,15 @@ def _warnings(caplog):
     return [r.getMessage() for r in caplog.records if r.levelno >= logging.WARNING]
 
 
-@pytest.fixture(autouse=True)
-def ctrl_c_raises():
-    """Python's own SIGINT handler in this process while each test runs, whatever the
-    runner started it with, and so SIG_DFL in the commands these tests start: a runner
-    started as a background job of a script (``pytest &``) has SIGINT ignored, which its
-    children inherit and keep (the command then ignores the tests' Ctrl-C)."""
-    found = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, found)
+def _ended_by_ctrl_c(proc, seconds=300):
+    """stderr of ``proc`` once it ends after a Ctrl-C; a generous wait for a loaded
+    machine, but a command still running then has lost the signal, and is killed."""
+    try:
+        return proc.communicate(timeout=seconds)[1]
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        err = proc.communicate()[1]
+        pytest.fail(f"the Ctrl-C was lost: the command still ran {seconds} s after it\n{err}")
 
 
 def test_record_round_trip_keeps_types_and_dtypes(tmp_path):
@@ -246,11 +248,17 @@ if __name__ == "__main__":
 """
 
 
-def _wait_for(predicate, proc, seconds=60):
+def _wait_for(predicate, proc, seconds=300):
+    """Wait for ``predicate`` while ``proc`` runs (long enough for a loaded machine); a
+    process that never gets there is killed, not waited for to its end."""
     deadline = time.monotonic() + seconds
     while time.monotonic() < deadline and proc.poll() is None and not predicate():
         time.sleep(0.02)
-    assert predicate(), proc.communicate()
+    if not predicate():
+        if proc.poll() is None:
+            proc.kill()
+        pytest.fail(f"not reached in {seconds} s (exit code {proc.wait()}): "
+                    f"{proc.communicate()}")
 
 
 def test_second_writer_is_refused_while_the_first_finishes(tmp_path):
@@ -327,7 +335,7 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
                             stderr=subprocess.PIPE, text=True)
     _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    err = _ended_by_ctrl_c(proc)
     assert proc.returncode == 130, err
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and "Traceback" not in err, err
@@ -340,17 +348,42 @@ def test_ctrl_c_prints_one_line_and_exits_130(tmp_path):
     assert not list(out.rglob("*.tmp"))
 
 
-@pytest.mark.parametrize("module", ["argparse", "numpy"])
-def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module):
-    """A Ctrl-C in the first second (numpy, scipy, numba loading) gets gnet's one line,
-    not a traceback: ``import gnet`` and ``gnet.cli`` load the standard library only, so
-    the heavy imports run inside main's handling. The signal is sent as soon as numpy
-    has loaded (``-X importtime`` reports each import as it ends); before the change
-    numpy loaded in ``import gnet``, outside main, and this printed a traceback. At
-    ``argparse`` (imported by ``gnet.cli`` itself, before main runs) ``python -m gnet``
-    catches the Ctrl-C around that import. (A Ctrl-C inside the interpreter's own start,
-    its ``site`` module, is Python's fatal error: no gnet code runs yet.)"""
-    args = [sys.executable, "-X", "importtime", "-m", "gnet", "paper", "--quick",
+def _console_script(tmp_path) -> list[str]:
+    """The ``gnet`` console script as pip writes it from pyproject's ``[project.scripts]``
+    (its template: the entry point imported, then called), to be run with this Python."""
+    import tomllib
+
+    entry = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]["gnet"]
+    module, func = entry.split(":")
+    script = tmp_path / "gnet"
+    script.write_text(f"import re\nimport sys\nfrom {module} import {func}\n"
+                      "if __name__ == '__main__':\n"
+                      "    sys.argv[0] = re.sub(r'(-script\\.pyw|\\.exe)?$', '', sys.argv[0])\n"
+                      f"    sys.exit({func}())\n")
+    return [str(script)]
+
+
+#: Modules that load while a command starts, in this order: gnet._files (with tempfile)
+#: as gnet.cli.main begins, argparse in gnet.cli's own import, numpy with the commands.
+STARTING = ["tempfile", "gnet._files", "argparse", "gnet.cli", "numpy"]
+
+
+@pytest.mark.parametrize("entry", ["-m", "script"])
+@pytest.mark.parametrize("module", STARTING)
+def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module, entry):
+    """A Ctrl-C in the first second (gnet.cli, numpy, scipy, numba loading) gets gnet's one
+    line, not a traceback, through ``python -m gnet`` and through the ``gnet`` console
+    script: ``import gnet`` loads nothing but a few lines of its own
+    (:mod:`gnet._numba_cache`), :func:`gnet.__main__.main`, the console script's entry
+    point, catches a Ctrl-C around the import of ``gnet.cli``, which loads the standard
+    library only, and the heavy imports run inside main's handling. The signal is sent as
+    soon as the module has loaded (``-X importtime`` reports each import as it ends).
+    Before, ``import gnet`` loaded gnet._files (and tempfile, logging, ...) outside any
+    handling, and the console script imported ``gnet.cli`` itself: both printed a
+    traceback. (A Ctrl-C inside the interpreter's own start, its ``site`` module and
+    import machinery, is Python's: no gnet code runs yet.)"""
+    start = ["-m", "gnet"] if entry == "-m" else _console_script(tmp_path)
+    args = [sys.executable, "-X", "importtime", *start, "paper", "--quick",
             "--no-progress", "--out", str(tmp_path / "out")]
     proc = subprocess.Popen(args, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
@@ -360,10 +393,11 @@ def test_ctrl_c_while_gnet_starts_prints_one_line_and_exits_130(tmp_path, module
         if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == module:
             proc.send_signal(signal.SIGINT)
             break
-    rest = proc.communicate(timeout=60)[1]
+    rest = _ended_by_ctrl_c(proc)
     err = [x for x in seen + rest.splitlines(keepends=True)
            if x.strip() and not x.startswith("import time:")]
-    assert any(module in x for x in seen), f"{module} was never imported"
+    assert any(x.rsplit("|", 1)[-1].strip() == module for x in seen), \
+        f"{module} was never imported"
     assert proc.returncode == 130, "".join(err)
     assert err == ["gnet: interrupted; rerun the same command to resume\n"], "".join(err)
 
@@ -374,6 +408,16 @@ def test_import_gnet_loads_no_heavy_module():
     out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
                          text=True, check=True).stdout
     assert out.strip() == "[]"
+    # ``import gnet`` itself, before any Ctrl-C handling can be in place, runs nothing of
+    # gnet's but gnet._numba_cache, and no slow standard module (the console script and
+    # ``python -m gnet`` import it first)
+    code = ("import sys; before = set(sys.modules); import gnet; "
+            "print(sorted(set(sys.modules) - before))")
+    out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True,
+                         text=True, check=True).stdout
+    loaded = eval(out)
+    assert [m for m in loaded if m.startswith("gnet")] == ["gnet", "gnet._numba_cache"]
+    assert not {"logging", "tempfile", "shutil", "pathlib", "json"} & set(loaded), loaded
     # the names still resolve, on first use
     code = ("import gnet; from gnet import node_forces, NodeKind; print(gnet.lattice.__name__, "
             "gnet.ForceNetwork.__name__, node_forces.__module__, gnet.packings.__name__)")
@@ -459,8 +503,12 @@ def test_ctrl_c_that_a_library_swallows_still_ends_the_run(tmp_path, monkeypatch
         after.append(1)
         return {}
 
+    def own_handler(signum, frame):  # the handler main() finds is the one it leaves
+        raise KeyboardInterrupt
+
     monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", swallowing)
     monkeypatch.setitem(paper.PART_FUNCTIONS, "qmodel", later)
+    signal.signal(signal.SIGINT, own_handler)
     with pytest.warns(UserWarning, match="caught and ignored"):
         code = main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"), "--no-progress"])
     assert code == 130
@@ -469,7 +517,52 @@ def test_ctrl_c_that_a_library_swallows_still_ends_the_run(tmp_path, monkeypatch
                    "rerun the same command to resume"]
     assert after == []  # stopped at the first saved realization, nothing after it ran
     # the handler is gnet's only while the command runs
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is own_handler
+
+
+def test_a_command_started_with_ctrl_c_ignored_ignores_it_throughout(tmp_path, monkeypatch):
+    """SIGINT ignored when gnet starts (``SIG_IGN``: a background job of a shell script)
+    stays ignored for the whole run, as Python itself keeps it, and is left so. Before
+    the change gnet ignored a Ctrl-C while ``gnet.cli`` loaded and then put its own
+    handler in: the same Ctrl-C was lost in the first tenth of a second (the run went on
+    to its end) and stopped the run a moment later."""
+    from gnet.cli import main
+
+    def ignored(ctx):
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)  # a handler would have run by now
+        done.extend(ensemble.run(lambda_free_draw, 3, out=ctx.cache, key=KEY, progress=False))
+        return {}
+
+    done = []
+
+    for part in paper.PART_FUNCTIONS:
+        monkeypatch.setitem(paper.PART_FUNCTIONS, part, lambda ctx: {})
+    monkeypatch.setitem(paper.PART_FUNCTIONS, "elastic", ignored)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    assert main(["paper", "--preset", "tiny", "--out", str(tmp_path / "p"),
+                 "--no-progress"]) == 0
+    assert len(done) == 3 and signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    # a real command started so, sent the Ctrl-C while it loads and once numpy is loaded
+    ignore = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_IGN); "
+              "os.execv(sys.executable, [sys.executable, *sys.argv[1:]])")
+    script = _console_script(tmp_path)
+    for start, module in ((["-m", "gnet"], "gnet._files"), (["-m", "gnet"], "numpy"),
+                          (script, "argparse")):
+        out = tmp_path / module
+        proc = subprocess.Popen(
+            [sys.executable, "-c", ignore, "-X", "importtime", *start, "elastic", "--lx",
+             "8", "--ly", "30", "--realizations", "2", "--dist", "uniform-k", "--no-figures",
+             "--no-progress", "--out",
+             str(out)], env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        for line in proc.stderr:
+            if line.startswith("import time:") and line.rsplit("|", 1)[-1].strip() == module:
+                proc.send_signal(signal.SIGINT)
+                break
+        err = "".join(x for x in proc.communicate(timeout=300)[1].splitlines(keepends=True)
+                      if not x.startswith("import time:"))
+        assert proc.returncode == 0, err
+        assert err == "" and (out / "summary.csv").is_file(), err
 
 
 def lambda_free_draw(ss, index):
@@ -494,7 +587,7 @@ def test_ctrl_c_with_two_workers_prints_one_line(tmp_path, when):
     else:
         _wait_for(lambda: len(list(folder.glob("*.npz"))) >= 3, proc)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    err = _ended_by_ctrl_c(proc)
     assert proc.returncode == 130, err
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and lines[0].startswith("gnet elastic: interrupted; "), err
@@ -551,3 +644,43 @@ def test_sigkill_of_md_ensemble_with_two_workers_leaves_no_writer(tmp_path, proc
     assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
     late = [p for p in out.rglob("*") if p.is_file() and p.stat().st_mtime > killed + 0.1]
     assert late == []
+
+
+def test_ctrl_c_as_a_write_begins_leaves_no_temporary_file(tmp_path, monkeypatch):
+    """A Ctrl-C that arrives while the temporary file of an atomic write is being made
+    (a real SIGINT, sent from inside ``mkstemp``) is raised once its name is known, so
+    the file is removed; before the change it landed before the removal was armed and
+    left ``.NAME.xxxxxxxx.tmp`` behind (seen after a Ctrl-C with ``--workers 2``)."""
+    import tempfile
+
+    from gnet._files import write_text
+
+    real = tempfile.mkstemp
+
+    def interrupted_mkstemp(*args, **kwargs):
+        made = real(*args, **kwargs)
+        os.kill(os.getpid(), signal.SIGINT)
+        return made
+
+    monkeypatch.setattr(tempfile, "mkstemp", interrupted_mkstemp)
+    with pytest.raises(KeyboardInterrupt):
+        write_text(tmp_path / "a.txt", "x")
+    assert list(tmp_path.iterdir()) == []
+    # the same with another thread running (a progress bar's monitor): the kernel gives
+    # the signal, blocked in this thread, to that one, and Python ran the handler here at
+    # once, inside mkstemp (2 of 3 runs left the .tmp before the handler was held too)
+    import threading
+
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait, daemon=True)
+    other.start()
+    try:
+        for _ in range(3):
+            with pytest.raises(KeyboardInterrupt):
+                write_text(tmp_path / "a.txt", "x")
+            assert list(tmp_path.iterdir()) == []
+    finally:
+        stop.set()
+    monkeypatch.setattr(tempfile, "mkstemp", real)
+    write_text(tmp_path / "a.txt", "x")  # and writes go on as before
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]

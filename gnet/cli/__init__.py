@@ -9,10 +9,12 @@ Every command that writes an output folder holds its lock for the whole run
 (:func:`hold_out`, :func:`gnet._files.folder_lock`): a second run on the same ``--out`` is
 refused at once. Ctrl-C prints one line, "interrupted; N of M ... done, rerun the same
 command to resume", and exits with 130 (the shell's code for SIGINT); the saved
-realizations, stages and parts are kept. That holds from the first moment: ``import
-gnet`` and this module load only the standard library (:mod:`gnet` loads its names on
-first use), and the command modules, which import numpy, scipy and numba, are imported
-inside :func:`main`'s handling.
+realizations, stages and parts are kept. That holds from the first moment:
+:func:`gnet.__main__.main` (``python -m gnet`` and the ``gnet`` console script) handles a
+Ctrl-C around the import of this module, which loads the standard library only
+(:mod:`gnet` loads its names on first use), and the command modules, which import numpy,
+scipy and numba, are imported inside :func:`main`'s handling. A command started with
+SIGINT ignored ignores it throughout (:func:`gnet._files.sigint_watch`).
 """
 
 from __future__ import annotations
@@ -218,15 +220,21 @@ def main(argv=None) -> int:
     token = COMMAND.set(args)  # for the hints, and for worker processes:
     before = os.environ.get(COMMAND_ENV)
     os.environ[COMMAND_ENV] = json.dumps(args)
+    code = None
     try:
         with sigint_watch():  # a Ctrl-C that a library catches and ignores still ends the run
-            return _main(argv)
+            code = _main(argv)
+    except KeyboardInterrupt:  # before _main's handling (as the handler was installed)
+        if code is None:
+            print("gnet: interrupted; rerun the same command to resume", file=sys.stderr)
+            code = 130
     finally:  # a library call after main() in the same process gets none
         COMMAND.reset(token)
         if before is None:
             os.environ.pop(COMMAND_ENV, None)
         else:
             os.environ[COMMAND_ENV] = before
+    return code
 
 
 def _main(argv) -> int:

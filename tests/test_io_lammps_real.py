@@ -500,8 +500,8 @@ def test_the_warnings_advice_is_a_command_that_works(tmp_path, case, given, opti
     out = tmp_path / "results"
     first = _gnet(["analyze", folder, *given, "--out", str(out)])
     assert first.returncode == 0, first.stderr
-    assert "no wall contacts" in first.stderr
-    assert pd.read_csv(out / "packings.csv").iloc[0]["wall_contacts"] == 0
+    assert first.stderr.count("no wall contacts") == 1  # once: not again when the last
+    assert pd.read_csv(out / "packings.csv").iloc[0]["wall_contacts"] == 0  # frame is re-read
     command = _hint_command(first.stderr, option)
     assert command[:2] == ["gnet", "analyze"] and command[-2] == option
     second = _gnet(command[1:])

@@ -248,6 +248,22 @@ def _unique_paths(paths: list[Path]) -> None:
         seen[key] = p
 
 
+class _reader_warnings_muted:  # noqa: N801 (a context manager, named as it reads)
+    """Within the block, the readers' warnings (logger ``gnet.io`` and below) are not
+    shown: for a frame read again after the run (its packing for ``run.json``, the figures
+    and the exports), whose warnings the run already printed. Errors still are."""
+
+    def __enter__(self):
+        self.logger = logging.getLogger("gnet.io")
+        self.level = self.logger.level
+        self.logger.setLevel(logging.ERROR)
+        return self
+
+    def __exit__(self, *exc):
+        self.logger.setLevel(self.level)
+        return False
+
+
 def _labels(paths: list[Path]) -> list[str]:
     names = [_name(p) for p in paths]
     if len(set(names)) == len(names):
@@ -591,7 +607,8 @@ def _run_frames(args, path: Path, fmt: str, opts: dict, gap) -> int:
     last = int(tables["packings"]["frame"].iloc[0])
     if "shape" in done and not args.no_figures:
         run_figures(done["shape"], label, out)
-    net = source.read(source.frames[last])
+    with _reader_warnings_muted():  # printed when the frame was analysed: not twice
+        net = source.read(source.frames[last])
     clock = source.clock
     write_run_json(out, args, **run, status="done", clock=clock,
                    frames_read=[{"frame": int(r["frame"]), clock: r[clock],

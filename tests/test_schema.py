@@ -47,6 +47,7 @@ RUNS = {
                     "--communities"],
     "study-topology": ["study", "topology", "--preset", "_tiny", "--workers", "1",
                        "--no-progress"],
+    "study-npi": ["study", "npi", "--preset", "_tiny", "--workers", "1", "--no-progress"],
 }
 
 
@@ -63,6 +64,7 @@ def written(tmp_path_factory):
             if command == "study" and rel.startswith("md/"):  # gnet md's checkpoints
                 command, rel = "md", re.sub(r"^md/[^/]+/", "", rel)
             rel = re.sub(r"^realization\d+/", "", rel)    # --ensemble: one folder each
+            rel = re.sub(r"^variants/[^/]+_best\.csv$", "variants/<variant>_best.csv", rel)
             rel = re.sub(r"^stage\d+_x[^/]+/", "<stage>/", rel)
             files.setdefault(f"{command}/{rel}", path)
         out[name] = files

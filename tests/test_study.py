@@ -379,3 +379,9 @@ def test_sigkill_with_two_workers_leaves_no_process_and_resumes(tiny, tmp_path, 
     assert not alive, f"{len(alive)} of the {len(seen)} processes of the run survived it"
     assert main(["study", "npi", "--preset", "_tiny", "--out", str(out), "--no-progress"]) == 0
     assert (out / "npi.csv").read_bytes() == (tiny / "npi.csv").read_bytes()
+
+
+def test_rerun_prints_the_preset_as_typed(tiny, capsys):
+    """The last line names the option that chose the preset (there is no --_tiny)."""
+    assert main(["study", "npi", "--preset", "_tiny", "--out", str(tiny), "--no-progress"]) == 0
+    assert "\ngnet study npi --preset _tiny: " in capsys.readouterr().out

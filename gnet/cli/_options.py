@@ -196,6 +196,12 @@ def add_run_options(p: argparse.ArgumentParser, *, workers_help: str, seed_help:
     p.add_argument("--no-progress", action="store_true", help="hide the progress bars")
 
 
+def preset_option(preset: str) -> str:
+    """The option that chose ``preset``, as a user types it: ``--quick``, ``--full``, or
+    ``--preset NAME`` for the hidden test presets (there is no ``--tiny``)."""
+    return f"--{preset}" if preset in ("quick", "full") else f"--preset {preset}"
+
+
 def add_deprecated_alias(p: argparse.ArgumentParser, old: str, new: str, **kwargs) -> None:
     """Accept the option ``old`` as a deprecated name of ``new`` for one release: the same
     destination and ``kwargs`` (choices, type), and a DeprecationWarning naming ``new``."""

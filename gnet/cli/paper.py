@@ -18,7 +18,7 @@ import argparse
 import time
 
 from gnet import paper
-from gnet.cli._options import add_run_options
+from gnet.cli._options import add_run_options, preset_option
 
 #: The ``--help`` text (plain: argparse shows no reST).
 DESCRIPTION = (
@@ -57,7 +57,7 @@ def main(args) -> int:
                     progress=not args.no_progress)
     counts = paper.counts_text(paper.verdict_counts(res["claims"]))
     resumed = f" (resumed: {', '.join(res['resumed'])})" if res["resumed"] else ""
-    size = f"--{args.preset}" if args.preset in ("quick", "full") else f"--preset {args.preset}"
-    print(f"gnet paper {size} --seed {args.seed}: {time.perf_counter() - t0:.0f} s"
+    seconds = time.perf_counter() - t0
+    print(f"gnet paper {preset_option(args.preset)} --seed {args.seed}: {seconds:.0f} s"
           f"{resumed}; {counts}; report: {res['report']}")
     return 0

@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from gnet.cli._options import add_run_options
+from gnet.cli._options import add_run_options, preset_option
 
 #: The ``--help`` text of ``gnet study npi`` (plain: argparse shows no reST).
 NPI_DESCRIPTION = (
@@ -102,7 +102,7 @@ def main_npi(args) -> int:
     table, seconds = _run(args, study.npi, ["npi.csv"])
     cols = ["variant", "c", "c_err", "s", "s_err", "best_n_at_Pi0", "chi2"]
     print(table[cols].to_string(index=False, float_format=lambda x: f"{x:.4g}"))
-    print(f"gnet study npi --{args.preset}: {seconds:.0f} s; "
+    print(f"gnet study npi {preset_option(args.preset)}: {seconds:.0f} s; "
           f"{len(table)} variants; table: {args.out}/npi.csv")
     return 0
 
@@ -112,7 +112,7 @@ def main_topology(args) -> int:
 
     table, seconds = _run(args, topology, ["topology_study.csv", "md_matches.csv"])
     print(_wide(table).to_string(float_format=lambda x: f"{x:.4g}"))
-    print(f"gnet study topology --{args.preset}: {seconds:.0f} s; "
+    print(f"gnet study topology {preset_option(args.preset)}: {seconds:.0f} s; "
           f"table: {args.out}/topology_study.csv")
     return 0
 

@@ -324,8 +324,8 @@ _TABLE_LIST.insert([t.key for t in _TABLE_LIST].index("network/nodes.csv"), _fie
 
 
 def _study_tables() -> list[Table]:
-    """The tables of ``gnet study`` (npi's own npi.csv and best matches are not declared
-    yet): the network side of the n ↔ Π matching both studies share, the matches of
+    """The tables of ``gnet study``: npi's table of variants and each variant's best
+    matches, the network side of the n ↔ Π matching both studies share, the matches of
     ``gnet study topology`` and its table."""
     stat = ("statistic", "str", "-", "the statistic (gnet.study.topology.STATISTICS): "
             "total_persistence_1 (Σ birth − death of β1, in f̄), beta0_at_fbar and "
@@ -334,7 +334,37 @@ def _study_tables() -> list[Table]:
             "realization, in each network's f̄; MD packing k: from network realization k), "
             "communities (number at γ = 1), community_size (mean particles per community), "
             "nodes (particles of the force-bearing network)")
+    npi = (Column("variant", "str", "-", "the variant's name (baseline, or the one factor it "
+                  "changes, e.g. mu=0.5, law=hertz)"),
+           COLUMNS["law"],
+           Column("n_packings", "int", "1", "independent MD packings per pressure"),
+           dataclasses.replace(COLUMNS["N"], meaning="discs per packing"),
+           Column("mu", "float", "1", "kinetic friction coefficient μ of the MD"),
+           Column("protocol", "str", "-", "rest protocol: quench (the kinetic criterion, then "
+                  "the FIRE quench) or kinetic (the kinetic criterion alone)"),
+           Column("c", "float", "1", "c of the fit Π_eq(n)/Π₀ = c/n over the best matches "
+                  "(the paper: 100)"),
+           Column("c_err", "float", "1", "standard error of c"),
+           dataclasses.replace(COLUMNS["s"], meaning="scale factor s = δS_MD / δS_N at the "
+                               "paper's pair n = 10 ↔ 10 Π₀ (the paper: 0.030)"),
+           COLUMNS["s_err"],
+           Column("best_n_at_Pi0", "int", "1", "best-matching n of the packings at Π = Π₀"),
+           dataclasses.replace(COLUMNS["chi2"], meaning="χ²/dof of the c/n fit"),
+           dataclasses.replace(COLUMNS["pairs"], meaning="(Π, n) pairs in the c/n fit"),
+           Column("b", "float", "1", "exponent b of the free power law Π/Π₀ = c·n^b (>= 3 "
+                  "pairs)"),
+           Column("b_err", "float", "1", "standard error of b"),
+           Column("s_matched", "float", "1", "scale factor δS_MD / δS_N over all best-match "
+                  "pairs"),
+           Column("s_matched_err", "float", "1", "its standard error"),
+           Column("note", "str", "-", "why a step could not be made (its columns empty), "
+                  "and the pressures left out; empty when every step was made"))
     return [
+        Table("study/npi.csv", "one row per variant of the MD packings (gnet study npi)", npi),
+        _table("study/variants/<variant>_best.csv", "one row per MD pressure of a variant: "
+               "its best-matching n (gnet study npi)",
+               "Pi metric n distance error n_low n_high n_within n_lower n_upper at_grid_edge",
+               error="standard error of the distance (from P_err)"),
         _table("study/network/histogram_F.csv", "one row per kept iteration and bin: the "
                "bottom-layer P(F) the matching uses, padded to the packings' bins",
                "n bin_left bin_right P P_err"),

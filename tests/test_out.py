@@ -210,15 +210,17 @@ def test_a_refused_input_leaves_no_folder_claiming_it(tmp_path, capsys):
 
 
 #: The first analysis of the lock test: ``gnet analyze`` whose reader is a slow input (it
-#: says it started, then waits for the file ``release`` before reading the packing).
+#: says it started, then waits for the file ``release`` before reading): ``target`` is
+#: the reader replaced (module:function), the rest of argv the input and its options.
 SLOW_ANALYZE = """
-import sys, time
+import importlib, sys, time
 from pathlib import Path
-import gnet.io
 from gnet.cli import main
 
-src, out, started, release = sys.argv[1:]
-real = gnet.io.read_packing
+out, started, release, target, *given = sys.argv[1:]
+module, name = target.split(":")
+module = importlib.import_module(module)
+real = getattr(module, name)
 
 def slow(*args, **kwargs):
     Path(started).write_text("reading")
@@ -226,12 +228,19 @@ def slow(*args, **kwargs):
         time.sleep(0.05)
     return real(*args, **kwargs)
 
-gnet.io.read_packing = slow
-sys.exit(main(["analyze", src, "--no-figures", "--no-progress", "--out", out]))
+setattr(module, name, slow)
+sys.exit(main(["analyze", *given, "--no-figures", "--no-progress", "--out", out]))
 """
 
+RUN_2D = [str(DATA / "lammps_real" / "run_2d"), "--frames", "0:10000", "--wall-types", "2",
+          "--local-columns", "i,j,fn,dx,dy,dist,tx,ty"]
 
-def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path):
+
+@pytest.mark.parametrize("target, given", [
+    ("gnet.io:read_packing", [str(P1)]),          # one packing
+    ("gnet.runs:read_spec", RUN_2D),              # a run of frames
+], ids=["packing", "run"])
+def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path, target, given):
     """Two analyses into one folder: the second is refused at once while the first is still
     reading its (slow) input, and the first then writes its tables. Before, the lock was
     taken after the reading: the second read, analysed and wrote the folder (exit 0)."""
@@ -246,8 +255,8 @@ def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path):
     out, started, release = tmp_path / "out", tmp_path / "started", tmp_path / "release"
     script = tmp_path / "slow.py"
     script.write_text(SLOW_ANALYZE)
-    first = subprocess.Popen([sys.executable, str(script), str(P1), str(out), str(started),
-                              str(release)], env=env, stdout=subprocess.PIPE,
+    first = subprocess.Popen([sys.executable, str(script), str(out), str(started),
+                              str(release), target, *given], env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 300
@@ -255,7 +264,7 @@ def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path):
             time.sleep(0.05)
         assert started.exists(), first.communicate()
         t0 = time.monotonic()
-        second = subprocess.run([sys.executable, "-m", "gnet", "analyze", str(P1),
+        second = subprocess.run([sys.executable, "-m", "gnet", "analyze", *given,
                                  "--no-figures", "--no-progress", "--out", str(out)],
                                 env=env, capture_output=True, text=True, timeout=300)
         took = time.monotonic() - t0
@@ -275,5 +284,5 @@ def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path):
     assert (out / "packings.csv").is_file()
     # the same tables as an analysis alone
     alone = tmp_path / "alone"
-    assert main(["analyze", str(P1), "--no-figures", "--no-progress", "--out", str(alone)]) == 0
+    assert main(["analyze", *given, "--no-figures", "--no-progress", "--out", str(alone)]) == 0
     assert (out / "packings.csv").read_bytes() == (alone / "packings.csv").read_bytes()

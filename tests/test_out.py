@@ -232,13 +232,12 @@ setattr(module, name, slow)
 sys.exit(main(["analyze", *given, "--no-figures", "--no-progress", "--out", out]))
 """
 
-RUN_2D = [str(DATA / "lammps_real" / "run_2d"), "--frames", "0:10000", "--wall-types", "2",
-          "--local-columns", "i,j,fn,dx,dy,dist,tx,ty"]
+RUN_2D_FRAMES = [str(RUN_2D), "--frames", "0:10000", *RUN_2D_OPTS]
 
 
 @pytest.mark.parametrize("target, given", [
     ("gnet.io:read_packing", [str(P1)]),          # one packing
-    ("gnet.runs:read_spec", RUN_2D),              # a run of frames
+    ("gnet.runs:read_spec", RUN_2D_FRAMES),       # a run of frames
 ], ids=["packing", "run"])
 def test_analyze_takes_the_lock_before_it_reads_its_input(tmp_path, target, given):
     """Two analyses into one folder: the second is refused at once while the first is still

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import functools
 import gzip
 import json
 import logging
@@ -37,6 +38,7 @@ import shlex
 import shutil
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 log = logging.getLogger(__name__)
@@ -577,6 +579,28 @@ def mark_progress(exc: BaseException, done: int, total: int, what: str) -> None:
     what done, rerun the same command to resume"."""
     inner = getattr(exc, "gnet_progress", None)
     exc.gnet_progress = f"{done} of {total} {what} done" + (f" ({inner})" if inner else "")
+
+
+def one_writer(what: str, progress: Callable[[Path, tuple, dict], tuple[int, int]]):
+    """Decorate a pipeline ``run(out, ...)`` (``gnet paper``, the studies) so that it runs
+    holding the lock of ``out`` (:func:`folder_lock`: a second run on the folder is refused
+    at once); on an interruption, the error says how many of its pieces (``what``) are
+    saved (:func:`mark_progress`): ``progress(out, args, kwargs)`` gives (done, total),
+    total 0 for a call whose options are bad (then nothing is said)."""
+    def wrap(study):
+        @functools.wraps(study)
+        def locked(out, *args, **kwargs):
+            with folder_lock(out):
+                try:
+                    return study(out, *args, **kwargs)
+                except BaseException as exc:
+                    if interrupted(exc):
+                        done, total = progress(Path(out), args, kwargs)
+                        if total:
+                            mark_progress(exc, done, total, what)
+                    raise
+        return locked
+    return wrap
 
 
 #: The arguments of the running ``gnet`` command (after ``gnet``), set by

@@ -46,7 +46,7 @@ def _bits(values) -> list[bytes]:
 @pytest.mark.parametrize("text", EDGE)
 def test_edge_cases_are_python_float(text):
     got = parse_numbers(f"{text} 1\n".encode(), 1, 2)
-    assert got is not None
+    assert got is not None, f"{text!r}: the fast parser refused a plain numeric row"
     assert _bits([got[0, 0]]) == _bits([float(text)]), text
     assert math.copysign(1, got[0, 0]) == math.copysign(1, float(text))  # -0 keeps its sign
 
@@ -80,7 +80,7 @@ def test_random_doubles_as_printed(values, fmt):
         return
     raw = "".join(f"  {t}\t{k} \r\n" for k, t in enumerate(texts)).encode()
     got = parse_numbers(raw, len(texts), 2)
-    assert got is not None
+    assert got is not None, "the fast parser refused plain numeric rows (tabs, CR LF)"
     assert _bits(got[:, 0]) == _bits([float(t) for t in texts])
     assert got[:, 1].tolist() == list(range(len(texts)))
 

@@ -87,7 +87,6 @@ Choices where the paper or the brief leaves room
 
 from __future__ import annotations
 
-import functools
 import json
 import re
 import shlex
@@ -100,9 +99,7 @@ from gnet._files import (
     COMMAND,
     atomic_path,
     ensure_out_dir,
-    folder_lock,
-    interrupted,
-    mark_progress,
+    one_writer,
     write_frame,
     write_text,
 )
@@ -188,24 +185,13 @@ def _compute(part: str, ctx: Context) -> dict:
                          f"kept: {again})") from None
 
 
-def _one_writer(run):
-    """Run ``run(out, ...)`` holding the lock of ``out`` (one writer per folder); on an
-    interruption, note how many of the chosen parts are finished (saved)."""
-    @functools.wraps(run)
-    def locked(out, *args, **kwargs):
-        with folder_lock(out):
-            try:
-                return run(out, *args, **kwargs)
-            except BaseException as exc:
-                if interrupted(exc):
-                    chosen = [p for p in (kwargs.get("parts") or PARTS) if p in PARTS]
-                    mark_progress(exc, sum(is_done(out, p) for p in chosen), len(chosen),
-                                  "parts")
-                raise
-    return locked
+def _parts_done(out, args, kwargs) -> tuple[int, int]:
+    """(finished, chosen) parts of a run into ``out``, for the note of an interruption."""
+    chosen = [p for p in (kwargs.get("parts") or PARTS) if p in PARTS]
+    return sum(is_done(out, p) for p in chosen), len(chosen)
 
 
-@_one_writer
+@one_writer("parts", _parts_done)
 def run(out, preset: str = "quick", *, seed: int = 0, workers: int = 1,
         progress: bool = True, parts=None) -> dict:
     """Run every computation of the paper for ``preset`` into ``out`` and write the report.

@@ -10,15 +10,13 @@ on these, so that their resume, lock and record guarantees are one piece of code
 from __future__ import annotations
 
 import dataclasses
-import functools
 import json
 import math
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
-from gnet._files import folder_lock, interrupted, mark_progress, read_run_json, write_text
+from gnet._files import one_writer, read_run_json, write_text
 
 __all__ = ["StudyRun", "check_study", "json_value", "one_writer"]
 
@@ -58,28 +56,6 @@ def check_study(out: Path, info: dict) -> None:
                              f"{name!r} with seed {old.get('seed')!r}; use another --out "
                              "folder for this study, preset and seed")
     write_text(path, json.dumps(info, indent=2))
-
-
-def one_writer(what: str, progress: Callable[[Path, tuple, dict], tuple[int, int]]):
-    """Decorate a study ``study(out, ...)`` so that it runs holding the lock of ``out``
-    (:func:`gnet._files.folder_lock`: a second run on the folder is refused at once, as
-    ``gnet paper``); on an interruption, the error says how many of its pieces (``what``)
-    are saved: ``progress(out, args, kwargs)`` gives (done, total), total 0 for a call
-    whose preset is bad (then nothing is said)."""
-    def wrap(study):
-        @functools.wraps(study)
-        def locked(out, *args, **kwargs):
-            with folder_lock(out):
-                try:
-                    return study(out, *args, **kwargs)
-                except BaseException as exc:
-                    if interrupted(exc):
-                        done, total = progress(Path(out), args, kwargs)
-                        if total:
-                            mark_progress(exc, done, total, what)
-                    raise
-        return locked
-    return wrap
 
 
 def json_value(x):
